@@ -1,0 +1,69 @@
+//! The `hexabot` command: a thin layer over the `hexabot` library that reads leg files and
+//! flags (converting their units to SI in `units.rs`), calls the library, and writes
+//! tables, JSON, CSV and plots.
+
+mod cmd;
+mod failure;
+mod joints;
+mod leg_file;
+mod units;
+
+use clap::{Parser, Subcommand};
+use failure::Failure;
+use std::process::ExitCode;
+
+/// Modeling, control and simulation of hexapod robot legs.
+#[derive(Debug, Parser)]
+#[command(name = "hexabot", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Leg models: show the DH table, degrees of freedom and reach.
+    #[command(subcommand)]
+    Leg(cmd::leg::LegCmd),
+    /// Forward kinematics: frame poses and the foot position for joint values.
+    Fk(cmd::fk::FkArgs),
+    /// Jacobians, det J, singular values, manipulability and singularity for joint values.
+    Jacobian(cmd::jacobian::JacobianArgs),
+}
+
+impl Command {
+    fn json(&self) -> bool {
+        match self {
+            Command::Leg(c) => c.json(),
+            Command::Fk(a) => a.json,
+            Command::Jacobian(a) => a.json,
+        }
+    }
+}
+
+fn run(command: &Command) -> anyhow::Result<()> {
+    match command {
+        Command::Leg(c) => cmd::leg::run(c),
+        Command::Fk(a) => cmd::fk::run(a),
+        Command::Jacobian(a) => cmd::jacobian::run(a),
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let json = cli.command.json();
+    match run(&cli.command) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(err) => {
+            let (failure, code) = match err.downcast::<Failure>() {
+                Ok(f) => (f, 2),
+                Err(other) => (Failure::new("error", format!("{other:#}")), 1),
+            };
+            if json {
+                println!("{}", failure.to_json());
+            }
+            eprintln!("error: {}", failure.message);
+            ExitCode::from(code)
+        }
+    }
+}

@@ -1,0 +1,77 @@
+//! Units at the boundary: the one place where file and flag units become SI and back.
+//!
+//! The library works in m and rad. Leg files say `length_unit = "mm" | "m"` and
+//! `angle_unit = "deg" | "rad"`; outputs state their unit next to every number.
+
+use serde::Deserialize;
+
+/// Unit of lengths in a file or an output.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum LengthUnit {
+    /// Millimetres.
+    #[default]
+    Mm,
+    /// Metres.
+    M,
+}
+
+impl LengthUnit {
+    /// Metres per one of this unit.
+    pub fn metres(self) -> f64 {
+        match self {
+            LengthUnit::Mm => 1e-3,
+            LengthUnit::M => 1.0,
+        }
+    }
+    /// A length in this unit → m.
+    pub fn unit_to_si(self, v: f64) -> f64 {
+        v * self.metres()
+    }
+    /// A length in m → this unit.
+    pub fn si_to_unit(self, v_m: f64) -> f64 {
+        v_m / self.metres()
+    }
+    /// `mm` or `m`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            LengthUnit::Mm => "mm",
+            LengthUnit::M => "m",
+        }
+    }
+}
+
+/// Unit of angles in a file or on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum AngleUnit {
+    /// Degrees.
+    #[default]
+    Deg,
+    /// Radians.
+    Rad,
+}
+
+impl AngleUnit {
+    /// An angle in this unit → rad.
+    pub fn unit_to_si(self, v: f64) -> f64 {
+        match self {
+            AngleUnit::Deg => v.to_radians(),
+            AngleUnit::Rad => v,
+        }
+    }
+    /// An angle in rad → this unit.
+    pub fn si_to_unit(self, v_rad: f64) -> f64 {
+        match self {
+            AngleUnit::Deg => v_rad.to_degrees(),
+            AngleUnit::Rad => v_rad,
+        }
+    }
+    /// `deg` or `rad`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            AngleUnit::Deg => "deg",
+            AngleUnit::Rad => "rad",
+        }
+    }
+}

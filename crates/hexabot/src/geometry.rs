@@ -1,0 +1,179 @@
+//! Closed forms for the report's three-revolute leg (hip q1, knee q2, ankle q3).
+//!
+//! With a_i = q_i + theta_i (joint value plus the row's theta offset), c_i = cos a_i,
+//! s_i = sin a_i, c23 = cos(a2 + a3), s23 = sin(a2 + a3):
+//!
+//! ```text
+//! rho  = L1 + L2 c2 + L3 c23                    foot's distance from the coxa axis
+//! foot = (c1 rho, s1 rho, r0 + L2 s2 + L3 s23)  (report, section 4: P_x, P_y, P_z)
+//! R_4^0 = [[c1 c23, -c1 s23,  s1],
+//!          [s1 c23, -s1 s23, -c1],              (the report prints -s1 c23 here: erratum)
+//!          [  s23,     c23,    0]]
+//! det J = -L2 L3 s3 rho
+//! ```
+//!
+//! `docs/conventions.md` derives these and lists the report's errata.
+
+use crate::trig::sin_cos3;
+use nalgebra::{IsometryMatrix3, Matrix3, Rotation3, Translation3, Vector3};
+
+/// Lengths (m) and joint offsets (rad) of a leg with the report's structure.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LegGeometry {
+    /// Height of the femur joint's plane above frame 0 along z0, m (r0).
+    pub r0: f64,
+    /// Coxa length, m (L1).
+    pub l1: f64,
+    /// Femur length, m (L2).
+    pub l2: f64,
+    /// Tibia length, m (L3).
+    pub l3: f64,
+    /// theta offsets of the three joints, rad (zero in the report).
+    pub offsets: [f64; 3],
+}
+
+/// Sines and cosines a closed form needs, computed once per configuration.
+#[derive(Debug, Clone, Copy)]
+struct Trig {
+    s1: f64,
+    c1: f64,
+    s2: f64,
+    c2: f64,
+    s3: f64,
+    s23: f64,
+    c23: f64,
+}
+
+impl LegGeometry {
+    /// The report's structure with zero offsets; lengths in m.
+    ///
+    /// ```
+    /// let g = hexabot::LegGeometry::new(0.02, 0.05, 0.09, 0.14);
+    /// assert_eq!(g.max_reach(), 0.28);
+    /// ```
+    pub fn new(r0: f64, l1: f64, l2: f64, l3: f64) -> Self {
+        Self::with_offsets(r0, l1, l2, l3, [0.0; 3])
+    }
+
+    /// The report's structure with theta offsets (rad) on the three joints.
+    pub fn with_offsets(r0: f64, l1: f64, l2: f64, l3: f64, offsets: [f64; 3]) -> Self {
+        LegGeometry {
+            r0,
+            l1,
+            l2,
+            l3,
+            offsets,
+        }
+    }
+
+    /// Horizontal reach L1 + L2 + L3 from the coxa axis with the leg stretched, m.
+    pub fn max_reach(&self) -> f64 {
+        self.l1 + self.l2 + self.l3
+    }
+
+    /// Range of the foot's distance from the femur joint, `[|L2 − L3|, L2 + L3]`, m.
+    pub fn femur_reach(&self) -> (f64, f64) {
+        ((self.l2 - self.l3).abs(), self.l2 + self.l3)
+    }
+
+    #[inline(always)]
+    fn trig(&self, q: &Vector3<f64>) -> Trig {
+        let (s, c) = sin_cos3([q.x + self.offsets[0], q.y + self.offsets[1], q.z + self.offsets[2]]);
+        Trig {
+            s1: s[0],
+            c1: c[0],
+            s2: s[1],
+            c2: c[1],
+            s3: s[2],
+            s23: s[1] * c[2] + c[1] * s[2],
+            c23: c[1] * c[2] - s[1] * s[2],
+        }
+    }
+
+    #[inline(always)]
+    fn rho_of(&self, t: &Trig) -> f64 {
+        self.l1 + self.l2 * t.c2 + self.l3 * t.c23 // foot's distance from the coxa axis
+    }
+
+    /// Foot position in frame 0, m.
+    ///
+    /// ```
+    /// use nalgebra::Vector3;
+    /// let g = hexabot::LegGeometry::new(0.02, 0.05, 0.09, 0.14);
+    /// let p = g.foot_position(&Vector3::new(0.0, 0.0, 0.0));
+    /// assert!((p - Vector3::new(0.28, 0.0, 0.02)).norm() < 1e-15);
+    /// ```
+    #[inline]
+    pub fn foot_position(&self, q: &Vector3<f64>) -> Vector3<f64> {
+        let t = self.trig(q);
+        self.foot_of(&t)
+    }
+
+    #[inline(always)]
+    fn foot_of(&self, t: &Trig) -> Vector3<f64> {
+        let rho = self.rho_of(t);
+        Vector3::new(t.c1 * rho, t.s1 * rho, self.r0 + self.l2 * t.s2 + self.l3 * t.s23)
+    }
+
+    #[inline(always)]
+    fn jacobian_of(&self, t: &Trig) -> Matrix3<f64> {
+        let rho = self.rho_of(t);
+        let h = self.l2 * t.s2 + self.l3 * t.s23; // foot height above the femur joint
+        let l3s23 = self.l3 * t.s23;
+        let l3c23 = self.l3 * t.c23;
+        #[rustfmt::skip]
+        let j = Matrix3::new(
+            -t.s1 * rho, -t.c1 * h, -t.c1 * l3s23,
+             t.c1 * rho, -t.s1 * h, -t.s1 * l3s23,
+             0.0,        self.l2 * t.c2 + l3c23, l3c23,
+        );
+        j
+    }
+
+    /// Foot position Jacobian ∂foot/∂q in frame 0, m/rad (report, section 4).
+    #[inline]
+    pub fn position_jacobian(&self, q: &Vector3<f64>) -> Matrix3<f64> {
+        let t = self.trig(q);
+        self.jacobian_of(&t)
+    }
+
+    /// Foot position (m) and position Jacobian (m/rad) from one evaluation of the trigonometry.
+    #[inline]
+    pub fn foot_and_jacobian(&self, q: &Vector3<f64>) -> (Vector3<f64>, Matrix3<f64>) {
+        let t = self.trig(q);
+        (self.foot_of(&t), self.jacobian_of(&t))
+    }
+
+    /// det J = −L2·L3·sin a3·rho, m³ (factorized form; `docs/conventions.md`).
+    ///
+    /// ```
+    /// use nalgebra::Vector3;
+    /// let g = hexabot::LegGeometry::new(0.02, 0.05, 0.09, 0.14);
+    /// assert_eq!(g.det_jacobian(&Vector3::new(0.3, 0.2, 0.0)), 0.0); // knee stretched
+    /// ```
+    #[inline]
+    pub fn det_jacobian(&self, q: &Vector3<f64>) -> f64 {
+        let t = self.trig(q);
+        -self.l2 * self.l3 * t.s3 * self.rho_of(&t)
+    }
+
+    /// Foot's signed distance from the coxa axis, rho = L1 + L2 c2 + L3 c23, m.
+    #[inline]
+    pub fn rho(&self, q: &Vector3<f64>) -> f64 {
+        let t = self.trig(q);
+        self.rho_of(&t)
+    }
+
+    /// T_4^0: the foot frame's pose in frame 0 (closed form, with the `T[2,2]` erratum fixed).
+    pub fn foot_transform(&self, q: &Vector3<f64>) -> IsometryMatrix3<f64> {
+        let t = self.trig(q);
+        let p = self.foot_of(&t);
+        #[rustfmt::skip]
+        let rot = Matrix3::new(
+            t.c1 * t.c23, -t.c1 * t.s23,  t.s1,
+            t.s1 * t.c23, -t.s1 * t.s23, -t.c1,
+            t.s23,         t.c23,         0.0,
+        );
+        IsometryMatrix3::from_parts(Translation3::from(p), Rotation3::from_matrix_unchecked(rot))
+    }
+}

@@ -1,0 +1,290 @@
+//! The leg model: a validated, immutable serial chain of modified-DH rows.
+//!
+//! A [`LegSpec`] is plain data as a user or a file gives it (SI units already: the
+//! command-line crate converts mm and degrees at its boundary). [`LegModel::new`] checks
+//! it once; after that every kinematic function on the model is total for finite joint
+//! values. When the chain has the report's structure (revolute hip about the base z axis,
+//! femur and tibia in the vertical plane, a fixed foot), the model also carries a
+//! [`LegGeometry`] so the closed forms of `docs/conventions.md` apply.
+
+use crate::dh::JointKind;
+use crate::error::ModelError;
+use crate::geometry::LegGeometry;
+use std::f64::consts::FRAC_PI_2;
+
+/// Inclusive range of a joint variable: rad for revolute joints, m for prismatic ones.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointLimits {
+    /// Smallest allowed value (rad or m).
+    pub lower: f64,
+    /// Largest allowed value (rad or m).
+    pub upper: f64,
+}
+
+impl JointLimits {
+    /// Does `value` lie in `[lower, upper]` (inclusive)?
+    pub fn contains(&self, value: f64) -> bool {
+        value >= self.lower && value <= self.upper
+    }
+}
+
+/// One row of the DH table, as given: lengths in m, angles in rad.
+///
+/// `T_i^{i-1} = RotX(alpha) · TransX(d) · RotZ(theta + q) · TransZ(r)` for a revolute
+/// row, `… RotZ(theta) · TransZ(r + q)` for a prismatic one.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct DhFrame {
+    /// Frame name (unique in the table), e.g. `coxa`.
+    pub name: String,
+    /// The row's joint.
+    pub joint: JointKind,
+    /// Distance along x_{i-1} from z_{i-1} to z_i, m.
+    pub d: f64,
+    /// Angle about x_{i-1} from z_{i-1} to z_i, rad.
+    pub alpha: f64,
+    /// Distance along z_i from x_{i-1} to x_i, m (offset for a prismatic joint).
+    pub r: f64,
+    /// Angle about z_i from x_{i-1} to x_i, rad (offset for a revolute joint).
+    pub theta: f64,
+    /// Optional joint limits (rad or m), inclusive.
+    pub limits: Option<JointLimits>,
+}
+
+/// A leg as plain data: name and DH rows, SI units.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct LegSpec {
+    /// Leg name, e.g. `seed-leg`.
+    pub name: String,
+    /// DH rows, frame 1 first.
+    pub frames: Vec<DhFrame>,
+}
+
+/// A validated leg model. Construct with [`LegModel::new`]; never mutated afterwards.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LegModel {
+    name: String,
+    frames: Vec<DhFrame>,
+    /// Index in `frames` of each joint's row, in joint order.
+    joint_frames: Vec<usize>,
+    geometry: Option<LegGeometry>,
+}
+
+/// The report's lengths for the embedded default leg, m.
+pub mod seed_lengths {
+    /// Height of the coxa joint's x axis above frame 0, m (r0).
+    pub const R0: f64 = 0.020;
+    /// Coxa length, m (L1).
+    pub const L1: f64 = 0.050;
+    /// Femur length, m (L2).
+    pub const L2: f64 = 0.090;
+    /// Tibia length, m (L3).
+    pub const L3: f64 = 0.140;
+}
+
+impl LegModel {
+    /// Validate a spec: at least one row, finite parameters, unique non-empty names,
+    /// ordered limits, no limits on fixed rows.
+    ///
+    /// ```
+    /// use hexabot::{LegModel, LegSpec};
+    /// assert!(LegModel::new(LegSpec::default()).is_err()); // empty table
+    /// ```
+    pub fn new(spec: LegSpec) -> Result<Self, ModelError> {
+        if spec.frames.is_empty() {
+            return Err(ModelError::EmptyTable);
+        }
+        let mut joint_frames = Vec::new();
+        for (i, f) in spec.frames.iter().enumerate() {
+            let frame = i + 1;
+            if f.name.trim().is_empty() {
+                return Err(ModelError::EmptyName { frame });
+            }
+            if spec.frames[..i].iter().any(|g| g.name == f.name) {
+                return Err(ModelError::DuplicateName {
+                    frame,
+                    name: f.name.clone(),
+                });
+            }
+            for (field, value) in [("d", f.d), ("alpha", f.alpha), ("r", f.r), ("theta", f.theta)] {
+                if !value.is_finite() {
+                    return Err(ModelError::NonFiniteParameter {
+                        frame,
+                        name: f.name.clone(),
+                        field,
+                        value,
+                    });
+                }
+            }
+            if let Some(l) = f.limits {
+                for value in [l.lower, l.upper] {
+                    if !value.is_finite() {
+                        return Err(ModelError::NonFiniteParameter {
+                            frame,
+                            name: f.name.clone(),
+                            field: "limits",
+                            value,
+                        });
+                    }
+                }
+                if l.lower > l.upper {
+                    return Err(ModelError::InvertedLimits {
+                        frame,
+                        name: f.name.clone(),
+                        lower: l.lower,
+                        upper: l.upper,
+                    });
+                }
+                if !f.joint.is_joint() {
+                    return Err(ModelError::LimitsOnFixed {
+                        frame,
+                        name: f.name.clone(),
+                    });
+                }
+            }
+            if f.joint.is_joint() {
+                joint_frames.push(i);
+            }
+        }
+        let geometry = detect_geometry(&spec.frames);
+        Ok(LegModel {
+            name: spec.name,
+            frames: spec.frames,
+            joint_frames,
+            geometry,
+        })
+    }
+
+    /// The embedded default leg: the report's table with r0 = 20 mm, L1 = 50 mm,
+    /// L2 = 90 mm, L3 = 140 mm, joints without limits.
+    ///
+    /// ```
+    /// let leg = hexabot::LegModel::seed_default();
+    /// assert_eq!(leg.dof(), 3);
+    /// assert!(leg.geometry().is_some());
+    /// ```
+    pub fn seed_default() -> Self {
+        use seed_lengths::*;
+        Self::new(seed_spec(R0, L1, L2, L3)).expect("the embedded default leg is valid")
+    }
+
+    /// Leg name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// DH rows, frame 1 first (SI units).
+    pub fn frames(&self) -> &[DhFrame] {
+        &self.frames
+    }
+
+    /// Number of joint variables (revolute and prismatic rows).
+    pub fn dof(&self) -> usize {
+        self.joint_frames.len()
+    }
+
+    /// Index in [`frames`](Self::frames) of joint `j` (0-based joint index).
+    pub fn joint_frame_index(&self, j: usize) -> usize {
+        self.joint_frames[j]
+    }
+
+    /// The row of joint `j` (0-based joint index).
+    pub fn joint(&self, j: usize) -> &DhFrame {
+        &self.frames[self.joint_frames[j]]
+    }
+
+    /// Joint frames' indices in [`frames`](Self::frames), joint order.
+    pub fn joint_frame_indices(&self) -> &[usize] {
+        &self.joint_frames
+    }
+
+    /// The closed-form geometry when the chain has the report's structure.
+    pub fn geometry(&self) -> Option<&LegGeometry> {
+        self.geometry.as_ref()
+    }
+
+    /// Check a joint vector: its length, that each value is finite, and (when
+    /// `check_limits`) that each value lies within its inclusive limits.
+    pub fn check_joints(&self, q: &[f64], check_limits: bool) -> Result<(), ModelError> {
+        if q.len() != self.dof() {
+            return Err(ModelError::JointCount {
+                expected: self.dof(),
+                got: q.len(),
+            });
+        }
+        for (j, &value) in q.iter().enumerate() {
+            let f = self.joint(j);
+            if !value.is_finite() {
+                return Err(ModelError::NonFiniteJoint {
+                    joint: j + 1,
+                    name: f.name.clone(),
+                    value,
+                });
+            }
+            if check_limits {
+                if let Some(l) = f.limits {
+                    if !l.contains(value) {
+                        return Err(ModelError::OutsideLimits {
+                            joint: j + 1,
+                            name: f.name.clone(),
+                            value,
+                            lower: l.lower,
+                            upper: l.upper,
+                        });
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The report's DH table (section 3, table 1) for given lengths in m, no limits.
+///
+/// ```
+/// let spec = hexabot::model::seed_spec(0.02, 0.05, 0.09, 0.14);
+/// assert_eq!(spec.frames.len(), 4);
+/// ```
+pub fn seed_spec(r0: f64, l1: f64, l2: f64, l3: f64) -> LegSpec {
+    let row = |name: &str, joint, d, alpha, r| DhFrame {
+        name: name.to_string(),
+        joint,
+        d,
+        alpha,
+        r,
+        theta: 0.0,
+        limits: None,
+    };
+    LegSpec {
+        name: "seed-leg".to_string(),
+        frames: vec![
+            row("coxa", JointKind::Revolute, 0.0, 0.0, r0),
+            row("femur", JointKind::Revolute, l1, FRAC_PI_2, 0.0),
+            row("tibia", JointKind::Revolute, l2, 0.0, 0.0),
+            row("foot", JointKind::Fixed, l3, 0.0, 0.0),
+        ],
+    }
+}
+
+/// Recognise the report's structure: R(d=0, alpha=0, r=r0), R(d=L1, alpha=+90°, r=0),
+/// R(d=L2, alpha=0, r=0), fixed(d=L3, alpha=0, r=0, theta=0). Joint theta offsets are
+/// allowed and carried.
+fn detect_geometry(frames: &[DhFrame]) -> Option<LegGeometry> {
+    const EXACT: f64 = 1e-12; // rad or m: the rows must match the structure to rounding
+    let [f1, f2, f3, f4] = frames else { return None };
+    let zero = |x: f64| x.abs() <= EXACT;
+    let revolute = |f: &DhFrame| f.joint == JointKind::Revolute;
+    let ok = revolute(f1)
+        && zero(f1.d)
+        && zero(f1.alpha)
+        && revolute(f2)
+        && (f2.alpha - FRAC_PI_2).abs() <= EXACT
+        && zero(f2.r)
+        && revolute(f3)
+        && zero(f3.alpha)
+        && zero(f3.r)
+        && f4.joint == JointKind::Fixed
+        && zero(f4.alpha)
+        && zero(f4.r)
+        && zero(f4.theta);
+    ok.then(|| LegGeometry::with_offsets(f1.r, f2.d, f3.d, f4.d, [f1.theta, f2.theta, f3.theta]))
+}
