@@ -6,6 +6,10 @@ mod cmd;
 mod failure;
 mod joints;
 mod leg_file;
+#[allow(dead_code)] // shared by the commands that write files (simulate, walk, export)
+mod output;
+#[allow(dead_code)] // shared by the commands that draw figures
+mod plot;
 mod units;
 
 use clap::{Parser, Subcommand};
