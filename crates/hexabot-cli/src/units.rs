@@ -75,3 +75,40 @@ impl AngleUnit {
         }
     }
 }
+
+/// Unit of masses in a leg file (`mass_unit`); inertias are in mass_unit·length_unit².
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum MassUnit {
+    /// Kilograms.
+    #[default]
+    Kg,
+    /// Grams.
+    G,
+}
+
+impl MassUnit {
+    /// Kilograms per one of this unit.
+    pub fn kilograms(self) -> f64 {
+        match self {
+            MassUnit::Kg => 1.0,
+            MassUnit::G => 1e-3,
+        }
+    }
+    /// A mass in this unit → kg.
+    pub fn unit_to_si(self, v: f64) -> f64 {
+        v * self.kilograms()
+    }
+    /// `kg` or `g`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            MassUnit::Kg => "kg",
+            MassUnit::G => "g",
+        }
+    }
+}
+
+/// An inertia in mass_unit·length_unit² → kg·m².
+pub fn inertia_to_si(v: f64, mass: MassUnit, length: LengthUnit) -> f64 {
+    v * mass.kilograms() * length.metres() * length.metres()
+}

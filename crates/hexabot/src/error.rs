@@ -90,4 +90,103 @@ pub enum ModelError {
         /// Upper limit (rad or m).
         upper: f64,
     },
+    /// A frame's inertial parameters are not those of a real body.
+    #[error("frame {frame} ('{name}'): {problem}")]
+    Inertial {
+        /// 1-based row index.
+        frame: usize,
+        /// Frame name.
+        name: String,
+        /// What is wrong, with the numbers (SI).
+        problem: InertialProblem,
+    },
+    /// Friction or armature is negative or not finite.
+    #[error("frame {frame} ('{name}'): {field} = {value} must be a finite number ≥ 0 (SI)")]
+    NegativeJointParameter {
+        /// 1-based row index.
+        frame: usize,
+        /// Frame name.
+        name: String,
+        /// `friction_viscous`, `friction_coulomb` or `armature`.
+        field: &'static str,
+        /// The value found (SI).
+        value: f64,
+    },
+    /// Friction or armature given on a fixed row, which has no joint.
+    #[error("frame {frame} ('{name}'): a fixed frame has no joint, so it cannot have {field}")]
+    JointParameterOnFixed {
+        /// 1-based row index.
+        frame: usize,
+        /// Frame name.
+        name: String,
+        /// `friction_viscous`, `friction_coulomb` or `armature`.
+        field: &'static str,
+    },
+    /// The gravity vector is not finite.
+    #[error("gravity = [{}, {}, {}] m/s² is not finite", gravity[0], gravity[1], gravity[2])]
+    NonFiniteGravity {
+        /// The vector found, m/s² in frame 0.
+        gravity: [f64; 3],
+    },
+    /// Dynamics need every joint to move some inertia about its own axis.
+    #[error(
+        "joint {joint} ('{name}') moves no inertia about its axis (kg·m² or kg = {inertia:e}): give its link a mass and inertia, or the joint an armature"
+    )]
+    NoInertia {
+        /// 1-based joint index.
+        joint: usize,
+        /// Name of the joint's frame.
+        name: String,
+        /// The link's own inertia about the joint axis (kg·m²) or mass (kg), plus armature.
+        inertia: f64,
+    },
+    /// The fixed-size dynamics support chains up to a number of joints.
+    #[error("dynamics support up to {max} joints; this leg has {dof}")]
+    TooManyJoints {
+        /// Joints in the leg.
+        dof: usize,
+        /// Largest supported number.
+        max: usize,
+    },
+}
+
+/// Why mass, centre of mass and inertia tensor cannot be a real body (SI units).
+#[derive(Debug, Clone, Copy, PartialEq, Error)]
+pub enum InertialProblem {
+    /// Mass negative or not finite.
+    #[error("mass = {mass} kg must be a finite number ≥ 0")]
+    Mass {
+        /// The mass found, kg.
+        mass: f64,
+    },
+    /// The centre of mass is not finite.
+    #[error("com = [{}, {}, {}] m is not finite", com[0], com[1], com[2])]
+    NonFiniteCom {
+        /// The centre of mass found, m.
+        com: [f64; 3],
+    },
+    /// The inertia tensor has a non-finite entry.
+    #[error("the inertia tensor has a non-finite entry")]
+    NonFiniteInertia,
+    /// The inertia tensor has a negative principal moment.
+    #[error("the inertia tensor is not positive semi-definite: principal moment {eigenvalue:e} kg·m² < 0")]
+    NotPositive {
+        /// The most negative eigenvalue, kg·m².
+        eigenvalue: f64,
+    },
+    /// The principal moments break the triangle inequality I_a + I_b ≥ I_c.
+    #[error(
+        "principal moments {:e}, {:e}, {:e} kg·m² break the triangle inequality ({:e} + {:e} < {:e}): no real body has them",
+        moments[0], moments[1], moments[2], moments[0], moments[1], moments[2]
+    )]
+    Triangle {
+        /// Principal moments, ascending, kg·m².
+        moments: [f64; 3],
+    },
+    /// Box extents negative or not finite.
+    #[error("box = [{}, {}, {}] m must be finite numbers ≥ 0", extents[0], extents[1], extents[2])]
+    BoxExtents {
+        /// The extents found, m.
+        extents: [f64; 3],
+    },
 }

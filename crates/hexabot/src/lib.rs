@@ -20,15 +20,18 @@
 //! ```
 
 pub mod dh;
+pub mod dynamics;
 pub mod error;
 pub mod fk;
 pub mod geometry;
+pub mod inertia;
 pub mod jacobian;
 pub mod model;
 pub mod singularity;
 pub mod trig;
 
 pub use dh::{dh_transform, JointKind};
-pub use error::ModelError;
+pub use error::{InertialProblem, ModelError};
 pub use geometry::LegGeometry;
-pub use model::{DhFrame, JointLimits, LegModel, LegSpec};
+pub use inertia::{Inertial, JointFriction};
+pub use model::{DhFrame, JointLimits, LegModel, LegSpec, STANDARD_GRAVITY};

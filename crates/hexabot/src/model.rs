@@ -10,6 +10,8 @@
 use crate::dh::JointKind;
 use crate::error::ModelError;
 use crate::geometry::LegGeometry;
+use crate::inertia::{Inertial, JointFriction};
+use nalgebra::Vector3;
 use std::f64::consts::FRAC_PI_2;
 
 /// Inclusive range of a joint variable: rad for revolute joints, m for prismatic ones.
@@ -48,15 +50,38 @@ pub struct DhFrame {
     pub theta: f64,
     /// Optional joint limits (rad or m), inclusive.
     pub limits: Option<JointLimits>,
+    /// Mass, centre of mass and inertia of the link rigidly attached to this frame, in
+    /// this frame (kg, m, kg·m²); `None` for a massless frame.
+    pub inertial: Option<Inertial>,
+    /// Joint friction (zero for fixed rows).
+    pub friction: JointFriction,
+    /// Rotor inertia reflected to the joint (armature): kg·m² (revolute) or kg
+    /// (prismatic), added to the mass matrix's diagonal; zero for fixed rows.
+    pub armature: f64,
 }
 
-/// A leg as plain data: name and DH rows, SI units.
-#[derive(Debug, Clone, PartialEq, Default)]
+/// Standard gravity in frame 0 with z0 up: (0, 0, −9.81) m/s².
+pub const STANDARD_GRAVITY: Vector3<f64> = Vector3::new(0.0, 0.0, -9.81);
+
+/// A leg as plain data: name, DH rows and gravity, SI units.
+#[derive(Debug, Clone, PartialEq)]
 pub struct LegSpec {
     /// Leg name, e.g. `seed-leg`.
     pub name: String,
     /// DH rows, frame 1 first.
     pub frames: Vec<DhFrame>,
+    /// Gravitational acceleration in frame 0, m/s² ([`STANDARD_GRAVITY`] by default).
+    pub gravity: Vector3<f64>,
+}
+
+impl Default for LegSpec {
+    fn default() -> Self {
+        LegSpec {
+            name: String::new(),
+            frames: Vec::new(),
+            gravity: STANDARD_GRAVITY,
+        }
+    }
 }
 
 /// A validated leg model. Construct with [`LegModel::new`]; never mutated afterwards.
@@ -67,6 +92,7 @@ pub struct LegModel {
     /// Index in `frames` of each joint's row, in joint order.
     joint_frames: Vec<usize>,
     geometry: Option<LegGeometry>,
+    gravity: Vector3<f64>,
 }
 
 /// The report's lengths for the embedded default leg, m.
@@ -141,9 +167,45 @@ impl LegModel {
                     });
                 }
             }
+            if let Some(inertial) = f.inertial {
+                // re-validate: an Inertial is valid by construction, but a spec is plain data
+                Inertial::new(inertial.mass(), inertial.com(), inertial.inertia_com()).map_err(|problem| {
+                    ModelError::Inertial {
+                        frame,
+                        name: f.name.clone(),
+                        problem,
+                    }
+                })?;
+            }
+            for (field, value) in [
+                ("friction_viscous", f.friction.viscous),
+                ("friction_coulomb", f.friction.coulomb),
+                ("armature", f.armature),
+            ] {
+                if !value.is_finite() || value < 0.0 {
+                    return Err(ModelError::NegativeJointParameter {
+                        frame,
+                        name: f.name.clone(),
+                        field,
+                        value,
+                    });
+                }
+                if value != 0.0 && !f.joint.is_joint() {
+                    return Err(ModelError::JointParameterOnFixed {
+                        frame,
+                        name: f.name.clone(),
+                        field,
+                    });
+                }
+            }
             if f.joint.is_joint() {
                 joint_frames.push(i);
             }
+        }
+        if spec.gravity.iter().any(|g| !g.is_finite()) {
+            return Err(ModelError::NonFiniteGravity {
+                gravity: spec.gravity.into(),
+            });
         }
         let geometry = detect_geometry(&spec.frames);
         Ok(LegModel {
@@ -151,6 +213,7 @@ impl LegModel {
             frames: spec.frames,
             joint_frames,
             geometry,
+            gravity: spec.gravity,
         })
     }
 
@@ -197,6 +260,11 @@ impl LegModel {
         &self.joint_frames
     }
 
+    /// Gravitational acceleration in frame 0, m/s².
+    pub fn gravity(&self) -> Vector3<f64> {
+        self.gravity
+    }
+
     /// The closed-form geometry when the chain has the report's structure.
     pub fn geometry(&self) -> Option<&LegGeometry> {
         self.geometry.as_ref()
@@ -238,14 +306,40 @@ impl LegModel {
     }
 }
 
-/// The report's DH table (section 3, table 1) for given lengths in m, no limits.
+/// The default links' masses (kg) and box cross-sections (m, along y and z of the link
+/// frame); each box runs along its frame's x axis from the joint to the next one.
+pub mod seed_inertia {
+    /// Coxa mass, kg (60 g).
+    pub const COXA_KG: f64 = 0.060;
+    /// Femur mass, kg (80 g).
+    pub const FEMUR_KG: f64 = 0.080;
+    /// Tibia mass, kg (40 g).
+    pub const TIBIA_KG: f64 = 0.040;
+    /// Coxa box extents along y1, z1, m (30 × 40 mm).
+    pub const COXA_YZ: [f64; 2] = [0.030, 0.040];
+    /// Femur box extents along y2, z2, m (20 × 30 mm).
+    pub const FEMUR_YZ: [f64; 2] = [0.020, 0.030];
+    /// Tibia box extents along y3, z3, m (15 × 20 mm).
+    pub const TIBIA_YZ: [f64; 2] = [0.015, 0.020];
+}
+
+/// A uniform solid box of `mass` (kg) running along x from the frame origin for
+/// `length` (m), with the cross-section `yz` (m): centre of mass at (length/2, 0, 0).
+pub fn link_box(mass: f64, length: f64, yz: [f64; 2]) -> Option<Inertial> {
+    Inertial::solid_box(mass, Vector3::new(length, yz[0], yz[1]), Vector3::new(length / 2.0, 0.0, 0.0)).ok()
+}
+
+/// The report's DH table (section 3, table 1) for given lengths in m, no limits, with the
+/// default links (uniform boxes, [`seed_inertia`]) and [`STANDARD_GRAVITY`].
 ///
 /// ```
 /// let spec = hexabot::model::seed_spec(0.02, 0.05, 0.09, 0.14);
 /// assert_eq!(spec.frames.len(), 4);
+/// assert_eq!(spec.frames[1].inertial.unwrap().mass(), 0.080); // femur, kg
 /// ```
 pub fn seed_spec(r0: f64, l1: f64, l2: f64, l3: f64) -> LegSpec {
-    let row = |name: &str, joint, d, alpha, r| DhFrame {
+    use seed_inertia::*;
+    let row = |name: &str, joint, d, alpha, r, inertial| DhFrame {
         name: name.to_string(),
         joint,
         d,
@@ -253,15 +347,20 @@ pub fn seed_spec(r0: f64, l1: f64, l2: f64, l3: f64) -> LegSpec {
         r,
         theta: 0.0,
         limits: None,
+        inertial,
+        friction: JointFriction::default(),
+        armature: 0.0,
     };
     LegSpec {
         name: "seed-leg".to_string(),
         frames: vec![
-            row("coxa", JointKind::Revolute, 0.0, 0.0, r0),
-            row("femur", JointKind::Revolute, l1, FRAC_PI_2, 0.0),
-            row("tibia", JointKind::Revolute, l2, 0.0, 0.0),
-            row("foot", JointKind::Fixed, l3, 0.0, 0.0),
+            // link i is frame i: the coxa box runs along x1 to the femur joint (L1 = d_2), …
+            row("coxa", JointKind::Revolute, 0.0, 0.0, r0, link_box(COXA_KG, l1, COXA_YZ)),
+            row("femur", JointKind::Revolute, l1, FRAC_PI_2, 0.0, link_box(FEMUR_KG, l2, FEMUR_YZ)),
+            row("tibia", JointKind::Revolute, l2, 0.0, 0.0, link_box(TIBIA_KG, l3, TIBIA_YZ)),
+            row("foot", JointKind::Fixed, l3, 0.0, 0.0, None),
         ],
+        gravity: STANDARD_GRAVITY,
     }
 }
 

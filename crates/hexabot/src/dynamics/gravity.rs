@@ -1,0 +1,21 @@
+//! Gravity torques g(q) = ∂V/∂q: RNEA with q̇ = 0 and q̈ = 0.
+
+use super::multibody::{JointVector, Multibody};
+use super::rnea::rnea_with;
+
+/// Joint torques (N·m or N) that hold the chain still at `q` against the model's gravity.
+///
+/// ```
+/// use hexabot::dynamics::{gravity_torques, Multibody};
+/// use nalgebra::Vector3;
+/// let mb = Multibody::<3>::new(&hexabot::LegModel::seed_default()).unwrap();
+/// let g = gravity_torques(&mb, &Vector3::zeros());
+/// // ankle: tibia 40 g with its centre 70 mm out, g = 9.81 m/s²
+/// assert!((g[2] - 0.040 * 9.81 * 0.070).abs() < 1e-12);
+/// ```
+#[inline]
+pub fn gravity_torques<const N: usize>(mb: &Multibody<N>, q: &JointVector<N>) -> JointVector<N> {
+    let x = mb.joint_transforms(q);
+    let zero = JointVector::<N>::zeros();
+    rnea_with(mb, &x, &zero, &zero, &mb.gravity())
+}

@@ -1,0 +1,134 @@
+//! Rigid-body dynamics of a leg: inverse dynamics ([`rnea`]), the mass matrix ([`crba`]),
+//! forward dynamics ([`aba`]), gravity and Coriolis torques, energies; actuators and the
+//! multibody simulation that tracks a kinematic reference.
+//!
+//! Spatial algebra and its notation are in [`spatial`] and `docs/conventions.md`
+//! ("Dynamics"). The algorithms work on a [`Multibody<N>`], built once from a
+//! [`LegModel`]; everything per call is fixed-size and on the stack. For a chain whose
+//! joint count is known only at run time (a leg file), [`terms`], [`inverse_dynamics`]
+//! and [`forward_dynamics`] take slices and dispatch on the count (1..=[`MAX_DOF`]).
+//!
+//! Equation of motion (SI: N·m, kg·m², rad/s²):
+//! `M(q) q̈ + C(q, q̇) q̇ + g(q) = τ + τ_friction(q̇)`.
+
+pub mod aba;
+pub mod actuator;
+pub mod coriolis;
+pub mod crba;
+pub mod energy;
+pub mod gravity;
+pub mod multibody;
+pub mod rnea;
+pub mod servo_sim;
+pub mod spatial;
+
+pub use aba::aba;
+pub use actuator::{Actuator, ActuatorOutput, JointTarget};
+pub use coriolis::coriolis_torques;
+pub use crba::crba;
+pub use energy::{kinetic_energy, potential_energy};
+pub use gravity::gravity_torques;
+pub use multibody::{JointAxis, JointVector, Multibody, MAX_DOF};
+pub use rnea::rnea;
+pub use servo_sim::{simulate, Integrator, SimSample, SimSettings, SimSummary};
+
+use crate::error::ModelError;
+use crate::model::LegModel;
+use nalgebra::{DMatrix, DVector, SVector};
+
+/// The dynamic terms at one state, for a chain of any supported size (SI units).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Terms {
+    /// M(q): kg·m² (revolute pairs), kg·m, kg.
+    pub mass_matrix: DMatrix<f64>,
+    /// g(q): N·m or N.
+    pub gravity: DVector<f64>,
+    /// C(q, q̇) q̇: N·m or N.
+    pub coriolis: DVector<f64>,
+    /// τ_friction(q̇): N·m or N (acting on the joints, against q̇).
+    pub friction: DVector<f64>,
+    /// Kinetic energy, J.
+    pub kinetic_energy: f64,
+    /// Potential energy, J.
+    pub potential_energy: f64,
+}
+
+macro_rules! with_dof {
+    ($n:expr, $f:ident ( $($arg:expr),* )) => {
+        match $n {
+            1 => $f::<1>($($arg),*),
+            2 => $f::<2>($($arg),*),
+            3 => $f::<3>($($arg),*),
+            4 => $f::<4>($($arg),*),
+            5 => $f::<5>($($arg),*),
+            6 => $f::<6>($($arg),*),
+            dof => Err(ModelError::TooManyJoints { dof, max: MAX_DOF }),
+        }
+    };
+}
+
+fn checked<const N: usize>(model: &LegModel, v: &[f64]) -> Result<SVector<f64, N>, ModelError> {
+    model.check_joints(v, false)?;
+    Ok(SVector::<f64, N>::from_column_slice(v))
+}
+
+fn terms_n<const N: usize>(model: &LegModel, q: &[f64], qd: &[f64]) -> Result<Terms, ModelError> {
+    let mb = Multibody::<N>::new(model)?;
+    let (q, qd) = (checked::<N>(model, q)?, checked::<N>(model, qd)?);
+    let m = crba(&mb, &q);
+    Ok(Terms {
+        mass_matrix: DMatrix::from_fn(N, N, |i, j| m[(i, j)]),
+        gravity: DVector::from_column_slice(gravity_torques(&mb, &q).as_slice()),
+        coriolis: DVector::from_column_slice(coriolis_torques(&mb, &q, &qd).as_slice()),
+        friction: DVector::from_column_slice(mb.friction_torques(&qd).as_slice()),
+        kinetic_energy: kinetic_energy(&mb, &q, &qd),
+        potential_energy: potential_energy(&mb, &q),
+    })
+}
+
+fn inverse_n<const N: usize>(model: &LegModel, q: &[f64], qd: &[f64], qdd: &[f64]) -> Result<DVector<f64>, ModelError> {
+    let mb = Multibody::<N>::new(model)?;
+    let tau = rnea(&mb, &checked::<N>(model, q)?, &checked::<N>(model, qd)?, &checked::<N>(model, qdd)?);
+    Ok(DVector::from_column_slice(tau.as_slice()))
+}
+
+fn forward_n<const N: usize>(model: &LegModel, q: &[f64], qd: &[f64], tau: &[f64]) -> Result<DVector<f64>, ModelError> {
+    let mb = Multibody::<N>::new(model)?;
+    let qdd = aba(&mb, &checked::<N>(model, q)?, &checked::<N>(model, qd)?, &checked::<N>(model, tau)?);
+    Ok(DVector::from_column_slice(qdd.as_slice()))
+}
+
+/// Mass matrix, gravity, Coriolis and friction torques and energies at (`q`, `qd`) for a
+/// leg with any joint count up to [`MAX_DOF`]. Errors: wrong counts, non-finite values,
+/// a joint moving no inertia, too many joints.
+///
+/// ```
+/// let leg = hexabot::LegModel::seed_default();
+/// let t = hexabot::dynamics::terms(&leg, &[0.0, 0.3, -1.2], &[0.0; 3]).unwrap();
+/// assert_eq!(t.mass_matrix.shape(), (3, 3));
+/// ```
+pub fn terms(model: &LegModel, q: &[f64], qd: &[f64]) -> Result<Terms, ModelError> {
+    with_dof!(model.dof(), terms_n(model, q, qd))
+}
+
+/// Inverse dynamics ([`rnea`]) for slices: τ (N·m or N) for `qdd` at `q`, `qd`.
+///
+/// ```
+/// let leg = hexabot::LegModel::seed_default();
+/// let tau = hexabot::dynamics::inverse_dynamics(&leg, &[0.0; 3], &[0.0; 3], &[0.0; 3]).unwrap();
+/// assert!(tau[1] > 0.0); // the knee holds the stretched leg up
+/// ```
+pub fn inverse_dynamics(model: &LegModel, q: &[f64], qd: &[f64], qdd: &[f64]) -> Result<DVector<f64>, ModelError> {
+    with_dof!(model.dof(), inverse_n(model, q, qd, qdd))
+}
+
+/// Forward dynamics ([`aba`]) for slices: q̈ (rad/s² or m/s²) under `tau` at `q`, `qd`.
+///
+/// ```
+/// let leg = hexabot::LegModel::seed_default();
+/// let qdd = hexabot::dynamics::forward_dynamics(&leg, &[0.0; 3], &[0.0; 3], &[0.0; 3]).unwrap();
+/// assert!(qdd[1] < 0.0); // unpowered, the stretched leg falls
+/// ```
+pub fn forward_dynamics(model: &LegModel, q: &[f64], qd: &[f64], tau: &[f64]) -> Result<DVector<f64>, ModelError> {
+    with_dof!(model.dof(), forward_n(model, q, qd, tau))
+}
