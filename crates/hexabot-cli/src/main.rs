@@ -33,6 +33,10 @@ enum Command {
     Fk(cmd::fk::FkArgs),
     /// Jacobians, det J, singular values, manipulability and singularity for joint values.
     Jacobian(cmd::jacobian::JacobianArgs),
+    /// Rigid-body dynamics at one state: inverse (--qdd) or forward (--tau), with M, g, C·q̇ (SI).
+    Dynamics(cmd::dynamics::DynamicsArgs),
+    /// Export the leg as URDF or MuJoCo MJCF (kinematics, inertias, position servos).
+    Export(cmd::export::ExportArgs),
 }
 
 impl Command {
@@ -41,6 +45,8 @@ impl Command {
             Command::Leg(c) => c.json(),
             Command::Fk(a) => a.json,
             Command::Jacobian(a) => a.json,
+            Command::Dynamics(a) => a.json,
+            Command::Export(_) => false,
         }
     }
 }
@@ -50,6 +56,8 @@ fn run(command: &Command) -> anyhow::Result<()> {
         Command::Leg(c) => cmd::leg::run(c),
         Command::Fk(a) => cmd::fk::run(a),
         Command::Jacobian(a) => cmd::jacobian::run(a),
+        Command::Dynamics(a) => cmd::dynamics::run(a),
+        Command::Export(a) => cmd::export::run(a),
     }
 }
 

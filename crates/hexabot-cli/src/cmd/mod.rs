@@ -1,5 +1,7 @@
 //! One module per subcommand; shared option groups here.
 
+pub mod dynamics;
+pub mod export;
 pub mod fk;
 pub mod jacobian;
 pub mod leg;

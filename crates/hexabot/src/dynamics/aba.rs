@@ -58,9 +58,12 @@ pub(crate) fn aba_with<const N: usize>(
     let mut v_parent = Motion::zero();
     for i in 0..N {
         let b = &bodies[i];
-        let vj = b.axis.motion(qd[i]);
-        let v = x[i].motion_to_child(&v_parent) + vj;
-        c[i] = v.cross_motion(&vj);
+        let v = if i == 0 {
+            b.axis.motion(qd[0]) // the base is at rest; c_1 = 0
+        } else {
+            x[i].motion_to_child(&v_parent) + b.axis.motion(qd[i])
+        };
+        c[i] = b.axis.cross_with(&v, qd[i]);
         ia[i] = b.inertia.to_articulated();
         pa[i] = v.cross_force(&b.inertia.apply(&v));
         v_parent = v;
@@ -71,7 +74,7 @@ pub(crate) fn aba_with<const N: usize>(
     let mut u = [0.0; N];
     for i in (0..N).rev() {
         let b = &bodies[i];
-        let ucol = ia[i].apply(&b.axis.motion(1.0));
+        let ucol = ia[i].apply_axis(b.axis);
         let d = b.axis.project(&ucol) + b.armature;
         let id = 1.0 / d;
         let ui = tau[i] - b.axis.project(&pa[i]);
@@ -93,7 +96,14 @@ pub(crate) fn aba_with<const N: usize>(
         linear: -gravity,
     };
     for i in 0..N {
-        let a = x[i].motion_to_child(&a_parent) + c[i];
+        let a = if i == 0 {
+            Motion {
+                angular: Vector3::zeros(),
+                linear: x[0].rotation.tr_mul(&a_parent.linear),
+            } + c[0]
+        } else {
+            x[i].motion_to_child(&a_parent) + c[i]
+        };
         let acc = (u[i] - a.dot(&u_col[i])) * inv_d[i];
         qdd[i] = acc;
         a_parent = a + bodies[i].axis.motion(acc);

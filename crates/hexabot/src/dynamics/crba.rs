@@ -42,7 +42,7 @@ pub(crate) fn crba_with<const N: usize>(mb: &Multibody<N>, x: &[Transform; N]) -
     }
     let mut m = SMatrix::<f64, N, N>::zeros();
     for i in 0..N {
-        let mut f = composite[i].apply(&bodies[i].axis.motion(1.0));
+        let mut f = composite[i].apply_axis(bodies[i].axis);
         m[(i, i)] = bodies[i].axis.project(&f) + bodies[i].armature;
         let mut j = i;
         while j > 0 {

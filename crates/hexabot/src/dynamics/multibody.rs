@@ -52,6 +52,25 @@ impl JointAxis {
         m
     }
 
+    /// `m ×m (S x)`: the motion cross product with the joint's own motion, using S's zeros.
+    #[inline(always)]
+    pub fn cross_with(self, m: &Motion, x: f64) -> Motion {
+        let w = &m.angular;
+        let v = &m.linear;
+        match self {
+            // (ω × x e_z, v × x e_z)
+            JointAxis::Revolute => Motion {
+                angular: Vector3::new(w.y * x, -w.x * x, 0.0),
+                linear: Vector3::new(v.y * x, -v.x * x, 0.0),
+            },
+            // (0, ω × x e_z)
+            JointAxis::Prismatic => Motion {
+                angular: Vector3::zeros(),
+                linear: Vector3::new(w.y * x, -w.x * x, 0.0),
+            },
+        }
+    }
+
     /// `Sᵀ f`: the part of a spatial force the joint transmits (N·m or N).
     #[inline(always)]
     pub fn project(self, f: &Force) -> f64 {

@@ -59,9 +59,18 @@ pub(crate) fn rnea_with<const N: usize>(
     // forward: velocities, accelerations and the net force on each body
     for i in 0..N {
         let b = &bodies[i];
-        let vj = b.axis.motion(qd[i]);
-        let v = x[i].motion_to_child(&v_parent) + vj;
-        let a = x[i].motion_to_child(&a_parent) + b.axis.motion(qdd[i]) + v.cross_motion(&vj);
+        let (v, a) = if i == 0 {
+            // the base is at rest: v_1 = S q̇_1, and v_1 ×m S q̇_1 = 0
+            let a0 = Motion {
+                angular: Vector3::zeros(),
+                linear: x[0].rotation.tr_mul(&a_parent.linear),
+            };
+            (b.axis.motion(qd[0]), a0 + b.axis.motion(qdd[0]))
+        } else {
+            let v = x[i].motion_to_child(&v_parent) + b.axis.motion(qd[i]);
+            let a = x[i].motion_to_child(&a_parent) + b.axis.motion(qdd[i]) + b.axis.cross_with(&v, qd[i]);
+            (v, a)
+        };
         let iv = b.inertia.apply(&v);
         f[i] = b.inertia.apply(&a) + v.cross_force(&iv);
         v_parent = v;
@@ -73,7 +82,9 @@ pub(crate) fn rnea_with<const N: usize>(
     for i in (0..N).rev() {
         let fi = f[i] + carried;
         tau[i] = bodies[i].axis.project(&fi) + bodies[i].armature * qdd[i];
-        carried = x[i].force_to_parent(&fi);
+        if i > 0 {
+            carried = x[i].force_to_parent(&fi);
+        }
     }
     tau
 }

@@ -17,6 +17,7 @@
 //! I_o = I_c − m ĉ ĉ; applied to a motion it gives n = I_o ω + h × v, f = m v − h × ω.
 //! An articulated inertia is the general symmetric 6×6 [[A, B], [Bᵀ, C]].
 
+use super::multibody::JointAxis;
 use nalgebra::{Matrix3, Vector3};
 
 /// A spatial motion vector (ω in rad/s, v in m/s; or accelerations) in one body frame.
@@ -132,6 +133,25 @@ impl Default for Transform {
     }
 }
 
+/// R S Rᵀ for a symmetric S, computed as a symmetric result (6 of 9 entries).
+#[inline(always)]
+pub fn sandwich(r: &Matrix3<f64>, s: &Matrix3<f64>) -> Matrix3<f64> {
+    let t = r * s;
+    let e = |i: usize, j: usize| t[(i, 0)] * r[(j, 0)] + t[(i, 1)] * r[(j, 1)] + t[(i, 2)] * r[(j, 2)];
+    let (xx, xy, xz, yy, yz, zz) = (e(0, 0), e(0, 1), e(0, 2), e(1, 1), e(1, 2), e(2, 2));
+    Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz)
+}
+
+/// p̂ M without forming p̂: column by column p × m_j.
+#[inline(always)]
+pub fn hat_mul(p: &Vector3<f64>, m: &Matrix3<f64>) -> Matrix3<f64> {
+    Matrix3::from_columns(&[
+        p.cross(&m.column(0).into_owned()),
+        p.cross(&m.column(1).into_owned()),
+        p.cross(&m.column(2).into_owned()),
+    ])
+}
+
 /// The cross-product matrix p̂ (p̂ x = p × x).
 #[inline(always)]
 pub fn hat(p: &Vector3<f64>) -> Matrix3<f64> {
@@ -157,10 +177,9 @@ impl Transform {
     /// A motion vector in the parent frame → the child frame.
     #[inline(always)]
     pub fn motion_to_child(&self, m: &Motion) -> Motion {
-        let rt = self.rotation.transpose();
         Motion {
-            angular: rt * m.angular,
-            linear: rt * (m.linear + m.angular.cross(&self.translation)),
+            angular: self.rotation.tr_mul(&m.angular),
+            linear: self.rotation.tr_mul(&(m.linear + m.angular.cross(&self.translation))),
         }
     }
 
@@ -179,10 +198,13 @@ impl Transform {
     #[inline(always)]
     pub fn inertia_to_parent(&self, i: &RigidInertia) -> RigidInertia {
         let r = &self.rotation;
+        let p = &self.translation;
         let h1 = r * i.h;
-        let ph = hat(&self.translation);
-        let hh = hat(&h1);
-        let rot = r * i.rot * r.transpose() - (hh * ph + ph * hh) - ph * ph * i.mass;
+        // â b̂ = b aᵀ − (a·b) 1, so ĥp̂ + p̂ĥ = p hᵀ + h pᵀ − 2 (h·p) 1 and p̂p̂ = p pᵀ − |p|² 1
+        let hp = p * h1.transpose();
+        let diag = 2.0 * h1.dot(p) + i.mass * p.norm_squared();
+        let rot = sandwich(r, &i.rot) - hp - hp.transpose() - p * p.transpose() * i.mass
+            + Matrix3::from_diagonal_element(diag);
         RigidInertia {
             mass: i.mass,
             h: h1 + self.translation * i.mass,
@@ -196,14 +218,15 @@ impl Transform {
     #[inline(always)]
     pub fn articulated_to_parent(&self, i: &ArticulatedInertia) -> ArticulatedInertia {
         let r = &self.rotation;
-        let rt = r.transpose();
-        let a = r * i.a * rt;
-        let b = r * i.b * rt;
-        let c = r * i.c * rt;
-        let ph = hat(&self.translation);
-        let pc = ph * c;
+        let a = sandwich(r, &i.a);
+        let b = r * i.b * r.transpose();
+        let c = sandwich(r, &i.c);
+        let p = &self.translation;
+        let pc = hat_mul(p, &c); // p̂ C
+        let k = hat_mul(p, &b.transpose()); // p̂ Bᵀ; − B p̂ = (p̂ Bᵀ)ᵀ
+        let pcp = -hat_mul(p, &pc.transpose()); // p̂ C p̂ = −p̂ (p̂ C)ᵀ for symmetric C
         ArticulatedInertia {
-            a: a + ph * b.transpose() - b * ph - pc * ph,
+            a: a + k + k.transpose() - pcp,
             b: b + pc,
             c,
         }
@@ -252,6 +275,24 @@ impl RigidInertia {
         }
     }
 
+    /// `I · S` for the joint axis z: revolute (e_z, 0) → (I_o e_z, −h × e_z); prismatic
+    /// (0, e_z) → (h × e_z, m e_z).
+    #[inline(always)]
+    pub fn apply_axis(&self, axis: JointAxis) -> Force {
+        let h = &self.h;
+        if axis == JointAxis::Prismatic {
+            Force {
+                angular: Vector3::new(h.y, -h.x, 0.0),
+                linear: Vector3::new(0.0, 0.0, self.mass),
+            }
+        } else {
+            Force {
+                angular: self.rot.column(2).into_owned(),
+                linear: Vector3::new(-h.y, h.x, 0.0),
+            }
+        }
+    }
+
     /// The same inertia as a general articulated inertia [[I_o, ĥ], [ĥᵀ, m 1]].
     #[inline(always)]
     pub fn to_articulated(&self) -> ArticulatedInertia {
@@ -295,6 +336,23 @@ impl ArticulatedInertia {
         Force {
             angular: self.a * v.angular + self.b * v.linear,
             linear: self.b.tr_mul(&v.angular) + self.c * v.linear,
+        }
+    }
+
+    /// `I · S` for the joint axis z: revolute (e_z, 0) → (A e_z, Bᵀ e_z); prismatic
+    /// (0, e_z) → (B e_z, C e_z).
+    #[inline(always)]
+    pub fn apply_axis(&self, axis: JointAxis) -> Force {
+        if axis == JointAxis::Prismatic {
+            Force {
+                angular: self.b.column(2).into_owned(),
+                linear: self.c.column(2).into_owned(),
+            }
+        } else {
+            Force {
+                angular: self.a.column(2).into_owned(),
+                linear: self.b.row(2).transpose(),
+            }
         }
     }
 

@@ -1,0 +1,154 @@
+//! `hexabot dynamics`: inverse (`--qdd`) or forward (`--tau`) dynamics at one state, with
+//! the mass matrix, gravity and Coriolis torques, in SI units.
+
+use super::LegArg;
+use crate::leg_file::LoadedLeg;
+use crate::{joints, leg_file};
+use anyhow::Result;
+use clap::{ArgGroup, Args};
+use hexabot::JointKind;
+use serde_json::json;
+
+/// Inverse or forward dynamics of the leg at one state (SI: N·m, kg·m², rad/s²).
+#[derive(Debug, Args)]
+#[command(group(ArgGroup::new("mode").required(true).args(["qdd", "tau"])))]
+pub struct DynamicsArgs {
+    #[command(flatten)]
+    leg: LegArg,
+    /// Joint positions: rad (deg with --deg) for revolute joints, the leg file's length unit
+    /// for prismatic ones.
+    #[arg(long, value_name = "Q1,Q2,...", allow_hyphen_values = true)]
+    q: String,
+    /// Joint speeds: rad/s (deg/s with --deg), or the length unit per second.
+    #[arg(long, value_name = "QD1,QD2,...", allow_hyphen_values = true)]
+    qd: String,
+    /// Joint accelerations for inverse dynamics: rad/s² (deg/s² with --deg), or length unit/s².
+    #[arg(long, value_name = "QDD1,...", allow_hyphen_values = true)]
+    qdd: Option<String>,
+    /// Joint torques for forward dynamics: N·m (N for prismatic joints); never scaled by --deg.
+    #[arg(long, value_name = "TAU1,...", allow_hyphen_values = true)]
+    tau: Option<String>,
+    /// --q, --qd and --qdd of revolute joints are in degrees (JSON output stays in SI).
+    #[arg(long)]
+    deg: bool,
+    /// Print JSON: {"tau", "qdd", "mass_matrix", "gravity", "coriolis", ...} in SI.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// A rate or torque list → SI, checking the count (limits apply to positions only).
+fn rates_to_si(leg: &LoadedLeg, text: &str, flag: &str, scale_deg: bool, lengths: bool) -> Result<Vec<f64>> {
+    let values = joints::parse_list(text, flag)?;
+    let model = &leg.model;
+    if values.len() != model.dof() {
+        crate::bad_input!(
+            "{flag}: expected {} joint values for leg '{}' ({}), got {}",
+            model.dof(),
+            model.name(),
+            leg.source,
+            values.len()
+        );
+    }
+    Ok(values
+        .iter()
+        .enumerate()
+        .map(|(j, &v)| match model.joint(j).joint {
+            JointKind::Prismatic if lengths => leg.length_unit.unit_to_si(v),
+            JointKind::Prismatic => v,
+            _ if scale_deg => v.to_radians(),
+            _ => v,
+        })
+        .collect())
+}
+
+fn dynamics_failure(leg: &LoadedLeg, e: hexabot::ModelError) -> anyhow::Error {
+    crate::failure::Failure::bad_input(format!(
+        "leg '{}' ({}): {e}",
+        leg.model.name(),
+        leg.source
+    ))
+    .into()
+}
+
+/// Run `hexabot dynamics`.
+pub fn run(args: &DynamicsArgs) -> Result<()> {
+    let leg = leg_file::load(args.leg.leg.as_deref())?;
+    let typed = joints::parse_list(&args.q, "--q")?;
+    let q = joints::typed_to_si(&leg, &typed, args.deg, "--q")?;
+    let qd = rates_to_si(&leg, &args.qd, "--qd", args.deg, true)?;
+    let model = &leg.model;
+    let terms = hexabot::dynamics::terms(model, &q, &qd).map_err(|e| dynamics_failure(&leg, e))?;
+    let (mode, tau, qdd) = match (&args.qdd, &args.tau) {
+        (Some(text), _) => {
+            let qdd = rates_to_si(&leg, text, "--qdd", args.deg, true)?;
+            let tau = hexabot::dynamics::inverse_dynamics(model, &q, &qd, &qdd).map_err(|e| dynamics_failure(&leg, e))?;
+            ("inverse", tau.as_slice().to_vec(), qdd)
+        }
+        (None, Some(text)) => {
+            let tau = rates_to_si(&leg, text, "--tau", false, false)?;
+            let qdd = hexabot::dynamics::forward_dynamics(model, &q, &qd, &tau).map_err(|e| dynamics_failure(&leg, e))?;
+            ("forward", tau, qdd.as_slice().to_vec())
+        }
+        (None, None) => crate::bad_input!("give --qdd (inverse dynamics) or --tau (forward dynamics)"),
+    };
+    let n = model.dof();
+    let rows: Vec<Vec<f64>> = (0..n).map(|i| (0..n).map(|j| terms.mass_matrix[(i, j)]).collect()).collect();
+    if args.json {
+        let out = json!({
+            "mode": mode,
+            "q": q,
+            "qd": qd,
+            "qdd": qdd,
+            "tau": tau,
+            "mass_matrix": rows,
+            "gravity": terms.gravity.as_slice(),
+            "coriolis": terms.coriolis.as_slice(),
+            "friction": terms.friction.as_slice(),
+            "kinetic_energy": terms.kinetic_energy,
+            "potential_energy": terms.potential_energy,
+            "joints": (0..n).map(|j| model.joint(j).name.clone()).collect::<Vec<_>>(),
+            "units": {
+                "q": "rad (m for prismatic joints)",
+                "qd": "rad/s (m/s)",
+                "qdd": "rad/s^2 (m/s^2)",
+                "tau": "N·m (N)",
+                "mass_matrix": "kg·m^2 (kg·m, kg with prismatic joints)",
+                "gravity": "N·m (N)",
+                "coriolis": "N·m (N)",
+                "friction": "N·m (N), acting on the joints",
+                "energy": "J",
+            },
+            "equation": "mass_matrix·qdd + coriolis + gravity = tau + friction",
+            "length_unit": "m",
+        });
+        println!("{}", serde_json::to_string_pretty(&out)?);
+        return Ok(());
+    }
+    println!("leg '{}' ({}), {} dynamics, SI units", model.name(), leg.source, mode);
+    println!("  M q̈ + C q̇ + g = τ + τ_friction");
+    println!(
+        "  {:<12} {:>12} {:>12} {:>14} {:>12} {:>12}",
+        "joint", "tau [N·m]", "qdd [rad/s²]", "gravity [N·m]", "C·q̇ [N·m]", "fric [N·m]"
+    );
+    for j in 0..n {
+        println!(
+            "  {:<12} {:>12.6} {:>12.4} {:>14.6} {:>12.6} {:>12.6}",
+            model.joint(j).name,
+            tau[j],
+            qdd[j],
+            terms.gravity[j],
+            terms.coriolis[j],
+            terms.friction[j]
+        );
+    }
+    println!("mass matrix [kg·m²]:");
+    for row in &rows {
+        let cells: Vec<String> = row.iter().map(|v| format!("{v:>14.6e}")).collect();
+        println!("  [{}]", cells.join(" "));
+    }
+    println!(
+        "kinetic energy {:.6e} J, potential energy {:.6e} J",
+        terms.kinetic_energy, terms.potential_energy
+    );
+    Ok(())
+}
