@@ -32,3 +32,8 @@ pub use dh::{dh_transform, JointKind};
 pub use error::ModelError;
 pub use geometry::LegGeometry;
 pub use model::{DhFrame, JointLimits, LegModel, LegSpec};
+pub mod command;
+pub mod conditioning;
+pub mod integrate;
+pub mod resolved_rate;
+pub mod simulation;

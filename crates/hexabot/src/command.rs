@@ -1,0 +1,263 @@
+//! What the foot is told to do: a velocity profile per axis, or a Cartesian path with
+//! time scaling. Every command gives the commanded foot position x_d(t) and velocity
+//! ẋ_d(t) in frame 0 (m, m/s) from closed forms, so a controller can use either.
+//!
+//! * [`Command::Velocity`]: one [`VelocityProfile`] per axis (x, y, z). The seed drives
+//!   v_x = A sin(ωt), v_y = v_z = 0; the commanded position is the integral
+//!   x_d(t) = x_0 + (A/ω)(cos φ − cos(ωt + φ)) for a sine (x_0 + (A/ω)(1 − cos ωt) at φ = 0).
+//! * [`Command::Line`]: a straight line from the start to `to` in `duration`, with a
+//!   [`TimeScaling`] s(τ), τ = t/duration: x_d = x_0 + s(τ)(to − x_0); it holds `to` after.
+//! * [`Command::Ellipse`]: the elliptic step the seed mentions: centre c, radii (a, b)
+//!   along the plane's axes (e1, e2), period T:
+//!   x_d = c + a cos(2πt/T) e1 + b sin(2πt/T) e2, counter-clockwise from +e1 toward +e2.
+
+use nalgebra::Vector3;
+use std::f64::consts::TAU;
+
+/// Velocity along one axis as a function of time (m/s).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum VelocityProfile {
+    /// v = 0.
+    Zero,
+    /// v = `velocity` (m/s).
+    Constant {
+        /// m/s.
+        velocity: f64,
+    },
+    /// v = amplitude · sin(omega·t + phase).
+    Sine {
+        /// m/s.
+        amplitude: f64,
+        /// Angular frequency, rad/s.
+        omega: f64,
+        /// Phase at t = 0, rad.
+        phase: f64,
+    },
+}
+
+impl VelocityProfile {
+    /// Velocity at time `t` (s), m/s.
+    #[inline]
+    pub fn velocity(&self, t: f64) -> f64 {
+        match *self {
+            VelocityProfile::Zero => 0.0,
+            VelocityProfile::Constant { velocity } => velocity,
+            VelocityProfile::Sine {
+                amplitude,
+                omega,
+                phase,
+            } => amplitude * (omega * t + phase).sin(),
+        }
+    }
+
+    /// Displacement ∫_0^t v dτ, m (closed form).
+    ///
+    /// ```
+    /// use hexabot::command::VelocityProfile;
+    /// let v = VelocityProfile::Sine { amplitude: 0.07, omega: std::f64::consts::FRAC_PI_2, phase: 0.0 };
+    /// // (A/ω)(1 − cos ωt) at t = 2 s: 2A/ω.
+    /// assert!((v.displacement(2.0) - 2.0 * 0.07 / std::f64::consts::FRAC_PI_2).abs() < 1e-15);
+    /// ```
+    #[inline]
+    pub fn displacement(&self, t: f64) -> f64 {
+        match *self {
+            VelocityProfile::Zero => 0.0,
+            VelocityProfile::Constant { velocity } => velocity * t,
+            VelocityProfile::Sine {
+                amplitude,
+                omega,
+                phase,
+            } => {
+                if omega == 0.0 {
+                    amplitude * phase.sin() * t
+                } else {
+                    amplitude / omega * (phase.cos() - (omega * t + phase).cos())
+                }
+            }
+        }
+    }
+}
+
+/// Time scaling s(τ) of a path, τ ∈ [0, 1] → s ∈ [0, 1].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum TimeScaling {
+    /// s = τ: constant speed (velocity jumps at both ends).
+    #[default]
+    Linear,
+    /// s = 3τ² − 2τ³: zero velocity at both ends.
+    Cubic,
+    /// s = 10τ³ − 15τ⁴ + 6τ⁵: zero velocity and acceleration at both ends.
+    Quintic,
+}
+
+impl TimeScaling {
+    /// Stable identifier: `linear`, `cubic`, `quintic`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            TimeScaling::Linear => "linear",
+            TimeScaling::Cubic => "cubic",
+            TimeScaling::Quintic => "quintic",
+        }
+    }
+
+    /// (s(τ), ds/dτ) for τ clamped to [0, 1]; ds/dτ = 0 outside (0, 1).
+    #[inline]
+    pub fn eval(self, tau: f64) -> (f64, f64) {
+        if tau <= 0.0 {
+            return (0.0, 0.0);
+        }
+        if tau >= 1.0 {
+            return (1.0, 0.0);
+        }
+        let t2 = tau * tau;
+        match self {
+            TimeScaling::Linear => (tau, 1.0),
+            TimeScaling::Cubic => (3.0 * t2 - 2.0 * t2 * tau, 6.0 * tau - 6.0 * t2),
+            TimeScaling::Quintic => (
+                t2 * tau * (10.0 - 15.0 * tau + 6.0 * t2),
+                30.0 * t2 * (1.0 - 2.0 * tau + t2),
+            ),
+        }
+    }
+}
+
+/// A coordinate plane of frame 0, with its two in-plane unit axes (e1, e2).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Plane {
+    /// e1 = x, e2 = y.
+    Xy,
+    /// e1 = x, e2 = z (the vertical plane of a forward step).
+    Xz,
+    /// e1 = y, e2 = z.
+    Yz,
+}
+
+impl Plane {
+    /// Stable identifier: `xy`, `xz`, `yz`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Plane::Xy => "xy",
+            Plane::Xz => "xz",
+            Plane::Yz => "yz",
+        }
+    }
+
+    /// The in-plane unit axes (e1, e2) and the normal e1 × e2.
+    pub fn axes(self) -> (Vector3<f64>, Vector3<f64>, Vector3<f64>) {
+        let (e1, e2) = match self {
+            Plane::Xy => (Vector3::x(), Vector3::y()),
+            Plane::Xz => (Vector3::x(), Vector3::z()),
+            Plane::Yz => (Vector3::y(), Vector3::z()),
+        };
+        (e1, e2, e1.cross(&e2))
+    }
+}
+
+/// The commanded foot motion (frame 0, SI units).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Command {
+    /// A velocity profile per axis (x, y, z), from the start position.
+    Velocity([VelocityProfile; 3]),
+    /// A straight line from the start position to `to` (m) in `duration` (s).
+    Line {
+        /// End point in frame 0, m.
+        to: Vector3<f64>,
+        /// Time to get there, s (> 0).
+        duration: f64,
+        /// Time scaling along the line.
+        scaling: TimeScaling,
+    },
+    /// The elliptic step: c + a cos(2πt/T) e1 + b sin(2πt/T) e2.
+    Ellipse {
+        /// Centre in frame 0, m.
+        centre: Vector3<f64>,
+        /// Radii (a along e1, b along e2), m (> 0).
+        radii: [f64; 2],
+        /// The plane of the ellipse.
+        plane: Plane,
+        /// Period T, s (> 0).
+        period: f64,
+    },
+}
+
+/// Commanded foot position (m) and velocity (m/s) at one instant, frame 0.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Target {
+    /// x_d, m.
+    pub position: Vector3<f64>,
+    /// ẋ_d, m/s.
+    pub velocity: Vector3<f64>,
+}
+
+impl Command {
+    /// Commanded position and velocity at time `t` (s) for a foot that started at
+    /// `start` (m, frame 0).
+    ///
+    /// ```
+    /// use hexabot::command::{Command, TimeScaling};
+    /// use nalgebra::Vector3;
+    /// let line = Command::Line { to: Vector3::new(0.2, 0.0, 0.0), duration: 2.0, scaling: TimeScaling::Linear };
+    /// let target = line.target(&Vector3::zeros(), 1.0);
+    /// assert!((target.position.x - 0.1).abs() < 1e-15);
+    /// assert!((target.velocity.x - 0.1).abs() < 1e-15); // m/s
+    /// ```
+    #[inline]
+    pub fn target(&self, start: &Vector3<f64>, t: f64) -> Target {
+        match self {
+            Command::Velocity(p) => Target {
+                position: start + Vector3::new(p[0].displacement(t), p[1].displacement(t), p[2].displacement(t)),
+                velocity: Vector3::new(p[0].velocity(t), p[1].velocity(t), p[2].velocity(t)),
+            },
+            Command::Line { to, duration, scaling } => {
+                let (s, ds) = scaling.eval(t / duration);
+                let delta = to - start;
+                Target {
+                    position: start + delta * s,
+                    velocity: delta * (ds / duration),
+                }
+            }
+            Command::Ellipse {
+                centre,
+                radii,
+                plane,
+                period,
+            } => {
+                let (e1, e2, _) = plane.axes();
+                let w = TAU / period;
+                let (s, c) = (w * t).sin_cos();
+                Target {
+                    position: centre + e1 * (radii[0] * c) + e2 * (radii[1] * s),
+                    velocity: (e2 * (radii[1] * c) - e1 * (radii[0] * s)) * w,
+                }
+            }
+        }
+    }
+
+    /// The part of a position error `error = x − x_d` (m) that lies off the command's
+    /// axis, m: for a velocity command, the error along the axes whose profile is
+    /// [`VelocityProfile::Zero`]; for a line, the error perpendicular to it; for an
+    /// ellipse, the error normal to its plane.
+    pub fn off_axis(&self, start: &Vector3<f64>, error: &Vector3<f64>) -> f64 {
+        match self {
+            Command::Velocity(p) => (0..3)
+                .filter(|&i| p[i] == VelocityProfile::Zero)
+                .map(|i| error[i] * error[i])
+                .sum::<f64>()
+                .sqrt(),
+            Command::Line { to, .. } => match (to - start).try_normalize(1e-12) {
+                Some(u) => (error - u * u.dot(error)).norm(),
+                None => error.norm(),
+            },
+            Command::Ellipse { plane, .. } => plane.axes().2.dot(error).abs(),
+        }
+    }
+
+    /// Stable identifier of the kind: `velocity`, `line`, `ellipse`.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Command::Velocity(_) => "velocity",
+            Command::Line { .. } => "line",
+            Command::Ellipse { .. } => "ellipse",
+        }
+    }
+}

@@ -1,0 +1,746 @@
+//! The resolved-rate simulation of one leg: a scenario in, samples and a summary out.
+//!
+//! [`simulate`] validates a [`Scenario`], then steps t_k = k·dt, k = 0..=N (N =
+//! round(duration/dt)). At each t_k it evaluates the kinematics once (foot, J, det J,
+//! σ_min), asks [`joint_rates`] for q̇_k, records the sample, and advances q with the
+//! scenario's [`Integrator`] (Euler reuses q̇_k; RK4 evaluates three more stages). The
+//! `stop` policy halts the leg (q̇ = 0) from the first near-singular sample on.
+//!
+//! The [`Summary`] is accumulated over every step (not only the recorded ones): the
+//! smallest |det J| and σ_min and when, every near-singular [`Episode`] (start, end, the
+//! loci approached, how the joint rates grew), each sign change of det J (the leg went
+//! through a singular locus), the largest joint rate, the largest deviation from the
+//! commanded path and off the commanded axis, when the foot first departed from the
+//! command, the final position error, and what the policy did. Nothing in it is NaN.
+//!
+//! The inner loop does not allocate (samples go to a vector reserved up front, or to a
+//! caller's closure with [`simulate_with`]).
+//!
+//! [`Mode`] names the physics: the kinematic (resolved-rate) mode is the one here; a
+//! dynamic mode (servo-driven multibody) can be added as another variant.
+
+use crate::command::{Command, Target};
+use crate::integrate::{step_from, Integrator};
+use crate::resolved_rate::{joint_rates, RateControl, Rates, SingularityPolicy, Solve};
+use crate::singularity::{loci_distances, Locus, Tolerance};
+use crate::LegGeometry;
+use nalgebra::Vector3;
+use std::f64::consts::FRAC_PI_2;
+use thiserror::Error;
+
+/// Largest number of steps a scenario may ask for (10⁸: 100 000 s at 1 ms).
+pub const MAX_STEPS: u64 = 100_000_000;
+
+/// Which physics the simulation runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum Mode {
+    /// Kinematic resolved-rate control: the joints follow q̇ exactly.
+    #[default]
+    Kinematic,
+}
+
+impl Mode {
+    /// Stable identifier: `kinematic`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Mode::Kinematic => "kinematic",
+        }
+    }
+}
+
+/// A simulation to run, SI units.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Scenario {
+    /// Physics.
+    pub mode: Mode,
+    /// Start configuration, rad.
+    pub q0: Vector3<f64>,
+    /// Duration, s (≥ 0).
+    pub duration: f64,
+    /// Time step, s (> 0).
+    pub dt: f64,
+    /// Integrator.
+    pub integrator: Integrator,
+    /// What the foot is told to do.
+    pub command: Command,
+    /// Controller, singularity policy, threshold, joint-rate limit.
+    pub control: RateControl,
+    /// Record every `decimation`-th step (≥ 1); the summary uses every step.
+    pub decimation: usize,
+    /// The foot has departed from the command once |x − x_d| exceeds this, m (> 0).
+    pub departure_tolerance: f64,
+    /// What counts as near each named locus, for the episodes' `loci`.
+    pub loci_tolerance: Tolerance,
+}
+
+/// Why a scenario cannot run: the field and the value, SI units.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum ScenarioError {
+    /// A number is NaN or infinite.
+    #[error("{field} = {value} is not a finite number")]
+    NonFinite {
+        /// Field name.
+        field: &'static str,
+        /// Value found.
+        value: f64,
+    },
+    /// A number is outside its allowed range.
+    #[error("{field} = {value} {unit} must be {requirement}")]
+    OutOfRange {
+        /// Field name.
+        field: &'static str,
+        /// Value found.
+        value: f64,
+        /// Its SI unit.
+        unit: &'static str,
+        /// What it must be, e.g. `> 0`.
+        requirement: &'static str,
+    },
+    /// Too many steps.
+    #[error("duration / dt = {steps} steps is more than {max}")]
+    TooManySteps {
+        /// Steps asked for.
+        steps: f64,
+        /// The limit, [`MAX_STEPS`].
+        max: u64,
+    },
+}
+
+/// One recorded instant, SI units (frame 0).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sample {
+    /// t, s.
+    pub t: f64,
+    /// Joint angles, rad.
+    pub q: Vector3<f64>,
+    /// Joint rates applied at t, rad/s.
+    pub qd: Vector3<f64>,
+    /// Foot position, m.
+    pub foot: Vector3<f64>,
+    /// Foot velocity J q̇, m/s.
+    pub foot_velocity: Vector3<f64>,
+    /// Commanded position and velocity.
+    pub target: Target,
+    /// det J, m³.
+    pub det: f64,
+    /// σ_min(J), m/rad.
+    pub sigma_min: f64,
+    /// Yoshikawa manipulability sqrt(det(J Jᵀ)) = |det J| for a square J, m³.
+    pub manipulability: f64,
+    /// Below the singularity threshold.
+    pub near: bool,
+    /// How J⁻¹v was solved.
+    pub solve: Solve,
+    /// The policy changed q̇ (scaled, damped or stopped).
+    pub policy_active: bool,
+    /// Task-velocity scale of the `scale` policy (1 when not scaling).
+    pub scale: f64,
+    /// Damping λ used, m/rad.
+    pub damping: f64,
+    /// The leg is halted by the `stop` policy.
+    pub stopped: bool,
+    /// The joint-rate limit scaled q̇ down.
+    pub rate_limited: bool,
+}
+
+/// A value and when it happened.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AtTime {
+    /// The value (unit given where used).
+    pub value: f64,
+    /// t, s.
+    pub t: f64,
+}
+
+/// Where the foot was, and was told to be, at one instant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Moment {
+    /// t, s.
+    pub t: f64,
+    /// Joint angles, rad.
+    pub q: Vector3<f64>,
+    /// Foot position, m.
+    pub foot: Vector3<f64>,
+    /// Commanded position, m.
+    pub commanded: Vector3<f64>,
+    /// det J, m³.
+    pub det: f64,
+}
+
+/// A stretch of time spent below the singularity threshold.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Episode {
+    /// When it began (first near sample).
+    pub start: Moment,
+    /// When it ended (first sample back above the threshold), or the last sample if the
+    /// run ended inside it.
+    pub end: Moment,
+    /// The run ended inside the episode.
+    pub open: bool,
+    /// Smallest |det J| in the episode, m³, and when.
+    pub min_abs_det: AtTime,
+    /// The loci approached: near (per the scenario's tolerance) at some step, or the
+    /// closest at the smallest |det J|.
+    pub loci: Vec<Locus>,
+    /// The closest locus at the smallest |det J| (normalised distances: knee angle /
+    /// (π/2), |rho| / max reach).
+    pub closest_locus: Locus,
+    /// max_i |q̇_i| when the episode began, rad/s.
+    pub joint_rate_at_start: f64,
+    /// Largest max_i |q̇_i| in the episode, rad/s, and when.
+    pub max_joint_rate: AtTime,
+    /// Sign changes of det J inside the episode (the leg went through a locus).
+    pub det_sign_changes: usize,
+    /// Steps in the episode.
+    pub steps: u64,
+}
+
+/// What the singularity policy (and the solver) did.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct PolicyReport {
+    /// Steps where the policy changed q̇.
+    pub active_steps: u64,
+    /// First time it did, with where the foot was.
+    pub first_active: Option<Moment>,
+    /// Smallest task-velocity scale (`scale`), 1 if never scaled.
+    pub min_scale: f64,
+    /// Largest damping λ used, m/rad.
+    pub max_damping: f64,
+    /// When the `stop` policy halted the leg.
+    pub stopped: Option<Moment>,
+    /// Steps where J was numerically singular and J⁺ was used.
+    pub pseudo_inverse_steps: u64,
+    /// First such time, s.
+    pub first_pseudo_inverse: Option<f64>,
+    /// Steps where the joint-rate limit acted.
+    pub rate_limited_steps: u64,
+}
+
+/// The run's summary, SI units. Every number is finite.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Summary {
+    /// Steps taken (N + 1 samples evaluated).
+    pub steps: u64,
+    /// Samples recorded.
+    pub recorded: usize,
+    /// Smallest |det J|, m³, and when.
+    pub min_abs_det: AtTime,
+    /// Smallest σ_min, m/rad, and when.
+    pub min_sigma_min: AtTime,
+    /// Near-singular episodes in time order.
+    pub episodes: Vec<Episode>,
+    /// Times at which det J changed sign (between two steps; the later time), s.
+    pub det_sign_changes: Vec<f64>,
+    /// Largest |q̇_i| over the run, rad/s, when, and which joint (1-based).
+    pub max_joint_rate: AtTime,
+    /// Joint of `max_joint_rate`, 1-based.
+    pub max_joint_rate_joint: usize,
+    /// Largest |x − x_d|, m, and when.
+    pub max_path_deviation: AtTime,
+    /// Largest deviation off the commanded axis ([`Command::off_axis`]), m, and when.
+    pub max_off_axis: AtTime,
+    /// First time |x − x_d| exceeded the departure tolerance.
+    pub departed: Option<Moment>,
+    /// |x − x_d| at the end, m.
+    pub final_position_error: f64,
+    /// The state at the end.
+    pub last: Moment,
+    /// What the policy did.
+    pub policy: PolicyReport,
+}
+
+/// Samples and summary of a run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Run {
+    /// Recorded samples, every `decimation`-th step (and the last).
+    pub samples: Vec<Sample>,
+    /// Summary over every step.
+    pub summary: Summary,
+}
+
+impl Scenario {
+    /// Number of steps N = round(duration / dt).
+    pub fn steps(&self) -> u64 {
+        (self.duration / self.dt).round() as u64
+    }
+
+    /// Check every number once; [`simulate`] calls it.
+    pub fn validate(&self) -> Result<(), ScenarioError> {
+        use crate::command::{Command as C, VelocityProfile as V};
+        use crate::resolved_rate::Controller as K;
+        let finite = |field: &'static str, value: f64| {
+            if value.is_finite() {
+                Ok(())
+            } else {
+                Err(ScenarioError::NonFinite { field, value })
+            }
+        };
+        let range = |field, value: f64, unit, requirement, ok: bool| {
+            finite(field, value)?;
+            if ok {
+                Ok(())
+            } else {
+                Err(ScenarioError::OutOfRange {
+                    field,
+                    value,
+                    unit,
+                    requirement,
+                })
+            }
+        };
+        for (field, v) in [
+            ("start.q[1]", self.q0.x),
+            ("start.q[2]", self.q0.y),
+            ("start.q[3]", self.q0.z),
+        ] {
+            finite(field, v)?;
+        }
+        range("dt", self.dt, "s", "> 0", self.dt > 0.0)?;
+        range("duration", self.duration, "s", ">= 0", self.duration >= 0.0)?;
+        let steps = self.duration / self.dt;
+        if steps > MAX_STEPS as f64 {
+            return Err(ScenarioError::TooManySteps { steps, max: MAX_STEPS });
+        }
+        range(
+            "decimation",
+            self.decimation as f64,
+            "steps",
+            ">= 1",
+            self.decimation >= 1,
+        )?;
+        range(
+            "departure_tolerance",
+            self.departure_tolerance,
+            "m",
+            "> 0",
+            self.departure_tolerance > 0.0,
+        )?;
+        match self.command {
+            C::Velocity(axes) => {
+                for (name, p) in ["command.x", "command.y", "command.z"].into_iter().zip(axes) {
+                    match p {
+                        V::Zero => {}
+                        V::Constant { velocity } => finite(name, velocity)?,
+                        V::Sine {
+                            amplitude,
+                            omega,
+                            phase,
+                        } => {
+                            finite(name, amplitude)?;
+                            finite(name, omega)?;
+                            finite(name, phase)?;
+                        }
+                    }
+                }
+            }
+            C::Line { to, duration, .. } => {
+                for v in to.iter() {
+                    finite("command.to", *v)?;
+                }
+                range("command.duration", duration, "s", "> 0", duration > 0.0)?;
+            }
+            C::Ellipse {
+                centre, radii, period, ..
+            } => {
+                for v in centre.iter() {
+                    finite("command.centre", *v)?;
+                }
+                for r in radii {
+                    range("command.radii", r, "m", "> 0", r > 0.0)?;
+                }
+                range("command.period", period, "s", "> 0", period > 0.0)?;
+            }
+        }
+        match self.control.controller {
+            K::OpenLoop => {}
+            K::ClosedLoop { gain } => range("controller.gain", gain, "1/s", ">= 0", gain >= 0.0)?,
+            K::DampedLeastSquares { damping, gain } => {
+                range("controller.gain", gain, "1/s", ">= 0", gain >= 0.0)?;
+                range("controller.damping", damping, "m/rad", ">= 0", damping >= 0.0)?;
+            }
+        }
+        if let Some(limit) = self.control.max_joint_rate {
+            range("controller.max_joint_rate", limit, "rad/s", "> 0", limit > 0.0)?;
+        }
+        let th = self.control.threshold;
+        range("singularity.det_threshold", th.det, "m^3", ">= 0", th.det >= 0.0)?;
+        if let Some(s) = th.sigma_min {
+            range("singularity.sigma_min_threshold", s, "m/rad", ">= 0", s >= 0.0)?;
+        }
+        match self.control.policy {
+            SingularityPolicy::Damp { max_damping } => range(
+                "singularity.max_damping",
+                max_damping,
+                "m/rad",
+                "> 0",
+                max_damping > 0.0,
+            )?,
+            SingularityPolicy::Scale { approach_time } => range(
+                "singularity.approach_time",
+                approach_time,
+                "s",
+                "> 0",
+                approach_time > 0.0,
+            )?,
+            SingularityPolicy::None | SingularityPolicy::Stop => {}
+        }
+        let tol = self.loci_tolerance;
+        range(
+            "knee_angle tolerance",
+            tol.knee_angle,
+            "rad",
+            ">= 0",
+            tol.knee_angle >= 0.0,
+        )?;
+        range(
+            "coxa_distance tolerance",
+            tol.coxa_distance,
+            "m",
+            ">= 0",
+            tol.coxa_distance >= 0.0,
+        )?;
+        Ok(())
+    }
+}
+
+/// Everything evaluated at one (t, q).
+#[derive(Debug, Clone, Copy)]
+struct Eval {
+    foot: Vector3<f64>,
+    target: Target,
+    jq: nalgebra::Matrix3<f64>,
+    rates: Rates,
+}
+
+#[inline(always)]
+fn evaluate(g: &LegGeometry, sc: &Scenario, start: &Vector3<f64>, t: f64, q: &Vector3<f64>, stopped: bool) -> Eval {
+    let (foot, jq) = g.foot_and_jacobian(q);
+    let target = sc.command.target(start, t);
+    let mut rates = joint_rates(g, q, &foot, &jq, &target, &sc.control);
+    if stopped {
+        rates.qd = Vector3::zeros();
+        rates.task_velocity = Vector3::zeros();
+    }
+    Eval {
+        foot,
+        target,
+        jq,
+        rates,
+    }
+}
+
+/// The closest locus by normalised distance: knee angle / (π/2), |rho| / max reach.
+fn closest_locus(g: &LegGeometry, q: &Vector3<f64>, tol: &Tolerance) -> Locus {
+    let [knee, coxa] = loci_distances(g, q, tol);
+    if knee.distance / FRAC_PI_2 <= coxa.distance / g.max_reach() {
+        Locus::KneeStraightOrFolded
+    } else {
+        Locus::FootOnCoxaAxis
+    }
+}
+
+/// Run a scenario on a leg of the report's structure and collect the samples.
+///
+/// ```
+/// use hexabot::command::{Command, VelocityProfile};
+/// use hexabot::integrate::Integrator;
+/// use hexabot::resolved_rate::*;
+/// use hexabot::simulation::{simulate, Mode, Scenario};
+/// use nalgebra::Vector3;
+/// let g = *hexabot::LegModel::seed_default().geometry().unwrap();
+/// let sine = VelocityProfile::Sine { amplitude: 0.07, omega: std::f64::consts::FRAC_PI_2, phase: 0.0 };
+/// let sc = Scenario {
+///     mode: Mode::Kinematic,
+///     q0: Vector3::new(30f64.to_radians(), 20f64.to_radians(), -110f64.to_radians()),
+///     duration: 4.0,
+///     dt: 1e-3,
+///     integrator: Integrator::Rk4,
+///     command: Command::Velocity([sine, VelocityProfile::Zero, VelocityProfile::Zero]),
+///     control: RateControl {
+///         controller: Controller::OpenLoop,
+///         policy: SingularityPolicy::None,
+///         threshold: Threshold { det: 1e-4, sigma_min: None }, // 1e5 mm³
+///         max_joint_rate: None,
+///     },
+///     decimation: 1,
+///     departure_tolerance: 1e-3,
+///     loci_tolerance: Default::default(),
+/// };
+/// let run = simulate(&g, &sc).unwrap();
+/// assert_eq!(run.samples.len(), 4001);
+/// assert!(run.summary.episodes.is_empty()); // amplitude 70: no singularity (seed, fig. 10)
+/// ```
+pub fn simulate(g: &LegGeometry, sc: &Scenario) -> Result<Run, ScenarioError> {
+    sc.validate()?;
+    let n = sc.steps();
+    let mut samples = Vec::with_capacity((n as usize) / sc.decimation.max(1) + 2);
+    let summary = simulate_with(g, sc, |s| samples.push(*s), |_, _| {})?;
+    Ok(Run { samples, summary })
+}
+
+/// [`simulate`] with the recorded samples handed to `record` instead of collected, and
+/// `progress(step, steps)` called every 1024 steps (for a progress bar).
+pub fn simulate_with(
+    g: &LegGeometry,
+    sc: &Scenario,
+    mut record: impl FnMut(&Sample),
+    mut progress: impl FnMut(u64, u64),
+) -> Result<Summary, ScenarioError> {
+    sc.validate()?;
+    let n = sc.steps();
+    let start = g.foot_position(&sc.q0);
+    let tol = sc.loci_tolerance;
+    let mut acc = Accumulator::new(n);
+    let mut q = sc.q0;
+    let mut stopped = false;
+    for k in 0..=n {
+        let t = k as f64 * sc.dt;
+        let mut ev = evaluate(g, sc, &start, t, &q, stopped);
+        if sc.control.policy == SingularityPolicy::Stop && ev.rates.near && !stopped {
+            stopped = true;
+            ev = evaluate(g, sc, &start, t, &q, stopped);
+            acc.policy.stopped = Some(moment(t, &q, &ev));
+        }
+        let sample = sample_of(t, &q, &ev, stopped);
+        acc.add(g, sc, &start, &tol, k, &sample);
+        if k % sc.decimation as u64 == 0 || k == n {
+            record(&sample);
+            acc.recorded += 1;
+        }
+        if k == n {
+            break;
+        }
+        if k % 1024 == 0 {
+            progress(k, n);
+        }
+        let k1 = ev.rates.qd;
+        q = step_from(sc.integrator, t, &q, sc.dt, &k1, |ts, qs| {
+            let e = evaluate(g, sc, &start, ts, qs, stopped);
+            if e.rates.solve == Solve::PseudoInverse {
+                acc.stage_pinv += 1;
+            }
+            e.rates.qd
+        });
+    }
+    progress(n, n);
+    Ok(acc.finish(g, &tol))
+}
+
+fn moment(t: f64, q: &Vector3<f64>, ev: &Eval) -> Moment {
+    Moment {
+        t,
+        q: *q,
+        foot: ev.foot,
+        commanded: ev.target.position,
+        det: ev.rates.det,
+    }
+}
+
+fn sample_of(t: f64, q: &Vector3<f64>, ev: &Eval, stopped: bool) -> Sample {
+    let r = &ev.rates;
+    Sample {
+        t,
+        q: *q,
+        qd: r.qd,
+        foot: ev.foot,
+        foot_velocity: ev.jq * r.qd,
+        target: ev.target,
+        det: r.det,
+        sigma_min: r.sigma_min,
+        manipulability: r.det.abs(),
+        near: r.near,
+        solve: r.solve,
+        policy_active: stopped || r.scale < 1.0 || (r.solve == Solve::Damped && r.near),
+        scale: r.scale,
+        damping: r.damping,
+        stopped,
+        rate_limited: r.rate_limited,
+    }
+}
+
+/// Running summary.
+struct Accumulator {
+    steps: u64,
+    recorded: usize,
+    min_abs_det: AtTime,
+    min_sigma: AtTime,
+    episodes: Vec<Episode>,
+    current: Option<Episode>,
+    sign_changes: Vec<f64>,
+    prev_det: Option<f64>,
+    max_rate: AtTime,
+    max_rate_joint: usize,
+    max_dev: AtTime,
+    max_off: AtTime,
+    departed: Option<Moment>,
+    last: Option<Sample>,
+    policy: PolicyReport,
+    stage_pinv: u64,
+}
+
+fn moment_of(s: &Sample) -> Moment {
+    Moment {
+        t: s.t,
+        q: s.q,
+        foot: s.foot,
+        commanded: s.target.position,
+        det: s.det,
+    }
+}
+
+impl Accumulator {
+    fn new(n: u64) -> Self {
+        let inf = AtTime {
+            value: f64::INFINITY,
+            t: 0.0,
+        };
+        let zero = AtTime { value: 0.0, t: 0.0 };
+        Accumulator {
+            steps: n,
+            recorded: 0,
+            min_abs_det: inf,
+            min_sigma: inf,
+            episodes: Vec::new(),
+            current: None,
+            sign_changes: Vec::new(),
+            prev_det: None,
+            max_rate: zero,
+            max_rate_joint: 1,
+            max_dev: zero,
+            max_off: zero,
+            departed: None,
+            last: None,
+            policy: PolicyReport {
+                min_scale: 1.0,
+                ..Default::default()
+            },
+            stage_pinv: 0,
+        }
+    }
+
+    fn add(&mut self, g: &LegGeometry, sc: &Scenario, start: &Vector3<f64>, tol: &Tolerance, _k: u64, s: &Sample) {
+        let t = s.t;
+        let ad = s.det.abs();
+        if ad < self.min_abs_det.value {
+            self.min_abs_det = AtTime { value: ad, t };
+        }
+        if s.sigma_min < self.min_sigma.value {
+            self.min_sigma = AtTime { value: s.sigma_min, t };
+        }
+        let sign_change = matches!(self.prev_det, Some(p) if (p > 0.0 && s.det < 0.0) || (p < 0.0 && s.det > 0.0));
+        if sign_change {
+            self.sign_changes.push(t);
+        }
+        self.prev_det = Some(s.det);
+        let j_max = s.qd.iamax();
+        let rate = s.qd[j_max].abs();
+        if rate > self.max_rate.value {
+            self.max_rate = AtTime { value: rate, t };
+            self.max_rate_joint = j_max + 1;
+        }
+        let err = s.foot - s.target.position;
+        let dev = err.norm();
+        if dev > self.max_dev.value {
+            self.max_dev = AtTime { value: dev, t };
+        }
+        let off = sc.command.off_axis(start, &err);
+        if off > self.max_off.value {
+            self.max_off = AtTime { value: off, t };
+        }
+        if self.departed.is_none() && dev > sc.departure_tolerance {
+            self.departed = Some(moment_of(s));
+        }
+        // Policy and solver.
+        let p = &mut self.policy;
+        if s.policy_active {
+            p.active_steps += 1;
+            if p.first_active.is_none() {
+                p.first_active = Some(moment_of(s));
+            }
+        }
+        p.min_scale = p.min_scale.min(s.scale);
+        p.max_damping = p.max_damping.max(s.damping);
+        if s.solve == Solve::PseudoInverse {
+            p.pseudo_inverse_steps += 1;
+            p.first_pseudo_inverse.get_or_insert(t);
+        }
+        if s.rate_limited {
+            p.rate_limited_steps += 1;
+        }
+        // Episodes.
+        if s.near {
+            let ep = self.current.get_or_insert_with(|| Episode {
+                start: moment_of(s),
+                end: moment_of(s),
+                open: true,
+                min_abs_det: AtTime { value: ad, t },
+                loci: Vec::new(),
+                closest_locus: closest_locus(g, &s.q, tol),
+                joint_rate_at_start: rate,
+                max_joint_rate: AtTime { value: rate, t },
+                det_sign_changes: 0,
+                steps: 0,
+            });
+            ep.steps += 1;
+            ep.end = moment_of(s);
+            if sign_change && ep.steps > 1 {
+                ep.det_sign_changes += 1;
+            }
+            if ad < ep.min_abs_det.value || ep.steps == 1 {
+                ep.min_abs_det = AtTime { value: ad, t };
+                ep.closest_locus = closest_locus(g, &s.q, tol);
+            }
+            if rate > ep.max_joint_rate.value {
+                ep.max_joint_rate = AtTime { value: rate, t };
+            }
+            for l in loci_distances(g, &s.q, tol) {
+                if (l.near || l.on) && !ep.loci.contains(&l.locus) {
+                    ep.loci.push(l.locus);
+                }
+            }
+        } else if let Some(mut ep) = self.current.take() {
+            ep.end = moment_of(s);
+            ep.open = false;
+            self.close(ep);
+        }
+        self.last = Some(*s);
+    }
+
+    fn close(&mut self, mut ep: Episode) {
+        if !ep.loci.contains(&ep.closest_locus) {
+            ep.loci.push(ep.closest_locus);
+        }
+        self.episodes.push(ep);
+    }
+
+    fn finish(mut self, _g: &LegGeometry, _tol: &Tolerance) -> Summary {
+        if let Some(ep) = self.current.take() {
+            self.close(ep);
+        }
+        self.policy.pseudo_inverse_steps += self.stage_pinv;
+        let last = self.last.expect("at least one sample (k = 0)");
+        let finite_or_zero = |a: AtTime| {
+            if a.value.is_finite() {
+                a
+            } else {
+                AtTime { value: 0.0, t: 0.0 }
+            }
+        };
+        Summary {
+            steps: self.steps,
+            recorded: self.recorded,
+            min_abs_det: finite_or_zero(self.min_abs_det),
+            min_sigma_min: finite_or_zero(self.min_sigma),
+            episodes: self.episodes,
+            det_sign_changes: self.sign_changes,
+            max_joint_rate: self.max_rate,
+            max_joint_rate_joint: self.max_rate_joint,
+            max_path_deviation: self.max_dev,
+            max_off_axis: self.max_off,
+            departed: self.departed,
+            final_position_error: (last.foot - last.target.position).norm(),
+            last: moment_of(&last),
+            policy: self.policy,
+        }
+    }
+}
