@@ -4,12 +4,14 @@
 
 mod cmd;
 mod failure;
+mod figures;
 mod joints;
 mod leg_file;
 #[allow(dead_code)] // shared by the commands that write files (simulate, walk, export)
 mod output;
 #[allow(dead_code)] // shared by the commands that draw figures
 mod plot;
+mod scenario_file;
 mod units;
 
 use clap::{Parser, Subcommand};
@@ -33,6 +35,10 @@ enum Command {
     Fk(cmd::fk::FkArgs),
     /// Jacobians, det J, singular values, manipulability and singularity for joint values.
     Jacobian(cmd::jacobian::JacobianArgs),
+    /// Resolved-rate simulation of the foot (the seed's experiment): samples.csv, summary.json, figures.
+    Simulate(cmd::simulate::SimulateArgs),
+    /// Redraw a simulation's figures from its samples.csv.
+    Plot(cmd::plot::PlotArgs),
 }
 
 impl Command {
@@ -41,6 +47,8 @@ impl Command {
             Command::Leg(c) => c.json(),
             Command::Fk(a) => a.json,
             Command::Jacobian(a) => a.json,
+            Command::Simulate(a) => a.json,
+            Command::Plot(_) => false,
         }
     }
 }
@@ -50,6 +58,8 @@ fn run(command: &Command) -> anyhow::Result<()> {
         Command::Leg(c) => cmd::leg::run(c),
         Command::Fk(a) => cmd::fk::run(a),
         Command::Jacobian(a) => cmd::jacobian::run(a),
+        Command::Simulate(a) => cmd::simulate::run(a),
+        Command::Plot(a) => cmd::plot::run(a),
     }
 }
 

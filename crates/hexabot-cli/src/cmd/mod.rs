@@ -3,6 +3,8 @@
 pub mod fk;
 pub mod jacobian;
 pub mod leg;
+pub mod plot;
+pub mod simulate;
 
 use clap::Args;
 use std::path::PathBuf;

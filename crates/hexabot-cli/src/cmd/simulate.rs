@@ -1,0 +1,458 @@
+//! `hexabot simulate`: run a scenario (file or embedded) and write `samples.csv`,
+//! `summary.json`, the scenario, and the figures into an output directory, atomically.
+
+use crate::figures::Trace;
+use crate::output::StagedDir;
+use crate::scenario_file::{self, IntegratorWord, LoadedScenario, PolicyWord, EMBEDDED};
+use anyhow::Result;
+use clap::Args;
+use hexabot::resolved_rate::{Controller, SingularityPolicy, Solve};
+use hexabot::simulation::{simulate_with, AtTime, Episode, Moment, Sample, Summary};
+use nalgebra::Vector3;
+use serde_json::{json, Value};
+use std::fmt::Write as _;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+
+/// Run a resolved-rate simulation and write samples.csv, summary.json and the figures.
+#[derive(Debug, Args)]
+pub struct SimulateArgs {
+    /// Scenario file (TOML); the embedded scenario `seed-a70` when omitted.
+    #[arg(value_name = "SCENARIO_FILE", conflicts_with = "scenario")]
+    pub file: Option<PathBuf>,
+    /// An embedded scenario by name: seed-a70, seed-a150, a150-damped, a150-scale, ellipse-step, line.
+    #[arg(long, value_name = "NAME")]
+    pub scenario: Option<String>,
+    /// Output directory (replaced whole, atomically).
+    #[arg(long, value_name = "DIR", default_value = "out")]
+    pub out: PathBuf,
+    /// Override the scenario's integrator.
+    #[arg(long, value_enum)]
+    pub integrator: Option<IntegratorWord>,
+    /// Override the scenario's singularity policy (damp and scale use the file's
+    /// max_damping / approach_time, or 20 mm/rad and 0.05 s).
+    #[arg(long, value_enum)]
+    pub policy: Option<PolicyWord>,
+    /// Override the scenario's decimation: record every N-th step in samples.csv.
+    #[arg(long, value_name = "N")]
+    pub decimation: Option<usize>,
+    /// List the embedded scenarios and exit.
+    #[arg(long)]
+    pub list: bool,
+    /// Print summary.json on stdout instead of the text summary.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Steps from which a progress bar is shown (when stderr is a terminal).
+const PROGRESS_FROM_STEPS: u64 = 200_000;
+
+/// Run `hexabot simulate`.
+pub fn run(args: &SimulateArgs) -> Result<()> {
+    if args.list {
+        for (name, text) in EMBEDDED {
+            let desc = scenario_file::parse(text, name, None)
+                .map(|s| s.description)
+                .unwrap_or_default();
+            println!("{name:14} {desc}");
+        }
+        return Ok(());
+    }
+    let mut sc = scenario_file::load(args.file.as_deref(), args.scenario.as_deref())?;
+    if let Some(i) = args.integrator {
+        sc.scenario.integrator = i.into();
+    }
+    if let Some(p) = args.policy {
+        sc.scenario.control.policy = scenario_file::policy_of(p, sc.max_damping, sc.approach_time);
+    }
+    if let Some(d) = args.decimation {
+        if d == 0 {
+            crate::bad_input!("--decimation 0: must be an integer >= 1");
+        }
+        sc.scenario.decimation = d;
+    }
+    if let Err(e) = sc.scenario.validate() {
+        crate::bad_input!("{}: {e} (SI units)", sc.source);
+    }
+    let out = simulate_to_dir(&sc, &args.out)?;
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&out.summary_json)?);
+    } else {
+        println!("{}", out.text);
+        println!("wrote {}", out.dir.display());
+    }
+    Ok(())
+}
+
+/// What a run wrote.
+pub struct Written {
+    /// The output directory.
+    pub dir: PathBuf,
+    /// summary.json's content.
+    pub summary_json: Value,
+    /// A few lines for people.
+    pub text: String,
+}
+
+/// Simulate `sc` and write the output directory `out` (staged, then moved into place).
+pub fn simulate_to_dir(sc: &LoadedScenario, out: &Path) -> Result<Written> {
+    let g = *sc.leg.model.geometry().expect("scenario_file checks the structure");
+    let s = &sc.scenario;
+    let n = s.steps();
+    let bar = (n >= PROGRESS_FROM_STEPS && std::io::stderr().is_terminal()).then(|| {
+        let b = indicatif::ProgressBar::new(n);
+        b.set_style(
+            indicatif::ProgressStyle::with_template("simulating {bar:40} {pos}/{len} steps ({eta})")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        b
+    });
+    let mut csv = String::with_capacity(256 * (n as usize / s.decimation + 2));
+    let lu = sc.length_unit;
+    let k = 1.0 / lu.metres();
+    let th_out = s.control.threshold.det * k.powi(3);
+    csv.push_str(&csv_header(lu.as_str()));
+    let mut trace = Trace {
+        length_unit: lu.as_str().to_string(),
+        det_threshold: Some(th_out),
+        cmd: Some(Default::default()),
+        cmd_v: Some(Default::default()),
+        near: Some(Vec::new()),
+        ..Default::default()
+    };
+    let summary = simulate_with(
+        &g,
+        s,
+        |smp| {
+            csv_row(&mut csv, smp, k, th_out);
+            push_trace(&mut trace, smp, k);
+        },
+        |i, _| {
+            if let Some(b) = &bar {
+                b.set_position(i);
+            }
+        },
+    )
+    .map_err(|e| crate::failure::Failure::bad_input(format!("{}: {e} (SI units)", sc.source)))?;
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    let summary_json = summary_json(sc, &summary);
+    let text = summary_text(sc, &summary);
+    let staged = StagedDir::new(out)?;
+    crate::output::write_atomic(&staged.file("samples.csv"), csv.as_bytes())?;
+    crate::output::write_atomic(
+        &staged.file("summary.json"),
+        (serde_json::to_string_pretty(&summary_json)? + "\n").as_bytes(),
+    )?;
+    crate::output::write_atomic(&staged.file("scenario.toml"), sc.text.as_bytes())?;
+    if let Some(p) = &sc.leg_path {
+        let leg_text = std::fs::read(p)?;
+        crate::output::write_atomic(&staged.file("leg.toml"), &leg_text)?;
+    }
+    trace.render_all(staged.path())?;
+    let dir = staged.commit()?;
+    Ok(Written {
+        dir,
+        summary_json,
+        text,
+    })
+}
+
+/// The samples.csv header (docs/conventions.md, "samples.csv").
+pub fn csv_header(u: &str) -> String {
+    let mut h = String::from("t [s],q1 [rad],q2 [rad],q3 [rad],qd1 [rad/s],qd2 [rad/s],qd3 [rad/s]");
+    for (prefix, unit) in [
+        ("foot_", u.to_string()),
+        ("foot_v", format!("{u}/s")),
+        ("cmd_", u.to_string()),
+        ("cmd_v", format!("{u}/s")),
+    ] {
+        for a in ["x", "y", "z"] {
+            let _ = write!(h, ",{prefix}{a} [{unit}]");
+        }
+    }
+    let _ = write!(
+        h,
+        ",det_j [{u}^3],sigma_min [{u}/rad],manipulability [{u}^3],det_threshold [{u}^3],\
+         near_singular,pseudo_inverse,policy_active,scale,damping [{u}/rad],stopped,rate_limited\n"
+    );
+    h
+}
+
+/// A number in the shortest form that reads back exactly; tiny ones in exponent form.
+struct Num(f64);
+
+impl std::fmt::Display for Num {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let v = self.0;
+        if v != 0.0 && (v.abs() < 1e-4 || v.abs() >= 1e15) {
+            write!(f, "{v:e}")
+        } else {
+            write!(f, "{v}")
+        }
+    }
+}
+
+fn csv_row(csv: &mut String, s: &Sample, k: f64, th: f64) {
+    let k3 = k * k * k;
+    let _ = write!(csv, "{}", Num(s.t));
+    for v in s.q.iter().chain(s.qd.iter()) {
+        let _ = write!(csv, ",{}", Num(*v));
+    }
+    for vec in [&s.foot, &s.foot_velocity, &s.target.position, &s.target.velocity] {
+        for v in vec.iter() {
+            let _ = write!(csv, ",{}", Num(v * k));
+        }
+    }
+    let b = |x: bool| u8::from(x);
+    let _ = writeln!(
+        csv,
+        ",{},{},{},{},{},{},{},{},{},{},{}",
+        Num(s.det * k3),
+        Num(s.sigma_min * k),
+        Num(s.manipulability * k3),
+        Num(th),
+        b(s.near),
+        b(s.solve == Solve::PseudoInverse),
+        b(s.policy_active),
+        Num(s.scale),
+        Num(s.damping * k),
+        b(s.stopped),
+        b(s.rate_limited)
+    );
+}
+
+fn push_trace(tr: &mut Trace, s: &Sample, k: f64) {
+    tr.t.push(s.t);
+    for i in 0..3 {
+        tr.q[i].push(s.q[i]);
+        tr.qd[i].push(s.qd[i]);
+        tr.foot[i].push(s.foot[i] * k);
+        tr.foot_v[i].push(s.foot_velocity[i] * k);
+        if let Some(c) = &mut tr.cmd {
+            c[i].push(s.target.position[i] * k);
+        }
+        if let Some(c) = &mut tr.cmd_v {
+            c[i].push(s.target.velocity[i] * k);
+        }
+    }
+    tr.det.push(s.det * k * k * k);
+    if let Some(n) = &mut tr.near {
+        n.push(s.near);
+    }
+}
+
+fn vec3(v: &Vector3<f64>, k: f64) -> Value {
+    json!([v.x * k, v.y * k, v.z * k])
+}
+
+fn at(a: &AtTime, k: f64) -> Value {
+    json!({"value": a.value * k, "t": a.t})
+}
+
+fn moment(m: &Moment, k: f64) -> Value {
+    json!({
+        "t": m.t,
+        "q": [m.q.x, m.q.y, m.q.z],
+        "foot": vec3(&m.foot, k),
+        "commanded": vec3(&m.commanded, k),
+        "det_j": m.det * k * k * k,
+    })
+}
+
+fn episode(e: &Episode, k: f64) -> Value {
+    json!({
+        "start": moment(&e.start, k),
+        "end": moment(&e.end, k),
+        "open_at_end_of_run": e.open,
+        "duration": e.end.t - e.start.t,
+        "steps": e.steps,
+        "min_abs_det_j": at(&e.min_abs_det, k * k * k),
+        "loci": e.loci.iter().map(|l| l.as_str()).collect::<Vec<_>>(),
+        "closest_locus": e.closest_locus.as_str(),
+        "joint_rate_at_start": e.joint_rate_at_start,
+        "max_joint_rate": at(&e.max_joint_rate, 1.0),
+        "det_j_sign_changes": e.det_sign_changes,
+    })
+}
+
+fn policy_json(p: &SingularityPolicy, k: f64) -> Value {
+    match p {
+        SingularityPolicy::None => json!({"name": "none"}),
+        SingularityPolicy::Stop => json!({"name": "stop"}),
+        SingularityPolicy::Damp { max_damping } => json!({"name": "damp", "max_damping": max_damping * k}),
+        SingularityPolicy::Scale { approach_time } => json!({"name": "scale", "approach_time": approach_time}),
+    }
+}
+
+fn controller_json(c: &Controller, k: f64) -> Value {
+    match c {
+        Controller::OpenLoop => json!({"name": "open_loop"}),
+        Controller::ClosedLoop { gain } => json!({"name": "closed_loop", "gain": gain}),
+        Controller::DampedLeastSquares { damping, gain } => {
+            json!({"name": "damped_least_squares", "damping": damping * k, "gain": gain})
+        }
+    }
+}
+
+/// summary.json: units stated, angles in rad, lengths in the scenario's length unit.
+pub fn summary_json(sc: &LoadedScenario, s: &Summary) -> Value {
+    let u = sc.length_unit.as_str();
+    let k = 1.0 / sc.length_unit.metres();
+    let k3 = k * k * k;
+    let c = &sc.scenario.control;
+    let p = &s.policy;
+    json!({
+        "scenario": sc.name,
+        "description": sc.description,
+        "source": sc.source,
+        "leg": {"name": sc.leg.model.name(), "source": sc.leg.source},
+        "mode": sc.scenario.mode.as_str(),
+        "units": {
+            "length": u, "angle": "rad", "time": "s",
+            "velocity": format!("{u}/s"), "joint_rate": "rad/s",
+            "det_j": format!("{u}^3"), "sigma_min": format!("{u}/rad"), "damping": format!("{u}/rad"),
+        },
+        "length_unit": u,
+        "integrator": sc.scenario.integrator.as_str(),
+        "dt": sc.scenario.dt,
+        "duration": sc.scenario.duration,
+        "steps": s.steps,
+        "decimation": sc.scenario.decimation,
+        "samples_recorded": s.recorded,
+        "command": sc.scenario.command.kind(),
+        "controller": controller_json(&c.controller, k),
+        "policy": policy_json(&c.policy, k),
+        "threshold": {"det_j": c.threshold.det * k3, "sigma_min": c.threshold.sigma_min.map(|v| v * k)},
+        "max_joint_rate_limit": c.max_joint_rate,
+        "start": {"q": [sc.scenario.q0.x, sc.scenario.q0.y, sc.scenario.q0.z]},
+        "threshold_crossed": !s.episodes.is_empty(),
+        "min_abs_det_j": at(&s.min_abs_det, k3),
+        "min_sigma_min": at(&s.min_sigma_min, k),
+        "episodes": s.episodes.iter().map(|e| episode(e, k)).collect::<Vec<_>>(),
+        "det_j_sign_changes": {"count": s.det_sign_changes.len(), "t": s.det_sign_changes},
+        "max_joint_rate": {"value": s.max_joint_rate.value, "t": s.max_joint_rate.t, "joint": s.max_joint_rate_joint},
+        "max_path_deviation": at(&s.max_path_deviation, k),
+        "max_off_axis_deviation": at(&s.max_off_axis, k),
+        "departure_tolerance": sc.scenario.departure_tolerance * k,
+        "departed_from_command": s.departed.as_ref().map(|m| moment(m, k)),
+        "final_position_error": s.final_position_error * k,
+        "final": moment(&s.last, k),
+        "policy_report": {
+            "active_steps": p.active_steps,
+            "first_active": p.first_active.as_ref().map(|m| moment(m, k)),
+            "min_scale": p.min_scale,
+            "max_damping": p.max_damping * k,
+            "stopped": p.stopped.as_ref().map(|m| moment(m, k)),
+            "pseudo_inverse_evaluations": p.pseudo_inverse_steps,
+            "first_pseudo_inverse_t": p.first_pseudo_inverse,
+            "rate_limited_steps": p.rate_limited_steps,
+        },
+        "verdict": summary_text(sc, s),
+    })
+}
+
+/// A few honest lines: what happened near singularities, what the policy did, the errors.
+pub fn summary_text(sc: &LoadedScenario, s: &Summary) -> String {
+    let u = sc.length_unit.as_str();
+    let k = 1.0 / sc.length_unit.metres();
+    let k3 = k * k * k;
+    let c = &sc.scenario.control;
+    let th = c.threshold.det * k3;
+    let mut out = format!(
+        "{} ({}, {}, {}, policy {}): {} steps of {} s.",
+        sc.name,
+        sc.scenario.integrator.as_str(),
+        sc.scenario.command.kind(),
+        c.controller.as_str(),
+        c.policy.as_str(),
+        s.steps,
+        sc.scenario.dt
+    );
+    let _ = write!(
+        out,
+        " min |det J| = {:.4e} {u}^3 at t = {:.3} s (threshold {th:e} {u}^3).",
+        s.min_abs_det.value * k3,
+        s.min_abs_det.t
+    );
+    if s.episodes.is_empty() {
+        out.push_str(" No near-singular configuration.");
+    } else {
+        let e = &s.episodes[0];
+        let f = e.start.foot * k;
+        let peak = s
+            .episodes
+            .iter()
+            .map(|e| e.max_joint_rate)
+            .fold(e.max_joint_rate, |a, b| if b.value > a.value { b } else { a });
+        let _ = write!(
+            out,
+            " {} near-singular episode(s), {:.3} s in all; the threshold was first crossed at t = {:.3} s with the \
+             foot at ({:.1}, {:.1}, {:.1}) {u}, closest locus {}; the largest joint rate was {:.3} rad/s then and \
+             {:.4e} rad/s at most inside the episodes (t = {:.3} s).",
+            s.episodes.len(),
+            s.episodes.iter().map(|e| e.end.t - e.start.t).sum::<f64>(),
+            e.start.t,
+            f.x,
+            f.y,
+            f.z,
+            e.closest_locus.as_str(),
+            e.joint_rate_at_start,
+            peak.value,
+            peak.t
+        );
+    }
+    if !s.det_sign_changes.is_empty() {
+        let _ = write!(
+            out,
+            " det J changed sign {} time(s) (the leg went through a singular locus), first at t = {:.3} s.",
+            s.det_sign_changes.len(),
+            s.det_sign_changes[0]
+        );
+    }
+    let p = &s.policy;
+    if p.pseudo_inverse_steps > 0 {
+        let _ = write!(
+            out,
+            " J was numerically singular in {} evaluation(s) (first at t = {:.3} s): the minimum-norm solution J+v was used.",
+            p.pseudo_inverse_steps,
+            p.first_pseudo_inverse.unwrap_or(0.0)
+        );
+    }
+    if let Some(m) = &p.stopped {
+        let _ = write!(out, " The stop policy halted the leg at t = {:.3} s.", m.t);
+    }
+    if p.min_scale < 1.0 {
+        let _ = write!(out, " The command was slowed down to {:.3e} of its speed.", p.min_scale);
+    }
+    if matches!(c.policy, SingularityPolicy::Damp { .. }) && p.active_steps > 0 {
+        let _ = write!(
+            out,
+            " Damping was used in {} step(s), up to {:.3} {u}/rad.",
+            p.active_steps,
+            p.max_damping * k
+        );
+    }
+    if let Some(d) = &s.departed {
+        let _ = write!(
+            out,
+            " The foot departed from the command (|x - x_d| > {} {u}) at t = {:.3} s.",
+            sc.scenario.departure_tolerance * k,
+            d.t
+        );
+    }
+    let _ = write!(
+        out,
+        " Largest joint rate {:.4e} rad/s (q{}, t = {:.3} s); largest deviation from the commanded path {:.4e} {u} \
+         (t = {:.3} s), off the commanded axis {:.4e} {u}; final position error {:.4e} {u}.",
+        s.max_joint_rate.value,
+        s.max_joint_rate_joint,
+        s.max_joint_rate.t,
+        s.max_path_deviation.value * k,
+        s.max_path_deviation.t,
+        s.max_off_axis.value * k,
+        s.final_position_error * k
+    );
+    out
+}

@@ -1,0 +1,523 @@
+//! Scenario files (TOML) for `hexabot simulate`: the leg, start, duration, time step,
+//! integrator, command, controller and singularity policy, in the units the file names.
+//!
+//! ```toml
+//! name = "seed-a70"
+//! length_unit = "mm"              # every length (and the outputs) in this unit
+//! angle_unit = "deg"              # start configuration, phases, joint-rate limit
+//! leg = "../models/seed-leg.toml" # optional, relative to this file; omitted = default leg
+//! duration = 4.0                  # s
+//! dt = 0.001                      # s
+//! integrator = "euler"            # or "rk4"
+//! [start]
+//! q = [30.0, 20.0, -110.0]
+//! [command]
+//! type = "velocity"               # or "line", "ellipse"
+//! x = { profile = "sine", amplitude = 70.0, omega = 1.5707963267948966, phase = 0.0 }
+//! y = { profile = "zero" }
+//! z = { profile = "zero" }
+//! [controller]
+//! type = "open_loop"              # or "closed_loop" (gain), "damped_least_squares" (damping, gain)
+//! [singularity]
+//! policy = "none"                 # or "stop", "damp" (max_damping), "scale" (approach_time)
+//! det_threshold = 1e5             # length_unit³
+//! ```
+//!
+//! Unknown keys, missing keys, non-finite numbers and out-of-range values are errors
+//! naming the file, the field and the value. The embedded scenarios are the files under
+//! `scenarios/`, compiled in.
+
+use crate::failure::Failure;
+use crate::leg_file::{self, LoadedLeg};
+use crate::units::{AngleUnit, LengthUnit};
+use anyhow::Result;
+use hexabot::command::{Command, Plane, TimeScaling, VelocityProfile};
+use hexabot::integrate::Integrator;
+use hexabot::resolved_rate::{Controller, RateControl, SingularityPolicy, Threshold};
+use hexabot::simulation::{Mode, Scenario};
+use nalgebra::Vector3;
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+
+/// The embedded scenarios: (name, file text), the files under `scenarios/`.
+pub const EMBEDDED: &[(&str, &str)] = &[
+    ("seed-a70", include_str!("../../../scenarios/seed-a70.toml")),
+    ("seed-a150", include_str!("../../../scenarios/seed-a150.toml")),
+    ("a150-damped", include_str!("../../../scenarios/a150-damped.toml")),
+    ("a150-scale", include_str!("../../../scenarios/a150-scale.toml")),
+    ("ellipse-step", include_str!("../../../scenarios/ellipse-step.toml")),
+    ("line", include_str!("../../../scenarios/line.toml")),
+];
+
+/// The default scenario of `hexabot simulate`.
+pub const DEFAULT_SCENARIO: &str = "seed-a70";
+
+/// Default λ_max of the `damp` policy when the file gives none, m/rad.
+pub const DEFAULT_MAX_DAMPING_M: f64 = 0.02;
+/// Default τ of the `scale` policy when the file gives none, s.
+pub const DEFAULT_APPROACH_TIME_S: f64 = 0.05;
+/// Default departure tolerance, m (1 mm).
+pub const DEFAULT_DEPARTURE_TOLERANCE_M: f64 = 1e-3;
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ScenarioFile {
+    name: String,
+    #[serde(default)]
+    description: String,
+    length_unit: LengthUnit,
+    angle_unit: AngleUnit,
+    leg: Option<String>,
+    #[serde(default)]
+    mode: ModeWord,
+    duration: f64,
+    dt: f64,
+    integrator: IntegratorWord,
+    #[serde(default = "one")]
+    decimation: i64,
+    departure_tolerance: Option<f64>,
+    start: StartEntry,
+    command: CommandEntry,
+    controller: ControllerEntry,
+    singularity: SingularityEntry,
+}
+
+fn one() -> i64 {
+    1
+}
+
+#[derive(Debug, Default, Clone, Copy, Deserialize)]
+#[serde(rename_all = "snake_case")]
+enum ModeWord {
+    #[default]
+    Kinematic,
+}
+
+/// `euler` or `rk4`, as in files and `--integrator`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "snake_case")]
+pub enum IntegratorWord {
+    /// Explicit forward Euler.
+    Euler,
+    /// Classical fourth-order Runge–Kutta.
+    Rk4,
+}
+
+impl From<IntegratorWord> for Integrator {
+    fn from(w: IntegratorWord) -> Self {
+        match w {
+            IntegratorWord::Euler => Integrator::Euler,
+            IntegratorWord::Rk4 => Integrator::Rk4,
+        }
+    }
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct StartEntry {
+    q: Vec<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+enum CommandEntry {
+    Velocity {
+        x: ProfileEntry,
+        y: ProfileEntry,
+        z: ProfileEntry,
+    },
+    Line {
+        to: [f64; 3],
+        duration: f64,
+        #[serde(default)]
+        time_scaling: ScalingWord,
+    },
+    Ellipse {
+        centre: Option<[f64; 3]>,
+        radii: [f64; 2],
+        plane: PlaneWord,
+        period: f64,
+    },
+}
+
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(tag = "profile", rename_all = "snake_case", deny_unknown_fields)]
+enum ProfileEntry {
+    Zero,
+    Constant {
+        velocity: f64,
+    },
+    Sine {
+        amplitude: f64,
+        omega: f64,
+        #[serde(default)]
+        phase: f64,
+    },
+}
+
+#[derive(Debug, Default, Clone, Copy, Deserialize)]
+#[serde(rename_all = "snake_case")]
+enum ScalingWord {
+    #[default]
+    Linear,
+    Cubic,
+    Quintic,
+}
+
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(rename_all = "snake_case")]
+enum PlaneWord {
+    Xy,
+    Xz,
+    Yz,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ControllerEntry {
+    #[serde(rename = "type")]
+    kind: ControllerWord,
+    gain: Option<f64>,
+    damping: Option<f64>,
+    max_joint_rate: Option<f64>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+enum ControllerWord {
+    OpenLoop,
+    ClosedLoop,
+    DampedLeastSquares,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SingularityEntry {
+    policy: PolicyWord,
+    det_threshold: f64,
+    sigma_min_threshold: Option<f64>,
+    max_damping: Option<f64>,
+    approach_time: Option<f64>,
+}
+
+/// `none`, `stop`, `damp` or `scale`, as in files and `--policy`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "snake_case")]
+pub enum PolicyWord {
+    /// Detect and report only (the seed's behaviour).
+    None,
+    /// Halt the leg at the first near-singular sample.
+    Stop,
+    /// Damped least squares inside the threshold.
+    Damp,
+    /// Slow the command down while approaching the singularity.
+    Scale,
+}
+
+/// A scenario ready to run, with what the outputs need to state units and sources.
+#[derive(Debug, Clone)]
+pub struct LoadedScenario {
+    /// Scenario name.
+    pub name: String,
+    /// One-line description.
+    pub description: String,
+    /// Where it came from: a path or `embedded scenario NAME (scenarios/NAME.toml)`.
+    pub source: String,
+    /// The scenario file's text (copied to the output directory).
+    pub text: String,
+    /// The leg it runs on.
+    pub leg: LoadedLeg,
+    /// The leg file's path when not the embedded default.
+    pub leg_path: Option<PathBuf>,
+    /// Length unit of the file and of the outputs.
+    pub length_unit: LengthUnit,
+    /// The library scenario, SI.
+    pub scenario: Scenario,
+    /// Parameters for a `--policy` override: λ_max (m/rad) and τ (s).
+    pub max_damping: f64,
+    /// τ of the `scale` policy, s.
+    pub approach_time: f64,
+}
+
+/// Load a scenario file, or an embedded scenario by name.
+pub fn load(file: Option<&Path>, name: Option<&str>) -> Result<LoadedScenario> {
+    match (file, name) {
+        (Some(p), _) => {
+            let text = std::fs::read_to_string(p)
+                .map_err(|e| Failure::bad_input(format!("{}: cannot read scenario file: {e}", p.display())))?;
+            let base = p.parent().map(Path::to_path_buf).unwrap_or_default();
+            parse(&text, &p.display().to_string(), Some(&base))
+        }
+        (None, name) => {
+            let name = name.unwrap_or(DEFAULT_SCENARIO);
+            let Some((n, text)) = EMBEDDED.iter().find(|(n, _)| *n == name) else {
+                let names: Vec<&str> = EMBEDDED.iter().map(|(n, _)| *n).collect();
+                crate::bad_input!(
+                    "--scenario {name}: no embedded scenario of that name; the embedded ones are {}",
+                    names.join(", ")
+                );
+            };
+            parse(text, &format!("embedded scenario {n} (scenarios/{n}.toml)"), None)
+        }
+    }
+}
+
+/// Parse scenario text; `source` names it in messages; `base` is the directory leg paths
+/// are relative to (`None` for embedded scenarios, which use the embedded default leg).
+pub fn parse(text: &str, source: &str, base: Option<&Path>) -> Result<LoadedScenario> {
+    let f: ScenarioFile =
+        toml::from_str(text).map_err(|e| Failure::bad_input(format!("{source}: {}", e.to_string().trim_end())))?;
+    let lu = f.length_unit;
+    let au = f.angle_unit;
+    let (l, a) = (lu.as_str(), au.as_str());
+    let finite = |field: &str, v: f64, unit: &str| -> Result<f64> {
+        if v.is_finite() {
+            Ok(v)
+        } else {
+            crate::bad_input!("{source}: {field} = {v} {unit} is not a finite number")
+        }
+    };
+    let positive = |field: &str, v: f64, unit: &str| -> Result<f64> {
+        finite(field, v, unit)?;
+        if v > 0.0 {
+            Ok(v)
+        } else {
+            crate::bad_input!("{source}: {field} = {v} {unit} must be > 0")
+        }
+    };
+    let non_negative = |field: &str, v: f64, unit: &str| -> Result<f64> {
+        finite(field, v, unit)?;
+        if v >= 0.0 {
+            Ok(v)
+        } else {
+            crate::bad_input!("{source}: {field} = {v} {unit} must be >= 0")
+        }
+    };
+    // The leg.
+    let (leg, leg_path) = match (&f.leg, base) {
+        (None, _) => (leg_file::load(None)?, None),
+        (Some(p), Some(base)) => {
+            let path = base.join(p);
+            (leg_file::load(Some(&path))?, Some(path))
+        }
+        (Some(p), None) => (leg_file::load(Some(Path::new(p)))?, Some(PathBuf::from(p))),
+    };
+    if leg.model.geometry().is_none() {
+        crate::bad_input!(
+            "{source}: leg '{}' ({}) does not have the report's structure (three revolute joints: hip about z0, \
+             femur and tibia in the vertical plane, a fixed foot); simulate needs its closed forms",
+            leg.model.name(),
+            leg.source
+        );
+    }
+    // Times.
+    let dt = positive("dt", f.dt, "s")?;
+    let duration = non_negative("duration", f.duration, "s")?;
+    if duration / dt > hexabot::simulation::MAX_STEPS as f64 {
+        crate::bad_input!(
+            "{source}: duration / dt = {duration} s / {dt} s = {:.3e} steps is more than {}",
+            duration / dt,
+            hexabot::simulation::MAX_STEPS
+        );
+    }
+    if f.decimation < 1 {
+        crate::bad_input!("{source}: decimation = {} must be an integer >= 1", f.decimation);
+    }
+    // Start.
+    if f.start.q.len() != 3 {
+        crate::bad_input!(
+            "{source}: start.q has {} values; the leg has 3 joints (q1, q2, q3 in {a})",
+            f.start.q.len()
+        );
+    }
+    let mut q0 = Vector3::zeros();
+    for (i, &v) in f.start.q.iter().enumerate() {
+        q0[i] = au.unit_to_si(finite(&format!("start.q[{}]", i + 1), v, a)?);
+    }
+    if let Err(e) = leg.model.check_joints(q0.as_slice(), true) {
+        crate::bad_input!("{source}: start.q = {:?} {a}: {e} (SI units: rad)", f.start.q);
+    }
+    let g = *leg.model.geometry().expect("checked above");
+    let start_foot = g.foot_position(&q0);
+    // Command.
+    let vel = format!("{l}/s");
+    let profile = |axis: &str, p: ProfileEntry| -> Result<VelocityProfile> {
+        Ok(match p {
+            ProfileEntry::Zero => VelocityProfile::Zero,
+            ProfileEntry::Constant { velocity } => VelocityProfile::Constant {
+                velocity: lu.unit_to_si(finite(&format!("command.{axis}.velocity"), velocity, &vel)?),
+            },
+            ProfileEntry::Sine {
+                amplitude,
+                omega,
+                phase,
+            } => VelocityProfile::Sine {
+                amplitude: lu.unit_to_si(finite(&format!("command.{axis}.amplitude"), amplitude, &vel)?),
+                omega: finite(&format!("command.{axis}.omega"), omega, "rad/s")?,
+                phase: au.unit_to_si(finite(&format!("command.{axis}.phase"), phase, a)?),
+            },
+        })
+    };
+    let point = |field: &str, p: [f64; 3]| -> Result<Vector3<f64>> {
+        let mut v = Vector3::zeros();
+        for i in 0..3 {
+            v[i] = lu.unit_to_si(finite(&format!("{field}[{}]", i + 1), p[i], l)?);
+        }
+        Ok(v)
+    };
+    let command = match f.command {
+        CommandEntry::Velocity { x, y, z } => Command::Velocity([profile("x", x)?, profile("y", y)?, profile("z", z)?]),
+        CommandEntry::Line {
+            to,
+            duration,
+            time_scaling,
+        } => Command::Line {
+            to: point("command.to", to)?,
+            duration: positive("command.duration", duration, "s")?,
+            scaling: match time_scaling {
+                ScalingWord::Linear => TimeScaling::Linear,
+                ScalingWord::Cubic => TimeScaling::Cubic,
+                ScalingWord::Quintic => TimeScaling::Quintic,
+            },
+        },
+        CommandEntry::Ellipse {
+            centre,
+            radii,
+            plane,
+            period,
+        } => {
+            let plane = match plane {
+                PlaneWord::Xy => Plane::Xy,
+                PlaneWord::Xz => Plane::Xz,
+                PlaneWord::Yz => Plane::Yz,
+            };
+            let ra = lu.unit_to_si(positive("command.radii[1]", radii[0], l)?);
+            let rb = lu.unit_to_si(positive("command.radii[2]", radii[1], l)?);
+            let centre = match centre {
+                Some(c) => point("command.centre", c)?,
+                None => start_foot - plane.axes().0 * ra,
+            };
+            Command::Ellipse {
+                centre,
+                radii: [ra, rb],
+                plane,
+                period: positive("command.period", period, "s")?,
+            }
+        }
+    };
+    // Controller.
+    let c = &f.controller;
+    let gain = |c: &ControllerEntry| -> Result<f64> {
+        match c.gain {
+            Some(g) => non_negative("controller.gain", g, "1/s"),
+            None => crate::bad_input!(
+                "{source}: controller.gain (1/s) is required for type = \"{}\"",
+                if c.kind == ControllerWord::ClosedLoop {
+                    "closed_loop"
+                } else {
+                    "damped_least_squares"
+                }
+            ),
+        }
+    };
+    let controller = match c.kind {
+        ControllerWord::OpenLoop => {
+            if c.gain.is_some() || c.damping.is_some() {
+                crate::bad_input!(
+                    "{source}: controller.gain and controller.damping do not apply to type = \"open_loop\""
+                );
+            }
+            Controller::OpenLoop
+        }
+        ControllerWord::ClosedLoop => {
+            if c.damping.is_some() {
+                crate::bad_input!(
+                    "{source}: controller.damping applies to type = \"damped_least_squares\", not \"closed_loop\""
+                );
+            }
+            Controller::ClosedLoop { gain: gain(c)? }
+        }
+        ControllerWord::DampedLeastSquares => Controller::DampedLeastSquares {
+            damping: match c.damping {
+                Some(d) => lu.unit_to_si(non_negative("controller.damping", d, &format!("{l}/rad"))?),
+                None => crate::bad_input!(
+                    "{source}: controller.damping ({l}/rad) is required for type = \"damped_least_squares\""
+                ),
+            },
+            gain: gain(c)?,
+        },
+    };
+    let max_joint_rate = match c.max_joint_rate {
+        Some(v) => Some(au.unit_to_si(positive("controller.max_joint_rate", v, &format!("{a}/s"))?)),
+        None => None,
+    };
+    // Singularity policy.
+    let s = &f.singularity;
+    let det = non_negative("singularity.det_threshold", s.det_threshold, &format!("{l}^3"))? * lu.metres().powi(3);
+    let sigma_min = match s.sigma_min_threshold {
+        Some(v) => Some(lu.unit_to_si(non_negative("singularity.sigma_min_threshold", v, &format!("{l}/rad"))?)),
+        None => None,
+    };
+    if s.max_damping.is_some() && s.policy != PolicyWord::Damp {
+        crate::bad_input!("{source}: singularity.max_damping applies to policy = \"damp\" only");
+    }
+    if s.approach_time.is_some() && s.policy != PolicyWord::Scale {
+        crate::bad_input!("{source}: singularity.approach_time applies to policy = \"scale\" only");
+    }
+    let max_damping = match s.max_damping {
+        Some(v) => lu.unit_to_si(positive("singularity.max_damping", v, &format!("{l}/rad"))?),
+        None => DEFAULT_MAX_DAMPING_M,
+    };
+    let approach_time = match s.approach_time {
+        Some(v) => positive("singularity.approach_time", v, "s")?,
+        None => DEFAULT_APPROACH_TIME_S,
+    };
+    let departure_tolerance = match f.departure_tolerance {
+        Some(v) => lu.unit_to_si(positive("departure_tolerance", v, l)?),
+        None => DEFAULT_DEPARTURE_TOLERANCE_M,
+    };
+    let scenario = Scenario {
+        mode: match f.mode {
+            ModeWord::Kinematic => Mode::Kinematic,
+        },
+        q0,
+        duration,
+        dt,
+        integrator: f.integrator.into(),
+        command,
+        control: RateControl {
+            controller,
+            policy: policy_of(s.policy, max_damping, approach_time),
+            threshold: Threshold { det, sigma_min },
+            max_joint_rate,
+        },
+        decimation: f.decimation as usize,
+        departure_tolerance,
+        loci_tolerance: Default::default(),
+    };
+    if let Err(e) = scenario.validate() {
+        crate::bad_input!("{source}: {e} (SI units)");
+    }
+    Ok(LoadedScenario {
+        name: f.name,
+        description: f.description,
+        source: source.to_string(),
+        text: text.to_string(),
+        leg,
+        leg_path,
+        length_unit: lu,
+        scenario,
+        max_damping,
+        approach_time,
+    })
+}
+
+/// The library policy for a policy word with its parameters (λ_max in m/rad, τ in s).
+pub fn policy_of(word: PolicyWord, max_damping: f64, approach_time: f64) -> SingularityPolicy {
+    match word {
+        PolicyWord::None => SingularityPolicy::None,
+        PolicyWord::Stop => SingularityPolicy::Stop,
+        PolicyWord::Damp => SingularityPolicy::Damp { max_damping },
+        PolicyWord::Scale => SingularityPolicy::Scale { approach_time },
+    }
+}
