@@ -190,7 +190,11 @@ pub fn parse(text: &str, source: &str) -> Result<LoadedLeg> {
                 f.friction_viscous,
                 if prismatic { "N·s/m" } else { "N·m·s/rad" },
             )?,
-            coulomb: joint_param("friction_coulomb", f.friction_coulomb, if prismatic { "N" } else { "N·m" })?,
+            coulomb: joint_param(
+                "friction_coulomb",
+                f.friction_coulomb,
+                if prismatic { "N" } else { "N·m" },
+            )?,
         };
         let armature = joint_param("armature", f.armature, if prismatic { "kg" } else { "kg·m²" })?;
         frames.push(DhFrame {

@@ -4,12 +4,15 @@
 
 mod cmd;
 mod failure;
+mod figures;
 mod joints;
 mod leg_file;
+mod multibody_run;
 #[allow(dead_code)] // shared by the commands that write files (simulate, walk, export)
 mod output;
 #[allow(dead_code)] // shared by the commands that draw figures
 mod plot;
+mod scenario_file;
 mod units;
 
 use clap::{Parser, Subcommand};
@@ -37,6 +40,10 @@ enum Command {
     Dynamics(cmd::dynamics::DynamicsArgs),
     /// Export the leg as URDF or MuJoCo MJCF (kinematics, inertias, position servos).
     Export(cmd::export::ExportArgs),
+    /// Resolved-rate simulation of the foot (the seed's experiment): samples.csv, summary.json, figures.
+    Simulate(cmd::simulate::SimulateArgs),
+    /// Redraw a simulation's figures from its samples.csv.
+    Plot(cmd::plot::PlotArgs),
 }
 
 impl Command {
@@ -47,6 +54,8 @@ impl Command {
             Command::Jacobian(a) => a.json,
             Command::Dynamics(a) => a.json,
             Command::Export(_) => false,
+            Command::Simulate(a) => a.json,
+            Command::Plot(_) => false,
         }
     }
 }
@@ -58,6 +67,8 @@ fn run(command: &Command) -> anyhow::Result<()> {
         Command::Jacobian(a) => cmd::jacobian::run(a),
         Command::Dynamics(a) => cmd::dynamics::run(a),
         Command::Export(a) => cmd::export::run(a),
+        Command::Simulate(a) => cmd::simulate::run(a),
+        Command::Plot(a) => cmd::plot::run(a),
     }
 }
 

@@ -23,7 +23,11 @@ fn run(args: &[&str]) -> Output {
 
 fn json_of(args: &[&str]) -> Value {
     let out = run(args);
-    assert!(out.status.success(), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     serde_json::from_slice(&out.stdout).expect("JSON on stdout")
 }
 
@@ -118,14 +122,26 @@ fn forward_dynamics_inverts_inverse_dynamics_through_the_command() {
         assert_eq!(fwd["mode"], "forward");
         let back = floats(&fwd["qdd"]);
         for (x, w) in back.iter().zip(qdd) {
-            assert!((x - w).abs() < ROUND_TRIP_TOL * (1.0 + w.abs()), "{leg:?}: q̈ {back:?} vs {qdd:?}");
+            assert!(
+                (x - w).abs() < ROUND_TRIP_TOL * (1.0 + w.abs()),
+                "{leg:?}: q̈ {back:?} vs {qdd:?}"
+            );
         }
     }
 }
 
 #[test]
 fn degrees_are_converted_for_positions_speeds_and_accelerations() {
-    let rad = json_of(&["dynamics", "--q", "0.5,0.3,-1.9", "--qd", "1,2,-1", "--qdd", "0.5,0,1", "--json"]);
+    let rad = json_of(&[
+        "dynamics",
+        "--q",
+        "0.5,0.3,-1.9",
+        "--qd",
+        "1,2,-1",
+        "--qdd",
+        "0.5,0,1",
+        "--json",
+    ]);
     let d = |x: f64| x.to_degrees().to_string();
     let (q, qd, qdd) = (
         [d(0.5), d(0.3), d(-1.9)].join(","),
@@ -140,12 +156,23 @@ fn degrees_are_converted_for_positions_speeds_and_accelerations() {
 
 #[test]
 fn dynamics_bad_input_exits_2_with_a_message() {
-    expect_bad_input(&["dynamics", "--q", "0,0", "--qd", "0,0,0", "--qdd", "0,0,0"], &["--q", "expected 3", "got 2"]);
-    expect_bad_input(&["dynamics", "--q", "0,0,0", "--qd", "0,x,0", "--qdd", "0,0,0"], &["--qd", "'x'"]);
-    expect_bad_input(&["dynamics", "--q", "0,0,0", "--qd", "0,0,0", "--tau", "0,inf,0"], &["--tau", "finite"]);
+    expect_bad_input(
+        &["dynamics", "--q", "0,0", "--qd", "0,0,0", "--qdd", "0,0,0"],
+        &["--q", "expected 3", "got 2"],
+    );
+    expect_bad_input(
+        &["dynamics", "--q", "0,0,0", "--qd", "0,x,0", "--qdd", "0,0,0"],
+        &["--qd", "'x'"],
+    );
+    expect_bad_input(
+        &["dynamics", "--q", "0,0,0", "--qd", "0,0,0", "--tau", "0,inf,0"],
+        &["--tau", "finite"],
+    );
     expect_bad_input(&["dynamics", "--q", "0,0,0", "--qd", "0,0,0"], &["--qdd", "--tau"]);
     expect_bad_input(
-        &["dynamics", "--q", "0,0,0", "--qd", "0,0,0", "--qdd", "0,0,0", "--tau", "0,0,0"],
+        &[
+            "dynamics", "--q", "0,0,0", "--qd", "0,0,0", "--qdd", "0,0,0", "--tau", "0,0,0",
+        ],
         &["cannot be used with"],
     );
     // --json errors are JSON on stdout
@@ -165,10 +192,12 @@ fn leg_variant(name: &str, edit: impl Fn(String) -> String) -> String {
 #[test]
 fn leg_file_inertia_errors_name_file_frame_and_field() {
     let args = |leg: &str| -> Vec<String> {
-        ["dynamics", "--leg", leg, "--q", "0,0,0", "--qd", "0,0,0", "--qdd", "0,0,0"]
-            .iter()
-            .map(|s| s.to_string())
-            .collect()
+        [
+            "dynamics", "--leg", leg, "--q", "0,0,0", "--qd", "0,0,0", "--qdd", "0,0,0",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect()
     };
     let check = |leg: String, needles: &[&str]| {
         let a = args(&leg);
@@ -182,7 +211,9 @@ fn leg_file_inertia_errors_name_file_frame_and_field() {
         &["frame 2 ('femur')", "mass = -80", "g"],
     );
     check(
-        leg_variant("no-com.toml", |s| s.replacen("com = [45.0, 0.0, 0.0]    # mm, in frame 2: half of L2\n", "", 1)),
+        leg_variant("no-com.toml", |s| {
+            s.replacen("com = [45.0, 0.0, 0.0]    # mm, in frame 2: half of L2\n", "", 1)
+        }),
         &["frame 2 ('femur')", "needs com"],
     );
     check(
@@ -196,15 +227,28 @@ fn leg_file_inertia_errors_name_file_frame_and_field() {
         &["frame 2 ('femur')", "inertia", "triangle"],
     );
     check(
-        leg_variant("both.toml", |s| s.replacen("box = [90.0, 20.0, 30.0]", "box = [90.0, 20.0, 30.0]\ninertia = [1.0, 1.0, 1.0, 0.0, 0.0, 0.0]", 1)),
+        leg_variant("both.toml", |s| {
+            s.replacen(
+                "box = [90.0, 20.0, 30.0]",
+                "box = [90.0, 20.0, 30.0]\ninertia = [1.0, 1.0, 1.0, 0.0, 0.0, 0.0]",
+                1,
+            )
+        }),
         &["either inertia or box"],
     );
     check(
-        leg_variant("fixed-armature.toml", |s| s.replace("d = 140.0                 # L3: tibia length", "d = 140.0\narmature = 0.001")),
+        leg_variant("fixed-armature.toml", |s| {
+            s.replace(
+                "d = 140.0                 # L3: tibia length",
+                "d = 140.0\narmature = 0.001",
+            )
+        }),
         &["frame 4 ('foot')", "armature", "fixed"],
     );
     check(
-        leg_variant("bad-gravity.toml", |s| s.replace("gravity = [0.0, 0.0, -9.81]", "gravity = [0.0, 0.0, nan]")),
+        leg_variant("bad-gravity.toml", |s| {
+            s.replace("gravity = [0.0, 0.0, -9.81]", "gravity = [0.0, 0.0, nan]")
+        }),
         &["gravity", "not finite"],
     );
     check(
@@ -302,8 +346,14 @@ fn export_writes_mjcf_with_servos_and_rejects_bad_servo_numbers() {
     }
     let path = scratch("bad.xml");
     let p = path.display().to_string();
-    expect_bad_input(&["export", "--format", "mjcf", "--torque-limit", "0", "--out", &p], &["--torque-limit", "> 0"]);
+    expect_bad_input(
+        &["export", "--format", "mjcf", "--torque-limit", "0", "--out", &p],
+        &["--torque-limit", "> 0"],
+    );
     assert!(!path.exists(), "no file after a failure");
-    expect_bad_input(&["export", "--format", "urdf", "--leg", "/nonexistent.toml", "--out", &p], &["/nonexistent.toml"]);
+    expect_bad_input(
+        &["export", "--format", "urdf", "--leg", "/nonexistent.toml", "--out", &p],
+        &["/nonexistent.toml"],
+    );
     assert!(!path.exists());
 }

@@ -65,7 +65,18 @@ fn rk4_step_with_servos(b: divan::Bencher) {
         qd: QD,
         qdd: QDD,
     };
-    b.bench(|| servo_sim::step(&mb, Integrator::Rk4, &SERVO, 1e-3, black_box(&Q), black_box(&QD), &r, &r));
+    b.bench(|| {
+        servo_sim::step(
+            &mb,
+            Integrator::Rk4,
+            &SERVO,
+            1e-3,
+            black_box(&Q),
+            black_box(&QD),
+            &r,
+            &r,
+        )
+    });
 }
 
 #[divan::bench]
@@ -165,7 +176,8 @@ fn dense_rnea(mb: &Multibody<3>, q: &Vector3<f64>, qd: &Vector3<f64>, qdd: &Vect
             m.fixed_view_mut::<3, 3>(0, 0).copy_from(&i.rot);
             m.fixed_view_mut::<3, 3>(0, 3).copy_from(&hat(&i.h));
             m.fixed_view_mut::<3, 3>(3, 0).copy_from(&hat(&i.h).transpose());
-            m.fixed_view_mut::<3, 3>(3, 3).copy_from(&(Matrix3::identity() * i.mass));
+            m.fixed_view_mut::<3, 3>(3, 3)
+                .copy_from(&(Matrix3::identity() * i.mass));
             m
         })
         .collect();

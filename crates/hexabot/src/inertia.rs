@@ -64,9 +64,7 @@ impl Inertial {
         let mut moments = [eig[0], eig[1], eig[2]];
         moments.sort_by(f64::total_cmp);
         if moments[0] < -tol {
-            return Err(InertialProblem::NotPositive {
-                eigenvalue: moments[0],
-            });
+            return Err(InertialProblem::NotPositive { eigenvalue: moments[0] });
         }
         // sorted ascending: the only inequality that can fail is I_0 + I_1 ≥ I_2
         if moments[0] + moments[1] < moments[2] - tol {

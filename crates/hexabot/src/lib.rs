@@ -35,3 +35,8 @@ pub use error::{InertialProblem, ModelError};
 pub use geometry::LegGeometry;
 pub use inertia::{Inertial, JointFriction};
 pub use model::{DhFrame, JointLimits, LegModel, LegSpec, STANDARD_GRAVITY};
+pub mod command;
+pub mod conditioning;
+pub mod integrate;
+pub mod resolved_rate;
+pub mod simulation;

@@ -326,7 +326,12 @@ pub mod seed_inertia {
 /// A uniform solid box of `mass` (kg) running along x from the frame origin for
 /// `length` (m), with the cross-section `yz` (m): centre of mass at (length/2, 0, 0).
 pub fn link_box(mass: f64, length: f64, yz: [f64; 2]) -> Option<Inertial> {
-    Inertial::solid_box(mass, Vector3::new(length, yz[0], yz[1]), Vector3::new(length / 2.0, 0.0, 0.0)).ok()
+    Inertial::solid_box(
+        mass,
+        Vector3::new(length, yz[0], yz[1]),
+        Vector3::new(length / 2.0, 0.0, 0.0),
+    )
+    .ok()
 }
 
 /// The report's DH table (section 3, table 1) for given lengths in m, no limits, with the
@@ -355,9 +360,30 @@ pub fn seed_spec(r0: f64, l1: f64, l2: f64, l3: f64) -> LegSpec {
         name: "seed-leg".to_string(),
         frames: vec![
             // link i is frame i: the coxa box runs along x1 to the femur joint (L1 = d_2), …
-            row("coxa", JointKind::Revolute, 0.0, 0.0, r0, link_box(COXA_KG, l1, COXA_YZ)),
-            row("femur", JointKind::Revolute, l1, FRAC_PI_2, 0.0, link_box(FEMUR_KG, l2, FEMUR_YZ)),
-            row("tibia", JointKind::Revolute, l2, 0.0, 0.0, link_box(TIBIA_KG, l3, TIBIA_YZ)),
+            row(
+                "coxa",
+                JointKind::Revolute,
+                0.0,
+                0.0,
+                r0,
+                link_box(COXA_KG, l1, COXA_YZ),
+            ),
+            row(
+                "femur",
+                JointKind::Revolute,
+                l1,
+                FRAC_PI_2,
+                0.0,
+                link_box(FEMUR_KG, l2, FEMUR_YZ),
+            ),
+            row(
+                "tibia",
+                JointKind::Revolute,
+                l2,
+                0.0,
+                0.0,
+                link_box(TIBIA_KG, l3, TIBIA_YZ),
+            ),
             row("foot", JointKind::Fixed, l3, 0.0, 0.0, None),
         ],
         gravity: STANDARD_GRAVITY,

@@ -129,7 +129,11 @@ fn chain_from(rows: &[RandomRow]) -> LegModel {
 }
 
 fn state(n: usize, seed: &[f64]) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
-    let take = |k: usize, scale: f64| (0..n).map(|i| seed[(k * 6 + i) % seed.len()] * scale).collect::<Vec<_>>();
+    let take = |k: usize, scale: f64| {
+        (0..n)
+            .map(|i| seed[(k * 6 + i) % seed.len()] * scale)
+            .collect::<Vec<_>>()
+    };
     (take(0, 1.0), take(1, 2.0), take(2, 10.0))
 }
 
@@ -258,7 +262,12 @@ proptest! {
 /// One revolute row with alpha = 90° turns about z1 = −y0, horizontal: a pendulum whose
 /// centre of mass at (l, 0, 0) in frame 1 sits at l (cos q, 0, sin q) in frame 0.
 fn pendulum(mass: f64, l: f64, izz: f64) -> LegModel {
-    let inertial = Inertial::new(mass, Vector3::new(l, 0.0, 0.0), Matrix3::from_diagonal(&Vector3::new(izz, izz, izz))).unwrap();
+    let inertial = Inertial::new(
+        mass,
+        Vector3::new(l, 0.0, 0.0),
+        Matrix3::from_diagonal(&Vector3::new(izz, izz, izz)),
+    )
+    .unwrap();
     LegModel::new(LegSpec {
         name: "pendulum".into(),
         frames: vec![DhFrame {
@@ -280,7 +289,11 @@ fn single_link_matches_the_pendulum() {
     let mb = Multibody::<1>::new(&pendulum(m, l, izz)).unwrap();
     let j = izz + m * l * l;
     for &(q, qd, qdd) in &[(0.0f64, 0.0f64, 0.0f64), (0.7, 2.0, -3.0), (-2.5, -1.0, 10.0)] {
-        let (q, qd, qdd) = (nalgebra::Vector1::new(q), nalgebra::Vector1::new(qd), nalgebra::Vector1::new(qdd));
+        let (q, qd, qdd) = (
+            nalgebra::Vector1::new(q),
+            nalgebra::Vector1::new(qd),
+            nalgebra::Vector1::new(qdd),
+        );
         let want = j * qdd[0] + m * g0 * l * q[0].cos();
         let tau = rnea(&mb, &q, &qd, &qdd)[0];
         assert!((tau - want).abs() < CLOSED_FORM_TOL, "τ = {tau}, closed form {want}");
@@ -294,11 +307,7 @@ fn single_link_matches_the_pendulum() {
     let dt = 1e-3;
     let mut q = nalgebra::Vector1::new(-FRAC_PI_2 + amp);
     let mut qd = nalgebra::Vector1::new(0.0);
-    let hold = JointTarget {
-        q,
-        qd,
-        qdd: qd,
-    };
+    let hold = JointTarget { q, qd, qdd: qd };
     let steps = 2000;
     for _ in 0..steps {
         (q, qd) = servo_sim::step(&mb, Integrator::Rk4, &Actuator::Passive, dt, &q, &qd, &hold, &hold);
@@ -306,7 +315,11 @@ fn single_link_matches_the_pendulum() {
     let t = steps as f64 * dt;
     let want = -FRAC_PI_2 + amp * (omega * t).cos();
     const SMALL_SWING_TOL: f64 = 1e-9; // rad: amp³ nonlinearity + RK4 error (~1e-12)
-    assert!((q[0] - want).abs() < SMALL_SWING_TOL, "q(2 s) = {}, linear pendulum {want}", q[0]);
+    assert!(
+        (q[0] - want).abs() < SMALL_SWING_TOL,
+        "q(2 s) = {}, linear pendulum {want}",
+        q[0]
+    );
 }
 
 #[test]
@@ -362,7 +375,10 @@ fn rk4_and_semi_implicit_euler_converge_at_their_orders() {
     let e1 = (run(Integrator::Rk4, dt, t_end).0 - reference).norm();
     let e2 = (run(Integrator::Rk4, dt / 2.0, t_end).0 - reference).norm();
     let order = (e1 / e2).log2();
-    assert!(order > 3.5 && order < 5.0, "RK4 observed order {order} (errors {e1}, {e2})");
+    assert!(
+        order > 3.5 && order < 5.0,
+        "RK4 observed order {order} (errors {e1}, {e2})"
+    );
     let s1 = (run(Integrator::SemiImplicitEuler, dt / 8.0, t_end).0 - reference).norm();
     let s2 = (run(Integrator::SemiImplicitEuler, dt / 16.0, t_end).0 - reference).norm();
     let order = (s1 / s2).log2();
@@ -430,12 +446,18 @@ fn invalid_inertials_and_joint_parameters_are_rejected_with_numbers() {
     use seed_lengths::*;
     let mut spec = seed_spec(R0, L1, L2, L3);
     spec.frames[3].armature = 1e-4;
-    assert!(matches!(LegModel::new(spec), Err(ModelError::JointParameterOnFixed { frame: 4, .. })));
+    assert!(matches!(
+        LegModel::new(spec),
+        Err(ModelError::JointParameterOnFixed { frame: 4, .. })
+    ));
     let mut spec = seed_spec(R0, L1, L2, L3);
     spec.frames[0].friction.viscous = -1.0;
     assert!(matches!(
         LegModel::new(spec),
-        Err(ModelError::NegativeJointParameter { field: "friction_viscous", .. })
+        Err(ModelError::NegativeJointParameter {
+            field: "friction_viscous",
+            ..
+        })
     ));
     let mut spec = seed_spec(R0, L1, L2, L3);
     spec.gravity.z = f64::NAN;
@@ -455,7 +477,11 @@ fn friction_and_armature_enter_inverse_and_forward_dynamics() {
     }
     let rough = Multibody::<3>::new(&LegModel::new(spec).unwrap()).unwrap();
     let (_, smooth) = seed();
-    let (q, qd, qdd) = (Vector3::new(0.1, 0.2, -1.0), Vector3::new(1.0, -2.0, 0.5), Vector3::new(3.0, 1.0, -4.0));
+    let (q, qd, qdd) = (
+        Vector3::new(0.1, 0.2, -1.0),
+        Vector3::new(1.0, -2.0, 0.5),
+        Vector3::new(3.0, 1.0, -4.0),
+    );
     // τ_rough − τ_smooth = armature q̈ + b q̇ + c tanh(q̇/ε)
     let extra = rnea(&rough, &q, &qd, &qdd) - rnea(&smooth, &q, &qd, &qdd);
     let want = Vector3::from_fn(|i, _| {
@@ -509,7 +535,11 @@ fn computed_torque_tracks_exactly_and_pd_gravity_holds_still() {
     // exact model: the error stays at the integrator's level (the reference is linearly
     // interpolated inside a step: ~dt²/8·|q⃛| ≈ 1e-7 rad of stage error, damped by kd)
     const CT_TRACKING_TOL_M: f64 = 1e-6;
-    assert!(summary.max_foot_error < CT_TRACKING_TOL_M, "computed torque foot error {} m", summary.max_foot_error);
+    assert!(
+        summary.max_foot_error < CT_TRACKING_TOL_M,
+        "computed torque foot error {} m",
+        summary.max_foot_error
+    );
     assert_eq!(summary.time_saturated, 0.0);
     // PD + gravity compensation started at rest on the target stays there exactly
     let hold = JointTarget {
@@ -541,7 +571,12 @@ fn computed_torque_tracks_exactly_and_pd_gravity_holds_still() {
     let last = samples.last().unwrap();
     let sag = gravity_torques(&mb, &last.q) / 8.0;
     const SAG_TOL_RAD: f64 = 1e-6; // after 3 s the servo's transient (ζ ≈ 0.5) has decayed
-    assert!((last.joint_error - sag).norm() < SAG_TOL_RAD, "error {} vs g/kp {}", last.joint_error, sag);
+    assert!(
+        (last.joint_error - sag).norm() < SAG_TOL_RAD,
+        "error {} vs g/kp {}",
+        last.joint_error,
+        sag
+    );
 }
 
 #[test]

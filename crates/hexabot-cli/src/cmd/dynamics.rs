@@ -62,12 +62,7 @@ fn rates_to_si(leg: &LoadedLeg, text: &str, flag: &str, scale_deg: bool, lengths
 }
 
 fn dynamics_failure(leg: &LoadedLeg, e: hexabot::ModelError) -> anyhow::Error {
-    crate::failure::Failure::bad_input(format!(
-        "leg '{}' ({}): {e}",
-        leg.model.name(),
-        leg.source
-    ))
-    .into()
+    crate::failure::Failure::bad_input(format!("leg '{}' ({}): {e}", leg.model.name(), leg.source)).into()
 }
 
 /// Run `hexabot dynamics`.
@@ -81,18 +76,22 @@ pub fn run(args: &DynamicsArgs) -> Result<()> {
     let (mode, tau, qdd) = match (&args.qdd, &args.tau) {
         (Some(text), _) => {
             let qdd = rates_to_si(&leg, text, "--qdd", args.deg, true)?;
-            let tau = hexabot::dynamics::inverse_dynamics(model, &q, &qd, &qdd).map_err(|e| dynamics_failure(&leg, e))?;
+            let tau =
+                hexabot::dynamics::inverse_dynamics(model, &q, &qd, &qdd).map_err(|e| dynamics_failure(&leg, e))?;
             ("inverse", tau.as_slice().to_vec(), qdd)
         }
         (None, Some(text)) => {
             let tau = rates_to_si(&leg, text, "--tau", false, false)?;
-            let qdd = hexabot::dynamics::forward_dynamics(model, &q, &qd, &tau).map_err(|e| dynamics_failure(&leg, e))?;
+            let qdd =
+                hexabot::dynamics::forward_dynamics(model, &q, &qd, &tau).map_err(|e| dynamics_failure(&leg, e))?;
             ("forward", tau, qdd.as_slice().to_vec())
         }
         (None, None) => crate::bad_input!("give --qdd (inverse dynamics) or --tau (forward dynamics)"),
     };
     let n = model.dof();
-    let rows: Vec<Vec<f64>> = (0..n).map(|i| (0..n).map(|j| terms.mass_matrix[(i, j)]).collect()).collect();
+    let rows: Vec<Vec<f64>> = (0..n)
+        .map(|i| (0..n).map(|j| terms.mass_matrix[(i, j)]).collect())
+        .collect();
     if args.json {
         let out = json!({
             "mode": mode,

@@ -186,7 +186,11 @@ pub fn mjcf(model: &LegModel, stiffness: f64, damping: f64, torque_limit: f64) -
             n(q.k)
         );
         if f.joint.is_joint() {
-            let kind = if f.joint == JointKind::Prismatic { "slide" } else { "hinge" };
+            let kind = if f.joint == JointKind::Prismatic {
+                "slide"
+            } else {
+                "hinge"
+            };
             let range = f
                 .limits
                 .map(|l| format!(r#" range="{} {}""#, n(l.lower), n(l.upper)))
@@ -253,7 +257,10 @@ pub fn run(args: &ExportArgs) -> Result<()> {
         ("--torque-limit", args.torque_limit, true),
     ] {
         if !v.is_finite() || v < 0.0 || (strict && v == 0.0) {
-            crate::bad_input!("{flag} = {v} must be a finite number {}", if strict { "> 0" } else { "≥ 0" });
+            crate::bad_input!(
+                "{flag} = {v} must be a finite number {}",
+                if strict { "> 0" } else { "≥ 0" }
+            );
         }
     }
     let leg = leg_file::load(args.leg.leg.as_deref())?;
@@ -265,7 +272,12 @@ pub fn run(args: &ExportArgs) -> Result<()> {
         None => print!("{text}"),
         Some(path) => {
             output::write_atomic(path, text.as_bytes())?;
-            eprintln!("wrote {} ({:?} of leg '{}')", path.display(), args.format, leg.model.name());
+            eprintln!(
+                "wrote {} ({:?} of leg '{}')",
+                path.display(),
+                args.format,
+                leg.model.name()
+            );
         }
     }
     Ok(())

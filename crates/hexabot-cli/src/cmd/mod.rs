@@ -5,6 +5,8 @@ pub mod export;
 pub mod fk;
 pub mod jacobian;
 pub mod leg;
+pub mod plot;
+pub mod simulate;
 
 use clap::Args;
 use std::path::PathBuf;

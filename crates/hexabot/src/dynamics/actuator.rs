@@ -196,9 +196,7 @@ impl Actuator {
             Actuator::IdealTorque => rnea(mb, &target.q, &target.qd, &target.qdd),
             Actuator::PositionServo { stiffness, damping, .. } => e * stiffness - qd * damping,
             Actuator::VelocityServo { gain, .. } => ed * gain,
-            Actuator::PdGravity { stiffness, damping, .. } => {
-                e * stiffness + ed * damping + gravity_torques(mb, q)
-            }
+            Actuator::PdGravity { stiffness, damping, .. } => e * stiffness + ed * damping + gravity_torques(mb, q),
             Actuator::ComputedTorque { kp, kd, .. } => rnea(mb, q, qd, &(target.qdd + e * kp + ed * kd)),
         };
         let limit = self.torque_limit();

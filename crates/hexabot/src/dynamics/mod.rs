@@ -88,13 +88,23 @@ fn terms_n<const N: usize>(model: &LegModel, q: &[f64], qd: &[f64]) -> Result<Te
 
 fn inverse_n<const N: usize>(model: &LegModel, q: &[f64], qd: &[f64], qdd: &[f64]) -> Result<DVector<f64>, ModelError> {
     let mb = Multibody::<N>::new(model)?;
-    let tau = rnea(&mb, &checked::<N>(model, q)?, &checked::<N>(model, qd)?, &checked::<N>(model, qdd)?);
+    let tau = rnea(
+        &mb,
+        &checked::<N>(model, q)?,
+        &checked::<N>(model, qd)?,
+        &checked::<N>(model, qdd)?,
+    );
     Ok(DVector::from_column_slice(tau.as_slice()))
 }
 
 fn forward_n<const N: usize>(model: &LegModel, q: &[f64], qd: &[f64], tau: &[f64]) -> Result<DVector<f64>, ModelError> {
     let mb = Multibody::<N>::new(model)?;
-    let qdd = aba(&mb, &checked::<N>(model, q)?, &checked::<N>(model, qd)?, &checked::<N>(model, tau)?);
+    let qdd = aba(
+        &mb,
+        &checked::<N>(model, q)?,
+        &checked::<N>(model, qd)?,
+        &checked::<N>(model, tau)?,
+    );
     Ok(DVector::from_column_slice(qdd.as_slice()))
 }
 

@@ -1,0 +1,367 @@
+//! The multibody part of `hexabot simulate`: a scenario's optional `[dynamics]` table,
+//! the servo-tracking run on top of the kinematic reference, and what it adds to
+//! samples.csv, summary.json and the figures.
+//!
+//! ```toml
+//! [dynamics]                      # all numbers SI
+//! integrator = "rk4"              # or "semi_implicit_euler"
+//! actuator = "position_servo"     # passive | ideal_torque | position_servo | velocity_servo
+//!                                 # | pd_gravity | computed_torque
+//! stiffness = 8.0                 # N·m/rad     (position_servo, pd_gravity)
+//! damping = 0.15                  # N·m·s/rad   (position_servo, pd_gravity)
+//! # gain = 0.5                    # N·m·s/rad   (velocity_servo)
+//! # kp = 400.0                    # 1/s²        (computed_torque)
+//! # kd = 40.0                     # 1/s         (computed_torque)
+//! torque_limit = 1.5              # N·m, |τ| ≤ this; omitted = no limit
+//! ```
+//!
+//! The kinematic run (resolved rate) gives the joint reference at every step: q_ref and
+//! q̇_ref from the run, q̈_ref by central differences of q̇_ref. The leg, with its
+//! inertias and the leg file's gravity, starts at (q0, q̇_ref(0)) and is driven
+//! by the actuator; see `hexabot::dynamics::servo_sim`.
+
+use crate::failure::Failure;
+use crate::leg_file::LoadedLeg;
+use crate::plot::{LineChart, Series};
+use anyhow::Result;
+use hexabot::dynamics::{simulate, Actuator, Integrator, JointTarget, Multibody, SimSample, SimSettings, SimSummary};
+use hexabot::simulation::Sample;
+use serde::Deserialize;
+use serde_json::{json, Value};
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// `integrator` of the `[dynamics]` table.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DynIntegratorWord {
+    /// Semi-implicit (symplectic) Euler.
+    SemiImplicitEuler,
+    /// Classic RK4.
+    Rk4,
+}
+
+/// `actuator` of the `[dynamics]` table.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ActuatorWord {
+    /// No torque.
+    Passive,
+    /// Inverse dynamics of the reference, open loop.
+    IdealTorque,
+    /// Hobby position servo.
+    PositionServo,
+    /// Velocity servo.
+    VelocityServo,
+    /// PD with gravity compensation.
+    PdGravity,
+    /// Computed torque.
+    ComputedTorque,
+}
+
+/// The `[dynamics]` table as written.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DynamicsEntry {
+    integrator: DynIntegratorWord,
+    actuator: ActuatorWord,
+    stiffness: Option<f64>,
+    damping: Option<f64>,
+    gain: Option<f64>,
+    kp: Option<f64>,
+    kd: Option<f64>,
+    torque_limit: Option<f64>,
+}
+
+/// The validated multibody settings of a scenario.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DynamicsSetup {
+    /// Integrator of the equations of motion.
+    pub integrator: Integrator,
+    /// Actuator on every joint.
+    pub actuator: Actuator,
+}
+
+impl DynamicsEntry {
+    /// Check the table: the parameters the actuator needs, none it does not use.
+    pub fn setup(&self, source: &str) -> Result<DynamicsSetup> {
+        let used: &[&str] = match self.actuator {
+            ActuatorWord::Passive | ActuatorWord::IdealTorque => &[],
+            ActuatorWord::PositionServo | ActuatorWord::PdGravity => &["stiffness", "damping"],
+            ActuatorWord::VelocityServo => &["gain"],
+            ActuatorWord::ComputedTorque => &["kp", "kd"],
+        };
+        let word = format!("{:?}", self.actuator);
+        for (key, v) in [
+            ("stiffness", self.stiffness),
+            ("damping", self.damping),
+            ("gain", self.gain),
+            ("kp", self.kp),
+            ("kd", self.kd),
+        ] {
+            match (used.contains(&key), v) {
+                (false, Some(_)) => crate::bad_input!("{source}: dynamics.{key} does not apply to actuator {word}"),
+                (true, None) => crate::bad_input!("{source}: dynamics.{key} is required for actuator {word}"),
+                (true, Some(v)) if !v.is_finite() || v < 0.0 => {
+                    crate::bad_input!("{source}: dynamics.{key} = {v} must be a finite number ≥ 0 (SI)")
+                }
+                _ => {}
+            }
+        }
+        let limit = match self.torque_limit {
+            None => f64::INFINITY,
+            Some(v) if v > 0.0 && v.is_finite() => v,
+            Some(v) => crate::bad_input!("{source}: dynamics.torque_limit = {v} N·m must be a finite number > 0"),
+        };
+        if self.torque_limit.is_some() && matches!(self.actuator, ActuatorWord::Passive | ActuatorWord::IdealTorque) {
+            crate::bad_input!("{source}: dynamics.torque_limit does not apply to actuator {word}");
+        }
+        let g = |v: Option<f64>| v.unwrap_or(0.0);
+        let actuator = match self.actuator {
+            ActuatorWord::Passive => Actuator::Passive,
+            ActuatorWord::IdealTorque => Actuator::IdealTorque,
+            ActuatorWord::PositionServo => Actuator::PositionServo {
+                stiffness: g(self.stiffness),
+                damping: g(self.damping),
+                torque_limit: limit,
+            },
+            ActuatorWord::VelocityServo => Actuator::VelocityServo {
+                gain: g(self.gain),
+                torque_limit: limit,
+            },
+            ActuatorWord::PdGravity => Actuator::PdGravity {
+                stiffness: g(self.stiffness),
+                damping: g(self.damping),
+                torque_limit: limit,
+            },
+            ActuatorWord::ComputedTorque => Actuator::ComputedTorque {
+                kp: g(self.kp),
+                kd: g(self.kd),
+                torque_limit: limit,
+            },
+        };
+        let integrator = match self.integrator {
+            DynIntegratorWord::SemiImplicitEuler => Integrator::SemiImplicitEuler,
+            DynIntegratorWord::Rk4 => Integrator::Rk4,
+        };
+        Ok(DynamicsSetup { integrator, actuator })
+    }
+}
+
+/// A finished multibody run.
+pub struct DynamicsRun {
+    /// Settings used.
+    pub setup: DynamicsSetup,
+    /// One sample per kinematic step.
+    pub samples: Vec<SimSample<3>>,
+    /// Totals.
+    pub summary: SimSummary<3>,
+}
+
+/// Track the kinematic run `reference` (every step, spacing `dt`) with the multibody leg.
+pub fn run(leg: &LoadedLeg, setup: &DynamicsSetup, dt: f64, reference: &[Sample], source: &str) -> Result<DynamicsRun> {
+    let fail = |e: &dyn std::fmt::Display| -> anyhow::Error {
+        Failure::bad_input(format!(
+            "{source}: dynamics with leg '{}' ({}): {e}",
+            leg.model.name(),
+            leg.source
+        ))
+        .into()
+    };
+    let mb = Multibody::<3>::new(&leg.model).map_err(|e| fail(&e))?;
+    let n = reference.len();
+    // q̈_ref by central differences of q̇_ref (one-sided at the ends)
+    let targets: Vec<JointTarget<3>> = (0..n)
+        .map(|k| {
+            let (a, b) = (k.saturating_sub(1), (k + 1).min(n - 1));
+            let span = (b - a) as f64 * dt;
+            let qdd = if span > 0.0 {
+                (reference[b].qd - reference[a].qd) / span
+            } else {
+                nalgebra::Vector3::zeros()
+            };
+            JointTarget {
+                q: reference[k].q,
+                qd: reference[k].qd,
+                qdd,
+            }
+        })
+        .collect();
+    let settings = SimSettings {
+        dt,
+        integrator: setup.integrator,
+        actuator: setup.actuator,
+    };
+    let (samples, summary) =
+        simulate(&leg.model, &mb, &settings, &targets, &targets[0].q, &targets[0].qd).map_err(|e| fail(&e))?;
+    Ok(DynamicsRun {
+        setup: *setup,
+        samples,
+        summary,
+    })
+}
+
+/// The extra samples.csv columns (appended after the kinematic ones), `u` the length unit.
+pub fn csv_header(u: &str) -> String {
+    let mut h = String::new();
+    for (name, unit) in [("q_dyn", "rad"), ("qd_dyn", "rad/s"), ("tau", "N·m"), ("e_q", "rad")] {
+        for j in 1..=3 {
+            let _ = write!(h, ",{name}{j} [{unit}]");
+        }
+    }
+    for a in ["x", "y", "z"] {
+        let _ = write!(h, ",foot_dyn_{a} [{u}]");
+    }
+    let _ = write!(
+        h,
+        ",foot_error [{u}],kinetic_energy [J],potential_energy [J],saturated1,saturated2,saturated3"
+    );
+    h
+}
+
+/// Append one sample's extra columns; `k` converts m to the length unit.
+pub fn csv_row(csv: &mut String, s: &SimSample<3>, k: f64) {
+    for v in
+        s.q.iter()
+            .chain(s.qd.iter())
+            .chain(s.torque.iter())
+            .chain(s.joint_error.iter())
+    {
+        let _ = write!(csv, ",{v}");
+    }
+    for v in s.foot.iter() {
+        let _ = write!(csv, ",{}", v * k);
+    }
+    let _ = write!(csv, ",{},{},{}", s.foot_error * k, s.kinetic, s.potential);
+    for sat in s.saturated {
+        let _ = write!(csv, ",{}", u8::from(sat));
+    }
+}
+
+fn actuator_json(a: &Actuator) -> Value {
+    let lim = |v: f64| if v.is_finite() { json!(v) } else { Value::Null };
+    match *a {
+        Actuator::Passive => json!({"name": "passive"}),
+        Actuator::IdealTorque => json!({"name": "ideal_torque"}),
+        Actuator::PositionServo {
+            stiffness,
+            damping,
+            torque_limit,
+        } => {
+            json!({"name": "position_servo", "stiffness": stiffness, "damping": damping, "torque_limit": lim(torque_limit)})
+        }
+        Actuator::VelocityServo { gain, torque_limit } => {
+            json!({"name": "velocity_servo", "gain": gain, "torque_limit": lim(torque_limit)})
+        }
+        Actuator::PdGravity {
+            stiffness,
+            damping,
+            torque_limit,
+        } => {
+            json!({"name": "pd_gravity", "stiffness": stiffness, "damping": damping, "torque_limit": lim(torque_limit)})
+        }
+        Actuator::ComputedTorque { kp, kd, torque_limit } => {
+            json!({"name": "computed_torque", "kp": kp, "kd": kd, "torque_limit": lim(torque_limit)})
+        }
+    }
+}
+
+/// The `dynamics` object of summary.json (`u` the length unit, `k` m → u).
+pub fn summary_json(r: &DynamicsRun, leg: &LoadedLeg, u: &str, k: f64) -> Value {
+    let s = &r.summary;
+    let g = leg.model.gravity();
+    json!({
+        "integrator": match r.setup.integrator {
+            Integrator::SemiImplicitEuler => "semi_implicit_euler",
+            Integrator::Rk4 => "rk4",
+        },
+        "actuator": actuator_json(&r.setup.actuator),
+        "gravity": [g.x, g.y, g.z],
+        "units": {
+            "torque": "N·m", "joint_error": "rad", "foot_error": u, "time": "s", "gravity": "m/s^2",
+            "stiffness": "N·m/rad", "damping": "N·m·s/rad", "gain": "N·m·s/rad", "kp": "1/s^2", "kd": "1/s",
+            "energy": "J",
+        },
+        "reference": "the kinematic run's q(t), q̇(t) at every step; q̈ by central differences",
+        "foot_error_definition": "|FK(q) − FK(q_ref)|",
+        "peak_torque": s.peak_torque,
+        "rms_torque": s.rms_torque,
+        "max_joint_error": s.max_joint_error,
+        "max_foot_error": s.max_foot_error * k,
+        "rms_foot_error": s.rms_foot_error * k,
+        "time_saturated": s.time_saturated,
+        "time_saturated_per_joint": s.time_saturated_per_joint,
+        "saturated": s.time_saturated > 0.0,
+        "final_foot_error": r.samples.last().map(|x| x.foot_error * k),
+    })
+}
+
+/// One sentence for the text summary.
+pub fn summary_text(r: &DynamicsRun, u: &str, k: f64) -> String {
+    let s = &r.summary;
+    format!(
+        " Multibody ({:?}, {:?}): peak torque [{:.3}, {:.3}, {:.3}] N·m, RMS [{:.3}, {:.3}, {:.3}] N·m; foot tracking \
+         error max {:.3} {u}, RMS {:.3} {u}; saturated {:.3} s.",
+        r.setup.integrator,
+        actuator_json(&r.setup.actuator)["name"].as_str().unwrap_or("?"),
+        s.peak_torque[0],
+        s.peak_torque[1],
+        s.peak_torque[2],
+        s.rms_torque[0],
+        s.rms_torque[1],
+        s.rms_torque[2],
+        s.max_foot_error * k,
+        s.rms_foot_error * k,
+        s.time_saturated
+    )
+}
+
+/// Figures: `torques` (τ_j and the limit) and `tracking_error` (foot error and joint errors).
+pub const FIGURES: [&str; 2] = ["torques", "tracking_error"];
+
+/// Draw the figures into `dir` from every `every`-th sample (plus the last).
+pub fn render(r: &DynamicsRun, dir: &Path, every: usize, u: &str, k: f64) -> Result<()> {
+    let n = r.samples.len();
+    let pick: Vec<&SimSample<3>> = r
+        .samples
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| i % every.max(1) == 0 || *i + 1 == n)
+        .map(|(_, s)| s)
+        .collect();
+    let t: Vec<f64> = pick.iter().map(|s| s.t).collect();
+    let col = |f: &dyn Fn(&SimSample<3>) -> f64| pick.iter().map(|s| f(s)).collect::<Vec<_>>();
+    let mut series: Vec<Series> = (0..3)
+        .map(|j| Series::new(format!("τ{}", j + 1), &t, &col(&|s| s.torque[j])))
+        .collect();
+    let limit = r.setup.actuator.torque_limit();
+    if limit.is_finite() {
+        let ends = [t[0], *t.last().unwrap_or(&t[0])];
+        series.push(Series::new("+limit", &ends, &[limit, limit]).dashed());
+        series.push(Series::new("−limit", &ends, &[-limit, -limit]).dashed());
+    }
+    LineChart {
+        title: "Joint torques".into(),
+        x_label: "t [s]".into(),
+        y_label: "τ [N·m]".into(),
+        series,
+        ..Default::default()
+    }
+    .render(&dir.join(FIGURES[0]))?;
+    let mut series = vec![Series::new(
+        format!("foot error [{u}]"),
+        &t,
+        &col(&|s| s.foot_error * k),
+    )];
+    series.extend(
+        (0..3).map(|j| Series::new(format!("e_q{} [mrad]", j + 1), &t, &col(&|s| s.joint_error[j] * 1e3)).dashed()),
+    );
+    LineChart {
+        title: "Tracking error (multibody vs kinematic reference)".into(),
+        x_label: "t [s]".into(),
+        y_label: format!("foot error [{u}], joint error [mrad]"),
+        series,
+        ..Default::default()
+    }
+    .render(&dir.join(FIGURES[1]))
+}
