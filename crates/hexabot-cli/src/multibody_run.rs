@@ -91,17 +91,30 @@ impl DynamicsEntry {
             ActuatorWord::VelocityServo => &["gain"],
             ActuatorWord::ComputedTorque => &["kp", "kd"],
         };
-        let word = format!("{:?}", self.actuator);
-        for (key, v) in [
+        let word = match self.actuator {
+            ActuatorWord::Passive => "passive",
+            ActuatorWord::IdealTorque => "ideal_torque",
+            ActuatorWord::PositionServo => "position_servo",
+            ActuatorWord::VelocityServo => "velocity_servo",
+            ActuatorWord::PdGravity => "pd_gravity",
+            ActuatorWord::ComputedTorque => "computed_torque",
+        };
+        let given = [
             ("stiffness", self.stiffness),
             ("damping", self.damping),
             ("gain", self.gain),
             ("kp", self.kp),
             ("kd", self.kd),
-        ] {
+        ];
+        // first what does not belong, then what is missing or out of range
+        for (key, v) in given {
+            if !used.contains(&key) && v.is_some() {
+                crate::bad_input!("{source}: dynamics.{key} does not apply to actuator = \"{word}\"");
+            }
+        }
+        for (key, v) in given {
             match (used.contains(&key), v) {
-                (false, Some(_)) => crate::bad_input!("{source}: dynamics.{key} does not apply to actuator {word}"),
-                (true, None) => crate::bad_input!("{source}: dynamics.{key} is required for actuator {word}"),
+                (true, None) => crate::bad_input!("{source}: dynamics.{key} is required for actuator = \"{word}\""),
                 (true, Some(v)) if !v.is_finite() || v < 0.0 => {
                     crate::bad_input!("{source}: dynamics.{key} = {v} must be a finite number ≥ 0 (SI)")
                 }
@@ -114,7 +127,7 @@ impl DynamicsEntry {
             Some(v) => crate::bad_input!("{source}: dynamics.torque_limit = {v} N·m must be a finite number > 0"),
         };
         if self.torque_limit.is_some() && matches!(self.actuator, ActuatorWord::Passive | ActuatorWord::IdealTorque) {
-            crate::bad_input!("{source}: dynamics.torque_limit does not apply to actuator {word}");
+            crate::bad_input!("{source}: dynamics.torque_limit does not apply to actuator = \"{word}\"");
         }
         let g = |v: Option<f64>| v.unwrap_or(0.0);
         let actuator = match self.actuator {
