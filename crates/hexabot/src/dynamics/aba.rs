@@ -12,9 +12,11 @@
 //! ```
 //!
 //! with a_0 = (0, −g). D ≥ the link's own inertia about the axis plus armature, which
-//! [`Multibody::new`] checked positive, so the divisions are safe.
+//! [`Multibody::new`] checked positive, so the divisions are safe. The passes run in frame
+//! 0 (X = identity above, S_i = (z_i, o_i × z_i) for a revolute joint at o_i), which saves
+//! the 6×6 change of frame of every articulated inertia.
 
-use super::multibody::{JointVector, Multibody};
+use super::multibody::{JointAxis, JointVector, Multibody};
 use super::spatial::{ArticulatedInertia, Force, Motion, Transform};
 use nalgebra::Vector3;
 
@@ -42,6 +44,10 @@ pub fn aba<const N: usize>(
 }
 
 /// ABA on precomputed transforms with a chosen gravity (m/s², frame 0), no friction.
+///
+/// Every spatial quantity here is expressed in frame 0 (at its origin), as in Pinocchio's
+/// ABA: the articulated inertias of children add to their parent's without a change of
+/// frame, and only each body's rigid inertia is moved to frame 0, once.
 #[inline(always)]
 pub(crate) fn aba_with<const N: usize>(
     mb: &Multibody<N>,
@@ -51,62 +57,69 @@ pub(crate) fn aba_with<const N: usize>(
     gravity: &Vector3<f64>,
 ) -> JointVector<N> {
     let bodies = mb.bodies();
+    let mut s = [Motion::zero(); N];
     let mut c = [Motion::zero(); N];
     let mut ia = [bodies[0].inertia.to_articulated(); N];
     let mut pa = [Force::default(); N];
-    // pass 1: velocities, velocity-product accelerations and bias forces
-    let mut v_parent = Motion::zero();
+    // pass 1: poses, joint axes, velocities, velocity-product accelerations, bias forces
+    let mut pose = Transform::default();
+    let mut v = Motion::zero();
     for i in 0..N {
         let b = &bodies[i];
-        let v = if i == 0 {
-            b.axis.motion(qd[0]) // the base is at rest; c_1 = 0
-        } else {
-            x[i].motion_to_child(&v_parent) + b.axis.motion(qd[i])
+        pose = pose.compose(&x[i]);
+        let z = pose.rotation.column(2).into_owned();
+        s[i] = match b.axis {
+            JointAxis::Revolute => Motion {
+                angular: z,
+                linear: pose.translation.cross(&z),
+            },
+            JointAxis::Prismatic => Motion {
+                angular: Vector3::zeros(),
+                linear: z,
+            },
         };
-        c[i] = b.axis.cross_with(&v, qd[i]);
-        ia[i] = b.inertia.to_articulated();
-        pa[i] = v.cross_force(&b.inertia.apply(&v));
-        v_parent = v;
+        let sqd = Motion {
+            angular: s[i].angular * qd[i],
+            linear: s[i].linear * qd[i],
+        };
+        v = v + sqd;
+        c[i] = v.cross_motion(&sqd);
+        let inertia = pose.inertia_to_parent(&b.inertia);
+        ia[i] = inertia.to_articulated();
+        pa[i] = v.cross_force(&inertia.apply(&v));
     }
-    // pass 2: articulated inertias and bias forces, leaves to root
+    // pass 2: articulated inertias and bias forces, leaves to root (no change of frame)
     let mut u_col = [Force::default(); N];
     let mut inv_d = [0.0; N];
     let mut u = [0.0; N];
     for i in (0..N).rev() {
-        let b = &bodies[i];
-        let ucol = ia[i].apply_axis(b.axis);
-        let d = b.axis.project(&ucol) + b.armature;
-        let id = 1.0 / d;
-        let ui = tau[i] - b.axis.project(&pa[i]);
+        let ucol = ia[i].apply(&s[i]);
+        let id = 1.0 / (s[i].dot(&ucol) + bodies[i].armature);
+        let ui = tau[i] - s[i].dot(&pa[i]);
         u_col[i] = ucol;
         inv_d[i] = id;
         u[i] = ui;
         if i > 0 {
             let ia_proj: ArticulatedInertia = ia[i].minus_outer(&ucol, id);
             let p = pa[i] + ia_proj.apply(&c[i]) + ucol * (ui * id);
-            let up = x[i].articulated_to_parent(&ia_proj);
-            ia[i - 1] += up;
-            pa[i - 1] = pa[i - 1] + x[i].force_to_parent(&p);
+            ia[i - 1] += ia_proj;
+            pa[i - 1] = pa[i - 1] + p;
         }
     }
-    // pass 3: accelerations, root to leaves
+    // pass 3: accelerations, root to leaves; the base accelerates up against gravity
     let mut qdd = JointVector::<N>::zeros();
-    let mut a_parent = Motion {
+    let mut a = Motion {
         angular: Vector3::zeros(),
         linear: -gravity,
     };
     for i in 0..N {
-        let a = if i == 0 {
-            Motion {
-                angular: Vector3::zeros(),
-                linear: x[0].rotation.tr_mul(&a_parent.linear),
-            } + c[0]
-        } else {
-            x[i].motion_to_child(&a_parent) + c[i]
-        };
-        let acc = (u[i] - a.dot(&u_col[i])) * inv_d[i];
+        let a1 = a + c[i];
+        let acc = (u[i] - a1.dot(&u_col[i])) * inv_d[i];
         qdd[i] = acc;
-        a_parent = a + bodies[i].axis.motion(acc);
+        a = Motion {
+            angular: a1.angular + s[i].angular * acc,
+            linear: a1.linear + s[i].linear * acc,
+        };
     }
     qdd
 }

@@ -1,0 +1,26 @@
+use hexabot::dynamics::*;
+use nalgebra::Vector3;
+use std::hint::black_box;
+fn main() {
+    let which = std::env::args().nth(1).unwrap();
+    let n: usize = std::env::args().nth(2).unwrap().parse().unwrap();
+    let leg = hexabot::LegModel::seed_default();
+    let mb = Multibody::<3>::new(&leg).unwrap();
+    let q = Vector3::new(0.5, 0.35, -1.9);
+    let qd = Vector3::new(1.0, -0.5, 2.0);
+    let mut acc = 0.0;
+    let t0 = std::time::Instant::now();
+    for i in 0..n {
+        let qq = black_box(q) + Vector3::new(i as f64 * 1e-9, 0.0, 0.0);
+        acc += match which.as_str() {
+            "none" => qq[0],
+            "rnea" => rnea(&mb, &qq, &qd, &qd)[0],
+            "crba" => crba(&mb, &qq)[0],
+            "aba" => aba(&mb, &qq, &qd, &qd)[0],
+            "gravity" => gravity_torques(&mb, &qq)[0],
+            "xf" => mb.joint_transforms(&qq)[2].translation[0],
+            _ => 0.0,
+        };
+    }
+    eprintln!("{which}: {:.1} ns/call wall {}", t0.elapsed().as_nanos() as f64 / n as f64, acc > 1e300);
+}
