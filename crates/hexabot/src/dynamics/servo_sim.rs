@@ -272,7 +272,8 @@ pub fn simulate<const N: usize>(
             kinetic,
             potential,
         };
-        // totals
+        // totals (joint j across several per-joint arrays)
+        #[allow(clippy::needless_range_loop)]
         for j in 0..N {
             let tau = out.torque[j].abs();
             summary.peak_torque[j] = summary.peak_torque[j].max(tau);
@@ -299,8 +300,8 @@ pub fn simulate<const N: usize>(
         }
     }
     let n = samples.len() as f64;
-    for j in 0..N {
-        summary.rms_torque[j] = (sum_tau2[j] / n).sqrt();
+    for (rms, sum) in summary.rms_torque.iter_mut().zip(sum_tau2) {
+        *rms = (sum / n).sqrt();
     }
     summary.rms_foot_error = (sum_foot2 / n).sqrt();
     Ok((samples, summary))
