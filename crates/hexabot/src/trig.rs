@@ -3,6 +3,66 @@
 //! [`sin_cos3`] evaluates the three joint angles of a leg together. It is the single
 //! place where the kinematic closed forms get their trigonometry, so that a faster
 //! evaluation (branch-free, several lanes at once) changes every caller together.
+//!
+//! [`sin_cos`] computes both functions of one angle with one shared argument reduction
+//! (the standard library computes `sin` and `cos` separately): x = n·π/2 + r with
+//! |r| ≤ π/4, by Cody–Waite reduction with π/2 split into three 33-bit parts (exact
+//! products for |n| < 2^20), then fdlibm's minimax polynomials on [−π/4, π/4]
+//! (`k_sin.c`, `k_cos.c`: S1..S6, C1..C6) and the quadrant n mod 4. Within
+//! [`FAST_RANGE`] it agrees with the standard library to about one unit in the last
+//! place (tests: `tests/trig.rs`); outside it, and for NaN or infinities, it calls the
+//! standard library.
+
+/// |x| up to which [`sin_cos`] uses its own reduction, rad (n = round(2x/π) < 2^19).
+pub const FAST_RANGE: f64 = 8.0e5;
+
+// π/2 = PIO2_1 + PIO2_2 + PIO2_3 + 8.5e-32, each part with 33 significant bits (fdlibm).
+const PIO2_1: f64 = 1.570_796_326_734_125_614_17e0; // 0x3FF921FB_54400000
+const PIO2_2: f64 = 6.077_100_506_303_965_976_60e-11; // 0x3DD0B461_1A600000
+const PIO2_3: f64 = 2.022_266_248_711_166_455_80e-21; // 0x3BA3198A_2E000000
+
+// sin r = r + r³ (S1 + r² (S2 + … + r² S6)), |r| ≤ π/4 (fdlibm k_sin.c).
+const S1: f64 = -1.666_666_666_666_663_243_48e-1;
+const S2: f64 = 8.333_333_333_322_489_461_24e-3;
+const S3: f64 = -1.984_126_982_985_794_931_34e-4;
+const S4: f64 = 2.755_731_370_707_006_767_89e-6;
+const S5: f64 = -2.505_076_025_340_686_341_95e-8;
+const S6: f64 = 1.589_690_995_211_550_102_21e-10;
+// cos r = 1 − r²/2 + r⁴ (C1 + r² (C2 + … + r² C6)), |r| ≤ π/4 (fdlibm k_cos.c).
+const C1: f64 = 4.166_666_666_666_660_190_37e-2;
+const C2: f64 = -1.388_888_888_887_410_957_49e-3;
+const C3: f64 = 2.480_158_728_947_672_941_78e-5;
+const C4: f64 = -2.755_731_435_139_066_330_35e-7;
+const C5: f64 = 2.087_572_321_298_174_827_90e-9;
+const C6: f64 = -1.135_964_755_778_819_482_65e-11;
+
+/// `(sin x, cos x)` for x in rad, with one argument reduction (module docs).
+///
+/// ```
+/// let (s, c) = hexabot::trig::sin_cos(1.0);
+/// assert!((s - 1f64.sin()).abs() < 2e-16 && (c - 1f64.cos()).abs() < 2e-16);
+/// ```
+#[inline]
+pub fn sin_cos(x: f64) -> (f64, f64) {
+    if !(x.abs() <= FAST_RANGE) {
+        return (x.sin(), x.cos());
+    }
+    // Round to the nearest integer without a libm call: adding 1.5·2^52 leaves no
+    // fractional bits (exact for |2x/π| < 2^51, here < 2^19), ties to even.
+    const ROUNDER: f64 = 6_755_399_441_055_744.0;
+    let n = (x * std::f64::consts::FRAC_2_PI + ROUNDER) - ROUNDER;
+    // n·PIO2_k is exact (|n| < 2^20, 33-bit parts), and x − n·PIO2_1 cancels exactly.
+    let r = ((x - n * PIO2_1) - n * PIO2_2) - n * PIO2_3;
+    let z = r * r;
+    let s = r + r * z * (S1 + z * (S2 + z * (S3 + z * (S4 + z * (S5 + z * S6)))));
+    let c = 1.0 - 0.5 * z + z * z * (C1 + z * (C2 + z * (C3 + z * (C4 + z * (C5 + z * C6)))));
+    match (n as i64) & 3 {
+        0 => (s, c),
+        1 => (c, -s),
+        2 => (-s, -c),
+        _ => (-c, s),
+    }
+}
 
 /// `(sin a_i, cos a_i)` for three angles in rad.
 ///
@@ -10,12 +70,12 @@
 /// let (s, c) = hexabot::trig::sin_cos3([0.0, std::f64::consts::FRAC_PI_2, 1.0]);
 /// assert_eq!(s[0], 0.0);
 /// assert!((c[1]).abs() < 1e-16);
-/// assert!((s[2] - 1f64.sin()).abs() < 1e-16);
+/// assert!((s[2] - 1f64.sin()).abs() < 2e-16);
 /// ```
 #[inline]
 pub fn sin_cos3(a: [f64; 3]) -> ([f64; 3], [f64; 3]) {
-    let (s0, c0) = a[0].sin_cos();
-    let (s1, c1) = a[1].sin_cos();
-    let (s2, c2) = a[2].sin_cos();
+    let (s0, c0) = sin_cos(a[0]);
+    let (s1, c1) = sin_cos(a[1]);
+    let (s2, c2) = sin_cos(a[2]);
     ([s0, s1, s2], [c0, c1, c2])
 }
