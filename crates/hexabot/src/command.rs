@@ -50,6 +50,23 @@ impl VelocityProfile {
         }
     }
 
+    /// (displacement, velocity) at `t` together (one sine and cosine for a sine profile).
+    #[inline]
+    pub fn eval(&self, t: f64) -> (f64, f64) {
+        match *self {
+            VelocityProfile::Sine {
+                amplitude,
+                omega,
+                phase,
+            } if omega != 0.0 => {
+                let (s, c) = crate::trig::sin_cos(omega * t + phase);
+                let c0 = if phase == 0.0 { 1.0 } else { phase.cos() };
+                (amplitude / omega * (c0 - c), amplitude * s)
+            }
+            _ => (self.displacement(t), self.velocity(t)),
+        }
+    }
+
     /// Displacement ∫_0^t v dτ, m (closed form).
     ///
     /// ```
@@ -204,10 +221,13 @@ impl Command {
     #[inline]
     pub fn target(&self, start: &Vector3<f64>, t: f64) -> Target {
         match self {
-            Command::Velocity(p) => Target {
-                position: start + Vector3::new(p[0].displacement(t), p[1].displacement(t), p[2].displacement(t)),
-                velocity: Vector3::new(p[0].velocity(t), p[1].velocity(t), p[2].velocity(t)),
-            },
+            Command::Velocity(p) => {
+                let (x, y, z) = (p[0].eval(t), p[1].eval(t), p[2].eval(t));
+                Target {
+                    position: start + Vector3::new(x.0, y.0, z.0),
+                    velocity: Vector3::new(x.1, y.1, z.1),
+                }
+            }
             Command::Line { to, duration, scaling } => {
                 let (s, ds) = scaling.eval(t / duration);
                 let delta = to - start;
@@ -224,7 +244,7 @@ impl Command {
             } => {
                 let (e1, e2, _) = plane.axes();
                 let w = TAU / period;
-                let (s, c) = (w * t).sin_cos();
+                let (s, c) = crate::trig::sin_cos(w * t);
                 Target {
                     position: centre + e1 * (radii[0] * c) + e2 * (radii[1] * s),
                     velocity: (e2 * (radii[1] * c) - e1 * (radii[0] * s)) * w,
@@ -238,17 +258,22 @@ impl Command {
     /// [`VelocityProfile::Zero`]; for a line, the error perpendicular to it; for an
     /// ellipse, the error normal to its plane.
     pub fn off_axis(&self, start: &Vector3<f64>, error: &Vector3<f64>) -> f64 {
+        self.off_axis_squared(start, error).sqrt()
+    }
+
+    /// The square of [`off_axis`](Self::off_axis), m² (no square root, for hot loops).
+    #[inline]
+    pub fn off_axis_squared(&self, start: &Vector3<f64>, error: &Vector3<f64>) -> f64 {
         match self {
             Command::Velocity(p) => (0..3)
                 .filter(|&i| p[i] == VelocityProfile::Zero)
                 .map(|i| error[i] * error[i])
-                .sum::<f64>()
-                .sqrt(),
+                .sum::<f64>(),
             Command::Line { to, .. } => match (to - start).try_normalize(1e-12) {
-                Some(u) => (error - u * u.dot(error)).norm(),
-                None => error.norm(),
+                Some(u) => (error - u * u.dot(error)).norm_squared(),
+                None => error.norm_squared(),
             },
-            Command::Ellipse { plane, .. } => plane.axes().2.dot(error).abs(),
+            Command::Ellipse { plane, .. } => plane.axes().2.dot(error).powi(2),
         }
     }
 

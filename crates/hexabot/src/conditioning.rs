@@ -48,6 +48,29 @@ pub fn leg_singular_values(j: &Matrix3<f64>) -> [f64; 3] {
     }
 }
 
+/// The smallest singular value of a position Jacobian `j` of the report's leg, m/rad:
+/// the same closed form as [`leg_singular_values`] with two square roots instead of four
+/// (the hot path of the simulation records it every step).
+///
+/// ```
+/// use nalgebra::Vector3;
+/// let g = hexabot::LegGeometry::new(0.02, 0.05, 0.09, 0.14);
+/// let j = g.position_jacobian(&Vector3::new(0.3, 0.4, -1.2));
+/// let s = hexabot::conditioning::leg_singular_values(&j);
+/// assert!((hexabot::conditioning::leg_sigma_min(&j) - s[2]).abs() < 1e-15);
+/// ```
+#[inline]
+pub fn leg_sigma_min(j: &Matrix3<f64>) -> f64 {
+    let hip2 = j.column(0).norm_squared(); // rho²
+    let (a, b) = (j.column(1), j.column(2));
+    let (g11, g12, g22) = (a.dot(&a), a.dot(&b), b.dot(&b));
+    let half_tr = 0.5 * (g11 + g22);
+    let det = (g11 * g22 - g12 * g12).max(0.0);
+    let lmax = half_tr + (half_tr * half_tr - det).max(0.0).sqrt();
+    let lmin = if lmax > 0.0 { det / lmax } else { 0.0 };
+    hip2.min(lmin).sqrt()
+}
+
 /// Gradient of det J with respect to q, m³/rad (closed form of the module docs).
 ///
 /// ```

@@ -33,7 +33,7 @@
 //! that max |q̇_i| ≤ limit.
 
 use crate::command::Target;
-use crate::conditioning::{det_gradient, leg_singular_values};
+use crate::conditioning::{det_gradient, leg_sigma_min};
 use crate::LegGeometry;
 use nalgebra::{Matrix3, Vector3};
 
@@ -147,8 +147,8 @@ pub struct Rates {
     pub task_velocity: Vector3<f64>,
     /// det J, m³.
     pub det: f64,
-    /// σ_min(J), m/rad.
-    pub sigma_min: f64,
+    /// σ_min(J), m/rad, when the threshold uses it (computed only then).
+    pub sigma_min: Option<f64>,
     /// Below the threshold.
     pub near: bool,
     /// The solve used.
@@ -173,8 +173,9 @@ pub struct Rates {
 /// ```
 #[inline]
 pub fn solve(j: &Matrix3<f64>, det: f64, v: &Vector3<f64>) -> (Vector3<f64>, Solve) {
-    let scale = j.norm(); // Frobenius
-    if det.abs() > PIVOT_RTOL * scale * scale * scale && det.is_finite() {
+    // |det| > PIVOT_RTOL·‖J‖_F³, squared to save the square root.
+    let norm2 = j.norm_squared();
+    if det * det > PIVOT_RTOL * PIVOT_RTOL * norm2 * norm2 * norm2 && det.is_finite() {
         // Cramer: x_i = det(J with column i replaced by v) / det J.
         let (c0, c1, c2) = (j.column(0), j.column(1), j.column(2));
         let inv = 1.0 / det;
@@ -263,17 +264,17 @@ pub fn joint_rates(
     if gain != 0.0 {
         v += (target.position - foot) * gain;
     }
-    // σ_min is cheap (no SVD): conditioning.rs.
-    let sigma_min = leg_singular_values(j)[2];
+    // σ_min is cheap (no SVD, conditioning.rs) but only computed when the threshold uses it.
+    let sigma_min = control.threshold.sigma_min.map(|_| leg_sigma_min(j));
     // Closeness ratio r ∈ [0, 1) below the threshold(s); 1 outside.
     let mut r = if det.abs() < control.threshold.det {
         det.abs() / control.threshold.det
     } else {
         1.0
     };
-    if let Some(s) = control.threshold.sigma_min {
-        if sigma_min < s {
-            r = r.min(sigma_min / s);
+    if let (Some(s), Some(sigma)) = (control.threshold.sigma_min, sigma_min) {
+        if sigma < s {
+            r = r.min(sigma / s);
         }
     }
     let near = r < 1.0;

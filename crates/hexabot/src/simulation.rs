@@ -20,6 +20,7 @@
 //! dynamic mode (servo-driven multibody) can be added as another variant.
 
 use crate::command::{Command, Target};
+use crate::conditioning::leg_sigma_min;
 use crate::integrate::{step_from, Integrator};
 use crate::resolved_rate::{joint_rates, RateControl, Rates, SingularityPolicy, Solve};
 use crate::singularity::{loci_distances, Locus, Tolerance};
@@ -493,7 +494,8 @@ pub fn simulate_with(
     let mut acc = Accumulator::new(n);
     let mut q = sc.q0;
     let mut stopped = false;
-    for k in 0..=n {
+    let mut k = 0u64;
+    loop {
         let t = k as f64 * sc.dt;
         let mut ev = evaluate(g, sc, &start, t, &q, stopped);
         if sc.control.policy == SingularityPolicy::Stop && ev.rates.near && !stopped {
@@ -502,13 +504,14 @@ pub fn simulate_with(
             acc.policy.stopped = Some(moment(t, &q, &ev));
         }
         let sample = sample_of(t, &q, &ev, stopped);
-        acc.add(g, sc, &start, &tol, k, &sample);
+        acc.add(g, sc, &start, &tol, &sample);
         if k % sc.decimation as u64 == 0 || k == n {
             record(&sample);
             acc.recorded += 1;
         }
         if k == n {
-            break;
+            progress(n, n);
+            return Ok(acc.finish(&sample));
         }
         if k % 1024 == 0 {
             progress(k, n);
@@ -521,9 +524,8 @@ pub fn simulate_with(
             }
             e.rates.qd
         });
+        k += 1;
     }
-    progress(n, n);
-    Ok(acc.finish(g, &tol))
 }
 
 fn moment(t: f64, q: &Vector3<f64>, ev: &Eval) -> Moment {
@@ -546,7 +548,7 @@ fn sample_of(t: f64, q: &Vector3<f64>, ev: &Eval, stopped: bool) -> Sample {
         foot_velocity: ev.jq * r.qd,
         target: ev.target,
         det: r.det,
-        sigma_min: r.sigma_min,
+        sigma_min: r.sigma_min.unwrap_or_else(|| leg_sigma_min(&ev.jq)),
         manipulability: r.det.abs(),
         near: r.near,
         solve: r.solve,
@@ -573,7 +575,6 @@ struct Accumulator {
     max_dev: AtTime,
     max_off: AtTime,
     departed: Option<Moment>,
-    last: Option<Sample>,
     policy: PolicyReport,
     stage_pinv: u64,
 }
@@ -609,7 +610,6 @@ impl Accumulator {
             max_dev: zero,
             max_off: zero,
             departed: None,
-            last: None,
             policy: PolicyReport {
                 min_scale: 1.0,
                 ..Default::default()
@@ -618,7 +618,7 @@ impl Accumulator {
         }
     }
 
-    fn add(&mut self, g: &LegGeometry, sc: &Scenario, start: &Vector3<f64>, tol: &Tolerance, _k: u64, s: &Sample) {
+    fn add(&mut self, g: &LegGeometry, sc: &Scenario, start: &Vector3<f64>, tol: &Tolerance, s: &Sample) {
         let t = s.t;
         let ad = s.det.abs();
         if ad < self.min_abs_det.value {
@@ -638,16 +638,17 @@ impl Accumulator {
             self.max_rate = AtTime { value: rate, t };
             self.max_rate_joint = j_max + 1;
         }
+        // Squared deviations here, square roots once in `finish`.
         let err = s.foot - s.target.position;
-        let dev = err.norm();
-        if dev > self.max_dev.value {
-            self.max_dev = AtTime { value: dev, t };
+        let dev2 = err.norm_squared();
+        if dev2 > self.max_dev.value {
+            self.max_dev = AtTime { value: dev2, t };
         }
-        let off = sc.command.off_axis(start, &err);
-        if off > self.max_off.value {
-            self.max_off = AtTime { value: off, t };
+        let off2 = sc.command.off_axis_squared(start, &err);
+        if off2 > self.max_off.value {
+            self.max_off = AtTime { value: off2, t };
         }
-        if self.departed.is_none() && dev > sc.departure_tolerance {
+        if self.departed.is_none() && dev2 > sc.departure_tolerance * sc.departure_tolerance {
             self.departed = Some(moment_of(s));
         }
         // Policy and solver.
@@ -703,7 +704,6 @@ impl Accumulator {
             ep.open = false;
             self.close(ep);
         }
-        self.last = Some(*s);
     }
 
     fn close(&mut self, mut ep: Episode) {
@@ -713,12 +713,11 @@ impl Accumulator {
         self.episodes.push(ep);
     }
 
-    fn finish(mut self, _g: &LegGeometry, _tol: &Tolerance) -> Summary {
+    fn finish(mut self, last: &Sample) -> Summary {
         if let Some(ep) = self.current.take() {
             self.close(ep);
         }
         self.policy.pseudo_inverse_steps += self.stage_pinv;
-        let last = self.last.expect("at least one sample (k = 0)");
         let finite_or_zero = |a: AtTime| {
             if a.value.is_finite() {
                 a
@@ -735,11 +734,17 @@ impl Accumulator {
             det_sign_changes: self.sign_changes,
             max_joint_rate: self.max_rate,
             max_joint_rate_joint: self.max_rate_joint,
-            max_path_deviation: self.max_dev,
-            max_off_axis: self.max_off,
+            max_path_deviation: AtTime {
+                value: self.max_dev.value.sqrt(),
+                t: self.max_dev.t,
+            },
+            max_off_axis: AtTime {
+                value: self.max_off.value.sqrt(),
+                t: self.max_off.t,
+            },
             departed: self.departed,
             final_position_error: (last.foot - last.target.position).norm(),
-            last: moment_of(&last),
+            last: moment_of(last),
             policy: self.policy,
         }
     }

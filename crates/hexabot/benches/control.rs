@@ -1,0 +1,130 @@
+//! Resolved-rate control benchmarks on the default leg, the seed's scenario:
+//! `cargo bench -p hexabot --bench control`.
+//!
+//! `naive_try_inverse_step` is the baseline for the ratio: the same Euler step written
+//! the obvious way with nalgebra (`try_inverse` of J, no robust fallback, no σ_min, no
+//! policy). The whole-scenario benches run the 4 s, 1 ms seed scenario: `compute` hands
+//! samples to a no-op closure, `collect` stores all 4001 of them.
+
+use divan::black_box;
+use hexabot::command::{Command, VelocityProfile};
+use hexabot::integrate::{step_from, Integrator};
+use hexabot::resolved_rate::*;
+use hexabot::simulation::{simulate, simulate_with, Mode, Scenario};
+use hexabot::LegModel;
+use nalgebra::Vector3;
+use std::f64::consts::FRAC_PI_2;
+
+fn main() {
+    divan::main();
+}
+
+fn seed(amplitude: f64, integrator: Integrator) -> Scenario {
+    let sine = VelocityProfile::Sine {
+        amplitude,
+        omega: FRAC_PI_2,
+        phase: 0.0,
+    };
+    Scenario {
+        mode: Mode::Kinematic,
+        q0: Vector3::new(30f64.to_radians(), 20f64.to_radians(), -110f64.to_radians()),
+        duration: 4.0,
+        dt: 1e-3,
+        integrator,
+        command: Command::Velocity([sine, VelocityProfile::Zero, VelocityProfile::Zero]),
+        control: RateControl {
+            controller: Controller::OpenLoop,
+            policy: SingularityPolicy::None,
+            threshold: Threshold {
+                det: 1e-4,
+                sigma_min: None,
+            },
+            max_joint_rate: None,
+        },
+        decimation: 1,
+        departure_tolerance: 1e-3,
+        loci_tolerance: Default::default(),
+    }
+}
+
+const T: f64 = 1.3; // s, mid-stroke
+const DT: f64 = 1e-3; // s
+
+#[divan::bench(sample_size = 2000)]
+fn naive_try_inverse_step(b: divan::Bencher) {
+    let g = *LegModel::seed_default().geometry().unwrap();
+    let sc = seed(0.07, Integrator::Euler);
+    let start = g.foot_position(&sc.q0);
+    b.bench(|| {
+        let q = black_box(sc.q0);
+        let t = black_box(T);
+        let (_foot, j) = g.foot_and_jacobian(&q);
+        let target = sc.command.target(&start, t);
+        let qd = j.try_inverse().map(|ji| ji * target.velocity).unwrap_or_default();
+        q + qd * DT
+    });
+}
+
+#[divan::bench(sample_size = 2000)]
+fn euler_step(b: divan::Bencher) {
+    let g = *LegModel::seed_default().geometry().unwrap();
+    let sc = seed(0.07, Integrator::Euler);
+    let start = g.foot_position(&sc.q0);
+    b.bench(|| {
+        let q = black_box(sc.q0);
+        let t = black_box(T);
+        let (foot, j) = g.foot_and_jacobian(&q);
+        let target = sc.command.target(&start, t);
+        let r = joint_rates(&g, &q, &foot, &j, &target, &sc.control);
+        step_from(Integrator::Euler, t, &q, DT, &r.qd, |_, _| Vector3::zeros())
+    });
+}
+
+#[divan::bench(sample_size = 2000)]
+fn rk4_step(b: divan::Bencher) {
+    let g = *LegModel::seed_default().geometry().unwrap();
+    let sc = seed(0.07, Integrator::Rk4);
+    let start = g.foot_position(&sc.q0);
+    let f = |t: f64, q: &Vector3<f64>| {
+        let (foot, j) = g.foot_and_jacobian(q);
+        let target = sc.command.target(&start, t);
+        joint_rates(&g, q, &foot, &j, &target, &sc.control).qd
+    };
+    b.bench(|| {
+        let q = black_box(sc.q0);
+        let t = black_box(T);
+        let k1 = f(t, &q);
+        step_from(Integrator::Rk4, t, &q, DT, &k1, f)
+    });
+}
+
+#[divan::bench(args = ["euler", "rk4"])]
+fn seed_a70_4s_compute(b: divan::Bencher, integrator: &str) {
+    let g = *LegModel::seed_default().geometry().unwrap();
+    let integ = if integrator == "rk4" {
+        Integrator::Rk4
+    } else {
+        Integrator::Euler
+    };
+    let sc = seed(0.07, integ);
+    b.bench(|| simulate_with(&g, black_box(&sc), |s| _ = black_box(s), |_, _| {}).unwrap());
+}
+
+#[divan::bench(args = ["euler", "rk4"])]
+fn seed_a70_4s_collect(b: divan::Bencher, integrator: &str) {
+    let g = *LegModel::seed_default().geometry().unwrap();
+    let integ = if integrator == "rk4" {
+        Integrator::Rk4
+    } else {
+        Integrator::Euler
+    };
+    let sc = seed(0.07, integ);
+    b.bench(|| simulate(&g, black_box(&sc)).unwrap());
+}
+
+#[divan::bench]
+fn seed_a150_4s_compute_euler(b: divan::Bencher) {
+    let g = *LegModel::seed_default().geometry().unwrap();
+    let sc = seed(0.15, Integrator::Euler);
+    b.bench(|| simulate_with(&g, black_box(&sc), |s| _ = black_box(s), |_, _| {}).unwrap());
+}
