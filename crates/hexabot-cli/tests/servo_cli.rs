@@ -4,7 +4,7 @@
 //! bad-input path of the table (exit code 2, message naming file and field, no output).
 
 use serde_json::Value;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 const BIN: &str = env!("CARGO_BIN_EXE_hexabot");
@@ -22,7 +22,7 @@ fn scratch(name: &str) -> PathBuf {
     dir.join(name)
 }
 
-fn simulate(scenario: &str, out: &PathBuf) -> Value {
+fn simulate(scenario: &str, out: &Path) -> Value {
     let o = out.display().to_string();
     let r = run(&["simulate", "--scenario", scenario, "--out", &o, "--json"]);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
@@ -103,7 +103,7 @@ fn seed_a150_servo_saturates_at_the_singularity() {
         .map(|x| x.as_f64().unwrap())
         .collect();
     assert!(peak.iter().all(|&p| p <= 1.5));
-    assert!(peak.iter().any(|&p| p == 1.5), "{peak:?}");
+    assert!(peak.contains(&1.5), "{peak:?}");
 }
 
 #[test]

@@ -22,5 +22,9 @@ fn main() {
             _ => 0.0,
         };
     }
-    eprintln!("{which}: {:.1} ns/call wall {}", t0.elapsed().as_nanos() as f64 / n as f64, acc > 1e300);
+    eprintln!(
+        "{which}: {:.1} ns/call wall {}",
+        t0.elapsed().as_nanos() as f64 / n as f64,
+        acc > 1e300
+    );
 }

@@ -89,6 +89,8 @@ pub fn run(args: &DynamicsArgs) -> Result<()> {
         (None, None) => crate::bad_input!("give --qdd (inverse dynamics) or --tau (forward dynamics)"),
     };
     let n = model.dof();
+    // −0.0 (e.g. friction −b·0) prints as 0
+    let clean = |v: &[f64]| v.iter().map(|x| x + 0.0).collect::<Vec<f64>>();
     let rows: Vec<Vec<f64>> = (0..n)
         .map(|i| (0..n).map(|j| terms.mass_matrix[(i, j)]).collect())
         .collect();
@@ -97,12 +99,12 @@ pub fn run(args: &DynamicsArgs) -> Result<()> {
             "mode": mode,
             "q": q,
             "qd": qd,
-            "qdd": qdd,
-            "tau": tau,
+            "qdd": clean(&qdd),
+            "tau": clean(&tau),
             "mass_matrix": rows,
-            "gravity": terms.gravity.as_slice(),
-            "coriolis": terms.coriolis.as_slice(),
-            "friction": terms.friction.as_slice(),
+            "gravity": clean(terms.gravity.as_slice()),
+            "coriolis": clean(terms.coriolis.as_slice()),
+            "friction": clean(terms.friction.as_slice()),
             "kinetic_energy": terms.kinetic_energy,
             "potential_energy": terms.potential_energy,
             "joints": (0..n).map(|j| model.joint(j).name.clone()).collect::<Vec<_>>(),

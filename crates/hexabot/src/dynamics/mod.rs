@@ -1,5 +1,5 @@
-//! Rigid-body dynamics of a leg: inverse dynamics ([`rnea`]), the mass matrix ([`crba`]),
-//! forward dynamics ([`aba`]), gravity and Coriolis torques, energies; actuators and the
+//! Rigid-body dynamics of a leg: inverse dynamics ([`rnea()`]), the mass matrix ([`crba()`]),
+//! forward dynamics ([`aba()`]), gravity and Coriolis torques, energies; actuators and the
 //! multibody simulation that tracks a kinematic reference.
 //!
 //! Spatial algebra and its notation are in [`spatial`] and `docs/conventions.md`
@@ -121,7 +121,7 @@ pub fn terms(model: &LegModel, q: &[f64], qd: &[f64]) -> Result<Terms, ModelErro
     with_dof!(model.dof(), terms_n(model, q, qd))
 }
 
-/// Inverse dynamics ([`rnea`]) for slices: τ (N·m or N) for `qdd` at `q`, `qd`.
+/// Inverse dynamics ([`rnea()`]) for slices: τ (N·m or N) for `qdd` at `q`, `qd`.
 ///
 /// ```
 /// let leg = hexabot::LegModel::seed_default();
@@ -132,7 +132,7 @@ pub fn inverse_dynamics(model: &LegModel, q: &[f64], qd: &[f64], qdd: &[f64]) ->
     with_dof!(model.dof(), inverse_n(model, q, qd, qdd))
 }
 
-/// Forward dynamics ([`aba`]) for slices: q̈ (rad/s² or m/s²) under `tau` at `q`, `qd`.
+/// Forward dynamics ([`aba()`]) for slices: q̈ (rad/s² or m/s²) under `tau` at `q`, `qd`.
 ///
 /// ```
 /// let leg = hexabot::LegModel::seed_default();

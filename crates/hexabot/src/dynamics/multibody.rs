@@ -11,7 +11,7 @@
 //! welded to the base and play no part in the dynamics.
 //!
 //! Everything is `[T; N]` on the stack: no heap allocation per call. Chains from 1 to
-//! [`MAX_DOF`] joints are dispatched by [`crate::dynamics::with_dof`]-style matching in
+//! [`MAX_DOF`] joints are dispatched on the joint count by
 //! [`crate::dynamics::terms`].
 
 use super::spatial::{Force, Motion, RigidInertia, Transform};

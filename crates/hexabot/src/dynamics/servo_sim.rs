@@ -2,7 +2,7 @@
 //! reference sampled every step.
 //!
 //! State (q, q̇); each step of length dt evaluates the actuator on the current state and
-//! the reference, then forward dynamics ([`aba`](super::aba)):
+//! the reference, then forward dynamics ([`aba()`](super::aba())):
 //!
 //! - [`Integrator::SemiImplicitEuler`]: q̇⁺ = q̇ + dt·q̈(q, q̇), q⁺ = q + dt·q̇⁺ (one ABA).
 //! - [`Integrator::Rk4`]: classic fourth order on (q, q̇), the actuator re-evaluated at
