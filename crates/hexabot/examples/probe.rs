@@ -1,3 +1,15 @@
+//! Instruction-count probe for the dynamics on the default leg, for a machine too noisy
+//! for wall-clock figures: callgrind's instruction count does not depend on the load.
+//!
+//! ```sh
+//! cargo build --release -p hexabot --example probe
+//! valgrind --tool=callgrind target/release/examples/probe none 20000   # loop overhead
+//! valgrind --tool=callgrind target/release/examples/probe rnea 20000   # (Ir − overhead) / 20000
+//! ```
+//!
+//! Kinds: none, xf (joint transforms), rnea, crba, aba, gravity. Prints the wall time per
+//! call too, which on a shared machine is only indicative.
+
 use hexabot::dynamics::*;
 use nalgebra::Vector3;
 use std::hint::black_box;
