@@ -175,6 +175,10 @@ fn dynamics_bad_input_exits_2_with_a_message() {
         ],
         &["cannot be used with"],
     );
+    expect_bad_input(
+        &["dynamics", "--q", "0,0,0", "--qd", "1e200,0,0", "--qdd", "0,0,0"],
+        &["not finite", "too large"],
+    );
     // --json errors are JSON on stdout
     let out = run(&["dynamics", "--q", "0,0", "--qd", "0,0,0", "--qdd", "0,0,0", "--json"]);
     assert_eq!(out.status.code(), Some(2));

@@ -140,6 +140,12 @@ pub enum ModelError {
         /// The link's own inertia about the joint axis (kg·m²) or mass (kg), plus armature.
         inertia: f64,
     },
+    /// A dynamics result overflowed (the state's numbers are too large for f64).
+    #[error("{quantity} is not finite for this state (joint speeds or accelerations too large)")]
+    NonFiniteResult {
+        /// Which result: `tau`, `qdd`, `mass_matrix`, ….
+        quantity: &'static str,
+    },
     /// The fixed-size dynamics support chains up to a number of joints.
     #[error("dynamics support up to {max} joints; this leg has {dof}")]
     TooManyJoints {

@@ -264,6 +264,17 @@ pub fn run(args: &ExportArgs) -> Result<()> {
         }
     }
     let leg = leg_file::load(args.leg.leg.as_deref())?;
+    if args.format == Format::Mjcf {
+        // MuJoCo rejects moving bodies without mass: the same check as the dynamics
+        let zeros = vec![0.0; leg.model.dof()];
+        if let Err(e) = hexabot::dynamics::terms(&leg.model, &zeros, &zeros) {
+            crate::bad_input!(
+                "leg '{}' ({}): {e}; MuJoCo needs every moving body to have mass and inertia",
+                leg.model.name(),
+                leg.source
+            );
+        }
+    }
     let text = match args.format {
         Format::Urdf => urdf(&leg.model, args.torque_limit),
         Format::Mjcf => mjcf(&leg.model, args.stiffness, args.damping, args.torque_limit),

@@ -67,6 +67,14 @@ macro_rules! with_dof {
     };
 }
 
+fn finite(quantity: &'static str, values: &[f64]) -> Result<(), ModelError> {
+    if values.iter().all(|v| v.is_finite()) {
+        Ok(())
+    } else {
+        Err(ModelError::NonFiniteResult { quantity })
+    }
+}
+
 fn checked<const N: usize>(model: &LegModel, v: &[f64]) -> Result<SVector<f64, N>, ModelError> {
     model.check_joints(v, false)?;
     Ok(SVector::<f64, N>::from_column_slice(v))
@@ -76,14 +84,19 @@ fn terms_n<const N: usize>(model: &LegModel, q: &[f64], qd: &[f64]) -> Result<Te
     let mb = Multibody::<N>::new(model)?;
     let (q, qd) = (checked::<N>(model, q)?, checked::<N>(model, qd)?);
     let m = crba(&mb, &q);
-    Ok(Terms {
+    let t = Terms {
         mass_matrix: DMatrix::from_fn(N, N, |i, j| m[(i, j)]),
         gravity: DVector::from_column_slice(gravity_torques(&mb, &q).as_slice()),
         coriolis: DVector::from_column_slice(coriolis_torques(&mb, &q, &qd).as_slice()),
         friction: DVector::from_column_slice(mb.friction_torques(&qd).as_slice()),
         kinetic_energy: kinetic_energy(&mb, &q, &qd),
         potential_energy: potential_energy(&mb, &q),
-    })
+    };
+    finite("mass_matrix", t.mass_matrix.as_slice())?;
+    finite("gravity", t.gravity.as_slice())?;
+    finite("coriolis", t.coriolis.as_slice())?;
+    finite("kinetic_energy", &[t.kinetic_energy, t.potential_energy])?;
+    Ok(t)
 }
 
 fn inverse_n<const N: usize>(model: &LegModel, q: &[f64], qd: &[f64], qdd: &[f64]) -> Result<DVector<f64>, ModelError> {
@@ -110,7 +123,7 @@ fn forward_n<const N: usize>(model: &LegModel, q: &[f64], qd: &[f64], tau: &[f64
 
 /// Mass matrix, gravity, Coriolis and friction torques and energies at (`q`, `qd`) for a
 /// leg with any joint count up to [`MAX_DOF`]. Errors: wrong counts, non-finite values,
-/// a joint moving no inertia, too many joints.
+/// a joint moving no inertia, too many joints, results that overflow f64.
 ///
 /// ```
 /// let leg = hexabot::LegModel::seed_default();
