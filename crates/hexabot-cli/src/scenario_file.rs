@@ -294,13 +294,14 @@ pub fn parse(text: &str, source: &str, base: Option<&Path>) -> Result<LoadedScen
         }
     };
     // The leg.
-    let (leg, leg_path) = match (&f.leg, base) {
-        (None, _) => (leg_file::load(None)?, None),
-        (Some(p), Some(base)) => {
-            let path = base.join(p);
-            (leg_file::load(Some(&path))?, Some(path))
+    let (leg, leg_path) = match &f.leg {
+        None => (leg_file::load(None)?, None),
+        Some(p) => {
+            let path = base.map(|b| b.join(p)).unwrap_or_else(|| PathBuf::from(p));
+            let leg = leg_file::load(Some(&path))
+                .map_err(|e| Failure::bad_input(format!("{source}: leg = \"{p}\": {e:#}")))?;
+            (leg, Some(path))
         }
-        (Some(p), None) => (leg_file::load(Some(Path::new(p)))?, Some(PathBuf::from(p))),
     };
     if leg.model.geometry().is_none() {
         crate::bad_input!(

@@ -16,25 +16,26 @@
 /// |x| up to which [`sin_cos`] uses its own reduction, rad (n = round(2x/π) < 2^19).
 pub const FAST_RANGE: f64 = 8.0e5;
 
-// π/2 = PIO2_1 + PIO2_2 + PIO2_3 + 8.5e-32, each part with 33 significant bits (fdlibm).
-const PIO2_1: f64 = 1.570_796_326_734_125_614_17e0; // 0x3FF921FB_54400000
-const PIO2_2: f64 = 6.077_100_506_303_965_976_60e-11; // 0x3DD0B461_1A600000
-const PIO2_3: f64 = 2.022_266_248_711_166_455_80e-21; // 0x3BA3198A_2E000000
+// π/2 = PIO2_1 + PIO2_2 + PIO2_3 + 8.5e-32, each part with 33 significant bits (fdlibm);
+// the constants are given by their bits, as in fdlibm's sources.
+const PIO2_1: f64 = f64::from_bits(0x3FF921FB_54400000); // 1.57079632673412561417e+00
+const PIO2_2: f64 = f64::from_bits(0x3DD0B461_1A600000); // 6.07710050630396597660e-11
+const PIO2_3: f64 = f64::from_bits(0x3BA3198A_2E000000); // 2.02226624871116645580e-21
 
 // sin r = r + r³ (S1 + r² (S2 + … + r² S6)), |r| ≤ π/4 (fdlibm k_sin.c).
-const S1: f64 = -1.666_666_666_666_663_243_48e-1;
-const S2: f64 = 8.333_333_333_322_489_461_24e-3;
-const S3: f64 = -1.984_126_982_985_794_931_34e-4;
-const S4: f64 = 2.755_731_370_707_006_767_89e-6;
-const S5: f64 = -2.505_076_025_340_686_341_95e-8;
-const S6: f64 = 1.589_690_995_211_550_102_21e-10;
+const S1: f64 = f64::from_bits(0xBFC55555_55555549); // -1.66666666666666324348e-01
+const S2: f64 = f64::from_bits(0x3F811111_1110F8A6); // 8.33333333332248946124e-03
+const S3: f64 = f64::from_bits(0xBF2A01A0_19C161D5); // -1.98412698298579493134e-04
+const S4: f64 = f64::from_bits(0x3EC71DE3_57B1FE7D); // 2.75573137070700676789e-06
+const S5: f64 = f64::from_bits(0xBE5AE5E6_8A2B9CEB); // -2.50507602534068634195e-08
+const S6: f64 = f64::from_bits(0x3DE5D93A_5ACFD57C); // 1.58969099521155010221e-10
 // cos r = 1 − r²/2 + r⁴ (C1 + r² (C2 + … + r² C6)), |r| ≤ π/4 (fdlibm k_cos.c).
-const C1: f64 = 4.166_666_666_666_660_190_37e-2;
-const C2: f64 = -1.388_888_888_887_410_957_49e-3;
-const C3: f64 = 2.480_158_728_947_672_941_78e-5;
-const C4: f64 = -2.755_731_435_139_066_330_35e-7;
-const C5: f64 = 2.087_572_321_298_174_827_90e-9;
-const C6: f64 = -1.135_964_755_778_819_482_65e-11;
+const C1: f64 = f64::from_bits(0x3FA55555_5555554C); // 4.16666666666666019037e-02
+const C2: f64 = f64::from_bits(0xBF56C16C_16C15177); // -1.38888888888741095749e-03
+const C3: f64 = f64::from_bits(0x3EFA01A0_19CB1590); // 2.48015872894767294178e-05
+const C4: f64 = f64::from_bits(0xBE927E4F_809C52AD); // -2.75573143513906633035e-07
+const C5: f64 = f64::from_bits(0x3E21EE9E_BDB4B1C4); // 2.08757232129817482790e-09
+const C6: f64 = f64::from_bits(0xBDA8FAE9_BE8838D4); // -1.13596475577881948265e-11
 
 /// `(sin x, cos x)` for x in rad, with one argument reduction (module docs).
 ///
@@ -44,12 +45,12 @@ const C6: f64 = -1.135_964_755_778_819_482_65e-11;
 /// ```
 #[inline]
 pub fn sin_cos(x: f64) -> (f64, f64) {
-    if !(x.abs() <= FAST_RANGE) {
+    if x.abs() > FAST_RANGE || x.is_nan() {
         return (x.sin(), x.cos());
     }
     // Round to the nearest integer without a libm call: adding 1.5·2^52 leaves no
     // fractional bits (exact for |2x/π| < 2^51, here < 2^19), ties to even.
-    const ROUNDER: f64 = 6_755_399_441_055_744.0;
+    const ROUNDER: f64 = 6_755_399_441_055_744.0; // 1.5·2^52
     let n = (x * std::f64::consts::FRAC_2_PI + ROUNDER) - ROUNDER;
     // n·PIO2_k is exact (|n| < 2^20, 33-bit parts), and x − n·PIO2_1 cancels exactly.
     let r = ((x - n * PIO2_1) - n * PIO2_2) - n * PIO2_3;

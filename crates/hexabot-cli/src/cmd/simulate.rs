@@ -172,10 +172,10 @@ pub fn csv_header(u: &str) -> String {
             let _ = write!(h, ",{prefix}{a} [{unit}]");
         }
     }
-    let _ = write!(
+    let _ = writeln!(
         h,
         ",det_j [{u}^3],sigma_min [{u}/rad],manipulability [{u}^3],det_threshold [{u}^3],\
-         near_singular,pseudo_inverse,policy_active,scale,damping [{u}/rad],stopped,rate_limited\n"
+         near_singular,pseudo_inverse,policy_active,scale,damping [{u}/rad],stopped,rate_limited"
     );
     h
 }

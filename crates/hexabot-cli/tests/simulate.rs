@@ -1,0 +1,436 @@
+//! `hexabot simulate` and `hexabot plot` from outside: the files written (columns, units,
+//! PNG and SVG), the summary's contract, the seed's physics checked from the CSV against
+//! the closed form, and every bad-input path (exit code 2, message, nothing written).
+
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+const BIN: &str = env!("CARGO_BIN_EXE_hexabot");
+const SEED_A70: &str = include_str!("../../../scenarios/seed-a70.toml");
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("hexabot-sim-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn run(args: &[&str]) -> Output {
+    Command::new(BIN).args(args).output().expect("run hexabot")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
+    let rows = lines
+        .map(|l| l.split(',').map(|c| c.parse::<f64>().unwrap()).collect::<Vec<f64>>())
+        .collect();
+    (header, rows)
+}
+
+fn col(header: &[String], name: &str) -> usize {
+    header
+        .iter()
+        .position(|h| h == name)
+        .unwrap_or_else(|| panic!("no column {name}"))
+}
+
+fn summary(dir: &Path) -> Value {
+    serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()
+}
+
+const EXPECTED_HEADER: &str = "t [s],q1 [rad],q2 [rad],q3 [rad],qd1 [rad/s],qd2 [rad/s],qd3 [rad/s],\
+foot_x [mm],foot_y [mm],foot_z [mm],foot_vx [mm/s],foot_vy [mm/s],foot_vz [mm/s],\
+cmd_x [mm],cmd_y [mm],cmd_z [mm],cmd_vx [mm/s],cmd_vy [mm/s],cmd_vz [mm/s],\
+det_j [mm^3],sigma_min [mm/rad],manipulability [mm^3],det_threshold [mm^3],\
+near_singular,pseudo_inverse,policy_active,scale,damping [mm/rad],stopped,rate_limited";
+
+const FIGURES: [&str; 7] = [
+    "foot_position",
+    "foot_velocity",
+    "det_j",
+    "joint_angles",
+    "joint_rates",
+    "path_xz",
+    "path_xy",
+];
+
+fn check_figures(dir: &Path) {
+    for f in FIGURES {
+        let png = std::fs::read(dir.join(format!("{f}.png"))).unwrap();
+        assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n", "{f}.png signature");
+        let svg = std::fs::read_to_string(dir.join(format!("{f}.svg"))).unwrap();
+        assert!(svg.starts_with("<svg") || svg.contains("<svg "), "{f}.svg");
+        assert!(
+            svg.contains(" mm") || svg.contains("[mm") || svg.contains("[deg"),
+            "{f}.svg names a unit"
+        );
+    }
+}
+
+/// Euler at 1 ms: the foot follows the closed form x0 + (A/ω)(1 − cos ωt) and stays on
+/// the line to the integrator's drift, observed ≤ 0.04 mm over 4 s; 0.1 mm bounds it.
+const EULER_PATH_TOL_MM: f64 = 0.1;
+
+#[test]
+fn default_simulate_writes_the_seed_a70_outputs() {
+    let d = tmp("a70");
+    let out = d.join("out");
+    let o = run(&["simulate", "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (header, rows) = read_csv(&out.join("samples.csv"));
+    assert_eq!(header.join(","), EXPECTED_HEADER);
+    assert_eq!(rows.len(), 4001, "one row per step t = k·dt, k = 0..=4000");
+    let (t, x, y, z) = (
+        col(&header, "t [s]"),
+        col(&header, "foot_x [mm]"),
+        col(&header, "foot_y [mm]"),
+        col(&header, "foot_z [mm]"),
+    );
+    // The start foot position from the seed's FK by hand: rho = L1 + L2 cos 20° + L3 cos(−90°).
+    let rho = 50.0 + 90.0 * 20f64.to_radians().cos() + 140.0 * (-90f64).to_radians().cos();
+    let (x0, y0) = (rho * 30f64.to_radians().cos(), rho * 30f64.to_radians().sin());
+    let z0 = 20.0 + 90.0 * 20f64.to_radians().sin() + 140.0 * (-90f64).to_radians().sin();
+    let (a, w) = (70.0, std::f64::consts::FRAC_PI_2);
+    for (k, r) in rows.iter().enumerate() {
+        assert!(r.iter().all(|v| v.is_finite()));
+        assert!((r[t] - k as f64 * 1e-3).abs() < 1e-12);
+        let xc = x0 + a / w * (1.0 - (w * r[t]).cos());
+        assert!((r[x] - xc).abs() < EULER_PATH_TOL_MM, "x at t = {}", r[t]);
+        assert!((r[y] - y0).abs() < EULER_PATH_TOL_MM && (r[z] - z0).abs() < EULER_PATH_TOL_MM);
+    }
+    let s = summary(&out);
+    assert_eq!(s["scenario"], "seed-a70");
+    assert_eq!(s["units"]["length"], "mm");
+    assert_eq!(s["units"]["angle"], "rad");
+    assert_eq!(s["units"]["det_j"], "mm^3");
+    assert_eq!(s["integrator"], "euler");
+    assert_eq!(s["threshold"]["det_j"], 1e5);
+    assert_eq!(s["threshold_crossed"], false);
+    assert_eq!(s["episodes"].as_array().unwrap().len(), 0);
+    assert!(s["min_abs_det_j"]["value"].as_f64().unwrap() > 1e5);
+    assert_eq!(s["samples_recorded"], 4001);
+    check_figures(&out);
+    assert_eq!(std::fs::read_to_string(out.join("scenario.toml")).unwrap(), SEED_A70);
+    std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
+fn a150_reports_the_knee_crossing_with_finite_output() {
+    let d = tmp("a150");
+    let out = d.join("out");
+    for integ in ["euler", "rk4"] {
+        let o = run(&[
+            "simulate",
+            "--scenario",
+            "seed-a150",
+            "--integrator",
+            integ,
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let (header, rows) = read_csv(&out.join("samples.csv"));
+        assert!(rows
+            .iter()
+            .all(|r| r.len() == header.len() && r.iter().all(|v| v.is_finite())));
+        let near = col(&header, "near_singular");
+        assert!(rows.iter().any(|r| r[near] == 1.0));
+        let s = summary(&out);
+        assert_eq!(s["integrator"], integ);
+        assert_eq!(s["threshold_crossed"], true);
+        let ep = &s["episodes"][0];
+        assert_eq!(ep["closest_locus"], "knee_straight_or_folded");
+        assert!(ep["loci"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|l| l == "knee_straight_or_folded"));
+        let t0 = ep["start"]["t"].as_f64().unwrap();
+        assert!((1.1..1.3).contains(&t0), "first crossing at t = {t0}");
+        assert!(s["max_joint_rate"]["value"].as_f64().unwrap() > 10.0);
+        assert!(!s["departed_from_command"].is_null());
+        assert!(s["verdict"].as_str().unwrap().contains("knee_straight_or_folded"));
+    }
+    std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
+fn every_policy_override_runs_on_a150() {
+    let d = tmp("policies");
+    for policy in ["none", "stop", "damp", "scale"] {
+        let out = d.join(policy);
+        let o = run(&[
+            "simulate",
+            "--scenario",
+            "seed-a150",
+            "--integrator",
+            "rk4",
+            "--policy",
+            policy,
+            "--json",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{policy}: {}", stderr(&o));
+        let s: Value = serde_json::from_slice(&o.stdout).unwrap();
+        assert_eq!(s["policy"]["name"], policy);
+        assert_eq!(s, summary(&out), "--json prints summary.json");
+        match policy {
+            "stop" => assert!(!s["policy_report"]["stopped"].is_null()),
+            "scale" => assert!(s["policy_report"]["min_scale"].as_f64().unwrap() < 1.0),
+            "damp" => assert!(s["policy_report"]["max_damping"].as_f64().unwrap() > 0.0),
+            _ => {}
+        }
+    }
+    std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
+fn every_embedded_scenario_is_a_shipped_file_and_runs() {
+    let o = run(&["simulate", "--list"]);
+    assert!(o.status.success());
+    let listed: Vec<String> = String::from_utf8_lossy(&o.stdout)
+        .lines()
+        .map(|l| l.split_whitespace().next().unwrap().to_string())
+        .collect();
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios");
+    let mut shipped: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path().file_stem().unwrap().to_string_lossy().into_owned())
+        .collect();
+    shipped.sort();
+    let mut sorted = listed.clone();
+    sorted.sort();
+    assert_eq!(sorted, shipped);
+    let d = tmp("embedded");
+    for name in &listed {
+        let out = d.join(name);
+        // The shipped file and the embedded scenario give the same summary.
+        let file = dir.join(format!("{name}.toml"));
+        let a = run(&[
+            "simulate",
+            file.to_str().unwrap(),
+            "--json",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        let b = run(&["simulate", "--scenario", name, "--json", "--out", out.to_str().unwrap()]);
+        assert!(a.status.success() && b.status.success(), "{name}: {}", stderr(&a));
+        let (mut sa, mut sb): (Value, Value) = (
+            serde_json::from_slice(&a.stdout).unwrap(),
+            serde_json::from_slice(&b.stdout).unwrap(),
+        );
+        for s in [&mut sa, &mut sb] {
+            s["source"] = Value::Null;
+        }
+        assert_eq!(sa, sb, "{name}");
+    }
+    std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
+fn plot_redraws_the_figures_from_the_csv() {
+    let d = tmp("plot");
+    let out = d.join("out");
+    assert!(
+        run(&["simulate", "--scenario", "seed-a150", "--out", out.to_str().unwrap()])
+            .status
+            .success()
+    );
+    let plots = d.join("plots");
+    let o = run(&[
+        "plot",
+        out.join("samples.csv").to_str().unwrap(),
+        "--out",
+        plots.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    check_figures(&plots);
+    // A CSV without the columns is bad input.
+    std::fs::write(d.join("bad.csv"), "a,b\n1,2\n").unwrap();
+    let bad_out = d.join("bad-plots");
+    let o = run(&[
+        "plot",
+        d.join("bad.csv").to_str().unwrap(),
+        "--out",
+        bad_out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("no column 'foot_x'"), "{}", stderr(&o));
+    assert!(!bad_out.exists());
+    std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
+fn a_leg_file_relative_to_the_scenario_is_used_and_copied() {
+    let d = tmp("leg");
+    let leg =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models/seed-leg.toml")).unwrap();
+    // A longer tibia (160 mm): the start foot height changes by −20 mm.
+    std::fs::write(d.join("long-leg.toml"), leg.replace("d = 140.0", "d = 160.0")).unwrap();
+    let text = SEED_A70.replace("# leg = \"../models/seed-leg.toml\"", "leg = \"long-leg.toml\"");
+    std::fs::write(d.join("s.toml"), text).unwrap();
+    let out = d.join("out");
+    let o = run(&[
+        "simulate",
+        d.join("s.toml").to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(std::fs::read_to_string(out.join("leg.toml"))
+        .unwrap()
+        .contains("d = 160.0"));
+    let (header, rows) = read_csv(&out.join("samples.csv"));
+    let z0 = 20.0 + 90.0 * 20f64.to_radians().sin() - 160.0;
+    assert!((rows[0][col(&header, "foot_z [mm]")] - z0).abs() < 1e-9);
+    std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
+fn decimation_records_every_nth_step() {
+    let d = tmp("decimation");
+    let out = d.join("out");
+    let o = run(&["simulate", "--decimation", "10", "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (_, rows) = read_csv(&out.join("samples.csv"));
+    assert_eq!(rows.len(), 401);
+    std::fs::remove_dir_all(&d).ok();
+}
+
+/// A bad scenario: exit code 2, a message with every `needles`, and no output directory;
+/// a previous output directory is left as it was.
+fn assert_bad(name: &str, scenario_text: Option<&str>, extra: &[&str], needles: &[&str]) {
+    let d = tmp(&format!("bad-{name}"));
+    let out = d.join("out");
+    let file = d.join(format!("{name}.toml"));
+    let mut args: Vec<String> = vec!["simulate".into()];
+    if let Some(text) = scenario_text {
+        std::fs::write(&file, text).unwrap();
+        args.push(file.to_str().unwrap().into());
+    }
+    args.extend(extra.iter().map(|s| s.to_string()));
+    args.extend(["--out".into(), out.to_str().unwrap().into()]);
+    let o = Command::new(BIN).args(&args).output().unwrap();
+    assert_eq!(o.status.code(), Some(2), "{name}: {}", stderr(&o));
+    let msg = stderr(&o);
+    for n in needles {
+        assert!(msg.contains(n), "{name}: message lacks '{n}': {msg}");
+    }
+    if scenario_text.is_some() {
+        assert!(
+            msg.contains(&format!("{name}.toml")),
+            "{name}: message names the file: {msg}"
+        );
+    }
+    assert!(!out.exists(), "{name}: output written");
+    // With --json the error is a JSON object on stdout.
+    args.push("--json".into());
+    let o = Command::new(BIN).args(&args).output().unwrap();
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap_or_else(|_| panic!("{name}: no JSON error"));
+    assert_eq!(v["error"]["kind"], "bad_input");
+    // A previous output directory survives a failed run.
+    std::fs::create_dir_all(&out).unwrap();
+    std::fs::write(out.join("marker"), "previous").unwrap();
+    let o = Command::new(BIN).args(&args).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(std::fs::read_to_string(out.join("marker")).unwrap(), "previous");
+    std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
+fn bad_scenario_files_are_refused_with_the_field_and_value() {
+    let s = SEED_A70;
+    assert_bad(
+        "unknown-key",
+        Some(&format!("colour = \"red\"\n{s}")),
+        &[],
+        &["unknown field", "colour"],
+    );
+    assert_bad(
+        "unknown-profile-key",
+        Some(&s.replace("phase = 0.0 }", "phase = 0.0, offset = 1.0 }")),
+        &[],
+        &["offset"],
+    );
+    assert_bad(
+        "dt-zero",
+        Some(&s.replace("dt = 0.001", "dt = 0.0")),
+        &[],
+        &["dt = 0 s must be > 0"],
+    );
+    assert_bad(
+        "dt-negative",
+        Some(&s.replace("dt = 0.001", "dt = -0.001")),
+        &[],
+        &["dt = -0.001 s must be > 0"],
+    );
+    assert_bad(
+        "dt-missing",
+        Some(&s.replace("dt = 0.001", "")),
+        &[],
+        &["missing field", "dt"],
+    );
+    assert_bad(
+        "duration-nan",
+        Some(&s.replace("duration = 4.0", "duration = nan")),
+        &[],
+        &["duration = NaN s is not a finite number"],
+    );
+    assert_bad(
+        "amplitude-inf",
+        Some(&s.replace("amplitude = 70.0", "amplitude = inf")),
+        &[],
+        &["command.x.amplitude = inf mm/s is not a finite number"],
+    );
+    assert_bad(
+        "start-count",
+        Some(&s.replace("q = [30.0, 20.0, -110.0]", "q = [30.0, 20.0]")),
+        &[],
+        &["start.q has 2 values"],
+    );
+    assert_bad(
+        "threshold-negative",
+        Some(&s.replace("det_threshold = 1e5", "det_threshold = -1.0")),
+        &[],
+        &["singularity.det_threshold = -1 mm^3 must be >= 0"],
+    );
+    assert_bad(
+        "unknown-policy",
+        Some(&s.replace("policy = \"none\"", "policy = \"panic\"")),
+        &[],
+        &["unknown variant", "panic"],
+    );
+    assert_bad(
+        "gain-on-open-loop",
+        Some(&s.replace("type = \"open_loop\"", "type = \"open_loop\"\ngain = 3.0")),
+        &[],
+        &["controller.gain"],
+    );
+    assert_bad(
+        "missing-leg",
+        Some(&s.replace("# leg = \"../models/seed-leg.toml\"", "leg = \"no-such-leg.toml\"")),
+        &[],
+        &["no-such-leg.toml", "cannot read leg file"],
+    );
+    assert_bad(
+        "too-many-steps",
+        Some(&s.replace("duration = 4.0", "duration = 1e12")),
+        &[],
+        &["steps is more than"],
+    );
+    assert_bad(
+        "unknown-name",
+        None,
+        &["--scenario", "seed-a71"],
+        &["seed-a71", "seed-a70, seed-a150"],
+    );
+    assert_bad("decimation-zero", None, &["--decimation", "0"], &["--decimation 0"]);
+}
