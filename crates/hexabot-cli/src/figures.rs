@@ -121,7 +121,7 @@ impl Trace {
             det.y_bands
                 .push((-th * det_scale, th * det_scale, format!("|det J| < {th:e} {u}^3")));
         }
-        let joints = |title: &str, unit: &str, v: &[Vec<f64>; 3]| LineChart {
+        let angles = |title: &str, unit: &str, v: &[Vec<f64>; 3]| LineChart {
             title: title.into(),
             x_label: "t [s]".into(),
             y_label: unit.into(),
@@ -144,10 +144,30 @@ impl Trace {
                 ..Default::default()
             }
         };
-        let mut rates = joints("Joint rates against time", "joint rate [deg/s]", &self.qd);
-        for s in &mut rates.series {
-            s.label = format!("{} rate", s.label);
-        }
+        // Joint rates in rad/s (as in the CSV), scaled by 10^p when they blow up.
+        let peak = self.qd.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
+        let p = if peak >= 1e4 {
+            3 * (peak.log10() / 3.0).floor() as i32
+        } else {
+            0
+        };
+        let rate_unit = if p == 0 {
+            "rad/s".to_string()
+        } else {
+            format!("10^{p} rad/s")
+        };
+        let rates = LineChart {
+            title: "Joint rates against time".into(),
+            x_label: "t [s]".into(),
+            y_label: format!("joint rate [{rate_unit}]"),
+            series: (0..3)
+                .map(|j| {
+                    let v: Vec<f64> = self.qd[j].iter().map(|x| x * 10f64.powi(-p)).collect();
+                    Series::new(format!("q{} rate", j + 1), &self.t, &v)
+                })
+                .collect(),
+            ..Default::default()
+        };
         vec![
             (
                 "foot_position",
@@ -170,7 +190,7 @@ impl Trace {
             ("det_j", det),
             (
                 "joint_angles",
-                joints("Joint angles against time", "joint angle [deg]", &self.q),
+                angles("Joint angles against time", "joint angle [deg]", &self.q),
             ),
             ("joint_rates", rates),
             ("path_xz", path("Foot path in the x-z plane (frame 0)", 0, 2)),

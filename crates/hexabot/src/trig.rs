@@ -29,7 +29,7 @@ const S3: f64 = f64::from_bits(0xBF2A01A0_19C161D5); // -1.98412698298579493134e
 const S4: f64 = f64::from_bits(0x3EC71DE3_57B1FE7D); // 2.75573137070700676789e-06
 const S5: f64 = f64::from_bits(0xBE5AE5E6_8A2B9CEB); // -2.50507602534068634195e-08
 const S6: f64 = f64::from_bits(0x3DE5D93A_5ACFD57C); // 1.58969099521155010221e-10
-// cos r = 1 − r²/2 + r⁴ (C1 + r² (C2 + … + r² C6)), |r| ≤ π/4 (fdlibm k_cos.c).
+                                                     // cos r = 1 − r²/2 + r⁴ (C1 + r² (C2 + … + r² C6)), |r| ≤ π/4 (fdlibm k_cos.c).
 const C1: f64 = f64::from_bits(0x3FA55555_5555554C); // 4.16666666666666019037e-02
 const C2: f64 = f64::from_bits(0xBF56C16C_16C15177); // -1.38888888888741095749e-03
 const C3: f64 = f64::from_bits(0x3EFA01A0_19CB1590); // 2.48015872894767294178e-05
@@ -45,24 +45,42 @@ const C6: f64 = f64::from_bits(0xBDA8FAE9_BE8838D4); // -1.13596475577881948265e
 /// ```
 #[inline]
 pub fn sin_cos(x: f64) -> (f64, f64) {
-    if x.abs() > FAST_RANGE || x.is_nan() {
-        return (x.sin(), x.cos());
+    let (s, c) = sin_cos_lanes([x]);
+    (s[0], c[0])
+}
+
+/// [`sin_cos`] on N lanes at once, branch-free inside [`FAST_RANGE`] so the compiler can
+/// vectorize the lanes (several joint angles share one pass).
+#[inline(always)]
+fn sin_cos_lanes<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
+    if x.iter().any(|v| v.abs() > FAST_RANGE || v.is_nan()) {
+        return (x.map(f64::sin), x.map(f64::cos));
     }
     // Round to the nearest integer without a libm call: adding 1.5·2^52 leaves no
     // fractional bits (exact for |2x/π| < 2^51, here < 2^19), ties to even.
     const ROUNDER: f64 = 6_755_399_441_055_744.0; // 1.5·2^52
-    let n = (x * std::f64::consts::FRAC_2_PI + ROUNDER) - ROUNDER;
-    // n·PIO2_k is exact (|n| < 2^20, 33-bit parts), and x − n·PIO2_1 cancels exactly.
-    let r = ((x - n * PIO2_1) - n * PIO2_2) - n * PIO2_3;
-    let z = r * r;
-    let s = r + r * z * (S1 + z * (S2 + z * (S3 + z * (S4 + z * (S5 + z * S6)))));
-    let c = 1.0 - 0.5 * z + z * z * (C1 + z * (C2 + z * (C3 + z * (C4 + z * (C5 + z * C6)))));
-    match (n as i64) & 3 {
-        0 => (s, c),
-        1 => (c, -s),
-        2 => (-s, -c),
-        _ => (-c, s),
+    let mut sin = [0.0; N];
+    let mut cos = [0.0; N];
+    for i in 0..N {
+        let biased = x[i] * std::f64::consts::FRAC_2_PI + ROUNDER;
+        let n = biased - ROUNDER;
+        // The low bits of the biased value's mantissa are n mod 2^k (two's complement).
+        let quadrant = biased.to_bits();
+        // n·PIO2_k is exact (|n| < 2^20, 33-bit parts), and x − n·PIO2_1 cancels exactly.
+        let r = ((x[i] - n * PIO2_1) - n * PIO2_2) - n * PIO2_3;
+        let z = r * r;
+        let s = r + r * z * (S1 + z * (S2 + z * (S3 + z * (S4 + z * (S5 + z * S6)))));
+        let c = 1.0 - 0.5 * z + z * z * (C1 + z * (C2 + z * (C3 + z * (C4 + z * (C5 + z * C6)))));
+        // Quadrant n mod 4: swap sin and cos on odd n; negate sin for n ≡ 2, 3 and cos
+        // for n ≡ 1, 2 (sign bits set from the quadrant's bits, no branches).
+        let odd = quadrant & 1 == 1;
+        let (a, b) = if odd { (c, s) } else { (s, c) };
+        let sin_sign = (quadrant & 2) << 62;
+        let cos_sign = (quadrant.wrapping_add(1) & 2) << 62;
+        sin[i] = f64::from_bits(a.to_bits() ^ sin_sign);
+        cos[i] = f64::from_bits(b.to_bits() ^ cos_sign);
     }
+    (sin, cos)
 }
 
 /// `(sin a_i, cos a_i)` for three angles in rad.
@@ -75,8 +93,5 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
 /// ```
 #[inline]
 pub fn sin_cos3(a: [f64; 3]) -> ([f64; 3], [f64; 3]) {
-    let (s0, c0) = sin_cos(a[0]);
-    let (s1, c1) = sin_cos(a[1]);
-    let (s2, c2) = sin_cos(a[2]);
-    ([s0, s1, s2], [c0, c1, c2])
+    sin_cos_lanes(a)
 }
