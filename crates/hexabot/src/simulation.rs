@@ -495,6 +495,7 @@ pub fn simulate_with(
     let mut q = sc.q0;
     let mut stopped = false;
     let mut k = 0u64;
+    let mut until_record = 0usize; // steps until the next recorded sample (no division per step)
     loop {
         let t = k as f64 * sc.dt;
         let mut ev = evaluate(g, sc, &start, t, &q, stopped);
@@ -505,10 +506,12 @@ pub fn simulate_with(
         }
         let sample = sample_of(t, &q, &ev, stopped);
         acc.add(g, sc, &start, &tol, &sample);
-        if k % sc.decimation as u64 == 0 || k == n {
+        if until_record == 0 || k == n {
             record(&sample);
             acc.recorded += 1;
+            until_record = sc.decimation;
         }
+        until_record -= 1;
         if k == n {
             progress(n, n);
             return Ok(acc.finish(&sample));
