@@ -68,7 +68,7 @@ fn check_figures(dir: &Path) {
         let svg = std::fs::read_to_string(dir.join(format!("{f}.svg"))).unwrap();
         assert!(svg.starts_with("<svg") || svg.contains("<svg "), "{f}.svg");
         assert!(
-            svg.contains(" mm") || svg.contains("[mm") || svg.contains("[deg"),
+            ["[mm", " mm", "[deg", "rad/s]"].iter().any(|u| svg.contains(u)),
             "{f}.svg names a unit"
         );
     }
