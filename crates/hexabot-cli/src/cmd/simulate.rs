@@ -20,7 +20,8 @@ pub struct SimulateArgs {
     /// Scenario file (TOML); the embedded scenario `seed-a70` when omitted.
     #[arg(value_name = "SCENARIO_FILE", conflicts_with = "scenario")]
     pub file: Option<PathBuf>,
-    /// An embedded scenario by name: seed-a70, seed-a150, a150-damped, a150-scale, ellipse-step, line.
+    /// An embedded scenario by name: seed-a70, seed-a150, a150-damped, a150-scale, ellipse-step, line,
+    /// seed-a70-servo, seed-a150-servo (the last two add the multibody leg on position servos).
     #[arg(long, value_name = "NAME")]
     pub scenario: Option<String>,
     /// Output directory (replaced whole, atomically).
@@ -215,10 +216,10 @@ pub fn csv_header(u: &str) -> String {
             let _ = write!(h, ",{prefix}{a} [{unit}]");
         }
     }
-    let _ = write!(
+    let _ = writeln!(
         h,
         ",det_j [{u}^3],sigma_min [{u}/rad],manipulability [{u}^3],det_threshold [{u}^3],\
-         near_singular,pseudo_inverse,policy_active,scale,damping [{u}/rad],stopped,rate_limited\n"
+         near_singular,pseudo_inverse,policy_active,scale,damping [{u}/rad],stopped,rate_limited"
     );
     h
 }
