@@ -211,7 +211,7 @@ impl<const N: usize> Multibody<N> {
             x[i] = match b.axis {
                 JointAxis::Revolute => {
                     // R0 · RotZ(q): the first two columns turn, the axis column stays
-                    let (s, c) = q[i].sin_cos();
+                    let (s, c) = crate::trig::sin_cos(q[i]); // the project's one trig entry point
                     let (c0, c1) = (r0.column(0), r0.column(1));
                     let mut rotation = *r0;
                     rotation.set_column(0, &(c0 * c + c1 * s));
