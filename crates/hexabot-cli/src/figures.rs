@@ -198,13 +198,22 @@ impl Trace {
         ]
     }
 
-    /// Write every figure as `DIR/STEM.png` and `DIR/STEM.svg`.
+    /// Write every figure as `DIR/STEM.png` and `DIR/STEM.svg`, the figures drawn on
+    /// parallel threads (each writes its own files atomically).
     pub fn render_all(&self, dir: &Path) -> Result<()> {
-        for (stem, chart) in self.charts() {
-            chart
-                .render(&dir.join(stem))
-                .with_context(|| format!("drawing {stem}"))?;
-        }
-        Ok(())
+        crate::plot::ensure_font();
+        let charts = self.charts();
+        std::thread::scope(|scope| {
+            let handles: Vec<_> = charts
+                .iter()
+                .map(|(stem, chart)| {
+                    scope.spawn(move || chart.render(&dir.join(stem)).with_context(|| format!("drawing {stem}")))
+                })
+                .collect();
+            handles.into_iter().try_for_each(|h| {
+                h.join()
+                    .unwrap_or_else(|_| Err(anyhow::anyhow!("a figure thread panicked")))
+            })
+        })
     }
 }
