@@ -14,7 +14,7 @@
 //!
 //! `docs/conventions.md` derives these and lists the report's errata.
 
-use crate::trig::sin_cos3;
+use crate::trig::sin_cos4_with;
 use nalgebra::{IsometryMatrix3, Matrix3, Rotation3, Translation3, Vector3};
 
 /// Lengths (m) and joint offsets (rad) of a leg with the report's structure.
@@ -42,6 +42,37 @@ struct Trig {
     s3: f64,
     s23: f64,
     c23: f64,
+}
+
+/// Define a closed form `fn name(&self, q: &Vector3<f64>) -> Ret` from a body that uses the
+/// sines and cosines `t` of the configuration. The body is compiled twice: for the
+/// baseline target, and (x86-64) with AVX2 + FMA, chosen at run time by a cached flag, so
+/// the four trigonometric lanes run in one register with fused multiply-adds and the whole
+/// closed form stays in registers.
+macro_rules! closed_form {
+    ($(#[$doc:meta])* pub fn $name:ident(&self, q) -> $ret:ty { |$g:ident, $t:ident| $body:expr }) => {
+        $(#[$doc])*
+        #[inline]
+        pub fn $name(&self, q: &Vector3<f64>) -> $ret {
+            #[inline(always)]
+            fn eval<const FMA: bool>($g: &LegGeometry, q: &Vector3<f64>) -> $ret {
+                let $t = $g.trig::<FMA>(q);
+                $body
+            }
+            #[cfg(target_arch = "x86_64")]
+            {
+                #[target_feature(enable = "avx2,fma")]
+                unsafe fn eval_avx2_fma(g: &LegGeometry, q: &Vector3<f64>) -> $ret {
+                    eval::<true>(g, q)
+                }
+                if crate::trig::has_avx2_fma() {
+                    // SAFETY: the processor supports AVX2 and FMA, checked on the line above.
+                    return unsafe { eval_avx2_fma(self, q) };
+                }
+            }
+            eval::<false>(self, q)
+        }
+    };
 }
 
 impl LegGeometry {
@@ -76,37 +107,27 @@ impl LegGeometry {
         ((self.l2 - self.l3).abs(), self.l2 + self.l3)
     }
 
+    /// The sines and cosines of a1, a2, a3 and a2 + a3, four lanes side by side
+    /// (`trig.rs`); `FMA` in code compiled with the `fma` target feature.
     #[inline(always)]
-    fn trig(&self, q: &Vector3<f64>) -> Trig {
-        let (s, c) = sin_cos3([q.x + self.offsets[0], q.y + self.offsets[1], q.z + self.offsets[2]]);
+    fn trig<const FMA: bool>(&self, q: &Vector3<f64>) -> Trig {
+        let (a1, a2, a3) = (q.x + self.offsets[0], q.y + self.offsets[1], q.z + self.offsets[2]);
+        // sin/cos of a2 + a3 directly: a lane of its own is free and shortens the chain
+        let (s, c) = sin_cos4_with::<FMA>([a1, a2, a3, a2 + a3]);
         Trig {
             s1: s[0],
             c1: c[0],
             s2: s[1],
             c2: c[1],
             s3: s[2],
-            s23: s[1] * c[2] + c[1] * s[2],
-            c23: c[1] * c[2] - s[1] * s[2],
+            s23: s[3],
+            c23: c[3],
         }
     }
 
     #[inline(always)]
     fn rho_of(&self, t: &Trig) -> f64 {
         self.l1 + self.l2 * t.c2 + self.l3 * t.c23 // foot's distance from the coxa axis
-    }
-
-    /// Foot position in frame 0, m.
-    ///
-    /// ```
-    /// use nalgebra::Vector3;
-    /// let g = hexabot::LegGeometry::new(0.02, 0.05, 0.09, 0.14);
-    /// let p = g.foot_position(&Vector3::new(0.0, 0.0, 0.0));
-    /// assert!((p - Vector3::new(0.28, 0.0, 0.02)).norm() < 1e-15);
-    /// ```
-    #[inline]
-    pub fn foot_position(&self, q: &Vector3<f64>) -> Vector3<f64> {
-        let t = self.trig(q);
-        self.foot_of(&t)
     }
 
     #[inline(always)]
@@ -130,44 +151,9 @@ impl LegGeometry {
         j
     }
 
-    /// Foot position Jacobian ∂foot/∂q in frame 0, m/rad (report, section 4).
-    #[inline]
-    pub fn position_jacobian(&self, q: &Vector3<f64>) -> Matrix3<f64> {
-        let t = self.trig(q);
-        self.jacobian_of(&t)
-    }
-
-    /// Foot position (m) and position Jacobian (m/rad) from one evaluation of the trigonometry.
-    #[inline]
-    pub fn foot_and_jacobian(&self, q: &Vector3<f64>) -> (Vector3<f64>, Matrix3<f64>) {
-        let t = self.trig(q);
-        (self.foot_of(&t), self.jacobian_of(&t))
-    }
-
-    /// det J = −L2·L3·sin a3·rho, m³ (factorized form; `docs/conventions.md`).
-    ///
-    /// ```
-    /// use nalgebra::Vector3;
-    /// let g = hexabot::LegGeometry::new(0.02, 0.05, 0.09, 0.14);
-    /// assert_eq!(g.det_jacobian(&Vector3::new(0.3, 0.2, 0.0)), 0.0); // knee stretched
-    /// ```
-    #[inline]
-    pub fn det_jacobian(&self, q: &Vector3<f64>) -> f64 {
-        let t = self.trig(q);
-        -self.l2 * self.l3 * t.s3 * self.rho_of(&t)
-    }
-
-    /// Foot's signed distance from the coxa axis, rho = L1 + L2 c2 + L3 c23, m.
-    #[inline]
-    pub fn rho(&self, q: &Vector3<f64>) -> f64 {
-        let t = self.trig(q);
-        self.rho_of(&t)
-    }
-
-    /// T_4^0: the foot frame's pose in frame 0 (closed form, with the `T[2,2]` erratum fixed).
-    pub fn foot_transform(&self, q: &Vector3<f64>) -> IsometryMatrix3<f64> {
-        let t = self.trig(q);
-        let p = self.foot_of(&t);
+    #[inline(always)]
+    fn foot_transform_of(&self, t: &Trig) -> IsometryMatrix3<f64> {
+        let p = self.foot_of(t);
         #[rustfmt::skip]
         let rot = Matrix3::new(
             t.c1 * t.c23, -t.c1 * t.s23,  t.s1,
@@ -175,5 +161,50 @@ impl LegGeometry {
             t.s23,         t.c23,         0.0,
         );
         IsometryMatrix3::from_parts(Translation3::from(p), Rotation3::from_matrix_unchecked(rot))
+    }
+
+    closed_form! {
+        /// Foot position in frame 0, m.
+        ///
+        /// ```
+        /// use nalgebra::Vector3;
+        /// let g = hexabot::LegGeometry::new(0.02, 0.05, 0.09, 0.14);
+        /// let p = g.foot_position(&Vector3::new(0.0, 0.0, 0.0));
+        /// assert!((p - Vector3::new(0.28, 0.0, 0.02)).norm() < 1e-15);
+        /// ```
+        pub fn foot_position(&self, q) -> Vector3<f64> { |g, t| g.foot_of(&t) }
+    }
+
+    closed_form! {
+        /// Foot position Jacobian ∂foot/∂q in frame 0, m/rad (report, section 4).
+        pub fn position_jacobian(&self, q) -> Matrix3<f64> { |g, t| g.jacobian_of(&t) }
+    }
+
+    closed_form! {
+        /// Foot position (m) and position Jacobian (m/rad) from one evaluation of the trigonometry.
+        pub fn foot_and_jacobian(&self, q) -> (Vector3<f64>, Matrix3<f64>) {
+            |g, t| (g.foot_of(&t), g.jacobian_of(&t))
+        }
+    }
+
+    closed_form! {
+        /// det J = −L2·L3·sin a3·rho, m³ (factorized form; `docs/conventions.md`).
+        ///
+        /// ```
+        /// use nalgebra::Vector3;
+        /// let g = hexabot::LegGeometry::new(0.02, 0.05, 0.09, 0.14);
+        /// assert_eq!(g.det_jacobian(&Vector3::new(0.3, 0.2, 0.0)), 0.0); // knee stretched
+        /// ```
+        pub fn det_jacobian(&self, q) -> f64 { |g, t| -g.l2 * g.l3 * t.s3 * g.rho_of(&t) }
+    }
+
+    closed_form! {
+        /// Foot's signed distance from the coxa axis, rho = L1 + L2 c2 + L3 c23, m.
+        pub fn rho(&self, q) -> f64 { |g, t| g.rho_of(&t) }
+    }
+
+    closed_form! {
+        /// T_4^0: the foot frame's pose in frame 0 (closed form, with the `T[2,2]` erratum fixed).
+        pub fn foot_transform(&self, q) -> IsometryMatrix3<f64> { |g, t| g.foot_transform_of(&t) }
     }
 }

@@ -19,6 +19,7 @@
 //! assert!((foot_in_base.z - 0.020).abs() < 1e-12);  // r0, m
 //! ```
 
+pub mod batch;
 pub mod dh;
 pub mod error;
 pub mod fk;
