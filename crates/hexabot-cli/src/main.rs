@@ -2,6 +2,8 @@
 //! flags (converting their units to SI in `units.rs`), calls the library, and writes
 //! tables, JSON, CSV and plots.
 
+mod atomic_file;
+mod batch_csv;
 mod cmd;
 mod failure;
 mod joints;
@@ -29,6 +31,9 @@ enum Command {
     Fk(cmd::fk::FkArgs),
     /// Jacobians, det J, singular values, manipulability and singularity for joint values.
     Jacobian(cmd::jacobian::JacobianArgs),
+    /// Singularities: the factorized det J and its loci in words, a configuration's
+    /// classification (--q), a CSV map of |det J| over joint space (--grid N --out FILE).
+    Singularity(cmd::singularity::SingularityArgs),
 }
 
 impl Command {
@@ -37,6 +42,7 @@ impl Command {
             Command::Leg(c) => c.json(),
             Command::Fk(a) => a.json,
             Command::Jacobian(a) => a.json,
+            Command::Singularity(a) => a.json,
         }
     }
 }
@@ -46,6 +52,7 @@ fn run(command: &Command) -> anyhow::Result<()> {
         Command::Leg(c) => cmd::leg::run(c),
         Command::Fk(a) => cmd::fk::run(a),
         Command::Jacobian(a) => cmd::jacobian::run(a),
+        Command::Singularity(a) => cmd::singularity::run(a),
     }
 }
 

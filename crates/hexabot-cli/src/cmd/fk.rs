@@ -1,6 +1,6 @@
 //! `hexabot fk`: forward kinematics of one configuration.
 
-use super::{matrix_rows, JointArg, LegArg};
+use super::{matrix_rows, JointsOrBatch, LegArg};
 use crate::{joints, leg_file};
 use anyhow::Result;
 use clap::Args;
@@ -12,16 +12,20 @@ pub struct FkArgs {
     #[command(flatten)]
     leg: LegArg,
     #[command(flatten)]
-    joints: JointArg,
+    joints: JointsOrBatch,
     /// Print JSON: {"q", "foot", "transform", "frames", "length_unit"} (angles in rad).
-    #[arg(long)]
+    #[arg(long, conflicts_with = "input")]
     pub json: bool,
 }
 
 /// Run `hexabot fk`.
 pub fn run(args: &FkArgs) -> Result<()> {
     let leg = leg_file::load(args.leg.leg.as_deref())?;
-    let typed = joints::parse_list(&args.joints.q, "--q")?;
+    if let Some(input) = &args.joints.input {
+        return super::fk_batch::run(&leg, input, args.joints.out.as_ref(), super::fk_batch::BatchKind::Foot);
+    }
+    let q_text = args.joints.q.as_deref().unwrap_or_default(); // clap requires --q without --input
+    let typed = joints::parse_list(q_text, "--q")?;
     let q = joints::typed_to_si(&leg, &typed, args.joints.deg, "--q")?;
     let lu = leg.length_unit;
     let scale = 1.0 / lu.metres();

@@ -1,6 +1,6 @@
 //! `hexabot jacobian`: Jacobians, determinant, manipulability and singularity of one configuration.
 
-use super::{JointArg, LegArg};
+use super::{JointsOrBatch, LegArg};
 use crate::leg_file::LoadedLeg;
 use crate::{joints, leg_file};
 use anyhow::Result;
@@ -18,9 +18,9 @@ pub struct JacobianArgs {
     #[command(flatten)]
     leg: LegArg,
     #[command(flatten)]
-    joints: JointArg,
+    joints: JointsOrBatch,
     /// Print JSON: {"jacobian", "det", "singular_values", "manipulability", "condition", "singularity", ...}.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "input")]
     pub json: bool,
 }
 
@@ -58,7 +58,16 @@ pub fn singularity_json(leg: &LoadedLeg, c: &hexabot::singularity::Classificatio
 /// Run `hexabot jacobian`.
 pub fn run(args: &JacobianArgs) -> Result<()> {
     let leg = leg_file::load(args.leg.leg.as_deref())?;
-    let typed = joints::parse_list(&args.joints.q, "--q")?;
+    if let Some(input) = &args.joints.input {
+        return super::fk_batch::run(
+            &leg,
+            input,
+            args.joints.out.as_ref(),
+            super::fk_batch::BatchKind::Jacobian,
+        );
+    }
+    let q_text = args.joints.q.as_deref().unwrap_or_default(); // clap requires --q without --input
+    let typed = joints::parse_list(q_text, "--q")?;
     let q = joints::typed_to_si(&leg, &typed, args.joints.deg, "--q")?;
     let lu = leg.length_unit;
     let u = lu.as_str();

@@ -1,0 +1,141 @@
+//! Batch forward kinematics and Jacobians: `fk --input FILE.csv` and `jacobian --input
+//! FILE.csv` (formats in `batch_csv.rs` and `docs/conventions.md`, "Batch CSV").
+//!
+//! The whole input is parsed and checked first, so a bad line leaves no output. Legs with
+//! the report's structure go through the library's structure-of-arrays batch path
+//! (`hexabot::batch`) in chunks; other chains through the generic product of DH matrices,
+//! one configuration at a time.
+
+use crate::batch_csv::{self, JointTable, RowWriter, Sink};
+use crate::leg_file::LoadedLeg;
+use anyhow::Result;
+use hexabot::batch::{foot_and_jacobians, foot_positions, FootBatch, FootJacobianBatch, JointBatch};
+use hexabot::JointKind;
+use std::path::{Path, PathBuf};
+
+/// What each output row holds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BatchKind {
+    /// `x, y, z` of the foot in frame 0 (the leg's length unit).
+    Foot,
+    /// The 3×n position Jacobian row-major (`J11 … J3n`), then det J when n = 3.
+    Jacobian,
+}
+
+/// Configurations per chunk of the structure-of-arrays path.
+const CHUNK_ROWS: usize = 1 << 16;
+
+/// Read `input`, compute, write the CSV to `out` (stdout when `None`).
+pub fn run(leg: &LoadedLeg, input: &Path, out: Option<&PathBuf>, kind: BatchKind) -> Result<()> {
+    let table = batch_csv::read(input, leg)?;
+    let mut sink = Sink::open(out)?;
+    write(leg, &table, kind, &mut sink)?;
+    sink.finish()
+}
+
+/// Unit of Jacobian column j: `mm/rad` for a revolute joint, `1` for a prismatic one.
+fn column_unit(leg: &LoadedLeg, j: usize) -> String {
+    match leg.model.joint(j).joint {
+        JointKind::Prismatic => "1".into(),
+        _ => format!("{}/rad", leg.length_unit.as_str()),
+    }
+}
+
+/// The CSV header line for `kind`.
+pub fn header(leg: &LoadedLeg, kind: BatchKind) -> String {
+    let u = leg.length_unit.as_str();
+    let n = leg.model.dof();
+    match kind {
+        BatchKind::Foot => format!("x [{u}],y [{u}],z [{u}]\n"),
+        BatchKind::Jacobian => {
+            let mut cols: Vec<String> = (0..3)
+                .flat_map(|r| (0..n).map(move |c| (r, c)))
+                .map(|(r, c)| format!("J{}{} [{}]", r + 1, c + 1, column_unit(leg, c)))
+                .collect();
+            if n == 3 {
+                let revolute = (0..n)
+                    .filter(|&j| leg.model.joint(j).joint != JointKind::Prismatic)
+                    .count();
+                let unit = match revolute {
+                    0 => "1".to_string(),
+                    1 => u.to_string(),
+                    k => format!("{u}^{k}"),
+                };
+                cols.push(format!("det [{unit}]"));
+            }
+            cols.join(",") + "\n"
+        }
+    }
+}
+
+/// Compute every row of `table` and write header and rows to `sink`.
+pub fn write(leg: &LoadedLeg, table: &JointTable, kind: BatchKind, sink: &mut Sink) -> Result<()> {
+    let mut w = RowWriter::default();
+    w.text(&header(leg, kind));
+    let scale = 1.0 / leg.length_unit.metres(); // m → output length unit
+    match leg.model.geometry() {
+        Some(g) => {
+            let mut q = JointBatch::with_capacity(CHUNK_ROWS);
+            let mut foot = FootBatch::default();
+            let mut fj = FootJacobianBatch::default();
+            for lo in (0..table.rows()).step_by(CHUNK_ROWS) {
+                q.clear();
+                for i in lo..(lo + CHUNK_ROWS).min(table.rows()) {
+                    let r = table.row(i);
+                    q.push([r[0], r[1], r[2]]);
+                }
+                match kind {
+                    BatchKind::Foot => {
+                        foot_positions(g, &q, &mut foot);
+                        for i in 0..q.len() {
+                            w.row(&[foot.x[i] * scale, foot.y[i] * scale, foot.z[i] * scale]);
+                            w.drain_to(sink, false)?;
+                        }
+                    }
+                    BatchKind::Jacobian => {
+                        foot_and_jacobians(g, &q, &mut fj);
+                        let det_scale = scale * scale * scale; // m³ → unit³
+                        for i in 0..q.len() {
+                            let mut row = [0.0; 10];
+                            for (k, col) in fj.jacobian.iter().enumerate() {
+                                row[k] = col[i] * scale;
+                            }
+                            row[9] = fj.det[i] * det_scale;
+                            w.row(&row);
+                            w.drain_to(sink, false)?;
+                        }
+                    }
+                }
+            }
+        }
+        None => {
+            let n = table.dof;
+            let mut row = Vec::with_capacity(3 * n + 1);
+            for i in 0..table.rows() {
+                let q = table.row(i);
+                row.clear();
+                match kind {
+                    BatchKind::Foot => {
+                        let p = hexabot::fk::foot_position(&leg.model, q)? * scale;
+                        row.extend([p.x, p.y, p.z]);
+                    }
+                    BatchKind::Jacobian => {
+                        let mut j = hexabot::jacobian::position_jacobian(&leg.model, q)?;
+                        for c in 0..n {
+                            if leg.model.joint(c).joint != JointKind::Prismatic {
+                                j.column_mut(c).scale_mut(scale);
+                            }
+                        }
+                        row.extend((0..3).flat_map(|r| (0..n).map(move |c| (r, c))).map(|(r, c)| j[(r, c)]));
+                        if n == 3 {
+                            row.push(nalgebra::Matrix3::from_column_slice(j.as_slice()).determinant());
+                        }
+                    }
+                }
+                w.row(&row);
+                w.drain_to(sink, false)?;
+            }
+        }
+    }
+    w.drain_to(sink, true)
+}

@@ -1,0 +1,414 @@
+//! `hexabot singularity`: the factorized det J of the loaded leg and its singular loci in
+//! words, the classification of a configuration (`--q`), and a CSV map of |det J| over
+//! joint space (`--grid N`).
+//!
+//! For a leg of the report's structure det J = −L2·L3·sin a3·(L1 + L2 cos a2 + L3 cos(a2+a3))
+//! (a_i = q_i + theta_i) does not depend on q1, so the map covers q2 × q3. Other chains
+//! have no factorized form: the command says so, classifies by numeric rank and smallest
+//! singular value, and maps |det J| (n = 3 joints) or Yoshikawa's sqrt(det(J Jᵀ)) over all
+//! joints, refusing grids above [`MAX_GRID_POINTS`].
+
+use super::jacobian::{position_jacobian_out, singularity_json};
+use super::LegArg;
+use crate::batch_csv::{RowWriter, Sink};
+use crate::leg_file::LoadedLeg;
+use crate::{joints, leg_file};
+use anyhow::Result;
+use clap::Args;
+use hexabot::jacobian::{manipulability, position_jacobian};
+use hexabot::singularity::{classify, Locus, Tolerance};
+use hexabot::JointKind;
+use nalgebra::{DMatrix, Vector3};
+use serde_json::{json, Value};
+use std::f64::consts::PI;
+use std::path::PathBuf;
+
+/// Largest grid (points in all) the command computes.
+pub const MAX_GRID_POINTS: u64 = 10_000_000;
+
+/// The factorized det J, its singular loci, a configuration's classification, a map.
+#[derive(Debug, Args)]
+pub struct SingularityArgs {
+    #[command(flatten)]
+    leg: LegArg,
+    /// Classify this configuration: rad (deg with --deg) for revolute joints, the leg
+    /// file's length unit for prismatic ones. Negative values work: --q 0,-30,0 --deg.
+    #[arg(long, value_name = "Q1,Q2,...", allow_hyphen_values = true)]
+    q: Option<String>,
+    /// Revolute joint values of --q are in degrees (JSON output stays in radians).
+    #[arg(long, requires = "q")]
+    deg: bool,
+    /// Write a CSV map of |det J| with N points per joint over each joint's limits (or
+    /// [−π, π] for a revolute joint without limits), ends included.
+    #[arg(long, value_name = "N")]
+    grid: Option<u64>,
+    /// With --grid: write the map to this file (atomically) instead of stdout.
+    #[arg(long, value_name = "FILE", requires = "grid")]
+    out: Option<PathBuf>,
+    /// Print JSON: {"structure", "det_formula", "loci", "classification", "grid", ...}.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// The grid of one joint: `n` values from `lo` to `hi` (SI), ends included.
+fn axis(lo: f64, hi: f64, n: u64) -> Vec<f64> {
+    if n == 1 {
+        return vec![0.5 * (lo + hi)];
+    }
+    (0..n).map(|i| lo + (hi - lo) * (i as f64) / ((n - 1) as f64)).collect()
+}
+
+/// Range of joint j for the map (SI), or an error naming the joint.
+fn joint_range(leg: &LoadedLeg, j: usize) -> Result<(f64, f64)> {
+    let f = leg.model.joint(j);
+    match (f.limits, f.joint) {
+        (Some(l), _) => Ok((l.lower, l.upper)),
+        (None, JointKind::Prismatic) => crate::bad_input!(
+            "--grid: joint {} ('{}') is prismatic and has no limits in {}: a map needs its range (add limits = [lower, upper])",
+            j + 1,
+            f.name,
+            leg.source
+        ),
+        (None, _) => Ok((-PI, PI)),
+    }
+}
+
+/// Run `hexabot singularity`.
+pub fn run(args: &SingularityArgs) -> Result<()> {
+    let leg = leg_file::load(args.leg.leg.as_deref())?;
+    let lu = leg.length_unit;
+    let u = lu.as_str();
+    let model = &leg.model;
+    let geometry = model.geometry().copied();
+    if args.json && args.grid.is_some() && args.out.is_none() {
+        crate::bad_input!("--grid with --json needs --out FILE: the JSON goes to stdout, the map to the file");
+    }
+    if let Some(n) = args.grid {
+        if n < 2 {
+            crate::bad_input!("--grid: {n} points per joint; a map needs at least 2 (both ends of each range)");
+        }
+    }
+
+    // classification of --q
+    let classification = match &args.q {
+        None => None,
+        Some(text) => {
+            let typed = joints::parse_list(text, "--q")?;
+            let q = joints::typed_to_si(&leg, &typed, args.deg, "--q")?;
+            let c = classify(model, &q, &Tolerance::default())?;
+            let n = q.len();
+            let jac = position_jacobian(model, &q)?;
+            let jout = position_jacobian_out(&leg, &DMatrix::from_column_slice(3, n, jac.as_slice()));
+            let meas = manipulability(&jout);
+            let all_revolute = (0..n).all(|j| model.joint(j).joint == JointKind::Revolute);
+            let det = match (c.det, all_revolute) {
+                (Some(d), true) => Some(d / lu.metres().powi(3)),
+                _ => (n == 3).then(|| jout.determinant()),
+            };
+            Some((q, c, meas, det))
+        }
+    };
+
+    // the map
+    let grid_summary = match args.grid {
+        None => None,
+        Some(n) => Some(write_grid(&leg, n, args.out.as_ref())?),
+    };
+
+    let l2l3 = geometry.map(|g| lu.si_to_unit(g.l2) * lu.si_to_unit(g.l3));
+    let offsets = geometry.map(|g| g.offsets).unwrap_or_default();
+    let has_offsets = offsets.iter().any(|&o| o != 0.0);
+    if args.json {
+        let structure = if geometry.is_some() { "report" } else { "generic" };
+        let det_formula = geometry.map(|_| {
+            if has_offsets {
+                "det J = -L2*L3*sin(a3)*(L1 + L2*cos(a2) + L3*cos(a2+a3)), a_i = q_i + theta_i"
+            } else {
+                "det J = -L2*L3*sin(q3)*(L1 + L2*cos(q2) + L3*cos(q2+q3))"
+            }
+        });
+        let loci: Vec<Value> = match geometry {
+            Some(_) => [Locus::KneeStraightOrFolded, Locus::FootOnCoxaAxis]
+                .iter()
+                .map(|l| json!({"locus": l.as_str(), "description": l.describe()}))
+                .collect(),
+            None => vec![],
+        };
+        let out = json!({
+            "leg": model.name(),
+            "source": leg.source,
+            "length_unit": u,
+            "structure": structure,
+            "det_formula": det_formula,
+            "lengths": geometry.map(|g| json!({"r0": lu.si_to_unit(g.r0), "l1": lu.si_to_unit(g.l1), "l2": lu.si_to_unit(g.l2), "l3": lu.si_to_unit(g.l3)})),
+            "offsets": geometry.map(|_| offsets.to_vec()),
+            "det_factor_l2_l3": l2l3,
+            "det_factor_unit": geometry.map(|_| format!("{u}^2")),
+            "det_unit": geometry.map(|_| format!("{u}^3")),
+            "independent_of": if geometry.is_some() { vec!["q1"] } else { vec![] },
+            "loci": loci,
+            "classification": classification.as_ref().map(|(q, c, meas, det)| json!({
+                "q": (0..q.len()).map(|j| leg.joint_from_si(j, q[j])).collect::<Vec<_>>(),
+                "q_units": (0..q.len()).map(|j| leg.joint_unit(j)).collect::<Vec<_>>(),
+                "det": det,
+                "singularity": singularity_json(&leg, c, meas.sigma_min),
+            })),
+            "grid": grid_summary,
+        });
+        println!("{}", serde_json::to_string_pretty(&out)?);
+        return Ok(());
+    }
+
+    println!("leg '{}' ({})", model.name(), leg.source);
+    match geometry {
+        Some(g) => {
+            let v = |x: f64| lu.si_to_unit(x);
+            let a = |i: usize| if has_offsets { format!("a{i}") } else { format!("q{i}") };
+            println!(
+                "det J = -L2·L3·sin {a3}·(L1 + L2 cos {a2} + L3 cos({a2}+{a3}))",
+                a2 = a(2),
+                a3 = a(3)
+            );
+            println!(
+                "      = -({} {u})·({} {u})·sin {a3}·({} {u} + {} {u}·cos {a2} + {} {u}·cos({a2}+{a3}))",
+                v(g.l2),
+                v(g.l3),
+                v(g.l1),
+                v(g.l2),
+                v(g.l3),
+                a2 = a(2),
+                a3 = a(3)
+            );
+            println!(
+                "      = -{} {u}^2 · sin {a3} · rho   [{u}^3], rho = the foot's distance from the coxa axis",
+                l2l3.unwrap_or_default(),
+                a3 = a(3)
+            );
+            if has_offsets {
+                println!(
+                    "  with a_i = q_i + theta_i, theta offsets [deg]: {:.6}, {:.6}, {:.6}",
+                    offsets[0].to_degrees(),
+                    offsets[1].to_degrees(),
+                    offsets[2].to_degrees()
+                );
+            }
+            println!("det J does not depend on q1 (turning the hip does not change the leg's shape).");
+            println!("singular loci (det J = 0):");
+            for l in [Locus::KneeStraightOrFolded, Locus::FootOnCoxaAxis] {
+                println!("  {}: {}", l.as_str(), l.describe());
+            }
+        }
+        None => {
+            println!(
+                "this chain does not have the report's structure (revolute hip about z0, then two revolute joints with \
+                 alpha = 90° and 0, then a fixed foot): there is no factorized det J and no named loci."
+            );
+            println!(
+                "singularity is judged numerically: the rank of the 3×{} position Jacobian (singular values above {:e}·σ_max) \
+                 and its smallest singular value.",
+                model.dof(),
+                hexabot::jacobian::RANK_RTOL
+            );
+        }
+    }
+    if let Some((q, c, meas, det)) = &classification {
+        let qs: Vec<String> = (0..q.len())
+            .map(|j| format!("{} {}", leg.joint_from_si(j, q[j]), leg.joint_unit(j)))
+            .collect();
+        println!("configuration q = ({}):", qs.join(", "));
+        let revolute = (0..q.len())
+            .filter(|&j| model.joint(j).joint != JointKind::Prismatic)
+            .count();
+        if let Some(d) = det {
+            println!("  det J = {d:.6e} {u}^{revolute}");
+        }
+        let sigma_unit = if revolute == q.len() {
+            format!("{u}/rad")
+        } else {
+            format!("(columns in {u}/rad and 1)")
+        };
+        println!(
+            "  rank {} of {}, smallest singular value {:.6e} {sigma_unit}, singular: {}",
+            c.rank,
+            3.min(q.len()),
+            meas.sigma_min,
+            if c.singular { "yes" } else { "no" }
+        );
+        for l in &c.loci {
+            let (d, du) = if l.locus.distance_unit() == "m" {
+                (lu.si_to_unit(l.distance), u)
+            } else {
+                (l.distance.to_degrees(), "deg")
+            };
+            let state = if l.on {
+                "ON"
+            } else if l.near {
+                "near"
+            } else {
+                "away from"
+            };
+            println!("  {state} {}: distance {d:.6} {du}", l.locus.as_str());
+        }
+    }
+    if let (Some(summary), Some(path)) = (&grid_summary, &args.out) {
+        let cols: Vec<&str> = summary["columns"]
+            .as_array()
+            .map(|c| c.iter().filter_map(Value::as_str).collect())
+            .unwrap_or_default();
+        println!(
+            "map: {} rows of {} written to {}",
+            summary["rows"],
+            cols.join(", "),
+            path.display()
+        );
+        if let Some(note) = summary["note"].as_str() {
+            println!("     ({note})");
+        }
+    }
+    Ok(())
+}
+
+/// Compute and write the |det J| map; returns a JSON summary.
+fn write_grid(leg: &LoadedLeg, n: u64, out: Option<&PathBuf>) -> Result<Value> {
+    let model = &leg.model;
+    let lu = leg.length_unit;
+    let u = lu.as_str();
+    let scale = 1.0 / lu.metres();
+    let mut w = RowWriter::default();
+    let progress = |total: u64| {
+        let bar = indicatif::ProgressBar::new(total);
+        if !std::io::IsTerminal::is_terminal(&std::io::stderr()) {
+            bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
+        }
+        bar
+    };
+    match model.geometry() {
+        Some(g) => {
+            let total = n.checked_mul(n).filter(|&t| t <= MAX_GRID_POINTS).ok_or_else(|| {
+                crate::failure::Failure::bad_input(format!(
+                    "--grid {n}: {n}×{n} points exceed the limit of {MAX_GRID_POINTS}; use at most {} per joint",
+                    (MAX_GRID_POINTS as f64).sqrt() as u64
+                ))
+            })?;
+            let (r2, r3) = (joint_range(leg, 1)?, joint_range(leg, 2)?);
+            let (q2s, q3s) = (axis(r2.0, r2.1, n), axis(r3.0, r3.1, n));
+            // det J does not depend on q1: any value; the middle of its range
+            let r1 = joint_range(leg, 0)?;
+            let q1 = 0.5 * (r1.0 + r1.1);
+            let mut sink = Sink::open(out)?;
+            w.text(&format!("q2 [rad],q3 [rad],abs_det_J [{u}^3]\n"));
+            let bar = progress(total);
+            let det_scale = scale * scale * scale;
+            for &q2 in &q2s {
+                for &q3 in &q3s {
+                    let d = g.det_jacobian(&Vector3::new(q1, q2, q3)).abs() * det_scale;
+                    w.row(&[q2, q3, d]);
+                    w.drain_to(&mut sink, false)?;
+                }
+                bar.inc(n);
+            }
+            bar.finish_and_clear();
+            w.drain_to(&mut sink, true)?;
+            sink.finish()?;
+            Ok(json!({
+                "file": out.map(|p| p.display().to_string()),
+                "points_per_joint": n,
+                "rows": total,
+                "columns": ["q2 [rad]", "q3 [rad]", format!("abs_det_J [{u}^3]")],
+                "note": "det J does not depend on q1: the map covers q2 x q3",
+            }))
+        }
+        None => {
+            let dof = model.dof();
+            let total = u32::try_from(dof)
+                .ok()
+                .and_then(|d| n.checked_pow(d))
+                .filter(|&t| t <= MAX_GRID_POINTS)
+                .ok_or_else(|| {
+                    crate::failure::Failure::bad_input(format!(
+                        "--grid {n}: {n}^{dof} points over the {dof} joints of '{}' exceed the limit of {MAX_GRID_POINTS}; \
+                         use at most {} per joint",
+                        model.name(),
+                        (MAX_GRID_POINTS as f64).powf(1.0 / dof.max(1) as f64).floor() as u64
+                    ))
+                })?;
+            if dof == 0 {
+                crate::bad_input!(
+                    "--grid: leg '{}' has no joints, so there is no joint space to map",
+                    model.name()
+                );
+            }
+            let axes: Vec<Vec<f64>> = (0..dof)
+                .map(|j| joint_range(leg, j).map(|(lo, hi)| axis(lo, hi, n)))
+                .collect::<Result<_>>()?;
+            let revolute = (0..dof)
+                .filter(|&j| model.joint(j).joint != JointKind::Prismatic)
+                .count();
+            let all_revolute = revolute == dof;
+            let (name, unit) = if dof == 3 {
+                (
+                    "abs_det_J",
+                    if revolute == 0 {
+                        "1".to_string()
+                    } else {
+                        format!("{u}^{revolute}")
+                    },
+                )
+            } else {
+                (
+                    "manipulability",
+                    if all_revolute {
+                        format!("{u}^{}", dof.min(3))
+                    } else {
+                        "mixed".to_string()
+                    },
+                )
+            };
+            let mut cols: Vec<String> = (0..dof)
+                .map(|j| format!("q{} [{}]", j + 1, leg.joint_unit(j)))
+                .collect();
+            cols.push(format!("{name} [{unit}]"));
+            let mut sink = Sink::open(out)?;
+            w.text(&(cols.join(",") + "\n"));
+            let bar = progress(total);
+            let mut idx = vec![0usize; dof];
+            let mut q = vec![0.0; dof];
+            let mut row = vec![0.0; dof + 1];
+            for _ in 0..total {
+                for j in 0..dof {
+                    q[j] = axes[j][idx[j]];
+                    row[j] = leg.joint_from_si(j, q[j]);
+                }
+                let jac = position_jacobian(model, &q)?;
+                let jout = position_jacobian_out(leg, &DMatrix::from_column_slice(3, dof, jac.as_slice()));
+                row[dof] = if dof == 3 {
+                    jout.determinant().abs()
+                } else {
+                    manipulability(&jout).yoshikawa
+                };
+                w.row(&row);
+                w.drain_to(&mut sink, false)?;
+                bar.inc(1);
+                // odometer over the joints, last joint fastest
+                for j in (0..dof).rev() {
+                    idx[j] += 1;
+                    if idx[j] < axes[j].len() {
+                        break;
+                    }
+                    idx[j] = 0;
+                }
+            }
+            bar.finish_and_clear();
+            w.drain_to(&mut sink, true)?;
+            sink.finish()?;
+            Ok(json!({
+                "file": out.map(|p| p.display().to_string()),
+                "points_per_joint": n,
+                "rows": total,
+                "columns": cols,
+                "note": if dof == 3 { "no factorized form for this chain: |det J| of the position Jacobian over all joints" }
+                        else { "J is not square: Yoshikawa's manipulability (product of the singular values) over all joints" },
+            }))
+        }
+    }
+}
