@@ -113,3 +113,148 @@ fn wrong_joint_count_is_an_error_not_a_panic() {
     assert!(fk::foot_position(&leg, &[0.0, 1.0]).is_err());
     assert!(fk::foot_position(&leg, &[0.0, f64::NAN, 0.0]).is_err());
 }
+
+/// Angular velocity from central differences of the rotation: (R(q+h) − R(q−h))/(2h)·Rᵀ is
+/// skew(ω) to O(h²); truncation ~h², rounding ~eps/h ≈ 1e-10.
+const FD_ANG_TOL: f64 = 1e-8;
+
+fn vee(s: &Matrix3<f64>) -> Vector3<f64> {
+    Vector3::new(s[(2, 1)], s[(0, 2)], s[(1, 0)])
+}
+
+/// Check the 6×n geometric Jacobian of `model` at `q` against central differences of the
+/// foot position (rows 0..3) and of the foot rotation (rows 3..6).
+fn check_geometric_jacobian_by_fd(model: &LegModel, q: &[f64], steps: &[f64]) -> Result<(), TestCaseError> {
+    let j = jacobian::geometric_jacobian(model, q).unwrap();
+    let r0 = fk::foot_transform(model, q).unwrap().rotation.into_inner();
+    for k in 0..q.len() {
+        let (mut qp, mut qm) = (q.to_vec(), q.to_vec());
+        qp[k] += steps[k];
+        qm[k] -= steps[k];
+        let tp = fk::foot_transform(model, &qp).unwrap();
+        let tm = fk::foot_transform(model, &qm).unwrap();
+        let v = (tp.translation.vector - tm.translation.vector) / (2.0 * steps[k]);
+        let s = (tp.rotation.into_inner() - tm.rotation.into_inner()) / (2.0 * steps[k]) * r0.transpose();
+        let w = vee(&s);
+        let col = j.column(k);
+        prop_assert!(
+            (col.fixed_rows::<3>(0) - v).norm() < FD_TOL,
+            "linear column {k}: {} vs {v}",
+            col.fixed_rows::<3>(0)
+        );
+        prop_assert!(
+            (col.fixed_rows::<3>(3) - w).norm() < FD_ANG_TOL,
+            "angular column {k}: {} vs {w}",
+            col.fixed_rows::<3>(3)
+        );
+    }
+    Ok(())
+}
+
+/// A chain hand-derived below: revolute hip (r = r0), a prismatic row (d = a, alpha = 90°,
+/// r = q2), the foot b further along x2.
+fn prismatic_chain(r0: f64, a: f64, b: f64) -> LegModel {
+    use hexabot::{DhFrame, JointKind, LegSpec};
+    let row = |name: &str, joint, d, alpha, r| DhFrame {
+        name: name.into(),
+        joint,
+        d,
+        alpha,
+        r,
+        theta: 0.0,
+        limits: None,
+    };
+    LegModel::new(LegSpec {
+        name: "prismatic".into(),
+        frames: vec![
+            row("hip", JointKind::Revolute, 0.0, 0.0, r0),
+            row("slide", JointKind::Prismatic, a, PI / 2.0, 0.0),
+            row("foot", JointKind::Fixed, b, 0.0, 0.0),
+        ],
+    })
+    .unwrap()
+}
+
+/// The PUMA-like arm of `models/arm6.toml`, m and rad.
+fn arm6() -> LegModel {
+    use hexabot::{DhFrame, JointKind, LegSpec};
+    let d = PI / 180.0;
+    let rows = [
+        ("waist", JointKind::Revolute, 0.0, 0.0, 0.0),
+        ("shoulder", JointKind::Revolute, 0.0, -90.0 * d, 0.0),
+        ("elbow", JointKind::Revolute, 0.4318, 0.0, 0.1491),
+        ("wrist1", JointKind::Revolute, 0.0203, -90.0 * d, 0.4331),
+        ("wrist2", JointKind::Revolute, 0.0, 90.0 * d, 0.0),
+        ("wrist3", JointKind::Revolute, 0.0, -90.0 * d, 0.0),
+        ("tool", JointKind::Fixed, 0.0, 0.0, 0.05625),
+    ];
+    LegModel::new(LegSpec {
+        name: "arm6".into(),
+        frames: rows
+            .iter()
+            .map(|&(name, joint, dd, alpha, r)| DhFrame {
+                name: name.into(),
+                joint,
+                d: dd,
+                alpha,
+                r,
+                theta: 0.0,
+                limits: None,
+            })
+            .collect(),
+    })
+    .unwrap()
+}
+
+proptest! {
+    #[test]
+    fn geometric_jacobian_angular_rows_match_rotation_differences(q in angles()) {
+        let leg = LegModel::seed_default();
+        check_geometric_jacobian_by_fd(&leg, &q, &[FD_STEP_RAD; 3])?;
+    }
+
+    #[test]
+    fn prismatic_chain_matches_hand_derived_fk_and_jacobian(
+        q1 in -PI..PI, q2 in -0.2..0.2f64, r0 in -0.05..0.05f64, a in 0.0..0.1f64, b in 0.0..0.2f64,
+    ) {
+        // By hand: frame 1 = RotZ(q1)·TransZ(r0); in frame 1 the slide's origin is (a, −q2, 0)
+        // (z2 = RotX(90°)·z = −y1) and x2 = x1, so the foot is (a + b, −q2, 0) in frame 1.
+        let m = prismatic_chain(r0, a, b);
+        let (s1, c1) = q1.sin_cos();
+        let foot = fk::foot_position(&m, &[q1, q2]).unwrap();
+        let expected = Vector3::new(c1 * (a + b) + s1 * q2, s1 * (a + b) - c1 * q2, r0);
+        prop_assert!((foot - expected).norm() < FK_TOL_M, "{foot} vs {expected}");
+        let j = jacobian::position_jacobian(&m, &[q1, q2]).unwrap();
+        let d_q1 = Vector3::new(-s1 * (a + b) + c1 * q2, c1 * (a + b) + s1 * q2, 0.0);
+        let d_q2 = Vector3::new(s1, -c1, 0.0);
+        prop_assert!((j.column(0) - d_q1).norm() < FK_TOL_M);
+        prop_assert!((j.column(1) - d_q2).norm() < FK_TOL_M);
+        // the geometric Jacobian of a prismatic joint has no angular part
+        let g = jacobian::geometric_jacobian(&m, &[q1, q2]).unwrap();
+        prop_assert_eq!(g.fixed_view::<3, 1>(3, 1).norm(), 0.0);
+        check_geometric_jacobian_by_fd(&m, &[q1, q2], &[FD_STEP_RAD, FD_STEP_RAD])?;
+    }
+
+    #[test]
+    fn six_joint_arm_fk_and_jacobian_match_finite_differences(q in proptest::array::uniform6(-PI..PI)) {
+        let arm = arm6();
+        prop_assert_eq!(arm.dof(), 6);
+        prop_assert!(arm.geometry().is_none());
+        let r = fk::foot_transform(&arm, &q).unwrap().rotation.into_inner();
+        prop_assert!((r.transpose() * r - Matrix3::identity()).abs().max() < ORTHO_TOL);
+        check_geometric_jacobian_by_fd(&arm, &q, &[FD_STEP_RAD; 6])?;
+    }
+}
+
+#[test]
+fn six_joint_arm_zero_pose_is_hand_derived() {
+    // All joints zero, by hand from the table, with RotX(α)·z = (0, −sin α, cos α):
+    // R2 = RotX(−90°), so z2 = z3 = +y0 and x2 = x3 = x0: frame 3's origin is
+    // (0.4318, 0.1491, 0). Frame 4: 0.0203 further along x0, R4 = RotX(−180°), z4 = −z0,
+    // r4 = 0.4331 down. Frames 5, 6 turn about x by +90°, −90°: z6 = −z0 again, and the tool
+    // is r = 0.05625 further down.
+    let arm = arm6();
+    let p = fk::foot_position(&arm, &[0.0; 6]).unwrap();
+    let expected = Vector3::new(0.4318 + 0.0203, 0.1491, -(0.4331 + 0.05625));
+    assert!((p - expected).norm() < FK_TOL_M, "{p} vs {expected}");
+}
