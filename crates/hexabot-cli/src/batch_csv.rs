@@ -51,13 +51,13 @@ enum ColumnUnit {
 }
 
 impl ColumnUnit {
-    fn to_si(self, v: f64) -> f64 {
+    fn unit_to_si(self, v: f64) -> f64 {
         match self {
             ColumnUnit::Angle(u) => u.unit_to_si(v),
             ColumnUnit::Length(u) => u.unit_to_si(v),
         }
     }
-    fn from_si(self, v: f64) -> f64 {
+    fn si_to_unit(self, v: f64) -> f64 {
         match self {
             ColumnUnit::Angle(u) => u.si_to_unit(v),
             ColumnUnit::Length(u) => u.si_to_unit(v),
@@ -295,15 +295,15 @@ pub fn parse(bytes: &[u8], source: &str, leg: &LoadedLeg) -> Result<JointTable> 
                 ),
                 None => crate::bad_input!("{}: '{}' is not a number", at(), String::from_utf8_lossy(text)),
             };
-            let si = unit.to_si(v);
+            let si = unit.unit_to_si(v);
             if let Some(l) = limits[j] {
                 if !l.contains(si) {
                     crate::bad_input!(
                         "{}: joint '{}' = {v} {u} is outside its limits [{}, {}] {u} (inclusive)",
                         at(),
                         model.joint(j).name,
-                        unit.from_si(l.lower),
-                        unit.from_si(l.upper),
+                        unit.si_to_unit(l.lower),
+                        unit.si_to_unit(l.upper),
                         u = unit.as_str()
                     );
                 }

@@ -139,8 +139,8 @@ struct ChunkTrig {
 /// Fill the sines and cosines of `a_j = q_j + offset_j` for configurations `lo..lo+n`.
 #[inline(always)]
 fn chunk_trig<const FMA: bool>(g: &LegGeometry, q: [&[f64]; 3], lo: usize, n: usize, t: &mut ChunkTrig) {
-    for j in 0..3 {
-        let qj = &q[j][lo..lo + n];
+    for (j, column) in q.iter().enumerate() {
+        let qj = &column[lo..lo + n];
         let (s, c) = (&mut t.s[j][..n], &mut t.c[j][..n]);
         // four lanes at a time (one 256-bit register with AVX2); each group of four falls
         // back to `trig::sin_cos` by itself when an angle is beyond the fast path

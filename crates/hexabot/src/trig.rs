@@ -22,6 +22,9 @@
 //! below 1e-30 rad·|k|/10⁶, so near a zero of sin or cos the error is absolute, not
 //! relative; at the knee's own singular values 0 and π it is exact to the ulp).
 
+// the constants keep the digits as published by fdlibm and cephes; rustc rounds them
+#![allow(clippy::excessive_precision)]
+
 use std::f64::consts::FRAC_2_PI;
 
 /// Largest |x| (rad) served by the polynomial path; larger angles use `f64::sin_cos`.
