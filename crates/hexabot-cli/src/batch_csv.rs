@@ -11,7 +11,7 @@
 //!
 //! Numbers are parsed by a fast path for plain decimals (at most 19 significant digits and
 //! a power of ten up to 22: Clinger's exact case, correctly rounded) and by `str::parse`
-//! otherwise; they are written with `ryu` (shortest representation that reads back
+//! otherwise; they are written with `zmij` (Żmij) (shortest representation that reads back
 //! exactly).
 
 use crate::atomic_file::AtomicFile;
@@ -353,17 +353,17 @@ impl Sink {
     }
 }
 
-/// A CSV row builder: numbers by `ryu`, separated by commas.
+/// A CSV row builder: numbers by `zmij`, separated by commas.
 pub struct RowWriter {
     buf: Vec<u8>,
-    ryu: ryu::Buffer,
+    fmt: zmij::Buffer,
 }
 
 impl Default for RowWriter {
     fn default() -> Self {
         RowWriter {
             buf: Vec::with_capacity(1 << 21),
-            ryu: ryu::Buffer::new(),
+            fmt: zmij::Buffer::new(),
         }
     }
 }
@@ -376,7 +376,7 @@ impl RowWriter {
             if i > 0 {
                 self.buf.push(b',');
             }
-            self.buf.extend_from_slice(self.ryu.format_finite(v).as_bytes());
+            self.buf.extend_from_slice(self.fmt.format_finite(v).as_bytes());
         }
         self.buf.push(b'\n');
     }
