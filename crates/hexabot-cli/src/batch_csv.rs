@@ -395,3 +395,59 @@ impl RowWriter {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::parse_fast;
+    use proptest::prelude::*;
+
+    /// The fast path must give exactly `str::parse`'s (correctly rounded) value whenever it
+    /// answers, and answer for the plain decimals people write.
+    fn agrees(text: &str) -> Result<(), TestCaseError> {
+        let std: f64 = text.parse().unwrap();
+        if let Some(v) = parse_fast(text.as_bytes()) {
+            prop_assert_eq!(v.to_bits(), std.to_bits(), "{}", text);
+        }
+        Ok(())
+    }
+
+    proptest! {
+        #[test]
+        fn fast_path_equals_std(x in -1e6..1e6f64, digits in 0usize..12) {
+            agrees(&format!("{x:.digits$}"))?;
+            agrees(&format!("{x:e}"))?;
+            agrees(&format!("{x}"))?;
+            prop_assert!(parse_fast(format!("{x:.6}").as_bytes()).is_some(), "plain decimals take the fast path");
+        }
+
+        #[test]
+        fn fast_path_equals_std_on_small_and_large(m in 1u64..(1 << 53), e in -30i32..30) {
+            agrees(&format!("{m}e{e}"))?;
+            agrees(&format!("-{m}E{e:+}"))?;
+        }
+    }
+
+    #[test]
+    fn fast_path_declines_what_it_cannot_do_exactly() {
+        for s in [
+            "",
+            "-",
+            ".",
+            "1e",
+            "1e+",
+            "inf",
+            "NaN",
+            "0x10",
+            "1,5",
+            "12345678901234567890123",
+            "1e400",
+            "1 2",
+        ] {
+            assert_eq!(parse_fast(s.as_bytes()), None, "{s:?}");
+        }
+        assert_eq!(parse_fast(b"-0").map(f64::to_bits), Some((-0.0f64).to_bits()));
+        assert_eq!(parse_fast(b".5"), Some(0.5));
+        assert_eq!(parse_fast(b"+3."), Some(3.0));
+        assert_eq!(parse_fast(b"-110"), Some(-110.0));
+    }
+}

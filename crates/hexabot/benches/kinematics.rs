@@ -8,6 +8,7 @@
 //! Single calls at one configuration (q = (0.5, 0.35, −1.9) rad, also asserted equal to k's
 //! result in `tests/k_peer.rs`), and batch loops over [`N_BATCH`] random configurations
 //! (divan's `items` counter gives the time per configuration).
+//! `baseline` times the harness itself and `trig::sin_cos3` alone.
 
 use divan::counter::ItemsCount;
 use divan::{black_box, Bencher};
@@ -23,8 +24,9 @@ fn main() {
 
 /// The benchmark configuration, rad.
 const Q: [f64; 3] = [0.5, 0.35, -1.9];
-/// Configurations in a batch loop.
-const N_BATCH: usize = 100_000;
+/// Configurations in a batch loop: 10⁴, so inputs and results (≤ 1.3 MB) stay in the
+/// processor's L2 cache and the loops, not memory bandwidth, are timed.
+const N_BATCH: usize = 10_000;
 
 fn seed() -> LegGeometry {
     *LegModel::seed_default().geometry().expect("seed structure")

@@ -9,8 +9,9 @@
 //! trigonometric fast path ([`FAST_PATH_BOUND`]) goes to `f64::sin_cos`. Without AVX2 the
 //! results equal the scalar closed forms to the last bit. On x86-64 processors with AVX2
 //! and FMA (detected at run time) the same loops are compiled a second time for 4-lane
-//! registers, the sines and cosines with fused multiply-adds: results then differ from
-//! the scalar path by rounding only (tests: `tests/batch.rs`).
+//! registers, and with AVX-512F a third time for 8-lane ones, the sines and cosines with
+//! fused multiply-adds (the 4- and 8-lane sines and cosines are bit-identical): results
+//! then differ from the scalar path by rounding only (tests: `tests/batch.rs`).
 //!
 //! [`FAST_PATH_BOUND`]: crate::trig::FAST_PATH_BOUND
 //!
@@ -138,29 +139,56 @@ struct ChunkTrig {
 
 /// Fill the sines and cosines of `a_j = q_j + offset_j` for configurations `lo..lo+n`.
 #[inline(always)]
-fn chunk_trig<const FMA: bool>(g: &LegGeometry, q: [&[f64]; 3], lo: usize, n: usize, t: &mut ChunkTrig) {
+fn chunk_trig<const FMA: bool, const WIDE: bool>(
+    g: &LegGeometry,
+    q: [&[f64]; 3],
+    lo: usize,
+    n: usize,
+    t: &mut ChunkTrig,
+) {
     for (j, column) in q.iter().enumerate() {
         let qj = &column[lo..lo + n];
         let (s, c) = (&mut t.s[j][..n], &mut t.c[j][..n]);
         // four lanes at a time (one 256-bit register with AVX2); each group of four falls
         // back to `trig::sin_cos` by itself when an angle is beyond the fast path
+        let off = g.offsets[j];
         let mut i = 0;
-        while i < n {
-            let m = 4.min(n - i);
+        #[cfg(target_arch = "x86_64")]
+        if WIDE {
+            // eight lanes (AVX-512F); the rest below, four at a time
+            while i + 8 <= n {
+                let x: [f64; 8] = std::array::from_fn(|l| qj[i + l] + off);
+                // SAFETY: WIDE = true is instantiated only inside the
+                // `#[target_feature(enable = "avx512f,avx2,fma")]` entry points below,
+                // which are called after `has_avx512f()`.
+                let (s8, c8) = unsafe { crate::trig::sin_cos8_avx512(&x) };
+                s[i..i + 8].copy_from_slice(&s8);
+                c[i..i + 8].copy_from_slice(&c8);
+                i += 8;
+            }
+        }
+        while i + 4 <= n {
+            let x = [qj[i] + off, qj[i + 1] + off, qj[i + 2] + off, qj[i + 3] + off];
+            let (s4, c4) = sin_cos4_with::<FMA>(x);
+            s[i..i + 4].copy_from_slice(&s4);
+            c[i..i + 4].copy_from_slice(&c4);
+            i += 4;
+        }
+        if i < n {
+            // the last, partial group, padded with zeros
             let mut x = [0.0; 4];
-            for l in 0..m {
-                x[l] = qj[i + l] + g.offsets[j];
+            for l in 0..n - i {
+                x[l] = qj[i + l] + off;
             }
             let (s4, c4) = sin_cos4_with::<FMA>(x);
-            s[i..i + m].copy_from_slice(&s4[..m]);
-            c[i..i + m].copy_from_slice(&c4[..m]);
-            i += 4;
+            s[i..n].copy_from_slice(&s4[..n - i]);
+            c[i..n].copy_from_slice(&c4[..n - i]);
         }
     }
 }
 
 #[inline(always)]
-fn foot_positions_kernel<const FMA: bool>(g: &LegGeometry, q: [&[f64]; 3], out: &mut FootBatch) {
+fn foot_positions_kernel<const FMA: bool, const WIDE: bool>(g: &LegGeometry, q: [&[f64]; 3], out: &mut FootBatch) {
     let n_all = q[0].len();
     let mut t = ChunkTrig {
         s: [[0.0; CHUNK]; 3],
@@ -169,7 +197,7 @@ fn foot_positions_kernel<const FMA: bool>(g: &LegGeometry, q: [&[f64]; 3], out: 
     let mut lo = 0;
     while lo < n_all {
         let n = CHUNK.min(n_all - lo);
-        chunk_trig::<FMA>(g, q, lo, n, &mut t);
+        chunk_trig::<FMA, WIDE>(g, q, lo, n, &mut t);
         let (x, y, z) = (&mut out.x[lo..lo + n], &mut out.y[lo..lo + n], &mut out.z[lo..lo + n]);
         let ([s1, s2, s3], [c1, c2, c3]) = (&t.s, &t.c);
         for i in 0..n {
@@ -185,7 +213,11 @@ fn foot_positions_kernel<const FMA: bool>(g: &LegGeometry, q: [&[f64]; 3], out: 
 }
 
 #[inline(always)]
-fn foot_and_jacobians_kernel<const FMA: bool>(g: &LegGeometry, q: [&[f64]; 3], out: &mut FootJacobianBatch) {
+fn foot_and_jacobians_kernel<const FMA: bool, const WIDE: bool>(
+    g: &LegGeometry,
+    q: [&[f64]; 3],
+    out: &mut FootJacobianBatch,
+) {
     let n_all = q[0].len();
     let mut t = ChunkTrig {
         s: [[0.0; CHUNK]; 3],
@@ -194,7 +226,7 @@ fn foot_and_jacobians_kernel<const FMA: bool>(g: &LegGeometry, q: [&[f64]; 3], o
     let mut lo = 0;
     while lo < n_all {
         let n = CHUNK.min(n_all - lo);
-        chunk_trig::<FMA>(g, q, lo, n, &mut t);
+        chunk_trig::<FMA, WIDE>(g, q, lo, n, &mut t);
         let ([s1, s2, s3], [c1, c2, c3]) = (&t.s, &t.c);
         let (x, y, z) = (
             &mut out.foot.x[lo..lo + n],
@@ -232,15 +264,27 @@ fn foot_and_jacobians_kernel<const FMA: bool>(g: &LegGeometry, q: [&[f64]; 3], o
 }
 
 #[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx2,fma")]
+unsafe fn foot_positions_avx512(g: &LegGeometry, q: [&[f64]; 3], out: &mut FootBatch) {
+    foot_positions_kernel::<true, true>(g, q, out)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx2,fma")]
+unsafe fn foot_and_jacobians_avx512(g: &LegGeometry, q: [&[f64]; 3], out: &mut FootJacobianBatch) {
+    foot_and_jacobians_kernel::<true, true>(g, q, out)
+}
+
+#[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 unsafe fn foot_positions_avx2(g: &LegGeometry, q: [&[f64]; 3], out: &mut FootBatch) {
-    foot_positions_kernel::<true>(g, q, out)
+    foot_positions_kernel::<true, false>(g, q, out)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 unsafe fn foot_and_jacobians_avx2(g: &LegGeometry, q: [&[f64]; 3], out: &mut FootJacobianBatch) {
-    foot_and_jacobians_kernel::<true>(g, q, out)
+    foot_and_jacobians_kernel::<true, false>(g, q, out)
 }
 
 /// Foot positions (m) of every configuration in `q`, written to `out` (resized to
@@ -261,11 +305,16 @@ unsafe fn foot_and_jacobians_avx2(g: &LegGeometry, q: [&[f64]; 3], out: &mut Foo
 pub fn foot_positions(g: &LegGeometry, q: &JointBatch, out: &mut FootBatch) {
     out.resize(q.len());
     #[cfg(target_arch = "x86_64")]
+    if crate::trig::has_avx512f() {
+        // SAFETY: the processor supports AVX-512F, AVX2 and FMA, checked on the line above.
+        return unsafe { foot_positions_avx512(g, q.columns(), out) };
+    }
+    #[cfg(target_arch = "x86_64")]
     if crate::trig::has_avx2_fma() {
         // SAFETY: the processor supports AVX2 and FMA, checked on the line above.
         return unsafe { foot_positions_avx2(g, q.columns(), out) };
     }
-    foot_positions_kernel::<false>(g, q.columns(), out)
+    foot_positions_kernel::<false, false>(g, q.columns(), out)
 }
 
 /// Foot positions (m), position Jacobians (m/rad) and det J (m³) of every configuration
@@ -283,9 +332,14 @@ pub fn foot_positions(g: &LegGeometry, q: &JointBatch, out: &mut FootBatch) {
 pub fn foot_and_jacobians(g: &LegGeometry, q: &JointBatch, out: &mut FootJacobianBatch) {
     out.resize(q.len());
     #[cfg(target_arch = "x86_64")]
+    if crate::trig::has_avx512f() {
+        // SAFETY: the processor supports AVX-512F, AVX2 and FMA, checked on the line above.
+        return unsafe { foot_and_jacobians_avx512(g, q.columns(), out) };
+    }
+    #[cfg(target_arch = "x86_64")]
     if crate::trig::has_avx2_fma() {
         // SAFETY: the processor supports AVX2 and FMA, checked on the line above.
         return unsafe { foot_and_jacobians_avx2(g, q.columns(), out) };
     }
-    foot_and_jacobians_kernel::<false>(g, q.columns(), out)
+    foot_and_jacobians_kernel::<false, false>(g, q.columns(), out)
 }

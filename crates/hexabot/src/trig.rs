@@ -264,6 +264,75 @@ unsafe fn sin_cos4_avx2_fma(x: [f64; 4]) -> ([f64; 4], [f64; 4]) {
     (s, c)
 }
 
+/// [`sin_cos_lane_with::<true>`] on eight lanes in one 512-bit register (AVX-512F): the
+/// same operations in the same order as the 256-bit path, so the same bits.
+///
+/// # Safety
+/// Call only from functions compiled with `#[target_feature(enable = "avx512f,avx2,fma")]`
+/// (it is inlined there, with its intrinsics), after checking [`has_avx512f`].
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+pub(crate) unsafe fn sin_cos8_avx512(x: &[f64; 8]) -> ([f64; 8], [f64; 8]) {
+    use std::arch::x86_64::*;
+    let v = _mm512_loadu_pd(x.as_ptr());
+    // any lane beyond the fast path, or NaN (unordered compares true): std for all eight
+    if _mm512_cmp_pd_mask::<_CMP_NLE_UQ>(_mm512_abs_pd(v), _mm512_set1_pd(FAST_PATH_BOUND)) != 0 {
+        let mut s = [0.0; 8];
+        let mut c = [0.0; 8];
+        for i in 0..8 {
+            (s[i], c[i]) = sin_cos(x[i]);
+        }
+        return (s, c);
+    }
+    // 1. k = round(x·2/π), quadrant in the low bits; Cody–Waite r = x − k·(P1 + P2 + P3)
+    let t = _mm512_fmadd_pd(v, _mm512_set1_pd(FRAC_2_PI), _mm512_set1_pd(ROUND_MAGIC));
+    let quadrant = _mm512_castpd_si512(t);
+    let k = _mm512_sub_pd(t, _mm512_set1_pd(ROUND_MAGIC));
+    let r = _mm512_fnmadd_pd(k, _mm512_set1_pd(PIO2_1), v);
+    let r = _mm512_fnmadd_pd(k, _mm512_set1_pd(PIO2_2), r);
+    let r = _mm512_fnmadd_pd(k, _mm512_set1_pd(PIO2_3), r);
+    // 2. Estrin (written out twice: a closure would be a function without the features)
+    let z = _mm512_mul_pd(r, r);
+    let z2 = _mm512_mul_pd(z, z);
+    let z4 = _mm512_mul_pd(z2, z2);
+    let ps = {
+        let hi = _mm512_fmadd_pd(_mm512_set1_pd(S[0]), z, _mm512_set1_pd(S[1]));
+        let mid = _mm512_fmadd_pd(_mm512_set1_pd(S[2]), z, _mm512_set1_pd(S[3]));
+        let lo = _mm512_fmadd_pd(_mm512_set1_pd(S[4]), z, _mm512_set1_pd(S[5]));
+        _mm512_fmadd_pd(hi, z4, _mm512_fmadd_pd(mid, z2, lo))
+    };
+    let pc = {
+        let hi = _mm512_fmadd_pd(_mm512_set1_pd(C[0]), z, _mm512_set1_pd(C[1]));
+        let mid = _mm512_fmadd_pd(_mm512_set1_pd(C[2]), z, _mm512_set1_pd(C[3]));
+        let lo = _mm512_fmadd_pd(_mm512_set1_pd(C[4]), z, _mm512_set1_pd(C[5]));
+        _mm512_fmadd_pd(hi, z4, _mm512_fmadd_pd(mid, z2, lo))
+    };
+    let sin_r = _mm512_fmadd_pd(_mm512_mul_pd(r, z), ps, r);
+    let cos_r = _mm512_fmadd_pd(z2, pc, _mm512_fnmadd_pd(_mm512_set1_pd(0.5), z, _mm512_set1_pd(1.0)));
+    // 3. quadrant: swap for odd k, then the signs
+    let one = _mm512_set1_epi64(1);
+    let two = _mm512_set1_epi64(2);
+    let odd = _mm512_cmpeq_epi64_mask(_mm512_and_si512(quadrant, one), one);
+    let sv = _mm512_mask_blend_pd(odd, sin_r, cos_r);
+    let cv = _mm512_mask_blend_pd(odd, cos_r, sin_r);
+    let sin_sign = _mm512_slli_epi64::<62>(_mm512_and_si512(quadrant, two));
+    let cos_sign = _mm512_slli_epi64::<62>(_mm512_and_si512(_mm512_add_epi64(quadrant, one), two));
+    let sv = _mm512_castsi512_pd(_mm512_xor_si512(_mm512_castpd_si512(sv), sin_sign));
+    let cv = _mm512_castsi512_pd(_mm512_xor_si512(_mm512_castpd_si512(cv), cos_sign));
+    let mut s = [0.0; 8];
+    let mut c = [0.0; 8];
+    _mm512_storeu_pd(s.as_mut_ptr(), sv);
+    _mm512_storeu_pd(c.as_mut_ptr(), cv);
+    (s, c)
+}
+
+/// Does this x86-64 processor have AVX-512F (and AVX2, FMA)? (std caches the answer.)
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+pub(crate) fn has_avx512f() -> bool {
+    has_avx2_fma() && std::arch::is_x86_feature_detected!("avx512f")
+}
+
 /// Does this x86-64 processor have AVX2 and FMA? (std caches the answer.)
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
@@ -301,6 +370,36 @@ mod tests {
             let scale = [4.0, 100.0, 2.0 * FAST_PATH_BOUND][n % 3];
             let x = [u * scale, -u * scale * 0.7, u * 1e-3, u * scale * 0.3];
             // SAFETY: AVX2 and FMA are present (checked above).
+            let [lanes, simd] = unsafe { both(x) };
+            assert_eq!(lanes, simd, "x = {x:?}");
+        }
+    }
+
+    /// The 512-bit path against the 256-bit one (itself equal to the scalar FMA lanes).
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn avx512_lanes_equal_avx2_lanes() {
+        #[target_feature(enable = "avx512f,avx2,fma")]
+        unsafe fn both(x: [f64; 8]) -> [([f64; 8], [f64; 8]); 2] {
+            let (s0, c0) = sin_cos4_avx2_fma([x[0], x[1], x[2], x[3]]);
+            let (s1, c1) = sin_cos4_avx2_fma([x[4], x[5], x[6], x[7]]);
+            let cat = |a: [f64; 4], b: [f64; 4]| [a[0], a[1], a[2], a[3], b[0], b[1], b[2], b[3]];
+            [(cat(s0, s1), cat(c0, c1)), sin_cos8_avx512(&x)]
+        }
+        if !has_avx512f() {
+            return; // nothing to compare on this processor
+        }
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        for n in 0..50_000 {
+            let mut x = [0.0; 8];
+            for (l, v) in x.iter_mut().enumerate() {
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                let u = (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+                *v = u * [4.0, 100.0, 2.0 * FAST_PATH_BOUND, 1e-3][(n + l) % 4];
+            }
+            // SAFETY: AVX-512F, AVX2 and FMA are present (checked above).
             let [lanes, simd] = unsafe { both(x) };
             assert_eq!(lanes, simd, "x = {x:?}");
         }

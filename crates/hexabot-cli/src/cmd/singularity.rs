@@ -220,7 +220,7 @@ pub fn run(args: &SingularityArgs) -> Result<()> {
             .filter(|&j| model.joint(j).joint != JointKind::Prismatic)
             .count();
         if let Some(d) = det {
-            println!("  det J = {d:.6e} {u}^{revolute}");
+            println!("  det J = {:.6e} {u}^{revolute}", d + 0.0); // + 0.0: no "-0"
         }
         let sigma_unit = if revolute == q.len() {
             format!("{u}/rad")
