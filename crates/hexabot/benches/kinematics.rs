@@ -75,7 +75,9 @@ mod single {
     #[divan::bench(sample_size = 5000)]
     fn foot_fk_model_api(b: Bencher) {
         let leg = LegModel::seed_default();
-        b.bench(|| fk::foot_position(&leg, black_box(&Q)));
+        // `.ok()`: an output without drop glue, so divan does not defer drops (its cost
+        // would be timed otherwise: a `Result` holding `ModelError` has a `String`)
+        b.bench(|| fk::foot_position(&leg, black_box(&Q)).ok());
     }
 
     #[divan::bench(sample_size = 5000)]

@@ -56,6 +56,7 @@ pub(crate) fn frame_poses_unchecked(model: &LegModel, q: &[f64]) -> Vec<Isometry
 }
 
 /// Pose of the last frame (the foot) in frame 0: T_n^0.
+#[inline]
 pub fn foot_transform(model: &LegModel, q: &[f64]) -> Result<IsometryMatrix3<f64>, ModelError> {
     model.check_joints(q, false)?;
     if let Some(g) = model.geometry() {
@@ -67,6 +68,7 @@ pub fn foot_transform(model: &LegModel, q: &[f64]) -> Result<IsometryMatrix3<f64
 }
 
 /// Foot position in frame 0, m.
+#[inline]
 pub fn foot_position(model: &LegModel, q: &[f64]) -> Result<Vector3<f64>, ModelError> {
     model.check_joints(q, false)?;
     if let Some(g) = model.geometry() {

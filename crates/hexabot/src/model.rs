@@ -204,7 +204,19 @@ impl LegModel {
 
     /// Check a joint vector: its length, that each value is finite, and (when
     /// `check_limits`) that each value lies within its inclusive limits.
+    #[inline]
     pub fn check_joints(&self, q: &[f64], check_limits: bool) -> Result<(), ModelError> {
+        // the common case first, branch-light: right length, all finite, no limits asked
+        if q.len() == self.dof() && q.iter().all(|v| v.is_finite()) && !check_limits {
+            return Ok(());
+        }
+        self.check_joints_slow(q, check_limits)
+    }
+
+    /// The full check of [`check_joints`](Self::check_joints), building the error.
+    #[cold]
+    #[inline(never)]
+    fn check_joints_slow(&self, q: &[f64], check_limits: bool) -> Result<(), ModelError> {
         if q.len() != self.dof() {
             return Err(ModelError::JointCount {
                 expected: self.dof(),
