@@ -102,8 +102,8 @@ pub struct FootBatch {
 
 impl FootBatch {
     fn resize(&mut self, n: usize) {
+        // every entry is overwritten: keep the contents when the length is already right
         for c in [&mut self.x, &mut self.y, &mut self.z] {
-            c.clear();
             c.resize(n, 0.0);
         }
     }
@@ -125,8 +125,7 @@ impl FootJacobianBatch {
     fn resize(&mut self, n: usize) {
         self.foot.resize(n);
         for c in self.jacobian.iter_mut().chain([&mut self.det]) {
-            c.clear();
-            c.resize(n, 0.0);
+            c.resize(n, 0.0); // overwritten below, as for the foot
         }
     }
 }
@@ -139,13 +138,7 @@ struct ChunkTrig {
 
 /// Fill the sines and cosines of `a_j = q_j + offset_j` for configurations `lo..lo+n`.
 #[inline(always)]
-fn chunk_trig<const FMA: bool, const WIDE: bool>(
-    g: &LegGeometry,
-    q: [&[f64]; 3],
-    lo: usize,
-    n: usize,
-    t: &mut ChunkTrig,
-) {
+fn chunk_trig<const FMA: bool>(g: &LegGeometry, q: [&[f64]; 3], lo: usize, n: usize, t: &mut ChunkTrig) {
     for (j, column) in q.iter().enumerate() {
         let qj = &column[lo..lo + n];
         let (s, c) = (&mut t.s[j][..n], &mut t.c[j][..n]);
@@ -153,20 +146,6 @@ fn chunk_trig<const FMA: bool, const WIDE: bool>(
         // back to `trig::sin_cos` by itself when an angle is beyond the fast path
         let off = g.offsets[j];
         let mut i = 0;
-        #[cfg(target_arch = "x86_64")]
-        if WIDE {
-            // eight lanes (AVX-512F); the rest below, four at a time
-            while i + 8 <= n {
-                let x: [f64; 8] = std::array::from_fn(|l| qj[i + l] + off);
-                // SAFETY: WIDE = true is instantiated only inside the
-                // `#[target_feature(enable = "avx512f,avx2,fma")]` entry points below,
-                // which are called after `has_avx512f()`.
-                let (s8, c8) = unsafe { crate::trig::sin_cos8_avx512(&x) };
-                s[i..i + 8].copy_from_slice(&s8);
-                c[i..i + 8].copy_from_slice(&c8);
-                i += 8;
-            }
-        }
         while i + 4 <= n {
             let x = [qj[i] + off, qj[i + 1] + off, qj[i + 2] + off, qj[i + 3] + off];
             let (s4, c4) = sin_cos4_with::<FMA>(x);
@@ -188,7 +167,7 @@ fn chunk_trig<const FMA: bool, const WIDE: bool>(
 }
 
 #[inline(always)]
-fn foot_positions_kernel<const FMA: bool, const WIDE: bool>(g: &LegGeometry, q: [&[f64]; 3], out: &mut FootBatch) {
+fn foot_positions_kernel<const FMA: bool>(g: &LegGeometry, q: [&[f64]; 3], out: &mut FootBatch) {
     let n_all = q[0].len();
     let mut t = ChunkTrig {
         s: [[0.0; CHUNK]; 3],
@@ -197,7 +176,7 @@ fn foot_positions_kernel<const FMA: bool, const WIDE: bool>(g: &LegGeometry, q: 
     let mut lo = 0;
     while lo < n_all {
         let n = CHUNK.min(n_all - lo);
-        chunk_trig::<FMA, WIDE>(g, q, lo, n, &mut t);
+        chunk_trig::<FMA>(g, q, lo, n, &mut t);
         let (x, y, z) = (&mut out.x[lo..lo + n], &mut out.y[lo..lo + n], &mut out.z[lo..lo + n]);
         let ([s1, s2, s3], [c1, c2, c3]) = (&t.s, &t.c);
         for i in 0..n {
@@ -213,11 +192,7 @@ fn foot_positions_kernel<const FMA: bool, const WIDE: bool>(g: &LegGeometry, q: 
 }
 
 #[inline(always)]
-fn foot_and_jacobians_kernel<const FMA: bool, const WIDE: bool>(
-    g: &LegGeometry,
-    q: [&[f64]; 3],
-    out: &mut FootJacobianBatch,
-) {
+fn foot_and_jacobians_kernel<const FMA: bool>(g: &LegGeometry, q: [&[f64]; 3], out: &mut FootJacobianBatch) {
     let n_all = q[0].len();
     let mut t = ChunkTrig {
         s: [[0.0; CHUNK]; 3],
@@ -226,7 +201,7 @@ fn foot_and_jacobians_kernel<const FMA: bool, const WIDE: bool>(
     let mut lo = 0;
     while lo < n_all {
         let n = CHUNK.min(n_all - lo);
-        chunk_trig::<FMA, WIDE>(g, q, lo, n, &mut t);
+        chunk_trig::<FMA>(g, q, lo, n, &mut t);
         let ([s1, s2, s3], [c1, c2, c3]) = (&t.s, &t.c);
         let (x, y, z) = (
             &mut out.foot.x[lo..lo + n],
@@ -263,28 +238,145 @@ fn foot_and_jacobians_kernel<const FMA: bool, const WIDE: bool>(
     }
 }
 
+/// The sines and cosines of configurations `i..i+8`, joint j, in 512-bit registers.
+///
+/// # Safety
+/// Inside `#[target_feature(enable = "avx512f,avx2,fma")]` functions only; `i + 8 ≤ len`.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn trig8(
+    g: &LegGeometry,
+    q: [&[f64]; 3],
+    j: usize,
+    i: usize,
+) -> (std::arch::x86_64::__m512d, std::arch::x86_64::__m512d) {
+    use std::arch::x86_64::*;
+    let a = _mm512_add_pd(_mm512_loadu_pd(q[j][i..i + 8].as_ptr()), _mm512_set1_pd(g.offsets[j]));
+    crate::trig::sin_cos8_avx512_reg(a)
+}
+
+/// Eight configurations at a time in 512-bit registers, trigonometry and closed form
+/// fused (no intermediate arrays); the same operations in the same order as the
+/// 256-bit kernel, so the same bits; the last `len % 8` configurations by that kernel.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx2,fma")]
 unsafe fn foot_positions_avx512(g: &LegGeometry, q: [&[f64]; 3], out: &mut FootBatch) {
-    foot_positions_kernel::<true, true>(g, q, out)
+    use std::arch::x86_64::*;
+    let n = q[0].len();
+    let main = n - n % 8;
+    // (no closures here: a closure would be a function without the target features)
+    let (l1, l2, l3, r0) = (
+        _mm512_set1_pd(g.l1),
+        _mm512_set1_pd(g.l2),
+        _mm512_set1_pd(g.l3),
+        _mm512_set1_pd(g.r0),
+    );
+    let mut i = 0;
+    while i < main {
+        let (s1, c1) = trig8(g, q, 0, i);
+        let (s2, c2) = trig8(g, q, 1, i);
+        let (s3, c3) = trig8(g, q, 2, i);
+        let s23 = _mm512_add_pd(_mm512_mul_pd(s2, c3), _mm512_mul_pd(c2, s3));
+        let c23 = _mm512_sub_pd(_mm512_mul_pd(c2, c3), _mm512_mul_pd(s2, s3));
+        // rho = (L1 + L2 c2) + L3 c23, as the scalar expression associates
+        let rho = _mm512_add_pd(_mm512_add_pd(l1, _mm512_mul_pd(l2, c2)), _mm512_mul_pd(l3, c23));
+        let z = _mm512_add_pd(_mm512_add_pd(r0, _mm512_mul_pd(l2, s2)), _mm512_mul_pd(l3, s23));
+        _mm512_storeu_pd(out.x[i..i + 8].as_mut_ptr(), _mm512_mul_pd(c1, rho));
+        _mm512_storeu_pd(out.y[i..i + 8].as_mut_ptr(), _mm512_mul_pd(s1, rho));
+        _mm512_storeu_pd(out.z[i..i + 8].as_mut_ptr(), z);
+        i += 8;
+    }
+    if main < n {
+        let tail = [&q[0][main..], &q[1][main..], &q[2][main..]];
+        let mut rest = FootBatch::default();
+        rest.resize(n - main);
+        foot_positions_kernel::<true>(g, tail, &mut rest);
+        out.x[main..].copy_from_slice(&rest.x);
+        out.y[main..].copy_from_slice(&rest.y);
+        out.z[main..].copy_from_slice(&rest.z);
+    }
 }
 
+/// As [`foot_positions_avx512`], with the Jacobian and det J.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx2,fma")]
 unsafe fn foot_and_jacobians_avx512(g: &LegGeometry, q: [&[f64]; 3], out: &mut FootJacobianBatch) {
-    foot_and_jacobians_kernel::<true, true>(g, q, out)
+    use std::arch::x86_64::*;
+    let n = q[0].len();
+    let main = n - n % 8;
+    // (no closures here: a closure would be a function without the target features)
+    let (l1, l2, l3, r0) = (
+        _mm512_set1_pd(g.l1),
+        _mm512_set1_pd(g.l2),
+        _mm512_set1_pd(g.l3),
+        _mm512_set1_pd(g.r0),
+    );
+    let minus_l2_l3 = _mm512_set1_pd(-g.l2 * g.l3);
+    let sign = _mm512_set1_epi64(i64::MIN);
+    macro_rules! neg {
+        ($v:expr) => {
+            _mm512_castsi512_pd(_mm512_xor_si512(_mm512_castpd_si512($v), sign))
+        };
+    }
+    let mut i = 0;
+    macro_rules! put {
+        ($col:expr, $v:expr) => {
+            _mm512_storeu_pd($col[i..i + 8].as_mut_ptr(), $v)
+        };
+    }
+    while i < main {
+        let (s1, c1) = trig8(g, q, 0, i);
+        let (s2, c2) = trig8(g, q, 1, i);
+        let (s3, c3) = trig8(g, q, 2, i);
+        let s23 = _mm512_add_pd(_mm512_mul_pd(s2, c3), _mm512_mul_pd(c2, s3));
+        let c23 = _mm512_sub_pd(_mm512_mul_pd(c2, c3), _mm512_mul_pd(s2, s3));
+        let rho = _mm512_add_pd(_mm512_add_pd(l1, _mm512_mul_pd(l2, c2)), _mm512_mul_pd(l3, c23));
+        let h = _mm512_add_pd(_mm512_mul_pd(l2, s2), _mm512_mul_pd(l3, s23));
+        let l3s23 = _mm512_mul_pd(l3, s23);
+        let l3c23 = _mm512_mul_pd(l3, c23);
+        let z = _mm512_add_pd(_mm512_add_pd(r0, _mm512_mul_pd(l2, s2)), _mm512_mul_pd(l3, s23));
+        let (ms1, mc1) = (neg!(s1), neg!(c1));
+        put!(out.foot.x, _mm512_mul_pd(c1, rho));
+        put!(out.foot.y, _mm512_mul_pd(s1, rho));
+        put!(out.foot.z, z);
+        let [j11, j12, j13, j21, j22, j23, j31, j32, j33] = &mut out.jacobian;
+        put!(j11, _mm512_mul_pd(ms1, rho));
+        put!(j12, _mm512_mul_pd(mc1, h));
+        put!(j13, _mm512_mul_pd(mc1, l3s23));
+        put!(j21, _mm512_mul_pd(c1, rho));
+        put!(j22, _mm512_mul_pd(ms1, h));
+        put!(j23, _mm512_mul_pd(ms1, l3s23));
+        put!(j31, _mm512_setzero_pd());
+        put!(j32, _mm512_add_pd(_mm512_mul_pd(l2, c2), l3c23));
+        put!(j33, l3c23);
+        put!(out.det, _mm512_mul_pd(_mm512_mul_pd(minus_l2_l3, s3), rho)); // det J, factorized
+        i += 8;
+    }
+    if main < n {
+        let tail = [&q[0][main..], &q[1][main..], &q[2][main..]];
+        let mut rest = FootJacobianBatch::default();
+        rest.resize(n - main);
+        foot_and_jacobians_kernel::<true>(g, tail, &mut rest);
+        out.foot.x[main..].copy_from_slice(&rest.foot.x);
+        out.foot.y[main..].copy_from_slice(&rest.foot.y);
+        out.foot.z[main..].copy_from_slice(&rest.foot.z);
+        for (col, r) in out.jacobian.iter_mut().zip(&rest.jacobian) {
+            col[main..].copy_from_slice(r);
+        }
+        out.det[main..].copy_from_slice(&rest.det);
+    }
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 unsafe fn foot_positions_avx2(g: &LegGeometry, q: [&[f64]; 3], out: &mut FootBatch) {
-    foot_positions_kernel::<true, false>(g, q, out)
+    foot_positions_kernel::<true>(g, q, out)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 unsafe fn foot_and_jacobians_avx2(g: &LegGeometry, q: [&[f64]; 3], out: &mut FootJacobianBatch) {
-    foot_and_jacobians_kernel::<true, false>(g, q, out)
+    foot_and_jacobians_kernel::<true>(g, q, out)
 }
 
 /// Foot positions (m) of every configuration in `q`, written to `out` (resized to
@@ -314,7 +406,7 @@ pub fn foot_positions(g: &LegGeometry, q: &JointBatch, out: &mut FootBatch) {
         // SAFETY: the processor supports AVX2 and FMA, checked on the line above.
         return unsafe { foot_positions_avx2(g, q.columns(), out) };
     }
-    foot_positions_kernel::<false, false>(g, q.columns(), out)
+    foot_positions_kernel::<false>(g, q.columns(), out)
 }
 
 /// Foot positions (m), position Jacobians (m/rad) and det J (m³) of every configuration
@@ -341,5 +433,5 @@ pub fn foot_and_jacobians(g: &LegGeometry, q: &JointBatch, out: &mut FootJacobia
         // SAFETY: the processor supports AVX2 and FMA, checked on the line above.
         return unsafe { foot_and_jacobians_avx2(g, q.columns(), out) };
     }
-    foot_and_jacobians_kernel::<false, false>(g, q.columns(), out)
+    foot_and_jacobians_kernel::<false>(g, q.columns(), out)
 }

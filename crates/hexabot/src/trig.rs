@@ -265,24 +265,28 @@ unsafe fn sin_cos4_avx2_fma(x: [f64; 4]) -> ([f64; 4], [f64; 4]) {
 }
 
 /// [`sin_cos_lane_with::<true>`] on eight lanes in one 512-bit register (AVX-512F): the
-/// same operations in the same order as the 256-bit path, so the same bits.
+/// same operations in the same order as the 256-bit path, so the same bits; registers in,
+/// registers out.
 ///
 /// # Safety
 /// Call only from functions compiled with `#[target_feature(enable = "avx512f,avx2,fma")]`
 /// (it is inlined there, with its intrinsics), after checking [`has_avx512f`].
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
-pub(crate) unsafe fn sin_cos8_avx512(x: &[f64; 8]) -> ([f64; 8], [f64; 8]) {
+pub(crate) unsafe fn sin_cos8_avx512_reg(
+    v: std::arch::x86_64::__m512d,
+) -> (std::arch::x86_64::__m512d, std::arch::x86_64::__m512d) {
     use std::arch::x86_64::*;
-    let v = _mm512_loadu_pd(x.as_ptr());
     // any lane beyond the fast path, or NaN (unordered compares true): std for all eight
     if _mm512_cmp_pd_mask::<_CMP_NLE_UQ>(_mm512_abs_pd(v), _mm512_set1_pd(FAST_PATH_BOUND)) != 0 {
+        let mut x = [0.0; 8];
+        _mm512_storeu_pd(x.as_mut_ptr(), v);
         let mut s = [0.0; 8];
         let mut c = [0.0; 8];
         for i in 0..8 {
             (s[i], c[i]) = sin_cos(x[i]);
         }
-        return (s, c);
+        return (_mm512_loadu_pd(s.as_ptr()), _mm512_loadu_pd(c.as_ptr()));
     }
     // 1. k = round(x·2/π), quadrant in the low bits; Cody–Waite r = x − k·(P1 + P2 + P3)
     let t = _mm512_fmadd_pd(v, _mm512_set1_pd(FRAC_2_PI), _mm512_set1_pd(ROUND_MAGIC));
@@ -319,11 +323,7 @@ pub(crate) unsafe fn sin_cos8_avx512(x: &[f64; 8]) -> ([f64; 8], [f64; 8]) {
     let cos_sign = _mm512_slli_epi64::<62>(_mm512_and_si512(_mm512_add_epi64(quadrant, one), two));
     let sv = _mm512_castsi512_pd(_mm512_xor_si512(_mm512_castpd_si512(sv), sin_sign));
     let cv = _mm512_castsi512_pd(_mm512_xor_si512(_mm512_castpd_si512(cv), cos_sign));
-    let mut s = [0.0; 8];
-    let mut c = [0.0; 8];
-    _mm512_storeu_pd(s.as_mut_ptr(), sv);
-    _mm512_storeu_pd(c.as_mut_ptr(), cv);
-    (s, c)
+    (sv, cv)
 }
 
 /// Does this x86-64 processor have AVX-512F (and AVX2, FMA)? (std caches the answer.)
@@ -384,7 +384,11 @@ mod tests {
             let (s0, c0) = sin_cos4_avx2_fma([x[0], x[1], x[2], x[3]]);
             let (s1, c1) = sin_cos4_avx2_fma([x[4], x[5], x[6], x[7]]);
             let cat = |a: [f64; 4], b: [f64; 4]| [a[0], a[1], a[2], a[3], b[0], b[1], b[2], b[3]];
-            [(cat(s0, s1), cat(c0, c1)), sin_cos8_avx512(&x)]
+            let (sv, cv) = sin_cos8_avx512_reg(std::arch::x86_64::_mm512_loadu_pd(x.as_ptr()));
+            let (mut s, mut c) = ([0.0; 8], [0.0; 8]);
+            std::arch::x86_64::_mm512_storeu_pd(s.as_mut_ptr(), sv);
+            std::arch::x86_64::_mm512_storeu_pd(c.as_mut_ptr(), cv);
+            [(cat(s0, s1), cat(c0, c1)), (s, c)]
         }
         if !has_avx512f() {
             return; // nothing to compare on this processor
