@@ -1,17 +1,21 @@
 //! Batch kinematics: many configurations of a leg with the report's structure at once.
 //!
 //! Configurations are stored as **structure of arrays** ([`JointBatch`]: one `Vec` per
-//! joint), results likewise ([`FootBatch`], [`FootJacobianBatch`]), so the loops below run
-//! the same straight-line code over consecutive elements, SIMD across configurations: the
-//! branch-free sines and cosines of `trig.rs` four at a time, then the closed forms of
-//! [`LegGeometry`] (`docs/conventions.md`) in loops the compiler vectorizes. Work goes in
-//! chunks of [`CHUNK`] configurations; a group of four angles holding one beyond the
-//! trigonometric fast path ([`FAST_PATH_BOUND`]) goes to `f64::sin_cos`. Without AVX2 the
-//! results equal the scalar closed forms to the last bit. On x86-64 processors with AVX2
-//! and FMA (detected at run time) the same loops are compiled a second time for 4-lane
-//! registers, and with AVX-512F a third time for 8-lane ones, the sines and cosines with
-//! fused multiply-adds (the 4- and 8-lane sines and cosines are bit-identical): results
-//! then differ from the scalar path by rounding only (tests: `tests/batch.rs`).
+//! joint), results likewise ([`FootBatch`], [`FootJacobianBatch`]), so the loops run the
+//! same straight-line code over consecutive elements, SIMD across configurations: the
+//! branch-free sines and cosines of `trig.rs`, then the closed forms of [`LegGeometry`]
+//! (`docs/conventions.md`; s23 and c23 by the angle-sum formulas). The instruction set is
+//! chosen at run time (x86-64):
+//!
+//! * **AVX-512F**: eight configurations per 512-bit register, trigonometry and closed
+//!   form fused in registers (hand-written intrinsics), the last `n % 8` as below;
+//! * **AVX2 + FMA**: chunks of [`CHUNK`] configurations, sines and cosines four at a time
+//!   into arrays on the stack, then the closed forms in loops the compiler vectorizes;
+//! * otherwise the same chunked loops without FMA.
+//!
+//! The AVX2 and AVX-512 paths give the same bits; all paths equal the scalar closed forms
+//! of [`LegGeometry`] to rounding (`tests/batch.rs`). A group of lanes holding an angle
+//! beyond the trigonometric fast path ([`FAST_PATH_BOUND`]) goes to `f64::sin_cos`.
 //!
 //! [`FAST_PATH_BOUND`]: crate::trig::FAST_PATH_BOUND
 //!
