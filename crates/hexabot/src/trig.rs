@@ -21,6 +21,14 @@
 //! within 1e-14 rad of a multiple of π/2 at |k| ≈ 2²⁰ (the reduction's absolute error is
 //! below 1e-30 rad·|k|/10⁶, so near a zero of sin or cos the error is absolute, not
 //! relative; at the knee's own singular values 0 and π it is exact to the ulp).
+//!
+//! On x86-64 processors with AVX2 and FMA (detected at run time, cached by std),
+//! [`sin_cos3`] and the closed forms of `geometry.rs` run the lanes in one 256-bit
+//! register with fused multiply-adds (hand-written intrinsics), and the batch path
+//! (`batch.rs`) in 512-bit registers when AVX-512F is there too. Those paths perform the
+//! same operations in the same order and give the same bits as each other (unit tests
+//! below); they differ from the baseline lanes without FMA by rounding only, within the
+//! same accuracy bound.
 
 // the constants keep the digits as published by fdlibm and cephes; rustc rounds them
 #![allow(clippy::excessive_precision)]
