@@ -302,8 +302,8 @@ pub fn parse(bytes: &[u8], source: &str, leg: &LoadedLeg) -> Result<JointTable> 
                         "{}: joint '{}' = {v} {u} is outside its limits [{}, {}] {u} (inclusive)",
                         at(),
                         model.joint(j).name,
-                        unit.si_to_unit(l.lower),
-                        unit.si_to_unit(l.upper),
+                        crate::units::for_message(unit.si_to_unit(l.lower)),
+                        crate::units::for_message(unit.si_to_unit(l.upper)),
                         u = unit.as_str()
                     );
                 }

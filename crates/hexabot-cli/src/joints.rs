@@ -57,8 +57,8 @@ pub fn typed_to_si(leg: &LoadedLeg, values: &[f64], deg: bool, flag: &str) -> Re
                     "{flag}: joint {} ('{}') = {v} {unit} is outside its limits [{}, {}] {unit} ({})",
                     j + 1,
                     f.name,
-                    back(l.lower),
-                    back(l.upper),
+                    crate::units::for_message(back(l.lower)),
+                    crate::units::for_message(back(l.upper)),
                     leg.source
                 );
             }

@@ -75,3 +75,14 @@ impl AngleUnit {
         }
     }
 }
+
+/// A value converted back from SI for a message, rounded to 9 decimals so that a file's
+/// `60` degrees reads `60`, not `59.99999999999999` (display only; never computed with).
+pub fn for_message(v: f64) -> f64 {
+    let r = (v * 1e9).round() / 1e9;
+    if r.is_finite() {
+        r + 0.0 // + 0.0: no "-0"
+    } else {
+        v
+    }
+}

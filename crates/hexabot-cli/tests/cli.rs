@@ -251,7 +251,7 @@ fn joint_limits_are_inclusive() {
     let v = json(&["fk", "--leg", leg, "--q", "60,-90,30", "--deg", "--json"]);
     assert_eq!(v["length_unit"], "m");
     let o = hexabot(&["fk", "--leg", leg, "--q", "60.001,-90,30", "--deg"]);
-    assert_bad_input(&o, &["joint 1", "coxa", "60.001", "outside its limits"]);
+    assert_bad_input(&o, &["joint 1", "coxa", "60.001", "outside its limits [-60, 60] deg"]);
 }
 
 #[test]
