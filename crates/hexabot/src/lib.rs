@@ -23,6 +23,7 @@ pub mod dh;
 pub mod error;
 pub mod fk;
 pub mod geometry;
+pub mod ik;
 pub mod jacobian;
 pub mod model;
 pub mod singularity;

@@ -1,0 +1,615 @@
+//! Inverse kinematics against independent sources: std forward kinematics of every
+//! returned configuration (FK∘IK = id), configurations drawn at random and solved back
+//! (IK∘FK contains q), the reach shell computed by hand from the lengths, std's atan2,
+//! and the coxa-axis and stretched-knee singular cases.
+
+use hexabot::ik::{
+    self, analytic, Analytic, Branch, Coxa, GradientDescent, IkError, IkSolver, Knee, LevenbergMarquardt, LimitSide,
+    Newton,
+};
+use hexabot::model::seed_spec;
+use hexabot::{fk, DhFrame, JointKind, JointLimits, LegGeometry, LegModel, LegSpec};
+use nalgebra::Vector3;
+use proptest::prelude::*;
+use std::f64::consts::{FRAC_PI_2, PI};
+
+/// FK of a closed-form solution against its target, m: the angles are a few ulp from
+/// exact and the leg is 0.28 m long, so ~1e-16 m; 1e-12 m leaves room for std sin/cos.
+const ROUND_TRIP_TOL_M: f64 = 1e-12;
+/// Joint angles recovered from FK(q), rad: near the singular loci the inverse map's
+/// sensitivity grows like 1/sin q3, so configurations closer than 1e-3 rad to a locus
+/// are excluded from that property and 1e-7 rad covers the rest.
+const ANGLE_TOL_RAD: f64 = 1e-7;
+/// Fast atan2 against std, in ulps of the result.
+const ATAN2_ULP: f64 = 4.0;
+/// A target this far outside (or inside) the reach shell, m: 1e3 times the reach test's
+/// slack on the default leg (REACH_RTOL · 0.23 m = 2.3e-13 m).
+const SHELL_STEP_M: f64 = 1e-9;
+/// Numeric solvers' tolerance in the tests, m (their default, 1e-6 mm).
+const NUMERIC_TOL_M: f64 = 1e-9;
+
+fn seed_geometry() -> LegGeometry {
+    *LegModel::seed_default().geometry().unwrap()
+}
+
+fn standing_seed() -> [f64; 3] {
+    [30f64.to_radians(), 20f64.to_radians(), -110f64.to_radians()]
+}
+
+fn angle_diff(a: f64, b: f64) -> f64 {
+    (a - b + PI).rem_euclid(2.0 * PI) - PI
+}
+
+/// Distance from the femur joint to the target for the coxa pointing at it (front) or
+/// away (back), by hand: the femur joint sits at L1 along the leg plane, r0 up.
+fn femur_distances(g: &LegGeometry, t: &Vector3<f64>) -> (f64, f64) {
+    let r = t.x.hypot(t.y);
+    let h = t.z - g.r0;
+    ((r - g.l1).hypot(h), (r + g.l1).hypot(h))
+}
+
+fn ulps(a: f64, b: f64) -> f64 {
+    let scale = b.abs().max(f64::MIN_POSITIVE);
+    let ulp = f64::EPSILON * 2f64.powi(scale.log2().floor() as i32);
+    (a - b).abs() / ulp
+}
+
+#[test]
+fn fast_atan2_matches_std() {
+    // a deterministic sweep of directions and magnitudes, plus the axes and octant edges
+    let mut worst: f64 = 0.0;
+    let mut state = 0x9e37_79b9_7f4a_7c15u64;
+    let mut next = || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut cases: Vec<(f64, f64)> = vec![
+        (0.0, 1.0),
+        (1.0, 0.0),
+        (0.0, -1.0),
+        (-1.0, 0.0),
+        (1.0, 1.0),
+        (-1.0, -1.0),
+        (0.41421356237309503, 1.0),
+        (0.41421356237309515, 1.0),
+        (1e-300, 1.0),
+        (1.0, 1e-300),
+        (-0.0, -1.0),
+    ];
+    for _ in 0..200_000 {
+        let a = (next() * 2.0 - 1.0) * PI;
+        let r = 10f64.powf(next() * 8.0 - 4.0);
+        cases.push((r * a.sin(), r * a.cos()));
+    }
+    for (y, x) in cases {
+        let (fast, std) = (hexabot::trig::atan2(y, x), y.atan2(x));
+        worst = worst.max(ulps(fast, std));
+    }
+    assert!(worst <= ATAN2_ULP, "worst error {worst} ulp");
+    assert_eq!(hexabot::trig::atan2(0.0, 0.0), 0.0);
+}
+
+#[test]
+fn standing_pose_is_recovered_on_the_front_knee_up_branch() {
+    let g = seed_geometry();
+    let q = Vector3::from(standing_seed());
+    let set = ik::solve_all(&g, &[None; 3], &g.foot_position(&q), 0.0).unwrap();
+    let s = set
+        .get(Branch::new(Coxa::Front, Knee::Up))
+        .expect("front knee up reaches");
+    assert!((s.q - q).norm() < ANGLE_TOL_RAD, "{:?} vs {q:?}", s.q);
+    assert_eq!(Branch::of(&g, &q), s.branch);
+}
+
+#[test]
+fn branch_names_follow_the_knee_height() {
+    // front branch, target straight out at femur height: knee up has the knee joint above z = r0
+    let g = seed_geometry();
+    let t = Vector3::new(g.l1 + 0.15, 0.0, g.r0);
+    let set = ik::solve_all(&g, &[None; 3], &t, 0.0).unwrap();
+    for s in set.as_slice() {
+        let knee = {
+            let (s1, c1) = s.q.x.sin_cos();
+            let rho_k = g.l1 + g.l2 * s.q.y.cos();
+            Vector3::new(c1 * rho_k, s1 * rho_k, g.r0 + g.l2 * s.q.y.sin())
+        };
+        let up = knee.z > g.r0; // the femur–foot line is horizontal at z = r0 here
+        assert_eq!(s.branch.knee == Knee::Up, up, "{} knee at {knee:?}", s.branch);
+    }
+    assert_eq!(set.len(), 2); // the back branch's femur joint is 0.30 m away: too far
+}
+
+#[test]
+fn just_outside_the_reach_shell_is_unreachable_with_numbers() {
+    let g = seed_geometry();
+    let (min_r, max_r) = (g.l3 - g.l2, g.l2 + g.l3);
+    // straight out: front distance L2 + L3 + step, back farther still
+    let t = Vector3::new(g.l1 + max_r + SHELL_STEP_M, 0.0, g.r0);
+    match ik::solve_all(&g, &[None; 3], &t, 0.0) {
+        Err(IkError::Unreachable {
+            distance,
+            min_reach,
+            max_reach,
+            coxa,
+        }) => {
+            assert!((distance - (max_r + SHELL_STEP_M)).abs() < 1e-15);
+            assert!((min_reach - min_r).abs() < 1e-15 && (max_reach - max_r).abs() < 1e-15);
+            assert_eq!(coxa, Coxa::Front);
+        }
+        other => panic!("expected Unreachable, got {other:?}"),
+    }
+    // just inside: one solution (the knee stretched within 1e-9 m), FK lands on the target
+    let t = Vector3::new(g.l1 + max_r - SHELL_STEP_M, 0.0, g.r0);
+    let set = ik::solve_all(&g, &[None; 3], &t, 0.0).unwrap();
+    for s in set.as_slice() {
+        assert!((g.foot_position(&s.q) - t).norm() < ROUND_TRIP_TOL_M);
+    }
+    // exactly on the shell: knee up and knee down coincide, listed once
+    let t = Vector3::new(g.l1 + max_r, 0.0, g.r0);
+    let set = ik::solve_all(&g, &[None; 3], &t, 0.0).unwrap();
+    assert_eq!(set.len(), 1);
+    assert!(set.as_slice()[0].residual < ROUND_TRIP_TOL_M);
+    // inner shell, above the femur joint, on a leg with a long coxa so the back branch
+    // (whose femur joint is 2 L1 away) cannot help
+    let g = LegGeometry::new(0.02, 0.2, 0.09, 0.14);
+    let t = Vector3::new(g.l1, 0.0, g.r0 + min_r - SHELL_STEP_M);
+    let (front, back) = femur_distances(&g, &t);
+    assert!(front < min_r && back > max_r);
+    match ik::solve_all(&g, &[None; 3], &t, 0.0) {
+        Err(IkError::Unreachable { distance, coxa, .. }) => {
+            // nearest to the shell: the front branch, 1e-9 m inside the inner shell
+            assert_eq!(coxa, Coxa::Front);
+            assert!((distance - front).abs() < 1e-15);
+        }
+        other => panic!("expected Unreachable, got {other:?}"),
+    }
+    let t = Vector3::new(g.l1, 0.0, g.r0 + min_r + SHELL_STEP_M);
+    assert!(ik::solve_all(&g, &[None; 3], &t, 0.0).is_ok());
+}
+
+#[test]
+fn a_target_near_the_femur_joint_is_reached_by_the_back_branch_only() {
+    let g = seed_geometry();
+    let t = Vector3::new(g.l1, 0.0, g.r0 + 0.01); // 10 mm from the femur joint, inside |L2 − L3|
+    let set = ik::solve_all(&g, &[None; 3], &t, 0.0).unwrap();
+    assert!(set.as_slice().iter().all(|s| s.branch.coxa == Coxa::Back));
+    for s in set.as_slice() {
+        assert!((g.foot_position(&s.q) - t).norm() < ROUND_TRIP_TOL_M);
+    }
+}
+
+#[test]
+fn on_the_coxa_axis_q1_is_free_and_taken_from_the_caller() {
+    let g = seed_geometry();
+    let t = Vector3::new(0.0, 0.0, -0.12);
+    for q1 in [0.0, 0.7, -2.5] {
+        let set = ik::solve_all(&g, &[None; 3], &t, q1).unwrap();
+        assert!(set.q1_free);
+        assert_eq!(set.len(), 4);
+        for s in set.as_slice() {
+            assert!((g.foot_position(&s.q) - t).norm() < ROUND_TRIP_TOL_M, "{}", s.branch);
+            let q1_back = angle_diff(q1 + PI, 0.0);
+            let expect = if s.branch.coxa == Coxa::Front { q1 } else { q1_back };
+            assert!(angle_diff(s.q.x, expect).abs() < 1e-15);
+        }
+    }
+    // near the axis: q1 determined, still exact
+    for eps in [1e-12, 1e-9, 1e-6] {
+        let t = Vector3::new(eps, -eps, -0.12);
+        let set = ik::solve_all(&g, &[None; 3], &t, 0.0).unwrap();
+        assert!(!set.q1_free);
+        for s in set.as_slice() {
+            assert!((g.foot_position(&s.q) - t).norm() < ROUND_TRIP_TOL_M);
+        }
+    }
+}
+
+#[test]
+fn non_finite_and_degenerate_inputs_are_errors_not_nan() {
+    let g = seed_geometry();
+    for t in [Vector3::new(f64::NAN, 0.0, 0.0), Vector3::new(0.1, f64::INFINITY, 0.0)] {
+        assert!(matches!(
+            ik::solve_all(&g, &[None; 3], &t, 0.0),
+            Err(IkError::NonFiniteTarget { .. })
+        ));
+    }
+    let flat = LegGeometry::new(0.02, 0.05, 0.09, 0.0);
+    assert!(matches!(
+        ik::solve_all(&flat, &[None; 3], &Vector3::new(0.1, 0.0, 0.0), 0.0),
+        Err(IkError::NoClosedForm { .. })
+    ));
+    // a huge target: unreachable with a finite distance
+    let far = Vector3::new(1e200, 1e200, 0.0);
+    match ik::solve_all(&g, &[None; 3], &far, 0.0) {
+        Err(IkError::Unreachable { distance, .. }) => assert!(distance.is_finite()),
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn joint_limits_are_reported_per_branch_with_the_binding_joint() {
+    let g = seed_geometry();
+    let lim = |lo: f64, hi: f64| {
+        Some(JointLimits {
+            lower: lo.to_radians(),
+            upper: hi.to_radians(),
+        })
+    };
+    // a knee that only bends negative (knee up on the front branch)
+    let limits = [lim(-180.0, 180.0), lim(-90.0, 90.0), lim(-170.0, 0.0)];
+    let q = Vector3::from(standing_seed());
+    let set = ik::solve_all(&g, &limits, &g.foot_position(&q), 0.0).unwrap();
+    let up = set.get(Branch::new(Coxa::Front, Knee::Up)).unwrap();
+    assert!(up.within_limits && up.binding_limit.is_none());
+    let down = set.get(Branch::new(Coxa::Front, Knee::Down)).unwrap();
+    assert!(!down.within_limits);
+    let v = down.binding_limit.unwrap();
+    // the first joint in order outside its range, and the side it leaves by
+    let first_out = (0..3).find(|&j| !limits[j].unwrap().contains(down.q[j])).unwrap();
+    assert_eq!(v.joint, first_out);
+    let l = limits[first_out].unwrap();
+    let expect_side = if v.value > l.upper {
+        LimitSide::Upper
+    } else {
+        LimitSide::Lower
+    };
+    assert_eq!(v.side, expect_side);
+    assert!(down.q.z > 0.0, "knee down on the front branch bends q3 positive");
+    // limits beyond ±180°: the representative mod 2π inside the range is returned
+    let limits = [lim(90.0, 300.0), None, None];
+    let t = g.foot_position(&Vector3::new(-100f64.to_radians(), 0.3, -1.2)); // q1 = 260° mod 360°
+    let set = ik::solve_all(&g, &limits, &t, 0.0).unwrap();
+    let front = set.get(Branch::new(Coxa::Front, Knee::Up)).unwrap();
+    assert!(front.within_limits);
+    assert!((front.q.x - 260f64.to_radians()).abs() < 1e-12);
+}
+
+fn away_from_loci(g: &LegGeometry, q: &Vector3<f64>) -> bool {
+    q.z.sin().abs() > 1e-3 && g.rho(q).abs() > 1e-3
+}
+
+proptest! {
+    #[test]
+    fn every_branch_round_trips_through_fk(
+        (r0, l1, l2, l3) in (-0.05..0.05f64, 0.0..0.1f64, 0.02..0.2f64, 0.02..0.25f64),
+        q in [-PI..PI, -PI..PI, -PI..PI],
+        offsets in [-1.0..1.0f64, -1.0..1.0f64, -1.0..1.0f64],
+    ) {
+        let g = LegGeometry::with_offsets(r0, l1, l2, l3, offsets);
+        let q = Vector3::from(q);
+        let t = g.foot_position(&q);
+        let set = ik::solve_all(&g, &[None; 3], &t, 0.0).unwrap();
+        for s in set.as_slice() {
+            prop_assert!((g.foot_position(&s.q) - t).norm() < ROUND_TRIP_TOL_M, "{} misses", s.branch);
+            prop_assert!(s.residual < ROUND_TRIP_TOL_M);
+            prop_assert!(s.q.iter().all(|a| a.is_finite() && *a > -PI - 1e-12 && *a <= PI + 1e-12));
+        }
+        if away_from_loci(&g, &(q + Vector3::from(offsets))) {
+            let hit = set.as_slice().iter().any(|s| (0..3).all(|i| angle_diff(s.q[i], q[i]).abs() < ANGLE_TOL_RAD));
+            prop_assert!(hit, "q = {q:?} not among {:?}", set.as_slice().iter().map(|s| s.q).collect::<Vec<_>>());
+            // the branch q lies on is the branch that returns it
+            let own = set.get(Branch::of(&g, &q)).unwrap();
+            prop_assert!((0..3).all(|i| angle_diff(own.q[i], q[i]).abs() < ANGLE_TOL_RAD));
+        }
+    }
+
+    #[test]
+    fn reachability_matches_the_hand_computed_shell(t in [-0.35..0.35f64, -0.35..0.35f64, -0.35..0.35f64]) {
+        let g = seed_geometry();
+        let t = Vector3::from(t);
+        let (front, back) = femur_distances(&g, &t);
+        let (lo, hi) = (g.l3 - g.l2, g.l2 + g.l3);
+        let inside = |d: f64| d >= lo && d <= hi;
+        match ik::solve_all(&g, &[None; 3], &t, 0.0) {
+            Ok(set) => {
+                prop_assert!(inside(front) || inside(back));
+                prop_assert_eq!(set.as_slice().iter().any(|s| s.branch.coxa == Coxa::Front), inside(front));
+                prop_assert_eq!(set.as_slice().iter().any(|s| s.branch.coxa == Coxa::Back), inside(back));
+                for s in set.as_slice() {
+                    prop_assert!((g.foot_position(&s.q) - t).norm() < ROUND_TRIP_TOL_M);
+                }
+            }
+            Err(IkError::Unreachable { distance, .. }) => {
+                prop_assert!(!inside(front) && !inside(back));
+                prop_assert!((distance - front).abs() < 1e-15 || (distance - back).abs() < 1e-15);
+            }
+            Err(e) => prop_assert!(false, "{e}"),
+        }
+    }
+
+    #[test]
+    fn lm_converges_from_the_standing_seed_over_the_workspace(q in [-PI..PI, -PI..PI, -PI..PI]) {
+        let leg = LegModel::seed_default();
+        let t = fk::foot_position(&leg, &q).unwrap();
+        let sol = LevenbergMarquardt::default().solve(&leg, &t, &standing_seed()).unwrap();
+        prop_assert!((fk::foot_position(&leg, &sol.q).unwrap() - t).norm() < NUMERIC_TOL_M);
+    }
+
+    #[test]
+    fn numeric_solvers_match_the_target_on_a_four_joint_chain(q in [-PI..PI, -1.5..1.5f64, -2.5..-0.3f64, -1.0..1.0f64]) {
+        let leg = four_joint_leg();
+        let t = fk::foot_position(&leg, &q).unwrap();
+        let seed = [0.5, 0.35, -1.9, 0.0];
+        let sol = LevenbergMarquardt::default().solve(&leg, &t, &seed).unwrap();
+        prop_assert!((fk::foot_position(&leg, &sol.q).unwrap() - t).norm() < NUMERIC_TOL_M);
+        prop_assert!(sol.branch.is_none());
+    }
+}
+
+/// The seed leg with an extra revolute "foot" joint (a toe) before the foot point:
+/// not the report's structure, 4 joints, redundant for a position target.
+fn four_joint_leg() -> LegModel {
+    let mut spec = seed_spec(0.02, 0.05, 0.09, 0.10);
+    spec.frames.insert(
+        3,
+        DhFrame {
+            name: "toe".into(),
+            joint: JointKind::Revolute,
+            d: 0.10,
+            ..Default::default()
+        },
+    );
+    spec.frames[4].d = 0.04;
+    let m = LegModel::new(spec).unwrap();
+    assert!(m.geometry().is_none() && m.dof() == 4);
+    m
+}
+
+/// The seed leg's table with an extra zero-length fixed frame: the same chain, but the
+/// model must use the generic DH product.
+fn generic_seed_leg() -> LegModel {
+    let mut spec = seed_spec(0.02, 0.05, 0.09, 0.14);
+    spec.frames.push(DhFrame {
+        name: "tip".into(),
+        ..Default::default()
+    });
+    LegModel::new(spec).unwrap()
+}
+
+fn solvers() -> Vec<Box<dyn IkSolver>> {
+    vec![
+        Box::new(LevenbergMarquardt::default()),
+        Box::new(Newton::default()),
+        Box::new(GradientDescent::default()),
+    ]
+}
+
+#[test]
+fn numeric_solvers_seeded_at_the_stretched_knee_reach_inward_targets() {
+    // q3 = 0 exactly: J is singular and a target straight inward makes Jᵀe = 0.
+    let leg = LegModel::seed_default();
+    let g = seed_geometry();
+    let seeds = [[0.0, 0.0, 0.0], [0.3, -0.4, 0.0], [0.0, 0.2, PI]];
+    let targets = [
+        Vector3::new(0.20, 0.0, 0.02), // straight in along the stretched leg
+        Vector3::new(0.15, 0.05, -0.10),
+        Vector3::new(0.05, 0.0, -0.15), // below the femur joint
+    ];
+    for solver in [&LevenbergMarquardt::default() as &dyn IkSolver, &Newton::default()] {
+        for seed in &seeds {
+            for t in &targets {
+                match solver.solve(&leg, t, seed) {
+                    Ok(sol) => {
+                        let q = Vector3::new(sol.q[0], sol.q[1], sol.q[2]);
+                        assert!(
+                            (g.foot_position(&q) - t).norm() < NUMERIC_TOL_M,
+                            "{} from {seed:?}",
+                            solver.name()
+                        );
+                    }
+                    Err(e) if solver.name() == "newton" => {
+                        // undamped Newton may stall at the singular seed; it must say so with numbers
+                        assert!(matches!(e, IkError::NotConverged { residual, .. } if residual.is_finite()));
+                    }
+                    Err(e) => panic!("{} from {seed:?} to {t:?}: {e}", solver.name()),
+                }
+            }
+        }
+    }
+    // LM, specifically: the exact stationary point (stretched, target inward) is left
+    let sol = LevenbergMarquardt::default()
+        .solve(&leg, &targets[0], &[0.0, 0.0, 0.0])
+        .unwrap();
+    assert!(sol.residual < NUMERIC_TOL_M && sol.iterations > 0);
+}
+
+#[test]
+fn numeric_solvers_agree_on_the_closed_form_and_generic_paths() {
+    let closed = LegModel::seed_default();
+    let generic = generic_seed_leg();
+    assert!(generic.geometry().is_none());
+    let t = Vector3::new(0.14, 0.08, -0.09);
+    for solver in solvers() {
+        let a = solver.solve(&closed, &t, &standing_seed()).unwrap();
+        let mut seed4 = standing_seed().to_vec();
+        seed4.truncate(3);
+        let b = solver.solve(&generic, &t, &seed4).unwrap();
+        for s in [&a, &b] {
+            let p = fk::foot_position(&closed, &s.q).unwrap();
+            assert!((p - t).norm() < NUMERIC_TOL_M, "{} residual", solver.name());
+        }
+        assert!(
+            a.q.iter().zip(&b.q).all(|(x, y)| angle_diff(*x, *y).abs() < 1e-6),
+            "{}",
+            solver.name()
+        );
+    }
+}
+
+#[test]
+fn unreachable_targets_are_not_converged_with_numbers() {
+    let leg = LegModel::seed_default();
+    let t = Vector3::new(0.35, 0.0, 0.0);
+    for solver in solvers() {
+        match solver.solve(&leg, &t, &standing_seed()) {
+            Err(IkError::NotConverged {
+                residual,
+                iterations,
+                tolerance,
+                q,
+            }) => {
+                // the best the leg can do: stretched from the femur joint (L1, 0, r0) toward
+                // the target, L2 + L3 = 0.23 m long
+                let best = (t.x - 0.05).hypot(t.z - 0.02) - 0.23;
+                assert!(residual >= best - 1e-6, "{}: {residual}", solver.name());
+                assert!(iterations > 0 && tolerance > 0.0 && q.len() == 3);
+            }
+            other => panic!("{}: expected NotConverged, got {other:?}", solver.name()),
+        }
+    }
+    assert!(matches!(
+        Analytic.solve(&leg, &t, &standing_seed()),
+        Err(IkError::Unreachable { .. })
+    ));
+}
+
+#[test]
+fn numeric_solvers_stay_inside_joint_limits() {
+    let mut spec = seed_spec(0.02, 0.05, 0.09, 0.14);
+    let lim = |lo: f64, hi: f64| {
+        Some(JointLimits {
+            lower: lo.to_radians(),
+            upper: hi.to_radians(),
+        })
+    };
+    spec.frames[0].limits = lim(-60.0, 60.0);
+    spec.frames[1].limits = lim(-45.0, 90.0);
+    spec.frames[2].limits = lim(-160.0, 0.0);
+    let leg = LegModel::new(spec).unwrap();
+    let g = *leg.geometry().unwrap();
+    let inside = Vector3::new(0.3, -0.2, -1.6);
+    let t = g.foot_position(&inside);
+    for solver in solvers() {
+        let sol = solver.solve(&leg, &t, &standing_seed()).unwrap();
+        assert!(sol.within_limits, "{}", solver.name());
+        for j in 0..3 {
+            assert!(leg.joint(j).limits.unwrap().contains(sol.q[j]));
+        }
+    }
+    // a target only reachable with q1 outside ±60°: not converged, q inside the limits
+    let t = g.foot_position(&Vector3::new(2.0, 0.3, -1.6));
+    match LevenbergMarquardt::default().solve(&leg, &t, &standing_seed()) {
+        Err(IkError::NotConverged { q, .. }) => assert!((0..3).all(|j| leg.joint(j).limits.unwrap().contains(q[j]))),
+        other => panic!("{other:?}"),
+    }
+    // the closed form says which limit binds
+    match Analytic.solve(&leg, &t, &standing_seed()) {
+        Err(IkError::OutsideLimits { violation, .. }) => assert_eq!(violation.joint, 0),
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn analytic_solver_picks_the_branch_nearest_the_seed() {
+    let leg = LegModel::seed_default();
+    let g = seed_geometry();
+    let q = Vector3::new(0.4, -0.3, 1.2); // knee down on the front branch
+    let t = g.foot_position(&q);
+    let sol = Analytic.solve(&leg, &t, &[0.3, -0.2, 1.0]).unwrap();
+    assert_eq!(sol.branch, Some(Branch::new(Coxa::Front, Knee::Down)));
+    assert!(sol.q.iter().zip(q.iter()).all(|(a, b)| (a - b).abs() < ANGLE_TOL_RAD));
+}
+
+#[test]
+fn bad_options_and_seeds_are_typed_errors() {
+    let leg = LegModel::seed_default();
+    let t = Vector3::new(0.15, 0.0, -0.1);
+    let bad = GradientDescent {
+        step_size: -1.0,
+        ..Default::default()
+    };
+    assert!(matches!(
+        bad.solve(&leg, &t, &standing_seed()),
+        Err(IkError::InvalidOption { name: "step_size", .. })
+    ));
+    assert!(matches!(
+        LevenbergMarquardt::default().solve(&leg, &t, &[0.0, 0.0]),
+        Err(IkError::Seed(_))
+    ));
+    assert!(matches!(
+        Newton::default().solve(&leg, &t, &[0.0, f64::NAN, 0.0]),
+        Err(IkError::Seed(_))
+    ));
+    let four = four_joint_leg();
+    assert!(matches!(
+        analytic::solve_all_model(&four, &t, 0.0),
+        Err(IkError::NoClosedForm { .. })
+    ));
+}
+
+#[test]
+fn gradient_descent_is_the_seed_algorithm() {
+    // one step of the report's update, by hand: θ₁ = θ₀ − α Jᵀ(f(θ₀) − X)
+    let leg = LegModel::seed_default();
+    let g = seed_geometry();
+    let theta0 = Vector3::from(standing_seed());
+    let t = Vector3::new(0.15, 0.02, -0.1);
+    let alpha = 3.0;
+    let (f, j) = g.foot_and_jacobian(&theta0);
+    let theta1 = theta0 - alpha * j.transpose() * (f - t);
+    let one = GradientDescent {
+        step_size: alpha,
+        threshold: 1e-30,
+        max_iterations: 1,
+    };
+    match one.solve(&leg, &t, theta0.as_slice()) {
+        Err(IkError::NotConverged {
+            q,
+            iterations,
+            residual,
+            ..
+        }) => {
+            assert_eq!(iterations, 1);
+            assert!((Vector3::from_column_slice(&q) - theta1).norm() < 1e-15);
+            assert!((residual - (g.foot_position(&theta1) - t).norm()).abs() < 1e-15);
+        }
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn a_chain_with_a_prismatic_joint_is_solved_numerically() {
+    let leg = LegModel::new(LegSpec {
+        name: "telescope".into(),
+        frames: vec![
+            DhFrame {
+                name: "yaw".into(),
+                joint: JointKind::Revolute,
+                r: 0.02,
+                ..Default::default()
+            },
+            DhFrame {
+                name: "pitch".into(),
+                joint: JointKind::Revolute,
+                d: 0.05,
+                alpha: FRAC_PI_2,
+                ..Default::default()
+            },
+            DhFrame {
+                name: "slide".into(),
+                joint: JointKind::Prismatic,
+                alpha: FRAC_PI_2,
+                r: 0.1,
+                limits: Some(JointLimits {
+                    lower: 0.0,
+                    upper: 0.15,
+                }),
+                ..Default::default()
+            },
+            DhFrame {
+                name: "foot".into(),
+                ..Default::default()
+            },
+        ],
+    })
+    .unwrap();
+    let q = [0.4, -0.5, 0.08];
+    let t = fk::foot_position(&leg, &q).unwrap();
+    let sol = LevenbergMarquardt::default()
+        .solve(&leg, &t, &[0.0, 0.0, 0.02])
+        .unwrap();
+    assert!((fk::foot_position(&leg, &sol.q).unwrap() - t).norm() < NUMERIC_TOL_M);
+    assert!((0.0..=0.15).contains(&sol.q[2]));
+}
