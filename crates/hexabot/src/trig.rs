@@ -22,6 +22,7 @@ pub fn sin_cos3(a: [f64; 3]) -> ([f64; 3], [f64; 3]) {
 
 // fdlibm's minimax coefficients for atan(t) = t − t·(s1 + s2) on |t| < 7/16
 // (s_atan.c, Sun Microsystems 1993; public constants, < 1 ulp there).
+#[allow(clippy::excessive_precision)] // fdlibm's digits, kept as published
 const AT: [f64; 11] = [
     3.333_333_333_333_293_2e-1,
     -1.999_999_999_987_648_3e-1,
@@ -38,9 +39,9 @@ const AT: [f64; 11] = [
 /// tan(π/8): above it the argument is reduced about 1, so |t| ≤ tan(π/8) < 7/16.
 const TAN_PI_8: f64 = 0.414_213_562_373_095_03;
 /// π/4, π/2 and π split into a double and its rounding remainder.
-const PI_4_HI: f64 = 7.853_981_633_974_482_8e-1;
+const PI_4_HI: f64 = std::f64::consts::FRAC_PI_4;
 const PI_4_LO: f64 = 3.061_616_997_868_383e-17;
-const PI_2_HI: f64 = 1.570_796_326_794_896_6;
+const PI_2_HI: f64 = std::f64::consts::FRAC_PI_2;
 const PI_2_LO: f64 = 6.123_233_995_736_766e-17;
 const PI_HI: f64 = std::f64::consts::PI;
 const PI_LO: f64 = 1.224_646_799_147_353_2e-16;
