@@ -34,12 +34,12 @@ pub struct LevenbergMarquardt {
 }
 
 impl Default for LevenbergMarquardt {
-    /// tolerance 1e-9 m, 100 iterations, μ₀ = 1e-3.
+    /// tolerance 1e-9 m, 100 iterations, μ₀ = 1e-2.
     fn default() -> Self {
         LevenbergMarquardt {
             tolerance: DEFAULT_TOLERANCE_M,
             max_iterations: 100,
-            initial_damping: 1e-3,
+            initial_damping: 1e-2,
         }
     }
 }
@@ -57,6 +57,16 @@ impl LevenbergMarquardt {
 /// points the cosine is ≳ 1e-3 on the default leg; it falls below 1e-7 only within
 /// ~1e-7 rad of one, where further steps gain nothing.
 const STALL_COSINE: f64 = 1e-7;
+/// A start that has not cut the squared residual to `STALL_DECREASE` of its value in
+/// `STALL_WINDOW` iterations is crawling (linear convergence toward a local minimum,
+/// e.g. the knee folded, q3 = ±π, near the coxa axis). Near a regular solution LM
+/// converges quadratically and cuts it by orders of magnitude per iteration.
+const STALL_WINDOW: usize = 8;
+const STALL_DECREASE: f64 = 0.9;
+/// Largest change of one joint in one step, rad (m for prismatic joints): beyond about
+/// a radian the linear model of f no longer predicts the step (measured on the default
+/// leg: 0.5 rad costs iterations, no cap loses targets to wild rotations).
+const MAX_STEP: f64 = 1.0;
 /// λ beyond this multiple of ‖J‖²_F means every step is rejected: the start has stalled.
 const LAMBDA_MAX_REL: f64 = 1e10;
 
@@ -99,15 +109,23 @@ where
     let tol2 = opts.tolerance * opts.tolerance;
     let mut iterations = 0;
     let mut best: Option<(f64, OVector<f64, D>)> = None;
+    let mut stalled = seed.clone();
     for k in 0..4 {
-        let mut q = start(chain, &seed, k);
+        let mut q = start(chain, if k == 0 { &seed } else { &stalled }, k);
         let (f, mut jac) = chain.eval(&q);
         let mut e = target - f;
         let mut cost = e.norm_squared(); // m², = 2 C(q)
         let mut lambda = -1.0; // set from the first Jacobian
         let mut nu = 2.0;
         let mut kicked = false;
+        let (mut window_start, mut window_cost) = (iterations, cost);
         while cost >= tol2 && iterations < opts.max_iterations {
+            if iterations - window_start >= STALL_WINDOW {
+                if cost > STALL_DECREASE * window_cost {
+                    break; // crawling along a valley toward a non-solution: next start
+                }
+                (window_start, window_cost) = (iterations, cost);
+            }
             let jjt = j_jt(&jac);
             let scale2 = jjt.trace(); // ‖J‖²_F
             let grad = jac.tr_mul(&e); // Jᵀe = −∇C
@@ -135,7 +153,11 @@ where
                 nu *= 2.0;
                 continue;
             };
-            let delta = jac.tr_mul(&(a_inv * e));
+            let mut delta = jac.tr_mul(&(a_inv * e));
+            let biggest = delta.amax();
+            if biggest > MAX_STEP {
+                delta *= MAX_STEP / biggest; // keep the linearisation meaningful
+            }
             let mut q_new = &q + &delta;
             project(chain, &mut q_new);
             let (f_new, j_new) = chain.eval(&q_new);
@@ -164,6 +186,7 @@ where
                 q,
             };
         }
+        stalled = q.clone();
         if best.as_ref().is_none_or(|(c, _)| cost < *c) {
             best = Some((cost, q));
         }
