@@ -91,6 +91,33 @@ fn fast_atan2_matches_std() {
     assert_eq!(hexabot::trig::atan2(0.0, 0.0), 0.0);
 }
 
+/// Fast sin/cos against std: absolute error, the values are O(1).
+const SIN_COS_TOL: f64 = 2.5e-16;
+
+#[test]
+fn fast_sin_cos3_matches_std() {
+    let mut worst: f64 = 0.0;
+    let mut check = |a: [f64; 3]| {
+        let (s, c) = hexabot::trig::sin_cos3(a);
+        for i in 0..3 {
+            worst = worst.max((s[i] - a[i].sin()).abs()).max((c[i] - a[i].cos()).abs());
+        }
+    };
+    for k in -2000..=2000 {
+        let x = k as f64 * 0.0157; // ±31 rad, crossing every octant
+        check([x, x * 0.5 + 1e-3, -x]);
+        let m = k as f64 * std::f64::consts::FRAC_PI_2; // the multiples of π/2 themselves
+        check([m, m + 1e-9, m - 1e-12]);
+    }
+    check([1e4, -9.9e4, 12345.678]);
+    check([2e5, f64::NAN, 0.0]); // beyond FAST_RANGE: std
+    assert!(worst <= SIN_COS_TOL, "worst {worst:e}");
+    let (s, c) = hexabot::trig::sin_cos3([0.0, PI, -PI]);
+    assert_eq!((s[0], c[0]), (0.0, 1.0));
+    assert_eq!(s[1], PI.sin());
+    assert_eq!(c[2], -1.0);
+}
+
 #[test]
 fn standing_pose_is_recovered_on_the_front_knee_up_branch() {
     let g = seed_geometry();

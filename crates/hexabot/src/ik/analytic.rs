@@ -22,7 +22,6 @@ use super::{check_target, fit_revolute, limits3, wrap_angle, Branch, Coxa, IkErr
 use super::{LimitSide, LimitViolation};
 use crate::geometry::LegGeometry;
 use crate::model::{JointLimits, LegModel};
-use crate::trig::atan2;
 use nalgebra::Vector3;
 use std::f64::consts::PI;
 
@@ -147,8 +146,6 @@ pub fn solve_all(
     let h = z - g.r0; // target height above the femur joint's plane
     let rxy = (x * x + y * y).sqrt(); // distance from the coxa axis
     let q1_free = rxy == 0.0;
-    let a1_front = if q1_free { q1_if_free + t1 } else { atan2(y, x) };
-    let a1_back = if a1_front > 0.0 { a1_front - PI } else { a1_front + PI };
     let (a_abs, b_abs) = (g.l2.abs(), g.l3.abs());
     let (min_reach, max_reach) = ((a_abs - b_abs).abs(), a_abs + b_abs);
     let slack = REACH_RTOL * max_reach;
@@ -157,6 +154,58 @@ pub fn solve_all(
     // sign of the knee's elevation: knee up ⇔ −L2·L3·s3·sign(u) ≥ 0 (conventions.md)
     let l2l3_sign = if two_l2l3 > 0.0 { 1.0 } else { -1.0 };
 
+    // Both coxa branches' planar problems, algebraically: c = 0 front (rho = +rxy),
+    // c = 1 back (rho = −rxy). Lanes of the eight arctangents: 0 coxa, 1 and 2 the knee
+    // angle |a3| per coxa branch, 3..7 the femur angle per (coxa, knee), 7 unused.
+    let mut reaches = [false; 2];
+    let mut residual = [0.0; 2];
+    let mut up_sign = [0.0; 2];
+    let mut s3_abs = [0.0; 2];
+    let (mut ys, mut xs) = ([0.0; 8], [1.0; 8]);
+    (ys[0], xs[0]) = if q1_free { (0.0, 1.0) } else { (y, x) };
+    let mut nearest_miss = (f64::INFINITY, 0.0, Coxa::Front); // (gap, distance, coxa)
+    for c in 0..2 {
+        let rho = if c == 0 { rxy } else { -rxy };
+        let u = rho - g.l1; // along the leg plane's x, from the femur joint
+        let d2 = u * u + h * h; // squared distance femur joint → target
+        let mut c3 = (d2 - l2sq_l3sq) / two_l2l3; // law of cosines
+        reaches[c] = true;
+        if !(-1.0..=1.0).contains(&c3) {
+            let d = if d2.is_finite() { d2.sqrt() } else { u.hypot(h) };
+            let gap = (min_reach - d).max(d - max_reach);
+            if gap > slack {
+                reaches[c] = false;
+                if gap < nearest_miss.0 {
+                    nearest_miss = (gap, d, if c == 0 { Coxa::Front } else { Coxa::Back });
+                }
+            }
+            c3 = c3.clamp(-1.0, 1.0); // on the shell to within REACH_RTOL (or unused)
+        }
+        let s3 = ((1.0 - c3) * (1.0 + c3)).sqrt();
+        let k1 = g.l2 + g.l3 * c3;
+        // FK residual in closed form: the foot lands at distance sqrt(k1² + k2²) from the
+        // femur joint, in the target's direction
+        let reach = (k1 * k1 + g.l3 * g.l3 * (s3 * s3)).sqrt();
+        residual[c] = (d2.sqrt() - reach).abs();
+        let side = if u >= 0.0 { 1.0 } else { -1.0 };
+        up_sign[c] = -l2l3_sign * side; // s3 = up_sign·|s3| on the knee-up branch
+        s3_abs[c] = s3;
+        (ys[1 + c], xs[1 + c]) = (s3, c3);
+        for (m, sign) in [up_sign[c], -up_sign[c]].into_iter().enumerate() {
+            let k2 = g.l3 * (sign * s3);
+            (ys[3 + 2 * c + m], xs[3 + 2 * c + m]) = (k1 * h - k2 * u, k1 * u + k2 * h);
+        }
+    }
+    if !reaches[0] && !reaches[1] {
+        let (_, distance, coxa) = nearest_miss;
+        return Err(IkError::Unreachable {
+            distance,
+            min_reach,
+            max_reach,
+            coxa,
+        });
+    }
+    let a = crate::trig::atan2_lanes(ys, xs);
     let mut set = SolutionSet {
         solutions: [BranchSolution {
             q: Vector3::zeros(),
@@ -168,61 +217,36 @@ pub fn solve_all(
         len: 0,
         q1_free,
     };
-    // the branch that comes nearest the shell, for the error: (gap, distance, coxa)
-    let mut nearest_miss = (f64::INFINITY, 0.0, Coxa::Front);
-
-    for (coxa, rho, a1) in [(Coxa::Front, rxy, a1_front), (Coxa::Back, -rxy, a1_back)] {
-        let u = rho - g.l1; // along the leg plane's x, from the femur joint
-        let d2 = u * u + h * h; // squared distance femur joint → target
-        let mut c3 = (d2 - l2sq_l3sq) / two_l2l3; // law of cosines
-        if !(-1.0..=1.0).contains(&c3) {
-            let d = u.hypot(h);
-            let gap = (min_reach - d).max(d - max_reach);
-            if gap > slack {
-                if gap < nearest_miss.0 {
-                    nearest_miss = (gap, d, coxa);
-                }
-                continue;
-            }
-            c3 = c3.clamp(-1.0, 1.0); // on the shell to within REACH_RTOL
+    let a1_front = if q1_free { q1_if_free + t1 } else { a[0] };
+    let a1_back = if a1_front > 0.0 { a1_front - PI } else { a1_front + PI };
+    for c in 0..2 {
+        if !reaches[c] {
+            continue;
         }
-        let s3_abs = ((1.0 - c3) * (1.0 + c3)).sqrt();
-        let a3_abs = atan2(s3_abs, c3);
-        let k1 = g.l2 + g.l3 * c3;
-        // FK residual in closed form: the foot lands at distance sqrt(k1² + k2²) from the
-        // femur joint, in the target's direction
-        let reach = (k1 * k1 + g.l3 * g.l3 * (s3_abs * s3_abs)).sqrt();
-        let residual = (d2.sqrt() - reach).abs();
-        let side = if u >= 0.0 { 1.0 } else { -1.0 };
-        let up_sign = -l2l3_sign * side; // s3 = up_sign·|s3| for the knee-up branch
+        let (coxa, a1) = if c == 0 {
+            (Coxa::Front, a1_front)
+        } else {
+            (Coxa::Back, a1_back)
+        };
         let q1 = wrap_angle(a1 - t1);
-        for knee in [Knee::Up, Knee::Down] {
-            if knee == Knee::Down && s3_abs == 0.0 {
+        for (m, knee) in [Knee::Up, Knee::Down].into_iter().enumerate() {
+            if m == 1 && s3_abs[c] == 0.0 {
                 break; // on the shell: knee up and down coincide
             }
-            let sign = if knee == Knee::Up { up_sign } else { -up_sign };
-            let k2 = g.l3 * (sign * s3_abs);
-            let a2 = atan2(k1 * h - k2 * u, k1 * u + k2 * h);
-            let q = Vector3::new(q1, wrap_angle(a2 - t2), wrap_angle(sign * a3_abs - t3));
+            let sign = if m == 0 { up_sign[c] } else { -up_sign[c] };
+            let q = Vector3::new(q1, wrap_angle(a[3 + 2 * c + m] - t2), wrap_angle(sign * a[1 + c] - t3));
             let mut s = BranchSolution {
                 q,
                 branch: Branch::new(coxa, knee),
-                residual,
+                residual: residual[c],
                 within_limits: true,
                 binding_limit: None,
             };
-            apply_limits(&mut s, limits);
+            if limits.iter().any(Option::is_some) {
+                apply_limits(&mut s, limits);
+            }
             set.push(s);
         }
-    }
-    if set.len == 0 {
-        let (_, distance, coxa) = nearest_miss;
-        return Err(IkError::Unreachable {
-            distance,
-            min_reach,
-            max_reach,
-            coxa,
-        });
     }
     Ok(set)
 }
