@@ -78,15 +78,13 @@ where
     DefaultAllocator: Allocator<D> + Allocator<U3, D>,
 {
     let mut q = seed.clone();
-    let revolute: Vec<usize> = (0..q.len())
-        .filter(|&j| chain.joint(j).0 == JointKind::Revolute)
-        .collect();
-    if let Some((&first, rest)) = revolute.split_first() {
+    let is_revolute = |j: usize| chain.joint(j).0 == JointKind::Revolute;
+    if let Some(first) = (0..q.len()).find(|&j| is_revolute(j)) {
         if k & 1 == 1 {
             q[first] += PI;
         }
         if k & 2 == 2 {
-            for &j in rest {
+            for j in (first + 1..q.len()).filter(|&j| is_revolute(j)) {
                 q[j] = -q[j];
             }
         }
