@@ -1,6 +1,7 @@
 //! One module per subcommand; shared option groups here.
 
 pub mod fk;
+pub mod ik;
 pub mod jacobian;
 pub mod leg;
 
