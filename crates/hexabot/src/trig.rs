@@ -20,7 +20,7 @@
 /// assert!((c[1]).abs() < 1e-16);
 /// assert!((s[2] - 1f64.sin()).abs() < 1e-16);
 /// ```
-#[inline]
+#[inline(always)]
 pub fn sin_cos3(a: [f64; 3]) -> ([f64; 3], [f64; 3]) {
     if a.iter().all(|v| v.abs() < FAST_RANGE) {
         let (s, c) = sin_cos_lanes([a[0], a[1], a[2], 0.0]);
