@@ -150,6 +150,7 @@ pub fn solve_all(
     let (min_reach, max_reach) = ((a_abs - b_abs).abs(), a_abs + b_abs);
     let slack = REACH_RTOL * max_reach;
     let two_l2l3 = 2.0 * g.l2 * g.l3;
+    let inv_two_l2l3 = 1.0 / two_l2l3; // off the critical path: depends on the lengths only
     let l2sq_l3sq = g.l2 * g.l2 + g.l3 * g.l3;
     // sign of the knee's elevation: knee up ⇔ −L2·L3·s3·sign(u) ≥ 0 (conventions.md)
     let l2l3_sign = if two_l2l3 > 0.0 { 1.0 } else { -1.0 };
@@ -168,7 +169,7 @@ pub fn solve_all(
         let rho = if c == 0 { rxy } else { -rxy };
         let u = rho - g.l1; // along the leg plane's x, from the femur joint
         let d2 = u * u + h * h; // squared distance femur joint → target
-        let mut c3 = (d2 - l2sq_l3sq) / two_l2l3; // law of cosines
+        let mut c3 = (d2 - l2sq_l3sq) * inv_two_l2l3; // law of cosines
         reaches[c] = true;
         if !(-1.0..=1.0).contains(&c3) {
             let d = if d2.is_finite() { d2.sqrt() } else { u.hypot(h) };
