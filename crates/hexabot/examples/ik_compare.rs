@@ -64,7 +64,10 @@ impl Stats {
         } else {
             format!("{:.2} %", 100.0 * self.ok as f64 / self.runs.max(1) as f64)
         };
-        format!("| {method} | {seeds} | {} | {success} | {it_med} | {it_max} | {time} |", self.runs)
+        format!(
+            "| {method} | {seeds} | {} | {success} | {it_med} | {it_max} | {time} |",
+            self.runs
+        )
     }
 }
 
@@ -189,7 +192,11 @@ fn main() {
     let solvers: [(&str, Box<dyn IkSolver>, usize); 3] = [
         ("lm", Box::new(LevenbergMarquardt::default()), n),
         ("newton", Box::new(Newton::default()), n),
-        ("gradient (seed report)", Box::new(GradientDescent::default()), n_gradient.min(n)),
+        (
+            "gradient (seed report)",
+            Box::new(GradientDescent::default()),
+            n_gradient.min(n),
+        ),
     ];
     for (name, solver, count) in &solvers {
         for (label, random) in [("standing", false), ("random", true)] {
