@@ -8,8 +8,8 @@
 //! the foot, by the generic product of DH matrices (std sin/cos, independent of the
 //! closed forms), lies within 1e-6 mm of the target. Each solve is timed on its own
 //! (`Instant`, ~20–40 ns of overhead included). The peer is the `k` crate's
-//! `JacobianIkSolver` (position-only constraints, step multiplier 0.5, 100 tries,
-//! 1e-9 m) on a `k::Chain` of the same DH table. Prints a Markdown table.
+//! `JacobianIkSolver` (position-only constraints, step multiplier 0.5 as documented and
+//! 1.0, 100 tries, 1e-9 m) on a `k::Chain` of the same DH table. Prints a Markdown table.
 
 use hexabot::ik::{self, GradientDescent, IkSolver, LevenbergMarquardt, Newton};
 use hexabot::{fk, LegModel};
@@ -225,32 +225,41 @@ fn main() {
     // the peer
     use k::InverseKinematicsSolver;
     let chain = k_chain(&leg);
-    let solver = k::JacobianIkSolver::new(1e-9, PI, 0.5, 100);
     let constraints = k::Constraints {
         rotation_x: false,
         rotation_y: false,
         rotation_z: false,
         ..Default::default()
     };
-    for (label, random) in [("standing", false), ("random", true)] {
-        let mut st = Stats::default();
-        for (i, t) in targets.iter().enumerate() {
-            let seed = if random { random_seeds[i] } else { standing };
-            chain.set_joint_positions_clamped(&seed);
-            let pose = k::nalgebra::Isometry3::translation(t.x, t.y, t.z);
-            let t0 = Instant::now();
-            let r = solver.solve_with_constraints(&chain, &pose, &constraints);
-            st.nanos.push(t0.elapsed().as_nanos() as f64);
-            st.runs += 1;
-            if r.is_ok() {
-                let q = chain.joint_positions();
-                if reached(&generic, &q, t) {
-                    st.ok += 1;
+    // k's documented step multiplier 0.5, and 1.0 (full Newton steps)
+    for multiplier in [0.5, 1.0] {
+        let solver = k::JacobianIkSolver::new(1e-9, PI, multiplier, 100);
+        for (label, random) in [("standing", false), ("random", true)] {
+            let mut st = Stats::default();
+            for (i, t) in targets.iter().enumerate() {
+                let seed = if random { random_seeds[i] } else { standing };
+                chain.set_joint_positions_clamped(&seed);
+                let pose = k::nalgebra::Isometry3::translation(t.x, t.y, t.z);
+                let t0 = Instant::now();
+                let r = solver.solve_with_constraints(&chain, &pose, &constraints);
+                st.nanos.push(t0.elapsed().as_nanos() as f64);
+                st.runs += 1;
+                if r.is_ok() {
+                    let q = chain.joint_positions();
+                    if reached(&generic, &q, t) {
+                        st.ok += 1;
+                    }
                 }
+                st.iterations.push(0);
             }
-            st.iterations.push(0);
+            println!(
+                "{}",
+                st.row(
+                    &format!("k 0.32 JacobianIkSolver, multiplier {multiplier} (peer)"),
+                    label
+                )
+            );
         }
-        println!("{}", st.row("k 0.32 JacobianIkSolver (peer)", label));
     }
     println!("\n(k does not report its iteration count: its columns show 0.)");
 }

@@ -28,6 +28,18 @@ const SHELL_STEP_M: f64 = 1e-9;
 /// Numeric solvers' tolerance in the tests, m (their default, 1e-6 mm).
 const NUMERIC_TOL_M: f64 = 1e-9;
 
+/// The report's foot formulas written out with std trigonometry (independent of the
+/// library's `sin_cos3`): P_x, P_y, P_z with a_i = q_i + theta_i.
+fn foot_std(g: &LegGeometry, q: &Vector3<f64>) -> Vector3<f64> {
+    let (a1, a2, a3) = (q.x + g.offsets[0], q.y + g.offsets[1], q.z + g.offsets[2]);
+    let rho = g.l1 + g.l2 * a2.cos() + g.l3 * (a2 + a3).cos();
+    Vector3::new(
+        a1.cos() * rho,
+        a1.sin() * rho,
+        g.r0 + g.l2 * a2.sin() + g.l3 * (a2 + a3).sin(),
+    )
+}
+
 fn seed_geometry() -> LegGeometry {
     *LegModel::seed_default().geometry().unwrap()
 }
@@ -171,7 +183,7 @@ fn just_outside_the_reach_shell_is_unreachable_with_numbers() {
     let t = Vector3::new(g.l1 + max_r - SHELL_STEP_M, 0.0, g.r0);
     let set = ik::solve_all(&g, &[None; 3], &t, 0.0).unwrap();
     for s in set.as_slice() {
-        assert!((g.foot_position(&s.q) - t).norm() < ROUND_TRIP_TOL_M);
+        assert!((foot_std(&g, &s.q) - t).norm() < ROUND_TRIP_TOL_M);
     }
     // exactly on the shell: knee up and knee down coincide, listed once
     let t = Vector3::new(g.l1 + max_r, 0.0, g.r0);
@@ -203,7 +215,7 @@ fn a_target_near_the_femur_joint_is_reached_by_the_back_branch_only() {
     let set = ik::solve_all(&g, &[None; 3], &t, 0.0).unwrap();
     assert!(set.as_slice().iter().all(|s| s.branch.coxa == Coxa::Back));
     for s in set.as_slice() {
-        assert!((g.foot_position(&s.q) - t).norm() < ROUND_TRIP_TOL_M);
+        assert!((foot_std(&g, &s.q) - t).norm() < ROUND_TRIP_TOL_M);
     }
 }
 
@@ -216,7 +228,7 @@ fn on_the_coxa_axis_q1_is_free_and_taken_from_the_caller() {
         assert!(set.q1_free);
         assert_eq!(set.len(), 4);
         for s in set.as_slice() {
-            assert!((g.foot_position(&s.q) - t).norm() < ROUND_TRIP_TOL_M, "{}", s.branch);
+            assert!((foot_std(&g, &s.q) - t).norm() < ROUND_TRIP_TOL_M, "{}", s.branch);
             let q1_back = angle_diff(q1 + PI, 0.0);
             let expect = if s.branch.coxa == Coxa::Front { q1 } else { q1_back };
             assert!(angle_diff(s.q.x, expect).abs() < 1e-15);
@@ -228,7 +240,7 @@ fn on_the_coxa_axis_q1_is_free_and_taken_from_the_caller() {
         let set = ik::solve_all(&g, &[None; 3], &t, 0.0).unwrap();
         assert!(!set.q1_free);
         for s in set.as_slice() {
-            assert!((g.foot_position(&s.q) - t).norm() < ROUND_TRIP_TOL_M);
+            assert!((foot_std(&g, &s.q) - t).norm() < ROUND_TRIP_TOL_M);
         }
     }
 }
@@ -309,7 +321,7 @@ proptest! {
         let t = g.foot_position(&q);
         let set = ik::solve_all(&g, &[None; 3], &t, 0.0).unwrap();
         for s in set.as_slice() {
-            prop_assert!((g.foot_position(&s.q) - t).norm() < ROUND_TRIP_TOL_M, "{} misses", s.branch);
+            prop_assert!((foot_std(&g, &s.q) - t).norm() < ROUND_TRIP_TOL_M, "{} misses", s.branch);
             prop_assert!(s.residual < ROUND_TRIP_TOL_M);
             prop_assert!(s.q.iter().all(|a| a.is_finite() && *a > -PI - 1e-12 && *a <= PI + 1e-12));
         }
@@ -335,7 +347,7 @@ proptest! {
                 prop_assert_eq!(set.as_slice().iter().any(|s| s.branch.coxa == Coxa::Front), inside(front));
                 prop_assert_eq!(set.as_slice().iter().any(|s| s.branch.coxa == Coxa::Back), inside(back));
                 for s in set.as_slice() {
-                    prop_assert!((g.foot_position(&s.q) - t).norm() < ROUND_TRIP_TOL_M);
+                    prop_assert!((foot_std(&g, &s.q) - t).norm() < ROUND_TRIP_TOL_M);
                 }
             }
             Err(IkError::Unreachable { distance, .. }) => {
