@@ -37,6 +37,8 @@ enum Command {
     /// Singularities: the factorized det J and its loci in words, a configuration's
     /// classification (--q), a CSV map of |det J| over joint space (--grid N --out FILE).
     Singularity(cmd::singularity::SingularityArgs),
+    /// Inverse kinematics: every closed-form branch, or a numeric solver from a seed.
+    Ik(cmd::ik::IkArgs),
 }
 
 impl Command {
@@ -46,6 +48,7 @@ impl Command {
             Command::Fk(a) => a.json,
             Command::Jacobian(a) => a.json,
             Command::Singularity(a) => a.json,
+            Command::Ik(a) => a.json,
         }
     }
 }
@@ -56,6 +59,7 @@ fn run(command: &Command) -> anyhow::Result<()> {
         Command::Fk(a) => cmd::fk::run(a),
         Command::Jacobian(a) => cmd::jacobian::run(a),
         Command::Singularity(a) => cmd::singularity::run(a),
+        Command::Ik(a) => cmd::ik::run(a),
     }
 }
 

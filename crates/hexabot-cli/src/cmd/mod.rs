@@ -2,6 +2,7 @@
 
 pub mod fk;
 pub mod fk_batch;
+pub mod ik;
 pub mod jacobian;
 pub mod leg;
 pub mod singularity;
