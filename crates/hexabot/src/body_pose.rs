@@ -1,0 +1,175 @@
+//! Body pose with the feet planted: all 18 joint angles through the legs' closed-form IK.
+//!
+//! Given the body's pose in the world (`world_from_body`) and the feet's points on the
+//! ground (`feet_in_world`), each foot is taken into its leg's base frame,
+//! `foot_in_base = leg_base_from_body · body_from_world · foot_in_world`, and solved by
+//! [`crate::ik::solve_all`]; the branch nearest a seed (the standing configuration, or
+//! the previous one) is kept when it lies within the joint limits. Each leg that cannot
+//! take the pose gets its own typed [`LegPoseError`]: out of reach (with the distance and
+//! the reach range), outside a joint limit (with the joint, value and bound), or within
+//! the robot's singularity margin (with the locus and the distance).
+
+use crate::ik::{self, IkError};
+use crate::robot::{HexapodModel, HexapodState, LegId, PerLeg, RobotLeg};
+use crate::singularity::{loci_distances, Locus};
+use nalgebra::{IsometryMatrix3, Point3, Rotation3, Translation3, Vector3};
+use thiserror::Error;
+
+/// Why one leg cannot take a body pose.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum LegPoseError {
+    /// The closed-form IK found no solution (out of reach, or outside the joint limits).
+    #[error("{0}")]
+    Ik(IkError),
+    /// The solution lies within the robot's singularity margin.
+    #[error("within the singularity margin: {distance:.4} {unit} from the locus '{locus}' (margin {margin:.4} {unit})", locus = .locus.as_str(), unit = .locus.distance_unit())]
+    NearSingular {
+        /// The locus.
+        locus: Locus,
+        /// Distance to it (rad for the knee, m for the coxa axis).
+        distance: f64,
+        /// The robot's margin, same unit.
+        margin: f64,
+    },
+}
+
+/// A body pose that some legs cannot take: one entry per leg, `None` for the legs that can.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[error("{} of 6 legs cannot take the body pose: {}", self.count(), self.describe())]
+pub struct BodyPoseError {
+    /// Per leg: why it fails, or `None`.
+    pub legs: PerLeg<Option<LegPoseError>>,
+}
+
+impl BodyPoseError {
+    /// Number of failing legs.
+    pub fn count(&self) -> usize {
+        self.legs.0.iter().filter(|e| e.is_some()).count()
+    }
+    /// `leg: reason; …` for the failing legs.
+    pub fn describe(&self) -> String {
+        self.legs
+            .iter()
+            .filter_map(|(id, e)| e.as_ref().map(|e| format!("{id}: {e}")))
+            .collect::<Vec<_>>()
+            .join("; ")
+    }
+}
+
+/// A body pose relative to the standing pose: translation (m) of the body frame from its
+/// standing position, then roll, pitch, yaw (rad) about the body's own origin,
+/// `R = Rz(yaw)·Ry(pitch)·Rx(roll)`.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct BodyPose {
+    /// Translation from the standing position, world frame, m.
+    pub translation: Vector3<f64>,
+    /// Roll about body x, rad.
+    pub roll: f64,
+    /// Pitch about body y, rad.
+    pub pitch: f64,
+    /// Yaw about body z, rad.
+    pub yaw: f64,
+}
+
+impl BodyPose {
+    /// `world_from_body` for this pose over standing height `height` m.
+    pub fn world_from_body(&self, height: f64) -> IsometryMatrix3<f64> {
+        IsometryMatrix3::from_parts(
+            Translation3::from(self.translation + Vector3::new(0.0, 0.0, height)),
+            Rotation3::from_euler_angles(self.roll, self.pitch, self.yaw),
+        )
+    }
+}
+
+/// Closed-form IK of one robot leg for a foot target in its base frame (m): the branch
+/// nearest `seed` (rad) that lies within the joint limits.
+///
+/// ```
+/// let robot = hexabot::HexapodModel::default_robot();
+/// let leg = robot.leg(hexabot::LegId::LeftMiddle);
+/// let q = hexabot::body_pose::leg_ik_seeded(leg, &nalgebra::Vector3::new(0.15, 0.0, -0.1),
+///                                           &nalgebra::Vector3::new(0.0, 0.3, -1.7)).unwrap();
+/// assert!((leg.geometry.foot_position(&q) - nalgebra::Vector3::new(0.15, 0.0, -0.1)).norm() < 1e-12);
+/// ```
+pub fn leg_ik_seeded(leg: &RobotLeg, target_in_base: &Vector3<f64>, seed: &Vector3<f64>) -> Result<Vector3<f64>, IkError> {
+    let set = ik::solve_all(&leg.geometry, &ik::limits3(&leg.model), target_in_base, seed.x)?;
+    let best = set.nearest(seed);
+    match best.binding_limit {
+        Some(violation) => Err(IkError::OutsideLimits {
+            branch: best.branch,
+            violation,
+        }),
+        None => Ok(best.q),
+    }
+}
+
+/// The standing configuration's seed: the hip pointing at the target, femur a little up,
+/// the knee bent down (front coxa branch, knee above the femur–foot line).
+pub(crate) fn standing_seed(target_in_base: &Vector3<f64>) -> Vector3<f64> {
+    Vector3::new(target_in_base.y.atan2(target_in_base.x), 0.3, -1.7)
+}
+
+/// [`leg_ik_seeded`] with the standing seed.
+pub(crate) fn leg_ik(leg: &RobotLeg, target_in_base: &Vector3<f64>) -> Result<Vector3<f64>, IkError> {
+    leg_ik_seeded(leg, target_in_base, &standing_seed(target_in_base))
+}
+
+/// Joint angles of every leg for the body at `world_from_body` with the feet at
+/// `feet_in_world` (m), each leg's solution nearest `seed` and checked against the joint
+/// limits and the robot's singularity margin. One result per leg.
+pub fn legs_ik(
+    model: &HexapodModel,
+    world_from_body: &IsometryMatrix3<f64>,
+    feet_in_world: &PerLeg<Vector3<f64>>,
+    seed: &PerLeg<Vector3<f64>>,
+) -> PerLeg<Result<Vector3<f64>, LegPoseError>> {
+    let body_from_world = world_from_body.inverse();
+    PerLeg::from_fn(|id: LegId| {
+        let leg = model.leg(id);
+        let target = (leg.leg_base_from_body * body_from_world * Point3::from(feet_in_world[id])).coords;
+        let q = leg_ik_seeded(leg, &target, &seed[id]).map_err(LegPoseError::Ik)?;
+        let tol = &model.limits().singularity;
+        for l in loci_distances(&leg.geometry, &q, tol) {
+            if l.near {
+                let margin = match l.locus {
+                    Locus::KneeStraightOrFolded => tol.knee_angle,
+                    Locus::FootOnCoxaAxis => tol.coxa_distance,
+                };
+                return Err(LegPoseError::NearSingular {
+                    locus: l.locus,
+                    distance: l.distance,
+                    margin,
+                });
+            }
+        }
+        Ok(q)
+    })
+}
+
+/// The robot's state for a body pose relative to standing, with every foot planted at
+/// its standing point: all 18 joint angles, or the legs that cannot take the pose.
+///
+/// ```
+/// use hexabot::body_pose::{solve_body_pose, BodyPose};
+/// let robot = hexabot::HexapodModel::default_robot();
+/// let pose = BodyPose { translation: nalgebra::Vector3::new(0.01, 0.0, 0.01), roll: 0.05, pitch: -0.05, yaw: 0.1 };
+/// let state = solve_body_pose(&robot, &pose).unwrap();
+/// let standing = hexabot::robot::feet_in_world(&robot, &robot.standing_state());
+/// let feet = hexabot::robot::feet_in_world(&robot, &state);
+/// for (id, f) in feet.iter() { assert!((f - standing[id]).norm() < 1e-9); } // planted
+/// ```
+pub fn solve_body_pose(model: &HexapodModel, pose: &BodyPose) -> Result<HexapodState, BodyPoseError> {
+    let standing = model.standing_state();
+    let feet = crate::robot::feet_in_world(model, &standing);
+    let world_from_body = pose.world_from_body(model.body_height());
+    let results = legs_ik(model, &world_from_body, &feet, &standing.q);
+    if results.0.iter().any(|r| r.is_err()) {
+        return Err(BodyPoseError {
+            legs: results.map(|_, r| r.clone().err()),
+        });
+    }
+    Ok(HexapodState {
+        world_from_body,
+        q: results.map(|_, r| r.clone().unwrap_or_default()),
+    })
+}

@@ -1,0 +1,222 @@
+//! The body's planned motion: velocity commands, piecewise constant over time.
+//!
+//! A [`BodyCommand`] is a twist in the body frame: forward velocity (along body x), lateral
+//! velocity (along body y, to the left) and yaw rate (about the vertical). A [`Scenario`]
+//! is a list of segments, each a command held for a duration. The body's planar pose
+//! (x, y, yaw in the world) is the exact integral of the commands: over a segment of
+//! constant twist (vx, vy, ω) starting at yaw ψ0, after a time τ,
+//!
+//! ```text
+//! yaw = ψ0 + ωτ
+//! [x, y] = [x0, y0] + R(ψ0) · [ vx·S − vy·C,  vx·C + vy·S ],
+//! S = sin(ωτ)/ω,  C = (1 − cos ωτ)/ω          (S → τ, C → ωτ²/2 as ω → 0)
+//! ```
+//!
+//! — an arc of a circle, or a straight line when ω = 0. After the last segment the last
+//! command continues (the gait planner looks half a cycle ahead).
+
+use nalgebra::{IsometryMatrix3, Rotation3, Translation3};
+use thiserror::Error;
+
+/// A velocity command in the body frame.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct BodyCommand {
+    /// Velocity along body x (forward), m/s.
+    pub forward: f64,
+    /// Velocity along body y (to the left), m/s.
+    pub lateral: f64,
+    /// Rate of turn about the vertical (counter-clockwise seen from above), rad/s.
+    pub yaw_rate: f64,
+}
+
+impl BodyCommand {
+    /// Linear speed √(forward² + lateral²), m/s.
+    pub fn speed(&self) -> f64 {
+        self.forward.hypot(self.lateral)
+    }
+}
+
+/// A command held for a duration.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Segment {
+    /// How long, s (> 0).
+    pub duration: f64,
+    /// The command.
+    pub command: BodyCommand,
+}
+
+/// The body's pose in the ground plane: position (m) and heading (rad) in the world.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PlanarPose {
+    /// World x, m.
+    pub x: f64,
+    /// World y, m.
+    pub y: f64,
+    /// Heading: angle of body x from world x about world z, rad (not wrapped).
+    pub yaw: f64,
+}
+
+impl PlanarPose {
+    /// The body pose in the world with the body frame `height` m above the ground, level.
+    #[inline]
+    pub fn world_from_body(&self, height: f64) -> IsometryMatrix3<f64> {
+        IsometryMatrix3::from_parts(
+            Translation3::new(self.x, self.y, height),
+            Rotation3::from_axis_angle(&nalgebra::Vector3::z_axis(), self.yaw),
+        )
+    }
+
+    /// Pose after holding `c` for `tau` s (closed form in the module documentation).
+    ///
+    /// ```
+    /// use hexabot::body_trajectory::{BodyCommand, PlanarPose};
+    /// let c = BodyCommand { forward: 0.1, lateral: 0.0, yaw_rate: std::f64::consts::PI };
+    /// let p = PlanarPose::default().advanced(&c, 1.0); // half a turn of radius 0.1/π m
+    /// assert!((p.x).abs() < 1e-15 && (p.y - 0.2 / std::f64::consts::PI).abs() < 1e-15);
+    /// ```
+    #[inline]
+    pub fn advanced(&self, c: &BodyCommand, tau: f64) -> PlanarPose {
+        let a = c.yaw_rate * tau;
+        // S = sin(a)/ω and C = (1 − cos a)/ω, as τ·sinc(a) and τ·(1 − cos a)/a.
+        let (s, cc) = if a.abs() < 1e-4 {
+            let a2 = a * a;
+            (tau * (1.0 - a2 / 6.0 + a2 * a2 / 120.0), tau * a * (0.5 - a2 / 24.0))
+        } else {
+            let (sn, cs) = a.sin_cos();
+            (tau * sn / a, tau * (1.0 - cs) / a)
+        };
+        let dx = c.forward * s - c.lateral * cc;
+        let dy = c.forward * cc + c.lateral * s;
+        let (sy, cy) = self.yaw.sin_cos();
+        PlanarPose {
+            x: self.x + cy * dx - sy * dy,
+            y: self.y + sy * dx + cy * dy,
+            yaw: self.yaw + a,
+        }
+    }
+}
+
+/// Why a list of segments is not a scenario.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum ScenarioError {
+    /// No segments.
+    #[error("a scenario needs at least one segment")]
+    Empty,
+    /// A duration is not positive and finite.
+    #[error("segment {segment}: duration {value} s must be positive and finite")]
+    Duration {
+        /// 1-based segment index.
+        segment: usize,
+        /// The value given, s.
+        value: f64,
+    },
+    /// A command value is not finite.
+    #[error("segment {segment}: {field} = {value} is not a finite number")]
+    NonFinite {
+        /// 1-based segment index.
+        segment: usize,
+        /// `forward [m/s]`, `lateral [m/s]` or `yaw_rate [rad/s]`.
+        field: &'static str,
+        /// The value given.
+        value: f64,
+    },
+}
+
+/// Commands over time, with the body's pose at the start of every segment precomputed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scenario {
+    segments: Vec<Segment>,
+    /// Start time (s) and pose of every segment.
+    starts: Vec<(f64, PlanarPose)>,
+    duration: f64,
+}
+
+impl Scenario {
+    /// A scenario from segments, starting at the world origin heading along world x.
+    ///
+    /// ```
+    /// use hexabot::body_trajectory::{BodyCommand, Scenario, Segment};
+    /// let fwd = BodyCommand { forward: 0.05, ..Default::default() };
+    /// let s = Scenario::new(vec![Segment { duration: 2.0, command: fwd }]).unwrap();
+    /// assert!((s.pose_at(2.0).x - 0.1).abs() < 1e-15);
+    /// ```
+    pub fn new(segments: Vec<Segment>) -> Result<Self, ScenarioError> {
+        if segments.is_empty() {
+            return Err(ScenarioError::Empty);
+        }
+        let mut starts = Vec::with_capacity(segments.len());
+        let (mut t, mut pose) = (0.0, PlanarPose::default());
+        for (i, seg) in segments.iter().enumerate() {
+            let segment = i + 1;
+            if !(seg.duration.is_finite() && seg.duration > 0.0) {
+                return Err(ScenarioError::Duration {
+                    segment,
+                    value: seg.duration,
+                });
+            }
+            let c = seg.command;
+            for (field, value) in [
+                ("forward [m/s]", c.forward),
+                ("lateral [m/s]", c.lateral),
+                ("yaw_rate [rad/s]", c.yaw_rate),
+            ] {
+                if !value.is_finite() {
+                    return Err(ScenarioError::NonFinite { segment, field, value });
+                }
+            }
+            starts.push((t, pose));
+            pose = pose.advanced(&c, seg.duration);
+            t += seg.duration;
+        }
+        Ok(Scenario {
+            segments,
+            starts,
+            duration: t,
+        })
+    }
+
+    /// One command held for `duration` s.
+    pub fn constant(command: BodyCommand, duration: f64) -> Result<Self, ScenarioError> {
+        Self::new(vec![Segment { duration, command }])
+    }
+
+    /// Total duration, s.
+    pub fn duration(&self) -> f64 {
+        self.duration
+    }
+
+    /// The segments.
+    pub fn segments(&self) -> &[Segment] {
+        &self.segments
+    }
+
+    #[inline]
+    fn segment_index(&self, t: f64) -> usize {
+        // partition_point: the number of segments starting at or before t.
+        self.starts.partition_point(|s| s.0 <= t).saturating_sub(1)
+    }
+
+    /// The command in force at time `t` (s); the last one after the end, the first before 0.
+    #[inline]
+    pub fn command_at(&self, t: f64) -> BodyCommand {
+        self.segments[self.segment_index(t)].command
+    }
+
+    /// The body's planar pose at time `t` (s).
+    #[inline]
+    pub fn pose_at(&self, t: f64) -> PlanarPose {
+        let i = self.segment_index(t);
+        let (t0, p0) = self.starts[i];
+        p0.advanced(&self.segments[i].command, t - t0)
+    }
+
+    /// The largest linear speed over the segments, m/s.
+    pub fn max_speed(&self) -> f64 {
+        self.segments.iter().map(|s| s.command.speed()).fold(0.0, f64::max)
+    }
+
+    /// The largest |yaw rate| over the segments, rad/s.
+    pub fn max_yaw_rate(&self) -> f64 {
+        self.segments.iter().map(|s| s.command.yaw_rate.abs()).fold(0.0, f64::max)
+    }
+}

@@ -1,0 +1,573 @@
+//! The whole robot: six legs mounted on a body ([`HexapodModel`]) and its state.
+//!
+//! The body frame has x forward, y to the left and z up, its origin at the middle of the
+//! body at the height of the hips. Each leg's base frame (its DH frame 0) sits on the body
+//! at the pose `body_from_leg_base`: a mount point and a yaw that points the leg's x0 axis
+//! outwards (`docs/conventions.md`, "The robot"). Legs are named by [`LegId`]
+//! (left/right × front/middle/rear) and stored in a [`PerLeg`] array in `LegId` order.
+//!
+//! A [`HexapodSpec`] is plain data in SI units; [`HexapodModel::new`] checks it once
+//! (every leg present once, three revolute joints of the report's structure, finite mount
+//! poses, a positive mass, an outline polygon, a standing pose that the legs reach inside
+//! their limits and away from singularities) and is immutable afterwards.
+
+use crate::geometry::LegGeometry;
+use crate::model::LegModel;
+use crate::singularity::{loci_distances, Tolerance};
+use nalgebra::{IsometryMatrix3, Rotation3, Translation3, Vector2, Vector3};
+use std::ops::{Index, IndexMut};
+use thiserror::Error;
+
+/// One of the six legs. Order (and index in [`PerLeg`]): LF, LM, LR, RF, RM, RR.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum LegId {
+    /// Left front.
+    LeftFront,
+    /// Left middle.
+    LeftMiddle,
+    /// Left rear.
+    LeftRear,
+    /// Right front.
+    RightFront,
+    /// Right middle.
+    RightMiddle,
+    /// Right rear.
+    RightRear,
+}
+
+impl LegId {
+    /// All six legs in index order.
+    pub const ALL: [LegId; 6] = [
+        LegId::LeftFront,
+        LegId::LeftMiddle,
+        LegId::LeftRear,
+        LegId::RightFront,
+        LegId::RightMiddle,
+        LegId::RightRear,
+    ];
+
+    /// Index 0..6 in [`PerLeg`].
+    pub fn index(self) -> usize {
+        self as usize
+    }
+
+    /// Short name used in files and column headers: `lf lm lr rf rm rr`.
+    ///
+    /// ```
+    /// assert_eq!(hexabot::LegId::RightMiddle.short(), "rm");
+    /// ```
+    pub fn short(self) -> &'static str {
+        ["lf", "lm", "lr", "rf", "rm", "rr"][self.index()]
+    }
+
+    /// Words, e.g. `left front`.
+    pub fn describe(self) -> &'static str {
+        [
+            "left front",
+            "left middle",
+            "left rear",
+            "right front",
+            "right middle",
+            "right rear",
+        ][self.index()]
+    }
+
+    /// Parse a short name (`lf`, …, `rr`).
+    ///
+    /// ```
+    /// assert_eq!(hexabot::LegId::from_short("lr"), Some(hexabot::LegId::LeftRear));
+    /// assert_eq!(hexabot::LegId::from_short("xx"), None);
+    /// ```
+    pub fn from_short(s: &str) -> Option<LegId> {
+        LegId::ALL.into_iter().find(|l| l.short() == s)
+    }
+}
+
+impl std::fmt::Display for LegId {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.short())
+    }
+}
+
+/// One value per leg, indexed by [`LegId`].
+///
+/// ```
+/// use hexabot::{LegId, PerLeg};
+/// let p = PerLeg::from_fn(|l| l.index() * 10);
+/// assert_eq!(p[LegId::LeftRear], 20);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PerLeg<T>(pub [T; 6]);
+
+impl<T> PerLeg<T> {
+    /// Build from a function of the leg.
+    pub fn from_fn(mut f: impl FnMut(LegId) -> T) -> Self {
+        PerLeg(std::array::from_fn(|i| f(LegId::ALL[i])))
+    }
+    /// Apply `f` to every value.
+    pub fn map<U>(&self, mut f: impl FnMut(LegId, &T) -> U) -> PerLeg<U> {
+        PerLeg(std::array::from_fn(|i| f(LegId::ALL[i], &self.0[i])))
+    }
+    /// `(leg, value)` pairs in leg order.
+    pub fn iter(&self) -> impl Iterator<Item = (LegId, &T)> {
+        LegId::ALL.into_iter().zip(self.0.iter())
+    }
+}
+
+impl<T> Index<LegId> for PerLeg<T> {
+    type Output = T;
+    fn index(&self, leg: LegId) -> &T {
+        &self.0[leg.index()]
+    }
+}
+
+impl<T> IndexMut<LegId> for PerLeg<T> {
+    fn index_mut(&mut self, leg: LegId) -> &mut T {
+        &mut self.0[leg.index()]
+    }
+}
+
+/// The body as plain data, SI.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BodySpec {
+    /// Outline polygon in the body's x-y plane, m (for drawing; at least 3 vertices).
+    pub outline_in_body: Vec<Vector2<f64>>,
+    /// Mass of the whole robot, kg.
+    pub mass: f64,
+    /// Centre of mass of the whole robot in the body frame, m.
+    pub com_in_body: Vector3<f64>,
+}
+
+/// One leg on the body, as plain data.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MountedLegSpec {
+    /// Which leg.
+    pub id: LegId,
+    /// A free label (e.g. the leg file's name); the id names the leg in outputs.
+    pub name: String,
+    /// The leg's kinematic model (three revolute joints, the report's structure).
+    pub model: LegModel,
+    /// Pose of the leg's base frame (DH frame 0) in the body frame, m.
+    pub body_from_leg_base: IsometryMatrix3<f64>,
+    /// Neutral standing foot position in the body's x-y plane, m (its z is
+    /// `-body_height`: the feet stand on flat ground under a level body).
+    pub neutral_foot_xy_in_body: Vector2<f64>,
+}
+
+/// Limits that a walk must respect beyond the legs' joint limits.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HexapodLimits {
+    /// Largest joint speed of each of the three joints, rad/s.
+    pub joint_rate: Vector3<f64>,
+    /// Minimum distance from the legs' singular loci (knee angle rad, coxa-axis distance m).
+    pub singularity: Tolerance,
+}
+
+impl Default for HexapodLimits {
+    /// 8 rad/s on every joint (a hobby servo at 6 V: 0.13 s per 60°); 10° and 20 mm from singular loci.
+    fn default() -> Self {
+        HexapodLimits {
+            joint_rate: Vector3::repeat(8.0),
+            singularity: Tolerance {
+                knee_angle: 10f64.to_radians(),
+                coxa_distance: 0.020,
+            },
+        }
+    }
+}
+
+/// The robot as plain data, SI units.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HexapodSpec {
+    /// Robot name.
+    pub name: String,
+    /// The body.
+    pub body: BodySpec,
+    /// Six legs, each [`LegId`] exactly once, in any order.
+    pub legs: Vec<MountedLegSpec>,
+    /// Height of the body frame's origin above flat ground when standing, m.
+    pub body_height: f64,
+    /// Joint-rate limits and singularity margins for walks.
+    pub limits: HexapodLimits,
+}
+
+/// A leg on the validated robot.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RobotLeg {
+    /// Which leg.
+    pub id: LegId,
+    /// A free label.
+    pub name: String,
+    /// The leg's kinematic model.
+    pub model: LegModel,
+    /// Its closed-form geometry (every robot leg has the report's structure).
+    pub geometry: LegGeometry,
+    /// Pose of the leg's base frame in the body frame, m.
+    pub body_from_leg_base: IsometryMatrix3<f64>,
+    /// Inverse of `body_from_leg_base`.
+    pub leg_base_from_body: IsometryMatrix3<f64>,
+    /// Neutral standing foot position in the body frame, m.
+    pub neutral_foot_in_body: Vector3<f64>,
+}
+
+/// A validated robot. Build with [`HexapodModel::new`] or [`HexapodModel::default_robot`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct HexapodModel {
+    name: String,
+    body: BodySpec,
+    legs: PerLeg<RobotLeg>,
+    body_height: f64,
+    limits: HexapodLimits,
+}
+
+/// What changes while the robot moves: the body's pose in the world and 18 joint angles.
+///
+/// The world frame has z up and the flat ground at z = 0.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HexapodState {
+    /// Pose of the body frame in the world, m.
+    pub world_from_body: IsometryMatrix3<f64>,
+    /// Joint angles (q1, q2, q3) of every leg, rad.
+    pub q: PerLeg<Vector3<f64>>,
+}
+
+/// Why a robot spec is not a valid robot.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum RobotError {
+    /// A leg id is missing.
+    #[error("leg {0} ({desc}) is missing: a hexapod needs all six legs", desc = .0.describe())]
+    MissingLeg(LegId),
+    /// A leg id appears twice.
+    #[error("leg {0} ({desc}) is given twice", desc = .0.describe())]
+    DuplicateLeg(LegId),
+    /// A leg does not have the report's three-revolute structure.
+    #[error("leg {leg}: the leg model '{model}' does not have the report's structure (revolute hip about z0, femur and tibia in a vertical plane, fixed foot); the robot's closed-form kinematics need it")]
+    NotReportStructure {
+        /// Which leg.
+        leg: LegId,
+        /// The leg model's name.
+        model: String,
+    },
+    /// A number is NaN or infinite.
+    #[error("{what} = {value} is not a finite number")]
+    NonFinite {
+        /// Which quantity (with unit).
+        what: String,
+        /// The value found.
+        value: f64,
+    },
+    /// The mass is not positive.
+    #[error("body mass = {0} kg must be positive")]
+    NonPositiveMass(f64),
+    /// The body height is not positive.
+    #[error("body height = {0} m must be positive")]
+    NonPositiveHeight(f64),
+    /// A joint-rate limit is not positive.
+    #[error("joint-rate limit of joint {joint} = {value} rad/s must be positive")]
+    NonPositiveRate {
+        /// 1-based joint index.
+        joint: usize,
+        /// The value found, rad/s.
+        value: f64,
+    },
+    /// The outline has fewer than three vertices or no area.
+    #[error("the body outline needs at least 3 vertices enclosing an area; got {vertices} vertices, area {area_m2} m²")]
+    DegenerateOutline {
+        /// Number of vertices.
+        vertices: usize,
+        /// Enclosed area, m².
+        area_m2: f64,
+    },
+    /// The neutral standing foot of a leg cannot be reached inside limits and margins.
+    #[error("leg {leg}: the neutral standing foot ({x_m:.4}, {y_m:.4}, {z_m:.4}) m in the body frame is not a good standing pose: {reason}")]
+    BadStandingPose {
+        /// Which leg.
+        leg: LegId,
+        /// Foot in the body frame, m.
+        x_m: f64,
+        /// Foot in the body frame, m.
+        y_m: f64,
+        /// Foot in the body frame, m.
+        z_m: f64,
+        /// What is wrong (reach, limits, singularity), with numbers.
+        reason: String,
+    },
+}
+
+fn finite(what: impl Fn() -> String, value: f64) -> Result<(), RobotError> {
+    if value.is_finite() {
+        Ok(())
+    } else {
+        Err(RobotError::NonFinite { what: what(), value })
+    }
+}
+
+/// Signed area of a polygon (positive counter-clockwise), m².
+pub(crate) fn polygon_area(points: &[Vector2<f64>]) -> f64 {
+    let n = points.len();
+    (0..n)
+        .map(|i| {
+            let (a, b) = (points[i], points[(i + 1) % n]);
+            a.x * b.y - b.x * a.y
+        })
+        .sum::<f64>()
+        / 2.0
+}
+
+/// A mount pose from a point (m) and roll, pitch, yaw (rad, `Rotation3::from_euler_angles`
+/// order: R = Rz(yaw)·Ry(pitch)·Rx(roll)).
+///
+/// ```
+/// let m = hexabot::robot::mount_pose([0.1, 0.05, 0.0], [0.0, 0.0, std::f64::consts::FRAC_PI_2]);
+/// let p = m * nalgebra::Point3::new(1.0, 0.0, 0.0);
+/// assert!((p.y - 1.05).abs() < 1e-12);
+/// ```
+pub fn mount_pose(xyz: [f64; 3], rpy: [f64; 3]) -> IsometryMatrix3<f64> {
+    IsometryMatrix3::from_parts(
+        Translation3::new(xyz[0], xyz[1], xyz[2]),
+        Rotation3::from_euler_angles(rpy[0], rpy[1], rpy[2]),
+    )
+}
+
+impl HexapodModel {
+    /// Validate a spec. The standing pose is checked against each leg's reach, joint
+    /// limits and the singularity margins by the leg's closed-form inverse kinematics.
+    pub fn new(spec: HexapodSpec) -> Result<Self, RobotError> {
+        let HexapodSpec {
+            name,
+            body,
+            legs,
+            body_height,
+            limits,
+        } = spec;
+        finite(|| "body mass [kg]".into(), body.mass)?;
+        if body.mass <= 0.0 {
+            return Err(RobotError::NonPositiveMass(body.mass));
+        }
+        for (i, c) in body.com_in_body.iter().enumerate() {
+            finite(|| format!("centre of mass [{}] [m]", ["x", "y", "z"][i]), *c)?;
+        }
+        for (i, p) in body.outline_in_body.iter().enumerate() {
+            finite(|| format!("outline vertex {} x [m]", i + 1), p.x)?;
+            finite(|| format!("outline vertex {} y [m]", i + 1), p.y)?;
+        }
+        let area = polygon_area(&body.outline_in_body).abs();
+        if body.outline_in_body.len() < 3 || area <= 1e-12 {
+            return Err(RobotError::DegenerateOutline {
+                vertices: body.outline_in_body.len(),
+                area_m2: area,
+            });
+        }
+        finite(|| "body height [m]".into(), body_height)?;
+        if body_height <= 0.0 {
+            return Err(RobotError::NonPositiveHeight(body_height));
+        }
+        for (j, &r) in limits.joint_rate.iter().enumerate() {
+            finite(|| format!("joint-rate limit {} [rad/s]", j + 1), r)?;
+            if r <= 0.0 {
+                return Err(RobotError::NonPositiveRate { joint: j + 1, value: r });
+            }
+        }
+        finite(|| "singularity knee-angle margin [rad]".into(), limits.singularity.knee_angle)?;
+        finite(|| "singularity coxa-distance margin [m]".into(), limits.singularity.coxa_distance)?;
+        let mut slots: [Option<RobotLeg>; 6] = Default::default();
+        for leg in legs {
+            let id = leg.id;
+            if slots[id.index()].is_some() {
+                return Err(RobotError::DuplicateLeg(id));
+            }
+            let geometry = match (leg.model.dof(), leg.model.geometry()) {
+                (3, Some(g)) => *g,
+                _ => {
+                    return Err(RobotError::NotReportStructure {
+                        leg: id,
+                        model: leg.model.name().to_string(),
+                    })
+                }
+            };
+            let m = leg.body_from_leg_base.to_homogeneous();
+            for v in m.iter() {
+                finite(|| format!("leg {id}: mount pose entry [m or 1]"), *v)?;
+            }
+            finite(|| format!("leg {id}: neutral foot x [m]"), leg.neutral_foot_xy_in_body.x)?;
+            finite(|| format!("leg {id}: neutral foot y [m]"), leg.neutral_foot_xy_in_body.y)?;
+            let neutral_foot_in_body = Vector3::new(
+                leg.neutral_foot_xy_in_body.x,
+                leg.neutral_foot_xy_in_body.y,
+                -body_height,
+            );
+            slots[id.index()] = Some(RobotLeg {
+                id,
+                name: leg.name,
+                model: leg.model,
+                geometry,
+                body_from_leg_base: leg.body_from_leg_base,
+                leg_base_from_body: leg.body_from_leg_base.inverse(),
+                neutral_foot_in_body,
+            });
+        }
+        let mut out = Vec::with_capacity(6);
+        for (i, slot) in slots.into_iter().enumerate() {
+            out.push(slot.ok_or(RobotError::MissingLeg(LegId::ALL[i]))?);
+        }
+        let legs: [RobotLeg; 6] = out.try_into().expect("six legs");
+        let model = HexapodModel {
+            name,
+            body,
+            legs: PerLeg(legs),
+            body_height,
+            limits,
+        };
+        for leg in &model.legs.0 {
+            model.check_standing(leg)?;
+        }
+        Ok(model)
+    }
+
+    fn check_standing(&self, leg: &RobotLeg) -> Result<(), RobotError> {
+        let p = leg.neutral_foot_in_body;
+        let bad = |reason: String| RobotError::BadStandingPose {
+            leg: leg.id,
+            x_m: p.x,
+            y_m: p.y,
+            z_m: p.z,
+            reason,
+        };
+        let q = crate::body_pose::leg_ik(leg, &(leg.leg_base_from_body * nalgebra::Point3::from(p)).coords)
+            .map_err(|e| bad(e.to_string()))?;
+        for l in loci_distances(&leg.geometry, &q, &self.limits.singularity) {
+            if l.near {
+                return Err(bad(format!(
+                    "{} {:.4} {} from the singular locus '{}' (margin {:.4})",
+                    "it is",
+                    l.distance,
+                    l.locus.distance_unit(),
+                    l.locus.as_str(),
+                    match l.locus {
+                        crate::singularity::Locus::KneeStraightOrFolded => self.limits.singularity.knee_angle,
+                        crate::singularity::Locus::FootOnCoxaAxis => self.limits.singularity.coxa_distance,
+                    }
+                )));
+            }
+        }
+        Ok(())
+    }
+
+    /// The embedded default robot: six seed legs (r0 20, L1 50, L2 90, L3 140 mm) with
+    /// joint limits (hip ±60°, knee −60°…+90°, ankle −160°…−20°) on a hexagonal body
+    /// 200 × 120 mm of 1.5 kg; hips at the six corners, front and rear legs at ±45° from
+    /// the sides, middle legs straight out; standing 100 mm high with each foot 150 mm
+    /// out from its hip axis. Same as `models/hexabot.toml`.
+    ///
+    /// ```
+    /// let robot = hexabot::HexapodModel::default_robot();
+    /// assert_eq!(robot.legs().0.len(), 6);
+    /// assert!((robot.body_height() - 0.100).abs() < 1e-12);
+    /// ```
+    pub fn default_robot() -> Self {
+        Self::new(default_spec()).expect("the embedded default robot is valid")
+    }
+
+    /// Robot name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+    /// The body.
+    pub fn body(&self) -> &BodySpec {
+        &self.body
+    }
+    /// The six legs in [`LegId`] order.
+    pub fn legs(&self) -> &PerLeg<RobotLeg> {
+        &self.legs
+    }
+    /// One leg.
+    pub fn leg(&self, id: LegId) -> &RobotLeg {
+        &self.legs[id]
+    }
+    /// Standing height of the body frame above the ground, m.
+    pub fn body_height(&self) -> f64 {
+        self.body_height
+    }
+    /// Joint-rate limits and singularity margins.
+    pub fn limits(&self) -> &HexapodLimits {
+        &self.limits
+    }
+
+    /// The standing state: body level at `body_height` above the world origin, feet at
+    /// their neutral positions (joint angles from the leg IK, checked at construction).
+    pub fn standing_state(&self) -> HexapodState {
+        let world_from_body = IsometryMatrix3::translation(0.0, 0.0, self.body_height);
+        let q = self.legs.map(|_, leg| {
+            let target = (leg.leg_base_from_body * nalgebra::Point3::from(leg.neutral_foot_in_body)).coords;
+            crate::body_pose::leg_ik(leg, &target).expect("checked at construction")
+        });
+        HexapodState { world_from_body, q }
+    }
+}
+
+/// Foot of every leg in the world for a state (closed-form FK through the mount poses), m.
+///
+/// ```
+/// let robot = hexabot::HexapodModel::default_robot();
+/// let feet = hexabot::robot::feet_in_world(&robot, &robot.standing_state());
+/// for (_, f) in feet.iter() { assert!(f.z.abs() < 1e-9); } // standing on the ground
+/// ```
+pub fn feet_in_world(model: &HexapodModel, state: &HexapodState) -> PerLeg<Vector3<f64>> {
+    model.legs.map(|id, leg| {
+        let foot_in_base = leg.geometry.foot_position(&state.q[id]);
+        (state.world_from_body * leg.body_from_leg_base * nalgebra::Point3::from(foot_in_base)).coords
+    })
+}
+
+/// The spec of [`HexapodModel::default_robot`] (SI units).
+pub fn default_spec() -> HexapodSpec {
+    use crate::model::{seed_lengths::*, seed_spec, JointLimits};
+    let deg = f64::to_radians;
+    let mut leg_spec = seed_spec(R0, L1, L2, L3);
+    leg_spec.name = "hexabot-leg".into();
+    for (frame, (lo, hi)) in leg_spec.frames.iter_mut().zip([(-60.0, 60.0), (-60.0, 90.0), (-160.0, -20.0)]) {
+        frame.limits = Some(JointLimits {
+            lower: deg(lo),
+            upper: deg(hi),
+        });
+    }
+    let leg_model = LegModel::new(leg_spec).expect("the default robot leg is valid");
+    // Hips at the corners of the hexagonal body, mount yaw pointing each leg outwards.
+    let mounts: [(LegId, [f64; 2], f64); 6] = [
+        (LegId::LeftFront, [0.100, 0.050], 45.0),
+        (LegId::LeftMiddle, [0.000, 0.060], 90.0),
+        (LegId::LeftRear, [-0.100, 0.050], 135.0),
+        (LegId::RightFront, [0.100, -0.050], -45.0),
+        (LegId::RightMiddle, [0.000, -0.060], -90.0),
+        (LegId::RightRear, [-0.100, -0.050], -135.0),
+    ];
+    const REACH: f64 = 0.150; // neutral foot distance from the hip axis, m
+    let legs = mounts
+        .iter()
+        .map(|&(id, [x, y], yaw)| {
+            let yaw = deg(yaw);
+            MountedLegSpec {
+                id,
+                name: "hexabot-leg".into(),
+                model: leg_model.clone(),
+                body_from_leg_base: mount_pose([x, y, 0.0], [0.0, 0.0, yaw]),
+                neutral_foot_xy_in_body: Vector2::new(x + REACH * yaw.cos(), y + REACH * yaw.sin()),
+            }
+        })
+        .collect();
+    HexapodSpec {
+        name: "hexabot-default".into(),
+        body: BodySpec {
+            // Counter-clockwise seen from above: RF, LF, LM, LR, RR, RM corners.
+            outline_in_body: [[0.100, -0.050], [0.100, 0.050], [0.0, 0.060], [-0.100, 0.050], [-0.100, -0.050], [0.0, -0.060]]
+                .iter()
+                .map(|p| Vector2::new(p[0], p[1]))
+                .collect(),
+            mass: 1.5,
+            com_in_body: Vector3::zeros(),
+        },
+        legs,
+        body_height: 0.100,
+        limits: HexapodLimits::default(),
+    }
+}

@@ -1,0 +1,640 @@
+//! Walking: the gait, the swing paths and the stance legs, tick by tick, with the
+//! stability margin and the feasibility checks of every sample.
+//!
+//! One control tick at time t_k (the [`Walker`] holds the state):
+//!
+//! 1. **Body.** The scenario gives the body's planar pose at t_k and t_{k+1}; the body is
+//!    level at the robot's standing height.
+//! 2. **Gait phase.** Each leg's phase from the gait data ([`Gait::leg_phase`]). A leg
+//!    that lifts off records where its foot is and plans its landing: the neutral foot
+//!    position under the body's pose half a stance after touch-down, so that the foot
+//!    passes under its neutral point in the middle of its next stance (Raibert's rule for
+//!    a planned body motion). A leg that touches down keeps that point as its foothold.
+//! 3. **Targets.** A stance foot stays at its foothold in the world; a swing foot follows
+//!    the swing path ([`SwingPath`]) from lift-off to landing point. Targets are taken
+//!    into each leg's base frame through `leg_base_from_body · body_from_world`.
+//! 4. **Legs: resolved rate (the seed's section 5).** Every leg is driven by its inverse
+//!    Jacobian, not by inverse kinematics: `q_{k+1} = q_k + J(q_k)⁻¹ · Δx` with
+//!    `Δx = x_target(t_{k+1}) − FK(q_k)` in the leg's base frame. For a stance leg the
+//!    target moves with the body's motion seen from the leg (`ẋ = −v_body − ω × r`), so
+//!    this is the seed's `q̇ = J⁻¹ ẋ` over one tick, with the tracking error of the
+//!    previous tick fed back (gain 1/Δt). The error left after a tick is second order
+//!    in the step (≈ |Δq|²·L, well under a micrometre at 1 kHz) and is corrected by the
+//!    next tick: stance feet do not slip (`tests/walk.rs`).
+//! 5. **Stability.** The stance feet (from FK of the joint angles) span the support
+//!    polygon; the centre of mass is projected on the ground; the margin is its signed
+//!    distance to the polygon's boundary ([`SupportPolygon::margin`]).
+//! 6. **Feasibility.** Every tick checks the tracking error (reach), the joint limits, the
+//!    joint rates over the tick against the robot's limits, and the distance to the
+//!    singular loci; each violation is reported with its time and leg.
+//!
+//! The tick allocates nothing; [`Walker::tick`] returns a [`TickData`] by value.
+
+use crate::body_trajectory::{PlanarPose, Scenario};
+use crate::gait::{Gait, LegPhase};
+use crate::robot::{HexapodModel, HexapodState, LegId, PerLeg};
+use crate::singularity::Locus;
+use crate::support_polygon::SupportPolygon;
+use crate::swing::SwingPath;
+use nalgebra::{Point3, Vector2, Vector3};
+use std::f64::consts::PI;
+use thiserror::Error;
+
+/// Tracking error above which a foot is reported out of reach, m (0.5 mm: far above the
+/// resolved-rate step's second-order error, ~1e-7 m at 1 kHz, and below anything a
+/// hobby robot's servos resolve).
+pub const REACH_TOL: f64 = 5e-4;
+/// |det J| below which a leg is treated as singular and holds its joints, m³.
+pub const DET_MIN: f64 = 1e-12;
+
+/// Parameters of a walk.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WalkParams {
+    /// The gait.
+    pub gait: Gait,
+    /// The swing path's shape.
+    pub swing: SwingPath,
+    /// Height of the swing above the ground, m.
+    pub step_height: f64,
+    /// Gait cycle time T, s.
+    pub cycle_time: f64,
+    /// Control tick Δt, s.
+    pub tick: f64,
+}
+
+/// Why walk parameters are not usable.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum WalkParamError {
+    /// A parameter is not positive and finite.
+    #[error("{name} = {value} {unit} must be positive and finite")]
+    NotPositive {
+        /// Parameter name.
+        name: &'static str,
+        /// The value given.
+        value: f64,
+        /// Its unit.
+        unit: &'static str,
+    },
+    /// The tick does not resolve the swing.
+    #[error("tick {tick} s is too coarse for a swing of {swing} s: at least 10 ticks per swing are needed")]
+    TickTooCoarse {
+        /// Tick, s.
+        tick: f64,
+        /// Swing duration (1 − β)·T, s.
+        swing: f64,
+    },
+}
+
+/// Default body speed of a walk, m/s.
+pub const DEFAULT_SPEED: f64 = 0.05;
+/// Default step length (body travel during one stance), m.
+pub const DEFAULT_STEP_LENGTH: f64 = 0.05;
+/// Default swing height, m.
+pub const DEFAULT_STEP_HEIGHT: f64 = 0.03;
+/// Default control tick, s (1 kHz).
+pub const DEFAULT_TICK: f64 = 1e-3;
+/// Range of the cycle time chosen by [`WalkParams::for_speed`], s.
+pub const CYCLE_TIME_RANGE: (f64, f64) = (0.5, 4.0);
+
+impl WalkParams {
+    /// Defaults for a gait at a body speed (m/s): the cycle time that makes a step of
+    /// [`DEFAULT_STEP_LENGTH`], `T = step / (β·v)`, kept within [`CYCLE_TIME_RANGE`]
+    /// (the longest for a robot standing still); half-ellipse swings [`DEFAULT_STEP_HEIGHT`]
+    /// high; ticks of [`DEFAULT_TICK`].
+    ///
+    /// ```
+    /// use hexabot::gait::{Gait, GaitKind};
+    /// let p = hexabot::walk::WalkParams::for_speed(Gait::of(GaitKind::Tripod), 0.05);
+    /// assert!((p.cycle_time - 2.0).abs() < 1e-12); // 0.05 m / (0.5 · 0.05 m/s)
+    /// ```
+    pub fn for_speed(gait: Gait, speed: f64) -> WalkParams {
+        let (lo, hi) = CYCLE_TIME_RANGE;
+        let t = if speed > 0.0 {
+            DEFAULT_STEP_LENGTH / (gait.duty_factor * speed)
+        } else {
+            hi
+        };
+        WalkParams {
+            gait,
+            swing: SwingPath::Ellipse,
+            step_height: DEFAULT_STEP_HEIGHT,
+            cycle_time: t.clamp(lo, hi),
+            tick: DEFAULT_TICK,
+        }
+    }
+
+    /// Check the numbers: positive step height, cycle time and tick, ≥ 10 ticks per swing.
+    pub fn validate(&self) -> Result<(), WalkParamError> {
+        for (name, value, unit) in [
+            ("step height", self.step_height, "m"),
+            ("cycle time", self.cycle_time, "s"),
+            ("tick", self.tick, "s"),
+        ] {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(WalkParamError::NotPositive { name, value, unit });
+            }
+        }
+        let swing = self.gait.swing_fraction() * self.cycle_time;
+        if self.tick * 10.0 > swing {
+            return Err(WalkParamError::TickTooCoarse { tick: self.tick, swing });
+        }
+        Ok(())
+    }
+
+    /// Step length at a body speed: the distance the body moves during one stance, β·T·v, m.
+    pub fn step_length(&self, speed: f64) -> f64 {
+        self.gait.duty_factor * self.cycle_time * speed
+    }
+}
+
+/// What a violation is.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ViolationKind {
+    /// The foot is farther than [`REACH_TOL`] from its target.
+    OutOfReach {
+        /// Distance from the foot to its target, m.
+        error: f64,
+    },
+    /// A joint is outside its limits.
+    JointLimit {
+        /// 0-based joint index.
+        joint: usize,
+        /// The value, rad.
+        value: f64,
+        /// Lower limit, rad.
+        lower: f64,
+        /// Upper limit, rad.
+        upper: f64,
+    },
+    /// A joint moves faster than the robot's rate limit.
+    JointRate {
+        /// 0-based joint index.
+        joint: usize,
+        /// |q̇| over the tick, rad/s.
+        rate: f64,
+        /// The limit, rad/s.
+        limit: f64,
+    },
+    /// The leg is within the singularity margin of a locus.
+    NearSingular {
+        /// Which locus.
+        locus: Locus,
+        /// Distance to it (rad for the knee, m for the coxa axis).
+        distance: f64,
+        /// The margin (same unit).
+        margin: f64,
+    },
+}
+
+impl ViolationKind {
+    /// Stable name: `out_of_reach`, `joint_limit`, `joint_rate`, `near_singular`.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            ViolationKind::OutOfReach { .. } => "out_of_reach",
+            ViolationKind::JointLimit { .. } => "joint_limit",
+            ViolationKind::JointRate { .. } => "joint_rate",
+            ViolationKind::NearSingular { .. } => "near_singular",
+        }
+    }
+}
+
+/// One violation: when, which leg, what.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Violation {
+    /// Time of the sample, s.
+    pub t: f64,
+    /// Which leg.
+    pub leg: LegId,
+    /// What.
+    pub kind: ViolationKind,
+}
+
+/// At most this many violations are kept per tick (one per check and leg would be 6·8).
+pub const MAX_TICK_VIOLATIONS: usize = 8;
+
+/// Everything a tick computes for the sample at time `t` (SI units, world frame).
+///
+/// `contact` is the foot's actual state: the gait's stance, and during the start-up
+/// transient also the legs that wait on the ground for their first stance.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TickData {
+    /// Time, s.
+    pub t: f64,
+    /// Body pose in the ground plane.
+    pub body: PlanarPose,
+    /// Height of the body frame above the ground, m.
+    pub body_height: f64,
+    /// Joint angles, rad.
+    pub q: PerLeg<Vector3<f64>>,
+    /// Joint rates over [t, t + Δt], rad/s.
+    pub qd: PerLeg<Vector3<f64>>,
+    /// Feet in the world (FK of `q` through the body pose), m.
+    pub feet_in_world: PerLeg<Vector3<f64>>,
+    /// Foot targets in the world, m.
+    pub targets_in_world: PerLeg<Vector3<f64>>,
+    /// Foot on the ground (stance)?
+    pub contact: PerLeg<bool>,
+    /// Centre of mass projected on the ground, world x-y, m.
+    pub com_xy: Vector2<f64>,
+    /// The support polygon of the stance feet.
+    pub support: SupportPolygon,
+    /// Static stability margin, m (negative outside the support polygon).
+    pub margin: f64,
+    /// Violations found in this sample (the first [`MAX_TICK_VIOLATIONS`]).
+    pub violations: [Option<Violation>; MAX_TICK_VIOLATIONS],
+    /// Number of violations found (may exceed the stored ones).
+    pub violation_count: usize,
+}
+
+impl TickData {
+    /// The stored violations.
+    pub fn violations(&self) -> impl Iterator<Item = &Violation> {
+        self.violations.iter().flatten()
+    }
+}
+
+/// The walk's running state: robot state, footholds, swing plans.
+#[derive(Debug, Clone)]
+pub struct Walker<'a> {
+    model: &'a HexapodModel,
+    params: WalkParams,
+    scenario: &'a Scenario,
+    state: HexapodState,
+    k: u64,
+    was_stance: PerLeg<bool>,
+    foothold: PerLeg<Vector3<f64>>,
+    swing_start: PerLeg<Vector3<f64>>,
+    swing_end: PerLeg<Vector3<f64>>,
+    /// Swing progress at lift-off (0 but for the rounding to a tick, or a leg caught
+    /// mid-swing at t = 0): the path is run over the remaining progress.
+    swing_s0: PerLeg<f64>,
+    /// Legs caught mid-swing at t = 0: they stay planted until their next stance begins
+    /// (the start-up transient; afterwards every leg follows the gait).
+    held: PerLeg<bool>,
+    /// Joint limits (lower, upper) of the three joints of every leg, rad.
+    limits: PerLeg<[(f64, f64); 3]>,
+}
+
+/// Progress along the swing path when the swing began at progress `s0`: (s − s0)/(1 − s0).
+#[inline(always)]
+fn remaining_progress(s: f64, s0: f64) -> f64 {
+    if s0 >= 1.0 {
+        1.0
+    } else {
+        ((s - s0) / (1.0 - s0)).clamp(0.0, 1.0)
+    }
+}
+
+#[inline(always)]
+fn angle_from_zero_or_pi(a: f64) -> f64 {
+    let m = a.rem_euclid(PI);
+    m.min(PI - m)
+}
+
+impl<'a> Walker<'a> {
+    /// Start a walk from the robot's standing state at the scenario's origin.
+    pub fn new(model: &'a HexapodModel, params: WalkParams, scenario: &'a Scenario) -> Result<Self, WalkParamError> {
+        params.validate()?;
+        let mut state = model.standing_state();
+        state.world_from_body = scenario.pose_at(0.0).world_from_body(model.body_height());
+        let feet = crate::robot::feet_in_world(model, &state);
+        let foothold = feet.map(|_, f| Vector3::new(f.x, f.y, 0.0));
+        let limits = model.legs().map(|_, leg| {
+            std::array::from_fn(|j| {
+                leg.model
+                    .joint(j)
+                    .limits
+                    .map(|l| (l.lower, l.upper))
+                    .unwrap_or((f64::NEG_INFINITY, f64::INFINITY))
+            })
+        });
+        // Feet start planted. A leg whose phase at t = 0 is the very start of a swing
+        // lifts off at once; one caught later in its swing waits for its next stance.
+        let was_stance = PerLeg([true; 6]);
+        let held = PerLeg::from_fn(|leg| match params.gait.leg_phase(leg, 0.0) {
+            LegPhase::Swing(s) => s > 1e-6,
+            LegPhase::Stance(_) => false,
+        });
+        Ok(Walker {
+            model,
+            params,
+            scenario,
+            state,
+            k: 0,
+            was_stance,
+            foothold,
+            swing_start: foothold,
+            swing_end: foothold,
+            swing_s0: PerLeg([0.0; 6]),
+            held,
+            limits,
+        })
+    }
+
+    /// The current state (joint angles and body pose at the next tick's time).
+    pub fn state(&self) -> &HexapodState {
+        &self.state
+    }
+
+    /// Time of the next sample, s.
+    pub fn time(&self) -> f64 {
+        self.k as f64 * self.params.tick
+    }
+
+    /// Landing point of a swing that ends at `t_touchdown`: the neutral foot under the
+    /// body's pose half a stance later, on the ground.
+    #[inline]
+    fn landing(&self, leg: LegId, t_touchdown: f64) -> Vector3<f64> {
+        let p = &self.params;
+        let t_mid = t_touchdown + 0.5 * p.gait.duty_factor * p.cycle_time;
+        let pose = self.scenario.pose_at(t_mid);
+        let n = self.model.leg(leg).neutral_foot_in_body;
+        let (s, c) = pose.yaw.sin_cos();
+        Vector3::new(pose.x + c * n.x - s * n.y, pose.y + s * n.x + c * n.y, 0.0)
+    }
+
+    /// Target of `leg` at time `t` for phase `phase` (updates lift-off and touch-down plans).
+    #[inline]
+    fn target(&mut self, leg: LegId, t: f64, phase: LegPhase) -> Vector3<f64> {
+        let p = self.params;
+        match phase {
+            LegPhase::Stance(_) => {
+                if !self.was_stance[leg] {
+                    self.foothold[leg] = self.swing_end[leg]; // touch-down
+                    self.was_stance[leg] = true;
+                }
+                self.foothold[leg]
+            }
+            LegPhase::Swing(s) => {
+                let swing_time = p.gait.swing_fraction() * p.cycle_time;
+                if self.was_stance[leg] {
+                    // Lift-off: plan the swing from here to the landing point.
+                    self.swing_start[leg] = self.foothold[leg];
+                    self.swing_end[leg] = self.landing(leg, t + (1.0 - s) * swing_time);
+                    self.swing_s0[leg] = s;
+                    self.was_stance[leg] = false;
+                }
+                let s = remaining_progress(s, self.swing_s0[leg]);
+                p.swing
+                    .point(&self.swing_start[leg], &self.swing_end[leg], p.step_height, s)
+                    .0
+            }
+        }
+    }
+
+    /// One control tick: compute the sample at the current time and advance the joints
+    /// to the next tick by resolved rate (module documentation).
+    #[inline]
+    pub fn tick(&mut self) -> TickData {
+        let p = self.params;
+        let model = self.model;
+        let h = model.body_height();
+        let t = self.time();
+        let t_next = t + p.tick;
+        let body = self.scenario.pose_at(t);
+        let body_next = self.scenario.pose_at(t_next);
+        let world_from_body = body.world_from_body(h);
+        let body_from_world_next = body_next.world_from_body(h).inverse();
+        let cycle = t / p.cycle_time;
+        let cycle_next = t_next / p.cycle_time;
+
+        let mut data = TickData {
+            t,
+            body,
+            body_height: h,
+            q: self.state.q,
+            qd: PerLeg([Vector3::zeros(); 6]),
+            feet_in_world: PerLeg([Vector3::zeros(); 6]),
+            targets_in_world: PerLeg([Vector3::zeros(); 6]),
+            contact: PerLeg([false; 6]),
+            com_xy: Vector2::zeros(),
+            support: SupportPolygon::hull(&[]),
+            margin: 0.0,
+            violations: [None; MAX_TICK_VIOLATIONS],
+            violation_count: 0,
+        };
+        let push = |data: &mut TickData, leg: LegId, kind: ViolationKind| {
+            if data.violation_count < MAX_TICK_VIOLATIONS {
+                data.violations[data.violation_count] = Some(Violation { t, leg, kind });
+            }
+            data.violation_count += 1;
+        };
+        let mut stance_xy = [Vector2::zeros(); 6];
+        let mut n_stance = 0;
+        let limits = model.limits();
+        for leg in LegId::ALL {
+            let rl = model.leg(leg);
+            let g = &rl.geometry;
+            let q = self.state.q[leg];
+            // 2–3. Phase and target now (for the record) and at the next tick (to steer to).
+            let mut phase = p.gait.leg_phase(leg, cycle);
+            if self.held[leg] {
+                if phase.is_stance() {
+                    self.held[leg] = false;
+                } else {
+                    phase = LegPhase::Stance(0.0);
+                }
+            }
+            let target_now = self.target(leg, t, phase);
+            let mut phase_next = p.gait.leg_phase(leg, cycle_next);
+            if self.held[leg] && !phase_next.is_stance() {
+                phase_next = LegPhase::Stance(0.0);
+            }
+            let target_next = self.peek_target(leg, t_next, phase_next);
+            // FK and J of the current joints, one evaluation of the trigonometry.
+            let (foot_in_base, jac) = g.foot_and_jacobian(&q);
+            let base_from_world = rl.leg_base_from_body * world_from_body.inverse();
+            let foot_in_world = (world_from_body * rl.body_from_leg_base * Point3::from(foot_in_base)).coords;
+            data.feet_in_world[leg] = foot_in_world;
+            data.targets_in_world[leg] = target_now;
+            let stance = phase.is_stance();
+            data.contact[leg] = stance;
+            if stance {
+                stance_xy[n_stance] = Vector2::new(foot_in_world.x, foot_in_world.y);
+                n_stance += 1;
+            }
+            // 6. Feasibility of this sample.
+            let error = (base_from_world * Point3::from(target_now)).coords - foot_in_base;
+            let err = error.norm();
+            if err > REACH_TOL {
+                push(&mut data, leg, ViolationKind::OutOfReach { error: err });
+            }
+            for j in 0..3 {
+                let (lower, upper) = self.limits[leg][j];
+                if q[j] < lower || q[j] > upper {
+                    push(
+                        &mut data,
+                        leg,
+                        ViolationKind::JointLimit {
+                            joint: j,
+                            value: q[j],
+                            lower,
+                            upper,
+                        },
+                    );
+                }
+            }
+            let knee = angle_from_zero_or_pi(q.z + g.offsets[2]);
+            if knee <= limits.singularity.knee_angle {
+                push(
+                    &mut data,
+                    leg,
+                    ViolationKind::NearSingular {
+                        locus: Locus::KneeStraightOrFolded,
+                        distance: knee,
+                        margin: limits.singularity.knee_angle,
+                    },
+                );
+            }
+            let rho = foot_in_base.x.hypot(foot_in_base.y); // |rho|: foot = (c1 rho, s1 rho, ·)
+            if rho <= limits.singularity.coxa_distance {
+                push(
+                    &mut data,
+                    leg,
+                    ViolationKind::NearSingular {
+                        locus: Locus::FootOnCoxaAxis,
+                        distance: rho,
+                        margin: limits.singularity.coxa_distance,
+                    },
+                );
+            }
+            // 4. Resolved rate to the next tick's target: q += J⁻¹ Δx.
+            let target_next_in_base =
+                (rl.leg_base_from_body * body_from_world_next * Point3::from(target_next)).coords;
+            let dx = target_next_in_base - foot_in_base;
+            let det = g.det_jacobian(&q);
+            let dq = if det.abs() > DET_MIN {
+                jac.try_inverse().map(|inv| inv * dx).unwrap_or_else(Vector3::zeros)
+            } else {
+                Vector3::zeros() // singular: hold (reported above as near-singular)
+            };
+            let qd = dq / p.tick;
+            for j in 0..3 {
+                if qd[j].abs() > limits.joint_rate[j] {
+                    push(
+                        &mut data,
+                        leg,
+                        ViolationKind::JointRate {
+                            joint: j,
+                            rate: qd[j].abs(),
+                            limit: limits.joint_rate[j],
+                        },
+                    );
+                }
+            }
+            data.qd[leg] = qd;
+            self.state.q[leg] = q + dq;
+        }
+        // 5. Support polygon and margin.
+        let com = world_from_body * Point3::from(model.body().com_in_body);
+        data.com_xy = Vector2::new(com.x, com.y);
+        data.support = SupportPolygon::hull(&stance_xy[..n_stance]);
+        data.margin = data.support.margin(&data.com_xy).unwrap_or(f64::MIN);
+        self.state.world_from_body = body_next.world_from_body(h);
+        self.k += 1;
+        data
+    }
+
+    /// The target of `leg` at `t` without changing the plans (for the next tick's step).
+    #[inline]
+    fn peek_target(&self, leg: LegId, t: f64, phase: LegPhase) -> Vector3<f64> {
+        let p = &self.params;
+        match phase {
+            LegPhase::Stance(_) => {
+                if self.was_stance[leg] {
+                    self.foothold[leg]
+                } else {
+                    self.swing_end[leg]
+                }
+            }
+            LegPhase::Swing(s) => {
+                let (start, end, s0) = if self.was_stance[leg] {
+                    let swing_time = p.gait.swing_fraction() * p.cycle_time;
+                    (self.foothold[leg], self.landing(leg, t + (1.0 - s) * swing_time), s)
+                } else {
+                    (self.swing_start[leg], self.swing_end[leg], self.swing_s0[leg])
+                };
+                p.swing.point(&start, &end, p.step_height, remaining_progress(s, s0)).0
+            }
+        }
+    }
+}
+
+/// What a whole walk comes to.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WalkReport {
+    /// Number of ticks run.
+    pub ticks: u64,
+    /// Smallest stability margin (m) and its time (s).
+    pub min_margin: (f64, f64),
+    /// Number of samples with at least one violation.
+    pub infeasible_samples: u64,
+    /// Total number of violations.
+    pub violation_count: u64,
+    /// The first violations (up to the `keep` asked for).
+    pub violations: Vec<Violation>,
+    /// Body pose at the end.
+    pub final_body: PlanarPose,
+    /// Length of the body's path in the ground plane, m.
+    pub path_length: f64,
+}
+
+/// Run a walk for the scenario's duration (inclusive of t = 0 and the end), calling
+/// `sink` with every tick's data; keep the first `keep` violations.
+///
+/// ```
+/// use hexabot::body_trajectory::{BodyCommand, Scenario};
+/// use hexabot::gait::{Gait, GaitKind};
+/// use hexabot::swing::SwingPath;
+/// use hexabot::walk::{run, WalkParams};
+/// let robot = hexabot::HexapodModel::default_robot();
+/// let scenario = Scenario::constant(BodyCommand { forward: 0.05, ..Default::default() }, 2.0).unwrap();
+/// let params = WalkParams { gait: Gait::of(GaitKind::Tripod), swing: SwingPath::Ellipse,
+///                           step_height: 0.03, cycle_time: 1.0, tick: 1e-3 };
+/// let report = run(&robot, params, &scenario, 10, |_| {}).unwrap();
+/// assert_eq!(report.violation_count, 0);
+/// assert!((report.final_body.x - 0.1).abs() < 1e-12);
+/// assert!(report.min_margin.0 > 0.0);
+/// ```
+pub fn run(
+    model: &HexapodModel,
+    params: WalkParams,
+    scenario: &Scenario,
+    keep: usize,
+    mut sink: impl FnMut(&TickData),
+) -> Result<WalkReport, WalkParamError> {
+    let mut walker = Walker::new(model, params, scenario)?;
+    let n = (scenario.duration() / params.tick).round() as u64 + 1;
+    let mut report = WalkReport {
+        ticks: n,
+        min_margin: (f64::INFINITY, 0.0),
+        infeasible_samples: 0,
+        violation_count: 0,
+        violations: Vec::new(),
+        final_body: PlanarPose::default(),
+        path_length: 0.0,
+    };
+    let mut last: Option<PlanarPose> = None;
+    for _ in 0..n {
+        let d = walker.tick();
+        if d.margin < report.min_margin.0 {
+            report.min_margin = (d.margin, d.t);
+        }
+        if d.violation_count > 0 {
+            report.infeasible_samples += 1;
+            report.violation_count += d.violation_count as u64;
+            for v in d.violations() {
+                if report.violations.len() < keep {
+                    report.violations.push(*v);
+                }
+            }
+        }
+        if let Some(l) = last {
+            report.path_length += (d.body.x - l.x).hypot(d.body.y - l.y);
+        }
+        last = Some(d.body);
+        report.final_body = d.body;
+        sink(&d);
+    }
+    Ok(report)
+}

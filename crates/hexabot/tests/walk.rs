@@ -1,0 +1,282 @@
+//! The walking robot against independent sources: stance feet fixed in the world (FK of
+//! the joint angles, not the targets), the body's path against the hand-integrated
+//! command, duty factor and phase measured from the contact flags against the gait data,
+//! the resolved-rate joint rates of a stance leg against the seed's q̇ = J⁻¹ẋ with ẋ the
+//! body's motion seen from the leg (derived by hand), and infeasible commands caught.
+
+use hexabot::body_trajectory::{BodyCommand, Scenario, Segment};
+use hexabot::gait::{Gait, GaitKind};
+use hexabot::swing::SwingPath;
+use hexabot::walk::{run, TickData, ViolationKind, WalkParams, DEFAULT_SPEED};
+use hexabot::{HexapodModel, LegId};
+use nalgebra::{Point3, Vector3};
+
+/// Slip of a stance foot in the world, m. The resolved-rate step leaves an error second
+/// order in the per-tick motion, ≈ |Δx|²/L, fed back the next tick. It is largest on the
+/// tick of touch-down, where the swing foot still moves fast: 0.6 m/s (wave gait, Bézier
+/// path) × 1 ms = 0.6 mm per tick, (0.6 mm)²/150 mm ≈ 2.4 µm; during the stance itself
+/// (0.1 mm per tick) it is ≈ 0.1 µm. 5 µm is twice the worst case and far below a
+/// servo's resolution.
+const NO_SLIP_TOL: f64 = 5e-6;
+/// Body pose against the closed-form integral, m or rad: both are a few products of
+/// O(1) numbers.
+const POSE_TOL: f64 = 1e-9;
+/// Joint rate by one resolved-rate tick vs the instantaneous J⁻¹ẋ, relative: the target
+/// is sampled at the tick's end, so they differ by O(Δt·ẍ/ẋ) ≈ 1e-3·(ω ≈ 2 rad/s).
+const RATE_RTOL: f64 = 1e-2;
+
+fn walk(kind: GaitKind, swing: SwingPath, scenario: &Scenario) -> (Vec<TickData>, hexabot::walk::WalkReport, WalkParams) {
+    let robot = HexapodModel::default_robot();
+    let mut params = WalkParams::for_speed(Gait::of(kind), scenario.max_speed());
+    params.swing = swing;
+    let mut samples = Vec::new();
+    let report = run(&robot, params, scenario, 100, |d| samples.push(*d)).unwrap();
+    (samples, report, params)
+}
+
+fn forward(v: f64, duration: f64) -> Scenario {
+    Scenario::constant(
+        BodyCommand {
+            forward: v,
+            ..Default::default()
+        },
+        duration,
+    )
+    .unwrap()
+}
+
+/// Every continuous stance interval of every leg: the foot (FK of q through the body pose)
+/// stays where it touched down.
+fn max_slip(samples: &[TickData]) -> f64 {
+    let mut worst: f64 = 0.0;
+    for leg in LegId::ALL {
+        let mut anchor: Option<Vector3<f64>> = None;
+        for d in samples {
+            if d.contact[leg] {
+                let f = d.feet_in_world[leg];
+                match anchor {
+                    None => anchor = Some(f),
+                    Some(a) => worst = worst.max((f - a).norm()),
+                }
+            } else {
+                anchor = None;
+            }
+        }
+    }
+    worst
+}
+
+#[test]
+fn stance_feet_do_not_slip_for_every_gait_and_swing_path() {
+    let scenario = Scenario::new(vec![
+        Segment {
+            duration: 3.0,
+            command: BodyCommand {
+                forward: 0.05,
+                lateral: 0.0,
+                yaw_rate: 0.0,
+            },
+        },
+        Segment {
+            duration: 3.0,
+            command: BodyCommand {
+                forward: 0.03,
+                lateral: 0.02,
+                yaw_rate: 0.15,
+            },
+        },
+    ])
+    .unwrap();
+    for kind in GaitKind::ALL {
+        for swing in SwingPath::ALL {
+            let (samples, report, _) = walk(kind, swing, &scenario);
+            assert_eq!(report.violation_count, 0, "{kind:?} {swing:?}: {:?}", report.violations.first());
+            let slip = max_slip(&samples);
+            assert!(slip < NO_SLIP_TOL, "{kind:?} {swing:?}: slip {slip} m");
+        }
+    }
+}
+
+#[test]
+fn stance_feet_stay_on_the_ground_and_swing_feet_rise_to_the_step_height() {
+    let (samples, _, params) = walk(GaitKind::Tripod, SwingPath::Ellipse, &forward(0.05, 4.0));
+    let mut apex: f64 = 0.0;
+    for d in &samples {
+        for leg in LegId::ALL {
+            let z = d.feet_in_world[leg].z;
+            if d.contact[leg] {
+                assert!(z.abs() < NO_SLIP_TOL, "stance foot {leg} at z = {z} m, t = {}", d.t);
+            } else {
+                apex = apex.max(z);
+            }
+        }
+    }
+    assert!((apex - params.step_height).abs() < 1e-4, "apex {apex} m");
+}
+
+#[test]
+fn body_travels_the_commanded_distance_and_heading() {
+    // Straight: distance v·T along world x.
+    let (_, report, _) = walk(GaitKind::Tripod, SwingPath::Ellipse, &forward(0.04, 5.0));
+    assert!((report.final_body.x - 0.2).abs() < POSE_TOL);
+    assert!(report.final_body.y.abs() < POSE_TOL && report.final_body.yaw.abs() < POSE_TOL);
+    assert!((report.path_length - 0.2).abs() < 1e-9);
+    // An arc: forward v with yaw rate ω for T is a circle of radius v/ω from the origin,
+    // heading ωT, at (R sin ωT, R (1 − cos ωT)) (by hand).
+    let (v, w, t) = (0.04, 0.2, 5.0);
+    let arc = Scenario::constant(
+        BodyCommand {
+            forward: v,
+            lateral: 0.0,
+            yaw_rate: w,
+        },
+        t,
+    )
+    .unwrap();
+    let (samples, report, _) = walk(GaitKind::Ripple, SwingPath::Cycloid, &arc);
+    let r = v / w;
+    assert!((report.final_body.yaw - w * t).abs() < POSE_TOL);
+    assert!((report.final_body.x - r * (w * t).sin()).abs() < POSE_TOL);
+    assert!((report.final_body.y - r * (1.0 - (w * t).cos())).abs() < POSE_TOL);
+    assert!((report.path_length - v * t).abs() < 1e-6); // chord sum of an arc, 1 ms chords
+    assert_eq!(samples.len(), 5001);
+    // The feet carried the body: the mean of the stance feet moved with the body, so the
+    // body's displacement over the walk is the feet's average displacement ± a step.
+    let first = &samples[0];
+    let last = samples.last().unwrap();
+    let mean = |d: &TickData| LegId::ALL.iter().map(|&l| d.feet_in_world[l]).sum::<Vector3<f64>>() / 6.0;
+    let moved = mean(last) - mean(first);
+    let body_moved = Vector3::new(last.body.x - first.body.x, last.body.y - first.body.y, 0.0);
+    assert!((moved - body_moved).norm() < 0.05, "feet moved {moved:?}, body {body_moved:?}");
+}
+
+#[test]
+fn measured_duty_factor_and_phase_match_the_gait() {
+    for kind in GaitKind::ALL {
+        let scenario = forward(DEFAULT_SPEED, 8.0);
+        let (samples, _, params) = walk(kind, SwingPath::Ellipse, &scenario);
+        let gait = Gait::of(kind);
+        let dt = params.tick;
+        let period = params.cycle_time;
+        // Skip the first cycle: legs caught mid-swing at t = 0 wait on the ground for
+        // their first stance (the start-up transient).
+        let first = (period / dt).round() as usize;
+        let whole = ((samples.len() - 1) as f64 * dt / period).floor() - 1.0;
+        let n_whole = (whole * period / dt).round() as usize;
+        for leg in LegId::ALL {
+            let stance = samples[first..first + n_whole].iter().filter(|d| d.contact[leg]).count();
+            let duty = stance as f64 / n_whole as f64;
+            // One tick of rounding at each of the `whole` stance starts and ends.
+            assert!(
+                (duty - gait.duty_factor).abs() <= 2.0 * whole * dt / (whole * period) + 1e-12,
+                "{kind:?} {leg}: duty {duty} vs {}",
+                gait.duty_factor
+            );
+            // Touch-downs (swing → stance) happen at t/T ≡ −offset (mod 1).
+            let expected = (1.0 - gait.phase_offsets[leg]).rem_euclid(1.0);
+            let mut seen = 0;
+            for w in samples[first..].windows(2) {
+                if !w[0].contact[leg] && w[1].contact[leg] {
+                    let phase = (w[1].t / period).rem_euclid(1.0);
+                    let diff = (phase - expected + 0.5).rem_euclid(1.0) - 0.5;
+                    assert!(diff.abs() <= dt / period + 1e-9, "{kind:?} {leg}: touch-down at phase {phase}, expected {expected}");
+                    seen += 1;
+                }
+            }
+            assert!(seen as f64 >= whole - 1.0, "{kind:?} {leg}: {seen} touch-downs in {whole} cycles");
+        }
+    }
+}
+
+#[test]
+fn stability_margin_stays_positive_for_every_gait_at_the_default_speed() {
+    for kind in GaitKind::ALL {
+        let (samples, report, _) = walk(kind, SwingPath::Ellipse, &forward(DEFAULT_SPEED, 10.0));
+        assert!(report.min_margin.0 > 0.0, "{kind:?}: min margin {:?}", report.min_margin);
+        assert!(samples.iter().all(|d| d.margin > 0.0 && d.margin.is_finite()));
+        // At least three feet down at every sample.
+        assert!(samples.iter().all(|d| d.contact.0.iter().filter(|c| **c).count() >= 3));
+    }
+}
+
+#[test]
+fn stance_joint_rates_are_the_seeds_inverse_jacobian_of_the_body_motion() {
+    // A stance foot fixed at p in the world, seen from the body: r = Rᵀ(p − o), so
+    // ṙ = −ω × r − v (body frame); from the leg base: ẋ = R_lb ṙ. Then q̇ = J⁻¹ẋ.
+    let robot = HexapodModel::default_robot();
+    let cmd = BodyCommand {
+        forward: 0.04,
+        lateral: -0.01,
+        yaw_rate: 0.2,
+    };
+    let scenario = Scenario::constant(cmd, 3.0).unwrap();
+    let (samples, _, _) = walk(GaitKind::Tetrapod, SwingPath::Bezier, &scenario);
+    let mut checked = 0;
+    for w in samples.windows(2) {
+        let d = &w[0];
+        for leg in LegId::ALL {
+            if !(d.contact[leg] && w[1].contact[leg]) {
+                continue;
+            }
+            let rl = robot.leg(leg);
+            let world_from_body = d.body.world_from_body(d.body_height);
+            let r = (world_from_body.inverse() * Point3::from(d.feet_in_world[leg])).coords;
+            let omega = Vector3::new(0.0, 0.0, cmd.yaw_rate);
+            let v = Vector3::new(cmd.forward, cmd.lateral, 0.0);
+            let r_dot = -omega.cross(&r) - v;
+            let x_dot = rl.leg_base_from_body.rotation * r_dot;
+            let jac = rl.geometry.position_jacobian(&d.q[leg]);
+            let qd = jac.try_inverse().unwrap() * x_dot;
+            let err = (qd - d.qd[leg]).norm();
+            assert!(err <= RATE_RTOL * qd.norm() + 1e-6, "{leg} t = {}: {qd:?} vs {:?}", d.t, d.qd[leg]);
+            checked += 1;
+        }
+    }
+    assert!(checked > 10_000);
+}
+
+#[test]
+fn an_infeasible_command_is_caught_with_time_and_leg() {
+    let robot = HexapodModel::default_robot();
+    // 0.6 m/s with the tripod's longest step: the stance feet leave the workspace.
+    let scenario = forward(0.6, 3.0);
+    let mut params = WalkParams::for_speed(Gait::of(GaitKind::Tripod), 0.6);
+    params.cycle_time = 1.0; // a 0.3 m step
+    let report = run(&robot, params, &scenario, 1000, |_| {}).unwrap();
+    assert!(report.violation_count > 0);
+    assert!(report.infeasible_samples > 0);
+    let first = report.violations[0];
+    assert!(first.t > 0.0 && first.t < 3.0);
+    assert!(report.violations.iter().any(|v| matches!(
+        v.kind,
+        ViolationKind::JointLimit { .. } | ViolationKind::OutOfReach { .. } | ViolationKind::NearSingular { .. }
+    )));
+    // A fast turn in place spins the joints faster than their rate limit.
+    let spin = Scenario::constant(
+        BodyCommand {
+            yaw_rate: 3.0,
+            ..Default::default()
+        },
+        1.0,
+    )
+    .unwrap();
+    let mut params = WalkParams::for_speed(Gait::of(GaitKind::Tripod), 0.0);
+    params.cycle_time = 0.5;
+    let report = run(&robot, params, &spin, 1000, |_| {}).unwrap();
+    assert!(report
+        .violations
+        .iter()
+        .any(|v| matches!(v.kind, ViolationKind::JointRate { .. } | ViolationKind::JointLimit { .. })));
+}
+
+#[test]
+fn walk_parameters_are_checked() {
+    let robot = HexapodModel::default_robot();
+    let scenario = forward(0.05, 1.0);
+    let mut params = WalkParams::for_speed(Gait::of(GaitKind::Wave), 0.05);
+    params.tick = 0.05; // 0.167 s swing in 3 ticks
+    assert!(run(&robot, params, &scenario, 1, |_| {}).is_err());
+    params.tick = 1e-3;
+    params.step_height = f64::NAN;
+    assert!(run(&robot, params, &scenario, 1, |_| {}).is_err());
+}
