@@ -1,0 +1,225 @@
+//! The robot model, the body pose and the support polygon against independent sources:
+//! hand-computed polygons (a square, a right triangle and its incircle, points outside),
+//! a naive O(n³) hull, FK of the body-pose IK (round trip), and the model's validation.
+
+use hexabot::body_pose::{solve_body_pose, BodyPose, LegPoseError};
+use hexabot::ik::IkError;
+use hexabot::robot::{default_spec, feet_in_world, RobotError};
+use hexabot::support_polygon::SupportPolygon;
+use hexabot::{HexapodModel, LegId};
+use nalgebra::{Point3, Vector2, Vector3};
+use proptest::prelude::*;
+
+/// Margins of hand-computed cases: a few products of O(1) numbers.
+const HAND_TOL: f64 = 1e-12;
+/// Body-pose IK then FK: closed forms of ~0.3 m lengths, a few ulp each.
+const ROUND_TRIP_TOL_M: f64 = 1e-9;
+
+fn v(x: f64, y: f64) -> Vector2<f64> {
+    Vector2::new(x, y)
+}
+
+#[test]
+fn margin_of_a_square() {
+    let hull = SupportPolygon::hull(&[v(0.0, 0.0), v(2.0, 0.0), v(2.0, 2.0), v(0.0, 2.0)]);
+    assert_eq!(hull.vertices().len(), 4);
+    assert!((hull.area() - 4.0).abs() < HAND_TOL);
+    let m = |x, y| hull.margin(&v(x, y)).unwrap();
+    assert!((m(1.0, 1.0) - 1.0).abs() < HAND_TOL); // centre: half the side
+    assert!((m(1.5, 1.0) - 0.5).abs() < HAND_TOL); // nearer the right edge
+    assert!(m(2.0, 1.0).abs() < HAND_TOL); // on the edge
+    assert!((m(3.0, 1.0) + 1.0).abs() < HAND_TOL); // outside, beside an edge
+    assert!((m(3.0, 3.0) + 2f64.sqrt()).abs() < HAND_TOL); // outside, beyond a corner
+}
+
+#[test]
+fn margin_of_a_right_triangle_is_its_inradius_at_the_incentre() {
+    // Legs 3 and 4, hypotenuse 5: inradius (3 + 4 − 5) / 2 = 1, incentre (1, 1).
+    let hull = SupportPolygon::hull(&[v(0.0, 0.0), v(4.0, 0.0), v(0.0, 3.0)]);
+    assert!((hull.area() - 6.0).abs() < HAND_TOL);
+    assert!((hull.margin(&v(1.0, 1.0)).unwrap() - 1.0).abs() < HAND_TOL);
+    // Outside beyond the hypotenuse 3x + 4y = 12: the point (4, 3) is (12 + 12 − 12)/5 away.
+    assert!((hull.margin(&v(4.0, 3.0)).unwrap() + 12.0 / 5.0).abs() < HAND_TOL);
+}
+
+#[test]
+fn degenerate_polygons_have_no_interior() {
+    let seg = SupportPolygon::hull(&[v(0.0, 0.0), v(2.0, 0.0), v(1.0, 0.0)]);
+    assert_eq!(seg.vertices().len(), 2);
+    assert!((seg.margin(&v(1.0, 0.5)).unwrap() + 0.5).abs() < HAND_TOL);
+    assert!(seg.margin(&v(1.0, 0.0)).unwrap().abs() < HAND_TOL);
+    let point = SupportPolygon::hull(&[v(1.0, 1.0), v(1.0, 1.0)]);
+    assert_eq!(point.vertices().len(), 1);
+    assert!((point.margin(&v(4.0, 5.0)).unwrap() + 5.0).abs() < HAND_TOL);
+    assert_eq!(SupportPolygon::hull(&[]).margin(&v(0.0, 0.0)), None);
+}
+
+/// Naive hull: the ordered pair (i, j) is a counter-clockwise edge when every other
+/// point lies strictly left of i→j, or on the segment between them.
+fn naive_hull_edges(p: &[Vector2<f64>]) -> Vec<(Vector2<f64>, Vector2<f64>)> {
+    let mut edges = Vec::new();
+    for i in 0..p.len() {
+        for j in 0..p.len() {
+            if p[i] == p[j] {
+                continue;
+            }
+            let ok = p.iter().all(|k| {
+                let c = (p[j] - p[i]).perp(&(k - p[i]));
+                let on_segment = c.abs() < 1e-15 && (k - p[i]).dot(&(k - p[j])) <= 0.0;
+                c > 1e-15 || on_segment
+            });
+            if ok && !edges.contains(&(p[i], p[j])) {
+                edges.push((p[i], p[j]));
+            }
+        }
+    }
+    edges
+}
+
+fn seg_dist(p: &Vector2<f64>, a: &Vector2<f64>, b: &Vector2<f64>) -> f64 {
+    let ab = b - a;
+    let t = ((p - a).dot(&ab) / ab.norm_squared()).clamp(0.0, 1.0);
+    (p - (a + ab * t)).norm()
+}
+
+proptest! {
+    #[test]
+    fn hull_matches_a_naive_hull_and_margins_match_brute_force(
+        pts in proptest::collection::vec((-1.0..1.0f64, -1.0..1.0f64), 3..=6),
+        c in (-1.5..1.5f64, -1.5..1.5f64),
+    ) {
+        let p: Vec<_> = pts.iter().map(|&(x, y)| v(x, y)).collect();
+        let hull = SupportPolygon::hull(&p);
+        let edges = naive_hull_edges(&p);
+        let verts = hull.vertices();
+        prop_assume!(verts.len() >= 3);
+        prop_assert_eq!(edges.len(), verts.len());
+        for i in 0..verts.len() {
+            let e = (verts[i], verts[(i + 1) % verts.len()]);
+            prop_assert!(edges.contains(&e), "edge {:?} not in the naive hull", e);
+        }
+        // Every input point is inside or on the hull.
+        for q in &p {
+            prop_assert!(hull.margin(q).unwrap() >= -1e-12);
+        }
+        // Margin by brute force: inside iff left of every naive edge; |margin| = distance to
+        // the nearest edge.
+        let c = v(c.0, c.1);
+        let inside = edges.iter().all(|(a, b)| (b - a).perp(&(c - a)) >= 0.0);
+        let d = edges.iter().map(|(a, b)| seg_dist(&c, a, b)).fold(f64::INFINITY, f64::min);
+        let expected = if inside { d } else { -d };
+        prop_assert!((hull.margin(&c).unwrap() - expected).abs() < 1e-12);
+    }
+
+    #[test]
+    fn body_pose_ik_round_trips_through_fk_for_all_six_legs(
+        tx in -0.03..0.03f64, ty in -0.03..0.03f64, tz in -0.03..0.03f64,
+        roll in -0.15..0.15f64, pitch in -0.15..0.15f64, yaw in -0.2..0.2f64,
+    ) {
+        let robot = HexapodModel::default_robot();
+        let pose = BodyPose { translation: Vector3::new(tx, ty, tz), roll, pitch, yaw };
+        let planted = feet_in_world(&robot, &robot.standing_state());
+        let state = solve_body_pose(&robot, &pose).unwrap();
+        // FK of every leg through the mount and the body pose: the foot has not moved.
+        for id in LegId::ALL {
+            let leg = robot.leg(id);
+            let foot = state.world_from_body * leg.body_from_leg_base
+                * Point3::from(leg.geometry.foot_position(&state.q[id]));
+            prop_assert!((foot.coords - planted[id]).norm() < ROUND_TRIP_TOL_M, "{}", id);
+            for j in 0..3 {
+                let l = leg.model.joint(j).limits.unwrap();
+                prop_assert!(l.contains(state.q[id][j]));
+            }
+        }
+        // The body is where it was asked to be.
+        let expected = pose.world_from_body(robot.body_height());
+        prop_assert!((state.world_from_body.to_homogeneous() - expected.to_homogeneous()).norm() < 1e-15);
+    }
+}
+
+#[test]
+fn a_body_pose_out_of_reach_is_reported_per_leg() {
+    let robot = HexapodModel::default_robot();
+    // Lifting the body 0.2 m: every foot is farther than L2 + L3 from its femur joint.
+    let up = BodyPose {
+        translation: Vector3::new(0.0, 0.0, 0.2),
+        ..Default::default()
+    };
+    let err = solve_body_pose(&robot, &up).unwrap_err();
+    assert_eq!(err.count(), 6);
+    for (_, e) in err.legs.iter() {
+        match e {
+            Some(LegPoseError::Ik(IkError::Unreachable { distance, max_reach, .. })) => {
+                assert!(distance > max_reach && (*max_reach - 0.23).abs() < 1e-12);
+            }
+            other => panic!("expected unreachable, got {other:?}"),
+        }
+    }
+    // Shifting the body 135 mm left brings the left middle foot within 15 mm of its hip
+    // axis (150 − 135): inside the 20 mm singularity margin, or past a joint limit.
+    let left = BodyPose {
+        translation: Vector3::new(0.0, 0.135, 0.0),
+        ..Default::default()
+    };
+    let err = solve_body_pose(&robot, &left).unwrap_err();
+    assert!(matches!(
+        err.legs[LegId::LeftMiddle],
+        Some(LegPoseError::NearSingular { .. } | LegPoseError::Ik(IkError::OutsideLimits { .. }))
+    ), "{err}");
+    assert!(err.to_string().contains("cannot take the body pose") && err.to_string().contains("lm: "));
+}
+
+#[test]
+fn default_robot_stands_on_the_ground_away_from_singularities() {
+    let robot = HexapodModel::default_robot();
+    let standing = robot.standing_state();
+    let feet = feet_in_world(&robot, &standing);
+    for (id, f) in feet.iter() {
+        assert!(f.z.abs() < ROUND_TRIP_TOL_M, "{id}: z = {}", f.z);
+        let leg = robot.leg(id);
+        let q = standing.q[id];
+        // Knee bent well away from 0 and π, foot well away from the hip axis (by hand:
+        // rho = 150 mm, |sin q3| ≈ 0.99 for the 100 mm standing height).
+        assert!(q.z.sin().abs() > 0.9);
+        assert!((leg.geometry.rho(&q) - 0.150).abs() < ROUND_TRIP_TOL_M);
+        // Left legs on the left.
+        let left = matches!(id, LegId::LeftFront | LegId::LeftMiddle | LegId::LeftRear);
+        assert_eq!(f.y > 0.0, left);
+    }
+    // The standing support polygon contains the centre of mass by a wide margin.
+    let xy: Vec<_> = feet.0.iter().map(|f| v(f.x, f.y)).collect();
+    assert!(SupportPolygon::hull(&xy).margin(&v(0.0, 0.0)).unwrap() > 0.1);
+}
+
+#[test]
+fn robot_validation_names_what_is_wrong() {
+    let mut spec = default_spec();
+    spec.legs.pop();
+    assert_eq!(HexapodModel::new(spec).unwrap_err(), RobotError::MissingLeg(LegId::RightRear));
+    let mut spec = default_spec();
+    spec.legs[5].id = LegId::LeftFront;
+    assert_eq!(HexapodModel::new(spec).unwrap_err(), RobotError::DuplicateLeg(LegId::LeftFront));
+    let mut spec = default_spec();
+    spec.body.mass = 0.0;
+    assert_eq!(HexapodModel::new(spec).unwrap_err(), RobotError::NonPositiveMass(0.0));
+    let mut spec = default_spec();
+    spec.body_height = 0.3; // the feet 0.3 m below the hips: out of reach
+    assert!(matches!(
+        HexapodModel::new(spec).unwrap_err(),
+        RobotError::BadStandingPose { leg: LegId::LeftFront, .. }
+    ));
+    let mut spec = default_spec();
+    let mut leg = hexabot::model::seed_spec(0.02, 0.05, 0.09, 0.14);
+    leg.frames.push(hexabot::DhFrame {
+        name: "tip".into(),
+        ..Default::default()
+    });
+    spec.legs[2].model = hexabot::LegModel::new(leg).unwrap();
+    assert!(matches!(
+        HexapodModel::new(spec).unwrap_err(),
+        RobotError::NotReportStructure { leg: LegId::LeftRear, .. }
+    ));
+    let mut spec = default_spec();
+    spec.body.com_in_body.x = f64::NAN;
+    assert!(matches!(HexapodModel::new(spec).unwrap_err(), RobotError::NonFinite { .. }));
+}
