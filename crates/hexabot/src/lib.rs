@@ -28,8 +28,17 @@ pub mod jacobian;
 pub mod model;
 pub mod singularity;
 pub mod trig;
+// The whole robot (issue 6).
+pub mod body_pose;
+pub mod body_trajectory;
+pub mod gait;
+pub mod robot;
+pub mod support_polygon;
+pub mod swing;
+pub mod walk;
 
 pub use dh::{dh_transform, JointKind};
 pub use error::ModelError;
 pub use geometry::LegGeometry;
 pub use model::{DhFrame, JointLimits, LegModel, LegSpec};
+pub use robot::{HexapodModel, HexapodSpec, HexapodState, LegId, PerLeg};
