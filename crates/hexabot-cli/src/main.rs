@@ -10,6 +10,7 @@ mod leg_file;
 mod output;
 #[allow(dead_code)] // shared by the commands that draw figures
 mod plot;
+mod robot_file;
 mod units;
 
 use clap::{Parser, Subcommand};
@@ -33,6 +34,11 @@ enum Command {
     Fk(cmd::fk::FkArgs),
     /// Jacobians, det J, singular values, manipulability and singularity for joint values.
     Jacobian(cmd::jacobian::JacobianArgs),
+    /// The whole robot: body, six legs, mount poses, standing pose; body poses.
+    #[command(subcommand)]
+    Robot(cmd::robot::RobotCmd),
+    /// Walk: gait, swing paths, stability margin; checked, then written to a directory.
+    Walk(cmd::walk::WalkArgs),
 }
 
 impl Command {
@@ -41,6 +47,8 @@ impl Command {
             Command::Leg(c) => c.json(),
             Command::Fk(a) => a.json,
             Command::Jacobian(a) => a.json,
+            Command::Robot(c) => c.json(),
+            Command::Walk(a) => a.json,
         }
     }
 }
@@ -50,6 +58,8 @@ fn run(command: &Command) -> anyhow::Result<()> {
         Command::Leg(c) => cmd::leg::run(c),
         Command::Fk(a) => cmd::fk::run(a),
         Command::Jacobian(a) => cmd::jacobian::run(a),
+        Command::Robot(c) => cmd::robot::run(c),
+        Command::Walk(a) => cmd::walk::run(a),
     }
 }
 

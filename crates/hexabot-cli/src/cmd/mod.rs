@@ -3,6 +3,8 @@
 pub mod fk;
 pub mod jacobian;
 pub mod leg;
+pub mod robot;
+pub mod walk;
 
 use clap::Args;
 use std::path::PathBuf;

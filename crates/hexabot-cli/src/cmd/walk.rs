@@ -1,0 +1,831 @@
+//! `hexabot walk`: plan a walk, check every sample, then write samples, summary and plots.
+//!
+//! The walk is planned in memory at the control rate (the library's resolved-rate
+//! walker, `hexabot::walk`); every tick is checked for reach, joint limits, joint rates
+//! and the singularity margins. Any violation is reported with its time and leg and the
+//! command exits 2 with nothing written (unless `--allow-infeasible`). Otherwise the
+//! output directory is staged and moved into place whole: `samples.csv` (at the output
+//! rate), `summary.json`, and the plots (PNG + SVG).
+//!
+//! Scenario files (TOML) hold the gait settings and a list of command segments:
+//!
+//! ```toml
+//! length_unit = "mm"        # of forward, lateral, step_height
+//! angle_unit = "deg"        # of yaw_rate (per second)
+//! gait = "tripod"           # optional: tripod | ripple | wave | tetrapod
+//! swing = "ellipse"         # optional: ellipse | bezier | cycloid
+//! step_height = 30.0        # optional
+//! cycle_time = 1.5          # optional, s
+//! [[segment]]
+//! duration = 4.0            # s
+//! forward = 50.0            # length_unit/s, optional (0)
+//! lateral = 0.0             # length_unit/s, optional (0)
+//! yaw_rate = 0.0            # angle_unit/s, optional (0)
+//! ```
+
+use crate::failure::Failure;
+use crate::output::{write_atomic, StagedDir};
+use crate::plot::{ensure_font, LineChart, Series, PALETTE};
+use crate::robot_file::{self, LoadedRobot};
+use crate::units::{AngleUnit, LengthUnit};
+use anyhow::{anyhow, Result};
+use clap::{Args, ValueEnum};
+use hexabot::body_trajectory::{BodyCommand, Scenario, Segment};
+use hexabot::gait::{Gait, GaitKind};
+use hexabot::swing::SwingPath;
+use hexabot::walk::{self, TickData, Violation, ViolationKind, WalkParams};
+use hexabot::LegId;
+use serde::Deserialize;
+use serde_json::json;
+use std::path::{Path, PathBuf};
+
+/// Gait names on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum GaitArg {
+    /// Two alternating tripods, duty factor 1/2.
+    Tripod,
+    /// One leg per side, sides half a cycle apart, duty factor 3/4.
+    Ripple,
+    /// One leg at a time, duty factor 5/6.
+    Wave,
+    /// Diagonal pairs in turn, duty factor 2/3.
+    Tetrapod,
+}
+
+impl GaitArg {
+    fn kind(self) -> GaitKind {
+        match self {
+            GaitArg::Tripod => GaitKind::Tripod,
+            GaitArg::Ripple => GaitKind::Ripple,
+            GaitArg::Wave => GaitKind::Wave,
+            GaitArg::Tetrapod => GaitKind::Tetrapod,
+        }
+    }
+}
+
+/// Swing paths on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SwingArg {
+    /// Half an ellipse (the seed report's elliptic step).
+    Ellipse,
+    /// Cubic Bézier.
+    Bezier,
+    /// Cycloid.
+    Cycloid,
+}
+
+impl SwingArg {
+    fn path(self) -> SwingPath {
+        match self {
+            SwingArg::Ellipse => SwingPath::Ellipse,
+            SwingArg::Bezier => SwingPath::Bezier,
+            SwingArg::Cycloid => SwingPath::Cycloid,
+        }
+    }
+}
+
+/// Options of `hexabot walk`.
+#[derive(Debug, Args)]
+pub struct WalkArgs {
+    /// Robot file (TOML); the embedded default robot (models/hexabot.toml) when omitted.
+    pub robot: Option<PathBuf>,
+    /// Gait [default: tripod, or the scenario's].
+    #[arg(long, value_enum)]
+    pub gait: Option<GaitArg>,
+    /// Swing path [default: ellipse, or the scenario's].
+    #[arg(long, value_enum)]
+    pub swing: Option<SwingArg>,
+    /// Forward speed, mm/s [default: 50].
+    #[arg(long, value_name = "MM_PER_S", allow_hyphen_values = true, conflicts_with = "scenario")]
+    pub speed: Option<f64>,
+    /// Lateral speed (to the left), mm/s [default: 0].
+    #[arg(long, value_name = "MM_PER_S", allow_hyphen_values = true, conflicts_with = "scenario")]
+    pub lateral: Option<f64>,
+    /// Yaw rate (counter-clockwise), deg/s [default: 0].
+    #[arg(long, value_name = "DEG_PER_S", allow_hyphen_values = true, conflicts_with = "scenario")]
+    pub yaw_rate: Option<f64>,
+    /// Duration, s [default: 10].
+    #[arg(long, value_name = "S", conflicts_with = "scenario")]
+    pub duration: Option<f64>,
+    /// Scenario file (TOML): command segments over time and gait settings.
+    #[arg(long, value_name = "FILE")]
+    pub scenario: Option<PathBuf>,
+    /// Swing height, mm [default: 30, or the scenario's].
+    #[arg(long, value_name = "MM")]
+    pub step_height: Option<f64>,
+    /// Gait cycle time, s [default: a 50 mm step at the fastest commanded speed, within 0.5–4 s].
+    #[arg(long, value_name = "S")]
+    pub cycle_time: Option<f64>,
+    /// Control rate, Hz.
+    #[arg(long, value_name = "HZ", default_value_t = 1000.0)]
+    pub rate: f64,
+    /// Rate of the rows in samples.csv, Hz (a divisor of the control rate).
+    #[arg(long, value_name = "HZ", default_value_t = 100.0)]
+    pub output_rate: f64,
+    /// Output directory (replaced whole when the walk is feasible).
+    #[arg(long, value_name = "DIR", default_value = "walk-out")]
+    pub out: PathBuf,
+    /// Write the outputs even when samples are infeasible (listed in summary.json; exit 0).
+    #[arg(long)]
+    pub allow_infeasible: bool,
+    /// Print the summary as JSON on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ScenarioFile {
+    length_unit: LengthUnit,
+    angle_unit: AngleUnit,
+    gait: Option<GaitArg>,
+    swing: Option<SwingArg>,
+    step_height: Option<f64>,
+    cycle_time: Option<f64>,
+    #[serde(rename = "segment", default)]
+    segments: Vec<SegmentEntry>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SegmentEntry {
+    duration: f64,
+    #[serde(default)]
+    forward: f64,
+    #[serde(default)]
+    lateral: f64,
+    #[serde(default)]
+    yaw_rate: f64,
+}
+
+struct Plan {
+    scenario: Scenario,
+    params: WalkParams,
+    gait_name: &'static str,
+    source: String,
+}
+
+fn positive(value: f64, what: &str, unit: &str) -> Result<f64> {
+    if !(value.is_finite() && value > 0.0) {
+        crate::bad_input!("{what} = {value} {unit} must be a positive finite number");
+    }
+    Ok(value)
+}
+
+fn finite(value: f64, what: &str, unit: &str) -> Result<f64> {
+    if !value.is_finite() {
+        crate::bad_input!("{what} = {value} {unit} is not a finite number");
+    }
+    Ok(value)
+}
+
+fn plan(args: &WalkArgs) -> Result<Plan> {
+    let mm = LengthUnit::Mm;
+    let (segments, file_gait, file_swing, file_height, file_cycle, source) = match &args.scenario {
+        Some(path) => {
+            let at = path.display().to_string();
+            let text = std::fs::read_to_string(path)
+                .map_err(|e| Failure::bad_input(format!("{at}: cannot read scenario file: {e}")))?;
+            let f: ScenarioFile =
+                toml::from_str(&text).map_err(|e| Failure::bad_input(format!("{at}: {}", e.to_string().trim_end())))?;
+            if f.segments.is_empty() {
+                crate::bad_input!("{at}: no [[segment]]: a scenario needs at least one command segment");
+            }
+            let (lu, au) = (f.length_unit, f.angle_unit);
+            let mut segments = Vec::new();
+            for (i, s) in f.segments.iter().enumerate() {
+                let seg = format!("{at}: segment {}", i + 1);
+                positive(s.duration, &format!("{seg}: duration"), "s")?;
+                let v = format!("{}/s", lu.as_str());
+                let w = format!("{}/s", au.as_str());
+                segments.push(Segment {
+                    duration: s.duration,
+                    command: BodyCommand {
+                        forward: lu.unit_to_si(finite(s.forward, &format!("{seg}: forward"), &v)?),
+                        lateral: lu.unit_to_si(finite(s.lateral, &format!("{seg}: lateral"), &v)?),
+                        yaw_rate: au.unit_to_si(finite(s.yaw_rate, &format!("{seg}: yaw_rate"), &w)?),
+                    },
+                });
+            }
+            let height = match f.step_height {
+                Some(h) => Some(lu.unit_to_si(positive(h, &format!("{at}: step_height"), lu.as_str())?)),
+                None => None,
+            };
+            let cycle = match f.cycle_time {
+                Some(c) => Some(positive(c, &format!("{at}: cycle_time"), "s")?),
+                None => None,
+            };
+            (segments, f.gait, f.swing, height, cycle, at)
+        }
+        None => {
+            let speed = finite(args.speed.unwrap_or(50.0), "--speed", "mm/s")?;
+            let lateral = finite(args.lateral.unwrap_or(0.0), "--lateral", "mm/s")?;
+            let yaw = finite(args.yaw_rate.unwrap_or(0.0), "--yaw-rate", "deg/s")?;
+            let duration = positive(args.duration.unwrap_or(10.0), "--duration", "s")?;
+            let seg = Segment {
+                duration,
+                command: BodyCommand {
+                    forward: mm.unit_to_si(speed),
+                    lateral: mm.unit_to_si(lateral),
+                    yaw_rate: yaw.to_radians(),
+                },
+            };
+            (vec![seg], None, None, None, None, "command line".to_string())
+        }
+    };
+    let scenario = Scenario::new(segments).map_err(|e| Failure::bad_input(format!("{source}: {e}")))?;
+    let gait_arg = args.gait.or(file_gait).unwrap_or(GaitArg::Tripod);
+    let gait = Gait::of(gait_arg.kind());
+    // Reference speed for the default cycle time: the fastest linear speed, or the
+    // speed of a foot 250 mm from the body's centre when only turning.
+    let v_ref = scenario.max_speed().max(scenario.max_yaw_rate() * 0.25);
+    let mut params = WalkParams::for_speed(gait, v_ref);
+    params.swing = args.swing.or(file_swing).unwrap_or(SwingArg::Ellipse).path();
+    if let Some(h) = args.step_height {
+        params.step_height = mm.unit_to_si(positive(h, "--step-height", "mm")?);
+    } else if let Some(h) = file_height {
+        params.step_height = h;
+    }
+    if let Some(c) = args.cycle_time {
+        params.cycle_time = positive(c, "--cycle-time", "s")?;
+    } else if let Some(c) = file_cycle {
+        params.cycle_time = c;
+    }
+    params.tick = 1.0 / positive(args.rate, "--rate", "Hz")?;
+    params
+        .validate()
+        .map_err(|e| Failure::bad_input(format!("walk parameters: {e}")))?;
+    Ok(Plan {
+        scenario,
+        params,
+        gait_name: gait_arg.kind().as_str(),
+        source,
+    })
+}
+
+fn describe(v: &Violation, lu: LengthUnit) -> String {
+    let l = lu.as_str();
+    let what = match v.kind {
+        ViolationKind::OutOfReach { error } => {
+            format!("foot {:.3} {l} from its target (out of reach)", lu.si_to_unit(error))
+        }
+        ViolationKind::JointLimit {
+            joint,
+            value,
+            lower,
+            upper,
+        } => format!(
+            "q{} = {:.2} deg outside its limits [{:.1}, {:.1}] deg",
+            joint + 1,
+            value.to_degrees(),
+            lower.to_degrees(),
+            upper.to_degrees()
+        ),
+        ViolationKind::JointRate { joint, rate, limit } => {
+            format!("q{} moves at {rate:.2} rad/s, above its limit {limit:.2} rad/s", joint + 1)
+        }
+        ViolationKind::NearSingular {
+            locus,
+            distance,
+            margin,
+        } => match locus {
+            hexabot::singularity::Locus::KneeStraightOrFolded => format!(
+                "knee {:.2} deg from straight/folded (margin {:.1} deg)",
+                distance.to_degrees(),
+                margin.to_degrees()
+            ),
+            hexabot::singularity::Locus::FootOnCoxaAxis => format!(
+                "foot {:.2} {l} from the hip axis (margin {:.1} {l})",
+                lu.si_to_unit(distance),
+                lu.si_to_unit(margin)
+            ),
+        },
+    };
+    format!("t = {:.3} s, leg {} ({}): {what}", v.t, v.leg, v.leg.describe())
+}
+
+fn violation_json(v: &Violation, lu: LengthUnit) -> serde_json::Value {
+    let mut o = json!({"t": v.t, "leg": v.leg.short(), "kind": v.kind.as_str(), "message": describe(v, lu)});
+    let extra = match v.kind {
+        ViolationKind::OutOfReach { error } => json!({"error": lu.si_to_unit(error)}),
+        ViolationKind::JointLimit {
+            joint,
+            value,
+            lower,
+            upper,
+        } => json!({"joint": joint + 1, "value": value, "lower": lower, "upper": upper}),
+        ViolationKind::JointRate { joint, rate, limit } => json!({"joint": joint + 1, "rate": rate, "limit": limit}),
+        ViolationKind::NearSingular {
+            locus,
+            distance,
+            margin,
+        } => {
+            let (d, m) = match locus {
+                hexabot::singularity::Locus::FootOnCoxaAxis => (lu.si_to_unit(distance), lu.si_to_unit(margin)),
+                _ => (distance, margin),
+            };
+            json!({"locus": locus.as_str(), "distance": d, "margin": m, "distance_unit": if matches!(locus, hexabot::singularity::Locus::FootOnCoxaAxis) { lu.as_str() } else { "rad" }})
+        }
+    };
+    if let (Some(o), serde_json::Value::Object(e)) = (o.as_object_mut(), extra) {
+        o.extend(e);
+    }
+    o
+}
+
+/// Run `hexabot walk`.
+pub fn run(args: &WalkArgs) -> Result<()> {
+    let robot = robot_file::load(args.robot.as_deref())?;
+    let plan = plan(args)?;
+    let every = positive(args.output_rate, "--output-rate", "Hz")?;
+    let ratio = args.rate / every;
+    if (ratio - ratio.round()).abs() > 1e-9 || ratio < 1.0 {
+        crate::bad_input!(
+            "--output-rate {} Hz must divide the control rate --rate {} Hz",
+            args.output_rate,
+            args.rate
+        );
+    }
+    let every = ratio.round() as u64;
+    let lu = robot.length_unit;
+    let mut samples: Vec<TickData> = Vec::new();
+    let mut k = 0u64;
+    let report = walk::run(&robot.model, plan.params, &plan.scenario, 1000, |d| {
+        if k % every == 0 {
+            samples.push(*d);
+        }
+        k += 1;
+    })
+    .map_err(|e| Failure::bad_input(format!("walk parameters: {e}")))?;
+    if report.violation_count > 0 && !args.allow_infeasible {
+        let shown: Vec<String> = report.violations.iter().take(10).map(|v| describe(v, lu)).collect();
+        let message = format!(
+            "infeasible walk ({}): {} of {} samples violate reach, joint limits, joint rates or the singularity margins ({} violations); nothing written. First: {}{}",
+            plan.source,
+            report.infeasible_samples,
+            report.ticks,
+            report.violation_count,
+            shown.join("; "),
+            if report.violation_count > 10 { "; …" } else { "" }
+        );
+        let details = json!({
+            "infeasible_samples": report.infeasible_samples,
+            "violations": report.violations.iter().take(100).map(|v| violation_json(v, lu)).collect::<Vec<_>>(),
+            "length_unit": lu.as_str(), "angle_unit": "rad", "time_unit": "s",
+        });
+        return Err(Failure::new("infeasible", message).with_details(details).into());
+    }
+    let summary = summary_json(&robot, &plan, &report, &samples, args);
+    let staged = StagedDir::new(&args.out)?;
+    write_samples(&staged.file("samples.csv"), &samples, lu)?;
+    write_atomic(
+        &staged.file("summary.json"),
+        serde_json::to_string_pretty(&summary)?.as_bytes(),
+    )?;
+    draw_plots(staged.path(), &robot, &plan, &samples)?;
+    let out = staged.commit()?;
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&summary)?);
+    } else {
+        let l = lu.as_str();
+        println!(
+            "walk: {} gait, {} swing, cycle {:.3} s, {:.1} s at {} Hz ({} samples written at {} Hz)",
+            plan.gait_name,
+            plan.params.swing.as_str(),
+            plan.params.cycle_time,
+            plan.scenario.duration(),
+            args.rate,
+            samples.len(),
+            args.output_rate
+        );
+        println!(
+            "body travelled {:.1} {l}, ended at ({:.1}, {:.1}) {l} heading {:.2} deg",
+            lu.si_to_unit(report.path_length),
+            lu.si_to_unit(report.final_body.x),
+            lu.si_to_unit(report.final_body.y),
+            report.final_body.yaw.to_degrees()
+        );
+        println!(
+            "minimum stability margin {:.1} {l} at t = {:.3} s; infeasible samples: {}",
+            lu.si_to_unit(report.min_margin.0),
+            report.min_margin.1,
+            report.infeasible_samples
+        );
+        println!("wrote {}", out.display());
+    }
+    Ok(())
+}
+
+fn summary_json(
+    robot: &LoadedRobot,
+    plan: &Plan,
+    report: &walk::WalkReport,
+    samples: &[TickData],
+    args: &WalkArgs,
+) -> serde_json::Value {
+    let lu = robot.length_unit;
+    let s = |v: f64| lu.si_to_unit(v);
+    let p = &plan.params;
+    let segments: Vec<_> = plan
+        .scenario
+        .segments()
+        .iter()
+        .map(|g| {
+            json!({"duration": g.duration, "forward": s(g.command.forward), "lateral": s(g.command.lateral), "yaw_rate": g.command.yaw_rate})
+        })
+        .collect();
+    let offsets: serde_json::Map<_, _> = LegId::ALL
+        .iter()
+        .map(|&id| (id.short().to_string(), json!(p.gait.phase_offsets[id])))
+        .collect();
+    json!({
+        "robot": robot.model.name(), "robot_source": robot.source, "scenario_source": plan.source,
+        "length_unit": lu.as_str(), "angle_unit": "rad", "time_unit": "s",
+        "speed_unit": format!("{}/s", lu.as_str()), "yaw_rate_unit": "rad/s",
+        "gait": {"name": plan.gait_name, "duty_factor": p.gait.duty_factor, "phase_offsets": offsets,
+                 "cycle_time": p.cycle_time, "swing": p.swing.as_str(), "step_height": s(p.step_height),
+                 "step_length_at_max_speed": s(p.step_length(plan.scenario.max_speed()))},
+        "control_rate_hz": args.rate, "output_rate_hz": args.output_rate,
+        "duration": plan.scenario.duration(), "ticks": report.ticks, "samples": samples.len(),
+        "segments": segments,
+        "distance_travelled": s(report.path_length),
+        "displacement": [s(report.final_body.x), s(report.final_body.y)],
+        "final_heading": report.final_body.yaw,
+        "min_margin": {"value": s(report.min_margin.0), "t": report.min_margin.1},
+        "infeasible": {"samples": report.infeasible_samples, "violations": report.violation_count,
+                       "first": report.violations.iter().take(100).map(|v| violation_json(v, lu)).collect::<Vec<_>>()},
+        "files": ["samples.csv", "summary.json", "gait_diagram.png", "gait_diagram.svg", "margin.png", "margin.svg",
+                  "top_view.png", "top_view.svg", "joint_angles.png", "joint_angles.svg"],
+    })
+}
+
+/// Column headers of samples.csv (`docs/conventions.md`, "Walk output").
+pub fn sample_headers(lu: LengthUnit) -> Vec<String> {
+    let l = lu.as_str();
+    let mut h: Vec<String> = vec![
+        "t [s]".into(),
+        format!("body_x [{l}]"),
+        format!("body_y [{l}]"),
+        format!("body_z [{l}]"),
+        "body_roll [rad]".into(),
+        "body_pitch [rad]".into(),
+        "body_yaw [rad]".into(),
+    ];
+    for id in LegId::ALL {
+        for j in 1..=3 {
+            h.push(format!("{}_q{j} [rad]", id.short()));
+        }
+    }
+    for id in LegId::ALL {
+        for j in 1..=3 {
+            h.push(format!("{}_qd{j} [rad/s]", id.short()));
+        }
+    }
+    for id in LegId::ALL {
+        for axis in ["x", "y", "z"] {
+            h.push(format!("{}_foot_{axis} [{l}]", id.short()));
+        }
+    }
+    for id in LegId::ALL {
+        h.push(format!("{}_contact", id.short()));
+    }
+    h.push(format!("com_x [{l}]"));
+    h.push(format!("com_y [{l}]"));
+    h.push("support_vertices".into());
+    h.push(format!("margin [{l}]"));
+    h
+}
+
+fn write_samples(path: &Path, samples: &[TickData], lu: LengthUnit) -> Result<()> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record(sample_headers(lu))?;
+    let s = |v: f64| lu.si_to_unit(v);
+    let mut row: Vec<String> = Vec::with_capacity(80);
+    for d in samples {
+        row.clear();
+        let f = |v: f64| format!("{v:.9}");
+        row.push(format!("{:.6}", d.t));
+        row.extend([s(d.body.x), s(d.body.y), s(d.body_height)].map(|v| format!("{v:.6}")));
+        row.extend([0.0, 0.0, d.body.yaw].map(f));
+        for id in LegId::ALL {
+            row.extend(d.q[id].iter().map(|v| f(*v)));
+        }
+        for id in LegId::ALL {
+            row.extend(d.qd[id].iter().map(|v| format!("{v:.6}")));
+        }
+        for id in LegId::ALL {
+            row.extend(d.feet_in_world[id].iter().map(|v| format!("{:.6}", s(*v))));
+        }
+        for id in LegId::ALL {
+            row.push(if d.contact[id] { "1".into() } else { "0".into() });
+        }
+        row.push(format!("{:.6}", s(d.com_xy.x)));
+        row.push(format!("{:.6}", s(d.com_xy.y)));
+        row.push(d.support.vertices().len().to_string());
+        row.push(format!("{:.6}", s(d.margin)));
+        w.write_record(&row)?;
+    }
+    let bytes = w.into_inner().map_err(|e| anyhow!("csv: {e}"))?;
+    write_atomic(path, &bytes)
+}
+
+fn draw_plots(dir: &Path, robot: &LoadedRobot, plan: &Plan, samples: &[TickData]) -> Result<()> {
+    let lu = robot.length_unit;
+    let l = lu.as_str();
+    let s = |v: f64| lu.si_to_unit(v);
+    // Stability margin (drawn with 1-pixel lines: plotters' wide strokes overshoot on the
+    // one-sample spikes where all six feet are down).
+    let margin: Vec<(f64, f64)> = samples.iter().map(|d| (d.t, s(d.margin))).collect();
+    let title = format!("Static stability margin ({} gait): CoM to the support polygon's edge", plan.gait_name);
+    let y_label = format!("margin [{l}]");
+    render_both(
+        &dir.join("margin"),
+        (1000, 600),
+        |root| draw_margin(root, &title, &y_label, &margin),
+        |root| draw_margin(root, &title, &y_label, &margin),
+    )?;
+    // Top view: body path, feet paths, the body outline at the start and the end.
+    let mut series = vec![Series::new(
+        "body origin",
+        &samples.iter().map(|d| s(d.body.x)).collect::<Vec<_>>(),
+        &samples.iter().map(|d| s(d.body.y)).collect::<Vec<_>>(),
+    )];
+    for id in LegId::ALL {
+        series.push(Series::new(
+            format!("{} foot", id.short()),
+            &samples.iter().map(|d| s(d.feet_in_world[id].x)).collect::<Vec<_>>(),
+            &samples.iter().map(|d| s(d.feet_in_world[id].y)).collect::<Vec<_>>(),
+        ));
+    }
+    let outline = |d: &TickData| -> (Vec<f64>, Vec<f64>) {
+        let w = d.body.world_from_body(d.body_height);
+        let o = &robot.model.body().outline_in_body;
+        o.iter()
+            .chain(o.first())
+            .map(|p| {
+                let q = w * nalgebra::Point3::new(p.x, p.y, 0.0);
+                (s(q.x), s(q.y))
+            })
+            .unzip()
+    };
+    if let (Some(first), Some(last)) = (samples.first(), samples.last()) {
+        let (x0, y0) = outline(first);
+        let (x1, y1) = outline(last);
+        let mut xs = x0;
+        let mut ys = y0;
+        xs.push(f64::NAN);
+        ys.push(f64::NAN);
+        xs.extend(x1);
+        ys.extend(y1);
+        series.push(Series::new("body outline at start and end", &xs, &ys).dashed());
+    }
+    LineChart {
+        title: format!("Top view: body and feet ({} gait)", plan.gait_name),
+        x_label: format!("world x [{l}]"),
+        y_label: format!("world y [{l}]"),
+        series,
+        equal_aspect: true,
+        ..Default::default()
+    }
+    .render(&dir.join("top_view"))?;
+    gait_diagram(&dir.join("gait_diagram"), plan, samples)?;
+    joint_angles(&dir.join("joint_angles"), samples)?;
+    Ok(())
+}
+
+/// Write `STEM.png` and `STEM.svg` (atomically) with one drawing function.
+fn render_both(
+    stem: &Path,
+    size: (u32, u32),
+    draw_png: impl Fn(plotters::prelude::DrawingArea<plotters::prelude::BitMapBackend, plotters::coord::Shift>) -> Result<()>,
+    draw_svg: impl Fn(plotters::prelude::DrawingArea<plotters::prelude::SVGBackend, plotters::coord::Shift>) -> Result<()>,
+) -> Result<()> {
+    use plotters::prelude::*;
+    ensure_font();
+    let png = stem.with_extension("png");
+    let name = png.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let tmp = stem.with_file_name(format!(".tmp-{}-{name}", std::process::id()));
+    draw_png(BitMapBackend::new(&tmp, size).into_drawing_area())?;
+    std::fs::rename(&tmp, &png).map_err(|e| anyhow!("cannot write {}: {e}", png.display()))?;
+    let mut svg = String::new();
+    draw_svg(SVGBackend::with_string(&mut svg, size).into_drawing_area())?;
+    write_atomic(&stem.with_extension("svg"), svg.as_bytes())
+}
+
+fn draw_margin<DB: plotters::prelude::DrawingBackend>(
+    root: plotters::prelude::DrawingArea<DB, plotters::coord::Shift>,
+    title: &str,
+    y_label: &str,
+    margin: &[(f64, f64)],
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    use plotters::prelude::*;
+    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| anyhow!("drawing the margin: {e:?}");
+    root.fill(&WHITE).map_err(err)?;
+    let t_end = margin.last().map(|p| p.0).unwrap_or(1.0).max(1e-9);
+    let lo = margin.iter().map(|p| p.1).fold(0.0, f64::min);
+    let hi = margin.iter().map(|p| p.1).fold(1.0, f64::max);
+    let pad = 0.05 * (hi - lo);
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 20))
+        .margin(15)
+        .x_label_area_size(45)
+        .y_label_area_size(75)
+        .build_cartesian_2d(0.0..t_end, (lo - pad)..(hi + pad))
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .x_desc("t [s]")
+        .y_desc(y_label)
+        .label_style(("sans-serif", 15))
+        .axis_desc_style(("sans-serif", 17))
+        .draw()
+        .map_err(err)?;
+    let red = PALETTE[1];
+    chart
+        .draw_series(LineSeries::new([(0.0, 0.0), (t_end, 0.0)], red.stroke_width(1)))
+        .map_err(err)?
+        .label("0: the edge of the support polygon")
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], red));
+    let blue = PALETTE[0];
+    chart
+        .draw_series(LineSeries::new(margin.iter().copied(), blue.stroke_width(1)))
+        .map_err(err)?
+        .label("static stability margin")
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], blue));
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 15))
+        .draw()
+        .map_err(err)?;
+    root.present().map_err(err)?;
+    Ok(())
+}
+
+/// Stance (bar) and swing (gap) of every leg against time, drawn with plotters.
+fn gait_diagram(stem: &Path, plan: &Plan, samples: &[TickData]) -> Result<()> {
+    let t_end = samples.last().map(|d| d.t).unwrap_or(1.0).max(1e-9);
+    // Stance intervals per leg.
+    let mut bars: Vec<(usize, f64, f64)> = Vec::new();
+    for (row, id) in LegId::ALL.iter().enumerate() {
+        let mut start: Option<f64> = None;
+        for d in samples {
+            match (d.contact[*id], start) {
+                (true, None) => start = Some(d.t),
+                (false, Some(s0)) => {
+                    bars.push((row, s0, d.t));
+                    start = None;
+                }
+                _ => {}
+            }
+        }
+        if let Some(s0) = start {
+            bars.push((row, s0, t_end));
+        }
+    }
+    let title = format!(
+        "Gait diagram: {} (duty factor {:.3}, cycle {:.3} s); bars = stance, gaps = swing",
+        plan.gait_name, plan.params.gait.duty_factor, plan.params.cycle_time
+    );
+    render_both(
+        stem,
+        (1000, 420),
+        |root| draw_gait(root, &title, t_end, &bars),
+        |root| draw_gait(root, &title, t_end, &bars),
+    )
+}
+
+fn draw_gait<DB: plotters::prelude::DrawingBackend>(
+    root: plotters::prelude::DrawingArea<DB, plotters::coord::Shift>,
+    title: &str,
+    t_end: f64,
+    bars: &[(usize, f64, f64)],
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    use plotters::prelude::*;
+    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| anyhow!("drawing the gait diagram: {e:?}");
+    root.fill(&WHITE).map_err(err)?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 20))
+        .margin(15)
+        .x_label_area_size(45)
+        .y_label_area_size(60)
+        .build_cartesian_2d(0.0..t_end, -0.5..5.5f64)
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .x_desc("t [s]")
+        .y_desc("leg")
+        .y_labels(13)
+        .y_label_formatter(&|y: &f64| {
+            let i = y.round();
+            if (y - i).abs() < 1e-6 && (0.0..=5.0).contains(&i) {
+                LegId::ALL[5 - i as usize].short().to_string()
+            } else {
+                String::new()
+            }
+        })
+        .disable_y_mesh()
+        .label_style(("sans-serif", 15))
+        .axis_desc_style(("sans-serif", 17))
+        .draw()
+        .map_err(err)?;
+    for &(row, a, b) in bars {
+        let y = (5 - row) as f64;
+        let color = PALETTE[row % PALETTE.len()];
+        chart
+            .draw_series(std::iter::once(Rectangle::new([(a, y - 0.35), (b, y + 0.35)], color.filled())))
+            .map_err(err)?;
+    }
+    root.present().map_err(err)?;
+    Ok(())
+}
+
+/// Joint angles of every leg: a 3 × 2 grid of panels, q1..q3 against time, deg.
+fn joint_angles(stem: &Path, samples: &[TickData]) -> Result<()> {
+    render_both(
+        stem,
+        (1200, 900),
+        |root| draw_joints(root, samples),
+        |root| draw_joints(root, samples),
+    )
+}
+
+fn draw_joints<DB: plotters::prelude::DrawingBackend>(
+    root: plotters::prelude::DrawingArea<DB, plotters::coord::Shift>,
+    samples: &[TickData],
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    use plotters::prelude::*;
+    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| anyhow!("drawing the joint angles: {e:?}");
+    let t_end = samples.last().map(|d| d.t).unwrap_or(1.0).max(1e-9);
+    root.fill(&WHITE).map_err(err)?;
+    let root = root
+        .titled("Joint angles per leg (q1 hip, q2 knee, q3 ankle)", ("sans-serif", 22))
+        .map_err(err)?;
+    let panels = root.split_evenly((3, 2));
+    // Left legs in the left column, right legs in the right; front to rear downwards.
+    let order = [
+        LegId::LeftFront,
+        LegId::RightFront,
+        LegId::LeftMiddle,
+        LegId::RightMiddle,
+        LegId::LeftRear,
+        LegId::RightRear,
+    ];
+    for (panel, id) in panels.iter().zip(order) {
+        let q: Vec<[f64; 3]> = samples
+            .iter()
+            .map(|d| [d.q[id].x, d.q[id].y, d.q[id].z].map(f64::to_degrees))
+            .collect();
+        let lo = q.iter().flatten().copied().fold(f64::INFINITY, f64::min);
+        let hi = q.iter().flatten().copied().fold(f64::NEG_INFINITY, f64::max);
+        let (lo, hi) = if lo <= hi { (lo, hi) } else { (-1.0, 1.0) };
+        let pad = ((hi - lo) * 0.05).max(1.0);
+        let mut chart = ChartBuilder::on(panel)
+            .caption(format!("{} ({})", id.short(), id.describe()), ("sans-serif", 17))
+            .margin(8)
+            .x_label_area_size(35)
+            .y_label_area_size(55)
+            .build_cartesian_2d(0.0..t_end, (lo - pad)..(hi + pad))
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .x_desc("t [s]")
+            .y_desc("angle [deg]")
+            .label_style(("sans-serif", 12))
+            .axis_desc_style(("sans-serif", 13))
+            .draw()
+            .map_err(err)?;
+        for j in 0..3 {
+            let color = PALETTE[j];
+            chart
+                .draw_series(LineSeries::new(
+                    samples.iter().zip(&q).map(|(d, q)| (d.t, q[j])),
+                    color.stroke_width(2),
+                ))
+                .map_err(err)?
+                .label(format!("q{}", j + 1))
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], color));
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 12))
+            .draw()
+            .map_err(err)?;
+    }
+    root.present().map_err(err)?;
+    Ok(())
+}

@@ -1,0 +1,252 @@
+//! Robot files (TOML): a body, six legs with their mount poses, a standing pose, limits.
+//!
+//! The format is documented in `models/hexabot.toml` (also the embedded default robot)
+//! and `docs/conventions.md`, "Robot files". Every key is required; unknown keys are
+//! errors. Lengths are in the file's `length_unit`, angles in its `angle_unit` (joint
+//! rates in `angle_unit` per second). A leg's model is one of:
+//!
+//! * `model = "NAME"`: a `[leg_model.NAME]` table of the same file, written as a leg file
+//!   (its own `name`, `length_unit`, `angle_unit` and `[[frame]]` rows);
+//! * `model = "default"`: the embedded seed leg (`models/seed-leg.toml`, no limits);
+//! * `file = "PATH"`: a leg file, relative to the robot file.
+//!
+//! Values become SI here (through `units.rs` and `leg_file`); messages name the file,
+//! the leg and the field.
+
+use crate::failure::Failure;
+use crate::leg_file;
+use crate::units::{AngleUnit, LengthUnit};
+use anyhow::Result;
+use hexabot::robot::{mount_pose, BodySpec, HexapodLimits, MountedLegSpec};
+use hexabot::singularity::Tolerance;
+use hexabot::{HexapodModel, HexapodSpec, LegId};
+use nalgebra::{Vector2, Vector3};
+use serde::Deserialize;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// The embedded default robot: `models/hexabot.toml`, compiled in.
+pub const DEFAULT_ROBOT_TOML: &str = include_str!("../../../models/hexabot.toml");
+/// How the embedded default robot is named in messages and outputs.
+pub const DEFAULT_ROBOT_SOURCE: &str = "embedded default (models/hexabot.toml)";
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RobotFile {
+    name: String,
+    length_unit: LengthUnit,
+    angle_unit: AngleUnit,
+    body: BodyEntry,
+    standing: StandingEntry,
+    limits: LimitsEntry,
+    #[serde(default)]
+    leg_model: BTreeMap<String, toml::Table>,
+    #[serde(rename = "leg", default)]
+    legs: Vec<LegEntry>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct BodyEntry {
+    mass_kg: f64,
+    com: [f64; 3],
+    outline: Vec<[f64; 2]>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct StandingEntry {
+    body_height: f64,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct LimitsEntry {
+    joint_rate: [f64; 3],
+    singularity_knee_angle: f64,
+    singularity_coxa_distance: f64,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct LegEntry {
+    id: String,
+    model: Option<String>,
+    file: Option<PathBuf>,
+    mount: [f64; 3],
+    mount_rpy: [f64; 3],
+    neutral_reach: f64,
+}
+
+/// A robot loaded from a file (or the embedded default) with the units it was written in.
+#[derive(Debug, Clone)]
+pub struct LoadedRobot {
+    /// The validated model, SI.
+    pub model: HexapodModel,
+    /// Unit of lengths in the file; outputs use it.
+    pub length_unit: LengthUnit,
+    /// Unit of angles in the file.
+    pub angle_unit: AngleUnit,
+    /// Where it came from.
+    pub source: String,
+    /// Where each leg's model came from, in `LegId` order.
+    pub leg_sources: [String; 6],
+}
+
+/// Load the robot file at `path`, or the embedded default robot when `None`.
+pub fn load(path: Option<&Path>) -> Result<LoadedRobot> {
+    match path {
+        None => parse(DEFAULT_ROBOT_TOML, DEFAULT_ROBOT_SOURCE, None),
+        Some(p) => {
+            let text = std::fs::read_to_string(p)
+                .map_err(|e| Failure::bad_input(format!("{}: cannot read robot file: {e}", p.display())))?;
+            parse(&text, &p.display().to_string(), p.parent())
+        }
+    }
+}
+
+fn check_finite(source: &str, field: &str, values: &[f64], unit: &str) -> Result<()> {
+    for (i, v) in values.iter().enumerate() {
+        if !v.is_finite() {
+            let at = if values.len() > 1 {
+                format!("{field}[{i}]")
+            } else {
+                field.to_string()
+            };
+            crate::bad_input!("{source}: {at} = {v} {unit} is not a finite number");
+        }
+    }
+    Ok(())
+}
+
+/// Parse robot-file text; `source` names it in messages; leg files are found relative
+/// to `dir` (the robot file's directory; the current directory when `None`).
+pub fn parse(text: &str, source: &str, dir: Option<&Path>) -> Result<LoadedRobot> {
+    let file: RobotFile =
+        toml::from_str(text).map_err(|e| Failure::bad_input(format!("{source}: {}", e.to_string().trim_end())))?;
+    let (lu, au) = (file.length_unit, file.angle_unit);
+    let (l, a) = (lu.as_str(), au.as_str());
+    check_finite(source, "body.mass_kg", &[file.body.mass_kg], "kg")?;
+    check_finite(source, "body.com", &file.body.com, l)?;
+    for (i, p) in file.body.outline.iter().enumerate() {
+        check_finite(source, &format!("body.outline[{i}]"), p, l)?;
+    }
+    check_finite(source, "standing.body_height", &[file.standing.body_height], l)?;
+    check_finite(source, "limits.joint_rate", &file.limits.joint_rate, &format!("{a}/s"))?;
+    check_finite(source, "limits.singularity_knee_angle", &[file.limits.singularity_knee_angle], a)?;
+    check_finite(source, "limits.singularity_coxa_distance", &[file.limits.singularity_coxa_distance], l)?;
+    if file.legs.len() != 6 {
+        crate::bad_input!(
+            "{source}: expected 6 [[leg]] tables (lf lm lr rf rm rr), got {}",
+            file.legs.len()
+        );
+    }
+    let mut legs = Vec::with_capacity(6);
+    let mut leg_sources: [String; 6] = Default::default();
+    for (i, entry) in file.legs.iter().enumerate() {
+        let at = format!("{source}: leg {} (id = '{}')", i + 1, entry.id);
+        let Some(id) = LegId::from_short(&entry.id) else {
+            crate::bad_input!("{at}: id must be one of lf lm lr rf rm rr");
+        };
+        check_finite(&at, "mount", &entry.mount, l)?;
+        check_finite(&at, "mount_rpy", &entry.mount_rpy, a)?;
+        check_finite(&at, "neutral_reach", &[entry.neutral_reach], l)?;
+        let loaded = match (&entry.model, &entry.file) {
+            (Some(_), Some(_)) | (None, None) => {
+                crate::bad_input!("{at}: give exactly one of model = \"NAME\" (a [leg_model.NAME] table or \"default\") and file = \"PATH\"")
+            }
+            (Some(name), None) if name == "default" => leg_file::load(None)?,
+            (Some(name), None) => {
+                let Some(table) = file.leg_model.get(name) else {
+                    let known: Vec<_> = file.leg_model.keys().map(String::as_str).collect();
+                    crate::bad_input!(
+                        "{at}: model = \"{name}\" is neither \"default\" nor a [leg_model.{name}] table of this file (defined: {})",
+                        if known.is_empty() { "none".to_string() } else { known.join(", ") }
+                    );
+                };
+                let text = toml::to_string(table)?;
+                leg_file::parse(&text, &format!("{source}: [leg_model.{name}]"))?
+            }
+            (None, Some(path)) => {
+                let full = dir.map(|d| d.join(path)).unwrap_or_else(|| path.clone());
+                leg_file::load(Some(&full)).map_err(|e| Failure::bad_input(format!("{at}: file: {e:#}")))?
+            }
+        };
+        leg_sources[id.index()] = loaded.source.clone();
+        let xyz = entry.mount.map(|v| lu.unit_to_si(v));
+        let rpy = entry.mount_rpy.map(|v| au.unit_to_si(v));
+        let body_from_leg_base = mount_pose(xyz, rpy);
+        // The neutral foot: `neutral_reach` out from the hip axis along the leg's x0 axis
+        // (projected on the ground plane).
+        let dir = body_from_leg_base.rotation * Vector3::x();
+        let dir = Vector2::new(dir.x, dir.y);
+        if dir.norm() < 1e-9 {
+            crate::bad_input!("{at}: mount_rpy points the leg's x0 axis straight up or down; neutral_reach needs a horizontal direction");
+        }
+        let reach = lu.unit_to_si(entry.neutral_reach);
+        let neutral = Vector2::new(xyz[0], xyz[1]) + dir.normalize() * reach;
+        legs.push(MountedLegSpec {
+            id,
+            name: loaded.model.name().to_string(),
+            model: loaded.model,
+            body_from_leg_base,
+            neutral_foot_xy_in_body: neutral,
+        });
+    }
+    let spec = HexapodSpec {
+        name: file.name,
+        body: BodySpec {
+            outline_in_body: file
+                .body
+                .outline
+                .iter()
+                .map(|p| Vector2::new(lu.unit_to_si(p[0]), lu.unit_to_si(p[1])))
+                .collect(),
+            mass: file.body.mass_kg,
+            com_in_body: Vector3::from(file.body.com.map(|v| lu.unit_to_si(v))),
+        },
+        legs,
+        body_height: lu.unit_to_si(file.standing.body_height),
+        limits: HexapodLimits {
+            joint_rate: Vector3::from(file.limits.joint_rate.map(|v| au.unit_to_si(v))),
+            singularity: Tolerance {
+                knee_angle: au.unit_to_si(file.limits.singularity_knee_angle),
+                coxa_distance: lu.unit_to_si(file.limits.singularity_coxa_distance),
+            },
+        },
+    };
+    let model = HexapodModel::new(spec)
+        .map_err(|e| Failure::bad_input(format!("{source}: {e} (SI units: m, rad, kg, s)")))?;
+    Ok(LoadedRobot {
+        model,
+        length_unit: lu,
+        angle_unit: au,
+        source: source.to_string(),
+        leg_sources,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The file's joint-rate limit is 458.366 deg/s, 8 rad/s to 6 significant digits.
+    const FILE_ROUNDING: f64 = 1e-5;
+
+    #[test]
+    fn embedded_robot_file_is_the_librarys_default_robot() {
+        let file = load(None).unwrap().model;
+        let lib = HexapodModel::default_robot();
+        for id in LegId::ALL {
+            let (a, b) = (file.leg(id), lib.leg(id));
+            assert_eq!(a.model, b.model, "{id}");
+            let d = (a.body_from_leg_base.to_homogeneous() - b.body_from_leg_base.to_homogeneous()).norm();
+            assert!(d < 1e-12, "{id}: mount differs by {d}");
+            assert!((a.neutral_foot_in_body - b.neutral_foot_in_body).norm() < 1e-12, "{id}");
+        }
+        assert_eq!(file.body(), lib.body());
+        assert!((file.body_height() - lib.body_height()).abs() < 1e-15);
+        assert!((file.limits().joint_rate - lib.limits().joint_rate).norm() < FILE_ROUNDING);
+        assert!((file.limits().singularity.knee_angle - lib.limits().singularity.knee_angle).abs() < 1e-15);
+    }
+}
