@@ -107,22 +107,22 @@ pub struct WalkArgs {
     #[arg(long, value_name = "DEG_PER_S", allow_hyphen_values = true, conflicts_with = "scenario")]
     pub yaw_rate: Option<f64>,
     /// Duration, s [default: 10].
-    #[arg(long, value_name = "S", conflicts_with = "scenario")]
+    #[arg(long, value_name = "S", allow_hyphen_values = true, conflicts_with = "scenario")]
     pub duration: Option<f64>,
     /// Scenario file (TOML): command segments over time and gait settings.
     #[arg(long, value_name = "FILE")]
     pub scenario: Option<PathBuf>,
     /// Swing height, mm [default: 30, or the scenario's].
-    #[arg(long, value_name = "MM")]
+    #[arg(long, value_name = "MM", allow_hyphen_values = true)]
     pub step_height: Option<f64>,
     /// Gait cycle time, s [default: a 50 mm step at the fastest commanded speed, within 0.5–4 s].
-    #[arg(long, value_name = "S")]
+    #[arg(long, value_name = "S", allow_hyphen_values = true)]
     pub cycle_time: Option<f64>,
     /// Control rate, Hz.
-    #[arg(long, value_name = "HZ", default_value_t = 1000.0)]
+    #[arg(long, value_name = "HZ", allow_hyphen_values = true, default_value_t = 1000.0)]
     pub rate: f64,
     /// Rate of the rows in samples.csv, Hz (a divisor of the control rate).
-    #[arg(long, value_name = "HZ", default_value_t = 100.0)]
+    #[arg(long, value_name = "HZ", allow_hyphen_values = true, default_value_t = 100.0)]
     pub output_rate: f64,
     /// Output directory (replaced whole when the walk is feasible).
     #[arg(long, value_name = "DIR", default_value = "walk-out")]

@@ -1,0 +1,327 @@
+//! `hexabot walk`, `hexabot robot show` and `hexabot robot pose`, run as a user would:
+//! files written with their columns and units, the stability margin recomputed from the
+//! CSV by an independent (brute-force) support polygon, the JSON contracts, and every
+//! bad-input path (exit code 2, a message naming the file/field/value, no output).
+
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// The CSV holds lengths to 1e-6 mm; margins recomputed from it agree to rounding.
+const CSV_MARGIN_TOL_MM: f64 = 1e-4;
+
+fn hexabot(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_hexabot")).args(args).output().unwrap()
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("hexabot-walk-cli-{}-{name}", std::process::id()));
+    std::fs::remove_dir_all(&dir).ok();
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let mut r = csv::Reader::from_path(path).unwrap();
+    let headers = r.headers().unwrap().iter().map(String::from).collect();
+    let rows = r
+        .records()
+        .map(|rec| rec.unwrap().iter().map(|c| c.parse::<f64>().unwrap()).collect())
+        .collect();
+    (headers, rows)
+}
+
+/// Signed distance from c to the convex hull of `pts`, by brute force: a pair (a, b) is
+/// a hull edge when no point lies right of a→b; inside iff left of every hull edge.
+fn brute_margin(pts: &[(f64, f64)], c: (f64, f64)) -> f64 {
+    let cross = |o: (f64, f64), a: (f64, f64), b: (f64, f64)| (a.0 - o.0) * (b.1 - o.1) - (a.1 - o.1) * (b.0 - o.0);
+    let dist = |p: (f64, f64), a: (f64, f64), b: (f64, f64)| {
+        let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+        let t = (((p.0 - a.0) * dx + (p.1 - a.1) * dy) / (dx * dx + dy * dy)).clamp(0.0, 1.0);
+        ((p.0 - a.0 - t * dx).powi(2) + (p.1 - a.1 - t * dy).powi(2)).sqrt()
+    };
+    let mut inside = true;
+    let mut d = f64::INFINITY;
+    for &a in pts {
+        for &b in pts {
+            if a == b {
+                continue;
+            }
+            if pts.iter().all(|&k| cross(a, b, k) >= -1e-9) {
+                inside &= cross(a, b, c) >= 0.0;
+                d = d.min(dist(c, a, b));
+            }
+        }
+    }
+    if inside {
+        d
+    } else {
+        -d
+    }
+}
+
+#[test]
+fn walk_writes_samples_summary_and_plots_with_units() {
+    let dir = tmp("default");
+    let out = dir.join("out");
+    let o = hexabot(&["walk", "--duration", "4", "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for f in [
+        "samples.csv",
+        "summary.json",
+        "gait_diagram.png",
+        "gait_diagram.svg",
+        "margin.png",
+        "margin.svg",
+        "top_view.png",
+        "top_view.svg",
+        "joint_angles.png",
+        "joint_angles.svg",
+    ] {
+        let bytes = std::fs::read(out.join(f)).unwrap_or_else(|_| panic!("{f} missing"));
+        assert!(bytes.len() > 500, "{f} is {} bytes", bytes.len());
+        if f.ends_with(".png") {
+            assert_eq!(&bytes[1..4], b"PNG", "{f}");
+        }
+    }
+    let (headers, rows) = read_csv(&out.join("samples.csv"));
+    for h in [
+        "t [s]",
+        "body_x [mm]",
+        "body_y [mm]",
+        "body_z [mm]",
+        "body_roll [rad]",
+        "body_pitch [rad]",
+        "body_yaw [rad]",
+        "lf_q1 [rad]",
+        "rr_q3 [rad]",
+        "lm_qd2 [rad/s]",
+        "rf_foot_x [mm]",
+        "lr_foot_z [mm]",
+        "rm_contact",
+        "com_x [mm]",
+        "margin [mm]",
+    ] {
+        assert!(headers.iter().any(|x| x == h), "column {h} missing: {headers:?}");
+    }
+    // 18 joint angle columns named <leg>_q<j> in LegId order (the replay contract).
+    let q_cols: Vec<_> = headers.iter().filter(|h| h.ends_with(" [rad]") && h.contains("_q")).collect();
+    assert_eq!(q_cols.len(), 18);
+    assert_eq!(q_cols[0], "lf_q1 [rad]");
+    assert_eq!(q_cols[17], "rr_q3 [rad]");
+    assert_eq!(rows.len(), 401); // 4 s at 100 Hz, both ends
+    let col = |name: &str| headers.iter().position(|h| h == name).unwrap();
+    let (ix, it, im) = (col("body_x [mm]"), col("t [s]"), col("margin [mm]"));
+    assert!((rows.last().unwrap()[ix] - 200.0).abs() < 1e-6); // 50 mm/s for 4 s
+    assert!((rows.last().unwrap()[it] - 4.0).abs() < 1e-9);
+    // The margin column against an independent support polygon of the stance feet.
+    let legs = ["lf", "lm", "lr", "rf", "rm", "rr"];
+    let (cx, cy) = (col("com_x [mm]"), col("com_y [mm]"));
+    for row in &rows {
+        let pts: Vec<(f64, f64)> = legs
+            .iter()
+            .filter(|l| row[col(&format!("{l}_contact"))] == 1.0)
+            .map(|l| (row[col(&format!("{l}_foot_x [mm]"))], row[col(&format!("{l}_foot_y [mm]"))]))
+            .collect();
+        assert!(pts.len() >= 3);
+        let m = brute_margin(&pts, (row[cx], row[cy]));
+        assert!((m - row[im]).abs() < CSV_MARGIN_TOL_MM, "t = {}: {m} vs {}", row[it], row[im]);
+        assert!(row[im] > 0.0);
+    }
+    let summary: Value = serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["length_unit"], "mm");
+    assert_eq!(summary["angle_unit"], "rad");
+    assert_eq!(summary["gait"]["name"], "tripod");
+    assert_eq!(summary["gait"]["duty_factor"], 0.5);
+    assert!((summary["distance_travelled"].as_f64().unwrap() - 200.0).abs() < 1e-6);
+    assert!(summary["min_margin"]["value"].as_f64().unwrap() > 0.0);
+    assert!(summary["min_margin"]["t"].as_f64().is_some());
+    assert_eq!(summary["infeasible"]["samples"], 0);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn walk_follows_a_scenario_file() {
+    let dir = tmp("scenario");
+    let scenario = dir.join("turn.toml");
+    std::fs::write(
+        &scenario,
+        r#"
+length_unit = "mm"
+angle_unit = "deg"
+gait = "wave"
+swing = "cycloid"
+step_height = 25.0
+[[segment]]
+duration = 2.0
+forward = 30.0
+[[segment]]
+duration = 3.0
+forward = 20.0
+yaw_rate = 10.0
+"#,
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let o = hexabot(&["walk", "--scenario", scenario.to_str().unwrap(), "--out", out.to_str().unwrap(), "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(s["gait"]["name"], "wave");
+    assert_eq!(s["gait"]["swing"], "cycloid");
+    assert_eq!(s["segments"].as_array().unwrap().len(), 2);
+    // By hand: 60 mm straight, then an arc of radius 20/(10° in rad) over 30°.
+    let w = 10f64.to_radians();
+    let r = 20.0 / w;
+    let (x, y) = (60.0 + r * (3.0 * w).sin(), r * (1.0 - (3.0 * w).cos()));
+    let d = s["displacement"].as_array().unwrap();
+    assert!((d[0].as_f64().unwrap() - x).abs() < 1e-6 && (d[1].as_f64().unwrap() - y).abs() < 1e-6);
+    assert!((s["final_heading"].as_f64().unwrap() - 3.0 * w).abs() < 1e-12);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn an_infeasible_walk_is_caught_before_anything_is_written() {
+    let dir = tmp("infeasible");
+    let out = dir.join("out");
+    // A previous result stays untouched.
+    std::fs::create_dir_all(&out).unwrap();
+    std::fs::write(out.join("marker"), "previous").unwrap();
+    let o = hexabot(&[
+        "walk",
+        "--speed",
+        "400",
+        "--cycle-time",
+        "1",
+        "--duration",
+        "3",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let msg = stderr(&o);
+    assert!(msg.contains("infeasible walk") && msg.contains("t = ") && msg.contains("leg "), "{msg}");
+    assert!(msg.contains("nothing written"));
+    assert_eq!(std::fs::read_to_string(out.join("marker")).unwrap(), "previous");
+    assert!(!out.join("samples.csv").exists());
+    // --json: the violations with time, leg and kind.
+    let o = hexabot(&["walk", "--speed", "400", "--cycle-time", "1", "--duration", "3", "--out", out.to_str().unwrap(), "--json"]);
+    assert_eq!(o.status.code(), Some(2));
+    let e: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(e["error"]["kind"], "infeasible");
+    let v = &e["error"]["violations"][0];
+    assert!(v["t"].as_f64().is_some() && v["leg"].as_str().is_some() && v["kind"].as_str().is_some());
+    // With --allow-infeasible the outputs are written and list the violations.
+    let o = hexabot(&[
+        "walk",
+        "--speed",
+        "400",
+        "--cycle-time",
+        "1",
+        "--duration",
+        "3",
+        "--out",
+        out.to_str().unwrap(),
+        "--allow-infeasible",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s: Value = serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
+    assert!(s["infeasible"]["samples"].as_u64().unwrap() > 0);
+    assert!(!out.join("marker").exists()); // replaced whole
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+fn assert_bad(args: &[&str], needles: &[&str], out: &Path) {
+    let o = hexabot(args);
+    assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+    let msg = stderr(&o);
+    for n in needles {
+        assert!(msg.contains(n), "{args:?}: message lacks '{n}': {msg}");
+    }
+    assert!(!out.exists(), "{args:?} wrote {}", out.display());
+}
+
+#[test]
+fn bad_input_exits_2_naming_file_field_and_value_and_writes_nothing() {
+    let dir = tmp("bad");
+    let out = dir.join("out");
+    let o = out.to_str().unwrap();
+    let robot_text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/hexabot.toml")).unwrap();
+    let write = |name: &str, text: &str| {
+        let p = dir.join(name);
+        std::fs::write(&p, text).unwrap();
+        p.to_str().unwrap().to_string()
+    };
+    // Robot files.
+    let unknown = write("unknown.toml", &robot_text.replace("mass_kg = 1.5", "mass_kg = 1.5\ncolour = \"red\""));
+    assert_bad(&["walk", &unknown, "--out", o], &["unknown.toml", "colour"], &out);
+    let nan = write("nan.toml", &robot_text.replace("mass_kg = 1.5", "mass_kg = nan"));
+    assert_bad(&["walk", &nan, "--out", o], &["nan.toml", "body.mass_kg", "NaN"], &out);
+    let missing = write("missing.toml", &robot_text.replace("body_height = 100.0", ""));
+    assert_bad(&["walk", &missing, "--out", o], &["missing.toml", "body_height"], &out);
+    let bad_id = write("badid.toml", &robot_text.replace("id = \"rr\"", "id = \"xx\""));
+    assert_bad(&["walk", &bad_id, "--out", o], &["badid.toml", "xx", "lf lm lr rf rm rr"], &out);
+    let dup = write("dup.toml", &robot_text.replace("id = \"rr\"", "id = \"lf\""));
+    assert_bad(&["walk", &dup, "--out", o], &["dup.toml", "lf", "twice"], &out);
+    let tall = write("tall.toml", &robot_text.replace("body_height = 100.0", "body_height = 400.0"));
+    assert_bad(&["walk", &tall, "--out", o], &["tall.toml", "standing", "out of reach"], &out);
+    let nofile = write("nofile.toml", &robot_text.replacen("model = \"hexabot-leg\"", "file = \"no-such-leg.toml\"", 1));
+    assert_bad(&["walk", &nofile, "--out", o], &["nofile.toml", "no-such-leg.toml"], &out);
+    let nomodel = write("nomodel.toml", &robot_text.replacen("model = \"hexabot-leg\"", "model = \"spider\"", 1));
+    assert_bad(&["walk", &nomodel, "--out", o], &["nomodel.toml", "spider", "hexabot-leg"], &out);
+    assert_bad(&["walk", "/no/such/robot.toml", "--out", o], &["/no/such/robot.toml", "cannot read"], &out);
+    // Scenario files.
+    let sc = write("sc-unknown.toml", "length_unit = \"mm\"\nangle_unit = \"deg\"\n[[segment]]\nduration = 1.0\nspeed = 3.0\n");
+    assert_bad(&["walk", "--scenario", &sc, "--out", o], &["sc-unknown.toml", "speed"], &out);
+    let sc = write("sc-zero.toml", "length_unit = \"mm\"\nangle_unit = \"deg\"\n[[segment]]\nduration = 0.0\n");
+    assert_bad(&["walk", "--scenario", &sc, "--out", o], &["sc-zero.toml", "segment 1", "duration"], &out);
+    let sc = write("sc-empty.toml", "length_unit = \"mm\"\nangle_unit = \"deg\"\n");
+    assert_bad(&["walk", "--scenario", &sc, "--out", o], &["sc-empty.toml", "segment"], &out);
+    let sc = write("sc-inf.toml", "length_unit = \"mm\"\nangle_unit = \"deg\"\n[[segment]]\nduration = 1.0\nforward = inf\n");
+    assert_bad(&["walk", "--scenario", &sc, "--out", o], &["sc-inf.toml", "forward", "inf"], &out);
+    // Flags.
+    assert_bad(&["walk", "--speed", "NaN", "--out", o], &["--speed", "NaN"], &out);
+    assert_bad(&["walk", "--duration", "-1", "--out", o], &["--duration", "-1"], &out);
+    assert_bad(&["walk", "--output-rate", "300", "--out", o], &["--output-rate", "300"], &out);
+    assert_bad(&["walk", "--rate", "20", "--output-rate", "20", "--gait", "wave", "--speed", "100", "--out", o], &["tick", "swing"], &out);
+    assert_bad(&["walk", "--step-height", "0", "--out", o], &["--step-height", "0"], &out);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn robot_show_and_pose_json_contracts() {
+    let o = hexabot(&["robot", "show", "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["length_unit"], "mm");
+    assert_eq!(v["angle_unit"], "rad");
+    let legs = v["legs"].as_array().unwrap();
+    assert_eq!(legs.len(), 6);
+    assert_eq!(legs[0]["id"], "lf");
+    // Standing feet on the ground (z = 0 mm).
+    for l in legs {
+        assert!(l["standing_foot_in_world"][2].as_f64().unwrap().abs() < 1e-6);
+    }
+    assert!(hexabot(&["robot", "show"]).status.success());
+
+    let o = hexabot(&["robot", "pose", "--translate", "5,0,-10", "--rpy", "0,3,5", "--deg", "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["angle_unit"], "rad");
+    assert_eq!(v["q"]["rm"].as_array().unwrap().len(), 3);
+
+    // Out of reach: every leg named, exit 2, a JSON error with the per-leg kinds.
+    let o = hexabot(&["robot", "pose", "--translate", "0,0,200", "--json"]);
+    assert_eq!(o.status.code(), Some(2));
+    let e: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(e["error"]["kind"], "unreachable");
+    let legs = e["error"]["legs"].as_array().unwrap();
+    assert_eq!(legs.len(), 6);
+    assert!(legs.iter().all(|l| l["kind"] == "unreachable"));
+    let o = hexabot(&["robot", "pose", "--rpy", "1,2"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--rpy"));
+}
