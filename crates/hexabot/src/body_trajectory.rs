@@ -60,10 +60,14 @@ impl PlanarPose {
     /// The body pose in the world with the body frame `height` m above the ground, level.
     #[inline]
     pub fn world_from_body(&self, height: f64) -> IsometryMatrix3<f64> {
-        IsometryMatrix3::from_parts(
-            Translation3::new(self.x, self.y, height),
-            Rotation3::from_axis_angle(&nalgebra::Vector3::z_axis(), self.yaw),
-        )
+        let (s, c) = self.yaw.sin_cos();
+        #[rustfmt::skip]
+        let r = nalgebra::Matrix3::new(
+            c, -s, 0.0,
+            s, c, 0.0,
+            0.0, 0.0, 1.0,
+        );
+        IsometryMatrix3::from_parts(Translation3::new(self.x, self.y, height), Rotation3::from_matrix_unchecked(r))
     }
 
     /// Pose after holding `c` for `tau` s (closed form in the module documentation).

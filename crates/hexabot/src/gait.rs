@@ -163,7 +163,11 @@ impl Gait {
     /// ```
     #[inline]
     pub fn leg_phase(&self, leg: LegId, cycle_phase: f64) -> LegPhase {
-        let mut p = (cycle_phase + self.phase_offsets[leg]).rem_euclid(1.0);
+        // frac(cycle_phase + offset) with one floor (offsets lie in [0, 1)).
+        let mut p = cycle_phase - cycle_phase.floor() + self.phase_offsets[leg];
+        if p >= 1.0 {
+            p -= 1.0;
+        }
         if p > 1.0 - PHASE_EPS {
             p = 0.0; // touching down
         }

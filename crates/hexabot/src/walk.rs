@@ -36,8 +36,8 @@ use crate::robot::{HexapodModel, HexapodState, LegId, PerLeg};
 use crate::singularity::Locus;
 use crate::support_polygon::SupportPolygon;
 use crate::swing::SwingPath;
-use nalgebra::{Point3, Vector2, Vector3};
-use std::f64::consts::PI;
+use nalgebra::{Matrix3, Point3, Vector2, Vector3};
+use std::f64::consts::{FRAC_PI_2, PI};
 use thiserror::Error;
 
 /// Tracking error above which a foot is reported out of reach, m (0.5 mm: far above the
@@ -273,6 +273,61 @@ pub struct Walker<'a> {
     held: PerLeg<bool>,
     /// Joint limits (lower, upper) of the three joints of every leg, rad.
     limits: PerLeg<[(f64, f64); 3]>,
+    /// sin of the knee's singularity margin (the margin is below π/2).
+    sin_knee_margin: f64,
+    /// The body's planar pose at the next sample's time.
+    body: PlanarPose,
+}
+
+/// A level body pose as sine and cosine of the heading: world ↔ body for points.
+#[derive(Debug, Clone, Copy)]
+struct Level {
+    origin: Vector3<f64>,
+    s: f64,
+    c: f64,
+}
+
+impl Level {
+    #[inline(always)]
+    fn new(p: &PlanarPose, height: f64) -> Self {
+        let (s, c) = p.yaw.sin_cos();
+        Level {
+            origin: Vector3::new(p.x, p.y, height),
+            s,
+            c,
+        }
+    }
+    /// `world_from_body * point`.
+    #[inline(always)]
+    fn to_world(&self, v: &Vector3<f64>) -> Vector3<f64> {
+        self.origin + Vector3::new(self.c * v.x - self.s * v.y, self.s * v.x + self.c * v.y, v.z)
+    }
+    /// `body_from_world * point`.
+    #[inline(always)]
+    fn to_body(&self, v: &Vector3<f64>) -> Vector3<f64> {
+        let d = v - self.origin;
+        Vector3::new(self.c * d.x + self.s * d.y, -self.s * d.x + self.c * d.y, d.z)
+    }
+}
+
+/// Inverse (by cofactors) and determinant of a 3×3 matrix; the zero matrix when det = 0.
+#[inline(always)]
+fn inverse3(m: &Matrix3<f64>) -> (Matrix3<f64>, f64) {
+    let c00 = m[(1, 1)] * m[(2, 2)] - m[(1, 2)] * m[(2, 1)];
+    let c01 = m[(1, 2)] * m[(2, 0)] - m[(1, 0)] * m[(2, 2)];
+    let c02 = m[(1, 0)] * m[(2, 1)] - m[(1, 1)] * m[(2, 0)];
+    let det = m[(0, 0)] * c00 + m[(0, 1)] * c01 + m[(0, 2)] * c02;
+    if det == 0.0 {
+        return (Matrix3::zeros(), 0.0);
+    }
+    let inv_det = 1.0 / det;
+    #[rustfmt::skip]
+    let adj = Matrix3::new(
+        c00, m[(0, 2)] * m[(2, 1)] - m[(0, 1)] * m[(2, 2)], m[(0, 1)] * m[(1, 2)] - m[(0, 2)] * m[(1, 1)],
+        c01, m[(0, 0)] * m[(2, 2)] - m[(0, 2)] * m[(2, 0)], m[(0, 2)] * m[(1, 0)] - m[(0, 0)] * m[(1, 2)],
+        c02, m[(0, 1)] * m[(2, 0)] - m[(0, 0)] * m[(2, 1)], m[(0, 0)] * m[(1, 1)] - m[(0, 1)] * m[(1, 0)],
+    );
+    (adj * inv_det, det)
 }
 
 /// Progress along the swing path when the swing began at progress `s0`: (s − s0)/(1 − s0).
@@ -328,6 +383,8 @@ impl<'a> Walker<'a> {
             swing_s0: PerLeg([0.0; 6]),
             held,
             limits,
+            sin_knee_margin: model.limits().singularity.knee_angle.min(FRAC_PI_2).sin(),
+            body: scenario.pose_at(0.0),
         })
     }
 
@@ -391,10 +448,10 @@ impl<'a> Walker<'a> {
         let h = model.body_height();
         let t = self.time();
         let t_next = t + p.tick;
-        let body = self.scenario.pose_at(t);
+        let body = self.body;
         let body_next = self.scenario.pose_at(t_next);
-        let world_from_body = body.world_from_body(h);
-        let body_from_world_next = body_next.world_from_body(h).inverse();
+        let now = Level::new(&body, h);
+        let next = Level::new(&body_next, h);
         let cycle = t / p.cycle_time;
         let cycle_next = t_next / p.cycle_time;
 
@@ -443,8 +500,7 @@ impl<'a> Walker<'a> {
             let target_next = self.peek_target(leg, t_next, phase_next);
             // FK and J of the current joints, one evaluation of the trigonometry.
             let (foot_in_base, jac) = g.foot_and_jacobian(&q);
-            let base_from_world = rl.leg_base_from_body * world_from_body.inverse();
-            let foot_in_world = (world_from_body * rl.body_from_leg_base * Point3::from(foot_in_base)).coords;
+            let foot_in_world = now.to_world(&(rl.body_from_leg_base * Point3::from(foot_in_base)).coords);
             data.feet_in_world[leg] = foot_in_world;
             data.targets_in_world[leg] = target_now;
             let stance = phase.is_stance();
@@ -454,8 +510,7 @@ impl<'a> Walker<'a> {
                 n_stance += 1;
             }
             // 6. Feasibility of this sample.
-            let error = (base_from_world * Point3::from(target_now)).coords - foot_in_base;
-            let err = error.norm();
+            let err = (target_now - foot_in_world).norm(); // a rigid motion keeps distances
             if err > REACH_TOL {
                 push(&mut data, leg, ViolationKind::OutOfReach { error: err });
             }
@@ -474,19 +529,22 @@ impl<'a> Walker<'a> {
                     );
                 }
             }
-            let knee = angle_from_zero_or_pi(q.z + g.offsets[2]);
-            if knee <= limits.singularity.knee_angle {
+            // det J = −L2·L3·sin a3·rho, and |rho| = hypot(foot x, foot y) since the foot is
+            // (c1 rho, s1 rho, ·): |sin a3| without more trigonometry.
+            let rho = (foot_in_base.x * foot_in_base.x + foot_in_base.y * foot_in_base.y).sqrt();
+            let (inverse, det) = inverse3(&jac);
+            let sin_knee = if rho > 0.0 { det.abs() / (g.l2 * g.l3 * rho) } else { 1.0 };
+            if sin_knee <= self.sin_knee_margin {
                 push(
                     &mut data,
                     leg,
                     ViolationKind::NearSingular {
                         locus: Locus::KneeStraightOrFolded,
-                        distance: knee,
+                        distance: angle_from_zero_or_pi(q.z + g.offsets[2]),
                         margin: limits.singularity.knee_angle,
                     },
                 );
             }
-            let rho = foot_in_base.x.hypot(foot_in_base.y); // |rho|: foot = (c1 rho, s1 rho, ·)
             if rho <= limits.singularity.coxa_distance {
                 push(
                     &mut data,
@@ -499,12 +557,10 @@ impl<'a> Walker<'a> {
                 );
             }
             // 4. Resolved rate to the next tick's target: q += J⁻¹ Δx.
-            let target_next_in_base =
-                (rl.leg_base_from_body * body_from_world_next * Point3::from(target_next)).coords;
+            let target_next_in_base = (rl.leg_base_from_body * Point3::from(next.to_body(&target_next))).coords;
             let dx = target_next_in_base - foot_in_base;
-            let det = g.det_jacobian(&q);
             let dq = if det.abs() > DET_MIN {
-                jac.try_inverse().map(|inv| inv * dx).unwrap_or_else(Vector3::zeros)
+                inverse * dx
             } else {
                 Vector3::zeros() // singular: hold (reported above as near-singular)
             };
@@ -526,11 +582,12 @@ impl<'a> Walker<'a> {
             self.state.q[leg] = q + dq;
         }
         // 5. Support polygon and margin.
-        let com = world_from_body * Point3::from(model.body().com_in_body);
+        let com = now.to_world(&model.body().com_in_body);
         data.com_xy = Vector2::new(com.x, com.y);
         data.support = SupportPolygon::hull(&stance_xy[..n_stance]);
         data.margin = data.support.margin(&data.com_xy).unwrap_or(f64::MIN);
         self.state.world_from_body = body_next.world_from_body(h);
+        self.body = body_next;
         self.k += 1;
         data
     }
