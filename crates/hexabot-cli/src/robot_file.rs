@@ -133,8 +133,18 @@ pub fn parse(text: &str, source: &str, dir: Option<&Path>) -> Result<LoadedRobot
     }
     check_finite(source, "standing.body_height", &[file.standing.body_height], l)?;
     check_finite(source, "limits.joint_rate", &file.limits.joint_rate, &format!("{a}/s"))?;
-    check_finite(source, "limits.singularity_knee_angle", &[file.limits.singularity_knee_angle], a)?;
-    check_finite(source, "limits.singularity_coxa_distance", &[file.limits.singularity_coxa_distance], l)?;
+    check_finite(
+        source,
+        "limits.singularity_knee_angle",
+        &[file.limits.singularity_knee_angle],
+        a,
+    )?;
+    check_finite(
+        source,
+        "limits.singularity_coxa_distance",
+        &[file.limits.singularity_coxa_distance],
+        l,
+    )?;
     if file.legs.len() != 6 {
         crate::bad_input!(
             "{source}: expected 6 [[leg]] tables (lf lm lr rf rm rr), got {}",
@@ -215,8 +225,8 @@ pub fn parse(text: &str, source: &str, dir: Option<&Path>) -> Result<LoadedRobot
             },
         },
     };
-    let model = HexapodModel::new(spec)
-        .map_err(|e| Failure::bad_input(format!("{source}: {e} (SI units: m, rad, kg, s)")))?;
+    let model =
+        HexapodModel::new(spec).map_err(|e| Failure::bad_input(format!("{source}: {e} (SI units: m, rad, kg, s)")))?;
     Ok(LoadedRobot {
         model,
         length_unit: lu,

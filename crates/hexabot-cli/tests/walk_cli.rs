@@ -109,7 +109,10 @@ fn walk_writes_samples_summary_and_plots_with_units() {
         assert!(headers.iter().any(|x| x == h), "column {h} missing: {headers:?}");
     }
     // 18 joint angle columns named <leg>_q<j> in LegId order (the replay contract).
-    let q_cols: Vec<_> = headers.iter().filter(|h| h.ends_with(" [rad]") && h.contains("_q")).collect();
+    let q_cols: Vec<_> = headers
+        .iter()
+        .filter(|h| h.ends_with(" [rad]") && h.contains("_q"))
+        .collect();
     assert_eq!(q_cols.len(), 18);
     assert_eq!(q_cols[0], "lf_q1 [rad]");
     assert_eq!(q_cols[17], "rr_q3 [rad]");
@@ -125,11 +128,21 @@ fn walk_writes_samples_summary_and_plots_with_units() {
         let pts: Vec<(f64, f64)> = legs
             .iter()
             .filter(|l| row[col(&format!("{l}_contact"))] == 1.0)
-            .map(|l| (row[col(&format!("{l}_foot_x [mm]"))], row[col(&format!("{l}_foot_y [mm]"))]))
+            .map(|l| {
+                (
+                    row[col(&format!("{l}_foot_x [mm]"))],
+                    row[col(&format!("{l}_foot_y [mm]"))],
+                )
+            })
             .collect();
         assert!(pts.len() >= 3);
         let m = brute_margin(&pts, (row[cx], row[cy]));
-        assert!((m - row[im]).abs() < CSV_MARGIN_TOL_MM, "t = {}: {m} vs {}", row[it], row[im]);
+        assert!(
+            (m - row[im]).abs() < CSV_MARGIN_TOL_MM,
+            "t = {}: {m} vs {}",
+            row[it],
+            row[im]
+        );
         assert!(row[im] > 0.0);
     }
     let summary: Value = serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
@@ -167,7 +180,14 @@ yaw_rate = 10.0
     )
     .unwrap();
     let out = dir.join("out");
-    let o = hexabot(&["walk", "--scenario", scenario.to_str().unwrap(), "--out", out.to_str().unwrap(), "--json"]);
+    let o = hexabot(&[
+        "walk",
+        "--scenario",
+        scenario.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--json",
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let s: Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(s["gait"]["name"], "wave");
@@ -203,12 +223,26 @@ fn an_infeasible_walk_is_caught_before_anything_is_written() {
     ]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     let msg = stderr(&o);
-    assert!(msg.contains("infeasible walk") && msg.contains("t = ") && msg.contains("leg "), "{msg}");
+    assert!(
+        msg.contains("infeasible walk") && msg.contains("t = ") && msg.contains("leg "),
+        "{msg}"
+    );
     assert!(msg.contains("nothing written"));
     assert_eq!(std::fs::read_to_string(out.join("marker")).unwrap(), "previous");
     assert!(!out.join("samples.csv").exists());
     // --json: the violations with time, leg and kind.
-    let o = hexabot(&["walk", "--speed", "400", "--cycle-time", "1", "--duration", "3", "--out", out.to_str().unwrap(), "--json"]);
+    let o = hexabot(&[
+        "walk",
+        "--speed",
+        "400",
+        "--cycle-time",
+        "1",
+        "--duration",
+        "3",
+        "--out",
+        out.to_str().unwrap(),
+        "--json",
+    ]);
     assert_eq!(o.status.code(), Some(2));
     let e: Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(e["error"]["kind"], "infeasible");
@@ -249,45 +283,165 @@ fn bad_input_exits_2_naming_file_field_and_value_and_writes_nothing() {
     let dir = tmp("bad");
     let out = dir.join("out");
     let o = out.to_str().unwrap();
-    let robot_text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/hexabot.toml")).unwrap();
+    let robot_text =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/hexabot.toml")).unwrap();
     let write = |name: &str, text: &str| {
         let p = dir.join(name);
         std::fs::write(&p, text).unwrap();
         p.to_str().unwrap().to_string()
     };
     // Robot files.
-    let unknown = write("unknown.toml", &robot_text.replace("mass_kg = 1.5", "mass_kg = 1.5\ncolour = \"red\""));
+    let unknown = write(
+        "unknown.toml",
+        &robot_text.replace("mass_kg = 1.5", "mass_kg = 1.5\ncolour = \"red\""),
+    );
     assert_bad(&["walk", &unknown, "--out", o], &["unknown.toml", "colour"], &out);
     let nan = write("nan.toml", &robot_text.replace("mass_kg = 1.5", "mass_kg = nan"));
     assert_bad(&["walk", &nan, "--out", o], &["nan.toml", "body.mass_kg", "NaN"], &out);
     let missing = write("missing.toml", &robot_text.replace("body_height = 100.0", ""));
     assert_bad(&["walk", &missing, "--out", o], &["missing.toml", "body_height"], &out);
     let bad_id = write("badid.toml", &robot_text.replace("id = \"rr\"", "id = \"xx\""));
-    assert_bad(&["walk", &bad_id, "--out", o], &["badid.toml", "xx", "lf lm lr rf rm rr"], &out);
+    assert_bad(
+        &["walk", &bad_id, "--out", o],
+        &["badid.toml", "xx", "lf lm lr rf rm rr"],
+        &out,
+    );
     let dup = write("dup.toml", &robot_text.replace("id = \"rr\"", "id = \"lf\""));
     assert_bad(&["walk", &dup, "--out", o], &["dup.toml", "lf", "twice"], &out);
-    let tall = write("tall.toml", &robot_text.replace("body_height = 100.0", "body_height = 400.0"));
-    assert_bad(&["walk", &tall, "--out", o], &["tall.toml", "standing", "out of reach"], &out);
-    let nofile = write("nofile.toml", &robot_text.replacen("model = \"hexabot-leg\"", "file = \"no-such-leg.toml\"", 1));
-    assert_bad(&["walk", &nofile, "--out", o], &["nofile.toml", "no-such-leg.toml"], &out);
-    let nomodel = write("nomodel.toml", &robot_text.replacen("model = \"hexabot-leg\"", "model = \"spider\"", 1));
-    assert_bad(&["walk", &nomodel, "--out", o], &["nomodel.toml", "spider", "hexabot-leg"], &out);
-    assert_bad(&["walk", "/no/such/robot.toml", "--out", o], &["/no/such/robot.toml", "cannot read"], &out);
+    let tall = write(
+        "tall.toml",
+        &robot_text.replace("body_height = 100.0", "body_height = 400.0"),
+    );
+    assert_bad(
+        &["walk", &tall, "--out", o],
+        &["tall.toml", "standing", "out of reach"],
+        &out,
+    );
+    let nofile = write(
+        "nofile.toml",
+        &robot_text.replacen("model = \"hexabot-leg\"", "file = \"no-such-leg.toml\"", 1),
+    );
+    assert_bad(
+        &["walk", &nofile, "--out", o],
+        &["nofile.toml", "no-such-leg.toml"],
+        &out,
+    );
+    let nomodel = write(
+        "nomodel.toml",
+        &robot_text.replacen("model = \"hexabot-leg\"", "model = \"spider\"", 1),
+    );
+    assert_bad(
+        &["walk", &nomodel, "--out", o],
+        &["nomodel.toml", "spider", "hexabot-leg"],
+        &out,
+    );
+    assert_bad(
+        &["walk", "/no/such/robot.toml", "--out", o],
+        &["/no/such/robot.toml", "cannot read"],
+        &out,
+    );
     // Scenario files.
-    let sc = write("sc-unknown.toml", "length_unit = \"mm\"\nangle_unit = \"deg\"\n[[segment]]\nduration = 1.0\nspeed = 3.0\n");
-    assert_bad(&["walk", "--scenario", &sc, "--out", o], &["sc-unknown.toml", "speed"], &out);
-    let sc = write("sc-zero.toml", "length_unit = \"mm\"\nangle_unit = \"deg\"\n[[segment]]\nduration = 0.0\n");
-    assert_bad(&["walk", "--scenario", &sc, "--out", o], &["sc-zero.toml", "segment 1", "duration"], &out);
+    let sc = write(
+        "sc-unknown.toml",
+        "length_unit = \"mm\"\nangle_unit = \"deg\"\n[[segment]]\nduration = 1.0\nspeed = 3.0\n",
+    );
+    assert_bad(
+        &["walk", "--scenario", &sc, "--out", o],
+        &["sc-unknown.toml", "speed"],
+        &out,
+    );
+    let sc = write(
+        "sc-zero.toml",
+        "length_unit = \"mm\"\nangle_unit = \"deg\"\n[[segment]]\nduration = 0.0\n",
+    );
+    assert_bad(
+        &["walk", "--scenario", &sc, "--out", o],
+        &["sc-zero.toml", "segment 1", "duration"],
+        &out,
+    );
     let sc = write("sc-empty.toml", "length_unit = \"mm\"\nangle_unit = \"deg\"\n");
-    assert_bad(&["walk", "--scenario", &sc, "--out", o], &["sc-empty.toml", "segment"], &out);
-    let sc = write("sc-inf.toml", "length_unit = \"mm\"\nangle_unit = \"deg\"\n[[segment]]\nduration = 1.0\nforward = inf\n");
-    assert_bad(&["walk", "--scenario", &sc, "--out", o], &["sc-inf.toml", "forward", "inf"], &out);
+    assert_bad(
+        &["walk", "--scenario", &sc, "--out", o],
+        &["sc-empty.toml", "segment"],
+        &out,
+    );
+    let sc = write(
+        "sc-inf.toml",
+        "length_unit = \"mm\"\nangle_unit = \"deg\"\n[[segment]]\nduration = 1.0\nforward = inf\n",
+    );
+    assert_bad(
+        &["walk", "--scenario", &sc, "--out", o],
+        &["sc-inf.toml", "forward", "inf"],
+        &out,
+    );
     // Flags.
     assert_bad(&["walk", "--speed", "NaN", "--out", o], &["--speed", "NaN"], &out);
     assert_bad(&["walk", "--duration", "-1", "--out", o], &["--duration", "-1"], &out);
-    assert_bad(&["walk", "--output-rate", "300", "--out", o], &["--output-rate", "300"], &out);
-    assert_bad(&["walk", "--rate", "20", "--output-rate", "20", "--gait", "wave", "--speed", "100", "--out", o], &["tick", "swing"], &out);
-    assert_bad(&["walk", "--step-height", "0", "--out", o], &["--step-height", "0"], &out);
+    assert_bad(
+        &["walk", "--output-rate", "300", "--out", o],
+        &["--output-rate", "300"],
+        &out,
+    );
+    assert_bad(
+        &[
+            "walk",
+            "--rate",
+            "20",
+            "--output-rate",
+            "20",
+            "--gait",
+            "wave",
+            "--speed",
+            "100",
+            "--out",
+            o,
+        ],
+        &["tick", "swing"],
+        &out,
+    );
+    assert_bad(
+        &["walk", "--step-height", "0", "--out", o],
+        &["--step-height", "0"],
+        &out,
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn a_robot_file_can_take_legs_from_leg_files_and_the_embedded_default() {
+    let dir = tmp("legfile");
+    let models = concat!(env!("CARGO_MANIFEST_DIR"), "/../../models");
+    let robot = std::fs::read_to_string(format!("{models}/hexabot.toml")).unwrap();
+    std::fs::create_dir_all(dir.join("legs")).unwrap();
+    std::fs::copy(format!("{models}/seed-leg.toml"), dir.join("legs/seed.toml")).unwrap();
+    // lf from a leg file next to the robot file, lm the embedded seed leg (no limits).
+    let text = robot
+        .replacen("model = \"hexabot-leg\"", "file = \"legs/seed.toml\"", 1)
+        .replacen("model = \"hexabot-leg\"", "model = \"default\"", 1);
+    let path = dir.join("robot.toml");
+    std::fs::write(&path, text).unwrap();
+    let o = hexabot(&["robot", "show", path.to_str().unwrap(), "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(v["legs"][0]["model_source"]
+        .as_str()
+        .unwrap()
+        .ends_with("legs/seed.toml"));
+    assert!(v["legs"][1]["model_source"]
+        .as_str()
+        .unwrap()
+        .contains("embedded default"));
+    assert_eq!(v["legs"][1]["limits"][0], Value::Null);
+    let out = dir.join("out");
+    let o = hexabot(&[
+        "walk",
+        path.to_str().unwrap(),
+        "--duration",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
     std::fs::remove_dir_all(&dir).ok();
 }
 
@@ -307,7 +461,16 @@ fn robot_show_and_pose_json_contracts() {
     }
     assert!(hexabot(&["robot", "show"]).status.success());
 
-    let o = hexabot(&["robot", "pose", "--translate", "5,0,-10", "--rpy", "0,3,5", "--deg", "--json"]);
+    let o = hexabot(&[
+        "robot",
+        "pose",
+        "--translate",
+        "5,0,-10",
+        "--rpy",
+        "0,3,5",
+        "--deg",
+        "--json",
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let v: Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["angle_unit"], "rad");

@@ -37,8 +37,8 @@ pub enum LegPoseError {
 #[derive(Debug, Clone, PartialEq, Error)]
 #[error("{} of 6 legs cannot take the body pose: {}", self.count(), self.describe())]
 pub struct BodyPoseError {
-    /// Per leg: why it fails, or `None`.
-    pub legs: PerLeg<Option<LegPoseError>>,
+    /// Per leg: why it fails, or `None` (boxed: six errors with their numbers).
+    pub legs: Box<PerLeg<Option<LegPoseError>>>,
 }
 
 impl BodyPoseError {
@@ -91,7 +91,11 @@ impl BodyPose {
 ///                                           &nalgebra::Vector3::new(0.0, 0.3, -1.7)).unwrap();
 /// assert!((leg.geometry.foot_position(&q) - nalgebra::Vector3::new(0.15, 0.0, -0.1)).norm() < 1e-12);
 /// ```
-pub fn leg_ik_seeded(leg: &RobotLeg, target_in_base: &Vector3<f64>, seed: &Vector3<f64>) -> Result<Vector3<f64>, IkError> {
+pub fn leg_ik_seeded(
+    leg: &RobotLeg,
+    target_in_base: &Vector3<f64>,
+    seed: &Vector3<f64>,
+) -> Result<Vector3<f64>, IkError> {
     let set = ik::solve_all(&leg.geometry, &ik::limits3(&leg.model), target_in_base, seed.x)?;
     let best = set.nearest(seed);
     match best.binding_limit {
@@ -165,7 +169,7 @@ pub fn solve_body_pose(model: &HexapodModel, pose: &BodyPose) -> Result<HexapodS
     let results = legs_ik(model, &world_from_body, &feet, &standing.q);
     if results.0.iter().any(|r| r.is_err()) {
         return Err(BodyPoseError {
-            legs: results.map(|_, r| r.clone().err()),
+            legs: Box::new(results.map(|_, r| r.clone().err())),
         });
     }
     Ok(HexapodState {

@@ -67,7 +67,10 @@ impl PlanarPose {
             s, c, 0.0,
             0.0, 0.0, 1.0,
         );
-        IsometryMatrix3::from_parts(Translation3::new(self.x, self.y, height), Rotation3::from_matrix_unchecked(r))
+        IsometryMatrix3::from_parts(
+            Translation3::new(self.x, self.y, height),
+            Rotation3::from_matrix_unchecked(r),
+        )
     }
 
     /// Pose after holding `c` for `tau` s (closed form in the module documentation).
@@ -221,6 +224,9 @@ impl Scenario {
 
     /// The largest |yaw rate| over the segments, rad/s.
     pub fn max_yaw_rate(&self) -> f64 {
-        self.segments.iter().map(|s| s.command.yaw_rate.abs()).fold(0.0, f64::max)
+        self.segments
+            .iter()
+            .map(|s| s.command.yaw_rate.abs())
+            .fold(0.0, f64::max)
     }
 }

@@ -271,7 +271,9 @@ pub enum RobotError {
         value: f64,
     },
     /// The outline has fewer than three vertices or no area.
-    #[error("the body outline needs at least 3 vertices enclosing an area; got {vertices} vertices, area {area_m2} m²")]
+    #[error(
+        "the body outline needs at least 3 vertices enclosing an area; got {vertices} vertices, area {area_m2} m²"
+    )]
     DegenerateOutline {
         /// Number of vertices.
         vertices: usize,
@@ -368,8 +370,14 @@ impl HexapodModel {
                 return Err(RobotError::NonPositiveRate { joint: j + 1, value: r });
             }
         }
-        finite(|| "singularity knee-angle margin [rad]".into(), limits.singularity.knee_angle)?;
-        finite(|| "singularity coxa-distance margin [m]".into(), limits.singularity.coxa_distance)?;
+        finite(
+            || "singularity knee-angle margin [rad]".into(),
+            limits.singularity.knee_angle,
+        )?;
+        finite(
+            || "singularity coxa-distance margin [m]".into(),
+            limits.singularity.coxa_distance,
+        )?;
         let mut slots: [Option<RobotLeg>; 6] = Default::default();
         for leg in legs {
             let id = leg.id;
@@ -389,8 +397,14 @@ impl HexapodModel {
             for v in m.iter() {
                 finite(|| format!("leg {id}: mount pose entry [m or 1]"), *v)?;
             }
-            finite(|| format!("leg {id}: neutral foot x [m]"), leg.neutral_foot_xy_in_body.x)?;
-            finite(|| format!("leg {id}: neutral foot y [m]"), leg.neutral_foot_xy_in_body.y)?;
+            finite(
+                || format!("leg {id}: neutral foot x [m]"),
+                leg.neutral_foot_xy_in_body.x,
+            )?;
+            finite(
+                || format!("leg {id}: neutral foot y [m]"),
+                leg.neutral_foot_xy_in_body.y,
+            )?;
             let neutral_foot_in_body = Vector3::new(
                 leg.neutral_foot_xy_in_body.x,
                 leg.neutral_foot_xy_in_body.y,
@@ -525,7 +539,11 @@ pub fn default_spec() -> HexapodSpec {
     let deg = f64::to_radians;
     let mut leg_spec = seed_spec(R0, L1, L2, L3);
     leg_spec.name = "hexabot-leg".into();
-    for (frame, (lo, hi)) in leg_spec.frames.iter_mut().zip([(-60.0, 60.0), (-60.0, 90.0), (-160.0, -20.0)]) {
+    for (frame, (lo, hi)) in leg_spec
+        .frames
+        .iter_mut()
+        .zip([(-60.0, 60.0), (-60.0, 90.0), (-160.0, -20.0)])
+    {
         frame.limits = Some(JointLimits {
             lower: deg(lo),
             upper: deg(hi),
@@ -559,10 +577,17 @@ pub fn default_spec() -> HexapodSpec {
         name: "hexabot-default".into(),
         body: BodySpec {
             // Counter-clockwise seen from above: RF, LF, LM, LR, RR, RM corners.
-            outline_in_body: [[0.100, -0.050], [0.100, 0.050], [0.0, 0.060], [-0.100, 0.050], [-0.100, -0.050], [0.0, -0.060]]
-                .iter()
-                .map(|p| Vector2::new(p[0], p[1]))
-                .collect(),
+            outline_in_body: [
+                [0.100, -0.050],
+                [0.100, 0.050],
+                [0.0, 0.060],
+                [-0.100, 0.050],
+                [-0.100, -0.050],
+                [0.0, -0.060],
+            ]
+            .iter()
+            .map(|p| Vector2::new(p[0], p[1]))
+            .collect(),
             mass: 1.5,
             com_in_body: Vector3::zeros(),
         },

@@ -87,13 +87,7 @@ impl SwingPath {
     /// assert!((p - Vector3::new(0.03, 0.0, 0.03)).norm() < 1e-15);
     /// ```
     #[inline]
-    pub fn point(
-        self,
-        start: &Vector3<f64>,
-        end: &Vector3<f64>,
-        height: f64,
-        s: f64,
-    ) -> (Vector3<f64>, Vector3<f64>) {
+    pub fn point(self, start: &Vector3<f64>, end: &Vector3<f64>, height: f64, s: f64) -> (Vector3<f64>, Vector3<f64>) {
         let ((u, w), (du, dw)) = self.profile(s);
         let step = end - start;
         let up = Vector3::z() * height;

@@ -299,12 +299,12 @@ impl Level {
     }
     /// `world_from_body * point`.
     #[inline(always)]
-    fn to_world(&self, v: &Vector3<f64>) -> Vector3<f64> {
+    fn world_point(&self, v: &Vector3<f64>) -> Vector3<f64> {
         self.origin + Vector3::new(self.c * v.x - self.s * v.y, self.s * v.x + self.c * v.y, v.z)
     }
     /// `body_from_world * point`.
     #[inline(always)]
-    fn to_body(&self, v: &Vector3<f64>) -> Vector3<f64> {
+    fn body_point(&self, v: &Vector3<f64>) -> Vector3<f64> {
         let d = v - self.origin;
         Vector3::new(self.c * d.x + self.s * d.y, -self.s * d.x + self.c * d.y, d.z)
     }
@@ -500,7 +500,7 @@ impl<'a> Walker<'a> {
             let target_next = self.peek_target(leg, t_next, phase_next);
             // FK and J of the current joints, one evaluation of the trigonometry.
             let (foot_in_base, jac) = g.foot_and_jacobian(&q);
-            let foot_in_world = now.to_world(&(rl.body_from_leg_base * Point3::from(foot_in_base)).coords);
+            let foot_in_world = now.world_point(&(rl.body_from_leg_base * Point3::from(foot_in_base)).coords);
             data.feet_in_world[leg] = foot_in_world;
             data.targets_in_world[leg] = target_now;
             let stance = phase.is_stance();
@@ -533,7 +533,11 @@ impl<'a> Walker<'a> {
             // (c1 rho, s1 rho, ·): |sin a3| without more trigonometry.
             let rho = (foot_in_base.x * foot_in_base.x + foot_in_base.y * foot_in_base.y).sqrt();
             let (inverse, det) = inverse3(&jac);
-            let sin_knee = if rho > 0.0 { det.abs() / (g.l2 * g.l3 * rho) } else { 1.0 };
+            let sin_knee = if rho > 0.0 {
+                det.abs() / (g.l2 * g.l3 * rho)
+            } else {
+                1.0
+            };
             if sin_knee <= self.sin_knee_margin {
                 push(
                     &mut data,
@@ -557,7 +561,7 @@ impl<'a> Walker<'a> {
                 );
             }
             // 4. Resolved rate to the next tick's target: q += J⁻¹ Δx.
-            let target_next_in_base = (rl.leg_base_from_body * Point3::from(next.to_body(&target_next))).coords;
+            let target_next_in_base = (rl.leg_base_from_body * Point3::from(next.body_point(&target_next))).coords;
             let dx = target_next_in_base - foot_in_base;
             let dq = if det.abs() > DET_MIN {
                 inverse * dx
@@ -582,7 +586,7 @@ impl<'a> Walker<'a> {
             self.state.q[leg] = q + dq;
         }
         // 5. Support polygon and margin.
-        let com = now.to_world(&model.body().com_in_body);
+        let com = now.world_point(&model.body().com_in_body);
         data.com_xy = Vector2::new(com.x, com.y);
         data.support = SupportPolygon::hull(&stance_xy[..n_stance]);
         data.margin = data.support.margin(&data.com_xy).unwrap_or(f64::MIN);

@@ -149,7 +149,9 @@ fn a_body_pose_out_of_reach_is_reported_per_leg() {
     assert_eq!(err.count(), 6);
     for (_, e) in err.legs.iter() {
         match e {
-            Some(LegPoseError::Ik(IkError::Unreachable { distance, max_reach, .. })) => {
+            Some(LegPoseError::Ik(IkError::Unreachable {
+                distance, max_reach, ..
+            })) => {
                 assert!(distance > max_reach && (*max_reach - 0.23).abs() < 1e-12);
             }
             other => panic!("expected unreachable, got {other:?}"),
@@ -162,10 +164,13 @@ fn a_body_pose_out_of_reach_is_reported_per_leg() {
         ..Default::default()
     };
     let err = solve_body_pose(&robot, &left).unwrap_err();
-    assert!(matches!(
-        err.legs[LegId::LeftMiddle],
-        Some(LegPoseError::NearSingular { .. } | LegPoseError::Ik(IkError::OutsideLimits { .. }))
-    ), "{err}");
+    assert!(
+        matches!(
+            err.legs[LegId::LeftMiddle],
+            Some(LegPoseError::NearSingular { .. } | LegPoseError::Ik(IkError::OutsideLimits { .. }))
+        ),
+        "{err}"
+    );
     assert!(err.to_string().contains("cannot take the body pose") && err.to_string().contains("lm: "));
 }
 
@@ -195,10 +200,16 @@ fn default_robot_stands_on_the_ground_away_from_singularities() {
 fn robot_validation_names_what_is_wrong() {
     let mut spec = default_spec();
     spec.legs.pop();
-    assert_eq!(HexapodModel::new(spec).unwrap_err(), RobotError::MissingLeg(LegId::RightRear));
+    assert_eq!(
+        HexapodModel::new(spec).unwrap_err(),
+        RobotError::MissingLeg(LegId::RightRear)
+    );
     let mut spec = default_spec();
     spec.legs[5].id = LegId::LeftFront;
-    assert_eq!(HexapodModel::new(spec).unwrap_err(), RobotError::DuplicateLeg(LegId::LeftFront));
+    assert_eq!(
+        HexapodModel::new(spec).unwrap_err(),
+        RobotError::DuplicateLeg(LegId::LeftFront)
+    );
     let mut spec = default_spec();
     spec.body.mass = 0.0;
     assert_eq!(HexapodModel::new(spec).unwrap_err(), RobotError::NonPositiveMass(0.0));
@@ -206,7 +217,10 @@ fn robot_validation_names_what_is_wrong() {
     spec.body_height = 0.3; // the feet 0.3 m below the hips: out of reach
     assert!(matches!(
         HexapodModel::new(spec).unwrap_err(),
-        RobotError::BadStandingPose { leg: LegId::LeftFront, .. }
+        RobotError::BadStandingPose {
+            leg: LegId::LeftFront,
+            ..
+        }
     ));
     let mut spec = default_spec();
     let mut leg = hexabot::model::seed_spec(0.02, 0.05, 0.09, 0.14);
@@ -217,9 +231,15 @@ fn robot_validation_names_what_is_wrong() {
     spec.legs[2].model = hexabot::LegModel::new(leg).unwrap();
     assert!(matches!(
         HexapodModel::new(spec).unwrap_err(),
-        RobotError::NotReportStructure { leg: LegId::LeftRear, .. }
+        RobotError::NotReportStructure {
+            leg: LegId::LeftRear,
+            ..
+        }
     ));
     let mut spec = default_spec();
     spec.body.com_in_body.x = f64::NAN;
-    assert!(matches!(HexapodModel::new(spec).unwrap_err(), RobotError::NonFinite { .. }));
+    assert!(matches!(
+        HexapodModel::new(spec).unwrap_err(),
+        RobotError::NonFinite { .. }
+    ));
 }

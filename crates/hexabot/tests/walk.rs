@@ -25,7 +25,11 @@ const POSE_TOL: f64 = 1e-9;
 /// is sampled at the tick's end, so they differ by O(Δt·ẍ/ẋ) ≈ 1e-3·(ω ≈ 2 rad/s).
 const RATE_RTOL: f64 = 1e-2;
 
-fn walk(kind: GaitKind, swing: SwingPath, scenario: &Scenario) -> (Vec<TickData>, hexabot::walk::WalkReport, WalkParams) {
+fn walk(
+    kind: GaitKind,
+    swing: SwingPath,
+    scenario: &Scenario,
+) -> (Vec<TickData>, hexabot::walk::WalkReport, WalkParams) {
     let robot = HexapodModel::default_robot();
     let mut params = WalkParams::for_speed(Gait::of(kind), scenario.max_speed());
     params.swing = swing;
@@ -90,7 +94,12 @@ fn stance_feet_do_not_slip_for_every_gait_and_swing_path() {
     for kind in GaitKind::ALL {
         for swing in SwingPath::ALL {
             let (samples, report, _) = walk(kind, swing, &scenario);
-            assert_eq!(report.violation_count, 0, "{kind:?} {swing:?}: {:?}", report.violations.first());
+            assert_eq!(
+                report.violation_count,
+                0,
+                "{kind:?} {swing:?}: {:?}",
+                report.violations.first()
+            );
             let slip = max_slip(&samples);
             assert!(slip < NO_SLIP_TOL, "{kind:?} {swing:?}: slip {slip} m");
         }
@@ -147,7 +156,10 @@ fn body_travels_the_commanded_distance_and_heading() {
     let mean = |d: &TickData| LegId::ALL.iter().map(|&l| d.feet_in_world[l]).sum::<Vector3<f64>>() / 6.0;
     let moved = mean(last) - mean(first);
     let body_moved = Vector3::new(last.body.x - first.body.x, last.body.y - first.body.y, 0.0);
-    assert!((moved - body_moved).norm() < 0.05, "feet moved {moved:?}, body {body_moved:?}");
+    assert!(
+        (moved - body_moved).norm() < 0.05,
+        "feet moved {moved:?}, body {body_moved:?}"
+    );
 }
 
 #[test]
@@ -164,7 +176,10 @@ fn measured_duty_factor_and_phase_match_the_gait() {
         let whole = ((samples.len() - 1) as f64 * dt / period).floor() - 1.0;
         let n_whole = (whole * period / dt).round() as usize;
         for leg in LegId::ALL {
-            let stance = samples[first..first + n_whole].iter().filter(|d| d.contact[leg]).count();
+            let stance = samples[first..first + n_whole]
+                .iter()
+                .filter(|d| d.contact[leg])
+                .count();
             let duty = stance as f64 / n_whole as f64;
             // One tick of rounding at each of the `whole` stance starts and ends.
             assert!(
@@ -179,11 +194,17 @@ fn measured_duty_factor_and_phase_match_the_gait() {
                 if !w[0].contact[leg] && w[1].contact[leg] {
                     let phase = (w[1].t / period).rem_euclid(1.0);
                     let diff = (phase - expected + 0.5).rem_euclid(1.0) - 0.5;
-                    assert!(diff.abs() <= dt / period + 1e-9, "{kind:?} {leg}: touch-down at phase {phase}, expected {expected}");
+                    assert!(
+                        diff.abs() <= dt / period + 1e-9,
+                        "{kind:?} {leg}: touch-down at phase {phase}, expected {expected}"
+                    );
                     seen += 1;
                 }
             }
-            assert!(seen as f64 >= whole - 1.0, "{kind:?} {leg}: {seen} touch-downs in {whole} cycles");
+            assert!(
+                seen as f64 >= whole - 1.0,
+                "{kind:?} {leg}: {seen} touch-downs in {whole} cycles"
+            );
         }
     }
 }
@@ -192,7 +213,11 @@ fn measured_duty_factor_and_phase_match_the_gait() {
 fn stability_margin_stays_positive_for_every_gait_at_the_default_speed() {
     for kind in GaitKind::ALL {
         let (samples, report, _) = walk(kind, SwingPath::Ellipse, &forward(DEFAULT_SPEED, 10.0));
-        assert!(report.min_margin.0 > 0.0, "{kind:?}: min margin {:?}", report.min_margin);
+        assert!(
+            report.min_margin.0 > 0.0,
+            "{kind:?}: min margin {:?}",
+            report.min_margin
+        );
         assert!(samples.iter().all(|d| d.margin > 0.0 && d.margin.is_finite()));
         // At least three feet down at every sample.
         assert!(samples.iter().all(|d| d.contact.0.iter().filter(|c| **c).count() >= 3));
@@ -228,7 +253,12 @@ fn stance_joint_rates_are_the_seeds_inverse_jacobian_of_the_body_motion() {
             let jac = rl.geometry.position_jacobian(&d.q[leg]);
             let qd = jac.try_inverse().unwrap() * x_dot;
             let err = (qd - d.qd[leg]).norm();
-            assert!(err <= RATE_RTOL * qd.norm() + 1e-6, "{leg} t = {}: {qd:?} vs {:?}", d.t, d.qd[leg]);
+            assert!(
+                err <= RATE_RTOL * qd.norm() + 1e-6,
+                "{leg} t = {}: {qd:?} vs {:?}",
+                d.t,
+                d.qd[leg]
+            );
             checked += 1;
         }
     }
@@ -263,10 +293,10 @@ fn an_infeasible_command_is_caught_with_time_and_leg() {
     let mut params = WalkParams::for_speed(Gait::of(GaitKind::Tripod), 0.0);
     params.cycle_time = 0.5;
     let report = run(&robot, params, &spin, 1000, |_| {}).unwrap();
-    assert!(report
-        .violations
-        .iter()
-        .any(|v| matches!(v.kind, ViolationKind::JointRate { .. } | ViolationKind::JointLimit { .. })));
+    assert!(report.violations.iter().any(|v| matches!(
+        v.kind,
+        ViolationKind::JointRate { .. } | ViolationKind::JointLimit { .. }
+    )));
 }
 
 #[test]

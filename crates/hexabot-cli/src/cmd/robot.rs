@@ -40,7 +40,12 @@ pub struct PoseArgs {
     #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true, default_value = "0,0,0")]
     pub translate: String,
     /// Body roll, pitch, yaw about its own axes (R = Rz·Ry·Rx), rad (deg with --deg).
-    #[arg(long, value_name = "ROLL,PITCH,YAW", allow_hyphen_values = true, default_value = "0,0,0")]
+    #[arg(
+        long,
+        value_name = "ROLL,PITCH,YAW",
+        allow_hyphen_values = true,
+        default_value = "0,0,0"
+    )]
     pub rpy: String,
     /// --rpy is in degrees.
     #[arg(long)]
@@ -203,7 +208,13 @@ fn pose(args: &PoseArgs) -> Result<()> {
             .collect();
         Failure::new(
             "unreachable",
-            format!("{}: body pose --translate {} {} --rpy {:?} rad: {e} (lengths in m)", robot.source, args.translate, lu.as_str(), rpy),
+            format!(
+                "{}: body pose --translate {} {} --rpy {:?} rad: {e} (lengths in m)",
+                robot.source,
+                args.translate,
+                lu.as_str(),
+                rpy
+            ),
         )
         .with_details(json!({ "legs": legs }))
     })?;
@@ -214,11 +225,18 @@ fn pose(args: &PoseArgs) -> Result<()> {
             .collect();
         println!(
             "{}",
-            serde_json::to_string_pretty(&json!({"q": legs, "angle_unit": "rad", "translate": args.translate, "length_unit": lu.as_str(), "rpy": rpy}))?
+            serde_json::to_string_pretty(
+                &json!({"q": legs, "angle_unit": "rad", "translate": args.translate, "length_unit": lu.as_str(), "rpy": rpy})
+            )?
         );
         return Ok(());
     }
-    println!("body pose: translation {} {}, roll/pitch/yaw {:?} rad; feet planted", args.translate, lu.as_str(), rpy);
+    println!(
+        "body pose: translation {} {}, roll/pitch/yaw {:?} rad; feet planted",
+        args.translate,
+        lu.as_str(),
+        rpy
+    );
     println!("  {:<4} {:>10} {:>10} {:>10}   [deg]", "leg", "q1", "q2", "q3");
     for id in LegId::ALL {
         let q = state.q[id].map(f64::to_degrees);

@@ -98,13 +98,28 @@ pub struct WalkArgs {
     #[arg(long, value_enum)]
     pub swing: Option<SwingArg>,
     /// Forward speed, mm/s [default: 50].
-    #[arg(long, value_name = "MM_PER_S", allow_hyphen_values = true, conflicts_with = "scenario")]
+    #[arg(
+        long,
+        value_name = "MM_PER_S",
+        allow_hyphen_values = true,
+        conflicts_with = "scenario"
+    )]
     pub speed: Option<f64>,
     /// Lateral speed (to the left), mm/s [default: 0].
-    #[arg(long, value_name = "MM_PER_S", allow_hyphen_values = true, conflicts_with = "scenario")]
+    #[arg(
+        long,
+        value_name = "MM_PER_S",
+        allow_hyphen_values = true,
+        conflicts_with = "scenario"
+    )]
     pub lateral: Option<f64>,
     /// Yaw rate (counter-clockwise), deg/s [default: 0].
-    #[arg(long, value_name = "DEG_PER_S", allow_hyphen_values = true, conflicts_with = "scenario")]
+    #[arg(
+        long,
+        value_name = "DEG_PER_S",
+        allow_hyphen_values = true,
+        conflicts_with = "scenario"
+    )]
     pub yaw_rate: Option<f64>,
     /// Duration, s [default: 10].
     #[arg(long, value_name = "S", allow_hyphen_values = true, conflicts_with = "scenario")]
@@ -284,7 +299,10 @@ fn describe(v: &Violation, lu: LengthUnit) -> String {
             upper.to_degrees()
         ),
         ViolationKind::JointRate { joint, rate, limit } => {
-            format!("q{} moves at {rate:.2} rad/s, above its limit {limit:.2} rad/s", joint + 1)
+            format!(
+                "q{} moves at {rate:.2} rad/s, above its limit {limit:.2} rad/s",
+                joint + 1
+            )
         }
         ViolationKind::NearSingular {
             locus,
@@ -538,7 +556,10 @@ fn draw_plots(dir: &Path, robot: &LoadedRobot, plan: &Plan, samples: &[TickData]
     // Stability margin (drawn with 1-pixel lines: plotters' wide strokes overshoot on the
     // one-sample spikes where all six feet are down).
     let margin: Vec<(f64, f64)> = samples.iter().map(|d| (d.t, s(d.margin))).collect();
-    let title = format!("Static stability margin ({} gait): CoM to the support polygon's edge", plan.gait_name);
+    let title = format!(
+        "Static stability margin ({} gait): CoM to the support polygon's edge",
+        plan.gait_name
+    );
     let y_label = format!("margin [{l}]");
     render_both(
         &dir.join("margin"),
@@ -599,13 +620,18 @@ fn draw_plots(dir: &Path, robot: &LoadedRobot, plan: &Plan, samples: &[TickData]
 fn render_both(
     stem: &Path,
     size: (u32, u32),
-    draw_png: impl Fn(plotters::prelude::DrawingArea<plotters::prelude::BitMapBackend, plotters::coord::Shift>) -> Result<()>,
+    draw_png: impl Fn(
+        plotters::prelude::DrawingArea<plotters::prelude::BitMapBackend, plotters::coord::Shift>,
+    ) -> Result<()>,
     draw_svg: impl Fn(plotters::prelude::DrawingArea<plotters::prelude::SVGBackend, plotters::coord::Shift>) -> Result<()>,
 ) -> Result<()> {
     use plotters::prelude::*;
     ensure_font();
     let png = stem.with_extension("png");
-    let name = png.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let name = png
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
     let tmp = stem.with_file_name(format!(".tmp-{}-{name}", std::process::id()));
     draw_png(BitMapBackend::new(&tmp, size).into_drawing_area())?;
     std::fs::rename(&tmp, &png).map_err(|e| anyhow!("cannot write {}: {e}", png.display()))?;
@@ -742,7 +768,10 @@ where
         let y = (5 - row) as f64;
         let color = PALETTE[row % PALETTE.len()];
         chart
-            .draw_series(std::iter::once(Rectangle::new([(a, y - 0.35), (b, y + 0.35)], color.filled())))
+            .draw_series(std::iter::once(Rectangle::new(
+                [(a, y - 0.35), (b, y + 0.35)],
+                color.filled(),
+            )))
             .map_err(err)?;
     }
     root.present().map_err(err)?;
