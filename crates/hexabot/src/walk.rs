@@ -277,6 +277,8 @@ pub struct Walker<'a> {
     sin_knee_margin: f64,
     /// The body's planar pose at the next sample's time.
     body: PlanarPose,
+    /// Every leg's target at the next sample's time, as computed by the last tick.
+    next_target: PerLeg<Vector3<f64>>,
 }
 
 /// A level body pose as sine and cosine of the heading: world ↔ body for points.
@@ -296,6 +298,20 @@ impl Level {
             s,
             c,
         }
+    }
+    /// `world_from_body`.
+    #[inline(always)]
+    fn isometry(&self) -> nalgebra::IsometryMatrix3<f64> {
+        #[rustfmt::skip]
+        let r = Matrix3::new(
+            self.c, -self.s, 0.0,
+            self.s, self.c, 0.0,
+            0.0, 0.0, 1.0,
+        );
+        nalgebra::IsometryMatrix3::from_parts(
+            nalgebra::Translation3::from(self.origin),
+            nalgebra::Rotation3::from_matrix_unchecked(r),
+        )
     }
     /// `world_from_body * point`.
     #[inline(always)]
@@ -385,6 +401,7 @@ impl<'a> Walker<'a> {
             limits,
             sin_knee_margin: model.limits().singularity.knee_angle.min(FRAC_PI_2).sin(),
             body: scenario.pose_at(0.0),
+            next_target: foothold,
         })
     }
 
@@ -412,7 +429,9 @@ impl<'a> Walker<'a> {
 
     /// Target of `leg` at time `t` for phase `phase` (updates lift-off and touch-down plans).
     #[inline]
-    fn target(&mut self, leg: LegId, t: f64, phase: LegPhase) -> Vector3<f64> {
+    /// `cached`: this target as [`Walker::peek_target`] computed it on the previous tick
+    /// (the same numbers), which spares evaluating the swing path again.
+    fn target(&mut self, leg: LegId, t: f64, phase: LegPhase, cached: Option<Vector3<f64>>) -> Vector3<f64> {
         let p = self.params;
         match phase {
             LegPhase::Stance(_) => {
@@ -430,6 +449,9 @@ impl<'a> Walker<'a> {
                     self.swing_end[leg] = self.landing(leg, t + (1.0 - s) * swing_time);
                     self.swing_s0[leg] = s;
                     self.was_stance[leg] = false;
+                }
+                if let Some(point) = cached {
+                    return point;
                 }
                 let s = remaining_progress(s, self.swing_s0[leg]);
                 p.swing
@@ -492,12 +514,14 @@ impl<'a> Walker<'a> {
                     phase = LegPhase::Stance(0.0);
                 }
             }
-            let target_now = self.target(leg, t, phase);
+            let cached = (self.k > 0).then_some(self.next_target[leg]);
+            let target_now = self.target(leg, t, phase, cached);
             let mut phase_next = p.gait.leg_phase(leg, cycle_next);
             if self.held[leg] && !phase_next.is_stance() {
                 phase_next = LegPhase::Stance(0.0);
             }
             let target_next = self.peek_target(leg, t_next, phase_next);
+            self.next_target[leg] = target_next;
             // FK and J of the current joints, one evaluation of the trigonometry.
             let (foot_in_base, jac) = g.foot_and_jacobian(&q);
             let foot_in_world = now.world_point(&(rl.body_from_leg_base * Point3::from(foot_in_base)).coords);
@@ -590,7 +614,7 @@ impl<'a> Walker<'a> {
         data.com_xy = Vector2::new(com.x, com.y);
         data.support = SupportPolygon::hull(&stance_xy[..n_stance]);
         data.margin = data.support.margin(&data.com_xy).unwrap_or(f64::MIN);
-        self.state.world_from_body = body_next.world_from_body(h);
+        self.state.world_from_body = next.isometry();
         self.body = body_next;
         self.k += 1;
         data
