@@ -238,7 +238,8 @@ pub struct TickData {
     pub com_xy: Vector2<f64>,
     /// The support polygon of the stance feet.
     pub support: SupportPolygon,
-    /// Static stability margin, m (negative outside the support polygon).
+    /// Static stability margin, m (negative outside the support polygon; `f64::MIN` with
+    /// no foot on the ground).
     pub margin: f64,
     /// Violations found in this sample (the first [`MAX_TICK_VIOLATIONS`]).
     pub violations: [Option<Violation>; MAX_TICK_VIOLATIONS],

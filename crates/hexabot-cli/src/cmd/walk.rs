@@ -594,13 +594,8 @@ fn draw_plots(dir: &Path, robot: &LoadedRobot, plan: &Plan, samples: &[TickData]
     if let (Some(first), Some(last)) = (samples.first(), samples.last()) {
         let (x0, y0) = outline(first);
         let (x1, y1) = outline(last);
-        let mut xs = x0;
-        let mut ys = y0;
-        xs.push(f64::NAN);
-        ys.push(f64::NAN);
-        xs.extend(x1);
-        ys.extend(y1);
-        series.push(Series::new("body outline at start and end", &xs, &ys).dashed());
+        series.push(Series::new("body outline at the start", &x0, &y0).dashed());
+        series.push(Series::new("body outline at the end", &x1, &y1).dashed());
     }
     LineChart {
         title: format!("Top view: body and feet ({} gait)", plan.gait_name),
