@@ -34,6 +34,8 @@ enum Command {
     Fk(cmd::fk::FkArgs),
     /// Jacobians, det J, singular values, manipulability and singularity for joint values.
     Jacobian(cmd::jacobian::JacobianArgs),
+    /// Inverse kinematics: every closed-form branch, or a numeric solver from a seed.
+    Ik(cmd::ik::IkArgs),
     /// The whole robot: body, six legs, mount poses, standing pose; body poses.
     #[command(subcommand)]
     Robot(cmd::robot::RobotCmd),
@@ -47,6 +49,7 @@ impl Command {
             Command::Leg(c) => c.json(),
             Command::Fk(a) => a.json,
             Command::Jacobian(a) => a.json,
+            Command::Ik(a) => a.json,
             Command::Robot(c) => c.json(),
             Command::Walk(a) => a.json,
         }
@@ -58,6 +61,7 @@ fn run(command: &Command) -> anyhow::Result<()> {
         Command::Leg(c) => cmd::leg::run(c),
         Command::Fk(a) => cmd::fk::run(a),
         Command::Jacobian(a) => cmd::jacobian::run(a),
+        Command::Ik(a) => cmd::ik::run(a),
         Command::Robot(c) => cmd::robot::run(c),
         Command::Walk(a) => cmd::walk::run(a),
     }
