@@ -11,6 +11,7 @@ mod leg_file;
 mod output;
 #[allow(dead_code)] // shared by the commands that draw figures
 mod plot;
+mod robot_file;
 mod units;
 
 use clap::{Parser, Subcommand};
@@ -39,6 +40,11 @@ enum Command {
     Singularity(cmd::singularity::SingularityArgs),
     /// Inverse kinematics: every closed-form branch, or a numeric solver from a seed.
     Ik(cmd::ik::IkArgs),
+    /// The whole robot: body, six legs, mount poses, standing pose; body poses.
+    #[command(subcommand)]
+    Robot(cmd::robot::RobotCmd),
+    /// Walk: gait, swing paths, stability margin; checked, then written to a directory.
+    Walk(cmd::walk::WalkArgs),
 }
 
 impl Command {
@@ -49,6 +55,8 @@ impl Command {
             Command::Jacobian(a) => a.json,
             Command::Singularity(a) => a.json,
             Command::Ik(a) => a.json,
+            Command::Robot(c) => c.json(),
+            Command::Walk(a) => a.json,
         }
     }
 }
@@ -60,6 +68,8 @@ fn run(command: &Command) -> anyhow::Result<()> {
         Command::Jacobian(a) => cmd::jacobian::run(a),
         Command::Singularity(a) => cmd::singularity::run(a),
         Command::Ik(a) => cmd::ik::run(a),
+        Command::Robot(c) => cmd::robot::run(c),
+        Command::Walk(a) => cmd::walk::run(a),
     }
 }
 

@@ -349,76 +349,6 @@ pub(crate) fn has_avx2_fma() -> bool {
     std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// The hand-written 256-bit path against the per-lane code with fused multiply-adds:
-    /// the same operations in the same order must give the same bits.
-    #[cfg(target_arch = "x86_64")]
-    #[test]
-    fn avx2_lanes_equal_scalar_fma_lanes() {
-        #[target_feature(enable = "avx2,fma")]
-        unsafe fn both(x: [f64; 4]) -> [([f64; 4], [f64; 4]); 2] {
-            let mut s = [0.0; 4];
-            let mut c = [0.0; 4];
-            for i in 0..4 {
-                (s[i], c[i]) = sin_cos_lane_with::<true>(x[i]);
-            }
-            [(s, c), sin_cos4_avx2_fma(x)]
-        }
-        if !has_avx2_fma() {
-            return; // nothing to compare on this processor
-        }
-        let mut state = 0x2545_f491_4f6c_dd1du64;
-        for n in 0..100_000 {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            let u = (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
-            let scale = [4.0, 100.0, 2.0 * FAST_PATH_BOUND][n % 3];
-            let x = [u * scale, -u * scale * 0.7, u * 1e-3, u * scale * 0.3];
-            // SAFETY: AVX2 and FMA are present (checked above).
-            let [lanes, simd] = unsafe { both(x) };
-            assert_eq!(lanes, simd, "x = {x:?}");
-        }
-    }
-
-    /// The 512-bit path against the 256-bit one (itself equal to the scalar FMA lanes).
-    #[cfg(target_arch = "x86_64")]
-    #[test]
-    fn avx512_lanes_equal_avx2_lanes() {
-        #[target_feature(enable = "avx512f,avx2,fma")]
-        unsafe fn both(x: [f64; 8]) -> [([f64; 8], [f64; 8]); 2] {
-            let (s0, c0) = sin_cos4_avx2_fma([x[0], x[1], x[2], x[3]]);
-            let (s1, c1) = sin_cos4_avx2_fma([x[4], x[5], x[6], x[7]]);
-            let cat = |a: [f64; 4], b: [f64; 4]| [a[0], a[1], a[2], a[3], b[0], b[1], b[2], b[3]];
-            let (sv, cv) = sin_cos8_avx512_reg(std::arch::x86_64::_mm512_loadu_pd(x.as_ptr()));
-            let (mut s, mut c) = ([0.0; 8], [0.0; 8]);
-            std::arch::x86_64::_mm512_storeu_pd(s.as_mut_ptr(), sv);
-            std::arch::x86_64::_mm512_storeu_pd(c.as_mut_ptr(), cv);
-            [(cat(s0, s1), cat(c0, c1)), (s, c)]
-        }
-        if !has_avx512f() {
-            return; // nothing to compare on this processor
-        }
-        let mut state = 0x9e37_79b9_7f4a_7c15u64;
-        for n in 0..50_000 {
-            let mut x = [0.0; 8];
-            for (l, v) in x.iter_mut().enumerate() {
-                state ^= state << 13;
-                state ^= state >> 7;
-                state ^= state << 17;
-                let u = (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
-                *v = u * [4.0, 100.0, 2.0 * FAST_PATH_BOUND, 1e-3][(n + l) % 4];
-            }
-            // SAFETY: AVX-512F, AVX2 and FMA are present (checked above).
-            let [lanes, simd] = unsafe { both(x) };
-            assert_eq!(lanes, simd, "x = {x:?}");
-        }
-    }
-}
-
 // fdlibm's minimax coefficients for atan(t) = t − t·(s1 + s2) on |t| < 7/16
 // (s_atan.c, Sun Microsystems 1993; public constants, < 1 ulp there).
 #[allow(clippy::excessive_precision)] // fdlibm's digits, kept as published
@@ -508,4 +438,74 @@ pub fn atan2_lanes<const N: usize>(y: [f64; N], x: [f64; N]) -> [f64; N] {
         out[i] = atan2(y[i], x[i]);
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The hand-written 256-bit path against the per-lane code with fused multiply-adds:
+    /// the same operations in the same order must give the same bits.
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn avx2_lanes_equal_scalar_fma_lanes() {
+        #[target_feature(enable = "avx2,fma")]
+        unsafe fn both(x: [f64; 4]) -> [([f64; 4], [f64; 4]); 2] {
+            let mut s = [0.0; 4];
+            let mut c = [0.0; 4];
+            for i in 0..4 {
+                (s[i], c[i]) = sin_cos_lane_with::<true>(x[i]);
+            }
+            [(s, c), sin_cos4_avx2_fma(x)]
+        }
+        if !has_avx2_fma() {
+            return; // nothing to compare on this processor
+        }
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        for n in 0..100_000 {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            let u = (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+            let scale = [4.0, 100.0, 2.0 * FAST_PATH_BOUND][n % 3];
+            let x = [u * scale, -u * scale * 0.7, u * 1e-3, u * scale * 0.3];
+            // SAFETY: AVX2 and FMA are present (checked above).
+            let [lanes, simd] = unsafe { both(x) };
+            assert_eq!(lanes, simd, "x = {x:?}");
+        }
+    }
+
+    /// The 512-bit path against the 256-bit one (itself equal to the scalar FMA lanes).
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn avx512_lanes_equal_avx2_lanes() {
+        #[target_feature(enable = "avx512f,avx2,fma")]
+        unsafe fn both(x: [f64; 8]) -> [([f64; 8], [f64; 8]); 2] {
+            let (s0, c0) = sin_cos4_avx2_fma([x[0], x[1], x[2], x[3]]);
+            let (s1, c1) = sin_cos4_avx2_fma([x[4], x[5], x[6], x[7]]);
+            let cat = |a: [f64; 4], b: [f64; 4]| [a[0], a[1], a[2], a[3], b[0], b[1], b[2], b[3]];
+            let (sv, cv) = sin_cos8_avx512_reg(std::arch::x86_64::_mm512_loadu_pd(x.as_ptr()));
+            let (mut s, mut c) = ([0.0; 8], [0.0; 8]);
+            std::arch::x86_64::_mm512_storeu_pd(s.as_mut_ptr(), sv);
+            std::arch::x86_64::_mm512_storeu_pd(c.as_mut_ptr(), cv);
+            [(cat(s0, s1), cat(c0, c1)), (s, c)]
+        }
+        if !has_avx512f() {
+            return; // nothing to compare on this processor
+        }
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        for n in 0..50_000 {
+            let mut x = [0.0; 8];
+            for (l, v) in x.iter_mut().enumerate() {
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                let u = (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+                *v = u * [4.0, 100.0, 2.0 * FAST_PATH_BOUND, 1e-3][(n + l) % 4];
+            }
+            // SAFETY: AVX-512F, AVX2 and FMA are present (checked above).
+            let [lanes, simd] = unsafe { both(x) };
+            assert_eq!(lanes, simd, "x = {x:?}");
+        }
+    }
 }

@@ -5,7 +5,9 @@ pub mod fk_batch;
 pub mod ik;
 pub mod jacobian;
 pub mod leg;
+pub mod robot;
 pub mod singularity;
+pub mod walk;
 
 use clap::Args;
 use std::path::PathBuf;
