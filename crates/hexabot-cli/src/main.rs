@@ -2,6 +2,7 @@
 //! flags (converting their units to SI in `units.rs`), calls the library, and writes
 //! tables, JSON, CSV and plots.
 
+mod batch_csv;
 mod cmd;
 mod failure;
 mod figures;
@@ -12,6 +13,7 @@ mod multibody_run;
 mod output;
 #[allow(dead_code)] // shared by the commands that draw figures
 mod plot;
+mod robot_file;
 mod scenario_file;
 mod units;
 
@@ -44,6 +46,16 @@ enum Command {
     Simulate(cmd::simulate::SimulateArgs),
     /// Redraw a simulation's figures from its samples.csv.
     Plot(cmd::plot::PlotArgs),
+    /// Singularities: the factorized det J and its loci in words, a configuration's
+    /// classification (--q), a CSV map of |det J| over joint space (--grid N --out FILE).
+    Singularity(cmd::singularity::SingularityArgs),
+    /// Inverse kinematics: every closed-form branch, or a numeric solver from a seed.
+    Ik(cmd::ik::IkArgs),
+    /// The whole robot: body, six legs, mount poses, standing pose; body poses.
+    #[command(subcommand)]
+    Robot(cmd::robot::RobotCmd),
+    /// Walk: gait, swing paths, stability margin; checked, then written to a directory.
+    Walk(cmd::walk::WalkArgs),
 }
 
 impl Command {
@@ -56,6 +68,10 @@ impl Command {
             Command::Export(_) => false,
             Command::Simulate(a) => a.json,
             Command::Plot(_) => false,
+            Command::Singularity(a) => a.json,
+            Command::Ik(a) => a.json,
+            Command::Robot(c) => c.json(),
+            Command::Walk(a) => a.json,
         }
     }
 }
@@ -69,6 +85,10 @@ fn run(command: &Command) -> anyhow::Result<()> {
         Command::Export(a) => cmd::export::run(a),
         Command::Simulate(a) => cmd::simulate::run(a),
         Command::Plot(a) => cmd::plot::run(a),
+        Command::Singularity(a) => cmd::singularity::run(a),
+        Command::Ik(a) => cmd::ik::run(a),
+        Command::Robot(c) => cmd::robot::run(c),
+        Command::Walk(a) => cmd::walk::run(a),
     }
 }
 

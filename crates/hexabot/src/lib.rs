@@ -19,24 +19,36 @@
 //! assert!((foot_in_base.z - 0.020).abs() < 1e-12);  // r0, m
 //! ```
 
+pub mod batch;
 pub mod dh;
 pub mod dynamics;
 pub mod error;
 pub mod fk;
 pub mod geometry;
 pub mod inertia;
+pub mod ik;
 pub mod jacobian;
 pub mod model;
 pub mod singularity;
 pub mod trig;
+// The whole robot (issue 6).
+pub mod body_pose;
+pub mod body_trajectory;
+pub mod gait;
+pub mod robot;
+pub mod support_polygon;
+pub mod swing;
+pub mod walk;
+// Resolved-rate control and simulation (issue 4).
+pub mod command;
+pub mod conditioning;
+pub mod integrate;
+pub mod resolved_rate;
+pub mod simulation;
 
 pub use dh::{dh_transform, JointKind};
 pub use error::{InertialProblem, ModelError};
 pub use geometry::LegGeometry;
 pub use inertia::{Inertial, JointFriction};
 pub use model::{DhFrame, JointLimits, LegModel, LegSpec, STANDARD_GRAVITY};
-pub mod command;
-pub mod conditioning;
-pub mod integrate;
-pub mod resolved_rate;
-pub mod simulation;
+pub use robot::{HexapodModel, HexapodSpec, HexapodState, LegId, PerLeg};
