@@ -642,6 +642,7 @@ fn a_chain_with_a_prismatic_joint_is_solved_numerically() {
                 ..Default::default()
             },
         ],
+        ..Default::default()
     })
     .unwrap();
     let q = [0.4, -0.5, 0.08];

@@ -163,6 +163,7 @@ fn prismatic_chain(r0: f64, a: f64, b: f64) -> LegModel {
         r,
         theta: 0.0,
         limits: None,
+        ..Default::default()
     };
     LegModel::new(LegSpec {
         name: "prismatic".into(),
@@ -171,6 +172,7 @@ fn prismatic_chain(r0: f64, a: f64, b: f64) -> LegModel {
             row("slide", JointKind::Prismatic, a, PI / 2.0, 0.0),
             row("foot", JointKind::Fixed, b, 0.0, 0.0),
         ],
+        ..Default::default()
     })
     .unwrap()
 }
@@ -200,8 +202,10 @@ fn arm6() -> LegModel {
                 r,
                 theta: 0.0,
                 limits: None,
+                ..Default::default()
             })
             .collect(),
+        ..Default::default()
     })
     .unwrap()
 }
