@@ -516,7 +516,7 @@ pub fn simulate_with(
             progress(n, n);
             return Ok(acc.finish(&sample));
         }
-        if k % 1024 == 0 {
+        if k & 1023 == 0 {
             progress(k, n);
         }
         let k1 = ev.rates.qd;
