@@ -64,6 +64,14 @@ for trial in range(20):
         mujoco.mj_fullM(model, m, data.qM)  # MuJoCo 2.x–3.x
     # MuJoCo's actuator force for the position servo: kp(ctrl − q) − kv q̇, clamped
     tau = data.actuator_force.copy()
+    # … which must be hexabot's PositionServo law with the exported numbers
+    # (MuJoCo clamps ctrl to ctrlrange, which the export sets to the joint limits)
+    ctrl = data.ctrl.copy()
+    for a in range(model.nu):
+        if model.actuator_ctrllimited[a]:
+            ctrl[a] = np.clip(ctrl[a], *model.actuator_ctrlrange[a])
+    law = np.clip(8.0 * (ctrl - q) - 0.15 * qd, -1.5, 1.5)
+    worst["servo"] = max(worst.get("servo", 0.0), np.abs(law - tau).max())
     dyn = run("dynamics", "--q", csv(q), "--qd", csv(qd), "--tau", csv(tau), "--json")
     hm = np.array(dyn["mass_matrix"])
     worst["M"] = max(worst["M"], np.abs(hm - m).max() / np.abs(m).max())
@@ -76,6 +84,7 @@ print(f"  frame origins      {worst['fk']:.2e} m")
 print(f"  mass matrix        {worst['M']:.2e} (relative)")
 print(f"  bias g + C·q̇       {worst['bias']:.2e} (relative)")
 print(f"  q̈ under servos     {worst['qacc']:.2e} (relative)")
-ok = worst["fk"] < TOL_POS_M and worst["M"] < TOL_REL and worst["bias"] < TOL_REL and worst["qacc"] < TOL_REL
+print(f"  servo torque law   {worst['servo']:.2e} N·m (kp = 8, kv = 0.15, |τ| ≤ 1.5)")
+ok = worst["servo"] < 1e-12 and worst["fk"] < TOL_POS_M and worst["M"] < TOL_REL and worst["bias"] < TOL_REL and worst["qacc"] < TOL_REL
 print("OK" if ok else "MISMATCH")
 sys.exit(0 if ok else 1)
