@@ -605,3 +605,52 @@ fn position_servo_saturates_and_reports_it() {
     let bad = SimSettings { dt: -1.0, ..settings };
     assert!(simulate(&leg, &mb, &bad, &vec![far; 11], &q0, &Vector3::zeros()).is_err());
 }
+
+/// The report's structure with random links (rotated full tensors, off-axis centres of
+/// mass), random θ offsets, armature and a tilted gravity: still recognised.
+fn structured_leg(r: &[RandomRow], offsets: [f64; 3]) -> LegModel {
+    use seed_lengths::*;
+    let mut spec = seed_spec(R0, L1, L2, L3);
+    for (i, f) in spec.frames[..3].iter_mut().enumerate() {
+        let row = &r[i];
+        let boxed = Inertial::solid_box(row.mass, v3(row.ext), v3(row.com)).unwrap();
+        let rot = Rotation3::from_euler_angles(row.rot[0], row.rot[1], row.rot[2]).into_inner();
+        f.inertial = Some(Inertial::new(row.mass, v3(row.com), rot * boxed.inertia_com() * rot.transpose()).unwrap());
+        f.theta = offsets[i];
+        f.armature = row.armature;
+    }
+    spec.gravity = Vector3::new(1.5, -0.7, -9.7);
+    let leg = LegModel::new(spec).unwrap();
+    assert!(leg.geometry().is_some());
+    leg
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    #[test]
+    fn closed_form_matches_the_recursive_algorithms(rows in prop::collection::vec(random_row(), 3),
+                                                    offsets in [-PI..PI, -PI..PI, -PI..PI],
+                                                    q in [-PI..PI, -PI..PI, -PI..PI],
+                                                    qd in [-5.0..5.0f64, -5.0..5.0f64, -5.0..5.0f64],
+                                                    qdd in [-50.0..50.0f64, -50.0..50.0f64, -50.0..50.0f64]) {
+        for leg in [LegModel::seed_default(), structured_leg(&rows, offsets)] {
+            let fast = Multibody::<3>::new(&leg).unwrap();
+            prop_assert!(fast.closed_form().is_some(), "the fit failed for a leg of the report's structure");
+            let slow = fast.recursive_only();
+            let (q, qd, qdd) = (v3(q), v3(qd), v3(qdd));
+            let (mf, ms) = (crba(&fast, &q), crba(&slow, &q));
+            prop_assert!((mf - ms).abs().max() <= EXACT_RTOL * ms.abs().max(), "M {mf} vs {ms}");
+            let close = |a: Vector3<f64>, b: Vector3<f64>, what: &str| -> Result<(), TestCaseError> {
+                prop_assert!((a - b).norm() <= EXACT_RTOL * (1.0 + b.norm()), "{what}: closed form {a} vs recursive {b}");
+                Ok(())
+            };
+            close(gravity_torques(&fast, &q), gravity_torques(&slow, &q), "g")?;
+            close(coriolis_torques(&fast, &q, &qd), coriolis_torques(&slow, &q, &qd), "C q̇")?;
+            close(rnea(&fast, &q, &qd, &qdd), rnea(&slow, &q, &qd, &qdd), "RNEA")?;
+            let tau = rnea(&slow, &q, &qd, &qdd);
+            let (af, as_) = (aba(&fast, &q, &qd, &tau), aba(&slow, &q, &qd, &tau));
+            prop_assert!((af - as_).norm() <= ROUND_TRIP_RTOL * (1.0 + as_.norm()), "ABA {af} vs {as_}");
+        }
+    }
+}

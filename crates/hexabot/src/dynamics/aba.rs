@@ -16,7 +16,7 @@
 //! 0 (X = identity above, S_i = (z_i, o_i × z_i) for a revolute joint at o_i), which saves
 //! the 6×6 change of frame of every articulated inertia.
 
-use super::multibody::{JointAxis, JointVector, Multibody};
+use super::multibody::{first3, from3, JointAxis, JointVector, Multibody};
 use super::spatial::{ArticulatedInertia, Force, Motion, Transform};
 use nalgebra::Vector3;
 
@@ -38,8 +38,15 @@ pub fn aba<const N: usize>(
     qd: &JointVector<N>,
     tau: &JointVector<N>,
 ) -> JointVector<N> {
-    let x = mb.joint_transforms(q);
     let tau = tau + mb.friction_torques(qd);
+    if let Some(cf) = mb.closed_form() {
+        // the report's leg: M q̈ = τ − C q̇ − g by Cholesky (M is positive definite)
+        let (m, c, g) = cf.terms(&first3(q), &first3(qd));
+        if let Some(chol) = m.cholesky() {
+            return from3::<N>(&chol.solve(&(first3(&tau) - c - g)));
+        }
+    }
+    let x = mb.joint_transforms(q);
     aba_with(mb, &x, qd, &tau, &mb.gravity())
 }
 

@@ -1,6 +1,6 @@
 //! Coriolis and centrifugal torques C(q, q̇) q̇: RNEA with q̈ = 0 and no gravity.
 
-use super::multibody::{JointVector, Multibody};
+use super::multibody::{first3, from3, JointVector, Multibody};
 use super::rnea::rnea_with;
 use nalgebra::Vector3;
 
@@ -15,6 +15,9 @@ use nalgebra::Vector3;
 /// ```
 #[inline]
 pub fn coriolis_torques<const N: usize>(mb: &Multibody<N>, q: &JointVector<N>, qd: &JointVector<N>) -> JointVector<N> {
+    if let Some(cf) = mb.closed_form() {
+        return from3::<N>(&cf.terms(&first3(q), &first3(qd)).1);
+    }
     let x = mb.joint_transforms(q);
     rnea_with(mb, &x, qd, &JointVector::<N>::zeros(), &Vector3::zeros())
 }

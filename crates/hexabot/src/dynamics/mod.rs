@@ -13,6 +13,7 @@
 
 pub mod aba;
 pub mod actuator;
+pub mod closed_form;
 pub mod coriolis;
 pub mod crba;
 pub mod energy;

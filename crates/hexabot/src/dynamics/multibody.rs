@@ -14,6 +14,7 @@
 //! [`MAX_DOF`] joints are dispatched on the joint count by
 //! [`crate::dynamics::terms`].
 
+use super::closed_form::ClosedForm;
 use super::spatial::{Force, Motion, RigidInertia, Transform};
 use crate::dh::{dh_transform, JointKind};
 use crate::error::ModelError;
@@ -30,6 +31,18 @@ pub const MIN_JOINT_INERTIA: f64 = 1e-12;
 
 /// A joint vector of `N` values: rad or m, rad/s or m/s, N·m or N, by context.
 pub type JointVector<const N: usize> = SVector<f64, N>;
+
+/// The first three entries (callers use it only when N = 3).
+#[inline(always)]
+pub(crate) fn first3<const N: usize>(v: &JointVector<N>) -> Vector3<f64> {
+    Vector3::new(v[0], v[1], v[2])
+}
+
+/// A 3-vector as a joint vector (callers use it only when N = 3).
+#[inline(always)]
+pub(crate) fn from3<const N: usize>(v: &Vector3<f64>) -> JointVector<N> {
+    JointVector::<N>::from_fn(|i, _| v[i])
+}
 
 /// How a body moves relative to its parent: about or along its own frame's z axis.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -101,6 +114,7 @@ pub struct Body {
 pub struct Multibody<const N: usize> {
     bodies: [Body; N],
     gravity: Vector3<f64>,
+    closed_form: Option<ClosedForm>,
 }
 
 fn to_transform(t: &nalgebra::IsometryMatrix3<f64>) -> Transform {
@@ -180,10 +194,35 @@ impl<const N: usize> Multibody<N> {
                 });
             }
         }
-        Ok(Multibody {
+        let mut mb = Multibody {
             bodies,
             gravity: model.gravity(),
-        })
+            closed_form: None,
+        };
+        if let (3, Some(g)) = (N, model.geometry()) {
+            let three = Multibody::<3> {
+                bodies: [mb.bodies[0], mb.bodies[1], mb.bodies[2]],
+                gravity: mb.gravity,
+                closed_form: None,
+            };
+            mb.closed_form = ClosedForm::fit(&three, g.offsets);
+        }
+        Ok(mb)
+    }
+
+    /// The closed forms of [`ClosedForm`], when the leg has the report's structure and
+    /// the fit reproduced the recursive algorithms (then `rnea`, `crba`, `aba`, `gravity_torques`
+    /// and `coriolis_torques` use them).
+    pub fn closed_form(&self) -> Option<&ClosedForm> {
+        self.closed_form.as_ref()
+    }
+
+    /// The same model without the closed forms: every call runs the recursive algorithms.
+    pub fn recursive_only(&self) -> Self {
+        Multibody {
+            closed_form: None,
+            ..*self
+        }
     }
 
     /// The bodies, joint order.

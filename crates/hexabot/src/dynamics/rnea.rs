@@ -11,7 +11,7 @@
 //! backward, i = N..1: τ_i = Sᵀ f_i + armature_i q̈_i,   f_{i-1} += X_iᵀ f_i
 //! ```
 
-use super::multibody::{JointVector, Multibody};
+use super::multibody::{first3, from3, JointVector, Multibody};
 use super::spatial::{Force, Motion, Transform};
 use nalgebra::Vector3;
 
@@ -35,6 +35,10 @@ pub fn rnea<const N: usize>(
     qd: &JointVector<N>,
     qdd: &JointVector<N>,
 ) -> JointVector<N> {
+    if let Some(cf) = mb.closed_form() {
+        let (m, c, g) = cf.terms(&first3(q), &first3(qd));
+        return from3::<N>(&(m * first3(qdd) + c + g)) - mb.friction_torques(qd);
+    }
     let x = mb.joint_transforms(q);
     rnea_with(mb, &x, qd, qdd, &mb.gravity()) - mb.friction_torques(qd)
 }

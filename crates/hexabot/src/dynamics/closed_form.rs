@@ -1,0 +1,266 @@
+//! Closed-form dynamics of a leg with the report's structure (hip about z0, femur and
+//! tibia in one vertical plane, a fixed foot), for the hot paths.
+//!
+//! With a_i = q_i + θ_i, M(q) does not depend on a1 (turning the whole leg about the
+//! vertical hip axis changes no kinetic energy) and each entry is a fixed combination of
+//! the 13 functions
+//!
+//! ```text
+//! φ = (1, c2, s2, c23, s23, c2², c2 s2, c23², c23 s23, c2 c23, c2 s23, s2 c23, s2 s23)
+//! ```
+//!
+//! (body velocities are linear in the sines and cosines of a2 and a2 + a3, so the kinetic
+//! energy is quadratic in them; s² = 1 − c² removes the dependent squares). The potential
+//! energy is a combination of the 15 functions ψ = (1, c1, s1) ⊗ (1, c2, s2, c23, s23)
+//! (the centres of mass are linear in those, gravity is any fixed vector in frame 0).
+//! [`ClosedForm::fit`] finds the coefficients once, at model construction, by least
+//! squares on CRBA and the potential energy at 40 fixed configurations, and keeps them
+//! only if they reproduce those values to rounding (otherwise the model has no closed
+//! form and the recursive algorithms run). Then, with ∂φ/∂a known in closed form:
+//!
+//! ```text
+//! M_ij = Σ_k C_ijk φ_k          g_i = ∂V/∂a_i = Σ_k P_k ∂ψ_k/∂a_i
+//! (C q̇)_i = Σ_jk (∂M_ij/∂a_k − ½ ∂M_jk/∂a_i) q̇_j q̇_k   (Christoffel symbols)
+//! ```
+//!
+//! Tests check every term against the recursive algorithms on a twin model without the
+//! structure (`tests/dynamics.rs`).
+
+use super::crba::crba_with;
+use super::energy::potential_energy;
+use super::multibody::Multibody;
+use crate::trig::sin_cos3;
+use nalgebra::{DMatrix, Matrix3, Vector3};
+
+const NM: usize = 13;
+const NV: usize = 15;
+/// Configurations used by the fit (more than the 15 unknowns per entry).
+const FIT_SAMPLES: usize = 40;
+/// Largest residual of the fit, relative to the largest fitted value: rounding only.
+const FIT_RTOL: f64 = 1e-11;
+
+/// Coefficients of M(q) and V(q) on the bases φ and ψ (SI), and the joint offsets.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ClosedForm {
+    /// M's upper triangle (00, 01, 02, 11, 12, 22) on φ, kg·m² (armature included).
+    m: [[f64; NM]; 6],
+    /// V on ψ, J.
+    v: [f64; NV],
+    /// θ offsets of the three joints, rad.
+    offsets: [f64; 3],
+}
+
+/// Sines and cosines of a1, a2, a2 + a3.
+#[derive(Debug, Clone, Copy)]
+struct Angles {
+    c1: f64,
+    s1: f64,
+    c2: f64,
+    s2: f64,
+    c23: f64,
+    s23: f64,
+}
+
+impl Angles {
+    #[inline(always)]
+    fn of(q: &Vector3<f64>, offsets: &[f64; 3]) -> Self {
+        let (s, c) = sin_cos3([q.x + offsets[0], q.y + offsets[1], q.z + offsets[2]]);
+        Angles {
+            c1: c[0],
+            s1: s[0],
+            c2: c[1],
+            s2: s[1],
+            c23: c[1] * c[2] - s[1] * s[2],
+            s23: s[1] * c[2] + c[1] * s[2],
+        }
+    }
+
+    /// φ and its derivatives with respect to a2 and a3.
+    #[inline(always)]
+    fn phi(&self) -> ([f64; NM], [f64; NM], [f64; NM]) {
+        let Angles { c2, s2, c23, s23, .. } = *self;
+        let phi = [
+            1.0,
+            c2,
+            s2,
+            c23,
+            s23,
+            c2 * c2,
+            c2 * s2,
+            c23 * c23,
+            c23 * s23,
+            c2 * c23,
+            c2 * s23,
+            s2 * c23,
+            s2 * s23,
+        ];
+        // d/da3 acts on c23, s23 only: c23' = −s23, s23' = c23
+        let d3 = [
+            0.0,
+            0.0,
+            0.0,
+            -s23,
+            c23,
+            0.0,
+            0.0,
+            -2.0 * c23 * s23,
+            c23 * c23 - s23 * s23,
+            -c2 * s23,
+            c2 * c23,
+            -s2 * s23,
+            s2 * c23,
+        ];
+        // d/da2 = ∂/∂(c2, s2) part + d/da3 part
+        let d2 = [
+            0.0,
+            -s2,
+            c2,
+            d3[3],
+            d3[4],
+            -2.0 * c2 * s2,
+            c2 * c2 - s2 * s2,
+            d3[7],
+            d3[8],
+            -s2 * c23 + d3[9],
+            -s2 * s23 + d3[10],
+            c2 * c23 + d3[11],
+            c2 * s23 + d3[12],
+        ];
+        (phi, d2, d3)
+    }
+
+    /// ψ = (1, c1, s1) ⊗ (1, c2, s2, c23, s23), and ∂ψ/∂a1, ∂ψ/∂a2, ∂ψ/∂a3.
+    #[inline(always)]
+    fn psi(&self) -> [[f64; NV]; 4] {
+        let Angles {
+            c1,
+            s1,
+            c2,
+            s2,
+            c23,
+            s23,
+        } = *self;
+        let u = [1.0, c2, s2, c23, s23];
+        let du2 = [0.0, -s2, c2, -s23, c23];
+        let du3 = [0.0, 0.0, 0.0, -s23, c23];
+        let w = [1.0, c1, s1];
+        let dw1 = [0.0, -s1, c1];
+        let mut out = [[0.0; NV]; 4];
+        for a in 0..3 {
+            for b in 0..5 {
+                let k = a * 5 + b;
+                out[0][k] = w[a] * u[b];
+                out[1][k] = dw1[a] * u[b];
+                out[2][k] = w[a] * du2[b];
+                out[3][k] = w[a] * du3[b];
+            }
+        }
+        out
+    }
+}
+
+#[inline(always)]
+fn dot<const K: usize>(a: &[f64; K], b: &[f64; K]) -> f64 {
+    let mut s = 0.0;
+    for k in 0..K {
+        s += a[k] * b[k];
+    }
+    s
+}
+
+/// Least squares `A x = b` for every column of `b`; `None` unless the fit is exact to
+/// rounding.
+fn fit_columns(a: &DMatrix<f64>, b: &DMatrix<f64>) -> Option<DMatrix<f64>> {
+    let svd = a.clone().svd(true, true);
+    let x = svd.solve(b, 1e-12).ok()?;
+    let residual = (a * &x - b).abs().max();
+    let scale = b.abs().max().max(f64::MIN_POSITIVE);
+    (residual <= FIT_RTOL * scale).then_some(x)
+}
+
+impl ClosedForm {
+    /// Fit the coefficients for a 3-joint model with the report's structure (`offsets` its
+    /// θ's); `None` if the model's M or V are not reproduced to rounding.
+    pub fn fit(mb: &Multibody<3>, offsets: [f64; 3]) -> Option<Self> {
+        // deterministic, well spread configurations (golden-ratio sequence)
+        let qs: Vec<Vector3<f64>> = (0..FIT_SAMPLES)
+            .map(|k| {
+                let f = |m: f64| ((k as f64 + 0.5) * m).fract() * std::f64::consts::TAU - std::f64::consts::PI;
+                Vector3::new(
+                    f(0.618_033_988_749_895),
+                    f(0.754_877_666_246_693),
+                    f(0.569_840_290_998_053),
+                )
+            })
+            .collect();
+        let mut a_m = DMatrix::zeros(FIT_SAMPLES, NM);
+        let mut b_m = DMatrix::zeros(FIT_SAMPLES, 6);
+        let mut a_v = DMatrix::zeros(FIT_SAMPLES, NV);
+        let mut b_v = DMatrix::zeros(FIT_SAMPLES, 1);
+        for (r, q) in qs.iter().enumerate() {
+            let ang = Angles::of(q, &offsets);
+            let (phi, _, _) = ang.phi();
+            let psi = ang.psi()[0];
+            let m = crba_with(mb, &mb.joint_transforms(q));
+            for (c, (i, j)) in [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)].into_iter().enumerate() {
+                b_m[(r, c)] = m[(i, j)];
+            }
+            for k in 0..NM {
+                a_m[(r, k)] = phi[k];
+            }
+            for k in 0..NV {
+                a_v[(r, k)] = psi[k];
+            }
+            b_v[(r, 0)] = potential_energy(mb, q);
+        }
+        let xm = fit_columns(&a_m, &b_m)?;
+        let xv = fit_columns(&a_v, &b_v)?;
+        let mut m = [[0.0; NM]; 6];
+        for (c, row) in m.iter_mut().enumerate() {
+            for (k, v) in row.iter_mut().enumerate() {
+                *v = xm[(k, c)];
+            }
+        }
+        let mut v = [0.0; NV];
+        for (k, x) in v.iter_mut().enumerate() {
+            *x = xv[(k, 0)];
+        }
+        Some(ClosedForm { m, v, offsets })
+    }
+
+    #[inline(always)]
+    fn sym(u: [f64; 6]) -> Matrix3<f64> {
+        Matrix3::new(u[0], u[1], u[2], u[1], u[3], u[4], u[2], u[4], u[5])
+    }
+
+    /// M(q), kg·m² (armature included).
+    #[inline]
+    pub fn mass_matrix(&self, q: &Vector3<f64>) -> Matrix3<f64> {
+        let (phi, _, _) = Angles::of(q, &self.offsets).phi();
+        Self::sym(std::array::from_fn(|c| dot(&self.m[c], &phi)))
+    }
+
+    /// M(q), C(q, q̇) q̇ and g(q) from one evaluation of the trigonometry.
+    #[inline]
+    pub fn terms(&self, q: &Vector3<f64>, qd: &Vector3<f64>) -> (Matrix3<f64>, Vector3<f64>, Vector3<f64>) {
+        let ang = Angles::of(q, &self.offsets);
+        let (phi, d2, d3) = ang.phi();
+        let m = Self::sym(std::array::from_fn(|c| dot(&self.m[c], &phi)));
+        // ∂M/∂a1 = 0
+        let dm2 = Self::sym(std::array::from_fn(|c| dot(&self.m[c], &d2)));
+        let dm3 = Self::sym(std::array::from_fn(|c| dot(&self.m[c], &d3)));
+        // (C q̇)_i = (Ṁ q̇)_i − ½ q̇ᵀ (∂M/∂a_i) q̇,  Ṁ = ∂M/∂a2 q̇2 + ∂M/∂a3 q̇3
+        let mdot_qd = (dm2 * qd.y + dm3 * qd.z) * qd;
+        let c = mdot_qd - Vector3::new(0.0, 0.5 * qd.dot(&(dm2 * qd)), 0.5 * qd.dot(&(dm3 * qd)));
+        let psi = ang.psi();
+        let g = Vector3::new(dot(&self.v, &psi[1]), dot(&self.v, &psi[2]), dot(&self.v, &psi[3]));
+        (m, c, g)
+    }
+
+    /// g(q), N·m.
+    #[inline]
+    pub fn gravity(&self, q: &Vector3<f64>) -> Vector3<f64> {
+        let psi = Angles::of(q, &self.offsets).psi();
+        Vector3::new(dot(&self.v, &psi[1]), dot(&self.v, &psi[2]), dot(&self.v, &psi[3]))
+    }
+}
