@@ -245,22 +245,53 @@ impl ClosedForm {
     pub fn terms(&self, q: &Vector3<f64>, qd: &Vector3<f64>) -> (Matrix3<f64>, Vector3<f64>, Vector3<f64>) {
         let ang = Angles::of(q, &self.offsets);
         let (phi, d2, d3) = ang.phi();
-        let m = Self::sym(std::array::from_fn(|c| dot(&self.m[c], &phi)));
-        // ∂M/∂a1 = 0
-        let dm2 = Self::sym(std::array::from_fn(|c| dot(&self.m[c], &d2)));
-        let dm3 = Self::sym(std::array::from_fn(|c| dot(&self.m[c], &d3)));
+        // M and ∂M/∂a2, ∂M/∂a3 (∂M/∂a1 = 0) in one pass over the coefficients
+        let (mut mu, mut d2u, mut d3u) = ([0.0; 6], [0.0; 6], [0.0; 6]);
+        for c in 0..6 {
+            let row = &self.m[c];
+            let (mut a, mut b, mut e) = (0.0, 0.0, 0.0);
+            for k in 0..NM {
+                a += row[k] * phi[k];
+                b += row[k] * d2[k];
+                e += row[k] * d3[k];
+            }
+            (mu[c], d2u[c], d3u[c]) = (a, b, e);
+        }
+        let (m, dm2, dm3) = (Self::sym(mu), Self::sym(d2u), Self::sym(d3u));
         // (C q̇)_i = (Ṁ q̇)_i − ½ q̇ᵀ (∂M/∂a_i) q̇,  Ṁ = ∂M/∂a2 q̇2 + ∂M/∂a3 q̇3
         let mdot_qd = (dm2 * qd.y + dm3 * qd.z) * qd;
         let c = mdot_qd - Vector3::new(0.0, 0.5 * qd.dot(&(dm2 * qd)), 0.5 * qd.dot(&(dm3 * qd)));
-        let psi = ang.psi();
-        let g = Vector3::new(dot(&self.v, &psi[1]), dot(&self.v, &psi[2]), dot(&self.v, &psi[3]));
-        (m, c, g)
+        (m, c, self.gravity_of(&ang))
     }
 
     /// g(q), N·m.
     #[inline]
     pub fn gravity(&self, q: &Vector3<f64>) -> Vector3<f64> {
-        let psi = Angles::of(q, &self.offsets).psi();
-        Vector3::new(dot(&self.v, &psi[1]), dot(&self.v, &psi[2]), dot(&self.v, &psi[3]))
+        self.gravity_of(&Angles::of(q, &self.offsets))
+    }
+
+    /// g = ∂V/∂a with V = Σ_ab P_ab w_a u_b, w = (1, c1, s1), u = (1, c2, s2, c23, s23):
+    /// sum over a first (t_b = Σ_a P_ab w_a), then against u's derivatives.
+    #[inline(always)]
+    fn gravity_of(&self, ang: &Angles) -> Vector3<f64> {
+        let Angles {
+            c1,
+            s1,
+            c2,
+            s2,
+            c23,
+            s23,
+        } = *ang;
+        let p = &self.v;
+        let (mut t, mut t1) = ([0.0; 5], [0.0; 5]);
+        for b in 0..5 {
+            t[b] = p[b] + c1 * p[5 + b] + s1 * p[10 + b];
+            t1[b] = -s1 * p[5 + b] + c1 * p[10 + b];
+        }
+        let u = [1.0, c2, s2, c23, s23];
+        let g1 = t1[0] * u[0] + t1[1] * u[1] + t1[2] * u[2] + t1[3] * u[3] + t1[4] * u[4];
+        let g3 = -t[3] * s23 + t[4] * c23;
+        let g2 = -t[1] * s2 + t[2] * c2 + g3;
+        Vector3::new(g1, g2, g3)
     }
 }
