@@ -648,6 +648,10 @@ proptest! {
             close(gravity_torques(&fast, &q), gravity_torques(&slow, &q), "g")?;
             close(coriolis_torques(&fast, &q, &qd), coriolis_torques(&slow, &q, &qd), "C q̇")?;
             close(rnea(&fast, &q, &qd, &qdd), rnea(&slow, &q, &qd, &qdd), "RNEA")?;
+            let (tf, ts) = (kinetic_energy(&fast, &q, &qd), kinetic_energy(&slow, &q, &qd));
+            prop_assert!((tf - ts).abs() <= EXACT_RTOL * (1.0 + ts.abs()), "T {tf} vs {ts}");
+            let (vf, vs) = (potential_energy(&fast, &q), potential_energy(&slow, &q));
+            prop_assert!((vf - vs).abs() <= EXACT_RTOL * (1.0 + vs.abs()), "V {vf} vs {vs}");
             let tau = rnea(&slow, &q, &qd, &qdd);
             let (af, as_) = (aba(&fast, &q, &qd, &tau), aba(&slow, &q, &qd, &tau));
             prop_assert!((af - as_).norm() <= ROUND_TRIP_RTOL * (1.0 + as_.norm()), "ABA {af} vs {as_}");

@@ -40,10 +40,10 @@ pub fn aba<const N: usize>(
 ) -> JointVector<N> {
     let tau = tau + mb.friction_torques(qd);
     if let Some(cf) = mb.closed_form() {
-        // the report's leg: M q̈ = τ − C q̇ − g by Cholesky (M is positive definite)
+        // the report's leg: M q̈ = τ − C q̇ − g (M is positive definite)
         let (m, c, g) = cf.terms(&first3(q), &first3(qd));
-        if let Some(chol) = m.cholesky() {
-            return from3::<N>(&chol.solve(&(first3(&tau) - c - g)));
+        if let Some(qdd) = super::closed_form::ClosedForm::solve(&m, &(first3(&tau) - c - g)) {
+            return from3::<N>(&qdd);
         }
     }
     let x = mb.joint_transforms(q);

@@ -264,6 +264,35 @@ impl ClosedForm {
         (m, c, self.gravity_of(&ang))
     }
 
+    /// Kinetic energy ½ q̇ᵀ M q̇ (J) and potential energy V (J).
+    #[inline]
+    pub fn energies(&self, q: &Vector3<f64>, qd: &Vector3<f64>) -> (f64, f64) {
+        let ang = Angles::of(q, &self.offsets);
+        let (phi, _, _) = ang.phi();
+        let m = Self::sym(std::array::from_fn(|c| dot(&self.m[c], &phi)));
+        (0.5 * qd.dot(&(m * qd)), dot(&self.v, &ang.psi()[0]))
+    }
+
+    /// Solve M x = b for the symmetric positive definite 3×3 M by its adjugate (one
+    /// division); `None` if det M is not positive.
+    #[inline(always)]
+    pub fn solve(m: &Matrix3<f64>, b: &Vector3<f64>) -> Option<Vector3<f64>> {
+        let (a, bb, c, d, e, f) = (m[(0, 0)], m[(0, 1)], m[(0, 2)], m[(1, 1)], m[(1, 2)], m[(2, 2)]);
+        // cofactors of [[a, bb, c], [bb, d, e], [c, e, f]]
+        let (k00, k01, k02) = (d * f - e * e, c * e - bb * f, bb * e - c * d);
+        let (k11, k12, k22) = (a * f - c * c, bb * c - a * e, a * d - bb * bb);
+        let det = a * k00 + bb * k01 + c * k02;
+        if !(det > 0.0) {
+            return None;
+        }
+        let inv = 1.0 / det;
+        Some(Vector3::new(
+            (k00 * b.x + k01 * b.y + k02 * b.z) * inv,
+            (k01 * b.x + k11 * b.y + k12 * b.z) * inv,
+            (k02 * b.x + k12 * b.y + k22 * b.z) * inv,
+        ))
+    }
+
     /// g(q), N·m.
     #[inline]
     pub fn gravity(&self, q: &Vector3<f64>) -> Vector3<f64> {

@@ -1,10 +1,12 @@
 //! Kinetic and potential energy of the chain, from the bodies' own velocities and
-//! positions (not from the mass matrix, so the two can check each other).
+//! positions (not from the mass matrix, so the two can check each other). For a leg of
+//! the report's structure they come from [`ClosedForm`](super::closed_form::ClosedForm)
+//! (½ q̇ᵀ M q̇ and the fitted V), which is itself checked against these sums.
 //!
 //! T = Σ ½ v_iᵀ I_i v_i + Σ ½ armature_i q̇_i², V = −Σ m_i g · c_i (c_i the centre of mass
 //! of body i in frame 0), zero at the centres of mass on frame 0's origin.
 
-use super::multibody::{JointVector, Multibody};
+use super::multibody::{first3, JointVector, Multibody};
 use super::spatial::Motion;
 
 /// Kinetic energy, J, of the bodies and the rotors (armature).
@@ -16,6 +18,9 @@ use super::spatial::Motion;
 /// assert_eq!(kinetic_energy(&mb, &Vector3::zeros(), &Vector3::zeros()), 0.0);
 /// ```
 pub fn kinetic_energy<const N: usize>(mb: &Multibody<N>, q: &JointVector<N>, qd: &JointVector<N>) -> f64 {
+    if let Some(cf) = mb.closed_form() {
+        return cf.energies(&first3(q), &first3(qd)).0;
+    }
     let x = mb.joint_transforms(q);
     let mut v = Motion::zero();
     let mut t = 0.0;
@@ -36,6 +41,9 @@ pub fn kinetic_energy<const N: usize>(mb: &Multibody<N>, q: &JointVector<N>, qd:
 /// assert!((potential_energy(&mb, &Vector3::zeros()) - 0.180 * 9.81 * 0.020).abs() < 1e-12);
 /// ```
 pub fn potential_energy<const N: usize>(mb: &Multibody<N>, q: &JointVector<N>) -> f64 {
+    if let Some(cf) = mb.closed_form() {
+        return cf.energies(&first3(q), &JointVector::<3>::zeros()).1;
+    }
     let poses = mb.body_poses(q);
     let g = mb.gravity();
     mb.bodies()
