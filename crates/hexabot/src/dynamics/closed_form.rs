@@ -282,7 +282,7 @@ impl ClosedForm {
         let (k00, k01, k02) = (d * f - e * e, c * e - bb * f, bb * e - c * d);
         let (k11, k12, k22) = (a * f - c * c, bb * c - a * e, a * d - bb * bb);
         let det = a * k00 + bb * k01 + c * k02;
-        if !(det > 0.0) {
+        if det.is_nan() || det <= 0.0 {
             return None;
         }
         let inv = 1.0 / det;

@@ -56,3 +56,21 @@ pub fn potential_energy<const N: usize>(mb: &Multibody<N>, q: &JointVector<N>) -
         })
         .sum()
 }
+
+/// Kinetic and potential energy together, J (one evaluation of the trigonometry for a
+/// leg of the report's structure).
+///
+/// ```
+/// use hexabot::dynamics::{energies, kinetic_energy, potential_energy, Multibody};
+/// use nalgebra::Vector3;
+/// let mb = Multibody::<3>::new(&hexabot::LegModel::seed_default()).unwrap();
+/// let (q, qd) = (Vector3::new(0.1, 0.2, -1.0), Vector3::new(1.0, 0.0, -1.0));
+/// let (t, v) = energies(&mb, &q, &qd);
+/// assert_eq!((t, v), (kinetic_energy(&mb, &q, &qd), potential_energy(&mb, &q)));
+/// ```
+pub fn energies<const N: usize>(mb: &Multibody<N>, q: &JointVector<N>, qd: &JointVector<N>) -> (f64, f64) {
+    if let Some(cf) = mb.closed_form() {
+        return cf.energies(&first3(q), &first3(qd));
+    }
+    (kinetic_energy(mb, q, qd), potential_energy(mb, q))
+}

@@ -27,7 +27,7 @@ pub use aba::aba;
 pub use actuator::{Actuator, ActuatorOutput, JointTarget};
 pub use coriolis::coriolis_torques;
 pub use crba::crba;
-pub use energy::{kinetic_energy, potential_energy};
+pub use energy::{energies, kinetic_energy, potential_energy};
 pub use gravity::gravity_torques;
 pub use multibody::{JointAxis, JointVector, Multibody, MAX_DOF};
 pub use rnea::rnea;

@@ -15,7 +15,7 @@
 
 use super::actuator::{Actuator, ActuatorError, JointTarget};
 use super::multibody::{JointVector, Multibody};
-use super::{aba, kinetic_energy, potential_energy};
+use super::{aba, energies};
 use crate::fk;
 use crate::model::LegModel;
 use nalgebra::Vector3;
@@ -254,8 +254,7 @@ pub fn simulate<const N: usize>(
         let (Ok(foot), Ok(foot_ref)) = (foot_of(&q), foot_of(&r.q)) else {
             return Err(SimError::Diverged { t });
         };
-        let kinetic = kinetic_energy(mb, &q, &qd);
-        let potential = potential_energy(mb, &q);
+        let (kinetic, potential) = energies(mb, &q, &qd);
         let energy = kinetic + potential;
         let e_start = *e0.get_or_insert(energy);
         let sample = SimSample {
