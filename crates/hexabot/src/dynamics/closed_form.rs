@@ -240,7 +240,18 @@ impl ClosedForm {
         Self::sym(std::array::from_fn(|c| dot(&self.m[c], &phi)))
     }
 
-    /// M(q), C(q, q̇) q̇ and g(q) from one evaluation of the trigonometry.
+    /// M(q), C(q, q̇) q̇ and g(q) from one evaluation of the trigonometry (kg·m², N·m).
+    ///
+    /// ```
+    /// use hexabot::dynamics::{crba, Multibody};
+    /// use nalgebra::Vector3;
+    /// let mb = Multibody::<3>::new(&hexabot::LegModel::seed_default()).unwrap();
+    /// let cf = mb.closed_form().expect("the default leg has the report's structure");
+    /// let q = Vector3::new(0.3, 0.5, -1.7);
+    /// let (m, _c, _g) = cf.terms(&q, &Vector3::zeros());
+    /// let recursive = crba(&mb.recursive_only(), &q);
+    /// assert!((m - recursive).abs().max() < 1e-15);
+    /// ```
     #[inline]
     pub fn terms(&self, q: &Vector3<f64>, qd: &Vector3<f64>) -> (Matrix3<f64>, Vector3<f64>, Vector3<f64>) {
         let ang = Angles::of(q, &self.offsets);
