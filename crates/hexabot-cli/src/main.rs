@@ -29,6 +29,8 @@ enum Command {
     Fk(cmd::fk::FkArgs),
     /// Jacobians, det J, singular values, manipulability and singularity for joint values.
     Jacobian(cmd::jacobian::JacobianArgs),
+    /// A 3D view of the leg in the browser (live sliders, replay of an output dir), or --export FILE.html.
+    View(cmd::view::ViewArgs),
 }
 
 impl Command {
@@ -37,6 +39,7 @@ impl Command {
             Command::Leg(c) => c.json(),
             Command::Fk(a) => a.json,
             Command::Jacobian(a) => a.json,
+            Command::View(_) => false,
         }
     }
 }
@@ -46,6 +49,7 @@ fn run(command: &Command) -> anyhow::Result<()> {
         Command::Leg(c) => cmd::leg::run(c),
         Command::Fk(a) => cmd::fk::run(a),
         Command::Jacobian(a) => cmd::jacobian::run(a),
+        Command::View(a) => cmd::view::run(a),
     }
 }
 

@@ -3,6 +3,7 @@
 pub mod fk;
 pub mod jacobian;
 pub mod leg;
+pub mod view;
 
 use clap::Args;
 use std::path::PathBuf;

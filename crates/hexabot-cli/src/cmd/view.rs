@@ -1,0 +1,76 @@
+//! `hexabot view`: a 3D view of the leg in the browser, served on loopback, and the
+//! replay of a `simulate` output directory; `--export` writes one self-contained HTML file.
+//!
+//! Everything the page shows is computed here by the library (FK, det J, singular loci)
+//! and sent as JSON; the page only draws. The replay is read once at startup; the server
+//! never reads a path from a request. See `docs/conventions.md` ("3D view", "Replay
+//! files") for the routes and the CSV headers the replay needs.
+
+mod api;
+mod page;
+mod replay;
+mod server;
+
+use crate::leg_file;
+use anyhow::Result;
+use clap::Args;
+use std::net::IpAddr;
+use std::path::PathBuf;
+
+/// Serve a 3D view of the leg (sliders per joint, live FK, det J and singularities) and
+/// the replay of an output directory; or export a replay to one HTML file.
+#[derive(Debug, Args)]
+pub struct ViewArgs {
+    /// Leg file (TOML); default: DIR/leg.toml when --replay DIR has one, else the
+    /// embedded default leg (models/seed-leg.toml).
+    #[arg(long, value_name = "FILE")]
+    leg: Option<PathBuf>,
+    /// An output directory to replay (reads DIR/samples.csv and, if present,
+    /// DIR/summary.json once at startup).
+    #[arg(long, value_name = "DIR")]
+    replay: Option<PathBuf>,
+    /// TCP port; 0 picks any free port (the address printed is the real one).
+    #[arg(long, default_value_t = 7878, value_name = "N")]
+    port: u16,
+    /// Interface to listen on. The default, 127.0.0.1, is reachable from this machine
+    /// only; another address (e.g. 0.0.0.0) exposes the page to the network on purpose.
+    #[arg(long, default_value = "127.0.0.1", value_name = "ADDR")]
+    bind: IpAddr,
+    /// Write one self-contained HTML file of the replay (three.js, data and FK inlined)
+    /// instead of serving; needs --replay. Written atomically.
+    #[arg(long, value_name = "FILE.html")]
+    export: Option<PathBuf>,
+}
+
+/// Run `hexabot view`.
+pub fn run(args: &ViewArgs) -> Result<()> {
+    let leg_path = match (&args.leg, &args.replay) {
+        (Some(p), _) => Some(p.clone()),
+        (None, Some(dir)) if dir.join("leg.toml").is_file() => Some(dir.join("leg.toml")),
+        _ => None,
+    };
+    let leg = leg_file::load(leg_path.as_deref())?;
+    let replay = match &args.replay {
+        Some(dir) => Some(replay::load(dir, &leg)?),
+        None => None,
+    };
+    if let Some(out) = &args.export {
+        let Some(replay) = &replay else {
+            crate::bad_input!(
+                "--export {}: needs --replay DIR (the export is a replay of an output directory)",
+                out.display()
+            );
+        };
+        let html = page::export_html(&leg, replay)?;
+        page::write_atomically(out, &html)?;
+        println!(
+            "hexabot view: wrote {} ({} samples, {:.1} MB)",
+            out.display(),
+            replay.t.len(),
+            html.len() as f64 / 1e6
+        );
+        return Ok(());
+    }
+    let app = server::App::new(leg, replay)?;
+    server::serve(&app, args.bind, args.port)
+}

@@ -1,0 +1,229 @@
+//! The view's JSON: the model (`/api/model`), one configuration (`/api/fk`) and a whole
+//! replay (`/api/replay`, also inlined by `--export`), all computed by the library.
+//!
+//! Lengths are in the leg file's unit (`length_unit`), angles in rad, time in s. A
+//! configuration carries every frame's pose (origin and rotation rows in frame 0), the
+//! foot, det J, the singularity object of `hexabot jacobian --json` and `nearness` in
+//! [0, 1]: 1 − (distance to the nearest named locus ÷ its "near" tolerance), clamped,
+//! which the page maps to the leg's colour.
+
+use super::replay::Replay;
+use crate::cmd::jacobian::singularity_json;
+use crate::leg_file::LoadedLeg;
+use anyhow::Result;
+use hexabot::jacobian::{manipulability, position_jacobian};
+use hexabot::singularity::{classify, Classification, Locus, Tolerance};
+use hexabot::JointKind;
+use nalgebra::DMatrix;
+use serde_json::{json, Value};
+use std::f64::consts::PI;
+
+/// Rounding of lengths sent to the page, in the output unit: 1e-9 of a mm is far below
+/// anything drawn, and keeps the JSON short. Readouts that tests compare use `/api/fk`,
+/// which sends full precision.
+const REPLAY_LENGTH_QUANTUM: f64 = 1e-9;
+/// Rounding of rotation entries sent in a replay (dimensionless).
+const REPLAY_ROTATION_QUANTUM: f64 = 1e-9;
+
+fn round_to(v: f64, quantum: f64) -> f64 {
+    (v / quantum).round() * quantum
+}
+
+/// Slider range of joint `j` in output units: its limits, else ±π for a revolute joint
+/// and ± the sum of the link offsets for a prismatic one.
+fn slider_range(leg: &LoadedLeg, j: usize) -> ([f64; 2], bool) {
+    let f = leg.model.joint(j);
+    match (f.limits, f.joint) {
+        (Some(l), _) => ([leg.joint_from_si(j, l.lower), leg.joint_from_si(j, l.upper)], true),
+        (None, JointKind::Prismatic) => {
+            let reach: f64 = leg.model.frames().iter().map(|f| f.d.abs() + f.r.abs()).sum();
+            let r = leg.length_unit.si_to_unit(reach);
+            ([-r, r], false)
+        }
+        (None, _) => ([-PI, PI], false),
+    }
+}
+
+/// A start configuration inside the slider ranges: the seed's q0 = (30°, 20°, −110°)
+/// for a three-revolute leg, else zeros (clamped to the limits).
+pub fn default_q(leg: &LoadedLeg) -> Vec<f64> {
+    let n = leg.model.dof();
+    let seed = [30f64.to_radians(), 20f64.to_radians(), (-110f64).to_radians()];
+    let three_revolute = n == 3 && (0..3).all(|j| leg.model.joint(j).joint == JointKind::Revolute);
+    (0..n)
+        .map(|j| {
+            let v = if three_revolute { seed[j] } else { 0.0 };
+            match leg.model.joint(j).limits {
+                Some(l) => v.clamp(l.lower, l.upper),
+                None => v,
+            }
+        })
+        .collect()
+}
+
+/// `/api/model`: the leg, its joints and slider ranges, the tolerances, whether a replay
+/// is loaded, and a length scale for the camera.
+pub fn model_json(leg: &LoadedLeg, q0: &[f64], has_replay: bool) -> Value {
+    let m = &leg.model;
+    let lu = leg.length_unit;
+    let tol = Tolerance::default();
+    let joints: Vec<_> = (0..m.dof())
+        .map(|j| {
+            let (range, from_file) = slider_range(leg, j);
+            json!({"name": m.joint(j).name, "kind": m.joint(j).joint.as_str(), "range": range,
+                   "range_from_limits": from_file, "unit": leg.joint_unit(j), "q0": leg.joint_from_si(j, q0[j])})
+        })
+        .collect();
+    let reach: f64 = m.frames().iter().map(|f| f.d.abs() + f.r.abs()).sum();
+    json!({
+        "name": m.name(),
+        "source": leg.source,
+        "length_unit": lu.as_str(),
+        "frames": m.frames().iter().map(|f| json!({"name": f.name, "joint": f.joint.as_str()})).collect::<Vec<_>>(),
+        "joints": joints,
+        "reach": lu.si_to_unit(reach),
+        "tolerance": {"knee_angle": tol.knee_angle, "knee_angle_unit": "rad",
+                      "coxa_distance": lu.si_to_unit(tol.coxa_distance), "coxa_distance_unit": lu.as_str()},
+        "replay": has_replay,
+        "three_version": super::page::THREE_VERSION,
+    })
+}
+
+/// Everything the page shows about one configuration `q` (SI).
+pub struct StateData {
+    /// Frame poses in frame 0: origin (output unit) then rotation rows, 12 numbers each.
+    pub poses: Vec<[f64; 12]>,
+    /// det J in output units (length_unit³), when defined.
+    pub det: Option<f64>,
+    /// The library's classification.
+    pub class: Classification,
+    /// Smallest singular value of the output-unit position Jacobian.
+    pub sigma_min: f64,
+    /// 0 far from the named loci, 1 on one (see the module comment).
+    pub nearness: f64,
+}
+
+/// Compute [`StateData`] with the library. `q` must have been checked (count, finite).
+pub fn state(leg: &LoadedLeg, q: &[f64]) -> Result<StateData> {
+    let lu = leg.length_unit;
+    let scale = 1.0 / lu.metres();
+    let poses = hexabot::fk::frame_poses(&leg.model, q)?
+        .iter()
+        .map(|t| {
+            let o = t.translation.vector * scale;
+            let r = t.rotation.matrix();
+            [o.x, o.y, o.z, r[(0, 0)], r[(0, 1)], r[(0, 2)], r[(1, 0)], r[(1, 1)], r[(1, 2)], r[(2, 0)], r[(2, 1)], r[(2, 2)]]
+        })
+        .collect();
+    let tol = Tolerance::default();
+    let class = classify(&leg.model, q, &tol)?;
+    let n = q.len();
+    let jpos_si = position_jacobian(&leg.model, q)?;
+    let jpos = crate::cmd::jacobian::position_jacobian_out(leg, &DMatrix::from_column_slice(3, n, jpos_si.as_slice()));
+    let sigma_min = manipulability(&jpos).sigma_min;
+    let all_revolute = (0..n).all(|j| leg.model.joint(j).joint == JointKind::Revolute);
+    // As `hexabot jacobian`: the factorized det (exact zero on a locus) when available.
+    let det = match (class.det, all_revolute) {
+        (Some(d_si), true) => Some(d_si / lu.metres().powi(3)),
+        _ => (n == 3).then(|| jpos.determinant()),
+    };
+    let closest = class
+        .loci
+        .iter()
+        .map(|l| match l.locus {
+            Locus::KneeStraightOrFolded => l.distance / tol.knee_angle,
+            Locus::FootOnCoxaAxis => l.distance / tol.coxa_distance,
+        })
+        .fold(f64::INFINITY, f64::min);
+    let nearness = if class.singular {
+        1.0
+    } else if closest.is_finite() {
+        (1.0 - closest).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    Ok(StateData {
+        poses,
+        det,
+        class,
+        sigma_min,
+        nearness,
+    })
+}
+
+/// `/api/fk?q=…`: one configuration, full precision. `foot` and `frames[].origin` are
+/// the same numbers as `hexabot fk --json` prints.
+pub fn fk_json(leg: &LoadedLeg, q: &[f64]) -> Result<Value> {
+    let s = state(leg, q)?;
+    let frames: Vec<_> = leg
+        .model
+        .frames()
+        .iter()
+        .zip(&s.poses)
+        .map(|(f, p)| json!({"name": f.name, "origin": [p[0], p[1], p[2]], "rotation": [[p[3], p[4], p[5]], [p[6], p[7], p[8]], [p[9], p[10], p[11]]]}))
+        .collect();
+    let foot = s.poses.last().map(|p| [p[0], p[1], p[2]]).unwrap_or([0.0; 3]);
+    let lu = leg.length_unit.as_str();
+    Ok(json!({
+        "q": (0..q.len()).map(|j| leg.joint_from_si(j, q[j])).collect::<Vec<_>>(),
+        "q_units": (0..q.len()).map(|j| leg.joint_unit(j)).collect::<Vec<_>>(),
+        "foot": foot,
+        "frames": frames,
+        "det": s.det,
+        "det_unit": format!("{lu}^3"),
+        "singularity": singularity_json(leg, &s.class, s.sigma_min),
+        "nearness": s.nearness,
+        "length_unit": lu,
+    }))
+}
+
+/// `/api/replay`: every sample's frame poses (12 numbers per frame, flattened), det J,
+/// nearness and loci approached, the plotted series and the summary.
+pub fn replay_json(leg: &LoadedLeg, replay: &Replay) -> Result<Value> {
+    let n = replay.t.len();
+    let mut poses = Vec::with_capacity(n);
+    let mut det = Vec::with_capacity(n);
+    let mut nearness = Vec::with_capacity(n);
+    let mut loci = Vec::with_capacity(n);
+    for q in &replay.q {
+        let s = state(leg, q)?;
+        let flat: Vec<f64> = s
+            .poses
+            .iter()
+            .flat_map(|p| {
+                (0..12).map(move |k| {
+                    round_to(p[k], if k < 3 { REPLAY_LENGTH_QUANTUM } else { REPLAY_ROTATION_QUANTUM })
+                })
+            })
+            .collect();
+        poses.push(flat);
+        det.push(s.det);
+        nearness.push((s.nearness * 1e4).round() / 1e4);
+        loci.push(s.class.approached().map(|l| l.locus.as_str()).collect::<Vec<_>>().join(","));
+    }
+    let lu = leg.length_unit.as_str();
+    let (series_name, series_unit, series, series_from) = match &replay.series {
+        Some(s) => (s.name.clone(), s.unit.clone(), s.values.iter().map(|&v| Some(v)).collect(), "samples.csv"),
+        None => ("det_j".to_string(), format!("{lu}^3"), det.clone(), "computed by hexabot from q"),
+    };
+    let q_out: Vec<Vec<f64>> = replay
+        .q
+        .iter()
+        .map(|q| (0..q.len()).map(|j| leg.joint_from_si(j, q[j])).collect())
+        .collect();
+    Ok(json!({
+        "source": replay.source,
+        "t": replay.t,
+        "t_unit": "s",
+        "q": q_out,
+        "frames_per_sample": leg.model.frames().len(),
+        "poses": poses,
+        "det": det,
+        "det_unit": format!("{lu}^3"),
+        "nearness": nearness,
+        "loci": loci,
+        "series": {"name": series_name, "unit": series_unit, "values": series, "from": series_from},
+        "summary": replay.summary,
+        "length_unit": lu,
+    }))
+}

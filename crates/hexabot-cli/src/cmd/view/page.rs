@@ -1,0 +1,94 @@
+//! The page and its assets, embedded in the binary, and the self-contained export.
+//!
+//! `assets/view/index.html` loads `boot.js` (a module that imports the vendored three.js
+//! and starts `app.js` against the server's API). The export inlines the same `app.js`,
+//! three.js (as a `text/plain` block the page imports through a Blob URL) and the replay's
+//! JSON (with `<` escaped, so no data can close a script element).
+
+use super::api;
+use super::replay::Replay;
+use crate::failure::Failure;
+use crate::leg_file::LoadedLeg;
+use anyhow::Result;
+use std::io::Write;
+use std::path::Path;
+
+/// The page served at `/`.
+pub const INDEX_HTML: &str = include_str!("../../../assets/view/index.html");
+/// The module that loads three.js and starts the app against the server.
+pub const BOOT_JS: &str = include_str!("../../../assets/view/boot.js");
+/// The page's code: scene, sliders, readout, replay, plot (draws only; computes nothing).
+pub const APP_JS: &str = include_str!("../../../assets/view/app.js");
+/// three.js, vendored from the npm package (`assets/three/README.md`).
+pub const THREE_JS: &str = include_str!("../../../assets/three/three.module.min.js");
+/// Version of the vendored three.js.
+pub const THREE_VERSION: &str = "0.170.0";
+
+/// Markers around the script block of `index.html` that the export replaces.
+const SCRIPTS_BEGIN: &str = "<!-- hexabot:scripts -->";
+const SCRIPTS_END: &str = "<!-- /hexabot:scripts -->";
+
+/// JSON safe inside a `<script>` element: every `<` escaped (still valid JSON).
+fn script_safe_json(v: &serde_json::Value) -> String {
+    v.to_string().replace('<', "\\u003c")
+}
+
+/// One self-contained HTML file replaying `replay` on `leg`: three.js, the app and the
+/// data (FK of every sample precomputed by the library) inlined; no network needed.
+pub fn export_html(leg: &LoadedLeg, replay: &Replay) -> Result<String> {
+    let model = api::model_json(leg, &replay.q[0], true);
+    let data = api::replay_json(leg, replay)?;
+    let embed = serde_json::json!({"model": model, "replay": data});
+    for (what, text) in [("three.js", THREE_JS), ("app.js", APP_JS)] {
+        if text.to_ascii_lowercase().contains("</script") {
+            anyhow::bail!("{what} contains '</script' and cannot be inlined");
+        }
+    }
+    let scripts = format!(
+        "<script id=\"hexabot-three\" type=\"text/plain\">{THREE_JS}</script>\n\
+         <script id=\"hexabot-data\" type=\"application/json\">{}</script>\n\
+         <script>{APP_JS}</script>\n\
+         <script type=\"module\">\n\
+         const src = document.getElementById('hexabot-three').textContent;\n\
+         const url = URL.createObjectURL(new Blob([src], {{ type: 'text/javascript' }}));\n\
+         const THREE = await import(url);\n\
+         const data = JSON.parse(document.getElementById('hexabot-data').textContent);\n\
+         window.hexabotStart(THREE, window.hexabotEmbeddedBackend(data));\n\
+         </script>",
+        script_safe_json(&embed)
+    );
+    let (Some(begin), Some(end)) = (INDEX_HTML.find(SCRIPTS_BEGIN), INDEX_HTML.find(SCRIPTS_END)) else {
+        anyhow::bail!("index.html lacks the {SCRIPTS_BEGIN} … {SCRIPTS_END} markers");
+    };
+    Ok(format!(
+        "{}{scripts}{}",
+        &INDEX_HTML[..begin],
+        &INDEX_HTML[end + SCRIPTS_END.len()..]
+    ))
+}
+
+/// Write `text` to `path` atomically: a temporary file in the same directory, then rename.
+pub fn write_atomically(path: &Path, text: &str) -> Result<()> {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => std::path::PathBuf::from("."),
+    };
+    if !dir.is_dir() {
+        crate::bad_input!("--export {}: directory {} does not exist", path.display(), dir.display());
+    }
+    let name = path
+        .file_name()
+        .ok_or_else(|| Failure::bad_input(format!("--export {}: not a file name", path.display())))?;
+    let tmp = dir.join(format!(".{}.tmp-{}", name.to_string_lossy(), std::process::id()));
+    let result = (|| -> std::io::Result<()> {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(text.as_bytes())?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, path)
+    })();
+    if let Err(e) = result {
+        let _ = std::fs::remove_file(&tmp);
+        crate::bad_input!("--export {}: cannot write: {e}", path.display());
+    }
+    Ok(())
+}

@@ -1,0 +1,185 @@
+//! Replay files: `DIR/samples.csv` (and optional `DIR/summary.json`) read by header name.
+//!
+//! The contract (docs/conventions.md, "Replay files"): a header cell is `NAME [UNIT]` or
+//! `NAME`; the loader needs `t [s]` and `q1 … qN` (N = the leg's joints; rad or deg,
+//! prismatic mm or m), and takes an optional plotted series: the first column whose name
+//! starts with `det`, else with `margin` or `stability_margin`. Other columns are ignored.
+//! Values are converted to SI here (via `units.rs`); messages name the file, row, column
+//! and value.
+
+use crate::leg_file::LoadedLeg;
+use crate::units::{AngleUnit, LengthUnit};
+use anyhow::Result;
+use hexabot::JointKind;
+use std::path::Path;
+
+/// A plotted series read from the CSV, in the unit of its header.
+#[derive(Debug, Clone)]
+pub struct Series {
+    /// Column name without the unit, e.g. `det_j`.
+    pub name: String,
+    /// Unit as written in the header (`mm^3`), empty when the header has none.
+    pub unit: String,
+    /// One value per sample.
+    pub values: Vec<f64>,
+}
+
+/// A replay: times and joint values (SI), loaded once at startup.
+#[derive(Debug, Clone)]
+pub struct Replay {
+    /// Where it came from (the directory as given).
+    pub source: String,
+    /// Sample times, s, non-decreasing.
+    pub t: Vec<f64>,
+    /// Joint values per sample, SI (rad, m), `dof` each.
+    pub q: Vec<Vec<f64>>,
+    /// det J or stability margin from the file, when it has such a column.
+    pub series: Option<Series>,
+    /// `summary.json`, when present and valid JSON.
+    pub summary: Option<serde_json::Value>,
+}
+
+/// `NAME [UNIT]` → (`NAME`, `UNIT`); `NAME` → (`NAME`, ``).
+pub fn split_header(cell: &str) -> (String, String) {
+    let cell = cell.trim();
+    match (cell.find('['), cell.ends_with(']')) {
+        (Some(open), true) => (
+            cell[..open].trim().to_string(),
+            cell[open + 1..cell.len() - 1].trim().to_string(),
+        ),
+        _ => (cell.to_string(), String::new()),
+    }
+}
+
+/// How a joint column's unit converts to SI.
+fn joint_scale(leg: &LoadedLeg, j: usize, unit: &str, at: &str) -> Result<f64> {
+    let kind = leg.model.joint(j).joint;
+    let scale = match (kind, unit) {
+        (JointKind::Prismatic, "mm") => LengthUnit::Mm.metres(),
+        (JointKind::Prismatic, "m" | "") => LengthUnit::M.metres(),
+        (JointKind::Prismatic, _) => {
+            crate::bad_input!("{at}: unit '{unit}' of a prismatic joint; expected mm or m")
+        }
+        (_, "rad" | "") => 1.0,
+        (_, "deg") => AngleUnit::Deg.unit_to_si(1.0),
+        _ => crate::bad_input!("{at}: unit '{unit}' of a revolute joint angle; expected rad or deg"),
+    };
+    Ok(scale)
+}
+
+/// Load `DIR/samples.csv` (and `DIR/summary.json`) for `leg`.
+pub fn load(dir: &Path, leg: &LoadedLeg) -> Result<Replay> {
+    let csv_path = dir.join("samples.csv");
+    let file = csv_path.display().to_string();
+    let text = std::fs::read_to_string(&csv_path)
+        .map_err(|e| crate::failure::Failure::bad_input(format!("{file}: cannot read the replay's samples: {e}")))?;
+    let mut reader = csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .from_reader(text.as_bytes());
+    let headers: Vec<(String, String)> = reader
+        .headers()
+        .map_err(|e| crate::failure::Failure::bad_input(format!("{file}: header: {e}")))?
+        .iter()
+        .map(split_header)
+        .collect();
+    let find = |pred: &dyn Fn(&str) -> bool| headers.iter().position(|(n, _)| pred(n));
+
+    // Time: `t [s]` (or `time`), seconds.
+    let Some(t_col) = find(&|n| n == "t" || n == "time") else {
+        crate::bad_input!("{file}: no time column; expected a header 't [s]'");
+    };
+    if !matches!(headers[t_col].1.as_str(), "s" | "") {
+        crate::bad_input!(
+            "{file}: column {} ('{} [{}]'): time unit must be s",
+            t_col + 1,
+            headers[t_col].0,
+            headers[t_col].1
+        );
+    }
+    // Joints: q1 … qN by exact name.
+    let dof = leg.model.dof();
+    let mut q_cols = Vec::with_capacity(dof);
+    for j in 0..dof {
+        let name = format!("q{}", j + 1);
+        let Some(c) = find(&|n| n == name) else {
+            crate::bad_input!(
+                "{file}: no column '{name}' for joint {} ('{}') of leg '{}' ({} joints; expected headers q1 … q{dof} with units)",
+                j + 1,
+                leg.model.joint(j).name,
+                leg.model.name(),
+                dof
+            );
+        };
+        let at = format!("{file}: column {} ('{name} [{}]')", c + 1, headers[c].1);
+        q_cols.push((c, joint_scale(leg, j, &headers[c].1, &at)?));
+    }
+    // The plotted series: det J first, else a stability margin.
+    let series_col = find(&|n| n.starts_with("det"))
+        .or_else(|| find(&|n| n.starts_with("margin") || n.starts_with("stability_margin")));
+
+    let mut t = Vec::new();
+    let mut q = Vec::new();
+    let mut series_values = Vec::new();
+    for (i, rec) in reader.records().enumerate() {
+        let row = i + 2; // line number in the file: header is line 1
+        let rec = rec.map_err(|e| crate::failure::Failure::bad_input(format!("{file}: line {row}: {e}")))?;
+        let cell = |c: usize| -> Result<f64> {
+            let s = rec.get(c).unwrap_or("");
+            match s.parse::<f64>() {
+                Ok(v) if v.is_finite() => Ok(v),
+                _ => crate::bad_input!(
+                    "{file}: line {row}, column {} ('{}'): '{s}' is not a finite number",
+                    c + 1,
+                    headers[c].0
+                ),
+            }
+        };
+        let ti = cell(t_col)?;
+        if let Some(&prev) = t.last() {
+            if ti < prev {
+                crate::bad_input!("{file}: line {row}: t = {ti} s is before the previous sample's {prev} s");
+            }
+        }
+        t.push(ti);
+        q.push(
+            q_cols
+                .iter()
+                .map(|&(c, scale)| cell(c).map(|v| v * scale))
+                .collect::<Result<Vec<f64>>>()?,
+        );
+        if let Some(c) = series_col {
+            series_values.push(cell(c)?);
+        }
+    }
+    if t.is_empty() {
+        crate::bad_input!("{file}: no samples (only a header)");
+    }
+    let series = series_col.map(|c| Series {
+        name: headers[c].0.clone(),
+        unit: headers[c].1.clone(),
+        values: series_values,
+    });
+    let summary = std::fs::read_to_string(dir.join("summary.json"))
+        .ok()
+        .and_then(|s| serde_json::from_str(&s).ok());
+    Ok(Replay {
+        source: dir.display().to_string(),
+        t,
+        q,
+        series,
+        summary,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::split_header;
+
+    #[test]
+    fn header_cells_split_into_name_and_unit() {
+        assert_eq!(split_header(" q1 [rad] "), ("q1".into(), "rad".into()));
+        assert_eq!(split_header("det_j [mm^3]"), ("det_j".into(), "mm^3".into()));
+        assert_eq!(split_header("t"), ("t".into(), String::new()));
+        assert_eq!(split_header("odd [x"), ("odd [x".into(), String::new()));
+    }
+}

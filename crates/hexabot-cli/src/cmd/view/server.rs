@@ -1,0 +1,257 @@
+//! The view's HTTP server: a fixed table of GET routes over data prepared at startup.
+//!
+//! Routes: `/` (the page), `/assets/boot.js`, `/assets/app.js`,
+//! `/assets/three.module.min.js`, `/api/model`, `/api/fk?q=Q1,Q2,…` and `/api/replay`.
+//! Everything else is refused: 404 for an unknown path (including any `..` form, since
+//! paths are matched exactly and never touch the file system), 405 for a method other than
+//! GET, 414 for a request target longer than [`MAX_TARGET`], 400 with a JSON error for
+//! bad parameters. Requests are answered one at a time (one user, one page).
+
+use super::api;
+use super::page;
+use super::replay::Replay;
+use crate::failure::Failure;
+use crate::joints;
+use crate::leg_file::LoadedLeg;
+use anyhow::Result;
+use std::borrow::Cow;
+use std::io::Write;
+use std::net::IpAddr;
+
+/// Longest request target (path and query) accepted, bytes. `/api/fk` with a few joints
+/// needs under 200; 2 KiB leaves room for long legs while refusing floods (414).
+pub const MAX_TARGET: usize = 2048;
+
+/// An answer: status, content type, body.
+#[derive(Debug)]
+pub struct Reply {
+    /// HTTP status code.
+    pub status: u16,
+    /// `Content-Type` header value.
+    pub content_type: &'static str,
+    /// Body bytes.
+    pub body: Cow<'static, [u8]>,
+}
+
+impl Reply {
+    fn bytes(content_type: &'static str, body: &'static [u8]) -> Self {
+        Reply {
+            status: 200,
+            content_type,
+            body: Cow::Borrowed(body),
+        }
+    }
+    fn json(status: u16, body: String) -> Self {
+        Reply {
+            status,
+            content_type: JSON,
+            body: Cow::Owned(body.into_bytes()),
+        }
+    }
+    fn error(status: u16, kind: &'static str, message: impl Into<String>) -> Self {
+        Self::json(status, Failure::new(kind, message).to_json().to_string())
+    }
+}
+
+const JSON: &str = "application/json; charset=utf-8";
+
+/// What the server serves, prepared once at startup.
+pub struct App {
+    leg: LoadedLeg,
+    model_json: String,
+    replay_json: Option<String>,
+}
+
+impl App {
+    /// Prepare the model and the replay's JSON (FK of every sample, by the library).
+    pub fn new(leg: LoadedLeg, replay: Option<Replay>) -> Result<Self> {
+        let q0 = match &replay {
+            Some(r) => r.q[0].clone(),
+            None => api::default_q(&leg),
+        };
+        let model_json = api::model_json(&leg, &q0, replay.is_some()).to_string();
+        let replay_json = match &replay {
+            Some(r) => Some(api::replay_json(&leg, r)?.to_string()),
+            None => None,
+        };
+        Ok(App {
+            leg,
+            model_json,
+            replay_json,
+        })
+    }
+
+    /// The leg being shown.
+    pub fn leg(&self) -> &LoadedLeg {
+        &self.leg
+    }
+
+    /// Answer one request. `target` is the raw request target (path and query).
+    pub fn route(&self, method: &str, target: &str) -> Reply {
+        if target.len() > MAX_TARGET {
+            return Reply::error(
+                414,
+                "uri_too_long",
+                format!("request target of {} bytes; at most {MAX_TARGET}", target.len()),
+            );
+        }
+        let (path, query) = match target.split_once('?') {
+            Some((p, q)) => (p, Some(q)),
+            None => (target, None),
+        };
+        let known = matches!(
+            path,
+            "/" | "/index.html"
+                | "/assets/boot.js"
+                | "/assets/app.js"
+                | "/assets/three.module.min.js"
+                | "/api/model"
+                | "/api/fk"
+                | "/api/replay"
+                | "/favicon.ico"
+        );
+        if !known {
+            return Reply::error(404, "not_found", format!("no route {path}"));
+        }
+        if method != "GET" {
+            return Reply::error(405, "method_not_allowed", format!("{method} {path}: only GET is served"));
+        }
+        if path != "/api/fk" && query.is_some_and(|q| !q.is_empty()) {
+            return Reply::error(400, "bad_request", format!("{path} takes no query parameters"));
+        }
+        match path {
+            "/" | "/index.html" => Reply::bytes("text/html; charset=utf-8", page::INDEX_HTML.as_bytes()),
+            "/assets/boot.js" => Reply::bytes("text/javascript; charset=utf-8", page::BOOT_JS.as_bytes()),
+            "/assets/app.js" => Reply::bytes("text/javascript; charset=utf-8", page::APP_JS.as_bytes()),
+            "/assets/three.module.min.js" => {
+                Reply::bytes("text/javascript; charset=utf-8", page::THREE_JS.as_bytes())
+            }
+            "/favicon.ico" => Reply {
+                status: 204,
+                content_type: "image/x-icon",
+                body: Cow::Borrowed(b""),
+            },
+            "/api/model" => Reply::json(200, self.model_json.clone()),
+            "/api/replay" => match &self.replay_json {
+                Some(s) => Reply::json(200, s.clone()),
+                None => Reply::error(404, "no_replay", "no replay loaded; start with --replay DIR"),
+            },
+            _ => self.fk(query.unwrap_or("")),
+        }
+    }
+
+    /// `/api/fk?q=Q1,Q2,…` (rad for revolute joints, the leg's length unit for prismatic).
+    fn fk(&self, query: &str) -> Reply {
+        let mut q_text = None;
+        for pair in query.split('&').filter(|p| !p.is_empty()) {
+            match pair.split_once('=') {
+                Some(("q", v)) if q_text.is_none() => match percent_decode(v) {
+                    Some(v) => q_text = Some(v),
+                    None => return Reply::error(400, "bad_input", "q: malformed percent-encoding"),
+                },
+                Some(("q", _)) => return Reply::error(400, "bad_input", "q given twice"),
+                _ => {
+                    return Reply::error(
+                        400,
+                        "bad_input",
+                        format!("unknown parameter '{pair}'; /api/fk takes only q=Q1,Q2,… (rad)"),
+                    )
+                }
+            }
+        }
+        let Some(q_text) = q_text else {
+            return Reply::error(400, "bad_input", "missing q=Q1,Q2,… (rad)");
+        };
+        let parsed = joints::parse_list(&q_text, "q")
+            .and_then(|typed| joints::typed_to_si(&self.leg, &typed, false, "q"))
+            .and_then(|q| api::fk_json(&self.leg, &q));
+        match parsed {
+            Ok(v) => Reply::json(200, v.to_string()),
+            Err(e) => match e.downcast::<Failure>() {
+                Ok(f) => Reply::json(400, f.to_json().to_string()),
+                Err(other) => Reply::error(500, "error", format!("{other:#}")),
+            },
+        }
+    }
+}
+
+/// Decode `%XX` escapes (and `+` as a space); `None` for a malformed escape or non-UTF-8.
+fn percent_decode(s: &str) -> Option<String> {
+    let b = s.as_bytes();
+    let mut out = Vec::with_capacity(b.len());
+    let mut i = 0;
+    while i < b.len() {
+        match b[i] {
+            b'%' => {
+                let hex = std::str::from_utf8(b.get(i + 1..i + 3)?).ok()?;
+                out.push(u8::from_str_radix(hex, 16).ok()?);
+                i += 3;
+            }
+            b'+' => {
+                out.push(b' ');
+                i += 1;
+            }
+            c => {
+                out.push(c);
+                i += 1;
+            }
+        }
+    }
+    String::from_utf8(out).ok()
+}
+
+/// Listen on `bind:port` (port 0: any free port), print the address, answer forever.
+pub fn serve(app: &App, bind: IpAddr, port: u16) -> Result<()> {
+    let server = tiny_http::Server::http((bind, port))
+        .map_err(|e| Failure::bad_input(format!("--bind {bind} --port {port}: cannot listen: {e}")))?;
+    let addr = server
+        .server_addr()
+        .to_ip()
+        .ok_or_else(|| anyhow::anyhow!("the server has no IP address"))?;
+    let mut out = std::io::stdout();
+    writeln!(
+        out,
+        "hexabot view: leg '{}' at http://{addr}/ (Ctrl-C to stop)",
+        app.leg().model.name()
+    )?;
+    if !bind.is_loopback() {
+        writeln!(out, "hexabot view: listening on {bind}, reachable from the network")?;
+    }
+    out.flush()?;
+    for request in server.incoming_requests() {
+        let reply = app.route(request.method().as_str(), request.url());
+        let mut response = tiny_http::Response::from_data(reply.body.into_owned()).with_status_code(reply.status);
+        let mut headers = vec![
+            ("Content-Type", reply.content_type),
+            ("Cache-Control", "no-store"),
+            ("X-Content-Type-Options", "nosniff"),
+            (
+                "Content-Security-Policy",
+                "default-src 'self'; script-src 'self'; style-src 'self' 'unsafe-inline'; img-src 'self' data: blob:",
+            ),
+        ];
+        if reply.status == 405 {
+            headers.push(("Allow", "GET"));
+        }
+        for (k, v) in headers {
+            if let Ok(h) = tiny_http::Header::from_bytes(k.as_bytes(), v.as_bytes()) {
+                response.add_header(h);
+            }
+        }
+        // A client that hung up is not the server's failure.
+        let _ = request.respond(response);
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::percent_decode;
+
+    #[test]
+    fn percent_decoding_handles_commas_and_refuses_malformed_escapes() {
+        assert_eq!(percent_decode("0.1%2C-0.2%2c0.3").as_deref(), Some("0.1,-0.2,0.3"));
+        assert_eq!(percent_decode("%zz"), None);
+        assert_eq!(percent_decode("%2"), None);
+    }
+}

@@ -1,0 +1,240 @@
+// Browser test of `hexabot view`, run by crates/hexabot-cli/tests/view_browser.rs.
+//
+// Starts `hexabot view --port 0 --replay DIR`, loads the page in headless Debian chromium
+// (playwright-core, no browser download), moves joint sliders and checks the readout
+// against `hexabot fk --json` for the same angles, drives the knee onto its singular locus,
+// plays the replay to its end at 1× (measuring frames per second with the page's
+// requestAnimationFrame counter) and checks the last sample's foot, saves screenshots and
+// checks they are not blank, then opens the `--export`ed HTML file from disk and plays it.
+//
+// Environment: HEXABOT_BIN, REPLAY_DIR, OUT_DIR, EXPORT_FILE, EXPECTED_END_FOOT (JSON
+// [x, y, z] in mm, from the Rust test's hand-written closed form), CHROMIUM (optional).
+// Prints one line `BROWSER_RESULT {json}`; exits 1 with a message on any failure.
+import { chromium } from 'playwright-core';
+import { spawn, execFileSync } from 'node:child_process';
+import { writeFileSync } from 'node:fs';
+import { join } from 'node:path';
+import { pathToFileURL } from 'node:url';
+
+// The page shows numbers the server computed; JSON carries f64 exactly, so the readout
+// must equal `hexabot fk --json` to rounding of the last digit: 1e-9 mm.
+const FK_TOL_MM = 1e-9;
+// The replay's last foot from FK of the CSV's joint values vs the test's closed form:
+// both double precision on lengths of ~300 mm; 1e-6 mm leaves room for the CSV's
+// shortest round-trip printing and the replay's 1e-9 mm rounding.
+const END_FOOT_TOL_MM = 1e-6;
+// A blank (uniform) screenshot has luminance variance 0; the drawn leg, grid and panel
+// give hundreds. 20 (8-bit luminance squared) is well above PNG/antialias noise.
+const MIN_VARIANCE = 20;
+
+const env = (k) => {
+  const v = process.env[k];
+  if (!v) fail(`environment variable ${k} is not set`);
+  return v;
+};
+function fail(msg) {
+  throw new Error(msg);
+}
+
+const bin = env('HEXABOT_BIN');
+const replayDir = env('REPLAY_DIR');
+const outDir = env('OUT_DIR');
+const exportFile = env('EXPORT_FILE');
+const expectedEnd = JSON.parse(env('EXPECTED_END_FOOT'));
+const chromiumPath = process.env.CHROMIUM || '/usr/bin/chromium';
+const result = { ok: false };
+
+function startServer() {
+  return new Promise((resolve, reject) => {
+    const child = spawn(bin, ['view', '--port', '0', '--replay', replayDir], { stdio: ['ignore', 'pipe', 'inherit'] });
+    let buf = '';
+    const timer = setTimeout(() => reject(new Error('hexabot view printed no address within 60 s')), 60000);
+    child.stdout.on('data', (d) => {
+      buf += d;
+      const m = buf.match(/http:\/\/[0-9.]+:[0-9]+\//);
+      if (m) { clearTimeout(timer); resolve({ child, url: m[0] }); }
+    });
+    child.on('exit', (code) => reject(new Error('hexabot view exited early with ' + code)));
+  });
+}
+
+// Luminance variance of a PNG, decoded by the browser itself (no image library needed).
+async function pngVariance(page, png) {
+  return page.evaluate(async (b64) => {
+    const img = new Image();
+    img.src = 'data:image/png;base64,' + b64;
+    await img.decode();
+    const c = document.createElement('canvas');
+    c.width = img.width; c.height = img.height;
+    const g = c.getContext('2d');
+    g.drawImage(img, 0, 0);
+    const px = g.getImageData(0, 0, c.width, c.height).data;
+    let n = 0, s = 0, s2 = 0;
+    for (let i = 0; i < px.length; i += 4) {
+      const y = 0.2126 * px[i] + 0.7152 * px[i + 1] + 0.0722 * px[i + 2];
+      n++; s += y; s2 += y * y;
+    }
+    const mean = s / n;
+    return { variance: s2 / n - mean * mean, width: c.width, height: c.height };
+  }, png.toString('base64'));
+}
+
+// Variance of the 3D canvas alone (the WebGL drawing buffer), to be sure the leg is drawn.
+async function canvasVariance(page) {
+  return page.evaluate(() => {
+    const src = document.querySelector('#view canvas');
+    const c = document.createElement('canvas');
+    c.width = src.width; c.height = src.height;
+    const g = c.getContext('2d');
+    g.drawImage(src, 0, 0);
+    const px = g.getImageData(0, 0, c.width, c.height).data;
+    let n = 0, s = 0, s2 = 0, red = 0;
+    for (let i = 0; i < px.length; i += 4) {
+      const y = 0.2126 * px[i] + 0.7152 * px[i + 1] + 0.0722 * px[i + 2];
+      n++; s += y; s2 += y * y;
+      if (px[i] > 150 && px[i + 1] < 90 && px[i + 2] < 90) red++;
+    }
+    const mean = s / n;
+    return { variance: s2 / n - mean * mean, redPixels: red };
+  });
+}
+
+function fkCli(q) {
+  const out = execFileSync(bin, ['fk', '--json', '--q', q.map(String).join(',')], { encoding: 'utf8' });
+  return JSON.parse(out).foot;
+}
+
+function checkClose(what, got, want, tol) {
+  for (let i = 0; i < 3; i++) {
+    if (!(Math.abs(got[i] - want[i]) <= tol)) {
+      fail(`${what}: component ${i} is ${got[i]}, expected ${want[i]} (tolerance ${tol})`);
+    }
+  }
+}
+
+const FLAGS = ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
+  '--disable-background-networking', '--disable-component-update', '--disable-sync',
+  '--enable-unsafe-swiftshader', '--use-angle=swiftshader'];
+
+let server = null, browser = null;
+try {
+  server = await startServer();
+  result.url = server.url;
+  browser = await chromium.launch({ executablePath: chromiumPath, args: FLAGS, headless: true });
+  const context = await browser.newContext({ viewport: { width: 1280, height: 800 } });
+  const page = await context.newPage();
+  const problems = [];
+  page.on('pageerror', (e) => problems.push('page error: ' + e.message));
+  page.on('console', (m) => { if (m.type() === 'error') problems.push('console error: ' + m.text()); });
+
+  // Load, timed from navigation to the app's ready flag (model, replay, first frame).
+  const t0 = Date.now();
+  await page.goto(server.url);
+  await page.waitForFunction(() => window.hexabot && (window.hexabot.ready || window.hexabot.error), null, { timeout: 30000 });
+  result.load_ms_wall = Date.now() - t0;
+  const api0 = await page.evaluate(() => ({ error: window.hexabot.error, loadMs: window.hexabot.loadMs, n: window.hexabot.replay.n }));
+  if (api0.error) fail('page error at load: ' + api0.error);
+  result.load_ms_page = api0.loadMs;
+  result.samples = api0.n;
+
+  // Move joint sliders like a user (keyboard on q2), and set q3 directly, then compare the
+  // readout with `hexabot fk --json` for exactly the values the sliders hold.
+  async function settle() {
+    await page.waitForFunction(() => {
+      const q = [1, 2, 3].map((k) => Number(document.getElementById('q' + k).value));
+      const shown = document.getElementById('foot_x').dataset.q;
+      return shown && JSON.stringify(JSON.parse(shown)) === JSON.stringify(q);
+    }, null, { timeout: 15000 });
+    return page.evaluate(() => ({
+      q: [1, 2, 3].map((k) => Number(document.getElementById('q' + k).value)),
+      foot: JSON.parse(document.getElementById('foot_x').dataset.foot),
+      text: ['foot_x', 'foot_y', 'foot_z'].map((id) => document.getElementById(id).textContent),
+      loci: document.getElementById('loci').textContent,
+      nearness: window.hexabot.lastFk.nearness,
+    }));
+  }
+  await page.focus('#q2');
+  for (let i = 0; i < 40; i++) await page.keyboard.press('ArrowRight');
+  await page.evaluate(() => {
+    const el = document.getElementById('q3');
+    el.value = '-1.234';
+    el.dispatchEvent(new Event('input', { bubbles: true }));
+  });
+  const live = await settle();
+  const cli = fkCli(live.q);
+  checkClose('slider readout vs hexabot fk --json', live.foot, cli, FK_TOL_MM);
+  for (let i = 0; i < 3; i++) {
+    const want = cli[i].toFixed(3) + ' mm';
+    if (live.text[i] !== want) fail(`readout text ${live.text[i]} != ${want}`);
+  }
+  result.slider_q = live.q;
+  result.slider_foot = live.foot;
+
+  // The knee stretched (q3 = 0) is singular: the readout names the locus, the leg turns red.
+  await page.evaluate(() => {
+    const el = document.getElementById('q3');
+    el.value = '0';
+    el.dispatchEvent(new Event('input', { bubbles: true }));
+  });
+  const sing = await settle();
+  if (!sing.loci.includes('knee_straight_or_folded')) fail('q3 = 0 readout loci: ' + sing.loci);
+  if (sing.nearness !== 1) fail('q3 = 0 nearness ' + sing.nearness + ', expected 1');
+  await page.waitForTimeout(100);
+  const redCanvas = await canvasVariance(page);
+  if (redCanvas.redPixels < 200) fail('leg not coloured red on the singular locus: ' + redCanvas.redPixels + ' red pixels');
+  await page.screenshot({ path: join(outDir, 'view-singular.png') });
+
+  // Replay to the end at 1×, counting animation frames.
+  await page.click('#play');
+  await page.waitForFunction(() => window.hexabot.replay.ended, null, { timeout: 120000 });
+  const rp = await page.evaluate(() => ({
+    ...window.hexabot.replay,
+    foot: JSON.parse(document.getElementById('foot_x').dataset.foot),
+    timeline: Number(document.getElementById('timeline').value),
+  }));
+  result.replay_fps = rp.fps;
+  result.replay_frames = rp.frames;
+  result.replay_wall_ms = rp.wallMs;
+  if (rp.timeline !== rp.n - 1) fail(`timeline at ${rp.timeline} after the end, expected ${rp.n - 1}`);
+  checkClose('last replay foot vs closed form', rp.foot, expectedEnd, END_FOOT_TOL_MM);
+  await page.click('#show_frames');
+  await page.waitForTimeout(100);
+  const shot = await page.screenshot({ path: join(outDir, 'view.png') });
+  const v = await pngVariance(page, shot);
+  const c = await canvasVariance(page);
+  result.screenshot = join(outDir, 'view.png');
+  result.screenshot_variance = v.variance;
+  result.canvas_variance = c.variance;
+  if (!(v.variance > MIN_VARIANCE)) fail('screenshot looks blank: luminance variance ' + v.variance);
+  if (!(c.variance > MIN_VARIANCE)) fail('3D canvas looks blank: luminance variance ' + c.variance);
+
+  // The exported file, opened from disk (no server), plays to its end too.
+  const ex = await context.newPage();
+  ex.on('pageerror', (e) => problems.push('export page error: ' + e.message));
+  const t1 = Date.now();
+  await ex.goto(pathToFileURL(exportFile).href);
+  await ex.waitForFunction(() => window.hexabot && (window.hexabot.ready || window.hexabot.error), null, { timeout: 30000 });
+  result.export_load_ms_wall = Date.now() - t1;
+  const exErr = await ex.evaluate(() => window.hexabot.error);
+  if (exErr) fail('export page error: ' + exErr);
+  await ex.selectOption('#speed', '10');
+  await ex.click('#play');
+  await ex.waitForFunction(() => window.hexabot.replay.ended, null, { timeout: 60000 });
+  const exFoot = await ex.evaluate(() => JSON.parse(document.getElementById('foot_x').dataset.foot));
+  checkClose('export: last replay foot vs closed form', exFoot, expectedEnd, END_FOOT_TOL_MM);
+  const exShot = await ex.screenshot({ path: join(outDir, 'export.png') });
+  const ev = await pngVariance(ex, exShot);
+  result.export_screenshot_variance = ev.variance;
+  if (!(ev.variance > MIN_VARIANCE)) fail('export screenshot looks blank: variance ' + ev.variance);
+
+  if (problems.length) fail(problems.join('\n'));
+  result.ok = true;
+  writeFileSync(join(outDir, 'result.json'), JSON.stringify(result, null, 2));
+  console.log('BROWSER_RESULT ' + JSON.stringify(result));
+} catch (e) {
+  console.error('browser test FAILED: ' + (e && e.message ? e.message : String(e)));
+  process.exitCode = 1;
+} finally {
+  if (browser) await browser.close().catch(() => {});
+  if (server) server.child.kill();
+}
