@@ -95,7 +95,7 @@
 
     // Scene, camera, lights.
     const host = $('view');
-    const renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+    const renderer = new THREE.WebGLRenderer({ antialias: false, preserveDrawingBuffer: false });
     renderer.setPixelRatio(Math.min(window.devicePixelRatio || 1, 2));
     host.appendChild(renderer.domElement);
     const scene = new THREE.Scene();
@@ -117,9 +117,9 @@
     // The leg: base plate, a link from each frame origin to the next, a joint at each
     // joint frame (a short cylinder along its z axis), the foot, and DH frame axes.
     const baseColor = new THREE.Color(0x4a7bb7), hotColor = new THREE.Color(0xd62728);
-    const linkMat = new THREE.MeshStandardMaterial({ color: baseColor.clone(), metalness: 0.2, roughness: 0.5 });
-    const jointMat = new THREE.MeshStandardMaterial({ color: 0x333a44, metalness: 0.3, roughness: 0.4 });
-    const footMat = new THREE.MeshStandardMaterial({ color: 0x222222 });
+    const linkMat = new THREE.MeshLambertMaterial({ color: baseColor.clone() });
+    const jointMat = new THREE.MeshLambertMaterial({ color: 0x333a44 });
+    const footMat = new THREE.MeshLambertMaterial({ color: 0x222222 });
     const rLink = reach * 0.018;
     const base = new THREE.Mesh(new THREE.BoxGeometry(reach * 0.25, reach * 0.25, reach * 0.02), jointMat);
     base.position.z = -reach * 0.01;
@@ -279,18 +279,25 @@
     }
     const plot = makePlot();
 
-    function showSample(k) {
+    // Show sample k: the 3D pose and the plot cursor every time; the panel's text (sliders,
+    // readout, time) at most every TEXT_MS while playing, since re-laying out text each
+    // frame costs more than drawing the leg.
+    const TEXT_MS = 100;
+    let lastText = -Infinity;
+    function showSample(k, now) {
       index = k;
       stats.index = k;
       const p = replay.poses[k];
       drawPose(p, replay.nearness[k]);
+      plot.cursor(replay.t[k]);
+      if (now !== undefined && now - lastText < TEXT_MS) return;
+      lastText = now === undefined ? -Infinity : now;
       const o = 12 * (nFrames - 1);
       const loci = replay.loci[k] ? replay.loci[k].split(',') : [];
       readout([p[o], p[o + 1], p[o + 2]], replay.det[k], loci, replay.nearness[k], '');
       replay.q[k].forEach((v, j) => { sliders[j].input.value = String(v); sliders[j].show(v); });
       $('timeline').value = String(k);
       $('tlabel').textContent = 't = ' + fmt(replay.t[k], 3) + ' / ' + fmt(replay.t[replay.t.length - 1], 3) + ' s';
-      plot.cursor(replay.t[k]);
     }
     function indexAt(t) { // last sample with t_k <= t (binary search; t is non-decreasing)
       let lo = 0, hi = replay.t.length - 1;
@@ -324,16 +331,12 @@
       const t = replay.t;
       const t0 = t[0], t1 = t[t.length - 1];
       const geo = { x0: 60, x1: 0, y0: 0, y1: 14, dpr: 1 };
-      let bg = null, cur = t0;
+      let cur = t0;
       const tx = (s) => geo.x0 + ((s - t0) / Math.max(1e-12, t1 - t0)) * (geo.x1 - geo.x0);
+      const mark = $('plotcursor');
       function cursor(s) {
         cur = s;
-        if (!bg) return;
-        const g = canvas.getContext('2d');
-        g.putImageData(bg, 0, 0); // device pixels, whatever the transform
-        g.setTransform(geo.dpr, 0, 0, geo.dpr, 0, 0);
-        g.strokeStyle = '#d62728'; g.lineWidth = 1.5;
-        g.beginPath(); g.moveTo(tx(s), geo.y1); g.lineTo(tx(s), geo.y0); g.stroke();
+        mark.style.transform = 'translateX(' + tx(s).toFixed(1) + 'px)';
       }
       function draw() {
         const w = canvas.clientWidth, h = canvas.clientHeight, dpr = window.devicePixelRatio || 1;
@@ -363,7 +366,8 @@
         g.fillText(Number(lo).toExponential(2), 2, geo.y0);
         g.fillText('t [s]  ' + fmt(t0, 2), geo.x0, h - 4);
         g.fillText(fmt(t1, 2), geo.x1 - 24, h - 4);
-        bg = g.getImageData(0, 0, canvas.width, canvas.height);
+        mark.style.top = geo.y1 + 'px';
+        mark.style.height = geo.y0 - geo.y1 + 'px';
         cursor(cur);
       }
       return { resize: draw, cursor };
@@ -426,7 +430,7 @@
           $('play').textContent = 'Play';
         } else {
           const k = indexAt(playT);
-          if (k !== index) showSample(k);
+          if (k !== index) showSample(k, now);
         }
       }
       renderer.render(scene, camera);

@@ -162,7 +162,9 @@ pub fn fk_json(leg: &LoadedLeg, q: &[f64]) -> Result<Value> {
         .zip(&s.poses)
         .map(|(f, p)| json!({"name": f.name, "origin": [p[0], p[1], p[2]], "rotation": [[p[3], p[4], p[5]], [p[6], p[7], p[8]], [p[9], p[10], p[11]]]}))
         .collect();
-    let foot = s.poses.last().map(|p| [p[0], p[1], p[2]]).unwrap_or([0.0; 3]);
+    // The foot exactly as `hexabot fk` computes it (the closed form when the leg has one).
+    let foot = hexabot::fk::foot_transform(&leg.model, q)?.translation.vector * (1.0 / leg.length_unit.metres());
+    let foot = [foot.x, foot.y, foot.z];
     let lu = leg.length_unit.as_str();
     Ok(json!({
         "q": (0..q.len()).map(|j| leg.joint_from_si(j, q[j])).collect::<Vec<_>>(),

@@ -1,0 +1,287 @@
+//! `hexabot view`: the server's routes and refusals over real TCP (the binary on port 0),
+//! the JSON API against the seed leg's closed form, the replay loader's contract and
+//! bad-input paths, and `--export` (self-contained, atomic).
+
+mod view_fixture;
+
+use std::process::Command;
+use view_fixture::*;
+
+/// The API sends f64 through JSON (shortest round-trip form), and the closed form and the
+/// DH product differ by a few ulps on ~300 mm: 1e-9 mm.
+const FOOT_TOL_MM: f64 = 1e-9;
+/// det J in mm³ is ~1e6; closed form vs the library's factorized form, relative 1e-12.
+const DET_REL_TOL: f64 = 1e-12;
+/// Replay poses are rounded to 1e-9 mm before sending (api.rs, REPLAY_LENGTH_QUANTUM);
+/// the CSV's angles print in shortest round-trip form: 2e-9 mm.
+const REPLAY_FOOT_TOL_MM: f64 = 2e-9;
+
+fn hexabot(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_hexabot")).args(args).output().unwrap()
+}
+
+fn foot_of(v: &serde_json::Value) -> [f64; 3] {
+    let f = v["foot"].as_array().unwrap();
+    [f[0].as_f64().unwrap(), f[1].as_f64().unwrap(), f[2].as_f64().unwrap()]
+}
+
+#[test]
+fn serves_on_loopback_by_default_and_prints_the_real_port() {
+    let s = Server::start(&[]);
+    assert!(s.banner.contains("http://127.0.0.1:"), "{}", s.banner);
+    let port: u16 = s.addr.rsplit(':').next().unwrap().parse().unwrap();
+    assert_ne!(port, 0, "the printed port is the one bound, not 0");
+    let (status, head, body) = s.request("GET", "/");
+    assert_eq!(status, 200);
+    assert!(head.to_ascii_lowercase().contains("content-type: text/html"), "{head}");
+    assert!(String::from_utf8_lossy(&body).contains("hexabot view"));
+}
+
+#[test]
+fn serves_its_assets_and_the_vendored_three_js_byte_for_byte() {
+    let s = Server::start(&[]);
+    let vendored = std::fs::read(concat!(env!("CARGO_MANIFEST_DIR"), "/assets/three/three.module.min.js")).unwrap();
+    let (status, head, body) = s.request("GET", "/assets/three.module.min.js");
+    assert_eq!(status, 200);
+    assert!(head.to_ascii_lowercase().contains("text/javascript"), "{head}");
+    assert!(body == vendored, "served {} bytes, vendored file has {}", body.len(), vendored.len());
+    for path in ["/assets/app.js", "/assets/boot.js"] {
+        assert_eq!(s.request("GET", path).0, 200, "{path}");
+    }
+}
+
+#[test]
+fn fk_api_matches_the_closed_form_and_the_fk_command() {
+    let s = Server::start(&[]);
+    let q = [0.4, -0.3, 1.1];
+    let (status, v) = s.get_json(&format!("/api/fk?q={},{},{}", q[0], q[1], q[2]));
+    assert_eq!(status, 200, "{v}");
+    assert_eq!(v["length_unit"], "mm");
+    let foot = foot_of(&v);
+    let want = foot_closed_form(q);
+    for i in 0..3 {
+        assert!((foot[i] - want[i]).abs() < FOOT_TOL_MM, "{foot:?} vs {want:?}");
+    }
+    let det = v["det"].as_f64().unwrap();
+    assert!((det - det_closed_form(q)).abs() <= DET_REL_TOL * det.abs(), "{det}");
+    // The same numbers as `hexabot fk --json`: the page's readout contract.
+    let out = hexabot(&["fk", "--json", "--q", "0.4,-0.3,1.1"]);
+    let cli: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["foot"], cli["foot"]);
+    // Percent-encoded commas are decoded.
+    let (status, v2) = s.get_json("/api/fk?q=0.4%2C-0.3%2C1.1");
+    assert_eq!(status, 200);
+    assert_eq!(v2["foot"], v["foot"]);
+}
+
+#[test]
+fn fk_api_names_the_singular_locus_and_reports_full_nearness_on_it() {
+    let s = Server::start(&[]);
+    let (_, v) = s.get_json("/api/fk?q=0.2,0.5,0");
+    assert_eq!(v["nearness"], 1.0);
+    assert_eq!(v["singularity"]["loci"][0], "knee_straight_or_folded");
+    assert_eq!(v["det"], 0.0);
+    let (_, far) = s.get_json("/api/fk?q=0.2,0.5,-1.5");
+    assert_eq!(far["nearness"], 0.0);
+    assert!(far["singularity"]["loci"].as_array().unwrap().is_empty());
+}
+
+#[test]
+fn model_api_lists_joints_with_slider_ranges() {
+    let s = Server::start(&[]);
+    let (status, v) = s.get_json("/api/model");
+    assert_eq!(status, 200);
+    let joints = v["joints"].as_array().unwrap();
+    assert_eq!(joints.len(), 3);
+    for j in joints {
+        assert_eq!(j["unit"], "rad");
+        // The seed leg's file has no limits: the sliders span ±π.
+        assert_eq!(j["range"][0], -std::f64::consts::PI);
+        assert_eq!(j["range"][1], std::f64::consts::PI);
+    }
+    assert_eq!(v["replay"], false);
+    let (status, e) = s.get_json("/api/replay");
+    assert_eq!(status, 404);
+    assert_eq!(e["error"]["kind"], "no_replay");
+}
+
+#[test]
+fn refuses_unknown_paths_and_any_dot_dot_with_404() {
+    let s = Server::start(&[]);
+    for path in [
+        "/nope",
+        "/assets/",
+        "/assets/../Cargo.toml",
+        "/../../../../etc/passwd",
+        "/assets/%2e%2e/%2e%2e/Cargo.toml",
+        "/assets/..%2f..%2fCargo.toml",
+        "//etc/passwd",
+        "/api/fk/../model",
+        "/index.html/..",
+        "/assets/three.module.min.js.map",
+    ] {
+        let (status, _, body) = s.request("GET", path);
+        assert_eq!(status, 404, "{path}");
+        let v: serde_json::Value = serde_json::from_slice(&body).unwrap();
+        assert_eq!(v["error"]["kind"], "not_found", "{path}");
+    }
+    // Still serving after the refusals.
+    assert_eq!(s.request("GET", "/api/model").0, 200);
+}
+
+#[test]
+fn refuses_methods_other_than_get_with_405() {
+    let s = Server::start(&[]);
+    for (method, path) in [("POST", "/api/model"), ("POST", "/api/fk?q=0,0,0"), ("PUT", "/"), ("DELETE", "/api/replay"), ("PATCH", "/assets/app.js")] {
+        let (status, head, _) = s.request(method, path);
+        assert_eq!(status, 405, "{method} {path}");
+        assert!(head.contains("Allow: GET"), "{head}");
+    }
+    // A POST with a body is refused too, and the server keeps going.
+    let (status, _, _) = s.raw(&format!(
+        "POST /api/fk HTTP/1.0\r\nHost: {}\r\nContent-Type: application/json\r\nContent-Length: 13\r\n\r\n{{\"q\":[0,0,0]}}",
+        s.addr
+    ));
+    assert_eq!(status, 405);
+    assert_eq!(s.request("GET", "/api/model").0, 200);
+}
+
+#[test]
+fn refuses_an_oversized_request_target_with_414() {
+    let s = Server::start(&[]);
+    let long = format!("/api/fk?q={}", "1,".repeat(2000));
+    let (status, _, body) = s.request("GET", &long);
+    assert_eq!(status, 414);
+    let v: serde_json::Value = serde_json::from_slice(&body).unwrap();
+    assert_eq!(v["error"]["kind"], "uri_too_long");
+    assert_eq!(s.request("GET", "/").0, 200);
+}
+
+#[test]
+fn refuses_bad_fk_parameters_with_400_and_a_json_error() {
+    let s = Server::start(&[]);
+    for (target, needle) in [
+        ("/api/fk", "missing q"),
+        ("/api/fk?q=0.1,0.2", "expected 3 joint values"),
+        ("/api/fk?q=0.1,abc,0.3", "not a number"),
+        ("/api/fk?q=0.1,NaN,0.3", "not a finite number"),
+        ("/api/fk?q=0.1,inf,0.3", "not a finite number"),
+        ("/api/fk?q=0,0,0&path=/etc/passwd", "unknown parameter"),
+        ("/api/fk?q=0,0,0&q=1,1,1", "twice"),
+        ("/api/fk?q=%zz", "percent"),
+        ("/api/model?file=/etc/passwd", "no query parameters"),
+    ] {
+        let (status, v) = s.get_json(target);
+        assert_eq!(status, 400, "{target}");
+        let msg = v["error"]["message"].as_str().unwrap();
+        assert!(msg.contains(needle), "{target}: {msg}");
+    }
+}
+
+#[test]
+fn replay_api_precomputes_every_sample_by_the_library() {
+    let dir = fresh_dir("view-replay-api");
+    write_replay(&dir);
+    let s = Server::start(&["--replay", dir.to_str().unwrap()]);
+    let (status, v) = s.get_json("/api/replay");
+    assert_eq!(status, 200);
+    let n = n_samples();
+    assert_eq!(v["t"].as_array().unwrap().len(), n);
+    assert_eq!(v["series"]["name"], "det_j");
+    assert_eq!(v["series"]["unit"], "mm^3");
+    let nf = v["frames_per_sample"].as_u64().unwrap() as usize;
+    assert_eq!(nf, 4);
+    for k in [0, n / 3, n / 2, n - 1] {
+        let p = v["poses"][k].as_array().unwrap();
+        assert_eq!(p.len(), 12 * nf);
+        let foot = [0, 1, 2].map(|i| p[12 * (nf - 1) + i].as_f64().unwrap());
+        let want = foot_closed_form(q_of_t(k as f64 * DT));
+        for i in 0..3 {
+            assert!((foot[i] - want[i]).abs() < REPLAY_FOOT_TOL_MM, "sample {k}: {foot:?} vs {want:?}");
+        }
+    }
+    let (_, m) = s.get_json("/api/model");
+    assert_eq!(m["replay"], true);
+}
+
+#[test]
+fn replay_without_a_det_column_plots_det_j_computed_from_q_and_reads_degrees() {
+    let dir = fresh_dir("view-replay-deg");
+    let q = [10.0f64, 40.0, -80.0]; // deg
+    std::fs::write(
+        dir.join("samples.csv"),
+        format!("time,q3 [deg],q1 [deg],q2 [deg],note\n0,{},{},{},x\n0.5,{},{},{},y\n", q[2], q[0], q[1], q[2], q[0], q[1]),
+    )
+    .unwrap();
+    let s = Server::start(&["--replay", dir.to_str().unwrap()]);
+    let (_, v) = s.get_json("/api/replay");
+    assert_eq!(v["series"]["from"], "computed by hexabot from q");
+    let q_rad = q.map(f64::to_radians);
+    let det = v["series"]["values"][0].as_f64().unwrap();
+    assert!((det - det_closed_form(q_rad)).abs() <= DET_REL_TOL * det.abs(), "{det}");
+    assert!(v["summary"].is_null());
+}
+
+fn export_fails(dir: &std::path::Path, csv: &str, needle: &str) {
+    std::fs::write(dir.join("samples.csv"), csv).unwrap();
+    let out_file = dir.join("out.html");
+    let out = hexabot(&["view", "--replay", dir.to_str().unwrap(), "--export", out_file.to_str().unwrap()]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{csv}: {stderr}");
+    assert!(stderr.contains(needle), "{csv}: expected '{needle}' in: {stderr}");
+    assert!(stderr.contains("samples.csv"), "message names the file: {stderr}");
+    assert!(!out_file.exists(), "no output file after a failure");
+}
+
+#[test]
+fn bad_replay_files_are_refused_with_the_file_row_column_and_value() {
+    let dir = fresh_dir("view-replay-bad");
+    export_fails(&dir, "q1 [rad],q2 [rad],q3 [rad]\n0,0,0\n", "no time column");
+    export_fails(&dir, "t [s],q1 [rad],q3 [rad]\n0,0,0\n", "no column 'q2'");
+    export_fails(&dir, "t [ms],q1,q2,q3\n0,0,0,0\n", "time unit must be s");
+    export_fails(&dir, "t [s],q1 [mm],q2,q3\n0,0,0,0\n", "unit 'mm' of a revolute joint");
+    export_fails(&dir, "t [s],q1,q2,q3\n0,0,0,0\n0.1,0,abc,0\n", "line 3, column 3 ('q2'): 'abc'");
+    export_fails(&dir, "t [s],q1,q2,q3\n0,0,inf,0\n", "'inf' is not a finite number");
+    export_fails(&dir, "t [s],q1,q2,q3\n0,0,0,0\n0.2,0,0\n", "line 3");
+    export_fails(&dir, "t [s],q1,q2,q3\n0.5,0,0,0\n0.1,0,0,0\n", "before the previous sample");
+    export_fails(&dir, "t [s],q1,q2,q3\n", "no samples");
+    let missing = dir.join("missing");
+    let out = hexabot(&["view", "--replay", missing.to_str().unwrap(), "--export", dir.join("x.html").to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("cannot read the replay's samples"));
+}
+
+#[test]
+fn export_needs_a_replay_and_an_existing_directory() {
+    let dir = fresh_dir("view-export-args");
+    let out = hexabot(&["view", "--export", dir.join("a.html").to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("needs --replay"));
+    assert!(!dir.join("a.html").exists());
+    write_replay(&dir);
+    let target = dir.join("no-such-dir").join("a.html");
+    let out = hexabot(&["view", "--replay", dir.to_str().unwrap(), "--export", target.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("does not exist"));
+}
+
+#[test]
+fn export_is_one_self_contained_file_written_atomically() {
+    let dir = fresh_dir("view-export");
+    write_replay(&dir);
+    let file = dir.join("replay.html");
+    let out = hexabot(&["view", "--replay", dir.to_str().unwrap(), "--export", file.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let html = std::fs::read_to_string(&file).unwrap();
+    // Nothing loaded from anywhere: no script or link with a src/href, no fetch of the API.
+    for needle in ["<script src", "<link", "/assets/", "src=\"http"] {
+        assert!(!html.contains(needle), "export contains {needle:?}");
+    }
+    assert!(html.contains("hexabotEmbeddedBackend(data)"));
+    assert!(html.contains(include_str!("../assets/three/three.module.min.js")));
+    // summary.json's "</script>" cannot end the data block early.
+    assert_eq!(html.matches("</script>").count(), 4, "three, data, app, boot");
+    // Only the final file is left: no temporary next to it.
+    let names: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert!(names.iter().all(|n| !n.to_string_lossy().contains(".tmp")), "{names:?}");
+}

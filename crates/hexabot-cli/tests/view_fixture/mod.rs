@@ -1,0 +1,149 @@
+//! Shared by the view tests: a replay directory generated from a known joint trajectory,
+//! the seed leg's foot by its closed form written out here by hand (independent of the
+//! library's DH product), and a running `hexabot view` that is killed on drop.
+
+#![allow(dead_code)] // each test file uses part of this module
+
+use std::io::{BufRead, BufReader, Read, Write};
+use std::net::TcpStream;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+
+/// Seed leg lengths, mm (docs/conventions.md, "The seed leg").
+pub const R0: f64 = 20.0;
+pub const L1: f64 = 50.0;
+pub const L2: f64 = 90.0;
+pub const L3: f64 = 140.0;
+
+/// Angular frequency of the fixture trajectory, rad/s (the seed's ω = π/2).
+pub const OMEGA: f64 = std::f64::consts::FRAC_PI_2;
+/// Fixture duration, s, and time step, s: the seed scenario's 4 s at 1 ms.
+pub const DURATION: f64 = 4.0;
+pub const DT: f64 = 1e-3;
+
+/// The fixture's joint trajectory, rad: the seed's start (30°, 20°, −110°) plus smooth
+/// motions of every joint.
+pub fn q_of_t(t: f64) -> [f64; 3] {
+    [
+        30f64.to_radians() + 0.5 * (OMEGA * t).sin(),
+        20f64.to_radians() + 0.3 * (2.0 * OMEGA * t).sin(),
+        (-110f64).to_radians() + 0.8 * (1.0 - (OMEGA * t).cos()),
+    ]
+}
+
+/// Foot of the seed leg in frame 0, mm, by the closed form
+/// p = (c1·rho, s1·rho, r0 + L2 s2 + L3 s23), rho = L1 + L2 c2 + L3 c23.
+pub fn foot_closed_form(q: [f64; 3]) -> [f64; 3] {
+    let rho = L1 + L2 * q[1].cos() + L3 * (q[1] + q[2]).cos();
+    [q[0].cos() * rho, q[0].sin() * rho, R0 + L2 * q[1].sin() + L3 * (q[1] + q[2]).sin()]
+}
+
+/// det J of the seed leg, mm³: −L2·L3·sin q3·rho.
+pub fn det_closed_form(q: [f64; 3]) -> f64 {
+    let rho = L1 + L2 * q[1].cos() + L3 * (q[1] + q[2]).cos();
+    -L2 * L3 * q[2].sin() * rho
+}
+
+/// Number of samples of the fixture.
+pub fn n_samples() -> usize {
+    (DURATION / DT).round() as usize + 1
+}
+
+/// A fresh empty directory under the target dir's tmp.
+pub fn fresh_dir(name: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// Write a `simulate`-like output dir: samples.csv with units in the headers (angles,
+/// rates, the foot from the library's FK, det J) and a summary.json.
+pub fn write_replay(dir: &Path) {
+    let leg = hexabot::LegModel::seed_default();
+    let mut csv = String::from("t [s],q1 [rad],q2 [rad],q3 [rad],qd1 [rad/s],qd2 [rad/s],qd3 [rad/s],foot_x [mm],foot_y [mm],foot_z [mm],det_j [mm^3]\n");
+    for k in 0..n_samples() {
+        let t = k as f64 * DT;
+        let q = q_of_t(t);
+        let qd = [
+            0.5 * OMEGA * (OMEGA * t).cos(),
+            0.6 * OMEGA * (2.0 * OMEGA * t).cos(),
+            0.8 * OMEGA * (OMEGA * t).sin(),
+        ];
+        let foot = hexabot::fk::foot_position(&leg, &q).unwrap() * 1e3;
+        let det = det_closed_form(q);
+        csv.push_str(&format!(
+            "{t},{},{},{},{},{},{},{},{},{},{det}\n",
+            q[0], q[1], q[2], qd[0], qd[1], qd[2], foot.x, foot.y, foot.z
+        ));
+    }
+    std::fs::write(dir.join("samples.csv"), csv).unwrap();
+    std::fs::write(dir.join("summary.json"), "{\"fixture\": \"view tests\", \"note\": \"</script><b>escaped</b>\"}\n").unwrap();
+}
+
+/// `hexabot view` running on a free port; killed when dropped.
+pub struct Server {
+    child: Child,
+    /// `127.0.0.1:PORT` as printed.
+    pub addr: String,
+    /// The whole first line printed.
+    pub banner: String,
+}
+
+impl Server {
+    /// Start `hexabot view --port 0 ARGS…` and read the address it prints.
+    pub fn start(args: &[&str]) -> Server {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_hexabot"))
+            .arg("view")
+            .args(["--port", "0"])
+            .args(args)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::inherit())
+            .spawn()
+            .expect("start hexabot view");
+        let mut line = String::new();
+        BufReader::new(child.stdout.take().unwrap()).read_line(&mut line).unwrap();
+        let addr = line
+            .split("http://")
+            .nth(1)
+            .and_then(|s| s.split('/').next())
+            .unwrap_or_else(|| panic!("no address in {line:?}"))
+            .to_string();
+        Server {
+            child,
+            addr,
+            banner: line,
+        }
+    }
+
+    /// Send a raw request (the request line and headers as given) and read the answer:
+    /// (status, headers, body).
+    pub fn raw(&self, request: &str) -> (u16, String, Vec<u8>) {
+        let mut s = TcpStream::connect(&self.addr).unwrap();
+        s.write_all(request.as_bytes()).unwrap();
+        let mut buf = Vec::new();
+        s.read_to_end(&mut buf).unwrap();
+        let split = buf.windows(4).position(|w| w == b"\r\n\r\n").expect("end of headers");
+        let head = String::from_utf8_lossy(&buf[..split]).to_string();
+        let status = head.split(' ').nth(1).unwrap().parse().unwrap();
+        (status, head, buf[split + 4..].to_vec())
+    }
+
+    /// `METHOD target` as HTTP/1.0 (no chunked answers; the server closes after it).
+    pub fn request(&self, method: &str, target: &str) -> (u16, String, Vec<u8>) {
+        self.raw(&format!("{method} {target} HTTP/1.0\r\nHost: {}\r\nContent-Length: 0\r\n\r\n", self.addr))
+    }
+
+    /// GET and parse JSON.
+    pub fn get_json(&self, target: &str) -> (u16, serde_json::Value) {
+        let (status, _, body) = self.request("GET", target);
+        (status, serde_json::from_slice(&body).unwrap_or_else(|e| panic!("{target}: not JSON ({e}): {}", String::from_utf8_lossy(&body))))
+    }
+}
+
+impl Drop for Server {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
