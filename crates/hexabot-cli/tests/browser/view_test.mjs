@@ -58,8 +58,9 @@ function startServer() {
   });
 }
 
-// Luminance variance of a PNG, decoded by the browser itself (no image library needed).
-async function pngVariance(page, png) {
+// Luminance variance and count of clearly red pixels of a PNG, decoded by the browser
+// itself (no image library needed).
+async function pngStats(page, png) {
   return page.evaluate(async (b64) => {
     const img = new Image();
     img.src = 'data:image/png;base64,' + b64;
@@ -69,25 +70,6 @@ async function pngVariance(page, png) {
     const g = c.getContext('2d');
     g.drawImage(img, 0, 0);
     const px = g.getImageData(0, 0, c.width, c.height).data;
-    let n = 0, s = 0, s2 = 0;
-    for (let i = 0; i < px.length; i += 4) {
-      const y = 0.2126 * px[i] + 0.7152 * px[i + 1] + 0.0722 * px[i + 2];
-      n++; s += y; s2 += y * y;
-    }
-    const mean = s / n;
-    return { variance: s2 / n - mean * mean, width: c.width, height: c.height };
-  }, png.toString('base64'));
-}
-
-// Variance of the 3D canvas alone (the WebGL drawing buffer), to be sure the leg is drawn.
-async function canvasVariance(page) {
-  return page.evaluate(() => {
-    const src = document.querySelector('#view canvas');
-    const c = document.createElement('canvas');
-    c.width = src.width; c.height = src.height;
-    const g = c.getContext('2d');
-    g.drawImage(src, 0, 0);
-    const px = g.getImageData(0, 0, c.width, c.height).data;
     let n = 0, s = 0, s2 = 0, red = 0;
     for (let i = 0; i < px.length; i += 4) {
       const y = 0.2126 * px[i] + 0.7152 * px[i + 1] + 0.0722 * px[i + 2];
@@ -95,8 +77,13 @@ async function canvasVariance(page) {
       if (px[i] > 150 && px[i + 1] < 90 && px[i + 2] < 90) red++;
     }
     const mean = s / n;
-    return { variance: s2 / n - mean * mean, redPixels: red };
-  });
+    return { variance: s2 / n - mean * mean, redPixels: red, width: c.width, height: c.height };
+  }, png.toString('base64'));
+}
+
+// The 3D view alone, as the screen shows it.
+async function viewStats(page, path) {
+  return pngStats(page, await page.locator('#view').screenshot({ path }));
 }
 
 function fkCli(q) {
@@ -180,9 +167,9 @@ try {
   if (!sing.loci.includes('knee_straight_or_folded')) fail('q3 = 0 readout loci: ' + sing.loci);
   if (sing.nearness !== 1) fail('q3 = 0 nearness ' + sing.nearness + ', expected 1');
   await page.waitForTimeout(100);
-  const redCanvas = await canvasVariance(page);
-  if (redCanvas.redPixels < 200) fail('leg not coloured red on the singular locus: ' + redCanvas.redPixels + ' red pixels');
-  await page.screenshot({ path: join(outDir, 'view-singular.png') });
+  const red = await viewStats(page, join(outDir, 'view-singular.png'));
+  if (red.redPixels < 200) fail('leg not coloured red on the singular locus: ' + red.redPixels + ' red pixels');
+  result.singular_red_pixels = red.redPixels;
 
   // Replay to the end at 1×, counting animation frames.
   await page.click('#play');
@@ -200,8 +187,8 @@ try {
   await page.click('#show_frames');
   await page.waitForTimeout(100);
   const shot = await page.screenshot({ path: join(outDir, 'view.png') });
-  const v = await pngVariance(page, shot);
-  const c = await canvasVariance(page);
+  const v = await pngStats(page, shot);
+  const c = await viewStats(page, join(outDir, 'view-3d.png'));
   result.screenshot = join(outDir, 'view.png');
   result.screenshot_variance = v.variance;
   result.canvas_variance = c.variance;
@@ -223,7 +210,7 @@ try {
   const exFoot = await ex.evaluate(() => JSON.parse(document.getElementById('foot_x').dataset.foot));
   checkClose('export: last replay foot vs closed form', exFoot, expectedEnd, END_FOOT_TOL_MM);
   const exShot = await ex.screenshot({ path: join(outDir, 'export.png') });
-  const ev = await pngVariance(ex, exShot);
+  const ev = await pngStats(ex, exShot);
   result.export_screenshot_variance = ev.variance;
   if (!(ev.variance > MIN_VARIANCE)) fail('export screenshot looks blank: variance ' + ev.variance);
 

@@ -1,0 +1,94 @@
+//! The browser test of `hexabot view`: headless Debian chromium driven by playwright-core
+//! (`tests/browser/view_test.mjs`) against the built binary, on a replay generated here
+//! from a known joint trajectory. It moves sliders and compares the readout with
+//! `hexabot fk --json`, plays the replay to its end (checking the last foot against the
+//! closed form written in `view_fixture`), saves screenshots and checks they are not
+//! blank, opens the exported HTML from disk, and reports frames per second and load time.
+//!
+//! `scripts/test.sh` installs chromium, node and the driver and sets
+//! `HEXABOT_BROWSER_TEST=required`, so in CI a missing piece fails the test. Elsewhere,
+//! without node the test is skipped with a loud message.
+
+mod view_fixture;
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use view_fixture::*;
+
+fn browser_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/browser")
+}
+
+/// Why the browser test cannot run here, if it cannot.
+fn missing_piece(chromium: &Path) -> Option<String> {
+    if Command::new("node").arg("--version").output().is_err() {
+        return Some("node is not installed".into());
+    }
+    if !browser_dir().join("node_modules/playwright-core").is_dir() {
+        return Some(format!(
+            "playwright-core is not installed: run `npm ci --prefix {}` (scripts/test.sh does)",
+            browser_dir().display()
+        ));
+    }
+    if !chromium.exists() {
+        return Some(format!("{} is missing: `apt-get install -y chromium` (scripts/test.sh does)", chromium.display()));
+    }
+    None
+}
+
+#[test]
+fn view_in_headless_chromium_matches_fk_replays_to_the_end_and_draws() {
+    let chromium = PathBuf::from(std::env::var("CHROMIUM").unwrap_or_else(|_| "/usr/bin/chromium".into()));
+    let required = std::env::var("HEXABOT_BROWSER_TEST").is_ok_and(|v| v == "required");
+    if let Some(why) = missing_piece(&chromium) {
+        if required {
+            panic!("HEXABOT_BROWSER_TEST=required but {why}");
+        }
+        eprintln!("\n*** SKIPPED the browser test of `hexabot view`: {why}. ***");
+        eprintln!("*** Run `bash scripts/test.sh` to install everything and run it. ***\n");
+        return;
+    }
+    let dir = fresh_dir("view-browser");
+    let replay = dir.join("replay");
+    std::fs::create_dir_all(&replay).unwrap();
+    write_replay(&replay);
+    let export = dir.join("replay.html");
+    let out = Command::new(env!("CARGO_BIN_EXE_hexabot"))
+        .args(["view", "--replay", replay.to_str().unwrap(), "--export", export.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let end = foot_closed_form(q_of_t(DURATION));
+    let out = Command::new("node")
+        .arg(browser_dir().join("view_test.mjs"))
+        .env("HEXABOT_BIN", env!("CARGO_BIN_EXE_hexabot"))
+        .env("REPLAY_DIR", &replay)
+        .env("OUT_DIR", &dir)
+        .env("EXPORT_FILE", &export)
+        .env("EXPECTED_END_FOOT", format!("[{},{},{}]", end[0], end[1], end[2]))
+        .env("CHROMIUM", &chromium)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "browser test failed:\n{stdout}\n{stderr}");
+    let line = stdout
+        .lines()
+        .find_map(|l| l.strip_prefix("BROWSER_RESULT "))
+        .unwrap_or_else(|| panic!("no BROWSER_RESULT line in:\n{stdout}\n{stderr}"));
+    let r: serde_json::Value = serde_json::from_str(line).unwrap();
+    assert_eq!(r["ok"], true);
+    assert_eq!(r["samples"].as_u64().unwrap() as usize, n_samples());
+    // Figures for the README and the note (a performance figure is reported, never
+    // asserted: the machine is shared and noisy).
+    eprintln!(
+        "hexabot view in headless chromium: replay {:.1} fps ({} frames in {:.0} ms), page load {:.0} ms (ready after navigation; {:.0} ms wall), export load {:.0} ms; screenshots in {}",
+        r["replay_fps"].as_f64().unwrap_or(f64::NAN),
+        r["replay_frames"],
+        r["replay_wall_ms"].as_f64().unwrap_or(f64::NAN),
+        r["load_ms_page"].as_f64().unwrap_or(f64::NAN),
+        r["load_ms_wall"].as_f64().unwrap_or(f64::NAN),
+        r["export_load_ms_wall"].as_f64().unwrap_or(f64::NAN),
+        dir.display()
+    );
+}
