@@ -44,7 +44,12 @@ fn serves_its_assets_and_the_vendored_three_js_byte_for_byte() {
     let (status, head, body) = s.request("GET", "/assets/three.module.min.js");
     assert_eq!(status, 200);
     assert!(head.to_ascii_lowercase().contains("text/javascript"), "{head}");
-    assert!(body == vendored, "served {} bytes, vendored file has {}", body.len(), vendored.len());
+    assert!(
+        body == vendored,
+        "served {} bytes, vendored file has {}",
+        body.len(),
+        vendored.len()
+    );
     for path in ["/assets/app.js", "/assets/boot.js"] {
         assert_eq!(s.request("GET", path).0, 200, "{path}");
     }
@@ -132,7 +137,13 @@ fn refuses_unknown_paths_and_any_dot_dot_with_404() {
 #[test]
 fn refuses_methods_other_than_get_with_405() {
     let s = Server::start(&[]);
-    for (method, path) in [("POST", "/api/model"), ("POST", "/api/fk?q=0,0,0"), ("PUT", "/"), ("DELETE", "/api/replay"), ("PATCH", "/assets/app.js")] {
+    for (method, path) in [
+        ("POST", "/api/model"),
+        ("POST", "/api/fk?q=0,0,0"),
+        ("PUT", "/"),
+        ("DELETE", "/api/replay"),
+        ("PATCH", "/assets/app.js"),
+    ] {
         let (status, head, _) = s.request(method, path);
         assert_eq!(status, 405, "{method} {path}");
         assert!(head.contains("Allow: GET"), "{head}");
@@ -197,7 +208,10 @@ fn replay_api_precomputes_every_sample_by_the_library() {
         let foot = [0, 1, 2].map(|i| p[12 * (nf - 1) + i].as_f64().unwrap());
         let want = foot_closed_form(q_of_t(k as f64 * DT));
         for i in 0..3 {
-            assert!((foot[i] - want[i]).abs() < REPLAY_FOOT_TOL_MM, "sample {k}: {foot:?} vs {want:?}");
+            assert!(
+                (foot[i] - want[i]).abs() < REPLAY_FOOT_TOL_MM,
+                "sample {k}: {foot:?} vs {want:?}"
+            );
         }
     }
     let (_, m) = s.get_json("/api/model");
@@ -210,7 +224,10 @@ fn replay_without_a_det_column_plots_det_j_computed_from_q_and_reads_degrees() {
     let q = [10.0f64, 40.0, -80.0]; // deg
     std::fs::write(
         dir.join("samples.csv"),
-        format!("time,q3 [deg],q1 [deg],q2 [deg],note\n0,{},{},{},x\n0.5,{},{},{},y\n", q[2], q[0], q[1], q[2], q[0], q[1]),
+        format!(
+            "time,q3 [deg],q1 [deg],q2 [deg],note\n0,{},{},{},x\n0.5,{},{},{},y\n",
+            q[2], q[0], q[1], q[2], q[0], q[1]
+        ),
     )
     .unwrap();
     let s = Server::start(&["--replay", dir.to_str().unwrap()]);
@@ -225,7 +242,13 @@ fn replay_without_a_det_column_plots_det_j_computed_from_q_and_reads_degrees() {
 fn export_fails(dir: &std::path::Path, csv: &str, needle: &str) {
     std::fs::write(dir.join("samples.csv"), csv).unwrap();
     let out_file = dir.join("out.html");
-    let out = hexabot(&["view", "--replay", dir.to_str().unwrap(), "--export", out_file.to_str().unwrap()]);
+    let out = hexabot(&[
+        "view",
+        "--replay",
+        dir.to_str().unwrap(),
+        "--export",
+        out_file.to_str().unwrap(),
+    ]);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{csv}: {stderr}");
     assert!(stderr.contains(needle), "{csv}: expected '{needle}' in: {stderr}");
@@ -240,13 +263,27 @@ fn bad_replay_files_are_refused_with_the_file_row_column_and_value() {
     export_fails(&dir, "t [s],q1 [rad],q3 [rad]\n0,0,0\n", "no column 'q2'");
     export_fails(&dir, "t [ms],q1,q2,q3\n0,0,0,0\n", "time unit must be s");
     export_fails(&dir, "t [s],q1 [mm],q2,q3\n0,0,0,0\n", "unit 'mm' of a revolute joint");
-    export_fails(&dir, "t [s],q1,q2,q3\n0,0,0,0\n0.1,0,abc,0\n", "line 3, column 3 ('q2'): 'abc'");
+    export_fails(
+        &dir,
+        "t [s],q1,q2,q3\n0,0,0,0\n0.1,0,abc,0\n",
+        "line 3, column 3 ('q2'): 'abc'",
+    );
     export_fails(&dir, "t [s],q1,q2,q3\n0,0,inf,0\n", "'inf' is not a finite number");
     export_fails(&dir, "t [s],q1,q2,q3\n0,0,0,0\n0.2,0,0\n", "line 3");
-    export_fails(&dir, "t [s],q1,q2,q3\n0.5,0,0,0\n0.1,0,0,0\n", "before the previous sample");
+    export_fails(
+        &dir,
+        "t [s],q1,q2,q3\n0.5,0,0,0\n0.1,0,0,0\n",
+        "before the previous sample",
+    );
     export_fails(&dir, "t [s],q1,q2,q3\n", "no samples");
     let missing = dir.join("missing");
-    let out = hexabot(&["view", "--replay", missing.to_str().unwrap(), "--export", dir.join("x.html").to_str().unwrap()]);
+    let out = hexabot(&[
+        "view",
+        "--replay",
+        missing.to_str().unwrap(),
+        "--export",
+        dir.join("x.html").to_str().unwrap(),
+    ]);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("cannot read the replay's samples"));
 }
@@ -260,7 +297,13 @@ fn export_needs_a_replay_and_an_existing_directory() {
     assert!(!dir.join("a.html").exists());
     write_replay(&dir);
     let target = dir.join("no-such-dir").join("a.html");
-    let out = hexabot(&["view", "--replay", dir.to_str().unwrap(), "--export", target.to_str().unwrap()]);
+    let out = hexabot(&[
+        "view",
+        "--replay",
+        dir.to_str().unwrap(),
+        "--export",
+        target.to_str().unwrap(),
+    ]);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("does not exist"));
 }
@@ -270,7 +313,13 @@ fn export_is_one_self_contained_file_written_atomically() {
     let dir = fresh_dir("view-export");
     write_replay(&dir);
     let file = dir.join("replay.html");
-    let out = hexabot(&["view", "--replay", dir.to_str().unwrap(), "--export", file.to_str().unwrap()]);
+    let out = hexabot(&[
+        "view",
+        "--replay",
+        dir.to_str().unwrap(),
+        "--export",
+        file.to_str().unwrap(),
+    ]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let html = std::fs::read_to_string(&file).unwrap();
     // Nothing loaded from anywhere: no script or link with a src/href, no fetch of the API.
@@ -282,6 +331,9 @@ fn export_is_one_self_contained_file_written_atomically() {
     // summary.json's "</script>" cannot end the data block early.
     assert_eq!(html.matches("</script>").count(), 4, "three, data, app, boot");
     // Only the final file is left: no temporary next to it.
-    let names: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name()).collect();
+    let names: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
     assert!(names.iter().all(|n| !n.to_string_lossy().contains(".tmp")), "{names:?}");
 }

@@ -31,7 +31,10 @@ fn missing_piece(chromium: &Path) -> Option<String> {
         ));
     }
     if !chromium.exists() {
-        return Some(format!("{} is missing: `apt-get install -y chromium` (scripts/test.sh does)", chromium.display()));
+        return Some(format!(
+            "{} is missing: `apt-get install -y chromium` (scripts/test.sh does)",
+            chromium.display()
+        ));
     }
     None
 }
@@ -54,7 +57,13 @@ fn view_in_headless_chromium_matches_fk_replays_to_the_end_and_draws() {
     write_replay(&replay);
     let export = dir.join("replay.html");
     let out = Command::new(env!("CARGO_BIN_EXE_hexabot"))
-        .args(["view", "--replay", replay.to_str().unwrap(), "--export", export.to_str().unwrap()])
+        .args([
+            "view",
+            "--replay",
+            replay.to_str().unwrap(),
+            "--export",
+            export.to_str().unwrap(),
+        ])
         .output()
         .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
@@ -82,10 +91,14 @@ fn view_in_headless_chromium_matches_fk_replays_to_the_end_and_draws() {
     // Figures for the README and the note (a performance figure is reported, never
     // asserted: the machine is shared and noisy).
     eprintln!(
-        "hexabot view in headless chromium: replay {:.1} fps ({} frames in {:.0} ms), page load {:.0} ms (ready after navigation; {:.0} ms wall), export load {:.0} ms; screenshots in {}",
+        "hexabot view in headless chromium: replay {:.1} fps ({} frames in {:.0} ms, chromium CPU {:.1} ms/frame; peer one-box three.js page {:.1} fps, {:.1} ms/frame; load average {}), page load {:.0} ms (ready after navigation; {:.0} ms wall), export load {:.0} ms; screenshots in {}",
         r["replay_fps"].as_f64().unwrap_or(f64::NAN),
         r["replay_frames"],
         r["replay_wall_ms"].as_f64().unwrap_or(f64::NAN),
+        r["replay_cpu_ms_per_frame"].as_f64().unwrap_or(f64::NAN),
+        r["baseline_fps"].as_f64().unwrap_or(f64::NAN),
+        r["baseline_cpu_ms_per_frame"].as_f64().unwrap_or(f64::NAN),
+        r["loadavg_1min"],
         r["load_ms_page"].as_f64().unwrap_or(f64::NAN),
         r["load_ms_wall"].as_f64().unwrap_or(f64::NAN),
         r["export_load_ms_wall"].as_f64().unwrap_or(f64::NAN),

@@ -31,7 +31,7 @@
 
   // A small orbit control: drag to orbit about the target (z up), right/shift-drag to
   // pan, wheel to zoom.
-  function orbit(THREE, camera, dom, target, radius) {
+  function orbit(THREE, camera, dom, target, radius, changed) {
     const s = { theta: -2.2, phi: 0.45, radius };
     function apply() {
       const c = Math.cos(s.phi);
@@ -40,6 +40,7 @@
         target.y + s.radius * c * Math.sin(s.theta),
         target.z + s.radius * Math.sin(s.phi));
       camera.lookAt(target);
+      changed();
     }
     let drag = null;
     dom.addEventListener('contextmenu', (e) => e.preventDefault());
@@ -150,7 +151,12 @@
     scene.add(axes0);
     const yAxis = new THREE.Vector3(0, 1, 0), a = new THREE.Vector3(), b = new THREE.Vector3(), d = new THREE.Vector3();
 
+    // Draw only when something changed: an idle page costs no CPU.
+    let dirty = true;
+    const invalidate = () => { dirty = true; };
+
     function drawPose(p, nearness) {
+      invalidate();
       a.set(0, 0, 0);
       for (let i = 0; i < nFrames; i++) {
         const o = 12 * i;
@@ -378,9 +384,10 @@
       const v = $('show_frames').checked;
       axes.forEach((x) => { x.visible = v; });
       axes0.visible = v;
+      invalidate();
     });
-    $('show_trace').addEventListener('change', () => { if (trace) trace.visible = $('show_trace').checked; });
-    $('show_grid').addEventListener('change', () => { grid.visible = $('show_grid').checked; });
+    $('show_trace').addEventListener('change', () => { if (trace) trace.visible = $('show_trace').checked; invalidate(); });
+    $('show_grid').addEventListener('change', () => { grid.visible = $('show_grid').checked; invalidate(); });
 
     // First configuration: the replay's first sample, or live FK of the start values.
     let groundZ;
@@ -400,7 +407,7 @@
     }
     grid.position.z = Math.min(groundZ, 0);
     const target = new THREE.Vector3(reach * 0.35, 0, grid.position.z * 0.5);
-    orbit(THREE, camera, renderer.domElement, target, reach * 2.6);
+    orbit(THREE, camera, renderer.domElement, target, reach * 2.0, invalidate);
 
     function resize() {
       const w = host.clientWidth, h = host.clientHeight;
@@ -408,6 +415,7 @@
       camera.aspect = w / Math.max(1, h);
       camera.updateProjectionMatrix();
       plot.resize();
+      invalidate();
     }
     window.addEventListener('resize', resize);
     resize();
@@ -433,7 +441,10 @@
           if (k !== index) showSample(k, now);
         }
       }
-      renderer.render(scene, camera);
+      if (dirty) {
+        renderer.render(scene, camera);
+        dirty = false;
+      }
       requestAnimationFrame(frame);
     }
     renderer.render(scene, camera);

@@ -12,7 +12,7 @@
 // Prints one line `BROWSER_RESULT {json}`; exits 1 with a message on any failure.
 import { chromium } from 'playwright-core';
 import { spawn, execFileSync } from 'node:child_process';
-import { writeFileSync } from 'node:fs';
+import { writeFileSync, readFileSync, readdirSync } from 'node:fs';
 import { join } from 'node:path';
 import { pathToFileURL } from 'node:url';
 
@@ -86,6 +86,28 @@ async function viewStats(page, path) {
   return pngStats(page, await page.locator('#view').screenshot({ path }));
 }
 
+// CPU time (user + system, ms) of a process and all its descendants, from /proc: the
+// browser's cost per replayed frame, which a loaded machine does not change much.
+const CLK_TCK = 100; // Linux USER_HZ on every common configuration
+function cpuTreeMs(rootPid, onlyRoot = false) {
+  const procs = [];
+  for (const name of readdirSync('/proc')) {
+    if (!/^[0-9]+$/.test(name)) continue;
+    try {
+      const stat = readFileSync('/proc/' + name + '/stat', 'utf8');
+      const f = stat.slice(stat.lastIndexOf(')') + 2).split(' ');
+      procs.push({ pid: Number(name), ppid: Number(f[1]), ticks: Number(f[11]) + Number(f[12]) });
+    } catch (e) { /* the process ended meanwhile */ }
+  }
+  const inTree = new Set([rootPid]);
+  let grew = !onlyRoot;
+  while (grew) {
+    grew = false;
+    for (const p of procs) if (!inTree.has(p.pid) && inTree.has(p.ppid)) { inTree.add(p.pid); grew = true; }
+  }
+  return (1000 / CLK_TCK) * procs.filter((p) => inTree.has(p.pid)).reduce((a, p) => a + p.ticks, 0);
+}
+
 function fkCli(q) {
   const out = execFileSync(bin, ['fk', '--json', '--q', q.map(String).join(',')], { encoding: 'utf8' });
   return JSON.parse(out).foot;
@@ -101,7 +123,8 @@ function checkClose(what, got, want, tol) {
 
 const FLAGS = ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
   '--disable-background-networking', '--disable-component-update', '--disable-sync',
-  '--enable-unsafe-swiftshader', '--use-angle=swiftshader'];
+  '--enable-unsafe-swiftshader', '--use-angle=swiftshader',
+  ...(process.env.CHROMIUM_EXTRA_FLAGS || '').split(' ').filter(Boolean)];
 
 let server = null, browser = null;
 try {
@@ -171,9 +194,13 @@ try {
   if (red.redPixels < 200) fail('leg not coloured red on the singular locus: ' + red.redPixels + ' red pixels');
   result.singular_red_pixels = red.redPixels;
 
-  // Replay to the end at 1×, counting animation frames.
+  // Replay to the end at 1×, counting animation frames and the browser's CPU time.
+  // chromium's processes: everything under this node process but itself and the server.
+  const chromiumCpu = () => cpuTreeMs(process.pid) - cpuTreeMs(process.pid, true) - cpuTreeMs(server.child.pid);
+  const cpu0 = chromiumCpu();
   await page.click('#play');
   await page.waitForFunction(() => window.hexabot.replay.ended, null, { timeout: 120000 });
+  const cpu1 = chromiumCpu();
   const rp = await page.evaluate(() => ({
     ...window.hexabot.replay,
     foot: JSON.parse(document.getElementById('foot_x').dataset.foot),
@@ -182,6 +209,8 @@ try {
   result.replay_fps = rp.fps;
   result.replay_frames = rp.frames;
   result.replay_wall_ms = rp.wallMs;
+  result.replay_cpu_ms_per_frame = (cpu1 - cpu0) / Math.max(1, rp.frames);
+  result.loadavg_1min = Number(readFileSync('/proc/loadavg', 'utf8').split(' ')[0]);
   if (rp.timeline !== rp.n - 1) fail(`timeline at ${rp.timeline} after the end, expected ${rp.n - 1}`);
   checkClose('last replay foot vs closed form', rp.foot, expectedEnd, END_FOOT_TOL_MM);
   await page.click('#show_frames');
@@ -194,6 +223,37 @@ try {
   result.canvas_variance = c.variance;
   if (!(v.variance > MIN_VARIANCE)) fail('screenshot looks blank: luminance variance ' + v.variance);
   if (!(c.variance > MIN_VARIANCE)) fail('3D canvas looks blank: luminance variance ' + c.variance);
+
+  // A peer in the same run, for a noisy shared machine: a minimal three.js page (one lit
+  // box turning, redrawn every frame) on a canvas the size of the view, for as long as
+  // the replay took.
+  const size = await page.evaluate(() => {
+    const c = document.querySelector('#view canvas');
+    return { w: c.width, h: c.height };
+  });
+  const three = readFileSync(new URL('../../assets/three/three.module.min.js', import.meta.url), 'utf8');
+  const baselineFile = join(outDir, 'baseline.html');
+  writeFileSync(baselineFile, `<!doctype html><body style="margin:0">
+<script id="t" type="text/plain">${three}</script><script type="module">
+const THREE = await import(URL.createObjectURL(new Blob([document.getElementById('t').textContent], { type: 'text/javascript' })));
+const r = new THREE.WebGLRenderer({ antialias: false }); r.setSize(${size.w}, ${size.h}); document.body.appendChild(r.domElement);
+const s = new THREE.Scene(); s.background = new THREE.Color(0xeef1f5);
+const cam = new THREE.PerspectiveCamera(45, ${size.w} / ${size.h}, 1, 1000); cam.position.set(0, 0, 5);
+const m = new THREE.Mesh(new THREE.BoxGeometry(1, 1, 1), new THREE.MeshLambertMaterial({ color: 0x4a7bb7 })); s.add(m);
+s.add(new THREE.HemisphereLight(0xffffff, 0x8899aa, 2));
+window.frames_ = 0;
+function f(t) { m.rotation.y = t / 1000; r.render(s, cam); window.frames_++; requestAnimationFrame(f); }
+requestAnimationFrame(f);
+</script>`);
+  const bp = await context.newPage();
+  await bp.goto(pathToFileURL(baselineFile).href);
+  await bp.waitForFunction(() => window.frames_ > 5, null, { timeout: 30000 });
+  const bn0 = await bp.evaluate(() => window.frames_), bc0 = chromiumCpu(), bt0 = Date.now();
+  await bp.waitForTimeout(Math.max(1000, rp.wallMs));
+  const bn1 = await bp.evaluate(() => window.frames_), bc1 = chromiumCpu(), bt1 = Date.now();
+  await bp.close();
+  result.baseline_fps = (1000 * (bn1 - bn0)) / (bt1 - bt0);
+  result.baseline_cpu_ms_per_frame = (bc1 - bc0) / Math.max(1, bn1 - bn0);
 
   // The exported file, opened from disk (no server), plays to its end too.
   const ex = await context.newPage();

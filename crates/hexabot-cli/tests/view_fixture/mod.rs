@@ -35,7 +35,11 @@ pub fn q_of_t(t: f64) -> [f64; 3] {
 /// p = (c1·rho, s1·rho, r0 + L2 s2 + L3 s23), rho = L1 + L2 c2 + L3 c23.
 pub fn foot_closed_form(q: [f64; 3]) -> [f64; 3] {
     let rho = L1 + L2 * q[1].cos() + L3 * (q[1] + q[2]).cos();
-    [q[0].cos() * rho, q[0].sin() * rho, R0 + L2 * q[1].sin() + L3 * (q[1] + q[2]).sin()]
+    [
+        q[0].cos() * rho,
+        q[0].sin() * rho,
+        R0 + L2 * q[1].sin() + L3 * (q[1] + q[2]).sin(),
+    ]
 }
 
 /// det J of the seed leg, mm³: −L2·L3·sin q3·rho.
@@ -78,7 +82,11 @@ pub fn write_replay(dir: &Path) {
         ));
     }
     std::fs::write(dir.join("samples.csv"), csv).unwrap();
-    std::fs::write(dir.join("summary.json"), "{\"fixture\": \"view tests\", \"note\": \"</script><b>escaped</b>\"}\n").unwrap();
+    std::fs::write(
+        dir.join("summary.json"),
+        "{\"fixture\": \"view tests\", \"note\": \"</script><b>escaped</b>\"}\n",
+    )
+    .unwrap();
 }
 
 /// `hexabot view` running on a free port; killed when dropped.
@@ -102,7 +110,9 @@ impl Server {
             .spawn()
             .expect("start hexabot view");
         let mut line = String::new();
-        BufReader::new(child.stdout.take().unwrap()).read_line(&mut line).unwrap();
+        BufReader::new(child.stdout.take().unwrap())
+            .read_line(&mut line)
+            .unwrap();
         let addr = line
             .split("http://")
             .nth(1)
@@ -131,13 +141,20 @@ impl Server {
 
     /// `METHOD target` as HTTP/1.0 (no chunked answers; the server closes after it).
     pub fn request(&self, method: &str, target: &str) -> (u16, String, Vec<u8>) {
-        self.raw(&format!("{method} {target} HTTP/1.0\r\nHost: {}\r\nContent-Length: 0\r\n\r\n", self.addr))
+        self.raw(&format!(
+            "{method} {target} HTTP/1.0\r\nHost: {}\r\nContent-Length: 0\r\n\r\n",
+            self.addr
+        ))
     }
 
     /// GET and parse JSON.
     pub fn get_json(&self, target: &str) -> (u16, serde_json::Value) {
         let (status, _, body) = self.request("GET", target);
-        (status, serde_json::from_slice(&body).unwrap_or_else(|e| panic!("{target}: not JSON ({e}): {}", String::from_utf8_lossy(&body))))
+        (
+            status,
+            serde_json::from_slice(&body)
+                .unwrap_or_else(|e| panic!("{target}: not JSON ({e}): {}", String::from_utf8_lossy(&body))),
+        )
     }
 }
 

@@ -112,7 +112,20 @@ pub fn state(leg: &LoadedLeg, q: &[f64]) -> Result<StateData> {
         .map(|t| {
             let o = t.translation.vector * scale;
             let r = t.rotation.matrix();
-            [o.x, o.y, o.z, r[(0, 0)], r[(0, 1)], r[(0, 2)], r[(1, 0)], r[(1, 1)], r[(1, 2)], r[(2, 0)], r[(2, 1)], r[(2, 2)]]
+            [
+                o.x,
+                o.y,
+                o.z,
+                r[(0, 0)],
+                r[(0, 1)],
+                r[(0, 2)],
+                r[(1, 0)],
+                r[(1, 1)],
+                r[(1, 2)],
+                r[(2, 0)],
+                r[(2, 1)],
+                r[(2, 2)],
+            ]
         })
         .collect();
     let tol = Tolerance::default();
@@ -194,19 +207,42 @@ pub fn replay_json(leg: &LoadedLeg, replay: &Replay) -> Result<Value> {
             .iter()
             .flat_map(|p| {
                 (0..12).map(move |k| {
-                    round_to(p[k], if k < 3 { REPLAY_LENGTH_QUANTUM } else { REPLAY_ROTATION_QUANTUM })
+                    round_to(
+                        p[k],
+                        if k < 3 {
+                            REPLAY_LENGTH_QUANTUM
+                        } else {
+                            REPLAY_ROTATION_QUANTUM
+                        },
+                    )
                 })
             })
             .collect();
         poses.push(flat);
         det.push(s.det);
         nearness.push((s.nearness * 1e4).round() / 1e4);
-        loci.push(s.class.approached().map(|l| l.locus.as_str()).collect::<Vec<_>>().join(","));
+        loci.push(
+            s.class
+                .approached()
+                .map(|l| l.locus.as_str())
+                .collect::<Vec<_>>()
+                .join(","),
+        );
     }
     let lu = leg.length_unit.as_str();
     let (series_name, series_unit, series, series_from) = match &replay.series {
-        Some(s) => (s.name.clone(), s.unit.clone(), s.values.iter().map(|&v| Some(v)).collect(), "samples.csv"),
-        None => ("det_j".to_string(), format!("{lu}^3"), det.clone(), "computed by hexabot from q"),
+        Some(s) => (
+            s.name.clone(),
+            s.unit.clone(),
+            s.values.iter().map(|&v| Some(v)).collect(),
+            "samples.csv",
+        ),
+        None => (
+            "det_j".to_string(),
+            format!("{lu}^3"),
+            det.clone(),
+            "computed by hexabot from q",
+        ),
     };
     let q_out: Vec<Vec<f64>> = replay
         .q

@@ -74,7 +74,11 @@ pub fn write_atomically(path: &Path, text: &str) -> Result<()> {
         _ => std::path::PathBuf::from("."),
     };
     if !dir.is_dir() {
-        crate::bad_input!("--export {}: directory {} does not exist", path.display(), dir.display());
+        crate::bad_input!(
+            "--export {}: directory {} does not exist",
+            path.display(),
+            dir.display()
+        );
     }
     let name = path
         .file_name()

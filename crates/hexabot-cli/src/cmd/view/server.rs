@@ -114,7 +114,11 @@ impl App {
             return Reply::error(404, "not_found", format!("no route {path}"));
         }
         if method != "GET" {
-            return Reply::error(405, "method_not_allowed", format!("{method} {path}: only GET is served"));
+            return Reply::error(
+                405,
+                "method_not_allowed",
+                format!("{method} {path}: only GET is served"),
+            );
         }
         if path != "/api/fk" && query.is_some_and(|q| !q.is_empty()) {
             return Reply::error(400, "bad_request", format!("{path} takes no query parameters"));
@@ -123,9 +127,7 @@ impl App {
             "/" | "/index.html" => Reply::bytes("text/html; charset=utf-8", page::INDEX_HTML.as_bytes()),
             "/assets/boot.js" => Reply::bytes("text/javascript; charset=utf-8", page::BOOT_JS.as_bytes()),
             "/assets/app.js" => Reply::bytes("text/javascript; charset=utf-8", page::APP_JS.as_bytes()),
-            "/assets/three.module.min.js" => {
-                Reply::bytes("text/javascript; charset=utf-8", page::THREE_JS.as_bytes())
-            }
+            "/assets/three.module.min.js" => Reply::bytes("text/javascript; charset=utf-8", page::THREE_JS.as_bytes()),
             "/favicon.ico" => Reply {
                 status: 204,
                 content_type: "image/x-icon",
