@@ -158,6 +158,18 @@ fn refuses_methods_other_than_get_with_405() {
 }
 
 #[test]
+fn refuses_a_foreign_host_header_on_loopback_with_403() {
+    let s = Server::start(&[]);
+    let (status, _, body) = s.raw("GET /api/model HTTP/1.0\r\nHost: rebinding.example:7878\r\n\r\n");
+    assert_eq!(status, 403);
+    let v: serde_json::Value = serde_json::from_slice(&body).unwrap();
+    assert_eq!(v["error"]["kind"], "forbidden_host");
+    let port = s.addr.rsplit(':').next().unwrap();
+    let (status, _, _) = s.raw(&format!("GET /api/model HTTP/1.0\r\nHost: localhost:{port}\r\n\r\n"));
+    assert_eq!(status, 200);
+}
+
+#[test]
 fn refuses_an_oversized_request_target_with_414() {
     let s = Server::start(&[]);
     let long = format!("/api/fk?q={}", "1,".repeat(2000));

@@ -91,7 +91,8 @@
     const nFrames = model.frames.length;
 
     $('title').textContent = 'hexabot view: ' + model.name;
-    $('source').textContent = 'leg: ' + model.source + (replay ? ' · replay: ' + replay.source : '');
+    $('source').textContent = 'leg: ' + model.source + (replay ? ' · replay: ' + replay.source + ' (' +
+      (replay.samples_in_file > replay.t.length ? replay.t.length + ' of ' : '') + replay.samples_in_file + ' samples)' : '');
     $('footer').textContent = 'three.js ' + model.three_version + ' (vendored) · lengths in ' + lu + ', angles in rad';
 
     // Scene, camera, lights.

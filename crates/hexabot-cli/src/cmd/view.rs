@@ -51,7 +51,7 @@ pub fn run(args: &ViewArgs) -> Result<()> {
     };
     let leg = leg_file::load(leg_path.as_deref())?;
     let replay = match &args.replay {
-        Some(dir) => Some(replay::load(dir, &leg)?),
+        Some(dir) => Some(replay::load(dir, &leg)?.thinned(replay::MAX_VIEW_SAMPLES)),
         None => None,
     };
     if let Some(out) = &args.export {
@@ -64,9 +64,10 @@ pub fn run(args: &ViewArgs) -> Result<()> {
         let html = page::export_html(&leg, replay)?;
         page::write_atomically(out, &html)?;
         println!(
-            "hexabot view: wrote {} ({} samples, {:.1} MB)",
+            "hexabot view: wrote {} ({} of {} samples, {:.1} MB)",
             out.display(),
             replay.t.len(),
+            replay.samples_in_file,
             html.len() as f64 / 1e6
         );
         return Ok(());

@@ -251,6 +251,7 @@ pub fn replay_json(leg: &LoadedLeg, replay: &Replay) -> Result<Value> {
         .collect();
     Ok(json!({
         "source": replay.source,
+        "samples_in_file": replay.samples_in_file,
         "t": replay.t,
         "t_unit": "s",
         "q": q_out,

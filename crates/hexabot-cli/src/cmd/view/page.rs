@@ -10,7 +10,6 @@ use super::replay::Replay;
 use crate::failure::Failure;
 use crate::leg_file::LoadedLeg;
 use anyhow::Result;
-use std::io::Write;
 use std::path::Path;
 
 /// The page served at `/`.
@@ -67,7 +66,8 @@ pub fn export_html(leg: &LoadedLeg, replay: &Replay) -> Result<String> {
     ))
 }
 
-/// Write `text` to `path` atomically: a temporary file in the same directory, then rename.
+/// Write the export atomically (`output::write_atomic`: temporary sibling, then rename),
+/// refusing a missing directory as bad input.
 pub fn write_atomically(path: &Path, text: &str) -> Result<()> {
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
@@ -80,19 +80,12 @@ pub fn write_atomically(path: &Path, text: &str) -> Result<()> {
             dir.display()
         );
     }
-    let name = path
-        .file_name()
-        .ok_or_else(|| Failure::bad_input(format!("--export {}: not a file name", path.display())))?;
-    let tmp = dir.join(format!(".{}.tmp-{}", name.to_string_lossy(), std::process::id()));
-    let result = (|| -> std::io::Result<()> {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(text.as_bytes())?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    if let Err(e) = result {
-        let _ = std::fs::remove_file(&tmp);
-        crate::bad_input!("--export {}: cannot write: {e}", path.display());
+    if path.is_dir() {
+        crate::bad_input!(
+            "--export {}: is a directory; give a file name such as replay.html",
+            path.display()
+        );
     }
-    Ok(())
+    crate::output::write_atomic(path, text.as_bytes())
+        .map_err(|e| Failure::bad_input(format!("--export {}: {e:#}", path.display())).into())
 }

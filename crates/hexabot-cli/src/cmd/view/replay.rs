@@ -37,6 +37,39 @@ pub struct Replay {
     pub series: Option<Series>,
     /// `summary.json`, when present and valid JSON.
     pub summary: Option<serde_json::Value>,
+    /// Rows in samples.csv (more than `t.len()` once thinned).
+    pub samples_in_file: usize,
+}
+
+/// Most samples the page receives: a longer run is thinned to every k-th sample (and the
+/// last), keeping the JSON near 15 MB and playback smooth; 20 000 is 20 s at 1 kHz.
+pub const MAX_VIEW_SAMPLES: usize = 20_000;
+
+impl Replay {
+    /// At most `max` samples: every k-th (k = ⌈n / max⌉) and always the last.
+    pub fn thinned(&self, max: usize) -> Replay {
+        let (n, max) = (self.t.len(), max.max(2));
+        if n <= max {
+            return self.clone();
+        }
+        let k = n.div_ceil(max - 1);
+        let mut idx: Vec<usize> = (0..n).step_by(k).collect();
+        if idx.last() != Some(&(n - 1)) {
+            idx.push(n - 1);
+        }
+        Replay {
+            source: self.source.clone(),
+            t: idx.iter().map(|&i| self.t[i]).collect(),
+            q: idx.iter().map(|&i| self.q[i].clone()).collect(),
+            series: self.series.as_ref().map(|s| Series {
+                name: s.name.clone(),
+                unit: s.unit.clone(),
+                values: idx.iter().map(|&i| s.values[i]).collect(),
+            }),
+            summary: self.summary.clone(),
+            samples_in_file: self.samples_in_file,
+        }
+    }
 }
 
 /// `NAME [UNIT]` → (`NAME`, `UNIT`); `NAME` → (`NAME`, ``).
@@ -164,6 +197,7 @@ pub fn load(dir: &Path, leg: &LoadedLeg) -> Result<Replay> {
         .and_then(|s| serde_json::from_str(&s).ok());
     Ok(Replay {
         source: dir.display().to_string(),
+        samples_in_file: t.len(),
         t,
         q,
         series,
@@ -173,7 +207,28 @@ pub fn load(dir: &Path, leg: &LoadedLeg) -> Result<Replay> {
 
 #[cfg(test)]
 mod tests {
-    use super::split_header;
+    use super::{split_header, Replay};
+
+    #[test]
+    fn thinning_keeps_the_first_and_last_samples_and_at_most_max() {
+        let n = 10_001;
+        let r = Replay {
+            source: String::new(),
+            t: (0..n).map(|i| i as f64).collect(),
+            q: (0..n).map(|i| vec![i as f64]).collect(),
+            series: None,
+            summary: None,
+            samples_in_file: n,
+        };
+        for max in [2, 3, 100, 999, 10_000] {
+            let th = r.thinned(max);
+            assert!(th.t.len() <= max, "{max}: {}", th.t.len());
+            assert_eq!(th.t[0], 0.0);
+            assert_eq!(*th.t.last().unwrap(), (n - 1) as f64);
+            assert!(th.t.windows(2).all(|w| w[0] < w[1]));
+        }
+        assert_eq!(r.thinned(n).t.len(), n);
+    }
 
     #[test]
     fn header_cells_split_into_name_and_unit() {

@@ -5,7 +5,9 @@
 //! Everything else is refused: 404 for an unknown path (including any `..` form, since
 //! paths are matched exactly and never touch the file system), 405 for a method other than
 //! GET, 414 for a request target longer than [`MAX_TARGET`], 400 with a JSON error for
-//! bad parameters. Requests are answered one at a time (one user, one page).
+//! bad parameters. When listening on loopback, a request whose `Host` header names another
+//! host is refused with 403, so a web page elsewhere cannot reach the server through DNS
+//! rebinding. Requests are answered one at a time (one user, one page).
 
 use super::api;
 use super::page;
@@ -202,6 +204,15 @@ fn percent_decode(s: &str) -> Option<String> {
     String::from_utf8(out).ok()
 }
 
+/// Is `host` (a `Host` header: name or address, optional port) a loopback name?
+fn is_loopback_host(host: &str) -> bool {
+    let name = match host.strip_prefix('[') {
+        Some(rest) => rest.split(']').next().unwrap_or(""),
+        None => host.rsplit_once(':').map_or(host, |(n, _)| n),
+    };
+    name.eq_ignore_ascii_case("localhost") || name.parse::<IpAddr>().is_ok_and(|ip| ip.is_loopback())
+}
+
 /// Listen on `bind:port` (port 0: any free port), print the address, answer forever.
 pub fn serve(app: &App, bind: IpAddr, port: u16) -> Result<()> {
     let server = tiny_http::Server::http((bind, port))
@@ -221,7 +232,19 @@ pub fn serve(app: &App, bind: IpAddr, port: u16) -> Result<()> {
     }
     out.flush()?;
     for request in server.incoming_requests() {
-        let reply = app.route(request.method().as_str(), request.url());
+        let host = request
+            .headers()
+            .iter()
+            .find(|h| h.field.equiv("Host"))
+            .map(|h| h.value.as_str().to_string());
+        let reply = match host {
+            Some(h) if bind.is_loopback() && !is_loopback_host(&h) => Reply::error(
+                403,
+                "forbidden_host",
+                format!("Host '{h}' is not this machine's loopback address; open http://{addr}/"),
+            ),
+            _ => app.route(request.method().as_str(), request.url()),
+        };
         let mut response = tiny_http::Response::from_data(reply.body.into_owned()).with_status_code(reply.status);
         let mut headers = vec![
             ("Content-Type", reply.content_type),
@@ -248,7 +271,23 @@ pub fn serve(app: &App, bind: IpAddr, port: u16) -> Result<()> {
 
 #[cfg(test)]
 mod tests {
-    use super::percent_decode;
+    use super::{is_loopback_host, percent_decode};
+
+    #[test]
+    fn loopback_hosts_are_recognised_and_others_are_not() {
+        for h in ["127.0.0.1:7878", "localhost:7878", "LOCALHOST", "[::1]:80", "127.0.0.2"] {
+            assert!(is_loopback_host(h), "{h}");
+        }
+        for h in [
+            "evil.example:7878",
+            "192.168.1.2:7878",
+            "[2001:db8::1]:80",
+            "localhost.evil.example",
+            "",
+        ] {
+            assert!(!is_loopback_host(h), "{h}");
+        }
+    }
 
     #[test]
     fn percent_decoding_handles_commas_and_refuses_malformed_escapes() {
