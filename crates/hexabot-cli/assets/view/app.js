@@ -144,10 +144,13 @@
       j.matrixAutoUpdate = false;
       scene.add(j); joints.push(j);
       const ax = new THREE.AxesHelper(reach * 0.12);
+      // Drawn over the links: a DH x axis runs along the next link and would be hidden.
+      ax.material.depthTest = false; ax.renderOrder = 2;
       ax.matrixAutoUpdate = false; ax.visible = false;
       scene.add(ax); axes.push(ax);
     }
     const axes0 = new THREE.AxesHelper(reach * 0.15);
+    axes0.material.depthTest = false; axes0.renderOrder = 2;
     axes0.visible = false;
     scene.add(axes0);
     const yAxis = new THREE.Vector3(0, 1, 0), a = new THREE.Vector3(), b = new THREE.Vector3(), d = new THREE.Vector3();
