@@ -251,6 +251,37 @@ fn replay_without_a_det_column_plots_det_j_computed_from_q_and_reads_degrees() {
     assert!(v["summary"].is_null());
 }
 
+#[test]
+fn replay_reads_the_simulate_commands_header() {
+    // The header `hexabot simulate` (issue 4) writes, copied from its csv_header("mm"):
+    // flags as words, a det_threshold column after det_j.
+    let header = "t [s],q1 [rad],q2 [rad],q3 [rad],qd1 [rad/s],qd2 [rad/s],qd3 [rad/s],\
+        foot_x [mm],foot_y [mm],foot_z [mm],foot_vx [mm/s],foot_vy [mm/s],foot_vz [mm/s],\
+        cmd_x [mm],cmd_y [mm],cmd_z [mm],cmd_vx [mm/s],cmd_vy [mm/s],cmd_vz [mm/s],\
+        det_j [mm^3],sigma_min [mm/rad],manipulability [mm^3],det_threshold [mm^3],\
+        near_singular,pseudo_inverse,policy_active,scale,damping [mm/rad],stopped,rate_limited";
+    let dir = fresh_dir("view-replay-simulate");
+    let mut csv = format!("{header}\n");
+    for k in 0..3 {
+        let t = k as f64 * 0.5;
+        let q = q_of_t(t);
+        csv.push_str(&format!(
+            "{t},{},{},{},0,0,0,1,2,3,0,0,0,1,2,3,0,0,0,{},5,6,100000,false,false,false,1,0,false,false\n",
+            q[0],
+            q[1],
+            q[2],
+            det_closed_form(q)
+        ));
+    }
+    std::fs::write(dir.join("samples.csv"), csv).unwrap();
+    let s = Server::start(&["--replay", dir.to_str().unwrap()]);
+    let (status, v) = s.get_json("/api/replay");
+    assert_eq!(status, 200, "{v}");
+    assert_eq!(v["series"]["name"], "det_j");
+    assert_eq!(v["series"]["from"], "samples.csv");
+    assert_eq!(v["t"].as_array().unwrap().len(), 3);
+}
+
 fn export_fails(dir: &std::path::Path, csv: &str, needle: &str) {
     std::fs::write(dir.join("samples.csv"), csv).unwrap();
     let out_file = dir.join("out.html");

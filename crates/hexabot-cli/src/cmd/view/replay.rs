@@ -5,7 +5,8 @@
 //! prismatic mm or m), and takes an optional plotted series: the first column whose name
 //! starts with `det`, else with `margin` or `stability_margin`. Other columns are ignored.
 //! Values are converted to SI here (via `units.rs`); messages name the file, row, column
-//! and value.
+//! and value. (`det_j` itself is preferred over other `det…` columns such as
+//! `det_threshold`.)
 
 use crate::leg_file::LoadedLeg;
 use crate::units::{AngleUnit, LengthUnit};
@@ -147,7 +148,8 @@ pub fn load(dir: &Path, leg: &LoadedLeg) -> Result<Replay> {
         q_cols.push((c, joint_scale(leg, j, &headers[c].1, &at)?));
     }
     // The plotted series: det J first, else a stability margin.
-    let series_col = find(&|n| n.starts_with("det"))
+    let series_col = find(&|n| n == "det_j")
+        .or_else(|| find(&|n| n.starts_with("det")))
         .or_else(|| find(&|n| n.starts_with("margin") || n.starts_with("stability_margin")));
 
     let mut t = Vec::new();
