@@ -270,7 +270,7 @@
       stats.n = n;
       $('replaybox').hidden = false;
       $('timeline').max = String(n - 1);
-      const stride = Math.max(1, Math.floor(n / 5000));
+      const stride = Math.max(1, Math.floor(n / 1500)); // ~1500 points: smooth, cheap to draw
       const pts = [];
       const last = 12 * (nFrames - 1);
       for (let k = 0; k < n; k += stride) {
