@@ -12,7 +12,7 @@ use view_fixture::*;
 const FOOT_TOL_MM: f64 = 1e-9;
 /// det J in mm³ is ~1e6; closed form vs the library's factorized form, relative 1e-12.
 const DET_REL_TOL: f64 = 1e-12;
-/// Replay poses are rounded to 1e-9 mm before sending (api.rs, REPLAY_LENGTH_QUANTUM);
+/// Replay poses are rounded to 9 decimals (of a mm) before sending (api.rs, REPLAY_DECIMALS);
 /// the CSV's angles print in shortest round-trip form: 2e-9 mm.
 const REPLAY_FOOT_TOL_MM: f64 = 2e-9;
 

@@ -18,15 +18,20 @@ use nalgebra::DMatrix;
 use serde_json::{json, Value};
 use std::f64::consts::PI;
 
-/// Rounding of lengths sent to the page, in the output unit: 1e-9 of a mm is far below
-/// anything drawn, and keeps the JSON short. Readouts that tests compare use `/api/fk`,
-/// which sends full precision.
-const REPLAY_LENGTH_QUANTUM: f64 = 1e-9;
-/// Rounding of rotation entries sent in a replay (dimensionless).
-const REPLAY_ROTATION_QUANTUM: f64 = 1e-9;
+/// Decimals kept for replay poses (lengths in the output unit, rotation entries): 1e-9 mm
+/// or 1e-9 of a rotation entry is far below anything drawn, and cuts the JSON by a third
+/// (`/api/fk` sends full precision).
+const REPLAY_DECIMALS: i32 = 9;
 
-fn round_to(v: f64, quantum: f64) -> f64 {
-    (v / quantum).round() * quantum
+/// `v` rounded to `REPLAY_DECIMALS` decimals, as the nearest f64 to that decimal (so JSON
+/// prints it short); values too large to scale are left as they are.
+fn round_decimals(v: f64) -> f64 {
+    let scale = 10f64.powi(REPLAY_DECIMALS);
+    if (v * scale).abs() < 1e15 {
+        (v * scale).round() / scale
+    } else {
+        v
+    }
 }
 
 /// Slider range of joint `j` in output units: its limits, else ±π for a revolute joint
@@ -205,18 +210,7 @@ pub fn replay_json(leg: &LoadedLeg, replay: &Replay) -> Result<Value> {
         let flat: Vec<f64> = s
             .poses
             .iter()
-            .flat_map(|p| {
-                (0..12).map(move |k| {
-                    round_to(
-                        p[k],
-                        if k < 3 {
-                            REPLAY_LENGTH_QUANTUM
-                        } else {
-                            REPLAY_ROTATION_QUANTUM
-                        },
-                    )
-                })
-            })
+            .flat_map(|p| p.iter().map(|&v| round_decimals(v)))
             .collect();
         poses.push(flat);
         det.push(s.det);
