@@ -453,6 +453,7 @@
     }
     renderer.render(scene, camera);
     requestAnimationFrame(frame);
+    api.scene = scene; // for inspection from the browser's console and tests
     api.play = play;
     api.pause = pause;
     api.loadMs = performance.now();
