@@ -111,6 +111,33 @@ fn model_api_lists_joints_with_slider_ranges() {
 }
 
 #[test]
+fn a_leg_in_metres_with_a_prismatic_joint_is_served_in_its_units() {
+    let leg = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/view_fixture/prismatic-leg.toml");
+    let s = Server::start(&["--leg", leg]);
+    let (_, m) = s.get_json("/api/model");
+    assert_eq!(m["length_unit"], "m");
+    assert_eq!(m["det_unit"], "mixed");
+    assert_eq!(m["joints"][1]["kind"], "prismatic");
+    assert_eq!(m["joints"][1]["unit"], "m");
+    assert_eq!(m["joints"][1]["range"], serde_json::json!([0.0, 0.2]));
+    let (status, v) = s.get_json("/api/fk?q=0.5,0.1,0.3");
+    assert_eq!(status, 200, "{v}");
+    let out = hexabot(&["fk", "--json", "--leg", leg, "--q", "0.5,0.1,0.3"]);
+    let cli: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["foot"], cli["foot"]);
+    // Limits from the file are enforced, in the file's terms.
+    let (status, e) = s.get_json("/api/fk?q=2,0.1,0.3");
+    assert_eq!(status, 400);
+    assert!(
+        e["error"]["message"]
+            .as_str()
+            .unwrap()
+            .contains("outside its limits [-1, 1] rad"),
+        "{e}"
+    );
+}
+
+#[test]
 fn refuses_unknown_paths_and_any_dot_dot_with_404() {
     let s = Server::start(&[]);
     for path in [

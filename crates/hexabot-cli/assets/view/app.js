@@ -89,6 +89,7 @@
     const lu = model.length_unit;
     const reach = model.reach;
     const nFrames = model.frames.length;
+    const lenDigits = lu === 'm' ? 6 : 3; // micrometres either way
 
     $('title').textContent = 'hexabot view: ' + model.name;
     $('source').textContent = 'leg: ' + model.source + (replay ? ' · replay: ' + replay.source + ' (' +
@@ -184,10 +185,10 @@
 
     // Readout of one configuration.
     function readout(foot, det, loci, nearness, distances) {
-      $('foot_x').textContent = fmt(foot[0], 3) + ' ' + lu;
-      $('foot_y').textContent = fmt(foot[1], 3) + ' ' + lu;
-      $('foot_z').textContent = fmt(foot[2], 3) + ' ' + lu;
-      $('det').textContent = det === null || det === undefined ? '–' : Number(det).toExponential(4) + ' ' + lu + '³';
+      $('foot_x').textContent = fmt(foot[0], lenDigits) + ' ' + lu;
+      $('foot_y').textContent = fmt(foot[1], lenDigits) + ' ' + lu;
+      $('foot_z').textContent = fmt(foot[2], lenDigits) + ' ' + lu;
+      $('det').textContent = det === null || det === undefined ? '–' : Number(det).toExponential(4) + ' ' + model.det_unit.replace('^3', '³');
       $('loci').textContent = loci.length ? loci.join(', ') : 'none near';
       $('loci').className = 'v' + (loci.length ? ' near' : '');
       $('barmark').style.left = 'calc(' + (100 * nearness).toFixed(1) + '% - 1px)';
@@ -197,8 +198,12 @@
     }
 
     // Ground grid under the lowest foot position shown, in frame 0's x–y plane.
-    const sizeGrid = Math.ceil((2.4 * reach) / 100) * 100 || 1;
-    const grid = new THREE.GridHelper(sizeGrid, 24, 0x99a3b0, 0xc9d0d8);
+    // Cells of a round size (1, 2 or 5 × 10^k in the length unit), 24 of them across.
+    const cell = (() => {
+      const raw = (2.4 * reach) / 24, p = Math.pow(10, Math.floor(Math.log10(raw)));
+      return [1, 2, 5, 10].map((m) => m * p).find((c) => c >= raw);
+    })();
+    const grid = new THREE.GridHelper(cell * 24, 24, 0x99a3b0, 0xc9d0d8);
     grid.rotation.x = Math.PI / 2;
     scene.add(grid);
 
@@ -218,7 +223,7 @@
       const input = box.querySelector('input');
       const val = box.querySelector('.val');
       const show = (v) => {
-        val.textContent = jn.unit === 'rad' ? fmt(v, 3) + ' rad (' + fmt((v * 180) / Math.PI, 1) + '°)' : fmt(v, 2) + ' ' + jn.unit;
+        val.textContent = jn.unit === 'rad' ? fmt(v, 3) + ' rad (' + fmt((v * 180) / Math.PI, 1) + '°)' : fmt(v, jn.unit === 'm' ? 4 : 1) + ' ' + jn.unit;
       };
       show(jn.q0);
       return { input, show };

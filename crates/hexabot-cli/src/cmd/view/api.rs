@@ -84,6 +84,7 @@ pub fn model_json(leg: &LoadedLeg, q0: &[f64], has_replay: bool) -> Value {
         "name": m.name(),
         "source": leg.source,
         "length_unit": lu.as_str(),
+        "det_unit": det_unit(leg),
         "frames": m.frames().iter().map(|f| json!({"name": f.name, "joint": f.joint.as_str()})).collect::<Vec<_>>(),
         "joints": joints,
         "reach": lu.si_to_unit(reach),
@@ -92,6 +93,16 @@ pub fn model_json(leg: &LoadedLeg, q0: &[f64], has_replay: bool) -> Value {
         "replay": has_replay,
         "three_version": super::page::THREE_VERSION,
     })
+}
+
+/// Unit of det J: length_unit³ for an all-revolute leg, else `mixed` (as `hexabot jacobian`).
+fn det_unit(leg: &LoadedLeg) -> String {
+    let all_revolute = (0..leg.model.dof()).all(|j| leg.model.joint(j).joint == JointKind::Revolute);
+    if all_revolute {
+        format!("{}^3", leg.length_unit.as_str())
+    } else {
+        "mixed".into()
+    }
 }
 
 /// Everything the page shows about one configuration `q` (SI).
@@ -190,7 +201,7 @@ pub fn fk_json(leg: &LoadedLeg, q: &[f64]) -> Result<Value> {
         "foot": foot,
         "frames": frames,
         "det": s.det,
-        "det_unit": format!("{lu}^3"),
+        "det_unit": det_unit(leg),
         "singularity": singularity_json(leg, &s.class, s.sigma_min),
         "nearness": s.nearness,
         "length_unit": lu,
@@ -233,7 +244,7 @@ pub fn replay_json(leg: &LoadedLeg, replay: &Replay) -> Result<Value> {
         ),
         None => (
             "det_j".to_string(),
-            format!("{lu}^3"),
+            det_unit(leg),
             det.clone(),
             "computed by hexabot from q",
         ),
@@ -252,7 +263,7 @@ pub fn replay_json(leg: &LoadedLeg, replay: &Replay) -> Result<Value> {
         "frames_per_sample": leg.model.frames().len(),
         "poses": poses,
         "det": det,
-        "det_unit": format!("{lu}^3"),
+        "det_unit": det_unit(leg),
         "nearness": nearness,
         "loci": loci,
         "series": {"name": series_name, "unit": series_unit, "values": series, "from": series_from},
