@@ -123,7 +123,7 @@ function checkClose(what, got, want, tol) {
 
 const FLAGS = ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
   '--disable-background-networking', '--disable-component-update', '--disable-sync',
-  '--enable-unsafe-swiftshader', '--use-angle=swiftshader',
+  '--enable-unsafe-swiftshader', '--use-angle=swiftshader', '--disable-dev-shm-usage',
   ...(process.env.CHROMIUM_EXTRA_FLAGS || '').split(' ').filter(Boolean)];
 
 let server = null, browser = null;
