@@ -53,9 +53,9 @@ pub fn n_samples() -> usize {
     (DURATION / DT).round() as usize + 1
 }
 
-/// A fresh empty directory under the target dir's tmp.
+/// A fresh empty directory `target/tmp/NAME` (each test uses its own NAME).
 pub fn fresh_dir(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("{name}-{}", std::process::id()));
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name);
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     dir
