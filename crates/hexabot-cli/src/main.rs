@@ -45,6 +45,8 @@ enum Command {
     Robot(cmd::robot::RobotCmd),
     /// Walk: gait, swing paths, stability margin; checked, then written to a directory.
     Walk(cmd::walk::WalkArgs),
+    /// A 3D view of the leg in the browser (live sliders, replay of an output dir), or --export FILE.html.
+    View(cmd::view::ViewArgs),
 }
 
 impl Command {
@@ -57,6 +59,7 @@ impl Command {
             Command::Ik(a) => a.json,
             Command::Robot(c) => c.json(),
             Command::Walk(a) => a.json,
+            Command::View(_) => false,
         }
     }
 }
@@ -70,6 +73,7 @@ fn run(command: &Command) -> anyhow::Result<()> {
         Command::Ik(a) => cmd::ik::run(a),
         Command::Robot(c) => cmd::robot::run(c),
         Command::Walk(a) => cmd::walk::run(a),
+        Command::View(a) => cmd::view::run(a),
     }
 }
 

@@ -7,6 +7,7 @@ pub mod jacobian;
 pub mod leg;
 pub mod robot;
 pub mod singularity;
+pub mod view;
 pub mod walk;
 
 use clap::Args;
