@@ -77,7 +77,19 @@ fn run(command: &Command) -> anyhow::Result<()> {
     }
 }
 
+/// Restore the default SIGPIPE action, so `hexabot fk ... | head` ends quietly when the
+/// reader closes the pipe instead of panicking inside `println!` (Rust ignores SIGPIPE).
+fn default_sigpipe() {
+    #[cfg(unix)]
+    // SAFETY: called once at the start of main, before any thread is spawned; SIG_DFL is a
+    // valid disposition for SIGPIPE.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
+
 fn main() -> ExitCode {
+    default_sigpipe();
     let cli = Cli::parse();
     let json = cli.command.json();
     match run(&cli.command) {
