@@ -5,6 +5,7 @@
 mod batch_csv;
 mod cmd;
 mod failure;
+mod figures;
 mod joints;
 mod leg_file;
 #[allow(dead_code)] // shared by the commands that write files (simulate, walk, export)
@@ -12,6 +13,7 @@ mod output;
 #[allow(dead_code)] // shared by the commands that draw figures
 mod plot;
 mod robot_file;
+mod scenario_file;
 mod units;
 
 use clap::{Parser, Subcommand};
@@ -35,6 +37,10 @@ enum Command {
     Fk(cmd::fk::FkArgs),
     /// Jacobians, det J, singular values, manipulability and singularity for joint values.
     Jacobian(cmd::jacobian::JacobianArgs),
+    /// Resolved-rate simulation of the foot (the seed's experiment): samples.csv, summary.json, figures.
+    Simulate(cmd::simulate::SimulateArgs),
+    /// Redraw a simulation's figures from its samples.csv.
+    Plot(cmd::plot::PlotArgs),
     /// Singularities: the factorized det J and its loci in words, a configuration's
     /// classification (--q), a CSV map of |det J| over joint space (--grid N --out FILE).
     Singularity(cmd::singularity::SingularityArgs),
@@ -55,6 +61,8 @@ impl Command {
             Command::Leg(c) => c.json(),
             Command::Fk(a) => a.json,
             Command::Jacobian(a) => a.json,
+            Command::Simulate(a) => a.json,
+            Command::Plot(_) => false,
             Command::Singularity(a) => a.json,
             Command::Ik(a) => a.json,
             Command::Robot(c) => c.json(),
@@ -69,6 +77,8 @@ fn run(command: &Command) -> anyhow::Result<()> {
         Command::Leg(c) => cmd::leg::run(c),
         Command::Fk(a) => cmd::fk::run(a),
         Command::Jacobian(a) => cmd::jacobian::run(a),
+        Command::Simulate(a) => cmd::simulate::run(a),
+        Command::Plot(a) => cmd::plot::run(a),
         Command::Singularity(a) => cmd::singularity::run(a),
         Command::Ik(a) => cmd::ik::run(a),
         Command::Robot(c) => cmd::robot::run(c),

@@ -37,6 +37,12 @@ pub mod robot;
 pub mod support_polygon;
 pub mod swing;
 pub mod walk;
+// Resolved-rate control and simulation (issue 4).
+pub mod command;
+pub mod conditioning;
+pub mod integrate;
+pub mod resolved_rate;
+pub mod simulation;
 
 pub use dh::{dh_transform, JointKind};
 pub use error::ModelError;
