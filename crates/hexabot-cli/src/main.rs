@@ -56,6 +56,8 @@ enum Command {
     Robot(cmd::robot::RobotCmd),
     /// Walk: gait, swing paths, stability margin; checked, then written to a directory.
     Walk(cmd::walk::WalkArgs),
+    /// A 3D view of the leg in the browser (live sliders, replay of an output dir), or --export FILE.html.
+    View(cmd::view::ViewArgs),
 }
 
 impl Command {
@@ -72,6 +74,7 @@ impl Command {
             Command::Ik(a) => a.json,
             Command::Robot(c) => c.json(),
             Command::Walk(a) => a.json,
+            Command::View(_) => false,
         }
     }
 }
@@ -89,10 +92,23 @@ fn run(command: &Command) -> anyhow::Result<()> {
         Command::Ik(a) => cmd::ik::run(a),
         Command::Robot(c) => cmd::robot::run(c),
         Command::Walk(a) => cmd::walk::run(a),
+        Command::View(a) => cmd::view::run(a),
+    }
+}
+
+/// Restore the default SIGPIPE action, so `hexabot fk ... | head` ends quietly when the
+/// reader closes the pipe instead of panicking inside `println!` (Rust ignores SIGPIPE).
+fn default_sigpipe() {
+    #[cfg(unix)]
+    // SAFETY: called once at the start of main, before any thread is spawned; SIG_DFL is a
+    // valid disposition for SIGPIPE.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
 }
 
 fn main() -> ExitCode {
+    default_sigpipe();
     let cli = Cli::parse();
     let json = cli.command.json();
     match run(&cli.command) {

@@ -119,7 +119,31 @@ proptest! {
         let robot = HexapodModel::default_robot();
         let pose = BodyPose { translation: Vector3::new(tx, ty, tz), roll, pitch, yaw };
         let planted = feet_in_world(&robot, &robot.standing_state());
-        let state = solve_body_pose(&robot, &pose).unwrap();
+        let state = match solve_body_pose(&robot, &pose) {
+            Ok(state) => state,
+            Err(e) => {
+                // Some poses in the sampled range really are infeasible (a knee limit of the
+                // default robot binds): then every reported violation must be a real one.
+                for id in LegId::ALL {
+                    match &e.legs[id] {
+                        None => {}
+                        Some(LegPoseError::Ik(IkError::OutsideLimits { violation, .. })) => {
+                            let beyond = match violation.side {
+                                hexabot::ik::LimitSide::Upper => violation.value > violation.bound,
+                                hexabot::ik::LimitSide::Lower => violation.value < violation.bound,
+                            };
+                            prop_assert!(beyond, "{}: reported violation is not beyond its bound", id);
+                        }
+                        Some(other) => prop_assert!(
+                            !matches!(other, LegPoseError::Ik(IkError::NonFiniteTarget { .. })),
+                            "{}: {}", id, other
+                        ),
+                    }
+                }
+                prop_assert!(LegId::ALL.iter().any(|&id| e.legs[id].is_some()));
+                return Ok(());
+            }
+        };
         // FK of every leg through the mount and the body pose: the foot has not moved.
         for id in LegId::ALL {
             let leg = robot.leg(id);

@@ -11,6 +11,7 @@ pub mod plot;
 pub mod robot;
 pub mod simulate;
 pub mod singularity;
+pub mod view;
 pub mod walk;
 
 use clap::Args;
