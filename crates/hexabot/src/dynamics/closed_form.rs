@@ -2,24 +2,28 @@
 //! tibia in one vertical plane, a fixed foot), for the hot paths.
 //!
 //! With a_i = q_i + θ_i, M(q) does not depend on a1 (turning the whole leg about the
-//! vertical hip axis changes no kinetic energy) and each entry is a fixed combination of
-//! the 13 functions
+//! vertical hip axis changes no kinetic energy). Body velocities are linear in the sines
+//! and cosines of a2 and a2 + a3, so M_00 (the hip) is a fixed combination of the 13
+//! functions
 //!
 //! ```text
 //! φ = (1, c2, s2, c23, s23, c2², c2 s2, c23², c23 s23, c2 c23, c2 s23, s2 c23, s2 s23)
 //! ```
 //!
-//! (body velocities are linear in the sines and cosines of a2 and a2 + a3, so the kinetic
-//! energy is quadratic in them; s² = 1 − c² removes the dependent squares). The potential
+//! (s² = 1 − c² removes the dependent squares); the hip–knee and hip–ankle couplings
+//! M_01, M_02 of u = (1, c2, s2, c23, s23) (the hip axis is perpendicular to the others,
+//! so only one factor of the planar motion remains); and the planar block M_11, M_12,
+//! M_22, the inertia of the femur–tibia pair about its own axes, of e = (1, c3, s3). The potential
 //! energy is a combination of the 15 functions ψ = (1, c1, s1) ⊗ (1, c2, s2, c23, s23)
 //! (the centres of mass are linear in those, gravity is any fixed vector in frame 0).
 //! [`ClosedForm::fit`] finds the coefficients once, at model construction, by least
 //! squares on CRBA and the potential energy at 40 fixed configurations, and keeps them
 //! only if they reproduce those values to rounding (otherwise the model has no closed
-//! form and the recursive algorithms run). Then, with ∂φ/∂a known in closed form:
+//! form and the recursive algorithms run). Then, with the bases' derivatives in closed
+//! form:
 //!
 //! ```text
-//! M_ij = Σ_k C_ijk φ_k          g_i = ∂V/∂a_i = Σ_k P_k ∂ψ_k/∂a_i
+//! M_ij = Σ_k C_ijk b_k (b = φ, u or e)    g_i = ∂V/∂a_i = Σ_k P_k ∂ψ_k/∂a_i
 //! (C q̇)_i = Σ_jk (∂M_ij/∂a_k − ½ ∂M_jk/∂a_i) q̇_j q̇_k   (Christoffel symbols)
 //! ```
 //!
@@ -42,8 +46,12 @@ const FIT_RTOL: f64 = 1e-11;
 /// Coefficients of M(q) and V(q) on the bases φ and ψ (SI), and the joint offsets.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ClosedForm {
-    /// M's upper triangle (00, 01, 02, 11, 12, 22) on φ, kg·m² (armature included).
-    m: [[f64; NM]; 6],
+    /// M_00 on φ, kg·m² (armature included).
+    m00: [f64; NM],
+    /// M_01, M_02 on u = (1, c2, s2, c23, s23).
+    m0k: [[f64; 5]; 2],
+    /// M_11, M_12, M_22 on e = (1, c3, s3).
+    mkl: [[f64; 3]; 3],
     /// V on ψ, J.
     v: [f64; NV],
     /// θ offsets of the three joints, rad.
@@ -57,6 +65,8 @@ struct Angles {
     s1: f64,
     c2: f64,
     s2: f64,
+    c3: f64,
+    s3: f64,
     c23: f64,
     s23: f64,
 }
@@ -70,6 +80,8 @@ impl Angles {
             s1: s[0],
             c2: c[1],
             s2: s[1],
+            c3: c[2],
+            s3: s[2],
             c23: c[1] * c[2] - s[1] * s[2],
             s23: s[1] * c[2] + c[1] * s[2],
         }
@@ -129,6 +141,24 @@ impl Angles {
         (phi, d2, d3)
     }
 
+    /// u = (1, c2, s2, c23, s23) and its derivatives with respect to a2, a3.
+    #[inline(always)]
+    fn u(&self) -> ([f64; 5], [f64; 5], [f64; 5]) {
+        let Angles { c2, s2, c23, s23, .. } = *self;
+        (
+            [1.0, c2, s2, c23, s23],
+            [0.0, -s2, c2, -s23, c23],
+            [0.0, 0.0, 0.0, -s23, c23],
+        )
+    }
+
+    /// e = (1, c3, s3) and its derivative with respect to a3 (it does not depend on a2).
+    #[inline(always)]
+    fn e(&self) -> ([f64; 3], [f64; 3]) {
+        let Angles { c3, s3, .. } = *self;
+        ([1.0, c3, s3], [0.0, -s3, c3])
+    }
+
     /// ψ = (1, c1, s1) ⊗ (1, c2, s2, c23, s23), and ∂ψ/∂a1, ∂ψ/∂a2, ∂ψ/∂a3.
     #[inline(always)]
     fn psi(&self) -> [[f64; NV]; 4] {
@@ -139,6 +169,7 @@ impl Angles {
             s2,
             c23,
             s23,
+            ..
         } = *self;
         let u = [1.0, c2, s2, c23, s23];
         let du2 = [0.0, -s2, c2, -s23, c23];
@@ -169,12 +200,12 @@ fn dot<const K: usize>(a: &[f64; K], b: &[f64; K]) -> f64 {
 }
 
 /// Least squares `A x = b` for every column of `b`; `None` unless the fit is exact to
-/// rounding.
-fn fit_columns(a: &DMatrix<f64>, b: &DMatrix<f64>) -> Option<DMatrix<f64>> {
+/// rounding relative to `scale` (the largest value of the whole fitted quantity).
+fn fit_columns(a: &DMatrix<f64>, b: &DMatrix<f64>, scale: f64) -> Option<DMatrix<f64>> {
     let svd = a.clone().svd(true, true);
     let x = svd.solve(b, 1e-12).ok()?;
     let residual = (a * &x - b).abs().max();
-    let scale = b.abs().max().max(f64::MIN_POSITIVE);
+    let scale = scale.max(f64::MIN_POSITIVE);
     (residual <= FIT_RTOL * scale).then_some(x)
 }
 
@@ -193,39 +224,57 @@ impl ClosedForm {
                 )
             })
             .collect();
-        let mut a_m = DMatrix::zeros(FIT_SAMPLES, NM);
-        let mut b_m = DMatrix::zeros(FIT_SAMPLES, 6);
+        let mut a_phi = DMatrix::zeros(FIT_SAMPLES, NM);
+        let mut a_u = DMatrix::zeros(FIT_SAMPLES, 5);
+        let mut a_e = DMatrix::zeros(FIT_SAMPLES, 3);
+        let mut b_00 = DMatrix::zeros(FIT_SAMPLES, 1);
+        let mut b_0k = DMatrix::zeros(FIT_SAMPLES, 2);
+        let mut b_kl = DMatrix::zeros(FIT_SAMPLES, 3);
         let mut a_v = DMatrix::zeros(FIT_SAMPLES, NV);
         let mut b_v = DMatrix::zeros(FIT_SAMPLES, 1);
         for (r, q) in qs.iter().enumerate() {
             let ang = Angles::of(q, &offsets);
             let (phi, _, _) = ang.phi();
+            let (u, _, _) = ang.u();
+            let (e, _) = ang.e();
             let psi = ang.psi()[0];
             let m = crba_with(mb, &mb.joint_transforms(q));
-            for (c, (i, j)) in [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)].into_iter().enumerate() {
-                b_m[(r, c)] = m[(i, j)];
-            }
+            b_00[(r, 0)] = m[(0, 0)];
+            b_0k[(r, 0)] = m[(0, 1)];
+            b_0k[(r, 1)] = m[(0, 2)];
+            b_kl[(r, 0)] = m[(1, 1)];
+            b_kl[(r, 1)] = m[(1, 2)];
+            b_kl[(r, 2)] = m[(2, 2)];
             for k in 0..NM {
-                a_m[(r, k)] = phi[k];
+                a_phi[(r, k)] = phi[k];
+            }
+            for k in 0..5 {
+                a_u[(r, k)] = u[k];
+            }
+            for k in 0..3 {
+                a_e[(r, k)] = e[k];
             }
             for k in 0..NV {
                 a_v[(r, k)] = psi[k];
             }
             b_v[(r, 0)] = potential_energy(mb, q);
         }
-        let xm = fit_columns(&a_m, &b_m)?;
-        let xv = fit_columns(&a_v, &b_v)?;
-        let mut m = [[0.0; NM]; 6];
-        for (c, row) in m.iter_mut().enumerate() {
-            for (k, v) in row.iter_mut().enumerate() {
-                *v = xm[(k, c)];
-            }
-        }
-        let mut v = [0.0; NV];
-        for (k, x) in v.iter_mut().enumerate() {
-            *x = xv[(k, 0)];
-        }
-        Some(ClosedForm { m, v, offsets })
+        let m_scale = b_00.abs().max().max(b_0k.abs().max()).max(b_kl.abs().max());
+        let x00 = fit_columns(&a_phi, &b_00, m_scale)?;
+        let x0k = fit_columns(&a_u, &b_0k, m_scale)?;
+        let xkl = fit_columns(&a_e, &b_kl, m_scale)?;
+        let xv = fit_columns(&a_v, &b_v, b_v.abs().max())?;
+        let m00 = std::array::from_fn(|k| x00[(k, 0)]);
+        let m0k = std::array::from_fn(|c| std::array::from_fn(|k| x0k[(k, c)]));
+        let mkl = std::array::from_fn(|c| std::array::from_fn(|k| xkl[(k, c)]));
+        let v = std::array::from_fn(|k| xv[(k, 0)]);
+        Some(ClosedForm {
+            m00,
+            m0k,
+            mkl,
+            v,
+            offsets,
+        })
     }
 
     #[inline(always)]
@@ -236,8 +285,22 @@ impl ClosedForm {
     /// M(q), kg·m² (armature included).
     #[inline]
     pub fn mass_matrix(&self, q: &Vector3<f64>) -> Matrix3<f64> {
-        let (phi, _, _) = Angles::of(q, &self.offsets).phi();
-        Self::sym(std::array::from_fn(|c| dot(&self.m[c], &phi)))
+        self.mass_of(&Angles::of(q, &self.offsets))
+    }
+
+    #[inline(always)]
+    fn mass_of(&self, ang: &Angles) -> Matrix3<f64> {
+        let (phi, _, _) = ang.phi();
+        let (u, _, _) = ang.u();
+        let (e, _) = ang.e();
+        Self::sym([
+            dot(&self.m00, &phi),
+            dot(&self.m0k[0], &u),
+            dot(&self.m0k[1], &u),
+            dot(&self.mkl[0], &e),
+            dot(&self.mkl[1], &e),
+            dot(&self.mkl[2], &e),
+        ])
     }
 
     /// M(q), C(q, q̇) q̇ and g(q) from one evaluation of the trigonometry (kg·m², N·m).
@@ -255,19 +318,29 @@ impl ClosedForm {
     #[inline]
     pub fn terms(&self, q: &Vector3<f64>, qd: &Vector3<f64>) -> (Matrix3<f64>, Vector3<f64>, Vector3<f64>) {
         let ang = Angles::of(q, &self.offsets);
-        let (phi, d2, d3) = ang.phi();
-        // M and ∂M/∂a2, ∂M/∂a3 (∂M/∂a1 = 0) in one pass over the coefficients
-        let (mut mu, mut d2u, mut d3u) = ([0.0; 6], [0.0; 6], [0.0; 6]);
-        for c in 0..6 {
-            let row = &self.m[c];
-            let (mut a, mut b, mut e) = (0.0, 0.0, 0.0);
-            for k in 0..NM {
-                a += row[k] * phi[k];
-                b += row[k] * d2[k];
-                e += row[k] * d3[k];
-            }
-            (mu[c], d2u[c], d3u[c]) = (a, b, e);
-        }
+        let (phi, p2, p3) = ang.phi();
+        let (u, u2, u3) = ang.u();
+        let (e, e3) = ang.e();
+        let (k0, k1) = (&self.m0k[0], &self.m0k[1]);
+        let (l0, l1, l2) = (&self.mkl[0], &self.mkl[1], &self.mkl[2]);
+        // M and ∂M/∂a2, ∂M/∂a3 (∂M/∂a1 = 0; the knee–ankle block does not depend on a2)
+        let mu = [
+            dot(&self.m00, &phi),
+            dot(k0, &u),
+            dot(k1, &u),
+            dot(l0, &e),
+            dot(l1, &e),
+            dot(l2, &e),
+        ];
+        let d2u = [dot(&self.m00, &p2), dot(k0, &u2), dot(k1, &u2), 0.0, 0.0, 0.0];
+        let d3u = [
+            dot(&self.m00, &p3),
+            dot(k0, &u3),
+            dot(k1, &u3),
+            dot(l0, &e3),
+            dot(l1, &e3),
+            dot(l2, &e3),
+        ];
         let (m, dm2, dm3) = (Self::sym(mu), Self::sym(d2u), Self::sym(d3u));
         // (C q̇)_i = (Ṁ q̇)_i − ½ q̇ᵀ (∂M/∂a_i) q̇,  Ṁ = ∂M/∂a2 q̇2 + ∂M/∂a3 q̇3
         let mdot_qd = (dm2 * qd.y + dm3 * qd.z) * qd;
@@ -279,8 +352,7 @@ impl ClosedForm {
     #[inline]
     pub fn energies(&self, q: &Vector3<f64>, qd: &Vector3<f64>) -> (f64, f64) {
         let ang = Angles::of(q, &self.offsets);
-        let (phi, _, _) = ang.phi();
-        let m = Self::sym(std::array::from_fn(|c| dot(&self.m[c], &phi)));
+        let m = self.mass_of(&ang);
         (0.5 * qd.dot(&(m * qd)), dot(&self.v, &ang.psi()[0]))
     }
 
@@ -321,6 +393,7 @@ impl ClosedForm {
             s2,
             c23,
             s23,
+            ..
         } = *ang;
         let p = &self.v;
         let (mut t, mut t1) = ([0.0; 5], [0.0; 5]);
