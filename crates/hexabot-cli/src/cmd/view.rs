@@ -1,5 +1,6 @@
-//! `hexabot view`: a 3D view of the leg in the browser, served on loopback, and the
-//! replay of a `simulate` output directory; `--export` writes one self-contained HTML file.
+//! `hexabot view`: a 3D view of the leg (or, with `--robot`, the six-legged robot) in the
+//! browser, served on loopback, and the replay of a `simulate` (or `walk`) output
+//! directory; `--export` writes one self-contained HTML file.
 //!
 //! Everything the page shows is computed here by the library (FK, det J, singular loci)
 //! and sent as JSON; the page only draws. The replay is read once at startup; the server
@@ -9,9 +10,10 @@
 mod api;
 mod page;
 mod replay;
+mod robot;
 mod server;
 
-use crate::leg_file;
+use crate::{leg_file, robot_file};
 use anyhow::Result;
 use clap::Args;
 use std::net::IpAddr;
@@ -25,6 +27,11 @@ pub struct ViewArgs {
     /// embedded default leg (models/seed-leg.toml).
     #[arg(long, value_name = "FILE")]
     leg: Option<PathBuf>,
+    /// Show the six-legged robot instead of a leg: a robot file (TOML), or the embedded
+    /// default robot (models/hexabot.toml) when FILE is omitted. With --replay DIR, DIR is
+    /// a `hexabot walk` output directory.
+    #[arg(long, value_name = "FILE", num_args = 0..=1, conflicts_with = "leg")]
+    robot: Option<Option<PathBuf>>,
     /// An output directory to replay (reads DIR/samples.csv and, if present,
     /// DIR/summary.json once at startup).
     #[arg(long, value_name = "DIR")]
@@ -44,6 +51,9 @@ pub struct ViewArgs {
 
 /// Run `hexabot view`.
 pub fn run(args: &ViewArgs) -> Result<()> {
+    if let Some(robot_path) = &args.robot {
+        return run_robot(args, robot_path.as_deref());
+    }
     let leg_path = match (&args.leg, &args.replay) {
         (Some(p), _) => Some(p.clone()),
         (None, Some(dir)) if dir.join("leg.toml").is_file() => Some(dir.join("leg.toml")),
@@ -73,5 +83,34 @@ pub fn run(args: &ViewArgs) -> Result<()> {
         return Ok(());
     }
     let app = server::App::new(leg, replay)?;
+    server::serve(&app, args.bind, args.port)
+}
+
+/// `hexabot view --robot [FILE]`.
+fn run_robot(args: &ViewArgs, path: Option<&std::path::Path>) -> Result<()> {
+    let robot = robot_file::load(path)?;
+    let replay = match &args.replay {
+        Some(dir) => Some(robot::load_replay(dir, &robot)?.thinned(robot::MAX_ROBOT_VIEW_SAMPLES)),
+        None => None,
+    };
+    if let Some(out) = &args.export {
+        let Some(replay) = &replay else {
+            crate::bad_input!(
+                "--export {}: needs --replay DIR (the export is a replay of a `hexabot walk` output directory)",
+                out.display()
+            );
+        };
+        let html = page::export_robot_html(&robot, replay)?;
+        page::write_atomically(out, &html)?;
+        println!(
+            "hexabot view: wrote {} ({} of {} samples, {:.1} MB)",
+            out.display(),
+            replay.t.len(),
+            replay.samples_in_file,
+            html.len() as f64 / 1e6
+        );
+        return Ok(());
+    }
+    let app = server::App::new_robot(robot, replay)?;
     server::serve(&app, args.bind, args.port)
 }

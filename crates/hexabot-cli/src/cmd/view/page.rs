@@ -1,12 +1,14 @@
 //! The page and its assets, embedded in the binary, and the self-contained export.
 //!
-//! `assets/view/index.html` loads `boot.js` (a module that imports the vendored three.js
+//! `assets/view/index.html` (a leg; `robot.html` with `robot.js` for `--robot`) loads `boot.js` (a module that imports the vendored three.js
 //! and starts `app.js` against the server's API). The export inlines the same `app.js`,
 //! three.js (as a `text/plain` block the page imports through a Blob URL) and the replay's
 //! JSON (with `<` escaped, so no data can close a script element).
 
 use super::api;
 use super::replay::Replay;
+use super::robot::RobotReplay;
+use crate::robot_file::LoadedRobot;
 use crate::failure::Failure;
 use crate::leg_file::LoadedLeg;
 use anyhow::Result;
@@ -14,6 +16,10 @@ use std::path::Path;
 
 /// The page served at `/`.
 pub const INDEX_HTML: &str = include_str!("../../../assets/view/index.html");
+/// The robot's page served at `/` with `--robot`.
+pub const ROBOT_HTML: &str = include_str!("../../../assets/view/robot.html");
+/// The robot page's code: body, six legs, sliders, body pose, feet, margin, replay.
+pub const ROBOT_JS: &str = include_str!("../../../assets/view/robot.js");
 /// The module that loads three.js and starts the app against the server.
 pub const BOOT_JS: &str = include_str!("../../../assets/view/boot.js");
 /// The page's code: scene, sliders, readout, replay, plot (draws only; computes nothing).
@@ -37,8 +43,20 @@ fn script_safe_json(v: &serde_json::Value) -> String {
 pub fn export_html(leg: &LoadedLeg, replay: &Replay) -> Result<String> {
     let model = api::model_json(leg, &replay.q[0], true);
     let data = api::replay_json(leg, replay)?;
-    let embed = serde_json::json!({"model": model, "replay": data});
-    for (what, text) in [("three.js", THREE_JS), ("app.js", APP_JS)] {
+    self_contained(INDEX_HTML, APP_JS, &serde_json::json!({"model": model, "replay": data}))
+}
+
+/// One self-contained HTML file replaying a walk of `robot` (FK of every sample
+/// precomputed by the library), like [`export_html`].
+pub fn export_robot_html(robot: &LoadedRobot, replay: &RobotReplay) -> Result<String> {
+    let model = super::robot::model_json(robot, true);
+    let data = super::robot::replay_json(robot, replay)?;
+    self_contained(ROBOT_HTML, ROBOT_JS, &serde_json::json!({"model": model, "replay": data}))
+}
+
+/// `page` with its script block replaced by three.js, `app` and `embed`, all inlined.
+fn self_contained(page: &str, app: &str, embed: &serde_json::Value) -> Result<String> {
+    for (what, text) in [("three.js", THREE_JS), ("the page's script", app)] {
         if text.to_ascii_lowercase().contains("</script") {
             anyhow::bail!("{what} contains '</script' and cannot be inlined");
         }
@@ -46,7 +64,7 @@ pub fn export_html(leg: &LoadedLeg, replay: &Replay) -> Result<String> {
     let scripts = format!(
         "<script id=\"hexabot-three\" type=\"text/plain\">{THREE_JS}</script>\n\
          <script id=\"hexabot-data\" type=\"application/json\">{}</script>\n\
-         <script>{APP_JS}</script>\n\
+         <script>{app}</script>\n\
          <script type=\"module\">\n\
          const src = document.getElementById('hexabot-three').textContent;\n\
          const url = URL.createObjectURL(new Blob([src], {{ type: 'text/javascript' }}));\n\
@@ -54,15 +72,15 @@ pub fn export_html(leg: &LoadedLeg, replay: &Replay) -> Result<String> {
          const data = JSON.parse(document.getElementById('hexabot-data').textContent);\n\
          window.hexabotStart(THREE, window.hexabotEmbeddedBackend(data));\n\
          </script>",
-        script_safe_json(&embed)
+        script_safe_json(embed)
     );
-    let (Some(begin), Some(end)) = (INDEX_HTML.find(SCRIPTS_BEGIN), INDEX_HTML.find(SCRIPTS_END)) else {
+    let (Some(begin), Some(end)) = (page.find(SCRIPTS_BEGIN), page.find(SCRIPTS_END)) else {
         anyhow::bail!("index.html lacks the {SCRIPTS_BEGIN} … {SCRIPTS_END} markers");
     };
     Ok(format!(
         "{}{scripts}{}",
-        &INDEX_HTML[..begin],
-        &INDEX_HTML[end + SCRIPTS_END.len()..]
+        &page[..begin],
+        &page[end + SCRIPTS_END.len()..]
     ))
 }
 

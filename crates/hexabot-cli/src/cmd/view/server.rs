@@ -1,7 +1,9 @@
 //! The view's HTTP server: a fixed table of GET routes over data prepared at startup.
 //!
-//! Routes: `/` (the page), `/assets/boot.js`, `/assets/app.js`,
-//! `/assets/three.module.min.js`, `/api/model`, `/api/fk?q=Q1,Q2,…` and `/api/replay`.
+//! Routes: `/` (the page), `/assets/boot.js`, `/assets/app.js`, `/assets/robot.js`,
+//! `/assets/three.module.min.js`, `/api/model`, `/api/replay`, and for a leg
+//! `/api/fk?q=Q1,Q2,…`, for the robot (`--robot`) `/api/robot/fk?q=…[&translate=…&rpy=…]`
+//! and `/api/robot/pose?translate=X,Y,Z&rpy=R,P,Y` (the other subject's routes answer 404).
 //! Everything else is refused: 404 for an unknown path (including any `..` form, since
 //! paths are matched exactly and never touch the file system), 405 for a method other than
 //! GET, 414 for a request target longer than [`MAX_TARGET`], 400 with a JSON error for
@@ -12,9 +14,11 @@
 use super::api;
 use super::page;
 use super::replay::Replay;
+use super::robot::{self as robot_api, RobotReplay};
 use crate::failure::Failure;
 use crate::joints;
 use crate::leg_file::LoadedLeg;
+use crate::robot_file::LoadedRobot;
 use anyhow::Result;
 use std::borrow::Cow;
 use std::io::Write;
@@ -57,9 +61,17 @@ impl Reply {
 
 const JSON: &str = "application/json; charset=utf-8";
 
+/// What is shown: one leg, or the whole robot.
+pub enum Subject {
+    /// A leg (`--leg`, the default).
+    Leg(LoadedLeg),
+    /// The six-legged robot (`--robot`).
+    Robot(LoadedRobot),
+}
+
 /// What the server serves, prepared once at startup.
 pub struct App {
-    leg: LoadedLeg,
+    subject: Subject,
     model_json: String,
     replay_json: Option<String>,
 }
@@ -77,15 +89,32 @@ impl App {
             None => None,
         };
         Ok(App {
-            leg,
+            subject: Subject::Leg(leg),
             model_json,
             replay_json,
         })
     }
 
-    /// The leg being shown.
-    pub fn leg(&self) -> &LoadedLeg {
-        &self.leg
+    /// Prepare the robot's model and its walk replay's JSON (FK of every sample).
+    pub fn new_robot(robot: LoadedRobot, replay: Option<RobotReplay>) -> Result<Self> {
+        let model_json = robot_api::model_json(&robot, replay.is_some()).to_string();
+        let replay_json = match &replay {
+            Some(r) => Some(robot_api::replay_json(&robot, r)?.to_string()),
+            None => None,
+        };
+        Ok(App {
+            subject: Subject::Robot(robot),
+            model_json,
+            replay_json,
+        })
+    }
+
+    /// `leg 'NAME'` or `robot 'NAME'`, for the banner.
+    pub fn describe(&self) -> String {
+        match &self.subject {
+            Subject::Leg(l) => format!("leg '{}'", l.model.name()),
+            Subject::Robot(r) => format!("robot '{}'", r.model.name()),
+        }
     }
 
     /// Answer one request. `target` is the raw request target (path and query).
@@ -106,9 +135,12 @@ impl App {
             "/" | "/index.html"
                 | "/assets/boot.js"
                 | "/assets/app.js"
+                | "/assets/robot.js"
                 | "/assets/three.module.min.js"
                 | "/api/model"
                 | "/api/fk"
+                | "/api/robot/fk"
+                | "/api/robot/pose"
                 | "/api/replay"
                 | "/favicon.ico"
         );
@@ -122,13 +154,18 @@ impl App {
                 format!("{method} {path}: only GET is served"),
             );
         }
-        if path != "/api/fk" && query.is_some_and(|q| !q.is_empty()) {
+        let takes_query = matches!(path, "/api/fk" | "/api/robot/fk" | "/api/robot/pose");
+        if !takes_query && query.is_some_and(|q| !q.is_empty()) {
             return Reply::error(400, "bad_request", format!("{path} takes no query parameters"));
         }
         match path {
-            "/" | "/index.html" => Reply::bytes("text/html; charset=utf-8", page::INDEX_HTML.as_bytes()),
+            "/" | "/index.html" => match self.subject {
+                Subject::Leg(_) => Reply::bytes("text/html; charset=utf-8", page::INDEX_HTML.as_bytes()),
+                Subject::Robot(_) => Reply::bytes("text/html; charset=utf-8", page::ROBOT_HTML.as_bytes()),
+            },
             "/assets/boot.js" => Reply::bytes("text/javascript; charset=utf-8", page::BOOT_JS.as_bytes()),
             "/assets/app.js" => Reply::bytes("text/javascript; charset=utf-8", page::APP_JS.as_bytes()),
+            "/assets/robot.js" => Reply::bytes("text/javascript; charset=utf-8", page::ROBOT_JS.as_bytes()),
             "/assets/three.module.min.js" => Reply::bytes("text/javascript; charset=utf-8", page::THREE_JS.as_bytes()),
             "/favicon.ico" => Reply {
                 status: 204,
@@ -140,43 +177,135 @@ impl App {
                 Some(s) => Reply::json(200, s.clone()),
                 None => Reply::error(404, "no_replay", "no replay loaded; start with --replay DIR"),
             },
-            _ => self.fk(query.unwrap_or("")),
+            _ => {
+                let query = query.unwrap_or("");
+                match (&self.subject, path) {
+                    (Subject::Leg(leg), "/api/fk") => Self::fk(leg, query),
+                    (Subject::Robot(robot), "/api/robot/fk") => Self::robot_fk(robot, query),
+                    (Subject::Robot(robot), "/api/robot/pose") => Self::robot_pose(robot, query),
+                    (Subject::Leg(_), _) => Reply::error(
+                        404,
+                        "no_robot",
+                        format!("{path}: this view shows a leg; start with --robot for the robot's routes"),
+                    ),
+                    (Subject::Robot(_), _) => Reply::error(
+                        404,
+                        "no_leg",
+                        format!("{path}: this view shows the robot; use /api/robot/fk or /api/robot/pose"),
+                    ),
+                }
+            }
         }
     }
 
     /// `/api/fk?q=Q1,Q2,…` (rad for revolute joints, the leg's length unit for prismatic).
-    fn fk(&self, query: &str) -> Reply {
-        let mut q_text = None;
-        for pair in query.split('&').filter(|p| !p.is_empty()) {
-            match pair.split_once('=') {
-                Some(("q", v)) if q_text.is_none() => match percent_decode(v) {
-                    Some(v) => q_text = Some(v),
-                    None => return Reply::error(400, "bad_input", "q: malformed percent-encoding"),
-                },
-                Some(("q", _)) => return Reply::error(400, "bad_input", "q given twice"),
-                _ => {
-                    return Reply::error(
-                        400,
-                        "bad_input",
-                        format!("unknown parameter '{pair}'; /api/fk takes only q=Q1,Q2,… (rad)"),
-                    )
-                }
-            }
-        }
-        let Some(q_text) = q_text else {
+    fn fk(leg: &LoadedLeg, query: &str) -> Reply {
+        let params = match parse_query(query, &["q"], "/api/fk takes only q=Q1,Q2,… (rad)") {
+            Ok(p) => p,
+            Err(r) => return r,
+        };
+        let Some(q_text) = &params[0] else {
             return Reply::error(400, "bad_input", "missing q=Q1,Q2,… (rad)");
         };
-        let parsed = joints::parse_list(&q_text, "q")
-            .and_then(|typed| joints::typed_to_si(&self.leg, &typed, false, "q"))
-            .and_then(|q| api::fk_json(&self.leg, &q));
+        let parsed = joints::parse_list(q_text, "q")
+            .and_then(|typed| joints::typed_to_si(leg, &typed, false, "q"))
+            .and_then(|q| api::fk_json(leg, &q));
+        answer(parsed)
+    }
+
+    /// `/api/robot/fk?q=Q1,…,Q18[&translate=X,Y,Z&rpy=R,P,Y]`: q in rad (`LegId` order,
+    /// q1 q2 q3 per leg), the body at `translate` (length unit) and roll/pitch/yaw (rad)
+    /// from standing (default: standing).
+    fn robot_fk(robot: &LoadedRobot, query: &str) -> Reply {
+        let usage = "/api/robot/fk takes q=Q1,…,Q18 (rad) and optionally translate=X,Y,Z (length unit) and rpy=R,P,Y (rad)";
+        let params = match parse_query(query, &["q", "translate", "rpy"], usage) {
+            Ok(p) => p,
+            Err(r) => return r,
+        };
+        let Some(q_text) = &params[0] else {
+            return Reply::error(400, "bad_input", "missing q=Q1,…,Q18 (rad)");
+        };
+        let parsed = (|| {
+            let q = robot_api::check_q(robot, &joints::parse_list(q_text, "q")?)?;
+            let translate = triple(params[1].as_deref(), "translate")?;
+            let rpy = triple(params[2].as_deref(), "rpy")?;
+            let state = hexabot::HexapodState {
+                world_from_body: robot_api::world_from_body(robot, translate, rpy),
+                q,
+            };
+            robot_api::state_json(robot, &state)
+        })();
+        answer(parsed)
+    }
+
+    /// `/api/robot/pose?translate=X,Y,Z&rpy=R,P,Y`: the library's body-pose IK with the
+    /// feet planted; 422 with every failing leg's reason when some legs cannot.
+    fn robot_pose(robot: &LoadedRobot, query: &str) -> Reply {
+        let usage = "/api/robot/pose takes translate=X,Y,Z (length unit) and rpy=R,P,Y (rad)";
+        let params = match parse_query(query, &["translate", "rpy"], usage) {
+            Ok(p) => p,
+            Err(r) => return r,
+        };
+        let parsed = (|| {
+            let translate = triple(params[0].as_deref(), "translate")?;
+            let rpy = triple(params[1].as_deref(), "rpy")?;
+            robot_api::pose_json(robot, translate, rpy)
+        })();
         match parsed {
-            Ok(v) => Reply::json(200, v.to_string()),
-            Err(e) => match e.downcast::<Failure>() {
-                Ok(f) => Reply::json(400, f.to_json().to_string()),
-                Err(other) => Reply::error(500, "error", format!("{other:#}")),
-            },
+            Err(e) if e.downcast_ref::<Failure>().is_some_and(|f| f.kind == "unreachable") => {
+                let f = e.downcast::<Failure>().expect("checked");
+                Reply::json(422, f.to_json().to_string())
+            }
+            other => answer(other),
         }
     }
+}
+
+/// Three comma-separated numbers (`None`: zeros).
+fn triple(text: Option<&str>, name: &str) -> Result<[f64; 3]> {
+    let Some(text) = text else {
+        return Ok([0.0; 3]);
+    };
+    let v = joints::parse_list(text, name)?;
+    match v[..] {
+        [a, b, c] => Ok([a, b, c]),
+        _ => crate::bad_input!("{name}: expected 3 comma-separated values, got {}", v.len()),
+    }
+}
+
+/// A computed answer: 200, or 400 with the failure's JSON (500 for anything else).
+fn answer(r: Result<serde_json::Value>) -> Reply {
+    match r {
+        Ok(v) => Reply::json(200, v.to_string()),
+        Err(e) => match e.downcast::<Failure>() {
+            Ok(f) => Reply::json(400, f.to_json().to_string()),
+            Err(other) => Reply::error(500, "error", format!("{other:#}")),
+        },
+    }
+}
+
+/// Split `a=1&b=2` into the values of `names` (percent-decoded, in that order); an
+/// unknown, repeated or malformed parameter is a 400 naming it.
+fn parse_query(query: &str, names: &[&str], usage: &str) -> std::result::Result<Vec<Option<String>>, Reply> {
+    let mut out: Vec<Option<String>> = vec![None; names.len()];
+    for pair in query.split('&').filter(|p| !p.is_empty()) {
+        let (k, v) = pair.split_once('=').unwrap_or((pair, ""));
+        let Some(i) = names.iter().position(|n| *n == k) else {
+            return Err(Reply::error(
+                400,
+                "bad_input",
+                format!("unknown parameter '{pair}'; {usage}"),
+            ));
+        };
+        if out[i].is_some() {
+            return Err(Reply::error(400, "bad_input", format!("{k} given twice")));
+        }
+        match percent_decode(v) {
+            Some(v) => out[i] = Some(v),
+            None => return Err(Reply::error(400, "bad_input", format!("{k}: malformed percent-encoding"))),
+        }
+    }
+    Ok(out)
 }
 
 /// Decode `%XX` escapes (and `+` as a space); `None` for a malformed escape or non-UTF-8.
@@ -224,8 +353,8 @@ pub fn serve(app: &App, bind: IpAddr, port: u16) -> Result<()> {
     let mut out = std::io::stdout();
     writeln!(
         out,
-        "hexabot view: leg '{}' at http://{addr}/ (Ctrl-C to stop)",
-        app.leg().model.name()
+        "hexabot view: {} at http://{addr}/ (Ctrl-C to stop)",
+        app.describe()
     )?;
     if !bind.is_loopback() {
         writeln!(out, "hexabot view: listening on {bind}, reachable from the network")?;

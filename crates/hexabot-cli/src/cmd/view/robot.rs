@@ -1,0 +1,537 @@
+//! The robot view's data: the robot's model (`/api/model`), one state by FK
+//! (`/api/robot/fk`), a body pose by the library's body-pose IK (`/api/robot/pose`), and
+//! the replay of a `hexabot walk` output directory (`/api/replay`, also inlined by
+//! `--export`). Everything is computed by the library; the page only draws.
+//!
+//! Lengths are in the robot file's unit (`length_unit`), angles in rad, time in s. A pose
+//! is 12 numbers: the origin, then the rotation's rows, in the world frame (z up, ground at
+//! z = 0). A leg's frames are `world_from_body · body_from_leg_base · (DH frame i in the
+//! leg's frame 0)`, from `fk::frame_poses`; its foot is `robot::feet_in_world` (the closed
+//! form through the mount). The live stability margin takes as support the feet within
+//! [`GROUND_TOL`] of the ground; a replay plots the CSV's `margin` column (or, without one,
+//! the margin computed from its contact flags).
+//!
+//! The replay reads `DIR/samples.csv` by header name (`docs/conventions.md`, "Replay
+//! files", robot part): `t [s]`; the 18 joints `<leg>_q<j>` (rad or deg; or `q1 … q18` in
+//! `LegId` order); optional `body_x/y/z` (mm or m), `body_roll/pitch/yaw` (rad or deg),
+//! `<leg>_contact` (1 stance, 0 swing) and `margin` (plotted).
+
+use super::replay::split_header;
+use crate::failure::Failure;
+use crate::robot_file::LoadedRobot;
+use crate::units::{AngleUnit, LengthUnit};
+use anyhow::Result;
+use hexabot::body_pose::{solve_body_pose, BodyPose, LegPoseError};
+use hexabot::robot::feet_in_world;
+use hexabot::support_polygon::SupportPolygon;
+use hexabot::{HexapodState, LegId, PerLeg};
+use nalgebra::{IsometryMatrix3, Rotation3, Translation3, Vector2, Vector3};
+use serde_json::{json, Value};
+use std::f64::consts::PI;
+use std::path::Path;
+
+/// A foot this close to the ground (|z| in the world, m) counts as support in the live
+/// view's margin: 1 mm, far above FK rounding and below any visible lift.
+pub const GROUND_TOL: f64 = 1e-3;
+
+/// Most samples the page receives for a robot replay (a sample is ~300 numbers, 25× a
+/// leg's): 4000 is 40 s at walk's 100 Hz, ~13 MB of JSON.
+pub const MAX_ROBOT_VIEW_SAMPLES: usize = 4_000;
+
+/// Decimals kept for replay poses: 1e-6 of a length unit or of a rotation entry is far
+/// below anything drawn and keeps the JSON small (`/api/robot/*` send full precision).
+const REPLAY_DECIMALS: i32 = 6;
+
+fn round6(v: f64) -> f64 {
+    let s = 10f64.powi(REPLAY_DECIMALS);
+    if (v * s).abs() < 1e15 {
+        (v * s).round() / s
+    } else {
+        v
+    }
+}
+
+/// 12 numbers of a pose: origin (output unit) then rotation rows.
+fn pose12(t: &IsometryMatrix3<f64>, scale: f64) -> [f64; 12] {
+    let o = t.translation.vector * scale;
+    let r = t.rotation.matrix();
+    [
+        o.x,
+        o.y,
+        o.z,
+        r[(0, 0)],
+        r[(0, 1)],
+        r[(0, 2)],
+        r[(1, 0)],
+        r[(1, 1)],
+        r[(1, 2)],
+        r[(2, 0)],
+        r[(2, 1)],
+        r[(2, 2)],
+    ]
+}
+
+/// Slider range of joint `j` of a leg, rad: its limits, else ±π.
+fn joint_range(robot: &LoadedRobot, id: LegId, j: usize) -> ([f64; 2], bool) {
+    match robot.model.leg(id).model.joint(j).limits {
+        Some(l) => ([l.lower, l.upper], true),
+        None => ([-PI, PI], false),
+    }
+}
+
+/// `/api/model` of the robot view: body outline, legs (mounts, frames, joints and their
+/// slider ranges, standing angles), limits, a length scale for the camera, and whether
+/// a replay is loaded.
+pub fn model_json(robot: &LoadedRobot, has_replay: bool) -> Value {
+    let m = &robot.model;
+    let lu = robot.length_unit;
+    let s = |v: f64| lu.si_to_unit(v);
+    let standing = m.standing_state();
+    let legs: Vec<_> = LegId::ALL
+        .iter()
+        .map(|&id| {
+            let leg = m.leg(id);
+            let joints: Vec<_> = (0..3)
+                .map(|j| {
+                    let (range, from_limits) = joint_range(robot, id, j);
+                    json!({"name": leg.model.joint(j).name, "range": range, "range_from_limits": from_limits,
+                           "unit": "rad", "q0": standing.q[id][j]})
+                })
+                .collect();
+            json!({
+                "id": id.short(), "describe": id.describe(), "name": leg.name,
+                "body_from_leg_base": pose12(&leg.body_from_leg_base, 1.0 / lu.metres()),
+                "frames": leg.model.frames().iter().map(|f| json!({"name": f.name, "joint": f.joint.as_str()})).collect::<Vec<_>>(),
+                "joints": joints,
+            })
+        })
+        .collect();
+    let g = &m.leg(LegId::LeftFront).geometry;
+    let outline = &m.body().outline_in_body;
+    let body_size = outline.iter().map(|p| p.norm()).fold(0.0, f64::max);
+    let reach = body_size + g.l1 + g.l2 + g.l3;
+    json!({
+        "kind": "robot",
+        "name": m.name(),
+        "source": robot.source,
+        "length_unit": lu.as_str(),
+        "angle_unit": "rad",
+        "body": {
+            "outline": outline.iter().map(|p| [s(p.x), s(p.y)]).collect::<Vec<_>>(),
+            "com": [s(m.body().com_in_body.x), s(m.body().com_in_body.y), s(m.body().com_in_body.z)],
+            "height": s(m.body_height()),
+        },
+        "legs": legs,
+        "ground_tol": s(GROUND_TOL),
+        "reach": s(reach),
+        "replay": has_replay,
+        "three_version": super::page::THREE_VERSION,
+    })
+}
+
+/// Body pose from `translate` (output unit, from standing) and roll, pitch, yaw (rad).
+pub fn body_pose(robot: &LoadedRobot, translate: [f64; 3], rpy: [f64; 3]) -> BodyPose {
+    BodyPose {
+        translation: Vector3::from(translate.map(|v| robot.length_unit.unit_to_si(v))),
+        roll: rpy[0],
+        pitch: rpy[1],
+        yaw: rpy[2],
+    }
+}
+
+/// Check 18 joint values (rad, `LegId` order, q1..q3 per leg) against the legs' limits.
+pub fn check_q(robot: &LoadedRobot, q: &[f64]) -> Result<PerLeg<Vector3<f64>>> {
+    if q.len() != 18 {
+        crate::bad_input!(
+            "q: expected 18 joint values (rad; q1 q2 q3 of lf lm lr rf rm rr), got {}",
+            q.len()
+        );
+    }
+    for id in LegId::ALL {
+        for j in 0..3 {
+            let v = q[3 * id.index() + j];
+            if let Some(l) = robot.model.leg(id).model.joint(j).limits {
+                if !l.contains(v) {
+                    crate::bad_input!(
+                        "q: leg {id} ({}) joint {} = {v} rad is outside its limits [{}, {}] rad ({})",
+                        id.describe(),
+                        j + 1,
+                        crate::units::for_message(l.lower),
+                        crate::units::for_message(l.upper),
+                        robot.source
+                    );
+                }
+            }
+        }
+    }
+    Ok(PerLeg::from_fn(|id| {
+        let k = 3 * id.index();
+        Vector3::new(q[k], q[k + 1], q[k + 2])
+    }))
+}
+
+/// Frame poses of every leg in the world, 12 numbers per frame (see the module comment).
+fn leg_frames(robot: &LoadedRobot, state: &HexapodState) -> Result<PerLeg<Vec<[f64; 12]>>> {
+    let scale = 1.0 / robot.length_unit.metres();
+    let mut out: PerLeg<Vec<[f64; 12]>> = PerLeg::default();
+    for id in LegId::ALL {
+        let leg = robot.model.leg(id);
+        let world_from_base = state.world_from_body * leg.body_from_leg_base;
+        out[id] = hexabot::fk::frame_poses(&leg.model, state.q[id].as_slice())?
+            .iter()
+            .map(|t| pose12(&(world_from_base * t), scale))
+            .collect();
+    }
+    Ok(out)
+}
+
+/// Support polygon and margin of the feet flagged in `contact`, with the CoM projected.
+fn margin_of(robot: &LoadedRobot, state: &HexapodState, feet: &PerLeg<Vector3<f64>>, contact: &PerLeg<bool>) -> (Option<f64>, SupportPolygon, Vector2<f64>) {
+    let pts: Vec<Vector2<f64>> = LegId::ALL
+        .iter()
+        .filter(|&&id| contact[id])
+        .map(|&id| Vector2::new(feet[id].x, feet[id].y))
+        .collect();
+    let hull = SupportPolygon::hull(&pts);
+    let com = state.world_from_body * nalgebra::Point3::from(robot.model.body().com_in_body);
+    let com = Vector2::new(com.x, com.y);
+    (hull.margin(&com), hull, com)
+}
+
+/// One state, full precision: the body's pose, every leg's q, frames and foot, which feet
+/// are on the ground (|z| ≤ [`GROUND_TOL`]), the support polygon and the margin.
+pub fn state_json(robot: &LoadedRobot, state: &HexapodState) -> Result<Value> {
+    let lu = robot.length_unit;
+    let s = |v: f64| lu.si_to_unit(v);
+    let frames = leg_frames(robot, state)?;
+    let feet = feet_in_world(&robot.model, state);
+    let on_ground = feet.map(|_, f| f.z.abs() <= GROUND_TOL);
+    let (margin, hull, com) = margin_of(robot, state, &feet, &on_ground);
+    let (roll, pitch, yaw) = state.world_from_body.rotation.euler_angles();
+    let legs: Vec<_> = LegId::ALL
+        .iter()
+        .map(|&id| {
+            let f = feet[id];
+            json!({"id": id.short(), "q": state.q[id].as_slice(), "frames": frames[id],
+                   "foot": [s(f.x), s(f.y), s(f.z)], "on_ground": on_ground[id]})
+        })
+        .collect();
+    Ok(json!({
+        "body": pose12(&state.world_from_body, 1.0 / lu.metres()),
+        "body_rpy": [roll, pitch, yaw],
+        "legs": legs,
+        "margin": margin.map(s),
+        "margin_unit": lu.as_str(),
+        "margin_support": "feet within ground_tol of the ground",
+        "support": hull.vertices().iter().map(|p| [s(p.x), s(p.y)]).collect::<Vec<_>>(),
+        "com": [s(com.x), s(com.y)],
+        "length_unit": lu.as_str(),
+        "angle_unit": "rad",
+    }))
+}
+
+/// The per-leg reasons of a body pose the legs cannot take, as `hexabot robot pose --json`.
+pub fn pose_error_legs(e: &hexabot::body_pose::BodyPoseError) -> Value {
+    let legs: Vec<_> = e
+        .legs
+        .iter()
+        .filter_map(|(id, err)| {
+            err.as_ref().map(|err| {
+                let kind = match err {
+                    LegPoseError::Ik(hexabot::ik::IkError::Unreachable { .. }) => "unreachable",
+                    LegPoseError::Ik(hexabot::ik::IkError::OutsideLimits { .. }) => "outside_limits",
+                    LegPoseError::NearSingular { .. } => "near_singular",
+                    LegPoseError::Ik(_) => "ik",
+                };
+                json!({"leg": id.short(), "kind": kind, "message": err.to_string()})
+            })
+        })
+        .collect();
+    json!(legs)
+}
+
+/// `/api/robot/pose`: the body pose solved with the feet planted, or a `Failure` of kind
+/// `unreachable` whose `details.legs` names each leg that cannot, and why.
+pub fn pose_json(robot: &LoadedRobot, translate: [f64; 3], rpy: [f64; 3]) -> Result<Value> {
+    let pose = body_pose(robot, translate, rpy);
+    let state = solve_body_pose(&robot.model, &pose).map_err(|e| {
+        Failure::new(
+            "unreachable",
+            format!(
+                "body pose translate ({}, {}, {}) {} rpy ({}, {}, {}) rad: {e} (lengths in m)",
+                translate[0],
+                translate[1],
+                translate[2],
+                robot.length_unit.as_str(),
+                rpy[0],
+                rpy[1],
+                rpy[2]
+            ),
+        )
+        .with_details(json!({ "legs": pose_error_legs(&e) }))
+    })?;
+    state_json(robot, &state)
+}
+
+/// The body's pose in the world for a body pose relative to standing.
+pub fn world_from_body(robot: &LoadedRobot, translate: [f64; 3], rpy: [f64; 3]) -> IsometryMatrix3<f64> {
+    body_pose(robot, translate, rpy).world_from_body(robot.model.body_height())
+}
+
+/// A walk replay: times, body poses and joint angles (SI), contacts and the plotted margin.
+#[derive(Debug, Clone)]
+pub struct RobotReplay {
+    /// Where it came from (the directory as given).
+    pub source: String,
+    /// Sample times, s, non-decreasing.
+    pub t: Vec<f64>,
+    /// The robot's state per sample, SI.
+    pub states: Vec<HexapodState>,
+    /// Contact flags per sample (from `<leg>_contact`), when the file has them.
+    pub contact: Option<Vec<PerLeg<bool>>>,
+    /// The `margin` column (name, unit, values), when present.
+    pub margin: Option<(String, String, Vec<f64>)>,
+    /// `summary.json`, when present and valid JSON.
+    pub summary: Option<Value>,
+    /// Rows in samples.csv (more than `t.len()` once thinned).
+    pub samples_in_file: usize,
+}
+
+impl RobotReplay {
+    /// At most `max` samples: every k-th (k = ⌈n / (max − 1)⌉) and always the last.
+    pub fn thinned(mut self, max: usize) -> RobotReplay {
+        let (n, max) = (self.t.len(), max.max(2));
+        if n <= max {
+            return self;
+        }
+        let k = n.div_ceil(max - 1);
+        let mut idx: Vec<usize> = (0..n).step_by(k).collect();
+        if idx.last() != Some(&(n - 1)) {
+            idx.push(n - 1);
+        }
+        self.t = idx.iter().map(|&i| self.t[i]).collect();
+        self.states = idx.iter().map(|&i| self.states[i]).collect();
+        self.contact = self.contact.map(|c| idx.iter().map(|&i| c[i]).collect());
+        self.margin = self.margin.map(|(n, u, v)| (n, u, idx.iter().map(|&i| v[i]).collect()));
+        self
+    }
+}
+
+/// Load a walk output directory's `samples.csv` (and `summary.json`) for `robot`.
+pub fn load_replay(dir: &Path, robot: &LoadedRobot) -> Result<RobotReplay> {
+    let csv_path = dir.join("samples.csv");
+    let file = csv_path.display().to_string();
+    let text = std::fs::read_to_string(&csv_path)
+        .map_err(|e| Failure::bad_input(format!("{file}: cannot read the replay's samples: {e}")))?;
+    let mut reader = csv::ReaderBuilder::new().trim(csv::Trim::All).from_reader(text.as_bytes());
+    let headers: Vec<(String, String)> = reader
+        .headers()
+        .map_err(|e| Failure::bad_input(format!("{file}: header: {e}")))?
+        .iter()
+        .map(split_header)
+        .collect();
+    let find = |name: &str| headers.iter().position(|(n, _)| n == name);
+    let unit_err = |c: usize, expected: &str| -> anyhow::Error {
+        Failure::bad_input(format!(
+            "{file}: column {} ('{} [{}]'): unit '{}'; expected {expected}",
+            c + 1,
+            headers[c].0,
+            headers[c].1,
+            headers[c].1
+        ))
+        .into()
+    };
+    let angle_scale = |c: usize| -> Result<f64> {
+        match headers[c].1.as_str() {
+            "rad" | "" => Ok(1.0),
+            "deg" => Ok(AngleUnit::Deg.unit_to_si(1.0)),
+            _ => Err(unit_err(c, "rad or deg")),
+        }
+    };
+    let length_scale = |c: usize| -> Result<f64> {
+        match headers[c].1.as_str() {
+            "mm" => Ok(LengthUnit::Mm.metres()),
+            "m" | "" => Ok(LengthUnit::M.metres()),
+            _ => Err(unit_err(c, "mm or m")),
+        }
+    };
+    let Some(t_col) = find("t").or_else(|| find("time")) else {
+        crate::bad_input!("{file}: no time column (expected a header 't [s]')");
+    };
+    if !matches!(headers[t_col].1.as_str(), "s" | "") {
+        return Err(unit_err(t_col, "s"));
+    }
+    // Joints: <leg>_q<j> for all 18, else q1 … q18 in LegId order.
+    let mut q_cols = Vec::with_capacity(18);
+    let named = LegId::ALL.iter().all(|id| (1..=3).all(|j| find(&format!("{id}_q{j}")).is_some()));
+    for (k, id) in LegId::ALL.iter().flat_map(|id| [id; 3]).enumerate() {
+        let j = k % 3 + 1;
+        let name = if named {
+            format!("{id}_q{j}")
+        } else {
+            format!("q{}", k + 1)
+        };
+        let Some(c) = find(&name) else {
+            crate::bad_input!(
+                "{file}: no column '{id}_q{j}' (or '{name}') for joint {j} of leg {id} ({}); a robot replay needs the 18 joint columns lf_q1 … rr_q3 (rad or deg)",
+                id.describe()
+            );
+        };
+        q_cols.push((c, angle_scale(c)?));
+    }
+    let body_len: Vec<Option<(usize, f64)>> = ["body_x", "body_y", "body_z"]
+        .iter()
+        .map(|n| find(n).map(|c| length_scale(c).map(|s| (c, s))).transpose())
+        .collect::<Result<_>>()?;
+    let body_ang: Vec<Option<(usize, f64)>> = ["body_roll", "body_pitch", "body_yaw"]
+        .iter()
+        .map(|n| find(n).map(|c| angle_scale(c).map(|s| (c, s))).transpose())
+        .collect::<Result<_>>()?;
+    let contact_cols: Option<Vec<usize>> = LegId::ALL.iter().map(|id| find(&format!("{id}_contact"))).collect();
+    let margin_col = find("margin").or_else(|| find("stability_margin"));
+
+    let height = robot.model.body_height();
+    let mut t = Vec::new();
+    let mut states = Vec::new();
+    let mut contact = Vec::new();
+    let mut margin = Vec::new();
+    for (i, rec) in reader.records().enumerate() {
+        let row = i + 2;
+        let rec = rec.map_err(|e| Failure::bad_input(format!("{file}: line {row}: {e}")))?;
+        let cell = |c: usize| -> Result<f64> {
+            let s = rec.get(c).unwrap_or("");
+            match s.parse::<f64>() {
+                Ok(v) if v.is_finite() => Ok(v),
+                _ => crate::bad_input!(
+                    "{file}: line {row}, column {} ('{}'): '{s}' is not a finite number",
+                    c + 1,
+                    headers[c].0
+                ),
+            }
+        };
+        let ti = cell(t_col)?;
+        if let Some(&prev) = t.last() {
+            if ti < prev {
+                crate::bad_input!("{file}: line {row}: t = {ti} s is before the previous sample's {prev} s");
+            }
+        }
+        t.push(ti);
+        let get = |col: &Option<(usize, f64)>, default: f64| -> Result<f64> {
+            match col {
+                Some((c, s)) => Ok(cell(*c)? * s),
+                None => Ok(default),
+            }
+        };
+        let xyz = [get(&body_len[0], 0.0)?, get(&body_len[1], 0.0)?, get(&body_len[2], height)?];
+        let rpy = [get(&body_ang[0], 0.0)?, get(&body_ang[1], 0.0)?, get(&body_ang[2], 0.0)?];
+        let world_from_body = IsometryMatrix3::from_parts(
+            Translation3::new(xyz[0], xyz[1], xyz[2]),
+            Rotation3::from_euler_angles(rpy[0], rpy[1], rpy[2]),
+        );
+        let mut q = [0.0; 18];
+        for (k, &(c, s)) in q_cols.iter().enumerate() {
+            q[k] = cell(c)? * s;
+        }
+        states.push(HexapodState {
+            world_from_body,
+            q: PerLeg::from_fn(|id| {
+                let k = 3 * id.index();
+                Vector3::new(q[k], q[k + 1], q[k + 2])
+            }),
+        });
+        if let Some(cols) = &contact_cols {
+            let mut flags = PerLeg([false; 6]);
+            for (id, &c) in LegId::ALL.iter().zip(cols) {
+                flags[*id] = match rec.get(c).unwrap_or("") {
+                    "1" => true,
+                    "0" => false,
+                    other => crate::bad_input!(
+                        "{file}: line {row}, column {} ('{}'): '{other}' is not a contact flag (1 stance, 0 swing)",
+                        c + 1,
+                        headers[c].0
+                    ),
+                };
+            }
+            contact.push(flags);
+        }
+        if let Some(c) = margin_col {
+            margin.push(cell(c)?);
+        }
+    }
+    if t.is_empty() {
+        crate::bad_input!("{file}: no samples (only a header)");
+    }
+    let summary = std::fs::read_to_string(dir.join("summary.json"))
+        .ok()
+        .and_then(|s| serde_json::from_str(&s).ok());
+    Ok(RobotReplay {
+        source: dir.display().to_string(),
+        samples_in_file: t.len(),
+        t,
+        states,
+        contact: contact_cols.map(|_| contact),
+        margin: margin_col.map(|c| (headers[c].0.clone(), headers[c].1.clone(), margin)),
+        summary,
+    })
+}
+
+/// `/api/replay` of the robot view: per sample the body's pose (12 numbers), every leg's
+/// frames (legs × frames × 12, flattened), the feet (18 numbers), the joint angles (18),
+/// the contact flags (`"110011"`, `LegId` order; from the file, else feet on the ground)
+/// and the plotted margin.
+pub fn replay_json(robot: &LoadedRobot, replay: &RobotReplay) -> Result<Value> {
+    let lu = robot.length_unit;
+    let scale = 1.0 / lu.metres();
+    let n = replay.t.len();
+    let (mut body, mut poses, mut feet, mut q, mut contact, mut computed) = (
+        Vec::with_capacity(n),
+        Vec::with_capacity(n),
+        Vec::with_capacity(n),
+        Vec::with_capacity(n),
+        Vec::with_capacity(n),
+        Vec::with_capacity(n),
+    );
+    for (k, st) in replay.states.iter().enumerate() {
+        body.push(pose12(&st.world_from_body, scale).map(round6));
+        let frames = leg_frames(robot, st)?;
+        poses.push(
+            frames
+                .0
+                .iter()
+                .flat_map(|fs| fs.iter().flat_map(|p| p.iter().map(|&v| round6(v))))
+                .collect::<Vec<f64>>(),
+        );
+        let f = feet_in_world(&robot.model, st);
+        feet.push(f.0.iter().flat_map(|v| v.iter().map(|&x| x * scale)).collect::<Vec<f64>>());
+        q.push(st.q.0.iter().flat_map(|v| v.iter().copied()).collect::<Vec<f64>>());
+        let flags = match &replay.contact {
+            Some(c) => c[k],
+            None => f.map(|_, p| p.z.abs() <= GROUND_TOL),
+        };
+        contact.push(flags.0.iter().map(|&b| if b { '1' } else { '0' }).collect::<String>());
+        if replay.margin.is_none() {
+            computed.push(margin_of(robot, st, &f, &flags).0.map(|m| m * scale));
+        }
+    }
+    let series = match &replay.margin {
+        Some((name, unit, v)) => json!({"name": name, "unit": unit, "values": v, "from": "samples.csv"}),
+        None => json!({"name": "margin", "unit": lu.as_str(), "values": computed,
+                       "from": "computed by hexabot from q and the contact flags"}),
+    };
+    Ok(json!({
+        "source": replay.source,
+        "samples_in_file": replay.samples_in_file,
+        "t": replay.t,
+        "t_unit": "s",
+        "q": q,
+        "body": body,
+        "poses": poses,
+        "frames_per_leg": LegId::ALL.iter().map(|&id| robot.model.leg(id).model.frames().len()).collect::<Vec<_>>(),
+        "feet": feet,
+        "contact": contact,
+        "contact_from": if replay.contact.is_some() { "samples.csv" } else { "feet within ground_tol of the ground" },
+        "series": series,
+        "summary": replay.summary,
+        "length_unit": lu.as_str(),
+    }))
+}
