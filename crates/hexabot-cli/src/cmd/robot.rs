@@ -170,6 +170,27 @@ fn show(args: &ShowArgs) -> Result<()> {
     Ok(())
 }
 
+/// Each leg that cannot take a body pose: `{leg, kind, message}` (kind `unreachable`,
+/// `outside_limits`, `near_singular` or `ik`), as in `--json` errors and the 3D view.
+pub fn pose_error_legs(e: &hexabot::body_pose::BodyPoseError) -> serde_json::Value {
+    let legs: Vec<_> = e
+        .legs
+        .iter()
+        .filter_map(|(id, err)| {
+            err.as_ref().map(|err| {
+                let kind = match err {
+                    LegPoseError::Ik(hexabot::ik::IkError::Unreachable { .. }) => "unreachable",
+                    LegPoseError::Ik(hexabot::ik::IkError::OutsideLimits { .. }) => "outside_limits",
+                    LegPoseError::NearSingular { .. } => "near_singular",
+                    LegPoseError::Ik(_) => "ik",
+                };
+                json!({"leg": id.short(), "kind": kind, "message": err.to_string()})
+            })
+        })
+        .collect();
+    json!(legs)
+}
+
 fn parse3(text: &str, flag: &str) -> Result<[f64; 3]> {
     let v = joints::parse_list(text, flag)?;
     match v[..] {
@@ -191,21 +212,7 @@ fn pose(args: &PoseArgs) -> Result<()> {
         yaw: rpy[2],
     };
     let state = solve_body_pose(m, &body_pose).map_err(|e| {
-        let legs: Vec<_> = e
-            .legs
-            .iter()
-            .filter_map(|(id, err)| {
-                err.as_ref().map(|err| {
-                    let kind = match err {
-                        LegPoseError::Ik(hexabot::ik::IkError::Unreachable { .. }) => "unreachable",
-                        LegPoseError::Ik(hexabot::ik::IkError::OutsideLimits { .. }) => "outside_limits",
-                        LegPoseError::NearSingular { .. } => "near_singular",
-                        LegPoseError::Ik(_) => "ik",
-                    };
-                    json!({"leg": id.short(), "kind": kind, "message": err.to_string()})
-                })
-            })
-            .collect();
+        let legs = pose_error_legs(&e);
         Failure::new(
             "unreachable",
             format!(

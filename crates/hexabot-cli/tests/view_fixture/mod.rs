@@ -164,3 +164,58 @@ impl Drop for Server {
         let _ = self.child.wait();
     }
 }
+
+/// The default robot's mounts (docs/conventions.md, "Legs: LegId and PerLeg"): leg id,
+/// hip (x, y) in the body frame, mm, and mount yaw, deg; the body stands 100 mm high.
+pub const ROBOT_MOUNTS: [(&str, [f64; 2], f64); 6] = [
+    ("lf", [100.0, 50.0], 45.0),
+    ("lm", [0.0, 60.0], 90.0),
+    ("lr", [-100.0, 50.0], 135.0),
+    ("rf", [100.0, -50.0], -45.0),
+    ("rm", [0.0, -60.0], -90.0),
+    ("rr", [-100.0, -50.0], -135.0),
+];
+/// Standing height of the default robot's body frame, mm.
+pub const ROBOT_HEIGHT: f64 = 100.0;
+
+/// Foot of leg `k` of the default robot in the world, mm, written out by hand: the seed
+/// leg's closed form in its base frame, turned by the mount yaw and moved to the hip, then
+/// turned by the body's yaw and moved to the body's position `body` (x, y, z, mm; the
+/// body level, as while walking).
+pub fn robot_foot_by_hand(k: usize, q: [f64; 3], body: [f64; 3], body_yaw: f64) -> [f64; 3] {
+    let (_, [mx, my], yaw_deg) = ROBOT_MOUNTS[k];
+    let p = foot_closed_form(q);
+    let (s, c) = yaw_deg.to_radians().sin_cos();
+    let in_body = [mx + c * p[0] - s * p[1], my + s * p[0] + c * p[1], p[2]];
+    let (s, c) = body_yaw.sin_cos();
+    [
+        body[0] + c * in_body[0] - s * in_body[1],
+        body[1] + s * in_body[0] + c * in_body[1],
+        body[2] + in_body[2],
+    ]
+}
+
+/// Run `hexabot walk ARGS… --out DIR` (the embedded default robot) and check it succeeded.
+pub fn run_walk(dir: &Path, args: &[&str]) {
+    let out = Command::new(env!("CARGO_BIN_EXE_hexabot"))
+        .arg("walk")
+        .args(args)
+        .args(["--out", dir.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "hexabot walk: {}", String::from_utf8_lossy(&out.stderr));
+}
+
+/// samples.csv of a walk as (headers without units, rows of cells).
+pub fn read_walk_csv(dir: &Path) -> (Vec<String>, Vec<Vec<String>>) {
+    let text = std::fs::read_to_string(dir.join("samples.csv")).unwrap();
+    let mut lines = text.lines();
+    let headers = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(|h| h.split(" [").next().unwrap().trim().to_string())
+        .collect();
+    let rows = lines.map(|l| l.split(',').map(str::to_string).collect()).collect();
+    (headers, rows)
+}

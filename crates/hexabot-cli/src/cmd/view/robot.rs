@@ -21,7 +21,7 @@ use crate::failure::Failure;
 use crate::robot_file::LoadedRobot;
 use crate::units::{AngleUnit, LengthUnit};
 use anyhow::Result;
-use hexabot::body_pose::{solve_body_pose, BodyPose, LegPoseError};
+use hexabot::body_pose::{solve_body_pose, BodyPose};
 use hexabot::robot::feet_in_world;
 use hexabot::support_polygon::SupportPolygon;
 use hexabot::{HexapodState, LegId, PerLeg};
@@ -170,17 +170,21 @@ pub fn check_q(robot: &LoadedRobot, q: &[f64]) -> Result<PerLeg<Vector3<f64>>> {
     }))
 }
 
-/// Frame poses of every leg in the world, 12 numbers per frame (see the module comment).
+/// Poses of every leg's base (DH frame 0) and then its DH frames 1..N in the world, 12
+/// numbers each (see the module comment).
 fn leg_frames(robot: &LoadedRobot, state: &HexapodState) -> Result<PerLeg<Vec<[f64; 12]>>> {
     let scale = 1.0 / robot.length_unit.metres();
     let mut out: PerLeg<Vec<[f64; 12]>> = PerLeg::default();
     for id in LegId::ALL {
         let leg = robot.model.leg(id);
         let world_from_base = state.world_from_body * leg.body_from_leg_base;
-        out[id] = hexabot::fk::frame_poses(&leg.model, state.q[id].as_slice())?
-            .iter()
-            .map(|t| pose12(&(world_from_base * t), scale))
-            .collect();
+        let mut poses = vec![pose12(&world_from_base, scale)];
+        poses.extend(
+            hexabot::fk::frame_poses(&leg.model, state.q[id].as_slice())?
+                .iter()
+                .map(|t| pose12(&(world_from_base * t), scale)),
+        );
+        out[id] = poses;
     }
     Ok(out)
 }
@@ -198,7 +202,8 @@ fn margin_of(robot: &LoadedRobot, state: &HexapodState, feet: &PerLeg<Vector3<f6
     (hull.margin(&com), hull, com)
 }
 
-/// One state, full precision: the body's pose, every leg's q, frames and foot, which feet
+/// One state, full precision: the body's pose, every leg's q, base and frames (`frames[0]`
+/// is the base), foot, which feet
 /// are on the ground (|z| ≤ [`GROUND_TOL`]), the support polygon and the margin.
 pub fn state_json(robot: &LoadedRobot, state: &HexapodState) -> Result<Value> {
     let lu = robot.length_unit;
@@ -230,26 +235,6 @@ pub fn state_json(robot: &LoadedRobot, state: &HexapodState) -> Result<Value> {
     }))
 }
 
-/// The per-leg reasons of a body pose the legs cannot take, as `hexabot robot pose --json`.
-pub fn pose_error_legs(e: &hexabot::body_pose::BodyPoseError) -> Value {
-    let legs: Vec<_> = e
-        .legs
-        .iter()
-        .filter_map(|(id, err)| {
-            err.as_ref().map(|err| {
-                let kind = match err {
-                    LegPoseError::Ik(hexabot::ik::IkError::Unreachable { .. }) => "unreachable",
-                    LegPoseError::Ik(hexabot::ik::IkError::OutsideLimits { .. }) => "outside_limits",
-                    LegPoseError::NearSingular { .. } => "near_singular",
-                    LegPoseError::Ik(_) => "ik",
-                };
-                json!({"leg": id.short(), "kind": kind, "message": err.to_string()})
-            })
-        })
-        .collect();
-    json!(legs)
-}
-
 /// `/api/robot/pose`: the body pose solved with the feet planted, or a `Failure` of kind
 /// `unreachable` whose `details.legs` names each leg that cannot, and why.
 pub fn pose_json(robot: &LoadedRobot, translate: [f64; 3], rpy: [f64; 3]) -> Result<Value> {
@@ -268,7 +253,7 @@ pub fn pose_json(robot: &LoadedRobot, translate: [f64; 3], rpy: [f64; 3]) -> Res
                 rpy[2]
             ),
         )
-        .with_details(json!({ "legs": pose_error_legs(&e) }))
+        .with_details(json!({ "legs": crate::cmd::robot::pose_error_legs(&e) }))
     })?;
     state_json(robot, &state)
 }
@@ -363,7 +348,8 @@ pub fn load_replay(dir: &Path, robot: &LoadedRobot) -> Result<RobotReplay> {
     }
     // Joints: <leg>_q<j> for all 18, else q1 … q18 in LegId order.
     let mut q_cols = Vec::with_capacity(18);
-    let named = LegId::ALL.iter().all(|id| (1..=3).all(|j| find(&format!("{id}_q{j}")).is_some()));
+    // Named columns as soon as one is there (then a missing one is named in the message).
+    let named = LegId::ALL.iter().any(|id| (1..=3).any(|j| find(&format!("{id}_q{j}")).is_some()));
     for (k, id) in LegId::ALL.iter().flat_map(|id| [id; 3]).enumerate() {
         let j = k % 3 + 1;
         let name = if named {
@@ -373,7 +359,7 @@ pub fn load_replay(dir: &Path, robot: &LoadedRobot) -> Result<RobotReplay> {
         };
         let Some(c) = find(&name) else {
             crate::bad_input!(
-                "{file}: no column '{id}_q{j}' (or '{name}') for joint {j} of leg {id} ({}); a robot replay needs the 18 joint columns lf_q1 … rr_q3 (rad or deg)",
+                "{file}: no column '{name}' for joint {j} of leg {id} ({}); a robot replay needs the 18 joint columns lf_q1 … rr_q3 (or q1 … q18 in that order), rad or deg",
                 id.describe()
             );
         };
@@ -476,7 +462,7 @@ pub fn load_replay(dir: &Path, robot: &LoadedRobot) -> Result<RobotReplay> {
 }
 
 /// `/api/replay` of the robot view: per sample the body's pose (12 numbers), every leg's
-/// frames (legs × frames × 12, flattened), the feet (18 numbers), the joint angles (18),
+/// base and frames (legs × (1 + frames) × 12, flattened), the feet (18 numbers), the joint angles (18),
 /// the contact flags (`"110011"`, `LegId` order; from the file, else feet on the ground)
 /// and the plotted margin.
 pub fn replay_json(robot: &LoadedRobot, replay: &RobotReplay) -> Result<Value> {
@@ -526,7 +512,7 @@ pub fn replay_json(robot: &LoadedRobot, replay: &RobotReplay) -> Result<Value> {
         "q": q,
         "body": body,
         "poses": poses,
-        "frames_per_leg": LegId::ALL.iter().map(|&id| robot.model.leg(id).model.frames().len()).collect::<Vec<_>>(),
+        "frames_per_leg": LegId::ALL.iter().map(|&id| robot.model.leg(id).model.frames().len() + 1).collect::<Vec<_>>(),
         "feet": feet,
         "contact": contact,
         "contact_from": if replay.contact.is_some() { "samples.csv" } else { "feet within ground_tol of the ground" },
