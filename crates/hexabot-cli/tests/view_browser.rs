@@ -39,8 +39,12 @@ fn missing_piece(chromium: &Path) -> Option<String> {
     None
 }
 
-#[test]
-fn view_in_headless_chromium_matches_fk_replays_to_the_end_and_draws() {
+/// One browser at a time: the two tests share the machine's two cores, and each reports
+/// frames per second.
+static ONE_BROWSER: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+/// chromium's path, or `None` when the test must be skipped (panics when it is required).
+fn chromium_or_skip() -> Option<PathBuf> {
     let chromium = PathBuf::from(std::env::var("CHROMIUM").unwrap_or_else(|_| "/usr/bin/chromium".into()));
     let required = std::env::var("HEXABOT_BROWSER_TEST").is_ok_and(|v| v == "required");
     if let Some(why) = missing_piece(&chromium) {
@@ -49,8 +53,17 @@ fn view_in_headless_chromium_matches_fk_replays_to_the_end_and_draws() {
         }
         eprintln!("\n*** SKIPPED the browser test of `hexabot view`: {why}. ***");
         eprintln!("*** Run `bash scripts/test.sh` to install everything and run it. ***\n");
-        return;
+        return None;
     }
+    Some(chromium)
+}
+
+#[test]
+fn view_in_headless_chromium_matches_fk_replays_to_the_end_and_draws() {
+    let Some(chromium) = chromium_or_skip() else {
+        return;
+    };
+    let _one = ONE_BROWSER.lock().unwrap_or_else(|e| e.into_inner());
     let dir = fresh_dir("view-browser");
     let replay = dir.join("replay");
     std::fs::create_dir_all(&replay).unwrap();
@@ -98,6 +111,54 @@ fn view_in_headless_chromium_matches_fk_replays_to_the_end_and_draws() {
         r["replay_cpu_ms_per_frame"].as_f64().unwrap_or(f64::NAN),
         r["baseline_fps"].as_f64().unwrap_or(f64::NAN),
         r["baseline_cpu_ms_per_frame"].as_f64().unwrap_or(f64::NAN),
+        r["loadavg_1min"],
+        r["load_ms_page"].as_f64().unwrap_or(f64::NAN),
+        r["load_ms_wall"].as_f64().unwrap_or(f64::NAN),
+        r["export_load_ms_wall"].as_f64().unwrap_or(f64::NAN),
+        dir.display()
+    );
+}
+
+#[test]
+fn robot_view_in_headless_chromium_poses_the_body_replays_a_walk_and_draws() {
+    let Some(chromium) = chromium_or_skip() else {
+        return;
+    };
+    let _one = ONE_BROWSER.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = fresh_dir("view-browser-robot");
+    let walk = dir.join("walk");
+    // 3 s of a tripod walk, turning a little: 301 samples at 100 Hz.
+    run_walk(&walk, &["--duration", "3", "--speed", "50", "--yaw-rate", "5"]);
+    let export = dir.join("walk.html");
+    let out = Command::new(env!("CARGO_BIN_EXE_hexabot"))
+        .args(["view", "--robot", "--replay", walk.to_str().unwrap(), "--export", export.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = Command::new("node")
+        .arg(browser_dir().join("robot_view_test.mjs"))
+        .env("HEXABOT_BIN", env!("CARGO_BIN_EXE_hexabot"))
+        .env("WALK_DIR", &walk)
+        .env("OUT_DIR", &dir)
+        .env("EXPORT_FILE", &export)
+        .env("CHROMIUM", &chromium)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "robot browser test failed:\n{stdout}\n{stderr}");
+    let line = stdout
+        .lines()
+        .find_map(|l| l.strip_prefix("ROBOT_BROWSER_RESULT "))
+        .unwrap_or_else(|| panic!("no ROBOT_BROWSER_RESULT line in:\n{stdout}\n{stderr}"));
+    let r: serde_json::Value = serde_json::from_str(line).unwrap();
+    assert_eq!(r["ok"], true);
+    assert_eq!(r["samples"].as_u64().unwrap() as usize, read_walk_csv(&walk).1.len());
+    eprintln!(
+        "hexabot view --robot in headless chromium: walk replay {:.1} fps ({} frames in {:.0} ms; load average {}), page load {:.0} ms (ready after navigation; {:.0} ms wall), export load {:.0} ms; screenshots in {}",
+        r["replay_fps"].as_f64().unwrap_or(f64::NAN),
+        r["replay_frames"],
+        r["replay_wall_ms"].as_f64().unwrap_or(f64::NAN),
         r["loadavg_1min"],
         r["load_ms_page"].as_f64().unwrap_or(f64::NAN),
         r["load_ms_wall"].as_f64().unwrap_or(f64::NAN),

@@ -11,7 +11,7 @@
     const j = await r.json();
     if (!r.ok) {
       const err = new Error(j.error ? j.error.message : 'HTTP ' + r.status);
-      err.details = j.error ? j.error.details : null;
+      err.legs = j.error && j.error.legs ? j.error.legs : [];
       err.kind = j.error ? j.error.kind : null;
       throw err;
     }
@@ -218,7 +218,7 @@
     function drawSupport(vertices, c) {
       supportGeo.setFromPoints(vertices.map(([x, y]) => new THREE.Vector3(x, y, lift)));
       com.position.set(c[0], c[1], lift);
-      com.visible = true;
+      com.visible = true; support.visible = true;
     }
 
     // Readout: feet table and margin.
@@ -261,7 +261,7 @@
     scene.add(grid);
 
     // Body-pose sliders: translation from standing (length unit) and roll, pitch, yaw.
-    const tr = model.body.height * 0.5;
+    const tr = model.body.height; // ± the standing height: far enough to reach the legs' limits
     const poseDefs = [
       ['x', -tr, tr, lu], ['y', -tr, tr, lu], ['z', -tr, tr, lu],
       ['roll', -0.5, 0.5, 'rad'], ['pitch', -0.5, 0.5, 'rad'], ['yaw', -0.5, 0.5, 'rad'],
@@ -348,7 +348,7 @@
         if (mode === 'live') { setQ(st.legs.flatMap((l) => l.q)); showState(st); }
       } catch (e) {
         if (e.kind !== 'unreachable') throw e;
-        api.poseCount += 1; api.lastPoseError = { message: e.message, legs: e.details ? e.details.legs : [] };
+        api.poseCount += 1; api.lastPoseError = { message: e.message, legs: e.legs };
         const box = $('pose_errors');
         box.innerHTML = '';
         const head = document.createElement('div');
@@ -364,6 +364,7 @@
         box.appendChild(ul);
       }
     }
+    api.idle = () => !inflight && !pending;
     let mode = replay ? 'replay' : 'live';
     poseSliders.forEach((s) => s.input.addEventListener('input', () => {
       s.show(Number(s.input.value));
@@ -403,7 +404,7 @@
         const pts = [];
         for (let s = 0; s < n; s += stride) pts.push(new THREE.Vector3(...replay.feet[s].slice(3 * k, 3 * k + 3)));
         pts.push(new THREE.Vector3(...replay.feet[n - 1].slice(3 * k, 3 * k + 3)));
-        const line = new THREE.Line(new THREE.BufferGeometry().setFromPoints(pts), new THREE.LineBasicMaterial({ color: 0xe67e22 }));
+        const line = new THREE.Line(new THREE.BufferGeometry().setFromPoints(pts), new THREE.LineBasicMaterial({ color: 0x8e44ad }));
         scene.add(line); traces.push(line);
       }
       if (replay.summary) {
@@ -422,6 +423,7 @@
     const TEXT_MS = 100;
     let lastText = -Infinity;
     function showSample(k, now) {
+      support.visible = false; com.visible = false; // the live view's; a replay plots the margin
       index = k;
       stats.index = k;
       invalidate();
@@ -549,7 +551,7 @@
       showState(st);
     }
     const target = new THREE.Vector3(followTarget[0], followTarget[1], followTarget[2] * 0.5);
-    const reorbit = orbit(THREE, camera, renderer.domElement, target, reach * 3.2, invalidate);
+    const reorbit = orbit(THREE, camera, renderer.domElement, target, reach * 2.4, invalidate);
     let followed = [followTarget[0], followTarget[1]];
     function follow() {
       if (!$('follow').checked || !followTarget) return;

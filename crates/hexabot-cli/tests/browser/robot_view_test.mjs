@@ -1,0 +1,253 @@
+// Browser test of `hexabot view --robot`, run by crates/hexabot-cli/tests/view_browser.rs.
+//
+// Starts `hexabot view --robot --port 0 --replay WALK_DIR` (a `hexabot walk` output made
+// by the Rust test), loads the page in headless Debian chromium (playwright-core), moves
+// the body-pose sliders and checks the joint sliders against `hexabot robot pose --json`
+// and the feet readout against the standing feet of `hexabot robot show --json` (the feet
+// stay planted); drives a pose out of reach and checks the page names the failing legs;
+// scrubs to a sample with swinging legs and checks they are drawn in the swing colour;
+// plays the walk to its end at 1× and checks the feet and margin readout against the
+// walk's last CSV row; saves screenshots and checks they are not blank; then opens the
+// `--export`ed file from disk and plays it to its end.
+//
+// Environment: HEXABOT_BIN, WALK_DIR, OUT_DIR, EXPORT_FILE, CHROMIUM (optional).
+// Prints one line `ROBOT_BROWSER_RESULT {json}`; exits 1 with a message on any failure.
+import { chromium } from 'playwright-core';
+import { spawn, execFileSync } from 'node:child_process';
+import { writeFileSync, readFileSync } from 'node:fs';
+import { join } from 'node:path';
+import { pathToFileURL } from 'node:url';
+
+// The page shows numbers the server computed; JSON carries f64 exactly, so the joint
+// sliders equal `hexabot robot pose --json` exactly, and the planted feet equal the
+// standing feet to the IK round trip on ~300 mm: 1e-9 mm.
+const POSE_FOOT_TOL_MM = 1e-9;
+// The replay's feet are FK of the CSV's angles (printed with 9 decimals: 5e-10 rad moves
+// a foot 1.5e-7 mm) vs the CSV's feet (6 decimals, 5e-7 mm): 2e-6 mm.
+const CSV_FOOT_TOL_MM = 2e-6;
+// The joint sliders move in steps of 0.001 rad, so they hold the angles to half a step.
+const SLIDER_STEP = 0.001;
+// A blank (uniform) screenshot has luminance variance 0; 20 is well above PNG noise.
+const MIN_VARIANCE = 20;
+
+function fail(msg) { throw new Error(msg); }
+const env = (k) => process.env[k] || fail(`environment variable ${k} is not set`);
+const bin = env('HEXABOT_BIN');
+const walkDir = env('WALK_DIR');
+const outDir = env('OUT_DIR');
+const exportFile = env('EXPORT_FILE');
+const chromiumPath = process.env.CHROMIUM || '/usr/bin/chromium';
+const result = { ok: false };
+
+// The walk's samples.csv: headers without units, rows as numbers.
+function readCsv(path) {
+  const lines = readFileSync(path, 'utf8').trim().split('\n');
+  const headers = lines[0].split(',').map((h) => h.split(' [')[0].trim());
+  const rows = lines.slice(1).map((l) => l.split(',').map(Number));
+  return { col: (name) => { const c = headers.indexOf(name); if (c < 0) fail('no column ' + name); return c; }, rows };
+}
+const LEGS = ['lf', 'lm', 'lr', 'rf', 'rm', 'rr'];
+
+function startServer() {
+  return new Promise((resolve, reject) => {
+    const child = spawn(bin, ['view', '--robot', '--port', '0', '--replay', walkDir], { stdio: ['ignore', 'pipe', 'inherit'] });
+    let buf = '';
+    const timer = setTimeout(() => reject(new Error('hexabot view printed no address within 60 s')), 60000);
+    child.stdout.on('data', (d) => {
+      buf += d;
+      const m = buf.match(/http:\/\/[0-9.]+:[0-9]+\//);
+      if (m) { clearTimeout(timer); resolve({ child, url: m[0] }); }
+    });
+    child.on('exit', (code) => reject(new Error('hexabot view exited early with ' + code)));
+  });
+}
+
+// Luminance variance and counts of swing-orange and stance-blue pixels of a PNG.
+async function pngStats(page, png) {
+  return page.evaluate(async (b64) => {
+    const img = new Image();
+    img.src = 'data:image/png;base64,' + b64;
+    await img.decode();
+    const c = document.createElement('canvas');
+    c.width = img.width; c.height = img.height;
+    const g = c.getContext('2d');
+    g.drawImage(img, 0, 0);
+    const px = g.getImageData(0, 0, c.width, c.height).data;
+    let n = 0, s = 0, s2 = 0, orange = 0, blue = 0;
+    for (let i = 0; i < px.length; i += 4) {
+      const [r, gr, b] = [px[i], px[i + 1], px[i + 2]];
+      const y = 0.2126 * r + 0.7152 * gr + 0.0722 * b;
+      n++; s += y; s2 += y * y;
+      if (r > 170 && gr > 80 && gr < 170 && b < 80) orange++;
+      if (b > 120 && r < 110 && gr > 70 && gr < 160 && b - r > 50) blue++;
+    }
+    const mean = s / n;
+    return { variance: s2 / n - mean * mean, orange, blue };
+  }, png.toString('base64'));
+}
+const viewStats = async (page, path) => pngStats(page, await page.locator('#view').screenshot({ path }));
+
+function checkClose(what, got, want, tol) {
+  if (got.length !== want.length) fail(`${what}: ${got.length} values, expected ${want.length}`);
+  for (let i = 0; i < want.length; i++) {
+    if (!(Math.abs(got[i] - want[i]) <= tol)) fail(`${what}: value ${i} is ${got[i]}, expected ${want[i]} (tolerance ${tol})`);
+  }
+}
+
+const FLAGS = ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
+  '--disable-background-networking', '--disable-component-update', '--disable-sync',
+  '--enable-unsafe-swiftshader', '--use-angle=swiftshader', '--disable-dev-shm-usage',
+  ...(process.env.CHROMIUM_EXTRA_FLAGS || '').split(' ').filter(Boolean)];
+
+let server = null, browser = null;
+try {
+  const csv = readCsv(join(walkDir, 'samples.csv'));
+  server = await startServer();
+  browser = await chromium.launch({ executablePath: chromiumPath, args: FLAGS, headless: true });
+  const context = await browser.newContext({ viewport: { width: 1280, height: 800 } });
+  const page = await context.newPage();
+  const problems = [];
+  page.on('pageerror', (e) => problems.push('page error: ' + e.message));
+  page.on('console', (m) => {
+    // The out-of-reach pose answers 422 on purpose; chromium logs every non-2xx fetch.
+    if (m.type() === 'error' && !/status of 422/.test(m.text())) problems.push('console error: ' + m.text());
+  });
+
+  const t0 = Date.now();
+  await page.goto(server.url);
+  await page.waitForFunction(() => window.hexabot && (window.hexabot.ready || window.hexabot.error), null, { timeout: 30000 });
+  result.load_ms_wall = Date.now() - t0;
+  const api0 = await page.evaluate(() => ({ error: window.hexabot.error, loadMs: window.hexabot.loadMs, n: window.hexabot.replay.n }));
+  if (api0.error) fail('page error at load: ' + api0.error);
+  result.load_ms_page = api0.loadMs;
+  result.samples = api0.n;
+  if (api0.n !== csv.rows.length) fail(`page has ${api0.n} samples, the CSV ${csv.rows.length}`);
+
+  // Body pose: z up 10 mm (keyboard on the slider, like a user), pitch 0.1 rad; wait for
+  // the page's answer to the last request.
+  async function setPose(name, value) {
+    await page.evaluate(([n, v]) => {
+      const el = document.getElementById('pose_' + n);
+      el.value = String(v);
+      el.dispatchEvent(new Event('input', { bubbles: true }));
+    }, [name, value]);
+  }
+  async function settlePose(count) {
+    await page.waitForFunction((c) => window.hexabot.poseCount >= c && window.hexabot.idle(), count, { timeout: 15000 });
+    return page.evaluate(() => ({
+      count: window.hexabot.poseCount,
+      pose: ['x', 'y', 'z', 'roll', 'pitch', 'yaw'].map((n) => Number(document.getElementById('pose_' + n).value)),
+      q: JSON.parse(document.getElementById('feet').dataset.q),
+      sliderQ: ['lf', 'lm', 'lr', 'rf', 'rm', 'rr'].flatMap((l) => [1, 2, 3].map((j) => Number(document.getElementById(l + '_q' + j).value))),
+      feet: JSON.parse(document.getElementById('feet').dataset.feet),
+      margin: JSON.parse(document.getElementById('margin').dataset.margin),
+      errors: [...document.querySelectorAll('#pose_errors li')].map((li) => li.dataset.leg),
+      errorText: document.getElementById('pose_errors').textContent,
+    }));
+  }
+  const c0 = await page.evaluate(() => window.hexabot.poseCount);
+  await page.focus('#pose_z');
+  for (let i = 0; i < 10; i++) await page.keyboard.press('ArrowRight'); // step 0.2 mm each
+  await setPose('pitch', 0.1);
+  const live = await settlePose(c0 + 1);
+  const [x, y, z, roll, pitch, yaw] = live.pose;
+  const cli = JSON.parse(execFileSync(bin, ['robot', 'pose', '--json', '--translate', [x, y, z].join(','), '--rpy', [roll, pitch, yaw].join(',')], { encoding: 'utf8' }));
+  checkClose('joint angles shown vs hexabot robot pose --json', live.q, LEGS.flatMap((l) => cli.q[l]), 0);
+  checkClose('joint sliders vs hexabot robot pose --json', live.sliderQ, LEGS.flatMap((l) => cli.q[l]), SLIDER_STEP / 2 + 1e-12);
+  const show = JSON.parse(execFileSync(bin, ['robot', 'show', '--json'], { encoding: 'utf8' }));
+  checkClose('planted feet vs standing feet of hexabot robot show --json', live.feet.flat(), show.legs.flatMap((l) => l.standing_foot_in_world), POSE_FOOT_TOL_MM);
+  if (!(live.margin > 0)) fail('margin with six feet down: ' + live.margin);
+  result.pose = live.pose;
+  result.pose_margin = live.margin;
+  await page.waitForTimeout(100);
+  const poseShot = await viewStats(page, join(outDir, 'robot-pose.png'));
+  if (!(poseShot.variance > MIN_VARIANCE)) fail('body-pose view looks blank: variance ' + poseShot.variance);
+
+  // Out of reach: 100 mm to the left stretches the right middle leg past L2 + L3.
+  await setPose('y', 100);
+  const bad = await settlePose(live.count + 1);
+  if (!bad.errors.includes('rm')) fail('out-of-reach pose: the page names ' + JSON.stringify(bad.errors) + ', expected rm among them; text: ' + bad.errorText);
+  if (!/out of reach/.test(bad.errorText)) fail('out-of-reach pose: no reason shown: ' + bad.errorText);
+  result.unreachable_legs = bad.errors;
+  await page.screenshot({ path: join(outDir, 'robot-unreachable.png') });
+  await page.click('#pose_reset');
+
+  // Scrub to a sample where legs swing: they are drawn orange, the stance legs blue.
+  const contactCols = LEGS.map((l) => csv.col(l + '_contact'));
+  const k = csv.rows.findIndex((r, i) => i > csv.rows.length / 3 && contactCols.filter((c) => r[c] === 0).length === 3);
+  if (k < 0) fail('no sample with three legs in swing in the walk');
+  await page.evaluate((kk) => {
+    const el = document.getElementById('timeline');
+    el.value = String(kk);
+    el.dispatchEvent(new Event('input', { bubbles: true }));
+  }, k);
+  await page.waitForTimeout(150);
+  const mid = await viewStats(page, join(outDir, 'robot-swing.png'));
+  if (mid.orange < 100 || mid.blue < 100) fail(`swing/stance colours at sample ${k}: ${mid.orange} orange, ${mid.blue} blue pixels`);
+  result.swing_sample = k;
+  result.swing_orange_pixels = mid.orange;
+  result.stance_blue_pixels = mid.blue;
+
+  // Play the walk from its start to its end at 1×.
+  await page.evaluate(() => {
+    const el = document.getElementById('timeline');
+    el.value = '0';
+    el.dispatchEvent(new Event('input', { bubbles: true }));
+  });
+  await page.click('#play');
+  await page.waitForFunction(() => window.hexabot.replay.ended, null, { timeout: 120000 });
+  const rp = await page.evaluate(() => ({
+    ...window.hexabot.replay,
+    feet: JSON.parse(document.getElementById('feet').dataset.feet),
+    margin: JSON.parse(document.getElementById('margin').dataset.margin),
+    text: document.querySelector('#feet tbody tr td.v').textContent,
+    timeline: Number(document.getElementById('timeline').value),
+  }));
+  result.replay_fps = rp.fps;
+  result.replay_frames = rp.frames;
+  result.replay_wall_ms = rp.wallMs;
+  result.loadavg_1min = Number(readFileSync('/proc/loadavg', 'utf8').split(' ')[0]);
+  if (rp.timeline !== rp.n - 1) fail(`timeline at ${rp.timeline} after the end, expected ${rp.n - 1}`);
+  const last = csv.rows[csv.rows.length - 1];
+  const csvFeet = LEGS.flatMap((l) => ['x', 'y', 'z'].map((a) => last[csv.col(`${l}_foot_${a}`)]));
+  checkClose('last replay feet vs the walk CSV', rp.feet.flat(), csvFeet, CSV_FOOT_TOL_MM);
+  if (rp.margin !== last[csv.col('margin')]) fail(`last margin ${rp.margin} vs CSV ${last[csv.col('margin')]}`);
+  if (rp.text !== csvFeet[0].toFixed(3)) fail(`readout text ${rp.text} vs CSV ${csvFeet[0].toFixed(3)}`);
+  await page.click('#show_frames');
+  await page.waitForTimeout(100);
+  const shot = await pngStats(page, await page.screenshot({ path: join(outDir, 'robot-view.png') }));
+  const c3d = await viewStats(page, join(outDir, 'robot-view-3d.png'));
+  result.screenshot_variance = shot.variance;
+  result.canvas_variance = c3d.variance;
+  if (!(shot.variance > MIN_VARIANCE)) fail('screenshot looks blank: variance ' + shot.variance);
+  if (!(c3d.variance > MIN_VARIANCE)) fail('3D canvas looks blank: variance ' + c3d.variance);
+
+  // The exported file, from disk, plays to its end with the same last feet.
+  const ex = await context.newPage();
+  ex.on('pageerror', (e) => problems.push('export page error: ' + e.message));
+  const t1 = Date.now();
+  await ex.goto(pathToFileURL(exportFile).href);
+  await ex.waitForFunction(() => window.hexabot && (window.hexabot.ready || window.hexabot.error), null, { timeout: 30000 });
+  result.export_load_ms_wall = Date.now() - t1;
+  const exErr = await ex.evaluate(() => window.hexabot.error);
+  if (exErr) fail('export page error: ' + exErr);
+  await ex.selectOption('#speed', '10');
+  await ex.click('#play');
+  await ex.waitForFunction(() => window.hexabot.replay.ended, null, { timeout: 60000 });
+  const exFeet = await ex.evaluate(() => JSON.parse(document.getElementById('feet').dataset.feet));
+  checkClose('export: last feet vs the walk CSV', exFeet.flat(), csvFeet, CSV_FOOT_TOL_MM);
+  const ev = await pngStats(ex, await ex.screenshot({ path: join(outDir, 'robot-export.png') }));
+  result.export_screenshot_variance = ev.variance;
+  if (!(ev.variance > MIN_VARIANCE)) fail('export screenshot looks blank: variance ' + ev.variance);
+
+  if (problems.length) fail(problems.join('\n'));
+  result.ok = true;
+  writeFileSync(join(outDir, 'result.json'), JSON.stringify(result, null, 2));
+  console.log('ROBOT_BROWSER_RESULT ' + JSON.stringify(result));
+} catch (e) {
+  console.error('robot browser test FAILED: ' + (e && e.message ? e.message : String(e)));
+  process.exitCode = 1;
+} finally {
+  if (browser) await browser.close().catch(() => {});
+  if (server) server.child.kill();
+}
