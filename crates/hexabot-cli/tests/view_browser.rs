@@ -155,10 +155,11 @@ fn robot_view_in_headless_chromium_poses_the_body_replays_a_walk_and_draws() {
     assert_eq!(r["ok"], true);
     assert_eq!(r["samples"].as_u64().unwrap() as usize, read_walk_csv(&walk).1.len());
     eprintln!(
-        "hexabot view --robot in headless chromium: walk replay {:.1} fps ({} frames in {:.0} ms; load average {}), page load {:.0} ms (ready after navigation; {:.0} ms wall), export load {:.0} ms; screenshots in {}",
+        "hexabot view --robot in headless chromium: walk replay {:.1} fps ({} frames in {:.0} ms, chromium CPU {:.1} ms/frame; load average {}), page load {:.0} ms (ready after navigation; {:.0} ms wall), export load {:.0} ms; screenshots in {}",
         r["replay_fps"].as_f64().unwrap_or(f64::NAN),
         r["replay_frames"],
         r["replay_wall_ms"].as_f64().unwrap_or(f64::NAN),
+        r["replay_cpu_ms_per_frame"].as_f64().unwrap_or(f64::NAN),
         r["loadavg_1min"],
         r["load_ms_page"].as_f64().unwrap_or(f64::NAN),
         r["load_ms_wall"].as_f64().unwrap_or(f64::NAN),

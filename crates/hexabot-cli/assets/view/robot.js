@@ -142,43 +142,52 @@
     scene.add(bodyAxes);
 
     // Each leg: a link between successive frame origins (the base first), a joint at
-    // each revolute frame (a short cylinder along its z axis), the foot, DH axes.
+    // each revolute frame (a short cylinder along its z axis), the foot, DH axes. Links
+    // and joints of all six legs are instanced meshes (three draw calls, not ~50: the
+    // software renderer pays per call), coloured per instance by stance or swing.
     const stanceColor = new THREE.Color(0x4a7bb7), swingColor = new THREE.Color(0xe67e22);
-    const jointMat = new THREE.MeshLambertMaterial({ color: 0x333a44 });
-    const footMat = new THREE.MeshLambertMaterial({ color: 0x222222 });
+    const jointColor = new THREE.Color(0x333a44), footColor = new THREE.Color(0x222222);
     const rLink = reach * 0.009;
-    const unitCyl = new THREE.CylinderGeometry(1, 1, 1, 16);
-    const jointGeo = new THREE.CylinderGeometry(rLink * 1.9, rLink * 1.9, rLink * 3.2, 20);
+    const unitCyl = new THREE.CylinderGeometry(1, 1, 1, 12);
+    const jointGeo = new THREE.CylinderGeometry(rLink * 1.9, rLink * 1.9, rLink * 3.2, 16);
     jointGeo.rotateX(Math.PI / 2); // along the frame's z axis (the joint axis)
-    const footGeo = new THREE.SphereGeometry(rLink * 1.8, 16, 12);
+    const ballGeo = new THREE.SphereGeometry(rLink * 1.8, 12, 8);
+    let nLinks = 0, nRev = 0, nBall = 0;
     const legParts = legs.map((leg) => {
       const nF = leg.frames.length; // DH frames; poses come as base + nF
-      const mat = new THREE.MeshLambertMaterial({ color: stanceColor.clone() });
-      const links = [], joints = [], axes = [];
+      const parts = { nF, link0: nLinks, kinds: [], axes: [] };
+      nLinks += nF;
       for (let i = 0; i < nF; i++) {
-        const link = new THREE.Mesh(unitCyl, mat);
-        scene.add(link); links.push(link);
-        const kind = leg.frames[i].joint;
-        const last = i === nF - 1;
-        const j = new THREE.Mesh(kind === 'revolute' ? jointGeo : footGeo, last && kind !== 'revolute' ? footMat : jointMat);
-        if (kind !== 'revolute' && !last) j.scale.setScalar(0.6);
-        j.matrixAutoUpdate = false;
-        scene.add(j); joints.push(j);
+        const rev = leg.frames[i].joint === 'revolute';
+        parts.kinds.push(rev ? ['rev', nRev++] : ['ball', nBall++, i === nF - 1 ? 1 : 0.6]);
         const ax = new THREE.AxesHelper(reach * 0.06);
         ax.material.depthTest = false; ax.renderOrder = 2; ax.matrixAutoUpdate = false; ax.visible = false;
-        scene.add(ax); axes.push(ax);
+        scene.add(ax); parts.axes.push(ax);
       }
       const baseAx = new THREE.AxesHelper(reach * 0.08);
       baseAx.material.depthTest = false; baseAx.renderOrder = 2; baseAx.matrixAutoUpdate = false; baseAx.visible = false;
-      scene.add(baseAx); axes.push(baseAx);
-      return { nF, mat, links, joints, axes, baseAx };
+      scene.add(baseAx); parts.axes.push(baseAx);
+      parts.baseAx = baseAx;
+      return parts;
     });
+    const instanced = (geo, n) => {
+      const m = new THREE.InstancedMesh(geo, new THREE.MeshLambertMaterial({ color: 0xffffff }), Math.max(1, n));
+      m.count = n;
+      m.frustumCulled = false; // instances span the scene, not the base geometry's bounds
+      scene.add(m);
+      return m;
+    };
+    const linkMesh = instanced(unitCyl, nLinks), revMesh = instanced(jointGeo, nRev), ballMesh = instanced(ballGeo, nBall);
+    for (let i = 0; i < nRev; i++) revMesh.setColorAt(i, jointColor);
+    legParts.forEach((L) => L.kinds.forEach((k, i) => { if (k[0] === 'ball') ballMesh.setColorAt(k[1], i === L.nF - 1 ? footColor : jointColor); }));
     const yAxis = new THREE.Vector3(0, 1, 0), a = new THREE.Vector3(), b = new THREE.Vector3(), d = new THREE.Vector3();
+    const mid = new THREE.Vector3(), quat = new THREE.Quaternion(), scl = new THREE.Vector3(), tmp = new THREE.Matrix4(), zero = new THREE.Matrix4().makeScale(0, 0, 0);
 
     let dirty = true;
     const invalidate = () => { dirty = true; };
 
-    // Draw leg k from its poses p (flat, base first) starting at offset off.
+    // Draw leg k from its poses p (flat, base first) starting at offset off; call
+    // legsDone() after the last leg.
     function drawLeg(k, p, off, stance) {
       const L = legParts[k];
       a.set(p[off], p[off + 1], p[off + 2]);
@@ -188,19 +197,28 @@
         b.set(p[o], p[o + 1], p[o + 2]);
         d.subVectors(b, a);
         const len = d.length();
-        const link = L.links[i];
-        link.visible = len > reach * 1e-6;
-        if (link.visible) {
-          link.position.addVectors(a, b).multiplyScalar(0.5);
-          link.quaternion.setFromUnitVectors(yAxis, d.divideScalar(len));
-          link.scale.set(rLink, len, rLink);
+        if (len > reach * 1e-6) {
+          mid.addVectors(a, b).multiplyScalar(0.5);
+          quat.setFromUnitVectors(yAxis, d.divideScalar(len));
+          scl.set(rLink, len, rLink);
+          linkMesh.setMatrixAt(L.link0 + i, tmp.compose(mid, quat, scl));
+        } else {
+          linkMesh.setMatrixAt(L.link0 + i, zero);
         }
+        linkMesh.setColorAt(L.link0 + i, stance ? stanceColor : swingColor);
         const m = matrixOf(p, o);
-        L.joints[i].matrix.copy(m);
+        const kind = L.kinds[i];
+        if (kind[0] === 'rev') revMesh.setMatrixAt(kind[1], m);
+        else ballMesh.setMatrixAt(kind[1], kind[2] === 1 ? m : m.clone().multiply(new THREE.Matrix4().makeScale(kind[2], kind[2], kind[2])));
         L.axes[i].matrix.copy(m);
         a.copy(b);
       }
-      L.mat.color.copy(stance ? stanceColor : swingColor);
+    }
+    function legsDone() {
+      for (const m of [linkMesh, revMesh, ballMesh]) {
+        m.instanceMatrix.needsUpdate = true;
+        if (m.instanceColor) m.instanceColor.needsUpdate = true;
+      }
     }
     function drawBody(p) {
       const m = matrixOf(p, 0);
@@ -312,6 +330,7 @@
       invalidate();
       drawBody(st.body);
       st.legs.forEach((leg, k) => drawLeg(k, leg.frames.flat(), 0, leg.on_ground));
+      legsDone();
       drawSupport(st.support, st.com);
       readout(st.legs.map((l) => l.foot), st.legs.map((l) => l.on_ground), ['ground', 'air'], st.margin, st.body);
       $('feet').dataset.q = JSON.stringify(st.legs.flatMap((l) => l.q));
@@ -430,6 +449,7 @@
       drawBody(replay.body[k]);
       const c = replay.contact[k];
       for (let l = 0; l < nLegs; l++) drawLeg(l, replay.poses[k], offsets[l], c[l] === '1');
+      legsDone();
       followTarget = replay.body[k];
       plot.cursor(replay.t[k]);
       if (now !== undefined && now - lastText < TEXT_MS) return;

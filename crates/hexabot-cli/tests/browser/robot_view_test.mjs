@@ -14,7 +14,7 @@
 // Prints one line `ROBOT_BROWSER_RESULT {json}`; exits 1 with a message on any failure.
 import { chromium } from 'playwright-core';
 import { spawn, execFileSync } from 'node:child_process';
-import { writeFileSync, readFileSync } from 'node:fs';
+import { writeFileSync, readFileSync, readdirSync } from 'node:fs';
 import { join } from 'node:path';
 import { pathToFileURL } from 'node:url';
 
@@ -92,6 +92,28 @@ function checkClose(what, got, want, tol) {
   for (let i = 0; i < want.length; i++) {
     if (!(Math.abs(got[i] - want[i]) <= tol)) fail(`${what}: value ${i} is ${got[i]}, expected ${want[i]} (tolerance ${tol})`);
   }
+}
+
+// CPU time (user + system, ms) of a process and all its descendants, from /proc (as in
+// view_test.mjs): the browser's cost per replayed frame.
+const CLK_TCK = 100; // Linux USER_HZ on every common configuration
+function cpuTreeMs(rootPid, onlyRoot = false) {
+  const procs = [];
+  for (const name of readdirSync('/proc')) {
+    if (!/^[0-9]+$/.test(name)) continue;
+    try {
+      const stat = readFileSync('/proc/' + name + '/stat', 'utf8');
+      const f = stat.slice(stat.lastIndexOf(')') + 2).split(' ');
+      procs.push({ pid: Number(name), ppid: Number(f[1]), ticks: Number(f[11]) + Number(f[12]) });
+    } catch (e) { /* the process ended meanwhile */ }
+  }
+  const inTree = new Set([rootPid]);
+  let grew = !onlyRoot;
+  while (grew) {
+    grew = false;
+    for (const p of procs) if (!inTree.has(p.pid) && inTree.has(p.ppid)) { inTree.add(p.pid); grew = true; }
+  }
+  return (1000 / CLK_TCK) * procs.filter((p) => inTree.has(p.pid)).reduce((a, p) => a + p.ticks, 0);
 }
 
 const FLAGS = ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
@@ -194,8 +216,11 @@ try {
     el.value = '0';
     el.dispatchEvent(new Event('input', { bubbles: true }));
   });
+  const chromiumCpu = () => cpuTreeMs(process.pid) - cpuTreeMs(process.pid, true) - cpuTreeMs(server.child.pid);
+  const cpu0 = chromiumCpu();
   await page.click('#play');
   await page.waitForFunction(() => window.hexabot.replay.ended, null, { timeout: 120000 });
+  const cpu1 = chromiumCpu();
   const rp = await page.evaluate(() => ({
     ...window.hexabot.replay,
     feet: JSON.parse(document.getElementById('feet').dataset.feet),
@@ -206,6 +231,7 @@ try {
   result.replay_fps = rp.fps;
   result.replay_frames = rp.frames;
   result.replay_wall_ms = rp.wallMs;
+  result.replay_cpu_ms_per_frame = (cpu1 - cpu0) / Math.max(1, rp.frames);
   result.loadavg_1min = Number(readFileSync('/proc/loadavg', 'utf8').split(' ')[0]);
   if (rp.timeline !== rp.n - 1) fail(`timeline at ${rp.timeline} after the end, expected ${rp.n - 1}`);
   const last = csv.rows[csv.rows.length - 1];
