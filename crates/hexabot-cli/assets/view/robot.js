@@ -36,7 +36,8 @@
   }
 
   const $ = (id) => document.getElementById(id);
-  const fmt = (v, d) => (v === null || v === undefined ? '–' : Number(v).toFixed(d));
+  // Fixed decimals; a value that rounds to zero prints as 0 (not -0.000).
+  const fmt = (v, d) => (v === null || v === undefined ? '–' : (Math.abs(v) < 0.5 * Math.pow(10, -d) ? 0 : Number(v)).toFixed(d));
 
   // A small orbit control about a target (z up): drag to orbit, right/shift-drag to pan,
   // wheel to zoom. Returns apply() for when the target moves.
