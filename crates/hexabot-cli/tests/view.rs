@@ -424,7 +424,10 @@ fn foot3(v: &serde_json::Value) -> [f64; 3] {
 
 fn assert_close3(what: &str, got: [f64; 3], want: [f64; 3], tol: f64) {
     for i in 0..3 {
-        assert!((got[i] - want[i]).abs() <= tol, "{what}: {got:?} vs {want:?} (tol {tol})");
+        assert!(
+            (got[i] - want[i]).abs() <= tol,
+            "{what}: {got:?} vs {want:?} (tol {tol})"
+        );
     }
 }
 
@@ -459,12 +462,20 @@ fn robot_fk_route_matches_fk_written_by_hand_through_each_mount() {
         // The last frame is the foot; frames[0] is the leg's base at its hip.
         let frames = leg["frames"].as_array().unwrap();
         let last = frames.last().unwrap().as_array().unwrap();
-        let last = [last[0].as_f64().unwrap(), last[1].as_f64().unwrap(), last[2].as_f64().unwrap()];
+        let last = [
+            last[0].as_f64().unwrap(),
+            last[1].as_f64().unwrap(),
+            last[2].as_f64().unwrap(),
+        ];
         assert_close3(id, last, want, ROBOT_FOOT_TOL_MM);
         let (s_, c) = yaw.sin_cos();
         let hip = [tx + c * mx - s_ * my, ty + s_ * mx + c * my, ROBOT_HEIGHT + tz];
         let base = frames[0].as_array().unwrap();
-        let base = [base[0].as_f64().unwrap(), base[1].as_f64().unwrap(), base[2].as_f64().unwrap()];
+        let base = [
+            base[0].as_f64().unwrap(),
+            base[1].as_f64().unwrap(),
+            base[2].as_f64().unwrap(),
+        ];
         assert_close3(id, base, hip, ROBOT_FOOT_TOL_MM);
     }
     // With these angles the feet are in the air: no support, no margin.
@@ -477,11 +488,22 @@ fn robot_pose_route_is_the_body_pose_ik_of_robot_pose_with_the_feet_planted() {
     let s = Server::start(&["--robot"]);
     let (status, v) = s.get_json("/api/robot/pose?translate=10,-5,8&rpy=0.05,-0.04,0.1");
     assert_eq!(status, 200, "{v}");
-    let out = hexabot(&["robot", "pose", "--json", "--translate", "10,-5,8", "--rpy", "0.05,-0.04,0.1"]);
+    let out = hexabot(&[
+        "robot",
+        "pose",
+        "--json",
+        "--translate",
+        "10,-5,8",
+        "--rpy",
+        "0.05,-0.04,0.1",
+    ]);
     let cli: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     for (k, (id, [mx, my], yaw)) in ROBOT_MOUNTS.iter().enumerate() {
         let leg = &v["legs"][k];
-        assert_eq!(leg["q"], cli["q"][id], "{id}: the same joint angles as `hexabot robot pose`");
+        assert_eq!(
+            leg["q"], cli["q"][id],
+            "{id}: the same joint angles as `hexabot robot pose`"
+        );
         // Planted: each foot at its standing point, 150 mm out from the hip along the
         // mount yaw, on the ground (written by hand from the default robot's numbers).
         let (s_, c) = yaw.to_radians().sin_cos();
@@ -503,7 +525,11 @@ fn robot_pose_route_names_every_leg_that_cannot_take_the_pose() {
     assert_eq!(status, 422, "{e}");
     assert_eq!(e["error"]["kind"], "unreachable");
     let ids = |v: &serde_json::Value| -> Vec<String> {
-        v.as_array().unwrap().iter().map(|l| l["leg"].as_str().unwrap().to_string()).collect()
+        v.as_array()
+            .unwrap()
+            .iter()
+            .map(|l| l["leg"].as_str().unwrap().to_string())
+            .collect()
     };
     assert_eq!(ids(&e["error"]["legs"]), ["rf", "rm", "rr"], "{e}");
     for l in e["error"]["legs"].as_array().unwrap() {
@@ -521,14 +547,20 @@ fn robot_pose_route_names_every_leg_that_cannot_take_the_pose() {
 fn robot_routes_refuse_bad_parameters_and_the_other_subjects_routes() {
     let s = Server::start(&["--robot"]);
     // Inside every joint's limits (hip ±60°, knee −60°…90°, ankle −160°…−20°).
-    let q18 = vec!["0,0.2,-1.5"; 6].join(",");
+    let q18 = ["0,0.2,-1.5"; 6].join(",");
     let q_out = format!("2,{}", &q18[2..]);
     for (target, needle) in [
         ("/api/robot/fk".to_string(), "missing q"),
         ("/api/robot/fk?q=0,0,0".to_string(), "expected 18 joint values"),
-        (format!("/api/robot/fk?q={q_out}"), "leg lf (left front) joint 1 = 2 rad is outside its limits"),
+        (
+            format!("/api/robot/fk?q={q_out}"),
+            "leg lf (left front) joint 1 = 2 rad is outside its limits",
+        ),
         (format!("/api/robot/fk?q={q18}&translate=1,2"), "translate: expected 3"),
-        (format!("/api/robot/fk?q={q18}&rpy=a,0,0"), "rpy: value 1 ('a') is not a number"),
+        (
+            format!("/api/robot/fk?q={q18}&rpy=a,0,0"),
+            "rpy: value 1 ('a') is not a number",
+        ),
         (format!("/api/robot/fk?q={q18}&q={q18}"), "q given twice"),
         (format!("/api/robot/fk?q={q18}&leg=lf"), "unknown parameter 'leg=lf'"),
         ("/api/robot/pose?translate=0,0,nan".to_string(), "not a finite number"),
@@ -562,7 +594,13 @@ fn robot_and_leg_are_mutually_exclusive_and_a_bad_robot_file_is_refused() {
     let dir = fresh_dir("view-robot-bad-file");
     let bad = dir.join("robot.toml");
     std::fs::write(&bad, "name = \"x\"\n").unwrap();
-    let out = hexabot(&["view", "--robot", bad.to_str().unwrap(), "--export", dir.join("a.html").to_str().unwrap()]);
+    let out = hexabot(&[
+        "view",
+        "--robot",
+        bad.to_str().unwrap(),
+        "--export",
+        dir.join("a.html").to_str().unwrap(),
+    ]);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("robot.toml"));
     let out = hexabot(&["view", "--robot", "--export", dir.join("a.html").to_str().unwrap()]);
@@ -572,7 +610,10 @@ fn robot_and_leg_are_mutually_exclusive_and_a_bad_robot_file_is_refused() {
 }
 
 fn cell(headers: &[String], row: &[String], name: &str) -> f64 {
-    let c = headers.iter().position(|h| h == name).unwrap_or_else(|| panic!("no column {name}"));
+    let c = headers
+        .iter()
+        .position(|h| h == name)
+        .unwrap_or_else(|| panic!("no column {name}"));
     row[c].parse().unwrap()
 }
 
@@ -596,7 +637,11 @@ fn robot_replay_of_a_walk_is_fk_of_every_sample_through_the_moving_body() {
     assert_eq!(r["contact_from"], "samples.csv");
     for k in [0, n / 3, n / 2, n - 1] {
         let row = &rows[k];
-        let body = [cell(&headers, row, "body_x"), cell(&headers, row, "body_y"), cell(&headers, row, "body_z")];
+        let body = [
+            cell(&headers, row, "body_x"),
+            cell(&headers, row, "body_y"),
+            cell(&headers, row, "body_z"),
+        ];
         let yaw = cell(&headers, row, "body_yaw");
         let feet = r["feet"][k].as_array().unwrap();
         let contact = r["contact"][k].as_str().unwrap();
@@ -604,18 +649,31 @@ fn robot_replay_of_a_walk_is_fk_of_every_sample_through_the_moving_body() {
             let q = [1, 2, 3].map(|j| cell(&headers, row, &format!("{id}_q{j}")));
             let got = [0, 1, 2].map(|i| feet[3 * l + i].as_f64().unwrap());
             // The page's feet: FK by hand of the CSV's angles through the moving body.
-            assert_close3(&format!("sample {k} {id}"), got, robot_foot_by_hand(l, q, body, yaw), ROBOT_FOOT_TOL_MM * 1e3);
+            assert_close3(
+                &format!("sample {k} {id}"),
+                got,
+                robot_foot_by_hand(l, q, body, yaw),
+                ROBOT_FOOT_TOL_MM * 1e3,
+            );
             // … and the walk's own feet columns (6 decimals).
             let csv_foot = ["x", "y", "z"].map(|a| cell(&headers, row, &format!("{id}_foot_{a}")));
             assert_close3(&format!("sample {k} {id} vs CSV"), got, csv_foot, CSV_FOOT_TOL_MM);
-            let flag = if cell(&headers, row, &format!("{id}_contact")) == 1.0 { '1' } else { '0' };
+            let flag = if cell(&headers, row, &format!("{id}_contact")) == 1.0 {
+                '1'
+            } else {
+                '0'
+            };
             assert_eq!(contact.chars().nth(l), Some(flag), "sample {k} {id}");
         }
         let margin = r["series"]["values"][k].as_f64().unwrap();
         assert_eq!(margin, cell(&headers, row, "margin"));
     }
     // Some legs swing during a walk.
-    assert!(r["contact"].as_array().unwrap().iter().any(|c| c.as_str().unwrap().contains('0')));
+    assert!(r["contact"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .any(|c| c.as_str().unwrap().contains('0')));
 }
 
 #[test]
@@ -624,7 +682,14 @@ fn robot_replay_export_is_self_contained_and_bad_walk_files_are_refused() {
     let walk = dir.join("walk");
     run_walk(&walk, &["--duration", "1"]);
     let file = dir.join("walk.html");
-    let out = hexabot(&["view", "--robot", "--replay", walk.to_str().unwrap(), "--export", file.to_str().unwrap()]);
+    let out = hexabot(&[
+        "view",
+        "--robot",
+        "--replay",
+        walk.to_str().unwrap(),
+        "--export",
+        file.to_str().unwrap(),
+    ]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let html = std::fs::read_to_string(&file).unwrap();
     for needle in ["<script src", "<link", "/assets/", "src=\"http"] {
@@ -632,6 +697,20 @@ fn robot_replay_export_is_self_contained_and_bad_walk_files_are_refused() {
     }
     assert!(html.contains("hexabotEmbeddedBackend(data)"));
     assert!(html.contains("\"kind\":\"robot\""));
+    // A walk replayed as a leg: the message points to --robot.
+    let out = hexabot(&[
+        "view",
+        "--replay",
+        walk.to_str().unwrap(),
+        "--export",
+        dir.join("leg.html").to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("with --robot"),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     // A walk CSV without one joint column, with a bad cell, with a bad contact flag.
     let bad = dir.join("bad");
     std::fs::create_dir_all(&bad).unwrap();
@@ -645,15 +724,34 @@ fn robot_replay_export_is_self_contained_and_bad_walk_files_are_refused() {
         cells.join(",")
     };
     for (csv, needle) in [
-        (header.replace("lm_q2 [rad]", "lm_qx [rad]"), "no column 'lm_q2'".to_string()),
-        (format!("{header}\n{}\n", with_cell(col("rr_q3"), "nan")), format!("line 2, column {} ('rr_q3'): 'nan'", col("rr_q3") + 1)),
-        (format!("{header}\n{}\n", with_cell(col("lf_contact"), "2")), "'2' is not a contact flag".to_string()),
-        (header.replace("body_x [mm]", "body_x [in]"), "unit 'in'; expected mm or m".to_string()),
+        (
+            header.replace("lm_q2 [rad]", "lm_qx [rad]"),
+            "no column 'lm_q2'".to_string(),
+        ),
+        (
+            format!("{header}\n{}\n", with_cell(col("rr_q3"), "nan")),
+            format!("line 2, column {} ('rr_q3'): 'nan'", col("rr_q3") + 1),
+        ),
+        (
+            format!("{header}\n{}\n", with_cell(col("lf_contact"), "2")),
+            "'2' is not a contact flag".to_string(),
+        ),
+        (
+            header.replace("body_x [mm]", "body_x [in]"),
+            "unit 'in'; expected mm or m".to_string(),
+        ),
         (format!("{header}\n"), "no samples".to_string()),
     ] {
         std::fs::write(bad.join("samples.csv"), &csv).unwrap();
         let out_file = bad.join("out.html");
-        let out = hexabot(&["view", "--robot", "--replay", bad.to_str().unwrap(), "--export", out_file.to_str().unwrap()]);
+        let out = hexabot(&[
+            "view",
+            "--robot",
+            "--replay",
+            bad.to_str().unwrap(),
+            "--export",
+            out_file.to_str().unwrap(),
+        ]);
         let stderr = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "{needle}: {stderr}");
         assert!(stderr.contains(&needle), "expected '{needle}' in: {stderr}");

@@ -131,7 +131,14 @@ fn robot_view_in_headless_chromium_poses_the_body_replays_a_walk_and_draws() {
     run_walk(&walk, &["--duration", "3", "--speed", "50", "--yaw-rate", "5"]);
     let export = dir.join("walk.html");
     let out = Command::new(env!("CARGO_BIN_EXE_hexabot"))
-        .args(["view", "--robot", "--replay", walk.to_str().unwrap(), "--export", export.to_str().unwrap()])
+        .args([
+            "view",
+            "--robot",
+            "--replay",
+            walk.to_str().unwrap(),
+            "--export",
+            export.to_str().unwrap(),
+        ])
         .output()
         .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));

@@ -203,7 +203,11 @@ pub fn run_walk(dir: &Path, args: &[&str]) {
         .args(["--out", dir.to_str().unwrap()])
         .output()
         .unwrap();
-    assert!(out.status.success(), "hexabot walk: {}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "hexabot walk: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
 }
 
 /// samples.csv of a walk as (headers without units, rows of cells).

@@ -8,9 +8,9 @@
 use super::api;
 use super::replay::Replay;
 use super::robot::RobotReplay;
-use crate::robot_file::LoadedRobot;
 use crate::failure::Failure;
 use crate::leg_file::LoadedLeg;
+use crate::robot_file::LoadedRobot;
 use anyhow::Result;
 use std::path::Path;
 
@@ -51,7 +51,11 @@ pub fn export_html(leg: &LoadedLeg, replay: &Replay) -> Result<String> {
 pub fn export_robot_html(robot: &LoadedRobot, replay: &RobotReplay) -> Result<String> {
     let model = super::robot::model_json(robot, true);
     let data = super::robot::replay_json(robot, replay)?;
-    self_contained(ROBOT_HTML, ROBOT_JS, &serde_json::json!({"model": model, "replay": data}))
+    self_contained(
+        ROBOT_HTML,
+        ROBOT_JS,
+        &serde_json::json!({"model": model, "replay": data}),
+    )
 }
 
 /// `page` with its script block replaced by three.js, `app` and `embed`, all inlined.

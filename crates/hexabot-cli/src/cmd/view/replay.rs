@@ -136,8 +136,13 @@ pub fn load(dir: &Path, leg: &LoadedLeg) -> Result<Replay> {
     for j in 0..dof {
         let name = format!("q{}", j + 1);
         let Some(c) = find(&|n| n == name) else {
+            let walk_hint = if find(&|n| n == "lf_q1").is_some() {
+                "; it has robot joint columns (lf_q1 …): replay a `hexabot walk` output with --robot"
+            } else {
+                ""
+            };
             crate::bad_input!(
-                "{file}: no column '{name}' for joint {} ('{}') of leg '{}' ({} joints; expected headers q1 … q{dof} with units)",
+                "{file}: no column '{name}' for joint {} ('{}') of leg '{}' ({} joints; expected headers q1 … q{dof} with units){walk_hint}",
                 j + 1,
                 leg.model.joint(j).name,
                 leg.model.name(),

@@ -190,7 +190,12 @@ fn leg_frames(robot: &LoadedRobot, state: &HexapodState) -> Result<PerLeg<Vec<[f
 }
 
 /// Support polygon and margin of the feet flagged in `contact`, with the CoM projected.
-fn margin_of(robot: &LoadedRobot, state: &HexapodState, feet: &PerLeg<Vector3<f64>>, contact: &PerLeg<bool>) -> (Option<f64>, SupportPolygon, Vector2<f64>) {
+fn margin_of(
+    robot: &LoadedRobot,
+    state: &HexapodState,
+    feet: &PerLeg<Vector3<f64>>,
+    contact: &PerLeg<bool>,
+) -> (Option<f64>, SupportPolygon, Vector2<f64>) {
     let pts: Vec<Vector2<f64>> = LegId::ALL
         .iter()
         .filter(|&&id| contact[id])
@@ -308,7 +313,9 @@ pub fn load_replay(dir: &Path, robot: &LoadedRobot) -> Result<RobotReplay> {
     let file = csv_path.display().to_string();
     let text = std::fs::read_to_string(&csv_path)
         .map_err(|e| Failure::bad_input(format!("{file}: cannot read the replay's samples: {e}")))?;
-    let mut reader = csv::ReaderBuilder::new().trim(csv::Trim::All).from_reader(text.as_bytes());
+    let mut reader = csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .from_reader(text.as_bytes());
     let headers: Vec<(String, String)> = reader
         .headers()
         .map_err(|e| Failure::bad_input(format!("{file}: header: {e}")))?
@@ -349,7 +356,9 @@ pub fn load_replay(dir: &Path, robot: &LoadedRobot) -> Result<RobotReplay> {
     // Joints: <leg>_q<j> for all 18, else q1 … q18 in LegId order.
     let mut q_cols = Vec::with_capacity(18);
     // Named columns as soon as one is there (then a missing one is named in the message).
-    let named = LegId::ALL.iter().any(|id| (1..=3).any(|j| find(&format!("{id}_q{j}")).is_some()));
+    let named = LegId::ALL
+        .iter()
+        .any(|id| (1..=3).any(|j| find(&format!("{id}_q{j}")).is_some()));
     for (k, id) in LegId::ALL.iter().flat_map(|id| [id; 3]).enumerate() {
         let j = k % 3 + 1;
         let name = if named {
@@ -408,8 +417,16 @@ pub fn load_replay(dir: &Path, robot: &LoadedRobot) -> Result<RobotReplay> {
                 None => Ok(default),
             }
         };
-        let xyz = [get(&body_len[0], 0.0)?, get(&body_len[1], 0.0)?, get(&body_len[2], height)?];
-        let rpy = [get(&body_ang[0], 0.0)?, get(&body_ang[1], 0.0)?, get(&body_ang[2], 0.0)?];
+        let xyz = [
+            get(&body_len[0], 0.0)?,
+            get(&body_len[1], 0.0)?,
+            get(&body_len[2], height)?,
+        ];
+        let rpy = [
+            get(&body_ang[0], 0.0)?,
+            get(&body_ang[1], 0.0)?,
+            get(&body_ang[2], 0.0)?,
+        ];
         let world_from_body = IsometryMatrix3::from_parts(
             Translation3::new(xyz[0], xyz[1], xyz[2]),
             Rotation3::from_euler_angles(rpy[0], rpy[1], rpy[2]),
@@ -488,7 +505,11 @@ pub fn replay_json(robot: &LoadedRobot, replay: &RobotReplay) -> Result<Value> {
                 .collect::<Vec<f64>>(),
         );
         let f = feet_in_world(&robot.model, st);
-        feet.push(f.0.iter().flat_map(|v| v.iter().map(|&x| x * scale)).collect::<Vec<f64>>());
+        feet.push(
+            f.0.iter()
+                .flat_map(|v| v.iter().map(|&x| x * scale))
+                .collect::<Vec<f64>>(),
+        );
         q.push(st.q.0.iter().flat_map(|v| v.iter().copied()).collect::<Vec<f64>>());
         let flags = match &replay.contact {
             Some(c) => c[k],
@@ -520,4 +541,36 @@ pub fn replay_json(robot: &LoadedRobot, replay: &RobotReplay) -> Result<Value> {
         "summary": replay.summary,
         "length_unit": lu.as_str(),
     }))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::RobotReplay;
+    use hexabot::HexapodModel;
+
+    #[test]
+    fn thinning_keeps_the_first_and_last_samples_and_every_series_in_step() {
+        let n = 9_001;
+        let st = HexapodModel::default_robot().standing_state();
+        let r = RobotReplay {
+            source: String::new(),
+            t: (0..n).map(|i| i as f64).collect(),
+            states: vec![st; n],
+            contact: Some(vec![hexabot::PerLeg([true; 6]); n]),
+            margin: Some(("margin".into(), "mm".into(), (0..n).map(|i| i as f64).collect())),
+            summary: None,
+            samples_in_file: n,
+        };
+        for max in [2, 3, 1000, 4000] {
+            let th = r.clone().thinned(max);
+            assert!(th.t.len() <= max, "{max}: {}", th.t.len());
+            assert_eq!(th.t[0], 0.0);
+            assert_eq!(*th.t.last().unwrap(), (n - 1) as f64);
+            assert_eq!(th.states.len(), th.t.len());
+            assert_eq!(th.contact.as_ref().unwrap().len(), th.t.len());
+            // The margin stays attached to its sample (it equals t here).
+            assert_eq!(th.margin.as_ref().unwrap().2, th.t);
+        }
+        assert_eq!(r.clone().thinned(n).t.len(), n);
+    }
 }

@@ -65,8 +65,8 @@ const JSON: &str = "application/json; charset=utf-8";
 pub enum Subject {
     /// A leg (`--leg`, the default).
     Leg(LoadedLeg),
-    /// The six-legged robot (`--robot`).
-    Robot(LoadedRobot),
+    /// The six-legged robot (`--robot`; boxed: six leg models).
+    Robot(Box<LoadedRobot>),
 }
 
 /// What the server serves, prepared once at startup.
@@ -103,7 +103,7 @@ impl App {
             None => None,
         };
         Ok(App {
-            subject: Subject::Robot(robot),
+            subject: Subject::Robot(Box::new(robot)),
             model_json,
             replay_json,
         })
@@ -217,7 +217,8 @@ impl App {
     /// q1 q2 q3 per leg), the body at `translate` (length unit) and roll/pitch/yaw (rad)
     /// from standing (default: standing).
     fn robot_fk(robot: &LoadedRobot, query: &str) -> Reply {
-        let usage = "/api/robot/fk takes q=Q1,…,Q18 (rad) and optionally translate=X,Y,Z (length unit) and rpy=R,P,Y (rad)";
+        let usage =
+            "/api/robot/fk takes q=Q1,…,Q18 (rad) and optionally translate=X,Y,Z (length unit) and rpy=R,P,Y (rad)";
         let params = match parse_query(query, &["q", "translate", "rpy"], usage) {
             Ok(p) => p,
             Err(r) => return r,
@@ -302,7 +303,13 @@ fn parse_query(query: &str, names: &[&str], usage: &str) -> std::result::Result<
         }
         match percent_decode(v) {
             Some(v) => out[i] = Some(v),
-            None => return Err(Reply::error(400, "bad_input", format!("{k}: malformed percent-encoding"))),
+            None => {
+                return Err(Reply::error(
+                    400,
+                    "bad_input",
+                    format!("{k}: malformed percent-encoding"),
+                ))
+            }
         }
     }
     Ok(out)
