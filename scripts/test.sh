@@ -27,3 +27,5 @@ cargo test --workspace --locked
 # The browser test's figures (frames per second, load time), also in the README.
 figures="${CARGO_TARGET_DIR:-target}/tmp/view-browser/result.json"
 if [ -f "$figures" ]; then echo "hexabot view browser test: $(tr -d ' \n' < "$figures")"; fi
+figures="${CARGO_TARGET_DIR:-target}/tmp/view-browser-robot/result.json"
+if [ -f "$figures" ]; then echo "hexabot view --robot browser test: $(tr -d ' \n' < "$figures")"; fi
