@@ -45,7 +45,7 @@ enum Command {
     Robot(cmd::robot::RobotCmd),
     /// Walk: gait, swing paths, stability margin; checked, then written to a directory.
     Walk(cmd::walk::WalkArgs),
-    /// A 3D view of the leg in the browser (live sliders, replay of an output dir), or --export FILE.html.
+    /// A 3D view of the leg (or, with --robot, the robot) in the browser (live sliders, replay of an output dir), or --export FILE.html.
     View(cmd::view::ViewArgs),
 }
 
