@@ -73,9 +73,9 @@ fn euler_step(b: divan::Bencher) {
     b.bench(|| {
         let q = black_box(sc.q0);
         let t = black_box(T);
-        let (foot, j) = g.foot_and_jacobian(&q);
+        let kin = g.kinematics(&q);
         let target = sc.command.target(&start, t);
-        let r = joint_rates(&g, &q, &foot, &j, &target, &sc.control);
+        let r = joint_rates_with(&g, &q, &kin, &target, &sc.control);
         step_from(Integrator::Euler, t, &q, DT, &r.qd, |_, _| Vector3::zeros())
     });
 }
@@ -86,9 +86,9 @@ fn rk4_step(b: divan::Bencher) {
     let sc = seed(0.07, Integrator::Rk4);
     let start = g.foot_position(&sc.q0);
     let f = |t: f64, q: &Vector3<f64>| {
-        let (foot, j) = g.foot_and_jacobian(q);
+        let kin = g.kinematics(q);
         let target = sc.command.target(&start, t);
-        joint_rates(&g, q, &foot, &j, &target, &sc.control).qd
+        joint_rates_with(&g, q, &kin, &target, &sc.control).qd
     };
     b.bench(|| {
         let q = black_box(sc.q0);

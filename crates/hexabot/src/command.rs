@@ -51,7 +51,7 @@ impl VelocityProfile {
     }
 
     /// (displacement, velocity) at `t` together (one sine and cosine for a sine profile).
-    #[inline]
+    #[inline(always)]
     pub fn eval(&self, t: f64) -> (f64, f64) {
         match *self {
             VelocityProfile::Sine {

@@ -32,6 +32,18 @@ pub struct LegGeometry {
     pub offsets: [f64; 3],
 }
 
+/// What resolved-rate control needs at one configuration, from one evaluation of
+/// the trigonometry ([`LegGeometry::kinematics`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Kinematics {
+    /// Foot position in frame 0, m.
+    pub foot: Vector3<f64>,
+    /// Position Jacobian ∂foot/∂q in frame 0, m/rad.
+    pub jacobian: Matrix3<f64>,
+    /// det J, m³: `jacobian.determinant()` (the same bits as calling it on the matrix).
+    pub det: f64,
+}
+
 /// Sines and cosines a closed form needs, computed once per configuration.
 #[derive(Debug, Clone, Copy)]
 struct Trig {
@@ -62,6 +74,7 @@ macro_rules! closed_form {
             #[cfg(target_arch = "x86_64")]
             {
                 #[target_feature(enable = "avx2,fma")]
+                #[inline]
                 unsafe fn eval_avx2_fma(g: &LegGeometry, q: &Vector3<f64>) -> $ret {
                     eval::<true>(g, q)
                 }
@@ -184,6 +197,31 @@ impl LegGeometry {
         /// Foot position (m) and position Jacobian (m/rad) from one evaluation of the trigonometry.
         pub fn foot_and_jacobian(&self, q) -> (Vector3<f64>, Matrix3<f64>) {
             |g, t| (g.foot_of(&t), g.jacobian_of(&t))
+        }
+    }
+
+    closed_form! {
+        /// Foot (m), J (m/rad) and det J (m³) from one evaluation of the trigonometry, in
+        /// registers: the simulation's hot path. det is computed from the matrix exactly as
+        /// `J.determinant()` would (same bits).
+        ///
+        /// ```
+        /// use nalgebra::Vector3;
+        /// let g = hexabot::LegGeometry::new(0.02, 0.05, 0.09, 0.14);
+        /// let q = Vector3::new(0.5, 0.35, -1.9);
+        /// let k = g.kinematics(&q);
+        /// assert_eq!(k.det, k.jacobian.determinant());
+        /// assert!((k.det - g.det_jacobian(&q)).abs() < 1e-15);
+        /// ```
+        pub fn kinematics(&self, q) -> Kinematics {
+            |g, t| {
+                let jacobian = g.jacobian_of(&t);
+                Kinematics {
+                    foot: g.foot_of(&t),
+                    jacobian,
+                    det: jacobian.determinant(),
+                }
+            }
         }
     }
 

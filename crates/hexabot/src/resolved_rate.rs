@@ -34,6 +34,7 @@
 
 use crate::command::Target;
 use crate::conditioning::{det_gradient, leg_sigma_min};
+use crate::geometry::Kinematics;
 use crate::LegGeometry;
 use nalgebra::{Matrix3, Vector3};
 
@@ -171,7 +172,7 @@ pub struct Rates {
 /// assert_eq!(how, Solve::PseudoInverse);
 /// assert_eq!(x, Vector3::new(1.0, 2.0, 0.0)); // minimum norm, finite
 /// ```
-#[inline]
+#[inline(always)]
 pub fn solve(j: &Matrix3<f64>, det: f64, v: &Vector3<f64>) -> (Vector3<f64>, Solve) {
     // |det| > PIVOT_RTOL·‖J‖_F³, squared to save the square root.
     let norm2 = j.norm_squared();
@@ -191,6 +192,8 @@ pub fn solve(j: &Matrix3<f64>, det: f64, v: &Vector3<f64>) -> (Vector3<f64>, Sol
 }
 
 /// Minimum-norm least-squares solution J⁺v (SVD; singular values ≤ PIVOT_RTOL·σ_max dropped).
+#[cold]
+#[inline(never)]
 fn pseudo_inverse_solve(j: &Matrix3<f64>, v: &Vector3<f64>) -> Vector3<f64> {
     let svd = j.svd(true, true);
     let (Some(u), Some(vt)) = (svd.u, svd.v_t) else {
@@ -254,7 +257,51 @@ pub fn joint_rates(
     target: &Target,
     control: &RateControl,
 ) -> Rates {
-    let det = j.determinant();
+    rates_of(g, q, foot, j, j.determinant(), target, control)
+}
+
+/// [`joint_rates`] from a [`Kinematics`] evaluated at `q` (rad) by
+/// [`LegGeometry::kinematics`]: det J comes from it instead of being recomputed (the
+/// same value, so the same rates bit for bit).
+///
+/// ```
+/// use hexabot::command::Target;
+/// use hexabot::resolved_rate::*;
+/// use nalgebra::Vector3;
+/// let g = hexabot::LegGeometry::new(0.02, 0.05, 0.09, 0.14);
+/// let q = Vector3::new(0.5, 0.35, -1.9);
+/// let k = g.kinematics(&q);
+/// let control = RateControl {
+///     controller: Controller::OpenLoop,
+///     policy: SingularityPolicy::None,
+///     threshold: Threshold { det: 1e-4, sigma_min: Some(1e-3) },
+///     max_joint_rate: None,
+/// };
+/// let target = Target { position: k.foot, velocity: Vector3::new(0.07, 0.0, 0.0) };
+/// let r = joint_rates_with(&g, &q, &k, &target, &control);
+/// assert_eq!(r, joint_rates(&g, &q, &k.foot, &k.jacobian, &target, &control));
+/// ```
+#[inline(always)]
+pub fn joint_rates_with(
+    g: &LegGeometry,
+    q: &Vector3<f64>,
+    kin: &Kinematics,
+    target: &Target,
+    control: &RateControl,
+) -> Rates {
+    rates_of(g, q, &kin.foot, &kin.jacobian, kin.det, target, control)
+}
+
+#[inline(always)]
+fn rates_of(
+    g: &LegGeometry,
+    q: &Vector3<f64>,
+    foot: &Vector3<f64>,
+    j: &Matrix3<f64>,
+    det: f64,
+    target: &Target,
+    control: &RateControl,
+) -> Rates {
     let (gain, base_damping) = match control.controller {
         Controller::OpenLoop => (0.0, 0.0),
         Controller::ClosedLoop { gain } => (gain, 0.0),

@@ -2,7 +2,7 @@
 //!
 //! [`simulate`] validates a [`Scenario`], then steps t_k = k·dt, k = 0..=N (N =
 //! round(duration/dt)). At each t_k it evaluates the kinematics once (foot, J, det J,
-//! σ_min), asks [`joint_rates`] for q̇_k, records the sample, and advances q with the
+//! σ_min), asks [`joint_rates_with`] for q̇_k, records the sample, and advances q with the
 //! scenario's [`Integrator`] (Euler reuses q̇_k; RK4 evaluates three more stages). The
 //! `stop` policy halts the leg (q̇ = 0) from the first near-singular sample on.
 //!
@@ -22,7 +22,7 @@
 use crate::command::{Command, Target};
 use crate::conditioning::leg_sigma_min;
 use crate::integrate::{step_from, Integrator};
-use crate::resolved_rate::{joint_rates, RateControl, Rates, SingularityPolicy, Solve};
+use crate::resolved_rate::{joint_rates_with, RateControl, Rates, SingularityPolicy, Solve};
 use crate::singularity::{loci_distances, Locus, Tolerance};
 use crate::LegGeometry;
 use nalgebra::Vector3;
@@ -415,9 +415,11 @@ struct Eval {
 
 #[inline(always)]
 fn evaluate(g: &LegGeometry, sc: &Scenario, start: &Vector3<f64>, t: f64, q: &Vector3<f64>, stopped: bool) -> Eval {
-    let (foot, jq) = g.foot_and_jacobian(q);
+    // one trig evaluation for foot, J and det J, in registers
+    let kin = g.kinematics(q);
+    let (foot, jq) = (kin.foot, kin.jacobian);
     let target = sc.command.target(start, t);
-    let mut rates = joint_rates(g, q, &foot, &jq, &target, &sc.control);
+    let mut rates = joint_rates_with(g, q, &kin, &target, &sc.control);
     if stopped {
         rates.qd = Vector3::zeros();
         rates.task_velocity = Vector3::zeros();
@@ -541,6 +543,7 @@ fn moment(t: f64, q: &Vector3<f64>, ev: &Eval) -> Moment {
     }
 }
 
+#[inline(always)]
 fn sample_of(t: f64, q: &Vector3<f64>, ev: &Eval, stopped: bool) -> Sample {
     let r = &ev.rates;
     Sample {
