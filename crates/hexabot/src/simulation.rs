@@ -414,11 +414,10 @@ struct Eval {
 }
 
 #[inline(always)]
-fn evaluate(g: &LegGeometry, sc: &Scenario, start: &Vector3<f64>, t: f64, q: &Vector3<f64>, stopped: bool) -> Eval {
+fn evaluate(g: &LegGeometry, sc: &Scenario, target: Target, q: &Vector3<f64>, stopped: bool) -> Eval {
     // one trig evaluation for foot, J and det J, in registers
     let kin = g.kinematics(q);
     let (foot, jq) = (kin.foot, kin.jacobian);
-    let target = sc.command.target(start, t);
     let mut rates = joint_rates_with(g, q, &kin, &target, &sc.control);
     if stopped {
         rates.qd = Vector3::zeros();
@@ -498,12 +497,22 @@ pub fn simulate_with(
     let mut stopped = false;
     let mut k = 0u64;
     let mut until_record = 0usize; // steps until the next recorded sample (no division per step)
+                                   // The target is a function of t alone: RK4's two midpoint stages share one, and the last
+                                   // stage's often is the next step's (when t + dt rounds to (k + 1)·dt).
+    let mut last_target = (0.0, sc.command.target(&start, 0.0));
+    let target_at = |t: f64, last: &mut (f64, Target)| {
+        if last.0 != t {
+            *last = (t, sc.command.target(&start, t));
+        }
+        last.1
+    };
     loop {
         let t = k as f64 * sc.dt;
-        let mut ev = evaluate(g, sc, &start, t, &q, stopped);
+        let target = target_at(t, &mut last_target);
+        let mut ev = evaluate(g, sc, target, &q, stopped);
         if sc.control.policy == SingularityPolicy::Stop && ev.rates.near && !stopped {
             stopped = true;
-            ev = evaluate(g, sc, &start, t, &q, stopped);
+            ev = evaluate(g, sc, target, &q, stopped);
             acc.policy.stopped = Some(moment(t, &q, &ev));
         }
         let sample = sample_of(t, &q, &ev, stopped);
@@ -523,7 +532,7 @@ pub fn simulate_with(
         }
         let k1 = ev.rates.qd;
         q = step_from(sc.integrator, t, &q, sc.dt, &k1, |ts, qs| {
-            let e = evaluate(g, sc, &start, ts, qs, stopped);
+            let e = evaluate(g, sc, target_at(ts, &mut last_target), qs, stopped);
             if e.rates.solve == Solve::PseudoInverse {
                 acc.stage_pinv += 1;
             }
