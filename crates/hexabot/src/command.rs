@@ -218,7 +218,7 @@ impl Command {
     /// assert!((target.position.x - 0.1).abs() < 1e-15);
     /// assert!((target.velocity.x - 0.1).abs() < 1e-15); // m/s
     /// ```
-    #[inline]
+    #[inline(always)]
     pub fn target(&self, start: &Vector3<f64>, t: f64) -> Target {
         match self {
             Command::Velocity(p) => {

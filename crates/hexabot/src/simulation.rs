@@ -633,6 +633,7 @@ impl Accumulator {
         }
     }
 
+    #[inline(always)]
     fn add(&mut self, g: &LegGeometry, sc: &Scenario, start: &Vector3<f64>, tol: &Tolerance, s: &Sample) {
         let t = s.t;
         let ad = s.det.abs();
