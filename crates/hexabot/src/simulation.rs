@@ -2,7 +2,7 @@
 //!
 //! [`simulate`] validates a [`Scenario`], then steps t_k = k·dt, k = 0..=N (N =
 //! round(duration/dt)). At each t_k it evaluates the kinematics once (foot, J, det J,
-//! σ_min), asks [`joint_rates`] for q̇_k, records the sample, and advances q with the
+//! σ_min), asks [`joint_rates_with`] for q̇_k, records the sample, and advances q with the
 //! scenario's [`Integrator`] (Euler reuses q̇_k; RK4 evaluates three more stages). The
 //! `stop` policy halts the leg (q̇ = 0) from the first near-singular sample on.
 //!
@@ -22,7 +22,7 @@
 use crate::command::{Command, Target};
 use crate::conditioning::leg_sigma_min;
 use crate::integrate::{step_from, Integrator};
-use crate::resolved_rate::{joint_rates, RateControl, Rates, SingularityPolicy, Solve};
+use crate::resolved_rate::{joint_rates_with, RateControl, Rates, SingularityPolicy, Solve};
 use crate::singularity::{loci_distances, Locus, Tolerance};
 use crate::LegGeometry;
 use nalgebra::Vector3;
@@ -414,10 +414,11 @@ struct Eval {
 }
 
 #[inline(always)]
-fn evaluate(g: &LegGeometry, sc: &Scenario, start: &Vector3<f64>, t: f64, q: &Vector3<f64>, stopped: bool) -> Eval {
-    let (foot, jq) = g.foot_and_jacobian(q);
-    let target = sc.command.target(start, t);
-    let mut rates = joint_rates(g, q, &foot, &jq, &target, &sc.control);
+fn evaluate(g: &LegGeometry, sc: &Scenario, target: Target, q: &Vector3<f64>, stopped: bool) -> Eval {
+    // one trig evaluation for foot, J and det J, in registers
+    let kin = g.kinematics(q);
+    let (foot, jq) = (kin.foot, kin.jacobian);
+    let mut rates = joint_rates_with(g, q, &kin, &target, &sc.control);
     if stopped {
         rates.qd = Vector3::zeros();
         rates.task_velocity = Vector3::zeros();
@@ -496,12 +497,22 @@ pub fn simulate_with(
     let mut stopped = false;
     let mut k = 0u64;
     let mut until_record = 0usize; // steps until the next recorded sample (no division per step)
+                                   // The target is a function of t alone: RK4's two midpoint stages share one, and the last
+                                   // stage's often is the next step's (when t + dt rounds to (k + 1)·dt).
+    let mut last_target = (0.0, sc.command.target(&start, 0.0));
+    let target_at = |t: f64, last: &mut (f64, Target)| {
+        if last.0 != t {
+            *last = (t, sc.command.target(&start, t));
+        }
+        last.1
+    };
     loop {
         let t = k as f64 * sc.dt;
-        let mut ev = evaluate(g, sc, &start, t, &q, stopped);
+        let target = target_at(t, &mut last_target);
+        let mut ev = evaluate(g, sc, target, &q, stopped);
         if sc.control.policy == SingularityPolicy::Stop && ev.rates.near && !stopped {
             stopped = true;
-            ev = evaluate(g, sc, &start, t, &q, stopped);
+            ev = evaluate(g, sc, target, &q, stopped);
             acc.policy.stopped = Some(moment(t, &q, &ev));
         }
         let sample = sample_of(t, &q, &ev, stopped);
@@ -521,7 +532,7 @@ pub fn simulate_with(
         }
         let k1 = ev.rates.qd;
         q = step_from(sc.integrator, t, &q, sc.dt, &k1, |ts, qs| {
-            let e = evaluate(g, sc, &start, ts, qs, stopped);
+            let e = evaluate(g, sc, target_at(ts, &mut last_target), qs, stopped);
             if e.rates.solve == Solve::PseudoInverse {
                 acc.stage_pinv += 1;
             }
@@ -541,6 +552,7 @@ fn moment(t: f64, q: &Vector3<f64>, ev: &Eval) -> Moment {
     }
 }
 
+#[inline(always)]
 fn sample_of(t: f64, q: &Vector3<f64>, ev: &Eval, stopped: bool) -> Sample {
     let r = &ev.rates;
     Sample {
@@ -621,6 +633,7 @@ impl Accumulator {
         }
     }
 
+    #[inline(always)]
     fn add(&mut self, g: &LegGeometry, sc: &Scenario, start: &Vector3<f64>, tol: &Tolerance, s: &Sample) {
         let t = s.t;
         let ad = s.det.abs();
