@@ -18,6 +18,37 @@ pub fn ensure_font() {
     });
 }
 
+/// Write `STEM.png` and `STEM.svg` atomically from one figure drawn on each backend
+/// (each closure draws and `present()`s its area). The PNG goes through a temporary
+/// sibling that keeps the `.png` ending (plotters picks the encoder from it), then is
+/// renamed; the SVG is drawn to a string and written with `output::write_atomic`.
+pub fn render_png_svg(
+    stem: &Path,
+    size: (u32, u32),
+    draw_png: impl FnOnce(DrawingArea<BitMapBackend, plotters::coord::Shift>) -> Result<()>,
+    draw_svg: impl FnOnce(DrawingArea<SVGBackend, plotters::coord::Shift>) -> Result<()>,
+) -> Result<()> {
+    ensure_font();
+    let png = stem.with_extension("png");
+    let dir = png
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let name = png
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let tmp_png = dir.join(format!(".tmp-{}-{name}", std::process::id()));
+    if let Err(e) = draw_png(BitMapBackend::new(&tmp_png, size).into_drawing_area()) {
+        let _ = std::fs::remove_file(&tmp_png);
+        return Err(e);
+    }
+    std::fs::rename(&tmp_png, &png).map_err(|e| anyhow!("cannot write {}: {e}", png.display()))?;
+    let mut text = String::new();
+    draw_svg(SVGBackend::with_string(&mut text, size).into_drawing_area())?;
+    crate::output::write_atomic(&stem.with_extension("svg"), text.as_bytes())
+}
+
 /// Colours for successive series.
 pub const PALETTE: [RGBColor; 8] = [
     RGBColor(31, 119, 180),
@@ -105,36 +136,22 @@ impl LineChart {
 
     /// Write `STEM.png` and `STEM.svg` (atomically).
     pub fn render(&self, stem: &Path) -> Result<()> {
-        ensure_font();
         let png = stem.with_extension("png");
         let svg = stem.with_extension("svg");
-        // PNG: plotters picks the encoder from the extension, so the temporary keeps ".png".
-        let dir = png
-            .parent()
-            .filter(|p| !p.as_os_str().is_empty())
-            .unwrap_or(Path::new("."));
-        let tmp_png = dir.join(format!(
-            ".tmp-{}-{}",
-            std::process::id(),
-            png.file_name()
-                .map(|n| n.to_string_lossy().into_owned())
-                .unwrap_or_default()
-        ));
-        {
-            let root = BitMapBackend::new(&tmp_png, Self::SIZE).into_drawing_area();
-            self.draw(&root)?;
-            root.present()
-                .map_err(|e| anyhow!("cannot write {}: {e}", png.display()))?;
-        }
-        std::fs::rename(&tmp_png, &png).map_err(|e| anyhow!("cannot write {}: {e}", png.display()))?;
-        let mut text = String::new();
-        {
-            let root = SVGBackend::with_string(&mut text, Self::SIZE).into_drawing_area();
-            self.draw(&root)?;
-            root.present()
-                .map_err(|e| anyhow!("cannot draw {}: {e}", svg.display()))?;
-        }
-        crate::output::write_atomic(&svg, text.as_bytes())
+        render_png_svg(
+            stem,
+            Self::SIZE,
+            |root| {
+                self.draw(&root)?;
+                root.present()
+                    .map_err(|e| anyhow!("cannot write {}: {e}", png.display()))
+            },
+            |root| {
+                self.draw(&root)?;
+                root.present()
+                    .map_err(|e| anyhow!("cannot draw {}: {e}", svg.display()))
+            },
+        )
     }
 
     fn ranges(&self) -> ((f64, f64), (f64, f64)) {

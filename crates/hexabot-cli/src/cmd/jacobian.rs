@@ -140,9 +140,17 @@ pub fn run(args: &JacobianArgs) -> Result<()> {
         class.rank,
         if class.singular { "yes" } else { "no" }
     );
+    print_loci(&leg, &class, 4);
+    Ok(())
+}
+
+/// Print one line per named locus: on / near / away, and the distance (deg for the knee,
+/// the leg's length unit for the coxa axis) with `decimals` digits.
+pub fn print_loci(leg: &LoadedLeg, class: &hexabot::singularity::Classification, decimals: usize) {
+    let lu = leg.length_unit;
     for l in &class.loci {
         let (d, du) = if l.locus.distance_unit() == "m" {
-            (lu.si_to_unit(l.distance), u)
+            (lu.si_to_unit(l.distance), lu.as_str())
         } else {
             (l.distance.to_degrees(), "deg")
         };
@@ -153,7 +161,6 @@ pub fn run(args: &JacobianArgs) -> Result<()> {
         } else {
             "away from"
         };
-        println!("  {state} {}: distance {d:.4} {du}", l.locus.as_str());
+        println!("  {state} {}: distance {d:.decimals$} {du}", l.locus.as_str());
     }
-    Ok(())
 }

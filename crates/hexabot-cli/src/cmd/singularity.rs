@@ -234,21 +234,7 @@ pub fn run(args: &SingularityArgs) -> Result<()> {
             meas.sigma_min,
             if c.singular { "yes" } else { "no" }
         );
-        for l in &c.loci {
-            let (d, du) = if l.locus.distance_unit() == "m" {
-                (lu.si_to_unit(l.distance), u)
-            } else {
-                (l.distance.to_degrees(), "deg")
-            };
-            let state = if l.on {
-                "ON"
-            } else if l.near {
-                "near"
-            } else {
-                "away from"
-            };
-            println!("  {state} {}: distance {d:.6} {du}", l.locus.as_str());
-        }
+        super::jacobian::print_loci(&leg, c, 6);
     }
     if let (Some(summary), Some(path)) = (&grid_summary, &args.out) {
         let cols: Vec<&str> = summary["columns"]

@@ -25,7 +25,7 @@
 
 use crate::failure::Failure;
 use crate::output::{write_atomic, StagedDir};
-use crate::plot::{ensure_font, LineChart, Series, PALETTE};
+use crate::plot::{LineChart, Series, PALETTE};
 use crate::robot_file::{self, LoadedRobot};
 use crate::units::{AngleUnit, LengthUnit};
 use anyhow::{anyhow, Result};
@@ -561,7 +561,7 @@ fn draw_plots(dir: &Path, robot: &LoadedRobot, plan: &Plan, samples: &[TickData]
         plan.gait_name
     );
     let y_label = format!("margin [{l}]");
-    render_both(
+    crate::plot::render_png_svg(
         &dir.join("margin"),
         (1000, 600),
         |root| draw_margin(root, &title, &y_label, &margin),
@@ -612,29 +612,6 @@ fn draw_plots(dir: &Path, robot: &LoadedRobot, plan: &Plan, samples: &[TickData]
 }
 
 /// Write `STEM.png` and `STEM.svg` (atomically) with one drawing function.
-fn render_both(
-    stem: &Path,
-    size: (u32, u32),
-    draw_png: impl Fn(
-        plotters::prelude::DrawingArea<plotters::prelude::BitMapBackend, plotters::coord::Shift>,
-    ) -> Result<()>,
-    draw_svg: impl Fn(plotters::prelude::DrawingArea<plotters::prelude::SVGBackend, plotters::coord::Shift>) -> Result<()>,
-) -> Result<()> {
-    use plotters::prelude::*;
-    ensure_font();
-    let png = stem.with_extension("png");
-    let name = png
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let tmp = stem.with_file_name(format!(".tmp-{}-{name}", std::process::id()));
-    draw_png(BitMapBackend::new(&tmp, size).into_drawing_area())?;
-    std::fs::rename(&tmp, &png).map_err(|e| anyhow!("cannot write {}: {e}", png.display()))?;
-    let mut svg = String::new();
-    draw_svg(SVGBackend::with_string(&mut svg, size).into_drawing_area())?;
-    write_atomic(&stem.with_extension("svg"), svg.as_bytes())
-}
-
 fn draw_margin<DB: plotters::prelude::DrawingBackend>(
     root: plotters::prelude::DrawingArea<DB, plotters::coord::Shift>,
     title: &str,
@@ -714,7 +691,7 @@ fn gait_diagram(stem: &Path, plan: &Plan, samples: &[TickData]) -> Result<()> {
         "Gait diagram: {} (duty factor {:.3}, cycle {:.3} s); bars = stance, gaps = swing",
         plan.gait_name, plan.params.gait.duty_factor, plan.params.cycle_time
     );
-    render_both(
+    crate::plot::render_png_svg(
         stem,
         (1000, 420),
         |root| draw_gait(root, &title, t_end, &bars),
@@ -775,7 +752,7 @@ where
 
 /// Joint angles of every leg: a 3 × 2 grid of panels, q1..q3 against time, deg.
 fn joint_angles(stem: &Path, samples: &[TickData]) -> Result<()> {
-    render_both(
+    crate::plot::render_png_svg(
         stem,
         (1200, 900),
         |root| draw_joints(root, samples),
