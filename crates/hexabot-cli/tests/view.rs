@@ -309,6 +309,166 @@ fn replay_reads_the_simulate_commands_header() {
     assert_eq!(v["t"].as_array().unwrap().len(), 3);
 }
 
+/// Torques and foot errors pass through the view untouched but for the mm ↔ m conversion
+/// there and back and the JSON parser's last-ulp float reading: 1e-12 relative.
+const PASS_THROUGH_REL_TOL: f64 = 1e-12;
+
+fn close_rel(got: f64, want: f64, tol: f64) -> bool {
+    (got - want).abs() <= tol * want.abs().max(1.0)
+}
+
+/// The foot (last frame's origin) of sample k of a flattened pose list.
+fn pose_foot(poses: &serde_json::Value, k: usize, nf: usize) -> [f64; 3] {
+    let p = poses[k].as_array().unwrap();
+    [0, 1, 2].map(|i| p[12 * (nf - 1) + i].as_f64().unwrap())
+}
+
+#[test]
+fn replay_of_a_multibody_run_sends_the_simulated_leg_torques_and_tracking_error() {
+    let dir = fresh_dir("view-replay-dynamics");
+    write_dynamics_replay(&dir);
+    let s = Server::start(&["--replay", dir.to_str().unwrap()]);
+    let (status, v) = s.get_json("/api/replay");
+    assert_eq!(status, 200, "{v}");
+    let d = &v["dynamics"];
+    assert!(d.is_object(), "dynamics: {d}");
+    let n = dyn_samples();
+    let nf = v["frames_per_sample"].as_u64().unwrap() as usize;
+    assert_eq!(d["poses"].as_array().unwrap().len(), n);
+    assert_eq!(d["tau_units"], serde_json::json!(["N·m", "N·m", "N·m"]));
+    assert_eq!(d["foot_error_unit"], "mm");
+    for k in [0, n / 4, n / 2, n - 1] {
+        let t = k as f64 * DYN_DT;
+        // The simulated leg is FK of q_dyn, the reference (the ghost) FK of q.
+        let (sim, reference) = (pose_foot(&d["poses"], k, nf), pose_foot(&v["poses"], k, nf));
+        let (want_sim, want_ref) = (foot_closed_form(q_dyn_of_t(t)), foot_closed_form(q_of_t(t)));
+        for i in 0..3 {
+            assert!(
+                (sim[i] - want_sim[i]).abs() < REPLAY_FOOT_TOL_MM,
+                "sample {k}: {sim:?} vs {want_sim:?}"
+            );
+            assert!(
+                (reference[i] - want_ref[i]).abs() < REPLAY_FOOT_TOL_MM,
+                "sample {k}: {reference:?} vs {want_ref:?}"
+            );
+        }
+        let q = d["q"][k].as_array().unwrap();
+        for (j, want) in q_dyn_of_t(t).into_iter().enumerate() {
+            assert!(
+                close_rel(q[j].as_f64().unwrap(), want, PASS_THROUGH_REL_TOL),
+                "q_dyn{} at {k}",
+                j + 1
+            );
+        }
+        for (j, want) in tau_of_t(t).into_iter().enumerate() {
+            let got = d["tau"][k][j].as_f64().unwrap();
+            assert!(
+                close_rel(got, want, PASS_THROUGH_REL_TOL),
+                "tau{} at {k}: {got} vs {want}",
+                j + 1
+            );
+        }
+        let e = d["foot_error"][k].as_f64().unwrap();
+        assert!(
+            close_rel(e, foot_error_closed_form(t), PASS_THROUGH_REL_TOL),
+            "foot_error at {k}: {e}"
+        );
+        let det = d["det"][k].as_f64().unwrap();
+        let want_det = det_closed_form(q_dyn_of_t(t));
+        assert!(
+            (det - want_det).abs() <= DET_REL_TOL * want_det.abs(),
+            "det at {k}: {det} vs {want_det}"
+        );
+    }
+    // A plain kinematic replay has no dynamics.
+    let plain = fresh_dir("view-replay-no-dynamics");
+    write_replay(&plain);
+    let s = Server::start(&["--replay", plain.to_str().unwrap()]);
+    assert!(s.get_json("/api/replay").1["dynamics"].is_null());
+}
+
+#[test]
+fn replay_reads_a_multibody_run_in_degrees_and_metres_without_torques() {
+    let dir = fresh_dir("view-replay-dynamics-units");
+    let (q, qd) = ([10.0f64, 40.0, -80.0], [12.0f64, 35.0, -70.0]); // deg
+    std::fs::write(
+        dir.join("samples.csv"),
+        format!(
+            "t [s],q1 [deg],q2 [deg],q3 [deg],q_dyn1 [deg],q_dyn2 [deg],q_dyn3 [deg],foot_error [m]\n0,{},{},{},{},{},{},0.0125\n",
+            q[0], q[1], q[2], qd[0], qd[1], qd[2]
+        ),
+    )
+    .unwrap();
+    let s = Server::start(&["--replay", dir.to_str().unwrap()]);
+    let (_, v) = s.get_json("/api/replay");
+    let d = &v["dynamics"];
+    assert!(d["tau"].is_null(), "{d}");
+    // 0.0125 m is 12.5 mm, the seed leg's unit.
+    assert!(
+        close_rel(d["foot_error"][0].as_f64().unwrap(), 12.5, PASS_THROUGH_REL_TOL),
+        "{d}"
+    );
+    let foot = pose_foot(&d["poses"], 0, 4);
+    let want = foot_closed_form(qd.map(f64::to_radians));
+    for i in 0..3 {
+        assert!((foot[i] - want[i]).abs() < REPLAY_FOOT_TOL_MM, "{foot:?} vs {want:?}");
+    }
+}
+
+#[test]
+fn replay_of_simulates_multibody_output_matches_its_own_dynamic_columns() {
+    let dir = fresh_dir("view-replay-simulate-dynamics");
+    let out = hexabot(&[
+        "simulate",
+        "--scenario",
+        "seed-a70-servo",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let (headers, rows) = read_walk_csv(&dir);
+    let col = |name: &str| {
+        headers
+            .iter()
+            .position(|h| h == name)
+            .unwrap_or_else(|| panic!("no {name}"))
+    };
+    let s = Server::start(&["--replay", dir.to_str().unwrap()]);
+    let (status, v) = s.get_json("/api/replay");
+    assert_eq!(status, 200);
+    let d = &v["dynamics"];
+    assert_eq!(
+        d["q"].as_array().unwrap().len(),
+        rows.len(),
+        "4001 samples, under the thinning limit"
+    );
+    for k in [0, rows.len() / 2, rows.len() - 1] {
+        let cell = |name: &str| rows[k][col(name)].parse::<f64>().unwrap();
+        // simulate's foot_dyn_* is FK(q_dyn) by the library too; the view's is recomputed
+        // from the q_dyn column, to the replay's 1e-9 mm rounding.
+        let foot = pose_foot(&d["poses"], k, 4);
+        for (i, a) in ["x", "y", "z"].iter().enumerate() {
+            assert!(
+                (foot[i] - cell(&format!("foot_dyn_{a}"))).abs() < REPLAY_FOOT_TOL_MM,
+                "sample {k}: {foot:?}"
+            );
+        }
+        for j in 0..3 {
+            let (got, want) = (d["tau"][k][j].as_f64().unwrap(), cell(&format!("tau{}", j + 1)));
+            assert!(
+                close_rel(got, want, PASS_THROUGH_REL_TOL),
+                "tau{} at {k}: {got} vs {want}",
+                j + 1
+            );
+        }
+        let e = d["foot_error"][k].as_f64().unwrap();
+        assert!(
+            close_rel(e, cell("foot_error"), PASS_THROUGH_REL_TOL),
+            "foot_error at {k}: {e}"
+        );
+    }
+}
+
 fn export_fails(dir: &std::path::Path, csv: &str, needle: &str) {
     std::fs::write(dir.join("samples.csv"), csv).unwrap();
     let out_file = dir.join("out.html");
@@ -346,6 +506,33 @@ fn bad_replay_files_are_refused_with_the_file_row_column_and_value() {
         "before the previous sample",
     );
     export_fails(&dir, "t [s],q1,q2,q3\n", "no samples");
+    // A multibody run's columns: q_dyn all or none, tau all or none, units checked.
+    export_fails(&dir, "t,q1,q2,q3,q_dyn1,q_dyn2\n0,0,0,0,0,0\n", "no column 'q_dyn3'");
+    export_fails(
+        &dir,
+        "t,q1,q2,q3,q_dyn1,q_dyn2,q_dyn3,tau1,tau3\n0,0,0,0,0,0,0,0,0\n",
+        "no 'tau2'",
+    );
+    export_fails(
+        &dir,
+        "t,q1,q2,q3,q_dyn1,q_dyn2,q_dyn3 [mm]\n0,0,0,0,0,0,0\n",
+        "unit 'mm' of a revolute joint",
+    );
+    export_fails(
+        &dir,
+        "t,q1,q2,q3,q_dyn1,q_dyn2,q_dyn3,tau1 [kg],tau2,tau3\n0,0,0,0,0,0,0,0,0,0\n",
+        "unit 'kg' of a joint torque",
+    );
+    export_fails(
+        &dir,
+        "t,q1,q2,q3,q_dyn1,q_dyn2,q_dyn3,foot_error [deg]\n0,0,0,0,0,0,0,0\n",
+        "unit 'deg' of a length",
+    );
+    export_fails(
+        &dir,
+        "t,q1,q2,q3,q_dyn1,q_dyn2,q_dyn3,tau1,tau2,tau3\n0,0,0,0,0,0,0,0,nan,0\n",
+        "line 2, column 9 ('tau2'): 'nan'",
+    );
     let missing = dir.join("missing");
     let out = hexabot(&[
         "view",

@@ -4,6 +4,9 @@
 //! `hexabot fk --json`, plays the replay to its end (checking the last foot against the
 //! closed form written in `view_fixture`), saves screenshots and checks they are not
 //! blank, opens the exported HTML from disk, and reports frames per second and load time.
+//! The same for the robot's view on a walk (`robot_view_test.mjs`) and for a multibody
+//! replay (`dynamics_view_test.mjs`: the simulated leg, the reference as a ghost, the
+//! torques and the foot tracking error). `tests/browser/driver.mjs` is their shared setup.
 //!
 //! `scripts/test.sh` installs chromium, node and the driver and sets
 //! `HEXABOT_BROWSER_TEST=required`, so in CI a missing piece fails the test. Elsewhere,
@@ -171,6 +174,74 @@ fn robot_view_in_headless_chromium_poses_the_body_replays_a_walk_and_draws() {
         r["load_ms_page"].as_f64().unwrap_or(f64::NAN),
         r["load_ms_wall"].as_f64().unwrap_or(f64::NAN),
         r["export_load_ms_wall"].as_f64().unwrap_or(f64::NAN),
+        dir.display()
+    );
+}
+
+#[test]
+fn multibody_replay_in_headless_chromium_shows_the_simulated_leg_a_ghost_and_the_torques() {
+    let Some(chromium) = chromium_or_skip() else {
+        return;
+    };
+    let _one = ONE_BROWSER.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = fresh_dir("view-browser-dynamics");
+    let replay = dir.join("replay");
+    std::fs::create_dir_all(&replay).unwrap();
+    write_dynamics_replay(&replay);
+    let export = dir.join("dynamics.html");
+    let out = Command::new(env!("CARGO_BIN_EXE_hexabot"))
+        .args([
+            "view",
+            "--replay",
+            replay.to_str().unwrap(),
+            "--export",
+            export.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    // What the page must show at sample k, from the fixture's closed forms.
+    let at = |k: usize| {
+        let t = k as f64 * DYN_DT;
+        serde_json::json!({
+            "k": k,
+            "q_dyn": q_dyn_of_t(t),
+            "foot_dyn": foot_closed_form(q_dyn_of_t(t)),
+            "foot_ref": foot_closed_form(q_of_t(t)),
+            "tau": tau_of_t(t),
+            "foot_error": foot_error_closed_form(t),
+        })
+    };
+    let n = dyn_samples();
+    let expected = serde_json::json!({"mid": at(n / 2), "end": at(n - 1)});
+    let out = Command::new("node")
+        .arg(browser_dir().join("dynamics_view_test.mjs"))
+        .env("HEXABOT_BIN", env!("CARGO_BIN_EXE_hexabot"))
+        .env("REPLAY_DIR", &replay)
+        .env("OUT_DIR", &dir)
+        .env("EXPORT_FILE", &export)
+        .env("EXPECTED", expected.to_string())
+        .env("CHROMIUM", &chromium)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        out.status.success(),
+        "multibody browser test failed:\n{stdout}\n{stderr}"
+    );
+    let line = stdout
+        .lines()
+        .find_map(|l| l.strip_prefix("DYNAMICS_BROWSER_RESULT "))
+        .unwrap_or_else(|| panic!("no DYNAMICS_BROWSER_RESULT line in:\n{stdout}\n{stderr}"));
+    let r: serde_json::Value = serde_json::from_str(line).unwrap();
+    assert_eq!(r["ok"], true);
+    assert_eq!(r["samples"].as_u64().unwrap() as usize, n);
+    eprintln!(
+        "hexabot view of a multibody replay in headless chromium: page load {:.0} ms wall, export load {:.0} ms, ghost {} pixels; screenshots in {}",
+        r["load_ms_wall"].as_f64().unwrap_or(f64::NAN),
+        r["export_load_ms_wall"].as_f64().unwrap_or(f64::NAN),
+        r["ghost_pixels"],
         dir.display()
     );
 }

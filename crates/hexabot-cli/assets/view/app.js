@@ -118,9 +118,10 @@
       0, 0, 0, 1);
 
     // The leg: base plate, a link from each frame origin to the next, a joint at each
-    // joint frame (a short cylinder along its z axis), the foot, and DH frame axes.
+    // joint frame (a short cylinder along its z axis), the foot, and DH frame axes. A
+    // multibody replay draws the simulated leg (q_dyn) so, and the kinematic reference
+    // (q) as a translucent ghost without axes.
     const baseColor = new THREE.Color(0x4a7bb7), hotColor = new THREE.Color(0xd62728);
-    const linkMat = new THREE.MeshLambertMaterial({ color: baseColor.clone() });
     const jointMat = new THREE.MeshLambertMaterial({ color: 0x333a44 });
     const footMat = new THREE.MeshLambertMaterial({ color: 0x222222 });
     const rLink = reach * 0.018;
@@ -128,22 +129,60 @@
     base.position.z = -reach * 0.01;
     scene.add(base);
     const unitCyl = new THREE.CylinderGeometry(1, 1, 1, 20);
-    const links = [], joints = [], axes = [];
-    for (let i = 0; i < nFrames; i++) {
-      const link = new THREE.Mesh(unitCyl, linkMat);
-      scene.add(link); links.push(link);
-      const kind = model.frames[i].joint;
-      let j;
-      if (kind === 'revolute') {
-        j = new THREE.Mesh(new THREE.CylinderGeometry(rLink * 1.9, rLink * 1.9, rLink * 3.2, 24), jointMat);
-        j.geometry.rotateX(Math.PI / 2); // cylinder along the frame's z axis (the joint axis)
-      } else if (kind === 'prismatic') {
-        j = new THREE.Mesh(new THREE.BoxGeometry(rLink * 3, rLink * 3, rLink * 5), jointMat);
-      } else {
-        j = new THREE.Mesh(new THREE.SphereGeometry(rLink * (i === nFrames - 1 ? 1.8 : 1.2), 20, 14), i === nFrames - 1 ? footMat : jointMat);
+    const yAxis = new THREE.Vector3(0, 1, 0), a = new THREE.Vector3(), b = new THREE.Vector3(), d = new THREE.Vector3();
+    function makeLeg(ghost) {
+      const translucent = (color) => new THREE.MeshLambertMaterial({ color, transparent: true, opacity: 0.3, depthWrite: false });
+      const linkMat = ghost ? translucent(0x8a94a3) : new THREE.MeshLambertMaterial({ color: baseColor.clone() });
+      const jMat = ghost ? translucent(0x5a6270) : jointMat;
+      const fMat = ghost ? jMat : footMat;
+      const links = [], joints = [];
+      for (let i = 0; i < nFrames; i++) {
+        const link = new THREE.Mesh(unitCyl, linkMat);
+        scene.add(link); links.push(link);
+        const kind = model.frames[i].joint;
+        let j;
+        if (kind === 'revolute') {
+          j = new THREE.Mesh(new THREE.CylinderGeometry(rLink * 1.9, rLink * 1.9, rLink * 3.2, 24), jMat);
+          j.geometry.rotateX(Math.PI / 2); // cylinder along the frame's z axis (the joint axis)
+        } else if (kind === 'prismatic') {
+          j = new THREE.Mesh(new THREE.BoxGeometry(rLink * 3, rLink * 3, rLink * 5), jMat);
+        } else {
+          j = new THREE.Mesh(new THREE.SphereGeometry(rLink * (i === nFrames - 1 ? 1.8 : 1.2), 20, 14), i === nFrames - 1 ? fMat : jMat);
+        }
+        j.matrixAutoUpdate = false;
+        scene.add(j); joints.push(j);
       }
-      j.matrixAutoUpdate = false;
-      scene.add(j); joints.push(j);
+      // Draw the frame poses p (12 numbers per frame); the ghost is drawn after the leg.
+      if (ghost) [...links, ...joints].forEach((m) => { m.renderOrder = 1; });
+      let visible = true;
+      return {
+        links, joints, linkMat,
+        setVisible(v) { visible = v; links.forEach((m) => { m.visible = v; }); joints.forEach((m) => { m.visible = v; }); },
+        draw(p) {
+          a.set(0, 0, 0);
+          for (let i = 0; i < nFrames; i++) {
+            const o = 12 * i;
+            b.set(p[o], p[o + 1], p[o + 2]);
+            d.subVectors(b, a);
+            const len = d.length();
+            const link = links[i];
+            link.visible = visible && len > reach * 1e-6;
+            if (len > reach * 1e-6) {
+              link.position.addVectors(a, b).multiplyScalar(0.5);
+              link.quaternion.setFromUnitVectors(yAxis, d.divideScalar(len));
+              link.scale.set(rLink, len, rLink);
+            }
+            joints[i].matrix.copy(matrixOf(p, o));
+            a.copy(b);
+          }
+        },
+      };
+    }
+    const leg = makeLeg(false);
+    const dyn = replay && replay.dynamics ? replay.dynamics : null;
+    const ghost = dyn ? makeLeg(true) : null;
+    const axes = [];
+    for (let i = 0; i < nFrames; i++) {
       const ax = new THREE.AxesHelper(reach * 0.12);
       // Drawn over the links: a DH x axis runs along the next link and would be hidden.
       ax.material.depthTest = false; ax.renderOrder = 2;
@@ -154,7 +193,6 @@
     axes0.material.depthTest = false; axes0.renderOrder = 2;
     axes0.visible = false;
     scene.add(axes0);
-    const yAxis = new THREE.Vector3(0, 1, 0), a = new THREE.Vector3(), b = new THREE.Vector3(), d = new THREE.Vector3();
 
     // Draw only when something changed: an idle page costs no CPU.
     let dirty = true;
@@ -162,25 +200,15 @@
 
     function drawPose(p, nearness) {
       invalidate();
-      a.set(0, 0, 0);
-      for (let i = 0; i < nFrames; i++) {
-        const o = 12 * i;
-        b.set(p[o], p[o + 1], p[o + 2]);
-        d.subVectors(b, a);
-        const len = d.length();
-        const link = links[i];
-        link.visible = len > reach * 1e-6;
-        if (link.visible) {
-          link.position.addVectors(a, b).multiplyScalar(0.5);
-          link.quaternion.setFromUnitVectors(yAxis, d.divideScalar(len));
-          link.scale.set(rLink, len, rLink);
-        }
-        const m = matrixOf(p, o);
-        joints[i].matrix.copy(m);
-        axes[i].matrix.copy(m);
-        a.copy(b);
-      }
-      linkMat.color.copy(baseColor).lerp(hotColor, Math.max(0, Math.min(1, nearness)));
+      leg.draw(p);
+      for (let i = 0; i < nFrames; i++) axes[i].matrix.copy(leg.joints[i].matrix);
+      leg.linkMat.color.copy(baseColor).lerp(hotColor, Math.max(0, Math.min(1, nearness)));
+    }
+    // The ghost: shown while a multibody replay is shown, hidden in live mode.
+    function drawGhost(p) {
+      if (!ghost) return;
+      ghost.setVisible($('show_ghost').checked);
+      if (p) ghost.draw(p); else ghost.setVisible(false);
     }
 
     // Readout of one configuration.
@@ -195,6 +223,30 @@
       $('distances').textContent = distances || '';
       const el = $('foot_x');
       el.dataset.foot = JSON.stringify(foot);
+    }
+
+    // A multibody replay's extra readout at sample k: the torques, the foot tracking
+    // error and the reference (ghost) foot; '–' in live mode (k null).
+    const lastOf = (p) => { const o = 12 * (nFrames - 1); return [p[o], p[o + 1], p[o + 2]]; };
+    if (dyn) {
+      $('dynread').hidden = false;
+      $('dynnote').hidden = false;
+      $('ghostbox').hidden = false;
+      model.joints.forEach((jn, j) => {
+        const tr = document.createElement('tr');
+        tr.innerHTML = '<td>τ' + (j + 1) + ' ' + jn.name + '</td><td class="v" id="tau' + (j + 1) + '"></td>';
+        $('dynread').insertBefore(tr, $('foot_error_row'));
+      });
+    }
+    function dynReadout(k) {
+      if (!dyn) return;
+      model.joints.forEach((jn, j) => {
+        $('tau' + (j + 1)).textContent = k === null || !dyn.tau ? '–' : fmt(dyn.tau[k][j], 4) + ' ' + dyn.tau_units[j];
+      });
+      $('foot_error').textContent = k === null || !dyn.foot_error ? '–' : fmt(dyn.foot_error[k], lenDigits) + ' ' + dyn.foot_error_unit;
+      const ref = k === null ? null : lastOf(replay.poses[k]);
+      $('ref_foot').textContent = ref ? ref.map((v) => fmt(v, lenDigits)).join(', ') + ' ' + lu : '–';
+      $('ref_foot').dataset.foot = ref ? JSON.stringify(ref) : '';
     }
 
     // Ground grid under the lowest foot position shown, in frame 0's x–y plane.
@@ -240,6 +292,8 @@
         api.lastFk = r;
         if (mode === 'live') {
           drawPose(r.frames.flatMap((f) => [...f.origin, ...f.rotation[0], ...f.rotation[1], ...f.rotation[2]]), r.nearness);
+          drawGhost(null);
+          dynReadout(null);
           const dist = r.singularity.distances.map((x) => x.locus + ': ' + fmt(x.distance, 4) + ' ' + x.distance_unit).join(' · ');
           readout(r.foot, r.det, r.singularity.loci, r.nearness, dist);
           $('foot_x').dataset.q = JSON.stringify(r.q);
@@ -275,18 +329,24 @@
       stats.n = n;
       $('replaybox').hidden = false;
       $('timeline').max = String(n - 1);
-      const stride = Math.max(1, Math.floor(n / 1500)); // ~1500 points: smooth, cheap to draw
-      const pts = [];
-      const last = 12 * (nFrames - 1);
-      for (let k = 0; k < n; k += stride) {
-        const p = replay.poses[k];
-        pts.push(new THREE.Vector3(p[last], p[last + 1], p[last + 2]));
-        lowestZ = Math.min(lowestZ, p[last + 2]);
-      }
-      const pl = replay.poses[n - 1];
-      pts.push(new THREE.Vector3(pl[last], pl[last + 1], pl[last + 2]));
-      trace = new THREE.Line(new THREE.BufferGeometry().setFromPoints(pts), new THREE.LineBasicMaterial({ color: 0xe67e22 }));
-      scene.add(trace);
+      // The foot's trace (~1500 points: smooth, cheap to draw); a multibody replay's
+      // reference foot traced in grey beside the simulated one.
+      const stride = Math.max(1, Math.floor(n / 1500));
+      const traceOf = (poses, color) => {
+        const pts = [];
+        for (let k = 0; k < n; k += stride) {
+          const f = lastOf(poses[k]);
+          pts.push(new THREE.Vector3(f[0], f[1], f[2]));
+          lowestZ = Math.min(lowestZ, f[2]);
+        }
+        const fl = lastOf(poses[n - 1]);
+        pts.push(new THREE.Vector3(fl[0], fl[1], fl[2]));
+        const line = new THREE.Line(new THREE.BufferGeometry().setFromPoints(pts), new THREE.LineBasicMaterial({ color }));
+        scene.add(line);
+        return line;
+      };
+      trace = [traceOf(dyn ? dyn.poses : replay.poses, 0xe67e22)];
+      if (dyn) trace.push(traceOf(replay.poses, 0x8a94a3));
       if (replay.summary) {
         $('summarybox').hidden = false;
         $('summary').textContent = JSON.stringify(replay.summary, null, 2);
@@ -302,15 +362,18 @@
     function showSample(k, now) {
       index = k;
       stats.index = k;
-      const p = replay.poses[k];
-      drawPose(p, replay.nearness[k]);
+      // The leg shown: the simulated one of a multibody replay, else q.
+      const shown = dyn || replay;
+      const p = shown.poses[k];
+      drawPose(p, shown.nearness[k]);
+      drawGhost(dyn ? replay.poses[k] : null);
       plot.cursor(replay.t[k]);
       if (now !== undefined && now - lastText < TEXT_MS) return;
       lastText = now === undefined ? -Infinity : now;
-      const o = 12 * (nFrames - 1);
-      const loci = replay.loci[k] ? replay.loci[k].split(',') : [];
-      readout([p[o], p[o + 1], p[o + 2]], replay.det[k], loci, replay.nearness[k], '');
-      replay.q[k].forEach((v, j) => { sliders[j].input.value = String(v); sliders[j].show(v); });
+      const loci = shown.loci[k] ? shown.loci[k].split(',') : [];
+      readout(lastOf(p), shown.det[k], loci, shown.nearness[k], '');
+      dynReadout(k);
+      shown.q[k].forEach((v, j) => { sliders[j].input.value = String(v); sliders[j].show(v); });
       $('timeline').value = String(k);
       $('tlabel').textContent = 't = ' + fmt(replay.t[k], 3) + ' / ' + fmt(replay.t[replay.t.length - 1], 3) + ' s';
     }
@@ -395,7 +458,11 @@
       axes0.visible = v;
       invalidate();
     });
-    $('show_trace').addEventListener('change', () => { if (trace) trace.visible = $('show_trace').checked; invalidate(); });
+    $('show_trace').addEventListener('change', () => { if (trace) trace.forEach((l) => { l.visible = $('show_trace').checked; }); invalidate(); });
+    $('show_ghost').addEventListener('change', () => {
+      if (ghost) ghost.setVisible($('show_ghost').checked && mode === 'replay');
+      invalidate();
+    });
     $('show_grid').addEventListener('change', () => { grid.visible = $('show_grid').checked; invalidate(); });
 
     // First configuration: the replay's first sample, or live FK of the start values.

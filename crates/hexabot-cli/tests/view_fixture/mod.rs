@@ -89,6 +89,65 @@ pub fn write_replay(dir: &Path) {
     .unwrap();
 }
 
+/// A multibody replay's duration, s, and time step, s: short, the page plays it quickly.
+pub const DYN_DURATION: f64 = 2.0;
+pub const DYN_DT: f64 = 0.01;
+/// Largest offset of the simulated joints from the reference, rad: ~40 mm at the foot,
+/// plainly visible beside the ghost.
+pub const DYN_OFFSET: [f64; 3] = [0.05, 0.25, -0.2];
+
+/// Samples of the multibody fixture.
+pub fn dyn_samples() -> usize {
+    (DYN_DURATION / DYN_DT).round() as usize + 1
+}
+
+/// The multibody fixture's simulated joints, rad: the reference `q_of_t` plus an offset
+/// between 0 and `DYN_OFFSET`.
+pub fn q_dyn_of_t(t: f64) -> [f64; 3] {
+    let q = q_of_t(t);
+    let k = 0.5 + 0.5 * (OMEGA * t).sin();
+    [0, 1, 2].map(|j| q[j] + k * DYN_OFFSET[j])
+}
+
+/// The multibody fixture's joint torques, N·m: smooth functions of t of a servo's size.
+pub fn tau_of_t(t: f64) -> [f64; 3] {
+    [0.01 * (OMEGA * t).sin(), 0.08 + 0.02 * (OMEGA * t).cos(), -0.015 * t]
+}
+
+/// |closed form(q_dyn) − closed form(q)|, mm: the fixture's foot tracking error.
+pub fn foot_error_closed_form(t: f64) -> f64 {
+    let (a, b) = (foot_closed_form(q_dyn_of_t(t)), foot_closed_form(q_of_t(t)));
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+}
+
+/// Write a multibody `simulate`-like output dir (the columns of a `[dynamics]` run that
+/// the view reads, in simulate's header form and units) for the seed leg.
+pub fn write_dynamics_replay(dir: &Path) {
+    let mut csv = String::from(
+        "t [s],q1 [rad],q2 [rad],q3 [rad],det_j [mm^3],q_dyn1 [rad],q_dyn2 [rad],q_dyn3 [rad],\
+         qd_dyn1 [rad/s],qd_dyn2 [rad/s],qd_dyn3 [rad/s],tau1 [N·m],tau2 [N·m],tau3 [N·m],foot_error [mm]\n",
+    );
+    for k in 0..dyn_samples() {
+        let t = k as f64 * DYN_DT;
+        let (q, qd, tau) = (q_of_t(t), q_dyn_of_t(t), tau_of_t(t));
+        csv.push_str(&format!(
+            "{t},{},{},{},{},{},{},{},0,0,0,{},{},{},{}\n",
+            q[0],
+            q[1],
+            q[2],
+            det_closed_form(q),
+            qd[0],
+            qd[1],
+            qd[2],
+            tau[0],
+            tau[1],
+            tau[2],
+            foot_error_closed_form(t)
+        ));
+    }
+    std::fs::write(dir.join("samples.csv"), csv).unwrap();
+}
+
 /// `hexabot view` running on a free port; killed when dropped.
 pub struct Server {
     child: Child,

@@ -7,7 +7,7 @@
 //! [0, 1]: 1 − (distance to the nearest named locus ÷ its "near" tolerance), clamped,
 //! which the page maps to the leg's colour.
 
-use super::replay::Replay;
+use super::replay::{Dynamics, Replay};
 use crate::cmd::jacobian::singularity_json;
 use crate::leg_file::LoadedLeg;
 use anyhow::Result;
@@ -208,25 +208,38 @@ pub fn fk_json(leg: &LoadedLeg, q: &[f64]) -> Result<Value> {
     }))
 }
 
-/// `/api/replay`: every sample's frame poses (12 numbers per frame, flattened), det J,
-/// nearness and loci approached, the plotted series and the summary.
-pub fn replay_json(leg: &LoadedLeg, replay: &Replay) -> Result<Value> {
-    let n = replay.t.len();
-    let mut poses = Vec::with_capacity(n);
-    let mut det = Vec::with_capacity(n);
-    let mut nearness = Vec::with_capacity(n);
-    let mut loci = Vec::with_capacity(n);
-    for q in &replay.q {
+/// Per-sample data of one joint trajectory, as the page draws it.
+struct Track {
+    /// Frame poses, 12 numbers per frame, flattened, rounded to `REPLAY_DECIMALS`.
+    poses: Vec<Vec<f64>>,
+    /// det J in output units, when defined.
+    det: Vec<Option<f64>>,
+    /// Nearness to a singular locus, 4 decimals.
+    nearness: Vec<f64>,
+    /// Loci approached, comma-separated.
+    loci: Vec<String>,
+}
+
+/// [`state`] of every sample of `qs` (SI).
+fn track(leg: &LoadedLeg, qs: &[Vec<f64>]) -> Result<Track> {
+    let n = qs.len();
+    let mut tr = Track {
+        poses: Vec::with_capacity(n),
+        det: Vec::with_capacity(n),
+        nearness: Vec::with_capacity(n),
+        loci: Vec::with_capacity(n),
+    };
+    for q in qs {
         let s = state(leg, q)?;
-        let flat: Vec<f64> = s
-            .poses
-            .iter()
-            .flat_map(|p| p.iter().map(|&v| round_decimals(v)))
-            .collect();
-        poses.push(flat);
-        det.push(s.det);
-        nearness.push((s.nearness * 1e4).round() / 1e4);
-        loci.push(
+        tr.poses.push(
+            s.poses
+                .iter()
+                .flat_map(|p| p.iter().map(|&v| round_decimals(v)))
+                .collect(),
+        );
+        tr.det.push(s.det);
+        tr.nearness.push((s.nearness * 1e4).round() / 1e4);
+        tr.loci.push(
             s.class
                 .approached()
                 .map(|l| l.locus.as_str())
@@ -234,6 +247,55 @@ pub fn replay_json(leg: &LoadedLeg, replay: &Replay) -> Result<Value> {
                 .join(","),
         );
     }
+    Ok(tr)
+}
+
+/// Joint values per sample in output units (rad; prismatic: the length unit).
+fn joints_out(leg: &LoadedLeg, qs: &[Vec<f64>]) -> Vec<Vec<f64>> {
+    qs.iter()
+        .map(|q| (0..q.len()).map(|j| leg.joint_from_si(j, q[j])).collect())
+        .collect()
+}
+
+/// The `dynamics` object of `/api/replay` for a multibody run: the simulated leg
+/// (`q_dyn`, its poses, det J, nearness, loci, as for `q`), the torques and the foot
+/// tracking error (in the length unit).
+fn dynamics_json(leg: &LoadedLeg, d: &Dynamics) -> Result<Value> {
+    let tr = track(leg, &d.q)?;
+    let lu = leg.length_unit;
+    let tau_units: Vec<&str> = (0..leg.model.dof())
+        .map(|j| match leg.model.joint(j).joint {
+            JointKind::Prismatic => "N",
+            _ => "N·m",
+        })
+        .collect();
+    Ok(json!({
+        "q": joints_out(leg, &d.q),
+        "poses": tr.poses,
+        "det": tr.det,
+        "nearness": tr.nearness,
+        "loci": tr.loci,
+        "tau": d.tau,
+        "tau_units": tau_units,
+        "foot_error": d.foot_error.as_ref().map(|v| v.iter().map(|&e| lu.si_to_unit(e)).collect::<Vec<_>>()),
+        "foot_error_unit": lu.as_str(),
+    }))
+}
+
+/// `/api/replay`: every sample's frame poses (12 numbers per frame, flattened), det J,
+/// nearness and loci approached, the plotted series and the summary; for a multibody run
+/// also `dynamics` (see [`dynamics_json`]; else null).
+pub fn replay_json(leg: &LoadedLeg, replay: &Replay) -> Result<Value> {
+    let Track {
+        poses,
+        det,
+        nearness,
+        loci,
+    } = track(leg, &replay.q)?;
+    let dynamics = match &replay.dynamics {
+        Some(d) => dynamics_json(leg, d)?,
+        None => Value::Null,
+    };
     let lu = leg.length_unit.as_str();
     let (series_name, series_unit, series, series_from) = match &replay.series {
         Some(s) => (
@@ -249,11 +311,7 @@ pub fn replay_json(leg: &LoadedLeg, replay: &Replay) -> Result<Value> {
             "computed by hexabot from q",
         ),
     };
-    let q_out: Vec<Vec<f64>> = replay
-        .q
-        .iter()
-        .map(|q| (0..q.len()).map(|j| leg.joint_from_si(j, q[j])).collect())
-        .collect();
+    let q_out = joints_out(leg, &replay.q);
     Ok(json!({
         "source": replay.source,
         "samples_in_file": replay.samples_in_file,
@@ -269,5 +327,6 @@ pub fn replay_json(leg: &LoadedLeg, replay: &Replay) -> Result<Value> {
         "series": {"name": series_name, "unit": series_unit, "values": series, "from": series_from},
         "summary": replay.summary,
         "length_unit": lu,
+        "dynamics": dynamics,
     }))
 }

@@ -3,7 +3,10 @@
 //! The contract (docs/conventions.md, "Replay files"): a header cell is `NAME [UNIT]` or
 //! `NAME`; the loader needs `t [s]` and `q1 … qN` (N = the leg's joints; rad or deg,
 //! prismatic mm or m), and takes an optional plotted series: the first column whose name
-//! starts with `det`, else with `margin` or `stability_margin`. Other columns are ignored.
+//! starts with `det`, else with `margin` or `stability_margin`. A multibody run's
+//! (`simulate` with a `[dynamics]` table) columns are read when `q_dyn1` is present:
+//! `q_dyn1 … q_dynN` (all of them), and optionally `tau1 … tauN` (N·m; N for a prismatic
+//! joint) and `foot_error` (mm or m). Other columns are ignored.
 //! Values are converted to SI here (via `units.rs`); messages name the file, row, column
 //! and value. (`det_j` itself is preferred over other `det…` columns such as
 //! `det_threshold`.)
@@ -40,6 +43,33 @@ pub struct Replay {
     pub summary: Option<serde_json::Value>,
     /// Rows in samples.csv (more than `t.len()` once thinned).
     pub samples_in_file: usize,
+    /// The simulated leg of a multibody run, when the file has `q_dyn1 … q_dynN`.
+    pub dynamics: Option<Dynamics>,
+}
+
+/// The columns of a multibody run (`hexabot simulate` with a `[dynamics]` table): the
+/// simulated leg, which the page draws over the kinematic reference `q`.
+#[derive(Debug, Clone)]
+pub struct Dynamics {
+    /// Simulated joint values per sample, SI (rad, m), `dof` each (`q_dyn1 … q_dynN`).
+    pub q: Vec<Vec<f64>>,
+    /// Joint torques per sample, N·m (N for a prismatic joint), `dof` each (`tau1 …
+    /// tauN`), when the file has them.
+    pub tau: Option<Vec<Vec<f64>>>,
+    /// Foot tracking error per sample, m (`foot_error`, |FK(q_dyn) − FK(q)| as simulate
+    /// writes it), when the file has it.
+    pub foot_error: Option<Vec<f64>>,
+}
+
+impl Dynamics {
+    /// The samples at `idx`, in that order.
+    fn pick(&self, idx: &[usize]) -> Dynamics {
+        Dynamics {
+            q: idx.iter().map(|&i| self.q[i].clone()).collect(),
+            tau: self.tau.as_ref().map(|v| idx.iter().map(|&i| v[i].clone()).collect()),
+            foot_error: self.foot_error.as_ref().map(|v| idx.iter().map(|&i| v[i]).collect()),
+        }
+    }
 }
 
 /// Most samples the page receives: a longer run is thinned to every k-th sample (and the
@@ -69,6 +99,7 @@ impl Replay {
             }),
             summary: self.summary.clone(),
             samples_in_file: self.samples_in_file,
+            dynamics: self.dynamics.as_ref().map(|d| d.pick(&idx)),
         }
     }
 }
@@ -99,6 +130,26 @@ fn joint_scale(leg: &LoadedLeg, j: usize, unit: &str, at: &str) -> Result<f64> {
         _ => crate::bad_input!("{at}: unit '{unit}' of a revolute joint angle; expected rad or deg"),
     };
     Ok(scale)
+}
+
+/// How a torque column's unit converts to SI (N·m for a revolute joint, N for a
+/// prismatic one).
+fn torque_scale(leg: &LoadedLeg, j: usize, unit: &str, at: &str) -> Result<f64> {
+    match (leg.model.joint(j).joint, unit) {
+        (JointKind::Prismatic, "N" | "") => Ok(1.0),
+        (JointKind::Prismatic, _) => crate::bad_input!("{at}: unit '{unit}' of a prismatic joint's force; expected N"),
+        (_, "N·m" | "N m" | "Nm" | "") => Ok(1.0),
+        _ => crate::bad_input!("{at}: unit '{unit}' of a joint torque; expected N·m"),
+    }
+}
+
+/// How a length column's unit converts to SI (m).
+fn length_scale(unit: &str, at: &str) -> Result<f64> {
+    match unit {
+        "mm" => Ok(LengthUnit::Mm.metres()),
+        "m" | "" => Ok(LengthUnit::M.metres()),
+        _ => crate::bad_input!("{at}: unit '{unit}' of a length; expected mm or m"),
+    }
 }
 
 /// Load `DIR/samples.csv` (and `DIR/summary.json`) for `leg`.
@@ -132,6 +183,7 @@ pub fn load(dir: &Path, leg: &LoadedLeg) -> Result<Replay> {
     }
     // Joints: q1 … qN by exact name.
     let dof = leg.model.dof();
+    let at = |c: usize| format!("{file}: column {} ('{} [{}]')", c + 1, headers[c].0, headers[c].1);
     let mut q_cols = Vec::with_capacity(dof);
     for j in 0..dof {
         let name = format!("q{}", j + 1);
@@ -149,8 +201,44 @@ pub fn load(dir: &Path, leg: &LoadedLeg) -> Result<Replay> {
                 dof
             );
         };
-        let at = format!("{file}: column {} ('{name} [{}]')", c + 1, headers[c].1);
-        q_cols.push((c, joint_scale(leg, j, &headers[c].1, &at)?));
+        q_cols.push((c, joint_scale(leg, j, &headers[c].1, &at(c))?));
+    }
+    // A multibody run: q_dyn1 … q_dynN (all, once q_dyn1 is there), then the optional
+    // tau1 … tauN (all or none) and foot_error.
+    let mut dyn_cols = Vec::new();
+    let mut tau_cols = Vec::new();
+    let mut foot_error_col = None;
+    if find(&|n| n == "q_dyn1").is_some() {
+        for j in 0..dof {
+            let name = format!("q_dyn{}", j + 1);
+            let Some(c) = find(&|n| n == name) else {
+                crate::bad_input!(
+                    "{file}: has 'q_dyn1' but no column '{name}' for joint {} of leg '{}' (a multibody run needs q_dyn1 … q_dyn{dof})",
+                    j + 1,
+                    leg.model.name()
+                );
+            };
+            dyn_cols.push((c, joint_scale(leg, j, &headers[c].1, &at(c))?));
+        }
+        let taus: Vec<Option<usize>> = (0..dof).map(|j| find(&|n| n == format!("tau{}", j + 1))).collect();
+        match (
+            taus.iter().position(Option::is_some),
+            taus.iter().position(Option::is_none),
+        ) {
+            (Some(_), Some(missing)) => crate::bad_input!(
+                "{file}: has torque columns but no 'tau{}' (expected tau1 … tau{dof} [N·m], all or none)",
+                missing + 1
+            ),
+            (Some(_), None) => {
+                for (j, c) in taus.into_iter().flatten().enumerate() {
+                    tau_cols.push((c, torque_scale(leg, j, &headers[c].1, &at(c))?));
+                }
+            }
+            _ => {}
+        }
+        if let Some(c) = find(&|n| n == "foot_error") {
+            foot_error_col = Some((c, length_scale(&headers[c].1, &at(c))?));
+        }
     }
     // The plotted series: det J first, else a stability margin.
     let series_col = find(&|n| n == "det_j")
@@ -160,6 +248,7 @@ pub fn load(dir: &Path, leg: &LoadedLeg) -> Result<Replay> {
     let mut t = Vec::new();
     let mut q = Vec::new();
     let mut series_values = Vec::new();
+    let (mut q_dyn, mut tau, mut foot_error) = (Vec::new(), Vec::new(), Vec::new());
     for (i, rec) in reader.records().enumerate() {
         let row = i + 2; // line number in the file: header is line 1
         let rec = rec.map_err(|e| crate::failure::Failure::bad_input(format!("{file}: line {row}: {e}")))?;
@@ -181,12 +270,19 @@ pub fn load(dir: &Path, leg: &LoadedLeg) -> Result<Replay> {
             }
         }
         t.push(ti);
-        q.push(
-            q_cols
-                .iter()
-                .map(|&(c, scale)| cell(c).map(|v| v * scale))
-                .collect::<Result<Vec<f64>>>()?,
-        );
+        let scaled = |cols: &[(usize, f64)]| -> Result<Vec<f64>> {
+            cols.iter().map(|&(c, scale)| cell(c).map(|v| v * scale)).collect()
+        };
+        q.push(scaled(&q_cols)?);
+        if !dyn_cols.is_empty() {
+            q_dyn.push(scaled(&dyn_cols)?);
+        }
+        if !tau_cols.is_empty() {
+            tau.push(scaled(&tau_cols)?);
+        }
+        if let Some((c, scale)) = foot_error_col {
+            foot_error.push(cell(c)? * scale);
+        }
         if let Some(c) = series_col {
             series_values.push(cell(c)?);
         }
@@ -199,6 +295,11 @@ pub fn load(dir: &Path, leg: &LoadedLeg) -> Result<Replay> {
         unit: headers[c].1.clone(),
         values: series_values,
     });
+    let dynamics = (!dyn_cols.is_empty()).then(|| Dynamics {
+        q: q_dyn,
+        tau: (!tau_cols.is_empty()).then_some(tau),
+        foot_error: foot_error_col.map(|_| foot_error),
+    });
     let summary = std::fs::read_to_string(dir.join("summary.json"))
         .ok()
         .and_then(|s| serde_json::from_str(&s).ok());
@@ -209,12 +310,13 @@ pub fn load(dir: &Path, leg: &LoadedLeg) -> Result<Replay> {
         q,
         series,
         summary,
+        dynamics,
     })
 }
 
 #[cfg(test)]
 mod tests {
-    use super::{split_header, Replay};
+    use super::{split_header, Dynamics, Replay};
 
     #[test]
     fn thinning_keeps_the_first_and_last_samples_and_at_most_max() {
@@ -226,6 +328,7 @@ mod tests {
             series: None,
             summary: None,
             samples_in_file: n,
+            dynamics: None,
         };
         for max in [2, 3, 100, 999, 10_000] {
             let th = r.thinned(max);
@@ -235,6 +338,32 @@ mod tests {
             assert!(th.t.windows(2).all(|w| w[0] < w[1]));
         }
         assert_eq!(r.thinned(n).t.len(), n);
+    }
+
+    #[test]
+    fn thinning_keeps_a_multibody_runs_columns_on_the_same_samples() {
+        let n = 1_001;
+        let sample = |i: usize| i as f64;
+        let r = Replay {
+            source: String::new(),
+            t: (0..n).map(sample).collect(),
+            q: (0..n).map(|i| vec![sample(i)]).collect(),
+            series: None,
+            summary: None,
+            samples_in_file: n,
+            dynamics: Some(Dynamics {
+                q: (0..n).map(|i| vec![-sample(i)]).collect(),
+                tau: Some((0..n).map(|i| vec![2.0 * sample(i)]).collect()),
+                foot_error: Some((0..n).map(|i| 3.0 * sample(i)).collect()),
+            }),
+        };
+        let th = r.thinned(100);
+        let d = th.dynamics.unwrap();
+        for (k, &t) in th.t.iter().enumerate() {
+            assert_eq!(d.q[k], vec![-t]);
+            assert_eq!(d.tau.as_ref().unwrap()[k], vec![2.0 * t]);
+            assert_eq!(d.foot_error.as_ref().unwrap()[k], 3.0 * t);
+        }
     }
 
     #[test]

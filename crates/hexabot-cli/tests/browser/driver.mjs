@@ -1,0 +1,206 @@
+// What the browser tests of `hexabot view` share (view_test.mjs, robot_view_test.mjs,
+// dynamics_view_test.mjs): the environment, `hexabot view` on a free port, headless
+// Debian chromium through playwright-core, pixel statistics of screenshots decoded by the
+// browser itself, the browser's CPU time from /proc, the exported file played from disk,
+// and the test's frame (one result line, screenshots and result.json in OUT_DIR).
+import { chromium } from 'playwright-core';
+import { spawn } from 'node:child_process';
+import { writeFileSync, readFileSync, readdirSync } from 'node:fs';
+import { join } from 'node:path';
+import { pathToFileURL } from 'node:url';
+
+// A blank (uniform) screenshot has luminance variance 0; the drawn leg, grid and panel
+// give hundreds. 20 (8-bit luminance squared) is well above PNG/antialias noise.
+export const MIN_VARIANCE = 20;
+
+export function fail(msg) {
+  throw new Error(msg);
+}
+
+/// The environment variable `k`, which the Rust test sets.
+export const env = (k) => process.env[k] || fail(`environment variable ${k} is not set`);
+
+/// Each `got[i]` within `tol` of `want[i]`.
+export function checkClose(what, got, want, tol) {
+  if (got.length !== want.length) fail(`${what}: ${got.length} values, expected ${want.length}`);
+  for (let i = 0; i < want.length; i++) {
+    if (!(Math.abs(got[i] - want[i]) <= tol)) fail(`${what}: value ${i} is ${got[i]}, expected ${want[i]} (tolerance ${tol})`);
+  }
+}
+
+/// Start `hexabot ARGS…` (a `view --port 0 …`) and resolve with the address it prints.
+export function startServer(bin, args) {
+  return new Promise((resolve, reject) => {
+    const child = spawn(bin, args, { stdio: ['ignore', 'pipe', 'inherit'] });
+    let buf = '';
+    const timer = setTimeout(() => reject(new Error('hexabot view printed no address within 60 s')), 60000);
+    child.stdout.on('data', (d) => {
+      buf += d;
+      const m = buf.match(/http:\/\/[0-9.]+:[0-9]+\//);
+      if (m) { clearTimeout(timer); resolve({ child, url: m[0] }); }
+    });
+    child.on('exit', (code) => reject(new Error('hexabot view exited early with ' + code)));
+  });
+}
+
+// Software WebGL, no GPU, no network of chromium's own.
+const FLAGS = ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
+  '--disable-background-networking', '--disable-component-update', '--disable-sync',
+  '--enable-unsafe-swiftshader', '--use-angle=swiftshader', '--disable-dev-shm-usage',
+  ...(process.env.CHROMIUM_EXTRA_FLAGS || '').split(' ').filter(Boolean)];
+
+/// Headless chromium (CHROMIUM, else Debian's /usr/bin/chromium) and a 1280×800 context.
+export async function launch() {
+  const executablePath = process.env.CHROMIUM || '/usr/bin/chromium';
+  const browser = await chromium.launch({ executablePath, args: FLAGS, headless: true });
+  const context = await browser.newContext({ viewport: { width: 1280, height: 800 } });
+  return { browser, context };
+}
+
+/// A new page whose errors (page errors, console errors not matching `ignore`) are
+/// collected into `problems`.
+export async function newPage(context, problems, what, ignore = null) {
+  const page = await context.newPage();
+  page.on('pageerror', (e) => problems.push(what + ' page error: ' + e.message));
+  page.on('console', (m) => {
+    if (m.type() === 'error' && !(ignore && ignore.test(m.text()))) problems.push(what + ' console error: ' + m.text());
+  });
+  return page;
+}
+
+/// Go to `url` and wait for the app's ready flag (model, replay, first frame); fails on
+/// the app's error. Returns the wall time and the app's own load time, ms, and the
+/// replay's sample count.
+export async function loadApp(page, url) {
+  const t0 = Date.now();
+  await page.goto(url);
+  await page.waitForFunction(() => window.hexabot && (window.hexabot.ready || window.hexabot.error), null, { timeout: 30000 });
+  const wallMs = Date.now() - t0;
+  const a = await page.evaluate(() => ({ error: window.hexabot.error, loadMs: window.hexabot.loadMs, n: window.hexabot.replay.n }));
+  if (a.error) fail('page error at load: ' + a.error);
+  return { wallMs, pageMs: a.loadMs, n: a.n };
+}
+
+/// Open the exported file from disk (no server) in a new page and play it to its end at
+/// 10×. Returns the page and its load time (wall, ms).
+export async function playExport(context, file, problems) {
+  const ex = await newPage(context, problems, 'export');
+  const { wallMs } = await loadApp(ex, pathToFileURL(file).href);
+  await ex.selectOption('#speed', '10');
+  await ex.click('#play');
+  await ex.waitForFunction(() => window.hexabot.replay.ended, null, { timeout: 60000 });
+  return { page: ex, wallMs };
+}
+
+/// Move the timeline to sample k as a user's drag does.
+export async function scrub(page, k) {
+  await page.evaluate((kk) => {
+    const el = document.getElementById('timeline');
+    el.value = String(kk);
+    el.dispatchEvent(new Event('input', { bubbles: true }));
+  }, k);
+}
+
+/// Luminance variance of a PNG and, for each named predicate `(r, g, b) => bool`, how
+/// many pixels satisfy it; decoded by the browser itself (no image library needed).
+export async function pngStats(page, png, classes = {}) {
+  const sources = Object.fromEntries(Object.entries(classes).map(([k, f]) => [k, f.toString()]));
+  return page.evaluate(async ([b64, src]) => {
+    const img = new Image();
+    img.src = 'data:image/png;base64,' + b64;
+    await img.decode();
+    const c = document.createElement('canvas');
+    c.width = img.width; c.height = img.height;
+    const g = c.getContext('2d');
+    g.drawImage(img, 0, 0);
+    const px = g.getImageData(0, 0, c.width, c.height).data;
+    const preds = Object.entries(src).map(([k, s]) => [k, new Function('return ' + s)()]);
+    const counts = Object.fromEntries(preds.map(([k]) => [k, 0]));
+    let n = 0, s = 0, s2 = 0;
+    for (let i = 0; i < px.length; i += 4) {
+      const [r, gr, b] = [px[i], px[i + 1], px[i + 2]];
+      const y = 0.2126 * r + 0.7152 * gr + 0.0722 * b;
+      n++; s += y; s2 += y * y;
+      for (const [k, f] of preds) if (f(r, gr, b)) counts[k]++;
+    }
+    const mean = s / n;
+    return { variance: s2 / n - mean * mean, width: c.width, height: c.height, ...counts };
+  }, [png.toString('base64'), sources]);
+}
+
+/// Stats of the 3D view alone, as the screen shows it (saved to `path`).
+export async function viewStats(page, path, classes = {}) {
+  return pngStats(page, await page.locator('#view').screenshot({ path }), classes);
+}
+
+/// How many pixels of two same-sized PNGs differ by more than `tol` in some channel.
+export async function pngDiff(page, pngA, pngB, tol) {
+  return page.evaluate(async ([a64, b64, t]) => {
+    const pixels = async (b) => {
+      const img = new Image();
+      img.src = 'data:image/png;base64,' + b;
+      await img.decode();
+      const c = document.createElement('canvas');
+      c.width = img.width; c.height = img.height;
+      const g = c.getContext('2d');
+      g.drawImage(img, 0, 0);
+      return g.getImageData(0, 0, c.width, c.height).data;
+    };
+    const [pa, pb] = [await pixels(a64), await pixels(b64)];
+    if (pa.length !== pb.length) return -1;
+    let n = 0;
+    for (let i = 0; i < pa.length; i += 4) {
+      if (Math.abs(pa[i] - pb[i]) > t || Math.abs(pa[i + 1] - pb[i + 1]) > t || Math.abs(pa[i + 2] - pb[i + 2]) > t) n++;
+    }
+    return n;
+  }, [pngA.toString('base64'), pngB.toString('base64'), tol]);
+}
+
+// CPU time (user + system, ms) of a process and all its descendants, from /proc: the
+// browser's cost per replayed frame, which a loaded machine does not change much.
+const CLK_TCK = 100; // Linux USER_HZ on every common configuration
+function cpuTreeMs(rootPid, onlyRoot = false) {
+  const procs = [];
+  for (const name of readdirSync('/proc')) {
+    if (!/^[0-9]+$/.test(name)) continue;
+    try {
+      const stat = readFileSync('/proc/' + name + '/stat', 'utf8');
+      const f = stat.slice(stat.lastIndexOf(')') + 2).split(' ');
+      procs.push({ pid: Number(name), ppid: Number(f[1]), ticks: Number(f[11]) + Number(f[12]) });
+    } catch (e) { /* the process ended meanwhile */ }
+  }
+  const inTree = new Set([rootPid]);
+  let grew = !onlyRoot;
+  while (grew) {
+    grew = false;
+    for (const p of procs) if (!inTree.has(p.pid) && inTree.has(p.ppid)) { inTree.add(p.pid); grew = true; }
+  }
+  return (1000 / CLK_TCK) * procs.filter((p) => inTree.has(p.pid)).reduce((a, p) => a + p.ticks, 0);
+}
+
+/// CPU time of chromium's processes, ms: everything under this node process but itself
+/// and the server.
+export const chromiumCpuMs = (serverPid) => cpuTreeMs(process.pid) - cpuTreeMs(process.pid, true) - cpuTreeMs(serverPid);
+
+/// The 1-minute load average, for the figures.
+export const loadavg1 = () => Number(readFileSync('/proc/loadavg', 'utf8').split(' ')[0]);
+
+/// The frame of a test: `body(result, own)` fills `result` and puts the server and
+/// browser it starts in `own` (closed at the end, whatever happens). On success prints
+/// `TAG {json}` and writes OUT_DIR/result.json; on failure prints the reason and exits 1.
+export async function runTest(tag, outDir, body) {
+  const result = { ok: false };
+  const own = { server: null, browser: null };
+  try {
+    await body(result, own);
+    result.ok = true;
+    writeFileSync(join(outDir, 'result.json'), JSON.stringify(result, null, 2));
+    console.log(tag + ' ' + JSON.stringify(result));
+  } catch (e) {
+    console.error(tag + ' FAILED: ' + (e && e.message ? e.message : String(e)));
+    process.exitCode = 1;
+  } finally {
+    if (own.browser) await own.browser.close().catch(() => {});
+    if (own.server) own.server.child.kill();
+  }
+}
