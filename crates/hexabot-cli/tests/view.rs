@@ -40,18 +40,31 @@ fn serves_on_loopback_by_default_and_prints_the_real_port() {
 #[test]
 fn serves_its_assets_and_the_vendored_three_js_byte_for_byte() {
     let s = Server::start(&[]);
-    let vendored = std::fs::read(concat!(env!("CARGO_MANIFEST_DIR"), "/assets/three/three.module.min.js")).unwrap();
-    let (status, head, body) = s.request("GET", "/assets/three.module.min.js");
-    assert_eq!(status, 200);
-    assert!(head.to_ascii_lowercase().contains("text/javascript"), "{head}");
-    assert!(
-        body == vendored,
-        "served {} bytes, vendored file has {}",
-        body.len(),
-        vendored.len()
-    );
-    for path in ["/assets/app.js", "/assets/boot.js"] {
-        assert_eq!(s.request("GET", path).0, 200, "{path}");
+    // The vendored three.js, the pages' code, shared module and style, as the files are.
+    let assets = [
+        ("three.module.min.js", "three"),
+        ("app.js", "view"),
+        ("boot.js", "view"),
+        ("common.js", "view"),
+        ("robot.js", "view"),
+        ("view.css", "view"),
+    ];
+    for (name, dir) in assets {
+        let file = std::fs::read(format!("{}/assets/{dir}/{name}", env!("CARGO_MANIFEST_DIR"))).unwrap();
+        let (status, head, body) = s.request("GET", &format!("/assets/{name}"));
+        assert_eq!(status, 200, "{name}");
+        let kind = if name.ends_with(".css") {
+            "text/css"
+        } else {
+            "text/javascript"
+        };
+        assert!(head.to_ascii_lowercase().contains(kind), "{name}: {head}");
+        assert!(
+            body == file,
+            "{name}: served {} bytes, the file has {}",
+            body.len(),
+            file.len()
+        );
     }
 }
 
@@ -257,20 +270,26 @@ fn replay_api_precomputes_every_sample_by_the_library() {
     assert_eq!(m["replay"], true);
 }
 
+/// `/api/replay` of a replay directory `target/tmp/NAME` holding `csv` as samples.csv.
+fn replay_of_csv(name: &str, csv: &str) -> serde_json::Value {
+    let dir = fresh_dir(name);
+    std::fs::write(dir.join("samples.csv"), csv).unwrap();
+    let s = Server::start(&["--replay", dir.to_str().unwrap()]);
+    let (status, v) = s.get_json("/api/replay");
+    assert_eq!(status, 200, "{v}");
+    v
+}
+
 #[test]
 fn replay_without_a_det_column_plots_det_j_computed_from_q_and_reads_degrees() {
-    let dir = fresh_dir("view-replay-deg");
     let q = [10.0f64, 40.0, -80.0]; // deg
-    std::fs::write(
-        dir.join("samples.csv"),
-        format!(
+    let v = replay_of_csv(
+        "view-replay-deg",
+        &format!(
             "time,q3 [deg],q1 [deg],q2 [deg],note\n0,{},{},{},x\n0.5,{},{},{},y\n",
             q[2], q[0], q[1], q[2], q[0], q[1]
         ),
-    )
-    .unwrap();
-    let s = Server::start(&["--replay", dir.to_str().unwrap()]);
-    let (_, v) = s.get_json("/api/replay");
+    );
     assert_eq!(v["series"]["from"], "computed by hexabot from q");
     let q_rad = q.map(f64::to_radians);
     let det = v["series"]["values"][0].as_f64().unwrap();
@@ -287,7 +306,6 @@ fn replay_reads_the_simulate_commands_header() {
         cmd_x [mm],cmd_y [mm],cmd_z [mm],cmd_vx [mm/s],cmd_vy [mm/s],cmd_vz [mm/s],\
         det_j [mm^3],sigma_min [mm/rad],manipulability [mm^3],det_threshold [mm^3],\
         near_singular,pseudo_inverse,policy_active,scale,damping [mm/rad],stopped,rate_limited";
-    let dir = fresh_dir("view-replay-simulate");
     let mut csv = format!("{header}\n");
     for k in 0..3 {
         let t = k as f64 * 0.5;
@@ -300,10 +318,7 @@ fn replay_reads_the_simulate_commands_header() {
             det_closed_form(q)
         ));
     }
-    std::fs::write(dir.join("samples.csv"), csv).unwrap();
-    let s = Server::start(&["--replay", dir.to_str().unwrap()]);
-    let (status, v) = s.get_json("/api/replay");
-    assert_eq!(status, 200, "{v}");
+    let v = replay_of_csv("view-replay-simulate", &csv);
     assert_eq!(v["series"]["name"], "det_j");
     assert_eq!(v["series"]["from"], "samples.csv");
     assert_eq!(v["t"].as_array().unwrap().len(), 3);
@@ -321,6 +336,23 @@ fn close_rel(got: f64, want: f64, tol: f64) -> bool {
 fn pose_foot(poses: &serde_json::Value, k: usize, nf: usize) -> [f64; 3] {
     let p = poses[k].as_array().unwrap();
     [0, 1, 2].map(|i| p[12 * (nf - 1) + i].as_f64().unwrap())
+}
+
+/// Sample k of `/api/replay`'s `dynamics` has these torques (N·m) and foot error (mm).
+fn assert_torques_and_foot_error(d: &serde_json::Value, k: usize, tau: [f64; 3], foot_error: f64) {
+    for (j, want) in tau.into_iter().enumerate() {
+        let got = d["tau"][k][j].as_f64().unwrap();
+        assert!(
+            close_rel(got, want, PASS_THROUGH_REL_TOL),
+            "tau{} at {k}: {got} vs {want}",
+            j + 1
+        );
+    }
+    let e = d["foot_error"][k].as_f64().unwrap();
+    assert!(
+        close_rel(e, foot_error, PASS_THROUGH_REL_TOL),
+        "foot_error at {k}: {e} vs {foot_error}"
+    );
 }
 
 #[test]
@@ -360,19 +392,7 @@ fn replay_of_a_multibody_run_sends_the_simulated_leg_torques_and_tracking_error(
                 j + 1
             );
         }
-        for (j, want) in tau_of_t(t).into_iter().enumerate() {
-            let got = d["tau"][k][j].as_f64().unwrap();
-            assert!(
-                close_rel(got, want, PASS_THROUGH_REL_TOL),
-                "tau{} at {k}: {got} vs {want}",
-                j + 1
-            );
-        }
-        let e = d["foot_error"][k].as_f64().unwrap();
-        assert!(
-            close_rel(e, foot_error_closed_form(t), PASS_THROUGH_REL_TOL),
-            "foot_error at {k}: {e}"
-        );
+        assert_torques_and_foot_error(d, k, tau_of_t(t), foot_error_closed_form(t));
         let det = d["det"][k].as_f64().unwrap();
         let want_det = det_closed_form(q_dyn_of_t(t));
         assert!(
@@ -389,18 +409,14 @@ fn replay_of_a_multibody_run_sends_the_simulated_leg_torques_and_tracking_error(
 
 #[test]
 fn replay_reads_a_multibody_run_in_degrees_and_metres_without_torques() {
-    let dir = fresh_dir("view-replay-dynamics-units");
     let (q, qd) = ([10.0f64, 40.0, -80.0], [12.0f64, 35.0, -70.0]); // deg
-    std::fs::write(
-        dir.join("samples.csv"),
-        format!(
+    let v = replay_of_csv(
+        "view-replay-dynamics-units",
+        &format!(
             "t [s],q1 [deg],q2 [deg],q3 [deg],q_dyn1 [deg],q_dyn2 [deg],q_dyn3 [deg],foot_error [m]\n0,{},{},{},{},{},{},0.0125\n",
             q[0], q[1], q[2], qd[0], qd[1], qd[2]
         ),
-    )
-    .unwrap();
-    let s = Server::start(&["--replay", dir.to_str().unwrap()]);
-    let (_, v) = s.get_json("/api/replay");
+    );
     let d = &v["dynamics"];
     assert!(d["tau"].is_null(), "{d}");
     // 0.0125 m is 12.5 mm, the seed leg's unit.
@@ -453,21 +469,13 @@ fn replay_of_simulates_multibody_output_matches_its_own_dynamic_columns() {
                 "sample {k}: {foot:?}"
             );
         }
-        for j in 0..3 {
-            let (got, want) = (d["tau"][k][j].as_f64().unwrap(), cell(&format!("tau{}", j + 1)));
-            assert!(
-                close_rel(got, want, PASS_THROUGH_REL_TOL),
-                "tau{} at {k}: {got} vs {want}",
-                j + 1
-            );
-        }
-        let e = d["foot_error"][k].as_f64().unwrap();
-        assert!(
-            close_rel(e, cell("foot_error"), PASS_THROUGH_REL_TOL),
-            "foot_error at {k}: {e}"
-        );
+        let tau = [1, 2, 3].map(|j| cell(&format!("tau{j}")));
+        assert_torques_and_foot_error(d, k, tau, cell("foot_error"));
     }
 }
+
+/// How an exported page starts: on three.js, common.js and the data, all inlined.
+const EMBEDDED_START: &str = "window.hexabotStart(THREE, view, JSON.parse(text('hexabot-data')))";
 
 fn export_fails(dir: &std::path::Path, csv: &str, needle: &str) {
     std::fs::write(dir.join("samples.csv"), csv).unwrap();
@@ -583,10 +591,12 @@ fn export_is_one_self_contained_file_written_atomically() {
     for needle in ["<script src", "<link", "/assets/", "src=\"http"] {
         assert!(!html.contains(needle), "export contains {needle:?}");
     }
-    assert!(html.contains("hexabotEmbeddedBackend(data)"));
+    assert!(html.contains(EMBEDDED_START), "the page starts on the inlined data");
     assert!(html.contains(include_str!("../assets/three/three.module.min.js")));
+    assert!(html.contains(include_str!("../assets/view/common.js")));
+    assert!(html.contains(include_str!("../assets/view/view.css")));
     // summary.json's "</script>" cannot end the data block early.
-    assert_eq!(html.matches("</script>").count(), 4, "three, data, app, boot");
+    assert_eq!(html.matches("</script>").count(), 5, "three, common, data, app, boot");
     // Only the final file is left: no temporary next to it.
     let names: Vec<_> = std::fs::read_dir(&dir)
         .unwrap()
@@ -882,7 +892,8 @@ fn robot_replay_export_is_self_contained_and_bad_walk_files_are_refused() {
     for needle in ["<script src", "<link", "/assets/", "src=\"http"] {
         assert!(!html.contains(needle), "export contains {needle:?}");
     }
-    assert!(html.contains("hexabotEmbeddedBackend(data)"));
+    assert!(html.contains(EMBEDDED_START), "the page starts on the inlined data");
+    assert!(html.contains(include_str!("../assets/view/common.js")));
     assert!(html.contains("\"kind\":\"robot\""));
     // A walk replayed as a leg: the message points to --robot.
     let out = hexabot(&[

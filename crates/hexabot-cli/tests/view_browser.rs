@@ -61,6 +61,48 @@ fn chromium_or_skip() -> Option<PathBuf> {
     Some(chromium)
 }
 
+/// `hexabot view ARGS… --export FILE` (the export the browser test opens from disk).
+fn export(args: &[&str], file: &Path) {
+    let out = Command::new(env!("CARGO_BIN_EXE_hexabot"))
+        .arg("view")
+        .args(args)
+        .args(["--export", file.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+}
+
+/// Run `tests/browser/SCRIPT` with node (HEXABOT_BIN, OUT_DIR, EXPORT_FILE, CHROMIUM and
+/// `vars` set) and return the JSON of its `TAG {json}` line, checked ok.
+fn run_browser_test(
+    script: &str,
+    tag: &str,
+    chromium: &Path,
+    dir: &Path,
+    export: &Path,
+    vars: &[(&str, &std::ffi::OsStr)],
+) -> serde_json::Value {
+    let out = Command::new("node")
+        .arg(browser_dir().join(script))
+        .env("HEXABOT_BIN", env!("CARGO_BIN_EXE_hexabot"))
+        .env("OUT_DIR", dir)
+        .env("EXPORT_FILE", export)
+        .env("CHROMIUM", chromium)
+        .envs(vars.iter().copied())
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{script} failed:\n{stdout}\n{stderr}");
+    let line = stdout
+        .lines()
+        .find_map(|l| l.strip_prefix(&format!("{tag} ")))
+        .unwrap_or_else(|| panic!("no {tag} line in:\n{stdout}\n{stderr}"));
+    let r: serde_json::Value = serde_json::from_str(line).unwrap();
+    assert_eq!(r["ok"], true);
+    r
+}
+
 #[test]
 fn view_in_headless_chromium_matches_fk_replays_to_the_end_and_draws() {
     let Some(chromium) = chromium_or_skip() else {
@@ -71,38 +113,18 @@ fn view_in_headless_chromium_matches_fk_replays_to_the_end_and_draws() {
     let replay = dir.join("replay");
     std::fs::create_dir_all(&replay).unwrap();
     write_replay(&replay);
-    let export = dir.join("replay.html");
-    let out = Command::new(env!("CARGO_BIN_EXE_hexabot"))
-        .args([
-            "view",
-            "--replay",
-            replay.to_str().unwrap(),
-            "--export",
-            export.to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let file = dir.join("replay.html");
+    export(&["--replay", replay.to_str().unwrap()], &file);
     let end = foot_closed_form(q_of_t(DURATION));
-    let out = Command::new("node")
-        .arg(browser_dir().join("view_test.mjs"))
-        .env("HEXABOT_BIN", env!("CARGO_BIN_EXE_hexabot"))
-        .env("REPLAY_DIR", &replay)
-        .env("OUT_DIR", &dir)
-        .env("EXPORT_FILE", &export)
-        .env("EXPECTED_END_FOOT", format!("[{},{},{}]", end[0], end[1], end[2]))
-        .env("CHROMIUM", &chromium)
-        .output()
-        .unwrap();
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(out.status.success(), "browser test failed:\n{stdout}\n{stderr}");
-    let line = stdout
-        .lines()
-        .find_map(|l| l.strip_prefix("BROWSER_RESULT "))
-        .unwrap_or_else(|| panic!("no BROWSER_RESULT line in:\n{stdout}\n{stderr}"));
-    let r: serde_json::Value = serde_json::from_str(line).unwrap();
-    assert_eq!(r["ok"], true);
+    let end = format!("[{},{},{}]", end[0], end[1], end[2]);
+    let r = run_browser_test(
+        "view_test.mjs",
+        "BROWSER_RESULT",
+        &chromium,
+        &dir,
+        &file,
+        &[("REPLAY_DIR", replay.as_os_str()), ("EXPECTED_END_FOOT", end.as_ref())],
+    );
     assert_eq!(r["samples"].as_u64().unwrap() as usize, n_samples());
     // Figures for the README and the note (a performance figure is reported, never
     // asserted: the machine is shared and noisy).
@@ -132,37 +154,16 @@ fn robot_view_in_headless_chromium_poses_the_body_replays_a_walk_and_draws() {
     let walk = dir.join("walk");
     // 3 s of a tripod walk, turning a little: 301 samples at 100 Hz.
     run_walk(&walk, &["--duration", "3", "--speed", "50", "--yaw-rate", "5"]);
-    let export = dir.join("walk.html");
-    let out = Command::new(env!("CARGO_BIN_EXE_hexabot"))
-        .args([
-            "view",
-            "--robot",
-            "--replay",
-            walk.to_str().unwrap(),
-            "--export",
-            export.to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let out = Command::new("node")
-        .arg(browser_dir().join("robot_view_test.mjs"))
-        .env("HEXABOT_BIN", env!("CARGO_BIN_EXE_hexabot"))
-        .env("WALK_DIR", &walk)
-        .env("OUT_DIR", &dir)
-        .env("EXPORT_FILE", &export)
-        .env("CHROMIUM", &chromium)
-        .output()
-        .unwrap();
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(out.status.success(), "robot browser test failed:\n{stdout}\n{stderr}");
-    let line = stdout
-        .lines()
-        .find_map(|l| l.strip_prefix("ROBOT_BROWSER_RESULT "))
-        .unwrap_or_else(|| panic!("no ROBOT_BROWSER_RESULT line in:\n{stdout}\n{stderr}"));
-    let r: serde_json::Value = serde_json::from_str(line).unwrap();
-    assert_eq!(r["ok"], true);
+    let file = dir.join("walk.html");
+    export(&["--robot", "--replay", walk.to_str().unwrap()], &file);
+    let r = run_browser_test(
+        "robot_view_test.mjs",
+        "ROBOT_BROWSER_RESULT",
+        &chromium,
+        &dir,
+        &file,
+        &[("WALK_DIR", walk.as_os_str())],
+    );
     assert_eq!(r["samples"].as_u64().unwrap() as usize, read_walk_csv(&walk).1.len());
     eprintln!(
         "hexabot view --robot in headless chromium: walk replay {:.1} fps ({} frames in {:.0} ms, chromium CPU {:.1} ms/frame; load average {}), page load {:.0} ms (ready after navigation; {:.0} ms wall), export load {:.0} ms; screenshots in {}",
@@ -188,18 +189,8 @@ fn multibody_replay_in_headless_chromium_shows_the_simulated_leg_a_ghost_and_the
     let replay = dir.join("replay");
     std::fs::create_dir_all(&replay).unwrap();
     write_dynamics_replay(&replay);
-    let export = dir.join("dynamics.html");
-    let out = Command::new(env!("CARGO_BIN_EXE_hexabot"))
-        .args([
-            "view",
-            "--replay",
-            replay.to_str().unwrap(),
-            "--export",
-            export.to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let file = dir.join("dynamics.html");
+    export(&["--replay", replay.to_str().unwrap()], &file);
     // What the page must show at sample k, from the fixture's closed forms.
     let at = |k: usize| {
         let t = k as f64 * DYN_DT;
@@ -213,29 +204,15 @@ fn multibody_replay_in_headless_chromium_shows_the_simulated_leg_a_ghost_and_the
         })
     };
     let n = dyn_samples();
-    let expected = serde_json::json!({"mid": at(n / 2), "end": at(n - 1)});
-    let out = Command::new("node")
-        .arg(browser_dir().join("dynamics_view_test.mjs"))
-        .env("HEXABOT_BIN", env!("CARGO_BIN_EXE_hexabot"))
-        .env("REPLAY_DIR", &replay)
-        .env("OUT_DIR", &dir)
-        .env("EXPORT_FILE", &export)
-        .env("EXPECTED", expected.to_string())
-        .env("CHROMIUM", &chromium)
-        .output()
-        .unwrap();
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(
-        out.status.success(),
-        "multibody browser test failed:\n{stdout}\n{stderr}"
+    let expected = serde_json::json!({"mid": at(n / 2), "end": at(n - 1)}).to_string();
+    let r = run_browser_test(
+        "dynamics_view_test.mjs",
+        "DYNAMICS_BROWSER_RESULT",
+        &chromium,
+        &dir,
+        &file,
+        &[("REPLAY_DIR", replay.as_os_str()), ("EXPECTED", expected.as_ref())],
     );
-    let line = stdout
-        .lines()
-        .find_map(|l| l.strip_prefix("DYNAMICS_BROWSER_RESULT "))
-        .unwrap_or_else(|| panic!("no DYNAMICS_BROWSER_RESULT line in:\n{stdout}\n{stderr}"));
-    let r: serde_json::Value = serde_json::from_str(line).unwrap();
-    assert_eq!(r["ok"], true);
     assert_eq!(r["samples"].as_u64().unwrap() as usize, n);
     eprintln!(
         "hexabot view of a multibody replay in headless chromium: page load {:.0} ms wall, export load {:.0} ms, ghost {} pixels; screenshots in {}",

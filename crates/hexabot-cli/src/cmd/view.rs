@@ -72,15 +72,7 @@ pub fn run(args: &ViewArgs) -> Result<()> {
             );
         };
         let html = page::export_html(&leg, replay)?;
-        page::write_atomically(out, &html)?;
-        println!(
-            "hexabot view: wrote {} ({} of {} samples, {:.1} MB)",
-            out.display(),
-            replay.t.len(),
-            replay.samples_in_file,
-            html.len() as f64 / 1e6
-        );
-        return Ok(());
+        return write_export(out, &html, replay.t.len(), replay.samples_in_file);
     }
     let app = server::App::new(leg, replay)?;
     server::serve(&app, args.bind, args.port)
@@ -101,16 +93,19 @@ fn run_robot(args: &ViewArgs, path: Option<&std::path::Path>) -> Result<()> {
             );
         };
         let html = page::export_robot_html(&robot, replay)?;
-        page::write_atomically(out, &html)?;
-        println!(
-            "hexabot view: wrote {} ({} of {} samples, {:.1} MB)",
-            out.display(),
-            replay.t.len(),
-            replay.samples_in_file,
-            html.len() as f64 / 1e6
-        );
-        return Ok(());
+        return write_export(out, &html, replay.t.len(), replay.samples_in_file);
     }
     let app = server::App::new_robot(robot, replay)?;
     server::serve(&app, args.bind, args.port)
+}
+
+/// Write the export `html` atomically and say so (`shown` of `in_file` samples).
+fn write_export(out: &std::path::Path, html: &str, shown: usize, in_file: usize) -> Result<()> {
+    page::write_atomically(out, html)?;
+    println!(
+        "hexabot view: wrote {} ({shown} of {in_file} samples, {:.1} MB)",
+        out.display(),
+        html.len() as f64 / 1e6
+    );
+    Ok(())
 }

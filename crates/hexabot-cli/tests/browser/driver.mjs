@@ -101,11 +101,11 @@ export async function scrub(page, k) {
   }, k);
 }
 
-/// Luminance variance of a PNG and, for each named predicate `(r, g, b) => bool`, how
-/// many pixels satisfy it; decoded by the browser itself (no image library needed).
-export async function pngStats(page, png, classes = {}) {
-  const sources = Object.fromEntries(Object.entries(classes).map(([k, f]) => [k, f.toString()]));
-  return page.evaluate(async ([b64, src]) => {
+/// In the page: decode the PNGs (base64) and return the first one's luminance variance and
+/// class counts (see pngStats), and, given a second PNG, how many pixels differ from it
+/// by more than `tol` in some channel (-1 when the sizes differ).
+function pixelsInPage([pngs, cls, tol]) {
+  const decode = async (b64) => {
     const img = new Image();
     img.src = 'data:image/png;base64,' + b64;
     await img.decode();
@@ -113,19 +113,32 @@ export async function pngStats(page, png, classes = {}) {
     c.width = img.width; c.height = img.height;
     const g = c.getContext('2d');
     g.drawImage(img, 0, 0);
-    const px = g.getImageData(0, 0, c.width, c.height).data;
-    const preds = Object.entries(src).map(([k, s]) => [k, new Function('return ' + s)()]);
-    const counts = Object.fromEntries(preds.map(([k]) => [k, 0]));
-    let n = 0, s = 0, s2 = 0;
+    return { px: g.getImageData(0, 0, c.width, c.height).data, width: c.width, height: c.height };
+  };
+  return Promise.all(pngs.map(decode)).then(([a, b]) => {
+    const px = a.px;
+    const names = Object.keys(cls);
+    const counts = Object.fromEntries(names.map((k) => [k, 0]));
+    let n = 0, s = 0, s2 = 0, differ = 0;
     for (let i = 0; i < px.length; i += 4) {
-      const [r, gr, b] = [px[i], px[i + 1], px[i + 2]];
-      const y = 0.2126 * r + 0.7152 * gr + 0.0722 * b;
+      const [r, gr, bl] = [px[i], px[i + 1], px[i + 2]];
+      const y = 0.2126 * r + 0.7152 * gr + 0.0722 * bl;
       n++; s += y; s2 += y * y;
-      for (const [k, f] of preds) if (f(r, gr, b)) counts[k]++;
+      for (const k of names) if (cls[k].every(([kr, kg, kb, min]) => kr * r + kg * gr + kb * bl > min)) counts[k]++;
+      if (b && [0, 1, 2].some((j) => Math.abs(px[i + j] - b.px[i + j]) > tol)) differ++;
     }
     const mean = s / n;
-    return { variance: s2 / n - mean * mean, width: c.width, height: c.height, ...counts };
-  }, [png.toString('base64'), sources]);
+    const diff = b ? (b.px.length === px.length ? differ : -1) : null;
+    return { variance: s2 / n - mean * mean, width: a.width, height: a.height, diff, ...counts };
+  });
+}
+
+/// Luminance variance of a PNG and, for each named class of colours, how many pixels
+/// are in it; decoded by the browser itself (no image library needed). A class is a list
+/// of linear bounds [kr, kg, kb, min], all of which a pixel meets: kr·r + kg·g + kb·b > min
+/// (8-bit channels; data, not code, since the served page's CSP forbids eval).
+export async function pngStats(page, png, classes = {}) {
+  return page.evaluate(pixelsInPage, [[png.toString('base64')], classes, 0]);
 }
 
 /// Stats of the 3D view alone, as the screen shows it (saved to `path`).
@@ -135,25 +148,8 @@ export async function viewStats(page, path, classes = {}) {
 
 /// How many pixels of two same-sized PNGs differ by more than `tol` in some channel.
 export async function pngDiff(page, pngA, pngB, tol) {
-  return page.evaluate(async ([a64, b64, t]) => {
-    const pixels = async (b) => {
-      const img = new Image();
-      img.src = 'data:image/png;base64,' + b;
-      await img.decode();
-      const c = document.createElement('canvas');
-      c.width = img.width; c.height = img.height;
-      const g = c.getContext('2d');
-      g.drawImage(img, 0, 0);
-      return g.getImageData(0, 0, c.width, c.height).data;
-    };
-    const [pa, pb] = [await pixels(a64), await pixels(b64)];
-    if (pa.length !== pb.length) return -1;
-    let n = 0;
-    for (let i = 0; i < pa.length; i += 4) {
-      if (Math.abs(pa[i] - pb[i]) > t || Math.abs(pa[i + 1] - pb[i + 1]) > t || Math.abs(pa[i + 2] - pb[i + 2]) > t) n++;
-    }
-    return n;
-  }, [pngA.toString('base64'), pngB.toString('base64'), tol]);
+  const r = await page.evaluate(pixelsInPage, [[pngA.toString('base64'), pngB.toString('base64')], {}, tol]);
+  return r.diff;
 }
 
 // CPU time (user + system, ms) of a process and all its descendants, from /proc: the

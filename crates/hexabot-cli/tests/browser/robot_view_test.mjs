@@ -12,11 +12,13 @@
 //
 // Environment: HEXABOT_BIN, WALK_DIR, OUT_DIR, EXPORT_FILE, CHROMIUM (optional).
 // Prints one line `ROBOT_BROWSER_RESULT {json}`; exits 1 with a message on any failure.
-import { chromium } from 'playwright-core';
-import { spawn, execFileSync } from 'node:child_process';
-import { writeFileSync, readFileSync, readdirSync } from 'node:fs';
+import { execFileSync } from 'node:child_process';
+import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
-import { pathToFileURL } from 'node:url';
+import {
+  env, fail, checkClose, startServer, launch, newPage, loadApp, scrub, pngStats, viewStats, playExport,
+  chromiumCpuMs, loadavg1, runTest, MIN_VARIANCE,
+} from './driver.mjs';
 
 // The page shows numbers the server computed; JSON carries f64 exactly, so the joint
 // sliders equal `hexabot robot pose --json` exactly, and the planted feet equal the
@@ -27,17 +29,17 @@ const POSE_FOOT_TOL_MM = 1e-9;
 const CSV_FOOT_TOL_MM = 2e-6;
 // The joint sliders move in steps of 0.001 rad, so they hold the angles to half a step.
 const SLIDER_STEP = 0.001;
-// A blank (uniform) screenshot has luminance variance 0; 20 is well above PNG noise.
-const MIN_VARIANCE = 20;
+// Swing-orange pixels (r > 170, 80 < g < 170, b < 80) and stance-blue ones (b > 120,
+// r < 110, 70 < g < 160, b − r > 50); bounds as pngStats takes them.
+const COLOURS = {
+  orange: [[1, 0, 0, 170], [0, 1, 0, 80], [0, -1, 0, -170], [0, 0, -1, -80]],
+  blue: [[0, 0, 1, 120], [-1, 0, 0, -110], [0, 1, 0, 70], [0, -1, 0, -160], [-1, 0, 1, 50]],
+};
 
-function fail(msg) { throw new Error(msg); }
-const env = (k) => process.env[k] || fail(`environment variable ${k} is not set`);
 const bin = env('HEXABOT_BIN');
 const walkDir = env('WALK_DIR');
 const outDir = env('OUT_DIR');
 const exportFile = env('EXPORT_FILE');
-const chromiumPath = process.env.CHROMIUM || '/usr/bin/chromium';
-const result = { ok: false };
 
 // The walk's samples.csv: headers without units, rows as numbers.
 function readCsv(path) {
@@ -48,102 +50,20 @@ function readCsv(path) {
 }
 const LEGS = ['lf', 'lm', 'lr', 'rf', 'rm', 'rr'];
 
-function startServer() {
-  return new Promise((resolve, reject) => {
-    const child = spawn(bin, ['view', '--robot', '--port', '0', '--replay', walkDir], { stdio: ['ignore', 'pipe', 'inherit'] });
-    let buf = '';
-    const timer = setTimeout(() => reject(new Error('hexabot view printed no address within 60 s')), 60000);
-    child.stdout.on('data', (d) => {
-      buf += d;
-      const m = buf.match(/http:\/\/[0-9.]+:[0-9]+\//);
-      if (m) { clearTimeout(timer); resolve({ child, url: m[0] }); }
-    });
-    child.on('exit', (code) => reject(new Error('hexabot view exited early with ' + code)));
-  });
-}
-
-// Luminance variance and counts of swing-orange and stance-blue pixels of a PNG.
-async function pngStats(page, png) {
-  return page.evaluate(async (b64) => {
-    const img = new Image();
-    img.src = 'data:image/png;base64,' + b64;
-    await img.decode();
-    const c = document.createElement('canvas');
-    c.width = img.width; c.height = img.height;
-    const g = c.getContext('2d');
-    g.drawImage(img, 0, 0);
-    const px = g.getImageData(0, 0, c.width, c.height).data;
-    let n = 0, s = 0, s2 = 0, orange = 0, blue = 0;
-    for (let i = 0; i < px.length; i += 4) {
-      const [r, gr, b] = [px[i], px[i + 1], px[i + 2]];
-      const y = 0.2126 * r + 0.7152 * gr + 0.0722 * b;
-      n++; s += y; s2 += y * y;
-      if (r > 170 && gr > 80 && gr < 170 && b < 80) orange++;
-      if (b > 120 && r < 110 && gr > 70 && gr < 160 && b - r > 50) blue++;
-    }
-    const mean = s / n;
-    return { variance: s2 / n - mean * mean, orange, blue };
-  }, png.toString('base64'));
-}
-const viewStats = async (page, path) => pngStats(page, await page.locator('#view').screenshot({ path }));
-
-function checkClose(what, got, want, tol) {
-  if (got.length !== want.length) fail(`${what}: ${got.length} values, expected ${want.length}`);
-  for (let i = 0; i < want.length; i++) {
-    if (!(Math.abs(got[i] - want[i]) <= tol)) fail(`${what}: value ${i} is ${got[i]}, expected ${want[i]} (tolerance ${tol})`);
-  }
-}
-
-// CPU time (user + system, ms) of a process and all its descendants, from /proc (as in
-// view_test.mjs): the browser's cost per replayed frame.
-const CLK_TCK = 100; // Linux USER_HZ on every common configuration
-function cpuTreeMs(rootPid, onlyRoot = false) {
-  const procs = [];
-  for (const name of readdirSync('/proc')) {
-    if (!/^[0-9]+$/.test(name)) continue;
-    try {
-      const stat = readFileSync('/proc/' + name + '/stat', 'utf8');
-      const f = stat.slice(stat.lastIndexOf(')') + 2).split(' ');
-      procs.push({ pid: Number(name), ppid: Number(f[1]), ticks: Number(f[11]) + Number(f[12]) });
-    } catch (e) { /* the process ended meanwhile */ }
-  }
-  const inTree = new Set([rootPid]);
-  let grew = !onlyRoot;
-  while (grew) {
-    grew = false;
-    for (const p of procs) if (!inTree.has(p.pid) && inTree.has(p.ppid)) { inTree.add(p.pid); grew = true; }
-  }
-  return (1000 / CLK_TCK) * procs.filter((p) => inTree.has(p.pid)).reduce((a, p) => a + p.ticks, 0);
-}
-
-const FLAGS = ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
-  '--disable-background-networking', '--disable-component-update', '--disable-sync',
-  '--enable-unsafe-swiftshader', '--use-angle=swiftshader', '--disable-dev-shm-usage',
-  ...(process.env.CHROMIUM_EXTRA_FLAGS || '').split(' ').filter(Boolean)];
-
-let server = null, browser = null;
-try {
+await runTest('ROBOT_BROWSER_RESULT', outDir, async (result, own) => {
   const csv = readCsv(join(walkDir, 'samples.csv'));
-  server = await startServer();
-  browser = await chromium.launch({ executablePath: chromiumPath, args: FLAGS, headless: true });
-  const context = await browser.newContext({ viewport: { width: 1280, height: 800 } });
-  const page = await context.newPage();
+  const server = (own.server = await startServer(bin, ['view', '--robot', '--port', '0', '--replay', walkDir]));
+  const { browser, context } = await launch();
+  own.browser = browser;
   const problems = [];
-  page.on('pageerror', (e) => problems.push('page error: ' + e.message));
-  page.on('console', (m) => {
-    // The out-of-reach pose answers 422 on purpose; chromium logs every non-2xx fetch.
-    if (m.type() === 'error' && !/status of 422/.test(m.text())) problems.push('console error: ' + m.text());
-  });
+  // The out-of-reach pose answers 422 on purpose; chromium logs every non-2xx fetch.
+  const page = await newPage(context, problems, 'served', /status of 422/);
 
-  const t0 = Date.now();
-  await page.goto(server.url);
-  await page.waitForFunction(() => window.hexabot && (window.hexabot.ready || window.hexabot.error), null, { timeout: 30000 });
-  result.load_ms_wall = Date.now() - t0;
-  const api0 = await page.evaluate(() => ({ error: window.hexabot.error, loadMs: window.hexabot.loadMs, n: window.hexabot.replay.n }));
-  if (api0.error) fail('page error at load: ' + api0.error);
-  result.load_ms_page = api0.loadMs;
-  result.samples = api0.n;
-  if (api0.n !== csv.rows.length) fail(`page has ${api0.n} samples, the CSV ${csv.rows.length}`);
+  const load = await loadApp(page, server.url);
+  result.load_ms_wall = load.wallMs;
+  result.load_ms_page = load.pageMs;
+  result.samples = load.n;
+  if (load.n !== csv.rows.length) fail(`page has ${load.n} samples, the CSV ${csv.rows.length}`);
 
   // Body pose: z up 10 mm (keyboard on the slider, like a user), pitch 0.1 rad; wait for
   // the page's answer to the last request.
@@ -198,25 +118,17 @@ try {
   const contactCols = LEGS.map((l) => csv.col(l + '_contact'));
   const k = csv.rows.findIndex((r, i) => i > csv.rows.length / 3 && contactCols.filter((c) => r[c] === 0).length === 3);
   if (k < 0) fail('no sample with three legs in swing in the walk');
-  await page.evaluate((kk) => {
-    const el = document.getElementById('timeline');
-    el.value = String(kk);
-    el.dispatchEvent(new Event('input', { bubbles: true }));
-  }, k);
+  await scrub(page, k);
   await page.waitForTimeout(150);
-  const mid = await viewStats(page, join(outDir, 'robot-swing.png'));
+  const mid = await viewStats(page, join(outDir, 'robot-swing.png'), COLOURS);
   if (mid.orange < 100 || mid.blue < 100) fail(`swing/stance colours at sample ${k}: ${mid.orange} orange, ${mid.blue} blue pixels`);
   result.swing_sample = k;
   result.swing_orange_pixels = mid.orange;
   result.stance_blue_pixels = mid.blue;
 
   // Play the walk from its start to its end at 1×.
-  await page.evaluate(() => {
-    const el = document.getElementById('timeline');
-    el.value = '0';
-    el.dispatchEvent(new Event('input', { bubbles: true }));
-  });
-  const chromiumCpu = () => cpuTreeMs(process.pid) - cpuTreeMs(process.pid, true) - cpuTreeMs(server.child.pid);
+  await scrub(page, 0);
+  const chromiumCpu = () => chromiumCpuMs(server.child.pid);
   const cpu0 = chromiumCpu();
   await page.click('#play');
   await page.waitForFunction(() => window.hexabot.replay.ended, null, { timeout: 120000 });
@@ -232,7 +144,7 @@ try {
   result.replay_frames = rp.frames;
   result.replay_wall_ms = rp.wallMs;
   result.replay_cpu_ms_per_frame = (cpu1 - cpu0) / Math.max(1, rp.frames);
-  result.loadavg_1min = Number(readFileSync('/proc/loadavg', 'utf8').split(' ')[0]);
+  result.loadavg_1min = loadavg1();
   if (rp.timeline !== rp.n - 1) fail(`timeline at ${rp.timeline} after the end, expected ${rp.n - 1}`);
   const last = csv.rows[csv.rows.length - 1];
   const csvFeet = LEGS.flatMap((l) => ['x', 'y', 'z'].map((a) => last[csv.col(`${l}_foot_${a}`)]));
@@ -249,17 +161,8 @@ try {
   if (!(c3d.variance > MIN_VARIANCE)) fail('3D canvas looks blank: variance ' + c3d.variance);
 
   // The exported file, from disk, plays to its end with the same last feet.
-  const ex = await context.newPage();
-  ex.on('pageerror', (e) => problems.push('export page error: ' + e.message));
-  const t1 = Date.now();
-  await ex.goto(pathToFileURL(exportFile).href);
-  await ex.waitForFunction(() => window.hexabot && (window.hexabot.ready || window.hexabot.error), null, { timeout: 30000 });
-  result.export_load_ms_wall = Date.now() - t1;
-  const exErr = await ex.evaluate(() => window.hexabot.error);
-  if (exErr) fail('export page error: ' + exErr);
-  await ex.selectOption('#speed', '10');
-  await ex.click('#play');
-  await ex.waitForFunction(() => window.hexabot.replay.ended, null, { timeout: 60000 });
+  const { page: ex, wallMs: exportMs } = await playExport(context, exportFile, problems);
+  result.export_load_ms_wall = exportMs;
   const exFeet = await ex.evaluate(() => JSON.parse(document.getElementById('feet').dataset.feet));
   checkClose('export: last feet vs the walk CSV', exFeet.flat(), csvFeet, CSV_FOOT_TOL_MM);
   const ev = await pngStats(ex, await ex.screenshot({ path: join(outDir, 'robot-export.png') }));
@@ -267,13 +170,4 @@ try {
   if (!(ev.variance > MIN_VARIANCE)) fail('export screenshot looks blank: variance ' + ev.variance);
 
   if (problems.length) fail(problems.join('\n'));
-  result.ok = true;
-  writeFileSync(join(outDir, 'result.json'), JSON.stringify(result, null, 2));
-  console.log('ROBOT_BROWSER_RESULT ' + JSON.stringify(result));
-} catch (e) {
-  console.error('robot browser test FAILED: ' + (e && e.message ? e.message : String(e)));
-  process.exitCode = 1;
-} finally {
-  if (browser) await browser.close().catch(() => {});
-  if (server) server.child.kill();
-}
+});

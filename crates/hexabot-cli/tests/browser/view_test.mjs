@@ -10,11 +10,14 @@
 // Environment: HEXABOT_BIN, REPLAY_DIR, OUT_DIR, EXPORT_FILE, EXPECTED_END_FOOT (JSON
 // [x, y, z] in mm, from the Rust test's hand-written closed form), CHROMIUM (optional).
 // Prints one line `BROWSER_RESULT {json}`; exits 1 with a message on any failure.
-import { chromium } from 'playwright-core';
-import { spawn, execFileSync } from 'node:child_process';
-import { writeFileSync, readFileSync, readdirSync } from 'node:fs';
+import { execFileSync } from 'node:child_process';
+import { writeFileSync, readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { pathToFileURL } from 'node:url';
+import {
+  env, fail, checkClose, startServer, launch, newPage, loadApp, pngStats, viewStats, playExport,
+  chromiumCpuMs, loadavg1, runTest, MIN_VARIANCE,
+} from './driver.mjs';
 
 // The page shows numbers the server computed; JSON carries f64 exactly, so the readout
 // must equal `hexabot fk --json` to rounding of the last digit: 1e-9 mm.
@@ -23,129 +26,33 @@ const FK_TOL_MM = 1e-9;
 // both double precision on lengths of ~300 mm; 1e-6 mm leaves room for the CSV's
 // shortest round-trip printing and the replay's 1e-9 mm rounding.
 const END_FOOT_TOL_MM = 1e-6;
-// A blank (uniform) screenshot has luminance variance 0; the drawn leg, grid and panel
-// give hundreds. 20 (8-bit luminance squared) is well above PNG/antialias noise.
-const MIN_VARIANCE = 20;
-
-const env = (k) => {
-  const v = process.env[k];
-  if (!v) fail(`environment variable ${k} is not set`);
-  return v;
-};
-function fail(msg) {
-  throw new Error(msg);
-}
 
 const bin = env('HEXABOT_BIN');
 const replayDir = env('REPLAY_DIR');
 const outDir = env('OUT_DIR');
 const exportFile = env('EXPORT_FILE');
 const expectedEnd = JSON.parse(env('EXPECTED_END_FOOT'));
-const chromiumPath = process.env.CHROMIUM || '/usr/bin/chromium';
-const result = { ok: false };
-
-function startServer() {
-  return new Promise((resolve, reject) => {
-    const child = spawn(bin, ['view', '--port', '0', '--replay', replayDir], { stdio: ['ignore', 'pipe', 'inherit'] });
-    let buf = '';
-    const timer = setTimeout(() => reject(new Error('hexabot view printed no address within 60 s')), 60000);
-    child.stdout.on('data', (d) => {
-      buf += d;
-      const m = buf.match(/http:\/\/[0-9.]+:[0-9]+\//);
-      if (m) { clearTimeout(timer); resolve({ child, url: m[0] }); }
-    });
-    child.on('exit', (code) => reject(new Error('hexabot view exited early with ' + code)));
-  });
-}
-
-// Luminance variance and count of clearly red pixels of a PNG, decoded by the browser
-// itself (no image library needed).
-async function pngStats(page, png) {
-  return page.evaluate(async (b64) => {
-    const img = new Image();
-    img.src = 'data:image/png;base64,' + b64;
-    await img.decode();
-    const c = document.createElement('canvas');
-    c.width = img.width; c.height = img.height;
-    const g = c.getContext('2d');
-    g.drawImage(img, 0, 0);
-    const px = g.getImageData(0, 0, c.width, c.height).data;
-    let n = 0, s = 0, s2 = 0, red = 0;
-    for (let i = 0; i < px.length; i += 4) {
-      const y = 0.2126 * px[i] + 0.7152 * px[i + 1] + 0.0722 * px[i + 2];
-      n++; s += y; s2 += y * y;
-      if (px[i] > 150 && px[i + 1] < 90 && px[i + 2] < 90) red++;
-    }
-    const mean = s / n;
-    return { variance: s2 / n - mean * mean, redPixels: red, width: c.width, height: c.height };
-  }, png.toString('base64'));
-}
-
-// The 3D view alone, as the screen shows it.
-async function viewStats(page, path) {
-  return pngStats(page, await page.locator('#view').screenshot({ path }));
-}
-
-// CPU time (user + system, ms) of a process and all its descendants, from /proc: the
-// browser's cost per replayed frame, which a loaded machine does not change much.
-const CLK_TCK = 100; // Linux USER_HZ on every common configuration
-function cpuTreeMs(rootPid, onlyRoot = false) {
-  const procs = [];
-  for (const name of readdirSync('/proc')) {
-    if (!/^[0-9]+$/.test(name)) continue;
-    try {
-      const stat = readFileSync('/proc/' + name + '/stat', 'utf8');
-      const f = stat.slice(stat.lastIndexOf(')') + 2).split(' ');
-      procs.push({ pid: Number(name), ppid: Number(f[1]), ticks: Number(f[11]) + Number(f[12]) });
-    } catch (e) { /* the process ended meanwhile */ }
-  }
-  const inTree = new Set([rootPid]);
-  let grew = !onlyRoot;
-  while (grew) {
-    grew = false;
-    for (const p of procs) if (!inTree.has(p.pid) && inTree.has(p.ppid)) { inTree.add(p.pid); grew = true; }
-  }
-  return (1000 / CLK_TCK) * procs.filter((p) => inTree.has(p.pid)).reduce((a, p) => a + p.ticks, 0);
-}
+// Clearly red pixels (the leg on a singular locus): r > 150, g < 90, b < 90.
+const RED = [[1, 0, 0, 150], [0, -1, 0, -90], [0, 0, -1, -90]];
 
 function fkCli(q) {
   const out = execFileSync(bin, ['fk', '--json', '--q', q.map(String).join(',')], { encoding: 'utf8' });
   return JSON.parse(out).foot;
 }
 
-function checkClose(what, got, want, tol) {
-  for (let i = 0; i < 3; i++) {
-    if (!(Math.abs(got[i] - want[i]) <= tol)) {
-      fail(`${what}: component ${i} is ${got[i]}, expected ${want[i]} (tolerance ${tol})`);
-    }
-  }
-}
-
-const FLAGS = ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
-  '--disable-background-networking', '--disable-component-update', '--disable-sync',
-  '--enable-unsafe-swiftshader', '--use-angle=swiftshader', '--disable-dev-shm-usage',
-  ...(process.env.CHROMIUM_EXTRA_FLAGS || '').split(' ').filter(Boolean)];
-
-let server = null, browser = null;
-try {
-  server = await startServer();
+await runTest('BROWSER_RESULT', outDir, async (result, own) => {
+  const server = (own.server = await startServer(bin, ['view', '--port', '0', '--replay', replayDir]));
   result.url = server.url;
-  browser = await chromium.launch({ executablePath: chromiumPath, args: FLAGS, headless: true });
-  const context = await browser.newContext({ viewport: { width: 1280, height: 800 } });
-  const page = await context.newPage();
+  const { browser, context } = await launch();
+  own.browser = browser;
   const problems = [];
-  page.on('pageerror', (e) => problems.push('page error: ' + e.message));
-  page.on('console', (m) => { if (m.type() === 'error') problems.push('console error: ' + m.text()); });
+  const page = await newPage(context, problems, 'served');
 
   // Load, timed from navigation to the app's ready flag (model, replay, first frame).
-  const t0 = Date.now();
-  await page.goto(server.url);
-  await page.waitForFunction(() => window.hexabot && (window.hexabot.ready || window.hexabot.error), null, { timeout: 30000 });
-  result.load_ms_wall = Date.now() - t0;
-  const api0 = await page.evaluate(() => ({ error: window.hexabot.error, loadMs: window.hexabot.loadMs, n: window.hexabot.replay.n }));
-  if (api0.error) fail('page error at load: ' + api0.error);
-  result.load_ms_page = api0.loadMs;
-  result.samples = api0.n;
+  const load = await loadApp(page, server.url);
+  result.load_ms_wall = load.wallMs;
+  result.load_ms_page = load.pageMs;
+  result.samples = load.n;
 
   // Move joint sliders like a user (keyboard on q2), and set q3 directly, then compare the
   // readout with `hexabot fk --json` for exactly the values the sliders hold.
@@ -190,13 +97,12 @@ try {
   if (!sing.loci.includes('knee_straight_or_folded')) fail('q3 = 0 readout loci: ' + sing.loci);
   if (sing.nearness !== 1) fail('q3 = 0 nearness ' + sing.nearness + ', expected 1');
   await page.waitForTimeout(100);
-  const red = await viewStats(page, join(outDir, 'view-singular.png'));
+  const red = await viewStats(page, join(outDir, 'view-singular.png'), { redPixels: RED });
   if (red.redPixels < 200) fail('leg not coloured red on the singular locus: ' + red.redPixels + ' red pixels');
   result.singular_red_pixels = red.redPixels;
 
   // Replay to the end at 1×, counting animation frames and the browser's CPU time.
-  // chromium's processes: everything under this node process but itself and the server.
-  const chromiumCpu = () => cpuTreeMs(process.pid) - cpuTreeMs(process.pid, true) - cpuTreeMs(server.child.pid);
+  const chromiumCpu = () => chromiumCpuMs(server.child.pid);
   const cpu0 = chromiumCpu();
   await page.click('#play');
   await page.waitForFunction(() => window.hexabot.replay.ended, null, { timeout: 120000 });
@@ -210,7 +116,7 @@ try {
   result.replay_frames = rp.frames;
   result.replay_wall_ms = rp.wallMs;
   result.replay_cpu_ms_per_frame = (cpu1 - cpu0) / Math.max(1, rp.frames);
-  result.loadavg_1min = Number(readFileSync('/proc/loadavg', 'utf8').split(' ')[0]);
+  result.loadavg_1min = loadavg1();
   if (rp.timeline !== rp.n - 1) fail(`timeline at ${rp.timeline} after the end, expected ${rp.n - 1}`);
   checkClose('last replay foot vs closed form', rp.foot, expectedEnd, END_FOOT_TOL_MM);
   await page.click('#show_frames');
@@ -256,17 +162,8 @@ requestAnimationFrame(f);
   result.baseline_cpu_ms_per_frame = (bc1 - bc0) / Math.max(1, bn1 - bn0);
 
   // The exported file, opened from disk (no server), plays to its end too.
-  const ex = await context.newPage();
-  ex.on('pageerror', (e) => problems.push('export page error: ' + e.message));
-  const t1 = Date.now();
-  await ex.goto(pathToFileURL(exportFile).href);
-  await ex.waitForFunction(() => window.hexabot && (window.hexabot.ready || window.hexabot.error), null, { timeout: 30000 });
-  result.export_load_ms_wall = Date.now() - t1;
-  const exErr = await ex.evaluate(() => window.hexabot.error);
-  if (exErr) fail('export page error: ' + exErr);
-  await ex.selectOption('#speed', '10');
-  await ex.click('#play');
-  await ex.waitForFunction(() => window.hexabot.replay.ended, null, { timeout: 60000 });
+  const { page: ex, wallMs: exportMs } = await playExport(context, exportFile, problems);
+  result.export_load_ms_wall = exportMs;
   const exFoot = await ex.evaluate(() => JSON.parse(document.getElementById('foot_x').dataset.foot));
   checkClose('export: last replay foot vs closed form', exFoot, expectedEnd, END_FOOT_TOL_MM);
   const exShot = await ex.screenshot({ path: join(outDir, 'export.png') });
@@ -275,13 +172,4 @@ requestAnimationFrame(f);
   if (!(ev.variance > MIN_VARIANCE)) fail('export screenshot looks blank: variance ' + ev.variance);
 
   if (problems.length) fail(problems.join('\n'));
-  result.ok = true;
-  writeFileSync(join(outDir, 'result.json'), JSON.stringify(result, null, 2));
-  console.log('BROWSER_RESULT ' + JSON.stringify(result));
-} catch (e) {
-  console.error('browser test FAILED: ' + (e && e.message ? e.message : String(e)));
-  process.exitCode = 1;
-} finally {
-  if (browser) await browser.close().catch(() => {});
-  if (server) server.child.kill();
-}
+});

@@ -14,7 +14,7 @@ use anyhow::Result;
 use hexabot::jacobian::{manipulability, position_jacobian};
 use hexabot::singularity::{classify, Classification, Locus, Tolerance};
 use hexabot::JointKind;
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, IsometryMatrix3};
 use serde_json::{json, Value};
 use std::f64::consts::PI;
 
@@ -32,6 +32,26 @@ fn round_decimals(v: f64) -> f64 {
     } else {
         v
     }
+}
+
+/// 12 numbers of a pose: origin (metres × `scale`, the output unit) then rotation rows.
+pub(super) fn pose12(t: &IsometryMatrix3<f64>, scale: f64) -> [f64; 12] {
+    let o = t.translation.vector * scale;
+    let r = t.rotation.matrix();
+    [
+        o.x,
+        o.y,
+        o.z,
+        r[(0, 0)],
+        r[(0, 1)],
+        r[(0, 2)],
+        r[(1, 0)],
+        r[(1, 1)],
+        r[(1, 2)],
+        r[(2, 0)],
+        r[(2, 1)],
+        r[(2, 2)],
+    ]
 }
 
 /// Slider range of joint `j` in output units: its limits, else ±π for a revolute joint
@@ -125,24 +145,7 @@ pub fn state(leg: &LoadedLeg, q: &[f64]) -> Result<StateData> {
     let scale = 1.0 / lu.metres();
     let poses = hexabot::fk::frame_poses(&leg.model, q)?
         .iter()
-        .map(|t| {
-            let o = t.translation.vector * scale;
-            let r = t.rotation.matrix();
-            [
-                o.x,
-                o.y,
-                o.z,
-                r[(0, 0)],
-                r[(0, 1)],
-                r[(0, 2)],
-                r[(1, 0)],
-                r[(1, 1)],
-                r[(1, 2)],
-                r[(2, 0)],
-                r[(2, 1)],
-                r[(2, 2)],
-            ]
-        })
+        .map(|t| pose12(t, scale))
         .collect();
     let tol = Tolerance::default();
     let class = classify(&leg.model, q, &tol)?;

@@ -1,9 +1,11 @@
 //! The page and its assets, embedded in the binary, and the self-contained export.
 //!
-//! `assets/view/index.html` (a leg; `robot.html` with `robot.js` for `--robot`) loads `boot.js` (a module that imports the vendored three.js
-//! and starts `app.js` against the server's API). The export inlines the same `app.js`,
-//! three.js (as a `text/plain` block the page imports through a Blob URL) and the replay's
-//! JSON (with `<` escaped, so no data can close a script element).
+//! `assets/view/index.html` (a leg; `robot.html` with `robot.js` for `--robot`) links the
+//! shared `view.css` and loads `boot.js` (a module that imports the vendored three.js and `common.js`, the ES module
+//! both pages share, and starts `app.js` against the server's API). The export inlines the
+//! same `app.js`, three.js and `common.js` (as `text/plain` blocks the page imports through
+//! Blob URLs), the style sheet and the replay's JSON (with `<` escaped, so no data can close a script
+//! element).
 
 use super::api;
 use super::replay::Replay;
@@ -24,6 +26,11 @@ pub const ROBOT_JS: &str = include_str!("../../../assets/view/robot.js");
 pub const BOOT_JS: &str = include_str!("../../../assets/view/boot.js");
 /// The page's code: scene, sliders, readout, replay, plot (draws only; computes nothing).
 pub const APP_JS: &str = include_str!("../../../assets/view/app.js");
+/// The style both pages share (each adds its own).
+pub const VIEW_CSS: &str = include_str!("../../../assets/view/view.css");
+/// What both pages share (an ES module): scene, orbit camera, grid, sliders, transport,
+/// plot, formatting.
+pub const COMMON_JS: &str = include_str!("../../../assets/view/common.js");
 /// three.js, vendored from the npm package (`assets/three/README.md`).
 pub const THREE_JS: &str = include_str!("../../../assets/three/three.module.min.js");
 /// Version of the vendored three.js.
@@ -32,6 +39,17 @@ pub const THREE_VERSION: &str = "0.170.0";
 /// Markers around the script block of `index.html` that the export replaces.
 const SCRIPTS_BEGIN: &str = "<!-- hexabot:scripts -->";
 const SCRIPTS_END: &str = "<!-- /hexabot:scripts -->";
+/// Markers around the style sheet link that the export replaces by the sheet.
+const STYLE_BEGIN: &str = "<!-- hexabot:style -->";
+const STYLE_END: &str = "<!-- /hexabot:style -->";
+
+/// `page` with the part between `begin` and `end` (markers included) replaced by `with`.
+fn replace_marked(page: &str, begin: &str, end: &str, with: &str) -> Result<String> {
+    let (Some(b), Some(e)) = (page.find(begin), page.find(end)) else {
+        anyhow::bail!("the page lacks the {begin} … {end} markers");
+    };
+    Ok(format!("{}{with}{}", &page[..b], &page[e + end.len()..]))
+}
 
 /// JSON safe inside a `<script>` element: every `<` escaped (still valid JSON).
 fn script_safe_json(v: &serde_json::Value) -> String {
@@ -58,34 +76,37 @@ pub fn export_robot_html(robot: &LoadedRobot, replay: &RobotReplay) -> Result<St
     )
 }
 
-/// `page` with its script block replaced by three.js, `app` and `embed`, all inlined.
+/// `page` with its style sheet and script block replaced by the sheet, three.js,
+/// `common.js`, `app` and `embed`, all inlined.
 fn self_contained(page: &str, app: &str, embed: &serde_json::Value) -> Result<String> {
-    for (what, text) in [("three.js", THREE_JS), ("the page's script", app)] {
+    for (what, text) in [
+        ("three.js", THREE_JS),
+        ("common.js", COMMON_JS),
+        ("the page's script", app),
+    ] {
         if text.to_ascii_lowercase().contains("</script") {
             anyhow::bail!("{what} contains '</script' and cannot be inlined");
         }
     }
     let scripts = format!(
         "<script id=\"hexabot-three\" type=\"text/plain\">{THREE_JS}</script>\n\
+         <script id=\"hexabot-common\" type=\"text/plain\">{COMMON_JS}</script>\n\
          <script id=\"hexabot-data\" type=\"application/json\">{}</script>\n\
          <script>{app}</script>\n\
          <script type=\"module\">\n\
-         const src = document.getElementById('hexabot-three').textContent;\n\
-         const url = URL.createObjectURL(new Blob([src], {{ type: 'text/javascript' }}));\n\
-         const THREE = await import(url);\n\
-         const data = JSON.parse(document.getElementById('hexabot-data').textContent);\n\
-         window.hexabotStart(THREE, window.hexabotEmbeddedBackend(data));\n\
+         const text = (id) => document.getElementById(id).textContent;\n\
+         const load = (id) => import(URL.createObjectURL(new Blob([text(id)], {{ type: 'text/javascript' }})));\n\
+         const THREE = await load('hexabot-three');\n\
+         const view = await load('hexabot-common');\n\
+         window.hexabotStart(THREE, view, JSON.parse(text('hexabot-data')));\n\
          </script>",
         script_safe_json(embed)
     );
-    let (Some(begin), Some(end)) = (page.find(SCRIPTS_BEGIN), page.find(SCRIPTS_END)) else {
-        anyhow::bail!("index.html lacks the {SCRIPTS_BEGIN} … {SCRIPTS_END} markers");
-    };
-    Ok(format!(
-        "{}{scripts}{}",
-        &page[..begin],
-        &page[end + SCRIPTS_END.len()..]
-    ))
+    if VIEW_CSS.to_ascii_lowercase().contains("</style") {
+        anyhow::bail!("view.css contains '</style' and cannot be inlined");
+    }
+    let page = replace_marked(page, STYLE_BEGIN, STYLE_END, &format!("<style>\n{VIEW_CSS}</style>"))?;
+    replace_marked(&page, SCRIPTS_BEGIN, SCRIPTS_END, &scripts)
 }
 
 /// Write the export atomically (`output::write_atomic`: temporary sibling, then rename),

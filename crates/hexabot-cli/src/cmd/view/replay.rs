@@ -11,6 +11,7 @@
 //! and value. (`det_j` itself is preferred over other `det…` columns such as
 //! `det_threshold`.)
 
+use crate::failure::Failure;
 use crate::leg_file::LoadedLeg;
 use crate::units::{AngleUnit, LengthUnit};
 use anyhow::Result;
@@ -116,6 +117,93 @@ pub fn split_header(cell: &str) -> (String, String) {
     }
 }
 
+/// `DIR/samples.csv` read whole, for the leg's and the robot's replay loaders: the header
+/// cells as (name, unit) and the records; messages name the file, line and column.
+pub(super) struct SamplesCsv {
+    /// The file's path as given, for messages.
+    pub file: String,
+    /// Header cells as (`NAME`, `UNIT`).
+    pub headers: Vec<(String, String)>,
+    records: Vec<csv::StringRecord>,
+}
+
+impl SamplesCsv {
+    /// Read `dir/samples.csv`; a missing file or a malformed header or record is bad input.
+    pub fn read(dir: &Path) -> Result<SamplesCsv> {
+        let csv_path = dir.join("samples.csv");
+        let file = csv_path.display().to_string();
+        let text = std::fs::read_to_string(&csv_path)
+            .map_err(|e| Failure::bad_input(format!("{file}: cannot read the replay's samples: {e}")))?;
+        let mut reader = csv::ReaderBuilder::new()
+            .trim(csv::Trim::All)
+            .from_reader(text.as_bytes());
+        let headers = reader
+            .headers()
+            .map_err(|e| Failure::bad_input(format!("{file}: header: {e}")))?
+            .iter()
+            .map(split_header)
+            .collect();
+        let mut records = Vec::new();
+        for (i, rec) in reader.records().enumerate() {
+            // Line numbers in the file: the header is line 1.
+            records.push(rec.map_err(|e| Failure::bad_input(format!("{file}: line {}: {e}", i + 2)))?);
+        }
+        Ok(SamplesCsv { file, headers, records })
+    }
+
+    /// The first column whose name satisfies `pred`.
+    pub fn position(&self, pred: &dyn Fn(&str) -> bool) -> Option<usize> {
+        self.headers.iter().position(|(n, _)| pred(n))
+    }
+
+    /// The records with their line numbers in the file.
+    pub fn rows(&self) -> impl Iterator<Item = (usize, &csv::StringRecord)> {
+        self.records.iter().enumerate().map(|(i, r)| (i + 2, r))
+    }
+
+    /// Cell `c` of the record `rec` at `line`, as a finite number.
+    pub fn cell(&self, line: usize, rec: &csv::StringRecord, c: usize) -> Result<f64> {
+        let s = rec.get(c).unwrap_or("");
+        match s.parse::<f64>() {
+            Ok(v) if v.is_finite() => Ok(v),
+            _ => crate::bad_input!(
+                "{}: line {line}, column {} ('{}'): '{s}' is not a finite number",
+                self.file,
+                c + 1,
+                self.headers[c].0
+            ),
+        }
+    }
+
+    /// Column `c` of every record as the sample times, s: non-decreasing, at least one.
+    pub fn times(&self, c: usize) -> Result<Vec<f64>> {
+        let mut t: Vec<f64> = Vec::with_capacity(self.records.len());
+        for (line, rec) in self.rows() {
+            let ti = self.cell(line, rec, c)?;
+            if let Some(&prev) = t.last() {
+                if ti < prev {
+                    crate::bad_input!(
+                        "{}: line {line}: t = {ti} s is before the previous sample's {prev} s",
+                        self.file
+                    );
+                }
+            }
+            t.push(ti);
+        }
+        if t.is_empty() {
+            crate::bad_input!("{}: no samples (only a header)", self.file);
+        }
+        Ok(t)
+    }
+}
+
+/// `DIR/summary.json`, when present and valid JSON.
+pub(super) fn read_summary(dir: &Path) -> Option<serde_json::Value> {
+    std::fs::read_to_string(dir.join("summary.json"))
+        .ok()
+        .and_then(|s| serde_json::from_str(&s).ok())
+}
+
 /// How a joint column's unit converts to SI.
 fn joint_scale(leg: &LoadedLeg, j: usize, unit: &str, at: &str) -> Result<f64> {
     let kind = leg.model.joint(j).joint;
@@ -154,20 +242,9 @@ fn length_scale(unit: &str, at: &str) -> Result<f64> {
 
 /// Load `DIR/samples.csv` (and `DIR/summary.json`) for `leg`.
 pub fn load(dir: &Path, leg: &LoadedLeg) -> Result<Replay> {
-    let csv_path = dir.join("samples.csv");
-    let file = csv_path.display().to_string();
-    let text = std::fs::read_to_string(&csv_path)
-        .map_err(|e| crate::failure::Failure::bad_input(format!("{file}: cannot read the replay's samples: {e}")))?;
-    let mut reader = csv::ReaderBuilder::new()
-        .trim(csv::Trim::All)
-        .from_reader(text.as_bytes());
-    let headers: Vec<(String, String)> = reader
-        .headers()
-        .map_err(|e| crate::failure::Failure::bad_input(format!("{file}: header: {e}")))?
-        .iter()
-        .map(split_header)
-        .collect();
-    let find = |pred: &dyn Fn(&str) -> bool| headers.iter().position(|(n, _)| pred(n));
+    let csv = SamplesCsv::read(dir)?;
+    let (file, headers) = (&csv.file, &csv.headers);
+    let find = |pred: &dyn Fn(&str) -> bool| csv.position(pred);
 
     // Time: `t [s]` (or `time`), seconds.
     let Some(t_col) = find(&|n| n == "t" || n == "time") else {
@@ -245,31 +322,12 @@ pub fn load(dir: &Path, leg: &LoadedLeg) -> Result<Replay> {
         .or_else(|| find(&|n| n.starts_with("det")))
         .or_else(|| find(&|n| n.starts_with("margin") || n.starts_with("stability_margin")));
 
-    let mut t = Vec::new();
+    let t = csv.times(t_col)?;
     let mut q = Vec::new();
     let mut series_values = Vec::new();
     let (mut q_dyn, mut tau, mut foot_error) = (Vec::new(), Vec::new(), Vec::new());
-    for (i, rec) in reader.records().enumerate() {
-        let row = i + 2; // line number in the file: header is line 1
-        let rec = rec.map_err(|e| crate::failure::Failure::bad_input(format!("{file}: line {row}: {e}")))?;
-        let cell = |c: usize| -> Result<f64> {
-            let s = rec.get(c).unwrap_or("");
-            match s.parse::<f64>() {
-                Ok(v) if v.is_finite() => Ok(v),
-                _ => crate::bad_input!(
-                    "{file}: line {row}, column {} ('{}'): '{s}' is not a finite number",
-                    c + 1,
-                    headers[c].0
-                ),
-            }
-        };
-        let ti = cell(t_col)?;
-        if let Some(&prev) = t.last() {
-            if ti < prev {
-                crate::bad_input!("{file}: line {row}: t = {ti} s is before the previous sample's {prev} s");
-            }
-        }
-        t.push(ti);
+    for (line, rec) in csv.rows() {
+        let cell = |c: usize| csv.cell(line, rec, c);
         let scaled = |cols: &[(usize, f64)]| -> Result<Vec<f64>> {
             cols.iter().map(|&(c, scale)| cell(c).map(|v| v * scale)).collect()
         };
@@ -287,9 +345,6 @@ pub fn load(dir: &Path, leg: &LoadedLeg) -> Result<Replay> {
             series_values.push(cell(c)?);
         }
     }
-    if t.is_empty() {
-        crate::bad_input!("{file}: no samples (only a header)");
-    }
     let series = series_col.map(|c| Series {
         name: headers[c].0.clone(),
         unit: headers[c].1.clone(),
@@ -300,16 +355,13 @@ pub fn load(dir: &Path, leg: &LoadedLeg) -> Result<Replay> {
         tau: (!tau_cols.is_empty()).then_some(tau),
         foot_error: foot_error_col.map(|_| foot_error),
     });
-    let summary = std::fs::read_to_string(dir.join("summary.json"))
-        .ok()
-        .and_then(|s| serde_json::from_str(&s).ok());
     Ok(Replay {
         source: dir.display().to_string(),
         samples_in_file: t.len(),
         t,
         q,
         series,
-        summary,
+        summary: read_summary(dir),
         dynamics,
     })
 }

@@ -16,7 +16,8 @@
 //! `LegId` order); optional `body_x/y/z` (mm or m), `body_roll/pitch/yaw` (rad or deg),
 //! `<leg>_contact` (1 stance, 0 swing) and `margin` (plotted).
 
-use super::replay::split_header;
+use super::api::pose12;
+use super::replay::{read_summary, SamplesCsv};
 use crate::failure::Failure;
 use crate::robot_file::LoadedRobot;
 use crate::units::{AngleUnit, LengthUnit};
@@ -49,26 +50,6 @@ fn round6(v: f64) -> f64 {
     } else {
         v
     }
-}
-
-/// 12 numbers of a pose: origin (output unit) then rotation rows.
-fn pose12(t: &IsometryMatrix3<f64>, scale: f64) -> [f64; 12] {
-    let o = t.translation.vector * scale;
-    let r = t.rotation.matrix();
-    [
-        o.x,
-        o.y,
-        o.z,
-        r[(0, 0)],
-        r[(0, 1)],
-        r[(0, 2)],
-        r[(1, 0)],
-        r[(1, 1)],
-        r[(1, 2)],
-        r[(2, 0)],
-        r[(2, 1)],
-        r[(2, 2)],
-    ]
 }
 
 /// Slider range of joint `j` of a leg, rad: its limits, else ±π.
@@ -309,20 +290,9 @@ impl RobotReplay {
 
 /// Load a walk output directory's `samples.csv` (and `summary.json`) for `robot`.
 pub fn load_replay(dir: &Path, robot: &LoadedRobot) -> Result<RobotReplay> {
-    let csv_path = dir.join("samples.csv");
-    let file = csv_path.display().to_string();
-    let text = std::fs::read_to_string(&csv_path)
-        .map_err(|e| Failure::bad_input(format!("{file}: cannot read the replay's samples: {e}")))?;
-    let mut reader = csv::ReaderBuilder::new()
-        .trim(csv::Trim::All)
-        .from_reader(text.as_bytes());
-    let headers: Vec<(String, String)> = reader
-        .headers()
-        .map_err(|e| Failure::bad_input(format!("{file}: header: {e}")))?
-        .iter()
-        .map(split_header)
-        .collect();
-    let find = |name: &str| headers.iter().position(|(n, _)| n == name);
+    let csv = SamplesCsv::read(dir)?;
+    let (file, headers) = (&csv.file, &csv.headers);
+    let find = |name: &str| csv.position(&|n| n == name);
     let unit_err = |c: usize, expected: &str| -> anyhow::Error {
         Failure::bad_input(format!(
             "{file}: column {} ('{} [{}]'): unit '{}'; expected {expected}",
@@ -386,31 +356,12 @@ pub fn load_replay(dir: &Path, robot: &LoadedRobot) -> Result<RobotReplay> {
     let margin_col = find("margin").or_else(|| find("stability_margin"));
 
     let height = robot.model.body_height();
-    let mut t = Vec::new();
+    let t = csv.times(t_col)?;
     let mut states = Vec::new();
     let mut contact = Vec::new();
     let mut margin = Vec::new();
-    for (i, rec) in reader.records().enumerate() {
-        let row = i + 2;
-        let rec = rec.map_err(|e| Failure::bad_input(format!("{file}: line {row}: {e}")))?;
-        let cell = |c: usize| -> Result<f64> {
-            let s = rec.get(c).unwrap_or("");
-            match s.parse::<f64>() {
-                Ok(v) if v.is_finite() => Ok(v),
-                _ => crate::bad_input!(
-                    "{file}: line {row}, column {} ('{}'): '{s}' is not a finite number",
-                    c + 1,
-                    headers[c].0
-                ),
-            }
-        };
-        let ti = cell(t_col)?;
-        if let Some(&prev) = t.last() {
-            if ti < prev {
-                crate::bad_input!("{file}: line {row}: t = {ti} s is before the previous sample's {prev} s");
-            }
-        }
-        t.push(ti);
+    for (row, rec) in csv.rows() {
+        let cell = |c: usize| csv.cell(row, rec, c);
         let get = |col: &Option<(usize, f64)>, default: f64| -> Result<f64> {
             match col {
                 Some((c, s)) => Ok(cell(*c)? * s),
@@ -461,12 +412,7 @@ pub fn load_replay(dir: &Path, robot: &LoadedRobot) -> Result<RobotReplay> {
             margin.push(cell(c)?);
         }
     }
-    if t.is_empty() {
-        crate::bad_input!("{file}: no samples (only a header)");
-    }
-    let summary = std::fs::read_to_string(dir.join("summary.json"))
-        .ok()
-        .and_then(|s| serde_json::from_str(&s).ok());
+    let summary = read_summary(dir);
     Ok(RobotReplay {
         source: dir.display().to_string(),
         samples_in_file: t.len(),

@@ -1,7 +1,8 @@
 //! The view's HTTP server: a fixed table of GET routes over data prepared at startup.
 //!
-//! Routes: `/` (the page), `/assets/boot.js`, `/assets/app.js`, `/assets/robot.js`,
-//! `/assets/three.module.min.js`, `/api/model`, `/api/replay`, and for a leg
+//! Routes: `/` (the page), `/assets/boot.js`, `/assets/app.js`, `/assets/common.js`,
+//! `/assets/robot.js`, `/assets/view.css`, `/assets/three.module.min.js`, `/api/model`,
+//! `/api/replay`, and for a leg
 //! `/api/fk?q=Q1,Q2,…`, for the robot (`--robot`) `/api/robot/fk?q=…[&translate=…&rpy=…]`
 //! and `/api/robot/pose?translate=X,Y,Z&rpy=R,P,Y` (the other subject's routes answer 404).
 //! Everything else is refused: 404 for an unknown path (including any `..` form, since
@@ -135,6 +136,8 @@ impl App {
             "/" | "/index.html"
                 | "/assets/boot.js"
                 | "/assets/app.js"
+                | "/assets/common.js"
+                | "/assets/view.css"
                 | "/assets/robot.js"
                 | "/assets/three.module.min.js"
                 | "/api/model"
@@ -165,6 +168,8 @@ impl App {
             },
             "/assets/boot.js" => Reply::bytes("text/javascript; charset=utf-8", page::BOOT_JS.as_bytes()),
             "/assets/app.js" => Reply::bytes("text/javascript; charset=utf-8", page::APP_JS.as_bytes()),
+            "/assets/common.js" => Reply::bytes("text/javascript; charset=utf-8", page::COMMON_JS.as_bytes()),
+            "/assets/view.css" => Reply::bytes("text/css; charset=utf-8", page::VIEW_CSS.as_bytes()),
             "/assets/robot.js" => Reply::bytes("text/javascript; charset=utf-8", page::ROBOT_JS.as_bytes()),
             "/assets/three.module.min.js" => Reply::bytes("text/javascript; charset=utf-8", page::THREE_JS.as_bytes()),
             "/favicon.ico" => Reply {
