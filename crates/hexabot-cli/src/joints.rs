@@ -1,4 +1,5 @@
-//! Joint values from the command line: `--q Q1,Q2,Q3`, with `--deg` for degrees.
+//! Joint values from the command line: `--q Q1,Q2,Q3`, with `--deg` for degrees; and the
+//! other comma-separated number lists (points, poses), whose messages say what they take.
 //!
 //! Revolute values are in rad (or deg with `--deg`); prismatic values in the leg file's
 //! length unit. Checked here for count, finiteness and inclusive limits, so messages
@@ -8,26 +9,33 @@ use crate::leg_file::LoadedLeg;
 use anyhow::Result;
 use hexabot::JointKind;
 
-/// Parse `a,b,c` into numbers; `flag` names the option in messages.
+/// Parse a joint list `a,b,c` (one value per joint) into numbers; `flag` names the
+/// option in messages. For a list of anything else, [`parse_numbers`] says what it is.
 pub fn parse_list(text: &str, flag: &str) -> Result<Vec<f64>> {
+    parse_numbers(text, flag, "one value per joint, comma-separated, such as 30,20,-110")
+}
+
+/// Parse `a,b,c` into finite numbers; a bad value's message names `flag`, the value's
+/// position and text, and what the flag takes (`expected`, e.g. "a point X,Y,Z in mm,
+/// such as 120,0,-80").
+pub fn parse_numbers(text: &str, flag: &str, expected: &str) -> Result<Vec<f64>> {
     let mut out = Vec::new();
     for (i, part) in text.split(',').enumerate() {
         let s = part.trim();
         match s.parse::<f64>() {
             Ok(v) if v.is_finite() => out.push(v),
-            Ok(v) => crate::bad_input!("{flag}: value {} ('{s}') is not a finite number ({v})", i + 1),
-            Err(_) => crate::bad_input!(
-                "{flag}: value {} ('{s}') is not a number; expected a comma-separated list such as 30,20,-110",
+            Ok(v) => crate::bad_input!(
+                "{flag}: value {} ('{s}') is not a finite number ({v}); expected {expected}",
                 i + 1
             ),
+            Err(_) => crate::bad_input!("{flag}: value {} ('{s}') is not a number; expected {expected}", i + 1),
         }
     }
     Ok(out)
 }
 
-/// Convert typed joint values to SI (rad, m), checking count, finiteness and limits.
-/// `deg` says revolute values are in degrees.
-pub fn typed_to_si(leg: &LoadedLeg, values: &[f64], deg: bool, flag: &str) -> Result<Vec<f64>> {
+/// Refuse a list of joint values whose count is not the leg's number of joints.
+pub fn check_count(leg: &LoadedLeg, values: &[f64], flag: &str) -> Result<()> {
     let model = &leg.model;
     if values.len() != model.dof() {
         crate::bad_input!(
@@ -38,6 +46,14 @@ pub fn typed_to_si(leg: &LoadedLeg, values: &[f64], deg: bool, flag: &str) -> Re
             values.len()
         );
     }
+    Ok(())
+}
+
+/// Convert typed joint values to SI (rad, m), checking count, finiteness and limits.
+/// `deg` says revolute values are in degrees.
+pub fn typed_to_si(leg: &LoadedLeg, values: &[f64], deg: bool, flag: &str) -> Result<Vec<f64>> {
+    check_count(leg, values, flag)?;
+    let model = &leg.model;
     let mut q = Vec::with_capacity(values.len());
     for (j, &v) in values.iter().enumerate() {
         let f = model.joint(j);

@@ -707,3 +707,34 @@ fn absurd_grids_are_refused_before_writing() {
     assert!(!out.exists());
     assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
 }
+
+#[test]
+fn leg_show_reach_of_a_negative_femur_length_is_by_the_magnitudes() {
+    // A DH d may be negative (the femur points along −x2): the foot is then between
+    // ||L2| − |L3|| = 50 mm and |L2| + |L3| = 230 mm from the femur joint, and at most
+    // |L1| + |L2| + |L3| = 280 mm from the coxa axis (the seed's numbers, by hand).
+    const REACH_TOL_MM: f64 = 1e-9; // mm ↔ m conversions of ~200 mm
+    let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("negative-femur");
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("leg.toml");
+    let row = |name: &str, joint: &str, d: f64, alpha: f64, r: f64| {
+        format!("[[frame]]\nname = \"{name}\"\njoint = \"{joint}\"\nd = {d}\nalpha = {alpha}\nr = {r}\ntheta = 0.0\n\n")
+    };
+    let text = format!(
+        "name = \"negative-femur\"\nlength_unit = \"mm\"\nangle_unit = \"deg\"\n\n{}{}{}{}",
+        row("coxa", "revolute", 0.0, 0.0, 20.0),
+        row("femur", "revolute", 50.0, 90.0, 0.0),
+        row("tibia", "revolute", -90.0, 0.0, 0.0),
+        row("foot", "fixed", 140.0, 0.0, 0.0)
+    );
+    std::fs::write(&file, text).unwrap();
+    let v = json(&["leg", "show", "--leg", file.to_str().unwrap(), "--json"]);
+    let reach = &v["reach"];
+    let femur = reach["femur_joint_to_foot"].as_array().unwrap();
+    assert!((num(&femur[0]) - 50.0).abs() < REACH_TOL_MM, "{reach}");
+    assert!((num(&femur[1]) - 230.0).abs() < REACH_TOL_MM, "{reach}");
+    assert!(
+        (num(&reach["max_horizontal_from_coxa_axis"]) - 280.0).abs() < REACH_TOL_MM,
+        "{reach}"
+    );
+}

@@ -402,3 +402,46 @@ fn malformed_batch_csv_names_the_line_and_writes_nothing() {
         .collect();
     assert!(leftovers.is_empty());
 }
+
+#[test]
+fn a_bad_target_value_names_the_flag_and_asks_for_a_point_not_joint_values() {
+    // The message names --target, the value, and what --target takes: a Cartesian point
+    // in the leg file's unit; not the joint-list example of --q.
+    let long_leg = concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/long-leg.toml");
+    for (args, unit) in [
+        (&["ik", "--target", "120,abc,-80"][..], "mm"),
+        (&["ik", "--leg", long_leg, "--target", "0.1,abc,-0.1"][..], "m"),
+    ] {
+        let out = hexabot(args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let msg = stderr(&out);
+        for needle in [
+            "--target",
+            "value 2",
+            "('abc') is not a number",
+            &format!("target point X,Y,Z in {unit} "),
+        ] {
+            assert!(msg.contains(needle), "{args:?}: lacks {needle:?}: {msg}");
+        }
+        assert!(
+            !msg.contains("30,20,-110") && !msg.contains("per joint"),
+            "{args:?}: {msg}"
+        );
+    }
+    let out = hexabot(&["ik", "--target", "1,inf,3", "--json"]);
+    let e = json_of(&out);
+    assert_eq!(e["error"]["kind"], "bad_input");
+    let msg = e["error"]["message"].as_str().unwrap();
+    assert!(
+        msg.contains("--target") && msg.contains("not a finite number") && msg.contains("target point"),
+        "{msg}"
+    );
+    // A joint list still says it wants one value per joint.
+    let out = hexabot(&["ik", "--target", "100,0,0", "--seed", "1,x,3"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        stderr(&out).contains("--seed: value 2 ('x') is not a number; expected one value per joint"),
+        "{}",
+        stderr(&out)
+    );
+}

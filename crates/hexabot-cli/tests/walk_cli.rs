@@ -488,3 +488,26 @@ fn robot_show_and_pose_json_contracts() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("--rpy"));
 }
+
+#[test]
+fn robot_pose_bad_numbers_name_the_flag_and_what_it_takes() {
+    for (args, needle) in [
+        (
+            &["robot", "pose", "--translate", "0,x,0"][..],
+            "--translate: value 2 ('x') is not a number; expected the body's translation X,Y,Z in mm",
+        ),
+        (
+            &["robot", "pose", "--rpy", "0,0,y"][..],
+            "--rpy: value 3 ('y') is not a number; expected the body's roll,pitch,yaw in rad",
+        ),
+        (
+            &["robot", "pose", "--rpy", "0,0,y", "--deg"][..],
+            "roll,pitch,yaw in deg",
+        ),
+    ] {
+        let o = hexabot(args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        assert!(stderr(&o).contains(needle), "{args:?}: {}", stderr(&o));
+        assert!(!stderr(&o).contains("per joint"), "{args:?}: {}", stderr(&o));
+    }
+}

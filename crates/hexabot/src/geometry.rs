@@ -110,14 +110,31 @@ impl LegGeometry {
         }
     }
 
-    /// Horizontal reach L1 + L2 + L3 from the coxa axis with the leg stretched, m.
+    /// Largest distance of the foot from the coxa axis, |L1| + |L2| + |L3|, m: the largest
+    /// |rho| = |L1 + L2 c2 + L3 c23| over all q (L1 + L2 + L3, the leg stretched, when the
+    /// lengths are positive). A DH `d` may be negative (the link points along −x), so the
+    /// lengths enter by their magnitudes.
+    ///
+    /// ```
+    /// let g = hexabot::LegGeometry::new(0.02, 0.05, -0.09, 0.14);
+    /// assert!((g.max_reach() - 0.28).abs() < 1e-15);
+    /// ```
     pub fn max_reach(&self) -> f64 {
-        self.l1 + self.l2 + self.l3
+        self.l1.abs() + self.l2.abs() + self.l3.abs()
     }
 
-    /// Range of the foot's distance from the femur joint, `[|L2 − L3|, L2 + L3]`, m.
+    /// Range of the foot's distance from the femur joint, `[||L2| − |L3||, |L2| + |L3|]`,
+    /// m: the femur and tibia are two links of lengths |L2| and |L3| (a DH `d` may be
+    /// negative), the foot nearest at the knee folded and farthest at it stretched.
+    ///
+    /// ```
+    /// let g = hexabot::LegGeometry::new(0.02, 0.05, -0.09, 0.14);
+    /// let (near, far) = g.femur_reach();
+    /// assert!((near - 0.05).abs() < 1e-15 && (far - 0.23).abs() < 1e-15);
+    /// ```
     pub fn femur_reach(&self) -> (f64, f64) {
-        ((self.l2 - self.l3).abs(), self.l2 + self.l3)
+        let (femur, tibia) = (self.l2.abs(), self.l3.abs());
+        ((femur - tibia).abs(), femur + tibia)
     }
 
     /// The sines and cosines of a1, a2, a3 and a2 + a3, four lanes side by side

@@ -88,6 +88,43 @@ proptest! {
     }
 }
 
+/// Signed lengths, m: a DH `d` may be negative (the link points along −x).
+fn signed_lengths() -> impl Strategy<Value = (f64, f64, f64, f64)> {
+    (-0.05..0.05f64, -0.1..0.1f64, -0.2..0.2f64, -0.25..0.25f64)
+}
+
+/// Distances of ~0.5 m from one closed-form evaluation: a few ulps.
+const REACH_TOL_M: f64 = 1e-12;
+
+proptest! {
+    #[test]
+    fn femur_and_coxa_reach_bound_the_foot_for_signed_lengths((r0, l1, l2, l3) in signed_lengths(), q in angles()) {
+        let g = LegGeometry::new(r0, l1, l2, l3);
+        let (near, far) = g.femur_reach();
+        prop_assert!(near <= far, "femur reach [{near}, {far}]");
+        // The femur joint is L1 along the coxa's x from the coxa axis, r0 up (conventions.md).
+        let femur_joint = Vector3::new(q[0].cos() * l1, q[0].sin() * l1, r0);
+        let foot = g.foot_position(&Vector3::from(q));
+        let d = (foot - femur_joint).norm();
+        prop_assert!(near - REACH_TOL_M <= d && d <= far + REACH_TOL_M, "{d} outside [{near}, {far}]");
+        let rho = foot.x.hypot(foot.y); // the foot's distance from the coxa axis z0
+        prop_assert!(rho <= g.max_reach() + REACH_TOL_M, "{rho} beyond {}", g.max_reach());
+        // The bounds are attained: the knee stretched (q3 = 0) or folded (q3 = π) puts the
+        // foot |L2 + L3| or |L2 − L3| from the femur joint, by hand.
+        let at = |q3: f64| (g.foot_position(&Vector3::new(q[0], q[1], q3)) - femur_joint).norm();
+        let (a, b) = (at(0.0), at(PI));
+        prop_assert!(((l2 + l3).abs() - a).abs() < REACH_TOL_M && ((l2 - l3).abs() - b).abs() < REACH_TOL_M);
+        prop_assert!((a.min(b) - near).abs() < REACH_TOL_M && (a.max(b) - far).abs() < REACH_TOL_M);
+        // |rho| reaches max_reach where L2 c2 and L3 c23 take the sign of L1 (by hand).
+        let sign = |x: f64| if x >= 0.0 { 0.0 } else { PI };
+        let s1 = if l1 >= 0.0 { 0.0 } else { PI };
+        let q2 = sign(l2) + s1;
+        let q3 = sign(l3) + s1 - q2;
+        let p = g.foot_position(&Vector3::new(0.0, q2, q3));
+        prop_assert!((p.x.abs() - g.max_reach()).abs() < REACH_TOL_M, "{} vs {}", p.x, g.max_reach());
+    }
+}
+
 #[test]
 fn seed_table_zero_pose_is_stretched_leg() {
     // Hand-derived: all joints zero puts the foot at (L1 + L2 + L3, 0, r0).

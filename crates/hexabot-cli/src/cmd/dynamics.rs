@@ -39,16 +39,8 @@ pub struct DynamicsArgs {
 /// A rate or torque list → SI, checking the count (limits apply to positions only).
 fn rates_to_si(leg: &LoadedLeg, text: &str, flag: &str, scale_deg: bool, lengths: bool) -> Result<Vec<f64>> {
     let values = joints::parse_list(text, flag)?;
+    joints::check_count(leg, &values, flag)?;
     let model = &leg.model;
-    if values.len() != model.dof() {
-        crate::bad_input!(
-            "{flag}: expected {} joint values for leg '{}' ({}), got {}",
-            model.dof(),
-            model.name(),
-            leg.source,
-            values.len()
-        );
-    }
     Ok(values
         .iter()
         .enumerate()

@@ -295,16 +295,21 @@ fn short(v: f64) -> String {
     s.parse::<f64>().map(|x| x.to_string()).unwrap_or(s)
 }
 
+/// `--target X,Y,Z`: the foot's target in frame 0, in the leg file's length unit.
 fn parse_target(leg: &LoadedLeg, text: &str) -> Result<Vector3<f64>> {
-    let v = joints::parse_list(text, "--target")?;
+    let lu = leg.length_unit;
+    let point = format!(
+        "the foot's target point X,Y,Z in {} (frame 0), such as 120,0,-80",
+        lu.as_str()
+    );
+    let v = joints::parse_numbers(text, "--target", &point)?;
     if v.len() != 3 {
         crate::bad_input!(
             "--target: expected 3 values X,Y,Z in {}, got {} ('{text}')",
-            leg.length_unit.as_str(),
+            lu.as_str(),
             v.len()
         );
     }
-    let lu = leg.length_unit;
     Ok(Vector3::new(
         lu.unit_to_si(v[0]),
         lu.unit_to_si(v[1]),

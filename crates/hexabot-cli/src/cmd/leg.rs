@@ -157,11 +157,11 @@ fn show(args: &ShowArgs) -> Result<()> {
             let (lo, hi) = g.femur_reach();
             println!("report's structure: closed-form FK, Jacobian and det J apply");
             println!(
-                "reach: foot up to {:.6} {l} from the coxa axis (L1 + L2 + L3);",
+                "reach: foot up to {:.6} {l} from the coxa axis (|L1| + |L2| + |L3|);",
                 lu.si_to_unit(g.max_reach())
             );
             println!(
-                "       foot distance from the femur joint in [{:.6}, {:.6}] {l} (|L2 - L3|, L2 + L3)",
+                "       foot distance from the femur joint in [{:.6}, {:.6}] {l} (||L2| - |L3||, |L2| + |L3|)",
                 lu.si_to_unit(lo),
                 lu.si_to_unit(hi)
             );

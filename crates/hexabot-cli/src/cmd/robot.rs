@@ -191,8 +191,9 @@ pub fn pose_error_legs(e: &hexabot::body_pose::BodyPoseError) -> serde_json::Val
     json!(legs)
 }
 
-fn parse3(text: &str, flag: &str) -> Result<[f64; 3]> {
-    let v = joints::parse_list(text, flag)?;
+/// Three numbers of `flag`, which takes `expected` (for messages).
+fn parse3(text: &str, flag: &str, expected: &str) -> Result<[f64; 3]> {
+    let v = joints::parse_numbers(text, flag, expected)?;
     match v[..] {
         [a, b, c] => Ok([a, b, c]),
         _ => crate::bad_input!("{flag}: expected 3 comma-separated values, got {}", v.len()),
@@ -203,8 +204,22 @@ fn pose(args: &PoseArgs) -> Result<()> {
     let robot = robot_file::load(args.robot.as_deref())?;
     let m = &robot.model;
     let lu = robot.length_unit;
-    let t = parse3(&args.translate, "--translate")?.map(|v| lu.unit_to_si(v));
-    let rpy = parse3(&args.rpy, "--rpy")?.map(|v| if args.deg { v.to_radians() } else { v });
+    let t = parse3(
+        &args.translate,
+        "--translate",
+        &format!(
+            "the body's translation X,Y,Z in {} from standing, such as 0,0,10",
+            lu.as_str()
+        ),
+    )?
+    .map(|v| lu.unit_to_si(v));
+    let (angle, example) = if args.deg { ("deg", "0,5,0") } else { ("rad", "0,0.1,0") };
+    let rpy = parse3(
+        &args.rpy,
+        "--rpy",
+        &format!("the body's roll,pitch,yaw in {angle}, such as {example}"),
+    )?
+    .map(|v| if args.deg { v.to_radians() } else { v });
     let body_pose = BodyPose {
         translation: Vector3::from(t),
         roll: rpy[0],

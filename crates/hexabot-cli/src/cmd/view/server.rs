@@ -272,7 +272,7 @@ fn triple(text: Option<&str>, name: &str) -> Result<[f64; 3]> {
     let Some(text) = text else {
         return Ok([0.0; 3]);
     };
-    let v = joints::parse_list(text, name)?;
+    let v = joints::parse_numbers(text, name, "three comma-separated numbers")?;
     match v[..] {
         [a, b, c] => Ok([a, b, c]),
         _ => crate::bad_input!("{name}: expected 3 comma-separated values, got {}", v.len()),
