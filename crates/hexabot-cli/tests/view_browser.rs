@@ -61,6 +61,38 @@ fn chromium_or_skip() -> Option<PathBuf> {
     Some(chromium)
 }
 
+/// What a browser test needs before it starts: chromium's path, the one-browser lock
+/// (held until the test ends) and a fresh `target/tmp/NAME`; `None` when it is skipped.
+fn setup(name: &str) -> Option<(PathBuf, std::sync::MutexGuard<'static, ()>, PathBuf)> {
+    let chromium = chromium_or_skip()?;
+    let one = ONE_BROWSER.lock().unwrap_or_else(|e| e.into_inner());
+    Some((chromium, one, fresh_dir(name)))
+}
+
+/// `dir/replay`, written by `write` (a fixture of `view_fixture`).
+fn replay_dir(dir: &Path, write: fn(&Path)) -> PathBuf {
+    let replay = dir.join("replay");
+    std::fs::create_dir_all(&replay).unwrap();
+    write(&replay);
+    replay
+}
+
+/// The figures a replaying browser test reports (never asserted: the machine is shared
+/// and noisy).
+fn replay_figures(r: &serde_json::Value) -> String {
+    format!(
+        "replay {:.1} fps ({} frames in {:.0} ms, chromium CPU {:.1} ms/frame; load average {}), page load {:.0} ms (ready after navigation; {:.0} ms wall), export load {:.0} ms",
+        r["replay_fps"].as_f64().unwrap_or(f64::NAN),
+        r["replay_frames"],
+        r["replay_wall_ms"].as_f64().unwrap_or(f64::NAN),
+        r["replay_cpu_ms_per_frame"].as_f64().unwrap_or(f64::NAN),
+        r["loadavg_1min"],
+        r["load_ms_page"].as_f64().unwrap_or(f64::NAN),
+        r["load_ms_wall"].as_f64().unwrap_or(f64::NAN),
+        r["export_load_ms_wall"].as_f64().unwrap_or(f64::NAN),
+    )
+}
+
 /// `hexabot view ARGS… --export FILE` (the export the browser test opens from disk).
 fn export(args: &[&str], file: &Path) {
     let out = Command::new(env!("CARGO_BIN_EXE_hexabot"))
@@ -105,14 +137,10 @@ fn run_browser_test(
 
 #[test]
 fn view_in_headless_chromium_matches_fk_replays_to_the_end_and_draws() {
-    let Some(chromium) = chromium_or_skip() else {
+    let Some((chromium, _one, dir)) = setup("view-browser") else {
         return;
     };
-    let _one = ONE_BROWSER.lock().unwrap_or_else(|e| e.into_inner());
-    let dir = fresh_dir("view-browser");
-    let replay = dir.join("replay");
-    std::fs::create_dir_all(&replay).unwrap();
-    write_replay(&replay);
+    let replay = replay_dir(&dir, write_replay);
     let file = dir.join("replay.html");
     export(&["--replay", replay.to_str().unwrap()], &file);
     let end = foot_closed_form(q_of_t(DURATION));
@@ -126,31 +154,21 @@ fn view_in_headless_chromium_matches_fk_replays_to_the_end_and_draws() {
         &[("REPLAY_DIR", replay.as_os_str()), ("EXPECTED_END_FOOT", end.as_ref())],
     );
     assert_eq!(r["samples"].as_u64().unwrap() as usize, n_samples());
-    // Figures for the README and the note (a performance figure is reported, never
-    // asserted: the machine is shared and noisy).
+    // Figures for the README and the note, with the same run's peer page.
     eprintln!(
-        "hexabot view in headless chromium: replay {:.1} fps ({} frames in {:.0} ms, chromium CPU {:.1} ms/frame; peer one-box three.js page {:.1} fps, {:.1} ms/frame; load average {}), page load {:.0} ms (ready after navigation; {:.0} ms wall), export load {:.0} ms; screenshots in {}",
-        r["replay_fps"].as_f64().unwrap_or(f64::NAN),
-        r["replay_frames"],
-        r["replay_wall_ms"].as_f64().unwrap_or(f64::NAN),
-        r["replay_cpu_ms_per_frame"].as_f64().unwrap_or(f64::NAN),
+        "hexabot view in headless chromium: {}; peer one-box three.js page {:.1} fps, {:.1} ms/frame; screenshots in {}",
+        replay_figures(&r),
         r["baseline_fps"].as_f64().unwrap_or(f64::NAN),
         r["baseline_cpu_ms_per_frame"].as_f64().unwrap_or(f64::NAN),
-        r["loadavg_1min"],
-        r["load_ms_page"].as_f64().unwrap_or(f64::NAN),
-        r["load_ms_wall"].as_f64().unwrap_or(f64::NAN),
-        r["export_load_ms_wall"].as_f64().unwrap_or(f64::NAN),
         dir.display()
     );
 }
 
 #[test]
 fn robot_view_in_headless_chromium_poses_the_body_replays_a_walk_and_draws() {
-    let Some(chromium) = chromium_or_skip() else {
+    let Some((chromium, _one, dir)) = setup("view-browser-robot") else {
         return;
     };
-    let _one = ONE_BROWSER.lock().unwrap_or_else(|e| e.into_inner());
-    let dir = fresh_dir("view-browser-robot");
     let walk = dir.join("walk");
     // 3 s of a tripod walk, turning a little: 301 samples at 100 Hz.
     run_walk(&walk, &["--duration", "3", "--speed", "50", "--yaw-rate", "5"]);
@@ -166,29 +184,18 @@ fn robot_view_in_headless_chromium_poses_the_body_replays_a_walk_and_draws() {
     );
     assert_eq!(r["samples"].as_u64().unwrap() as usize, read_walk_csv(&walk).1.len());
     eprintln!(
-        "hexabot view --robot in headless chromium: walk replay {:.1} fps ({} frames in {:.0} ms, chromium CPU {:.1} ms/frame; load average {}), page load {:.0} ms (ready after navigation; {:.0} ms wall), export load {:.0} ms; screenshots in {}",
-        r["replay_fps"].as_f64().unwrap_or(f64::NAN),
-        r["replay_frames"],
-        r["replay_wall_ms"].as_f64().unwrap_or(f64::NAN),
-        r["replay_cpu_ms_per_frame"].as_f64().unwrap_or(f64::NAN),
-        r["loadavg_1min"],
-        r["load_ms_page"].as_f64().unwrap_or(f64::NAN),
-        r["load_ms_wall"].as_f64().unwrap_or(f64::NAN),
-        r["export_load_ms_wall"].as_f64().unwrap_or(f64::NAN),
+        "hexabot view --robot in headless chromium: walk {}; screenshots in {}",
+        replay_figures(&r),
         dir.display()
     );
 }
 
 #[test]
 fn multibody_replay_in_headless_chromium_shows_the_simulated_leg_a_ghost_and_the_torques() {
-    let Some(chromium) = chromium_or_skip() else {
+    let Some((chromium, _one, dir)) = setup("view-browser-dynamics") else {
         return;
     };
-    let _one = ONE_BROWSER.lock().unwrap_or_else(|e| e.into_inner());
-    let dir = fresh_dir("view-browser-dynamics");
-    let replay = dir.join("replay");
-    std::fs::create_dir_all(&replay).unwrap();
-    write_dynamics_replay(&replay);
+    let replay = replay_dir(&dir, write_dynamics_replay);
     let file = dir.join("dynamics.html");
     export(&["--replay", replay.to_str().unwrap()], &file);
     // What the page must show at sample k, from the fixture's closed forms.

@@ -22,12 +22,15 @@ export async function okJson(r) {
   return j;
 }
 
-/// Run the page `body(api)` with `api` as window.hexabot; an error is shown on the page
-/// and kept in api.error (the tests read it).
-export async function guarded(api, body) {
+/// Start a page: `api` becomes window.hexabot, the model (and the replay, when the
+/// model says there is one) come from `backend`, then `body(model, replay)` builds the
+/// page. An error is shown on the page and kept in api.error (the tests read it).
+export async function startPage(api, backend, body) {
   window.hexabot = api;
   try {
-    await body(api);
+    const model = await backend.model();
+    const replay = model.replay ? await backend.replay() : null;
+    await body(model, replay);
   } catch (e) {
     api.error = String(e && e.message ? e.message : e);
     $('error').textContent = 'error: ' + api.error;

@@ -24,13 +24,12 @@
 
   function start(THREE, view, embedded) {
     const api = { ready: false, error: null, fkCount: 0, poseCount: 0, lastState: null, lastPoseError: null };
-    return view.guarded(api, () => run(THREE, view, backendOf(view, embedded), api));
+    const backend = backendOf(view, embedded);
+    return view.startPage(api, backend, (model, replay) => run(THREE, view, backend, api, model, replay));
   }
 
-  async function run(THREE, view, backend, api) {
+  async function run(THREE, view, backend, api, model, replay) {
     const { $, fmt } = view;
-    const model = await backend.model();
-    const replay = model.replay ? await backend.replay() : null;
     const lu = model.length_unit;
     const reach = model.reach;
     const legs = model.legs;

@@ -179,7 +179,25 @@ function cpuTreeMs(rootPid, onlyRoot = false) {
 export const chromiumCpuMs = (serverPid) => cpuTreeMs(process.pid) - cpuTreeMs(process.pid, true) - cpuTreeMs(serverPid);
 
 /// The 1-minute load average, for the figures.
-export const loadavg1 = () => Number(readFileSync('/proc/loadavg', 'utf8').split(' ')[0]);
+const loadavg1 = () => Number(readFileSync('/proc/loadavg', 'utf8').split(' ')[0]);
+
+/// Play the replay to its end at the chosen speed, counting animation frames and
+/// chromium's CPU time (the figures go into `result`), and check the timeline ends on the
+/// last sample. Returns window.hexabot.replay.
+export async function playToEnd(page, serverPid, result) {
+  const cpu0 = chromiumCpuMs(serverPid);
+  await page.click('#play');
+  await page.waitForFunction(() => window.hexabot.replay.ended, null, { timeout: 120000 });
+  const cpu1 = chromiumCpuMs(serverPid);
+  const rp = await page.evaluate(() => ({ ...window.hexabot.replay, timeline: Number(document.getElementById('timeline').value) }));
+  result.replay_fps = rp.fps;
+  result.replay_frames = rp.frames;
+  result.replay_wall_ms = rp.wallMs;
+  result.replay_cpu_ms_per_frame = (cpu1 - cpu0) / Math.max(1, rp.frames);
+  result.loadavg_1min = loadavg1();
+  if (rp.timeline !== rp.n - 1) fail(`timeline at ${rp.timeline} after the end, expected ${rp.n - 1}`);
+  return rp;
+}
 
 /// The frame of a test: `body(result, own)` fills `result` and puts the server and
 /// browser it starts in `own` (closed at the end, whatever happens). On success prints

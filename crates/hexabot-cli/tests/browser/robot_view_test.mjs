@@ -17,7 +17,7 @@ import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import {
   env, fail, checkClose, startServer, launch, newPage, loadApp, scrub, pngStats, viewStats, playExport,
-  chromiumCpuMs, loadavg1, runTest, MIN_VARIANCE,
+  playToEnd, runTest, MIN_VARIANCE,
 } from './driver.mjs';
 
 // The page shows numbers the server computed; JSON carries f64 exactly, so the joint
@@ -128,24 +128,12 @@ await runTest('ROBOT_BROWSER_RESULT', outDir, async (result, own) => {
 
   // Play the walk from its start to its end at 1×.
   await scrub(page, 0);
-  const chromiumCpu = () => chromiumCpuMs(server.child.pid);
-  const cpu0 = chromiumCpu();
-  await page.click('#play');
-  await page.waitForFunction(() => window.hexabot.replay.ended, null, { timeout: 120000 });
-  const cpu1 = chromiumCpu();
+  await playToEnd(page, server.child.pid, result);
   const rp = await page.evaluate(() => ({
-    ...window.hexabot.replay,
     feet: JSON.parse(document.getElementById('feet').dataset.feet),
     margin: JSON.parse(document.getElementById('margin').dataset.margin),
     text: document.querySelector('#feet tbody tr td.v').textContent,
-    timeline: Number(document.getElementById('timeline').value),
   }));
-  result.replay_fps = rp.fps;
-  result.replay_frames = rp.frames;
-  result.replay_wall_ms = rp.wallMs;
-  result.replay_cpu_ms_per_frame = (cpu1 - cpu0) / Math.max(1, rp.frames);
-  result.loadavg_1min = loadavg1();
-  if (rp.timeline !== rp.n - 1) fail(`timeline at ${rp.timeline} after the end, expected ${rp.n - 1}`);
   const last = csv.rows[csv.rows.length - 1];
   const csvFeet = LEGS.flatMap((l) => ['x', 'y', 'z'].map((a) => last[csv.col(`${l}_foot_${a}`)]));
   checkClose('last replay feet vs the walk CSV', rp.feet.flat(), csvFeet, CSV_FOOT_TOL_MM);

@@ -16,7 +16,7 @@ import { join } from 'node:path';
 import { pathToFileURL } from 'node:url';
 import {
   env, fail, checkClose, startServer, launch, newPage, loadApp, pngStats, viewStats, playExport,
-  chromiumCpuMs, loadavg1, runTest, MIN_VARIANCE,
+  chromiumCpuMs, playToEnd, runTest, MIN_VARIANCE,
 } from './driver.mjs';
 
 // The page shows numbers the server computed; JSON carries f64 exactly, so the readout
@@ -102,23 +102,9 @@ await runTest('BROWSER_RESULT', outDir, async (result, own) => {
   result.singular_red_pixels = red.redPixels;
 
   // Replay to the end at 1×, counting animation frames and the browser's CPU time.
-  const chromiumCpu = () => chromiumCpuMs(server.child.pid);
-  const cpu0 = chromiumCpu();
-  await page.click('#play');
-  await page.waitForFunction(() => window.hexabot.replay.ended, null, { timeout: 120000 });
-  const cpu1 = chromiumCpu();
-  const rp = await page.evaluate(() => ({
-    ...window.hexabot.replay,
-    foot: JSON.parse(document.getElementById('foot_x').dataset.foot),
-    timeline: Number(document.getElementById('timeline').value),
-  }));
-  result.replay_fps = rp.fps;
-  result.replay_frames = rp.frames;
-  result.replay_wall_ms = rp.wallMs;
-  result.replay_cpu_ms_per_frame = (cpu1 - cpu0) / Math.max(1, rp.frames);
-  result.loadavg_1min = loadavg1();
-  if (rp.timeline !== rp.n - 1) fail(`timeline at ${rp.timeline} after the end, expected ${rp.n - 1}`);
-  checkClose('last replay foot vs closed form', rp.foot, expectedEnd, END_FOOT_TOL_MM);
+  const rp = await playToEnd(page, server.child.pid, result);
+  const endFoot = await page.evaluate(() => JSON.parse(document.getElementById('foot_x').dataset.foot));
+  checkClose('last replay foot vs closed form', endFoot, expectedEnd, END_FOOT_TOL_MM);
   await page.click('#show_frames');
   await page.waitForTimeout(100);
   const shot = await page.screenshot({ path: join(outDir, 'view.png') });
@@ -154,9 +140,9 @@ requestAnimationFrame(f);
   const bp = await context.newPage();
   await bp.goto(pathToFileURL(baselineFile).href);
   await bp.waitForFunction(() => window.frames_ > 5, null, { timeout: 30000 });
-  const bn0 = await bp.evaluate(() => window.frames_), bc0 = chromiumCpu(), bt0 = Date.now();
+  const bn0 = await bp.evaluate(() => window.frames_), bc0 = chromiumCpuMs(server.child.pid), bt0 = Date.now();
   await bp.waitForTimeout(Math.max(1000, rp.wallMs));
-  const bn1 = await bp.evaluate(() => window.frames_), bc1 = chromiumCpu(), bt1 = Date.now();
+  const bn1 = await bp.evaluate(() => window.frames_), bc1 = chromiumCpuMs(server.child.pid), bt1 = Date.now();
   await bp.close();
   result.baseline_fps = (1000 * (bn1 - bn0)) / (bt1 - bt0);
   result.baseline_cpu_ms_per_frame = (bc1 - bc0) / Math.max(1, bn1 - bn0);
