@@ -477,6 +477,28 @@ fn replay_of_simulates_multibody_output_matches_its_own_dynamic_columns() {
 /// How an exported page starts: on three.js, common.js and the data, all inlined.
 const EMBEDDED_START: &str = "window.hexabotStart(THREE, view, JSON.parse(text('hexabot-data')))";
 
+/// `hexabot view ARGS… --export FILE`, and the file's text, checked self-contained:
+/// three.js, the shared module and style inlined, nothing loaded from anywhere (no script
+/// or link with a src/href, no asset route), started on the inlined data.
+fn export_self_contained(args: &[&str], file: &std::path::Path) -> String {
+    let out = Command::new(env!("CARGO_BIN_EXE_hexabot"))
+        .arg("view")
+        .args(args)
+        .args(["--export", file.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let html = std::fs::read_to_string(file).unwrap();
+    for needle in ["<script src", "<link", "/assets/", "src=\"http"] {
+        assert!(!html.contains(needle), "export contains {needle:?}");
+    }
+    assert!(html.contains(EMBEDDED_START), "the page starts on the inlined data");
+    assert!(html.contains(include_str!("../assets/three/three.module.min.js")));
+    assert!(html.contains(include_str!("../assets/view/common.js")));
+    assert!(html.contains(include_str!("../assets/view/view.css")));
+    html
+}
+
 fn export_fails(dir: &std::path::Path, csv: &str, needle: &str) {
     std::fs::write(dir.join("samples.csv"), csv).unwrap();
     let out_file = dir.join("out.html");
@@ -577,24 +599,7 @@ fn export_needs_a_replay_and_an_existing_directory() {
 fn export_is_one_self_contained_file_written_atomically() {
     let dir = fresh_dir("view-export");
     write_replay(&dir);
-    let file = dir.join("replay.html");
-    let out = hexabot(&[
-        "view",
-        "--replay",
-        dir.to_str().unwrap(),
-        "--export",
-        file.to_str().unwrap(),
-    ]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let html = std::fs::read_to_string(&file).unwrap();
-    // Nothing loaded from anywhere: no script or link with a src/href, no fetch of the API.
-    for needle in ["<script src", "<link", "/assets/", "src=\"http"] {
-        assert!(!html.contains(needle), "export contains {needle:?}");
-    }
-    assert!(html.contains(EMBEDDED_START), "the page starts on the inlined data");
-    assert!(html.contains(include_str!("../assets/three/three.module.min.js")));
-    assert!(html.contains(include_str!("../assets/view/common.js")));
-    assert!(html.contains(include_str!("../assets/view/view.css")));
+    let html = export_self_contained(&["--replay", dir.to_str().unwrap()], &dir.join("replay.html"));
     // summary.json's "</script>" cannot end the data block early.
     assert_eq!(html.matches("</script>").count(), 5, "three, common, data, app, boot");
     // Only the final file is left: no temporary next to it.
@@ -878,22 +883,7 @@ fn robot_replay_export_is_self_contained_and_bad_walk_files_are_refused() {
     let dir = fresh_dir("view-robot-export");
     let walk = dir.join("walk");
     run_walk(&walk, &["--duration", "1"]);
-    let file = dir.join("walk.html");
-    let out = hexabot(&[
-        "view",
-        "--robot",
-        "--replay",
-        walk.to_str().unwrap(),
-        "--export",
-        file.to_str().unwrap(),
-    ]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let html = std::fs::read_to_string(&file).unwrap();
-    for needle in ["<script src", "<link", "/assets/", "src=\"http"] {
-        assert!(!html.contains(needle), "export contains {needle:?}");
-    }
-    assert!(html.contains(EMBEDDED_START), "the page starts on the inlined data");
-    assert!(html.contains(include_str!("../assets/view/common.js")));
+    let html = export_self_contained(&["--robot", "--replay", walk.to_str().unwrap()], &dir.join("walk.html"));
     assert!(html.contains("\"kind\":\"robot\""));
     // A walk replayed as a leg: the message points to --robot.
     let out = hexabot(&[
