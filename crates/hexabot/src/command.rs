@@ -286,3 +286,80 @@ impl Command {
         }
     }
 }
+
+impl TimeScaling {
+    /// (s(τ), ds/dτ, d²s/dτ²) for τ clamped to [0, 1]; both derivatives are 0 outside
+    /// (0, 1) (the linear scaling's velocity jump at the ends is not an acceleration
+    /// here: it has no finite value).
+    ///
+    /// ```
+    /// use hexabot::command::TimeScaling;
+    /// let (s, ds, dds) = TimeScaling::Cubic.eval2(0.25);
+    /// assert_eq!((s, ds, dds), (3.0 * 0.0625 - 2.0 * 0.015625, 6.0 * 0.25 - 6.0 * 0.0625, 6.0 - 12.0 * 0.25));
+    /// ```
+    #[inline]
+    pub fn eval2(self, tau: f64) -> (f64, f64, f64) {
+        let (s, ds) = self.eval(tau);
+        if tau <= 0.0 || tau >= 1.0 {
+            return (s, ds, 0.0);
+        }
+        let dds = match self {
+            TimeScaling::Linear => 0.0,
+            TimeScaling::Cubic => 6.0 - 12.0 * tau,
+            TimeScaling::Quintic => 60.0 * tau * (1.0 - 3.0 * tau + 2.0 * tau * tau),
+        };
+        (s, ds, dds)
+    }
+}
+
+impl Command {
+    /// Commanded foot acceleration ẍ_d at time `t` (s), m/s², frame 0, for a foot that
+    /// started at `start` (m): the closed-form derivative of [`Command::target`]'s
+    /// velocity (a line's linear time scaling has 0 inside the segment and a velocity jump
+    /// at its ends, which has no finite acceleration and is not represented).
+    ///
+    /// ```
+    /// use hexabot::command::{Command, Plane};
+    /// use nalgebra::Vector3;
+    /// let step = Command::Ellipse { centre: Vector3::zeros(), radii: [0.04, 0.02], plane: Plane::Xz, period: 2.0 };
+    /// // at t = 0 the foot is at c + a·e1 and accelerates toward the centre: −a ω² e1
+    /// let w = std::f64::consts::PI; // 2π / T
+    /// assert!((step.acceleration(&Vector3::zeros(), 0.0) - Vector3::new(-0.04 * w * w, 0.0, 0.0)).norm() < 1e-15);
+    /// ```
+    #[inline]
+    pub fn acceleration(&self, start: &Vector3<f64>, t: f64) -> Vector3<f64> {
+        match self {
+            Command::Velocity(p) => Vector3::new(p[0].rate(t), p[1].rate(t), p[2].rate(t)),
+            Command::Line { to, duration, scaling } => {
+                let (_, _, dds) = scaling.eval2(t / duration);
+                (to - start) * (dds / (duration * duration))
+            }
+            Command::Ellipse {
+                centre: _,
+                radii,
+                plane,
+                period,
+            } => {
+                let (e1, e2, _) = plane.axes();
+                let w = TAU / period;
+                let (s, c) = (w * t).sin_cos();
+                -(e1 * (radii[0] * c) + e2 * (radii[1] * s)) * (w * w)
+            }
+        }
+    }
+}
+
+impl VelocityProfile {
+    /// dv/dt at time `t` (s), m/s²: 0, 0, or amplitude·ω·cos(ωt + phase).
+    #[inline]
+    pub fn rate(&self, t: f64) -> f64 {
+        match *self {
+            VelocityProfile::Zero | VelocityProfile::Constant { .. } => 0.0,
+            VelocityProfile::Sine {
+                amplitude,
+                omega,
+                phase,
+            } => amplitude * omega * (omega * t + phase).cos(),
+        }
+    }
+}

@@ -45,6 +45,8 @@ pub mod conditioning;
 pub mod integrate;
 pub mod resolved_rate;
 pub mod simulation;
+// The IK of a foot path as a joint reference for the actuators (issue 5).
+pub mod ik_reference;
 
 pub use dh::{dh_transform, JointKind};
 pub use error::{InertialProblem, ModelError};

@@ -1,0 +1,374 @@
+//! The IK reference of a foot path (`hexabot::ik_reference`), against independent
+//! sources: forward kinematics of the reference (FK∘IK round trip), central finite
+//! differences of the sampled q_ref and q̇_ref, the reach shell computed by hand from the
+//! link lengths, and central differences of the command's own velocity.
+
+use hexabot::command::{Command, Plane, TimeScaling, VelocityProfile};
+use hexabot::ik::{Branch, Coxa, IkError, Knee};
+use hexabot::ik_reference::{
+    ik_reference, jacobian_rate_times_rate, IkReference, IkReferenceError, IkReferenceSettings, PathProblem,
+};
+use hexabot::singularity::Locus;
+use hexabot::{LegGeometry, LegModel};
+use nalgebra::Vector3;
+use proptest::prelude::*;
+
+/// The seed's threshold, 1e5 mm³ in m³.
+const SEED_THRESHOLD: f64 = 1e5 * 1e-9;
+
+/// FK of the reference against the path, m: the closed-form IK lands on the target to
+/// rounding (a few 1e-16 m on 0.2 m lengths); 1e-12 m leaves room for the arctangents'
+/// few ulp and is far below anything physical (1 nm = 1e-9 m).
+const ROUND_TRIP_TOL_M: f64 = 1e-12;
+
+/// Step of the finite-difference checks, s. Central differences err by h²/6 · q''' with
+/// |q'''| ≲ 50 rad/s³ on these paths: ~1e-7 rad/s at h = 1e-4 s.
+const FD_STEP_S: f64 = 1e-4;
+/// q̇_ref against (q(t+h) − q(t−h)) / 2h, rad/s: 10× the truncation estimate above
+/// (rounding adds ~ε·|q|/h ≈ 3e-12).
+const QD_FD_TOL: f64 = 1e-6;
+/// q̈_ref against (q̇(t+h) − q̇(t−h)) / 2h, rad/s²: h²/6 · q'''' with |q''''| ≲ 1e3 rad/s⁴.
+const QDD_FD_TOL: f64 = 1e-5;
+
+fn leg() -> LegModel {
+    LegModel::seed_default()
+}
+
+fn geometry() -> LegGeometry {
+    *leg().geometry().unwrap()
+}
+
+/// The seed's start configuration q0 = (30°, 20°, −110°).
+fn q0() -> Vector3<f64> {
+    Vector3::new(30f64.to_radians(), 20f64.to_radians(), -110f64.to_radians())
+}
+
+/// The embedded ellipse-step: radii 40 mm (x) and 20 mm (z), period 2 s, starting at the foot.
+fn ellipse_step(start: &Vector3<f64>) -> Command {
+    Command::Ellipse {
+        centre: start - Vector3::new(0.04, 0.0, 0.0),
+        radii: [0.04, 0.02],
+        plane: Plane::Xz,
+        period: 2.0,
+    }
+}
+
+fn settings(dt: f64, duration: f64, det_threshold: f64) -> IkReferenceSettings {
+    IkReferenceSettings {
+        dt,
+        samples: (duration / dt).round() as usize + 1,
+        det_threshold,
+    }
+}
+
+/// ‖FK(q_ref(t_k)) − x_d(t_k)‖ for every sample, m, and the largest.
+fn max_round_trip(g: &LegGeometry, command: &Command, q0: &Vector3<f64>, r: &IkReference, dt: f64) -> f64 {
+    let start = g.foot_position(q0);
+    r.targets
+        .iter()
+        .enumerate()
+        .map(|(k, s)| (g.foot_position(&s.q) - command.target(&start, k as f64 * dt).position).norm())
+        .fold(0.0, f64::max)
+}
+
+/// Every sample on one side of both singular loci (sin a3 and ρ keep their signs), and
+/// the branch labels those of `Branch::of` at the listed changes.
+fn one_family(g: &LegGeometry, r: &IkReference) -> bool {
+    let s3 = |q: &Vector3<f64>| (q.z + g.offsets[2]).sin().signum();
+    let rho = |q: &Vector3<f64>| g.rho(q).signum();
+    let first = &r.targets[0].q;
+    let mut label = Branch::of(g, first);
+    let mut changes = Vec::new();
+    for (k, s) in r.targets.iter().enumerate() {
+        let b = Branch::of(g, &s.q);
+        if b != label {
+            changes.push(k);
+            label = b;
+        }
+    }
+    r.targets.iter().all(|s| s3(&s.q) == s3(first) && rho(&s.q) == rho(first))
+        && Branch::of(g, first) == r.branch
+        && changes.len() == r.branch_changes.len()
+}
+
+/// Largest central-difference mismatch of q̇ (from q) and q̈ (from q̇), skipping the ends.
+fn fd_mismatch(r: &IkReference, h: f64) -> (f64, f64) {
+    let (mut qd, mut qdd) = (0.0f64, 0.0f64);
+    for k in 1..r.targets.len() - 1 {
+        let (a, b, c) = (&r.targets[k - 1], &r.targets[k], &r.targets[k + 1]);
+        qd = qd.max(((c.q - a.q) / (2.0 * h) - b.qd).amax());
+        qdd = qdd.max(((c.qd - a.qd) / (2.0 * h) - b.qdd).amax());
+    }
+    (qd, qdd)
+}
+
+#[test]
+fn ellipse_step_round_trip_fk_of_reference_is_the_path() {
+    let (leg, g, q0) = (leg(), geometry(), q0());
+    let cmd = ellipse_step(&g.foot_position(&q0));
+    let r = ik_reference(&leg, &cmd, &q0, &settings(1e-3, 4.0, SEED_THRESHOLD)).unwrap();
+    assert_eq!(r.targets.len(), 4001);
+    assert!(max_round_trip(&g, &cmd, &q0, &r, 1e-3) < ROUND_TRIP_TOL_M);
+    // the ellipse starts at the foot: the reference starts at q0, on q0's branch
+    assert!(r.start_offset < 1e-9);
+    assert_eq!(r.branch, Branch::of(&g, &q0));
+    assert!(one_family(&g, &r));
+    assert!(r.min_abs_det >= SEED_THRESHOLD);
+}
+
+#[test]
+fn ellipse_step_rates_match_central_differences() {
+    let (leg, g, q0) = (leg(), geometry(), q0());
+    let cmd = ellipse_step(&g.foot_position(&q0));
+    let r = ik_reference(&leg, &cmd, &q0, &settings(FD_STEP_S, 2.0, SEED_THRESHOLD)).unwrap();
+    let (qd, qdd) = fd_mismatch(&r, FD_STEP_S);
+    assert!(qd < QD_FD_TOL, "q̇ vs FD: {qd:e} rad/s");
+    assert!(qdd < QDD_FD_TOL, "q̈ vs FD: {qdd:e} rad/s²");
+}
+
+#[test]
+fn quintic_line_rates_match_central_differences_and_end_at_rest() {
+    let (leg, g, q0) = (leg(), geometry(), q0());
+    let start = g.foot_position(&q0);
+    let cmd = Command::Line {
+        to: start + Vector3::new(-0.05, 0.03, 0.02),
+        duration: 1.0,
+        scaling: TimeScaling::Quintic,
+    };
+    let r = ik_reference(&leg, &cmd, &q0, &settings(FD_STEP_S, 1.0, SEED_THRESHOLD)).unwrap();
+    assert!(max_round_trip(&g, &cmd, &q0, &r, FD_STEP_S) < ROUND_TRIP_TOL_M);
+    let (qd, qdd) = fd_mismatch(&r, FD_STEP_S);
+    assert!(qd < QD_FD_TOL, "q̇ vs FD: {qd:e} rad/s");
+    assert!(qdd < QDD_FD_TOL, "q̈ vs FD: {qdd:e} rad/s²");
+    // quintic scaling: zero velocity and acceleration at both ends
+    for s in [&r.targets[0], r.targets.last().unwrap()] {
+        assert!(s.qd.amax() < 1e-12 && s.qdd.amax() < 1e-9);
+    }
+}
+
+#[test]
+fn jacobian_rate_matches_central_differences_of_the_jacobian() {
+    // J̇ q̇ = d/ds J(q + s q̇) q̇ at s = 0
+    const H: f64 = 1e-6; // rad; error h² · |∂³x| ~ 1e-13 m/s² plus rounding ε/h ~ 1e-10
+    const TOL: f64 = 1e-8; // m/s²
+    let g = geometry();
+    for (q, qd) in [
+        (Vector3::new(0.3, 0.4, -1.2), Vector3::new(1.0, -0.5, 0.8)),
+        (Vector3::new(-2.0, 1.1, 0.7), Vector3::new(-3.0, 2.0, -1.5)),
+        (Vector3::new(3.0, -0.2, -2.9), Vector3::new(0.2, 4.0, 0.1)),
+    ] {
+        let fd = (g.position_jacobian(&(q + qd * H)) - g.position_jacobian(&(q - qd * H))) * qd / (2.0 * H);
+        assert!((jacobian_rate_times_rate(&g, &q, &qd) - fd).norm() < TOL);
+    }
+}
+
+#[test]
+fn command_acceleration_matches_central_differences_of_its_velocity() {
+    const H: f64 = 1e-5; // s
+    const TOL: f64 = 1e-6; // m/s²: h²/6 · |x⁗| ≲ 1e-9 plus rounding ε·|v|/h ~ 1e-11
+    let start = Vector3::new(0.1, 0.05, -0.08);
+    let commands = [
+        Command::Velocity([
+            VelocityProfile::Sine {
+                amplitude: 0.07,
+                omega: 1.5,
+                phase: 0.3,
+            },
+            VelocityProfile::Constant { velocity: 0.01 },
+            VelocityProfile::Zero,
+        ]),
+        Command::Line {
+            to: Vector3::new(0.2, 0.0, 0.0),
+            duration: 2.0,
+            scaling: TimeScaling::Cubic,
+        },
+        Command::Line {
+            to: Vector3::new(0.2, 0.0, 0.0),
+            duration: 2.0,
+            scaling: TimeScaling::Quintic,
+        },
+        ellipse_step(&start),
+    ];
+    for cmd in &commands {
+        for t in [0.1, 0.7, 1.3, 1.9] {
+            let fd = (cmd.target(&start, t + H).velocity - cmd.target(&start, t - H).velocity) / (2.0 * H);
+            assert!((cmd.acceleration(&start, t) - fd).norm() < TOL, "{} at t = {t}", cmd.kind());
+        }
+    }
+}
+
+/// The time at which the line from `start` to `to` (linear scaling over `duration`)
+/// leaves the reach shell D = L2 + L3, by bisection on the hand-written reach condition
+/// (distance from the femur joint, conventions.md "Inverse kinematics").
+fn shell_crossing(g: &LegGeometry, start: &Vector3<f64>, to: &Vector3<f64>, duration: f64) -> f64 {
+    let d = |t: f64| {
+        let p = start + (to - start) * (t / duration);
+        let u = p.x.hypot(p.y) - g.l1;
+        u.hypot(p.z - g.r0) - (g.l2 + g.l3)
+    };
+    let (mut lo, mut hi) = (0.0, duration);
+    assert!(d(lo) < 0.0 && d(hi) > 0.0);
+    for _ in 0..100 {
+        let mid = 0.5 * (lo + hi);
+        if d(mid) > 0.0 {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    hi
+}
+
+#[test]
+fn out_of_reach_line_fails_at_the_shell_crossing_with_time_and_target() {
+    let (leg, g, q0) = (leg(), geometry(), q0());
+    let start = g.foot_position(&q0);
+    let to = Vector3::new(0.35, 0.15, 0.0); // beyond L1 + L2 + L3 = 0.28 m
+    let cmd = Command::Line {
+        to,
+        duration: 2.0,
+        scaling: TimeScaling::Linear,
+    };
+    let dt = 1e-3;
+    let t_star = shell_crossing(&g, &start, &to, 2.0);
+    // threshold 0: only an unreachable target (or an exactly singular J) stops it, at the
+    // first sample past the shell
+    let err = ik_reference(&leg, &cmd, &q0, &settings(dt, 2.0, 0.0)).unwrap_err();
+    let IkReferenceError::AtTime { t, target, reason } = &err else {
+        panic!("expected AtTime, got {err}")
+    };
+    assert!(*t >= t_star - 1e-12 && *t < t_star + dt + 1e-12, "t = {t}, crossing {t_star}");
+    assert!((target - cmd.target(&start, *t).position).norm() < 1e-15);
+    assert!(
+        matches!(reason, PathProblem::Ik(IkError::Unreachable { max_reach, .. }) if (*max_reach - 0.23).abs() < 1e-12),
+        "{reason}"
+    );
+    let msg = err.to_string();
+    assert!(msg.contains(&format!("t = {t} s")) && msg.contains("out of reach"), "{msg}");
+    // a threshold 5× the seed's: the stretched knee is near-singular a few samples before
+    // the shell (at the seed's own 1e5 mm³ the band is thinner than one sample here)
+    let err = ik_reference(&leg, &cmd, &q0, &settings(dt, 2.0, 5.0 * SEED_THRESHOLD)).unwrap_err();
+    let IkReferenceError::AtTime { t, reason, .. } = err else {
+        panic!("expected AtTime")
+    };
+    assert!(t < t_star && t > 0.0, "t = {t}, crossing {t_star}");
+    assert!(matches!(
+        reason,
+        PathProblem::NearSingular {
+            locus: Locus::KneeStraightOrFolded,
+            ..
+        }
+    ));
+}
+
+#[test]
+fn line_through_the_coxa_axis_fails_near_that_locus() {
+    let (leg, g, q0) = (leg(), geometry(), q0());
+    let cmd = Command::Line {
+        to: Vector3::new(-0.02, -0.01, -0.1), // passes x = y = 0 at z ≈ −0.1 m (reachable there)
+        duration: 2.0,
+        scaling: TimeScaling::Linear,
+    };
+    let err = ik_reference(&leg, &cmd, &q0, &settings(1e-3, 2.0, SEED_THRESHOLD)).unwrap_err();
+    let IkReferenceError::AtTime { t, target, reason } = err else {
+        panic!("expected AtTime")
+    };
+    assert!(t > 0.0 && t < 2.0);
+    assert!(target.x.hypot(target.y) < 0.05, "{target}");
+    assert!(
+        matches!(
+            reason,
+            PathProblem::NearSingular {
+                locus: Locus::FootOnCoxaAxis,
+                ..
+            }
+        ),
+        "{reason}"
+    );
+    let _ = g;
+}
+
+#[test]
+fn velocity_command_is_not_a_foot_path() {
+    let cmd = Command::Velocity([VelocityProfile::Zero; 3]);
+    let err = ik_reference(&leg(), &cmd, &q0(), &settings(1e-3, 1.0, 0.0)).unwrap_err();
+    assert_eq!(err, IkReferenceError::NotAFootPath { kind: "velocity" });
+}
+
+#[test]
+fn bad_settings_are_refused() {
+    let (leg, q0) = (leg(), q0());
+    let cmd = ellipse_step(&geometry().foot_position(&q0));
+    for s in [
+        IkReferenceSettings {
+            dt: 0.0,
+            samples: 10,
+            det_threshold: 0.0,
+        },
+        IkReferenceSettings {
+            dt: f64::NAN,
+            samples: 10,
+            det_threshold: 0.0,
+        },
+        IkReferenceSettings {
+            dt: 1e-3,
+            samples: 0,
+            det_threshold: 0.0,
+        },
+        IkReferenceSettings {
+            dt: 1e-3,
+            samples: 10,
+            det_threshold: -1.0,
+        },
+    ] {
+        assert!(matches!(
+            ik_reference(&leg, &cmd, &q0, &s),
+            Err(IkReferenceError::Setting { .. })
+        ));
+    }
+}
+
+#[test]
+fn knee_down_start_stays_on_knee_down() {
+    let (leg, g) = (leg(), geometry());
+    // the same foot as q0 on the other knee branch
+    let foot = g.foot_position(&q0());
+    let set = hexabot::ik::solve_all(&g, &[None; 3], &foot, 0.0).unwrap();
+    let other = set.get(Branch::new(Coxa::Front, Knee::Down)).unwrap().q;
+    assert_ne!(Branch::of(&g, &q0()).knee, Knee::Down);
+    let cmd = ellipse_step(&foot);
+    let r = ik_reference(&leg, &cmd, &other, &settings(1e-3, 2.0, SEED_THRESHOLD)).unwrap();
+    assert_eq!(r.branch, Branch::new(Coxa::Front, Knee::Down));
+    assert!((r.targets[0].q - other).norm() < 1e-9);
+    assert!(max_round_trip(&g, &cmd, &other, &r, 1e-3) < ROUND_TRIP_TOL_M);
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(24))]
+
+    /// Random start configurations and small ellipses in random planes: every reference
+    /// that exists lands on the path, stays on one branch and has central-difference rates.
+    #[test]
+    fn random_ellipses_round_trip_and_differences(
+        q1 in -3.0f64..3.0, q2 in -0.8f64..0.8, q3 in -2.6f64..-0.4,
+        a in 0.005f64..0.03, b in 0.005f64..0.03, plane in 0usize..3, period in 0.5f64..3.0,
+    ) {
+        let (leg, g) = (leg(), geometry());
+        let q0 = Vector3::new(q1, q2, q3);
+        let plane = [Plane::Xy, Plane::Xz, Plane::Yz][plane];
+        let start = g.foot_position(&q0);
+        let cmd = Command::Ellipse { centre: start - plane.axes().0 * a, radii: [a, b], plane, period };
+        let h = FD_STEP_S;
+        if let Ok(r) = ik_reference(&leg, &cmd, &q0, &settings(h, 0.2, SEED_THRESHOLD)) {
+            prop_assert!(max_round_trip(&g, &cmd, &q0, &r, h) < ROUND_TRIP_TOL_M);
+            prop_assert!(one_family(&g, &r));
+            let (qd, qdd) = fd_mismatch(&r, h);
+            // rates scale with 1/|det J| near the threshold: relative tolerances
+            let scale_qd = r.targets.iter().map(|s| s.qd.amax()).fold(1.0, f64::max);
+            let scale_qdd = r.targets.iter().map(|s| s.qdd.amax()).fold(1.0, f64::max);
+            eprintln!("STAT {qd:e} {qdd:e} {scale_qd:e} {scale_qdd:e}");
+            prop_assert!(qd < QD_FD_TOL * scale_qd * scale_qd, "q̇ FD {qd:e}");
+            prop_assert!(qdd < QDD_FD_TOL * scale_qdd * scale_qdd, "q̈ FD {qdd:e}");
+        }
+    }
+}
