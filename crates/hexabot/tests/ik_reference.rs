@@ -363,10 +363,10 @@ proptest! {
             prop_assert!(max_round_trip(&g, &cmd, &q0, &r, h) < ROUND_TRIP_TOL_M);
             prop_assert!(one_family(&g, &r));
             let (qd, qdd) = fd_mismatch(&r, h);
-            // rates scale with 1/|det J| near the threshold: relative tolerances
+            // the truncation term h^2/6 * q''' grows with the rates themselves (they scale as
+            // 1/|det J| near the threshold): the fixed tolerances times the squared rate scale
             let scale_qd = r.targets.iter().map(|s| s.qd.amax()).fold(1.0, f64::max);
             let scale_qdd = r.targets.iter().map(|s| s.qdd.amax()).fold(1.0, f64::max);
-            eprintln!("STAT {qd:e} {qdd:e} {scale_qd:e} {scale_qdd:e}");
             prop_assert!(qd < QD_FD_TOL * scale_qd * scale_qd, "q̇ FD {qd:e}");
             prop_assert!(qdd < QDD_FD_TOL * scale_qdd * scale_qdd, "q̈ FD {qdd:e}");
         }
