@@ -13,19 +13,31 @@
 //! # kp = 400.0                    # 1/s²        (computed_torque)
 //! # kd = 40.0                     # 1/s         (computed_torque)
 //! torque_limit = 1.5              # N·m, |τ| ≤ this; omitted = no limit
+//! reference = "resolved_rate"     # or "ik" (needs command.type = "line" or "ellipse")
 //! ```
 //!
-//! The kinematic run (resolved rate) gives the joint reference at every step: q_ref and
-//! q̇_ref from the run, q̈_ref by central differences of q̇_ref. The leg, with its
-//! inertias and the leg file's gravity, starts at (q0, q̇_ref(0)) and is driven
-//! by the actuator; see `hexabot::dynamics::servo_sim`.
+//! The joint reference, at every step of the kinematic run:
+//!
+//! * `resolved_rate` (the default): the kinematic run itself, q_ref and q̇_ref from the
+//!   run, q̈_ref by central differences of q̇_ref;
+//! * `ik`: the analytic IK of the commanded foot path x_d(t) (`hexabot::ik_reference`):
+//!   q_ref = IK(x_d) on the branch continuous with the start, q̇_ref = J⁻¹ẋ_d,
+//!   q̈_ref = J⁻¹(ẍ_d − J̇q̇_ref); a path that leaves the reach or comes within the
+//!   scenario's |det J| threshold is refused (exit 2) with the time and the point.
+//!
+//! The leg, with its inertias and the leg file's gravity, starts at (q0, q̇_ref(0)) and
+//! is driven by the actuator; see `hexabot::dynamics::servo_sim`.
 
 use crate::failure::Failure;
 use crate::leg_file::LoadedLeg;
 use crate::plot::{LineChart, Series};
+use crate::units::LengthUnit;
 use anyhow::Result;
+use hexabot::command::Command;
 use hexabot::dynamics::{simulate, Actuator, Integrator, JointTarget, Multibody, SimSample, SimSettings, SimSummary};
-use hexabot::simulation::Sample;
+use hexabot::ik::Branch;
+use hexabot::ik_reference::{ik_reference, IkReferenceError, IkReferenceSettings, PathProblem};
+use hexabot::simulation::{Sample, Scenario};
 use serde::Deserialize;
 use serde_json::{json, Value};
 use std::fmt::Write as _;
@@ -59,12 +71,35 @@ pub enum ActuatorWord {
     ComputedTorque,
 }
 
+/// `reference` of the `[dynamics]` table: what joint reference the actuators track.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ReferenceWord {
+    /// The kinematic (resolved-rate) run's q(t), q̇(t).
+    #[default]
+    ResolvedRate,
+    /// The analytic IK of the commanded foot path.
+    Ik,
+}
+
+impl ReferenceWord {
+    /// As in files and summary.json: `resolved_rate` or `ik`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            ReferenceWord::ResolvedRate => "resolved_rate",
+            ReferenceWord::Ik => "ik",
+        }
+    }
+}
+
 /// The `[dynamics]` table as written.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DynamicsEntry {
     integrator: DynIntegratorWord,
     actuator: ActuatorWord,
+    #[serde(default)]
+    reference: ReferenceWord,
     stiffness: Option<f64>,
     damping: Option<f64>,
     gain: Option<f64>,
@@ -80,11 +115,21 @@ pub struct DynamicsSetup {
     pub integrator: Integrator,
     /// Actuator on every joint.
     pub actuator: Actuator,
+    /// The joint reference tracked.
+    pub reference: ReferenceWord,
 }
 
 impl DynamicsEntry {
-    /// Check the table: the parameters the actuator needs, none it does not use.
-    pub fn setup(&self, source: &str) -> Result<DynamicsSetup> {
+    /// Check the table: the parameters the actuator needs, none it does not use, and a
+    /// foot-path `command` for `reference = "ik"`.
+    pub fn setup(&self, source: &str, command: &Command) -> Result<DynamicsSetup> {
+        if self.reference == ReferenceWord::Ik && matches!(command, Command::Velocity(_)) {
+            crate::bad_input!(
+                "{source}: dynamics.reference = \"ik\" needs a foot path to invert (command.type = \"line\" or \
+                 \"ellipse\"); command.type = \"{}\" gives only velocities (use reference = \"resolved_rate\")",
+                command.kind()
+            );
+        }
         let used: &[&str] = match self.actuator {
             ActuatorWord::Passive | ActuatorWord::IdealTorque => &[],
             ActuatorWord::PositionServo | ActuatorWord::PdGravity => &["stiffness", "damping"],
@@ -157,7 +202,11 @@ impl DynamicsEntry {
             DynIntegratorWord::SemiImplicitEuler => Integrator::SemiImplicitEuler,
             DynIntegratorWord::Rk4 => Integrator::Rk4,
         };
-        Ok(DynamicsSetup { integrator, actuator })
+        Ok(DynamicsSetup {
+            integrator,
+            actuator,
+            reference: self.reference,
+        })
     }
 }
 
@@ -169,10 +218,64 @@ pub struct DynamicsRun {
     pub samples: Vec<SimSample<3>>,
     /// Totals.
     pub summary: SimSummary<3>,
+    /// What the IK reference reports, for `reference = "ik"`.
+    pub ik: Option<IkInfo>,
 }
 
-/// Track the kinematic run `reference` (every step, spacing `dt`) with the multibody leg.
-pub fn run(leg: &LoadedLeg, setup: &DynamicsSetup, dt: f64, reference: &[Sample], source: &str) -> Result<DynamicsRun> {
+/// The IK reference's own report (SI).
+#[derive(Debug, Clone, PartialEq)]
+pub struct IkInfo {
+    /// Branch of the first sample.
+    pub branch: Branch,
+    /// (t in s, label) where the knee label swapped (no singularity; `ik_reference` docs).
+    pub branch_changes: Vec<(f64, Branch)>,
+    /// Smallest |det J| along the reference, m³, and when (s).
+    pub min_abs_det: (f64, f64),
+    /// |q_ref(0) − q0|, rad.
+    pub start_offset: f64,
+}
+
+/// The refusal of an IK reference, in the scenario's length unit, with `--json` details.
+fn ik_failure(e: &IkReferenceError, source: &str, lu: LengthUnit) -> Failure {
+    let k = 1.0 / lu.metres();
+    let u = lu.as_str();
+    match e {
+        IkReferenceError::AtTime { t, target, reason } => {
+            let kind = match reason {
+                PathProblem::Ik(_) => "unreachable",
+                PathProblem::NearSingular { .. } | PathProblem::CrossedLocus { .. } => "near_singular",
+                PathProblem::OutsideLimits { .. } => "outside_limits",
+            };
+            Failure::new(
+                kind,
+                format!(
+                    "{source}: dynamics.reference = \"ik\": the commanded foot path cannot be followed by IK at \
+                     t = {t} s, foot target ({:.6}, {:.6}, {:.6}) {u}: {reason} (SI units in the reason)",
+                    target.x * k,
+                    target.y * k,
+                    target.z * k
+                ),
+            )
+            .with_details(
+                json!({"t": t, "target": [target.x * k, target.y * k, target.z * k], "length_unit": u,
+                                 "reason": reason.to_string()}),
+            )
+        }
+        other => Failure::bad_input(format!("{source}: dynamics.reference = \"ik\": {other}")),
+    }
+}
+
+/// Track the joint reference the setup names with the multibody leg: the kinematic run
+/// `reference` (every step, spacing `scenario.dt`), or the IK of the scenario's foot path
+/// sampled at the same instants.
+pub fn run(
+    leg: &LoadedLeg,
+    setup: &DynamicsSetup,
+    scenario: &Scenario,
+    reference: &[Sample],
+    source: &str,
+    lu: LengthUnit,
+) -> Result<DynamicsRun> {
     let fail = |e: &dyn std::fmt::Display| -> anyhow::Error {
         Failure::bad_input(format!(
             "{source}: dynamics with leg '{}' ({}): {e}",
@@ -182,9 +285,46 @@ pub fn run(leg: &LoadedLeg, setup: &DynamicsSetup, dt: f64, reference: &[Sample]
         .into()
     };
     let mb = Multibody::<3>::new(&leg.model).map_err(|e| fail(&e))?;
+    let dt = scenario.dt;
+    let (targets, ik) = match setup.reference {
+        ReferenceWord::ResolvedRate => (resolved_rate_targets(reference, dt), None),
+        ReferenceWord::Ik => {
+            let settings = IkReferenceSettings {
+                dt,
+                samples: reference.len(),
+                det_threshold: scenario.control.threshold.det,
+            };
+            let r = ik_reference(&leg.model, &scenario.command, &scenario.q0, &settings)
+                .map_err(|e| ik_failure(&e, source, lu))?;
+            let info = IkInfo {
+                branch: r.branch,
+                branch_changes: r.branch_changes,
+                min_abs_det: (r.min_abs_det, r.min_abs_det_t),
+                start_offset: r.start_offset,
+            };
+            (r.targets, Some(info))
+        }
+    };
+    let settings = SimSettings {
+        dt,
+        integrator: setup.integrator,
+        actuator: setup.actuator,
+    };
+    let (samples, summary) =
+        simulate(&leg.model, &mb, &settings, &targets, &scenario.q0, &targets[0].qd).map_err(|e| fail(&e))?;
+    Ok(DynamicsRun {
+        setup: *setup,
+        samples,
+        summary,
+        ik,
+    })
+}
+
+/// The kinematic run as a joint reference: q, q̇ per step; q̈ by central differences of
+/// q̇ (one-sided at the ends).
+fn resolved_rate_targets(reference: &[Sample], dt: f64) -> Vec<JointTarget<3>> {
     let n = reference.len();
-    // q̈_ref by central differences of q̇_ref (one-sided at the ends)
-    let targets: Vec<JointTarget<3>> = (0..n)
+    (0..n)
         .map(|k| {
             let (a, b) = (k.saturating_sub(1), (k + 1).min(n - 1));
             let span = (b - a) as f64 * dt;
@@ -199,19 +339,7 @@ pub fn run(leg: &LoadedLeg, setup: &DynamicsSetup, dt: f64, reference: &[Sample]
                 qdd,
             }
         })
-        .collect();
-    let settings = SimSettings {
-        dt,
-        integrator: setup.integrator,
-        actuator: setup.actuator,
-    };
-    let (samples, summary) =
-        simulate(&leg.model, &mb, &settings, &targets, &targets[0].q, &targets[0].qd).map_err(|e| fail(&e))?;
-    Ok(DynamicsRun {
-        setup: *setup,
-        samples,
-        summary,
-    })
+        .collect()
 }
 
 /// The extra samples.csv columns (appended after the kinematic ones), `u` the length unit.
@@ -295,7 +423,18 @@ pub fn summary_json(r: &DynamicsRun, leg: &LoadedLeg, u: &str, k: f64) -> Value 
             "stiffness": "N·m/rad", "damping": "N·m·s/rad", "gain": "N·m·s/rad", "kp": "1/s^2", "kd": "1/s",
             "energy": "J",
         },
-        "reference": "the kinematic run's q(t), q̇(t) at every step; q̈ by central differences",
+        "reference": r.setup.reference.as_str(),
+        "reference_definition": match r.setup.reference {
+            ReferenceWord::ResolvedRate => "the kinematic run's q(t), q̇(t) at every step; q̈ by central differences",
+            ReferenceWord::Ik => "q = IK(x_d(t)) on the branch continuous with the start, q̇ = J⁻¹ẋ_d, q̈ = J⁻¹(ẍ_d − J̇q̇), at every step",
+        },
+        "ik_reference": r.ik.as_ref().map(|i| json!({
+            "branch": i.branch.as_str(),
+            "branch_label_changes": i.branch_changes.iter().map(|(t, b)| json!({"t": t, "branch": b.as_str()})).collect::<Vec<_>>(),
+            "min_abs_det_j": {"value": i.min_abs_det.0 * k * k * k, "t": i.min_abs_det.1, "unit": format!("{u}^3")},
+            "start_offset": i.start_offset,
+            "start_offset_unit": "rad",
+        })),
         "foot_error_definition": "|FK(q) − FK(q_ref)|",
         "peak_torque": s.peak_torque,
         "rms_torque": s.rms_torque,
@@ -313,10 +452,14 @@ pub fn summary_json(r: &DynamicsRun, leg: &LoadedLeg, u: &str, k: f64) -> Value 
 pub fn summary_text(r: &DynamicsRun, u: &str, k: f64) -> String {
     let s = &r.summary;
     format!(
-        " Multibody ({:?}, {:?}): peak torque [{:.3}, {:.3}, {:.3}] N·m, RMS [{:.3}, {:.3}, {:.3}] N·m; foot tracking \
+        " Multibody ({:?}, {:?}, reference {}): peak torque [{:.3}, {:.3}, {:.3}] N·m, RMS [{:.3}, {:.3}, {:.3}] N·m; foot tracking \
          error max {:.3} {u}, RMS {:.3} {u}; saturated {:.3} s.",
         r.setup.integrator,
         actuator_json(&r.setup.actuator)["name"].as_str().unwrap_or("?"),
+        match &r.ik {
+            Some(i) => format!("ik, branch {}", i.branch),
+            None => r.setup.reference.as_str().to_string(),
+        },
         s.peak_torque[0],
         s.peak_torque[1],
         s.peak_torque[2],
@@ -332,49 +475,100 @@ pub fn summary_text(r: &DynamicsRun, u: &str, k: f64) -> String {
 /// Figures: `torques` (τ_j and the limit) and `tracking_error` (foot error and joint errors).
 pub const FIGURES: [&str; 2] = ["torques", "tracking_error"];
 
+/// What the dynamics figures draw, in output units: from a run ([`DynTrace::from_run`])
+/// or from the dynamics columns of a samples.csv (`cmd/plot.rs`).
+#[derive(Debug, Clone, Default)]
+pub struct DynTrace {
+    /// Length unit of the foot error.
+    pub length_unit: String,
+    /// t, s.
+    pub t: Vec<f64>,
+    /// τ_j, N·m.
+    pub torque: [Vec<f64>; 3],
+    /// |FK(q) − FK(q_ref)|, length unit.
+    pub foot_error: Vec<f64>,
+    /// q_ref − q, rad.
+    pub joint_error: [Vec<f64>; 3],
+    /// |τ| limit, N·m, when known and finite.
+    pub torque_limit: Option<f64>,
+    /// The reference tracked (`resolved_rate`, `ik`), when known: named in a title.
+    pub reference: Option<String>,
+}
+
+impl DynTrace {
+    /// Every `every`-th sample of a run (plus the last); `k` converts m to `u`.
+    pub fn from_run(r: &DynamicsRun, every: usize, u: &str, k: f64) -> Self {
+        let n = r.samples.len();
+        let mut tr = DynTrace {
+            length_unit: u.to_string(),
+            torque_limit: Some(r.setup.actuator.torque_limit()).filter(|v| v.is_finite()),
+            reference: Some(r.setup.reference.as_str().to_string()),
+            ..Default::default()
+        };
+        for (_, s) in r
+            .samples
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| i % every.max(1) == 0 || *i + 1 == n)
+        {
+            tr.t.push(s.t);
+            for j in 0..3 {
+                tr.torque[j].push(s.torque[j]);
+                tr.joint_error[j].push(s.joint_error[j]);
+            }
+            tr.foot_error.push(s.foot_error * k);
+        }
+        tr
+    }
+
+    /// The two charts, keyed by file stem ([`FIGURES`]).
+    pub fn charts(&self) -> Vec<(&'static str, LineChart)> {
+        let (t, u) = (&self.t, &self.length_unit);
+        let mut series: Vec<Series> = (0..3)
+            .map(|j| Series::new(format!("τ{}", j + 1), t, &self.torque[j]))
+            .collect();
+        if let (Some(limit), Some(&first), Some(&last)) = (self.torque_limit, t.first(), t.last()) {
+            let ends = [first, last];
+            series.push(Series::new("+limit", &ends, &[limit, limit]).dashed());
+            series.push(Series::new("−limit", &ends, &[-limit, -limit]).dashed());
+        }
+        let torques = LineChart {
+            title: "Joint torques".into(),
+            x_label: "t [s]".into(),
+            y_label: "τ [N·m]".into(),
+            series,
+            ..Default::default()
+        };
+        let mut series = vec![Series::new(format!("foot error [{u}]"), t, &self.foot_error)];
+        series.extend((0..3).map(|j| {
+            let mrad: Vec<f64> = self.joint_error[j].iter().map(|e| e * 1e3).collect();
+            Series::new(format!("e_q{} [mrad]", j + 1), t, &mrad).dashed()
+        }));
+        let against = match self.reference.as_deref() {
+            Some("ik") => "IK reference of the foot path",
+            Some("resolved_rate") => "kinematic reference",
+            _ => "joint reference",
+        };
+        let tracking = LineChart {
+            title: format!("Tracking error (multibody vs {against})"),
+            x_label: "t [s]".into(),
+            y_label: format!("foot error [{u}], joint error [mrad]"),
+            series,
+            ..Default::default()
+        };
+        vec![(FIGURES[0], torques), (FIGURES[1], tracking)]
+    }
+
+    /// Write both figures as `DIR/STEM.png` and `DIR/STEM.svg`.
+    pub fn render(&self, dir: &Path) -> Result<()> {
+        for (stem, chart) in self.charts() {
+            chart.render(&dir.join(stem))?;
+        }
+        Ok(())
+    }
+}
+
 /// Draw the figures into `dir` from every `every`-th sample (plus the last).
 pub fn render(r: &DynamicsRun, dir: &Path, every: usize, u: &str, k: f64) -> Result<()> {
-    let n = r.samples.len();
-    let pick: Vec<&SimSample<3>> = r
-        .samples
-        .iter()
-        .enumerate()
-        .filter(|(i, _)| i % every.max(1) == 0 || *i + 1 == n)
-        .map(|(_, s)| s)
-        .collect();
-    let t: Vec<f64> = pick.iter().map(|s| s.t).collect();
-    let col = |f: &dyn Fn(&SimSample<3>) -> f64| pick.iter().map(|s| f(s)).collect::<Vec<_>>();
-    let mut series: Vec<Series> = (0..3)
-        .map(|j| Series::new(format!("τ{}", j + 1), &t, &col(&|s| s.torque[j])))
-        .collect();
-    let limit = r.setup.actuator.torque_limit();
-    if limit.is_finite() {
-        let ends = [t[0], *t.last().unwrap_or(&t[0])];
-        series.push(Series::new("+limit", &ends, &[limit, limit]).dashed());
-        series.push(Series::new("−limit", &ends, &[-limit, -limit]).dashed());
-    }
-    LineChart {
-        title: "Joint torques".into(),
-        x_label: "t [s]".into(),
-        y_label: "τ [N·m]".into(),
-        series,
-        ..Default::default()
-    }
-    .render(&dir.join(FIGURES[0]))?;
-    let mut series = vec![Series::new(
-        format!("foot error [{u}]"),
-        &t,
-        &col(&|s| s.foot_error * k),
-    )];
-    series.extend(
-        (0..3).map(|j| Series::new(format!("e_q{} [mrad]", j + 1), &t, &col(&|s| s.joint_error[j] * 1e3)).dashed()),
-    );
-    LineChart {
-        title: "Tracking error (multibody vs kinematic reference)".into(),
-        x_label: "t [s]".into(),
-        y_label: format!("foot error [{u}], joint error [mrad]"),
-        series,
-        ..Default::default()
-    }
-    .render(&dir.join(FIGURES[1]))
+    DynTrace::from_run(r, every, u, k).render(dir)
 }

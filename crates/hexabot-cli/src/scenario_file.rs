@@ -52,6 +52,10 @@ pub const EMBEDDED: &[(&str, &str)] = &[
         "seed-a150-servo",
         include_str!("../../../scenarios/seed-a150-servo.toml"),
     ),
+    (
+        "ellipse-step-servo",
+        include_str!("../../../scenarios/ellipse-step-servo.toml"),
+    ),
 ];
 
 /// The default scenario of `hexabot simulate`.
@@ -509,7 +513,7 @@ pub fn parse(text: &str, source: &str, base: Option<&Path>) -> Result<LoadedScen
         crate::bad_input!("{source}: {e} (SI units)");
     }
     let dynamics = match &f.dynamics {
-        Some(d) => Some(d.setup(source)?),
+        Some(d) => Some(d.setup(source, &scenario.command)?),
         None => None,
     };
     Ok(LoadedScenario {

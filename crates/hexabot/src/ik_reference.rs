@@ -126,7 +126,9 @@ pub enum IkReferenceError {
         kind: &'static str,
     },
     /// The leg does not have the report's structure.
-    #[error("the IK reference needs the closed-form IK: the leg must have the report's structure (docs/conventions.md)")]
+    #[error(
+        "the IK reference needs the closed-form IK: the leg must have the report's structure (docs/conventions.md)"
+    )]
     NoClosedForm,
     /// Bad settings or start.
     #[error("IK reference setting {field} = {value} must be {requirement}")]
@@ -302,7 +304,7 @@ pub fn reference_at(
 /// let step = Command::Ellipse { centre: start - Vector3::new(0.04, 0.0, 0.0), radii: [0.04, 0.02], plane: Plane::Xz, period: 2.0 };
 /// let settings = IkReferenceSettings { dt: 1e-3, samples: 2001, det_threshold: 1e-4 };
 /// let r = ik_reference(&leg, &step, &q0, &settings).unwrap();
-/// assert_eq!(r.branch.as_str(), "front_knee_down");
+/// assert_eq!(r.branch.as_str(), "front_knee_up"); // the seed start: hip forward, knee above
 /// assert!((r.targets[0].q - q0).norm() < 1e-9); // the ellipse starts at the foot
 /// ```
 pub fn ik_reference(
@@ -352,14 +354,12 @@ pub fn ik_reference(
         let x = command.target(&start, t);
         let a = command.acceleration(&start, t);
         let seed = if k == 0 { Seed::Start } else { Seed::PreviousSample };
-        let (target, b, abs_det) =
-            reference_at(g, &limits, &x.position, &x.velocity, &a, &q_prev, seed, det_threshold).map_err(
-                |reason| IkReferenceError::AtTime {
-                    t,
-                    target: x.position,
-                    reason,
-                },
-            )?;
+        let (target, b, abs_det) = reference_at(g, &limits, &x.position, &x.velocity, &a, &q_prev, seed, det_threshold)
+            .map_err(|reason| IkReferenceError::AtTime {
+                t,
+                target: x.position,
+                reason,
+            })?;
         match branch {
             None => {
                 branch = Some(b);

@@ -86,7 +86,9 @@ fn one_family(g: &LegGeometry, r: &IkReference) -> bool {
             label = b;
         }
     }
-    r.targets.iter().all(|s| s3(&s.q) == s3(first) && rho(&s.q) == rho(first))
+    r.targets
+        .iter()
+        .all(|s| s3(&s.q) == s3(first) && rho(&s.q) == rho(first))
         && Branch::of(g, first) == r.branch
         && changes.len() == r.branch_changes.len()
 }
@@ -192,7 +194,11 @@ fn command_acceleration_matches_central_differences_of_its_velocity() {
     for cmd in &commands {
         for t in [0.1, 0.7, 1.3, 1.9] {
             let fd = (cmd.target(&start, t + H).velocity - cmd.target(&start, t - H).velocity) / (2.0 * H);
-            assert!((cmd.acceleration(&start, t) - fd).norm() < TOL, "{} at t = {t}", cmd.kind());
+            assert!(
+                (cmd.acceleration(&start, t) - fd).norm() < TOL,
+                "{} at t = {t}",
+                cmd.kind()
+            );
         }
     }
 }
@@ -237,14 +243,20 @@ fn out_of_reach_line_fails_at_the_shell_crossing_with_time_and_target() {
     let IkReferenceError::AtTime { t, target, reason } = &err else {
         panic!("expected AtTime, got {err}")
     };
-    assert!(*t >= t_star - 1e-12 && *t < t_star + dt + 1e-12, "t = {t}, crossing {t_star}");
+    assert!(
+        *t >= t_star - 1e-12 && *t < t_star + dt + 1e-12,
+        "t = {t}, crossing {t_star}"
+    );
     assert!((target - cmd.target(&start, *t).position).norm() < 1e-15);
     assert!(
         matches!(reason, PathProblem::Ik(IkError::Unreachable { max_reach, .. }) if (*max_reach - 0.23).abs() < 1e-12),
         "{reason}"
     );
     let msg = err.to_string();
-    assert!(msg.contains(&format!("t = {t} s")) && msg.contains("out of reach"), "{msg}");
+    assert!(
+        msg.contains(&format!("t = {t} s")) && msg.contains("out of reach"),
+        "{msg}"
+    );
     // a threshold 5× the seed's: the stretched knee is near-singular a few samples before
     // the shell (at the seed's own 1e5 mm³ the band is thinner than one sample here)
     let err = ik_reference(&leg, &cmd, &q0, &settings(dt, 2.0, 5.0 * SEED_THRESHOLD)).unwrap_err();

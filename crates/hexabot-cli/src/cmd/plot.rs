@@ -1,12 +1,17 @@
-//! `hexabot plot samples.csv`: redraw a simulation's figures from its CSV.
+//! `hexabot plot samples.csv`: redraw a simulation's figures from its CSV, and the
+//! dynamics figures (torques, tracking error) when the CSV has the multibody columns
+//! (`tau1..3`, `e_q1..3`, `foot_error`; `multibody_run::DynTrace`). The torque limit
+//! and the reference's name come from a `summary.json` beside the CSV when there is one.
 
 use crate::figures::Trace;
+use crate::multibody_run::DynTrace;
 use crate::output::StagedDir;
 use anyhow::Result;
 use clap::Args;
 use std::path::{Path, PathBuf};
 
-/// Redraw the figures (PNG + SVG) from a samples.csv written by `simulate`.
+/// Redraw the figures (PNG + SVG) from a samples.csv written by `simulate` (with the
+/// torque and tracking-error figures when it has the multibody columns).
 #[derive(Debug, Args)]
 pub struct PlotArgs {
     /// The samples.csv to read.
@@ -19,17 +24,46 @@ pub struct PlotArgs {
 
 /// Run `hexabot plot`.
 pub fn run(args: &PlotArgs) -> Result<()> {
-    let trace = read_trace(&args.csv)?;
+    let (trace, dynamics) = read_traces(&args.csv)?;
     let staged = StagedDir::new(&args.out)?;
     trace.render_all(staged.path())?;
+    let mut figures = crate::figures::FIGURES.len();
+    if let Some(d) = &dynamics {
+        d.render(staged.path())?;
+        figures += crate::multibody_run::FIGURES.len();
+    }
     let dir = staged.commit()?;
     println!(
-        "wrote {} figures ({} samples) to {}",
-        crate::figures::FIGURES.len(),
+        "wrote {figures} figures ({} samples{}) to {}",
         trace.t.len(),
+        if dynamics.is_some() {
+            ", with the dynamics columns"
+        } else {
+            ""
+        },
         dir.display()
     );
     Ok(())
+}
+
+/// The torque limit (N·m) and the reference's name from `summary.json` beside the CSV,
+/// when it is there and has them (a missing or foreign file only loses the limit lines).
+fn summary_beside(csv: &Path) -> (Option<f64>, Option<String>) {
+    let Some(text) = csv
+        .parent()
+        .map(|d| d.join("summary.json"))
+        .and_then(|p| std::fs::read_to_string(p).ok())
+    else {
+        return (None, None);
+    };
+    let Ok(v) = serde_json::from_str::<serde_json::Value>(&text) else {
+        return (None, None);
+    };
+    let d = &v["dynamics"];
+    let limit = d["actuator"]["torque_limit"]
+        .as_f64()
+        .filter(|x| x.is_finite() && *x > 0.0);
+    (limit, d["reference"].as_str().map(String::from))
 }
 
 /// Split `name [unit]` into (name, unit).
@@ -41,8 +75,9 @@ fn split_header(h: &str) -> (String, String) {
     }
 }
 
-/// Read the columns the figures need from a samples.csv.
-pub fn read_trace(path: &Path) -> Result<Trace> {
+/// Read the columns the figures need from a samples.csv, and the dynamics columns when
+/// all of them are there.
+pub fn read_traces(path: &Path) -> Result<(Trace, Option<DynTrace>)> {
     let src = path.display().to_string();
     let mut rdr = csv::ReaderBuilder::new()
         .has_headers(true)
@@ -100,6 +135,27 @@ pub fn read_trace(path: &Path) -> Result<Trace> {
         None => None,
     };
     let near = find("near_singular");
+    // the multibody columns (multibody_run::csv_header): all or none
+    let tau = opt3(["tau1", "tau2", "tau3"], &["N·m"])?;
+    let e_q = opt3(["e_q1", "e_q2", "e_q3"], &["rad"])?;
+    let foot_error = find("foot_error");
+    let dyn_cols = match (tau, e_q, foot_error) {
+        (Some(tau), Some(e_q), Some(_)) => Some((tau, e_q, need("foot_error", &ul)?)),
+        (None, None, None) => None,
+        _ => crate::bad_input!(
+            "{src}: some of the dynamics columns tau1..3 [N·m], e_q1..3 [rad], foot_error [{u}] are missing; \
+             expected all of them (simulate with a [dynamics] table) or none"
+        ),
+    };
+    let mut dt = dyn_cols.map(|_| {
+        let (torque_limit, reference) = summary_beside(path);
+        DynTrace {
+            length_unit: u.clone(),
+            torque_limit,
+            reference,
+            ..Default::default()
+        }
+    });
     let mut tr = Trace {
         length_unit: u.clone(),
         cmd: cmd.map(|_| Default::default()),
@@ -140,9 +196,17 @@ pub fn read_trace(path: &Path) -> Result<Trace> {
         if let (Some(n), Some(i)) = (&mut tr.near, near) {
             n.push(cell(i)? != 0.0);
         }
+        if let (Some(d), Some((tau, e_q, fe))) = (&mut dt, dyn_cols) {
+            d.t.push(cell(t)?);
+            for j in 0..3 {
+                d.torque[j].push(cell(tau[j])?);
+                d.joint_error[j].push(cell(e_q[j])?);
+            }
+            d.foot_error.push(cell(fe)?);
+        }
     }
     if tr.t.is_empty() {
         crate::bad_input!("{src}: no samples after the header");
     }
-    Ok(tr)
+    Ok((tr, dt))
 }

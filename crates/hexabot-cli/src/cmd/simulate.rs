@@ -21,7 +21,8 @@ pub struct SimulateArgs {
     #[arg(value_name = "SCENARIO_FILE", conflicts_with = "scenario")]
     pub file: Option<PathBuf>,
     /// An embedded scenario by name: seed-a70, seed-a150, a150-damped, a150-scale, ellipse-step, line,
-    /// seed-a70-servo, seed-a150-servo (the last two add the multibody leg on position servos).
+    /// seed-a70-servo, seed-a150-servo (the multibody leg on position servos tracking the
+    /// resolved-rate run), ellipse-step-servo (position servos tracking the IK of the ellipse).
     #[arg(long, value_name = "NAME")]
     pub scenario: Option<String>,
     /// Output directory (replaced whole, atomically).
@@ -55,7 +56,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
             let desc = scenario_file::parse(text, name, None)
                 .map(|s| s.description)
                 .unwrap_or_default();
-            println!("{name:14} {desc}");
+            println!("{name:18} {desc}");
         }
         return Ok(());
     }
@@ -150,7 +151,7 @@ pub fn simulate_to_dir(sc: &LoadedScenario, out: &Path) -> Result<Written> {
             let mut reference = Vec::with_capacity(n as usize + 1);
             let mut summary =
                 simulate_with(&g, &every_step, |smp| reference.push(*smp), progress).map_err(sim_failure)?;
-            let run = crate::multibody_run::run(&sc.leg, setup, s.dt, &reference, &sc.source)?;
+            let run = crate::multibody_run::run(&sc.leg, setup, s, &reference, &sc.source, lu)?;
             csv.pop(); // the header's newline
             csv.push_str(&crate::multibody_run::csv_header(lu.as_str()));
             csv.push('\n');
