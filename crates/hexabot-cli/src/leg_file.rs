@@ -93,8 +93,7 @@ pub struct LoadedLeg {
     pub length_unit: LengthUnit,
     /// Unit of angles in the file.
     pub angle_unit: AngleUnit,
-    /// Unit of masses in the file.
-    #[allow(dead_code)] // kept for commands that echo the file's units
+    /// Unit of masses in the file (`leg show` prints masses and inertias in it).
     pub mass_unit: MassUnit,
     /// Where it came from: a path or `embedded default (models/seed-leg.toml)`.
     pub source: String,

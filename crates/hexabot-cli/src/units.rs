@@ -99,6 +99,10 @@ impl MassUnit {
     pub fn unit_to_si(self, v: f64) -> f64 {
         v * self.kilograms()
     }
+    /// A mass in kg → this unit.
+    pub fn si_to_unit(self, kg: f64) -> f64 {
+        kg / self.kilograms()
+    }
     /// `kg` or `g`.
     pub fn as_str(self) -> &'static str {
         match self {
@@ -111,6 +115,11 @@ impl MassUnit {
 /// An inertia in mass_unit·length_unit² → kg·m².
 pub fn inertia_to_si(v: f64, mass: MassUnit, length: LengthUnit) -> f64 {
     v * mass.kilograms() * length.metres() * length.metres()
+}
+
+/// An inertia in kg·m² → mass_unit·length_unit².
+pub fn inertia_from_si(v: f64, mass: MassUnit, length: LengthUnit) -> f64 {
+    v / (mass.kilograms() * length.metres() * length.metres())
 }
 
 /// A value converted back from SI for a message, rounded to 9 decimals so that a file's

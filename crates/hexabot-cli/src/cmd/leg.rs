@@ -1,16 +1,25 @@
-//! `hexabot leg show`: the DH table, the foot's degrees of freedom and the reach.
+//! `hexabot leg show`: the DH table, the foot's degrees of freedom, the reach, and the
+//! dynamics the file gives: per frame mass, centre of mass and inertia tensor about it
+//! (in that frame), gravity in frame 0, and joint friction and armature when present.
+//!
+//! Units: the text uses the leg file's units (mass in `mass_unit`, com in
+//! `length_unit`, inertia in mass_unit·length_unit²; friction and armature SI); JSON
+//! gives lengths in `length_unit` as every command does, and masses, inertias,
+//! friction and armature in SI (kg, kg·m², N·m·s/rad, N·m), each unit named beside it.
 
 use super::LegArg;
-use crate::leg_file;
+use crate::leg_file::{self, LoadedLeg};
+use crate::units::inertia_from_si;
 use anyhow::Result;
 use clap::{Args, Subcommand};
 use hexabot::JointKind;
-use serde_json::json;
+use serde_json::{json, Value};
 
 /// Leg models.
 #[derive(Debug, Subcommand)]
 pub enum LegCmd {
-    /// Print the DH table, the foot's degrees of freedom (Grübler) and the leg's reach.
+    /// Print the DH table, the foot's degrees of freedom (Grübler), the leg's reach, and its
+    /// inertial parameters, gravity, friction and armature.
     Show(ShowArgs),
 }
 
@@ -97,6 +106,7 @@ fn show(args: &ShowArgs) -> Result<()> {
             })),
             "reach_upper_bound": if prismatic_unbounded { None } else { Some(lu.si_to_unit(bound_m)) },
             "closed_form": g.is_some(),
+            "dynamics": dynamics_json(&leg),
         });
         println!("{}", serde_json::to_string_pretty(&out)?);
         return Ok(());
@@ -172,5 +182,165 @@ fn show(args: &ShowArgs) -> Result<()> {
             lu.si_to_unit(bound_m)
         ),
     }
+    print_dynamics(&leg);
     Ok(())
+}
+
+/// A number for the text table: six decimals (trailing zeros dropped) between 1e-3 and
+/// 1e6, else six significant digits in exponent form.
+fn num(v: f64) -> String {
+    let v = crate::units::for_message(v);
+    if v == 0.0 {
+        "0".into()
+    } else if (1e-3..1e6).contains(&v.abs()) {
+        let s = format!("{v:.6}");
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        format!("{v:.5e}")
+    }
+}
+
+/// Name of the joint variable of frame `i` (`q1`…) or `-` for a fixed row.
+fn joint_names(leg: &LoadedLeg) -> Vec<String> {
+    let mut j = 0;
+    leg.model
+        .frames()
+        .iter()
+        .map(|f| {
+            if f.joint.is_joint() {
+                j += 1;
+                format!("q{j}")
+            } else {
+                "-".to_string()
+            }
+        })
+        .collect()
+}
+
+/// The `dynamics` object of `leg show --json` (module docs for the units).
+fn dynamics_json(leg: &LoadedLeg) -> Value {
+    let (m, lu) = (&leg.model, leg.length_unit);
+    let names = joint_names(leg);
+    let inertial: Vec<Value> = m
+        .frames()
+        .iter()
+        .filter_map(|f| f.inertial.map(|i| (f, i)))
+        .map(|(f, i)| {
+            let c = i.com();
+            let ic = i.inertia_com();
+            json!({
+                "frame": f.name,
+                "mass": i.mass(),
+                "com": [lu.si_to_unit(c.x), lu.si_to_unit(c.y), lu.si_to_unit(c.z)],
+                "inertia": (0..3).map(|r| [ic[(r, 0)], ic[(r, 1)], ic[(r, 2)]]).collect::<Vec<_>>(),
+            })
+        })
+        .collect();
+    let joints: Vec<Value> = m
+        .frames()
+        .iter()
+        .zip(&names)
+        .filter(|(f, _)| {
+            f.joint.is_joint() && (f.friction.viscous != 0.0 || f.friction.coulomb != 0.0 || f.armature != 0.0)
+        })
+        .map(|(f, q)| {
+            let (visc, coul, arm) = match f.joint {
+                JointKind::Prismatic => ("N·s/m", "N", "kg"),
+                _ => ("N·m·s/rad", "N·m", "kg·m^2"),
+            };
+            json!({
+                "frame": f.name, "joint": q,
+                "friction_viscous": f.friction.viscous, "friction_viscous_unit": visc,
+                "friction_coulomb": f.friction.coulomb, "friction_coulomb_unit": coul,
+                "armature": f.armature, "armature_unit": arm,
+            })
+        })
+        .collect();
+    let g = m.gravity();
+    json!({
+        "gravity": [g.x, g.y, g.z],
+        "gravity_unit": "m/s^2",
+        "gravity_frame": "frame 0",
+        "mass_unit": "kg",
+        "com_unit": lu.as_str(),
+        "inertia_unit": "kg·m^2",
+        "inertia_about": "the centre of mass, axes of the frame (symmetric 3×3, products of inertia with the tensor's sign)",
+        "total_mass": m.frames().iter().filter_map(|f| f.inertial).map(|i| i.mass()).sum::<f64>(),
+        "inertial": inertial,
+        "joints": joints,
+    })
+}
+
+/// The dynamics part of the text output (module docs for the units).
+fn print_dynamics(leg: &LoadedLeg) {
+    let (m, lu, mu) = (&leg.model, leg.length_unit, leg.mass_unit);
+    let (l, mname) = (lu.as_str(), mu.as_str());
+    let g = m.gravity();
+    println!("gravity: ({}, {}, {}) m/s^2 in frame 0", g.x, g.y, g.z);
+    let with_inertia: Vec<_> = m.frames().iter().filter_map(|f| f.inertial.map(|i| (f, i))).collect();
+    if with_inertia.is_empty() {
+        println!("inertial parameters: none (the file gives no masses; dynamics commands need them)");
+    } else {
+        println!("inertial parameters (in each frame; inertia about the centre of mass, frame axes, {mname}·{l}^2):");
+        println!(
+            "  {:<10} {:>10} {:>28}   {}",
+            "frame",
+            format!("mass [{mname}]"),
+            format!("com [{l}]"),
+            format!("inertia [{mname}·{l}^2]: [[ixx ixy ixz] [ixy iyy iyz] [ixz iyz izz]]")
+        );
+        let inertia = |v: f64| num(inertia_from_si(v, mu, lu));
+        for (f, i) in &with_inertia {
+            let c = i.com();
+            let ic = i.inertia_com();
+            let row = |r: usize| {
+                format!(
+                    "[{} {} {}]",
+                    inertia(ic[(r, 0)]),
+                    inertia(ic[(r, 1)]),
+                    inertia(ic[(r, 2)])
+                )
+            };
+            println!(
+                "  {:<10} {:>10} {:>28}   [{} {} {}]",
+                f.name,
+                num(mu.si_to_unit(i.mass())),
+                format!(
+                    "({}, {}, {})",
+                    num(lu.si_to_unit(c.x)),
+                    num(lu.si_to_unit(c.y)),
+                    num(lu.si_to_unit(c.z))
+                ),
+                row(0),
+                row(1),
+                row(2)
+            );
+        }
+        let total: f64 = with_inertia.iter().map(|(_, i)| i.mass()).sum();
+        println!("  total mass {} {mname}", num(mu.si_to_unit(total)));
+    }
+    let names = joint_names(leg);
+    let extra: Vec<_> = m
+        .frames()
+        .iter()
+        .zip(&names)
+        .filter(|(f, _)| {
+            f.joint.is_joint() && (f.friction.viscous != 0.0 || f.friction.coulomb != 0.0 || f.armature != 0.0)
+        })
+        .collect();
+    if extra.is_empty() {
+        println!("joint friction and armature: none");
+    } else {
+        println!("joint friction and armature (SI; N·s/m, N, kg for a prismatic joint):");
+        println!(
+            "  {:<10} {:<5} {:>22} {:>22} {:>18}",
+            "frame", "joint", "viscous [N·m·s/rad]", "Coulomb [N·m]", "armature [kg·m^2]"
+        );
+        for (f, q) in extra {
+            println!(
+                "  {:<10} {:<5} {:>22} {:>22} {:>18}",
+                f.name, q, f.friction.viscous, f.friction.coulomb, f.armature
+            );
+        }
+    }
 }
