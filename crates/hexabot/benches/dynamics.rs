@@ -233,3 +233,64 @@ fn baseline_forward_dynamics_crba_cholesky(b: divan::Bencher) {
         crba(&mb, q).cholesky().map(|c| c.solve(&(tau - bias)))
     });
 }
+
+// ---- the IK reference of a foot path (issue 5, item 3) ----
+
+/// The embedded `ellipse-step-servo` path: radii 40 mm (x), 20 mm (z), period 2 s, from
+/// the seed start; 4 s at 1 ms = 4001 samples.
+fn ellipse_step_path() -> (LegModel, hexabot::command::Command, Vector3<f64>) {
+    let leg = LegModel::seed_default();
+    let q0 = Vector3::new(30f64.to_radians(), 20f64.to_radians(), -110f64.to_radians());
+    let start = leg.geometry().expect("seed structure").foot_position(&q0);
+    let cmd = hexabot::command::Command::Ellipse {
+        centre: start - Vector3::new(0.04, 0.0, 0.0),
+        radii: [0.04, 0.02],
+        plane: hexabot::command::Plane::Xz,
+        period: 2.0,
+    };
+    (leg, cmd, q0)
+}
+
+/// q_ref, q̇_ref, q̈_ref by the analytic IK at all 4001 samples of the ellipse step.
+#[divan::bench]
+fn ik_reference_ellipse_4s_at_1ms(b: divan::Bencher) {
+    use hexabot::ik_reference::{ik_reference, IkReferenceSettings};
+    let (leg, cmd, q0) = ellipse_step_path();
+    let settings = IkReferenceSettings {
+        dt: 1e-3,
+        samples: 4001,
+        det_threshold: 1e-4,
+    };
+    b.bench(|| ik_reference(&leg, black_box(&cmd), &q0, &settings).map(|r| r.targets.len()));
+}
+
+/// Peer in the same run: the resolved-rate reference of the same path (open loop, RK4,
+/// the kinematic run `simulate` tracks with `reference = "resolved_rate"`).
+#[divan::bench]
+fn peer_resolved_rate_ellipse_4s_at_1ms_rk4(b: divan::Bencher) {
+    use hexabot::resolved_rate::{Controller, RateControl, SingularityPolicy, Threshold};
+    use hexabot::simulation::{simulate as kinematic, Mode, Scenario};
+    let (leg, cmd, q0) = ellipse_step_path();
+    let g = *leg.geometry().expect("seed structure");
+    let sc = Scenario {
+        mode: Mode::Kinematic,
+        q0,
+        duration: 4.0,
+        dt: 1e-3,
+        integrator: hexabot::integrate::Integrator::Rk4,
+        command: cmd,
+        control: RateControl {
+            controller: Controller::OpenLoop,
+            policy: SingularityPolicy::None,
+            threshold: Threshold {
+                det: 1e-4,
+                sigma_min: None,
+            },
+            max_joint_rate: None,
+        },
+        decimation: 1,
+        departure_tolerance: 1e-3,
+        loci_tolerance: Default::default(),
+    };
+    b.bench(|| kinematic(&g, black_box(&sc)).map(|r| r.samples.len()));
+}

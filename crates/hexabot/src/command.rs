@@ -342,7 +342,7 @@ impl Command {
             } => {
                 let (e1, e2, _) = plane.axes();
                 let w = TAU / period;
-                let (s, c) = (w * t).sin_cos();
+                let (s, c) = crate::trig::sin_cos(w * t); // as in `target`
                 -(e1 * (radii[0] * c) + e2 * (radii[1] * s)) * (w * w)
             }
         }

@@ -171,9 +171,7 @@ pub enum IkReferenceError {
 /// ```
 pub fn jacobian_rate_times_rate(g: &LegGeometry, q: &Vector3<f64>, qd: &Vector3<f64>) -> Vector3<f64> {
     let (a1, a2, a3) = (q.x + g.offsets[0], q.y + g.offsets[1], q.z + g.offsets[2]);
-    let (s1, c1) = a1.sin_cos();
-    let (s2, c2) = a2.sin_cos();
-    let (s23, c23) = (a2 + a3).sin_cos();
+    let ([s1, s2, s23], [c1, c2, c23]) = crate::trig::sin_cos3([a1, a2, a2 + a3]);
     let (w1, w2, w23) = (qd.x, qd.y, qd.y + qd.z);
     let rho = g.l1 + g.l2 * c2 + g.l3 * c23; // foot's distance from the coxa axis
     let rho_dot = -g.l2 * s2 * w2 - g.l3 * s23 * w23;
@@ -256,8 +254,9 @@ pub fn reference_at(
         }
     }
     // J⁻¹ only when |det J| is at or above the threshold
-    let jac: Matrix3<f64> = g.position_jacobian(&q);
-    let abs_det = g.det_jacobian(&q).abs();
+    let kin = g.kinematics(&q); // J (m/rad) and det J (m³) from one evaluation of the trig
+    let jac: Matrix3<f64> = kin.jacobian;
+    let abs_det = kin.det.abs();
     let singular = |abs_det: f64| {
         let tol = Tolerance::default();
         let [knee, coxa] = loci_distances(g, &q, &tol);
@@ -275,14 +274,12 @@ pub fn reference_at(
     if abs_det < det_threshold || abs_det == 0.0 {
         return Err(singular(abs_det));
     }
-    let lu = jac.lu();
-    let Some(qd) = lu.solve(velocity) else {
+    // the 3×3 inverse by cofactors (nalgebra's closed form for 3×3), once for both solves
+    let Some(inv) = jac.try_inverse() else {
         return Err(singular(abs_det));
     };
-    let rhs = acceleration - jacobian_rate_times_rate(g, &q, &qd);
-    let Some(qdd) = lu.solve(&rhs) else {
-        return Err(singular(abs_det));
-    };
+    let qd = inv * velocity;
+    let qdd = inv * (acceleration - jacobian_rate_times_rate(g, &q, &qd));
     if !(qd.iter().chain(qdd.iter()).all(|v| v.is_finite())) {
         return Err(singular(abs_det));
     }
