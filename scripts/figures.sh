@@ -15,3 +15,6 @@ cp "$tmp/seed-a70/det_j.png" docs/figures/seed-a70-det_j.png
 cp "$tmp/seed-a150/det_j.png" docs/figures/seed-a150-det_j.png
 cp "$tmp/a150-damped/foot_position.png" docs/figures/a150-damped-foot_position.png
 cp "$tmp/a150-scale/foot_position.png" docs/figures/a150-scale-foot_position.png
+# the elliptic step tracked by position servos through the IK of the foot path
+./target/release/hexabot simulate --scenario ellipse-step-servo --out "$tmp/ellipse-step-servo" > /dev/null
+cp "$tmp/ellipse-step-servo/tracking_error.png" docs/figures/ellipse-step-servo-tracking_error.png

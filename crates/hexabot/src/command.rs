@@ -1,6 +1,7 @@
 //! What the foot is told to do: a velocity profile per axis, or a Cartesian path with
 //! time scaling. Every command gives the commanded foot position x_d(t) and velocity
-//! ẋ_d(t) in frame 0 (m, m/s) from closed forms, so a controller can use either.
+//! ẋ_d(t) in frame 0 (m, m/s) from closed forms, so a controller can use either, and the
+//! acceleration ẍ_d(t) (m/s², [`Command::acceleration`]) for the IK reference.
 //!
 //! * [`Command::Velocity`]: one [`VelocityProfile`] per axis (x, y, z). The seed drives
 //!   v_x = A sin(ωt), v_y = v_z = 0; the commanded position is the integral
