@@ -282,12 +282,10 @@ fn print_dynamics(leg: &LoadedLeg) {
         println!("inertial parameters: none (the file gives no masses; dynamics commands need them)");
     } else {
         println!("inertial parameters (in each frame; inertia about the centre of mass, frame axes, {mname}·{l}^2):");
+        let (mass_head, com_head) = (format!("mass [{mname}]"), format!("com [{l}]"));
         println!(
-            "  {:<10} {:>10} {:>28}   {}",
-            "frame",
-            format!("mass [{mname}]"),
-            format!("com [{l}]"),
-            format!("inertia [{mname}·{l}^2]: [[ixx ixy ixz] [ixy iyy iyz] [ixz iyz izz]]")
+            "  {:<10} {mass_head:>10} {com_head:>28}   inertia [{mname}·{l}^2]: [[ixx ixy ixz] [ixy iyy iyz] [ixz iyz izz]]",
+            "frame"
         );
         let inertia = |v: f64| num(inertia_from_si(v, mu, lu));
         for (f, i) in &with_inertia {
