@@ -384,3 +384,33 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn inverse_dynamics_of_the_reference_drives_the_leg_along_the_path() {
+    // ID∘FD along the path: the open-loop torque RNEA(q_ref, q̇_ref, q̈_ref) applied to
+    // the multibody leg started on the reference must reproduce it, which holds only if
+    // q̈_ref is the true second derivative of q_ref. The leg under gravity is unstable
+    // open loop (error growth ~e^{10 t}), so the run is short: 0.5 s.
+    use hexabot::dynamics::{simulate, Actuator, Integrator, Multibody, SimSettings};
+    // RK4 sees the reference interpolated linearly between 1 ms samples: dt²/8·|q̈| ≈ 1e-7
+    // rad per stage, grown ~e^5 by the unstable modes: ≲ 1e-5 rad at the joints, and
+    // 1e-6 m at the foot bounds the observed 4e-8 m with margin. (A q̈ by central
+    // differences of q̇ gives 10× more.)
+    const ID_FD_FOOT_TOL_M: f64 = 1e-6;
+    let (leg, g, q0) = (leg(), geometry(), q0());
+    let cmd = ellipse_step(&g.foot_position(&q0));
+    let r = ik_reference(&leg, &cmd, &q0, &settings(1e-3, 0.5, SEED_THRESHOLD)).unwrap();
+    let mb = Multibody::<3>::new(&leg).unwrap();
+    let settings = SimSettings {
+        dt: 1e-3,
+        integrator: Integrator::Rk4,
+        actuator: Actuator::IdealTorque,
+    };
+    let (samples, summary) = simulate(&leg, &mb, &settings, &r.targets, &r.targets[0].q, &r.targets[0].qd).unwrap();
+    assert_eq!(samples.len(), r.targets.len());
+    assert!(
+        summary.max_foot_error < ID_FD_FOOT_TOL_M,
+        "{} m",
+        summary.max_foot_error
+    );
+}
