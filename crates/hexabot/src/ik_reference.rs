@@ -220,9 +220,16 @@ pub fn reference_at(
     seed: Seed,
     det_threshold: f64,
 ) -> Result<(JointTarget<3>, Branch, f64), PathProblem> {
-    // the closed-form solution nearest the previous sample (preferring those within limits)
+    // the closed-form solution nearest the previous sample in joint distance on the
+    // circle, whatever its limits (a far in-limits branch would be a jump, not a path)
     let set = solve_all(g, limits, position, q_prev.x).map_err(PathProblem::Ik)?;
-    let best = set.nearest(q_prev);
+    let dist = |q: &Vector3<f64>| (0..3).map(|j| wrap_angle(q[j] - q_prev[j]).powi(2)).sum::<f64>();
+    let mut best = &set.as_slice()[0];
+    for s in &set.as_slice()[1..] {
+        if dist(&s.q) < dist(&best.q) {
+            best = s;
+        }
+    }
     if seed == Seed::PreviousSample {
         // the four solution families are separated by the loci sin a3 = 0 and ρ = 0
         let s3 = |q: &Vector3<f64>| (q.z + g.offsets[2]).sin();

@@ -414,3 +414,61 @@ fn inverse_dynamics_of_the_reference_drives_the_leg_along_the_path() {
         summary.max_foot_error
     );
 }
+
+/// The seed leg with theta offsets on the three joints and optional limits on q2.
+fn offset_leg(limits_q2: Option<hexabot::JointLimits>) -> LegModel {
+    let mut spec = hexabot::model::seed_spec(0.02, 0.05, 0.09, 0.14);
+    for (f, th) in spec.frames.iter_mut().zip([0.3, -0.2, 0.5]) {
+        f.theta = th;
+    }
+    spec.frames[1].limits = limits_q2;
+    LegModel::new(spec).unwrap()
+}
+
+#[test]
+fn joint_offsets_round_trip_and_rates_match_central_differences() {
+    let leg = offset_leg(None);
+    let g = *leg.geometry().unwrap();
+    assert_eq!(g.offsets, [0.3, -0.2, 0.5]);
+    // the seed start's joint angles a_i, expressed as q_i = a_i − theta_i
+    let q0 = q0() - Vector3::new(0.3, -0.2, 0.5);
+    let cmd = ellipse_step(&g.foot_position(&q0));
+    let r = ik_reference(&leg, &cmd, &q0, &settings(FD_STEP_S, 1.0, SEED_THRESHOLD)).unwrap();
+    assert!(r.start_offset < 1e-9);
+    assert!(max_round_trip(&g, &cmd, &q0, &r, FD_STEP_S) < ROUND_TRIP_TOL_M);
+    let (qd, qdd) = fd_mismatch(&r, FD_STEP_S);
+    assert!(qd < QD_FD_TOL && qdd < QDD_FD_TOL, "{qd:e} {qdd:e}");
+}
+
+#[test]
+fn a_path_that_leaves_a_joint_limit_fails_with_the_joint_and_bound() {
+    // q2 (femur) in [q2(0) − 0.05, q2(0) + 0.05] rad; the ellipse step swings it by more
+    let q0 = q0() - Vector3::new(0.3, -0.2, 0.5);
+    let lim = hexabot::JointLimits {
+        lower: q0.y - 0.05,
+        upper: q0.y + 0.05,
+    };
+    let leg = offset_leg(Some(lim));
+    let g = *leg.geometry().unwrap();
+    let cmd = ellipse_step(&g.foot_position(&q0));
+    let free = ik_reference(&offset_leg(None), &cmd, &q0, &settings(1e-3, 2.0, SEED_THRESHOLD)).unwrap();
+    // where the unlimited reference first leaves [lower, upper], by hand
+    let k_out = free
+        .targets
+        .iter()
+        .position(|s| !lim.contains(s.q.y))
+        .expect("q2 swings wider");
+    let err = ik_reference(&leg, &cmd, &q0, &settings(1e-3, 2.0, SEED_THRESHOLD)).unwrap_err();
+    let IkReferenceError::AtTime { t, reason, .. } = err else {
+        panic!("expected AtTime")
+    };
+    assert!(
+        (t - k_out as f64 * 1e-3).abs() < 1e-12,
+        "t = {t}, first out at sample {k_out}"
+    );
+    let PathProblem::OutsideLimits { joint, value, bound } = reason else {
+        panic!("expected OutsideLimits, got {reason}")
+    };
+    assert_eq!(joint, 1);
+    assert!(!lim.contains(value) && (bound == lim.lower || bound == lim.upper));
+}
