@@ -481,13 +481,7 @@ const EMBEDDED_START: &str = "window.hexabotStart(THREE, view, JSON.parse(text('
 /// three.js, the shared module and style inlined, nothing loaded from anywhere (no script
 /// or link with a src/href, no asset route), started on the inlined data.
 fn export_self_contained(args: &[&str], file: &std::path::Path) -> String {
-    let out = Command::new(env!("CARGO_BIN_EXE_hexabot"))
-        .arg("view")
-        .args(args)
-        .args(["--export", file.to_str().unwrap()])
-        .output()
-        .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    export(args, file);
     let html = std::fs::read_to_string(file).unwrap();
     for needle in ["<script src", "<link", "/assets/", "src=\"http"] {
         assert!(!html.contains(needle), "export contains {needle:?}");

@@ -93,17 +93,6 @@ fn replay_figures(r: &serde_json::Value) -> String {
     )
 }
 
-/// `hexabot view ARGS… --export FILE` (the export the browser test opens from disk).
-fn export(args: &[&str], file: &Path) {
-    let out = Command::new(env!("CARGO_BIN_EXE_hexabot"))
-        .arg("view")
-        .args(args)
-        .args(["--export", file.to_str().unwrap()])
-        .output()
-        .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-}
-
 /// Run `tests/browser/SCRIPT` with node (HEXABOT_BIN, OUT_DIR, EXPORT_FILE, CHROMIUM and
 /// `vars` set) and return the JSON of its `TAG {json}` line, checked ok.
 fn run_browser_test(

@@ -148,6 +148,17 @@ pub fn write_dynamics_replay(dir: &Path) {
     std::fs::write(dir.join("samples.csv"), csv).unwrap();
 }
 
+/// `hexabot view ARGS… --export FILE`, checked to succeed.
+pub fn export(args: &[&str], file: &Path) {
+    let out = Command::new(env!("CARGO_BIN_EXE_hexabot"))
+        .arg("view")
+        .args(args)
+        .args(["--export", file.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+}
+
 /// `hexabot view` running on a free port; killed when dropped.
 pub struct Server {
     child: Child,
