@@ -67,6 +67,26 @@ impl VelocityProfile {
         }
     }
 
+    /// [`eval`](Self::eval) at four times (s) at once, with the same bits: a sine
+    /// profile's four sines in one [`trig::sin_cos4`](crate::trig::sin_cos4) call.
+    /// `AVX = true` only in code compiled with AVX2 and FMA (`simulation.rs`).
+    #[inline(always)]
+    pub(crate) fn eval4_with<const AVX: bool>(&self, t: [f64; 4]) -> [(f64, f64); 4] {
+        match *self {
+            VelocityProfile::Sine {
+                amplitude,
+                omega,
+                phase,
+            } if omega != 0.0 => {
+                let (s, c) = crate::trig::sin_cos4_plain_with::<AVX>(t.map(|t| omega * t + phase));
+                let c0 = if phase == 0.0 { 1.0 } else { phase.cos() };
+                let a_over_w = amplitude / omega; // `amplitude / omega * x` is (amplitude / omega) · x
+                std::array::from_fn(|i| (a_over_w * (c0 - c[i]), amplitude * s[i]))
+            }
+            _ => t.map(|t| (self.displacement(t), self.velocity(t))),
+        }
+    }
+
     /// Displacement ∫_0^t v dτ, m (closed form).
     ///
     /// ```
@@ -170,6 +190,40 @@ impl Plane {
     }
 }
 
+/// The part of a position error that is off a command's axis ([`Command::off_axis_measure`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum OffAxis {
+    /// The error along the frame-0 axes marked `true` (a velocity command's zero axes).
+    Axes([bool; 3]),
+    /// The error perpendicular to this unit direction (a line).
+    Perpendicular(Vector3<f64>),
+    /// The error along this unit normal (an ellipse's plane).
+    Along(Vector3<f64>),
+    /// All of the error (a line of zero length).
+    All,
+}
+
+impl OffAxis {
+    /// |off-axis part of `error`|², m² for an error in m.
+    #[inline(always)]
+    pub fn squared(&self, error: &Vector3<f64>) -> f64 {
+        match self {
+            OffAxis::Axes(mask) => {
+                let mut sum = 0.0;
+                for i in 0..3 {
+                    if mask[i] {
+                        sum += error[i] * error[i];
+                    }
+                }
+                sum
+            }
+            OffAxis::Perpendicular(u) => (error - u * u.dot(error)).norm_squared(),
+            OffAxis::Along(n) => n.dot(error).powi(2),
+            OffAxis::All => error.norm_squared(),
+        }
+    }
+}
+
 /// The commanded foot motion (frame 0, SI units).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Command {
@@ -242,13 +296,68 @@ impl Command {
                 plane,
                 period,
             } => {
-                let (e1, e2, _) = plane.axes();
                 let w = TAU / period;
                 let (s, c) = crate::trig::sin_cos(w * t);
-                Target {
-                    position: centre + e1 * (radii[0] * c) + e2 * (radii[1] * s),
-                    velocity: (e2 * (radii[1] * c) - e1 * (radii[0] * s)) * w,
-                }
+                ellipse_target(centre, radii, *plane, w, s, c)
+            }
+        }
+    }
+
+    /// [`target`](Self::target) at four times `t` (s) at once, with the same bits: the
+    /// sines of a velocity profile or an ellipse for all four in one
+    /// [`trig::sin_cos4`](crate::trig::sin_cos4) call (the simulation evaluates four Euler
+    /// steps' targets together).
+    ///
+    /// ```
+    /// use hexabot::command::{Command, VelocityProfile};
+    /// use nalgebra::Vector3;
+    /// let sine = VelocityProfile::Sine { amplitude: 0.07, omega: 1.5, phase: 0.2 };
+    /// let cmd = Command::Velocity([sine, VelocityProfile::Zero, VelocityProfile::Constant { velocity: 0.01 }]);
+    /// let start = Vector3::new(0.1, 0.05, -0.08);
+    /// let t = [0.0, 0.001, 0.002, 2.5];
+    /// let four = cmd.targets4(&start, t);
+    /// for i in 0..4 {
+    ///     assert_eq!(four[i], cmd.target(&start, t[i]));
+    /// }
+    /// ```
+    #[inline]
+    pub fn targets4(&self, start: &Vector3<f64>, t: [f64; 4]) -> [Target; 4] {
+        #[cfg(target_arch = "x86_64")]
+        {
+            #[target_feature(enable = "avx2,fma")]
+            unsafe fn avx(cmd: &Command, start: &Vector3<f64>, t: [f64; 4]) -> [Target; 4] {
+                cmd.targets4_with::<true>(start, t)
+            }
+            if crate::trig::has_avx2_fma() {
+                // SAFETY: the processor supports AVX2 and FMA, checked on the line above.
+                return unsafe { avx(self, start, t) };
+            }
+        }
+        self.targets4_with::<false>(start, t)
+    }
+
+    /// [`targets4`](Self::targets4) without the dispatch: `AVX = true` only in code
+    /// compiled with AVX2 and FMA.
+    #[inline(always)]
+    pub(crate) fn targets4_with<const AVX: bool>(&self, start: &Vector3<f64>, t: [f64; 4]) -> [Target; 4] {
+        match self {
+            Command::Velocity(p) => {
+                let (x, y, z) = (p[0].eval4_with::<AVX>(t), p[1].eval4_with::<AVX>(t), p[2].eval4_with::<AVX>(t));
+                std::array::from_fn(|i| Target {
+                    position: start + Vector3::new(x[i].0, y[i].0, z[i].0),
+                    velocity: Vector3::new(x[i].1, y[i].1, z[i].1),
+                })
+            }
+            Command::Line { .. } => t.map(|t| self.target(start, t)),
+            Command::Ellipse {
+                centre,
+                radii,
+                plane,
+                period,
+            } => {
+                let w = TAU / period;
+                let (s, c) = crate::trig::sin_cos4_plain_with::<AVX>(t.map(|t| w * t));
+                std::array::from_fn(|i| ellipse_target(centre, radii, *plane, w, s[i], c[i]))
             }
         }
     }
@@ -264,16 +373,30 @@ impl Command {
     /// The square of [`off_axis`](Self::off_axis), m² (no square root, for hot loops).
     #[inline]
     pub fn off_axis_squared(&self, start: &Vector3<f64>, error: &Vector3<f64>) -> f64 {
+        self.off_axis_measure(start).squared(error)
+    }
+
+    /// What "off the commanded axis" means for this command started at `start` (m),
+    /// worked out once (which axes, the line's unit direction, the ellipse's normal), for
+    /// a loop that measures many errors: [`OffAxis::squared`].
+    ///
+    /// ```
+    /// use hexabot::command::{Command, TimeScaling};
+    /// use nalgebra::Vector3;
+    /// let line = Command::Line { to: Vector3::new(0.2, 0.0, 0.0), duration: 2.0, scaling: TimeScaling::Linear };
+    /// let off = line.off_axis_measure(&Vector3::zeros());
+    /// let e = Vector3::new(0.5, 0.003, -0.004);
+    /// assert_eq!(off.squared(&e), line.off_axis_squared(&Vector3::zeros(), &e));
+    /// assert!((off.squared(&e) - 25e-6).abs() < 1e-18); // m²: the x part is along the line
+    /// ```
+    pub fn off_axis_measure(&self, start: &Vector3<f64>) -> OffAxis {
         match self {
-            Command::Velocity(p) => (0..3)
-                .filter(|&i| p[i] == VelocityProfile::Zero)
-                .map(|i| error[i] * error[i])
-                .sum::<f64>(),
+            Command::Velocity(p) => OffAxis::Axes(p.map(|p| p == VelocityProfile::Zero)),
             Command::Line { to, .. } => match (to - start).try_normalize(1e-12) {
-                Some(u) => (error - u * u.dot(error)).norm_squared(),
-                None => error.norm_squared(),
+                Some(u) => OffAxis::Perpendicular(u),
+                None => OffAxis::All,
             },
-            Command::Ellipse { plane, .. } => plane.axes().2.dot(error).powi(2),
+            Command::Ellipse { plane, .. } => OffAxis::Along(plane.axes().2),
         }
     }
 
@@ -284,5 +407,16 @@ impl Command {
             Command::Line { .. } => "line",
             Command::Ellipse { .. } => "ellipse",
         }
+    }
+}
+
+/// The ellipse's point and velocity at angle 2πt/T with (sin, cos) = (`s`, `c`), `w` = 2π/T
+/// (rad/s): one expression for [`Command::target`] and [`Command::targets4`], so the same bits.
+#[inline(always)]
+fn ellipse_target(centre: &Vector3<f64>, radii: &[f64; 2], plane: Plane, w: f64, s: f64, c: f64) -> Target {
+    let (e1, e2, _) = plane.axes();
+    Target {
+        position: centre + e1 * (radii[0] * c) + e2 * (radii[1] * s),
+        velocity: (e2 * (radii[1] * c) - e1 * (radii[0] * s)) * w,
     }
 }

@@ -213,15 +213,25 @@ impl LegGeometry {
         /// assert_eq!(k.det, k.jacobian.determinant());
         /// assert!((k.det - g.det_jacobian(&q)).abs() < 1e-15);
         /// ```
-        pub fn kinematics(&self, q) -> Kinematics {
-            |g, t| {
-                let jacobian = g.jacobian_of(&t);
-                Kinematics {
-                    foot: g.foot_of(&t),
-                    jacobian,
-                    det: jacobian.determinant(),
-                }
-            }
+        pub fn kinematics(&self, q) -> Kinematics { |g, t| g.kinematics_of(&t) }
+    }
+
+    /// [`kinematics`](Self::kinematics) without the run-time dispatch, for a caller that
+    /// is itself compiled twice (`FMA = true` only inside `#[target_feature(enable =
+    /// "avx2,fma")]` functions, called after checking the processor): inlined there, so
+    /// foot, J and det J stay in registers. The same bits as `kinematics`.
+    #[inline(always)]
+    pub(crate) fn kinematics_with<const FMA: bool>(&self, q: &Vector3<f64>) -> Kinematics {
+        self.kinematics_of(&self.trig::<FMA>(q))
+    }
+
+    #[inline(always)]
+    fn kinematics_of(&self, t: &Trig) -> Kinematics {
+        let jacobian = self.jacobian_of(t);
+        Kinematics {
+            foot: self.foot_of(t),
+            jacobian,
+            det: jacobian.determinant(),
         }
     }
 

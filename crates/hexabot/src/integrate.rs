@@ -91,7 +91,34 @@ where
             let k2 = f(t + h, &(y + k1 * h));
             let k3 = f(t + h, &(y + k2 * h));
             let k4 = f(t + dt, &(y + k3 * dt));
-            y + (k1 + (k2 + k3) * 2.0 + k4) * (dt / 6.0)
+            rk4_update(y, dt, k1, &k2, &k3, &k4)
         }
     }
+}
+
+/// The classical Runge–Kutta combination y + dt/6·(k1 + 2k2 + 2k3 + k4) of the four stage
+/// slopes (dt in s), for a caller that evaluates the stages itself (the simulation's loop,
+/// where a closure would be compiled without its target features); [`step_from`] uses it.
+///
+/// ```
+/// use hexabot::integrate::{rk4_update, step, Integrator};
+/// use nalgebra::Vector1;
+/// // ẏ = y from y = 1 with dt = 0.1: the stage slopes by hand.
+/// let (y, dt) = (Vector1::new(1.0), 0.1);
+/// let k1 = y;
+/// let k2 = y + k1 * 0.05;
+/// let k3 = y + k2 * 0.05;
+/// let k4 = y + k3 * 0.1;
+/// assert_eq!(rk4_update(&y, dt, &k1, &k2, &k3, &k4), step(Integrator::Rk4, 0.0, &y, dt, |_, y| *y));
+/// ```
+#[inline(always)]
+pub fn rk4_update<const N: usize>(
+    y: &SVector<f64, N>,
+    dt: f64,
+    k1: &SVector<f64, N>,
+    k2: &SVector<f64, N>,
+    k3: &SVector<f64, N>,
+    k4: &SVector<f64, N>,
+) -> SVector<f64, N> {
+    y + (k1 + (k2 + k3) * 2.0 + k4) * (dt / 6.0)
 }

@@ -19,9 +19,9 @@
 //! [`Mode`] names the physics: the kinematic (resolved-rate) mode is the one here; a
 //! dynamic mode (servo-driven multibody) can be added as another variant.
 
-use crate::command::{Command, Target};
+use crate::command::{Command, OffAxis, Target};
 use crate::conditioning::leg_sigma_min;
-use crate::integrate::{step_from, Integrator};
+use crate::integrate::{rk4_update, step_from, Integrator};
 use crate::resolved_rate::{joint_rates_with, RateControl, Rates, SingularityPolicy, Solve};
 use crate::singularity::{loci_distances, Locus, Tolerance};
 use crate::LegGeometry;
@@ -413,10 +413,11 @@ struct Eval {
     rates: Rates,
 }
 
+/// Kinematics (one trigonometric evaluation: foot, J, det J) and joint rates at (t, q).
+/// `FMA = true` only inside the AVX2 + FMA instantiation of the loop ([`run`]).
 #[inline(always)]
-fn evaluate(g: &LegGeometry, sc: &Scenario, target: Target, q: &Vector3<f64>, stopped: bool) -> Eval {
-    // one trig evaluation for foot, J and det J, in registers
-    let kin = g.kinematics(q);
+fn evaluate<const FMA: bool>(g: &LegGeometry, sc: &Scenario, target: Target, q: &Vector3<f64>, stopped: bool) -> Eval {
+    let kin = g.kinematics_with::<FMA>(q);
     let (foot, jq) = (kin.foot, kin.jacobian);
     let mut rates = joint_rates_with(g, q, &kin, &target, &sc.control);
     if stopped {
@@ -482,6 +483,11 @@ pub fn simulate(g: &LegGeometry, sc: &Scenario) -> Result<Run, ScenarioError> {
 
 /// [`simulate`] with the recorded samples handed to `record` instead of collected, and
 /// `progress(step, steps)` called every 1024 steps (for a progress bar).
+///
+/// The loop is compiled twice, for the baseline target and (x86-64) with AVX2 + FMA,
+/// and the processor is checked once per run: inside, the kinematics, the command, the
+/// controller and the summary are inlined into one function, with the same arithmetic
+/// (and so the same bits) as the public functions they come from.
 pub fn simulate_with(
     g: &LegGeometry,
     sc: &Scenario,
@@ -489,34 +495,75 @@ pub fn simulate_with(
     mut progress: impl FnMut(u64, u64),
 ) -> Result<Summary, ScenarioError> {
     sc.validate()?;
+    #[cfg(target_arch = "x86_64")]
+    {
+        #[target_feature(enable = "avx2,fma")]
+        unsafe fn run_avx2_fma(
+            g: &LegGeometry,
+            sc: &Scenario,
+            record: &mut impl FnMut(&Sample),
+            progress: &mut impl FnMut(u64, u64),
+        ) -> Summary {
+            run::<true>(g, sc, record, progress)
+        }
+        if crate::trig::has_avx2_fma() {
+            // SAFETY: the processor supports AVX2 and FMA, checked on the line above.
+            return Ok(unsafe { run_avx2_fma(g, sc, &mut record, &mut progress) });
+        }
+    }
+    Ok(run::<false>(g, sc, &mut record, &mut progress))
+}
+
+/// Targets evaluated together per Euler block (one [`Command::targets4`] per 4 steps).
+const BLOCK: usize = 4;
+
+/// The loop of [`simulate_with`] on a validated scenario. `FMA = true` only inside a
+/// function compiled with AVX2 and FMA, called after checking the processor.
+#[inline(always)]
+fn run<const FMA: bool>(
+    g: &LegGeometry,
+    sc: &Scenario,
+    record: &mut impl FnMut(&Sample),
+    progress: &mut impl FnMut(u64, u64),
+) -> Summary {
     let n = sc.steps();
     let start = g.foot_position(&sc.q0);
-    let tol = sc.loci_tolerance;
-    let mut acc = Accumulator::new(n);
+    let mut acc = Accumulator::new(n, sc, &start);
     let mut q = sc.q0;
     let mut stopped = false;
     let mut k = 0u64;
     let mut until_record = 0usize; // steps until the next recorded sample (no division per step)
-                                   // The target is a function of t alone: RK4's two midpoint stages share one, and the last
-                                   // stage's often is the next step's (when t + dt rounds to (k + 1)·dt).
-    let mut last_target = (0.0, sc.command.target(&start, 0.0));
-    let target_at = |t: f64, last: &mut (f64, Target)| {
-        if last.0 != t {
-            *last = (t, sc.command.target(&start, t));
-        }
-        last.1
-    };
+    // The target is a function of t alone, evaluated four at a time (`targets4`, the same
+    // bits as one at a time): Euler, the next four steps' t_k = k·dt; RK4, the step's
+    // three stage times t, t + dt/2 (two stages share it) and t + dt.
+    let h = 0.5 * sc.dt;
+    let mut block = [sc.command.target(&start, 0.0); BLOCK];
+    let mut in_block = BLOCK; // index of this step's target in `block` (Euler)
     loop {
         let t = k as f64 * sc.dt;
-        let target = target_at(t, &mut last_target);
-        let mut ev = evaluate(g, sc, target, &q, stopped);
+        let target = match sc.integrator {
+            Integrator::Euler => {
+                if in_block == BLOCK {
+                    let times = std::array::from_fn(|i| (k + i as u64) as f64 * sc.dt);
+                    block = sc.command.targets4_with::<FMA>(&start, times);
+                    in_block = 0;
+                }
+                in_block += 1;
+                block[in_block - 1]
+            }
+            Integrator::Rk4 => {
+                block = sc.command.targets4_with::<FMA>(&start, [t, t + h, t + sc.dt, t + sc.dt]);
+                block[0]
+            }
+        };
+        let mut ev = evaluate::<FMA>(g, sc, target, &q, stopped);
         if sc.control.policy == SingularityPolicy::Stop && ev.rates.near && !stopped {
             stopped = true;
-            ev = evaluate(g, sc, target, &q, stopped);
+            ev = evaluate::<FMA>(g, sc, target, &q, stopped);
             acc.policy.stopped = Some(moment(t, &q, &ev));
         }
         let sample = sample_of(t, &q, &ev, stopped);
-        acc.add(g, sc, &start, &tol, &sample);
+        acc.add(g, &sample);
         if until_record == 0 || k == n {
             record(&sample);
             acc.recorded += 1;
@@ -525,19 +572,30 @@ pub fn simulate_with(
         until_record -= 1;
         if k == n {
             progress(n, n);
-            return Ok(acc.finish(&sample));
+            return acc.finish(&sample);
         }
         if k & 1023 == 0 {
             progress(k, n);
         }
         let k1 = ev.rates.qd;
-        q = step_from(sc.integrator, t, &q, sc.dt, &k1, |ts, qs| {
-            let e = evaluate(g, sc, target_at(ts, &mut last_target), qs, stopped);
-            if e.rates.solve == Solve::PseudoInverse {
-                acc.stage_pinv += 1;
+        q = match sc.integrator {
+            Integrator::Euler => step_from(Integrator::Euler, t, &q, sc.dt, &k1, |_, _| k1),
+            Integrator::Rk4 => {
+                // `step_from`'s stages written out (a closure would be compiled without
+                // the target features, so a macro): slopes at t + h (twice) and t + dt
+                macro_rules! stage {
+                    ($target:expr, $qs:expr) => {{
+                        let e = evaluate::<FMA>(g, sc, $target, &$qs, stopped);
+                        acc.stage_pinv += u64::from(e.rates.solve == Solve::PseudoInverse);
+                        e.rates.qd
+                    }};
+                }
+                let k2 = stage!(block[1], q + k1 * h);
+                let k3 = stage!(block[1], q + k2 * h);
+                let k4 = stage!(block[2], q + k3 * sc.dt);
+                rk4_update(&q, sc.dt, &k1, &k2, &k3, &k4)
             }
-            e.rates.qd
-        });
+        };
         k += 1;
     }
 }
@@ -584,7 +642,8 @@ struct Accumulator {
     episodes: Vec<Episode>,
     current: Option<Episode>,
     sign_changes: Vec<f64>,
-    prev_det: Option<f64>,
+    /// det J of the previous step, m³ (0 before the first: no sign change then).
+    prev_det: f64,
     max_rate: AtTime,
     max_rate_joint: usize,
     max_dev: AtTime,
@@ -592,6 +651,12 @@ struct Accumulator {
     departed: Option<Moment>,
     policy: PolicyReport,
     stage_pinv: u64,
+    /// The command's off-axis measure, worked out once.
+    off_axis: OffAxis,
+    /// departure_tolerance², m².
+    departure2: f64,
+    /// What counts as near a locus.
+    loci_tolerance: Tolerance,
 }
 
 fn moment_of(s: &Sample) -> Moment {
@@ -605,7 +670,7 @@ fn moment_of(s: &Sample) -> Moment {
 }
 
 impl Accumulator {
-    fn new(n: u64) -> Self {
+    fn new(n: u64, sc: &Scenario, start: &Vector3<f64>) -> Self {
         let inf = AtTime {
             value: f64::INFINITY,
             t: 0.0,
@@ -619,7 +684,7 @@ impl Accumulator {
             episodes: Vec::new(),
             current: None,
             sign_changes: Vec::new(),
-            prev_det: None,
+            prev_det: 0.0,
             max_rate: zero,
             max_rate_joint: 1,
             max_dev: zero,
@@ -630,11 +695,14 @@ impl Accumulator {
                 ..Default::default()
             },
             stage_pinv: 0,
+            off_axis: sc.command.off_axis_measure(start),
+            departure2: sc.departure_tolerance * sc.departure_tolerance,
+            loci_tolerance: sc.loci_tolerance,
         }
     }
 
     #[inline(always)]
-    fn add(&mut self, g: &LegGeometry, sc: &Scenario, start: &Vector3<f64>, tol: &Tolerance, s: &Sample) {
+    fn add(&mut self, g: &LegGeometry, s: &Sample) {
         let t = s.t;
         let ad = s.det.abs();
         if ad < self.min_abs_det.value {
@@ -643,13 +711,21 @@ impl Accumulator {
         if s.sigma_min < self.min_sigma.value {
             self.min_sigma = AtTime { value: s.sigma_min, t };
         }
-        let sign_change = matches!(self.prev_det, Some(p) if (p > 0.0 && s.det < 0.0) || (p < 0.0 && s.det > 0.0));
+        let p = self.prev_det;
+        let sign_change = (p > 0.0 && s.det < 0.0) || (p < 0.0 && s.det > 0.0);
         if sign_change {
             self.sign_changes.push(t);
         }
-        self.prev_det = Some(s.det);
-        let j_max = s.qd.iamax();
-        let rate = s.qd[j_max].abs();
+        self.prev_det = s.det;
+        // the first largest |q̇_i| (as nalgebra's `iamax`)
+        let mut j_max = 0;
+        let mut rate = s.qd[0].abs();
+        for i in 1..3 {
+            if s.qd[i].abs() > rate {
+                rate = s.qd[i].abs();
+                j_max = i;
+            }
+        }
         if rate > self.max_rate.value {
             self.max_rate = AtTime { value: rate, t };
             self.max_rate_joint = j_max + 1;
@@ -660,11 +736,11 @@ impl Accumulator {
         if dev2 > self.max_dev.value {
             self.max_dev = AtTime { value: dev2, t };
         }
-        let off2 = sc.command.off_axis_squared(start, &err);
+        let off2 = self.off_axis.squared(&err);
         if off2 > self.max_off.value {
             self.max_off = AtTime { value: off2, t };
         }
-        if self.departed.is_none() && dev2 > sc.departure_tolerance * sc.departure_tolerance {
+        if dev2 > self.departure2 && self.departed.is_none() {
             self.departed = Some(moment_of(s));
         }
         // Policy and solver.
@@ -692,7 +768,7 @@ impl Accumulator {
                 open: true,
                 min_abs_det: AtTime { value: ad, t },
                 loci: Vec::new(),
-                closest_locus: closest_locus(g, &s.q, tol),
+                closest_locus: closest_locus(g, &s.q, &self.loci_tolerance),
                 joint_rate_at_start: rate,
                 max_joint_rate: AtTime { value: rate, t },
                 det_sign_changes: 0,
@@ -705,12 +781,12 @@ impl Accumulator {
             }
             if ad < ep.min_abs_det.value || ep.steps == 1 {
                 ep.min_abs_det = AtTime { value: ad, t };
-                ep.closest_locus = closest_locus(g, &s.q, tol);
+                ep.closest_locus = closest_locus(g, &s.q, &self.loci_tolerance);
             }
             if rate > ep.max_joint_rate.value {
                 ep.max_joint_rate = AtTime { value: rate, t };
             }
-            for l in loci_distances(g, &s.q, tol) {
+            for l in loci_distances(g, &s.q, &self.loci_tolerance) {
                 if (l.near || l.on) && !ep.loci.contains(&l.locus) {
                     ep.loci.push(l.locus);
                 }

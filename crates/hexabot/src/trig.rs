@@ -203,6 +203,53 @@ pub(crate) fn sin_cos4_with<const FMA: bool>(x: [f64; 4]) -> ([f64; 4], [f64; 4]
     (s, c)
 }
 
+/// `(sin x_i, cos x_i)` for four angles in rad with exactly the bits of four [`sin_cos`]
+/// calls (the baseline lanes, no fused multiply-add), evaluated together: in one 256-bit
+/// register on x86-64 processors with AVX2 (detected once, then a cached flag). For
+/// callers that must agree bit for bit with a scalar evaluation, e.g. a command evaluated
+/// at four time steps at once (`command.rs`).
+///
+/// ```
+/// let x = [0.3, -2.0, 1.0e7, 5.5];
+/// let (s, c) = hexabot::trig::sin_cos4(x);
+/// for i in 0..4 {
+///     assert_eq!((s[i], c[i]), hexabot::trig::sin_cos(x[i])); // the same bits
+/// }
+/// ```
+#[inline]
+pub fn sin_cos4(x: [f64; 4]) -> ([f64; 4], [f64; 4]) {
+    #[cfg(target_arch = "x86_64")]
+    if has_avx2_fma() {
+        // SAFETY: the processor supports AVX2 and FMA (checked by `has_avx2_fma`).
+        return unsafe { sin_cos4_avx2_plain(x) };
+    }
+    sin_cos4_plain_with::<false>(x)
+}
+
+/// [`sin_cos4`] in code already compiled with AVX2 and FMA (`AVX = true`; inlined there,
+/// no dispatch) or in baseline code (`AVX = false`: four scalar [`sin_cos`] calls).
+#[inline(always)]
+pub(crate) fn sin_cos4_plain_with<const AVX: bool>(x: [f64; 4]) -> ([f64; 4], [f64; 4]) {
+    #[cfg(target_arch = "x86_64")]
+    if AVX {
+        // SAFETY: AVX = true is instantiated only inside `#[target_feature(enable =
+        // "avx2,fma")]` functions, which are called after `has_avx2_fma()`.
+        return unsafe { sin_cos4_avx2::<false>(x) };
+    }
+    let mut s = [0.0; 4];
+    let mut c = [0.0; 4];
+    for i in 0..4 {
+        (s[i], c[i]) = sin_cos(x[i]);
+    }
+    (s, c)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn sin_cos4_avx2_plain(x: [f64; 4]) -> ([f64; 4], [f64; 4]) {
+    sin_cos4_avx2::<false>(x)
+}
+
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 unsafe fn sin_cos3_avx2_fma(a: [f64; 3]) -> ([f64; 3], [f64; 3]) {
@@ -218,7 +265,41 @@ unsafe fn sin_cos3_avx2_fma(a: [f64; 3]) -> ([f64; 3], [f64; 3]) {
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
 unsafe fn sin_cos4_avx2_fma(x: [f64; 4]) -> ([f64; 4], [f64; 4]) {
+    sin_cos4_avx2::<true>(x)
+}
+
+/// [`sin_cos_lane_with::<FMA>`] on four lanes in one 256-bit register. `FMA = true`:
+/// fused multiply-adds; `FMA = false`: a multiply then an add, rounded separately, which
+/// is exactly what the baseline scalar lane ([`sin_cos_lane`]) does, so its bits.
+///
+/// # Safety
+/// Call only from functions compiled with `#[target_feature(enable = "avx2,fma")]` (it is
+/// inlined there, with its intrinsics), after checking [`has_avx2_fma`].
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn sin_cos4_avx2<const FMA: bool>(x: [f64; 4]) -> ([f64; 4], [f64; 4]) {
     use std::arch::x86_64::*;
+    // a·b + c and c − a·b, fused or not (a macro: a closure would be a function without
+    // the target features)
+    macro_rules! madd {
+        ($a:expr, $b:expr, $c:expr) => {
+            if FMA {
+                _mm256_fmadd_pd($a, $b, $c)
+            } else {
+                _mm256_add_pd(_mm256_mul_pd($a, $b), $c)
+            }
+        };
+    }
+    macro_rules! nmadd {
+        ($a:expr, $b:expr, $c:expr) => {
+            if FMA {
+                _mm256_fnmadd_pd($a, $b, $c)
+            } else {
+                // (−a)·b + c = c − a·b exactly: negation is exact
+                _mm256_sub_pd($c, _mm256_mul_pd($a, $b))
+            }
+        };
+    }
     let v = _mm256_loadu_pd(x.as_ptr());
     let abs = _mm256_andnot_pd(_mm256_set1_pd(-0.0), v);
     // any lane beyond the fast path, or NaN (unordered compares true): std for all four
@@ -231,31 +312,30 @@ unsafe fn sin_cos4_avx2_fma(x: [f64; 4]) -> ([f64; 4], [f64; 4]) {
         return (s, c);
     }
     // 1. k = round(x·2/π), quadrant in the low bits; Cody–Waite r = x − k·(P1 + P2 + P3)
-    let t = _mm256_fmadd_pd(v, _mm256_set1_pd(FRAC_2_PI), _mm256_set1_pd(ROUND_MAGIC));
+    let t = madd!(v, _mm256_set1_pd(FRAC_2_PI), _mm256_set1_pd(ROUND_MAGIC));
     let quadrant = _mm256_castpd_si256(t);
     let k = _mm256_sub_pd(t, _mm256_set1_pd(ROUND_MAGIC));
-    let r = _mm256_fnmadd_pd(k, _mm256_set1_pd(PIO2_1), v);
-    let r = _mm256_fnmadd_pd(k, _mm256_set1_pd(PIO2_2), r);
-    let r = _mm256_fnmadd_pd(k, _mm256_set1_pd(PIO2_3), r);
+    let r = nmadd!(k, _mm256_set1_pd(PIO2_1), v);
+    let r = nmadd!(k, _mm256_set1_pd(PIO2_2), r);
+    let r = nmadd!(k, _mm256_set1_pd(PIO2_3), r);
     // 2. Estrin
     let z = _mm256_mul_pd(r, r);
     let z2 = _mm256_mul_pd(z, z);
     let z4 = _mm256_mul_pd(z2, z2);
-    // written out twice: a closure would be a function without the target features
     let ps = {
-        let hi = _mm256_fmadd_pd(_mm256_set1_pd(S[0]), z, _mm256_set1_pd(S[1]));
-        let mid = _mm256_fmadd_pd(_mm256_set1_pd(S[2]), z, _mm256_set1_pd(S[3]));
-        let lo = _mm256_fmadd_pd(_mm256_set1_pd(S[4]), z, _mm256_set1_pd(S[5]));
-        _mm256_fmadd_pd(hi, z4, _mm256_fmadd_pd(mid, z2, lo))
+        let hi = madd!(_mm256_set1_pd(S[0]), z, _mm256_set1_pd(S[1]));
+        let mid = madd!(_mm256_set1_pd(S[2]), z, _mm256_set1_pd(S[3]));
+        let lo = madd!(_mm256_set1_pd(S[4]), z, _mm256_set1_pd(S[5]));
+        madd!(hi, z4, madd!(mid, z2, lo))
     };
     let pc = {
-        let hi = _mm256_fmadd_pd(_mm256_set1_pd(C[0]), z, _mm256_set1_pd(C[1]));
-        let mid = _mm256_fmadd_pd(_mm256_set1_pd(C[2]), z, _mm256_set1_pd(C[3]));
-        let lo = _mm256_fmadd_pd(_mm256_set1_pd(C[4]), z, _mm256_set1_pd(C[5]));
-        _mm256_fmadd_pd(hi, z4, _mm256_fmadd_pd(mid, z2, lo))
+        let hi = madd!(_mm256_set1_pd(C[0]), z, _mm256_set1_pd(C[1]));
+        let mid = madd!(_mm256_set1_pd(C[2]), z, _mm256_set1_pd(C[3]));
+        let lo = madd!(_mm256_set1_pd(C[4]), z, _mm256_set1_pd(C[5]));
+        madd!(hi, z4, madd!(mid, z2, lo))
     };
-    let sin_r = _mm256_fmadd_pd(_mm256_mul_pd(r, z), ps, r);
-    let cos_r = _mm256_fmadd_pd(z2, pc, _mm256_fnmadd_pd(_mm256_set1_pd(0.5), z, _mm256_set1_pd(1.0)));
+    let sin_r = madd!(_mm256_mul_pd(r, z), ps, r);
+    let cos_r = madd!(z2, pc, nmadd!(_mm256_set1_pd(0.5), z, _mm256_set1_pd(1.0)));
     // 3. quadrant: swap for odd k, then the signs
     let one = _mm256_set1_epi64x(1);
     let two = _mm256_set1_epi64x(2);
@@ -472,6 +552,32 @@ mod tests {
             // SAFETY: AVX2 and FMA are present (checked above).
             let [lanes, simd] = unsafe { both(x) };
             assert_eq!(lanes, simd, "x = {x:?}");
+        }
+    }
+
+    /// The 256-bit path without fused multiply-adds against the scalar baseline lane:
+    /// the same operations rounded separately must give the same bits.
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn plain_avx2_lanes_equal_scalar_lanes() {
+        if !has_avx2_fma() {
+            return; // nothing to compare on this processor
+        }
+        let mut state = 0x6a09_e667_f3bc_c908u64;
+        for n in 0..100_000 {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            let u = (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+            let scale = [4.0, 100.0, 2.0 * FAST_PATH_BOUND][n % 3];
+            let x = [u * scale, -u * scale * 0.7, u * 1e-3, u * scale * 0.3];
+            let (s, c) = sin_cos4(x);
+            for i in 0..4 {
+                assert_eq!((s[i].to_bits(), c[i].to_bits()), {
+                    let (a, b) = sin_cos(x[i]);
+                    (a.to_bits(), b.to_bits())
+                }, "x = {:e}", x[i]);
+            }
         }
     }
 
