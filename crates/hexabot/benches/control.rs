@@ -3,14 +3,19 @@
 //!
 //! `naive_try_inverse_step` is the baseline for the ratio: the same Euler step written
 //! the obvious way with nalgebra (`try_inverse` of J, no robust fallback, no σ_min, no
-//! policy). The whole-scenario benches run the 4 s, 1 ms seed scenario: `compute` hands
-//! samples to a no-op closure, `collect` stores all 4001 of them.
+//! policy). `euler_step` and `rk4_step` time `simulation::step`, one step of the
+//! simulation's own loop (kinematics, command, controller, policy and integrator inlined
+//! into one function); the `_composed` variants build the same step from the public
+//! pieces (`kinematics`, `Command::target`, `joint_rates_with`, `step_from`), each call
+//! dispatching on the processor by itself. The whole-scenario benches run the 4 s, 1 ms
+//! seed scenario: `compute` hands samples to a no-op closure, `collect` stores all 4001
+//! of them.
 
 use divan::black_box;
 use hexabot::command::{Command, VelocityProfile};
 use hexabot::integrate::{step_from, Integrator};
 use hexabot::resolved_rate::*;
-use hexabot::simulation::{simulate, simulate_with, Mode, Scenario};
+use hexabot::simulation::{simulate, simulate_with, step, Mode, Scenario};
 use hexabot::LegModel;
 use nalgebra::Vector3;
 use std::f64::consts::FRAC_PI_2;
@@ -70,6 +75,22 @@ fn euler_step(b: divan::Bencher) {
     let g = *LegModel::seed_default().geometry().unwrap();
     let sc = seed(0.07, Integrator::Euler);
     let start = g.foot_position(&sc.q0);
+    b.bench(|| step(&g, &sc, &start, black_box(T), &black_box(sc.q0)).0);
+}
+
+#[divan::bench(sample_size = 2000)]
+fn rk4_step(b: divan::Bencher) {
+    let g = *LegModel::seed_default().geometry().unwrap();
+    let sc = seed(0.07, Integrator::Rk4);
+    let start = g.foot_position(&sc.q0);
+    b.bench(|| step(&g, &sc, &start, black_box(T), &black_box(sc.q0)).0);
+}
+
+#[divan::bench(sample_size = 2000)]
+fn euler_step_composed(b: divan::Bencher) {
+    let g = *LegModel::seed_default().geometry().unwrap();
+    let sc = seed(0.07, Integrator::Euler);
+    let start = g.foot_position(&sc.q0);
     b.bench(|| {
         let q = black_box(sc.q0);
         let t = black_box(T);
@@ -81,7 +102,7 @@ fn euler_step(b: divan::Bencher) {
 }
 
 #[divan::bench(sample_size = 2000)]
-fn rk4_step(b: divan::Bencher) {
+fn rk4_step_composed(b: divan::Bencher) {
     let g = *LegModel::seed_default().geometry().unwrap();
     let sc = seed(0.07, Integrator::Rk4);
     let start = g.foot_position(&sc.q0);

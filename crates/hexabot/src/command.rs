@@ -63,7 +63,10 @@ impl VelocityProfile {
                 let c0 = if phase == 0.0 { 1.0 } else { phase.cos() };
                 (amplitude / omega * (c0 - c), amplitude * s)
             }
-            _ => (self.displacement(t), self.velocity(t)),
+            // the closed forms of `displacement` and `velocity`, written out
+            VelocityProfile::Zero => (0.0, 0.0),
+            VelocityProfile::Constant { velocity } => (velocity * t, velocity),
+            VelocityProfile::Sine { .. } => (self.displacement(t), self.velocity(t)),
         }
     }
 
@@ -78,12 +81,26 @@ impl VelocityProfile {
                 omega,
                 phase,
             } if omega != 0.0 => {
-                let (s, c) = crate::trig::sin_cos4_plain_with::<AVX>(t.map(|t| omega * t + phase));
+                let x = [omega * t[0] + phase, omega * t[1] + phase, omega * t[2] + phase, omega * t[3] + phase];
+                let (s, c) = crate::trig::sin_cos4_plain_with::<AVX>(x);
                 let c0 = if phase == 0.0 { 1.0 } else { phase.cos() };
                 let a_over_w = amplitude / omega; // `amplitude / omega * x` is (amplitude / omega) · x
-                std::array::from_fn(|i| (a_over_w * (c0 - c[i]), amplitude * s[i]))
+                let mut out = [(0.0, 0.0); 4];
+                for i in 0..4 {
+                    out[i] = (a_over_w * (c0 - c[i]), amplitude * s[i]);
+                }
+                out
             }
-            _ => t.map(|t| (self.displacement(t), self.velocity(t))),
+            // loops, not closures: a closure would be compiled without the caller's target
+            // features (and here it was not inlined)
+            VelocityProfile::Zero => [(0.0, 0.0); 4],
+            _ => {
+                let mut out = [(0.0, 0.0); 4];
+                for i in 0..4 {
+                    out[i] = self.eval(t[i]);
+                }
+                out
+            }
         }
     }
 
@@ -343,12 +360,22 @@ impl Command {
         match self {
             Command::Velocity(p) => {
                 let (x, y, z) = (p[0].eval4_with::<AVX>(t), p[1].eval4_with::<AVX>(t), p[2].eval4_with::<AVX>(t));
-                std::array::from_fn(|i| Target {
-                    position: start + Vector3::new(x[i].0, y[i].0, z[i].0),
-                    velocity: Vector3::new(x[i].1, y[i].1, z[i].1),
-                })
+                let mut out = [zero_target(); 4];
+                for i in 0..4 {
+                    out[i] = Target {
+                        position: start + Vector3::new(x[i].0, y[i].0, z[i].0),
+                        velocity: Vector3::new(x[i].1, y[i].1, z[i].1),
+                    };
+                }
+                out
             }
-            Command::Line { .. } => t.map(|t| self.target(start, t)),
+            Command::Line { .. } => {
+                let mut out = [zero_target(); 4];
+                for i in 0..4 {
+                    out[i] = self.target(start, t[i]);
+                }
+                out
+            }
             Command::Ellipse {
                 centre,
                 radii,
@@ -356,8 +383,12 @@ impl Command {
                 period,
             } => {
                 let w = TAU / period;
-                let (s, c) = crate::trig::sin_cos4_plain_with::<AVX>(t.map(|t| w * t));
-                std::array::from_fn(|i| ellipse_target(centre, radii, *plane, w, s[i], c[i]))
+                let (s, c) = crate::trig::sin_cos4_plain_with::<AVX>([w * t[0], w * t[1], w * t[2], w * t[3]]);
+                let mut out = [zero_target(); 4];
+                for i in 0..4 {
+                    out[i] = ellipse_target(centre, radii, *plane, w, s[i], c[i]);
+                }
+                out
             }
         }
     }
@@ -418,5 +449,14 @@ fn ellipse_target(centre: &Vector3<f64>, radii: &[f64; 2], plane: Plane, w: f64,
     Target {
         position: centre + e1 * (radii[0] * c) + e2 * (radii[1] * s),
         velocity: (e2 * (radii[1] * c) - e1 * (radii[0] * s)) * w,
+    }
+}
+
+/// A placeholder target (zero position and velocity) to fill arrays before writing them.
+#[inline(always)]
+fn zero_target() -> Target {
+    Target {
+        position: Vector3::zeros(),
+        velocity: Vector3::zeros(),
     }
 }

@@ -504,23 +504,31 @@ pub fn simulate_with(
             record: &mut impl FnMut(&Sample),
             progress: &mut impl FnMut(u64, u64),
         ) -> Summary {
-            run::<true>(g, sc, record, progress)
+            match sc.integrator {
+                Integrator::Euler => run::<true, false>(g, sc, record, progress),
+                Integrator::Rk4 => run::<true, true>(g, sc, record, progress),
+            }
         }
         if crate::trig::has_avx2_fma() {
             // SAFETY: the processor supports AVX2 and FMA, checked on the line above.
             return Ok(unsafe { run_avx2_fma(g, sc, &mut record, &mut progress) });
         }
     }
-    Ok(run::<false>(g, sc, &mut record, &mut progress))
+    Ok(match sc.integrator {
+        Integrator::Euler => run::<false, false>(g, sc, &mut record, &mut progress),
+        Integrator::Rk4 => run::<false, true>(g, sc, &mut record, &mut progress),
+    })
 }
 
 /// Targets evaluated together per Euler block (one [`Command::targets4`] per 4 steps).
 const BLOCK: usize = 4;
 
-/// The loop of [`simulate_with`] on a validated scenario. `FMA = true` only inside a
-/// function compiled with AVX2 and FMA, called after checking the processor.
+/// The loop of [`simulate_with`] on a validated scenario, `RK4` = the scenario's
+/// integrator is RK4 (one loop per integrator: smaller, so fewer values spill to the
+/// stack). `FMA = true` only inside a function compiled with AVX2 and FMA, called after
+/// checking the processor.
 #[inline(always)]
-fn run<const FMA: bool>(
+fn run<const FMA: bool, const RK4: bool>(
     g: &LegGeometry,
     sc: &Scenario,
     record: &mut impl FnMut(&Sample),
@@ -541,20 +549,17 @@ fn run<const FMA: bool>(
     let mut in_block = BLOCK; // index of this step's target in `block` (Euler)
     loop {
         let t = k as f64 * sc.dt;
-        let target = match sc.integrator {
-            Integrator::Euler => {
-                if in_block == BLOCK {
-                    let times = std::array::from_fn(|i| (k + i as u64) as f64 * sc.dt);
-                    block = sc.command.targets4_with::<FMA>(&start, times);
-                    in_block = 0;
-                }
-                in_block += 1;
-                block[in_block - 1]
+        let target = if RK4 {
+            block = sc.command.targets4_with::<FMA>(&start, [t, t + h, t + sc.dt, t + sc.dt]);
+            block[0]
+        } else {
+            if in_block == BLOCK {
+                let times = [k, k + 1, k + 2, k + 3].map(|k| k as f64 * sc.dt);
+                block = sc.command.targets4_with::<FMA>(&start, times);
+                in_block = 0;
             }
-            Integrator::Rk4 => {
-                block = sc.command.targets4_with::<FMA>(&start, [t, t + h, t + sc.dt, t + sc.dt]);
-                block[0]
-            }
+            in_block += 1;
+            block[in_block - 1]
         };
         let mut ev = evaluate::<FMA>(g, sc, target, &q, stopped);
         if sc.control.policy == SingularityPolicy::Stop && ev.rates.near && !stopped {
@@ -577,26 +582,131 @@ fn run<const FMA: bool>(
         if k & 1023 == 0 {
             progress(k, n);
         }
-        let k1 = ev.rates.qd;
-        q = match sc.integrator {
-            Integrator::Euler => step_from(Integrator::Euler, t, &q, sc.dt, &k1, |_, _| k1),
-            Integrator::Rk4 => {
-                // `step_from`'s stages written out (a closure would be compiled without
-                // the target features, so a macro): slopes at t + h (twice) and t + dt
-                macro_rules! stage {
-                    ($target:expr, $qs:expr) => {{
-                        let e = evaluate::<FMA>(g, sc, $target, &$qs, stopped);
-                        acc.stage_pinv += u64::from(e.rates.solve == Solve::PseudoInverse);
-                        e.rates.qd
-                    }};
-                }
-                let k2 = stage!(block[1], q + k1 * h);
-                let k3 = stage!(block[1], q + k2 * h);
-                let k4 = stage!(block[2], q + k3 * sc.dt);
-                rk4_update(&q, sc.dt, &k1, &k2, &k3, &k4)
-            }
-        };
+        q = advance::<FMA, RK4>(g, sc, t, &q, &ev.rates.qd, &block, stopped, &mut acc.stage_pinv);
         k += 1;
+    }
+}
+
+/// q(t + dt) from q at t with slope `k1` = q̇(t, q), by RK4 if `RK4`, else Euler. RK4
+/// takes its stage targets from `targets` (index 1: t + dt/2, index 2: t + dt, as
+/// [`Command::targets4`] evaluates them) and counts its stages' pseudo-inverse solves in
+/// `stage_pinv`. The arithmetic of [`step_from`], with RK4's stages written out (a
+/// closure would be compiled without the caller's target features, so a macro).
+#[allow(clippy::too_many_arguments)] // the loop's state, passed by reference, inlined
+#[inline(always)]
+fn advance<const FMA: bool, const RK4: bool>(
+    g: &LegGeometry,
+    sc: &Scenario,
+    t: f64,
+    q: &Vector3<f64>,
+    k1: &Vector3<f64>,
+    targets: &[Target; BLOCK],
+    stopped: bool,
+    stage_pinv: &mut u64,
+) -> Vector3<f64> {
+    if !RK4 {
+        return step_from(Integrator::Euler, t, q, sc.dt, k1, |_, _| *k1);
+    }
+    let h = 0.5 * sc.dt;
+    macro_rules! stage {
+        ($target:expr, $qs:expr) => {{
+            let e = evaluate::<FMA>(g, sc, $target, &$qs, stopped);
+            *stage_pinv += u64::from(e.rates.solve == Solve::PseudoInverse);
+            e.rates.qd
+        }};
+    }
+    let k2 = stage!(targets[1], q + k1 * h);
+    let k3 = stage!(targets[1], q + k2 * h);
+    let k4 = stage!(targets[2], q + k3 * sc.dt);
+    rk4_update(q, sc.dt, k1, &k2, &k3, &k4)
+}
+
+/// One step of a scenario's resolved-rate ODE from `q` (rad) at `t` (s), for a foot that
+/// started at `start` (m, frame 0; the command is relative to it): the joint rates at
+/// (t, q) and q(t + dt) by the scenario's integrator, with exactly the arithmetic of a
+/// step of [`simulate`] (kinematics, command, controller and policy inlined into one
+/// function compiled for AVX2 + FMA where the processor has them). The `stop` policy's
+/// halting is the simulation's (it holds state); here `stop` resolves as `none` does.
+/// `sc` is not validated here ([`Scenario::validate`]); finite inputs give finite output.
+///
+/// ```
+/// use hexabot::command::{Command, VelocityProfile};
+/// use hexabot::integrate::Integrator;
+/// use hexabot::resolved_rate::*;
+/// use hexabot::simulation::{simulate, step, Mode, Scenario};
+/// use nalgebra::Vector3;
+/// let g = *hexabot::LegModel::seed_default().geometry().unwrap();
+/// let sine = VelocityProfile::Sine { amplitude: 0.07, omega: std::f64::consts::FRAC_PI_2, phase: 0.0 };
+/// let sc = Scenario {
+///     mode: Mode::Kinematic,
+///     q0: Vector3::new(0.5, 0.35, -1.9),
+///     duration: 0.002,
+///     dt: 1e-3,
+///     integrator: Integrator::Rk4,
+///     command: Command::Velocity([sine, VelocityProfile::Zero, VelocityProfile::Zero]),
+///     control: RateControl {
+///         controller: Controller::OpenLoop,
+///         policy: SingularityPolicy::None,
+///         threshold: Threshold { det: 1e-4, sigma_min: None },
+///         max_joint_rate: None,
+///     },
+///     decimation: 1,
+///     departure_tolerance: 1e-3,
+///     loci_tolerance: Default::default(),
+/// };
+/// let start = g.foot_position(&sc.q0);
+/// let (q1, rates) = step(&g, &sc, &start, 0.0, &sc.q0);
+/// let (q2, _) = step(&g, &sc, &start, 1e-3, &q1);
+/// let run = simulate(&g, &sc).unwrap();
+/// assert_eq!(run.samples[0].qd, rates.qd);
+/// assert_eq!(run.samples[1].q, q1); // the same bits as the simulation
+/// assert_eq!(run.samples[2].q, q2);
+/// ```
+#[inline]
+pub fn step(g: &LegGeometry, sc: &Scenario, start: &Vector3<f64>, t: f64, q: &Vector3<f64>) -> (Vector3<f64>, Rates) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        #[target_feature(enable = "avx2,fma")]
+        unsafe fn step_avx2_fma(
+            g: &LegGeometry,
+            sc: &Scenario,
+            start: &Vector3<f64>,
+            t: f64,
+            q: &Vector3<f64>,
+        ) -> (Vector3<f64>, Rates) {
+            step_with::<true>(g, sc, start, t, q)
+        }
+        if crate::trig::has_avx2_fma() {
+            // SAFETY: the processor supports AVX2 and FMA, checked on the line above.
+            return unsafe { step_avx2_fma(g, sc, start, t, q) };
+        }
+    }
+    step_with::<false>(g, sc, start, t, q)
+}
+
+/// [`step`] without the dispatch (`FMA = true` only in code compiled with AVX2 and FMA).
+#[inline(always)]
+fn step_with<const FMA: bool>(
+    g: &LegGeometry,
+    sc: &Scenario,
+    start: &Vector3<f64>,
+    t: f64,
+    q: &Vector3<f64>,
+) -> (Vector3<f64>, Rates) {
+    match sc.integrator {
+        Integrator::Euler => {
+            let target = sc.command.target(start, t);
+            let ev = evaluate::<FMA>(g, sc, target, q, false);
+            let next = advance::<FMA, false>(g, sc, t, q, &ev.rates.qd, &[target; BLOCK], false, &mut 0);
+            (next, ev.rates)
+        }
+        Integrator::Rk4 => {
+            let h = 0.5 * sc.dt;
+            let targets = sc.command.targets4_with::<FMA>(start, [t, t + h, t + sc.dt, t + sc.dt]);
+            let ev = evaluate::<FMA>(g, sc, targets[0], q, false);
+            let next = advance::<FMA, true>(g, sc, t, q, &ev.rates.qd, &targets, false, &mut 0);
+            (next, ev.rates)
+        }
     }
 }
 
