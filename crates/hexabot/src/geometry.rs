@@ -115,6 +115,25 @@ impl LegGeometry {
         self.l1 + self.l2 + self.l3
     }
 
+    /// An upper bound on ‖J‖_F² (m²/rad²) of the position Jacobian over every configuration,
+    /// as computed in floating point: ‖J‖_F² = rho² + (h² + (L2 c2 + L3 c23)²) + L3²
+    /// ≤ (|L1| + |L2| + |L3|)² + (|L2| + |L3|)² + L3², with a relative margin of 1e-6
+    /// for rounding (the sines and cosines are within a few ulp of [−1, 1]).
+    ///
+    /// ```
+    /// use nalgebra::Vector3;
+    /// let g = hexabot::LegGeometry::new(0.02, 0.05, 0.09, 0.14);
+    /// let j = g.position_jacobian(&Vector3::new(0.0, 0.0, 0.0)); // stretched: the largest
+    /// assert!(j.norm_squared() <= g.jacobian_norm_squared_bound());
+    /// ```
+    #[inline]
+    pub fn jacobian_norm_squared_bound(&self) -> f64 {
+        let (l1, l2, l3) = (self.l1.abs(), self.l2.abs(), self.l3.abs());
+        let reach = l1 + l2 + l3;
+        let femur = l2 + l3;
+        (reach * reach + femur * femur + l3 * l3) * (1.0 + 1e-6)
+    }
+
     /// Range of the foot's distance from the femur joint, `[|L2 − L3|, L2 + L3]`, m.
     pub fn femur_reach(&self) -> (f64, f64) {
         ((self.l2 - self.l3).abs(), self.l2 + self.l3)

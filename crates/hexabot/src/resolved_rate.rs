@@ -177,18 +177,30 @@ pub fn solve(j: &Matrix3<f64>, det: f64, v: &Vector3<f64>) -> (Vector3<f64>, Sol
     // |det| > PIVOT_RTOL·‖J‖_F³, squared to save the square root.
     let norm2 = j.norm_squared();
     if det * det > PIVOT_RTOL * PIVOT_RTOL * norm2 * norm2 * norm2 && det.is_finite() {
-        // Cramer: x_i = det(J with column i replaced by v) / det J.
-        let (c0, c1, c2) = (j.column(0), j.column(1), j.column(2));
-        let inv = 1.0 / det;
-        let x = Vector3::new(
-            v.dot(&c1.cross(&c2)) * inv,
-            c0.dot(&v.cross(&c2)) * inv,
-            c0.dot(&c1.cross(v)) * inv,
-        );
-        (x, Solve::Regular)
+        (cramer(j, det, v), Solve::Regular)
     } else {
         (pseudo_inverse_solve(j, v), Solve::PseudoInverse)
     }
+}
+
+/// Cramer's rule, x_i = det(J with column i replaced by v) / det J.
+#[inline(always)]
+fn cramer(j: &Matrix3<f64>, det: f64, v: &Vector3<f64>) -> Vector3<f64> {
+    let (c0, c1, c2) = (j.column(0), j.column(1), j.column(2));
+    let inv = 1.0 / det;
+    Vector3::new(
+        v.dot(&c1.cross(&c2)) * inv,
+        c0.dot(&v.cross(&c2)) * inv,
+        c0.dot(&c1.cross(v)) * inv,
+    )
+}
+
+/// Does [`solve`]'s pivot test pass for every J with ‖J‖_F² ≤ `norm2_bound`? The same
+/// product with the bound in place of ‖J‖_F²: rounded products grow with their factors,
+/// so when this holds, `solve`'s own test holds too.
+#[inline(always)]
+fn clearly_regular(det: f64, norm2_bound: f64) -> bool {
+    det * det > PIVOT_RTOL * PIVOT_RTOL * norm2_bound * norm2_bound * norm2_bound && det.is_finite()
 }
 
 /// Minimum-norm least-squares solution J⁺v (SVD; singular values ≤ PIVOT_RTOL·σ_max dropped).
@@ -257,7 +269,7 @@ pub fn joint_rates(
     target: &Target,
     control: &RateControl,
 ) -> Rates {
-    rates_of(g, q, foot, j, j.determinant(), target, control)
+    rates_of(g, q, foot, j, j.determinant(), target, control, None)
 }
 
 /// [`joint_rates`] from a [`Kinematics`] evaluated at `q` (rad) by
@@ -289,9 +301,28 @@ pub fn joint_rates_with(
     target: &Target,
     control: &RateControl,
 ) -> Rates {
-    rates_of(g, q, &kin.foot, &kin.jacobian, kin.det, target, control)
+    rates_of(g, q, &kin.foot, &kin.jacobian, kin.det, target, control, None)
 }
 
+/// [`joint_rates_with`] for a `kin` the caller computed itself with `g` (the simulation's
+/// loop): the pivot test of [`solve`] first compares |det J| with the bound of
+/// [`LegGeometry::jacobian_norm_squared_bound`] instead of ‖J‖_F, and computes ‖J‖_F
+/// only when that is not conclusive. The same decision, so the same bits.
+#[inline(always)]
+pub(crate) fn joint_rates_of_leg(
+    g: &LegGeometry,
+    q: &Vector3<f64>,
+    kin: &Kinematics,
+    target: &Target,
+    control: &RateControl,
+) -> Rates {
+    let bound = g.jacobian_norm_squared_bound();
+    rates_of(g, q, &kin.foot, &kin.jacobian, kin.det, target, control, Some(bound))
+}
+
+/// The body of the `joint_rates` functions; `norm2_bound`: a bound on ‖J‖_F² (m²/rad²)
+/// known to hold for `j` (`joint_rates_of_leg`).
+#[allow(clippy::too_many_arguments)] // private; inlined into its three callers
 #[inline(always)]
 fn rates_of(
     g: &LegGeometry,
@@ -301,6 +332,7 @@ fn rates_of(
     det: f64,
     target: &Target,
     control: &RateControl,
+    norm2_bound: Option<f64>,
 ) -> Rates {
     let (gain, base_damping) = match control.controller {
         Controller::OpenLoop => (0.0, 0.0),
@@ -333,7 +365,10 @@ fn rates_of(
             damped_solve(j, damping, &v)
         }
         _ if damping > 0.0 => damped_solve(j, damping, &v),
-        _ => solve(j, det, &v),
+        _ => match norm2_bound {
+            Some(b) if clearly_regular(det, b) => (cramer(j, det, &v), Solve::Regular),
+            _ => solve(j, det, &v),
+        },
     };
     if let (SingularityPolicy::Scale { approach_time }, true) = (control.policy, near) {
         // ḋ = d|det|/dt along the resolved motion; slow down only when it approaches.

@@ -2,7 +2,7 @@
 //!
 //! [`simulate`] validates a [`Scenario`], then steps t_k = k·dt, k = 0..=N (N =
 //! round(duration/dt)). At each t_k it evaluates the kinematics once (foot, J, det J,
-//! σ_min), asks [`joint_rates_with`] for q̇_k, records the sample, and advances q with the
+//! σ_min), asks [`joint_rates_with`](crate::resolved_rate::joint_rates_with) for q̇_k, records the sample, and advances q with the
 //! scenario's [`Integrator`] (Euler reuses q̇_k; RK4 evaluates three more stages). The
 //! `stop` policy halts the leg (q̇ = 0) from the first near-singular sample on.
 //!
@@ -22,7 +22,7 @@
 use crate::command::{Command, OffAxis, Target};
 use crate::conditioning::leg_sigma_min;
 use crate::integrate::{rk4_update, step_from, Integrator};
-use crate::resolved_rate::{joint_rates_with, RateControl, Rates, SingularityPolicy, Solve};
+use crate::resolved_rate::{joint_rates_of_leg, RateControl, Rates, SingularityPolicy, Solve};
 use crate::singularity::{loci_distances, Locus, Tolerance};
 use crate::LegGeometry;
 use nalgebra::Vector3;
@@ -419,7 +419,7 @@ struct Eval {
 fn evaluate<const FMA: bool>(g: &LegGeometry, sc: &Scenario, target: Target, q: &Vector3<f64>, stopped: bool) -> Eval {
     let kin = g.kinematics_with::<FMA>(q);
     let (foot, jq) = (kin.foot, kin.jacobian);
-    let mut rates = joint_rates_with(g, q, &kin, &target, &sc.control);
+    let mut rates = joint_rates_of_leg(g, q, &kin, &target, &sc.control);
     if stopped {
         rates.qd = Vector3::zeros();
         rates.task_velocity = Vector3::zeros();
@@ -563,8 +563,10 @@ fn run<const FMA: bool, const RK4: bool>(
         };
         let mut ev = evaluate::<FMA>(g, sc, target, &q, stopped);
         if sc.control.policy == SingularityPolicy::Stop && ev.rates.near && !stopped {
+            // halt from here on: what `evaluate` does when `stopped`
             stopped = true;
-            ev = evaluate::<FMA>(g, sc, target, &q, stopped);
+            ev.rates.qd = Vector3::zeros();
+            ev.rates.task_velocity = Vector3::zeros();
             acc.policy.stopped = Some(moment(t, &q, &ev));
         }
         let sample = sample_of(t, &q, &ev, stopped);

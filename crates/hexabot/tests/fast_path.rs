@@ -1,0 +1,200 @@
+//! The simulation's fast path against the plain pieces it was built from, bit for bit,
+//! and its new closed forms against independent references:
+//!
+//! * every step of `simulate` (and `simulation::step`) equals the same step composed from
+//!   the public, individually dispatched pieces (`LegGeometry::kinematics`,
+//!   `Command::target`, `joint_rates_with`, `integrate::step_from`): the inlined loop
+//!   changes no arithmetic;
+//! * `Command::targets4` equals four `Command::target` calls and `trig::sin_cos4` four
+//!   `trig::sin_cos` calls, bit for bit;
+//! * `OffAxis::squared` against the off-axis distance worked out by hand per command;
+//! * `LegGeometry::jacobian_norm_squared_bound` against ‖J‖_F² of random configurations.
+
+use hexabot::command::{Command, Plane, TimeScaling, VelocityProfile};
+use hexabot::integrate::{step_from, Integrator};
+use hexabot::resolved_rate::*;
+use hexabot::simulation::{simulate, step, Mode, Scenario};
+use hexabot::trig::{sin_cos, sin_cos4};
+use hexabot::{LegGeometry, LegModel};
+use nalgebra::Vector3;
+use proptest::prelude::*;
+use std::f64::consts::{FRAC_PI_2, PI};
+
+fn geometry() -> LegGeometry {
+    *LegModel::seed_default().geometry().unwrap()
+}
+
+/// The seed's scenario at amplitude `amplitude` (m/s) with `policy`.
+fn seed(amplitude: f64, integrator: Integrator, policy: SingularityPolicy) -> Scenario {
+    let sine = VelocityProfile::Sine {
+        amplitude,
+        omega: FRAC_PI_2,
+        phase: 0.0,
+    };
+    Scenario {
+        mode: Mode::Kinematic,
+        q0: Vector3::new(30f64.to_radians(), 20f64.to_radians(), -110f64.to_radians()),
+        duration: 4.0,
+        dt: 1e-3,
+        integrator,
+        command: Command::Velocity([sine, VelocityProfile::Zero, VelocityProfile::Zero]),
+        control: RateControl {
+            controller: Controller::OpenLoop,
+            policy,
+            threshold: Threshold {
+                det: 1e-4,
+                sigma_min: None,
+            },
+            max_joint_rate: None,
+        },
+        decimation: 1,
+        departure_tolerance: 1e-3,
+        loci_tolerance: Default::default(),
+    }
+}
+
+/// One step composed from the public pieces, each dispatching on the processor itself.
+fn composed_step(g: &LegGeometry, sc: &Scenario, start: &Vector3<f64>, t: f64, q: &Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
+    let f = |t: f64, q: &Vector3<f64>| {
+        let kin = g.kinematics(q);
+        joint_rates_with(g, q, &kin, &sc.command.target(start, t), &sc.control).qd
+    };
+    let k1 = f(t, q);
+    (step_from(sc.integrator, t, q, sc.dt, &k1, f), k1)
+}
+
+#[test]
+fn every_simulated_step_equals_the_composed_public_pieces_bit_for_bit() {
+    let g = geometry();
+    for integrator in [Integrator::Euler, Integrator::Rk4] {
+        for (amplitude, policy) in [
+            (0.07, SingularityPolicy::None),
+            // through the singular crossing (chaotic afterwards: any changed bit would show)
+            (0.15, SingularityPolicy::None),
+            (0.15, SingularityPolicy::Damp { max_damping: 0.02 }),
+            (0.15, SingularityPolicy::Scale { approach_time: 0.05 }),
+        ] {
+            let mut sc = seed(amplitude, integrator, policy);
+            if amplitude == 0.15 {
+                // a closed loop and a rate limit too, so every branch of the controller runs
+                sc.control.controller = Controller::ClosedLoop { gain: 5.0 };
+                sc.control.max_joint_rate = Some(3.0);
+            }
+            let start = g.foot_position(&sc.q0);
+            let run = simulate(&g, &sc).unwrap();
+            for w in run.samples.windows(2) {
+                let (now, next) = (&w[0], &w[1]);
+                let (q_next, qd) = composed_step(&g, &sc, &start, now.t, &now.q);
+                assert_eq!(qd, now.qd, "{integrator:?} {policy:?} q̇ at t = {}", now.t);
+                assert_eq!(q_next, next.q, "{integrator:?} {policy:?} q at t = {}", next.t);
+                let (q_step, rates) = step(&g, &sc, &start, now.t, &now.q);
+                assert_eq!((q_step, rates.qd), (next.q, now.qd), "simulation::step at t = {}", now.t);
+                let target = sc.command.target(&start, now.t);
+                assert_eq!(now.target, target, "target at t = {}", now.t);
+            }
+        }
+    }
+}
+
+fn command(kind: usize, start: &Vector3<f64>) -> Command {
+    match kind {
+        0 => Command::Velocity([
+            VelocityProfile::Sine {
+                amplitude: 0.07,
+                omega: 1.3,
+                phase: 0.3,
+            },
+            VelocityProfile::Constant { velocity: -0.02 },
+            VelocityProfile::Sine {
+                amplitude: -0.01,
+                omega: 0.0,
+                phase: 0.5,
+            },
+        ]),
+        1 => Command::Line {
+            to: Vector3::new(0.2, 0.0, -0.05),
+            duration: 3.0,
+            scaling: TimeScaling::Quintic,
+        },
+        _ => Command::Ellipse {
+            centre: *start,
+            radii: [0.04, 0.02],
+            plane: Plane::Xz,
+            period: 2.0,
+        },
+    }
+}
+
+proptest! {
+    #[test]
+    fn targets4_equals_four_targets(kind in 0..3usize, t0 in -1.0..5.0f64, dt in 0.0..0.1f64, far in 0..2usize) {
+        let start = Vector3::new(0.1, 0.05, -0.08);
+        let cmd = command(kind, &start);
+        // `far`: one time so large that its angle leaves the fast trigonometric path
+        let last = if far == 1 { 3.0e6 } else { t0 + 3.0 * dt };
+        let t = [t0, t0 + dt, t0 + 2.0 * dt, last];
+        let four = cmd.targets4(&start, t);
+        for i in 0..4 {
+            prop_assert_eq!(four[i], cmd.target(&start, t[i]), "t = {}", t[i]);
+        }
+    }
+
+    #[test]
+    fn sin_cos4_equals_four_sin_cos(a in -1.0e6..1.0e6f64, b in -10.0..10.0f64, c in -1e-3..1e-3f64, d in -2.0e6..2.0e6f64) {
+        let x = [a, b, c, d];
+        let (s, co) = sin_cos4(x);
+        for i in 0..4 {
+            let (si, ci) = sin_cos(x[i]);
+            prop_assert_eq!((s[i].to_bits(), co[i].to_bits()), (si.to_bits(), ci.to_bits()), "x = {}", x[i]);
+        }
+    }
+}
+
+/// The off-axis parts computed by hand agree with `OffAxis::squared` to rounding: the
+/// errors are ≤ 1 m, so a few ulps of 1 m² is 1e-15 m².
+const OFF_AXIS_TOL: f64 = 1e-15;
+
+proptest! {
+    #[test]
+    fn off_axis_measure_matches_the_distance_by_hand(e in (-1.0..1.0f64, -1.0..1.0f64, -1.0..1.0f64)) {
+        let start = Vector3::new(0.1, 0.05, -0.08);
+        let e = Vector3::new(e.0, e.1, e.2);
+        // velocity: the zero axes only (here y, with x a sine and z a constant)
+        let vel = Command::Velocity([
+            VelocityProfile::Sine { amplitude: 0.07, omega: 1.0, phase: 0.0 },
+            VelocityProfile::Zero,
+            VelocityProfile::Constant { velocity: 0.01 },
+        ]);
+        prop_assert!((vel.off_axis_measure(&start).squared(&e) - e.y * e.y).abs() < OFF_AXIS_TOL);
+        // line: |e × u|² with u the unit direction from start to `to`
+        let to = Vector3::new(0.3, -0.1, 0.02);
+        let line = Command::Line { to, duration: 1.0, scaling: TimeScaling::Linear };
+        let u = (to - start) / (to - start).norm();
+        prop_assert!((line.off_axis_measure(&start).squared(&e) - e.cross(&u).norm_squared()).abs() < OFF_AXIS_TOL);
+        // a line of zero length: all of the error
+        let point = Command::Line { to: start, duration: 1.0, scaling: TimeScaling::Linear };
+        prop_assert!((point.off_axis_measure(&start).squared(&e) - e.norm_squared()).abs() < OFF_AXIS_TOL);
+        // ellipse in the x–y plane: the z part
+        let ell = Command::Ellipse { centre: start, radii: [0.04, 0.02], plane: Plane::Xy, period: 2.0 };
+        prop_assert!((ell.off_axis_measure(&start).squared(&e) - e.z * e.z).abs() < OFF_AXIS_TOL);
+    }
+
+    #[test]
+    fn jacobian_norm_bound_holds_everywhere(
+        q in (-PI..PI, -PI..PI, -PI..PI),
+        lengths in (-0.1..0.1f64, 0.001..0.3f64, 0.001..0.3f64),
+        offsets in (-PI..PI, -PI..PI, -PI..PI),
+        stretch in 0..2usize,
+    ) {
+        let g = LegGeometry::with_offsets(0.02, lengths.0, lengths.1, lengths.2, [offsets.0, offsets.1, offsets.2]);
+        // `stretch`: the configuration where the bound is reached (knee straight, leg
+        // pointing outward), where rounding matters most
+        let q = if stretch == 1 {
+            Vector3::new(q.0, -offsets.1, -offsets.2)
+        } else {
+            Vector3::new(q.0, q.1, q.2)
+        };
+        let j = g.position_jacobian(&q);
+        prop_assert!(j.norm_squared() <= g.jacobian_norm_squared_bound(), "{} > {}", j.norm_squared(), g.jacobian_norm_squared_bound());
+    }
+}
