@@ -81,7 +81,12 @@ impl VelocityProfile {
                 omega,
                 phase,
             } if omega != 0.0 => {
-                let x = [omega * t[0] + phase, omega * t[1] + phase, omega * t[2] + phase, omega * t[3] + phase];
+                let x = [
+                    omega * t[0] + phase,
+                    omega * t[1] + phase,
+                    omega * t[2] + phase,
+                    omega * t[3] + phase,
+                ];
                 let (s, c) = crate::trig::sin_cos4_plain_with::<AVX>(x);
                 let c0 = if phase == 0.0 { 1.0 } else { phase.cos() };
                 let a_over_w = amplitude / omega; // `amplitude / omega * x` is (amplitude / omega) · x
@@ -359,7 +364,11 @@ impl Command {
     pub(crate) fn targets4_with<const AVX: bool>(&self, start: &Vector3<f64>, t: [f64; 4]) -> [Target; 4] {
         match self {
             Command::Velocity(p) => {
-                let (x, y, z) = (p[0].eval4_with::<AVX>(t), p[1].eval4_with::<AVX>(t), p[2].eval4_with::<AVX>(t));
+                let (x, y, z) = (
+                    p[0].eval4_with::<AVX>(t),
+                    p[1].eval4_with::<AVX>(t),
+                    p[2].eval4_with::<AVX>(t),
+                );
                 let mut out = [zero_target(); 4];
                 for i in 0..4 {
                     out[i] = Target {

@@ -541,16 +541,18 @@ fn run<const FMA: bool, const RK4: bool>(
     let mut stopped = false;
     let mut k = 0u64;
     let mut until_record = 0usize; // steps until the next recorded sample (no division per step)
-    // The target is a function of t alone, evaluated four at a time (`targets4`, the same
-    // bits as one at a time): Euler, the next four steps' t_k = k·dt; RK4, the step's
-    // three stage times t, t + dt/2 (two stages share it) and t + dt.
+                                   // The target is a function of t alone, evaluated four at a time (`targets4`, the same
+                                   // bits as one at a time): Euler, the next four steps' t_k = k·dt; RK4, the step's
+                                   // three stage times t, t + dt/2 (two stages share it) and t + dt.
     let h = 0.5 * sc.dt;
     let mut block = [sc.command.target(&start, 0.0); BLOCK];
     let mut in_block = BLOCK; // index of this step's target in `block` (Euler)
     loop {
         let t = k as f64 * sc.dt;
         let target = if RK4 {
-            block = sc.command.targets4_with::<FMA>(&start, [t, t + h, t + sc.dt, t + sc.dt]);
+            block = sc
+                .command
+                .targets4_with::<FMA>(&start, [t, t + h, t + sc.dt, t + sc.dt]);
             block[0]
         } else {
             if in_block == BLOCK {

@@ -573,10 +573,15 @@ mod tests {
             let x = [u * scale, -u * scale * 0.7, u * 1e-3, u * scale * 0.3];
             let (s, c) = sin_cos4(x);
             for i in 0..4 {
-                assert_eq!((s[i].to_bits(), c[i].to_bits()), {
-                    let (a, b) = sin_cos(x[i]);
-                    (a.to_bits(), b.to_bits())
-                }, "x = {:e}", x[i]);
+                assert_eq!(
+                    (s[i].to_bits(), c[i].to_bits()),
+                    {
+                        let (a, b) = sin_cos(x[i]);
+                        (a.to_bits(), b.to_bits())
+                    },
+                    "x = {:e}",
+                    x[i]
+                );
             }
         }
     }

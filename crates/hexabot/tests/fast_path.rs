@@ -54,7 +54,13 @@ fn seed(amplitude: f64, integrator: Integrator, policy: SingularityPolicy) -> Sc
 }
 
 /// One step composed from the public pieces, each dispatching on the processor itself.
-fn composed_step(g: &LegGeometry, sc: &Scenario, start: &Vector3<f64>, t: f64, q: &Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
+fn composed_step(
+    g: &LegGeometry,
+    sc: &Scenario,
+    start: &Vector3<f64>,
+    t: f64,
+    q: &Vector3<f64>,
+) -> (Vector3<f64>, Vector3<f64>) {
     let f = |t: f64, q: &Vector3<f64>| {
         let kin = g.kinematics(q);
         joint_rates_with(g, q, &kin, &sc.command.target(start, t), &sc.control).qd
@@ -88,7 +94,12 @@ fn every_simulated_step_equals_the_composed_public_pieces_bit_for_bit() {
                 assert_eq!(qd, now.qd, "{integrator:?} {policy:?} q̇ at t = {}", now.t);
                 assert_eq!(q_next, next.q, "{integrator:?} {policy:?} q at t = {}", next.t);
                 let (q_step, rates) = step(&g, &sc, &start, now.t, &now.q);
-                assert_eq!((q_step, rates.qd), (next.q, now.qd), "simulation::step at t = {}", now.t);
+                assert_eq!(
+                    (q_step, rates.qd),
+                    (next.q, now.qd),
+                    "simulation::step at t = {}",
+                    now.t
+                );
                 let target = sc.command.target(&start, now.t);
                 assert_eq!(now.target, target, "target at t = {}", now.t);
             }
