@@ -123,6 +123,25 @@ impl LegGeometry {
         self.l1.abs() + self.l2.abs() + self.l3.abs()
     }
 
+    /// An upper bound on ‖J‖_F² (m²/rad²) of the position Jacobian over every configuration,
+    /// as computed in floating point: ‖J‖_F² = rho² + (h² + (L2 c2 + L3 c23)²) + L3²
+    /// ≤ (|L1| + |L2| + |L3|)² + (|L2| + |L3|)² + L3², with a relative margin of 1e-6
+    /// for rounding (the sines and cosines are within a few ulp of [−1, 1]).
+    ///
+    /// ```
+    /// use nalgebra::Vector3;
+    /// let g = hexabot::LegGeometry::new(0.02, 0.05, 0.09, 0.14);
+    /// let j = g.position_jacobian(&Vector3::new(0.0, 0.0, 0.0)); // stretched: the largest
+    /// assert!(j.norm_squared() <= g.jacobian_norm_squared_bound());
+    /// ```
+    #[inline]
+    pub fn jacobian_norm_squared_bound(&self) -> f64 {
+        let (l1, l2, l3) = (self.l1.abs(), self.l2.abs(), self.l3.abs());
+        let reach = l1 + l2 + l3;
+        let femur = l2 + l3;
+        (reach * reach + femur * femur + l3 * l3) * (1.0 + 1e-6)
+    }
+
     /// Range of the foot's distance from the femur joint, `[||L2| − |L3||, |L2| + |L3|]`,
     /// m: the femur and tibia are two links of lengths |L2| and |L3| (a DH `d` may be
     /// negative), the foot nearest at the knee folded and farthest at it stretched.
@@ -230,15 +249,25 @@ impl LegGeometry {
         /// assert_eq!(k.det, k.jacobian.determinant());
         /// assert!((k.det - g.det_jacobian(&q)).abs() < 1e-15);
         /// ```
-        pub fn kinematics(&self, q) -> Kinematics {
-            |g, t| {
-                let jacobian = g.jacobian_of(&t);
-                Kinematics {
-                    foot: g.foot_of(&t),
-                    jacobian,
-                    det: jacobian.determinant(),
-                }
-            }
+        pub fn kinematics(&self, q) -> Kinematics { |g, t| g.kinematics_of(&t) }
+    }
+
+    /// [`kinematics`](Self::kinematics) without the run-time dispatch, for a caller that
+    /// is itself compiled twice (`FMA = true` only inside `#[target_feature(enable =
+    /// "avx2,fma")]` functions, called after checking the processor): inlined there, so
+    /// foot, J and det J stay in registers. The same bits as `kinematics`.
+    #[inline(always)]
+    pub(crate) fn kinematics_with<const FMA: bool>(&self, q: &Vector3<f64>) -> Kinematics {
+        self.kinematics_of(&self.trig::<FMA>(q))
+    }
+
+    #[inline(always)]
+    fn kinematics_of(&self, t: &Trig) -> Kinematics {
+        let jacobian = self.jacobian_of(t);
+        Kinematics {
+            foot: self.foot_of(t),
+            jacobian,
+            det: jacobian.determinant(),
         }
     }
 
