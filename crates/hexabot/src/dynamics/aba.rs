@@ -41,8 +41,7 @@ pub fn aba<const N: usize>(
     let tau = tau + mb.friction_torques(qd);
     if let Some(cf) = mb.closed_form() {
         // the report's leg: M q̈ = τ − C q̇ − g (M is positive definite)
-        let (m, c, g) = cf.terms(&first3(q), &first3(qd));
-        if let Some(qdd) = super::closed_form::ClosedForm::solve(&m, &(first3(&tau) - c - g)) {
+        if let Some(qdd) = cf.forward_dynamics(&first3(q), &first3(qd), &first3(&tau)) {
             return from3::<N>(&qdd);
         }
     }

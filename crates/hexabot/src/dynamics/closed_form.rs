@@ -1,39 +1,52 @@
 //! Closed-form dynamics of a leg with the report's structure (hip about z0, femur and
-//! tibia in one vertical plane, a fixed foot), for the hot paths.
+//! tibia in one vertical plane, a fixed foot), for the hot paths. SI throughout: angles
+//! in rad, M in kg·m², torques in N·m, energies in J.
 //!
 //! With a_i = q_i + θ_i, M(q) does not depend on a1 (turning the whole leg about the
 //! vertical hip axis changes no kinetic energy). Body velocities are linear in the sines
-//! and cosines of a2 and a2 + a3, so M_00 (the hip) is a fixed combination of the 13
-//! functions
+//! and cosines of a2 and a2 + a3, so M_HH (the hip's diagonal entry) is a fixed
+//! combination of the 13 functions
 //!
 //! ```text
 //! φ = (1, c2, s2, c23, s23, c2², c2 s2, c23², c23 s23, c2 c23, c2 s23, s2 c23, s2 s23)
 //! ```
 //!
 //! (s² = 1 − c² removes the dependent squares); the hip–knee and hip–ankle couplings
-//! M_01, M_02 of u = (1, c2, s2, c23, s23) (the hip axis is perpendicular to the others,
-//! so only one factor of the planar motion remains); and the planar block M_11, M_12,
-//! M_22, the inertia of the femur–tibia pair about its own axes, of e = (1, c3, s3). The potential
-//! energy is a combination of the 15 functions ψ = (1, c1, s1) ⊗ (1, c2, s2, c23, s23)
-//! (the centres of mass are linear in those, gravity is any fixed vector in frame 0).
-//! [`ClosedForm::fit`] finds the coefficients once, at model construction, by least
-//! squares on CRBA and the potential energy at 40 fixed configurations, and keeps them
-//! only if they reproduce those values to rounding (otherwise the model has no closed
-//! form and the recursive algorithms run). Then, with the bases' derivatives in closed
-//! form:
+//! M_HK, M_HA of u = (1, c2, s2, c23, s23) (the hip axis is perpendicular to the others,
+//! so only one factor of the planar motion remains); and the planar block M_KK, M_KA,
+//! M_AA, the inertia of the femur–tibia pair about its own axes, of e = (1, c3, s3). The
+//! potential energy is a combination of the 15 functions ψ = (1, c1, s1) ⊗ u (the centres
+//! of mass are linear in u, gravity is any fixed vector in frame 0). [`ClosedForm::fit`]
+//! finds the coefficients once, at model construction, by least squares on CRBA and the
+//! potential energy at 40 fixed configurations, and keeps them only if they reproduce
+//! those values to rounding (otherwise the model has no closed form and the recursive
+//! algorithms run). The fit also turns the coefficients of M_HH into those of
+//! ∂M_HH/∂a2 and ∂M_HH/∂a3 on the same basis (∂φ/∂a is linear in φ), so every derivative
+//! is one more dot product. Then, per call:
 //!
 //! ```text
 //! M_ij = Σ_k C_ijk b_k (b = φ, u or e)    g_i = ∂V/∂a_i = Σ_k P_k ∂ψ_k/∂a_i
-//! (C q̇)_i = Σ_jk (∂M_ij/∂a_k − ½ ∂M_jk/∂a_i) q̇_j q̇_k   (Christoffel symbols)
+//! C q̇ = Ṁ q̇ − ½ (q̇ᵀ ∂M/∂a_i q̇)_i     (Christoffel symbols), which with ∂M/∂a1 = 0,
+//!       ∂M_KK/∂a2 = ∂M_KA/∂a2 = ∂M_AA/∂a2 = 0 and χ = ∂M_HK/∂a3 − ∂M_HA/∂a2 is
+//! (C q̇)_H = Ṁ_HH q̇_H + Ṁ_HK q̇_K + Ṁ_HA q̇_A
+//! (C q̇)_K = χ q̇_H q̇_A + (∂M_KK/∂a3 q̇_K + ∂M_KA/∂a3 q̇_A) q̇_A − ½ ∂M_HH/∂a2 q̇_H²
+//! (C q̇)_A = −χ q̇_H q̇_K − ½ ∂M_HH/∂a3 q̇_H² − ½ ∂M_KK/∂a3 q̇_K² + ½ ∂M_AA/∂a3 q̇_A²
 //! ```
 //!
+//! (H, K, A: hip, knee, ankle). Inverse dynamics contracts M q̈ + C q̇ + g directly;
+//! forward dynamics solves M q̈ = τ − C q̇ − g by the adjugate (one division). Every
+//! evaluation takes its sines and cosines of (a1, a2, a3, a2 + a3) in one call of the
+//! four-lane `trig` kernel and is compiled twice, for the baseline target and (x86-64)
+//! with AVX2 + FMA chosen at run time by a cached flag, like the kinematic closed forms
+//! of `geometry.rs`; the two differ by rounding only.
+//!
 //! Tests check every term against the recursive algorithms on a twin model without the
-//! structure (`tests/dynamics.rs`).
+//! closed forms (`tests/dynamics.rs`, both instruction-set paths in this file's unit tests).
 
 use super::crba::crba_with;
 use super::energy::potential_energy;
 use super::multibody::Multibody;
-use crate::trig::sin_cos3;
+use crate::trig::sin_cos4_with;
 use nalgebra::{DMatrix, Matrix3, Vector3};
 
 const NM: usize = 13;
@@ -43,24 +56,40 @@ const FIT_SAMPLES: usize = 40;
 /// Largest residual of the fit, relative to the largest fitted value: rounding only.
 const FIT_RTOL: f64 = 1e-11;
 
-/// Coefficients of M(q) and V(q) on the bases φ and ψ (SI), and the joint offsets.
+/// Coefficients of M(q) and V(q) on the bases φ, u, e and ψ (SI), and the joint offsets.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ClosedForm {
-    /// M_00 on φ, kg·m² (armature included).
-    m00: [f64; NM],
-    /// M_01, M_02 on u = (1, c2, s2, c23, s23).
-    m0k: [[f64; 5]; 2],
-    /// M_11, M_12, M_22 on e = (1, c3, s3).
-    mkl: [[f64; 3]; 3],
-    /// V on ψ, J.
+    /// M_HH, ∂M_HH/∂a2 on φ, kg·m² (armature included).
+    hh: [[f64; NM]; 2],
+    /// ∂M_HH/∂a3 on the φ entries that depend on a3:
+    /// (1, c23, s23, c23², c23 s23, c2 c23, c2 s23, s2 c23, s2 s23).
+    hh_a3: [f64; 9],
+    /// M_HK, M_HA on u = (1, c2, s2, c23, s23).
+    hk: [f64; 5],
+    ha: [f64; 5],
+    /// M_KK, M_KA, M_AA on e = (1, c3, s3) (armature included).
+    kk: [f64; 3],
+    ka: [f64; 3],
+    aa: [f64; 3],
+    /// V on ψ = (1, c1, s1) ⊗ u (index 5a + b), J.
     v: [f64; NV],
     /// θ offsets of the three joints, rad.
     offsets: [f64; 3],
 }
 
-/// Sines and cosines of a1, a2, a2 + a3.
+/// `a·b + c`, fused when the code is compiled with the `fma` target feature (`FMA`).
+#[inline(always)]
+fn madd<const FMA: bool>(a: f64, b: f64, c: f64) -> f64 {
+    if FMA {
+        a.mul_add(b, c)
+    } else {
+        a * b + c
+    }
+}
+
+/// Sines and cosines of a1, a2, a3 and a2 + a3 (the last in a lane of its own).
 #[derive(Debug, Clone, Copy)]
-struct Angles {
+struct Trig {
     c1: f64,
     s1: f64,
     c2: f64,
@@ -71,27 +100,28 @@ struct Angles {
     s23: f64,
 }
 
-impl Angles {
+impl Trig {
     #[inline(always)]
-    fn of(q: &Vector3<f64>, offsets: &[f64; 3]) -> Self {
-        let (s, c) = sin_cos3([q.x + offsets[0], q.y + offsets[1], q.z + offsets[2]]);
-        Angles {
+    fn of<const FMA: bool>(q: &Vector3<f64>, offsets: &[f64; 3]) -> Self {
+        let (a2, a3) = (q.y + offsets[1], q.z + offsets[2]);
+        let (s, c) = sin_cos4_with::<FMA>([q.x + offsets[0], a2, a3, a2 + a3]);
+        Trig {
             c1: c[0],
             s1: s[0],
             c2: c[1],
             s2: s[1],
             c3: c[2],
             s3: s[2],
-            c23: c[1] * c[2] - s[1] * s[2],
-            s23: s[1] * c[2] + c[1] * s[2],
+            c23: c[3],
+            s23: s[3],
         }
     }
 
-    /// φ and its derivatives with respect to a2 and a3.
+    /// φ (see the module).
     #[inline(always)]
-    fn phi(&self) -> ([f64; NM], [f64; NM], [f64; NM]) {
-        let Angles { c2, s2, c23, s23, .. } = *self;
-        let phi = [
+    fn phi(&self) -> [f64; NM] {
+        let Trig { c2, s2, c23, s23, .. } = *self;
+        [
             1.0,
             c2,
             s2,
@@ -105,98 +135,104 @@ impl Angles {
             c2 * s23,
             s2 * c23,
             s2 * s23,
-        ];
-        // d/da3 acts on c23, s23 only: c23' = −s23, s23' = c23
-        let d3 = [
-            0.0,
-            0.0,
-            0.0,
-            -s23,
-            c23,
-            0.0,
-            0.0,
-            -2.0 * c23 * s23,
-            c23 * c23 - s23 * s23,
-            -c2 * s23,
-            c2 * c23,
-            -s2 * s23,
-            s2 * c23,
-        ];
-        // d/da2 = ∂/∂(c2, s2) part + d/da3 part
-        let d2 = [
-            0.0,
-            -s2,
-            c2,
-            d3[3],
-            d3[4],
-            -2.0 * c2 * s2,
-            c2 * c2 - s2 * s2,
-            d3[7],
-            d3[8],
-            -s2 * c23 + d3[9],
-            -s2 * s23 + d3[10],
-            c2 * c23 + d3[11],
-            c2 * s23 + d3[12],
-        ];
-        (phi, d2, d3)
+        ]
     }
 
-    /// u = (1, c2, s2, c23, s23) and its derivatives with respect to a2, a3.
+    /// u = (1, c2, s2, c23, s23).
     #[inline(always)]
-    fn u(&self) -> ([f64; 5], [f64; 5], [f64; 5]) {
-        let Angles { c2, s2, c23, s23, .. } = *self;
-        (
-            [1.0, c2, s2, c23, s23],
-            [0.0, -s2, c2, -s23, c23],
-            [0.0, 0.0, 0.0, -s23, c23],
-        )
+    fn u(&self) -> [f64; 5] {
+        [1.0, self.c2, self.s2, self.c23, self.s23]
     }
 
-    /// e = (1, c3, s3) and its derivative with respect to a3 (it does not depend on a2).
+    /// ψ = (1, c1, s1) ⊗ u.
     #[inline(always)]
-    fn e(&self) -> ([f64; 3], [f64; 3]) {
-        let Angles { c3, s3, .. } = *self;
-        ([1.0, c3, s3], [0.0, -s3, c3])
-    }
-
-    /// ψ = (1, c1, s1) ⊗ (1, c2, s2, c23, s23), and ∂ψ/∂a1, ∂ψ/∂a2, ∂ψ/∂a3.
-    #[inline(always)]
-    fn psi(&self) -> [[f64; NV]; 4] {
-        let Angles {
-            c1,
-            s1,
-            c2,
-            s2,
-            c23,
-            s23,
-            ..
-        } = *self;
-        let u = [1.0, c2, s2, c23, s23];
-        let du2 = [0.0, -s2, c2, -s23, c23];
-        let du3 = [0.0, 0.0, 0.0, -s23, c23];
-        let w = [1.0, c1, s1];
-        let dw1 = [0.0, -s1, c1];
-        let mut out = [[0.0; NV]; 4];
-        for a in 0..3 {
-            for b in 0..5 {
-                let k = a * 5 + b;
-                out[0][k] = w[a] * u[b];
-                out[1][k] = dw1[a] * u[b];
-                out[2][k] = w[a] * du2[b];
-                out[3][k] = w[a] * du3[b];
-            }
-        }
-        out
+    fn psi(&self) -> [f64; NV] {
+        let (u, w) = (self.u(), [1.0, self.c1, self.s1]);
+        std::array::from_fn(|k| w[k / 5] * u[k % 5])
     }
 }
 
+/// Σ k_i p_i over φ in three short chains (the products arrive after the plain sines).
 #[inline(always)]
-fn dot<const K: usize>(a: &[f64; K], b: &[f64; K]) -> f64 {
-    let mut s = 0.0;
-    for k in 0..K {
-        s += a[k] * b[k];
+fn dot_phi<const FMA: bool>(k: &[f64; NM], p: &[f64; NM]) -> f64 {
+    let a = madd::<FMA>(
+        k[4],
+        p[4],
+        madd::<FMA>(k[3], p[3], madd::<FMA>(k[2], p[2], madd::<FMA>(k[1], p[1], k[0]))),
+    );
+    let b = madd::<FMA>(
+        k[8],
+        p[8],
+        madd::<FMA>(k[7], p[7], madd::<FMA>(k[6], p[6], k[5] * p[5])),
+    );
+    let c = madd::<FMA>(
+        k[12],
+        p[12],
+        madd::<FMA>(k[11], p[11], madd::<FMA>(k[10], p[10], k[9] * p[9])),
+    );
+    a + (b + c)
+}
+
+/// ∂M_HH/∂a3 from its 9 coefficients (`hh_a3`) and φ.
+#[inline(always)]
+fn dot_phi_a3<const FMA: bool>(k: &[f64; 9], p: &[f64; NM]) -> f64 {
+    let a = madd::<FMA>(k[2], p[4], madd::<FMA>(k[1], p[3], k[0]));
+    let b = madd::<FMA>(k[4], p[8], madd::<FMA>(k[3], p[7], k[5] * p[9]));
+    let c = madd::<FMA>(k[8], p[12], madd::<FMA>(k[7], p[11], k[6] * p[10]));
+    a + (b + c)
+}
+
+/// M(q) as (HH, HK, HA, KK, KA, AA), kg·m².
+type Sym = [f64; 6];
+
+/// M and its nonzero derivatives at one configuration.
+#[derive(Debug, Clone, Copy)]
+struct MassDerivs {
+    m: Sym,
+    /// ∂/∂a2 of M_HH, M_HK, M_HA (the planar block does not depend on a2).
+    d2: [f64; 3],
+    /// ∂/∂a3 of every entry, in `Sym` order.
+    d3: Sym,
+}
+
+#[inline(always)]
+fn sym_matrix(m: &Sym) -> Matrix3<f64> {
+    Matrix3::new(m[0], m[1], m[2], m[1], m[3], m[4], m[2], m[4], m[5])
+}
+
+/// M x for the symmetric M stored as `Sym`.
+#[inline(always)]
+fn sym_mul<const FMA: bool>(m: &Sym, x: &Vector3<f64>) -> Vector3<f64> {
+    Vector3::new(
+        madd::<FMA>(m[0], x.x, madd::<FMA>(m[1], x.y, m[2] * x.z)),
+        madd::<FMA>(m[1], x.x, madd::<FMA>(m[3], x.y, m[4] * x.z)),
+        madd::<FMA>(m[2], x.x, madd::<FMA>(m[4], x.y, m[5] * x.z)),
+    )
+}
+
+/// Solve M x = b for a symmetric M by its adjugate (one division); `None` unless det M is
+/// positive and the solution finite.
+#[inline(always)]
+fn sym_solve<const FMA: bool>(m: &Sym, b: &Vector3<f64>) -> Option<Vector3<f64>> {
+    let [a, bb, c, d, e, f] = *m;
+    // cofactors of [[a, bb, c], [bb, d, e], [c, e, f]]
+    let k00 = madd::<FMA>(d, f, -(e * e));
+    let k01 = madd::<FMA>(c, e, -(bb * f));
+    let k02 = madd::<FMA>(bb, e, -(c * d));
+    let k11 = madd::<FMA>(a, f, -(c * c));
+    let k12 = madd::<FMA>(bb, c, -(a * e));
+    let k22 = madd::<FMA>(a, d, -(bb * bb));
+    let det = madd::<FMA>(a, k00, madd::<FMA>(bb, k01, c * k02));
+    if det.is_nan() || det <= 0.0 {
+        return None;
     }
-    s
+    let inv = 1.0 / det;
+    let x = Vector3::new(
+        madd::<FMA>(k00, b.x, madd::<FMA>(k01, b.y, k02 * b.z)) * inv,
+        madd::<FMA>(k01, b.x, madd::<FMA>(k11, b.y, k12 * b.z)) * inv,
+        madd::<FMA>(k02, b.x, madd::<FMA>(k12, b.y, k22 * b.z)) * inv,
+    );
+    x.iter().all(|v| v.is_finite()).then_some(x)
 }
 
 /// Least squares `A x = b` for every column of `b`; `None` unless the fit is exact to
@@ -207,6 +243,66 @@ fn fit_columns(a: &DMatrix<f64>, b: &DMatrix<f64>, scale: f64) -> Option<DMatrix
     let residual = (a * &x - b).abs().max();
     let scale = scale.max(f64::MIN_POSITIVE);
     (residual <= FIT_RTOL * scale).then_some(x)
+}
+
+/// The coefficients on φ of ∂(α·φ)/∂a2, from those of α·φ: with c2' = −s2, s2' = c2,
+/// c23' = −s23, s23' = c23, each ∂φ_k/∂a2 is a combination of φ (c² − s² = 2c² − 1).
+fn phi_d2(al: &[f64; NM]) -> [f64; NM] {
+    [
+        -al[6] - al[8],   // 1: from c2 s2 → 2c2² − 1 and c23 s23 → 2c23² − 1
+        al[2],            // c2: from s2 → c2
+        -al[1],           // s2: from c2 → −s2
+        al[4],            // c23: from s23 → c23
+        -al[3],           // s23: from c23 → −s23
+        2.0 * al[6],      // c2²: from c2 s2
+        -2.0 * al[5],     // c2 s2: from c2² → −2 c2 s2
+        2.0 * al[8],      // c23²: from c23 s23
+        -2.0 * al[7],     // c23 s23: from c23² → −2 c23 s23
+        al[10] + al[11],  // c2 c23: from c2 s23 → c2 c23 − s2 s23 and s2 c23 → c2 c23 − s2 s23
+        -al[9] + al[12],  // c2 s23: from c2 c23 → −s2 c23 − c2 s23 and s2 s23 → c2 s23 + s2 c23
+        -al[9] + al[12],  // s2 c23: the same two
+        -al[10] - al[11], // s2 s23: from c2 s23 and s2 c23
+    ]
+}
+
+/// The coefficients of ∂(α·φ)/∂a3 on (1, c23, s23, c23², c23 s23, c2 c23, c2 s23, s2 c23,
+/// s2 s23): only c23 and s23 move (c23' = −s23, s23' = c23).
+fn phi_d3(al: &[f64; NM]) -> [f64; 9] {
+    [
+        -al[8],       // 1: from c23 s23 → 2c23² − 1
+        al[4],        // c23: from s23
+        -al[3],       // s23: from c23
+        2.0 * al[8],  // c23²: from c23 s23
+        -2.0 * al[7], // c23 s23: from c23²
+        al[10],       // c2 c23: from c2 s23
+        -al[9],       // c2 s23: from c2 c23
+        al[12],       // s2 c23: from s2 s23
+        -al[11],      // s2 s23: from s2 c23
+    ]
+}
+
+/// Define `pub fn name(&self, args) -> Ret` from the kernel `self.kernel::<FMA>(args)`,
+/// compiled for the baseline target and (x86-64) with AVX2 + FMA, chosen at run time.
+macro_rules! dispatch {
+    ($(#[$doc:meta])* pub fn $name:ident(&self $(, $arg:ident : $ty:ty)*) -> $ret:ty = $kernel:ident;) => {
+        $(#[$doc])*
+        #[inline]
+        pub fn $name(&self $(, $arg: $ty)*) -> $ret {
+            #[cfg(target_arch = "x86_64")]
+            {
+                #[target_feature(enable = "avx2,fma")]
+                #[inline]
+                unsafe fn eval_avx2_fma(cf: &ClosedForm $(, $arg: $ty)*) -> $ret {
+                    cf.$kernel::<true>($($arg),*)
+                }
+                if crate::trig::has_avx2_fma() {
+                    // SAFETY: the processor supports AVX2 and FMA, checked on the line above.
+                    return unsafe { eval_avx2_fma(self $(, $arg)*) };
+                }
+            }
+            self.$kernel::<false>($($arg),*)
+        }
+    };
 }
 
 impl ClosedForm {
@@ -233,11 +329,8 @@ impl ClosedForm {
         let mut a_v = DMatrix::zeros(FIT_SAMPLES, NV);
         let mut b_v = DMatrix::zeros(FIT_SAMPLES, 1);
         for (r, q) in qs.iter().enumerate() {
-            let ang = Angles::of(q, &offsets);
-            let (phi, _, _) = ang.phi();
-            let (u, _, _) = ang.u();
-            let (e, _) = ang.e();
-            let psi = ang.psi()[0];
+            let t = Trig::of::<false>(q, &offsets);
+            let (phi, u, e, psi) = (t.phi(), t.u(), [1.0, t.c3, t.s3], t.psi());
             let m = crba_with(mb, &mb.joint_transforms(q));
             b_00[(r, 0)] = m[(0, 0)];
             b_0k[(r, 0)] = m[(0, 1)];
@@ -264,129 +357,113 @@ impl ClosedForm {
         let x0k = fit_columns(&a_u, &b_0k, m_scale)?;
         let xkl = fit_columns(&a_e, &b_kl, m_scale)?;
         let xv = fit_columns(&a_v, &b_v, b_v.abs().max())?;
-        let m00 = std::array::from_fn(|k| x00[(k, 0)]);
-        let m0k = std::array::from_fn(|c| std::array::from_fn(|k| x0k[(k, c)]));
-        let mkl = std::array::from_fn(|c| std::array::from_fn(|k| xkl[(k, c)]));
-        let v = std::array::from_fn(|k| xv[(k, 0)]);
+        let m00: [f64; NM] = std::array::from_fn(|k| x00[(k, 0)]);
         Some(ClosedForm {
-            m00,
-            m0k,
-            mkl,
-            v,
+            hh: [m00, phi_d2(&m00)],
+            hh_a3: phi_d3(&m00),
+            hk: std::array::from_fn(|k| x0k[(k, 0)]),
+            ha: std::array::from_fn(|k| x0k[(k, 1)]),
+            kk: std::array::from_fn(|k| xkl[(k, 0)]),
+            ka: std::array::from_fn(|k| xkl[(k, 1)]),
+            aa: std::array::from_fn(|k| xkl[(k, 2)]),
+            v: std::array::from_fn(|k| xv[(k, 0)]),
             offsets,
         })
     }
 
     #[inline(always)]
-    fn sym(u: [f64; 6]) -> Matrix3<f64> {
-        Matrix3::new(u[0], u[1], u[2], u[1], u[3], u[4], u[2], u[4], u[5])
+    fn trig<const FMA: bool>(&self, q: &Vector3<f64>) -> Trig {
+        Trig::of::<FMA>(q, &self.offsets)
     }
 
-    /// M(q), kg·m² (armature included).
-    #[inline]
-    pub fn mass_matrix(&self, q: &Vector3<f64>) -> Matrix3<f64> {
-        self.mass_of(&Angles::of(q, &self.offsets))
-    }
-
+    /// M on the bases (no derivatives).
     #[inline(always)]
-    fn mass_of(&self, ang: &Angles) -> Matrix3<f64> {
-        let (phi, _, _) = ang.phi();
-        let (u, _, _) = ang.u();
-        let (e, _) = ang.e();
-        Self::sym([
-            dot(&self.m00, &phi),
-            dot(&self.m0k[0], &u),
-            dot(&self.m0k[1], &u),
-            dot(&self.mkl[0], &e),
-            dot(&self.mkl[1], &e),
-            dot(&self.mkl[2], &e),
-        ])
+    fn mass_of<const FMA: bool>(&self, t: &Trig) -> Sym {
+        let phi = t.phi();
+        let on_u = |k: &[f64; 5]| {
+            madd::<FMA>(k[2], t.s2, madd::<FMA>(k[1], t.c2, k[0])) + madd::<FMA>(k[4], t.s23, k[3] * t.c23)
+        };
+        let on_e = |k: &[f64; 3]| madd::<FMA>(k[2], t.s3, madd::<FMA>(k[1], t.c3, k[0]));
+        [
+            dot_phi::<FMA>(&self.hh[0], &phi),
+            on_u(&self.hk),
+            on_u(&self.ha),
+            on_e(&self.kk),
+            on_e(&self.ka),
+            on_e(&self.aa),
+        ]
     }
 
-    /// M(q), C(q, q̇) q̇ and g(q) from one evaluation of the trigonometry (kg·m², N·m).
-    ///
-    /// ```
-    /// use hexabot::dynamics::{crba, Multibody};
-    /// use nalgebra::Vector3;
-    /// let mb = Multibody::<3>::new(&hexabot::LegModel::seed_default()).unwrap();
-    /// let cf = mb.closed_form().expect("the default leg has the report's structure");
-    /// let q = Vector3::new(0.3, 0.5, -1.7);
-    /// let (m, _c, _g) = cf.terms(&q, &Vector3::zeros());
-    /// let recursive = crba(&mb.recursive_only(), &q);
-    /// assert!((m - recursive).abs().max() < 1e-15);
-    /// ```
-    #[inline]
-    pub fn terms(&self, q: &Vector3<f64>, qd: &Vector3<f64>) -> (Matrix3<f64>, Vector3<f64>, Vector3<f64>) {
-        let ang = Angles::of(q, &self.offsets);
-        let (phi, p2, p3) = ang.phi();
-        let (u, u2, u3) = ang.u();
-        let (e, e3) = ang.e();
-        let (k0, k1) = (&self.m0k[0], &self.m0k[1]);
-        let (l0, l1, l2) = (&self.mkl[0], &self.mkl[1], &self.mkl[2]);
-        // M and ∂M/∂a2, ∂M/∂a3 (∂M/∂a1 = 0; the knee–ankle block does not depend on a2)
-        let mu = [
-            dot(&self.m00, &phi),
-            dot(k0, &u),
-            dot(k1, &u),
-            dot(l0, &e),
-            dot(l1, &e),
-            dot(l2, &e),
-        ];
-        let d2u = [dot(&self.m00, &p2), dot(k0, &u2), dot(k1, &u2), 0.0, 0.0, 0.0];
-        let d3u = [
-            dot(&self.m00, &p3),
-            dot(k0, &u3),
-            dot(k1, &u3),
-            dot(l0, &e3),
-            dot(l1, &e3),
-            dot(l2, &e3),
-        ];
-        let (m, dm2, dm3) = (Self::sym(mu), Self::sym(d2u), Self::sym(d3u));
-        // (C q̇)_i = (Ṁ q̇)_i − ½ q̇ᵀ (∂M/∂a_i) q̇,  Ṁ = ∂M/∂a2 q̇2 + ∂M/∂a3 q̇3
-        let mdot_qd = (dm2 * qd.y + dm3 * qd.z) * qd;
-        let c = mdot_qd - Vector3::new(0.0, 0.5 * qd.dot(&(dm2 * qd)), 0.5 * qd.dot(&(dm3 * qd)));
-        (m, c, self.gravity_of(&ang))
-    }
-
-    /// Kinetic energy ½ q̇ᵀ M q̇ (J) and potential energy V (J).
-    #[inline]
-    pub fn energies(&self, q: &Vector3<f64>, qd: &Vector3<f64>) -> (f64, f64) {
-        let ang = Angles::of(q, &self.offsets);
-        let m = self.mass_of(&ang);
-        (0.5 * qd.dot(&(m * qd)), dot(&self.v, &ang.psi()[0]))
-    }
-
-    /// Solve M x = b for the symmetric positive definite 3×3 M by its adjugate (one
-    /// division); `None` if det M is not positive.
+    /// M and its derivatives with respect to a2 and a3.
     #[inline(always)]
-    pub fn solve(m: &Matrix3<f64>, b: &Vector3<f64>) -> Option<Vector3<f64>> {
-        let (a, bb, c, d, e, f) = (m[(0, 0)], m[(0, 1)], m[(0, 2)], m[(1, 1)], m[(1, 2)], m[(2, 2)]);
-        // cofactors of [[a, bb, c], [bb, d, e], [c, e, f]]
-        let (k00, k01, k02) = (d * f - e * e, c * e - bb * f, bb * e - c * d);
-        let (k11, k12, k22) = (a * f - c * c, bb * c - a * e, a * d - bb * bb);
-        let det = a * k00 + bb * k01 + c * k02;
-        if det.is_nan() || det <= 0.0 {
-            return None;
+    fn mass_derivs_of<const FMA: bool>(&self, t: &Trig) -> MassDerivs {
+        let phi = t.phi();
+        let Trig {
+            c2,
+            s2,
+            c3,
+            s3,
+            c23,
+            s23,
+            ..
+        } = *t;
+        // on u: value, ∂/∂a3 (c23, s23 only) and ∂/∂a2 = the (c2, s2) part + ∂/∂a3
+        let on_u = |k: &[f64; 5]| {
+            let d3 = madd::<FMA>(k[4], c23, -(k[3] * s23));
+            let d2 = madd::<FMA>(k[2], c2, -(k[1] * s2)) + d3;
+            let m = madd::<FMA>(k[2], s2, madd::<FMA>(k[1], c2, k[0])) + madd::<FMA>(k[4], s23, k[3] * c23);
+            (m, d2, d3)
+        };
+        let on_e = |k: &[f64; 3]| {
+            (
+                madd::<FMA>(k[2], s3, madd::<FMA>(k[1], c3, k[0])),
+                madd::<FMA>(k[2], c3, -(k[1] * s3)),
+            )
+        };
+        let (hk, hk2, hk3) = on_u(&self.hk);
+        let (ha, ha2, ha3) = on_u(&self.ha);
+        let (kk, kk3) = on_e(&self.kk);
+        let (ka, ka3) = on_e(&self.ka);
+        let (aa, aa3) = on_e(&self.aa);
+        MassDerivs {
+            m: [dot_phi::<FMA>(&self.hh[0], &phi), hk, ha, kk, ka, aa],
+            d2: [dot_phi::<FMA>(&self.hh[1], &phi), hk2, ha2],
+            d3: [dot_phi_a3::<FMA>(&self.hh_a3, &phi), hk3, ha3, kk3, ka3, aa3],
         }
-        let inv = 1.0 / det;
-        Some(Vector3::new(
-            (k00 * b.x + k01 * b.y + k02 * b.z) * inv,
-            (k01 * b.x + k11 * b.y + k12 * b.z) * inv,
-            (k02 * b.x + k12 * b.y + k22 * b.z) * inv,
-        ))
     }
 
-    /// g(q), N·m.
-    #[inline]
-    pub fn gravity(&self, q: &Vector3<f64>) -> Vector3<f64> {
-        self.gravity_of(&Angles::of(q, &self.offsets))
+    /// C(q, q̇) q̇ from the derivatives of M (the module's formulas).
+    #[inline(always)]
+    fn coriolis_of<const FMA: bool>(d: &MassDerivs, qd: &Vector3<f64>) -> Vector3<f64> {
+        let (h, k, a) = (qd.x, qd.y, qd.z);
+        let [d2_hh, d2_hk, d2_ha] = d.d2;
+        let [d3_hh, d3_hk, d3_ha, d3_kk, d3_ka, d3_aa] = d.d3;
+        // Ṁ = ∂M/∂a2 q̇_K + ∂M/∂a3 q̇_A, first row
+        let md_hh = madd::<FMA>(d2_hh, k, d3_hh * a);
+        let md_hk = madd::<FMA>(d2_hk, k, d3_hk * a);
+        let md_ha = madd::<FMA>(d2_ha, k, d3_ha * a);
+        let chi = d3_hk - d2_ha;
+        let (hh, kk) = (0.5 * h * h, 0.5 * k * k);
+        let c_h = madd::<FMA>(md_hh, h, madd::<FMA>(md_hk, k, md_ha * a));
+        let c_k = madd::<FMA>(
+            chi * h,
+            a,
+            madd::<FMA>(madd::<FMA>(d3_kk, k, d3_ka * a), a, -(d2_hh * hh)),
+        );
+        let c_a = madd::<FMA>(
+            -chi * h,
+            k,
+            madd::<FMA>(0.5 * d3_aa * a, a, -madd::<FMA>(d3_hh, hh, d3_kk * kk)),
+        );
+        Vector3::new(c_h, c_k, c_a)
     }
 
     /// g = ∂V/∂a with V = Σ_ab P_ab w_a u_b, w = (1, c1, s1), u = (1, c2, s2, c23, s23):
-    /// sum over a first (t_b = Σ_a P_ab w_a), then against u's derivatives.
+    /// sum over a first (t_b = Σ_a P_ab w_a, t'_b = Σ_a P_ab ∂w_a/∂a1), then against u
+    /// and its derivatives.
     #[inline(always)]
-    fn gravity_of(&self, ang: &Angles) -> Vector3<f64> {
-        let Angles {
+    fn gravity_of<const FMA: bool>(&self, t: &Trig) -> Vector3<f64> {
+        let Trig {
             c1,
             s1,
             c2,
@@ -394,17 +471,302 @@ impl ClosedForm {
             c23,
             s23,
             ..
-        } = *ang;
+        } = *t;
         let p = &self.v;
-        let (mut t, mut t1) = ([0.0; 5], [0.0; 5]);
-        for b in 0..5 {
-            t[b] = p[b] + c1 * p[5 + b] + s1 * p[10 + b];
-            t1[b] = -s1 * p[5 + b] + c1 * p[10 + b];
+        let tb = |b: usize| madd::<FMA>(s1, p[10 + b], madd::<FMA>(c1, p[5 + b], p[b]));
+        let t1 = |b: usize| madd::<FMA>(c1, p[10 + b], -(s1 * p[5 + b]));
+        let g_h = madd::<FMA>(t1(2), s2, madd::<FMA>(t1(1), c2, t1(0))) + madd::<FMA>(t1(4), s23, t1(3) * c23);
+        let g_a = madd::<FMA>(tb(4), c23, -(tb(3) * s23));
+        let g_k = madd::<FMA>(tb(2), c2, -(tb(1) * s2)) + g_a;
+        Vector3::new(g_h, g_k, g_a)
+    }
+
+    #[inline(always)]
+    fn mass_matrix_kernel<const FMA: bool>(&self, q: &Vector3<f64>) -> Matrix3<f64> {
+        sym_matrix(&self.mass_of::<FMA>(&self.trig::<FMA>(q)))
+    }
+
+    #[inline(always)]
+    fn gravity_kernel<const FMA: bool>(&self, q: &Vector3<f64>) -> Vector3<f64> {
+        self.gravity_of::<FMA>(&self.trig::<FMA>(q))
+    }
+
+    #[inline(always)]
+    fn coriolis_kernel<const FMA: bool>(&self, q: &Vector3<f64>, qd: &Vector3<f64>) -> Vector3<f64> {
+        Self::coriolis_of::<FMA>(&self.mass_derivs_of::<FMA>(&self.trig::<FMA>(q)), qd)
+    }
+
+    #[inline(always)]
+    fn terms_kernel<const FMA: bool>(
+        &self,
+        q: &Vector3<f64>,
+        qd: &Vector3<f64>,
+    ) -> (Matrix3<f64>, Vector3<f64>, Vector3<f64>) {
+        let t = self.trig::<FMA>(q);
+        let d = self.mass_derivs_of::<FMA>(&t);
+        (
+            sym_matrix(&d.m),
+            Self::coriolis_of::<FMA>(&d, qd),
+            self.gravity_of::<FMA>(&t),
+        )
+    }
+
+    #[inline(always)]
+    fn inverse_kernel<const FMA: bool>(&self, q: &Vector3<f64>, qd: &Vector3<f64>, qdd: &Vector3<f64>) -> Vector3<f64> {
+        let t = self.trig::<FMA>(q);
+        let d = self.mass_derivs_of::<FMA>(&t);
+        sym_mul::<FMA>(&d.m, qdd) + Self::coriolis_of::<FMA>(&d, qd) + self.gravity_of::<FMA>(&t)
+    }
+
+    #[inline(always)]
+    fn forward_kernel<const FMA: bool>(
+        &self,
+        q: &Vector3<f64>,
+        qd: &Vector3<f64>,
+        tau: &Vector3<f64>,
+    ) -> Option<Vector3<f64>> {
+        let t = self.trig::<FMA>(q);
+        let d = self.mass_derivs_of::<FMA>(&t);
+        let rhs = tau - Self::coriolis_of::<FMA>(&d, qd) - self.gravity_of::<FMA>(&t);
+        sym_solve::<FMA>(&d.m, &rhs)
+    }
+
+    #[inline(always)]
+    fn energies_kernel<const FMA: bool>(&self, q: &Vector3<f64>, qd: &Vector3<f64>) -> (f64, f64) {
+        let t = self.trig::<FMA>(q);
+        let m = self.mass_of::<FMA>(&t);
+        let u = t.u();
+        let p = &self.v;
+        // V = Σ_a w_a (P_a · u)
+        let row = |a: usize| {
+            madd::<FMA>(p[5 * a + 2], u[2], madd::<FMA>(p[5 * a + 1], u[1], p[5 * a]))
+                + madd::<FMA>(p[5 * a + 4], u[4], p[5 * a + 3] * u[3])
+        };
+        let v = madd::<FMA>(t.s1, row(2), madd::<FMA>(t.c1, row(1), row(0)));
+        (0.5 * qd.dot(&sym_mul::<FMA>(&m, qd)), v)
+    }
+
+    dispatch! {
+        /// M(q), kg·m² (armature included).
+        pub fn mass_matrix(&self, q: &Vector3<f64>) -> Matrix3<f64> = mass_matrix_kernel;
+    }
+
+    dispatch! {
+        /// M(q), C(q, q̇) q̇ and g(q) from one evaluation of the trigonometry (kg·m², N·m).
+        ///
+        /// ```
+        /// use hexabot::dynamics::{crba, Multibody};
+        /// use nalgebra::Vector3;
+        /// let mb = Multibody::<3>::new(&hexabot::LegModel::seed_default()).unwrap();
+        /// let cf = mb.closed_form().expect("the default leg has the report's structure");
+        /// let q = Vector3::new(0.3, 0.5, -1.7);
+        /// let (m, _c, _g) = cf.terms(&q, &Vector3::zeros());
+        /// let recursive = crba(&mb.recursive_only(), &q);
+        /// assert!((m - recursive).abs().max() < 1e-15);
+        /// ```
+        pub fn terms(&self, q: &Vector3<f64>, qd: &Vector3<f64>) -> (Matrix3<f64>, Vector3<f64>, Vector3<f64>) = terms_kernel;
+    }
+
+    dispatch! {
+        /// C(q, q̇) q̇, N·m.
+        pub fn coriolis(&self, q: &Vector3<f64>, qd: &Vector3<f64>) -> Vector3<f64> = coriolis_kernel;
+    }
+
+    dispatch! {
+        /// g(q), N·m.
+        pub fn gravity(&self, q: &Vector3<f64>) -> Vector3<f64> = gravity_kernel;
+    }
+
+    dispatch! {
+        /// Inverse dynamics without friction: M(q) q̈ + C(q, q̇) q̇ + g(q), N·m, contracted
+        /// directly (M is never stored).
+        ///
+        /// ```
+        /// use hexabot::dynamics::{rnea, Multibody};
+        /// use nalgebra::Vector3;
+        /// let mb = Multibody::<3>::new(&hexabot::LegModel::seed_default()).unwrap();
+        /// let cf = mb.closed_form().unwrap();
+        /// let (q, qd, qdd) = (Vector3::new(0.5, 0.35, -1.9), Vector3::new(1.0, -0.5, 2.0), Vector3::new(3.0, 1.0, -2.0));
+        /// let recursive = rnea(&mb.recursive_only(), &q, &qd, &qdd); // the default leg has no friction
+        /// assert!((cf.inverse_dynamics(&q, &qd, &qdd) - recursive).norm() < 1e-12);
+        /// ```
+        pub fn inverse_dynamics(&self, q: &Vector3<f64>, qd: &Vector3<f64>, qdd: &Vector3<f64>) -> Vector3<f64> = inverse_kernel;
+    }
+
+    dispatch! {
+        /// Forward dynamics without friction: q̈ (rad/s²) solving M q̈ = τ − C q̇ − g by the
+        /// adjugate; `None` if det M is not positive or q̈ not finite (then use the
+        /// recursive ABA).
+        ///
+        /// ```
+        /// use hexabot::dynamics::{aba, Multibody};
+        /// use nalgebra::Vector3;
+        /// let mb = Multibody::<3>::new(&hexabot::LegModel::seed_default()).unwrap();
+        /// let cf = mb.closed_form().unwrap();
+        /// let (q, qd, tau) = (Vector3::new(0.5, 0.35, -1.9), Vector3::new(1.0, -0.5, 2.0), Vector3::new(0.1, 0.5, -0.2));
+        /// let recursive = aba(&mb.recursive_only(), &q, &qd, &tau);
+        /// assert!((cf.forward_dynamics(&q, &qd, &tau).unwrap() - recursive).norm() < 1e-8 * recursive.norm());
+        /// ```
+        pub fn forward_dynamics(&self, q: &Vector3<f64>, qd: &Vector3<f64>, tau: &Vector3<f64>) -> Option<Vector3<f64>> = forward_kernel;
+    }
+
+    dispatch! {
+        /// Kinetic energy ½ q̇ᵀ M q̇ (J) and potential energy V (J).
+        pub fn energies(&self, q: &Vector3<f64>, qd: &Vector3<f64>) -> (f64, f64) = energies_kernel;
+    }
+
+    /// Solve M x = b for the symmetric positive definite 3×3 M by its adjugate (one
+    /// division); `None` if det M is not positive.
+    #[inline(always)]
+    pub fn solve(m: &Matrix3<f64>, b: &Vector3<f64>) -> Option<Vector3<f64>> {
+        sym_solve::<false>(&[m[(0, 0)], m[(0, 1)], m[(0, 2)], m[(1, 1)], m[(1, 2)], m[(2, 2)]], b)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    //! Both instruction-set paths (`FMA` false and true) against the recursive algorithms
+    //! on the default leg and on a leg of the report's structure with full, off-axis
+    //! inertias, θ offsets, armature and tilted gravity.
+
+    use super::*;
+    use crate::dynamics::{aba, crba, energies, gravity_torques, rnea};
+    use crate::inertia::Inertial;
+    use crate::model::{seed_lengths, seed_spec, LegModel};
+    use nalgebra::Rotation3;
+
+    /// Closed form against the recursive algorithms: rounding of sums of ~50 products of
+    /// values ≤ 1 (N·m, kg·m²), relative to 1 + |value|.
+    const RTOL: f64 = 1e-11;
+    /// Forward dynamics: the adjugate solve amplifies rounding by cond(M) ≲ 1e3 here.
+    const FD_RTOL: f64 = 1e-8;
+
+    fn twisted_leg() -> LegModel {
+        use seed_lengths::*;
+        let mut spec = seed_spec(R0, L1, L2, L3);
+        let rots = [(0.3, -1.1, 0.7), (2.0, 0.4, -0.9), (-0.6, 1.3, 2.2)];
+        for (i, f) in spec.frames[..3].iter_mut().enumerate() {
+            let com = Vector3::new(0.01 * (i as f64 + 1.0), -0.007, 0.004 * i as f64 - 0.003);
+            let boxed = Inertial::solid_box(0.05 + 0.02 * i as f64, Vector3::new(0.06, 0.02, 0.03), com).unwrap();
+            let (r, p, y) = rots[i];
+            let rot = Rotation3::from_euler_angles(r, p, y).into_inner();
+            f.inertial = Some(Inertial::new(boxed.mass(), com, rot * boxed.inertia_com() * rot.transpose()).unwrap());
+            f.theta = [0.4, -0.8, 1.9][i];
+            f.armature = [2e-5, 1e-5, 3e-6][i];
         }
-        let u = [1.0, c2, s2, c23, s23];
-        let g1 = t1[0] * u[0] + t1[1] * u[1] + t1[2] * u[2] + t1[3] * u[3] + t1[4] * u[4];
-        let g3 = -t[3] * s23 + t[4] * c23;
-        let g2 = -t[1] * s2 + t[2] * c2 + g3;
-        Vector3::new(g1, g2, g3)
+        spec.frames[3].inertial =
+            Some(Inertial::solid_box(0.01, Vector3::new(0.01, 0.01, 0.01), Vector3::new(0.005, 0.002, 0.0)).unwrap());
+        spec.gravity = Vector3::new(1.5, -0.7, -9.7);
+        LegModel::new(spec).unwrap()
+    }
+
+    fn check_path<const FMA: bool>(leg: &LegModel) {
+        let mb = Multibody::<3>::new(leg).unwrap();
+        let cf = mb.closed_form().expect("report structure");
+        let slow = mb.recursive_only();
+        let close = |a: Vector3<f64>, b: Vector3<f64>, tol: f64, what: &str| {
+            assert!(
+                (a - b).norm() <= tol * (1.0 + b.norm()),
+                "{what} (FMA {FMA}): {a} vs {b}"
+            );
+        };
+        for k in 0..50 {
+            let x = k as f64;
+            let q = Vector3::new(
+                (0.7 * x).sin() * 3.0,
+                (1.3 * x + 0.2).cos() * 3.0,
+                (0.37 * x - 1.0).sin() * 3.1,
+            );
+            let qd = Vector3::new(
+                (0.9 * x).cos() * 4.0,
+                (2.1 * x).sin() * 5.0,
+                (1.7 * x + 0.5).cos() * 3.0,
+            );
+            let qdd = Vector3::new(
+                (0.3 * x).sin() * 40.0,
+                (1.1 * x).cos() * 20.0,
+                (0.5 * x + 0.1).sin() * 30.0,
+            );
+            let m = crba(&slow, &q);
+            let mf = cf.mass_matrix_kernel::<FMA>(&q);
+            assert!(
+                (mf - m).abs().max() <= RTOL * m.abs().max(),
+                "M (FMA {FMA}) {mf} vs {m}"
+            );
+            let zero = Vector3::zeros();
+            let g = gravity_torques(&slow, &q);
+            close(cf.gravity_kernel::<FMA>(&q), g, RTOL, "g");
+            let c = rnea(&slow, &q, &qd, &zero) - g;
+            close(cf.coriolis_kernel::<FMA>(&q, &qd), c, RTOL, "C q̇");
+            let (mt, ct, gt) = cf.terms_kernel::<FMA>(&q, &qd);
+            assert!((mt - m).abs().max() <= RTOL * m.abs().max());
+            close(ct, c, RTOL, "terms C q̇");
+            close(gt, g, RTOL, "terms g");
+            let tau = rnea(&slow, &q, &qd, &qdd); // no friction on these legs
+            close(cf.inverse_kernel::<FMA>(&q, &qd, &qdd), tau, RTOL, "inverse dynamics");
+            let fd = cf.forward_kernel::<FMA>(&q, &qd, &tau).unwrap();
+            close(fd, aba(&slow, &q, &qd, &tau), FD_RTOL, "forward dynamics");
+            close(fd, qdd, FD_RTOL, "forward ∘ inverse");
+            let (t, v) = cf.energies_kernel::<FMA>(&q, &qd);
+            let (ts, vs) = energies(&slow, &q, &qd);
+            assert!((t - ts).abs() <= RTOL * (1.0 + ts.abs()) && (v - vs).abs() <= RTOL * (1.0 + vs.abs()));
+        }
+    }
+
+    #[test]
+    fn both_instruction_set_paths_match_the_recursive_algorithms() {
+        for leg in [LegModel::seed_default(), twisted_leg()] {
+            check_path::<false>(&leg);
+            #[cfg(target_arch = "x86_64")]
+            {
+                #[target_feature(enable = "avx2,fma")]
+                unsafe fn fma_path(leg: &LegModel) {
+                    check_path::<true>(leg);
+                }
+                if crate::trig::has_avx2_fma() {
+                    // SAFETY: the processor supports AVX2 and FMA, checked on the line above.
+                    unsafe { fma_path(&leg) };
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn derivative_coefficients_match_central_differences() {
+        // ∂M/∂a2, ∂M/∂a3 of the fitted forms against central differences of M itself
+        const H: f64 = 1e-6; // rad
+        const DIFF_TOL: f64 = 1e-9; // kg·m²: truncation ~h²|∂³M| + rounding eps|M|/h
+        let mb = Multibody::<3>::new(&twisted_leg()).unwrap();
+        let cf = mb.closed_form().unwrap();
+        for k in 0..20 {
+            let x = k as f64;
+            let q = Vector3::new(x.sin(), (1.7 * x).cos() * 2.0, (0.6 * x).sin() * 3.0);
+            let d = cf.mass_derivs_of::<false>(&cf.trig::<false>(&q));
+            let m_at = |dq: Vector3<f64>| cf.mass_of::<false>(&cf.trig::<false>(&(q + dq)));
+            let diff = |axis: Vector3<f64>| {
+                let (p, m) = (m_at(axis * H), m_at(-axis * H));
+                std::array::from_fn::<f64, 6, _>(|i| (p[i] - m[i]) / (2.0 * H))
+            };
+            let (n2, n3) = (diff(Vector3::y()), diff(Vector3::z()));
+            for i in 0..3 {
+                assert!(
+                    (d.d2[i] - n2[i]).abs() <= DIFF_TOL,
+                    "∂M/∂a2 [{i}] {} vs {}",
+                    d.d2[i],
+                    n2[i]
+                );
+            }
+            for i in 3..6 {
+                assert!(n2[i].abs() <= DIFF_TOL, "the planar block moves with a2: {}", n2[i]);
+            }
+            for i in 0..6 {
+                assert!(
+                    (d.d3[i] - n3[i]).abs() <= DIFF_TOL,
+                    "∂M/∂a3 [{i}] {} vs {}",
+                    d.d3[i],
+                    n3[i]
+                );
+            }
+        }
     }
 }

@@ -16,7 +16,7 @@ use nalgebra::Vector3;
 #[inline]
 pub fn coriolis_torques<const N: usize>(mb: &Multibody<N>, q: &JointVector<N>, qd: &JointVector<N>) -> JointVector<N> {
     if let Some(cf) = mb.closed_form() {
-        return from3::<N>(&cf.terms(&first3(q), &first3(qd)).1);
+        return from3::<N>(&cf.coriolis(&first3(q), &first3(qd)));
     }
     let x = mb.joint_transforms(q);
     rnea_with(mb, &x, qd, &JointVector::<N>::zeros(), &Vector3::zeros())

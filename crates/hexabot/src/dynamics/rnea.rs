@@ -36,8 +36,8 @@ pub fn rnea<const N: usize>(
     qdd: &JointVector<N>,
 ) -> JointVector<N> {
     if let Some(cf) = mb.closed_form() {
-        let (m, c, g) = cf.terms(&first3(q), &first3(qd));
-        return from3::<N>(&(m * first3(qdd) + c + g)) - mb.friction_torques(qd);
+        let tau = cf.inverse_dynamics(&first3(q), &first3(qd), &first3(qdd));
+        return from3::<N>(&tau) - mb.friction_torques(qd);
     }
     let x = mb.joint_transforms(q);
     rnea_with(mb, &x, qd, qdd, &mb.gravity()) - mb.friction_torques(qd)
