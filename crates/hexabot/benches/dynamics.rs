@@ -3,6 +3,10 @@
 //! Baselines in the same run: RNEA written with dense 6×6 nalgebra matrices (the
 //! textbook spatial algebra without the 3 + 3 structure), the mass matrix as N RNEA calls
 //! (one per unit acceleration), and forward dynamics as CRBA + RNEA bias + Cholesky.
+//!
+//! The per-call benchmarks fix divan's sample size at [`PER_CALL`] calls: left to itself
+//! divan sometimes calibrated on a cold first call and timed single calls (iters = 100),
+//! so that a ~60 ns call read as ~110 ns of timer overhead.
 
 use divan::black_box;
 use hexabot::dynamics::spatial::{hat, Transform};
@@ -16,6 +20,9 @@ fn main() {
     divan::main();
 }
 
+/// Calls per timed sample of the per-call benchmarks (100 samples, so 40 000 calls).
+const PER_CALL: u32 = 400;
+
 fn setup() -> (LegModel, Multibody<3>) {
     let leg = LegModel::seed_default();
     let mb = Multibody::<3>::new(&leg).expect("default leg has inertias");
@@ -26,26 +33,26 @@ const Q: Vector3<f64> = Vector3::new(0.5, 0.35, -1.9);
 const QD: Vector3<f64> = Vector3::new(1.0, -0.5, 2.0);
 const QDD: Vector3<f64> = Vector3::new(3.0, 1.0, -2.0);
 
-#[divan::bench]
+#[divan::bench(sample_size = PER_CALL)]
 fn rnea_default_leg(b: divan::Bencher) {
     let (_, mb) = setup();
     b.bench(|| rnea(&mb, black_box(&Q), black_box(&QD), black_box(&QDD)));
 }
 
-#[divan::bench]
+#[divan::bench(sample_size = PER_CALL)]
 fn crba_mass_matrix(b: divan::Bencher) {
     let (_, mb) = setup();
     b.bench(|| crba(&mb, black_box(&Q)));
 }
 
-#[divan::bench]
+#[divan::bench(sample_size = PER_CALL)]
 fn aba_forward_dynamics(b: divan::Bencher) {
     let (_, mb) = setup();
     let tau = Vector3::new(0.1, 0.5, -0.2);
     b.bench(|| aba(&mb, black_box(&Q), black_box(&QD), black_box(&tau)));
 }
 
-#[divan::bench]
+#[divan::bench(sample_size = PER_CALL)]
 fn gravity_torques_default_leg(b: divan::Bencher) {
     let (_, mb) = setup();
     b.bench(|| gravity_torques(&mb, black_box(&Q)));
@@ -57,7 +64,7 @@ const SERVO: Actuator = Actuator::PositionServo {
     torque_limit: 1.5,
 };
 
-#[divan::bench]
+#[divan::bench(sample_size = PER_CALL)]
 fn rk4_step_with_servos(b: divan::Bencher) {
     let (_, mb) = setup();
     let r = JointTarget {
@@ -79,7 +86,7 @@ fn rk4_step_with_servos(b: divan::Bencher) {
     });
 }
 
-#[divan::bench]
+#[divan::bench(sample_size = PER_CALL)]
 fn semi_implicit_euler_step_with_servos(b: divan::Bencher) {
     let (_, mb) = setup();
     let r = JointTarget {
@@ -202,13 +209,13 @@ fn dense_rnea(mb: &Multibody<3>, q: &Vector3<f64>, qd: &Vector3<f64>, qdd: &Vect
     tau
 }
 
-#[divan::bench]
+#[divan::bench(sample_size = PER_CALL)]
 fn baseline_rnea_dense_6x6(b: divan::Bencher) {
     let (_, mb) = setup();
     b.bench(|| dense_rnea(&mb, black_box(&Q), black_box(&QD), black_box(&QDD)));
 }
 
-#[divan::bench]
+#[divan::bench(sample_size = PER_CALL)]
 fn baseline_mass_matrix_by_rnea_columns(b: divan::Bencher) {
     let (_, mb) = setup();
     b.bench(|| {
@@ -223,7 +230,7 @@ fn baseline_mass_matrix_by_rnea_columns(b: divan::Bencher) {
     });
 }
 
-#[divan::bench]
+#[divan::bench(sample_size = PER_CALL)]
 fn baseline_forward_dynamics_crba_cholesky(b: divan::Bencher) {
     let (_, mb) = setup();
     let tau = Vector3::new(0.1, 0.5, -0.2);

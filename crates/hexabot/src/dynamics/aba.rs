@@ -31,7 +31,7 @@ use nalgebra::Vector3;
 /// let back = aba(&mb, &q, &qd, &rnea(&mb, &q, &qd, &qdd));
 /// assert!((back - qdd).norm() < 1e-9);
 /// ```
-#[inline]
+#[inline(always)]
 pub fn aba<const N: usize>(
     mb: &Multibody<N>,
     q: &JointVector<N>,
@@ -45,8 +45,20 @@ pub fn aba<const N: usize>(
             return from3::<N>(&qdd);
         }
     }
+    aba_recursive(mb, q, qd, &tau)
+}
+
+/// The recursive path of [`aba()`] (torques with friction already added), out of line so
+/// that the closed-form path inlines into its callers.
+#[inline(never)]
+fn aba_recursive<const N: usize>(
+    mb: &Multibody<N>,
+    q: &JointVector<N>,
+    qd: &JointVector<N>,
+    tau: &JointVector<N>,
+) -> JointVector<N> {
     let x = mb.joint_transforms(q);
-    aba_with(mb, &x, qd, &tau, &mb.gravity())
+    aba_with(mb, &x, qd, tau, &mb.gravity())
 }
 
 /// ABA on precomputed transforms with a chosen gravity (m/s², frame 0), no friction.

@@ -181,7 +181,7 @@ impl Actuator {
     /// assert_eq!(out.torque[2], 1.5);   // 8 N·m/rad × 1 rad, clamped
     /// assert!(out.saturated[2] && !out.saturated[0]);
     /// ```
-    #[inline]
+    #[inline(always)]
     pub fn torque<const N: usize>(
         &self,
         mb: &Multibody<N>,
@@ -189,15 +189,12 @@ impl Actuator {
         qd: &JointVector<N>,
         target: &JointTarget<N>,
     ) -> ActuatorOutput<N> {
-        let e = target.q - q;
-        let ed = target.qd - qd;
+        // the servo laws inline at every integrator stage; the model-based ones call out
         let raw = match *self {
             Actuator::Passive => JointVector::<N>::zeros(),
-            Actuator::IdealTorque => rnea(mb, &target.q, &target.qd, &target.qdd),
-            Actuator::PositionServo { stiffness, damping, .. } => e * stiffness - qd * damping,
-            Actuator::VelocityServo { gain, .. } => ed * gain,
-            Actuator::PdGravity { stiffness, damping, .. } => e * stiffness + ed * damping + gravity_torques(mb, q),
-            Actuator::ComputedTorque { kp, kd, .. } => rnea(mb, q, qd, &(target.qdd + e * kp + ed * kd)),
+            Actuator::PositionServo { stiffness, damping, .. } => (target.q - q) * stiffness - qd * damping,
+            Actuator::VelocityServo { gain, .. } => (target.qd - qd) * gain,
+            _ => self.model_based(mb, q, qd, target),
         };
         let limit = self.torque_limit();
         let mut saturated = [false; N];
@@ -206,5 +203,27 @@ impl Actuator {
             raw[i].clamp(-limit, limit)
         });
         ActuatorOutput { torque, saturated }
+    }
+
+    /// The unclamped torque of the laws that use the dynamics model (`IdealTorque`,
+    /// `PdGravity`, `ComputedTorque`; zero for the others).
+    #[inline(never)]
+    fn model_based<const N: usize>(
+        &self,
+        mb: &Multibody<N>,
+        q: &JointVector<N>,
+        qd: &JointVector<N>,
+        target: &JointTarget<N>,
+    ) -> JointVector<N> {
+        let e = target.q - q;
+        let ed = target.qd - qd;
+        match *self {
+            Actuator::IdealTorque => rnea(mb, &target.q, &target.qd, &target.qdd),
+            Actuator::PdGravity { stiffness, damping, .. } => e * stiffness + ed * damping + gravity_torques(mb, q),
+            Actuator::ComputedTorque { kp, kd, .. } => rnea(mb, q, qd, &(target.qdd + e * kp + ed * kd)),
+            Actuator::Passive | Actuator::PositionServo { .. } | Actuator::VelocityServo { .. } => {
+                JointVector::<N>::zeros()
+            }
+        }
     }
 }

@@ -27,6 +27,13 @@ pub fn crba<const N: usize>(mb: &Multibody<N>, q: &JointVector<N>) -> SMatrix<f6
         let m = cf.mass_matrix(&first3(q));
         return SMatrix::<f64, N, N>::from_fn(|i, j| m[(i, j)]);
     }
+    crba_recursive(mb, q)
+}
+
+/// The recursive path of [`crba()`], out of line so that the closed-form path inlines
+/// into its callers.
+#[inline(never)]
+fn crba_recursive<const N: usize>(mb: &Multibody<N>, q: &JointVector<N>) -> SMatrix<f64, N, N> {
     let x = mb.joint_transforms(q);
     crba_with(mb, &x)
 }

@@ -18,6 +18,13 @@ pub fn gravity_torques<const N: usize>(mb: &Multibody<N>, q: &JointVector<N>) ->
     if let Some(cf) = mb.closed_form() {
         return from3::<N>(&cf.gravity(&first3(q)));
     }
+    gravity_recursive(mb, q)
+}
+
+/// The recursive path of [`gravity_torques`], out of line so that the closed-form path
+/// inlines into its callers.
+#[inline(never)]
+fn gravity_recursive<const N: usize>(mb: &Multibody<N>, q: &JointVector<N>) -> JointVector<N> {
     let x = mb.joint_transforms(q);
     let zero = JointVector::<N>::zeros();
     rnea_with(mb, &x, &zero, &zero, &mb.gravity())

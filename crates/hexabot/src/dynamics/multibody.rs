@@ -115,6 +115,8 @@ pub struct Multibody<const N: usize> {
     bodies: [Body; N],
     gravity: Vector3<f64>,
     closed_form: Option<ClosedForm>,
+    /// Some joint has viscous or Coulomb friction (otherwise the friction torques are 0).
+    has_friction: bool,
 }
 
 fn to_transform(t: &nalgebra::IsometryMatrix3<f64>) -> Transform {
@@ -194,16 +196,21 @@ impl<const N: usize> Multibody<N> {
                 });
             }
         }
+        let has_friction = bodies
+            .iter()
+            .any(|b| b.friction.viscous != 0.0 || b.friction.coulomb != 0.0);
         let mut mb = Multibody {
             bodies,
             gravity: model.gravity(),
             closed_form: None,
+            has_friction,
         };
         if let (3, Some(g)) = (N, model.geometry()) {
             let three = Multibody::<3> {
                 bodies: [mb.bodies[0], mb.bodies[1], mb.bodies[2]],
                 gravity: mb.gravity,
                 closed_form: None,
+                has_friction,
             };
             mb.closed_form = ClosedForm::fit(&three, g.offsets);
         }
@@ -282,6 +289,9 @@ impl<const N: usize> Multibody<N> {
     /// Joint friction torques (N·m or N) at joint speeds `qd`: −b q̇ − c tanh(q̇/ε).
     #[inline(always)]
     pub fn friction_torques(&self, qd: &JointVector<N>) -> JointVector<N> {
+        if !self.has_friction {
+            return JointVector::<N>::zeros();
+        }
         JointVector::<N>::from_fn(|i, _| self.bodies[i].friction.torque(qd[i]))
     }
 }

@@ -28,7 +28,7 @@ use nalgebra::Vector3;
 /// assert!(tau[0].abs() < 1e-12);
 /// assert!(tau[1] > 0.0);
 /// ```
-#[inline]
+#[inline(always)]
 pub fn rnea<const N: usize>(
     mb: &Multibody<N>,
     q: &JointVector<N>,
@@ -39,8 +39,20 @@ pub fn rnea<const N: usize>(
         let tau = cf.inverse_dynamics(&first3(q), &first3(qd), &first3(qdd));
         return from3::<N>(&tau) - mb.friction_torques(qd);
     }
+    rnea_recursive(mb, q, qd, qdd) - mb.friction_torques(qd)
+}
+
+/// The recursive path of [`rnea()`] without friction, out of line so that the
+/// closed-form path inlines into its callers.
+#[inline(never)]
+fn rnea_recursive<const N: usize>(
+    mb: &Multibody<N>,
+    q: &JointVector<N>,
+    qd: &JointVector<N>,
+    qdd: &JointVector<N>,
+) -> JointVector<N> {
     let x = mb.joint_transforms(q);
-    rnea_with(mb, &x, qd, qdd, &mb.gravity()) - mb.friction_torques(qd)
+    rnea_with(mb, &x, qd, qdd, &mb.gravity())
 }
 
 /// RNEA on precomputed `parent_from_body` transforms with a chosen gravity (m/s², frame

@@ -14,7 +14,7 @@
 //! error and the time spent saturated.
 
 use super::actuator::{Actuator, ActuatorError, JointTarget};
-use super::multibody::{JointVector, Multibody};
+use super::multibody::{first3, JointVector, Multibody};
 use super::{aba, energies};
 use crate::fk;
 use crate::model::LegModel;
@@ -159,20 +159,39 @@ pub fn step<const N: usize>(
     r0: &JointTarget<N>,
     r1: &JointTarget<N>,
 ) -> (JointVector<N>, JointVector<N>) {
+    let tau0 = actuator.torque(mb, q, qd, r0).torque;
+    step_from(mb, integrator, actuator, dt, q, qd, &tau0, r0, r1)
+}
+
+/// [`step`] given the actuator's torque `tau0` at the step's start (N·m), which
+/// [`simulate`] has already computed for its sample.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn step_from<const N: usize>(
+    mb: &Multibody<N>,
+    integrator: Integrator,
+    actuator: &Actuator,
+    dt: f64,
+    q: &JointVector<N>,
+    qd: &JointVector<N>,
+    tau0: &JointVector<N>,
+    r0: &JointTarget<N>,
+    r1: &JointTarget<N>,
+) -> (JointVector<N>, JointVector<N>) {
     let accel = |q: &JointVector<N>, qd: &JointVector<N>, r: &JointTarget<N>| {
         let tau = actuator.torque(mb, q, qd, r).torque;
         aba(mb, q, qd, &tau)
     };
     match integrator {
         Integrator::SemiImplicitEuler => {
-            let qd1 = qd + accel(q, qd, r0) * dt;
+            let qd1 = qd + aba(mb, q, qd, tau0) * dt;
             (q + qd1 * dt, qd1)
         }
         Integrator::Rk4 => {
             let rm = lerp(r0, r1, 0.5);
             let h = 0.5 * dt;
             let k1v = *qd;
-            let k1a = accel(q, qd, r0);
+            let k1a = aba(mb, q, qd, tau0);
             let (q2, qd2) = (q + k1v * h, qd + k1a * h);
             let k2a = accel(&q2, &qd2, &rm);
             let (q3, qd3) = (q + qd2 * h, qd + k2a * h);
@@ -232,7 +251,12 @@ pub fn simulate<const N: usize>(
     if !(finite(q0) && finite(qd0)) {
         return Err(SimError::InitialState);
     }
-    let foot_of = |q: &JointVector<N>| fk::foot_position(model, q.as_slice());
+    // the closed-form foot of the report's structure when there is one (no slice checks)
+    let geometry = if N == 3 { model.geometry() } else { None };
+    let foot_of = |q: &JointVector<N>| match geometry {
+        Some(g) => Ok(g.foot_position(&first3(q))),
+        None => fk::foot_position(model, q.as_slice()),
+    };
     let mut samples = Vec::with_capacity(reference.len());
     let (mut q, mut qd) = (*q0, *qd0);
     let mut sum_tau2 = [0.0; N];
@@ -291,7 +315,17 @@ pub fn simulate<const N: usize>(
         samples.push(sample);
         // advance to the next sample
         if let Some(r1) = reference.get(k + 1) {
-            let (q1, qd1) = step(mb, settings.integrator, &settings.actuator, dt, &q, &qd, r, r1);
+            let (q1, qd1) = step_from(
+                mb,
+                settings.integrator,
+                &settings.actuator,
+                dt,
+                &q,
+                &qd,
+                &out.torque,
+                r,
+                r1,
+            );
             if !(finite(&q1) && finite(&qd1)) {
                 return Err(SimError::Diverged { t });
             }
