@@ -607,7 +607,7 @@ fn position_servo_saturates_and_reports_it() {
 }
 
 /// The report's structure with random links (rotated full tensors, off-axis centres of
-/// mass), random θ offsets, armature and a tilted gravity: still recognised.
+/// mass), random θ offsets, armature, friction and a tilted gravity: still recognised.
 fn structured_leg(r: &[RandomRow], offsets: [f64; 3]) -> LegModel {
     use seed_lengths::*;
     let mut spec = seed_spec(R0, L1, L2, L3);
@@ -618,6 +618,10 @@ fn structured_leg(r: &[RandomRow], offsets: [f64; 3]) -> LegModel {
         f.inertial = Some(Inertial::new(row.mass, v3(row.com), rot * boxed.inertia_com() * rot.transpose()).unwrap());
         f.theta = offsets[i];
         f.armature = row.armature;
+        f.friction = JointFriction {
+            viscous: row.friction[0],
+            coulomb: row.friction[1],
+        };
     }
     spec.gravity = Vector3::new(1.5, -0.7, -9.7);
     let leg = LegModel::new(spec).unwrap();
@@ -655,6 +659,13 @@ proptest! {
             let tau = rnea(&slow, &q, &qd, &qdd);
             let (af, as_) = (aba(&fast, &q, &qd, &tau), aba(&slow, &q, &qd, &tau));
             prop_assert!((af - as_).norm() <= ROUND_TRIP_RTOL * (1.0 + as_.norm()), "ABA {af} vs {as_}");
+            // one RK4 step of the servo-driven leg: the whole hot path, both ways
+            let servo = Actuator::PositionServo { stiffness: 8.0, damping: 0.15, torque_limit: 1.5 };
+            let target = JointTarget { q: q + v3([0.05, -0.03, 0.02]), qd, qdd };
+            let step = |mb: &Multibody<3>| servo_sim::step(mb, Integrator::Rk4, &servo, 1e-3, &q, &qd, &target, &target);
+            let ((qf, qdf), (qs, qds)) = (step(&fast), step(&slow));
+            prop_assert!((qf - qs).norm() <= ROUND_TRIP_RTOL * (1.0 + qs.norm()), "RK4 q {qf} vs {qs}");
+            prop_assert!((qdf - qds).norm() <= ROUND_TRIP_RTOL * (1.0 + qds.norm()), "RK4 q̇ {qdf} vs {qds}");
         }
     }
 }

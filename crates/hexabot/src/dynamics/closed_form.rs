@@ -626,41 +626,59 @@ impl ClosedForm {
 #[cfg(test)]
 mod tests {
     //! Both instruction-set paths (`FMA` false and true) against the recursive algorithms
-    //! on the default leg and on a leg of the report's structure with full, off-axis
-    //! inertias, θ offsets, armature and tilted gravity.
+    //! on the default leg and on random legs of the report's structure: full, rotated
+    //! inertia tensors, off-axis centres of mass, a mass on the foot frame, θ offsets,
+    //! armature and tilted gravity.
 
     use super::*;
     use crate::dynamics::{aba, crba, energies, gravity_torques, rnea};
     use crate::inertia::Inertial;
     use crate::model::{seed_lengths, seed_spec, LegModel};
     use nalgebra::Rotation3;
+    use proptest::prelude::*;
+    use std::f64::consts::PI;
 
     /// Closed form against the recursive algorithms: rounding of sums of ~50 products of
-    /// values ≤ 1 (N·m, kg·m²), relative to 1 + |value|.
+    /// values ≤ 1 (N·m, kg·m²), relative to 1 + |value| (measured ≲ 1e-15).
     const RTOL: f64 = 1e-11;
-    /// Forward dynamics: the adjugate solve amplifies rounding by cond(M) ≲ 1e3 here.
+    /// Forward dynamics: the adjugate solve amplifies rounding by cond(M) (≲ 1e4 for
+    /// these random links).
     const FD_RTOL: f64 = 1e-8;
 
-    fn twisted_leg() -> LegModel {
+    /// Random link: mass (kg), box extents (m), centre of mass (m), tensor rotation (rad).
+    type Link = (f64, [f64; 3], [f64; 3], [f64; 3]);
+
+    fn link() -> impl Strategy<Value = Link> {
+        (
+            0.01..0.5f64,
+            [0.005..0.15f64, 0.005..0.15f64, 0.005..0.15f64],
+            [-0.08..0.08f64, -0.08..0.08f64, -0.08..0.08f64],
+            [-PI..PI, -PI..PI, -PI..PI],
+        )
+    }
+
+    fn inertial((mass, ext, com, rot): &Link) -> Inertial {
+        let com = Vector3::from(*com);
+        let boxed = Inertial::solid_box(*mass, Vector3::from(*ext), com).unwrap();
+        let r = Rotation3::from_euler_angles(rot[0], rot[1], rot[2]).into_inner();
+        Inertial::new(*mass, com, r * boxed.inertia_com() * r.transpose()).unwrap()
+    }
+
+    fn random_leg(links: &[Link; 4], offsets: [f64; 3], armature: [f64; 3], gravity: [f64; 3]) -> LegModel {
         use seed_lengths::*;
         let mut spec = seed_spec(R0, L1, L2, L3);
-        let rots = [(0.3, -1.1, 0.7), (2.0, 0.4, -0.9), (-0.6, 1.3, 2.2)];
-        for (i, f) in spec.frames[..3].iter_mut().enumerate() {
-            let com = Vector3::new(0.01 * (i as f64 + 1.0), -0.007, 0.004 * i as f64 - 0.003);
-            let boxed = Inertial::solid_box(0.05 + 0.02 * i as f64, Vector3::new(0.06, 0.02, 0.03), com).unwrap();
-            let (r, p, y) = rots[i];
-            let rot = Rotation3::from_euler_angles(r, p, y).into_inner();
-            f.inertial = Some(Inertial::new(boxed.mass(), com, rot * boxed.inertia_com() * rot.transpose()).unwrap());
-            f.theta = [0.4, -0.8, 1.9][i];
-            f.armature = [2e-5, 1e-5, 3e-6][i];
+        for (i, f) in spec.frames.iter_mut().enumerate() {
+            f.inertial = Some(inertial(&links[i]));
+            if i < 3 {
+                f.theta = offsets[i];
+                f.armature = armature[i];
+            }
         }
-        spec.frames[3].inertial =
-            Some(Inertial::solid_box(0.01, Vector3::new(0.01, 0.01, 0.01), Vector3::new(0.005, 0.002, 0.0)).unwrap());
-        spec.gravity = Vector3::new(1.5, -0.7, -9.7);
+        spec.gravity = Vector3::from(gravity);
         LegModel::new(spec).unwrap()
     }
 
-    fn check_path<const FMA: bool>(leg: &LegModel) {
+    fn check_path<const FMA: bool>(leg: &LegModel, q: Vector3<f64>, qd: Vector3<f64>, qdd: Vector3<f64>) {
         let mb = Multibody::<3>::new(leg).unwrap();
         let cf = mb.closed_form().expect("report structure");
         let slow = mb.recursive_only();
@@ -670,77 +688,79 @@ mod tests {
                 "{what} (FMA {FMA}): {a} vs {b}"
             );
         };
-        for k in 0..50 {
-            let x = k as f64;
-            let q = Vector3::new(
-                (0.7 * x).sin() * 3.0,
-                (1.3 * x + 0.2).cos() * 3.0,
-                (0.37 * x - 1.0).sin() * 3.1,
-            );
-            let qd = Vector3::new(
-                (0.9 * x).cos() * 4.0,
-                (2.1 * x).sin() * 5.0,
-                (1.7 * x + 0.5).cos() * 3.0,
-            );
-            let qdd = Vector3::new(
-                (0.3 * x).sin() * 40.0,
-                (1.1 * x).cos() * 20.0,
-                (0.5 * x + 0.1).sin() * 30.0,
-            );
-            let m = crba(&slow, &q);
-            let mf = cf.mass_matrix_kernel::<FMA>(&q);
-            assert!(
-                (mf - m).abs().max() <= RTOL * m.abs().max(),
-                "M (FMA {FMA}) {mf} vs {m}"
-            );
-            let zero = Vector3::zeros();
-            let g = gravity_torques(&slow, &q);
-            close(cf.gravity_kernel::<FMA>(&q), g, RTOL, "g");
-            let c = rnea(&slow, &q, &qd, &zero) - g;
-            close(cf.coriolis_kernel::<FMA>(&q, &qd), c, RTOL, "C q̇");
-            let (mt, ct, gt) = cf.terms_kernel::<FMA>(&q, &qd);
-            assert!((mt - m).abs().max() <= RTOL * m.abs().max());
-            close(ct, c, RTOL, "terms C q̇");
-            close(gt, g, RTOL, "terms g");
-            let tau = rnea(&slow, &q, &qd, &qdd); // no friction on these legs
-            close(cf.inverse_kernel::<FMA>(&q, &qd, &qdd), tau, RTOL, "inverse dynamics");
-            let fd = cf.forward_kernel::<FMA>(&q, &qd, &tau).unwrap();
-            close(fd, aba(&slow, &q, &qd, &tau), FD_RTOL, "forward dynamics");
-            close(fd, qdd, FD_RTOL, "forward ∘ inverse");
-            let (t, v) = cf.energies_kernel::<FMA>(&q, &qd);
-            let (ts, vs) = energies(&slow, &q, &qd);
-            assert!((t - ts).abs() <= RTOL * (1.0 + ts.abs()) && (v - vs).abs() <= RTOL * (1.0 + vs.abs()));
-        }
+        let m = crba(&slow, &q);
+        let mf = cf.mass_matrix_kernel::<FMA>(&q);
+        assert!(
+            (mf - m).abs().max() <= RTOL * m.abs().max(),
+            "M (FMA {FMA}) {mf} vs {m}"
+        );
+        let zero = Vector3::zeros();
+        let g = gravity_torques(&slow, &q);
+        close(cf.gravity_kernel::<FMA>(&q), g, RTOL, "g");
+        let c = rnea(&slow, &q, &qd, &zero) - g; // no friction on these legs
+        close(cf.coriolis_kernel::<FMA>(&q, &qd), c, RTOL, "C q̇");
+        let (mt, ct, gt) = cf.terms_kernel::<FMA>(&q, &qd);
+        assert!((mt - m).abs().max() <= RTOL * m.abs().max());
+        close(ct, c, RTOL, "terms C q̇");
+        close(gt, g, RTOL, "terms g");
+        let tau = rnea(&slow, &q, &qd, &qdd);
+        close(cf.inverse_kernel::<FMA>(&q, &qd, &qdd), tau, RTOL, "inverse dynamics");
+        let fd = cf.forward_kernel::<FMA>(&q, &qd, &tau).unwrap();
+        close(fd, aba(&slow, &q, &qd, &tau), FD_RTOL, "forward dynamics");
+        close(fd, qdd, FD_RTOL, "forward ∘ inverse");
+        let (t, v) = cf.energies_kernel::<FMA>(&q, &qd);
+        let (ts, vs) = energies(&slow, &q, &qd);
+        assert!((t - ts).abs() <= RTOL * (1.0 + ts.abs()), "T (FMA {FMA}) {t} vs {ts}");
+        assert!((v - vs).abs() <= RTOL * (1.0 + vs.abs()), "V (FMA {FMA}) {v} vs {vs}");
     }
 
-    #[test]
-    fn both_instruction_set_paths_match_the_recursive_algorithms() {
-        for leg in [LegModel::seed_default(), twisted_leg()] {
-            check_path::<false>(&leg);
-            #[cfg(target_arch = "x86_64")]
-            {
-                #[target_feature(enable = "avx2,fma")]
-                unsafe fn fma_path(leg: &LegModel) {
-                    check_path::<true>(leg);
-                }
-                if crate::trig::has_avx2_fma() {
-                    // SAFETY: the processor supports AVX2 and FMA, checked on the line above.
-                    unsafe { fma_path(&leg) };
-                }
+    fn check_both(leg: &LegModel, q: Vector3<f64>, qd: Vector3<f64>, qdd: Vector3<f64>) {
+        check_path::<false>(leg, q, qd, qdd);
+        #[cfg(target_arch = "x86_64")]
+        {
+            #[target_feature(enable = "avx2,fma")]
+            unsafe fn fma_path(leg: &LegModel, q: Vector3<f64>, qd: Vector3<f64>, qdd: Vector3<f64>) {
+                check_path::<true>(leg, q, qd, qdd);
+            }
+            if crate::trig::has_avx2_fma() {
+                // SAFETY: the processor supports AVX2 and FMA, checked on the line above.
+                unsafe { fma_path(leg, q, qd, qdd) };
             }
         }
     }
 
-    #[test]
-    fn derivative_coefficients_match_central_differences() {
-        // ∂M/∂a2, ∂M/∂a3 of the fitted forms against central differences of M itself
-        const H: f64 = 1e-6; // rad
-        const DIFF_TOL: f64 = 1e-9; // kg·m²: truncation ~h²|∂³M| + rounding eps|M|/h
-        let mb = Multibody::<3>::new(&twisted_leg()).unwrap();
-        let cf = mb.closed_form().unwrap();
-        for k in 0..20 {
-            let x = k as f64;
-            let q = Vector3::new(x.sin(), (1.7 * x).cos() * 2.0, (0.6 * x).sin() * 3.0);
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+
+        #[test]
+        fn both_instruction_set_paths_match_the_recursive_algorithms(
+            links in [link(), link(), link(), link()],
+            offsets in [-PI..PI, -PI..PI, -PI..PI],
+            armature in [0.0..1e-3f64, 0.0..1e-3f64, 0.0..1e-3f64],
+            gravity in [-5.0..5.0f64, -5.0..5.0f64, -12.0..12.0f64],
+            q in [-PI..PI, -PI..PI, -PI..PI],
+            qd in [-5.0..5.0f64, -5.0..5.0f64, -5.0..5.0f64],
+            qdd in [-50.0..50.0f64, -50.0..50.0f64, -50.0..50.0f64],
+        ) {
+            let (q, qd, qdd) = (Vector3::from(q), Vector3::from(qd), Vector3::from(qdd));
+            check_both(&LegModel::seed_default(), q, qd, qdd);
+            check_both(&random_leg(&links, offsets, armature, gravity), q, qd, qdd);
+        }
+
+        #[test]
+        fn derivative_coefficients_match_central_differences(
+            links in [link(), link(), link(), link()],
+            offsets in [-PI..PI, -PI..PI, -PI..PI],
+            q in [-PI..PI, -PI..PI, -PI..PI],
+        ) {
+            // ∂M/∂a2, ∂M/∂a3 of the fitted forms against central differences of M itself
+            const H: f64 = 1e-6; // rad
+            // kg·m²: truncation ~h²|∂³M| ≈ 1e-14, rounding ~eps|M|/h ≈ 1e-12 for |M| ≲ 1e-2
+            const DIFF_TOL: f64 = 1e-9;
+            let leg = random_leg(&links, offsets, [0.0; 3], [0.0, 0.0, -9.81]);
+            let mb = Multibody::<3>::new(&leg).unwrap();
+            let cf = mb.closed_form().unwrap();
+            let q = Vector3::from(q);
             let d = cf.mass_derivs_of::<false>(&cf.trig::<false>(&q));
             let m_at = |dq: Vector3<f64>| cf.mass_of::<false>(&cf.trig::<false>(&(q + dq)));
             let diff = |axis: Vector3<f64>| {
@@ -748,24 +768,14 @@ mod tests {
                 std::array::from_fn::<f64, 6, _>(|i| (p[i] - m[i]) / (2.0 * H))
             };
             let (n2, n3) = (diff(Vector3::y()), diff(Vector3::z()));
-            for i in 0..3 {
-                assert!(
-                    (d.d2[i] - n2[i]).abs() <= DIFF_TOL,
-                    "∂M/∂a2 [{i}] {} vs {}",
-                    d.d2[i],
-                    n2[i]
-                );
+            for (i, (a, n)) in d.d2.iter().zip(&n2).enumerate() {
+                prop_assert!((a - n).abs() <= DIFF_TOL, "∂M/∂a2 [{}] {} vs {}", i, a, n);
             }
-            for i in 3..6 {
-                assert!(n2[i].abs() <= DIFF_TOL, "the planar block moves with a2: {}", n2[i]);
+            for (i, n) in n2.iter().enumerate().skip(3) {
+                prop_assert!(n.abs() <= DIFF_TOL, "the planar block moves with a2: [{}] {}", i, n);
             }
-            for i in 0..6 {
-                assert!(
-                    (d.d3[i] - n3[i]).abs() <= DIFF_TOL,
-                    "∂M/∂a3 [{i}] {} vs {}",
-                    d.d3[i],
-                    n3[i]
-                );
+            for (i, (a, n)) in d.d3.iter().zip(&n3).enumerate() {
+                prop_assert!((a - n).abs() <= DIFF_TOL, "∂M/∂a3 [{}] {} vs {}", i, a, n);
             }
         }
     }
