@@ -16,7 +16,8 @@
 //! so only one factor of the planar motion remains); and the planar block M_KK, M_KA,
 //! M_AA, the inertia of the femur–tibia pair about its own axes, of e = (1, c3, s3). The
 //! potential energy is a combination of the 15 functions ψ = (1, c1, s1) ⊗ u (the centres
-//! of mass are linear in u, gravity is any fixed vector in frame 0). [`ClosedForm::fit`]
+//! of mass are linear in u, gravity is any fixed vector in frame 0; when gravity lies along
+//! the hip axis V depends on u alone, and the fit says so). [`ClosedForm::fit`]
 //! finds the coefficients once, at model construction, by least squares on CRBA and the
 //! potential energy at 40 fixed configurations, and keeps them only if they reproduce
 //! those values to rounding (otherwise the model has no closed form and the recursive
@@ -73,6 +74,9 @@ pub struct ClosedForm {
     aa: [f64; 3],
     /// V on ψ = (1, c1, s1) ⊗ u (index 5a + b), J.
     v: [f64; NV],
+    /// V does not depend on a1 (gravity along the hip axis): then the c1, s1 rows of `v`
+    /// are exactly zero and g_H = 0 without evaluating them.
+    level: bool,
     /// θ offsets of the three joints, rad.
     offsets: [f64; 3],
 }
@@ -235,11 +239,14 @@ fn sym_solve<const FMA: bool>(m: &Sym, b: &Vector3<f64>) -> Option<Vector3<f64>>
     x.iter().all(|v| v.is_finite()).then_some(x)
 }
 
-/// Least squares `A x = b` for every column of `b`; `None` unless the fit is exact to
-/// rounding relative to `scale` (the largest value of the whole fitted quantity).
+/// Least squares `A x = b` for every column of `b`, by Householder QR (the bases are well
+/// conditioned over the fixed samples, cond(A) ≈ 5); `None` unless the fit is exact to
+/// rounding relative to `scale` (the largest value of the whole fitted quantity). (An SVD
+/// solve, used before, left residuals up to 1e-11 of the scale on some legs and so
+/// refused valid structures now and then.)
 fn fit_columns(a: &DMatrix<f64>, b: &DMatrix<f64>, scale: f64) -> Option<DMatrix<f64>> {
-    let svd = a.clone().svd(true, true);
-    let x = svd.solve(b, 1e-12).ok()?;
+    let qr = a.clone().qr();
+    let x = qr.r().solve_upper_triangular(&(qr.q().transpose() * b))?;
     let residual = (a * &x - b).abs().max();
     let scale = scale.max(f64::MIN_POSITIVE);
     (residual <= FIT_RTOL * scale).then_some(x)
@@ -356,7 +363,14 @@ impl ClosedForm {
         let x00 = fit_columns(&a_phi, &b_00, m_scale)?;
         let x0k = fit_columns(&a_u, &b_0k, m_scale)?;
         let xkl = fit_columns(&a_e, &b_kl, m_scale)?;
-        let xv = fit_columns(&a_v, &b_v, b_v.abs().max())?;
+        let v_scale = b_v.abs().max();
+        let xv = fit_columns(&a_v, &b_v, v_scale)?;
+        // gravity along the hip axis: V on u alone reproduces the recursive V to rounding
+        let level = fit_columns(&a_v.columns(0, 5).into_owned(), &b_v, v_scale);
+        let v: [f64; NV] = match &level {
+            Some(xu) => std::array::from_fn(|k| if k < 5 { xu[(k, 0)] } else { 0.0 }),
+            None => std::array::from_fn(|k| xv[(k, 0)]),
+        };
         let m00: [f64; NM] = std::array::from_fn(|k| x00[(k, 0)]);
         Some(ClosedForm {
             hh: [m00, phi_d2(&m00)],
@@ -366,7 +380,8 @@ impl ClosedForm {
             kk: std::array::from_fn(|k| xkl[(k, 0)]),
             ka: std::array::from_fn(|k| xkl[(k, 1)]),
             aa: std::array::from_fn(|k| xkl[(k, 2)]),
-            v: std::array::from_fn(|k| xv[(k, 0)]),
+            v,
+            level: level.is_some(),
             offsets,
         })
     }
@@ -462,7 +477,7 @@ impl ClosedForm {
     /// sum over a first (t_b = Σ_a P_ab w_a, t'_b = Σ_a P_ab ∂w_a/∂a1), then against u
     /// and its derivatives.
     #[inline(always)]
-    fn gravity_of<const FMA: bool>(&self, t: &Trig) -> Vector3<f64> {
+    fn gravity_of<const FMA: bool, const LEVEL: bool>(&self, t: &Trig) -> Vector3<f64> {
         let Trig {
             c1,
             s1,
@@ -473,9 +488,20 @@ impl ClosedForm {
             ..
         } = *t;
         let p = &self.v;
-        let tb = |b: usize| madd::<FMA>(s1, p[10 + b], madd::<FMA>(c1, p[5 + b], p[b]));
-        let t1 = |b: usize| madd::<FMA>(c1, p[10 + b], -(s1 * p[5 + b]));
-        let g_h = madd::<FMA>(t1(2), s2, madd::<FMA>(t1(1), c2, t1(0))) + madd::<FMA>(t1(4), s23, t1(3) * c23);
+        // (the c1, s1 rows are zero when level: skip them)
+        let tb = |b: usize| {
+            if LEVEL {
+                p[b]
+            } else {
+                madd::<FMA>(s1, p[10 + b], madd::<FMA>(c1, p[5 + b], p[b]))
+            }
+        };
+        let g_h = if LEVEL {
+            0.0
+        } else {
+            let t1 = |b: usize| madd::<FMA>(c1, p[10 + b], -(s1 * p[5 + b]));
+            madd::<FMA>(t1(2), s2, madd::<FMA>(t1(1), c2, t1(0))) + madd::<FMA>(t1(4), s23, t1(3) * c23)
+        };
         let g_a = madd::<FMA>(tb(4), c23, -(tb(3) * s23));
         let g_k = madd::<FMA>(tb(2), c2, -(tb(1) * s2)) + g_a;
         Vector3::new(g_h, g_k, g_a)
@@ -487,8 +513,8 @@ impl ClosedForm {
     }
 
     #[inline(always)]
-    fn gravity_kernel<const FMA: bool>(&self, q: &Vector3<f64>) -> Vector3<f64> {
-        self.gravity_of::<FMA>(&self.trig::<FMA>(q))
+    fn gravity_body<const FMA: bool, const LEVEL: bool>(&self, q: &Vector3<f64>) -> Vector3<f64> {
+        self.gravity_of::<FMA, LEVEL>(&self.trig::<FMA>(q))
     }
 
     #[inline(always)]
@@ -497,7 +523,7 @@ impl ClosedForm {
     }
 
     #[inline(always)]
-    fn terms_kernel<const FMA: bool>(
+    fn terms_body<const FMA: bool, const LEVEL: bool>(
         &self,
         q: &Vector3<f64>,
         qd: &Vector3<f64>,
@@ -507,19 +533,24 @@ impl ClosedForm {
         (
             sym_matrix(&d.m),
             Self::coriolis_of::<FMA>(&d, qd),
-            self.gravity_of::<FMA>(&t),
+            self.gravity_of::<FMA, LEVEL>(&t),
         )
     }
 
     #[inline(always)]
-    fn inverse_kernel<const FMA: bool>(&self, q: &Vector3<f64>, qd: &Vector3<f64>, qdd: &Vector3<f64>) -> Vector3<f64> {
+    fn inverse_body<const FMA: bool, const LEVEL: bool>(
+        &self,
+        q: &Vector3<f64>,
+        qd: &Vector3<f64>,
+        qdd: &Vector3<f64>,
+    ) -> Vector3<f64> {
         let t = self.trig::<FMA>(q);
         let d = self.mass_derivs_of::<FMA>(&t);
-        sym_mul::<FMA>(&d.m, qdd) + Self::coriolis_of::<FMA>(&d, qd) + self.gravity_of::<FMA>(&t)
+        sym_mul::<FMA>(&d.m, qdd) + Self::coriolis_of::<FMA>(&d, qd) + self.gravity_of::<FMA, LEVEL>(&t)
     }
 
     #[inline(always)]
-    fn forward_kernel<const FMA: bool>(
+    fn forward_body<const FMA: bool, const LEVEL: bool>(
         &self,
         q: &Vector3<f64>,
         qd: &Vector3<f64>,
@@ -527,12 +558,12 @@ impl ClosedForm {
     ) -> Option<Vector3<f64>> {
         let t = self.trig::<FMA>(q);
         let d = self.mass_derivs_of::<FMA>(&t);
-        let rhs = tau - Self::coriolis_of::<FMA>(&d, qd) - self.gravity_of::<FMA>(&t);
+        let rhs = tau - Self::coriolis_of::<FMA>(&d, qd) - self.gravity_of::<FMA, LEVEL>(&t);
         sym_solve::<FMA>(&d.m, &rhs)
     }
 
     #[inline(always)]
-    fn energies_kernel<const FMA: bool>(&self, q: &Vector3<f64>, qd: &Vector3<f64>) -> (f64, f64) {
+    fn energies_body<const FMA: bool, const LEVEL: bool>(&self, q: &Vector3<f64>, qd: &Vector3<f64>) -> (f64, f64) {
         let t = self.trig::<FMA>(q);
         let m = self.mass_of::<FMA>(&t);
         let u = t.u();
@@ -542,8 +573,67 @@ impl ClosedForm {
             madd::<FMA>(p[5 * a + 2], u[2], madd::<FMA>(p[5 * a + 1], u[1], p[5 * a]))
                 + madd::<FMA>(p[5 * a + 4], u[4], p[5 * a + 3] * u[3])
         };
-        let v = madd::<FMA>(t.s1, row(2), madd::<FMA>(t.c1, row(1), row(0)));
+        let v = if LEVEL {
+            row(0)
+        } else {
+            madd::<FMA>(t.s1, row(2), madd::<FMA>(t.c1, row(1), row(0)))
+        };
         (0.5 * qd.dot(&sym_mul::<FMA>(&m, qd)), v)
+    }
+
+    // the kernels: the branch on `level` outside each body
+    #[inline(always)]
+    fn gravity_kernel<const FMA: bool>(&self, q: &Vector3<f64>) -> Vector3<f64> {
+        if self.level {
+            self.gravity_body::<FMA, true>(q)
+        } else {
+            self.gravity_body::<FMA, false>(q)
+        }
+    }
+
+    #[inline(always)]
+    fn terms_kernel<const FMA: bool>(
+        &self,
+        q: &Vector3<f64>,
+        qd: &Vector3<f64>,
+    ) -> (Matrix3<f64>, Vector3<f64>, Vector3<f64>) {
+        if self.level {
+            self.terms_body::<FMA, true>(q, qd)
+        } else {
+            self.terms_body::<FMA, false>(q, qd)
+        }
+    }
+
+    #[inline(always)]
+    fn inverse_kernel<const FMA: bool>(&self, q: &Vector3<f64>, qd: &Vector3<f64>, qdd: &Vector3<f64>) -> Vector3<f64> {
+        if self.level {
+            self.inverse_body::<FMA, true>(q, qd, qdd)
+        } else {
+            self.inverse_body::<FMA, false>(q, qd, qdd)
+        }
+    }
+
+    #[inline(always)]
+    fn forward_kernel<const FMA: bool>(
+        &self,
+        q: &Vector3<f64>,
+        qd: &Vector3<f64>,
+        tau: &Vector3<f64>,
+    ) -> Option<Vector3<f64>> {
+        if self.level {
+            self.forward_body::<FMA, true>(q, qd, tau)
+        } else {
+            self.forward_body::<FMA, false>(q, qd, tau)
+        }
+    }
+
+    #[inline(always)]
+    fn energies_kernel<const FMA: bool>(&self, q: &Vector3<f64>, qd: &Vector3<f64>) -> (f64, f64) {
+        if self.level {
+            self.energies_body::<FMA, true>(q, qd)
+        } else {
+            self.energies_body::<FMA, false>(q, qd)
+        }
     }
 
     dispatch! {
@@ -729,6 +819,15 @@ mod tests {
         }
     }
 
+    #[test]
+    fn gravity_along_the_hip_axis_is_recognised() {
+        let default = Multibody::<3>::new(&LegModel::seed_default()).unwrap();
+        assert!(default.closed_form().unwrap().level);
+        let links = [(0.1, [0.05, 0.02, 0.03], [0.02, 0.01, -0.01], [0.3, -0.2, 1.0]); 4];
+        let tilted = random_leg(&links, [0.0; 3], [0.0; 3], [0.5, 0.0, -9.8]);
+        assert!(!Multibody::<3>::new(&tilted).unwrap().closed_form().unwrap().level);
+    }
+
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(64))]
 
@@ -744,7 +843,12 @@ mod tests {
         ) {
             let (q, qd, qdd) = (Vector3::from(q), Vector3::from(qd), Vector3::from(qdd));
             check_both(&LegModel::seed_default(), q, qd, qdd);
-            check_both(&random_leg(&links, offsets, armature, gravity), q, qd, qdd);
+            let tilted = random_leg(&links, offsets, armature, gravity);
+            check_both(&tilted, q, qd, qdd);
+            // the same links under gravity along the hip axis: the level variant of g and V
+            let level = random_leg(&links, offsets, armature, [0.0, 0.0, gravity[2]]);
+            prop_assert!(Multibody::<3>::new(&level).unwrap().closed_form().unwrap().level);
+            check_both(&level, q, qd, qdd);
         }
 
         #[test]
