@@ -2,7 +2,9 @@
 //!
 //! Baselines in the same run: RNEA written with dense 6×6 nalgebra matrices (the
 //! textbook spatial algebra without the 3 + 3 structure), the mass matrix as N RNEA calls
-//! (one per unit acceleration), and forward dynamics as CRBA + RNEA bias + Cholesky.
+//! (one per unit acceleration), forward dynamics as CRBA + RNEA bias + Cholesky, and the
+//! recursive algorithms on the same leg (`Multibody::recursive_only`, the path every
+//! chain without the report's structure takes).
 //!
 //! The per-call benchmarks fix divan's sample size at [`PER_CALL`] calls: left to itself
 //! divan sometimes calibrated on a cold first call and timed single calls (iters = 100),
@@ -213,6 +215,19 @@ fn dense_rnea(mb: &Multibody<3>, q: &Vector3<f64>, qd: &Vector3<f64>, qdd: &Vect
 fn baseline_rnea_dense_6x6(b: divan::Bencher) {
     let (_, mb) = setup();
     b.bench(|| dense_rnea(&mb, black_box(&Q), black_box(&QD), black_box(&QDD)));
+}
+
+#[divan::bench(sample_size = PER_CALL)]
+fn baseline_rnea_recursive_only(b: divan::Bencher) {
+    let mb = setup().1.recursive_only();
+    b.bench(|| rnea(&mb, black_box(&Q), black_box(&QD), black_box(&QDD)));
+}
+
+#[divan::bench(sample_size = PER_CALL)]
+fn baseline_aba_recursive_only(b: divan::Bencher) {
+    let mb = setup().1.recursive_only();
+    let tau = Vector3::new(0.1, 0.5, -0.2);
+    b.bench(|| aba(&mb, black_box(&Q), black_box(&QD), black_box(&tau)));
 }
 
 #[divan::bench(sample_size = PER_CALL)]
