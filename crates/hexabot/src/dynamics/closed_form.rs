@@ -39,7 +39,9 @@
 //! evaluation takes its sines and cosines of (a1, a2, a3, a2 + a3) in one call of the
 //! four-lane `trig` kernel and is compiled twice, for the baseline target and (x86-64)
 //! with AVX2 + FMA chosen at run time by a cached flag, like the kinematic closed forms
-//! of `geometry.rs`; the two differ by rounding only.
+//! of `geometry.rs`; the two differ by rounding only. ([`ClosedForm::gravity`] alone
+//! always runs the baseline build, inlined: for so short a chain the call costs more
+//! than FMA saves.)
 //!
 //! Tests check every term against the recursive algorithms on a twin model without the
 //! closed forms (`tests/dynamics.rs`, both instruction-set paths in this file's unit tests).
@@ -662,9 +664,14 @@ impl ClosedForm {
         pub fn coriolis(&self, q: &Vector3<f64>, qd: &Vector3<f64>) -> Vector3<f64> = coriolis_kernel;
     }
 
-    dispatch! {
-        /// g(q), N·m.
-        pub fn gravity(&self, q: &Vector3<f64>) -> Vector3<f64> = gravity_kernel;
+    /// g(q), N·m.
+    ///
+    /// The baseline build only, inlined into the caller: g alone is a short latency chain
+    /// (sines, then a few multiply-adds), and measured faster so (0.6 of RNEA's time
+    /// against 0.8 through the AVX2 + FMA call, `benches/dynamics.rs`).
+    #[inline]
+    pub fn gravity(&self, q: &Vector3<f64>) -> Vector3<f64> {
+        self.gravity_kernel::<false>(q)
     }
 
     dispatch! {
