@@ -48,6 +48,25 @@ pub fn aba<const N: usize>(
     aba_recursive(mb, q, qd, &tau)
 }
 
+/// [`aba()`] with the closed-form kernel of one instruction set: `FMA = true` only inside
+/// functions compiled with the `avx2` and `fma` target features, after checking for them
+/// (the multibody step fuses its four evaluations so).
+#[inline(always)]
+pub(crate) fn aba_kernel<const N: usize, const FMA: bool>(
+    mb: &Multibody<N>,
+    q: &JointVector<N>,
+    qd: &JointVector<N>,
+    tau: &JointVector<N>,
+) -> JointVector<N> {
+    let tau = tau + mb.friction_torques(qd);
+    if let Some(cf) = mb.closed_form() {
+        if let Some(qdd) = cf.forward_kernel::<FMA>(&first3(q), &first3(qd), &first3(&tau)) {
+            return from3::<N>(&qdd);
+        }
+    }
+    aba_recursive(mb, q, qd, &tau)
+}
+
 /// The recursive path of [`aba()`] (torques with friction already added), out of line so
 /// that the closed-form path inlines into its callers.
 #[inline(never)]

@@ -615,8 +615,10 @@ impl ClosedForm {
         }
     }
 
+    /// Forward dynamics for one instruction set (`FMA = true` only in code compiled with
+    /// the `avx2` and `fma` target features); see [`ClosedForm::forward_dynamics`].
     #[inline(always)]
-    fn forward_kernel<const FMA: bool>(
+    pub(crate) fn forward_kernel<const FMA: bool>(
         &self,
         q: &Vector3<f64>,
         qd: &Vector3<f64>,

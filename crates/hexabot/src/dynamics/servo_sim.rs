@@ -13,9 +13,10 @@
 //! energies; the summary gives peak and RMS torque per joint, the largest and RMS foot
 //! error and the time spent saturated.
 
+use super::aba::aba_kernel;
 use super::actuator::{Actuator, ActuatorError, JointTarget};
+use super::energies;
 use super::multibody::{first3, JointVector, Multibody};
-use super::{aba, energies};
 use crate::fk;
 use crate::model::LegModel;
 use nalgebra::Vector3;
@@ -164,7 +165,10 @@ pub fn step<const N: usize>(
 }
 
 /// [`step`] given the actuator's torque `tau0` at the step's start (N·m), which
-/// [`simulate`] has already computed for its sample.
+/// [`simulate`] has already computed for its sample. For a leg with closed forms on an
+/// x86-64 processor with AVX2 and FMA the whole step (its forward dynamics evaluations,
+/// actuator laws and stage arithmetic) runs in one function compiled for them, instead of
+/// one call into the AVX2 kernel per evaluation.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn step_from<const N: usize>(
@@ -178,20 +182,60 @@ fn step_from<const N: usize>(
     r0: &JointTarget<N>,
     r1: &JointTarget<N>,
 ) -> (JointVector<N>, JointVector<N>) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        #[allow(clippy::too_many_arguments)]
+        #[target_feature(enable = "avx2,fma")]
+        unsafe fn fused<const N: usize>(
+            mb: &Multibody<N>,
+            integrator: Integrator,
+            actuator: &Actuator,
+            dt: f64,
+            q: &JointVector<N>,
+            qd: &JointVector<N>,
+            tau0: &JointVector<N>,
+            r0: &JointTarget<N>,
+            r1: &JointTarget<N>,
+        ) -> (JointVector<N>, JointVector<N>) {
+            step_with::<N, true>(mb, integrator, actuator, dt, q, qd, tau0, r0, r1)
+        }
+        if mb.closed_form().is_some() && crate::trig::has_avx2_fma() {
+            // SAFETY: the processor supports AVX2 and FMA, checked on the line above.
+            return unsafe { fused(mb, integrator, actuator, dt, q, qd, tau0, r0, r1) };
+        }
+    }
+    step_with::<N, false>(mb, integrator, actuator, dt, q, qd, tau0, r0, r1)
+}
+
+/// The step's body, with the forward dynamics kernel of one instruction set (`FMA`).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn step_with<const N: usize, const FMA: bool>(
+    mb: &Multibody<N>,
+    integrator: Integrator,
+    actuator: &Actuator,
+    dt: f64,
+    q: &JointVector<N>,
+    qd: &JointVector<N>,
+    tau0: &JointVector<N>,
+    r0: &JointTarget<N>,
+    r1: &JointTarget<N>,
+) -> (JointVector<N>, JointVector<N>) {
+    let fd = |q: &JointVector<N>, qd: &JointVector<N>, tau: &JointVector<N>| aba_kernel::<N, FMA>(mb, q, qd, tau);
     let accel = |q: &JointVector<N>, qd: &JointVector<N>, r: &JointTarget<N>| {
         let tau = actuator.torque(mb, q, qd, r).torque;
-        aba(mb, q, qd, &tau)
+        fd(q, qd, &tau)
     };
     match integrator {
         Integrator::SemiImplicitEuler => {
-            let qd1 = qd + aba(mb, q, qd, tau0) * dt;
+            let qd1 = qd + fd(q, qd, tau0) * dt;
             (q + qd1 * dt, qd1)
         }
         Integrator::Rk4 => {
             let rm = lerp(r0, r1, 0.5);
             let h = 0.5 * dt;
             let k1v = *qd;
-            let k1a = aba(mb, q, qd, tau0);
+            let k1a = fd(q, qd, tau0);
             let (q2, qd2) = (q + k1v * h, qd + k1a * h);
             let k2a = accel(&q2, &qd2, &rm);
             let (q3, qd3) = (q + qd2 * h, qd + k2a * h);
