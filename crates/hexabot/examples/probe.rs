@@ -52,7 +52,7 @@ fn main() {
             "rnea" => rnea(&mb, &qq, &qd, &qd)[0],
             "crba" => crba(&mb, &qq)[0],
             "aba" => aba(&mb, &qq, &qd, &qd)[0],
-            "gravity" => gravity_torques(&mb, &qq)[0],
+            "gravity" => gravity_torques(&mb, &qq)[1], // [0] (the hip) is 0 under vertical gravity
             "xf" => mb.joint_transforms(&qq)[2].translation[0],
             "energies" => energies(&mb, &qq, &qd).0,
             "rk4" => servo_sim::step(&mb, Integrator::Rk4, &servo, 1e-3, &qq, &qd, &target, &target).0[0],
