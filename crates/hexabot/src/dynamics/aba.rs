@@ -31,7 +31,7 @@ use nalgebra::Vector3;
 /// let back = aba(&mb, &q, &qd, &rnea(&mb, &q, &qd, &qdd));
 /// assert!((back - qdd).norm() < 1e-9);
 /// ```
-#[inline]
+#[inline(always)]
 pub fn aba<const N: usize>(
     mb: &Multibody<N>,
     q: &JointVector<N>,
@@ -41,13 +41,43 @@ pub fn aba<const N: usize>(
     let tau = tau + mb.friction_torques(qd);
     if let Some(cf) = mb.closed_form() {
         // the report's leg: M q̈ = τ − C q̇ − g (M is positive definite)
-        let (m, c, g) = cf.terms(&first3(q), &first3(qd));
-        if let Some(qdd) = super::closed_form::ClosedForm::solve(&m, &(first3(&tau) - c - g)) {
+        if let Some(qdd) = cf.forward_dynamics(&first3(q), &first3(qd), &first3(&tau)) {
             return from3::<N>(&qdd);
         }
     }
+    aba_recursive(mb, q, qd, &tau)
+}
+
+/// [`aba()`] with the closed-form kernel of one instruction set: `FMA = true` only inside
+/// functions compiled with the `avx2` and `fma` target features, after checking for them
+/// (the multibody step fuses its four evaluations so).
+#[inline(always)]
+pub(crate) fn aba_kernel<const N: usize, const FMA: bool>(
+    mb: &Multibody<N>,
+    q: &JointVector<N>,
+    qd: &JointVector<N>,
+    tau: &JointVector<N>,
+) -> JointVector<N> {
+    let tau = tau + mb.friction_torques(qd);
+    if let Some(cf) = mb.closed_form() {
+        if let Some(qdd) = cf.forward_kernel::<FMA>(&first3(q), &first3(qd), &first3(&tau)) {
+            return from3::<N>(&qdd);
+        }
+    }
+    aba_recursive(mb, q, qd, &tau)
+}
+
+/// The recursive path of [`aba()`] (torques with friction already added), out of line so
+/// that the closed-form path inlines into its callers.
+#[inline(never)]
+fn aba_recursive<const N: usize>(
+    mb: &Multibody<N>,
+    q: &JointVector<N>,
+    qd: &JointVector<N>,
+    tau: &JointVector<N>,
+) -> JointVector<N> {
     let x = mb.joint_transforms(q);
-    aba_with(mb, &x, qd, &tau, &mb.gravity())
+    aba_with(mb, &x, qd, tau, &mb.gravity())
 }
 
 /// ABA on precomputed transforms with a chosen gravity (m/s², frame 0), no friction.
