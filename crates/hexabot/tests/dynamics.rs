@@ -669,3 +669,38 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn an_unvalidated_torque_limit_never_panics_and_never_gives_nan() {
+    // `Actuator::validate` refuses these limits; a caller who skips it still gets finite
+    // torques: NaN means no limit, a negative limit counts by its magnitude.
+    let (_, mb) = seed();
+    let q = Vector3::new(0.5, 0.35, -1.9);
+    let target = JointTarget {
+        q: q + Vector3::new(0.0, 0.0, 1.0),
+        qd: Vector3::zeros(),
+        qdd: Vector3::zeros(),
+    };
+    for (limit, expected_q3) in [(f64::NAN, 8.0), (-1.5, 1.5)] {
+        let servo = Actuator::PositionServo {
+            stiffness: 8.0,
+            damping: 0.15,
+            torque_limit: limit,
+        };
+        assert!(servo.validate().is_err());
+        let out = servo.torque(&mb, &q, &Vector3::zeros(), &target);
+        // 8 N·m/rad × 1 rad on q3, unclamped (NaN) or clamped at 1.5 N·m
+        assert_eq!(out.torque[2], expected_q3);
+        let (q1, qd1) = servo_sim::step(
+            &mb,
+            Integrator::Rk4,
+            &servo,
+            1e-3,
+            &q,
+            &Vector3::zeros(),
+            &target,
+            &target,
+        );
+        assert!(q1.iter().chain(qd1.iter()).all(|x| x.is_finite()));
+    }
+}

@@ -196,7 +196,10 @@ impl Actuator {
             Actuator::VelocityServo { gain, .. } => (target.qd - qd) * gain,
             _ => self.model_based(mb, q, qd, target),
         };
+        // `validate` refuses a limit that is not > 0; an actuator built without it still
+        // must not panic in `clamp` (NaN or negative bounds): NaN is no limit, −τ is τ.
         let limit = self.torque_limit();
+        let limit = if limit.is_nan() { f64::INFINITY } else { limit.abs() };
         let mut saturated = [false; N];
         let torque = JointVector::<N>::from_fn(|i, _| {
             saturated[i] = raw[i].abs() > limit;
