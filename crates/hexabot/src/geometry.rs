@@ -44,6 +44,63 @@ pub struct Kinematics {
     pub det: f64,
 }
 
+/// Foot, J and det J of one configuration kept as the scalars of J's block structure
+/// (`LegGeometry::terms_with`, the simulation's loop). The hip column of J is
+/// rho·(−s1, c1, 0); the femur and tibia columns are (−c1 h, −s1 h, L2 c2 + L3 c23) and
+/// (−c1 L3 s23, −s1 L3 s23, L3 c23), in the leg's vertical plane and orthogonal to it.
+/// So J q̇ = v splits into q̇1 = (v · e_t)/rho with e_t = (−s1, c1, 0), and a 2×2 system
+/// in the plane with determinant L2 L3 sin a3; det J = −L2 L3 sin a3 · rho.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct LegTerms {
+    /// Foot position in frame 0, m.
+    pub foot: Vector3<f64>,
+    s1: f64,
+    c1: f64,
+    /// Foot's distance from the coxa axis, m.
+    rho: f64,
+    /// Foot height above the femur joint, L2 s2 + L3 s23, m.
+    h: f64,
+    l3s23: f64,
+    l3c23: f64,
+    /// L2 c2 + L3 c23, m: ∂z/∂q2.
+    reach_rate: f64,
+    /// Determinant of the planar 2×2 block, L2 L3 sin a3, m².
+    planar_det: f64,
+    /// det J = −planar_det · rho, m³.
+    pub det: f64,
+}
+
+impl LegTerms {
+    /// The position Jacobian, m/rad: the same bits as [`LegGeometry::position_jacobian`].
+    #[inline(always)]
+    pub fn jacobian(&self) -> Matrix3<f64> {
+        let (s1, c1) = (self.s1, self.c1);
+        #[rustfmt::skip]
+        let j = Matrix3::new(
+            -s1 * self.rho, -c1 * self.h, -c1 * self.l3s23,
+             c1 * self.rho, -s1 * self.h, -s1 * self.l3s23,
+             0.0,           self.reach_rate, self.l3c23,
+        );
+        j
+    }
+
+    /// J⁻¹ v by the block structure (v in m/s, q̇ in rad/s). Only for a regular J (det J
+    /// finite and nonzero, so rho ≠ 0 and L2 L3 sin a3 ≠ 0): the caller's pivot test.
+    #[inline(always)]
+    pub fn regular_solve(&self, v: &Vector3<f64>) -> Vector3<f64> {
+        let (s1, c1) = (self.s1, self.c1);
+        let tangential = c1 * v.y - s1 * v.x; // along the hip column
+        let radial = c1 * v.x + s1 * v.y; // in the leg plane, away from the coxa axis
+                                          // [[−h, −L3 s23], [L2 c2 + L3 c23, L3 c23]] (q̇2, q̇3) = (radial, v_z)
+        let inv = 1.0 / self.planar_det;
+        Vector3::new(
+            tangential / self.rho,
+            (self.l3c23 * radial + self.l3s23 * v.z) * inv,
+            -(self.reach_rate * radial + self.h * v.z) * inv,
+        )
+    }
+}
+
 /// Sines and cosines a closed form needs, computed once per configuration.
 #[derive(Debug, Clone, Copy)]
 struct Trig {
@@ -252,13 +309,29 @@ impl LegGeometry {
         pub fn kinematics(&self, q) -> Kinematics { |g, t| g.kinematics_of(&t) }
     }
 
-    /// [`kinematics`](Self::kinematics) without the run-time dispatch, for a caller that
-    /// is itself compiled twice (`FMA = true` only inside `#[target_feature(enable =
-    /// "avx2,fma")]` functions, called after checking the processor): inlined there, so
-    /// foot, J and det J stay in registers. The same bits as `kinematics`.
+    /// The block-structured terms of foot, J and det J at `q` for the simulation's loop
+    /// (`FMA = true` only inside `#[target_feature(enable = "avx2,fma")]` functions, called
+    /// after checking the processor; inlined there, so the terms stay in registers): J is built only when
+    /// asked for ([`LegTerms::jacobian`], the same bits as `kinematics`), det J is the
+    /// factored −L2·L3·sin a3·rho (the bits of [`det_jacobian`](Self::det_jacobian)).
     #[inline(always)]
-    pub(crate) fn kinematics_with<const FMA: bool>(&self, q: &Vector3<f64>) -> Kinematics {
-        self.kinematics_of(&self.trig::<FMA>(q))
+    pub(crate) fn terms_with<const FMA: bool>(&self, q: &Vector3<f64>) -> LegTerms {
+        let t = self.trig::<FMA>(q);
+        let rho = self.rho_of(&t);
+        let l3c23 = self.l3 * t.c23;
+        let planar_det = self.l2 * self.l3 * t.s3;
+        LegTerms {
+            foot: self.foot_of(&t),
+            s1: t.s1,
+            c1: t.c1,
+            rho,
+            h: self.l2 * t.s2 + self.l3 * t.s23,
+            l3s23: self.l3 * t.s23,
+            l3c23,
+            reach_rate: self.l2 * t.c2 + l3c23,
+            planar_det,
+            det: -planar_det * rho,
+        }
     }
 
     #[inline(always)]

@@ -34,7 +34,7 @@
 
 use crate::command::Target;
 use crate::conditioning::{det_gradient, leg_sigma_min};
-use crate::geometry::Kinematics;
+use crate::geometry::{Kinematics, LegTerms};
 use crate::LegGeometry;
 use nalgebra::{Matrix3, Vector3};
 
@@ -304,31 +304,65 @@ pub fn joint_rates_with(
     rates_of(g, q, &kin.foot, &kin.jacobian, kin.det, target, control, None)
 }
 
-/// [`joint_rates_with`] for a `kin` the caller computed itself with `g` (the simulation's
-/// loop): the pivot test of [`solve`] first compares |det J| with the bound of
-/// [`LegGeometry::jacobian_norm_squared_bound`] instead of ‖J‖_F, and computes ‖J‖_F
-/// only when that is not conclusive. The same decision, so the same bits.
+/// A Jacobian as [`rates_of`] needs it: the matrix (built on demand) and the regular
+/// solve J⁻¹v, used only after the pivot test passed.
+trait LegJacobian {
+    fn matrix(&self) -> Matrix3<f64>;
+    fn regular_solve(&self, det: f64, v: &Vector3<f64>) -> Vector3<f64>;
+}
+
+/// A general 3×3 J: Cramer's rule.
+impl LegJacobian for Matrix3<f64> {
+    #[inline(always)]
+    fn matrix(&self) -> Matrix3<f64> {
+        *self
+    }
+    #[inline(always)]
+    fn regular_solve(&self, det: f64, v: &Vector3<f64>) -> Vector3<f64> {
+        cramer(self, det, v)
+    }
+}
+
+/// This leg's J by its block structure ([`LegTerms`]).
+impl LegJacobian for LegTerms {
+    #[inline(always)]
+    fn matrix(&self) -> Matrix3<f64> {
+        self.jacobian()
+    }
+    #[inline(always)]
+    fn regular_solve(&self, _det: f64, v: &Vector3<f64>) -> Vector3<f64> {
+        LegTerms::regular_solve(self, v)
+    }
+}
+
+/// The simulation's joint rates from the block-structured terms of `g` at `q` (rad)
+/// ([`LegGeometry::terms_with`]): det J factored, the pivot test first against the bound
+/// of [`LegGeometry::jacobian_norm_squared_bound`] (‖J‖_F only when that is not
+/// conclusive), and the regular solve by the block structure (q̇1 from the hip column,
+/// a 2×2 solve in the leg plane). Decisions as in [`joint_rates_with`]; the values agree
+/// with it to rounding (the last bits differ). J is built only where needed (σ_min,
+/// damping, the pseudo-inverse).
 #[inline(always)]
-pub(crate) fn joint_rates_of_leg(
+pub(crate) fn joint_rates_of_terms(
     g: &LegGeometry,
     q: &Vector3<f64>,
-    kin: &Kinematics,
+    terms: &LegTerms,
     target: &Target,
     control: &RateControl,
 ) -> Rates {
     let bound = g.jacobian_norm_squared_bound();
-    rates_of(g, q, &kin.foot, &kin.jacobian, kin.det, target, control, Some(bound))
+    rates_of(g, q, &terms.foot, terms, terms.det, target, control, Some(bound))
 }
 
 /// The body of the `joint_rates` functions; `norm2_bound`: a bound on ‖J‖_F² (m²/rad²)
-/// known to hold for `j` (`joint_rates_of_leg`).
+/// known to hold for `j` (`joint_rates_of_terms`).
 #[allow(clippy::too_many_arguments)] // private; inlined into its three callers
 #[inline(always)]
 fn rates_of(
     g: &LegGeometry,
     q: &Vector3<f64>,
     foot: &Vector3<f64>,
-    j: &Matrix3<f64>,
+    j: &impl LegJacobian,
     det: f64,
     target: &Target,
     control: &RateControl,
@@ -344,7 +378,7 @@ fn rates_of(
         v += (target.position - foot) * gain;
     }
     // σ_min is cheap (no SVD, conditioning.rs) but only computed when the threshold uses it.
-    let sigma_min = control.threshold.sigma_min.map(|_| leg_sigma_min(j));
+    let sigma_min = control.threshold.sigma_min.map(|_| leg_sigma_min(&j.matrix()));
     // Closeness ratio r ∈ [0, 1) below the threshold(s); 1 outside.
     let mut r = if det.abs() < control.threshold.det {
         det.abs() / control.threshold.det
@@ -362,12 +396,20 @@ fn rates_of(
     let (mut qd, solve_used) = match control.policy {
         SingularityPolicy::Damp { max_damping } if near => {
             damping = (base_damping * base_damping + max_damping * max_damping * (1.0 - r * r)).sqrt();
-            damped_solve(j, damping, &v)
+            damped_solve(&j.matrix(), damping, &v)
         }
-        _ if damping > 0.0 => damped_solve(j, damping, &v),
+        _ if damping > 0.0 => damped_solve(&j.matrix(), damping, &v),
         _ => match norm2_bound {
-            Some(b) if clearly_regular(det, b) => (cramer(j, det, &v), Solve::Regular),
-            _ => solve(j, det, &v),
+            Some(b) if clearly_regular(det, b) => (j.regular_solve(det, &v), Solve::Regular),
+            _ => {
+                // [`solve`] with the regular branch of `j`
+                let m = j.matrix();
+                if clearly_regular(det, m.norm_squared()) {
+                    (j.regular_solve(det, &v), Solve::Regular)
+                } else {
+                    (pseudo_inverse_solve(&m, &v), Solve::PseudoInverse)
+                }
+            }
         },
     };
     if let (SingularityPolicy::Scale { approach_time }, true) = (control.policy, near) {

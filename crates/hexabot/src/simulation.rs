@@ -21,8 +21,9 @@
 
 use crate::command::{Command, OffAxis, Target};
 use crate::conditioning::leg_sigma_min;
+use crate::geometry::LegTerms;
 use crate::integrate::{rk4_update, step_from, Integrator};
-use crate::resolved_rate::{joint_rates_of_leg, RateControl, Rates, SingularityPolicy, Solve};
+use crate::resolved_rate::{joint_rates_of_terms, RateControl, Rates, SingularityPolicy, Solve};
 use crate::singularity::{loci_distances, Locus, Tolerance};
 use crate::LegGeometry;
 use nalgebra::Vector3;
@@ -409,7 +410,8 @@ impl Scenario {
 struct Eval {
     foot: Vector3<f64>,
     target: Target,
-    jq: nalgebra::Matrix3<f64>,
+    /// J's terms; J itself is built only for recording.
+    terms: LegTerms,
     rates: Rates,
 }
 
@@ -417,17 +419,16 @@ struct Eval {
 /// `FMA = true` only inside the AVX2 + FMA instantiation of the loop ([`run`]).
 #[inline(always)]
 fn evaluate<const FMA: bool>(g: &LegGeometry, sc: &Scenario, target: Target, q: &Vector3<f64>, stopped: bool) -> Eval {
-    let kin = g.kinematics_with::<FMA>(q);
-    let (foot, jq) = (kin.foot, kin.jacobian);
-    let mut rates = joint_rates_of_leg(g, q, &kin, &target, &sc.control);
+    let terms = g.terms_with::<FMA>(q);
+    let mut rates = joint_rates_of_terms(g, q, &terms, &target, &sc.control);
     if stopped {
         rates.qd = Vector3::zeros();
         rates.task_velocity = Vector3::zeros();
     }
     Eval {
-        foot,
+        foot: terms.foot,
         target,
-        jq,
+        terms,
         rates,
     }
 }
@@ -727,15 +728,16 @@ fn moment(t: f64, q: &Vector3<f64>, ev: &Eval) -> Moment {
 #[inline(always)]
 fn sample_of(t: f64, q: &Vector3<f64>, ev: &Eval, stopped: bool) -> Sample {
     let r = &ev.rates;
+    let jq = ev.terms.jacobian();
     Sample {
         t,
         q: *q,
         qd: r.qd,
         foot: ev.foot,
-        foot_velocity: ev.jq * r.qd,
+        foot_velocity: jq * r.qd,
         target: ev.target,
         det: r.det,
-        sigma_min: r.sigma_min.unwrap_or_else(|| leg_sigma_min(&ev.jq)),
+        sigma_min: r.sigma_min.unwrap_or_else(|| leg_sigma_min(&jq)),
         manipulability: r.det.abs(),
         near: r.near,
         solve: r.solve,

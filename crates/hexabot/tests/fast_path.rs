@@ -1,10 +1,11 @@
 //! The simulation's fast path against the plain pieces it was built from, bit for bit,
 //! and its new closed forms against independent references:
 //!
-//! * every step of `simulate` (and `simulation::step`) equals the same step composed from
-//!   the public, individually dispatched pieces (`LegGeometry::kinematics`,
-//!   `Command::target`, `joint_rates_with`, `integrate::step_from`): the inlined loop
-//!   changes no arithmetic;
+//! * every step of `simulate` agrees, to rounding scaled by J's condition number, with the
+//!   same step composed from the public, individually dispatched pieces
+//!   (`LegGeometry::kinematics`, `Command::target`, `joint_rates_with`,
+//!   `integrate::step_from`; the loop solves J q̇ = v by J's block structure, the pieces by
+//!   Cramer's rule), and `simulation::step` equals the loop's step bit for bit;
 //! * `Command::targets4` equals four `Command::target` calls and `trig::sin_cos4` four
 //!   `trig::sin_cos` calls, bit for bit;
 //! * `OffAxis::squared` against the off-axis distance worked out by hand per command;
@@ -69,13 +70,37 @@ fn composed_step(
     (step_from(sc.integrator, t, q, sc.dt, &k1, f), k1)
 }
 
+/// Relative size of the joint-rate difference between the loop's block-structured solve
+/// (q̇1 from the hip column, a 2×2 solve in the leg plane, det J factored) and the
+/// composed pieces' Cramer rule, per unit of condition number κ = ‖J‖_F/σ_min: both are
+/// exact formulas evaluated with a few dozen roundings, so their forward errors are
+/// ≲ c·κ·ε with c of order 10 (observed ≤ 3 ε on these runs); 1e-14 ≈ 45 ε leaves room
+/// for the damped branch, whose λ depends on det J (factored vs expanded: a few ε).
+const QD_RTOL: f64 = 1e-14;
+
+/// q has |q_i| ≤ 4 rad: one step adds the rate difference times dt to a few ulp of rounding
+/// in q + dt·q̇ (and RK4's weighted sum), 4 rad · 8 ε ≈ 7e-15 rad.
+const Q_ATOL: f64 = 7e-15;
+
+/// κ = ‖J‖_F / σ_min(J) at q (1e300 at an exactly singular J: nothing to compare there).
+fn condition(g: &LegGeometry, q: &Vector3<f64>) -> f64 {
+    let j = g.position_jacobian(q);
+    let s = hexabot::conditioning::leg_sigma_min(&j);
+    if s > 0.0 {
+        j.norm() / s
+    } else {
+        1e300
+    }
+}
+
 #[test]
-fn every_simulated_step_equals_the_composed_public_pieces_bit_for_bit() {
+fn every_simulated_step_agrees_with_the_composed_public_pieces_to_rounding() {
     let g = geometry();
     for integrator in [Integrator::Euler, Integrator::Rk4] {
         for (amplitude, policy) in [
             (0.07, SingularityPolicy::None),
-            // through the singular crossing (chaotic afterwards: any changed bit would show)
+            // through the singular crossing (chaotic afterwards, but each step is compared
+            // from the simulation's own state, so differences do not accumulate)
             (0.15, SingularityPolicy::None),
             (0.15, SingularityPolicy::Damp { max_damping: 0.02 }),
             (0.15, SingularityPolicy::Scale { approach_time: 0.05 }),
@@ -88,11 +113,38 @@ fn every_simulated_step_equals_the_composed_public_pieces_bit_for_bit() {
             }
             let start = g.foot_position(&sc.q0);
             let run = simulate(&g, &sc).unwrap();
+            let mut worst = 0.0f64;
             for w in run.samples.windows(2) {
                 let (now, next) = (&w[0], &w[1]);
                 let (q_next, qd) = composed_step(&g, &sc, &start, now.t, &now.q);
-                assert_eq!(qd, now.qd, "{integrator:?} {policy:?} q̇ at t = {}", now.t);
-                assert_eq!(q_next, next.q, "{integrator:?} {policy:?} q at t = {}", next.t);
+                // κ over the step (RK4's stages lie between q and q_next)
+                let kappa = condition(&g, &now.q).max(condition(&g, &next.q));
+                let scale = qd.amax().max(now.qd.amax());
+                // The `scale` policy's s = a/|ḋ| has a ∝ 2r − 1 (r = |det J|/threshold), which
+                // it drives to 0 (|det J| settles onto half the threshold): det J's relative
+                // rounding is amplified by 1/|2r − 1| there.
+                let r = now.det.abs() / sc.control.threshold.det;
+                let amplification = if now.scale < 1.0 {
+                    1.0 + 1.0 / (2.0 * r - 1.0).abs()
+                } else {
+                    1.0
+                };
+                let qd_tol = QD_RTOL * kappa * scale * amplification;
+                let e = (qd - now.qd).amax();
+                worst = worst.max(e / (kappa * scale * amplification).max(1e-300));
+                assert!(
+                    e <= qd_tol,
+                    "{integrator:?} {policy:?} q̇ at t = {}: {qd} vs {}",
+                    now.t,
+                    now.qd
+                );
+                let q_tol = Q_ATOL + sc.dt * qd_tol;
+                assert!(
+                    (q_next - next.q).amax() <= q_tol,
+                    "{integrator:?} {policy:?} q at t = {}",
+                    next.t
+                );
+                // `simulation::step` is the loop's step: the same bits
                 let (q_step, rates) = step(&g, &sc, &start, now.t, &now.q);
                 assert_eq!(
                     (q_step, rates.qd),
@@ -103,6 +155,7 @@ fn every_simulated_step_equals_the_composed_public_pieces_bit_for_bit() {
                 let target = sc.command.target(&start, now.t);
                 assert_eq!(now.target, target, "target at t = {}", now.t);
             }
+            eprintln!("{integrator:?} {amplitude} {policy:?}: worst |Δq̇|/(κ|q̇|) = {worst:e}");
         }
     }
 }
