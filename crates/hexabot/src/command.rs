@@ -326,6 +326,70 @@ impl Command {
         }
     }
 
+    /// The one angle (rad) whose sine and cosine [`target`](Self::target) needs at `t`
+    /// (s), when there is exactly one: a velocity command with a single sine axis
+    /// (ω ≠ 0), ω t + φ; an ellipse, 2π t / period. `None` for a line (no trigonometry)
+    /// and for two or more sine axes. With [`target_with_trig`](Self::target_with_trig),
+    /// lets the simulation evaluate that sine in a spare lane of the joint angles'.
+    #[inline(always)]
+    pub(crate) fn trig_angle(&self, t: f64) -> Option<f64> {
+        match self {
+            Command::Velocity(p) => {
+                let mut angle = None;
+                for axis in p {
+                    if let VelocityProfile::Sine { omega, phase, .. } = *axis {
+                        if omega != 0.0 {
+                            if angle.is_some() {
+                                return None;
+                            }
+                            angle = Some(omega * t + phase);
+                        }
+                    }
+                }
+                angle
+            }
+            Command::Ellipse { period, .. } => Some(TAU / period * t),
+            Command::Line { .. } => None,
+        }
+    }
+
+    /// [`target`](Self::target) at `t` (s) from `(s, c)` = (sin, cos) of
+    /// [`trig_angle`](Self::trig_angle)`(t)` when that is `Some` (otherwise the plain
+    /// `target`): the same formulas, so the same values to the rounding of the sine.
+    #[inline(always)]
+    pub(crate) fn target_with_trig(&self, start: &Vector3<f64>, t: f64, sin_cos: Option<(f64, f64)>) -> Target {
+        let Some((s, c)) = sin_cos else {
+            return self.target(start, t);
+        };
+        match self {
+            Command::Velocity(p) => {
+                let eval = |axis: &VelocityProfile| match *axis {
+                    VelocityProfile::Sine {
+                        amplitude,
+                        omega,
+                        phase,
+                    } if omega != 0.0 => {
+                        let c0 = if phase == 0.0 { 1.0 } else { phase.cos() };
+                        (amplitude / omega * (c0 - c), amplitude * s)
+                    }
+                    other => other.eval(t),
+                };
+                let (x, y, z) = (eval(&p[0]), eval(&p[1]), eval(&p[2]));
+                Target {
+                    position: start + Vector3::new(x.0, y.0, z.0),
+                    velocity: Vector3::new(x.1, y.1, z.1),
+                }
+            }
+            Command::Ellipse {
+                centre,
+                radii,
+                plane,
+                period,
+            } => ellipse_target(centre, radii, *plane, TAU / period, s, c),
+            Command::Line { .. } => self.target(start, t),
+        }
+    }
+
     /// [`target`](Self::target) at four times `t` (s) at once, with the same bits: the
     /// sines of a velocity profile or an ellipse for all four in one
     /// [`trig::sin_cos4`](crate::trig::sin_cos4) call (the simulation evaluates four Euler

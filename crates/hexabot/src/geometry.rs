@@ -311,16 +311,34 @@ impl LegGeometry {
 
     /// The block-structured terms of foot, J and det J at `q` for the simulation's loop
     /// (`FMA = true` only inside `#[target_feature(enable = "avx2,fma")]` functions, called
-    /// after checking the processor; inlined there, so the terms stay in registers): J is built only when
-    /// asked for ([`LegTerms::jacobian`], the same bits as `kinematics`), det J is the
-    /// factored −L2·L3·sin a3·rho (the bits of [`det_jacobian`](Self::det_jacobian)).
+    /// after checking the processor; inlined there, so the terms stay in registers), and
+    /// (sin, cos) of `extra` (rad) in the same trigonometric call: its four lanes are a1,
+    /// a2, `extra` and a2 + a3, and sin a3 = s23 c2 − c23 s2 (exact identity; absolute
+    /// rounding a few ε, which is all det J needs). With `EXTRA = false` the third lane is
+    /// a3 (`extra` unused; the returned pair is a3's sine and cosine). J is built only when asked for
+    /// ([`LegTerms::jacobian`], the same formulas as `kinematics`); det J is the factored
+    /// −L2·L3·sin a3·rho.
     #[inline(always)]
-    pub(crate) fn terms_with<const FMA: bool>(&self, q: &Vector3<f64>) -> LegTerms {
-        let t = self.trig::<FMA>(q);
+    pub(crate) fn terms_with<const FMA: bool, const EXTRA: bool>(
+        &self,
+        q: &Vector3<f64>,
+        extra: f64,
+    ) -> (LegTerms, (f64, f64)) {
+        let (a1, a2, a3) = (q.x + self.offsets[0], q.y + self.offsets[1], q.z + self.offsets[2]);
+        let (s, c) = sin_cos4_with::<FMA>([a1, a2, if EXTRA { extra } else { a3 }, a2 + a3]);
+        let t = Trig {
+            s1: s[0],
+            c1: c[0],
+            s2: s[1],
+            c2: c[1],
+            s3: if EXTRA { s[3] * c[1] - c[3] * s[1] } else { s[2] },
+            s23: s[3],
+            c23: c[3],
+        };
         let rho = self.rho_of(&t);
         let l3c23 = self.l3 * t.c23;
         let planar_det = self.l2 * self.l3 * t.s3;
-        LegTerms {
+        let terms = LegTerms {
             foot: self.foot_of(&t),
             s1: t.s1,
             c1: t.c1,
@@ -331,7 +349,8 @@ impl LegGeometry {
             reach_rate: self.l2 * t.c2 + l3c23,
             planar_det,
             det: -planar_det * rho,
-        }
+        };
+        (terms, (s[2], c[2]))
     }
 
     #[inline(always)]

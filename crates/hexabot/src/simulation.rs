@@ -415,11 +415,28 @@ struct Eval {
     rates: Rates,
 }
 
-/// Kinematics (one trigonometric evaluation: foot, J, det J) and joint rates at (t, q).
-/// `FMA = true` only inside the AVX2 + FMA instantiation of the loop ([`run`]).
+/// Kinematics, the command's target and joint rates at (t, q), with one trigonometric
+/// evaluation: the joint angles' and the command's sine ([`Command::trig_angle`]) in one
+/// 4-lane call, unless the target is `given` (RK4's stage targets, evaluated together by
+/// [`Command::targets4`]). `FMA = true` only inside the AVX2 + FMA instantiation of the loop ([`run`]).
 #[inline(always)]
-fn evaluate<const FMA: bool>(g: &LegGeometry, sc: &Scenario, target: Target, q: &Vector3<f64>, stopped: bool) -> Eval {
-    let terms = g.terms_with::<FMA>(q);
+fn evaluate<const FMA: bool>(
+    g: &LegGeometry,
+    sc: &Scenario,
+    start: &Vector3<f64>,
+    t: f64,
+    q: &Vector3<f64>,
+    stopped: bool,
+    given: Option<Target>,
+) -> Eval {
+    let (terms, target) = match given {
+        Some(target) => (g.terms_with::<FMA, false>(q, 0.0).0, target),
+        None => {
+            let angle = sc.command.trig_angle(t);
+            let (terms, sin_cos) = g.terms_with::<FMA, true>(q, angle.unwrap_or(0.0));
+            (terms, sc.command.target_with_trig(start, t, angle.map(|_| sin_cos)))
+        }
+    };
     let mut rates = joint_rates_of_terms(g, q, &terms, &target, &sc.control);
     if stopped {
         rates.qd = Vector3::zeros();
@@ -521,9 +538,6 @@ pub fn simulate_with(
     })
 }
 
-/// Targets evaluated together per Euler block (one [`Command::targets4`] per 4 steps).
-const BLOCK: usize = 4;
-
 /// The loop of [`simulate_with`] on a validated scenario, `RK4` = the scenario's
 /// integrator is RK4 (one loop per integrator: smaller, so fewer values spill to the
 /// stack). `FMA = true` only inside a function compiled with AVX2 and FMA, called after
@@ -542,29 +556,18 @@ fn run<const FMA: bool, const RK4: bool>(
     let mut stopped = false;
     let mut k = 0u64;
     let mut until_record = 0usize; // steps until the next recorded sample (no division per step)
-                                   // The target is a function of t alone, evaluated four at a time (`targets4`, the same
-                                   // bits as one at a time): Euler, the next four steps' t_k = k·dt; RK4, the step's
-                                   // three stage times t, t + dt/2 (two stages share it) and t + dt.
     let h = 0.5 * sc.dt;
-    let mut block = [sc.command.target(&start, 0.0); BLOCK];
-    let mut in_block = BLOCK; // index of this step's target in `block` (Euler)
     loop {
         let t = k as f64 * sc.dt;
-        let target = if RK4 {
-            block = sc
-                .command
-                .targets4_with::<FMA>(&start, [t, t + h, t + sc.dt, t + sc.dt]);
-            block[0]
+        let targets = if RK4 {
+            Some(
+                sc.command
+                    .targets4_with::<FMA>(&start, [t, t + h, t + sc.dt, t + sc.dt]),
+            )
         } else {
-            if in_block == BLOCK {
-                let times = [k, k + 1, k + 2, k + 3].map(|k| k as f64 * sc.dt);
-                block = sc.command.targets4_with::<FMA>(&start, times);
-                in_block = 0;
-            }
-            in_block += 1;
-            block[in_block - 1]
+            None
         };
-        let mut ev = evaluate::<FMA>(g, sc, target, &q, stopped);
+        let mut ev = evaluate::<FMA>(g, sc, &start, t, &q, stopped, targets.map(|t| t[0]));
         if sc.control.policy == SingularityPolicy::Stop && ev.rates.near && !stopped {
             // halt from here on: what `evaluate` does when `stopped`
             stopped = true;
@@ -587,25 +590,37 @@ fn run<const FMA: bool, const RK4: bool>(
         if k & 1023 == 0 {
             progress(k, n);
         }
-        q = advance::<FMA, RK4>(g, sc, t, &q, &ev.rates.qd, &block, stopped, &mut acc.stage_pinv);
+        q = advance::<FMA, RK4>(
+            g,
+            sc,
+            &start,
+            t,
+            &q,
+            &ev.rates.qd,
+            targets.as_ref(),
+            stopped,
+            &mut acc.stage_pinv,
+        );
         k += 1;
     }
 }
 
 /// q(t + dt) from q at t with slope `k1` = q̇(t, q), by RK4 if `RK4`, else Euler. RK4
 /// takes its stage targets from `targets` (index 1: t + dt/2, index 2: t + dt, as
-/// [`Command::targets4`] evaluates them) and counts its stages' pseudo-inverse solves in
-/// `stage_pinv`. The arithmetic of [`step_from`], with RK4's stages written out (a
-/// closure would be compiled without the caller's target features, so a macro).
+/// [`Command::targets4`] evaluates them; `None`: each stage evaluates its own at its time)
+/// and counts its stages' pseudo-inverse solves in `stage_pinv`. The arithmetic of [`step_from`], with RK4's
+/// stages written out (a closure would be compiled without the caller's target features,
+/// so a macro).
 #[allow(clippy::too_many_arguments)] // the loop's state, passed by reference, inlined
 #[inline(always)]
 fn advance<const FMA: bool, const RK4: bool>(
     g: &LegGeometry,
     sc: &Scenario,
+    start: &Vector3<f64>,
     t: f64,
     q: &Vector3<f64>,
     k1: &Vector3<f64>,
-    targets: &[Target; BLOCK],
+    targets: Option<&[Target; 4]>,
     stopped: bool,
     stage_pinv: &mut u64,
 ) -> Vector3<f64> {
@@ -614,15 +629,15 @@ fn advance<const FMA: bool, const RK4: bool>(
     }
     let h = 0.5 * sc.dt;
     macro_rules! stage {
-        ($target:expr, $qs:expr) => {{
-            let e = evaluate::<FMA>(g, sc, $target, &$qs, stopped);
+        ($i:expr, $qs:expr) => {{
+            let e = evaluate::<FMA>(g, sc, start, t, &$qs, stopped, targets.map(|t| t[$i]));
             *stage_pinv += u64::from(e.rates.solve == Solve::PseudoInverse);
             e.rates.qd
         }};
     }
-    let k2 = stage!(targets[1], q + k1 * h);
-    let k3 = stage!(targets[1], q + k2 * h);
-    let k4 = stage!(targets[2], q + k3 * sc.dt);
+    let k2 = stage!(1, q + k1 * h);
+    let k3 = stage!(1, q + k2 * h);
+    let k4 = stage!(2, q + k3 * sc.dt);
     rk4_update(q, sc.dt, k1, &k2, &k3, &k4)
 }
 
@@ -700,16 +715,17 @@ fn step_with<const FMA: bool>(
 ) -> (Vector3<f64>, Rates) {
     match sc.integrator {
         Integrator::Euler => {
-            let target = sc.command.target(start, t);
-            let ev = evaluate::<FMA>(g, sc, target, q, false);
-            let next = advance::<FMA, false>(g, sc, t, q, &ev.rates.qd, &[target; BLOCK], false, &mut 0);
-            (next, ev.rates)
+            let ev = evaluate::<FMA>(g, sc, start, t, q, false, None);
+            (
+                advance::<FMA, false>(g, sc, start, t, q, &ev.rates.qd, None, false, &mut 0),
+                ev.rates,
+            )
         }
         Integrator::Rk4 => {
             let h = 0.5 * sc.dt;
             let targets = sc.command.targets4_with::<FMA>(start, [t, t + h, t + sc.dt, t + sc.dt]);
-            let ev = evaluate::<FMA>(g, sc, targets[0], q, false);
-            let next = advance::<FMA, true>(g, sc, t, q, &ev.rates.qd, &targets, false, &mut 0);
+            let ev = evaluate::<FMA>(g, sc, start, t, q, false, Some(targets[0]));
+            let next = advance::<FMA, true>(g, sc, start, t, q, &ev.rates.qd, Some(&targets), false, &mut 0);
             (next, ev.rates)
         }
     }

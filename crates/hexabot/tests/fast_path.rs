@@ -82,6 +82,12 @@ const QD_RTOL: f64 = 1e-14;
 /// in q + dt·q̇ (and RK4's weighted sum), 4 rad · 8 ε ≈ 7e-15 rad.
 const Q_ATOL: f64 = 7e-15;
 
+/// The commanded position (≈ 0.2 m) and velocity (≤ 0.15 m/s) from a sine evaluated with
+/// and without fused multiply-adds: each within ~1 ulp of sin/cos, times A/ω ≤ 0.1 m or
+/// A ≤ 0.15 m/s, plus the rounding of start + displacement (ulp(0.2 m) = 2.8e-17 m):
+/// 2e-16 leaves a factor ~3.
+const TARGET_TOL: f64 = 2e-16;
+
 /// κ = ‖J‖_F / σ_min(J) at q (1e300 at an exactly singular J: nothing to compare there).
 fn condition(g: &LegGeometry, q: &Vector3<f64>) -> f64 {
     let j = g.position_jacobian(q);
@@ -152,8 +158,13 @@ fn every_simulated_step_agrees_with_the_composed_public_pieces_to_rounding() {
                     "simulation::step at t = {}",
                     now.t
                 );
+                // the loop evaluates the Euler command's sine in a lane of the joint angles'
+                // (fused multiply-adds): the same formula to a few ulp
                 let target = sc.command.target(&start, now.t);
-                assert_eq!(now.target, target, "target at t = {}", now.t);
+                let target_error = (now.target.position - target.position)
+                    .amax()
+                    .max((now.target.velocity - target.velocity).amax());
+                assert!(target_error <= TARGET_TOL, "target at t = {}: {target_error:e}", now.t);
             }
             eprintln!("{integrator:?} {amplitude} {policy:?}: worst |Δq̇|/(κ|q̇|) = {worst:e}");
         }
@@ -260,5 +271,38 @@ proptest! {
         };
         let j = g.position_jacobian(&q);
         prop_assert!(j.norm_squared() <= g.jacobian_norm_squared_bound(), "{} > {}", j.norm_squared(), g.jacobian_norm_squared_bound());
+    }
+}
+
+/// Every command kind (one sine axis plus a constant and a zero-ω sine; a line; an
+/// ellipse; two sine axes, which the loop evaluates the plain way): the loop's targets
+/// equal `Command::target` to the rounding of the sine (`TARGET_TOL`).
+#[test]
+fn simulated_targets_agree_with_the_command_for_every_kind() {
+    let g = geometry();
+    for integrator in [Integrator::Euler, Integrator::Rk4] {
+        for kind in 0..4 {
+            let mut sc = seed(0.07, integrator, SingularityPolicy::None);
+            sc.duration = 0.5;
+            let start = g.foot_position(&sc.q0);
+            sc.command = if kind == 3 {
+                let sine = |omega| VelocityProfile::Sine {
+                    amplitude: 0.03,
+                    omega,
+                    phase: 0.2,
+                };
+                Command::Velocity([sine(1.0), sine(2.0), VelocityProfile::Zero])
+            } else {
+                command(kind, &start)
+            };
+            let run = simulate(&g, &sc).unwrap();
+            for s in &run.samples {
+                let target = sc.command.target(&start, s.t);
+                let e = (s.target.position - target.position)
+                    .amax()
+                    .max((s.target.velocity - target.velocity).amax());
+                assert!(e <= TARGET_TOL, "{integrator:?} kind {kind} at t = {}: {e:e}", s.t);
+            }
+        }
     }
 }
