@@ -2,7 +2,8 @@
 //!
 //! [`simulate`] validates a [`Scenario`], then steps t_k = k·dt, k = 0..=N (N =
 //! round(duration/dt)). At each t_k it evaluates the kinematics once (foot, J, det J,
-//! σ_min), asks [`joint_rates_with`](crate::resolved_rate::joint_rates_with) for q̇_k, records the sample, and advances q with the
+//! σ_min), resolves q̇_k as [`joint_rates_with`](crate::resolved_rate::joint_rates_with)
+//! does (by J's block structure, [`simulate_with`]), records the sample, and advances q with the
 //! scenario's [`Integrator`] (Euler reuses q̇_k; RK4 evaluates three more stages). The
 //! `stop` policy halts the leg (q̇ = 0) from the first near-singular sample on.
 //!
@@ -504,8 +505,13 @@ pub fn simulate(g: &LegGeometry, sc: &Scenario) -> Result<Run, ScenarioError> {
 ///
 /// The loop is compiled twice, for the baseline target and (x86-64) with AVX2 + FMA,
 /// and the processor is checked once per run: inside, the kinematics, the command, the
-/// controller and the summary are inlined into one function, with the same arithmetic
-/// (and so the same bits) as the public functions they come from.
+/// controller and the summary are inlined into one function. J q̇ = v is solved there by
+/// the leg's block structure (q̇1 from the hip column, a 2×2 solve in the leg plane, det J
+/// factored), with the pivot test and J⁺ fallback of
+/// [`solve`](crate::resolved_rate::solve); with Euler the command's sine shares the joint
+/// angles' trigonometric call. The results equal those of the public functions
+/// ([`LegGeometry::kinematics`], [`Command::target`],
+/// [`joint_rates_with`](crate::resolved_rate::joint_rates_with)) to rounding, not bit for bit.
 pub fn simulate_with(
     g: &LegGeometry,
     sc: &Scenario,
