@@ -274,7 +274,19 @@ pub fn limits3(model: &LegModel) -> [Option<JointLimits>; 3] {
     [l(0), l(1), l(2)]
 }
 
+#[inline(always)]
 pub(crate) fn check_target(target: &Vector3<f64>) -> Result<(), IkError> {
+    // one test on the hot path (x·0 is 0 for finite x, NaN for ±inf and NaN); the
+    // error with its axis is built out of line
+    if target.x * 0.0 + target.y * 0.0 + target.z * 0.0 == 0.0 {
+        return Ok(());
+    }
+    non_finite_target(target)
+}
+
+#[cold]
+#[inline(never)]
+fn non_finite_target(target: &Vector3<f64>) -> Result<(), IkError> {
     for (axis, value) in [('x', target.x), ('y', target.y), ('z', target.z)] {
         if !value.is_finite() {
             return Err(IkError::NonFiniteTarget { axis, value });
