@@ -14,7 +14,7 @@
 //! and knee branches (`start`), within the same iteration budget. Every step is
 //! projected into the joint limits.
 
-use super::numeric::{self, dispatch, finish, j_jt, positive, project, Chain, Dispatch, Outcome};
+use super::numeric::{self, dispatch, finish, j_jt, positive, project, Chain, ClosedForm, ClosedFormWith, Dispatch, Outcome};
 use super::{check_target, IkError, IkSolution, IkSolver, DEFAULT_TOLERANCE_M};
 use crate::dh::JointKind;
 use crate::model::LegModel;
@@ -93,8 +93,8 @@ where
     q
 }
 
-/// The iteration, for any chain.
-#[inline]
+/// The iteration, for any chain (always inlined: into [`closed_core`]'s two builds).
+#[inline(always)]
 pub(crate) fn core<D: Dim, C: Chain<D>>(
     chain: &C,
     target: &Vector3<f64>,
@@ -201,6 +201,33 @@ where
     }
 }
 
+/// [`core`] on the closed forms with one CPU-feature check per solve: the whole
+/// iteration is compiled twice, for the baseline target and with AVX2 + FMA (x86-64),
+/// so FK and J are evaluated inline in registers (the same bits as the dispatched
+/// [`LegGeometry::foot_and_jacobian`](crate::LegGeometry::foot_and_jacobian)).
+#[inline(always)]
+fn closed_core(c: &ClosedForm, target: &Vector3<f64>, seed: Vector3<f64>, opts: &LevenbergMarquardt) -> Outcome<U3> {
+    #[cfg(target_arch = "x86_64")]
+    {
+        #[target_feature(enable = "avx2,fma")]
+        unsafe fn core_avx2(
+            c: &ClosedForm,
+            target: &Vector3<f64>,
+            seed: Vector3<f64>,
+            opts: &LevenbergMarquardt,
+        ) -> Outcome<U3> {
+            let chain = ClosedFormWith::<true> { g: c.g, limits: c.limits };
+            core(&chain, target, seed, opts)
+        }
+        if crate::trig::has_avx2_fma() {
+            // SAFETY: the processor supports AVX2 and FMA, checked on the line above.
+            return unsafe { core_avx2(c, target, seed, opts) };
+        }
+    }
+    let chain = ClosedFormWith::<false> { g: c.g, limits: c.limits };
+    core(&chain, target, seed, opts)
+}
+
 impl IkSolver for LevenbergMarquardt {
     fn name(&self) -> &'static str {
         "lm"
@@ -212,7 +239,8 @@ impl IkSolver for LevenbergMarquardt {
         model.check_joints(seed, false)?;
         match dispatch(model) {
             Dispatch::Closed(c) => {
-                let out = core(&c, target_in_base, Vector3::from_column_slice(seed), self);
+                let seed = Vector3::from_column_slice(seed);
+                let out = closed_core(&c, target_in_base, seed, self);
                 finish(&c, model, out, self.tolerance)
             }
             Dispatch::Generic(c) => {

@@ -45,6 +45,30 @@ impl Chain<U3> for ClosedForm<'_> {
     }
 }
 
+/// The report's leg through its closed forms without a run-time dispatch per evaluation,
+/// for a solver compiled twice (`FMA = true` only inside a `#[target_feature(enable =
+/// "avx2,fma")]` function called after checking the processor): the same bits as
+/// [`ClosedForm`] on the same processor.
+pub(crate) struct ClosedFormWith<'a, const FMA: bool> {
+    pub g: &'a LegGeometry,
+    pub limits: [Option<JointLimits>; 3],
+}
+
+impl<const FMA: bool> Chain<U3> for ClosedFormWith<'_, FMA> {
+    #[inline(always)]
+    fn eval(&self, q: &Vector3<f64>) -> (Vector3<f64>, Matrix3<f64>) {
+        let k = self.g.kinematics_with::<FMA>(q);
+        (k.foot, k.jacobian)
+    }
+    #[inline(always)]
+    fn joint(&self, j: usize) -> (JointKind, Option<JointLimits>) {
+        (JointKind::Revolute, self.limits[j])
+    }
+    fn length_scale(&self) -> f64 {
+        self.g.l1.abs() + self.g.l2.abs() + self.g.l3.abs()
+    }
+}
+
 /// Any chain through the product of DH matrices.
 pub(crate) struct Generic<'a> {
     pub model: &'a LegModel,
