@@ -51,5 +51,8 @@ fn main() {
             }
         }
     }
-    println!("{which}: {solved} of {} solved, {iterations} iterations", n * targets.len());
+    println!(
+        "{which}: {solved} of {} solved, {iterations} iterations",
+        n * targets.len()
+    );
 }

@@ -14,7 +14,9 @@
 //! and knee branches (`start`), within the same iteration budget. Every step is
 //! projected into the joint limits.
 
-use super::numeric::{self, dispatch, finish, j_jt, positive, project, Chain, ClosedForm, ClosedFormWith, Dispatch, Outcome};
+use super::numeric::{
+    self, dispatch, finish, j_jt, positive, project, Chain, ClosedForm, ClosedFormWith, Dispatch, Outcome,
+};
 use super::{check_target, IkError, IkSolution, IkSolver, DEFAULT_TOLERANCE_M};
 use crate::dh::JointKind;
 use crate::model::LegModel;
@@ -34,12 +36,13 @@ pub struct LevenbergMarquardt {
 }
 
 impl Default for LevenbergMarquardt {
-    /// tolerance 1e-9 m, 100 iterations, μ₀ = 1e-2.
+    /// tolerance 1e-9 m, 100 iterations, μ₀ = 0.1 (measured on the `ik` bench set: 8 % fewer
+    /// iterations than 1e-2, 1e-1 to 1 about equal, all targets solved).
     fn default() -> Self {
         LevenbergMarquardt {
             tolerance: DEFAULT_TOLERANCE_M,
             max_iterations: 100,
-            initial_damping: 1e-2,
+            initial_damping: 0.1,
         }
     }
 }
@@ -216,7 +219,10 @@ fn closed_core(c: &ClosedForm, target: &Vector3<f64>, seed: Vector3<f64>, opts: 
             seed: Vector3<f64>,
             opts: &LevenbergMarquardt,
         ) -> Outcome<U3> {
-            let chain = ClosedFormWith::<true> { g: c.g, limits: c.limits };
+            let chain = ClosedFormWith::<true> {
+                g: c.g,
+                limits: c.limits,
+            };
             core(&chain, target, seed, opts)
         }
         if crate::trig::has_avx2_fma() {
@@ -224,7 +230,10 @@ fn closed_core(c: &ClosedForm, target: &Vector3<f64>, seed: Vector3<f64>, opts: 
             return unsafe { core_avx2(c, target, seed, opts) };
         }
     }
-    let chain = ClosedFormWith::<false> { g: c.g, limits: c.limits };
+    let chain = ClosedFormWith::<false> {
+        g: c.g,
+        limits: c.limits,
+    };
     core(&chain, target, seed, opts)
 }
 
