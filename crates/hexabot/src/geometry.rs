@@ -353,6 +353,15 @@ impl LegGeometry {
         (terms, (s[2], c[2]))
     }
 
+    /// Foot, J and det J at `q` for callers compiled with FMA (`FMA = true` only inside
+    /// `#[target_feature(enable = "avx2,fma")]` functions, called after checking the
+    /// processor): inlined there, so foot, J and det J stay in registers. The same bits as
+    /// `kinematics`.
+    #[inline(always)]
+    pub(crate) fn kinematics_with<const FMA: bool>(&self, q: &Vector3<f64>) -> Kinematics {
+        self.kinematics_of(&self.trig::<FMA>(q))
+    }
+
     #[inline(always)]
     fn kinematics_of(&self, t: &Trig) -> Kinematics {
         let jacobian = self.jacobian_of(t);
