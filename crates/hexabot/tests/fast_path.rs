@@ -225,33 +225,35 @@ proptest! {
     }
 }
 
-/// The off-axis parts computed by hand agree with `OffAxis::squared` to rounding: the
-/// errors are ≤ 1 m, so a few ulps of 1 m² is 1e-15 m².
-const OFF_AXIS_TOL: f64 = 1e-15;
+/// The off-axis parts computed by hand agree with `OffAxis::squared` to rounding: a
+/// handful of products and sums of terms up to |e|², so 16 ε relative to |e|² (the sampled
+/// errors are ≤ √3 m, |e|² ≤ 3 m²; a fixed 1e-15 m² was below one ulp-sum there).
+const OFF_AXIS_RTOL: f64 = 16.0 * f64::EPSILON;
 
 proptest! {
     #[test]
     fn off_axis_measure_matches_the_distance_by_hand(e in (-1.0..1.0f64, -1.0..1.0f64, -1.0..1.0f64)) {
         let start = Vector3::new(0.1, 0.05, -0.08);
         let e = Vector3::new(e.0, e.1, e.2);
+        let tol = OFF_AXIS_RTOL * e.norm_squared().max(f64::MIN_POSITIVE);
         // velocity: the zero axes only (here y, with x a sine and z a constant)
         let vel = Command::Velocity([
             VelocityProfile::Sine { amplitude: 0.07, omega: 1.0, phase: 0.0 },
             VelocityProfile::Zero,
             VelocityProfile::Constant { velocity: 0.01 },
         ]);
-        prop_assert!((vel.off_axis_measure(&start).squared(&e) - e.y * e.y).abs() < OFF_AXIS_TOL);
+        prop_assert!((vel.off_axis_measure(&start).squared(&e) - e.y * e.y).abs() < tol);
         // line: |e × u|² with u the unit direction from start to `to`
         let to = Vector3::new(0.3, -0.1, 0.02);
         let line = Command::Line { to, duration: 1.0, scaling: TimeScaling::Linear };
         let u = (to - start) / (to - start).norm();
-        prop_assert!((line.off_axis_measure(&start).squared(&e) - e.cross(&u).norm_squared()).abs() < OFF_AXIS_TOL);
+        prop_assert!((line.off_axis_measure(&start).squared(&e) - e.cross(&u).norm_squared()).abs() < tol);
         // a line of zero length: all of the error
         let point = Command::Line { to: start, duration: 1.0, scaling: TimeScaling::Linear };
-        prop_assert!((point.off_axis_measure(&start).squared(&e) - e.norm_squared()).abs() < OFF_AXIS_TOL);
+        prop_assert!((point.off_axis_measure(&start).squared(&e) - e.norm_squared()).abs() < tol);
         // ellipse in the x–y plane: the z part
         let ell = Command::Ellipse { centre: start, radii: [0.04, 0.02], plane: Plane::Xy, period: 2.0 };
-        prop_assert!((ell.off_axis_measure(&start).squared(&e) - e.z * e.z).abs() < OFF_AXIS_TOL);
+        prop_assert!((ell.off_axis_measure(&start).squared(&e) - e.z * e.z).abs() < tol);
     }
 
     #[test]
