@@ -86,18 +86,33 @@ impl LegTerms {
 
     /// J⁻¹ v by the block structure (v in m/s, q̇ in rad/s). Only for a regular J (det J
     /// finite and nonzero, so rho ≠ 0 and L2 L3 sin a3 ≠ 0): the caller's pivot test.
+    /// The products-sums are fused when `FMA` (only in code compiled with the `fma` target
+    /// feature: the simulation's loop): one rounding less each and a shorter dependency
+    /// chain (RK4's stages are serial), so the last bits differ from `FMA = false`.
     #[inline(always)]
-    pub fn regular_solve(&self, v: &Vector3<f64>) -> Vector3<f64> {
+    pub(crate) fn regular_solve_with<const FMA: bool>(&self, v: &Vector3<f64>) -> Vector3<f64> {
         let (s1, c1) = (self.s1, self.c1);
-        let tangential = c1 * v.y - s1 * v.x; // along the hip column
-        let radial = c1 * v.x + s1 * v.y; // in the leg plane, away from the coxa axis
-                                          // [[−h, −L3 s23], [L2 c2 + L3 c23, L3 c23]] (q̇2, q̇3) = (radial, v_z)
+        let tangential = madd::<FMA>(c1, v.y, -(s1 * v.x)); // along the hip column
+        let radial = madd::<FMA>(c1, v.x, s1 * v.y); // in the leg plane, away from the coxa axis
+                                                     // [[−h, −L3 s23], [L2 c2 + L3 c23, L3 c23]] (q̇2, q̇3) = (radial, v_z)
         let inv = 1.0 / self.planar_det;
         Vector3::new(
             tangential / self.rho,
-            (self.l3c23 * radial + self.l3s23 * v.z) * inv,
-            -(self.reach_rate * radial + self.h * v.z) * inv,
+            madd::<FMA>(self.l3c23, radial, self.l3s23 * v.z) * inv,
+            -madd::<FMA>(self.reach_rate, radial, self.h * v.z) * inv,
         )
+    }
+}
+
+/// a·b + c, fused (one rounding) when `FMA`, i.e. only in code compiled with the `fma`
+/// target feature (elsewhere `mul_add` would be a libm call); `FMA = false`: a·b + c
+/// rounded twice, as written.
+#[inline(always)]
+pub(crate) fn madd<const FMA: bool>(a: f64, b: f64, c: f64) -> f64 {
+    if FMA {
+        a.mul_add(b, c)
+    } else {
+        a * b + c
     }
 }
 

@@ -323,15 +323,18 @@ impl LegJacobian for Matrix3<f64> {
     }
 }
 
-/// This leg's J by its block structure ([`LegTerms`]).
-impl LegJacobian for LegTerms {
+/// This leg's J by its block structure ([`LegTerms`]); the regular solve fused when `FMA`
+/// ([`LegTerms::regular_solve_with`]).
+struct BlockJacobian<'a, const FMA: bool>(&'a LegTerms);
+
+impl<const FMA: bool> LegJacobian for BlockJacobian<'_, FMA> {
     #[inline(always)]
     fn matrix(&self) -> Matrix3<f64> {
-        self.jacobian()
+        self.0.jacobian()
     }
     #[inline(always)]
     fn regular_solve(&self, _det: f64, v: &Vector3<f64>) -> Vector3<f64> {
-        LegTerms::regular_solve(self, v)
+        self.0.regular_solve_with::<FMA>(v)
     }
 }
 
@@ -343,7 +346,7 @@ impl LegJacobian for LegTerms {
 /// with it to rounding (the last bits differ). J is built only where needed (σ_min,
 /// damping, the pseudo-inverse).
 #[inline(always)]
-pub(crate) fn joint_rates_of_terms(
+pub(crate) fn joint_rates_of_terms<const FMA: bool>(
     g: &LegGeometry,
     q: &Vector3<f64>,
     terms: &LegTerms,
@@ -351,7 +354,19 @@ pub(crate) fn joint_rates_of_terms(
     control: &RateControl,
 ) -> Rates {
     let bound = g.jacobian_norm_squared_bound();
-    rates_of(g, q, &terms.foot, terms, terms.det, target, control, Some(bound))
+    let j = BlockJacobian::<FMA>(terms);
+    rates_of(g, q, &terms.foot, &j, terms.det, target, control, Some(bound))
+}
+
+/// The result of a solve called out of line, kept apart from the inlined branches: without
+/// this the optimiser lets every branch write its q̇ into the call's return slot on the
+/// stack, and the regular solve's three scalar stores then feed a 16-byte reload, which
+/// cannot be forwarded (a stall on the serial path between RK4's stages). Costs two moves
+/// on the out-of-line branches only.
+#[inline(always)]
+fn out_of_line((qd, how): (Vector3<f64>, Solve)) -> (Vector3<f64>, Solve) {
+    use std::hint::black_box;
+    (Vector3::new(black_box(qd.x), black_box(qd.y), black_box(qd.z)), how)
 }
 
 /// The body of the `joint_rates` functions; `norm2_bound`: a bound on ‖J‖_F² (m²/rad²)
@@ -396,9 +411,9 @@ fn rates_of(
     let (mut qd, solve_used) = match control.policy {
         SingularityPolicy::Damp { max_damping } if near => {
             damping = (base_damping * base_damping + max_damping * max_damping * (1.0 - r * r)).sqrt();
-            damped_solve(&j.matrix(), damping, &v)
+            out_of_line(damped_solve(&j.matrix(), damping, &v))
         }
-        _ if damping > 0.0 => damped_solve(&j.matrix(), damping, &v),
+        _ if damping > 0.0 => out_of_line(damped_solve(&j.matrix(), damping, &v)),
         _ => match norm2_bound {
             Some(b) if clearly_regular(det, b) => (j.regular_solve(det, &v), Solve::Regular),
             _ => {
@@ -407,7 +422,7 @@ fn rates_of(
                 if clearly_regular(det, m.norm_squared()) {
                     (j.regular_solve(det, &v), Solve::Regular)
                 } else {
-                    (pseudo_inverse_solve(&m, &v), Solve::PseudoInverse)
+                    out_of_line((pseudo_inverse_solve(&m, &v), Solve::PseudoInverse))
                 }
             }
         },

@@ -22,7 +22,7 @@
 
 use crate::command::{Command, OffAxis, Target};
 use crate::conditioning::leg_sigma_min;
-use crate::geometry::LegTerms;
+use crate::geometry::{madd, LegTerms};
 use crate::integrate::{rk4_update, step_from, Integrator};
 use crate::resolved_rate::{joint_rates_of_terms, RateControl, Rates, SingularityPolicy, Solve};
 use crate::singularity::{loci_distances, Locus, Tolerance};
@@ -438,7 +438,7 @@ fn evaluate<const FMA: bool>(
             (terms, sc.command.target_with_trig(start, t, angle.map(|_| sin_cos)))
         }
     };
-    let mut rates = joint_rates_of_terms(g, q, &terms, &target, &sc.control);
+    let mut rates = joint_rates_of_terms::<FMA>(g, q, &terms, &target, &sc.control);
     if stopped {
         rates.qd = Vector3::zeros();
         rates.task_velocity = Vector3::zeros();
@@ -641,10 +641,22 @@ fn advance<const FMA: bool, const RK4: bool>(
             e.rates.qd
         }};
     }
-    let k2 = stage!(1, q + k1 * h);
-    let k3 = stage!(1, q + k2 * h);
-    let k4 = stage!(2, q + k3 * sc.dt);
+    let k2 = stage!(1, along::<FMA>(q, k1, h));
+    let k3 = stage!(1, along::<FMA>(q, &k2, h));
+    let k4 = stage!(2, along::<FMA>(q, &k3, sc.dt));
     rk4_update(q, sc.dt, k1, &k2, &k3, &k4)
+}
+
+/// An RK4 stage's argument q + k·τ (rad; k in rad/s, τ in s), fused when `FMA` (one
+/// rounding less, and a shorter dependency chain between the serial stages). A function,
+/// not a closure: closures are compiled without the caller's target features.
+#[inline(always)]
+fn along<const FMA: bool>(q: &Vector3<f64>, k: &Vector3<f64>, tau: f64) -> Vector3<f64> {
+    Vector3::new(
+        madd::<FMA>(k.x, tau, q.x),
+        madd::<FMA>(k.y, tau, q.y),
+        madd::<FMA>(k.z, tau, q.z),
+    )
 }
 
 /// One step of a scenario's resolved-rate ODE from `q` (rad) at `t` (s), for a foot that
