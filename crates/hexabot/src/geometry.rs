@@ -14,7 +14,7 @@
 //!
 //! `docs/conventions.md` derives these and lists the report's errata.
 
-use crate::trig::sin_cos4_with;
+use crate::trig::{sin_cos4_near_with, sin_cos4_with};
 use nalgebra::{IsometryMatrix3, Matrix3, Rotation3, Translation3, Vector3};
 
 /// Lengths (m) and joint offsets (rad) of a leg with the report's structure.
@@ -330,7 +330,8 @@ impl LegGeometry {
     /// (sin, cos) of `extra` (rad) in the same trigonometric call: its four lanes are a1,
     /// a2, `extra` and a2 + a3, and sin a3 = s23 c2 − c23 s2 (exact identity; absolute
     /// rounding a few ε, which is all det J needs). With `EXTRA = false` the third lane is
-    /// a3 (`extra` unused; the returned pair is a3's sine and cosine). J is built only when asked for
+    /// a3 (`extra` unused). Also returned: the four lanes' (sines, cosines), for `extra` and
+    /// for [`Self::terms_near_with`]. J is built only when asked for
     /// ([`LegTerms::jacobian`], the same formulas as `kinematics`); det J is the factored
     /// −L2·L3·sin a3·rho.
     #[inline(always)]
@@ -338,9 +339,36 @@ impl LegGeometry {
         &self,
         q: &Vector3<f64>,
         extra: f64,
-    ) -> (LegTerms, (f64, f64)) {
+    ) -> (LegTerms, ([f64; 4], [f64; 4])) {
         let (a1, a2, a3) = (q.x + self.offsets[0], q.y + self.offsets[1], q.z + self.offsets[2]);
         let (s, c) = sin_cos4_with::<FMA>([a1, a2, if EXTRA { extra } else { a3 }, a2 + a3]);
+        (self.terms_of::<EXTRA>(&s, &c), (s, c))
+    }
+
+    /// [`Self::terms_with`] (`EXTRA = false`) at the angles a_i + δ_i, for RK4's stages
+    /// (q = the step's start q₀ plus `delta` = k·τ, rad): from `base`, the four lanes'
+    /// (sines, cosines) at q₀ that `terms_with` returned, by the angle addition of
+    /// [`crate::trig::sin_cos4_near_with`] with lane deltas (δ1, δ2, δ3, δ2 + δ3) — no range
+    /// reduction. When any |δ| exceeds [`crate::trig::NEAR_BOUND`] (or is not finite) the
+    /// angles of `q` go through the full kernel instead, exactly as `terms_with` does.
+    #[inline(always)]
+    pub(crate) fn terms_near_with<const FMA: bool>(
+        &self,
+        q: &Vector3<f64>,
+        base: &([f64; 4], [f64; 4]),
+        delta: &Vector3<f64>,
+    ) -> LegTerms {
+        let d = [delta.x, delta.y, delta.z, delta.y + delta.z];
+        match sin_cos4_near_with::<FMA>(base.0, base.1, d) {
+            Some((s, c)) => self.terms_of::<false>(&s, &c),
+            None => self.terms_with::<FMA, false>(q, 0.0).0,
+        }
+    }
+
+    /// The block-structured terms from the four lanes' sines and cosines (a1, a2, a3 or
+    /// the extra angle, a2 + a3).
+    #[inline(always)]
+    fn terms_of<const EXTRA: bool>(&self, s: &[f64; 4], c: &[f64; 4]) -> LegTerms {
         let t = Trig {
             s1: s[0],
             c1: c[0],
@@ -353,7 +381,7 @@ impl LegGeometry {
         let rho = self.rho_of(&t);
         let l3c23 = self.l3 * t.c23;
         let planar_det = self.l2 * self.l3 * t.s3;
-        let terms = LegTerms {
+        LegTerms {
             foot: self.foot_of(&t),
             s1: t.s1,
             c1: t.c1,
@@ -364,8 +392,7 @@ impl LegGeometry {
             reach_rate: self.l2 * t.c2 + l3c23,
             planar_det,
             det: -planar_det * rho,
-        };
-        (terms, (s[2], c[2]))
+        }
     }
 
     /// Foot, J and det J at `q` for callers compiled with FMA (`FMA = true` only inside

@@ -406,6 +406,9 @@ impl Scenario {
     }
 }
 
+/// The four trigonometric lanes' (sines, cosines) of `LegGeometry::terms_with`.
+type Lanes = ([f64; 4], [f64; 4]);
+
 /// Everything evaluated at one (t, q).
 #[derive(Debug, Clone, Copy)]
 struct Eval {
@@ -414,12 +417,19 @@ struct Eval {
     /// J's terms; J itself is built only for recording.
     terms: LegTerms,
     rates: Rates,
+    /// The four trigonometric lanes' (sines, cosines) at q (`LegGeometry::terms_with`;
+    /// RK4's later stages start from them). Unset (zeros) for a stage evaluated `near`.
+    sin_cos: Lanes,
 }
 
 /// Kinematics, the command's target and joint rates at (t, q), with one trigonometric
 /// evaluation: the joint angles' and the command's sine ([`Command::trig_angle`]) in one
 /// 4-lane call, unless the target is `given` (RK4's stage targets, evaluated together by
-/// [`Command::targets4`]). `FMA = true` only inside the AVX2 + FMA instantiation of the loop ([`run`]).
+/// [`Command::targets4`]). With `near` = (the lanes at q₀, δ) and q = q₀ + δ (an RK4
+/// stage), the trigonometry comes from q₀'s by angle addition
+/// ([`LegGeometry::terms_near_with`]). `FMA = true` only inside the AVX2 + FMA
+/// instantiation of the loop ([`run`]).
+#[allow(clippy::too_many_arguments)] // the loop's state, passed by reference, inlined
 #[inline(always)]
 fn evaluate<const FMA: bool>(
     g: &LegGeometry,
@@ -429,13 +439,25 @@ fn evaluate<const FMA: bool>(
     q: &Vector3<f64>,
     stopped: bool,
     given: Option<Target>,
+    near: Option<(&Lanes, &Vector3<f64>)>,
 ) -> Eval {
-    let (terms, target) = match given {
-        Some(target) => (g.terms_with::<FMA, false>(q, 0.0).0, target),
-        None => {
+    let mut lanes = ([0.0; 4], [0.0; 4]);
+    let (terms, target) = match (given, near) {
+        (Some(target), Some((base, delta))) => (g.terms_near_with::<FMA>(q, base, delta), target),
+        (Some(target), None) => {
+            let (terms, sin_cos) = g.terms_with::<FMA, false>(q, 0.0);
+            lanes = sin_cos;
+            (terms, target)
+        }
+        (None, _) => {
             let angle = sc.command.trig_angle(t);
             let (terms, sin_cos) = g.terms_with::<FMA, true>(q, angle.unwrap_or(0.0));
-            (terms, sc.command.target_with_trig(start, t, angle.map(|_| sin_cos)))
+            lanes = sin_cos;
+            (
+                terms,
+                sc.command
+                    .target_with_trig(start, t, angle.map(|_| (sin_cos.0[2], sin_cos.1[2]))),
+            )
         }
     };
     let mut rates = joint_rates_of_terms::<FMA>(g, q, &terms, &target, &sc.control);
@@ -448,6 +470,7 @@ fn evaluate<const FMA: bool>(
         target,
         terms,
         rates,
+        sin_cos: lanes,
     }
 }
 
@@ -573,7 +596,7 @@ fn run<const FMA: bool, const RK4: bool>(
         } else {
             None
         };
-        let mut ev = evaluate::<FMA>(g, sc, &start, t, &q, stopped, targets.map(|t| t[0]));
+        let mut ev = evaluate::<FMA>(g, sc, &start, t, &q, stopped, targets.map(|t| t[0]), None);
         if sc.control.policy == SingularityPolicy::Stop && ev.rates.near && !stopped {
             // halt from here on: what `evaluate` does when `stopped`
             stopped = true;
@@ -603,6 +626,7 @@ fn run<const FMA: bool, const RK4: bool>(
             t,
             &q,
             &ev.rates.qd,
+            &ev.sin_cos,
             targets.as_ref(),
             stopped,
             &mut acc.stage_pinv,
@@ -626,6 +650,7 @@ fn advance<const FMA: bool, const RK4: bool>(
     t: f64,
     q: &Vector3<f64>,
     k1: &Vector3<f64>,
+    base: &Lanes,
     targets: Option<&[Target; 4]>,
     stopped: bool,
     stage_pinv: &mut u64,
@@ -634,16 +659,21 @@ fn advance<const FMA: bool, const RK4: bool>(
         return step_from(Integrator::Euler, t, q, sc.dt, k1, |_, _| *k1);
     }
     let h = 0.5 * sc.dt;
+    // stages at q + k·τ; their trigonometry from q's (`base`) by angle addition with δ = k·τ
+    // when the stage's targets are given (the loop's case), else in full
     macro_rules! stage {
-        ($i:expr, $qs:expr) => {{
-            let e = evaluate::<FMA>(g, sc, start, t, &$qs, stopped, targets.map(|t| t[$i]));
+        ($i:expr, $k:expr, $tau:expr) => {{
+            let delta = $k * $tau;
+            let qs = along::<FMA>(q, $k, $tau);
+            let near = targets.map(|_| (base, &delta));
+            let e = evaluate::<FMA>(g, sc, start, t, &qs, stopped, targets.map(|t| t[$i]), near);
             *stage_pinv += u64::from(e.rates.solve == Solve::PseudoInverse);
             e.rates.qd
         }};
     }
-    let k2 = stage!(1, along::<FMA>(q, k1, h));
-    let k3 = stage!(1, along::<FMA>(q, &k2, h));
-    let k4 = stage!(2, along::<FMA>(q, &k3, sc.dt));
+    let k2 = stage!(1, k1, h);
+    let k3 = stage!(1, &k2, h);
+    let k4 = stage!(2, &k3, sc.dt);
     rk4_update(q, sc.dt, k1, &k2, &k3, &k4)
 }
 
@@ -733,17 +763,28 @@ fn step_with<const FMA: bool>(
 ) -> (Vector3<f64>, Rates) {
     match sc.integrator {
         Integrator::Euler => {
-            let ev = evaluate::<FMA>(g, sc, start, t, q, false, None);
+            let ev = evaluate::<FMA>(g, sc, start, t, q, false, None, None);
             (
-                advance::<FMA, false>(g, sc, start, t, q, &ev.rates.qd, None, false, &mut 0),
+                advance::<FMA, false>(g, sc, start, t, q, &ev.rates.qd, &ev.sin_cos, None, false, &mut 0),
                 ev.rates,
             )
         }
         Integrator::Rk4 => {
             let h = 0.5 * sc.dt;
             let targets = sc.command.targets4_with::<FMA>(start, [t, t + h, t + sc.dt, t + sc.dt]);
-            let ev = evaluate::<FMA>(g, sc, start, t, q, false, Some(targets[0]));
-            let next = advance::<FMA, true>(g, sc, start, t, q, &ev.rates.qd, Some(&targets), false, &mut 0);
+            let ev = evaluate::<FMA>(g, sc, start, t, q, false, Some(targets[0]), None);
+            let next = advance::<FMA, true>(
+                g,
+                sc,
+                start,
+                t,
+                q,
+                &ev.rates.qd,
+                &ev.sin_cos,
+                Some(&targets),
+                false,
+                &mut 0,
+            );
             (next, ev.rates)
         }
     }
