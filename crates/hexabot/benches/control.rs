@@ -12,44 +12,18 @@
 //! of them.
 
 use divan::black_box;
-use hexabot::command::{Command, VelocityProfile};
 use hexabot::integrate::{step_from, Integrator};
 use hexabot::resolved_rate::*;
-use hexabot::simulation::{simulate, simulate_with, step, Mode, Scenario};
+use hexabot::simulation::{simulate, simulate_with, step, Scenario};
 use hexabot::LegModel;
 use nalgebra::Vector3;
-use std::f64::consts::FRAC_PI_2;
 
 fn main() {
     divan::main();
 }
 
 fn seed(amplitude: f64, integrator: Integrator) -> Scenario {
-    let sine = VelocityProfile::Sine {
-        amplitude,
-        omega: FRAC_PI_2,
-        phase: 0.0,
-    };
-    Scenario {
-        mode: Mode::Kinematic,
-        q0: Vector3::new(30f64.to_radians(), 20f64.to_radians(), -110f64.to_radians()),
-        duration: 4.0,
-        dt: 1e-3,
-        integrator,
-        command: Command::Velocity([sine, VelocityProfile::Zero, VelocityProfile::Zero]),
-        control: RateControl {
-            controller: Controller::OpenLoop,
-            policy: SingularityPolicy::None,
-            threshold: Threshold {
-                det: 1e-4,
-                sigma_min: None,
-            },
-            max_joint_rate: None,
-        },
-        decimation: 1,
-        departure_tolerance: 1e-3,
-        loci_tolerance: Default::default(),
-    }
+    Scenario::seed(amplitude, integrator)
 }
 
 const T: f64 = 1.3; // s, mid-stroke

@@ -290,29 +290,13 @@ fn ik_reference_ellipse_4s_at_1ms(b: divan::Bencher) {
 /// the kinematic run `simulate` tracks with `reference = "resolved_rate"`).
 #[divan::bench]
 fn peer_resolved_rate_ellipse_4s_at_1ms_rk4(b: divan::Bencher) {
-    use hexabot::resolved_rate::{Controller, RateControl, SingularityPolicy, Threshold};
-    use hexabot::simulation::{simulate as kinematic, Mode, Scenario};
+    use hexabot::simulation::{simulate as kinematic, Scenario};
     let (leg, cmd, q0) = ellipse_step_path();
     let g = *leg.geometry().expect("seed structure");
     let sc = Scenario {
-        mode: Mode::Kinematic,
         q0,
-        duration: 4.0,
-        dt: 1e-3,
-        integrator: hexabot::integrate::Integrator::Rk4,
         command: cmd,
-        control: RateControl {
-            controller: Controller::OpenLoop,
-            policy: SingularityPolicy::None,
-            threshold: Threshold {
-                det: 1e-4,
-                sigma_min: None,
-            },
-            max_joint_rate: None,
-        },
-        decimation: 1,
-        departure_tolerance: 1e-3,
-        loci_tolerance: Default::default(),
+        ..Scenario::seed(0.0, hexabot::integrate::Integrator::Rk4)
     };
     b.bench(|| kinematic(&g, black_box(&sc)).map(|r| r.samples.len()));
 }

@@ -9,11 +9,8 @@
 //!
 //! (task-clock − start-up) / N is the CPU time of one whole scenario.
 
-use hexabot::command::{Command, VelocityProfile};
 use hexabot::integrate::Integrator;
-use hexabot::resolved_rate::*;
-use hexabot::simulation::{simulate_with, Mode, Scenario};
-use nalgebra::Vector3;
+use hexabot::simulation::{simulate_with, Scenario};
 
 fn main() {
     let mut args = std::env::args().skip(1);
@@ -23,31 +20,7 @@ fn main() {
         _ => Integrator::Euler,
     };
     let g = *hexabot::LegModel::seed_default().geometry().expect("seed structure");
-    let sine = VelocityProfile::Sine {
-        amplitude: 0.07,
-        omega: std::f64::consts::FRAC_PI_2,
-        phase: 0.0,
-    };
-    let sc = Scenario {
-        mode: Mode::Kinematic,
-        q0: Vector3::new(30f64.to_radians(), 20f64.to_radians(), -110f64.to_radians()),
-        duration: 4.0,
-        dt: 1e-3,
-        integrator,
-        command: Command::Velocity([sine, VelocityProfile::Zero, VelocityProfile::Zero]),
-        control: RateControl {
-            controller: Controller::OpenLoop,
-            policy: SingularityPolicy::None,
-            threshold: Threshold {
-                det: 1e-4,
-                sigma_min: None,
-            },
-            max_joint_rate: None,
-        },
-        decimation: 1,
-        departure_tolerance: 1e-3,
-        loci_tolerance: Default::default(),
-    };
+    let sc = Scenario::seed(0.07, integrator);
     let mut checksum = 0.0;
     for _ in 0..n {
         let s = simulate_with(&g, &sc, |s| checksum += s.foot.x, |_, _| {}).expect("valid scenario");

@@ -9,10 +9,9 @@
 //! (Ir(2N) − Ir(N)) / N is the instruction count of one step. Variants: `euler`, `rk4`
 //! (`simulation::step`), `euler-composed`, `rk4-composed` (the public pieces), `naive`.
 
-use hexabot::command::{Command, VelocityProfile};
 use hexabot::integrate::{step_from, Integrator};
 use hexabot::resolved_rate::*;
-use hexabot::simulation::{step, Mode, Scenario};
+use hexabot::simulation::{step, Scenario};
 use nalgebra::Vector3;
 use std::hint::black_box;
 
@@ -21,35 +20,12 @@ fn main() {
     let n: usize = args.next().and_then(|a| a.parse().ok()).unwrap_or(100_000);
     let variant = args.next().unwrap_or_else(|| "euler".into());
     let g = *hexabot::LegModel::seed_default().geometry().expect("seed structure");
-    let sine = VelocityProfile::Sine {
-        amplitude: 0.07,
-        omega: std::f64::consts::FRAC_PI_2,
-        phase: 0.0,
+    let integrator = if variant.starts_with("rk4") {
+        Integrator::Rk4
+    } else {
+        Integrator::Euler
     };
-    let sc = Scenario {
-        mode: Mode::Kinematic,
-        q0: Vector3::new(30f64.to_radians(), 20f64.to_radians(), -110f64.to_radians()),
-        duration: 4.0,
-        dt: 1e-3,
-        integrator: if variant.starts_with("rk4") {
-            Integrator::Rk4
-        } else {
-            Integrator::Euler
-        },
-        command: Command::Velocity([sine, VelocityProfile::Zero, VelocityProfile::Zero]),
-        control: RateControl {
-            controller: Controller::OpenLoop,
-            policy: SingularityPolicy::None,
-            threshold: Threshold {
-                det: 1e-4,
-                sigma_min: None,
-            },
-            max_joint_rate: None,
-        },
-        decimation: 1,
-        departure_tolerance: 1e-3,
-        loci_tolerance: Default::default(),
-    };
+    let sc = Scenario::seed(0.07, integrator);
     let start = g.foot_position(&sc.q0);
     let (t, dt) = (1.3, 1e-3);
     let f = |t: f64, q: &Vector3<f64>| {

@@ -20,11 +20,11 @@
 //! [`Mode`] names the physics: the kinematic (resolved-rate) mode is the one here; a
 //! dynamic mode (servo-driven multibody) can be added as another variant.
 
-use crate::command::{Command, OffAxis, Target};
+use crate::command::{Command, OffAxis, Target, VelocityProfile};
 use crate::conditioning::leg_sigma_min;
 use crate::geometry::{madd, LegTerms};
 use crate::integrate::{rk4_update, step_from, Integrator};
-use crate::resolved_rate::{joint_rates_of_terms, RateControl, Rates, SingularityPolicy, Solve};
+use crate::resolved_rate::{joint_rates_of_terms, Controller, RateControl, Rates, SingularityPolicy, Solve, Threshold};
 use crate::singularity::{loci_distances, Locus, Tolerance};
 use crate::LegGeometry;
 use nalgebra::Vector3;
@@ -262,6 +262,48 @@ pub struct Run {
 }
 
 impl Scenario {
+    /// The seed report's experiment (section 5) on the default leg, in SI: from
+    /// q0 = (30°, 20°, −110°), v_x = `amplitude` (m/s) · sin(ωt) with ω = π/2 rad/s,
+    /// v_y = v_z = 0, for 4 s at dt = 1 ms, open-loop resolved rate, policy `none`,
+    /// threshold |det J| < 1e-4 m³ (1e5 mm³), departure tolerance 1 mm. The embedded
+    /// scenarios `seed-a70` and `seed-a150` are this with 0.07 and 0.15 m/s and Euler.
+    ///
+    /// ```
+    /// use hexabot::integrate::Integrator;
+    /// use hexabot::simulation::{simulate, Scenario};
+    /// let g = *hexabot::LegModel::seed_default().geometry().unwrap();
+    /// let run = simulate(&g, &Scenario::seed(0.07, Integrator::Rk4)).unwrap();
+    /// assert_eq!(run.samples.len(), 4001);
+    /// assert!(run.summary.episodes.is_empty()); // A = 70 mm/s never comes near a singularity
+    /// ```
+    pub fn seed(amplitude: f64, integrator: Integrator) -> Scenario {
+        let sine = VelocityProfile::Sine {
+            amplitude,
+            omega: std::f64::consts::FRAC_PI_2,
+            phase: 0.0,
+        };
+        Scenario {
+            mode: Mode::Kinematic,
+            q0: Vector3::new(30f64.to_radians(), 20f64.to_radians(), -110f64.to_radians()),
+            duration: 4.0,
+            dt: 1e-3,
+            integrator,
+            command: Command::Velocity([sine, VelocityProfile::Zero, VelocityProfile::Zero]),
+            control: RateControl {
+                controller: Controller::OpenLoop,
+                policy: SingularityPolicy::None,
+                threshold: Threshold {
+                    det: 1e-4,
+                    sigma_min: None,
+                },
+                max_joint_rate: None,
+            },
+            decimation: 1,
+            departure_tolerance: 1e-3,
+            loci_tolerance: Default::default(),
+        }
+    }
+
     /// Number of steps N = round(duration / dt).
     pub fn steps(&self) -> u64 {
         (self.duration / self.dt).round() as u64

@@ -497,3 +497,17 @@ fn velocity_profiles_integrate_to_their_closed_forms() {
     assert!((trap - p.displacement(4.0)).abs() < 1e-9);
     assert!((p.displacement(2.0) - 2.0 * 0.15 / OMEGA).abs() < 1e-15);
 }
+
+#[test]
+fn scenario_seed_is_the_reports_experiment_as_written_here() {
+    // `Scenario::seed` (used by the benches and examples) against this file's own
+    // statement of section 5: every field, for both amplitudes and integrators.
+    for amplitude in [0.07, 0.15] {
+        for integrator in [Integrator::Euler, Integrator::Rk4] {
+            assert_eq!(
+                Scenario::seed(amplitude, integrator),
+                seed(amplitude, integrator, SingularityPolicy::None)
+            );
+        }
+    }
+}

@@ -14,12 +14,12 @@
 use hexabot::command::{Command, Plane, TimeScaling, VelocityProfile};
 use hexabot::integrate::{step_from, Integrator};
 use hexabot::resolved_rate::*;
-use hexabot::simulation::{simulate, step, Mode, Scenario};
+use hexabot::simulation::{simulate, step, Scenario};
 use hexabot::trig::{sin_cos, sin_cos4};
 use hexabot::{LegGeometry, LegModel};
 use nalgebra::Vector3;
 use proptest::prelude::*;
-use std::f64::consts::{FRAC_PI_2, PI};
+use std::f64::consts::PI;
 
 fn geometry() -> LegGeometry {
     *LegModel::seed_default().geometry().unwrap()
@@ -27,31 +27,9 @@ fn geometry() -> LegGeometry {
 
 /// The seed's scenario at amplitude `amplitude` (m/s) with `policy`.
 fn seed(amplitude: f64, integrator: Integrator, policy: SingularityPolicy) -> Scenario {
-    let sine = VelocityProfile::Sine {
-        amplitude,
-        omega: FRAC_PI_2,
-        phase: 0.0,
-    };
-    Scenario {
-        mode: Mode::Kinematic,
-        q0: Vector3::new(30f64.to_radians(), 20f64.to_radians(), -110f64.to_radians()),
-        duration: 4.0,
-        dt: 1e-3,
-        integrator,
-        command: Command::Velocity([sine, VelocityProfile::Zero, VelocityProfile::Zero]),
-        control: RateControl {
-            controller: Controller::OpenLoop,
-            policy,
-            threshold: Threshold {
-                det: 1e-4,
-                sigma_min: None,
-            },
-            max_joint_rate: None,
-        },
-        decimation: 1,
-        departure_tolerance: 1e-3,
-        loci_tolerance: Default::default(),
-    }
+    let mut sc = Scenario::seed(amplitude, integrator);
+    sc.control.policy = policy;
+    sc
 }
 
 /// One step composed from the public pieces, each dispatching on the processor itself.
