@@ -15,6 +15,8 @@ use hexabot::{LegGeometry, LegModel};
 use nalgebra::Vector3;
 use std::f64::consts::PI;
 
+mod k_leg;
+
 fn main() {
     divan::main();
 }
@@ -148,42 +150,9 @@ fn gradient_standing_seed(b: Bencher) {
     bench_solver(b, &GradientDescent::default(), N_GRADIENT);
 }
 
-/// The seed leg as a `k` chain: each modified-DH row RotX(α)·TransX(d)·RotZ(θ + q)·TransZ(r)
-/// becomes a joint whose origin is the previous row's TransZ(r) followed by this row's
-/// RotX(α)·TransX(d), rotating about its z axis.
+/// The seed leg as a `k` chain, built from k's own joints (`benches/k_leg.rs`).
 fn k_chain() -> k::SerialChain<f64> {
-    use k::nalgebra as kna;
-    let leg = LegModel::seed_default();
-    let frames = leg.frames();
-    let mut nodes: Vec<k::Node<f64>> = Vec::new();
-    let mut prev_r = 0.0;
-    for f in frames {
-        let origin = kna::Isometry3::translation(0.0, 0.0, prev_r)
-            * kna::Isometry3::from_parts(
-                kna::Translation3::identity(),
-                kna::UnitQuaternion::from_axis_angle(&kna::Vector3::x_axis(), f.alpha),
-            )
-            * kna::Isometry3::translation(f.d, 0.0, 0.0);
-        let joint_type = if f.joint.is_joint() {
-            k::JointType::Rotational {
-                axis: kna::Vector3::z_axis(),
-            }
-        } else {
-            k::JointType::Fixed
-        };
-        let node = k::NodeBuilder::new()
-            .name(&f.name)
-            .joint_type(joint_type)
-            .origin(origin)
-            .into_node();
-        if let Some(parent) = nodes.last() {
-            node.set_parent(parent);
-        }
-        nodes.push(node);
-        prev_r = f.r;
-    }
-    let chain = k::SerialChain::from_end(nodes.last().expect("frames"));
-    chain
+    k_leg::k_chain(&k_leg::SEED_ROWS)
 }
 
 #[divan::bench]

@@ -17,6 +17,9 @@ use nalgebra::Vector3;
 use std::f64::consts::PI;
 use std::time::Instant;
 
+#[path = "../benches/k_leg.rs"]
+mod k_leg;
+
 /// Success: FK of the answer within this distance of the target, m (1e-6 mm).
 const SUCCESS_TOL_M: f64 = 1e-9;
 
@@ -84,38 +87,6 @@ fn generic_twin() -> LegModel {
         ..Default::default()
     });
     LegModel::new(spec).expect("valid")
-}
-
-fn k_chain(model: &LegModel) -> k::SerialChain<f64> {
-    use k::nalgebra as kna;
-    let mut nodes: Vec<k::Node<f64>> = Vec::new();
-    let mut prev_r = 0.0;
-    for f in model.frames() {
-        let origin = kna::Isometry3::translation(0.0, 0.0, prev_r)
-            * kna::Isometry3::from_parts(
-                kna::Translation3::identity(),
-                kna::UnitQuaternion::from_axis_angle(&kna::Vector3::x_axis(), f.alpha),
-            )
-            * kna::Isometry3::translation(f.d, 0.0, 0.0);
-        let joint_type = if f.joint.is_joint() {
-            k::JointType::Rotational {
-                axis: kna::Vector3::z_axis(),
-            }
-        } else {
-            k::JointType::Fixed
-        };
-        let node = k::NodeBuilder::new()
-            .name(&f.name)
-            .joint_type(joint_type)
-            .origin(origin)
-            .into_node();
-        if let Some(parent) = nodes.last() {
-            node.set_parent(parent);
-        }
-        nodes.push(node);
-        prev_r = f.r;
-    }
-    k::SerialChain::from_end(nodes.last().expect("frames"))
 }
 
 /// The four branches written plainly with std functions (the timing reference only).
@@ -224,7 +195,7 @@ fn main() {
 
     // the peer
     use k::InverseKinematicsSolver;
-    let chain = k_chain(&leg);
+    let chain = k_leg::k_chain(&k_leg::SEED_ROWS); // the seed leg, k's own joints
     let constraints = k::Constraints {
         rotation_x: false,
         rotation_y: false,
