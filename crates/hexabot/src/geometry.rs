@@ -14,7 +14,7 @@
 //!
 //! `docs/conventions.md` derives these and lists the report's errata.
 
-use crate::trig::{sin_cos4_near_with, sin_cos4_with};
+use crate::trig::{madd, sin_cos4_near_with, sin_cos4_with};
 use nalgebra::{IsometryMatrix3, Matrix3, Rotation3, Translation3, Vector3};
 
 /// Lengths (m) and joint offsets (rad) of a leg with the report's structure.
@@ -101,18 +101,6 @@ impl LegTerms {
             madd::<FMA>(self.l3c23, radial, self.l3s23 * v.z) * inv,
             -madd::<FMA>(self.reach_rate, radial, self.h * v.z) * inv,
         )
-    }
-}
-
-/// a·b + c, fused (one rounding) when `FMA`, i.e. only in code compiled with the `fma`
-/// target feature (elsewhere `mul_add` would be a libm call); `FMA = false`: a·b + c
-/// rounded twice, as written.
-#[inline(always)]
-pub(crate) fn madd<const FMA: bool>(a: f64, b: f64, c: f64) -> f64 {
-    if FMA {
-        a.mul_add(b, c)
-    } else {
-        a * b + c
     }
 }
 

@@ -22,10 +22,11 @@
 
 use crate::command::{Command, OffAxis, Target, VelocityProfile};
 use crate::conditioning::leg_sigma_min;
-use crate::geometry::{madd, LegTerms};
+use crate::geometry::LegTerms;
 use crate::integrate::{rk4_update, step_from, Integrator};
 use crate::resolved_rate::{joint_rates_of_terms, Controller, RateControl, Rates, SingularityPolicy, Solve, Threshold};
 use crate::singularity::{loci_distances, Locus, Tolerance};
+use crate::trig::madd;
 use crate::LegGeometry;
 use nalgebra::Vector3;
 use std::f64::consts::FRAC_PI_2;

@@ -91,7 +91,7 @@ pub fn sin_cos_lane(x: f64) -> (f64, f64) {
 /// The results differ from [`sin_cos_lane`] by rounding only (same accuracy bound).
 #[inline(always)]
 pub(crate) fn sin_cos_lane_with<const FMA: bool>(x: f64) -> (f64, f64) {
-    let madd = |a: f64, b: f64, c: f64| if FMA { a.mul_add(b, c) } else { a * b + c };
+    let madd = madd::<FMA>;
     // 1. k = round(x·2/π); its low bits are the quadrant
     let t = madd(x, FRAC_2_PI, ROUND_MAGIC);
     let quadrant = t.to_bits();
@@ -372,7 +372,7 @@ const NEAR_C: [f64; 4] = [-0.5, 1.0 / 24.0, -1.0 / 720.0, 1.0 / 40_320.0];
 /// short polynomials in δ² (Estrin: a chain of two multiply-adds), no range reduction.
 #[inline(always)]
 pub(crate) fn sin_cos_near_lane_with<const FMA: bool>(sa: f64, ca: f64, d: f64) -> (f64, f64) {
-    let madd = |a: f64, b: f64, c: f64| if FMA { a.mul_add(b, c) } else { a * b + c };
+    let madd = madd::<FMA>;
     let z = d * d;
     let z2 = z * z;
     let ps = madd(madd(NEAR_S[3], z, NEAR_S[2]), z2, madd(NEAR_S[1], z, NEAR_S[0]));
@@ -864,5 +864,17 @@ mod near_tests {
             let (simd, lanes) = unsafe { (near_fma(s, c, d).unwrap(), lanes(s, c, d)) };
             assert_eq!(simd, lanes, "a = {a:?}, d = {d:?}");
         }
+    }
+}
+
+/// a·b + c, fused (one rounding) when `FMA`, i.e. only in code compiled with the `fma`
+/// target feature (elsewhere `mul_add` would be a libm call); `FMA = false`: a·b + c
+/// rounded twice, as written.
+#[inline(always)]
+pub(crate) fn madd<const FMA: bool>(a: f64, b: f64, c: f64) -> f64 {
+    if FMA {
+        a.mul_add(b, c)
+    } else {
+        a * b + c
     }
 }

@@ -49,7 +49,7 @@
 use super::crba::crba_with;
 use super::energy::potential_energy;
 use super::multibody::Multibody;
-use crate::trig::sin_cos4_with;
+use crate::trig::{madd, sin_cos4_with};
 use nalgebra::{DMatrix, Matrix3, Vector3};
 
 const NM: usize = 13;
@@ -81,16 +81,6 @@ pub struct ClosedForm {
     level: bool,
     /// θ offsets of the three joints, rad.
     offsets: [f64; 3],
-}
-
-/// `a·b + c`, fused when the code is compiled with the `fma` target feature (`FMA`).
-#[inline(always)]
-fn madd<const FMA: bool>(a: f64, b: f64, c: f64) -> f64 {
-    if FMA {
-        a.mul_add(b, c)
-    } else {
-        a * b + c
-    }
 }
 
 /// Sines and cosines of a1, a2, a3 and a2 + a3 (the last in a lane of its own).
