@@ -20,7 +20,7 @@
 //!
 //! * `resolved_rate` (the default): the kinematic run itself, q_ref and q̇_ref from the
 //!   run, q̈_ref by central differences of q̇_ref;
-//! * `ik`: the analytic IK of the commanded foot path x_d(t) (`hexabot::ik_reference`):
+//! * `ik`: the analytic IK of the commanded foot path x_d(t) (`hexabot::ik::reference`):
 //!   q_ref = IK(x_d) on the branch continuous with the start, q̇_ref = J⁻¹ẋ_d,
 //!   q̈_ref = J⁻¹(ẍ_d − J̇q̇_ref); a path that leaves the reach or comes within the
 //!   scenario's |det J| threshold is refused (exit 2) with the time and the point.
@@ -33,11 +33,11 @@ use crate::leg_file::LoadedLeg;
 use crate::plot::{LineChart, Series};
 use crate::units::LengthUnit;
 use anyhow::Result;
-use hexabot::command::Command;
+use hexabot::control::command::Command;
+use hexabot::control::experiment::{Sample, Scenario};
 use hexabot::dynamics::{simulate, Actuator, Integrator, JointTarget, Multibody, SimSample, SimSettings, SimSummary};
+use hexabot::ik::reference::{ik_reference, IkReferenceError, IkReferenceSettings, PathProblem};
 use hexabot::ik::Branch;
-use hexabot::ik_reference::{ik_reference, IkReferenceError, IkReferenceSettings, PathProblem};
-use hexabot::simulation::{Sample, Scenario};
 use serde::Deserialize;
 use serde_json::{json, Value};
 use std::fmt::Write as _;

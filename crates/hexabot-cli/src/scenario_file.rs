@@ -31,10 +31,10 @@ use crate::failure::Failure;
 use crate::leg_file::{self, LoadedLeg};
 use crate::units::{AngleUnit, LengthUnit};
 use anyhow::Result;
-use hexabot::command::{Command, Plane, TimeScaling, VelocityProfile};
+use hexabot::control::command::{Command, Plane, TimeScaling, VelocityProfile};
+use hexabot::control::experiment::{Mode, Scenario};
+use hexabot::control::resolved_rate::{Controller, RateControl, SingularityPolicy, Threshold};
 use hexabot::integrate::Integrator;
-use hexabot::resolved_rate::{Controller, RateControl, SingularityPolicy, Threshold};
-use hexabot::simulation::{Mode, Scenario};
 use nalgebra::Vector3;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
@@ -327,11 +327,11 @@ pub fn parse(text: &str, source: &str, base: Option<&Path>) -> Result<LoadedScen
     // Times.
     let dt = positive("dt", f.dt, "s")?;
     let duration = non_negative("duration", f.duration, "s")?;
-    if duration / dt > hexabot::simulation::MAX_STEPS as f64 {
+    if duration / dt > hexabot::control::experiment::MAX_STEPS as f64 {
         crate::bad_input!(
             "{source}: duration / dt = {duration} s / {dt} s = {:.3e} steps is more than {}",
             duration / dt,
-            hexabot::simulation::MAX_STEPS
+            hexabot::control::experiment::MAX_STEPS
         );
     }
     if f.decimation < 1 {

@@ -12,9 +12,9 @@
 //! of them.
 
 use divan::black_box;
+use hexabot::control::experiment::{simulate, simulate_with, step, Scenario};
+use hexabot::control::resolved_rate::*;
 use hexabot::integrate::{step_from, Integrator};
-use hexabot::resolved_rate::*;
-use hexabot::simulation::{simulate, simulate_with, step, Scenario};
 use hexabot::LegModel;
 use nalgebra::Vector3;
 

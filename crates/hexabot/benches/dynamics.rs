@@ -260,14 +260,14 @@ fn baseline_forward_dynamics_crba_cholesky(b: divan::Bencher) {
 
 /// The embedded `ellipse-step-servo` path: radii 40 mm (x), 20 mm (z), period 2 s, from
 /// the seed start; 4 s at 1 ms = 4001 samples.
-fn ellipse_step_path() -> (LegModel, hexabot::command::Command, Vector3<f64>) {
+fn ellipse_step_path() -> (LegModel, hexabot::control::command::Command, Vector3<f64>) {
     let leg = LegModel::seed_default();
     let q0 = Vector3::new(30f64.to_radians(), 20f64.to_radians(), -110f64.to_radians());
     let start = leg.geometry().expect("seed structure").foot_position(&q0);
-    let cmd = hexabot::command::Command::Ellipse {
+    let cmd = hexabot::control::command::Command::Ellipse {
         centre: start - Vector3::new(0.04, 0.0, 0.0),
         radii: [0.04, 0.02],
-        plane: hexabot::command::Plane::Xz,
+        plane: hexabot::control::command::Plane::Xz,
         period: 2.0,
     };
     (leg, cmd, q0)
@@ -276,7 +276,7 @@ fn ellipse_step_path() -> (LegModel, hexabot::command::Command, Vector3<f64>) {
 /// q_ref, q̇_ref, q̈_ref by the analytic IK at all 4001 samples of the ellipse step.
 #[divan::bench]
 fn ik_reference_ellipse_4s_at_1ms(b: divan::Bencher) {
-    use hexabot::ik_reference::{ik_reference, IkReferenceSettings};
+    use hexabot::ik::reference::{ik_reference, IkReferenceSettings};
     let (leg, cmd, q0) = ellipse_step_path();
     let settings = IkReferenceSettings {
         dt: 1e-3,
@@ -290,7 +290,7 @@ fn ik_reference_ellipse_4s_at_1ms(b: divan::Bencher) {
 /// the kinematic run `simulate` tracks with `reference = "resolved_rate"`).
 #[divan::bench]
 fn peer_resolved_rate_ellipse_4s_at_1ms_rk4(b: divan::Bencher) {
-    use hexabot::simulation::{simulate as kinematic, Scenario};
+    use hexabot::control::experiment::{simulate as kinematic, Scenario};
     let (leg, cmd, q0) = ellipse_step_path();
     let g = *leg.geometry().expect("seed structure");
     let sc = Scenario {

@@ -10,11 +10,11 @@
 //! The allocation profiler shows that a tick allocates nothing.
 
 use divan::black_box;
-use hexabot::body_trajectory::{BodyCommand, Scenario};
-use hexabot::gait::{Gait, GaitKind};
-use hexabot::support_polygon::SupportPolygon;
-use hexabot::walk::{run, WalkParams, Walker};
-use hexabot::{fk, jacobian, HexapodModel, LegId};
+use hexabot::hexapod::body_trajectory::{BodyCommand, Scenario};
+use hexabot::hexapod::gait::{Gait, GaitKind};
+use hexabot::hexapod::support_polygon::SupportPolygon;
+use hexabot::hexapod::walk::{run, WalkParams, Walker};
+use hexabot::{kinematics::fk, kinematics::jacobian, HexapodModel, LegId};
 use nalgebra::{Matrix3, Vector2, Vector3};
 
 #[global_allocator]
@@ -127,7 +127,7 @@ fn legs_analytic_ik(b: divan::Bencher) {
 fn feet() -> [Vector2<f64>; 6] {
     let robot = HexapodModel::default_robot();
     let s = robot.standing_state();
-    let f = hexabot::robot::feet_in_world(&robot, &s);
+    let f = hexabot::hexapod::robot::feet_in_world(&robot, &s);
     f.0.map(|p| Vector2::new(p.x + 0.003, p.y - 0.002))
 }
 

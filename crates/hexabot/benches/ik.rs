@@ -5,7 +5,7 @@
 //! joint angles drawn uniformly in [−π, π]³ by a fixed xorshift), so divan's time per
 //! item is the mean time per target. Baselines in the same run: the closed form written
 //! plainly with std's atan2 / hypot / acos / sin / cos, std's atan2 against
-//! `hexabot::trig::atan2`, and the `k` crate's Jacobian IK solver (position-only
+//! `hexabot::kernels::trig::atan2`, and the `k` crate's Jacobian IK solver (position-only
 //! constraints) on a `k::Chain` of the same leg from the same standing seed.
 
 use divan::counter::ItemsCount;
@@ -103,7 +103,7 @@ fn atan2_7_per_target(b: Bencher, which: &str) {
             for k in 0..7 {
                 let y = t.y + k as f64 * 1e-3;
                 acc += if fast {
-                    hexabot::trig::atan2(y, t.x)
+                    hexabot::kernels::trig::atan2(y, t.x)
                 } else {
                     y.atan2(t.x)
                 };

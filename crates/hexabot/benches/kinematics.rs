@@ -12,8 +12,8 @@
 
 use divan::counter::ItemsCount;
 use divan::{black_box, Bencher};
-use hexabot::batch::{foot_and_jacobians, foot_positions, FootBatch, FootJacobianBatch, JointBatch};
-use hexabot::{fk, jacobian, LegGeometry, LegModel};
+use hexabot::kinematics::batch::{foot_and_jacobians, foot_positions, FootBatch, FootJacobianBatch, JointBatch};
+use hexabot::{kinematics::fk, kinematics::jacobian, LegGeometry, LegModel};
 use nalgebra::{Matrix3, Vector3};
 
 mod k_leg;
@@ -204,6 +204,6 @@ mod baseline {
 
     #[divan::bench(sample_size = 5000)]
     fn trig_sin_cos3(b: Bencher) {
-        b.bench(|| hexabot::trig::sin_cos3(black_box(Q)));
+        b.bench(|| hexabot::kernels::trig::sin_cos3(black_box(Q)));
     }
 }

@@ -12,7 +12,7 @@
 //! 1.0, 100 tries, 1e-9 m) on a `k::Chain` of the same DH table. Prints a Markdown table.
 
 use hexabot::ik::{self, GradientDescent, IkSolver, LevenbergMarquardt, Newton};
-use hexabot::{fk, LegModel};
+use hexabot::{kinematics::fk, LegModel};
 use nalgebra::Vector3;
 use std::f64::consts::PI;
 use std::time::Instant;

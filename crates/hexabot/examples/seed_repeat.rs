@@ -9,8 +9,8 @@
 //!
 //! (task-clock − start-up) / N is the CPU time of one whole scenario.
 
+use hexabot::control::experiment::{simulate_with, Scenario};
 use hexabot::integrate::Integrator;
-use hexabot::simulation::{simulate_with, Scenario};
 
 fn main() {
     let mut args = std::env::args().skip(1);

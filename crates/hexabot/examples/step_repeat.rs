@@ -9,9 +9,9 @@
 //! (Ir(2N) − Ir(N)) / N is the instruction count of one step. Variants: `euler`, `rk4`
 //! (`simulation::step`), `euler-composed`, `rk4-composed` (the public pieces), `naive`.
 
+use hexabot::control::experiment::{step, Scenario};
+use hexabot::control::resolved_rate::*;
 use hexabot::integrate::{step_from, Integrator};
-use hexabot::resolved_rate::*;
-use hexabot::simulation::{step, Scenario};
 use nalgebra::Vector3;
 use std::hint::black_box;
 

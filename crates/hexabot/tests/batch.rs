@@ -1,7 +1,7 @@
 //! The structure-of-arrays batch path against the scalar closed forms, row by row, for
 //! random configurations (small and huge angles), legs with offsets, and odd batch sizes.
 
-use hexabot::batch::{foot_and_jacobians, foot_positions, FootBatch, FootJacobianBatch, JointBatch, CHUNK};
+use hexabot::kinematics::batch::{foot_and_jacobians, foot_positions, FootBatch, FootJacobianBatch, JointBatch, CHUNK};
 use hexabot::LegGeometry;
 use nalgebra::Vector3;
 use proptest::prelude::*;

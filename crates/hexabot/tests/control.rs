@@ -3,12 +3,12 @@
 //! from the link lengths, integrators' observed order on problems with known solutions,
 //! central finite differences, and nalgebra's SVD and pseudo-inverse.
 
-use hexabot::command::{Command, Plane, TimeScaling, VelocityProfile};
-use hexabot::conditioning::{det_gradient, leg_singular_values};
+use hexabot::control::command::{Command, Plane, TimeScaling, VelocityProfile};
+use hexabot::control::experiment::{simulate, Mode, Run, Scenario, ScenarioError};
+use hexabot::control::resolved_rate::*;
 use hexabot::integrate::{step, Integrator};
-use hexabot::resolved_rate::*;
-use hexabot::simulation::{simulate, Mode, Run, Scenario, ScenarioError};
-use hexabot::singularity::Locus;
+use hexabot::kinematics::conditioning::{det_gradient, leg_singular_values};
+use hexabot::kinematics::singularity::Locus;
 use hexabot::{LegGeometry, LegModel};
 use nalgebra::{Matrix3, Vector1, Vector2, Vector3};
 use proptest::prelude::*;
@@ -280,8 +280,9 @@ fn every_policy_runs_the_a150_scenario_with_finite_output() {
                 "{integ:?} {policy:?}: departed with the command at x = {}",
                 dep.commanded.x
             );
-            let off_line =
-                |smp: &hexabot::simulation::Sample| ((smp.foot.y - p0.y).powi(2) + (smp.foot.z - p0.z).powi(2)).sqrt();
+            let off_line = |smp: &hexabot::control::experiment::Sample| {
+                ((smp.foot.y - p0.y).powi(2) + (smp.foot.z - p0.z).powi(2)).sqrt()
+            };
             if integ == Integrator::Rk4 {
                 // Until the threshold is first crossed, the foot is on the line.
                 let first = s.episodes[0].start.t;

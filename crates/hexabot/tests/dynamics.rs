@@ -485,7 +485,7 @@ fn friction_and_armature_enter_inverse_and_forward_dynamics() {
     // τ_rough − τ_smooth = armature q̈ + b q̇ + c tanh(q̇/ε)
     let extra = rnea(&rough, &q, &qd, &qdd) - rnea(&smooth, &q, &qd, &qdd);
     let want = Vector3::from_fn(|i, _| {
-        2e-5 * qdd[i] + 0.01 * qd[i] + 0.02 * (qd[i] / hexabot::inertia::COULOMB_SMOOTHING).tanh()
+        2e-5 * qdd[i] + 0.01 * qd[i] + 0.02 * (qd[i] / hexabot::model::inertia::COULOMB_SMOOTHING).tanh()
     });
     assert!((extra - want).norm() < CLOSED_FORM_TOL, "{extra} vs {want}");
     let back = aba(&rough, &q, &qd, &rnea(&rough, &q, &qd, &qdd));

@@ -11,11 +11,11 @@
 //! * `OffAxis::squared` against the off-axis distance worked out by hand per command;
 //! * `LegGeometry::jacobian_norm_squared_bound` against ‖J‖_F² of random configurations.
 
-use hexabot::command::{Command, Plane, TimeScaling, VelocityProfile};
+use hexabot::control::command::{Command, Plane, TimeScaling, VelocityProfile};
+use hexabot::control::experiment::{simulate, step, Scenario};
+use hexabot::control::resolved_rate::*;
 use hexabot::integrate::{step_from, Integrator};
-use hexabot::resolved_rate::*;
-use hexabot::simulation::{simulate, step, Scenario};
-use hexabot::trig::{sin_cos, sin_cos4};
+use hexabot::kernels::trig::{sin_cos, sin_cos4};
 use hexabot::{LegGeometry, LegModel};
 use nalgebra::Vector3;
 use proptest::prelude::*;
@@ -69,7 +69,7 @@ const TARGET_TOL: f64 = 2e-16;
 /// κ = ‖J‖_F / σ_min(J) at q (1e300 at an exactly singular J: nothing to compare there).
 fn condition(g: &LegGeometry, q: &Vector3<f64>) -> f64 {
     let j = g.position_jacobian(q);
-    let s = hexabot::conditioning::leg_sigma_min(&j);
+    let s = hexabot::kinematics::conditioning::leg_sigma_min(&j);
     if s > 0.0 {
         j.norm() / s
     } else {

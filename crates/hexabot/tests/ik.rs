@@ -8,7 +8,7 @@ use hexabot::ik::{
     Newton,
 };
 use hexabot::model::seed_spec;
-use hexabot::{fk, DhFrame, JointKind, JointLimits, LegGeometry, LegModel, LegSpec};
+use hexabot::{kinematics::fk, DhFrame, JointKind, JointLimits, LegGeometry, LegModel, LegSpec};
 use nalgebra::Vector3;
 use proptest::prelude::*;
 use std::f64::consts::{FRAC_PI_2, PI};
@@ -96,11 +96,11 @@ fn fast_atan2_matches_std() {
         cases.push((r * a.sin(), r * a.cos()));
     }
     for (y, x) in cases {
-        let (fast, std) = (hexabot::trig::atan2(y, x), y.atan2(x));
+        let (fast, std) = (hexabot::kernels::trig::atan2(y, x), y.atan2(x));
         worst = worst.max(ulps(fast, std));
     }
     assert!(worst <= ATAN2_ULP, "worst error {worst} ulp");
-    assert_eq!(hexabot::trig::atan2(0.0, 0.0), 0.0);
+    assert_eq!(hexabot::kernels::trig::atan2(0.0, 0.0), 0.0);
 }
 
 /// Fast sin/cos against std: absolute error, the values are O(1).
@@ -110,7 +110,7 @@ const SIN_COS_TOL: f64 = 2.5e-16;
 fn fast_sin_cos3_matches_std() {
     let mut worst: f64 = 0.0;
     let mut check = |a: [f64; 3]| {
-        let (s, c) = hexabot::trig::sin_cos3(a);
+        let (s, c) = hexabot::kernels::trig::sin_cos3(a);
         for i in 0..3 {
             worst = worst.max((s[i] - a[i].sin()).abs()).max((c[i] - a[i].cos()).abs());
         }
@@ -124,7 +124,7 @@ fn fast_sin_cos3_matches_std() {
     check([1e4, -9.9e4, 12345.678]);
     check([2e5, f64::NAN, 0.0]); // beyond FAST_RANGE: std
     assert!(worst <= SIN_COS_TOL, "worst {worst:e}");
-    let (s, c) = hexabot::trig::sin_cos3([0.0, PI, -PI]);
+    let (s, c) = hexabot::kernels::trig::sin_cos3([0.0, PI, -PI]);
     assert_eq!((s[0], c[0]), (0.0, 1.0));
     assert_eq!(s[1], PI.sin());
     assert_eq!(c[2], -1.0);

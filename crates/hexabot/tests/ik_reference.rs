@@ -1,14 +1,14 @@
-//! The IK reference of a foot path (`hexabot::ik_reference`), against independent
+//! The IK reference of a foot path (`hexabot::ik::reference`), against independent
 //! sources: forward kinematics of the reference (FK∘IK round trip), central finite
 //! differences of the sampled q_ref and q̇_ref, the reach shell computed by hand from the
 //! link lengths, and central differences of the command's own velocity.
 
-use hexabot::command::{Command, Plane, TimeScaling, VelocityProfile};
-use hexabot::ik::{Branch, Coxa, IkError, Knee};
-use hexabot::ik_reference::{
+use hexabot::control::command::{Command, Plane, TimeScaling, VelocityProfile};
+use hexabot::ik::reference::{
     ik_reference, jacobian_rate_times_rate, IkReference, IkReferenceError, IkReferenceSettings, PathProblem,
 };
-use hexabot::singularity::Locus;
+use hexabot::ik::{Branch, Coxa, IkError, Knee};
+use hexabot::kinematics::singularity::Locus;
 use hexabot::{LegGeometry, LegModel};
 use nalgebra::Vector3;
 use proptest::prelude::*;

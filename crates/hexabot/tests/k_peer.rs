@@ -2,7 +2,7 @@
 //! leg built from its own URDF-like joints (`benches/k_leg.rs`): foot position and position
 //! Jacobian equal at the benchmark configuration and at random ones.
 
-use hexabot::{fk, jacobian, LegModel};
+use hexabot::{kinematics::fk, kinematics::jacobian, LegModel};
 use proptest::prelude::*;
 use std::f64::consts::PI;
 

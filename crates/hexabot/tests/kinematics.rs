@@ -3,7 +3,7 @@
 //! its factorized form, and T_4^0's rotation orthonormal.
 
 use hexabot::model::seed_spec;
-use hexabot::{fk, jacobian, LegGeometry, LegModel};
+use hexabot::{kinematics::fk, kinematics::jacobian, LegGeometry, LegModel};
 use nalgebra::{Matrix3, Vector3};
 use proptest::prelude::*;
 use std::f64::consts::PI;

@@ -2,10 +2,10 @@
 //! hand-computed polygons (a square, a right triangle and its incircle, points outside),
 //! a naive O(n³) hull, FK of the body-pose IK (round trip), and the model's validation.
 
-use hexabot::body_pose::{solve_body_pose, BodyPose, LegPoseError};
+use hexabot::hexapod::body_pose::{solve_body_pose, BodyPose, LegPoseError};
+use hexabot::hexapod::robot::{default_spec, feet_in_world, RobotError};
+use hexabot::hexapod::support_polygon::SupportPolygon;
 use hexabot::ik::IkError;
-use hexabot::robot::{default_spec, feet_in_world, RobotError};
-use hexabot::support_polygon::SupportPolygon;
 use hexabot::{HexapodModel, LegId};
 use nalgebra::{Point3, Vector2, Vector3};
 use proptest::prelude::*;

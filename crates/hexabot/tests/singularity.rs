@@ -1,6 +1,6 @@
 //! The two singular loci of the report's leg, and the report's imprecise claim.
 
-use hexabot::singularity::{classify, Locus, Tolerance};
+use hexabot::kinematics::singularity::{classify, Locus, Tolerance};
 use hexabot::LegModel;
 use proptest::prelude::*;
 use std::f64::consts::PI;

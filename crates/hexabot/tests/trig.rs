@@ -1,8 +1,8 @@
-//! The branch-free sine/cosine of `hexabot::trig` against `f64::sin_cos` (glibc's, correctly
+//! The branch-free sine/cosine of `hexabot::kernels::trig` against `f64::sin_cos` (glibc's, correctly
 //! rounded in practice), counted in units in the last place, over random angles small and
 //! large, at the special angles of the leg (multiples of π/2), and beyond the fast path.
 
-use hexabot::trig::{sin_cos, sin_cos3, sin_cos_lane, FAST_PATH_BOUND, MAX_ULP_ERROR};
+use hexabot::kernels::trig::{sin_cos, sin_cos3, sin_cos_lane, FAST_PATH_BOUND, MAX_ULP_ERROR};
 use proptest::prelude::*;
 use std::f64::consts::FRAC_PI_2;
 

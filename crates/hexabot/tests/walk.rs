@@ -4,10 +4,10 @@
 //! the resolved-rate joint rates of a stance leg against the seed's q̇ = J⁻¹ẋ with ẋ the
 //! body's motion seen from the leg (derived by hand), and infeasible commands caught.
 
-use hexabot::body_trajectory::{BodyCommand, Scenario, Segment};
-use hexabot::gait::{Gait, GaitKind};
-use hexabot::swing::SwingPath;
-use hexabot::walk::{run, TickData, ViolationKind, WalkParams, DEFAULT_SPEED};
+use hexabot::hexapod::body_trajectory::{BodyCommand, Scenario, Segment};
+use hexabot::hexapod::gait::{Gait, GaitKind};
+use hexabot::hexapod::swing::SwingPath;
+use hexabot::hexapod::walk::{run, TickData, ViolationKind, WalkParams, DEFAULT_SPEED};
 use hexabot::{HexapodModel, LegId};
 use nalgebra::{Point3, Vector3};
 
@@ -29,7 +29,7 @@ fn walk(
     kind: GaitKind,
     swing: SwingPath,
     scenario: &Scenario,
-) -> (Vec<TickData>, hexabot::walk::WalkReport, WalkParams) {
+) -> (Vec<TickData>, hexabot::hexapod::walk::WalkReport, WalkParams) {
     let robot = HexapodModel::default_robot();
     let mut params = WalkParams::for_speed(Gait::of(kind), scenario.max_speed());
     params.swing = swing;

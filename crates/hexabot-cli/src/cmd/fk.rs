@@ -29,8 +29,8 @@ pub fn run(args: &FkArgs) -> Result<()> {
     let q = joints::typed_to_si(&leg, &typed, args.joints.deg, "--q")?;
     let lu = leg.length_unit;
     let scale = 1.0 / lu.metres();
-    let poses = hexabot::fk::frame_poses(&leg.model, &q)?;
-    let foot_tf = hexabot::fk::foot_transform(&leg.model, &q)?;
+    let poses = hexabot::kinematics::fk::frame_poses(&leg.model, &q)?;
+    let foot_tf = hexabot::kinematics::fk::foot_transform(&leg.model, &q)?;
     let foot = foot_tf.translation.vector * scale;
     if args.json {
         let frames: Vec<_> = leg

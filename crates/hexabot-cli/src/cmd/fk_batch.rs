@@ -3,13 +3,13 @@
 //!
 //! The whole input is parsed and checked first, so a bad line leaves no output. Legs with
 //! the report's structure go through the library's structure-of-arrays batch path
-//! (`hexabot::batch`) in chunks; other chains through the generic product of DH matrices,
+//! (`hexabot::kinematics::batch`) in chunks; other chains through the generic product of DH matrices,
 //! one configuration at a time.
 
 use crate::batch_csv::{self, JointTable, RowWriter, Sink};
 use crate::leg_file::LoadedLeg;
 use anyhow::Result;
-use hexabot::batch::{foot_and_jacobians, foot_positions, FootBatch, FootJacobianBatch, JointBatch};
+use hexabot::kinematics::batch::{foot_and_jacobians, foot_positions, FootBatch, FootJacobianBatch, JointBatch};
 use hexabot::JointKind;
 use std::path::{Path, PathBuf};
 
@@ -116,11 +116,11 @@ pub fn write(leg: &LoadedLeg, table: &JointTable, kind: BatchKind, sink: &mut Si
                 row.clear();
                 match kind {
                     BatchKind::Foot => {
-                        let p = hexabot::fk::foot_position(&leg.model, q)? * scale;
+                        let p = hexabot::kinematics::fk::foot_position(&leg.model, q)? * scale;
                         row.extend([p.x, p.y, p.z]);
                     }
                     BatchKind::Jacobian => {
-                        let mut j = hexabot::jacobian::position_jacobian(&leg.model, q)?;
+                        let mut j = hexabot::kinematics::jacobian::position_jacobian(&leg.model, q)?;
                         for c in 0..n {
                             if leg.model.joint(c).joint != JointKind::Prismatic {
                                 j.column_mut(c).scale_mut(scale);

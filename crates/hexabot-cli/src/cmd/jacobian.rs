@@ -5,8 +5,8 @@ use crate::leg_file::LoadedLeg;
 use crate::{joints, leg_file};
 use anyhow::Result;
 use clap::Args;
-use hexabot::jacobian::{geometric_jacobian, manipulability};
-use hexabot::singularity::{classify, Tolerance};
+use hexabot::kinematics::jacobian::{geometric_jacobian, manipulability};
+use hexabot::kinematics::singularity::{classify, Tolerance};
 use hexabot::JointKind;
 use nalgebra::DMatrix;
 use serde_json::{json, Value};
@@ -38,7 +38,11 @@ pub fn position_jacobian_out(leg: &LoadedLeg, jac_si: &DMatrix<f64>) -> DMatrix<
 }
 
 /// The `singularity` object of the JSON contract: singular, rank, sigma_min, loci.
-pub fn singularity_json(leg: &LoadedLeg, c: &hexabot::singularity::Classification, sigma_min_out: f64) -> Value {
+pub fn singularity_json(
+    leg: &LoadedLeg,
+    c: &hexabot::kinematics::singularity::Classification,
+    sigma_min_out: f64,
+) -> Value {
     let lu = leg.length_unit;
     let loci: Vec<_> = c
         .loci
@@ -73,7 +77,7 @@ pub fn run(args: &JacobianArgs) -> Result<()> {
     let u = lu.as_str();
     let n = q.len();
     let jac6 = geometric_jacobian(&leg.model, &q)?;
-    let jpos_si = hexabot::jacobian::position_jacobian(&leg.model, &q)?;
+    let jpos_si = hexabot::kinematics::jacobian::position_jacobian(&leg.model, &q)?;
     let jpos = position_jacobian_out(&leg, &DMatrix::from_column_slice(3, n, jpos_si.as_slice()));
     let meas = manipulability(&jpos);
     let class = classify(&leg.model, &q, &Tolerance::default())?;
@@ -146,7 +150,7 @@ pub fn run(args: &JacobianArgs) -> Result<()> {
 
 /// Print one line per named locus: on / near / away, and the distance (deg for the knee,
 /// the leg's length unit for the coxa axis) with `decimals` digits.
-pub fn print_loci(leg: &LoadedLeg, class: &hexabot::singularity::Classification, decimals: usize) {
+pub fn print_loci(leg: &LoadedLeg, class: &hexabot::kinematics::singularity::Classification, decimals: usize) {
     let lu = leg.length_unit;
     for l in &class.loci {
         let (d, du) = if l.locus.distance_unit() == "m" {

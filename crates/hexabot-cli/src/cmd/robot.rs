@@ -5,8 +5,8 @@ use crate::failure::Failure;
 use crate::{joints, robot_file};
 use anyhow::Result;
 use clap::{Args, Subcommand};
-use hexabot::body_pose::{solve_body_pose, BodyPose, LegPoseError};
-use hexabot::robot::feet_in_world;
+use hexabot::hexapod::body_pose::{solve_body_pose, BodyPose, LegPoseError};
+use hexabot::hexapod::robot::feet_in_world;
 use hexabot::LegId;
 use nalgebra::Vector3;
 use serde_json::json;
@@ -172,7 +172,7 @@ fn show(args: &ShowArgs) -> Result<()> {
 
 /// Each leg that cannot take a body pose: `{leg, kind, message}` (kind `unreachable`,
 /// `outside_limits`, `near_singular` or `ik`), as in `--json` errors and the 3D view.
-pub fn pose_error_legs(e: &hexabot::body_pose::BodyPoseError) -> serde_json::Value {
+pub fn pose_error_legs(e: &hexabot::hexapod::body_pose::BodyPoseError) -> serde_json::Value {
     let legs: Vec<_> = e
         .legs
         .iter()

@@ -6,8 +6,8 @@ use crate::output::StagedDir;
 use crate::scenario_file::{self, IntegratorWord, LoadedScenario, PolicyWord, EMBEDDED};
 use anyhow::Result;
 use clap::Args;
-use hexabot::resolved_rate::{Controller, SingularityPolicy, Solve};
-use hexabot::simulation::{simulate_with, AtTime, Episode, Moment, Sample, Summary};
+use hexabot::control::experiment::{simulate_with, AtTime, Episode, Moment, Sample, Summary};
+use hexabot::control::resolved_rate::{Controller, SingularityPolicy, Solve};
 use nalgebra::Vector3;
 use serde_json::{json, Value};
 use std::fmt::Write as _;
@@ -127,7 +127,7 @@ pub fn simulate_to_dir(sc: &LoadedScenario, out: &Path) -> Result<Written> {
             b.set_position(i);
         }
     };
-    let sim_failure = |e: hexabot::simulation::ScenarioError| {
+    let sim_failure = |e: hexabot::control::experiment::ScenarioError| {
         crate::failure::Failure::bad_input(format!("{}: {e} (SI units)", sc.source))
     };
     let (summary, dynamics) = match &sc.dynamics {

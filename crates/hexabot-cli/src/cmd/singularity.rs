@@ -15,8 +15,8 @@ use crate::leg_file::LoadedLeg;
 use crate::{joints, leg_file};
 use anyhow::Result;
 use clap::Args;
-use hexabot::jacobian::{manipulability, position_jacobian};
-use hexabot::singularity::{classify, Locus, Tolerance};
+use hexabot::kinematics::jacobian::{manipulability, position_jacobian};
+use hexabot::kinematics::singularity::{classify, Locus, Tolerance};
 use hexabot::JointKind;
 use nalgebra::{DMatrix, Vector3};
 use serde_json::{json, Value};
@@ -207,7 +207,7 @@ pub fn run(args: &SingularityArgs) -> Result<()> {
                 "singularity is judged numerically: the rank of the 3×{} position Jacobian (singular values above {:e}·σ_max) \
                  and its smallest singular value.",
                 model.dof(),
-                hexabot::jacobian::RANK_RTOL
+                hexabot::kinematics::jacobian::RANK_RTOL
             );
         }
     }

@@ -1,7 +1,7 @@
 //! `hexabot walk`: plan a walk, check every sample, then write samples, summary and plots.
 //!
 //! The walk is planned in memory at the control rate (the library's resolved-rate
-//! walker, `hexabot::walk`); every tick is checked for reach, joint limits, joint rates
+//! walker, `hexabot::hexapod::walk`); every tick is checked for reach, joint limits, joint rates
 //! and the singularity margins. Any violation is reported with its time and leg and the
 //! command exits 2 with nothing written (unless `--allow-infeasible`). Otherwise the
 //! output directory is staged and moved into place whole: `samples.csv` (at the output
@@ -30,10 +30,10 @@ use crate::robot_file::{self, LoadedRobot};
 use crate::units::{AngleUnit, LengthUnit};
 use anyhow::{anyhow, Result};
 use clap::{Args, ValueEnum};
-use hexabot::body_trajectory::{BodyCommand, Scenario, Segment};
-use hexabot::gait::{Gait, GaitKind};
-use hexabot::swing::SwingPath;
-use hexabot::walk::{self, TickData, Violation, ViolationKind, WalkParams};
+use hexabot::hexapod::body_trajectory::{BodyCommand, Scenario, Segment};
+use hexabot::hexapod::gait::{Gait, GaitKind};
+use hexabot::hexapod::swing::SwingPath;
+use hexabot::hexapod::walk::{self, TickData, Violation, ViolationKind, WalkParams};
 use hexabot::LegId;
 use serde::Deserialize;
 use serde_json::json;
@@ -309,12 +309,12 @@ fn describe(v: &Violation, lu: LengthUnit) -> String {
             distance,
             margin,
         } => match locus {
-            hexabot::singularity::Locus::KneeStraightOrFolded => format!(
+            hexabot::kinematics::singularity::Locus::KneeStraightOrFolded => format!(
                 "knee {:.2} deg from straight/folded (margin {:.1} deg)",
                 distance.to_degrees(),
                 margin.to_degrees()
             ),
-            hexabot::singularity::Locus::FootOnCoxaAxis => format!(
+            hexabot::kinematics::singularity::Locus::FootOnCoxaAxis => format!(
                 "foot {:.2} {l} from the hip axis (margin {:.1} {l})",
                 lu.si_to_unit(distance),
                 lu.si_to_unit(margin)
@@ -341,10 +341,12 @@ fn violation_json(v: &Violation, lu: LengthUnit) -> serde_json::Value {
             margin,
         } => {
             let (d, m) = match locus {
-                hexabot::singularity::Locus::FootOnCoxaAxis => (lu.si_to_unit(distance), lu.si_to_unit(margin)),
+                hexabot::kinematics::singularity::Locus::FootOnCoxaAxis => {
+                    (lu.si_to_unit(distance), lu.si_to_unit(margin))
+                }
                 _ => (distance, margin),
             };
-            json!({"locus": locus.as_str(), "distance": d, "margin": m, "distance_unit": if matches!(locus, hexabot::singularity::Locus::FootOnCoxaAxis) { lu.as_str() } else { "rad" }})
+            json!({"locus": locus.as_str(), "distance": d, "margin": m, "distance_unit": if matches!(locus, hexabot::kinematics::singularity::Locus::FootOnCoxaAxis) { lu.as_str() } else { "rad" }})
         }
     };
     if let (Some(o), serde_json::Value::Object(e)) = (o.as_object_mut(), extra) {

@@ -74,7 +74,7 @@ pub fn write_replay(dir: &Path) {
             0.6 * OMEGA * (2.0 * OMEGA * t).cos(),
             0.8 * OMEGA * (OMEGA * t).sin(),
         ];
-        let foot = hexabot::fk::foot_position(&leg, &q).unwrap() * 1e3;
+        let foot = hexabot::kinematics::fk::foot_position(&leg, &q).unwrap() * 1e3;
         let det = det_closed_form(q);
         csv.push_str(&format!(
             "{t},{},{},{},{},{},{},{},{},{},{det}\n",

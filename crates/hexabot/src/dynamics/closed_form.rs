@@ -49,7 +49,7 @@
 use super::crba::crba_with;
 use super::energy::potential_energy;
 use super::multibody::Multibody;
-use crate::trig::{madd, sin_cos4_with};
+use crate::kernels::trig::{madd, sin_cos4_with};
 use nalgebra::{DMatrix, Matrix3, Vector3};
 
 const NM: usize = 13;
@@ -294,7 +294,7 @@ macro_rules! dispatch {
                 unsafe fn eval_avx2_fma(cf: &ClosedForm $(, $arg: $ty)*) -> $ret {
                     cf.$kernel::<true>($($arg),*)
                 }
-                if crate::trig::has_avx2_fma() {
+                if crate::kernels::trig::has_avx2_fma() {
                     // SAFETY: the processor supports AVX2 and FMA, checked on the line above.
                     return unsafe { eval_avx2_fma(self $(, $arg)*) };
                 }
@@ -721,7 +721,7 @@ mod tests {
 
     use super::*;
     use crate::dynamics::{aba, crba, energies, gravity_torques, rnea};
-    use crate::inertia::Inertial;
+    use crate::model::inertia::Inertial;
     use crate::model::{seed_lengths, seed_spec, LegModel};
     use nalgebra::Rotation3;
     use proptest::prelude::*;
@@ -811,7 +811,7 @@ mod tests {
             unsafe fn fma_path(leg: &LegModel, q: Vector3<f64>, qd: Vector3<f64>, qdd: Vector3<f64>) {
                 check_path::<true>(leg, q, qd, qdd);
             }
-            if crate::trig::has_avx2_fma() {
+            if crate::kernels::trig::has_avx2_fma() {
                 // SAFETY: the processor supports AVX2 and FMA, checked on the line above.
                 unsafe { fma_path(leg, q, qd, qdd) };
             }

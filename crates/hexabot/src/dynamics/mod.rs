@@ -33,7 +33,7 @@ pub use multibody::{JointAxis, JointVector, Multibody, MAX_DOF};
 pub use rnea::rnea;
 pub use servo_sim::{simulate, Integrator, SimSample, SimSettings, SimSummary};
 
-use crate::error::ModelError;
+use crate::model::error::ModelError;
 use crate::model::LegModel;
 use nalgebra::{DMatrix, DVector, SVector};
 

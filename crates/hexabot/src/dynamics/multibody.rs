@@ -16,9 +16,9 @@
 
 use super::closed_form::ClosedForm;
 use super::spatial::{Force, Motion, RigidInertia, Transform};
-use crate::dh::{dh_transform, JointKind};
-use crate::error::ModelError;
-use crate::inertia::JointFriction;
+use crate::model::dh::{dh_transform, JointKind};
+use crate::model::error::ModelError;
+use crate::model::inertia::JointFriction;
 use crate::model::LegModel;
 use nalgebra::{SVector, Vector3};
 
@@ -257,7 +257,7 @@ impl<const N: usize> Multibody<N> {
             x[i] = match b.axis {
                 JointAxis::Revolute => {
                     // R0 · RotZ(q): the first two columns turn, the axis column stays
-                    let (s, c) = crate::trig::sin_cos(q[i]); // the project's one trig entry point
+                    let (s, c) = crate::kernels::trig::sin_cos(q[i]); // the project's one trig entry point
                     let (c0, c1) = (r0.column(0), r0.column(1));
                     let mut rotation = *r0;
                     rotation.set_column(0, &(c0 * c + c1 * s));

@@ -17,7 +17,7 @@ use super::aba::aba_kernel;
 use super::actuator::{Actuator, ActuatorError, JointTarget};
 use super::energies;
 use super::multibody::{first3, JointVector, Multibody};
-use crate::fk;
+use crate::kinematics::fk;
 use crate::model::LegModel;
 use nalgebra::Vector3;
 use thiserror::Error;
@@ -199,7 +199,7 @@ fn step_from<const N: usize>(
         ) -> (JointVector<N>, JointVector<N>) {
             step_with::<N, true>(mb, integrator, actuator, dt, q, qd, tau0, r0, r1)
         }
-        if mb.closed_form().is_some() && crate::trig::has_avx2_fma() {
+        if mb.closed_form().is_some() && crate::kernels::trig::has_avx2_fma() {
             // SAFETY: the processor supports AVX2 and FMA, checked on the line above.
             return unsafe { fused(mb, integrator, actuator, dt, q, qd, tau0, r0, r1) };
         }

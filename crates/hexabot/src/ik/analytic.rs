@@ -12,7 +12,7 @@
 //!
 //! The knee's cosine and sine come algebraically from the law of cosines, so a target
 //! costs one square root for hypot(x, y), one per coxa branch for s3 and seven
-//! arctangents ([`trig::atan2`](crate::trig::atan2), a few ulp from std); the two knee
+//! arctangents ([`trig::atan2`](crate::kernels::trig::atan2), a few ulp from std); the two knee
 //! branches share c3 and |s3| and differ in the sign of s3. A coxa branch reaches the
 //! target when D ∈ [|L2 − L3|, L2 + L3] (to `REACH_RTOL`); on the shell the two knee
 //! branches coincide and are listed once. A target exactly on the coxa axis (x = y = 0)
@@ -20,7 +20,7 @@
 
 use super::{check_target, fit_revolute, limits3, wrap_angle, Branch, Coxa, IkError, IkSolution, IkSolver, Knee};
 use super::{LimitSide, LimitViolation};
-use crate::geometry::LegGeometry;
+use crate::kinematics::geometry::LegGeometry;
 use crate::model::{JointLimits, LegModel};
 use nalgebra::Vector3;
 use std::f64::consts::PI;
@@ -148,7 +148,7 @@ pub fn solve_all(
         ) -> Result<SolutionSet, IkError> {
             solve_all_body(g, limits, t, q1_if_free)
         }
-        if crate::trig::has_avx2_fma() {
+        if crate::kernels::trig::has_avx2_fma() {
             // SAFETY: the processor supports AVX2 and FMA, checked on the line above.
             return unsafe { solve_all_avx2(geometry, limits, target_in_base, q1_if_free) };
         }
@@ -235,7 +235,7 @@ fn solve_all_body(
             coxa,
         });
     }
-    let a = crate::trig::atan2_lanes(ys, xs);
+    let a = crate::kernels::trig::atan2_lanes(ys, xs);
     let mut set = SolutionSet {
         solutions: [BranchSolution {
             q: Vector3::zeros(),

@@ -18,7 +18,7 @@ use super::numeric::{
     self, dispatch, finish, j_jt, positive, project, Chain, ClosedForm, ClosedFormWith, Dispatch, Outcome,
 };
 use super::{check_target, IkError, IkSolution, IkSolver, DEFAULT_TOLERANCE_M};
-use crate::dh::JointKind;
+use crate::model::dh::JointKind;
 use crate::model::LegModel;
 use nalgebra::allocator::Allocator;
 use nalgebra::{DVector, DefaultAllocator, Dim, Matrix3, OVector, Vector3, U3};
@@ -225,7 +225,7 @@ fn closed_core(c: &ClosedForm, target: &Vector3<f64>, seed: Vector3<f64>, opts: 
             };
             core(&chain, target, seed, opts)
         }
-        if crate::trig::has_avx2_fma() {
+        if crate::kernels::trig::has_avx2_fma() {
             // SAFETY: the processor supports AVX2 and FMA, checked on the line above.
             return unsafe { core_avx2(c, target, seed, opts) };
         }

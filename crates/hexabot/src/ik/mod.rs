@@ -25,13 +25,14 @@ pub mod gradient;
 pub mod lm;
 pub mod newton;
 mod numeric;
+pub mod reference;
 
 pub use analytic::{solve_all, Analytic, BranchSolution, SolutionSet};
 pub use gradient::GradientDescent;
 pub use lm::LevenbergMarquardt;
 pub use newton::Newton;
 
-use crate::error::ModelError;
+use crate::model::error::ModelError;
 use crate::model::{JointLimits, LegModel};
 use nalgebra::Vector3;
 use std::f64::consts::PI;
@@ -254,7 +255,7 @@ pub enum IkError {
 ///
 /// ```
 /// use hexabot::ik::{IkSolver, LevenbergMarquardt};
-/// use hexabot::{fk, LegModel};
+/// use hexabot::{kinematics::fk, LegModel};
 /// let leg = LegModel::seed_default();
 /// let target = fk::foot_position(&leg, &[0.4, 0.1, -1.5]).unwrap();
 /// let seed = [30f64.to_radians(), 20f64.to_radians(), -110f64.to_radians()];

@@ -10,7 +10,7 @@
 
 use super::numeric::{dispatch, finish, positive, project, Chain, Dispatch, Outcome};
 use super::{check_target, IkError, IkSolution, IkSolver, DEFAULT_TOLERANCE_M};
-use crate::jacobian::RANK_RTOL;
+use crate::kinematics::jacobian::RANK_RTOL;
 use crate::model::LegModel;
 use nalgebra::allocator::Allocator;
 use nalgebra::{DMatrix, DVector, DefaultAllocator, Dim, Matrix3, OVector, Vector3, U1, U3};

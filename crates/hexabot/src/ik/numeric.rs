@@ -6,8 +6,8 @@
 //! vectors); the solvers are written once, generic over the dimension `D`.
 
 use super::{fit_revolute, wrap_angle, Branch, IkError, IkSolution, LimitSide, LimitViolation};
-use crate::dh::JointKind;
-use crate::geometry::LegGeometry;
+use crate::kinematics::geometry::LegGeometry;
+use crate::model::dh::JointKind;
 use crate::model::{JointLimits, LegModel};
 use nalgebra::allocator::Allocator;
 use nalgebra::{DVector, DefaultAllocator, Dim, Dyn, Matrix3, OMatrix, OVector, Vector3, U3};
@@ -76,7 +76,7 @@ pub(crate) struct Generic<'a> {
 
 impl Chain<Dyn> for Generic<'_> {
     fn eval(&self, q: &DVector<f64>) -> (Vector3<f64>, OMatrix<f64, U3, Dyn>) {
-        let poses = crate::fk::frame_poses_unchecked(self.model, q.as_slice());
+        let poses = crate::kinematics::fk::frame_poses_unchecked(self.model, q.as_slice());
         let p_foot = poses.last().expect("validated models have a frame").translation.vector;
         let mut jac = OMatrix::<f64, U3, Dyn>::zeros(self.model.dof());
         for (j, &i) in self.model.joint_frame_indices().iter().enumerate() {

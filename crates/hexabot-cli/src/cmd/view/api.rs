@@ -11,8 +11,8 @@ use super::replay::{Dynamics, Replay};
 use crate::cmd::jacobian::singularity_json;
 use crate::leg_file::LoadedLeg;
 use anyhow::Result;
-use hexabot::jacobian::{manipulability, position_jacobian};
-use hexabot::singularity::{classify, Classification, Locus, Tolerance};
+use hexabot::kinematics::jacobian::{manipulability, position_jacobian};
+use hexabot::kinematics::singularity::{classify, Classification, Locus, Tolerance};
 use hexabot::JointKind;
 use nalgebra::{DMatrix, IsometryMatrix3};
 use serde_json::{json, Value};
@@ -143,7 +143,7 @@ pub struct StateData {
 pub fn state(leg: &LoadedLeg, q: &[f64]) -> Result<StateData> {
     let lu = leg.length_unit;
     let scale = 1.0 / lu.metres();
-    let poses = hexabot::fk::frame_poses(&leg.model, q)?
+    let poses = hexabot::kinematics::fk::frame_poses(&leg.model, q)?
         .iter()
         .map(|t| pose12(t, scale))
         .collect();
@@ -195,7 +195,10 @@ pub fn fk_json(leg: &LoadedLeg, q: &[f64]) -> Result<Value> {
         .map(|(f, p)| json!({"name": f.name, "origin": [p[0], p[1], p[2]], "rotation": [[p[3], p[4], p[5]], [p[6], p[7], p[8]], [p[9], p[10], p[11]]]}))
         .collect();
     // The foot exactly as `hexabot fk` computes it (the closed form when the leg has one).
-    let foot = hexabot::fk::foot_transform(&leg.model, q)?.translation.vector * (1.0 / leg.length_unit.metres());
+    let foot = hexabot::kinematics::fk::foot_transform(&leg.model, q)?
+        .translation
+        .vector
+        * (1.0 / leg.length_unit.metres());
     let foot = [foot.x, foot.y, foot.z];
     let lu = leg.length_unit.as_str();
     Ok(json!({

@@ -22,9 +22,9 @@ use crate::failure::Failure;
 use crate::robot_file::LoadedRobot;
 use crate::units::{AngleUnit, LengthUnit};
 use anyhow::Result;
-use hexabot::body_pose::{solve_body_pose, BodyPose};
-use hexabot::robot::feet_in_world;
-use hexabot::support_polygon::SupportPolygon;
+use hexabot::hexapod::body_pose::{solve_body_pose, BodyPose};
+use hexabot::hexapod::robot::feet_in_world;
+use hexabot::hexapod::support_polygon::SupportPolygon;
 use hexabot::{HexapodState, LegId, PerLeg};
 use nalgebra::{IsometryMatrix3, Rotation3, Translation3, Vector2, Vector3};
 use serde_json::{json, Value};
@@ -161,7 +161,7 @@ fn leg_frames(robot: &LoadedRobot, state: &HexapodState) -> Result<PerLeg<Vec<[f
         let world_from_base = state.world_from_body * leg.body_from_leg_base;
         let mut poses = vec![pose12(&world_from_base, scale)];
         poses.extend(
-            hexabot::fk::frame_poses(&leg.model, state.q[id].as_slice())?
+            hexabot::kinematics::fk::frame_poses(&leg.model, state.q[id].as_slice())?
                 .iter()
                 .map(|t| pose12(&(world_from_base * t), scale)),
         );

@@ -16,7 +16,7 @@
 //! | ripple | 3/4 | one leg per side, the sides half a cycle apart, rear to front |
 //! | wave | 5/6 | one leg at a time: LR, LM, LF, RR, RM, RF |
 
-use crate::robot::{LegId, PerLeg};
+use crate::hexapod::robot::{LegId, PerLeg};
 use thiserror::Error;
 
 /// Width of the phase boundaries, fraction of a cycle (1e-9: far above the rounding of
@@ -97,7 +97,7 @@ impl Gait {
     /// A gait from data, checked: 0 < β < 1, every offset in [0, 1).
     ///
     /// ```
-    /// use hexabot::{gait::Gait, PerLeg};
+    /// use hexabot::{hexapod::gait::Gait, PerLeg};
     /// assert!(Gait::new(1.2, PerLeg([0.0; 6])).is_err());
     /// ```
     pub fn new(duty_factor: f64, phase_offsets: PerLeg<f64>) -> Result<Self, GaitError> {
@@ -118,7 +118,7 @@ impl Gait {
     /// The data of a named gait (table in the module documentation).
     ///
     /// ```
-    /// use hexabot::gait::{Gait, GaitKind};
+    /// use hexabot::hexapod::gait::{Gait, GaitKind};
     /// let g = Gait::of(GaitKind::Tripod);
     /// assert_eq!(g.duty_factor, 0.5);
     /// ```
@@ -155,7 +155,7 @@ impl Gait {
     /// Phase of `leg` at cycle phase `cycle_phase` (= t / T, any real number).
     ///
     /// ```
-    /// use hexabot::gait::{Gait, GaitKind, LegPhase};
+    /// use hexabot::hexapod::gait::{Gait, GaitKind, LegPhase};
     /// use hexabot::LegId;
     /// let g = Gait::of(GaitKind::Tripod);
     /// assert_eq!(g.leg_phase(LegId::LeftFront, 0.25), LegPhase::Stance(0.5));

@@ -60,7 +60,7 @@ impl VelocityProfile {
                 omega,
                 phase,
             } if omega != 0.0 => {
-                let (s, c) = crate::trig::sin_cos(omega * t + phase);
+                let (s, c) = crate::kernels::trig::sin_cos(omega * t + phase);
                 let c0 = if phase == 0.0 { 1.0 } else { phase.cos() };
                 (amplitude / omega * (c0 - c), amplitude * s)
             }
@@ -72,7 +72,7 @@ impl VelocityProfile {
     }
 
     /// [`eval`](Self::eval) at four times (s) at once, with the same bits: a sine
-    /// profile's four sines in one [`trig::sin_cos4`](crate::trig::sin_cos4) call.
+    /// profile's four sines in one [`trig::sin_cos4`](crate::kernels::trig::sin_cos4) call.
     /// `AVX = true` only in code compiled with AVX2 and FMA (`simulation.rs`).
     #[inline(always)]
     pub(crate) fn eval4_with<const AVX: bool>(&self, t: [f64; 4]) -> [(f64, f64); 4] {
@@ -88,7 +88,7 @@ impl VelocityProfile {
                     omega * t[2] + phase,
                     omega * t[3] + phase,
                 ];
-                let (s, c) = crate::trig::sin_cos4_plain_with::<AVX>(x);
+                let (s, c) = crate::kernels::trig::sin_cos4_plain_with::<AVX>(x);
                 let c0 = if phase == 0.0 { 1.0 } else { phase.cos() };
                 let a_over_w = amplitude / omega; // `amplitude / omega * x` is (amplitude / omega) · x
                 let mut out = [(0.0, 0.0); 4];
@@ -113,7 +113,7 @@ impl VelocityProfile {
     /// Displacement ∫_0^t v dτ, m (closed form).
     ///
     /// ```
-    /// use hexabot::command::VelocityProfile;
+    /// use hexabot::control::command::VelocityProfile;
     /// let v = VelocityProfile::Sine { amplitude: 0.07, omega: std::f64::consts::FRAC_PI_2, phase: 0.0 };
     /// // (A/ω)(1 − cos ωt) at t = 2 s: 2A/ω.
     /// assert!((v.displacement(2.0) - 2.0 * 0.07 / std::f64::consts::FRAC_PI_2).abs() < 1e-15);
@@ -288,7 +288,7 @@ impl Command {
     /// `start` (m, frame 0).
     ///
     /// ```
-    /// use hexabot::command::{Command, TimeScaling};
+    /// use hexabot::control::command::{Command, TimeScaling};
     /// use nalgebra::Vector3;
     /// let line = Command::Line { to: Vector3::new(0.2, 0.0, 0.0), duration: 2.0, scaling: TimeScaling::Linear };
     /// let target = line.target(&Vector3::zeros(), 1.0);
@@ -320,7 +320,7 @@ impl Command {
                 period,
             } => {
                 let w = TAU / period;
-                let (s, c) = crate::trig::sin_cos(w * t);
+                let (s, c) = crate::kernels::trig::sin_cos(w * t);
                 ellipse_target(centre, radii, *plane, w, s, c)
             }
         }
@@ -392,11 +392,11 @@ impl Command {
 
     /// [`target`](Self::target) at four times `t` (s) at once, with the same bits: the
     /// sines of a velocity profile or an ellipse for all four in one
-    /// [`trig::sin_cos4`](crate::trig::sin_cos4) call (the simulation evaluates four Euler
+    /// [`trig::sin_cos4`](crate::kernels::trig::sin_cos4) call (the simulation evaluates four Euler
     /// steps' targets together).
     ///
     /// ```
-    /// use hexabot::command::{Command, VelocityProfile};
+    /// use hexabot::control::command::{Command, VelocityProfile};
     /// use nalgebra::Vector3;
     /// let sine = VelocityProfile::Sine { amplitude: 0.07, omega: 1.5, phase: 0.2 };
     /// let cmd = Command::Velocity([sine, VelocityProfile::Zero, VelocityProfile::Constant { velocity: 0.01 }]);
@@ -415,7 +415,7 @@ impl Command {
             unsafe fn avx(cmd: &Command, start: &Vector3<f64>, t: [f64; 4]) -> [Target; 4] {
                 cmd.targets4_with::<true>(start, t)
             }
-            if crate::trig::has_avx2_fma() {
+            if crate::kernels::trig::has_avx2_fma() {
                 // SAFETY: the processor supports AVX2 and FMA, checked on the line above.
                 return unsafe { avx(self, start, t) };
             }
@@ -457,7 +457,7 @@ impl Command {
                 period,
             } => {
                 let w = TAU / period;
-                let (s, c) = crate::trig::sin_cos4_plain_with::<AVX>([w * t[0], w * t[1], w * t[2], w * t[3]]);
+                let (s, c) = crate::kernels::trig::sin_cos4_plain_with::<AVX>([w * t[0], w * t[1], w * t[2], w * t[3]]);
                 let mut out = [zero_target(); 4];
                 for i in 0..4 {
                     out[i] = ellipse_target(centre, radii, *plane, w, s[i], c[i]);
@@ -486,7 +486,7 @@ impl Command {
     /// a loop that measures many errors: [`OffAxis::squared`].
     ///
     /// ```
-    /// use hexabot::command::{Command, TimeScaling};
+    /// use hexabot::control::command::{Command, TimeScaling};
     /// use nalgebra::Vector3;
     /// let line = Command::Line { to: Vector3::new(0.2, 0.0, 0.0), duration: 2.0, scaling: TimeScaling::Linear };
     /// let off = line.off_axis_measure(&Vector3::zeros());
@@ -521,7 +521,7 @@ impl TimeScaling {
     /// here: it has no finite value).
     ///
     /// ```
-    /// use hexabot::command::TimeScaling;
+    /// use hexabot::control::command::TimeScaling;
     /// let (s, ds, dds) = TimeScaling::Cubic.eval2(0.25);
     /// assert_eq!((s, ds, dds), (3.0 * 0.0625 - 2.0 * 0.015625, 6.0 * 0.25 - 6.0 * 0.0625, 6.0 - 12.0 * 0.25));
     /// ```
@@ -547,7 +547,7 @@ impl Command {
     /// at its ends, which has no finite acceleration and is not represented).
     ///
     /// ```
-    /// use hexabot::command::{Command, Plane};
+    /// use hexabot::control::command::{Command, Plane};
     /// use nalgebra::Vector3;
     /// let step = Command::Ellipse { centre: Vector3::zeros(), radii: [0.04, 0.02], plane: Plane::Xz, period: 2.0 };
     /// // at t = 0 the foot is at c + a·e1 and accelerates toward the centre: −a ω² e1
@@ -570,7 +570,7 @@ impl Command {
             } => {
                 let (e1, e2, _) = plane.axes();
                 let w = TAU / period;
-                let (s, c) = crate::trig::sin_cos(w * t); // as in `target`
+                let (s, c) = crate::kernels::trig::sin_cos(w * t); // as in `target`
                 -(e1 * (radii[0] * c) + e2 * (radii[1] * s)) * (w * w)
             }
         }

@@ -7,8 +7,8 @@
 //!
 //! [`LegGeometry`]: crate::LegGeometry
 
-use crate::dh::{dh_transform, JointKind};
-use crate::error::ModelError;
+use crate::model::dh::{dh_transform, JointKind};
+use crate::model::error::ModelError;
 use crate::model::LegModel;
 use nalgebra::{IsometryMatrix3, Vector3};
 
@@ -27,7 +27,7 @@ fn row_params(model: &LegModel, i: usize, q_i: f64) -> (f64, f64, f64, f64) {
 ///
 /// ```
 /// let leg = hexabot::LegModel::seed_default();
-/// let poses = hexabot::fk::frame_poses(&leg, &[0.0, 0.0, 0.0]).unwrap();
+/// let poses = hexabot::kinematics::fk::frame_poses(&leg, &[0.0, 0.0, 0.0]).unwrap();
 /// assert_eq!(poses.len(), 4);
 /// assert!((poses[3].translation.vector.x - 0.28).abs() < 1e-12);
 /// ```

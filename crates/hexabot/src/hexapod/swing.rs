@@ -47,7 +47,7 @@ impl SwingPath {
     /// The profile (u, w) at progress s and its derivatives (du/ds, dw/ds).
     ///
     /// ```
-    /// use hexabot::swing::SwingPath;
+    /// use hexabot::hexapod::swing::SwingPath;
     /// for path in SwingPath::ALL {
     ///     let ((u0, w0), _) = path.profile(0.0);
     ///     let ((u1, w1), _) = path.profile(1.0);
@@ -80,7 +80,7 @@ impl SwingPath {
     /// progress `s` from `start` to `end`, `height` m above the straight step.
     ///
     /// ```
-    /// use hexabot::swing::SwingPath;
+    /// use hexabot::hexapod::swing::SwingPath;
     /// use nalgebra::Vector3;
     /// let (a, b) = (Vector3::new(0.0, 0.0, 0.0), Vector3::new(0.06, 0.0, 0.0));
     /// let (p, _) = SwingPath::Ellipse.point(&a, &b, 0.03, 0.5);

@@ -12,7 +12,7 @@
 //! ∂det/∂q1 = 0, ∂det/∂q2 = −L2 L3 s3 ∂rho/∂q2 = L2 L3 s3 (L2 s2 + L3 s23),
 //! ∂det/∂q3 = −L2 L3 (c3 rho − s3 L3 s23).
 
-use crate::trig::sin_cos3;
+use crate::kernels::trig::sin_cos3;
 use crate::LegGeometry;
 use nalgebra::{Matrix3, Vector3};
 
@@ -24,7 +24,7 @@ use nalgebra::{Matrix3, Vector3};
 /// use nalgebra::Vector3;
 /// let g = hexabot::LegGeometry::new(0.02, 0.05, 0.09, 0.14);
 /// let j = g.position_jacobian(&Vector3::new(0.3, 0.4, -1.2));
-/// let s = hexabot::conditioning::leg_singular_values(&j);
+/// let s = hexabot::kinematics::conditioning::leg_singular_values(&j);
 /// let svd = j.svd(false, false).singular_values;
 /// assert!((s[2] - svd.min()).abs() < 1e-12);
 /// ```
@@ -56,8 +56,8 @@ pub fn leg_singular_values(j: &Matrix3<f64>) -> [f64; 3] {
 /// use nalgebra::Vector3;
 /// let g = hexabot::LegGeometry::new(0.02, 0.05, 0.09, 0.14);
 /// let j = g.position_jacobian(&Vector3::new(0.3, 0.4, -1.2));
-/// let s = hexabot::conditioning::leg_singular_values(&j);
-/// assert!((hexabot::conditioning::leg_sigma_min(&j) - s[2]).abs() < 1e-15);
+/// let s = hexabot::kinematics::conditioning::leg_singular_values(&j);
+/// assert!((hexabot::kinematics::conditioning::leg_sigma_min(&j) - s[2]).abs() < 1e-15);
 /// ```
 #[inline]
 pub fn leg_sigma_min(j: &Matrix3<f64>) -> f64 {
@@ -79,7 +79,7 @@ pub fn leg_sigma_min(j: &Matrix3<f64>) -> f64 {
 /// let q = Vector3::new(0.1, 0.3, -1.0);
 /// let h = 1e-6;
 /// let fd = (g.det_jacobian(&(q + Vector3::z() * h)) - g.det_jacobian(&(q - Vector3::z() * h))) / (2.0 * h);
-/// assert!((hexabot::conditioning::det_gradient(&g, &q).z - fd).abs() < 1e-9);
+/// assert!((hexabot::kinematics::conditioning::det_gradient(&g, &q).z - fd).abs() < 1e-9);
 /// ```
 pub fn det_gradient(g: &LegGeometry, q: &Vector3<f64>) -> Vector3<f64> {
     let (s, c) = sin_cos3([q.x + g.offsets[0], q.y + g.offsets[1], q.z + g.offsets[2]]);

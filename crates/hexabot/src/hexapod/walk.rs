@@ -30,12 +30,12 @@
 //!
 //! The tick allocates nothing; [`Walker::tick`] returns a [`TickData`] by value.
 
-use crate::body_trajectory::{PlanarPose, Scenario};
-use crate::gait::{Gait, LegPhase};
-use crate::robot::{HexapodModel, HexapodState, LegId, PerLeg};
-use crate::singularity::Locus;
-use crate::support_polygon::SupportPolygon;
-use crate::swing::SwingPath;
+use crate::hexapod::body_trajectory::{PlanarPose, Scenario};
+use crate::hexapod::gait::{Gait, LegPhase};
+use crate::hexapod::robot::{HexapodModel, HexapodState, LegId, PerLeg};
+use crate::hexapod::support_polygon::SupportPolygon;
+use crate::hexapod::swing::SwingPath;
+use crate::kinematics::singularity::Locus;
 use nalgebra::{Matrix3, Point3, Vector2, Vector3};
 use std::f64::consts::{FRAC_PI_2, PI};
 use thiserror::Error;
@@ -103,8 +103,8 @@ impl WalkParams {
     /// high; ticks of [`DEFAULT_TICK`].
     ///
     /// ```
-    /// use hexabot::gait::{Gait, GaitKind};
-    /// let p = hexabot::walk::WalkParams::for_speed(Gait::of(GaitKind::Tripod), 0.05);
+    /// use hexabot::hexapod::gait::{Gait, GaitKind};
+    /// let p = hexabot::hexapod::walk::WalkParams::for_speed(Gait::of(GaitKind::Tripod), 0.05);
     /// assert!((p.cycle_time - 2.0).abs() < 1e-12); // 0.05 m / (0.5 · 0.05 m/s)
     /// ```
     pub fn for_speed(gait: Gait, speed: f64) -> WalkParams {
@@ -369,7 +369,7 @@ impl<'a> Walker<'a> {
         params.validate()?;
         let mut state = model.standing_state();
         state.world_from_body = scenario.pose_at(0.0).world_from_body(model.body_height());
-        let feet = crate::robot::feet_in_world(model, &state);
+        let feet = crate::hexapod::robot::feet_in_world(model, &state);
         let foothold = feet.map(|_, f| Vector3::new(f.x, f.y, 0.0));
         let limits = model.legs().map(|_, leg| {
             std::array::from_fn(|j| {
@@ -669,10 +669,10 @@ pub struct WalkReport {
 /// `sink` with every tick's data; keep the first `keep` violations.
 ///
 /// ```
-/// use hexabot::body_trajectory::{BodyCommand, Scenario};
-/// use hexabot::gait::{Gait, GaitKind};
-/// use hexabot::swing::SwingPath;
-/// use hexabot::walk::{run, WalkParams};
+/// use hexabot::hexapod::body_trajectory::{BodyCommand, Scenario};
+/// use hexabot::hexapod::gait::{Gait, GaitKind};
+/// use hexabot::hexapod::swing::SwingPath;
+/// use hexabot::hexapod::walk::{run, WalkParams};
 /// let robot = hexabot::HexapodModel::default_robot();
 /// let scenario = Scenario::constant(BodyCommand { forward: 0.05, ..Default::default() }, 2.0).unwrap();
 /// let params = WalkParams { gait: Gait::of(GaitKind::Tripod), swing: SwingPath::Ellipse,

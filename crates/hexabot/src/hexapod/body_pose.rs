@@ -9,9 +9,9 @@
 //! the reach range), outside a joint limit (with the joint, value and bound), or within
 //! the robot's singularity margin (with the locus and the distance).
 
-use crate::ik::{self, IkError};
-use crate::robot::{HexapodModel, HexapodState, LegId, PerLeg, RobotLeg};
-use crate::singularity::{loci_distances, Locus};
+use crate::hexapod::robot::{HexapodModel, HexapodState, LegId, PerLeg};
+use crate::ik::IkError;
+use crate::kinematics::singularity::{loci_distances, Locus};
 use nalgebra::{IsometryMatrix3, Point3, Rotation3, Translation3, Vector3};
 use thiserror::Error;
 
@@ -81,43 +81,6 @@ impl BodyPose {
     }
 }
 
-/// Closed-form IK of one robot leg for a foot target in its base frame (m): the branch
-/// nearest `seed` (rad) that lies within the joint limits.
-///
-/// ```
-/// let robot = hexabot::HexapodModel::default_robot();
-/// let leg = robot.leg(hexabot::LegId::LeftMiddle);
-/// let q = hexabot::body_pose::leg_ik_seeded(leg, &nalgebra::Vector3::new(0.15, 0.0, -0.1),
-///                                           &nalgebra::Vector3::new(0.0, 0.3, -1.7)).unwrap();
-/// assert!((leg.geometry.foot_position(&q) - nalgebra::Vector3::new(0.15, 0.0, -0.1)).norm() < 1e-12);
-/// ```
-pub fn leg_ik_seeded(
-    leg: &RobotLeg,
-    target_in_base: &Vector3<f64>,
-    seed: &Vector3<f64>,
-) -> Result<Vector3<f64>, IkError> {
-    let set = ik::solve_all(&leg.geometry, &ik::limits3(&leg.model), target_in_base, seed.x)?;
-    let best = set.nearest(seed);
-    match best.binding_limit {
-        Some(violation) => Err(IkError::OutsideLimits {
-            branch: best.branch,
-            violation,
-        }),
-        None => Ok(best.q),
-    }
-}
-
-/// The standing configuration's seed: the hip pointing at the target, femur a little up,
-/// the knee bent down (front coxa branch, knee above the femur–foot line).
-pub(crate) fn standing_seed(target_in_base: &Vector3<f64>) -> Vector3<f64> {
-    Vector3::new(target_in_base.y.atan2(target_in_base.x), 0.3, -1.7)
-}
-
-/// [`leg_ik_seeded`] with the standing seed.
-pub(crate) fn leg_ik(leg: &RobotLeg, target_in_base: &Vector3<f64>) -> Result<Vector3<f64>, IkError> {
-    leg_ik_seeded(leg, target_in_base, &standing_seed(target_in_base))
-}
-
 /// Joint angles of every leg for the body at `world_from_body` with the feet at
 /// `feet_in_world` (m), each leg's solution nearest `seed` and checked against the joint
 /// limits and the robot's singularity margin. One result per leg.
@@ -131,7 +94,7 @@ pub fn legs_ik(
     PerLeg::from_fn(|id: LegId| {
         let leg = model.leg(id);
         let target = (leg.leg_base_from_body * body_from_world * Point3::from(feet_in_world[id])).coords;
-        let q = leg_ik_seeded(leg, &target, &seed[id]).map_err(LegPoseError::Ik)?;
+        let q = leg.ik_seeded(&target, &seed[id]).map_err(LegPoseError::Ik)?;
         let tol = &model.limits().singularity;
         for l in loci_distances(&leg.geometry, &q, tol) {
             if l.near {
@@ -154,17 +117,17 @@ pub fn legs_ik(
 /// its standing point: all 18 joint angles, or the legs that cannot take the pose.
 ///
 /// ```
-/// use hexabot::body_pose::{solve_body_pose, BodyPose};
+/// use hexabot::hexapod::body_pose::{solve_body_pose, BodyPose};
 /// let robot = hexabot::HexapodModel::default_robot();
 /// let pose = BodyPose { translation: nalgebra::Vector3::new(0.01, 0.0, 0.01), roll: 0.05, pitch: -0.05, yaw: 0.1 };
 /// let state = solve_body_pose(&robot, &pose).unwrap();
-/// let standing = hexabot::robot::feet_in_world(&robot, &robot.standing_state());
-/// let feet = hexabot::robot::feet_in_world(&robot, &state);
+/// let standing = hexabot::hexapod::robot::feet_in_world(&robot, &robot.standing_state());
+/// let feet = hexabot::hexapod::robot::feet_in_world(&robot, &state);
 /// for (id, f) in feet.iter() { assert!((f - standing[id]).norm() < 1e-9); } // planted
 /// ```
 pub fn solve_body_pose(model: &HexapodModel, pose: &BodyPose) -> Result<HexapodState, BodyPoseError> {
     let standing = model.standing_state();
-    let feet = crate::robot::feet_in_world(model, &standing);
+    let feet = crate::hexapod::robot::feet_in_world(model, &standing);
     let world_from_body = pose.world_from_body(model.body_height());
     let results = legs_ik(model, &world_from_body, &feet, &standing.q);
     if results.0.iter().any(|r| r.is_err()) {

@@ -44,7 +44,7 @@ impl SupportPolygon {
     /// Convex hull of `points` (at most six are used; extra points are ignored), m.
     ///
     /// ```
-    /// use hexabot::support_polygon::SupportPolygon;
+    /// use hexabot::hexapod::support_polygon::SupportPolygon;
     /// use nalgebra::Vector2;
     /// let pts = [Vector2::new(0.0, 0.0), Vector2::new(1.0, 0.0), Vector2::new(0.5, 0.2),
     ///            Vector2::new(1.0, 1.0), Vector2::new(0.0, 1.0)];
@@ -113,7 +113,7 @@ impl SupportPolygon {
 
     /// Area, m² (zero when degenerate).
     pub fn area(&self) -> f64 {
-        crate::robot::polygon_area(self.vertices())
+        crate::hexapod::robot::polygon_area(self.vertices())
     }
 
     /// Static stability margin of `point` (the centre of mass on the ground), m: the
@@ -122,7 +122,7 @@ impl SupportPolygon {
     /// distance to it. `None` when there is no foot at all.
     ///
     /// ```
-    /// use hexabot::support_polygon::SupportPolygon;
+    /// use hexabot::hexapod::support_polygon::SupportPolygon;
     /// use nalgebra::Vector2;
     /// let square = [Vector2::new(0.0, 0.0), Vector2::new(2.0, 0.0), Vector2::new(2.0, 2.0), Vector2::new(0.0, 2.0)];
     /// let hull = SupportPolygon::hull(&square);

@@ -2,7 +2,7 @@
 //!
 //! [`simulate`] validates a [`Scenario`], then steps t_k = k·dt, k = 0..=N (N =
 //! round(duration/dt)). At each t_k it evaluates the kinematics once (foot, J, det J,
-//! σ_min), resolves q̇_k as [`joint_rates_with`](crate::resolved_rate::joint_rates_with)
+//! σ_min), resolves q̇_k as [`joint_rates_with`](crate::control::resolved_rate::joint_rates_with)
 //! does (by J's block structure, [`simulate_with`]), records the sample, and advances q with the
 //! scenario's [`Integrator`] (Euler reuses q̇_k; RK4 evaluates three more stages). The
 //! `stop` policy halts the leg (q̇ = 0) from the first near-singular sample on.
@@ -20,13 +20,15 @@
 //! [`Mode`] names the physics: the kinematic (resolved-rate) mode is the one here; a
 //! dynamic mode (servo-driven multibody) can be added as another variant.
 
-use crate::command::{Command, OffAxis, Target, VelocityProfile};
-use crate::conditioning::leg_sigma_min;
-use crate::geometry::LegTerms;
+use crate::control::command::{Command, OffAxis, Target, VelocityProfile};
+use crate::control::resolved_rate::{
+    joint_rates_of_terms, Controller, RateControl, Rates, SingularityPolicy, Solve, Threshold,
+};
 use crate::integrate::{rk4_update, step_from, Integrator};
-use crate::resolved_rate::{joint_rates_of_terms, Controller, RateControl, Rates, SingularityPolicy, Solve, Threshold};
-use crate::singularity::{loci_distances, Locus, Tolerance};
-use crate::trig::madd;
+use crate::kernels::trig::madd;
+use crate::kinematics::conditioning::leg_sigma_min;
+use crate::kinematics::geometry::LegTerms;
+use crate::kinematics::singularity::{loci_distances, Locus, Tolerance};
 use crate::LegGeometry;
 use nalgebra::Vector3;
 use std::f64::consts::FRAC_PI_2;
@@ -271,7 +273,7 @@ impl Scenario {
     ///
     /// ```
     /// use hexabot::integrate::Integrator;
-    /// use hexabot::simulation::{simulate, Scenario};
+    /// use hexabot::control::experiment::{simulate, Scenario};
     /// let g = *hexabot::LegModel::seed_default().geometry().unwrap();
     /// let run = simulate(&g, &Scenario::seed(0.07, Integrator::Rk4)).unwrap();
     /// assert_eq!(run.samples.len(), 4001);
@@ -312,8 +314,8 @@ impl Scenario {
 
     /// Check every number once; [`simulate`] calls it.
     pub fn validate(&self) -> Result<(), ScenarioError> {
-        use crate::command::{Command as C, VelocityProfile as V};
-        use crate::resolved_rate::Controller as K;
+        use crate::control::command::{Command as C, VelocityProfile as V};
+        use crate::control::resolved_rate::Controller as K;
         let finite = |field: &'static str, value: f64| {
             if value.is_finite() {
                 Ok(())
@@ -530,10 +532,10 @@ fn closest_locus(g: &LegGeometry, q: &Vector3<f64>, tol: &Tolerance) -> Locus {
 /// Run a scenario on a leg of the report's structure and collect the samples.
 ///
 /// ```
-/// use hexabot::command::{Command, VelocityProfile};
+/// use hexabot::control::command::{Command, VelocityProfile};
 /// use hexabot::integrate::Integrator;
-/// use hexabot::resolved_rate::*;
-/// use hexabot::simulation::{simulate, Mode, Scenario};
+/// use hexabot::control::resolved_rate::*;
+/// use hexabot::control::experiment::{simulate, Mode, Scenario};
 /// use nalgebra::Vector3;
 /// let g = *hexabot::LegModel::seed_default().geometry().unwrap();
 /// let sine = VelocityProfile::Sine { amplitude: 0.07, omega: std::f64::consts::FRAC_PI_2, phase: 0.0 };
@@ -574,10 +576,10 @@ pub fn simulate(g: &LegGeometry, sc: &Scenario) -> Result<Run, ScenarioError> {
 /// controller and the summary are inlined into one function. J q̇ = v is solved there by
 /// the leg's block structure (q̇1 from the hip column, a 2×2 solve in the leg plane, det J
 /// factored), with the pivot test and J⁺ fallback of
-/// [`solve`](crate::resolved_rate::solve); with Euler the command's sine shares the joint
+/// [`solve`](crate::control::resolved_rate::solve); with Euler the command's sine shares the joint
 /// angles' trigonometric call. The results equal those of the public functions
 /// ([`LegGeometry::kinematics`], [`Command::target`],
-/// [`joint_rates_with`](crate::resolved_rate::joint_rates_with)) to rounding, not bit for bit.
+/// [`joint_rates_with`](crate::control::resolved_rate::joint_rates_with)) to rounding, not bit for bit.
 pub fn simulate_with(
     g: &LegGeometry,
     sc: &Scenario,
@@ -599,7 +601,7 @@ pub fn simulate_with(
                 Integrator::Rk4 => run::<true, true>(g, sc, record, progress),
             }
         }
-        if crate::trig::has_avx2_fma() {
+        if crate::kernels::trig::has_avx2_fma() {
             // SAFETY: the processor supports AVX2 and FMA, checked on the line above.
             return Ok(unsafe { run_avx2_fma(g, sc, &mut record, &mut progress) });
         }
@@ -741,10 +743,10 @@ fn along<const FMA: bool>(q: &Vector3<f64>, k: &Vector3<f64>, tau: f64) -> Vecto
 /// `sc` is not validated here ([`Scenario::validate`]); finite inputs give finite output.
 ///
 /// ```
-/// use hexabot::command::{Command, VelocityProfile};
+/// use hexabot::control::command::{Command, VelocityProfile};
 /// use hexabot::integrate::Integrator;
-/// use hexabot::resolved_rate::*;
-/// use hexabot::simulation::{simulate, step, Mode, Scenario};
+/// use hexabot::control::resolved_rate::*;
+/// use hexabot::control::experiment::{simulate, step, Mode, Scenario};
 /// use nalgebra::Vector3;
 /// let g = *hexabot::LegModel::seed_default().geometry().unwrap();
 /// let sine = VelocityProfile::Sine { amplitude: 0.07, omega: std::f64::consts::FRAC_PI_2, phase: 0.0 };
@@ -787,7 +789,7 @@ pub fn step(g: &LegGeometry, sc: &Scenario, start: &Vector3<f64>, t: f64, q: &Ve
         ) -> (Vector3<f64>, Rates) {
             step_with::<true>(g, sc, start, t, q)
         }
-        if crate::trig::has_avx2_fma() {
+        if crate::kernels::trig::has_avx2_fma() {
             // SAFETY: the processor supports AVX2 and FMA, checked on the line above.
             return unsafe { step_avx2_fma(g, sc, start, t, q) };
         }

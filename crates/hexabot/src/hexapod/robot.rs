@@ -11,9 +11,9 @@
 //! poses, a positive mass, an outline polygon, a standing pose that the legs reach inside
 //! their limits and away from singularities) and is immutable afterwards.
 
-use crate::geometry::LegGeometry;
+use crate::kinematics::geometry::LegGeometry;
+use crate::kinematics::singularity::{loci_distances, Tolerance};
 use crate::model::LegModel;
-use crate::singularity::{loci_distances, Tolerance};
 use nalgebra::{IsometryMatrix3, Rotation3, Translation3, Vector2, Vector3};
 use std::ops::{Index, IndexMut};
 use thiserror::Error;
@@ -210,6 +210,45 @@ pub struct RobotLeg {
     pub neutral_foot_in_body: Vector3<f64>,
 }
 
+impl RobotLeg {
+    /// Closed-form IK of one robot leg for a foot target in its base frame (m): the branch
+    /// nearest `seed` (rad) that lies within the joint limits.
+    ///
+    /// ```
+    /// let robot = hexabot::HexapodModel::default_robot();
+    /// let leg = robot.leg(hexabot::LegId::LeftMiddle);
+    /// let q = leg.ik_seeded(&nalgebra::Vector3::new(0.15, 0.0, -0.1),
+    ///                                           &nalgebra::Vector3::new(0.0, 0.3, -1.7)).unwrap();
+    /// assert!((leg.geometry.foot_position(&q) - nalgebra::Vector3::new(0.15, 0.0, -0.1)).norm() < 1e-12);
+    /// ```
+    pub fn ik_seeded(
+        &self,
+        target_in_base: &Vector3<f64>,
+        seed: &Vector3<f64>,
+    ) -> Result<Vector3<f64>, crate::ik::IkError> {
+        let set = crate::ik::solve_all(&self.geometry, &crate::ik::limits3(&self.model), target_in_base, seed.x)?;
+        let best = set.nearest(seed);
+        match best.binding_limit {
+            Some(violation) => Err(crate::ik::IkError::OutsideLimits {
+                branch: best.branch,
+                violation,
+            }),
+            None => Ok(best.q),
+        }
+    }
+
+    /// The standing configuration's seed: the hip pointing at the target, femur a little up,
+    /// the knee bent down (front coxa branch, knee above the femur–foot line).
+    pub fn standing_seed(target_in_base: &Vector3<f64>) -> Vector3<f64> {
+        Vector3::new(target_in_base.y.atan2(target_in_base.x), 0.3, -1.7)
+    }
+
+    /// [`RobotLeg::ik_seeded`] with the standing seed.
+    pub fn ik(&self, target_in_base: &Vector3<f64>) -> Result<Vector3<f64>, crate::ik::IkError> {
+        self.ik_seeded(target_in_base, &Self::standing_seed(target_in_base))
+    }
+}
+
 /// A validated robot. Build with [`HexapodModel::new`] or [`HexapodModel::default_robot`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct HexapodModel {
@@ -320,7 +359,7 @@ pub(crate) fn polygon_area(points: &[Vector2<f64>]) -> f64 {
 /// order: R = Rz(yaw)·Ry(pitch)·Rx(roll)).
 ///
 /// ```
-/// let m = hexabot::robot::mount_pose([0.1, 0.05, 0.0], [0.0, 0.0, std::f64::consts::FRAC_PI_2]);
+/// let m = hexabot::hexapod::robot::mount_pose([0.1, 0.05, 0.0], [0.0, 0.0, std::f64::consts::FRAC_PI_2]);
 /// let p = m * nalgebra::Point3::new(1.0, 0.0, 0.0);
 /// assert!((p.y - 1.05).abs() < 1e-12);
 /// ```
@@ -447,7 +486,8 @@ impl HexapodModel {
             z_m: p.z,
             reason,
         };
-        let q = crate::body_pose::leg_ik(leg, &(leg.leg_base_from_body * nalgebra::Point3::from(p)).coords)
+        let q = leg
+            .ik(&(leg.leg_base_from_body * nalgebra::Point3::from(p)).coords)
             .map_err(|e| bad(e.to_string()))?;
         for l in loci_distances(&leg.geometry, &q, &self.limits.singularity) {
             if l.near {
@@ -458,8 +498,9 @@ impl HexapodModel {
                     l.locus.distance_unit(),
                     l.locus.as_str(),
                     match l.locus {
-                        crate::singularity::Locus::KneeStraightOrFolded => self.limits.singularity.knee_angle,
-                        crate::singularity::Locus::FootOnCoxaAxis => self.limits.singularity.coxa_distance,
+                        crate::kinematics::singularity::Locus::KneeStraightOrFolded =>
+                            self.limits.singularity.knee_angle,
+                        crate::kinematics::singularity::Locus::FootOnCoxaAxis => self.limits.singularity.coxa_distance,
                     }
                 )));
             }
@@ -513,7 +554,7 @@ impl HexapodModel {
         let world_from_body = IsometryMatrix3::translation(0.0, 0.0, self.body_height);
         let q = self.legs.map(|_, leg| {
             let target = (leg.leg_base_from_body * nalgebra::Point3::from(leg.neutral_foot_in_body)).coords;
-            crate::body_pose::leg_ik(leg, &target).expect("checked at construction")
+            leg.ik(&target).expect("checked at construction")
         });
         HexapodState { world_from_body, q }
     }
@@ -523,7 +564,7 @@ impl HexapodModel {
 ///
 /// ```
 /// let robot = hexabot::HexapodModel::default_robot();
-/// let feet = hexabot::robot::feet_in_world(&robot, &robot.standing_state());
+/// let feet = hexabot::hexapod::robot::feet_in_world(&robot, &robot.standing_state());
 /// for (_, f) in feet.iter() { assert!(f.z.abs() < 1e-9); } // standing on the ground
 /// ```
 pub fn feet_in_world(model: &HexapodModel, state: &HexapodState) -> PerLeg<Vector3<f64>> {

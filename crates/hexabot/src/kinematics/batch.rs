@@ -17,12 +17,12 @@
 //! of [`LegGeometry`] to rounding (`tests/batch.rs`). A group of lanes holding an angle
 //! beyond the trigonometric fast path ([`FAST_PATH_BOUND`]) goes to `f64::sin_cos`.
 //!
-//! [`FAST_PATH_BOUND`]: crate::trig::FAST_PATH_BOUND
+//! [`FAST_PATH_BOUND`]: crate::kernels::trig::FAST_PATH_BOUND
 //!
 //! Units: q in rad; positions in m; Jacobian entries in m/rad; det J in m³.
 
-use crate::geometry::LegGeometry;
-use crate::trig::sin_cos4_with;
+use crate::kernels::trig::sin_cos4_with;
+use crate::kinematics::geometry::LegGeometry;
 
 /// Configurations per inner chunk (the sines and cosines of a chunk live on the stack).
 pub const CHUNK: usize = 256;
@@ -30,7 +30,7 @@ pub const CHUNK: usize = 256;
 /// Joint values of many configurations of a three-joint leg, one column per joint (rad).
 ///
 /// ```
-/// use hexabot::batch::JointBatch;
+/// use hexabot::kinematics::batch::JointBatch;
 /// let mut q = JointBatch::default();
 /// q.push([0.1, 0.2, -1.0]);
 /// q.push([0.0, 0.5, -2.0]);
@@ -256,7 +256,7 @@ unsafe fn trig8(
 ) -> (std::arch::x86_64::__m512d, std::arch::x86_64::__m512d) {
     use std::arch::x86_64::*;
     let a = _mm512_add_pd(_mm512_loadu_pd(q[j][i..i + 8].as_ptr()), _mm512_set1_pd(g.offsets[j]));
-    crate::trig::sin_cos8_avx512_reg(a)
+    crate::kernels::trig::sin_cos8_avx512_reg(a)
 }
 
 /// Eight configurations at a time in 512-bit registers, trigonometry and closed form
@@ -388,7 +388,7 @@ unsafe fn foot_and_jacobians_avx2(g: &LegGeometry, q: [&[f64]; 3], out: &mut Foo
 /// takes sin and cos of a2 + a3 directly where the batch uses the angle-sum formulas).
 ///
 /// ```
-/// use hexabot::batch::{foot_positions, FootBatch, JointBatch};
+/// use hexabot::kinematics::batch::{foot_positions, FootBatch, JointBatch};
 /// use nalgebra::Vector3;
 /// let g = *hexabot::LegModel::seed_default().geometry().unwrap();
 /// let q = JointBatch::from_rows(&[[0.0, 0.0, 0.0], [0.3, -0.2, 1.1]]);
@@ -401,12 +401,12 @@ unsafe fn foot_and_jacobians_avx2(g: &LegGeometry, q: [&[f64]; 3], out: &mut Foo
 pub fn foot_positions(g: &LegGeometry, q: &JointBatch, out: &mut FootBatch) {
     out.resize(q.len());
     #[cfg(target_arch = "x86_64")]
-    if crate::trig::has_avx512f() {
+    if crate::kernels::trig::has_avx512f() {
         // SAFETY: the processor supports AVX-512F, AVX2 and FMA, checked on the line above.
         return unsafe { foot_positions_avx512(g, q.columns(), out) };
     }
     #[cfg(target_arch = "x86_64")]
-    if crate::trig::has_avx2_fma() {
+    if crate::kernels::trig::has_avx2_fma() {
         // SAFETY: the processor supports AVX2 and FMA, checked on the line above.
         return unsafe { foot_positions_avx2(g, q.columns(), out) };
     }
@@ -418,7 +418,7 @@ pub fn foot_positions(g: &LegGeometry, q: &JointBatch, out: &mut FootBatch) {
 /// [`LegGeometry::foot_and_jacobian`] and [`LegGeometry::det_jacobian`] of each row.
 ///
 /// ```
-/// use hexabot::batch::{foot_and_jacobians, FootJacobianBatch, JointBatch};
+/// use hexabot::kinematics::batch::{foot_and_jacobians, FootJacobianBatch, JointBatch};
 /// let g = *hexabot::LegModel::seed_default().geometry().unwrap();
 /// let q = JointBatch::from_rows(&[[0.2, 0.4, 0.0]]); // knee stretched: singular
 /// let mut out = FootJacobianBatch::default();
@@ -428,12 +428,12 @@ pub fn foot_positions(g: &LegGeometry, q: &JointBatch, out: &mut FootBatch) {
 pub fn foot_and_jacobians(g: &LegGeometry, q: &JointBatch, out: &mut FootJacobianBatch) {
     out.resize(q.len());
     #[cfg(target_arch = "x86_64")]
-    if crate::trig::has_avx512f() {
+    if crate::kernels::trig::has_avx512f() {
         // SAFETY: the processor supports AVX-512F, AVX2 and FMA, checked on the line above.
         return unsafe { foot_and_jacobians_avx512(g, q.columns(), out) };
     }
     #[cfg(target_arch = "x86_64")]
-    if crate::trig::has_avx2_fma() {
+    if crate::kernels::trig::has_avx2_fma() {
         // SAFETY: the processor supports AVX2 and FMA, checked on the line above.
         return unsafe { foot_and_jacobians_avx2(g, q.columns(), out) };
     }

@@ -76,7 +76,7 @@ impl PlanarPose {
     /// Pose after holding `c` for `tau` s (closed form in the module documentation).
     ///
     /// ```
-    /// use hexabot::body_trajectory::{BodyCommand, PlanarPose};
+    /// use hexabot::hexapod::body_trajectory::{BodyCommand, PlanarPose};
     /// let c = BodyCommand { forward: 0.1, lateral: 0.0, yaw_rate: std::f64::consts::PI };
     /// let p = PlanarPose::default().advanced(&c, 1.0); // half a turn of radius 0.1/π m
     /// assert!((p.x).abs() < 1e-15 && (p.y - 0.2 / std::f64::consts::PI).abs() < 1e-15);
@@ -142,7 +142,7 @@ impl Scenario {
     /// A scenario from segments, starting at the world origin heading along world x.
     ///
     /// ```
-    /// use hexabot::body_trajectory::{BodyCommand, Scenario, Segment};
+    /// use hexabot::hexapod::body_trajectory::{BodyCommand, Scenario, Segment};
     /// let fwd = BodyCommand { forward: 0.05, ..Default::default() };
     /// let s = Scenario::new(vec![Segment { duration: 2.0, command: fwd }]).unwrap();
     /// assert!((s.pose_at(2.0).x - 0.1).abs() < 1e-15);

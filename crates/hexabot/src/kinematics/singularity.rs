@@ -13,8 +13,8 @@
 //! (`docs/conventions.md`, errata). For other chains only the numeric rank and the
 //! smallest singular value are reported.
 
-use crate::error::ModelError;
-use crate::jacobian::{manipulability, position_jacobian};
+use crate::kinematics::jacobian::{manipulability, position_jacobian};
+use crate::model::error::ModelError;
 use crate::model::LegModel;
 use nalgebra::{DMatrix, Vector3};
 use std::f64::consts::PI;
@@ -148,7 +148,7 @@ pub fn loci_distances(g: &crate::LegGeometry, q: &Vector3<f64>, tol: &Tolerance)
 /// the position Jacobian, and for the report's structure the distances to both loci.
 ///
 /// ```
-/// use hexabot::singularity::{classify, Locus, Tolerance};
+/// use hexabot::kinematics::singularity::{classify, Locus, Tolerance};
 /// let leg = hexabot::LegModel::seed_default();
 /// let c = classify(&leg, &[0.5, 0.2, 0.0], &Tolerance::default()).unwrap();
 /// assert!(c.singular);

@@ -1,15 +1,15 @@
 //! Jacobians of the foot and the measures derived from them.
 //!
 //! The geometric Jacobian of the foot in frame 0 stacks, per joint j with axis z_j
-//! through origin o_j (both in frame 0, from [`frame_poses`](crate::fk::frame_poses)):
+//! through origin o_j (both in frame 0, from [`frame_poses`](crate::kinematics::fk::frame_poses)):
 //! revolute `[z_j × (p_foot − o_j); z_j]`, prismatic `[z_j; 0]`. Its top three rows are
 //! the position Jacobian ∂p_foot/∂q (m/rad or m/m). For a leg of the report's structure
 //! the 3×3 position Jacobian has the closed form of [`LegGeometry::position_jacobian`].
 //!
 //! [`LegGeometry::position_jacobian`]: crate::LegGeometry::position_jacobian
 
-use crate::error::ModelError;
-use crate::fk::frame_poses_unchecked;
+use crate::kinematics::fk::frame_poses_unchecked;
+use crate::model::error::ModelError;
 use crate::model::LegModel;
 use nalgebra::{DMatrix, Matrix3xX, Matrix6xX, Vector3};
 
@@ -17,7 +17,7 @@ use nalgebra::{DMatrix, Matrix3xX, Matrix6xX, Vector3};
 ///
 /// ```
 /// let leg = hexabot::LegModel::seed_default();
-/// let j = hexabot::jacobian::geometric_jacobian(&leg, &[0.0, 0.3, -1.0]).unwrap();
+/// let j = hexabot::kinematics::jacobian::geometric_jacobian(&leg, &[0.0, 0.3, -1.0]).unwrap();
 /// assert_eq!(j.shape(), (6, 3));
 /// ```
 pub fn geometric_jacobian(model: &LegModel, q: &[f64]) -> Result<Matrix6xX<f64>, ModelError> {
@@ -73,7 +73,7 @@ pub const RANK_RTOL: f64 = 1e-9;
 ///
 /// ```
 /// use nalgebra::DMatrix;
-/// let m = hexabot::jacobian::manipulability(&DMatrix::from_row_slice(2, 2, &[2.0, 0.0, 0.0, 0.5]));
+/// let m = hexabot::kinematics::jacobian::manipulability(&DMatrix::from_row_slice(2, 2, &[2.0, 0.0, 0.0, 0.5]));
 /// assert_eq!(m.rank, 2);
 /// assert!((m.yoshikawa - 1.0).abs() < 1e-15);
 /// assert!((m.condition.unwrap() - 4.0).abs() < 1e-12);

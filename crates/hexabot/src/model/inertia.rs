@@ -7,7 +7,7 @@
 //! and its principal moments obeying the triangle inequalities (I_a + I_b ≥ I_c for every
 //! pair), the conditions for the tensor to belong to some real body.
 
-use crate::error::InertialProblem;
+use crate::model::error::InertialProblem;
 use nalgebra::{Matrix3, Vector3};
 
 /// Relative tolerance on the PSD and triangle checks: inertias computed from a box or a

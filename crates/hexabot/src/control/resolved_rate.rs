@@ -32,15 +32,15 @@
 //! Finally an optional joint-rate limit scales q̇ uniformly (keeping its direction) so
 //! that max |q̇_i| ≤ limit.
 
-use crate::command::Target;
-use crate::conditioning::{det_gradient, leg_sigma_min};
-use crate::geometry::{Kinematics, LegTerms};
+use crate::control::command::Target;
+use crate::kinematics::conditioning::{det_gradient, leg_sigma_min};
+use crate::kinematics::geometry::{Kinematics, LegTerms};
 use crate::LegGeometry;
 use nalgebra::{Matrix3, Vector3};
 
 /// Below this |det J| / ‖J‖_F³ (and for singular values below this fraction of σ_max)
 /// J counts as numerically singular; the same relative size as
-/// [`jacobian::RANK_RTOL`](crate::jacobian::RANK_RTOL).
+/// [`jacobian::RANK_RTOL`](crate::kinematics::jacobian::RANK_RTOL).
 pub const PIVOT_RTOL: f64 = 1e-9;
 
 /// How the commanded foot velocity becomes a task velocity to resolve.
@@ -165,7 +165,7 @@ pub struct Rates {
 /// x = J⁻¹ v for a 3×3 `j` whose determinant `det` is known, robustly (module docs).
 ///
 /// ```
-/// use hexabot::resolved_rate::{solve, Solve};
+/// use hexabot::control::resolved_rate::{solve, Solve};
 /// use nalgebra::{Matrix3, Vector3};
 /// let j = Matrix3::new(1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0); // rank 2
 /// let (x, how) = solve(&j, j.determinant(), &Vector3::new(1.0, 2.0, 3.0));
@@ -244,8 +244,8 @@ pub fn damped_solve(j: &Matrix3<f64>, damping: f64, v: &Vector3<f64>) -> (Vector
 /// `none` does.
 ///
 /// ```
-/// use hexabot::command::Target;
-/// use hexabot::resolved_rate::*;
+/// use hexabot::control::command::Target;
+/// use hexabot::control::resolved_rate::*;
 /// use nalgebra::Vector3;
 /// let g = hexabot::LegGeometry::new(0.02, 0.05, 0.09, 0.14);
 /// let q = Vector3::new(0.5, 0.35, -1.9);
@@ -277,8 +277,8 @@ pub fn joint_rates(
 /// same value, so the same rates bit for bit).
 ///
 /// ```
-/// use hexabot::command::Target;
-/// use hexabot::resolved_rate::*;
+/// use hexabot::control::command::Target;
+/// use hexabot::control::resolved_rate::*;
 /// use nalgebra::Vector3;
 /// let g = hexabot::LegGeometry::new(0.02, 0.05, 0.09, 0.14);
 /// let q = Vector3::new(0.5, 0.35, -1.9);

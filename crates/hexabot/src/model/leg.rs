@@ -7,10 +7,10 @@
 //! femur and tibia in the vertical plane, a fixed foot), the model also carries a
 //! [`LegGeometry`] so the closed forms of `docs/conventions.md` apply.
 
-use crate::dh::JointKind;
-use crate::error::ModelError;
-use crate::geometry::LegGeometry;
-use crate::inertia::{Inertial, JointFriction};
+use crate::kinematics::geometry::LegGeometry;
+use crate::model::dh::JointKind;
+use crate::model::error::ModelError;
+use crate::model::inertia::{Inertial, JointFriction};
 use nalgebra::Vector3;
 use std::f64::consts::FRAC_PI_2;
 

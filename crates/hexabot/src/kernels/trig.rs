@@ -77,7 +77,7 @@ const C: [f64; 6] = [
 /// (outside it the result is meaningless: callers check the bound, as [`sin_cos`] does).
 ///
 /// ```
-/// let (s, c) = hexabot::trig::sin_cos_lane(1.0);
+/// let (s, c) = hexabot::kernels::trig::sin_cos_lane(1.0);
 /// assert!((s - 1f64.sin()).abs() <= f64::EPSILON);
 /// assert!((c - 1f64.cos()).abs() <= f64::EPSILON);
 /// ```
@@ -127,7 +127,7 @@ pub(crate) fn sin_cos_lane_with<const FMA: bool>(x: f64) -> (f64, f64) {
 /// [`FAST_PATH_BOUND`] and for non-finite x.
 ///
 /// ```
-/// let (s, c) = hexabot::trig::sin_cos(1.0e7); // beyond the fast path: std
+/// let (s, c) = hexabot::kernels::trig::sin_cos(1.0e7); // beyond the fast path: std
 /// assert_eq!((s, c), 1.0e7f64.sin_cos());
 /// ```
 #[inline]
@@ -146,7 +146,7 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
 /// without. Either way within [`MAX_ULP_ERROR`] ulp of `f64::sin_cos`.
 ///
 /// ```
-/// let (s, c) = hexabot::trig::sin_cos3([0.0, std::f64::consts::FRAC_PI_2, 1.0]);
+/// let (s, c) = hexabot::kernels::trig::sin_cos3([0.0, std::f64::consts::FRAC_PI_2, 1.0]);
 /// assert_eq!(s[0], 0.0);
 /// assert!((c[1]).abs() < 1e-16);
 /// assert!((s[2] - 1f64.sin()).abs() < 1e-16);
@@ -211,9 +211,9 @@ pub(crate) fn sin_cos4_with<const FMA: bool>(x: [f64; 4]) -> ([f64; 4], [f64; 4]
 ///
 /// ```
 /// let x = [0.3, -2.0, 1.0e7, 5.5];
-/// let (s, c) = hexabot::trig::sin_cos4(x);
+/// let (s, c) = hexabot::kernels::trig::sin_cos4(x);
 /// for i in 0..4 {
-///     assert_eq!((s[i], c[i]), hexabot::trig::sin_cos(x[i])); // the same bits
+///     assert_eq!((s[i], c[i]), hexabot::kernels::trig::sin_cos(x[i])); // the same bits
 /// }
 /// ```
 #[inline]
@@ -568,7 +568,7 @@ const PI_LO: f64 = 1.224_646_799_147_353_2e-16;
 /// outside the contract.
 ///
 /// ```
-/// use hexabot::trig::atan2;
+/// use hexabot::kernels::trig::atan2;
 /// for (y, x) in [(1.0, 2.0), (-3.0, -0.5), (0.0, -1.0), (2.0, 0.0)] {
 ///     let (fast, std) = (atan2(y, x), f64::atan2(y, x));
 ///     assert!((fast - std).abs() <= 4.0 * f64::EPSILON * std.abs().max(1e-300));
@@ -609,7 +609,7 @@ pub fn atan2(y: f64, x: f64) -> f64 {
 /// can evaluate several at once with SIMD (the closed-form IK needs seven per target).
 ///
 /// ```
-/// let a = hexabot::trig::atan2_lanes([1.0, -1.0], [1.0, -1.0]);
+/// let a = hexabot::kernels::trig::atan2_lanes([1.0, -1.0], [1.0, -1.0]);
 /// assert!((a[0] - std::f64::consts::FRAC_PI_4).abs() < 1e-15);
 /// assert!((a[1] + 3.0 * std::f64::consts::FRAC_PI_4).abs() < 1e-15);
 /// ```

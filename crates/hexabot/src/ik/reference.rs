@@ -35,12 +35,12 @@
 //! J̇q̇ = (−c1 ρ w1² − 2 s1 ρ̇ w1 + c1 ρ̈₀,  −s1 ρ w1² + 2 c1 ρ̇ w1 + s1 ρ̈₀,  z̈₀)
 //! ```
 
-use crate::command::Command;
+use crate::control::command::Command;
 use crate::dynamics::JointTarget;
-use crate::geometry::LegGeometry;
 use crate::ik::{limits3, solve_all, wrap_angle, Branch, IkError};
+use crate::kinematics::geometry::LegGeometry;
+use crate::kinematics::singularity::{loci_distances, Locus, Tolerance};
 use crate::model::{JointLimits, LegModel};
-use crate::singularity::{loci_distances, Locus, Tolerance};
 use nalgebra::{Matrix3, Vector3};
 use thiserror::Error;
 
@@ -167,11 +167,11 @@ pub enum IkReferenceError {
 /// // central differences of J(q + s q̇) q̇ in s
 /// let h = 1e-6;
 /// let fd = (g.position_jacobian(&(q + qd * h)) - g.position_jacobian(&(q - qd * h))) * qd / (2.0 * h);
-/// assert!((hexabot::ik_reference::jacobian_rate_times_rate(&g, &q, &qd) - fd).norm() < 1e-8);
+/// assert!((hexabot::ik::reference::jacobian_rate_times_rate(&g, &q, &qd) - fd).norm() < 1e-8);
 /// ```
 pub fn jacobian_rate_times_rate(g: &LegGeometry, q: &Vector3<f64>, qd: &Vector3<f64>) -> Vector3<f64> {
     let (a1, a2, a3) = (q.x + g.offsets[0], q.y + g.offsets[1], q.z + g.offsets[2]);
-    let ([s1, s2, s23], [c1, c2, c23]) = crate::trig::sin_cos3([a1, a2, a2 + a3]);
+    let ([s1, s2, s23], [c1, c2, c23]) = crate::kernels::trig::sin_cos3([a1, a2, a2 + a3]);
     let (w1, w2, w23) = (qd.x, qd.y, qd.y + qd.z);
     let rho = g.l1 + g.l2 * c2 + g.l3 * c23; // foot's distance from the coxa axis
     let rho_dot = -g.l2 * s2 * w2 - g.l3 * s23 * w23;
@@ -199,7 +199,7 @@ pub enum Seed {
 /// label and |det J| (m³).
 ///
 /// ```
-/// use hexabot::ik_reference::{reference_at, Seed};
+/// use hexabot::ik::reference::{reference_at, Seed};
 /// use nalgebra::Vector3;
 /// let g = hexabot::LegGeometry::new(0.02, 0.05, 0.09, 0.14);
 /// let q = Vector3::new(0.5, 0.35, -1.9);
@@ -299,12 +299,12 @@ pub fn reference_at(
 /// the first sample's branch is the one nearest `q0`. Errors: [`IkReferenceError`].
 ///
 /// ```
-/// use hexabot::command::{Command, Plane};
-/// use hexabot::ik_reference::{ik_reference, IkReferenceSettings};
+/// use hexabot::control::command::{Command, Plane};
+/// use hexabot::ik::reference::{ik_reference, IkReferenceSettings};
 /// use nalgebra::Vector3;
 /// let leg = hexabot::LegModel::seed_default();
 /// let q0 = Vector3::new(30f64.to_radians(), 20f64.to_radians(), -110f64.to_radians());
-/// let start = hexabot::fk::foot_position(&leg, q0.as_slice()).unwrap();
+/// let start = hexabot::kinematics::fk::foot_position(&leg, q0.as_slice()).unwrap();
 /// let step = Command::Ellipse { centre: start - Vector3::new(0.04, 0.0, 0.0), radii: [0.04, 0.02], plane: Plane::Xz, period: 2.0 };
 /// let settings = IkReferenceSettings { dt: 1e-3, samples: 2001, det_threshold: 1e-4 };
 /// let r = ik_reference(&leg, &step, &q0, &settings).unwrap();

@@ -14,7 +14,7 @@
 //!
 //! `docs/conventions.md` derives these and lists the report's errata.
 
-use crate::trig::{madd, sin_cos4_near_with, sin_cos4_with};
+use crate::kernels::trig::{madd, sin_cos4_near_with, sin_cos4_with};
 use nalgebra::{IsometryMatrix3, Matrix3, Rotation3, Translation3, Vector3};
 
 /// Lengths (m) and joint offsets (rad) of a leg with the report's structure.
@@ -138,7 +138,7 @@ macro_rules! closed_form {
                 unsafe fn eval_avx2_fma(g: &LegGeometry, q: &Vector3<f64>) -> $ret {
                     eval::<true>(g, q)
                 }
-                if crate::trig::has_avx2_fma() {
+                if crate::kernels::trig::has_avx2_fma() {
                     // SAFETY: the processor supports AVX2 and FMA, checked on the line above.
                     return unsafe { eval_avx2_fma(self, q) };
                 }
@@ -336,8 +336,8 @@ impl LegGeometry {
     /// [`Self::terms_with`] (`EXTRA = false`) at the angles a_i + δ_i, for RK4's stages
     /// (q = the step's start q₀ plus `delta` = k·τ, rad): from `base`, the four lanes'
     /// (sines, cosines) at q₀ that `terms_with` returned, by the angle addition of
-    /// [`crate::trig::sin_cos4_near_with`] with lane deltas (δ1, δ2, δ3, δ2 + δ3) — no range
-    /// reduction. When any |δ| exceeds [`crate::trig::NEAR_BOUND`] (or is not finite) the
+    /// [`crate::kernels::trig::sin_cos4_near_with`] with lane deltas (δ1, δ2, δ3, δ2 + δ3) — no range
+    /// reduction. When any |δ| exceeds [`crate::kernels::trig::NEAR_BOUND`] (or is not finite) the
     /// angles of `q` go through the full kernel instead, exactly as `terms_with` does.
     #[inline(always)]
     pub(crate) fn terms_near_with<const FMA: bool>(
