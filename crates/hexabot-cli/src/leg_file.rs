@@ -104,9 +104,7 @@ pub fn load(path: Option<&Path>) -> Result<LoadedLeg> {
     match path {
         None => parse(SEED_LEG_TOML, "embedded default (models/seed-leg.toml)"),
         Some(p) => {
-            let text = std::fs::read_to_string(p).map_err(|e| {
-                crate::failure::Failure::bad_input(format!("{}: cannot read leg file: {e}", p.display()))
-            })?;
+            let text = crate::input::read_text(p, "leg file", crate::input::MAX_TOML_BYTES)?;
             parse(&text, &p.display().to_string())
         }
     }
@@ -114,12 +112,17 @@ pub fn load(path: Option<&Path>) -> Result<LoadedLeg> {
 
 /// Parse leg-file text; `source` names it in messages.
 pub fn parse(text: &str, source: &str) -> Result<LoadedLeg> {
-    let file: LegFile = toml::from_str(text)
-        .map_err(|e| crate::failure::Failure::bad_input(format!("{source}: {}", e.to_string().trim_end())))?;
+    let file: LegFile = toml::from_str(text).map_err(|e| {
+        crate::failure::Failure::bad_input(format!("{source}: {}", crate::input::quote_message(&e.to_string())))
+    })?;
     if file.frames.is_empty() {
         crate::bad_input!(
             "{source}: the DH table is empty: add at least one [[frame]] (the last, joint = \"fixed\", is the foot)"
         );
+    }
+    crate::input::check_name(&format!("{source}: name"), &file.name)?;
+    for (i, f) in file.frames.iter().enumerate() {
+        crate::input::check_name(&format!("{source}: frame {}: name", i + 1), &f.name)?;
     }
     let lu = file.length_unit;
     let au = file.angle_unit;

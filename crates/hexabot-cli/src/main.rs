@@ -6,6 +6,7 @@ mod batch_csv;
 mod cmd;
 mod failure;
 mod figures;
+mod input;
 mod joints;
 mod leg_file;
 mod multibody_run;
@@ -121,7 +122,7 @@ fn main() -> ExitCode {
             if json {
                 println!("{}", failure.to_json());
             }
-            eprintln!("error: {}", failure.message);
+            eprintln!("error: {}", input::escape_controls(&failure.message));
             ExitCode::from(code)
         }
     }

@@ -98,8 +98,7 @@ pub fn load(path: Option<&Path>) -> Result<LoadedRobot> {
     match path {
         None => parse(DEFAULT_ROBOT_TOML, DEFAULT_ROBOT_SOURCE, None),
         Some(p) => {
-            let text = std::fs::read_to_string(p)
-                .map_err(|e| Failure::bad_input(format!("{}: cannot read robot file: {e}", p.display())))?;
+            let text = crate::input::read_text(p, "robot file", crate::input::MAX_TOML_BYTES)?;
             parse(&text, &p.display().to_string(), p.parent())
         }
     }
@@ -122,8 +121,9 @@ fn check_finite(source: &str, field: &str, values: &[f64], unit: &str) -> Result
 /// Parse robot-file text; `source` names it in messages; leg files are found relative
 /// to `dir` (the robot file's directory; the current directory when `None`).
 pub fn parse(text: &str, source: &str, dir: Option<&Path>) -> Result<LoadedRobot> {
-    let file: RobotFile =
-        toml::from_str(text).map_err(|e| Failure::bad_input(format!("{source}: {}", e.to_string().trim_end())))?;
+    let file: RobotFile = toml::from_str(text)
+        .map_err(|e| Failure::bad_input(format!("{source}: {}", crate::input::quote_message(&e.to_string()))))?;
+    crate::input::check_name(&format!("{source}: name"), &file.name)?;
     let (lu, au) = (file.length_unit, file.angle_unit);
     let (l, a) = (lu.as_str(), au.as_str());
     check_finite(source, "body.mass_kg", &[file.body.mass_kg], "kg")?;

@@ -256,8 +256,7 @@ pub struct LoadedScenario {
 pub fn load(file: Option<&Path>, name: Option<&str>) -> Result<LoadedScenario> {
     match (file, name) {
         (Some(p), _) => {
-            let text = std::fs::read_to_string(p)
-                .map_err(|e| Failure::bad_input(format!("{}: cannot read scenario file: {e}", p.display())))?;
+            let text = crate::input::read_text(p, "scenario file", crate::input::MAX_TOML_BYTES)?;
             let base = p.parent().map(Path::to_path_buf).unwrap_or_default();
             parse(&text, &p.display().to_string(), Some(&base))
         }
@@ -278,8 +277,8 @@ pub fn load(file: Option<&Path>, name: Option<&str>) -> Result<LoadedScenario> {
 /// Parse scenario text; `source` names it in messages; `base` is the directory leg paths
 /// are relative to (`None` for embedded scenarios, which use the embedded default leg).
 pub fn parse(text: &str, source: &str, base: Option<&Path>) -> Result<LoadedScenario> {
-    let f: ScenarioFile =
-        toml::from_str(text).map_err(|e| Failure::bad_input(format!("{source}: {}", e.to_string().trim_end())))?;
+    let f: ScenarioFile = toml::from_str(text)
+        .map_err(|e| Failure::bad_input(format!("{source}: {}", crate::input::quote_message(&e.to_string()))))?;
     let lu = f.length_unit;
     let au = f.angle_unit;
     let (l, a) = (lu.as_str(), au.as_str());

@@ -66,6 +66,32 @@ fn origin(f: &DhFrame) -> ([f64; 3], Matrix3<f64>) {
     ([p.x, p.y, p.z], *t.rotation.matrix())
 }
 
+/// `s` as the value of a double-quoted XML attribute: `&`, `<`, `>`, `"` and `'` as
+/// entities (names come from the user's leg file and may hold any of them).
+pub fn xml_attr(s: &str) -> String {
+    let mut out = String::with_capacity(s.len());
+    for c in s.chars() {
+        match c {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' => out.push_str("&quot;"),
+            '\'' => out.push_str("&apos;"),
+            c => out.push(c),
+        }
+    }
+    out
+}
+
+/// `s` inside an XML comment, which may not hold `--` nor end in `-`.
+fn xml_comment(s: &str) -> String {
+    let mut out = s.replace("--", "- -");
+    if out.ends_with('-') {
+        out.push(' ');
+    }
+    out
+}
+
 /// Print a number in full precision but without noise such as `-0`.
 fn n(v: f64) -> String {
     let v = if v.abs() < 1e-15 { 0.0 } else { v };
@@ -83,15 +109,15 @@ pub fn urdf(model: &LegModel, torque_limit: f64) -> String {
     let _ = writeln!(
         s,
         "<!-- {}: exported by hexabot from the modified-DH table; SI units (m, rad, kg, kg·m²).\n     Gravity in the base frame: [{}] m/s². -->",
-        model.name(),
+        xml_comment(model.name()),
         v3(model.gravity().into())
     );
-    let _ = writeln!(s, r#"<robot name="{}">"#, model.name());
+    let _ = writeln!(s, r#"<robot name="{}">"#, xml_attr(model.name()));
     let _ = writeln!(s, r#"  <link name="base"/>"#);
     let mut parent = "base".to_string();
     for f in model.frames() {
         let (xyz, rot) = origin(f);
-        let _ = writeln!(s, r#"  <link name="{}">"#, f.name);
+        let _ = writeln!(s, r#"  <link name="{}">"#, xml_attr(&f.name));
         if let Some(i) = f.inertial {
             let c = i.com();
             let t = i.inertia_com();
@@ -117,9 +143,9 @@ pub fn urdf(model: &LegModel, torque_limit: f64) -> String {
             (JointKind::Prismatic, _) => "prismatic",
             (JointKind::Fixed, _) => "fixed",
         };
-        let _ = writeln!(s, r#"  <joint name="{}_joint" type="{kind}">"#, f.name);
-        let _ = writeln!(s, r#"    <parent link="{parent}"/>"#);
-        let _ = writeln!(s, r#"    <child link="{}"/>"#, f.name);
+        let _ = writeln!(s, r#"  <joint name="{}_joint" type="{kind}">"#, xml_attr(&f.name));
+        let _ = writeln!(s, r#"    <parent link="{}"/>"#, xml_attr(&parent));
+        let _ = writeln!(s, r#"    <child link="{}"/>"#, xml_attr(&f.name));
         let _ = writeln!(s, r#"    <origin xyz="{}" rpy="{}"/>"#, v3(xyz), v3(rpy(&rot)));
         if f.joint.is_joint() {
             let _ = writeln!(s, r#"    <axis xyz="0 0 1"/>"#);
@@ -160,9 +186,9 @@ pub fn mjcf(model: &LegModel, stiffness: f64, damping: f64, torque_limit: f64) -
     let _ = writeln!(
         s,
         "<!-- {}: exported by hexabot from the modified-DH table; SI units (m, rad, kg, kg·m²).\n     Body i is DH frame i; each servo: force = clip(kp·(ctrl − q) − kv·q̇, forcerange). -->",
-        model.name()
+        xml_comment(model.name())
     );
-    let _ = writeln!(s, r#"<mujoco model="{}">"#, model.name());
+    let _ = writeln!(s, r#"<mujoco model="{}">"#, xml_attr(model.name()));
     let _ = writeln!(s, r#"  <compiler angle="radian" autolimits="true"/>"#);
     let _ = writeln!(
         s,
@@ -178,7 +204,7 @@ pub fn mjcf(model: &LegModel, stiffness: f64, damping: f64, torque_limit: f64) -
         let _ = writeln!(
             s,
             r#"{pad}<body name="{}" pos="{}" quat="{} {} {} {}">"#,
-            f.name,
+            xml_attr(&f.name),
             v3(xyz),
             n(q.w),
             n(q.i),
@@ -198,7 +224,7 @@ pub fn mjcf(model: &LegModel, stiffness: f64, damping: f64, torque_limit: f64) -
             let _ = writeln!(
                 s,
                 r#"{pad}  <joint name="{}" type="{kind}" axis="0 0 1"{range} damping="{}" frictionloss="{}" armature="{}"/>"#,
-                f.name,
+                xml_attr(&f.name),
                 n(f.friction.viscous),
                 n(f.friction.coulomb),
                 n(f.armature)
@@ -219,7 +245,11 @@ pub fn mjcf(model: &LegModel, stiffness: f64, damping: f64, torque_limit: f64) -
                 n(t[(1, 2)])
             );
         }
-        let _ = writeln!(s, r#"{pad}  <site name="{}_origin" pos="0 0 0" size="0.002"/>"#, f.name);
+        let _ = writeln!(
+            s,
+            r#"{pad}  <site name="{}_origin" pos="0 0 0" size="0.002"/>"#,
+            xml_attr(&f.name)
+        );
         depth += 1;
     }
     for d in (2..depth).rev() {
@@ -236,8 +266,8 @@ pub fn mjcf(model: &LegModel, stiffness: f64, damping: f64, torque_limit: f64) -
         let _ = writeln!(
             s,
             r#"    <position name="{}_servo" joint="{}" kp="{}" kv="{}" forcerange="{} {}"{ctrl}/>"#,
-            f.name,
-            f.name,
+            xml_attr(&f.name),
+            xml_attr(&f.name),
             n(stiffness),
             n(damping),
             n(-torque_limit),

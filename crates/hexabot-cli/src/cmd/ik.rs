@@ -408,8 +408,7 @@ fn input_units(leg: &LoadedLeg, header: &csv::StringRecord, path: &Path) -> Resu
 }
 
 fn read_targets(leg: &LoadedLeg, path: &Path) -> Result<Vec<Vector3<f64>>> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| Failure::bad_input(format!("{}: cannot read targets: {e}", path.display())))?;
+    let text = crate::input::read_text(path, "targets file", crate::input::MAX_CSV_BYTES)?;
     let mut reader = csv::ReaderBuilder::new()
         .has_headers(true)
         .trim(csv::Trim::All)

@@ -189,7 +189,7 @@ pub fn simulate_to_dir(sc: &LoadedScenario, out: &Path) -> Result<Written> {
     )?;
     crate::output::write_atomic(&staged.file("scenario.toml"), sc.text.as_bytes())?;
     if let Some(p) = &sc.leg_path {
-        let leg_text = std::fs::read(p)?;
+        let leg_text = crate::input::read_bytes(p, "leg file", crate::input::MAX_TOML_BYTES)?;
         crate::output::write_atomic(&staged.file("leg.toml"), &leg_text)?;
     }
     trace.render_all(staged.path())?;

@@ -201,10 +201,9 @@ fn plan(args: &WalkArgs) -> Result<Plan> {
     let (segments, file_gait, file_swing, file_height, file_cycle, source) = match &args.scenario {
         Some(path) => {
             let at = path.display().to_string();
-            let text = std::fs::read_to_string(path)
-                .map_err(|e| Failure::bad_input(format!("{at}: cannot read scenario file: {e}")))?;
-            let f: ScenarioFile =
-                toml::from_str(&text).map_err(|e| Failure::bad_input(format!("{at}: {}", e.to_string().trim_end())))?;
+            let text = crate::input::read_text(path, "scenario file", crate::input::MAX_TOML_BYTES)?;
+            let f: ScenarioFile = toml::from_str(&text)
+                .map_err(|e| Failure::bad_input(format!("{at}: {}", crate::input::quote_message(&e.to_string()))))?;
             if f.segments.is_empty() {
                 crate::bad_input!("{at}: no [[segment]]: a scenario needs at least one command segment");
             }

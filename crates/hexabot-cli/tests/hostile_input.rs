@@ -1,0 +1,179 @@
+//! Hostile input to the `hexabot` binary: inputs that are endless or huge, names that
+//! could drive a terminal or inject XML. Each case states what a user must see: exit
+//! code 2, a message naming the file and the rule, a bounded message, no output file.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// The longest message a refusal may print, bytes: a few quoted lines, never the input.
+const MAX_MESSAGE_BYTES: usize = 4096;
+
+fn models() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models")
+}
+
+fn scratch() -> PathBuf {
+    static N: AtomicUsize = AtomicUsize::new(0);
+    let d = std::env::temp_dir().join(format!(
+        "hexabot-hostile-{}-{}",
+        std::process::id(),
+        N.fetch_add(1, Ordering::SeqCst)
+    ));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+struct Out {
+    code: i32,
+    stdout: String,
+    stderr: String,
+}
+
+fn hexabot(args: &[&str]) -> Out {
+    let o = Command::new(env!("CARGO_BIN_EXE_hexabot")).args(args).output().unwrap();
+    Out {
+        code: o.status.code().unwrap_or(-1),
+        stdout: String::from_utf8_lossy(&o.stdout).into_owned(),
+        stderr: String::from_utf8_lossy(&o.stderr).into_owned(),
+    }
+}
+
+/// The seed leg's text with `from` replaced by `to` (once, required to be present).
+fn seed_leg_with(from: &str, to: &str) -> String {
+    let text = std::fs::read_to_string(models().join("seed-leg.toml")).unwrap();
+    assert!(text.contains(from), "seed-leg.toml has no {from:?}");
+    text.replacen(from, to, 1)
+}
+
+#[test]
+fn endless_leg_file_is_refused_with_the_cap() {
+    let out = hexabot(&["leg", "show", "--leg", "/dev/zero"]);
+    assert_eq!(out.code, 2, "{}", out.stderr);
+    assert!(
+        out.stderr.contains("/dev/zero") && out.stderr.contains("4 MiB"),
+        "{}",
+        out.stderr
+    );
+}
+
+#[test]
+fn endless_leg_in_a_scenario_and_endless_targets_are_refused() {
+    let dir = scratch();
+    let sc = dir.join("sc.toml");
+    let text =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/seed-a70.toml")).unwrap();
+    std::fs::write(&sc, format!("leg = \"/dev/zero\"\n{text}")).unwrap();
+    let out_dir = dir.join("out");
+    let out = hexabot(&["simulate", sc.to_str().unwrap(), "--out", out_dir.to_str().unwrap()]);
+    assert_eq!(out.code, 2, "{}", out.stderr);
+    assert!(out.stderr.contains("/dev/zero"), "{}", out.stderr);
+    assert!(!out_dir.exists(), "a refused run wrote {}", out_dir.display());
+
+    let out = hexabot(&["ik", "--input", "/dev/zero"]);
+    assert_eq!(out.code, 2, "{}", out.stderr);
+    assert!(
+        out.stderr.contains("/dev/zero") && out.stderr.contains("GiB"),
+        "{}",
+        out.stderr
+    );
+}
+
+#[test]
+fn a_one_line_garbage_file_gives_a_short_message() {
+    let dir = scratch();
+    let p = dir.join("garbage.toml");
+    std::fs::write(&p, "x".repeat(3 << 20)).unwrap(); // 3 MiB on one line, under the cap
+    let out = hexabot(&["leg", "show", "--leg", p.to_str().unwrap()]);
+    assert_eq!(out.code, 2, "{}", &out.stderr[..out.stderr.len().min(500)]);
+    assert!(out.stderr.contains("garbage.toml"));
+    assert!(
+        out.stderr.len() <= MAX_MESSAGE_BYTES,
+        "message of {} bytes",
+        out.stderr.len()
+    );
+}
+
+#[test]
+fn names_with_control_characters_are_refused_and_never_echoed_raw() {
+    let dir = scratch();
+    let p = dir.join("ansi.toml");
+    std::fs::write(&p, seed_leg_with("name = \"seed-leg\"", "name = \"evil\\u001b[2J\"")).unwrap();
+    let out = hexabot(&["leg", "show", "--leg", p.to_str().unwrap()]);
+    assert_eq!(out.code, 2, "{}", out.stderr);
+    assert!(
+        out.stderr.contains("U+001B") && out.stderr.contains("name"),
+        "{}",
+        out.stderr
+    );
+    assert!(!out.stderr.contains('\u{1b}') && !out.stdout.contains('\u{1b}'));
+
+    std::fs::write(&p, seed_leg_with("name = \"coxa\"", "name = \"co\\u0007xa\"")).unwrap();
+    let out = hexabot(&["leg", "show", "--leg", p.to_str().unwrap()]);
+    assert_eq!(out.code, 2, "{}", out.stderr);
+    assert!(
+        out.stderr.contains("frame 1") && out.stderr.contains("U+0007"),
+        "{}",
+        out.stderr
+    );
+}
+
+#[test]
+fn names_with_xml_characters_export_as_valid_urdf_and_mjcf() {
+    let dir = scratch();
+    let p = dir.join("xml.toml");
+    let evil_frame = r#"a"&<b/>'--"#;
+    let text = seed_leg_with("name = \"seed-leg\"", r#"name = "leg\"><inject/><x y=\"--""#).replacen(
+        "name = \"coxa\"",
+        &format!("name = {}", toml_string(evil_frame)),
+        1,
+    );
+    std::fs::write(&p, text).unwrap();
+    for format in ["urdf", "mjcf"] {
+        let out_file = dir.join(format!("leg.{format}"));
+        let out = hexabot(&[
+            "export",
+            "--leg",
+            p.to_str().unwrap(),
+            "--format",
+            format,
+            "--out",
+            out_file.to_str().unwrap(),
+        ]);
+        assert_eq!(out.code, 0, "{}", out.stderr);
+        let xml = std::fs::read_to_string(&out_file).unwrap();
+        let outside_comments: String = xml
+            .split("<!--")
+            .enumerate()
+            .map(|(i, part)| {
+                if i == 0 {
+                    part
+                } else {
+                    part.split_once("-->").map_or("", |(_, rest)| rest)
+                }
+            })
+            .collect();
+        assert!(
+            !outside_comments.contains("<inject"),
+            "{format}: a name injected an element"
+        );
+        if format == "urdf" {
+            let robot = urdf_rs::read_from_string(&xml).expect("valid URDF");
+            assert!(
+                robot.links.iter().any(|l| l.name == evil_frame),
+                "{format}: the frame's name did not round-trip"
+            );
+            assert_eq!(robot.name, r#"leg"><inject/><x y="--"#);
+        }
+        // Every comment is well formed: no "--" inside one.
+        for c in xml.split("<!--").skip(1) {
+            let body = c.split("-->").next().unwrap();
+            assert!(!body.contains("--"), "{format}: comment holds --: {body}");
+        }
+    }
+}
+
+fn toml_string(s: &str) -> String {
+    format!("\"{}\"", s.replace('\\', "\\\\").replace('"', "\\\""))
+}
