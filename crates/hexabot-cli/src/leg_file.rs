@@ -51,6 +51,7 @@ struct LegFile {
     angle_unit: AngleUnit,
     #[serde(default)]
     mass_unit: MassUnit,
+    #[serde(default, deserialize_with = "crate::fixed_len::option")]
     gravity: Option<[f64; 3]>,
     #[serde(rename = "frame", default)]
     frames: Vec<FrameEntry>,
@@ -73,11 +74,14 @@ struct FrameEntry {
     alpha: f64,
     r: f64,
     theta: f64,
+    #[serde(default, deserialize_with = "crate::fixed_len::option")]
     limits: Option<[f64; 2]>,
     mass: Option<f64>,
+    #[serde(default, deserialize_with = "crate::fixed_len::option")]
     com: Option<[f64; 3]>,
+    #[serde(default, deserialize_with = "crate::fixed_len::option")]
     inertia: Option<[f64; 6]>,
-    #[serde(rename = "box")]
+    #[serde(rename = "box", default, deserialize_with = "crate::fixed_len::option")]
     box_extents: Option<[f64; 3]>,
     friction_viscous: Option<f64>,
     friction_coulomb: Option<f64>,

@@ -6,6 +6,7 @@ mod batch_csv;
 mod cmd;
 mod failure;
 mod figures;
+mod fixed_len;
 mod input;
 mod joints;
 mod leg_file;
@@ -18,7 +19,7 @@ mod robot_file;
 mod scenario_file;
 mod units;
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 use failure::Failure;
 use std::process::ExitCode;
 
@@ -108,9 +109,20 @@ fn default_sigpipe() {
     }
 }
 
+/// The command line, with negative numbers taken as values everywhere, so that
+/// `--grid -1` is refused by the flag's own rule (naming the flag) instead of being read
+/// as an unknown flag `-1`.
+fn parse_args() -> Cli {
+    fn negative_numbers(c: clap::Command) -> clap::Command {
+        c.allow_negative_numbers(true).mut_subcommands(negative_numbers)
+    }
+    let matches = negative_numbers(Cli::command()).get_matches();
+    Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit())
+}
+
 fn main() -> ExitCode {
     default_sigpipe();
-    let cli = Cli::parse();
+    let cli = parse_args();
     let json = cli.command.json();
     match run(&cli.command) {
         Ok(()) => ExitCode::SUCCESS,

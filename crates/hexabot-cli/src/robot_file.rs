@@ -49,7 +49,9 @@ struct RobotFile {
 #[serde(deny_unknown_fields)]
 struct BodyEntry {
     mass_kg: f64,
+    #[serde(deserialize_with = "crate::fixed_len::array")]
     com: [f64; 3],
+    #[serde(deserialize_with = "crate::fixed_len::list")]
     outline: Vec<[f64; 2]>,
 }
 
@@ -62,6 +64,7 @@ struct StandingEntry {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct LimitsEntry {
+    #[serde(deserialize_with = "crate::fixed_len::array")]
     joint_rate: [f64; 3],
     singularity_knee_angle: f64,
     singularity_coxa_distance: f64,
@@ -73,7 +76,9 @@ struct LegEntry {
     id: String,
     model: Option<String>,
     file: Option<PathBuf>,
+    #[serde(deserialize_with = "crate::fixed_len::array")]
     mount: [f64; 3],
+    #[serde(deserialize_with = "crate::fixed_len::array")]
     mount_rpy: [f64; 3],
     neutral_reach: f64,
 }
@@ -126,6 +131,19 @@ pub fn parse(text: &str, source: &str, dir: Option<&Path>) -> Result<LoadedRobot
     crate::input::check_name(&format!("{source}: name"), &file.name)?;
     let (lu, au) = (file.length_unit, file.angle_unit);
     let (l, a) = (lu.as_str(), au.as_str());
+    // The margins' ranges, in the file's units, named by their field (the library checks
+    // the same ranges in SI).
+    let knee_max = au.si_to_unit(std::f64::consts::FRAC_PI_2);
+    let knee = file.limits.singularity_knee_angle;
+    if knee.is_finite() && !(0.0..knee_max).contains(&knee) {
+        crate::bad_input!(
+            "{source}: limits.singularity_knee_angle = {knee} {a} is outside [0, {knee_max}) {a}: it is the smallest angle the knee keeps from straight or folded"
+        );
+    }
+    let coxa = file.limits.singularity_coxa_distance;
+    if coxa < 0.0 {
+        crate::bad_input!("{source}: limits.singularity_coxa_distance = {coxa} {l} must be ≥ 0 {l}");
+    }
     check_finite(source, "body.mass_kg", &[file.body.mass_kg], "kg")?;
     check_finite(source, "body.com", &file.body.com, l)?;
     for (i, p) in file.body.outline.iter().enumerate() {

@@ -138,13 +138,16 @@ enum CommandEntry {
         z: ProfileEntry,
     },
     Line {
+        #[serde(deserialize_with = "crate::fixed_len::array")]
         to: [f64; 3],
         duration: f64,
         #[serde(default)]
         time_scaling: ScalingWord,
     },
     Ellipse {
+        #[serde(default, deserialize_with = "crate::fixed_len::option")]
         centre: Option<[f64; 3]>,
+        #[serde(deserialize_with = "crate::fixed_len::array")]
         radii: [f64; 2],
         plane: PlaneWord,
         period: f64,
@@ -154,7 +157,7 @@ enum CommandEntry {
 #[derive(Debug, Clone, Copy, Deserialize)]
 #[serde(tag = "profile", rename_all = "snake_case", deny_unknown_fields)]
 enum ProfileEntry {
-    Zero,
+    Zero {},
     Constant {
         velocity: f64,
     },
@@ -356,7 +359,7 @@ pub fn parse(text: &str, source: &str, base: Option<&Path>) -> Result<LoadedScen
     let vel = format!("{l}/s");
     let profile = |axis: &str, p: ProfileEntry| -> Result<VelocityProfile> {
         Ok(match p {
-            ProfileEntry::Zero => VelocityProfile::Zero,
+            ProfileEntry::Zero {} => VelocityProfile::Zero,
             ProfileEntry::Constant { velocity } => VelocityProfile::Constant {
                 velocity: lu.unit_to_si(finite(&format!("command.{axis}.velocity"), velocity, &vel)?),
             },

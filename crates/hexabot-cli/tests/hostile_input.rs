@@ -177,3 +177,109 @@ fn names_with_xml_characters_export_as_valid_urdf_and_mjcf() {
 fn toml_string(s: &str) -> String {
     format!("\"{}\"", s.replace('\\', "\\\\").replace('"', "\\\""))
 }
+
+/// The default robot file's text with `from` replaced by `to` (once, required present).
+fn robot_with(from: &str, to: &str) -> String {
+    let text = std::fs::read_to_string(models().join("hexabot.toml")).unwrap();
+    assert!(text.contains(from), "hexabot.toml has no {from:?}");
+    text.replacen(from, to, 1)
+}
+
+#[test]
+fn extra_array_elements_are_refused_with_the_count() {
+    let dir = scratch();
+    let leg = dir.join("leg.toml");
+    for (from, to) in [
+        ("gravity = [0.0, 0.0, -9.81]", "gravity = [0.0, 0.0, -9.81, 5.0]"),
+        ("com = [45.0, 0.0, 0.0]", "com = [45.0, 0.0, 0.0, 9.0]"),
+    ] {
+        std::fs::write(&leg, seed_leg_with(from, to)).unwrap();
+        let out = hexabot(&["leg", "show", "--leg", leg.to_str().unwrap()]);
+        assert_eq!(out.code, 2, "{to}: {}", out.stderr);
+        assert!(
+            out.stderr.contains("exactly 3") && out.stderr.contains("found 4"),
+            "{to}: {}",
+            out.stderr
+        );
+    }
+    let robot = dir.join("robot.toml");
+    std::fs::write(
+        &robot,
+        robot_with("mount = [100.0, 50.0, 0.0]", "mount = [100.0, 50.0, 0.0, 5.0]"),
+    )
+    .unwrap();
+    let out = hexabot(&["robot", "show", robot.to_str().unwrap()]);
+    assert_eq!(out.code, 2, "{}", out.stderr);
+    assert!(out.stderr.contains("found 4"), "{}", out.stderr);
+    let limited = std::fs::read_to_string(models().join("long-leg.toml")).unwrap();
+    let first = limited.find("limits = [").expect("long-leg.toml has limits");
+    let end = first + limited[first..].find(']').unwrap();
+    let bad = format!("{}, 3.0{}", &limited[..end], &limited[end..]);
+    std::fs::write(&leg, bad).unwrap();
+    let out = hexabot(&["leg", "show", "--leg", leg.to_str().unwrap()]);
+    assert_eq!(out.code, 2, "{}", out.stderr);
+    assert!(
+        out.stderr.contains("exactly 2") && out.stderr.contains("found 3"),
+        "{}",
+        out.stderr
+    );
+}
+
+#[test]
+fn unknown_keys_in_a_zero_profile_are_refused() {
+    let dir = scratch();
+    let text = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/seed-a70.toml"))
+        .unwrap()
+        .replacen(
+            "y = { profile = \"zero\" }",
+            "y = { profile = \"zero\", amplitude = 70.0 }",
+            1,
+        );
+    let sc = dir.join("sc.toml");
+    std::fs::write(&sc, text).unwrap();
+    let out_dir = dir.join("out");
+    let out = hexabot(&["simulate", sc.to_str().unwrap(), "--out", out_dir.to_str().unwrap()]);
+    assert_eq!(out.code, 2, "{}", out.stderr);
+    assert!(out.stderr.contains("unknown field `amplitude`"), "{}", out.stderr);
+    assert!(!out_dir.exists());
+}
+
+#[test]
+fn singularity_margins_outside_their_range_name_the_field() {
+    let dir = scratch();
+    let robot = dir.join("robot.toml");
+    for value in ["-10.0", "200.0", "90.0"] {
+        std::fs::write(
+            &robot,
+            robot_with(
+                "singularity_knee_angle = 10.0",
+                &format!("singularity_knee_angle = {value}"),
+            ),
+        )
+        .unwrap();
+        let out = hexabot(&["robot", "show", robot.to_str().unwrap()]);
+        assert_eq!(out.code, 2, "{value}: {}", out.stderr);
+        assert!(
+            out.stderr.contains("limits.singularity_knee_angle") && out.stderr.contains(value.trim_end_matches(".0")),
+            "{value}: {}",
+            out.stderr
+        );
+    }
+}
+
+#[test]
+fn negative_counts_name_the_flag() {
+    for args in [
+        &["singularity", "--grid", "-1", "--out", "/tmp/never.csv"][..],
+        &["simulate", "--decimation", "-5"][..],
+    ] {
+        let out = hexabot(args);
+        assert_eq!(out.code, 2, "{args:?}: {}", out.stderr);
+        assert!(
+            out.stderr.contains(args[1]) && out.stderr.contains(args[2]),
+            "{args:?}: {}",
+            out.stderr
+        );
+        assert!(!out.stderr.contains("unexpected argument"), "{args:?}: {}", out.stderr);
+    }
+}

@@ -309,6 +309,21 @@ pub enum RobotError {
         /// The value found, rad/s.
         value: f64,
     },
+    /// A singularity margin is outside its range: the knee-angle margin in [0, π/2) rad (no
+    /// configuration is farther than π/2 from sin a3 = 0), the coxa distance ≥ 0 m.
+    #[error("{what} = {value} {unit} is outside its range [{min}, {max}) {unit}")]
+    SingularityMargin {
+        /// Which margin.
+        what: &'static str,
+        /// The value found, in `unit`.
+        value: f64,
+        /// Smallest allowed value.
+        min: f64,
+        /// Bound the value must stay below.
+        max: f64,
+        /// `rad` or `m`.
+        unit: &'static str,
+    },
     /// The outline has fewer than three vertices or no area.
     #[error(
         "the body outline needs at least 3 vertices enclosing an area; got {vertices} vertices, area {area_m2} m²"
@@ -417,6 +432,26 @@ impl HexapodModel {
             || "singularity coxa-distance margin [m]".into(),
             limits.singularity.coxa_distance,
         )?;
+        let knee = limits.singularity.knee_angle;
+        if !(0.0..std::f64::consts::FRAC_PI_2).contains(&knee) {
+            return Err(RobotError::SingularityMargin {
+                what: "singularity knee-angle margin",
+                value: knee,
+                min: 0.0,
+                max: std::f64::consts::FRAC_PI_2,
+                unit: "rad",
+            });
+        }
+        let coxa = limits.singularity.coxa_distance;
+        if coxa < 0.0 {
+            return Err(RobotError::SingularityMargin {
+                what: "singularity coxa-distance margin",
+                value: coxa,
+                min: 0.0,
+                max: f64::INFINITY,
+                unit: "m",
+            });
+        }
         let mut slots: [Option<RobotLeg>; 6] = Default::default();
         for leg in legs {
             let id = leg.id;
