@@ -70,7 +70,7 @@ pub struct IkArgs {
     #[arg(long, value_enum)]
     method: Option<Method>,
     /// Seed for numeric methods (default: the standing pose 30,20,-110 deg for a
-    /// three-joint leg, zeros otherwise); for analytic, q1 when the target is on the coxa axis.
+    /// three-revolute leg, zeros otherwise, inside the limits); for analytic, q1 when the target is on the coxa axis.
     #[arg(long, value_name = "Q1,Q2,...", allow_hyphen_values = true)]
     seed: Option<String>,
     /// Seed values are in degrees (JSON output stays in radians).
@@ -323,8 +323,7 @@ fn seed_si(leg: &LoadedLeg, args: &IkArgs) -> Result<Vec<f64>> {
             let typed = joints::parse_list(text, "--seed")?;
             joints::typed_to_si(leg, &typed, args.deg, "--seed")
         }
-        None if leg.model.dof() == 3 => Ok([30.0f64, 20.0, -110.0].iter().map(|d| d.to_radians()).collect()),
-        None => Ok(vec![0.0; leg.model.dof()]),
+        None => Ok(leg.model.standing_configuration()),
     }
 }
 

@@ -11,16 +11,17 @@
 use super::jacobian::{position_jacobian_out, singularity_json};
 use super::LegArg;
 use crate::batch_csv::{RowWriter, Sink};
+use crate::failure::Failure;
 use crate::leg_file::LoadedLeg;
 use crate::{joints, leg_file};
 use anyhow::Result;
 use clap::Args;
+use hexabot::kinematics::det_map::JointGridMap;
 use hexabot::kinematics::jacobian::{manipulability, position_jacobian};
 use hexabot::kinematics::singularity::{classify, Locus, Tolerance};
 use hexabot::JointKind;
-use nalgebra::{DMatrix, Vector3};
+use nalgebra::DMatrix;
 use serde_json::{json, Value};
-use std::f64::consts::PI;
 use std::path::PathBuf;
 
 /// Largest grid (points in all) the command computes.
@@ -50,26 +51,17 @@ pub struct SingularityArgs {
     pub json: bool,
 }
 
-/// The grid of one joint: `n` values from `lo` to `hi` (SI), ends included.
-fn axis(lo: f64, hi: f64, n: u64) -> Vec<f64> {
-    if n == 1 {
-        return vec![0.5 * (lo + hi)];
-    }
-    (0..n).map(|i| lo + (hi - lo) * (i as f64) / ((n - 1) as f64)).collect()
-}
-
 /// Range of joint j for the map (SI), or an error naming the joint.
 fn joint_range(leg: &LoadedLeg, j: usize) -> Result<(f64, f64)> {
     let f = leg.model.joint(j);
-    match (f.limits, f.joint) {
-        (Some(l), _) => Ok((l.lower, l.upper)),
-        (None, JointKind::Prismatic) => crate::bad_input!(
+    match leg.model.joint_range(j) {
+        Some(l) => Ok((l.lower, l.upper)),
+        None => crate::bad_input!(
             "--grid: joint {} ('{}') is prismatic and has no limits in {}: a map needs its range (add limits = [lower, upper])",
             j + 1,
             f.name,
             leg.source
         ),
-        (None, _) => Ok((-PI, PI)),
     }
 }
 
@@ -269,29 +261,29 @@ fn write_grid(leg: &LoadedLeg, n: u64, out: Option<&PathBuf>) -> Result<Value> {
         bar
     };
     match model.geometry() {
-        Some(g) => {
+        Some(_) => {
             let total = n.checked_mul(n).filter(|&t| t <= MAX_GRID_POINTS).ok_or_else(|| {
                 crate::failure::Failure::bad_input(format!(
                     "--grid {n}: {n}×{n} points exceed the limit of {MAX_GRID_POINTS}; use at most {} per joint",
                     (MAX_GRID_POINTS as f64).sqrt() as u64
                 ))
             })?;
-            let (r2, r3) = (joint_range(leg, 1)?, joint_range(leg, 2)?);
-            let (q2s, q3s) = (axis(r2.0, r2.1, n), axis(r3.0, r3.1, n));
-            // det J does not depend on q1: any value; the middle of its range
-            let r1 = joint_range(leg, 0)?;
-            let q1 = 0.5 * (r1.0 + r1.1);
+            for j in 0..3 {
+                joint_range(leg, j)?;
+            }
             let mut sink = Sink::open(out)?;
             w.text(&format!("q2 [rad],q3 [rad],abs_det_J [{u}^3]\n"));
             let bar = progress(total);
             let det_scale = scale * scale * scale;
-            for &q2 in &q2s {
-                for &q3 in &q3s {
-                    let d = g.det_jacobian(&Vector3::new(q1, q2, q3)).abs() * det_scale;
-                    w.row(&[q2, q3, d]);
-                    w.drain_to(&mut sink, false)?;
+            let map = hexabot::kinematics::det_map::det_map(model, n as usize)
+                .into_iter()
+                .flatten();
+            for (i, p) in map.enumerate() {
+                w.row(&[p.q[1], p.q[2], p.abs_det * det_scale]);
+                w.drain_to(&mut sink, false)?;
+                if (i as u64 + 1) % n == 0 {
+                    bar.inc(n);
                 }
-                bar.inc(n);
             }
             bar.finish_and_clear();
             w.drain_to(&mut sink, true)?;
@@ -324,12 +316,11 @@ fn write_grid(leg: &LoadedLeg, n: u64, out: Option<&PathBuf>) -> Result<Value> {
                     model.name()
                 );
             }
-            let axes: Vec<Vec<f64>> = (0..dof)
-                .map(|j| joint_range(leg, j).map(|(lo, hi)| axis(lo, hi, n)))
-                .collect::<Result<_>>()?;
-            let revolute = (0..dof)
-                .filter(|&j| model.joint(j).joint != JointKind::Prismatic)
-                .count();
+            for j in 0..dof {
+                joint_range(leg, j)?;
+            }
+            let map = JointGridMap::new(model, n as usize).map_err(|e| Failure::bad_input(format!("--grid: {e}")))?;
+            let revolute = map.revolute_joints();
             let all_revolute = revolute == dof;
             let (name, unit) = if dof == 3 {
                 (
@@ -357,32 +348,23 @@ fn write_grid(leg: &LoadedLeg, n: u64, out: Option<&PathBuf>) -> Result<Value> {
             let mut sink = Sink::open(out)?;
             w.text(&(cols.join(",") + "\n"));
             let bar = progress(total);
-            let mut idx = vec![0usize; dof];
-            let mut q = vec![0.0; dof];
             let mut row = vec![0.0; dof + 1];
-            for _ in 0..total {
+            // the measure in output units: revolute columns scale by the length unit
+            let measure_scale = scale.powi(if dof == 3 { revolute } else { dof.min(3) } as i32);
+            for p in map {
+                let p = p?;
                 for j in 0..dof {
-                    q[j] = axes[j][idx[j]];
-                    row[j] = leg.joint_from_si(j, q[j]);
+                    row[j] = leg.joint_from_si(j, p.q[j]);
                 }
-                let jac = position_jacobian(model, &q)?;
-                let jout = position_jacobian_out(leg, &DMatrix::from_column_slice(3, dof, jac.as_slice()));
-                row[dof] = if dof == 3 {
-                    jout.determinant().abs()
+                row[dof] = if dof == 3 || all_revolute {
+                    p.measure * measure_scale
                 } else {
-                    manipulability(&jout).yoshikawa
+                    // mixed columns (length unit/rad and 1): no common scale
+                    manipulability(&position_jacobian_out(leg, &p.jacobian)).yoshikawa
                 };
                 w.row(&row);
                 w.drain_to(&mut sink, false)?;
                 bar.inc(1);
-                // odometer over the joints, last joint fastest
-                for j in (0..dof).rev() {
-                    idx[j] += 1;
-                    if idx[j] < axes[j].len() {
-                        break;
-                    }
-                    idx[j] = 0;
-                }
             }
             bar.finish_and_clear();
             w.drain_to(&mut sink, true)?;

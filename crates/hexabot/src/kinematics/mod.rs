@@ -7,6 +7,7 @@
 
 pub mod batch;
 pub mod conditioning;
+pub mod det_map;
 pub mod fk;
 pub mod geometry;
 pub mod jacobian;

@@ -316,7 +316,59 @@ impl LegModel {
         }
         Ok(())
     }
+
+    /// The range of joint `j` (0-based): its limits when the leg file gives them, else
+    /// [`FULL_TURN`] (−π, π) rad for a revolute joint; `None` for a prismatic joint without
+    /// limits (its travel is not bounded by the model).
+    ///
+    /// ```
+    /// let leg = hexabot::LegModel::seed_default(); // no limits on the default leg
+    /// let r = leg.joint_range(0).unwrap();
+    /// assert_eq!((r.lower, r.upper), (-std::f64::consts::PI, std::f64::consts::PI));
+    /// ```
+    pub fn joint_range(&self, j: usize) -> Option<JointLimits> {
+        let f = self.joint(j);
+        match (f.limits, f.joint) {
+            (Some(l), _) => Some(l),
+            (None, JointKind::Prismatic) => None,
+            (None, _) => Some(FULL_TURN),
+        }
+    }
+
+    /// The standing configuration, rad: the seed's q0 = [`SEED_STANDING_DEG`] (30°, 20°,
+    /// −110°) for a leg of three revolute joints, else zeros; each value clamped into its
+    /// joint's limits.
+    ///
+    /// ```
+    /// let q0 = hexabot::LegModel::seed_default().standing_configuration();
+    /// assert!((q0[2] - (-110f64).to_radians()).abs() < 1e-15);
+    /// ```
+    pub fn standing_configuration(&self) -> Vec<f64> {
+        let three_revolute = self.dof() == 3 && (0..3).all(|j| self.joint(j).joint == JointKind::Revolute);
+        (0..self.dof())
+            .map(|j| {
+                let v = if three_revolute {
+                    SEED_STANDING_DEG[j].to_radians()
+                } else {
+                    0.0
+                };
+                match self.joint(j).limits {
+                    Some(l) => v.clamp(l.lower, l.upper),
+                    None => v,
+                }
+            })
+            .collect()
+    }
 }
+
+/// The range of a revolute joint without limits: one full turn, (−π, π) rad.
+pub const FULL_TURN: JointLimits = JointLimits {
+    lower: -std::f64::consts::PI,
+    upper: std::f64::consts::PI,
+};
+
+/// The seed's standing configuration of a three-revolute leg, degrees (q1, q2, q3).
+pub const SEED_STANDING_DEG: [f64; 3] = [30.0, 20.0, -110.0];
 
 /// The default links' masses (kg) and box cross-sections (m, along y and z of the link
 /// frame); each box runs along its frame's x axis from the joint to the next one.

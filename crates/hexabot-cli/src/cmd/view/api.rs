@@ -16,7 +16,6 @@ use hexabot::kinematics::singularity::{classify, Classification, Locus, Toleranc
 use hexabot::JointKind;
 use nalgebra::{DMatrix, IsometryMatrix3};
 use serde_json::{json, Value};
-use std::f64::consts::PI;
 
 /// Decimals kept for replay poses (lengths in the output unit, rotation entries): 1e-9 mm
 /// or 1e-9 of a rotation entry is far below anything drawn, and cuts the JSON by a third
@@ -57,33 +56,24 @@ pub(super) fn pose12(t: &IsometryMatrix3<f64>, scale: f64) -> [f64; 12] {
 /// Slider range of joint `j` in output units: its limits, else ±π for a revolute joint
 /// and ± the sum of the link offsets for a prismatic one.
 fn slider_range(leg: &LoadedLeg, j: usize) -> ([f64; 2], bool) {
-    let f = leg.model.joint(j);
-    match (f.limits, f.joint) {
-        (Some(l), _) => ([leg.joint_from_si(j, l.lower), leg.joint_from_si(j, l.upper)], true),
-        (None, JointKind::Prismatic) => {
+    let from_limits = leg.model.joint(j).limits.is_some();
+    match leg.model.joint_range(j) {
+        Some(l) => (
+            [leg.joint_from_si(j, l.lower), leg.joint_from_si(j, l.upper)],
+            from_limits,
+        ),
+        None => {
             let reach: f64 = leg.model.frames().iter().map(|f| f.d.abs() + f.r.abs()).sum();
             let r = leg.length_unit.si_to_unit(reach);
             ([-r, r], false)
         }
-        (None, _) => ([-PI, PI], false),
     }
 }
 
-/// A start configuration inside the slider ranges: the seed's q0 = (30°, 20°, −110°)
-/// for a three-revolute leg, else zeros (clamped to the limits).
+/// A start configuration inside the slider ranges
+/// ([`hexabot::LegModel::standing_configuration`]).
 pub fn default_q(leg: &LoadedLeg) -> Vec<f64> {
-    let n = leg.model.dof();
-    let seed = [30f64.to_radians(), 20f64.to_radians(), (-110f64).to_radians()];
-    let three_revolute = n == 3 && (0..3).all(|j| leg.model.joint(j).joint == JointKind::Revolute);
-    (0..n)
-        .map(|j| {
-            let v = if three_revolute { seed[j] } else { 0.0 };
-            match leg.model.joint(j).limits {
-                Some(l) => v.clamp(l.lower, l.upper),
-                None => v,
-            }
-        })
-        .collect()
+    leg.model.standing_configuration()
 }
 
 /// `/api/model`: the leg, its joints and slider ranges, the tolerances, whether a replay

@@ -28,7 +28,6 @@ use hexabot::hexapod::support_polygon::SupportPolygon;
 use hexabot::{HexapodState, LegId, PerLeg};
 use nalgebra::{IsometryMatrix3, Rotation3, Translation3, Vector2, Vector3};
 use serde_json::{json, Value};
-use std::f64::consts::PI;
 use std::path::Path;
 
 /// A foot this close to the ground (|z| in the world, m) counts as support in the live
@@ -52,12 +51,12 @@ fn round6(v: f64) -> f64 {
     }
 }
 
-/// Slider range of joint `j` of a leg, rad: its limits, else ±π.
+/// Slider range of joint `j` of a leg, rad ([`hexabot::LegModel::joint_range`]), and
+/// whether it comes from the limits.
 fn joint_range(robot: &LoadedRobot, id: LegId, j: usize) -> ([f64; 2], bool) {
-    match robot.model.leg(id).model.joint(j).limits {
-        Some(l) => ([l.lower, l.upper], true),
-        None => ([-PI, PI], false),
-    }
+    let model = &robot.model.leg(id).model;
+    let r = model.joint_range(j).unwrap_or(hexabot::model::FULL_TURN); // a robot's joints are revolute
+    ([r.lower, r.upper], model.joint(j).limits.is_some())
 }
 
 /// `/api/model` of the robot view: body outline, legs (mounts, frames, joints and their
