@@ -56,19 +56,11 @@ struct LegFile {
     frames: Vec<FrameEntry>,
 }
 
-#[derive(Debug, Clone, Copy, Deserialize)]
-#[serde(rename_all = "lowercase")]
-enum JointWord {
-    Revolute,
-    Prismatic,
-    Fixed,
-}
-
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct FrameEntry {
     name: String,
-    joint: JointWord,
+    joint: JointKind,
     d: f64,
     alpha: f64,
     r: f64,
@@ -136,11 +128,7 @@ pub fn parse(text: &str, source: &str) -> Result<LoadedLeg> {
                 crate::bad_input!("{at}: {field} = {v} {unit} is not a finite number");
             }
         }
-        let joint = match f.joint {
-            JointWord::Revolute => JointKind::Revolute,
-            JointWord::Prismatic => JointKind::Prismatic,
-            JointWord::Fixed => JointKind::Fixed,
-        };
+        let joint = f.joint;
         let limits = match f.limits {
             None => None,
             Some([lo, hi]) => {

@@ -35,23 +35,13 @@ use crate::units::LengthUnit;
 use anyhow::Result;
 use hexabot::control::command::Command;
 use hexabot::control::experiment::{Sample, Scenario};
-use hexabot::dynamics::{simulate, Actuator, Integrator, JointTarget, Multibody, SimSample, SimSettings, SimSummary};
-use hexabot::ik::reference::{ik_reference, IkReferenceError, IkReferenceSettings, PathProblem};
-use hexabot::ik::Branch;
+use hexabot::control::servo_tracking::{track, Reference, ServoTracking, TrackingError, TrackingSettings};
+use hexabot::dynamics::{Actuator, Integrator, SimSample};
+use hexabot::ik::reference::{IkReferenceError, PathProblem};
 use serde::Deserialize;
 use serde_json::{json, Value};
 use std::fmt::Write as _;
 use std::path::Path;
-
-/// `integrator` of the `[dynamics]` table.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum DynIntegratorWord {
-    /// Semi-implicit (symplectic) Euler.
-    SemiImplicitEuler,
-    /// Classic RK4.
-    Rk4,
-}
 
 /// `actuator` of the `[dynamics]` table.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
@@ -71,35 +61,14 @@ pub enum ActuatorWord {
     ComputedTorque,
 }
 
-/// `reference` of the `[dynamics]` table: what joint reference the actuators track.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum ReferenceWord {
-    /// The kinematic (resolved-rate) run's q(t), q̇(t).
-    #[default]
-    ResolvedRate,
-    /// The analytic IK of the commanded foot path.
-    Ik,
-}
-
-impl ReferenceWord {
-    /// As in files and summary.json: `resolved_rate` or `ik`.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            ReferenceWord::ResolvedRate => "resolved_rate",
-            ReferenceWord::Ik => "ik",
-        }
-    }
-}
-
 /// The `[dynamics]` table as written.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DynamicsEntry {
-    integrator: DynIntegratorWord,
+    integrator: Integrator,
     actuator: ActuatorWord,
     #[serde(default)]
-    reference: ReferenceWord,
+    reference: Reference,
     stiffness: Option<f64>,
     damping: Option<f64>,
     gain: Option<f64>,
@@ -108,22 +77,11 @@ pub struct DynamicsEntry {
     torque_limit: Option<f64>,
 }
 
-/// The validated multibody settings of a scenario.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct DynamicsSetup {
-    /// Integrator of the equations of motion.
-    pub integrator: Integrator,
-    /// Actuator on every joint.
-    pub actuator: Actuator,
-    /// The joint reference tracked.
-    pub reference: ReferenceWord,
-}
-
 impl DynamicsEntry {
     /// Check the table: the parameters the actuator needs, none it does not use, and a
     /// foot-path `command` for `reference = "ik"`.
-    pub fn setup(&self, source: &str, command: &Command) -> Result<DynamicsSetup> {
-        if self.reference == ReferenceWord::Ik && matches!(command, Command::Velocity(_)) {
+    pub fn setup(&self, source: &str, command: &Command) -> Result<TrackingSettings> {
+        if self.reference.check(command).is_err() {
             crate::bad_input!(
                 "{source}: dynamics.reference = \"ik\" needs a foot path to invert (command.type = \"line\" or \
                  \"ellipse\"); command.type = \"{}\" gives only velocities (use reference = \"resolved_rate\")",
@@ -198,12 +156,8 @@ impl DynamicsEntry {
                 torque_limit: limit,
             },
         };
-        let integrator = match self.integrator {
-            DynIntegratorWord::SemiImplicitEuler => Integrator::SemiImplicitEuler,
-            DynIntegratorWord::Rk4 => Integrator::Rk4,
-        };
-        Ok(DynamicsSetup {
-            integrator,
+        Ok(TrackingSettings {
+            integrator: self.integrator,
             actuator,
             reference: self.reference,
         })
@@ -213,26 +167,9 @@ impl DynamicsEntry {
 /// A finished multibody run.
 pub struct DynamicsRun {
     /// Settings used.
-    pub setup: DynamicsSetup,
-    /// One sample per kinematic step.
-    pub samples: Vec<SimSample<3>>,
-    /// Totals.
-    pub summary: SimSummary<3>,
-    /// What the IK reference reports, for `reference = "ik"`.
-    pub ik: Option<IkInfo>,
-}
-
-/// The IK reference's own report (SI).
-#[derive(Debug, Clone, PartialEq)]
-pub struct IkInfo {
-    /// Branch of the first sample.
-    pub branch: Branch,
-    /// (t in s, label) where the knee label swapped (no singularity; `ik_reference` docs).
-    pub branch_changes: Vec<(f64, Branch)>,
-    /// Smallest |det J| along the reference, m³, and when (s).
-    pub min_abs_det: (f64, f64),
-    /// |q_ref(0) − q0|, rad.
-    pub start_offset: f64,
+    pub setup: TrackingSettings,
+    /// The samples, the totals and the IK reference's report.
+    pub tracking: ServoTracking,
 }
 
 /// The refusal of an IK reference, in the scenario's length unit, with `--json` details.
@@ -265,81 +202,32 @@ fn ik_failure(e: &IkReferenceError, source: &str, lu: LengthUnit) -> Failure {
     }
 }
 
-/// Track the joint reference the setup names with the multibody leg: the kinematic run
-/// `reference` (every step, spacing `scenario.dt`), or the IK of the scenario's foot path
-/// sampled at the same instants.
+/// Track the joint reference the setup names with the multibody leg
+/// ([`hexabot::control::servo_tracking::track`]): the kinematic run `reference` (every
+/// step, spacing `scenario.dt`), or the IK of the scenario's foot path.
 pub fn run(
     leg: &LoadedLeg,
-    setup: &DynamicsSetup,
+    setup: &TrackingSettings,
     scenario: &Scenario,
     reference: &[Sample],
     source: &str,
     lu: LengthUnit,
 ) -> Result<DynamicsRun> {
-    let fail = |e: &dyn std::fmt::Display| -> anyhow::Error {
-        Failure::bad_input(format!(
-            "{source}: dynamics with leg '{}' ({}): {e}",
-            leg.model.name(),
-            leg.source
-        ))
-        .into()
-    };
-    let mb = Multibody::<3>::new(&leg.model).map_err(|e| fail(&e))?;
-    let dt = scenario.dt;
-    let (targets, ik) = match setup.reference {
-        ReferenceWord::ResolvedRate => (resolved_rate_targets(reference, dt), None),
-        ReferenceWord::Ik => {
-            let settings = IkReferenceSettings {
-                dt,
-                samples: reference.len(),
-                det_threshold: scenario.control.threshold.det,
-            };
-            let r = ik_reference(&leg.model, &scenario.command, &scenario.q0, &settings)
-                .map_err(|e| ik_failure(&e, source, lu))?;
-            let info = IkInfo {
-                branch: r.branch,
-                branch_changes: r.branch_changes,
-                min_abs_det: (r.min_abs_det, r.min_abs_det_t),
-                start_offset: r.start_offset,
-            };
-            (r.targets, Some(info))
+    let tracking = track(&leg.model, scenario, reference, setup).map_err(|e| -> anyhow::Error {
+        match &e {
+            TrackingError::Reference(e) => ik_failure(e, source, lu).into(),
+            _ => Failure::bad_input(format!(
+                "{source}: dynamics with leg '{}' ({}): {e}",
+                leg.model.name(),
+                leg.source
+            ))
+            .into(),
         }
-    };
-    let settings = SimSettings {
-        dt,
-        integrator: setup.integrator,
-        actuator: setup.actuator,
-    };
-    let (samples, summary) =
-        simulate(&leg.model, &mb, &settings, &targets, &scenario.q0, &targets[0].qd).map_err(|e| fail(&e))?;
+    })?;
     Ok(DynamicsRun {
         setup: *setup,
-        samples,
-        summary,
-        ik,
+        tracking,
     })
-}
-
-/// The kinematic run as a joint reference: q, q̇ per step; q̈ by central differences of
-/// q̇ (one-sided at the ends).
-fn resolved_rate_targets(reference: &[Sample], dt: f64) -> Vec<JointTarget<3>> {
-    let n = reference.len();
-    (0..n)
-        .map(|k| {
-            let (a, b) = (k.saturating_sub(1), (k + 1).min(n - 1));
-            let span = (b - a) as f64 * dt;
-            let qdd = if span > 0.0 {
-                (reference[b].qd - reference[a].qd) / span
-            } else {
-                nalgebra::Vector3::zeros()
-            };
-            JointTarget {
-                q: reference[k].q,
-                qd: reference[k].qd,
-                qdd,
-            }
-        })
-        .collect()
 }
 
 /// The extra samples.csv columns (appended after the kinematic ones), `u` the length unit.
@@ -409,7 +297,7 @@ fn actuator_json(a: &Actuator) -> Value {
 
 /// The `dynamics` object of summary.json (`u` the length unit, `k` m → u).
 pub fn summary_json(r: &DynamicsRun, leg: &LoadedLeg, u: &str, k: f64) -> Value {
-    let s = &r.summary;
+    let s = &r.tracking.summary;
     let g = leg.model.gravity();
     json!({
         "integrator": match r.setup.integrator {
@@ -425,13 +313,13 @@ pub fn summary_json(r: &DynamicsRun, leg: &LoadedLeg, u: &str, k: f64) -> Value 
         },
         "reference": r.setup.reference.as_str(),
         "reference_definition": match r.setup.reference {
-            ReferenceWord::ResolvedRate => "the kinematic run's q(t), q̇(t) at every step; q̈ by central differences",
-            ReferenceWord::Ik => "q = IK(x_d(t)) on the branch continuous with the start, q̇ = J⁻¹ẋ_d, q̈ = J⁻¹(ẍ_d − J̇q̇), at every step",
+            Reference::ResolvedRate => "the kinematic run's q(t), q̇(t) at every step; q̈ by central differences",
+            Reference::Ik => "q = IK(x_d(t)) on the branch continuous with the start, q̇ = J⁻¹ẋ_d, q̈ = J⁻¹(ẍ_d − J̇q̇), at every step",
         },
-        "ik_reference": r.ik.as_ref().map(|i| json!({
+        "ik_reference": r.tracking.ik.as_ref().map(|i| json!({
             "branch": i.branch.as_str(),
             "branch_label_changes": i.branch_changes.iter().map(|(t, b)| json!({"t": t, "branch": b.as_str()})).collect::<Vec<_>>(),
-            "min_abs_det_j": {"value": i.min_abs_det.0 * k * k * k, "t": i.min_abs_det.1, "unit": format!("{u}^3")},
+            "min_abs_det_j": {"value": i.min_abs_det * k * k * k, "t": i.min_abs_det_t, "unit": format!("{u}^3")},
             "start_offset": i.start_offset,
             "start_offset_unit": "rad",
         })),
@@ -444,19 +332,19 @@ pub fn summary_json(r: &DynamicsRun, leg: &LoadedLeg, u: &str, k: f64) -> Value 
         "time_saturated": s.time_saturated,
         "time_saturated_per_joint": s.time_saturated_per_joint,
         "saturated": s.time_saturated > 0.0,
-        "final_foot_error": r.samples.last().map(|x| x.foot_error * k),
+        "final_foot_error": r.tracking.samples.last().map(|x| x.foot_error * k),
     })
 }
 
 /// One sentence for the text summary.
 pub fn summary_text(r: &DynamicsRun, u: &str, k: f64) -> String {
-    let s = &r.summary;
+    let s = &r.tracking.summary;
     format!(
         " Multibody ({:?}, {:?}, reference {}): peak torque [{:.3}, {:.3}, {:.3}] N·m, RMS [{:.3}, {:.3}, {:.3}] N·m; foot tracking \
          error max {:.3} {u}, RMS {:.3} {u}; saturated {:.3} s.",
         r.setup.integrator,
         actuator_json(&r.setup.actuator)["name"].as_str().unwrap_or("?"),
-        match &r.ik {
+        match &r.tracking.ik {
             Some(i) => format!("ik, branch {}", i.branch),
             None => r.setup.reference.as_str().to_string(),
         },
@@ -498,7 +386,7 @@ pub struct DynTrace {
 impl DynTrace {
     /// Every `every`-th sample of a run (plus the last); `k` converts m to `u`.
     pub fn from_run(r: &DynamicsRun, every: usize, u: &str, k: f64) -> Self {
-        let n = r.samples.len();
+        let n = r.tracking.samples.len();
         let mut tr = DynTrace {
             length_unit: u.to_string(),
             torque_limit: Some(r.setup.actuator.torque_limit()).filter(|v| v.is_finite()),
@@ -506,6 +394,7 @@ impl DynTrace {
             ..Default::default()
         };
         for (_, s) in r
+            .tracking
             .samples
             .iter()
             .enumerate()
@@ -571,4 +460,60 @@ impl DynTrace {
 /// Draw the figures into `dir` from every `every`-th sample (plus the last).
 pub fn render(r: &DynamicsRun, dir: &Path, every: usize, u: &str, k: f64) -> Result<()> {
     DynTrace::from_run(r, every, u, k).render(dir)
+}
+
+#[cfg(test)]
+mod tests {
+    use hexabot::control::command::{Plane, TimeScaling};
+    use hexabot::control::servo_tracking::Reference;
+    use hexabot::dynamics::Integrator;
+    use hexabot::JointKind;
+    use serde::de::DeserializeOwned;
+
+    /// Each word a file may hold reads as the library value, and that value is written
+    /// back (JSON) as the same word: the words of the file formats (docs/formats) stay.
+    fn round_trip<T: DeserializeOwned + serde::Serialize + PartialEq + std::fmt::Debug>(words: &[(&str, T)]) {
+        #[derive(serde::Deserialize)]
+        struct Entry<T> {
+            word: T,
+        }
+        for (word, value) in words {
+            let read: Entry<T> = toml::from_str(&format!("word = \"{word}\"")).unwrap();
+            assert_eq!(&read.word, value, "{word}");
+            assert_eq!(serde_json::to_value(value).unwrap(), serde_json::json!(word));
+        }
+        assert!(toml::from_str::<Entry<T>>("word = \"not_a_word\"").is_err());
+    }
+
+    #[test]
+    fn file_words_are_the_library_enums_serde_names() {
+        round_trip(&[
+            ("semi_implicit_euler", Integrator::SemiImplicitEuler),
+            ("rk4", Integrator::Rk4),
+        ]);
+        round_trip(&[("resolved_rate", Reference::ResolvedRate), ("ik", Reference::Ik)]);
+        round_trip(&[
+            ("linear", TimeScaling::Linear),
+            ("cubic", TimeScaling::Cubic),
+            ("quintic", TimeScaling::Quintic),
+        ]);
+        round_trip(&[("xy", Plane::Xy), ("xz", Plane::Xz), ("yz", Plane::Yz)]);
+        round_trip(&[
+            ("revolute", JointKind::Revolute),
+            ("prismatic", JointKind::Prismatic),
+            ("fixed", JointKind::Fixed),
+        ]);
+        for r in [Reference::ResolvedRate, Reference::Ik] {
+            assert_eq!(serde_json::to_value(r).unwrap(), serde_json::json!(r.as_str()));
+        }
+        for p in [Plane::Xy, Plane::Xz, Plane::Yz] {
+            assert_eq!(serde_json::to_value(p).unwrap(), serde_json::json!(p.as_str()));
+        }
+        for s in [TimeScaling::Linear, TimeScaling::Cubic, TimeScaling::Quintic] {
+            assert_eq!(serde_json::to_value(s).unwrap(), serde_json::json!(s.as_str()));
+        }
+        for k in [JointKind::Revolute, JointKind::Prismatic, JointKind::Fixed] {
+            assert_eq!(serde_json::to_value(k).unwrap(), serde_json::json!(k.as_str()));
+        }
+    }
 }

@@ -141,12 +141,12 @@ enum CommandEntry {
         to: [f64; 3],
         duration: f64,
         #[serde(default)]
-        time_scaling: ScalingWord,
+        time_scaling: TimeScaling,
     },
     Ellipse {
         centre: Option<[f64; 3]>,
         radii: [f64; 2],
-        plane: PlaneWord,
+        plane: Plane,
         period: f64,
     },
 }
@@ -164,23 +164,6 @@ enum ProfileEntry {
         #[serde(default)]
         phase: f64,
     },
-}
-
-#[derive(Debug, Default, Clone, Copy, Deserialize)]
-#[serde(rename_all = "snake_case")]
-enum ScalingWord {
-    #[default]
-    Linear,
-    Cubic,
-    Quintic,
-}
-
-#[derive(Debug, Clone, Copy, Deserialize)]
-#[serde(rename_all = "snake_case")]
-enum PlaneWord {
-    Xy,
-    Xz,
-    Yz,
 }
 
 #[derive(Debug, Deserialize)]
@@ -249,7 +232,7 @@ pub struct LoadedScenario {
     /// τ of the `scale` policy, s.
     pub approach_time: f64,
     /// The multibody run on top of the kinematic reference, when the file has `[dynamics]`.
-    pub dynamics: Option<crate::multibody_run::DynamicsSetup>,
+    pub dynamics: Option<hexabot::control::servo_tracking::TrackingSettings>,
 }
 
 /// Load a scenario file, or an embedded scenario by name.
@@ -388,11 +371,7 @@ pub fn parse(text: &str, source: &str, base: Option<&Path>) -> Result<LoadedScen
         } => Command::Line {
             to: point("command.to", to)?,
             duration: positive("command.duration", duration, "s")?,
-            scaling: match time_scaling {
-                ScalingWord::Linear => TimeScaling::Linear,
-                ScalingWord::Cubic => TimeScaling::Cubic,
-                ScalingWord::Quintic => TimeScaling::Quintic,
-            },
+            scaling: time_scaling,
         },
         CommandEntry::Ellipse {
             centre,
@@ -400,11 +379,6 @@ pub fn parse(text: &str, source: &str, base: Option<&Path>) -> Result<LoadedScen
             plane,
             period,
         } => {
-            let plane = match plane {
-                PlaneWord::Xy => Plane::Xy,
-                PlaneWord::Xz => Plane::Xz,
-                PlaneWord::Yz => Plane::Yz,
-            };
             let ra = lu.unit_to_si(positive("command.radii[1]", radii[0], l)?);
             let rb = lu.unit_to_si(positive("command.radii[2]", radii[1], l)?);
             let centre = match centre {

@@ -161,7 +161,7 @@ pub fn simulate_to_dir(sc: &LoadedScenario, out: &Path) -> Result<Written> {
                 if i % s.decimation == 0 || i == last {
                     csv_row(&mut csv, smp, k, th_out);
                     csv.pop();
-                    crate::multibody_run::csv_row(&mut csv, &run.samples[i], k);
+                    crate::multibody_run::csv_row(&mut csv, &run.tracking.samples[i], k);
                     csv.push('\n');
                     push_trace(&mut trace, smp, k);
                     recorded += 1;

@@ -253,10 +253,7 @@ fn plan(args: &WalkArgs) -> Result<Plan> {
     let scenario = Scenario::new(segments).map_err(|e| Failure::bad_input(format!("{source}: {e}")))?;
     let gait_arg = args.gait.or(file_gait).unwrap_or(GaitArg::Tripod);
     let gait = Gait::of(gait_arg.kind());
-    // Reference speed for the default cycle time: the fastest linear speed, or the
-    // speed of a foot 250 mm from the body's centre when only turning.
-    let v_ref = scenario.max_speed().max(scenario.max_yaw_rate() * 0.25);
-    let mut params = WalkParams::for_speed(gait, v_ref);
+    let mut params = WalkParams::for_scenario(gait, &scenario);
     params.swing = args.swing.or(file_swing).unwrap_or(SwingArg::Ellipse).path();
     if let Some(h) = args.step_height {
         params.step_height = mm.unit_to_si(positive(h, "--step-height", "mm")?);

@@ -140,6 +140,8 @@ impl VelocityProfile {
 
 /// Time scaling s(τ) of a path, τ ∈ [0, 1] → s ∈ [0, 1].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
 pub enum TimeScaling {
     /// s = τ: constant speed (velocity jumps at both ends).
     #[default]
@@ -183,6 +185,8 @@ impl TimeScaling {
 
 /// A coordinate plane of frame 0, with its two in-plane unit axes (e1, e2).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
 pub enum Plane {
     /// e1 = x, e2 = y.
     Xy,

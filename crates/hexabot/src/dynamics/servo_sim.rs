@@ -24,6 +24,8 @@ use thiserror::Error;
 
 /// Time integration scheme.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
 pub enum Integrator {
     /// Symplectic (semi-implicit) Euler: velocity first, then position with the new velocity.
     SemiImplicitEuler,

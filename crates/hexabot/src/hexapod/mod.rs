@@ -5,6 +5,7 @@ pub mod body_pose;
 pub mod body_trajectory;
 pub mod gait;
 pub mod robot;
+pub mod stability;
 pub mod support_polygon;
 pub mod swing;
 pub mod walk;

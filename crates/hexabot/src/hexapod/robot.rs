@@ -333,6 +333,20 @@ pub enum RobotError {
         /// What is wrong (reach, limits, singularity), with numbers.
         reason: String,
     },
+    /// A joint value of a state is outside its joint's limits.
+    #[error("leg {leg} ({desc}) joint {joint} = {value} rad is outside its limits [{lower}, {upper}] rad", desc = .leg.describe())]
+    JointOutsideLimits {
+        /// Which leg.
+        leg: LegId,
+        /// 1-based joint index.
+        joint: usize,
+        /// The value given, rad.
+        value: f64,
+        /// Lower limit, rad.
+        lower: f64,
+        /// Upper limit, rad.
+        upper: f64,
+    },
 }
 
 fn finite(what: impl Fn() -> String, value: f64) -> Result<(), RobotError> {
@@ -558,6 +572,76 @@ impl HexapodModel {
         });
         HexapodState { world_from_body, q }
     }
+}
+
+impl HexapodState {
+    /// A state from 18 joint values (rad, [`LegId`] order, q1 q2 q3 per leg) with the body
+    /// at `world_from_body`; every value must be finite and inside its joint's limits.
+    ///
+    /// ```
+    /// use hexabot::{HexapodModel, HexapodState};
+    /// let robot = HexapodModel::default_robot();
+    /// let standing = robot.standing_state();
+    /// let q: Vec<f64> = standing.q.0.iter().flat_map(|v| v.iter().copied()).collect();
+    /// let s = HexapodState::from_joints(&robot, standing.world_from_body, &q.try_into().unwrap()).unwrap();
+    /// assert_eq!(s, standing);
+    /// ```
+    pub fn from_joints(
+        model: &HexapodModel,
+        world_from_body: IsometryMatrix3<f64>,
+        q: &[f64; 18],
+    ) -> Result<HexapodState, RobotError> {
+        for id in LegId::ALL {
+            for j in 0..3 {
+                let value = q[3 * id.index() + j];
+                finite(|| format!("leg {id} joint {} angle (rad)", j + 1), value)?;
+                if let Some(l) = model.leg(id).model.joint(j).limits {
+                    if !l.contains(value) {
+                        return Err(RobotError::JointOutsideLimits {
+                            leg: id,
+                            joint: j + 1,
+                            value,
+                            lower: l.lower,
+                            upper: l.upper,
+                        });
+                    }
+                }
+            }
+        }
+        let q = PerLeg::from_fn(|id| {
+            let k = 3 * id.index();
+            Vector3::new(q[k], q[k + 1], q[k + 2])
+        });
+        Ok(HexapodState { world_from_body, q })
+    }
+}
+
+/// Every leg's frames in the world for a state: its base (DH frame 0) first, then its DH
+/// frames 1..N (`world_from_body · body_from_leg_base · base_from_frame_i`), m.
+///
+/// ```
+/// let robot = hexabot::HexapodModel::default_robot();
+/// let state = robot.standing_state();
+/// let frames = hexabot::hexapod::robot::leg_frames_in_world(&robot, &state).unwrap();
+/// let feet = hexabot::hexapod::robot::feet_in_world(&robot, &state);
+/// for (id, f) in frames.iter() {
+///     let foot = f.last().unwrap().translation.vector; // the foot frame
+///     assert!((foot - feet[id]).norm() < 1e-12);
+/// }
+/// ```
+pub fn leg_frames_in_world(
+    model: &HexapodModel,
+    state: &HexapodState,
+) -> Result<PerLeg<Vec<IsometryMatrix3<f64>>>, crate::model::ModelError> {
+    let mut out: PerLeg<Vec<IsometryMatrix3<f64>>> = PerLeg::default();
+    for (id, leg) in model.legs.iter() {
+        let world_from_base = state.world_from_body * leg.body_from_leg_base;
+        let frames = crate::kinematics::fk::frame_poses(&leg.model, state.q[id].as_slice())?;
+        out[id] = std::iter::once(world_from_base)
+            .chain(frames.iter().map(|base_from_frame| world_from_base * base_from_frame))
+            .collect();
+    }
+    Ok(out)
 }
 
 /// Foot of every leg in the world for a state (closed-form FK through the mount poses), m.

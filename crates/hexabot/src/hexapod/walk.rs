@@ -33,6 +33,7 @@
 use crate::hexapod::body_trajectory::{PlanarPose, Scenario};
 use crate::hexapod::gait::{Gait, LegPhase};
 use crate::hexapod::robot::{HexapodModel, HexapodState, LegId, PerLeg};
+use crate::hexapod::stability::support_margin;
 use crate::hexapod::support_polygon::SupportPolygon;
 use crate::hexapod::swing::SwingPath;
 use crate::kinematics::singularity::Locus;
@@ -93,6 +94,9 @@ pub const DEFAULT_STEP_LENGTH: f64 = 0.05;
 pub const DEFAULT_STEP_HEIGHT: f64 = 0.03;
 /// Default control tick, s (1 kHz).
 pub const DEFAULT_TICK: f64 = 1e-3;
+/// Distance from the body's centre of the foot whose speed sets the default cycle time of
+/// a walk that only turns ([`WalkParams::for_scenario`]), m.
+pub const TURNING_FOOT_RADIUS: f64 = 0.25;
 /// Range of the cycle time chosen by [`WalkParams::for_speed`], s.
 pub const CYCLE_TIME_RANGE: (f64, f64) = (0.5, 4.0);
 
@@ -139,6 +143,23 @@ impl WalkParams {
             return Err(WalkParamError::TickTooCoarse { tick: self.tick, swing });
         }
         Ok(())
+    }
+
+    /// Defaults for a gait and a planned body motion: [`WalkParams::for_speed`] at the
+    /// scenario's reference speed, the fastest linear speed or, when only turning, the
+    /// speed of a foot [`TURNING_FOOT_RADIUS`] from the body's centre.
+    ///
+    /// ```
+    /// use hexabot::hexapod::body_trajectory::{BodyCommand, Scenario};
+    /// use hexabot::hexapod::gait::{Gait, GaitKind};
+    /// use hexabot::hexapod::walk::WalkParams;
+    /// let turn = BodyCommand { forward: 0.0, lateral: 0.0, yaw_rate: 0.2 }; // rad/s
+    /// let p = WalkParams::for_scenario(Gait::of(GaitKind::Tripod), &Scenario::constant(turn, 5.0).unwrap());
+    /// assert!((p.cycle_time - 2.0).abs() < 1e-12); // 0.05 m / (0.5 · 0.2 rad/s · 0.25 m)
+    /// ```
+    pub fn for_scenario(gait: Gait, scenario: &Scenario) -> WalkParams {
+        let speed = scenario.max_speed().max(scenario.max_yaw_rate() * TURNING_FOOT_RADIUS);
+        WalkParams::for_speed(gait, speed)
     }
 
     /// Step length at a body speed: the distance the body moves during one stance, β·T·v, m.
@@ -499,8 +520,6 @@ impl<'a> Walker<'a> {
             }
             data.violation_count += 1;
         };
-        let mut stance_xy = [Vector2::zeros(); 6];
-        let mut n_stance = 0;
         let limits = model.limits();
         for leg in LegId::ALL {
             let rl = model.leg(leg);
@@ -528,12 +547,7 @@ impl<'a> Walker<'a> {
             let foot_in_world = now.world_point(&(rl.body_from_leg_base * Point3::from(foot_in_base)).coords);
             data.feet_in_world[leg] = foot_in_world;
             data.targets_in_world[leg] = target_now;
-            let stance = phase.is_stance();
-            data.contact[leg] = stance;
-            if stance {
-                stance_xy[n_stance] = Vector2::new(foot_in_world.x, foot_in_world.y);
-                n_stance += 1;
-            }
+            data.contact[leg] = phase.is_stance();
             // 6. Feasibility of this sample.
             let err = (target_now - foot_in_world).norm(); // a rigid motion keeps distances
             if err > REACH_TOL {
@@ -612,9 +626,10 @@ impl<'a> Walker<'a> {
         }
         // 5. Support polygon and margin.
         let com = now.world_point(&model.body().com_in_body);
-        data.com_xy = Vector2::new(com.x, com.y);
-        data.support = SupportPolygon::hull(&stance_xy[..n_stance]);
-        data.margin = data.support.margin(&data.com_xy).unwrap_or(f64::MIN);
+        let stability = support_margin(&data.feet_in_world, &data.contact, &com);
+        data.com_xy = stability.com_xy;
+        data.support = stability.support;
+        data.margin = stability.margin.unwrap_or(f64::MIN);
         self.state.world_from_body = next.isometry();
         self.body = body_next;
         self.k += 1;

@@ -9,6 +9,8 @@ use nalgebra::{IsometryMatrix3, Matrix3, Rotation3, Translation3};
 
 /// What a DH row's joint does.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
 pub enum JointKind {
     /// theta = q + theta_offset (q in rad).
     Revolute,

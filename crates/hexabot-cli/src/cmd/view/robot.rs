@@ -23,10 +23,10 @@ use crate::robot_file::LoadedRobot;
 use crate::units::{AngleUnit, LengthUnit};
 use anyhow::Result;
 use hexabot::hexapod::body_pose::{solve_body_pose, BodyPose};
-use hexabot::hexapod::robot::feet_in_world;
-use hexabot::hexapod::support_polygon::SupportPolygon;
+use hexabot::hexapod::robot::{feet_in_world, leg_frames_in_world};
+use hexabot::hexapod::stability::{static_margin, StaticStability};
 use hexabot::{HexapodState, LegId, PerLeg};
-use nalgebra::{IsometryMatrix3, Rotation3, Translation3, Vector2, Vector3};
+use nalgebra::{IsometryMatrix3, Rotation3, Translation3, Vector3};
 use serde_json::{json, Value};
 use std::path::Path;
 
@@ -119,72 +119,26 @@ pub fn body_pose(robot: &LoadedRobot, translate: [f64; 3], rpy: [f64; 3]) -> Bod
     }
 }
 
-/// Check 18 joint values (rad, `LegId` order, q1..q3 per leg) against the legs' limits.
-pub fn check_q(robot: &LoadedRobot, q: &[f64]) -> Result<PerLeg<Vector3<f64>>> {
-    if q.len() != 18 {
+/// 18 joint values (rad, `LegId` order, q1..q3 per leg) as a state with the body at
+/// `world_from_body`, checked against the legs' limits
+/// ([`HexapodState::from_joints`]).
+pub fn check_q(robot: &LoadedRobot, q: &[f64], world_from_body: IsometryMatrix3<f64>) -> Result<HexapodState> {
+    let Ok(q) = <&[f64; 18]>::try_from(q) else {
         crate::bad_input!(
             "q: expected 18 joint values (rad; q1 q2 q3 of lf lm lr rf rm rr), got {}",
             q.len()
         );
-    }
-    for id in LegId::ALL {
-        for j in 0..3 {
-            let v = q[3 * id.index() + j];
-            if let Some(l) = robot.model.leg(id).model.joint(j).limits {
-                if !l.contains(v) {
-                    crate::bad_input!(
-                        "q: leg {id} ({}) joint {} = {v} rad is outside its limits [{}, {}] rad ({})",
-                        id.describe(),
-                        j + 1,
-                        crate::units::for_message(l.lower),
-                        crate::units::for_message(l.upper),
-                        robot.source
-                    );
-                }
-            }
-        }
-    }
-    Ok(PerLeg::from_fn(|id| {
-        let k = 3 * id.index();
-        Vector3::new(q[k], q[k + 1], q[k + 2])
-    }))
+    };
+    HexapodState::from_joints(&robot.model, world_from_body, q)
+        .map_err(|e| Failure::bad_input(format!("q: {e} ({})", robot.source)).into())
 }
 
 /// Poses of every leg's base (DH frame 0) and then its DH frames 1..N in the world, 12
-/// numbers each (see the module comment).
+/// numbers each in the length unit (see the module comment).
 fn leg_frames(robot: &LoadedRobot, state: &HexapodState) -> Result<PerLeg<Vec<[f64; 12]>>> {
     let scale = 1.0 / robot.length_unit.metres();
-    let mut out: PerLeg<Vec<[f64; 12]>> = PerLeg::default();
-    for id in LegId::ALL {
-        let leg = robot.model.leg(id);
-        let world_from_base = state.world_from_body * leg.body_from_leg_base;
-        let mut poses = vec![pose12(&world_from_base, scale)];
-        poses.extend(
-            hexabot::kinematics::fk::frame_poses(&leg.model, state.q[id].as_slice())?
-                .iter()
-                .map(|t| pose12(&(world_from_base * t), scale)),
-        );
-        out[id] = poses;
-    }
-    Ok(out)
-}
-
-/// Support polygon and margin of the feet flagged in `contact`, with the CoM projected.
-fn margin_of(
-    robot: &LoadedRobot,
-    state: &HexapodState,
-    feet: &PerLeg<Vector3<f64>>,
-    contact: &PerLeg<bool>,
-) -> (Option<f64>, SupportPolygon, Vector2<f64>) {
-    let pts: Vec<Vector2<f64>> = LegId::ALL
-        .iter()
-        .filter(|&&id| contact[id])
-        .map(|&id| Vector2::new(feet[id].x, feet[id].y))
-        .collect();
-    let hull = SupportPolygon::hull(&pts);
-    let com = state.world_from_body * nalgebra::Point3::from(robot.model.body().com_in_body);
-    let com = Vector2::new(com.x, com.y);
-    (hull.margin(&com), hull, com)
+    let frames = leg_frames_in_world(&robot.model, state)?;
+    Ok(frames.map(|_, poses| poses.iter().map(|t| pose12(t, scale)).collect()))
 }
 
 /// One state, full precision: the body's pose, every leg's q, base and frames (`frames[0]`
@@ -196,7 +150,11 @@ pub fn state_json(robot: &LoadedRobot, state: &HexapodState) -> Result<Value> {
     let frames = leg_frames(robot, state)?;
     let feet = feet_in_world(&robot.model, state);
     let on_ground = feet.map(|_, f| f.z.abs() <= GROUND_TOL);
-    let (margin, hull, com) = margin_of(robot, state, &feet, &on_ground);
+    let StaticStability {
+        support: hull,
+        com_xy: com,
+        margin,
+    } = static_margin(&robot.model, state, &on_ground);
     let (roll, pitch, yaw) = state.world_from_body.rotation.euler_angles();
     let legs: Vec<_> = LegId::ALL
         .iter()
@@ -462,7 +420,7 @@ pub fn replay_json(robot: &LoadedRobot, replay: &RobotReplay) -> Result<Value> {
         };
         contact.push(flags.0.iter().map(|&b| if b { '1' } else { '0' }).collect::<String>());
         if replay.margin.is_none() {
-            computed.push(margin_of(robot, st, &f, &flags).0.map(|m| m * scale));
+            computed.push(static_margin(&robot.model, st, &flags).margin.map(|m| m * scale));
         }
     }
     let series = match &replay.margin {

@@ -232,13 +232,10 @@ impl App {
             return Reply::error(400, "bad_input", "missing q=Q1,…,Q18 (rad)");
         };
         let parsed = (|| {
-            let q = robot_api::check_q(robot, &joints::parse_list(q_text, "q")?)?;
+            let q = joints::parse_list(q_text, "q")?;
             let translate = triple(params[1].as_deref(), "translate")?;
             let rpy = triple(params[2].as_deref(), "rpy")?;
-            let state = hexabot::HexapodState {
-                world_from_body: robot_api::world_from_body(robot, translate, rpy),
-                q,
-            };
+            let state = robot_api::check_q(robot, &q, robot_api::world_from_body(robot, translate, rpy))?;
             robot_api::state_json(robot, &state)
         })();
         answer(parsed)
