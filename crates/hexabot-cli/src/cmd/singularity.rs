@@ -281,7 +281,7 @@ fn write_grid(leg: &LoadedLeg, n: u64, out: Option<&PathBuf>) -> Result<Value> {
             for (i, p) in map.enumerate() {
                 w.row(&[p.q[1], p.q[2], p.abs_det * det_scale]);
                 w.drain_to(&mut sink, false)?;
-                if (i as u64 + 1) % n == 0 {
+                if (i as u64 + 1).is_multiple_of(n) {
                     bar.inc(n);
                 }
             }
@@ -353,8 +353,8 @@ fn write_grid(leg: &LoadedLeg, n: u64, out: Option<&PathBuf>) -> Result<Value> {
             let measure_scale = scale.powi(if dof == 3 { revolute } else { dof.min(3) } as i32);
             for p in map {
                 let p = p?;
-                for j in 0..dof {
-                    row[j] = leg.joint_from_si(j, p.q[j]);
+                for (j, (cell, &q)) in row.iter_mut().zip(&p.q).enumerate() {
+                    *cell = leg.joint_from_si(j, q);
                 }
                 row[dof] = if dof == 3 || all_revolute {
                     p.measure * measure_scale
