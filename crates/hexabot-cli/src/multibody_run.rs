@@ -36,6 +36,7 @@ use anyhow::Result;
 use hexabot::control::command::Command;
 use hexabot::control::experiment::{Sample, Scenario};
 use hexabot::control::servo_tracking::{track, Reference, ServoTracking, TrackingError, TrackingSettings};
+use hexabot::dynamics::actuator::ActuatorKind;
 use hexabot::dynamics::{Actuator, Integrator, SimSample};
 use hexabot::ik::reference::{IkReferenceError, PathProblem};
 use serde::Deserialize;
@@ -43,30 +44,12 @@ use serde_json::{json, Value};
 use std::fmt::Write as _;
 use std::path::Path;
 
-/// `actuator` of the `[dynamics]` table.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum ActuatorWord {
-    /// No torque.
-    Passive,
-    /// Inverse dynamics of the reference, open loop.
-    IdealTorque,
-    /// Hobby position servo.
-    PositionServo,
-    /// Velocity servo.
-    VelocityServo,
-    /// PD with gravity compensation.
-    PdGravity,
-    /// Computed torque.
-    ComputedTorque,
-}
-
 /// The `[dynamics]` table as written.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DynamicsEntry {
     integrator: Integrator,
-    actuator: ActuatorWord,
+    actuator: ActuatorKind,
     #[serde(default)]
     reference: Reference,
     stiffness: Option<f64>,
@@ -88,20 +71,8 @@ impl DynamicsEntry {
                 command.kind()
             );
         }
-        let used: &[&str] = match self.actuator {
-            ActuatorWord::Passive | ActuatorWord::IdealTorque => &[],
-            ActuatorWord::PositionServo | ActuatorWord::PdGravity => &["stiffness", "damping"],
-            ActuatorWord::VelocityServo => &["gain"],
-            ActuatorWord::ComputedTorque => &["kp", "kd"],
-        };
-        let word = match self.actuator {
-            ActuatorWord::Passive => "passive",
-            ActuatorWord::IdealTorque => "ideal_torque",
-            ActuatorWord::PositionServo => "position_servo",
-            ActuatorWord::VelocityServo => "velocity_servo",
-            ActuatorWord::PdGravity => "pd_gravity",
-            ActuatorWord::ComputedTorque => "computed_torque",
-        };
+        let used = self.actuator.gains();
+        let word = self.actuator.as_str();
         let given = [
             ("stiffness", self.stiffness),
             ("damping", self.damping),
@@ -129,28 +100,28 @@ impl DynamicsEntry {
             Some(v) if v > 0.0 && v.is_finite() => v,
             Some(v) => crate::bad_input!("{source}: dynamics.torque_limit = {v} N·m must be a finite number > 0"),
         };
-        if self.torque_limit.is_some() && matches!(self.actuator, ActuatorWord::Passive | ActuatorWord::IdealTorque) {
+        if self.torque_limit.is_some() && !self.actuator.has_torque_limit() {
             crate::bad_input!("{source}: dynamics.torque_limit does not apply to actuator = \"{word}\"");
         }
         let g = |v: Option<f64>| v.unwrap_or(0.0);
         let actuator = match self.actuator {
-            ActuatorWord::Passive => Actuator::Passive,
-            ActuatorWord::IdealTorque => Actuator::IdealTorque,
-            ActuatorWord::PositionServo => Actuator::PositionServo {
+            ActuatorKind::Passive => Actuator::Passive,
+            ActuatorKind::IdealTorque => Actuator::IdealTorque,
+            ActuatorKind::PositionServo => Actuator::PositionServo {
                 stiffness: g(self.stiffness),
                 damping: g(self.damping),
                 torque_limit: limit,
             },
-            ActuatorWord::VelocityServo => Actuator::VelocityServo {
+            ActuatorKind::VelocityServo => Actuator::VelocityServo {
                 gain: g(self.gain),
                 torque_limit: limit,
             },
-            ActuatorWord::PdGravity => Actuator::PdGravity {
+            ActuatorKind::PdGravity => Actuator::PdGravity {
                 stiffness: g(self.stiffness),
                 damping: g(self.damping),
                 torque_limit: limit,
             },
-            ActuatorWord::ComputedTorque => Actuator::ComputedTorque {
+            ActuatorKind::ComputedTorque => Actuator::ComputedTorque {
                 kp: g(self.kp),
                 kd: g(self.kd),
                 torque_limit: limit,
@@ -343,7 +314,7 @@ pub fn summary_text(r: &DynamicsRun, u: &str, k: f64) -> String {
         " Multibody ({:?}, {:?}, reference {}): peak torque [{:.3}, {:.3}, {:.3}] N·m, RMS [{:.3}, {:.3}, {:.3}] N·m; foot tracking \
          error max {:.3} {u}, RMS {:.3} {u}; saturated {:.3} s.",
         r.setup.integrator,
-        actuator_json(&r.setup.actuator)["name"].as_str().unwrap_or("?"),
+        r.setup.actuator.kind().as_str(),
         match &r.tracking.ik {
             Some(i) => format!("ik, branch {}", i.branch),
             None => r.setup.reference.as_str().to_string(),
@@ -466,6 +437,7 @@ pub fn render(r: &DynamicsRun, dir: &Path, every: usize, u: &str, k: f64) -> Res
 mod tests {
     use hexabot::control::command::{Plane, TimeScaling};
     use hexabot::control::servo_tracking::Reference;
+    use hexabot::dynamics::actuator::ActuatorKind;
     use hexabot::dynamics::Integrator;
     use hexabot::JointKind;
     use serde::de::DeserializeOwned;
@@ -492,6 +464,17 @@ mod tests {
             ("rk4", Integrator::Rk4),
         ]);
         round_trip(&[("resolved_rate", Reference::ResolvedRate), ("ik", Reference::Ik)]);
+        round_trip(&[
+            ("passive", ActuatorKind::Passive),
+            ("ideal_torque", ActuatorKind::IdealTorque),
+            ("position_servo", ActuatorKind::PositionServo),
+            ("velocity_servo", ActuatorKind::VelocityServo),
+            ("pd_gravity", ActuatorKind::PdGravity),
+            ("computed_torque", ActuatorKind::ComputedTorque),
+        ]);
+        for k in ActuatorKind::ALL {
+            assert_eq!(serde_json::to_value(k).unwrap(), serde_json::json!(k.as_str()));
+        }
         round_trip(&[
             ("linear", TimeScaling::Linear),
             ("cubic", TimeScaling::Cubic),

@@ -127,3 +127,51 @@ fn ik_reference_needs_a_foot_path() {
     assert_eq!(e, TrackingError::NotAFootPath { command: "velocity" });
     assert_eq!(Reference::Ik.check(&s.command), Err(e));
 }
+
+#[test]
+fn actuator_kind_names_the_variant_and_its_gains() {
+    let inf = f64::INFINITY;
+    let all = [
+        Actuator::Passive,
+        Actuator::IdealTorque,
+        Actuator::PositionServo {
+            stiffness: 1.0,
+            damping: 1.0,
+            torque_limit: 1.0,
+        },
+        Actuator::VelocityServo {
+            gain: 1.0,
+            torque_limit: inf,
+        },
+        Actuator::PdGravity {
+            stiffness: 1.0,
+            damping: 1.0,
+            torque_limit: 1.0,
+        },
+        Actuator::ComputedTorque {
+            kp: 1.0,
+            kd: 1.0,
+            torque_limit: 1.0,
+        },
+    ];
+    for a in all {
+        let kind = a.kind();
+        // the derived Debug text of the variant is the independent source of its fields
+        let debug = format!("{a:?}");
+        let camel: String = kind
+            .as_str()
+            .split('_')
+            .map(|w| w[..1].to_uppercase() + &w[1..])
+            .collect();
+        assert!(debug.starts_with(&camel), "{debug} vs {}", kind.as_str());
+        for g in kind.gains() {
+            assert!(debug.contains(&format!("{g}: ")), "{debug} lacks {g}");
+        }
+        let fields = debug.matches(": ").count();
+        assert_eq!(
+            fields,
+            kind.gains().len() + usize::from(kind.has_torque_limit()),
+            "{debug}"
+        );
+    }
+}

@@ -230,3 +230,89 @@ impl Actuator {
         }
     }
 }
+
+/// What an [`Actuator`] is, without its numbers: the word in files and reports
+/// (`position_servo`, …) and the gains its law takes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+pub enum ActuatorKind {
+    /// [`Actuator::Passive`].
+    Passive,
+    /// [`Actuator::IdealTorque`].
+    IdealTorque,
+    /// [`Actuator::PositionServo`].
+    PositionServo,
+    /// [`Actuator::VelocityServo`].
+    VelocityServo,
+    /// [`Actuator::PdGravity`].
+    PdGravity,
+    /// [`Actuator::ComputedTorque`].
+    ComputedTorque,
+}
+
+impl ActuatorKind {
+    /// Every kind, in declaration order.
+    pub const ALL: [ActuatorKind; 6] = [
+        ActuatorKind::Passive,
+        ActuatorKind::IdealTorque,
+        ActuatorKind::PositionServo,
+        ActuatorKind::VelocityServo,
+        ActuatorKind::PdGravity,
+        ActuatorKind::ComputedTorque,
+    ];
+
+    /// `passive`, `ideal_torque`, `position_servo`, `velocity_servo`, `pd_gravity`,
+    /// `computed_torque`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            ActuatorKind::Passive => "passive",
+            ActuatorKind::IdealTorque => "ideal_torque",
+            ActuatorKind::PositionServo => "position_servo",
+            ActuatorKind::VelocityServo => "velocity_servo",
+            ActuatorKind::PdGravity => "pd_gravity",
+            ActuatorKind::ComputedTorque => "computed_torque",
+        }
+    }
+
+    /// The names of the gains the law takes (the fields of its [`Actuator`] variant,
+    /// besides `torque_limit`).
+    ///
+    /// ```
+    /// use hexabot::dynamics::actuator::ActuatorKind;
+    /// assert_eq!(ActuatorKind::PositionServo.gains(), ["stiffness", "damping"]);
+    /// ```
+    pub fn gains(self) -> &'static [&'static str] {
+        match self {
+            ActuatorKind::Passive | ActuatorKind::IdealTorque => &[],
+            ActuatorKind::PositionServo | ActuatorKind::PdGravity => &["stiffness", "damping"],
+            ActuatorKind::VelocityServo => &["gain"],
+            ActuatorKind::ComputedTorque => &["kp", "kd"],
+        }
+    }
+
+    /// Does the law saturate at a torque limit? (not `passive` nor `ideal_torque`)
+    pub fn has_torque_limit(self) -> bool {
+        !matches!(self, ActuatorKind::Passive | ActuatorKind::IdealTorque)
+    }
+}
+
+impl Actuator {
+    /// The actuator's kind.
+    ///
+    /// ```
+    /// use hexabot::dynamics::{actuator::ActuatorKind, Actuator};
+    /// let a = Actuator::VelocityServo { gain: 0.5, torque_limit: 1.0 };
+    /// assert_eq!(a.kind(), ActuatorKind::VelocityServo);
+    /// ```
+    pub fn kind(&self) -> ActuatorKind {
+        match self {
+            Actuator::Passive => ActuatorKind::Passive,
+            Actuator::IdealTorque => ActuatorKind::IdealTorque,
+            Actuator::PositionServo { .. } => ActuatorKind::PositionServo,
+            Actuator::VelocityServo { .. } => ActuatorKind::VelocityServo,
+            Actuator::PdGravity { .. } => ActuatorKind::PdGravity,
+            Actuator::ComputedTorque { .. } => ActuatorKind::ComputedTorque,
+        }
+    }
+}
