@@ -8,8 +8,10 @@ servos (MuJoCo's qacc with actuator forces vs `hexabot dynamics --tau` with the 
 torque). Needs `pip install mujoco numpy`; not part of CI.
 
 usage: scripts/check_mjcf.py [path/to/hexabot] [--leg FILE]
+       (default: $HEXABOT, else target/release/hexabot, else target/debug/hexabot)
 """
 import json
+import os
 import subprocess
 import sys
 import tempfile
@@ -17,7 +19,20 @@ import tempfile
 import mujoco
 import numpy as np
 
-HEXABOT = sys.argv[1] if len(sys.argv) > 1 and not sys.argv[1].startswith("--") else "target/debug/hexabot"
+def find_hexabot():
+    """The binary to check: the first argument, else $HEXABOT, else the release build,
+    else the debug build (whichever exists, release first)."""
+    if len(sys.argv) > 1 and not sys.argv[1].startswith("--"):
+        return sys.argv[1]
+    if os.environ.get("HEXABOT"):
+        return os.environ["HEXABOT"]
+    for candidate in ("target/release/hexabot", "target/debug/hexabot"):
+        if os.path.exists(candidate):
+            return candidate
+    sys.exit("check_mjcf.py: no hexabot binary: run `cargo build --release` or pass its path")
+
+
+HEXABOT = find_hexabot()
 LEG = []
 if "--leg" in sys.argv:
     LEG = ["--leg", sys.argv[sys.argv.index("--leg") + 1]]

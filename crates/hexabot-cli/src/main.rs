@@ -21,7 +21,7 @@ use clap::{Parser, Subcommand};
 use failure::Failure;
 use std::process::ExitCode;
 
-/// Modeling, control and simulation of hexapod robot legs.
+/// Modeling, control and simulation of a hexapod robot and of its legs.
 #[derive(Debug, Parser)]
 #[command(name = "hexabot", version, about, long_about = None)]
 struct Cli {

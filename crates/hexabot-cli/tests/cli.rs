@@ -738,3 +738,12 @@ fn leg_show_reach_of_a_negative_femur_length_is_by_the_magnitudes() {
         "{reach}"
     );
 }
+
+/// `hexabot --help` opens with what the tool is for: the robot as well as its legs.
+#[test]
+fn help_names_the_robot_and_its_legs() {
+    let o = hexabot(&["--help"]);
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    let first = o.stdout.lines().next().unwrap_or_default();
+    assert!(first.contains("hexapod robot") && first.contains("legs"), "{first}");
+}

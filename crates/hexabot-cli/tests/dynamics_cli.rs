@@ -77,7 +77,7 @@ fn inverse_dynamics_json_contract_and_the_stretched_leg_closed_form() {
     assert_eq!(j["mode"], "inverse");
     assert_eq!(j["units"]["tau"], "N·m (N)");
     assert_eq!(j["mass_matrix"].as_array().unwrap().len(), 3);
-    // stretched leg at rest: knee τ = g0 (m2 L2/2 + m3 (L2 + L3/2)), ankle g0 m3 L3/2, hip 0
+    // stretched leg at rest: femur joint τ = g0 (m2 L2/2 + m3 (L2 + L3/2)), tibia joint g0 m3 L3/2, coxa 0
     let g0 = 9.81;
     let (m2, m3, l2, l3) = (0.080, 0.040, 0.090, 0.140);
     let want = [0.0, g0 * (m2 * l2 / 2.0 + m3 * (l2 + l3 / 2.0)), g0 * m3 * l3 / 2.0];

@@ -121,6 +121,34 @@ fn seed_in_degrees_and_on_axis_q1() {
     }
 }
 
+/// On the coxa axis q1 is free: without --seed the command uses the standing pose's
+/// q1 = 30° (the default seed, `ik --help`), and says so; the solutions carry it.
+#[test]
+fn on_axis_q1_defaults_to_the_standing_pose_and_says_so() {
+    let out = hexabot(&["ik", "--target", "0,0,-120", "--json"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let v = json_of(&out);
+    assert_eq!(v["q1_free"], true);
+    for s in v["solutions"].as_array().unwrap() {
+        let q1 = q_of(s)[0];
+        // front branches at q1, back branches at q1 − π
+        let off = (q1 - 30f64.to_radians()).rem_euclid(std::f64::consts::PI);
+        assert!(off.min(std::f64::consts::PI - off) < 1e-12, "q1 = {q1}");
+    }
+    let out = hexabot(&["ik", "--target", "0,0,-120"]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains("q1 = 30 deg (the standing pose's, the default of --seed)"),
+        "{text}"
+    );
+    let out = hexabot(&["ik", "--target", "0,0,-120", "--seed", "0.5,0,0"]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("q1 = 0.5 rad (from --seed)"), "{text}");
+    let help = String::from_utf8_lossy(&hexabot(&["ik", "--help"]).stdout).into_owned();
+    assert!(help.contains("so 30 deg by default"), "{help}");
+    assert!(help.contains("tolerance in the leg file's length unit"), "{help}");
+}
+
 #[test]
 fn unreachable_target_is_exit_2_with_the_numbers() {
     let out = hexabot(&["ik", "--target", "400,0,0"]);

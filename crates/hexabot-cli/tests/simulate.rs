@@ -434,3 +434,35 @@ fn bad_scenario_files_are_refused_with_the_field_and_value() {
     );
     assert_bad("decimation-zero", None, &["--decimation", "0"], &["--decimation 0"]);
 }
+
+/// Without `--out` each scenario writes `out/NAME`: a second scenario run in the same
+/// folder leaves the first one's results in place (no documented sequence of commands
+/// replaces another's output).
+#[test]
+fn default_output_folder_is_per_scenario() {
+    let d = tmp("default-out");
+    let sim = |extra: &[&str]| {
+        let o = Command::new(BIN)
+            .arg("simulate")
+            .args(extra)
+            .current_dir(&d)
+            .output()
+            .expect("run hexabot");
+        assert!(o.status.success(), "{}", stderr(&o));
+        String::from_utf8_lossy(&o.stdout).into_owned()
+    };
+    let first = sim(&[]);
+    assert!(first.contains("out/seed-a70"), "{first}");
+    let before = std::fs::read(d.join("out/seed-a70/samples.csv")).unwrap();
+    sim(&["--scenario", "a150-scale", "--decimation", "100"]);
+    assert_eq!(std::fs::read(d.join("out/seed-a70/samples.csv")).unwrap(), before);
+    assert_eq!(summary(&d.join("out/a150-scale"))["scenario"], "a150-scale");
+    // A scenario file whose name is not a plain file name goes under its file stem.
+    std::fs::write(
+        d.join("my-run.toml"),
+        SEED_A70.replace("name = \"seed-a70\"", "name = \"a/b\""),
+    )
+    .unwrap();
+    sim(&["my-run.toml", "--decimation", "100"]);
+    assert!(d.join("out/my-run/samples.csv").exists());
+}

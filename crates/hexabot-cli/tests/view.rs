@@ -636,7 +636,7 @@ fn robot_fk_route_matches_fk_written_by_hand_through_each_mount() {
     assert_eq!(m["kind"], "robot");
     assert_eq!(m["length_unit"], "mm");
     assert_eq!(m["legs"].as_array().unwrap().len(), 6);
-    // The default robot's limits: hip ±60°, knee −60°…90°, ankle −160°…−20°.
+    // The default robot's limits: coxa ±60°, femur −60°…90°, tibia −160°…−20°.
     let r = &m["legs"][0]["joints"][2]["range"];
     assert!((r[0].as_f64().unwrap() - (-160f64).to_radians()).abs() < 1e-12, "{r}");
     // Different angles on every leg, the body moved and turned about z.
@@ -742,7 +742,7 @@ fn robot_pose_route_names_every_leg_that_cannot_take_the_pose() {
 #[test]
 fn robot_routes_refuse_bad_parameters_and_the_other_subjects_routes() {
     let s = Server::start(&["--robot"]);
-    // Inside every joint's limits (hip ±60°, knee −60°…90°, ankle −160°…−20°).
+    // Inside every joint's limits (coxa ±60°, femur −60°…90°, tibia −160°…−20°).
     let q18 = ["0,0.2,-1.5"; 6].join(",");
     let q_out = format!("2,{}", &q18[2..]);
     for (target, needle) in [

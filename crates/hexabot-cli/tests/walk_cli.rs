@@ -511,3 +511,37 @@ fn robot_pose_bad_numbers_name_the_flag_and_what_it_takes() {
         assert!(!stderr(&o).contains("per joint"), "{args:?}: {}", stderr(&o));
     }
 }
+
+/// Body-pose errors speak the robot file's units (mm, deg) with a precision fit for them,
+/// and the text output echoes `--deg` input in degrees. Expected numbers by hand: the
+/// seed leg's reach [|L2 − L3|, L2 + L3] = [50, 230] mm; the default robot's femur limit
+/// 90° (models/hexabot.toml).
+#[test]
+fn robot_pose_speaks_the_file_units() {
+    let o = hexabot(&["robot", "pose", "--rpy", "0,40,0", "--deg"]);
+    assert_eq!(o.status.code(), Some(2));
+    let e = stderr(&o);
+    assert!(e.contains("--rpy 0,40,0 deg"), "{e}");
+    assert!(e.contains("outside the reach [50.00 mm, 230.00 mm]"), "{e}");
+    assert!(e.contains("beyond its upper limit 90.00 deg"), "{e}");
+    // No number with more than two decimals (the library's SI value would have ~17 digits).
+    let long_decimals = e
+        .split(|c: char| !(c.is_ascii_digit() || c == '.'))
+        .filter_map(|tok| tok.split_once('.'))
+        .any(|(_, frac)| frac.len() > 2);
+    assert!(!long_decimals, "{e}");
+    assert!(!e.contains(" m)") && !e.contains("rad"), "{e}");
+
+    let o = hexabot(&["robot", "pose", "--rpy", "0,40,0", "--deg", "--json"]);
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let legs = v["error"]["legs"].as_array().unwrap();
+    assert!(legs.iter().any(|l| l["kind"] == "outside_limits"));
+    assert!(legs
+        .iter()
+        .all(|l| l["message"].as_str().unwrap().contains(" mm") || l["kind"] == "outside_limits"));
+
+    let o = hexabot(&["robot", "pose", "--rpy", "0,5,10", "--deg"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("roll/pitch/yaw 0, 5, 10 deg"), "{text}");
+}

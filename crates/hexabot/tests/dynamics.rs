@@ -348,7 +348,7 @@ fn passive_leg_conserves_energy_under_rk4_for_10_s() {
     // the leg really moved: a large swing, not a near-rest trajectory
     let spread = samples.iter().map(|s| s.q[2]).fold(f64::NEG_INFINITY, f64::max)
         - samples.iter().map(|s| s.q[2]).fold(f64::INFINITY, f64::min);
-    assert!(spread > 1.0, "ankle range {spread} rad");
+    assert!(spread > 1.0, "tibia joint range {spread} rad");
 }
 
 #[test]

@@ -70,13 +70,15 @@ pub struct IkArgs {
     #[arg(long, value_enum)]
     method: Option<Method>,
     /// Seed for numeric methods (default: the standing pose 30,20,-110 deg for a
-    /// three-joint leg, zeros otherwise); for analytic, q1 when the target is on the coxa axis.
+    /// three-joint leg, zeros otherwise); for analytic, q1 when the target is on the coxa
+    /// axis (so 30 deg by default).
     #[arg(long, value_name = "Q1,Q2,...", allow_hyphen_values = true)]
     seed: Option<String>,
     /// Seed values are in degrees (JSON output stays in radians).
     #[arg(long)]
     deg: bool,
-    /// Numeric methods: position tolerance in the leg file's length unit (default 1e-9 m).
+    /// Numeric methods: position tolerance in the leg file's length unit (default 1e-9 m,
+    /// i.e. 1e-6 for a leg in mm).
     #[arg(long, value_name = "LENGTH", allow_hyphen_values = true)]
     tolerance: Option<f64>,
     /// Numeric methods: iteration cap (defaults: lm and newton 100, gradient 200000).
@@ -146,7 +148,12 @@ pub fn run(args: &IkArgs) -> Result<()> {
         lu.si_to_unit(target.z)
     );
     if rows.first().is_some_and(|r| r.q1_free) {
-        println!("the target is on the coxa axis: q1 is free (singular); solutions use q1 from --seed (default 0)");
+        let q1 = rows.first().and_then(|r| r.q.first().copied()).unwrap_or_default();
+        let (q1_text, from) = match args.seed {
+            Some(_) => (q1_as_typed(q1, args.deg), "from --seed"),
+            None => (q1_as_typed(q1, true), "the standing pose's, the default of --seed"),
+        };
+        println!("the target is on the coxa axis: q1 is free (singular); the solutions use q1 = {q1_text} ({from})");
     }
     let units: Vec<&str> = (0..leg.model.dof()).map(|j| leg.joint_unit(j)).collect();
     println!(
@@ -290,6 +297,15 @@ fn failure(leg: &LoadedLeg, e: &IkError) -> anyhow::Error {
 
 /// A length for a message: 9 significant digits, so unit conversions' last-bit noise
 /// (50.000000000000014) does not show; JSON carries the full value.
+/// q1 (given in rad) as a user reads it: degrees when `deg`, else radians, rounded.
+fn q1_as_typed(q1_rad: f64, deg: bool) -> String {
+    if deg {
+        format!("{} deg", short(q1_rad.to_degrees()))
+    } else {
+        format!("{} rad", short(q1_rad))
+    }
+}
+
 fn short(v: f64) -> String {
     let s = format!("{v:.9e}");
     s.parse::<f64>().map(|x| x.to_string()).unwrap_or(s)

@@ -2,11 +2,15 @@
 //! pose; the 18 joint angles for a body pose with the feet planted.
 
 use crate::failure::Failure;
+use crate::robot_file::LoadedRobot;
+use crate::units::{AngleUnit, LengthUnit};
 use crate::{joints, robot_file};
 use anyhow::Result;
 use clap::{Args, Subcommand};
-use hexabot::hexapod::body_pose::{solve_body_pose, BodyPose, LegPoseError};
+use hexabot::hexapod::body_pose::{solve_body_pose, BodyPose, BodyPoseError, LegPoseError};
 use hexabot::hexapod::robot::feet_in_world;
+use hexabot::ik::IkError;
+use hexabot::kinematics::singularity::Locus;
 use hexabot::LegId;
 use nalgebra::Vector3;
 use serde_json::json;
@@ -171,24 +175,92 @@ fn show(args: &ShowArgs) -> Result<()> {
 }
 
 /// Each leg that cannot take a body pose: `{leg, kind, message}` (kind `unreachable`,
-/// `outside_limits`, `near_singular` or `ik`), as in `--json` errors and the 3D view.
-pub fn pose_error_legs(e: &hexabot::hexapod::body_pose::BodyPoseError) -> serde_json::Value {
+/// `outside_limits`, `near_singular` or `ik`), as in `--json` errors and the 3D view;
+/// the messages in the robot file's units.
+pub fn pose_error_legs(robot: &LoadedRobot, e: &BodyPoseError) -> serde_json::Value {
     let legs: Vec<_> = e
         .legs
         .iter()
         .filter_map(|(id, err)| {
             err.as_ref().map(|err| {
                 let kind = match err {
-                    LegPoseError::Ik(hexabot::ik::IkError::Unreachable { .. }) => "unreachable",
-                    LegPoseError::Ik(hexabot::ik::IkError::OutsideLimits { .. }) => "outside_limits",
+                    LegPoseError::Ik(IkError::Unreachable { .. }) => "unreachable",
+                    LegPoseError::Ik(IkError::OutsideLimits { .. }) => "outside_limits",
                     LegPoseError::NearSingular { .. } => "near_singular",
                     LegPoseError::Ik(_) => "ik",
                 };
-                json!({"leg": id.short(), "kind": kind, "message": err.to_string()})
+                json!({"leg": id.short(), "kind": kind, "message": leg_pose_message(robot, err)})
             })
         })
         .collect();
     json!(legs)
+}
+
+/// `N of 6 legs cannot take the body pose: lf: reason; …`, in the robot file's units.
+pub fn pose_error_message(robot: &LoadedRobot, e: &BodyPoseError) -> String {
+    let reasons: Vec<String> = e
+        .legs
+        .iter()
+        .filter_map(|(id, err)| {
+            err.as_ref()
+                .map(|err| format!("{id}: {}", leg_pose_message(robot, err)))
+        })
+        .collect();
+    format!(
+        "{} of 6 legs cannot take the body pose: {}",
+        e.count(),
+        reasons.join("; ")
+    )
+}
+
+/// Why one leg cannot take the pose, from the error's numbers, lengths and angles in the
+/// robot file's units with a precision fit for them (0.01 mm, 0.01 deg).
+fn leg_pose_message(robot: &LoadedRobot, err: &LegPoseError) -> String {
+    let (lu, au) = (robot.length_unit, robot.angle_unit);
+    let length = |v: f64| match lu {
+        LengthUnit::Mm => format!("{:.2} mm", lu.si_to_unit(v)),
+        LengthUnit::M => format!("{:.5} m", lu.si_to_unit(v)),
+    };
+    let angle = |v: f64| match au {
+        AngleUnit::Deg => format!("{:.2} deg", au.si_to_unit(v)),
+        AngleUnit::Rad => format!("{:.4} rad", au.si_to_unit(v)),
+    };
+    match err {
+        LegPoseError::Ik(IkError::Unreachable {
+            distance,
+            min_reach,
+            max_reach,
+            coxa,
+        }) => format!(
+            "out of reach: the foot would be {} from the femur joint ({} coxa branch, the nearest), outside the reach [{}, {}]",
+            length(*distance),
+            coxa.as_str(),
+            length(*min_reach),
+            length(*max_reach)
+        ),
+        LegPoseError::Ik(IkError::OutsideLimits { branch, violation }) => format!(
+            "no solution within the joint limits: the nearest branch ({branch}) has q{} = {} beyond its {} limit {}",
+            violation.joint + 1,
+            angle(violation.value),
+            violation.side.as_str(),
+            angle(violation.bound)
+        ),
+        LegPoseError::NearSingular {
+            locus,
+            distance,
+            margin,
+        } => {
+            let (d, m) = match locus {
+                Locus::KneeStraightOrFolded => (angle(*distance), angle(*margin)),
+                Locus::FootOnCoxaAxis => (length(*distance), length(*margin)),
+            };
+            format!(
+                "within the singularity margin: {d} from the locus '{}' (margin {m})",
+                locus.as_str()
+            )
+        }
+        LegPoseError::Ik(other) => other.to_string(),
+    }
 }
 
 /// Three numbers of `flag`, which takes `expected` (for messages).
@@ -214,31 +286,35 @@ fn pose(args: &PoseArgs) -> Result<()> {
     )?
     .map(|v| lu.unit_to_si(v));
     let (angle, example) = if args.deg { ("deg", "0,5,0") } else { ("rad", "0,0.1,0") };
-    let rpy = parse3(
+    let rpy_typed = parse3(
         &args.rpy,
         "--rpy",
         &format!("the body's roll,pitch,yaw in {angle}, such as {example}"),
-    )?
-    .map(|v| if args.deg { v.to_radians() } else { v });
+    )?;
+    let rpy = rpy_typed.map(|v| if args.deg { v.to_radians() } else { v });
     let body_pose = BodyPose {
         translation: Vector3::from(t),
         roll: rpy[0],
         pitch: rpy[1],
         yaw: rpy[2],
     };
+    // The pose as the user typed it: translation in the file's unit, angles in --rpy's.
+    let typed = format!(
+        "--translate {} {} --rpy {} {angle}",
+        args.translate,
+        lu.as_str(),
+        rpy_typed.map(|v| v.to_string()).join(",")
+    );
     let state = solve_body_pose(m, &body_pose).map_err(|e| {
-        let legs = pose_error_legs(&e);
         Failure::new(
             "unreachable",
             format!(
-                "{}: body pose --translate {} {} --rpy {:?} rad: {e} (lengths in m)",
+                "{}: body pose {typed}: {}",
                 robot.source,
-                args.translate,
-                lu.as_str(),
-                rpy
+                pose_error_message(&robot, &e)
             ),
         )
-        .with_details(json!({ "legs": legs }))
+        .with_details(json!({ "legs": pose_error_legs(&robot, &e) }))
     })?;
     if args.json {
         let legs: serde_json::Map<_, _> = LegId::ALL
@@ -254,10 +330,10 @@ fn pose(args: &PoseArgs) -> Result<()> {
         return Ok(());
     }
     println!(
-        "body pose: translation {} {}, roll/pitch/yaw {:?} rad; feet planted",
+        "body pose: translation {} {}, roll/pitch/yaw {} {angle}; feet planted",
         args.translate,
         lu.as_str(),
-        rpy
+        rpy_typed.map(|v| v.to_string()).join(", ")
     );
     println!("  {:<4} {:>10} {:>10} {:>10}   [deg]", "leg", "q1", "q2", "q3");
     for id in LegId::ALL {

@@ -25,9 +25,10 @@ pub struct SimulateArgs {
     /// resolved-rate run), ellipse-step-servo (position servos tracking the IK of the ellipse).
     #[arg(long, value_name = "NAME")]
     pub scenario: Option<String>,
-    /// Output directory (replaced whole, atomically).
-    #[arg(long, value_name = "DIR", default_value = "out")]
-    pub out: PathBuf,
+    /// Output directory (replaced whole, atomically); default out/NAME, NAME the
+    /// scenario's name, so that runs of different scenarios do not replace each other.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
     /// Override the scenario's integrator.
     #[arg(long, value_enum)]
     pub integrator: Option<IntegratorWord>,
@@ -76,7 +77,11 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     if let Err(e) = sc.scenario.validate() {
         crate::bad_input!("{}: {e} (SI units)", sc.source);
     }
-    let out = simulate_to_dir(&sc, &args.out)?;
+    let dir = match &args.out {
+        Some(d) => d.clone(),
+        None => default_out_dir(&sc, args.file.as_deref()),
+    };
+    let out = simulate_to_dir(&sc, &dir)?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&out.summary_json)?);
     } else {
@@ -84,6 +89,27 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         println!("wrote {}", out.dir.display());
     }
     Ok(())
+}
+
+/// Where a run goes without `--out`: `out/NAME`, NAME the scenario's name when it is a
+/// plain file name (letters, digits, `-`, `_`, `.`), else the scenario file's stem.
+pub fn default_out_dir(sc: &LoadedScenario, file: Option<&Path>) -> PathBuf {
+    let plain = |n: &str| {
+        !n.is_empty()
+            && !n.starts_with('.')
+            && n.chars()
+                .all(|c| c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.'))
+    };
+    let stem = file
+        .and_then(Path::file_stem)
+        .and_then(|s| s.to_str())
+        .filter(|s| plain(s));
+    let name = if plain(&sc.name) {
+        sc.name.as_str()
+    } else {
+        stem.unwrap_or("scenario")
+    };
+    Path::new("out").join(name)
 }
 
 /// What a run wrote.

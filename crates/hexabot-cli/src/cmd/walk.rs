@@ -774,7 +774,7 @@ where
     let t_end = samples.last().map(|d| d.t).unwrap_or(1.0).max(1e-9);
     root.fill(&WHITE).map_err(err)?;
     let root = root
-        .titled("Joint angles per leg (q1 hip, q2 knee, q3 ankle)", ("sans-serif", 22))
+        .titled("Joint angles per leg (q1 coxa, q2 femur, q3 tibia)", ("sans-serif", 22))
         .map_err(err)?;
     let panels = root.split_evenly((3, 2));
     // Left legs in the left column, right legs in the right; front to rear downwards.

@@ -11,7 +11,7 @@
 //! φ = (1, c2, s2, c23, s23, c2², c2 s2, c23², c23 s23, c2 c23, c2 s23, s2 c23, s2 s23)
 //! ```
 //!
-//! (s² = 1 − c² removes the dependent squares); the hip–knee and hip–ankle couplings
+//! (s² = 1 − c² removes the dependent squares); the coxa–femur and coxa–tibia couplings
 //! M_HK, M_HA of u = (1, c2, s2, c23, s23) (the hip axis is perpendicular to the others,
 //! so only one factor of the planar motion remains); and the planar block M_KK, M_KA,
 //! M_AA, the inertia of the femur–tibia pair about its own axes, of e = (1, c3, s3). The
@@ -34,7 +34,7 @@
 //! (C q̇)_A = −χ q̇_H q̇_K − ½ ∂M_HH/∂a3 q̇_H² − ½ ∂M_KK/∂a3 q̇_K² + ½ ∂M_AA/∂a3 q̇_A²
 //! ```
 //!
-//! (H, K, A: hip, knee, ankle). Inverse dynamics contracts M q̈ + C q̇ + g directly;
+//! (H, K, A: the coxa, femur and tibia joints). Inverse dynamics contracts M q̈ + C q̇ + g directly;
 //! forward dynamics solves M q̈ = τ − C q̇ − g by the adjugate (one division). Every
 //! evaluation takes its sines and cosines of (a1, a2, a3, a2 + a3) in one call of the
 //! four-lane `trig` kernel and is compiled twice, for the baseline target and (x86-64)

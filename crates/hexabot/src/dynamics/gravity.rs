@@ -10,7 +10,7 @@ use super::rnea::rnea_with;
 /// use nalgebra::Vector3;
 /// let mb = Multibody::<3>::new(&hexabot::LegModel::seed_default()).unwrap();
 /// let g = gravity_torques(&mb, &Vector3::zeros());
-/// // ankle: tibia 40 g with its centre 70 mm out, g = 9.81 m/s²
+/// // tibia joint: tibia 40 g with its centre 70 mm out, g = 9.81 m/s²
 /// assert!((g[2] - 0.040 * 9.81 * 0.070).abs() < 1e-12);
 /// ```
 #[inline]

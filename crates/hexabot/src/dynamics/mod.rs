@@ -140,7 +140,7 @@ pub fn terms(model: &LegModel, q: &[f64], qd: &[f64]) -> Result<Terms, ModelErro
 /// ```
 /// let leg = hexabot::LegModel::seed_default();
 /// let tau = hexabot::dynamics::inverse_dynamics(&leg, &[0.0; 3], &[0.0; 3], &[0.0; 3]).unwrap();
-/// assert!(tau[1] > 0.0); // the knee holds the stretched leg up
+/// assert!(tau[1] > 0.0); // the femur joint (q2) holds the stretched leg up
 /// ```
 pub fn inverse_dynamics(model: &LegModel, q: &[f64], qd: &[f64], qdd: &[f64]) -> Result<DVector<f64>, ModelError> {
     with_dof!(model.dof(), inverse_n(model, q, qd, qdd))

@@ -23,7 +23,7 @@ use nalgebra::Vector3;
 /// use hexabot::dynamics::{rnea, Multibody};
 /// use nalgebra::Vector3;
 /// let mb = Multibody::<3>::new(&hexabot::LegModel::seed_default()).unwrap();
-/// // stretched leg held still: the knee carries femur and tibia, the hip nothing
+/// // stretched leg held still: the femur joint carries femur and tibia, the coxa joint nothing
 /// let tau = rnea(&mb, &Vector3::zeros(), &Vector3::zeros(), &Vector3::zeros());
 /// assert!(tau[0].abs() < 1e-12);
 /// assert!(tau[1] > 0.0);

@@ -509,7 +509,7 @@ impl HexapodModel {
     }
 
     /// The embedded default robot: six seed legs (r0 20, L1 50, L2 90, L3 140 mm) with
-    /// joint limits (hip ±60°, knee −60°…+90°, ankle −160°…−20°) on a hexagonal body
+    /// joint limits (coxa ±60°, femur −60°…+90°, tibia −160°…−20°) on a hexagonal body
     /// 200 × 120 mm of 1.5 kg; hips at the six corners, front and rear legs at ±45° from
     /// the sides, middle legs straight out; standing 100 mm high with each foot 150 mm
     /// out from its hip axis. Same as `models/hexabot.toml`.

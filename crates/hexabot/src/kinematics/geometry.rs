@@ -1,4 +1,4 @@
-//! Closed forms for the report's three-revolute leg (hip q1, knee q2, ankle q3).
+//! Closed forms for the report's three-revolute leg (coxa joint q1, femur joint q2, tibia joint q3).
 //!
 //! With a_i = q_i + theta_i (joint value plus the row's theta offset), c_i = cos a_i,
 //! s_i = sin a_i, c23 = cos(a2 + a3), s23 = sin(a2 + a3):

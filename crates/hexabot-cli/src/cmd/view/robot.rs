@@ -229,17 +229,18 @@ pub fn pose_json(robot: &LoadedRobot, translate: [f64; 3], rpy: [f64; 3]) -> Res
         Failure::new(
             "unreachable",
             format!(
-                "body pose translate ({}, {}, {}) {} rpy ({}, {}, {}) rad: {e} (lengths in m)",
+                "body pose translate ({}, {}, {}) {} rpy ({}, {}, {}) rad: {}",
                 translate[0],
                 translate[1],
                 translate[2],
                 robot.length_unit.as_str(),
                 rpy[0],
                 rpy[1],
-                rpy[2]
+                rpy[2],
+                crate::cmd::robot::pose_error_message(robot, &e)
             ),
         )
-        .with_details(json!({ "legs": crate::cmd::robot::pose_error_legs(&e) }))
+        .with_details(json!({ "legs": crate::cmd::robot::pose_error_legs(robot, &e) }))
     })?;
     state_json(robot, &state)
 }

@@ -17,7 +17,7 @@ use nalgebra::Vector3;
 use std::f64::consts::PI;
 use std::time::Instant;
 
-#[path = "../benches/k_leg.rs"]
+#[path = "../k_leg.rs"]
 mod k_leg;
 
 /// Success: FK of the answer within this distance of the target, m (1e-6 mm).
