@@ -10,7 +10,6 @@ use hexabot::control::experiment::{simulate as resolved_rate_run, Scenario};
 use hexabot::dynamics::{simulate, Actuator, Integrator as DynIntegrator, JointTarget, Multibody, SimSettings};
 use hexabot::integrate::Integrator;
 use hexabot::LegModel;
-use nalgebra::Vector3;
 
 pub fn main() {
     let leg = LegModel::seed_default(); // links are uniform boxes: 60, 80, 40 g
