@@ -283,3 +283,31 @@ fn negative_counts_name_the_flag() {
         assert!(!out.stderr.contains("unexpected argument"), "{args:?}: {}", out.stderr);
     }
 }
+
+#[test]
+fn walk_flags_beyond_the_domain_are_refused_before_any_work_naming_the_flag() {
+    let dir = scratch();
+    let out_dir = dir.join("w");
+    for (args, flag) in [
+        (&["--speed", "1e308"][..], "--speed"),
+        (&["--lateral", "1e308", "--allow-infeasible"][..], "--lateral"),
+        (&["--duration", "1e9"][..], "--duration"),
+        (&["--rate", "1e9"][..], "--rate"),
+        (&["--step-height", "1e308"][..], "--step-height"),
+        (&["--cycle-time", "1e-9"][..], "--cycle-time"),
+        (&["--duration", "86000", "--output-rate", "1000"][..], "--output-rate"),
+    ] {
+        let mut all = vec!["walk", "--out", out_dir.to_str().unwrap()];
+        all.extend_from_slice(args);
+        let start = std::time::Instant::now();
+        let out = hexabot(&all);
+        assert_eq!(out.code, 2, "{args:?}: {}", out.stderr);
+        assert!(out.stderr.contains(flag), "{args:?}: {}", out.stderr);
+        assert!(
+            start.elapsed() < std::time::Duration::from_secs(5),
+            "{args:?}: refused only after {:?}",
+            start.elapsed()
+        );
+        assert!(!out_dir.exists());
+    }
+}

@@ -30,10 +30,10 @@ use crate::robot_file::{self, LoadedRobot};
 use crate::units::{AngleUnit, LengthUnit};
 use anyhow::{anyhow, Result};
 use clap::{Args, ValueEnum};
-use hexabot::hexapod::body_trajectory::{BodyCommand, Scenario, Segment};
+use hexabot::hexapod::body_trajectory::{self as walk_domain, BodyCommand, Scenario, Segment};
 use hexabot::hexapod::gait::{Gait, GaitKind};
 use hexabot::hexapod::swing::SwingPath;
-use hexabot::hexapod::walk::{self, TickData, Violation, ViolationKind, WalkParams};
+use hexabot::hexapod::walk::{self, TickData, Violation, ViolationKind, WalkParamError, WalkParams};
 use hexabot::LegId;
 use serde::Deserialize;
 use serde_json::json;
@@ -182,6 +182,11 @@ struct Plan {
     source: String,
 }
 
+/// Most control ticks one `hexabot walk` runs (about two minutes of computing).
+pub const MAX_WALK_TICKS: f64 = 1e8;
+/// Most rows one `hexabot walk` writes and plots (each row is held in memory, ~1.2 kB).
+pub const MAX_WALK_ROWS: f64 = 2e5;
+
 fn positive(value: f64, what: &str, unit: &str) -> Result<f64> {
     if !(value.is_finite() && value > 0.0) {
         crate::bad_input!("{what} = {value} {unit} must be a positive finite number");
@@ -238,6 +243,22 @@ fn plan(args: &WalkArgs) -> Result<Plan> {
             let lateral = finite(args.lateral.unwrap_or(0.0), "--lateral", "mm/s")?;
             let yaw = finite(args.yaw_rate.unwrap_or(0.0), "--yaw-rate", "deg/s")?;
             let duration = positive(args.duration.unwrap_or(10.0), "--duration", "s")?;
+            let max_speed = mm.si_to_unit(walk_domain::MAX_BODY_SPEED);
+            if speed.hypot(lateral) > max_speed {
+                crate::bad_input!(
+                    "--speed {speed:e} and --lateral {lateral:e} mm/s make a body speed above the walk's limit of {max_speed} mm/s"
+                );
+            }
+            let max_yaw = walk_domain::MAX_YAW_RATE.to_degrees();
+            if yaw.abs() > max_yaw {
+                crate::bad_input!("--yaw-rate {yaw:e} deg/s is above the walk's limit of {max_yaw:.1} deg/s");
+            }
+            if duration > walk_domain::MAX_DURATION {
+                crate::bad_input!(
+                    "--duration {duration:e} s is above the walk's limit of {} s",
+                    walk_domain::MAX_DURATION
+                );
+            }
             let seg = Segment {
                 duration,
                 command: BodyCommand {
@@ -255,19 +276,37 @@ fn plan(args: &WalkArgs) -> Result<Plan> {
     let mut params = WalkParams::for_scenario(gait, &scenario);
     params.swing = args.swing.or(file_swing).unwrap_or(SwingArg::Ellipse).path();
     if let Some(h) = args.step_height {
-        params.step_height = mm.unit_to_si(positive(h, "--step-height", "mm")?);
+        let max = mm.si_to_unit(hexabot::hexapod::walk::MAX_STEP_HEIGHT);
+        if positive(h, "--step-height", "mm")? > max {
+            crate::bad_input!("--step-height {h:e} mm is above the walk's limit of {max} mm");
+        }
+        params.step_height = mm.unit_to_si(h);
     } else if let Some(h) = file_height {
         params.step_height = h;
     }
     if let Some(c) = args.cycle_time {
-        params.cycle_time = positive(c, "--cycle-time", "s")?;
+        let max = hexabot::hexapod::walk::MAX_CYCLE_TIME;
+        if positive(c, "--cycle-time", "s")? > max {
+            crate::bad_input!("--cycle-time {c:e} s is above the walk's limit of {max} s");
+        }
+        params.cycle_time = c;
     } else if let Some(c) = file_cycle {
         params.cycle_time = c;
     }
-    params.tick = 1.0 / positive(args.rate, "--rate", "Hz")?;
-    params
-        .validate()
-        .map_err(|e| Failure::bad_input(format!("walk parameters: {e}")))?;
+    let max_rate = 1.0 / hexabot::hexapod::walk::MIN_TICK;
+    if positive(args.rate, "--rate", "Hz")? > max_rate {
+        crate::bad_input!("--rate {:e} Hz is above the walk's limit of {max_rate:e} Hz", args.rate);
+    }
+    params.tick = 1.0 / args.rate;
+    params.validate().map_err(|e| match e {
+        WalkParamError::TickTooCoarse { tick, swing } => Failure::bad_input(format!(
+            "the swing lasts {swing:e} s (--cycle-time {} s, {} gait), shorter than 10 control ticks of {tick:e} s (--rate {} Hz): lengthen --cycle-time or raise --rate",
+            params.cycle_time,
+            gait_arg.kind().as_str(),
+            args.rate
+        )),
+        e => Failure::bad_input(format!("walk parameters ({source}): {e}")),
+    })?;
     Ok(Plan {
         scenario,
         params,
@@ -365,6 +404,17 @@ pub fn run(args: &WalkArgs) -> Result<()> {
         );
     }
     let every = ratio.round() as u64;
+    // Bound the work before doing it: control ticks, and the rows held for the plots.
+    let ticks = plan.scenario.duration() * args.rate;
+    let rows = ticks / every as f64;
+    if ticks > MAX_WALK_TICKS || rows > MAX_WALK_ROWS {
+        crate::bad_input!(
+            "a walk of {} s at --rate {} Hz is {ticks:.3e} control ticks and {rows:.3e} rows at --output-rate {} Hz; the limits are {MAX_WALK_TICKS:.0e} ticks and {MAX_WALK_ROWS:.0e} rows: shorten --duration (or the scenario) or lower --rate / --output-rate",
+            plan.scenario.duration(),
+            args.rate,
+            args.output_rate
+        );
+    }
     let lu = robot.length_unit;
     let mut samples: Vec<TickData> = Vec::new();
     let mut k = 0u64;

@@ -103,9 +103,32 @@ impl PlanarPose {
     }
 }
 
+/// Largest body speed a scenario may command, m/s (about thirty times the fastest
+/// hexapods built).
+pub const MAX_BODY_SPEED: f64 = 10.0;
+/// Largest yaw rate a scenario may command, rad/s (two turns a second).
+pub const MAX_YAW_RATE: f64 = 4.0 * std::f64::consts::PI;
+/// Longest scenario (one segment or all of them), s: a day.
+pub const MAX_DURATION: f64 = 86_400.0;
+
 /// Why a list of segments is not a scenario.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum ScenarioError {
+    /// A command or a duration is outside the walk's domain ([`MAX_BODY_SPEED`],
+    /// [`MAX_YAW_RATE`], [`MAX_DURATION`]).
+    #[error(
+        "segment {segment}: {field} = {value:e} is outside the walk's domain: its magnitude must be at most {bound}"
+    )]
+    OutOfDomain {
+        /// 1-based segment index (0 for the scenario's total duration).
+        segment: usize,
+        /// `forward [m/s]`, `lateral [m/s]`, `yaw_rate [rad/s]` or `duration [s]`.
+        field: &'static str,
+        /// The value given.
+        value: f64,
+        /// The bound on its magnitude, in the field's unit.
+        bound: f64,
+    },
     /// No segments.
     #[error("a scenario needs at least one segment")]
     Empty,
@@ -148,6 +171,16 @@ impl Scenario {
     /// assert!((s.pose_at(2.0).x - 0.1).abs() < 1e-15);
     /// ```
     pub fn new(segments: Vec<Segment>) -> Result<Self, ScenarioError> {
+        // The domain: far beyond any legged robot, small enough that poses and step
+        // lengths stay finite and exact to well below a micrometre.
+        let out_of = |segment, field, value: f64, bound: f64| {
+            (value.abs() > bound).then_some(ScenarioError::OutOfDomain {
+                segment,
+                field,
+                value,
+                bound,
+            })
+        };
         if segments.is_empty() {
             return Err(ScenarioError::Empty);
         }
@@ -171,9 +204,19 @@ impl Scenario {
                     return Err(ScenarioError::NonFinite { segment, field, value });
                 }
             }
+            let speed = c.forward.hypot(c.lateral);
+            if let Some(e) = out_of(segment, "speed [m/s]", speed, MAX_BODY_SPEED)
+                .or_else(|| out_of(segment, "yaw_rate [rad/s]", c.yaw_rate, MAX_YAW_RATE))
+                .or_else(|| out_of(segment, "duration [s]", seg.duration, MAX_DURATION))
+            {
+                return Err(e);
+            }
             starts.push((t, pose));
             pose = pose.advanced(&c, seg.duration);
             t += seg.duration;
+        }
+        if let Some(e) = out_of(0, "total duration [s]", t, MAX_DURATION) {
+            return Err(e);
         }
         Ok(Scenario {
             segments,

@@ -63,6 +63,13 @@ pub struct WalkParams {
     pub tick: f64,
 }
 
+/// Highest swing a walk may lift a foot, m (no hexapod leg is a metre long).
+pub const MAX_STEP_HEIGHT: f64 = 1.0;
+/// Longest gait cycle, s.
+pub const MAX_CYCLE_TIME: f64 = 3600.0;
+/// Shortest control tick, s (a 1 MHz control rate).
+pub const MIN_TICK: f64 = 1e-6;
+
 /// Why walk parameters are not usable.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum WalkParamError {
@@ -73,6 +80,21 @@ pub enum WalkParamError {
         name: &'static str,
         /// The value given.
         value: f64,
+        /// Its unit.
+        unit: &'static str,
+    },
+    /// A parameter is beyond the walk's domain ([`MAX_STEP_HEIGHT`], [`MAX_CYCLE_TIME`],
+    /// [`MIN_TICK`]).
+    #[error("{name} = {value:e} {unit} is outside the walk's domain [{min:e}, {max:e}] {unit}")]
+    OutOfDomain {
+        /// Parameter name.
+        name: &'static str,
+        /// The value given.
+        value: f64,
+        /// Smallest value accepted.
+        min: f64,
+        /// Largest value accepted.
+        max: f64,
         /// Its unit.
         unit: &'static str,
     },
@@ -136,6 +158,21 @@ impl WalkParams {
         ] {
             if !(value.is_finite() && value > 0.0) {
                 return Err(WalkParamError::NotPositive { name, value, unit });
+            }
+        }
+        for (name, value, min, max, unit) in [
+            ("step height", self.step_height, 0.0, MAX_STEP_HEIGHT, "m"),
+            ("cycle time", self.cycle_time, 0.0, MAX_CYCLE_TIME, "s"),
+            ("tick", self.tick, MIN_TICK, f64::INFINITY, "s"),
+        ] {
+            if !(min..=max).contains(&value) {
+                return Err(WalkParamError::OutOfDomain {
+                    name,
+                    value,
+                    min,
+                    max,
+                    unit,
+                });
             }
         }
         let swing = self.gait.swing_fraction() * self.cycle_time;
