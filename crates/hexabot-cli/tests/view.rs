@@ -941,3 +941,65 @@ fn robot_replay_export_is_self_contained_and_bad_walk_files_are_refused() {
         assert!(!out_file.exists());
     }
 }
+
+// ---- Names from files are text, never markup ----
+
+/// A frame name that runs script wherever it is parsed as HTML.
+const HOSTILE_NAME: &str = "<img src=x onerror=alert(1)>";
+
+/// The seed leg with its first frame named [`HOSTILE_NAME`], in `dir`.
+fn hostile_leg(dir: &std::path::Path) -> std::path::PathBuf {
+    let seed = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/seed-leg.toml")).unwrap();
+    let leg = seed.replacen("name = \"coxa\"", &format!("name = \"{HOSTILE_NAME}\""), 1);
+    assert_ne!(leg, seed);
+    let path = dir.join("hostile-leg.toml");
+    std::fs::write(&path, leg).unwrap();
+    path
+}
+
+#[test]
+fn names_from_a_leg_file_reach_the_pages_as_text_and_the_export_allows_only_its_own_scripts() {
+    let dir = fresh_dir("view-hostile-name");
+    let leg = hostile_leg(&dir);
+    let s = Server::start(&["--leg", leg.to_str().unwrap()]);
+    let (status, m) = s.get_json("/api/model");
+    assert_eq!(status, 200);
+    assert_eq!(m["frames"][0]["name"], HOSTILE_NAME, "the name is data in the JSON");
+    // No served script inserts markup: names go in with textContent / createElement.
+    for asset in ["app.js", "common.js", "robot.js", "boot.js"] {
+        let (_, _, body) = s.request("GET", &format!("/assets/{asset}"));
+        let js = String::from_utf8(body).unwrap();
+        for sink in ["innerHTML", "outerHTML", "insertAdjacentHTML", "document.write"] {
+            assert!(!js.contains(sink), "{asset} uses {sink}");
+        }
+    }
+    let (_, head, _) = s.request("GET", "/");
+    assert!(
+        head.contains("Content-Security-Policy: default-src 'self'; script-src 'self';"),
+        "{head}"
+    );
+    // The export: the name only inside the JSON block, escaped; a policy that lets only
+    // the export's two inline scripts run (by hash), never inline handlers.
+    let replay = dir.join("replay");
+    std::fs::create_dir_all(&replay).unwrap();
+    write_replay(&replay);
+    let html = export_self_contained(
+        &["--leg", leg.to_str().unwrap(), "--replay", replay.to_str().unwrap()],
+        &dir.join("replay.html"),
+    );
+    assert!(!html.contains("<img"), "the name reached the export as markup");
+    assert!(html.contains("\\u003cimg src=x onerror=alert(1)>"));
+    let csp_at = html
+        .find("<meta http-equiv=\"Content-Security-Policy\"")
+        .expect("the export has a CSP");
+    assert!(
+        csp_at < html.find("<script").unwrap(),
+        "the policy comes before any script"
+    );
+    let csp = &html[csp_at..csp_at + html[csp_at..].find('>').unwrap()];
+    assert!(csp.contains("default-src 'none'"), "{csp}");
+    let script_src = csp.split("script-src").nth(1).unwrap().split(';').next().unwrap();
+    assert!(!script_src.contains("unsafe"), "{csp}");
+    let executable = html.matches("<script>").count() + html.matches("<script type=\"module\">").count();
+    assert_eq!(script_src.matches("'sha256-").count(), executable, "{csp}");
+}

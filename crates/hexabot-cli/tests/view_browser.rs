@@ -218,3 +218,28 @@ fn multibody_replay_in_headless_chromium_shows_the_simulated_leg_a_ghost_and_the
         dir.display()
     );
 }
+
+#[test]
+fn names_from_a_leg_file_are_shown_as_text_and_run_nothing_in_the_page_or_the_export() {
+    let Some((chromium, _one, dir)) = setup("view-browser-names") else {
+        return;
+    };
+    let name = "<img src=x onerror=alert(1)>";
+    let seed = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/seed-leg.toml")).unwrap();
+    let leg = dir.join("hostile-leg.toml");
+    std::fs::write(&leg, seed.replacen("name = \"coxa\"", &format!("name = \"{name}\""), 1)).unwrap();
+    let replay = replay_dir(&dir, write_replay);
+    let file = dir.join("hostile.html");
+    export(
+        &["--leg", leg.to_str().unwrap(), "--replay", replay.to_str().unwrap()],
+        &file,
+    );
+    run_browser_test(
+        "names_view_test.mjs",
+        "NAMES_BROWSER_RESULT",
+        &chromium,
+        &dir,
+        &file,
+        &[("LEG_FILE", leg.as_os_str()), ("HOSTILE_NAME", name.as_ref())],
+    );
+}

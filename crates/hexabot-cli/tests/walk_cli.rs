@@ -207,8 +207,9 @@ yaw_rate = 10.0
 fn an_infeasible_walk_is_caught_before_anything_is_written() {
     let dir = tmp("infeasible");
     let out = dir.join("out");
-    // A previous result stays untouched.
+    // A previous result (marked as hexabot's, so replaceable) stays untouched.
     std::fs::create_dir_all(&out).unwrap();
+    std::fs::write(out.join(".hexabot-output"), "").unwrap();
     std::fs::write(out.join("marker"), "previous").unwrap();
     let o = hexabot(&[
         "walk",

@@ -137,8 +137,7 @@
       $('dynnote').hidden = false;
       $('ghostbox').hidden = false;
       model.joints.forEach((jn, j) => {
-        const tr = document.createElement('tr');
-        tr.innerHTML = '<td>τ' + (j + 1) + ' ' + jn.name + '</td><td class="v" id="tau' + (j + 1) + '"></td>';
+        const tr = view.el('tr', {}, view.el('td', {}, 'τ' + (j + 1) + ' ' + jn.name), view.el('td', { class: 'v', id: 'tau' + (j + 1) }));
         $('dynread').insertBefore(tr, $('foot_error_row'));
       });
     }

@@ -6,6 +6,15 @@
 /// The element with id `id`.
 export const $ = (id) => document.getElementById(id);
 
+/// A new `tag` element with `attrs` set as attributes and `children` appended: strings
+/// as text nodes, never parsed as HTML (names from a leg or robot file are text).
+export function el(tag, attrs, ...children) {
+  const e = document.createElement(tag);
+  for (const [k, v] of Object.entries(attrs || {})) e.setAttribute(k, String(v));
+  for (const c of children) e.append(c);
+  return e;
+}
+
 /// Fixed decimals; a value that rounds to zero prints as 0 (not -0.000); '–' for none.
 export const fmt = (v, d) => (v === null || v === undefined ? '–' : (Math.abs(v) < 0.5 * Math.pow(10, -d) ? 0 : Number(v)).toFixed(d));
 
@@ -175,9 +184,11 @@ export function jointSlider(parent, jn, id, label) {
   const step = jn.kind === 'prismatic' ? Number(((jn.range[1] - jn.range[0]) / 1000).toPrecision(1)) : 0.001;
   const lo = Number((Math.ceil(jn.range[0] / step - 1e-9) * step).toFixed(6));
   const hi = Number((Math.floor(jn.range[1] / step + 1e-9) * step).toFixed(6));
-  box.innerHTML = '<label><span>' + label + '</span><span class="val"></span></label>' +
-    '<input type="range" min="' + lo + '" max="' + hi + '" step="' + step + '" value="' + jn.q0 + '" id="' + id + '">' +
-    '<div class="lim"><span>' + fmt(jn.range[0], 3) + '</span><span>' + (jn.range_from_limits ? 'limits' : 'no limits in file') + '</span><span>' + fmt(jn.range[1], 3) + '</span></div>';
+  box.append(
+    el('label', {}, el('span', {}, label), el('span', { class: 'val' })),
+    el('input', { type: 'range', min: lo, max: hi, step, value: jn.q0, id }),
+    el('div', { class: 'lim' }, el('span', {}, fmt(jn.range[0], 3)),
+      el('span', {}, jn.range_from_limits ? 'limits' : 'no limits in file'), el('span', {}, fmt(jn.range[1], 3))));
   parent.appendChild(box);
   const input = box.querySelector('input');
   const val = box.querySelector('.val');

@@ -147,8 +147,7 @@
     // Readout: feet table and margin.
     const tbody = $('feet').querySelector('tbody');
     const footCells = legs.map((leg) => {
-      const tr = document.createElement('tr');
-      tr.innerHTML = '<td>' + leg.id + '</td><td class="v"></td><td class="v"></td><td class="v"></td><td class="v"></td>';
+      const tr = view.el('tr', {}, view.el('td', {}, leg.id), ...[0, 1, 2, 3].map(() => view.el('td', { class: 'v' })));
       tbody.appendChild(tr);
       return [...tr.querySelectorAll('td.v')];
     });
@@ -186,8 +185,9 @@
       const box = document.createElement('div');
       box.className = 'joint';
       const step = unit === 'rad' ? 0.001 : Number((tr / 500).toPrecision(1));
-      box.innerHTML = '<label><span>' + name + '</span><span class="val"></span></label>' +
-        '<input type="range" min="' + lo + '" max="' + hi + '" step="' + step + '" value="0" id="pose_' + name + '">';
+      box.append(
+        view.el('label', {}, view.el('span', {}, name), view.el('span', { class: 'val' })),
+        view.el('input', { type: 'range', min: lo, max: hi, step, value: 0, id: 'pose_' + name }));
       $('posesliders').appendChild(box);
       const input = box.querySelector('input'), val = box.querySelector('.val');
       const show = (v) => { val.textContent = unit === 'rad' ? fmt(v, 3) + ' rad (' + fmt((v * 180) / Math.PI, 1) + '°)' : fmt(v, 1) + ' ' + unit; };
@@ -201,7 +201,7 @@
     legs.forEach((leg, k) => {
       const det = document.createElement('details');
       det.className = 'leg';
-      det.innerHTML = '<summary>' + leg.id + ' · ' + leg.describe + '</summary>';
+      det.append(view.el('summary', {}, leg.id + ' · ' + leg.describe));
       leg.joints.forEach((jn, j) => {
         const s = view.jointSlider(det, jn, leg.id + '_q' + (j + 1), 'q' + (j + 1) + ' ' + jn.name);
         sliders.push({ ...s, leg: k });
@@ -243,7 +243,7 @@
         if (e.kind !== 'unreachable') throw e;
         api.poseCount += 1; api.lastPoseError = { message: e.message, legs: e.legs };
         const box = $('pose_errors');
-        box.innerHTML = '';
+        box.replaceChildren();
         const head = document.createElement('div');
         head.textContent = 'The body cannot take this pose (the drawing keeps the last pose that worked):';
         box.appendChild(head);

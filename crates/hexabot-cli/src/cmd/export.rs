@@ -251,6 +251,9 @@ pub fn mjcf(model: &LegModel, stiffness: f64, damping: f64, torque_limit: f64) -
 
 /// Run `hexabot export`.
 pub fn run(args: &ExportArgs) -> Result<()> {
+    if let Some(out) = &args.out {
+        crate::output::check_out_file("--out", out)?;
+    }
     for (flag, v, strict) in [
         ("--stiffness", args.stiffness, false),
         ("--damping", args.damping, false),

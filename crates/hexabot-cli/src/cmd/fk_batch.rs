@@ -27,6 +27,9 @@ const CHUNK_ROWS: usize = 1 << 16;
 
 /// Read `input`, compute, write the CSV to `out` (stdout when `None`).
 pub fn run(leg: &LoadedLeg, input: &Path, out: Option<&PathBuf>, kind: BatchKind) -> Result<()> {
+    if let Some(out) = out {
+        crate::output::check_out_file("--out", out)?;
+    }
     let table = batch_csv::read(input, leg)?;
     let mut sink = Sink::open(out)?;
     write(leg, &table, kind, &mut sink)?;

@@ -466,6 +466,9 @@ fn run_batch(
     if args.json && args.out.is_none() {
         crate::bad_input!("--json with --input needs --out FILE: stdout carries the CSV otherwise");
     }
+    if let Some(out) = &args.out {
+        crate::output::check_out_file("--out", out)?;
+    }
     let targets = read_targets(leg, input)?;
     let lu = leg.length_unit;
     let u = lu.as_str();

@@ -24,6 +24,7 @@ pub struct PlotArgs {
 
 /// Run `hexabot plot`.
 pub fn run(args: &PlotArgs) -> Result<()> {
+    crate::output::check_out_dir("--out", &args.out, &[&args.csv])?;
     let (trace, dynamics) = read_traces(&args.csv)?;
     let staged = StagedDir::new(&args.out)?;
     trace.render_all(staged.path())?;

@@ -76,6 +76,11 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     if let Err(e) = sc.scenario.validate() {
         crate::bad_input!("{}: {e} (SI units)", sc.source);
     }
+    let inputs: Vec<&Path> = [args.file.as_deref(), sc.leg_path.as_deref()]
+        .into_iter()
+        .flatten()
+        .collect();
+    crate::output::check_out_dir("--out", &args.out, &inputs)?;
     let out = simulate_to_dir(&sc, &args.out)?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&out.summary_json)?);

@@ -80,6 +80,9 @@ pub fn run(args: &SingularityArgs) -> Result<()> {
     let u = lu.as_str();
     let model = &leg.model;
     let geometry = model.geometry().copied();
+    if let (Some(_), Some(out)) = (args.grid, &args.out) {
+        crate::output::check_out_file("--out", out)?;
+    }
     if args.json && args.grid.is_some() && args.out.is_none() {
         crate::bad_input!("--grid with --json needs --out FILE: the JSON goes to stdout, the map to the file");
     }

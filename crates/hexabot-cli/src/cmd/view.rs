@@ -8,6 +8,8 @@
 //! files") for the routes and the CSV headers the replay needs.
 
 mod api;
+mod csp;
+mod http;
 mod page;
 mod replay;
 mod robot;
@@ -75,7 +77,7 @@ pub fn run(args: &ViewArgs) -> Result<()> {
         return write_export(out, &html, replay.t.len(), replay.samples_in_file);
     }
     let app = server::App::new(leg, replay)?;
-    server::serve(&app, args.bind, args.port)
+    server::serve(app, args.bind, args.port)
 }
 
 /// `hexabot view --robot [FILE]`.
@@ -96,7 +98,7 @@ fn run_robot(args: &ViewArgs, path: Option<&std::path::Path>) -> Result<()> {
         return write_export(out, &html, replay.t.len(), replay.samples_in_file);
     }
     let app = server::App::new_robot(robot, replay)?;
-    server::serve(&app, args.bind, args.port)
+    server::serve(app, args.bind, args.port)
 }
 
 /// Write the export `html` atomically and say so (`shown` of `in_file` samples).

@@ -357,6 +357,11 @@ fn violation_json(v: &Violation, lu: LengthUnit) -> serde_json::Value {
 
 /// Run `hexabot walk`.
 pub fn run(args: &WalkArgs) -> Result<()> {
+    let inputs: Vec<&Path> = [args.robot.as_deref(), args.scenario.as_deref()]
+        .into_iter()
+        .flatten()
+        .collect();
+    crate::output::check_out_dir("--out", &args.out, &inputs)?;
     let robot = robot_file::load(args.robot.as_deref())?;
     let plan = plan(args)?;
     let every = positive(args.output_rate, "--output-rate", "Hz")?;

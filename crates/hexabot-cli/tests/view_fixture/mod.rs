@@ -217,6 +217,16 @@ impl Server {
         ))
     }
 
+    /// The server's process id.
+    pub fn pid(&self) -> u32 {
+        self.child.id()
+    }
+
+    /// Is the server still running?
+    pub fn is_running(&mut self) -> bool {
+        matches!(self.child.try_wait(), Ok(None))
+    }
+
     /// GET and parse JSON.
     pub fn get_json(&self, target: &str) -> (u16, serde_json::Value) {
         let (status, _, body) = self.request("GET", target);

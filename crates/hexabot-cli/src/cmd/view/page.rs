@@ -5,9 +5,10 @@
 //! both pages share, and starts `app.js` against the server's API). The export inlines the
 //! same `app.js`, three.js and `common.js` (as `text/plain` blocks the page imports through
 //! Blob URLs), the style sheet and the replay's JSON (with `<` escaped, so no data can close a script
-//! element).
+//! element), under a Content-Security-Policy that lets only its own two scripts run (`csp.rs`).
 
 use super::api;
+use super::csp;
 use super::replay::Replay;
 use super::robot::RobotReplay;
 use crate::failure::Failure;
@@ -42,6 +43,8 @@ const SCRIPTS_END: &str = "<!-- /hexabot:scripts -->";
 /// Markers around the style sheet link that the export replaces by the sheet.
 const STYLE_BEGIN: &str = "<!-- hexabot:style -->";
 const STYLE_END: &str = "<!-- /hexabot:style -->";
+/// The head's first element; the export's Content-Security-Policy follows it.
+const CHARSET: &str = "<meta charset=\"utf-8\">";
 
 /// `page` with the part between `begin` and `end` (markers included) replaced by `with`.
 fn replace_marked(page: &str, begin: &str, end: &str, with: &str) -> Result<String> {
@@ -88,24 +91,35 @@ fn self_contained(page: &str, app: &str, embed: &serde_json::Value) -> Result<St
             anyhow::bail!("{what} contains '</script' and cannot be inlined");
         }
     }
+    let boot = "\n\
+         const text = (id) => document.getElementById(id).textContent;\n\
+         const load = (id) => import(URL.createObjectURL(new Blob([text(id)], { type: 'text/javascript' })));\n\
+         const THREE = await load('hexabot-three');\n\
+         const view = await load('hexabot-common');\n\
+         window.hexabotStart(THREE, view, JSON.parse(text('hexabot-data')));\n";
     let scripts = format!(
         "<script id=\"hexabot-three\" type=\"text/plain\">{THREE_JS}</script>\n\
          <script id=\"hexabot-common\" type=\"text/plain\">{COMMON_JS}</script>\n\
          <script id=\"hexabot-data\" type=\"application/json\">{}</script>\n\
          <script>{app}</script>\n\
-         <script type=\"module\">\n\
-         const text = (id) => document.getElementById(id).textContent;\n\
-         const load = (id) => import(URL.createObjectURL(new Blob([text(id)], {{ type: 'text/javascript' }})));\n\
-         const THREE = await load('hexabot-three');\n\
-         const view = await load('hexabot-common');\n\
-         window.hexabotStart(THREE, view, JSON.parse(text('hexabot-data')));\n\
-         </script>",
+         <script type=\"module\">{boot}</script>",
         script_safe_json(embed)
     );
     if VIEW_CSS.to_ascii_lowercase().contains("</style") {
         anyhow::bail!("view.css contains '</style' and cannot be inlined");
     }
-    let page = replace_marked(page, STYLE_BEGIN, STYLE_END, &format!("<style>\n{VIEW_CSS}</style>"))?;
+    // The policy, first in the head: only the two scripts above may run.
+    let Some(charset) = page.find(CHARSET) else {
+        anyhow::bail!("the page lacks its {CHARSET}");
+    };
+    let at = charset + CHARSET.len();
+    let page = format!(
+        "{}\n{}{}",
+        &page[..at],
+        csp::meta_for_scripts(&[app, boot]),
+        &page[at..]
+    );
+    let page = replace_marked(&page, STYLE_BEGIN, STYLE_END, &format!("<style>\n{VIEW_CSS}</style>"))?;
     replace_marked(&page, SCRIPTS_BEGIN, SCRIPTS_END, &scripts)
 }
 

@@ -10,9 +10,10 @@
 //! GET, 414 for a request target longer than [`MAX_TARGET`], 400 with a JSON error for
 //! bad parameters. When listening on loopback, a request whose `Host` header names another
 //! host is refused with 403, so a web page elsewhere cannot reach the server through DNS
-//! rebinding. Requests are answered one at a time (one user, one page).
+//! rebinding. The transport (`http.rs`) bounds what any client can cost the others.
 
 use super::api;
+use super::http::{self, Reply, JSON};
 use super::page;
 use super::replay::Replay;
 use super::robot::{self as robot_api, RobotReplay};
@@ -24,21 +25,11 @@ use anyhow::Result;
 use std::borrow::Cow;
 use std::io::Write;
 use std::net::IpAddr;
+use std::sync::Arc;
 
 /// Longest request target (path and query) accepted, bytes. `/api/fk` with a few joints
 /// needs under 200; 2 KiB leaves room for long legs while refusing floods (414).
 pub const MAX_TARGET: usize = 2048;
-
-/// An answer: status, content type, body.
-#[derive(Debug)]
-pub struct Reply {
-    /// HTTP status code.
-    pub status: u16,
-    /// `Content-Type` header value.
-    pub content_type: &'static str,
-    /// Body bytes.
-    pub body: Cow<'static, [u8]>,
-}
 
 impl Reply {
     fn bytes(content_type: &'static str, body: &'static [u8]) -> Self {
@@ -56,11 +47,9 @@ impl Reply {
         }
     }
     fn error(status: u16, kind: &'static str, message: impl Into<String>) -> Self {
-        Self::json(status, Failure::new(kind, message).to_json().to_string())
+        http::error_reply(status, kind, &message.into())
     }
 }
-
-const JSON: &str = "application/json; charset=utf-8";
 
 /// What is shown: one leg, or the whole robot.
 pub enum Subject {
@@ -354,14 +343,12 @@ fn is_loopback_host(host: &str) -> bool {
     name.eq_ignore_ascii_case("localhost") || name.parse::<IpAddr>().is_ok_and(|ip| ip.is_loopback())
 }
 
-/// Listen on `bind:port` (port 0: any free port), print the address, answer forever.
-pub fn serve(app: &App, bind: IpAddr, port: u16) -> Result<()> {
-    let server = tiny_http::Server::http((bind, port))
+/// Listen on `bind:port` (port 0: any free port), print the address, answer forever
+/// (returns only with an error: the process then exits non-zero with its message).
+pub fn serve(app: App, bind: IpAddr, port: u16) -> Result<()> {
+    let listener = std::net::TcpListener::bind((bind, port))
         .map_err(|e| Failure::bad_input(format!("--bind {bind} --port {port}: cannot listen: {e}")))?;
-    let addr = server
-        .server_addr()
-        .to_ip()
-        .ok_or_else(|| anyhow::anyhow!("the server has no IP address"))?;
+    let addr = listener.local_addr()?;
     let mut out = std::io::stdout();
     writeln!(
         out,
@@ -372,42 +359,16 @@ pub fn serve(app: &App, bind: IpAddr, port: u16) -> Result<()> {
         writeln!(out, "hexabot view: listening on {bind}, reachable from the network")?;
     }
     out.flush()?;
-    for request in server.incoming_requests() {
-        let host = request
-            .headers()
-            .iter()
-            .find(|h| h.field.equiv("Host"))
-            .map(|h| h.value.as_str().to_string());
-        let reply = match host {
-            Some(h) if bind.is_loopback() && !is_loopback_host(&h) => Reply::error(
-                403,
-                "forbidden_host",
-                format!("Host '{h}' is not this machine's loopback address; open http://{addr}/"),
-            ),
-            _ => app.route(request.method().as_str(), request.url()),
-        };
-        let mut response = tiny_http::Response::from_data(reply.body.into_owned()).with_status_code(reply.status);
-        let mut headers = vec![
-            ("Content-Type", reply.content_type),
-            ("Cache-Control", "no-store"),
-            ("X-Content-Type-Options", "nosniff"),
-            (
-                "Content-Security-Policy",
-                "default-src 'self'; script-src 'self'; style-src 'self' 'unsafe-inline'; img-src 'self' data: blob:",
-            ),
-        ];
-        if reply.status == 405 {
-            headers.push(("Allow", "GET"));
-        }
-        for (k, v) in headers {
-            if let Ok(h) = tiny_http::Header::from_bytes(k.as_bytes(), v.as_bytes()) {
-                response.add_header(h);
-            }
-        }
-        // A client that hung up is not the server's failure.
-        let _ = request.respond(response);
-    }
-    Ok(())
+    let handler = move |request: &http::Request| match &request.host {
+        Some(h) if bind.is_loopback() && !is_loopback_host(h) => Reply::error(
+            403,
+            "forbidden_host",
+            format!("Host '{h}' is not this machine's loopback address; open http://{addr}/"),
+        ),
+        _ => app.route(&request.method, &request.target),
+    };
+    let e = http::serve(listener, Arc::new(handler), http::LIMITS);
+    Err(anyhow::anyhow!("the server stopped: {e}"))
 }
 
 #[cfg(test)]
