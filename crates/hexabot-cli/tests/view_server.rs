@@ -271,10 +271,43 @@ fn a_pipelined_keep_alive_connection_gets_every_answer_in_order() {
     assert!((v["foot"][0].as_f64().unwrap() - want[0]).abs() < 1e-9, "{v}");
 }
 
+/// 200 keep-alive clients asking `/api/fk` as fast as they are answered for `run`: the
+/// latencies sorted (a new connection's first request includes connecting), and the
+/// count of failed requests.
+fn measure_fk(addr: &str, run: Duration) -> (Vec<Duration>, u64) {
+    let errors = Arc::new(AtomicU64::new(0));
+    let clients: Vec<_> = (0..200)
+        .map(|k| {
+            let (addr, errors) = (addr.to_string(), errors.clone());
+            thread::spawn(move || {
+                let mut latencies = Vec::new();
+                let end = Instant::now() + run;
+                let mut c: Option<TcpStream> = None;
+                while Instant::now() < end {
+                    let q = 0.001 * (k as f64);
+                    let t = Instant::now();
+                    let conn = c.get_or_insert_with(|| connect(&addr));
+                    match get(conn, &addr, &format!("/api/fk?q={q},0.2,-1.1")) {
+                        Ok((200, _)) => latencies.push(t.elapsed()),
+                        _ => {
+                            errors.fetch_add(1, Ordering::Relaxed);
+                            c = None;
+                        }
+                    }
+                }
+                latencies
+            })
+        })
+        .collect();
+    let mut latencies: Vec<Duration> = clients.into_iter().flat_map(|c| c.join().unwrap()).collect();
+    latencies.sort();
+    (latencies, errors.load(Ordering::Relaxed))
+}
+
 /// The figures for the docs: p50/p99 latency of `/api/fk` from 200 concurrent clients
 /// while 50 slow clients trickle their heads and 50 clients pipeline large answers and
-/// never read, then the server's memory with 1 000 half-open connections. Bounded: about
-/// 15 s, loopback only.
+/// never read, and the same clients alone (the peer, in the same run), then the server's
+/// memory with 1 000 half-open connections. Bounded: about 25 s, loopback only.
 #[test]
 #[ignore = "load figures: cargo test -p hexabot-cli --release --test view_server -- --ignored --nocapture"]
 fn load_figures() {
@@ -314,51 +347,29 @@ fn load_figures() {
         }));
     }
     thread::sleep(Duration::from_millis(500));
-    // 200 keep-alive clients asking /api/fk as fast as they are answered.
-    let errors = Arc::new(AtomicU64::new(0));
-    let clients: Vec<_> = (0..200)
-        .map(|k| {
-            let (addr, errors) = (s.addr.clone(), errors.clone());
-            thread::spawn(move || {
-                let mut latencies = Vec::new();
-                let end = Instant::now() + RUN;
-                let mut c: Option<TcpStream> = None;
-                while Instant::now() < end {
-                    let q = 0.001 * (k as f64);
-                    let t = Instant::now();
-                    let conn = c.get_or_insert_with(|| connect(&addr));
-                    match get(conn, &addr, &format!("/api/fk?q={q},0.2,-1.1")) {
-                        Ok((200, _)) => latencies.push(t.elapsed()),
-                        _ => {
-                            errors.fetch_add(1, Ordering::Relaxed);
-                            c = None;
-                        }
-                    }
-                }
-                latencies
-            })
-        })
-        .collect();
-    let mut latencies: Vec<Duration> = clients.into_iter().flat_map(|c| c.join().unwrap()).collect();
+    let (with_abuse, errors) = measure_fk(&s.addr, RUN);
     stop.store(true, Ordering::Relaxed);
     for a in abusers {
         a.join().unwrap();
     }
-    latencies.sort();
-    let at = |p: f64| latencies[((latencies.len() - 1) as f64 * p) as usize];
-    println!(
-        "/api/fk under 200 clients + 50 slow + 50 non-reading, {} s: {} answers ({:.0}/s), {} errors; \
-         p50 {:.2} ms, p99 {:.2} ms, max {:.2} ms",
-        RUN.as_secs(),
-        latencies.len(),
-        latencies.len() as f64 / RUN.as_secs_f64(),
-        errors.load(Ordering::Relaxed),
-        at(0.5).as_secs_f64() * 1e3,
-        at(0.99).as_secs_f64() * 1e3,
-        latencies.last().unwrap().as_secs_f64() * 1e3,
-    );
-    // 1 000 half-open connections: a partial head each, then nothing.
     thread::sleep(Duration::from_secs(6)); // the abusers' connections time out
+    let (alone, errors_alone) = measure_fk(&s.addr, RUN);
+    for (what, latencies, errors) in [
+        ("200 clients + 50 slow + 50 non-reading", &with_abuse, errors),
+        ("the same 200 clients alone", &alone, errors_alone),
+    ] {
+        let at = |p: f64| latencies[((latencies.len() - 1) as f64 * p) as usize];
+        println!(
+            "/api/fk, {what}, {} s: {} answers ({:.0}/s), {errors} errors; p50 {:.2} ms, p99 {:.2} ms, max {:.2} ms",
+            RUN.as_secs(),
+            latencies.len(),
+            latencies.len() as f64 / RUN.as_secs_f64(),
+            at(0.5).as_secs_f64() * 1e3,
+            at(0.99).as_secs_f64() * 1e3,
+            latencies.last().unwrap().as_secs_f64() * 1e3,
+        );
+    }
+    // 1 000 half-open connections: a partial head each, then nothing.
     let idle = rss_kib(s.pid());
     let half_open: Vec<TcpStream> = (0..1000)
         .map(|_| {
@@ -369,7 +380,10 @@ fn load_figures() {
         .collect();
     thread::sleep(Duration::from_secs(1));
     let held = rss_kib(s.pid());
-    let (status, took) = timed_fk(&s.addr);
+    let t = Instant::now();
+    let mut c = connect(&s.addr);
+    let status = get(&mut c, &s.addr, "/api/fk?q=0.4,-0.3,1.1").map_or(0, |(status, _)| status);
+    let took = t.elapsed();
     println!(
         "RSS: {idle} KiB idle, {held} KiB with 1000 half-open connections ({} past the cap of {MAX_CONNECTIONS} refused); \
          a new /api/fk meanwhile: {status} in {:.2} ms",

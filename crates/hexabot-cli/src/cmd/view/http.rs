@@ -11,9 +11,9 @@
 //! head buffer until the write deadline closes it. Every wait has a deadline: an idle
 //! connection is closed after [`Limits::idle`], a head must arrive whole within
 //! [`Limits::head`] of its first byte, an answer be written within [`Limits::write`].
-//! The handler runs on its own thread, at most [`Limits::max_computations`] at once: a
-//! panic is caught (500) and a handler still running after [`Limits::budget`] is answered
-//! 503 (its thread keeps its place in the count until it ends). An accept failure (the
+//! The handler runs on its own thread, at most [`Limits::max_computations`] at once (the
+//! next wait for a place): a panic is caught (500) and a handler still running after
+//! [`Limits::budget`] is answered 503 (its thread keeps its place until it ends). An accept failure (the
 //! descriptor limit, EMFILE) is logged on stderr and retried: the server never ends
 //! silently.
 
@@ -21,7 +21,7 @@ use std::io::{self, Read, Write};
 use std::net::{Shutdown, TcpListener, TcpStream};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::{mpsc, Arc};
+use std::sync::{mpsc, Arc, Condvar, Mutex};
 use std::time::{Duration, Instant};
 
 /// The policy sent with every answer: scripts and styles from the server only (inline
@@ -57,7 +57,8 @@ pub struct Request {
 pub struct Limits {
     /// Connections open at once; the next ones are answered 503 and closed.
     pub max_connections: usize,
-    /// Handlers running at once (overdue ones included); the next requests get 503.
+    /// Handlers running at once (overdue ones included); the next requests wait for a
+    /// place, up to the budget (then 503).
     pub max_computations: usize,
     /// Longest request line, bytes (method, target, version): longer is 414.
     pub max_line: usize,
@@ -121,26 +122,14 @@ pub fn serve(listener: TcpListener, handler: Arc<Handler>, limits: Limits) -> io
         handler,
         limits,
         connections: Arc::new(AtomicUsize::new(0)),
-        computations: Arc::new(AtomicUsize::new(0)),
+        computations: Places::new(limits.max_computations),
     });
+    widen_backlog(&listener);
     let (refuse, refused) = mpsc::sync_channel::<TcpStream>(REFUSAL_QUEUE);
     let refuser = std::thread::Builder::new()
         .name("hexabot-view-refuse".into())
         .stack_size(CONNECTION_STACK)
-        .spawn(move || {
-            for stream in refused {
-                let reply = error_reply(
-                    503,
-                    "busy",
-                    &format!(
-                        "the server has {} connections open, its limit; retry shortly",
-                        limits.max_connections
-                    ),
-                );
-                let _ = write_reply(&stream, &reply, false, Instant::now() + Duration::from_secs(1));
-                linger_close(stream);
-            }
-        });
+        .spawn(move || refuse_all(refused, limits.max_connections));
     if let Err(e) = refuser {
         return e;
     }
@@ -174,12 +163,70 @@ pub fn serve(listener: TcpListener, handler: Arc<Handler>, limits: Limits) -> io
     }
 }
 
+/// Answer 503 to each connection past the cap. Never waits on a client: the answer fits
+/// a fresh socket's buffer, and a refused connection is closed [`LINGER`] after its
+/// answer (meanwhile kept open so that its unread request does not reset the answer).
+fn refuse_all(refused: mpsc::Receiver<TcpStream>, max_connections: usize) {
+    let reply = error_reply(
+        503,
+        "busy",
+        &format!("the server has {max_connections} connections open, its limit; retry shortly"),
+    );
+    let mut closing: std::collections::VecDeque<(Instant, TcpStream)> = std::collections::VecDeque::new();
+    loop {
+        match refused.recv_timeout(LINGER / 4) {
+            Ok(stream) => {
+                let _ = stream.set_nonblocking(true);
+                let _ = write_reply(&stream, &reply, false, Instant::now() + LINGER / 4);
+                let _ = stream.shutdown(Shutdown::Write);
+                closing.push_back((Instant::now() + LINGER, stream));
+            }
+            Err(mpsc::RecvTimeoutError::Timeout) => {}
+            Err(mpsc::RecvTimeoutError::Disconnected) => return,
+        }
+        let now = Instant::now();
+        while closing
+            .front()
+            .is_some_and(|(until, _)| *until <= now || closing.len() > 4 * REFUSAL_QUEUE)
+        {
+            if let Some((_, mut stream)) = closing.pop_front() {
+                let mut sink = [0u8; READ_CHUNK];
+                // Drop what was sent (at most LINGER_BYTES), then close.
+                for _ in 0..LINGER_BYTES / READ_CHUNK {
+                    if !matches!(stream.read(&mut sink), Ok(n) if n > 0) {
+                        break;
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// A listen queue long enough for a burst of connections (hundreds of clients starting at
+/// once would otherwise wait for SYN retries, 1 s and more); the kernel caps it.
+fn widen_backlog(listener: &TcpListener) {
+    #[cfg(unix)]
+    {
+        use std::os::fd::AsRawFd;
+        // SAFETY: listen(2) on the listener's own open socket; a failure leaves the
+        // previous backlog.
+        unsafe {
+            libc::listen(listener.as_raw_fd(), LISTEN_BACKLOG);
+        }
+    }
+    #[cfg(not(unix))]
+    let _ = listener;
+}
+
+/// The listen queue asked for (Linux caps it at net.core.somaxconn).
+const LISTEN_BACKLOG: i32 = 1024;
+
 /// What every connection thread shares.
 struct Shared {
     handler: Arc<Handler>,
     limits: Limits,
     connections: Arc<AtomicUsize>,
-    computations: Arc<AtomicUsize>,
+    computations: Arc<Places>,
 }
 
 /// One place in a count, given back when dropped.
@@ -465,14 +512,20 @@ fn skip_body(
 }
 
 /// Run the handler on its own thread within the budget: a panic is a 500, an overrun a
-/// 503, a full count of running handlers a 503.
+/// 503 (also when no place among the running handlers frees up within the budget).
 fn compute(shared: &Shared, request: Request) -> Reply {
     let limits = &shared.limits;
-    if shared.computations.fetch_add(1, Ordering::SeqCst) >= limits.max_computations {
-        shared.computations.fetch_sub(1, Ordering::SeqCst);
-        return error_reply(503, "busy", "too many requests being computed; retry shortly");
-    }
-    let slot = Slot(shared.computations.clone());
+    let Some(slot) = shared.computations.acquire(limits.budget) else {
+        return error_reply(
+            503,
+            "busy",
+            &format!(
+                "{} requests are being computed and none ended within {} s; retry shortly",
+                limits.max_computations,
+                limits.budget.as_secs_f64()
+            ),
+        );
+    };
     let handler = shared.handler.clone();
     let (tx, rx) = mpsc::sync_channel(1);
     let spawned = std::thread::Builder::new()
@@ -497,6 +550,45 @@ fn compute(shared: &Shared, request: Request) -> Reply {
             "timed_out",
             &format!("the answer took longer than {} s", limits.budget.as_secs_f64()),
         ),
+    }
+}
+
+/// A count of places (the handlers running), waited for with a deadline.
+struct Places {
+    free: Mutex<usize>,
+    freed: Condvar,
+}
+
+impl Places {
+    fn new(n: usize) -> Arc<Self> {
+        Arc::new(Places {
+            free: Mutex::new(n),
+            freed: Condvar::new(),
+        })
+    }
+
+    /// Take a place, waiting at most `wait`; `None` when none freed up.
+    fn acquire(self: &Arc<Self>, wait: Duration) -> Option<Place> {
+        let guard = self.free.lock().unwrap_or_else(|e| e.into_inner());
+        let (mut free, _) = self
+            .freed
+            .wait_timeout_while(guard, wait, |free| *free == 0)
+            .unwrap_or_else(|e| e.into_inner());
+        if *free == 0 {
+            return None;
+        }
+        *free -= 1;
+        Some(Place(self.clone()))
+    }
+}
+
+/// A place among the running handlers, given back when dropped.
+struct Place(Arc<Places>);
+
+impl Drop for Place {
+    fn drop(&mut self) {
+        *self.0.free.lock().unwrap_or_else(|e| e.into_inner()) += 1;
+        self.0.freed.notify_one();
     }
 }
 
