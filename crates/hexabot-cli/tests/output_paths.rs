@@ -127,24 +127,25 @@ fn bad_output_paths_are_refused_with_exit_2_naming_the_flag_before_any_work() {
     let file = dir.join("a-file");
     std::fs::write(&file, "x").unwrap();
     let (d, f, i) = (dir.to_str().unwrap(), file.to_str().unwrap(), input.to_str().unwrap());
-    let cases: Vec<Vec<&str>> = vec![
+    let cases: Vec<(&str, Vec<&str>)> = vec![
         // A directory for a file output.
-        vec!["fk", "--input", i, "--out", d],
-        vec!["jacobian", "--input", i, "--out", d],
-        vec!["export", "--format", "urdf", "--out", d],
-        vec!["singularity", "--grid", "4", "--out", d],
+        ("--out", vec!["fk", "--input", i, "--out", d]),
+        ("--out", vec!["jacobian", "--input", i, "--out", d]),
+        ("--out", vec!["export", "--format", "urdf", "--out", d]),
+        ("--out", vec!["singularity", "--grid", "4", "--out", d]),
+        ("--export", vec!["view", "--export", d]),
         // A file for a directory output.
-        vec!["simulate", "--out", f],
-        vec!["walk", "--duration", "1", "--out", f],
-        vec!["plot", i, "--out", f],
+        ("--out", vec!["simulate", "--out", f]),
+        ("--out", vec!["walk", "--duration", "1", "--out", f]),
+        ("--out", vec!["plot", i, "--out", f]),
         // The current directory.
-        vec!["simulate", "--out", "."],
-        vec!["walk", "--duration", "1", "--out", "."],
+        ("--out", vec!["simulate", "--out", "."]),
+        ("--out", vec!["walk", "--duration", "1", "--out", "."]),
     ];
-    for args in cases {
+    for (flag, args) in cases {
         let o = hexabot(&args);
         assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
-        assert!(stderr(&o).contains("--out"), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(flag), "{args:?}: {}", stderr(&o));
     }
     assert_eq!(names(&dir), ["a-file", "in.csv"], "nothing written");
 }

@@ -53,6 +53,9 @@ pub struct ViewArgs {
 
 /// Run `hexabot view`.
 pub fn run(args: &ViewArgs) -> Result<()> {
+    if let Some(out) = &args.export {
+        crate::output::check_out_file("--export", out)?;
+    }
     if let Some(robot_path) = &args.robot {
         return run_robot(args, robot_path.as_deref());
     }
