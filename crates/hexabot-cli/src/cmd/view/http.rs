@@ -692,7 +692,57 @@ fn reason(status: u16) -> &'static str {
 
 #[cfg(test)]
 mod tests {
-    use super::{head_end, parse_head};
+    use super::{head_end, parse_head, serve, Limits, Reply, Request, LIMITS};
+    use std::io::{Read, Write};
+    use std::sync::Arc;
+    use std::time::{Duration, Instant};
+
+    /// The budget of the test server's handlers: short, so the test is quick, and longer
+    /// than printing a panic's backtrace (RUST_BACKTRACE, a debug build).
+    const BUDGET: Duration = Duration::from_secs(2);
+
+    /// GET `target` over HTTP/1.0 from `addr`: the status.
+    fn status_of(addr: std::net::SocketAddr, target: &str) -> u16 {
+        let mut s = std::net::TcpStream::connect(addr).unwrap();
+        s.set_read_timeout(Some(Duration::from_secs(10))).unwrap();
+        s.write_all(format!("GET {target} HTTP/1.0\r\n\r\n").as_bytes())
+            .unwrap();
+        let mut answer = String::new();
+        s.read_to_string(&mut answer).unwrap();
+        answer.split(' ').nth(1).unwrap().parse().unwrap()
+    }
+
+    #[test]
+    fn a_handler_that_panics_or_overruns_its_budget_is_answered_and_the_server_goes_on() {
+        let listener = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+        let addr = listener.local_addr().unwrap();
+        let handler = |r: &Request| {
+            match r.target.as_str() {
+                "/panic" => panic!("a handler's bug"),
+                "/endless" => std::thread::sleep(Duration::from_secs(3600)),
+                _ => {}
+            }
+            Reply {
+                status: 200,
+                content_type: "text/plain",
+                body: b"ok"[..].into(),
+            }
+        };
+        let limits = Limits {
+            budget: BUDGET,
+            max_computations: 2,
+            ..LIMITS
+        };
+        std::thread::spawn(move || serve(listener, Arc::new(handler), limits));
+        assert_eq!(status_of(addr, "/panic"), 500);
+        let t = Instant::now();
+        assert_eq!(status_of(addr, "/endless"), 503);
+        assert!(t.elapsed() < 3 * BUDGET, "{:?}", t.elapsed());
+        assert_eq!(status_of(addr, "/"), 200, "one place of two is still free");
+        // Both places taken by endless handlers: the next request waits one budget, then 503.
+        assert_eq!(status_of(addr, "/endless"), 503);
+        assert_eq!(status_of(addr, "/"), 503);
+    }
 
     #[test]
     fn a_head_ends_at_its_blank_line_with_or_without_carriage_returns() {
