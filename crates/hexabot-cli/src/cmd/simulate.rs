@@ -81,6 +81,11 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         Some(d) => d.clone(),
         None => default_out_dir(&sc, args.file.as_deref()),
     };
+    let inputs: Vec<&Path> = [args.file.as_deref(), sc.leg_path.as_deref()]
+        .into_iter()
+        .flatten()
+        .collect();
+    crate::output::check_out_dir("--out", &dir, &inputs)?;
     let out = simulate_to_dir(&sc, &dir)?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&out.summary_json)?);
