@@ -1,11 +1,12 @@
-//! The simulation's fast path against the plain pieces it was built from, bit for bit,
-//! and its new closed forms against independent references:
+//! The leg experiment's loop against compositions written here, and the command's and
+//! the trigonometry's batched forms against their one-at-a-time forms:
 //!
-//! * every step of `simulate` agrees, to rounding scaled by J's condition number, with the
-//!   same step composed from the public, individually dispatched pieces
-//!   (`LegGeometry::kinematics`, `Command::target`, `joint_rates_with`,
-//!   `integrate::step_from`; the loop solves J q̇ = v by J's block structure, the pieces by
-//!   Cramer's rule), and `simulation::step` equals the loop's step bit for bit;
+//! * every step of `simulate`, and `experiment::step`, equals bit for bit the step
+//!   composed in this file from the public pieces (`LegGeometry::kinematics`,
+//!   `Command::target`, `joint_rates_with`) with Euler and the classical RK4 written out
+//!   by hand (the law: the same arithmetic in the same order);
+//! * the open-loop joint rates equal Cramer's rule by determinants, to rounding scaled by
+//!   J's condition number;
 //! * `Command::targets4` equals four `Command::target` calls and `trig::sin_cos4` four
 //!   `trig::sin_cos` calls, bit for bit;
 //! * `OffAxis::squared` against the off-axis distance worked out by hand per command;
@@ -14,7 +15,7 @@
 use hexabot::control::command::{Command, Plane, TimeScaling, VelocityProfile};
 use hexabot::control::experiment::{simulate, step, Scenario};
 use hexabot::control::resolved_rate::*;
-use hexabot::integrate::{step_from, Integrator};
+use hexabot::integrate::Integrator;
 use hexabot::kernels::trig::{sin_cos, sin_cos4};
 use hexabot::{LegGeometry, LegModel};
 use nalgebra::Vector3;
@@ -32,39 +33,42 @@ fn seed(amplitude: f64, integrator: Integrator, policy: SingularityPolicy) -> Sc
     sc
 }
 
-/// One step composed from the public pieces, each dispatching on the processor itself.
-fn composed_step(
+/// q̇(t, q): the kinematics, the command's target and the joint rates, each a public piece.
+fn rates(g: &LegGeometry, sc: &Scenario, start: &Vector3<f64>, t: f64, q: &Vector3<f64>) -> Rates {
+    let kin = g.kinematics(q);
+    joint_rates_with(g, q, &kin, &sc.command.target(start, t), &sc.control)
+}
+
+/// One step by hand: explicit Euler q + dt·k1, or the classical RK4
+/// k1 = f(t, q), k2 = f(t + dt/2, q + dt/2·k1), k3 = f(t + dt/2, q + dt/2·k2),
+/// k4 = f(t + dt, q + dt·k3), q + dt/6·(k1 + 2k2 + 2k3 + k4).
+fn step_by_hand(
     g: &LegGeometry,
     sc: &Scenario,
     start: &Vector3<f64>,
     t: f64,
     q: &Vector3<f64>,
 ) -> (Vector3<f64>, Vector3<f64>) {
-    let f = |t: f64, q: &Vector3<f64>| {
-        let kin = g.kinematics(q);
-        joint_rates_with(g, q, &kin, &sc.command.target(start, t), &sc.control).qd
-    };
+    let f = |t: f64, q: &Vector3<f64>| rates(g, sc, start, t, q).qd;
+    let (dt, h) = (sc.dt, 0.5 * sc.dt);
     let k1 = f(t, q);
-    (step_from(sc.integrator, t, q, sc.dt, &k1, f), k1)
+    let next = match sc.integrator {
+        Integrator::Euler => q + k1 * dt,
+        Integrator::Rk4 => {
+            let k2 = f(t + h, &(q + k1 * h));
+            let k3 = f(t + h, &(q + k2 * h));
+            let k4 = f(t + dt, &(q + k3 * dt));
+            q + (k1 + (k2 + k3) * 2.0 + k4) * (dt / 6.0)
+        }
+    };
+    (next, k1)
 }
 
-/// Relative size of the joint-rate difference between the loop's block-structured solve
-/// (q̇1 from the hip column, a 2×2 solve in the leg plane, det J factored) and the
-/// composed pieces' Cramer rule, per unit of condition number κ = ‖J‖_F/σ_min: both are
-/// exact formulas evaluated with a few dozen roundings, so their forward errors are
-/// ≲ c·κ·ε with c of order 10 (observed ≤ 3 ε on these runs); 1e-14 ≈ 45 ε leaves room
-/// for the damped branch, whose λ depends on det J (factored vs expanded: a few ε).
+/// The open-loop rates against Cramer's rule by determinants, x_i = det(J with column i
+/// replaced by v)/det J, while the library forms the same ratio with cross and dot
+/// products: two exact formulas of a few dozen roundings each, so their forward errors
+/// are ≲ c·κ·ε with c of order 10, κ = ‖J‖_F/σ_min; 1e-14 ≈ 45 ε per unit of κ.
 const QD_RTOL: f64 = 1e-14;
-
-/// q has |q_i| ≤ 4 rad: one step adds the rate difference times dt to a few ulp of rounding
-/// in q + dt·q̇ (and RK4's weighted sum), 4 rad · 8 ε ≈ 7e-15 rad.
-const Q_ATOL: f64 = 7e-15;
-
-/// The commanded position (≈ 0.2 m) and velocity (≤ 0.15 m/s) from a sine evaluated with
-/// and without fused multiply-adds: each within ~1 ulp of sin/cos, times A/ω ≤ 0.1 m or
-/// A ≤ 0.15 m/s, plus the rounding of start + displacement (ulp(0.2 m) = 2.8e-17 m):
-/// 2e-16 leaves a factor ~3.
-const TARGET_TOL: f64 = 2e-16;
 
 /// κ = ‖J‖_F / σ_min(J) at q (1e300 at an exactly singular J: nothing to compare there).
 fn condition(g: &LegGeometry, q: &Vector3<f64>) -> f64 {
@@ -78,13 +82,13 @@ fn condition(g: &LegGeometry, q: &Vector3<f64>) -> f64 {
 }
 
 #[test]
-fn every_simulated_step_agrees_with_the_composed_public_pieces_to_rounding() {
+fn every_simulated_step_equals_the_step_composed_by_hand() {
     let g = geometry();
     for integrator in [Integrator::Euler, Integrator::Rk4] {
         for (amplitude, policy) in [
             (0.07, SingularityPolicy::None),
             // through the singular crossing (chaotic afterwards, but each step is compared
-            // from the simulation's own state, so differences do not accumulate)
+            // from the simulation's own state, so nothing accumulates)
             (0.15, SingularityPolicy::None),
             (0.15, SingularityPolicy::Damp { max_damping: 0.02 }),
             (0.15, SingularityPolicy::Scale { approach_time: 0.05 }),
@@ -97,55 +101,49 @@ fn every_simulated_step_agrees_with_the_composed_public_pieces_to_rounding() {
             }
             let start = g.foot_position(&sc.q0);
             let run = simulate(&g, &sc).unwrap();
-            let mut worst = 0.0f64;
             for w in run.samples.windows(2) {
                 let (now, next) = (&w[0], &w[1]);
-                let (q_next, qd) = composed_step(&g, &sc, &start, now.t, &now.q);
-                // κ over the step (RK4's stages lie between q and q_next)
-                let kappa = condition(&g, &now.q).max(condition(&g, &next.q));
-                let scale = qd.amax().max(now.qd.amax());
-                // The `scale` policy's s = a/|ḋ| has a ∝ 2r − 1 (r = |det J|/threshold), which
-                // it drives to 0 (|det J| settles onto half the threshold): det J's relative
-                // rounding is amplified by 1/|2r − 1| there.
-                let r = now.det.abs() / sc.control.threshold.det;
-                let amplification = if now.scale < 1.0 {
-                    1.0 + 1.0 / (2.0 * r - 1.0).abs()
-                } else {
-                    1.0
-                };
-                let qd_tol = QD_RTOL * kappa * scale * amplification;
-                let e = (qd - now.qd).amax();
-                worst = worst.max(e / (kappa * scale * amplification).max(1e-300));
-                assert!(
-                    e <= qd_tol,
-                    "{integrator:?} {policy:?} q̇ at t = {}: {qd} vs {}",
-                    now.t,
-                    now.qd
-                );
-                let q_tol = Q_ATOL + sc.dt * qd_tol;
-                assert!(
-                    (q_next - next.q).amax() <= q_tol,
-                    "{integrator:?} {policy:?} q at t = {}",
-                    next.t
-                );
-                // `simulation::step` is the loop's step: the same bits
-                let (q_step, rates) = step(&g, &sc, &start, now.t, &now.q);
-                assert_eq!(
-                    (q_step, rates.qd),
-                    (next.q, now.qd),
-                    "simulation::step at t = {}",
-                    now.t
-                );
-                // the loop evaluates the Euler command's sine in a lane of the joint angles'
-                // (fused multiply-adds): the same formula to a few ulp
-                let target = sc.command.target(&start, now.t);
-                let target_error = (now.target.position - target.position)
-                    .amax()
-                    .max((now.target.velocity - target.velocity).amax());
-                assert!(target_error <= TARGET_TOL, "target at t = {}: {target_error:e}", now.t);
+                let (q_next, qd) = step_by_hand(&g, &sc, &start, now.t, &now.q);
+                assert_eq!(qd, now.qd, "{integrator:?} {policy:?} q̇ at t = {}", now.t);
+                assert_eq!(q_next, next.q, "{integrator:?} {policy:?} q at t = {}", next.t);
+                let (q_step, r) = step(&g, &sc, &start, now.t, &now.q);
+                assert_eq!((q_step, r.qd), (next.q, now.qd), "experiment::step at t = {}", now.t);
             }
-            eprintln!("{integrator:?} {amplitude} {policy:?}: worst |Δq̇|/(κ|q̇|) = {worst:e}");
         }
+    }
+}
+
+#[test]
+fn open_loop_rates_are_cramers_rule() {
+    let g = geometry();
+    for amplitude in [0.07, 0.15] {
+        let sc = seed(amplitude, Integrator::Euler, SingularityPolicy::None);
+        let run = simulate(&g, &sc).unwrap();
+        let mut compared = 0;
+        for s in &run.samples {
+            let j = g.position_jacobian(&s.q);
+            let det = j.determinant();
+            assert_eq!(s.det, det, "det J at t = {}", s.t);
+            if s.solve != Solve::Regular {
+                continue;
+            }
+            let v = s.target.velocity;
+            let cramer = |i: usize| {
+                let mut ji = j;
+                ji.set_column(i, &v);
+                ji.determinant() / det
+            };
+            let qd = Vector3::new(cramer(0), cramer(1), cramer(2));
+            let tol = QD_RTOL * condition(&g, &s.q) * qd.amax().max(s.qd.amax());
+            assert!(
+                (qd - s.qd).amax() <= tol,
+                "A = {amplitude} at t = {}: {qd} vs {}",
+                s.t,
+                s.qd
+            );
+            compared += 1;
+        }
+        assert!(compared + 2 >= run.samples.len(), "regular solves: {compared}");
     }
 }
 
@@ -255,10 +253,10 @@ proptest! {
 }
 
 /// Every command kind (one sine axis plus a constant and a zero-ω sine; a line; an
-/// ellipse; two sine axes, which the loop evaluates the plain way): the loop's targets
-/// equal `Command::target` to the rounding of the sine (`TARGET_TOL`).
+/// ellipse; two sine axes): each sample's target is the command's at the sample's time,
+/// bit for bit.
 #[test]
-fn simulated_targets_agree_with_the_command_for_every_kind() {
+fn simulated_targets_are_the_commands_for_every_kind() {
     let g = geometry();
     for integrator in [Integrator::Euler, Integrator::Rk4] {
         for kind in 0..4 {
@@ -277,11 +275,12 @@ fn simulated_targets_agree_with_the_command_for_every_kind() {
             };
             let run = simulate(&g, &sc).unwrap();
             for s in &run.samples {
-                let target = sc.command.target(&start, s.t);
-                let e = (s.target.position - target.position)
-                    .amax()
-                    .max((s.target.velocity - target.velocity).amax());
-                assert!(e <= TARGET_TOL, "{integrator:?} kind {kind} at t = {}: {e:e}", s.t);
+                assert_eq!(
+                    s.target,
+                    sc.command.target(&start, s.t),
+                    "{integrator:?} kind {kind} at t = {}",
+                    s.t
+                );
             }
         }
     }

@@ -34,7 +34,7 @@
 
 use crate::control::command::Target;
 use crate::kinematics::conditioning::{det_gradient, leg_sigma_min};
-use crate::kinematics::geometry::{Kinematics, LegTerms};
+use crate::kinematics::geometry::Kinematics;
 use crate::LegGeometry;
 use nalgebra::{Matrix3, Vector3};
 
@@ -269,7 +269,7 @@ pub fn joint_rates(
     target: &Target,
     control: &RateControl,
 ) -> Rates {
-    rates_of(g, q, foot, j, j.determinant(), target, control, None)
+    rates_of(g, q, foot, j, j.determinant(), target, control)
 }
 
 /// [`joint_rates`] from a [`Kinematics`] evaluated at `q` (rad) by
@@ -301,61 +301,7 @@ pub fn joint_rates_with(
     target: &Target,
     control: &RateControl,
 ) -> Rates {
-    rates_of(g, q, &kin.foot, &kin.jacobian, kin.det, target, control, None)
-}
-
-/// A Jacobian as [`rates_of`] needs it: the matrix (built on demand) and the regular
-/// solve J⁻¹v, used only after the pivot test passed.
-trait LegJacobian {
-    fn matrix(&self) -> Matrix3<f64>;
-    fn regular_solve(&self, det: f64, v: &Vector3<f64>) -> Vector3<f64>;
-}
-
-/// A general 3×3 J: Cramer's rule.
-impl LegJacobian for Matrix3<f64> {
-    #[inline(always)]
-    fn matrix(&self) -> Matrix3<f64> {
-        *self
-    }
-    #[inline(always)]
-    fn regular_solve(&self, det: f64, v: &Vector3<f64>) -> Vector3<f64> {
-        cramer(self, det, v)
-    }
-}
-
-/// This leg's J by its block structure ([`LegTerms`]); the regular solve fused when `FMA`
-/// ([`LegTerms::regular_solve_with`]).
-struct BlockJacobian<'a, const FMA: bool>(&'a LegTerms);
-
-impl<const FMA: bool> LegJacobian for BlockJacobian<'_, FMA> {
-    #[inline(always)]
-    fn matrix(&self) -> Matrix3<f64> {
-        self.0.jacobian()
-    }
-    #[inline(always)]
-    fn regular_solve(&self, _det: f64, v: &Vector3<f64>) -> Vector3<f64> {
-        self.0.regular_solve_with::<FMA>(v)
-    }
-}
-
-/// The simulation's joint rates from the block-structured terms of `g` at `q` (rad)
-/// ([`LegGeometry::terms_with`]): det J factored, the pivot test first against the bound
-/// of [`LegGeometry::jacobian_norm_squared_bound`] (‖J‖_F only when that is not
-/// conclusive), and the regular solve by the block structure (q̇1 from the hip column,
-/// a 2×2 solve in the leg plane). Decisions as in [`joint_rates_with`]; the values agree
-/// with it to rounding (the last bits differ). J is built only where needed (σ_min,
-/// damping, the pseudo-inverse).
-#[inline(always)]
-pub(crate) fn joint_rates_of_terms<const FMA: bool>(
-    g: &LegGeometry,
-    q: &Vector3<f64>,
-    terms: &LegTerms,
-    target: &Target,
-    control: &RateControl,
-) -> Rates {
-    let bound = g.jacobian_norm_squared_bound();
-    let j = BlockJacobian::<FMA>(terms);
-    rates_of(g, q, &terms.foot, &j, terms.det, target, control, Some(bound))
+    rates_of(g, q, &kin.foot, &kin.jacobian, kin.det, target, control)
 }
 
 /// The result of a solve called out of line, kept apart from the inlined branches: without
@@ -369,19 +315,17 @@ fn out_of_line((qd, how): (Vector3<f64>, Solve)) -> (Vector3<f64>, Solve) {
     (Vector3::new(black_box(qd.x), black_box(qd.y), black_box(qd.z)), how)
 }
 
-/// The body of the `joint_rates` functions; `norm2_bound`: a bound on ‖J‖_F² (m²/rad²)
-/// known to hold for `j` (`joint_rates_of_terms`).
-#[allow(clippy::too_many_arguments)] // private; inlined into its three callers
+/// The body of the `joint_rates` functions, for J = `j` with determinant `det`.
+#[allow(clippy::too_many_arguments)] // private; inlined into its two callers
 #[inline(always)]
 fn rates_of(
     g: &LegGeometry,
     q: &Vector3<f64>,
     foot: &Vector3<f64>,
-    j: &impl LegJacobian,
+    j: &Matrix3<f64>,
     det: f64,
     target: &Target,
     control: &RateControl,
-    norm2_bound: Option<f64>,
 ) -> Rates {
     let (gain, base_damping) = match control.controller {
         Controller::OpenLoop => (0.0, 0.0),
@@ -393,7 +337,7 @@ fn rates_of(
         v += (target.position - foot) * gain;
     }
     // σ_min is cheap (no SVD, conditioning.rs) but only computed when the threshold uses it.
-    let sigma_min = control.threshold.sigma_min.map(|_| leg_sigma_min(&j.matrix()));
+    let sigma_min = control.threshold.sigma_min.map(|_| leg_sigma_min(j));
     // Closeness ratio r ∈ [0, 1) below the threshold(s); 1 outside.
     let mut r = if det.abs() < control.threshold.det {
         det.abs() / control.threshold.det
@@ -411,21 +355,13 @@ fn rates_of(
     let (mut qd, solve_used) = match control.policy {
         SingularityPolicy::Damp { max_damping } if near => {
             damping = (base_damping * base_damping + max_damping * max_damping * (1.0 - r * r)).sqrt();
-            out_of_line(damped_solve(&j.matrix(), damping, &v))
+            out_of_line(damped_solve(j, damping, &v))
         }
-        _ if damping > 0.0 => out_of_line(damped_solve(&j.matrix(), damping, &v)),
-        _ => match norm2_bound {
-            Some(b) if clearly_regular(det, b) => (j.regular_solve(det, &v), Solve::Regular),
-            _ => {
-                // [`solve`] with the regular branch of `j`
-                let m = j.matrix();
-                if clearly_regular(det, m.norm_squared()) {
-                    (j.regular_solve(det, &v), Solve::Regular)
-                } else {
-                    out_of_line((pseudo_inverse_solve(&m, &v), Solve::PseudoInverse))
-                }
-            }
-        },
+        _ if damping > 0.0 => out_of_line(damped_solve(j, damping, &v)),
+        // [`solve`], its pivot test first against the leg's bound on ‖J‖_F² (no norm
+        // to compute when that is conclusive, the same decision when it is)
+        _ if clearly_regular(det, g.jacobian_norm_squared_bound()) => (cramer(j, det, &v), Solve::Regular),
+        _ => out_of_line(solve(j, det, &v)),
     };
     if let (SingularityPolicy::Scale { approach_time }, true) = (control.policy, near) {
         // ḋ = d|det|/dt along the resolved motion; slow down only when it approaches.

@@ -14,7 +14,7 @@
 //!
 //! `docs/conventions.md` derives these and lists the report's errata.
 
-use crate::kernels::trig::{madd, sin_cos4_near_with, sin_cos4_with};
+use crate::kernels::trig::sin_cos4_with;
 use nalgebra::{IsometryMatrix3, Matrix3, Rotation3, Translation3, Vector3};
 
 /// Lengths (m) and joint offsets (rad) of a leg with the report's structure.
@@ -42,66 +42,6 @@ pub struct Kinematics {
     pub jacobian: Matrix3<f64>,
     /// det J, m³: `jacobian.determinant()` (the same bits as calling it on the matrix).
     pub det: f64,
-}
-
-/// Foot, J and det J of one configuration kept as the scalars of J's block structure
-/// (`LegGeometry::terms_with`, the simulation's loop). The hip column of J is
-/// rho·(−s1, c1, 0); the femur and tibia columns are (−c1 h, −s1 h, L2 c2 + L3 c23) and
-/// (−c1 L3 s23, −s1 L3 s23, L3 c23), in the leg's vertical plane and orthogonal to it.
-/// So J q̇ = v splits into q̇1 = (v · e_t)/rho with e_t = (−s1, c1, 0), and a 2×2 system
-/// in the plane with determinant L2 L3 sin a3; det J = −L2 L3 sin a3 · rho.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct LegTerms {
-    /// Foot position in frame 0, m.
-    pub foot: Vector3<f64>,
-    s1: f64,
-    c1: f64,
-    /// Foot's distance from the coxa axis, m.
-    rho: f64,
-    /// Foot height above the femur joint, L2 s2 + L3 s23, m.
-    h: f64,
-    l3s23: f64,
-    l3c23: f64,
-    /// L2 c2 + L3 c23, m: ∂z/∂q2.
-    reach_rate: f64,
-    /// Determinant of the planar 2×2 block, L2 L3 sin a3, m².
-    planar_det: f64,
-    /// det J = −planar_det · rho, m³.
-    pub det: f64,
-}
-
-impl LegTerms {
-    /// The position Jacobian, m/rad: the same bits as [`LegGeometry::position_jacobian`].
-    #[inline(always)]
-    pub fn jacobian(&self) -> Matrix3<f64> {
-        let (s1, c1) = (self.s1, self.c1);
-        #[rustfmt::skip]
-        let j = Matrix3::new(
-            -s1 * self.rho, -c1 * self.h, -c1 * self.l3s23,
-             c1 * self.rho, -s1 * self.h, -s1 * self.l3s23,
-             0.0,           self.reach_rate, self.l3c23,
-        );
-        j
-    }
-
-    /// J⁻¹ v by the block structure (v in m/s, q̇ in rad/s). Only for a regular J (det J
-    /// finite and nonzero, so rho ≠ 0 and L2 L3 sin a3 ≠ 0): the caller's pivot test.
-    /// The products-sums are fused when `FMA` (only in code compiled with the `fma` target
-    /// feature: the simulation's loop): one rounding less each and a shorter dependency
-    /// chain (RK4's stages are serial), so the last bits differ from `FMA = false`.
-    #[inline(always)]
-    pub(crate) fn regular_solve_with<const FMA: bool>(&self, v: &Vector3<f64>) -> Vector3<f64> {
-        let (s1, c1) = (self.s1, self.c1);
-        let tangential = madd::<FMA>(c1, v.y, -(s1 * v.x)); // along the hip column
-        let radial = madd::<FMA>(c1, v.x, s1 * v.y); // in the leg plane, away from the coxa axis
-                                                     // [[−h, −L3 s23], [L2 c2 + L3 c23, L3 c23]] (q̇2, q̇3) = (radial, v_z)
-        let inv = 1.0 / self.planar_det;
-        Vector3::new(
-            tangential / self.rho,
-            madd::<FMA>(self.l3c23, radial, self.l3s23 * v.z) * inv,
-            -madd::<FMA>(self.reach_rate, radial, self.h * v.z) * inv,
-        )
-    }
 }
 
 /// Sines and cosines a closed form needs, computed once per configuration.
@@ -310,77 +250,6 @@ impl LegGeometry {
         /// assert!((k.det - g.det_jacobian(&q)).abs() < 1e-15);
         /// ```
         pub fn kinematics(&self, q) -> Kinematics { |g, t| g.kinematics_of(&t) }
-    }
-
-    /// The block-structured terms of foot, J and det J at `q` for the simulation's loop
-    /// (`FMA = true` only inside `#[target_feature(enable = "avx2,fma")]` functions, called
-    /// after checking the processor; inlined there, so the terms stay in registers), and
-    /// (sin, cos) of `extra` (rad) in the same trigonometric call: its four lanes are a1,
-    /// a2, `extra` and a2 + a3, and sin a3 = s23 c2 − c23 s2 (exact identity; absolute
-    /// rounding a few ε, which is all det J needs). With `EXTRA = false` the third lane is
-    /// a3 (`extra` unused). Also returned: the four lanes' (sines, cosines), for `extra` and
-    /// for [`Self::terms_near_with`]. J is built only when asked for
-    /// ([`LegTerms::jacobian`], the same formulas as `kinematics`); det J is the factored
-    /// −L2·L3·sin a3·rho.
-    #[inline(always)]
-    pub(crate) fn terms_with<const FMA: bool, const EXTRA: bool>(
-        &self,
-        q: &Vector3<f64>,
-        extra: f64,
-    ) -> (LegTerms, ([f64; 4], [f64; 4])) {
-        let (a1, a2, a3) = (q.x + self.offsets[0], q.y + self.offsets[1], q.z + self.offsets[2]);
-        let (s, c) = sin_cos4_with::<FMA>([a1, a2, if EXTRA { extra } else { a3 }, a2 + a3]);
-        (self.terms_of::<EXTRA>(&s, &c), (s, c))
-    }
-
-    /// [`Self::terms_with`] (`EXTRA = false`) at the angles a_i + δ_i, for RK4's stages
-    /// (q = the step's start q₀ plus `delta` = k·τ, rad): from `base`, the four lanes'
-    /// (sines, cosines) at q₀ that `terms_with` returned, by the angle addition of
-    /// [`crate::kernels::trig::sin_cos4_near_with`] with lane deltas (δ1, δ2, δ3, δ2 + δ3) — no range
-    /// reduction. When any |δ| exceeds [`crate::kernels::trig::NEAR_BOUND`] (or is not finite) the
-    /// angles of `q` go through the full kernel instead, exactly as `terms_with` does.
-    #[inline(always)]
-    pub(crate) fn terms_near_with<const FMA: bool>(
-        &self,
-        q: &Vector3<f64>,
-        base: &([f64; 4], [f64; 4]),
-        delta: &Vector3<f64>,
-    ) -> LegTerms {
-        let d = [delta.x, delta.y, delta.z, delta.y + delta.z];
-        match sin_cos4_near_with::<FMA>(base.0, base.1, d) {
-            Some((s, c)) => self.terms_of::<false>(&s, &c),
-            None => self.terms_with::<FMA, false>(q, 0.0).0,
-        }
-    }
-
-    /// The block-structured terms from the four lanes' sines and cosines (a1, a2, a3 or
-    /// the extra angle, a2 + a3).
-    #[inline(always)]
-    fn terms_of<const EXTRA: bool>(&self, s: &[f64; 4], c: &[f64; 4]) -> LegTerms {
-        let t = Trig {
-            s1: s[0],
-            c1: c[0],
-            s2: s[1],
-            c2: c[1],
-            s3: if EXTRA { s[3] * c[1] - c[3] * s[1] } else { s[2] },
-            s23: s[3],
-            c23: c[3],
-        };
-        let rho = self.rho_of(&t);
-        let l3c23 = self.l3 * t.c23;
-        let planar_det = self.l2 * self.l3 * t.s3;
-        LegTerms {
-            foot: self.foot_of(&t),
-            s1: t.s1,
-            c1: t.c1,
-            rho,
-            h: self.l2 * t.s2 + self.l3 * t.s23,
-            l3s23: self.l3 * t.s23,
-            l3c23,
-            reach_rate: self.l2 * t.c2 + l3c23,
-            planar_det,
-            det: -planar_det * rho,
-        }
     }
 
     /// Foot, J and det J at `q` for callers compiled with FMA (`FMA = true` only inside

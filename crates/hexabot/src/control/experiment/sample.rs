@@ -1,0 +1,42 @@
+//! One recorded instant of a leg experiment ([`Sample`]), SI units, frame 0.
+
+use crate::control::command::Target;
+use crate::control::resolved_rate::Solve;
+use nalgebra::Vector3;
+
+/// One recorded instant, SI units (frame 0).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sample {
+    /// t, s.
+    pub t: f64,
+    /// Joint angles, rad.
+    pub q: Vector3<f64>,
+    /// Joint rates applied at t, rad/s.
+    pub qd: Vector3<f64>,
+    /// Foot position, m.
+    pub foot: Vector3<f64>,
+    /// Foot velocity J q̇, m/s.
+    pub foot_velocity: Vector3<f64>,
+    /// Commanded position and velocity.
+    pub target: Target,
+    /// det J, m³.
+    pub det: f64,
+    /// σ_min(J), m/rad.
+    pub sigma_min: f64,
+    /// Yoshikawa manipulability sqrt(det(J Jᵀ)) = |det J| for a square J, m³.
+    pub manipulability: f64,
+    /// Below the singularity threshold.
+    pub near: bool,
+    /// How J⁻¹v was solved.
+    pub solve: Solve,
+    /// The policy changed q̇ (scaled, damped or stopped).
+    pub policy_active: bool,
+    /// Task-velocity scale of the `scale` policy (1 when not scaling).
+    pub scale: f64,
+    /// Damping λ used, m/rad.
+    pub damping: f64,
+    /// The leg is halted by the `stop` policy.
+    pub stopped: bool,
+    /// The joint-rate limit scaled q̇ down.
+    pub rate_limited: bool,
+}
