@@ -3,13 +3,12 @@
 //!
 //! `naive_try_inverse_step` is the baseline for the ratio: the same Euler step written
 //! the obvious way with nalgebra (`try_inverse` of J, no robust fallback, no σ_min, no
-//! policy). `euler_step` and `rk4_step` time `simulation::step`, one step of the
-//! simulation's own loop (kinematics, command, controller, policy and integrator inlined
-//! into one function); the `_composed` variants build the same step from the public
-//! pieces (`kinematics`, `Command::target`, `joint_rates_with`, `step_from`), each call
-//! dispatching on the processor by itself. The whole-scenario benches run the 4 s, 1 ms
-//! seed scenario: `compute` hands samples to a no-op closure, `collect` stores all 4001
-//! of them.
+//! policy). `euler_step` and `rk4_step` time `experiment::step`, one step of the
+//! experiment's loop (kinematics, command targets, joint rates, integrator); the
+//! `_composed` variants build a step from the same public pieces here, each target
+//! evaluated on its own (`Command::target` per stage, where the loop takes RK4's from one
+//! `Command::targets4`). The whole-scenario benches run the 4 s, 1 ms seed scenario:
+//! `compute` hands samples to a no-op closure, `collect` stores all 4001 of them.
 
 use divan::black_box;
 use hexabot::control::experiment::{simulate, simulate_with, step, Scenario};

@@ -1,4 +1,7 @@
-//! Fixed-step integrators for q̇ = f(t, q): explicit Euler and classical Runge–Kutta 4.
+//! Fixed-step integrators, the crate's one home of them: for a first-order system
+//! q̇ = f(t, q) explicit Euler and the classical Runge–Kutta 4 ([`Integrator`], [`step`]),
+//! and for a second-order one q̈ = a(t, q, q̇) semi-implicit Euler and the same RK4 on the
+//! phase state (q, q̇) ([`SecondOrderIntegrator`], [`step_second_order`]).
 //!
 //! * [`Integrator::Euler`]: q_{k+1} = q_k + dt·f(t_k, q_k), as a fixed-step Simulink run
 //!   (the seed's set-up); global error O(dt).
@@ -6,9 +9,51 @@
 //!   k1 = f(t, q), k2 = f(t + dt/2, q + dt/2·k1), k3 = f(t + dt/2, q + dt/2·k2),
 //!   k4 = f(t + dt, q + dt·k3), q_{k+1} = q_k + dt/6·(k1 + 2k2 + 2k3 + k4); global error O(dt⁴).
 //!
-//! Both work on any fixed-size vector (`SVector<f64, N>`) and never allocate.
+//! * [`SecondOrderIntegrator::SemiImplicitEuler`]: q̇⁺ = q̇ + dt·q̈(q, q̇), q⁺ = q + dt·q̇⁺
+//!   (symplectic: velocity first, then position with the new velocity); first order.
+//! * [`SecondOrderIntegrator::Rk4`]: RK4 above on y = (q, q̇), f(t, y) = (q̇, a(t, q, q̇)).
+//!
+//! They work on any [`State`] (a fixed-size vector `SVector<f64, N>`, a [`Phase`]) and
+//! never allocate.
 
 use nalgebra::SVector;
+use std::ops::{Add, Mul};
+
+/// What a fixed-step method can advance: a value that adds and scales by a step (s).
+pub trait State: Copy + Add<Output = Self> + Mul<f64, Output = Self> {}
+
+impl<T: Copy + Add<Output = T> + Mul<f64, Output = T>> State for T {}
+
+/// The phase state (q, q̇) of a second-order system, SI units of the coordinates.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Phase<const N: usize> {
+    /// Positions, rad or m.
+    pub q: SVector<f64, N>,
+    /// Velocities, rad/s or m/s.
+    pub qd: SVector<f64, N>,
+}
+
+impl<const N: usize> Add for Phase<N> {
+    type Output = Self;
+    #[inline(always)]
+    fn add(self, other: Self) -> Self {
+        Phase {
+            q: self.q + other.q,
+            qd: self.qd + other.qd,
+        }
+    }
+}
+
+impl<const N: usize> Mul<f64> for Phase<N> {
+    type Output = Self;
+    #[inline(always)]
+    fn mul(self, s: f64) -> Self {
+        Phase {
+            q: self.q * s,
+            qd: self.qd * s,
+        }
+    }
+}
 
 /// Which fixed-step method advances the state.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
@@ -56,15 +101,9 @@ impl Integrator {
 /// assert!((y.x - 0.1f64.exp()).abs() < 1e-7);
 /// ```
 #[inline]
-pub fn step<const N: usize, F>(
-    integrator: Integrator,
-    t: f64,
-    y: &SVector<f64, N>,
-    dt: f64,
-    mut f: F,
-) -> SVector<f64, N>
+pub fn step<Y: State, F>(integrator: Integrator, t: f64, y: &Y, dt: f64, mut f: F) -> Y
 where
-    F: FnMut(f64, &SVector<f64, N>) -> SVector<f64, N>,
+    F: FnMut(f64, &Y) -> Y,
 {
     let k1 = f(t, y);
     step_from(integrator, t, y, dt, &k1, f)
@@ -72,18 +111,12 @@ where
 
 /// [`step`] when the caller already has k1 = f(t, y) (a simulation evaluates it anyway
 /// to record the sample at t): Euler then needs no further evaluation, RK4 three more.
-#[inline]
-pub fn step_from<const N: usize, F>(
-    integrator: Integrator,
-    t: f64,
-    y: &SVector<f64, N>,
-    dt: f64,
-    k1: &SVector<f64, N>,
-    mut f: F,
-) -> SVector<f64, N>
+#[inline(always)]
+pub fn step_from<Y: State, F>(integrator: Integrator, t: f64, y: &Y, dt: f64, k1: &Y, mut f: F) -> Y
 where
-    F: FnMut(f64, &SVector<f64, N>) -> SVector<f64, N>,
+    F: FnMut(f64, &Y) -> Y,
 {
+    let (y, k1) = (*y, *k1);
     match integrator {
         Integrator::Euler => y + k1 * dt,
         Integrator::Rk4 => {
@@ -91,14 +124,13 @@ where
             let k2 = f(t + h, &(y + k1 * h));
             let k3 = f(t + h, &(y + k2 * h));
             let k4 = f(t + dt, &(y + k3 * dt));
-            rk4_update(y, dt, k1, &k2, &k3, &k4)
+            rk4_update(&y, dt, &k1, &k2, &k3, &k4)
         }
     }
 }
 
 /// The classical Runge–Kutta combination y + dt/6·(k1 + 2k2 + 2k3 + k4) of the four stage
-/// slopes (dt in s), for a caller that evaluates the stages itself (the simulation's loop,
-/// where a closure would be compiled without its target features); [`step_from`] uses it.
+/// slopes (dt in s); [`step_from`] uses it.
 ///
 /// ```
 /// use hexabot::integrate::{rk4_update, step, Integrator};
@@ -112,13 +144,68 @@ where
 /// assert_eq!(rk4_update(&y, dt, &k1, &k2, &k3, &k4), step(Integrator::Rk4, 0.0, &y, dt, |_, y| *y));
 /// ```
 #[inline(always)]
-pub fn rk4_update<const N: usize>(
-    y: &SVector<f64, N>,
+pub fn rk4_update<Y: State>(y: &Y, dt: f64, k1: &Y, k2: &Y, k3: &Y, k4: &Y) -> Y {
+    *y + (*k1 + (*k2 + *k3) * 2.0 + *k4) * (dt / 6.0)
+}
+
+/// Which fixed-step method advances a second-order system q̈ = a(t, q, q̇).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum SecondOrderIntegrator {
+    /// Symplectic (semi-implicit) Euler: velocity first, then position with the new velocity.
+    #[default]
+    SemiImplicitEuler,
+    /// Classic Runge–Kutta, fourth order, on the phase state (q, q̇).
+    Rk4,
+}
+
+impl SecondOrderIntegrator {
+    /// Evaluations of the acceleration per step (1 for semi-implicit Euler, 4 for RK4).
+    pub fn stages(self) -> usize {
+        match self {
+            SecondOrderIntegrator::SemiImplicitEuler => 1,
+            SecondOrderIntegrator::Rk4 => 4,
+        }
+    }
+}
+
+/// One step of `integrator` of length `dt` (s) from (t, `y`) for q̈ = `accel`(t, q, q̇),
+/// given the acceleration `qdd0` at the step's start (a simulation evaluates it anyway
+/// for its sample): semi-implicit Euler needs no further evaluation, RK4 three more.
+///
+/// ```
+/// use hexabot::integrate::{step_second_order, Phase, SecondOrderIntegrator};
+/// use nalgebra::Vector1;
+/// // q̈ = −q from (1, 0): one RK4 step of 0.1 s is (cos 0.1, −sin 0.1) to 1e-7.
+/// let y = Phase { q: Vector1::new(1.0), qd: Vector1::new(0.0) };
+/// let y1 = step_second_order(SecondOrderIntegrator::Rk4, 0.0, &y, 0.1, &(-y.q), |_, q, _| -q);
+/// assert!((y1.q.x - 0.1f64.cos()).abs() < 1e-7 && (y1.qd.x + 0.1f64.sin()).abs() < 1e-7);
+/// // semi-implicit Euler: q̇ first, then q with the new q̇
+/// let y1 = step_second_order(SecondOrderIntegrator::SemiImplicitEuler, 0.0, &y, 0.1, &(-y.q), |_, q, _| -q);
+/// assert_eq!((y1.qd.x, y1.q.x), (-0.1, 1.0 - 0.01));
+/// ```
+#[inline(always)]
+pub fn step_second_order<const N: usize, F>(
+    integrator: SecondOrderIntegrator,
+    t: f64,
+    y: &Phase<N>,
     dt: f64,
-    k1: &SVector<f64, N>,
-    k2: &SVector<f64, N>,
-    k3: &SVector<f64, N>,
-    k4: &SVector<f64, N>,
-) -> SVector<f64, N> {
-    y + (k1 + (k2 + k3) * 2.0 + k4) * (dt / 6.0)
+    qdd0: &SVector<f64, N>,
+    mut accel: F,
+) -> Phase<N>
+where
+    F: FnMut(f64, &SVector<f64, N>, &SVector<f64, N>) -> SVector<f64, N>,
+{
+    match integrator {
+        SecondOrderIntegrator::SemiImplicitEuler => {
+            let qd = y.qd + qdd0 * dt;
+            Phase { q: y.q + qd * dt, qd }
+        }
+        SecondOrderIntegrator::Rk4 => {
+            let k1 = Phase { q: y.qd, qd: *qdd0 };
+            step_from(Integrator::Rk4, t, y, dt, &k1, |t, s| Phase {
+                q: s.qd,
+                qd: accel(t, &s.q, &s.qd),
+            })
+        }
+    }
 }

@@ -14,8 +14,9 @@
 //!
 //! A joint is *saturated* when the law's unclamped torque exceeds the limit.
 
+use super::gravity::gravity_torques;
 use super::multibody::{JointVector, Multibody};
-use super::{gravity_torques, rnea};
+use super::rnea::rnea;
 use thiserror::Error;
 
 /// Where a joint should be: position (rad or m), speed, acceleration.

@@ -46,9 +46,6 @@
 //! Tests check every term against the recursive algorithms on a twin model without the
 //! closed forms (`tests/dynamics.rs`, both instruction-set paths in this file's unit tests).
 
-use super::crba::crba_with;
-use super::energy::potential_energy;
-use super::multibody::Multibody;
 use crate::kernels::trig::{madd, sin_cos4_with};
 use nalgebra::{DMatrix, Matrix3, Vector3};
 
@@ -306,8 +303,10 @@ macro_rules! dispatch {
 
 impl ClosedForm {
     /// Fit the coefficients for a 3-joint model with the report's structure (`offsets` its
-    /// θ's); `None` if the model's M or V are not reproduced to rounding.
-    pub fn fit(mb: &Multibody<3>, offsets: [f64; 3]) -> Option<Self> {
+    /// θ's) to its mass matrix M(q) (kg·m²) and potential energy V(q) (J),
+    /// `mass_and_potential(q)`, evaluated by the recursive algorithms at fixed
+    /// configurations; `None` if they are not reproduced to rounding.
+    pub fn fit(offsets: [f64; 3], mass_and_potential: impl Fn(&Vector3<f64>) -> (Matrix3<f64>, f64)) -> Option<Self> {
         // deterministic, well spread configurations (golden-ratio sequence)
         let qs: Vec<Vector3<f64>> = (0..FIT_SAMPLES)
             .map(|k| {
@@ -330,7 +329,7 @@ impl ClosedForm {
         for (r, q) in qs.iter().enumerate() {
             let t = Trig::of::<false>(q, &offsets);
             let (phi, u, e, psi) = (t.phi(), t.u(), [1.0, t.c3, t.s3], t.psi());
-            let m = crba_with(mb, &mb.joint_transforms(q));
+            let (m, potential) = mass_and_potential(q);
             b_00[(r, 0)] = m[(0, 0)];
             b_0k[(r, 0)] = m[(0, 1)];
             b_0k[(r, 1)] = m[(0, 2)];
@@ -349,7 +348,7 @@ impl ClosedForm {
             for k in 0..NV {
                 a_v[(r, k)] = psi[k];
             }
-            b_v[(r, 0)] = potential_energy(mb, q);
+            b_v[(r, 0)] = potential;
         }
         let m_scale = b_00.abs().max().max(b_0k.abs().max()).max(b_kl.abs().max());
         let x00 = fit_columns(&a_phi, &b_00, m_scale)?;

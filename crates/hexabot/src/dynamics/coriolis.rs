@@ -1,6 +1,6 @@
 //! Coriolis and centrifugal torques C(q, q̇) q̇: RNEA with q̈ = 0 and no gravity.
 
-use super::multibody::{first3, from3, JointVector, Multibody};
+use super::multibody::{first3, from3, Dynamics, JointVector, Multibody};
 use super::rnea::rnea_with;
 use nalgebra::Vector3;
 
@@ -15,7 +15,7 @@ use nalgebra::Vector3;
 /// ```
 #[inline]
 pub fn coriolis_torques<const N: usize>(mb: &Multibody<N>, q: &JointVector<N>, qd: &JointVector<N>) -> JointVector<N> {
-    if let Some(cf) = mb.closed_form() {
+    if let Dynamics::ClosedForm(cf) = mb.dynamics() {
         return from3::<N>(&cf.coriolis(&first3(q), &first3(qd)));
     }
     let x = mb.joint_transforms(q);

@@ -6,7 +6,7 @@
 //! M_ii = Sᵀ I^c_i S + armature_i and, walking towards the base with F = I^c_i S carried
 //! as a force, M_ji = M_ij = S_jᵀ F.
 
-use super::multibody::{first3, JointVector, Multibody};
+use super::multibody::{first3, Dynamics, JointVector, Multibody};
 use super::spatial::Transform;
 use nalgebra::SMatrix;
 
@@ -23,7 +23,7 @@ use nalgebra::SMatrix;
 /// ```
 #[inline]
 pub fn crba<const N: usize>(mb: &Multibody<N>, q: &JointVector<N>) -> SMatrix<f64, N, N> {
-    if let Some(cf) = mb.closed_form() {
+    if let Dynamics::ClosedForm(cf) = mb.dynamics() {
         let m = cf.mass_matrix(&first3(q));
         return SMatrix::<f64, N, N>::from_fn(|i, j| m[(i, j)]);
     }

@@ -6,7 +6,7 @@
 //! T = Σ ½ v_iᵀ I_i v_i + Σ ½ armature_i q̇_i², V = −Σ m_i g · c_i (c_i the centre of mass
 //! of body i in frame 0), zero at the centres of mass on frame 0's origin.
 
-use super::multibody::{first3, JointVector, Multibody};
+use super::multibody::{first3, Dynamics, JointVector, Multibody};
 use super::spatial::Motion;
 
 /// Kinetic energy, J, of the bodies and the rotors (armature).
@@ -18,7 +18,7 @@ use super::spatial::Motion;
 /// assert_eq!(kinetic_energy(&mb, &Vector3::zeros(), &Vector3::zeros()), 0.0);
 /// ```
 pub fn kinetic_energy<const N: usize>(mb: &Multibody<N>, q: &JointVector<N>, qd: &JointVector<N>) -> f64 {
-    if let Some(cf) = mb.closed_form() {
+    if let Dynamics::ClosedForm(cf) = mb.dynamics() {
         return cf.energies(&first3(q), &first3(qd)).0;
     }
     let x = mb.joint_transforms(q);
@@ -41,7 +41,7 @@ pub fn kinetic_energy<const N: usize>(mb: &Multibody<N>, q: &JointVector<N>, qd:
 /// assert!((potential_energy(&mb, &Vector3::zeros()) - 0.180 * 9.81 * 0.020).abs() < 1e-12);
 /// ```
 pub fn potential_energy<const N: usize>(mb: &Multibody<N>, q: &JointVector<N>) -> f64 {
-    if let Some(cf) = mb.closed_form() {
+    if let Dynamics::ClosedForm(cf) = mb.dynamics() {
         return cf.energies(&first3(q), &JointVector::<3>::zeros()).1;
     }
     let poses = mb.body_poses(q);
@@ -69,7 +69,7 @@ pub fn potential_energy<const N: usize>(mb: &Multibody<N>, q: &JointVector<N>) -
 /// assert_eq!((t, v), (kinetic_energy(&mb, &q, &qd), potential_energy(&mb, &q)));
 /// ```
 pub fn energies<const N: usize>(mb: &Multibody<N>, q: &JointVector<N>, qd: &JointVector<N>) -> (f64, f64) {
-    if let Some(cf) = mb.closed_form() {
+    if let Dynamics::ClosedForm(cf) = mb.dynamics() {
         return cf.energies(&first3(q), &first3(qd));
     }
     (kinetic_energy(mb, q, qd), potential_energy(mb, q))

@@ -1,6 +1,6 @@
 //! Gravity torques g(q) = ∂V/∂q: RNEA with q̇ = 0 and q̈ = 0.
 
-use super::multibody::{first3, from3, JointVector, Multibody};
+use super::multibody::{first3, from3, Dynamics, JointVector, Multibody};
 use super::rnea::rnea_with;
 
 /// Joint torques (N·m or N) that hold the chain still at `q` against the model's gravity.
@@ -15,7 +15,7 @@ use super::rnea::rnea_with;
 /// ```
 #[inline]
 pub fn gravity_torques<const N: usize>(mb: &Multibody<N>, q: &JointVector<N>) -> JointVector<N> {
-    if let Some(cf) = mb.closed_form() {
+    if let Dynamics::ClosedForm(cf) = mb.dynamics() {
         return from3::<N>(&cf.gravity(&first3(q)));
     }
     gravity_recursive(mb, q)

@@ -13,6 +13,7 @@
 
 pub mod aba;
 pub mod actuator;
+mod build;
 pub mod closed_form;
 pub mod coriolis;
 pub mod crba;
@@ -29,7 +30,7 @@ pub use coriolis::coriolis_torques;
 pub use crba::crba;
 pub use energy::{energies, kinetic_energy, potential_energy};
 pub use gravity::gravity_torques;
-pub use multibody::{JointAxis, JointVector, Multibody, MAX_DOF};
+pub use multibody::{Dynamics, JointAxis, JointVector, Multibody, MAX_DOF};
 pub use rnea::rnea;
 pub use servo_sim::{simulate, Integrator, SimSample, SimSettings, SimSummary};
 

@@ -10,17 +10,20 @@
 //! body, expressed in its frame. Inertials on fixed rows before the first joint are
 //! welded to the base and play no part in the dynamics.
 //!
+//! [`Multibody::new`] also chooses, once, how the dynamics are evaluated ([`Dynamics`]):
+//! by the closed forms of the report's leg structure when they fit the recursive
+//! algorithms to rounding, else by the recursive algorithms. Its code is in `build.rs`.
+//!
 //! Everything is `[T; N]` on the stack: no heap allocation per call. Chains from 1 to
 //! [`MAX_DOF`] joints are dispatched on the joint count by
 //! [`crate::dynamics::terms`].
 
 use super::closed_form::ClosedForm;
-use super::spatial::{Force, Motion, RigidInertia, Transform};
-use crate::model::dh::{dh_transform, JointKind};
-use crate::model::error::ModelError;
+use super::spatial::{RigidInertia, Transform};
 use crate::model::inertia::JointFriction;
-use crate::model::LegModel;
 use nalgebra::{SVector, Vector3};
+
+pub use super::spatial::JointAxis;
 
 /// Largest number of joints the dynamics entry points taking slices dispatch to.
 pub const MAX_DOF: usize = 6;
@@ -44,56 +47,6 @@ pub(crate) fn from3<const N: usize>(v: &Vector3<f64>) -> JointVector<N> {
     JointVector::<N>::from_fn(|i, _| v[i])
 }
 
-/// How a body moves relative to its parent: about or along its own frame's z axis.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum JointAxis {
-    /// Rotation about z (S = (e_z, 0)).
-    Revolute,
-    /// Translation along z (S = (0, e_z)).
-    Prismatic,
-}
-
-impl JointAxis {
-    /// `S · x`: the joint's motion at rate `x` (rad/s or m/s, or their derivatives).
-    #[inline(always)]
-    pub fn motion(self, x: f64) -> Motion {
-        let mut m = Motion::zero();
-        match self {
-            JointAxis::Revolute => m.angular.z = x,
-            JointAxis::Prismatic => m.linear.z = x,
-        }
-        m
-    }
-
-    /// `m ×m (S x)`: the motion cross product with the joint's own motion, using S's zeros.
-    #[inline(always)]
-    pub fn cross_with(self, m: &Motion, x: f64) -> Motion {
-        let w = &m.angular;
-        let v = &m.linear;
-        match self {
-            // (ω × x e_z, v × x e_z)
-            JointAxis::Revolute => Motion {
-                angular: Vector3::new(w.y * x, -w.x * x, 0.0),
-                linear: Vector3::new(v.y * x, -v.x * x, 0.0),
-            },
-            // (0, ω × x e_z)
-            JointAxis::Prismatic => Motion {
-                angular: Vector3::zeros(),
-                linear: Vector3::new(w.y * x, -w.x * x, 0.0),
-            },
-        }
-    }
-
-    /// `Sᵀ f`: the part of a spatial force the joint transmits (N·m or N).
-    #[inline(always)]
-    pub fn project(self, f: &Force) -> f64 {
-        match self {
-            JointAxis::Revolute => f.angular.z,
-            JointAxis::Prismatic => f.linear.z,
-        }
-    }
-}
-
 /// One moving body: its joint, where the joint sits in the parent body, its inertia.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Body {
@@ -109,125 +62,47 @@ pub struct Body {
     pub friction: JointFriction,
 }
 
+/// How a model's dynamics are evaluated, chosen once by [`Multibody::new`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Dynamics {
+    /// The closed forms of the report's leg structure ([`ClosedForm`]), fitted at
+    /// construction and kept because they reproduce the recursive algorithms to rounding.
+    ClosedForm(ClosedForm),
+    /// Featherstone's recursive algorithms, for any chain.
+    Recursive,
+}
+
 /// The rigid-body model of an `N`-joint chain (bodies 1..N, base fixed), gravity in frame 0.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Multibody<const N: usize> {
-    bodies: [Body; N],
-    gravity: Vector3<f64>,
-    closed_form: Option<ClosedForm>,
+    pub(super) bodies: [Body; N],
+    pub(super) gravity: Vector3<f64>,
+    pub(super) dynamics: Dynamics,
     /// Some joint has viscous or Coulomb friction (otherwise the friction torques are 0).
-    has_friction: bool,
-}
-
-fn to_transform(t: &nalgebra::IsometryMatrix3<f64>) -> Transform {
-    Transform {
-        rotation: *t.rotation.matrix(),
-        translation: t.translation.vector,
-    }
+    pub(super) has_friction: bool,
 }
 
 impl<const N: usize> Multibody<N> {
-    /// Build the bodies of `model`. Errors: the model has not `N` joints
-    /// ([`ModelError::JointCount`]), or a joint moves no inertia about its axis
-    /// ([`ModelError::NoInertia`]).
-    ///
-    /// ```
-    /// use hexabot::dynamics::Multibody;
-    /// let leg = hexabot::LegModel::seed_default();
-    /// let mb = Multibody::<3>::new(&leg).unwrap();
-    /// assert!((mb.total_mass() - 0.180).abs() < 1e-15); // 60 + 80 + 40 g
-    /// assert!(Multibody::<2>::new(&leg).is_err());
-    /// ```
-    pub fn new(model: &LegModel) -> Result<Self, ModelError> {
-        if model.dof() != N {
-            return Err(ModelError::JointCount {
-                expected: model.dof(),
-                got: N,
-            });
-        }
-        let blank = Body {
-            axis: JointAxis::Revolute,
-            tree: Transform::default(),
-            inertia: RigidInertia::zero(),
-            armature: 0.0,
-            friction: JointFriction::default(),
-        };
-        let mut bodies = [blank; N];
-        // fixed rows accumulated since the last joint (parent_from_current)
-        let mut pending = Transform::default();
-        let mut current: Option<usize> = None; // body the rows are attached to
-        let mut j = 0;
-        for f in model.frames() {
-            let t0 = to_transform(&dh_transform(f.d, f.alpha, f.r, f.theta));
-            pending = pending.compose(&t0);
-            let axis = match f.joint {
-                JointKind::Revolute => Some(JointAxis::Revolute),
-                JointKind::Prismatic => Some(JointAxis::Prismatic),
-                JointKind::Fixed => None,
-            };
-            if let Some(axis) = axis {
-                bodies[j] = Body {
-                    axis,
-                    tree: pending,
-                    inertia: RigidInertia::zero(),
-                    armature: f.armature,
-                    friction: f.friction,
-                };
-                pending = Transform::default();
-                current = Some(j);
-                j += 1;
-            }
-            if let (Some(b), Some(inertial)) = (current, f.inertial) {
-                // this frame in body b's frame is `pending` (identity on the joint's own row)
-                let own = RigidInertia::from_com(inertial.mass(), &inertial.com(), &inertial.inertia_com());
-                bodies[b].inertia = bodies[b].inertia + pending.inertia_to_parent(&own);
-            }
-        }
-        for (j, b) in bodies.iter().enumerate() {
-            let own = match b.axis {
-                JointAxis::Revolute => b.inertia.rot[(2, 2)],
-                JointAxis::Prismatic => b.inertia.mass,
-            } + b.armature;
-            if own.is_nan() || own < MIN_JOINT_INERTIA {
-                return Err(ModelError::NoInertia {
-                    joint: j + 1,
-                    name: model.joint(j).name.clone(),
-                    inertia: own,
-                });
-            }
-        }
-        let has_friction = bodies
-            .iter()
-            .any(|b| b.friction.viscous != 0.0 || b.friction.coulomb != 0.0);
-        let mut mb = Multibody {
-            bodies,
-            gravity: model.gravity(),
-            closed_form: None,
-            has_friction,
-        };
-        if let (3, Some(g)) = (N, model.geometry()) {
-            let three = Multibody::<3> {
-                bodies: [mb.bodies[0], mb.bodies[1], mb.bodies[2]],
-                gravity: mb.gravity,
-                closed_form: None,
-                has_friction,
-            };
-            mb.closed_form = ClosedForm::fit(&three, g.offsets);
-        }
-        Ok(mb)
-    }
-
     /// The closed forms of [`ClosedForm`], when the leg has the report's structure and
     /// the fit reproduced the recursive algorithms (then `rnea`, `crba`, `aba`, `gravity_torques`
     /// and `coriolis_torques` use them).
     pub fn closed_form(&self) -> Option<&ClosedForm> {
-        self.closed_form.as_ref()
+        match &self.dynamics {
+            Dynamics::ClosedForm(cf) => Some(cf),
+            Dynamics::Recursive => None,
+        }
+    }
+
+    /// How this model's dynamics are evaluated (chosen by [`Multibody::new`]).
+    #[inline(always)]
+    pub fn dynamics(&self) -> &Dynamics {
+        &self.dynamics
     }
 
     /// The same model without the closed forms: every call runs the recursive algorithms.
     pub fn recursive_only(&self) -> Self {
         Multibody {
-            closed_form: None,
+            dynamics: Dynamics::Recursive,
             ..*self
         }
     }

@@ -11,7 +11,7 @@
 //! backward, i = N..1: τ_i = Sᵀ f_i + armature_i q̈_i,   f_{i-1} += X_iᵀ f_i
 //! ```
 
-use super::multibody::{first3, from3, JointVector, Multibody};
+use super::multibody::{first3, from3, Dynamics, JointVector, Multibody};
 use super::spatial::{Force, Motion, Transform};
 use nalgebra::Vector3;
 
@@ -35,7 +35,7 @@ pub fn rnea<const N: usize>(
     qd: &JointVector<N>,
     qdd: &JointVector<N>,
 ) -> JointVector<N> {
-    if let Some(cf) = mb.closed_form() {
+    if let Dynamics::ClosedForm(cf) = mb.dynamics() {
         let tau = cf.inverse_dynamics(&first3(q), &first3(qd), &first3(qdd));
         return from3::<N>(&tau) - mb.friction_torques(qd);
     }

@@ -8,6 +8,9 @@
 //! - [`Integrator::Rk4`]: classic fourth order on (q, q̇), the actuator re-evaluated at
 //!   each stage with the reference interpolated linearly between samples (four ABAs).
 //!
+//! Both are [`crate::integrate::step_second_order`]; this file supplies q̈ (actuator, then
+//! forward dynamics).
+//!
 //! Each sample records torques, saturation, joint and foot tracking errors (the foot's
 //! distance from the reference configuration's foot, both by forward kinematics) and the
 //! energies; the summary gives peak and RMS torque per joint, the largest and RMS foot
@@ -15,21 +18,16 @@
 
 use super::aba::aba_kernel;
 use super::actuator::{Actuator, ActuatorError, JointTarget};
-use super::energies;
+use super::energy::energies;
 use super::multibody::{first3, JointVector, Multibody};
+use crate::integrate::{step_second_order, Phase};
 use crate::kinematics::fk;
 use crate::model::LegModel;
 use nalgebra::Vector3;
 use thiserror::Error;
 
-/// Time integration scheme.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Integrator {
-    /// Symplectic (semi-implicit) Euler: velocity first, then position with the new velocity.
-    SemiImplicitEuler,
-    /// Classic Runge–Kutta, fourth order.
-    Rk4,
-}
+/// Time integration scheme: the second-order integrators of [`crate::integrate`].
+pub use crate::integrate::SecondOrderIntegrator as Integrator;
 
 /// Step length, integrator and actuator of a run.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -221,34 +219,16 @@ fn step_with<const N: usize, const FMA: bool>(
     r0: &JointTarget<N>,
     r1: &JointTarget<N>,
 ) -> (JointVector<N>, JointVector<N>) {
-    let fd = |q: &JointVector<N>, qd: &JointVector<N>, tau: &JointVector<N>| aba_kernel::<N, FMA>(mb, q, qd, tau);
-    let accel = |q: &JointVector<N>, qd: &JointVector<N>, r: &JointTarget<N>| {
+    // the reference at RK4's later stages (t from the step's start): halfway, then r1
+    let halfway = lerp(r0, r1, 0.5);
+    let accel = |t: f64, q: &JointVector<N>, qd: &JointVector<N>| {
+        let r = if t < dt { &halfway } else { r1 };
         let tau = actuator.torque(mb, q, qd, r).torque;
-        fd(q, qd, &tau)
+        aba_kernel::<N, FMA>(mb, q, qd, &tau)
     };
-    match integrator {
-        Integrator::SemiImplicitEuler => {
-            let qd1 = qd + fd(q, qd, tau0) * dt;
-            (q + qd1 * dt, qd1)
-        }
-        Integrator::Rk4 => {
-            let rm = lerp(r0, r1, 0.5);
-            let h = 0.5 * dt;
-            let k1v = *qd;
-            let k1a = fd(q, qd, tau0);
-            let (q2, qd2) = (q + k1v * h, qd + k1a * h);
-            let k2a = accel(&q2, &qd2, &rm);
-            let (q3, qd3) = (q + qd2 * h, qd + k2a * h);
-            let k3a = accel(&q3, &qd3, &rm);
-            let (q4, qd4) = (q + qd3 * dt, qd + k3a * dt);
-            let k4a = accel(&q4, &qd4, r1);
-            let w = dt / 6.0;
-            (
-                q + (k1v + qd2 * 2.0 + qd3 * 2.0 + qd4) * w,
-                qd + (k1a + k2a * 2.0 + k3a * 2.0 + k4a) * w,
-            )
-        }
-    }
+    let qdd0 = aba_kernel::<N, FMA>(mb, q, qd, tau0);
+    let y = step_second_order(integrator, 0.0, &Phase { q: *q, qd: *qd }, dt, &qdd0, accel);
+    (y.q, y.qd)
 }
 
 /// Run from (`q0`, `qd0`) at t = 0 along `reference` (sample k at t = k·dt), one step per

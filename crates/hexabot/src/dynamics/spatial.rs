@@ -17,7 +17,6 @@
 //! I_o = I_c − m ĉ ĉ; applied to a motion it gives n = I_o ω + h × v, f = m v − h × ω.
 //! An articulated inertia is the general symmetric 6×6 [[A, B], [Bᵀ, C]].
 
-use super::multibody::JointAxis;
 use nalgebra::{Matrix3, Vector3};
 
 /// A spatial motion vector (ω in rad/s, v in m/s; or accelerations) in one body frame.
@@ -374,5 +373,55 @@ impl std::ops::AddAssign for ArticulatedInertia {
         self.a += o.a;
         self.b += o.b;
         self.c += o.c;
+    }
+}
+
+/// How a body moves relative to its parent: about or along its own frame's z axis.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum JointAxis {
+    /// Rotation about z (S = (e_z, 0)).
+    Revolute,
+    /// Translation along z (S = (0, e_z)).
+    Prismatic,
+}
+
+impl JointAxis {
+    /// `S · x`: the joint's motion at rate `x` (rad/s or m/s, or their derivatives).
+    #[inline(always)]
+    pub fn motion(self, x: f64) -> Motion {
+        let mut m = Motion::zero();
+        match self {
+            JointAxis::Revolute => m.angular.z = x,
+            JointAxis::Prismatic => m.linear.z = x,
+        }
+        m
+    }
+
+    /// `m ×m (S x)`: the motion cross product with the joint's own motion, using S's zeros.
+    #[inline(always)]
+    pub fn cross_with(self, m: &Motion, x: f64) -> Motion {
+        let w = &m.angular;
+        let v = &m.linear;
+        match self {
+            // (ω × x e_z, v × x e_z)
+            JointAxis::Revolute => Motion {
+                angular: Vector3::new(w.y * x, -w.x * x, 0.0),
+                linear: Vector3::new(v.y * x, -v.x * x, 0.0),
+            },
+            // (0, ω × x e_z)
+            JointAxis::Prismatic => Motion {
+                angular: Vector3::zeros(),
+                linear: Vector3::new(w.y * x, -w.x * x, 0.0),
+            },
+        }
+    }
+
+    /// `Sᵀ f`: the part of a spatial force the joint transmits (N·m or N).
+    #[inline(always)]
+    pub fn project(self, f: &Force) -> f64 {
+        match self {
+            JointAxis::Revolute => f.angular.z,
+            JointAxis::Prismatic => f.linear.z,
+        }
     }
 }

@@ -14,13 +14,16 @@
 //!    the swing path ([`SwingPath`]) from lift-off to landing point. Targets are taken
 //!    into each leg's base frame through `leg_base_from_body · body_from_world`.
 //! 4. **Legs: resolved rate (the seed's section 5).** Every leg is driven by its inverse
-//!    Jacobian, not by inverse kinematics: `q_{k+1} = q_k + J(q_k)⁻¹ · Δx` with
-//!    `Δx = x_target(t_{k+1}) − FK(q_k)` in the leg's base frame. For a stance leg the
-//!    target moves with the body's motion seen from the leg (`ẋ = −v_body − ω × r`), so
-//!    this is the seed's `q̇ = J⁻¹ ẋ` over one tick, with the tracking error of the
-//!    previous tick fed back (gain 1/Δt). The error left after a tick is second order
-//!    in the step (≈ |Δq|²·L, well under a micrometre at 1 kHz) and is corrected by the
-//!    next tick: stance feet do not slip (`tests/walk.rs`).
+//!    Jacobian, not by inverse kinematics, through the one resolved-rate law
+//!    ([`joint_rates_with`]): q̇ = J(q_k)⁻¹ · K·(x_target(t_{k+1}) − FK(q_k)) with the
+//!    gain K = 1/Δt, in the leg's base frame, and `q_{k+1} = q_k + Δt·q̇`. For a stance
+//!    leg the target moves with the body's motion seen from the leg (`ẋ = −v_body − ω × r`),
+//!    so this is the seed's `q̇ = J⁻¹ ẋ` over one tick, with the tracking error of the
+//!    previous tick fed back. The error left after a tick is second order in the step
+//!    (≈ |Δq|²·L, well under a micrometre at 1 kHz) and is corrected by the next tick:
+//!    stance feet do not slip (`tests/walk.rs`). The legs' [`RateControl`] is
+//!    [`leg_control`] unless the walker is given another ([`Walker::with_leg_control`]):
+//!    its policy acts per tick (`stop` holds the leg's joints for the tick).
 //! 5. **Stability.** The stance feet (from FK of the joint angles) span the support
 //!    polygon; the centre of mass is projected on the ground; the margin is its signed
 //!    distance to the polygon's boundary ([`SupportPolygon::margin`]).
@@ -30,6 +33,8 @@
 //!
 //! The tick allocates nothing; [`Walker::tick`] returns a [`TickData`] by value.
 
+use crate::control::command::Target;
+use crate::control::resolved_rate::{joint_rates_with, Controller, RateControl, SingularityPolicy, Threshold};
 use crate::hexapod::body_trajectory::{PlanarPose, Scenario};
 use crate::hexapod::gait::{Gait, LegPhase};
 use crate::hexapod::robot::{HexapodModel, HexapodState, LegId, PerLeg};
@@ -46,6 +51,29 @@ use thiserror::Error;
 pub const REACH_TOL: f64 = 5e-4;
 /// |det J| below which a leg is treated as singular and holds its joints, m³.
 pub const DET_MIN: f64 = 1e-12;
+
+/// The legs' resolved-rate control by default for a control tick `tick` (s): closed loop
+/// with gain K = 1/`tick` (each tick steers onto the next tick's target), policy `stop`
+/// below |det J| = [`DET_MIN`] (the leg holds its joints for that tick), no joint-rate
+/// limit (joint rates above the robot's limits are reported, not clipped).
+///
+/// ```
+/// use hexabot::control::resolved_rate::{Controller, SingularityPolicy};
+/// let c = hexabot::hexapod::walk::leg_control(1e-3);
+/// assert_eq!(c.controller, Controller::ClosedLoop { gain: 1e3 }); // 1/s
+/// assert_eq!(c.policy, SingularityPolicy::Stop);
+/// ```
+pub fn leg_control(tick: f64) -> RateControl {
+    RateControl {
+        controller: Controller::ClosedLoop { gain: 1.0 / tick },
+        policy: SingularityPolicy::Stop,
+        threshold: Threshold {
+            det: DET_MIN,
+            sigma_min: None,
+        },
+        max_joint_rate: None,
+    }
+}
 
 /// Parameters of a walk.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -280,6 +308,8 @@ pub struct Walker<'a> {
     body: PlanarPose,
     /// Every leg's target at the next sample's time, as computed by the last tick.
     next_target: PerLeg<Vector3<f64>>,
+    /// The legs' resolved-rate control.
+    leg_control: RateControl,
 }
 
 /// A level body pose as sine and cosine of the heading: world ↔ body for points.
@@ -325,26 +355,6 @@ impl Level {
         let d = v - self.origin;
         Vector3::new(self.c * d.x + self.s * d.y, -self.s * d.x + self.c * d.y, d.z)
     }
-}
-
-/// Inverse (by cofactors) and determinant of a 3×3 matrix; the zero matrix when det = 0.
-#[inline(always)]
-fn inverse3(m: &Matrix3<f64>) -> (Matrix3<f64>, f64) {
-    let c00 = m[(1, 1)] * m[(2, 2)] - m[(1, 2)] * m[(2, 1)];
-    let c01 = m[(1, 2)] * m[(2, 0)] - m[(1, 0)] * m[(2, 2)];
-    let c02 = m[(1, 0)] * m[(2, 1)] - m[(1, 1)] * m[(2, 0)];
-    let det = m[(0, 0)] * c00 + m[(0, 1)] * c01 + m[(0, 2)] * c02;
-    if det == 0.0 {
-        return (Matrix3::zeros(), 0.0);
-    }
-    let inv_det = 1.0 / det;
-    #[rustfmt::skip]
-    let adj = Matrix3::new(
-        c00, m[(0, 2)] * m[(2, 1)] - m[(0, 1)] * m[(2, 2)], m[(0, 1)] * m[(1, 2)] - m[(0, 2)] * m[(1, 1)],
-        c01, m[(0, 0)] * m[(2, 2)] - m[(0, 2)] * m[(2, 0)], m[(0, 2)] * m[(1, 0)] - m[(0, 0)] * m[(1, 2)],
-        c02, m[(0, 1)] * m[(2, 0)] - m[(0, 0)] * m[(2, 1)], m[(0, 0)] * m[(1, 1)] - m[(0, 1)] * m[(1, 0)],
-    );
-    (adj * inv_det, det)
 }
 
 /// Progress along the swing path when the swing began at progress `s0`: (s − s0)/(1 − s0).
@@ -403,7 +413,17 @@ impl<'a> Walker<'a> {
             sin_knee_margin: model.limits().singularity.knee_angle.min(FRAC_PI_2).sin(),
             body: scenario.pose_at(0.0),
             next_target: foothold,
+            leg_control: leg_control(params.tick),
         })
+    }
+
+    /// The same walker with the legs driven by `control` instead of [`leg_control`]: its
+    /// policy acts per tick (`stop` holds a near-singular leg for the tick; `damp` and
+    /// `scale` as in the leg experiment). The gain of a closed loop is 1/s; a gain other
+    /// than 1/Δt leaves part of each tick's tracking error for the next ticks.
+    pub fn with_leg_control(mut self, control: RateControl) -> Self {
+        self.leg_control = control;
+        self
     }
 
     /// The current state (joint angles and body pose at the next tick's time).
@@ -523,8 +543,9 @@ impl<'a> Walker<'a> {
             }
             let target_next = self.peek_target(leg, t_next, phase_next);
             self.next_target[leg] = target_next;
-            // FK and J of the current joints, one evaluation of the trigonometry.
-            let (foot_in_base, jac) = g.foot_and_jacobian(&q);
+            // FK, J and det J of the current joints, one evaluation of the trigonometry.
+            let kin = g.kinematics(&q);
+            let foot_in_base = kin.foot;
             let foot_in_world = now.world_point(&(rl.body_from_leg_base * Point3::from(foot_in_base)).coords);
             data.feet_in_world[leg] = foot_in_world;
             data.targets_in_world[leg] = target_now;
@@ -557,7 +578,7 @@ impl<'a> Walker<'a> {
             // det J = −L2·L3·sin a3·rho, and |rho| = hypot(foot x, foot y) since the foot is
             // (c1 rho, s1 rho, ·): |sin a3| without more trigonometry.
             let rho = (foot_in_base.x * foot_in_base.x + foot_in_base.y * foot_in_base.y).sqrt();
-            let (inverse, det) = inverse3(&jac);
+            let det = kin.det;
             let sin_knee = if rho > 0.0 {
                 det.abs() / (g.l2 * g.l3 * rho)
             } else {
@@ -585,15 +606,18 @@ impl<'a> Walker<'a> {
                     },
                 );
             }
-            // 4. Resolved rate to the next tick's target: q += J⁻¹ Δx.
+            // 4. Resolved rate to the next tick's target: q̇ = J⁻¹ (Δx/Δt), q += Δt q̇.
             let target_next_in_base = (rl.leg_base_from_body * Point3::from(next.body_point(&target_next))).coords;
-            let dx = target_next_in_base - foot_in_base;
-            let dq = if det.abs() > DET_MIN {
-                inverse * dx
-            } else {
-                Vector3::zeros() // singular: hold (reported above as near-singular)
+            let target = Target {
+                position: target_next_in_base,
+                velocity: Vector3::zeros(),
             };
-            let qd = dq / p.tick;
+            let rates = joint_rates_with(g, &q, &kin, &target, &self.leg_control);
+            let qd = if self.leg_control.policy == SingularityPolicy::Stop && rates.near {
+                Vector3::zeros() // singular: hold (reported above as near-singular)
+            } else {
+                rates.qd
+            };
             for j in 0..3 {
                 if qd[j].abs() > limits.joint_rate[j] {
                     push(
@@ -608,7 +632,7 @@ impl<'a> Walker<'a> {
                 }
             }
             data.qd[leg] = qd;
-            self.state.q[leg] = q + dq;
+            self.state.q[leg] = q + qd * p.tick;
         }
         // 5. Support polygon and margin.
         let com = now.world_point(&model.body().com_in_body);

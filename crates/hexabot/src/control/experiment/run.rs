@@ -1,5 +1,5 @@
 //! The loop of a leg experiment: at each t_k = k·dt, k = 0..=N (N = round(duration/dt)),
-//! the one composition of the public pieces ([`evaluate`]): the leg's kinematics
+//! the one composition of the public pieces: the leg's kinematics
 //! ([`LegGeometry::kinematics`]: foot, J, det J from one evaluation of the trigonometry),
 //! the command's target ([`Command::target`](crate::control::command::Command::target)),
 //! the joint rates ([`joint_rates_with`]: controller, J⁻¹v with its singularity handling,
@@ -14,7 +14,7 @@
 use super::sample::Sample;
 use super::scenario::{Scenario, ScenarioError};
 use super::summary::{Accumulator, Moment, Summary};
-use crate::control::command::Target;
+use crate::control::command::{Command, Target};
 use crate::control::resolved_rate::{joint_rates_with, Rates, SingularityPolicy, Solve};
 use crate::integrate::step_from;
 use crate::kinematics::conditioning::leg_sigma_min;
@@ -39,15 +39,52 @@ struct Eval {
     rates: Rates,
 }
 
-/// The kinematics at `q` (rad), the command's target at `t` (s) for a foot that started
-/// at `start` (m), and the joint rates toward it: the one law of a step, each piece
-/// evaluated once.
+/// The kinematics at `q` (rad) and the joint rates toward `target` (the command's at the
+/// evaluation's time): the one law of a step, each piece evaluated once.
 #[inline(always)]
-fn evaluate(g: &LegGeometry, sc: &Scenario, start: &Vector3<f64>, t: f64, q: &Vector3<f64>) -> Eval {
+fn evaluate(g: &LegGeometry, sc: &Scenario, q: &Vector3<f64>, target: &Target) -> Eval {
     let kin = g.kinematics(q);
-    let target = sc.command.target(start, t);
-    let rates = joint_rates_with(g, q, &kin, &target, &sc.control);
-    Eval { kin, target, rates }
+    let rates = joint_rates_with(g, q, &kin, target, &sc.control);
+    Eval {
+        kin,
+        target: *target,
+        rates,
+    }
+}
+
+/// The command's target at the times of RK4's later stages, each time evaluated once (its
+/// second and third stages share t + dt/2).
+struct StageTargets<'a> {
+    command: &'a Command,
+    start: &'a Vector3<f64>,
+    /// The last time asked for, s (NaN before the first: equal to nothing).
+    t: f64,
+    target: Target,
+}
+
+impl<'a> StageTargets<'a> {
+    #[inline(always)]
+    fn new(command: &'a Command, start: &'a Vector3<f64>) -> Self {
+        StageTargets {
+            command,
+            start,
+            t: f64::NAN,
+            target: Target {
+                position: Vector3::zeros(),
+                velocity: Vector3::zeros(),
+            },
+        }
+    }
+
+    /// The target at `t` (s).
+    #[inline(always)]
+    fn at(&mut self, t: f64) -> &Target {
+        if t != self.t {
+            self.t = t;
+            self.target = self.command.target(self.start, t);
+        }
+        &self.target
+    }
 }
 
 /// Run a scenario on a leg of the report's structure and collect the samples.
@@ -107,7 +144,7 @@ pub fn simulate_with(
     let mut k = 0u64;
     loop {
         let t = k as f64 * sc.dt;
-        let mut ev = evaluate(g, sc, &start, t, &q);
+        let mut ev = evaluate(g, sc, &q, &sc.command.target(&start, t));
         if sc.control.policy == SingularityPolicy::Stop && ev.rates.near && !stopped {
             stopped = true;
             acc.policy.stopped = Some(moment(t, &q, &ev));
@@ -132,8 +169,9 @@ pub fn simulate_with(
         }
         // RK4's later stages: the same composition, their pseudo-inverse solves counted
         let stage_pinv = &mut acc.stage_pinv;
-        q = step_from(sc.integrator, t, &q, sc.dt, &ev.rates.qd, |t, q| {
-            let mut e = evaluate(g, sc, &start, t, q);
+        let mut stage_targets = StageTargets::new(&sc.command, &start);
+        q = step_from(sc.integrator, t, &q, sc.dt, &ev.rates.qd, |t_stage, q| {
+            let mut e = evaluate(g, sc, q, stage_targets.at(t_stage));
             *stage_pinv += u64::from(e.rates.solve == Solve::PseudoInverse);
             if stopped {
                 halt(&mut e.rates);
@@ -208,9 +246,10 @@ fn halt(rates: &mut Rates) {
 /// ```
 #[inline]
 pub fn step(g: &LegGeometry, sc: &Scenario, start: &Vector3<f64>, t: f64, q: &Vector3<f64>) -> (Vector3<f64>, Rates) {
-    let rates = evaluate(g, sc, start, t, q).rates;
-    let next = step_from(sc.integrator, t, q, sc.dt, &rates.qd, |t, q| {
-        evaluate(g, sc, start, t, q).rates.qd
+    let rates = evaluate(g, sc, q, &sc.command.target(start, t)).rates;
+    let mut stage_targets = StageTargets::new(&sc.command, start);
+    let next = step_from(sc.integrator, t, q, sc.dt, &rates.qd, |t_stage, q| {
+        evaluate(g, sc, q, stage_targets.at(t_stage)).rates.qd
     });
     (next, rates)
 }
