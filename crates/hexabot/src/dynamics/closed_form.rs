@@ -719,7 +719,7 @@ mod tests {
     //! armature and tilted gravity.
 
     use super::*;
-    use crate::dynamics::{aba, crba, energies, gravity_torques, rnea};
+    use crate::dynamics::{aba, crba, energies, gravity_torques, rnea, Multibody};
     use crate::model::inertia::Inertial;
     use crate::model::{seed_lengths, seed_spec, LegModel};
     use nalgebra::Rotation3;

@@ -64,6 +64,7 @@ pub struct Body {
 
 /// How a model's dynamics are evaluated, chosen once by [`Multibody::new`].
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[allow(clippy::large_enum_variant)] // built once, borrowed; a Box would cost `Copy` and an indirection per call
 pub enum Dynamics {
     /// The closed forms of the report's leg structure ([`ClosedForm`]), fitted at
     /// construction and kept because they reproduce the recursive algorithms to rounding.
