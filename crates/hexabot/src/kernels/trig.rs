@@ -353,108 +353,6 @@ unsafe fn sin_cos4_avx2<const FMA: bool>(x: [f64; 4]) -> ([f64; 4], [f64; 4]) {
     (s, c)
 }
 
-/// Largest |δ| (rad) served by [`sin_cos4_near_with`]: 1/16. On |δ| ≤ 1/16 (δ² ≤ 2⁻⁸)
-/// the Taylor series of sin δ and cos δ − 1, cut after the δ⁹ and δ⁸ terms, leave out at
-/// most |δ|¹¹/11! ≤ 2.3·10⁻²⁰·|δ| and δ¹⁰/10! ≤ 2.5·10⁻¹⁹ — far below an ulp of the
-/// results, so no range reduction and no minimax fit are needed; the error is the
-/// rounding of a few multiply-adds (tested: `near_matches_std_sin_cos_of_the_sum`).
-pub(crate) const NEAR_BOUND: f64 = 0.0625;
-
-/// sin δ = δ + δ·z·(NS₀ + NS₁z + NS₂z² + NS₃z³), z = δ² (Taylor: −1/3!, 1/5!, −1/7!, 1/9!).
-const NEAR_S: [f64; 4] = [-1.0 / 6.0, 1.0 / 120.0, -1.0 / 5040.0, 1.0 / 362_880.0];
-/// cos δ − 1 = z·(NC₀ + NC₁z + NC₂z² + NC₃z³) (Taylor: −1/2!, 1/4!, −1/6!, 1/8!).
-const NEAR_C: [f64; 4] = [-0.5, 1.0 / 24.0, -1.0 / 720.0, 1.0 / 40_320.0];
-
-/// (sin(a + δ), cos(a + δ)) of one lane from (sin a, cos a) and a small δ (|δ| ≤
-/// [`NEAR_BOUND`], not checked here) by the angle-addition formulas
-/// sin(a + δ) = sin a + (cos a·sin δ + sin a·(cos δ − 1)) and
-/// cos(a + δ) = cos a + (cos a·(cos δ − 1) − sin a·sin δ), with sin δ and cos δ − 1 from
-/// short polynomials in δ² (Estrin: a chain of two multiply-adds), no range reduction.
-#[inline(always)]
-pub(crate) fn sin_cos_near_lane_with<const FMA: bool>(sa: f64, ca: f64, d: f64) -> (f64, f64) {
-    let madd = madd::<FMA>;
-    let z = d * d;
-    let z2 = z * z;
-    let ps = madd(madd(NEAR_S[3], z, NEAR_S[2]), z2, madd(NEAR_S[1], z, NEAR_S[0]));
-    let pc = madd(madd(NEAR_C[3], z, NEAR_C[2]), z2, madd(NEAR_C[1], z, NEAR_C[0]));
-    let sd = madd(d * z, ps, d);
-    let cm = z * pc; // cos δ − 1
-    let s = madd(sa, cm, madd(ca, sd, sa));
-    let c = madd(-sa, sd, madd(ca, cm, ca));
-    (s, c)
-}
-
-/// (sin(a_i + δ_i), cos(a_i + δ_i)) of four lanes from (sin a_i, cos a_i) and small δ_i
-/// ([`sin_cos_near_lane_with`]): `None` when any |δ_i| > [`NEAR_BOUND`] or is NaN (the
-/// caller then evaluates the angles in full, [`sin_cos4_with`]). For RK4's stages, whose
-/// angles are the step's start plus k·τ. `FMA = true` only in code compiled with the
-/// `avx2` and `fma` target features: there the lanes are one 256-bit register.
-#[inline(always)]
-pub(crate) fn sin_cos4_near_with<const FMA: bool>(
-    s: [f64; 4],
-    c: [f64; 4],
-    d: [f64; 4],
-) -> Option<([f64; 4], [f64; 4])> {
-    #[cfg(target_arch = "x86_64")]
-    if FMA {
-        // SAFETY: FMA = true is instantiated only inside `#[target_feature(enable =
-        // "avx2,fma")]` functions, which are called after `has_avx2_fma()`.
-        return unsafe { sin_cos4_near_avx2_fma(s, c, d) };
-    }
-    // NaN fails the comparison too
-    if !d.iter().all(|v| v.abs() <= NEAR_BOUND) {
-        return None;
-    }
-    let mut so = [0.0; 4];
-    let mut co = [0.0; 4];
-    for i in 0..4 {
-        (so[i], co[i]) = sin_cos_near_lane_with::<FMA>(s[i], c[i], d[i]);
-    }
-    Some((so, co))
-}
-
-/// [`sin_cos_near_lane_with::<true>`] on four lanes in one 256-bit register, with the
-/// bound check of [`sin_cos4_near_with`]: the same operations in the same order, so the
-/// same bits.
-///
-/// # Safety
-/// Call only from functions compiled with `#[target_feature(enable = "avx2,fma")]` (it is
-/// inlined there, with its intrinsics), after checking [`has_avx2_fma`].
-#[cfg(target_arch = "x86_64")]
-#[inline(always)]
-unsafe fn sin_cos4_near_avx2_fma(s: [f64; 4], c: [f64; 4], d: [f64; 4]) -> Option<([f64; 4], [f64; 4])> {
-    use std::arch::x86_64::*;
-    let dv = _mm256_loadu_pd(d.as_ptr());
-    let abs = _mm256_andnot_pd(_mm256_set1_pd(-0.0), dv);
-    // any lane beyond the bound, or NaN (unordered compares true)
-    if _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_NLE_UQ>(abs, _mm256_set1_pd(NEAR_BOUND))) != 0 {
-        return None;
-    }
-    let sa = _mm256_loadu_pd(s.as_ptr());
-    let ca = _mm256_loadu_pd(c.as_ptr());
-    let z = _mm256_mul_pd(dv, dv);
-    let z2 = _mm256_mul_pd(z, z);
-    let ps = _mm256_fmadd_pd(
-        _mm256_fmadd_pd(_mm256_set1_pd(NEAR_S[3]), z, _mm256_set1_pd(NEAR_S[2])),
-        z2,
-        _mm256_fmadd_pd(_mm256_set1_pd(NEAR_S[1]), z, _mm256_set1_pd(NEAR_S[0])),
-    );
-    let pc = _mm256_fmadd_pd(
-        _mm256_fmadd_pd(_mm256_set1_pd(NEAR_C[3]), z, _mm256_set1_pd(NEAR_C[2])),
-        z2,
-        _mm256_fmadd_pd(_mm256_set1_pd(NEAR_C[1]), z, _mm256_set1_pd(NEAR_C[0])),
-    );
-    let sd = _mm256_fmadd_pd(_mm256_mul_pd(dv, z), ps, dv);
-    let cm = _mm256_mul_pd(z, pc);
-    let sv = _mm256_fmadd_pd(sa, cm, _mm256_fmadd_pd(ca, sd, sa));
-    let cv = _mm256_fnmadd_pd(sa, sd, _mm256_fmadd_pd(ca, cm, ca));
-    let mut so = [0.0; 4];
-    let mut co = [0.0; 4];
-    _mm256_storeu_pd(so.as_mut_ptr(), sv);
-    _mm256_storeu_pd(co.as_mut_ptr(), cv);
-    Some((so, co))
-}
-
 /// [`sin_cos_lane_with::<true>`] on eight lanes in one 512-bit register (AVX-512F): the
 /// same operations in the same order as the 256-bit path, so the same bits; registers in,
 /// registers out.
@@ -622,6 +520,18 @@ pub fn atan2_lanes<const N: usize>(y: [f64; N], x: [f64; N]) -> [f64; N] {
     out
 }
 
+/// a·b + c, fused (one rounding) when `FMA`, i.e. only in code compiled with the `fma`
+/// target feature (elsewhere `mul_add` would be a libm call); `FMA = false`: a·b + c
+/// rounded twice, as written.
+#[inline(always)]
+pub(crate) fn madd<const FMA: bool>(a: f64, b: f64, c: f64) -> f64 {
+    if FMA {
+        a.mul_add(b, c)
+    } else {
+        a * b + c
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -720,161 +630,5 @@ mod tests {
             let [lanes, simd] = unsafe { both(x) };
             assert_eq!(lanes, simd, "x = {x:?}");
         }
-    }
-}
-
-#[cfg(test)]
-mod near_tests {
-    use super::*;
-    use proptest::prelude::*;
-
-    /// Largest absolute distance of the angle-addition path from the reference sine and
-    /// cosine of a + δ. Absolute, not in ulp: near a zero of sin(a + δ) the formula sums
-    /// sin a and cos a·sin δ of opposite signs, so its rounding (≈ ε·|sin a| each) is
-    /// absolute. The budget: two multiply-adds rounded (≤ ε/2 each of a value ≤ 1), the
-    /// std base values' own rounding (≤ ε/2, carried through), the reference's (≤ ε/2).
-    const NEAR_ABS_TOL: f64 = 2.0 * f64::EPSILON;
-
-    /// sin and cos of the exact sum a + δ: std at the rounded sum s = fl(a + δ), corrected
-    /// to first order by the sum's rounding error e = (a + δ) − s (Knuth's two-sum, exact;
-    /// |e| ≤ ulp(s)/2 ≈ 10⁻¹⁵, so the neglected e²/2 is ≈ 10⁻³⁰).
-    fn reference(a: f64, d: f64) -> (f64, f64) {
-        let s = a + d;
-        let bb = s - a;
-        let e = (a - (s - bb)) + (d - bb);
-        let (ss, cs) = s.sin_cos();
-        (ss + cs * e, cs - ss * e)
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2,fma")]
-    unsafe fn near_fma(s: [f64; 4], c: [f64; 4], d: [f64; 4]) -> Option<([f64; 4], [f64; 4])> {
-        sin_cos4_near_with::<true>(s, c, d)
-    }
-
-    /// Both instantiations (the AVX2 + FMA one where the processor has it).
-    fn both(a: [f64; 4], d: [f64; 4]) -> Vec<Option<([f64; 4], [f64; 4])>> {
-        let mut s = [0.0; 4];
-        let mut c = [0.0; 4];
-        for i in 0..4 {
-            (s[i], c[i]) = a[i].sin_cos();
-        }
-        let mut out = vec![sin_cos4_near_with::<false>(s, c, d)];
-        #[cfg(target_arch = "x86_64")]
-        if has_avx2_fma() {
-            // SAFETY: AVX2 and FMA are present (checked on the line above).
-            out.push(unsafe { near_fma(s, c, d) });
-        }
-        out
-    }
-
-    fn check(a: [f64; 4], d: [f64; 4]) {
-        for got in both(a, d) {
-            let (s, c) = got.expect("within the bound");
-            for i in 0..4 {
-                let (rs, rc) = reference(a[i], d[i]);
-                assert!(
-                    (s[i] - rs).abs() <= NEAR_ABS_TOL,
-                    "sin: a = {:e}, d = {:e}: {:e} vs {:e}",
-                    a[i],
-                    d[i],
-                    s[i],
-                    rs
-                );
-                assert!(
-                    (c[i] - rc).abs() <= NEAR_ABS_TOL,
-                    "cos: a = {:e}, d = {:e}: {:e} vs {:e}",
-                    a[i],
-                    d[i],
-                    c[i],
-                    rc
-                );
-            }
-        }
-    }
-
-    proptest! {
-        #![proptest_config(ProptestConfig::with_cases(20_000))]
-        #[test]
-        fn near_matches_std_sin_cos_of_the_sum(
-            a in prop::array::uniform4(-10.0f64..10.0),
-            u in prop::array::uniform4(-1.0f64..=1.0),
-        ) {
-            check(a, u.map(|u| u * NEAR_BOUND));
-        }
-    }
-
-    /// The bound's edges, zero, tiny δ, and base angles at zeros of sin and cos.
-    #[test]
-    fn near_at_the_bound_edges() {
-        let b = NEAR_BOUND;
-        let below = f64::from_bits(b.to_bits() - 1);
-        let pi = std::f64::consts::PI;
-        for a in [0.0, 1.0, -2.5, pi, std::f64::consts::FRAC_PI_2, -pi, 7.0] {
-            for d in [b, -b, below, -below, 0.0, -0.0, 1e-300, -3e-9, b / 2.0] {
-                check([a, -a, a + 0.5, 2.0 * a], [d, -d, d, d / 3.0]);
-            }
-        }
-    }
-
-    /// Beyond the bound, or NaN, in any lane: `None` (the caller's full path).
-    #[test]
-    fn near_declines_beyond_the_bound() {
-        let above = f64::from_bits(NEAR_BOUND.to_bits() + 1);
-        for bad in [above, -above, 3000.0, f64::NAN, f64::INFINITY] {
-            for lane in 0..4 {
-                let mut d = [0.01; 4];
-                d[lane] = bad;
-                for got in both([0.3, -1.0, 2.0, 1.0], d) {
-                    assert!(got.is_none(), "d = {d:?}");
-                }
-            }
-        }
-    }
-
-    /// The 256-bit path against the per-lane code with fused multiply-adds: the same bits.
-    #[cfg(target_arch = "x86_64")]
-    #[test]
-    fn near_avx2_equals_fma_lanes() {
-        #[target_feature(enable = "avx2,fma")]
-        unsafe fn lanes(s: [f64; 4], c: [f64; 4], d: [f64; 4]) -> ([f64; 4], [f64; 4]) {
-            let mut so = [0.0; 4];
-            let mut co = [0.0; 4];
-            for i in 0..4 {
-                (so[i], co[i]) = sin_cos_near_lane_with::<true>(s[i], c[i], d[i]);
-            }
-            (so, co)
-        }
-        if !has_avx2_fma() {
-            return; // nothing to compare on this processor
-        }
-        let mut state = 0x3c6e_f372_fe94_f82bu64;
-        for _ in 0..100_000 {
-            let mut x = [0.0; 8];
-            for v in x.iter_mut() {
-                state ^= state << 13;
-                state ^= state >> 7;
-                state ^= state << 17;
-                *v = (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
-            }
-            let a = [x[0] * 20.0, x[1] * 20.0, x[2] * 20.0, x[3] * 20.0];
-            let d = [x[4], x[5], x[6], x[7]].map(|u| 2.0 * u * NEAR_BOUND);
-            let (s, c) = (a.map(f64::sin), a.map(f64::cos));
-            // SAFETY: AVX2 and FMA are present (checked above).
-            let (simd, lanes) = unsafe { (near_fma(s, c, d).unwrap(), lanes(s, c, d)) };
-            assert_eq!(simd, lanes, "a = {a:?}, d = {d:?}");
-        }
-    }
-}
-
-/// a·b + c, fused (one rounding) when `FMA`, i.e. only in code compiled with the `fma`
-/// target feature (elsewhere `mul_add` would be a libm call); `FMA = false`: a·b + c
-/// rounded twice, as written.
-#[inline(always)]
-pub(crate) fn madd<const FMA: bool>(a: f64, b: f64, c: f64) -> f64 {
-    if FMA {
-        a.mul_add(b, c)
-    } else {
-        a * b + c
     }
 }
