@@ -52,8 +52,9 @@ fn evaluate(g: &LegGeometry, sc: &Scenario, q: &Vector3<f64>, target: &Target) -
     }
 }
 
-/// The command's target at the times of RK4's later stages, each time evaluated once (its
-/// second and third stages share t + dt/2).
+/// The command's target at the times a run asks for, each time evaluated once: RK4's
+/// second and third stages share t + dt/2, and its fourth stage's t + dt is, but for
+/// rounding, the next step's k·dt.
 struct StageTargets<'a> {
     command: &'a Command,
     start: &'a Vector3<f64>,
@@ -142,9 +143,10 @@ pub fn simulate_with(
     let mut stopped = false;
     let mut until_record = 0usize; // steps until the next recorded sample (no division per step)
     let mut k = 0u64;
+    let mut targets = StageTargets::new(&sc.command, &start);
     loop {
         let t = k as f64 * sc.dt;
-        let mut ev = evaluate(g, sc, &q, &sc.command.target(&start, t));
+        let mut ev = evaluate(g, sc, &q, targets.at(t));
         if sc.control.policy == SingularityPolicy::Stop && ev.rates.near && !stopped {
             stopped = true;
             acc.policy.stopped = Some(moment(t, &q, &ev));
@@ -169,9 +171,8 @@ pub fn simulate_with(
         }
         // RK4's later stages: the same composition, their pseudo-inverse solves counted
         let stage_pinv = &mut acc.stage_pinv;
-        let mut stage_targets = StageTargets::new(&sc.command, &start);
         q = step_from(sc.integrator, t, &q, sc.dt, &ev.rates.qd, |t_stage, q| {
-            let mut e = evaluate(g, sc, q, stage_targets.at(t_stage));
+            let mut e = evaluate(g, sc, q, targets.at(t_stage));
             *stage_pinv += u64::from(e.rates.solve == Solve::PseudoInverse);
             if stopped {
                 halt(&mut e.rates);
