@@ -116,17 +116,41 @@ pub fn step_from<Y: State, F>(integrator: Integrator, t: f64, y: &Y, dt: f64, k1
 where
     F: FnMut(f64, &Y) -> Y,
 {
-    let (y, k1) = (*y, *k1);
     match integrator {
-        Integrator::Euler => y + k1 * dt,
+        Integrator::Euler => *y + *k1 * dt,
         Integrator::Rk4 => {
-            let h = 0.5 * dt;
-            let k2 = f(t + h, &(y + k1 * h));
-            let k3 = f(t + h, &(y + k2 * h));
-            let k4 = f(t + dt, &(y + k3 * dt));
-            rk4_update(&y, dt, &k1, &k2, &k3, &k4)
+            let k2 = f(t + RK4_NODES[1] * dt, &rk4_stage(y, dt, 1, k1));
+            let k3 = f(t + RK4_NODES[2] * dt, &rk4_stage(y, dt, 2, &k2));
+            let k4 = f(t + RK4_NODES[3] * dt, &rk4_stage(y, dt, 3, &k3));
+            rk4_update(y, dt, k1, &k2, &k3, &k4)
         }
     }
+}
+
+/// RK4's nodes c_i: stage i (0-based) is evaluated at t + c_i·dt.
+pub const RK4_NODES: [f64; 4] = [0.0, 0.5, 0.5, 1.0];
+
+/// The state at which RK4 evaluates its stage `stage` (1, 2 or 3, 0-based: the second to
+/// fourth), y + c_i·dt·k_{i−1} from the previous stage's slope `k_prev` (dt in s). For a
+/// caller that evaluates the stages in its own function instead of through a closure
+/// (the servo simulation, whose forward dynamics run in code compiled for the
+/// processor's instruction set); [`step_from`] is made of it and [`rk4_update`].
+///
+/// ```
+/// use hexabot::integrate::{rk4_stage, rk4_update, step, Integrator};
+/// use nalgebra::Vector1;
+/// // ẏ = y from y = 1 with dt = 0.1, the stages written out
+/// let (y, dt) = (Vector1::new(1.0), 0.1);
+/// let k1 = y;
+/// let k2 = rk4_stage(&y, dt, 1, &k1);
+/// let k3 = rk4_stage(&y, dt, 2, &k2);
+/// let k4 = rk4_stage(&y, dt, 3, &k3);
+/// assert_eq!(k2, y + k1 * 0.05);
+/// assert_eq!(rk4_update(&y, dt, &k1, &k2, &k3, &k4), step(Integrator::Rk4, 0.0, &y, dt, |_, y| *y));
+/// ```
+#[inline(always)]
+pub fn rk4_stage<Y: State>(y: &Y, dt: f64, stage: usize, k_prev: &Y) -> Y {
+    *y + *k_prev * (RK4_NODES[stage] * dt)
 }
 
 /// The classical Runge–Kutta combination y + dt/6·(k1 + 2k2 + 2k3 + k4) of the four stage
@@ -196,10 +220,7 @@ where
     F: FnMut(f64, &SVector<f64, N>, &SVector<f64, N>) -> SVector<f64, N>,
 {
     match integrator {
-        SecondOrderIntegrator::SemiImplicitEuler => {
-            let qd = y.qd + qdd0 * dt;
-            Phase { q: y.q + qd * dt, qd }
-        }
+        SecondOrderIntegrator::SemiImplicitEuler => semi_implicit_euler(y, dt, qdd0),
         SecondOrderIntegrator::Rk4 => {
             let k1 = Phase { q: y.qd, qd: *qdd0 };
             step_from(Integrator::Rk4, t, y, dt, &k1, |t, s| Phase {
@@ -208,4 +229,12 @@ where
             })
         }
     }
+}
+
+/// One semi-implicit (symplectic) Euler step of length `dt` (s) from `y` with the
+/// acceleration `qdd` at y: q̇⁺ = q̇ + dt·q̈, q⁺ = q + dt·q̇⁺.
+#[inline(always)]
+pub fn semi_implicit_euler<const N: usize>(y: &Phase<N>, dt: f64, qdd: &SVector<f64, N>) -> Phase<N> {
+    let qd = y.qd + qdd * dt;
+    Phase { q: y.q + qd * dt, qd }
 }

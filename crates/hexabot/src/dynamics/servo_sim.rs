@@ -8,7 +8,8 @@
 //! - [`Integrator::Rk4`]: classic fourth order on (q, q̇), the actuator re-evaluated at
 //!   each stage with the reference interpolated linearly between samples (four ABAs).
 //!
-//! Both are [`crate::integrate::step_second_order`]; this file supplies q̈ (actuator, then
+//! Both are [`crate::integrate`]'s (its RK4 stage by stage, `rk4_stage` and `rk4_update`,
+//! so the forward dynamics run inside this step); this file supplies q̈ (actuator, then
 //! forward dynamics).
 //!
 //! Each sample records torques, saturation, joint and foot tracking errors (the foot's
@@ -20,7 +21,7 @@ use super::aba::aba_kernel;
 use super::actuator::{Actuator, ActuatorError, JointTarget};
 use super::energy::energies;
 use super::multibody::{first3, JointVector, Multibody};
-use crate::integrate::{step_second_order, Phase};
+use crate::integrate::{rk4_stage, rk4_update, semi_implicit_euler, Phase};
 use crate::kinematics::fk;
 use crate::model::LegModel;
 use nalgebra::Vector3;
@@ -219,16 +220,33 @@ fn step_with<const N: usize, const FMA: bool>(
     r0: &JointTarget<N>,
     r1: &JointTarget<N>,
 ) -> (JointVector<N>, JointVector<N>) {
-    // the reference at RK4's later stages (t from the step's start): halfway, then r1
-    let halfway = lerp(r0, r1, 0.5);
-    let accel = |t: f64, q: &JointVector<N>, qd: &JointVector<N>| {
-        let r = if t < dt { &halfway } else { r1 };
-        let tau = actuator.torque(mb, q, qd, r).torque;
-        aba_kernel::<N, FMA>(mb, q, qd, &tau)
+    let fd = |q: &JointVector<N>, qd: &JointVector<N>, tau: &JointVector<N>| aba_kernel::<N, FMA>(mb, q, qd, tau);
+    let y = Phase { q: *q, qd: *qd };
+    let y1 = match integrator {
+        Integrator::SemiImplicitEuler => semi_implicit_euler(&y, dt, &fd(q, qd, tau0)),
+        Integrator::Rk4 => {
+            // the stages in this function (not through a closure), so that the forward
+            // dynamics stay in the instruction set this function is compiled for; the
+            // reference halfway at the middle stages, r1 at the last
+            let halfway = lerp(r0, r1, 0.5);
+            let slope = |s: &Phase<N>, r: &JointTarget<N>| {
+                let tau = actuator.torque(mb, &s.q, &s.qd, r).torque;
+                Phase {
+                    q: s.qd,
+                    qd: fd(&s.q, &s.qd, &tau),
+                }
+            };
+            let k1 = Phase {
+                q: *qd,
+                qd: fd(q, qd, tau0),
+            };
+            let k2 = slope(&rk4_stage(&y, dt, 1, &k1), &halfway);
+            let k3 = slope(&rk4_stage(&y, dt, 2, &k2), &halfway);
+            let k4 = slope(&rk4_stage(&y, dt, 3, &k3), r1);
+            rk4_update(&y, dt, &k1, &k2, &k3, &k4)
+        }
     };
-    let qdd0 = aba_kernel::<N, FMA>(mb, q, qd, tau0);
-    let y = step_second_order(integrator, 0.0, &Phase { q: *q, qd: *qd }, dt, &qdd0, accel);
-    (y.q, y.qd)
+    (y1.q, y1.qd)
 }
 
 /// Run from (`q0`, `qd0`) at t = 0 along `reference` (sample k at t = k·dt), one step per

@@ -421,6 +421,28 @@ impl<'a> Walker<'a> {
     /// policy acts per tick (`stop` holds a near-singular leg for the tick; `damp` and
     /// `scale` as in the leg experiment). The gain of a closed loop is 1/s; a gain other
     /// than 1/Δt leaves part of each tick's tracking error for the next ticks.
+    ///
+    /// ```
+    /// use hexabot::control::resolved_rate::RateControl;
+    /// use hexabot::hexapod::body_trajectory::{BodyCommand, Scenario};
+    /// use hexabot::hexapod::gait::{Gait, GaitKind};
+    /// use hexabot::hexapod::walk::{leg_control, WalkParams, Walker};
+    /// let robot = hexabot::HexapodModel::default_robot();
+    /// let scenario = Scenario::constant(BodyCommand { forward: 0.05, ..Default::default() }, 1.0).unwrap();
+    /// let params = WalkParams::for_speed(Gait::of(GaitKind::Tripod), 0.05);
+    /// const LIMIT: f64 = 0.2; // rad/s, below the swing legs' joint rates
+    /// const ROUNDING: f64 = 1e-12; // relative: q̇ scaled by LIMIT / max|q̇_i|
+    /// let control = RateControl { max_joint_rate: Some(LIMIT), ..leg_control(params.tick) };
+    /// let mut walker = Walker::new(&robot, params, &scenario).unwrap().with_leg_control(control);
+    /// let mut at_the_limit = 0;
+    /// for _ in 0..1000 {
+    ///     for qd in walker.tick().qd.0 {
+    ///         assert!(qd.amax() <= LIMIT * (1.0 + ROUNDING));
+    ///         at_the_limit += usize::from(qd.amax() >= LIMIT * (1.0 - ROUNDING));
+    ///     }
+    /// }
+    /// assert!(at_the_limit > 0); // the limit acted
+    /// ```
     pub fn with_leg_control(mut self, control: RateControl) -> Self {
         self.leg_control = control;
         self
