@@ -8,6 +8,10 @@
 //! - [`Integrator::Rk4`]: classic fourth order on (q, q̇), the actuator re-evaluated at
 //!   each stage with the reference interpolated linearly between samples (four ABAs).
 //!
+//! Both are [`crate::integrate`]'s (its RK4 stage by stage, `rk4_stage` and `rk4_update`,
+//! so the forward dynamics run inside this step); this file supplies q̈ (actuator, then
+//! forward dynamics).
+//!
 //! Each sample records torques, saturation, joint and foot tracking errors (the foot's
 //! distance from the reference configuration's foot, both by forward kinematics) and the
 //! energies; the summary gives peak and RMS torque per joint, the largest and RMS foot
@@ -15,23 +19,16 @@
 
 use super::aba::aba_kernel;
 use super::actuator::{Actuator, ActuatorError, JointTarget};
-use super::energies;
+use super::energy::energies;
 use super::multibody::{first3, JointVector, Multibody};
+use crate::integrate::{rk4_stage, rk4_update, semi_implicit_euler, Phase};
 use crate::kinematics::fk;
 use crate::model::LegModel;
 use nalgebra::Vector3;
 use thiserror::Error;
 
-/// Time integration scheme.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
-pub enum Integrator {
-    /// Symplectic (semi-implicit) Euler: velocity first, then position with the new velocity.
-    SemiImplicitEuler,
-    /// Classic Runge–Kutta, fourth order.
-    Rk4,
-}
+/// Time integration scheme: the second-order integrators of [`crate::integrate`].
+pub use crate::integrate::SecondOrderIntegrator as Integrator;
 
 /// Step length, integrator and actuator of a run.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -224,33 +221,32 @@ fn step_with<const N: usize, const FMA: bool>(
     r1: &JointTarget<N>,
 ) -> (JointVector<N>, JointVector<N>) {
     let fd = |q: &JointVector<N>, qd: &JointVector<N>, tau: &JointVector<N>| aba_kernel::<N, FMA>(mb, q, qd, tau);
-    let accel = |q: &JointVector<N>, qd: &JointVector<N>, r: &JointTarget<N>| {
-        let tau = actuator.torque(mb, q, qd, r).torque;
-        fd(q, qd, &tau)
-    };
-    match integrator {
-        Integrator::SemiImplicitEuler => {
-            let qd1 = qd + fd(q, qd, tau0) * dt;
-            (q + qd1 * dt, qd1)
-        }
+    let y = Phase { q: *q, qd: *qd };
+    let y1 = match integrator {
+        Integrator::SemiImplicitEuler => semi_implicit_euler(&y, dt, &fd(q, qd, tau0)),
         Integrator::Rk4 => {
-            let rm = lerp(r0, r1, 0.5);
-            let h = 0.5 * dt;
-            let k1v = *qd;
-            let k1a = fd(q, qd, tau0);
-            let (q2, qd2) = (q + k1v * h, qd + k1a * h);
-            let k2a = accel(&q2, &qd2, &rm);
-            let (q3, qd3) = (q + qd2 * h, qd + k2a * h);
-            let k3a = accel(&q3, &qd3, &rm);
-            let (q4, qd4) = (q + qd3 * dt, qd + k3a * dt);
-            let k4a = accel(&q4, &qd4, r1);
-            let w = dt / 6.0;
-            (
-                q + (k1v + qd2 * 2.0 + qd3 * 2.0 + qd4) * w,
-                qd + (k1a + k2a * 2.0 + k3a * 2.0 + k4a) * w,
-            )
+            // the stages in this function (not through a closure), so that the forward
+            // dynamics stay in the instruction set this function is compiled for; the
+            // reference halfway at the middle stages, r1 at the last
+            let halfway = lerp(r0, r1, 0.5);
+            let slope = |s: &Phase<N>, r: &JointTarget<N>| {
+                let tau = actuator.torque(mb, &s.q, &s.qd, r).torque;
+                Phase {
+                    q: s.qd,
+                    qd: fd(&s.q, &s.qd, &tau),
+                }
+            };
+            let k1 = Phase {
+                q: *qd,
+                qd: fd(q, qd, tau0),
+            };
+            let k2 = slope(&rk4_stage(&y, dt, 1, &k1), &halfway);
+            let k3 = slope(&rk4_stage(&y, dt, 2, &k2), &halfway);
+            let k4 = slope(&rk4_stage(&y, dt, 3, &k3), r1);
+            rk4_update(&y, dt, &k1, &k2, &k3, &k4)
         }
-    }
+    };
+    (y1.q, y1.qd)
 }
 
 /// Run from (`q0`, `qd0`) at t = 0 along `reference` (sample k at t = k·dt), one step per
