@@ -2,11 +2,13 @@
 //! other comma-separated number lists (points, poses), whose messages say what they take.
 //!
 //! Revolute values are in rad (or deg with `--deg`); prismatic values in the leg file's
-//! length unit. Checked here for count, finiteness and inclusive limits, so messages
-//! show the numbers as the user typed them.
+//! length unit. Checked here for count, finiteness, the library's numeric domain
+//! (`docs/conventions.md`, "Numeric domain") and inclusive limits, so messages show the
+//! numbers as the user typed them, with the bound in the same unit.
 
 use crate::leg_file::LoadedLeg;
 use anyhow::Result;
+use hexabot::model::leg::domain;
 use hexabot::JointKind;
 
 /// Parse a joint list `a,b,c` (one value per joint) into numbers; `flag` names the
@@ -62,6 +64,20 @@ pub fn typed_to_si(leg: &LoadedLeg, values: &[f64], deg: bool, flag: &str) -> Re
             _ if deg => (v.to_radians(), "deg"),
             _ => (v, "rad"),
         };
+        let (bound_si, _) = model.joint_bound(j);
+        if si.abs() > bound_si {
+            let bound = match f.joint {
+                JointKind::Prismatic => leg.length_unit.si_to_unit(bound_si),
+                _ if deg => bound_si.to_degrees(),
+                _ => bound_si,
+            };
+            crate::bad_input!(
+                "{flag}: joint {} ('{}') = {v:e} {unit} is beyond the numeric domain |q| ≤ {bound:e} {unit} ({})",
+                j + 1,
+                f.name,
+                leg.source
+            );
+        }
         if let Some(l) = f.limits {
             if !l.contains(si) {
                 let back = |x: f64| match f.joint {
@@ -82,4 +98,35 @@ pub fn typed_to_si(leg: &LoadedLeg, values: &[f64], deg: bool, flag: &str) -> Re
         q.push(si);
     }
     Ok(q)
+}
+
+/// Refuse a joint rate, acceleration or effort `si` (SI) of joint `j` beyond the numeric
+/// domain ([`domain::MAX_JOINT_INPUT`]); `typed` and `unit` are the value as given.
+pub fn check_input_domain(leg: &LoadedLeg, j: usize, si: f64, typed: f64, unit: &str, flag: &str) -> Result<()> {
+    if si.abs() > domain::MAX_JOINT_INPUT {
+        let bound = domain::MAX_JOINT_INPUT * (typed / si).abs(); // in the unit as given
+        crate::bad_input!(
+            "{flag}: joint {} ('{}') = {typed:e} {unit} is beyond the numeric domain |{}| ≤ {bound:e} {unit} ({})",
+            j + 1,
+            leg.model.joint(j).name,
+            flag.trim_start_matches('-'),
+            leg.source
+        );
+    }
+    Ok(())
+}
+
+/// Refuse a target coordinate `si` (m) beyond the numeric domain
+/// ([`domain::MAX_LENGTH`]); `what` names it (`--target: X`, `FILE: line 3, column x`).
+pub fn check_length_domain(leg: &LoadedLeg, si: f64, what: &str) -> Result<()> {
+    if si.abs() > domain::MAX_LENGTH {
+        let lu = leg.length_unit;
+        crate::bad_input!(
+            "{what} = {:e} {u} is beyond the numeric domain |x| ≤ {:e} {u}",
+            lu.si_to_unit(si),
+            lu.si_to_unit(domain::MAX_LENGTH),
+            u = lu.as_str()
+        );
+    }
+    Ok(())
 }

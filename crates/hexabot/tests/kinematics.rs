@@ -272,7 +272,7 @@ proptest! {
         prop_assert!((j.column(1) - d_q2).norm() < FK_TOL_M);
         // the geometric Jacobian of a prismatic joint has no angular part
         let g = jacobian::geometric_jacobian(&m, &[q1, q2]).unwrap();
-        prop_assert_eq!(g.fixed_view::<3, 1>(3, 1).norm(), 0.0);
+        prop_assert_eq!(g.view().fixed_view::<3, 1>(3, 1).norm(), 0.0);
         check_geometric_jacobian_by_fd(&m, &[q1, q2], &[FD_STEP_RAD, FD_STEP_RAD])?;
     }
 

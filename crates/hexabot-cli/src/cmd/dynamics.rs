@@ -36,21 +36,41 @@ pub struct DynamicsArgs {
     pub json: bool,
 }
 
-/// A rate or torque list → SI, checking the count (limits apply to positions only).
-fn rates_to_si(leg: &LoadedLeg, text: &str, flag: &str, scale_deg: bool, lengths: bool) -> Result<Vec<f64>> {
+/// A rate or torque list → SI, checking the count and the numeric domain (limits apply
+/// to positions only). `unit` gives a joint's unit as typed (e.g. `deg/s`, `N·m`).
+fn rates_to_si(
+    leg: &LoadedLeg,
+    text: &str,
+    flag: &str,
+    scale_deg: bool,
+    lengths: bool,
+    unit: impl Fn(JointKind) -> String,
+) -> Result<Vec<f64>> {
     let values = joints::parse_list(text, flag)?;
     joints::check_count(leg, &values, flag)?;
     let model = &leg.model;
-    Ok(values
-        .iter()
-        .enumerate()
-        .map(|(j, &v)| match model.joint(j).joint {
+    let mut out = Vec::with_capacity(values.len());
+    for (j, &v) in values.iter().enumerate() {
+        let kind = model.joint(j).joint;
+        let si = match kind {
             JointKind::Prismatic if lengths => leg.length_unit.unit_to_si(v),
             JointKind::Prismatic => v,
             _ if scale_deg => v.to_radians(),
             _ => v,
-        })
-        .collect())
+        };
+        joints::check_input_domain(leg, j, si, v, &unit(kind), flag)?;
+        out.push(si);
+    }
+    Ok(out)
+}
+
+/// The unit of a rate (`/s`) or acceleration (`/s²`) of a joint as typed.
+fn rate_unit<'a>(leg: &'a LoadedLeg, deg: bool, per: &'static str) -> impl Fn(JointKind) -> String + 'a {
+    move |kind| match kind {
+        JointKind::Prismatic => format!("{}{per}", leg.length_unit.as_str()),
+        _ if deg => format!("deg{per}"),
+        _ => format!("rad{per}"),
+    }
 }
 
 fn dynamics_failure(leg: &LoadedLeg, e: hexabot::ModelError) -> anyhow::Error {
@@ -62,18 +82,22 @@ pub fn run(args: &DynamicsArgs) -> Result<()> {
     let leg = leg_file::load(args.leg.leg.as_deref())?;
     let typed = joints::parse_list(&args.q, "--q")?;
     let q = joints::typed_to_si(&leg, &typed, args.deg, "--q")?;
-    let qd = rates_to_si(&leg, &args.qd, "--qd", args.deg, true)?;
+    let qd = rates_to_si(&leg, &args.qd, "--qd", args.deg, true, rate_unit(&leg, args.deg, "/s"))?;
     let model = &leg.model;
     let terms = hexabot::dynamics::terms(model, &q, &qd).map_err(|e| dynamics_failure(&leg, e))?;
     let (mode, tau, qdd) = match (&args.qdd, &args.tau) {
         (Some(text), _) => {
-            let qdd = rates_to_si(&leg, text, "--qdd", args.deg, true)?;
+            let qdd = rates_to_si(&leg, text, "--qdd", args.deg, true, rate_unit(&leg, args.deg, "/s²"))?;
             let tau =
                 hexabot::dynamics::inverse_dynamics(model, &q, &qd, &qdd).map_err(|e| dynamics_failure(&leg, e))?;
             ("inverse", tau.as_slice().to_vec(), qdd)
         }
         (None, Some(text)) => {
-            let tau = rates_to_si(&leg, text, "--tau", false, false)?;
+            let effort = |kind| match kind {
+                JointKind::Prismatic => "N".to_string(),
+                _ => "N·m".to_string(),
+            };
+            let tau = rates_to_si(&leg, text, "--tau", false, false, effort)?;
             let qdd =
                 hexabot::dynamics::forward_dynamics(model, &q, &qd, &tau).map_err(|e| dynamics_failure(&leg, e))?;
             ("forward", tau, qdd.as_slice().to_vec())

@@ -28,9 +28,32 @@ const CHUNK_ROWS: usize = 1 << 16;
 /// Read `input`, compute, write the CSV to `out` (stdout when `None`).
 pub fn run(leg: &LoadedLeg, input: &Path, out: Option<&PathBuf>, kind: BatchKind) -> Result<()> {
     let table = batch_csv::read(input, leg)?;
+    check_domain(leg, &table, input)?;
     let mut sink = Sink::open(out)?;
     write(leg, &table, kind, &mut sink)?;
     sink.finish()
+}
+
+/// Refuse a table with a joint value beyond the library's numeric domain (|q| ≤
+/// `MAX_ANGLE` rad, `MAX_LENGTH` m for a prismatic joint), before any output: the batch
+/// and single paths agree to rounding only within it (`docs/conventions.md`).
+fn check_domain(leg: &LoadedLeg, table: &JointTable, input: &Path) -> Result<()> {
+    let bounds: Vec<_> = (0..table.dof).map(|j| leg.model.joint_bound(j)).collect();
+    for i in 0..table.rows() {
+        for (j, (&v, &(bound, unit))) in table.row(i).iter().zip(&bounds).enumerate() {
+            if v.abs() > bound {
+                crate::bad_input!(
+                    "{}: data row {}, column {} (q{}): joint '{}' = {v:e} {unit} is beyond the numeric domain |q| ≤ {bound:e} {unit}",
+                    input.display(),
+                    i + 1,
+                    j + 1,
+                    j + 1,
+                    leg.model.joint(j).name
+                );
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Unit of Jacobian column j: `mm/rad` for a revolute joint, `1` for a prismatic one.
@@ -120,7 +143,7 @@ pub fn write(leg: &LoadedLeg, table: &JointTable, kind: BatchKind, sink: &mut Si
                         row.extend([p.x, p.y, p.z]);
                     }
                     BatchKind::Jacobian => {
-                        let mut j = hexabot::kinematics::jacobian::position_jacobian(&leg.model, q)?;
+                        let mut j = hexabot::kinematics::jacobian::position_jacobian(&leg.model, q)?.to_dmatrix();
                         for c in 0..n {
                             if leg.model.joint(c).joint != JointKind::Prismatic {
                                 j.column_mut(c).scale_mut(scale);

@@ -281,7 +281,10 @@ fn failure(leg: &LoadedLeg, e: &IkError) -> anyhow::Error {
         IkError::OutsideLimits { branch, violation } => Failure::new("outside_limits", format!("{e}"))
             .with_details(json!({"branch": branch.as_str(), "joint": violation.joint + 1})),
         IkError::NoClosedForm { .. } => Failure::new("no_closed_form", format!("{e}")),
-        IkError::NonFiniteTarget { .. } | IkError::InvalidOption { .. } | IkError::Seed(_) => {
+        IkError::NonFiniteTarget { .. }
+        | IkError::TargetOutOfDomain { .. }
+        | IkError::InvalidOption { .. }
+        | IkError::Seed(_) => {
             Failure::bad_input(format!("{e}"))
         }
     };
@@ -310,11 +313,11 @@ fn parse_target(leg: &LoadedLeg, text: &str) -> Result<Vector3<f64>> {
             v.len()
         );
     }
-    Ok(Vector3::new(
-        lu.unit_to_si(v[0]),
-        lu.unit_to_si(v[1]),
-        lu.unit_to_si(v[2]),
-    ))
+    let target = Vector3::new(lu.unit_to_si(v[0]), lu.unit_to_si(v[1]), lu.unit_to_si(v[2]));
+    for (axis, &si) in ["X", "Y", "Z"].iter().zip(target.iter()) {
+        joints::check_length_domain(leg, si, &format!("--target: {axis}"))?;
+    }
+    Ok(target)
 }
 
 fn seed_si(leg: &LoadedLeg, args: &IkArgs) -> Result<Vec<f64>> {
@@ -446,6 +449,9 @@ fn read_targets(leg: &LoadedLeg, path: &Path) -> Result<Vec<Vector3<f64>>> {
                     path.display()
                 ),
             };
+        }
+        for (col, &si) in ["x", "y", "z"].iter().zip(&v) {
+            joints::check_length_domain(leg, si, &format!("{}: line {line}, column {col}", path.display()))?;
         }
         out.push(Vector3::new(v[0], v[1], v[2]));
     }

@@ -79,7 +79,7 @@ pub fn run(args: &JacobianArgs) -> Result<()> {
     let jac6 = geometric_jacobian(&leg.model, &q)?;
     let jpos_si = hexabot::kinematics::jacobian::position_jacobian(&leg.model, &q)?;
     let jpos = position_jacobian_out(&leg, &DMatrix::from_column_slice(3, n, jpos_si.as_slice()));
-    let meas = manipulability(&jpos);
+    let meas = manipulability(&jpos)?;
     let class = classify(&leg.model, &q, &Tolerance::default())?;
     let all_revolute = (0..n).all(|j| leg.model.joint(j).joint == JointKind::Revolute);
     // det of the output-unit Jacobian: the factorized form (exact zero on a locus) when

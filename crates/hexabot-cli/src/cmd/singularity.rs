@@ -99,7 +99,7 @@ pub fn run(args: &SingularityArgs) -> Result<()> {
             let n = q.len();
             let jac = position_jacobian(model, &q)?;
             let jout = position_jacobian_out(&leg, &DMatrix::from_column_slice(3, n, jac.as_slice()));
-            let meas = manipulability(&jout);
+            let meas = manipulability(&jout)?;
             let all_revolute = (0..n).all(|j| model.joint(j).joint == JointKind::Revolute);
             let det = match (c.det, all_revolute) {
                 (Some(d), true) => Some(d / lu.metres().powi(3)),
@@ -370,7 +370,7 @@ fn write_grid(leg: &LoadedLeg, n: u64, out: Option<&PathBuf>) -> Result<Value> {
                 row[dof] = if dof == 3 {
                     jout.determinant().abs()
                 } else {
-                    manipulability(&jout).yoshikawa
+                    manipulability(&jout)?.yoshikawa
                 };
                 w.row(&row);
                 w.drain_to(&mut sink, false)?;

@@ -76,14 +76,25 @@ fn finite(quantity: &'static str, values: &[f64]) -> Result<(), ModelError> {
     }
 }
 
-fn checked<const N: usize>(model: &LegModel, v: &[f64]) -> Result<SVector<f64, N>, ModelError> {
-    model.check_joints(v, false)?;
+/// Joint values checked by [`LegModel::check_joints`] (count, finite, numeric domain).
+fn checked<const N: usize>(model: &LegModel, q: &[f64]) -> Result<SVector<f64, N>, ModelError> {
+    model.check_joints(q, false)?;
+    Ok(SVector::<f64, N>::from_column_slice(q))
+}
+
+/// Rates, accelerations or efforts checked by [`LegModel::check_joint_inputs`].
+fn checked_input<const N: usize>(
+    model: &LegModel,
+    quantity: &'static str,
+    v: &[f64],
+) -> Result<SVector<f64, N>, ModelError> {
+    model.check_joint_inputs(quantity, v)?;
     Ok(SVector::<f64, N>::from_column_slice(v))
 }
 
 fn terms_n<const N: usize>(model: &LegModel, q: &[f64], qd: &[f64]) -> Result<Terms, ModelError> {
     let mb = Multibody::<N>::new(model)?;
-    let (q, qd) = (checked::<N>(model, q)?, checked::<N>(model, qd)?);
+    let (q, qd) = (checked::<N>(model, q)?, checked_input::<N>(model, "qd", qd)?);
     let m = crba(&mb, &q);
     let t = Terms {
         mass_matrix: DMatrix::from_fn(N, N, |i, j| m[(i, j)]),
@@ -96,6 +107,7 @@ fn terms_n<const N: usize>(model: &LegModel, q: &[f64], qd: &[f64]) -> Result<Te
     finite("mass_matrix", t.mass_matrix.as_slice())?;
     finite("gravity", t.gravity.as_slice())?;
     finite("coriolis", t.coriolis.as_slice())?;
+    finite("friction", t.friction.as_slice())?;
     finite("kinetic_energy", &[t.kinetic_energy, t.potential_energy])?;
     Ok(t)
 }
@@ -105,9 +117,10 @@ fn inverse_n<const N: usize>(model: &LegModel, q: &[f64], qd: &[f64], qdd: &[f64
     let tau = rnea(
         &mb,
         &checked::<N>(model, q)?,
-        &checked::<N>(model, qd)?,
-        &checked::<N>(model, qdd)?,
+        &checked_input::<N>(model, "qd", qd)?,
+        &checked_input::<N>(model, "qdd", qdd)?,
     );
+    finite("tau", tau.as_slice())?;
     Ok(DVector::from_column_slice(tau.as_slice()))
 }
 
@@ -116,14 +129,16 @@ fn forward_n<const N: usize>(model: &LegModel, q: &[f64], qd: &[f64], tau: &[f64
     let qdd = aba(
         &mb,
         &checked::<N>(model, q)?,
-        &checked::<N>(model, qd)?,
-        &checked::<N>(model, tau)?,
+        &checked_input::<N>(model, "qd", qd)?,
+        &checked_input::<N>(model, "tau", tau)?,
     );
+    finite("qdd", qdd.as_slice())?;
     Ok(DVector::from_column_slice(qdd.as_slice()))
 }
 
 /// Mass matrix, gravity, Coriolis and friction torques and energies at (`q`, `qd`) for a
-/// leg with any joint count up to [`MAX_DOF`]. Errors: wrong counts, non-finite values,
+/// leg with any joint count up to [`MAX_DOF`]. Errors: wrong counts, values that are not
+/// finite or beyond the numeric domain ([`crate::model::leg::domain`]),
 /// a joint moving no inertia, too many joints, results that overflow f64.
 ///
 /// ```

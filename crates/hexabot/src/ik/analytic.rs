@@ -18,7 +18,9 @@
 //! branches coincide and are listed once. A target exactly on the coxa axis (x = y = 0)
 //! leaves q1 free: the caller's q1 is used and [`SolutionSet::q1_free`] is set.
 
-use super::{check_target, fit_revolute, limits3, wrap_angle, Branch, Coxa, IkError, IkSolution, IkSolver, Knee};
+use super::{
+    check_target_finite, fit_revolute, limits3, wrap_angle, Branch, Coxa, IkError, IkSolution, IkSolver, Knee,
+};
 use super::{LimitSide, LimitViolation};
 use crate::kinematics::geometry::LegGeometry;
 use crate::model::{JointLimits, LegModel};
@@ -164,7 +166,7 @@ fn solve_all_body(
     q1_if_free: f64,
 ) -> Result<SolutionSet, IkError> {
     let g = geometry;
-    check_target(target_in_base)?;
+    check_target_finite(target_in_base)?;
     if g.l2 == 0.0 || g.l3 == 0.0 {
         return Err(IkError::NoClosedForm {
             reason: "L2 or L3 is zero, so the knee angle is free",
@@ -201,7 +203,14 @@ fn solve_all_body(
         let mut c3 = (d2 - l2sq_l3sq) * inv_two_l2l3; // law of cosines
         reaches[c] = true;
         if !(-1.0..=1.0).contains(&c3) {
-            let d = if d2.is_finite() { d2.sqrt() } else { u.hypot(h) };
+            // beyond sqrt(f64::MAX) the squares overflow: hypot-style, from x and y
+            // again (rxy is inf then); beyond f64 itself, the largest double
+            let d = if d2.is_finite() {
+                d2.sqrt()
+            } else {
+                let rho = if c == 0 { x.hypot(y) } else { -x.hypot(y) };
+                (rho - g.l1).hypot(h).min(f64::MAX)
+            };
             let gap = (min_reach - d).max(d - max_reach);
             if gap > slack {
                 reaches[c] = false;

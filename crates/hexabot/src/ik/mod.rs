@@ -33,6 +33,7 @@ pub use lm::LevenbergMarquardt;
 pub use newton::Newton;
 
 use crate::model::error::ModelError;
+use crate::model::leg::domain::MAX_LENGTH;
 use crate::model::{JointLimits, LegModel};
 use nalgebra::Vector3;
 use std::f64::consts::PI;
@@ -228,6 +229,17 @@ pub enum IkError {
         /// The value found.
         value: f64,
     },
+    /// A target coordinate is finite but beyond the numeric domain
+    /// ([`MAX_LENGTH`](crate::model::leg::domain::MAX_LENGTH)).
+    #[error("target coordinate {axis} = {value:e} m is beyond the numeric domain |{axis}| ≤ {bound:e} m")]
+    TargetOutOfDomain {
+        /// `x`, `y` or `z`.
+        axis: char,
+        /// The value found, m.
+        value: f64,
+        /// The bound, m.
+        bound: f64,
+    },
     /// The closed form needs a leg with the report's structure and nonzero L2, L3.
     #[error("no closed form for this chain: {reason}; use a numeric solver")]
     NoClosedForm {
@@ -275,22 +287,44 @@ pub fn limits3(model: &LegModel) -> [Option<JointLimits>; 3] {
     [l(0), l(1), l(2)]
 }
 
+/// Check a target of an iterative solver: finite coordinates within the numeric domain
+/// ([`MAX_LENGTH`](crate::model::leg::domain::MAX_LENGTH) m), so that residuals and
+/// their squares stay finite.
 #[inline(always)]
 pub(crate) fn check_target(target: &Vector3<f64>) -> Result<(), IkError> {
-    // one test on the hot path (x·0 is 0 for finite x, NaN for ±inf and NaN); the
-    // error with its axis is built out of line
+    // one branch on the hot path (a comparison with NaN is false); the error with its
+    // axis is built out of line
+    const B: f64 = MAX_LENGTH;
+    if (target.x.abs() <= B) & (target.y.abs() <= B) & (target.z.abs() <= B) {
+        return Ok(());
+    }
+    target_outside_domain(target)
+}
+
+/// Check a target of the closed form: finite coordinates (any size: a far target is
+/// [`IkError::Unreachable`] with its distance computed without overflow).
+#[inline(always)]
+pub(crate) fn check_target_finite(target: &Vector3<f64>) -> Result<(), IkError> {
+    // one test on the hot path (x·0 is 0 for finite x, NaN for ±inf and NaN)
     if target.x * 0.0 + target.y * 0.0 + target.z * 0.0 == 0.0 {
         return Ok(());
     }
-    non_finite_target(target)
+    target_outside_domain(target)
 }
 
 #[cold]
 #[inline(never)]
-fn non_finite_target(target: &Vector3<f64>) -> Result<(), IkError> {
+fn target_outside_domain(target: &Vector3<f64>) -> Result<(), IkError> {
     for (axis, value) in [('x', target.x), ('y', target.y), ('z', target.z)] {
         if !value.is_finite() {
             return Err(IkError::NonFiniteTarget { axis, value });
+        }
+        if value.abs() > MAX_LENGTH {
+            return Err(IkError::TargetOutOfDomain {
+                axis,
+                value,
+                bound: MAX_LENGTH,
+            });
         }
     }
     Ok(())

@@ -9,8 +9,10 @@
 
 use crate::model::dh::{dh_transform, JointKind};
 use crate::model::error::ModelError;
+use crate::model::leg::domain::MAX_FRAMES;
 use crate::model::LegModel;
 use nalgebra::{IsometryMatrix3, Vector3};
+use std::ops::Deref;
 
 /// The DH parameters of row `i` with the joint variable applied: (d, alpha, r, theta).
 fn row_params(model: &LegModel, i: usize, q_i: f64) -> (f64, f64, f64, f64) {
@@ -19,6 +21,46 @@ fn row_params(model: &LegModel, i: usize, q_i: f64) -> (f64, f64, f64, f64) {
         JointKind::Revolute => (f.d, f.alpha, f.r, f.theta + q_i),
         JointKind::Prismatic => (f.d, f.alpha, f.r + q_i, f.theta),
         JointKind::Fixed => (f.d, f.alpha, f.r, f.theta),
+    }
+}
+
+/// `base_from_frame_i` for every row of a model, frame 1 first: a fixed-capacity list
+/// ([`MAX_FRAMES`] poses inline, no allocation) that reads as a slice.
+///
+/// [`MAX_FRAMES`]: crate::model::leg::domain::MAX_FRAMES
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FramePoses {
+    poses: [IsometryMatrix3<f64>; MAX_FRAMES],
+    len: usize,
+}
+
+impl FramePoses {
+    /// The poses as a slice, frame 1 first.
+    #[inline]
+    pub fn as_slice(&self) -> &[IsometryMatrix3<f64>] {
+        &self.poses[..self.len]
+    }
+
+    /// The last frame's pose (the foot): T_n^0.
+    #[inline]
+    pub fn foot(&self) -> &IsometryMatrix3<f64> {
+        &self.poses[self.len - 1] // a validated model has at least one row
+    }
+}
+
+impl Deref for FramePoses {
+    type Target = [IsometryMatrix3<f64>];
+    #[inline]
+    fn deref(&self) -> &Self::Target {
+        self.as_slice()
+    }
+}
+
+impl<'a> IntoIterator for &'a FramePoses {
+    type Item = &'a IsometryMatrix3<f64>;
+    type IntoIter = std::slice::Iter<'a, IsometryMatrix3<f64>>;
+    fn into_iter(self) -> Self::IntoIter {
+        self.as_slice().iter()
     }
 }
 
@@ -31,18 +73,23 @@ fn row_params(model: &LegModel, i: usize, q_i: f64) -> (f64, f64, f64, f64) {
 /// assert_eq!(poses.len(), 4);
 /// assert!((poses[3].translation.vector.x - 0.28).abs() < 1e-12);
 /// ```
-pub fn frame_poses(model: &LegModel, q: &[f64]) -> Result<Vec<IsometryMatrix3<f64>>, ModelError> {
+pub fn frame_poses(model: &LegModel, q: &[f64]) -> Result<FramePoses, ModelError> {
     model.check_joints(q, false)?;
     Ok(frame_poses_unchecked(model, q))
 }
 
 /// [`frame_poses`] for a `q` already checked by [`LegModel::check_joints`].
-pub(crate) fn frame_poses_unchecked(model: &LegModel, q: &[f64]) -> Vec<IsometryMatrix3<f64>> {
-    let mut poses = Vec::with_capacity(model.frames().len());
+#[inline]
+pub(crate) fn frame_poses_unchecked(model: &LegModel, q: &[f64]) -> FramePoses {
+    let frames = model.frames();
+    let mut out = FramePoses {
+        poses: [IsometryMatrix3::identity(); MAX_FRAMES],
+        len: frames.len(),
+    };
     let mut base_from_frame = IsometryMatrix3::identity();
     let mut j = 0;
-    for i in 0..model.frames().len() {
-        let q_i = if model.frames()[i].joint.is_joint() {
+    for (i, pose) in out.poses[..frames.len()].iter_mut().enumerate() {
+        let q_i = if frames[i].joint.is_joint() {
             j += 1;
             q[j - 1]
         } else {
@@ -50,9 +97,9 @@ pub(crate) fn frame_poses_unchecked(model: &LegModel, q: &[f64]) -> Vec<Isometry
         };
         let (d, alpha, r, theta) = row_params(model, i, q_i);
         base_from_frame *= dh_transform(d, alpha, r, theta);
-        poses.push(base_from_frame);
+        *pose = base_from_frame;
     }
-    poses
+    out
 }
 
 /// Pose of the last frame (the foot) in frame 0: T_n^0.
@@ -62,9 +109,7 @@ pub fn foot_transform(model: &LegModel, q: &[f64]) -> Result<IsometryMatrix3<f64
     if let Some(g) = model.geometry() {
         return Ok(g.foot_transform(&Vector3::new(q[0], q[1], q[2])));
     }
-    Ok(*frame_poses_unchecked(model, q)
-        .last()
-        .expect("validated models have a frame"))
+    Ok(*frame_poses_unchecked(model, q).foot())
 }
 
 /// Foot position in frame 0, m.
@@ -74,9 +119,5 @@ pub fn foot_position(model: &LegModel, q: &[f64]) -> Result<Vector3<f64>, ModelE
     if let Some(g) = model.geometry() {
         return Ok(g.foot_position(&Vector3::new(q[0], q[1], q[2])));
     }
-    Ok(frame_poses_unchecked(model, q)
-        .last()
-        .expect("validated models have a frame")
-        .translation
-        .vector)
+    Ok(frame_poses_unchecked(model, q).foot().translation.vector)
 }

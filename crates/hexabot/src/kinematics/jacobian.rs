@@ -10,8 +10,105 @@
 
 use crate::kinematics::fk::frame_poses_unchecked;
 use crate::model::error::ModelError;
+use crate::model::leg::domain::MAX_JOINTS;
 use crate::model::LegModel;
-use nalgebra::{DMatrix, Matrix3xX, Matrix6xX, Vector3};
+use nalgebra::{Const, DMatrix, Dyn, Matrix3, MatrixView, SMatrix, SVector, Vector3, U1};
+use std::ops::Index;
+
+/// An R×n Jacobian of a model with n ≤ [`MAX_JOINTS`] joints, stored inline (no
+/// allocation): column j is the derivative with respect to joint j.
+///
+/// [`MAX_JOINTS`]: crate::model::leg::domain::MAX_JOINTS
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Jacobian<const R: usize> {
+    columns: SMatrix<f64, R, MAX_JOINTS>,
+    ncols: usize,
+}
+
+/// The 6×n geometric Jacobian: rows (v_x, v_y, v_z, ω_x, ω_y, ω_z).
+pub type GeometricJacobian = Jacobian<6>;
+/// The 3×n position Jacobian ∂p_foot/∂q.
+pub type PositionJacobian = Jacobian<3>;
+
+impl<const R: usize> Jacobian<R> {
+    fn zeros(ncols: usize) -> Self {
+        Jacobian {
+            columns: SMatrix::zeros(),
+            ncols,
+        }
+    }
+
+    /// Rows (R).
+    pub fn nrows(&self) -> usize {
+        R
+    }
+
+    /// Columns: the model's joint count.
+    pub fn ncols(&self) -> usize {
+        self.ncols
+    }
+
+    /// (rows, columns).
+    pub fn shape(&self) -> (usize, usize) {
+        (R, self.ncols)
+    }
+
+    /// The entries in column-major order, R·n of them.
+    pub fn as_slice(&self) -> &[f64] {
+        &self.columns.as_slice()[..R * self.ncols]
+    }
+
+    /// The matrix as an nalgebra view (R×n), for products and decompositions.
+    pub fn view(&self) -> MatrixView<'_, f64, Const<R>, Dyn, U1, Const<R>> {
+        self.columns.columns(0, self.ncols)
+    }
+
+    /// Column `j` (the derivative with respect to joint `j`).
+    pub fn column(&self, j: usize) -> SVector<f64, R> {
+        assert!(j < self.ncols, "column {j} of a Jacobian with {} columns", self.ncols);
+        self.columns.column(j).into_owned()
+    }
+
+    /// A copy as a dynamically sized matrix (allocates).
+    pub fn to_dmatrix(&self) -> DMatrix<f64> {
+        DMatrix::from_column_slice(R, self.ncols, self.as_slice())
+    }
+}
+
+impl<const R: usize> Index<(usize, usize)> for Jacobian<R> {
+    type Output = f64;
+    fn index(&self, (row, col): (usize, usize)) -> &f64 {
+        assert!(
+            col < self.ncols,
+            "column {col} of a Jacobian with {} columns",
+            self.ncols
+        );
+        &self.columns[(row, col)]
+    }
+}
+
+impl GeometricJacobian {
+    /// The top three rows: the position Jacobian.
+    pub fn position(&self) -> PositionJacobian {
+        Jacobian {
+            columns: self.columns.fixed_rows::<3>(0).into_owned(),
+            ncols: self.ncols,
+        }
+    }
+}
+
+impl PositionJacobian {
+    /// The 3×3 matrix of a three-joint chain; `None` for another joint count.
+    pub fn square(&self) -> Option<Matrix3<f64>> {
+        (self.ncols == 3).then(|| self.columns.fixed_columns::<3>(0).into_owned())
+    }
+
+    fn from_matrix3(j: &Matrix3<f64>) -> Self {
+        let mut out = Self::zeros(3);
+        out.columns.fixed_columns_mut::<3>(0).copy_from(j);
+        out
+    }
+}
 
 /// 6×n geometric Jacobian of the foot in frame 0: rows (v_x, v_y, v_z, ω_x, ω_y, ω_z).
 ///
@@ -20,11 +117,15 @@ use nalgebra::{DMatrix, Matrix3xX, Matrix6xX, Vector3};
 /// let j = hexabot::kinematics::jacobian::geometric_jacobian(&leg, &[0.0, 0.3, -1.0]).unwrap();
 /// assert_eq!(j.shape(), (6, 3));
 /// ```
-pub fn geometric_jacobian(model: &LegModel, q: &[f64]) -> Result<Matrix6xX<f64>, ModelError> {
+pub fn geometric_jacobian(model: &LegModel, q: &[f64]) -> Result<GeometricJacobian, ModelError> {
     model.check_joints(q, false)?;
+    Ok(geometric_jacobian_unchecked(model, q))
+}
+
+fn geometric_jacobian_unchecked(model: &LegModel, q: &[f64]) -> GeometricJacobian {
     let poses = frame_poses_unchecked(model, q);
-    let p_foot = poses.last().expect("validated models have a frame").translation.vector;
-    let mut jac = Matrix6xX::zeros(model.dof());
+    let p_foot = poses.foot().translation.vector;
+    let mut jac = Jacobian::zeros(model.dof());
     for (j, &i) in model.joint_frame_indices().iter().enumerate() {
         let z_j = poses[i].rotation * Vector3::z();
         let o_j = poses[i].translation.vector;
@@ -32,20 +133,60 @@ pub fn geometric_jacobian(model: &LegModel, q: &[f64]) -> Result<Matrix6xX<f64>,
             crate::JointKind::Revolute => (z_j.cross(&(p_foot - o_j)), z_j),
             _ => (z_j, Vector3::zeros()),
         };
-        jac.fixed_view_mut::<3, 1>(0, j).copy_from(&lin);
-        jac.fixed_view_mut::<3, 1>(3, j).copy_from(&ang);
+        jac.columns.fixed_view_mut::<3, 1>(0, j).copy_from(&lin);
+        jac.columns.fixed_view_mut::<3, 1>(3, j).copy_from(&ang);
     }
-    Ok(jac)
+    jac
 }
 
 /// 3×n position Jacobian of the foot in frame 0, m/rad (revolute) or m/m (prismatic).
-pub fn position_jacobian(model: &LegModel, q: &[f64]) -> Result<Matrix3xX<f64>, ModelError> {
+///
+/// ```
+/// let leg = hexabot::LegModel::seed_default();
+/// let j = hexabot::kinematics::jacobian::position_jacobian(&leg, &[0.0, 0.0, 0.0]).unwrap();
+/// assert!((j[(1, 0)] - 0.28).abs() < 1e-12); // turning the hip moves the stretched foot along y
+/// ```
+#[inline]
+pub fn position_jacobian(model: &LegModel, q: &[f64]) -> Result<PositionJacobian, ModelError> {
     model.check_joints(q, false)?;
     if let Some(g) = model.geometry() {
-        let j = g.position_jacobian(&Vector3::new(q[0], q[1], q[2]));
-        return Ok(Matrix3xX::from_column_slice(j.as_slice()));
+        return Ok(PositionJacobian::from_matrix3(
+            &g.position_jacobian(&Vector3::new(q[0], q[1], q[2])),
+        ));
     }
-    Ok(geometric_jacobian(model, q)?.fixed_rows::<3>(0).into_owned())
+    Ok(geometric_jacobian_unchecked(model, q).position())
+}
+
+/// Most sweeps a singular-value decomposition may take before it is abandoned with
+/// [`ModelError::SingularValues`]; a finite matrix of the numeric domain converges in a
+/// few tens.
+pub const SVD_MAX_ITERATIONS: usize = 1000;
+
+/// The singular values of a 3×n position Jacobian (n ≤ [`MAX_JOINTS`]), largest first:
+/// min(3, n) of them, the rest of the array zero. No allocation: the matrix is padded
+/// with zero columns to 3×MAX_JOINTS, which adds only zero singular values.
+pub(crate) fn position_singular_values(jac: &PositionJacobian) -> Result<([f64; 3], usize), ModelError> {
+    let count = jac.ncols().min(3);
+    let failure = |reason| ModelError::SingularValues {
+        matrix: "position Jacobian",
+        rows: 3,
+        cols: jac.ncols(),
+        reason,
+    };
+    if !jac.as_slice().iter().all(|v| v.is_finite()) {
+        return Err(failure("a non-finite entry"));
+    }
+    let mut sv = [0.0; 3];
+    if count == 0 {
+        return Ok((sv, 0));
+    }
+    let svd = jac
+        .columns
+        .try_svd(false, false, f64::EPSILON, SVD_MAX_ITERATIONS)
+        .ok_or_else(|| failure("no convergence within SVD_MAX_ITERATIONS sweeps"))?;
+    sv.copy_from_slice(svd.singular_values.as_slice());
+    sv.sort_by(|a, b| b.total_cmp(a));
+    Ok((sv, count))
 }
 
 /// Measures of a Jacobian's conditioning, from its singular values.
@@ -69,38 +210,62 @@ pub const RANK_RTOL: f64 = 1e-9;
 
 /// Singular values, Yoshikawa manipulability, condition number and numeric rank of any
 /// Jacobian (m rows × n columns). The product of singular values is taken over the
-/// min(m, n) of them.
+/// min(m, n) of them. Errors: [`ModelError::SingularValues`] for a matrix with a
+/// non-finite entry, or a decomposition that does not converge within
+/// [`SVD_MAX_ITERATIONS`] sweeps.
 ///
 /// ```
 /// use nalgebra::DMatrix;
-/// let m = hexabot::kinematics::jacobian::manipulability(&DMatrix::from_row_slice(2, 2, &[2.0, 0.0, 0.0, 0.5]));
+/// let m = hexabot::kinematics::jacobian::manipulability(&DMatrix::from_row_slice(2, 2, &[2.0, 0.0, 0.0, 0.5])).unwrap();
 /// assert_eq!(m.rank, 2);
 /// assert!((m.yoshikawa - 1.0).abs() < 1e-15);
 /// assert!((m.condition.unwrap() - 4.0).abs() < 1e-12);
 /// ```
-pub fn manipulability(jac: &DMatrix<f64>) -> Manipulability {
+pub fn manipulability(jac: &DMatrix<f64>) -> Result<Manipulability, ModelError> {
     if jac.is_empty() {
-        return Manipulability {
+        return Ok(Manipulability {
             singular_values: vec![],
             yoshikawa: 0.0,
             condition: None,
             rank: 0,
             sigma_min: 0.0,
-        };
+        });
     }
-    let mut sv: Vec<f64> = jac.clone().svd(false, false).singular_values.iter().copied().collect();
+    let failure = |reason| ModelError::SingularValues {
+        matrix: "Jacobian",
+        rows: jac.nrows(),
+        cols: jac.ncols(),
+        reason,
+    };
+    if !jac.iter().all(|v| v.is_finite()) {
+        return Err(failure("a non-finite entry"));
+    }
+    let svd = jac
+        .clone()
+        .try_svd(false, false, f64::EPSILON, SVD_MAX_ITERATIONS)
+        .ok_or_else(|| failure("no convergence within SVD_MAX_ITERATIONS sweeps"))?;
+    let mut sv: Vec<f64> = svd.singular_values.iter().copied().collect();
     sv.sort_by(|a, b| b.total_cmp(a));
     let sigma_max = sv[0];
     let sigma_min = *sv.last().expect("non-empty");
-    let rank = sv.iter().filter(|&&s| s > RANK_RTOL * sigma_max && s > 0.0).count();
-    let condition = (sigma_min > 0.0)
-        .then(|| sigma_max / sigma_min)
-        .filter(|c| c.is_finite());
-    Manipulability {
+    Ok(Manipulability {
         yoshikawa: sv.iter().product(),
+        condition: condition(sigma_max, sigma_min),
+        rank: numeric_rank(&sv),
         singular_values: sv,
-        condition,
-        rank,
         sigma_min,
-    }
+    })
+}
+
+/// σ_max / σ_min, `None` when σ_min is zero or the ratio overflows.
+fn condition(sigma_max: f64, sigma_min: f64) -> Option<f64> {
+    (sigma_min > 0.0)
+        .then(|| sigma_max / sigma_min)
+        .filter(|c| c.is_finite())
+}
+
+/// Singular values (largest first) above `RANK_RTOL · σ_max` and above zero.
+pub(crate) fn numeric_rank(sv: &[f64]) -> usize {
+    let sigma_max = sv.first().copied().unwrap_or(0.0);
+    sv.iter().filter(|&&s| s > RANK_RTOL * sigma_max && s > 0.0).count()
 }

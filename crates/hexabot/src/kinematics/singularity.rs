@@ -13,11 +13,12 @@
 //! (`docs/conventions.md`, errata). For other chains only the numeric rank and the
 //! smallest singular value are reported.
 
-use crate::kinematics::jacobian::{manipulability, position_jacobian};
+use crate::kinematics::jacobian::{numeric_rank, position_jacobian, position_singular_values};
 use crate::model::error::ModelError;
 use crate::model::LegModel;
-use nalgebra::{DMatrix, Vector3};
+use nalgebra::Vector3;
 use std::f64::consts::PI;
+use std::ops::Deref;
 
 /// A named singular locus of the report's leg.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -96,13 +97,36 @@ impl Default for Tolerance {
     }
 }
 
+/// The distances to the named loci: both for a chain with the report's structure, none
+/// otherwise. Reads as a slice of [`LocusDistance`]; held inline (no allocation).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Loci(Option<[LocusDistance; 2]>);
+
+impl Deref for Loci {
+    type Target = [LocusDistance];
+    fn deref(&self) -> &[LocusDistance] {
+        match &self.0 {
+            Some(both) => both,
+            None => &[],
+        }
+    }
+}
+
+impl<'a> IntoIterator for &'a Loci {
+    type Item = &'a LocusDistance;
+    type IntoIter = std::slice::Iter<'a, LocusDistance>;
+    fn into_iter(self) -> Self::IntoIter {
+        self.deref().iter()
+    }
+}
+
 /// A configuration's singularity classification.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Classification {
     /// det of the 3×3 position Jacobian, m³ (`None` when J is not square).
     pub det: Option<f64>,
     /// Distances to the named loci (empty for chains without the report's structure).
-    pub loci: Vec<LocusDistance>,
+    pub loci: Loci,
     /// Numeric rank of the position Jacobian.
     pub rank: usize,
     /// Smallest singular value of the position Jacobian (m/rad).
@@ -156,25 +180,22 @@ pub fn loci_distances(g: &crate::LegGeometry, q: &Vector3<f64>, tol: &Tolerance)
 /// ```
 pub fn classify(model: &LegModel, q: &[f64], tol: &Tolerance) -> Result<Classification, ModelError> {
     let jac = position_jacobian(model, q)?;
-    let m = manipulability(&DMatrix::from_column_slice(jac.nrows(), jac.ncols(), jac.as_slice()));
+    let (sv, count) = position_singular_values(&jac)?;
+    let rank = numeric_rank(&sv[..count]);
+    let sigma_min = if count == 0 { 0.0 } else { sv[count - 1] };
     let (det, loci) = match model.geometry() {
         Some(g) => {
             let qv = Vector3::new(q[0], q[1], q[2]);
-            (Some(g.det_jacobian(&qv)), loci_distances(g, &qv, tol).to_vec())
+            (Some(g.det_jacobian(&qv)), Loci(Some(loci_distances(g, &qv, tol))))
         }
-        None if jac.ncols() == 3 => {
-            let j3 = nalgebra::Matrix3::from_column_slice(jac.as_slice());
-            (Some(j3.determinant()), vec![])
-        }
-        None => (None, vec![]),
+        None => (jac.square().map(|j3| j3.determinant()), Loci(None)),
     };
-    let full_rank = m.rank == jac.nrows().min(jac.ncols());
-    let singular = !full_rank || loci.iter().any(|l| l.on);
+    let singular = rank < count || loci.iter().any(|l| l.on);
     Ok(Classification {
         det,
         loci,
-        rank: m.rank,
-        sigma_min: m.sigma_min,
+        rank,
+        sigma_min,
         singular,
     })
 }

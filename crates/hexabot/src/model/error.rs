@@ -24,6 +24,38 @@ pub enum ModelError {
         /// The value found.
         value: f64,
     },
+    /// A DH parameter is finite but beyond the numeric domain
+    /// ([`MAX_LENGTH`](crate::model::leg::domain::MAX_LENGTH) m for `d`, `r`;
+    /// [`MAX_ANGLE`](crate::model::leg::domain::MAX_ANGLE) rad for `alpha`, `theta`).
+    #[error("frame {frame} ('{name}'): {field} = {value:e} {unit} is beyond the numeric domain |{field}| ≤ {bound:e} {unit}")]
+    ParameterOutOfDomain {
+        /// 1-based row index in the DH table.
+        frame: usize,
+        /// Frame name.
+        name: String,
+        /// Parameter name (`d`, `alpha`, `r`, `theta`).
+        field: &'static str,
+        /// The value found (m or rad).
+        value: f64,
+        /// The bound (m or rad).
+        bound: f64,
+        /// `m` or `rad`.
+        unit: &'static str,
+    },
+    /// More rows or joints than the fixed-size results hold.
+    #[error(
+        "the DH table has {frames} frames and {joints} joints: a leg model holds at most {max_frames} frames and {max_joints} joints"
+    )]
+    OverCapacity {
+        /// Rows in the table.
+        frames: usize,
+        /// Joints (revolute and prismatic rows) in the table.
+        joints: usize,
+        /// [`MAX_FRAMES`](crate::model::leg::domain::MAX_FRAMES).
+        max_frames: usize,
+        /// [`MAX_JOINTS`](crate::model::leg::domain::MAX_JOINTS).
+        max_joints: usize,
+    },
     /// Joint limits with lower > upper.
     #[error("frame {frame} ('{name}'): limits [{lower}, {upper}] have lower > upper")]
     InvertedLimits {
@@ -75,6 +107,37 @@ pub enum ModelError {
         name: String,
         /// The value found.
         value: f64,
+    },
+    /// A joint value is finite but beyond the numeric domain
+    /// ([`MAX_ANGLE`](crate::model::leg::domain::MAX_ANGLE) rad for a revolute joint,
+    /// [`MAX_LENGTH`](crate::model::leg::domain::MAX_LENGTH) m for a prismatic one).
+    #[error("joint {joint} ('{name}'): value {value:e} {unit} is beyond the numeric domain |q| ≤ {bound:e} {unit}")]
+    JointOutOfDomain {
+        /// 1-based joint index.
+        joint: usize,
+        /// Name of the joint's frame.
+        name: String,
+        /// The value found (rad or m).
+        value: f64,
+        /// The bound (rad or m).
+        bound: f64,
+        /// `rad` or `m`.
+        unit: &'static str,
+    },
+    /// A joint rate, acceleration or effort is not finite or beyond
+    /// [`MAX_JOINT_INPUT`](crate::model::leg::domain::MAX_JOINT_INPUT).
+    #[error("{quantity} of joint {joint} ('{name}'): value {value:e} is not a finite number within the numeric domain |{quantity}| ≤ {bound:e} (SI)")]
+    JointInputOutOfDomain {
+        /// `qd`, `qdd` or `tau`.
+        quantity: &'static str,
+        /// 1-based joint index.
+        joint: usize,
+        /// Name of the joint's frame.
+        name: String,
+        /// The value found (SI).
+        value: f64,
+        /// The bound (SI).
+        bound: f64,
     },
     /// A joint value lies outside its (inclusive) limits.
     #[error("joint {joint} ('{name}'): value {value} is outside the limits [{lower}, {upper}]")]
@@ -145,6 +208,19 @@ pub enum ModelError {
     NonFiniteResult {
         /// Which result: `tau`, `qdd`, `mass_matrix`, ….
         quantity: &'static str,
+    },
+    /// A matrix given to a singular-value decomposition has a non-finite entry, or the
+    /// decomposition did not converge within its iteration cap.
+    #[error("the singular values of the {rows}×{cols} {matrix} cannot be computed: {reason}")]
+    SingularValues {
+        /// Which matrix, e.g. `Jacobian`.
+        matrix: &'static str,
+        /// Rows.
+        rows: usize,
+        /// Columns.
+        cols: usize,
+        /// `a non-finite entry` or `no convergence in N iterations`.
+        reason: &'static str,
     },
     /// The fixed-size dynamics support chains up to a number of joints.
     #[error("dynamics support up to {max} joints; this leg has {dof}")]

@@ -14,6 +14,31 @@ use crate::model::inertia::{Inertial, JointFriction};
 use nalgebra::Vector3;
 use std::f64::consts::FRAC_PI_2;
 
+/// The numeric domain of the model API (`docs/conventions.md`, "Numeric domain").
+///
+/// Inside it every kinematic and dynamic result is finite and the batch and single paths
+/// agree to rounding; [`LegModel::new`] and every call that takes joint values, rates,
+/// torques or targets refuse a value beyond it with an error that names the bound.
+pub mod domain {
+    /// Largest |angle| the library takes, rad: joint values of revolute joints and the DH
+    /// angles `alpha`, `theta`. The trigonometric fast path's bound, so that every angle
+    /// of the domain takes the same code on every path.
+    pub const MAX_ANGLE: f64 = crate::kernels::trig::FAST_PATH_BOUND;
+    /// Largest |length| the library takes, m: the DH lengths `d`, `r`, joint values of
+    /// prismatic joints and IK target coordinates. Squares and products of a chain's
+    /// lengths stay far from overflow.
+    pub const MAX_LENGTH: f64 = 1.0e6;
+    /// Largest |value| of a joint rate, acceleration or effort, SI (rad/s, rad/s², N·m;
+    /// m/s, m/s², N for prismatic joints).
+    pub const MAX_JOINT_INPUT: f64 = 1.0e6;
+    /// Most joints a model may have: the capacity of the fixed-size results
+    /// ([`FramePoses`](crate::kinematics::fk::FramePoses),
+    /// [`Jacobian`](crate::kinematics::jacobian::Jacobian)), which never allocate.
+    pub const MAX_JOINTS: usize = 7;
+    /// Most DH rows a model may have (joints and fixed rows together).
+    pub const MAX_FRAMES: usize = MAX_JOINTS + 1;
+}
+
 /// Inclusive range of a joint variable: rad for revolute joints, m for prismatic ones.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct JointLimits {
@@ -108,8 +133,9 @@ pub mod seed_lengths {
 }
 
 impl LegModel {
-    /// Validate a spec: at least one row, finite parameters, unique non-empty names,
-    /// ordered limits, no limits on fixed rows.
+    /// Validate a spec: one to [`domain::MAX_FRAMES`] rows with at most
+    /// [`domain::MAX_JOINTS`] joints, parameters within the numeric [`domain`], unique
+    /// non-empty names, ordered limits, no limits on fixed rows.
     ///
     /// ```
     /// use hexabot::{LegModel, LegSpec};
@@ -118,6 +144,15 @@ impl LegModel {
     pub fn new(spec: LegSpec) -> Result<Self, ModelError> {
         if spec.frames.is_empty() {
             return Err(ModelError::EmptyTable);
+        }
+        let joints = spec.frames.iter().filter(|f| f.joint.is_joint()).count();
+        if spec.frames.len() > domain::MAX_FRAMES || joints > domain::MAX_JOINTS {
+            return Err(ModelError::OverCapacity {
+                frames: spec.frames.len(),
+                joints,
+                max_frames: domain::MAX_FRAMES,
+                max_joints: domain::MAX_JOINTS,
+            });
         }
         let mut joint_frames = Vec::new();
         for (i, f) in spec.frames.iter().enumerate() {
@@ -131,13 +166,28 @@ impl LegModel {
                     name: f.name.clone(),
                 });
             }
-            for (field, value) in [("d", f.d), ("alpha", f.alpha), ("r", f.r), ("theta", f.theta)] {
+            for (field, value, bound, unit) in [
+                ("d", f.d, domain::MAX_LENGTH, "m"),
+                ("alpha", f.alpha, domain::MAX_ANGLE, "rad"),
+                ("r", f.r, domain::MAX_LENGTH, "m"),
+                ("theta", f.theta, domain::MAX_ANGLE, "rad"),
+            ] {
                 if !value.is_finite() {
                     return Err(ModelError::NonFiniteParameter {
                         frame,
                         name: f.name.clone(),
                         field,
                         value,
+                    });
+                }
+                if value.abs() > bound {
+                    return Err(ModelError::ParameterOutOfDomain {
+                        frame,
+                        name: f.name.clone(),
+                        field,
+                        value,
+                        bound,
+                        unit,
                     });
                 }
             }
@@ -270,15 +320,56 @@ impl LegModel {
         self.geometry.as_ref()
     }
 
-    /// Check a joint vector: its length, that each value is finite, and (when
-    /// `check_limits`) that each value lies within its inclusive limits.
+    /// Check a joint vector: its length, that each value is finite and within the
+    /// numeric domain ([`domain::MAX_ANGLE`] rad for a revolute joint,
+    /// [`domain::MAX_LENGTH`] m for a prismatic one), and (when `check_limits`) that each
+    /// value lies within its inclusive limits.
     #[inline]
     pub fn check_joints(&self, q: &[f64], check_limits: bool) -> Result<(), ModelError> {
-        // the common case first, branch-light: right length, all finite, no limits asked
-        if q.len() == self.dof() && q.iter().all(|v| v.is_finite()) && !check_limits {
+        // the common case first, branch-light: right length, all within the smaller bound
+        // (false for NaN), no limits asked
+        const BOTH: f64 = if domain::MAX_ANGLE < domain::MAX_LENGTH {
+            domain::MAX_ANGLE
+        } else {
+            domain::MAX_LENGTH
+        };
+        if q.len() == self.dof() && q.iter().fold(true, |ok, v| ok & (v.abs() <= BOTH)) && !check_limits {
             return Ok(());
         }
         self.check_joints_slow(q, check_limits)
+    }
+
+    /// The domain bound of joint `j`'s value and its unit: ([`domain::MAX_ANGLE`], `rad`)
+    /// for a revolute joint, ([`domain::MAX_LENGTH`], `m`) for a prismatic one.
+    pub fn joint_bound(&self, j: usize) -> (f64, &'static str) {
+        match self.joint(j).joint {
+            JointKind::Prismatic => (domain::MAX_LENGTH, "m"),
+            _ => (domain::MAX_ANGLE, "rad"),
+        }
+    }
+
+    /// Check a vector of joint rates, accelerations or efforts (`quantity`: `qd`, `qdd`,
+    /// `tau`, SI): its length, and that each value is finite and within
+    /// [`domain::MAX_JOINT_INPUT`].
+    pub fn check_joint_inputs(&self, quantity: &'static str, v: &[f64]) -> Result<(), ModelError> {
+        if v.len() != self.dof() {
+            return Err(ModelError::JointCount {
+                expected: self.dof(),
+                got: v.len(),
+            });
+        }
+        for (j, &value) in v.iter().enumerate() {
+            if !(value.abs() <= domain::MAX_JOINT_INPUT) {
+                return Err(ModelError::JointInputOutOfDomain {
+                    quantity,
+                    joint: j + 1,
+                    name: self.joint(j).name.clone(),
+                    value,
+                    bound: domain::MAX_JOINT_INPUT,
+                });
+            }
+        }
+        Ok(())
     }
 
     /// The full check of [`check_joints`](Self::check_joints), building the error.
@@ -298,6 +389,16 @@ impl LegModel {
                     joint: j + 1,
                     name: f.name.clone(),
                     value,
+                });
+            }
+            let (bound, unit) = self.joint_bound(j);
+            if value.abs() > bound {
+                return Err(ModelError::JointOutOfDomain {
+                    joint: j + 1,
+                    name: f.name.clone(),
+                    value,
+                    bound,
+                    unit,
                 });
             }
             if check_limits {

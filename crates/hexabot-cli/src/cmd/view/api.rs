@@ -152,7 +152,7 @@ pub fn state(leg: &LoadedLeg, q: &[f64]) -> Result<StateData> {
     let n = q.len();
     let jpos_si = position_jacobian(&leg.model, q)?;
     let jpos = crate::cmd::jacobian::position_jacobian_out(leg, &DMatrix::from_column_slice(3, n, jpos_si.as_slice()));
-    let sigma_min = manipulability(&jpos).sigma_min;
+    let sigma_min = manipulability(&jpos)?.sigma_min;
     let all_revolute = (0..n).all(|j| leg.model.joint(j).joint == JointKind::Revolute);
     // As `hexabot jacobian`: the factorized det (exact zero on a locus) when available.
     let det = match (class.det, all_revolute) {
