@@ -106,7 +106,7 @@ pub fn check_input_domain(leg: &LoadedLeg, j: usize, si: f64, typed: f64, unit: 
     if si.abs() > domain::MAX_JOINT_INPUT {
         let bound = domain::MAX_JOINT_INPUT * (typed / si).abs(); // in the unit as given
         crate::bad_input!(
-            "{flag}: joint {} ('{}') = {typed:e} {unit} is beyond the numeric domain |{}| ≤ {bound:e} {unit} ({})",
+            "{flag}: joint {} ('{}') = {typed:e} {unit} is too large: beyond the numeric domain |{}| ≤ {bound:e} {unit}, where the dynamics are not finite ({})",
             j + 1,
             leg.model.joint(j).name,
             flag.trim_start_matches('-'),

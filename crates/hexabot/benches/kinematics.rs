@@ -140,6 +140,66 @@ mod single {
     }
 }
 
+/// The model API a user calls first (`fk`, `jacobian`, `singularity` on a `LegModel`,
+/// allocation-free) against the closed form of `LegGeometry` it dispatches to, in the
+/// same run: `cargo bench -p hexabot --bench kinematics -- model_api`.
+mod model_api {
+    use super::*;
+    use hexabot::kinematics::singularity::{classify, Tolerance};
+
+    /// The peer: the closed forms on `LegGeometry`, foot then Jacobian (two calls).
+    #[divan::bench(sample_size = 5000)]
+    fn closed_form_foot_position_and_position_jacobian(b: Bencher) {
+        let g = seed();
+        let q = Vector3::from(Q);
+        b.bench(|| {
+            let q = black_box(&q);
+            black_box(&g.foot_position(q));
+            black_box(&g.position_jacobian(q));
+        });
+    }
+
+    /// The peer fused: `LegGeometry::kinematics` (foot, Jacobian and det in one pass).
+    #[divan::bench(sample_size = 5000)]
+    fn closed_form_kinematics(b: Bencher) {
+        let g = seed();
+        let q = Vector3::from(Q);
+        b.bench(|| g.kinematics(black_box(&q)));
+    }
+
+    /// `fk::foot_position` + `jacobian::position_jacobian` on the model (checks included).
+    #[divan::bench(sample_size = 5000)]
+    fn model_foot_position_and_position_jacobian(b: Bencher) {
+        let leg = LegModel::seed_default();
+        // the results are observed in place (`black_box(&…)`), as the peer's: no copy of
+        // the Jacobian out of its `Result`, and no drop deferred into the timing
+        b.bench(|| {
+            let q = black_box(&Q);
+            black_box(&fk::foot_position(&leg, q));
+            black_box(&jacobian::position_jacobian(&leg, q));
+        });
+    }
+
+    #[divan::bench(sample_size = 5000)]
+    fn model_frame_poses(b: Bencher) {
+        let leg = LegModel::seed_default();
+        b.bench(|| fk::frame_poses(&leg, black_box(&Q)).ok());
+    }
+
+    #[divan::bench(sample_size = 5000)]
+    fn model_geometric_jacobian(b: Bencher) {
+        let leg = LegModel::seed_default();
+        b.bench(|| jacobian::geometric_jacobian(&leg, black_box(&Q)).ok());
+    }
+
+    #[divan::bench(sample_size = 2000)]
+    fn model_classify(b: Bencher) {
+        let leg = LegModel::seed_default();
+        let tol = Tolerance::default();
+        b.bench(|| classify(&leg, black_box(&Q), &tol).ok());
+    }
+}
+
 mod batch {
     use super::*;
 

@@ -102,12 +102,21 @@ pub(crate) fn frame_poses_unchecked(model: &LegModel, q: &[f64]) -> FramePoses {
     out
 }
 
+/// The first three joint values as the closed forms take them. One 24-byte copy of the
+/// slice, not three scalar stores: the closed form loads q two lanes at a time, and a
+/// wide load from narrow stores would stall on store forwarding.
+#[inline(always)]
+pub(crate) fn first_three(q: &[f64]) -> Vector3<f64> {
+    let q3: [f64; 3] = q[..3].try_into().expect("a leg with a closed form has three joints");
+    Vector3::from(q3)
+}
+
 /// Pose of the last frame (the foot) in frame 0: T_n^0.
 #[inline]
 pub fn foot_transform(model: &LegModel, q: &[f64]) -> Result<IsometryMatrix3<f64>, ModelError> {
     model.check_joints(q, false)?;
     if let Some(g) = model.geometry() {
-        return Ok(g.foot_transform(&Vector3::new(q[0], q[1], q[2])));
+        return Ok(g.foot_transform(&first_three(q)));
     }
     Ok(*frame_poses_unchecked(model, q).foot())
 }
@@ -117,7 +126,7 @@ pub fn foot_transform(model: &LegModel, q: &[f64]) -> Result<IsometryMatrix3<f64
 pub fn foot_position(model: &LegModel, q: &[f64]) -> Result<Vector3<f64>, ModelError> {
     model.check_joints(q, false)?;
     if let Some(g) = model.geometry() {
-        return Ok(g.foot_position(&Vector3::new(q[0], q[1], q[2])));
+        return Ok(g.foot_position(&first_three(q)));
     }
     Ok(frame_poses_unchecked(model, q).foot().translation.vector)
 }

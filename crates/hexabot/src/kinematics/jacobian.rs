@@ -8,7 +8,7 @@
 //!
 //! [`LegGeometry::position_jacobian`]: crate::LegGeometry::position_jacobian
 
-use crate::kinematics::fk::frame_poses_unchecked;
+use crate::kinematics::fk::{first_three, frame_poses_unchecked};
 use crate::model::error::ModelError;
 use crate::model::leg::domain::MAX_JOINTS;
 use crate::model::LegModel;
@@ -31,6 +31,7 @@ pub type GeometricJacobian = Jacobian<6>;
 pub type PositionJacobian = Jacobian<3>;
 
 impl<const R: usize> Jacobian<R> {
+    #[inline]
     fn zeros(ncols: usize) -> Self {
         Jacobian {
             columns: SMatrix::zeros(),
@@ -39,37 +40,44 @@ impl<const R: usize> Jacobian<R> {
     }
 
     /// Rows (R).
+    #[inline]
     pub fn nrows(&self) -> usize {
         R
     }
 
     /// Columns: the model's joint count.
+    #[inline]
     pub fn ncols(&self) -> usize {
         self.ncols
     }
 
     /// (rows, columns).
+    #[inline]
     pub fn shape(&self) -> (usize, usize) {
         (R, self.ncols)
     }
 
     /// The entries in column-major order, R·n of them.
+    #[inline]
     pub fn as_slice(&self) -> &[f64] {
         &self.columns.as_slice()[..R * self.ncols]
     }
 
     /// The matrix as an nalgebra view (R×n), for products and decompositions.
+    #[inline]
     pub fn view(&self) -> MatrixView<'_, f64, Const<R>, Dyn, U1, Const<R>> {
         self.columns.columns(0, self.ncols)
     }
 
     /// Column `j` (the derivative with respect to joint `j`).
+    #[inline]
     pub fn column(&self, j: usize) -> SVector<f64, R> {
         assert!(j < self.ncols, "column {j} of a Jacobian with {} columns", self.ncols);
         self.columns.column(j).into_owned()
     }
 
     /// A copy as a dynamically sized matrix (allocates).
+    #[inline]
     pub fn to_dmatrix(&self) -> DMatrix<f64> {
         DMatrix::from_column_slice(R, self.ncols, self.as_slice())
     }
@@ -77,6 +85,7 @@ impl<const R: usize> Jacobian<R> {
 
 impl<const R: usize> Index<(usize, usize)> for Jacobian<R> {
     type Output = f64;
+    #[inline]
     fn index(&self, (row, col): (usize, usize)) -> &f64 {
         assert!(
             col < self.ncols,
@@ -89,6 +98,7 @@ impl<const R: usize> Index<(usize, usize)> for Jacobian<R> {
 
 impl GeometricJacobian {
     /// The top three rows: the position Jacobian.
+    #[inline]
     pub fn position(&self) -> PositionJacobian {
         Jacobian {
             columns: self.columns.fixed_rows::<3>(0).into_owned(),
@@ -99,10 +109,12 @@ impl GeometricJacobian {
 
 impl PositionJacobian {
     /// The 3×3 matrix of a three-joint chain; `None` for another joint count.
+    #[inline]
     pub fn square(&self) -> Option<Matrix3<f64>> {
         (self.ncols == 3).then(|| self.columns.fixed_columns::<3>(0).into_owned())
     }
 
+    #[inline]
     fn from_matrix3(j: &Matrix3<f64>) -> Self {
         let mut out = Self::zeros(3);
         out.columns.fixed_columns_mut::<3>(0).copy_from(j);
@@ -122,6 +134,7 @@ pub fn geometric_jacobian(model: &LegModel, q: &[f64]) -> Result<GeometricJacobi
     Ok(geometric_jacobian_unchecked(model, q))
 }
 
+#[inline]
 fn geometric_jacobian_unchecked(model: &LegModel, q: &[f64]) -> GeometricJacobian {
     let poses = frame_poses_unchecked(model, q);
     let p_foot = poses.foot().translation.vector;
@@ -150,9 +163,7 @@ fn geometric_jacobian_unchecked(model: &LegModel, q: &[f64]) -> GeometricJacobia
 pub fn position_jacobian(model: &LegModel, q: &[f64]) -> Result<PositionJacobian, ModelError> {
     model.check_joints(q, false)?;
     if let Some(g) = model.geometry() {
-        return Ok(PositionJacobian::from_matrix3(
-            &g.position_jacobian(&Vector3::new(q[0], q[1], q[2])),
-        ));
+        return Ok(PositionJacobian::from_matrix3(&g.position_jacobian(&first_three(q))));
     }
     Ok(geometric_jacobian_unchecked(model, q).position())
 }

@@ -185,7 +185,7 @@ pub fn classify(model: &LegModel, q: &[f64], tol: &Tolerance) -> Result<Classifi
     let sigma_min = if count == 0 { 0.0 } else { sv[count - 1] };
     let (det, loci) = match model.geometry() {
         Some(g) => {
-            let qv = Vector3::new(q[0], q[1], q[2]);
+            let qv = crate::kinematics::fk::first_three(q);
             (Some(g.det_jacobian(&qv)), Loci(Some(loci_distances(g, &qv, tol))))
         }
         None => (jac.square().map(|j3| j3.determinant()), Loci(None)),

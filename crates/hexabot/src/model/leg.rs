@@ -286,11 +286,13 @@ impl LegModel {
     }
 
     /// DH rows, frame 1 first (SI units).
+    #[inline]
     pub fn frames(&self) -> &[DhFrame] {
         &self.frames
     }
 
     /// Number of joint variables (revolute and prismatic rows).
+    #[inline]
     pub fn dof(&self) -> usize {
         self.joint_frames.len()
     }
@@ -316,6 +318,7 @@ impl LegModel {
     }
 
     /// The closed-form geometry when the chain has the report's structure.
+    #[inline]
     pub fn geometry(&self) -> Option<&LegGeometry> {
         self.geometry.as_ref()
     }
