@@ -152,7 +152,7 @@ fn every_ik_solver_refuses_a_seed_beyond_the_domain() {
     let target = Vector3::new(0.15, 0.05, -0.08);
     let seed = [1e308, 0.0, 0.0];
     let solvers: [&dyn IkSolver; 4] = [
-        &Analytic::default(),
+        &Analytic,
         &GradientDescent::default(),
         &Newton::default(),
         &LevenbergMarquardt::default(),

@@ -362,7 +362,7 @@ impl LegModel {
             });
         }
         for (j, &value) in v.iter().enumerate() {
-            if !(value.abs() <= domain::MAX_JOINT_INPUT) {
+            if !value.is_finite() || value.abs() > domain::MAX_JOINT_INPUT {
                 return Err(ModelError::JointInputOutOfDomain {
                     quantity,
                     joint: j + 1,
