@@ -19,10 +19,16 @@ use std::ops::Index;
 /// allocation): column j is the derivative with respect to joint j.
 ///
 /// [`MAX_JOINTS`]: crate::model::leg::domain::MAX_JOINTS
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Jacobian<const R: usize> {
-    columns: SMatrix<f64, R, MAX_JOINTS>,
-    ncols: usize,
+#[derive(Debug, Clone, Copy)]
+pub struct Jacobian<const R: usize>(Columns<R>);
+
+/// The columns: three of a closed form, or up to [`MAX_JOINTS`] of the DH product. The
+/// closed form's matrix is written in place by the call that computes it (copying a
+/// matrix just written by narrow stores stalls the wide loads of the copy).
+#[derive(Debug, Clone, Copy)]
+enum Columns<const R: usize> {
+    Three(SMatrix<f64, R, 3>),
+    Chain(SMatrix<f64, R, MAX_JOINTS>, usize),
 }
 
 /// The 6×n geometric Jacobian: rows (v_x, v_y, v_z, ω_x, ω_y, ω_z).
@@ -31,14 +37,6 @@ pub type GeometricJacobian = Jacobian<6>;
 pub type PositionJacobian = Jacobian<3>;
 
 impl<const R: usize> Jacobian<R> {
-    #[inline]
-    fn zeros(ncols: usize) -> Self {
-        Jacobian {
-            columns: SMatrix::zeros(),
-            ncols,
-        }
-    }
-
     /// Rows (R).
     #[inline]
     pub fn nrows(&self) -> usize {
@@ -48,38 +46,60 @@ impl<const R: usize> Jacobian<R> {
     /// Columns: the model's joint count.
     #[inline]
     pub fn ncols(&self) -> usize {
-        self.ncols
+        match &self.0 {
+            Columns::Three(_) => 3,
+            Columns::Chain(_, n) => *n,
+        }
     }
 
     /// (rows, columns).
     #[inline]
     pub fn shape(&self) -> (usize, usize) {
-        (R, self.ncols)
+        (R, self.ncols())
     }
 
     /// The entries in column-major order, R·n of them.
     #[inline]
     pub fn as_slice(&self) -> &[f64] {
-        &self.columns.as_slice()[..R * self.ncols]
+        match &self.0 {
+            Columns::Three(m) => m.as_slice(),
+            Columns::Chain(m, n) => &m.as_slice()[..R * n],
+        }
     }
 
     /// The matrix as an nalgebra view (R×n), for products and decompositions.
     #[inline]
     pub fn view(&self) -> MatrixView<'_, f64, Const<R>, Dyn, U1, Const<R>> {
-        self.columns.columns(0, self.ncols)
+        match &self.0 {
+            Columns::Three(m) => m.columns(0, 3),
+            Columns::Chain(m, n) => m.columns(0, *n),
+        }
     }
 
     /// Column `j` (the derivative with respect to joint `j`).
     #[inline]
     pub fn column(&self, j: usize) -> SVector<f64, R> {
-        assert!(j < self.ncols, "column {j} of a Jacobian with {} columns", self.ncols);
-        self.columns.column(j).into_owned()
+        self.view().column(j).into_owned()
     }
 
     /// A copy as a dynamically sized matrix (allocates).
     #[inline]
     pub fn to_dmatrix(&self) -> DMatrix<f64> {
-        DMatrix::from_column_slice(R, self.ncols, self.as_slice())
+        DMatrix::from_column_slice(R, self.ncols(), self.as_slice())
+    }
+
+    /// The columns padded with zero columns to R×[`MAX_JOINTS`].
+    #[inline]
+    fn padded(&self) -> SMatrix<f64, R, MAX_JOINTS> {
+        let mut m = SMatrix::<f64, R, MAX_JOINTS>::zeros();
+        m.as_mut_slice()[..R * self.ncols()].copy_from_slice(self.as_slice());
+        m
+    }
+}
+
+impl<const R: usize> PartialEq for Jacobian<R> {
+    fn eq(&self, other: &Self) -> bool {
+        self.as_slice() == other.as_slice()
     }
 }
 
@@ -87,12 +107,9 @@ impl<const R: usize> Index<(usize, usize)> for Jacobian<R> {
     type Output = f64;
     #[inline]
     fn index(&self, (row, col): (usize, usize)) -> &f64 {
-        assert!(
-            col < self.ncols,
-            "column {col} of a Jacobian with {} columns",
-            self.ncols
-        );
-        &self.columns[(row, col)]
+        let n = self.ncols();
+        assert!(row < R && col < n, "entry ({row}, {col}) of a {R}×{n} Jacobian");
+        &self.as_slice()[col * R + row]
     }
 }
 
@@ -100,10 +117,10 @@ impl GeometricJacobian {
     /// The top three rows: the position Jacobian.
     #[inline]
     pub fn position(&self) -> PositionJacobian {
-        Jacobian {
-            columns: self.columns.fixed_rows::<3>(0).into_owned(),
-            ncols: self.ncols,
-        }
+        Jacobian(Columns::Chain(
+            self.padded().fixed_rows::<3>(0).into_owned(),
+            self.ncols(),
+        ))
     }
 }
 
@@ -111,14 +128,11 @@ impl PositionJacobian {
     /// The 3×3 matrix of a three-joint chain; `None` for another joint count.
     #[inline]
     pub fn square(&self) -> Option<Matrix3<f64>> {
-        (self.ncols == 3).then(|| self.columns.fixed_columns::<3>(0).into_owned())
-    }
-
-    #[inline]
-    fn from_matrix3(j: &Matrix3<f64>) -> Self {
-        let mut out = Self::zeros(3);
-        out.columns.fixed_columns_mut::<3>(0).copy_from(j);
-        out
+        match &self.0 {
+            Columns::Three(m) => Some(*m),
+            Columns::Chain(m, 3) => Some(m.fixed_columns::<3>(0).into_owned()),
+            Columns::Chain(..) => None,
+        }
     }
 }
 
@@ -138,7 +152,7 @@ pub fn geometric_jacobian(model: &LegModel, q: &[f64]) -> Result<GeometricJacobi
 fn geometric_jacobian_unchecked(model: &LegModel, q: &[f64]) -> GeometricJacobian {
     let poses = frame_poses_unchecked(model, q);
     let p_foot = poses.foot().translation.vector;
-    let mut jac = Jacobian::zeros(model.dof());
+    let mut jac = SMatrix::<f64, 6, MAX_JOINTS>::zeros();
     for (j, &i) in model.joint_frame_indices().iter().enumerate() {
         let z_j = poses[i].rotation * Vector3::z();
         let o_j = poses[i].translation.vector;
@@ -146,10 +160,10 @@ fn geometric_jacobian_unchecked(model: &LegModel, q: &[f64]) -> GeometricJacobia
             crate::JointKind::Revolute => (z_j.cross(&(p_foot - o_j)), z_j),
             _ => (z_j, Vector3::zeros()),
         };
-        jac.columns.fixed_view_mut::<3, 1>(0, j).copy_from(&lin);
-        jac.columns.fixed_view_mut::<3, 1>(3, j).copy_from(&ang);
+        jac.fixed_view_mut::<3, 1>(0, j).copy_from(&lin);
+        jac.fixed_view_mut::<3, 1>(3, j).copy_from(&ang);
     }
-    jac
+    Jacobian(Columns::Chain(jac, model.dof()))
 }
 
 /// 3×n position Jacobian of the foot in frame 0, m/rad (revolute) or m/m (prismatic).
@@ -163,7 +177,7 @@ fn geometric_jacobian_unchecked(model: &LegModel, q: &[f64]) -> GeometricJacobia
 pub fn position_jacobian(model: &LegModel, q: &[f64]) -> Result<PositionJacobian, ModelError> {
     model.check_joints(q, false)?;
     if let Some(g) = model.geometry() {
-        return Ok(PositionJacobian::from_matrix3(&g.position_jacobian(&first_three(q))));
+        return Ok(Jacobian(Columns::Three(g.position_jacobian(&first_three(q)))));
     }
     Ok(geometric_jacobian_unchecked(model, q).position())
 }
@@ -192,7 +206,7 @@ pub(crate) fn position_singular_values(jac: &PositionJacobian) -> Result<([f64; 
         return Ok((sv, 0));
     }
     let svd = jac
-        .columns
+        .padded()
         .try_svd(false, false, f64::EPSILON, SVD_MAX_ITERATIONS)
         .ok_or_else(|| failure("no convergence within SVD_MAX_ITERATIONS sweeps"))?;
     sv.copy_from_slice(svd.singular_values.as_slice());
