@@ -3,7 +3,8 @@
 //! For any chain, the product of the modified-DH transforms
 //! `base_from_frame_i = T_1^0 · T_2^1 ⋯ T_i^{i-1}`. For a leg of the report's structure
 //! [`foot_position`] and [`foot_transform`] use the closed forms of [`LegGeometry`]
-//! (tests check that both agree).
+//! (tests check that both agree). Nothing here allocates: [`FramePoses`] holds up to
+//! [`MAX_FRAMES`] poses inline.
 //!
 //! [`LegGeometry`]: crate::LegGeometry
 

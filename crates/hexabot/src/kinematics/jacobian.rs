@@ -5,6 +5,9 @@
 //! revolute `[z_j × (p_foot − o_j); z_j]`, prismatic `[z_j; 0]`. Its top three rows are
 //! the position Jacobian ∂p_foot/∂q (m/rad or m/m). For a leg of the report's structure
 //! the 3×3 position Jacobian has the closed form of [`LegGeometry::position_jacobian`].
+//! The Jacobians are fixed-capacity values ([`Jacobian`], up to `MAX_JOINTS` columns
+//! inline) and their singular values come from a capped SVD of a fixed-size matrix:
+//! nothing here allocates except [`manipulability`], which takes any `DMatrix`.
 //!
 //! [`LegGeometry::position_jacobian`]: crate::LegGeometry::position_jacobian
 
