@@ -230,7 +230,7 @@ pub enum IkError {
         value: f64,
     },
     /// A target coordinate is finite but beyond the numeric domain
-    /// ([`MAX_LENGTH`](crate::model::leg::domain::MAX_LENGTH)).
+    /// ([`MAX_LENGTH`]).
     #[error("target coordinate {axis} = {value:e} m is beyond the numeric domain |{axis}| ≤ {bound:e} m")]
     TargetOutOfDomain {
         /// `x`, `y` or `z`.
