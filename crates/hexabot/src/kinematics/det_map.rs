@@ -178,14 +178,14 @@ impl Iterator for JointGridMap<'_> {
             self.index = None;
         }
         let dof = q.len();
-        Some(position_jacobian(self.model, &q).map(|jac| {
+        Some(position_jacobian(self.model, &q).and_then(|jac| {
             let jacobian = DMatrix::from_column_slice(3, dof, jac.as_slice());
             let measure = if dof == 3 {
                 jacobian.determinant().abs()
             } else {
-                manipulability(&jacobian).yoshikawa
+                manipulability(&jacobian)?.yoshikawa
             };
-            GridPoint { q, jacobian, measure }
+            Ok(GridPoint { q, jacobian, measure })
         }))
     }
 }
