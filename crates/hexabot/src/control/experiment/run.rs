@@ -155,6 +155,9 @@ pub fn simulate_with(
             halt(&mut ev.rates);
         }
         let sample = sample_of(t, &q, &ev, stopped);
+        if let Some(quantity) = sample.non_finite() {
+            return Err(ScenarioError::Diverged { t, quantity });
+        }
         acc.add(g, &sample);
         if until_record == 0 || k == n {
             record(&sample);

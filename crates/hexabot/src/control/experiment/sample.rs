@@ -40,3 +40,31 @@ pub struct Sample {
     /// The joint-rate limit scaled q̇ down.
     pub rate_limited: bool,
 }
+
+impl Sample {
+    /// The first quantity of the sample that is NaN or infinite, by name, if any: the run
+    /// checks every step with it and stops with [`ScenarioError::Diverged`](super::ScenarioError::Diverged).
+    pub fn non_finite(&self) -> Option<&'static str> {
+        let vectors = [
+            ("q", &self.q),
+            ("qd", &self.qd),
+            ("foot", &self.foot),
+            ("foot_velocity", &self.foot_velocity),
+            ("target position", &self.target.position),
+            ("target velocity", &self.target.velocity),
+        ];
+        if let Some((name, _)) = vectors.iter().find(|(_, v)| !v.iter().all(|x| x.is_finite())) {
+            return Some(name);
+        }
+        [
+            ("det J", self.det),
+            ("sigma_min", self.sigma_min),
+            ("manipulability", self.manipulability),
+            ("scale", self.scale),
+            ("damping", self.damping),
+        ]
+        .into_iter()
+        .find(|(_, v)| !v.is_finite())
+        .map(|(name, _)| name)
+    }
+}

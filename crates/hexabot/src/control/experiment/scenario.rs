@@ -6,11 +6,16 @@ use crate::control::command::{Command, VelocityProfile};
 use crate::control::resolved_rate::{Controller, RateControl, SingularityPolicy, Threshold};
 use crate::integrate::Integrator;
 use crate::kinematics::singularity::Tolerance;
+use crate::model::leg::domain::{MAX_ANGLE, MAX_JOINT_INPUT, MAX_LENGTH};
 use nalgebra::Vector3;
 use thiserror::Error;
 
 /// Largest number of steps a scenario may ask for (10⁸: 100 000 s at 1 ms).
 pub const MAX_STEPS: u64 = 100_000_000;
+
+/// Shortest time step, command duration, period or approach time a scenario may give, s
+/// (rates formed from them stay far from overflow).
+pub const MIN_TIME: f64 = 1e-9;
 
 /// Which physics the simulation runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
@@ -76,6 +81,15 @@ pub enum ScenarioError {
         unit: &'static str,
         /// What it must be, e.g. `> 0`.
         requirement: &'static str,
+    },
+    /// The run left the finite numbers (a scenario inside the domain never does; the
+    /// check is made every step).
+    #[error("the simulation diverged at t = {t} s: {quantity} is no longer a finite number")]
+    Diverged {
+        /// Time of the first non-finite sample, s.
+        t: f64,
+        /// Which quantity.
+        quantity: &'static str,
     },
     /// Too many steps.
     #[error("duration / dt = {steps} steps is more than {max}")]
@@ -167,6 +181,13 @@ impl Scenario {
             finite(field, v)?;
         }
         range("dt", self.dt, "s", "> 0", self.dt > 0.0)?;
+        // The domain of the parameters whose products the run forms (a rate times a time,
+        // a gain times an error, a damping squared): far beyond any leg, far from overflow.
+        let (max_len, max_rate) = (MAX_LENGTH, MAX_JOINT_INPUT);
+        let bounded =
+            |field, value: f64, unit, max: f64| range(field, value, unit, "within the domain ±1e6", value.abs() <= max);
+        let at_least = |field, value: f64, unit, min: f64| range(field, value, unit, ">= 1e-9", value >= min);
+        at_least("dt", self.dt, "s", MIN_TIME)?;
         range("duration", self.duration, "s", ">= 0", self.duration >= 0.0)?;
         let steps = self.duration / self.dt;
         if steps > MAX_STEPS as f64 {
@@ -191,47 +212,56 @@ impl Scenario {
                 for (name, p) in ["command.x", "command.y", "command.z"].into_iter().zip(axes) {
                     match p {
                         V::Zero => {}
-                        V::Constant { velocity } => finite(name, velocity)?,
+                        V::Constant { velocity } => bounded(name, velocity, "m/s", max_len)?,
                         V::Sine {
                             amplitude,
                             omega,
                             phase,
                         } => {
-                            finite(name, amplitude)?;
-                            finite(name, omega)?;
-                            finite(name, phase)?;
+                            bounded(name, amplitude, "m/s", max_len)?;
+                            bounded(name, omega, "rad/s", max_rate)?;
+                            bounded(name, phase, "rad", MAX_ANGLE)?;
                         }
                     }
                 }
             }
             C::Line { to, duration, .. } => {
                 for v in to.iter() {
-                    finite("command.to", *v)?;
+                    bounded("command.to", *v, "m", max_len)?;
                 }
                 range("command.duration", duration, "s", "> 0", duration > 0.0)?;
+                at_least("command.duration", duration, "s", MIN_TIME)?;
             }
             C::Ellipse {
                 centre, radii, period, ..
             } => {
                 for v in centre.iter() {
-                    finite("command.centre", *v)?;
+                    bounded("command.centre", *v, "m", max_len)?;
                 }
                 for r in radii {
                     range("command.radii", r, "m", "> 0", r > 0.0)?;
+                    bounded("command.radii", r, "m", max_len)?;
                 }
                 range("command.period", period, "s", "> 0", period > 0.0)?;
+                at_least("command.period", period, "s", MIN_TIME)?;
             }
         }
         match self.control.controller {
             K::OpenLoop => {}
-            K::ClosedLoop { gain } => range("controller.gain", gain, "1/s", ">= 0", gain >= 0.0)?,
+            K::ClosedLoop { gain } => {
+                range("controller.gain", gain, "1/s", ">= 0", gain >= 0.0)?;
+                bounded("controller.gain", gain, "1/s", max_rate)?;
+            }
             K::DampedLeastSquares { damping, gain } => {
                 range("controller.gain", gain, "1/s", ">= 0", gain >= 0.0)?;
+                bounded("controller.gain", gain, "1/s", max_rate)?;
                 range("controller.damping", damping, "m/rad", ">= 0", damping >= 0.0)?;
+                bounded("controller.damping", damping, "m/rad", max_len)?;
             }
         }
         if let Some(limit) = self.control.max_joint_rate {
             range("controller.max_joint_rate", limit, "rad/s", "> 0", limit > 0.0)?;
+            bounded("controller.max_joint_rate", limit, "rad/s", max_rate)?;
         }
         let th = self.control.threshold;
         range("singularity.det_threshold", th.det, "m^3", ">= 0", th.det >= 0.0)?;
@@ -245,14 +275,16 @@ impl Scenario {
                 "m/rad",
                 "> 0",
                 max_damping > 0.0,
-            )?,
+            )
+            .and_then(|()| bounded("singularity.max_damping", max_damping, "m/rad", max_len))?,
             SingularityPolicy::Scale { approach_time } => range(
                 "singularity.approach_time",
                 approach_time,
                 "s",
                 "> 0",
                 approach_time > 0.0,
-            )?,
+            )
+            .and_then(|()| at_least("singularity.approach_time", approach_time, "s", MIN_TIME))?,
             SingularityPolicy::None | SingularityPolicy::Stop => {}
         }
         let tol = self.loci_tolerance;
