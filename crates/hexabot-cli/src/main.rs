@@ -80,6 +80,11 @@ impl Command {
 }
 
 fn run(command: &Command) -> anyhow::Result<()> {
+    // a code path forced by HEXABOT_KERNEL that this processor cannot run: refuse, rather
+    // than run on another path than the one asked for
+    if let Err(e) = hexabot::kernels::dispatch::selection() {
+        return Err(Failure::new("bad_input", e.to_string()).into());
+    }
     match command {
         Command::Leg(c) => cmd::leg::run(c),
         Command::Fk(a) => cmd::fk::run(a),

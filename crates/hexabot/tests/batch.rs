@@ -7,7 +7,7 @@ use nalgebra::Vector3;
 use proptest::prelude::*;
 
 /// Batch and scalar differ by rounding only: the batch takes sin/cos of a2 + a3 by the
-/// angle-sum formulas and may use fused multiply-adds; entries are ~0.3 m, so a few ulp
+/// angle-sum formulas where the scalar path takes them directly; entries are ~0.3 m, so a few ulp
 /// of the trigonometry times the lengths is ~1e-16 m.
 const BATCH_TOL_M: f64 = 1e-14;
 /// det J ~ 1e-3 m³: the same relative rounding.

@@ -66,11 +66,13 @@ proptest! {
 
     #[test]
     fn three_lanes_match_std(a in -1e7..1e7f64, b in -4.0..4.0f64, c in -1e3..1e3f64) {
-        // sin_cos3 may use fused multiply-adds (AVX2 + FMA): equal up to the same bound
         let (s, co) = sin_cos3([a, b, c]);
         for (i, x) in [a, b, c].into_iter().enumerate() {
             let (s_std, c_std) = x.sin_cos();
             prop_assert!(ulps(s[i], s_std) <= ULP_TOL && ulps(co[i], c_std) <= ULP_TOL, "lane {i}: x = {x:e}");
+            // no fused multiply-add on any path: each lane has the bits of the scalar call
+            let (s1, c1) = sin_cos(x);
+            prop_assert_eq!((s[i].to_bits(), co[i].to_bits()), (s1.to_bits(), c1.to_bits()), "lane {}: x = {:e}", i, x);
         }
     }
 }

@@ -73,9 +73,8 @@ impl VelocityProfile {
 
     /// [`eval`](Self::eval) at four times (s) at once, with the same bits: a sine
     /// profile's four sines in one [`trig::sin_cos4`](crate::kernels::trig::sin_cos4) call.
-    /// `AVX = true` only in code compiled with AVX2 and FMA (`simulation.rs`).
     #[inline(always)]
-    pub(crate) fn eval4_with<const AVX: bool>(&self, t: [f64; 4]) -> [(f64, f64); 4] {
+    pub(crate) fn eval4(&self, t: [f64; 4]) -> [(f64, f64); 4] {
         match *self {
             VelocityProfile::Sine {
                 amplitude,
@@ -88,7 +87,7 @@ impl VelocityProfile {
                     omega * t[2] + phase,
                     omega * t[3] + phase,
                 ];
-                let (s, c) = crate::kernels::trig::sin_cos4_plain_with::<AVX>(x);
+                let (s, c) = crate::kernels::trig::sin_cos4(x);
                 let c0 = if phase == 0.0 { 1.0 } else { phase.cos() };
                 let a_over_w = amplitude / omega; // `amplitude / omega * x` is (amplitude / omega) · x
                 let mut out = [(0.0, 0.0); 4];
@@ -409,31 +408,16 @@ impl Command {
     /// ```
     #[inline]
     pub fn targets4(&self, start: &Vector3<f64>, t: [f64; 4]) -> [Target; 4] {
-        #[cfg(target_arch = "x86_64")]
-        {
-            #[target_feature(enable = "avx2,fma")]
-            unsafe fn avx(cmd: &Command, start: &Vector3<f64>, t: [f64; 4]) -> [Target; 4] {
-                cmd.targets4_with::<true>(start, t)
-            }
-            if crate::kernels::trig::has_avx2_fma() {
-                // SAFETY: the processor supports AVX2 and FMA, checked on the line above.
-                return unsafe { avx(self, start, t) };
-            }
-        }
-        self.targets4_with::<false>(start, t)
+        crate::kernels::dispatch::dispatch(|| self.targets4_inline(start, t))
     }
 
-    /// [`targets4`](Self::targets4) without the dispatch: `AVX = true` only in code
-    /// compiled with AVX2 and FMA.
+    /// [`targets4`](Self::targets4) without a dispatch of its own, for callers already
+    /// inside one.
     #[inline(always)]
-    pub(crate) fn targets4_with<const AVX: bool>(&self, start: &Vector3<f64>, t: [f64; 4]) -> [Target; 4] {
+    pub(crate) fn targets4_inline(&self, start: &Vector3<f64>, t: [f64; 4]) -> [Target; 4] {
         match self {
             Command::Velocity(p) => {
-                let (x, y, z) = (
-                    p[0].eval4_with::<AVX>(t),
-                    p[1].eval4_with::<AVX>(t),
-                    p[2].eval4_with::<AVX>(t),
-                );
+                let (x, y, z) = (p[0].eval4(t), p[1].eval4(t), p[2].eval4(t));
                 let mut out = [zero_target(); 4];
                 for i in 0..4 {
                     out[i] = Target {
@@ -457,7 +441,7 @@ impl Command {
                 period,
             } => {
                 let w = TAU / period;
-                let (s, c) = crate::kernels::trig::sin_cos4_plain_with::<AVX>([w * t[0], w * t[1], w * t[2], w * t[3]]);
+                let (s, c) = crate::kernels::trig::sin_cos4([w * t[0], w * t[1], w * t[2], w * t[3]]);
                 let mut out = [zero_target(); 4];
                 for i in 0..4 {
                     out[i] = ellipse_target(centre, radii, *plane, w, s[i], c[i]);

@@ -472,11 +472,10 @@ struct Eval {
 /// 4-lane call, unless the target is `given` (RK4's stage targets, evaluated together by
 /// [`Command::targets4`]). With `near` = (the lanes at q₀, δ) and q = q₀ + δ (an RK4
 /// stage), the trigonometry comes from q₀'s by angle addition
-/// ([`LegGeometry::terms_near_with`]). `FMA = true` only inside the AVX2 + FMA
-/// instantiation of the loop ([`run`]).
+/// ([`LegGeometry::terms_near_with`]).
 #[allow(clippy::too_many_arguments)] // the loop's state, passed by reference, inlined
 #[inline(always)]
-fn evaluate<const FMA: bool>(
+fn evaluate(
     g: &LegGeometry,
     sc: &Scenario,
     start: &Vector3<f64>,
@@ -488,15 +487,15 @@ fn evaluate<const FMA: bool>(
 ) -> Eval {
     let mut lanes = ([0.0; 4], [0.0; 4]);
     let (terms, target) = match (given, near) {
-        (Some(target), Some((base, delta))) => (g.terms_near_with::<FMA>(q, base, delta), target),
+        (Some(target), Some((base, delta))) => (g.terms_near_with(q, base, delta), target),
         (Some(target), None) => {
-            let (terms, sin_cos) = g.terms_with::<FMA, false>(q, 0.0);
+            let (terms, sin_cos) = g.terms_with::<false>(q, 0.0);
             lanes = sin_cos;
             (terms, target)
         }
         (None, _) => {
             let angle = sc.command.trig_angle(t);
-            let (terms, sin_cos) = g.terms_with::<FMA, true>(q, angle.unwrap_or(0.0));
+            let (terms, sin_cos) = g.terms_with::<true>(q, angle.unwrap_or(0.0));
             lanes = sin_cos;
             (
                 terms,
@@ -505,7 +504,7 @@ fn evaluate<const FMA: bool>(
             )
         }
     };
-    let mut rates = joint_rates_of_terms::<FMA>(g, q, &terms, &target, &sc.control);
+    let mut rates = joint_rates_of_terms(g, q, &terms, &target, &sc.control);
     if stopped {
         rates.qd = Vector3::zeros();
         rates.task_velocity = Vector3::zeros();
@@ -571,8 +570,7 @@ pub fn simulate(g: &LegGeometry, sc: &Scenario) -> Result<Run, ScenarioError> {
 /// [`simulate`] with the recorded samples handed to `record` instead of collected, and
 /// `progress(step, steps)` called every 1024 steps (for a progress bar).
 ///
-/// The loop is compiled twice, for the baseline target and (x86-64) with AVX2 + FMA,
-/// and the processor is checked once per run: inside, the kinematics, the command, the
+/// The loop runs in one dispatched call (`kernels::dispatch`): inside, the kinematics, the command, the
 /// controller and the summary are inlined into one function. J q̇ = v is solved there by
 /// the leg's block structure (q̇1 from the hip column, a 2×2 solve in the leg plane, det J
 /// factored), with the pivot test and J⁺ fallback of
@@ -587,37 +585,17 @@ pub fn simulate_with(
     mut progress: impl FnMut(u64, u64),
 ) -> Result<Summary, ScenarioError> {
     sc.validate()?;
-    #[cfg(target_arch = "x86_64")]
-    {
-        #[target_feature(enable = "avx2,fma")]
-        unsafe fn run_avx2_fma(
-            g: &LegGeometry,
-            sc: &Scenario,
-            record: &mut impl FnMut(&Sample),
-            progress: &mut impl FnMut(u64, u64),
-        ) -> Summary {
-            match sc.integrator {
-                Integrator::Euler => run::<true, false>(g, sc, record, progress),
-                Integrator::Rk4 => run::<true, true>(g, sc, record, progress),
-            }
-        }
-        if crate::kernels::trig::has_avx2_fma() {
-            // SAFETY: the processor supports AVX2 and FMA, checked on the line above.
-            return Ok(unsafe { run_avx2_fma(g, sc, &mut record, &mut progress) });
-        }
-    }
-    Ok(match sc.integrator {
-        Integrator::Euler => run::<false, false>(g, sc, &mut record, &mut progress),
-        Integrator::Rk4 => run::<false, true>(g, sc, &mut record, &mut progress),
-    })
+    Ok(crate::kernels::dispatch::dispatch(|| match sc.integrator {
+        Integrator::Euler => run::<false>(g, sc, &mut record, &mut progress),
+        Integrator::Rk4 => run::<true>(g, sc, &mut record, &mut progress),
+    }))
 }
 
 /// The loop of [`simulate_with`] on a validated scenario, `RK4` = the scenario's
 /// integrator is RK4 (one loop per integrator: smaller, so fewer values spill to the
-/// stack). `FMA = true` only inside a function compiled with AVX2 and FMA, called after
-/// checking the processor.
+/// stack).
 #[inline(always)]
-fn run<const FMA: bool, const RK4: bool>(
+fn run<const RK4: bool>(
     g: &LegGeometry,
     sc: &Scenario,
     record: &mut impl FnMut(&Sample),
@@ -634,14 +612,11 @@ fn run<const FMA: bool, const RK4: bool>(
     loop {
         let t = k as f64 * sc.dt;
         let targets = if RK4 {
-            Some(
-                sc.command
-                    .targets4_with::<FMA>(&start, [t, t + h, t + sc.dt, t + sc.dt]),
-            )
+            Some(sc.command.targets4_inline(&start, [t, t + h, t + sc.dt, t + sc.dt]))
         } else {
             None
         };
-        let mut ev = evaluate::<FMA>(g, sc, &start, t, &q, stopped, targets.map(|t| t[0]), None);
+        let mut ev = evaluate(g, sc, &start, t, &q, stopped, targets.map(|t| t[0]), None);
         if sc.control.policy == SingularityPolicy::Stop && ev.rates.near && !stopped {
             // halt from here on: what `evaluate` does when `stopped`
             stopped = true;
@@ -664,7 +639,7 @@ fn run<const FMA: bool, const RK4: bool>(
         if k & 1023 == 0 {
             progress(k, n);
         }
-        q = advance::<FMA, RK4>(
+        q = advance::<RK4>(
             g,
             sc,
             &start,
@@ -688,7 +663,7 @@ fn run<const FMA: bool, const RK4: bool>(
 /// so a macro).
 #[allow(clippy::too_many_arguments)] // the loop's state, passed by reference, inlined
 #[inline(always)]
-fn advance<const FMA: bool, const RK4: bool>(
+fn advance<const RK4: bool>(
     g: &LegGeometry,
     sc: &Scenario,
     start: &Vector3<f64>,
@@ -709,9 +684,9 @@ fn advance<const FMA: bool, const RK4: bool>(
     macro_rules! stage {
         ($i:expr, $k:expr, $tau:expr) => {{
             let delta = $k * $tau;
-            let qs = along::<FMA>(q, $k, $tau);
+            let qs = along(q, $k, $tau);
             let near = targets.map(|_| (base, &delta));
-            let e = evaluate::<FMA>(g, sc, start, t, &qs, stopped, targets.map(|t| t[$i]), near);
+            let e = evaluate(g, sc, start, t, &qs, stopped, targets.map(|t| t[$i]), near);
             *stage_pinv += u64::from(e.rates.solve == Solve::PseudoInverse);
             e.rates.qd
         }};
@@ -722,23 +697,17 @@ fn advance<const FMA: bool, const RK4: bool>(
     rk4_update(q, sc.dt, k1, &k2, &k3, &k4)
 }
 
-/// An RK4 stage's argument q + k·τ (rad; k in rad/s, τ in s), fused when `FMA` (one
-/// rounding less, and a shorter dependency chain between the serial stages). A function,
-/// not a closure: closures are compiled without the caller's target features.
+/// An RK4 stage's argument q + k·τ (rad; k in rad/s, τ in s).
 #[inline(always)]
-fn along<const FMA: bool>(q: &Vector3<f64>, k: &Vector3<f64>, tau: f64) -> Vector3<f64> {
-    Vector3::new(
-        madd::<FMA>(k.x, tau, q.x),
-        madd::<FMA>(k.y, tau, q.y),
-        madd::<FMA>(k.z, tau, q.z),
-    )
+fn along(q: &Vector3<f64>, k: &Vector3<f64>, tau: f64) -> Vector3<f64> {
+    Vector3::new(madd(k.x, tau, q.x), madd(k.y, tau, q.y), madd(k.z, tau, q.z))
 }
 
 /// One step of a scenario's resolved-rate ODE from `q` (rad) at `t` (s), for a foot that
 /// started at `start` (m, frame 0; the command is relative to it): the joint rates at
 /// (t, q) and q(t + dt) by the scenario's integrator, with exactly the arithmetic of a
 /// step of [`simulate`] (kinematics, command, controller and policy inlined into one
-/// function compiled for AVX2 + FMA where the processor has them). The `stop` policy's
+/// dispatched call). The `stop` policy's
 /// halting is the simulation's (it holds state); here `stop` resolves as `none` does.
 /// `sc` is not validated here ([`Scenario::validate`]); finite inputs give finite output.
 ///
@@ -777,48 +746,25 @@ fn along<const FMA: bool>(q: &Vector3<f64>, k: &Vector3<f64>, tau: f64) -> Vecto
 /// ```
 #[inline]
 pub fn step(g: &LegGeometry, sc: &Scenario, start: &Vector3<f64>, t: f64, q: &Vector3<f64>) -> (Vector3<f64>, Rates) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        #[target_feature(enable = "avx2,fma")]
-        unsafe fn step_avx2_fma(
-            g: &LegGeometry,
-            sc: &Scenario,
-            start: &Vector3<f64>,
-            t: f64,
-            q: &Vector3<f64>,
-        ) -> (Vector3<f64>, Rates) {
-            step_with::<true>(g, sc, start, t, q)
-        }
-        if crate::kernels::trig::has_avx2_fma() {
-            // SAFETY: the processor supports AVX2 and FMA, checked on the line above.
-            return unsafe { step_avx2_fma(g, sc, start, t, q) };
-        }
-    }
-    step_with::<false>(g, sc, start, t, q)
+    crate::kernels::dispatch::dispatch(|| step_with(g, sc, start, t, q))
 }
 
-/// [`step`] without the dispatch (`FMA = true` only in code compiled with AVX2 and FMA).
+/// [`step`] without the dispatch.
 #[inline(always)]
-fn step_with<const FMA: bool>(
-    g: &LegGeometry,
-    sc: &Scenario,
-    start: &Vector3<f64>,
-    t: f64,
-    q: &Vector3<f64>,
-) -> (Vector3<f64>, Rates) {
+fn step_with(g: &LegGeometry, sc: &Scenario, start: &Vector3<f64>, t: f64, q: &Vector3<f64>) -> (Vector3<f64>, Rates) {
     match sc.integrator {
         Integrator::Euler => {
-            let ev = evaluate::<FMA>(g, sc, start, t, q, false, None, None);
+            let ev = evaluate(g, sc, start, t, q, false, None, None);
             (
-                advance::<FMA, false>(g, sc, start, t, q, &ev.rates.qd, &ev.sin_cos, None, false, &mut 0),
+                advance::<false>(g, sc, start, t, q, &ev.rates.qd, &ev.sin_cos, None, false, &mut 0),
                 ev.rates,
             )
         }
         Integrator::Rk4 => {
             let h = 0.5 * sc.dt;
-            let targets = sc.command.targets4_with::<FMA>(start, [t, t + h, t + sc.dt, t + sc.dt]);
-            let ev = evaluate::<FMA>(g, sc, start, t, q, false, Some(targets[0]), None);
-            let next = advance::<FMA, true>(
+            let targets = sc.command.targets4_inline(start, [t, t + h, t + sc.dt, t + sc.dt]);
+            let ev = evaluate(g, sc, start, t, q, false, Some(targets[0]), None);
+            let next = advance::<true>(
                 g,
                 sc,
                 start,

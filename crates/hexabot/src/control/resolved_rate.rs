@@ -323,18 +323,18 @@ impl LegJacobian for Matrix3<f64> {
     }
 }
 
-/// This leg's J by its block structure ([`LegTerms`]); the regular solve fused when `FMA`
-/// ([`LegTerms::regular_solve_with`]).
-struct BlockJacobian<'a, const FMA: bool>(&'a LegTerms);
+/// This leg's J by its block structure ([`LegTerms`]; the regular solve by
+/// [`LegTerms::regular_solve`]).
+struct BlockJacobian<'a>(&'a LegTerms);
 
-impl<const FMA: bool> LegJacobian for BlockJacobian<'_, FMA> {
+impl LegJacobian for BlockJacobian<'_> {
     #[inline(always)]
     fn matrix(&self) -> Matrix3<f64> {
         self.0.jacobian()
     }
     #[inline(always)]
     fn regular_solve(&self, _det: f64, v: &Vector3<f64>) -> Vector3<f64> {
-        self.0.regular_solve_with::<FMA>(v)
+        self.0.regular_solve(v)
     }
 }
 
@@ -346,7 +346,7 @@ impl<const FMA: bool> LegJacobian for BlockJacobian<'_, FMA> {
 /// with it to rounding (the last bits differ). J is built only where needed (σ_min,
 /// damping, the pseudo-inverse).
 #[inline(always)]
-pub(crate) fn joint_rates_of_terms<const FMA: bool>(
+pub(crate) fn joint_rates_of_terms(
     g: &LegGeometry,
     q: &Vector3<f64>,
     terms: &LegTerms,
@@ -354,7 +354,7 @@ pub(crate) fn joint_rates_of_terms<const FMA: bool>(
     control: &RateControl,
 ) -> Rates {
     let bound = g.jacobian_norm_squared_bound();
-    let j = BlockJacobian::<FMA>(terms);
+    let j = BlockJacobian(terms);
     rates_of(g, q, &terms.foot, &j, terms.det, target, control, Some(bound))
 }
 

@@ -48,11 +48,10 @@ pub fn aba<const N: usize>(
     aba_recursive(mb, q, qd, &tau)
 }
 
-/// [`aba()`] with the closed-form kernel of one instruction set: `FMA = true` only inside
-/// functions compiled with the `avx2` and `fma` target features, after checking for them
-/// (the multibody step fuses its four evaluations so).
+/// [`aba()`] without a dispatch of its own, for callers already inside one (the multibody
+/// step runs its four evaluations so).
 #[inline(always)]
-pub(crate) fn aba_kernel<const N: usize, const FMA: bool>(
+pub(crate) fn aba_kernel<const N: usize>(
     mb: &Multibody<N>,
     q: &JointVector<N>,
     qd: &JointVector<N>,
@@ -60,7 +59,7 @@ pub(crate) fn aba_kernel<const N: usize, const FMA: bool>(
 ) -> JointVector<N> {
     let tau = tau + mb.friction_torques(qd);
     if let Some(cf) = mb.closed_form() {
-        if let Some(qdd) = cf.forward_kernel::<FMA>(&first3(q), &first3(qd), &first3(&tau)) {
+        if let Some(qdd) = cf.forward_kernel(&first3(q), &first3(qd), &first3(&tau)) {
             return from3::<N>(&qdd);
         }
     }

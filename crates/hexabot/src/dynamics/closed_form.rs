@@ -37,19 +37,18 @@
 //! (H, K, A: hip, knee, ankle). Inverse dynamics contracts M q̈ + C q̇ + g directly;
 //! forward dynamics solves M q̈ = τ − C q̇ − g by the adjugate (one division). Every
 //! evaluation takes its sines and cosines of (a1, a2, a3, a2 + a3) in one call of the
-//! four-lane `trig` kernel and is compiled twice, for the baseline target and (x86-64)
-//! with AVX2 + FMA chosen at run time by a cached flag, like the kinematic closed forms
-//! of `geometry.rs`; the two differ by rounding only. ([`ClosedForm::gravity`] alone
-//! always runs the baseline build, inlined: for so short a chain the call costs more
-//! than FMA saves.)
+//! four-lane `trig` kernel and runs through the crate's one dispatch
+//! (`kernels::dispatch`), like the kinematic closed forms of `geometry.rs`: the same bits
+//! on every path. ([`ClosedForm::gravity`] alone is not dispatched, but inlined into the
+//! caller: for so short a chain the call costs more than the wider registers save.)
 //!
 //! Tests check every term against the recursive algorithms on a twin model without the
-//! closed forms (`tests/dynamics.rs`, both instruction-set paths in this file's unit tests).
+//! closed forms (`tests/dynamics.rs`, and this file's unit tests).
 
 use super::crba::crba_with;
 use super::energy::potential_energy;
 use super::multibody::Multibody;
-use crate::kernels::trig::{madd, sin_cos4_with};
+use crate::kernels::trig::{madd, sin_cos_lanes};
 use nalgebra::{DMatrix, Matrix3, Vector3};
 
 const NM: usize = 13;
@@ -98,9 +97,9 @@ struct Trig {
 
 impl Trig {
     #[inline(always)]
-    fn of<const FMA: bool>(q: &Vector3<f64>, offsets: &[f64; 3]) -> Self {
+    fn of(q: &Vector3<f64>, offsets: &[f64; 3]) -> Self {
         let (a2, a3) = (q.y + offsets[1], q.z + offsets[2]);
-        let (s, c) = sin_cos4_with::<FMA>([q.x + offsets[0], a2, a3, a2 + a3]);
+        let (s, c) = sin_cos_lanes([q.x + offsets[0], a2, a3, a2 + a3]);
         Trig {
             c1: c[0],
             s1: s[0],
@@ -150,31 +149,19 @@ impl Trig {
 
 /// Σ k_i p_i over φ in three short chains (the products arrive after the plain sines).
 #[inline(always)]
-fn dot_phi<const FMA: bool>(k: &[f64; NM], p: &[f64; NM]) -> f64 {
-    let a = madd::<FMA>(
-        k[4],
-        p[4],
-        madd::<FMA>(k[3], p[3], madd::<FMA>(k[2], p[2], madd::<FMA>(k[1], p[1], k[0]))),
-    );
-    let b = madd::<FMA>(
-        k[8],
-        p[8],
-        madd::<FMA>(k[7], p[7], madd::<FMA>(k[6], p[6], k[5] * p[5])),
-    );
-    let c = madd::<FMA>(
-        k[12],
-        p[12],
-        madd::<FMA>(k[11], p[11], madd::<FMA>(k[10], p[10], k[9] * p[9])),
-    );
+fn dot_phi(k: &[f64; NM], p: &[f64; NM]) -> f64 {
+    let a = madd(k[4], p[4], madd(k[3], p[3], madd(k[2], p[2], madd(k[1], p[1], k[0]))));
+    let b = madd(k[8], p[8], madd(k[7], p[7], madd(k[6], p[6], k[5] * p[5])));
+    let c = madd(k[12], p[12], madd(k[11], p[11], madd(k[10], p[10], k[9] * p[9])));
     a + (b + c)
 }
 
 /// ∂M_HH/∂a3 from its 9 coefficients (`hh_a3`) and φ.
 #[inline(always)]
-fn dot_phi_a3<const FMA: bool>(k: &[f64; 9], p: &[f64; NM]) -> f64 {
-    let a = madd::<FMA>(k[2], p[4], madd::<FMA>(k[1], p[3], k[0]));
-    let b = madd::<FMA>(k[4], p[8], madd::<FMA>(k[3], p[7], k[5] * p[9]));
-    let c = madd::<FMA>(k[8], p[12], madd::<FMA>(k[7], p[11], k[6] * p[10]));
+fn dot_phi_a3(k: &[f64; 9], p: &[f64; NM]) -> f64 {
+    let a = madd(k[2], p[4], madd(k[1], p[3], k[0]));
+    let b = madd(k[4], p[8], madd(k[3], p[7], k[5] * p[9]));
+    let c = madd(k[8], p[12], madd(k[7], p[11], k[6] * p[10]));
     a + (b + c)
 }
 
@@ -198,35 +185,35 @@ fn sym_matrix(m: &Sym) -> Matrix3<f64> {
 
 /// M x for the symmetric M stored as `Sym`.
 #[inline(always)]
-fn sym_mul<const FMA: bool>(m: &Sym, x: &Vector3<f64>) -> Vector3<f64> {
+fn sym_mul(m: &Sym, x: &Vector3<f64>) -> Vector3<f64> {
     Vector3::new(
-        madd::<FMA>(m[0], x.x, madd::<FMA>(m[1], x.y, m[2] * x.z)),
-        madd::<FMA>(m[1], x.x, madd::<FMA>(m[3], x.y, m[4] * x.z)),
-        madd::<FMA>(m[2], x.x, madd::<FMA>(m[4], x.y, m[5] * x.z)),
+        madd(m[0], x.x, madd(m[1], x.y, m[2] * x.z)),
+        madd(m[1], x.x, madd(m[3], x.y, m[4] * x.z)),
+        madd(m[2], x.x, madd(m[4], x.y, m[5] * x.z)),
     )
 }
 
 /// Solve M x = b for a symmetric M by its adjugate (one division); `None` unless det M is
 /// positive and the solution finite.
 #[inline(always)]
-fn sym_solve<const FMA: bool>(m: &Sym, b: &Vector3<f64>) -> Option<Vector3<f64>> {
+fn sym_solve(m: &Sym, b: &Vector3<f64>) -> Option<Vector3<f64>> {
     let [a, bb, c, d, e, f] = *m;
     // cofactors of [[a, bb, c], [bb, d, e], [c, e, f]]
-    let k00 = madd::<FMA>(d, f, -(e * e));
-    let k01 = madd::<FMA>(c, e, -(bb * f));
-    let k02 = madd::<FMA>(bb, e, -(c * d));
-    let k11 = madd::<FMA>(a, f, -(c * c));
-    let k12 = madd::<FMA>(bb, c, -(a * e));
-    let k22 = madd::<FMA>(a, d, -(bb * bb));
-    let det = madd::<FMA>(a, k00, madd::<FMA>(bb, k01, c * k02));
+    let k00 = madd(d, f, -(e * e));
+    let k01 = madd(c, e, -(bb * f));
+    let k02 = madd(bb, e, -(c * d));
+    let k11 = madd(a, f, -(c * c));
+    let k12 = madd(bb, c, -(a * e));
+    let k22 = madd(a, d, -(bb * bb));
+    let det = madd(a, k00, madd(bb, k01, c * k02));
     if det.is_nan() || det <= 0.0 {
         return None;
     }
     let inv = 1.0 / det;
     let x = Vector3::new(
-        madd::<FMA>(k00, b.x, madd::<FMA>(k01, b.y, k02 * b.z)) * inv,
-        madd::<FMA>(k01, b.x, madd::<FMA>(k11, b.y, k12 * b.z)) * inv,
-        madd::<FMA>(k02, b.x, madd::<FMA>(k12, b.y, k22 * b.z)) * inv,
+        madd(k00, b.x, madd(k01, b.y, k02 * b.z)) * inv,
+        madd(k01, b.x, madd(k11, b.y, k12 * b.z)) * inv,
+        madd(k02, b.x, madd(k12, b.y, k22 * b.z)) * inv,
     );
     x.iter().all(|v| v.is_finite()).then_some(x)
 }
@@ -280,26 +267,14 @@ fn phi_d3(al: &[f64; NM]) -> [f64; 9] {
     ]
 }
 
-/// Define `pub fn name(&self, args) -> Ret` from the kernel `self.kernel::<FMA>(args)`,
-/// compiled for the baseline target and (x86-64) with AVX2 + FMA, chosen at run time.
+/// Define `pub fn name(&self, args) -> Ret` from the kernel `self.kernel(args)`, run
+/// through the crate's one dispatch (`kernels::dispatch`).
 macro_rules! dispatch {
     ($(#[$doc:meta])* pub fn $name:ident(&self $(, $arg:ident : $ty:ty)*) -> $ret:ty = $kernel:ident;) => {
         $(#[$doc])*
         #[inline]
         pub fn $name(&self $(, $arg: $ty)*) -> $ret {
-            #[cfg(target_arch = "x86_64")]
-            {
-                #[target_feature(enable = "avx2,fma")]
-                #[inline]
-                unsafe fn eval_avx2_fma(cf: &ClosedForm $(, $arg: $ty)*) -> $ret {
-                    cf.$kernel::<true>($($arg),*)
-                }
-                if crate::kernels::trig::has_avx2_fma() {
-                    // SAFETY: the processor supports AVX2 and FMA, checked on the line above.
-                    return unsafe { eval_avx2_fma(self $(, $arg)*) };
-                }
-            }
-            self.$kernel::<false>($($arg),*)
+            crate::kernels::dispatch::dispatch(|| self.$kernel($($arg),*))
         }
     };
 }
@@ -328,7 +303,7 @@ impl ClosedForm {
         let mut a_v = DMatrix::zeros(FIT_SAMPLES, NV);
         let mut b_v = DMatrix::zeros(FIT_SAMPLES, 1);
         for (r, q) in qs.iter().enumerate() {
-            let t = Trig::of::<false>(q, &offsets);
+            let t = Trig::of(q, &offsets);
             let (phi, u, e, psi) = (t.phi(), t.u(), [1.0, t.c3, t.s3], t.psi());
             let m = crba_with(mb, &mb.joint_transforms(q));
             b_00[(r, 0)] = m[(0, 0)];
@@ -379,20 +354,18 @@ impl ClosedForm {
     }
 
     #[inline(always)]
-    fn trig<const FMA: bool>(&self, q: &Vector3<f64>) -> Trig {
-        Trig::of::<FMA>(q, &self.offsets)
+    fn trig(&self, q: &Vector3<f64>) -> Trig {
+        Trig::of(q, &self.offsets)
     }
 
     /// M on the bases (no derivatives).
     #[inline(always)]
-    fn mass_of<const FMA: bool>(&self, t: &Trig) -> Sym {
+    fn mass_of(&self, t: &Trig) -> Sym {
         let phi = t.phi();
-        let on_u = |k: &[f64; 5]| {
-            madd::<FMA>(k[2], t.s2, madd::<FMA>(k[1], t.c2, k[0])) + madd::<FMA>(k[4], t.s23, k[3] * t.c23)
-        };
-        let on_e = |k: &[f64; 3]| madd::<FMA>(k[2], t.s3, madd::<FMA>(k[1], t.c3, k[0]));
+        let on_u = |k: &[f64; 5]| madd(k[2], t.s2, madd(k[1], t.c2, k[0])) + madd(k[4], t.s23, k[3] * t.c23);
+        let on_e = |k: &[f64; 3]| madd(k[2], t.s3, madd(k[1], t.c3, k[0]));
         [
-            dot_phi::<FMA>(&self.hh[0], &phi),
+            dot_phi(&self.hh[0], &phi),
             on_u(&self.hk),
             on_u(&self.ha),
             on_e(&self.kk),
@@ -403,7 +376,7 @@ impl ClosedForm {
 
     /// M and its derivatives with respect to a2 and a3.
     #[inline(always)]
-    fn mass_derivs_of<const FMA: bool>(&self, t: &Trig) -> MassDerivs {
+    fn mass_derivs_of(&self, t: &Trig) -> MassDerivs {
         let phi = t.phi();
         let Trig {
             c2,
@@ -416,52 +389,39 @@ impl ClosedForm {
         } = *t;
         // on u: value, ∂/∂a3 (c23, s23 only) and ∂/∂a2 = the (c2, s2) part + ∂/∂a3
         let on_u = |k: &[f64; 5]| {
-            let d3 = madd::<FMA>(k[4], c23, -(k[3] * s23));
-            let d2 = madd::<FMA>(k[2], c2, -(k[1] * s2)) + d3;
-            let m = madd::<FMA>(k[2], s2, madd::<FMA>(k[1], c2, k[0])) + madd::<FMA>(k[4], s23, k[3] * c23);
+            let d3 = madd(k[4], c23, -(k[3] * s23));
+            let d2 = madd(k[2], c2, -(k[1] * s2)) + d3;
+            let m = madd(k[2], s2, madd(k[1], c2, k[0])) + madd(k[4], s23, k[3] * c23);
             (m, d2, d3)
         };
-        let on_e = |k: &[f64; 3]| {
-            (
-                madd::<FMA>(k[2], s3, madd::<FMA>(k[1], c3, k[0])),
-                madd::<FMA>(k[2], c3, -(k[1] * s3)),
-            )
-        };
+        let on_e = |k: &[f64; 3]| (madd(k[2], s3, madd(k[1], c3, k[0])), madd(k[2], c3, -(k[1] * s3)));
         let (hk, hk2, hk3) = on_u(&self.hk);
         let (ha, ha2, ha3) = on_u(&self.ha);
         let (kk, kk3) = on_e(&self.kk);
         let (ka, ka3) = on_e(&self.ka);
         let (aa, aa3) = on_e(&self.aa);
         MassDerivs {
-            m: [dot_phi::<FMA>(&self.hh[0], &phi), hk, ha, kk, ka, aa],
-            d2: [dot_phi::<FMA>(&self.hh[1], &phi), hk2, ha2],
-            d3: [dot_phi_a3::<FMA>(&self.hh_a3, &phi), hk3, ha3, kk3, ka3, aa3],
+            m: [dot_phi(&self.hh[0], &phi), hk, ha, kk, ka, aa],
+            d2: [dot_phi(&self.hh[1], &phi), hk2, ha2],
+            d3: [dot_phi_a3(&self.hh_a3, &phi), hk3, ha3, kk3, ka3, aa3],
         }
     }
 
     /// C(q, q̇) q̇ from the derivatives of M (the module's formulas).
     #[inline(always)]
-    fn coriolis_of<const FMA: bool>(d: &MassDerivs, qd: &Vector3<f64>) -> Vector3<f64> {
+    fn coriolis_of(d: &MassDerivs, qd: &Vector3<f64>) -> Vector3<f64> {
         let (h, k, a) = (qd.x, qd.y, qd.z);
         let [d2_hh, d2_hk, d2_ha] = d.d2;
         let [d3_hh, d3_hk, d3_ha, d3_kk, d3_ka, d3_aa] = d.d3;
         // Ṁ = ∂M/∂a2 q̇_K + ∂M/∂a3 q̇_A, first row
-        let md_hh = madd::<FMA>(d2_hh, k, d3_hh * a);
-        let md_hk = madd::<FMA>(d2_hk, k, d3_hk * a);
-        let md_ha = madd::<FMA>(d2_ha, k, d3_ha * a);
+        let md_hh = madd(d2_hh, k, d3_hh * a);
+        let md_hk = madd(d2_hk, k, d3_hk * a);
+        let md_ha = madd(d2_ha, k, d3_ha * a);
         let chi = d3_hk - d2_ha;
         let (hh, kk) = (0.5 * h * h, 0.5 * k * k);
-        let c_h = madd::<FMA>(md_hh, h, madd::<FMA>(md_hk, k, md_ha * a));
-        let c_k = madd::<FMA>(
-            chi * h,
-            a,
-            madd::<FMA>(madd::<FMA>(d3_kk, k, d3_ka * a), a, -(d2_hh * hh)),
-        );
-        let c_a = madd::<FMA>(
-            -chi * h,
-            k,
-            madd::<FMA>(0.5 * d3_aa * a, a, -madd::<FMA>(d3_hh, hh, d3_kk * kk)),
-        );
+        let c_h = madd(md_hh, h, madd(md_hk, k, md_ha * a));
+        let c_k = madd(chi * h, a, madd(madd(d3_kk, k, d3_ka * a), a, -(d2_hh * hh)));
+        let c_a = madd(-chi * h, k, madd(0.5 * d3_aa * a, a, -madd(d3_hh, hh, d3_kk * kk)));
         Vector3::new(c_h, c_k, c_a)
     }
 
@@ -469,7 +429,7 @@ impl ClosedForm {
     /// sum over a first (t_b = Σ_a P_ab w_a, t'_b = Σ_a P_ab ∂w_a/∂a1), then against u
     /// and its derivatives.
     #[inline(always)]
-    fn gravity_of<const FMA: bool, const LEVEL: bool>(&self, t: &Trig) -> Vector3<f64> {
+    fn gravity_of<const LEVEL: bool>(&self, t: &Trig) -> Vector3<f64> {
         let Trig {
             c1,
             s1,
@@ -485,148 +445,138 @@ impl ClosedForm {
             if LEVEL {
                 p[b]
             } else {
-                madd::<FMA>(s1, p[10 + b], madd::<FMA>(c1, p[5 + b], p[b]))
+                madd(s1, p[10 + b], madd(c1, p[5 + b], p[b]))
             }
         };
         let g_h = if LEVEL {
             0.0
         } else {
-            let t1 = |b: usize| madd::<FMA>(c1, p[10 + b], -(s1 * p[5 + b]));
-            madd::<FMA>(t1(2), s2, madd::<FMA>(t1(1), c2, t1(0))) + madd::<FMA>(t1(4), s23, t1(3) * c23)
+            let t1 = |b: usize| madd(c1, p[10 + b], -(s1 * p[5 + b]));
+            madd(t1(2), s2, madd(t1(1), c2, t1(0))) + madd(t1(4), s23, t1(3) * c23)
         };
-        let g_a = madd::<FMA>(tb(4), c23, -(tb(3) * s23));
-        let g_k = madd::<FMA>(tb(2), c2, -(tb(1) * s2)) + g_a;
+        let g_a = madd(tb(4), c23, -(tb(3) * s23));
+        let g_k = madd(tb(2), c2, -(tb(1) * s2)) + g_a;
         Vector3::new(g_h, g_k, g_a)
     }
 
     #[inline(always)]
-    fn mass_matrix_kernel<const FMA: bool>(&self, q: &Vector3<f64>) -> Matrix3<f64> {
-        sym_matrix(&self.mass_of::<FMA>(&self.trig::<FMA>(q)))
+    fn mass_matrix_kernel(&self, q: &Vector3<f64>) -> Matrix3<f64> {
+        sym_matrix(&self.mass_of(&self.trig(q)))
     }
 
     #[inline(always)]
-    fn gravity_body<const FMA: bool, const LEVEL: bool>(&self, q: &Vector3<f64>) -> Vector3<f64> {
-        self.gravity_of::<FMA, LEVEL>(&self.trig::<FMA>(q))
+    fn gravity_body<const LEVEL: bool>(&self, q: &Vector3<f64>) -> Vector3<f64> {
+        self.gravity_of::<LEVEL>(&self.trig(q))
     }
 
     #[inline(always)]
-    fn coriolis_kernel<const FMA: bool>(&self, q: &Vector3<f64>, qd: &Vector3<f64>) -> Vector3<f64> {
-        Self::coriolis_of::<FMA>(&self.mass_derivs_of::<FMA>(&self.trig::<FMA>(q)), qd)
+    fn coriolis_kernel(&self, q: &Vector3<f64>, qd: &Vector3<f64>) -> Vector3<f64> {
+        Self::coriolis_of(&self.mass_derivs_of(&self.trig(q)), qd)
     }
 
     #[inline(always)]
-    fn terms_body<const FMA: bool, const LEVEL: bool>(
+    fn terms_body<const LEVEL: bool>(
         &self,
         q: &Vector3<f64>,
         qd: &Vector3<f64>,
     ) -> (Matrix3<f64>, Vector3<f64>, Vector3<f64>) {
-        let t = self.trig::<FMA>(q);
-        let d = self.mass_derivs_of::<FMA>(&t);
+        let t = self.trig(q);
+        let d = self.mass_derivs_of(&t);
         (
             sym_matrix(&d.m),
-            Self::coriolis_of::<FMA>(&d, qd),
-            self.gravity_of::<FMA, LEVEL>(&t),
+            Self::coriolis_of(&d, qd),
+            self.gravity_of::<LEVEL>(&t),
         )
     }
 
     #[inline(always)]
-    fn inverse_body<const FMA: bool, const LEVEL: bool>(
-        &self,
-        q: &Vector3<f64>,
-        qd: &Vector3<f64>,
-        qdd: &Vector3<f64>,
-    ) -> Vector3<f64> {
-        let t = self.trig::<FMA>(q);
-        let d = self.mass_derivs_of::<FMA>(&t);
-        sym_mul::<FMA>(&d.m, qdd) + Self::coriolis_of::<FMA>(&d, qd) + self.gravity_of::<FMA, LEVEL>(&t)
+    fn inverse_body<const LEVEL: bool>(&self, q: &Vector3<f64>, qd: &Vector3<f64>, qdd: &Vector3<f64>) -> Vector3<f64> {
+        let t = self.trig(q);
+        let d = self.mass_derivs_of(&t);
+        sym_mul(&d.m, qdd) + Self::coriolis_of(&d, qd) + self.gravity_of::<LEVEL>(&t)
     }
 
     #[inline(always)]
-    fn forward_body<const FMA: bool, const LEVEL: bool>(
+    fn forward_body<const LEVEL: bool>(
         &self,
         q: &Vector3<f64>,
         qd: &Vector3<f64>,
         tau: &Vector3<f64>,
     ) -> Option<Vector3<f64>> {
-        let t = self.trig::<FMA>(q);
-        let d = self.mass_derivs_of::<FMA>(&t);
-        let rhs = tau - Self::coriolis_of::<FMA>(&d, qd) - self.gravity_of::<FMA, LEVEL>(&t);
-        sym_solve::<FMA>(&d.m, &rhs)
+        let t = self.trig(q);
+        let d = self.mass_derivs_of(&t);
+        let rhs = tau - Self::coriolis_of(&d, qd) - self.gravity_of::<LEVEL>(&t);
+        sym_solve(&d.m, &rhs)
     }
 
     #[inline(always)]
-    fn energies_body<const FMA: bool, const LEVEL: bool>(&self, q: &Vector3<f64>, qd: &Vector3<f64>) -> (f64, f64) {
-        let t = self.trig::<FMA>(q);
-        let m = self.mass_of::<FMA>(&t);
+    fn energies_body<const LEVEL: bool>(&self, q: &Vector3<f64>, qd: &Vector3<f64>) -> (f64, f64) {
+        let t = self.trig(q);
+        let m = self.mass_of(&t);
         let u = t.u();
         let p = &self.v;
         // V = Σ_a w_a (P_a · u)
         let row = |a: usize| {
-            madd::<FMA>(p[5 * a + 2], u[2], madd::<FMA>(p[5 * a + 1], u[1], p[5 * a]))
-                + madd::<FMA>(p[5 * a + 4], u[4], p[5 * a + 3] * u[3])
+            madd(p[5 * a + 2], u[2], madd(p[5 * a + 1], u[1], p[5 * a])) + madd(p[5 * a + 4], u[4], p[5 * a + 3] * u[3])
         };
         let v = if LEVEL {
             row(0)
         } else {
-            madd::<FMA>(t.s1, row(2), madd::<FMA>(t.c1, row(1), row(0)))
+            madd(t.s1, row(2), madd(t.c1, row(1), row(0)))
         };
-        (0.5 * qd.dot(&sym_mul::<FMA>(&m, qd)), v)
+        (0.5 * qd.dot(&sym_mul(&m, qd)), v)
     }
 
     // the kernels: the branch on `level` outside each body
     #[inline(always)]
-    fn gravity_kernel<const FMA: bool>(&self, q: &Vector3<f64>) -> Vector3<f64> {
+    fn gravity_kernel(&self, q: &Vector3<f64>) -> Vector3<f64> {
         if self.level {
-            self.gravity_body::<FMA, true>(q)
+            self.gravity_body::<true>(q)
         } else {
-            self.gravity_body::<FMA, false>(q)
+            self.gravity_body::<false>(q)
         }
     }
 
     #[inline(always)]
-    fn terms_kernel<const FMA: bool>(
-        &self,
-        q: &Vector3<f64>,
-        qd: &Vector3<f64>,
-    ) -> (Matrix3<f64>, Vector3<f64>, Vector3<f64>) {
+    fn terms_kernel(&self, q: &Vector3<f64>, qd: &Vector3<f64>) -> (Matrix3<f64>, Vector3<f64>, Vector3<f64>) {
         if self.level {
-            self.terms_body::<FMA, true>(q, qd)
+            self.terms_body::<true>(q, qd)
         } else {
-            self.terms_body::<FMA, false>(q, qd)
+            self.terms_body::<false>(q, qd)
         }
     }
 
     #[inline(always)]
-    fn inverse_kernel<const FMA: bool>(&self, q: &Vector3<f64>, qd: &Vector3<f64>, qdd: &Vector3<f64>) -> Vector3<f64> {
+    fn inverse_kernel(&self, q: &Vector3<f64>, qd: &Vector3<f64>, qdd: &Vector3<f64>) -> Vector3<f64> {
         if self.level {
-            self.inverse_body::<FMA, true>(q, qd, qdd)
+            self.inverse_body::<true>(q, qd, qdd)
         } else {
-            self.inverse_body::<FMA, false>(q, qd, qdd)
+            self.inverse_body::<false>(q, qd, qdd)
         }
     }
 
-    /// Forward dynamics for one instruction set (`FMA = true` only in code compiled with
-    /// the `avx2` and `fma` target features); see [`ClosedForm::forward_dynamics`].
+    /// Forward dynamics without a dispatch of its own, for callers already inside one;
+    /// see [`ClosedForm::forward_dynamics`].
     #[inline(always)]
-    pub(crate) fn forward_kernel<const FMA: bool>(
+    pub(crate) fn forward_kernel(
         &self,
         q: &Vector3<f64>,
         qd: &Vector3<f64>,
         tau: &Vector3<f64>,
     ) -> Option<Vector3<f64>> {
         if self.level {
-            self.forward_body::<FMA, true>(q, qd, tau)
+            self.forward_body::<true>(q, qd, tau)
         } else {
-            self.forward_body::<FMA, false>(q, qd, tau)
+            self.forward_body::<false>(q, qd, tau)
         }
     }
 
     #[inline(always)]
-    fn energies_kernel<const FMA: bool>(&self, q: &Vector3<f64>, qd: &Vector3<f64>) -> (f64, f64) {
+    fn energies_kernel(&self, q: &Vector3<f64>, qd: &Vector3<f64>) -> (f64, f64) {
         if self.level {
-            self.energies_body::<FMA, true>(q, qd)
+            self.energies_body::<true>(q, qd)
         } else {
-            self.energies_body::<FMA, false>(q, qd)
+            self.energies_body::<false>(q, qd)
         }
     }
 
@@ -658,12 +608,12 @@ impl ClosedForm {
 
     /// g(q), N·m.
     ///
-    /// The baseline build only, inlined into the caller: g alone is a short latency chain
-    /// (sines, then a few multiply-adds), and measured faster so (0.6 of RNEA's time
-    /// against 0.8 through the AVX2 + FMA call, `benches/dynamics.rs`).
+    /// Not dispatched, inlined into the caller: g alone is a short latency chain (sines,
+    /// then a few multiply-adds), and measured faster so (0.6 of RNEA's time against 0.8
+    /// through a dispatched call, `benches/dynamics.rs`).
     #[inline]
     pub fn gravity(&self, q: &Vector3<f64>) -> Vector3<f64> {
-        self.gravity_kernel::<false>(q)
+        self.gravity_kernel(q)
     }
 
     dispatch! {
@@ -708,13 +658,13 @@ impl ClosedForm {
     /// division); `None` if det M is not positive.
     #[inline(always)]
     pub fn solve(m: &Matrix3<f64>, b: &Vector3<f64>) -> Option<Vector3<f64>> {
-        sym_solve::<false>(&[m[(0, 0)], m[(0, 1)], m[(0, 2)], m[(1, 1)], m[(1, 2)], m[(2, 2)]], b)
+        sym_solve(&[m[(0, 0)], m[(0, 1)], m[(0, 2)], m[(1, 1)], m[(1, 2)], m[(2, 2)]], b)
     }
 }
 
 #[cfg(test)]
 mod tests {
-    //! Both instruction-set paths (`FMA` false and true) against the recursive algorithms
+    //! The kernels against the recursive algorithms
     //! on the default leg and on random legs of the report's structure: full, rotated
     //! inertia tensors, off-axis centres of mass, a mass on the foot frame, θ offsets,
     //! armature and tilted gravity.
@@ -767,55 +717,34 @@ mod tests {
         LegModel::new(spec).unwrap()
     }
 
-    fn check_path<const FMA: bool>(leg: &LegModel, q: Vector3<f64>, qd: Vector3<f64>, qdd: Vector3<f64>) {
+    fn check_path(leg: &LegModel, q: Vector3<f64>, qd: Vector3<f64>, qdd: Vector3<f64>) {
         let mb = Multibody::<3>::new(leg).unwrap();
         let cf = mb.closed_form().expect("report structure");
         let slow = mb.recursive_only();
         let close = |a: Vector3<f64>, b: Vector3<f64>, tol: f64, what: &str| {
-            assert!(
-                (a - b).norm() <= tol * (1.0 + b.norm()),
-                "{what} (FMA {FMA}): {a} vs {b}"
-            );
+            assert!((a - b).norm() <= tol * (1.0 + b.norm()), "{what}: {a} vs {b}");
         };
         let m = crba(&slow, &q);
-        let mf = cf.mass_matrix_kernel::<FMA>(&q);
-        assert!(
-            (mf - m).abs().max() <= RTOL * m.abs().max(),
-            "M (FMA {FMA}) {mf} vs {m}"
-        );
+        let mf = cf.mass_matrix_kernel(&q);
+        assert!((mf - m).abs().max() <= RTOL * m.abs().max(), "M {mf} vs {m}");
         let zero = Vector3::zeros();
         let g = gravity_torques(&slow, &q);
-        close(cf.gravity_kernel::<FMA>(&q), g, RTOL, "g");
+        close(cf.gravity_kernel(&q), g, RTOL, "g");
         let c = rnea(&slow, &q, &qd, &zero) - g; // no friction on these legs
-        close(cf.coriolis_kernel::<FMA>(&q, &qd), c, RTOL, "C q̇");
-        let (mt, ct, gt) = cf.terms_kernel::<FMA>(&q, &qd);
+        close(cf.coriolis_kernel(&q, &qd), c, RTOL, "C q̇");
+        let (mt, ct, gt) = cf.terms_kernel(&q, &qd);
         assert!((mt - m).abs().max() <= RTOL * m.abs().max());
         close(ct, c, RTOL, "terms C q̇");
         close(gt, g, RTOL, "terms g");
         let tau = rnea(&slow, &q, &qd, &qdd);
-        close(cf.inverse_kernel::<FMA>(&q, &qd, &qdd), tau, RTOL, "inverse dynamics");
-        let fd = cf.forward_kernel::<FMA>(&q, &qd, &tau).unwrap();
+        close(cf.inverse_kernel(&q, &qd, &qdd), tau, RTOL, "inverse dynamics");
+        let fd = cf.forward_kernel(&q, &qd, &tau).unwrap();
         close(fd, aba(&slow, &q, &qd, &tau), FD_RTOL, "forward dynamics");
         close(fd, qdd, FD_RTOL, "forward ∘ inverse");
-        let (t, v) = cf.energies_kernel::<FMA>(&q, &qd);
+        let (t, v) = cf.energies_kernel(&q, &qd);
         let (ts, vs) = energies(&slow, &q, &qd);
-        assert!((t - ts).abs() <= RTOL * (1.0 + ts.abs()), "T (FMA {FMA}) {t} vs {ts}");
-        assert!((v - vs).abs() <= RTOL * (1.0 + vs.abs()), "V (FMA {FMA}) {v} vs {vs}");
-    }
-
-    fn check_both(leg: &LegModel, q: Vector3<f64>, qd: Vector3<f64>, qdd: Vector3<f64>) {
-        check_path::<false>(leg, q, qd, qdd);
-        #[cfg(target_arch = "x86_64")]
-        {
-            #[target_feature(enable = "avx2,fma")]
-            unsafe fn fma_path(leg: &LegModel, q: Vector3<f64>, qd: Vector3<f64>, qdd: Vector3<f64>) {
-                check_path::<true>(leg, q, qd, qdd);
-            }
-            if crate::kernels::trig::has_avx2_fma() {
-                // SAFETY: the processor supports AVX2 and FMA, checked on the line above.
-                unsafe { fma_path(leg, q, qd, qdd) };
-            }
-        }
+        assert!((t - ts).abs() <= RTOL * (1.0 + ts.abs()), "T {t} vs {ts}");
+        assert!((v - vs).abs() <= RTOL * (1.0 + vs.abs()), "V {v} vs {vs}");
     }
 
     #[test]
@@ -841,13 +770,13 @@ mod tests {
             qdd in [-50.0..50.0f64, -50.0..50.0f64, -50.0..50.0f64],
         ) {
             let (q, qd, qdd) = (Vector3::from(q), Vector3::from(qd), Vector3::from(qdd));
-            check_both(&LegModel::seed_default(), q, qd, qdd);
+            check_path(&LegModel::seed_default(), q, qd, qdd);
             let tilted = random_leg(&links, offsets, armature, gravity);
-            check_both(&tilted, q, qd, qdd);
+            check_path(&tilted, q, qd, qdd);
             // the same links under gravity along the hip axis: the level variant of g and V
             let level = random_leg(&links, offsets, armature, [0.0, 0.0, gravity[2]]);
             prop_assert!(Multibody::<3>::new(&level).unwrap().closed_form().unwrap().level);
-            check_both(&level, q, qd, qdd);
+            check_path(&level, q, qd, qdd);
         }
 
         #[test]
@@ -864,8 +793,8 @@ mod tests {
             let mb = Multibody::<3>::new(&leg).unwrap();
             let cf = mb.closed_form().unwrap();
             let q = Vector3::from(q);
-            let d = cf.mass_derivs_of::<false>(&cf.trig::<false>(&q));
-            let m_at = |dq: Vector3<f64>| cf.mass_of::<false>(&cf.trig::<false>(&(q + dq)));
+            let d = cf.mass_derivs_of(&cf.trig(&q));
+            let m_at = |dq: Vector3<f64>| cf.mass_of(&cf.trig(&(q + dq)));
             let diff = |axis: Vector3<f64>| {
                 let (p, m) = (m_at(axis * H), m_at(-axis * H));
                 std::array::from_fn::<f64, 6, _>(|i| (p[i] - m[i]) / (2.0 * H))

@@ -165,10 +165,9 @@ pub fn step<const N: usize>(
 }
 
 /// [`step`] given the actuator's torque `tau0` at the step's start (N·m), which
-/// [`simulate`] has already computed for its sample. For a leg with closed forms on an
-/// x86-64 processor with AVX2 and FMA the whole step (its forward dynamics evaluations,
-/// actuator laws and stage arithmetic) runs in one function compiled for them, instead of
-/// one call into the AVX2 kernel per evaluation.
+/// [`simulate`] has already computed for its sample. For a leg with closed forms the whole
+/// step (its forward dynamics evaluations, actuator laws and stage arithmetic) runs in one
+/// dispatched call, instead of one per evaluation.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn step_from<const N: usize>(
@@ -182,35 +181,16 @@ fn step_from<const N: usize>(
     r0: &JointTarget<N>,
     r1: &JointTarget<N>,
 ) -> (JointVector<N>, JointVector<N>) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        #[allow(clippy::too_many_arguments)]
-        #[target_feature(enable = "avx2,fma")]
-        unsafe fn fused<const N: usize>(
-            mb: &Multibody<N>,
-            integrator: Integrator,
-            actuator: &Actuator,
-            dt: f64,
-            q: &JointVector<N>,
-            qd: &JointVector<N>,
-            tau0: &JointVector<N>,
-            r0: &JointTarget<N>,
-            r1: &JointTarget<N>,
-        ) -> (JointVector<N>, JointVector<N>) {
-            step_with::<N, true>(mb, integrator, actuator, dt, q, qd, tau0, r0, r1)
-        }
-        if mb.closed_form().is_some() && crate::kernels::trig::has_avx2_fma() {
-            // SAFETY: the processor supports AVX2 and FMA, checked on the line above.
-            return unsafe { fused(mb, integrator, actuator, dt, q, qd, tau0, r0, r1) };
-        }
+    if mb.closed_form().is_some() {
+        return crate::kernels::dispatch::dispatch(|| step_with(mb, integrator, actuator, dt, q, qd, tau0, r0, r1));
     }
-    step_with::<N, false>(mb, integrator, actuator, dt, q, qd, tau0, r0, r1)
+    step_with(mb, integrator, actuator, dt, q, qd, tau0, r0, r1)
 }
 
-/// The step's body, with the forward dynamics kernel of one instruction set (`FMA`).
+/// The step's body, with the forward dynamics kernel inlined.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn step_with<const N: usize, const FMA: bool>(
+fn step_with<const N: usize>(
     mb: &Multibody<N>,
     integrator: Integrator,
     actuator: &Actuator,
@@ -221,7 +201,7 @@ fn step_with<const N: usize, const FMA: bool>(
     r0: &JointTarget<N>,
     r1: &JointTarget<N>,
 ) -> (JointVector<N>, JointVector<N>) {
-    let fd = |q: &JointVector<N>, qd: &JointVector<N>, tau: &JointVector<N>| aba_kernel::<N, FMA>(mb, q, qd, tau);
+    let fd = |q: &JointVector<N>, qd: &JointVector<N>, tau: &JointVector<N>| aba_kernel(mb, q, qd, tau);
     let accel = |q: &JointVector<N>, qd: &JointVector<N>, r: &JointTarget<N>| {
         let tau = actuator.torque(mb, q, qd, r).torque;
         fd(q, qd, &tau)

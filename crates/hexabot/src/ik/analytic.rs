@@ -134,26 +134,8 @@ pub fn solve_all(
     target_in_base: &Vector3<f64>,
     q1_if_free: f64,
 ) -> Result<SolutionSet, IkError> {
-    // One CPU-feature check per call: the whole solve is compiled twice, for the
-    // baseline target and with AVX2 + FMA (x86-64), so the eight arctangent lanes run
-    // as two 256-bit vectors. No fused operations are written, so both give the same bits.
-    #[cfg(target_arch = "x86_64")]
-    {
-        #[target_feature(enable = "avx2,fma")]
-        unsafe fn solve_all_avx2(
-            g: &LegGeometry,
-            limits: &[Option<JointLimits>; 3],
-            t: &Vector3<f64>,
-            q1_if_free: f64,
-        ) -> Result<SolutionSet, IkError> {
-            solve_all_body(g, limits, t, q1_if_free)
-        }
-        if crate::kernels::trig::has_avx2_fma() {
-            // SAFETY: the processor supports AVX2 and FMA, checked on the line above.
-            return unsafe { solve_all_avx2(geometry, limits, target_in_base, q1_if_free) };
-        }
-    }
-    solve_all_body(geometry, limits, target_in_base, q1_if_free)
+    // one dispatch per call, so the eight arctangent lanes run side by side in wide registers
+    crate::kernels::dispatch::dispatch(|| solve_all_body(geometry, limits, target_in_base, q1_if_free))
 }
 
 #[inline(always)]

@@ -15,7 +15,7 @@
 //! projected into the joint limits.
 
 use super::numeric::{
-    self, dispatch, finish, j_jt, positive, project, Chain, ClosedForm, ClosedFormWith, Dispatch, Outcome,
+    self, dispatch, finish, j_jt, positive, project, Chain, ClosedForm, ClosedFormInline, Dispatch, Outcome,
 };
 use super::{check_target, IkError, IkSolution, IkSolver, DEFAULT_TOLERANCE_M};
 use crate::model::dh::JointKind;
@@ -204,37 +204,16 @@ where
     }
 }
 
-/// [`core`] on the closed forms with one CPU-feature check per solve: the whole
-/// iteration is compiled twice, for the baseline target and with AVX2 + FMA (x86-64),
-/// so FK and J are evaluated inline in registers (the same bits as the dispatched
-/// [`LegGeometry::foot_and_jacobian`](crate::LegGeometry::foot_and_jacobian)).
+/// [`core`] on the closed forms with one dispatch per solve (`kernels::dispatch`): FK and
+/// J are evaluated inline in wide registers, with the bits of the dispatched
+/// [`LegGeometry::foot_and_jacobian`](crate::LegGeometry::foot_and_jacobian).
 #[inline(always)]
 fn closed_core(c: &ClosedForm, target: &Vector3<f64>, seed: Vector3<f64>, opts: &LevenbergMarquardt) -> Outcome<U3> {
-    #[cfg(target_arch = "x86_64")]
-    {
-        #[target_feature(enable = "avx2,fma")]
-        unsafe fn core_avx2(
-            c: &ClosedForm,
-            target: &Vector3<f64>,
-            seed: Vector3<f64>,
-            opts: &LevenbergMarquardt,
-        ) -> Outcome<U3> {
-            let chain = ClosedFormWith::<true> {
-                g: c.g,
-                limits: c.limits,
-            };
-            core(&chain, target, seed, opts)
-        }
-        if crate::kernels::trig::has_avx2_fma() {
-            // SAFETY: the processor supports AVX2 and FMA, checked on the line above.
-            return unsafe { core_avx2(c, target, seed, opts) };
-        }
-    }
-    let chain = ClosedFormWith::<false> {
+    let chain = ClosedFormInline {
         g: c.g,
         limits: c.limits,
     };
-    core(&chain, target, seed, opts)
+    crate::kernels::dispatch::dispatch(|| core(&chain, target, seed, opts))
 }
 
 impl IkSolver for LevenbergMarquardt {

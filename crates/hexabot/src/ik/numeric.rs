@@ -45,19 +45,17 @@ impl Chain<U3> for ClosedForm<'_> {
     }
 }
 
-/// The report's leg through its closed forms without a run-time dispatch per evaluation,
-/// for a solver compiled twice (`FMA = true` only inside a `#[target_feature(enable =
-/// "avx2,fma")]` function called after checking the processor): the same bits as
-/// [`ClosedForm`] on the same processor.
-pub(crate) struct ClosedFormWith<'a, const FMA: bool> {
+/// The report's leg through its closed forms without a dispatch per evaluation, for a
+/// solver already inside one (`kernels::dispatch`): the same bits as [`ClosedForm`].
+pub(crate) struct ClosedFormInline<'a> {
     pub g: &'a LegGeometry,
     pub limits: [Option<JointLimits>; 3],
 }
 
-impl<const FMA: bool> Chain<U3> for ClosedFormWith<'_, FMA> {
+impl Chain<U3> for ClosedFormInline<'_> {
     #[inline(always)]
     fn eval(&self, q: &Vector3<f64>) -> (Vector3<f64>, Matrix3<f64>) {
-        let k = self.g.kinematics_with::<FMA>(q);
+        let k = self.g.kinematics_inline(q);
         (k.foot, k.jacobian)
     }
     #[inline(always)]

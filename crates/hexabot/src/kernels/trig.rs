@@ -23,13 +23,11 @@
 //! below 1e-30 rad·|k|/10⁶, so near a zero of sin or cos the error is absolute, not
 //! relative; at the knee's own singular values 0 and π it is exact to the ulp).
 //!
-//! On x86-64 processors with AVX2 and FMA (detected at run time, cached by std),
-//! [`sin_cos3`] and the closed forms of `geometry.rs` run the lanes in one 256-bit
-//! register with fused multiply-adds (hand-written intrinsics), and the batch path
-//! (`batch.rs`) in 512-bit registers when AVX-512F is there too. Those paths perform the
-//! same operations in the same order and give the same bits as each other (unit tests
-//! below); they differ from the baseline lanes without FMA by rounding only, within the
-//! same accuracy bound.
+//! The lanes are plain Rust over arrays ([`sin_cos_lanes`]): the compiler vectorizes them
+//! for the instruction set of the code they are inlined into (the baseline's 128-bit
+//! registers, or 256 and 512 bits inside [`dispatch`](super::dispatch)). Every multiply
+//! and add is rounded on its own (no fused multiply-add), so every lane of every width, on
+//! every path, gives the bits of [`sin_cos`] of that angle.
 
 // the constants keep the digits as published by fdlibm and cephes; rustc rounds them
 #![allow(clippy::excessive_precision)]
@@ -83,21 +81,13 @@ const C: [f64; 6] = [
 /// ```
 #[inline(always)]
 pub fn sin_cos_lane(x: f64) -> (f64, f64) {
-    sin_cos_lane_with::<false>(x)
-}
-
-/// The fast path with fused multiply-adds (`FMA = true`) for code compiled with the `fma`
-/// target feature (the batch path); without the feature `mul_add` would be a libm call.
-/// The results differ from [`sin_cos_lane`] by rounding only (same accuracy bound).
-#[inline(always)]
-pub(crate) fn sin_cos_lane_with<const FMA: bool>(x: f64) -> (f64, f64) {
-    let madd = madd::<FMA>;
     // 1. k = round(x·2/π); its low bits are the quadrant
     let t = madd(x, FRAC_2_PI, ROUND_MAGIC);
     let quadrant = t.to_bits();
     let k = t - ROUND_MAGIC;
     let r = madd(-k, PIO2_3, madd(-k, PIO2_2, madd(-k, PIO2_1, x))); // in [−π/4, π/4]
-                                                                     // 2. polynomials on the reduced angle (Estrin's scheme: a short dependency chain)
+
+    // 2. polynomials on the reduced angle (Estrin's scheme: a short dependency chain)
     let z = r * r;
     let z2 = z * z;
     let z4 = z2 * z2;
@@ -139,11 +129,39 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     }
 }
 
-/// `(sin a_i, cos a_i)` for three angles in rad, evaluated together (see the module).
+/// `(sin x_i, cos x_i)` for `N` angles in rad side by side, with exactly the bits of `N`
+/// [`sin_cos`] calls: the fast path in every lane, then, when any angle is beyond
+/// [`FAST_PATH_BOUND`] or not finite, [`sin_cos`] lane by lane (one branch per group).
+/// Vectorized for the instruction set of the code it is inlined into.
 ///
-/// On x86-64 processors with AVX2 and FMA (detected once, then a cached flag) the three
-/// lanes run in one 4-wide register with fused multiply-adds; elsewhere in SSE2 registers
-/// without. Either way within [`MAX_ULP_ERROR`] ulp of `f64::sin_cos`.
+/// ```
+/// let x = [0.3, -2.0, 1.0e7, 5.5, 1.0, f64::NAN, -0.0, 3.0];
+/// let (s, c) = hexabot::kernels::trig::sin_cos_lanes(x);
+/// for i in 0..8 {
+///     let (ss, cc) = hexabot::kernels::trig::sin_cos(x[i]);
+///     assert_eq!((s[i].to_bits(), c[i].to_bits()), (ss.to_bits(), cc.to_bits()));
+/// }
+/// ```
+#[inline(always)]
+pub fn sin_cos_lanes<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
+    let mut s = [0.0; N];
+    let mut c = [0.0; N];
+    for i in 0..N {
+        (s[i], c[i]) = sin_cos_lane(x[i]);
+    }
+    // NaN fails the comparison too, so non-finite angles also take std's path; `&`, not
+    // `&&`: no branch per lane
+    if !x.iter().fold(true, |ok, v| ok & (v.abs() <= FAST_PATH_BOUND)) {
+        for i in 0..N {
+            (s[i], c[i]) = sin_cos(x[i]);
+        }
+    }
+    (s, c)
+}
+
+/// `(sin a_i, cos a_i)` for three angles in rad, evaluated together ([`sin_cos_lanes`]
+/// with a fourth, dummy lane so that one 256-bit register holds them): the bits of three
+/// [`sin_cos`] calls, within [`MAX_ULP_ERROR`] ulp of `f64::sin_cos`.
 ///
 /// ```
 /// let (s, c) = hexabot::kernels::trig::sin_cos3([0.0, std::f64::consts::FRAC_PI_2, 1.0]);
@@ -151,63 +169,15 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
 /// assert!((c[1]).abs() < 1e-16);
 /// assert!((s[2] - 1f64.sin()).abs() < 1e-16);
 /// ```
-#[inline]
-pub fn sin_cos3(a: [f64; 3]) -> ([f64; 3], [f64; 3]) {
-    // NaN fails the comparison too, so non-finite angles also take std's path
-    let in_range = a[0].abs() <= FAST_PATH_BOUND && a[1].abs() <= FAST_PATH_BOUND && a[2].abs() <= FAST_PATH_BOUND;
-    if !in_range {
-        let mut s = [0.0; 3];
-        let mut c = [0.0; 3];
-        for i in 0..3 {
-            (s[i], c[i]) = sin_cos(a[i]);
-        }
-        return (s, c);
-    }
-    #[cfg(target_arch = "x86_64")]
-    if has_avx2_fma() {
-        // SAFETY: the processor supports AVX2 and FMA (checked by `has_avx2_fma`).
-        return unsafe { sin_cos3_avx2_fma(a) };
-    }
-    sin_cos3_lanes::<false>(a)
-}
-
 #[inline(always)]
-fn sin_cos3_lanes<const FMA: bool>(a: [f64; 3]) -> ([f64; 3], [f64; 3]) {
-    // four lanes (the last a dummy) so that a 4-wide register holds them all
-    let (s, c) = sin_cos4_with::<FMA>([a[0], a[1], a[2], 0.0]);
+pub fn sin_cos3(a: [f64; 3]) -> ([f64; 3], [f64; 3]) {
+    let (s, c) = sin_cos_lanes([a[0], a[1], a[2], 0.0]);
     ([s[0], s[1], s[2]], [c[0], c[1], c[2]])
 }
 
-/// Four lanes of the fast path side by side, with the fallback to [`sin_cos`] when any
-/// angle is beyond [`FAST_PATH_BOUND`] or not finite. `FMA = true` only in code compiled
-/// with the `avx2` and `fma` target features: there the lanes are one 256-bit register.
-#[inline(always)]
-pub(crate) fn sin_cos4_with<const FMA: bool>(x: [f64; 4]) -> ([f64; 4], [f64; 4]) {
-    #[cfg(target_arch = "x86_64")]
-    if FMA {
-        // SAFETY: FMA = true is instantiated only inside `#[target_feature(enable =
-        // "avx2,fma")]` functions, which are called after `has_avx2_fma()`.
-        return unsafe { sin_cos4_avx2_fma(x) };
-    }
-    let mut s = [0.0; 4];
-    let mut c = [0.0; 4];
-    for i in 0..4 {
-        (s[i], c[i]) = sin_cos_lane_with::<FMA>(x[i]);
-    }
-    // NaN fails the comparison too, so non-finite angles also take std's path
-    if !x.iter().all(|v| v.abs() <= FAST_PATH_BOUND) {
-        for i in 0..4 {
-            (s[i], c[i]) = sin_cos(x[i]);
-        }
-    }
-    (s, c)
-}
-
 /// `(sin x_i, cos x_i)` for four angles in rad with exactly the bits of four [`sin_cos`]
-/// calls (the baseline lanes, no fused multiply-add), evaluated together: in one 256-bit
-/// register on x86-64 processors with AVX2 (detected once, then a cached flag). For
-/// callers that must agree bit for bit with a scalar evaluation, e.g. a command evaluated
-/// at four time steps at once (`command.rs`).
+/// calls ([`sin_cos_lanes`]): for callers that evaluate one law at four points at once,
+/// e.g. a command at four time steps (`command.rs`).
 ///
 /// ```
 /// let x = [0.3, -2.0, 1.0e7, 5.5];
@@ -216,144 +186,12 @@ pub(crate) fn sin_cos4_with<const FMA: bool>(x: [f64; 4]) -> ([f64; 4], [f64; 4]
 ///     assert_eq!((s[i], c[i]), hexabot::kernels::trig::sin_cos(x[i])); // the same bits
 /// }
 /// ```
-#[inline]
+#[inline(always)]
 pub fn sin_cos4(x: [f64; 4]) -> ([f64; 4], [f64; 4]) {
-    #[cfg(target_arch = "x86_64")]
-    if has_avx2_fma() {
-        // SAFETY: the processor supports AVX2 and FMA (checked by `has_avx2_fma`).
-        return unsafe { sin_cos4_avx2_plain(x) };
-    }
-    sin_cos4_plain_with::<false>(x)
+    sin_cos_lanes(x)
 }
 
-/// [`sin_cos4`] in code already compiled with AVX2 and FMA (`AVX = true`; inlined there,
-/// no dispatch) or in baseline code (`AVX = false`: four scalar [`sin_cos`] calls).
-#[inline(always)]
-pub(crate) fn sin_cos4_plain_with<const AVX: bool>(x: [f64; 4]) -> ([f64; 4], [f64; 4]) {
-    #[cfg(target_arch = "x86_64")]
-    if AVX {
-        // SAFETY: AVX = true is instantiated only inside `#[target_feature(enable =
-        // "avx2,fma")]` functions, which are called after `has_avx2_fma()`.
-        return unsafe { sin_cos4_avx2::<false>(x) };
-    }
-    let mut s = [0.0; 4];
-    let mut c = [0.0; 4];
-    for i in 0..4 {
-        (s[i], c[i]) = sin_cos(x[i]);
-    }
-    (s, c)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-unsafe fn sin_cos4_avx2_plain(x: [f64; 4]) -> ([f64; 4], [f64; 4]) {
-    sin_cos4_avx2::<false>(x)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-unsafe fn sin_cos3_avx2_fma(a: [f64; 3]) -> ([f64; 3], [f64; 3]) {
-    sin_cos3_lanes::<true>(a)
-}
-
-/// [`sin_cos_lane_with::<true>`] on four lanes in one 256-bit register: the same
-/// operations in the same order, so the same bits, without relying on the vectorizer.
-///
-/// # Safety
-/// Call only from functions compiled with `#[target_feature(enable = "avx2,fma")]` (it is
-/// inlined there, with its intrinsics), after checking [`has_avx2_fma`].
-#[cfg(target_arch = "x86_64")]
-#[inline(always)]
-unsafe fn sin_cos4_avx2_fma(x: [f64; 4]) -> ([f64; 4], [f64; 4]) {
-    sin_cos4_avx2::<true>(x)
-}
-
-/// [`sin_cos_lane_with::<FMA>`] on four lanes in one 256-bit register. `FMA = true`:
-/// fused multiply-adds; `FMA = false`: a multiply then an add, rounded separately, which
-/// is exactly what the baseline scalar lane ([`sin_cos_lane`]) does, so its bits.
-///
-/// # Safety
-/// Call only from functions compiled with `#[target_feature(enable = "avx2,fma")]` (it is
-/// inlined there, with its intrinsics), after checking [`has_avx2_fma`].
-#[cfg(target_arch = "x86_64")]
-#[inline(always)]
-unsafe fn sin_cos4_avx2<const FMA: bool>(x: [f64; 4]) -> ([f64; 4], [f64; 4]) {
-    use std::arch::x86_64::*;
-    // a·b + c and c − a·b, fused or not (a macro: a closure would be a function without
-    // the target features)
-    macro_rules! madd {
-        ($a:expr, $b:expr, $c:expr) => {
-            if FMA {
-                _mm256_fmadd_pd($a, $b, $c)
-            } else {
-                _mm256_add_pd(_mm256_mul_pd($a, $b), $c)
-            }
-        };
-    }
-    macro_rules! nmadd {
-        ($a:expr, $b:expr, $c:expr) => {
-            if FMA {
-                _mm256_fnmadd_pd($a, $b, $c)
-            } else {
-                // (−a)·b + c = c − a·b exactly: negation is exact
-                _mm256_sub_pd($c, _mm256_mul_pd($a, $b))
-            }
-        };
-    }
-    let v = _mm256_loadu_pd(x.as_ptr());
-    let abs = _mm256_andnot_pd(_mm256_set1_pd(-0.0), v);
-    // any lane beyond the fast path, or NaN (unordered compares true): std for all four
-    if _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_NLE_UQ>(abs, _mm256_set1_pd(FAST_PATH_BOUND))) != 0 {
-        let mut s = [0.0; 4];
-        let mut c = [0.0; 4];
-        for i in 0..4 {
-            (s[i], c[i]) = sin_cos(x[i]);
-        }
-        return (s, c);
-    }
-    // 1. k = round(x·2/π), quadrant in the low bits; Cody–Waite r = x − k·(P1 + P2 + P3)
-    let t = madd!(v, _mm256_set1_pd(FRAC_2_PI), _mm256_set1_pd(ROUND_MAGIC));
-    let quadrant = _mm256_castpd_si256(t);
-    let k = _mm256_sub_pd(t, _mm256_set1_pd(ROUND_MAGIC));
-    let r = nmadd!(k, _mm256_set1_pd(PIO2_1), v);
-    let r = nmadd!(k, _mm256_set1_pd(PIO2_2), r);
-    let r = nmadd!(k, _mm256_set1_pd(PIO2_3), r);
-    // 2. Estrin
-    let z = _mm256_mul_pd(r, r);
-    let z2 = _mm256_mul_pd(z, z);
-    let z4 = _mm256_mul_pd(z2, z2);
-    let ps = {
-        let hi = madd!(_mm256_set1_pd(S[0]), z, _mm256_set1_pd(S[1]));
-        let mid = madd!(_mm256_set1_pd(S[2]), z, _mm256_set1_pd(S[3]));
-        let lo = madd!(_mm256_set1_pd(S[4]), z, _mm256_set1_pd(S[5]));
-        madd!(hi, z4, madd!(mid, z2, lo))
-    };
-    let pc = {
-        let hi = madd!(_mm256_set1_pd(C[0]), z, _mm256_set1_pd(C[1]));
-        let mid = madd!(_mm256_set1_pd(C[2]), z, _mm256_set1_pd(C[3]));
-        let lo = madd!(_mm256_set1_pd(C[4]), z, _mm256_set1_pd(C[5]));
-        madd!(hi, z4, madd!(mid, z2, lo))
-    };
-    let sin_r = madd!(_mm256_mul_pd(r, z), ps, r);
-    let cos_r = madd!(z2, pc, nmadd!(_mm256_set1_pd(0.5), z, _mm256_set1_pd(1.0)));
-    // 3. quadrant: swap for odd k, then the signs
-    let one = _mm256_set1_epi64x(1);
-    let two = _mm256_set1_epi64x(2);
-    let swap = _mm256_castsi256_pd(_mm256_cmpeq_epi64(_mm256_and_si256(quadrant, one), one));
-    let sv = _mm256_blendv_pd(sin_r, cos_r, swap);
-    let cv = _mm256_blendv_pd(cos_r, sin_r, swap);
-    let sin_sign = _mm256_slli_epi64::<62>(_mm256_and_si256(quadrant, two));
-    let cos_sign = _mm256_slli_epi64::<62>(_mm256_and_si256(_mm256_add_epi64(quadrant, one), two));
-    let sv = _mm256_xor_pd(sv, _mm256_castsi256_pd(sin_sign));
-    let cv = _mm256_xor_pd(cv, _mm256_castsi256_pd(cos_sign));
-    let mut s = [0.0; 4];
-    let mut c = [0.0; 4];
-    _mm256_storeu_pd(s.as_mut_ptr(), sv);
-    _mm256_storeu_pd(c.as_mut_ptr(), cv);
-    (s, c)
-}
-
-/// Largest |δ| (rad) served by [`sin_cos4_near_with`]: 1/16. On |δ| ≤ 1/16 (δ² ≤ 2⁻⁸)
+/// Largest |δ| (rad) served by [`sin_cos4_near`]: 1/16. On |δ| ≤ 1/16 (δ² ≤ 2⁻⁸)
 /// the Taylor series of sin δ and cos δ − 1, cut after the δ⁹ and δ⁸ terms, leave out at
 /// most |δ|¹¹/11! ≤ 2.3·10⁻²⁰·|δ| and δ¹⁰/10! ≤ 2.5·10⁻¹⁹ — far below an ulp of the
 /// results, so no range reduction and no minimax fit are needed; the error is the
@@ -371,8 +209,7 @@ const NEAR_C: [f64; 4] = [-0.5, 1.0 / 24.0, -1.0 / 720.0, 1.0 / 40_320.0];
 /// cos(a + δ) = cos a + (cos a·(cos δ − 1) − sin a·sin δ), with sin δ and cos δ − 1 from
 /// short polynomials in δ² (Estrin: a chain of two multiply-adds), no range reduction.
 #[inline(always)]
-pub(crate) fn sin_cos_near_lane_with<const FMA: bool>(sa: f64, ca: f64, d: f64) -> (f64, f64) {
-    let madd = madd::<FMA>;
+pub(crate) fn sin_cos_near_lane(sa: f64, ca: f64, d: f64) -> (f64, f64) {
     let z = d * d;
     let z2 = z * z;
     let ps = madd(madd(NEAR_S[3], z, NEAR_S[2]), z2, madd(NEAR_S[1], z, NEAR_S[0]));
@@ -385,150 +222,28 @@ pub(crate) fn sin_cos_near_lane_with<const FMA: bool>(sa: f64, ca: f64, d: f64) 
 }
 
 /// (sin(a_i + δ_i), cos(a_i + δ_i)) of four lanes from (sin a_i, cos a_i) and small δ_i
-/// ([`sin_cos_near_lane_with`]): `None` when any |δ_i| > [`NEAR_BOUND`] or is NaN (the
-/// caller then evaluates the angles in full, [`sin_cos4_with`]). For RK4's stages, whose
-/// angles are the step's start plus k·τ. `FMA = true` only in code compiled with the
-/// `avx2` and `fma` target features: there the lanes are one 256-bit register.
+/// ([`sin_cos_near_lane`]): `None` when any |δ_i| > [`NEAR_BOUND`] or is NaN (the
+/// caller then evaluates the angles in full, [`sin_cos_lanes`]). For RK4's stages, whose
+/// angles are the step's start plus k·τ.
 #[inline(always)]
-pub(crate) fn sin_cos4_near_with<const FMA: bool>(
-    s: [f64; 4],
-    c: [f64; 4],
-    d: [f64; 4],
-) -> Option<([f64; 4], [f64; 4])> {
-    #[cfg(target_arch = "x86_64")]
-    if FMA {
-        // SAFETY: FMA = true is instantiated only inside `#[target_feature(enable =
-        // "avx2,fma")]` functions, which are called after `has_avx2_fma()`.
-        return unsafe { sin_cos4_near_avx2_fma(s, c, d) };
-    }
+pub(crate) fn sin_cos4_near(s: [f64; 4], c: [f64; 4], d: [f64; 4]) -> Option<([f64; 4], [f64; 4])> {
     // NaN fails the comparison too
-    if !d.iter().all(|v| v.abs() <= NEAR_BOUND) {
+    if !d.iter().fold(true, |ok, v| ok & (v.abs() <= NEAR_BOUND)) {
         return None;
     }
     let mut so = [0.0; 4];
     let mut co = [0.0; 4];
     for i in 0..4 {
-        (so[i], co[i]) = sin_cos_near_lane_with::<FMA>(s[i], c[i], d[i]);
+        (so[i], co[i]) = sin_cos_near_lane(s[i], c[i], d[i]);
     }
     Some((so, co))
 }
 
-/// [`sin_cos_near_lane_with::<true>`] on four lanes in one 256-bit register, with the
-/// bound check of [`sin_cos4_near_with`]: the same operations in the same order, so the
-/// same bits.
-///
-/// # Safety
-/// Call only from functions compiled with `#[target_feature(enable = "avx2,fma")]` (it is
-/// inlined there, with its intrinsics), after checking [`has_avx2_fma`].
-#[cfg(target_arch = "x86_64")]
+/// a·b + c, rounded twice as written: never fused, so the same bits on every code path
+/// (`dispatch.rs`). A name for the pattern the closed forms are written in.
 #[inline(always)]
-unsafe fn sin_cos4_near_avx2_fma(s: [f64; 4], c: [f64; 4], d: [f64; 4]) -> Option<([f64; 4], [f64; 4])> {
-    use std::arch::x86_64::*;
-    let dv = _mm256_loadu_pd(d.as_ptr());
-    let abs = _mm256_andnot_pd(_mm256_set1_pd(-0.0), dv);
-    // any lane beyond the bound, or NaN (unordered compares true)
-    if _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_NLE_UQ>(abs, _mm256_set1_pd(NEAR_BOUND))) != 0 {
-        return None;
-    }
-    let sa = _mm256_loadu_pd(s.as_ptr());
-    let ca = _mm256_loadu_pd(c.as_ptr());
-    let z = _mm256_mul_pd(dv, dv);
-    let z2 = _mm256_mul_pd(z, z);
-    let ps = _mm256_fmadd_pd(
-        _mm256_fmadd_pd(_mm256_set1_pd(NEAR_S[3]), z, _mm256_set1_pd(NEAR_S[2])),
-        z2,
-        _mm256_fmadd_pd(_mm256_set1_pd(NEAR_S[1]), z, _mm256_set1_pd(NEAR_S[0])),
-    );
-    let pc = _mm256_fmadd_pd(
-        _mm256_fmadd_pd(_mm256_set1_pd(NEAR_C[3]), z, _mm256_set1_pd(NEAR_C[2])),
-        z2,
-        _mm256_fmadd_pd(_mm256_set1_pd(NEAR_C[1]), z, _mm256_set1_pd(NEAR_C[0])),
-    );
-    let sd = _mm256_fmadd_pd(_mm256_mul_pd(dv, z), ps, dv);
-    let cm = _mm256_mul_pd(z, pc);
-    let sv = _mm256_fmadd_pd(sa, cm, _mm256_fmadd_pd(ca, sd, sa));
-    let cv = _mm256_fnmadd_pd(sa, sd, _mm256_fmadd_pd(ca, cm, ca));
-    let mut so = [0.0; 4];
-    let mut co = [0.0; 4];
-    _mm256_storeu_pd(so.as_mut_ptr(), sv);
-    _mm256_storeu_pd(co.as_mut_ptr(), cv);
-    Some((so, co))
-}
-
-/// [`sin_cos_lane_with::<true>`] on eight lanes in one 512-bit register (AVX-512F): the
-/// same operations in the same order as the 256-bit path, so the same bits; registers in,
-/// registers out.
-///
-/// # Safety
-/// Call only from functions compiled with `#[target_feature(enable = "avx512f,avx2,fma")]`
-/// (it is inlined there, with its intrinsics), after checking [`has_avx512f`].
-#[cfg(target_arch = "x86_64")]
-#[inline(always)]
-pub(crate) unsafe fn sin_cos8_avx512_reg(
-    v: std::arch::x86_64::__m512d,
-) -> (std::arch::x86_64::__m512d, std::arch::x86_64::__m512d) {
-    use std::arch::x86_64::*;
-    // any lane beyond the fast path, or NaN (unordered compares true): std for all eight
-    if _mm512_cmp_pd_mask::<_CMP_NLE_UQ>(_mm512_abs_pd(v), _mm512_set1_pd(FAST_PATH_BOUND)) != 0 {
-        let mut x = [0.0; 8];
-        _mm512_storeu_pd(x.as_mut_ptr(), v);
-        let mut s = [0.0; 8];
-        let mut c = [0.0; 8];
-        for i in 0..8 {
-            (s[i], c[i]) = sin_cos(x[i]);
-        }
-        return (_mm512_loadu_pd(s.as_ptr()), _mm512_loadu_pd(c.as_ptr()));
-    }
-    // 1. k = round(x·2/π), quadrant in the low bits; Cody–Waite r = x − k·(P1 + P2 + P3)
-    let t = _mm512_fmadd_pd(v, _mm512_set1_pd(FRAC_2_PI), _mm512_set1_pd(ROUND_MAGIC));
-    let quadrant = _mm512_castpd_si512(t);
-    let k = _mm512_sub_pd(t, _mm512_set1_pd(ROUND_MAGIC));
-    let r = _mm512_fnmadd_pd(k, _mm512_set1_pd(PIO2_1), v);
-    let r = _mm512_fnmadd_pd(k, _mm512_set1_pd(PIO2_2), r);
-    let r = _mm512_fnmadd_pd(k, _mm512_set1_pd(PIO2_3), r);
-    // 2. Estrin (written out twice: a closure would be a function without the features)
-    let z = _mm512_mul_pd(r, r);
-    let z2 = _mm512_mul_pd(z, z);
-    let z4 = _mm512_mul_pd(z2, z2);
-    let ps = {
-        let hi = _mm512_fmadd_pd(_mm512_set1_pd(S[0]), z, _mm512_set1_pd(S[1]));
-        let mid = _mm512_fmadd_pd(_mm512_set1_pd(S[2]), z, _mm512_set1_pd(S[3]));
-        let lo = _mm512_fmadd_pd(_mm512_set1_pd(S[4]), z, _mm512_set1_pd(S[5]));
-        _mm512_fmadd_pd(hi, z4, _mm512_fmadd_pd(mid, z2, lo))
-    };
-    let pc = {
-        let hi = _mm512_fmadd_pd(_mm512_set1_pd(C[0]), z, _mm512_set1_pd(C[1]));
-        let mid = _mm512_fmadd_pd(_mm512_set1_pd(C[2]), z, _mm512_set1_pd(C[3]));
-        let lo = _mm512_fmadd_pd(_mm512_set1_pd(C[4]), z, _mm512_set1_pd(C[5]));
-        _mm512_fmadd_pd(hi, z4, _mm512_fmadd_pd(mid, z2, lo))
-    };
-    let sin_r = _mm512_fmadd_pd(_mm512_mul_pd(r, z), ps, r);
-    let cos_r = _mm512_fmadd_pd(z2, pc, _mm512_fnmadd_pd(_mm512_set1_pd(0.5), z, _mm512_set1_pd(1.0)));
-    // 3. quadrant: swap for odd k, then the signs
-    let one = _mm512_set1_epi64(1);
-    let two = _mm512_set1_epi64(2);
-    let odd = _mm512_cmpeq_epi64_mask(_mm512_and_si512(quadrant, one), one);
-    let sv = _mm512_mask_blend_pd(odd, sin_r, cos_r);
-    let cv = _mm512_mask_blend_pd(odd, cos_r, sin_r);
-    let sin_sign = _mm512_slli_epi64::<62>(_mm512_and_si512(quadrant, two));
-    let cos_sign = _mm512_slli_epi64::<62>(_mm512_and_si512(_mm512_add_epi64(quadrant, one), two));
-    let sv = _mm512_castsi512_pd(_mm512_xor_si512(_mm512_castpd_si512(sv), sin_sign));
-    let cv = _mm512_castsi512_pd(_mm512_xor_si512(_mm512_castpd_si512(cv), cos_sign));
-    (sv, cv)
-}
-
-/// Does this x86-64 processor have AVX-512F (and AVX2, FMA)? (std caches the answer.)
-#[cfg(target_arch = "x86_64")]
-#[inline(always)]
-pub(crate) fn has_avx512f() -> bool {
-    has_avx2_fma() && std::arch::is_x86_feature_detected!("avx512f")
-}
-
-/// Does this x86-64 processor have AVX2 and FMA? (std caches the answer.)
-#[cfg(target_arch = "x86_64")]
-#[inline(always)]
-pub(crate) fn has_avx2_fma() -> bool {
-    std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+pub(crate) fn madd(a: f64, b: f64, c: f64) -> f64 {
+    a * b + c
 }
 
 // fdlibm's minimax coefficients for atan(t) = t − t·(s1 + s2) on |t| < 7/16
@@ -626,87 +341,11 @@ pub fn atan2_lanes<const N: usize>(y: [f64; N], x: [f64; N]) -> [f64; N] {
 mod tests {
     use super::*;
 
-    /// The hand-written 256-bit path against the per-lane code with fused multiply-adds:
-    /// the same operations in the same order must give the same bits.
-    #[cfg(target_arch = "x86_64")]
+    /// Eight and four lanes against eight and four scalar calls: the same operations on
+    /// each lane must give the same bits, in and beyond the fast path.
     #[test]
-    fn avx2_lanes_equal_scalar_fma_lanes() {
-        #[target_feature(enable = "avx2,fma")]
-        unsafe fn both(x: [f64; 4]) -> [([f64; 4], [f64; 4]); 2] {
-            let mut s = [0.0; 4];
-            let mut c = [0.0; 4];
-            for i in 0..4 {
-                (s[i], c[i]) = sin_cos_lane_with::<true>(x[i]);
-            }
-            [(s, c), sin_cos4_avx2_fma(x)]
-        }
-        if !has_avx2_fma() {
-            return; // nothing to compare on this processor
-        }
+    fn lanes_equal_scalar_calls() {
         let mut state = 0x2545_f491_4f6c_dd1du64;
-        for n in 0..100_000 {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            let u = (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
-            let scale = [4.0, 100.0, 2.0 * FAST_PATH_BOUND][n % 3];
-            let x = [u * scale, -u * scale * 0.7, u * 1e-3, u * scale * 0.3];
-            // SAFETY: AVX2 and FMA are present (checked above).
-            let [lanes, simd] = unsafe { both(x) };
-            assert_eq!(lanes, simd, "x = {x:?}");
-        }
-    }
-
-    /// The 256-bit path without fused multiply-adds against the scalar baseline lane:
-    /// the same operations rounded separately must give the same bits.
-    #[cfg(target_arch = "x86_64")]
-    #[test]
-    fn plain_avx2_lanes_equal_scalar_lanes() {
-        if !has_avx2_fma() {
-            return; // nothing to compare on this processor
-        }
-        let mut state = 0x6a09_e667_f3bc_c908u64;
-        for n in 0..100_000 {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            let u = (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
-            let scale = [4.0, 100.0, 2.0 * FAST_PATH_BOUND][n % 3];
-            let x = [u * scale, -u * scale * 0.7, u * 1e-3, u * scale * 0.3];
-            let (s, c) = sin_cos4(x);
-            for i in 0..4 {
-                assert_eq!(
-                    (s[i].to_bits(), c[i].to_bits()),
-                    {
-                        let (a, b) = sin_cos(x[i]);
-                        (a.to_bits(), b.to_bits())
-                    },
-                    "x = {:e}",
-                    x[i]
-                );
-            }
-        }
-    }
-
-    /// The 512-bit path against the 256-bit one (itself equal to the scalar FMA lanes).
-    #[cfg(target_arch = "x86_64")]
-    #[test]
-    fn avx512_lanes_equal_avx2_lanes() {
-        #[target_feature(enable = "avx512f,avx2,fma")]
-        unsafe fn both(x: [f64; 8]) -> [([f64; 8], [f64; 8]); 2] {
-            let (s0, c0) = sin_cos4_avx2_fma([x[0], x[1], x[2], x[3]]);
-            let (s1, c1) = sin_cos4_avx2_fma([x[4], x[5], x[6], x[7]]);
-            let cat = |a: [f64; 4], b: [f64; 4]| [a[0], a[1], a[2], a[3], b[0], b[1], b[2], b[3]];
-            let (sv, cv) = sin_cos8_avx512_reg(std::arch::x86_64::_mm512_loadu_pd(x.as_ptr()));
-            let (mut s, mut c) = ([0.0; 8], [0.0; 8]);
-            std::arch::x86_64::_mm512_storeu_pd(s.as_mut_ptr(), sv);
-            std::arch::x86_64::_mm512_storeu_pd(c.as_mut_ptr(), cv);
-            [(cat(s0, s1), cat(c0, c1)), (s, c)]
-        }
-        if !has_avx512f() {
-            return; // nothing to compare on this processor
-        }
-        let mut state = 0x9e37_79b9_7f4a_7c15u64;
         for n in 0..50_000 {
             let mut x = [0.0; 8];
             for (l, v) in x.iter_mut().enumerate() {
@@ -716,9 +355,16 @@ mod tests {
                 let u = (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
                 *v = u * [4.0, 100.0, 2.0 * FAST_PATH_BOUND, 1e-3][(n + l) % 4];
             }
-            // SAFETY: AVX-512F, AVX2 and FMA are present (checked above).
-            let [lanes, simd] = unsafe { both(x) };
-            assert_eq!(lanes, simd, "x = {x:?}");
+            let bits = |v: f64| v.to_bits();
+            let (s8, c8) = sin_cos_lanes(x);
+            let (s4, c4) = sin_cos4([x[0], x[1], x[2], x[3]]);
+            for i in 0..8 {
+                let (s, c) = sin_cos(x[i]);
+                assert_eq!((bits(s8[i]), bits(c8[i])), (bits(s), bits(c)), "x = {:e}", x[i]);
+                if i < 4 {
+                    assert_eq!((bits(s4[i]), bits(c4[i])), (bits(s), bits(c)), "x = {:e}", x[i]);
+                }
+            }
         }
     }
 }
@@ -746,26 +392,14 @@ mod near_tests {
         (ss + cs * e, cs - ss * e)
     }
 
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2,fma")]
-    unsafe fn near_fma(s: [f64; 4], c: [f64; 4], d: [f64; 4]) -> Option<([f64; 4], [f64; 4])> {
-        sin_cos4_near_with::<true>(s, c, d)
-    }
-
-    /// Both instantiations (the AVX2 + FMA one where the processor has it).
+    /// The four-lane path from std's sines and cosines of the base angles.
     fn both(a: [f64; 4], d: [f64; 4]) -> Vec<Option<([f64; 4], [f64; 4])>> {
         let mut s = [0.0; 4];
         let mut c = [0.0; 4];
         for i in 0..4 {
             (s[i], c[i]) = a[i].sin_cos();
         }
-        let mut out = vec![sin_cos4_near_with::<false>(s, c, d)];
-        #[cfg(target_arch = "x86_64")]
-        if has_avx2_fma() {
-            // SAFETY: AVX2 and FMA are present (checked on the line above).
-            out.push(unsafe { near_fma(s, c, d) });
-        }
-        out
+        vec![sin_cos4_near(s, c, d)]
     }
 
     fn check(a: [f64; 4], d: [f64; 4]) {
@@ -830,51 +464,5 @@ mod near_tests {
                 }
             }
         }
-    }
-
-    /// The 256-bit path against the per-lane code with fused multiply-adds: the same bits.
-    #[cfg(target_arch = "x86_64")]
-    #[test]
-    fn near_avx2_equals_fma_lanes() {
-        #[target_feature(enable = "avx2,fma")]
-        unsafe fn lanes(s: [f64; 4], c: [f64; 4], d: [f64; 4]) -> ([f64; 4], [f64; 4]) {
-            let mut so = [0.0; 4];
-            let mut co = [0.0; 4];
-            for i in 0..4 {
-                (so[i], co[i]) = sin_cos_near_lane_with::<true>(s[i], c[i], d[i]);
-            }
-            (so, co)
-        }
-        if !has_avx2_fma() {
-            return; // nothing to compare on this processor
-        }
-        let mut state = 0x3c6e_f372_fe94_f82bu64;
-        for _ in 0..100_000 {
-            let mut x = [0.0; 8];
-            for v in x.iter_mut() {
-                state ^= state << 13;
-                state ^= state >> 7;
-                state ^= state << 17;
-                *v = (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
-            }
-            let a = [x[0] * 20.0, x[1] * 20.0, x[2] * 20.0, x[3] * 20.0];
-            let d = [x[4], x[5], x[6], x[7]].map(|u| 2.0 * u * NEAR_BOUND);
-            let (s, c) = (a.map(f64::sin), a.map(f64::cos));
-            // SAFETY: AVX2 and FMA are present (checked above).
-            let (simd, lanes) = unsafe { (near_fma(s, c, d).unwrap(), lanes(s, c, d)) };
-            assert_eq!(simd, lanes, "a = {a:?}, d = {d:?}");
-        }
-    }
-}
-
-/// a·b + c, fused (one rounding) when `FMA`, i.e. only in code compiled with the `fma`
-/// target feature (elsewhere `mul_add` would be a libm call); `FMA = false`: a·b + c
-/// rounded twice, as written.
-#[inline(always)]
-pub(crate) fn madd<const FMA: bool>(a: f64, b: f64, c: f64) -> f64 {
-    if FMA {
-        a.mul_add(b, c)
-    } else {
-        a * b + c
     }
 }

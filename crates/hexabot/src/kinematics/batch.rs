@@ -4,28 +4,28 @@
 //! joint), results likewise ([`FootBatch`], [`FootJacobianBatch`]), so the loops run the
 //! same straight-line code over consecutive elements, SIMD across configurations: the
 //! branch-free sines and cosines of `trig.rs`, then the closed forms of [`LegGeometry`]
-//! (`docs/conventions.md`; s23 and c23 by the angle-sum formulas). The instruction set is
-//! chosen at run time (x86-64):
-//!
-//! * **AVX-512F**: eight configurations per 512-bit register, trigonometry and closed
-//!   form fused in registers (hand-written intrinsics), the last `n % 8` as below;
-//! * **AVX2 + FMA**: chunks of [`CHUNK`] configurations, sines and cosines four at a time
-//!   into arrays on the stack, then the closed forms in loops the compiler vectorizes;
-//! * otherwise the same chunked loops without FMA.
-//!
-//! The AVX2 and AVX-512 paths give the same bits; all paths equal the scalar closed forms
-//! of [`LegGeometry`] to rounding (`tests/batch.rs`). A group of lanes holding an angle
-//! beyond the trigonometric fast path ([`FAST_PATH_BOUND`]) goes to `f64::sin_cos`.
+//! (`docs/conventions.md`; s23 and c23 by the angle-sum formulas). The loops run in
+//! chunks of [`CHUNK`] configurations: sines and cosines eight at a time
+//! ([`sin_cos_lanes`]) into arrays on the stack, then the closed forms in loops the
+//! compiler vectorizes, for the instruction set chosen once per process
+//! ([`dispatch`](crate::kernels::dispatch)); every path gives the same bits. The results
+//! equal the scalar closed forms of [`LegGeometry`] to rounding (`tests/batch.rs`). A
+//! group of lanes holding an angle beyond the trigonometric fast path
+//! ([`FAST_PATH_BOUND`]) goes to `f64::sin_cos`, lane by lane.
 //!
 //! [`FAST_PATH_BOUND`]: crate::kernels::trig::FAST_PATH_BOUND
 //!
 //! Units: q in rad; positions in m; Jacobian entries in m/rad; det J in m³.
 
-use crate::kernels::trig::sin_cos4_with;
+use crate::kernels::dispatch::dispatch;
+use crate::kernels::trig::sin_cos_lanes;
 use crate::kinematics::geometry::LegGeometry;
 
 /// Configurations per inner chunk (the sines and cosines of a chunk live on the stack).
 pub const CHUNK: usize = 256;
+
+/// Angles per trigonometric group: one 512-bit register, two 256-bit ones.
+const LANES: usize = 8;
 
 /// Joint values of many configurations of a three-joint leg, one column per joint (rad).
 ///
@@ -142,36 +142,39 @@ struct ChunkTrig {
 
 /// Fill the sines and cosines of `a_j = q_j + offset_j` for configurations `lo..lo+n`.
 #[inline(always)]
-fn chunk_trig<const FMA: bool>(g: &LegGeometry, q: [&[f64]; 3], lo: usize, n: usize, t: &mut ChunkTrig) {
+fn chunk_trig(g: &LegGeometry, q: [&[f64]; 3], lo: usize, n: usize, t: &mut ChunkTrig) {
     for (j, column) in q.iter().enumerate() {
         let qj = &column[lo..lo + n];
         let (s, c) = (&mut t.s[j][..n], &mut t.c[j][..n]);
-        // four lanes at a time (one 256-bit register with AVX2); each group of four falls
+        // LANES at a time (one 512-bit register, or two 256-bit ones); each group falls
         // back to `trig::sin_cos` by itself when an angle is beyond the fast path
         let off = g.offsets[j];
         let mut i = 0;
-        while i + 4 <= n {
-            let x = [qj[i] + off, qj[i + 1] + off, qj[i + 2] + off, qj[i + 3] + off];
-            let (s4, c4) = sin_cos4_with::<FMA>(x);
-            s[i..i + 4].copy_from_slice(&s4);
-            c[i..i + 4].copy_from_slice(&c4);
-            i += 4;
+        while i + LANES <= n {
+            let mut x = [0.0; LANES];
+            for (l, x) in x.iter_mut().enumerate() {
+                *x = qj[i + l] + off;
+            }
+            let (sl, cl) = sin_cos_lanes(x);
+            s[i..i + LANES].copy_from_slice(&sl);
+            c[i..i + LANES].copy_from_slice(&cl);
+            i += LANES;
         }
         if i < n {
             // the last, partial group, padded with zeros
-            let mut x = [0.0; 4];
+            let mut x = [0.0; LANES];
             for l in 0..n - i {
                 x[l] = qj[i + l] + off;
             }
-            let (s4, c4) = sin_cos4_with::<FMA>(x);
-            s[i..n].copy_from_slice(&s4[..n - i]);
-            c[i..n].copy_from_slice(&c4[..n - i]);
+            let (sl, cl) = sin_cos_lanes(x);
+            s[i..n].copy_from_slice(&sl[..n - i]);
+            c[i..n].copy_from_slice(&cl[..n - i]);
         }
     }
 }
 
 #[inline(always)]
-fn foot_positions_kernel<const FMA: bool>(g: &LegGeometry, q: [&[f64]; 3], out: &mut FootBatch) {
+fn foot_positions_kernel(g: &LegGeometry, q: [&[f64]; 3], out: &mut FootBatch) {
     let n_all = q[0].len();
     let mut t = ChunkTrig {
         s: [[0.0; CHUNK]; 3],
@@ -180,7 +183,7 @@ fn foot_positions_kernel<const FMA: bool>(g: &LegGeometry, q: [&[f64]; 3], out: 
     let mut lo = 0;
     while lo < n_all {
         let n = CHUNK.min(n_all - lo);
-        chunk_trig::<FMA>(g, q, lo, n, &mut t);
+        chunk_trig(g, q, lo, n, &mut t);
         let (x, y, z) = (&mut out.x[lo..lo + n], &mut out.y[lo..lo + n], &mut out.z[lo..lo + n]);
         let ([s1, s2, s3], [c1, c2, c3]) = (&t.s, &t.c);
         for i in 0..n {
@@ -196,7 +199,7 @@ fn foot_positions_kernel<const FMA: bool>(g: &LegGeometry, q: [&[f64]; 3], out: 
 }
 
 #[inline(always)]
-fn foot_and_jacobians_kernel<const FMA: bool>(g: &LegGeometry, q: [&[f64]; 3], out: &mut FootJacobianBatch) {
+fn foot_and_jacobians_kernel(g: &LegGeometry, q: [&[f64]; 3], out: &mut FootJacobianBatch) {
     let n_all = q[0].len();
     let mut t = ChunkTrig {
         s: [[0.0; CHUNK]; 3],
@@ -205,7 +208,7 @@ fn foot_and_jacobians_kernel<const FMA: bool>(g: &LegGeometry, q: [&[f64]; 3], o
     let mut lo = 0;
     while lo < n_all {
         let n = CHUNK.min(n_all - lo);
-        chunk_trig::<FMA>(g, q, lo, n, &mut t);
+        chunk_trig(g, q, lo, n, &mut t);
         let ([s1, s2, s3], [c1, c2, c3]) = (&t.s, &t.c);
         let (x, y, z) = (
             &mut out.foot.x[lo..lo + n],
@@ -242,147 +245,6 @@ fn foot_and_jacobians_kernel<const FMA: bool>(g: &LegGeometry, q: [&[f64]; 3], o
     }
 }
 
-/// The sines and cosines of configurations `i..i+8`, joint j, in 512-bit registers.
-///
-/// # Safety
-/// Inside `#[target_feature(enable = "avx512f,avx2,fma")]` functions only; `i + 8 ≤ len`.
-#[cfg(target_arch = "x86_64")]
-#[inline(always)]
-unsafe fn trig8(
-    g: &LegGeometry,
-    q: [&[f64]; 3],
-    j: usize,
-    i: usize,
-) -> (std::arch::x86_64::__m512d, std::arch::x86_64::__m512d) {
-    use std::arch::x86_64::*;
-    let a = _mm512_add_pd(_mm512_loadu_pd(q[j][i..i + 8].as_ptr()), _mm512_set1_pd(g.offsets[j]));
-    crate::kernels::trig::sin_cos8_avx512_reg(a)
-}
-
-/// Eight configurations at a time in 512-bit registers, trigonometry and closed form
-/// fused (no intermediate arrays); the same operations in the same order as the
-/// 256-bit kernel, so the same bits; the last `len % 8` configurations by that kernel.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx2,fma")]
-unsafe fn foot_positions_avx512(g: &LegGeometry, q: [&[f64]; 3], out: &mut FootBatch) {
-    use std::arch::x86_64::*;
-    let n = q[0].len();
-    let main = n - n % 8;
-    // (no closures here: a closure would be a function without the target features)
-    let (l1, l2, l3, r0) = (
-        _mm512_set1_pd(g.l1),
-        _mm512_set1_pd(g.l2),
-        _mm512_set1_pd(g.l3),
-        _mm512_set1_pd(g.r0),
-    );
-    let mut i = 0;
-    while i < main {
-        let (s1, c1) = trig8(g, q, 0, i);
-        let (s2, c2) = trig8(g, q, 1, i);
-        let (s3, c3) = trig8(g, q, 2, i);
-        let s23 = _mm512_add_pd(_mm512_mul_pd(s2, c3), _mm512_mul_pd(c2, s3));
-        let c23 = _mm512_sub_pd(_mm512_mul_pd(c2, c3), _mm512_mul_pd(s2, s3));
-        // rho = (L1 + L2 c2) + L3 c23, as the scalar expression associates
-        let rho = _mm512_add_pd(_mm512_add_pd(l1, _mm512_mul_pd(l2, c2)), _mm512_mul_pd(l3, c23));
-        let z = _mm512_add_pd(_mm512_add_pd(r0, _mm512_mul_pd(l2, s2)), _mm512_mul_pd(l3, s23));
-        _mm512_storeu_pd(out.x[i..i + 8].as_mut_ptr(), _mm512_mul_pd(c1, rho));
-        _mm512_storeu_pd(out.y[i..i + 8].as_mut_ptr(), _mm512_mul_pd(s1, rho));
-        _mm512_storeu_pd(out.z[i..i + 8].as_mut_ptr(), z);
-        i += 8;
-    }
-    if main < n {
-        let tail = [&q[0][main..], &q[1][main..], &q[2][main..]];
-        let mut rest = FootBatch::default();
-        rest.resize(n - main);
-        foot_positions_kernel::<true>(g, tail, &mut rest);
-        out.x[main..].copy_from_slice(&rest.x);
-        out.y[main..].copy_from_slice(&rest.y);
-        out.z[main..].copy_from_slice(&rest.z);
-    }
-}
-
-/// As [`foot_positions_avx512`], with the Jacobian and det J.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx2,fma")]
-unsafe fn foot_and_jacobians_avx512(g: &LegGeometry, q: [&[f64]; 3], out: &mut FootJacobianBatch) {
-    use std::arch::x86_64::*;
-    let n = q[0].len();
-    let main = n - n % 8;
-    // (no closures here: a closure would be a function without the target features)
-    let (l1, l2, l3, r0) = (
-        _mm512_set1_pd(g.l1),
-        _mm512_set1_pd(g.l2),
-        _mm512_set1_pd(g.l3),
-        _mm512_set1_pd(g.r0),
-    );
-    let minus_l2_l3 = _mm512_set1_pd(-g.l2 * g.l3);
-    let sign = _mm512_set1_epi64(i64::MIN);
-    macro_rules! neg {
-        ($v:expr) => {
-            _mm512_castsi512_pd(_mm512_xor_si512(_mm512_castpd_si512($v), sign))
-        };
-    }
-    let mut i = 0;
-    macro_rules! put {
-        ($col:expr, $v:expr) => {
-            _mm512_storeu_pd($col[i..i + 8].as_mut_ptr(), $v)
-        };
-    }
-    while i < main {
-        let (s1, c1) = trig8(g, q, 0, i);
-        let (s2, c2) = trig8(g, q, 1, i);
-        let (s3, c3) = trig8(g, q, 2, i);
-        let s23 = _mm512_add_pd(_mm512_mul_pd(s2, c3), _mm512_mul_pd(c2, s3));
-        let c23 = _mm512_sub_pd(_mm512_mul_pd(c2, c3), _mm512_mul_pd(s2, s3));
-        let rho = _mm512_add_pd(_mm512_add_pd(l1, _mm512_mul_pd(l2, c2)), _mm512_mul_pd(l3, c23));
-        let h = _mm512_add_pd(_mm512_mul_pd(l2, s2), _mm512_mul_pd(l3, s23));
-        let l3s23 = _mm512_mul_pd(l3, s23);
-        let l3c23 = _mm512_mul_pd(l3, c23);
-        let z = _mm512_add_pd(_mm512_add_pd(r0, _mm512_mul_pd(l2, s2)), _mm512_mul_pd(l3, s23));
-        let (ms1, mc1) = (neg!(s1), neg!(c1));
-        put!(out.foot.x, _mm512_mul_pd(c1, rho));
-        put!(out.foot.y, _mm512_mul_pd(s1, rho));
-        put!(out.foot.z, z);
-        let [j11, j12, j13, j21, j22, j23, j31, j32, j33] = &mut out.jacobian;
-        put!(j11, _mm512_mul_pd(ms1, rho));
-        put!(j12, _mm512_mul_pd(mc1, h));
-        put!(j13, _mm512_mul_pd(mc1, l3s23));
-        put!(j21, _mm512_mul_pd(c1, rho));
-        put!(j22, _mm512_mul_pd(ms1, h));
-        put!(j23, _mm512_mul_pd(ms1, l3s23));
-        put!(j31, _mm512_setzero_pd());
-        put!(j32, _mm512_add_pd(_mm512_mul_pd(l2, c2), l3c23));
-        put!(j33, l3c23);
-        put!(out.det, _mm512_mul_pd(_mm512_mul_pd(minus_l2_l3, s3), rho)); // det J, factorized
-        i += 8;
-    }
-    if main < n {
-        let tail = [&q[0][main..], &q[1][main..], &q[2][main..]];
-        let mut rest = FootJacobianBatch::default();
-        rest.resize(n - main);
-        foot_and_jacobians_kernel::<true>(g, tail, &mut rest);
-        out.foot.x[main..].copy_from_slice(&rest.foot.x);
-        out.foot.y[main..].copy_from_slice(&rest.foot.y);
-        out.foot.z[main..].copy_from_slice(&rest.foot.z);
-        for (col, r) in out.jacobian.iter_mut().zip(&rest.jacobian) {
-            col[main..].copy_from_slice(r);
-        }
-        out.det[main..].copy_from_slice(&rest.det);
-    }
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-unsafe fn foot_positions_avx2(g: &LegGeometry, q: [&[f64]; 3], out: &mut FootBatch) {
-    foot_positions_kernel::<true>(g, q, out)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-unsafe fn foot_and_jacobians_avx2(g: &LegGeometry, q: [&[f64]; 3], out: &mut FootJacobianBatch) {
-    foot_and_jacobians_kernel::<true>(g, q, out)
-}
-
 /// Foot positions (m) of every configuration in `q`, written to `out` (resized to
 /// `q.len()`); equal, to rounding, to [`LegGeometry::foot_position`] of each row (which
 /// takes sin and cos of a2 + a3 directly where the batch uses the angle-sum formulas).
@@ -400,17 +262,7 @@ unsafe fn foot_and_jacobians_avx2(g: &LegGeometry, q: [&[f64]; 3], out: &mut Foo
 /// ```
 pub fn foot_positions(g: &LegGeometry, q: &JointBatch, out: &mut FootBatch) {
     out.resize(q.len());
-    #[cfg(target_arch = "x86_64")]
-    if crate::kernels::trig::has_avx512f() {
-        // SAFETY: the processor supports AVX-512F, AVX2 and FMA, checked on the line above.
-        return unsafe { foot_positions_avx512(g, q.columns(), out) };
-    }
-    #[cfg(target_arch = "x86_64")]
-    if crate::kernels::trig::has_avx2_fma() {
-        // SAFETY: the processor supports AVX2 and FMA, checked on the line above.
-        return unsafe { foot_positions_avx2(g, q.columns(), out) };
-    }
-    foot_positions_kernel::<false>(g, q.columns(), out)
+    dispatch(|| foot_positions_kernel(g, q.columns(), out))
 }
 
 /// Foot positions (m), position Jacobians (m/rad) and det J (m³) of every configuration
@@ -427,15 +279,5 @@ pub fn foot_positions(g: &LegGeometry, q: &JointBatch, out: &mut FootBatch) {
 /// ```
 pub fn foot_and_jacobians(g: &LegGeometry, q: &JointBatch, out: &mut FootJacobianBatch) {
     out.resize(q.len());
-    #[cfg(target_arch = "x86_64")]
-    if crate::kernels::trig::has_avx512f() {
-        // SAFETY: the processor supports AVX-512F, AVX2 and FMA, checked on the line above.
-        return unsafe { foot_and_jacobians_avx512(g, q.columns(), out) };
-    }
-    #[cfg(target_arch = "x86_64")]
-    if crate::kernels::trig::has_avx2_fma() {
-        // SAFETY: the processor supports AVX2 and FMA, checked on the line above.
-        return unsafe { foot_and_jacobians_avx2(g, q.columns(), out) };
-    }
-    foot_and_jacobians_kernel::<false>(g, q.columns(), out)
+    dispatch(|| foot_and_jacobians_kernel(g, q.columns(), out))
 }

@@ -14,7 +14,8 @@
 //!
 //! `docs/conventions.md` derives these and lists the report's errata.
 
-use crate::kernels::trig::{madd, sin_cos4_near_with, sin_cos4_with};
+use crate::kernels::dispatch::dispatch;
+use crate::kernels::trig::{madd, sin_cos4_near, sin_cos_lanes};
 use nalgebra::{IsometryMatrix3, Matrix3, Rotation3, Translation3, Vector3};
 
 /// Lengths (m) and joint offsets (rad) of a leg with the report's structure.
@@ -86,20 +87,17 @@ impl LegTerms {
 
     /// J⁻¹ v by the block structure (v in m/s, q̇ in rad/s). Only for a regular J (det J
     /// finite and nonzero, so rho ≠ 0 and L2 L3 sin a3 ≠ 0): the caller's pivot test.
-    /// The products-sums are fused when `FMA` (only in code compiled with the `fma` target
-    /// feature: the simulation's loop): one rounding less each and a shorter dependency
-    /// chain (RK4's stages are serial), so the last bits differ from `FMA = false`.
     #[inline(always)]
-    pub(crate) fn regular_solve_with<const FMA: bool>(&self, v: &Vector3<f64>) -> Vector3<f64> {
+    pub(crate) fn regular_solve(&self, v: &Vector3<f64>) -> Vector3<f64> {
         let (s1, c1) = (self.s1, self.c1);
-        let tangential = madd::<FMA>(c1, v.y, -(s1 * v.x)); // along the hip column
-        let radial = madd::<FMA>(c1, v.x, s1 * v.y); // in the leg plane, away from the coxa axis
-                                                     // [[−h, −L3 s23], [L2 c2 + L3 c23, L3 c23]] (q̇2, q̇3) = (radial, v_z)
+        let tangential = madd(c1, v.y, -(s1 * v.x)); // along the hip column
+        let radial = madd(c1, v.x, s1 * v.y); // in the leg plane, away from the coxa axis
+                                              // [[−h, −L3 s23], [L2 c2 + L3 c23, L3 c23]] (q̇2, q̇3) = (radial, v_z)
         let inv = 1.0 / self.planar_det;
         Vector3::new(
             tangential / self.rho,
-            madd::<FMA>(self.l3c23, radial, self.l3s23 * v.z) * inv,
-            -madd::<FMA>(self.reach_rate, radial, self.h * v.z) * inv,
+            madd(self.l3c23, radial, self.l3s23 * v.z) * inv,
+            -madd(self.reach_rate, radial, self.h * v.z) * inv,
         )
     }
 }
@@ -117,33 +115,19 @@ struct Trig {
 }
 
 /// Define a closed form `fn name(&self, q: &Vector3<f64>) -> Ret` from a body that uses the
-/// sines and cosines `t` of the configuration. The body is compiled twice: for the
-/// baseline target, and (x86-64) with AVX2 + FMA, chosen at run time by a cached flag, so
-/// the four trigonometric lanes run in one register with fused multiply-adds and the whole
-/// closed form stays in registers.
+/// sines and cosines `t` of the configuration, run through [`dispatch`] so that the four
+/// trigonometric lanes share one register and the whole closed form stays in registers.
 macro_rules! closed_form {
     ($(#[$doc:meta])* pub fn $name:ident(&self, q) -> $ret:ty { |$g:ident, $t:ident| $body:expr }) => {
         $(#[$doc])*
         #[inline]
         pub fn $name(&self, q: &Vector3<f64>) -> $ret {
             #[inline(always)]
-            fn eval<const FMA: bool>($g: &LegGeometry, q: &Vector3<f64>) -> $ret {
-                let $t = $g.trig::<FMA>(q);
+            fn eval($g: &LegGeometry, q: &Vector3<f64>) -> $ret {
+                let $t = $g.trig(q);
                 $body
             }
-            #[cfg(target_arch = "x86_64")]
-            {
-                #[target_feature(enable = "avx2,fma")]
-                #[inline]
-                unsafe fn eval_avx2_fma(g: &LegGeometry, q: &Vector3<f64>) -> $ret {
-                    eval::<true>(g, q)
-                }
-                if crate::kernels::trig::has_avx2_fma() {
-                    // SAFETY: the processor supports AVX2 and FMA, checked on the line above.
-                    return unsafe { eval_avx2_fma(self, q) };
-                }
-            }
-            eval::<false>(self, q)
+            dispatch(|| eval(self, q))
         }
     };
 }
@@ -216,13 +200,12 @@ impl LegGeometry {
         ((femur - tibia).abs(), femur + tibia)
     }
 
-    /// The sines and cosines of a1, a2, a3 and a2 + a3, four lanes side by side
-    /// (`trig.rs`); `FMA` in code compiled with the `fma` target feature.
+    /// The sines and cosines of a1, a2, a3 and a2 + a3, four lanes side by side (`trig.rs`).
     #[inline(always)]
-    fn trig<const FMA: bool>(&self, q: &Vector3<f64>) -> Trig {
+    fn trig(&self, q: &Vector3<f64>) -> Trig {
         let (a1, a2, a3) = (q.x + self.offsets[0], q.y + self.offsets[1], q.z + self.offsets[2]);
         // sin/cos of a2 + a3 directly: a lane of its own is free and shortens the chain
-        let (s, c) = sin_cos4_with::<FMA>([a1, a2, a3, a2 + a3]);
+        let (s, c) = sin_cos_lanes([a1, a2, a3, a2 + a3]);
         Trig {
             s1: s[0],
             c1: c[0],
@@ -313,8 +296,7 @@ impl LegGeometry {
     }
 
     /// The block-structured terms of foot, J and det J at `q` for the simulation's loop
-    /// (`FMA = true` only inside `#[target_feature(enable = "avx2,fma")]` functions, called
-    /// after checking the processor; inlined there, so the terms stay in registers), and
+    /// (no dispatch: inlined into the caller's, so the terms stay in registers), and
     /// (sin, cos) of `extra` (rad) in the same trigonometric call: its four lanes are a1,
     /// a2, `extra` and a2 + a3, and sin a3 = s23 c2 − c23 s2 (exact identity; absolute
     /// rounding a few ε, which is all det J needs). With `EXTRA = false` the third lane is
@@ -323,33 +305,33 @@ impl LegGeometry {
     /// ([`LegTerms::jacobian`], the same formulas as `kinematics`); det J is the factored
     /// −L2·L3·sin a3·rho.
     #[inline(always)]
-    pub(crate) fn terms_with<const FMA: bool, const EXTRA: bool>(
+    pub(crate) fn terms_with<const EXTRA: bool>(
         &self,
         q: &Vector3<f64>,
         extra: f64,
     ) -> (LegTerms, ([f64; 4], [f64; 4])) {
         let (a1, a2, a3) = (q.x + self.offsets[0], q.y + self.offsets[1], q.z + self.offsets[2]);
-        let (s, c) = sin_cos4_with::<FMA>([a1, a2, if EXTRA { extra } else { a3 }, a2 + a3]);
+        let (s, c) = sin_cos_lanes([a1, a2, if EXTRA { extra } else { a3 }, a2 + a3]);
         (self.terms_of::<EXTRA>(&s, &c), (s, c))
     }
 
     /// [`Self::terms_with`] (`EXTRA = false`) at the angles a_i + δ_i, for RK4's stages
     /// (q = the step's start q₀ plus `delta` = k·τ, rad): from `base`, the four lanes'
     /// (sines, cosines) at q₀ that `terms_with` returned, by the angle addition of
-    /// [`crate::kernels::trig::sin_cos4_near_with`] with lane deltas (δ1, δ2, δ3, δ2 + δ3) — no range
+    /// [`crate::kernels::trig::sin_cos4_near`] with lane deltas (δ1, δ2, δ3, δ2 + δ3) — no range
     /// reduction. When any |δ| exceeds [`crate::kernels::trig::NEAR_BOUND`] (or is not finite) the
     /// angles of `q` go through the full kernel instead, exactly as `terms_with` does.
     #[inline(always)]
-    pub(crate) fn terms_near_with<const FMA: bool>(
+    pub(crate) fn terms_near_with(
         &self,
         q: &Vector3<f64>,
         base: &([f64; 4], [f64; 4]),
         delta: &Vector3<f64>,
     ) -> LegTerms {
         let d = [delta.x, delta.y, delta.z, delta.y + delta.z];
-        match sin_cos4_near_with::<FMA>(base.0, base.1, d) {
+        match sin_cos4_near(base.0, base.1, d) {
             Some((s, c)) => self.terms_of::<false>(&s, &c),
-            None => self.terms_with::<FMA, false>(q, 0.0).0,
+            None => self.terms_with::<false>(q, 0.0).0,
         }
     }
 
@@ -383,13 +365,12 @@ impl LegGeometry {
         }
     }
 
-    /// Foot, J and det J at `q` for callers compiled with FMA (`FMA = true` only inside
-    /// `#[target_feature(enable = "avx2,fma")]` functions, called after checking the
-    /// processor): inlined there, so foot, J and det J stay in registers. The same bits as
-    /// `kinematics`.
+    /// Foot, J and det J at `q` without a dispatch of its own, for callers already inside
+    /// [`dispatch`] (inlined there, so foot, J and det J stay in registers): the same bits
+    /// as `kinematics`.
     #[inline(always)]
-    pub(crate) fn kinematics_with<const FMA: bool>(&self, q: &Vector3<f64>) -> Kinematics {
-        self.kinematics_of(&self.trig::<FMA>(q))
+    pub(crate) fn kinematics_inline(&self, q: &Vector3<f64>) -> Kinematics {
+        self.kinematics_of(&self.trig(q))
     }
 
     #[inline(always)]

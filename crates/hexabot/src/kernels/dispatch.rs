@@ -1,0 +1,216 @@
+//! The choice of instruction set, made once per process, and the one place that runs code
+//! under it.
+//!
+//! The crate's hot paths are plain Rust over small arrays of lanes (`[f64; 4]`,
+//! `[f64; 8]`). [`dispatch`] runs such a body compiled for the chosen [`Path`]: on x86-64
+//! the body is inlined into a function built with `#[target_feature]`, so the compiler
+//! vectorizes the lanes in 256-bit (AVX2) or 512-bit (AVX-512F) registers; elsewhere, or on
+//! the baseline path, it is the plain function.
+//!
+//! **The same bits on every path.** Rust never contracts `a * b + c` into a fused
+//! multiply-add and never uses approximate instructions (reciprocal square roots) unless
+//! asked; no code of this crate asks (no `mul_add` anywhere; the AVX2 path does not even
+//! enable the FMA instructions, and on the AVX-512 path, which implies them, nothing
+//! contracts). The wide paths therefore perform the same IEEE operations in the
+//! same order as the baseline, only several lanes at a time, and every public function
+//! returns the same bits on every path (tested through the command, `tests/kernel_paths.rs`
+//! of `hexabot-cli`, and on the property inputs, `tests/kernel_paths.rs` here).
+//!
+//! **Forcing a path.** The environment variable [`KERNEL_ENV`] (`HEXABOT_KERNEL`), read
+//! once on first use, names the path: `baseline`, `avx2` or `avx512`; unset or empty, the
+//! fastest the processor has. A name this processor cannot run, or an unknown one, is not
+//! obeyed: the process runs on the baseline path (always available, the same bits) and
+//! [`selection`] returns the error, for the command to report.
+//!
+//! ```
+//! use hexabot::kernels::dispatch::{path, selection, Path};
+//! // whatever the processor and the environment, the path in use is one it can run
+//! assert!(path().is_supported());
+//! if let Ok(p) = selection() {
+//!     assert_eq!(p, path());
+//! }
+//! assert_eq!("baseline".parse::<Path>(), Ok(Path::Baseline));
+//! ```
+
+use std::sync::atomic::{AtomicU8, Ordering};
+use std::sync::OnceLock;
+
+/// The environment variable that forces a [`Path`]: `baseline`, `avx2` or `avx512`.
+pub const KERNEL_ENV: &str = "HEXABOT_KERNEL";
+
+/// A code path: the instruction set the lane code is compiled for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Path {
+    /// The target's baseline (x86-64: SSE2), two lanes per register.
+    Baseline,
+    /// x86-64 with AVX2: four lanes per register.
+    Avx2,
+    /// x86-64 with AVX-512F (and AVX2): eight lanes per register.
+    Avx512,
+}
+
+impl Path {
+    /// Every path, slowest first.
+    pub const ALL: [Path; 3] = [Path::Baseline, Path::Avx2, Path::Avx512];
+
+    /// The name used by [`KERNEL_ENV`].
+    pub fn name(self) -> &'static str {
+        match self {
+            Path::Baseline => "baseline",
+            Path::Avx2 => "avx2",
+            Path::Avx512 => "avx512",
+        }
+    }
+
+    /// Can this processor run the path?
+    pub fn is_supported(self) -> bool {
+        match self {
+            Path::Baseline => true,
+            #[cfg(target_arch = "x86_64")]
+            Path::Avx2 => std::arch::is_x86_feature_detected!("avx2"),
+            #[cfg(target_arch = "x86_64")]
+            Path::Avx512 => {
+                std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("avx512f")
+            }
+            #[cfg(not(target_arch = "x86_64"))]
+            _ => false,
+        }
+    }
+
+    /// The paths this processor can run, slowest first (the baseline always).
+    pub fn supported() -> Vec<Path> {
+        Path::ALL.into_iter().filter(|p| p.is_supported()).collect()
+    }
+
+    /// The fastest path this processor can run.
+    pub fn fastest() -> Path {
+        Path::ALL
+            .into_iter()
+            .rev()
+            .find(|p| p.is_supported())
+            .unwrap_or(Path::Baseline)
+    }
+
+    fn code(self) -> u8 {
+        match self {
+            Path::Baseline => 1,
+            Path::Avx2 => 2,
+            Path::Avx512 => 3,
+        }
+    }
+}
+
+impl std::fmt::Display for Path {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for Path {
+    type Err = PathError;
+    fn from_str(s: &str) -> Result<Self, PathError> {
+        Path::ALL
+            .into_iter()
+            .find(|p| p.name() == s)
+            .ok_or_else(|| PathError::Unknown { name: s.to_string() })
+    }
+}
+
+/// Why the path named by [`KERNEL_ENV`] is not the one in use (the process then runs on
+/// [`Path::Baseline`]).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum PathError {
+    /// The name is none of `baseline`, `avx2`, `avx512`.
+    #[error("{KERNEL_ENV}={name:?} names no code path: use baseline, avx2 or avx512")]
+    Unknown {
+        /// The value of the variable.
+        name: String,
+    },
+    /// This processor lacks the instructions of the path.
+    #[error("{KERNEL_ENV}={path}: this processor cannot run that path (it can run: {supported})")]
+    Unsupported {
+        /// The path asked for.
+        path: Path,
+        /// The paths it can run, comma-separated.
+        supported: String,
+    },
+}
+
+/// The path named by [`KERNEL_ENV`], or the fastest when it is unset or empty; the error
+/// when the name is unknown or this processor cannot run it (read once per process).
+pub fn selection() -> Result<Path, PathError> {
+    static SELECTION: OnceLock<Result<Path, PathError>> = OnceLock::new();
+    SELECTION
+        .get_or_init(|| {
+            let name = std::env::var(KERNEL_ENV).unwrap_or_default();
+            if name.is_empty() {
+                return Ok(Path::fastest());
+            }
+            let path: Path = name.parse()?;
+            if path.is_supported() {
+                Ok(path)
+            } else {
+                let supported = Path::supported()
+                    .iter()
+                    .map(|p| p.name())
+                    .collect::<Vec<_>>()
+                    .join(", ");
+                Err(PathError::Unsupported { path, supported })
+            }
+        })
+        .clone()
+}
+
+/// The path in use: [`selection`], or [`Path::Baseline`] when it is an error.
+#[inline(always)]
+pub fn path() -> Path {
+    // a cached byte: one relaxed load per call on the hot paths
+    static CODE: AtomicU8 = AtomicU8::new(0);
+    match CODE.load(Ordering::Relaxed) {
+        1 => Path::Baseline,
+        2 => Path::Avx2,
+        3 => Path::Avx512,
+        _ => {
+            let p = selection().unwrap_or(Path::Baseline);
+            CODE.store(p.code(), Ordering::Relaxed);
+            p
+        }
+    }
+}
+
+/// Run `body` compiled for the [`path`] in use. The body should be small at the call site
+/// and call `#[inline(always)]` lane code, so that all of it is inlined into the wide
+/// function; if the compiler declines, the body runs as plain code, with the same bits.
+#[inline(always)]
+pub(crate) fn dispatch<R>(body: impl FnOnce() -> R) -> R {
+    #[cfg(target_arch = "x86_64")]
+    match path() {
+        // SAFETY: `path()` returns a wide path only when `Path::is_supported` found its
+        // instructions on this processor.
+        Path::Avx512 => return unsafe { on_avx512(body) },
+        Path::Avx2 => return unsafe { on_avx2(body) },
+        Path::Baseline => {}
+    }
+    body()
+}
+
+/// `body` inlined into a function compiled with AVX2 (and not FMA: see the module).
+///
+/// # Safety
+/// The processor must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn on_avx2<R>(body: impl FnOnce() -> R) -> R {
+    body()
+}
+
+/// `body` inlined into a function compiled with AVX-512F and AVX2 (FMA is implied by
+/// AVX-512F, but nothing is contracted: see the module).
+///
+/// # Safety
+/// The processor must support AVX-512F and AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx2")]
+unsafe fn on_avx512<R>(body: impl FnOnce() -> R) -> R {
+    body()
+}
