@@ -72,7 +72,7 @@ impl VelocityProfile {
     }
 
     /// [`eval`](Self::eval) at four times (s) at once, with the same bits: a sine
-    /// profile's four sines in one [`trig::sin_cos4`](crate::kernels::trig::sin_cos4) call.
+    /// profile's four sines in one [`trig::sin_cos_lanes`](crate::kernels::trig::sin_cos_lanes) call.
     #[inline(always)]
     pub(crate) fn eval4(&self, t: [f64; 4]) -> [(f64, f64); 4] {
         match *self {
@@ -87,7 +87,7 @@ impl VelocityProfile {
                     omega * t[2] + phase,
                     omega * t[3] + phase,
                 ];
-                let (s, c) = crate::kernels::trig::sin_cos4(x);
+                let (s, c) = crate::kernels::trig::sin_cos_lanes(x);
                 let c0 = if phase == 0.0 { 1.0 } else { phase.cos() };
                 let a_over_w = amplitude / omega; // `amplitude / omega * x` is (amplitude / omega) · x
                 let mut out = [(0.0, 0.0); 4];
@@ -408,7 +408,7 @@ impl Command {
     /// ```
     #[inline]
     pub fn targets4(&self, start: &Vector3<f64>, t: [f64; 4]) -> [Target; 4] {
-        crate::kernels::dispatch::dispatch(|| self.targets4_inline(start, t))
+        crate::kernels::dispatch::dispatch!(self.targets4_inline(start, t))
     }
 
     /// [`targets4`](Self::targets4) without a dispatch of its own, for callers already
@@ -441,7 +441,7 @@ impl Command {
                 period,
             } => {
                 let w = TAU / period;
-                let (s, c) = crate::kernels::trig::sin_cos4([w * t[0], w * t[1], w * t[2], w * t[3]]);
+                let (s, c) = crate::kernels::trig::sin_cos_lanes([w * t[0], w * t[1], w * t[2], w * t[3]]);
                 let mut out = [zero_target(); 4];
                 for i in 0..4 {
                     out[i] = ellipse_target(centre, radii, *plane, w, s[i], c[i]);

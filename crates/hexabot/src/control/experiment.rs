@@ -585,7 +585,7 @@ pub fn simulate_with(
     mut progress: impl FnMut(u64, u64),
 ) -> Result<Summary, ScenarioError> {
     sc.validate()?;
-    Ok(crate::kernels::dispatch::dispatch(|| match sc.integrator {
+    Ok(crate::kernels::dispatch::dispatch!(match sc.integrator {
         Integrator::Euler => run::<false>(g, sc, &mut record, &mut progress),
         Integrator::Rk4 => run::<true>(g, sc, &mut record, &mut progress),
     }))
@@ -746,7 +746,7 @@ fn along(q: &Vector3<f64>, k: &Vector3<f64>, tau: f64) -> Vector3<f64> {
 /// ```
 #[inline]
 pub fn step(g: &LegGeometry, sc: &Scenario, start: &Vector3<f64>, t: f64, q: &Vector3<f64>) -> (Vector3<f64>, Rates) {
-    crate::kernels::dispatch::dispatch(|| step_with(g, sc, start, t, q))
+    crate::kernels::dispatch::dispatch!(step_with(g, sc, start, t, q))
 }
 
 /// [`step`] without the dispatch.

@@ -2,10 +2,12 @@
 //! under it.
 //!
 //! The crate's hot paths are plain Rust over small arrays of lanes (`[f64; 4]`,
-//! `[f64; 8]`). [`dispatch`] runs such a body compiled for the chosen [`Path`]: on x86-64
+//! `[f64; 8]`). [`dispatch!`] runs such a body compiled for the chosen [`Path`]: on x86-64
 //! the body is inlined into a function built with `#[target_feature]`, so the compiler
 //! vectorizes the lanes in 256-bit (AVX2) or 512-bit (AVX-512F) registers; elsewhere, or on
-//! the baseline path, it is the plain function.
+//! the baseline path, it is the plain function. The one exception to plain Rust is the
+//! four-lane sine and cosine of `trig.rs`, written with 256-bit intrinsics on the wide
+//! paths (the compiler splits those lanes unevenly), in the scalar lane's order.
 //!
 //! **The same bits on every path.** Rust never contracts `a * b + c` into a fused
 //! multiply-add and never uses approximate instructions (reciprocal square roots) unless
@@ -164,25 +166,43 @@ pub fn selection() -> Result<Path, PathError> {
 /// The path in use: [`selection`], or [`Path::Baseline`] when it is an error.
 #[inline(always)]
 pub fn path() -> Path {
-    // a cached byte: one relaxed load per call on the hot paths
-    static CODE: AtomicU8 = AtomicU8::new(0);
-    match CODE.load(Ordering::Relaxed) {
+    // a cached byte: one relaxed load per call on the hot paths, the first call out of line
+    match PATH_CODE.load(Ordering::Relaxed) {
         1 => Path::Baseline,
         2 => Path::Avx2,
         3 => Path::Avx512,
-        _ => {
-            let p = selection().unwrap_or(Path::Baseline);
-            CODE.store(p.code(), Ordering::Relaxed);
-            p
-        }
+        _ => first_path(),
     }
 }
 
-/// Run `body` compiled for the [`path`] in use. The body should be small at the call site
-/// and call `#[inline(always)]` lane code, so that all of it is inlined into the wide
-/// function; if the compiler declines, the body runs as plain code, with the same bits.
+static PATH_CODE: AtomicU8 = AtomicU8::new(0);
+
+#[cold]
+#[inline(never)]
+fn first_path() -> Path {
+    let p = selection().unwrap_or(Path::Baseline);
+    PATH_CODE.store(p.code(), Ordering::Relaxed);
+    p
+}
+
+/// Run an expression compiled for the [`path`] in use: `dispatch!(g.kinematics_of(q))`.
+/// The expression becomes an `#[inline(always)]` closure handed to [`run`], so all of it
+/// is compiled into the wide function (a plain closure with three callers would stay out
+/// of line, compiled for the baseline). It should call `#[inline(always)]` lane code.
+macro_rules! dispatch {
+    ($body:expr) => {
+        $crate::kernels::dispatch::run(
+            #[inline(always)]
+            || $body,
+        )
+    };
+}
+pub(crate) use dispatch;
+
+/// Run `body` compiled for the [`path`] in use (through [`dispatch!`], which makes the
+/// closure `#[inline(always)]`).
 #[inline(always)]
-pub(crate) fn dispatch<R>(body: impl FnOnce() -> R) -> R {
+pub(crate) fn run<R>(body: impl FnOnce() -> R) -> R {
     #[cfg(target_arch = "x86_64")]
     match path() {
         // SAFETY: `path()` returns a wide path only when `Path::is_supported` found its

@@ -23,15 +23,16 @@
 //! below 1e-30 rad·|k|/10⁶, so near a zero of sin or cos the error is absolute, not
 //! relative; at the knee's own singular values 0 and π it is exact to the ulp).
 //!
-//! The lanes are plain Rust over arrays ([`sin_cos_lanes`]): the compiler vectorizes them
-//! for the instruction set of the code they are inlined into (the baseline's 128-bit
-//! registers, or 256 and 512 bits inside [`dispatch`](super::dispatch)). Every multiply
-//! and add is rounded on its own (no fused multiply-add), so every lane of every width, on
-//! every path, gives the bits of [`sin_cos`] of that angle.
+//! The lanes are plain Rust over arrays ([`sin_cos_lanes`]) on the baseline path; on the
+//! wide paths (`dispatch.rs`) groups of four run in one 256-bit register, written with
+//! intrinsics in the scalar lane's order (the compiler's own vectorization splits them
+//! unevenly). Every multiply and add is rounded on its own (no fused multiply-add), so
+//! every lane of every width, on every path, gives the bits of [`sin_cos`] of that angle.
 
 // the constants keep the digits as published by fdlibm and cephes; rustc rounds them
 #![allow(clippy::excessive_precision)]
 
+use super::dispatch::{dispatch, path, Path};
 use std::f64::consts::FRAC_2_PI;
 
 /// Largest |x| (rad) served by the polynomial path; larger angles use `f64::sin_cos`.
@@ -146,6 +147,16 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
 pub fn sin_cos_lanes<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
     let mut s = [0.0; N];
     let mut c = [0.0; N];
+    #[cfg(target_arch = "x86_64")]
+    if N % 4 == 0 && path() != Path::Baseline {
+        for k in (0..N).step_by(4) {
+            // SAFETY: a wide path is in use only on a processor with AVX2 (`dispatch.rs`).
+            let (s4, c4) = unsafe { sin_cos4_avx2([x[k], x[k + 1], x[k + 2], x[k + 3]]) };
+            s[k..k + 4].copy_from_slice(&s4);
+            c[k..k + 4].copy_from_slice(&c4);
+        }
+        return (s, c);
+    }
     for i in 0..N {
         (s[i], c[i]) = sin_cos_lane(x[i]);
     }
@@ -160,8 +171,9 @@ pub fn sin_cos_lanes<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
 }
 
 /// `(sin a_i, cos a_i)` for three angles in rad, evaluated together ([`sin_cos_lanes`]
-/// with a fourth, dummy lane so that one 256-bit register holds them): the bits of three
-/// [`sin_cos`] calls, within [`MAX_ULP_ERROR`] ulp of `f64::sin_cos`.
+/// with a fourth, dummy lane so that one 256-bit register holds them, through the
+/// crate's dispatch): the bits of three [`sin_cos`] calls, within [`MAX_ULP_ERROR`] ulp of
+/// `f64::sin_cos`.
 ///
 /// ```
 /// let (s, c) = hexabot::kernels::trig::sin_cos3([0.0, std::f64::consts::FRAC_PI_2, 1.0]);
@@ -169,15 +181,14 @@ pub fn sin_cos_lanes<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
 /// assert!((c[1]).abs() < 1e-16);
 /// assert!((s[2] - 1f64.sin()).abs() < 1e-16);
 /// ```
-#[inline(always)]
+#[inline]
 pub fn sin_cos3(a: [f64; 3]) -> ([f64; 3], [f64; 3]) {
-    let (s, c) = sin_cos_lanes([a[0], a[1], a[2], 0.0]);
+    let (s, c) = dispatch!(sin_cos_lanes([a[0], a[1], a[2], 0.0]));
     ([s[0], s[1], s[2]], [c[0], c[1], c[2]])
 }
 
 /// `(sin x_i, cos x_i)` for four angles in rad with exactly the bits of four [`sin_cos`]
-/// calls ([`sin_cos_lanes`]): for callers that evaluate one law at four points at once,
-/// e.g. a command at four time steps (`command.rs`).
+/// calls ([`sin_cos_lanes`], through the crate's dispatch).
 ///
 /// ```
 /// let x = [0.3, -2.0, 1.0e7, 5.5];
@@ -186,9 +197,9 @@ pub fn sin_cos3(a: [f64; 3]) -> ([f64; 3], [f64; 3]) {
 ///     assert_eq!((s[i], c[i]), hexabot::kernels::trig::sin_cos(x[i])); // the same bits
 /// }
 /// ```
-#[inline(always)]
+#[inline]
 pub fn sin_cos4(x: [f64; 4]) -> ([f64; 4], [f64; 4]) {
-    sin_cos_lanes(x)
+    dispatch!(sin_cos_lanes(x))
 }
 
 /// Largest |δ| (rad) served by [`sin_cos4_near`]: 1/16. On |δ| ≤ 1/16 (δ² ≤ 2⁻⁸)
@@ -227,6 +238,11 @@ pub(crate) fn sin_cos_near_lane(sa: f64, ca: f64, d: f64) -> (f64, f64) {
 /// angles are the step's start plus k·τ.
 #[inline(always)]
 pub(crate) fn sin_cos4_near(s: [f64; 4], c: [f64; 4], d: [f64; 4]) -> Option<([f64; 4], [f64; 4])> {
+    #[cfg(target_arch = "x86_64")]
+    if path() != Path::Baseline {
+        // SAFETY: a wide path is in use only on a processor with AVX2 (`dispatch.rs`).
+        return unsafe { sin_cos4_near_avx2(s, c, d) };
+    }
     // NaN fails the comparison too
     if !d.iter().fold(true, |ok, v| ok & (v.abs() <= NEAR_BOUND)) {
         return None;
@@ -236,6 +252,131 @@ pub(crate) fn sin_cos4_near(s: [f64; 4], c: [f64; 4], d: [f64; 4]) -> Option<([f
     for i in 0..4 {
         (so[i], co[i]) = sin_cos_near_lane(s[i], c[i], d[i]);
     }
+    Some((so, co))
+}
+
+/// Four lanes of [`sin_cos_lane`] in one 256-bit register, written with intrinsics: a
+/// multiply then an add, each rounded (no fused multiply-add), in the order of the scalar
+/// lane, so exactly its bits; any lane beyond [`FAST_PATH_BOUND`] or NaN: [`sin_cos`] for
+/// all four. The compiler's own vectorization of [`sin_cos_lanes`] splits the lanes
+/// unevenly; this keeps them in one register.
+///
+/// # Safety
+/// The processor must support AVX2. Inlined into code compiled with it (a wide
+/// [`dispatch!`] body) the intrinsics are inlined too; elsewhere each is a call.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn sin_cos4_avx2(x: [f64; 4]) -> ([f64; 4], [f64; 4]) {
+    use std::arch::x86_64::*;
+    // a·b + c and c − a·b, each product and sum rounded ((−a)·b + c = c − a·b exactly:
+    // negation is exact); macros, not closures: a closure would be a function without the
+    // target features
+    macro_rules! madd {
+        ($a:expr, $b:expr, $c:expr) => {
+            _mm256_add_pd(_mm256_mul_pd($a, $b), $c)
+        };
+    }
+    macro_rules! nmadd {
+        ($a:expr, $b:expr, $c:expr) => {
+            _mm256_sub_pd($c, _mm256_mul_pd($a, $b))
+        };
+    }
+    let v = _mm256_loadu_pd(x.as_ptr());
+    let abs = _mm256_andnot_pd(_mm256_set1_pd(-0.0), v);
+    // any lane beyond the fast path, or NaN (unordered compares true): std for all four
+    if _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_NLE_UQ>(abs, _mm256_set1_pd(FAST_PATH_BOUND))) != 0 {
+        let mut s = [0.0; 4];
+        let mut c = [0.0; 4];
+        for i in 0..4 {
+            (s[i], c[i]) = sin_cos(x[i]);
+        }
+        return (s, c);
+    }
+    // 1. k = round(x·2/π), quadrant in the low bits; Cody–Waite r = x − k·(P1 + P2 + P3)
+    let t = madd!(v, _mm256_set1_pd(FRAC_2_PI), _mm256_set1_pd(ROUND_MAGIC));
+    let quadrant = _mm256_castpd_si256(t);
+    let k = _mm256_sub_pd(t, _mm256_set1_pd(ROUND_MAGIC));
+    let r = nmadd!(k, _mm256_set1_pd(PIO2_1), v);
+    let r = nmadd!(k, _mm256_set1_pd(PIO2_2), r);
+    let r = nmadd!(k, _mm256_set1_pd(PIO2_3), r);
+    // 2. Estrin
+    let z = _mm256_mul_pd(r, r);
+    let z2 = _mm256_mul_pd(z, z);
+    let z4 = _mm256_mul_pd(z2, z2);
+    let ps = {
+        let hi = madd!(_mm256_set1_pd(S[0]), z, _mm256_set1_pd(S[1]));
+        let mid = madd!(_mm256_set1_pd(S[2]), z, _mm256_set1_pd(S[3]));
+        let lo = madd!(_mm256_set1_pd(S[4]), z, _mm256_set1_pd(S[5]));
+        madd!(hi, z4, madd!(mid, z2, lo))
+    };
+    let pc = {
+        let hi = madd!(_mm256_set1_pd(C[0]), z, _mm256_set1_pd(C[1]));
+        let mid = madd!(_mm256_set1_pd(C[2]), z, _mm256_set1_pd(C[3]));
+        let lo = madd!(_mm256_set1_pd(C[4]), z, _mm256_set1_pd(C[5]));
+        madd!(hi, z4, madd!(mid, z2, lo))
+    };
+    let sin_r = madd!(_mm256_mul_pd(r, z), ps, r);
+    let cos_r = madd!(z2, pc, nmadd!(_mm256_set1_pd(0.5), z, _mm256_set1_pd(1.0)));
+    // 3. quadrant: swap for odd k, then the signs
+    let one = _mm256_set1_epi64x(1);
+    let two = _mm256_set1_epi64x(2);
+    let swap = _mm256_castsi256_pd(_mm256_cmpeq_epi64(_mm256_and_si256(quadrant, one), one));
+    let sv = _mm256_blendv_pd(sin_r, cos_r, swap);
+    let cv = _mm256_blendv_pd(cos_r, sin_r, swap);
+    let sin_sign = _mm256_slli_epi64::<62>(_mm256_and_si256(quadrant, two));
+    let cos_sign = _mm256_slli_epi64::<62>(_mm256_and_si256(_mm256_add_epi64(quadrant, one), two));
+    let sv = _mm256_xor_pd(sv, _mm256_castsi256_pd(sin_sign));
+    let cv = _mm256_xor_pd(cv, _mm256_castsi256_pd(cos_sign));
+    let mut s = [0.0; 4];
+    let mut c = [0.0; 4];
+    _mm256_storeu_pd(s.as_mut_ptr(), sv);
+    _mm256_storeu_pd(c.as_mut_ptr(), cv);
+    (s, c)
+}
+
+/// [`sin_cos4_near`]'s lanes in one 256-bit register (intrinsics, no fused multiply-add,
+/// the scalar lane's order: its bits), with the bound check.
+///
+/// # Safety
+/// As [`sin_cos4_avx2`].
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn sin_cos4_near_avx2(s: [f64; 4], c: [f64; 4], d: [f64; 4]) -> Option<([f64; 4], [f64; 4])> {
+    use std::arch::x86_64::*;
+    macro_rules! madd {
+        ($a:expr, $b:expr, $c:expr) => {
+            _mm256_add_pd(_mm256_mul_pd($a, $b), $c)
+        };
+    }
+    let dv = _mm256_loadu_pd(d.as_ptr());
+    let abs = _mm256_andnot_pd(_mm256_set1_pd(-0.0), dv);
+    // any lane beyond the bound, or NaN (unordered compares true)
+    if _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_NLE_UQ>(abs, _mm256_set1_pd(NEAR_BOUND))) != 0 {
+        return None;
+    }
+    let sa = _mm256_loadu_pd(s.as_ptr());
+    let ca = _mm256_loadu_pd(c.as_ptr());
+    let z = _mm256_mul_pd(dv, dv);
+    let z2 = _mm256_mul_pd(z, z);
+    let ps = madd!(
+        madd!(_mm256_set1_pd(NEAR_S[3]), z, _mm256_set1_pd(NEAR_S[2])),
+        z2,
+        madd!(_mm256_set1_pd(NEAR_S[1]), z, _mm256_set1_pd(NEAR_S[0]))
+    );
+    let pc = madd!(
+        madd!(_mm256_set1_pd(NEAR_C[3]), z, _mm256_set1_pd(NEAR_C[2])),
+        z2,
+        madd!(_mm256_set1_pd(NEAR_C[1]), z, _mm256_set1_pd(NEAR_C[0]))
+    );
+    let sd = madd!(_mm256_mul_pd(dv, z), ps, dv);
+    let cm = _mm256_mul_pd(z, pc);
+    let sv = madd!(sa, cm, madd!(ca, sd, sa));
+    // (−sa)·sd + x = x − sa·sd exactly
+    let cv = _mm256_sub_pd(madd!(ca, cm, ca), _mm256_mul_pd(sa, sd));
+    let mut so = [0.0; 4];
+    let mut co = [0.0; 4];
+    _mm256_storeu_pd(so.as_mut_ptr(), sv);
+    _mm256_storeu_pd(co.as_mut_ptr(), cv);
     Some((so, co))
 }
 

@@ -127,7 +127,7 @@ macro_rules! closed_form {
                 let $t = $g.trig(q);
                 $body
             }
-            dispatch(|| eval(self, q))
+            dispatch!(eval(self, q))
         }
     };
 }
