@@ -148,7 +148,7 @@ pub fn sin_cos_lanes<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
     let mut s = [0.0; N];
     let mut c = [0.0; N];
     #[cfg(target_arch = "x86_64")]
-    if N % 4 == 0 && path() != Path::Baseline {
+    if N.is_multiple_of(4) && path() != Path::Baseline {
         for k in (0..N).step_by(4) {
             // SAFETY: a wide path is in use only on a processor with AVX2 (`dispatch.rs`).
             let (s4, c4) = unsafe { sin_cos4_avx2([x[k], x[k + 1], x[k + 2], x[k + 3]]) };
