@@ -2,7 +2,7 @@
 //! under it.
 //!
 //! The crate's hot paths are plain Rust over small arrays of lanes (`[f64; 4]`,
-//! `[f64; 8]`). [`dispatch!`] runs such a body compiled for the chosen [`Path`]: on x86-64
+//! `[f64; 8]`). `dispatch!` runs such a body compiled for the chosen [`Path`]: on x86-64
 //! the body is inlined into a function built with `#[target_feature]`, so the compiler
 //! vectorizes the lanes in 256-bit (AVX2) or 512-bit (AVX-512F) registers; elsewhere, or on
 //! the baseline path, it is the plain function. The one exception to plain Rust is the
