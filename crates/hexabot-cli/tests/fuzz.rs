@@ -269,6 +269,10 @@ proptest! {
         key in prop::sample::select(vec!["duration", "dt", "amplitude", "omega", "period", "gain", "max_damping", "det_threshold", "decimation"]),
         value in edge_number(),
     ) {
+        // legitimately long runs (10⁵ steps and more in a debug build) are not this test's
+        // subject; the bounds on work are (tests/hostile_input.rs)
+        prop_assume!(!(key == "duration" && value > 60.0 && value <= 1e6));
+        prop_assume!(!(key == "dt" && value > 0.0 && value < 1e-4));
         let dir = scratch();
         let text = std::fs::read_to_string(scenarios().join(base)).unwrap();
         // Replace the first `key = number` (inline tables included) by the fuzzed value.
@@ -292,6 +296,9 @@ proptest! {
         value in edge_number(),
         allow in any::<bool>(),
     ) {
+        // legitimately long walks (minutes of ticks in a debug build) are not this test's
+        // subject; the bounds on work are (tests/hostile_input.rs)
+        prop_assume!(!(flag == "--duration" && value > 60.0 && value <= 86_400.0));
         let dir = scratch();
         let mut args: Vec<String> = vec!["walk".into(), flag.to_string(), fmt(value), "--out".into(), "w".into()];
         if flag != "--duration" {

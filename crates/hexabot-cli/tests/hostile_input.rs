@@ -311,3 +311,23 @@ fn walk_flags_beyond_the_domain_are_refused_before_any_work_naming_the_flag() {
         assert!(!out_dir.exists());
     }
 }
+
+#[test]
+fn masses_and_gravity_beyond_the_domain_are_refused_not_printed_as_inf() {
+    let dir = scratch();
+    let leg = dir.join("leg.toml");
+    for (from, to, word) in [
+        ("mass = 80.0", "mass = 1.7976931348623157e308", "mass"),
+        ("gravity = [0.0, 0.0, -9.81]", "gravity = [0.0, 0.0, -1e300]", "gravity"),
+    ] {
+        std::fs::write(&leg, seed_leg_with(from, to)).unwrap();
+        let out = hexabot(&["leg", "show", "--leg", leg.to_str().unwrap()]);
+        assert_eq!(out.code, 2, "{to}: {}", out.stderr);
+        assert!(
+            out.stderr.contains(word) && out.stderr.contains("domain"),
+            "{to}: {}",
+            out.stderr
+        );
+        assert!(!out.stdout.contains("inf"), "{to}: {}", out.stdout);
+    }
+}

@@ -288,7 +288,7 @@ pub enum RobotError {
         model: String,
     },
     /// A number is NaN or infinite.
-    #[error("{what} = {value} is not a finite number")]
+    #[error("{what} = {value:e} is not a finite number inside the numeric domain ±1e6 (SI)")]
     NonFinite {
         /// Which quantity (with unit).
         what: String,
@@ -364,8 +364,10 @@ pub enum RobotError {
     },
 }
 
+/// A number of the robot file: finite and inside the numeric domain (|x| ≤ 1e6 in SI:
+/// [`MAX_LENGTH`](crate::model::leg::domain::MAX_LENGTH), `MAX_MASS`, `MAX_JOINT_INPUT`).
 fn finite(what: impl Fn() -> String, value: f64) -> Result<(), RobotError> {
-    if value.is_finite() {
+    if value.is_finite() && value.abs() <= crate::model::leg::domain::MAX_LENGTH {
         Ok(())
     } else {
         Err(RobotError::NonFinite { what: what(), value })

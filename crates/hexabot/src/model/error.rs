@@ -186,7 +186,7 @@ pub enum ModelError {
         field: &'static str,
     },
     /// The gravity vector is not finite.
-    #[error("gravity = [{}, {}, {}] m/s² is not finite", gravity[0], gravity[1], gravity[2])]
+    #[error("gravity = [{:e}, {:e}, {:e}] m/s² is not finite or beyond the numeric domain |g| ≤ {:e} m/s² per axis", gravity[0], gravity[1], gravity[2], crate::model::leg::domain::MAX_GRAVITY)]
     NonFiniteGravity {
         /// The vector found, m/s² in frame 0.
         gravity: [f64; 3],
@@ -248,7 +248,7 @@ pub enum InertialProblem {
         com: [f64; 3],
     },
     /// The inertia tensor has a non-finite entry.
-    #[error("the inertia tensor has a non-finite entry")]
+    #[error("the inertia tensor has an entry that is not finite or beyond the numeric domain (≤ MAX_MASS·MAX_LENGTH² = 1e18 kg·m²)")]
     NonFiniteInertia,
     /// The inertia tensor has a negative principal moment.
     #[error("the inertia tensor is not positive semi-definite: principal moment {eigenvalue:e} kg·m² < 0")]
@@ -264,6 +264,20 @@ pub enum InertialProblem {
     Triangle {
         /// Principal moments, ascending, kg·m².
         moments: [f64; 3],
+    },
+    /// A mass, a centre of mass or box extents beyond the numeric domain
+    /// ([`MAX_MASS`](crate::model::leg::domain::MAX_MASS),
+    /// [`MAX_LENGTH`](crate::model::leg::domain::MAX_LENGTH)).
+    #[error("{what} = {value:e} {unit} is beyond the numeric domain ≤ {bound:e} {unit}")]
+    OutOfDomain {
+        /// `mass`, `com` or `box`.
+        what: &'static str,
+        /// The value found (its largest magnitude for a vector).
+        value: f64,
+        /// The bound.
+        bound: f64,
+        /// `kg` or `m`.
+        unit: &'static str,
     },
     /// Box extents negative or not finite.
     #[error("box = [{}, {}, {}] m must be finite numbers ≥ 0", extents[0], extents[1], extents[2])]

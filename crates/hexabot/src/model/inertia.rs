@@ -44,6 +44,29 @@ impl Inertial {
         if com.iter().any(|v| !v.is_finite()) {
             return Err(InertialProblem::NonFiniteCom { com: com.into() });
         }
+        use crate::model::leg::domain::{MAX_LENGTH, MAX_MASS};
+        if mass > MAX_MASS {
+            return Err(InertialProblem::OutOfDomain {
+                what: "mass",
+                value: mass,
+                bound: MAX_MASS,
+                unit: "kg",
+            });
+        }
+        let far = com.amax();
+        if far > MAX_LENGTH {
+            return Err(InertialProblem::OutOfDomain {
+                what: "com",
+                value: far,
+                bound: MAX_LENGTH,
+                unit: "m",
+            });
+        }
+        // with the mass and the lengths bounded, a real body's moments are ≤ m·L²
+        let max_moment = MAX_MASS * MAX_LENGTH * MAX_LENGTH;
+        if inertia_com.iter().any(|v| v.abs() > max_moment) {
+            return Err(InertialProblem::NonFiniteInertia);
+        }
         if inertia_com.iter().any(|v| !v.is_finite()) {
             return Err(InertialProblem::NonFiniteInertia);
         }
@@ -91,6 +114,18 @@ impl Inertial {
             return Err(InertialProblem::BoxExtents {
                 extents: extents.into(),
             });
+        }
+        let (far, bound) = (extents.amax(), crate::model::leg::domain::MAX_LENGTH);
+        if far > bound {
+            return Err(InertialProblem::OutOfDomain {
+                what: "box",
+                value: far,
+                bound,
+                unit: "m",
+            });
+        }
+        if !(mass.is_finite() && mass <= crate::model::leg::domain::MAX_MASS) {
+            return Err(InertialProblem::Mass { mass });
         }
         let [x2, y2, z2] = [extents.x.powi(2), extents.y.powi(2), extents.z.powi(2)];
         let k = mass / 12.0;

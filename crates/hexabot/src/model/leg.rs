@@ -31,6 +31,11 @@ pub mod domain {
     /// Largest |value| of a joint rate, acceleration or effort, SI (rad/s, rad/s², N·m;
     /// m/s, m/s², N for prismatic joints).
     pub const MAX_JOINT_INPUT: f64 = 1.0e6;
+    /// Largest link mass, kg, and largest |gravity|, m/s²: masses times lengths squared
+    /// and times gravity stay far from overflow.
+    pub const MAX_MASS: f64 = 1.0e6;
+    /// Largest |gravity| component, m/s².
+    pub const MAX_GRAVITY: f64 = 1.0e6;
     /// Most joints a model may have: the capacity of the fixed-size results
     /// ([`FramePoses`](crate::kinematics::fk::FramePoses),
     /// [`Jacobian`](crate::kinematics::jacobian::Jacobian)), which never allocate.
@@ -252,7 +257,11 @@ impl LegModel {
                 joint_frames.push(i);
             }
         }
-        if spec.gravity.iter().any(|g| !g.is_finite()) {
+        if spec
+            .gravity
+            .iter()
+            .any(|g| !g.is_finite() || g.abs() > domain::MAX_GRAVITY)
+        {
             return Err(ModelError::NonFiniteGravity {
                 gravity: spec.gravity.into(),
             });
