@@ -236,7 +236,7 @@ pub enum ModelError {
 #[derive(Debug, Clone, Copy, PartialEq, Error)]
 pub enum InertialProblem {
     /// Mass negative or not finite.
-    #[error("mass = {mass} kg must be a finite number ≥ 0")]
+    #[error("mass = {mass:e} kg must be a finite number ≥ 0")]
     Mass {
         /// The mass found, kg.
         mass: f64,

@@ -124,8 +124,14 @@ impl Inertial {
                 unit: "m",
             });
         }
-        if !(mass.is_finite() && mass <= crate::model::leg::domain::MAX_MASS) {
-            return Err(InertialProblem::Mass { mass });
+        let max_mass = crate::model::leg::domain::MAX_MASS;
+        if mass.is_finite() && mass > max_mass {
+            return Err(InertialProblem::OutOfDomain {
+                what: "mass",
+                value: mass,
+                bound: max_mass,
+                unit: "kg",
+            });
         }
         let [x2, y2, z2] = [extents.x.powi(2), extents.y.powi(2), extents.z.powi(2)];
         let k = mass / 12.0;
