@@ -8,7 +8,7 @@
 
 use crate::leg_file::LoadedLeg;
 use anyhow::Result;
-use hexabot::model::leg::domain;
+use hexabot::model::domain;
 use hexabot::JointKind;
 
 /// Parse a joint list `a,b,c` (one value per joint) into numbers; `flag` names the

@@ -7,7 +7,7 @@
 
 use hexabot::kinematics::singularity::{classify, Tolerance};
 use hexabot::kinematics::{fk, jacobian};
-use hexabot::model::leg::domain::{MAX_FRAMES, MAX_JOINTS};
+use hexabot::model::domain::{MAX_FRAMES, MAX_JOINTS};
 use hexabot::{DhFrame, JointKind, LegModel, LegSpec, ModelError};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;

@@ -8,7 +8,7 @@ use hexabot::kinematics::batch::{foot_positions, FootBatch, JointBatch};
 use hexabot::kinematics::jacobian::manipulability;
 use hexabot::kinematics::singularity::{classify, Tolerance};
 use hexabot::kinematics::{fk, jacobian};
-use hexabot::model::leg::domain::{MAX_ANGLE, MAX_JOINT_INPUT, MAX_LENGTH};
+use hexabot::model::domain::{MAX_ANGLE, MAX_JOINT_INPUT, MAX_LENGTH};
 use hexabot::model::seed_spec;
 use hexabot::{DhFrame, JointKind, LegModel, LegSpec, ModelError};
 use nalgebra::{DMatrix, Vector3};

@@ -139,7 +139,7 @@ fn forward_n<const N: usize>(model: &LegModel, q: &[f64], qd: &[f64], tau: &[f64
 
 /// Mass matrix, gravity, Coriolis and friction torques and energies at (`q`, `qd`) for a
 /// leg with any joint count up to [`MAX_DOF`]. Errors: wrong counts, values that are not
-/// finite or beyond the numeric domain ([`crate::model::leg::domain`]),
+/// finite or beyond the numeric domain ([`crate::model::domain`]),
 /// a joint moving no inertia, too many joints, results that overflow f64.
 ///
 /// ```

@@ -365,9 +365,9 @@ pub enum RobotError {
 }
 
 /// A number of the robot file: finite and inside the numeric domain (|x| ≤ 1e6 in SI:
-/// [`MAX_LENGTH`](crate::model::leg::domain::MAX_LENGTH), `MAX_MASS`, `MAX_JOINT_INPUT`).
+/// [`MAX_LENGTH`](crate::model::domain::MAX_LENGTH), `MAX_MASS`, `MAX_JOINT_INPUT`).
 fn finite(what: impl Fn() -> String, value: f64) -> Result<(), RobotError> {
-    if value.is_finite() && value.abs() <= crate::model::leg::domain::MAX_LENGTH {
+    if value.is_finite() && value.abs() <= crate::model::domain::MAX_LENGTH {
         Ok(())
     } else {
         Err(RobotError::NonFinite { what: what(), value })

@@ -32,8 +32,8 @@ pub use gradient::GradientDescent;
 pub use lm::LevenbergMarquardt;
 pub use newton::Newton;
 
+use crate::model::domain::MAX_LENGTH;
 use crate::model::error::ModelError;
-use crate::model::leg::domain::MAX_LENGTH;
 use crate::model::{JointLimits, LegModel};
 use nalgebra::Vector3;
 use std::f64::consts::PI;
@@ -288,7 +288,7 @@ pub fn limits3(model: &LegModel) -> [Option<JointLimits>; 3] {
 }
 
 /// Check a target of an iterative solver: finite coordinates within the numeric domain
-/// ([`MAX_LENGTH`](crate::model::leg::domain::MAX_LENGTH) m), so that residuals and
+/// ([`MAX_LENGTH`](crate::model::domain::MAX_LENGTH) m), so that residuals and
 /// their squares stay finite.
 #[inline(always)]
 pub(crate) fn check_target(target: &Vector3<f64>) -> Result<(), IkError> {

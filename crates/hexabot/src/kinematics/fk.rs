@@ -9,8 +9,8 @@
 //! [`LegGeometry`]: crate::LegGeometry
 
 use crate::model::dh::{dh_transform, JointKind};
+use crate::model::domain::MAX_FRAMES;
 use crate::model::error::ModelError;
-use crate::model::leg::domain::MAX_FRAMES;
 use crate::model::LegModel;
 use nalgebra::{IsometryMatrix3, Vector3};
 use std::ops::Deref;
@@ -28,7 +28,7 @@ fn row_params(model: &LegModel, i: usize, q_i: f64) -> (f64, f64, f64, f64) {
 /// `base_from_frame_i` for every row of a model, frame 1 first: a fixed-capacity list
 /// ([`MAX_FRAMES`] poses inline, no allocation) that reads as a slice.
 ///
-/// [`MAX_FRAMES`]: crate::model::leg::domain::MAX_FRAMES
+/// [`MAX_FRAMES`]: crate::model::domain::MAX_FRAMES
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FramePoses {
     poses: [IsometryMatrix3<f64>; MAX_FRAMES],

@@ -12,8 +12,8 @@
 //! [`LegGeometry::position_jacobian`]: crate::LegGeometry::position_jacobian
 
 use crate::kinematics::fk::{first_three, frame_poses_unchecked};
+use crate::model::domain::MAX_JOINTS;
 use crate::model::error::ModelError;
-use crate::model::leg::domain::MAX_JOINTS;
 use crate::model::LegModel;
 use nalgebra::{Const, DMatrix, Dyn, Matrix3, MatrixView, SMatrix, SVector, Vector3, U1};
 use std::ops::Index;
@@ -21,7 +21,7 @@ use std::ops::Index;
 /// An R×n Jacobian of a model with n ≤ [`MAX_JOINTS`] joints, stored inline (no
 /// allocation): column j is the derivative with respect to joint j.
 ///
-/// [`MAX_JOINTS`]: crate::model::leg::domain::MAX_JOINTS
+/// [`MAX_JOINTS`]: crate::model::domain::MAX_JOINTS
 #[derive(Debug, Clone, Copy)]
 pub struct Jacobian<const R: usize>(Columns<R>);
 

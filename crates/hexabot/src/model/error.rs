@@ -25,8 +25,8 @@ pub enum ModelError {
         value: f64,
     },
     /// A DH parameter is finite but beyond the numeric domain
-    /// ([`MAX_LENGTH`](crate::model::leg::domain::MAX_LENGTH) m for `d`, `r`;
-    /// [`MAX_ANGLE`](crate::model::leg::domain::MAX_ANGLE) rad for `alpha`, `theta`).
+    /// ([`MAX_LENGTH`](crate::model::domain::MAX_LENGTH) m for `d`, `r`;
+    /// [`MAX_ANGLE`](crate::model::domain::MAX_ANGLE) rad for `alpha`, `theta`).
     #[error("frame {frame} ('{name}'): {field} = {value:e} {unit} is beyond the numeric domain |{field}| ≤ {bound:e} {unit}")]
     ParameterOutOfDomain {
         /// 1-based row index in the DH table.
@@ -51,9 +51,9 @@ pub enum ModelError {
         frames: usize,
         /// Joints (revolute and prismatic rows) in the table.
         joints: usize,
-        /// [`MAX_FRAMES`](crate::model::leg::domain::MAX_FRAMES).
+        /// [`MAX_FRAMES`](crate::model::domain::MAX_FRAMES).
         max_frames: usize,
-        /// [`MAX_JOINTS`](crate::model::leg::domain::MAX_JOINTS).
+        /// [`MAX_JOINTS`](crate::model::domain::MAX_JOINTS).
         max_joints: usize,
     },
     /// Joint limits with lower > upper.
@@ -109,8 +109,8 @@ pub enum ModelError {
         value: f64,
     },
     /// A joint value is finite but beyond the numeric domain
-    /// ([`MAX_ANGLE`](crate::model::leg::domain::MAX_ANGLE) rad for a revolute joint,
-    /// [`MAX_LENGTH`](crate::model::leg::domain::MAX_LENGTH) m for a prismatic one).
+    /// ([`MAX_ANGLE`](crate::model::domain::MAX_ANGLE) rad for a revolute joint,
+    /// [`MAX_LENGTH`](crate::model::domain::MAX_LENGTH) m for a prismatic one).
     #[error("joint {joint} ('{name}'): value {value:e} {unit} is beyond the numeric domain |q| ≤ {bound:e} {unit}")]
     JointOutOfDomain {
         /// 1-based joint index.
@@ -125,7 +125,7 @@ pub enum ModelError {
         unit: &'static str,
     },
     /// A joint rate, acceleration or effort is not finite or beyond
-    /// [`MAX_JOINT_INPUT`](crate::model::leg::domain::MAX_JOINT_INPUT).
+    /// [`MAX_JOINT_INPUT`](crate::model::domain::MAX_JOINT_INPUT).
     #[error("{quantity} of joint {joint} ('{name}'): value {value:e} is not a finite number within the numeric domain |{quantity}| ≤ {bound:e} (SI)")]
     JointInputOutOfDomain {
         /// `qd`, `qdd` or `tau`.
@@ -186,7 +186,7 @@ pub enum ModelError {
         field: &'static str,
     },
     /// The gravity vector is not finite.
-    #[error("gravity = [{:e}, {:e}, {:e}] m/s² is not finite or beyond the numeric domain |g| ≤ {:e} m/s² per axis", gravity[0], gravity[1], gravity[2], crate::model::leg::domain::MAX_GRAVITY)]
+    #[error("gravity = [{:e}, {:e}, {:e}] m/s² is not finite or beyond the numeric domain |g| ≤ {:e} m/s² per axis", gravity[0], gravity[1], gravity[2], crate::model::domain::MAX_GRAVITY)]
     NonFiniteGravity {
         /// The vector found, m/s² in frame 0.
         gravity: [f64; 3],
@@ -266,8 +266,8 @@ pub enum InertialProblem {
         moments: [f64; 3],
     },
     /// A mass, a centre of mass or box extents beyond the numeric domain
-    /// ([`MAX_MASS`](crate::model::leg::domain::MAX_MASS),
-    /// [`MAX_LENGTH`](crate::model::leg::domain::MAX_LENGTH)).
+    /// ([`MAX_MASS`](crate::model::domain::MAX_MASS),
+    /// [`MAX_LENGTH`](crate::model::domain::MAX_LENGTH)).
     #[error("{what} = {value:e} {unit} is beyond the numeric domain ≤ {bound:e} {unit}")]
     OutOfDomain {
         /// `mass`, `com` or `box`.

@@ -44,7 +44,7 @@ impl Inertial {
         if com.iter().any(|v| !v.is_finite()) {
             return Err(InertialProblem::NonFiniteCom { com: com.into() });
         }
-        use crate::model::leg::domain::{MAX_LENGTH, MAX_MASS};
+        use crate::model::domain::{MAX_LENGTH, MAX_MASS};
         if mass > MAX_MASS {
             return Err(InertialProblem::OutOfDomain {
                 what: "mass",
@@ -115,7 +115,7 @@ impl Inertial {
                 extents: extents.into(),
             });
         }
-        let (far, bound) = (extents.amax(), crate::model::leg::domain::MAX_LENGTH);
+        let (far, bound) = (extents.amax(), crate::model::domain::MAX_LENGTH);
         if far > bound {
             return Err(InertialProblem::OutOfDomain {
                 what: "box",
@@ -124,7 +124,7 @@ impl Inertial {
                 unit: "m",
             });
         }
-        let max_mass = crate::model::leg::domain::MAX_MASS;
+        let max_mass = crate::model::domain::MAX_MASS;
         if mass.is_finite() && mass > max_mass {
             return Err(InertialProblem::OutOfDomain {
                 what: "mass",

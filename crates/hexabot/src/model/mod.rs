@@ -5,6 +5,7 @@
 //! model is immutable afterwards (`docs/conventions.md`, "Model, state, data").
 
 pub mod dh;
+pub mod domain;
 pub mod error;
 pub mod inertia;
 pub mod leg;

@@ -6,7 +6,7 @@ use crate::control::command::{Command, VelocityProfile};
 use crate::control::resolved_rate::{Controller, RateControl, SingularityPolicy, Threshold};
 use crate::integrate::Integrator;
 use crate::kinematics::singularity::Tolerance;
-use crate::model::leg::domain::{MAX_ANGLE, MAX_JOINT_INPUT, MAX_LENGTH};
+use crate::model::domain::{MAX_ANGLE, MAX_JOINT_INPUT, MAX_LENGTH};
 use nalgebra::Vector3;
 use thiserror::Error;
 
