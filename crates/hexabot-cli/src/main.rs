@@ -2,10 +2,11 @@
 //! flags (converting their units to SI in `units.rs`), calls the library, and writes
 //! tables, JSON, CSV and plots.
 
-mod batch_csv;
+mod batch_run;
 mod cmd;
 mod failure;
 mod figures;
+mod formats;
 mod joints;
 mod leg_file;
 mod multibody_run;

@@ -22,7 +22,12 @@ pub struct FkArgs {
 pub fn run(args: &FkArgs) -> Result<()> {
     let leg = leg_file::load(args.leg.leg.as_deref())?;
     if let Some(input) = &args.joints.input {
-        return super::fk_batch::run(&leg, input, args.joints.out.as_ref(), super::fk_batch::BatchKind::Foot);
+        return crate::batch_run::run(
+            &leg,
+            input,
+            args.joints.out.as_ref(),
+            crate::formats::batch::BatchKind::Foot,
+        );
     }
     let q_text = args.joints.q.as_deref().unwrap_or_default(); // clap requires --q without --input
     let typed = joints::parse_list(q_text, "--q")?;

@@ -63,11 +63,11 @@ pub fn singularity_json(
 pub fn run(args: &JacobianArgs) -> Result<()> {
     let leg = leg_file::load(args.leg.leg.as_deref())?;
     if let Some(input) = &args.joints.input {
-        return super::fk_batch::run(
+        return crate::batch_run::run(
             &leg,
             input,
             args.joints.out.as_ref(),
-            super::fk_batch::BatchKind::Jacobian,
+            crate::formats::batch::BatchKind::Jacobian,
         );
     }
     let q_text = args.joints.q.as_deref().unwrap_or_default(); // clap requires --q without --input

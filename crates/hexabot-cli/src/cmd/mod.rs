@@ -3,7 +3,6 @@
 pub mod dynamics;
 pub mod export;
 pub mod fk;
-pub mod fk_batch;
 pub mod ik;
 pub mod jacobian;
 pub mod leg;
@@ -38,7 +37,7 @@ pub struct JointArg {
 }
 
 /// `--q Q1,Q2,...` and `--deg` for one configuration, or `--input FILE.csv` [`--out FILE`]
-/// for a batch (`batch_csv.rs`: a header `q1 [rad],q2 [deg],...` names each column's unit).
+/// for a batch (`formats/batch.rs`: a header `q1 [rad],q2 [deg],...` names each column's unit).
 #[derive(Debug, Clone, Args)]
 pub struct JointsOrBatch {
     /// Joint values, comma-separated: rad (deg with --deg) for revolute joints, the leg

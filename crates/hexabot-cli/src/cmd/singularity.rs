@@ -10,7 +10,7 @@
 
 use super::jacobian::{position_jacobian_out, singularity_json};
 use super::LegArg;
-use crate::batch_csv::{RowWriter, Sink};
+use crate::formats::batch::{RowWriter, Sink};
 use crate::leg_file::LoadedLeg;
 use crate::{joints, leg_file};
 use anyhow::Result;

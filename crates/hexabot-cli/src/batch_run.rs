@@ -1,77 +1,33 @@
 //! Batch forward kinematics and Jacobians: `fk --input FILE.csv` and `jacobian --input
-//! FILE.csv` (formats in `batch_csv.rs` and `docs/conventions.md`, "Batch CSV").
+//! FILE.csv` (the format in `formats/batch.rs` and `docs/conventions.md`, "Batch CSV").
 //!
 //! The whole input is parsed and checked first, so a bad line leaves no output. Legs with
 //! the report's structure go through the library's structure-of-arrays batch path
 //! (`hexabot::kinematics::batch`) in chunks; other chains through the generic product of DH matrices,
 //! one configuration at a time.
 
-use crate::batch_csv::{self, JointTable, RowWriter, Sink};
+use crate::formats::batch::{self, BatchKind, JointTable, RowWriter, Sink};
 use crate::leg_file::LoadedLeg;
 use anyhow::Result;
 use hexabot::kinematics::batch::{foot_and_jacobians, foot_positions, FootBatch, FootJacobianBatch, JointBatch};
 use hexabot::JointKind;
 use std::path::{Path, PathBuf};
 
-/// What each output row holds.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum BatchKind {
-    /// `x, y, z` of the foot in frame 0 (the leg's length unit).
-    Foot,
-    /// The 3×n position Jacobian row-major (`J11 … J3n`), then det J when n = 3.
-    Jacobian,
-}
-
 /// Configurations per chunk of the structure-of-arrays path.
 const CHUNK_ROWS: usize = 1 << 16;
 
 /// Read `input`, compute, write the CSV to `out` (stdout when `None`).
 pub fn run(leg: &LoadedLeg, input: &Path, out: Option<&PathBuf>, kind: BatchKind) -> Result<()> {
-    let table = batch_csv::read(input, leg)?;
+    let table = batch::read(input, leg)?;
     let mut sink = Sink::open(out)?;
     write(leg, &table, kind, &mut sink)?;
     sink.finish()
 }
 
-/// Unit of Jacobian column j: `mm/rad` for a revolute joint, `1` for a prismatic one.
-fn column_unit(leg: &LoadedLeg, j: usize) -> String {
-    match leg.model.joint(j).joint {
-        JointKind::Prismatic => "1".into(),
-        _ => format!("{}/rad", leg.length_unit.as_str()),
-    }
-}
-
-/// The CSV header line for `kind`.
-pub fn header(leg: &LoadedLeg, kind: BatchKind) -> String {
-    let u = leg.length_unit.as_str();
-    let n = leg.model.dof();
-    match kind {
-        BatchKind::Foot => format!("x [{u}],y [{u}],z [{u}]\n"),
-        BatchKind::Jacobian => {
-            let mut cols: Vec<String> = (0..3)
-                .flat_map(|r| (0..n).map(move |c| (r, c)))
-                .map(|(r, c)| format!("J{}{} [{}]", r + 1, c + 1, column_unit(leg, c)))
-                .collect();
-            if n == 3 {
-                let revolute = (0..n)
-                    .filter(|&j| leg.model.joint(j).joint != JointKind::Prismatic)
-                    .count();
-                let unit = match revolute {
-                    0 => "1".to_string(),
-                    1 => u.to_string(),
-                    k => format!("{u}^{k}"),
-                };
-                cols.push(format!("det [{unit}]"));
-            }
-            cols.join(",") + "\n"
-        }
-    }
-}
-
 /// Compute every row of `table` and write header and rows to `sink`.
 pub fn write(leg: &LoadedLeg, table: &JointTable, kind: BatchKind, sink: &mut Sink) -> Result<()> {
     let mut w = RowWriter::default();
-    w.text(&header(leg, kind));
+    w.text(&batch::header(leg, kind));
     let scale = 1.0 / leg.length_unit.metres(); // m → output length unit
     match leg.model.geometry() {
         Some(g) => {
