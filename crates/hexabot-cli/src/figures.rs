@@ -1,7 +1,10 @@
 //! The figures of a simulation, drawn from its samples (or from a `samples.csv`): foot
-//! position and velocity against time (the seed's figures 7 and 8), det J with the
-//! threshold band (figures 10–11), joint angles and rates, and the foot path in the
-//! x–z and x–y planes. `simulate` and `plot` both draw through [`Trace::render_all`].
+//! position and velocity against time, det J with the threshold band, joint angles and
+//! rates, and the foot path in the x–z and x–y planes; for a multibody run the torques and
+//! the tracking error ([`DynTrace`]). Every title names the scenario, and the seed
+//! report's figure number only on the seed's own runs (`seed-a70`: figures 7, 8 and 10;
+//! `seed-a150`: figure 11). `simulate` and `plot` both draw through [`Trace::render_all`]
+//! and [`DynTrace::render`], with the charts of `plot.rs`.
 
 use crate::plot::{LineChart, Series};
 use anyhow::{Context, Result};
@@ -10,6 +13,8 @@ use std::path::Path;
 /// The columns the figures need, in output units (lengths in `length_unit`, angles rad).
 #[derive(Debug, Clone, Default)]
 pub struct Trace {
+    /// The scenario's name (named in every title), when known.
+    pub scenario: Option<String>,
     /// Length unit of positions (and of det J's unit³).
     pub length_unit: String,
     /// t, s.
@@ -47,8 +52,33 @@ pub const FIGURES: [&str; 7] = [
 
 const AXES: [&str; 3] = ["x", "y", "z"];
 
+/// The seed report's figures reproduced by its two runs: (scenario, figure stem, figure).
+const SEED_FIGURES: [(&str, &str, &str); 4] = [
+    ("seed-a70", "foot_position", "seed figure 7"),
+    ("seed-a70", "foot_velocity", "seed figure 8"),
+    ("seed-a70", "det_j", "seed figure 10"),
+    ("seed-a150", "det_j", "seed figure 11"),
+];
+
+/// `what` followed by the scenario's name and, on the seed's own run, the seed's figure.
+fn title(what: &str, scenario: Option<&str>, stem: &str) -> String {
+    let Some(name) = scenario else {
+        return what.to_string();
+    };
+    match SEED_FIGURES.iter().find(|(sc, st, _)| *sc == name && *st == stem) {
+        Some((_, _, figure)) => format!("{what}: {name} ({figure})"),
+        None => format!("{what}: {name}"),
+    }
+}
+
 impl Trace {
-    fn per_axis(&self, title: &str, y_label: String, actual: &[Vec<f64>; 3], cmd: Option<&[Vec<f64>; 3]>) -> LineChart {
+    fn per_axis(
+        &self,
+        title: String,
+        y_label: String,
+        actual: &[Vec<f64>; 3],
+        cmd: Option<&[Vec<f64>; 3]>,
+    ) -> LineChart {
         let mut series: Vec<Series> = (0..3)
             .map(|i| Series::new(format!("foot {}", AXES[i]), &self.t, &actual[i]))
             .collect();
@@ -56,7 +86,7 @@ impl Trace {
             series.extend((0..3).map(|i| Series::new(format!("commanded {}", AXES[i]), &self.t, &c[i]).dashed()));
         }
         LineChart {
-            title: title.to_string(),
+            title,
             x_label: "t [s]".into(),
             y_label,
             series,
@@ -87,6 +117,7 @@ impl Trace {
     /// The charts, keyed by file stem (see [`FIGURES`]).
     pub fn charts(&self) -> Vec<(&'static str, LineChart)> {
         let u = &self.length_unit;
+        let sc = self.scenario.as_deref();
         let deg = |v: &Vec<f64>| v.iter().map(|x| x.to_degrees()).collect::<Vec<_>>();
         // det J spans millions of mm³: plot it in 10^p u³ so the tick labels stay short.
         let peak = self.det.iter().chain(self.det_threshold.iter()).fold(0.0f64, |m, v| {
@@ -109,7 +140,7 @@ impl Trace {
         };
         let det_scaled: Vec<f64> = self.det.iter().map(|v| v * det_scale).collect();
         let mut det = LineChart {
-            title: "det J against time (seed figures 10-11)".into(),
+            title: title("det J against time", sc, "det_j"),
             x_label: "t [s]".into(),
             y_label: format!("det J [{det_unit}]"),
             series: vec![Series::new("det J", &self.t, &det_scaled)],
@@ -121,8 +152,8 @@ impl Trace {
             det.y_bands
                 .push((-th * det_scale, th * det_scale, format!("|det J| < {th:e} {u}^3")));
         }
-        let angles = |title: &str, unit: &str, v: &[Vec<f64>; 3]| LineChart {
-            title: title.into(),
+        let angles = |what: &str, unit: &str, v: &[Vec<f64>; 3]| LineChart {
+            title: title(what, sc, "joint_angles"),
             x_label: "t [s]".into(),
             y_label: unit.into(),
             series: (0..3)
@@ -130,13 +161,13 @@ impl Trace {
                 .collect(),
             ..Default::default()
         };
-        let path = |title: &str, a: usize, b: usize| {
+        let path = |what: &str, stem: &str, a: usize, b: usize| {
             let mut series = vec![Series::new("foot", &self.foot[a], &self.foot[b])];
             if let Some(c) = &self.cmd {
                 series.push(Series::new("commanded", &c[a], &c[b]).dashed());
             }
             LineChart {
-                title: title.into(),
+                title: title(what, sc, stem),
                 x_label: format!("{} [{u}]", AXES[a]),
                 y_label: format!("{} [{u}]", AXES[b]),
                 series,
@@ -157,7 +188,7 @@ impl Trace {
             format!("10^{p} rad/s")
         };
         let rates = LineChart {
-            title: "Joint rates against time".into(),
+            title: title("Joint rates against time", sc, "joint_rates"),
             x_label: "t [s]".into(),
             y_label: format!("joint rate [{rate_unit}]"),
             series: (0..3)
@@ -172,7 +203,7 @@ impl Trace {
             (
                 "foot_position",
                 self.per_axis(
-                    "Foot position against time (seed figure 7)",
+                    title("Foot position against time", sc, "foot_position"),
                     format!("position [{u}]"),
                     &self.foot,
                     self.cmd.as_ref(),
@@ -181,7 +212,7 @@ impl Trace {
             (
                 "foot_velocity",
                 self.per_axis(
-                    "Foot velocity against time (seed figure 8)",
+                    title("Foot velocity against time", sc, "foot_velocity"),
                     format!("velocity [{u}/s]"),
                     &self.foot_v,
                     self.cmd_v.as_ref(),
@@ -193,8 +224,8 @@ impl Trace {
                 angles("Joint angles against time", "joint angle [deg]", &self.q),
             ),
             ("joint_rates", rates),
-            ("path_xz", path("Foot path in the x-z plane (frame 0)", 0, 2)),
-            ("path_xy", path("Foot path in the x-y plane (frame 0)", 0, 1)),
+            ("path_xz", path("Foot path in the x-z plane (frame 0)", "path_xz", 0, 2)),
+            ("path_xy", path("Foot path in the x-y plane (frame 0)", "path_xy", 0, 1)),
         ]
     }
 
@@ -215,5 +246,106 @@ impl Trace {
                     .unwrap_or_else(|_| Err(anyhow::anyhow!("a figure thread panicked")))
             })
         })
+    }
+}
+
+/// Figures: `torques` (τ_j and the limit) and `tracking_error` (foot error and joint errors).
+pub const DYN_FIGURES: [&str; 2] = ["torques", "tracking_error"];
+
+/// What the dynamics figures draw, in output units: from a run ([`DynTrace::from_run`])
+/// or from the dynamics columns of a samples.csv (`formats/leg_samples.rs`).
+#[derive(Debug, Clone, Default)]
+pub struct DynTrace {
+    /// The scenario's name (named in the titles), when known.
+    pub scenario: Option<String>,
+    /// Length unit of the foot error.
+    pub length_unit: String,
+    /// t, s.
+    pub t: Vec<f64>,
+    /// τ_j, N·m.
+    pub torque: [Vec<f64>; 3],
+    /// |FK(q) − FK(q_ref)|, length unit.
+    pub foot_error: Vec<f64>,
+    /// q_ref − q, rad.
+    pub joint_error: [Vec<f64>; 3],
+    /// |τ| limit, N·m, when known and finite.
+    pub torque_limit: Option<f64>,
+    /// The reference tracked (`resolved_rate`, `ik`), when known: named in a title.
+    pub reference: Option<String>,
+}
+
+impl DynTrace {
+    /// Every `every`-th sample of a run (plus the last); `k` converts m to `u`.
+    pub fn from_run(r: &crate::multibody_run::DynamicsRun, every: usize, u: &str, k: f64) -> Self {
+        let n = r.samples.len();
+        let mut tr = DynTrace {
+            length_unit: u.to_string(),
+            torque_limit: Some(r.setup.actuator.torque_limit()).filter(|v| v.is_finite()),
+            reference: Some(r.setup.reference.as_str().to_string()),
+            ..Default::default()
+        };
+        for (_, s) in r
+            .samples
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| i % every.max(1) == 0 || *i + 1 == n)
+        {
+            tr.t.push(s.t);
+            for j in 0..3 {
+                tr.torque[j].push(s.torque[j]);
+                tr.joint_error[j].push(s.joint_error[j]);
+            }
+            tr.foot_error.push(s.foot_error * k);
+        }
+        tr
+    }
+
+    /// The two charts, keyed by file stem ([`DYN_FIGURES`]).
+    pub fn charts(&self) -> Vec<(&'static str, LineChart)> {
+        let (t, u) = (&self.t, &self.length_unit);
+        let sc = self.scenario.as_deref();
+        let series: Vec<Series> = (0..3)
+            .map(|j| Series::new(format!("τ{}", j + 1), t, &self.torque[j]))
+            .collect();
+        // The limits are reference lines: they do not set the scale, so torques far below
+        // the limit still fill the plot.
+        let y_lines = self
+            .torque_limit
+            .map(|l| vec![(l, format!("+{l} N·m limit")), (-l, format!("−{l} N·m limit"))])
+            .unwrap_or_default();
+        let torques = LineChart {
+            title: title("Joint torques", sc, DYN_FIGURES[0]),
+            x_label: "t [s]".into(),
+            y_label: "τ [N·m]".into(),
+            series,
+            y_lines,
+            ..Default::default()
+        };
+        let mut series = vec![Series::new(format!("foot error [{u}]"), t, &self.foot_error)];
+        series.extend((0..3).map(|j| {
+            let mrad: Vec<f64> = self.joint_error[j].iter().map(|e| e * 1e3).collect();
+            Series::new(format!("e_q{} [mrad]", j + 1), t, &mrad).dashed()
+        }));
+        let against = match self.reference.as_deref() {
+            Some("ik") => "IK reference of the foot path",
+            Some("resolved_rate") => "kinematic reference",
+            _ => "joint reference",
+        };
+        let tracking = LineChart {
+            title: title(&format!("Tracking error (multibody vs {against})"), sc, DYN_FIGURES[1]),
+            x_label: "t [s]".into(),
+            y_label: format!("foot error [{u}], joint error [mrad]"),
+            series,
+            ..Default::default()
+        };
+        vec![(DYN_FIGURES[0], torques), (DYN_FIGURES[1], tracking)]
+    }
+
+    /// Write both figures as `DIR/STEM.png` and `DIR/STEM.svg`.
+    pub fn render(&self, dir: &Path) -> Result<()> {
+        for (stem, chart) in self.charts() {
+            chart.render(&dir.join(stem))?;
+        }
+        Ok(())
     }
 }

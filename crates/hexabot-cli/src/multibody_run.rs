@@ -1,6 +1,7 @@
 //! The multibody part of `hexabot simulate`: a scenario's optional `[dynamics]` table,
 //! the servo-tracking run on top of the kinematic reference, and what it adds to
-//! samples.csv, summary.json and the figures.
+//! summary.json (its samples.csv columns are in `formats/leg_samples.rs`, its figures in
+//! `figures.rs`).
 //!
 //! ```toml
 //! [dynamics]                      # all numbers SI
@@ -30,7 +31,6 @@
 
 use crate::failure::Failure;
 use crate::leg_file::LoadedLeg;
-use crate::plot::{LineChart, Series};
 use crate::units::LengthUnit;
 use anyhow::Result;
 use hexabot::control::command::Command;
@@ -40,8 +40,6 @@ use hexabot::ik::reference::{ik_reference, IkReferenceError, IkReferenceSettings
 use hexabot::ik::Branch;
 use serde::Deserialize;
 use serde_json::{json, Value};
-use std::fmt::Write as _;
-use std::path::Path;
 
 /// `integrator` of the `[dynamics]` table.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
@@ -342,43 +340,6 @@ fn resolved_rate_targets(reference: &[Sample], dt: f64) -> Vec<JointTarget<3>> {
         .collect()
 }
 
-/// The extra samples.csv columns (appended after the kinematic ones), `u` the length unit.
-pub fn csv_header(u: &str) -> String {
-    let mut h = String::new();
-    for (name, unit) in [("q_dyn", "rad"), ("qd_dyn", "rad/s"), ("tau", "N·m"), ("e_q", "rad")] {
-        for j in 1..=3 {
-            let _ = write!(h, ",{name}{j} [{unit}]");
-        }
-    }
-    for a in ["x", "y", "z"] {
-        let _ = write!(h, ",foot_dyn_{a} [{u}]");
-    }
-    let _ = write!(
-        h,
-        ",foot_error [{u}],kinetic_energy [J],potential_energy [J],saturated1,saturated2,saturated3"
-    );
-    h
-}
-
-/// Append one sample's extra columns; `k` converts m to the length unit.
-pub fn csv_row(csv: &mut String, s: &SimSample<3>, k: f64) {
-    for v in
-        s.q.iter()
-            .chain(s.qd.iter())
-            .chain(s.torque.iter())
-            .chain(s.joint_error.iter())
-    {
-        let _ = write!(csv, ",{v}");
-    }
-    for v in s.foot.iter() {
-        let _ = write!(csv, ",{}", v * k);
-    }
-    let _ = write!(csv, ",{},{},{}", s.foot_error * k, s.kinetic, s.potential);
-    for sat in s.saturated {
-        let _ = write!(csv, ",{}", u8::from(sat));
-    }
-}
-
 fn actuator_json(a: &Actuator) -> Value {
     let lim = |v: f64| if v.is_finite() { json!(v) } else { Value::Null };
     match *a {
@@ -470,105 +431,4 @@ pub fn summary_text(r: &DynamicsRun, u: &str, k: f64) -> String {
         s.rms_foot_error * k,
         s.time_saturated
     )
-}
-
-/// Figures: `torques` (τ_j and the limit) and `tracking_error` (foot error and joint errors).
-pub const FIGURES: [&str; 2] = ["torques", "tracking_error"];
-
-/// What the dynamics figures draw, in output units: from a run ([`DynTrace::from_run`])
-/// or from the dynamics columns of a samples.csv (`cmd/plot.rs`).
-#[derive(Debug, Clone, Default)]
-pub struct DynTrace {
-    /// Length unit of the foot error.
-    pub length_unit: String,
-    /// t, s.
-    pub t: Vec<f64>,
-    /// τ_j, N·m.
-    pub torque: [Vec<f64>; 3],
-    /// |FK(q) − FK(q_ref)|, length unit.
-    pub foot_error: Vec<f64>,
-    /// q_ref − q, rad.
-    pub joint_error: [Vec<f64>; 3],
-    /// |τ| limit, N·m, when known and finite.
-    pub torque_limit: Option<f64>,
-    /// The reference tracked (`resolved_rate`, `ik`), when known: named in a title.
-    pub reference: Option<String>,
-}
-
-impl DynTrace {
-    /// Every `every`-th sample of a run (plus the last); `k` converts m to `u`.
-    pub fn from_run(r: &DynamicsRun, every: usize, u: &str, k: f64) -> Self {
-        let n = r.samples.len();
-        let mut tr = DynTrace {
-            length_unit: u.to_string(),
-            torque_limit: Some(r.setup.actuator.torque_limit()).filter(|v| v.is_finite()),
-            reference: Some(r.setup.reference.as_str().to_string()),
-            ..Default::default()
-        };
-        for (_, s) in r
-            .samples
-            .iter()
-            .enumerate()
-            .filter(|(i, _)| i % every.max(1) == 0 || *i + 1 == n)
-        {
-            tr.t.push(s.t);
-            for j in 0..3 {
-                tr.torque[j].push(s.torque[j]);
-                tr.joint_error[j].push(s.joint_error[j]);
-            }
-            tr.foot_error.push(s.foot_error * k);
-        }
-        tr
-    }
-
-    /// The two charts, keyed by file stem ([`FIGURES`]).
-    pub fn charts(&self) -> Vec<(&'static str, LineChart)> {
-        let (t, u) = (&self.t, &self.length_unit);
-        let mut series: Vec<Series> = (0..3)
-            .map(|j| Series::new(format!("τ{}", j + 1), t, &self.torque[j]))
-            .collect();
-        if let (Some(limit), Some(&first), Some(&last)) = (self.torque_limit, t.first(), t.last()) {
-            let ends = [first, last];
-            series.push(Series::new("+limit", &ends, &[limit, limit]).dashed());
-            series.push(Series::new("−limit", &ends, &[-limit, -limit]).dashed());
-        }
-        let torques = LineChart {
-            title: "Joint torques".into(),
-            x_label: "t [s]".into(),
-            y_label: "τ [N·m]".into(),
-            series,
-            ..Default::default()
-        };
-        let mut series = vec![Series::new(format!("foot error [{u}]"), t, &self.foot_error)];
-        series.extend((0..3).map(|j| {
-            let mrad: Vec<f64> = self.joint_error[j].iter().map(|e| e * 1e3).collect();
-            Series::new(format!("e_q{} [mrad]", j + 1), t, &mrad).dashed()
-        }));
-        let against = match self.reference.as_deref() {
-            Some("ik") => "IK reference of the foot path",
-            Some("resolved_rate") => "kinematic reference",
-            _ => "joint reference",
-        };
-        let tracking = LineChart {
-            title: format!("Tracking error (multibody vs {against})"),
-            x_label: "t [s]".into(),
-            y_label: format!("foot error [{u}], joint error [mrad]"),
-            series,
-            ..Default::default()
-        };
-        vec![(FIGURES[0], torques), (FIGURES[1], tracking)]
-    }
-
-    /// Write both figures as `DIR/STEM.png` and `DIR/STEM.svg`.
-    pub fn render(&self, dir: &Path) -> Result<()> {
-        for (stem, chart) in self.charts() {
-            chart.render(&dir.join(stem))?;
-        }
-        Ok(())
-    }
-}
-
-/// Draw the figures into `dir` from every `every`-th sample (plus the last).
-pub fn render(r: &DynamicsRun, dir: &Path, every: usize, u: &str, k: f64) -> Result<()> {
-    DynTrace::from_run(r, every, u, k).render(dir)
 }

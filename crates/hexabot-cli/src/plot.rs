@@ -1,8 +1,14 @@
-//! Plots, PNG and SVG, with titles, axis labels and units (plotters, DejaVu Sans embedded).
+//! Every chart of the command, PNG and SVG, with titles, axis labels and units (plotters,
+//! DejaVu Sans embedded). Nothing else draws.
 //!
-//! [`LineChart`] covers time series and planar paths; commands build one per figure and
-//! call [`LineChart::render`], which writes `STEM.png` and `STEM.svg` atomically.
-//! [`ensure_font`] registers the embedded font once, for any other drawing code.
+//! - [`LineChart`]: time series and planar paths, with shaded bands and intervals and
+//!   reference lines (limits) that never set the scale;
+//! - [`Panels`]: line charts side by side under one title;
+//! - [`Timeline`]: labelled rows of intervals (a gait diagram);
+//! - [`HeatMap`]: a scalar over a grid, with a colour bar and curves drawn over it.
+//!
+//! Each `render` writes `STEM.png` and `STEM.svg` atomically. Legends sit in a strip to the
+//! right of the plotting area, so they never cover data.
 
 use anyhow::{anyhow, Result};
 use plotters::prelude::*;
@@ -22,7 +28,7 @@ pub fn ensure_font() {
 /// (each closure draws and `present()`s its area). The PNG goes through a temporary
 /// sibling that keeps the `.png` ending (plotters picks the encoder from it), then is
 /// renamed; the SVG is drawn to a string and written with `output::write_atomic`.
-pub fn render_png_svg(
+fn render_png_svg(
     stem: &Path,
     size: (u32, u32),
     draw_png: impl FnOnce(DrawingArea<BitMapBackend, plotters::coord::Shift>) -> Result<()>,
@@ -108,6 +114,76 @@ pub struct LineChart {
     pub x_spans_label: String,
     /// Same scale on both axes (for paths in a plane).
     pub equal_aspect: bool,
+    /// Horizontal reference lines (y, label), dashed; they do not widen the scale (a
+    /// line outside the data's range is named in the legend as off the scale).
+    pub y_lines: Vec<(f64, String)>,
+    /// Draw the lines 1 pixel wide (wide strokes overshoot on one-sample spikes).
+    pub thin: bool,
+}
+
+/// One legend entry: a line (solid or dashed) or a filled box, and its label.
+struct LegendEntry {
+    label: String,
+    color: RGBAColor,
+    kind: LegendKind,
+}
+
+#[derive(Clone, Copy, PartialEq)]
+enum LegendKind {
+    Line,
+    Dashed,
+    Box,
+}
+
+/// Legend font size, px, and the height of one entry.
+const LEGEND_FONT: u32 = 15;
+const LEGEND_ROW: i32 = 22;
+
+/// Width of a legend strip for `labels`, px (0 without labels): the longest label at about
+/// 0.6 em per character, plus the key and margins.
+fn legend_width<'a>(labels: impl Iterator<Item = &'a str>) -> u32 {
+    let chars = labels.map(|l| l.chars().count()).max();
+    chars.map_or(0, |c| {
+        (50 + (c as f64 * 0.6 * LEGEND_FONT as f64) as u32).clamp(110, 380)
+    })
+}
+
+/// Draw `entries` top-down in `area` (the strip right of a chart).
+fn draw_legend<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    entries: &[LegendEntry],
+    top: i32,
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| anyhow!("drawing a legend: {e:?}");
+    let font = ("sans-serif", LEGEND_FONT).into_font().color(&BLACK);
+    for (i, e) in entries.iter().enumerate() {
+        let y = top + LEGEND_ROW * i as i32;
+        let (x0, x1) = (8, 32);
+        match e.kind {
+            LegendKind::Line => area
+                .draw(&PathElement::new(vec![(x0, y), (x1, y)], e.color.stroke_width(2)))
+                .map_err(err)?,
+            LegendKind::Dashed => {
+                for (a, b) in [(x0, x0 + 7), (x0 + 10, x0 + 17), (x0 + 20, x1)] {
+                    area.draw(&PathElement::new(vec![(a, y), (b, y)], e.color.stroke_width(2)))
+                        .map_err(err)?;
+                }
+            }
+            LegendKind::Box => area
+                .draw(&Rectangle::new([(x0, y - 6), (x1, y + 6)], e.color.filled()))
+                .map_err(err)?,
+        }
+        area.draw(&Text::new(
+            e.label.clone(),
+            (x1 + 8, y - (LEGEND_FONT as i32) / 2 - 1),
+            font.clone(),
+        ))
+        .map_err(err)?;
+    }
+    Ok(())
 }
 
 fn finite_range(values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
@@ -154,7 +230,7 @@ impl LineChart {
         )
     }
 
-    fn ranges(&self) -> ((f64, f64), (f64, f64)) {
+    fn ranges(&self, plot_px: (u32, u32)) -> ((f64, f64), (f64, f64)) {
         let xs = finite_range(self.series.iter().flat_map(|s| s.points.iter().map(|p| p.0))).unwrap_or((0.0, 1.0));
         let ys = finite_range(
             self.series
@@ -166,7 +242,7 @@ impl LineChart {
         let (mut x, mut y) = (padded(xs), padded(ys));
         if self.equal_aspect {
             // Widen the narrower axis so one unit spans the same pixels on both.
-            let (w, h) = (Self::SIZE.0 as f64 - 120.0, Self::SIZE.1 as f64 - 110.0);
+            let (w, h) = (plot_px.0 as f64 - 120.0, plot_px.1 as f64 - 110.0);
             let per_px = ((x.1 - x.0) / w).max((y.1 - y.0) / h);
             let (cx, cy) = ((x.0 + x.1) / 2.0, (y.0 + y.1) / 2.0);
             x = (cx - per_px * w / 2.0, cx + per_px * w / 2.0);
@@ -175,47 +251,99 @@ impl LineChart {
         (x, y)
     }
 
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, plotters::coord::Shift>) -> Result<()>
+    /// The legend entries, in drawing order.
+    fn legend(&self, y_range: (f64, f64)) -> Vec<LegendEntry> {
+        let mut out = Vec::new();
+        if !self.x_spans.is_empty() && !self.x_spans_label.is_empty() {
+            out.push(LegendEntry {
+                label: self.x_spans_label.clone(),
+                color: SPAN_SHADE,
+                kind: LegendKind::Box,
+            });
+        }
+        for (_, _, label) in &self.y_bands {
+            out.push(LegendEntry {
+                label: label.clone(),
+                color: BAND_SHADE,
+                kind: LegendKind::Box,
+            });
+        }
+        for (i, s) in self.series.iter().enumerate() {
+            out.push(LegendEntry {
+                label: s.label.clone(),
+                color: PALETTE[i % PALETTE.len()].to_rgba(),
+                kind: if s.dashed { LegendKind::Dashed } else { LegendKind::Line },
+            });
+        }
+        for (y, label) in &self.y_lines {
+            let shown = (y_range.0..=y_range.1).contains(y);
+            out.push(LegendEntry {
+                label: if shown {
+                    label.clone()
+                } else {
+                    format!("{label} (off the scale)")
+                },
+                color: REFERENCE_LINE.to_rgba(),
+                kind: LegendKind::Dashed,
+            });
+        }
+        out
+    }
+
+    /// Width of the legend strip, px (room for every label, a line off the scale included).
+    fn legend_px(&self) -> u32 {
+        let entries = self.legend((f64::INFINITY, f64::NEG_INFINITY));
+        legend_width(entries.iter().map(|e| e.label.as_str()))
+    }
+
+    /// Draw the chart, its title and its legend on `root`.
+    pub fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, plotters::coord::Shift>) -> Result<()>
+    where
+        DB::ErrorType: 'static,
+    {
+        self.draw_sized(root, 1.0)
+    }
+
+    /// [`draw`](Self::draw) with every font scaled by `font_scale` (small panels).
+    fn draw_sized<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, plotters::coord::Shift>,
+        font_scale: f64,
+    ) -> Result<()>
     where
         DB::ErrorType: 'static,
     {
         let err = |e: DrawingAreaErrorKind<DB::ErrorType>| anyhow!("drawing '{}': {e:?}", self.title);
+        let px = |v: f64| (v * font_scale).round() as u32;
         root.fill(&WHITE).map_err(err)?;
-        let ((x0, x1), (y0, y1)) = self.ranges();
-        let mut chart = ChartBuilder::on(root)
-            .caption(&self.title, ("sans-serif", 24))
-            .margin(15)
-            .x_label_area_size(45)
-            .y_label_area_size(75)
+        let root = root.titled(&self.title, ("sans-serif", px(24.0))).map_err(err)?;
+        let (w, h) = root.dim_in_pixel();
+        let legend_w = self.legend_px().min(w / 3);
+        let (plot_area, legend_area) = root.split_horizontally(w - legend_w);
+        let ((x0, x1), (y0, y1)) = self.ranges((w - legend_w, h));
+        let mut chart = ChartBuilder::on(&plot_area)
+            .margin(px(15.0))
+            .x_label_area_size(px(45.0))
+            .y_label_area_size(px(75.0))
             .build_cartesian_2d(x0..x1, y0..y1)
             .map_err(err)?;
         chart
             .configure_mesh()
             .x_desc(&self.x_label)
             .y_desc(&self.y_label)
-            .label_style(("sans-serif", 15))
-            .axis_desc_style(("sans-serif", 17))
+            .label_style(("sans-serif", px(15.0)))
+            .axis_desc_style(("sans-serif", px(17.0)))
             .draw()
             .map_err(err)?;
-        let shade = RGBColor(255, 200, 120).mix(0.35);
-        for (i, &(a, b)) in self.x_spans.iter().enumerate() {
-            let rect = Rectangle::new([(a, y0), (b.max(a + (x1 - x0) * 1e-3), y1)], shade.filled());
-            let series = chart.draw_series(std::iter::once(rect)).map_err(err)?;
-            if i == 0 && !self.x_spans_label.is_empty() {
-                series
-                    .label(self.x_spans_label.clone())
-                    .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 20, y + 5)], shade.filled()));
-            }
+        for &(a, b) in &self.x_spans {
+            let rect = Rectangle::new([(a, y0), (b.max(a + (x1 - x0) * 1e-3), y1)], SPAN_SHADE.filled());
+            chart.draw_series(std::iter::once(rect)).map_err(err)?;
         }
-        let band = RGBColor(120, 120, 120).mix(0.2);
-        for (lo, hi, label) in &self.y_bands {
-            let rect = Rectangle::new([(x0, *lo), (x1, *hi)], band.filled());
-            chart
-                .draw_series(std::iter::once(rect))
-                .map_err(err)?
-                .label(label.clone())
-                .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 20, y + 5)], band.filled()));
+        for (lo, hi, _) in &self.y_bands {
+            let rect = Rectangle::new([(x0, lo.max(y0)), (x1, hi.min(y1))], BAND_SHADE.filled());
+            chart.draw_series(std::iter::once(rect)).map_err(err)?;
         }
+        let width = if self.thin { 1 } else { 2 };
         for (i, s) in self.series.iter().enumerate() {
             let color = PALETTE[i % PALETTE.len()];
             let pts: Vec<(f64, f64)> = s
@@ -224,26 +352,292 @@ impl LineChart {
                 .copied()
                 .filter(|p| p.0.is_finite() && p.1.is_finite())
                 .collect();
-            let style = color.stroke_width(2);
-            let drawn = if s.dashed {
+            let style = color.stroke_width(width);
+            if s.dashed {
                 chart
                     .draw_series(DashedLineSeries::new(pts, 8, 5, style))
-                    .map_err(err)?
+                    .map_err(err)?;
             } else {
-                chart.draw_series(LineSeries::new(pts, style)).map_err(err)?
-            };
-            drawn
-                .label(s.label.clone())
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
+                chart.draw_series(LineSeries::new(pts, style)).map_err(err)?;
+            }
         }
+        for (y, _) in self.y_lines.iter().filter(|(y, _)| (y0..=y1).contains(y)) {
+            chart
+                .draw_series(DashedLineSeries::new(
+                    [(x0, *y), (x1, *y)],
+                    8,
+                    5,
+                    REFERENCE_LINE.stroke_width(1),
+                ))
+                .map_err(err)?;
+        }
+        draw_legend(&legend_area, &self.legend((y0, y1)), px(15.0 + 10.0) as i32)
+    }
+}
+
+/// Shade of the x intervals (e.g. near-singular time).
+const SPAN_SHADE: RGBAColor = RGBAColor(255, 200, 120, 0.35);
+/// Shade of the horizontal bands (e.g. |det J| below its threshold).
+const BAND_SHADE: RGBAColor = RGBAColor(120, 120, 120, 0.2);
+/// Colour of the reference lines (limits, zero).
+const REFERENCE_LINE: RGBColor = RGBColor(90, 90, 90);
+
+/// Line charts on a grid of panels under one title (e.g. one panel per leg).
+#[derive(Debug, Clone)]
+pub struct Panels {
+    /// Title over all panels.
+    pub title: String,
+    /// The panels, row by row.
+    pub panels: Vec<LineChart>,
+    /// Panels per row.
+    pub columns: usize,
+    /// Size of the figure, pixels.
+    pub size: (u32, u32),
+}
+
+impl Panels {
+    /// Write `STEM.png` and `STEM.svg` (atomically).
+    pub fn render(&self, stem: &Path) -> Result<()> {
+        render_png_svg(stem, self.size, |root| self.draw(root), |root| self.draw(root))
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: DrawingArea<DB, plotters::coord::Shift>) -> Result<()>
+    where
+        DB::ErrorType: 'static,
+    {
+        let err = |e: DrawingAreaErrorKind<DB::ErrorType>| anyhow!("drawing '{}': {e:?}", self.title);
+        root.fill(&WHITE).map_err(err)?;
+        let area = root.titled(&self.title, ("sans-serif", 22)).map_err(err)?;
+        let rows = self.panels.len().div_ceil(self.columns.max(1));
+        for (panel, chart) in area.split_evenly((rows, self.columns.max(1))).iter().zip(&self.panels) {
+            chart.draw_sized(panel, 0.75)?;
+        }
+        root.present().map_err(err)
+    }
+}
+
+/// Labelled rows of intervals against time (a gait diagram: a bar per stance).
+#[derive(Debug, Clone, Default)]
+pub struct Timeline {
+    /// Title.
+    pub title: String,
+    /// x-axis label with unit.
+    pub x_label: String,
+    /// y-axis label.
+    pub y_label: String,
+    /// Row labels, top to bottom.
+    pub rows: Vec<String>,
+    /// Bars: (row, x_start, x_end).
+    pub bars: Vec<(usize, f64, f64)>,
+    /// End of the x axis.
+    pub x_end: f64,
+}
+
+impl Timeline {
+    /// Size of the rendered figure, pixels.
+    pub const SIZE: (u32, u32) = (1000, 420);
+
+    /// Write `STEM.png` and `STEM.svg` (atomically).
+    pub fn render(&self, stem: &Path) -> Result<()> {
+        render_png_svg(stem, Self::SIZE, |root| self.draw(root), |root| self.draw(root))
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: DrawingArea<DB, plotters::coord::Shift>) -> Result<()>
+    where
+        DB::ErrorType: 'static,
+    {
+        let err = |e: DrawingAreaErrorKind<DB::ErrorType>| anyhow!("drawing '{}': {e:?}", self.title);
+        root.fill(&WHITE).map_err(err)?;
+        let n = self.rows.len().max(1);
+        let top = (n - 1) as f64;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(&self.title, ("sans-serif", 20))
+            .margin(15)
+            .x_label_area_size(45)
+            .y_label_area_size(60)
+            .build_cartesian_2d(0.0..self.x_end.max(1e-9), -0.5..(top + 0.5))
+            .map_err(err)?;
+        let label = |y: &f64| {
+            let i = y.round();
+            if (y - i).abs() < 1e-6 && (0.0..=top).contains(&i) {
+                self.rows.get(n - 1 - i as usize).cloned().unwrap_or_default()
+            } else {
+                String::new()
+            }
+        };
         chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 15))
+            .configure_mesh()
+            .x_desc(&self.x_label)
+            .y_desc(&self.y_label)
+            .y_labels(2 * n + 1)
+            .y_label_formatter(&label)
+            .disable_y_mesh()
+            .label_style(("sans-serif", 15))
+            .axis_desc_style(("sans-serif", 17))
             .draw()
             .map_err(err)?;
-        Ok(())
+        for &(row, a, b) in &self.bars {
+            let y = (n - 1 - row) as f64;
+            let color = PALETTE[row % PALETTE.len()];
+            chart
+                .draw_series(std::iter::once(Rectangle::new(
+                    [(a, y - 0.35), (b, y + 0.35)],
+                    color.filled(),
+                )))
+                .map_err(err)?;
+        }
+        root.present().map_err(err)
+    }
+}
+
+/// A scalar over a regular grid, coloured from dark (small) to bright (large), with a
+/// colour bar and curves (e.g. singular loci) drawn over it.
+#[derive(Debug, Clone, Default)]
+pub struct HeatMap {
+    /// Title.
+    pub title: String,
+    /// x-axis label with unit.
+    pub x_label: String,
+    /// y-axis label with unit.
+    pub y_label: String,
+    /// Label of the colour bar with unit.
+    pub value_label: String,
+    /// Grid values along x (ascending).
+    pub x: Vec<f64>,
+    /// Grid values along y (ascending).
+    pub y: Vec<f64>,
+    /// Values, `x.len() × y.len()`, x-major (`values[i * y.len() + j]` at (x_i, y_j)).
+    pub values: Vec<f64>,
+    /// Curves over the map: label and points; each curve is drawn as dots, so it may have
+    /// several branches.
+    pub curves: Vec<(String, Vec<(f64, f64)>)>,
+}
+
+/// Colour of `t` in [0, 1]: a dark-blue → green → yellow ramp (close to viridis).
+fn ramp(t: f64) -> RGBColor {
+    const STOPS: [(f64, [f64; 3]); 5] = [
+        (0.0, [68.0, 1.0, 84.0]),
+        (0.25, [59.0, 82.0, 139.0]),
+        (0.5, [33.0, 145.0, 140.0]),
+        (0.75, [94.0, 201.0, 98.0]),
+        (1.0, [253.0, 231.0, 37.0]),
+    ];
+    let t = if t.is_finite() { t.clamp(0.0, 1.0) } else { 0.0 };
+    let k = STOPS.iter().position(|s| s.0 >= t).unwrap_or(4).max(1);
+    let ((t0, a), (t1, b)) = (STOPS[k - 1], STOPS[k]);
+    let f = (t - t0) / (t1 - t0);
+    let c = |i: usize| (a[i] + (b[i] - a[i]) * f).round() as u8;
+    RGBColor(c(0), c(1), c(2))
+}
+
+/// Colours of the curves over a heat map (they must stand out of the ramp).
+const CURVE_COLOURS: [RGBColor; 3] = [RGBColor(255, 255, 255), RGBColor(230, 40, 40), RGBColor(255, 140, 0)];
+
+impl HeatMap {
+    /// Size of the rendered figure, pixels.
+    pub const SIZE: (u32, u32) = (1000, 760);
+
+    /// Write `STEM.png` and `STEM.svg` (atomically).
+    pub fn render(&self, stem: &Path) -> Result<()> {
+        render_png_svg(stem, Self::SIZE, |root| self.draw(root), |root| self.draw(root))
+    }
+
+    fn cell_edges(v: &[f64], i: usize) -> (f64, f64) {
+        let lo = if i == 0 { v[0] } else { 0.5 * (v[i - 1] + v[i]) };
+        let hi = if i + 1 == v.len() {
+            v[i]
+        } else {
+            0.5 * (v[i] + v[i + 1])
+        };
+        (lo, hi)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: DrawingArea<DB, plotters::coord::Shift>) -> Result<()>
+    where
+        DB::ErrorType: 'static,
+    {
+        let err = |e: DrawingAreaErrorKind<DB::ErrorType>| anyhow!("drawing '{}': {e:?}", self.title);
+        root.fill(&WHITE).map_err(err)?;
+        let root = root.titled(&self.title, ("sans-serif", 22)).map_err(err)?;
+        let legend_w = legend_width(self.curves.iter().map(|c| c.0.as_str()));
+        let (w, _) = root.dim_in_pixel();
+        let (map_area, side) = root.split_horizontally(w - legend_w.max(150));
+        let (nx, ny) = (self.x.len(), self.y.len());
+        if nx == 0 || ny == 0 {
+            return root.present().map_err(err);
+        }
+        let (x0, x1) = (self.x[0], self.x[nx - 1]);
+        let (y0, y1) = (self.y[0], self.y[ny - 1]);
+        let vmax = self
+            .values
+            .iter()
+            .copied()
+            .filter(|v| v.is_finite())
+            .fold(0.0f64, f64::max);
+        let scale = if vmax > 0.0 { 1.0 / vmax } else { 0.0 };
+        let mut chart = ChartBuilder::on(&map_area)
+            .margin(15)
+            .x_label_area_size(45)
+            .y_label_area_size(70)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_desc(&self.x_label)
+            .y_desc(&self.y_label)
+            .label_style(("sans-serif", 15))
+            .axis_desc_style(("sans-serif", 17))
+            .draw()
+            .map_err(err)?;
+        let cells = (0..nx).flat_map(|i| (0..ny).map(move |j| (i, j))).map(|(i, j)| {
+            let (xa, xb) = Self::cell_edges(&self.x, i);
+            let (ya, yb) = Self::cell_edges(&self.y, j);
+            Rectangle::new([(xa, ya), (xb, yb)], ramp(self.values[i * ny + j] * scale).filled())
+        });
+        chart.draw_series(cells).map_err(err)?;
+        for (k, (_, pts)) in self.curves.iter().enumerate() {
+            let color = CURVE_COLOURS[k % CURVE_COLOURS.len()];
+            chart
+                .draw_series(pts.iter().map(|&p| Circle::new(p, 1, color.filled())))
+                .map_err(err)?;
+        }
+        // colour bar, then the curves' legend, in the side strip
+        let (sw, sh) = side.dim_in_pixel();
+        let (bar_top, bar_bottom) = (30i32, (sh as i32 - 260).max(120));
+        let bar_x = 20i32;
+        for py in bar_top..bar_bottom {
+            let t = 1.0 - f64::from(py - bar_top) / f64::from(bar_bottom - bar_top);
+            side.draw(&Rectangle::new([(bar_x, py), (bar_x + 24, py + 1)], ramp(t).filled()))
+                .map_err(err)?;
+        }
+        let font = ("sans-serif", 14).into_font().color(&BLACK);
+        for (t, y) in [(1.0, bar_top), (0.5, (bar_top + bar_bottom) / 2), (0.0, bar_bottom)] {
+            side.draw(&Text::new(
+                format!("{:.3e}", t * vmax),
+                (bar_x + 30, y - 7),
+                font.clone(),
+            ))
+            .map_err(err)?;
+        }
+        side.draw(&Text::new(self.value_label.clone(), (8, bar_bottom + 14), font.clone()))
+            .map_err(err)?;
+        let entries: Vec<LegendEntry> = self
+            .curves
+            .iter()
+            .enumerate()
+            .map(|(k, (label, _))| LegendEntry {
+                label: label.clone(),
+                color: match CURVE_COLOURS[k % CURVE_COLOURS.len()] {
+                    RGBColor(255, 255, 255) => RGBColor(160, 160, 160).to_rgba(),
+                    c => c.to_rgba(),
+                },
+                kind: LegendKind::Line,
+            })
+            .collect();
+        let _ = sw;
+        draw_legend(&side, &entries, bar_bottom + 50)?;
+        root.present().map_err(err)
     }
 }
 
@@ -266,6 +660,8 @@ mod tests {
             x_spans: vec![(1.0, 2.0)],
             x_spans_label: "span".into(),
             equal_aspect: false,
+            y_lines: vec![(0.5, "limit".into()), (5.0, "far limit".into())],
+            thin: false,
         };
         chart.render(&dir.join("fig")).unwrap();
         let png = std::fs::read(dir.join("fig.png")).unwrap();

@@ -1,13 +1,14 @@
 //! `hexabot simulate`: run a scenario (file or embedded) and write `samples.csv`,
 //! `summary.json`, the scenario, and the figures into an output directory, atomically.
 
-use crate::figures::Trace;
+use crate::figures::{DynTrace, Trace};
+use crate::formats::leg_samples;
 use crate::output::StagedDir;
 use crate::scenario_file::{self, IntegratorWord, LoadedScenario, PolicyWord, EMBEDDED};
 use anyhow::Result;
 use clap::Args;
 use hexabot::control::experiment::{simulate_with, AtTime, Episode, Moment, Sample, Summary};
-use hexabot::control::resolved_rate::{Controller, SingularityPolicy, Solve};
+use hexabot::control::resolved_rate::{Controller, SingularityPolicy};
 use nalgebra::Vector3;
 use serde_json::{json, Value};
 use std::fmt::Write as _;
@@ -113,8 +114,9 @@ pub fn simulate_to_dir(sc: &LoadedScenario, out: &Path) -> Result<Written> {
     let lu = sc.length_unit;
     let k = 1.0 / lu.metres();
     let th_out = s.control.threshold.det * k.powi(3);
-    csv.push_str(&csv_header(lu.as_str()));
+    csv.push_str(&leg_samples::header(lu.as_str(), sc.dynamics.is_some()));
     let mut trace = Trace {
+        scenario: Some(sc.name.clone()),
         length_unit: lu.as_str().to_string(),
         det_threshold: Some(th_out),
         cmd: Some(Default::default()),
@@ -136,7 +138,7 @@ pub fn simulate_to_dir(sc: &LoadedScenario, out: &Path) -> Result<Written> {
                 &g,
                 s,
                 |smp| {
-                    csv_row(&mut csv, smp, k, th_out);
+                    leg_samples::write_row(&mut csv, smp, None, k, th_out);
                     push_trace(&mut trace, smp, k);
                 },
                 progress,
@@ -152,17 +154,11 @@ pub fn simulate_to_dir(sc: &LoadedScenario, out: &Path) -> Result<Written> {
             let mut summary =
                 simulate_with(&g, &every_step, |smp| reference.push(*smp), progress).map_err(sim_failure)?;
             let run = crate::multibody_run::run(&sc.leg, setup, s, &reference, &sc.source, lu)?;
-            csv.pop(); // the header's newline
-            csv.push_str(&crate::multibody_run::csv_header(lu.as_str()));
-            csv.push('\n');
             let last = reference.len() - 1;
             let mut recorded = 0;
             for (i, smp) in reference.iter().enumerate() {
                 if i % s.decimation == 0 || i == last {
-                    csv_row(&mut csv, smp, k, th_out);
-                    csv.pop();
-                    crate::multibody_run::csv_row(&mut csv, &run.samples[i], k);
-                    csv.push('\n');
+                    leg_samples::write_row(&mut csv, smp, Some(&run.samples[i]), k, th_out);
                     push_trace(&mut trace, smp, k);
                     recorded += 1;
                 }
@@ -182,7 +178,7 @@ pub fn simulate_to_dir(sc: &LoadedScenario, out: &Path) -> Result<Written> {
         summary_json["verdict"] = Value::String(text.clone());
     }
     let staged = StagedDir::new(out)?;
-    crate::output::write_atomic(&staged.file("samples.csv"), csv.as_bytes())?;
+    crate::output::write_atomic(&staged.file(leg_samples::FILE_NAME), csv.as_bytes())?;
     crate::output::write_atomic(
         &staged.file("summary.json"),
         (serde_json::to_string_pretty(&summary_json)? + "\n").as_bytes(),
@@ -194,7 +190,11 @@ pub fn simulate_to_dir(sc: &LoadedScenario, out: &Path) -> Result<Written> {
     }
     trace.render_all(staged.path())?;
     if let Some(run) = &dynamics {
-        crate::multibody_run::render(run, staged.path(), s.decimation, lu.as_str(), k)?;
+        let figures = DynTrace {
+            scenario: Some(sc.name.clone()),
+            ..DynTrace::from_run(run, s.decimation, lu.as_str(), k)
+        };
+        figures.render(staged.path())?;
     }
     let dir = staged.commit()?;
     Ok(Written {
@@ -202,70 +202,6 @@ pub fn simulate_to_dir(sc: &LoadedScenario, out: &Path) -> Result<Written> {
         summary_json,
         text,
     })
-}
-
-/// The samples.csv header (docs/conventions.md, "samples.csv").
-pub fn csv_header(u: &str) -> String {
-    let mut h = String::from("t [s],q1 [rad],q2 [rad],q3 [rad],qd1 [rad/s],qd2 [rad/s],qd3 [rad/s]");
-    for (prefix, unit) in [
-        ("foot_", u.to_string()),
-        ("foot_v", format!("{u}/s")),
-        ("cmd_", u.to_string()),
-        ("cmd_v", format!("{u}/s")),
-    ] {
-        for a in ["x", "y", "z"] {
-            let _ = write!(h, ",{prefix}{a} [{unit}]");
-        }
-    }
-    let _ = writeln!(
-        h,
-        ",det_j [{u}^3],sigma_min [{u}/rad],manipulability [{u}^3],det_threshold [{u}^3],\
-         near_singular,pseudo_inverse,policy_active,scale,damping [{u}/rad],stopped,rate_limited"
-    );
-    h
-}
-
-/// A number in the shortest form that reads back exactly; tiny ones in exponent form.
-struct Num(f64);
-
-impl std::fmt::Display for Num {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        let v = self.0;
-        if v != 0.0 && (v.abs() < 1e-4 || v.abs() >= 1e15) {
-            write!(f, "{v:e}")
-        } else {
-            write!(f, "{v}")
-        }
-    }
-}
-
-fn csv_row(csv: &mut String, s: &Sample, k: f64, th: f64) {
-    let k3 = k * k * k;
-    let _ = write!(csv, "{}", Num(s.t));
-    for v in s.q.iter().chain(s.qd.iter()) {
-        let _ = write!(csv, ",{}", Num(*v));
-    }
-    for vec in [&s.foot, &s.foot_velocity, &s.target.position, &s.target.velocity] {
-        for v in vec.iter() {
-            let _ = write!(csv, ",{}", Num(v * k));
-        }
-    }
-    let b = |x: bool| u8::from(x);
-    let _ = writeln!(
-        csv,
-        ",{},{},{},{},{},{},{},{},{},{},{}",
-        Num(s.det * k3),
-        Num(s.sigma_min * k),
-        Num(s.manipulability * k3),
-        Num(th),
-        b(s.near),
-        b(s.solve == Solve::PseudoInverse),
-        b(s.policy_active),
-        Num(s.scale),
-        Num(s.damping * k),
-        b(s.stopped),
-        b(s.rate_limited)
-    );
 }
 
 fn push_trace(tr: &mut Trace, s: &Sample, k: f64) {

@@ -24,11 +24,12 @@
 //! ```
 
 use crate::failure::Failure;
+use crate::formats::walk_samples;
 use crate::output::{write_atomic, StagedDir};
-use crate::plot::{LineChart, Series, PALETTE};
+use crate::plot::{LineChart, Panels, Series, Timeline};
 use crate::robot_file::{self, LoadedRobot};
 use crate::units::{AngleUnit, LengthUnit};
-use anyhow::{anyhow, Result};
+use anyhow::Result;
 use clap::{Args, ValueEnum};
 use hexabot::hexapod::body_trajectory::{BodyCommand, Scenario, Segment};
 use hexabot::hexapod::gait::{Gait, GaitKind};
@@ -399,7 +400,7 @@ pub fn run(args: &WalkArgs) -> Result<()> {
     }
     let summary = summary_json(&robot, &plan, &report, &samples, args);
     let staged = StagedDir::new(&args.out)?;
-    write_samples(&staged.file("samples.csv"), &samples, lu)?;
+    walk_samples::write(&staged.file(walk_samples::FILE_NAME), &samples, lu)?;
     write_atomic(
         &staged.file("summary.json"),
         serde_json::to_string_pretty(&summary)?.as_bytes(),
@@ -481,94 +482,27 @@ fn summary_json(
     })
 }
 
-/// Column headers of samples.csv (`docs/conventions.md`, "Walk output").
-pub fn sample_headers(lu: LengthUnit) -> Vec<String> {
-    let l = lu.as_str();
-    let mut h: Vec<String> = vec![
-        "t [s]".into(),
-        format!("body_x [{l}]"),
-        format!("body_y [{l}]"),
-        format!("body_z [{l}]"),
-        "body_roll [rad]".into(),
-        "body_pitch [rad]".into(),
-        "body_yaw [rad]".into(),
-    ];
-    for id in LegId::ALL {
-        for j in 1..=3 {
-            h.push(format!("{}_q{j} [rad]", id.short()));
-        }
-    }
-    for id in LegId::ALL {
-        for j in 1..=3 {
-            h.push(format!("{}_qd{j} [rad/s]", id.short()));
-        }
-    }
-    for id in LegId::ALL {
-        for axis in ["x", "y", "z"] {
-            h.push(format!("{}_foot_{axis} [{l}]", id.short()));
-        }
-    }
-    for id in LegId::ALL {
-        h.push(format!("{}_contact", id.short()));
-    }
-    h.push(format!("com_x [{l}]"));
-    h.push(format!("com_y [{l}]"));
-    h.push("support_vertices".into());
-    h.push(format!("margin [{l}]"));
-    h
-}
-
-fn write_samples(path: &Path, samples: &[TickData], lu: LengthUnit) -> Result<()> {
-    let mut w = csv::Writer::from_writer(Vec::new());
-    w.write_record(sample_headers(lu))?;
-    let s = |v: f64| lu.si_to_unit(v);
-    let mut row: Vec<String> = Vec::with_capacity(80);
-    for d in samples {
-        row.clear();
-        let f = |v: f64| format!("{v:.9}");
-        row.push(format!("{:.6}", d.t));
-        row.extend([s(d.body.x), s(d.body.y), s(d.body_height)].map(|v| format!("{v:.6}")));
-        row.extend([0.0, 0.0, d.body.yaw].map(f));
-        for id in LegId::ALL {
-            row.extend(d.q[id].iter().map(|v| f(*v)));
-        }
-        for id in LegId::ALL {
-            row.extend(d.qd[id].iter().map(|v| format!("{v:.6}")));
-        }
-        for id in LegId::ALL {
-            row.extend(d.feet_in_world[id].iter().map(|v| format!("{:.6}", s(*v))));
-        }
-        for id in LegId::ALL {
-            row.push(if d.contact[id] { "1".into() } else { "0".into() });
-        }
-        row.push(format!("{:.6}", s(d.com_xy.x)));
-        row.push(format!("{:.6}", s(d.com_xy.y)));
-        row.push(d.support.vertices().len().to_string());
-        row.push(format!("{:.6}", s(d.margin)));
-        w.write_record(&row)?;
-    }
-    let bytes = w.into_inner().map_err(|e| anyhow!("csv: {e}"))?;
-    write_atomic(path, &bytes)
-}
-
 fn draw_plots(dir: &Path, robot: &LoadedRobot, plan: &Plan, samples: &[TickData]) -> Result<()> {
     let lu = robot.length_unit;
     let l = lu.as_str();
     let s = |v: f64| lu.si_to_unit(v);
-    // Stability margin (drawn with 1-pixel lines: plotters' wide strokes overshoot on the
-    // one-sample spikes where all six feet are down).
-    let margin: Vec<(f64, f64)> = samples.iter().map(|d| (d.t, s(d.margin))).collect();
-    let title = format!(
-        "Static stability margin ({} gait): CoM to the support polygon's edge",
-        plan.gait_name
-    );
-    let y_label = format!("margin [{l}]");
-    crate::plot::render_png_svg(
-        &dir.join("margin"),
-        (1000, 600),
-        |root| draw_margin(root, &title, &y_label, &margin),
-        |root| draw_margin(root, &title, &y_label, &margin),
-    )?;
+    let t: Vec<f64> = samples.iter().map(|d| d.t).collect();
+    // Stability margin (1-pixel lines: wide strokes overshoot on the one-sample spikes
+    // where all six feet are down).
+    let margin: Vec<f64> = samples.iter().map(|d| s(d.margin)).collect();
+    LineChart {
+        title: format!(
+            "Static stability margin ({} gait): CoM to the support polygon's edge",
+            plan.gait_name
+        ),
+        x_label: "t [s]".into(),
+        y_label: format!("margin [{l}]"),
+        series: vec![Series::new("static stability margin", &t, &margin)],
+        y_lines: vec![(0.0, "0: the edge of the support polygon".into())],
+        thin: true,
+        ..Default::default()
+    }
+    .render(&dir.join("margin"))?;
     // Top view: body path, feet paths, the body outline at the start and the end.
     let mut series = vec![Series::new(
         "body origin",
@@ -613,62 +547,7 @@ fn draw_plots(dir: &Path, robot: &LoadedRobot, plan: &Plan, samples: &[TickData]
     Ok(())
 }
 
-/// Write `STEM.png` and `STEM.svg` (atomically) with one drawing function.
-fn draw_margin<DB: plotters::prelude::DrawingBackend>(
-    root: plotters::prelude::DrawingArea<DB, plotters::coord::Shift>,
-    title: &str,
-    y_label: &str,
-    margin: &[(f64, f64)],
-) -> Result<()>
-where
-    DB::ErrorType: 'static,
-{
-    use plotters::prelude::*;
-    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| anyhow!("drawing the margin: {e:?}");
-    root.fill(&WHITE).map_err(err)?;
-    let t_end = margin.last().map(|p| p.0).unwrap_or(1.0).max(1e-9);
-    let lo = margin.iter().map(|p| p.1).fold(0.0, f64::min);
-    let hi = margin.iter().map(|p| p.1).fold(1.0, f64::max);
-    let pad = 0.05 * (hi - lo);
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, ("sans-serif", 20))
-        .margin(15)
-        .x_label_area_size(45)
-        .y_label_area_size(75)
-        .build_cartesian_2d(0.0..t_end, (lo - pad)..(hi + pad))
-        .map_err(err)?;
-    chart
-        .configure_mesh()
-        .x_desc("t [s]")
-        .y_desc(y_label)
-        .label_style(("sans-serif", 15))
-        .axis_desc_style(("sans-serif", 17))
-        .draw()
-        .map_err(err)?;
-    let red = PALETTE[1];
-    chart
-        .draw_series(LineSeries::new([(0.0, 0.0), (t_end, 0.0)], red.stroke_width(1)))
-        .map_err(err)?
-        .label("0: the edge of the support polygon")
-        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], red));
-    let blue = PALETTE[0];
-    chart
-        .draw_series(LineSeries::new(margin.iter().copied(), blue.stroke_width(1)))
-        .map_err(err)?
-        .label("static stability margin")
-        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], blue));
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 15))
-        .draw()
-        .map_err(err)?;
-    root.present().map_err(err)?;
-    Ok(())
-}
-
-/// Stance (bar) and swing (gap) of every leg against time, drawn with plotters.
+/// Stance (bar) and swing (gap) of every leg against time.
 fn gait_diagram(stem: &Path, plan: &Plan, samples: &[TickData]) -> Result<()> {
     let t_end = samples.last().map(|d| d.t).unwrap_or(1.0).max(1e-9);
     // Stance intervals per leg.
@@ -689,94 +568,22 @@ fn gait_diagram(stem: &Path, plan: &Plan, samples: &[TickData]) -> Result<()> {
             bars.push((row, s0, t_end));
         }
     }
-    let title = format!(
-        "Gait diagram: {} (duty factor {:.3}, cycle {:.3} s); bars = stance, gaps = swing",
-        plan.gait_name, plan.params.gait.duty_factor, plan.params.cycle_time
-    );
-    crate::plot::render_png_svg(
-        stem,
-        (1000, 420),
-        |root| draw_gait(root, &title, t_end, &bars),
-        |root| draw_gait(root, &title, t_end, &bars),
-    )
-}
-
-fn draw_gait<DB: plotters::prelude::DrawingBackend>(
-    root: plotters::prelude::DrawingArea<DB, plotters::coord::Shift>,
-    title: &str,
-    t_end: f64,
-    bars: &[(usize, f64, f64)],
-) -> Result<()>
-where
-    DB::ErrorType: 'static,
-{
-    use plotters::prelude::*;
-    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| anyhow!("drawing the gait diagram: {e:?}");
-    root.fill(&WHITE).map_err(err)?;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, ("sans-serif", 20))
-        .margin(15)
-        .x_label_area_size(45)
-        .y_label_area_size(60)
-        .build_cartesian_2d(0.0..t_end, -0.5..5.5f64)
-        .map_err(err)?;
-    chart
-        .configure_mesh()
-        .x_desc("t [s]")
-        .y_desc("leg")
-        .y_labels(13)
-        .y_label_formatter(&|y: &f64| {
-            let i = y.round();
-            if (y - i).abs() < 1e-6 && (0.0..=5.0).contains(&i) {
-                LegId::ALL[5 - i as usize].short().to_string()
-            } else {
-                String::new()
-            }
-        })
-        .disable_y_mesh()
-        .label_style(("sans-serif", 15))
-        .axis_desc_style(("sans-serif", 17))
-        .draw()
-        .map_err(err)?;
-    for &(row, a, b) in bars {
-        let y = (5 - row) as f64;
-        let color = PALETTE[row % PALETTE.len()];
-        chart
-            .draw_series(std::iter::once(Rectangle::new(
-                [(a, y - 0.35), (b, y + 0.35)],
-                color.filled(),
-            )))
-            .map_err(err)?;
+    Timeline {
+        title: format!(
+            "Gait diagram: {} (duty factor {:.3}, cycle {:.3} s); bars = stance, gaps = swing",
+            plan.gait_name, plan.params.gait.duty_factor, plan.params.cycle_time
+        ),
+        x_label: "t [s]".into(),
+        y_label: "leg".into(),
+        rows: LegId::ALL.iter().map(|id| id.short().to_string()).collect(),
+        bars,
+        x_end: t_end,
     }
-    root.present().map_err(err)?;
-    Ok(())
+    .render(stem)
 }
 
 /// Joint angles of every leg: a 3 × 2 grid of panels, q1..q3 against time, deg.
 fn joint_angles(stem: &Path, samples: &[TickData]) -> Result<()> {
-    crate::plot::render_png_svg(
-        stem,
-        (1200, 900),
-        |root| draw_joints(root, samples),
-        |root| draw_joints(root, samples),
-    )
-}
-
-fn draw_joints<DB: plotters::prelude::DrawingBackend>(
-    root: plotters::prelude::DrawingArea<DB, plotters::coord::Shift>,
-    samples: &[TickData],
-) -> Result<()>
-where
-    DB::ErrorType: 'static,
-{
-    use plotters::prelude::*;
-    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| anyhow!("drawing the joint angles: {e:?}");
-    let t_end = samples.last().map(|d| d.t).unwrap_or(1.0).max(1e-9);
-    root.fill(&WHITE).map_err(err)?;
-    let root = root
-        .titled("Joint angles per leg (q1 hip, q2 knee, q3 ankle)", ("sans-serif", 22))
-        .map_err(err)?;
-    let panels = root.split_evenly((3, 2));
     // Left legs in the left column, right legs in the right; front to rear downwards.
     let order = [
         LegId::LeftFront,
@@ -786,49 +593,27 @@ where
         LegId::LeftRear,
         LegId::RightRear,
     ];
-    for (panel, id) in panels.iter().zip(order) {
-        let q: Vec<[f64; 3]> = samples
-            .iter()
-            .map(|d| [d.q[id].x, d.q[id].y, d.q[id].z].map(f64::to_degrees))
-            .collect();
-        let lo = q.iter().flatten().copied().fold(f64::INFINITY, f64::min);
-        let hi = q.iter().flatten().copied().fold(f64::NEG_INFINITY, f64::max);
-        let (lo, hi) = if lo <= hi { (lo, hi) } else { (-1.0, 1.0) };
-        let pad = ((hi - lo) * 0.05).max(1.0);
-        let mut chart = ChartBuilder::on(panel)
-            .caption(format!("{} ({})", id.short(), id.describe()), ("sans-serif", 17))
-            .margin(8)
-            .x_label_area_size(35)
-            .y_label_area_size(55)
-            .build_cartesian_2d(0.0..t_end, (lo - pad)..(hi + pad))
-            .map_err(err)?;
-        chart
-            .configure_mesh()
-            .x_desc("t [s]")
-            .y_desc("angle [deg]")
-            .label_style(("sans-serif", 12))
-            .axis_desc_style(("sans-serif", 13))
-            .draw()
-            .map_err(err)?;
-        for j in 0..3 {
-            let color = PALETTE[j];
-            chart
-                .draw_series(LineSeries::new(
-                    samples.iter().zip(&q).map(|(d, q)| (d.t, q[j])),
-                    color.stroke_width(2),
-                ))
-                .map_err(err)?
-                .label(format!("q{}", j + 1))
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], color));
-        }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 12))
-            .draw()
-            .map_err(err)?;
+    let t: Vec<f64> = samples.iter().map(|d| d.t).collect();
+    let panels = order
+        .iter()
+        .map(|&id| LineChart {
+            title: format!("{} ({})", id.short(), id.describe()),
+            x_label: "t [s]".into(),
+            y_label: "angle [deg]".into(),
+            series: (0..3)
+                .map(|j| {
+                    let q: Vec<f64> = samples.iter().map(|d| d.q[id][j].to_degrees()).collect();
+                    Series::new(format!("q{}", j + 1), &t, &q)
+                })
+                .collect(),
+            ..Default::default()
+        })
+        .collect();
+    Panels {
+        title: "Joint angles per leg (q1 hip, q2 knee, q3 ankle)".into(),
+        panels,
+        columns: 2,
+        size: (1200, 900),
     }
-    root.present().map_err(err)?;
-    Ok(())
+    .render(stem)
 }

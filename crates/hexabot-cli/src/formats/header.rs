@@ -24,15 +24,6 @@ pub fn split(cell: &str) -> (&str, &str) {
     }
 }
 
-/// `name [unit]`, or `name` alone when `unit` is empty: what [`split`] reads back.
-pub fn cell(name: &str, unit: &str) -> String {
-    if unit.is_empty() {
-        name.to_string()
-    } else {
-        format!("{name} [{unit}]")
-    }
-}
-
 /// Every cell of a header record, split.
 pub fn columns<'a>(cells: impl IntoIterator<Item = &'a str>) -> Vec<Column> {
     cells
@@ -49,7 +40,7 @@ pub fn columns<'a>(cells: impl IntoIterator<Item = &'a str>) -> Vec<Column> {
 
 #[cfg(test)]
 mod tests {
-    use super::{cell, split};
+    use super::split;
 
     #[test]
     fn cells_split_into_name_and_unit() {
@@ -59,12 +50,5 @@ mod tests {
         assert_eq!(split("t"), ("t", ""));
         assert_eq!(split("odd [x"), ("odd [x", ""));
         assert_eq!(split("\u{feff}t [s]"), ("t", "s"));
-    }
-
-    #[test]
-    fn a_written_cell_reads_back() {
-        for (name, unit) in [("tau1", "N·m"), ("foot_vx", "mm/s"), ("near_singular", "")] {
-            assert_eq!(split(&cell(name, unit)), (name, unit));
-        }
     }
 }

@@ -10,3 +10,6 @@
 
 pub mod batch;
 pub mod header;
+pub mod leg_samples;
+pub mod table;
+pub mod walk_samples;

@@ -17,19 +17,17 @@
 //! `<leg>_contact` (1 stance, 0 swing) and `margin` (plotted).
 
 use super::api::pose12;
-use super::replay::{read_summary, SamplesCsv};
 use crate::failure::Failure;
+pub use crate::formats::walk_samples::{load_replay, RobotReplay};
 use crate::robot_file::LoadedRobot;
-use crate::units::{AngleUnit, LengthUnit};
 use anyhow::Result;
 use hexabot::hexapod::body_pose::{solve_body_pose, BodyPose};
 use hexabot::hexapod::robot::feet_in_world;
 use hexabot::hexapod::support_polygon::SupportPolygon;
 use hexabot::{HexapodState, LegId, PerLeg};
-use nalgebra::{IsometryMatrix3, Rotation3, Translation3, Vector2, Vector3};
+use nalgebra::{IsometryMatrix3, Vector2, Vector3};
 use serde_json::{json, Value};
 use std::f64::consts::PI;
-use std::path::Path;
 
 /// A foot this close to the ground (|z| in the world, m) counts as support in the live
 /// view's margin: 1 mm, far above FK rounding and below any visible lift.
@@ -249,25 +247,6 @@ pub fn world_from_body(robot: &LoadedRobot, translate: [f64; 3], rpy: [f64; 3]) 
     body_pose(robot, translate, rpy).world_from_body(robot.model.body_height())
 }
 
-/// A walk replay: times, body poses and joint angles (SI), contacts and the plotted margin.
-#[derive(Debug, Clone)]
-pub struct RobotReplay {
-    /// Where it came from (the directory as given).
-    pub source: String,
-    /// Sample times, s, non-decreasing.
-    pub t: Vec<f64>,
-    /// The robot's state per sample, SI.
-    pub states: Vec<HexapodState>,
-    /// Contact flags per sample (from `<leg>_contact`), when the file has them.
-    pub contact: Option<Vec<PerLeg<bool>>>,
-    /// The `margin` column (name, unit, values), when present.
-    pub margin: Option<(String, String, Vec<f64>)>,
-    /// `summary.json`, when present and valid JSON.
-    pub summary: Option<Value>,
-    /// Rows in samples.csv (more than `t.len()` once thinned).
-    pub samples_in_file: usize,
-}
-
 impl RobotReplay {
     /// At most `max` samples: every k-th (k = ⌈n / (max − 1)⌉) and always the last.
     pub fn thinned(mut self, max: usize) -> RobotReplay {
@@ -286,142 +265,6 @@ impl RobotReplay {
         self.margin = self.margin.map(|(n, u, v)| (n, u, idx.iter().map(|&i| v[i]).collect()));
         self
     }
-}
-
-/// Load a walk output directory's `samples.csv` (and `summary.json`) for `robot`.
-pub fn load_replay(dir: &Path, robot: &LoadedRobot) -> Result<RobotReplay> {
-    let csv = SamplesCsv::read(dir)?;
-    let (file, headers) = (&csv.file, &csv.headers);
-    let find = |name: &str| csv.position(&|n| n == name);
-    let unit_err = |c: usize, expected: &str| -> anyhow::Error {
-        Failure::bad_input(format!(
-            "{file}: column {} ('{} [{}]'): unit '{}'; expected {expected}",
-            c + 1,
-            headers[c].0,
-            headers[c].1,
-            headers[c].1
-        ))
-        .into()
-    };
-    let angle_scale = |c: usize| -> Result<f64> {
-        match headers[c].1.as_str() {
-            "rad" | "" => Ok(1.0),
-            "deg" => Ok(AngleUnit::Deg.unit_to_si(1.0)),
-            _ => Err(unit_err(c, "rad or deg")),
-        }
-    };
-    let length_scale = |c: usize| -> Result<f64> {
-        match headers[c].1.as_str() {
-            "mm" => Ok(LengthUnit::Mm.metres()),
-            "m" | "" => Ok(LengthUnit::M.metres()),
-            _ => Err(unit_err(c, "mm or m")),
-        }
-    };
-    let Some(t_col) = find("t").or_else(|| find("time")) else {
-        crate::bad_input!("{file}: no time column (expected a header 't [s]')");
-    };
-    if !matches!(headers[t_col].1.as_str(), "s" | "") {
-        return Err(unit_err(t_col, "s"));
-    }
-    // Joints: <leg>_q<j> for all 18, else q1 … q18 in LegId order.
-    let mut q_cols = Vec::with_capacity(18);
-    // Named columns as soon as one is there (then a missing one is named in the message).
-    let named = LegId::ALL
-        .iter()
-        .any(|id| (1..=3).any(|j| find(&format!("{id}_q{j}")).is_some()));
-    for (k, id) in LegId::ALL.iter().flat_map(|id| [id; 3]).enumerate() {
-        let j = k % 3 + 1;
-        let name = if named {
-            format!("{id}_q{j}")
-        } else {
-            format!("q{}", k + 1)
-        };
-        let Some(c) = find(&name) else {
-            crate::bad_input!(
-                "{file}: no column '{name}' for joint {j} of leg {id} ({}); a robot replay needs the 18 joint columns lf_q1 … rr_q3 (or q1 … q18 in that order), rad or deg",
-                id.describe()
-            );
-        };
-        q_cols.push((c, angle_scale(c)?));
-    }
-    let body_len: Vec<Option<(usize, f64)>> = ["body_x", "body_y", "body_z"]
-        .iter()
-        .map(|n| find(n).map(|c| length_scale(c).map(|s| (c, s))).transpose())
-        .collect::<Result<_>>()?;
-    let body_ang: Vec<Option<(usize, f64)>> = ["body_roll", "body_pitch", "body_yaw"]
-        .iter()
-        .map(|n| find(n).map(|c| angle_scale(c).map(|s| (c, s))).transpose())
-        .collect::<Result<_>>()?;
-    let contact_cols: Option<Vec<usize>> = LegId::ALL.iter().map(|id| find(&format!("{id}_contact"))).collect();
-    let margin_col = find("margin").or_else(|| find("stability_margin"));
-
-    let height = robot.model.body_height();
-    let t = csv.times(t_col)?;
-    let mut states = Vec::new();
-    let mut contact = Vec::new();
-    let mut margin = Vec::new();
-    for (row, rec) in csv.rows() {
-        let cell = |c: usize| csv.cell(row, rec, c);
-        let get = |col: &Option<(usize, f64)>, default: f64| -> Result<f64> {
-            match col {
-                Some((c, s)) => Ok(cell(*c)? * s),
-                None => Ok(default),
-            }
-        };
-        let xyz = [
-            get(&body_len[0], 0.0)?,
-            get(&body_len[1], 0.0)?,
-            get(&body_len[2], height)?,
-        ];
-        let rpy = [
-            get(&body_ang[0], 0.0)?,
-            get(&body_ang[1], 0.0)?,
-            get(&body_ang[2], 0.0)?,
-        ];
-        let world_from_body = IsometryMatrix3::from_parts(
-            Translation3::new(xyz[0], xyz[1], xyz[2]),
-            Rotation3::from_euler_angles(rpy[0], rpy[1], rpy[2]),
-        );
-        let mut q = [0.0; 18];
-        for (k, &(c, s)) in q_cols.iter().enumerate() {
-            q[k] = cell(c)? * s;
-        }
-        states.push(HexapodState {
-            world_from_body,
-            q: PerLeg::from_fn(|id| {
-                let k = 3 * id.index();
-                Vector3::new(q[k], q[k + 1], q[k + 2])
-            }),
-        });
-        if let Some(cols) = &contact_cols {
-            let mut flags = PerLeg([false; 6]);
-            for (id, &c) in LegId::ALL.iter().zip(cols) {
-                flags[*id] = match rec.get(c).unwrap_or("") {
-                    "1" => true,
-                    "0" => false,
-                    other => crate::bad_input!(
-                        "{file}: line {row}, column {} ('{}'): '{other}' is not a contact flag (1 stance, 0 swing)",
-                        c + 1,
-                        headers[c].0
-                    ),
-                };
-            }
-            contact.push(flags);
-        }
-        if let Some(c) = margin_col {
-            margin.push(cell(c)?);
-        }
-    }
-    let summary = read_summary(dir);
-    Ok(RobotReplay {
-        source: dir.display().to_string(),
-        samples_in_file: t.len(),
-        t,
-        states,
-        contact: contact_cols.map(|_| contact),
-        margin: margin_col.map(|c| (headers[c].0.clone(), headers[c].1.clone(), margin)),
-        summary,
-    })
 }
 
 /// `/api/replay` of the robot view: per sample the body's pose (12 numbers), every leg's
