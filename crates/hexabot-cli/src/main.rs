@@ -7,6 +7,7 @@ mod cmd;
 mod failure;
 mod figures;
 mod formats;
+mod input;
 mod joints;
 mod leg_file;
 mod multibody_run;
@@ -122,7 +123,7 @@ fn main() -> ExitCode {
             if json {
                 println!("{}", failure.to_json());
             }
-            eprintln!("error: {}", failure.message);
+            eprintln!("error: {}", input::escape_controls(&failure.message));
             ExitCode::from(code)
         }
     }

@@ -74,8 +74,7 @@ impl ColumnUnit {
 /// Read and check a batch CSV of joint configurations for `leg`; every error names the
 /// file, line and column.
 pub fn read(path: &Path, leg: &LoadedLeg) -> Result<JointTable> {
-    let bytes = std::fs::read(path)
-        .map_err(|e| Failure::bad_input(format!("{}: cannot read the input CSV: {e}", path.display())))?;
+    let bytes = crate::input::read_bytes(path, "the input CSV", crate::input::MAX_CSV_BYTES)?;
     parse(&bytes, &path.display().to_string(), leg)
 }
 

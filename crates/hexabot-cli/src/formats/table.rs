@@ -21,7 +21,7 @@ impl Table {
     /// (e.g. "the replay's samples"). A malformed header or record is bad input.
     pub fn read(path: &Path, what: &str) -> Result<Table> {
         let file = path.display().to_string();
-        let text = std::fs::read(path).map_err(|e| Failure::bad_input(format!("{file}: cannot read {what}: {e}")))?;
+        let text = crate::input::read_bytes(path, what, crate::input::MAX_CSV_BYTES)?;
         let mut reader = csv::ReaderBuilder::new()
             .trim(csv::Trim::All)
             .from_reader(text.as_slice());
