@@ -349,3 +349,65 @@ impl DynTrace {
         Ok(())
     }
 }
+
+/// Points of a heat map's curve: where `f` changes sign on a grid of `LOCUS_GRID` steps
+/// per axis over `x` × `y` (each crossing linearly interpolated along its row or column).
+fn zero_set(x: (f64, f64), y: (f64, f64), f: impl Fn(f64, f64) -> f64) -> Vec<(f64, f64)> {
+    const LOCUS_GRID: usize = 800;
+    let at = |k: usize, (lo, hi): (f64, f64)| lo + (hi - lo) * k as f64 / LOCUS_GRID as f64;
+    let mut pts = Vec::new();
+    for i in 0..=LOCUS_GRID {
+        for j in 0..LOCUS_GRID {
+            // along y at x_i, then along x at y_i
+            let (xa, ya, yb) = (at(i, x), at(j, y), at(j + 1, y));
+            let (fa, fb) = (f(xa, ya), f(xa, yb));
+            if fa == 0.0 || fa * fb < 0.0 {
+                pts.push((xa, ya + (yb - ya) * fa / (fa - fb)));
+            }
+            let (yc, xa, xb) = (at(i, y), at(j, x), at(j + 1, x));
+            let (fa, fb) = (f(xa, yc), f(xb, yc));
+            if fa == 0.0 || fa * fb < 0.0 {
+                pts.push((xa + (xb - xa) * fa / (fa - fb), yc));
+            }
+        }
+    }
+    pts
+}
+
+/// The |det J| map over q2 × q3 as a heat map, `STEM.png` and `STEM.svg` (`stem` the
+/// CSV's path, its extension replaced), with the two singular loci drawn over it:
+/// sin(q3 + θ3) = 0 (knee straight or folded) and ρ = 0 (the foot on the coxa axis).
+/// `values` are |det J| in the leg's unit³, q2-major as in the CSV. Returns the stem.
+pub fn det_j_map(
+    g: &hexabot::LegGeometry,
+    leg: &crate::leg_file::LoadedLeg,
+    (q2s, q3s): (Vec<f64>, Vec<f64>),
+    values: Vec<f64>,
+    q1: f64,
+    stem: &Path,
+) -> Result<std::path::PathBuf> {
+    let u = leg.length_unit.as_str();
+    let deg = |v: &[f64]| v.iter().map(|x| x.to_degrees()).collect::<Vec<_>>();
+    let (x, y) = (deg(&q2s), deg(&q3s));
+    let x_range = (q2s[0], q2s[q2s.len() - 1]);
+    let y_range = (q3s[0], q3s[q3s.len() - 1]);
+    let in_deg = |pts: Vec<(f64, f64)>| pts.into_iter().map(|(a, b)| (a.to_degrees(), b.to_degrees())).collect();
+    let knee = zero_set(x_range, y_range, |_, q3| (q3 + g.offsets[2]).sin());
+    let coxa = zero_set(x_range, y_range, |q2, q3| g.rho(&nalgebra::Vector3::new(q1, q2, q3)));
+    let map = crate::plot::HeatMap {
+        title: format!("|det J| over q2 × q3: leg '{}' (any q1)", leg.model.name()),
+        x_label: "q2 [deg]".into(),
+        y_label: "q3 [deg]".into(),
+        value_label: format!("|det J| [{u}^3]"),
+        x,
+        y,
+        values,
+        curves: vec![
+            ("sin q3 = 0: knee straight or folded".into(), in_deg(knee)),
+            ("ρ = 0: foot on the coxa axis".into(), in_deg(coxa)),
+        ],
+    };
+    let stem = stem.with_extension("");
+    map.render(&stem)?;
+    Ok(stem)
+}

@@ -39,7 +39,8 @@ pub struct SingularityArgs {
     #[arg(long, requires = "q")]
     deg: bool,
     /// Write a CSV map of |det J| with N points per joint over each joint's limits (or
-    /// [−π, π] for a revolute joint without limits), ends included.
+    /// [−π, π] for a revolute joint without limits), ends included; with --out FILE and a
+    /// leg of the report's structure, also a heat map FILE.png and FILE.svg.
     #[arg(long, value_name = "N")]
     grid: Option<u64>,
     /// With --grid: write the map to this file (atomically) instead of stdout.
@@ -285,19 +286,29 @@ fn write_grid(leg: &LoadedLeg, n: u64, out: Option<&PathBuf>) -> Result<Value> {
             w.text(&format!("q2 [rad],q3 [rad],abs_det_J [{u}^3]\n"));
             let bar = progress(total);
             let det_scale = scale * scale * scale;
+            let mut map = Vec::with_capacity(if out.is_some() { total as usize } else { 0 });
             for &q2 in &q2s {
                 for &q3 in &q3s {
                     let d = g.det_jacobian(&Vector3::new(q1, q2, q3)).abs() * det_scale;
                     w.row(&[q2, q3, d]);
                     w.drain_to(&mut sink, false)?;
+                    if out.is_some() {
+                        map.push(d);
+                    }
                 }
                 bar.inc(n);
             }
             bar.finish_and_clear();
             w.drain_to(&mut sink, true)?;
             sink.finish()?;
+            // the picture beside the CSV: FILE.png and FILE.svg
+            let picture = match out {
+                Some(p) => Some(crate::figures::det_j_map(g, leg, (q2s, q3s), map, q1, p)?),
+                None => None,
+            };
             Ok(json!({
                 "file": out.map(|p| p.display().to_string()),
+                "picture": picture.map(|p| [p.with_extension("png"), p.with_extension("svg")].map(|f| f.display().to_string())),
                 "points_per_joint": n,
                 "rows": total,
                 "columns": ["q2 [rad]", "q3 [rad]", format!("abs_det_J [{u}^3]")],
