@@ -2,6 +2,7 @@
 //! flags (converting their units to SI in `units.rs`), calls the library, and writes
 //! tables, JSON, CSV and plots.
 
+mod args;
 mod batch_run;
 mod cmd;
 mod failure;
@@ -15,6 +16,7 @@ mod multibody_run;
 mod output;
 #[allow(dead_code)] // shared by the commands that draw figures
 mod plot;
+mod report;
 mod robot_file;
 mod scenario_file;
 mod units;

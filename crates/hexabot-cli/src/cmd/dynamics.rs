@@ -1,7 +1,7 @@
 //! `hexabot dynamics`: inverse (`--qdd`) or forward (`--tau`) dynamics at one state, with
 //! the mass matrix, gravity and Coriolis torques, in SI units.
 
-use super::LegArg;
+use crate::args::LegArg;
 use crate::leg_file::LoadedLeg;
 use crate::{joints, leg_file};
 use anyhow::Result;

@@ -8,7 +8,7 @@
 //! frame is DH frame i, so inertials keep their centre of mass and tensor unchanged.
 //! Lengths in m, angles in rad, masses in kg, inertias in kg·m² (both formats are SI).
 
-use super::LegArg;
+use crate::args::LegArg;
 use crate::{leg_file, output};
 use anyhow::Result;
 use clap::{Args, ValueEnum};

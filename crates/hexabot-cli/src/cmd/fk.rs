@@ -1,6 +1,7 @@
 //! `hexabot fk`: forward kinematics of one configuration.
 
-use super::{matrix_rows, JointsOrBatch, LegArg};
+use crate::args::{JointsOrBatch, LegArg};
+use crate::report::matrix_rows;
 use crate::{joints, leg_file};
 use anyhow::Result;
 use clap::Args;

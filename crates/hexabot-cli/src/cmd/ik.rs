@@ -6,7 +6,7 @@
 //! (and `{"error": {...}}` with `--json`); in a batch (`--input`) each row carries its
 //! own status and the batch goes on.
 
-use super::LegArg;
+use crate::args::LegArg;
 use crate::failure::Failure;
 use crate::leg_file::{self, LoadedLeg};
 use crate::{joints, units::LengthUnit};

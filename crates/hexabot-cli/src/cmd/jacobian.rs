@@ -1,7 +1,7 @@
 //! `hexabot jacobian`: Jacobians, determinant, manipulability and singularity of one configuration.
 
-use super::{JointsOrBatch, LegArg};
-use crate::leg_file::LoadedLeg;
+use crate::args::{JointsOrBatch, LegArg};
+use crate::report::singularity::Singularity;
 use crate::{joints, leg_file};
 use anyhow::Result;
 use clap::Args;
@@ -9,7 +9,7 @@ use hexabot::kinematics::jacobian::{geometric_jacobian, manipulability};
 use hexabot::kinematics::singularity::{classify, Tolerance};
 use hexabot::JointKind;
 use nalgebra::DMatrix;
-use serde_json::{json, Value};
+use serde_json::json;
 
 /// Position and geometric Jacobian of the foot, det J, singular values, manipulability,
 /// condition number and singularity classification.
@@ -22,41 +22,6 @@ pub struct JacobianArgs {
     /// Print JSON: {"jacobian", "det", "singular_values", "manipulability", "condition", "singularity", ...}.
     #[arg(long, conflicts_with = "input")]
     pub json: bool,
-}
-
-/// The SI position Jacobian (m/rad, m/m) converted to output units: revolute columns in
-/// length_unit/rad, prismatic columns dimensionless.
-pub fn position_jacobian_out(leg: &LoadedLeg, jac_si: &DMatrix<f64>) -> DMatrix<f64> {
-    let scale = 1.0 / leg.length_unit.metres();
-    let mut out = jac_si.clone();
-    for j in 0..out.ncols() {
-        if leg.model.joint(j).joint == JointKind::Revolute {
-            out.column_mut(j).scale_mut(scale);
-        }
-    }
-    out
-}
-
-/// The `singularity` object of the JSON contract: singular, rank, sigma_min, loci.
-pub fn singularity_json(
-    leg: &LoadedLeg,
-    c: &hexabot::kinematics::singularity::Classification,
-    sigma_min_out: f64,
-) -> Value {
-    let lu = leg.length_unit;
-    let loci: Vec<_> = c
-        .loci
-        .iter()
-        .map(|l| {
-            let (distance, unit) = match l.locus.distance_unit() {
-                "m" => (lu.si_to_unit(l.distance), lu.as_str()),
-                u => (l.distance, u),
-            };
-            json!({"locus": l.locus.as_str(), "distance": distance, "distance_unit": unit, "on": l.on, "near": l.near})
-        })
-        .collect();
-    let approached: Vec<_> = c.approached().map(|l| l.locus.as_str()).collect();
-    json!({"singular": c.singular, "rank": c.rank, "sigma_min": sigma_min_out, "loci": approached, "distances": loci})
 }
 
 /// Run `hexabot jacobian`.
@@ -78,7 +43,8 @@ pub fn run(args: &JacobianArgs) -> Result<()> {
     let n = q.len();
     let jac6 = geometric_jacobian(&leg.model, &q)?;
     let jpos_si = hexabot::kinematics::jacobian::position_jacobian(&leg.model, &q)?;
-    let jpos = position_jacobian_out(&leg, &DMatrix::from_column_slice(3, n, jpos_si.as_slice()));
+    let jpos =
+        crate::report::singularity::position_jacobian_out(&leg, &DMatrix::from_column_slice(3, n, jpos_si.as_slice()));
     let meas = manipulability(&jpos);
     let class = classify(&leg.model, &q, &Tolerance::default())?;
     let all_revolute = (0..n).all(|j| leg.model.joint(j).joint == JointKind::Revolute);
@@ -100,7 +66,7 @@ pub fn run(args: &JacobianArgs) -> Result<()> {
             r.map(|i| (0..m.ncols()).map(|j| m[(i, j)]).collect()).collect()
         };
         let mut g = DMatrix::from_column_slice(6, n, jac6.as_slice());
-        let lin = position_jacobian_out(
+        let lin = crate::report::singularity::position_jacobian_out(
             &leg,
             &DMatrix::from_column_slice(3, n, g.rows(0, 3).clone_owned().as_slice()),
         );
@@ -115,7 +81,7 @@ pub fn run(args: &JacobianArgs) -> Result<()> {
             "singular_values": meas.singular_values,
             "manipulability": meas.yoshikawa,
             "condition": meas.condition,
-            "singularity": singularity_json(&leg, &class, meas.sigma_min),
+            "singularity": Singularity::new(&leg, &class, meas.sigma_min),
             "length_unit": u,
         });
         println!("{}", serde_json::to_string_pretty(&out)?);
@@ -144,27 +110,6 @@ pub fn run(args: &JacobianArgs) -> Result<()> {
         class.rank,
         if class.singular { "yes" } else { "no" }
     );
-    print_loci(&leg, &class, 4);
+    crate::report::singularity::print_loci(&leg, &class, 4);
     Ok(())
-}
-
-/// Print one line per named locus: on / near / away, and the distance (deg for the knee,
-/// the leg's length unit for the coxa axis) with `decimals` digits.
-pub fn print_loci(leg: &LoadedLeg, class: &hexabot::kinematics::singularity::Classification, decimals: usize) {
-    let lu = leg.length_unit;
-    for l in &class.loci {
-        let (d, du) = if l.locus.distance_unit() == "m" {
-            (lu.si_to_unit(l.distance), lu.as_str())
-        } else {
-            (l.distance.to_degrees(), "deg")
-        };
-        let state = if l.on {
-            "ON"
-        } else if l.near {
-            "near"
-        } else {
-            "away from"
-        };
-        println!("  {state} {}: distance {d:.decimals$} {du}", l.locus.as_str());
-    }
 }

@@ -7,7 +7,7 @@
 //! gives lengths in `length_unit` as every command does, and masses, inertias,
 //! friction and armature in SI (kg, kg·m², N·m·s/rad, N·m), each unit named beside it.
 
-use super::LegArg;
+use crate::args::LegArg;
 use crate::leg_file::{self, LoadedLeg};
 use crate::units::inertia_from_si;
 use anyhow::Result;

@@ -5,7 +5,7 @@ use crate::failure::Failure;
 use crate::{joints, robot_file};
 use anyhow::Result;
 use clap::{Args, Subcommand};
-use hexabot::hexapod::body_pose::{solve_body_pose, BodyPose, LegPoseError};
+use hexabot::hexapod::body_pose::{solve_body_pose, BodyPose};
 use hexabot::hexapod::robot::feet_in_world;
 use hexabot::LegId;
 use nalgebra::Vector3;
@@ -170,27 +170,6 @@ fn show(args: &ShowArgs) -> Result<()> {
     Ok(())
 }
 
-/// Each leg that cannot take a body pose: `{leg, kind, message}` (kind `unreachable`,
-/// `outside_limits`, `near_singular` or `ik`), as in `--json` errors and the 3D view.
-pub fn pose_error_legs(e: &hexabot::hexapod::body_pose::BodyPoseError) -> serde_json::Value {
-    let legs: Vec<_> = e
-        .legs
-        .iter()
-        .filter_map(|(id, err)| {
-            err.as_ref().map(|err| {
-                let kind = match err {
-                    LegPoseError::Ik(hexabot::ik::IkError::Unreachable { .. }) => "unreachable",
-                    LegPoseError::Ik(hexabot::ik::IkError::OutsideLimits { .. }) => "outside_limits",
-                    LegPoseError::NearSingular { .. } => "near_singular",
-                    LegPoseError::Ik(_) => "ik",
-                };
-                json!({"leg": id.short(), "kind": kind, "message": err.to_string()})
-            })
-        })
-        .collect();
-    json!(legs)
-}
-
 /// Three numbers of `flag`, which takes `expected` (for messages).
 fn parse3(text: &str, flag: &str, expected: &str) -> Result<[f64; 3]> {
     let v = joints::parse_numbers(text, flag, expected)?;
@@ -227,7 +206,7 @@ fn pose(args: &PoseArgs) -> Result<()> {
         yaw: rpy[2],
     };
     let state = solve_body_pose(m, &body_pose).map_err(|e| {
-        let legs = pose_error_legs(&e);
+        let legs = crate::report::body_pose::PoseErrorLeg::all(&e);
         Failure::new(
             "unreachable",
             format!(

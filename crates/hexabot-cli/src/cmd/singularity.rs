@@ -8,10 +8,10 @@
 //! singular value, and maps |det J| (n = 3 joints) or Yoshikawa's sqrt(det(J Jᵀ)) over all
 //! joints, refusing grids above [`MAX_GRID_POINTS`].
 
-use super::jacobian::{position_jacobian_out, singularity_json};
-use super::LegArg;
+use crate::args::LegArg;
 use crate::formats::batch::{RowWriter, Sink};
 use crate::leg_file::LoadedLeg;
+use crate::report::singularity::{position_jacobian_out, print_loci, Singularity};
 use crate::{joints, leg_file};
 use anyhow::Result;
 use clap::Args;
@@ -152,7 +152,7 @@ pub fn run(args: &SingularityArgs) -> Result<()> {
                 "q": (0..q.len()).map(|j| leg.joint_from_si(j, q[j])).collect::<Vec<_>>(),
                 "q_units": (0..q.len()).map(|j| leg.joint_unit(j)).collect::<Vec<_>>(),
                 "det": det,
-                "singularity": singularity_json(&leg, c, meas.sigma_min),
+                "singularity": Singularity::new(&leg, c, meas.sigma_min),
             })),
             "grid": grid_summary,
         });
@@ -235,7 +235,7 @@ pub fn run(args: &SingularityArgs) -> Result<()> {
             meas.sigma_min,
             if c.singular { "yes" } else { "no" }
         );
-        super::jacobian::print_loci(&leg, c, 6);
+        print_loci(&leg, c, 6);
     }
     if let (Some(summary), Some(path)) = (&grid_summary, &args.out) {
         let cols: Vec<&str> = summary["columns"]

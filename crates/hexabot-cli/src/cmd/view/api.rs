@@ -8,13 +8,14 @@
 //! which the page maps to the leg's colour.
 
 use super::replay::{Dynamics, Replay};
-use crate::cmd::jacobian::singularity_json;
 use crate::leg_file::LoadedLeg;
+use crate::report::singularity::{position_jacobian_out, Singularity};
+use crate::report::view_model::{pose12, THREE_VERSION};
 use anyhow::Result;
 use hexabot::kinematics::jacobian::{manipulability, position_jacobian};
 use hexabot::kinematics::singularity::{classify, Classification, Locus, Tolerance};
 use hexabot::JointKind;
-use nalgebra::{DMatrix, IsometryMatrix3};
+use nalgebra::DMatrix;
 use serde_json::{json, Value};
 use std::f64::consts::PI;
 
@@ -32,26 +33,6 @@ fn round_decimals(v: f64) -> f64 {
     } else {
         v
     }
-}
-
-/// 12 numbers of a pose: origin (metres × `scale`, the output unit) then rotation rows.
-pub(super) fn pose12(t: &IsometryMatrix3<f64>, scale: f64) -> [f64; 12] {
-    let o = t.translation.vector * scale;
-    let r = t.rotation.matrix();
-    [
-        o.x,
-        o.y,
-        o.z,
-        r[(0, 0)],
-        r[(0, 1)],
-        r[(0, 2)],
-        r[(1, 0)],
-        r[(1, 1)],
-        r[(1, 2)],
-        r[(2, 0)],
-        r[(2, 1)],
-        r[(2, 2)],
-    ]
 }
 
 /// Slider range of joint `j` in output units: its limits, else ±π for a revolute joint
@@ -111,7 +92,7 @@ pub fn model_json(leg: &LoadedLeg, q0: &[f64], has_replay: bool) -> Value {
         "tolerance": {"knee_angle": tol.knee_angle, "knee_angle_unit": "rad",
                       "coxa_distance": lu.si_to_unit(tol.coxa_distance), "coxa_distance_unit": lu.as_str()},
         "replay": has_replay,
-        "three_version": super::page::THREE_VERSION,
+        "three_version": THREE_VERSION,
     })
 }
 
@@ -151,7 +132,7 @@ pub fn state(leg: &LoadedLeg, q: &[f64]) -> Result<StateData> {
     let class = classify(&leg.model, q, &tol)?;
     let n = q.len();
     let jpos_si = position_jacobian(&leg.model, q)?;
-    let jpos = crate::cmd::jacobian::position_jacobian_out(leg, &DMatrix::from_column_slice(3, n, jpos_si.as_slice()));
+    let jpos = position_jacobian_out(leg, &DMatrix::from_column_slice(3, n, jpos_si.as_slice()));
     let sigma_min = manipulability(&jpos).sigma_min;
     let all_revolute = (0..n).all(|j| leg.model.joint(j).joint == JointKind::Revolute);
     // As `hexabot jacobian`: the factorized det (exact zero on a locus) when available.
@@ -208,7 +189,7 @@ pub fn fk_json(leg: &LoadedLeg, q: &[f64]) -> Result<Value> {
         "frames": frames,
         "det": s.det,
         "det_unit": det_unit(leg),
-        "singularity": singularity_json(leg, &s.class, s.sigma_min),
+        "singularity": Singularity::new(leg, &s.class, s.sigma_min),
         "nearness": s.nearness,
         "length_unit": lu,
     }))

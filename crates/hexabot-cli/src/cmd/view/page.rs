@@ -33,8 +33,6 @@ pub const VIEW_CSS: &str = include_str!("../../../assets/view/view.css");
 pub const COMMON_JS: &str = include_str!("../../../assets/view/common.js");
 /// three.js, vendored from the npm package (`assets/three/README.md`).
 pub const THREE_JS: &str = include_str!("../../../assets/three/three.module.min.js");
-/// Version of the vendored three.js.
-pub const THREE_VERSION: &str = "0.170.0";
 
 /// Markers around the script block of `index.html` that the export replaces.
 const SCRIPTS_BEGIN: &str = "<!-- hexabot:scripts -->";

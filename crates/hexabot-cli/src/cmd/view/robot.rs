@@ -16,9 +16,9 @@
 //! `LegId` order); optional `body_x/y/z` (mm or m), `body_roll/pitch/yaw` (rad or deg),
 //! `<leg>_contact` (1 stance, 0 swing) and `margin` (plotted).
 
-use super::api::pose12;
 use crate::failure::Failure;
 pub use crate::formats::walk_samples::{load_replay, RobotReplay};
+use crate::report::view_model::{pose12, THREE_VERSION};
 use crate::robot_file::LoadedRobot;
 use anyhow::Result;
 use hexabot::hexapod::body_pose::{solve_body_pose, BodyPose};
@@ -104,7 +104,7 @@ pub fn model_json(robot: &LoadedRobot, has_replay: bool) -> Value {
         "ground_tol": s(GROUND_TOL),
         "reach": s(reach),
         "replay": has_replay,
-        "three_version": super::page::THREE_VERSION,
+        "three_version": THREE_VERSION,
     })
 }
 
@@ -237,7 +237,7 @@ pub fn pose_json(robot: &LoadedRobot, translate: [f64; 3], rpy: [f64; 3]) -> Res
                 rpy[2]
             ),
         )
-        .with_details(json!({ "legs": crate::cmd::robot::pose_error_legs(&e) }))
+        .with_details(json!({ "legs": crate::report::body_pose::PoseErrorLeg::all(&e) }))
     })?;
     state_json(robot, &state)
 }
