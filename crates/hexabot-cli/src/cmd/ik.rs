@@ -381,9 +381,9 @@ fn input_units(leg: &LoadedLeg, header: &csv::StringRecord, path: &Path) -> Resu
     let mut out = [leg.length_unit; 3];
     for (i, field) in header.iter().enumerate() {
         let field = field.trim();
-        let (name, unit) = match field.split_once('[') {
-            Some((n, rest)) => (n.trim(), Some(rest.trim_end_matches(']').trim())),
-            None => (field, None),
+        let (name, unit) = match crate::formats::header::split(field) {
+            (n, "") => (n, None),
+            (n, u) => (n, Some(u)),
         };
         if !name.eq_ignore_ascii_case(names[i]) {
             crate::bad_input!(

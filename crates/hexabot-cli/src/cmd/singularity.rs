@@ -11,7 +11,7 @@
 use crate::args::LegArg;
 use crate::formats::batch::{RowWriter, Sink};
 use crate::leg_file::LoadedLeg;
-use crate::report::singularity::{position_jacobian_out, print_loci, Singularity};
+use crate::report::singularity::{position_jacobian_out, Singularity};
 use crate::{joints, leg_file};
 use anyhow::Result;
 use clap::Args;
@@ -235,7 +235,7 @@ pub fn run(args: &SingularityArgs) -> Result<()> {
             meas.sigma_min,
             if c.singular { "yes" } else { "no" }
         );
-        print_loci(&leg, c, 6);
+        print!("{}", Singularity::new(&leg, c, meas.sigma_min).loci_text(6));
     }
     if let (Some(summary), Some(path)) = (&grid_summary, &args.out) {
         let cols: Vec<&str> = summary["columns"]

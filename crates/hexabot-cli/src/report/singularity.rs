@@ -84,23 +84,25 @@ pub fn position_jacobian_out(leg: &LoadedLeg, jac_si: &DMatrix<f64>) -> DMatrix<
     out
 }
 
-/// Print one line per named locus: on / near / away, and the distance (deg for the knee,
-/// the leg's length unit for the coxa axis) with `decimals` digits.
-pub fn print_loci(leg: &LoadedLeg, class: &Classification, decimals: usize) {
-    let lu = leg.length_unit;
-    for l in &class.loci {
-        let (d, du) = if l.locus.distance_unit() == "m" {
-            (lu.si_to_unit(l.distance), lu.as_str())
-        } else {
-            (l.distance.to_degrees(), "deg")
-        };
-        let state = if l.on {
-            "ON"
-        } else if l.near {
-            "near"
-        } else {
-            "away from"
-        };
-        println!("  {state} {}: distance {d:.decimals$} {du}", l.locus.as_str());
+impl Singularity {
+    /// One line per named locus: on / near / away, and the distance (deg for the knee,
+    /// the leg's length unit for the coxa axis) with `decimals` digits.
+    pub fn loci_text(&self, decimals: usize) -> String {
+        let mut out = String::new();
+        for l in &self.distances {
+            let (d, du) = match l.distance_unit {
+                "rad" => (l.distance.to_degrees(), "deg"),
+                u => (l.distance, u),
+            };
+            let state = if l.on {
+                "ON"
+            } else if l.near {
+                "near"
+            } else {
+                "away from"
+            };
+            out.push_str(&format!("  {state} {}: distance {d:.decimals$} {du}\n", l.locus));
+        }
+        out
     }
 }
