@@ -15,7 +15,6 @@ mod leg_file;
 mod multibody_run;
 #[allow(dead_code)] // shared by the commands that write files (simulate, walk, export)
 mod output;
-#[allow(dead_code)] // shared by the commands that draw figures
 mod plot;
 mod report;
 mod robot_file;

@@ -7,7 +7,8 @@ use crate::{joints, leg_file};
 use anyhow::Result;
 use clap::{ArgGroup, Args};
 use hexabot::JointKind;
-use serde_json::json;
+use serde::Serialize;
+use std::fmt::Write as _;
 
 /// Inverse or forward dynamics of the leg at one state (SI: N·m, kg·m², rad/s²).
 #[derive(Debug, Args)]
@@ -80,68 +81,128 @@ pub fn run(args: &DynamicsArgs) -> Result<()> {
         }
         (None, None) => crate::bad_input!("give --qdd (inverse dynamics) or --tau (forward dynamics)"),
     };
-    let n = model.dof();
-    // −0.0 (e.g. friction −b·0) prints as 0
-    let clean = |v: &[f64]| v.iter().map(|x| x + 0.0).collect::<Vec<f64>>();
-    let rows: Vec<Vec<f64>> = (0..n)
-        .map(|i| (0..n).map(|j| terms.mass_matrix[(i, j)]).collect())
-        .collect();
+    let report = DynamicsReport::new(&leg, mode, &q, &qd, &qdd, &tau, &terms);
     if args.json {
-        let out = json!({
-            "mode": mode,
-            "q": q,
-            "qd": qd,
-            "qdd": clean(&qdd),
-            "tau": clean(&tau),
-            "mass_matrix": rows,
-            "gravity": clean(terms.gravity.as_slice()),
-            "coriolis": clean(terms.coriolis.as_slice()),
-            "friction": clean(terms.friction.as_slice()),
-            "kinetic_energy": terms.kinetic_energy,
-            "potential_energy": terms.potential_energy,
-            "joints": (0..n).map(|j| model.joint(j).name.clone()).collect::<Vec<_>>(),
-            "units": {
-                "q": "rad (m for prismatic joints)",
-                "qd": "rad/s (m/s)",
-                "qdd": "rad/s^2 (m/s^2)",
-                "tau": "N·m (N)",
-                "mass_matrix": "kg·m^2 (kg·m, kg with prismatic joints)",
-                "gravity": "N·m (N)",
-                "coriolis": "N·m (N)",
-                "friction": "N·m (N), acting on the joints",
-                "energy": "J",
-            },
-            "equation": "mass_matrix·qdd + coriolis + gravity = tau + friction",
-            "length_unit": "m",
-        });
-        println!("{}", serde_json::to_string_pretty(&out)?);
-        return Ok(());
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        print!("{}", report.text(&leg));
     }
-    println!("leg '{}' ({}), {} dynamics, SI units", model.name(), leg.source, mode);
-    println!("  M q̈ + C q̇ + g = τ + τ_friction");
-    println!(
-        "  {:<12} {:>12} {:>12} {:>14} {:>12} {:>12}",
-        "joint", "tau [N·m]", "qdd [rad/s²]", "gravity [N·m]", "C·q̇ [N·m]", "fric [N·m]"
-    );
-    for j in 0..n {
-        println!(
-            "  {:<12} {:>12.6} {:>12.4} {:>14.6} {:>12.6} {:>12.6}",
-            model.joint(j).name,
-            tau[j],
-            qdd[j],
-            terms.gravity[j],
-            terms.coriolis[j],
-            terms.friction[j]
-        );
-    }
-    println!("mass matrix [kg·m²]:");
-    for row in &rows {
-        let cells: Vec<String> = row.iter().map(|v| format!("{v:>14.6e}")).collect();
-        println!("  [{}]", cells.join(" "));
-    }
-    println!(
-        "kinetic energy {:.6e} J, potential energy {:.6e} J",
-        terms.kinetic_energy, terms.potential_energy
-    );
     Ok(())
+}
+
+/// The units of [`DynamicsReport`]'s fields (SI; the prismatic joint's in parentheses).
+#[derive(Debug, Serialize)]
+struct DynamicsUnits {
+    q: &'static str,
+    qd: &'static str,
+    qdd: &'static str,
+    tau: &'static str,
+    mass_matrix: &'static str,
+    gravity: &'static str,
+    coriolis: &'static str,
+    friction: &'static str,
+    energy: &'static str,
+}
+
+const UNITS: DynamicsUnits = DynamicsUnits {
+    q: "rad (m for prismatic joints)",
+    qd: "rad/s (m/s)",
+    qdd: "rad/s^2 (m/s^2)",
+    tau: "N·m (N)",
+    mass_matrix: "kg·m^2 (kg·m, kg with prismatic joints)",
+    gravity: "N·m (N)",
+    coriolis: "N·m (N)",
+    friction: "N·m (N), acting on the joints",
+    energy: "J",
+};
+
+/// The report of `hexabot dynamics`, SI: printed as JSON (`--json`) or as text.
+#[derive(Debug, Serialize)]
+struct DynamicsReport {
+    /// `inverse` or `forward`.
+    mode: &'static str,
+    q: Vec<f64>,
+    qd: Vec<f64>,
+    qdd: Vec<f64>,
+    tau: Vec<f64>,
+    mass_matrix: Vec<Vec<f64>>,
+    gravity: Vec<f64>,
+    coriolis: Vec<f64>,
+    friction: Vec<f64>,
+    kinetic_energy: f64,
+    potential_energy: f64,
+    joints: Vec<String>,
+    units: DynamicsUnits,
+    equation: &'static str,
+    length_unit: &'static str,
+}
+
+impl DynamicsReport {
+    fn new(
+        leg: &LoadedLeg,
+        mode: &'static str,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        tau: &[f64],
+        terms: &hexabot::dynamics::Terms,
+    ) -> Self {
+        let model = &leg.model;
+        let n = model.dof();
+        // −0.0 (e.g. friction −b·0) prints as 0
+        let clean = |v: &[f64]| v.iter().map(|x| x + 0.0).collect::<Vec<f64>>();
+        DynamicsReport {
+            mode,
+            q: q.to_vec(),
+            qd: qd.to_vec(),
+            qdd: clean(qdd),
+            tau: clean(tau),
+            mass_matrix: (0..n)
+                .map(|i| (0..n).map(|j| terms.mass_matrix[(i, j)]).collect())
+                .collect(),
+            gravity: clean(terms.gravity.as_slice()),
+            coriolis: clean(terms.coriolis.as_slice()),
+            friction: clean(terms.friction.as_slice()),
+            kinetic_energy: terms.kinetic_energy,
+            potential_energy: terms.potential_energy,
+            joints: (0..n).map(|j| model.joint(j).name.clone()).collect(),
+            units: UNITS,
+            equation: "mass_matrix·qdd + coriolis + gravity = tau + friction",
+            length_unit: "m",
+        }
+    }
+
+    /// The report for people.
+    fn text(&self, leg: &LoadedLeg) -> String {
+        let mut out = format!(
+            "leg '{}' ({}), {} dynamics, SI units\n",
+            leg.model.name(),
+            leg.source,
+            self.mode
+        );
+        out.push_str("  M q̈ + C q̇ + g = τ + τ_friction\n");
+        let _ = writeln!(
+            out,
+            "  {:<12} {:>12} {:>12} {:>14} {:>12} {:>12}",
+            "joint", "tau [N·m]", "qdd [rad/s²]", "gravity [N·m]", "C·q̇ [N·m]", "fric [N·m]"
+        );
+        for (j, name) in self.joints.iter().enumerate() {
+            let _ = writeln!(
+                out,
+                "  {:<12} {:>12.6} {:>12.4} {:>14.6} {:>12.6} {:>12.6}",
+                name, self.tau[j], self.qdd[j], self.gravity[j], self.coriolis[j], self.friction[j]
+            );
+        }
+        out.push_str("mass matrix [kg·m²]:\n");
+        for row in &self.mass_matrix {
+            let cells: Vec<String> = row.iter().map(|v| format!("{v:>14.6e}")).collect();
+            let _ = writeln!(out, "  [{}]", cells.join(" "));
+        }
+        let _ = writeln!(
+            out,
+            "kinetic energy {:.6e} J, potential energy {:.6e} J",
+            self.kinetic_energy, self.potential_energy
+        );
+        out
+    }
 }
