@@ -411,3 +411,29 @@ pub fn det_j_map(
     map.render(&stem)?;
     Ok(stem)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::title;
+
+    /// The seed report's captions (figures 7, 8: foot position and velocity; 10: det J at
+    /// A = 70; 11: det J at A = 150) appear on the seed's runs only.
+    #[test]
+    fn the_seed_figure_is_named_only_on_the_seed_run() {
+        assert_eq!(
+            title("Foot position against time", Some("seed-a70"), "foot_position"),
+            "Foot position against time: seed-a70 (seed figure 7)"
+        );
+        assert!(title("det J against time", Some("seed-a70"), "det_j").ends_with("(seed figure 10)"));
+        assert!(title("det J against time", Some("seed-a150"), "det_j").ends_with("(seed figure 11)"));
+        for (scenario, stem) in [
+            ("seed-a150", "foot_position"),
+            ("line", "det_j"),
+            ("seed-a70-servo", "det_j"),
+        ] {
+            let t = title("x", Some(scenario), stem);
+            assert!(t.contains(scenario) && !t.contains("seed figure"), "{t}");
+        }
+        assert_eq!(title("det J against time", None, "det_j"), "det J against time");
+    }
+}

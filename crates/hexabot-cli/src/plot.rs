@@ -645,6 +645,22 @@ impl HeatMap {
 mod tests {
     use super::*;
 
+    /// A limit line far outside the data does not set the scale; the data's range does.
+    #[test]
+    fn reference_lines_do_not_widen_the_scale() {
+        let t = [0.0, 1.0, 2.0];
+        let y = [-0.1, 0.2, 0.1];
+        let chart = LineChart {
+            series: vec![Series::new("tau", &t, &y)],
+            y_lines: vec![(1.5, "limit".into()), (-1.5, "limit".into())],
+            ..Default::default()
+        };
+        let (_, (lo, hi)) = chart.ranges(LineChart::SIZE);
+        assert!(lo > -0.2 && hi < 0.3, "[{lo}, {hi}] spans the data only");
+        let off = chart.legend((lo, hi));
+        assert!(off.iter().filter(|e| e.label.ends_with("(off the scale)")).count() == 2);
+    }
+
     #[test]
     fn renders_png_and_svg_with_text() {
         let dir = std::env::temp_dir().join(format!("hexabot-plot-test-{}", std::process::id()));

@@ -656,6 +656,45 @@ fn det_map_covers_q2_by_q3_and_matches_the_factorized_form() {
 }
 
 #[test]
+fn det_map_with_out_also_draws_the_heat_map_with_its_loci() {
+    let dir = scratch();
+    let out = dir.join("map.csv");
+    let o = hexabot(&["singularity", "--grid", "21", "--out", out.to_str().unwrap(), "--json"]);
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    let v: Value = serde_json::from_str(&o.stdout).unwrap();
+    let png = dir.join("map.png");
+    let svg = dir.join("map.svg");
+    assert_eq!(v["grid"]["picture"][0], png.to_str().unwrap());
+    assert_eq!(&std::fs::read(&png).unwrap()[1..4], b"PNG");
+    let text = std::fs::read_to_string(&svg).unwrap();
+    for needle in [
+        "q2 [deg]",
+        "q3 [deg]",
+        "|det J| [mm^3]",
+        "sin q3 = 0",
+        "foot on the coxa axis",
+    ] {
+        assert!(text.contains(needle), "the picture names '{needle}'");
+    }
+}
+
+#[test]
+fn batch_csv_accepts_a_byte_order_mark_before_the_header() {
+    let dir = scratch();
+    let input = dir.join("q.csv");
+    std::fs::write(&input, "\u{feff}q1 [deg],q2 [deg],q3 [deg]\n0,0,0\n").unwrap();
+    let o = hexabot(&["fk", "--input", input.to_str().unwrap()]);
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    let lines: Vec<&str> = o.stdout.lines().collect();
+    assert_eq!(lines.len(), 2);
+    let got: Vec<f64> = lines[1].split(',').map(|s| s.parse().unwrap()).collect();
+    let p = foot_by_hand([0.0, 0.0, 0.0]);
+    for i in 0..3 {
+        assert!((got[i] - p[i]).abs() < MM_TOL, "{got:?} vs {p:?}");
+    }
+}
+
+#[test]
 fn det_map_of_a_generic_chain_grids_all_joints_within_limits() {
     let dir = scratch();
     let out = dir.join("map.csv");
