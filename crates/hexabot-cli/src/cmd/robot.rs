@@ -2,6 +2,7 @@
 //! pose; the 18 joint angles for a body pose with the feet planted.
 
 use crate::failure::Failure;
+use crate::robot_file::LoadedRobot;
 use crate::{joints, robot_file};
 use anyhow::Result;
 use clap::{Args, Subcommand};
@@ -9,7 +10,9 @@ use hexabot::hexapod::body_pose::{solve_body_pose, BodyPose};
 use hexabot::hexapod::robot::feet_in_world;
 use hexabot::LegId;
 use nalgebra::Vector3;
+use serde::Serialize;
 use serde_json::json;
+use std::fmt::Write as _;
 use std::path::PathBuf;
 
 /// The whole robot.
@@ -75,14 +78,85 @@ pub fn run(cmd: &RobotCmd) -> Result<()> {
 
 fn show(args: &ShowArgs) -> Result<()> {
     let robot = robot_file::load(args.robot.as_deref())?;
-    let m = &robot.model;
-    let lu = robot.length_unit;
-    let l = lu.as_str();
-    let s = |v: f64| lu.si_to_unit(v);
-    let standing = m.standing_state();
-    let feet = feet_in_world(m, &standing);
+    let report = RobotReport::new(&robot);
     if args.json {
-        let legs: Vec<_> = LegId::ALL
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        print!("{}", report.text());
+    }
+    Ok(())
+}
+
+/// One leg of [`RobotReport`]: lengths in the robot file's unit, angles in rad.
+#[derive(Debug, Serialize)]
+struct LegReport {
+    id: &'static str,
+    name: String,
+    model_source: String,
+    mount: [f64; 3],
+    mount_rpy: [f64; 3],
+    neutral_foot_in_body: [f64; 3],
+    standing_q: [f64; 3],
+    standing_foot_in_world: [f64; 3],
+    lengths: LegLengths,
+    limits: Vec<Option<[f64; 2]>>,
+}
+
+/// The leg's closed-form lengths (report's structure), length unit.
+#[derive(Debug, Serialize)]
+struct LegLengths {
+    r0: f64,
+    l1: f64,
+    l2: f64,
+    l3: f64,
+}
+
+/// The body of [`RobotReport`].
+#[derive(Debug, Serialize)]
+struct BodyReport {
+    /// kg.
+    mass: f64,
+    com: [f64; 3],
+    /// Outline vertices (x, y), length unit.
+    outline: Vec<[f64; 2]>,
+}
+
+#[derive(Debug, Serialize)]
+struct StandingReport {
+    body_height: f64,
+}
+
+#[derive(Debug, Serialize)]
+struct LimitsReport {
+    joint_rate: [f64; 3],
+    joint_rate_unit: &'static str,
+    singularity_knee_angle: f64,
+    singularity_coxa_distance: f64,
+}
+
+/// The report of `hexabot robot show`: printed as JSON (`--json`) or as text.
+#[derive(Debug, Serialize)]
+struct RobotReport {
+    name: String,
+    source: String,
+    length_unit: &'static str,
+    angle_unit: &'static str,
+    mass_unit: &'static str,
+    file_angle_unit: &'static str,
+    body: BodyReport,
+    standing: StandingReport,
+    limits: LimitsReport,
+    legs: Vec<LegReport>,
+}
+
+impl RobotReport {
+    fn new(robot: &LoadedRobot) -> Self {
+        let m = &robot.model;
+        let lu = robot.length_unit;
+        let s = |v: f64| lu.si_to_unit(v);
+        let standing = m.standing_state();
+        let feet = feet_in_world(m, &standing);
+        let legs = LegId::ALL
             .iter()
             .map(|&id| {
                 let leg = m.leg(id);
@@ -90,84 +164,112 @@ fn show(args: &ShowArgs) -> Result<()> {
                 let (roll, pitch, yaw) = leg.body_from_leg_base.rotation.euler_angles();
                 let n = leg.neutral_foot_in_body;
                 let q = standing.q[id];
-                json!({
-                    "id": id.short(), "name": leg.name, "model_source": robot.leg_sources[id.index()],
-                    "mount": [s(t.x), s(t.y), s(t.z)], "mount_rpy": [roll, pitch, yaw],
-                    "neutral_foot_in_body": [s(n.x), s(n.y), s(n.z)],
-                    "standing_q": [q.x, q.y, q.z],
-                    "standing_foot_in_world": [s(feet[id].x), s(feet[id].y), s(feet[id].z)],
-                    "lengths": {"r0": s(leg.geometry.r0), "l1": s(leg.geometry.l1), "l2": s(leg.geometry.l2), "l3": s(leg.geometry.l3)},
-                    "limits": (0..3).map(|j| leg.model.joint(j).limits.map(|lim| [lim.lower, lim.upper])).collect::<Vec<_>>(),
-                })
+                let g = &leg.geometry;
+                LegReport {
+                    id: id.short(),
+                    name: leg.name.clone(),
+                    model_source: robot.leg_sources[id.index()].clone(),
+                    mount: [s(t.x), s(t.y), s(t.z)],
+                    mount_rpy: [roll, pitch, yaw],
+                    neutral_foot_in_body: [s(n.x), s(n.y), s(n.z)],
+                    standing_q: [q.x, q.y, q.z],
+                    standing_foot_in_world: [s(feet[id].x), s(feet[id].y), s(feet[id].z)],
+                    lengths: LegLengths {
+                        r0: s(g.r0),
+                        l1: s(g.l1),
+                        l2: s(g.l2),
+                        l3: s(g.l3),
+                    },
+                    limits: (0..3)
+                        .map(|j| leg.model.joint(j).limits.map(|lim| [lim.lower, lim.upper]))
+                        .collect(),
+                }
             })
             .collect();
         let b = m.body();
-        let out = json!({
-            "name": m.name(), "source": robot.source, "length_unit": l, "angle_unit": "rad", "mass_unit": "kg",
-            "file_angle_unit": robot.angle_unit.as_str(),
-            "body": {
-                "mass": b.mass, "com": [s(b.com_in_body.x), s(b.com_in_body.y), s(b.com_in_body.z)],
-                "outline": b.outline_in_body.iter().map(|p| [s(p.x), s(p.y)]).collect::<Vec<_>>(),
+        let lim = m.limits();
+        RobotReport {
+            name: m.name().to_string(),
+            source: robot.source.clone(),
+            length_unit: lu.as_str(),
+            angle_unit: "rad",
+            mass_unit: "kg",
+            file_angle_unit: robot.angle_unit.as_str(),
+            body: BodyReport {
+                mass: b.mass,
+                com: [s(b.com_in_body.x), s(b.com_in_body.y), s(b.com_in_body.z)],
+                outline: b.outline_in_body.iter().map(|p| [s(p.x), s(p.y)]).collect(),
             },
-            "standing": {"body_height": s(m.body_height())},
-            "limits": {
-                "joint_rate": m.limits().joint_rate.as_slice(), "joint_rate_unit": "rad/s",
-                "singularity_knee_angle": m.limits().singularity.knee_angle,
-                "singularity_coxa_distance": s(m.limits().singularity.coxa_distance),
+            standing: StandingReport {
+                body_height: s(m.body_height()),
             },
-            "legs": legs,
-        });
-        println!("{}", serde_json::to_string_pretty(&out)?);
-        return Ok(());
+            limits: LimitsReport {
+                joint_rate: [lim.joint_rate.x, lim.joint_rate.y, lim.joint_rate.z],
+                joint_rate_unit: "rad/s",
+                singularity_knee_angle: lim.singularity.knee_angle,
+                singularity_coxa_distance: s(lim.singularity.coxa_distance),
+            },
+            legs,
+        }
     }
-    let b = m.body();
-    println!("robot '{}' ({})", m.name(), robot.source);
-    println!("body frame: x forward, y left, z up; origin at the middle of the body at hip height");
-    println!(
-        "body: mass {} kg, centre of mass ({:.1}, {:.1}, {:.1}) {l}, outline of {} vertices",
-        b.mass,
-        s(b.com_in_body.x),
-        s(b.com_in_body.y),
-        s(b.com_in_body.z),
-        b.outline_in_body.len()
-    );
-    println!("standing: body {:.1} {l} above the ground", s(m.body_height()));
-    let lim = m.limits();
-    println!(
-        "limits: joint rates ({:.2}, {:.2}, {:.2}) rad/s; singularity margins {:.1} deg (knee), {:.1} {l} (hip axis)",
-        lim.joint_rate.x,
-        lim.joint_rate.y,
-        lim.joint_rate.z,
-        lim.singularity.knee_angle.to_degrees(),
-        s(lim.singularity.coxa_distance)
-    );
-    println!(
-        "  {:<3} {:<14} {:>26} {:>9} {:>20} {:>24}  model",
-        "leg",
-        "name",
-        format!("mount xyz [{l}]"),
-        "yaw [deg]",
-        format!("neutral foot [{l}]"),
-        "standing q [deg]"
-    );
-    for id in LegId::ALL {
-        let leg = m.leg(id);
-        let t = leg.body_from_leg_base.translation.vector;
-        let yaw = leg.body_from_leg_base.rotation.euler_angles().2;
-        let n = leg.neutral_foot_in_body;
-        let q = standing.q[id].map(f64::to_degrees);
-        println!(
-            "  {:<3} {:<14} {:>26} {:>9.1} {:>20} {:>24}  {}",
-            id.short(),
-            leg.name,
-            format!("({:.1}, {:.1}, {:.1})", s(t.x), s(t.y), s(t.z)),
-            yaw.to_degrees(),
-            format!("({:.1}, {:.1})", s(n.x), s(n.y)),
-            format!("({:.1}, {:.1}, {:.1})", q.x, q.y, q.z),
-            robot.leg_sources[id.index()]
+
+    /// The report for people (angles in degrees).
+    fn text(&self) -> String {
+        let l = self.length_unit;
+        let b = &self.body;
+        let mut out = format!("robot '{}' ({})\n", self.name, self.source);
+        out.push_str("body frame: x forward, y left, z up; origin at the middle of the body at hip height\n");
+        let _ = writeln!(
+            out,
+            "body: mass {} kg, centre of mass ({:.1}, {:.1}, {:.1}) {l}, outline of {} vertices",
+            b.mass,
+            b.com[0],
+            b.com[1],
+            b.com[2],
+            b.outline.len()
         );
+        let _ = writeln!(
+            out,
+            "standing: body {:.1} {l} above the ground",
+            self.standing.body_height
+        );
+        let lim = &self.limits;
+        let _ = writeln!(
+            out,
+            "limits: joint rates ({:.2}, {:.2}, {:.2}) rad/s; singularity margins {:.1} deg (knee), {:.1} {l} (hip axis)",
+            lim.joint_rate[0],
+            lim.joint_rate[1],
+            lim.joint_rate[2],
+            lim.singularity_knee_angle.to_degrees(),
+            lim.singularity_coxa_distance
+        );
+        let _ = writeln!(
+            out,
+            "  {:<3} {:<14} {:>26} {:>9} {:>20} {:>24}  model",
+            "leg",
+            "name",
+            format!("mount xyz [{l}]"),
+            "yaw [deg]",
+            format!("neutral foot [{l}]"),
+            "standing q [deg]"
+        );
+        for leg in &self.legs {
+            let (t, n) = (leg.mount, leg.neutral_foot_in_body);
+            let q = leg.standing_q.map(f64::to_degrees);
+            let _ = writeln!(
+                out,
+                "  {:<3} {:<14} {:>26} {:>9.1} {:>20} {:>24}  {}",
+                leg.id,
+                leg.name,
+                format!("({:.1}, {:.1}, {:.1})", t[0], t[1], t[2]),
+                leg.mount_rpy[2].to_degrees(),
+                format!("({:.1}, {:.1})", n[0], n[1]),
+                format!("({:.1}, {:.1}, {:.1})", q[0], q[1], q[2]),
+                leg.model_source
+            );
+        }
+        out
     }
-    Ok(())
 }
 
 /// Three numbers of `flag`, which takes `expected` (for messages).
