@@ -277,7 +277,7 @@ pub struct DynTrace {
 impl DynTrace {
     /// Every `every`-th sample of a run (plus the last); `k` converts m to `u`.
     pub fn from_run(r: &crate::multibody_run::DynamicsRun, every: usize, u: &str, k: f64) -> Self {
-        let n = r.samples.len();
+        let n = r.tracking.samples.len();
         let mut tr = DynTrace {
             length_unit: u.to_string(),
             torque_limit: Some(r.setup.actuator.torque_limit()).filter(|v| v.is_finite()),
@@ -285,6 +285,7 @@ impl DynTrace {
             ..Default::default()
         };
         for (_, s) in r
+            .tracking
             .samples
             .iter()
             .enumerate()

@@ -158,7 +158,7 @@ pub fn simulate_to_dir(sc: &LoadedScenario, out: &Path) -> Result<Written> {
             let mut recorded = 0;
             for (i, smp) in reference.iter().enumerate() {
                 if i % s.decimation == 0 || i == last {
-                    leg_samples::write_row(&mut csv, smp, Some(&run.samples[i]), k, th_out);
+                    leg_samples::write_row(&mut csv, smp, Some(&run.tracking.samples[i]), k, th_out);
                     push_trace(&mut trace, smp, k);
                     recorded += 1;
                 }
