@@ -60,6 +60,16 @@ const SEED_FIGURES: [(&str, &str, &str); 4] = [
     ("seed-a150", "det_j", "seed figure 11"),
 ];
 
+/// The power of ten, a multiple of 3, at or below `peak` (0 for zero or a non-finite
+/// peak): the axis unit `10^p` that keeps tick labels short.
+fn thousands_power(peak: f64) -> i32 {
+    if peak > 0.0 && peak.is_finite() {
+        3 * (peak.log10() / 3.0).floor() as i32 // |log10| ≤ 324: no overflow
+    } else {
+        0
+    }
+}
+
 /// `what` followed by the scenario's name and, on the seed's own run, the seed's figure.
 fn title(what: &str, scenario: Option<&str>, stem: &str) -> String {
     let Some(name) = scenario else {
@@ -127,11 +137,7 @@ impl Trace {
                 m
             }
         });
-        let p = if peak > 0.0 {
-            3 * (peak.log10() / 3.0).floor() as i32
-        } else {
-            0
-        };
+        let p = thousands_power(peak);
         let det_scale = 10f64.powi(-p);
         let det_unit = if p == 0 {
             format!("{u}^3")
@@ -177,11 +183,7 @@ impl Trace {
         };
         // Joint rates in rad/s (as in the CSV), scaled by 10^p when they blow up.
         let peak = self.qd.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
-        let p = if peak >= 1e4 {
-            3 * (peak.log10() / 3.0).floor() as i32
-        } else {
-            0
-        };
+        let p = if peak >= 1e4 { thousands_power(peak) } else { 0 };
         let rate_unit = if p == 0 {
             "rad/s".to_string()
         } else {

@@ -2,6 +2,7 @@
 //! pose; the 18 joint angles for a body pose with the feet planted.
 
 use crate::failure::Failure;
+use crate::report::body_pose::{pose_error_message, PoseErrorLeg};
 use crate::robot_file::LoadedRobot;
 use crate::{joints, robot_file};
 use anyhow::Result;
@@ -295,31 +296,35 @@ fn pose(args: &PoseArgs) -> Result<()> {
     )?
     .map(|v| lu.unit_to_si(v));
     let (angle, example) = if args.deg { ("deg", "0,5,0") } else { ("rad", "0,0.1,0") };
-    let rpy = parse3(
+    let rpy_typed = parse3(
         &args.rpy,
         "--rpy",
         &format!("the body's roll,pitch,yaw in {angle}, such as {example}"),
-    )?
-    .map(|v| if args.deg { v.to_radians() } else { v });
+    )?;
+    let rpy = rpy_typed.map(|v| if args.deg { v.to_radians() } else { v });
     let body_pose = BodyPose {
         translation: Vector3::from(t),
         roll: rpy[0],
         pitch: rpy[1],
         yaw: rpy[2],
     };
+    // The pose as the user typed it: translation in the file's unit, angles in --rpy's.
+    let typed = format!(
+        "--translate {} {} --rpy {} {angle}",
+        args.translate,
+        lu.as_str(),
+        rpy_typed.map(|v| v.to_string()).join(",")
+    );
     let state = solve_body_pose(m, &body_pose).map_err(|e| {
-        let legs = crate::report::body_pose::PoseErrorLeg::all(&e);
         Failure::new(
             "unreachable",
             format!(
-                "{}: body pose --translate {} {} --rpy {:?} rad: {e} (lengths in m)",
+                "{}: body pose {typed}: {}",
                 robot.source,
-                args.translate,
-                lu.as_str(),
-                rpy
+                pose_error_message(&robot, &e)
             ),
         )
-        .with_details(json!({ "legs": legs }))
+        .with_details(json!({ "legs": PoseErrorLeg::all(&robot, &e) }))
     })?;
     if args.json {
         let legs: serde_json::Map<_, _> = LegId::ALL
@@ -335,10 +340,10 @@ fn pose(args: &PoseArgs) -> Result<()> {
         return Ok(());
     }
     println!(
-        "body pose: translation {} {}, roll/pitch/yaw {:?} rad; feet planted",
+        "body pose: translation {} {}, roll/pitch/yaw {} {angle}; feet planted",
         args.translate,
         lu.as_str(),
-        rpy
+        rpy_typed.map(|v| v.to_string()).join(", ")
     );
     println!("  {:<4} {:>10} {:>10} {:>10}   [deg]", "leg", "q1", "q2", "q3");
     for id in LegId::ALL {

@@ -606,7 +606,7 @@ fn joint_angles(stem: &Path, samples: &[TickData]) -> Result<()> {
         })
         .collect();
     Panels {
-        title: "Joint angles per leg (q1 hip, q2 knee, q3 ankle)".into(),
+        title: "Joint angles per leg (q1 coxa, q2 femur, q3 tibia)".into(),
         panels,
         columns: 2,
         size: (1200, 900),

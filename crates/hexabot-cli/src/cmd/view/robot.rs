@@ -18,6 +18,7 @@
 
 use crate::failure::Failure;
 pub use crate::formats::walk_samples::{load_replay, RobotReplay};
+use crate::report::body_pose::{pose_error_message, PoseErrorLeg};
 use crate::report::view_model::{pose12, THREE_VERSION};
 use crate::robot_file::LoadedRobot;
 use anyhow::Result;
@@ -184,17 +185,18 @@ pub fn pose_json(robot: &LoadedRobot, translate: [f64; 3], rpy: [f64; 3]) -> Res
         Failure::new(
             "unreachable",
             format!(
-                "body pose translate ({}, {}, {}) {} rpy ({}, {}, {}) rad: {e} (lengths in m)",
+                "body pose translate ({}, {}, {}) {} rpy ({}, {}, {}) rad: {}",
                 translate[0],
                 translate[1],
                 translate[2],
                 robot.length_unit.as_str(),
                 rpy[0],
                 rpy[1],
-                rpy[2]
+                rpy[2],
+                pose_error_message(robot, &e)
             ),
         )
-        .with_details(json!({ "legs": crate::report::body_pose::PoseErrorLeg::all(&e) }))
+        .with_details(json!({ "legs": PoseErrorLeg::all(robot, &e) }))
     })?;
     state_json(robot, &state)
 }
