@@ -119,6 +119,8 @@ pub struct LineChart {
     pub y_lines: Vec<(f64, String)>,
     /// Draw the lines 1 pixel wide (wide strokes overshoot on one-sample spikes).
     pub thin: bool,
+    /// Values the y scale must include (e.g. 0 on a margin plot, so its zero line shows).
+    pub y_include: Vec<f64>,
 }
 
 /// One legend entry: a line (solid or dashed) or a filled box, and its label.
@@ -144,7 +146,7 @@ const LEGEND_ROW: i32 = 22;
 fn legend_width<'a>(labels: impl Iterator<Item = &'a str>) -> u32 {
     let chars = labels.map(|l| l.chars().count()).max();
     chars.map_or(0, |c| {
-        (50 + (c as f64 * 0.6 * LEGEND_FONT as f64) as u32).clamp(110, 380)
+        (50 + (c as f64 * 0.6 * LEGEND_FONT as f64) as u32).clamp(110, 420)
     })
 }
 
@@ -236,7 +238,8 @@ impl LineChart {
             self.series
                 .iter()
                 .flat_map(|s| s.points.iter().map(|p| p.1))
-                .chain(self.y_bands.iter().flat_map(|b| [b.0, b.1])),
+                .chain(self.y_bands.iter().flat_map(|b| [b.0, b.1]))
+                .chain(self.y_include.iter().copied()),
         )
         .unwrap_or((0.0, 1.0));
         let (mut x, mut y) = (padded(xs), padded(ys));
@@ -318,7 +321,7 @@ impl LineChart {
         root.fill(&WHITE).map_err(err)?;
         let root = root.titled(&self.title, ("sans-serif", px(24.0))).map_err(err)?;
         let (w, h) = root.dim_in_pixel();
-        let legend_w = self.legend_px().min(w / 3);
+        let legend_w = self.legend_px().min(w * 2 / 5);
         let (plot_area, legend_area) = root.split_horizontally(w - legend_w);
         let ((x0, x1), (y0, y1)) = self.ranges((w - legend_w, h));
         let mut chart = ChartBuilder::on(&plot_area)
@@ -678,6 +681,7 @@ mod tests {
             equal_aspect: false,
             y_lines: vec![(0.5, "limit".into()), (5.0, "far limit".into())],
             thin: false,
+            y_include: vec![],
         };
         chart.render(&dir.join("fig")).unwrap();
         let png = std::fs::read(dir.join("fig.png")).unwrap();

@@ -496,6 +496,7 @@ fn draw_plots(dir: &Path, robot: &LoadedRobot, plan: &Plan, samples: &[TickData]
         series: vec![Series::new("static stability margin", &t, &margin)],
         y_lines: vec![(0.0, "0: the edge of the support polygon".into())],
         thin: true,
+        y_include: vec![0.0],
         ..Default::default()
     }
     .render(&dir.join("margin"))?;
