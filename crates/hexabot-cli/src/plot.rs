@@ -198,7 +198,12 @@ fn finite_range(values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
     (lo <= hi).then_some((lo, hi))
 }
 
+/// Largest magnitude an axis spans: beyond it the padded range (or its ticks) would
+/// overflow to infinity; larger data are drawn clipped.
+const AXIS_MAX: f64 = 1e300;
+
 fn padded((lo, hi): (f64, f64)) -> (f64, f64) {
+    let (lo, hi) = (lo.clamp(-AXIS_MAX, AXIS_MAX), hi.clamp(-AXIS_MAX, AXIS_MAX));
     let span = hi - lo;
     let pad = if span > 0.0 {
         0.05 * span
@@ -354,6 +359,7 @@ impl LineChart {
                 .iter()
                 .copied()
                 .filter(|p| p.0.is_finite() && p.1.is_finite())
+                .map(|(x, y)| (x.clamp(x0, x1), y.clamp(y0, y1))) // only data beyond AXIS_MAX move
                 .collect();
             let style = color.stroke_width(width);
             if s.dashed {
