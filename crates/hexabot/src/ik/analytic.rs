@@ -18,7 +18,9 @@
 //! branches coincide and are listed once. A target exactly on the coxa axis (x = y = 0)
 //! leaves q1 free: the caller's q1 is used and [`SolutionSet::q1_free`] is set.
 
-use super::{check_target, fit_revolute, limits3, wrap_angle, Branch, Coxa, IkError, IkSolution, IkSolver, Knee};
+use super::{
+    check_target_finite, fit_revolute, limits3, wrap_angle, Branch, Coxa, IkError, IkSolution, IkSolver, Knee,
+};
 use super::{LimitSide, LimitViolation};
 use crate::kinematics::geometry::LegGeometry;
 use crate::model::{JointLimits, LegModel};
@@ -134,26 +136,8 @@ pub fn solve_all(
     target_in_base: &Vector3<f64>,
     q1_if_free: f64,
 ) -> Result<SolutionSet, IkError> {
-    // One CPU-feature check per call: the whole solve is compiled twice, for the
-    // baseline target and with AVX2 + FMA (x86-64), so the eight arctangent lanes run
-    // as two 256-bit vectors. No fused operations are written, so both give the same bits.
-    #[cfg(target_arch = "x86_64")]
-    {
-        #[target_feature(enable = "avx2,fma")]
-        unsafe fn solve_all_avx2(
-            g: &LegGeometry,
-            limits: &[Option<JointLimits>; 3],
-            t: &Vector3<f64>,
-            q1_if_free: f64,
-        ) -> Result<SolutionSet, IkError> {
-            solve_all_body(g, limits, t, q1_if_free)
-        }
-        if crate::kernels::trig::has_avx2_fma() {
-            // SAFETY: the processor supports AVX2 and FMA, checked on the line above.
-            return unsafe { solve_all_avx2(geometry, limits, target_in_base, q1_if_free) };
-        }
-    }
-    solve_all_body(geometry, limits, target_in_base, q1_if_free)
+    // one dispatch per call, so the eight arctangent lanes run side by side in wide registers
+    crate::kernels::dispatch::dispatch!(solve_all_body(geometry, limits, target_in_base, q1_if_free))
 }
 
 #[inline(always)]
@@ -164,7 +148,7 @@ fn solve_all_body(
     q1_if_free: f64,
 ) -> Result<SolutionSet, IkError> {
     let g = geometry;
-    check_target(target_in_base)?;
+    check_target_finite(target_in_base)?;
     if g.l2 == 0.0 || g.l3 == 0.0 {
         return Err(IkError::NoClosedForm {
             reason: "L2 or L3 is zero, so the knee angle is free",
@@ -201,7 +185,14 @@ fn solve_all_body(
         let mut c3 = (d2 - l2sq_l3sq) * inv_two_l2l3; // law of cosines
         reaches[c] = true;
         if !(-1.0..=1.0).contains(&c3) {
-            let d = if d2.is_finite() { d2.sqrt() } else { u.hypot(h) };
+            // beyond sqrt(f64::MAX) the squares overflow: hypot-style, from x and y
+            // again (rxy is inf then); beyond f64 itself, the largest double
+            let d = if d2.is_finite() {
+                d2.sqrt()
+            } else {
+                let rho = if c == 0 { x.hypot(y) } else { -x.hypot(y) };
+                (rho - g.l1).hypot(h).min(f64::MAX)
+            };
             let gap = (min_reach - d).max(d - max_reach);
             if gap > slack {
                 reaches[c] = false;

@@ -23,17 +23,16 @@
 //! below 1e-30 rad·|k|/10⁶, so near a zero of sin or cos the error is absolute, not
 //! relative; at the knee's own singular values 0 and π it is exact to the ulp).
 //!
-//! On x86-64 processors with AVX2 and FMA (detected at run time, cached by std),
-//! [`sin_cos3`] and the closed forms of `geometry.rs` run the lanes in one 256-bit
-//! register with fused multiply-adds (hand-written intrinsics), and the batch path
-//! (`batch.rs`) in 512-bit registers when AVX-512F is there too. Those paths perform the
-//! same operations in the same order and give the same bits as each other (unit tests
-//! below); they differ from the baseline lanes without FMA by rounding only, within the
-//! same accuracy bound.
+//! The lanes are plain Rust over arrays ([`sin_cos_lanes`]) on the baseline path; on the
+//! wide paths (`dispatch.rs`) groups of four run in one 256-bit register, written with
+//! intrinsics in the scalar lane's order (the compiler's own vectorization splits them
+//! unevenly). Every multiply and add is rounded on its own (no fused multiply-add), so
+//! every lane of every width, on every path, gives the bits of [`sin_cos`] of that angle.
 
 // the constants keep the digits as published by fdlibm and cephes; rustc rounds them
 #![allow(clippy::excessive_precision)]
 
+use super::dispatch::{dispatch, path, Path};
 use std::f64::consts::FRAC_2_PI;
 
 /// Largest |x| (rad) served by the polynomial path; larger angles use `f64::sin_cos`.
@@ -83,21 +82,13 @@ const C: [f64; 6] = [
 /// ```
 #[inline(always)]
 pub fn sin_cos_lane(x: f64) -> (f64, f64) {
-    sin_cos_lane_with::<false>(x)
-}
-
-/// The fast path with fused multiply-adds (`FMA = true`) for code compiled with the `fma`
-/// target feature (the batch path); without the feature `mul_add` would be a libm call.
-/// The results differ from [`sin_cos_lane`] by rounding only (same accuracy bound).
-#[inline(always)]
-pub(crate) fn sin_cos_lane_with<const FMA: bool>(x: f64) -> (f64, f64) {
-    let madd = madd::<FMA>;
     // 1. k = round(x·2/π); its low bits are the quadrant
     let t = madd(x, FRAC_2_PI, ROUND_MAGIC);
     let quadrant = t.to_bits();
     let k = t - ROUND_MAGIC;
     let r = madd(-k, PIO2_3, madd(-k, PIO2_2, madd(-k, PIO2_1, x))); // in [−π/4, π/4]
-                                                                     // 2. polynomials on the reduced angle (Estrin's scheme: a short dependency chain)
+
+    // 2. polynomials on the reduced angle (Estrin's scheme: a short dependency chain)
     let z = r * r;
     let z2 = z * z;
     let z4 = z2 * z2;
@@ -139,11 +130,50 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     }
 }
 
-/// `(sin a_i, cos a_i)` for three angles in rad, evaluated together (see the module).
+/// `(sin x_i, cos x_i)` for `N` angles in rad side by side, with exactly the bits of `N`
+/// [`sin_cos`] calls: the fast path in every lane, then, when any angle is beyond
+/// [`FAST_PATH_BOUND`] or not finite, [`sin_cos`] lane by lane (one branch per group).
+/// Vectorized for the instruction set of the code it is inlined into.
 ///
-/// On x86-64 processors with AVX2 and FMA (detected once, then a cached flag) the three
-/// lanes run in one 4-wide register with fused multiply-adds; elsewhere in SSE2 registers
-/// without. Either way within [`MAX_ULP_ERROR`] ulp of `f64::sin_cos`.
+/// ```
+/// let x = [0.3, -2.0, 1.0e7, 5.5, 1.0, f64::NAN, -0.0, 3.0];
+/// let (s, c) = hexabot::kernels::trig::sin_cos_lanes(x);
+/// for i in 0..8 {
+///     let (ss, cc) = hexabot::kernels::trig::sin_cos(x[i]);
+///     assert_eq!((s[i].to_bits(), c[i].to_bits()), (ss.to_bits(), cc.to_bits()));
+/// }
+/// ```
+#[inline(always)]
+pub fn sin_cos_lanes<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
+    let mut s = [0.0; N];
+    let mut c = [0.0; N];
+    #[cfg(target_arch = "x86_64")]
+    if N.is_multiple_of(4) && path() != Path::Baseline {
+        for k in (0..N).step_by(4) {
+            // SAFETY: a wide path is in use only on a processor with AVX2 (`dispatch.rs`).
+            let (s4, c4) = unsafe { sin_cos4_avx2([x[k], x[k + 1], x[k + 2], x[k + 3]]) };
+            s[k..k + 4].copy_from_slice(&s4);
+            c[k..k + 4].copy_from_slice(&c4);
+        }
+        return (s, c);
+    }
+    for i in 0..N {
+        (s[i], c[i]) = sin_cos_lane(x[i]);
+    }
+    // NaN fails the comparison too, so non-finite angles also take std's path; `&`, not
+    // `&&`: no branch per lane
+    if !x.iter().fold(true, |ok, v| ok & (v.abs() <= FAST_PATH_BOUND)) {
+        for i in 0..N {
+            (s[i], c[i]) = sin_cos(x[i]);
+        }
+    }
+    (s, c)
+}
+
+/// `(sin a_i, cos a_i)` for three angles in rad, evaluated together ([`sin_cos_lanes`]
+/// with a fourth, dummy lane so that one 256-bit register holds them, through the
+/// crate's dispatch): the bits of three [`sin_cos`] calls, within [`MAX_ULP_ERROR`] ulp of
+/// `f64::sin_cos`.
 ///
 /// ```
 /// let (s, c) = hexabot::kernels::trig::sin_cos3([0.0, std::f64::consts::FRAC_PI_2, 1.0]);
@@ -153,61 +183,12 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
 /// ```
 #[inline]
 pub fn sin_cos3(a: [f64; 3]) -> ([f64; 3], [f64; 3]) {
-    // NaN fails the comparison too, so non-finite angles also take std's path
-    let in_range = a[0].abs() <= FAST_PATH_BOUND && a[1].abs() <= FAST_PATH_BOUND && a[2].abs() <= FAST_PATH_BOUND;
-    if !in_range {
-        let mut s = [0.0; 3];
-        let mut c = [0.0; 3];
-        for i in 0..3 {
-            (s[i], c[i]) = sin_cos(a[i]);
-        }
-        return (s, c);
-    }
-    #[cfg(target_arch = "x86_64")]
-    if has_avx2_fma() {
-        // SAFETY: the processor supports AVX2 and FMA (checked by `has_avx2_fma`).
-        return unsafe { sin_cos3_avx2_fma(a) };
-    }
-    sin_cos3_lanes::<false>(a)
-}
-
-#[inline(always)]
-fn sin_cos3_lanes<const FMA: bool>(a: [f64; 3]) -> ([f64; 3], [f64; 3]) {
-    // four lanes (the last a dummy) so that a 4-wide register holds them all
-    let (s, c) = sin_cos4_with::<FMA>([a[0], a[1], a[2], 0.0]);
+    let (s, c) = dispatch!(sin_cos_lanes([a[0], a[1], a[2], 0.0]));
     ([s[0], s[1], s[2]], [c[0], c[1], c[2]])
 }
 
-/// Four lanes of the fast path side by side, with the fallback to [`sin_cos`] when any
-/// angle is beyond [`FAST_PATH_BOUND`] or not finite. `FMA = true` only in code compiled
-/// with the `avx2` and `fma` target features: there the lanes are one 256-bit register.
-#[inline(always)]
-pub(crate) fn sin_cos4_with<const FMA: bool>(x: [f64; 4]) -> ([f64; 4], [f64; 4]) {
-    #[cfg(target_arch = "x86_64")]
-    if FMA {
-        // SAFETY: FMA = true is instantiated only inside `#[target_feature(enable =
-        // "avx2,fma")]` functions, which are called after `has_avx2_fma()`.
-        return unsafe { sin_cos4_avx2_fma(x) };
-    }
-    let mut s = [0.0; 4];
-    let mut c = [0.0; 4];
-    for i in 0..4 {
-        (s[i], c[i]) = sin_cos_lane_with::<FMA>(x[i]);
-    }
-    // NaN fails the comparison too, so non-finite angles also take std's path
-    if !x.iter().all(|v| v.abs() <= FAST_PATH_BOUND) {
-        for i in 0..4 {
-            (s[i], c[i]) = sin_cos(x[i]);
-        }
-    }
-    (s, c)
-}
-
 /// `(sin x_i, cos x_i)` for four angles in rad with exactly the bits of four [`sin_cos`]
-/// calls (the baseline lanes, no fused multiply-add), evaluated together: in one 256-bit
-/// register on x86-64 processors with AVX2 (detected once, then a cached flag). For
-/// callers that must agree bit for bit with a scalar evaluation, e.g. a command evaluated
-/// at four time steps at once (`command.rs`).
+/// calls ([`sin_cos_lanes`], through the crate's dispatch).
 ///
 /// ```
 /// let x = [0.3, -2.0, 1.0e7, 5.5];
@@ -218,86 +199,86 @@ pub(crate) fn sin_cos4_with<const FMA: bool>(x: [f64; 4]) -> ([f64; 4], [f64; 4]
 /// ```
 #[inline]
 pub fn sin_cos4(x: [f64; 4]) -> ([f64; 4], [f64; 4]) {
-    #[cfg(target_arch = "x86_64")]
-    if has_avx2_fma() {
-        // SAFETY: the processor supports AVX2 and FMA (checked by `has_avx2_fma`).
-        return unsafe { sin_cos4_avx2_plain(x) };
-    }
-    sin_cos4_plain_with::<false>(x)
+    dispatch!(sin_cos_lanes(x))
 }
 
-/// [`sin_cos4`] in code already compiled with AVX2 and FMA (`AVX = true`; inlined there,
-/// no dispatch) or in baseline code (`AVX = false`: four scalar [`sin_cos`] calls).
+/// Largest |δ| (rad) served by [`sin_cos4_near`]: 1/16. On |δ| ≤ 1/16 (δ² ≤ 2⁻⁸)
+/// the Taylor series of sin δ and cos δ − 1, cut after the δ⁹ and δ⁸ terms, leave out at
+/// most |δ|¹¹/11! ≤ 2.3·10⁻²⁰·|δ| and δ¹⁰/10! ≤ 2.5·10⁻¹⁹ — far below an ulp of the
+/// results, so no range reduction and no minimax fit are needed; the error is the
+/// rounding of a few multiply-adds (tested: `near_matches_std_sin_cos_of_the_sum`).
+pub(crate) const NEAR_BOUND: f64 = 0.0625;
+
+/// sin δ = δ + δ·z·(NS₀ + NS₁z + NS₂z² + NS₃z³), z = δ² (Taylor: −1/3!, 1/5!, −1/7!, 1/9!).
+const NEAR_S: [f64; 4] = [-1.0 / 6.0, 1.0 / 120.0, -1.0 / 5040.0, 1.0 / 362_880.0];
+/// cos δ − 1 = z·(NC₀ + NC₁z + NC₂z² + NC₃z³) (Taylor: −1/2!, 1/4!, −1/6!, 1/8!).
+const NEAR_C: [f64; 4] = [-0.5, 1.0 / 24.0, -1.0 / 720.0, 1.0 / 40_320.0];
+
+/// (sin(a + δ), cos(a + δ)) of one lane from (sin a, cos a) and a small δ (|δ| ≤
+/// [`NEAR_BOUND`], not checked here) by the angle-addition formulas
+/// sin(a + δ) = sin a + (cos a·sin δ + sin a·(cos δ − 1)) and
+/// cos(a + δ) = cos a + (cos a·(cos δ − 1) − sin a·sin δ), with sin δ and cos δ − 1 from
+/// short polynomials in δ² (Estrin: a chain of two multiply-adds), no range reduction.
 #[inline(always)]
-pub(crate) fn sin_cos4_plain_with<const AVX: bool>(x: [f64; 4]) -> ([f64; 4], [f64; 4]) {
-    #[cfg(target_arch = "x86_64")]
-    if AVX {
-        // SAFETY: AVX = true is instantiated only inside `#[target_feature(enable =
-        // "avx2,fma")]` functions, which are called after `has_avx2_fma()`.
-        return unsafe { sin_cos4_avx2::<false>(x) };
-    }
-    let mut s = [0.0; 4];
-    let mut c = [0.0; 4];
-    for i in 0..4 {
-        (s[i], c[i]) = sin_cos(x[i]);
-    }
+pub(crate) fn sin_cos_near_lane(sa: f64, ca: f64, d: f64) -> (f64, f64) {
+    let z = d * d;
+    let z2 = z * z;
+    let ps = madd(madd(NEAR_S[3], z, NEAR_S[2]), z2, madd(NEAR_S[1], z, NEAR_S[0]));
+    let pc = madd(madd(NEAR_C[3], z, NEAR_C[2]), z2, madd(NEAR_C[1], z, NEAR_C[0]));
+    let sd = madd(d * z, ps, d);
+    let cm = z * pc; // cos δ − 1
+    let s = madd(sa, cm, madd(ca, sd, sa));
+    let c = madd(-sa, sd, madd(ca, cm, ca));
     (s, c)
 }
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-unsafe fn sin_cos4_avx2_plain(x: [f64; 4]) -> ([f64; 4], [f64; 4]) {
-    sin_cos4_avx2::<false>(x)
+/// (sin(a_i + δ_i), cos(a_i + δ_i)) of four lanes from (sin a_i, cos a_i) and small δ_i
+/// ([`sin_cos_near_lane`]): `None` when any |δ_i| > [`NEAR_BOUND`] or is NaN (the
+/// caller then evaluates the angles in full, [`sin_cos_lanes`]). For RK4's stages, whose
+/// angles are the step's start plus k·τ.
+#[inline(always)]
+pub(crate) fn sin_cos4_near(s: [f64; 4], c: [f64; 4], d: [f64; 4]) -> Option<([f64; 4], [f64; 4])> {
+    #[cfg(target_arch = "x86_64")]
+    if path() != Path::Baseline {
+        // SAFETY: a wide path is in use only on a processor with AVX2 (`dispatch.rs`).
+        return unsafe { sin_cos4_near_avx2(s, c, d) };
+    }
+    // NaN fails the comparison too
+    if !d.iter().fold(true, |ok, v| ok & (v.abs() <= NEAR_BOUND)) {
+        return None;
+    }
+    let mut so = [0.0; 4];
+    let mut co = [0.0; 4];
+    for i in 0..4 {
+        (so[i], co[i]) = sin_cos_near_lane(s[i], c[i], d[i]);
+    }
+    Some((so, co))
 }
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-unsafe fn sin_cos3_avx2_fma(a: [f64; 3]) -> ([f64; 3], [f64; 3]) {
-    sin_cos3_lanes::<true>(a)
-}
-
-/// [`sin_cos_lane_with::<true>`] on four lanes in one 256-bit register: the same
-/// operations in the same order, so the same bits, without relying on the vectorizer.
+/// Four lanes of [`sin_cos_lane`] in one 256-bit register, written with intrinsics: a
+/// multiply then an add, each rounded (no fused multiply-add), in the order of the scalar
+/// lane, so exactly its bits; any lane beyond [`FAST_PATH_BOUND`] or NaN: [`sin_cos`] for
+/// all four. The compiler's own vectorization of [`sin_cos_lanes`] splits the lanes
+/// unevenly; this keeps them in one register.
 ///
 /// # Safety
-/// Call only from functions compiled with `#[target_feature(enable = "avx2,fma")]` (it is
-/// inlined there, with its intrinsics), after checking [`has_avx2_fma`].
+/// The processor must support AVX2. Inlined into code compiled with it (a wide
+/// [`dispatch!`] body) the intrinsics are inlined too; elsewhere each is a call.
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
-unsafe fn sin_cos4_avx2_fma(x: [f64; 4]) -> ([f64; 4], [f64; 4]) {
-    sin_cos4_avx2::<true>(x)
-}
-
-/// [`sin_cos_lane_with::<FMA>`] on four lanes in one 256-bit register. `FMA = true`:
-/// fused multiply-adds; `FMA = false`: a multiply then an add, rounded separately, which
-/// is exactly what the baseline scalar lane ([`sin_cos_lane`]) does, so its bits.
-///
-/// # Safety
-/// Call only from functions compiled with `#[target_feature(enable = "avx2,fma")]` (it is
-/// inlined there, with its intrinsics), after checking [`has_avx2_fma`].
-#[cfg(target_arch = "x86_64")]
-#[inline(always)]
-unsafe fn sin_cos4_avx2<const FMA: bool>(x: [f64; 4]) -> ([f64; 4], [f64; 4]) {
+unsafe fn sin_cos4_avx2(x: [f64; 4]) -> ([f64; 4], [f64; 4]) {
     use std::arch::x86_64::*;
-    // a·b + c and c − a·b, fused or not (a macro: a closure would be a function without
-    // the target features)
+    // a·b + c and c − a·b, each product and sum rounded ((−a)·b + c = c − a·b exactly:
+    // negation is exact); macros, not closures: a closure would be a function without the
+    // target features
     macro_rules! madd {
         ($a:expr, $b:expr, $c:expr) => {
-            if FMA {
-                _mm256_fmadd_pd($a, $b, $c)
-            } else {
-                _mm256_add_pd(_mm256_mul_pd($a, $b), $c)
-            }
+            _mm256_add_pd(_mm256_mul_pd($a, $b), $c)
         };
     }
     macro_rules! nmadd {
         ($a:expr, $b:expr, $c:expr) => {
-            if FMA {
-                _mm256_fnmadd_pd($a, $b, $c)
-            } else {
-                // (−a)·b + c = c − a·b exactly: negation is exact
-                _mm256_sub_pd($c, _mm256_mul_pd($a, $b))
-            }
+            _mm256_sub_pd($c, _mm256_mul_pd($a, $b))
         };
     }
     let v = _mm256_loadu_pd(x.as_ptr());
@@ -353,80 +334,57 @@ unsafe fn sin_cos4_avx2<const FMA: bool>(x: [f64; 4]) -> ([f64; 4], [f64; 4]) {
     (s, c)
 }
 
-/// [`sin_cos_lane_with::<true>`] on eight lanes in one 512-bit register (AVX-512F): the
-/// same operations in the same order as the 256-bit path, so the same bits; registers in,
-/// registers out.
+/// [`sin_cos4_near`]'s lanes in one 256-bit register (intrinsics, no fused multiply-add,
+/// the scalar lane's order: its bits), with the bound check.
 ///
 /// # Safety
-/// Call only from functions compiled with `#[target_feature(enable = "avx512f,avx2,fma")]`
-/// (it is inlined there, with its intrinsics), after checking [`has_avx512f`].
+/// As [`sin_cos4_avx2`].
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
-pub(crate) unsafe fn sin_cos8_avx512_reg(
-    v: std::arch::x86_64::__m512d,
-) -> (std::arch::x86_64::__m512d, std::arch::x86_64::__m512d) {
+unsafe fn sin_cos4_near_avx2(s: [f64; 4], c: [f64; 4], d: [f64; 4]) -> Option<([f64; 4], [f64; 4])> {
     use std::arch::x86_64::*;
-    // any lane beyond the fast path, or NaN (unordered compares true): std for all eight
-    if _mm512_cmp_pd_mask::<_CMP_NLE_UQ>(_mm512_abs_pd(v), _mm512_set1_pd(FAST_PATH_BOUND)) != 0 {
-        let mut x = [0.0; 8];
-        _mm512_storeu_pd(x.as_mut_ptr(), v);
-        let mut s = [0.0; 8];
-        let mut c = [0.0; 8];
-        for i in 0..8 {
-            (s[i], c[i]) = sin_cos(x[i]);
-        }
-        return (_mm512_loadu_pd(s.as_ptr()), _mm512_loadu_pd(c.as_ptr()));
+    macro_rules! madd {
+        ($a:expr, $b:expr, $c:expr) => {
+            _mm256_add_pd(_mm256_mul_pd($a, $b), $c)
+        };
     }
-    // 1. k = round(x·2/π), quadrant in the low bits; Cody–Waite r = x − k·(P1 + P2 + P3)
-    let t = _mm512_fmadd_pd(v, _mm512_set1_pd(FRAC_2_PI), _mm512_set1_pd(ROUND_MAGIC));
-    let quadrant = _mm512_castpd_si512(t);
-    let k = _mm512_sub_pd(t, _mm512_set1_pd(ROUND_MAGIC));
-    let r = _mm512_fnmadd_pd(k, _mm512_set1_pd(PIO2_1), v);
-    let r = _mm512_fnmadd_pd(k, _mm512_set1_pd(PIO2_2), r);
-    let r = _mm512_fnmadd_pd(k, _mm512_set1_pd(PIO2_3), r);
-    // 2. Estrin (written out twice: a closure would be a function without the features)
-    let z = _mm512_mul_pd(r, r);
-    let z2 = _mm512_mul_pd(z, z);
-    let z4 = _mm512_mul_pd(z2, z2);
-    let ps = {
-        let hi = _mm512_fmadd_pd(_mm512_set1_pd(S[0]), z, _mm512_set1_pd(S[1]));
-        let mid = _mm512_fmadd_pd(_mm512_set1_pd(S[2]), z, _mm512_set1_pd(S[3]));
-        let lo = _mm512_fmadd_pd(_mm512_set1_pd(S[4]), z, _mm512_set1_pd(S[5]));
-        _mm512_fmadd_pd(hi, z4, _mm512_fmadd_pd(mid, z2, lo))
-    };
-    let pc = {
-        let hi = _mm512_fmadd_pd(_mm512_set1_pd(C[0]), z, _mm512_set1_pd(C[1]));
-        let mid = _mm512_fmadd_pd(_mm512_set1_pd(C[2]), z, _mm512_set1_pd(C[3]));
-        let lo = _mm512_fmadd_pd(_mm512_set1_pd(C[4]), z, _mm512_set1_pd(C[5]));
-        _mm512_fmadd_pd(hi, z4, _mm512_fmadd_pd(mid, z2, lo))
-    };
-    let sin_r = _mm512_fmadd_pd(_mm512_mul_pd(r, z), ps, r);
-    let cos_r = _mm512_fmadd_pd(z2, pc, _mm512_fnmadd_pd(_mm512_set1_pd(0.5), z, _mm512_set1_pd(1.0)));
-    // 3. quadrant: swap for odd k, then the signs
-    let one = _mm512_set1_epi64(1);
-    let two = _mm512_set1_epi64(2);
-    let odd = _mm512_cmpeq_epi64_mask(_mm512_and_si512(quadrant, one), one);
-    let sv = _mm512_mask_blend_pd(odd, sin_r, cos_r);
-    let cv = _mm512_mask_blend_pd(odd, cos_r, sin_r);
-    let sin_sign = _mm512_slli_epi64::<62>(_mm512_and_si512(quadrant, two));
-    let cos_sign = _mm512_slli_epi64::<62>(_mm512_and_si512(_mm512_add_epi64(quadrant, one), two));
-    let sv = _mm512_castsi512_pd(_mm512_xor_si512(_mm512_castpd_si512(sv), sin_sign));
-    let cv = _mm512_castsi512_pd(_mm512_xor_si512(_mm512_castpd_si512(cv), cos_sign));
-    (sv, cv)
+    let dv = _mm256_loadu_pd(d.as_ptr());
+    let abs = _mm256_andnot_pd(_mm256_set1_pd(-0.0), dv);
+    // any lane beyond the bound, or NaN (unordered compares true)
+    if _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_NLE_UQ>(abs, _mm256_set1_pd(NEAR_BOUND))) != 0 {
+        return None;
+    }
+    let sa = _mm256_loadu_pd(s.as_ptr());
+    let ca = _mm256_loadu_pd(c.as_ptr());
+    let z = _mm256_mul_pd(dv, dv);
+    let z2 = _mm256_mul_pd(z, z);
+    let ps = madd!(
+        madd!(_mm256_set1_pd(NEAR_S[3]), z, _mm256_set1_pd(NEAR_S[2])),
+        z2,
+        madd!(_mm256_set1_pd(NEAR_S[1]), z, _mm256_set1_pd(NEAR_S[0]))
+    );
+    let pc = madd!(
+        madd!(_mm256_set1_pd(NEAR_C[3]), z, _mm256_set1_pd(NEAR_C[2])),
+        z2,
+        madd!(_mm256_set1_pd(NEAR_C[1]), z, _mm256_set1_pd(NEAR_C[0]))
+    );
+    let sd = madd!(_mm256_mul_pd(dv, z), ps, dv);
+    let cm = _mm256_mul_pd(z, pc);
+    let sv = madd!(sa, cm, madd!(ca, sd, sa));
+    // (−sa)·sd + x = x − sa·sd exactly
+    let cv = _mm256_sub_pd(madd!(ca, cm, ca), _mm256_mul_pd(sa, sd));
+    let mut so = [0.0; 4];
+    let mut co = [0.0; 4];
+    _mm256_storeu_pd(so.as_mut_ptr(), sv);
+    _mm256_storeu_pd(co.as_mut_ptr(), cv);
+    Some((so, co))
 }
 
-/// Does this x86-64 processor have AVX-512F (and AVX2, FMA)? (std caches the answer.)
-#[cfg(target_arch = "x86_64")]
+/// a·b + c, rounded twice as written: never fused, so the same bits on every code path
+/// (`dispatch.rs`). A name for the pattern the closed forms are written in.
 #[inline(always)]
-pub(crate) fn has_avx512f() -> bool {
-    has_avx2_fma() && std::arch::is_x86_feature_detected!("avx512f")
-}
-
-/// Does this x86-64 processor have AVX2 and FMA? (std caches the answer.)
-#[cfg(target_arch = "x86_64")]
-#[inline(always)]
-pub(crate) fn has_avx2_fma() -> bool {
-    std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+pub(crate) fn madd(a: f64, b: f64, c: f64) -> f64 {
+    a * b + c
 }
 
 // fdlibm's minimax coefficients for atan(t) = t − t·(s1 + s2) on |t| < 7/16
@@ -520,103 +478,15 @@ pub fn atan2_lanes<const N: usize>(y: [f64; N], x: [f64; N]) -> [f64; N] {
     out
 }
 
-/// a·b + c, fused (one rounding) when `FMA`, i.e. only in code compiled with the `fma`
-/// target feature (elsewhere `mul_add` would be a libm call); `FMA = false`: a·b + c
-/// rounded twice, as written.
-#[inline(always)]
-pub(crate) fn madd<const FMA: bool>(a: f64, b: f64, c: f64) -> f64 {
-    if FMA {
-        a.mul_add(b, c)
-    } else {
-        a * b + c
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    /// The hand-written 256-bit path against the per-lane code with fused multiply-adds:
-    /// the same operations in the same order must give the same bits.
-    #[cfg(target_arch = "x86_64")]
+    /// Eight and four lanes against eight and four scalar calls: the same operations on
+    /// each lane must give the same bits, in and beyond the fast path.
     #[test]
-    fn avx2_lanes_equal_scalar_fma_lanes() {
-        #[target_feature(enable = "avx2,fma")]
-        unsafe fn both(x: [f64; 4]) -> [([f64; 4], [f64; 4]); 2] {
-            let mut s = [0.0; 4];
-            let mut c = [0.0; 4];
-            for i in 0..4 {
-                (s[i], c[i]) = sin_cos_lane_with::<true>(x[i]);
-            }
-            [(s, c), sin_cos4_avx2_fma(x)]
-        }
-        if !has_avx2_fma() {
-            return; // nothing to compare on this processor
-        }
+    fn lanes_equal_scalar_calls() {
         let mut state = 0x2545_f491_4f6c_dd1du64;
-        for n in 0..100_000 {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            let u = (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
-            let scale = [4.0, 100.0, 2.0 * FAST_PATH_BOUND][n % 3];
-            let x = [u * scale, -u * scale * 0.7, u * 1e-3, u * scale * 0.3];
-            // SAFETY: AVX2 and FMA are present (checked above).
-            let [lanes, simd] = unsafe { both(x) };
-            assert_eq!(lanes, simd, "x = {x:?}");
-        }
-    }
-
-    /// The 256-bit path without fused multiply-adds against the scalar baseline lane:
-    /// the same operations rounded separately must give the same bits.
-    #[cfg(target_arch = "x86_64")]
-    #[test]
-    fn plain_avx2_lanes_equal_scalar_lanes() {
-        if !has_avx2_fma() {
-            return; // nothing to compare on this processor
-        }
-        let mut state = 0x6a09_e667_f3bc_c908u64;
-        for n in 0..100_000 {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            let u = (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
-            let scale = [4.0, 100.0, 2.0 * FAST_PATH_BOUND][n % 3];
-            let x = [u * scale, -u * scale * 0.7, u * 1e-3, u * scale * 0.3];
-            let (s, c) = sin_cos4(x);
-            for i in 0..4 {
-                assert_eq!(
-                    (s[i].to_bits(), c[i].to_bits()),
-                    {
-                        let (a, b) = sin_cos(x[i]);
-                        (a.to_bits(), b.to_bits())
-                    },
-                    "x = {:e}",
-                    x[i]
-                );
-            }
-        }
-    }
-
-    /// The 512-bit path against the 256-bit one (itself equal to the scalar FMA lanes).
-    #[cfg(target_arch = "x86_64")]
-    #[test]
-    fn avx512_lanes_equal_avx2_lanes() {
-        #[target_feature(enable = "avx512f,avx2,fma")]
-        unsafe fn both(x: [f64; 8]) -> [([f64; 8], [f64; 8]); 2] {
-            let (s0, c0) = sin_cos4_avx2_fma([x[0], x[1], x[2], x[3]]);
-            let (s1, c1) = sin_cos4_avx2_fma([x[4], x[5], x[6], x[7]]);
-            let cat = |a: [f64; 4], b: [f64; 4]| [a[0], a[1], a[2], a[3], b[0], b[1], b[2], b[3]];
-            let (sv, cv) = sin_cos8_avx512_reg(std::arch::x86_64::_mm512_loadu_pd(x.as_ptr()));
-            let (mut s, mut c) = ([0.0; 8], [0.0; 8]);
-            std::arch::x86_64::_mm512_storeu_pd(s.as_mut_ptr(), sv);
-            std::arch::x86_64::_mm512_storeu_pd(c.as_mut_ptr(), cv);
-            [(cat(s0, s1), cat(c0, c1)), (s, c)]
-        }
-        if !has_avx512f() {
-            return; // nothing to compare on this processor
-        }
-        let mut state = 0x9e37_79b9_7f4a_7c15u64;
         for n in 0..50_000 {
             let mut x = [0.0; 8];
             for (l, v) in x.iter_mut().enumerate() {
@@ -626,9 +496,114 @@ mod tests {
                 let u = (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
                 *v = u * [4.0, 100.0, 2.0 * FAST_PATH_BOUND, 1e-3][(n + l) % 4];
             }
-            // SAFETY: AVX-512F, AVX2 and FMA are present (checked above).
-            let [lanes, simd] = unsafe { both(x) };
-            assert_eq!(lanes, simd, "x = {x:?}");
+            let bits = |v: f64| v.to_bits();
+            let (s8, c8) = sin_cos_lanes(x);
+            let (s4, c4) = sin_cos4([x[0], x[1], x[2], x[3]]);
+            for i in 0..8 {
+                let (s, c) = sin_cos(x[i]);
+                assert_eq!((bits(s8[i]), bits(c8[i])), (bits(s), bits(c)), "x = {:e}", x[i]);
+                if i < 4 {
+                    assert_eq!((bits(s4[i]), bits(c4[i])), (bits(s), bits(c)), "x = {:e}", x[i]);
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod near_tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// Largest absolute distance of the angle-addition path from the reference sine and
+    /// cosine of a + δ. Absolute, not in ulp: near a zero of sin(a + δ) the formula sums
+    /// sin a and cos a·sin δ of opposite signs, so its rounding (≈ ε·|sin a| each) is
+    /// absolute. The budget: two multiply-adds rounded (≤ ε/2 each of a value ≤ 1), the
+    /// std base values' own rounding (≤ ε/2, carried through), the reference's (≤ ε/2).
+    const NEAR_ABS_TOL: f64 = 2.0 * f64::EPSILON;
+
+    /// sin and cos of the exact sum a + δ: std at the rounded sum s = fl(a + δ), corrected
+    /// to first order by the sum's rounding error e = (a + δ) − s (Knuth's two-sum, exact;
+    /// |e| ≤ ulp(s)/2 ≈ 10⁻¹⁵, so the neglected e²/2 is ≈ 10⁻³⁰).
+    fn reference(a: f64, d: f64) -> (f64, f64) {
+        let s = a + d;
+        let bb = s - a;
+        let e = (a - (s - bb)) + (d - bb);
+        let (ss, cs) = s.sin_cos();
+        (ss + cs * e, cs - ss * e)
+    }
+
+    /// The four-lane path from std's sines and cosines of the base angles.
+    fn both(a: [f64; 4], d: [f64; 4]) -> Vec<Option<([f64; 4], [f64; 4])>> {
+        let mut s = [0.0; 4];
+        let mut c = [0.0; 4];
+        for i in 0..4 {
+            (s[i], c[i]) = a[i].sin_cos();
+        }
+        vec![sin_cos4_near(s, c, d)]
+    }
+
+    fn check(a: [f64; 4], d: [f64; 4]) {
+        for got in both(a, d) {
+            let (s, c) = got.expect("within the bound");
+            for i in 0..4 {
+                let (rs, rc) = reference(a[i], d[i]);
+                assert!(
+                    (s[i] - rs).abs() <= NEAR_ABS_TOL,
+                    "sin: a = {:e}, d = {:e}: {:e} vs {:e}",
+                    a[i],
+                    d[i],
+                    s[i],
+                    rs
+                );
+                assert!(
+                    (c[i] - rc).abs() <= NEAR_ABS_TOL,
+                    "cos: a = {:e}, d = {:e}: {:e} vs {:e}",
+                    a[i],
+                    d[i],
+                    c[i],
+                    rc
+                );
+            }
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(20_000))]
+        #[test]
+        fn near_matches_std_sin_cos_of_the_sum(
+            a in prop::array::uniform4(-10.0f64..10.0),
+            u in prop::array::uniform4(-1.0f64..=1.0),
+        ) {
+            check(a, u.map(|u| u * NEAR_BOUND));
+        }
+    }
+
+    /// The bound's edges, zero, tiny δ, and base angles at zeros of sin and cos.
+    #[test]
+    fn near_at_the_bound_edges() {
+        let b = NEAR_BOUND;
+        let below = f64::from_bits(b.to_bits() - 1);
+        let pi = std::f64::consts::PI;
+        for a in [0.0, 1.0, -2.5, pi, std::f64::consts::FRAC_PI_2, -pi, 7.0] {
+            for d in [b, -b, below, -below, 0.0, -0.0, 1e-300, -3e-9, b / 2.0] {
+                check([a, -a, a + 0.5, 2.0 * a], [d, -d, d, d / 3.0]);
+            }
+        }
+    }
+
+    /// Beyond the bound, or NaN, in any lane: `None` (the caller's full path).
+    #[test]
+    fn near_declines_beyond_the_bound() {
+        let above = f64::from_bits(NEAR_BOUND.to_bits() + 1);
+        for bad in [above, -above, 3000.0, f64::NAN, f64::INFINITY] {
+            for lane in 0..4 {
+                let mut d = [0.01; 4];
+                d[lane] = bad;
+                for got in both([0.3, -1.0, 2.0, 1.0], d) {
+                    assert!(got.is_none(), "d = {d:?}");
+                }
+            }
         }
     }
 }

@@ -1,4 +1,4 @@
-//! Closed forms for the report's three-revolute leg (coxa joint q1, femur joint q2, tibia joint q3).
+//! Closed forms for the report's three-revolute leg (hip q1, knee q2, ankle q3).
 //!
 //! With a_i = q_i + theta_i (joint value plus the row's theta offset), c_i = cos a_i,
 //! s_i = sin a_i, c23 = cos(a2 + a3), s23 = sin(a2 + a3):
@@ -14,7 +14,8 @@
 //!
 //! `docs/conventions.md` derives these and lists the report's errata.
 
-use crate::kernels::trig::sin_cos4_with;
+use crate::kernels::dispatch::dispatch;
+use crate::kernels::trig::sin_cos_lanes;
 use nalgebra::{IsometryMatrix3, Matrix3, Rotation3, Translation3, Vector3};
 
 /// Lengths (m) and joint offsets (rad) of a leg with the report's structure.
@@ -57,33 +58,19 @@ struct Trig {
 }
 
 /// Define a closed form `fn name(&self, q: &Vector3<f64>) -> Ret` from a body that uses the
-/// sines and cosines `t` of the configuration. The body is compiled twice: for the
-/// baseline target, and (x86-64) with AVX2 + FMA, chosen at run time by a cached flag, so
-/// the four trigonometric lanes run in one register with fused multiply-adds and the whole
-/// closed form stays in registers.
+/// sines and cosines `t` of the configuration, run through [`dispatch`] so that the four
+/// trigonometric lanes share one register and the whole closed form stays in registers.
 macro_rules! closed_form {
     ($(#[$doc:meta])* pub fn $name:ident(&self, q) -> $ret:ty { |$g:ident, $t:ident| $body:expr }) => {
         $(#[$doc])*
         #[inline]
         pub fn $name(&self, q: &Vector3<f64>) -> $ret {
             #[inline(always)]
-            fn eval<const FMA: bool>($g: &LegGeometry, q: &Vector3<f64>) -> $ret {
-                let $t = $g.trig::<FMA>(q);
+            fn eval($g: &LegGeometry, q: &Vector3<f64>) -> $ret {
+                let $t = $g.trig(q);
                 $body
             }
-            #[cfg(target_arch = "x86_64")]
-            {
-                #[target_feature(enable = "avx2,fma")]
-                #[inline]
-                unsafe fn eval_avx2_fma(g: &LegGeometry, q: &Vector3<f64>) -> $ret {
-                    eval::<true>(g, q)
-                }
-                if crate::kernels::trig::has_avx2_fma() {
-                    // SAFETY: the processor supports AVX2 and FMA, checked on the line above.
-                    return unsafe { eval_avx2_fma(self, q) };
-                }
-            }
-            eval::<false>(self, q)
+            dispatch!(eval(self, q))
         }
     };
 }
@@ -156,13 +143,12 @@ impl LegGeometry {
         ((femur - tibia).abs(), femur + tibia)
     }
 
-    /// The sines and cosines of a1, a2, a3 and a2 + a3, four lanes side by side
-    /// (`trig.rs`); `FMA` in code compiled with the `fma` target feature.
+    /// The sines and cosines of a1, a2, a3 and a2 + a3, four lanes side by side (`trig.rs`).
     #[inline(always)]
-    fn trig<const FMA: bool>(&self, q: &Vector3<f64>) -> Trig {
+    fn trig(&self, q: &Vector3<f64>) -> Trig {
         let (a1, a2, a3) = (q.x + self.offsets[0], q.y + self.offsets[1], q.z + self.offsets[2]);
         // sin/cos of a2 + a3 directly: a lane of its own is free and shortens the chain
-        let (s, c) = sin_cos4_with::<FMA>([a1, a2, a3, a2 + a3]);
+        let (s, c) = sin_cos_lanes([a1, a2, a3, a2 + a3]);
         Trig {
             s1: s[0],
             c1: c[0],
@@ -252,13 +238,12 @@ impl LegGeometry {
         pub fn kinematics(&self, q) -> Kinematics { |g, t| g.kinematics_of(&t) }
     }
 
-    /// Foot, J and det J at `q` for callers compiled with FMA (`FMA = true` only inside
-    /// `#[target_feature(enable = "avx2,fma")]` functions, called after checking the
-    /// processor): inlined there, so foot, J and det J stay in registers. The same bits as
-    /// `kinematics`.
+    /// Foot, J and det J at `q` without a dispatch of its own, for callers already inside
+    /// [`dispatch`] (inlined there, so foot, J and det J stay in registers): the same bits
+    /// as `kinematics`.
     #[inline(always)]
-    pub(crate) fn kinematics_with<const FMA: bool>(&self, q: &Vector3<f64>) -> Kinematics {
-        self.kinematics_of(&self.trig::<FMA>(q))
+    pub(crate) fn kinematics_inline(&self, q: &Vector3<f64>) -> Kinematics {
+        self.kinematics_of(&self.trig(q))
     }
 
     #[inline(always)]
