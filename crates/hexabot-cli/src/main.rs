@@ -2,19 +2,21 @@
 //! flags (converting their units to SI in `units.rs`), calls the library, and writes
 //! tables, JSON, CSV and plots.
 
-mod batch_csv;
+mod args;
+mod batch_run;
 mod cmd;
 mod failure;
 mod figures;
 mod fixed_len;
+mod formats;
 mod input;
 mod joints;
 mod leg_file;
 mod multibody_run;
 #[allow(dead_code)] // shared by the commands that write files (simulate, walk, export)
 mod output;
-#[allow(dead_code)] // shared by the commands that draw figures
 mod plot;
+mod report;
 mod robot_file;
 mod scenario_file;
 mod units;

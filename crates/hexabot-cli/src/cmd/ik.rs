@@ -6,7 +6,7 @@
 //! (and `{"error": {...}}` with `--json`); in a batch (`--input`) each row carries its
 //! own status and the batch goes on.
 
-use super::LegArg;
+use crate::args::LegArg;
 use crate::failure::Failure;
 use crate::leg_file::{self, LoadedLeg};
 use crate::{joints, units::LengthUnit};
@@ -399,9 +399,9 @@ fn input_units(leg: &LoadedLeg, header: &csv::StringRecord, path: &Path) -> Resu
     let mut out = [leg.length_unit; 3];
     for (i, field) in header.iter().enumerate() {
         let field = field.trim();
-        let (name, unit) = match field.split_once('[') {
-            Some((n, rest)) => (n.trim(), Some(rest.trim_end_matches(']').trim())),
-            None => (field, None),
+        let (name, unit) = match crate::formats::header::split(field) {
+            (n, "") => (n, None),
+            (n, u) => (n, Some(u)),
         };
         if !name.eq_ignore_ascii_case(names[i]) {
             crate::bad_input!(

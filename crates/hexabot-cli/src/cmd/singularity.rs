@@ -8,11 +8,11 @@
 //! singular value, and maps |det J| (n = 3 joints) or Yoshikawa's sqrt(det(J Jᵀ)) over all
 //! joints, refusing grids above [`MAX_GRID_POINTS`].
 
-use super::jacobian::{position_jacobian_out, singularity_json};
-use super::LegArg;
-use crate::batch_csv::{RowWriter, Sink};
+use crate::args::LegArg;
 use crate::failure::Failure;
+use crate::formats::batch::{RowWriter, Sink};
 use crate::leg_file::LoadedLeg;
+use crate::report::singularity::{position_jacobian_out, Singularity};
 use crate::{joints, leg_file};
 use anyhow::Result;
 use clap::Args;
@@ -40,7 +40,8 @@ pub struct SingularityArgs {
     #[arg(long, requires = "q")]
     deg: bool,
     /// Write a CSV map of |det J| with N points per joint over each joint's limits (or
-    /// [−π, π] for a revolute joint without limits), ends included.
+    /// [−π, π] for a revolute joint without limits), ends included; with --out FILE and a
+    /// leg of the report's structure, also a heat map FILE.png and FILE.svg.
     #[arg(long, value_name = "N")]
     grid: Option<u64>,
     /// With --grid: write the map to this file (atomically) instead of stdout.
@@ -146,7 +147,7 @@ pub fn run(args: &SingularityArgs) -> Result<()> {
                 "q": (0..q.len()).map(|j| leg.joint_from_si(j, q[j])).collect::<Vec<_>>(),
                 "q_units": (0..q.len()).map(|j| leg.joint_unit(j)).collect::<Vec<_>>(),
                 "det": det,
-                "singularity": singularity_json(&leg, c, meas.sigma_min),
+                "singularity": Singularity::new(&leg, c, meas.sigma_min),
             })),
             "grid": grid_summary,
         });
@@ -229,7 +230,7 @@ pub fn run(args: &SingularityArgs) -> Result<()> {
             meas.sigma_min,
             if c.singular { "yes" } else { "no" }
         );
-        super::jacobian::print_loci(&leg, c, 6);
+        print!("{}", Singularity::new(&leg, c, meas.sigma_min).loci_text(6));
     }
     if let (Some(summary), Some(path)) = (&grid_summary, &args.out) {
         let cols: Vec<&str> = summary["columns"]
@@ -264,7 +265,7 @@ fn write_grid(leg: &LoadedLeg, n: u64, out: Option<&PathBuf>) -> Result<Value> {
         bar
     };
     match model.geometry() {
-        Some(_) => {
+        Some(g) => {
             let total = n.checked_mul(n).filter(|&t| t <= MAX_GRID_POINTS).ok_or_else(|| {
                 crate::failure::Failure::bad_input(format!(
                     "--grid {n}: {n}×{n} points exceed the limit of {MAX_GRID_POINTS}; use at most {} per joint",
@@ -281,9 +282,23 @@ fn write_grid(leg: &LoadedLeg, n: u64, out: Option<&PathBuf>) -> Result<Value> {
             let map = hexabot::kinematics::det_map::det_map(model, n as usize)
                 .into_iter()
                 .flatten();
+            // kept for the picture with --out: |det J| in unit³, and the grid's axes
+            let mut values = Vec::with_capacity(if out.is_some() { total as usize } else { 0 });
+            let (mut q2s, mut q3s, mut q1) = (Vec::new(), Vec::new(), 0.0);
             for (i, p) in map.enumerate() {
-                w.row(&[p.q[1], p.q[2], p.abs_det * det_scale]);
+                let d = p.abs_det * det_scale;
+                w.row(&[p.q[1], p.q[2], d]);
                 w.drain_to(&mut sink, false)?;
+                if out.is_some() {
+                    values.push(d);
+                    if (i as u64) < n {
+                        q3s.push(p.q[2]);
+                    }
+                    if (i as u64).is_multiple_of(n) {
+                        q2s.push(p.q[1]);
+                        q1 = p.q[0];
+                    }
+                }
                 if (i as u64 + 1).is_multiple_of(n) {
                     bar.inc(n);
                 }
@@ -291,8 +306,14 @@ fn write_grid(leg: &LoadedLeg, n: u64, out: Option<&PathBuf>) -> Result<Value> {
             bar.finish_and_clear();
             w.drain_to(&mut sink, true)?;
             sink.finish()?;
+            // the picture beside the CSV: FILE.png and FILE.svg
+            let picture = match out {
+                Some(p) => Some(crate::figures::det_j_map(g, leg, (q2s, q3s), values, q1, p)?),
+                None => None,
+            };
             Ok(json!({
                 "file": out.map(|p| p.display().to_string()),
+                "picture": picture.map(|p| [p.with_extension("png"), p.with_extension("svg")].map(|f| f.display().to_string())),
                 "points_per_joint": n,
                 "rows": total,
                 "columns": ["q2 [rad]", "q3 [rad]", format!("abs_det_J [{u}^3]")],
