@@ -2,6 +2,26 @@
 //! flags (converting their units to SI in `units.rs`), calls the library, and writes
 //! tables, JSON, CSV and plots.
 
+/// `println!` for the commands' output: a failed write (a full disk, `/dev/full`) is an
+/// error of the command (exit 1, with a message), not a panic. A closed pipe ends the
+/// process quietly (SIGPIPE, see `default_sigpipe`).
+macro_rules! outln {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        writeln!(std::io::stdout().lock(), $($arg)*)
+            .map_err(|e| anyhow::anyhow!("cannot write to standard output: {e}"))?;
+    }};
+}
+
+/// `print!` for the commands' output, as [`outln!`].
+macro_rules! out {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        write!(std::io::stdout().lock(), $($arg)*)
+            .map_err(|e| anyhow::anyhow!("cannot write to standard output: {e}"))?;
+    }};
+}
+
 mod args;
 mod batch_run;
 mod cmd;
@@ -23,6 +43,7 @@ mod units;
 
 use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 use failure::Failure;
+use std::io::Write as _;
 use std::process::ExitCode;
 
 /// Modeling, control and simulation of a hexapod robot and of its legs.
@@ -139,7 +160,8 @@ fn main() -> ExitCode {
                 Err(other) => (Failure::new("error", format!("{other:#}")), 1),
             };
             if json {
-                println!("{}", failure.to_json());
+                // the error itself cannot be reported if stdout is what failed
+                let _ = writeln!(std::io::stdout(), "{}", failure.to_json());
             }
             eprintln!("error: {}", input::escape_controls(&failure.message));
             ExitCode::from(code)

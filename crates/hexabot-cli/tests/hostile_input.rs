@@ -331,3 +331,23 @@ fn masses_and_gravity_beyond_the_domain_are_refused_not_printed_as_inf() {
         assert!(!out.stdout.contains("inf"), "{to}: {}", out.stdout);
     }
 }
+
+#[test]
+fn a_full_standard_output_is_an_error_with_a_message_not_a_panic() {
+    for args in [
+        &["leg", "show"][..],
+        &["fk", "--q", "0.1,0.2,0.3"][..],
+        &["robot", "show", "--json"][..],
+    ] {
+        let full = std::fs::OpenOptions::new().write(true).open("/dev/full").unwrap();
+        let o = Command::new(env!("CARGO_BIN_EXE_hexabot"))
+            .args(args)
+            .stdout(full)
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {stderr}");
+        assert!(stderr.contains("cannot write to standard output"), "{args:?}: {stderr}");
+        assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
+    }
+}

@@ -107,9 +107,9 @@ pub fn run(args: &DynamicsArgs) -> Result<()> {
     };
     let report = DynamicsReport::new(&leg, mode, &q, &qd, &qdd, &tau, &terms);
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
+        outln!("{}", serde_json::to_string_pretty(&report)?);
     } else {
-        print!("{}", report.text(&leg));
+        out!("{}", report.text(&leg));
     }
     Ok(())
 }

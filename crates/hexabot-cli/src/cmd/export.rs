@@ -313,7 +313,7 @@ pub fn run(args: &ExportArgs) -> Result<()> {
         Format::Mjcf => mjcf(&leg.model, args.stiffness, args.damping, args.torque_limit),
     };
     match &args.out {
-        None => print!("{text}"),
+        None => out!("{text}"),
         Some(path) => {
             output::write_atomic(path, text.as_bytes())?;
             eprintln!(

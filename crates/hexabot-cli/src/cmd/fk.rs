@@ -37,9 +37,9 @@ pub fn run(args: &FkArgs) -> Result<()> {
     let q = joints::typed_to_si(&leg, &typed, args.joints.deg, "--q")?;
     let report = FkReport::new(&leg, &q)?;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
+        outln!("{}", serde_json::to_string_pretty(&report)?);
     } else {
-        print!("{}", report.text(&leg));
+        out!("{}", report.text(&leg));
     }
     Ok(())
 }

@@ -134,11 +134,11 @@ pub fn run(args: &IkArgs) -> Result<()> {
             "q1_free": rows.first().map(|r| r.q1_free).unwrap_or(false),
             "length_unit": lu.as_str(),
         });
-        println!("{}", serde_json::to_string_pretty(&out)?);
+        outln!("{}", serde_json::to_string_pretty(&out)?);
         return Ok(());
     }
     let u = lu.as_str();
-    println!(
+    outln!(
         "leg '{}' ({}), method {}: target ({}, {}, {}) {u}",
         leg.model.name(),
         leg.source,
@@ -153,10 +153,10 @@ pub fn run(args: &IkArgs) -> Result<()> {
             Some(_) => (q1_as_typed(q1, args.deg), "from --seed"),
             None => (q1_as_typed(q1, true), "the standing pose's, the default of --seed"),
         };
-        println!("the target is on the coxa axis: q1 is free (singular); the solutions use q1 = {q1_text} ({from})");
+        outln!("the target is on the coxa axis: q1 is free (singular); the solutions use q1 = {q1_text} ({from})");
     }
     let units: Vec<&str> = (0..leg.model.dof()).map(|j| leg.joint_unit(j)).collect();
-    println!(
+    outln!(
         "  {:<16} {:>40}  {:>12}  {:>6}  iterations",
         "branch",
         format!("q [{}]", units.join(", ")),
@@ -169,7 +169,7 @@ pub fn run(args: &IkArgs) -> Result<()> {
             None => "ok".to_string(),
             Some(v) => format!("joint {} {} {}", v.joint + 1, v.side.as_str(), "limit"),
         };
-        println!(
+        outln!(
             "  {:<16} {:>40}  {:>12.3e}  {:>6}  {}",
             s.branch.as_deref().unwrap_or("-"),
             q.join(" "),
@@ -589,7 +589,7 @@ fn run_batch(
         let out = json!({"method": method.as_str(), "targets": targets.len(), "solved": solved,
                          "unreachable": unreachable, "not_solved_otherwise": other,
                          "out": args.out.as_ref().map(|p| p.display().to_string()), "length_unit": u});
-        println!("{}", serde_json::to_string_pretty(&out)?);
+        outln!("{}", serde_json::to_string_pretty(&out)?);
     } else {
         eprintln!("{summary}");
     }

@@ -42,9 +42,9 @@ pub fn run(args: &JacobianArgs) -> Result<()> {
     let q = joints::typed_to_si(&leg, &typed, args.joints.deg, "--q")?;
     let report = JacobianReport::new(&leg, &q)?;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
+        outln!("{}", serde_json::to_string_pretty(&report)?);
     } else {
-        print!("{}", report.text(&leg));
+        out!("{}", report.text(&leg));
     }
     Ok(())
 }

@@ -108,13 +108,13 @@ fn show(args: &ShowArgs) -> Result<()> {
             "closed_form": g.is_some(),
             "dynamics": dynamics_json(&leg),
         });
-        println!("{}", serde_json::to_string_pretty(&out)?);
+        outln!("{}", serde_json::to_string_pretty(&out)?);
         return Ok(());
     }
     let (l, a) = (lu.as_str(), au.as_str());
-    println!("leg '{}' ({})", m.name(), leg.source);
-    println!("modified DH (Khalil): T_i^(i-1) = RotX(alpha) TransX(d) RotZ(theta) TransZ(r)");
-    println!(
+    outln!("leg '{}' ({})", m.name(), leg.source);
+    outln!("modified DH (Khalil): T_i^(i-1) = RotX(alpha) TransX(d) RotZ(theta) TransZ(r)");
+    outln!(
         "  {:>3} {:<10} {:<10} {:>10} {:>10} {:>10} {:>10}  limits",
         "i",
         "frame",
@@ -148,7 +148,7 @@ fn show(args: &ShowArgs) -> Result<()> {
             }
             Some(lm) => format!("[{}, {}] {a}", au.si_to_unit(lm.lower), au.si_to_unit(lm.upper)),
         };
-        println!(
+        outln!(
             "  {:>3} {:<10} {:<10} {:>10} {:>10} {:>10} {:>10}  {lim}",
             i + 1,
             f.name,
@@ -159,30 +159,30 @@ fn show(args: &ShowArgs) -> Result<()> {
             theta
         );
     }
-    println!(
+    outln!(
         "degrees of freedom of the foot (Grübler, spatial): dof = 6(N - 1 - J) + sum f_i = 6({links} - 1 - {joints}) + {joints} = {dof}"
     );
     match g {
         Some(g) => {
             let (lo, hi) = g.femur_reach();
-            println!("report's structure: closed-form FK, Jacobian and det J apply");
-            println!(
+            outln!("report's structure: closed-form FK, Jacobian and det J apply");
+            outln!(
                 "reach: foot up to {:.6} {l} from the coxa axis (|L1| + |L2| + |L3|);",
                 lu.si_to_unit(g.max_reach())
             );
-            println!(
+            outln!(
                 "       foot distance from the femur joint in [{:.6}, {:.6}] {l} (||L2| - |L3||, |L2| + |L3|)",
                 lu.si_to_unit(lo),
                 lu.si_to_unit(hi)
             );
         }
-        None if prismatic_unbounded => println!("reach: unbounded (a prismatic joint has no limits)"),
-        None => println!(
+        None if prismatic_unbounded => outln!("reach: unbounded (a prismatic joint has no limits)"),
+        None => outln!(
             "reach: at most {} {l} from frame 0's origin (sum of link offsets; an upper bound)",
             lu.si_to_unit(bound_m)
         ),
     }
-    print_dynamics(&leg);
+    print_dynamics(&leg)?;
     Ok(())
 }
 
@@ -272,18 +272,18 @@ fn dynamics_json(leg: &LoadedLeg) -> Value {
 }
 
 /// The dynamics part of the text output (module docs for the units).
-fn print_dynamics(leg: &LoadedLeg) {
+fn print_dynamics(leg: &LoadedLeg) -> anyhow::Result<()> {
     let (m, lu, mu) = (&leg.model, leg.length_unit, leg.mass_unit);
     let (l, mname) = (lu.as_str(), mu.as_str());
     let g = m.gravity();
-    println!("gravity: ({}, {}, {}) m/s^2 in frame 0", g.x, g.y, g.z);
+    outln!("gravity: ({}, {}, {}) m/s^2 in frame 0", g.x, g.y, g.z);
     let with_inertia: Vec<_> = m.frames().iter().filter_map(|f| f.inertial.map(|i| (f, i))).collect();
     if with_inertia.is_empty() {
-        println!("inertial parameters: none (the file gives no masses; dynamics commands need them)");
+        outln!("inertial parameters: none (the file gives no masses; dynamics commands need them)");
     } else {
-        println!("inertial parameters (in each frame; inertia about the centre of mass, frame axes, {mname}·{l}^2):");
+        outln!("inertial parameters (in each frame; inertia about the centre of mass, frame axes, {mname}·{l}^2):");
         let (mass_head, com_head) = (format!("mass [{mname}]"), format!("com [{l}]"));
-        println!(
+        outln!(
             "  {:<10} {mass_head:>10} {com_head:>28}   inertia [{mname}·{l}^2]: [[ixx ixy ixz] [ixy iyy iyz] [ixz iyz izz]]",
             "frame"
         );
@@ -299,7 +299,7 @@ fn print_dynamics(leg: &LoadedLeg) {
                     inertia(ic[(r, 2)])
                 )
             };
-            println!(
+            outln!(
                 "  {:<10} {:>10} {:>28}   [{} {} {}]",
                 f.name,
                 num(mu.si_to_unit(i.mass())),
@@ -315,7 +315,7 @@ fn print_dynamics(leg: &LoadedLeg) {
             );
         }
         let total: f64 = with_inertia.iter().map(|(_, i)| i.mass()).sum();
-        println!("  total mass {} {mname}", num(mu.si_to_unit(total)));
+        outln!("  total mass {} {mname}", num(mu.si_to_unit(total)));
     }
     let names = joint_names(leg);
     let extra: Vec<_> = m
@@ -327,18 +327,27 @@ fn print_dynamics(leg: &LoadedLeg) {
         })
         .collect();
     if extra.is_empty() {
-        println!("joint friction and armature: none");
+        outln!("joint friction and armature: none");
     } else {
-        println!("joint friction and armature (SI; N·s/m, N, kg for a prismatic joint):");
-        println!(
+        outln!("joint friction and armature (SI; N·s/m, N, kg for a prismatic joint):");
+        outln!(
             "  {:<10} {:<5} {:>22} {:>22} {:>18}",
-            "frame", "joint", "viscous [N·m·s/rad]", "Coulomb [N·m]", "armature [kg·m^2]"
+            "frame",
+            "joint",
+            "viscous [N·m·s/rad]",
+            "Coulomb [N·m]",
+            "armature [kg·m^2]"
         );
         for (f, q) in extra {
-            println!(
+            outln!(
                 "  {:<10} {:<5} {:>22} {:>22} {:>18}",
-                f.name, q, f.friction.viscous, f.friction.coulomb, f.armature
+                f.name,
+                q,
+                f.friction.viscous,
+                f.friction.coulomb,
+                f.armature
             );
         }
     }
+    Ok(())
 }

@@ -33,7 +33,7 @@ pub fn run(args: &PlotArgs) -> Result<()> {
         figures += crate::figures::DYN_FIGURES.len();
     }
     let dir = staged.commit()?;
-    println!(
+    outln!(
         "wrote {figures} figures ({} samples{}) to {}",
         trace.t.len(),
         if dynamics.is_some() {

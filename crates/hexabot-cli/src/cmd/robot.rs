@@ -81,9 +81,9 @@ fn show(args: &ShowArgs) -> Result<()> {
     let robot = robot_file::load(args.robot.as_deref())?;
     let report = RobotReport::new(&robot);
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
+        outln!("{}", serde_json::to_string_pretty(&report)?);
     } else {
-        print!("{}", report.text());
+        out!("{}", report.text());
     }
     Ok(())
 }
@@ -331,7 +331,7 @@ fn pose(args: &PoseArgs) -> Result<()> {
             .iter()
             .map(|&id| (id.short().to_string(), json!(state.q[id].as_slice())))
             .collect();
-        println!(
+        outln!(
             "{}",
             serde_json::to_string_pretty(
                 &json!({"q": legs, "angle_unit": "rad", "translate": args.translate, "length_unit": lu.as_str(), "rpy": rpy})
@@ -339,16 +339,16 @@ fn pose(args: &PoseArgs) -> Result<()> {
         );
         return Ok(());
     }
-    println!(
+    outln!(
         "body pose: translation {} {}, roll/pitch/yaw {} {angle}; feet planted",
         args.translate,
         lu.as_str(),
         rpy_typed.map(|v| v.to_string()).join(", ")
     );
-    println!("  {:<4} {:>10} {:>10} {:>10}   [deg]", "leg", "q1", "q2", "q3");
+    outln!("  {:<4} {:>10} {:>10} {:>10}   [deg]", "leg", "q1", "q2", "q3");
     for id in LegId::ALL {
         let q = state.q[id].map(f64::to_degrees);
-        println!("  {:<4} {:>10.3} {:>10.3} {:>10.3}", id.short(), q.x, q.y, q.z);
+        outln!("  {:<4} {:>10.3} {:>10.3} {:>10.3}", id.short(), q.x, q.y, q.z);
     }
     Ok(())
 }

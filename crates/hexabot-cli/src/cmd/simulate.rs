@@ -58,7 +58,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
             let desc = scenario_file::parse(text, name, None)
                 .map(|s| s.description)
                 .unwrap_or_default();
-            println!("{name:18} {desc}");
+            outln!("{name:18} {desc}");
         }
         return Ok(());
     }
@@ -89,10 +89,10 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     crate::output::check_out_dir("--out", &dir, &inputs)?;
     let out = simulate_to_dir(&sc, &dir)?;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&out.summary_json)?);
+        outln!("{}", serde_json::to_string_pretty(&out.summary_json)?);
     } else {
-        println!("{}", out.text);
-        println!("wrote {}", out.dir.display());
+        outln!("{}", out.text);
+        outln!("wrote {}", out.dir.display());
     }
     Ok(())
 }

@@ -151,21 +151,21 @@ pub fn run(args: &SingularityArgs) -> Result<()> {
             })),
             "grid": grid_summary,
         });
-        println!("{}", serde_json::to_string_pretty(&out)?);
+        outln!("{}", serde_json::to_string_pretty(&out)?);
         return Ok(());
     }
 
-    println!("leg '{}' ({})", model.name(), leg.source);
+    outln!("leg '{}' ({})", model.name(), leg.source);
     match geometry {
         Some(g) => {
             let v = |x: f64| lu.si_to_unit(x);
             let a = |i: usize| if has_offsets { format!("a{i}") } else { format!("q{i}") };
-            println!(
+            outln!(
                 "det J = -L2·L3·sin {a3}·(L1 + L2 cos {a2} + L3 cos({a2}+{a3}))",
                 a2 = a(2),
                 a3 = a(3)
             );
-            println!(
+            outln!(
                 "      = -({} {u})·({} {u})·sin {a3}·({} {u} + {} {u}·cos {a2} + {} {u}·cos({a2}+{a3}))",
                 v(g.l2),
                 v(g.l3),
@@ -175,31 +175,31 @@ pub fn run(args: &SingularityArgs) -> Result<()> {
                 a2 = a(2),
                 a3 = a(3)
             );
-            println!(
+            outln!(
                 "      = -{} {u}^2 · sin {a3} · rho   [{u}^3], rho = the foot's distance from the coxa axis",
                 l2l3.unwrap_or_default(),
                 a3 = a(3)
             );
             if has_offsets {
-                println!(
+                outln!(
                     "  with a_i = q_i + theta_i, theta offsets [deg]: {:.6}, {:.6}, {:.6}",
                     offsets[0].to_degrees(),
                     offsets[1].to_degrees(),
                     offsets[2].to_degrees()
                 );
             }
-            println!("det J does not depend on q1 (turning the hip does not change the leg's shape).");
-            println!("singular loci (det J = 0):");
+            outln!("det J does not depend on q1 (turning the hip does not change the leg's shape).");
+            outln!("singular loci (det J = 0):");
             for l in [Locus::KneeStraightOrFolded, Locus::FootOnCoxaAxis] {
-                println!("  {}: {}", l.as_str(), l.describe());
+                outln!("  {}: {}", l.as_str(), l.describe());
             }
         }
         None => {
-            println!(
+            outln!(
                 "this chain does not have the report's structure (revolute hip about z0, then two revolute joints with \
                  alpha = 90° and 0, then a fixed foot): there is no factorized det J and no named loci."
             );
-            println!(
+            outln!(
                 "singularity is judged numerically: the rank of the 3×{} position Jacobian (singular values above {:e}·σ_max) \
                  and its smallest singular value.",
                 model.dof(),
@@ -211,40 +211,40 @@ pub fn run(args: &SingularityArgs) -> Result<()> {
         let qs: Vec<String> = (0..q.len())
             .map(|j| format!("{} {}", leg.joint_from_si(j, q[j]), leg.joint_unit(j)))
             .collect();
-        println!("configuration q = ({}):", qs.join(", "));
+        outln!("configuration q = ({}):", qs.join(", "));
         let revolute = (0..q.len())
             .filter(|&j| model.joint(j).joint != JointKind::Prismatic)
             .count();
         if let Some(d) = det {
-            println!("  det J = {:.6e} {u}^{revolute}", d + 0.0); // + 0.0: no "-0"
+            outln!("  det J = {:.6e} {u}^{revolute}", d + 0.0); // + 0.0: no "-0"
         }
         let sigma_unit = if revolute == q.len() {
             format!("{u}/rad")
         } else {
             format!("(columns in {u}/rad and 1)")
         };
-        println!(
+        outln!(
             "  rank {} of {}, smallest singular value {:.6e} {sigma_unit}, singular: {}",
             c.rank,
             3.min(q.len()),
             meas.sigma_min,
             if c.singular { "yes" } else { "no" }
         );
-        print!("{}", Singularity::new(&leg, c, meas.sigma_min).loci_text(6));
+        out!("{}", Singularity::new(&leg, c, meas.sigma_min).loci_text(6));
     }
     if let (Some(summary), Some(path)) = (&grid_summary, &args.out) {
         let cols: Vec<&str> = summary["columns"]
             .as_array()
             .map(|c| c.iter().filter_map(Value::as_str).collect())
             .unwrap_or_default();
-        println!(
+        outln!(
             "map: {} rows of {} written to {}",
             summary["rows"],
             cols.join(", "),
             path.display()
         );
         if let Some(note) = summary["note"].as_str() {
-            println!("     ({note})");
+            outln!("     ({note})");
         }
     }
     Ok(())

@@ -107,7 +107,7 @@ fn run_robot(args: &ViewArgs, path: Option<&std::path::Path>) -> Result<()> {
 /// Write the export `html` atomically and say so (`shown` of `in_file` samples).
 fn write_export(out: &std::path::Path, html: &str, shown: usize, in_file: usize) -> Result<()> {
     page::write_atomically(out, html)?;
-    println!(
+    outln!(
         "hexabot view: wrote {} ({shown} of {in_file} samples, {:.1} MB)",
         out.display(),
         html.len() as f64 / 1e6

@@ -459,10 +459,10 @@ pub fn run(args: &WalkArgs) -> Result<()> {
     draw_plots(staged.path(), &robot, &plan, &samples)?;
     let out = staged.commit()?;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&summary)?);
+        outln!("{}", serde_json::to_string_pretty(&summary)?);
     } else {
         let l = lu.as_str();
-        println!(
+        outln!(
             "walk: {} gait, {} swing, cycle {:.3} s, {:.1} s at {} Hz ({} samples written at {} Hz)",
             plan.gait_name,
             plan.params.swing.as_str(),
@@ -472,20 +472,20 @@ pub fn run(args: &WalkArgs) -> Result<()> {
             samples.len(),
             args.output_rate
         );
-        println!(
+        outln!(
             "body travelled {:.1} {l}, ended at ({:.1}, {:.1}) {l} heading {:.2} deg",
             lu.si_to_unit(report.path_length),
             lu.si_to_unit(report.final_body.x),
             lu.si_to_unit(report.final_body.y),
             report.final_body.yaw.to_degrees()
         );
-        println!(
+        outln!(
             "minimum stability margin {:.1} {l} at t = {:.3} s; infeasible samples: {}",
             lu.si_to_unit(report.min_margin.0),
             report.min_margin.1,
             report.infeasible_samples
         );
-        println!("wrote {}", out.display());
+        outln!("wrote {}", out.display());
     }
     Ok(())
 }

@@ -1,6 +1,6 @@
 //! The dynamics model of a leg: one rigid body per joint, fixed-size for `N` joints.
 //!
-//! [`Multibody::new`] turns a [`LegModel`] into bodies once. In modified DH link i's body
+//! [`Multibody::new`] turns a [`LegModel`](crate::LegModel) into bodies once. In modified DH link i's body
 //! frame is frame i, and row i's transform factors as
 //! `T_i^{i-1}(q) = T_i^{i-1}(0) · Joint(q)` with `Joint = RotZ(q)` (revolute: RotZ(θ + q)
 //! commutes with TransZ(r)) or `TransZ(q)` (prismatic), so every joint moves its body

@@ -1,7 +1,7 @@
 //! The numeric domain of the model API (`docs/conventions.md`, "Numeric domain").
 //!
 //! Inside it every kinematic and dynamic result is finite and the batch and single paths
-//! agree to rounding; [`LegModel::new`] and every call that takes joint values, rates,
+//! agree to rounding; [`LegModel::new`](crate::LegModel::new) and every call that takes joint values, rates,
 //! torques or targets refuse a value beyond it with an error that names the bound.
 
 /// Largest |angle| the library takes, rad: joint values of revolute joints and the DH

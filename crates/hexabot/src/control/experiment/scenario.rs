@@ -149,7 +149,7 @@ impl Scenario {
         (self.duration / self.dt).round() as u64
     }
 
-    /// Check every number once; [`simulate`] calls it.
+    /// Check every number once; [`simulate`](super::simulate) calls it.
     pub fn validate(&self) -> Result<(), ScenarioError> {
         use crate::control::command::{Command as C, VelocityProfile as V};
         use crate::control::resolved_rate::Controller as K;

@@ -109,7 +109,7 @@ pub struct Summary {
     pub max_joint_rate_joint: usize,
     /// Largest |x − x_d|, m, and when.
     pub max_path_deviation: AtTime,
-    /// Largest deviation off the commanded axis ([`Command::off_axis`]), m, and when.
+    /// Largest deviation off the commanded axis ([`Command::off_axis`](crate::control::command::Command::off_axis)), m, and when.
     pub max_off_axis: AtTime,
     /// First time |x − x_d| exceeded the departure tolerance.
     pub departed: Option<Moment>,
