@@ -12,8 +12,8 @@
    MuJoCo's q̈ (mj_forward); q, τ and the foot's distance from the ellipse are compared
    with hexabot's q_dyn*, tau* and foot_error columns.
 
-Needs numpy (and mujoco for part 2: `pip install mujoco numpy`); not part of CI.
-usage: scripts/check_ik_reference.py [path/to/hexabot]   (default target/release/hexabot)
+Needs numpy (and mujoco for part 2: `pip install mujoco numpy`); scripts/test.sh runs it.
+usage: scripts/check_ik_reference.py [path/to/hexabot]   (default: $HEXABOT_BIN, else target/release/hexabot, else target/debug/hexabot)
 """
 import csv
 import math
@@ -24,7 +24,19 @@ import tempfile
 
 import numpy as np
 
-HEXABOT = sys.argv[1] if len(sys.argv) > 1 else "target/release/hexabot"
+def hexabot_binary():
+    """The binary under test: the first argument, else $HEXABOT_BIN, else target/release, else target/debug."""
+    if len(sys.argv) > 1 and not sys.argv[1].startswith("--"):
+        return sys.argv[1]
+    if os.environ.get("HEXABOT_BIN"):
+        return os.environ["HEXABOT_BIN"]
+    for path in ("target/release/hexabot", "target/debug/hexabot"):
+        if os.path.exists(path):
+            return path
+    sys.exit("no hexabot binary: set HEXABOT_BIN or run `cargo build -p hexabot-cli`")
+
+
+HEXABOT = hexabot_binary()
 R0, L1, L2, L3 = 0.020, 0.050, 0.090, 0.140  # m, the seed leg (report, table 1)
 Q0 = np.radians([30.0, 20.0, -110.0])
 A, B, PERIOD, DT = 0.040, 0.020, 2.0, 1e-3  # m, m, s, s (scenarios/ellipse-step-servo.toml)

@@ -5,11 +5,13 @@ Checks, at random states of the leg: frame origins (MuJoCo sites vs `hexabot fk`
 mass matrix (mj_fullM vs `hexabot dynamics`), the bias forces at zero and non-zero speed
 (qfrc_bias vs gravity + Coriolis), and forward dynamics under the exported position
 servos (MuJoCo's qacc with actuator forces vs `hexabot dynamics --tau` with the same
-torque). Needs `pip install mujoco numpy`; not part of CI.
+torque). Needs `pip install mujoco numpy`; scripts/test.sh runs it.
 
 usage: scripts/check_mjcf.py [path/to/hexabot] [--leg FILE]
+   (default: $HEXABOT_BIN, else target/release/hexabot, else target/debug/hexabot)
 """
 import json
+import os
 import subprocess
 import sys
 import tempfile
@@ -17,7 +19,19 @@ import tempfile
 import mujoco
 import numpy as np
 
-HEXABOT = sys.argv[1] if len(sys.argv) > 1 and not sys.argv[1].startswith("--") else "target/debug/hexabot"
+def hexabot_binary():
+    """The binary under test: the first argument, else $HEXABOT_BIN, else target/release, else target/debug."""
+    if len(sys.argv) > 1 and not sys.argv[1].startswith("--"):
+        return sys.argv[1]
+    if os.environ.get("HEXABOT_BIN"):
+        return os.environ["HEXABOT_BIN"]
+    for path in ("target/release/hexabot", "target/debug/hexabot"):
+        if os.path.exists(path):
+            return path
+    sys.exit("no hexabot binary: set HEXABOT_BIN or run `cargo build -p hexabot-cli`")
+
+
+HEXABOT = hexabot_binary()
 LEG = []
 if "--leg" in sys.argv:
     LEG = ["--leg", sys.argv[sys.argv.index("--leg") + 1]]

@@ -14,9 +14,9 @@ For A = 150 the open-loop run goes through the knee singularity at t ≈ 1.215 s
 the first crossing the run is chaotic (J⁻¹ blows up, the last bits decide), so samples
 are compared only up to the first near-singular step.
 
-usage: scripts/check_seed_reference.py [path/to/hexabot]   (default target/release/hexabot)
-Exit status 0 when every check passes. Not part of CI (CI runs the Rust tests); it is
-the outside check of issue 4 that anyone can repeat.
+usage: scripts/check_seed_reference.py [path/to/hexabot]   (default: $HEXABOT_BIN, else target/release/hexabot, else target/debug/hexabot)
+Exit status 0 when every check passes. scripts/test.sh (and so CI) runs it; it is
+the outside check that anyone can repeat.
 """
 import csv
 import json
@@ -26,7 +26,19 @@ import subprocess
 import sys
 import tempfile
 
-HEXABOT = sys.argv[1] if len(sys.argv) > 1 else "target/release/hexabot"
+def hexabot_binary():
+    """The binary under test: the first argument, else $HEXABOT_BIN, else target/release, else target/debug."""
+    if len(sys.argv) > 1 and not sys.argv[1].startswith("--"):
+        return sys.argv[1]
+    if os.environ.get("HEXABOT_BIN"):
+        return os.environ["HEXABOT_BIN"]
+    for path in ("target/release/hexabot", "target/debug/hexabot"):
+        if os.path.exists(path):
+            return path
+    sys.exit("no hexabot binary: set HEXABOT_BIN or run `cargo build -p hexabot-cli`")
+
+
+HEXABOT = hexabot_binary()
 
 # The seed leg (report table 1, models/seed-leg.toml), mm.
 R0, L1, L2, L3 = 20.0, 50.0, 90.0, 140.0

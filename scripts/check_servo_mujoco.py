@@ -12,8 +12,8 @@ to the reference, linearly interpolated at the half step as hexabot does). It th
 compares q, q̇, the servo torques and the foot tracking error with hexabot's q_dyn*,
 qd_dyn*, tau* and foot_error columns, and the summary's peak torques.
 
-Needs `pip install mujoco numpy`; not part of CI.
-usage: scripts/check_servo_mujoco.py [path/to/hexabot]   (default target/release/hexabot)
+Needs `pip install mujoco numpy`; scripts/test.sh runs it.
+usage: scripts/check_servo_mujoco.py [path/to/hexabot]   (default: $HEXABOT_BIN, else target/release/hexabot, else target/debug/hexabot)
 """
 import csv
 import json
@@ -25,7 +25,19 @@ import tempfile
 import mujoco
 import numpy as np
 
-HEXABOT = sys.argv[1] if len(sys.argv) > 1 else "target/release/hexabot"
+def hexabot_binary():
+    """The binary under test: the first argument, else $HEXABOT_BIN, else target/release, else target/debug."""
+    if len(sys.argv) > 1 and not sys.argv[1].startswith("--"):
+        return sys.argv[1]
+    if os.environ.get("HEXABOT_BIN"):
+        return os.environ["HEXABOT_BIN"]
+    for path in ("target/release/hexabot", "target/debug/hexabot"):
+        if os.path.exists(path):
+            return path
+    sys.exit("no hexabot binary: set HEXABOT_BIN or run `cargo build -p hexabot-cli`")
+
+
+HEXABOT = hexabot_binary()
 DT = 1e-3  # s, the scenarios' step
 # Two exact rigid-body implementations differ by ~1e-15 in q̈ (check_mjcf.py); through
 # 4000 RK4 steps of a damped, servo-stiffened leg those differences stay ≲ 1e-10 rad.

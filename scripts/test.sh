@@ -1,31 +1,87 @@
 #!/usr/bin/env bash
 # The project's test command (README, .ci/run): installs what the tests need on a fresh
-# machine, then runs every test of the workspace.
+# machine, runs every test of the workspace, then the outside checks (scripts/check_*.py:
+# MuJoCo and Pinocchio on the exported MJCF/URDF, the servo runs in MuJoCo, the seed's
+# run in plain Python).
+#
+# Needs: Rust (cargo); chromium at /usr/bin/chromium (or $CHROMIUM), node and npm for the
+# browser test of `hexabot view`; python3 with its venv module for the outside checks.
+# On Debian/Ubuntu the missing system packages are installed with apt-get (as root, or
+# through sudo); elsewhere the script names them and stops.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+target="${CARGO_TARGET_DIR:-target}"
 
-# The browser test of `hexabot view` (crates/hexabot-cli/tests/view_browser.rs) needs
-# Debian's chromium, node and npm, and playwright-core (pinned in
+# System packages. The browser test (crates/hexabot-cli/tests/view_browser.rs) needs
+# chromium, node and npm, and playwright-core (pinned in
 # crates/hexabot-cli/tests/browser/package-lock.json; it drives the system chromium and
-# downloads no browser).
+# downloads no browser). The outside checks need python3 and venv (Debian's python3-venv).
 need_apt=()
-[ -x /usr/bin/chromium ] || need_apt+=(chromium)
+[ -x "${CHROMIUM:-/usr/bin/chromium}" ] || need_apt+=(chromium)
 command -v node >/dev/null 2>&1 || need_apt+=(nodejs)
 command -v npm >/dev/null 2>&1 || need_apt+=(npm)
+command -v python3 >/dev/null 2>&1 || need_apt+=(python3)
+python3 -c 'import ensurepip, venv' >/dev/null 2>&1 || need_apt+=(python3-venv)
 if [ ${#need_apt[@]} -gt 0 ]; then
-  apt-get update
-  DEBIAN_FRONTEND=noninteractive apt-get install -y "${need_apt[@]}"
+  if ! command -v apt-get >/dev/null 2>&1; then
+    echo "scripts/test.sh: missing ${need_apt[*]} (Debian package names) and no apt-get here." >&2
+    echo "Install them with this system's package manager: chromium (at /usr/bin/chromium, or set CHROMIUM=/path/to/chromium)," >&2
+    echo "Node.js with npm, and Python 3 (3.9 or later) with its venv module; then run scripts/test.sh again." >&2
+    exit 1
+  fi
+  if [ "$(id -u)" -eq 0 ]; then
+    as_root=()
+  elif command -v sudo >/dev/null 2>&1; then
+    echo "scripts/test.sh: installing ${need_apt[*]} with sudo apt-get" >&2
+    as_root=(sudo)
+  else
+    echo "scripts/test.sh: missing ${need_apt[*]}; run as root or install sudo, or: apt-get install -y ${need_apt[*]}" >&2
+    exit 1
+  fi
+  "${as_root[@]}" apt-get update
+  "${as_root[@]}" env DEBIAN_FRONTEND=noninteractive apt-get install -y "${need_apt[@]}"
 fi
 browser=crates/hexabot-cli/tests/browser
 if [ ! -d "$browser/node_modules/playwright-core" ] || [ "$browser/package-lock.json" -nt "$browser/node_modules/.package-lock.json" ]; then
   PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD=1 npm ci --prefix "$browser" --no-audit --no-fund
 fi
-export HEXABOT_BROWSER_TEST=required
 
+# The outside checks' virtual environment, made once and reused while
+# scripts/requirements-checks.txt is unchanged.
+pyenv="$target/pyenv"
+requirements=scripts/requirements-checks.txt
+if [ ! -x "$pyenv/bin/python" ] || [ ! -f "$pyenv/.installed" ] || [ "$requirements" -nt "$pyenv/.installed" ]; then
+  rm -rf "$pyenv"
+  python3 -m venv "$pyenv"
+  "$pyenv/bin/python" -m pip install --quiet --disable-pip-version-check -r "$requirements"
+  touch "$pyenv/.installed"
+fi
+
+export HEXABOT_BROWSER_TEST=required
 cargo test --workspace --locked
 
 # The browser test's figures (frames per second, load time), also in the README.
-figures="${CARGO_TARGET_DIR:-target}/tmp/view-browser/result.json"
+figures="$target/tmp/view-browser/result.json"
 if [ -f "$figures" ]; then echo "hexabot view browser test: $(tr -d ' \n' < "$figures")"; fi
-figures="${CARGO_TARGET_DIR:-target}/tmp/view-browser-robot/result.json"
+figures="$target/tmp/view-browser-robot/result.json"
 if [ -f "$figures" ]; then echo "hexabot view --robot browser test: $(tr -d ' \n' < "$figures")"; fi
+
+# The outside checks, on the binary `cargo test` just built; each must pass.
+export HEXABOT_BIN="$target/debug/hexabot"
+passed=0
+failed=()
+for check in check_urdf check_mjcf check_servo_mujoco check_ik_reference check_seed_reference; do
+  echo "== scripts/$check.py"
+  start=$SECONDS
+  if "$pyenv/bin/python" "scripts/$check.py"; then
+    passed=$((passed + 1))
+  else
+    failed+=("$check")
+  fi
+  echo "   ($((SECONDS - start)) s)"
+done
+echo "outside: $passed passed, ${#failed[@]} failed"
+if [ ${#failed[@]} -gt 0 ]; then
+  echo "scripts/test.sh: failed outside checks: ${failed[*]}" >&2
+  exit 1
+fi
