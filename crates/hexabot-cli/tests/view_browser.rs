@@ -10,7 +10,7 @@
 //!
 //! `scripts/test.sh` installs chromium, node and the driver and sets
 //! `HEXABOT_BROWSER_TEST=required`, so in CI a missing piece fails the test. Elsewhere,
-//! without node the test is skipped with a loud message.
+//! without node the test is skipped with a message on stderr that `cargo test` shows.
 
 mod view_fixture;
 
@@ -54,8 +54,14 @@ fn chromium_or_skip() -> Option<PathBuf> {
         if required {
             panic!("HEXABOT_BROWSER_TEST=required but {why}");
         }
-        eprintln!("\n*** SKIPPED the browser test of `hexabot view`: {why}. ***");
-        eprintln!("*** Run `bash scripts/test.sh` to install everything and run it. ***\n");
+        // Written to the process's stderr, not through `eprintln!`, which the test
+        // harness captures: a plain `cargo test` shows the skip beside its "ok".
+        use std::io::Write;
+        let _ = writeln!(
+            std::io::stderr(),
+            "\n*** SKIPPED the browser test of `hexabot view`: {why}. ***\n\
+             *** Run `bash scripts/test.sh` to install everything and run it. ***\n"
+        );
         return None;
     }
     Some(chromium)
