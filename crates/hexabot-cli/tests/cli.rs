@@ -13,6 +13,15 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 const MM_TOL: f64 = 1e-9;
 /// Angles printed in rad, converted from degrees the same way (to_radians).
 const RAD_TOL: f64 = 1e-12;
+/// det J in mm³ (~1e6 mm³ = 90 · 140 · 280 at most), computed as a product of three
+/// closed-form factors here and by the binary: a relative rounding of ~1e-15, so
+/// ~1e-9 mm³; 1e-6 mm³ is 1e-12 relative.
+const DET_TOL_MM3: f64 = 1e-6;
+/// Identities between the SVD's outputs (product of σ = |det J|, σmax/σmin): the
+/// iterative SVD is accurate to ~1e-15 relative per σ; 1e-9 relative.
+const SVD_IDENTITY_RTOL: f64 = 1e-9;
+/// The foot in m for a leg file in m: a few products of ~0.3 m lengths.
+const M_TOL: f64 = 1e-12;
 
 const R0: f64 = 20.0;
 const L1: f64 = 50.0;
@@ -153,13 +162,13 @@ fn jacobian_json_contract_matches_the_closed_form() {
     // det J = −L2·L3·sin q3·rho (mm³)
     let rho = L1 + L2 * q[1].cos() + L3 * (q[1] + q[2]).cos();
     let det = -L2 * L3 * q[2].sin() * rho;
-    assert!((num(&v["det"]) - det).abs() < 1e-6, "det {} vs {det}", v["det"]);
+    assert!((num(&v["det"]) - det).abs() < DET_TOL_MM3, "det {} vs {det}", v["det"]);
     let sv: Vec<f64> = v["singular_values"].as_array().unwrap().iter().map(num).collect();
     assert_eq!(sv.len(), 3);
     assert!(sv[0] >= sv[1] && sv[1] >= sv[2] && sv[2] > 0.0, "sorted, positive");
     // identities: product of singular values = |det J|; condition = σmax/σmin
-    assert!((num(&v["manipulability"]) - det.abs()).abs() < 1e-6 * det.abs());
-    assert!((num(&v["condition"]) - sv[0] / sv[2]).abs() < 1e-9 * sv[0] / sv[2]);
+    assert!((num(&v["manipulability"]) - det.abs()).abs() < SVD_IDENTITY_RTOL * det.abs());
+    assert!((num(&v["condition"]) - sv[0] / sv[2]).abs() < SVD_IDENTITY_RTOL * sv[0] / sv[2]);
     assert_eq!(v["singularity"]["singular"], false);
     assert_eq!(v["singularity"]["rank"], 3);
 }
@@ -206,7 +215,9 @@ fn singularity_classifies_the_foot_on_the_coxa_axis() {
         .contains(&Value::from("foot_on_coxa_axis")));
     assert_eq!(s["rank"], 2);
     let det = num(&v["classification"]["det"]);
-    assert!(det.abs() < 1e-9, "det {det}");
+    // on the locus det J = −L2 L3 sin q3 · rho has rho = 0 up to the rounding of the
+    // chosen q3 = asin(L1 / L3) (~1e-17 mm relative to 140 mm): |det| ≲ 1e-10 mm³
+    assert!(det.abs() < DET_TOL_MM3, "det {det}");
 }
 
 #[test]
@@ -284,8 +295,8 @@ fn long_leg_offset_moves_the_knee_locus() {
     ]);
     let a2 = 10f64.to_radians();
     let rho = 0.06 + 0.12 * a2.cos() + 0.18 * a2.cos();
-    assert!((num(&v["foot"][0]) - rho).abs() < 1e-12);
-    assert!((num(&v["foot"][2]) - (0.03 + 0.30 * a2.sin())).abs() < 1e-12);
+    assert!((num(&v["foot"][0]) - rho).abs() < M_TOL);
+    assert!((num(&v["foot"][2]) - (0.03 + 0.30 * a2.sin())).abs() < M_TOL);
 }
 
 // ---------------------------------------------------------------- other chains
@@ -498,7 +509,7 @@ fn jacobian_batch_csv_to_stdout_matches_the_closed_form() {
             assert!((got[k] - j[k / 3][k % 3]).abs() < MM_TOL, "J entry {k}");
         }
         let rho = L1 + L2 * q[1].cos() + L3 * (q[1] + q[2]).cos();
-        assert!((got[9] - (-L2 * L3 * q[2].sin() * rho)).abs() < 1e-6, "det");
+        assert!((got[9] - (-L2 * L3 * q[2].sin() * rho)).abs() < DET_TOL_MM3, "det");
     }
 }
 
@@ -651,7 +662,7 @@ fn det_map_covers_q2_by_q3_and_matches_the_factorized_form() {
     for r in &rows {
         let rho = L1 + L2 * r[0].cos() + L3 * (r[0] + r[1]).cos();
         let det = (L2 * L3 * r[1].sin() * rho).abs();
-        assert!((r[2] - det).abs() < 1e-6, "{r:?} vs {det}");
+        assert!((r[2] - det).abs() < DET_TOL_MM3, "{r:?} vs {det}");
     }
 }
 

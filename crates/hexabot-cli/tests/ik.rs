@@ -12,6 +12,9 @@ use std::process::{Command, Output};
 const ROUND_TRIP_TOL_MM: f64 = 1e-9;
 /// Numeric methods stop below 1e-6 mm (their default tolerance).
 const NUMERIC_TOL_MM: f64 = 1e-6;
+/// An angle given in degrees and printed in rad: one to_radians and the shortest
+/// round-trip print, a few ulp of ~1 rad.
+const RAD_TOL: f64 = 1e-12;
 
 // the embedded default leg (models/seed-leg.toml), mm
 const R0: f64 = 20.0;
@@ -115,7 +118,7 @@ fn seed_in_degrees_and_on_axis_q1() {
     let v = json_of(&out);
     assert_eq!(v["q1_free"], true);
     let first = q_of(&v["solutions"][0]);
-    assert!((first[0] - 45f64.to_radians()).abs() < 1e-12);
+    assert!((first[0] - 45f64.to_radians()).abs() < RAD_TOL);
     for s in v["solutions"].as_array().unwrap() {
         assert!(dist(foot_mm(&q_of(s)), [0.0, 0.0, -120.0]) < ROUND_TRIP_TOL_MM);
     }
@@ -135,9 +138,9 @@ fn unreachable_target_is_exit_2_with_the_numbers() {
     let e = &json_of(&out)["error"];
     assert_eq!(e["kind"], "unreachable");
     let by_hand = ((400.0 - L1).powi(2) + (0.0 - R0).powi(2)).sqrt();
-    assert!((e["distance"].as_f64().unwrap() - by_hand).abs() < 1e-9);
-    assert!((e["min_reach"].as_f64().unwrap() - (L3 - L2)).abs() < 1e-9);
-    assert!((e["max_reach"].as_f64().unwrap() - (L2 + L3)).abs() < 1e-9);
+    assert!((e["distance"].as_f64().unwrap() - by_hand).abs() < ROUND_TRIP_TOL_MM);
+    assert!((e["min_reach"].as_f64().unwrap() - (L3 - L2)).abs() < ROUND_TRIP_TOL_MM);
+    assert!((e["max_reach"].as_f64().unwrap() - (L2 + L3)).abs() < ROUND_TRIP_TOL_MM);
     assert_eq!(e["length_unit"], "mm");
 }
 

@@ -297,7 +297,10 @@ fn an_out_of_reach_line_exits_2_with_the_time_and_the_point() {
     // the reported point is the line's at t, beyond L2 + L3 = 230 mm; the sample before is not
     let s = seed_start_foot_mm();
     let p = quintic_point(&s, &to, t);
-    assert!((0..3).all(|i| (p[i] - target[i]).abs() < 1e-6), "{p:?} vs {target:?}");
+    assert!(
+        (0..3).all(|i| (p[i] - target[i]).abs() < FOOT_ERROR_IDENTITY_TOL_MM),
+        "{p:?} vs {target:?}"
+    );
     assert!(femur_distance_mm(&p) > 230.0);
     assert!(femur_distance_mm(&quintic_point(&s, &to, t - 0.001)) <= 230.0 + 1e-9);
     assert!(err.contains(&format!("t = {t} s")), "{err}");

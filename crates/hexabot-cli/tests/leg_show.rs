@@ -10,6 +10,9 @@ const BIN: &str = env!("CARGO_BIN_EXE_hexabot");
 const SEED_LEG: &str = include_str!("../../../models/seed-leg.toml");
 /// The box inertias round-trip through g·mm² → kg·m²: a few ulp of ~1e-5 kg·m².
 const INERTIA_TOL: f64 = 1e-15;
+/// A centre of mass printed in mm from the file's mm through SI (×1e-3, ×1e3): a few ulp of
+/// ~100 mm.
+const COM_TOL_MM: f64 = 1e-9;
 
 fn run(args: &[&str]) -> Output {
     Command::new(BIN).args(args).output().expect("hexabot runs")
@@ -40,7 +43,7 @@ fn default_leg_shows_the_issue_boxes_and_gravity() {
     assert_eq!(inertial.len(), 3);
     for ((name, m, [lx, ly, lz]), e) in boxes.iter().zip(inertial) {
         assert_eq!(e["frame"], *name);
-        assert!((e["mass"].as_f64().unwrap() - m).abs() < 1e-15);
+        assert!((e["mass"].as_f64().unwrap() - m).abs() < INERTIA_TOL);
         let com: Vec<f64> = e["com"]
             .as_array()
             .unwrap()
@@ -48,7 +51,7 @@ fn default_leg_shows_the_issue_boxes_and_gravity() {
             .map(|v| v.as_f64().unwrap())
             .collect();
         assert!(
-            (com[0] - lx * 1e3 / 2.0).abs() < 1e-9 && com[1] == 0.0 && com[2] == 0.0,
+            (com[0] - lx * 1e3 / 2.0).abs() < COM_TOL_MM && com[1] == 0.0 && com[2] == 0.0,
             "{com:?}"
         );
         let diag = [ly * ly + lz * lz, lx * lx + lz * lz, lx * lx + ly * ly].map(|v| m / 12.0 * v);
@@ -60,7 +63,7 @@ fn default_leg_shows_the_issue_boxes_and_gravity() {
             }
         }
     }
-    assert!((d["total_mass"].as_f64().unwrap() - 0.18).abs() < 1e-15);
+    assert!((d["total_mass"].as_f64().unwrap() - 0.18).abs() < INERTIA_TOL);
     assert_eq!(d["joints"].as_array().unwrap().len(), 0);
     let o = run(&["leg", "show"]);
     let text = String::from_utf8_lossy(&o.stdout);

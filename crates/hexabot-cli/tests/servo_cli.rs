@@ -151,3 +151,64 @@ fn bad_dynamics_tables_exit_2_without_output() {
         assert!(!out.exists(), "no output directory after a failure");
     }
 }
+
+/// `actuator = "velocity_servo"` from a scenario file: every row's torque is
+/// sat(k_v (q̇_ref − q̇)) of the row's kinematic rates (the reference) and the leg's rates,
+/// flagged saturated exactly where the law exceeds the limit. A limit of 0.05 N·m, below
+/// the femur's gravity torque (≈ 0.09 N·m, the closed form above), makes both kinds of row.
+#[test]
+fn velocity_servo_scenario_applies_the_clamped_rate_error() {
+    const GAIN: f64 = 0.5; // N·m·s/rad
+    const LIMIT: f64 = 0.05; // N·m
+                             // τ is printed with 17 significant digits and the law is one product: rounding only
+    const TORQUE_TOL_NM: f64 = 1e-15;
+    let seed = include_str!("../../../scenarios/seed-a70-servo.toml");
+    let text = seed
+        .replace("actuator = \"position_servo\"", "actuator = \"velocity_servo\"")
+        .replace("stiffness = 8.0", &format!("gain = {GAIN}"))
+        .replace("damping = 0.15 ", "# no damping ")
+        .replace("torque_limit = 1.5", &format!("torque_limit = {LIMIT}"));
+    let file = scratch("velocity-servo.toml");
+    std::fs::write(&file, text).unwrap();
+    let out = scratch("velocity-servo-out");
+    let r = run(&[
+        "simulate",
+        &file.display().to_string(),
+        "--out",
+        &out.display().to_string(),
+        "--json",
+    ]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let summary: Value = serde_json::from_slice(&r.stdout).unwrap();
+    assert_eq!(summary["dynamics"]["actuator"]["name"], "velocity_servo");
+    assert_eq!(summary["dynamics"]["actuator"]["gain"], GAIN);
+    let csv = std::fs::read_to_string(out.join("samples.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: String| {
+        header
+            .iter()
+            .position(|h| *h == name)
+            .unwrap_or_else(|| panic!("no column {name}"))
+    };
+    let (mut saturated, mut free) = (0, 0);
+    for line in lines {
+        let v: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
+        for j in 1..=3 {
+            let raw = GAIN * (v[col(format!("qd{j} [rad/s]"))] - v[col(format!("qd_dyn{j} [rad/s]"))]);
+            let tau = v[col(format!("tau{j} [N·m]"))];
+            assert!(
+                (tau - raw.clamp(-LIMIT, LIMIT)).abs() <= TORQUE_TOL_NM,
+                "τ{j} = {tau}, law {raw} clamped"
+            );
+            let flag = v[col(format!("saturated{j}"))] == 1.0;
+            assert_eq!(flag, raw.abs() > LIMIT, "saturated{j}: τ law {raw}");
+            if flag {
+                saturated += 1;
+            } else {
+                free += 1;
+            }
+        }
+    }
+    assert!(saturated > 0 && free > 0, "saturated {saturated}, free {free}");
+}

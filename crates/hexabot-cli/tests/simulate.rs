@@ -77,6 +77,91 @@ fn check_figures(dir: &Path) {
 /// Euler at 1 ms: the foot follows the closed form x0 + (A/ω)(1 − cos ωt) and stays on
 /// the line to the integrator's drift, observed ≤ 0.04 mm over 4 s; 0.1 mm bounds it.
 const EULER_PATH_TOL_MM: f64 = 0.1;
+/// The seed scenarios' step, s.
+const DT_S: f64 = 1e-3;
+/// The seed leg's lengths, mm (models/seed-leg.toml).
+const R0: f64 = 20.0;
+const L1: f64 = 50.0;
+const L2: f64 = 90.0;
+const L3: f64 = 140.0;
+/// A time shift from the integrator's drift along the path: Euler's foot is off the closed
+/// form by ≤ 0.04 mm (EULER_PATH_TOL_MM's note), and the a150 foot moves at ≥ 140 mm/s
+/// near t = 1.2 s (A sin ωt = 150 · sin(0.6π) mm/s): 0.04 / 140 s ≈ 0.3 ms.
+const CROSSING_DRIFT_S: f64 = 3e-4;
+/// Forward Euler's lag at the crossing: near the stretched knee q̇ grows like
+/// 1/√(t* − t), and Euler, taking each step's rate at its start, reaches the threshold
+/// late: 3 steps here (1.215 s, which scripts/check_seed_reference.py's plain-Python Euler
+/// reproduces); one step more of margin.
+const EULER_CROSSING_LAG_S: f64 = 4e-3;
+/// Values printed to samples.csv with 17 significant digits and compared with a closed
+/// form of a few products (mm, mm/rad, rad/s): rounding ~1e-13 relative; 1e-9 relative.
+const CSV_REL_TOL: f64 = 1e-9;
+/// Angles and the first sample's foot: the file's degrees converted once (rad) and the
+/// seed's FK of them by hand (mm), both a few roundings.
+const START_RAD_TOL: f64 = 1e-12;
+const START_MM_TOL: f64 = 1e-9;
+
+/// The seed's start q0 = (30°, 20°, −110°) and its foot by hand (mm): the report's P_x, P_y, P_z.
+fn seed_foot_by_hand(q: [f64; 3]) -> [f64; 3] {
+    let rho = L1 + L2 * q[1].cos() + L3 * (q[1] + q[2]).cos();
+    [
+        rho * q[0].cos(),
+        rho * q[0].sin(),
+        R0 + L2 * q[1].sin() + L3 * (q[1] + q[2]).sin(),
+    ]
+}
+
+/// The seed leg's position Jacobian by hand (mm/rad), rows x, y, z.
+fn seed_jacobian_by_hand(q: [f64; 3]) -> [[f64; 3]; 3] {
+    let (s1, c1) = q[0].sin_cos();
+    let rho = L1 + L2 * q[1].cos() + L3 * (q[1] + q[2]).cos();
+    let (dr2, dr3) = (-L2 * q[1].sin() - L3 * (q[1] + q[2]).sin(), -L3 * (q[1] + q[2]).sin());
+    let (dz2, dz3) = (L2 * q[1].cos() + L3 * (q[1] + q[2]).cos(), L3 * (q[1] + q[2]).cos());
+    [
+        [-s1 * rho, c1 * dr2, c1 * dr3],
+        [c1 * rho, s1 * dr2, s1 * dr3],
+        [0.0, dz2, dz3],
+    ]
+}
+
+/// The time (s) at which |det J| of the exact a150 foot path drops below 1e5 mm³, by hand:
+/// the foot at (x0 + (A/ω)(1 − cos ωt), y0, z0) with A = 150 mm/s, ω = π/2 rad/s; its
+/// distance from the coxa axis rho = hypot(x, y0), from the femur joint
+/// d² = (rho − L1)² + (z0 − r0)², the knee by the law of cosines
+/// cos q3 = (d² − L2² − L3²) / (2 L2 L3), and |det J| = L2 L3 |sin q3| rho. Bisection on
+/// the interval where the knee is still bent (≈ 1.21198 s).
+fn a150_crossing_by_hand() -> f64 {
+    let q0 = [30f64.to_radians(), 20f64.to_radians(), -110f64.to_radians()];
+    let [x0, y0, z0] = seed_foot_by_hand(q0);
+    let (a, w) = (150.0, std::f64::consts::FRAC_PI_2);
+    let below = |t: f64| {
+        let rho = (x0 + a / w * (1.0 - (w * t).cos())).hypot(y0);
+        let c3 = ((rho - L1).powi(2) + (z0 - R0).powi(2) - L2 * L2 - L3 * L3) / (2.0 * L2 * L3);
+        c3 >= 1.0 || L2 * L3 * (1.0 - c3 * c3).sqrt() * rho < 1e5
+    };
+    let (mut lo, mut hi) = (0.5, 1.5);
+    assert!(!below(lo) && below(hi));
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if below(mid) {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    hi
+}
+
+/// Column `name` of every row.
+fn column(header: &[String], rows: &[Vec<f64>], name: &str) -> Vec<f64> {
+    let c = col(header, name);
+    rows.iter().map(|r| r[c]).collect()
+}
+
+/// Three columns `prefix{1,2,3} [unit]` or `prefix_{x,y,z} [unit]` of row `r`.
+fn triple(header: &[String], r: &[f64], names: [&str; 3]) -> [f64; 3] {
+    names.map(|n| r[col(header, n)])
+}
 
 #[test]
 fn default_simulate_writes_the_seed_a70_outputs() {
@@ -100,7 +185,7 @@ fn default_simulate_writes_the_seed_a70_outputs() {
     let (a, w) = (70.0, std::f64::consts::FRAC_PI_2);
     for (k, r) in rows.iter().enumerate() {
         assert!(r.iter().all(|v| v.is_finite()));
-        assert!((r[t] - k as f64 * 1e-3).abs() < 1e-12);
+        assert!((r[t] - k as f64 * DT_S).abs() < START_RAD_TOL);
         let xc = x0 + a / w * (1.0 - (w * r[t]).cos());
         assert!((r[x] - xc).abs() < EULER_PATH_TOL_MM, "x at t = {}", r[t]);
         assert!((r[y] - y0).abs() < EULER_PATH_TOL_MM && (r[z] - z0).abs() < EULER_PATH_TOL_MM);
@@ -153,7 +238,19 @@ fn a150_reports_the_knee_crossing_with_finite_output() {
             .iter()
             .any(|l| l == "knee_straight_or_folded"));
         let t0 = ep["start"]["t"].as_f64().unwrap();
-        assert!((1.1..1.3).contains(&t0), "first crossing at t = {t0}");
+        // The episode starts at the first sample (a multiple of dt) at or after the time
+        // the exact foot path's |det J| drops below the threshold (`a150_crossing_by_hand`),
+        // give or take the integrator's drift along the path.
+        let t_hand = a150_crossing_by_hand();
+        let lag = if integ == "euler" {
+            EULER_CROSSING_LAG_S
+        } else {
+            CROSSING_DRIFT_S
+        };
+        assert!(
+            t0 >= t_hand - CROSSING_DRIFT_S && t0 < t_hand + DT_S + lag,
+            "{integ}: first crossing at t = {t0} s, by hand {t_hand} s"
+        );
         assert!(s["max_joint_rate"]["value"].as_f64().unwrap() > 10.0);
         assert!(!s["departed_from_command"].is_null());
         assert!(s["verdict"].as_str().unwrap().contains("knee_straight_or_folded"));
@@ -185,7 +282,41 @@ fn every_policy_override_runs_on_a150() {
         match policy {
             "stop" => assert!(!s["policy_report"]["stopped"].is_null()),
             "scale" => assert!(s["policy_report"]["min_scale"].as_f64().unwrap() < 1.0),
-            "damp" => assert!(s["policy_report"]["max_damping"].as_f64().unwrap() > 0.0),
+            "damp" => {
+                // Inside the threshold the damping follows λ² = λ_max²(1 − r²) with
+                // r = |det J| / det_threshold (resolved_rate.rs; no σ_min threshold here,
+                // open loop so no base damping), λ_max = 20 mm/rad (the override's
+                // default); outside it is 0.
+                const LAMBDA_MAX: f64 = 20.0; // mm/rad
+                let (header, rows) = read_csv(&out.join("samples.csv"));
+                let det = column(&header, &rows, "det_j [mm^3]");
+                let threshold = column(&header, &rows, "det_threshold [mm^3]");
+                let damping = column(&header, &rows, "damping [mm/rad]");
+                let mut inside = 0;
+                for k in 0..rows.len() {
+                    let expected = if det[k].abs() < threshold[k] {
+                        inside += 1;
+                        let r = det[k].abs() / threshold[k];
+                        LAMBDA_MAX * (1.0 - r * r).sqrt()
+                    } else {
+                        0.0
+                    };
+                    assert!(
+                        (damping[k] - expected).abs() <= CSV_REL_TOL * LAMBDA_MAX,
+                        "row {k}: λ = {} mm/rad, the law gives {expected}",
+                        damping[k]
+                    );
+                    assert!(damping[k] <= LAMBDA_MAX, "row {k}: λ = {} > λ_max", damping[k]);
+                }
+                assert!(inside > 0, "the a150 run enters the threshold");
+                let peak = s["policy_report"]["max_damping"].as_f64().unwrap();
+                let column_peak = damping.iter().cloned().fold(0.0, f64::max);
+                assert!((peak - column_peak).abs() <= CSV_REL_TOL * LAMBDA_MAX && peak <= LAMBDA_MAX);
+                assert_eq!(
+                    s["policy_report"]["active_steps"], inside,
+                    "one active step per row inside"
+                );
+            }
             _ => {}
         }
     }
@@ -209,29 +340,155 @@ fn every_embedded_scenario_is_a_shipped_file_and_runs() {
     let mut sorted = listed.clone();
     sorted.sort();
     assert_eq!(sorted, shipped);
+    // Each embedded scenario's run against the shipped file's own statement, read here
+    // with the toml crate (not the command's parser): the step count, the start in the
+    // file's degrees, the seed's FK of it by hand, the threshold and the integrator.
     let d = tmp("embedded");
     for name in &listed {
         let out = d.join(name);
-        // The shipped file and the embedded scenario give the same summary.
-        let file = dir.join(format!("{name}.toml"));
-        let a = run(&[
-            "simulate",
-            file.to_str().unwrap(),
-            "--json",
-            "--out",
-            out.to_str().unwrap(),
-        ]);
-        let b = run(&["simulate", "--scenario", name, "--json", "--out", out.to_str().unwrap()]);
-        assert!(a.status.success() && b.status.success(), "{name}: {}", stderr(&a));
-        let (mut sa, mut sb): (Value, Value) = (
-            serde_json::from_slice(&a.stdout).unwrap(),
-            serde_json::from_slice(&b.stdout).unwrap(),
+        let file: toml::Value =
+            toml::from_str(&std::fs::read_to_string(dir.join(format!("{name}.toml"))).unwrap()).unwrap();
+        assert_eq!(
+            file["length_unit"].as_str(),
+            Some("mm"),
+            "{name}: the checks below are in mm"
         );
-        for s in [&mut sa, &mut sb] {
-            s["source"] = Value::Null;
+        assert_eq!(file["angle_unit"].as_str(), Some("deg"), "{name}");
+        assert!(file.get("leg").is_none(), "{name}: the checks below use the seed leg");
+        let o = run(&["simulate", "--scenario", name, "--json", "--out", out.to_str().unwrap()]);
+        assert!(o.status.success(), "{name}: {}", stderr(&o));
+        let s: Value = serde_json::from_slice(&o.stdout).unwrap();
+        let num = |v: &toml::Value| v.as_float().or_else(|| v.as_integer().map(|i| i as f64)).unwrap();
+        let (duration, dt) = (num(&file["duration"]), num(&file["dt"]));
+        let (header, rows) = read_csv(&out.join("samples.csv"));
+        assert_eq!(
+            rows.len(),
+            (duration / dt).round() as usize + 1,
+            "{name}: one row per step"
+        );
+        let t = column(&header, &rows, "t [s]");
+        assert!(
+            (t[t.len() - 1] - duration).abs() < START_RAD_TOL,
+            "{name}: ends at {duration} s"
+        );
+        let q0_deg: Vec<f64> = file["start"]["q"].as_array().unwrap().iter().map(num).collect();
+        let q0 = [0, 1, 2].map(|i| q0_deg[i].to_radians());
+        let q_first = triple(&header, &rows[0], ["q1 [rad]", "q2 [rad]", "q3 [rad]"]);
+        let foot_first = triple(&header, &rows[0], ["foot_x [mm]", "foot_y [mm]", "foot_z [mm]"]);
+        let foot_hand = seed_foot_by_hand(q0);
+        for i in 0..3 {
+            assert!(
+                (q_first[i] - q0[i]).abs() < START_RAD_TOL,
+                "{name}: q{} = {}, file {}°",
+                i + 1,
+                q_first[i],
+                q0_deg[i]
+            );
+            assert!(
+                (foot_first[i] - foot_hand[i]).abs() < START_MM_TOL,
+                "{name}: start foot {foot_first:?}, by hand {foot_hand:?}"
+            );
         }
-        assert_eq!(sa, sb, "{name}");
+        let threshold = num(&file["singularity"]["det_threshold"]);
+        assert!(
+            column(&header, &rows, "det_threshold [mm^3]")
+                .iter()
+                .all(|&v| v == threshold),
+            "{name}"
+        );
+        assert_eq!(s["threshold"]["det_j"].as_f64(), Some(threshold), "{name}");
+        assert_eq!(s["integrator"].as_str(), file["integrator"].as_str(), "{name}");
+        assert_eq!(s["scenario"].as_str(), Some(name.as_str()));
+        assert_eq!(s["samples_recorded"].as_u64(), Some(rows.len() as u64), "{name}");
     }
+    std::fs::remove_dir_all(&d).ok();
+}
+
+/// A scenario file: `a150-damped` with `edit` applied, written to `dir/name.toml`.
+fn a150_damped_with(dir: &Path, name: &str, edit: impl Fn(&str) -> String) -> PathBuf {
+    let text = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/a150-damped.toml"))
+        .unwrap();
+    let file = dir.join(format!("{name}.toml"));
+    std::fs::write(&file, edit(&text)).unwrap();
+    file
+}
+
+/// `controller.type = "damped_least_squares"` and `singularity.sigma_min_threshold` from a
+/// scenario file: every row's q̇ is the damped least-squares solution
+/// Jᵀ(JJᵀ + λ²I)⁻¹(ẋ_d + K(x_d − x)) with J by hand from the row's q; λ is the file's 5 mm/rad
+/// outside the band and √(λ₀² + λ_max²(1 − r²)) inside it, with
+/// r = min(|det J| / det_threshold, σ_min / sigma_min_threshold); a row is near-singular
+/// exactly when r < 1, and some rows are near by σ_min alone.
+#[test]
+fn damped_least_squares_and_the_sigma_min_threshold_follow_their_laws() {
+    const BASE_DAMPING: f64 = 5.0; // mm/rad, λ₀
+    const LAMBDA_MAX: f64 = 20.0; // mm/rad, a150-damped.toml's max_damping
+    const GAIN: f64 = 10.0; // 1/s, a150-damped.toml's K
+    const DET_THRESHOLD: f64 = 1e5; // mm³
+    const SIGMA_THRESHOLD: f64 = 8.0; // mm/rad
+    let d = tmp("dls");
+    let file = a150_damped_with(&d, "dls", |t| {
+        t.replace(
+            "type = \"closed_loop\"      # q̇ = J⁻¹(ẋ_d + K(x_d − x))",
+            &format!("type = \"damped_least_squares\"\ndamping = {BASE_DAMPING}"),
+        )
+        .replace(
+            "det_threshold = 1e5 ",
+            &format!("sigma_min_threshold = {SIGMA_THRESHOLD}\ndet_threshold = 1e5 "),
+        )
+    });
+    let out = d.join("out");
+    let o = run(&[
+        "simulate",
+        file.to_str().unwrap(),
+        "--json",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (header, rows) = read_csv(&out.join("samples.csv"));
+    let (mut near_rows, mut sigma_only) = (0, 0);
+    for (k, r) in rows.iter().enumerate() {
+        let q = triple(&header, r, ["q1 [rad]", "q2 [rad]", "q3 [rad]"]);
+        let qd = triple(&header, r, ["qd1 [rad/s]", "qd2 [rad/s]", "qd3 [rad/s]"]);
+        let foot = triple(&header, r, ["foot_x [mm]", "foot_y [mm]", "foot_z [mm]"]);
+        let cmd = triple(&header, r, ["cmd_x [mm]", "cmd_y [mm]", "cmd_z [mm]"]);
+        let cmd_v = triple(&header, r, ["cmd_vx [mm/s]", "cmd_vy [mm/s]", "cmd_vz [mm/s]"]);
+        let (det, sigma) = (r[col(&header, "det_j [mm^3]")], r[col(&header, "sigma_min [mm/rad]")]);
+        let lambda = r[col(&header, "damping [mm/rad]")];
+        // the closeness ratio and the damping law
+        let ratio = |v: f64, threshold: f64| if v < threshold { v / threshold } else { 1.0 };
+        let rr = ratio(det.abs(), DET_THRESHOLD).min(ratio(sigma, SIGMA_THRESHOLD));
+        let near = rr < 1.0;
+        assert_eq!(r[col(&header, "near_singular")] == 1.0, near, "row {k}: r = {rr}");
+        near_rows += near as usize;
+        sigma_only += (near && det.abs() >= DET_THRESHOLD) as usize;
+        let lambda_law = if near {
+            (BASE_DAMPING * BASE_DAMPING + LAMBDA_MAX * LAMBDA_MAX * (1.0 - rr * rr)).sqrt()
+        } else {
+            BASE_DAMPING
+        };
+        assert!(
+            (lambda - lambda_law).abs() <= CSV_REL_TOL * LAMBDA_MAX,
+            "row {k}: λ = {lambda}, law {lambda_law}"
+        );
+        // q̇ = Jᵀ(JJᵀ + λ²I)⁻¹ v, solved here with nalgebra from J by hand
+        let j = nalgebra::Matrix3::from_fn(|i, c| seed_jacobian_by_hand(q)[i][c]);
+        let v = nalgebra::Vector3::from_fn(|i, _| cmd_v[i] + GAIN * (cmd[i] - foot[i]));
+        let a = j * j.transpose() + nalgebra::Matrix3::identity() * (lambda * lambda);
+        let expected = j.transpose() * a.lu().solve(&v).unwrap();
+        let scale = 1.0 + expected.amax();
+        for i in 0..3 {
+            assert!(
+                (qd[i] - expected[i]).abs() <= CSV_REL_TOL * scale,
+                "row {k}: q̇ = {qd:?}, DLS {expected}"
+            );
+        }
+    }
+    assert!(
+        near_rows > 0 && sigma_only > 0,
+        "near rows {near_rows}, by σ_min alone {sigma_only}"
+    );
     std::fs::remove_dir_all(&d).ok();
 }
 
@@ -290,7 +547,7 @@ fn a_leg_file_relative_to_the_scenario_is_used_and_copied() {
         .contains("d = 160.0"));
     let (header, rows) = read_csv(&out.join("samples.csv"));
     let z0 = 20.0 + 90.0 * 20f64.to_radians().sin() - 160.0;
-    assert!((rows[0][col(&header, "foot_z [mm]")] - z0).abs() < 1e-9);
+    assert!((rows[0][col(&header, "foot_z [mm]")] - z0).abs() < START_MM_TOL);
     std::fs::remove_dir_all(&d).ok();
 }
 

@@ -10,6 +10,8 @@ use view_fixture::*;
 /// The API sends f64 through JSON (shortest round-trip form), and the closed form and the
 /// DH product differ by a few ulps on ~300 mm: 1e-9 mm.
 const FOOT_TOL_MM: f64 = 1e-9;
+/// A limit given in degrees and embedded in rad: one to_radians and a shortest round-trip print.
+const RAD_TOL: f64 = 1e-12;
 /// det J in mm³ is ~1e6; closed form vs the library's factorized form, relative 1e-12.
 const DET_REL_TOL: f64 = 1e-12;
 /// Replay poses are rounded to 9 decimals (of a mm) before sending (api.rs, REPLAY_DECIMALS);
@@ -638,7 +640,7 @@ fn robot_fk_route_matches_fk_written_by_hand_through_each_mount() {
     assert_eq!(m["legs"].as_array().unwrap().len(), 6);
     // The default robot's limits: hip ±60°, knee −60°…90°, ankle −160°…−20°.
     let r = &m["legs"][0]["joints"][2]["range"];
-    assert!((r[0].as_f64().unwrap() - (-160f64).to_radians()).abs() < 1e-12, "{r}");
+    assert!((r[0].as_f64().unwrap() - (-160f64).to_radians()).abs() < RAD_TOL, "{r}");
     // Different angles on every leg, the body moved and turned about z.
     let q: Vec<[f64; 3]> = (0..6)
         .map(|k| [0.1 * k as f64 - 0.25, 0.2 + 0.05 * k as f64, -1.2 - 0.1 * k as f64])

@@ -9,6 +9,18 @@ use std::process::{Command, Output};
 
 /// The CSV holds lengths to 1e-6 mm; margins recomputed from it agree to rounding.
 const CSV_MARGIN_TOL_MM: f64 = 1e-4;
+/// A length as printed in the CSV (to 1e-6 mm): within half a unit of the last digit.
+const CSV_PRINT_TOL_MM: f64 = 5e-7;
+/// Times in the CSV: k·tick printed to 1e-9 s or better.
+const TIME_TOL_S: f64 = 1e-9;
+/// The summary's body displacement and path length (JSON, full precision) against the
+/// closed-form integral: the library's own bound (tests/walk.rs POSE_TOL, 1e-9 m) in mm.
+const JSON_PATH_TOL_MM: f64 = 1e-6;
+/// The heading: a sum of ω·Δt over the ticks, ~4000 additions of ~1e-4 rad.
+const HEADING_TOL_RAD: f64 = 1e-12;
+/// A cross product (mm²) of support-polygon corners treated as zero in the naive hull:
+/// only a corner repeated or exactly on an edge; stance feet are never nearly collinear.
+const COLLINEAR_TOL_MM2: f64 = 1e-9;
 
 fn hexabot(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_hexabot")).args(args).output().unwrap()
@@ -51,7 +63,7 @@ fn brute_margin(pts: &[(f64, f64)], c: (f64, f64)) -> f64 {
             if a == b {
                 continue;
             }
-            if pts.iter().all(|&k| cross(a, b, k) >= -1e-9) {
+            if pts.iter().all(|&k| cross(a, b, k) >= -COLLINEAR_TOL_MM2) {
                 inside &= cross(a, b, c) >= 0.0;
                 d = d.min(dist(c, a, b));
             }
@@ -119,8 +131,8 @@ fn walk_writes_samples_summary_and_plots_with_units() {
     assert_eq!(rows.len(), 401); // 4 s at 100 Hz, both ends
     let col = |name: &str| headers.iter().position(|h| h == name).unwrap();
     let (ix, it, im) = (col("body_x [mm]"), col("t [s]"), col("margin [mm]"));
-    assert!((rows.last().unwrap()[ix] - 200.0).abs() < 1e-6); // 50 mm/s for 4 s
-    assert!((rows.last().unwrap()[it] - 4.0).abs() < 1e-9);
+    assert!((rows.last().unwrap()[ix] - 200.0).abs() <= CSV_PRINT_TOL_MM); // 50 mm/s for 4 s
+    assert!((rows.last().unwrap()[it] - 4.0).abs() < TIME_TOL_S);
     // The margin column against an independent support polygon of the stance feet.
     let legs = ["lf", "lm", "lr", "rf", "rm", "rr"];
     let (cx, cy) = (col("com_x [mm]"), col("com_y [mm]"));
@@ -150,7 +162,7 @@ fn walk_writes_samples_summary_and_plots_with_units() {
     assert_eq!(summary["angle_unit"], "rad");
     assert_eq!(summary["gait"]["name"], "tripod");
     assert_eq!(summary["gait"]["duty_factor"], 0.5);
-    assert!((summary["distance_travelled"].as_f64().unwrap() - 200.0).abs() < 1e-6);
+    assert!((summary["distance_travelled"].as_f64().unwrap() - 200.0).abs() < JSON_PATH_TOL_MM);
     assert!(summary["min_margin"]["value"].as_f64().unwrap() > 0.0);
     assert!(summary["min_margin"]["t"].as_f64().is_some());
     assert_eq!(summary["infeasible"]["samples"], 0);
@@ -198,8 +210,10 @@ yaw_rate = 10.0
     let r = 20.0 / w;
     let (x, y) = (60.0 + r * (3.0 * w).sin(), r * (1.0 - (3.0 * w).cos()));
     let d = s["displacement"].as_array().unwrap();
-    assert!((d[0].as_f64().unwrap() - x).abs() < 1e-6 && (d[1].as_f64().unwrap() - y).abs() < 1e-6);
-    assert!((s["final_heading"].as_f64().unwrap() - 3.0 * w).abs() < 1e-12);
+    assert!(
+        (d[0].as_f64().unwrap() - x).abs() < JSON_PATH_TOL_MM && (d[1].as_f64().unwrap() - y).abs() < JSON_PATH_TOL_MM
+    );
+    assert!((s["final_heading"].as_f64().unwrap() - 3.0 * w).abs() < HEADING_TOL_RAD);
     std::fs::remove_dir_all(&dir).ok();
 }
 
@@ -457,7 +471,7 @@ fn robot_show_and_pose_json_contracts() {
     assert_eq!(legs[0]["id"], "lf");
     // Standing feet on the ground (z = 0 mm).
     for l in legs {
-        assert!(l["standing_foot_in_world"][2].as_f64().unwrap().abs() < 1e-6);
+        assert!(l["standing_foot_in_world"][2].as_f64().unwrap().abs() < JSON_PATH_TOL_MM);
     }
     assert!(hexabot(&["robot", "show"]).status.success());
 

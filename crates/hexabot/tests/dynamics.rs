@@ -3,6 +3,7 @@
 //! by central differences), closed forms derived by hand (the seed leg's gravity torques,
 //! the pendulum), and conservation of energy of a passive leg under RK4.
 
+use hexabot::dynamics::actuator::ActuatorError;
 use hexabot::dynamics::{
     self, aba, coriolis_torques, crba, gravity_torques, kinetic_energy, potential_energy, rnea, servo_sim, simulate,
     Actuator, Integrator, JointTarget, Multibody, SimSettings,
@@ -603,7 +604,10 @@ fn position_servo_saturates_and_reports_it() {
     assert!(summary.time_saturated > 0.0);
     assert!(summary.peak_torque.iter().all(|&t| t <= 1.5));
     let bad = SimSettings { dt: -1.0, ..settings };
-    assert!(simulate(&leg, &mb, &bad, &vec![far; 11], &q0, &Vector3::zeros()).is_err());
+    assert!(matches!(
+        simulate(&leg, &mb, &bad, &vec![far; 11], &q0, &Vector3::zeros()),
+        Err(servo_sim::SimError::Step { dt }) if dt == -1.0
+    ));
 }
 
 /// The report's structure with random links (rotated full tensors, off-axis centres of
@@ -687,7 +691,10 @@ fn an_unvalidated_torque_limit_never_panics_and_never_gives_nan() {
             damping: 0.15,
             torque_limit: limit,
         };
-        assert!(servo.validate().is_err());
+        assert!(matches!(
+            servo.validate(),
+            Err(ActuatorError::Parameter { field: "torque_limit", value, .. }) if value.is_nan() || value == limit
+        ));
         let out = servo.torque(&mb, &q, &Vector3::zeros(), &target);
         // 8 N·m/rad × 1 rad on q3, unclamped (NaN) or clamped at 1.5 N·m
         assert_eq!(out.torque[2], expected_q3);
@@ -703,4 +710,85 @@ fn an_unvalidated_torque_limit_never_panics_and_never_gives_nan() {
         );
         assert!(q1.iter().chain(qd1.iter()).all(|x| x.is_finite()));
     }
+}
+
+proptest! {
+    /// The velocity servo's law, τ = sat(k_v (q̇_ref − q̇)) per joint: independent of q and
+    /// q_ref, saturated exactly where |k_v ė| > τ_max.
+    #[test]
+    fn velocity_servo_is_the_clamped_rate_error(
+        q in prop::array::uniform3(-PI..PI),
+        q_ref in prop::array::uniform3(-PI..PI),
+        qd in prop::array::uniform3(-5.0..5.0f64),
+        qd_ref in prop::array::uniform3(-5.0..5.0f64),
+        gain in 0.0..2.0f64,
+        torque_limit in 0.1..3.0f64,
+    ) {
+        let (_, mb) = seed();
+        let servo = Actuator::VelocityServo { gain, torque_limit };
+        prop_assert!(servo.validate().is_ok());
+        let target = JointTarget { q: Vector3::from(q_ref), qd: Vector3::from(qd_ref), qdd: Vector3::zeros() };
+        let out = servo.torque(&mb, &Vector3::from(q), &Vector3::from(qd), &target);
+        for j in 0..3 {
+            let raw = gain * (qd_ref[j] - qd[j]);
+            prop_assert_eq!(out.torque[j], raw.clamp(-torque_limit, torque_limit));
+            prop_assert_eq!(out.saturated[j], raw.abs() > torque_limit);
+        }
+    }
+}
+
+#[test]
+fn velocity_servo_refuses_a_negative_gain_or_limit_by_field() {
+    for (servo, field, value) in [
+        (
+            Actuator::VelocityServo {
+                gain: -0.5,
+                torque_limit: 1.5,
+            },
+            "gain",
+            -0.5,
+        ),
+        (
+            Actuator::VelocityServo {
+                gain: f64::INFINITY,
+                torque_limit: 1.5,
+            },
+            "gain",
+            f64::INFINITY,
+        ),
+        (
+            Actuator::VelocityServo {
+                gain: 0.5,
+                torque_limit: 0.0,
+            },
+            "torque_limit",
+            0.0,
+        ),
+    ] {
+        match servo.validate() {
+            Err(ActuatorError::Parameter { field: f, value: v, .. }) => {
+                assert_eq!((f, v), (field, value), "{servo:?}");
+            }
+            other => panic!("{servo:?}: {other:?}"),
+        }
+    }
+}
+
+#[test]
+fn velocity_servo_gives_no_torque_at_the_reference_rate() {
+    // whatever the position error and the reference acceleration
+    let (_, mb) = seed();
+    let servo = Actuator::VelocityServo {
+        gain: 0.5,
+        torque_limit: 1.5,
+    };
+    let qd = Vector3::new(0.3, -0.2, 0.1);
+    let target = JointTarget {
+        q: Vector3::new(1.0, 2.0, 3.0),
+        qd,
+        qdd: Vector3::new(5.0, 5.0, 5.0),
+    };
+    let out = servo.torque(&mb, &Vector3::new(-0.4, 0.2, -1.0), &qd, &target);
+    assert_eq!(out.torque, Vector3::zeros());
+    assert_eq!(out.saturated, [false; 3]);
 }

@@ -25,8 +25,25 @@ const ATAN2_ULP: f64 = 4.0;
 /// A target this far outside (or inside) the reach shell, m: 1e3 times the reach test's
 /// slack on the default leg (REACH_RTOL · 0.23 m = 2.3e-13 m).
 const SHELL_STEP_M: f64 = 1e-9;
+/// The same few operations on the same inputs done twice (by the library and here, in
+/// the same order): equal to the last bit or within an ulp of ~0.3 m (5.6e-17 m).
+const SAME_ARITHMETIC_TOL: f64 = 1e-15;
+/// An angle from a closed form of std functions against its exact value, rad: a few ulp
+/// of ~5 rad (8.9e-16 each); 1e-12 rad.
+const ANGLE_ROUNDING_RAD: f64 = 1e-12;
+/// Configurations closer than this to a singular locus (|sin q3| or |rho| in m) are left
+/// out of the IK∘FK property (see ANGLE_TOL_RAD).
+const NEAR_LOCUS_EXCLUSION: f64 = 1e-3;
+/// Two numeric solves of the same target from the same seed (closed-form and generic
+/// chain): each lands within NUMERIC_TOL_M of the target; away from singularities the
+/// angles then differ by ≲ NUMERIC_TOL_M / σ_min ≈ 1e-9 m / 0.01 m = 1e-7 rad; 1e-6 rad.
+const SOLVER_AGREEMENT_RAD: f64 = 1e-6;
 /// Numeric solvers' tolerance in the tests, m (their default, 1e-6 mm).
 const NUMERIC_TOL_M: f64 = 1e-9;
+/// Joint angles of the minimisers' best reach toward an unreachable target, rad: at the
+/// minimum the residual is flat to second order in q, so a residual within NUMERIC_TOL_M
+/// leaves the angles within ~√(2·1e-9 m / 0.1 m) ≈ 1.4e-4 rad; observed ≤ 1.3e-6 rad.
+const UNREACHABLE_ANGLE_TOL_RAD: f64 = 1e-4;
 
 /// The report's foot formulas written out with std trigonometry (independent of the
 /// library's `sin_cos3`): P_x, P_y, P_z with a_i = q_i + theta_i.
@@ -173,8 +190,8 @@ fn just_outside_the_reach_shell_is_unreachable_with_numbers() {
             max_reach,
             coxa,
         }) => {
-            assert!((distance - (max_r + SHELL_STEP_M)).abs() < 1e-15);
-            assert!((min_reach - min_r).abs() < 1e-15 && (max_reach - max_r).abs() < 1e-15);
+            assert!((distance - (max_r + SHELL_STEP_M)).abs() < SAME_ARITHMETIC_TOL);
+            assert!((min_reach - min_r).abs() < SAME_ARITHMETIC_TOL && (max_reach - max_r).abs() < SAME_ARITHMETIC_TOL);
             assert_eq!(coxa, Coxa::Front);
         }
         other => panic!("expected Unreachable, got {other:?}"),
@@ -200,7 +217,7 @@ fn just_outside_the_reach_shell_is_unreachable_with_numbers() {
         Err(IkError::Unreachable { distance, coxa, .. }) => {
             // nearest to the shell: the front branch, 1e-9 m inside the inner shell
             assert_eq!(coxa, Coxa::Front);
-            assert!((distance - front).abs() < 1e-15);
+            assert!((distance - front).abs() < SAME_ARITHMETIC_TOL);
         }
         other => panic!("expected Unreachable, got {other:?}"),
     }
@@ -231,7 +248,7 @@ fn on_the_coxa_axis_q1_is_free_and_taken_from_the_caller() {
             assert!((foot_std(&g, &s.q) - t).norm() < ROUND_TRIP_TOL_M, "{}", s.branch);
             let q1_back = angle_diff(q1 + PI, 0.0);
             let expect = if s.branch.coxa == Coxa::Front { q1 } else { q1_back };
-            assert!(angle_diff(s.q.x, expect).abs() < 1e-15);
+            assert!(angle_diff(s.q.x, expect).abs() < SAME_ARITHMETIC_TOL);
         }
     }
     // near the axis: q1 determined, still exact
@@ -302,11 +319,11 @@ fn joint_limits_are_reported_per_branch_with_the_binding_joint() {
     let set = ik::solve_all(&g, &limits, &t, 0.0).unwrap();
     let front = set.get(Branch::new(Coxa::Front, Knee::Up)).unwrap();
     assert!(front.within_limits);
-    assert!((front.q.x - 260f64.to_radians()).abs() < 1e-12);
+    assert!((front.q.x - 260f64.to_radians()).abs() < ANGLE_ROUNDING_RAD);
 }
 
 fn away_from_loci(g: &LegGeometry, q: &Vector3<f64>) -> bool {
-    q.z.sin().abs() > 1e-3 && g.rho(q).abs() > 1e-3
+    q.z.sin().abs() > NEAR_LOCUS_EXCLUSION && g.rho(q).abs() > NEAR_LOCUS_EXCLUSION
 }
 
 proptest! {
@@ -323,7 +340,7 @@ proptest! {
         for s in set.as_slice() {
             prop_assert!((foot_std(&g, &s.q) - t).norm() < ROUND_TRIP_TOL_M, "{} misses", s.branch);
             prop_assert!(s.residual < ROUND_TRIP_TOL_M);
-            prop_assert!(s.q.iter().all(|a| a.is_finite() && *a > -PI - 1e-12 && *a <= PI + 1e-12));
+            prop_assert!(s.q.iter().all(|a| a.is_finite() && *a > -PI - ANGLE_ROUNDING_RAD && *a <= PI + ANGLE_ROUNDING_RAD));
         }
         if away_from_loci(&g, &(q + Vector3::from(offsets))) {
             let hit = set.as_slice().iter().any(|s| (0..3).all(|i| angle_diff(s.q[i], q[i]).abs() < ANGLE_TOL_RAD));
@@ -352,7 +369,7 @@ proptest! {
             }
             Err(IkError::Unreachable { distance, .. }) => {
                 prop_assert!(!inside(front) && !inside(back));
-                prop_assert!((distance - front).abs() < 1e-15 || (distance - back).abs() < 1e-15);
+                prop_assert!((distance - front).abs() < SAME_ARITHMETIC_TOL || (distance - back).abs() < SAME_ARITHMETIC_TOL);
             }
             Err(e) => prop_assert!(false, "{e}"),
         }
@@ -427,10 +444,19 @@ fn numeric_solvers_seeded_at_the_stretched_knee_reach_inward_targets() {
         Vector3::new(0.05, 0.0, -0.15), // below the femur joint
     ];
     for solver in [&LevenbergMarquardt::default() as &dyn IkSolver, &Newton::default()] {
-        for seed in &seeds {
-            for t in &targets {
+        for (i, seed) in seeds.iter().enumerate() {
+            for (k, t) in targets.iter().enumerate() {
+                // Undamped Newton cannot leave a stretched seed toward a target straight
+                // in along the leg (seeds 0 and 1, target 0): the error lies in the null
+                // space of Jᵀ, so the pseudo-inverse step is zero (seed 0: it stays put)
+                // or, off that exact line, blows up. Every other case converges.
+                let newton_stalls = solver.name() == "newton" && k == 0 && i < 2;
                 match solver.solve(&leg, t, seed) {
                     Ok(sol) => {
+                        assert!(
+                            !newton_stalls,
+                            "newton from {seed:?} to {t:?} converged: update this test"
+                        );
                         let q = Vector3::new(sol.q[0], sol.q[1], sol.q[2]);
                         assert!(
                             (g.foot_position(&q) - t).norm() < NUMERIC_TOL_M,
@@ -438,9 +464,19 @@ fn numeric_solvers_seeded_at_the_stretched_knee_reach_inward_targets() {
                             solver.name()
                         );
                     }
-                    Err(e) if solver.name() == "newton" => {
-                        // undamped Newton may stall at the singular seed; it must say so with numbers
-                        assert!(matches!(e, IkError::NotConverged { residual, .. } if residual.is_finite()));
+                    Err(IkError::NotConverged { residual, q, .. }) if newton_stalls => {
+                        // it says so with honest numbers: the residual is that of the q it returns
+                        let q = Vector3::new(q[0], q[1], q[2]);
+                        let actual = (foot_std(&g, &q) - t).norm();
+                        assert!(
+                            (residual - actual).abs() < ROUND_TRIP_TOL_M,
+                            "residual {residual} m, FK of q {actual} m"
+                        );
+                        if i == 0 {
+                            // stationary: still at the seed, the stretched foot (L1 + L2 + L3, 0, r0)
+                            // 0.28 − 0.20 = 0.08 m from the target (by hand)
+                            assert!((residual - 0.08).abs() < ROUND_TRIP_TOL_M, "residual {residual} m");
+                        }
                     }
                     Err(e) => panic!("{} from {seed:?} to {t:?}: {e}", solver.name()),
                 }
@@ -470,7 +506,9 @@ fn numeric_solvers_agree_on_the_closed_form_and_generic_paths() {
             assert!((p - t).norm() < NUMERIC_TOL_M, "{} residual", solver.name());
         }
         assert!(
-            a.q.iter().zip(&b.q).all(|(x, y)| angle_diff(*x, *y).abs() < 1e-6),
+            a.q.iter()
+                .zip(&b.q)
+                .all(|(x, y)| angle_diff(*x, *y).abs() < SOLVER_AGREEMENT_RAD),
             "{}",
             solver.name()
         );
@@ -490,18 +528,58 @@ fn unreachable_targets_are_not_converged_with_numbers() {
                 q,
             }) => {
                 // the best the leg can do: stretched from the femur joint (L1, 0, r0) toward
-                // the target, L2 + L3 = 0.23 m long
+                // the target, L2 + L3 = 0.23 m long; the distance from the target to the
+                // reach shell, 0.0706659 m, is the exact minimum of the residual
                 let best = (t.x - 0.05).hypot(t.z - 0.02) - 0.23;
-                assert!(residual >= best - 1e-6, "{}: {residual}", solver.name());
+                assert!(residual >= best - ROUND_TRIP_TOL_M, "{}: {residual}", solver.name());
+                // the residual is that of the q returned
+                let qv = Vector3::new(q[0], q[1], q[2]);
+                let actual = (foot_std(&seed_geometry(), &qv) - t).norm();
+                assert!(
+                    (residual - actual).abs() < ROUND_TRIP_TOL_M,
+                    "{}: {residual} vs FK {actual}",
+                    solver.name()
+                );
+                if solver.name() != "newton" {
+                    // the minimisers reach that minimum to their tolerance, stretched
+                    // (q3 = 0) and pointing at the target (q1 = 0, q2 = atan2(z − r0, x − L1))
+                    assert!(
+                        residual - best < NUMERIC_TOL_M,
+                        "{}: {residual} m, minimum {best} m",
+                        solver.name()
+                    );
+                    assert!(
+                        angle_diff(qv.x, 0.0).abs() < UNREACHABLE_ANGLE_TOL_RAD
+                            && angle_diff(qv.z, 0.0).abs() < UNREACHABLE_ANGLE_TOL_RAD,
+                        "{}: {q:?}",
+                        solver.name()
+                    );
+                    let q2 = (t.z - 0.02).atan2(t.x - 0.05);
+                    assert!(
+                        angle_diff(qv.y, q2).abs() < UNREACHABLE_ANGLE_TOL_RAD,
+                        "{}: {q:?}",
+                        solver.name()
+                    );
+                }
                 assert!(iterations > 0 && tolerance > 0.0 && q.len() == 3);
             }
             other => panic!("{}: expected NotConverged, got {other:?}", solver.name()),
         }
     }
-    assert!(matches!(
-        Analytic.solve(&leg, &t, &standing_seed()),
-        Err(IkError::Unreachable { .. })
-    ));
+    match Analytic.solve(&leg, &t, &standing_seed()) {
+        Err(IkError::Unreachable {
+            distance,
+            max_reach,
+            coxa,
+            ..
+        }) => {
+            assert_eq!(coxa, Coxa::Front);
+            // the front femur distance hypot(0.35 − L1, 0 − r0) and L2 + L3, by hand
+            assert!((distance - 0.3f64.hypot(0.02)).abs() < ROUND_TRIP_TOL_M, "{distance}");
+            assert!((max_reach - 0.23).abs() < ROUND_TRIP_TOL_M, "{max_reach}");
+        }
+        other => panic!("expected Unreachable, got {other:?}"),
+    }
 }
 
 #[test]
@@ -601,8 +679,8 @@ fn gradient_descent_is_the_seed_algorithm() {
             ..
         }) => {
             assert_eq!(iterations, 1);
-            assert!((Vector3::from_column_slice(&q) - theta1).norm() < 1e-15);
-            assert!((residual - (g.foot_position(&theta1) - t).norm()).abs() < 1e-15);
+            assert!((Vector3::from_column_slice(&q) - theta1).norm() < SAME_ARITHMETIC_TOL);
+            assert!((residual - (g.foot_position(&theta1) - t).norm()).abs() < SAME_ARITHMETIC_TOL);
         }
         other => panic!("{other:?}"),
     }

@@ -21,6 +21,18 @@ const SEED_THRESHOLD: f64 = 1e5 * 1e-9;
 /// few ulp and is far below anything physical (1 nm = 1e-9 m).
 const ROUND_TRIP_TOL_M: f64 = 1e-12;
 
+/// The reference's first sample against its start when the path starts at the foot, rad:
+/// the closed-form IK of FK(q0) returns q0 to a few ulp of the arctangents; 1e-9 rad.
+const START_OFFSET_TOL_RAD: f64 = 1e-9;
+/// Quintic time scaling ends at rest: q̇ and q̈ there are J⁻¹ times a velocity and an
+/// acceleration that are exactly zero up to the rounding of s'(1), s''(1) (a few ulp of
+/// the polynomial's coefficients 30 and 60): ~1e-14 rad/s, ~1e-13 rad/s².
+const REST_RATE_TOL: f64 = 1e-12;
+const REST_ACCEL_TOL: f64 = 1e-9;
+/// The same quantity computed twice from the same inputs in the same order, m or s.
+const SAME_ARITHMETIC_TOL: f64 = 1e-15;
+/// Lengths and times of a few products, m or s: 1e-12.
+const ROUNDING_TOL: f64 = 1e-12;
 /// Step of the finite-difference checks, s. Central differences err by h²/6 · q''' with
 /// |q'''| ≲ 50 rad/s³ on these paths: ~1e-7 rad/s at h = 1e-4 s.
 const FD_STEP_S: f64 = 1e-4;
@@ -29,6 +41,9 @@ const FD_STEP_S: f64 = 1e-4;
 const QD_FD_TOL: f64 = 1e-6;
 /// q̈_ref against (q̇(t+h) − q̇(t−h)) / 2h, rad/s²: h²/6 · q'''' with |q''''| ≲ 1e3 rad/s⁴.
 const QDD_FD_TOL: f64 = 1e-5;
+/// The rounding part of a central difference at FD_STEP_S, rad/s or rad/s²: ε·|q| / h and
+/// ε·|q̇| / h with |q| ≤ π and |q̇| ≲ 50 rad/s: ≲ 1e-10.
+const FD_ROUNDING: f64 = 1e-9;
 
 fn leg() -> LegModel {
     LegModel::seed_default()
@@ -104,6 +119,18 @@ fn fd_mismatch(r: &IkReference, h: f64) -> (f64, f64) {
     (qd, qdd)
 }
 
+/// The largest |q'''| and |q''''| along a reference sampled every `h`, estimated from q̈:
+/// (q̈(t+h) − q̈(t−h)) / 2h and (q̈(t+h) − 2q̈(t) + q̈(t−h)) / h².
+fn higher_derivatives(r: &IkReference, h: f64) -> (f64, f64) {
+    let (mut q3, mut q4) = (0.0f64, 0.0f64);
+    for k in 1..r.targets.len() - 1 {
+        let (a, b, c) = (&r.targets[k - 1].qdd, &r.targets[k].qdd, &r.targets[k + 1].qdd);
+        q3 = q3.max(((c - a) / (2.0 * h)).amax());
+        q4 = q4.max(((c - b * 2.0 + a) / (h * h)).amax());
+    }
+    (q3, q4)
+}
+
 #[test]
 fn ellipse_step_round_trip_fk_of_reference_is_the_path() {
     let (leg, g, q0) = (leg(), geometry(), q0());
@@ -112,7 +139,7 @@ fn ellipse_step_round_trip_fk_of_reference_is_the_path() {
     assert_eq!(r.targets.len(), 4001);
     assert!(max_round_trip(&g, &cmd, &q0, &r, 1e-3) < ROUND_TRIP_TOL_M);
     // the ellipse starts at the foot: the reference starts at q0, on q0's branch
-    assert!(r.start_offset < 1e-9);
+    assert!(r.start_offset < START_OFFSET_TOL_RAD);
     assert_eq!(r.branch, Branch::of(&g, &q0));
     assert!(one_family(&g, &r));
     assert!(r.min_abs_det >= SEED_THRESHOLD);
@@ -144,7 +171,7 @@ fn quintic_line_rates_match_central_differences_and_end_at_rest() {
     assert!(qdd < QDD_FD_TOL, "q̈ vs FD: {qdd:e} rad/s²");
     // quintic scaling: zero velocity and acceleration at both ends
     for s in [&r.targets[0], r.targets.last().unwrap()] {
-        assert!(s.qd.amax() < 1e-12 && s.qdd.amax() < 1e-9);
+        assert!(s.qd.amax() < REST_RATE_TOL && s.qdd.amax() < REST_ACCEL_TOL);
     }
 }
 
@@ -244,12 +271,12 @@ fn out_of_reach_line_fails_at_the_shell_crossing_with_time_and_target() {
         panic!("expected AtTime, got {err}")
     };
     assert!(
-        *t >= t_star - 1e-12 && *t < t_star + dt + 1e-12,
+        *t >= t_star - ROUNDING_TOL && *t < t_star + dt + ROUNDING_TOL,
         "t = {t}, crossing {t_star}"
     );
-    assert!((target - cmd.target(&start, *t).position).norm() < 1e-15);
+    assert!((target - cmd.target(&start, *t).position).norm() < SAME_ARITHMETIC_TOL);
     assert!(
-        matches!(reason, PathProblem::Ik(IkError::Unreachable { max_reach, .. }) if (*max_reach - 0.23).abs() < 1e-12),
+        matches!(reason, PathProblem::Ik(IkError::Unreachable { max_reach, .. }) if (*max_reach - 0.23).abs() < ROUNDING_TOL),
         "{reason}"
     );
     let msg = err.to_string();
@@ -286,7 +313,28 @@ fn line_through_the_coxa_axis_fails_near_that_locus() {
         panic!("expected AtTime")
     };
     assert!(t > 0.0 && t < 2.0);
-    assert!(target.x.hypot(target.y) < 0.05, "{target}");
+    // It stops at the first sample whose |det J| = L2 L3 |sin q3| |rho| falls below the
+    // threshold, by hand: |rho| = hypot(x, y) here, q3 by the law of cosines from the
+    // foot's distance to the femur joint. That puts the foot within
+    // 1e5 mm³ / (L2 L3 |sin q3|) of the axis (7.9 mm / |sin q3|: 9 mm here), and the
+    // sample before still outside the threshold.
+    let start = g.foot_position(&q0);
+    let abs_det_by_hand = |p: &Vector3<f64>| {
+        let rho = p.x.hypot(p.y);
+        let d2 = (rho - g.l1).powi(2) + (p.z - g.r0).powi(2);
+        let c3 = (d2 - g.l2 * g.l2 - g.l3 * g.l3) / (2.0 * g.l2 * g.l3);
+        (g.l2 * g.l3 * (1.0 - c3 * c3).max(0.0).sqrt() * rho, rho)
+    };
+    let (det_at, rho_at) = abs_det_by_hand(&target);
+    assert!(
+        det_at < SEED_THRESHOLD,
+        "|det J| at the stop {det_at} m³, {rho_at} m from the axis"
+    );
+    let (det_before, _) = abs_det_by_hand(&cmd.target(&start, t - 1e-3).position);
+    assert!(
+        det_before >= SEED_THRESHOLD,
+        "|det J| one sample before {det_before} m³"
+    );
     assert!(
         matches!(
             reason,
@@ -297,7 +345,6 @@ fn line_through_the_coxa_axis_fails_near_that_locus() {
         ),
         "{reason}"
     );
-    let _ = g;
 }
 
 #[test]
@@ -351,38 +398,78 @@ fn knee_down_start_stays_on_knee_down() {
     let cmd = ellipse_step(&foot);
     let r = ik_reference(&leg, &cmd, &other, &settings(1e-3, 2.0, SEED_THRESHOLD)).unwrap();
     assert_eq!(r.branch, Branch::new(Coxa::Front, Knee::Down));
-    assert!((r.targets[0].q - other).norm() < 1e-9);
+    assert!((r.targets[0].q - other).norm() < START_OFFSET_TOL_RAD);
     assert!(max_round_trip(&g, &cmd, &other, &r, 1e-3) < ROUND_TRIP_TOL_M);
 }
 
-proptest! {
-    #![proptest_config(ProptestConfig::with_cases(24))]
-
-    /// Random start configurations and small ellipses in random planes: every reference
-    /// that exists lands on the path, stays on one branch and has central-difference rates.
-    #[test]
-    fn random_ellipses_round_trip_and_differences(
-        q1 in -3.0f64..3.0, q2 in -0.8f64..0.8, q3 in -2.6f64..-0.4,
-        a in 0.005f64..0.03, b in 0.005f64..0.03, plane in 0usize..3, period in 0.5f64..3.0,
-    ) {
-        let (leg, g) = (leg(), geometry());
+/// Random start configurations and small ellipses in random planes, drawn from a fixed
+/// seed: every reference that exists lands on the path, stays on one branch and has
+/// central-difference rates; the others stop with a typed reason at a time (near a locus,
+/// or out of reach); and most exist: with this seed 92 of 96 (the 4 others stop near a
+/// locus or at the reach shell),
+/// 2 of them starting inside the threshold (|det J| by hand at q0), which must fail. At
+/// least 90 % must exist.
+#[test]
+fn random_ellipses_round_trip_and_differences() {
+    use proptest::strategy::ValueTree;
+    use proptest::test_runner::TestRunner;
+    const CASES: usize = 96;
+    const MIN_SUCCESS_SHARE: f64 = 0.9;
+    let (leg, g) = (leg(), geometry());
+    let strategy = (
+        (-3.0f64..3.0, -0.8f64..0.8, -2.6f64..-0.4),
+        (0.005f64..0.03, 0.005f64..0.03, 0usize..3, 0.5f64..3.0),
+    );
+    let mut runner = TestRunner::deterministic();
+    let (mut succeeded, mut near_start) = (0, 0);
+    for case in 0..CASES {
+        let ((q1, q2, q3), (a, b, plane, period)) = strategy.new_tree(&mut runner).unwrap().current();
         let q0 = Vector3::new(q1, q2, q3);
+        // the start's own |det J| = L2 L3 |sin q3| |rho| by hand, against the threshold
+        near_start += (g.l2 * g.l3 * q3.sin().abs() * g.rho(&q0).abs() < SEED_THRESHOLD) as usize;
         let plane = [Plane::Xy, Plane::Xz, Plane::Yz][plane];
         let start = g.foot_position(&q0);
-        let cmd = Command::Ellipse { centre: start - plane.axes().0 * a, radii: [a, b], plane, period };
+        let cmd = Command::Ellipse {
+            centre: start - plane.axes().0 * a,
+            radii: [a, b],
+            plane,
+            period,
+        };
         let h = FD_STEP_S;
-        if let Ok(r) = ik_reference(&leg, &cmd, &q0, &settings(h, 0.2, SEED_THRESHOLD)) {
-            prop_assert!(max_round_trip(&g, &cmd, &q0, &r, h) < ROUND_TRIP_TOL_M);
-            prop_assert!(one_family(&g, &r));
-            let (qd, qdd) = fd_mismatch(&r, h);
-            // the truncation term h^2/6 * q''' grows with the rates themselves (they scale as
-            // 1/|det J| near the threshold): the fixed tolerances times the squared rate scale
-            let scale_qd = r.targets.iter().map(|s| s.qd.amax()).fold(1.0, f64::max);
-            let scale_qdd = r.targets.iter().map(|s| s.qdd.amax()).fold(1.0, f64::max);
-            prop_assert!(qd < QD_FD_TOL * scale_qd * scale_qd, "q̇ FD {qd:e}");
-            prop_assert!(qdd < QDD_FD_TOL * scale_qdd * scale_qdd, "q̈ FD {qdd:e}");
+        match ik_reference(&leg, &cmd, &q0, &settings(h, 0.2, SEED_THRESHOLD)) {
+            Ok(r) => {
+                succeeded += 1;
+                assert!(max_round_trip(&g, &cmd, &q0, &r, h) < ROUND_TRIP_TOL_M, "case {case}");
+                assert!(one_family(&g, &r), "case {case}");
+                let (qd, qdd) = fd_mismatch(&r, h);
+                // Central differences err by h²/6 · |q'''| (q̇ from q) and h²/6 · |q''''|
+                // (q̈ from q̇); near the threshold these grow with the rates (∝ 1/|det J|),
+                // so they are bounded from this reference's own samples: q''' by central
+                // differences of q̈, q'''' by second differences of q̈; twice that, plus
+                // the rounding of the differences (FD_ROUNDING).
+                let (q3, q4) = higher_derivatives(&r, h);
+                let qd_bound = 2.0 * h * h / 6.0 * q3 + FD_ROUNDING;
+                let qdd_bound = 2.0 * h * h / 6.0 * q4 + FD_ROUNDING;
+                assert!(qd < qd_bound, "case {case}: q̇ FD {qd:e}, bound {qd_bound:e}");
+                assert!(qdd < qdd_bound, "case {case}: q̈ FD {qdd:e}, bound {qdd_bound:e}");
+            }
+            Err(IkReferenceError::AtTime { t, reason, .. }) => {
+                assert!((0.0..=0.2).contains(&t), "case {case}: t = {t}");
+                assert!(
+                    matches!(
+                        reason,
+                        PathProblem::NearSingular { .. } | PathProblem::Ik(IkError::Unreachable { .. })
+                    ),
+                    "case {case}: {reason}"
+                );
+            }
+            Err(e) => panic!("case {case}: {e}"),
         }
     }
+    assert!(
+        succeeded as f64 >= MIN_SUCCESS_SHARE * CASES as f64 && succeeded <= CASES - near_start,
+        "{succeeded} of {CASES} references exist ({near_start} starts inside the threshold)"
+    );
 }
 
 #[test]
@@ -434,7 +521,7 @@ fn joint_offsets_round_trip_and_rates_match_central_differences() {
     let q0 = q0() - Vector3::new(0.3, -0.2, 0.5);
     let cmd = ellipse_step(&g.foot_position(&q0));
     let r = ik_reference(&leg, &cmd, &q0, &settings(FD_STEP_S, 1.0, SEED_THRESHOLD)).unwrap();
-    assert!(r.start_offset < 1e-9);
+    assert!(r.start_offset < START_OFFSET_TOL_RAD);
     assert!(max_round_trip(&g, &cmd, &q0, &r, FD_STEP_S) < ROUND_TRIP_TOL_M);
     let (qd, qdd) = fd_mismatch(&r, FD_STEP_S);
     assert!(qd < QD_FD_TOL && qdd < QDD_FD_TOL, "{qd:e} {qdd:e}");
@@ -452,7 +539,8 @@ fn a_path_that_leaves_a_joint_limit_fails_with_the_joint_and_bound() {
     let g = *leg.geometry().unwrap();
     let cmd = ellipse_step(&g.foot_position(&q0));
     let free = ik_reference(&offset_leg(None), &cmd, &q0, &settings(1e-3, 2.0, SEED_THRESHOLD)).unwrap();
-    // where the unlimited reference first leaves [lower, upper], by hand
+    // where the unlimited reference (the same path without limits, its round trip checked
+    // above) first leaves [lower, upper]
     let k_out = free
         .targets
         .iter()
@@ -463,7 +551,7 @@ fn a_path_that_leaves_a_joint_limit_fails_with_the_joint_and_bound() {
         panic!("expected AtTime")
     };
     assert!(
-        (t - k_out as f64 * 1e-3).abs() < 1e-12,
+        (t - k_out as f64 * 1e-3).abs() < ROUNDING_TOL,
         "t = {t}, first out at sample {k_out}"
     );
     let PathProblem::OutsideLimits { joint, value, bound } = reason else {

@@ -147,8 +147,17 @@ fn seed_erratum_t22_is_minus_s1_s23() {
 #[test]
 fn wrong_joint_count_is_an_error_not_a_panic() {
     let leg = LegModel::seed_default();
-    assert!(fk::foot_position(&leg, &[0.0, 1.0]).is_err());
-    assert!(fk::foot_position(&leg, &[0.0, f64::NAN, 0.0]).is_err());
+    assert_eq!(
+        fk::foot_position(&leg, &[0.0, 1.0]).unwrap_err(),
+        hexabot::ModelError::JointCount { expected: 3, got: 2 }
+    );
+    match fk::foot_position(&leg, &[0.0, f64::NAN, 0.0]) {
+        Err(hexabot::ModelError::NonFiniteJoint { joint, name, value }) => {
+            assert_eq!((joint, name.as_str()), (2, "femur"));
+            assert!(value.is_nan());
+        }
+        other => panic!("expected NonFiniteJoint, got {other:?}"),
+    }
 }
 
 /// Angular velocity from central differences of the rotation: (R(q+h) − R(q−h))/(2h)·Rᵀ is

@@ -12,8 +12,17 @@ use proptest::prelude::*;
 
 /// Margins of hand-computed cases: a few products of O(1) numbers.
 const HAND_TOL: f64 = 1e-12;
+/// A cross product of unit-square points treated as zero (collinear) in the naive hull:
+/// products of numbers ≤ 2 in magnitude round to ~4e-16; 1e-15.
+const COLLINEAR_TOL: f64 = 1e-15;
 /// Body-pose IK then FK: closed forms of ~0.3 m lengths, a few ulp each.
 const ROUND_TRIP_TOL_M: f64 = 1e-9;
+/// The body pose solved and the pose asked for: the same few products of O(1) rotation
+/// entries and 0.03 m translations, to a few ulp.
+const POSE_ROUNDING: f64 = 1e-15;
+/// The wide range of body poses, m and rad: twice the ±3 cm, ±0.15 rad range.
+const WIDE_TRANSLATION_M: f64 = 0.06;
+const WIDE_ANGLE_RAD: f64 = 0.3;
 
 fn v(x: f64, y: f64) -> Vector2<f64> {
     Vector2::new(x, y)
@@ -65,8 +74,8 @@ fn naive_hull_edges(p: &[Vector2<f64>]) -> Vec<(Vector2<f64>, Vector2<f64>)> {
             }
             let ok = p.iter().all(|k| {
                 let c = (p[j] - p[i]).perp(&(k - p[i]));
-                let on_segment = c.abs() < 1e-15 && (k - p[i]).dot(&(k - p[j])) <= 0.0;
-                c > 1e-15 || on_segment
+                let on_segment = c.abs() < COLLINEAR_TOL && (k - p[i]).dot(&(k - p[j])) <= 0.0;
+                c > COLLINEAR_TOL || on_segment
             });
             if ok && !edges.contains(&(p[i], p[j])) {
                 edges.push((p[i], p[j]));
@@ -100,7 +109,7 @@ proptest! {
         }
         // Every input point is inside or on the hull.
         for q in &p {
-            prop_assert!(hull.margin(q).unwrap() >= -1e-12);
+            prop_assert!(hull.margin(q).unwrap() >= -HAND_TOL);
         }
         // Margin by brute force: inside iff left of every naive edge; |margin| = distance to
         // the nearest edge.
@@ -108,57 +117,94 @@ proptest! {
         let inside = edges.iter().all(|(a, b)| (b - a).perp(&(c - a)) >= 0.0);
         let d = edges.iter().map(|(a, b)| seg_dist(&c, a, b)).fold(f64::INFINITY, f64::min);
         let expected = if inside { d } else { -d };
-        prop_assert!((hull.margin(&c).unwrap() - expected).abs() < 1e-12);
+        prop_assert!((hull.margin(&c).unwrap() - expected).abs() < HAND_TOL);
     }
+}
 
-    #[test]
-    fn body_pose_ik_round_trips_through_fk_for_all_six_legs(
-        tx in -0.03..0.03f64, ty in -0.03..0.03f64, tz in -0.03..0.03f64,
-        roll in -0.15..0.15f64, pitch in -0.15..0.15f64, yaw in -0.2..0.2f64,
-    ) {
-        let robot = HexapodModel::default_robot();
-        let pose = BodyPose { translation: Vector3::new(tx, ty, tz), roll, pitch, yaw };
-        let planted = feet_in_world(&robot, &robot.standing_state());
-        let state = match solve_body_pose(&robot, &pose) {
-            Ok(state) => state,
-            Err(e) => {
-                // Some poses in the sampled range really are infeasible (a knee limit of the
-                // default robot binds): then every reported violation must be a real one.
-                for id in LegId::ALL {
-                    match &e.legs[id] {
-                        None => {}
-                        Some(LegPoseError::Ik(IkError::OutsideLimits { violation, .. })) => {
-                            let beyond = match violation.side {
-                                hexabot::ik::LimitSide::Upper => violation.value > violation.bound,
-                                hexabot::ik::LimitSide::Lower => violation.value < violation.bound,
-                            };
-                            prop_assert!(beyond, "{}: reported violation is not beyond its bound", id);
-                        }
-                        Some(other) => prop_assert!(
-                            !matches!(other, LegPoseError::Ik(IkError::NonFiniteTarget { .. })),
-                            "{}: {}", id, other
-                        ),
+/// Body-pose IK then FK for one pose: `true` when the pose is feasible (and then every
+/// foot is back where it was planted, inside the joint limits, and the body where it was
+/// asked to be); `false` when it is not, after checking that every reported violation is
+/// a real one.
+fn body_pose_round_trip(pose: &BodyPose) -> bool {
+    let robot = HexapodModel::default_robot();
+    let planted = feet_in_world(&robot, &robot.standing_state());
+    let state = match solve_body_pose(&robot, pose) {
+        Ok(state) => state,
+        Err(e) => {
+            for id in LegId::ALL {
+                match &e.legs[id] {
+                    None => {}
+                    Some(LegPoseError::Ik(IkError::OutsideLimits { violation, .. })) => {
+                        let beyond = match violation.side {
+                            hexabot::ik::LimitSide::Upper => violation.value > violation.bound,
+                            hexabot::ik::LimitSide::Lower => violation.value < violation.bound,
+                        };
+                        assert!(beyond, "{id}: reported violation is not beyond its bound: {pose:?}");
                     }
+                    Some(other) => assert!(
+                        !matches!(other, LegPoseError::Ik(IkError::NonFiniteTarget { .. })),
+                        "{id}: {other}"
+                    ),
                 }
-                prop_assert!(LegId::ALL.iter().any(|&id| e.legs[id].is_some()));
-                return Ok(());
             }
-        };
-        // FK of every leg through the mount and the body pose: the foot has not moved.
-        for id in LegId::ALL {
-            let leg = robot.leg(id);
-            let foot = state.world_from_body * leg.body_from_leg_base
-                * Point3::from(leg.geometry.foot_position(&state.q[id]));
-            prop_assert!((foot.coords - planted[id]).norm() < ROUND_TRIP_TOL_M, "{}", id);
-            for j in 0..3 {
-                let l = leg.model.joint(j).limits.unwrap();
-                prop_assert!(l.contains(state.q[id][j]));
-            }
+            assert!(LegId::ALL.iter().any(|&id| e.legs[id].is_some()));
+            return false;
         }
-        // The body is where it was asked to be.
-        let expected = pose.world_from_body(robot.body_height());
-        prop_assert!((state.world_from_body.to_homogeneous() - expected.to_homogeneous()).norm() < 1e-15);
+    };
+    // FK of every leg through the mount and the body pose: the foot has not moved.
+    for id in LegId::ALL {
+        let leg = robot.leg(id);
+        let foot =
+            state.world_from_body * leg.body_from_leg_base * Point3::from(leg.geometry.foot_position(&state.q[id]));
+        assert!((foot.coords - planted[id]).norm() < ROUND_TRIP_TOL_M, "{id}: {pose:?}");
+        for j in 0..3 {
+            let l = leg.model.joint(j).limits.unwrap();
+            assert!(l.contains(state.q[id][j]), "{id} joint {j}: {pose:?}");
+        }
     }
+    // The body is where it was asked to be (the same rotation and translation composed).
+    let expected = pose.world_from_body(robot.body_height());
+    assert!((state.world_from_body.to_homogeneous() - expected.to_homogeneous()).norm() < POSE_ROUNDING);
+    true
+}
+
+/// `CASES` random body poses within ±`translation_m` and ±`angle_rad` (roll, pitch;
+/// yaw ±4/3 of it), drawn from a fixed seed: each round-trips or is refused for a real
+/// reason; returns how many are feasible.
+fn feasible_poses(cases: usize, translation_m: f64, angle_rad: f64) -> usize {
+    use proptest::strategy::ValueTree;
+    use proptest::test_runner::TestRunner;
+    let (t, a) = (translation_m, angle_rad);
+    let strategy = ((-t..t, -t..t, -t..t), (-a..a, -a..a, -a * 4.0 / 3.0..a * 4.0 / 3.0));
+    let mut runner = TestRunner::deterministic();
+    (0..cases)
+        .filter(|_| {
+            let ((tx, ty, tz), (roll, pitch, yaw)) = strategy.new_tree(&mut runner).unwrap().current();
+            body_pose_round_trip(&BodyPose {
+                translation: Vector3::new(tx, ty, tz),
+                roll,
+                pitch,
+                yaw,
+            })
+        })
+        .count()
+}
+
+/// Within ±3 cm and ±0.15 rad (±0.2 rad of yaw) every pose of the default robot is
+/// feasible (128 of 128 with this seed): the standing feet are far from the reach shell
+/// and the limits. Twice as far, some knees reach their limits: with this seed both
+/// outcomes occur, and each is checked (feasible ones round-trip, refused ones name a
+/// real violation): at least a quarter of the cases each way.
+#[test]
+fn body_pose_ik_round_trips_through_fk_for_all_six_legs() {
+    const CASES: usize = 128;
+    assert_eq!(feasible_poses(CASES, 0.03, 0.15), CASES);
+    let wide = feasible_poses(CASES, WIDE_TRANSLATION_M, WIDE_ANGLE_RAD);
+    // 78 feasible and 50 refused with this seed; at least a quarter of each
+    assert!(
+        wide >= CASES / 4 && CASES - wide >= CASES / 4,
+        "{wide} of {CASES} wide poses feasible"
+    );
 }
 
 #[test]
@@ -176,7 +222,7 @@ fn a_body_pose_out_of_reach_is_reported_per_leg() {
             Some(LegPoseError::Ik(IkError::Unreachable {
                 distance, max_reach, ..
             })) => {
-                assert!(distance > max_reach && (*max_reach - 0.23).abs() < 1e-12);
+                assert!(distance > max_reach && (*max_reach - 0.23).abs() < HAND_TOL);
             }
             other => panic!("expected unreachable, got {other:?}"),
         }

@@ -7,7 +7,7 @@
 use hexabot::hexapod::body_trajectory::{BodyCommand, Scenario, Segment};
 use hexabot::hexapod::gait::{Gait, GaitKind};
 use hexabot::hexapod::swing::SwingPath;
-use hexabot::hexapod::walk::{run, TickData, ViolationKind, WalkParams, DEFAULT_SPEED};
+use hexabot::hexapod::walk::{run, TickData, ViolationKind, WalkParamError, WalkParams, DEFAULT_SPEED};
 use hexabot::{HexapodModel, LegId};
 use nalgebra::{Point3, Vector3};
 
@@ -120,7 +120,11 @@ fn stance_feet_stay_on_the_ground_and_swing_feet_rise_to_the_step_height() {
             }
         }
     }
-    assert!((apex - params.step_height).abs() < 1e-4, "apex {apex} m");
+    // The apex between ticks: the swing height peaks with ż = 0, so the highest tick is
+    // below it by at most ½|z̈|Δt², with |z̈| ≲ h (π / t_swing)² ≈ 0.03 m · (π / 1 s)² ≈ 0.3 m/s²
+    // (tripod at 0.05 m/s: T = 2 s, swing 1 s) and Δt = 1 ms: 1.5e-7 m; 1e-6 m bounds it.
+    const APEX_SAMPLING_TOL_M: f64 = 1e-6;
+    assert!((apex - params.step_height).abs() < APEX_SAMPLING_TOL_M, "apex {apex} m");
 }
 
 #[test]
@@ -129,7 +133,7 @@ fn body_travels_the_commanded_distance_and_heading() {
     let (_, report, _) = walk(GaitKind::Tripod, SwingPath::Ellipse, &forward(0.04, 5.0));
     assert!((report.final_body.x - 0.2).abs() < POSE_TOL);
     assert!(report.final_body.y.abs() < POSE_TOL && report.final_body.yaw.abs() < POSE_TOL);
-    assert!((report.path_length - 0.2).abs() < 1e-9);
+    assert!((report.path_length - 0.2).abs() < POSE_TOL);
     // An arc: forward v with yaw rate ω for T is a circle of radius v/ω from the origin,
     // heading ωT, at (R sin ωT, R (1 − cos ωT)) (by hand).
     let (v, w, t) = (0.04, 0.2, 5.0);
@@ -142,23 +146,47 @@ fn body_travels_the_commanded_distance_and_heading() {
         t,
     )
     .unwrap();
-    let (samples, report, _) = walk(GaitKind::Ripple, SwingPath::Cycloid, &arc);
+    let (samples, report, params) = walk(GaitKind::Ripple, SwingPath::Cycloid, &arc);
     let r = v / w;
     assert!((report.final_body.yaw - w * t).abs() < POSE_TOL);
     assert!((report.final_body.x - r * (w * t).sin()).abs() < POSE_TOL);
     assert!((report.final_body.y - r * (1.0 - (w * t).cos())).abs() < POSE_TOL);
-    assert!((report.path_length - v * t).abs() < 1e-6); // chord sum of an arc, 1 ms chords
+    // The chord sum of the arc at 1 ms chords: a chord of an arc of length s = v·Δt on a
+    // circle of radius R falls short by s³/(24 R²) ≈ 1.3e-12 m each, 5000 of them ≈ 7e-9 m.
+    const CHORD_SUM_TOL_M: f64 = 1e-8;
+    assert!((report.path_length - v * t).abs() < CHORD_SUM_TOL_M);
     assert_eq!(samples.len(), 5001);
-    // The feet carried the body: the mean of the stance feet moved with the body, so the
-    // body's displacement over the walk is the feet's average displacement ± a step.
-    let first = &samples[0];
-    let last = samples.last().unwrap();
+    // The feet carried the body: at the end every foot is within half of its own step of
+    // its neutral place (the standing foot carried by the final body pose), horizontally.
+    // A foot at distance r from the body's centre moves in the world at most at v + ω r
+    // relative to its neutral place while planted, for β·T; so its step is (v + ω r)·β·T
+    // and it is never farther than half of that from neutral (the swing lands it ahead by
+    // half a step). The mean of the feet then moves with the body to the largest of those.
+    let robot = HexapodModel::default_robot();
+    let standing = hexabot::hexapod::robot::feet_in_world(&robot, &robot.standing_state());
+    let (first, last) = (&samples[0], samples.last().unwrap());
+    let stance_time = params.gait.duty_factor * params.cycle_time;
+    let (c, sn) = (last.body.yaw.cos(), last.body.yaw.sin());
+    let mut worst_half_step: f64 = 0.0;
+    for leg in LegId::ALL {
+        let f = standing[leg];
+        let neutral = Vector3::new(last.body.x + c * f.x - sn * f.y, last.body.y + sn * f.x + c * f.y, 0.0);
+        let half_step = 0.5 * (v + w * f.x.hypot(f.y)) * stance_time;
+        worst_half_step = worst_half_step.max(half_step);
+        let off = last.feet_in_world[leg] - neutral;
+        assert!(
+            off.x.hypot(off.y) <= half_step + NO_SLIP_TOL,
+            "{leg}: {} m from its neutral place, half a step {half_step} m",
+            off.x.hypot(off.y)
+        );
+    }
     let mean = |d: &TickData| LegId::ALL.iter().map(|&l| d.feet_in_world[l]).sum::<Vector3<f64>>() / 6.0;
     let moved = mean(last) - mean(first);
     let body_moved = Vector3::new(last.body.x - first.body.x, last.body.y - first.body.y, 0.0);
+    let gap = moved - body_moved;
     assert!(
-        (moved - body_moved).norm() < 0.05,
-        "feet moved {moved:?}, body {body_moved:?}"
+        gap.x.hypot(gap.y) <= worst_half_step + NO_SLIP_TOL,
+        "feet moved {moved:?}, body {body_moved:?}, bound {worst_half_step} m"
     );
 }
 
@@ -305,8 +333,15 @@ fn walk_parameters_are_checked() {
     let scenario = forward(0.05, 1.0);
     let mut params = WalkParams::for_speed(Gait::of(GaitKind::Wave), 0.05);
     params.tick = 0.05; // 0.167 s swing in 3 ticks
-    assert!(run(&robot, params, &scenario, 1, |_| {}).is_err());
+    let swing = params.gait.swing_fraction() * params.cycle_time;
+    assert!(matches!(
+        run(&robot, params, &scenario, 1, |_| {}),
+        Err(WalkParamError::TickTooCoarse { tick, swing: s }) if tick == 0.05 && s == swing
+    ));
     params.tick = 1e-3;
     params.step_height = f64::NAN;
-    assert!(run(&robot, params, &scenario, 1, |_| {}).is_err());
+    assert!(matches!(
+        run(&robot, params, &scenario, 1, |_| {}),
+        Err(WalkParamError::NotPositive { name: "step height", value, unit: "m" }) if value.is_nan()
+    ));
 }
