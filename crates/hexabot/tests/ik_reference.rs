@@ -355,35 +355,36 @@ fn velocity_command_is_not_a_foot_path() {
 }
 
 #[test]
-fn bad_settings_are_refused() {
+fn bad_settings_are_refused_by_field_and_value() {
     let (leg, q0) = (leg(), q0());
     let cmd = ellipse_step(&geometry().foot_position(&q0));
-    for s in [
-        IkReferenceSettings {
-            dt: 0.0,
-            samples: 10,
-            det_threshold: 0.0,
-        },
-        IkReferenceSettings {
-            dt: f64::NAN,
-            samples: 10,
-            det_threshold: 0.0,
-        },
-        IkReferenceSettings {
-            dt: 1e-3,
-            samples: 0,
-            det_threshold: 0.0,
-        },
-        IkReferenceSettings {
-            dt: 1e-3,
-            samples: 10,
-            det_threshold: -1.0,
-        },
+    let with = |dt, samples, det_threshold| IkReferenceSettings {
+        dt,
+        samples,
+        det_threshold,
+    };
+    for (s, start, field, value) in [
+        (with(0.0, 10, 0.0), q0, "dt", 0.0),
+        (with(f64::NAN, 10, 0.0), q0, "dt", f64::NAN),
+        (with(1e-3, 0, 0.0), q0, "samples", 0.0),
+        (with(1e-3, 10, -1.0), q0, "det_threshold", -1.0),
+        (
+            with(1e-3, 10, 0.0),
+            Vector3::new(0.0, f64::INFINITY, 0.0),
+            "q0[2]",
+            f64::INFINITY,
+        ),
     ] {
-        assert!(matches!(
-            ik_reference(&leg, &cmd, &q0, &s),
-            Err(IkReferenceError::Setting { .. })
-        ));
+        match ik_reference(&leg, &cmd, &start, &s) {
+            Err(IkReferenceError::Setting { field: f, value: v, .. }) => {
+                assert_eq!(f, field);
+                assert!(
+                    v == value || (v.is_nan() && value.is_nan()),
+                    "{field} = {v}, given {value}"
+                );
+            }
+            other => panic!("{field}: expected Setting, got {other:?}"),
+        }
     }
 }
 
