@@ -792,3 +792,46 @@ fn velocity_servo_gives_no_torque_at_the_reference_rate() {
     assert_eq!(out.torque, Vector3::zeros());
     assert_eq!(out.saturated, [false; 3]);
 }
+
+#[test]
+fn the_servo_step_with_friction_is_semi_implicit_euler_of_aba() {
+    // One semi-implicit Euler step of the passive leg with joint friction, composed here
+    // from `aba()`: q̇₁ = q̇ + Δt·ABA(q, q̇, 0), q₁ = q + Δt·q̇₁. The step's fused kernel
+    // must add the same friction torque with the same sign.
+    use seed_lengths::*;
+    const STEP_RTOL: f64 = 1e-12; // the same operations, up to FMA contraction
+    let mut spec = seed_spec(R0, L1, L2, L3);
+    for f in &mut spec.frames[..3] {
+        f.friction = JointFriction {
+            viscous: 0.01,
+            coulomb: 0.02,
+        };
+    }
+    let rough = Multibody::<3>::new(&LegModel::new(spec).unwrap()).unwrap();
+    let (q, qd, dt) = (Vector3::new(0.1, 0.2, -1.0), Vector3::new(1.0, -2.0, 0.5), 1e-3);
+    let rest = JointTarget {
+        q,
+        qd: Vector3::zeros(),
+        qdd: Vector3::zeros(),
+    };
+    let (q1, qd1) = servo_sim::step(
+        &rough,
+        Integrator::SemiImplicitEuler,
+        &Actuator::Passive,
+        dt,
+        &q,
+        &qd,
+        &rest,
+        &rest,
+    );
+    let qd_expected = qd + aba(&rough, &q, &qd, &Vector3::zeros()) * dt;
+    let q_expected = q + qd_expected * dt;
+    assert!(
+        (qd1 - qd_expected).norm() <= STEP_RTOL * qd_expected.norm(),
+        "{qd1} vs {qd_expected}"
+    );
+    assert!(
+        (q1 - q_expected).norm() <= STEP_RTOL * q_expected.norm(),
+        "{q1} vs {q_expected}"
+    );
+}
