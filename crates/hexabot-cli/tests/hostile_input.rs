@@ -351,3 +351,62 @@ fn a_full_standard_output_is_an_error_with_a_message_not_a_panic() {
         assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
     }
 }
+
+#[test]
+fn a_scenario_at_the_step_cap_is_refused_before_any_work_naming_decimation() {
+    let dir = scratch();
+    let base =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/seed-a70.toml")).unwrap();
+    // 10⁸ steps of 40 ns: at the library's step cap, every step recorded
+    let text = base.replacen("dt = 0.001 ", "dt = 0.00000004 ", 1);
+    assert_ne!(text, base, "seed-a70.toml's dt line changed");
+    let sc = dir.join("cap.toml");
+    std::fs::write(&sc, &text).unwrap();
+    let out_dir = dir.join("out");
+    let start = std::time::Instant::now();
+    let out = hexabot(&["simulate", sc.to_str().unwrap(), "--out", out_dir.to_str().unwrap()]);
+    assert_eq!(out.code, 2, "{}", out.stderr);
+    assert!(
+        out.stderr.contains("decimation") && out.stderr.contains("100000000"),
+        "{}",
+        out.stderr
+    );
+    assert!(
+        start.elapsed() < std::time::Duration::from_secs(5),
+        "refused only after {:?}",
+        start.elapsed()
+    );
+    assert!(!out_dir.exists());
+    // the servo scenario at 10⁷ steps: refused for its [dynamics] table even when decimated
+    let servo =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/seed-a70-servo.toml"))
+            .unwrap();
+    let dt_line = servo.lines().find(|l| l.starts_with("dt = ")).unwrap();
+    let servo = servo.replacen(dt_line, "dt = 0.0000004\ndecimation = 1000", 1);
+    std::fs::write(&sc, servo).unwrap();
+    let out = hexabot(&["simulate", sc.to_str().unwrap(), "--out", out_dir.to_str().unwrap()]);
+    assert_eq!(out.code, 2, "{}", out.stderr);
+    assert!(out.stderr.contains("[dynamics]"), "{}", out.stderr);
+}
+
+#[test]
+fn plot_refuses_samples_whose_time_goes_back() {
+    let dir = scratch();
+    let run = dir.join("run");
+    let out = hexabot(&["simulate", "--out", run.to_str().unwrap()]);
+    assert_eq!(out.code, 0, "{}", out.stderr);
+    let text = std::fs::read_to_string(run.join("samples.csv")).unwrap();
+    let mut lines: Vec<&str> = text.lines().collect();
+    lines.swap(6, 7); // rows 6 and 7 (file lines 7 and 8): t = 0.005 and 0.006 s
+    let bad = dir.join("bad.csv");
+    std::fs::write(&bad, lines.join("\n") + "\n").unwrap();
+    let figs = dir.join("figs");
+    let out = hexabot(&["plot", bad.to_str().unwrap(), "--out", figs.to_str().unwrap()]);
+    assert_eq!(out.code, 2, "{}", out.stderr);
+    assert!(
+        out.stderr.contains("line 8") && out.stderr.contains("before the previous"),
+        "{}",
+        out.stderr
+    );
+    assert!(!figs.exists());
+}

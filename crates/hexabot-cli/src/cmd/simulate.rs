@@ -128,6 +128,12 @@ pub struct Written {
     pub text: String,
 }
 
+/// Most rows one `simulate` writes to samples.csv and draws (each held in memory, about
+/// 300 bytes with its figure data).
+pub const MAX_ROWS: u64 = 1_000_000;
+/// Most steps of a run with `[dynamics]` (every step is held for the multibody run).
+pub const MAX_DYNAMICS_STEPS: u64 = 1_000_000;
+
 /// Simulate `sc` and write the output directory `out` (staged, then moved into place).
 pub fn simulate_to_dir(sc: &LoadedScenario, out: &Path) -> Result<Written> {
     let g = *sc.leg.model.geometry().expect("scenario_file checks the structure");
@@ -141,7 +147,23 @@ pub fn simulate_to_dir(sc: &LoadedScenario, out: &Path) -> Result<Written> {
         );
         b
     });
-    let mut csv = String::with_capacity(256 * (n as usize / s.decimation + 2));
+    // Bound the work before doing it: the rows held for samples.csv and the figures, and
+    // with [dynamics] every step (the multibody run tracks each one).
+    let rows = n / s.decimation as u64 + 1;
+    if rows > MAX_ROWS {
+        crate::bad_input!(
+            "{}: {n} steps recorded every {} step(s) are {rows} rows of samples.csv, more than the limit of {MAX_ROWS}: raise `decimation` (or --decimation), or lengthen dt / shorten duration",
+            sc.source,
+            s.decimation
+        );
+    }
+    if sc.dynamics.is_some() && n > MAX_DYNAMICS_STEPS {
+        crate::bad_input!(
+            "{}: a [dynamics] run tracks every step and holds it: {n} steps is more than the limit of {MAX_DYNAMICS_STEPS}: lengthen dt or shorten duration",
+            sc.source
+        );
+    }
+    let mut csv = String::with_capacity(256 * rows.min(1 << 16) as usize);
     let lu = sc.length_unit;
     let k = 1.0 / lu.metres();
     let th_out = s.control.threshold.det * k.powi(3);
@@ -181,7 +203,7 @@ pub fn simulate_to_dir(sc: &LoadedScenario, out: &Path) -> Result<Written> {
             // the multibody run needs the reference at every step; rows are decimated here
             let mut every_step = *s;
             every_step.decimation = 1;
-            let mut reference = Vec::with_capacity(n as usize + 1);
+            let mut reference = Vec::with_capacity(n as usize + 1); // n ≤ MAX_DYNAMICS_STEPS
             let mut summary =
                 simulate_with(&g, &every_step, |smp| reference.push(*smp), progress).map_err(sim_failure)?;
             let run = crate::multibody_run::run(&sc.leg, setup, s, &reference, &sc.source, lu)?;

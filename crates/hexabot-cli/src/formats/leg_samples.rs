@@ -248,9 +248,10 @@ pub fn read_figures(path: &Path) -> Result<(Trace, Option<DynTrace>)> {
         near: near.map(|_| Vec::new()),
         ..Default::default()
     };
+    // the sample times, checked non-decreasing as for a replay
+    tr.t = table.times(t)?;
     for (line, rec) in table.rows() {
         let cell = |i: usize| table.cell(line, rec, i);
-        tr.t.push(cell(t)?);
         for i in 0..3 {
             tr.q[i].push(cell(q[i])?);
             tr.qd[i].push(cell(qd[i])?);
@@ -271,7 +272,7 @@ pub fn read_figures(path: &Path) -> Result<(Trace, Option<DynTrace>)> {
             n.push(cell(i)? != 0.0);
         }
         if let (Some(d), Some((tau, e_q, fe))) = (&mut dt, dyn_cols) {
-            d.t.push(cell(t)?);
+            d.t.push(tr.t[d.t.len()]);
             for j in 0..3 {
                 d.torque[j].push(cell(tau[j])?);
                 d.joint_error[j].push(cell(e_q[j])?);

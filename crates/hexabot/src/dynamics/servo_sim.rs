@@ -279,7 +279,7 @@ pub fn simulate<const N: usize>(
         Some(g) => Ok(g.foot_position(&first3(q))),
         None => fk::foot_position(model, q.as_slice()),
     };
-    let mut samples = Vec::with_capacity(reference.len());
+    let mut samples = Vec::with_capacity(reference.len().min(1 << 16));
     let (mut q, mut qd) = (*q0, *qd0);
     let mut sum_tau2 = [0.0; N];
     let mut sum_foot2 = 0.0;

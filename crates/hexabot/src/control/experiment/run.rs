@@ -122,7 +122,9 @@ impl<'a> StageTargets<'a> {
 pub fn simulate(g: &LegGeometry, sc: &Scenario) -> Result<Run, ScenarioError> {
     sc.validate()?;
     let n = sc.steps();
-    let mut samples = Vec::with_capacity((n as usize) / sc.decimation.max(1) + 2);
+    // reserve for a modest run only: a long one grows the vector as it goes, so a
+    // scenario at the step cap never asks for its whole memory up front
+    let mut samples = Vec::with_capacity(((n as usize) / sc.decimation.max(1) + 2).min(1 << 16));
     let summary = simulate_with(g, sc, |s| samples.push(*s), |_, _| {})?;
     Ok(Run { samples, summary })
 }
