@@ -209,7 +209,9 @@ proptest! {
         if deg { args.push("--deg".into()); }
         if json { args.push("--json".into()); }
         let r = run(&dir, &args);
-        check(&args, &dir, &r, &[])?;
+        let verdict = check(&args, &dir, &r, &[]);
+        let _ = std::fs::remove_dir_all(&dir); // each case leaves nothing behind
+        verdict?;
     }
 
     #[test]
@@ -231,7 +233,9 @@ proptest! {
         }
         if json { args.push("--json".into()); }
         let r = run(&dir, &args);
-        check(&args, &dir, &r, &[])?;
+        let verdict = check(&args, &dir, &r, &[]);
+        let _ = std::fs::remove_dir_all(&dir); // each case leaves nothing behind
+        verdict?;
     }
 
     #[test]
@@ -260,7 +264,9 @@ proptest! {
             args.extend(["--qd".into(), "0.1,0.2,0.3".into(), "--qdd".into(), "1,2,3".into()]);
         }
         let r = run(&dir, &args);
-        check(&args, &dir, &r, &outputs)?;
+        let verdict = check(&args, &dir, &r, &outputs);
+        let _ = std::fs::remove_dir_all(&dir); // each case leaves nothing behind
+        verdict?;
     }
 
     #[test]
@@ -273,7 +279,6 @@ proptest! {
         // subject; the bounds on work are (tests/hostile_input.rs)
         prop_assume!(!(key == "duration" && value > 60.0 && value <= 1e6));
         prop_assume!(!(key == "dt" && value > 0.0 && value < 1e-4));
-        let dir = scratch();
         let text = std::fs::read_to_string(scenarios().join(base)).unwrap();
         // Replace the first `key = number` (inline tables included) by the fuzzed value.
         let re_at = text.find(&format!("{key} = ")).or_else(|| text.find(&format!("{key}=")));
@@ -284,10 +289,13 @@ proptest! {
         let end = start + text[start..].find(|c: char| !(c.is_ascii_alphanumeric() || c == '.' || c == '-' || c == '+' || c == '_')).unwrap_or(text.len() - start);
         let value_text = if key == "decimation" { format!("{}", value.abs().min(1e18) as u64) } else { fmt(value) };
         let text = format!("{}{}{}", &text[..start], value_text, &text[end..]);
+        let dir = scratch();
         std::fs::write(dir.join("sc.toml"), text).unwrap();
         let args: Vec<String> = vec!["simulate".into(), "sc.toml".into(), "--out".into(), "run".into()];
         let r = run(&dir, &args);
-        check(&args, &dir, &r, &["run"])?;
+        let verdict = check(&args, &dir, &r, &["run"]);
+        let _ = std::fs::remove_dir_all(&dir); // each case leaves nothing behind
+        verdict?;
     }
 
     #[test]
@@ -306,6 +314,8 @@ proptest! {
         }
         if allow { args.push("--allow-infeasible".into()); }
         let r = run(&dir, &args);
-        check(&args, &dir, &r, &["w"])?;
+        let verdict = check(&args, &dir, &r, &["w"]);
+        let _ = std::fs::remove_dir_all(&dir); // each case leaves nothing behind
+        verdict?;
     }
 }
