@@ -2,9 +2,14 @@
 //! the trigonometry's batched forms against their one-at-a-time forms:
 //!
 //! * every step of `simulate`, and `experiment::step`, equals bit for bit the step
-//!   composed in this file from the public pieces (`LegGeometry::kinematics`,
+//!   composed in this file from the public pieces (`LegGeometry::kinematics_anchored`
+//!   at the step's start, `LegGeometry::kinematics_near` at RK4's later stages,
 //!   `Command::target`, `joint_rates_with`) with Euler and the classical RK4 written out
 //!   by hand (the law: the same arithmetic in the same order);
+//! * `LegGeometry::kinematics_near` against `LegGeometry::kinematics` at random
+//!   configurations and increments, to the angle addition's bound;
+//! * that step against the one composed with the full trigonometry at every stage
+//!   (`LegGeometry::kinematics`), to the angle addition's bound carried through J⁻¹;
 //! * the open-loop joint rates equal Cramer's rule by determinants, to rounding scaled by
 //!   J's condition number;
 //! * `Command::targets4` equals four `Command::target` calls and `trig::sin_cos4` four
@@ -17,6 +22,7 @@ use hexabot::control::experiment::{simulate, step, Scenario};
 use hexabot::control::resolved_rate::*;
 use hexabot::integrate::Integrator;
 use hexabot::kernels::trig::{sin_cos, sin_cos4};
+use hexabot::kinematics::geometry::{Kinematics, NEAR_TRIG_ABS_TOL};
 use hexabot::{LegGeometry, LegModel};
 use nalgebra::Vector3;
 use proptest::prelude::*;
@@ -33,10 +39,19 @@ fn seed(amplitude: f64, integrator: Integrator, policy: SingularityPolicy) -> Sc
     sc
 }
 
-/// q̇(t, q): the kinematics, the command's target and the joint rates, each a public piece.
-fn rates(g: &LegGeometry, sc: &Scenario, start: &Vector3<f64>, t: f64, q: &Vector3<f64>) -> Rates {
-    let kin = g.kinematics(q);
-    joint_rates_with(g, q, &kin, &sc.command.target(start, t), &sc.control)
+/// q̇(t, q) from the kinematics `kin` at q, the command's target and the joint rates, each
+/// a public piece.
+fn rates(g: &LegGeometry, sc: &Scenario, start: &Vector3<f64>, t: f64, q: &Vector3<f64>, kin: &Kinematics) -> Rates {
+    joint_rates_with(g, q, kin, &sc.command.target(start, t), &sc.control)
+}
+
+/// How RK4's later stages evaluate the kinematics.
+#[derive(Clone, Copy, PartialEq)]
+enum Stages {
+    /// By angle addition from the step's start (`kinematics_near`): the simulation's law.
+    Near,
+    /// The full trigonometry (`kinematics`): the independent reference.
+    Full,
 }
 
 /// One step by hand: explicit Euler q + dt·k1, or the classical RK4
@@ -48,10 +63,18 @@ fn step_by_hand(
     start: &Vector3<f64>,
     t: f64,
     q: &Vector3<f64>,
+    stages: Stages,
 ) -> (Vector3<f64>, Vector3<f64>) {
-    let f = |t: f64, q: &Vector3<f64>| rates(g, sc, start, t, q).qd;
+    let (kin, anchor) = g.kinematics_anchored(q);
+    let f = |t: f64, q: &Vector3<f64>| {
+        let kin = match stages {
+            Stages::Near => g.kinematics_near(q, &anchor),
+            Stages::Full => g.kinematics(q),
+        };
+        rates(g, sc, start, t, q, &kin).qd
+    };
     let (dt, h) = (sc.dt, 0.5 * sc.dt);
-    let k1 = f(t, q);
+    let k1 = rates(g, sc, start, t, q, &kin).qd;
     let next = match sc.integrator {
         Integrator::Euler => q + k1 * dt,
         Integrator::Rk4 => {
@@ -103,7 +126,7 @@ fn every_simulated_step_equals_the_step_composed_by_hand() {
             let run = simulate(&g, &sc).unwrap();
             for w in run.samples.windows(2) {
                 let (now, next) = (&w[0], &w[1]);
-                let (q_next, qd) = step_by_hand(&g, &sc, &start, now.t, &now.q);
+                let (q_next, qd) = step_by_hand(&g, &sc, &start, now.t, &now.q, Stages::Near);
                 assert_eq!(qd, now.qd, "{integrator:?} {policy:?} q̇ at t = {}", now.t);
                 assert_eq!(q_next, next.q, "{integrator:?} {policy:?} q at t = {}", next.t);
                 let (q_step, r) = step(&g, &sc, &start, now.t, &now.q);
@@ -111,6 +134,38 @@ fn every_simulated_step_equals_the_step_composed_by_hand() {
             }
         }
     }
+}
+
+/// RK4's stages by angle addition against the full trigonometry, one step from each
+/// sample of the regular seed run (A = 70 mm/s: no threshold, no branch of the controller
+/// decided differently by a rounding). The sines and cosines differ by at most
+/// NEAR_TRIG_ABS_TOL; J's entries, products of one or two of them with the lengths, by at
+/// most 2·reach·tol each, so ‖δJ‖_F ≤ 6·reach·tol; a stage's q̇ = J⁻¹v then moves by at
+/// most κ·‖δJ‖_F/‖J‖_F·|q̇| to first order, the update by dt times that (the stages'
+/// weights sum to one). On top, the two compositions round on their own: QD_RTOL·κ·|q̇|·dt
+/// in the increments, and the sums q + Δ may round to neighbouring doubles: one ulp of q.
+const NEAR_J_FACTOR: f64 = 6.0;
+
+#[test]
+fn near_stages_are_the_full_trigonometry_to_the_angle_addition_bound() {
+    let g = geometry();
+    let sc = seed(0.07, Integrator::Rk4, SingularityPolicy::None);
+    let start = g.foot_position(&sc.q0);
+    let run = simulate(&g, &sc).unwrap();
+    let mut largest = 0.0f64; // the largest difference, rad
+    for s in &run.samples {
+        let (near, qd) = step_by_hand(&g, &sc, &start, s.t, &s.q, Stages::Near);
+        let (full, _) = step_by_hand(&g, &sc, &start, s.t, &s.q, Stages::Full);
+        let kappa = condition(&g, &s.q);
+        let j_rel = NEAR_J_FACTOR * g.max_reach() * NEAR_TRIG_ABS_TOL / g.position_jacobian(&s.q).norm();
+        let ulp_q = f64::EPSILON * near.amax().max(full.amax());
+        let tol = (kappa * j_rel + QD_RTOL * kappa) * qd.amax().max(f64::MIN_POSITIVE) * sc.dt + ulp_q;
+        let err = (near - full).amax();
+        assert!(err <= tol, "t = {}: {err:e} > {tol:e}", s.t);
+        largest = largest.max(err);
+    }
+    // the two differ at all (else the comparison would test nothing)
+    assert!(largest > 0.0);
 }
 
 #[test]
@@ -283,5 +338,35 @@ fn simulated_targets_are_the_commands_for_every_kind() {
                 );
             }
         }
+    }
+}
+
+proptest! {
+    /// The sines and cosines by angle addition are within NEAR_TRIG_ABS_TOL of the full
+    /// ones (`geometry.rs`). The foot, c1·rho etc., then moves by at most
+    /// 2·reach·tol per component (|rho| ≤ reach), each J entry likewise, and det J, a sum of
+    /// products of an entry with its cofactor (|cofactor| ≤ 2·reach²), by at most
+    /// 9·2·reach·tol·2·reach² = 36·reach³·tol, plus both determinants' own rounding
+    /// (a dozen roundings of terms ≤ reach³: 16 ε·reach³).
+    #[test]
+    fn near_kinematics_are_the_full_ones_to_the_bound(
+        q in (-PI..PI, -PI..PI, -PI..PI),
+        d in (-1.0..1.0f64, -1.0..1.0f64, -1.0..1.0f64),
+        offsets in (-PI..PI, -PI..PI, -PI..PI),
+    ) {
+        let g = LegGeometry::with_offsets(0.02, 0.05, 0.09, 0.14, [offsets.0, offsets.1, offsets.2]);
+        let q0 = Vector3::new(q.0, q.1, q.2);
+        // a2 + a3 moves by δ2 + δ3: keep every lane within the kernel's 1/16 rad
+        let q = q0 + Vector3::new(d.0, d.1, d.2) * (1.0 / 32.0);
+        let (k0, anchor) = g.kinematics_anchored(&q0);
+        prop_assert_eq!(k0, g.kinematics(&q0));
+        let (near, full) = (g.kinematics_near(&q, &anchor), g.kinematics(&q));
+        let reach = g.max_reach();
+        let tol = 2.0 * reach * NEAR_TRIG_ABS_TOL;
+        prop_assert!((near.foot - full.foot).amax() <= tol, "foot {} vs {}", near.foot, full.foot);
+        prop_assert!((near.jacobian - full.jacobian).amax() <= tol, "J {} vs {}", near.jacobian, full.jacobian);
+        let det_tol = (36.0 * NEAR_TRIG_ABS_TOL + 16.0 * f64::EPSILON) * reach.powi(3);
+        prop_assert!((near.det - full.det).abs() <= det_tol, "det {:e} vs {:e}", near.det, full.det);
+        prop_assert_eq!(near.det, near.jacobian.determinant());
     }
 }

@@ -235,7 +235,7 @@ pub(crate) fn sin_cos_near_lane(sa: f64, ca: f64, d: f64) -> (f64, f64) {
 /// (sin(a_i + δ_i), cos(a_i + δ_i)) of four lanes from (sin a_i, cos a_i) and small δ_i
 /// ([`sin_cos_near_lane`]): `None` when any |δ_i| > [`NEAR_BOUND`] or is NaN (the
 /// caller then evaluates the angles in full, [`sin_cos_lanes`]). For RK4's stages, whose
-/// angles are the step's start plus k·τ.
+/// angles are the step's start plus k·τ (`LegGeometry::kinematics_near`).
 #[inline(always)]
 pub(crate) fn sin_cos4_near(s: [f64; 4], c: [f64; 4], d: [f64; 4]) -> Option<([f64; 4], [f64; 4])> {
     #[cfg(target_arch = "x86_64")]

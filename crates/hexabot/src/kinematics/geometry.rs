@@ -15,7 +15,7 @@
 //! `docs/conventions.md` derives these and lists the report's errata.
 
 use crate::kernels::dispatch::dispatch;
-use crate::kernels::trig::sin_cos_lanes;
+use crate::kernels::trig::{sin_cos4_near, sin_cos_lanes};
 use nalgebra::{IsometryMatrix3, Matrix3, Rotation3, Translation3, Vector3};
 
 /// Lengths (m) and joint offsets (rad) of a leg with the report's structure.
@@ -45,6 +45,27 @@ pub struct Kinematics {
     pub det: f64,
 }
 
+/// The trigonometry of one configuration, kept so that configurations near it can take
+/// theirs by angle addition ([`LegGeometry::kinematics_anchored`],
+/// [`LegGeometry::kinematics_near`]): the four angles a1, a2, a3, a2 + a3 (rad) and their
+/// sines and cosines.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrigAnchor {
+    angles: [f64; 4],
+    sin: [f64; 4],
+    cos: [f64; 4],
+}
+
+/// How far [`LegGeometry::kinematics_near`]'s sines and cosines may lie from those of
+/// [`LegGeometry::kinematics`] at the same q, absolute: the angle-addition kernel is
+/// within 2 ε of the sine and cosine of the exact sum of the anchor's angle and δ given
+/// the anchor's values (`kernels::trig`, tested), the anchor's own values carry the fast
+/// path's 2 ulp (≤ 2 ε for values ≤ 1), δ = a − a₀ is formed with one rounding (≤ ε·|δ|
+/// ≤ ε/16), and the full evaluation it is compared with is within 2 ulp too:
+/// 2 + 2 + 1/16 + 2 < 8 ε. The foot, J and det J then differ by at most a few lengths
+/// times this (`tests/fast_path.rs`, `near_kinematics_are_the_full_ones_to_the_bound`).
+pub const NEAR_TRIG_ABS_TOL: f64 = 8.0 * f64::EPSILON;
+
 /// Sines and cosines a closed form needs, computed once per configuration.
 #[derive(Debug, Clone, Copy)]
 struct Trig {
@@ -55,6 +76,21 @@ struct Trig {
     s3: f64,
     s23: f64,
     c23: f64,
+}
+
+impl Trig {
+    #[inline(always)]
+    fn of(s: &[f64; 4], c: &[f64; 4]) -> Trig {
+        Trig {
+            s1: s[0],
+            c1: c[0],
+            s2: s[1],
+            c2: c[1],
+            s3: s[2],
+            s23: s[3],
+            c23: c[3],
+        }
+    }
 }
 
 /// Define a closed form `fn name(&self, q: &Vector3<f64>) -> Ret` from a body that uses the
@@ -143,21 +179,19 @@ impl LegGeometry {
         ((femur - tibia).abs(), femur + tibia)
     }
 
+    /// The angles a1, a2, a3 and a2 + a3 (rad): the four trigonometric lanes.
+    #[inline(always)]
+    fn angles(&self, q: &Vector3<f64>) -> [f64; 4] {
+        let (a1, a2, a3) = (q.x + self.offsets[0], q.y + self.offsets[1], q.z + self.offsets[2]);
+        // sin/cos of a2 + a3 directly: a lane of its own is free and shortens the chain
+        [a1, a2, a3, a2 + a3]
+    }
+
     /// The sines and cosines of a1, a2, a3 and a2 + a3, four lanes side by side (`trig.rs`).
     #[inline(always)]
     fn trig(&self, q: &Vector3<f64>) -> Trig {
-        let (a1, a2, a3) = (q.x + self.offsets[0], q.y + self.offsets[1], q.z + self.offsets[2]);
-        // sin/cos of a2 + a3 directly: a lane of its own is free and shortens the chain
-        let (s, c) = sin_cos_lanes([a1, a2, a3, a2 + a3]);
-        Trig {
-            s1: s[0],
-            c1: c[0],
-            s2: s[1],
-            c2: c[1],
-            s3: s[2],
-            s23: s[3],
-            c23: c[3],
-        }
+        let (s, c) = sin_cos_lanes(self.angles(q));
+        Trig::of(&s, &c)
     }
 
     #[inline(always)]
@@ -244,6 +278,67 @@ impl LegGeometry {
     #[inline(always)]
     pub(crate) fn kinematics_inline(&self, q: &Vector3<f64>) -> Kinematics {
         self.kinematics_of(&self.trig(q))
+    }
+
+    /// [`kinematics`](Self::kinematics) at `q` (the same bits) and its trigonometry, for
+    /// evaluations near `q` by [`kinematics_near`](Self::kinematics_near).
+    #[inline]
+    pub fn kinematics_anchored(&self, q: &Vector3<f64>) -> (Kinematics, TrigAnchor) {
+        dispatch!(self.kinematics_anchored_inline(q))
+    }
+
+    /// [`kinematics_anchored`](Self::kinematics_anchored) inside the caller's dispatch.
+    #[inline(always)]
+    pub(crate) fn kinematics_anchored_inline(&self, q: &Vector3<f64>) -> (Kinematics, TrigAnchor) {
+        let angles = self.angles(q);
+        let (sin, cos) = sin_cos_lanes(angles);
+        let anchor = TrigAnchor { angles, sin, cos };
+        (self.kinematics_of(&Trig::of(&sin, &cos)), anchor)
+    }
+
+    /// Foot (m), J (m/rad) and det J (m³) at `q` (rad) near the configuration of `anchor`
+    /// (from [`kinematics_anchored`](Self::kinematics_anchored)), the sines and cosines
+    /// by angle addition from the anchor's: sin(a₀ + δ) = sin a₀ + (cos a₀ sin δ +
+    /// sin a₀ (cos δ − 1)), and likewise the cosine, with δ = a − a₀ and sin δ, cos δ − 1
+    /// by short series, no range reduction (for RK4's stages, whose q is the step's plus
+    /// a small increment). Within [`NEAR_TRIG_ABS_TOL`] of the full evaluation's sines and
+    /// cosines; when an angle has moved more than 1/16 rad from the anchor's (or is not
+    /// finite) it is [`kinematics`](Self::kinematics), the same bits.
+    ///
+    /// ```
+    /// use nalgebra::Vector3;
+    /// let g = hexabot::LegGeometry::new(0.02, 0.05, 0.09, 0.14);
+    /// let q0 = Vector3::new(0.5, 0.35, -1.9);
+    /// let (k0, anchor) = g.kinematics_anchored(&q0);
+    /// assert_eq!(k0, g.kinematics(&q0));
+    /// let q = q0 + Vector3::new(1e-3, -2e-3, 5e-4);
+    /// let (near, full) = (g.kinematics_near(&q, &anchor), g.kinematics(&q));
+    /// // a few lengths times the trigonometric tolerance
+    /// let tol = 4.0 * g.max_reach() * hexabot::kinematics::geometry::NEAR_TRIG_ABS_TOL;
+    /// assert!((near.foot - full.foot).amax() <= tol);
+    /// assert!((near.jacobian - full.jacobian).amax() <= tol);
+    /// let far = q0 + Vector3::new(0.1, 0.0, 0.0); // beyond 1/16 rad: the full evaluation
+    /// assert_eq!(g.kinematics_near(&far, &anchor), g.kinematics(&far));
+    /// ```
+    #[inline]
+    pub fn kinematics_near(&self, q: &Vector3<f64>, anchor: &TrigAnchor) -> Kinematics {
+        dispatch!(self.kinematics_near_inline(q, anchor))
+    }
+
+    /// [`kinematics_near`](Self::kinematics_near) inside the caller's dispatch.
+    #[inline(always)]
+    pub(crate) fn kinematics_near_inline(&self, q: &Vector3<f64>, anchor: &TrigAnchor) -> Kinematics {
+        let a = self.angles(q);
+        let d = [
+            a[0] - anchor.angles[0],
+            a[1] - anchor.angles[1],
+            a[2] - anchor.angles[2],
+            a[3] - anchor.angles[3],
+        ];
+        match sin_cos4_near(anchor.sin, anchor.cos, d) {
+            Some((s, c)) => self.kinematics_of(&Trig::of(&s, &c)),
+            None => self.kinematics_inline(q),
+        }
     }
 
     #[inline(always)]

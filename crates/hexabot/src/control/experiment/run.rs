@@ -1,14 +1,22 @@
 //! The loop of a leg experiment: at each t_k = k·dt, k = 0..=N (N = round(duration/dt)),
 //! the one composition of the public pieces: the leg's kinematics
-//! ([`LegGeometry::kinematics`]: foot, J, det J from one evaluation of the trigonometry),
-//! the command's target ([`Command::target`](crate::control::command::Command::target)),
-//! the joint rates ([`joint_rates_with`]: controller, J⁻¹v with its singularity handling,
+//! ([`LegGeometry::kinematics_anchored`]: foot, J, det J from one evaluation of the
+//! trigonometry, the same bits as [`LegGeometry::kinematics`]), the command's target
+//! ([`Command::target`](crate::control::command::Command::target), four at a time by
+//! [`Command::targets4`](crate::control::command::Command::targets4), the same bits), the
+//! joint rates ([`joint_rates_with`]: controller, J⁻¹v with its singularity handling,
 //! policy, rate limit); then the sample is recorded and summarised, and q advances by the
 //! scenario's integrator ([`step_from`]: Euler reuses q̇_k, RK4 evaluates the same
-//! composition at its three later stages). The `stop` policy halts the leg (q̇ = 0) from
-//! the first near-singular sample on.
+//! composition at its three later stages, their kinematics by
+//! [`LegGeometry::kinematics_near`]: the sines and cosines by angle addition from the
+//! step's first evaluation, within
+//! [`NEAR_TRIG_ABS_TOL`](crate::kinematics::geometry::NEAR_TRIG_ABS_TOL) of the full
+//! trigonometry). The `stop` policy halts the leg (q̇ = 0) from the first near-singular
+//! sample on.
 //!
-//! The loop does not allocate (samples go to a vector reserved up front, or to a caller's
+//! The whole loop is one function compiled for the code path in use
+//! ([`dispatch`](crate::kernels::dispatch), chosen once per run), every piece inlined into
+//! it; it does not allocate (samples go to a vector reserved up front, or to a caller's
 //! closure with [`simulate_with`]).
 
 use super::sample::Sample;
@@ -16,7 +24,8 @@ use super::scenario::{Scenario, ScenarioError};
 use super::summary::{Accumulator, Moment, Summary};
 use crate::control::command::{Command, Target};
 use crate::control::resolved_rate::{joint_rates_with, Rates, SingularityPolicy, Solve};
-use crate::integrate::step_from;
+use crate::integrate::{step_from, Integrator, RK4_NODES};
+use crate::kernels::dispatch::dispatch;
 use crate::kinematics::conditioning::leg_sigma_min;
 use crate::kinematics::geometry::Kinematics;
 use crate::LegGeometry;
@@ -39,11 +48,10 @@ struct Eval {
     rates: Rates,
 }
 
-/// The kinematics at `q` (rad) and the joint rates toward `target` (the command's at the
-/// evaluation's time): the one law of a step, each piece evaluated once.
+/// The joint rates at `q` (rad) with kinematics `kin` toward `target` (the command's at
+/// the evaluation's time): the one law of a step, each piece evaluated once.
 #[inline(always)]
-fn evaluate(g: &LegGeometry, sc: &Scenario, q: &Vector3<f64>, target: &Target) -> Eval {
-    let kin = g.kinematics(q);
+fn evaluate(g: &LegGeometry, sc: &Scenario, q: &Vector3<f64>, kin: Kinematics, target: &Target) -> Eval {
     let rates = joint_rates_with(g, q, &kin, target, &sc.control);
     Eval {
         kin,
@@ -52,39 +60,71 @@ fn evaluate(g: &LegGeometry, sc: &Scenario, q: &Vector3<f64>, target: &Target) -
     }
 }
 
-/// The command's target at the times a run asks for, each time evaluated once: RK4's
-/// second and third stages share t + dt/2, and its fourth stage's t + dt is, but for
-/// rounding, the next step's k·dt.
+/// The command's targets at the times a run asks for, evaluated four at a time
+/// ([`Command::targets4`](crate::control::command::Command::targets4): the same bits as
+/// one [`Command::target`](crate::control::command::Command::target) each): RK4's stage
+/// times of a step together, or Euler's next four steps.
 struct StageTargets<'a> {
     command: &'a Command,
     start: &'a Vector3<f64>,
-    /// The last time asked for, s (NaN before the first: equal to nothing).
-    t: f64,
-    target: Target,
+    /// The times of `targets`, s (NaN before the first: equal to nothing).
+    times: [f64; 4],
+    targets: [Target; 4],
 }
 
 impl<'a> StageTargets<'a> {
     #[inline(always)]
     fn new(command: &'a Command, start: &'a Vector3<f64>) -> Self {
+        let zero = Target {
+            position: Vector3::zeros(),
+            velocity: Vector3::zeros(),
+        };
         StageTargets {
             command,
             start,
-            t: f64::NAN,
-            target: Target {
-                position: Vector3::zeros(),
-                velocity: Vector3::zeros(),
-            },
+            times: [f64::NAN; 4],
+            targets: [zero; 4],
         }
     }
 
-    /// The target at `t` (s).
+    /// Evaluate the targets at `times` (s).
     #[inline(always)]
-    fn at(&mut self, t: f64) -> &Target {
-        if t != self.t {
-            self.t = t;
-            self.target = self.command.target(self.start, t);
+    fn fill(&mut self, times: [f64; 4]) {
+        self.times = times;
+        self.targets = self.command.targets4_inline(self.start, times);
+    }
+
+    /// The slot holding the target at `t` (s), if any.
+    #[inline(always)]
+    fn slot(&self, t: f64) -> Option<usize> {
+        self.times.iter().position(|&s| s.to_bits() == t.to_bits())
+    }
+
+    /// The target at `t` (s): from the slots, else evaluated on its own.
+    #[inline(always)]
+    fn at(&self, t: f64) -> Target {
+        match self.slot(t) {
+            Some(i) => self.targets[i],
+            None => self.command.target(self.start, t),
         }
-        &self.target
+    }
+
+    /// Before the evaluations of step `k` at t = k·dt (s): RK4's stage times t, t + dt/2
+    /// and t + dt, as [`step_from`] forms them; for Euler the times of steps k..k+3 when
+    /// t is not among the slots.
+    #[inline(always)]
+    fn prepare(&mut self, integrator: Integrator, k: u64, t: f64, dt: f64) {
+        match integrator {
+            Integrator::Rk4 => {
+                let (half, end) = (t + RK4_NODES[1] * dt, t + RK4_NODES[3] * dt);
+                self.fill([t, half, end, end]);
+            }
+            Integrator::Euler => {
+                if self.slot(t).is_none() {
+                    self.fill([t, (k + 1) as f64 * dt, (k + 2) as f64 * dt, (k + 3) as f64 * dt]);
+                }
+            }
+        }
     }
 }
 
@@ -129,6 +169,11 @@ pub fn simulate(g: &LegGeometry, sc: &Scenario) -> Result<Run, ScenarioError> {
 
 /// [`simulate`] with the recorded samples handed to `record` instead of collected, and
 /// `progress(step, steps)` called every 1024 steps (for a progress bar).
+///
+/// The whole loop runs in one function compiled for the code path in use
+/// ([`dispatch`](crate::kernels::dispatch)), one per integrator: the kinematics, the
+/// command, the joint rates, the integrator and the summary are inlined into it, the path
+/// chosen once per run.
 pub fn simulate_with(
     g: &LegGeometry,
     sc: &Scenario,
@@ -136,6 +181,22 @@ pub fn simulate_with(
     mut progress: impl FnMut(u64, u64),
 ) -> Result<Summary, ScenarioError> {
     sc.validate()?;
+    match sc.integrator {
+        Integrator::Euler => dispatch!(run(g, sc, Integrator::Euler, &mut record, &mut progress)),
+        Integrator::Rk4 => dispatch!(run(g, sc, Integrator::Rk4, &mut record, &mut progress)),
+    }
+}
+
+/// The loop of [`simulate_with`] on a validated scenario whose integrator is `integrator`
+/// (a constant at each call: one loop per integrator).
+#[inline(always)]
+fn run(
+    g: &LegGeometry,
+    sc: &Scenario,
+    integrator: Integrator,
+    record: &mut impl FnMut(&Sample),
+    progress: &mut impl FnMut(u64, u64),
+) -> Result<Summary, ScenarioError> {
     let n = sc.steps();
     let start = g.foot_position(&sc.q0);
     let mut acc = Accumulator::new(n, sc, &start);
@@ -146,7 +207,9 @@ pub fn simulate_with(
     let mut targets = StageTargets::new(&sc.command, &start);
     loop {
         let t = k as f64 * sc.dt;
-        let mut ev = evaluate(g, sc, &q, targets.at(t));
+        targets.prepare(integrator, k, t, sc.dt);
+        let (kin, anchor) = g.kinematics_anchored_inline(&q);
+        let mut ev = evaluate(g, sc, &q, kin, &targets.at(t));
         if sc.control.policy == SingularityPolicy::Stop && ev.rates.near && !stopped {
             stopped = true;
             acc.policy.stopped = Some(moment(t, &q, &ev));
@@ -174,14 +237,22 @@ pub fn simulate_with(
         }
         // RK4's later stages: the same composition, their pseudo-inverse solves counted
         let stage_pinv = &mut acc.stage_pinv;
-        q = step_from(sc.integrator, t, &q, sc.dt, &ev.rates.qd, |t_stage, q| {
-            let mut e = evaluate(g, sc, q, targets.at(t_stage));
-            *stage_pinv += u64::from(e.rates.solve == Solve::PseudoInverse);
-            if stopped {
-                halt(&mut e.rates);
-            }
-            e.rates.qd
-        });
+        q = step_from(
+            integrator,
+            t,
+            &q,
+            sc.dt,
+            &ev.rates.qd,
+            #[inline(always)]
+            |t_stage, q| {
+                let mut e = evaluate(g, sc, q, g.kinematics_near_inline(q, &anchor), &targets.at(t_stage));
+                *stage_pinv += u64::from(e.rates.solve == Solve::PseudoInverse);
+                if stopped {
+                    halt(&mut e.rates);
+                }
+                e.rates.qd
+            },
+        );
         k += 1;
     }
 }
@@ -196,7 +267,8 @@ fn halt(rates: &mut Rates) {
 /// One step of a scenario's resolved-rate ODE from `q` (rad) at `t` (s), for a foot that
 /// started at `start` (m, frame 0; the command is relative to it): the joint rates at
 /// (t, q) and q(t + dt) by the scenario's integrator, with exactly the arithmetic of a
-/// step of [`simulate`] (the same composition of [`LegGeometry::kinematics`],
+/// step of [`simulate`] (the same composition of [`LegGeometry::kinematics_anchored`],
+/// [`LegGeometry::kinematics_near`] at RK4's later stages,
 /// [`Command::target`](crate::control::command::Command::target), [`joint_rates_with`]
 /// and [`step_from`]). The `stop` policy's halting is the simulation's (it holds state);
 /// here `stop` resolves as `none` does. `sc` is not validated here
@@ -250,11 +322,36 @@ fn halt(rates: &mut Rates) {
 /// ```
 #[inline]
 pub fn step(g: &LegGeometry, sc: &Scenario, start: &Vector3<f64>, t: f64, q: &Vector3<f64>) -> (Vector3<f64>, Rates) {
-    let rates = evaluate(g, sc, q, &sc.command.target(start, t)).rates;
-    let mut stage_targets = StageTargets::new(&sc.command, start);
-    let next = step_from(sc.integrator, t, q, sc.dt, &rates.qd, |t_stage, q| {
-        evaluate(g, sc, q, stage_targets.at(t_stage)).rates.qd
-    });
+    dispatch!(step_inline(g, sc, start, t, q))
+}
+
+/// [`step`] inside the caller's dispatch.
+#[inline(always)]
+fn step_inline(
+    g: &LegGeometry,
+    sc: &Scenario,
+    start: &Vector3<f64>,
+    t: f64,
+    q: &Vector3<f64>,
+) -> (Vector3<f64>, Rates) {
+    let mut targets = StageTargets::new(&sc.command, start);
+    if sc.integrator == Integrator::Rk4 {
+        targets.prepare(Integrator::Rk4, 0, t, sc.dt);
+    }
+    let (kin, anchor) = g.kinematics_anchored_inline(q);
+    let rates = evaluate(g, sc, q, kin, &targets.at(t)).rates;
+    let next = step_from(
+        sc.integrator,
+        t,
+        q,
+        sc.dt,
+        &rates.qd,
+        #[inline(always)]
+        |t_stage, q| {
+            let kin = g.kinematics_near_inline(q, &anchor);
+            evaluate(g, sc, q, kin, &targets.at(t_stage)).rates.qd
+        },
+    );
     (next, rates)
 }
 
