@@ -39,7 +39,7 @@ fn forward(duration: f64) -> Scenario {
 #[divan::bench]
 fn control_tick(b: divan::Bencher) {
     let robot = HexapodModel::default_robot();
-    let scenario = forward(1e6);
+    let scenario = forward(86_400.0); // the longest scenario the domain allows (a day): more ticks than a bench runs
     let params = WalkParams::for_speed(Gait::of(GaitKind::Tripod), 0.05);
     let mut walker = Walker::new(&robot, params, &scenario).unwrap();
     b.bench_local(|| black_box(walker.tick()).margin);
