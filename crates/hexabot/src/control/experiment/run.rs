@@ -334,14 +334,21 @@ fn step_inline(
     t: f64,
     q: &Vector3<f64>,
 ) -> (Vector3<f64>, Rates) {
-    let mut targets = StageTargets::new(&sc.command, start);
-    if sc.integrator == Integrator::Rk4 {
-        targets.prepare(Integrator::Rk4, 0, t, sc.dt);
+    if sc.integrator == Integrator::Euler {
+        // one evaluation: no stage targets, no anchor
+        let kin = g.kinematics_inline(q);
+        let rates = evaluate(g, sc, q, kin, &sc.command.target(start, t)).rates;
+        return (
+            step_from(Integrator::Euler, t, q, sc.dt, &rates.qd, |_, _| rates.qd),
+            rates,
+        );
     }
+    let mut targets = StageTargets::new(&sc.command, start);
+    targets.prepare(Integrator::Rk4, 0, t, sc.dt);
     let (kin, anchor) = g.kinematics_anchored_inline(q);
     let rates = evaluate(g, sc, q, kin, &targets.at(t)).rates;
     let next = step_from(
-        sc.integrator,
+        Integrator::Rk4,
         t,
         q,
         sc.dt,
