@@ -605,14 +605,9 @@ impl ClosedForm {
         pub fn coriolis(&self, q: &Vector3<f64>, qd: &Vector3<f64>) -> Vector3<f64> = coriolis_kernel;
     }
 
-    /// g(q), N·m.
-    ///
-    /// Not dispatched, inlined into the caller: g alone is a short latency chain (sines,
-    /// then a few multiply-adds), and measured faster so (0.6 of RNEA's time against 0.8
-    /// through a dispatched call, `benches/dynamics.rs`).
-    #[inline]
-    pub fn gravity(&self, q: &Vector3<f64>) -> Vector3<f64> {
-        self.gravity_kernel(q)
+    dispatch! {
+        /// g(q), N·m.
+        pub fn gravity(&self, q: &Vector3<f64>) -> Vector3<f64> = gravity_kernel;
     }
 
     dispatch! {
