@@ -16,7 +16,9 @@ use hexabot::ik::{
     analytic, GradientDescent, IkError, IkSolution, IkSolver, LevenbergMarquardt, LimitViolation, Newton,
 };
 use nalgebra::Vector3;
-use serde_json::{json, Value};
+use serde::Serialize;
+use serde_json::json;
+use std::fmt::Write as _;
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 
@@ -122,66 +124,142 @@ pub fn run(args: &IkArgs) -> Result<()> {
     let text = args.target.as_deref().unwrap_or_default();
     let target = parse_target(&leg, text)?;
     let rows = solve_one(&leg, &chosen, &target, &seed).map_err(|e| failure(&leg, &e))?;
-    let lu = leg.length_unit;
+    let report = IkReport::new(&leg, method, &target, &rows);
     if args.json {
-        let sols: Vec<Value> = rows.iter().map(|s| solution_json(&leg, s)).collect();
-        let out = json!({
-            "method": method.as_str(),
-            "leg": leg.model.name(),
-            "target": [lu.si_to_unit(target.x), lu.si_to_unit(target.y), lu.si_to_unit(target.z)],
-            "solutions": sols,
-            "q_units": (0..leg.model.dof()).map(|j| leg.joint_unit(j)).collect::<Vec<_>>(),
-            "q1_free": rows.first().map(|r| r.q1_free).unwrap_or(false),
-            "length_unit": lu.as_str(),
-        });
-        outln!("{}", serde_json::to_string_pretty(&out)?);
+        outln!("{}", serde_json::to_string_pretty(&report)?);
         return Ok(());
     }
-    let u = lu.as_str();
-    outln!(
-        "leg '{}' ({}), method {}: target ({}, {}, {}) {u}",
-        leg.model.name(),
-        leg.source,
-        method.as_str(),
-        lu.si_to_unit(target.x),
-        lu.si_to_unit(target.y),
-        lu.si_to_unit(target.z)
-    );
-    if rows.first().is_some_and(|r| r.q1_free) {
-        let q1 = rows.first().and_then(|r| r.q.first().copied()).unwrap_or_default();
-        let (q1_text, from) = match args.seed {
-            Some(_) => (q1_as_typed(q1, args.deg), "from --seed"),
-            None => (q1_as_typed(q1, true), "the standing pose's, the default of --seed"),
-        };
-        outln!("the target is on the coxa axis: q1 is free (singular); the solutions use q1 = {q1_text} ({from})");
-    }
-    let units: Vec<&str> = (0..leg.model.dof()).map(|j| leg.joint_unit(j)).collect();
-    outln!(
-        "  {:<16} {:>40}  {:>12}  {:>6}  iterations",
-        "branch",
-        format!("q [{}]", units.join(", ")),
-        format!("residual [{u}]"),
-        "limits"
-    );
-    for s in &rows {
-        let q: Vec<String> = s.q.iter().map(|v| format!("{v:>12.8}")).collect();
-        let limits = match &s.binding_limit {
-            None => "ok".to_string(),
-            Some(v) => format!("joint {} {} {}", v.joint + 1, v.side.as_str(), "limit"),
-        };
-        outln!(
-            "  {:<16} {:>40}  {:>12.3e}  {:>6}  {}",
-            s.branch.as_deref().unwrap_or("-"),
-            q.join(" "),
-            lu.si_to_unit(s.residual),
-            limits,
-            s.iterations
-        );
-    }
-    if rows.iter().all(|s| !s.within_limits) {
+    out!("{}", report.text(&leg, args));
+    if report.solutions.iter().all(|s| !s.within_limits) {
         eprintln!("warning: no solution lies within the joint limits");
     }
     Ok(())
+}
+
+/// The joint limit a solution lies beyond, in output units.
+#[derive(Debug, Serialize)]
+struct BindingOut {
+    bound: f64,
+    /// 1-based joint number.
+    joint: usize,
+    name: String,
+    side: &'static str,
+    unit: &'static str,
+    value: f64,
+}
+
+/// One solution of the report (fields in the JSON's key order).
+#[derive(Debug, Serialize)]
+struct SolutionOut {
+    binding_limit: Option<BindingOut>,
+    branch: Option<String>,
+    iterations: usize,
+    /// Joint values, output units.
+    q: Vec<f64>,
+    /// Position residual, length unit.
+    residual: f64,
+    within_limits: bool,
+}
+
+/// The report of `hexabot ik` for one target: printed as JSON (`--json`) or as text.
+/// Fields in the JSON's key order.
+#[derive(Debug, Serialize)]
+struct IkReport {
+    leg: String,
+    length_unit: &'static str,
+    method: &'static str,
+    q1_free: bool,
+    q_units: Vec<&'static str>,
+    solutions: Vec<SolutionOut>,
+    /// The target in frame 0, length unit.
+    target: [f64; 3],
+}
+
+impl IkReport {
+    fn new(leg: &LoadedLeg, method: Method, target: &Vector3<f64>, rows: &[Row]) -> Self {
+        let lu = leg.length_unit;
+        let solutions = rows
+            .iter()
+            .map(|s| SolutionOut {
+                binding_limit: s.binding_limit.map(|v| BindingOut {
+                    bound: leg.joint_from_si(v.joint, v.bound),
+                    joint: v.joint + 1,
+                    name: leg.model.joint(v.joint).name.clone(),
+                    side: v.side.as_str(),
+                    unit: leg.joint_unit(v.joint),
+                    value: leg.joint_from_si(v.joint, v.value),
+                }),
+                branch: s.branch.clone(),
+                iterations: s.iterations,
+                q: s.q.clone(),
+                residual: lu.si_to_unit(s.residual),
+                within_limits: s.within_limits,
+            })
+            .collect();
+        IkReport {
+            leg: leg.model.name().to_string(),
+            length_unit: lu.as_str(),
+            method: method.as_str(),
+            q1_free: rows.first().map(|r| r.q1_free).unwrap_or(false),
+            q_units: (0..leg.model.dof()).map(|j| leg.joint_unit(j)).collect(),
+            solutions,
+            target: [
+                lu.si_to_unit(target.x),
+                lu.si_to_unit(target.y),
+                lu.si_to_unit(target.z),
+            ],
+        }
+    }
+
+    /// The report for people: the target, the free q1 if any, one line per solution.
+    fn text(&self, leg: &LoadedLeg, args: &IkArgs) -> String {
+        let u = self.length_unit;
+        let t = self.target;
+        let mut out = format!(
+            "leg '{}' ({}), method {}: target ({}, {}, {}) {u}\n",
+            self.leg, leg.source, self.method, t[0], t[1], t[2]
+        );
+        if self.q1_free {
+            let q1 = self
+                .solutions
+                .first()
+                .and_then(|r| r.q.first().copied())
+                .unwrap_or_default();
+            let (q1_text, from) = match args.seed {
+                Some(_) => (q1_as_typed(q1, args.deg), "from --seed"),
+                None => (q1_as_typed(q1, true), "the standing pose's, the default of --seed"),
+            };
+            let _ = writeln!(
+                out,
+                "the target is on the coxa axis: q1 is free (singular); the solutions use q1 = {q1_text} ({from})"
+            );
+        }
+        let _ = writeln!(
+            out,
+            "  {:<16} {:>40}  {:>12}  {:>6}  iterations",
+            "branch",
+            format!("q [{}]", self.q_units.join(", ")),
+            format!("residual [{u}]"),
+            "limits"
+        );
+        for s in &self.solutions {
+            let q: Vec<String> = s.q.iter().map(|v| format!("{v:>12.8}")).collect();
+            let limits = match &s.binding_limit {
+                None => "ok".to_string(),
+                Some(v) => format!("joint {} {} {}", v.joint, v.side, "limit"),
+            };
+            let _ = writeln!(
+                out,
+                "  {:<16} {:>40}  {:>12.3e}  {:>6}  {}",
+                s.branch.as_deref().unwrap_or("-"),
+                q.join(" "),
+                s.residual,
+                limits,
+                s.iterations
+            );
+        }
+        out
+    }
 }
 
 /// One solution in output form (joint values in output units, residual in m).
@@ -227,23 +305,6 @@ fn solve_one(leg: &LoadedLeg, chosen: &Chosen, target: &Vector3<f64>, seed: &[f6
             }])
         }
     }
-}
-
-fn solution_json(leg: &LoadedLeg, s: &Row) -> Value {
-    let lu = leg.length_unit;
-    let binding = s.binding_limit.map(|v| {
-        json!({"joint": v.joint + 1, "name": leg.model.joint(v.joint).name, "side": v.side.as_str(),
-               "value": leg.joint_from_si(v.joint, v.value), "bound": leg.joint_from_si(v.joint, v.bound),
-               "unit": leg.joint_unit(v.joint)})
-    });
-    json!({
-        "q": s.q,
-        "branch": s.branch,
-        "residual": lu.si_to_unit(s.residual),
-        "within_limits": s.within_limits,
-        "binding_limit": binding,
-        "iterations": s.iterations,
-    })
 }
 
 /// A library IK error as a user-facing failure: the numbers in the leg file's unit.
@@ -580,20 +641,44 @@ fn run_batch(
         Some(path) => crate::output::write_atomic(path, &bytes)?,
         None => std::io::stdout().write_all(&bytes)?,
     }
-    let summary = format!(
-        "{} targets with method {}: {solved} solved, {unreachable} unreachable, {other} not solved otherwise",
-        targets.len(),
-        method.as_str()
-    );
+    let summary = BatchSummary {
+        length_unit: u,
+        method: method.as_str(),
+        not_solved_otherwise: other,
+        out: args.out.as_ref().map(|p| p.display().to_string()),
+        solved,
+        targets: targets.len(),
+        unreachable,
+    };
     if args.json {
-        let out = json!({"method": method.as_str(), "targets": targets.len(), "solved": solved,
-                         "unreachable": unreachable, "not_solved_otherwise": other,
-                         "out": args.out.as_ref().map(|p| p.display().to_string()), "length_unit": u});
-        outln!("{}", serde_json::to_string_pretty(&out)?);
+        outln!("{}", serde_json::to_string_pretty(&summary)?);
     } else {
-        eprintln!("{summary}");
+        eprintln!("{}", summary.text());
     }
     Ok(())
+}
+
+/// The summary of a batch (`--input`): JSON on stdout with `--json`, else a line on
+/// stderr. Fields in the JSON's key order.
+#[derive(Debug, Serialize)]
+struct BatchSummary {
+    length_unit: &'static str,
+    method: &'static str,
+    not_solved_otherwise: usize,
+    /// The CSV file written, if not stdout.
+    out: Option<String>,
+    solved: usize,
+    targets: usize,
+    unreachable: usize,
+}
+
+impl BatchSummary {
+    fn text(&self) -> String {
+        format!(
+            "{} targets with method {}: {} solved, {} unreachable, {} not solved otherwise",
+            self.targets, self.method, self.solved, self.unreachable, self.not_solved_otherwise
+        )
+    }
 }
 
 fn progress(n: usize) -> indicatif::ProgressBar {
