@@ -21,7 +21,8 @@ use hexabot::kinematics::jacobian::{manipulability, position_jacobian};
 use hexabot::kinematics::singularity::{classify, Locus, Tolerance};
 use hexabot::JointKind;
 use nalgebra::DMatrix;
-use serde_json::{json, Value};
+use serde::Serialize;
+use std::fmt::Write as _;
 use std::path::PathBuf;
 
 /// Largest grid (points in all) the command computes.
@@ -70,9 +71,7 @@ fn joint_range(leg: &LoadedLeg, j: usize) -> Result<(f64, f64)> {
 pub fn run(args: &SingularityArgs) -> Result<()> {
     let leg = leg_file::load(args.leg.leg.as_deref())?;
     let lu = leg.length_unit;
-    let u = lu.as_str();
     let model = &leg.model;
-    let geometry = model.geometry().copied();
     if let (Some(_), Some(out)) = (args.grid, &args.out) {
         crate::output::check_out_file("--out", out)?;
     }
@@ -101,157 +100,248 @@ pub fn run(args: &SingularityArgs) -> Result<()> {
                 (Some(d), true) => Some(d / lu.metres().powi(3)),
                 _ => (n == 3).then(|| jout.determinant()),
             };
-            Some((q, c, meas, det))
+            Some(ClassificationOut {
+                det,
+                q: (0..n).map(|j| leg.joint_from_si(j, q[j])).collect(),
+                q_units: (0..n).map(|j| leg.joint_unit(j)).collect(),
+                singularity: Singularity::new(&leg, &c, meas.sigma_min),
+            })
         }
     };
 
     // the map
-    let grid_summary = match args.grid {
+    let grid = match args.grid {
         None => None,
         Some(n) => Some(write_grid(&leg, n, args.out.as_ref())?),
     };
 
-    let l2l3 = geometry.map(|g| lu.si_to_unit(g.l2) * lu.si_to_unit(g.l3));
-    let offsets = geometry.map(|g| g.offsets).unwrap_or_default();
-    let has_offsets = offsets.iter().any(|&o| o != 0.0);
+    let report = SingularityReport::new(&leg, classification, grid);
     if args.json {
-        let structure = if geometry.is_some() { "report" } else { "generic" };
-        let det_formula = geometry.map(|_| {
-            if has_offsets {
-                "det J = -L2*L3*sin(a3)*(L1 + L2*cos(a2) + L3*cos(a2+a3)), a_i = q_i + theta_i"
-            } else {
-                "det J = -L2*L3*sin(q3)*(L1 + L2*cos(q2) + L3*cos(q2+q3))"
-            }
-        });
-        let loci: Vec<Value> = match geometry {
-            Some(_) => [Locus::KneeStraightOrFolded, Locus::FootOnCoxaAxis]
-                .iter()
-                .map(|l| json!({"locus": l.as_str(), "description": l.describe()}))
-                .collect(),
-            None => vec![],
-        };
-        let out = json!({
-            "leg": model.name(),
-            "source": leg.source,
-            "length_unit": u,
-            "structure": structure,
-            "det_formula": det_formula,
-            "lengths": geometry.map(|g| json!({"r0": lu.si_to_unit(g.r0), "l1": lu.si_to_unit(g.l1), "l2": lu.si_to_unit(g.l2), "l3": lu.si_to_unit(g.l3)})),
-            "offsets": geometry.map(|_| offsets.to_vec()),
-            "det_factor_l2_l3": l2l3,
-            "det_factor_unit": geometry.map(|_| format!("{u}^2")),
-            "det_unit": geometry.map(|_| format!("{u}^3")),
-            "independent_of": if geometry.is_some() { vec!["q1"] } else { vec![] },
-            "loci": loci,
-            "classification": classification.as_ref().map(|(q, c, meas, det)| json!({
-                "q": (0..q.len()).map(|j| leg.joint_from_si(j, q[j])).collect::<Vec<_>>(),
-                "q_units": (0..q.len()).map(|j| leg.joint_unit(j)).collect::<Vec<_>>(),
-                "det": det,
-                "singularity": Singularity::new(&leg, c, meas.sigma_min),
-            })),
-            "grid": grid_summary,
-        });
-        outln!("{}", serde_json::to_string_pretty(&out)?);
-        return Ok(());
-    }
-
-    outln!("leg '{}' ({})", model.name(), leg.source);
-    match geometry {
-        Some(g) => {
-            let v = |x: f64| lu.si_to_unit(x);
-            let a = |i: usize| if has_offsets { format!("a{i}") } else { format!("q{i}") };
-            outln!(
-                "det J = -L2·L3·sin {a3}·(L1 + L2 cos {a2} + L3 cos({a2}+{a3}))",
-                a2 = a(2),
-                a3 = a(3)
-            );
-            outln!(
-                "      = -({} {u})·({} {u})·sin {a3}·({} {u} + {} {u}·cos {a2} + {} {u}·cos({a2}+{a3}))",
-                v(g.l2),
-                v(g.l3),
-                v(g.l1),
-                v(g.l2),
-                v(g.l3),
-                a2 = a(2),
-                a3 = a(3)
-            );
-            outln!(
-                "      = -{} {u}^2 · sin {a3} · rho   [{u}^3], rho = the foot's distance from the coxa axis",
-                l2l3.unwrap_or_default(),
-                a3 = a(3)
-            );
-            if has_offsets {
-                outln!(
-                    "  with a_i = q_i + theta_i, theta offsets [deg]: {:.6}, {:.6}, {:.6}",
-                    offsets[0].to_degrees(),
-                    offsets[1].to_degrees(),
-                    offsets[2].to_degrees()
-                );
-            }
-            outln!("det J does not depend on q1 (turning the hip does not change the leg's shape).");
-            outln!("singular loci (det J = 0):");
-            for l in [Locus::KneeStraightOrFolded, Locus::FootOnCoxaAxis] {
-                outln!("  {}: {}", l.as_str(), l.describe());
-            }
-        }
-        None => {
-            outln!(
-                "this chain does not have the report's structure (revolute hip about z0, then two revolute joints with \
-                 alpha = 90° and 0, then a fixed foot): there is no factorized det J and no named loci."
-            );
-            outln!(
-                "singularity is judged numerically: the rank of the 3×{} position Jacobian (singular values above {:e}·σ_max) \
-                 and its smallest singular value.",
-                model.dof(),
-                hexabot::kinematics::jacobian::RANK_RTOL
-            );
-        }
-    }
-    if let Some((q, c, meas, det)) = &classification {
-        let qs: Vec<String> = (0..q.len())
-            .map(|j| format!("{} {}", leg.joint_from_si(j, q[j]), leg.joint_unit(j)))
-            .collect();
-        outln!("configuration q = ({}):", qs.join(", "));
-        let revolute = (0..q.len())
-            .filter(|&j| model.joint(j).joint != JointKind::Prismatic)
-            .count();
-        if let Some(d) = det {
-            outln!("  det J = {:.6e} {u}^{revolute}", d + 0.0); // + 0.0: no "-0"
-        }
-        let sigma_unit = if revolute == q.len() {
-            format!("{u}/rad")
-        } else {
-            format!("(columns in {u}/rad and 1)")
-        };
-        outln!(
-            "  rank {} of {}, smallest singular value {:.6e} {sigma_unit}, singular: {}",
-            c.rank,
-            3.min(q.len()),
-            meas.sigma_min,
-            if c.singular { "yes" } else { "no" }
-        );
-        out!("{}", Singularity::new(&leg, c, meas.sigma_min).loci_text(6));
-    }
-    if let (Some(summary), Some(path)) = (&grid_summary, &args.out) {
-        let cols: Vec<&str> = summary["columns"]
-            .as_array()
-            .map(|c| c.iter().filter_map(Value::as_str).collect())
-            .unwrap_or_default();
-        outln!(
-            "map: {} rows of {} written to {}",
-            summary["rows"],
-            cols.join(", "),
-            path.display()
-        );
-        if let Some(note) = summary["note"].as_str() {
-            outln!("     ({note})");
-        }
+        // through a JSON value: every object's keys sorted, as the contract has them
+        outln!("{}", serde_json::to_string_pretty(&serde_json::to_value(&report)?)?);
+    } else {
+        out!("{}", report.text(&leg, args.out.as_ref()));
     }
     Ok(())
 }
 
-/// Compute and write the |det J| map; returns a JSON summary.
-fn write_grid(leg: &LoadedLeg, n: u64, out: Option<&PathBuf>) -> Result<Value> {
+/// The leg's lengths of the report's structure, length unit.
+#[derive(Debug, Serialize)]
+struct Lengths {
+    r0: f64,
+    l1: f64,
+    l2: f64,
+    l3: f64,
+}
+
+/// A named singular locus.
+#[derive(Debug, Serialize)]
+struct LocusOut {
+    locus: &'static str,
+    description: &'static str,
+}
+
+/// The classification of `--q`, output units.
+#[derive(Debug, Serialize)]
+struct ClassificationOut {
+    /// det J in the length unit to the number of revolute joints (None when J is not square).
+    det: Option<f64>,
+    q: Vec<f64>,
+    q_units: Vec<&'static str>,
+    singularity: Singularity,
+}
+
+/// The summary of the written map.
+#[derive(Debug, Serialize)]
+struct GridSummary {
+    /// The CSV file, if not stdout.
+    file: Option<String>,
+    /// The heat map pictures (PNG, SVG): present for a leg of the report's structure only.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    picture: Option<Option<[String; 2]>>,
+    points_per_joint: u64,
+    rows: u64,
+    columns: Vec<String>,
+    note: &'static str,
+}
+
+/// The report of `hexabot singularity`: printed as JSON (`--json`) or as text.
+#[derive(Debug, Serialize)]
+struct SingularityReport {
+    leg: String,
+    source: String,
+    length_unit: &'static str,
+    /// "report" (the factorized det J) or "generic".
+    structure: &'static str,
+    det_formula: Option<&'static str>,
+    lengths: Option<Lengths>,
+    /// theta offsets, rad.
+    offsets: Option<Vec<f64>>,
+    det_factor_l2_l3: Option<f64>,
+    det_factor_unit: Option<String>,
+    det_unit: Option<String>,
+    independent_of: Vec<&'static str>,
+    loci: Vec<LocusOut>,
+    classification: Option<ClassificationOut>,
+    grid: Option<GridSummary>,
+}
+
+impl SingularityReport {
+    fn new(leg: &LoadedLeg, classification: Option<ClassificationOut>, grid: Option<GridSummary>) -> Self {
+        let lu = leg.length_unit;
+        let u = lu.as_str();
+        let geometry = leg.model.geometry().copied();
+        let has_offsets = geometry.is_some_and(|g| g.offsets.iter().any(|&o| o != 0.0));
+        SingularityReport {
+            leg: leg.model.name().to_string(),
+            source: leg.source.to_string(),
+            length_unit: u,
+            structure: if geometry.is_some() { "report" } else { "generic" },
+            det_formula: geometry.map(|_| {
+                if has_offsets {
+                    "det J = -L2*L3*sin(a3)*(L1 + L2*cos(a2) + L3*cos(a2+a3)), a_i = q_i + theta_i"
+                } else {
+                    "det J = -L2*L3*sin(q3)*(L1 + L2*cos(q2) + L3*cos(q2+q3))"
+                }
+            }),
+            lengths: geometry.map(|g| Lengths {
+                r0: lu.si_to_unit(g.r0),
+                l1: lu.si_to_unit(g.l1),
+                l2: lu.si_to_unit(g.l2),
+                l3: lu.si_to_unit(g.l3),
+            }),
+            offsets: geometry.map(|g| g.offsets.to_vec()),
+            det_factor_l2_l3: geometry.map(|g| lu.si_to_unit(g.l2) * lu.si_to_unit(g.l3)),
+            det_factor_unit: geometry.map(|_| format!("{u}^2")),
+            det_unit: geometry.map(|_| format!("{u}^3")),
+            independent_of: if geometry.is_some() { vec!["q1"] } else { vec![] },
+            loci: match geometry {
+                Some(_) => [Locus::KneeStraightOrFolded, Locus::FootOnCoxaAxis]
+                    .iter()
+                    .map(|l| LocusOut {
+                        locus: l.as_str(),
+                        description: l.describe(),
+                    })
+                    .collect(),
+                None => vec![],
+            },
+            classification,
+            grid,
+        }
+    }
+
+    /// The report for people: det J factorized (or why not), the classification, the map.
+    fn text(&self, leg: &LoadedLeg, out_path: Option<&PathBuf>) -> String {
+        let model = &leg.model;
+        let u = self.length_unit;
+        let mut out = format!("leg '{}' ({})\n", self.leg, self.source);
+        match &self.lengths {
+            Some(g) => {
+                let offsets = self.offsets.as_deref().unwrap_or_default();
+                let has_offsets = offsets.iter().any(|&o| o != 0.0);
+                let a = |i: usize| if has_offsets { format!("a{i}") } else { format!("q{i}") };
+                let _ = writeln!(
+                    out,
+                    "det J = -L2·L3·sin {a3}·(L1 + L2 cos {a2} + L3 cos({a2}+{a3}))",
+                    a2 = a(2),
+                    a3 = a(3)
+                );
+                let _ = writeln!(
+                    out,
+                    "      = -({} {u})·({} {u})·sin {a3}·({} {u} + {} {u}·cos {a2} + {} {u}·cos({a2}+{a3}))",
+                    g.l2,
+                    g.l3,
+                    g.l1,
+                    g.l2,
+                    g.l3,
+                    a2 = a(2),
+                    a3 = a(3)
+                );
+                let _ = writeln!(
+                    out,
+                    "      = -{} {u}^2 · sin {a3} · rho   [{u}^3], rho = the foot's distance from the coxa axis",
+                    self.det_factor_l2_l3.unwrap_or_default(),
+                    a3 = a(3)
+                );
+                if has_offsets {
+                    let _ = writeln!(
+                        out,
+                        "  with a_i = q_i + theta_i, theta offsets [deg]: {:.6}, {:.6}, {:.6}",
+                        offsets[0].to_degrees(),
+                        offsets[1].to_degrees(),
+                        offsets[2].to_degrees()
+                    );
+                }
+                let _ = writeln!(
+                    out,
+                    "det J does not depend on q1 (turning the hip does not change the leg's shape)."
+                );
+                let _ = writeln!(out, "singular loci (det J = 0):");
+                for l in &self.loci {
+                    let _ = writeln!(out, "  {}: {}", l.locus, l.description);
+                }
+            }
+            None => {
+                let _ = writeln!(
+                    out,
+                    "this chain does not have the report's structure (revolute hip about z0, then two revolute joints with \
+                     alpha = 90° and 0, then a fixed foot): there is no factorized det J and no named loci."
+                );
+                let _ = writeln!(
+                    out,
+                    "singularity is judged numerically: the rank of the 3×{} position Jacobian (singular values above {:e}·σ_max) \
+                     and its smallest singular value.",
+                    model.dof(),
+                    hexabot::kinematics::jacobian::RANK_RTOL
+                );
+            }
+        }
+        if let Some(c) = &self.classification {
+            let qs: Vec<String> =
+                c.q.iter()
+                    .zip(&c.q_units)
+                    .map(|(v, unit)| format!("{v} {unit}"))
+                    .collect();
+            let _ = writeln!(out, "configuration q = ({}):", qs.join(", "));
+            let revolute = (0..c.q.len())
+                .filter(|&j| model.joint(j).joint != JointKind::Prismatic)
+                .count();
+            if let Some(d) = c.det {
+                let _ = writeln!(out, "  det J = {:.6e} {u}^{revolute}", d + 0.0);
+                // + 0.0: no "-0"
+            }
+            let sigma_unit = if revolute == c.q.len() {
+                format!("{u}/rad")
+            } else {
+                format!("(columns in {u}/rad and 1)")
+            };
+            let s = &c.singularity;
+            let _ = writeln!(
+                out,
+                "  rank {} of {}, smallest singular value {:.6e} {sigma_unit}, singular: {}",
+                s.rank,
+                3.min(c.q.len()),
+                s.sigma_min,
+                if s.singular { "yes" } else { "no" }
+            );
+            out.push_str(&s.loci_text(6));
+        }
+        if let (Some(summary), Some(path)) = (&self.grid, out_path) {
+            let _ = writeln!(
+                out,
+                "map: {} rows of {} written to {}",
+                summary.rows,
+                summary.columns.join(", "),
+                path.display()
+            );
+            let _ = writeln!(out, "     ({})", summary.note);
+        }
+        out
+    }
+}
+
+/// Compute and write the |det J| map; returns its summary.
+fn write_grid(leg: &LoadedLeg, n: u64, out: Option<&PathBuf>) -> Result<GridSummary> {
     let model = &leg.model;
     let lu = leg.length_unit;
     let u = lu.as_str();
@@ -311,14 +401,17 @@ fn write_grid(leg: &LoadedLeg, n: u64, out: Option<&PathBuf>) -> Result<Value> {
                 Some(p) => Some(crate::figures::det_j_map(g, leg, (q2s, q3s), values, q1, p)?),
                 None => None,
             };
-            Ok(json!({
-                "file": out.map(|p| p.display().to_string()),
-                "picture": picture.map(|p| [p.with_extension("png"), p.with_extension("svg")].map(|f| f.display().to_string())),
-                "points_per_joint": n,
-                "rows": total,
-                "columns": ["q2 [rad]", "q3 [rad]", format!("abs_det_J [{u}^3]")],
-                "note": "det J does not depend on q1: the map covers q2 x q3",
-            }))
+            Ok(GridSummary {
+                file: out.map(|p| p.display().to_string()),
+                picture: Some(
+                    picture
+                        .map(|p| [p.with_extension("png"), p.with_extension("svg")].map(|f| f.display().to_string())),
+                ),
+                points_per_joint: n,
+                rows: total,
+                columns: vec!["q2 [rad]".into(), "q3 [rad]".into(), format!("abs_det_J [{u}^3]")],
+                note: "det J does not depend on q1: the map covers q2 x q3",
+            })
         }
         None => {
             let dof = model.dof();
@@ -393,14 +486,18 @@ fn write_grid(leg: &LoadedLeg, n: u64, out: Option<&PathBuf>) -> Result<Value> {
             bar.finish_and_clear();
             w.drain_to(&mut sink, true)?;
             sink.finish()?;
-            Ok(json!({
-                "file": out.map(|p| p.display().to_string()),
-                "points_per_joint": n,
-                "rows": total,
-                "columns": cols,
-                "note": if dof == 3 { "no factorized form for this chain: |det J| of the position Jacobian over all joints" }
-                        else { "J is not square: Yoshikawa's manipulability (product of the singular values) over all joints" },
-            }))
+            Ok(GridSummary {
+                file: out.map(|p| p.display().to_string()),
+                picture: None,
+                points_per_joint: n,
+                rows: total,
+                columns: cols,
+                note: if dof == 3 {
+                    "no factorized form for this chain: |det J| of the position Jacobian over all joints"
+                } else {
+                    "J is not square: Yoshikawa's manipulability (product of the singular values) over all joints"
+                },
+            })
         }
     }
 }
