@@ -13,7 +13,8 @@ use crate::units::inertia_from_si;
 use anyhow::Result;
 use clap::{Args, Subcommand};
 use hexabot::JointKind;
-use serde_json::{json, Value};
+use serde::Serialize;
+use std::fmt::Write as _;
 
 /// Leg models.
 #[derive(Debug, Subcommand)]
@@ -51,139 +52,263 @@ pub fn run(cmd: &LegCmd) -> Result<()> {
 
 fn show(args: &ShowArgs) -> Result<()> {
     let leg = leg_file::load(args.leg.leg.as_deref())?;
-    let m = &leg.model;
-    let (lu, au) = (leg.length_unit, leg.angle_unit);
-    // Grübler for spatial mechanisms: dof = 6(N − 1 − J) + Σ f_i, with N links including
-    // the ground; in a serial chain every joint adds one link (fixed rows add none).
-    let joints = m.dof();
-    let links = joints + 1;
-    let dof = 6 * (links as i64 - 1 - joints as i64) + joints as i64;
-    // An upper bound on reach for any chain: the sum of the link offsets (and prismatic ranges).
-    let bound_m: f64 = m
-        .frames()
-        .iter()
-        .map(|f| {
-            let stroke = match (f.joint, f.limits) {
-                (JointKind::Prismatic, Some(l)) => l.lower.abs().max(l.upper.abs()),
-                _ => 0.0,
-            };
-            f.d.abs() + f.r.abs() + stroke
-        })
-        .sum();
-    let prismatic_unbounded = m
-        .frames()
-        .iter()
-        .any(|f| f.joint == JointKind::Prismatic && f.limits.is_none());
-    let g = m.geometry();
+    let report = LegReport::new(&leg);
     if args.json {
-        let rows: Vec<_> = m
+        // through a JSON value: every object's keys sorted, as the contract has them
+        outln!("{}", serde_json::to_string_pretty(&serde_json::to_value(&report)?)?);
+    } else {
+        out!("{}", report.text(&leg));
+    }
+    Ok(())
+}
+
+/// One DH row, lengths in the length unit, angles in the angle unit.
+#[derive(Debug, Serialize)]
+struct FrameRow {
+    name: String,
+    joint: &'static str,
+    #[serde(skip)]
+    kind: JointKind,
+    d: f64,
+    alpha: f64,
+    r: f64,
+    theta: f64,
+    /// Joint limits in `limits_unit`.
+    limits: Option<[f64; 2]>,
+    limits_unit: &'static str,
+}
+
+/// Grübler's count for the spatial chain.
+#[derive(Debug, Serialize)]
+struct Gruebler {
+    links_including_ground: usize,
+    joints: usize,
+    dof: i64,
+}
+
+/// The reach of a leg of the report's structure, length unit.
+#[derive(Debug, Serialize)]
+struct Reach {
+    max_horizontal_from_coxa_axis: f64,
+    femur_joint_to_foot: [f64; 2],
+}
+
+/// One frame's inertial parameters: mass in kg, com in the length unit, inertia in kg·m².
+#[derive(Debug, Serialize)]
+struct InertialOut {
+    frame: String,
+    mass: f64,
+    com: [f64; 3],
+    inertia: Vec<[f64; 3]>,
+}
+
+/// A joint's friction and armature, SI.
+#[derive(Debug, Serialize)]
+struct JointDynamics {
+    frame: String,
+    joint: String,
+    friction_viscous: f64,
+    friction_viscous_unit: &'static str,
+    friction_coulomb: f64,
+    friction_coulomb_unit: &'static str,
+    armature: f64,
+    armature_unit: &'static str,
+}
+
+/// The `dynamics` object (module docs for the units).
+#[derive(Debug, Serialize)]
+struct Dynamics {
+    /// Gravity in frame 0, m/s².
+    gravity: [f64; 3],
+    gravity_unit: &'static str,
+    gravity_frame: &'static str,
+    mass_unit: &'static str,
+    com_unit: &'static str,
+    inertia_unit: &'static str,
+    inertia_about: &'static str,
+    /// kg.
+    total_mass: f64,
+    inertial: Vec<InertialOut>,
+    joints: Vec<JointDynamics>,
+}
+
+/// The report of `hexabot leg show`: printed as JSON (`--json`) or as text; masses and
+/// inertias SI, the text converts them to the file's mass unit.
+#[derive(Debug, Serialize)]
+struct LegReport {
+    name: String,
+    source: String,
+    length_unit: &'static str,
+    angle_unit: &'static str,
+    frames: Vec<FrameRow>,
+    joints: usize,
+    gruebler: Gruebler,
+    reach: Option<Reach>,
+    /// None when a prismatic joint has no limits.
+    reach_upper_bound: Option<f64>,
+    closed_form: bool,
+    dynamics: Dynamics,
+}
+
+impl LegReport {
+    fn new(leg: &LoadedLeg) -> Self {
+        let m = &leg.model;
+        let (lu, au) = (leg.length_unit, leg.angle_unit);
+        // Grübler for spatial mechanisms: dof = 6(N − 1 − J) + Σ f_i, with N links including
+        // the ground; in a serial chain every joint adds one link (fixed rows add none).
+        let joints = m.dof();
+        let links = joints + 1;
+        let dof = 6 * (links as i64 - 1 - joints as i64) + joints as i64;
+        // An upper bound on reach for any chain: the sum of the link offsets (and prismatic ranges).
+        let bound_m: f64 = m
             .frames()
             .iter()
             .map(|f| {
-                let lim_unit = if f.joint == JointKind::Prismatic {
-                    lu.as_str()
-                } else {
-                    au.as_str()
+                let stroke = match (f.joint, f.limits) {
+                    (JointKind::Prismatic, Some(l)) => l.lower.abs().max(l.upper.abs()),
+                    _ => 0.0,
                 };
-                let lim = f.limits.map(|l| {
-                    if f.joint == JointKind::Prismatic {
-                        [lu.si_to_unit(l.lower), lu.si_to_unit(l.upper)]
-                    } else {
-                        [au.si_to_unit(l.lower), au.si_to_unit(l.upper)]
-                    }
-                });
-                json!({"name": f.name, "joint": f.joint.as_str(), "d": lu.si_to_unit(f.d), "alpha": au.si_to_unit(f.alpha),
-                       "r": lu.si_to_unit(f.r), "theta": au.si_to_unit(f.theta), "limits": lim, "limits_unit": lim_unit})
+                f.d.abs() + f.r.abs() + stroke
+            })
+            .sum();
+        let prismatic_unbounded = m
+            .frames()
+            .iter()
+            .any(|f| f.joint == JointKind::Prismatic && f.limits.is_none());
+        let g = m.geometry();
+        let frames = m
+            .frames()
+            .iter()
+            .map(|f| {
+                let prismatic = f.joint == JointKind::Prismatic;
+                FrameRow {
+                    name: f.name.clone(),
+                    joint: f.joint.as_str(),
+                    kind: f.joint,
+                    d: lu.si_to_unit(f.d),
+                    alpha: au.si_to_unit(f.alpha),
+                    r: lu.si_to_unit(f.r),
+                    theta: au.si_to_unit(f.theta),
+                    limits: f.limits.map(|l| {
+                        if prismatic {
+                            [lu.si_to_unit(l.lower), lu.si_to_unit(l.upper)]
+                        } else {
+                            [au.si_to_unit(l.lower), au.si_to_unit(l.upper)]
+                        }
+                    }),
+                    limits_unit: if prismatic { lu.as_str() } else { au.as_str() },
+                }
             })
             .collect();
-        let out = json!({
-            "name": m.name(), "source": leg.source, "length_unit": lu.as_str(), "angle_unit": au.as_str(),
-            "frames": rows, "joints": joints,
-            "gruebler": {"links_including_ground": links, "joints": joints, "dof": dof},
-            "reach": g.map(|g| json!({
-                "max_horizontal_from_coxa_axis": lu.si_to_unit(g.max_reach()),
-                "femur_joint_to_foot": [lu.si_to_unit(g.femur_reach().0), lu.si_to_unit(g.femur_reach().1)],
-            })),
-            "reach_upper_bound": if prismatic_unbounded { None } else { Some(lu.si_to_unit(bound_m)) },
-            "closed_form": g.is_some(),
-            "dynamics": dynamics_json(&leg),
-        });
-        outln!("{}", serde_json::to_string_pretty(&out)?);
-        return Ok(());
+        LegReport {
+            name: m.name().to_string(),
+            source: leg.source.to_string(),
+            length_unit: lu.as_str(),
+            angle_unit: au.as_str(),
+            frames,
+            joints,
+            gruebler: Gruebler {
+                links_including_ground: links,
+                joints,
+                dof,
+            },
+            reach: g.map(|g| Reach {
+                max_horizontal_from_coxa_axis: lu.si_to_unit(g.max_reach()),
+                femur_joint_to_foot: [lu.si_to_unit(g.femur_reach().0), lu.si_to_unit(g.femur_reach().1)],
+            }),
+            reach_upper_bound: if prismatic_unbounded {
+                None
+            } else {
+                Some(lu.si_to_unit(bound_m))
+            },
+            closed_form: g.is_some(),
+            dynamics: Dynamics::new(leg),
+        }
     }
-    let (l, a) = (lu.as_str(), au.as_str());
-    outln!("leg '{}' ({})", m.name(), leg.source);
-    outln!("modified DH (Khalil): T_i^(i-1) = RotX(alpha) TransX(d) RotZ(theta) TransZ(r)");
-    outln!(
-        "  {:>3} {:<10} {:<10} {:>10} {:>10} {:>10} {:>10}  limits",
-        "i",
-        "frame",
-        "joint",
-        format!("d [{l}]"),
-        format!("alpha [{a}]"),
-        format!("r [{l}]"),
-        format!("theta [{a}]")
-    );
-    let mut j = 0;
-    for (i, f) in m.frames().iter().enumerate() {
-        let theta = match f.joint {
-            JointKind::Revolute => {
-                j += 1;
-                format!("q{j}{:+}", au.si_to_unit(f.theta))
-            }
-            _ => format!("{}", au.si_to_unit(f.theta)),
-        };
-        let r = match f.joint {
-            JointKind::Prismatic => {
-                j += 1;
-                format!("q{j}{:+}", lu.si_to_unit(f.r))
-            }
-            _ => format!("{}", lu.si_to_unit(f.r)),
-        };
-        let lim = match f.limits {
-            None if f.joint.is_joint() => "none".to_string(),
-            None => "-".to_string(),
-            Some(lm) if f.joint == JointKind::Prismatic => {
-                format!("[{}, {}] {l}", lu.si_to_unit(lm.lower), lu.si_to_unit(lm.upper))
-            }
-            Some(lm) => format!("[{}, {}] {a}", au.si_to_unit(lm.lower), au.si_to_unit(lm.upper)),
-        };
-        outln!(
-            "  {:>3} {:<10} {:<10} {:>10} {:>10} {:>10} {:>10}  {lim}",
-            i + 1,
-            f.name,
-            f.joint.as_str(),
-            lu.si_to_unit(f.d),
-            au.si_to_unit(f.alpha),
-            r,
-            theta
+
+    /// The report for people, in the leg file's units (masses in its mass unit).
+    fn text(&self, leg: &LoadedLeg) -> String {
+        let (l, a) = (self.length_unit, self.angle_unit);
+        let mut out = format!("leg '{}' ({})\n", self.name, self.source);
+        out.push_str("modified DH (Khalil): T_i^(i-1) = RotX(alpha) TransX(d) RotZ(theta) TransZ(r)\n");
+        let _ = writeln!(
+            out,
+            "  {:>3} {:<10} {:<10} {:>10} {:>10} {:>10} {:>10}  limits",
+            "i",
+            "frame",
+            "joint",
+            format!("d [{l}]"),
+            format!("alpha [{a}]"),
+            format!("r [{l}]"),
+            format!("theta [{a}]")
         );
-    }
-    outln!(
-        "degrees of freedom of the foot (Grübler, spatial): dof = 6(N - 1 - J) + sum f_i = 6({links} - 1 - {joints}) + {joints} = {dof}"
-    );
-    match g {
-        Some(g) => {
-            let (lo, hi) = g.femur_reach();
-            outln!("report's structure: closed-form FK, Jacobian and det J apply");
-            outln!(
-                "reach: foot up to {:.6} {l} from the coxa axis (|L1| + |L2| + |L3|);",
-                lu.si_to_unit(g.max_reach())
-            );
-            outln!(
-                "       foot distance from the femur joint in [{:.6}, {:.6}] {l} (||L2| - |L3||, |L2| + |L3|)",
-                lu.si_to_unit(lo),
-                lu.si_to_unit(hi)
+        let mut j = 0;
+        for (i, f) in self.frames.iter().enumerate() {
+            let theta = match f.kind {
+                JointKind::Revolute => {
+                    j += 1;
+                    format!("q{j}{:+}", f.theta)
+                }
+                _ => format!("{}", f.theta),
+            };
+            let r = match f.kind {
+                JointKind::Prismatic => {
+                    j += 1;
+                    format!("q{j}{:+}", f.r)
+                }
+                _ => format!("{}", f.r),
+            };
+            let lim = match f.limits {
+                None if f.kind.is_joint() => "none".to_string(),
+                None => "-".to_string(),
+                Some([lower, upper]) => format!("[{lower}, {upper}] {}", f.limits_unit),
+            };
+            let _ = writeln!(
+                out,
+                "  {:>3} {:<10} {:<10} {:>10} {:>10} {:>10} {:>10}  {lim}",
+                i + 1,
+                f.name,
+                f.joint,
+                f.d,
+                f.alpha,
+                r,
+                theta
             );
         }
-        None if prismatic_unbounded => outln!("reach: unbounded (a prismatic joint has no limits)"),
-        None => outln!(
-            "reach: at most {} {l} from frame 0's origin (sum of link offsets; an upper bound)",
-            lu.si_to_unit(bound_m)
-        ),
+        let Gruebler {
+            links_including_ground: links,
+            joints,
+            dof,
+        } = self.gruebler;
+        let _ = writeln!(
+            out,
+            "degrees of freedom of the foot (Grübler, spatial): dof = 6(N - 1 - J) + sum f_i = 6({links} - 1 - {joints}) + {joints} = {dof}"
+        );
+        match (&self.reach, self.reach_upper_bound) {
+            (Some(reach), _) => {
+                let [lo, hi] = reach.femur_joint_to_foot;
+                out.push_str("report's structure: closed-form FK, Jacobian and det J apply\n");
+                let _ = writeln!(
+                    out,
+                    "reach: foot up to {:.6} {l} from the coxa axis (|L1| + |L2| + |L3|);",
+                    reach.max_horizontal_from_coxa_axis
+                );
+                let _ = writeln!(
+                    out,
+                    "       foot distance from the femur joint in [{lo:.6}, {hi:.6}] {l} (||L2| - |L3||, |L2| + |L3|)"
+                );
+            }
+            (None, None) => out.push_str("reach: unbounded (a prismatic joint has no limits)\n"),
+            (None, Some(bound)) => {
+                let _ = writeln!(
+                    out,
+                    "reach: at most {bound} {l} from frame 0's origin (sum of link offsets; an upper bound)"
+                );
+            }
+        }
+        out.push_str(&self.dynamics.text(leg));
+        out
     }
-    print_dynamics(&leg)?;
-    Ok(())
 }
 
 /// A number for the text table: six decimals (trailing zeros dropped) between 1e-3 and
@@ -217,137 +342,126 @@ fn joint_names(leg: &LoadedLeg) -> Vec<String> {
         .collect()
 }
 
-/// The `dynamics` object of `leg show --json` (module docs for the units).
-fn dynamics_json(leg: &LoadedLeg) -> Value {
-    let (m, lu) = (&leg.model, leg.length_unit);
-    let names = joint_names(leg);
-    let inertial: Vec<Value> = m
-        .frames()
-        .iter()
-        .filter_map(|f| f.inertial.map(|i| (f, i)))
-        .map(|(f, i)| {
-            let c = i.com();
-            let ic = i.inertia_com();
-            json!({
-                "frame": f.name,
-                "mass": i.mass(),
-                "com": [lu.si_to_unit(c.x), lu.si_to_unit(c.y), lu.si_to_unit(c.z)],
-                "inertia": (0..3).map(|r| [ic[(r, 0)], ic[(r, 1)], ic[(r, 2)]]).collect::<Vec<_>>(),
+impl Dynamics {
+    fn new(leg: &LoadedLeg) -> Self {
+        let (m, lu) = (&leg.model, leg.length_unit);
+        let names = joint_names(leg);
+        let inertial = m
+            .frames()
+            .iter()
+            .filter_map(|f| f.inertial.map(|i| (f, i)))
+            .map(|(f, i)| {
+                let c = i.com();
+                let ic = i.inertia_com();
+                InertialOut {
+                    frame: f.name.clone(),
+                    mass: i.mass(),
+                    com: [lu.si_to_unit(c.x), lu.si_to_unit(c.y), lu.si_to_unit(c.z)],
+                    inertia: (0..3).map(|r| [ic[(r, 0)], ic[(r, 1)], ic[(r, 2)]]).collect(),
+                }
             })
-        })
-        .collect();
-    let joints: Vec<Value> = m
-        .frames()
-        .iter()
-        .zip(&names)
-        .filter(|(f, _)| {
-            f.joint.is_joint() && (f.friction.viscous != 0.0 || f.friction.coulomb != 0.0 || f.armature != 0.0)
-        })
-        .map(|(f, q)| {
-            let (visc, coul, arm) = match f.joint {
-                JointKind::Prismatic => ("N·s/m", "N", "kg"),
-                _ => ("N·m·s/rad", "N·m", "kg·m^2"),
-            };
-            json!({
-                "frame": f.name, "joint": q,
-                "friction_viscous": f.friction.viscous, "friction_viscous_unit": visc,
-                "friction_coulomb": f.friction.coulomb, "friction_coulomb_unit": coul,
-                "armature": f.armature, "armature_unit": arm,
+            .collect();
+        let joints = m
+            .frames()
+            .iter()
+            .zip(&names)
+            .filter(|(f, _)| {
+                f.joint.is_joint() && (f.friction.viscous != 0.0 || f.friction.coulomb != 0.0 || f.armature != 0.0)
             })
-        })
-        .collect();
-    let g = m.gravity();
-    json!({
-        "gravity": [g.x, g.y, g.z],
-        "gravity_unit": "m/s^2",
-        "gravity_frame": "frame 0",
-        "mass_unit": "kg",
-        "com_unit": lu.as_str(),
-        "inertia_unit": "kg·m^2",
-        "inertia_about": "the centre of mass, axes of the frame (symmetric 3×3, products of inertia with the tensor's sign)",
-        "total_mass": m.frames().iter().filter_map(|f| f.inertial).map(|i| i.mass()).sum::<f64>(),
-        "inertial": inertial,
-        "joints": joints,
-    })
-}
+            .map(|(f, q)| {
+                let (visc, coul, arm) = match f.joint {
+                    JointKind::Prismatic => ("N·s/m", "N", "kg"),
+                    _ => ("N·m·s/rad", "N·m", "kg·m^2"),
+                };
+                JointDynamics {
+                    frame: f.name.clone(),
+                    joint: q.clone(),
+                    friction_viscous: f.friction.viscous,
+                    friction_viscous_unit: visc,
+                    friction_coulomb: f.friction.coulomb,
+                    friction_coulomb_unit: coul,
+                    armature: f.armature,
+                    armature_unit: arm,
+                }
+            })
+            .collect();
+        let g = m.gravity();
+        Dynamics {
+            gravity: [g.x, g.y, g.z],
+            gravity_unit: "m/s^2",
+            gravity_frame: "frame 0",
+            mass_unit: "kg",
+            com_unit: lu.as_str(),
+            inertia_unit: "kg·m^2",
+            inertia_about:
+                "the centre of mass, axes of the frame (symmetric 3×3, products of inertia with the tensor's sign)",
+            total_mass: m
+                .frames()
+                .iter()
+                .filter_map(|f| f.inertial)
+                .map(|i| i.mass())
+                .sum::<f64>(),
+            inertial,
+            joints,
+        }
+    }
 
-/// The dynamics part of the text output (module docs for the units).
-fn print_dynamics(leg: &LoadedLeg) -> anyhow::Result<()> {
-    let (m, lu, mu) = (&leg.model, leg.length_unit, leg.mass_unit);
-    let (l, mname) = (lu.as_str(), mu.as_str());
-    let g = m.gravity();
-    outln!("gravity: ({}, {}, {}) m/s^2 in frame 0", g.x, g.y, g.z);
-    let with_inertia: Vec<_> = m.frames().iter().filter_map(|f| f.inertial.map(|i| (f, i))).collect();
-    if with_inertia.is_empty() {
-        outln!("inertial parameters: none (the file gives no masses; dynamics commands need them)");
-    } else {
-        outln!("inertial parameters (in each frame; inertia about the centre of mass, frame axes, {mname}·{l}^2):");
-        let (mass_head, com_head) = (format!("mass [{mname}]"), format!("com [{l}]"));
-        outln!(
-            "  {:<10} {mass_head:>10} {com_head:>28}   inertia [{mname}·{l}^2]: [[ixx ixy ixz] [ixy iyy iyz] [ixz iyz izz]]",
-            "frame"
-        );
-        let inertia = |v: f64| num(inertia_from_si(v, mu, lu));
-        for (f, i) in &with_inertia {
-            let c = i.com();
-            let ic = i.inertia_com();
-            let row = |r: usize| {
-                format!(
-                    "[{} {} {}]",
-                    inertia(ic[(r, 0)]),
-                    inertia(ic[(r, 1)]),
-                    inertia(ic[(r, 2)])
-                )
-            };
-            outln!(
-                "  {:<10} {:>10} {:>28}   [{} {} {}]",
-                f.name,
-                num(mu.si_to_unit(i.mass())),
-                format!(
-                    "({}, {}, {})",
-                    num(lu.si_to_unit(c.x)),
-                    num(lu.si_to_unit(c.y)),
-                    num(lu.si_to_unit(c.z))
-                ),
-                row(0),
-                row(1),
-                row(2)
+    /// The dynamics part of the text output: masses and inertias in the file's mass unit.
+    fn text(&self, leg: &LoadedLeg) -> String {
+        let (lu, mu) = (leg.length_unit, leg.mass_unit);
+        let (l, mname) = (lu.as_str(), mu.as_str());
+        let g = self.gravity;
+        let mut out = format!("gravity: ({}, {}, {}) m/s^2 in frame 0\n", g[0], g[1], g[2]);
+        if self.inertial.is_empty() {
+            out.push_str("inertial parameters: none (the file gives no masses; dynamics commands need them)\n");
+        } else {
+            let _ = writeln!(
+                out,
+                "inertial parameters (in each frame; inertia about the centre of mass, frame axes, {mname}·{l}^2):"
             );
+            let (mass_head, com_head) = (format!("mass [{mname}]"), format!("com [{l}]"));
+            let _ = writeln!(
+                out,
+                "  {:<10} {mass_head:>10} {com_head:>28}   inertia [{mname}·{l}^2]: [[ixx ixy ixz] [ixy iyy iyz] [ixz iyz izz]]",
+                "frame"
+            );
+            let inertia = |v: f64| num(inertia_from_si(v, mu, lu));
+            for i in &self.inertial {
+                let c = i.com;
+                let row = |r: usize| {
+                    let ic = i.inertia[r];
+                    format!("[{} {} {}]", inertia(ic[0]), inertia(ic[1]), inertia(ic[2]))
+                };
+                let _ = writeln!(
+                    out,
+                    "  {:<10} {:>10} {:>28}   [{} {} {}]",
+                    i.frame,
+                    num(mu.si_to_unit(i.mass)),
+                    format!("({}, {}, {})", num(c[0]), num(c[1]), num(c[2])),
+                    row(0),
+                    row(1),
+                    row(2)
+                );
+            }
+            let _ = writeln!(out, "  total mass {} {mname}", num(mu.si_to_unit(self.total_mass)));
         }
-        let total: f64 = with_inertia.iter().map(|(_, i)| i.mass()).sum();
-        outln!("  total mass {} {mname}", num(mu.si_to_unit(total)));
-    }
-    let names = joint_names(leg);
-    let extra: Vec<_> = m
-        .frames()
-        .iter()
-        .zip(&names)
-        .filter(|(f, _)| {
-            f.joint.is_joint() && (f.friction.viscous != 0.0 || f.friction.coulomb != 0.0 || f.armature != 0.0)
-        })
-        .collect();
-    if extra.is_empty() {
-        outln!("joint friction and armature: none");
-    } else {
-        outln!("joint friction and armature (SI; N·s/m, N, kg for a prismatic joint):");
-        outln!(
-            "  {:<10} {:<5} {:>22} {:>22} {:>18}",
-            "frame",
-            "joint",
-            "viscous [N·m·s/rad]",
-            "Coulomb [N·m]",
-            "armature [kg·m^2]"
-        );
-        for (f, q) in extra {
-            outln!(
+        if self.joints.is_empty() {
+            out.push_str("joint friction and armature: none\n");
+        } else {
+            out.push_str("joint friction and armature (SI; N·s/m, N, kg for a prismatic joint):\n");
+            let _ = writeln!(
+                out,
                 "  {:<10} {:<5} {:>22} {:>22} {:>18}",
-                f.name,
-                q,
-                f.friction.viscous,
-                f.friction.coulomb,
-                f.armature
+                "frame", "joint", "viscous [N·m·s/rad]", "Coulomb [N·m]", "armature [kg·m^2]"
             );
+            for j in &self.joints {
+                let _ = writeln!(
+                    out,
+                    "  {:<10} {:<5} {:>22} {:>22} {:>18}",
+                    j.frame, j.joint, j.friction_viscous, j.friction_coulomb, j.armature
+                );
+            }
         }
+        out
     }
-    Ok(())
 }
