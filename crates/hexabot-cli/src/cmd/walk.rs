@@ -37,7 +37,9 @@ use hexabot::hexapod::swing::SwingPath;
 use hexabot::hexapod::walk::{self, TickData, Violation, ViolationKind, WalkParamError, WalkParams};
 use hexabot::LegId;
 use serde::Deserialize;
+use serde::Serialize;
 use serde_json::json;
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 /// Gait names on the command line.
@@ -360,35 +362,93 @@ fn describe(v: &Violation, lu: LengthUnit) -> String {
     format!("t = {:.3} s, leg {} ({}): {what}", v.t, v.leg, v.leg.describe())
 }
 
-fn violation_json(v: &Violation, lu: LengthUnit) -> serde_json::Value {
-    let mut o = json!({"t": v.t, "leg": v.leg.short(), "kind": v.kind.as_str(), "message": describe(v, lu)});
-    let extra = match v.kind {
-        ViolationKind::OutOfReach { error } => json!({"error": lu.si_to_unit(error)}),
-        ViolationKind::JointLimit {
-            joint,
-            value,
-            lower,
-            upper,
-        } => json!({"joint": joint + 1, "value": value, "lower": lower, "upper": upper}),
-        ViolationKind::JointRate { joint, rate, limit } => json!({"joint": joint + 1, "rate": rate, "limit": limit}),
-        ViolationKind::NearSingular {
-            locus,
-            distance,
-            margin,
-        } => {
-            let (d, m) = match locus {
-                hexabot::kinematics::singularity::Locus::FootOnCoxaAxis => {
-                    (lu.si_to_unit(distance), lu.si_to_unit(margin))
+/// A violation in the summary and in the `infeasible` error's details: lengths in the
+/// length unit, angles in rad, the kind's own numbers beside the common ones.
+#[derive(Debug, Serialize)]
+struct ViolationOut {
+    t: f64,
+    leg: &'static str,
+    kind: &'static str,
+    message: String,
+    #[serde(flatten)]
+    numbers: ViolationNumbers,
+}
+
+/// The numbers of one kind of violation.
+#[derive(Debug, Serialize)]
+#[serde(untagged)]
+enum ViolationNumbers {
+    OutOfReach {
+        error: f64,
+    },
+    JointLimit {
+        joint: usize,
+        value: f64,
+        lower: f64,
+        upper: f64,
+    },
+    JointRate {
+        joint: usize,
+        rate: f64,
+        limit: f64,
+    },
+    NearSingular {
+        locus: &'static str,
+        distance: f64,
+        margin: f64,
+        distance_unit: &'static str,
+    },
+}
+
+impl ViolationOut {
+    fn new(v: &Violation, lu: LengthUnit) -> Self {
+        let numbers = match v.kind {
+            ViolationKind::OutOfReach { error } => ViolationNumbers::OutOfReach {
+                error: lu.si_to_unit(error),
+            },
+            ViolationKind::JointLimit {
+                joint,
+                value,
+                lower,
+                upper,
+            } => ViolationNumbers::JointLimit {
+                joint: joint + 1,
+                value,
+                lower,
+                upper,
+            },
+            ViolationKind::JointRate { joint, rate, limit } => ViolationNumbers::JointRate {
+                joint: joint + 1,
+                rate,
+                limit,
+            },
+            ViolationKind::NearSingular {
+                locus,
+                distance,
+                margin,
+            } => {
+                let on_axis = matches!(locus, hexabot::kinematics::singularity::Locus::FootOnCoxaAxis);
+                let (distance, margin, distance_unit) = if on_axis {
+                    (lu.si_to_unit(distance), lu.si_to_unit(margin), lu.as_str())
+                } else {
+                    (distance, margin, "rad")
+                };
+                ViolationNumbers::NearSingular {
+                    locus: locus.as_str(),
+                    distance,
+                    margin,
+                    distance_unit,
                 }
-                _ => (distance, margin),
-            };
-            json!({"locus": locus.as_str(), "distance": d, "margin": m, "distance_unit": if matches!(locus, hexabot::kinematics::singularity::Locus::FootOnCoxaAxis) { lu.as_str() } else { "rad" }})
+            }
+        };
+        ViolationOut {
+            t: v.t,
+            leg: v.leg.short(),
+            kind: v.kind.as_str(),
+            message: describe(v, lu),
+            numbers,
         }
-    };
-    if let (Some(o), serde_json::Value::Object(e)) = (o.as_object_mut(), extra) {
-        o.extend(e);
     }
-    o
 }
 
 /// Run `hexabot walk`.
@@ -444,93 +504,193 @@ pub fn run(args: &WalkArgs) -> Result<()> {
         );
         let details = json!({
             "infeasible_samples": report.infeasible_samples,
-            "violations": report.violations.iter().take(100).map(|v| violation_json(v, lu)).collect::<Vec<_>>(),
+            "violations": report.violations.iter().take(100).map(|v| ViolationOut::new(v, lu)).collect::<Vec<_>>(),
             "length_unit": lu.as_str(), "angle_unit": "rad", "time_unit": "s",
         });
         return Err(Failure::new("infeasible", message).with_details(details).into());
     }
-    let summary = summary_json(&robot, &plan, &report, &samples, args);
+    let summary = WalkSummary::new(&robot, &plan, &report, &samples, args);
+    // through a JSON value: every object's keys sorted, as the contract has them
+    let summary_text = serde_json::to_string_pretty(&serde_json::to_value(&summary)?)?;
     let staged = StagedDir::new(&args.out)?;
     walk_samples::write(&staged.file(walk_samples::FILE_NAME), &samples, lu)?;
-    write_atomic(
-        &staged.file("summary.json"),
-        serde_json::to_string_pretty(&summary)?.as_bytes(),
-    )?;
+    write_atomic(&staged.file("summary.json"), summary_text.as_bytes())?;
     draw_plots(staged.path(), &robot, &plan, &samples)?;
     let out = staged.commit()?;
     if args.json {
-        outln!("{}", serde_json::to_string_pretty(&summary)?);
+        outln!("{summary_text}");
     } else {
-        let l = lu.as_str();
-        outln!(
-            "walk: {} gait, {} swing, cycle {:.3} s, {:.1} s at {} Hz ({} samples written at {} Hz)",
-            plan.gait_name,
-            plan.params.swing.as_str(),
-            plan.params.cycle_time,
-            plan.scenario.duration(),
-            args.rate,
-            samples.len(),
-            args.output_rate
-        );
-        outln!(
-            "body travelled {:.1} {l}, ended at ({:.1}, {:.1}) {l} heading {:.2} deg",
-            lu.si_to_unit(report.path_length),
-            lu.si_to_unit(report.final_body.x),
-            lu.si_to_unit(report.final_body.y),
-            report.final_body.yaw.to_degrees()
-        );
-        outln!(
-            "minimum stability margin {:.1} {l} at t = {:.3} s; infeasible samples: {}",
-            lu.si_to_unit(report.min_margin.0),
-            report.min_margin.1,
-            report.infeasible_samples
-        );
-        outln!("wrote {}", out.display());
+        out!("{}", summary.text(&out));
     }
     Ok(())
 }
 
-fn summary_json(
-    robot: &LoadedRobot,
-    plan: &Plan,
-    report: &walk::WalkReport,
-    samples: &[TickData],
-    args: &WalkArgs,
-) -> serde_json::Value {
-    let lu = robot.length_unit;
-    let s = |v: f64| lu.si_to_unit(v);
-    let p = &plan.params;
-    let segments: Vec<_> = plan
-        .scenario
-        .segments()
-        .iter()
-        .map(|g| {
-            json!({"duration": g.duration, "forward": s(g.command.forward), "lateral": s(g.command.lateral), "yaw_rate": g.command.yaw_rate})
-        })
-        .collect();
-    let offsets: serde_json::Map<_, _> = LegId::ALL
-        .iter()
-        .map(|&id| (id.short().to_string(), json!(p.gait.phase_offsets[id])))
-        .collect();
-    json!({
-        "robot": robot.model.name(), "robot_source": robot.source, "scenario_source": plan.source,
-        "length_unit": lu.as_str(), "angle_unit": "rad", "time_unit": "s",
-        "speed_unit": format!("{}/s", lu.as_str()), "yaw_rate_unit": "rad/s",
-        "gait": {"name": plan.gait_name, "duty_factor": p.gait.duty_factor, "phase_offsets": offsets,
-                 "cycle_time": p.cycle_time, "swing": p.swing.as_str(), "step_height": s(p.step_height),
-                 "step_length_at_max_speed": s(p.step_length(plan.scenario.max_speed()))},
-        "control_rate_hz": args.rate, "output_rate_hz": args.output_rate,
-        "duration": plan.scenario.duration(), "ticks": report.ticks, "samples": samples.len(),
-        "segments": segments,
-        "distance_travelled": s(report.path_length),
-        "displacement": [s(report.final_body.x), s(report.final_body.y)],
-        "final_heading": report.final_body.yaw,
-        "min_margin": {"value": s(report.min_margin.0), "t": report.min_margin.1},
-        "infeasible": {"samples": report.infeasible_samples, "violations": report.violation_count,
-                       "first": report.violations.iter().take(100).map(|v| violation_json(v, lu)).collect::<Vec<_>>()},
-        "files": ["samples.csv", "summary.json", "gait_diagram.png", "gait_diagram.svg", "margin.png", "margin.svg",
-                  "top_view.png", "top_view.svg", "joint_angles.png", "joint_angles.svg"],
-    })
+/// The gait of the summary: lengths in the length unit.
+#[derive(Debug, Serialize)]
+struct GaitOut {
+    name: &'static str,
+    duty_factor: f64,
+    /// Each leg's phase offset, by its short name.
+    phase_offsets: BTreeMap<String, f64>,
+    cycle_time: f64,
+    swing: &'static str,
+    step_height: f64,
+    step_length_at_max_speed: f64,
+}
+
+/// One segment of the scenario: speeds in the length unit per second.
+#[derive(Debug, Serialize)]
+struct SegmentOut {
+    duration: f64,
+    forward: f64,
+    lateral: f64,
+    yaw_rate: f64,
+}
+
+/// The worst stability margin and when it occurs.
+#[derive(Debug, Serialize)]
+struct MinMargin {
+    value: f64,
+    t: f64,
+}
+
+/// The infeasible samples and the first violations.
+#[derive(Debug, Serialize)]
+struct Infeasible {
+    samples: u64,
+    violations: u64,
+    first: Vec<ViolationOut>,
+}
+
+/// The walk's summary: `summary.json`, the `--json` output, and the text lines.
+#[derive(Debug, Serialize)]
+struct WalkSummary {
+    robot: String,
+    robot_source: String,
+    scenario_source: String,
+    length_unit: &'static str,
+    angle_unit: &'static str,
+    time_unit: &'static str,
+    speed_unit: String,
+    yaw_rate_unit: &'static str,
+    gait: GaitOut,
+    control_rate_hz: f64,
+    output_rate_hz: f64,
+    duration: f64,
+    ticks: u64,
+    samples: usize,
+    segments: Vec<SegmentOut>,
+    distance_travelled: f64,
+    /// Final body position (x, y), length unit.
+    displacement: [f64; 2],
+    /// Final heading, rad.
+    final_heading: f64,
+    min_margin: MinMargin,
+    infeasible: Infeasible,
+    files: [&'static str; 10],
+}
+
+impl WalkSummary {
+    fn new(robot: &LoadedRobot, plan: &Plan, report: &walk::WalkReport, samples: &[TickData], args: &WalkArgs) -> Self {
+        let lu = robot.length_unit;
+        let s = |v: f64| lu.si_to_unit(v);
+        let p = &plan.params;
+        let segments = plan
+            .scenario
+            .segments()
+            .iter()
+            .map(|g| SegmentOut {
+                duration: g.duration,
+                forward: s(g.command.forward),
+                lateral: s(g.command.lateral),
+                yaw_rate: g.command.yaw_rate,
+            })
+            .collect();
+        let phase_offsets = LegId::ALL
+            .iter()
+            .map(|&id| (id.short().to_string(), p.gait.phase_offsets[id]))
+            .collect();
+        WalkSummary {
+            robot: robot.model.name().to_string(),
+            robot_source: robot.source.to_string(),
+            scenario_source: plan.source.to_string(),
+            length_unit: lu.as_str(),
+            angle_unit: "rad",
+            time_unit: "s",
+            speed_unit: format!("{}/s", lu.as_str()),
+            yaw_rate_unit: "rad/s",
+            gait: GaitOut {
+                name: plan.gait_name,
+                duty_factor: p.gait.duty_factor,
+                phase_offsets,
+                cycle_time: p.cycle_time,
+                swing: p.swing.as_str(),
+                step_height: s(p.step_height),
+                step_length_at_max_speed: s(p.step_length(plan.scenario.max_speed())),
+            },
+            control_rate_hz: args.rate,
+            output_rate_hz: args.output_rate,
+            duration: plan.scenario.duration(),
+            ticks: report.ticks,
+            samples: samples.len(),
+            segments,
+            distance_travelled: s(report.path_length),
+            displacement: [s(report.final_body.x), s(report.final_body.y)],
+            final_heading: report.final_body.yaw,
+            min_margin: MinMargin {
+                value: s(report.min_margin.0),
+                t: report.min_margin.1,
+            },
+            infeasible: Infeasible {
+                samples: report.infeasible_samples,
+                violations: report.violation_count,
+                first: report
+                    .violations
+                    .iter()
+                    .take(100)
+                    .map(|v| ViolationOut::new(v, lu))
+                    .collect(),
+            },
+            files: [
+                "samples.csv",
+                "summary.json",
+                "gait_diagram.png",
+                "gait_diagram.svg",
+                "margin.png",
+                "margin.svg",
+                "top_view.png",
+                "top_view.svg",
+                "joint_angles.png",
+                "joint_angles.svg",
+            ],
+        }
+    }
+
+    /// The summary for people, naming the directory written.
+    fn text(&self, out: &Path) -> String {
+        let l = self.length_unit;
+        format!(
+            "walk: {} gait, {} swing, cycle {:.3} s, {:.1} s at {} Hz ({} samples written at {} Hz)\n\
+             body travelled {:.1} {l}, ended at ({:.1}, {:.1}) {l} heading {:.2} deg\n\
+             minimum stability margin {:.1} {l} at t = {:.3} s; infeasible samples: {}\n\
+             wrote {}\n",
+            self.gait.name,
+            self.gait.swing,
+            self.gait.cycle_time,
+            self.duration,
+            self.control_rate_hz,
+            self.samples,
+            self.output_rate_hz,
+            self.distance_travelled,
+            self.displacement[0],
+            self.displacement[1],
+            self.final_heading.to_degrees(),
+            self.min_margin.value,
+            self.min_margin.t,
+            self.infeasible.samples,
+            out.display()
+        )
+    }
 }
 
 fn draw_plots(dir: &Path, robot: &LoadedRobot, plan: &Plan, samples: &[TickData]) -> Result<()> {
