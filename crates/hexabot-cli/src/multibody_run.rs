@@ -40,7 +40,8 @@ use hexabot::dynamics::actuator::ActuatorKind;
 use hexabot::dynamics::{Actuator, Integrator};
 use hexabot::ik::reference::{IkReferenceError, PathProblem};
 use serde::Deserialize;
-use serde_json::{json, Value};
+use serde::Serialize;
+use serde_json::json;
 
 /// The `[dynamics]` table as written.
 #[derive(Debug, Clone, Deserialize)]
@@ -199,97 +200,217 @@ pub fn run(
     })
 }
 
-fn actuator_json(a: &Actuator) -> Value {
-    let lim = |v: f64| if v.is_finite() { json!(v) } else { Value::Null };
+/// The actuator and its parameters (torque limits: null when unlimited).
+#[derive(Debug, Serialize)]
+struct ActuatorOut {
+    name: &'static str,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    stiffness: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    damping: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    gain: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    kp: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    kd: Option<f64>,
+    /// Outer None: the actuator has no limit field; inner None: unlimited.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    torque_limit: Option<Option<f64>>,
+}
+
+fn actuator_out(a: &Actuator) -> ActuatorOut {
+    let lim = |v: f64| Some(v.is_finite().then_some(v));
+    let mut o = ActuatorOut {
+        name: "",
+        stiffness: None,
+        damping: None,
+        gain: None,
+        kp: None,
+        kd: None,
+        torque_limit: None,
+    };
     match *a {
-        Actuator::Passive => json!({"name": "passive"}),
-        Actuator::IdealTorque => json!({"name": "ideal_torque"}),
+        Actuator::Passive => o.name = "passive",
+        Actuator::IdealTorque => o.name = "ideal_torque",
         Actuator::PositionServo {
             stiffness,
             damping,
             torque_limit,
         } => {
-            json!({"name": "position_servo", "stiffness": stiffness, "damping": damping, "torque_limit": lim(torque_limit)})
+            o.name = "position_servo";
+            (o.stiffness, o.damping, o.torque_limit) = (Some(stiffness), Some(damping), lim(torque_limit));
         }
         Actuator::VelocityServo { gain, torque_limit } => {
-            json!({"name": "velocity_servo", "gain": gain, "torque_limit": lim(torque_limit)})
+            o.name = "velocity_servo";
+            (o.gain, o.torque_limit) = (Some(gain), lim(torque_limit));
         }
         Actuator::PdGravity {
             stiffness,
             damping,
             torque_limit,
         } => {
-            json!({"name": "pd_gravity", "stiffness": stiffness, "damping": damping, "torque_limit": lim(torque_limit)})
+            o.name = "pd_gravity";
+            (o.stiffness, o.damping, o.torque_limit) = (Some(stiffness), Some(damping), lim(torque_limit));
         }
         Actuator::ComputedTorque { kp, kd, torque_limit } => {
-            json!({"name": "computed_torque", "kp": kp, "kd": kd, "torque_limit": lim(torque_limit)})
+            o.name = "computed_torque";
+            (o.kp, o.kd, o.torque_limit) = (Some(kp), Some(kd), lim(torque_limit));
         }
     }
+    o
 }
 
-/// The `dynamics` object of summary.json (`u` the length unit, `k` m → u).
-pub fn summary_json(r: &DynamicsRun, leg: &LoadedLeg, u: &str, k: f64) -> Value {
-    let s = &r.tracking.summary;
-    let g = leg.model.gravity();
-    json!({
-        "integrator": match r.setup.integrator {
-            Integrator::SemiImplicitEuler => "semi_implicit_euler",
-            Integrator::Rk4 => "rk4",
-        },
-        "actuator": actuator_json(&r.setup.actuator),
-        "gravity": [g.x, g.y, g.z],
-        "units": {
-            "torque": "N·m", "joint_error": "rad", "foot_error": u, "time": "s", "gravity": "m/s^2",
-            "stiffness": "N·m/rad", "damping": "N·m·s/rad", "gain": "N·m·s/rad", "kp": "1/s^2", "kd": "1/s",
-            "energy": "J",
-        },
-        "reference": r.setup.reference.as_str(),
-        "reference_definition": match r.setup.reference {
-            Reference::ResolvedRate => "the kinematic run's q(t), q̇(t) at every step; q̈ by central differences",
-            Reference::Ik => "q = IK(x_d(t)) on the branch continuous with the start, q̇ = J⁻¹ẋ_d, q̈ = J⁻¹(ẍ_d − J̇q̇), at every step",
-        },
-        "ik_reference": r.tracking.ik.as_ref().map(|i| json!({
-            "branch": i.branch.as_str(),
-            "branch_label_changes": i.branch_changes.iter().map(|(t, b)| json!({"t": t, "branch": b.as_str()})).collect::<Vec<_>>(),
-            "min_abs_det_j": {"value": i.min_abs_det * k * k * k, "t": i.min_abs_det_t, "unit": format!("{u}^3")},
-            "start_offset": i.start_offset,
-            "start_offset_unit": "rad",
-        })),
-        "foot_error_definition": "|FK(q) − FK(q_ref)|",
-        "peak_torque": s.peak_torque,
-        "rms_torque": s.rms_torque,
-        "max_joint_error": s.max_joint_error,
-        "max_foot_error": s.max_foot_error * k,
-        "rms_foot_error": s.rms_foot_error * k,
-        "time_saturated": s.time_saturated,
-        "time_saturated_per_joint": s.time_saturated_per_joint,
-        "saturated": s.time_saturated > 0.0,
-        "final_foot_error": r.tracking.samples.last().map(|x| x.foot_error * k),
-    })
+/// The units of the `dynamics` object.
+#[derive(Debug, Serialize)]
+struct DynamicsUnits {
+    torque: &'static str,
+    joint_error: &'static str,
+    foot_error: String,
+    time: &'static str,
+    gravity: &'static str,
+    stiffness: &'static str,
+    damping: &'static str,
+    gain: &'static str,
+    kp: &'static str,
+    kd: &'static str,
+    energy: &'static str,
 }
 
-/// One sentence for the text summary.
-pub fn summary_text(r: &DynamicsRun, u: &str, k: f64) -> String {
-    let s = &r.tracking.summary;
-    format!(
-        " Multibody ({:?}, {:?}, reference {}): peak torque [{:.3}, {:.3}, {:.3}] N·m, RMS [{:.3}, {:.3}, {:.3}] N·m; foot tracking \
-         error max {:.3} {u}, RMS {:.3} {u}; saturated {:.3} s.",
-        r.setup.integrator,
-        r.setup.actuator.kind().as_str(),
-        match &r.tracking.ik {
-            Some(i) => format!("ik, branch {}", i.branch),
-            None => r.setup.reference.as_str().to_string(),
-        },
-        s.peak_torque[0],
-        s.peak_torque[1],
-        s.peak_torque[2],
-        s.rms_torque[0],
-        s.rms_torque[1],
-        s.rms_torque[2],
-        s.max_foot_error * k,
-        s.rms_foot_error * k,
-        s.time_saturated
-    )
+/// A branch label change of the IK reference.
+#[derive(Debug, Serialize)]
+struct BranchChange {
+    t: f64,
+    branch: &'static str,
+}
+
+/// The smallest |det J| along the IK reference.
+#[derive(Debug, Serialize)]
+struct MinAbsDet {
+    value: f64,
+    t: f64,
+    unit: String,
+}
+
+/// The IK reference's branch and its changes.
+#[derive(Debug, Serialize)]
+struct IkReferenceOut {
+    branch: &'static str,
+    branch_label_changes: Vec<BranchChange>,
+    min_abs_det_j: MinAbsDet,
+    start_offset: f64,
+    start_offset_unit: &'static str,
+}
+
+/// The `dynamics` object of summary.json and the multibody sentence of the text.
+#[derive(Debug, Serialize)]
+pub struct DynamicsSummary {
+    integrator: &'static str,
+    actuator: ActuatorOut,
+    gravity: [f64; 3],
+    units: DynamicsUnits,
+    reference: &'static str,
+    reference_definition: &'static str,
+    ik_reference: Option<IkReferenceOut>,
+    foot_error_definition: &'static str,
+    peak_torque: Vec<f64>,
+    rms_torque: Vec<f64>,
+    max_joint_error: Vec<f64>,
+    max_foot_error: f64,
+    rms_foot_error: f64,
+    time_saturated: f64,
+    time_saturated_per_joint: Vec<f64>,
+    saturated: bool,
+    final_foot_error: Option<f64>,
+    /// The text's names of the integrator, the actuator and the reference.
+    #[serde(skip)]
+    text_names: (String, String, String),
+}
+
+impl DynamicsSummary {
+    /// `u` the length unit, `k` m → u.
+    pub fn new(r: &DynamicsRun, leg: &LoadedLeg, u: &str, k: f64) -> Self {
+        let s = &r.tracking.summary;
+        let g = leg.model.gravity();
+        DynamicsSummary {
+            integrator: match r.setup.integrator {
+                Integrator::SemiImplicitEuler => "semi_implicit_euler",
+                Integrator::Rk4 => "rk4",
+            },
+            actuator: actuator_out(&r.setup.actuator),
+            gravity: [g.x, g.y, g.z],
+            units: DynamicsUnits {
+                torque: "N·m",
+                joint_error: "rad",
+                foot_error: u.to_string(),
+                time: "s",
+                gravity: "m/s^2",
+                stiffness: "N·m/rad",
+                damping: "N·m·s/rad",
+                gain: "N·m·s/rad",
+                kp: "1/s^2",
+                kd: "1/s",
+                energy: "J",
+            },
+            reference: r.setup.reference.as_str(),
+            reference_definition: match r.setup.reference {
+                Reference::ResolvedRate => "the kinematic run's q(t), q̇(t) at every step; q̈ by central differences",
+                Reference::Ik => "q = IK(x_d(t)) on the branch continuous with the start, q̇ = J⁻¹ẋ_d, q̈ = J⁻¹(ẍ_d − J̇q̇), at every step",
+            },
+            ik_reference: r.tracking.ik.as_ref().map(|i| IkReferenceOut {
+                branch: i.branch.as_str(),
+                branch_label_changes: i
+                    .branch_changes
+                    .iter()
+                    .map(|(t, b)| BranchChange { t: *t, branch: b.as_str() })
+                    .collect(),
+                min_abs_det_j: MinAbsDet {
+                    value: i.min_abs_det * k * k * k,
+                    t: i.min_abs_det_t,
+                    unit: format!("{u}^3"),
+                },
+                start_offset: i.start_offset,
+                start_offset_unit: "rad",
+            }),
+            foot_error_definition: "|FK(q) − FK(q_ref)|",
+            peak_torque: s.peak_torque.to_vec(),
+            rms_torque: s.rms_torque.to_vec(),
+            max_joint_error: s.max_joint_error.to_vec(),
+            max_foot_error: s.max_foot_error * k,
+            rms_foot_error: s.rms_foot_error * k,
+            time_saturated: s.time_saturated,
+            time_saturated_per_joint: s.time_saturated_per_joint.to_vec(),
+            saturated: s.time_saturated > 0.0,
+            final_foot_error: r.tracking.samples.last().map(|x| x.foot_error * k),
+            text_names: (
+                format!("{:?}", r.setup.integrator),
+                format!("{:?}", r.setup.actuator.kind().as_str()),
+                match &r.tracking.ik {
+                    Some(i) => format!("ik, branch {}", i.branch),
+                    None => r.setup.reference.as_str().to_string(),
+                },
+            ),
+        }
+    }
+
+    /// One sentence for the text summary.
+    pub fn text(&self) -> String {
+        let u = &self.units.foot_error;
+        let (integrator, actuator, reference) = &self.text_names;
+        format!(
+            " Multibody ({integrator}, {actuator}, reference {reference}): peak torque [{:.3}, {:.3}, {:.3}] N·m, RMS [{:.3}, {:.3}, {:.3}] N·m; foot tracking \
+             error max {:.3} {u}, RMS {:.3} {u}; saturated {:.3} s.",
+            self.peak_torque[0],
+            self.peak_torque[1],
+            self.peak_torque[2],
+            self.rms_torque[0],
+            self.rms_torque[1],
+            self.rms_torque[2],
+            self.max_foot_error,
+            self.rms_foot_error,
+            self.time_saturated
+        )
+    }
 }
 #[cfg(test)]
 mod tests {

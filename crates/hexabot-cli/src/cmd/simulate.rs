@@ -10,7 +10,8 @@ use clap::Args;
 use hexabot::control::experiment::{simulate_with, AtTime, Episode, Moment, Sample, Summary};
 use hexabot::control::resolved_rate::{Controller, SingularityPolicy};
 use nalgebra::Vector3;
-use serde_json::{json, Value};
+use serde::Serialize;
+use serde_json::Value;
 use std::fmt::Write as _;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -223,13 +224,14 @@ pub fn simulate_to_dir(sc: &LoadedScenario, out: &Path) -> Result<Written> {
     if let Some(b) = bar {
         b.finish_and_clear();
     }
-    let mut summary_json = summary_json(sc, &summary);
-    let mut text = summary_text(sc, &summary);
+    let mut report = SimSummary::new(sc, &summary);
     if let Some(run) = &dynamics {
-        summary_json["dynamics"] = crate::multibody_run::summary_json(run, &sc.leg, lu.as_str(), k);
-        text.push_str(&crate::multibody_run::summary_text(run, lu.as_str(), k));
-        summary_json["verdict"] = Value::String(text.clone());
+        report.dynamics = Some(crate::multibody_run::DynamicsSummary::new(run, &sc.leg, lu.as_str(), k));
+        report.verdict = report.text();
     }
+    let text = report.verdict.clone();
+    // through a JSON value: every object's keys sorted, as the contract has them
+    let summary_json = serde_json::to_value(&report)?;
     let staged = StagedDir::new(out)?;
     crate::output::write_atomic(&staged.file(leg_samples::FILE_NAME), csv.as_bytes())?;
     crate::output::write_atomic(
@@ -277,216 +279,405 @@ fn push_trace(tr: &mut Trace, s: &Sample, k: f64) {
     }
 }
 
-fn vec3(v: &Vector3<f64>, k: f64) -> Value {
-    json!([v.x * k, v.y * k, v.z * k])
+/// A value and when it occurs.
+#[derive(Debug, Clone, Copy, Serialize)]
+struct AtOut {
+    value: f64,
+    t: f64,
 }
 
-fn at(a: &AtTime, k: f64) -> Value {
-    json!({"value": a.value * k, "t": a.t})
-}
-
-fn moment(m: &Moment, k: f64) -> Value {
-    json!({
-        "t": m.t,
-        "q": [m.q.x, m.q.y, m.q.z],
-        "foot": vec3(&m.foot, k),
-        "commanded": vec3(&m.commanded, k),
-        "det_j": m.det * k * k * k,
-    })
-}
-
-fn episode(e: &Episode, k: f64) -> Value {
-    json!({
-        "start": moment(&e.start, k),
-        "end": moment(&e.end, k),
-        "open_at_end_of_run": e.open,
-        "duration": e.end.t - e.start.t,
-        "steps": e.steps,
-        "min_abs_det_j": at(&e.min_abs_det, k * k * k),
-        "loci": e.loci.iter().map(|l| l.as_str()).collect::<Vec<_>>(),
-        "closest_locus": e.closest_locus.as_str(),
-        "joint_rate_at_start": e.joint_rate_at_start,
-        "max_joint_rate": at(&e.max_joint_rate, 1.0),
-        "det_j_sign_changes": e.det_sign_changes,
-    })
-}
-
-fn policy_json(p: &SingularityPolicy, k: f64) -> Value {
-    match p {
-        SingularityPolicy::None => json!({"name": "none"}),
-        SingularityPolicy::Stop => json!({"name": "stop"}),
-        SingularityPolicy::Damp { max_damping } => json!({"name": "damp", "max_damping": max_damping * k}),
-        SingularityPolicy::Scale { approach_time } => json!({"name": "scale", "approach_time": approach_time}),
+fn at(a: &AtTime, k: f64) -> AtOut {
+    AtOut {
+        value: a.value * k,
+        t: a.t,
     }
 }
 
-fn controller_json(c: &Controller, k: f64) -> Value {
-    match c {
-        Controller::OpenLoop => json!({"name": "open_loop"}),
-        Controller::ClosedLoop { gain } => json!({"name": "closed_loop", "gain": gain}),
-        Controller::DampedLeastSquares { damping, gain } => {
-            json!({"name": "damped_least_squares", "damping": damping * k, "gain": gain})
+/// The leg at one instant: lengths in the length unit, det J in its cube.
+#[derive(Debug, Serialize)]
+struct MomentOut {
+    t: f64,
+    q: [f64; 3],
+    foot: [f64; 3],
+    commanded: [f64; 3],
+    det_j: f64,
+}
+
+fn vec3(v: &Vector3<f64>, k: f64) -> [f64; 3] {
+    [v.x * k, v.y * k, v.z * k]
+}
+
+fn moment(m: &Moment, k: f64) -> MomentOut {
+    MomentOut {
+        t: m.t,
+        q: [m.q.x, m.q.y, m.q.z],
+        foot: vec3(&m.foot, k),
+        commanded: vec3(&m.commanded, k),
+        det_j: m.det * k * k * k,
+    }
+}
+
+/// A near-singular episode.
+#[derive(Debug, Serialize)]
+struct EpisodeOut {
+    start: MomentOut,
+    end: MomentOut,
+    open_at_end_of_run: bool,
+    duration: f64,
+    steps: u64,
+    min_abs_det_j: AtOut,
+    loci: Vec<&'static str>,
+    closest_locus: &'static str,
+    joint_rate_at_start: f64,
+    max_joint_rate: AtOut,
+    det_j_sign_changes: usize,
+}
+
+fn episode(e: &Episode, k: f64) -> EpisodeOut {
+    EpisodeOut {
+        start: moment(&e.start, k),
+        end: moment(&e.end, k),
+        open_at_end_of_run: e.open,
+        duration: e.end.t - e.start.t,
+        steps: e.steps,
+        min_abs_det_j: at(&e.min_abs_det, k * k * k),
+        loci: e.loci.iter().map(|l| l.as_str()).collect(),
+        closest_locus: e.closest_locus.as_str(),
+        joint_rate_at_start: e.joint_rate_at_start,
+        max_joint_rate: at(&e.max_joint_rate, 1.0),
+        det_j_sign_changes: e.det_sign_changes,
+    }
+}
+
+/// A named option and its numbers (the controller, the singularity policy).
+#[derive(Debug, Serialize)]
+struct NamedOut {
+    name: &'static str,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    max_damping: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    approach_time: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    damping: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    gain: Option<f64>,
+}
+
+impl NamedOut {
+    fn name(name: &'static str) -> Self {
+        NamedOut {
+            name,
+            max_damping: None,
+            approach_time: None,
+            damping: None,
+            gain: None,
         }
     }
 }
 
-/// summary.json: units stated, angles in rad, lengths in the scenario's length unit.
-pub fn summary_json(sc: &LoadedScenario, s: &Summary) -> Value {
-    let u = sc.length_unit.as_str();
-    let k = 1.0 / sc.length_unit.metres();
-    let k3 = k * k * k;
-    let c = &sc.scenario.control;
-    let p = &s.policy;
-    json!({
-        "scenario": sc.name,
-        "description": sc.description,
-        "source": sc.source,
-        "leg": {"name": sc.leg.model.name(), "source": sc.leg.source},
-        "mode": sc.scenario.mode.as_str(),
-        "units": {
-            "length": u, "angle": "rad", "time": "s",
-            "velocity": format!("{u}/s"), "joint_rate": "rad/s",
-            "det_j": format!("{u}^3"), "sigma_min": format!("{u}/rad"), "damping": format!("{u}/rad"),
-        },
-        "length_unit": u,
-        "integrator": sc.scenario.integrator.as_str(),
-        "dt": sc.scenario.dt,
-        "duration": sc.scenario.duration,
-        "steps": s.steps,
-        "decimation": sc.scenario.decimation,
-        "samples_recorded": s.recorded,
-        "command": sc.scenario.command.kind(),
-        "controller": controller_json(&c.controller, k),
-        "policy": policy_json(&c.policy, k),
-        "threshold": {"det_j": c.threshold.det * k3, "sigma_min": c.threshold.sigma_min.map(|v| v * k)},
-        "max_joint_rate_limit": c.max_joint_rate,
-        "start": {"q": [sc.scenario.q0.x, sc.scenario.q0.y, sc.scenario.q0.z]},
-        "threshold_crossed": !s.episodes.is_empty(),
-        "min_abs_det_j": at(&s.min_abs_det, k3),
-        "min_sigma_min": at(&s.min_sigma_min, k),
-        "episodes": s.episodes.iter().map(|e| episode(e, k)).collect::<Vec<_>>(),
-        "det_j_sign_changes": {"count": s.det_sign_changes.len(), "t": s.det_sign_changes},
-        "max_joint_rate": {"value": s.max_joint_rate.value, "t": s.max_joint_rate.t, "joint": s.max_joint_rate_joint},
-        "max_path_deviation": at(&s.max_path_deviation, k),
-        "max_off_axis_deviation": at(&s.max_off_axis, k),
-        "departure_tolerance": sc.scenario.departure_tolerance * k,
-        "departed_from_command": s.departed.as_ref().map(|m| moment(m, k)),
-        "final_position_error": s.final_position_error * k,
-        "final": moment(&s.last, k),
-        "policy_report": {
-            "active_steps": p.active_steps,
-            "first_active": p.first_active.as_ref().map(|m| moment(m, k)),
-            "min_scale": p.min_scale,
-            "max_damping": p.max_damping * k,
-            "stopped": p.stopped.as_ref().map(|m| moment(m, k)),
-            "pseudo_inverse_evaluations": p.pseudo_inverse_steps,
-            "first_pseudo_inverse_t": p.first_pseudo_inverse,
-            "rate_limited_steps": p.rate_limited_steps,
-        },
-        "verdict": summary_text(sc, s),
-    })
+fn policy_out(p: &SingularityPolicy, k: f64) -> NamedOut {
+    let mut o = NamedOut::name(p.as_str());
+    match p {
+        SingularityPolicy::None | SingularityPolicy::Stop => {}
+        SingularityPolicy::Damp { max_damping } => o.max_damping = Some(max_damping * k),
+        SingularityPolicy::Scale { approach_time } => o.approach_time = Some(*approach_time),
+    }
+    o
 }
 
-/// A few honest lines: what happened near singularities, what the policy did, the errors.
-pub fn summary_text(sc: &LoadedScenario, s: &Summary) -> String {
-    let u = sc.length_unit.as_str();
-    let k = 1.0 / sc.length_unit.metres();
-    let k3 = k * k * k;
-    let c = &sc.scenario.control;
-    let th = c.threshold.det * k3;
-    let mut out = format!(
-        "{} ({}, {}, {}, policy {}): {} steps of {} s.",
-        sc.name,
-        sc.scenario.integrator.as_str(),
-        sc.scenario.command.kind(),
-        c.controller.as_str(),
-        c.policy.as_str(),
-        s.steps,
-        sc.scenario.dt
-    );
-    let _ = write!(
-        out,
-        " min |det J| = {:.4e} {u}^3 at t = {:.3} s (threshold {th:e} {u}^3).",
-        s.min_abs_det.value * k3,
-        s.min_abs_det.t
-    );
-    if s.episodes.is_empty() {
-        out.push_str(" No near-singular configuration.");
-    } else {
-        let e = &s.episodes[0];
-        let f = e.start.foot * k;
-        let peak = s
-            .episodes
-            .iter()
-            .map(|e| e.max_joint_rate)
-            .fold(e.max_joint_rate, |a, b| if b.value > a.value { b } else { a });
+fn controller_out(c: &Controller, k: f64) -> NamedOut {
+    let mut o = NamedOut::name(c.as_str());
+    match c {
+        Controller::OpenLoop => {}
+        Controller::ClosedLoop { gain } => o.gain = Some(*gain),
+        Controller::DampedLeastSquares { damping, gain } => {
+            o.damping = Some(damping * k);
+            o.gain = Some(*gain);
+        }
+    }
+    o
+}
+
+/// The leg of the run.
+#[derive(Debug, Serialize)]
+struct LegOut {
+    name: String,
+    source: String,
+}
+
+/// The units summary.json states.
+#[derive(Debug, Serialize)]
+struct UnitsOut {
+    length: &'static str,
+    angle: &'static str,
+    time: &'static str,
+    velocity: String,
+    joint_rate: &'static str,
+    det_j: String,
+    sigma_min: String,
+    damping: String,
+}
+
+/// The near-singularity thresholds, output units.
+#[derive(Debug, Serialize)]
+struct ThresholdOut {
+    det_j: f64,
+    sigma_min: Option<f64>,
+}
+
+/// The start configuration, rad.
+#[derive(Debug, Serialize)]
+struct StartOut {
+    q: [f64; 3],
+}
+
+/// When det J changed sign.
+#[derive(Debug, Serialize)]
+struct SignChangesOut {
+    count: usize,
+    t: Vec<f64>,
+}
+
+/// The largest joint rate, its joint (1-based) and time.
+#[derive(Debug, Serialize)]
+struct MaxJointRateOut {
+    value: f64,
+    t: f64,
+    joint: usize,
+}
+
+/// What the singularity policy did.
+#[derive(Debug, Serialize)]
+struct PolicyReportOut {
+    active_steps: u64,
+    first_active: Option<MomentOut>,
+    min_scale: f64,
+    max_damping: f64,
+    stopped: Option<MomentOut>,
+    pseudo_inverse_evaluations: u64,
+    first_pseudo_inverse_t: Option<f64>,
+    rate_limited_steps: u64,
+}
+
+/// summary.json (and `simulate --json`): units stated, angles in rad, lengths in the
+/// scenario's length unit; `verdict` is the text summary.
+#[derive(Debug, Serialize)]
+pub struct SimSummary {
+    scenario: String,
+    description: String,
+    source: String,
+    leg: LegOut,
+    mode: &'static str,
+    units: UnitsOut,
+    length_unit: &'static str,
+    integrator: &'static str,
+    dt: f64,
+    duration: f64,
+    steps: u64,
+    decimation: usize,
+    samples_recorded: usize,
+    command: &'static str,
+    controller: NamedOut,
+    policy: NamedOut,
+    threshold: ThresholdOut,
+    max_joint_rate_limit: Option<f64>,
+    start: StartOut,
+    threshold_crossed: bool,
+    min_abs_det_j: AtOut,
+    min_sigma_min: AtOut,
+    episodes: Vec<EpisodeOut>,
+    det_j_sign_changes: SignChangesOut,
+    max_joint_rate: MaxJointRateOut,
+    max_path_deviation: AtOut,
+    max_off_axis_deviation: AtOut,
+    departure_tolerance: f64,
+    departed_from_command: Option<MomentOut>,
+    final_position_error: f64,
+    #[serde(rename = "final")]
+    last: MomentOut,
+    policy_report: PolicyReportOut,
+    /// The multibody run's summary, with `[dynamics]`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    dynamics: Option<crate::multibody_run::DynamicsSummary>,
+    verdict: String,
+    /// The policy is damping (the text says how much it damped).
+    #[serde(skip)]
+    damp_policy: bool,
+}
+
+impl SimSummary {
+    /// The summary of a kinematic run (`dynamics` added by the caller).
+    pub fn new(sc: &LoadedScenario, s: &Summary) -> Self {
+        let u = sc.length_unit.as_str();
+        let k = 1.0 / sc.length_unit.metres();
+        let k3 = k * k * k;
+        let c = &sc.scenario.control;
+        let p = &s.policy;
+        let mut out = SimSummary {
+            scenario: sc.name.clone(),
+            description: sc.description.clone(),
+            source: sc.source.to_string(),
+            leg: LegOut {
+                name: sc.leg.model.name().to_string(),
+                source: sc.leg.source.to_string(),
+            },
+            mode: sc.scenario.mode.as_str(),
+            units: UnitsOut {
+                length: u,
+                angle: "rad",
+                time: "s",
+                velocity: format!("{u}/s"),
+                joint_rate: "rad/s",
+                det_j: format!("{u}^3"),
+                sigma_min: format!("{u}/rad"),
+                damping: format!("{u}/rad"),
+            },
+            length_unit: u,
+            integrator: sc.scenario.integrator.as_str(),
+            dt: sc.scenario.dt,
+            duration: sc.scenario.duration,
+            steps: s.steps,
+            decimation: sc.scenario.decimation,
+            samples_recorded: s.recorded,
+            command: sc.scenario.command.kind(),
+            controller: controller_out(&c.controller, k),
+            policy: policy_out(&c.policy, k),
+            threshold: ThresholdOut {
+                det_j: c.threshold.det * k3,
+                sigma_min: c.threshold.sigma_min.map(|v| v * k),
+            },
+            max_joint_rate_limit: c.max_joint_rate,
+            start: StartOut {
+                q: [sc.scenario.q0.x, sc.scenario.q0.y, sc.scenario.q0.z],
+            },
+            threshold_crossed: !s.episodes.is_empty(),
+            min_abs_det_j: at(&s.min_abs_det, k3),
+            min_sigma_min: at(&s.min_sigma_min, k),
+            episodes: s.episodes.iter().map(|e| episode(e, k)).collect(),
+            det_j_sign_changes: SignChangesOut {
+                count: s.det_sign_changes.len(),
+                t: s.det_sign_changes.clone(),
+            },
+            max_joint_rate: MaxJointRateOut {
+                value: s.max_joint_rate.value,
+                t: s.max_joint_rate.t,
+                joint: s.max_joint_rate_joint,
+            },
+            max_path_deviation: at(&s.max_path_deviation, k),
+            max_off_axis_deviation: at(&s.max_off_axis, k),
+            departure_tolerance: sc.scenario.departure_tolerance * k,
+            departed_from_command: s.departed.as_ref().map(|m| moment(m, k)),
+            final_position_error: s.final_position_error * k,
+            last: moment(&s.last, k),
+            policy_report: PolicyReportOut {
+                active_steps: p.active_steps,
+                first_active: p.first_active.as_ref().map(|m| moment(m, k)),
+                min_scale: p.min_scale,
+                max_damping: p.max_damping * k,
+                stopped: p.stopped.as_ref().map(|m| moment(m, k)),
+                pseudo_inverse_evaluations: p.pseudo_inverse_steps,
+                first_pseudo_inverse_t: p.first_pseudo_inverse,
+                rate_limited_steps: p.rate_limited_steps,
+            },
+            dynamics: None,
+            verdict: String::new(),
+            damp_policy: matches!(c.policy, SingularityPolicy::Damp { .. }),
+        };
+        out.verdict = out.text();
+        out
+    }
+
+    /// A few honest lines: what happened near singularities, what the policy did, the errors.
+    pub fn text(&self) -> String {
+        let u = self.length_unit;
+        let th = self.threshold.det_j;
+        let mut out = format!(
+            "{} ({}, {}, {}, policy {}): {} steps of {} s.",
+            self.scenario, self.integrator, self.command, self.controller.name, self.policy.name, self.steps, self.dt
+        );
         let _ = write!(
             out,
-            " {} near-singular episode(s), {:.3} s in all; the threshold was first crossed at t = {:.3} s with the \
-             foot at ({:.1}, {:.1}, {:.1}) {u}, closest locus {}; the largest joint rate was {:.3} rad/s then and \
-             {:.4e} rad/s at most inside the episodes (t = {:.3} s).",
-            s.episodes.len(),
-            s.episodes.iter().map(|e| e.end.t - e.start.t).sum::<f64>(),
-            e.start.t,
-            f.x,
-            f.y,
-            f.z,
-            e.closest_locus.as_str(),
-            e.joint_rate_at_start,
-            peak.value,
-            peak.t
+            " min |det J| = {:.4e} {u}^3 at t = {:.3} s (threshold {th:e} {u}^3).",
+            self.min_abs_det_j.value, self.min_abs_det_j.t
         );
-    }
-    if !s.det_sign_changes.is_empty() {
+        match self.episodes.first() {
+            None => out.push_str(" No near-singular configuration."),
+            Some(e) => {
+                let f = e.start.foot;
+                let peak = self
+                    .episodes
+                    .iter()
+                    .map(|e| e.max_joint_rate)
+                    .fold(e.max_joint_rate, |a, b| if b.value > a.value { b } else { a });
+                let _ = write!(
+                    out,
+                    " {} near-singular episode(s), {:.3} s in all; the threshold was first crossed at t = {:.3} s with the \
+                     foot at ({:.1}, {:.1}, {:.1}) {u}, closest locus {}; the largest joint rate was {:.3} rad/s then and \
+                     {:.4e} rad/s at most inside the episodes (t = {:.3} s).",
+                    self.episodes.len(),
+                    self.episodes.iter().map(|e| e.duration).sum::<f64>(),
+                    e.start.t,
+                    f[0],
+                    f[1],
+                    f[2],
+                    e.closest_locus,
+                    e.joint_rate_at_start,
+                    peak.value,
+                    peak.t
+                );
+            }
+        }
+        if let Some(first) = self.det_j_sign_changes.t.first() {
+            let _ = write!(
+                out,
+                " det J changed sign {} time(s) (the leg went through a singular locus), first at t = {:.3} s.",
+                self.det_j_sign_changes.count, first
+            );
+        }
+        let p = &self.policy_report;
+        if p.pseudo_inverse_evaluations > 0 {
+            let _ = write!(
+                out,
+                " J was numerically singular in {} evaluation(s) (first at t = {:.3} s): the minimum-norm solution J+v was used.",
+                p.pseudo_inverse_evaluations,
+                p.first_pseudo_inverse_t.unwrap_or(0.0)
+            );
+        }
+        if let Some(m) = &p.stopped {
+            let _ = write!(out, " The stop policy halted the leg at t = {:.3} s.", m.t);
+        }
+        if p.min_scale < 1.0 {
+            let _ = write!(out, " The command was slowed down to {:.3e} of its speed.", p.min_scale);
+        }
+        if self.damp_policy && p.active_steps > 0 {
+            let _ = write!(
+                out,
+                " Damping was used in {} step(s), up to {:.3} {u}/rad.",
+                p.active_steps, p.max_damping
+            );
+        }
+        if let Some(d) = &self.departed_from_command {
+            let _ = write!(
+                out,
+                " The foot departed from the command (|x - x_d| > {} {u}) at t = {:.3} s.",
+                self.departure_tolerance, d.t
+            );
+        }
         let _ = write!(
             out,
-            " det J changed sign {} time(s) (the leg went through a singular locus), first at t = {:.3} s.",
-            s.det_sign_changes.len(),
-            s.det_sign_changes[0]
+            " Largest joint rate {:.4e} rad/s (q{}, t = {:.3} s); largest deviation from the commanded path {:.4e} {u} \
+             (t = {:.3} s), off the commanded axis {:.4e} {u}; final position error {:.4e} {u}.",
+            self.max_joint_rate.value,
+            self.max_joint_rate.joint,
+            self.max_joint_rate.t,
+            self.max_path_deviation.value,
+            self.max_path_deviation.t,
+            self.max_off_axis_deviation.value,
+            self.final_position_error
         );
+        if let Some(d) = &self.dynamics {
+            out.push_str(&d.text());
+        }
+        out
     }
-    let p = &s.policy;
-    if p.pseudo_inverse_steps > 0 {
-        let _ = write!(
-            out,
-            " J was numerically singular in {} evaluation(s) (first at t = {:.3} s): the minimum-norm solution J+v was used.",
-            p.pseudo_inverse_steps,
-            p.first_pseudo_inverse.unwrap_or(0.0)
-        );
-    }
-    if let Some(m) = &p.stopped {
-        let _ = write!(out, " The stop policy halted the leg at t = {:.3} s.", m.t);
-    }
-    if p.min_scale < 1.0 {
-        let _ = write!(out, " The command was slowed down to {:.3e} of its speed.", p.min_scale);
-    }
-    if matches!(c.policy, SingularityPolicy::Damp { .. }) && p.active_steps > 0 {
-        let _ = write!(
-            out,
-            " Damping was used in {} step(s), up to {:.3} {u}/rad.",
-            p.active_steps,
-            p.max_damping * k
-        );
-    }
-    if let Some(d) = &s.departed {
-        let _ = write!(
-            out,
-            " The foot departed from the command (|x - x_d| > {} {u}) at t = {:.3} s.",
-            sc.scenario.departure_tolerance * k,
-            d.t
-        );
-    }
-    let _ = write!(
-        out,
-        " Largest joint rate {:.4e} rad/s (q{}, t = {:.3} s); largest deviation from the commanded path {:.4e} {u} \
-         (t = {:.3} s), off the commanded axis {:.4e} {u}; final position error {:.4e} {u}.",
-        s.max_joint_rate.value,
-        s.max_joint_rate_joint,
-        s.max_joint_rate.t,
-        s.max_path_deviation.value * k,
-        s.max_path_deviation.t,
-        s.max_off_axis.value * k,
-        s.final_position_error * k
-    );
-    out
 }
