@@ -731,3 +731,40 @@ fn a_chain_with_a_prismatic_joint_is_solved_numerically() {
     assert!((fk::foot_position(&leg, &sol.q).unwrap() - t).norm() < NUMERIC_TOL_M);
     assert!((0.0..=0.15).contains(&sol.q[2]));
 }
+
+/// A stopped run's residual against the seed's, m: the iterates include the seed (the
+/// default leg has no limits to project it into), so the best one's residual is never
+/// larger; the library's and std's FK of one q agree to ~1e-16 m; 1e-12 m.
+const BEST_ITERATE_TOL_M: f64 = 1e-12;
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    /// Newton (undamped, it overshoots) and gradient descent with a step size beyond its
+    /// stability bound 2/σ²_max (it diverges), stopped early: the configuration they
+    /// report is the best they visited — its std-FK residual is the reported one and
+    /// no larger than the seed's.
+    #[test]
+    fn a_stopped_solver_reports_its_best_iterate(
+        q in prop::array::uniform3(-3.0f64..3.0),
+        seed in prop::array::uniform3(-3.0f64..3.0),
+        iterations in 1usize..6,
+    ) {
+        let leg = LegModel::seed_default();
+        let g = seed_geometry();
+        let t = foot_std(&g, &Vector3::from(q));
+        let seed_residual = (foot_std(&g, &Vector3::from(seed)) - t).norm();
+        let newton = Newton { max_iterations: iterations, ..Newton::default() };
+        // σ²_max ≤ 0.16 m² on this leg: α = 40 rad²/m² is far beyond 2/σ²_max = 12.5
+        let gradient = GradientDescent { step_size: 40.0, max_iterations: 10 * iterations, ..GradientDescent::default() };
+        for solver in [&newton as &dyn IkSolver, &gradient] {
+            if let Err(IkError::NotConverged { residual, q, .. }) = solver.solve(&leg, &t, &seed) {
+                let actual = (foot_std(&g, &Vector3::new(q[0], q[1], q[2])) - t).norm();
+                prop_assert!((residual - actual).abs() < BEST_ITERATE_TOL_M,
+                    "{}: residual {} m, FK of q {} m", solver.name(), residual, actual);
+                prop_assert!(residual <= seed_residual + BEST_ITERATE_TOL_M,
+                    "{}: residual {} m, the seed's {} m", solver.name(), residual, seed_residual);
+            }
+        }
+    }
+}

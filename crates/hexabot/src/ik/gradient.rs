@@ -65,15 +65,31 @@ where
     project(chain, &mut theta);
     let (mut f, mut jac) = chain.eval(&theta);
     let mut iterations = 0;
+    // the best iterate so far (a step size beyond 2/σ²_max diverges): a run that stops
+    // without converging reports the closest configuration it visited, not the last
+    let mut best_theta = theta.clone();
+    let mut best_cost = f64::INFINITY;
     loop {
         let err = f - target; // f(θ) − X
         let cost = 0.5 * err.norm_squared();
-        if cost < opts.threshold || iterations == opts.max_iterations {
+        if cost < best_cost {
+            best_theta.copy_from(&theta);
+            best_cost = cost;
+        }
+        if cost < opts.threshold {
             return Outcome {
                 residual: err.norm(),
-                converged: cost < opts.threshold,
+                converged: true,
                 iterations,
                 q: theta,
+            };
+        }
+        if iterations == opts.max_iterations || !cost.is_finite() {
+            return Outcome {
+                residual: (2.0 * best_cost).sqrt(),
+                converged: false,
+                iterations,
+                q: best_theta,
             };
         }
         let grad = jac.tr_mul(&err); // ∂C/∂θ = Jᵀ(f − X)

@@ -51,16 +51,34 @@ where
     project(chain, &mut q);
     let tol2 = opts.tolerance * opts.tolerance;
     let mut iterations = 0;
+    // the best iterate so far: an undamped step can overshoot, and a run that stops
+    // without converging reports the closest configuration it visited, not the last
+    let mut best_q = q.clone();
+    let mut best_cost = f64::INFINITY;
     loop {
         let (f, jac) = chain.eval(&q);
         let e = target - f;
         let cost = e.norm_squared();
-        if cost < tol2 || iterations == opts.max_iterations {
+        if cost < best_cost {
+            best_q.copy_from(&q);
+            best_cost = cost;
+        }
+        if cost < tol2 {
             return Outcome {
                 residual: cost.sqrt(),
-                converged: cost < tol2,
+                converged: true,
                 iterations,
                 q,
+            };
+        }
+        // a step that left the finite numbers (a huge pseudo-inverse step on a chain
+        // without limits) ends the run at the best iterate
+        if iterations == opts.max_iterations || !cost.is_finite() {
+            return Outcome {
+                residual: best_cost.sqrt(),
+                converged: false,
+                iterations,
+                q: best_q,
             };
         }
         iterations += 1;
