@@ -24,7 +24,7 @@ const OUT_ENV: &str = "HEXABOT_KERNEL_PATHS_OUT";
 /// Configurations per family of inputs: enough to visit every branch of the kernels
 /// (quadrants, IK branches, the batch's partial last group) many times.
 const CASES: usize = 400;
-/// Batch size: not a multiple of the lanes (4) nor of the chunk (256).
+/// Batch size: not a multiple of the lanes (4 or 8) nor of the chunk (256).
 const BATCH: usize = 1_003;
 
 /// xorshift64: uniform in [−1, 1).

@@ -39,8 +39,7 @@
 //! evaluation takes its sines and cosines of (a1, a2, a3, a2 + a3) in one call of the
 //! four-lane `trig` kernel and runs through the crate's one dispatch
 //! (`kernels::dispatch`), like the kinematic closed forms of `geometry.rs`: the same bits
-//! on every path. ([`ClosedForm::gravity`] alone is not dispatched, but inlined into the
-//! caller: for so short a chain the call costs more than the wider registers save.)
+//! on every path.
 //!
 //! Tests check every term against the recursive algorithms on a twin model without the
 //! closed forms (`tests/dynamics.rs`, and this file's unit tests).

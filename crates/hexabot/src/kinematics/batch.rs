@@ -5,7 +5,7 @@
 //! same straight-line code over consecutive elements, SIMD across configurations: the
 //! branch-free sines and cosines of `trig.rs`, then the closed forms of [`LegGeometry`]
 //! (`docs/conventions.md`; s23 and c23 by the angle-sum formulas). The loops run in
-//! chunks of [`CHUNK`] configurations: sines and cosines four at a time
+//! chunks of [`CHUNK`] configurations: sines and cosines eight at a time
 //! ([`sin_cos_lanes`]) into arrays on the stack, then the closed forms in loops the
 //! compiler vectorizes, for the instruction set chosen once per process
 //! ([`dispatch`](crate::kernels::dispatch)); every path gives the same bits. The results
@@ -24,8 +24,9 @@ use crate::kinematics::geometry::LegGeometry;
 /// Configurations per inner chunk (the sines and cosines of a chunk live on the stack).
 pub const CHUNK: usize = 256;
 
-/// Angles per trigonometric group: one 256-bit register.
-const LANES: usize = 4;
+/// Angles per trigonometric group: one 512-bit register on the AVX-512 path, two 256-bit
+/// ones on the AVX2 path ([`sin_cos_lanes`]).
+const LANES: usize = 8;
 
 /// Joint values of many configurations of a three-joint leg, one column per joint (rad).
 ///
@@ -146,7 +147,7 @@ fn chunk_trig(g: &LegGeometry, q: [&[f64]; 3], lo: usize, n: usize, t: &mut Chun
     for (j, column) in q.iter().enumerate() {
         let qj = &column[lo..lo + n];
         let (s, c) = (&mut t.s[j][..n], &mut t.c[j][..n]);
-        // LANES at a time (one 256-bit register); each group falls
+        // LANES at a time (one 512-bit or two 256-bit registers); each group falls
         // back to `trig::sin_cos` by itself when an angle is beyond the fast path
         let off = g.offsets[j];
         let mut i = 0;
