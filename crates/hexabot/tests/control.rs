@@ -3,7 +3,7 @@
 //! from the link lengths, integrators' observed order on problems with known solutions,
 //! central finite differences, and nalgebra's SVD and pseudo-inverse.
 
-use hexabot::control::command::{Command, Plane, TimeScaling, VelocityProfile};
+use hexabot::control::command::{Command, Plane, Target, TimeScaling, VelocityProfile};
 use hexabot::control::experiment::{simulate, Mode, Run, Scenario, ScenarioError};
 use hexabot::control::resolved_rate::*;
 use hexabot::integrate::{step, Integrator};
@@ -511,4 +511,122 @@ fn scenario_seed_is_the_reports_experiment_as_written_here() {
             );
         }
     }
+}
+
+/// The pivot test's decision against its definition, |det J| > PIVOT_RTOL·‖J‖_F³ (module
+/// docs), on both sides of it: a factor 4 in det²/(PIVOT_RTOL²·‖J‖_F⁶) either way, far
+/// beyond rounding, close enough that a threshold off by a factor (a mutated product)
+/// decides one of the two wrongly.
+const PIVOT_SIDE_FACTOR: f64 = 4.0;
+
+/// det² / (PIVOT_RTOL² ‖J‖_F⁶) from nalgebra's determinant and Frobenius norm.
+fn pivot_ratio(j: &Matrix3<f64>) -> f64 {
+    let n2 = j.norm_squared();
+    j.determinant().powi(2) / (PIVOT_RTOL * PIVOT_RTOL * n2 * n2 * n2)
+}
+
+#[test]
+fn the_pivot_test_decides_at_its_documented_threshold() {
+    // diagonal matrices with ‖J‖_F² ≈ 10 (so that a sum of the norms in place of a product
+    // moves the threshold), the smallest entry at either side of the threshold
+    for side in [1.0 / PIVOT_SIDE_FACTOR, PIVOT_SIDE_FACTOR] {
+        // det² = 9e², n ≈ 10: e = sqrt(side·r²·n³/9), iterated once for n's own e²
+        let mut e: f64 = (side * PIVOT_RTOL * PIVOT_RTOL * 1e3 / 9.0).sqrt();
+        e = (side * PIVOT_RTOL * PIVOT_RTOL * (10.0 + e * e).powi(3) / 9.0).sqrt();
+        let j = Matrix3::from_diagonal(&Vector3::new(3.0, 1.0, e));
+        let ratio = pivot_ratio(&j);
+        assert!(
+            (ratio / side - 1.0).abs() < 1e-9,
+            "constructed ratio {ratio}, wanted {side}"
+        );
+        let v = Vector3::new(0.3, -0.2, 0.1);
+        let (x, how) = solve(&j, j.determinant(), &v);
+        if side > 1.0 {
+            assert_eq!(how, Solve::Regular, "|det| above the threshold (ratio {ratio})");
+            // the exact inverse of a diagonal matrix, entry by entry
+            let exact = Vector3::new(v.x / 3.0, v.y, v.z / e);
+            assert!((x - exact).norm() <= 1e-12 * exact.norm(), "{x} vs {exact}");
+        } else {
+            assert_eq!(how, Solve::PseudoInverse, "|det| below the threshold (ratio {ratio})");
+            // J⁺ drops singular values ≤ PIVOT_RTOL·σ_max = 3e-9: e ≈ 1.7e-8 is kept, so the
+            // minimum-norm solution is still the exact inverse here
+            let exact = Vector3::new(v.x / 3.0, v.y, v.z / e);
+            assert!((x - exact).norm() <= 1e-9 * exact.norm(), "{x} vs {exact}");
+        }
+    }
+}
+
+#[test]
+fn the_leg_rates_take_the_pivot_decision_of_solve_on_both_sides_of_the_threshold() {
+    // The seed leg near the stretched knee: det J = −L2 L3 sin q3 (L1 + L2 c2 + L3 c23)
+    // is linear in sin q3 there while ‖J‖_F barely moves, so q3 is found by bisection on
+    // the pivot ratio (nalgebra's determinant and norm of the closed-form J)
+    let g = geometry();
+    let control = RateControl {
+        controller: Controller::OpenLoop,
+        policy: SingularityPolicy::None,
+        threshold: Threshold {
+            det: SEED_THRESHOLD,
+            sigma_min: None,
+        },
+        max_joint_rate: None,
+    };
+    let (q1, q2) = (0.2, 0.3);
+    for side in [1.0 / PIVOT_SIDE_FACTOR, PIVOT_SIDE_FACTOR] {
+        let ratio_at = |q3: f64| pivot_ratio(&g.position_jacobian(&Vector3::new(q1, q2, q3)));
+        let (mut lo, mut hi) = (0.0f64, 1e-3f64); // ratio 0 at q3 = 0, ≫ 4 at 1e-3 rad
+        assert!(ratio_at(hi) > side);
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if ratio_at(mid) < side {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        let q = Vector3::new(q1, q2, hi);
+        let k = g.kinematics(&q);
+        let target = Target {
+            position: k.foot,
+            velocity: Vector3::new(0.01, 0.02, -0.01),
+        };
+        let r = joint_rates_with(&g, &q, &k, &target, &control);
+        let expect = if side > 1.0 {
+            Solve::Regular
+        } else {
+            Solve::PseudoInverse
+        };
+        assert_eq!(r.solve, expect, "q3 = {:e} rad, ratio {}", hi, ratio_at(hi));
+        assert_eq!(r.solve, solve(&k.jacobian, k.det, &target.velocity).1);
+        assert!(r.qd.iter().all(|v| v.is_finite()));
+    }
+    // exactly singular (q3 = 0): never Cramer's rule
+    let q = Vector3::new(q1, q2, 0.0);
+    let k = g.kinematics(&q);
+    let target = Target {
+        position: k.foot,
+        velocity: Vector3::new(0.01, 0.02, -0.01),
+    };
+    let r = joint_rates_with(&g, &q, &k, &target, &control);
+    assert_eq!(r.solve, Solve::PseudoInverse);
+    assert!(r.qd.iter().all(|v| v.is_finite()));
+}
+
+#[test]
+fn controllers_and_policies_have_their_documented_identifiers() {
+    // the identifiers the scenario files and summary.json use (docs/formats)
+    assert_eq!(Controller::OpenLoop.as_str(), "open_loop");
+    assert_eq!(Controller::ClosedLoop { gain: 1.0 }.as_str(), "closed_loop");
+    assert_eq!(
+        Controller::DampedLeastSquares {
+            damping: 0.01,
+            gain: 1.0
+        }
+        .as_str(),
+        "damped_least_squares"
+    );
+    assert_eq!(SingularityPolicy::None.as_str(), "none");
+    assert_eq!(SingularityPolicy::Stop.as_str(), "stop");
+    assert_eq!(SingularityPolicy::Damp { max_damping: 0.01 }.as_str(), "damp");
+    assert_eq!(SingularityPolicy::Scale { approach_time: 0.1 }.as_str(), "scale");
 }
