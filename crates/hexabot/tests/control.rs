@@ -630,3 +630,48 @@ fn controllers_and_policies_have_their_documented_identifiers() {
     assert_eq!(SingularityPolicy::Damp { max_damping: 0.01 }.as_str(), "damp");
     assert_eq!(SingularityPolicy::Scale { approach_time: 0.1 }.as_str(), "scale");
 }
+
+/// The damping law against its statement (module docs): below the threshold, with the
+/// closeness r = |det J| / threshold (or σ_min / its threshold when that is smaller),
+/// λ = sqrt(λ_base² + λ_max² (1 − r²)); det from nalgebra's determinant, σ_min from
+/// nalgebra's SVD of the same J. Both are rounded differently from the library's own, so
+/// λ agrees to a relative 1e-9 (r ∈ (0.1, 0.9) here, far from where the law is steep).
+const DAMPING_LAW_RTOL: f64 = 1e-9;
+
+#[test]
+fn the_damping_law_uses_the_closeness_of_det_and_of_sigma_min() {
+    let g = geometry();
+    let max_damping = 0.02;
+    let q = Vector3::new(0.2, 0.3, 0.05); // knee nearly straight: |det J| small
+    let k = g.kinematics(&q);
+    let det = k.jacobian.determinant();
+    let sigma = k.jacobian.svd(false, false).singular_values.min();
+    let target = Target {
+        position: k.foot,
+        velocity: Vector3::new(0.01, 0.0, 0.0),
+    };
+    // (threshold det, threshold σ_min, r expected): det alone; σ_min the closer of the two
+    let cases = [
+        (det.abs() / 0.4, None, 0.4f64),
+        (det.abs() / 0.8, Some(sigma / 0.3), 0.3),
+    ];
+    for (det_threshold, sigma_threshold, r) in cases {
+        let control = RateControl {
+            controller: Controller::OpenLoop,
+            policy: SingularityPolicy::Damp { max_damping },
+            threshold: Threshold {
+                det: det_threshold,
+                sigma_min: sigma_threshold,
+            },
+            max_joint_rate: None,
+        };
+        let rates = joint_rates_with(&g, &q, &k, &target, &control);
+        assert!(rates.near);
+        let expect = max_damping * (1.0 - r * r).sqrt();
+        assert!(
+            (rates.damping - expect).abs() <= DAMPING_LAW_RTOL * expect,
+            "λ = {} m/rad, the law gives {expect} (r = {r})",
+            rates.damping
+        );
+    }
+}
