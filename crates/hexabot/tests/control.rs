@@ -675,3 +675,42 @@ fn the_damping_law_uses_the_closeness_of_det_and_of_sigma_min() {
         );
     }
 }
+
+/// The normal equations of damped least squares, (JᵀJ + λ²I) q̇ = Jᵀ v, solved by
+/// nalgebra's LU, against the controller's q̇: κ ≈ 10 here, so a relative 1e-10.
+const DLS_RTOL: f64 = 1e-10;
+
+#[test]
+fn the_damped_least_squares_controller_damps_away_from_singularities() {
+    let g = geometry();
+    let damping = 0.05;
+    let q = q0(); // the standing pose: far from the loci, so no policy acts
+    let k = g.kinematics(&q);
+    let target = Target {
+        position: k.foot,
+        velocity: Vector3::new(0.03, -0.01, 0.02),
+    };
+    let control = RateControl {
+        controller: Controller::DampedLeastSquares { damping, gain: 0.0 },
+        policy: SingularityPolicy::None,
+        threshold: Threshold {
+            det: SEED_THRESHOLD,
+            sigma_min: None,
+        },
+        max_joint_rate: None,
+    };
+    let rates = joint_rates_with(&g, &q, &k, &target, &control);
+    assert!(!rates.near);
+    assert_eq!(rates.damping, damping);
+    let j = k.jacobian;
+    let normal = j.transpose() * j + Matrix3::identity() * damping * damping;
+    let expect = normal.lu().solve(&(j.transpose() * target.velocity)).unwrap();
+    assert!(
+        (rates.qd - expect).norm() <= DLS_RTOL * expect.norm(),
+        "{} vs {expect}",
+        rates.qd
+    );
+    // and it is not the undamped solve
+    let plain = j.lu().solve(&target.velocity).unwrap();
+    assert!((rates.qd - plain).norm() > 1e3 * DLS_RTOL * plain.norm());
+}
