@@ -8,8 +8,9 @@
 //! * leaves no output file or directory behind when it refuses, and no temporary file,
 //! * finishes within [`CASE_TIME_LIMIT`] (a hang or unbounded work is a failure).
 //!
-//! The seed is fixed (proptest's regression file records any failure), so a CI run is
-//! repeatable; `PROPTEST_CASES` raises the count for a longer local campaign.
+//! The seed is fixed ([`FUZZ_SEED`]; proptest's regression file records any failure), so a
+//! CI run is repeatable; `PROPTEST_CASES` raises the count and `PROPTEST_RNG_SEED` draws
+//! other cases, for a longer local campaign.
 
 use proptest::prelude::*;
 use proptest::test_runner::{Config, FileFailurePersistence};
@@ -177,6 +178,9 @@ fn check(args: &[String], dir: &Path, r: &Run, outputs: &[&str]) -> Result<(), T
     Ok(())
 }
 
+/// The battery's seed (any u64; changing it draws other cases).
+const FUZZ_SEED: u64 = 0x6865_7861_626f_7421;
+
 fn config() -> Config {
     Config {
         cases: std::env::var("PROPTEST_CASES")
@@ -185,6 +189,13 @@ fn config() -> Config {
             .unwrap_or(CASES),
         failure_persistence: Some(Box::new(FileFailurePersistence::WithSource("regressions"))),
         rng_algorithm: proptest::test_runner::RngAlgorithm::ChaCha,
+        // proptest draws a random seed unless told: fixed here, PROPTEST_RNG_SEED for another
+        rng_seed: proptest::test_runner::RngSeed::Fixed(
+            std::env::var("PROPTEST_RNG_SEED")
+                .ok()
+                .and_then(|v| v.parse().ok())
+                .unwrap_or(FUZZ_SEED),
+        ),
         ..Config::default()
     }
 }

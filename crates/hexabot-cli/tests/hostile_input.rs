@@ -410,3 +410,33 @@ fn plot_refuses_samples_whose_time_goes_back() {
     );
     assert!(!figs.exists());
 }
+
+#[test]
+fn a_tolerance_beyond_the_numeric_domain_is_refused_naming_the_flag_and_bound() {
+    // 1e308 mm: finite, but the gradient's ½·tol² overflows; the domain's longest length is
+    // 1e6 m = 1e9 mm (the seed leg's unit is mm)
+    for method in ["gradient", "lm", "newton"] {
+        let out = hexabot(&[
+            "ik",
+            "--target",
+            "100,50,-50",
+            "--method",
+            method,
+            "--tolerance",
+            "1e308",
+            "--json",
+        ]);
+        assert_eq!(out.code, 2, "{method}: {}", out.stderr);
+        for s in [&out.stdout, &out.stderr] {
+            assert!(!s.contains("inf") && !s.contains("NaN"), "{method}: {s}");
+        }
+        assert!(
+            out.stderr.contains("--tolerance") && out.stderr.contains("1e9 mm"),
+            "{method}: {}",
+            out.stderr
+        );
+    }
+    // the bound itself is a valid tolerance
+    let out = hexabot(&["ik", "--target", "100,50,-50", "--method", "lm", "--tolerance", "1e9"]);
+    assert_eq!(out.code, 0, "{}", out.stderr);
+}

@@ -408,13 +408,19 @@ fn seed_si(leg: &LoadedLeg, args: &IkArgs) -> Result<Vec<f64>> {
 }
 
 fn solver(leg: &LoadedLeg, method: Method, args: &IkArgs) -> Result<Chosen> {
+    let unit = leg.length_unit;
     let tolerance = match args.tolerance {
         None => None,
-        Some(t) if t.is_finite() && t > 0.0 => Some(leg.length_unit.unit_to_si(t)),
-        Some(t) => crate::bad_input!(
-            "--tolerance: {t} {} is not a positive finite length",
-            leg.length_unit.as_str()
+        // a length of the numeric domain (so that the gradient's ½·tol² stays finite too)
+        Some(t) if t.is_finite() && t > 0.0 && unit.unit_to_si(t) <= hexabot::model::domain::MAX_LENGTH => {
+            Some(unit.unit_to_si(t))
+        }
+        Some(t) if t.is_finite() && t > 0.0 => crate::bad_input!(
+            "--tolerance: {t:e} {u} is beyond the numeric domain (at most {max:e} {u})",
+            u = unit.as_str(),
+            max = unit.si_to_unit(hexabot::model::domain::MAX_LENGTH)
         ),
+        Some(t) => crate::bad_input!("--tolerance: {t} {} is not a positive finite length", unit.as_str()),
     };
     Ok(match method {
         Method::Analytic => {
