@@ -231,6 +231,11 @@ proptest! {
         seed in [edge_number(), edge_number(), edge_number()],
         method in prop::sample::select(vec!["analytic", "lm", "newton", "gradient"]),
         tolerance in edge_number(),
+        // iteration caps at the edges (the largest accepted cap itself is left out: in a
+        // debug build a gradient run to ten million iterations takes about the case's limit)
+        iterations in prop::option::of(prop::sample::select(vec![
+            "0", "1", "1000", "10000001", "18446744073709551615", "-1", "1e3", "abc",
+        ])),
         json in any::<bool>(),
     ) {
         let dir = scratch();
@@ -241,6 +246,9 @@ proptest! {
         if method != "analytic" {
             args.extend(["--seed".into(), format!("{},{},{}", fmt(seed[0]), fmt(seed[1]), fmt(seed[2]))]);
             args.extend(["--tolerance".into(), fmt(tolerance)]);
+            if let Some(n) = iterations {
+                args.extend(["--max-iterations".into(), n.to_string()]);
+            }
         }
         if json { args.push("--json".into()); }
         let r = run(&dir, &args);

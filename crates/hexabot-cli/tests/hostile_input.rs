@@ -440,3 +440,52 @@ fn a_tolerance_beyond_the_numeric_domain_is_refused_naming_the_flag_and_bound() 
     let out = hexabot(&["ik", "--target", "100,50,-50", "--method", "lm", "--tolerance", "1e9"]);
     assert_eq!(out.code, 0, "{}", out.stderr);
 }
+
+#[test]
+fn iteration_caps_beyond_the_commands_limits_are_refused_before_any_work() {
+    // one solve: an unreachable target would run to the cap (hours at usize::MAX)
+    let out = hexabot(&[
+        "ik",
+        "--target",
+        "350,0,0",
+        "--method",
+        "gradient",
+        "--max-iterations",
+        "18446744073709551615",
+    ]);
+    assert_eq!(out.code, 2, "{}", out.stderr);
+    assert!(
+        out.stderr.contains("--max-iterations") && out.stderr.contains("10000000"),
+        "{}",
+        out.stderr
+    );
+    // a batch: 20 000 targets × the gradient's default 200 000 iterations = 4e9 is allowed;
+    // × 1 000 000 = 2e10 is beyond the 1e10 in all
+    let dir = scratch();
+    let input = dir.join("targets.csv");
+    let mut text = String::from("x [mm],y [mm],z [mm]\n");
+    for _ in 0..20_000 {
+        text.push_str("350,0,0\n");
+    }
+    std::fs::write(&input, text).unwrap();
+    let out_csv = dir.join("out.csv");
+    let out = hexabot(&[
+        "ik",
+        "--input",
+        input.to_str().unwrap(),
+        "--method",
+        "gradient",
+        "--max-iterations",
+        "1000000",
+        "--out",
+        out_csv.to_str().unwrap(),
+    ]);
+    assert_eq!(out.code, 2, "{}", out.stderr);
+    assert!(
+        out.stderr.contains("targets.csv") && out.stderr.contains("--max-iterations") && out.stderr.contains("1e10"),
+        "{}",
+        out.stderr
+    );
+    assert!(!out_csv.exists(), "a refused run wrote its output");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -83,7 +83,8 @@ pub struct IkArgs {
     /// i.e. 1e-6 for a leg in mm).
     #[arg(long, value_name = "LENGTH", allow_hyphen_values = true)]
     tolerance: Option<f64>,
-    /// Numeric methods: iteration cap (defaults: lm and newton 100, gradient 200000).
+    /// Numeric methods: iteration cap (defaults: lm and newton 100, gradient 200000; at
+    /// most 10000000).
     #[arg(long, value_name = "N")]
     max_iterations: Option<usize>,
     /// Print JSON: {"method", "solutions": [{"q", "branch", "residual", "within_limits", "iterations"}], "length_unit"}.
@@ -94,8 +95,17 @@ pub struct IkArgs {
 /// The solver chosen, with its options, behind the library trait.
 enum Chosen {
     Analytic,
-    Numeric(Box<dyn IkSolver>),
+    /// A numeric solver and its iteration cap.
+    Numeric(Box<dyn IkSolver>, usize),
 }
+
+/// The largest `--max-iterations` accepted: ten million iterations of one solve (about a
+/// second of gradient descent), so that no single target can run for hours.
+const MAX_ITERATIONS: usize = 10_000_000;
+
+/// The most iterations a `--input` run may ask for in all (targets × the cap): about ten
+/// minutes of gradient descent; beyond it the command refuses before solving.
+const MAX_BATCH_ITERATIONS: f64 = 1e10;
 
 /// Run `hexabot ik`.
 pub fn run(args: &IkArgs) -> Result<()> {
@@ -292,7 +302,7 @@ fn solve_one(leg: &LoadedLeg, chosen: &Chosen, target: &Vector3<f64>, seed: &[f6
                 })
                 .collect())
         }
-        Chosen::Numeric(solver) => {
+        Chosen::Numeric(solver, _) => {
             let s: IkSolution = solver.solve(model, target, seed)?;
             Ok(vec![Row {
                 q: s.q.iter().enumerate().map(|(j, &v)| leg.joint_from_si(j, v)).collect(),
@@ -422,6 +432,11 @@ fn solver(leg: &LoadedLeg, method: Method, args: &IkArgs) -> Result<Chosen> {
         ),
         Some(t) => crate::bad_input!("--tolerance: {t} {} is not a positive finite length", unit.as_str()),
     };
+    if let Some(n) = args.max_iterations {
+        if n > MAX_ITERATIONS {
+            crate::bad_input!("--max-iterations {n} is above the command's limit of {MAX_ITERATIONS}");
+        }
+    }
     Ok(match method {
         Method::Analytic => {
             if args.tolerance.is_some() || args.max_iterations.is_some() {
@@ -433,13 +448,15 @@ fn solver(leg: &LoadedLeg, method: Method, args: &IkArgs) -> Result<Chosen> {
             let mut s = LevenbergMarquardt::default();
             s.tolerance = tolerance.unwrap_or(s.tolerance);
             s.max_iterations = args.max_iterations.unwrap_or(s.max_iterations);
-            Chosen::Numeric(Box::new(s))
+            let cap = s.max_iterations;
+            Chosen::Numeric(Box::new(s), cap)
         }
         Method::Newton => {
             let mut s = Newton::default();
             s.tolerance = tolerance.unwrap_or(s.tolerance);
             s.max_iterations = args.max_iterations.unwrap_or(s.max_iterations);
-            Chosen::Numeric(Box::new(s))
+            let cap = s.max_iterations;
+            Chosen::Numeric(Box::new(s), cap)
         }
         Method::Gradient => {
             let mut s = GradientDescent::default();
@@ -447,7 +464,8 @@ fn solver(leg: &LoadedLeg, method: Method, args: &IkArgs) -> Result<Chosen> {
                 s.threshold = 0.5 * t * t; // C = ½‖f − X‖² < ½ tol²
             }
             s.max_iterations = args.max_iterations.unwrap_or(s.max_iterations);
-            Chosen::Numeric(Box::new(s))
+            let cap = s.max_iterations;
+            Chosen::Numeric(Box::new(s), cap)
         }
     })
 }
@@ -557,6 +575,16 @@ fn run_batch(
         crate::output::check_out_file("--out", out)?;
     }
     let targets = read_targets(leg, input)?;
+    if let Chosen::Numeric(_, cap) = chosen {
+        let work = targets.len() as f64 * *cap as f64;
+        if work > MAX_BATCH_ITERATIONS {
+            crate::bad_input!(
+                "{}: {} targets × {cap} iterations (--max-iterations) exceed the command's limit of {MAX_BATCH_ITERATIONS:e} iterations in all: split the file or lower --max-iterations",
+                input.display(),
+                targets.len()
+            );
+        }
+    }
     let lu = leg.length_unit;
     let u = lu.as_str();
     let n = leg.model.dof();
