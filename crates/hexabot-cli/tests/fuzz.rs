@@ -8,9 +8,15 @@
 //! * leaves no output file or directory behind when it refuses, and no temporary file,
 //! * finishes within [`CASE_TIME_LIMIT`] (a hang or unbounded work is a failure).
 //!
+//! And `hexabot view` (one leg server, one robot server, started once) answers random
+//! query strings on its routes within [`ANSWER_WITHIN`] with 200 and JSON without NaN or
+//! infinity, or with a 4xx and a JSON error, and keeps answering.
+//!
 //! The seed is fixed ([`FUZZ_SEED`]; proptest's regression file records any failure), so a
 //! CI run is repeatable; `PROPTEST_CASES` raises the count and `PROPTEST_RNG_SEED` draws
 //! other cases, for a longer local campaign.
+
+mod view_fixture;
 
 use proptest::prelude::*;
 use proptest::test_runner::{Config, FileFailurePersistence};
@@ -181,6 +187,14 @@ fn check(args: &[String], dir: &Path, r: &Run, outputs: &[&str]) -> Result<(), T
 /// The battery's seed (any u64; changing it draws other cases).
 const FUZZ_SEED: u64 = 0x6865_7861_626f_7421;
 
+/// [`FUZZ_SEED`], or `PROPTEST_RNG_SEED` when set.
+fn seed() -> u64 {
+    std::env::var("PROPTEST_RNG_SEED")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(FUZZ_SEED)
+}
+
 fn config() -> Config {
     Config {
         cases: std::env::var("PROPTEST_CASES")
@@ -190,12 +204,7 @@ fn config() -> Config {
         failure_persistence: Some(Box::new(FileFailurePersistence::WithSource("regressions"))),
         rng_algorithm: proptest::test_runner::RngAlgorithm::ChaCha,
         // proptest draws a random seed unless told: fixed here, PROPTEST_RNG_SEED for another
-        rng_seed: proptest::test_runner::RngSeed::Fixed(
-            std::env::var("PROPTEST_RNG_SEED")
-                .ok()
-                .and_then(|v| v.parse().ok())
-                .unwrap_or(FUZZ_SEED),
-        ),
+        rng_seed: proptest::test_runner::RngSeed::Fixed(seed()),
         ..Config::default()
     }
 }
@@ -336,5 +345,122 @@ proptest! {
         let verdict = check(&args, &dir, &r, &["w"]);
         let _ = std::fs::remove_dir_all(&dir); // each case leaves nothing behind
         verdict?;
+    }
+}
+
+/// How soon the view must answer a query (its slowest route answers in milliseconds).
+const ANSWER_WITHIN: Duration = Duration::from_secs(5);
+
+/// A query value: edge numbers in lists of 0–4, or text that is not a number.
+fn query_value() -> impl Strategy<Value = String> {
+    prop_oneof![
+        prop::collection::vec(edge_number(), 0..5).prop_map(|v| v
+            .iter()
+            .map(|x| fmt(*x))
+            .collect::<Vec<_>>()
+            .join(",")),
+        prop::sample::select(vec![
+            "",
+            ",",
+            ",,,",
+            "nan,0,0",
+            "inf,0,0",
+            "-inf,1,2",
+            "1e309,0,0",
+            "0x10,0,0",
+            "%31,2,3",
+            "1%2C2%2C3",
+            "1;2;3",
+            "\u{0}",
+            "%00",
+            "%ZZ",
+            "0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0",
+            "1e-400,0,0",
+        ])
+        .prop_map(str::to_string),
+    ]
+}
+
+/// A query string: known and unknown names, repeated or missing values.
+fn query_string() -> impl Strategy<Value = String> {
+    let name = prop::sample::select(vec!["q", "translate", "rpy", "Q", "q[]", "", "x"]);
+    prop::collection::vec((name, query_value(), any::<bool>()), 0..4).prop_map(|parts| {
+        parts
+            .into_iter()
+            .map(|(n, v, eq)| if eq { format!("{n}={v}") } else { n.to_string() })
+            .collect::<Vec<_>>()
+            .join("&")
+    })
+}
+
+/// One case: `GET route?query` on the leg's or the robot's server.
+fn view_case(
+    servers: (&view_fixture::Server, &view_fixture::Server),
+    route: &str,
+    robot: bool,
+    query: &str,
+) -> Result<(), TestCaseError> {
+    let server = if robot { servers.1 } else { servers.0 };
+    // percent-encode what a request line cannot carry raw (spaces, controls, non-ASCII)
+    let target: String = format!("{route}?{query}")
+        .bytes()
+        .map(|b| {
+            if b.is_ascii_graphic() {
+                (b as char).to_string()
+            } else {
+                format!("%{b:02X}")
+            }
+        })
+        .collect();
+    let start = Instant::now();
+    let (status, _, body) = server.request("GET", &target);
+    let elapsed = start.elapsed();
+    let text = String::from_utf8_lossy(&body).into_owned();
+    prop_assert!(elapsed < ANSWER_WITHIN, "GET {target}: answered after {elapsed:?}");
+    prop_assert!(
+        status == 200 || (400..500).contains(&status),
+        "GET {target}: status {status}: {text}"
+    );
+    prop_assert!(
+        serde_json::from_str::<serde_json::Value>(&text).is_ok(),
+        "GET {target}: not JSON: {text}"
+    );
+    // an answer's numbers are finite (a refusal's message may name the NaN it refuses)
+    if status == 200 {
+        prop_assert!(!has_non_finite(&text), "GET {target}: non-finite number: {text}");
+    }
+    // and the server still answers a well-formed request
+    let (status, _, _) = server.request("GET", "/api/model");
+    prop_assert_eq!(status, 200, "after GET {}", target);
+    Ok(())
+}
+
+/// The view's routes under random query strings: the two servers live for the whole run
+/// and are killed when it ends (a `proptest!` function could not own them).
+#[test]
+fn view_query_strings() {
+    let leg = view_fixture::Server::start(&[]);
+    let robot = view_fixture::Server::start(&["--robot"]);
+    let mut runner = proptest::test_runner::TestRunner::new_with_rng(
+        Config {
+            failure_persistence: None,
+            ..config()
+        },
+        proptest::test_runner::TestRng::from_seed(proptest::test_runner::RngAlgorithm::ChaCha, &{
+            let mut seed = [0u8; 32];
+            seed[..8].copy_from_slice(&self::seed().to_le_bytes());
+            seed
+        }),
+    );
+    let strategy = (
+        prop::sample::select(vec!["/api/fk", "/api/robot/fk", "/api/robot/pose", "/api/model"]),
+        any::<bool>(),
+        query_string(),
+    );
+    let result = runner.run(&strategy, |(route, on_robot, query)| {
+        view_case((&leg, &robot), route, on_robot, &query)
+    });
+    if let Err(e) = result {
+        panic!("{e}");
     }
 }
