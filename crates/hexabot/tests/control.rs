@@ -714,3 +714,54 @@ fn the_damped_least_squares_controller_damps_away_from_singularities() {
     let plain = j.lu().solve(&target.velocity).unwrap();
     assert!((rates.qd - plain).norm() > 1e3 * DLS_RTOL * plain.norm());
 }
+
+/// The scale policy's law against its statement (module docs): approaching the locus
+/// (d|det J|/dt < 0 along the resolved motion) with closeness r, the task velocity is
+/// scaled by min(1, allowed / −ḋ), allowed = |det J|·max(0, 2r − 1) / (τ r (1 − r)).
+/// ḋ here is a central difference of nalgebra's |det J| along q̇ (step 1e-6 s: error
+/// ~1e-12 relative), so the scale agrees to a relative 1e-6.
+const SCALE_LAW_RTOL: f64 = 1e-6;
+
+#[test]
+fn the_scale_policy_slows_the_approach_by_its_law() {
+    let g = geometry();
+    let q = Vector3::new(0.2, 0.3, 0.3);
+    let k = g.kinematics(&q);
+    let abs_det = |q: &Vector3<f64>| g.position_jacobian(q).determinant().abs();
+    // the joint motion that shrinks |det J| fastest, and the task velocity that asks for it
+    let h = 1e-6;
+    let grad = Vector3::from_fn(|i, _| {
+        let e = Vector3::from_fn(|j, _| if i == j { h } else { 0.0 });
+        (abs_det(&(q + e)) - abs_det(&(q - e))) / (2.0 * h)
+    });
+    let qd_wanted = -grad.normalize() * 0.5; // rad/s
+    let target = Target {
+        position: k.foot,
+        velocity: k.jacobian * qd_wanted,
+    };
+    let r = 0.7;
+    let approach_time = 10.0;
+    let control = RateControl {
+        controller: Controller::OpenLoop,
+        policy: SingularityPolicy::Scale { approach_time },
+        threshold: Threshold {
+            det: abs_det(&q) / r,
+            sigma_min: None,
+        },
+        max_joint_rate: None,
+    };
+    let rates = joint_rates_with(&g, &q, &k, &target, &control);
+    assert!(rates.near);
+    let dt = 1e-6;
+    let ddet = (abs_det(&(q + qd_wanted * dt)) - abs_det(&(q - qd_wanted * dt))) / (2.0 * dt);
+    assert!(ddet < 0.0, "the motion approaches the locus");
+    let allowed = abs_det(&q) * (2.0 * r - 1.0) / (approach_time * r * (1.0 - r));
+    let expect = (allowed / -ddet).min(1.0);
+    assert!(expect < 1.0, "the case must exercise the law (scale {expect})");
+    assert!(
+        (rates.scale - expect).abs() <= SCALE_LAW_RTOL * expect,
+        "scale {} vs the law's {expect}",
+        rates.scale
+    );
+    assert!((rates.qd - qd_wanted * rates.scale).norm() <= SCALE_LAW_RTOL * qd_wanted.norm());
+}
