@@ -765,3 +765,62 @@ fn the_scale_policy_slows_the_approach_by_its_law() {
     );
     assert!((rates.qd - qd_wanted * rates.scale).norm() <= SCALE_LAW_RTOL * qd_wanted.norm());
 }
+
+#[test]
+fn a_sample_names_its_first_non_finite_quantity_and_passes_huge_finite_ones() {
+    use hexabot::control::experiment::Sample;
+    let v = |x: f64| Vector3::new(x, -x, 0.5 * x);
+    let finite = |x: f64| Sample {
+        t: 1.0,
+        q: v(x),
+        qd: v(x),
+        foot: v(x),
+        foot_velocity: v(x),
+        target: Target {
+            position: v(x),
+            velocity: v(x),
+        },
+        det: x,
+        sigma_min: x,
+        manipulability: x,
+        near: false,
+        solve: Solve::Regular,
+        policy_active: false,
+        scale: 1.0,
+        damping: x,
+        stopped: false,
+        rate_limited: false,
+    };
+    // finite at the ends of the range: nothing to name
+    for x in [0.0, -0.0, 5e-324, f64::MIN_POSITIVE, 1.0, f64::MAX, -f64::MAX] {
+        assert_eq!(finite(x).non_finite(), None, "x = {x:e}");
+    }
+    // each quantity in turn, each kind of non-finite value, in a sample otherwise huge
+    type Set = fn(&mut Sample, f64);
+    let fields: [(&str, Set); 17] = [
+        ("q", |s, x| s.q.y = x),
+        ("qd", |s, x| s.qd.z = x),
+        ("foot", |s, x| s.foot.x = x),
+        ("foot_velocity", |s, x| s.foot_velocity.y = x),
+        ("target position", |s, x| s.target.position.z = x),
+        ("target velocity", |s, x| s.target.velocity.x = x),
+        ("det J", |s, x| s.det = x),
+        ("sigma_min", |s, x| s.sigma_min = x),
+        ("manipulability", |s, x| s.manipulability = x),
+        ("scale", |s, x| s.scale = x),
+        ("damping", |s, x| s.damping = x),
+        ("q", |s, x| s.q.x = x),
+        ("q", |s, x| s.q.z = x),
+        ("qd", |s, x| s.qd.x = x),
+        ("foot", |s, x| s.foot.z = x),
+        ("foot_velocity", |s, x| s.foot_velocity.x = x),
+        ("target velocity", |s, x| s.target.velocity.z = x),
+    ];
+    for (name, set) in fields {
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            let mut s = finite(1e300);
+            set(&mut s, bad);
+            assert_eq!(s.non_finite(), Some(name), "{name} = {bad}");
+        }
+    }
+}

@@ -44,7 +44,34 @@ pub struct Sample {
 impl Sample {
     /// The first quantity of the sample that is NaN or infinite, by name, if any: the run
     /// checks every step with it and stops with [`ScenarioError::Diverged`](super::ScenarioError::Diverged).
+    #[inline(always)]
     pub fn non_finite(&self) -> Option<&'static str> {
+        // the per-step fast test: x·0 is 0 for every finite x and NaN for NaN and ±∞, so
+        // the sum of the products is NaN exactly when some quantity is not finite (no
+        // branch per value; the sum of zeros cannot overflow)
+        let v = [
+            &self.q,
+            &self.qd,
+            &self.foot,
+            &self.foot_velocity,
+            &self.target.position,
+            &self.target.velocity,
+        ];
+        let mut zero = self.det * 0.0 + self.sigma_min * 0.0 + self.manipulability * 0.0;
+        zero += self.scale * 0.0 + self.damping * 0.0;
+        for x in v {
+            zero += x.x * 0.0 + x.y * 0.0 + x.z * 0.0;
+        }
+        if zero == 0.0 {
+            return None;
+        }
+        self.first_non_finite()
+    }
+
+    /// The slow path of [`non_finite`](Self::non_finite): which quantity it is.
+    #[cold]
+    #[inline(never)]
+    fn first_non_finite(&self) -> Option<&'static str> {
         let vectors = [
             ("q", &self.q),
             ("qd", &self.qd),
