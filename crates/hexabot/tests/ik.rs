@@ -768,3 +768,16 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn a_solution_set_is_never_empty_and_counts_its_branches() {
+    // a reachable target off the coxa axis: the front coxa's two knee branches at least
+    // (the back coxa's too when the target is within reach from behind), each once
+    let g = seed_geometry();
+    let t = foot_std(&g, &Vector3::new(0.4, 0.3, -1.2));
+    let set = analytic::solve_all(&g, &[None; 3], &t, 0.0).unwrap();
+    assert!(!set.is_empty());
+    assert!(set.len() >= 2 && set.len() == set.as_slice().len(), "{}", set.len());
+    let branches: std::collections::HashSet<_> = set.as_slice().iter().map(|s| s.branch).collect();
+    assert_eq!(branches.len(), set.len(), "a branch listed twice");
+}
