@@ -781,3 +781,25 @@ fn a_solution_set_is_never_empty_and_counts_its_branches() {
     let branches: std::collections::HashSet<_> = set.as_slice().iter().map(|s| s.branch).collect();
     assert_eq!(branches.len(), set.len(), "a branch listed twice");
 }
+
+#[test]
+fn analytic_angles_are_wrapped_into_minus_pi_pi_and_limit_sides_have_names() {
+    // BranchSolution::q's documented range without limits, over configurations whose
+    // coxa angle covers both signs (so both coxa branches' a1 ± π are exercised)
+    let g = seed_geometry();
+    let mut n = 0;
+    for i in 0..64 {
+        let q1 = -3.0 + 6.0 * i as f64 / 63.0;
+        let t = foot_std(&g, &Vector3::new(q1, 0.3, -1.2));
+        let set = analytic::solve_all(&g, &[None; 3], &t, 0.0).unwrap();
+        for s in set.as_slice() {
+            for v in s.q.iter() {
+                assert!(*v > -PI && *v <= PI, "q = {:?} from q1 = {q1}", s.q);
+            }
+            n += 1;
+        }
+    }
+    assert!(n >= 128, "{n} solutions");
+    assert_eq!(LimitSide::Lower.as_str(), "lower");
+    assert_eq!(LimitSide::Upper.as_str(), "upper");
+}
