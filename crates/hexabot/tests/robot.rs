@@ -313,3 +313,62 @@ fn robot_validation_names_what_is_wrong() {
         RobotError::NonFinite { .. }
     ));
 }
+
+/// Is `p` inside or on the triangle a b c (signs of the three cross products agree)?
+fn in_triangle(p: Vector2<f64>, a: Vector2<f64>, b: Vector2<f64>, c: Vector2<f64>) -> bool {
+    let cross = |o: Vector2<f64>, u: Vector2<f64>, w: Vector2<f64>| (u - o).perp(&(w - o));
+    let (d1, d2, d3) = (cross(a, b, p), cross(b, c, p), cross(c, a, p));
+    let neg = d1 < 0.0 || d2 < 0.0 || d3 < 0.0;
+    let pos = d1 > 0.0 || d2 > 0.0 || d3 > 0.0;
+    !(neg && pos)
+}
+
+proptest! {
+    /// The hull's vertices are exactly the input points that lie in no triangle of the
+    /// other points (the brute-force definition of a convex hull's vertex, for points in
+    /// general position: random reals are, with probability one), in any input order,
+    /// counter-clockwise (positive area by the shoelace formula).
+    #[test]
+    fn the_hull_is_the_brute_force_hull_in_any_order(
+        pts in prop::collection::vec((-1.0f64..1.0, -1.0f64..1.0), 3..=6),
+        rotate in 0usize..6,
+        reverse in any::<bool>(),
+    ) {
+        let mut p: Vec<Vector2<f64>> = pts.iter().map(|&(x, y)| Vector2::new(x, y)).collect();
+        let n = p.len();
+        p.rotate_left(rotate % n);
+        if reverse { p.reverse(); }
+        let mut expect: Vec<Vector2<f64>> = Vec::new();
+        for i in 0..n {
+            let others: Vec<_> = (0..n).filter(|&j| j != i).collect();
+            let mut inside = false;
+            for a in 0..others.len() {
+                for b in a + 1..others.len() {
+                    for c in b + 1..others.len() {
+                        inside |= in_triangle(p[i], p[others[a]], p[others[b]], p[others[c]]);
+                    }
+                }
+            }
+            if !inside { expect.push(p[i]); }
+        }
+        let hull = SupportPolygon::hull(&p);
+        let got = hull.vertices();
+        prop_assert_eq!(got.len(), expect.len(), "{:?} → {:?}, expected {:?}", p, got, expect);
+        for v in &expect {
+            prop_assert!(got.contains(v), "{:?} missing from {:?}", v, got);
+        }
+        let shoelace: f64 = (0..got.len()).map(|i| got[i].perp(&got[(i + 1) % got.len()])).sum::<f64>() / 2.0;
+        prop_assert!(shoelace > 0.0, "not counter-clockwise: {:?}", got);
+    }
+}
+
+#[test]
+fn two_distinct_feet_make_a_segment_hull() {
+    let v = Vector2::new;
+    for (a, b) in [(v(0.0, 0.0), v(1.0, 0.5)), (v(1.0, 0.5), v(0.0, 0.0))] {
+        let hull = SupportPolygon::hull(&[a, b]);
+        assert_eq!(hull.vertices().len(), 2, "{:?}", hull.vertices());
+        // the margin of the segment's midpoint is minus its distance to it: 0
+        assert!(hull.margin(&((a + b) / 2.0)).unwrap().abs() < 1e-15);
+    }
+}
