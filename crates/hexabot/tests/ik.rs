@@ -803,3 +803,112 @@ fn analytic_angles_are_wrapped_into_minus_pi_pi_and_limit_sides_have_names() {
     assert_eq!(LimitSide::Lower.as_str(), "lower");
     assert_eq!(LimitSide::Upper.as_str(), "upper");
 }
+
+/// LM's first steps against its documented schedule (module docs of `ik::lm`): λ₀ =
+/// μ₀‖J‖²_F/3, δ = Jᵀ(JJᵀ + λI)⁻¹e, a step capped at 1 rad in its largest joint, and after
+/// an accepted step λ ← λ·max(1/3, 1 − (2ϱ − 1)³) with ϱ = ½(‖e‖² − ‖e_new‖²) / (½δᵀ(λδ +
+/// Jᵀe)). J here by central differences of std FK (h = 1e-6 rad: error ~1e-12 m/rad), so
+/// the configurations agree to 1e-8 rad; the schedule's mutations move them by far more.
+const LM_SCHEDULE_TOL_RAD: f64 = 1e-8;
+
+/// One documented LM step from `q` toward `t` with damping `lambda`: (q_new, δ, gain ϱ).
+fn lm_step_by_hand(
+    g: &LegGeometry,
+    q: &Vector3<f64>,
+    t: &Vector3<f64>,
+    lambda: f64,
+) -> Option<(Vector3<f64>, f64, bool)> {
+    let h = 1e-6;
+    let mut j = nalgebra::Matrix3::zeros();
+    for c in 0..3 {
+        let mut dq = Vector3::zeros();
+        dq[c] = h;
+        j.set_column(c, &((foot_std(g, &(q + dq)) - foot_std(g, &(q - dq))) / (2.0 * h)));
+    }
+    let e = t - foot_std(g, q);
+    let a = j * j.transpose() + nalgebra::Matrix3::identity() * lambda;
+    let mut delta = j.transpose() * a.lu().solve(&e).unwrap();
+    let biggest = delta.amax();
+    let capped = biggest > 1.0;
+    if capped {
+        delta *= 1.0 / biggest;
+    }
+    let q_new = q + delta;
+    let cost_new = (t - foot_std(g, &q_new)).norm_squared();
+    let predicted = 0.5 * delta.dot(&(delta * lambda + j.transpose() * e));
+    let gain = 0.5 * (e.norm_squared() - cost_new) / predicted;
+    // a rejected step is another branch of the schedule: the caller skips the case
+    (cost_new < e.norm_squared()).then_some((q_new, gain, capped))
+}
+
+fn lm_after(iterations: usize, seed: [f64; 3], t: &Vector3<f64>) -> Vector3<f64> {
+    let lm = LevenbergMarquardt {
+        max_iterations: iterations,
+        ..LevenbergMarquardt::default()
+    };
+    match lm.solve(&LegModel::seed_default(), t, &seed) {
+        Err(IkError::NotConverged { q, .. }) => Vector3::new(q[0], q[1], q[2]),
+        other => panic!("expected a stopped run, got {other:?}"),
+    }
+}
+
+#[test]
+fn lm_takes_its_documented_first_steps() {
+    let g = seed_geometry();
+    let mu0 = LevenbergMarquardt::default().initial_damping;
+    let jnorm2 = |q: &Vector3<f64>| {
+        let h = 1e-6;
+        (0..3)
+            .map(|c| {
+                let mut dq = Vector3::zeros();
+                dq[c] = h;
+                ((foot_std(&g, &(q + dq)) - foot_std(&g, &(q - dq))) / (2.0 * h)).norm_squared()
+            })
+            .sum::<f64>()
+    };
+    // targets near and far from the standing seed: some steps within the 1 rad cap, some capped
+    let seed = standing_seed();
+    let s = Vector3::from(seed);
+    let (mut plain, mut capped_seen) = (0, 0);
+    for q in [
+        [0.6, 0.3, -1.7],
+        [0.3, 0.5, -1.5],
+        [-1.5, -0.6, -0.8],
+        [1.5, 0.8, -0.6],
+        [2.5, 0.2, -1.0],
+        [-2.5, -0.2, -2.0],
+        [0.0, -1.0, -0.5],
+        [1.0, 1.2, -2.4],
+    ] {
+        let t = foot_std(&g, &Vector3::from(q));
+        let lambda0 = mu0 * jnorm2(&s) / 3.0;
+        let Some((q1, gain, capped)) = lm_step_by_hand(&g, &s, &t, lambda0) else {
+            continue;
+        };
+        let got1 = lm_after(1, seed, &t);
+        assert!(
+            (got1 - q1).amax() < LM_SCHEDULE_TOL_RAD,
+            "step 1 to {t}: {got1} vs {q1}"
+        );
+        // the second step with Nielsen's update of λ
+        let r = 2.0 * gain - 1.0;
+        let lambda1 = lambda0 * (1.0 - r * r * r).max(1.0 / 3.0);
+        let Some((q2, _, _)) = lm_step_by_hand(&g, &q1, &t, lambda1) else {
+            continue;
+        };
+        let got2 = lm_after(2, seed, &t);
+        assert!(
+            (got2 - q2).amax() < LM_SCHEDULE_TOL_RAD,
+            "step 2 to {t}: {got2} vs {q2}"
+        );
+        if capped {
+            capped_seen += 1
+        } else {
+            plain += 1
+        }
+    }
+    assert!(
+        plain >= 2 && capped_seen >= 1,
+        "cases: {plain} within the cap, {capped_seen} capped"
+    );
+}
