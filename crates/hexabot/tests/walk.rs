@@ -345,3 +345,87 @@ fn walk_parameters_are_checked() {
         Err(WalkParamError::NotPositive { name: "step height", value, unit: "m" }) if value.is_nan()
     ));
 }
+
+/// The walker's body pose against the rotation about z written out by hand, with std's
+/// sine and cosine of the yaw: the library's own trigonometry is within a few ulp.
+const BODY_POSE_TOL: f64 = 1e-14;
+
+#[test]
+fn the_walkers_body_pose_is_the_yawed_level_pose_of_the_next_tick() {
+    let robot = HexapodModel::default_robot();
+    let cmd = BodyCommand {
+        forward: 0.03,
+        lateral: 0.01,
+        yaw_rate: 0.4,
+    };
+    let scenario = Scenario::constant(cmd, 2.0).unwrap();
+    let params = WalkParams::for_speed(Gait::of(GaitKind::Tripod), scenario.max_speed());
+    let mut walker = hexabot::hexapod::walk::Walker::new(&robot, params, &scenario).unwrap();
+    let mut turned = 0;
+    for _ in 0..1500 {
+        let d = walker.tick();
+        let next = scenario.pose_at(d.t + params.tick);
+        let (s, c) = next.yaw.sin_cos();
+        let expect = nalgebra::Matrix4::new(
+            c,
+            -s,
+            0.0,
+            next.x, //
+            s,
+            c,
+            0.0,
+            next.y, //
+            0.0,
+            0.0,
+            1.0,
+            d.body_height, //
+            0.0,
+            0.0,
+            0.0,
+            1.0,
+        );
+        let got = walker.state().world_from_body.to_homogeneous();
+        assert!((got - expect).amax() < BODY_POSE_TOL, "t = {}: {got} vs {expect}", d.t);
+        turned += usize::from(next.yaw.abs() > 0.1);
+    }
+    assert!(turned > 1000, "the body must have turned ({turned} ticks past 0.1 rad)");
+}
+
+#[test]
+fn step_length_is_duty_factor_times_cycle_time_times_speed() {
+    for kind in GaitKind::ALL {
+        let p = WalkParams::for_speed(Gait::of(kind), 0.05);
+        let expect = p.gait.duty_factor * p.cycle_time * 0.08;
+        assert!((p.step_length(0.08) - expect).abs() <= 1e-15, "{kind:?}");
+        assert!(p.step_length(0.0) == 0.0);
+    }
+}
+
+#[test]
+fn walk_numbers_that_are_not_positive_are_refused_by_name() {
+    let base = WalkParams::for_speed(Gait::of(GaitKind::Tripod), 0.05);
+    for (name, bad) in [
+        (
+            "step height",
+            WalkParams {
+                step_height: -0.01,
+                ..base
+            },
+        ),
+        (
+            "cycle time",
+            WalkParams {
+                cycle_time: -1.0,
+                ..base
+            },
+        ),
+        ("tick", WalkParams { tick: -1e-3, ..base }),
+        ("tick", WalkParams { tick: 0.0, ..base }),
+    ] {
+        match bad.validate() {
+            Err(WalkParamError::NotPositive { name: n, .. }) => assert_eq!(n, name),
+            other => panic!("{name}: expected NotPositive, got {other:?}"),
+        }
+    }
+    assert!(base.validate().is_ok());
+}
