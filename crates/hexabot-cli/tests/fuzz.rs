@@ -441,17 +441,11 @@ fn view_case(
 fn view_query_strings() {
     let leg = view_fixture::Server::start(&[]);
     let robot = view_fixture::Server::start(&["--robot"]);
-    let mut runner = proptest::test_runner::TestRunner::new_with_rng(
-        Config {
-            failure_persistence: None,
-            ..config()
-        },
-        proptest::test_runner::TestRng::from_seed(proptest::test_runner::RngAlgorithm::ChaCha, &{
-            let mut seed = [0u8; 32];
-            seed[..8].copy_from_slice(&self::seed().to_le_bytes());
-            seed
-        }),
-    );
+    // config() carries the battery's fixed seed; no regression file for this runner
+    let mut runner = proptest::test_runner::TestRunner::new(Config {
+        failure_persistence: None,
+        ..config()
+    });
     let strategy = (
         prop::sample::select(vec!["/api/fk", "/api/robot/fk", "/api/robot/pose", "/api/model"]),
         any::<bool>(),
