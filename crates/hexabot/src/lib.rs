@@ -106,6 +106,9 @@
 //! assert!(report.violation_count == 0 && report.min_margin.0 > 0.0);
 //! ```
 //!
+//! **[`export`]**: the leg as URDF (ROS, Pinocchio) or MuJoCo MJCF text, with position
+//! servos ([`export::leg_urdf`], [`export::leg_mjcf`]).
+//!
 //! **[`kernels`]**: lane arithmetic (sines, cosines, arctangents several at a time) and
 //! the choice of instruction set at run time, the one home of speed code; the rest of
 //! the crate calls plain functions.
@@ -116,6 +119,7 @@
 
 pub mod control;
 pub mod dynamics;
+pub mod export;
 pub mod hexapod;
 pub mod ik;
 pub mod integrate;
