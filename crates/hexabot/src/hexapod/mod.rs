@@ -1,9 +1,11 @@
 //! The whole six-legged robot: legs mounted on a body, body pose with the feet planted,
-//! gaits, swing paths, the body's planned motion, the support polygon and the walk.
+//! gaits, swing paths, the body's planned motion, the support polygon, the walk and the
+//! live gait engine.
 
 pub mod body_pose;
 pub mod body_trajectory;
 pub mod gait;
+pub mod live;
 pub mod robot;
 pub mod stability;
 pub mod support_polygon;
