@@ -9,7 +9,9 @@
 
 mod api;
 mod csp;
+mod feed;
 mod http;
+mod live;
 mod page;
 mod replay;
 mod robot;
@@ -38,6 +40,10 @@ pub struct ViewArgs {
     /// DIR/summary.json once at startup).
     #[arg(long, value_name = "DIR")]
     replay: Option<PathBuf>,
+    /// With --robot: drive the robot live from the page (keyboard or gamepad); the server
+    /// runs the library's live gait engine at 100 ticks/s and streams every pose.
+    #[arg(long, requires = "robot", conflicts_with_all = ["replay", "export"])]
+    live: bool,
     /// TCP port; 0 picks any free port (the address printed is the real one).
     #[arg(long, default_value_t = 7878, value_name = "N")]
     port: u16,
@@ -86,6 +92,10 @@ pub fn run(args: &ViewArgs) -> Result<()> {
 /// `hexabot view --robot [FILE]`.
 fn run_robot(args: &ViewArgs, path: Option<&std::path::Path>) -> Result<()> {
     let robot = robot_file::load(path)?;
+    if args.live {
+        let app = server::App::new_live(robot)?;
+        return server::serve(app, args.bind, args.port);
+    }
     let replay = match &args.replay {
         Some(dir) => Some(robot::load_replay(dir, &robot)?.thinned(robot::MAX_ROBOT_VIEW_SAMPLES)),
         None => None,

@@ -39,6 +39,10 @@ pub struct Reply {
     pub content_type: &'static str,
     /// Body bytes.
     pub body: std::borrow::Cow<'static, [u8]>,
+    /// A stream of server-sent events instead of a body (the live view): the head is
+    /// written without a length and each frame as an event, until the client closes or
+    /// stops reading ([`STREAM_WRITE`]).
+    pub stream: Option<super::feed::Subscription>,
 }
 
 /// What a request asked, as the handler sees it.
@@ -50,6 +54,10 @@ pub struct Request {
     pub target: String,
     /// The `Host` header, if any.
     pub host: Option<String>,
+    /// The `X-Hexabot` header, if any: a header that a page of another origin cannot send
+    /// without a preflight this server never grants, required by the routes that change
+    /// state.
+    pub x_hexabot: Option<String>,
 }
 
 /// The server's bounds (counts, bytes, times).
@@ -104,6 +112,12 @@ const REFUSAL_QUEUE: usize = 64;
 /// to a reset, and how much of it at most.
 const LINGER: Duration = Duration::from_millis(500);
 const LINGER_BYTES: usize = 64 * 1024;
+/// How long one event of a stream may take to write: a client that stops reading is
+/// dropped once its socket buffer is full and this passes (the feed never waits on it).
+pub const STREAM_WRITE: Duration = Duration::from_secs(2);
+/// A stream with no new frame for this long sends a comment line, so a closed client is
+/// noticed.
+const STREAM_HEARTBEAT: Duration = Duration::from_secs(1);
 /// Bytes read from a socket at a time.
 const READ_CHUNK: usize = 4096;
 /// Between two failed accepts: long enough not to spin at the descriptor limit, short
@@ -308,7 +322,10 @@ fn serve_connection(mut stream: TcpStream, shared: &Shared) {
             }
             return linger_close(stream);
         }
-        let reply = compute(shared, head.request);
+        let mut reply = compute(shared, head.request);
+        if let Some(subscription) = reply.stream.take() {
+            return write_stream(&stream, &reply, subscription);
+        }
         if write_reply(&stream, &reply, head.keep_alive, Instant::now() + limits.write).is_err() {
             return; // the client does not read: drop it
         }
@@ -440,6 +457,7 @@ fn parse_head(bytes: &[u8]) -> Result<Head, Reply> {
         }
     };
     let mut host = None;
+    let mut x_hexabot = None;
     let mut content_length = 0;
     for line in lines.filter(|l| !l.is_empty()) {
         let Some((name, value)) = line.split_once(':') else {
@@ -451,6 +469,8 @@ fn parse_head(bytes: &[u8]) -> Result<Head, Reply> {
                 return Err(error_reply(400, "bad_request", "Host given twice"));
             }
             host = Some(value.to_string());
+        } else if name.eq_ignore_ascii_case("x-hexabot") {
+            x_hexabot = Some(value.to_string());
         } else if name.eq_ignore_ascii_case("connection") {
             for token in value.split(',').map(str::trim) {
                 if token.eq_ignore_ascii_case("close") {
@@ -476,6 +496,7 @@ fn parse_head(bytes: &[u8]) -> Result<Head, Reply> {
             method: method.to_string(),
             target: target.to_string(),
             host,
+            x_hexabot,
         },
         keep_alive,
         content_length,
@@ -602,6 +623,7 @@ pub fn error_reply(status: u16, kind: &'static str, message: &str) -> Reply {
             .to_string()
             .into_bytes()
             .into(),
+        stream: None,
     }
 }
 
@@ -628,6 +650,39 @@ fn write_reply(stream: &TcpStream, reply: &Reply, keep_alive: bool, deadline: In
     });
     write_by(stream, head.as_bytes(), deadline)?;
     write_by(stream, &reply.body, deadline)
+}
+
+/// Write the head of an event stream, then every frame of `subscription` as one event
+/// (`data: FRAME`, a blank line), each within [`STREAM_WRITE`], until a write fails; then
+/// close. The frame is one line of JSON.
+fn write_stream(stream: &TcpStream, reply: &Reply, mut subscription: super::feed::Subscription) {
+    let head = format!(
+        "HTTP/1.1 {} {}\r\nContent-Type: {}\r\nCache-Control: no-store\r\n\
+         X-Content-Type-Options: nosniff\r\nContent-Security-Policy: {CONTENT_SECURITY_POLICY}\r\n\
+         Connection: close\r\n\r\n",
+        reply.status,
+        reason(reply.status),
+        reply.content_type,
+    );
+    if write_by(stream, head.as_bytes(), Instant::now() + STREAM_WRITE).is_err() {
+        return;
+    }
+    let mut event = Vec::with_capacity(16 * 1024);
+    loop {
+        event.clear();
+        match subscription.next(STREAM_HEARTBEAT) {
+            Some(frame) => {
+                event.extend_from_slice(b"data: ");
+                event.extend_from_slice(frame.as_bytes());
+                event.extend_from_slice(b"\n\n");
+            }
+            None => event.extend_from_slice(b": waiting for the engine\n\n"),
+        }
+        if write_by(stream, &event, Instant::now() + STREAM_WRITE).is_err() {
+            let _ = stream.shutdown(Shutdown::Both);
+            return;
+        }
+    }
 }
 
 /// Write all of `bytes` by `deadline` (a client reading slowly cannot stretch it).
@@ -726,6 +781,7 @@ mod tests {
                 status: 200,
                 content_type: "text/plain",
                 body: b"ok"[..].into(),
+                stream: None,
             }
         };
         let limits = Limits {

@@ -4,7 +4,10 @@
 //! `/assets/robot.js`, `/assets/view.css`, `/assets/three.module.min.js`, `/api/model`,
 //! `/api/replay`, and for a leg
 //! `/api/fk?q=Q1,Q2,…`, for the robot (`--robot`) `/api/robot/fk?q=…[&translate=…&rpy=…]`
-//! and `/api/robot/pose?translate=X,Y,Z&rpy=R,P,Y` (the other subject's routes answer 404).
+//! and `/api/robot/pose?translate=X,Y,Z&rpy=R,P,Y` (the other subject's routes answer 404);
+//! with `--live` also `GET /api/live`, `GET /api/live/stream`, `POST /api/live/command?…`
+//! and `POST /api/live/stop` (`live.rs`; the POST routes need the `X-Hexabot: live`
+//! header, 403 without it).
 //! Everything else is refused: 404 for an unknown path (including any `..` form, since
 //! paths are matched exactly and never touch the file system), 405 for a method other than
 //! GET, 414 for a request target longer than [`MAX_TARGET`], 400 with a JSON error for
@@ -14,6 +17,7 @@
 
 use super::api;
 use super::http::{self, Reply, JSON};
+use super::live::{self, Live};
 use super::page;
 use super::replay::Replay;
 use super::robot::{self as robot_api, RobotReplay};
@@ -37,6 +41,7 @@ impl Reply {
             status: 200,
             content_type,
             body: Cow::Borrowed(body),
+            stream: None,
         }
     }
     fn json(status: u16, body: String) -> Self {
@@ -44,6 +49,7 @@ impl Reply {
             status,
             content_type: JSON,
             body: Cow::Owned(body.into_bytes()),
+            stream: None,
         }
     }
     fn error(status: u16, kind: &'static str, message: impl Into<String>) -> Self {
@@ -64,6 +70,7 @@ pub struct App {
     subject: Subject,
     model_json: String,
     replay_json: Option<String>,
+    live: Option<Arc<Live>>,
 }
 
 impl App {
@@ -82,6 +89,7 @@ impl App {
             subject: Subject::Leg(leg),
             model_json,
             replay_json,
+            live: None,
         })
     }
 
@@ -96,7 +104,88 @@ impl App {
             subject: Subject::Robot(Box::new(robot)),
             model_json,
             replay_json,
+            live: None,
         })
+    }
+
+    /// The robot driven live: its model, and the live engine started on its own thread.
+    pub fn new_live(robot: LoadedRobot) -> Result<Self> {
+        let mut model = robot_api::model_json(&robot, false);
+        model["live"] = serde_json::Value::Bool(true);
+        let live = Live::start(Arc::new(robot.clone()))?;
+        Ok(App {
+            subject: Subject::Robot(Box::new(robot)),
+            model_json: model.to_string(),
+            replay_json: None,
+            live: Some(live),
+        })
+    }
+
+    /// Answer one request, the live routes included (they need the request's headers).
+    pub fn route_request(&self, request: &http::Request) -> Reply {
+        let target = request.target.as_str();
+        let path = target.split_once('?').map_or(target, |(p, _)| p);
+        if !path.starts_with("/api/live") || target.len() > MAX_TARGET {
+            return self.route(&request.method, target);
+        }
+        let Some(live) = &self.live else {
+            return Reply::error(
+                404,
+                "no_live",
+                format!("{path}: this view is not live; start with --robot --live"),
+            );
+        };
+        let query = target.split_once('?').map(|(_, q)| q);
+        let method = request.method.as_str();
+        let expect = match path {
+            "/api/live" | "/api/live/stream" => "GET",
+            "/api/live/command" | "/api/live/stop" => "POST",
+            _ => return Reply::error(404, "not_found", format!("no route {path}")),
+        };
+        if method != expect {
+            return Reply::error(
+                405,
+                "method_not_allowed",
+                format!("{method} {path}: only {expect} is served"),
+            );
+        }
+        if expect == "POST" && request.x_hexabot.as_deref() != Some("live") {
+            return Reply::error(
+                403,
+                "forbidden",
+                format!("{path} changes the robot's command: it needs the header 'X-Hexabot: live'"),
+            );
+        }
+        if path != "/api/live/command" && query.is_some_and(|q| !q.is_empty()) {
+            return Reply::error(400, "bad_request", format!("{path} takes no query parameters"));
+        }
+        match path {
+            "/api/live" => Reply::json(200, live.info_json().to_string()),
+            "/api/live/stream" => match live.subscribe() {
+                Some(subscription) => Reply {
+                    status: 200,
+                    content_type: "text/event-stream; charset=utf-8",
+                    body: Cow::Borrowed(b""),
+                    stream: Some(subscription),
+                },
+                None => Reply::error(
+                    503,
+                    "busy",
+                    format!(
+                        "{} live streams are open, the limit; close one and retry",
+                        super::feed::MAX_STREAMS
+                    ),
+                ),
+            },
+            "/api/live/stop" => Reply::json(200, live.stop().to_string()),
+            _ => {
+                let usage = "/api/live/command takes forward_mm_s, lateral_mm_s, yaw_deg_s, height_mm, roll_deg, pitch_deg (numbers) and gait (tripod, ripple, wave, tetrapod)";
+                match parse_query(query.unwrap_or(""), &live::PARAMETERS, usage) {
+                    Ok(params) => answer(live.command(&params)),
+                    Err(r) => r,
+                }
+            }
+        }
     }
 
     /// `leg 'NAME'` or `robot 'NAME'`, for the banner.
@@ -165,6 +254,7 @@ impl App {
                 status: 204,
                 content_type: "image/x-icon",
                 body: Cow::Borrowed(b""),
+                stream: None,
             },
             "/api/model" => Reply::json(200, self.model_json.clone()),
             "/api/replay" => match &self.replay_json {
@@ -362,7 +452,7 @@ pub fn serve(app: App, bind: IpAddr, port: u16) -> Result<()> {
             "forbidden_host",
             format!("Host '{h}' is not this machine's loopback address; open http://{addr}/"),
         ),
-        _ => app.route(&request.method, &request.target),
+        _ => app.route_request(request),
     };
     let e = http::serve(listener, Arc::new(handler), http::LIMITS);
     Err(anyhow::anyhow!("the server stopped: {e}"))
