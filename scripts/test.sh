@@ -65,6 +65,8 @@ figures="$target/tmp/view-browser/result.json"
 if [ -f "$figures" ]; then echo "hexabot view browser test: $(tr -d ' \n' < "$figures")"; fi
 figures="$target/tmp/view-browser-robot/result.json"
 if [ -f "$figures" ]; then echo "hexabot view --robot browser test: $(tr -d ' \n' < "$figures")"; fi
+figures="$target/tmp/view-browser-live/result.json"
+if [ -f "$figures" ]; then echo "hexabot view --robot --live browser test: $(tr -d ' \n' < "$figures")"; fi
 
 # The outside checks, on the binary `cargo test` just built; each must pass.
 export HEXABOT_BIN="$target/debug/hexabot"

@@ -6,7 +6,9 @@
 //! blank, opens the exported HTML from disk, and reports frames per second and load time.
 //! The same for the robot's view on a walk (`robot_view_test.mjs`) and for a multibody
 //! replay (`dynamics_view_test.mjs`: the simulated leg, the reference as a ghost, the
-//! torques and the foot tracking error). `tests/browser/driver.mjs` is their shared setup.
+//! torques and the foot tracking error), and for the robot driven live from the keyboard
+//! (`live_view_test.mjs`: the right way for each key, the delay from a key to the first
+//! changed pose and the update rate). `tests/browser/driver.mjs` is their shared setup.
 //!
 //! `scripts/test.sh` installs chromium, node and the driver and sets
 //! `HEXABOT_BROWSER_TEST=required`, so in CI a missing piece fails the test. Elsewhere,
@@ -181,6 +183,32 @@ fn robot_view_in_headless_chromium_poses_the_body_replays_a_walk_and_draws() {
     eprintln!(
         "hexabot view --robot in headless chromium: walk {}; screenshots in {}",
         replay_figures(&r),
+        dir.display()
+    );
+}
+
+#[test]
+fn live_robot_view_in_headless_chromium_walks_from_the_keyboard_with_its_delay_and_rate_measured() {
+    let Some((chromium, _one, dir)) = setup("view-browser-live") else {
+        return;
+    };
+    let r = run_browser_test(
+        "live_view_test.mjs",
+        "LIVE_BROWSER_RESULT",
+        &chromium,
+        &dir,
+        &dir.join("unused.html"),
+        &[],
+    );
+    // Figures (not asserted: the machine is shared), with their goals.
+    eprintln!(
+        "hexabot view --robot --live in headless chromium: key to first changed pose {} ms (goal ≤ {} ms), {:.1} updates/s standing and {:.1} walking (goal ≥ {}), load average {}; screenshots in {}",
+        r["key_to_pose_ms"],
+        r["goal_key_to_pose_ms"],
+        r["updates_per_s_standing"].as_f64().unwrap_or(f64::NAN),
+        r["updates_per_s_walking"].as_f64().unwrap_or(f64::NAN),
+        r["goal_updates_per_s"],
+        r["loadavg_1min"],
         dir.display()
     );
 }

@@ -5,6 +5,8 @@
 // an exported file, from data the library precomputed. Lengths are in the robot file's
 // length_unit, angles in rad, time in s; the world has z up and the ground at z = 0.
 // The scene, camera, grid, sliders, transport and plot are common.js's (shared with app.js).
+// With `--live` the server's live gait engine drives the robot: the keyboard and a gamepad
+// set the command (POST /api/live/command), every pose arrives on /api/live/stream.
 (function () {
   'use strict';
 
@@ -51,6 +53,18 @@
     body.matrixAutoUpdate = false;
     scene.add(body);
     const bodyAxes = view.overlayAxes(THREE, scene, reach * 0.2);
+    // Which way is forward: a yellow arrow on the body's top along body +x, from the
+    // centre to the outline's front.
+    const front = Math.max(...model.body.outline.map(([x]) => x));
+    const arrowLen = front * 0.9, arrowHead = Math.min(arrowLen * 0.35, reach * 0.06);
+    const arrowMat = new THREE.MeshLambertMaterial({ color: 0xf1c40f });
+    const shaft = new THREE.Mesh(new THREE.BoxGeometry(arrowLen - arrowHead, slab * 0.6, slab * 0.3), arrowMat);
+    shaft.position.set((arrowLen - arrowHead) / 2, 0, slab * 0.65);
+    const headGeo = new THREE.ConeGeometry(arrowHead * 0.45, arrowHead, 16);
+    headGeo.rotateZ(-Math.PI / 2); // the cone's +y to body +x
+    const head = new THREE.Mesh(headGeo, arrowMat);
+    head.position.set(arrowLen - arrowHead / 2, 0, slab * 0.65);
+    body.add(shaft, head);
 
     // Each leg: a link between successive frame origins (the base first), a joint at
     // each revolute frame (a short cylinder along its z axis), the foot, DH axes. Links
@@ -138,8 +152,16 @@
     const com = new THREE.Mesh(new THREE.SphereGeometry(rLink * 1.5, 12, 8), new THREE.MeshBasicMaterial({ color: 0x27ae60 }));
     scene.add(com);
     const lift = reach * 1e-3; // drawn just above the ground so the grid does not hide it
+    // A fixed buffer of six vertices drawn up to the polygon's count (a walk's polygon has
+    // three to six).
+    const supportXyz = new THREE.BufferAttribute(new Float32Array(3 * nLegs), 3);
+    supportGeo.setAttribute('position', supportXyz);
     function drawSupport(vertices, c) {
-      supportGeo.setFromPoints(vertices.map(([x, y]) => new THREE.Vector3(x, y, lift)));
+      const n = Math.min(vertices.length, nLegs);
+      for (let i = 0; i < n; i++) supportXyz.setXYZ(i, vertices[i][0], vertices[i][1], lift);
+      supportXyz.needsUpdate = true;
+      supportGeo.setDrawRange(0, n);
+      supportGeo.computeBoundingSphere();
       com.position.set(c[0], c[1], lift);
       com.visible = true; support.visible = true;
     }
@@ -259,24 +281,48 @@
     }
     api.idle = idle;
     let mode = replay ? 'replay' : 'live';
+    // A slider moved during a replay takes the view from the replay: the replay pauses
+    // and the page says so (the sliders pose the robot standing at the origin, not the
+    // walk at its time); Play or the timeline gives the view back to the replay.
+    function leaveReplay() {
+      if (mode !== 'replay') return;
+      transport.pause();
+      mode = 'live';
+      const k = transport.stats.index;
+      $('replaynote').textContent = 'Replay paused at t = ' + fmt(replay.t[k], 3) + ' s: the sliders now pose the robot standing at the origin, not the walk. Play or the timeline returns to the replay.';
+      $('tlabel').textContent = 'paused at ' + fmt(replay.t[k], 3) + ' s · sliders';
+      supportShown(true);
+    }
+    function toSliders(job) {
+      if (!backend.live) return;
+      leaveReplay();
+      transport.pause(); mode = 'live';
+      request(job);
+    }
     poseSliders.forEach((s) => s.input.addEventListener('input', () => {
       s.show(Number(s.input.value));
-      if (!backend.live) return;
-      transport.pause(); mode = 'live';
-      request(poseJob);
+      toSliders(poseJob);
     }));
     sliders.forEach((s) => s.input.addEventListener('input', () => {
       s.show(Number(s.input.value));
-      if (!backend.live) return;
-      transport.pause(); mode = 'live';
-      request(fkJob);
+      toSliders(fkJob);
     }));
     $('pose_reset').addEventListener('click', () => {
       poseSliders.forEach((s) => { s.input.value = '0'; s.show(0); });
-      if (!backend.live) return;
-      transport.pause(); mode = 'live';
-      request(poseJob);
+      toSliders(poseJob);
     });
+    // The support polygon is drawn for live states only (a replay plots the margin): in
+    // a replay its checkbox is unticked and disabled, and the user's choice comes back
+    // with a live state.
+    let supportWanted = $('show_support').checked;
+    function supportShown(available) {
+      const box = $('show_support');
+      if (!available && !box.disabled) supportWanted = box.checked;
+      box.disabled = !available;
+      box.checked = available ? supportWanted : false;
+      support.material.visible = box.checked; com.material.visible = box.checked;
+      $('support_note').textContent = available ? '' : ' (live poses only; the replay plots the margin)';
+    }
     if (!backend.live) {
       [...sliders, ...poseSliders].forEach((s) => { s.input.disabled = true; });
       $('pose_reset').disabled = true;
@@ -284,12 +330,17 @@
     }
 
     // Replay: timeline, play/pause, speed, feet traces, stance/swing colours, margin plot.
-    const transport = view.player(replay, api, showSample, () => { mode = 'replay'; support.visible = false; com.visible = false; });
+    const transport = view.player(replay, api, showSample, () => {
+      mode = 'replay'; support.visible = false; com.visible = false;
+      $('replaynote').textContent = '';
+      supportShown(false);
+    });
     const traces = [];
     if (replay) {
       const n = replay.t.length;
       for (let k = 0; k < nLegs; k++) traces.push(view.traceLine(THREE, scene, n, (s) => replay.feet[s].slice(3 * k, 3 * k + 3), 0x8e44ad));
       support.visible = false; com.visible = false;
+      supportShown(false);
     }
     // The margin, and the stance/swing strips per leg under the curve: a gait diagram
     // from the contact flags.
@@ -348,7 +399,10 @@
       invalidate();
     });
     $('show_trace').addEventListener('change', () => { traces.forEach((t) => { t.visible = $('show_trace').checked; }); invalidate(); });
-    $('show_support').addEventListener('change', () => { support.material.visible = $('show_support').checked; com.material.visible = $('show_support').checked; invalidate(); });
+    $('show_support').addEventListener('change', () => {
+      supportWanted = $('show_support').checked;
+      support.material.visible = supportWanted; com.material.visible = supportWanted; invalidate();
+    });
     $('show_grid').addEventListener('change', () => { grid.visible = $('show_grid').checked; invalidate(); });
 
     // First state: the replay's first sample, or the standing pose by the body-pose IK.
@@ -372,8 +426,174 @@
       reorbit();
     }
 
+    let lastStateText = -Infinity; // the live readout's last text update, ms
+    if (model.live && backend.live) await startLive();
     runLoop(transport, plot.resize, follow);
     view.markReady(api, scene, transport);
+
+    // Live driving: held keys (and a gamepad's sticks) set the velocity, R/F and the
+    // arrows step the body pose, 1–4 the gait, space stops. The command goes to the
+    // server whenever it changes (the latest wins); every frame of the stream is drawn.
+    async function startLive() {
+      const info = await fetch('/api/live').then(view.okJson);
+      const lim = info.limits;
+      const inside = 0.999; // stay a hair inside each range: the server's check is in SI
+      $('livebox').hidden = false;
+      [...sliders, ...poseSliders].forEach((s) => { s.input.disabled = true; });
+      $('pose_reset').disabled = true;
+      $('livenote').textContent = 'Live: the gait engine drives the joints; the sliders are off.';
+      const live = (api.live = { frames: 0, lastFrame: null, sent: 0, answered: 0, refused: null, keyAt: null, keyBody: null, latencies: [], times: [] });
+      const held = new Set();
+      const pose = { height_mm: 0, roll_deg: 0, pitch_deg: 0 };
+      let gait = 'tripod';
+      let pad = { forward: 0, lateral: 0, yaw: 0 };
+      const clamp = (v, m) => Math.max(-m, Math.min(m, v));
+      const scale = () => Number($('live_scale').value) / 100;
+      function command() {
+        const k = (c) => (held.has(c) ? 1 : 0);
+        let f = clamp(k('KeyW') - k('KeyS') + pad.forward, 1), l = clamp(k('KeyA') - k('KeyD') + pad.lateral, 1);
+        const y = clamp(k('KeyQ') - k('KeyE') + pad.yaw, 1);
+        const n = Math.hypot(f, l);
+        if (n > 1) { f /= n; l /= n; }
+        const v = lim.max_speed_mm_s * scale() * inside;
+        return {
+          forward_mm_s: f * v, lateral_mm_s: l * v, yaw_deg_s: y * lim.max_yaw_deg_s * scale() * inside,
+          height_mm: pose.height_mm, roll_deg: pose.roll_deg, pitch_deg: pose.pitch_deg, gait,
+        };
+      }
+      const sender = view.latestOnly();
+      let sentQuery = null;
+      function send(force) {
+        const c = command();
+        const q = Object.entries(c).map(([k, v]) => k + '=' + encodeURIComponent(typeof v === 'number' ? String(Number(v.toFixed(6))) : v)).join('&');
+        if (q === sentQuery && !force) return;
+        sentQuery = q;
+        live.sent += 1;
+        sender.request(async () => {
+          const r = await fetch('/api/live/command?' + q, { method: 'POST', headers: { 'X-Hexabot': 'live' } });
+          live.answered += 1;
+          const j = await r.json();
+          live.refused = r.ok ? null : j.error.message;
+          if (!r.ok) $('live_refusal').textContent = 'command refused: ' + j.error.message;
+        });
+      }
+      function stop() {
+        held.clear(); pad = { forward: 0, lateral: 0, yaw: 0 };
+        sentQuery = null;
+        sender.request(async () => {
+          await fetch('/api/live/stop', { method: 'POST', headers: { 'X-Hexabot': 'live' } }).then(view.okJson);
+        });
+        sentQuery = Object.entries(command()).map(([k, v]) => k + '=' + encodeURIComponent(typeof v === 'number' ? String(Number(v.toFixed(6))) : v)).join('&');
+      }
+      const GAITS = ['tripod', 'ripple', 'wave', 'tetrapod'];
+      const MOTION = ['KeyW', 'KeyS', 'KeyA', 'KeyD', 'KeyQ', 'KeyE'];
+      const HEIGHT_STEP_MM = 2, TILT_STEP_DEG = 1;
+      function step(what, by, max) { pose[what] = clamp(Math.round((pose[what] + by) * 1e6) / 1e6, max * inside); }
+      function markKey() { // the delay from this key to the first changed pose
+        if (live.keyAt === null && live.lastFrame) { live.keyAt = performance.now(); live.keyBody = JSON.stringify(live.lastFrame.state.body); }
+      }
+      window.addEventListener('keydown', (e) => {
+        const c = e.code;
+        if (MOTION.includes(c)) { if (!held.has(c)) { held.add(c); markKey(); } }
+        else if (c === 'KeyR') step('height_mm', HEIGHT_STEP_MM, lim.max_height_mm);
+        else if (c === 'KeyF') step('height_mm', -HEIGHT_STEP_MM, lim.max_height_mm);
+        else if (c === 'ArrowUp') step('pitch_deg', TILT_STEP_DEG, lim.max_tilt_deg);
+        else if (c === 'ArrowDown') step('pitch_deg', -TILT_STEP_DEG, lim.max_tilt_deg);
+        else if (c === 'ArrowRight') step('roll_deg', TILT_STEP_DEG, lim.max_tilt_deg);
+        else if (c === 'ArrowLeft') step('roll_deg', -TILT_STEP_DEG, lim.max_tilt_deg);
+        else if (/^Digit[1-4]$/.test(c)) gait = GAITS[Number(c.slice(5)) - 1];
+        else if (c === 'Space') { e.preventDefault(); stop(); return; }
+        else return;
+        e.preventDefault();
+        send(false);
+      });
+      window.addEventListener('keyup', (e) => { if (held.delete(e.code)) send(false); });
+      window.addEventListener('blur', () => { if (held.size) { held.clear(); send(false); } });
+      $('live_scale').addEventListener('input', () => { $('live_scale_val').textContent = $('live_scale').value + ' %'; send(false); });
+
+      // Gamepad (the standard mapping): sticks with a dead zone, buttons on their press.
+      const DEAD = 0.15;
+      const dz = (v) => (Math.abs(v) < DEAD ? 0 : (v - Math.sign(v) * DEAD) / (1 - DEAD));
+      let buttonsBefore = [];
+      function pollPad() {
+        const pads = navigator.getGamepads ? [...navigator.getGamepads()].filter(Boolean) : [];
+        const gp = pads[0];
+        if (!gp) { $('live_pad').textContent = 'none'; return; }
+        $('live_pad').textContent = gp.id.slice(0, 24);
+        const ax = (i) => dz(gp.axes[i] || 0);
+        const next = { forward: -ax(1), lateral: -ax(0), yaw: -ax(2) };
+        const pressed = gp.buttons.map((b) => b.pressed);
+        const down = (i) => pressed[i] && !buttonsBefore[i];
+        let changed = next.forward !== pad.forward || next.lateral !== pad.lateral || next.yaw !== pad.yaw;
+        if ((next.forward || next.lateral || next.yaw) && !(pad.forward || pad.lateral || pad.yaw)) markKey();
+        pad = next;
+        for (let i = 0; i < 4; i++) if (down(i)) { gait = GAITS[i]; changed = true; }
+        if (down(12)) { step('height_mm', HEIGHT_STEP_MM, lim.max_height_mm); changed = true; }
+        if (down(13)) { step('height_mm', -HEIGHT_STEP_MM, lim.max_height_mm); changed = true; }
+        if (down(14)) { step('roll_deg', -TILT_STEP_DEG, lim.max_tilt_deg); changed = true; }
+        if (down(15)) { step('roll_deg', TILT_STEP_DEG, lim.max_tilt_deg); changed = true; }
+        if (down(4)) { step('pitch_deg', -TILT_STEP_DEG, lim.max_tilt_deg); changed = true; }
+        if (down(5)) { step('pitch_deg', TILT_STEP_DEG, lim.max_tilt_deg); changed = true; }
+        buttonsBefore = pressed;
+        if (down(9)) { stop(); return; }
+        if (changed) send(false);
+      }
+      setInterval(pollPad, 20);
+
+      // The stream: draw every frame, the text at most every TEXT_MS.
+      const keys = ['forward_mm_s', 'lateral_mm_s', 'yaw_deg_s', 'height_mm', 'roll_deg', 'pitch_deg'];
+      let lastLiveText = -Infinity;
+      function liveText(f, now) {
+        for (const k of keys) { $('lc_' + k).textContent = fmt(f.command[k], 1); $('lr_' + k).textContent = fmt(f.ramped[k], 1); }
+        $('lc_gait').textContent = f.command.gait;
+        $('lr_gait').textContent = f.gait + (f.pending_gait ? ' → ' + f.pending_gait + ' (waiting for six feet down)' : '');
+        $('live_outcome').textContent = f.outcome;
+        $('live_outcome').className = 'v ' + f.outcome;
+        if (f.refusal) $('live_refusal').textContent = (f.outcome === 'halted' ? 'halted: ' : 'slowed: ') + f.refusal.message;
+        else if (!live.refused) $('live_refusal').textContent = '';
+        const t = live.times;
+        const rate = t.length > 1 ? (1000 * (t.length - 1)) / (t[t.length - 1] - t[0]) : 0;
+        live.rate = rate;
+        $('live_rate').textContent = fmt(rate, 0) + ' /s';
+        lastLiveText = now;
+      }
+      await new Promise((resolve, reject) => {
+        const es = new EventSource('/api/live/stream');
+        live.source = es;
+        es.onmessage = (ev) => {
+          const now = performance.now();
+          const f = JSON.parse(ev.data);
+          live.frames += 1;
+          live.times.push(now);
+          if (live.times.length > 101) live.times.shift();
+          if (live.keyAt !== null && JSON.stringify(f.state.body) !== live.keyBody) {
+            live.latencies.push(now - live.keyAt);
+            live.keyAt = null;
+          }
+          live.lastFrame = f;
+          api.lastState = f.state;
+          showStateLive(f.state);
+          if (now - lastLiveText >= TEXT_MS) liveText(f, now);
+          resolve();
+        };
+        es.onerror = () => { $('error').textContent = 'error: the live stream was interrupted; retrying'; };
+        setTimeout(() => reject(new Error('no frame from /api/live/stream within 10 s')), 10000);
+      });
+    }
+    // A live frame: the drawing every time, the feet text like a replay's (throttled).
+    function showStateLive(st) {
+      const now = performance.now();
+      invalidate();
+      drawBody(st.body);
+      st.legs.forEach((leg, k) => drawLeg(k, leg.frames.flat(), 0, leg.on_ground));
+      legsDone();
+      drawSupport(st.support, st.com);
+      followTarget = st.body;
+      if (now - lastStateText < TEXT_MS) return;
+      lastStateText = now;
+      readout(st.legs.map((l) => l.foot), st.legs.map((l) => l.on_ground), ['ground', 'air'], st.margin, st.body);
+      setQ(st.legs.flatMap((l) => l.q));
+    }
   }
 
   window.hexabotStart = start;

@@ -4,7 +4,8 @@
 // by the Rust test), loads the page in headless Debian chromium (playwright-core), moves
 // the body-pose sliders and checks the joint sliders against `hexabot robot pose --json`
 // and the feet readout against the standing feet of `hexabot robot show --json` (the feet
-// stay planted); drives a pose out of reach and checks the page names the failing legs;
+// stay planted), that the replay paused and said so, the support checkbox follows what is
+// drawn and the body carries its forward arrow; drives a pose out of reach and checks the page names the failing legs;
 // scrubs to a sample with swinging legs and checks they are drawn in the swing colour;
 // plays the walk to its end at 1× and checks the feet and margin readout against the
 // walk's last CSV row; saves screenshots and checks they are not blank; then opens the
@@ -34,7 +35,12 @@ const SLIDER_STEP = 0.001;
 const COLOURS = {
   orange: [[1, 0, 0, 170], [0, 1, 0, 80], [0, -1, 0, -170], [0, 0, -1, -80]],
   blue: [[0, 0, 1, 120], [-1, 0, 0, -110], [0, 1, 0, 70], [0, -1, 0, -160], [-1, 0, 1, 50]],
+  // The forward arrow's yellow (0xf1c40f lit): r > 180, g > 140, b < 90, r − b > 120.
+  yellow: [[1, 0, 0, 180], [0, 1, 0, 140], [0, 0, -1, -90], [1, 0, -1, 120]],
 };
+// The arrow on the body spans a few hundred pixels of the 3D view; 30 is well above
+// antialiasing of other colours into yellow.
+const MIN_ARROW_PIXELS = 30;
 
 const bin = env('HEXABOT_BIN');
 const walkDir = env('WALK_DIR');
@@ -64,6 +70,15 @@ await runTest('ROBOT_BROWSER_RESULT', outDir, async (result, own) => {
   result.load_ms_page = load.pageMs;
   result.samples = load.n;
   if (load.n !== csv.rows.length) fail(`page has ${load.n} samples, the CSV ${csv.rows.length}`);
+  const toggles = () => page.evaluate(() => ({
+    supportChecked: document.getElementById('show_support').checked,
+    supportDisabled: document.getElementById('show_support').disabled,
+    note: document.getElementById('replaynote').textContent,
+    tlabel: document.getElementById('tlabel').textContent,
+  }));
+  // A replay draws no support polygon: its checkbox says so (unticked, disabled).
+  const atLoad = await toggles();
+  if (atLoad.supportChecked || !atLoad.supportDisabled) fail('replay: the support checkbox is ' + JSON.stringify(atLoad));
 
   // Body pose: z up 10 mm (keyboard on the slider, like a user), pitch 0.1 rad; wait for
   // the page's answer to the last request.
@@ -92,6 +107,13 @@ await runTest('ROBOT_BROWSER_RESULT', outDir, async (result, own) => {
   for (let i = 0; i < 10; i++) await page.keyboard.press('ArrowRight'); // step 0.2 mm each
   await setPose('pitch', 0.1);
   const live = await settlePose(c0 + 1);
+  // Moving a body-pose slider paused the replay and the page says so; the support
+  // polygon (drawn for this live pose) is ticked again.
+  const paused = await toggles();
+  if (!/Replay paused at t = /.test(paused.note) || !/paused/.test(paused.tlabel)) fail('slider during a replay: ' + JSON.stringify(paused));
+  if (!paused.supportChecked || paused.supportDisabled) fail('live pose: the support checkbox is ' + JSON.stringify(paused));
+  if (await page.evaluate(() => window.hexabot.replay.playing)) fail('the replay still plays after a slider moved');
+  result.slider_note = paused.note;
   const [x, y, z, roll, pitch, yaw] = live.pose;
   const cli = JSON.parse(execFileSync(bin, ['robot', 'pose', '--json', '--translate', [x, y, z].join(','), '--rpy', [roll, pitch, yaw].join(',')], { encoding: 'utf8' }));
   checkClose('joint angles shown vs hexabot robot pose --json', live.q, LEGS.flatMap((l) => cli.q[l]), 0);
@@ -102,7 +124,9 @@ await runTest('ROBOT_BROWSER_RESULT', outDir, async (result, own) => {
   result.pose = live.pose;
   result.pose_margin = live.margin;
   await page.waitForTimeout(100);
-  const poseShot = await viewStats(page, join(outDir, 'robot-pose.png'));
+  const poseShot = await viewStats(page, join(outDir, 'robot-pose.png'), COLOURS);
+  if (!(poseShot.yellow > MIN_ARROW_PIXELS)) fail('no forward arrow on the body: ' + poseShot.yellow + ' yellow pixels');
+  result.forward_arrow_pixels = poseShot.yellow;
   if (!(poseShot.variance > MIN_VARIANCE)) fail('body-pose view looks blank: variance ' + poseShot.variance);
 
   // Out of reach: 100 mm to the left stretches the right middle leg past L2 + L3.
@@ -120,6 +144,8 @@ await runTest('ROBOT_BROWSER_RESULT', outDir, async (result, own) => {
   if (k < 0) fail('no sample with three legs in swing in the walk');
   await scrub(page, k);
   await page.waitForTimeout(150);
+  const back = await toggles();
+  if (back.note !== '' || back.supportChecked || !back.supportDisabled) fail('back in the replay: ' + JSON.stringify(back));
   const mid = await viewStats(page, join(outDir, 'robot-swing.png'), COLOURS);
   if (mid.orange < 100 || mid.blue < 100) fail(`swing/stance colours at sample ${k}: ${mid.orange} orange, ${mid.blue} blue pixels`);
   result.swing_sample = k;
