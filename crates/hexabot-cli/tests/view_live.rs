@@ -16,6 +16,9 @@ use view_fixture::*;
 const MIN_RATE: f64 = 50.0;
 /// A client's own timeout, so no test hangs when the server does.
 const CLIENT_TIMEOUT: Duration = Duration::from_secs(20);
+/// A planted foot, mm: the closed-form IK's round trip on 0.1 m numbers, ~1e-13 mm, and
+/// JSON carries f64 exactly; 1e-9 mm (1e-12 m) is far below anything a servo resolves.
+const PLANTED_MM: f64 = 1e-9;
 
 fn post(s: &Server, target: &str, header: bool) -> (u16, Value) {
     let extra = if header { "X-Hexabot: live\r\n" } else { "" };
@@ -116,6 +119,36 @@ fn the_stream_runs_at_50_frames_a_second_and_a_forward_command_moves_the_body_fo
     while t.elapsed() < Duration::from_secs(1) {
         f = stream.frame();
     }
+    // Meanwhile the stance feet hold: a foot down in two consecutive frames has not moved,
+    // and a foot down is on the ground.
+    let mut prev: Option<Value> = None;
+    for _ in 0..100 {
+        let g = stream.frame();
+        for k in 0..6 {
+            let foot = |f: &Value| -> Vec<f64> {
+                (0..3)
+                    .map(|i| f["state"]["legs"][k]["foot"][i].as_f64().unwrap())
+                    .collect()
+            };
+            assert_eq!(g["contact"][k], g["state"]["legs"][k]["on_ground"]);
+            if g["contact"][k] == true {
+                assert!(foot(&g)[2].abs() < PLANTED_MM, "a foot down at z = {} mm", foot(&g)[2]);
+                if let Some(p) = prev
+                    .as_ref()
+                    .filter(|p| p["seq"].as_u64().unwrap() + 1 == g["seq"].as_u64().unwrap() && p["contact"][k] == true)
+                {
+                    let d: f64 = foot(p)
+                        .iter()
+                        .zip(foot(&g))
+                        .map(|(a, b)| (a - b).powi(2))
+                        .sum::<f64>()
+                        .sqrt();
+                    assert!(d < PLANTED_MM, "a stance foot moved {d} mm between frames");
+                }
+            }
+        }
+        prev = Some(g);
+    }
     let x1 = f["body_xy_mm"][0].as_f64().unwrap();
     assert!(x1 - x0 > 30.0, "moved {} mm", x1 - x0);
     assert!(f["body_xy_mm"][1].as_f64().unwrap().abs() < 1e-6);
@@ -145,6 +178,21 @@ fn clients_that_never_read_block_neither_the_engine_nor_another_reader() {
     let rate = reader.rate(Duration::from_secs(2));
     assert!(rate >= MIN_RATE, "{rate} frames/s with 6 clients not reading");
     drop(idle);
+}
+
+#[test]
+fn live_needs_the_robot_and_excludes_a_replay() {
+    for args in [
+        &["view", "--live"][..],
+        &["view", "--robot", "--live", "--replay", "x"][..],
+    ] {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_hexabot"))
+            .args(args)
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        assert!(String::from_utf8_lossy(&out.stderr).contains("--live"), "{args:?}");
+    }
 }
 
 #[test]

@@ -192,6 +192,22 @@ fn command_json(c: &LiveCommand) -> Value {
 fn frame_json(robot: &LoadedRobot, seq: u64, d: &LiveTick) -> Result<Value> {
     let s = &d.state;
     let refusal = d.outcome.refusal();
+    // The drawing's support is the engine's: its stance flags, polygon and margin (not
+    // the feet within 1 mm of the ground, which would count a foot starting its swing).
+    let lu = robot.length_unit;
+    let mut state = state_json(robot, &s.robot)?;
+    for (k, on) in d.contact.0.iter().enumerate() {
+        state["legs"][k]["on_ground"] = Value::Bool(*on);
+    }
+    state["support"] = json!(d
+        .support
+        .vertices()
+        .iter()
+        .map(|p| [lu.si_to_unit(p.x), lu.si_to_unit(p.y)])
+        .collect::<Vec<_>>());
+    state["com"] = json!([lu.si_to_unit(d.com_xy.x), lu.si_to_unit(d.com_xy.y)]);
+    state["margin"] = json!(lu.si_to_unit(d.margin));
+    state["margin_support"] = json!("the engine's stance feet");
     Ok(json!({
         "seq": seq,
         "t_s": s.t,
@@ -206,6 +222,6 @@ fn frame_json(robot: &LoadedRobot, seq: u64, d: &LiveTick) -> Result<Value> {
         "contact": d.contact.0,
         "body_xy_mm": [s.planar.x * 1e3, s.planar.y * 1e3],
         "body_yaw_deg": s.planar.yaw.to_degrees(),
-        "state": state_json(robot, &s.robot)?,
+        "state": state,
     }))
 }
