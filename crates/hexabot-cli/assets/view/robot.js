@@ -560,12 +560,21 @@
       await new Promise((resolve, reject) => {
         const es = new EventSource('/api/live/stream');
         live.source = es;
+        // Every event is counted as it arrives; the latest is parsed and drawn once per
+        // animation frame (a busy page skips the ones it could not draw).
+        let latest = null;
         es.onmessage = (ev) => {
           const now = performance.now();
-          const f = JSON.parse(ev.data);
           live.frames += 1;
           live.times.push(now);
           if (live.times.length > 101) live.times.shift();
+          if (latest === null) requestAnimationFrame(drawLatest);
+          latest = ev.data;
+        };
+        function drawLatest() {
+          const now = performance.now();
+          const f = JSON.parse(latest);
+          latest = null;
           if (live.keyAt !== null && JSON.stringify(f.state.body) !== live.keyBody) {
             live.latencies.push(now - live.keyAt);
             live.keyAt = null;
@@ -575,7 +584,7 @@
           showStateLive(f.state);
           if (now - lastLiveText >= TEXT_MS) liveText(f, now);
           resolve();
-        };
+        }
         es.onerror = () => { $('error').textContent = 'error: the live stream was interrupted; retrying'; };
         setTimeout(() => reject(new Error('no frame from /api/live/stream within 10 s')), 10000);
       });

@@ -20,9 +20,9 @@ import { env, fail, startServer, launch, newPage, viewStats, runTest, MIN_VARIAN
 // key to the first changed pose, ms.
 const MIN_RATE = 50;
 const GOAL_DELAY_MS = 50;
-// How long each key is held, ms: long enough for the ramp (200 mm/s² reaches 50 mm/s in
-// 0.25 s) to move the body by millimetres.
-const HOLD_MS = 1200;
+// Longest a key is held, ms, waiting for the body to move (at 50 mm/s, 10 mm take 0.45 s
+// with the ramp; a starved engine runs slower).
+const HOLD_MAX_MS = 15000;
 // A move "the right way": the body travels at least this far along the key's direction,
 // mm, and drifts less than a tenth of that across it.
 const MIN_TRAVEL_MM = 10;
@@ -48,11 +48,18 @@ await runTest('LIVE_BROWSER_RESULT', outDir, async (result, own) => {
     const f = window.hexabot.live.lastFrame;
     return { xy: f.body_xy_mm, yaw: f.body_yaw_deg, ramped: f.ramped, gait: f.gait, outcome: f.outcome, refusal: f.refusal, seq: f.seq, contact: f.contact };
   });
-  // Hold `key`, then release it and wait until the ramped velocity is back to zero.
-  async function drive(key) {
+  // Hold `key` until the body has moved `far` along `along` (0: x mm, 1: y mm, 2: heading
+  // deg) or HOLD_MAX_MS passed, then release it and wait until the ramped velocity is back
+  // to zero. (On a starved machine the engine's time runs slower than the wall clock: it
+  // never takes a step longer than its tick.)
+  async function drive(key, along, far) {
     const before = await frame();
     await page.keyboard.down(key);
-    await page.waitForTimeout(HOLD_MS);
+    const value = (f, i) => (i < 2 ? f.xy[i] : f.yaw);
+    await page.waitForFunction(([i, start, far]) => {
+      const f = window.hexabot.live.lastFrame;
+      return (i < 2 ? f.body_xy_mm[i] : f.body_yaw_deg) - start >= far;
+    }, [along, value(before, along), far], { timeout: HOLD_MAX_MS }).catch(() => {});
     const during = await frame();
     await page.keyboard.up(key);
     await page.waitForFunction(() => {
@@ -69,16 +76,16 @@ await runTest('LIVE_BROWSER_RESULT', outDir, async (result, own) => {
   await page.waitForTimeout(2000);
   const [n1, p1] = await count();
   const rate0 = (1000 * (n1 - n0)) / (p1 - p0);
-  const w = await drive('KeyW');
+  const w = await drive('KeyW', 0, 2 * MIN_TRAVEL_MM);
   const dx = w.after.xy[0] - w.before.xy[0], dy = w.after.xy[1] - w.before.xy[1];
   if (!(dx > MIN_TRAVEL_MM && Math.abs(dy) < dx / 10)) fail(`W moved the body by (${dx}, ${dy}) mm, expected forward (+x)`);
   if (!(w.during.ramped.forward_mm_s > 0)) fail('W: ramped forward speed ' + w.during.ramped.forward_mm_s);
   result.w_travel_mm = [dx, dy];
-  const a = await drive('KeyA');
+  const a = await drive('KeyA', 1, 2 * MIN_TRAVEL_MM);
   const ax = a.after.xy[0] - a.before.xy[0], ay = a.after.xy[1] - a.before.xy[1];
   if (!(ay > MIN_TRAVEL_MM && Math.abs(ax) < ay / 10)) fail(`A moved the body by (${ax}, ${ay}) mm, expected to the left (+y)`);
   result.a_travel_mm = [ax, ay];
-  const q = await drive('KeyQ');
+  const q = await drive('KeyQ', 2, 5);
   const turn = q.after.yaw - q.before.yaw;
   if (!(turn > 1)) fail(`Q turned the body by ${turn}°, expected counter-clockwise (> 1°)`);
   result.q_turn_deg = turn;
