@@ -39,7 +39,9 @@ mod plot;
 mod report;
 mod robot_file;
 mod scenario_file;
+mod servo_file;
 mod units;
+mod walk_scenario_file;
 
 use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 use failure::Failure;
@@ -81,6 +83,11 @@ enum Command {
     Robot(cmd::robot::RobotCmd),
     /// Walk: gait, swing paths, stability margin; checked, then written to a directory.
     Walk(cmd::walk::WalkArgs),
+    /// Drive the servos (PCA9685 over I2C, SSC-32, or a CSV dry run) through a walk scenario, safely.
+    Drive(cmd::drive::DriveArgs),
+    /// Servos: the 18 pulses of a pose through a calibration file (check it before driving).
+    #[command(subcommand)]
+    Servo(cmd::servo::ServoCmd),
     /// A 3D view of the leg (or, with --robot, the robot) in the browser (live sliders, replay of an output dir), or --export FILE.html.
     View(cmd::view::ViewArgs),
 }
@@ -100,6 +107,8 @@ impl Command {
             Command::Robot(c) => c.json(),
             Command::Walk(a) => a.json,
             Command::View(_) => false,
+            Command::Servo(c) => c.json(),
+            Command::Drive(a) => a.json,
         }
     }
 }
@@ -123,6 +132,8 @@ fn run(command: &Command) -> anyhow::Result<()> {
         Command::Robot(c) => cmd::robot::run(c),
         Command::Walk(a) => cmd::walk::run(a),
         Command::View(a) => cmd::view::run(a),
+        Command::Servo(c) => cmd::servo::run(c),
+        Command::Drive(a) => cmd::drive::run(a),
     }
 }
 

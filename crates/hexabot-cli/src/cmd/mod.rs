@@ -1,6 +1,7 @@
 //! One module per subcommand. No subcommand imports another: what two share lives outside
 //! `cmd/` (option groups in `args.rs`, renderings in `report/`, file formats in `formats/`).
 
+pub mod drive;
 pub mod dynamics;
 pub mod export;
 pub mod fk;
@@ -9,6 +10,7 @@ pub mod jacobian;
 pub mod leg;
 pub mod plot;
 pub mod robot;
+pub mod servo;
 pub mod simulate;
 pub mod singularity;
 pub mod view;

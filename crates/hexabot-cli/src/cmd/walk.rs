@@ -7,87 +7,25 @@
 //! output directory is staged and moved into place whole: `samples.csv` (at the output
 //! rate), `summary.json`, and the plots (PNG + SVG).
 //!
-//! Scenario files (TOML) hold the gait settings and a list of command segments:
-//!
-//! ```toml
-//! length_unit = "mm"        # of forward, lateral, step_height
-//! angle_unit = "deg"        # of yaw_rate (per second)
-//! gait = "tripod"           # optional: tripod | ripple | wave | tetrapod
-//! swing = "ellipse"         # optional: ellipse | bezier | cycloid
-//! step_height = 30.0        # optional
-//! cycle_time = 1.5          # optional, s
-//! [[segment]]
-//! duration = 4.0            # s
-//! forward = 50.0            # length_unit/s, optional (0)
-//! lateral = 0.0             # length_unit/s, optional (0)
-//! yaw_rate = 0.0            # angle_unit/s, optional (0)
-//! ```
+//! Scenario files: `walk_scenario_file.rs`.
 
 use crate::failure::Failure;
 use crate::formats::walk_samples;
 use crate::output::{write_atomic, StagedDir};
 use crate::plot::{LineChart, Panels, Series, Timeline};
 use crate::robot_file::{self, LoadedRobot};
-use crate::units::{AngleUnit, LengthUnit};
+use crate::units::LengthUnit;
+use crate::walk_scenario_file::{self, finite, positive, GaitArg, SwingArg};
 use anyhow::Result;
-use clap::{Args, ValueEnum};
+use clap::Args;
 use hexabot::hexapod::body_trajectory::{self as walk_domain, BodyCommand, Scenario, Segment};
-use hexabot::hexapod::gait::{Gait, GaitKind};
-use hexabot::hexapod::swing::SwingPath;
+use hexabot::hexapod::gait::Gait;
 use hexabot::hexapod::walk::{self, TickData, Violation, ViolationKind, WalkParamError, WalkParams};
 use hexabot::LegId;
-use serde::Deserialize;
 use serde::Serialize;
 use serde_json::json;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-
-/// Gait names on the command line.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum GaitArg {
-    /// Two alternating tripods, duty factor 1/2.
-    Tripod,
-    /// One leg per side, sides half a cycle apart, duty factor 3/4.
-    Ripple,
-    /// One leg at a time, duty factor 5/6.
-    Wave,
-    /// Diagonal pairs in turn, duty factor 2/3.
-    Tetrapod,
-}
-
-impl GaitArg {
-    fn kind(self) -> GaitKind {
-        match self {
-            GaitArg::Tripod => GaitKind::Tripod,
-            GaitArg::Ripple => GaitKind::Ripple,
-            GaitArg::Wave => GaitKind::Wave,
-            GaitArg::Tetrapod => GaitKind::Tetrapod,
-        }
-    }
-}
-
-/// Swing paths on the command line.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum SwingArg {
-    /// Half an ellipse (the seed report's elliptic step).
-    Ellipse,
-    /// Cubic Bézier.
-    Bezier,
-    /// Cycloid.
-    Cycloid,
-}
-
-impl SwingArg {
-    fn path(self) -> SwingPath {
-        match self {
-            SwingArg::Ellipse => SwingPath::Ellipse,
-            SwingArg::Bezier => SwingPath::Bezier,
-            SwingArg::Cycloid => SwingPath::Cycloid,
-        }
-    }
-}
 
 /// Options of `hexabot walk`.
 #[derive(Debug, Args)]
@@ -153,31 +91,6 @@ pub struct WalkArgs {
     pub json: bool,
 }
 
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct ScenarioFile {
-    length_unit: LengthUnit,
-    angle_unit: AngleUnit,
-    gait: Option<GaitArg>,
-    swing: Option<SwingArg>,
-    step_height: Option<f64>,
-    cycle_time: Option<f64>,
-    #[serde(rename = "segment", default)]
-    segments: Vec<SegmentEntry>,
-}
-
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct SegmentEntry {
-    duration: f64,
-    #[serde(default)]
-    forward: f64,
-    #[serde(default)]
-    lateral: f64,
-    #[serde(default)]
-    yaw_rate: f64,
-}
-
 struct Plan {
     scenario: Scenario,
     params: WalkParams,
@@ -190,56 +103,12 @@ pub const MAX_WALK_TICKS: f64 = 1e8;
 /// Most rows one `hexabot walk` writes and plots (each row is held in memory, ~1.2 kB).
 pub const MAX_WALK_ROWS: f64 = 2e5;
 
-fn positive(value: f64, what: &str, unit: &str) -> Result<f64> {
-    if !(value.is_finite() && value > 0.0) {
-        crate::bad_input!("{what} = {value} {unit} must be a positive finite number");
-    }
-    Ok(value)
-}
-
-fn finite(value: f64, what: &str, unit: &str) -> Result<f64> {
-    if !value.is_finite() {
-        crate::bad_input!("{what} = {value} {unit} is not a finite number");
-    }
-    Ok(value)
-}
-
 fn plan(args: &WalkArgs) -> Result<Plan> {
     let mm = LengthUnit::Mm;
     let (segments, file_gait, file_swing, file_height, file_cycle, source) = match &args.scenario {
         Some(path) => {
-            let at = path.display().to_string();
-            let text = crate::input::read_text(path, "scenario file", crate::input::MAX_TOML_BYTES)?;
-            let f: ScenarioFile = toml::from_str(&text)
-                .map_err(|e| Failure::bad_input(format!("{at}: {}", crate::input::quote_message(&e.to_string()))))?;
-            if f.segments.is_empty() {
-                crate::bad_input!("{at}: no [[segment]]: a scenario needs at least one command segment");
-            }
-            let (lu, au) = (f.length_unit, f.angle_unit);
-            let mut segments = Vec::new();
-            for (i, s) in f.segments.iter().enumerate() {
-                let seg = format!("{at}: segment {}", i + 1);
-                positive(s.duration, &format!("{seg}: duration"), "s")?;
-                let v = format!("{}/s", lu.as_str());
-                let w = format!("{}/s", au.as_str());
-                segments.push(Segment {
-                    duration: s.duration,
-                    command: BodyCommand {
-                        forward: lu.unit_to_si(finite(s.forward, &format!("{seg}: forward"), &v)?),
-                        lateral: lu.unit_to_si(finite(s.lateral, &format!("{seg}: lateral"), &v)?),
-                        yaw_rate: au.unit_to_si(finite(s.yaw_rate, &format!("{seg}: yaw_rate"), &w)?),
-                    },
-                });
-            }
-            let height = match f.step_height {
-                Some(h) => Some(lu.unit_to_si(positive(h, &format!("{at}: step_height"), lu.as_str())?)),
-                None => None,
-            };
-            let cycle = match f.cycle_time {
-                Some(c) => Some(positive(c, &format!("{at}: cycle_time"), "s")?),
-                None => None,
-            };
-            (segments, f.gait, f.swing, height, cycle, at)
+            let f = walk_scenario_file::read(path)?;
+            (f.segments, f.gait, f.swing, f.step_height, f.cycle_time, f.source)
         }
         None => {
             let speed = finite(args.speed.unwrap_or(50.0), "--speed", "mm/s")?;

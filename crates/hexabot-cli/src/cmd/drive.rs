@@ -1,0 +1,354 @@
+//! `hexabot drive`: run the walk of a scenario on the servos — a PCA9685 pair over I2C,
+//! an SSC-32 over a serial port, or a dry run to a CSV file — at the output rate, safely
+//! (`hexabot_hw::drive`): a start ramp to standing at a limited joint speed, every frame
+//! checked before it is sent (a failing frame stops the robot in its last good pose and
+//! says why, exit 2), Ctrl-C walks the robot to standing then releases the servos.
+
+use crate::failure::Failure;
+use crate::joints;
+use crate::output::AtomicFile;
+use crate::robot_file::{self, LoadedRobot};
+use crate::servo_file::{self, LoadedServos};
+use crate::walk_scenario_file::{self, positive, GaitArg, SwingArg};
+use anyhow::Result;
+use clap::Args;
+use hexabot::hexapod::body_trajectory::Scenario;
+use hexabot::hexapod::gait::Gait;
+use hexabot::hexapod::walk::{WalkParams, MIN_TICK};
+use hexabot::{HexapodState, PerLeg};
+use hexabot_hw::drive::{
+    self, DriveReport, DriveSettings, End, MotionSource, Pacer, RealTime, ScenarioSource, Unpaced,
+};
+use hexabot_hw::output::{dry_run::DryRun, ServoOutput};
+use nalgebra::Vector3;
+use serde::Serialize;
+use serde_json::json;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU32, Ordering};
+
+/// Options of `hexabot drive`.
+#[derive(Debug, Args)]
+#[command(group(clap::ArgGroup::new("output").required(true).args(["i2c", "ssc32", "dry_run"])))]
+pub struct DriveArgs {
+    /// Robot file (TOML); the embedded default robot when omitted.
+    #[arg(long, value_name = "FILE")]
+    pub robot: Option<PathBuf>,
+    /// Servo calibration file (TOML); the embedded default (models/hexabot-servos.toml) when omitted.
+    #[arg(long, value_name = "FILE")]
+    pub servos: Option<PathBuf>,
+    /// Two PCA9685 boards on this Linux I2C bus (addresses and oscillator from the calibration file).
+    #[arg(long, value_name = "DEV")]
+    pub i2c: Option<PathBuf>,
+    /// An SSC-32 / SSC-32U on this serial port (baud from --baud or the calibration file).
+    #[arg(long, value_name = "DEV")]
+    pub ssc32: Option<PathBuf>,
+    /// No device: write every frame to this CSV file (docs/formats/drive-log.md).
+    #[arg(long, value_name = "FILE")]
+    pub dry_run: Option<PathBuf>,
+    /// Walk scenario file (TOML, as `hexabot walk --scenario`).
+    #[arg(long, value_name = "FILE")]
+    pub scenario: PathBuf,
+    /// Output rate: frames per second, Hz.
+    #[arg(long, value_name = "HZ", allow_hyphen_values = true, default_value_t = 50.0)]
+    pub rate: f64,
+    /// Control rate of the walk, Hz (a multiple of --rate).
+    #[arg(long, value_name = "HZ", allow_hyphen_values = true, default_value_t = 1000.0)]
+    pub control_rate: f64,
+    /// Cap on the body speed, mm/s: faster segments of the scenario are slowed to it.
+    #[arg(long, value_name = "MM_PER_S", allow_hyphen_values = true)]
+    pub max_speed: Option<f64>,
+    /// Largest joint speed of the start and stop ramps, deg/s.
+    #[arg(long, value_name = "DEG_PER_S", allow_hyphen_values = true, default_value_t = 30.0)]
+    pub ramp_speed: f64,
+    /// The robot's pose before the start ramp: 18 angles (lf lm lr rf rm rr, q1,q2,q3
+    /// each), rad (deg with --deg) [default: every joint at the middle of its limits].
+    #[arg(long, value_name = "Q1,...,Q18", allow_hyphen_values = true)]
+    pub start_q: Option<String>,
+    /// --start-q is in degrees.
+    #[arg(long)]
+    pub deg: bool,
+    /// SSC-32 baud rate [default: the calibration file's, else 115200].
+    #[arg(long, value_name = "BAUD")]
+    pub baud: Option<u32>,
+    /// Send a dry run's frames at their times (a device's frames always are).
+    #[arg(long)]
+    pub real_time: bool,
+    /// Print the summary as JSON on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Stop requests so far (Ctrl-C), counted by the signal handler.
+static STOPS: AtomicU32 = AtomicU32::new(0);
+
+#[cfg(unix)]
+extern "C" fn on_sigint(_: libc::c_int) {
+    STOPS.fetch_add(1, Ordering::SeqCst); // async-signal-safe: one atomic add
+}
+
+fn catch_sigint() {
+    #[cfg(unix)]
+    // SAFETY: the handler only adds to an atomic counter, which is async-signal-safe.
+    unsafe {
+        libc::signal(
+            libc::SIGINT,
+            on_sigint as extern "C" fn(libc::c_int) as libc::sighandler_t,
+        );
+    }
+}
+
+/// The drive's summary: `--json`, and the text line.
+#[derive(Debug, Serialize)]
+struct DriveSummary {
+    robot_source: String,
+    servos_source: String,
+    scenario_source: String,
+    output: String,
+    frame_rate_hz: f64,
+    control_rate_hz: f64,
+    frames: u64,
+    start_ramp_frames: u64,
+    motion_frames: u64,
+    end_ramp_frames: u64,
+    start_ramp_duration: f64,
+    duration: f64,
+    time_unit: &'static str,
+    /// `finished`, `stopped`, `stopped_at_once` or `refused`.
+    end: &'static str,
+    capped_segments: usize,
+}
+
+/// Run `hexabot drive`.
+pub fn run(args: &DriveArgs) -> Result<()> {
+    let robot = robot_file::load(args.robot.as_deref())?;
+    let servos = servo_file::load(args.servos.as_deref(), &robot)?;
+    let file = walk_scenario_file::read(&args.scenario)?;
+    let source_name = file.source.clone();
+    // The frame rate and the walk's control ticks per frame.
+    let rate = positive(args.rate, "--rate", "Hz")?;
+    let control = positive(args.control_rate, "--control-rate", "Hz")?;
+    let max_rate = 1.0 / MIN_TICK;
+    if control > max_rate {
+        crate::bad_input!("--control-rate {control:e} Hz is above the walk's limit of {max_rate:e} Hz");
+    }
+    let ratio = control / rate;
+    if (ratio - ratio.round()).abs() > 1e-9 || ratio < 1.0 {
+        crate::bad_input!("--rate {rate} Hz must divide --control-rate {control} Hz");
+    }
+    let ticks_per_frame = ratio.round() as u64;
+    // --max-speed caps each segment's body speed.
+    let mut segments = file.segments.clone();
+    let mut capped = 0;
+    if let Some(cap) = args.max_speed {
+        let cap = positive(cap, "--max-speed", "mm/s")? * 1e-3; // m/s
+        for s in &mut segments {
+            let v = s.command.speed();
+            if v > cap {
+                let k = cap / v;
+                s.command.forward *= k;
+                s.command.lateral *= k;
+                capped += 1;
+            }
+        }
+    }
+    let scenario = Scenario::new(segments.clone()).map_err(|e| Failure::bad_input(format!("{source_name}: {e}")))?;
+    let gait_arg = file.gait.unwrap_or(GaitArg::Tripod);
+    let mut params = WalkParams::for_scenario(Gait::of(gait_arg.kind()), &scenario);
+    params.swing = file.swing.unwrap_or(SwingArg::Ellipse).path();
+    if let Some(h) = file.step_height {
+        params.step_height = h;
+    }
+    if let Some(c) = file.cycle_time {
+        params.cycle_time = c;
+    }
+    params.tick = 1.0 / control;
+    params
+        .validate()
+        .map_err(|e| Failure::bad_input(format!("walk parameters ({source_name}): {e}")))?;
+    let ramp_limit = robot.model.limits().joint_rate.min();
+    let ramp = positive(args.ramp_speed, "--ramp-speed", "deg/s")?;
+    if ramp.to_radians() > ramp_limit {
+        crate::bad_input!(
+            "--ramp-speed {ramp} deg/s is above the robot's joint-rate limit {:.1} deg/s ({})",
+            ramp_limit.to_degrees(),
+            robot.source
+        );
+    }
+    let start = start_pose(args, &robot)?;
+    let settings = DriveSettings {
+        frame_period: 1.0 / rate,
+        ramp_rate: ramp.to_radians(),
+        start,
+    };
+    let mut source = ScenarioSource::new(&robot.model, params, &scenario, ticks_per_frame)
+        .map_err(|e| Failure::bad_input(format!("walk parameters ({source_name}): {e}")))?;
+    let (output_name, report) = if let Some(path) = &args.dry_run {
+        crate::output::check_out_file("--dry-run", path)?;
+        let log = AtomicFile::create(path)?;
+        let mut out = DryRun::new(AtomicWriter(log));
+        let report = if args.real_time {
+            run_drive(&robot, &servos, &mut out, &mut source, &settings, &mut real_time())?
+        } else {
+            run_drive(&robot, &servos, &mut out, &mut source, &settings, &mut Unpaced)?
+        };
+        out.into_inner().0.commit()?; // the log of what was sent, also when a frame was refused
+        (format!("dry run {}", path.display()), report)
+    } else if let Some(dev) = &args.ssc32 {
+        let baud = args.baud.unwrap_or(servos.baud);
+        if !hexabot_hw::output::ssc32::BAUD_RATES.contains(&baud) {
+            crate::bad_input!("--baud {baud} is not a baud rate the SSC-32 takes (9600, 38400, 115200, 230400)");
+        }
+        let port = hexabot_hw::output::ssc32::open_serial(&dev.display().to_string(), baud)
+            .map_err(|e| Failure::bad_input(format!("--ssc32 {}: cannot open the serial port: {e}", dev.display())))?;
+        let move_ms = (1e3 / rate).round() as u32;
+        let mut out = hexabot_hw::output::ssc32::Ssc32::new(port, &servos.calibration, move_ms);
+        let report = run_drive(&robot, &servos, &mut out, &mut source, &settings, &mut real_time())?;
+        (format!("SSC-32 on {} at {baud} baud", dev.display()), report)
+    } else if let Some(dev) = &args.i2c {
+        let report = drive_i2c(dev, &robot, &servos, &mut source, &settings)?;
+        (format!("PCA9685 × 2 on {}", dev.display()), report)
+    } else {
+        unreachable!("clap requires one output");
+    };
+    let summary = DriveSummary {
+        robot_source: robot.source.clone(),
+        servos_source: servos.source.clone(),
+        scenario_source: source_name,
+        output: output_name,
+        frame_rate_hz: rate,
+        control_rate_hz: control,
+        frames: report.frames,
+        start_ramp_frames: report.phase_frames[0],
+        motion_frames: report.phase_frames[1],
+        end_ramp_frames: report.phase_frames[2],
+        start_ramp_duration: report.start_ramp,
+        duration: report.t_last,
+        time_unit: "s",
+        end: match report.end {
+            End::Finished => "finished",
+            End::Stopped => "stopped",
+            End::StoppedAtOnce => "stopped_at_once",
+            End::Refused { .. } => "refused",
+        },
+        capped_segments: capped,
+    };
+    if let End::Refused { t, phase, fault } = report.end {
+        let message = format!(
+            "frame at t = {t:.3} s ({phase}) refused, not sent: {fault}; the servos hold the last good pose (t = {:.3} s, {} frames sent to {})",
+            report.t_last, report.frames, summary.output
+        );
+        return Err(Failure::new("refused_frame", message)
+            .with_details(json!({ "t": t, "phase": phase, "frames_sent": report.frames, "time_unit": "s" }))
+            .into());
+    }
+    if args.json {
+        outln!("{}", serde_json::to_string_pretty(&summary)?);
+    } else {
+        outln!(
+            "drive: {} frames at {} Hz to {} ({} s): start ramp {:.2} s, {} walk frames, {} end ramp frames; {}",
+            summary.frames,
+            rate,
+            summary.output,
+            summary.duration,
+            summary.start_ramp_duration,
+            summary.motion_frames,
+            summary.end_ramp_frames,
+            match report.end {
+                End::Finished => "finished standing (servos held)",
+                End::Stopped => "stopped by Ctrl-C: walked to standing, servos released",
+                _ => "stopped by a second Ctrl-C: servos released at once",
+            }
+        );
+        if capped > 0 {
+            outln!("--max-speed slowed {capped} of the scenario's segments");
+        }
+    }
+    Ok(())
+}
+
+fn real_time() -> RealTime {
+    RealTime(std::time::Instant::now())
+}
+
+/// The start pose: --start-q, or every joint at the middle of its limits.
+fn start_pose(args: &DriveArgs, robot: &LoadedRobot) -> Result<PerLeg<Vector3<f64>>> {
+    let model = &robot.model;
+    let Some(text) = &args.start_q else {
+        return Ok(drive::mid_range_pose(model));
+    };
+    let angle = if args.deg { "deg" } else { "rad" };
+    let v = joints::parse_numbers(
+        text,
+        "--start-q",
+        &format!("18 joint angles in {angle}, legs lf lm lr rf rm rr, q1,q2,q3 each"),
+    )?;
+    let Ok(v18) = <[f64; 18]>::try_from(
+        v.iter()
+            .map(|&x| if args.deg { x.to_radians() } else { x })
+            .collect::<Vec<_>>(),
+    ) else {
+        crate::bad_input!(
+            "--start-q: expected 18 joint angles (6 legs × q1,q2,q3), got {}",
+            v.len()
+        );
+    };
+    let state = HexapodState::from_joints(model, model.standing_state().world_from_body, &v18)
+        .map_err(|e| Failure::bad_input(format!("--start-q: {e} ({})", robot.source)))?;
+    Ok(state.q)
+}
+
+/// The drive with the stop counter and the phase lines on stderr.
+fn run_drive(
+    robot: &LoadedRobot,
+    servos: &LoadedServos,
+    out: &mut impl ServoOutput,
+    source: &mut impl MotionSource,
+    settings: &DriveSettings,
+    pacer: &mut impl Pacer,
+) -> Result<DriveReport> {
+    catch_sigint();
+    eprintln!("drive: ramp to standing, then the walk; Ctrl-C walks to standing and releases the servos");
+    let stops = || STOPS.load(Ordering::SeqCst);
+    drive::drive(&robot.model, &servos.calibration, out, source, settings, pacer, &stops)
+        .map_err(|e| anyhow::anyhow!("the servo output failed: {e}"))
+}
+
+#[cfg(target_os = "linux")]
+fn drive_i2c(
+    dev: &Path,
+    robot: &LoadedRobot,
+    servos: &LoadedServos,
+    source: &mut impl MotionSource,
+    settings: &DriveSettings,
+) -> Result<DriveReport> {
+    let mut out =
+        hexabot_hw::output::pca9685::open_linux(&dev.display().to_string(), &servos.calibration, &servos.pca9685)
+            .map_err(|e| {
+                Failure::bad_input(format!("--i2c {}: cannot start the PCA9685 boards: {e}", dev.display()))
+            })?;
+    run_drive(robot, servos, &mut out, source, settings, &mut real_time())
+}
+
+#[cfg(not(target_os = "linux"))]
+fn drive_i2c(
+    dev: &Path,
+    _robot: &LoadedRobot,
+    _servos: &LoadedServos,
+    _source: &mut impl MotionSource,
+    _settings: &DriveSettings,
+) -> Result<DriveReport> {
+    crate::bad_input!("--i2c {}: I2C is supported on Linux only", dev.display())
+}
+
+/// An [`AtomicFile`] as a `std::io::Write` for the dry run's log.
+struct AtomicWriter(AtomicFile);
+
+impl std::io::Write for AtomicWriter {
+    fn write(&mut self, bytes: &[u8]) -> std::io::Result<usize> {
+        self.0.write_all(bytes).map_err(std::io::Error::other)?;
+        Ok(bytes.len())
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
+}

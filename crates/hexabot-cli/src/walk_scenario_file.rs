@@ -1,0 +1,178 @@
+//! Walk scenario files (TOML): the gait settings and a list of body-command segments,
+//! read by `hexabot walk --scenario` and `hexabot drive --scenario`
+//! (`docs/formats/scenario-file.md`, walk part). Values become SI here; messages name the
+//! file, the segment and the field.
+//!
+//! ```toml
+//! length_unit = "mm"        # of forward, lateral, step_height
+//! angle_unit = "deg"        # of yaw_rate (per second)
+//! gait = "tripod"           # optional: tripod | ripple | wave | tetrapod
+//! swing = "ellipse"         # optional: ellipse | bezier | cycloid
+//! step_height = 30.0        # optional
+//! cycle_time = 1.5          # optional, s
+//! [[segment]]
+//! duration = 4.0            # s
+//! forward = 50.0            # length_unit/s, optional (0)
+//! lateral = 0.0             # length_unit/s, optional (0)
+//! yaw_rate = 0.0            # angle_unit/s, optional (0)
+//! ```
+
+use crate::failure::Failure;
+use crate::units::{AngleUnit, LengthUnit};
+use anyhow::Result;
+use clap::ValueEnum;
+use hexabot::hexapod::body_trajectory::{BodyCommand, Segment};
+use hexabot::hexapod::gait::GaitKind;
+use hexabot::hexapod::swing::SwingPath;
+use serde::Deserialize;
+use std::path::Path;
+
+/// Gait names on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum GaitArg {
+    /// Two alternating tripods, duty factor 1/2.
+    Tripod,
+    /// One leg per side, sides half a cycle apart, duty factor 3/4.
+    Ripple,
+    /// One leg at a time, duty factor 5/6.
+    Wave,
+    /// Diagonal pairs in turn, duty factor 2/3.
+    Tetrapod,
+}
+
+impl GaitArg {
+    /// The library's gait.
+    pub fn kind(self) -> GaitKind {
+        match self {
+            GaitArg::Tripod => GaitKind::Tripod,
+            GaitArg::Ripple => GaitKind::Ripple,
+            GaitArg::Wave => GaitKind::Wave,
+            GaitArg::Tetrapod => GaitKind::Tetrapod,
+        }
+    }
+}
+
+/// Swing paths on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SwingArg {
+    /// Half an ellipse (the seed report's elliptic step).
+    Ellipse,
+    /// Cubic Bézier.
+    Bezier,
+    /// Cycloid.
+    Cycloid,
+}
+
+impl SwingArg {
+    /// The library's swing path.
+    pub fn path(self) -> SwingPath {
+        match self {
+            SwingArg::Ellipse => SwingPath::Ellipse,
+            SwingArg::Bezier => SwingPath::Bezier,
+            SwingArg::Cycloid => SwingPath::Cycloid,
+        }
+    }
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ScenarioFile {
+    length_unit: LengthUnit,
+    angle_unit: AngleUnit,
+    gait: Option<GaitArg>,
+    swing: Option<SwingArg>,
+    step_height: Option<f64>,
+    cycle_time: Option<f64>,
+    #[serde(rename = "segment", default)]
+    segments: Vec<SegmentEntry>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SegmentEntry {
+    duration: f64,
+    #[serde(default)]
+    forward: f64,
+    #[serde(default)]
+    lateral: f64,
+    #[serde(default)]
+    yaw_rate: f64,
+}
+
+/// A walk scenario file, in SI.
+#[derive(Debug, Clone)]
+pub struct WalkScenarioFile {
+    /// The command segments (speeds m/s, yaw rates rad/s).
+    pub segments: Vec<Segment>,
+    /// The gait, if the file gives one.
+    pub gait: Option<GaitArg>,
+    /// The swing path, if given.
+    pub swing: Option<SwingArg>,
+    /// The swing height, m, if given.
+    pub step_height: Option<f64>,
+    /// The gait cycle, s, if given.
+    pub cycle_time: Option<f64>,
+    /// The file's path, for messages.
+    pub source: String,
+}
+
+/// `value` if positive and finite; else refused, naming `what` and `unit`.
+pub fn positive(value: f64, what: &str, unit: &str) -> Result<f64> {
+    if !(value.is_finite() && value > 0.0) {
+        crate::bad_input!("{what} = {value} {unit} must be a positive finite number");
+    }
+    Ok(value)
+}
+
+/// `value` if finite; else refused, naming `what` and `unit`.
+pub fn finite(value: f64, what: &str, unit: &str) -> Result<f64> {
+    if !value.is_finite() {
+        crate::bad_input!("{what} = {value} {unit} is not a finite number");
+    }
+    Ok(value)
+}
+
+/// Read the walk scenario at `path`.
+pub fn read(path: &Path) -> Result<WalkScenarioFile> {
+    let at = path.display().to_string();
+    let text = crate::input::read_text(path, "scenario file", crate::input::MAX_TOML_BYTES)?;
+    let f: ScenarioFile = toml::from_str(&text)
+        .map_err(|e| Failure::bad_input(format!("{at}: {}", crate::input::quote_message(&e.to_string()))))?;
+    if f.segments.is_empty() {
+        crate::bad_input!("{at}: no [[segment]]: a scenario needs at least one command segment");
+    }
+    let (lu, au) = (f.length_unit, f.angle_unit);
+    let mut segments = Vec::new();
+    for (i, s) in f.segments.iter().enumerate() {
+        let seg = format!("{at}: segment {}", i + 1);
+        positive(s.duration, &format!("{seg}: duration"), "s")?;
+        let v = format!("{}/s", lu.as_str());
+        let w = format!("{}/s", au.as_str());
+        segments.push(Segment {
+            duration: s.duration,
+            command: BodyCommand {
+                forward: lu.unit_to_si(finite(s.forward, &format!("{seg}: forward"), &v)?),
+                lateral: lu.unit_to_si(finite(s.lateral, &format!("{seg}: lateral"), &v)?),
+                yaw_rate: au.unit_to_si(finite(s.yaw_rate, &format!("{seg}: yaw_rate"), &w)?),
+            },
+        });
+    }
+    let height = match f.step_height {
+        Some(h) => Some(lu.unit_to_si(positive(h, &format!("{at}: step_height"), lu.as_str())?)),
+        None => None,
+    };
+    let cycle = match f.cycle_time {
+        Some(c) => Some(positive(c, &format!("{at}: cycle_time"), "s")?),
+        None => None,
+    };
+    Ok(WalkScenarioFile {
+        segments,
+        gait: f.gait,
+        swing: f.swing,
+        step_height: height,
+        cycle_time: cycle,
+        source: at,
+    })
+}
