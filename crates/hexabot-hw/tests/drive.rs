@@ -130,8 +130,22 @@ fn a_start_ramp_through_a_singularity_margin_stops_before_it() {
         start,
     };
     let mut out = Recorder::default();
-    let report = drive(&robot, &cal, &mut out, &mut listed(vec![]), &settings, &mut Unpaced, &|| 0).unwrap();
-    let End::Refused { phase: "start", fault: Fault::NearSingular { margin, .. }, .. } = report.end else {
+    let report = drive(
+        &robot,
+        &cal,
+        &mut out,
+        &mut listed(vec![]),
+        &settings,
+        &mut Unpaced,
+        &|| 0,
+    )
+    .unwrap();
+    let End::Refused {
+        phase: "start",
+        fault: Fault::NearSingular { margin, .. },
+        ..
+    } = report.end
+    else {
         panic!("{:?}", report.end)
     };
     assert_eq!(margin, robot.limits().singularity.coxa_distance);

@@ -124,6 +124,23 @@ impl<O: ServoOutput, P: Pacer> Sender<'_, O, P> {
 /// Drive `output` from `source` (module documentation). `stops` returns how many stop
 /// requests have arrived so far (a signal handler's counter). An error writing to the
 /// output ends the drive with that error.
+///
+/// ```
+/// use hexabot::hexapod::{body_trajectory::{BodyCommand, Scenario}, gait::{Gait, GaitKind}, walk::WalkParams};
+/// use hexabot_hw::calibration::{nominal_servos, Calibration};
+/// use hexabot_hw::drive::{drive, mid_range_pose, DriveSettings, End, ScenarioSource, Unpaced};
+/// use hexabot_hw::output::dry_run::DryRun;
+/// let robot = hexabot::HexapodModel::default_robot();
+/// let cal = Calibration::new(&robot, &nominal_servos(&robot)).unwrap();
+/// let scenario = Scenario::constant(BodyCommand { forward: 0.05, ..Default::default() }, 2.0).unwrap();
+/// let params = WalkParams::for_speed(Gait::of(GaitKind::Tripod), 0.05); // 1 kHz ticks
+/// let mut source = ScenarioSource::new(&robot, params, &scenario, 20).unwrap(); // 50 Hz frames
+/// let settings = DriveSettings { frame_period: 0.02, ramp_rate: 0.5, start: mid_range_pose(&robot) };
+/// let mut log = DryRun::new(Vec::new());
+/// let report = drive(&robot, &cal, &mut log, &mut source, &settings, &mut Unpaced, &|| 0).unwrap();
+/// assert_eq!(report.end, End::Finished);
+/// assert_eq!(report.phase_frames[1], 100); // 2 s of walking at 50 Hz after t = 0
+/// ```
 #[allow(clippy::too_many_arguments)]
 pub fn drive(
     model: &HexapodModel,
