@@ -140,7 +140,8 @@ fn the_joint_limits_must_map_inside_the_pulse_range() {
 #[test]
 fn pulse_numbers_outside_their_domain_are_refused_by_field() {
     let robot = robot();
-    let cases: [(fn(&mut hexabot_hw::calibration::ServoSpec), Field); 6] = [
+    type Change = fn(&mut hexabot_hw::calibration::ServoSpec);
+    let cases: [(Change, Field); 6] = [
         (|s| s.zero_us = f64::NAN, Field::ZeroUs),
         (|s| s.us_per_rad = 0.0, Field::UsPerRad),
         (|s| s.us_per_rad = f64::INFINITY, Field::UsPerRad),

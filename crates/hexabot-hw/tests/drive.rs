@@ -410,3 +410,56 @@ fn the_mid_range_pose_is_the_middle_of_every_joints_limits() {
         assert!((q[l] - want).amax() < 1e-15);
     }
 }
+
+/// How late the first frame that reflects a command change may come: the next frame
+/// boundary, one frame period after the change at most.
+const CHANGE_LATENCY_BOUND: f64 = DT;
+
+#[test]
+fn a_command_change_reaches_the_frames_within_one_frame() {
+    // The same walk with and without a turn from t = 2 s: the first frame that differs
+    // comes at most one frame after the change. (A scenario is a planned motion: the
+    // walker plans each landing half a stance ahead, so a planned change may show before
+    // its time; the figure printed says how early.)
+    let (robot, _) = setup();
+    let forward = BodyCommand {
+        forward: 0.05,
+        ..Default::default()
+    };
+    let turning = BodyCommand {
+        yaw_rate: 0.3,
+        ..forward
+    };
+    let change = 2.0;
+    let straight = Scenario::constant(forward, 4.0).unwrap();
+    let turn = Scenario::new(vec![
+        hexabot::hexapod::body_trajectory::Segment {
+            duration: change,
+            command: forward,
+        },
+        hexabot::hexapod::body_trajectory::Segment {
+            duration: 2.0,
+            command: turning,
+        },
+    ])
+    .unwrap();
+    let params = WalkParams::for_speed(Gait::of(GaitKind::Tripod), 0.05);
+    let mut a = ScenarioSource::new(&robot, params, &straight, 20).unwrap();
+    let mut b = ScenarioSource::new(&robot, params, &turn, 20).unwrap();
+    let mut k = 0;
+    let first = loop {
+        let (fa, fb) = (a.next_frame().unwrap(), b.next_frame().unwrap());
+        if fa.q != fb.q {
+            break k as f64 * DT;
+        }
+        k += 1;
+    };
+    println!(
+        "command change at {change} s: first changed frame at {first:.2} s ({:+.0} ms)",
+        (first - change) * 1e3
+    );
+    assert!(
+        first <= change + CHANGE_LATENCY_BOUND,
+        "first changed frame at {first} s"
+    );
+}
