@@ -120,6 +120,9 @@ struct DriveSummary {
 
 /// Run `hexabot drive`.
 pub fn run(args: &DriveArgs) -> Result<()> {
+    // From here on Ctrl-C is a stop request: no temporary log is left behind by a kill,
+    // and a request that comes before the first frame still ends standing, released.
+    catch_sigint();
     let robot = robot_file::load(args.robot.as_deref())?;
     let servos = servo_file::load(args.servos.as_deref(), &robot)?;
     let file = walk_scenario_file::read(&args.scenario)?;
@@ -306,11 +309,49 @@ fn run_drive(
     settings: &DriveSettings,
     pacer: &mut impl Pacer,
 ) -> Result<DriveReport> {
-    catch_sigint();
     eprintln!("drive: ramp to standing, then the walk; Ctrl-C walks to standing and releases the servos");
     let stops = || STOPS.load(Ordering::SeqCst);
-    drive::drive(&robot.model, &servos.calibration, out, source, settings, pacer, &stops)
-        .map_err(|e| anyhow::anyhow!("the servo output failed: {e}"))
+    let mut shown = Progress {
+        inner: out,
+        next: 0.0,
+        tty: std::io::IsTerminal::is_terminal(&std::io::stderr()),
+    };
+    let report = drive::drive(
+        &robot.model,
+        &servos.calibration,
+        &mut shown,
+        source,
+        settings,
+        pacer,
+        &stops,
+    )
+    .map_err(|e| anyhow::anyhow!("the servo output failed: {e}"));
+    if shown.tty && shown.next > 0.0 {
+        eprintln!();
+    }
+    report
+}
+
+/// The output with a progress line on a terminal's stderr: the time of the frame sent,
+/// once a second.
+struct Progress<'a, O: ServoOutput> {
+    inner: &'a mut O,
+    next: f64,
+    tty: bool,
+}
+
+impl<O: ServoOutput> ServoOutput for Progress<'_, O> {
+    fn write_frame(&mut self, frame: &hexabot_hw::output::Frame) -> std::io::Result<()> {
+        self.inner.write_frame(frame)?;
+        if self.tty && frame.t >= self.next {
+            eprint!("\rdrive: t = {:.0} s", frame.t);
+            self.next = frame.t.floor() + 1.0;
+        }
+        Ok(())
+    }
+    fn release(&mut self) -> std::io::Result<()> {
+        self.inner.release()
+    }
 }
 
 #[cfg(target_os = "linux")]

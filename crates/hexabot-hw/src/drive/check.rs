@@ -18,7 +18,7 @@ pub const RATE_ROUNDING: f64 = 1e-9;
 #[derive(Debug, Clone, Copy, PartialEq, Error)]
 pub enum Fault {
     /// The walk's check of one of the frame's ticks failed.
-    #[error("the walk's check at t = {t:.3} s, leg {leg}: {kind}", t = .0.t, leg = .0.leg, kind = describe_violation(&.0.kind))]
+    #[error("the walk's check (walk time {t:.3} s), leg {leg}: {kind}", t = .0.t, leg = .0.leg, kind = describe_violation(&.0.kind))]
     Planned(Violation),
     /// A joint angle is NaN or infinite.
     #[error("leg {leg} joint {joint}: the angle is not a finite number", joint = .joint.as_str())]
@@ -55,7 +55,7 @@ pub enum Fault {
         limit: f64,
     },
     /// Inside a singularity margin.
-    #[error("leg {leg}: {what} {distance:.4} {unit} from the locus, inside the margin {margin:.4} {unit}", what = .locus.describe(), unit = .locus.distance_unit())]
+    #[error("leg {leg}: {}", describe_near(*.locus, *.distance, *.margin))]
     NearSingular {
         /// The leg.
         leg: LegId,
@@ -94,10 +94,22 @@ fn describe_violation(kind: &hexabot::hexapod::walk::ViolationKind) -> String {
             locus,
             distance,
             margin,
-        } => format!(
-            "{} {distance:.4} {u} from the locus, inside the margin {margin:.4} {u}",
-            locus.describe(),
-            u = locus.distance_unit()
+        } => describe_near(locus, distance, margin),
+    }
+}
+
+/// A singularity margin entered, in words: the knee in deg, the hip axis in mm.
+fn describe_near(locus: Locus, distance: f64, margin: f64) -> String {
+    match locus {
+        Locus::KneeStraightOrFolded => format!(
+            "the knee (q3) is {:.2} deg from straight or folded, inside the margin {:.1} deg",
+            distance.to_degrees(),
+            margin.to_degrees()
+        ),
+        Locus::FootOnCoxaAxis => format!(
+            "the foot is {:.2} mm from the hip axis, inside the margin {:.1} mm",
+            distance * 1e3,
+            margin * 1e3
         ),
     }
 }
