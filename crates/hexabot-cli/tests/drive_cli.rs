@@ -555,6 +555,10 @@ fn bad_drive_flags_exit_2_and_write_nothing() {
     // no output chosen: clap refuses (exit 2)
     let o = hexabot(&["drive", "--scenario", s]);
     assert_eq!(o.status.code(), Some(2));
+    // the default SSC-32 line (140 bytes) takes 12.2 ms at 115200 baud: no 100 Hz frames
+    let o = hexabot(&["drive", "--ssc32", "/dev/no-such-tty", "--scenario", s, "--rate", "100"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("longer than the 10.0 ms frame"), "{}", stderr(&o));
     // a serial port that is not there
     let o = hexabot(&["drive", "--ssc32", "/dev/no-such-tty", "--scenario", s]);
     assert_eq!(o.status.code(), Some(2));

@@ -201,9 +201,21 @@ pub fn run(args: &DriveArgs) -> Result<()> {
         if !hexabot_hw::output::ssc32::BAUD_RATES.contains(&baud) {
             crate::bad_input!("--baud {baud} is not a baud rate the SSC-32 takes (9600, 38400, 115200, 230400)");
         }
+        // The serial line must carry a frame's command within the frame: 10 bits per byte
+        // (start, 8 data, stop), the longest line (four-digit pulses).
+        let move_ms = (1e3 / rate).round() as u32;
+        let probe = hexabot_hw::output::ssc32::Ssc32::new(std::io::sink(), &servos.calibration, move_ms);
+        let bytes = probe.group_move(&hexabot_hw::calibration::Pulses([[2500; 3]; 6])).len();
+        let wire = bytes as f64 * 10.0 / f64::from(baud);
+        if wire >= 1.0 / rate {
+            crate::bad_input!(
+                "--rate {rate} Hz: an SSC-32 line of {bytes} bytes takes {:.1} ms at {baud} baud, longer than the {:.1} ms frame: lower --rate or raise --baud",
+                wire * 1e3,
+                1e3 / rate
+            );
+        }
         let port = hexabot_hw::output::ssc32::open_serial(&dev.display().to_string(), baud)
             .map_err(|e| Failure::bad_input(format!("--ssc32 {}: cannot open the serial port: {e}", dev.display())))?;
-        let move_ms = (1e3 / rate).round() as u32;
         let mut out = hexabot_hw::output::ssc32::Ssc32::new(port, &servos.calibration, move_ms);
         let report = run_drive(&robot, &servos, &mut out, &mut source, &settings, &mut real_time())?;
         (format!("SSC-32 on {} at {baud} baud", dev.display()), report)
