@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The project's test command (README, .ci/run): installs what the tests need on a fresh
 # machine, runs every test of the workspace, then the outside checks (scripts/check_*.py:
-# MuJoCo and Pinocchio on the exported MJCF/URDF, the servo runs in MuJoCo, the seed's
+# MuJoCo, Pinocchio and check_urdf on the exported MJCF/URDF, the servo runs in MuJoCo, the seed's
 # run in plain Python).
 #
 # Needs: Rust (cargo); chromium at /usr/bin/chromium (or $CHROMIUM), node and npm for the
@@ -15,13 +15,15 @@ target="${CARGO_TARGET_DIR:-target}"
 # System packages. The browser test (crates/hexabot-cli/tests/view_browser.rs) needs
 # chromium, node and npm, and playwright-core (pinned in
 # crates/hexabot-cli/tests/browser/package-lock.json; it drives the system chromium and
-# downloads no browser). The outside checks need python3 and venv (Debian's python3-venv).
+# downloads no browser). The outside checks need python3 and venv (Debian's python3-venv),
+# and urdfdom's check_urdf (Debian's liburdfdom-tools) for the robot's URDF.
 need_apt=()
 [ -x "${CHROMIUM:-/usr/bin/chromium}" ] || need_apt+=(chromium)
 command -v node >/dev/null 2>&1 || need_apt+=(nodejs)
 command -v npm >/dev/null 2>&1 || need_apt+=(npm)
 command -v python3 >/dev/null 2>&1 || need_apt+=(python3)
 python3 -c 'import ensurepip, venv' >/dev/null 2>&1 || need_apt+=(python3-venv)
+command -v check_urdf >/dev/null 2>&1 || need_apt+=(liburdfdom-tools)
 if [ ${#need_apt[@]} -gt 0 ]; then
   if ! command -v apt-get >/dev/null 2>&1; then
     echo "scripts/test.sh: missing ${need_apt[*]} (Debian package names) and no apt-get here." >&2
@@ -70,7 +72,7 @@ if [ -f "$figures" ]; then echo "hexabot view --robot browser test: $(tr -d ' \n
 export HEXABOT_BIN="$target/debug/hexabot"
 passed=0
 failed=()
-for check in check_urdf check_mjcf check_servo_mujoco check_ik_reference check_seed_reference; do
+for check in check_urdf check_mjcf check_robot_export check_servo_mujoco check_ik_reference check_seed_reference; do
   echo "== scripts/$check.py"
   start=$SECONDS
   if "$pyenv/bin/python" "scripts/$check.py"; then

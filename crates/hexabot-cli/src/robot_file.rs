@@ -17,6 +17,7 @@ use crate::failure::Failure;
 use crate::leg_file;
 use crate::units::{AngleUnit, LengthUnit};
 use anyhow::Result;
+use hexabot::export::{ExportError, ServoGains};
 use hexabot::hexapod::robot::{mount_pose, BodySpec, HexapodLimits, MountedLegSpec};
 use hexabot::kinematics::singularity::Tolerance;
 use hexabot::{HexapodModel, HexapodSpec, LegId};
@@ -39,6 +40,7 @@ struct RobotFile {
     body: BodyEntry,
     standing: StandingEntry,
     limits: LimitsEntry,
+    servo: Option<ServoEntry>,
     #[serde(default)]
     leg_model: BTreeMap<String, toml::Table>,
     #[serde(rename = "leg", default)]
@@ -53,7 +55,20 @@ struct BodyEntry {
     com: [f64; 3],
     #[serde(deserialize_with = "crate::fixed_len::list")]
     outline: Vec<[f64; 2]>,
+    thickness: Option<f64>,
 }
+
+/// The 18 position servos of the exports (SI, named in the keys).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ServoEntry {
+    kp_nm_per_rad: f64,
+    kv_nm_s_per_rad: f64,
+    torque_limit_nm: f64,
+}
+
+/// The body's thickness when the file gives none, m: the height of the seed coxa's box.
+pub const DEFAULT_BODY_THICKNESS: f64 = 0.040;
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -96,6 +111,8 @@ pub struct LoadedRobot {
     pub source: String,
     /// Where each leg's model came from, in `LegId` order.
     pub leg_sources: [String; 6],
+    /// The file's `[servo]` table, when it has one.
+    pub servo: Option<ServoGains>,
 }
 
 /// Load the robot file at `path`, or the embedded default robot when `None`.
@@ -149,6 +166,31 @@ pub fn parse(text: &str, source: &str, dir: Option<&Path>) -> Result<LoadedRobot
     for (i, p) in file.body.outline.iter().enumerate() {
         check_finite(source, &format!("body.outline[{i}]"), p, l)?;
     }
+    if let Some(t) = file.body.thickness {
+        check_finite(source, "body.thickness", &[t], l)?;
+        if t <= 0.0 {
+            crate::bad_input!("{source}: body.thickness = {t} {l} must be positive");
+        }
+    }
+    let servo = match &file.servo {
+        None => None,
+        Some(e) => {
+            let gains = ServoGains {
+                kp: e.kp_nm_per_rad,
+                kv: e.kv_nm_s_per_rad,
+                torque_limit: e.torque_limit_nm,
+            };
+            if let Err(ExportError::BadGain { name, value, bound }) = gains.validate() {
+                let (key, unit) = match name {
+                    "kp" => ("kp_nm_per_rad", "N·m/rad"),
+                    "kv" => ("kv_nm_s_per_rad", "N·m·s/rad"),
+                    _ => ("torque_limit_nm", "N·m"),
+                };
+                crate::bad_input!("{source}: servo.{key} = {value} {unit} must be a finite number {bound}");
+            }
+            Some(gains)
+        }
+    };
     check_finite(source, "standing.body_height", &[file.standing.body_height], l)?;
     check_finite(source, "limits.joint_rate", &file.limits.joint_rate, &format!("{a}/s"))?;
     check_finite(
@@ -232,6 +274,7 @@ pub fn parse(text: &str, source: &str, dir: Option<&Path>) -> Result<LoadedRobot
                 .collect(),
             mass: file.body.mass_kg,
             com_in_body: Vector3::from(file.body.com.map(|v| lu.unit_to_si(v))),
+            thickness: file.body.thickness.map_or(DEFAULT_BODY_THICKNESS, |t| lu.unit_to_si(t)),
         },
         legs,
         body_height: lu.unit_to_si(file.standing.body_height),
@@ -251,6 +294,7 @@ pub fn parse(text: &str, source: &str, dir: Option<&Path>) -> Result<LoadedRobot
         angle_unit: au,
         source: source.to_string(),
         leg_sources,
+        servo,
     })
 }
 

@@ -361,3 +361,115 @@ fn export_writes_mjcf_with_servos_and_rejects_bad_servo_numbers() {
     );
     assert!(!path.exists());
 }
+
+/// Sums and products of a few numbers of ~100 mm in float64.
+const ROBOT_FK_TOL_MM: f64 = 1e-9;
+
+#[test]
+fn export_robot_writes_the_floor_servos_pairs_and_standing_keyframe() {
+    let out = run(&["export", "--robot", "--format", "mjcf"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8(out.stdout).unwrap();
+    for needle in [
+        r#"<freejoint name="root"/>"#,
+        r#"<geom name="floor" type="plane""#,
+        r#"<pair name="lf_foot_floor" geom1="lf_foot" geom2="floor" condim="3" friction="1 1 0.005 0.0001 0.0001"/>"#,
+        // the robot file's [servo]: 8 N·m/rad, 0.15 N·m·s/rad, 1.5 N·m; ctrlrange the coxa's ±60°
+        r#"<position name="rr_coxa_servo" joint="rr_coxa" kp="8" kv="0.15" forcerange="-1.5 1.5" ctrlrange="-1.0471975511965976 1.0471975511965976"/>"#,
+        r#"<key name="standing" qpos="0 0 0.1075"#, // 100 mm + the 7.5 mm foot sphere (to rounding)
+    ] {
+        assert!(text.contains(needle), "robot MJCF lacks {needle}");
+    }
+    let weak = run(&[
+        "export",
+        "--robot",
+        "--format",
+        "mjcf",
+        "--torque-limit",
+        "0.05",
+        "--friction",
+        "0.6",
+    ]);
+    let text = String::from_utf8(weak.stdout).unwrap();
+    assert!(text.contains(r#"forcerange="-0.05 0.05""#) && text.contains(r#"friction="0.6 0.6 "#));
+    let urdf = run(&["export", "--robot", "--format", "urdf"]);
+    let robot = urdf_rs::read_from_string(&String::from_utf8(urdf.stdout).unwrap()).unwrap();
+    assert_eq!(
+        robot
+            .joints
+            .iter()
+            .filter(|j| j.name.ends_with("_joint") && j.name.contains("_coxa"))
+            .count(),
+        6
+    );
+}
+
+#[test]
+fn export_robot_refuses_bad_servo_friction_and_a_body_the_legs_outweigh() {
+    let path = scratch("bad-robot.xml");
+    let p = path.display().to_string();
+    expect_bad_input(
+        &["export", "--robot", "--format", "mjcf", "--friction", "-1", "--out", &p],
+        &["--friction", "-1", "≥ 0"],
+    );
+    expect_bad_input(
+        &[
+            "export",
+            "--robot",
+            "--leg",
+            &data("odd-leg.toml"),
+            "--format",
+            "mjcf",
+            "--out",
+            &p,
+        ],
+        &["--leg", "--robot"],
+    );
+    let robot_text =
+        std::fs::read_to_string(format!("{}/../../models/hexabot.toml", env!("CARGO_MANIFEST_DIR"))).unwrap();
+    let write = |name: &str, text: &str| {
+        let f = scratch(name);
+        std::fs::write(&f, text).unwrap();
+        f.display().to_string()
+    };
+    let servo = write(
+        "servo.toml",
+        &robot_text.replace("torque_limit_nm = 1.5", "torque_limit_nm = -2"),
+    );
+    expect_bad_input(
+        &["export", "--robot", &servo, "--format", "mjcf", "--out", &p],
+        &["servo.toml", "servo.torque_limit_nm", "-2", "N·m"],
+    );
+    // the legs' links weigh 1.08 kg: a whole robot of 1 kg leaves the body nothing
+    let light = write("light.toml", &robot_text.replace("mass_kg = 1.5", "mass_kg = 1.0"));
+    expect_bad_input(
+        &["export", "--robot", &light, "--format", "urdf", "--out", &p],
+        &["light.toml", "1 kg", "1.08"],
+    );
+    let thin = write("thin.toml", &robot_text.replace("thickness = 40.0", "thickness = 0.0"));
+    expect_bad_input(&["robot", "show", &thin], &["thin.toml", "body.thickness", "0 mm"]);
+    assert!(!path.exists(), "no file after a failure");
+}
+
+#[test]
+fn robot_fk_standing_puts_the_feet_on_the_ground_and_the_com_at_the_files_point() {
+    let fk = json_of(&["robot", "fk", "--json"]);
+    assert_eq!(fk["length_unit"], "mm");
+    assert_eq!(fk["mass"].as_f64().unwrap(), 1.5);
+    // the file's com (0, 0, 0) in the body frame, the body 100 mm above the world origin
+    let com = floats(&fk["com_in_world"]);
+    for (got, want) in com.iter().zip([0.0, 0.0, 100.0]) {
+        assert!((got - want).abs() < ROBOT_FK_TOL_MM, "com {com:?}");
+    }
+    for leg in ["lf", "lm", "lr", "rf", "rm", "rr"] {
+        let frames = fk["legs"][leg].as_array().unwrap();
+        assert_eq!(frames.len(), 5, "base and four DH frames");
+        let foot = floats(&frames[4]["origin"]);
+        assert!(foot[2].abs() < ROBOT_FK_TOL_MM, "{leg} foot {foot:?}");
+    }
+    expect_bad_input(&["robot", "fk", "--q", "0,0,0"], &["--q", "18", "got 3"]);
+    expect_bad_input(
+        &["robot", "fk", "--q", &["0"; 18].join(",")],
+        &["--q", "lf", "joint 3", "limits"],
+    );
+}

@@ -23,6 +23,37 @@ pub enum RobotCmd {
     Show(ShowArgs),
     /// Joint angles of all six legs for a body pose (translation, roll/pitch/yaw) with the feet planted.
     Pose(PoseArgs),
+    /// Every leg's frames in the world, and the whole robot's mass and centre of mass, for 18 joint angles and a body pose.
+    Fk(FkArgs),
+}
+
+/// Options of `hexabot robot fk`.
+#[derive(Debug, Args)]
+pub struct FkArgs {
+    /// Robot file (TOML); the embedded default robot when omitted.
+    pub robot: Option<PathBuf>,
+    /// 18 joint angles, rad (deg with --deg): q1,q2,q3 of lf, lm, lr, rf, rm, rr in turn
+    /// [default: the standing pose].
+    #[arg(long, value_name = "Q1,...,Q18", allow_hyphen_values = true)]
+    pub q: Option<String>,
+    /// The body frame's origin in the world, X,Y,Z in the robot file's length unit
+    /// [default: 0,0,body_height].
+    #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true)]
+    pub base: Option<String>,
+    /// The body's roll, pitch, yaw in the world (R = Rz·Ry·Rx), rad (deg with --deg).
+    #[arg(
+        long,
+        value_name = "ROLL,PITCH,YAW",
+        allow_hyphen_values = true,
+        default_value = "0,0,0"
+    )]
+    pub rpy: String,
+    /// --q and --rpy are in degrees.
+    #[arg(long)]
+    pub deg: bool,
+    /// Print JSON (lengths in the robot file's unit).
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// Options of `hexabot robot show`.
@@ -65,6 +96,7 @@ impl RobotCmd {
         match self {
             RobotCmd::Show(a) => a.json,
             RobotCmd::Pose(a) => a.json,
+            RobotCmd::Fk(a) => a.json,
         }
     }
 }
@@ -74,6 +106,7 @@ pub fn run(cmd: &RobotCmd) -> Result<()> {
     match cmd {
         RobotCmd::Show(a) => show(a),
         RobotCmd::Pose(a) => pose(a),
+        RobotCmd::Fk(a) => fk(a),
     }
 }
 
@@ -349,6 +382,112 @@ fn pose(args: &PoseArgs) -> Result<()> {
     for id in LegId::ALL {
         let q = state.q[id].map(f64::to_degrees);
         outln!("  {:<4} {:>10.3} {:>10.3} {:>10.3}", id.short(), q.x, q.y, q.z);
+    }
+    Ok(())
+}
+
+/// One frame of [`FkReport`]: its origin (length unit) and rotation (rows) in the world.
+#[derive(Debug, Serialize)]
+struct FrameReport {
+    name: String,
+    origin: [f64; 3],
+    rotation: [[f64; 3]; 3],
+}
+
+/// The report of `hexabot robot fk`.
+#[derive(Debug, Serialize)]
+struct FkReport {
+    length_unit: &'static str,
+    angle_unit: &'static str,
+    /// The whole robot, kg.
+    mass: f64,
+    com_in_world: [f64; 3],
+    /// Per leg (lf … rr): its base (DH frame 0) then its DH frames, in the world.
+    legs: std::collections::BTreeMap<&'static str, Vec<FrameReport>>,
+}
+
+fn fk(args: &FkArgs) -> Result<()> {
+    use hexabot::hexapod::mass::centre_of_mass;
+    use hexabot::hexapod::robot::{leg_frames_in_world, mount_pose};
+    use hexabot::HexapodState;
+    let robot = robot_file::load(args.robot.as_deref())?;
+    let m = &robot.model;
+    let lu = robot.length_unit;
+    let angle = |v: f64| if args.deg { v.to_radians() } else { v };
+    let standing = m.standing_state();
+    let q: [f64; 18] = match &args.q {
+        None => std::array::from_fn(|k| standing.q.0[k / 3][k % 3]),
+        Some(text) => {
+            let v = joints::parse_numbers(text, "--q", "18 joint angles, q1,q2,q3 of lf lm lr rf rm rr")?;
+            match <[f64; 18]>::try_from(v.as_slice()) {
+                Ok(a) => a.map(angle),
+                Err(_) => crate::bad_input!("--q: expected 18 comma-separated joint angles, got {}", v.len()),
+            }
+        }
+    };
+    let base = match &args.base {
+        None => [0.0, 0.0, m.body_height()],
+        Some(text) => {
+            parse3(text, "--base", &format!("the body origin X,Y,Z in {}", lu.as_str()))?.map(|v| lu.unit_to_si(v))
+        }
+    };
+    let rpy = parse3(&args.rpy, "--rpy", "the body's roll,pitch,yaw")?.map(angle);
+    let state = HexapodState::from_joints(m, mount_pose(base, rpy), &q)
+        .map_err(|e| Failure::bad_input(format!("{}: --q: {e}", robot.source)))?;
+    let frames = leg_frames_in_world(m, &state).map_err(|e| Failure::bad_input(format!("--q: {e}")))?;
+    let mass = centre_of_mass(m, &state).map_err(|e| Failure::bad_input(format!("--q: {e}")))?;
+    let s = |v: f64| lu.si_to_unit(v);
+    let legs = frames
+        .iter()
+        .map(|(id, poses)| {
+            let names =
+                std::iter::once("base".to_string()).chain(m.leg(id).model.frames().iter().map(|f| f.name.clone()));
+            let list = names
+                .zip(poses)
+                .map(|(name, p)| {
+                    let t = p.translation.vector;
+                    let r = p.rotation.matrix();
+                    FrameReport {
+                        name,
+                        origin: [s(t.x), s(t.y), s(t.z)],
+                        rotation: std::array::from_fn(|i| std::array::from_fn(|j| r[(i, j)])),
+                    }
+                })
+                .collect();
+            (id.short(), list)
+        })
+        .collect();
+    let c = mass.com_in_world;
+    let report = FkReport {
+        length_unit: lu.as_str(),
+        angle_unit: "rad",
+        mass: mass.mass,
+        com_in_world: [s(c.x), s(c.y), s(c.z)],
+        legs,
+    };
+    if args.json {
+        outln!("{}", serde_json::to_string_pretty(&report)?);
+        return Ok(());
+    }
+    let l = report.length_unit;
+    outln!(
+        "robot '{}': mass {} kg, centre of mass ({:.3}, {:.3}, {:.3}) {l} in the world",
+        m.name(),
+        report.mass,
+        report.com_in_world[0],
+        report.com_in_world[1],
+        report.com_in_world[2]
+    );
+    for (id, list) in &report.legs {
+        for f in list {
+            outln!(
+                "  {id} {:<8} ({:.3}, {:.3}, {:.3}) {l}",
+                f.name,
+                f.origin[0],
+                f.origin[1],
+                f.origin[2]
+            );
+        }
     }
     Ok(())
 }

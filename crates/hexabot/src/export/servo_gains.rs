@@ -33,12 +33,22 @@ pub enum ExportError {
     /// A servo gain is not a finite number in its range.
     #[error("servo {name} = {value} must be a finite number {bound}")]
     BadGain {
-        /// `"kp"`, `"kv"` or `"torque_limit"`.
+        /// `"kp"`, `"kv"`, `"torque_limit"` or `"friction"`.
         name: &'static str,
         /// The value given.
         value: f64,
         /// `"≥ 0"` or `"> 0"`.
         bound: &'static str,
+    },
+    /// The legs' gravities, turned into the body frame, are not one gravity.
+    #[error("leg {leg}'s gravity in the body frame [{}, {}, {}] m/s² differs from leg lf's [{}, {}, {}] m/s²: the robot has one gravity", gravity[0], gravity[1], gravity[2], first[0], first[1], first[2])]
+    GravityDisagrees {
+        /// The leg's short id.
+        leg: &'static str,
+        /// Its gravity in the body frame, m/s².
+        gravity: [f64; 3],
+        /// The first leg's, m/s².
+        first: [f64; 3],
     },
     /// MuJoCo rejects a moving body without mass and inertia: the leg's dynamics problem.
     #[error("{0}; MuJoCo needs every moving body to have mass and inertia")]

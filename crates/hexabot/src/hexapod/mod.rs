@@ -4,6 +4,7 @@
 pub mod body_pose;
 pub mod body_trajectory;
 pub mod gait;
+pub mod mass;
 pub mod robot;
 pub mod stability;
 pub mod support_polygon;

@@ -132,10 +132,15 @@ impl<T> IndexMut<LegId> for PerLeg<T> {
 pub struct BodySpec {
     /// Outline polygon in the body's x-y plane, m (for drawing; at least 3 vertices).
     pub outline_in_body: Vec<Vector2<f64>>,
-    /// Mass of the whole robot, kg.
+    /// Mass of the whole robot, body and legs together, kg. The body's own share is this
+    /// minus the legs' links ([`crate::hexapod::mass::body_inertial`]).
     pub mass: f64,
-    /// Centre of mass of the whole robot in the body frame, m.
+    /// Centre of mass of the whole robot in the body frame at the standing pose, m (the
+    /// static margin's point; the body's own centre of mass is derived from it).
     pub com_in_body: Vector3<f64>,
+    /// Height of the body's box, m: the box spans the outline's bounding rectangle and
+    /// this height, centred on the hip plane (the exports' geometry, the body's inertia).
+    pub thickness: f64,
 }
 
 /// One leg on the body, as plain data.
@@ -298,6 +303,17 @@ pub enum RobotError {
     /// The mass is not positive.
     #[error("body mass = {0} kg must be positive")]
     NonPositiveMass(f64),
+    /// The legs' links weigh as much as the whole robot or more: no mass is left for the body.
+    #[error("body mass = {total} kg is the whole robot's, but the six legs' links alone weigh {legs} kg: the body's own share must be positive")]
+    LegsOutweighRobot {
+        /// The whole robot's mass (the file's), kg.
+        total: f64,
+        /// The sum of the legs' link masses, kg.
+        legs: f64,
+    },
+    /// The body's thickness is not positive.
+    #[error("body thickness = {0} m must be positive")]
+    NonPositiveThickness(f64),
     /// The body height is not positive.
     #[error("body height = {0} m must be positive")]
     NonPositiveHeight(f64),
@@ -423,6 +439,10 @@ impl HexapodModel {
             finite(|| format!("outline vertex {} x [m]", i + 1), p.x)?;
             finite(|| format!("outline vertex {} y [m]", i + 1), p.y)?;
         }
+        finite(|| "body thickness [m]".into(), body.thickness)?;
+        if body.thickness <= 0.0 {
+            return Err(RobotError::NonPositiveThickness(body.thickness));
+        }
         let area = polygon_area(&body.outline_in_body).abs();
         if body.outline_in_body.len() < 3 || area <= 1e-12 {
             return Err(RobotError::DegenerateOutline {
@@ -525,6 +545,7 @@ impl HexapodModel {
         for leg in &model.legs.0 {
             model.check_standing(leg)?;
         }
+        crate::hexapod::mass::body_share(&model)?;
         Ok(model)
     }
 
@@ -752,6 +773,7 @@ pub fn default_spec() -> HexapodSpec {
             .collect(),
             mass: 1.5,
             com_in_body: Vector3::zeros(),
+            thickness: 0.040,
         },
         legs,
         body_height: 0.100,

@@ -16,12 +16,24 @@ const INERTIA_RTOL: f64 = 1e-9;
 
 /// Mass (kg), centre of mass (m, in the link's frame) and inertia about the centre of
 /// mass (kg·m², axes of the link's frame). Construct with [`Inertial::new`] or
-/// [`Inertial::solid_box`].
+/// [`Inertial::solid_box`]; the latter also keeps the box ([`Inertial::solid_box_shape`]),
+/// which the exports draw and collide with.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Inertial {
     mass: f64,
     com: Vector3<f64>,
     inertia_com: Matrix3<f64>,
+    shape: Option<SolidBox>,
+}
+
+/// The uniform solid box an [`Inertial`] was computed from: its extents along the link
+/// frame's x, y, z axes and its centre (also the centre of mass), m.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SolidBox {
+    /// Full extents along x, y, z of the link's frame, m (each ≥ 0).
+    pub extents: Vector3<f64>,
+    /// Centre of the box in the link's frame, m.
+    pub centre: Vector3<f64>,
 }
 
 impl Inertial {
@@ -97,6 +109,7 @@ impl Inertial {
             mass,
             com,
             inertia_com: i,
+            shape: None,
         })
     }
 
@@ -135,11 +148,27 @@ impl Inertial {
         }
         let [x2, y2, z2] = [extents.x.powi(2), extents.y.powi(2), extents.z.powi(2)];
         let k = mass / 12.0;
-        Self::new(
+        let inertial = Self::new(
             mass,
             centre,
             Matrix3::from_diagonal(&Vector3::new(k * (y2 + z2), k * (x2 + z2), k * (x2 + y2))),
-        )
+        )?;
+        Ok(Inertial {
+            shape: Some(SolidBox { extents, centre }),
+            ..inertial
+        })
+    }
+
+    /// The box this inertial was computed from ([`Inertial::solid_box`]); `None` for one
+    /// given as a tensor ([`Inertial::new`]).
+    ///
+    /// ```
+    /// use nalgebra::Vector3;
+    /// let femur = hexabot::Inertial::solid_box(0.080, Vector3::new(0.09, 0.02, 0.03), Vector3::new(0.045, 0.0, 0.0)).unwrap();
+    /// assert_eq!(femur.solid_box_shape().unwrap().extents, Vector3::new(0.09, 0.02, 0.03));
+    /// ```
+    pub fn solid_box_shape(&self) -> Option<SolidBox> {
+        self.shape
     }
 
     /// Mass, kg.

@@ -12,7 +12,7 @@ pub mod leg;
 
 pub use dh::{dh_transform, JointKind};
 pub use error::{InertialProblem, ModelError};
-pub use inertia::{Inertial, JointFriction, COULOMB_SMOOTHING};
+pub use inertia::{Inertial, JointFriction, SolidBox, COULOMB_SMOOTHING};
 pub use leg::{
     link_box, seed_inertia, seed_lengths, seed_spec, DhFrame, JointLimits, LegModel, LegSpec, FULL_TURN,
     SEED_STANDING_DEG, STANDARD_GRAVITY,
