@@ -82,6 +82,16 @@ for check in check_urdf check_mjcf check_robot_export check_servo_mujoco check_i
   fi
   echo "   ($((SECONDS - start)) s)"
 done
+# The planned walk on MuJoCo's floor (crates/hexabot-py/tests/test_physics.py, pytest or
+# plain Python; it imports hexabot.physics by path when the package is not installed).
+echo "== crates/hexabot-py/tests/test_physics.py"
+start=$SECONDS
+if "$pyenv/bin/python" crates/hexabot-py/tests/test_physics.py; then
+  passed=$((passed + 1))
+else
+  failed+=("test_physics")
+fi
+echo "   ($((SECONDS - start)) s)"
 echo "outside: $passed passed, ${#failed[@]} failed"
 if [ ${#failed[@]} -gt 0 ]; then
   echo "scripts/test.sh: failed outside checks: ${failed[*]}" >&2

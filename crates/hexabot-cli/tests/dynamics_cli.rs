@@ -373,7 +373,7 @@ fn export_robot_writes_the_floor_servos_pairs_and_standing_keyframe() {
     for needle in [
         r#"<freejoint name="root"/>"#,
         r#"<geom name="floor" type="plane""#,
-        r#"<pair name="lf_foot_floor" geom1="lf_foot" geom2="floor" condim="3" friction="1 1 0.005 0.0001 0.0001"/>"#,
+        r#"<pair name="lf_foot_floor" geom1="lf_foot" geom2="floor" condim="3" solref="0.004 1" friction="1 1 0.005 0.0001 0.0001"/>"#,
         // the robot file's [servo]: 8 N·m/rad, 0.15 N·m·s/rad, 1.5 N·m; ctrlrange the coxa's ±60°
         r#"<position name="rr_coxa_servo" joint="rr_coxa" kp="8" kv="0.15" forcerange="-1.5 1.5" ctrlrange="-1.0471975511965976 1.0471975511965976"/>"#,
         r#"<key name="standing" qpos="0 0 0.1075"#, // 100 mm + the 7.5 mm foot sphere (to rounding)

@@ -37,7 +37,7 @@ mod xml;
 
 pub use geometry::{FOOT_RADIUS, SEGMENT_RADIUS_RATIO};
 pub use mjcf::leg_mjcf;
-pub use robot_mjcf::robot_mjcf;
+pub use robot_mjcf::{robot_mjcf, CONTACT_TIME_CONSTANT};
 pub use robot_options::{RobotExport, DEFAULT_FRICTION, TORSIONAL_ROLLING_FRICTION};
 pub use robot_urdf::robot_urdf;
 pub use servo_gains::{ExportError, ServoGains};

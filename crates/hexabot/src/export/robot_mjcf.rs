@@ -20,7 +20,7 @@ use std::fmt::Write as _;
 ///   must agree);
 /// - a floor plane at z = 0 (`floor`); contacts only in explicit pairs: each foot and the
 ///   body with the floor, and with [`RobotExport::link_contacts`] every link too, of
-///   friction μ, [`TORSIONAL_ROLLING_FRICTION`];
+///   friction μ, [`TORSIONAL_ROLLING_FRICTION`], time constant [`CONTACT_TIME_CONSTANT`];
 /// - the keyframe `standing`: the body level at the standing height plus the foot
 ///   sphere's radius (the feet's lowest points on the floor), the standing joint angles,
 ///   and the servos holding them.
@@ -110,7 +110,8 @@ pub fn robot_mjcf(model: &HexapodModel, options: &RobotExport) -> Result<String,
     let mut pair = |geom: &str| {
         let _ = writeln!(
             s,
-            r#"    <pair name="{geom}_floor" geom1="{geom}" geom2="floor" condim="3" friction="{friction}"/>"#
+            r#"    <pair name="{geom}_floor" geom1="{geom}" geom2="floor" condim="3" solref="{} 1" friction="{friction}"/>"#,
+            n(CONTACT_TIME_CONSTANT)
         );
     };
     for (id, _) in model.legs().iter() {
@@ -145,6 +146,12 @@ pub fn robot_mjcf(model: &HexapodModel, options: &RobotExport) -> Result<String,
     let _ = writeln!(s, "</mujoco>");
     Ok(s)
 }
+
+/// The contacts' time constant, s (MJCF `solref="0.004 1"`, critically damped): four
+/// 1 ms steps, the least MuJoCo advises (≥ 2 steps) with a margin. MuJoCo's default, 20 ms,
+/// is soft for a 1.5 kg robot on 7.5 mm feet: it lets each foot sink ~8 mm, its whole
+/// radius, into the floor; at 4 ms ~0.5 mm.
+pub const CONTACT_TIME_CONSTANT: f64 = 0.004;
 
 /// Largest difference between two legs' gravities in the body frame that still counts
 /// as one gravity, m/s²: rounding of the mount rotations, far below any real difference.
