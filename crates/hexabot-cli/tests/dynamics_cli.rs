@@ -468,6 +468,11 @@ fn robot_fk_standing_puts_the_feet_on_the_ground_and_the_com_at_the_files_point(
         assert!(foot[2].abs() < ROBOT_FK_TOL_MM, "{leg} foot {foot:?}");
     }
     expect_bad_input(&["robot", "fk", "--q", "0,0,0"], &["--q", "18", "got 3"]);
+    expect_bad_input(&["robot", "fk", "--stance", "lf,xx,rm"], &["--stance", "'xx'"]);
+    expect_bad_input(
+        &["robot", "fk", "--stance", "lf,rr"],
+        &["--stance lf,rr", "2 stance feet"],
+    );
     expect_bad_input(
         &["robot", "fk", "--q", &["0"; 18].join(",")],
         &["--q", "lf", "joint 3", "limits"],

@@ -129,6 +129,26 @@ def test_a_far_too_weak_servo_sags_and_the_summary_names_the_saturated_joints():
         assert abs(s["torque"][name]["max"] - WEAK_TORQUE_NM) < 1e-9  # clamped at the limit
 
 
+# The femur carries the weight: its torque in MuJoCo within this of hexabot's RNEA with
+# the stance feet's shares along the plan (measured 10 % peak, 4 % RMS); the tibia and coxa
+# also take the floor's friction, which the plan leaves out (reported, not bounded).
+FEMUR_SIZING_RTOL = 0.20
+
+
+def test_the_femur_servos_need_what_hexabots_dynamics_says():
+    mjcf, plan = planned("tripod", 50)
+    run = physics.walk(mjcf, plan)
+    times, torques = physics.plan_torques(plan, binary())
+    assert len(times) > 50
+    sizing = physics.compare_sizing(run, torques)
+    for j in physics.JOINTS:
+        v = sizing[j]
+        print(f"  {j}: physics peak {v['physics_peak_torque']:.3f} RMS {v['physics_rms_torque']:.3f} N·m, "
+              f"plan peak {v['plan_peak_torque']:.3f} RMS {v['plan_rms_torque']:.3f} N·m")
+    assert abs(sizing["femur"]["peak_ratio"] - 1) < FEMUR_SIZING_RTOL, sizing["femur"]
+    assert abs(sizing["femur"]["rms_ratio"] - 1) < FEMUR_SIZING_RTOL, sizing["femur"]
+
+
 def test_the_output_replays_in_the_walks_format():
     mjcf, plan = planned("tripod", 50, duration=2.0)
     run = physics.walk(mjcf, plan)

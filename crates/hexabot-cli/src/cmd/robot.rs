@@ -48,7 +48,16 @@ pub struct FkArgs {
         default_value = "0,0,0"
     )]
     pub rpy: String,
-    /// --q and --rpy are in degrees.
+    /// 18 joint rates, rad/s (deg/s with --deg), for the torques [default: zeros].
+    #[arg(long, value_name = "QD1,...,QD18", allow_hyphen_values = true)]
+    pub qd: Option<String>,
+    /// 18 joint accelerations, rad/s² (deg/s² with --deg), for the torques [default: zeros].
+    #[arg(long, value_name = "QDD1,...,QDD18", allow_hyphen_values = true)]
+    pub qdd: Option<String>,
+    /// The stance feet that carry the weight, e.g. lf,lr,rm [default: all six].
+    #[arg(long, value_name = "LEGS", default_value = "lf,lm,lr,rf,rm,rr")]
+    pub stance: String,
+    /// --q, --qd, --qdd and --rpy are in degrees.
     #[arg(long)]
     pub deg: bool,
     /// Print JSON (lengths in the robot file's unit).
@@ -404,6 +413,10 @@ struct FkReport {
     com_in_world: [f64; 3],
     /// Per leg (lf … rr): its base (DH frame 0) then its DH frames, in the world.
     legs: std::collections::BTreeMap<&'static str, Vec<FrameReport>>,
+    /// The ground's vertical push on each stance foot, N (`hexapod::statics`).
+    foot_force: std::collections::BTreeMap<&'static str, f64>,
+    /// Each leg's joint torques carrying its share, N·m.
+    torque: std::collections::BTreeMap<&'static str, [f64; 3]>,
 }
 
 fn fk(args: &FkArgs) -> Result<()> {
@@ -432,10 +445,35 @@ fn fk(args: &FkArgs) -> Result<()> {
         }
     };
     let rpy = parse3(&args.rpy, "--rpy", "the body's roll,pitch,yaw")?.map(angle);
+    let rates = |text: &Option<String>, flag: &str| -> Result<hexabot::PerLeg<nalgebra::Vector3<f64>>> {
+        let Some(text) = text else {
+            return Ok(hexabot::PerLeg::from_fn(|_| Vector3::zeros()));
+        };
+        let v = joints::parse_numbers(text, flag, "18 values, three per leg: lf lm lr rf rm rr")?;
+        if v.len() != 18 {
+            crate::bad_input!("{flag}: expected 18 comma-separated values, got {}", v.len());
+        }
+        let v: Vec<f64> = v.into_iter().map(angle).collect();
+        Ok(hexabot::PerLeg::from_fn(|id| {
+            let k = 3 * id.index();
+            Vector3::new(v[k], v[k + 1], v[k + 2])
+        }))
+    };
+    let qd = rates(&args.qd, "--qd")?;
+    let qdd = rates(&args.qdd, "--qdd")?;
+    let mut stance = hexabot::PerLeg::from_fn(|_| false);
+    for name in args.stance.split(',').map(str::trim).filter(|n| !n.is_empty()) {
+        let Some(id) = LegId::from_short(name) else {
+            crate::bad_input!("--stance: '{name}' is not a leg; expected some of lf lm lr rf rm rr, comma-separated");
+        };
+        stance[id] = true;
+    }
     let state = HexapodState::from_joints(m, mount_pose(base, rpy), &q)
         .map_err(|e| Failure::bad_input(format!("{}: --q: {e}", robot.source)))?;
     let frames = leg_frames_in_world(m, &state).map_err(|e| Failure::bad_input(format!("--q: {e}")))?;
     let mass = centre_of_mass(m, &state).map_err(|e| Failure::bad_input(format!("--q: {e}")))?;
+    let loads = hexabot::hexapod::statics::stance_loads(m, &state, &qd, &qdd, &stance)
+        .map_err(|e| Failure::bad_input(format!("--stance {}: {e}", args.stance)))?;
     let s = |v: f64| lu.si_to_unit(v);
     let legs = frames
         .iter()
@@ -464,6 +502,14 @@ fn fk(args: &FkArgs) -> Result<()> {
         mass: mass.mass,
         com_in_world: [s(c.x), s(c.y), s(c.z)],
         legs,
+        foot_force: LegId::ALL
+            .iter()
+            .map(|&id| (id.short(), loads.foot_force[id]))
+            .collect(),
+        torque: LegId::ALL
+            .iter()
+            .map(|&id| (id.short(), loads.torque[id].into()))
+            .collect(),
     };
     if args.json {
         outln!("{}", serde_json::to_string_pretty(&report)?);

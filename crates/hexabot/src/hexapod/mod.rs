@@ -7,6 +7,7 @@ pub mod gait;
 pub mod mass;
 pub mod robot;
 pub mod stability;
+pub mod statics;
 pub mod support_polygon;
 pub mod swing;
 pub mod walk;

@@ -453,3 +453,52 @@ def _plots(run, directory):
     axes[-1].set(xlabel="t [s]")
     save(fig, "torques")
     return made
+
+
+def plan_torques(plan, hexabot="hexabot", robot=None, every=10):
+    """hexabot's own torques for the plan: at every ``every``-th sample, ``hexabot robot fk
+    --stance`` (each leg's RNEA at the planned q, q̇, q̈ less its stance foot's share of
+    the weight through Jᵀ; `hexapod::statics`). q̈ from central differences of the plan's
+    q̇. Samples with fewer than three stance feet are skipped. Returns (times s, torques
+    N·m of shape (m, 18) in leg order lf…rr, q1 q2 q3 each)."""
+    import subprocess
+
+    s = plan.samples
+    t = np.asarray(s["t"], dtype=float)
+    qd = np.stack([s[f"{leg}_qd{k}"] for leg in LEGS for k in (1, 2, 3)], axis=1)
+    qdd = np.gradient(qd, t, axis=0)
+    robot_arg = [robot] if robot else []
+    times, torques = [], []
+    fmt = lambda v: ",".join(repr(float(x)) for x in v)
+    for i in range(0, len(t), every):
+        stance = [leg for leg in LEGS if s[f"{leg}_contact"][i] > 0.5]
+        if len(stance) < 3:
+            continue
+        q = [s[f"{leg}_q{k}"][i] for leg in LEGS for k in (1, 2, 3)]
+        args = [hexabot, "robot", "fk", *robot_arg, "--json", "--q", fmt(q), "--qd", fmt(qd[i]), "--qdd", fmt(qdd[i]),
+                "--base", fmt([s["body_x"][i], s["body_y"][i], s["body_z"][i]]),
+                "--rpy", fmt([s["body_roll"][i], s["body_pitch"][i], s["body_yaw"][i]]), "--stance", ",".join(stance)]
+        out = json.loads(subprocess.run(args, check=True, capture_output=True, text=True).stdout)
+        times.append(t[i])
+        torques.append([v for leg in LEGS for v in out["torque"][leg]])
+    return np.array(times), np.array(torques)
+
+
+def compare_sizing(run, torques):
+    """Per joint type, the plan's peak and RMS torque (hexabot's, :func:`plan_torques`)
+    against the physics' (``run.summary['sizing']``), and their ratio physics / plan."""
+    out = {}
+    for k, j in enumerate(JOINTS):
+        cols = [3 * i + k for i in range(6)]
+        plan_peak = float(np.max(np.abs(torques[:, cols])))
+        plan_rms = float(np.sqrt(np.mean(torques[:, cols] ** 2)))
+        phys = run.summary["sizing"][j]
+        out[j] = {
+            "plan_peak_torque": plan_peak,
+            "plan_rms_torque": plan_rms,
+            "physics_peak_torque": phys["peak_torque"],
+            "physics_rms_torque": phys["rms_torque"],
+            "peak_ratio": phys["peak_torque"] / plan_peak if plan_peak > 0 else None,
+            "rms_ratio": phys["rms_torque"] / plan_rms if plan_rms > 0 else None,
+        }
+    return out

@@ -16,7 +16,7 @@ import subprocess
 import sys
 import tempfile
 
-from . import load_plan, walk, write_run
+from . import compare_sizing, load_plan, plan_torques, walk, write_run
 
 
 def _binary():
@@ -73,6 +73,7 @@ def main(argv=None):
     args = parser.parse_args(argv)
     with tempfile.TemporaryDirectory() as work:
         mjcf, plan = plan_and_export(args, work)
+    # (the plan's arrays are in memory; the folder may go)
 
     def progress(fraction):
         print(f"\rhexabot.physics: {fraction:6.1%} simulated", end="", file=sys.stderr, flush=True)
@@ -83,6 +84,10 @@ def main(argv=None):
         print(f"\nhexabot.physics: {e}", file=sys.stderr)
         return 2
     print(file=sys.stderr)
+    # the servo sizing against hexabot's own dynamics along the plan
+    times, torques = plan_torques(plan, _binary(), args.robot)
+    if len(times):
+        run.summary["sizing_against_plan"] = compare_sizing(run, torques)
     files = write_run(run, args.out)
     s = run.summary
     print(
