@@ -155,6 +155,14 @@ def test_the_output_replays_in_the_walks_format():
     out = tempfile.mkdtemp(prefix="hexabot-physics-out-")
     files = physics.write_run(run, out)
     assert {"samples.csv", "summary.json"} <= set(files)
+    try:
+        import matplotlib  # noqa: F401  (the plots are made only with it)
+
+        for name in ("body_path", "body_height_attitude", "torques"):
+            for ext in ("png", "svg"):
+                assert os.path.getsize(os.path.join(out, f"{name}.{ext}")) > 1000, (name, ext)
+    except ImportError:
+        print("  matplotlib not installed: no plots checked")
     samples, units = physics.read_samples(os.path.join(out, "samples.csv"))
     for name in plan.samples:  # every column of the walk, same name and unit
         assert name in samples and units[name] == plan.units[name], name
