@@ -4,7 +4,9 @@
 //! The ground pushes each stance foot i straight up with f_i (N, no friction forces). The
 //! f_i balance the weight W = M·|g| and its moments about the centre of mass c:
 //!
-//!     Σ f_i = W,   Σ f_i (x_i − c_x) = 0,   Σ f_i (y_i − c_y) = 0,
+//! ```text
+//! Σ f_i = W,   Σ f_i (x_i − c_x) = 0,   Σ f_i (y_i − c_y) = 0
+//! ```
 //!
 //! three equations in n unknowns: for three feet one solution, for more the least-norm one
 //! f = Aᵀ (A Aᵀ)⁻¹ b (the most even sharing). A centre of mass outside the support
