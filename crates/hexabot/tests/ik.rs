@@ -912,3 +912,134 @@ fn lm_takes_its_documented_first_steps() {
         "cases: {plain} within the cap, {capped_seen} capped"
     );
 }
+
+/// Squared Frobenius norm of J at `q` by central differences of std FK, m²/rad².
+fn jacobian_norm2_std(g: &LegGeometry, q: &Vector3<f64>) -> f64 {
+    let h = 1e-6;
+    (0..3)
+        .map(|c| {
+            let mut dq = Vector3::zeros();
+            dq[c] = h;
+            ((foot_std(g, &(q + dq)) - foot_std(g, &(q - dq))) / (2.0 * h)).norm_squared()
+        })
+        .sum()
+}
+
+/// LM with its options after at most `iterations` iterations from `seed`: the
+/// configuration it stopped at and the iterations it reports.
+fn lm_stopped(lm: &LevenbergMarquardt, seed: [f64; 3], t: &Vector3<f64>) -> (Vector3<f64>, usize) {
+    match lm.solve(&LegModel::seed_default(), t, &seed) {
+        Err(IkError::NotConverged { q, iterations, .. }) => (Vector3::new(q[0], q[1], q[2]), iterations),
+        other => panic!("expected a stopped run, got {other:?}"),
+    }
+}
+
+/// A seed that already meets the tolerance is the first start (the seed itself, not a
+/// turned copy) and is returned as it is, after no iteration.
+#[test]
+fn lm_returns_a_seed_that_already_solves_unchanged() {
+    let g = seed_geometry();
+    let leg = LegModel::seed_default();
+    for seed in [standing_seed(), [0.6, 0.3, -1.7], [-1.0, -0.5, 1.2], [2.5, 0.9, -0.4]] {
+        let t = foot_std(&g, &Vector3::from(seed));
+        let sol = LevenbergMarquardt::default().solve(&leg, &t, &seed).unwrap();
+        assert_eq!(sol.iterations, 0, "seed {seed:?}");
+        assert_eq!(sol.q, seed.to_vec(), "seed {seed:?}");
+    }
+}
+
+/// λ beyond 1e10·‖J‖²_F marks a start as stalled (module docs of `ik::lm`). With μ₀ =
+/// 1e12 the first step's damping, λ₀ = μ₀‖J‖²_F/3, leaves that bound exceeded even after
+/// an accepted step's largest cut (λ/3): every one of the four starts stops after its
+/// first step, so the solve ends after exactly four iterations, not converged.
+#[test]
+fn lm_gives_up_each_start_whose_damping_exceeds_the_stall_bound() {
+    const LAMBDA_STALL_REL: f64 = 1e10; // the documented bound, in units of ‖J‖²_F
+    let g = seed_geometry();
+    let lm = LevenbergMarquardt {
+        initial_damping: 1e12,
+        ..LevenbergMarquardt::default()
+    };
+    assert!(
+        lm.initial_damping / 9.0 > LAMBDA_STALL_REL,
+        "the case needs λ₀/3 above the bound"
+    );
+    // the bound is relative: on this leg ‖J‖²_F is well below 1 m², so a bound of
+    // 1e10 / ‖J‖²_F (or 1e10 m² outright) would not be reached after one step
+    let s = Vector3::from(standing_seed());
+    assert!(
+        jacobian_norm2_std(&g, &s) < 0.3,
+        "‖J‖²_F = {}",
+        jacobian_norm2_std(&g, &s)
+    );
+    for q in [[0.6, 0.3, -1.7], [-1.5, -0.6, -0.8], [1.0, 1.2, -2.4]] {
+        let t = foot_std(&g, &Vector3::from(q));
+        let (_, iterations) = lm_stopped(&lm, standing_seed(), &t);
+        assert_eq!(iterations, 4, "target {t}");
+    }
+}
+
+/// A rejected step leaves q and grows λ by ν, with ν = 2, 4, 8, … doubled on each
+/// rejection in a row (module docs of `ik::lm`). From a seed with the knee nearly folded
+/// and a small μ₀ the first steps are near Gauss–Newton steps, capped at 1 rad, that
+/// overshoot and are rejected; the first accepted step, after n ≥ 3 rejections, has
+/// λ = λ₀·2·4·⋯·2ⁿ, which the hand-made schedule reproduces (another growth, e.g. 2, 4,
+/// 6, …, gives another step). Fewer than 8 rejections keep the stall window (8
+/// iterations) out of the way.
+#[test]
+fn lm_grows_damping_by_doubling_factors_on_rejected_steps() {
+    let g = seed_geometry();
+    let mut checked = 0;
+    for seed in [[0.0, 0.0, 3.1], [0.4, 0.3, -3.05], [-0.3, 0.6, 3.0]] {
+        let s = Vector3::from(seed);
+        for q in [
+            [0.0, -1.0, -0.5],
+            [1.0, 1.2, -2.4],
+            [0.3, 0.2, -1.0],
+            [0.3, -0.5, 0.5],
+            [-1.5, -0.6, -0.8],
+            [2.5, 0.2, -1.0],
+        ] {
+            for mu0 in [1e-6, 1e-3] {
+                let lm = LevenbergMarquardt {
+                    initial_damping: mu0,
+                    ..LevenbergMarquardt::default()
+                };
+                let t = foot_std(&g, &Vector3::from(q));
+                let (mut lambda, mut nu) = (mu0 * jacobian_norm2_std(&g, &s) / 3.0, 2.0);
+                let mut rejections = 0;
+                let accepted = loop {
+                    if let Some((q1, _, _)) = lm_step_by_hand(&g, &s, &t, lambda) {
+                        break Some(q1);
+                    }
+                    rejections += 1;
+                    if rejections >= 8 {
+                        break None;
+                    }
+                    lambda *= nu;
+                    nu *= 2.0;
+                };
+                let Some(q1) = accepted else { continue };
+                if rejections < 3 {
+                    continue;
+                }
+                // the rejected iterations leave the seed where it is
+                let stop = |n| LevenbergMarquardt {
+                    max_iterations: n,
+                    ..lm
+                };
+                let (before, _) = lm_stopped(&stop(rejections), seed, &t);
+                assert_eq!(before, s, "target {t}: moved during the rejected steps");
+                let (got, _) = lm_stopped(&stop(rejections + 1), seed, &t);
+                // the returned angles are wrapped into (−π, π]
+                let off = (0..3).map(|j| angle_diff(got[j], q1[j]).abs()).fold(0.0, f64::max);
+                assert!(
+                    off < LM_SCHEDULE_TOL_RAD,
+                    "seed {seed:?}, target {t}, μ₀ {mu0}, {rejections} rejections: {got} vs {q1}"
+                );
+                checked += 1;
+            }
+        }
+    }
+    assert!(checked >= 3, "{checked} cases with 3 to 7 rejected steps");
+}

@@ -11,7 +11,9 @@
 //! configuration is kicked by 0.1 rad per joint. The position problem of the report's
 //! leg has true local minima (the leg stretched on the coxa side that cannot reach the
 //! target); a start that stalls in one is followed by the seed turned to the other coxa
-//! and knee branches (`start`), within the same iteration budget. Every step is
+//! and knee branches (`start`), within the same iteration budget. A start counts as
+//! stalled when the gradient cosine ‖Jᵀe‖ / (‖J‖_F‖e‖) falls below 1e-7, when λ exceeds
+//! 1e10·‖J‖²_F, or when 8 iterations cut ‖e‖² by less than 10 %. Every step is
 //! projected into the joint limits.
 
 use super::numeric::{
