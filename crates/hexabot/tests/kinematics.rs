@@ -308,3 +308,141 @@ fn six_joint_arm_zero_pose_is_hand_derived() {
     let expected = Vector3::new(0.4318 + 0.0203, 0.1491, -(0.4331 + 0.05625));
     assert!((p - expected).norm() < FK_TOL_M, "{p} vs {expected}");
 }
+
+/// Entries read through the Jacobian's accessors (index, column, the column-major slice,
+/// the view, the dynamic copy, the 3×3 square, the geometric Jacobian's top rows): the
+/// same stored numbers, so equal to the bit.
+fn check_jacobian_accessors(model: &LegModel, q: &[f64]) {
+    let n = model.dof();
+    let pj = jacobian::position_jacobian(model, q).unwrap();
+    let gj = jacobian::geometric_jacobian(model, q).unwrap();
+    assert_eq!((pj.nrows(), pj.ncols(), pj.shape()), (3, n, (3, n)));
+    assert_eq!((gj.nrows(), gj.ncols(), gj.shape()), (6, n, (6, n)));
+    assert_eq!(pj.as_slice().len(), 3 * n);
+    let (dense, top, view) = (pj.to_dmatrix(), gj.position(), pj.view());
+    assert_eq!(dense.shape(), (3, n));
+    let square = pj.square();
+    assert_eq!(square.is_some(), n == 3, "a square matrix only for three joints");
+    for c in 0..n {
+        // the column against central differences of FK
+        let mut plus = q.to_vec();
+        let mut minus = q.to_vec();
+        plus[c] += FD_STEP_RAD;
+        minus[c] -= FD_STEP_RAD;
+        let fd = (fk::foot_position(model, &plus).unwrap() - fk::foot_position(model, &minus).unwrap())
+            / (2.0 * FD_STEP_RAD);
+        for r in 0..3 {
+            let v = pj[(r, c)];
+            assert!(
+                (v - fd[r]).abs() < FD_TOL,
+                "{}: J[{r},{c}] = {v} vs {}",
+                model.name(),
+                fd[r]
+            );
+            assert!(
+                (gj[(r, c)] - fd[r]).abs() < FD_TOL,
+                "{}: geometric J[{r},{c}]",
+                model.name()
+            );
+            assert_eq!(pj.as_slice()[c * 3 + r], v);
+            assert_eq!(pj.column(c)[r], v);
+            assert_eq!(view[(r, c)], v);
+            assert_eq!(dense[(r, c)], v);
+            assert_eq!(top[(r, c)], gj[(r, c)]);
+            if let Some(m) = square {
+                assert_eq!(m[(r, c)], v);
+            }
+        }
+    }
+    // equality compares the entries
+    assert_eq!(pj, jacobian::position_jacobian(model, q).unwrap());
+    let mut other = q.to_vec();
+    other[0] += 0.3;
+    assert_ne!(pj, jacobian::position_jacobian(model, &other).unwrap());
+}
+
+#[test]
+fn jacobian_accessors_agree_with_finite_differences() {
+    let seed = LegModel::seed_default();
+    let twin = generic_twin(seed.geometry().unwrap());
+    for q in [[0.3, -0.4, 1.1], [-1.2, 0.7, -2.0]] {
+        check_jacobian_accessors(&seed, &q); // the closed form's three columns
+        check_jacobian_accessors(&twin, &q); // the DH product's, three joints
+    }
+    check_jacobian_accessors(&arm6(), &[0.1, -0.5, 0.9, 0.4, -1.1, 0.7]); // six joints
+}
+
+/// Singular values from the SVD against those a matrix is built with (U·Σ·Vᵀ with
+/// rotations U, V): one SVD of O(1) numbers, ~1e-15 relative; 1e-12.
+const SVD_TOL: f64 = 1e-12;
+
+fn built_with(sigma: [f64; 3]) -> nalgebra::DMatrix<f64> {
+    let u = nalgebra::Rotation3::from_euler_angles(0.3, -0.7, 1.1).into_inner();
+    let v = nalgebra::Rotation3::from_euler_angles(-1.4, 0.2, 0.5).into_inner();
+    let m = u * Matrix3::from_diagonal(&Vector3::from(sigma)) * v.transpose();
+    nalgebra::DMatrix::from_column_slice(3, 3, m.as_slice())
+}
+
+#[test]
+fn manipulability_of_matrices_with_known_singular_values() {
+    use jacobian::{manipulability, RANK_RTOL};
+    // regular: σ = 3, 2, 0.5; Yoshikawa's measure is their product, the condition 3 / 0.5
+    let m = manipulability(&built_with([3.0, 2.0, 0.5])).unwrap();
+    for (got, want) in m.singular_values.iter().zip([3.0, 2.0, 0.5]) {
+        assert!((got - want).abs() < SVD_TOL, "{:?}", m.singular_values);
+    }
+    assert!((m.yoshikawa - 3.0).abs() < SVD_TOL);
+    assert!((m.condition.unwrap() - 6.0).abs() < SVD_TOL);
+    assert!((m.sigma_min - 0.5).abs() < SVD_TOL);
+    assert_eq!(m.rank, 3);
+    // a wide matrix: min(m, n) singular values
+    let wide = nalgebra::DMatrix::from_row_slice(2, 3, &[0.0, 2.0, 0.0, 0.0, 0.0, -0.5]);
+    let m = manipulability(&wide).unwrap();
+    assert_eq!(m.singular_values.len(), 2);
+    assert!((m.yoshikawa - 1.0).abs() < SVD_TOL && (m.condition.unwrap() - 4.0).abs() < SVD_TOL);
+    // the numeric rank counts σ > RANK_RTOL·σ_max on either side of the threshold, never 0
+    let below = manipulability(&built_with([1.0, 0.5 * RANK_RTOL, 0.0])).unwrap();
+    assert_eq!(below.rank, 1, "{:?}", below.singular_values);
+    let above = manipulability(&built_with([1.0, 4.0 * RANK_RTOL, 0.0])).unwrap();
+    assert_eq!(above.rank, 2, "{:?}", above.singular_values);
+    let zero = manipulability(&nalgebra::DMatrix::zeros(3, 3)).unwrap();
+    assert_eq!((zero.rank, zero.condition, zero.yoshikawa), (0, None, 0.0));
+    // an exactly zero σ_min or a ratio beyond f64 has no condition number
+    let diag = |a: f64, b: f64| nalgebra::DMatrix::from_row_slice(2, 2, &[a, 0.0, 0.0, b]);
+    assert_eq!(manipulability(&diag(2.0, 0.0)).unwrap().condition, None);
+    assert_eq!(manipulability(&diag(1e300, 1e-300)).unwrap().condition, None);
+    // a non-finite entry is a typed error, an empty matrix has nothing to measure
+    assert!(matches!(
+        manipulability(&diag(f64::NAN, 1.0)),
+        Err(hexabot::ModelError::SingularValues { rows: 2, cols: 2, .. })
+    ));
+    let empty = manipulability(&nalgebra::DMatrix::zeros(0, 3)).unwrap();
+    assert_eq!((empty.rank, empty.singular_values.len()), (0, 0));
+}
+
+/// The bound's documented rounding margin, relative.
+const NORM_BOUND_MARGIN: f64 = 1e-6;
+
+proptest! {
+    /// ‖J‖²_F ≤ the bound at every configuration, and the bound is tight: with lengths of
+    /// one sign the stretched leg (q = 0, no offsets) has ‖J‖²_F = (L1 + L2 + L3)² +
+    /// (L2 + L3)² + L3² by hand (columns ρ·ŷ, (L2 + L3)·ẑ, L3·ẑ), which the bound exceeds
+    /// only by its margin.
+    #[test]
+    fn jacobian_norm_bound_holds_everywhere_and_is_attained_stretched(
+        (r0, l1, l2, l3) in signed_lengths(), q in angles(), (p1, p2, p3) in (0.0..0.1f64, 0.02..0.2f64, 0.02..0.25f64),
+    ) {
+        let g = LegGeometry::new(r0, l1, l2, l3);
+        let j2 = g.position_jacobian(&Vector3::from(q)).norm_squared();
+        prop_assert!(j2 <= g.jacobian_norm_squared_bound(), "{j2} above {}", g.jacobian_norm_squared_bound());
+        let g = LegGeometry::new(r0, p1, p2, p3);
+        let stretched = (p1 + p2 + p3).powi(2) + (p2 + p3).powi(2) + p3 * p3;
+        let j2 = g.position_jacobian(&Vector3::zeros()).norm_squared();
+        prop_assert!((j2 - stretched).abs() <= FK_TOL_M * stretched, "{j2} vs {stretched} by hand");
+        let ratio = g.jacobian_norm_squared_bound() / stretched;
+        prop_assert!(
+            ratio >= 1.0 && ratio <= 1.0 + 2.0 * NORM_BOUND_MARGIN,
+            "bound / stretched ‖J‖² = {ratio}"
+        );
+    }
+}
