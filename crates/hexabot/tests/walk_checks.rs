@@ -2,14 +2,16 @@
 //! near-singular-knee violation's distance against the knee angle of the joints the tick
 //! reports, by std trigonometry (the distance d ∈ [0, π/2] from a straight or folded knee
 //! has sin d = |sin a3|), and the flag raised exactly when that distance is within the
-//! margin; every landing point against the neutral foot under the scenario's body pose
+//! margin; every other violation (reach, joint limits, joint rates, the coxa axis) raised
+//! exactly when its condition holds on the reported joints, with its numbers, the foot
+//! placed by FK through the body pose written out; every landing point against the neutral foot under the scenario's body pose
 //! half a stance after touch-down (Raibert's rule, module docs of `hexapod::walk`). Only
 //! the public walk API is used, so these checks hold whatever the tick's internals.
 
 use hexabot::hexapod::body_trajectory::Segment;
 use hexabot::hexapod::body_trajectory::{BodyCommand, Scenario};
 use hexabot::hexapod::gait::{Gait, GaitKind};
-use hexabot::hexapod::walk::{run, ViolationKind, WalkParams, MAX_TICK_VIOLATIONS};
+use hexabot::hexapod::walk::{run, ViolationKind, WalkParams, MAX_TICK_VIOLATIONS, REACH_TOL};
 use hexabot::kinematics::singularity::Locus;
 use hexabot::{HexapodModel, LegId};
 use nalgebra::Vector3;
@@ -26,6 +28,10 @@ const MARGIN_BAND_RAD: f64 = 1e-9;
 /// the leg in stance is up to one tick later. Landing points are compared within the
 /// body's motion over this many ticks (speed · tick + yaw rate · tick · foot radius).
 const LANDING_TICKS: f64 = 2.0;
+/// The foot in the world by FK through the body pose written out here against the tick's
+/// own placement of it: a few products of O(1) numbers, ~1e-16 m; 1e-12 m. Distances
+/// this close to a threshold (m, or rad/s for rates) are left out of "flag iff over".
+const PLACEMENT_TOL_M: f64 = 1e-12;
 
 /// A forward walk with long steps (0.1 m/s, a 4 s cycle: 0.2 m per stance) that
 /// stretches the knees at the ends of each stance, on either side of the straight knee.
@@ -154,4 +160,149 @@ fn every_foot_lands_under_its_neutral_point_half_a_stance_after_touch_down() {
     })
     .unwrap();
     assert!(landings >= 12, "{landings} landings checked");
+}
+
+/// Every violation the tick reports is one whose condition holds on the reported joints,
+/// and every condition that holds is reported (on ticks with no violation dropped), with
+/// the numbers of the documented check: the foot farther than `REACH_TOL` from its target
+/// (the foot from FK of q, placed by the leg's mount and the level body pose written out:
+/// yaw about z, then the body's position at its height), a joint outside its limits, a
+/// joint rate above the robot's limit, the foot within the coxa-axis margin (ρ from FK).
+#[test]
+fn every_violation_is_reported_exactly_when_its_condition_holds() {
+    let robot = HexapodModel::default_robot();
+    let scenario = Scenario::constant(
+        BodyCommand {
+            forward: 0.06,
+            ..Default::default()
+        },
+        6.0,
+    )
+    .unwrap();
+    let mut params = WalkParams::for_speed(Gait::of(GaitKind::Tripod), 0.06);
+    params.cycle_time = 4.0; // long steps: every kind of violation occurs
+    let limits = robot.limits();
+    let mut seen = [0usize; 4]; // reach, joint limit, joint rate, coxa axis
+    let mut ticks = 0;
+    run(&robot, params, &scenario, 0, |d| {
+        for v in d.violations() {
+            assert_eq!(v.t, d.t);
+        }
+        if d.violation_count > MAX_TICK_VIOLATIONS {
+            return; // some were dropped: the "every condition reported" half cannot hold
+        }
+        ticks += 1;
+        let (s, c) = d.body.yaw.sin_cos();
+        for leg in LegId::ALL {
+            let rl = robot.leg(leg);
+            let q = d.q[leg];
+            let foot_in_base = rl.geometry.foot_position(&q);
+            let f = rl.body_from_leg_base * nalgebra::Point3::from(foot_in_base);
+            let foot = Vector3::new(
+                d.body.x + c * f.x - s * f.y,
+                d.body.y + s * f.x + c * f.y,
+                d.body_height + f.z,
+            );
+            assert!(
+                (foot - d.feet_in_world[leg]).norm() < PLACEMENT_TOL_M,
+                "t = {} s, {leg:?}",
+                d.t
+            );
+            let of = |want: fn(&ViolationKind) -> bool| {
+                d.violations()
+                    .filter(|v| v.leg == leg && want(&v.kind))
+                    .map(|v| v.kind)
+                    .collect::<Vec<_>>()
+            };
+            // reach
+            let err = (d.targets_in_world[leg] - foot).norm();
+            let reach = of(|k| matches!(k, ViolationKind::OutOfReach { .. }));
+            if (err - REACH_TOL).abs() > PLACEMENT_TOL_M {
+                assert_eq!(
+                    reach.len(),
+                    usize::from(err > REACH_TOL),
+                    "t = {} s, {leg:?}: error {err} m",
+                    d.t
+                );
+            }
+            for k in &reach {
+                let ViolationKind::OutOfReach { error } = *k else {
+                    unreachable!()
+                };
+                assert!((error - err).abs() < PLACEMENT_TOL_M);
+                seen[0] += 1;
+            }
+            // joint limits and joint rates, joint by joint
+            let limit_hits = of(|k| matches!(k, ViolationKind::JointLimit { .. }));
+            let rate_hits = of(|k| matches!(k, ViolationKind::JointRate { .. }));
+            for j in 0..3 {
+                let lim = rl.model.joint(j).limits.unwrap();
+                let hit = limit_hits
+                    .iter()
+                    .find(|k| matches!(k, ViolationKind::JointLimit { joint, .. } if *joint == j));
+                assert_eq!(
+                    hit.is_some(),
+                    !lim.contains(q[j]),
+                    "t = {} s, {leg:?} joint {j}: {} rad",
+                    d.t,
+                    q[j]
+                );
+                if let Some(ViolationKind::JointLimit {
+                    value, lower, upper, ..
+                }) = hit
+                {
+                    assert_eq!((*value, *lower, *upper), (q[j], lim.lower, lim.upper));
+                    seen[1] += 1;
+                }
+                let rate = d.qd[leg][j].abs();
+                let hit = rate_hits
+                    .iter()
+                    .find(|k| matches!(k, ViolationKind::JointRate { joint, .. } if *joint == j));
+                assert_eq!(
+                    hit.is_some(),
+                    rate > limits.joint_rate[j],
+                    "t = {} s, {leg:?} joint {j}: {rate} rad/s",
+                    d.t
+                );
+                if let Some(ViolationKind::JointRate { rate: r, limit, .. }) = hit {
+                    assert_eq!((*r, *limit), (rate, limits.joint_rate[j]));
+                    seen[2] += 1;
+                }
+            }
+            // the coxa axis: ρ, the foot's distance from it, by FK
+            let rho = foot_in_base.x.hypot(foot_in_base.y);
+            let coxa = of(|k| {
+                matches!(
+                    k,
+                    ViolationKind::NearSingular {
+                        locus: Locus::FootOnCoxaAxis,
+                        ..
+                    }
+                )
+            });
+            let margin = limits.singularity.coxa_distance;
+            if (rho - margin).abs() > PLACEMENT_TOL_M {
+                assert_eq!(
+                    coxa.len(),
+                    usize::from(rho <= margin),
+                    "t = {} s, {leg:?}: ρ = {rho} m",
+                    d.t
+                );
+            }
+            for k in &coxa {
+                let ViolationKind::NearSingular {
+                    distance, margin: m, ..
+                } = *k
+                else {
+                    unreachable!()
+                };
+                assert!((distance - rho).abs() < PLACEMENT_TOL_M && m == margin);
+                seen[3] += 1;
+            }
+        }
+    })
+    .unwrap();
+    assert!(ticks >= 5000, "{ticks} complete ticks");
+    // reach, limits and rates occur on this walk
+    assert!(seen[0] >= 10 && seen[1] >= 100 && seen[2] >= 10, "seen {seen:?}");
 }
