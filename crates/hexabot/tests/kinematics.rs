@@ -446,3 +446,23 @@ proptest! {
         );
     }
 }
+
+proptest! {
+    /// Theta offsets add to the joint variables (a_i = q_i + θ_i, `docs/conventions.md`):
+    /// every closed form of a leg with offsets at q is the offset-free leg's at q + θ.
+    #[test]
+    fn offsets_shift_the_joint_variables_of_every_closed_form(
+        (r0, l1, l2, l3) in lengths(), q in angles(), o in [-1.0..1.0f64, -1.0..1.0f64, -1.0..1.0f64],
+    ) {
+        let with = LegGeometry::with_offsets(r0, l1, l2, l3, o);
+        let plain = LegGeometry::new(r0, l1, l2, l3);
+        let q = Vector3::from(q);
+        let shifted = q + Vector3::from(o);
+        prop_assert!((with.foot_position(&q) - plain.foot_position(&shifted)).norm() < FK_TOL_M);
+        prop_assert!((with.position_jacobian(&q) - plain.position_jacobian(&shifted)).abs().max() < FK_TOL_M);
+        prop_assert!((with.det_jacobian(&q) - plain.det_jacobian(&shifted)).abs() < DET_TOL_M3);
+        prop_assert!((with.rho(&q) - plain.rho(&shifted)).abs() < FK_TOL_M);
+        let (a, b) = (with.foot_transform(&q), plain.foot_transform(&shifted));
+        prop_assert!((a.to_homogeneous() - b.to_homogeneous()).abs().max() < FK_TOL_M);
+    }
+}
