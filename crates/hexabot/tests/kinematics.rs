@@ -441,7 +441,7 @@ proptest! {
         prop_assert!((j2 - stretched).abs() <= FK_TOL_M * stretched, "{j2} vs {stretched} by hand");
         let ratio = g.jacobian_norm_squared_bound() / stretched;
         prop_assert!(
-            ratio >= 1.0 && ratio <= 1.0 + 2.0 * NORM_BOUND_MARGIN,
+            (1.0..=1.0 + 2.0 * NORM_BOUND_MARGIN).contains(&ratio),
             "bound / stretched ‖J‖² = {ratio}"
         );
     }
