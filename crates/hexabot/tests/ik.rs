@@ -645,6 +645,46 @@ fn bad_options_and_seeds_are_typed_errors() {
         LevenbergMarquardt::default().solve(&leg, &t, &[0.0, 0.0]),
         Err(IkError::Seed(_))
     ));
+    // LM's options, each refused by name with its value
+    for (lm, field, value) in [
+        (
+            LevenbergMarquardt {
+                tolerance: 0.0,
+                ..Default::default()
+            },
+            "tolerance",
+            0.0,
+        ),
+        (
+            LevenbergMarquardt {
+                tolerance: -1e-9,
+                ..Default::default()
+            },
+            "tolerance",
+            -1e-9,
+        ),
+        (
+            LevenbergMarquardt {
+                initial_damping: 0.0,
+                ..Default::default()
+            },
+            "initial_damping",
+            0.0,
+        ),
+        (
+            LevenbergMarquardt {
+                initial_damping: f64::INFINITY,
+                ..Default::default()
+            },
+            "initial_damping",
+            f64::INFINITY,
+        ),
+    ] {
+        match lm.solve(&leg, &t, &standing_seed()) {
+            Err(IkError::InvalidOption { name, value: v, .. }) => assert_eq!((name, v), (field, value)),
+            other => panic!("{field} = {value}: {other:?}"),
+        }
+    }
     assert!(matches!(
         Newton::default().solve(&leg, &t, &[0.0, f64::NAN, 0.0]),
         Err(IkError::Seed(_))
