@@ -306,3 +306,52 @@ fn every_violation_is_reported_exactly_when_its_condition_holds() {
     // reach, limits and rates occur on this walk
     assert!(seen[0] >= 10 && seen[1] >= 100 && seen[2] >= 10, "seen {seen:?}");
 }
+
+/// The walk's report against the ticks it was made from and against the plan by hand: a
+/// tick at t = 0 and at the end (duration / tick + 1 of them), the body's final pose and
+/// its path length v·T along a straight line, the smallest margin and its time, the
+/// infeasible samples, the violation total and the first `keep` violations in order.
+#[test]
+fn the_walk_report_sums_its_ticks() {
+    /// Path length and final pose against v·T: a sum of 6000 steps of 6e-5 m, ~1e-15 m of
+    /// rounding each; 1e-9 m.
+    const PATH_TOL_M: f64 = 1e-9;
+    let robot = HexapodModel::default_robot();
+    let (speed, duration) = (0.06, 6.0);
+    let scenario = Scenario::constant(
+        BodyCommand {
+            forward: speed,
+            ..Default::default()
+        },
+        duration,
+    )
+    .unwrap();
+    let mut params = WalkParams::for_speed(Gait::of(GaitKind::Tripod), speed);
+    params.cycle_time = 4.0; // long steps: violations to count
+    let keep = 10;
+    let mut ticks = Vec::new();
+    let report = run(&robot, params, &scenario, keep, |d| ticks.push(*d)).unwrap();
+    assert_eq!(ticks.len() as u64, report.ticks);
+    assert_eq!(report.ticks, (duration / params.tick).round() as u64 + 1);
+    let last = ticks.last().unwrap();
+    assert!((last.t - duration).abs() < PATH_TOL_M);
+    assert_eq!(report.final_body, last.body);
+    assert!((report.final_body.x - speed * duration).abs() < PATH_TOL_M);
+    assert!(
+        (report.path_length - speed * duration).abs() < PATH_TOL_M,
+        "{}",
+        report.path_length
+    );
+    let lowest = ticks.iter().min_by(|a, b| a.margin.total_cmp(&b.margin)).unwrap();
+    assert_eq!(report.min_margin, (lowest.margin, lowest.t));
+    let infeasible = ticks.iter().filter(|d| d.violation_count > 0).count() as u64;
+    assert_eq!(report.infeasible_samples, infeasible);
+    assert!(
+        infeasible > 0 && infeasible < report.ticks,
+        "{infeasible} infeasible samples"
+    );
+    let total: usize = ticks.iter().map(|d| d.violation_count).sum();
+    assert_eq!(report.violation_count, total as u64);
+    let first: Vec<_> = ticks.iter().flat_map(|d| d.violations().copied()).take(keep).collect();
+    assert_eq!(report.violations, first);
+}
