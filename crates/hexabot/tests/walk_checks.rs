@@ -355,3 +355,66 @@ fn the_walk_report_sums_its_ticks() {
     let first: Vec<_> = ticks.iter().flat_map(|d| d.violations().copied()).take(keep).collect();
     assert_eq!(report.violations, first);
 }
+
+/// With the `stop` policy a leg within the threshold holds its joints for the tick
+/// (q̇ = 0), and every other leg moves: here a threshold of 5e-4 m³ on |det J|, which
+/// the long-step walk's stretched knees cross (a standing leg has ~1.7e-3 m³), checked
+/// against det J of the reported joints by the closed form.
+#[test]
+fn a_leg_within_the_stop_threshold_holds_its_joints() {
+    use hexabot::control::resolved_rate::{RateControl, SingularityPolicy, Threshold};
+    use hexabot::hexapod::walk::{leg_control, Walker};
+    /// |det J| this close to the threshold (relative) may be called either way.
+    const DET_BAND_REL: f64 = 1e-9;
+    let det_stop = 5e-4; // m³
+    let robot = HexapodModel::default_robot();
+    let scenario = Scenario::constant(
+        BodyCommand {
+            forward: 0.1,
+            ..Default::default()
+        },
+        4.0,
+    )
+    .unwrap();
+    let mut params = WalkParams::for_speed(Gait::of(GaitKind::Tripod), 0.1);
+    params.cycle_time = 4.0;
+    let control = RateControl {
+        policy: SingularityPolicy::Stop,
+        threshold: Threshold {
+            det: det_stop,
+            sigma_min: None,
+        },
+        ..leg_control(params.tick)
+    };
+    let mut walker = Walker::new(&robot, params, &scenario)
+        .unwrap()
+        .with_leg_control(control);
+    let (mut held, mut moving) = (0, 0);
+    for _ in 0..4000 {
+        let d = walker.tick();
+        for leg in LegId::ALL {
+            let det = robot.leg(leg).geometry.det_jacobian(&d.q[leg]).abs();
+            if (det - det_stop).abs() <= DET_BAND_REL * det_stop {
+                continue;
+            }
+            if det < det_stop {
+                assert_eq!(
+                    d.qd[leg],
+                    Vector3::zeros(),
+                    "t = {} s, {leg:?}: |det J| = {det} m³",
+                    d.t
+                );
+                held += 1;
+            } else {
+                assert_ne!(
+                    d.qd[leg],
+                    Vector3::zeros(),
+                    "t = {} s, {leg:?}: |det J| = {det} m³",
+                    d.t
+                );
+                moving += 1;
+            }
+        }
+    }
+    assert!(held >= 10 && moving >= 1000, "{held} held, {moving} moving");
+}
