@@ -1083,3 +1083,41 @@ fn lm_grows_damping_by_doubling_factors_on_rejected_steps() {
     }
     assert!(checked >= 3, "{checked} cases with 3 to 7 rejected steps");
 }
+
+/// The stretched leg (q = 0) with the target straight inward is a stationary point that
+/// is not a solution (Jᵀe = 0, e ≠ 0): LM's first iteration is the documented kick of
+/// 0.1 rad per joint, alternating in sign (+, −, +), and what a run stopped there
+/// reports is the kicked configuration with its own residual ‖FK(q) − X‖ by std FK. The
+/// full solve then converges.
+#[test]
+fn lm_kicks_the_stretched_leg_off_an_inward_target() {
+    let g = seed_geometry();
+    let leg = LegModel::seed_default();
+    let seed = [0.0, 0.0, 0.0];
+    let stretched = foot_std(&g, &Vector3::from(seed));
+    let femur_joint = Vector3::new(g.l1, 0.0, g.r0);
+    let t = femur_joint + 0.6 * (stretched - femur_joint); // on the leg's line, inward
+    let one = LevenbergMarquardt {
+        max_iterations: 1,
+        ..LevenbergMarquardt::default()
+    };
+    match one.solve(&leg, &t, &seed) {
+        Err(IkError::NotConverged {
+            q,
+            residual,
+            iterations,
+            ..
+        }) => {
+            assert_eq!(iterations, 1);
+            assert_eq!(q, vec![0.1, -0.1, 0.1]);
+            let expected = (foot_std(&g, &Vector3::new(0.1, -0.1, 0.1)) - t).norm();
+            assert!(
+                (residual - expected).abs() < ROUND_TRIP_TOL_M,
+                "{residual} vs {expected}"
+            );
+        }
+        other => panic!("expected a stopped run, got {other:?}"),
+    }
+    let sol = LevenbergMarquardt::default().solve(&leg, &t, &seed).unwrap();
+    assert!((foot_std(&g, &Vector3::new(sol.q[0], sol.q[1], sol.q[2])) - t).norm() < NUMERIC_TOL_M);
+}
