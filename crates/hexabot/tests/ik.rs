@@ -1121,3 +1121,12 @@ fn lm_kicks_the_stretched_leg_off_an_inward_target() {
     let sol = LevenbergMarquardt::default().solve(&leg, &t, &seed).unwrap();
     assert!((foot_std(&g, &Vector3::new(sol.q[0], sol.q[1], sol.q[2])) - t).norm() < NUMERIC_TOL_M);
 }
+
+/// The solvers' stable names, as the trait documents them (the command's `--solver`).
+#[test]
+fn solvers_have_their_documented_names() {
+    assert_eq!(Analytic.name(), "analytic");
+    assert_eq!(GradientDescent::default().name(), "gradient");
+    assert_eq!(Newton::default().name(), "newton");
+    assert_eq!(LevenbergMarquardt::default().name(), "lm");
+}
