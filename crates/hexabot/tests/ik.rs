@@ -645,6 +645,46 @@ fn bad_options_and_seeds_are_typed_errors() {
         LevenbergMarquardt::default().solve(&leg, &t, &[0.0, 0.0]),
         Err(IkError::Seed(_))
     ));
+    // LM's options, each refused by name with its value
+    for (lm, field, value) in [
+        (
+            LevenbergMarquardt {
+                tolerance: 0.0,
+                ..Default::default()
+            },
+            "tolerance",
+            0.0,
+        ),
+        (
+            LevenbergMarquardt {
+                tolerance: -1e-9,
+                ..Default::default()
+            },
+            "tolerance",
+            -1e-9,
+        ),
+        (
+            LevenbergMarquardt {
+                initial_damping: 0.0,
+                ..Default::default()
+            },
+            "initial_damping",
+            0.0,
+        ),
+        (
+            LevenbergMarquardt {
+                initial_damping: f64::INFINITY,
+                ..Default::default()
+            },
+            "initial_damping",
+            f64::INFINITY,
+        ),
+    ] {
+        match lm.solve(&leg, &t, &standing_seed()) {
+            Err(IkError::InvalidOption { name, value: v, .. }) => assert_eq!((name, v), (field, value)),
+            other => panic!("{field} = {value}: {other:?}"),
+        }
+    }
     assert!(matches!(
         Newton::default().solve(&leg, &t, &[0.0, f64::NAN, 0.0]),
         Err(IkError::Seed(_))
@@ -911,4 +951,182 @@ fn lm_takes_its_documented_first_steps() {
         plain >= 2 && capped_seen >= 1,
         "cases: {plain} within the cap, {capped_seen} capped"
     );
+}
+
+/// Squared Frobenius norm of J at `q` by central differences of std FK, m²/rad².
+fn jacobian_norm2_std(g: &LegGeometry, q: &Vector3<f64>) -> f64 {
+    let h = 1e-6;
+    (0..3)
+        .map(|c| {
+            let mut dq = Vector3::zeros();
+            dq[c] = h;
+            ((foot_std(g, &(q + dq)) - foot_std(g, &(q - dq))) / (2.0 * h)).norm_squared()
+        })
+        .sum()
+}
+
+/// LM with its options after at most `iterations` iterations from `seed`: the
+/// configuration it stopped at and the iterations it reports.
+fn lm_stopped(lm: &LevenbergMarquardt, seed: [f64; 3], t: &Vector3<f64>) -> (Vector3<f64>, usize) {
+    match lm.solve(&LegModel::seed_default(), t, &seed) {
+        Err(IkError::NotConverged { q, iterations, .. }) => (Vector3::new(q[0], q[1], q[2]), iterations),
+        other => panic!("expected a stopped run, got {other:?}"),
+    }
+}
+
+/// A seed that already meets the tolerance is the first start (the seed itself, not a
+/// turned copy) and is returned as it is, after no iteration.
+#[test]
+fn lm_returns_a_seed_that_already_solves_unchanged() {
+    let g = seed_geometry();
+    let leg = LegModel::seed_default();
+    for seed in [standing_seed(), [0.6, 0.3, -1.7], [-1.0, -0.5, 1.2], [2.5, 0.9, -0.4]] {
+        let t = foot_std(&g, &Vector3::from(seed));
+        let sol = LevenbergMarquardt::default().solve(&leg, &t, &seed).unwrap();
+        assert_eq!(sol.iterations, 0, "seed {seed:?}");
+        assert_eq!(sol.q, seed.to_vec(), "seed {seed:?}");
+    }
+}
+
+/// λ beyond 1e10·‖J‖²_F marks a start as stalled (module docs of `ik::lm`). With μ₀ =
+/// 1e12 the first step's damping, λ₀ = μ₀‖J‖²_F/3, leaves that bound exceeded even after
+/// an accepted step's largest cut (λ/3): every one of the four starts stops after its
+/// first step, so the solve ends after exactly four iterations, not converged.
+#[test]
+fn lm_gives_up_each_start_whose_damping_exceeds_the_stall_bound() {
+    const LAMBDA_STALL_REL: f64 = 1e10; // the documented bound, in units of ‖J‖²_F
+    let g = seed_geometry();
+    let lm = LevenbergMarquardt {
+        initial_damping: 1e12,
+        ..LevenbergMarquardt::default()
+    };
+    assert!(
+        lm.initial_damping / 9.0 > LAMBDA_STALL_REL,
+        "the case needs λ₀/3 above the bound"
+    );
+    // the bound is relative: on this leg ‖J‖²_F is well below 1 m², so a bound of
+    // 1e10 / ‖J‖²_F (or 1e10 m² outright) would not be reached after one step
+    let s = Vector3::from(standing_seed());
+    assert!(
+        jacobian_norm2_std(&g, &s) < 0.3,
+        "‖J‖²_F = {}",
+        jacobian_norm2_std(&g, &s)
+    );
+    for q in [[0.6, 0.3, -1.7], [-1.5, -0.6, -0.8], [1.0, 1.2, -2.4]] {
+        let t = foot_std(&g, &Vector3::from(q));
+        let (_, iterations) = lm_stopped(&lm, standing_seed(), &t);
+        assert_eq!(iterations, 4, "target {t}");
+    }
+}
+
+/// A rejected step leaves q and grows λ by ν, with ν = 2, 4, 8, … doubled on each
+/// rejection in a row (module docs of `ik::lm`). From a seed with the knee nearly folded
+/// and a small μ₀ the first steps are near Gauss–Newton steps, capped at 1 rad, that
+/// overshoot and are rejected; the first accepted step, after n ≥ 3 rejections, has
+/// λ = λ₀·2·4·⋯·2ⁿ, which the hand-made schedule reproduces (another growth, e.g. 2, 4,
+/// 6, …, gives another step). Fewer than 8 rejections keep the stall window (8
+/// iterations) out of the way.
+#[test]
+fn lm_grows_damping_by_doubling_factors_on_rejected_steps() {
+    let g = seed_geometry();
+    let mut checked = 0;
+    for seed in [[0.0, 0.0, 3.1], [0.4, 0.3, -3.05], [-0.3, 0.6, 3.0]] {
+        let s = Vector3::from(seed);
+        for q in [
+            [0.0, -1.0, -0.5],
+            [1.0, 1.2, -2.4],
+            [0.3, 0.2, -1.0],
+            [0.3, -0.5, 0.5],
+            [-1.5, -0.6, -0.8],
+            [2.5, 0.2, -1.0],
+        ] {
+            for mu0 in [1e-6, 1e-3] {
+                let lm = LevenbergMarquardt {
+                    initial_damping: mu0,
+                    ..LevenbergMarquardt::default()
+                };
+                let t = foot_std(&g, &Vector3::from(q));
+                let (mut lambda, mut nu) = (mu0 * jacobian_norm2_std(&g, &s) / 3.0, 2.0);
+                let mut rejections = 0;
+                let accepted = loop {
+                    if let Some((q1, _, _)) = lm_step_by_hand(&g, &s, &t, lambda) {
+                        break Some(q1);
+                    }
+                    rejections += 1;
+                    if rejections >= 8 {
+                        break None;
+                    }
+                    lambda *= nu;
+                    nu *= 2.0;
+                };
+                let Some(q1) = accepted else { continue };
+                if rejections < 3 {
+                    continue;
+                }
+                // the rejected iterations leave the seed where it is
+                let stop = |n| LevenbergMarquardt {
+                    max_iterations: n,
+                    ..lm
+                };
+                let (before, _) = lm_stopped(&stop(rejections), seed, &t);
+                assert_eq!(before, s, "target {t}: moved during the rejected steps");
+                let (got, _) = lm_stopped(&stop(rejections + 1), seed, &t);
+                // the returned angles are wrapped into (−π, π]
+                let off = (0..3).map(|j| angle_diff(got[j], q1[j]).abs()).fold(0.0, f64::max);
+                assert!(
+                    off < LM_SCHEDULE_TOL_RAD,
+                    "seed {seed:?}, target {t}, μ₀ {mu0}, {rejections} rejections: {got} vs {q1}"
+                );
+                checked += 1;
+            }
+        }
+    }
+    assert!(checked >= 3, "{checked} cases with 3 to 7 rejected steps");
+}
+
+/// The stretched leg (q = 0) with the target straight inward is a stationary point that
+/// is not a solution (Jᵀe = 0, e ≠ 0): LM's first iteration is the documented kick of
+/// 0.1 rad per joint, alternating in sign (+, −, +), and what a run stopped there
+/// reports is the kicked configuration with its own residual ‖FK(q) − X‖ by std FK. The
+/// full solve then converges.
+#[test]
+fn lm_kicks_the_stretched_leg_off_an_inward_target() {
+    let g = seed_geometry();
+    let leg = LegModel::seed_default();
+    let seed = [0.0, 0.0, 0.0];
+    let stretched = foot_std(&g, &Vector3::from(seed));
+    let femur_joint = Vector3::new(g.l1, 0.0, g.r0);
+    let t = femur_joint + 0.6 * (stretched - femur_joint); // on the leg's line, inward
+    let one = LevenbergMarquardt {
+        max_iterations: 1,
+        ..LevenbergMarquardt::default()
+    };
+    match one.solve(&leg, &t, &seed) {
+        Err(IkError::NotConverged {
+            q,
+            residual,
+            iterations,
+            ..
+        }) => {
+            assert_eq!(iterations, 1);
+            assert_eq!(q, vec![0.1, -0.1, 0.1]);
+            let expected = (foot_std(&g, &Vector3::new(0.1, -0.1, 0.1)) - t).norm();
+            assert!(
+                (residual - expected).abs() < ROUND_TRIP_TOL_M,
+                "{residual} vs {expected}"
+            );
+        }
+        other => panic!("expected a stopped run, got {other:?}"),
+    }
+    let sol = LevenbergMarquardt::default().solve(&leg, &t, &seed).unwrap();
+    assert!((foot_std(&g, &Vector3::new(sol.q[0], sol.q[1], sol.q[2])) - t).norm() < NUMERIC_TOL_M);
+}
+
+/// The solvers' stable names, as the trait documents them (the command's `--solver`).
+#[test]
+fn solvers_have_their_documented_names() {
+    assert_eq!(Analytic.name(), "analytic");
+    assert_eq!(GradientDescent::default().name(), "gradient");
+    assert_eq!(Newton::default().name(), "newton");
+    assert_eq!(LevenbergMarquardt::default().name(), "lm");
 }
