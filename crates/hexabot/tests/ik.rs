@@ -988,6 +988,33 @@ fn lm_returns_a_seed_that_already_solves_unchanged() {
     }
 }
 
+/// An initial damping so small that λ₀ = μ₀‖J‖²_F/3 underflows to zero still damps a
+/// singular JJᵀ (λ is floored at 1e-16‖J‖²_F, module `ik::lm`): from the stretched,
+/// singular q = 0, LM with μ₀ = 5e-324 (the smallest positive f64) reaches reachable
+/// targets as the default μ₀ does, instead of never moving.
+#[test]
+fn lm_with_an_underflowing_initial_damping_still_moves_off_a_singular_seed() {
+    let g = seed_geometry();
+    let leg = LegModel::seed_default();
+    let lm = LevenbergMarquardt {
+        initial_damping: 5e-324,
+        max_iterations: 1000,
+        ..Default::default()
+    };
+    for q in [[0.5, 0.3, -1.2], [-0.7, -0.2, 1.4], [1.2, 0.6, -0.8]] {
+        let t = foot_std(&g, &Vector3::from(q));
+        let sol = lm
+            .solve(&leg, &t, &[0.0; 3])
+            .unwrap_or_else(|e| panic!("target from {q:?}: {e:?}"));
+        let reached = foot_std(&g, &Vector3::new(sol.q[0], sol.q[1], sol.q[2]));
+        assert!(
+            (reached - t).norm() < lm.tolerance,
+            "target from {q:?}: {}",
+            (reached - t).norm()
+        );
+    }
+}
+
 /// λ beyond 1e10·‖J‖²_F marks a start as stalled (module docs of `ik::lm`). With μ₀ =
 /// 1e12 the first step's damping, λ₀ = μ₀‖J‖²_F/3, leaves that bound exceeded even after
 /// an accepted step's largest cut (λ/3): every one of the four starts stops after its

@@ -74,6 +74,11 @@ const STALL_DECREASE: f64 = 0.9;
 const MAX_STEP: f64 = 1.0;
 /// λ beyond this multiple of ‖J‖²_F means every step is rejected: the start has stalled.
 const LAMBDA_MAX_REL: f64 = 1e10;
+/// λ is kept at or above this multiple of ‖J‖²_F. Below it λ changes JJᵀ + λI by less
+/// than an ulp of its diagonal, so the floor changes no regular step; it keeps λ positive
+/// when μ₀‖J‖²_F/3 underflows (μ₀ = 5e-324) or repeated cuts would drive it to zero, where
+/// a singular JJᵀ could never be damped (0·ν = 0) and LM would not move.
+const LAMBDA_MIN_REL: f64 = 1e-16;
 
 /// The starts tried in turn when one stalls: the seed, the seed with the first
 /// revolute joint turned by π (the other coxa branch of the report's leg), the seed
@@ -150,6 +155,7 @@ where
             if lambda < 0.0 {
                 lambda = opts.initial_damping * scale2 / 3.0;
             }
+            lambda = lambda.max(LAMBDA_MIN_REL * scale2);
             let a = jjt + Matrix3::from_diagonal_element(lambda);
             let Some(a_inv) = a.try_inverse() else {
                 lambda *= nu;
