@@ -10,14 +10,13 @@ use hexabot::hexapod::swing::SwingPath;
 use hexabot::hexapod::walk::{run, TickData, ViolationKind, WalkParamError, WalkParams, DEFAULT_SPEED};
 use hexabot::{HexapodModel, LegId};
 use nalgebra::{Point3, Vector3};
+use proptest::prelude::*;
 
-/// Slip of a stance foot in the world, m. The resolved-rate step leaves an error second
-/// order in the per-tick motion, ≈ |Δx|²/L, fed back the next tick. It is largest on the
-/// tick of touch-down, where the swing foot still moves fast: 0.6 m/s (wave gait, Bézier
-/// path) × 1 ms = 0.6 mm per tick, (0.6 mm)²/150 mm ≈ 2.4 µm; during the stance itself
-/// (0.1 mm per tick) it is ≈ 0.1 µm. 5 µm is twice the worst case and far below a
-/// servo's resolution.
-const NO_SLIP_TOL: f64 = 5e-6;
+/// Slip of a stance foot in the world, m: the planted-foot requirement, 1e-6 mm. A foot
+/// stepping to a foothold is put on it by Newton's iteration to 1e-12 m per coordinate
+/// (`walk::FOOTHOLD_TOL`); the transforms to and from the leg's base frame add rounding,
+/// ~1e-16 m.
+const NO_SLIP_TOL: f64 = 1e-9;
 /// Body pose against the closed-form integral, m or rad: both are a few products of
 /// O(1) numbers.
 const POSE_TOL: f64 = 1e-9;
@@ -428,4 +427,235 @@ fn walk_numbers_that_are_not_positive_are_refused_by_name() {
         }
     }
     assert!(base.validate().is_ok());
+}
+
+/// A planted foot's motion in the world over its whole stance, m: the requirement
+/// (1e-6 mm). The walk puts a foot stepping to a foothold on it to `FOOTHOLD_TOL`
+/// (1e-12 m); the foot computed here again by std's trigonometry and the reported body
+/// pose differs from the walk's by rounding, ~1e-16 m.
+const PLANTED_TOL: f64 = 1e-9;
+/// A swing foot against the swing path at the phase rule's progress, m: the resolved-rate
+/// step leaves an error second order in the swing foot's motion per tick, ≈ |Δx|²/L. The
+/// fastest swing here is the wave's cycloid (a 0.2 s swing of ~60 mm and 30 mm up: peaks
+/// of ~0.5 m/s along and ~0.5 m/s up, 0.7 mm per tick), (0.7 mm)²/0.1 m ≈ 5 µm; 20 µm is
+/// four times that, and forty times below the half-millimetre a swing a tick late was off.
+const SWING_TRACK_TOL: f64 = 2e-5;
+/// The reported swing target against the path written out here, m: the same formula,
+/// evaluated with other roundings (sums of O(0.3 m) terms).
+const SWING_TARGET_TOL: f64 = 1e-12;
+
+/// The foot of `leg` in the world, by the closed-form FK written out from
+/// `docs/theory/kinematics.md` (std's sine and cosine), through the reported level body
+/// pose (rotation about z written out).
+fn foot_by_hand(robot: &HexapodModel, leg: LegId, d: &TickData) -> Vector3<f64> {
+    let rl = robot.leg(leg);
+    let g = &rl.geometry;
+    let q = d.q[leg];
+    let (a1, a2, a3) = (q.x + g.offsets[0], q.y + g.offsets[1], q.z + g.offsets[2]);
+    let rho = g.l1 + g.l2 * a2.cos() + g.l3 * (a2 + a3).cos();
+    let foot_in_base = Vector3::new(
+        a1.cos() * rho,
+        a1.sin() * rho,
+        g.r0 + g.l2 * a2.sin() + g.l3 * (a2 + a3).sin(),
+    );
+    let f = (rl.body_from_leg_base * Point3::from(foot_in_base)).coords;
+    let (s, c) = d.body.yaw.sin_cos();
+    Vector3::new(
+        d.body.x + c * f.x - s * f.y,
+        d.body.y + s * f.x + c * f.y,
+        d.body_height + f.z,
+    )
+}
+
+/// The documented phase rule (`docs/theory/gaits.md`), written out: leg phase
+/// p = frac(t/T + offset); within 1e-9 of 1 it is 0 (touching down); stance while
+/// p < β + 1e-9, else swing with progress s = (p − β)/(1 − β). `None` for stance.
+fn swing_progress_by_rule(beta: f64, offset: f64, t: f64, period: f64) -> Option<f64> {
+    let mut p = (t / period + offset).rem_euclid(1.0);
+    if p > 1.0 - 1e-9 {
+        p = 0.0;
+    }
+    (p >= beta + 1e-9).then(|| (p - beta) / (1.0 - beta))
+}
+
+/// The swing profile (u along the step, w up) of `docs/theory/gaits.md`, written out.
+fn profile_by_hand(path: SwingPath, s: f64) -> (f64, f64) {
+    use std::f64::consts::PI;
+    match path {
+        SwingPath::Ellipse => ((1.0 - (PI * s).cos()) / 2.0, (PI * s).sin()),
+        SwingPath::Bezier => (3.0 * s * s - 2.0 * s * s * s, 4.0 * s * (1.0 - s)),
+        SwingPath::Cycloid => (
+            s - (2.0 * PI * s).sin() / (2.0 * PI),
+            (1.0 - (2.0 * PI * s).cos()) / 2.0,
+        ),
+    }
+}
+
+fn gait_kind() -> impl Strategy<Value = GaitKind> {
+    prop::sample::select(GaitKind::ALL.to_vec())
+}
+
+fn swing_path() -> impl Strategy<Value = SwingPath> {
+    prop::sample::select(SwingPath::ALL.to_vec())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(24))]
+
+    /// Planted means planted: every foot flagged in contact stays where it was at the
+    /// first tick of its stance, to 1e-9 m, by FK of the reported joint angles through the
+    /// reported body pose (not the walker's own footholds), for any gait, swing shape,
+    /// speed and yaw rate the walk accepts (no violation).
+    #[test]
+    fn planted_feet_do_not_move_in_the_world(
+        kind in gait_kind(),
+        swing in swing_path(),
+        forward in 0.0..0.12f64,
+        lateral in -0.03..0.03f64,
+        yaw_rate in -0.3..0.3f64,
+    ) {
+        let robot = HexapodModel::default_robot();
+        let cmd = BodyCommand { forward, lateral, yaw_rate };
+        let mut params = WalkParams::for_scenario(Gait::of(kind), &Scenario::constant(cmd, 1.0).unwrap());
+        params.swing = swing;
+        // A cycle and a half: every leg has at least one whole stance.
+        let scenario = Scenario::constant(cmd, 1.5 * params.cycle_time).unwrap();
+        let mut samples = Vec::new();
+        let report = run(&robot, params, &scenario, 1, |d| samples.push(*d)).unwrap();
+        prop_assume!(report.violation_count == 0);
+        let mut stances = 0;
+        for leg in LegId::ALL {
+            let mut anchor: Option<Vector3<f64>> = None;
+            for d in &samples {
+                if !d.contact[leg] {
+                    anchor = None;
+                    continue;
+                }
+                let f = foot_by_hand(&robot, leg, d);
+                match anchor {
+                    None => {
+                        anchor = Some(f);
+                        stances += 1;
+                        prop_assert!(f.z.abs() <= PLANTED_TOL, "{leg} lands at z = {} m, t = {}", f.z, d.t);
+                    }
+                    Some(a) => prop_assert!(
+                        (f - a).norm() <= PLANTED_TOL,
+                        "{kind:?} {swing:?} {leg}: moved {} m in stance at t = {}", (f - a).norm(), d.t
+                    ),
+                }
+            }
+        }
+        prop_assert!(stances >= 12);
+    }
+}
+
+#[test]
+fn flags_and_swing_paths_follow_the_phase_rule_to_the_tick() {
+    let robot = HexapodModel::default_robot();
+    for kind in GaitKind::ALL {
+        for swing in SwingPath::ALL {
+            let cmd = BodyCommand {
+                forward: 0.05,
+                lateral: 0.01,
+                yaw_rate: 0.1,
+            };
+            let scenario = Scenario::constant(cmd, 5.0).unwrap();
+            let mut params = WalkParams::for_scenario(Gait::of(kind), &scenario);
+            params.swing = swing;
+            // A cycle time that puts no phase boundary on a tick.
+            params.cycle_time += 0.000_37;
+            let mut samples = Vec::new();
+            let report = run(&robot, params, &scenario, 1, |d| samples.push(*d)).unwrap();
+            assert_eq!(report.violation_count, 0, "{kind:?} {swing:?}");
+            let gait = Gait::of(kind);
+            let (beta, period) = (gait.duty_factor, params.cycle_time);
+            let mut swing_ticks = 0;
+            for leg in LegId::ALL {
+                let offset = gait.phase_offsets[leg];
+                // Start-up: a leg caught mid-swing at t = 0 stands until its first stance.
+                let mut waiting = swing_progress_by_rule(beta, offset, 0.0, period).is_some_and(|s| s > 1e-6);
+                for (k, d) in samples.iter().enumerate() {
+                    let s = swing_progress_by_rule(beta, offset, d.t, period);
+                    waiting &= s.is_some();
+                    let expect_contact = s.is_none() || waiting;
+                    assert_eq!(d.contact[leg], expect_contact, "{kind:?} {leg} t = {}", d.t);
+                    let Some(s) = s.filter(|_| !waiting) else { continue };
+                    // The swing from the last stance foot to the next one (both by FK).
+                    let Some(before) = samples[..k].iter().rev().find(|e| e.contact[leg]) else {
+                        continue;
+                    };
+                    let Some(after) = samples[k..].iter().find(|e| e.contact[leg]) else {
+                        continue;
+                    };
+                    let (p0, p1) = (foot_by_hand(&robot, leg, before), foot_by_hand(&robot, leg, after));
+                    let (u, w) = profile_by_hand(swing, s);
+                    let expect = p0 + (p1 - p0) * u + Vector3::z() * (params.step_height * w);
+                    let target_off = (d.targets_in_world[leg] - expect).norm();
+                    assert!(
+                        target_off <= SWING_TARGET_TOL + 2.0 * PLANTED_TOL,
+                        "{kind:?} {swing:?} {leg} t = {}: target {target_off} m off the path",
+                        d.t
+                    );
+                    let foot_off = (foot_by_hand(&robot, leg, d) - expect).norm();
+                    assert!(
+                        foot_off <= SWING_TRACK_TOL,
+                        "{kind:?} {swing:?} {leg} t = {}: foot {foot_off} m off the path",
+                        d.t
+                    );
+                    swing_ticks += 1;
+                }
+            }
+            assert!(
+                swing_ticks > 1000,
+                "{kind:?} {swing:?}: {swing_ticks} swing ticks checked"
+            );
+        }
+    }
+}
+
+#[test]
+fn ripple_is_the_textbook_gait() {
+    // Ferrell 1995 (and mithi/hexapod): duty factor 2/3; on each side the legs lift off
+    // rear, middle, front, a third of a cycle apart; the right side half a cycle after the
+    // left. Measured from the contact flags of a walk.
+    let (samples, _, params) = walk(GaitKind::Ripple, SwingPath::Ellipse, &forward(DEFAULT_SPEED, 12.0));
+    let period = params.cycle_time;
+    let dt = params.tick;
+    let lift_offs = |leg: LegId| -> Vec<f64> {
+        samples
+            .windows(2)
+            .filter(|w| w[0].contact[leg] && !w[1].contact[leg])
+            .map(|w| w[1].t)
+            .filter(|&t| t > period) // after the start-up transient
+            .collect()
+    };
+    // One tick of rounding at each end of a stance, over the whole cycles measured.
+    let first = (period / dt).round() as usize;
+    let n = (4.0 * period / dt).round() as usize;
+    for leg in LegId::ALL {
+        let stance = samples[first..first + n].iter().filter(|d| d.contact[leg]).count();
+        let duty = stance as f64 / n as f64;
+        assert!(
+            (duty - 2.0 / 3.0).abs() <= 8.0 * dt / (4.0 * period),
+            "{leg}: duty {duty}"
+        );
+    }
+    let t_lr = lift_offs(LegId::LeftRear)[0];
+    let phase_after = |leg: LegId| {
+        let t = lift_offs(leg).into_iter().find(|&t| t >= t_lr - 1e-9).unwrap();
+        ((t - t_lr) / period).rem_euclid(1.0)
+    };
+    for (leg, expect) in [
+        (LegId::LeftMiddle, 1.0 / 3.0),
+        (LegId::LeftFront, 2.0 / 3.0),
+        (LegId::RightRear, 1.0 / 2.0),
+        (LegId::RightMiddle, 5.0 / 6.0),
+        (LegId::RightFront, 1.0 / 6.0),
+    ] {
+        let got = phase_after(leg);
+        assert!(
+            (got - expect).abs() <= dt / period + 1e-9,
+            "{leg}: lifts off {got} of a cycle after lr, expected {expect}"
+        );
+    }
 }

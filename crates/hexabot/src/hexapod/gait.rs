@@ -13,7 +13,7 @@
 //! |---|---|---|
 //! | tripod | 1/2 | {LF, RM, LR} then {RF, LM, RR} |
 //! | tetrapod | 2/3 | {LF, RR}, {LM, RF}, {LR, RM}: four feet always down |
-//! | ripple | 3/4 | one leg per side, the sides half a cycle apart, rear to front |
+//! | ripple | 2/3 | one leg per side, rear to front; the right side half a cycle after the left, each right swing starting half-way through a left one (Ferrell 1995) |
 //! | wave | 5/6 | one leg at a time: LR, LM, LF, RR, RM, RF |
 
 use crate::hexapod::robot::{LegId, PerLeg};
@@ -28,7 +28,8 @@ pub const PHASE_EPS: f64 = 1e-9;
 pub enum GaitKind {
     /// Two alternating tripods; β = 1/2.
     Tripod,
-    /// One leg per side at a time, sides half a cycle apart; β = 3/4.
+    /// One leg per side at a time, rear to front, the sides half a cycle apart; β = 2/3
+    /// (Ferrell 1995, "A comparison of three insect-inspired locomotion controllers").
     Ripple,
     /// One leg at a time; β = 5/6.
     Wave,
@@ -132,13 +133,13 @@ impl Gait {
                 let start = [2.0, 1.0, 0.0, 5.0, 4.0, 3.0];
                 (5.0 / 6.0, start.map(|s: f64| (5.0 / 6.0 - s / 6.0).rem_euclid(1.0)))
             }
-            // Ripple: each side a rear-to-front wave of thirds; the right side half a
-            // cycle after the left. Swing starts: LR 0, LM 1/3, LF 2/3; RR 1/2, RM 5/6, RF 1/6.
-            // Swings of a quarter cycle leave a twelfth between one leg's touch-down and
-            // the next lift-off on the same side: no two transitions coincide.
+            // Ripple (Ferrell 1995; mithi/hexapod): each side a rear-to-front wave of
+            // swings a third of a cycle long, back to back; the right side half a cycle
+            // after the left, so each right swing starts half-way through a left one.
+            // Swing starts: LR 0, LM 1/3, LF 2/3; RR 1/2, RM 5/6, RF 1/6.
             GaitKind::Ripple => {
                 let start = [2.0 / 3.0, 1.0 / 3.0, 0.0, 1.0 / 6.0, 5.0 / 6.0, 0.5];
-                (0.75, start.map(|s: f64| (0.75 - s).rem_euclid(1.0)))
+                (2.0 / 3.0, start.map(|s: f64| (2.0 / 3.0 - s).rem_euclid(1.0)))
             }
             // Tetrapod: pairs {LR, RM}, {LM, RF}, {LF, RR} swing at 0, 1/3, 2/3.
             GaitKind::Tetrapod => {

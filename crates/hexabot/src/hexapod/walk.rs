@@ -11,7 +11,8 @@
 //!    passes under its neutral point in the middle of its next stance (Raibert's rule for
 //!    a planned body motion). A leg that touches down keeps that point as its foothold.
 //! 3. **Targets.** A stance foot stays at its foothold in the world; a swing foot follows
-//!    the swing path ([`SwingPath`]) from lift-off to landing point. Targets are taken
+//!    the swing path ([`SwingPath`]) from lift-off to landing point at the gait's swing
+//!    progress s = (p − β)/(1 − β) of the tick ([`Gait::leg_phase`]). Targets are taken
 //!    into each leg's base frame through `leg_base_from_body · body_from_world`.
 //! 4. **Legs: resolved rate (the seed's section 5).** Every leg is driven by its inverse
 //!    Jacobian, not by inverse kinematics, through the one resolved-rate law
@@ -19,11 +20,17 @@
 //!    gain K = 1/Δt, in the leg's base frame, and `q_{k+1} = q_k + Δt·q̇`. For a stance
 //!    leg the target moves with the body's motion seen from the leg (`ẋ = −v_body − ω × r`),
 //!    so this is the seed's `q̇ = J⁻¹ ẋ` over one tick, with the tracking error of the
-//!    previous tick fed back. The error left after a tick is second order in the step
-//!    (≈ |Δq|²·L, well under a micrometre at 1 kHz) and is corrected by the next tick:
-//!    stance feet do not slip (`tests/walk.rs`). The legs' [`RateControl`] is
+//!    previous tick fed back. The step leaves an error second order in it (≈ |Δq|²·L:
+//!    ~0.1 µm in stance, ~1 µm on a touch-down tick at 1 kHz). **A foot stepping to a
+//!    foothold** (a stance foot, or a swing foot landing) is then put on it exactly:
+//!    Newton's iteration of the same law at the new joints, `q ← q + J(q)⁻¹·(x − FK(q))`,
+//!    until every coordinate is within [`FOOTHOLD_TOL`] (one iteration in stance, two on
+//!    a fast touch-down): a planted foot does not move in the world (`tests/walk.rs`,
+//!    to 1e-9 m). The reported q̇ is the rate over the tick, iterations included; the FK
+//!    of the new joints is kept for the next tick's sample. The legs' [`RateControl`] is
 //!    [`leg_control`] unless the walker is given another ([`Walker::with_leg_control`]):
-//!    its policy acts per tick (`stop` holds the leg's joints for the tick).
+//!    its policy acts per tick (`stop` holds the leg's joints for the tick), and it is
+//!    applied once per tick, without the foothold iteration.
 //! 5. **Stability.** The stance feet (from FK of the joint angles) span the support
 //!    polygon; the centre of mass is projected on the ground; the margin is its signed
 //!    distance to the polygon's boundary ([`SupportPolygon::margin`]).
@@ -41,6 +48,7 @@ use crate::hexapod::robot::{HexapodModel, HexapodState, LegId, PerLeg};
 use crate::hexapod::stability::support_margin;
 use crate::hexapod::support_polygon::SupportPolygon;
 use crate::hexapod::swing::SwingPath;
+use crate::kinematics::geometry::Kinematics;
 use crate::kinematics::singularity::Locus;
 use nalgebra::{Matrix3, Point3, Vector2, Vector3};
 use std::f64::consts::{FRAC_PI_2, PI};
@@ -52,6 +60,13 @@ use thiserror::Error;
 pub const REACH_TOL: f64 = 5e-4;
 /// |det J| below which a leg is treated as singular and holds its joints, m³.
 pub const DET_MIN: f64 = 1e-12;
+/// How close (each coordinate, m) a leg is brought onto a foothold it steps to: 1e-12 m,
+/// a thousandth of the planted-foot requirement (1e-9 m) and a few hundred times the
+/// rounding of a foot position (~1e-17 m for 0.2 m).
+pub const FOOTHOLD_TOL: f64 = 1e-12;
+/// Newton iterations at most per tick onto a foothold: each squares the miss relative to
+/// the leg's length (1 µm → 1e-11 m → rounding), so two suffice at any accepted speed.
+const FOOTHOLD_ITERATIONS: usize = 4;
 
 /// The legs' resolved-rate control by default for a control tick `tick` (s): closed loop
 /// with gain K = 1/`tick` (each tick steers onto the next tick's target), policy `stop`
@@ -352,9 +367,6 @@ pub struct Walker<'a> {
     foothold: PerLeg<Vector3<f64>>,
     swing_start: PerLeg<Vector3<f64>>,
     swing_end: PerLeg<Vector3<f64>>,
-    /// Swing progress at lift-off (0 but for the rounding to a tick, or a leg caught
-    /// mid-swing at t = 0): the path is run over the remaining progress.
-    swing_s0: PerLeg<f64>,
     /// Legs caught mid-swing at t = 0: they stay planted until their next stance begins
     /// (the start-up transient; afterwards every leg follows the gait).
     held: PerLeg<bool>,
@@ -366,8 +378,14 @@ pub struct Walker<'a> {
     body: PlanarPose,
     /// Every leg's target at the next sample's time, as computed by the last tick.
     next_target: PerLeg<Vector3<f64>>,
+    /// Foot, J and det J of every leg at the current joint angles (computed by the last
+    /// tick, which evaluated them to hold the stance feet).
+    kin: PerLeg<Kinematics>,
     /// The legs' resolved-rate control.
     leg_control: RateControl,
+    /// The control is [`leg_control`]: a leg whose next target is a foothold is brought onto
+    /// it exactly (Newton's iteration of the same law).
+    exact_footholds: bool,
 }
 
 /// A level body pose as sine and cosine of the heading: world ↔ body for points.
@@ -415,16 +433,6 @@ impl Level {
     }
 }
 
-/// Progress along the swing path when the swing began at progress `s0`: (s − s0)/(1 − s0).
-#[inline(always)]
-fn remaining_progress(s: f64, s0: f64) -> f64 {
-    if s0 >= 1.0 {
-        1.0
-    } else {
-        ((s - s0) / (1.0 - s0)).clamp(0.0, 1.0)
-    }
-}
-
 #[inline(always)]
 fn angle_from_zero_or_pi(a: f64) -> f64 {
     let m = a.rem_euclid(PI);
@@ -465,13 +473,14 @@ impl<'a> Walker<'a> {
             foothold,
             swing_start: foothold,
             swing_end: foothold,
-            swing_s0: PerLeg([0.0; 6]),
             held,
             limits,
             sin_knee_margin: model.limits().singularity.knee_angle.min(FRAC_PI_2).sin(),
             body: scenario.pose_at(0.0),
             next_target: foothold,
+            kin: PerLeg::from_fn(|leg| model.leg(leg).geometry.kinematics(&state.q[leg])),
             leg_control: leg_control(params.tick),
+            exact_footholds: true,
         })
     }
 
@@ -502,6 +511,7 @@ impl<'a> Walker<'a> {
     /// assert!(at_the_limit > 0); // the limit acted
     /// ```
     pub fn with_leg_control(mut self, control: RateControl) -> Self {
+        self.exact_footholds = control == leg_control(self.params.tick);
         self.leg_control = control;
         self
     }
@@ -548,13 +558,11 @@ impl<'a> Walker<'a> {
                     // Lift-off: plan the swing from here to the landing point.
                     self.swing_start[leg] = self.foothold[leg];
                     self.swing_end[leg] = self.landing(leg, t + (1.0 - s) * swing_time);
-                    self.swing_s0[leg] = s;
                     self.was_stance[leg] = false;
                 }
                 if let Some(point) = cached {
                     return point;
                 }
-                let s = remaining_progress(s, self.swing_s0[leg]);
                 p.swing
                     .point(&self.swing_start[leg], &self.swing_end[leg], p.step_height, s)
                     .0
@@ -621,8 +629,8 @@ impl<'a> Walker<'a> {
             }
             let target_next = self.peek_target(leg, t_next, phase_next);
             self.next_target[leg] = target_next;
-            // FK, J and det J of the current joints, one evaluation of the trigonometry.
-            let kin = g.kinematics(&q);
+            // FK, J and det J of the current joints (evaluated by the last tick).
+            let kin = self.kin[leg];
             let foot_in_base = kin.foot;
             let foot_in_world = now.world_point(&(rl.body_from_leg_base * Point3::from(foot_in_base)).coords);
             data.feet_in_world[leg] = foot_in_world;
@@ -686,11 +694,31 @@ impl<'a> Walker<'a> {
                 velocity: Vector3::zeros(),
             };
             let rates = joint_rates_with(g, &q, &kin, &target, &self.leg_control);
-            let qd = if self.leg_control.policy == SingularityPolicy::Stop && rates.near {
-                Vector3::zeros() // singular: hold (reported above as near-singular)
+            let stop =
+                |r: &crate::control::resolved_rate::Rates| self.leg_control.policy == SingularityPolicy::Stop && r.near;
+            let (mut qd, mut q_next, mut kin_next) = if stop(&rates) {
+                (Vector3::zeros(), q, kin) // singular: hold (reported above as near-singular)
             } else {
-                rates.qd
+                let q_next = q + rates.qd * p.tick;
+                (rates.qd, q_next, g.kinematics(&q_next))
             };
+            // A foothold is held exactly: the step's second-order miss (|Δq|²·L, ~0.1 µm in
+            // stance, ~1 µm on touch-down) is removed by Newton's iteration of the same law
+            // at the new joints, q ← q + J(q)⁻¹·(x_target − FK(q)), until the foot is on it.
+            if self.exact_footholds && phase_next.is_stance() {
+                for _ in 0..FOOTHOLD_ITERATIONS {
+                    if (target_next_in_base - kin_next.foot).amax() <= FOOTHOLD_TOL {
+                        break;
+                    }
+                    let step = joint_rates_with(g, &q_next, &kin_next, &target, &self.leg_control);
+                    if stop(&step) {
+                        break;
+                    }
+                    qd += step.qd;
+                    q_next += step.qd * p.tick;
+                    kin_next = g.kinematics(&q_next);
+                }
+            }
             for j in 0..3 {
                 if qd[j].abs() > limits.joint_rate[j] {
                     push(
@@ -705,7 +733,8 @@ impl<'a> Walker<'a> {
                 }
             }
             data.qd[leg] = qd;
-            self.state.q[leg] = q + qd * p.tick;
+            self.state.q[leg] = q_next;
+            self.kin[leg] = kin_next;
         }
         // 5. Support polygon and margin.
         let com = now.world_point(&model.body().com_in_body);
@@ -732,13 +761,13 @@ impl<'a> Walker<'a> {
                 }
             }
             LegPhase::Swing(s) => {
-                let (start, end, s0) = if self.was_stance[leg] {
+                let (start, end) = if self.was_stance[leg] {
                     let swing_time = p.gait.swing_fraction() * p.cycle_time;
-                    (self.foothold[leg], self.landing(leg, t + (1.0 - s) * swing_time), s)
+                    (self.foothold[leg], self.landing(leg, t + (1.0 - s) * swing_time))
                 } else {
-                    (self.swing_start[leg], self.swing_end[leg], self.swing_s0[leg])
+                    (self.swing_start[leg], self.swing_end[leg])
                 };
-                p.swing.point(&start, &end, p.step_height, remaining_progress(s, s0)).0
+                p.swing.point(&start, &end, p.step_height, s).0
             }
         }
     }
