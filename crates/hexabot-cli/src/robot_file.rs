@@ -17,7 +17,7 @@ use crate::failure::Failure;
 use crate::leg_file;
 use crate::units::{AngleUnit, LengthUnit};
 use anyhow::Result;
-use hexabot::hexapod::robot::{mount_pose, BodySpec, HexapodLimits, MountedLegSpec};
+use hexabot::hexapod::robot::{mount_pose, neutral_foot_at_reach, BodySpec, HexapodLimits, MountedLegSpec};
 use hexabot::kinematics::singularity::Tolerance;
 use hexabot::{HexapodModel, HexapodSpec, LegId};
 use nalgebra::{Vector2, Vector3};
@@ -204,15 +204,13 @@ pub fn parse(text: &str, source: &str, dir: Option<&Path>) -> Result<LoadedRobot
         let xyz = entry.mount.map(|v| lu.unit_to_si(v));
         let rpy = entry.mount_rpy.map(|v| au.unit_to_si(v));
         let body_from_leg_base = mount_pose(xyz, rpy);
-        // The neutral foot: `neutral_reach` out from the hip axis along the leg's x0 axis
-        // (projected on the ground plane).
-        let dir = body_from_leg_base.rotation * Vector3::x();
-        let dir = Vector2::new(dir.x, dir.y);
-        if dir.norm() < 1e-9 {
-            crate::bad_input!("{at}: mount_rpy points the leg's x0 axis straight up or down; neutral_reach needs a horizontal direction");
-        }
+        // The neutral foot: `neutral_reach` from the hip axis along the leg's x0 axis, on
+        // the ground (the library's rule, also for tilted mounts).
         let reach = lu.unit_to_si(entry.neutral_reach);
-        let neutral = Vector2::new(xyz[0], xyz[1]) + dir.normalize() * reach;
+        let body_height = lu.unit_to_si(file.standing.body_height);
+        let Some(neutral) = neutral_foot_at_reach(&body_from_leg_base, reach, body_height) else {
+            crate::bad_input!("{at}: mount_rpy turns the leg's hip axis (z0) horizontal; the neutral foot at neutral_reach from it along x0 cannot be put on the ground");
+        };
         legs.push(MountedLegSpec {
             id,
             name: loaded.model.name().to_string(),

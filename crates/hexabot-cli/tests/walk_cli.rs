@@ -560,3 +560,151 @@ fn robot_pose_speaks_the_file_units() {
     let text = String::from_utf8_lossy(&o.stdout);
     assert!(text.contains("roll/pitch/yaw 0, 5, 10 deg"), "{text}");
 }
+
+/// The default robot in metres, two of its mounts pitched −10° (x0 10° up).
+const METRIC_ROBOT: &str = r#"
+name = "metric"
+length_unit = "m"
+angle_unit = "deg"
+[body]
+mass_kg = 1.5
+com = [0.0, 0.0, 0.0]
+outline = [[0.1, -0.05], [0.1, 0.05], [0.0, 0.06], [-0.1, 0.05], [-0.1, -0.05], [0.0, -0.06]]
+[standing]
+body_height = 0.12
+[limits]
+joint_rate = [458.366, 458.366, 458.366]
+singularity_knee_angle = 10.0
+singularity_coxa_distance = 0.02
+[[leg]]
+id = "lf"
+model = "default"
+mount = [0.1, 0.05, 0.0]
+mount_rpy = [0.0, -10.0, 45.0]
+neutral_reach = 0.15
+[[leg]]
+id = "lm"
+model = "default"
+mount = [0.0, 0.06, 0.0]
+mount_rpy = [0.0, -10.0, 90.0]
+neutral_reach = 0.15
+[[leg]]
+id = "lr"
+model = "default"
+mount = [-0.1, 0.05, 0.0]
+mount_rpy = [0.0, 0.0, 135.0]
+neutral_reach = 0.15
+[[leg]]
+id = "rf"
+model = "default"
+mount = [0.1, -0.05, 0.0]
+mount_rpy = [0.0, 0.0, -45.0]
+neutral_reach = 0.15
+[[leg]]
+id = "rm"
+model = "default"
+mount = [0.0, -0.06, 0.0]
+mount_rpy = [0.0, 0.0, -90.0]
+neutral_reach = 0.15
+[[leg]]
+id = "rr"
+model = "default"
+mount = [-0.1, -0.05, 0.0]
+mount_rpy = [0.0, 0.0, -135.0]
+neutral_reach = 0.15
+"#;
+
+/// The neutral foot's horizontal distance from a mount pitched −θ, for reach r and body
+/// height h, by hand: the foot (r, 0, z) in the leg's base frame on the ground,
+/// d = r / cos θ + h · tan θ (m); rounding of a few products.
+const NEUTRAL_TOL_M: f64 = 1e-12;
+
+#[test]
+fn a_robot_file_in_metres_keeps_its_precision_and_tilted_mounts_their_reach() {
+    let dir = tmp("metric");
+    let file = dir.join("metric.toml");
+    std::fs::write(&file, METRIC_ROBOT).unwrap();
+    let f = file.to_str().unwrap();
+    // Text: 0.12 m stays 0.12 m (it printed as "0.1 m").
+    let o = hexabot(&["robot", "show", f]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("body 0.1200 m above the ground"), "{text}");
+    // JSON: the tilted legs' neutral feet at r / cos θ + h · tan θ from their mounts.
+    let o = hexabot(&["robot", "show", f, "--json"]);
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let (r, h, theta) = (0.15f64, 0.12f64, 10f64.to_radians());
+    for l in v["legs"].as_array().unwrap() {
+        let m: Vec<f64> = l["mount"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect();
+        let n: Vec<f64> = l["neutral_foot_in_body"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect();
+        let d = (n[0] - m[0]).hypot(n[1] - m[1]);
+        let tilted = l["id"] == "lf" || l["id"] == "lm";
+        let expect = if tilted { r / theta.cos() + h * theta.tan() } else { r };
+        assert!(
+            (d - expect).abs() < NEUTRAL_TOL_M,
+            "{}: {d} m, expected {expect} m",
+            l["id"]
+        );
+        assert!(
+            l["standing_q"][0].as_f64().unwrap().abs() < NEUTRAL_TOL_M,
+            "{}: q1",
+            l["id"]
+        );
+    }
+    // robot pose --json: the translation as numbers in the file's unit.
+    let o = hexabot(&["robot", "pose", f, "--translate", "0.01,0,-0.005", "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["translate"], serde_json::json!([0.01, 0.0, -0.005]));
+    assert_eq!(v["length_unit"], "m");
+    // A body lowered under the ground: refused with the depth, 0.13 − 0.12 = 0.01 m.
+    let o = hexabot(&["robot", "pose", f, "--translate", "0,0,-0.13", "--json"]);
+    assert_eq!(o.status.code(), Some(2));
+    let e: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let body = e["error"]["legs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|l| l["leg"] == "body")
+        .cloned()
+        .unwrap();
+    assert_eq!(body["kind"], "below_ground");
+    assert!(
+        body["message"].as_str().unwrap().contains("0.01000 m under it"),
+        "{body}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn a_foot_on_the_hip_axis_is_reported_near_singular() {
+    // The left middle hip at y = 60 mm, its foot 150 mm out: 150 mm left puts it on the axis.
+    let o = hexabot(&["robot", "pose", "--translate", "0,150,0", "--json"]);
+    assert_eq!(o.status.code(), Some(2));
+    let e: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let lm = e["error"]["legs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|l| l["leg"] == "lm")
+        .cloned()
+        .unwrap();
+    assert_eq!(lm["kind"], "near_singular", "{lm}");
+    assert!(
+        lm["message"]
+            .as_str()
+            .unwrap()
+            .contains("0.00 mm from the locus 'foot_on_coxa_axis'"),
+        "{lm}"
+    );
+}

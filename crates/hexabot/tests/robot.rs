@@ -372,3 +372,112 @@ fn two_distinct_feet_make_a_segment_hull() {
         assert!(hull.margin(&((a + b) / 2.0)).unwrap().abs() < 1e-15);
     }
 }
+
+#[test]
+fn a_foot_on_the_hip_axis_is_near_singular() {
+    let robot = HexapodModel::default_robot();
+    // The left middle hip is at y = 60 mm and its foot at y = 210 mm (150 mm out, along
+    // y): shifting the body 150 mm left puts the hip axis through the foot.
+    let pose = BodyPose {
+        translation: Vector3::new(0.0, 0.150, 0.0),
+        ..Default::default()
+    };
+    let err = solve_body_pose(&robot, &pose).unwrap_err();
+    match &err.legs[LegId::LeftMiddle] {
+        Some(LegPoseError::NearSingular {
+            locus: hexabot::kinematics::singularity::Locus::FootOnCoxaAxis,
+            distance,
+            margin,
+        }) => {
+            assert!(distance.abs() < HAND_TOL, "{distance} m from the axis");
+            assert_eq!(*margin, robot.limits().singularity.coxa_distance);
+        }
+        other => panic!("expected near_singular on the hip axis, got {other:?}"),
+    }
+}
+
+#[test]
+fn a_body_pose_below_the_ground_is_refused_with_the_depth() {
+    let robot = HexapodModel::default_robot();
+    // Lowering the level body 110 mm from its 100 mm standing height puts its whole
+    // outline 10 mm under the ground.
+    let down = BodyPose {
+        translation: Vector3::new(0.0, 0.0, -0.110),
+        ..Default::default()
+    };
+    let err = solve_body_pose(&robot, &down).unwrap_err();
+    let body = err.body_below_ground.expect("the body is below the ground");
+    assert!((body.depth - 0.010).abs() < HAND_TOL, "{body:?}");
+    assert!(err.to_string().contains("below the ground"), "{err}");
+    // Legs hung 80 mm under the body, their feet 190 mm out (the femur limit of 90° then
+    // holds with the hip low): lowering the body 50 mm puts each mount (the top of its
+    // coxa link) at 100 − 50 − 80 = −30 mm, while the body stays 50 mm up.
+    let mut spec = default_spec();
+    for leg in &mut spec.legs {
+        leg.body_from_leg_base.translation.vector.z = -0.080;
+        let out = (leg.body_from_leg_base.rotation * Vector3::x()).xy();
+        leg.neutral_foot_xy_in_body = leg.body_from_leg_base.translation.vector.xy() + out * 0.190;
+    }
+    let hung = HexapodModel::new(spec).unwrap();
+    let lower = BodyPose {
+        translation: Vector3::new(0.0, 0.0, -0.050),
+        ..Default::default()
+    };
+    let err = solve_body_pose(&hung, &lower).unwrap_err();
+    assert!(err.body_below_ground.is_none());
+    for id in LegId::ALL {
+        match &err.legs[id] {
+            Some(LegPoseError::BelowGround { frame, depth }) => {
+                assert_eq!(*frame, 0, "{id}: the mount is the deepest point");
+                assert!((depth - 0.030).abs() < HAND_TOL, "{id}: {depth} m");
+            }
+            other => panic!("{id}: expected below_ground, got {other:?}"),
+        }
+    }
+    // Standing, every part of it is above the ground.
+    assert!(solve_body_pose(&hung, &BodyPose::default()).is_ok());
+}
+
+#[test]
+fn a_tilted_mount_puts_the_neutral_foot_at_the_reach_from_its_hip_axis() {
+    // Every mount of the default robot pitched −10°: x0 points 10° up, the hip axis z0
+    // leans 10° towards the body. The neutral foot 150 mm from the hip axis along x0, on
+    // the ground 100 mm under the body, lies horizontally d = reach / cos θ + h · tan θ
+    // from the mount (by hand: the foot (reach, 0, z) in the base frame, z = −(h + reach
+    // sin θ) / cos θ), 169.95 mm: 19.95 mm beyond the 150 mm of a level mount.
+    let (reach, h, theta) = (0.150, 0.100, 10f64.to_radians());
+    let mut spec = default_spec();
+    for leg in &mut spec.legs {
+        let m = leg.body_from_leg_base.translation.vector;
+        let (_, _, yaw) = leg.body_from_leg_base.rotation.euler_angles();
+        leg.body_from_leg_base = hexabot::hexapod::robot::mount_pose([m.x, m.y, m.z], [0.0, -theta, yaw]);
+        leg.neutral_foot_xy_in_body =
+            hexabot::hexapod::robot::neutral_foot_at_reach(&leg.body_from_leg_base, reach, h).unwrap();
+        let d = (leg.neutral_foot_xy_in_body - m.xy()).norm();
+        assert!(
+            (d - (reach / theta.cos() + h * theta.tan())).abs() < HAND_TOL,
+            "{:?}: {d} m",
+            leg.id
+        );
+    }
+    let robot = HexapodModel::new(spec).unwrap();
+    let standing = robot.standing_state();
+    let feet = feet_in_world(&robot, &standing);
+    for id in LegId::ALL {
+        let leg = robot.leg(id);
+        let foot_in_base = leg.geometry.foot_position(&standing.q[id]);
+        assert!(standing.q[id].x.abs() < HAND_TOL, "{id}: q1 = {}", standing.q[id].x);
+        assert!(
+            (foot_in_base.x - reach).abs() < HAND_TOL && foot_in_base.y.abs() < HAND_TOL,
+            "{id}: {foot_in_base:?}"
+        );
+        assert!(
+            feet[id].z.abs() < HAND_TOL,
+            "{id}: the foot is {} m off the ground",
+            feet[id].z
+        );
+    }
+    // A mount turned so that its hip axis is horizontal has no such foot.
+    let sideways = hexabot::hexapod::robot::mount_pose([0.0, 0.06, 0.0], [std::f64::consts::FRAC_PI_2, 0.0, 0.0]);
+    assert!(hexabot::hexapod::robot::neutral_foot_at_reach(&sideways, reach, h).is_none());
+}

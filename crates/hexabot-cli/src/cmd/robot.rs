@@ -217,12 +217,14 @@ impl RobotReport {
     /// The report for people (angles in degrees).
     fn text(&self) -> String {
         let l = self.length_unit;
+        // Lengths with the precision of their unit: 0.1 mm, or 0.0001 m.
+        let d = if l == "m" { 4 } else { 1 };
         let b = &self.body;
         let mut out = format!("robot '{}' ({})\n", self.name, self.source);
         out.push_str("body frame: x forward, y left, z up; origin at the middle of the body at hip height\n");
         let _ = writeln!(
             out,
-            "body: mass {} kg, centre of mass ({:.1}, {:.1}, {:.1}) {l}, outline of {} vertices",
+            "body: mass {} kg, centre of mass ({:.d$}, {:.d$}, {:.d$}) {l}, outline of {} vertices",
             b.mass,
             b.com[0],
             b.com[1],
@@ -231,13 +233,13 @@ impl RobotReport {
         );
         let _ = writeln!(
             out,
-            "standing: body {:.1} {l} above the ground",
+            "standing: body {:.d$} {l} above the ground",
             self.standing.body_height
         );
         let lim = &self.limits;
         let _ = writeln!(
             out,
-            "limits: joint rates ({:.2}, {:.2}, {:.2}) rad/s; singularity margins {:.1} deg (knee), {:.1} {l} (hip axis)",
+            "limits: joint rates ({:.2}, {:.2}, {:.2}) rad/s; singularity margins {:.1} deg (knee), {:.d$} {l} (hip axis)",
             lim.joint_rate[0],
             lim.joint_rate[1],
             lim.joint_rate[2],
@@ -262,9 +264,9 @@ impl RobotReport {
                 "  {:<3} {:<14} {:>26} {:>9.1} {:>20} {:>24}  {}",
                 leg.id,
                 leg.name,
-                format!("({:.1}, {:.1}, {:.1})", t[0], t[1], t[2]),
+                format!("({:.d$}, {:.d$}, {:.d$})", t[0], t[1], t[2]),
                 leg.mount_rpy[2].to_degrees(),
-                format!("({:.1}, {:.1})", n[0], n[1]),
+                format!("({:.d$}, {:.d$})", n[0], n[1]),
                 format!("({:.1}, {:.1}, {:.1})", q[0], q[1], q[2]),
                 leg.model_source
             );
@@ -286,15 +288,15 @@ fn pose(args: &PoseArgs) -> Result<()> {
     let robot = robot_file::load(args.robot.as_deref())?;
     let m = &robot.model;
     let lu = robot.length_unit;
-    let t = parse3(
+    let t_typed = parse3(
         &args.translate,
         "--translate",
         &format!(
             "the body's translation X,Y,Z in {} from standing, such as 0,0,10",
             lu.as_str()
         ),
-    )?
-    .map(|v| lu.unit_to_si(v));
+    )?;
+    let t = t_typed.map(|v| lu.unit_to_si(v));
     let (angle, example) = if args.deg { ("deg", "0,5,0") } else { ("rad", "0,0.1,0") };
     let rpy_typed = parse3(
         &args.rpy,
@@ -334,7 +336,7 @@ fn pose(args: &PoseArgs) -> Result<()> {
         outln!(
             "{}",
             serde_json::to_string_pretty(
-                &json!({"q": legs, "angle_unit": "rad", "translate": args.translate, "length_unit": lu.as_str(), "rpy": rpy})
+                &json!({"q": legs, "angle_unit": "rad", "translate": t_typed, "length_unit": lu.as_str(), "rpy": rpy})
             )?
         );
         return Ok(());

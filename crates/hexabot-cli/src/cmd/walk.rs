@@ -48,7 +48,7 @@ use std::path::{Path, PathBuf};
 pub enum GaitArg {
     /// Two alternating tripods, duty factor 1/2.
     Tripod,
-    /// One leg per side, sides half a cycle apart, duty factor 3/4.
+    /// One leg per side, rear to front, sides half a cycle apart, duty factor 2/3 (Ferrell 1995).
     Ripple,
     /// One leg at a time, duty factor 5/6.
     Wave,

@@ -401,6 +401,36 @@ pub fn mount_pose(xyz: [f64; 3], rpy: [f64; 3]) -> IsometryMatrix3<f64> {
     )
 }
 
+/// The neutral standing foot of a leg mounted at `body_from_leg_base` (m), `reach` m from
+/// its hip axis along its x0 axis, on the ground `body_height` m under the body: the point
+/// `foot_in_base = (reach, 0, z)` (the leg's x0–z0 half-plane, so q1 = 0 and rho = `reach`)
+/// whose z puts it at `-body_height` in the body frame. For a level mount this is `reach`
+/// out from the mount along its yaw; for a tilted one the hip axis is tilted too and the
+/// foot is `reach` from it, not from the mount point horizontally. Its (x, y) in the body
+/// frame, or `None` when the hip axis is horizontal (within 1e-9 of it: no such point).
+///
+/// ```
+/// use hexabot::hexapod::robot::{mount_pose, neutral_foot_at_reach};
+/// let mount = mount_pose([0.1, 0.05, 0.0], [0.0, 0.0, std::f64::consts::FRAC_PI_2]);
+/// let foot = neutral_foot_at_reach(&mount, 0.15, 0.1).unwrap();
+/// assert!((foot - nalgebra::Vector2::new(0.1, 0.2)).norm() < 1e-15);
+/// ```
+pub fn neutral_foot_at_reach(
+    body_from_leg_base: &IsometryMatrix3<f64>,
+    reach: f64,
+    body_height: f64,
+) -> Option<Vector2<f64>> {
+    let r = body_from_leg_base.rotation.matrix();
+    let m = body_from_leg_base.translation.vector;
+    if r[(2, 2)].abs() < 1e-9 {
+        return None;
+    }
+    // m_z + R_20·reach + R_22·z = −body_height: the foot on the ground.
+    let z = (-body_height - m.z - r[(2, 0)] * reach) / r[(2, 2)];
+    let foot_in_body = body_from_leg_base * nalgebra::Point3::new(reach, 0.0, z);
+    Some(foot_in_body.coords.xy())
+}
+
 impl HexapodModel {
     /// Validate a spec. The standing pose is checked against each leg's reach, joint
     /// limits and the singularity margins by the leg's closed-form inverse kinematics.
