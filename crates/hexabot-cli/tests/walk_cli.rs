@@ -708,3 +708,100 @@ fn a_foot_on_the_hip_axis_is_reported_near_singular() {
         "{lm}"
     );
 }
+
+/// The body offset as printed in samples.csv (1e-6 mm, 1e-9 rad) against the values typed.
+const OFFSET_PRINT_TOL: f64 = 1e-6;
+
+#[test]
+fn a_walk_carries_a_body_offset_and_attitude_from_flags_and_scenario_segments() {
+    let dir = tmp("body-offset");
+    // Flags: forward at 50 mm/s, the body 20 mm lower and pitched 5° nose-down after 1 s.
+    let out = dir.join("flags");
+    let o = hexabot(&[
+        "walk",
+        "--speed",
+        "50",
+        "--duration",
+        "3",
+        "--body-height",
+        "-20",
+        "--body-pitch",
+        "5",
+        "--body-ramp",
+        "1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (h, rows) = read_csv(&out.join("samples.csv"));
+    let col = |name: &str| h.iter().position(|c| c.starts_with(name)).unwrap();
+    let (z, pitch, roll) = (col("body_z"), col("body_pitch"), col("body_roll"));
+    let first = &rows[0];
+    assert!((first[z] - 100.0).abs() < OFFSET_PRINT_TOL && first[pitch].abs() < OFFSET_PRINT_TOL);
+    for r in rows.iter().filter(|r| r[0] >= 1.0) {
+        assert!((r[z] - 80.0).abs() < OFFSET_PRINT_TOL, "t = {}: body_z {}", r[0], r[z]);
+        assert!((r[pitch] - 5f64.to_radians()).abs() < OFFSET_PRINT_TOL && r[roll].abs() < OFFSET_PRINT_TOL);
+    }
+    // A scenario file: the second segment rolls the body 4° and shifts it 10 mm left.
+    let file = dir.join("body.toml");
+    std::fs::write(
+        &file,
+        r#"
+length_unit = "mm"
+angle_unit = "deg"
+[[segment]]
+duration = 2.0
+forward = 40.0
+body_height = -10.0
+[[segment]]
+duration = 2.0
+forward = 40.0
+body_height = -10.0
+body_lateral = 10.0
+body_roll = 4.0
+body_ramp = 0.5
+"#,
+    )
+    .unwrap();
+    let out = dir.join("file");
+    let o = hexabot(&[
+        "walk",
+        "--scenario",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (h, rows) = read_csv(&out.join("samples.csv"));
+    let col = |name: &str| h.iter().position(|c| c.starts_with(name)).unwrap();
+    let (y, z, roll) = (col("body_y"), col("body_z"), col("body_roll"));
+    let end = rows.last().unwrap();
+    // Heading along x throughout: the lateral shift is world y.
+    assert!((end[y] - 10.0).abs() < OFFSET_PRINT_TOL, "body_y {}", end[y]);
+    assert!((end[z] - 90.0).abs() < OFFSET_PRINT_TOL && (end[roll] - 4f64.to_radians()).abs() < OFFSET_PRINT_TOL);
+    // Bad values name the key (or flag) and the value; nothing is written.
+    std::fs::write(
+        &file,
+        "length_unit = \"mm\"\nangle_unit = \"deg\"\n[[segment]]\nduration = 2.0\nbody_pitch = 75.0\n",
+    )
+    .unwrap();
+    let bad = dir.join("bad");
+    let o = hexabot(&[
+        "walk",
+        "--scenario",
+        file.to_str().unwrap(),
+        "--out",
+        bad.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("segment 1") && stderr(&o).contains("pitch"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!bad.exists());
+    let o = hexabot(&["walk", "--body-roll", "nan", "--out", bad.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--body-roll"), "{}", stderr(&o));
+    std::fs::remove_dir_all(&dir).ok();
+}

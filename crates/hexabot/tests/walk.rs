@@ -445,8 +445,7 @@ const SWING_TRACK_TOL: f64 = 2e-5;
 const SWING_TARGET_TOL: f64 = 1e-12;
 
 /// The foot of `leg` in the world, by the closed-form FK written out from
-/// `docs/theory/kinematics.md` (std's sine and cosine), through the reported level body
-/// pose (rotation about z written out).
+/// `docs/theory/kinematics.md` (std's sine and cosine), through the reported body pose.
 fn foot_by_hand(robot: &HexapodModel, leg: LegId, d: &TickData) -> Vector3<f64> {
     let rl = robot.leg(leg);
     let g = &rl.geometry;
@@ -458,13 +457,7 @@ fn foot_by_hand(robot: &HexapodModel, leg: LegId, d: &TickData) -> Vector3<f64> 
         a1.sin() * rho,
         g.r0 + g.l2 * a2.sin() + g.l3 * (a2 + a3).sin(),
     );
-    let f = (rl.body_from_leg_base * Point3::from(foot_in_base)).coords;
-    let (s, c) = d.body.yaw.sin_cos();
-    Vector3::new(
-        d.body.x + c * f.x - s * f.y,
-        d.body.y + s * f.x + c * f.y,
-        d.body_height + f.z,
-    )
+    (d.world_from_body * rl.body_from_leg_base * Point3::from(foot_in_base)).coords
 }
 
 /// The documented phase rule (`docs/theory/gaits.md`), written out: leg phase
@@ -658,4 +651,201 @@ fn ripple_is_the_textbook_gait() {
             "{leg}: lifts off {got} of a cycle after lr, expected {expect}"
         );
     }
+}
+
+/// The body's pose against the composition written out by hand, m or rad: products of a
+/// few O(1) numbers with std's trigonometry against the library's.
+const BODY_OFFSET_TOL: f64 = 1e-12;
+
+/// The heading frame T(x, y, h)·Rz(ψ) composed with the offset T(t)·Rz(yaw)·Ry(pitch)·Rx(roll),
+/// every rotation written out.
+fn body_by_hand(d: &TickData, standing_height: f64) -> nalgebra::Matrix4<f64> {
+    let rz = |a: f64| nalgebra::Matrix3::new(a.cos(), -a.sin(), 0.0, a.sin(), a.cos(), 0.0, 0.0, 0.0, 1.0);
+    let ry = |a: f64| nalgebra::Matrix3::new(a.cos(), 0.0, a.sin(), 0.0, 1.0, 0.0, -a.sin(), 0.0, a.cos());
+    let rx = |a: f64| nalgebra::Matrix3::new(1.0, 0.0, 0.0, 0.0, a.cos(), -a.sin(), 0.0, a.sin(), a.cos());
+    let o = &d.body_offset;
+    let heading = rz(d.body.yaw);
+    let r = heading * rz(o.yaw) * ry(o.pitch) * rx(o.roll);
+    let p = Vector3::new(d.body.x, d.body.y, standing_height) + heading * o.translation;
+    let mut m = nalgebra::Matrix4::identity();
+    m.fixed_view_mut::<3, 3>(0, 0).copy_from(&r);
+    m.fixed_view_mut::<3, 1>(0, 3).copy_from(&p);
+    m
+}
+
+#[test]
+fn a_body_offset_and_attitude_can_be_walked_with_the_feet_planted() {
+    use hexabot::hexapod::body_pose::BodyPose;
+    use hexabot::hexapod::body_trajectory::BodyTarget;
+    // The example: walk forward while lowering the body 20 mm and pitching it 5°
+    // nose-down (over the first 2 s), then turning with the body shifted 10 mm left,
+    // rolled 3° and yawed 4° from the heading.
+    let robot = HexapodModel::default_robot();
+    let low = BodyPose {
+        translation: Vector3::new(0.0, 0.0, -0.020),
+        pitch: 5f64.to_radians(),
+        ..Default::default()
+    };
+    let shifted = BodyPose {
+        translation: Vector3::new(0.005, 0.010, -0.020),
+        roll: 3f64.to_radians(),
+        pitch: 5f64.to_radians(),
+        yaw: 4f64.to_radians(),
+    };
+    let fwd = BodyCommand {
+        forward: 0.05,
+        ..Default::default()
+    };
+    let turn = BodyCommand {
+        forward: 0.04,
+        lateral: 0.0,
+        yaw_rate: 0.15,
+    };
+    let scenario = Scenario::new(vec![
+        Segment {
+            duration: 4.0,
+            command: fwd,
+        },
+        Segment {
+            duration: 4.0,
+            command: turn,
+        },
+    ])
+    .unwrap()
+    .with_body(vec![
+        BodyTarget { pose: low, ramp: 2.0 },
+        BodyTarget {
+            pose: shifted,
+            ramp: 1.5,
+        },
+    ])
+    .unwrap();
+    for kind in GaitKind::ALL {
+        let params = WalkParams::for_scenario(Gait::of(kind), &scenario);
+        let mut samples = Vec::new();
+        let report = run(&robot, params, &scenario, 5, |d| samples.push(*d)).unwrap();
+        assert_eq!(report.violation_count, 0, "{kind:?}: {:?}", report.violations);
+        let h = robot.body_height();
+        for d in &samples {
+            let got = d.world_from_body.to_homogeneous();
+            assert!(
+                (got - body_by_hand(d, h)).amax() < BODY_OFFSET_TOL,
+                "{kind:?} t = {}",
+                d.t
+            );
+            assert!((d.body_height - (h + d.body_offset.translation.z)).abs() < BODY_OFFSET_TOL);
+        }
+        // Each segment's target held once its ramp is over; standing at the start.
+        let at = |t: f64| samples.iter().find(|d| (d.t - t).abs() < 1e-9).unwrap().body_offset;
+        assert_eq!(at(0.0), BodyPose::default());
+        assert_eq!(at(3.0), low);
+        assert_eq!(at(7.0), shifted);
+        // Planted feet hold through the moving body.
+        for leg in LegId::ALL {
+            let mut anchor: Option<Vector3<f64>> = None;
+            for d in &samples {
+                if !d.contact[leg] {
+                    anchor = None;
+                    continue;
+                }
+                let f = foot_by_hand(&robot, leg, d);
+                let a = *anchor.get_or_insert(f);
+                assert!(
+                    (f - a).norm() <= PLANTED_TOL,
+                    "{kind:?} {leg} t = {}: moved {} m",
+                    d.t,
+                    (f - a).norm()
+                );
+            }
+        }
+    }
+}
+
+/// The ramp's smoothness near its ends: the quintic smoothstep rises as 10u³, so over δ
+/// from a segment's start the offset moves by at most 10 (δ/ramp)³·|Δ| (and the same
+/// before the ramp's end); a ramp with a jump in velocity would move by ~δ/ramp·|Δ|.
+#[test]
+fn the_body_offset_ramps_with_zero_velocity_and_acceleration_at_its_ends() {
+    use hexabot::hexapod::body_pose::BodyPose;
+    use hexabot::hexapod::body_trajectory::BodyTarget;
+    let target = BodyPose {
+        translation: Vector3::new(0.0, 0.0, -0.02),
+        pitch: 0.1,
+        ..Default::default()
+    };
+    let still = BodyCommand::default();
+    let scenario = Scenario::new(vec![
+        Segment {
+            duration: 2.0,
+            command: still,
+        },
+        Segment {
+            duration: 2.0,
+            command: still,
+        },
+    ])
+    .unwrap()
+    .with_body(vec![
+        BodyTarget {
+            pose: target,
+            ramp: 1.0,
+        },
+        BodyTarget {
+            pose: BodyPose::default(),
+            ramp: 2.0,
+        },
+    ])
+    .unwrap();
+    let z = |t: f64| scenario.body_pose_at(t).translation.z;
+    for (t0, ramp, sign) in [(0.0, 1.0, 1.0), (1.0, 1.0, -1.0), (2.0, 2.0, 1.0), (4.0, 2.0, -1.0)] {
+        for delta in [1e-3, 1e-2] {
+            let moved = (z(t0 + sign * delta) - z(t0)).abs();
+            let bound = 10.0 * (delta / ramp).powi(3) * 0.02 * (1.0 + 1e-9);
+            assert!(moved <= bound, "t0 = {t0}, δ = {delta}: moved {moved} m > {bound} m");
+        }
+    }
+    // Half-way through a ramp, half-way between the two targets (σ(½) = ½).
+    assert!((z(0.5) + 0.01).abs() < 1e-15 && (z(3.0) + 0.01).abs() < 1e-15);
+    // A ramp longer than its segment, a tilt beyond 60°, a non-finite offset: refused.
+    let one = Scenario::constant(still, 1.0).unwrap();
+    for bad in [
+        BodyTarget {
+            pose: target,
+            ramp: 1.5,
+        },
+        BodyTarget {
+            pose: BodyPose { roll: 1.1, ..target },
+            ramp: 1.0,
+        },
+        BodyTarget {
+            pose: BodyPose {
+                translation: Vector3::new(f64::NAN, 0.0, 0.0),
+                ..target
+            },
+            ramp: 1.0,
+        },
+    ] {
+        assert!(one.clone().with_body(vec![bad]).is_err(), "{bad:?}");
+    }
+}
+
+#[test]
+fn an_infeasible_body_offset_is_caught_with_time_and_leg() {
+    use hexabot::hexapod::body_pose::BodyPose;
+    use hexabot::hexapod::body_trajectory::BodyTarget;
+    let robot = HexapodModel::default_robot();
+    // Raising the body 120 mm: the femur joints end 240 mm over the feet, beyond the
+    // legs' reach L2 + L3 = 230 mm.
+    let up = BodyPose {
+        translation: Vector3::new(0.0, 0.0, 0.120),
+        ..Default::default()
+    };
+    let scenario = forward(0.05, 4.0)
+        .with_body(vec![BodyTarget { pose: up, ramp: 4.0 }])
+        .unwrap();
+    let params = WalkParams::for_scenario(Gait::of(GaitKind::Tripod), &scenario);
+    let report = run(&robot, params, &scenario, 10, |_| {}).unwrap();
+    assert!(report.violation_count > 0);
+    let first = report.violations[0];
+    assert!(first.t > 0.5 && first.t < 4.0, "{first:?}");
 }

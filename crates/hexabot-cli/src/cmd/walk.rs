@@ -21,6 +21,13 @@
 //! forward = 50.0            # length_unit/s, optional (0)
 //! lateral = 0.0             # length_unit/s, optional (0)
 //! yaw_rate = 0.0            # angle_unit/s, optional (0)
+//! body_height = -20.0       # length_unit, optional (0): the body's offset from standing,
+//! body_forward = 0.0        #   reached body_ramp s into the segment (default: its
+//! body_lateral = 0.0        #   duration) from the previous segment's, then held
+//! body_roll = 0.0           # angle_unit, optional (0)
+//! body_pitch = 5.0          # angle_unit, optional (0): positive puts the nose down
+//! body_yaw = 0.0            # angle_unit, optional (0): relative to the heading
+//! body_ramp = 1.0           # s, optional
 //! ```
 
 use crate::failure::Failure;
@@ -31,7 +38,8 @@ use crate::robot_file::{self, LoadedRobot};
 use crate::units::{AngleUnit, LengthUnit};
 use anyhow::Result;
 use clap::{Args, ValueEnum};
-use hexabot::hexapod::body_trajectory::{self as walk_domain, BodyCommand, Scenario, Segment};
+use hexabot::hexapod::body_pose::BodyPose;
+use hexabot::hexapod::body_trajectory::{self as walk_domain, BodyCommand, BodyTarget, Scenario, Segment};
 use hexabot::hexapod::gait::{Gait, GaitKind};
 use hexabot::hexapod::swing::SwingPath;
 use hexabot::hexapod::walk::{self, TickData, Violation, ViolationKind, WalkParamError, WalkParams};
@@ -127,6 +135,27 @@ pub struct WalkArgs {
     /// Duration, s [default: 10].
     #[arg(long, value_name = "S", allow_hyphen_values = true, conflicts_with = "scenario")]
     pub duration: Option<f64>,
+    /// Body height offset from standing while walking, mm (negative lowers) [default: 0].
+    #[arg(long, value_name = "MM", allow_hyphen_values = true, conflicts_with = "scenario")]
+    pub body_height: Option<f64>,
+    /// Body shift forward of the heading frame while walking, mm [default: 0].
+    #[arg(long, value_name = "MM", allow_hyphen_values = true, conflicts_with = "scenario")]
+    pub body_forward: Option<f64>,
+    /// Body shift to the left of the heading frame while walking, mm [default: 0].
+    #[arg(long, value_name = "MM", allow_hyphen_values = true, conflicts_with = "scenario")]
+    pub body_lateral: Option<f64>,
+    /// Body roll while walking, deg (positive: left side up) [default: 0].
+    #[arg(long, value_name = "DEG", allow_hyphen_values = true, conflicts_with = "scenario")]
+    pub body_roll: Option<f64>,
+    /// Body pitch while walking, deg (positive: nose down) [default: 0].
+    #[arg(long, value_name = "DEG", allow_hyphen_values = true, conflicts_with = "scenario")]
+    pub body_pitch: Option<f64>,
+    /// Body yaw relative to the heading while walking, deg (counter-clockwise) [default: 0].
+    #[arg(long, value_name = "DEG", allow_hyphen_values = true, conflicts_with = "scenario")]
+    pub body_yaw: Option<f64>,
+    /// Time to ramp the body from standing to its offset, s [default: the whole walk].
+    #[arg(long, value_name = "S", allow_hyphen_values = true, conflicts_with = "scenario")]
+    pub body_ramp: Option<f64>,
     /// Scenario file (TOML): command segments over time and gait settings.
     #[arg(long, value_name = "FILE")]
     pub scenario: Option<PathBuf>,
@@ -176,7 +205,76 @@ struct SegmentEntry {
     lateral: f64,
     #[serde(default)]
     yaw_rate: f64,
+    #[serde(default)]
+    body_height: f64,
+    #[serde(default)]
+    body_forward: f64,
+    #[serde(default)]
+    body_lateral: f64,
+    #[serde(default)]
+    body_roll: f64,
+    #[serde(default)]
+    body_pitch: f64,
+    #[serde(default)]
+    body_yaw: f64,
+    body_ramp: Option<f64>,
 }
+
+/// A body offset as typed (lengths in `lu`, angles in `au`) → the library's target.
+struct TypedBody {
+    forward: f64,
+    lateral: f64,
+    height: f64,
+    roll: f64,
+    pitch: f64,
+    yaw: f64,
+    ramp: Option<f64>,
+}
+
+impl TypedBody {
+    /// Checked finite (naming `at` and the key or flag of each number) and converted to SI.
+    fn target(&self, at: &str, names: [&str; 7], lu: LengthUnit, au: AngleUnit, duration: f64) -> Result<BodyTarget> {
+        let (l, a) = (lu.as_str(), au.as_str());
+        let len = |v: f64, name: &str| finite(v, &format!("{at}{name}"), l).map(|v| lu.unit_to_si(v));
+        let ang = |v: f64, name: &str| finite(v, &format!("{at}{name}"), a).map(|v| au.unit_to_si(v));
+        let ramp = match self.ramp {
+            Some(r) => positive(r, &format!("{at}{}", names[6]), "s")?,
+            None => duration,
+        };
+        Ok(BodyTarget {
+            pose: BodyPose {
+                translation: nalgebra::Vector3::new(
+                    len(self.forward, names[0])?,
+                    len(self.lateral, names[1])?,
+                    len(self.height, names[2])?,
+                ),
+                roll: ang(self.roll, names[3])?,
+                pitch: ang(self.pitch, names[4])?,
+                yaw: ang(self.yaw, names[5])?,
+            },
+            ramp,
+        })
+    }
+}
+
+const BODY_KEYS: [&str; 7] = [
+    "body_forward",
+    "body_lateral",
+    "body_height",
+    "body_roll",
+    "body_pitch",
+    "body_yaw",
+    "body_ramp",
+];
+const BODY_FLAGS: [&str; 7] = [
+    "--body-forward",
+    "--body-lateral",
+    "--body-height",
+    "--body-roll",
+    "--body-pitch",
+    "--body-yaw",
+    "--body-ramp",
+];
 
 struct Plan {
     scenario: Scenario,
@@ -206,7 +304,7 @@ fn finite(value: f64, what: &str, unit: &str) -> Result<f64> {
 
 fn plan(args: &WalkArgs) -> Result<Plan> {
     let mm = LengthUnit::Mm;
-    let (segments, file_gait, file_swing, file_height, file_cycle, source) = match &args.scenario {
+    let (segments, body, file_gait, file_swing, file_height, file_cycle, source) = match &args.scenario {
         Some(path) => {
             let at = path.display().to_string();
             let text = crate::input::read_text(path, "scenario file", crate::input::MAX_TOML_BYTES)?;
@@ -217,9 +315,20 @@ fn plan(args: &WalkArgs) -> Result<Plan> {
             }
             let (lu, au) = (f.length_unit, f.angle_unit);
             let mut segments = Vec::new();
+            let mut body = Vec::new();
             for (i, s) in f.segments.iter().enumerate() {
                 let seg = format!("{at}: segment {}", i + 1);
                 positive(s.duration, &format!("{seg}: duration"), "s")?;
+                let typed = TypedBody {
+                    forward: s.body_forward,
+                    lateral: s.body_lateral,
+                    height: s.body_height,
+                    roll: s.body_roll,
+                    pitch: s.body_pitch,
+                    yaw: s.body_yaw,
+                    ramp: s.body_ramp,
+                };
+                body.push(typed.target(&format!("{seg}: "), BODY_KEYS, lu, au, s.duration)?);
                 let v = format!("{}/s", lu.as_str());
                 let w = format!("{}/s", au.as_str());
                 segments.push(Segment {
@@ -239,7 +348,7 @@ fn plan(args: &WalkArgs) -> Result<Plan> {
                 Some(c) => Some(positive(c, &format!("{at}: cycle_time"), "s")?),
                 None => None,
             };
-            (segments, f.gait, f.swing, height, cycle, at)
+            (segments, body, f.gait, f.swing, height, cycle, at)
         }
         None => {
             let speed = finite(args.speed.unwrap_or(50.0), "--speed", "mm/s")?;
@@ -270,10 +379,35 @@ fn plan(args: &WalkArgs) -> Result<Plan> {
                     yaw_rate: yaw.to_radians(),
                 },
             };
-            (vec![seg], None, None, None, None, "command line".to_string())
+            let typed = TypedBody {
+                forward: args.body_forward.unwrap_or(0.0),
+                lateral: args.body_lateral.unwrap_or(0.0),
+                height: args.body_height.unwrap_or(0.0),
+                roll: args.body_roll.unwrap_or(0.0),
+                pitch: args.body_pitch.unwrap_or(0.0),
+                yaw: args.body_yaw.unwrap_or(0.0),
+                ramp: args.body_ramp,
+            };
+            let body = typed.target("", BODY_FLAGS, mm, AngleUnit::Deg, duration)?;
+            (
+                vec![seg],
+                vec![body],
+                None,
+                None,
+                None,
+                None,
+                "command line".to_string(),
+            )
         }
     };
     let scenario = Scenario::new(segments).map_err(|e| Failure::bad_input(format!("{source}: {e}")))?;
+    let scenario = if body.iter().all(|b| b.pose == BodyPose::default()) {
+        scenario // level at standing height: no body targets
+    } else {
+        scenario
+            .with_body(body)
+            .map_err(|e| Failure::bad_input(format!("{source}: {e}")))?
+    };
     let gait_arg = args.gait.or(file_gait).unwrap_or(GaitArg::Tripod);
     let gait = Gait::of(gait_arg.kind());
     let mut params = WalkParams::for_scenario(gait, &scenario);

@@ -74,8 +74,11 @@ pub fn write(path: &Path, samples: &[TickData], lu: LengthUnit) -> Result<()> {
         row.clear();
         let f = |v: f64| format!("{v:.9}");
         row.push(format!("{:.6}", d.t));
-        row.extend([s(d.body.x), s(d.body.y), s(d.body_height)].map(|v| format!("{v:.6}")));
-        row.extend([0.0, 0.0, d.body.yaw].map(f));
+        // world_from_body: its origin, and R = Rz(heading + offset yaw)·Ry(pitch)·Rx(roll).
+        let origin = d.world_from_body.translation.vector;
+        let o = &d.body_offset;
+        row.extend([s(origin.x), s(origin.y), s(origin.z)].map(|v| format!("{v:.6}")));
+        row.extend([o.roll, o.pitch, d.body.yaw + o.yaw].map(f));
         for id in LegId::ALL {
             row.extend(d.q[id].iter().map(|v| f(*v)));
         }

@@ -14,7 +14,16 @@
 //!
 //! — an arc of a circle, or a straight line when ω = 0. After the last segment the last
 //! command continues (the gait planner looks half a cycle ahead).
+//!
+//! **Body pose while walking.** The planar pose is the *heading frame*: level, at the
+//! standing height. Each segment may also give the body's offset from it, a [`BodyTarget`]
+//! ([`Scenario::with_body`]): a [`BodyPose`] (translation in the heading frame — forward,
+//! lateral, height — and roll, pitch, yaw relative to the heading) reached `ramp` s into
+//! the segment from the previous segment's (standing before the first), every component
+//! along the quintic smoothstep σ(u) = 10u³ − 15u⁴ + 6u⁵, u = τ/ramp (zero velocity and
+//! acceleration at both ends), then held to the segment's end.
 
+use crate::hexapod::body_pose::BodyPose;
 use nalgebra::{IsometryMatrix3, Rotation3, Translation3};
 use thiserror::Error;
 
@@ -103,6 +112,33 @@ impl PlanarPose {
     }
 }
 
+/// The body pose a segment ramps to ([`Scenario::with_body`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BodyTarget {
+    /// The body's offset from the heading frame: translation in the heading frame (x
+    /// forward, y left, z up), m, and roll, pitch, yaw relative to the heading, rad
+    /// (R = Rz(yaw)·Ry(pitch)·Rx(roll); positive pitch puts the nose down).
+    pub pose: BodyPose,
+    /// Time from the segment's start to reach it, s, in (0, the segment's duration].
+    pub ramp: f64,
+}
+
+/// Largest body offset from the heading frame along any axis, m (no hexapod's body moves
+/// half a metre over its feet).
+pub const MAX_BODY_OFFSET: f64 = 0.5;
+/// Largest body roll or pitch, rad (60°).
+pub const MAX_BODY_TILT: f64 = std::f64::consts::FRAC_PI_3;
+/// Largest body yaw relative to the heading, rad (90°).
+pub const MAX_BODY_YAW: f64 = std::f64::consts::FRAC_PI_2;
+
+/// The quintic smoothstep σ(u) = 10u³ − 15u⁴ + 6u⁵ on [0, 1] (clamped outside):
+/// σ(0) = 0, σ(1) = 1, σ' and σ'' zero at both ends.
+#[inline]
+fn smoothstep5(u: f64) -> f64 {
+    let u = u.clamp(0.0, 1.0);
+    u * u * u * (10.0 + u * (-15.0 + 6.0 * u))
+}
+
 /// Largest body speed a scenario may command, m/s (about thirty times the fastest
 /// hexapods built).
 pub const MAX_BODY_SPEED: f64 = 10.0;
@@ -132,6 +168,28 @@ pub enum ScenarioError {
     /// No segments.
     #[error("a scenario needs at least one segment")]
     Empty,
+    /// Not one body target per segment.
+    #[error("{given} body targets for {segments} segments: give one per segment")]
+    BodyCount {
+        /// Body targets given.
+        given: usize,
+        /// Segments.
+        segments: usize,
+    },
+    /// A body target's number is not finite or beyond its bound ([`MAX_BODY_OFFSET`],
+    /// [`MAX_BODY_TILT`], [`MAX_BODY_YAW`]; the ramp in (0, duration]).
+    #[error("segment {segment}: body {field} = {value:e} is outside its range: {range}")]
+    Body {
+        /// 1-based segment index.
+        segment: usize,
+        /// `forward [m]`, `lateral [m]`, `height [m]`, `roll [rad]`, `pitch [rad]`,
+        /// `yaw [rad]` or `ramp [s]`.
+        field: &'static str,
+        /// The value given.
+        value: f64,
+        /// The range, with its unit.
+        range: String,
+    },
     /// A duration is not positive and finite.
     #[error("segment {segment}: duration {value} s must be positive and finite")]
     Duration {
@@ -159,6 +217,8 @@ pub struct Scenario {
     /// Start time (s) and pose of every segment.
     starts: Vec<(f64, PlanarPose)>,
     duration: f64,
+    /// The body target of every segment; empty: the body stays level at standing height.
+    body: Vec<BodyTarget>,
 }
 
 impl Scenario {
@@ -222,7 +282,92 @@ impl Scenario {
             segments,
             starts,
             duration: t,
+            body: Vec::new(),
         })
+    }
+
+    /// The same scenario with a body target per segment (module documentation), checked:
+    /// one per segment, finite, within [`MAX_BODY_OFFSET`], [`MAX_BODY_TILT`],
+    /// [`MAX_BODY_YAW`], and a ramp in (0, the segment's duration].
+    ///
+    /// ```
+    /// use hexabot::hexapod::body_pose::BodyPose;
+    /// use hexabot::hexapod::body_trajectory::{BodyCommand, BodyTarget, Scenario};
+    /// let fwd = BodyCommand { forward: 0.05, ..Default::default() };
+    /// // Lower the body 20 mm and pitch it 5° nose-down over the first 2 s.
+    /// let low = BodyPose { translation: nalgebra::Vector3::new(0.0, 0.0, -0.02), pitch: 5f64.to_radians(), ..Default::default() };
+    /// let s = Scenario::constant(fwd, 6.0).unwrap().with_body(vec![BodyTarget { pose: low, ramp: 2.0 }]).unwrap();
+    /// assert_eq!(s.body_pose_at(0.0), BodyPose::default());
+    /// assert!((s.body_pose_at(1.0).translation.z + 0.01).abs() < 1e-15); // half-way at half the ramp
+    /// assert_eq!(s.body_pose_at(4.0), low);
+    /// ```
+    pub fn with_body(mut self, body: Vec<BodyTarget>) -> Result<Self, ScenarioError> {
+        if body.len() != self.segments.len() {
+            return Err(ScenarioError::BodyCount {
+                given: body.len(),
+                segments: self.segments.len(),
+            });
+        }
+        for (i, (b, seg)) in body.iter().zip(&self.segments).enumerate() {
+            let p = &b.pose;
+            let bound = |field, value: f64, max: f64, unit: &str| {
+                (!(value.is_finite() && value.abs() <= max)).then(|| ScenarioError::Body {
+                    segment: i + 1,
+                    field,
+                    value,
+                    range: format!("[-{max}, {max}] {unit}"),
+                })
+            };
+            let checks = [
+                bound("forward [m]", p.translation.x, MAX_BODY_OFFSET, "m"),
+                bound("lateral [m]", p.translation.y, MAX_BODY_OFFSET, "m"),
+                bound("height [m]", p.translation.z, MAX_BODY_OFFSET, "m"),
+                bound("roll [rad]", p.roll, MAX_BODY_TILT, "rad"),
+                bound("pitch [rad]", p.pitch, MAX_BODY_TILT, "rad"),
+                bound("yaw [rad]", p.yaw, MAX_BODY_YAW, "rad"),
+                (!(b.ramp > 0.0 && b.ramp <= seg.duration)).then(|| ScenarioError::Body {
+                    segment: i + 1,
+                    field: "ramp [s]",
+                    value: b.ramp,
+                    range: format!("(0, {}] s (the segment's duration)", seg.duration),
+                }),
+            ];
+            if let Some(e) = checks.into_iter().flatten().next() {
+                return Err(e);
+            }
+        }
+        self.body = body;
+        Ok(self)
+    }
+
+    /// The body targets, one per segment (empty when the body stays level at standing).
+    pub fn body_targets(&self) -> &[BodyTarget] {
+        &self.body
+    }
+
+    /// The body's offset from the heading frame at time `t` (s): the previous segment's
+    /// target (standing before the first) ramped to this segment's along the quintic
+    /// smoothstep (module documentation); standing throughout without body targets.
+    #[inline]
+    pub fn body_pose_at(&self, t: f64) -> BodyPose {
+        if self.body.is_empty() {
+            return BodyPose::default();
+        }
+        let i = self.segment_index(t);
+        let from = if i == 0 {
+            BodyPose::default()
+        } else {
+            self.body[i - 1].pose
+        };
+        let to = self.body[i];
+        let u = smoothstep5((t - self.starts[i].0) / to.ramp);
+        let mix = |a: f64, b: f64| a + (b - a) * u;
+        BodyPose {
+            translation: from.translation + (to.pose.translation - from.translation) * u,
+            roll: mix(from.roll, to.pose.roll),
+            pitch: mix(from.pitch, to.pose.pitch),
+            yaw: mix(from.yaw, to.pose.yaw),
+        }
     }
 
     /// One command held for `duration` s.

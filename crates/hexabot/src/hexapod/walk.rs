@@ -3,8 +3,11 @@
 //!
 //! One control tick at time t_k (the [`Walker`] holds the state):
 //!
-//! 1. **Body.** The scenario gives the body's planar pose at t_k and t_{k+1}; the body is
-//!    level at the robot's standing height.
+//! 1. **Body.** The scenario gives the heading frame's planar pose at t_k and t_{k+1} (level
+//!    at the robot's standing height) and the body's offset from it
+//!    ([`Scenario::body_pose_at`]: height, forward and lateral shift, roll, pitch and yaw
+//!    relative to the heading, ramped between segments); the feet are planned in the
+//!    heading frame, the legs reach them from the offset body.
 //! 2. **Gait phase.** Each leg's phase from the gait data ([`Gait::leg_phase`]). A leg
 //!    that lifts off records where its foot is and plans its landing: the neutral foot
 //!    position under the body's pose half a stance after touch-down, so that the foot
@@ -42,6 +45,7 @@
 
 use crate::control::command::Target;
 use crate::control::resolved_rate::{joint_rates_with, Controller, RateControl, SingularityPolicy, Threshold};
+use crate::hexapod::body_pose::BodyPose;
 use crate::hexapod::body_trajectory::{PlanarPose, Scenario};
 use crate::hexapod::gait::{Gait, LegPhase};
 use crate::hexapod::robot::{HexapodModel, HexapodState, LegId, PerLeg};
@@ -50,7 +54,7 @@ use crate::hexapod::support_polygon::SupportPolygon;
 use crate::hexapod::swing::SwingPath;
 use crate::kinematics::geometry::Kinematics;
 use crate::kinematics::singularity::Locus;
-use nalgebra::{Matrix3, Point3, Vector2, Vector3};
+use nalgebra::{IsometryMatrix3, Matrix3, Point3, Rotation3, Vector2, Vector3};
 use std::f64::consts::{FRAC_PI_2, PI};
 use thiserror::Error;
 
@@ -321,10 +325,17 @@ pub const MAX_TICK_VIOLATIONS: usize = 8;
 pub struct TickData {
     /// Time, s.
     pub t: f64,
-    /// Body pose in the ground plane.
+    /// The heading frame's pose in the ground plane (the planned motion; the body itself
+    /// is offset from it by `body_offset`).
     pub body: PlanarPose,
-    /// Height of the body frame above the ground, m.
+    /// Height of the body frame's origin above the ground, m (the standing height plus
+    /// the offset's z).
     pub body_height: f64,
+    /// The body's offset from the heading frame (the planar pose at the standing height):
+    /// translation in the heading frame, m, and roll, pitch, yaw relative to the heading.
+    pub body_offset: BodyPose,
+    /// The body's pose in the world, `world_from_body` (m).
+    pub world_from_body: IsometryMatrix3<f64>,
     /// Joint angles, rad.
     pub q: PerLeg<Vector3<f64>>,
     /// Joint rates over [t, t + Δt], rad/s.
@@ -376,6 +387,8 @@ pub struct Walker<'a> {
     sin_knee_margin: f64,
     /// The body's planar pose at the next sample's time.
     body: PlanarPose,
+    /// The body's offset from the heading frame at the next sample's time.
+    body_offset: BodyPose,
     /// Every leg's target at the next sample's time, as computed by the last tick.
     next_target: PerLeg<Vector3<f64>>,
     /// Foot, J and det J of every leg at the current joint angles (computed by the last
@@ -388,48 +401,69 @@ pub struct Walker<'a> {
     exact_footholds: bool,
 }
 
-/// A level body pose as sine and cosine of the heading: world ↔ body for points.
+/// The body's pose at one tick: the heading frame (planar pose at the standing height) as
+/// sine and cosine of the heading, the body offset's translation folded into the origin,
+/// and its attitude relative to the heading when it has one (level: `None`, the common
+/// case, no matrix product). world ↔ body for points.
 #[derive(Debug, Clone, Copy)]
 struct Level {
     origin: Vector3<f64>,
     s: f64,
     c: f64,
+    /// `heading_from_body`'s rotation, R = Rz(yaw)·Ry(pitch)·Rx(roll) of the offset.
+    attitude: Option<Matrix3<f64>>,
 }
 
 impl Level {
     #[inline(always)]
-    fn new(p: &PlanarPose, height: f64) -> Self {
+    fn new(p: &PlanarPose, height: f64, offset: &BodyPose) -> Self {
         let (s, c) = p.yaw.sin_cos();
+        let t = offset.translation; // in the heading frame
+        let attitude = (offset.roll != 0.0 || offset.pitch != 0.0 || offset.yaw != 0.0)
+            .then(|| *Rotation3::from_euler_angles(offset.roll, offset.pitch, offset.yaw).matrix());
         Level {
-            origin: Vector3::new(p.x, p.y, height),
+            origin: Vector3::new(p.x + (c * t.x - s * t.y), p.y + (s * t.x + c * t.y), height + t.z),
             s,
             c,
+            attitude,
         }
     }
     /// `world_from_body`.
     #[inline(always)]
-    fn isometry(&self) -> nalgebra::IsometryMatrix3<f64> {
+    fn isometry(&self) -> IsometryMatrix3<f64> {
         #[rustfmt::skip]
-        let r = Matrix3::new(
+        let heading = Matrix3::new(
             self.c, -self.s, 0.0,
             self.s, self.c, 0.0,
             0.0, 0.0, 1.0,
         );
-        nalgebra::IsometryMatrix3::from_parts(
+        let r = match self.attitude {
+            Some(a) => heading * a,
+            None => heading,
+        };
+        IsometryMatrix3::from_parts(
             nalgebra::Translation3::from(self.origin),
-            nalgebra::Rotation3::from_matrix_unchecked(r),
+            Rotation3::from_matrix_unchecked(r),
         )
     }
     /// `world_from_body * point`.
     #[inline(always)]
     fn world_point(&self, v: &Vector3<f64>) -> Vector3<f64> {
+        let v = match self.attitude {
+            Some(a) => a * v,
+            None => *v,
+        };
         self.origin + Vector3::new(self.c * v.x - self.s * v.y, self.s * v.x + self.c * v.y, v.z)
     }
     /// `body_from_world * point`.
     #[inline(always)]
     fn body_point(&self, v: &Vector3<f64>) -> Vector3<f64> {
         let d = v - self.origin;
-        Vector3::new(self.c * d.x + self.s * d.y, -self.s * d.x + self.c * d.y, d.z)
+        let h = Vector3::new(self.c * d.x + self.s * d.y, -self.s * d.x + self.c * d.y, d.z);
+        match self.attitude {
+            Some(a) => a.tr_mul(&h),
+            None => h,
+        }
     }
 }
 
@@ -477,6 +511,7 @@ impl<'a> Walker<'a> {
             limits,
             sin_knee_margin: model.limits().singularity.knee_angle.min(FRAC_PI_2).sin(),
             body: scenario.pose_at(0.0),
+            body_offset: scenario.body_pose_at(0.0),
             next_target: foothold,
             kin: PerLeg::from_fn(|leg| model.leg(leg).geometry.kinematics(&state.q[leg])),
             leg_control: leg_control(params.tick),
@@ -581,15 +616,19 @@ impl<'a> Walker<'a> {
         let t_next = t + p.tick;
         let body = self.body;
         let body_next = self.scenario.pose_at(t_next);
-        let now = Level::new(&body, h);
-        let next = Level::new(&body_next, h);
+        let offset = self.body_offset;
+        let offset_next = self.scenario.body_pose_at(t_next);
+        let now = Level::new(&body, h, &offset);
+        let next = Level::new(&body_next, h, &offset_next);
         let cycle = t / p.cycle_time;
         let cycle_next = t_next / p.cycle_time;
 
         let mut data = TickData {
             t,
             body,
-            body_height: h,
+            body_height: now.origin.z,
+            body_offset: offset,
+            world_from_body: now.isometry(),
             q: self.state.q,
             qd: PerLeg([Vector3::zeros(); 6]),
             feet_in_world: PerLeg([Vector3::zeros(); 6]),
@@ -744,6 +783,7 @@ impl<'a> Walker<'a> {
         data.margin = stability.margin.unwrap_or(f64::MIN);
         self.state.world_from_body = next.isometry();
         self.body = body_next;
+        self.body_offset = offset_next;
         self.k += 1;
         data
     }
