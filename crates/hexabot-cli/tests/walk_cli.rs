@@ -805,3 +805,55 @@ body_ramp = 0.5
     assert!(stderr(&o).contains("--body-roll"), "{}", stderr(&o));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// A settled pose against the pose the joint angles came from (JSON, full precision): the
+/// library's bound (tests/robot.rs SETTLE_TOL, 1e-10) in mm or rad.
+const SETTLE_TOL: f64 = 1e-7;
+
+#[test]
+fn robot_settle_rests_the_body_pose_iks_joints_back_on_the_ground() {
+    // Joints of a body 10 mm lower, rolled and pitched 0.05 rad, from `robot pose`.
+    let o = hexabot(&[
+        "robot",
+        "pose",
+        "--translate",
+        "0,0,-10",
+        "--rpy",
+        "0.05,0.05,0",
+        "--json",
+    ]);
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let q: Vec<String> = ["lf", "lm", "lr", "rf", "rm", "rr"]
+        .iter()
+        .flat_map(|l| {
+            v["q"][l]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|x| x.as_f64().unwrap().to_string())
+        })
+        .collect();
+    let q = q.join(",");
+    let o = hexabot(&["robot", "settle", "--q", &q, "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(s["length_unit"], "mm");
+    assert!((s["height"].as_f64().unwrap() - 90.0).abs() < SETTLE_TOL, "{s}");
+    assert!((s["roll"].as_f64().unwrap() - 0.05).abs() < SETTLE_TOL);
+    assert!((s["pitch"].as_f64().unwrap() - 0.05).abs() < SETTLE_TOL);
+    assert!(s["contact"].as_object().unwrap().values().all(|c| c == true));
+    let text = hexabot(&["robot", "settle", "--q", &q]);
+    assert!(String::from_utf8_lossy(&text.stdout).contains("resting on 6 feet"));
+    // Bad input: the count, a joint beyond its limit.
+    let o = hexabot(&["robot", "settle", "--q", "1,2,3"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("expected 18 joint angles"), "{}", stderr(&o));
+    let far = ["0,2,-1.7"; 6].join(",");
+    let o = hexabot(&["robot", "settle", "--q", &far]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("--q") && stderr(&o).contains("limits"),
+        "{}",
+        stderr(&o)
+    );
+}

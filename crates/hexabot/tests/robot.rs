@@ -481,3 +481,79 @@ fn a_tilted_mount_puts_the_neutral_foot_at_the_reach_from_its_hip_axis() {
     let sideways = hexabot::hexapod::robot::mount_pose([0.0, 0.06, 0.0], [std::f64::consts::FRAC_PI_2, 0.0, 0.0]);
     assert!(hexabot::hexapod::robot::neutral_foot_at_reach(&sideways, reach, h).is_none());
 }
+
+/// Settling a pose built by the body-pose IK against that pose, m or rad: the IK puts the
+/// feet on the ground to ~1e-15 m; the plane through three of them, 0.1–0.4 m apart,
+/// turns that into ~1e-14 rad; 1e-10 leaves room and is far below anything visible.
+const SETTLE_TOL: f64 = 1e-10;
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    /// Joint angles from the body-pose IK (all six feet planted on the ground) settle back
+    /// to that body pose, all six feet on the ground, given the pose's x, y and heading
+    /// (flat ground does not fix them).
+    #[test]
+    fn settling_the_body_pose_iks_joints_gives_back_the_pose(
+        tx in -0.03..0.03f64, ty in -0.03..0.03f64, tz in -0.03..0.03f64,
+        roll in -0.15..0.15f64, pitch in -0.15..0.15f64, yaw in -0.2..0.2f64,
+    ) {
+        use hexabot::hexapod::body_trajectory::PlanarPose;
+        let robot = HexapodModel::default_robot();
+        let pose = BodyPose { translation: Vector3::new(tx, ty, tz), roll, pitch, yaw };
+        let solved = solve_body_pose(&robot, &pose);
+        prop_assume!(solved.is_ok()); // a few corners of the box put a knee past its limit
+        let state = solved.unwrap();
+        let rest = hexabot::hexapod::settle::settle(&robot, &state.q, &PlanarPose { x: tx, y: ty, yaw }).unwrap();
+        let expected = pose.world_from_body(robot.body_height()).to_homogeneous();
+        let got = rest.world_from_body.to_homogeneous();
+        prop_assert!((got - expected).amax() < SETTLE_TOL, "{got} vs {expected}");
+        prop_assert!(rest.contact.0.iter().all(|&c| c));
+        prop_assert!((rest.roll - roll).abs() < SETTLE_TOL && (rest.pitch - pitch).abs() < SETTLE_TOL);
+        // The feet by FK through the settled pose are on the ground.
+        for (id, f) in feet_in_world(&robot, &hexabot::HexapodState { world_from_body: rest.world_from_body, q: state.q }).iter() {
+            prop_assert!(f.z.abs() < SETTLE_TOL, "{id}: {} m", f.z);
+        }
+    }
+}
+
+#[test]
+fn a_lifted_leg_leaves_the_robot_on_its_other_five_feet() {
+    use hexabot::hexapod::settle::settle;
+    let robot = HexapodModel::default_robot();
+    let mut q = robot.standing_state().q;
+    q[LegId::LeftFront].y += 0.3; // femur up: that foot rises off the ground
+    let rest = settle(&robot, &q, &Default::default()).unwrap();
+    // The other five stand where they stood: level, at the standing height.
+    assert!(!rest.contact[LegId::LeftFront]);
+    assert_eq!(rest.contact.0.iter().filter(|&&c| c).count(), 5);
+    assert!((rest.height - robot.body_height()).abs() < SETTLE_TOL);
+    assert!(rest.roll.abs() < SETTLE_TOL && rest.pitch.abs() < SETTLE_TOL);
+    assert!(rest.margin > 0.0);
+}
+
+#[test]
+fn a_centre_of_mass_beyond_the_front_feet_tips_the_robot_forward() {
+    use hexabot::hexapod::settle::{settle, SettleError};
+    // The front feet stand at x = 100 + 150 cos 45° = 206 mm; a centre of mass at 300 mm
+    // is beyond every plane the feet make.
+    let mut spec = default_spec();
+    spec.body.com_in_body = Vector3::new(0.300, 0.0, 0.0);
+    let robot = HexapodModel::new(spec).unwrap();
+    match settle(&robot, &robot.standing_state().q, &Default::default()) {
+        Err(SettleError::Tips {
+            side,
+            distance,
+            direction,
+            legs,
+        }) => {
+            assert_eq!(side, "front");
+            assert!(direction.abs() < 0.1, "{direction} rad");
+            // 300 − 206.07 mm outside the edge through the front feet.
+            let front = 0.100 + 0.150 * std::f64::consts::FRAC_PI_4.cos();
+            assert!((distance - (0.300 - front)).abs() < 1e-9, "{distance} m");
+            assert!(legs.0.iter().all(|&c| c));
+        }
+        other => panic!("expected the robot to tip forward, got {other:?}"),
+    }
+}

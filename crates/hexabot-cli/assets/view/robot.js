@@ -17,7 +17,7 @@
       live: true,
       model: () => fetch('/api/model').then(view.okJson),
       replay: () => fetch('/api/replay').then(view.okJson),
-      fk: (q, translate, rpy) => fetch('/api/robot/fk?q=' + list(q) + '&translate=' + list(translate) + '&rpy=' + list(rpy)).then(view.okJson),
+      fk: (q, translate, rpy) => fetch('/api/robot/fk?q=' + list(q) + '&translate=' + list(translate) + '&rpy=' + list(rpy) + '&settle=1').then(view.okJson),
       pose: (translate, rpy) => fetch('/api/robot/pose?translate=' + list(translate) + '&rpy=' + list(rpy)).then(view.okJson),
     };
   }

@@ -1,5 +1,6 @@
-//! `hexabot robot show` and `hexabot robot pose`: the robot's legs, mounts and standing
-//! pose; the 18 joint angles for a body pose with the feet planted.
+//! `hexabot robot show`, `hexabot robot pose` and `hexabot robot settle`: the robot's legs,
+//! mounts and standing pose; the 18 joint angles for a body pose with the feet planted;
+//! how the robot rests on flat ground for 18 joint angles (`hexapod::settle`).
 
 use crate::failure::Failure;
 use crate::report::body_pose::{pose_error_message, PoseErrorLeg};
@@ -9,10 +10,12 @@ use anyhow::Result;
 use clap::{Args, Subcommand};
 use hexabot::hexapod::body_pose::{solve_body_pose, BodyPose};
 use hexabot::hexapod::robot::feet_in_world;
-use hexabot::LegId;
+use hexabot::hexapod::settle::SettleError;
+use hexabot::{HexapodState, LegId};
 use nalgebra::Vector3;
 use serde::Serialize;
 use serde_json::json;
+use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
@@ -23,6 +26,41 @@ pub enum RobotCmd {
     Show(ShowArgs),
     /// Joint angles of all six legs for a body pose (translation, roll/pitch/yaw) with the feet planted.
     Pose(PoseArgs),
+    /// How the robot rests on flat ground for 18 joint angles: the body pose, the feet down, or the side it tips to.
+    Settle(SettleArgs),
+}
+
+/// Options of `hexabot robot settle`.
+#[derive(Debug, Args)]
+pub struct SettleArgs {
+    /// Robot file (TOML); the embedded default robot when omitted.
+    pub robot: Option<PathBuf>,
+    /// The 18 joint angles, lf q1,q2,q3 then lm, lr, rf, rm, rr; rad (deg with --deg).
+    #[arg(long, value_name = "Q1,…,Q18", allow_hyphen_values = true)]
+    pub q: String,
+    /// --q is in degrees.
+    #[arg(long)]
+    pub deg: bool,
+    /// Print JSON (lengths in the robot file's unit, angles in rad).
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// The report of `hexabot robot settle`: printed as JSON (`--json`) or as text.
+#[derive(Debug, Serialize)]
+struct SettleReport {
+    length_unit: &'static str,
+    angle_unit: &'static str,
+    /// Body frame origin above the ground.
+    height: f64,
+    roll: f64,
+    pitch: f64,
+    /// `world_from_body` as a row-major 4×4 matrix (translation in the length unit).
+    world_from_body: [[f64; 4]; 4],
+    /// The feet on the ground, by leg.
+    contact: BTreeMap<&'static str, bool>,
+    /// Static stability margin, length unit.
+    margin: f64,
 }
 
 /// Options of `hexabot robot show`.
@@ -65,6 +103,7 @@ impl RobotCmd {
         match self {
             RobotCmd::Show(a) => a.json,
             RobotCmd::Pose(a) => a.json,
+            RobotCmd::Settle(a) => a.json,
         }
     }
 }
@@ -74,6 +113,7 @@ pub fn run(cmd: &RobotCmd) -> Result<()> {
     match cmd {
         RobotCmd::Show(a) => show(a),
         RobotCmd::Pose(a) => pose(a),
+        RobotCmd::Settle(a) => settle(a),
     }
 }
 
@@ -353,4 +393,92 @@ fn pose(args: &PoseArgs) -> Result<()> {
         outln!("  {:<4} {:>10.3} {:>10.3} {:>10.3}", id.short(), q.x, q.y, q.z);
     }
     Ok(())
+}
+
+fn settle(args: &SettleArgs) -> Result<()> {
+    let robot = robot_file::load(args.robot.as_deref())?;
+    let m = &robot.model;
+    let lu = robot.length_unit;
+    let angle = if args.deg { "deg" } else { "rad" };
+    let typed = joints::parse_numbers(
+        &args.q,
+        "--q",
+        &format!("18 joint angles in {angle}, q1,q2,q3 of lf, lm, lr, rf, rm, rr"),
+    )?;
+    let Ok(typed18) = <[f64; 18]>::try_from(typed.as_slice()) else {
+        crate::bad_input!(
+            "--q: expected 18 joint angles (q1,q2,q3 of lf, lm, lr, rf, rm, rr), got {}",
+            typed.len()
+        );
+    };
+    let q = typed18.map(|v| if args.deg { v.to_radians() } else { v });
+    let state = HexapodState::from_joints(m, nalgebra::IsometryMatrix3::identity(), &q)
+        .map_err(|e| Failure::bad_input(format!("--q: {e}")))?;
+    let rest = hexabot::hexapod::settle::settle(m, &state.q, &Default::default()).map_err(|e| {
+        let details = match &e {
+            SettleError::Tips {
+                side,
+                direction,
+                distance,
+                legs,
+            } => json!({"side": side, "direction": direction, "distance": lu.si_to_unit(*distance),
+                        "length_unit": lu.as_str(), "legs": legs.iter().filter(|(_, c)| **c).map(|(id, _)| id.short()).collect::<Vec<_>>()}),
+            SettleError::NoSupport => json!({}),
+        };
+        let message = match &e {
+            SettleError::Tips { side, distance, legs, .. } => format!(
+                "{}: the robot tips over towards its {side}: its centre of mass is {} outside the support of {}",
+                robot.source,
+                crate::report::body_pose::length_text(lu, *distance),
+                legs.iter().filter(|(_, c)| **c).map(|(id, _)| id.short()).collect::<Vec<_>>().join(", ")
+            ),
+            SettleError::NoSupport => format!("{}: {e}", robot.source),
+        };
+        Failure::new("tips", message).with_details(details)
+    })?;
+    let h = rest.world_from_body.to_homogeneous();
+    let mut matrix = [[0.0; 4]; 4];
+    for (r, row) in matrix.iter_mut().enumerate() {
+        for (c, v) in row.iter_mut().enumerate() {
+            *v = if c == 3 && r < 3 {
+                lu.si_to_unit(h[(r, c)])
+            } else {
+                h[(r, c)]
+            };
+        }
+    }
+    let report = SettleReport {
+        length_unit: lu.as_str(),
+        angle_unit: "rad",
+        height: lu.si_to_unit(rest.height),
+        roll: rest.roll,
+        pitch: rest.pitch,
+        world_from_body: matrix,
+        contact: LegId::ALL.iter().map(|&id| (id.short(), rest.contact[id])).collect(),
+        margin: lu.si_to_unit(rest.margin),
+    };
+    if args.json {
+        outln!("{}", serde_json::to_string_pretty(&report)?);
+        return Ok(());
+    }
+    let down: Vec<&str> = LegId::ALL
+        .iter()
+        .filter(|&&id| rest.contact[id])
+        .map(|id| id.short())
+        .collect();
+    outln!(
+        "resting on {} feet ({}): body {} above the ground, roll {} deg, pitch {} deg; stability margin {}",
+        down.len(),
+        down.join(", "),
+        crate::report::body_pose::length_text(lu, rest.height),
+        deg3(rest.roll),
+        deg3(rest.pitch),
+        crate::report::body_pose::length_text(lu, rest.margin)
+    );
+    Ok(())
+}
+
+/// An angle (rad) in degrees to 0.001, without a "-0.000".
+fn deg3(rad: f64) -> String {
+    format!("{:.3}", (rad.to_degrees() * 1e3).round() / 1e3 + 0.0)
 }

@@ -1,10 +1,12 @@
 //! The whole six-legged robot: legs mounted on a body, body pose with the feet planted,
-//! gaits, swing paths, the body's planned motion, the support polygon and the walk.
+//! gaits, swing paths, the body's planned motion, the support polygon, ground settling and
+//! the walk.
 
 pub mod body_pose;
 pub mod body_trajectory;
 pub mod gait;
 pub mod robot;
+pub mod settle;
 pub mod stability;
 pub mod support_polygon;
 pub mod swing;

@@ -108,6 +108,28 @@ pub fn model_json(robot: &LoadedRobot, has_replay: bool) -> Value {
     })
 }
 
+/// [`state_json`] of `state` with the body resting on the ground (`hexapod::settle`) at
+/// `translate`'s x, y and `rpy`'s yaw, and `"settle": {"resting", "message"}`; when the
+/// robot tips, the body where `state` has it and the reason.
+pub fn settled_json(robot: &LoadedRobot, mut state: HexapodState, translate: [f64; 3], rpy: [f64; 3]) -> Result<Value> {
+    let lu = robot.length_unit;
+    let place = hexabot::hexapod::body_trajectory::PlanarPose {
+        x: lu.unit_to_si(translate[0]),
+        y: lu.unit_to_si(translate[1]),
+        yaw: rpy[2],
+    };
+    let settled = hexabot::hexapod::settle::settle(&robot.model, &state.q, &place);
+    if let Ok(rest) = &settled {
+        state.world_from_body = rest.world_from_body;
+    }
+    let mut v = state_json(robot, &state)?;
+    v["settle"] = match settled {
+        Ok(_) => serde_json::json!({"resting": true, "message": "resting on the ground"}),
+        Err(e) => serde_json::json!({"resting": false, "message": e.to_string()}),
+    };
+    Ok(v)
+}
+
 /// Body pose from `translate` (output unit, from standing) and roll, pitch, yaw (rad).
 pub fn body_pose(robot: &LoadedRobot, translate: [f64; 3], rpy: [f64; 3]) -> BodyPose {
     BodyPose {

@@ -207,13 +207,14 @@ impl App {
         answer(parsed)
     }
 
-    /// `/api/robot/fk?q=Q1,…,Q18[&translate=X,Y,Z&rpy=R,P,Y]`: q in rad (`LegId` order,
-    /// q1 q2 q3 per leg), the body at `translate` (length unit) and roll/pitch/yaw (rad)
-    /// from standing (default: standing).
+    /// `/api/robot/fk?q=Q1,…,Q18[&translate=X,Y,Z&rpy=R,P,Y][&settle=1]`: q in rad
+    /// (`LegId` order, q1 q2 q3 per leg), the body at `translate` (length unit) and
+    /// roll/pitch/yaw (rad) from standing (default: standing); with `settle=1` the body
+    /// rests on the ground instead (`hexapod::settle`, keeping translate's x, y and the yaw).
     fn robot_fk(robot: &LoadedRobot, query: &str) -> Reply {
         let usage =
-            "/api/robot/fk takes q=Q1,…,Q18 (rad) and optionally translate=X,Y,Z (length unit) and rpy=R,P,Y (rad)";
-        let params = match parse_query(query, &["q", "translate", "rpy"], usage) {
+            "/api/robot/fk takes q=Q1,…,Q18 (rad) and optionally translate=X,Y,Z (length unit), rpy=R,P,Y (rad) and settle=0|1";
+        let params = match parse_query(query, &["q", "translate", "rpy", "settle"], usage) {
             Ok(p) => p,
             Err(r) => return r,
         };
@@ -224,7 +225,15 @@ impl App {
             let q = joints::parse_list(q_text, "q")?;
             let translate = triple(params[1].as_deref(), "translate")?;
             let rpy = triple(params[2].as_deref(), "rpy")?;
+            let settle = match params[3].as_deref() {
+                None | Some("0") => false,
+                Some("1") => true,
+                Some(other) => crate::bad_input!("settle={other}: expected 0 or 1"),
+            };
             let state = robot_api::check_q(robot, &q, robot_api::world_from_body(robot, translate, rpy))?;
+            if settle {
+                return robot_api::settled_json(robot, state, translate, rpy);
+            }
             robot_api::state_json(robot, &state)
         })();
         answer(parsed)
