@@ -26,9 +26,12 @@
 //!    previous tick fed back. The step leaves an error second order in it (≈ |Δq|²·L:
 //!    ~0.1 µm in stance, ~1 µm on a touch-down tick at 1 kHz). **A foot stepping to a
 //!    foothold** (a stance foot, or a swing foot landing) is then put on it exactly:
-//!    Newton's iteration of the same law at the new joints, `q ← q + J(q)⁻¹·(x − FK(q))`,
-//!    until every coordinate is within [`FOOTHOLD_TOL`] (one iteration in stance, two on
-//!    a fast touch-down): a planted foot does not move in the world (`tests/walk.rs`,
+//!    Newton's iteration at the new joints with the law's own solve,
+//!    `q ← q + J(q)⁻¹·(x − FK(q))`, until every coordinate is within [`FOOTHOLD_TOL`];
+//!    once the miss is below 0.1 µm the last step carries the FK along to first order
+//!    (J·Δq; what is left, ~|Δq|²·L, is below 1e-12 m), so a stance tick costs one more
+//!    solve and a touch-down one more FK: a planted foot does not move in the world
+//!    (`tests/walk.rs`, by FK written out,
 //!    to 1e-9 m). The reported q̇ is the rate over the tick, iterations included; the FK
 //!    of the new joints is kept for the next tick's sample. The legs' [`RateControl`] is
 //!    [`leg_control`] unless the walker is given another ([`Walker::with_leg_control`]):
@@ -44,7 +47,7 @@
 //! The tick allocates nothing; [`Walker::tick`] returns a [`TickData`] by value.
 
 use crate::control::command::Target;
-use crate::control::resolved_rate::{joint_rates_with, Controller, RateControl, SingularityPolicy, Threshold};
+use crate::control::resolved_rate::{joint_rates_with, solve, Controller, RateControl, SingularityPolicy, Threshold};
 use crate::hexapod::body_pose::BodyPose;
 use crate::hexapod::body_trajectory::{PlanarPose, Scenario};
 use crate::hexapod::gait::{Gait, LegPhase};
@@ -71,6 +74,12 @@ pub const FOOTHOLD_TOL: f64 = 1e-12;
 /// Newton iterations at most per tick onto a foothold: each squares the miss relative to
 /// the leg's length (1 µm → 1e-11 m → rounding), so two suffice at any accepted speed.
 const FOOTHOLD_ITERATIONS: usize = 4;
+/// A foothold miss (each coordinate, m) below which the last Newton step carries the FK
+/// along to first order, FK(q + Δq) ≈ FK(q) + J·Δq, instead of evaluating it again: with
+/// |Δq| ≤ miss/σ_min(J) (σ_min ≳ 0.05 m/rad away from the singular loci) the rest is
+/// ≲ L·|Δq|² ≈ 0.23 m·(2e-6 rad)² ≈ 1e-12 m. A stance tick's miss (~0.1 µm at 1 kHz) is
+/// about this size; a touch-down's (~1 µm) is evaluated again first.
+const FIRST_ORDER_MISS: f64 = 1e-7;
 
 /// The legs' resolved-rate control by default for a control tick `tick` (s): closed loop
 /// with gain K = 1/`tick` (each tick steers onto the next tick's target), policy `stop`
@@ -340,7 +349,8 @@ pub struct TickData {
     pub q: PerLeg<Vector3<f64>>,
     /// Joint rates over [t, t + Δt], rad/s.
     pub qd: PerLeg<Vector3<f64>>,
-    /// Feet in the world (FK of `q` through the body pose), m.
+    /// Feet in the world (FK of `q` through the body pose; after a foothold correction
+    /// below 0.1 µm, FK carried along to first order, within 1e-12 m of it), m.
     pub feet_in_world: PerLeg<Vector3<f64>>,
     /// Foot targets in the world, m.
     pub targets_in_world: PerLeg<Vector3<f64>>,
@@ -733,28 +743,32 @@ impl<'a> Walker<'a> {
                 velocity: Vector3::zeros(),
             };
             let rates = joint_rates_with(g, &q, &kin, &target, &self.leg_control);
-            let stop =
-                |r: &crate::control::resolved_rate::Rates| self.leg_control.policy == SingularityPolicy::Stop && r.near;
-            let (mut qd, mut q_next, mut kin_next) = if stop(&rates) {
+            let stopped = self.leg_control.policy == SingularityPolicy::Stop && rates.near;
+            let (mut qd, mut q_next, mut kin_next) = if stopped {
                 (Vector3::zeros(), q, kin) // singular: hold (reported above as near-singular)
             } else {
                 let q_next = q + rates.qd * p.tick;
                 (rates.qd, q_next, g.kinematics(&q_next))
             };
             // A foothold is held exactly: the step's second-order miss (|Δq|²·L, ~0.1 µm in
-            // stance, ~1 µm on touch-down) is removed by Newton's iteration of the same law
-            // at the new joints, q ← q + J(q)⁻¹·(x_target − FK(q)), until the foot is on it.
-            if self.exact_footholds && phase_next.is_stance() {
+            // stance, ~1 µm on touch-down) is removed by Newton's iteration at the new
+            // joints, q ← q + J(q)⁻¹·(x_target − FK(q)), by the law's own solve. A miss
+            // below FIRST_ORDER_MISS takes the FK along to first order (J·Δq, the rest is
+            // ~|Δq|²·L < 1e-12 m); a larger one evaluates the FK again.
+            if self.exact_footholds && !stopped && phase_next.is_stance() {
                 for _ in 0..FOOTHOLD_ITERATIONS {
-                    if (target_next_in_base - kin_next.foot).amax() <= FOOTHOLD_TOL {
+                    let miss = target_next_in_base - kin_next.foot;
+                    let worst = miss.amax();
+                    if worst <= FOOTHOLD_TOL {
                         break;
                     }
-                    let step = joint_rates_with(g, &q_next, &kin_next, &target, &self.leg_control);
-                    if stop(&step) {
+                    let (dq, _) = solve(&kin_next.jacobian, kin_next.det, &miss);
+                    q_next += dq;
+                    qd += dq / p.tick;
+                    if worst <= FIRST_ORDER_MISS {
+                        kin_next.foot += kin_next.jacobian * dq;
                         break;
                     }
-                    qd += step.qd;
-                    q_next += step.qd * p.tick;
                     kin_next = g.kinematics(&q_next);
                 }
             }
