@@ -15,13 +15,21 @@
 //! forward = 50.0            # length_unit/s, optional (0)
 //! lateral = 0.0             # length_unit/s, optional (0)
 //! yaw_rate = 0.0            # angle_unit/s, optional (0)
+//! body_height = -20.0       # length_unit, optional (0): the body's offset from standing,
+//! body_forward = 0.0        #   reached body_ramp s into the segment (default: its
+//! body_lateral = 0.0        #   duration) from the previous segment's, then held
+//! body_roll = 0.0           # angle_unit, optional (0)
+//! body_pitch = 5.0          # angle_unit, optional (0): positive puts the nose down
+//! body_yaw = 0.0            # angle_unit, optional (0): relative to the heading
+//! body_ramp = 1.0           # s, optional
 //! ```
 
 use crate::failure::Failure;
 use crate::units::{AngleUnit, LengthUnit};
 use anyhow::Result;
 use clap::ValueEnum;
-use hexabot::hexapod::body_trajectory::{BodyCommand, Segment};
+use hexabot::hexapod::body_pose::BodyPose;
+use hexabot::hexapod::body_trajectory::{BodyCommand, BodyTarget, Segment};
 use hexabot::hexapod::gait::GaitKind;
 use hexabot::hexapod::swing::SwingPath;
 use serde::Deserialize;
@@ -99,13 +107,91 @@ struct SegmentEntry {
     lateral: f64,
     #[serde(default)]
     yaw_rate: f64,
+    #[serde(default)]
+    body_height: f64,
+    #[serde(default)]
+    body_forward: f64,
+    #[serde(default)]
+    body_lateral: f64,
+    #[serde(default)]
+    body_roll: f64,
+    #[serde(default)]
+    body_pitch: f64,
+    #[serde(default)]
+    body_yaw: f64,
+    body_ramp: Option<f64>,
 }
+
+/// A body offset as typed (lengths in `lu`, angles in `au`) → the library's target.
+pub struct TypedBody {
+    /// Forward shift, length unit.
+    pub forward: f64,
+    /// Lateral shift, length unit.
+    pub lateral: f64,
+    /// Height offset from standing, length unit.
+    pub height: f64,
+    /// Roll, angle unit.
+    pub roll: f64,
+    /// Pitch, angle unit (positive: nose down).
+    pub pitch: f64,
+    /// Yaw relative to the heading, angle unit.
+    pub yaw: f64,
+    /// Ramp time, s (default: the segment's duration).
+    pub ramp: Option<f64>,
+}
+
+impl TypedBody {
+    /// Checked finite (naming `at` and the key or flag of each number, `names` in the
+    /// order forward, lateral, height, roll, pitch, yaw, ramp) and converted to SI.
+    pub fn target(
+        &self,
+        at: &str,
+        names: [&str; 7],
+        lu: LengthUnit,
+        au: AngleUnit,
+        duration: f64,
+    ) -> Result<BodyTarget> {
+        let (l, a) = (lu.as_str(), au.as_str());
+        let len = |v: f64, name: &str| finite(v, &format!("{at}{name}"), l).map(|v| lu.unit_to_si(v));
+        let ang = |v: f64, name: &str| finite(v, &format!("{at}{name}"), a).map(|v| au.unit_to_si(v));
+        let ramp = match self.ramp {
+            Some(r) => positive(r, &format!("{at}{}", names[6]), "s")?,
+            None => duration,
+        };
+        Ok(BodyTarget {
+            pose: BodyPose {
+                translation: nalgebra::Vector3::new(
+                    len(self.forward, names[0])?,
+                    len(self.lateral, names[1])?,
+                    len(self.height, names[2])?,
+                ),
+                roll: ang(self.roll, names[3])?,
+                pitch: ang(self.pitch, names[4])?,
+                yaw: ang(self.yaw, names[5])?,
+            },
+            ramp,
+        })
+    }
+}
+
+/// The scenario file's body keys, in [`TypedBody::target`]'s order.
+const BODY_KEYS: [&str; 7] = [
+    "body_forward",
+    "body_lateral",
+    "body_height",
+    "body_roll",
+    "body_pitch",
+    "body_yaw",
+    "body_ramp",
+];
 
 /// A walk scenario file, in SI.
 #[derive(Debug, Clone)]
 pub struct WalkScenarioFile {
     /// The command segments (speeds m/s, yaw rates rad/s).
     pub segments: Vec<Segment>,
+    /// The body's offset and attitude each segment ramps to (one per segment, SI).
+    pub body: Vec<BodyTarget>,
     /// The gait, if the file gives one.
     pub gait: Option<GaitArg>,
     /// The swing path, if given.
@@ -145,9 +231,20 @@ pub fn read(path: &Path) -> Result<WalkScenarioFile> {
     }
     let (lu, au) = (f.length_unit, f.angle_unit);
     let mut segments = Vec::new();
+    let mut body = Vec::new();
     for (i, s) in f.segments.iter().enumerate() {
         let seg = format!("{at}: segment {}", i + 1);
         positive(s.duration, &format!("{seg}: duration"), "s")?;
+        let typed = TypedBody {
+            forward: s.body_forward,
+            lateral: s.body_lateral,
+            height: s.body_height,
+            roll: s.body_roll,
+            pitch: s.body_pitch,
+            yaw: s.body_yaw,
+            ramp: s.body_ramp,
+        };
+        body.push(typed.target(&format!("{seg}: "), BODY_KEYS, lu, au, s.duration)?);
         let v = format!("{}/s", lu.as_str());
         let w = format!("{}/s", au.as_str());
         segments.push(Segment {
@@ -169,6 +266,7 @@ pub fn read(path: &Path) -> Result<WalkScenarioFile> {
     };
     Ok(WalkScenarioFile {
         segments,
+        body,
         gait: f.gait,
         swing: f.swing,
         step_height: height,

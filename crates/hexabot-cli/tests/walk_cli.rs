@@ -560,3 +560,300 @@ fn robot_pose_speaks_the_file_units() {
     let text = String::from_utf8_lossy(&o.stdout);
     assert!(text.contains("roll/pitch/yaw 0, 5, 10 deg"), "{text}");
 }
+
+/// The default robot in metres, two of its mounts pitched −10° (x0 10° up).
+const METRIC_ROBOT: &str = r#"
+name = "metric"
+length_unit = "m"
+angle_unit = "deg"
+[body]
+mass_kg = 1.5
+com = [0.0, 0.0, 0.0]
+outline = [[0.1, -0.05], [0.1, 0.05], [0.0, 0.06], [-0.1, 0.05], [-0.1, -0.05], [0.0, -0.06]]
+[standing]
+body_height = 0.12
+[limits]
+joint_rate = [458.366, 458.366, 458.366]
+singularity_knee_angle = 10.0
+singularity_coxa_distance = 0.02
+[[leg]]
+id = "lf"
+model = "default"
+mount = [0.1, 0.05, 0.0]
+mount_rpy = [0.0, -10.0, 45.0]
+neutral_reach = 0.15
+[[leg]]
+id = "lm"
+model = "default"
+mount = [0.0, 0.06, 0.0]
+mount_rpy = [0.0, -10.0, 90.0]
+neutral_reach = 0.15
+[[leg]]
+id = "lr"
+model = "default"
+mount = [-0.1, 0.05, 0.0]
+mount_rpy = [0.0, 0.0, 135.0]
+neutral_reach = 0.15
+[[leg]]
+id = "rf"
+model = "default"
+mount = [0.1, -0.05, 0.0]
+mount_rpy = [0.0, 0.0, -45.0]
+neutral_reach = 0.15
+[[leg]]
+id = "rm"
+model = "default"
+mount = [0.0, -0.06, 0.0]
+mount_rpy = [0.0, 0.0, -90.0]
+neutral_reach = 0.15
+[[leg]]
+id = "rr"
+model = "default"
+mount = [-0.1, -0.05, 0.0]
+mount_rpy = [0.0, 0.0, -135.0]
+neutral_reach = 0.15
+"#;
+
+/// The neutral foot's horizontal distance from a mount pitched −θ, for reach r and body
+/// height h, by hand: the foot (r, 0, z) in the leg's base frame on the ground,
+/// d = r / cos θ + h · tan θ (m); rounding of a few products.
+const NEUTRAL_TOL_M: f64 = 1e-12;
+
+#[test]
+fn a_robot_file_in_metres_keeps_its_precision_and_tilted_mounts_their_reach() {
+    let dir = tmp("metric");
+    let file = dir.join("metric.toml");
+    std::fs::write(&file, METRIC_ROBOT).unwrap();
+    let f = file.to_str().unwrap();
+    // Text: 0.12 m stays 0.12 m (it printed as "0.1 m").
+    let o = hexabot(&["robot", "show", f]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("body 0.1200 m above the ground"), "{text}");
+    // JSON: the tilted legs' neutral feet at r / cos θ + h · tan θ from their mounts.
+    let o = hexabot(&["robot", "show", f, "--json"]);
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let (r, h, theta) = (0.15f64, 0.12f64, 10f64.to_radians());
+    for l in v["legs"].as_array().unwrap() {
+        let m: Vec<f64> = l["mount"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect();
+        let n: Vec<f64> = l["neutral_foot_in_body"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect();
+        let d = (n[0] - m[0]).hypot(n[1] - m[1]);
+        let tilted = l["id"] == "lf" || l["id"] == "lm";
+        let expect = if tilted { r / theta.cos() + h * theta.tan() } else { r };
+        assert!(
+            (d - expect).abs() < NEUTRAL_TOL_M,
+            "{}: {d} m, expected {expect} m",
+            l["id"]
+        );
+        assert!(
+            l["standing_q"][0].as_f64().unwrap().abs() < NEUTRAL_TOL_M,
+            "{}: q1",
+            l["id"]
+        );
+    }
+    // robot pose --json: the translation as numbers in the file's unit.
+    let o = hexabot(&["robot", "pose", f, "--translate", "0.01,0,-0.005", "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["translate"], serde_json::json!([0.01, 0.0, -0.005]));
+    assert_eq!(v["length_unit"], "m");
+    // A body lowered under the ground: refused with the depth, 0.13 − 0.12 = 0.01 m.
+    let o = hexabot(&["robot", "pose", f, "--translate", "0,0,-0.13", "--json"]);
+    assert_eq!(o.status.code(), Some(2));
+    let e: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let body = e["error"]["legs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|l| l["leg"] == "body")
+        .cloned()
+        .unwrap();
+    assert_eq!(body["kind"], "below_ground");
+    assert!(
+        body["message"].as_str().unwrap().contains("0.01000 m under it"),
+        "{body}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn a_foot_on_the_hip_axis_is_reported_near_singular() {
+    // The left middle hip at y = 60 mm, its foot 150 mm out: 150 mm left puts it on the axis.
+    let o = hexabot(&["robot", "pose", "--translate", "0,150,0", "--json"]);
+    assert_eq!(o.status.code(), Some(2));
+    let e: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let lm = e["error"]["legs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|l| l["leg"] == "lm")
+        .cloned()
+        .unwrap();
+    assert_eq!(lm["kind"], "near_singular", "{lm}");
+    assert!(
+        lm["message"]
+            .as_str()
+            .unwrap()
+            .contains("0.00 mm from the locus 'foot_on_coxa_axis'"),
+        "{lm}"
+    );
+}
+
+/// The body offset as printed in samples.csv (1e-6 mm, 1e-9 rad) against the values typed.
+const OFFSET_PRINT_TOL: f64 = 1e-6;
+
+#[test]
+fn a_walk_carries_a_body_offset_and_attitude_from_flags_and_scenario_segments() {
+    let dir = tmp("body-offset");
+    // Flags: forward at 50 mm/s, the body 20 mm lower and pitched 5° nose-down after 1 s.
+    let out = dir.join("flags");
+    let o = hexabot(&[
+        "walk",
+        "--speed",
+        "50",
+        "--duration",
+        "3",
+        "--body-height",
+        "-20",
+        "--body-pitch",
+        "5",
+        "--body-ramp",
+        "1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (h, rows) = read_csv(&out.join("samples.csv"));
+    let col = |name: &str| h.iter().position(|c| c.starts_with(name)).unwrap();
+    let (z, pitch, roll) = (col("body_z"), col("body_pitch"), col("body_roll"));
+    let first = &rows[0];
+    assert!((first[z] - 100.0).abs() < OFFSET_PRINT_TOL && first[pitch].abs() < OFFSET_PRINT_TOL);
+    for r in rows.iter().filter(|r| r[0] >= 1.0) {
+        assert!((r[z] - 80.0).abs() < OFFSET_PRINT_TOL, "t = {}: body_z {}", r[0], r[z]);
+        assert!((r[pitch] - 5f64.to_radians()).abs() < OFFSET_PRINT_TOL && r[roll].abs() < OFFSET_PRINT_TOL);
+    }
+    // A scenario file: the second segment rolls the body 4° and shifts it 10 mm left.
+    let file = dir.join("body.toml");
+    std::fs::write(
+        &file,
+        r#"
+length_unit = "mm"
+angle_unit = "deg"
+[[segment]]
+duration = 2.0
+forward = 40.0
+body_height = -10.0
+[[segment]]
+duration = 2.0
+forward = 40.0
+body_height = -10.0
+body_lateral = 10.0
+body_roll = 4.0
+body_ramp = 0.5
+"#,
+    )
+    .unwrap();
+    let out = dir.join("file");
+    let o = hexabot(&[
+        "walk",
+        "--scenario",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (h, rows) = read_csv(&out.join("samples.csv"));
+    let col = |name: &str| h.iter().position(|c| c.starts_with(name)).unwrap();
+    let (y, z, roll) = (col("body_y"), col("body_z"), col("body_roll"));
+    let end = rows.last().unwrap();
+    // Heading along x throughout: the lateral shift is world y.
+    assert!((end[y] - 10.0).abs() < OFFSET_PRINT_TOL, "body_y {}", end[y]);
+    assert!((end[z] - 90.0).abs() < OFFSET_PRINT_TOL && (end[roll] - 4f64.to_radians()).abs() < OFFSET_PRINT_TOL);
+    // Bad values name the key (or flag) and the value; nothing is written.
+    std::fs::write(
+        &file,
+        "length_unit = \"mm\"\nangle_unit = \"deg\"\n[[segment]]\nduration = 2.0\nbody_pitch = 75.0\n",
+    )
+    .unwrap();
+    let bad = dir.join("bad");
+    let o = hexabot(&[
+        "walk",
+        "--scenario",
+        file.to_str().unwrap(),
+        "--out",
+        bad.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("segment 1") && stderr(&o).contains("pitch"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!bad.exists());
+    let o = hexabot(&["walk", "--body-roll", "nan", "--out", bad.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--body-roll"), "{}", stderr(&o));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// A settled pose against the pose the joint angles came from (JSON, full precision): the
+/// library's bound (tests/robot.rs SETTLE_TOL, 1e-10) in mm or rad.
+const SETTLE_TOL: f64 = 1e-7;
+
+#[test]
+fn robot_settle_rests_the_body_pose_iks_joints_back_on_the_ground() {
+    // Joints of a body 10 mm lower, rolled and pitched 0.05 rad, from `robot pose`.
+    let o = hexabot(&[
+        "robot",
+        "pose",
+        "--translate",
+        "0,0,-10",
+        "--rpy",
+        "0.05,0.05,0",
+        "--json",
+    ]);
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let q: Vec<String> = ["lf", "lm", "lr", "rf", "rm", "rr"]
+        .iter()
+        .flat_map(|l| {
+            v["q"][l]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|x| x.as_f64().unwrap().to_string())
+        })
+        .collect();
+    let q = q.join(",");
+    let o = hexabot(&["robot", "settle", "--q", &q, "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(s["length_unit"], "mm");
+    assert!((s["height"].as_f64().unwrap() - 90.0).abs() < SETTLE_TOL, "{s}");
+    assert!((s["roll"].as_f64().unwrap() - 0.05).abs() < SETTLE_TOL);
+    assert!((s["pitch"].as_f64().unwrap() - 0.05).abs() < SETTLE_TOL);
+    assert!(s["contact"].as_object().unwrap().values().all(|c| c == true));
+    let text = hexabot(&["robot", "settle", "--q", &q]);
+    assert!(String::from_utf8_lossy(&text.stdout).contains("resting on 6 feet"));
+    // Bad input: the count, a joint beyond its limit.
+    let o = hexabot(&["robot", "settle", "--q", "1,2,3"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("expected 18 joint angles"), "{}", stderr(&o));
+    let far = ["0,2,-1.7"; 6].join(",");
+    let o = hexabot(&["robot", "settle", "--q", &far]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("--q") && stderr(&o).contains("limits"),
+        "{}",
+        stderr(&o)
+    );
+}

@@ -155,6 +155,18 @@ pub fn run(args: &DriveArgs) -> Result<()> {
         }
     }
     let scenario = Scenario::new(segments.clone()).map_err(|e| Failure::bad_input(format!("{source_name}: {e}")))?;
+    // the body's offset and attitude per segment, as `hexabot walk` applies them
+    let scenario = if file
+        .body
+        .iter()
+        .all(|b| b.pose == hexabot::hexapod::body_pose::BodyPose::default())
+    {
+        scenario
+    } else {
+        scenario
+            .with_body(file.body.clone())
+            .map_err(|e| Failure::bad_input(format!("{source_name}: {e}")))?
+    };
     let gait_arg = file.gait.unwrap_or(GaitArg::Tripod);
     let mut params = WalkParams::for_scenario(Gait::of(gait_arg.kind()), &scenario);
     params.swing = file.swing.unwrap_or(SwingArg::Ellipse).path();

@@ -1,5 +1,6 @@
-//! `hexabot robot show` and `hexabot robot pose`: the robot's legs, mounts and standing
-//! pose; the 18 joint angles for a body pose with the feet planted.
+//! `hexabot robot show`, `hexabot robot pose` and `hexabot robot settle`: the robot's legs,
+//! mounts and standing pose; the 18 joint angles for a body pose with the feet planted;
+//! how the robot rests on flat ground for 18 joint angles (`hexapod::settle`).
 
 use crate::failure::Failure;
 use crate::report::body_pose::{pose_error_message, PoseErrorLeg};
@@ -9,10 +10,12 @@ use anyhow::Result;
 use clap::{Args, Subcommand};
 use hexabot::hexapod::body_pose::{solve_body_pose, BodyPose};
 use hexabot::hexapod::robot::feet_in_world;
-use hexabot::LegId;
+use hexabot::hexapod::settle::SettleError;
+use hexabot::{HexapodState, LegId};
 use nalgebra::Vector3;
 use serde::Serialize;
 use serde_json::json;
+use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
@@ -25,6 +28,8 @@ pub enum RobotCmd {
     Pose(PoseArgs),
     /// Every leg's frames in the world, and the whole robot's mass and centre of mass, for 18 joint angles and a body pose.
     Fk(FkArgs),
+    /// How the robot rests on flat ground for 18 joint angles: the body pose, the feet down, or the side it tips to.
+    Settle(SettleArgs),
 }
 
 /// Options of `hexabot robot fk`.
@@ -63,6 +68,39 @@ pub struct FkArgs {
     /// Print JSON (lengths in the robot file's unit).
     #[arg(long)]
     pub json: bool,
+}
+
+/// Options of `hexabot robot settle`.
+#[derive(Debug, Args)]
+pub struct SettleArgs {
+    /// Robot file (TOML); the embedded default robot when omitted.
+    pub robot: Option<PathBuf>,
+    /// The 18 joint angles, lf q1,q2,q3 then lm, lr, rf, rm, rr; rad (deg with --deg).
+    #[arg(long, value_name = "Q1,…,Q18", allow_hyphen_values = true)]
+    pub q: String,
+    /// --q is in degrees.
+    #[arg(long)]
+    pub deg: bool,
+    /// Print JSON (lengths in the robot file's unit, angles in rad).
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// The report of `hexabot robot settle`: printed as JSON (`--json`) or as text.
+#[derive(Debug, Serialize)]
+struct SettleReport {
+    length_unit: &'static str,
+    angle_unit: &'static str,
+    /// Body frame origin above the ground.
+    height: f64,
+    roll: f64,
+    pitch: f64,
+    /// `world_from_body` as a row-major 4×4 matrix (translation in the length unit).
+    world_from_body: [[f64; 4]; 4],
+    /// The feet on the ground, by leg.
+    contact: BTreeMap<&'static str, bool>,
+    /// Static stability margin, length unit.
+    margin: f64,
 }
 
 /// Options of `hexabot robot show`.
@@ -106,6 +144,7 @@ impl RobotCmd {
             RobotCmd::Show(a) => a.json,
             RobotCmd::Pose(a) => a.json,
             RobotCmd::Fk(a) => a.json,
+            RobotCmd::Settle(a) => a.json,
         }
     }
 }
@@ -116,6 +155,7 @@ pub fn run(cmd: &RobotCmd) -> Result<()> {
         RobotCmd::Show(a) => show(a),
         RobotCmd::Pose(a) => pose(a),
         RobotCmd::Fk(a) => fk(a),
+        RobotCmd::Settle(a) => settle(a),
     }
 }
 
@@ -259,12 +299,14 @@ impl RobotReport {
     /// The report for people (angles in degrees).
     fn text(&self) -> String {
         let l = self.length_unit;
+        // Lengths with the precision of their unit: 0.1 mm, or 0.0001 m.
+        let d = if l == "m" { 4 } else { 1 };
         let b = &self.body;
         let mut out = format!("robot '{}' ({})\n", self.name, self.source);
         out.push_str("body frame: x forward, y left, z up; origin at the middle of the body at hip height\n");
         let _ = writeln!(
             out,
-            "body: mass {} kg, centre of mass ({:.1}, {:.1}, {:.1}) {l}, outline of {} vertices",
+            "body: mass {} kg, centre of mass ({:.d$}, {:.d$}, {:.d$}) {l}, outline of {} vertices",
             b.mass,
             b.com[0],
             b.com[1],
@@ -273,13 +315,13 @@ impl RobotReport {
         );
         let _ = writeln!(
             out,
-            "standing: body {:.1} {l} above the ground",
+            "standing: body {:.d$} {l} above the ground",
             self.standing.body_height
         );
         let lim = &self.limits;
         let _ = writeln!(
             out,
-            "limits: joint rates ({:.2}, {:.2}, {:.2}) rad/s; singularity margins {:.1} deg (knee), {:.1} {l} (hip axis)",
+            "limits: joint rates ({:.2}, {:.2}, {:.2}) rad/s; singularity margins {:.1} deg (knee), {:.d$} {l} (hip axis)",
             lim.joint_rate[0],
             lim.joint_rate[1],
             lim.joint_rate[2],
@@ -304,9 +346,9 @@ impl RobotReport {
                 "  {:<3} {:<14} {:>26} {:>9.1} {:>20} {:>24}  {}",
                 leg.id,
                 leg.name,
-                format!("({:.1}, {:.1}, {:.1})", t[0], t[1], t[2]),
+                format!("({:.d$}, {:.d$}, {:.d$})", t[0], t[1], t[2]),
                 leg.mount_rpy[2].to_degrees(),
-                format!("({:.1}, {:.1})", n[0], n[1]),
+                format!("({:.d$}, {:.d$})", n[0], n[1]),
                 format!("({:.1}, {:.1}, {:.1})", q[0], q[1], q[2]),
                 leg.model_source
             );
@@ -328,15 +370,15 @@ fn pose(args: &PoseArgs) -> Result<()> {
     let robot = robot_file::load(args.robot.as_deref())?;
     let m = &robot.model;
     let lu = robot.length_unit;
-    let t = parse3(
+    let t_typed = parse3(
         &args.translate,
         "--translate",
         &format!(
             "the body's translation X,Y,Z in {} from standing, such as 0,0,10",
             lu.as_str()
         ),
-    )?
-    .map(|v| lu.unit_to_si(v));
+    )?;
+    let t = t_typed.map(|v| lu.unit_to_si(v));
     let (angle, example) = if args.deg { ("deg", "0,5,0") } else { ("rad", "0,0.1,0") };
     let rpy_typed = parse3(
         &args.rpy,
@@ -376,7 +418,7 @@ fn pose(args: &PoseArgs) -> Result<()> {
         outln!(
             "{}",
             serde_json::to_string_pretty(
-                &json!({"q": legs, "angle_unit": "rad", "translate": args.translate, "length_unit": lu.as_str(), "rpy": rpy})
+                &json!({"q": legs, "angle_unit": "rad", "translate": t_typed, "length_unit": lu.as_str(), "rpy": rpy})
             )?
         );
         return Ok(());
@@ -536,4 +578,92 @@ fn fk(args: &FkArgs) -> Result<()> {
         }
     }
     Ok(())
+}
+
+fn settle(args: &SettleArgs) -> Result<()> {
+    let robot = robot_file::load(args.robot.as_deref())?;
+    let m = &robot.model;
+    let lu = robot.length_unit;
+    let angle = if args.deg { "deg" } else { "rad" };
+    let typed = joints::parse_numbers(
+        &args.q,
+        "--q",
+        &format!("18 joint angles in {angle}, q1,q2,q3 of lf, lm, lr, rf, rm, rr"),
+    )?;
+    let Ok(typed18) = <[f64; 18]>::try_from(typed.as_slice()) else {
+        crate::bad_input!(
+            "--q: expected 18 joint angles (q1,q2,q3 of lf, lm, lr, rf, rm, rr), got {}",
+            typed.len()
+        );
+    };
+    let q = typed18.map(|v| if args.deg { v.to_radians() } else { v });
+    let state = HexapodState::from_joints(m, nalgebra::IsometryMatrix3::identity(), &q)
+        .map_err(|e| Failure::bad_input(format!("--q: {e}")))?;
+    let rest = hexabot::hexapod::settle::settle(m, &state.q, &Default::default()).map_err(|e| {
+        let details = match &e {
+            SettleError::Tips {
+                side,
+                direction,
+                distance,
+                legs,
+            } => json!({"side": side, "direction": direction, "distance": lu.si_to_unit(*distance),
+                        "length_unit": lu.as_str(), "legs": legs.iter().filter(|(_, c)| **c).map(|(id, _)| id.short()).collect::<Vec<_>>()}),
+            SettleError::NoSupport => json!({}),
+        };
+        let message = match &e {
+            SettleError::Tips { side, distance, legs, .. } => format!(
+                "{}: the robot tips over towards its {side}: its centre of mass is {} outside the support of {}",
+                robot.source,
+                crate::report::body_pose::length_text(lu, *distance),
+                legs.iter().filter(|(_, c)| **c).map(|(id, _)| id.short()).collect::<Vec<_>>().join(", ")
+            ),
+            SettleError::NoSupport => format!("{}: {e}", robot.source),
+        };
+        Failure::new("tips", message).with_details(details)
+    })?;
+    let h = rest.world_from_body.to_homogeneous();
+    let mut matrix = [[0.0; 4]; 4];
+    for (r, row) in matrix.iter_mut().enumerate() {
+        for (c, v) in row.iter_mut().enumerate() {
+            *v = if c == 3 && r < 3 {
+                lu.si_to_unit(h[(r, c)])
+            } else {
+                h[(r, c)]
+            };
+        }
+    }
+    let report = SettleReport {
+        length_unit: lu.as_str(),
+        angle_unit: "rad",
+        height: lu.si_to_unit(rest.height),
+        roll: rest.roll,
+        pitch: rest.pitch,
+        world_from_body: matrix,
+        contact: LegId::ALL.iter().map(|&id| (id.short(), rest.contact[id])).collect(),
+        margin: lu.si_to_unit(rest.margin),
+    };
+    if args.json {
+        outln!("{}", serde_json::to_string_pretty(&report)?);
+        return Ok(());
+    }
+    let down: Vec<&str> = LegId::ALL
+        .iter()
+        .filter(|&&id| rest.contact[id])
+        .map(|id| id.short())
+        .collect();
+    outln!(
+        "resting on {} feet ({}): body {} above the ground, roll {} deg, pitch {} deg; stability margin {}",
+        down.len(),
+        down.join(", "),
+        crate::report::body_pose::length_text(lu, rest.height),
+        deg3(rest.roll),
+        deg3(rest.pitch),
+        crate::report::body_pose::length_text(lu, rest.margin)
+    );
+    Ok(())
+}
+
+/// An angle (rad) in degrees to 0.001, without a "-0.000".
+fn deg3(rad: f64) -> String {
+    format!("{:.3}", (rad.to_degrees() * 1e3).round() / 1e3 + 0.0)
 }

@@ -14,10 +14,11 @@ use crate::formats::walk_samples;
 use crate::output::{write_atomic, StagedDir};
 use crate::plot::{LineChart, Panels, Series, Timeline};
 use crate::robot_file::{self, LoadedRobot};
-use crate::units::LengthUnit;
-use crate::walk_scenario_file::{self, finite, positive, GaitArg, SwingArg};
+use crate::units::{AngleUnit, LengthUnit};
+use crate::walk_scenario_file::{self, finite, positive, GaitArg, SwingArg, TypedBody};
 use anyhow::Result;
 use clap::Args;
+use hexabot::hexapod::body_pose::BodyPose;
 use hexabot::hexapod::body_trajectory::{self as walk_domain, BodyCommand, Scenario, Segment};
 use hexabot::hexapod::gait::Gait;
 use hexabot::hexapod::walk::{self, TickData, Violation, ViolationKind, WalkParamError, WalkParams};
@@ -65,6 +66,27 @@ pub struct WalkArgs {
     /// Duration, s [default: 10].
     #[arg(long, value_name = "S", allow_hyphen_values = true, conflicts_with = "scenario")]
     pub duration: Option<f64>,
+    /// Body height offset from standing while walking, mm (negative lowers) [default: 0].
+    #[arg(long, value_name = "MM", allow_hyphen_values = true, conflicts_with = "scenario")]
+    pub body_height: Option<f64>,
+    /// Body shift forward of the heading frame while walking, mm [default: 0].
+    #[arg(long, value_name = "MM", allow_hyphen_values = true, conflicts_with = "scenario")]
+    pub body_forward: Option<f64>,
+    /// Body shift to the left of the heading frame while walking, mm [default: 0].
+    #[arg(long, value_name = "MM", allow_hyphen_values = true, conflicts_with = "scenario")]
+    pub body_lateral: Option<f64>,
+    /// Body roll while walking, deg (positive: left side up) [default: 0].
+    #[arg(long, value_name = "DEG", allow_hyphen_values = true, conflicts_with = "scenario")]
+    pub body_roll: Option<f64>,
+    /// Body pitch while walking, deg (positive: nose down) [default: 0].
+    #[arg(long, value_name = "DEG", allow_hyphen_values = true, conflicts_with = "scenario")]
+    pub body_pitch: Option<f64>,
+    /// Body yaw relative to the heading while walking, deg (counter-clockwise) [default: 0].
+    #[arg(long, value_name = "DEG", allow_hyphen_values = true, conflicts_with = "scenario")]
+    pub body_yaw: Option<f64>,
+    /// Time to ramp the body from standing to its offset, s [default: the whole walk].
+    #[arg(long, value_name = "S", allow_hyphen_values = true, conflicts_with = "scenario")]
+    pub body_ramp: Option<f64>,
     /// Scenario file (TOML): command segments over time and gait settings.
     #[arg(long, value_name = "FILE")]
     pub scenario: Option<PathBuf>,
@@ -91,6 +113,16 @@ pub struct WalkArgs {
     pub json: bool,
 }
 
+const BODY_FLAGS: [&str; 7] = [
+    "--body-forward",
+    "--body-lateral",
+    "--body-height",
+    "--body-roll",
+    "--body-pitch",
+    "--body-yaw",
+    "--body-ramp",
+];
+
 struct Plan {
     scenario: Scenario,
     params: WalkParams,
@@ -105,10 +137,18 @@ pub const MAX_WALK_ROWS: f64 = 2e5;
 
 fn plan(args: &WalkArgs) -> Result<Plan> {
     let mm = LengthUnit::Mm;
-    let (segments, file_gait, file_swing, file_height, file_cycle, source) = match &args.scenario {
+    let (segments, body, file_gait, file_swing, file_height, file_cycle, source) = match &args.scenario {
         Some(path) => {
             let f = walk_scenario_file::read(path)?;
-            (f.segments, f.gait, f.swing, f.step_height, f.cycle_time, f.source)
+            (
+                f.segments,
+                f.body,
+                f.gait,
+                f.swing,
+                f.step_height,
+                f.cycle_time,
+                f.source,
+            )
         }
         None => {
             let speed = finite(args.speed.unwrap_or(50.0), "--speed", "mm/s")?;
@@ -139,10 +179,35 @@ fn plan(args: &WalkArgs) -> Result<Plan> {
                     yaw_rate: yaw.to_radians(),
                 },
             };
-            (vec![seg], None, None, None, None, "command line".to_string())
+            let typed = TypedBody {
+                forward: args.body_forward.unwrap_or(0.0),
+                lateral: args.body_lateral.unwrap_or(0.0),
+                height: args.body_height.unwrap_or(0.0),
+                roll: args.body_roll.unwrap_or(0.0),
+                pitch: args.body_pitch.unwrap_or(0.0),
+                yaw: args.body_yaw.unwrap_or(0.0),
+                ramp: args.body_ramp,
+            };
+            let body = typed.target("", BODY_FLAGS, mm, AngleUnit::Deg, duration)?;
+            (
+                vec![seg],
+                vec![body],
+                None,
+                None,
+                None,
+                None,
+                "command line".to_string(),
+            )
         }
     };
     let scenario = Scenario::new(segments).map_err(|e| Failure::bad_input(format!("{source}: {e}")))?;
+    let scenario = if body.iter().all(|b| b.pose == BodyPose::default()) {
+        scenario // level at standing height: no body targets
+    } else {
+        scenario
+            .with_body(body)
+            .map_err(|e| Failure::bad_input(format!("{source}: {e}")))?
+    };
     let gait_arg = args.gait.or(file_gait).unwrap_or(GaitArg::Tripod);
     let gait = Gait::of(gait_arg.kind());
     let mut params = WalkParams::for_scenario(gait, &scenario);

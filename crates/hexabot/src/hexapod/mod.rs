@@ -1,6 +1,6 @@
 //! The whole six-legged robot: legs mounted on a body, body pose with the feet planted,
-//! gaits, swing paths, the body's planned motion, the support polygon, the walk and the
-//! live gait engine.
+//! gaits, swing paths, the body's planned motion, the support polygon, ground settling,
+//! the walk and the live gait engine.
 
 pub mod body_pose;
 pub mod body_trajectory;
@@ -8,6 +8,7 @@ pub mod gait;
 pub mod live;
 pub mod mass;
 pub mod robot;
+pub mod settle;
 pub mod stability;
 pub mod statics;
 pub mod support_polygon;

@@ -3,15 +3,19 @@
 //!
 //! One control tick at time t_k (the [`Walker`] holds the state):
 //!
-//! 1. **Body.** The scenario gives the body's planar pose at t_k and t_{k+1}; the body is
-//!    level at the robot's standing height.
+//! 1. **Body.** The scenario gives the heading frame's planar pose at t_k and t_{k+1} (level
+//!    at the robot's standing height) and the body's offset from it
+//!    ([`Scenario::body_pose_at`]: height, forward and lateral shift, roll, pitch and yaw
+//!    relative to the heading, ramped between segments); the feet are planned in the
+//!    heading frame, the legs reach them from the offset body.
 //! 2. **Gait phase.** Each leg's phase from the gait data ([`Gait::leg_phase`]). A leg
 //!    that lifts off records where its foot is and plans its landing: the neutral foot
 //!    position under the body's pose half a stance after touch-down, so that the foot
 //!    passes under its neutral point in the middle of its next stance (Raibert's rule for
 //!    a planned body motion). A leg that touches down keeps that point as its foothold.
 //! 3. **Targets.** A stance foot stays at its foothold in the world; a swing foot follows
-//!    the swing path ([`SwingPath`]) from lift-off to landing point. Targets are taken
+//!    the swing path ([`SwingPath`]) from lift-off to landing point at the gait's swing
+//!    progress s = (p − β)/(1 − β) of the tick ([`Gait::leg_phase`]). Targets are taken
 //!    into each leg's base frame through `leg_base_from_body · body_from_world`.
 //! 4. **Legs: resolved rate (the seed's section 5).** Every leg is driven by its inverse
 //!    Jacobian, not by inverse kinematics, through the one resolved-rate law
@@ -19,11 +23,20 @@
 //!    gain K = 1/Δt, in the leg's base frame, and `q_{k+1} = q_k + Δt·q̇`. For a stance
 //!    leg the target moves with the body's motion seen from the leg (`ẋ = −v_body − ω × r`),
 //!    so this is the seed's `q̇ = J⁻¹ ẋ` over one tick, with the tracking error of the
-//!    previous tick fed back. The error left after a tick is second order in the step
-//!    (≈ |Δq|²·L, well under a micrometre at 1 kHz) and is corrected by the next tick:
-//!    stance feet do not slip (`tests/walk.rs`). The legs' [`RateControl`] is
+//!    previous tick fed back. The step leaves an error second order in it (≈ |Δq|²·L:
+//!    ~0.1 µm in stance, ~1 µm on a touch-down tick at 1 kHz). **A foot stepping to a
+//!    foothold** (a stance foot, or a swing foot landing) is then put on it exactly:
+//!    Newton's iteration at the new joints with the law's own solve,
+//!    `q ← q + J(q)⁻¹·(x − FK(q))`, until every coordinate is within [`FOOTHOLD_TOL`];
+//!    once the miss is below 0.1 µm the last step carries the FK along to first order
+//!    (J·Δq; what is left, ~|Δq|²·L, is below 1e-12 m), so a stance tick costs one more
+//!    solve and a touch-down one more FK: a planted foot does not move in the world
+//!    (`tests/walk.rs`, by FK written out,
+//!    to 1e-9 m). The reported q̇ is the rate over the tick, iterations included; the FK
+//!    of the new joints is kept for the next tick's sample. The legs' [`RateControl`] is
 //!    [`leg_control`] unless the walker is given another ([`Walker::with_leg_control`]):
-//!    its policy acts per tick (`stop` holds the leg's joints for the tick).
+//!    its policy acts per tick (`stop` holds the leg's joints for the tick), and it is
+//!    applied once per tick, without the foothold iteration.
 //! 5. **Stability.** The stance feet (from FK of the joint angles) span the support
 //!    polygon; the centre of mass is projected on the ground; the margin is its signed
 //!    distance to the polygon's boundary ([`SupportPolygon::margin`]).
@@ -34,15 +47,17 @@
 //! The tick allocates nothing; [`Walker::tick`] returns a [`TickData`] by value.
 
 use crate::control::command::Target;
-use crate::control::resolved_rate::{joint_rates_with, Controller, RateControl, SingularityPolicy, Threshold};
+use crate::control::resolved_rate::{joint_rates_with, solve, Controller, RateControl, SingularityPolicy, Threshold};
+use crate::hexapod::body_pose::BodyPose;
 use crate::hexapod::body_trajectory::{PlanarPose, Scenario};
 use crate::hexapod::gait::{Gait, LegPhase};
 use crate::hexapod::robot::{HexapodModel, HexapodState, LegId, PerLeg};
 use crate::hexapod::stability::support_margin;
 use crate::hexapod::support_polygon::SupportPolygon;
 use crate::hexapod::swing::SwingPath;
+use crate::kinematics::geometry::Kinematics;
 use crate::kinematics::singularity::Locus;
-use nalgebra::{Matrix3, Point3, Vector2, Vector3};
+use nalgebra::{IsometryMatrix3, Matrix3, Point3, Rotation3, Vector2, Vector3};
 use std::f64::consts::{FRAC_PI_2, PI};
 use thiserror::Error;
 
@@ -52,6 +67,19 @@ use thiserror::Error;
 pub const REACH_TOL: f64 = 5e-4;
 /// |det J| below which a leg is treated as singular and holds its joints, m³.
 pub const DET_MIN: f64 = 1e-12;
+/// How close (each coordinate, m) a leg is brought onto a foothold it steps to: 1e-12 m,
+/// a thousandth of the planted-foot requirement (1e-9 m) and a few hundred times the
+/// rounding of a foot position (~1e-17 m for 0.2 m).
+pub const FOOTHOLD_TOL: f64 = 1e-12;
+/// Newton iterations at most per tick onto a foothold: each squares the miss relative to
+/// the leg's length (1 µm → 1e-11 m → rounding), so two suffice at any accepted speed.
+const FOOTHOLD_ITERATIONS: usize = 4;
+/// A foothold miss (each coordinate, m) below which the last Newton step carries the FK
+/// along to first order, FK(q + Δq) ≈ FK(q) + J·Δq, instead of evaluating it again: with
+/// |Δq| ≤ miss/σ_min(J) (σ_min ≳ 0.05 m/rad away from the singular loci) the rest is
+/// ≲ L·|Δq|² ≈ 0.23 m·(2e-6 rad)² ≈ 1e-12 m. A stance tick's miss (~0.1 µm at 1 kHz) is
+/// about this size; a touch-down's (~1 µm) is evaluated again first.
+const FIRST_ORDER_MISS: f64 = 1e-7;
 
 /// The legs' resolved-rate control by default for a control tick `tick` (s): closed loop
 /// with gain K = 1/`tick` (each tick steers onto the next tick's target), policy `stop`
@@ -306,15 +334,23 @@ pub const MAX_TICK_VIOLATIONS: usize = 8;
 pub struct TickData {
     /// Time, s.
     pub t: f64,
-    /// Body pose in the ground plane.
+    /// The heading frame's pose in the ground plane (the planned motion; the body itself
+    /// is offset from it by `body_offset`).
     pub body: PlanarPose,
-    /// Height of the body frame above the ground, m.
+    /// Height of the body frame's origin above the ground, m (the standing height plus
+    /// the offset's z).
     pub body_height: f64,
+    /// The body's offset from the heading frame (the planar pose at the standing height):
+    /// translation in the heading frame, m, and roll, pitch, yaw relative to the heading.
+    pub body_offset: BodyPose,
+    /// The body's pose in the world, `world_from_body` (m).
+    pub world_from_body: IsometryMatrix3<f64>,
     /// Joint angles, rad.
     pub q: PerLeg<Vector3<f64>>,
     /// Joint rates over [t, t + Δt], rad/s.
     pub qd: PerLeg<Vector3<f64>>,
-    /// Feet in the world (FK of `q` through the body pose), m.
+    /// Feet in the world (FK of `q` through the body pose; after a foothold correction
+    /// below 0.1 µm, FK carried along to first order, within 1e-12 m of it), m.
     pub feet_in_world: PerLeg<Vector3<f64>>,
     /// Foot targets in the world, m.
     pub targets_in_world: PerLeg<Vector3<f64>>,
@@ -352,9 +388,6 @@ pub struct Walker<'a> {
     foothold: PerLeg<Vector3<f64>>,
     swing_start: PerLeg<Vector3<f64>>,
     swing_end: PerLeg<Vector3<f64>>,
-    /// Swing progress at lift-off (0 but for the rounding to a tick, or a leg caught
-    /// mid-swing at t = 0): the path is run over the remaining progress.
-    swing_s0: PerLeg<f64>,
     /// Legs caught mid-swing at t = 0: they stay planted until their next stance begins
     /// (the start-up transient; afterwards every leg follows the gait).
     held: PerLeg<bool>,
@@ -364,64 +397,83 @@ pub struct Walker<'a> {
     sin_knee_margin: f64,
     /// The body's planar pose at the next sample's time.
     body: PlanarPose,
+    /// The body's offset from the heading frame at the next sample's time.
+    body_offset: BodyPose,
     /// Every leg's target at the next sample's time, as computed by the last tick.
     next_target: PerLeg<Vector3<f64>>,
+    /// Foot, J and det J of every leg at the current joint angles (computed by the last
+    /// tick, which evaluated them to hold the stance feet).
+    kin: PerLeg<Kinematics>,
     /// The legs' resolved-rate control.
     leg_control: RateControl,
+    /// The control is [`leg_control`]: a leg whose next target is a foothold is brought onto
+    /// it exactly (Newton's iteration of the same law).
+    exact_footholds: bool,
 }
 
-/// A level body pose as sine and cosine of the heading: world ↔ body for points.
+/// The body's pose at one tick: the heading frame (planar pose at the standing height) as
+/// sine and cosine of the heading, the body offset's translation folded into the origin,
+/// and its attitude relative to the heading when it has one (level: `None`, the common
+/// case, no matrix product). world ↔ body for points.
 #[derive(Debug, Clone, Copy)]
 struct Level {
     origin: Vector3<f64>,
     s: f64,
     c: f64,
+    /// `heading_from_body`'s rotation, R = Rz(yaw)·Ry(pitch)·Rx(roll) of the offset.
+    attitude: Option<Matrix3<f64>>,
 }
 
 impl Level {
     #[inline(always)]
-    fn new(p: &PlanarPose, height: f64) -> Self {
+    fn new(p: &PlanarPose, height: f64, offset: &BodyPose) -> Self {
         let (s, c) = p.yaw.sin_cos();
+        let t = offset.translation; // in the heading frame
+        let attitude = (offset.roll != 0.0 || offset.pitch != 0.0 || offset.yaw != 0.0)
+            .then(|| *Rotation3::from_euler_angles(offset.roll, offset.pitch, offset.yaw).matrix());
         Level {
-            origin: Vector3::new(p.x, p.y, height),
+            origin: Vector3::new(p.x + (c * t.x - s * t.y), p.y + (s * t.x + c * t.y), height + t.z),
             s,
             c,
+            attitude,
         }
     }
     /// `world_from_body`.
     #[inline(always)]
-    fn isometry(&self) -> nalgebra::IsometryMatrix3<f64> {
+    fn isometry(&self) -> IsometryMatrix3<f64> {
         #[rustfmt::skip]
-        let r = Matrix3::new(
+        let heading = Matrix3::new(
             self.c, -self.s, 0.0,
             self.s, self.c, 0.0,
             0.0, 0.0, 1.0,
         );
-        nalgebra::IsometryMatrix3::from_parts(
+        let r = match self.attitude {
+            Some(a) => heading * a,
+            None => heading,
+        };
+        IsometryMatrix3::from_parts(
             nalgebra::Translation3::from(self.origin),
-            nalgebra::Rotation3::from_matrix_unchecked(r),
+            Rotation3::from_matrix_unchecked(r),
         )
     }
     /// `world_from_body * point`.
     #[inline(always)]
     fn world_point(&self, v: &Vector3<f64>) -> Vector3<f64> {
+        let v = match self.attitude {
+            Some(a) => a * v,
+            None => *v,
+        };
         self.origin + Vector3::new(self.c * v.x - self.s * v.y, self.s * v.x + self.c * v.y, v.z)
     }
     /// `body_from_world * point`.
     #[inline(always)]
     fn body_point(&self, v: &Vector3<f64>) -> Vector3<f64> {
         let d = v - self.origin;
-        Vector3::new(self.c * d.x + self.s * d.y, -self.s * d.x + self.c * d.y, d.z)
-    }
-}
-
-/// Progress along the swing path when the swing began at progress `s0`: (s − s0)/(1 − s0).
-#[inline(always)]
-fn remaining_progress(s: f64, s0: f64) -> f64 {
-    if s0 >= 1.0 {
-        1.0
-    } else {
-        ((s - s0) / (1.0 - s0)).clamp(0.0, 1.0)
+        let h = Vector3::new(self.c * d.x + self.s * d.y, -self.s * d.x + self.c * d.y, d.z);
+        match self.attitude {
+            Some(a) => a.tr_mul(&h),
+            None => h,
+        }
     }
 }
 
@@ -465,13 +517,15 @@ impl<'a> Walker<'a> {
             foothold,
             swing_start: foothold,
             swing_end: foothold,
-            swing_s0: PerLeg([0.0; 6]),
             held,
             limits,
             sin_knee_margin: model.limits().singularity.knee_angle.min(FRAC_PI_2).sin(),
             body: scenario.pose_at(0.0),
+            body_offset: scenario.body_pose_at(0.0),
             next_target: foothold,
+            kin: PerLeg::from_fn(|leg| model.leg(leg).geometry.kinematics(&state.q[leg])),
             leg_control: leg_control(params.tick),
+            exact_footholds: true,
         })
     }
 
@@ -502,6 +556,7 @@ impl<'a> Walker<'a> {
     /// assert!(at_the_limit > 0); // the limit acted
     /// ```
     pub fn with_leg_control(mut self, control: RateControl) -> Self {
+        self.exact_footholds = control == leg_control(self.params.tick);
         self.leg_control = control;
         self
     }
@@ -548,13 +603,11 @@ impl<'a> Walker<'a> {
                     // Lift-off: plan the swing from here to the landing point.
                     self.swing_start[leg] = self.foothold[leg];
                     self.swing_end[leg] = self.landing(leg, t + (1.0 - s) * swing_time);
-                    self.swing_s0[leg] = s;
                     self.was_stance[leg] = false;
                 }
                 if let Some(point) = cached {
                     return point;
                 }
-                let s = remaining_progress(s, self.swing_s0[leg]);
                 p.swing
                     .point(&self.swing_start[leg], &self.swing_end[leg], p.step_height, s)
                     .0
@@ -573,15 +626,19 @@ impl<'a> Walker<'a> {
         let t_next = t + p.tick;
         let body = self.body;
         let body_next = self.scenario.pose_at(t_next);
-        let now = Level::new(&body, h);
-        let next = Level::new(&body_next, h);
+        let offset = self.body_offset;
+        let offset_next = self.scenario.body_pose_at(t_next);
+        let now = Level::new(&body, h, &offset);
+        let next = Level::new(&body_next, h, &offset_next);
         let cycle = t / p.cycle_time;
         let cycle_next = t_next / p.cycle_time;
 
         let mut data = TickData {
             t,
             body,
-            body_height: h,
+            body_height: now.origin.z,
+            body_offset: offset,
+            world_from_body: now.isometry(),
             q: self.state.q,
             qd: PerLeg([Vector3::zeros(); 6]),
             feet_in_world: PerLeg([Vector3::zeros(); 6]),
@@ -621,8 +678,8 @@ impl<'a> Walker<'a> {
             }
             let target_next = self.peek_target(leg, t_next, phase_next);
             self.next_target[leg] = target_next;
-            // FK, J and det J of the current joints, one evaluation of the trigonometry.
-            let kin = g.kinematics(&q);
+            // FK, J and det J of the current joints (evaluated by the last tick).
+            let kin = self.kin[leg];
             let foot_in_base = kin.foot;
             let foot_in_world = now.world_point(&(rl.body_from_leg_base * Point3::from(foot_in_base)).coords);
             data.feet_in_world[leg] = foot_in_world;
@@ -686,11 +743,35 @@ impl<'a> Walker<'a> {
                 velocity: Vector3::zeros(),
             };
             let rates = joint_rates_with(g, &q, &kin, &target, &self.leg_control);
-            let qd = if self.leg_control.policy == SingularityPolicy::Stop && rates.near {
-                Vector3::zeros() // singular: hold (reported above as near-singular)
+            let stopped = self.leg_control.policy == SingularityPolicy::Stop && rates.near;
+            let (mut qd, mut q_next, mut kin_next) = if stopped {
+                (Vector3::zeros(), q, kin) // singular: hold (reported above as near-singular)
             } else {
-                rates.qd
+                let q_next = q + rates.qd * p.tick;
+                (rates.qd, q_next, g.kinematics(&q_next))
             };
+            // A foothold is held exactly: the step's second-order miss (|Δq|²·L, ~0.1 µm in
+            // stance, ~1 µm on touch-down) is removed by Newton's iteration at the new
+            // joints, q ← q + J(q)⁻¹·(x_target − FK(q)), by the law's own solve. A miss
+            // below FIRST_ORDER_MISS takes the FK along to first order (J·Δq, the rest is
+            // ~|Δq|²·L < 1e-12 m); a larger one evaluates the FK again.
+            if self.exact_footholds && !stopped && phase_next.is_stance() {
+                for _ in 0..FOOTHOLD_ITERATIONS {
+                    let miss = target_next_in_base - kin_next.foot;
+                    let worst = miss.amax();
+                    if worst <= FOOTHOLD_TOL {
+                        break;
+                    }
+                    let (dq, _) = solve(&kin_next.jacobian, kin_next.det, &miss);
+                    q_next += dq;
+                    qd += dq / p.tick;
+                    if worst <= FIRST_ORDER_MISS {
+                        kin_next.foot += kin_next.jacobian * dq;
+                        break;
+                    }
+                    kin_next = g.kinematics(&q_next);
+                }
+            }
             for j in 0..3 {
                 if qd[j].abs() > limits.joint_rate[j] {
                     push(
@@ -705,7 +786,8 @@ impl<'a> Walker<'a> {
                 }
             }
             data.qd[leg] = qd;
-            self.state.q[leg] = q + qd * p.tick;
+            self.state.q[leg] = q_next;
+            self.kin[leg] = kin_next;
         }
         // 5. Support polygon and margin.
         let com = now.world_point(&model.body().com_in_body);
@@ -715,6 +797,7 @@ impl<'a> Walker<'a> {
         data.margin = stability.margin.unwrap_or(f64::MIN);
         self.state.world_from_body = next.isometry();
         self.body = body_next;
+        self.body_offset = offset_next;
         self.k += 1;
         data
     }
@@ -732,13 +815,13 @@ impl<'a> Walker<'a> {
                 }
             }
             LegPhase::Swing(s) => {
-                let (start, end, s0) = if self.was_stance[leg] {
+                let (start, end) = if self.was_stance[leg] {
                     let swing_time = p.gait.swing_fraction() * p.cycle_time;
-                    (self.foothold[leg], self.landing(leg, t + (1.0 - s) * swing_time), s)
+                    (self.foothold[leg], self.landing(leg, t + (1.0 - s) * swing_time))
                 } else {
-                    (self.swing_start[leg], self.swing_end[leg], self.swing_s0[leg])
+                    (self.swing_start[leg], self.swing_end[leg])
                 };
-                p.swing.point(&start, &end, p.step_height, remaining_progress(s, s0)).0
+                p.swing.point(&start, &end, p.step_height, s).0
             }
         }
     }
