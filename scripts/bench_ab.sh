@@ -13,6 +13,8 @@
 # The baseline path of the working tree is forced with HEXABOT_KERNEL=baseline. An older
 # commit without that variable runs its own choice twice; give it a second checkout
 # patched to its baseline as OLD_BASE_TARGET (a target directory) to compare baselines.
+# AB_FILTER (optional) holds divan name filters, space-separated, passed to every bench
+# file: only benchmarks whose name contains one of them run (fewer, so more rounds fit).
 set -euo pipefail
 old=${1:?usage: scripts/bench_ab.sh OLD_COMMIT [ROUNDS] [OUT]}
 rounds=${2:-5}
@@ -37,10 +39,11 @@ for r in $(seq 1 "$rounds"); do
     for v in $variants; do
         for b in $benches; do
             echo "### variant=$v bench=$b round=$r" >> "$out"
+            # shellcheck disable=SC2086 # the filters are words
             if [ "$v" = newbase ]; then
-                HEXABOT_KERNEL=baseline "$(bin "${dir[$v]}" "$b")" --bench >> "$out" 2>&1
+                HEXABOT_KERNEL=baseline "$(bin "${dir[$v]}" "$b")" --bench ${AB_FILTER:-} >> "$out" 2>&1
             else
-                "$(bin "${dir[$v]}" "$b")" --bench >> "$out" 2>&1
+                "$(bin "${dir[$v]}" "$b")" --bench ${AB_FILTER:-} >> "$out" 2>&1
             fi
         done
     done

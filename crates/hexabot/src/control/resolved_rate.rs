@@ -195,12 +195,23 @@ fn cramer(j: &Matrix3<f64>, det: f64, v: &Vector3<f64>) -> Vector3<f64> {
     )
 }
 
-/// Does [`solve`]'s pivot test pass for every J with ‖J‖_F² ≤ `norm2_bound`? The same
-/// product with the bound in place of ‖J‖_F²: rounded products grow with their factors,
-/// so when this holds, `solve`'s own test holds too.
+/// [`solve`]'s pivot test with the leg's bound on ‖J‖_F² in place of the matrix's own,
+/// as the floor `det²` must clear: PIVOT_RTOL²·b³ for b =
+/// [`LegGeometry::jacobian_norm_squared_bound`], the product in `solve`'s order. A
+/// property of the leg alone, so a loop over many evaluations works it out once
+/// ([`joint_rates_with_floor`]).
 #[inline(always)]
-fn clearly_regular(det: f64, norm2_bound: f64) -> bool {
-    det * det > PIVOT_RTOL * PIVOT_RTOL * norm2_bound * norm2_bound * norm2_bound && det.is_finite()
+pub(crate) fn pivot_floor(g: &LegGeometry) -> f64 {
+    let b = g.jacobian_norm_squared_bound();
+    PIVOT_RTOL * PIVOT_RTOL * b * b * b
+}
+
+/// Does [`solve`]'s pivot test pass for every J of the leg whose [`pivot_floor`] is
+/// `floor`? The same product with the bound in place of ‖J‖_F²: rounded products grow
+/// with their factors, so when this holds, `solve`'s own test holds too.
+#[inline(always)]
+fn clearly_regular(det: f64, floor: f64) -> bool {
+    det * det > floor && det.is_finite()
 }
 
 /// Minimum-norm least-squares solution J⁺v (SVD; singular values ≤ PIVOT_RTOL·σ_max dropped).
@@ -269,7 +280,7 @@ pub fn joint_rates(
     target: &Target,
     control: &RateControl,
 ) -> Rates {
-    rates_of(g, q, foot, j, j.determinant(), target, control)
+    rates_of(g, q, foot, j, j.determinant(), target, control, pivot_floor(g))
 }
 
 /// [`joint_rates`] from a [`Kinematics`] evaluated at `q` (rad) by
@@ -301,7 +312,21 @@ pub fn joint_rates_with(
     target: &Target,
     control: &RateControl,
 ) -> Rates {
-    rates_of(g, q, &kin.foot, &kin.jacobian, kin.det, target, control)
+    joint_rates_with_floor(g, q, kin, target, control, pivot_floor(g))
+}
+
+/// [`joint_rates_with`] with the leg's [`pivot_floor`] worked out by the caller, once for
+/// many evaluations (the same rates, bit for bit).
+#[inline(always)]
+pub(crate) fn joint_rates_with_floor(
+    g: &LegGeometry,
+    q: &Vector3<f64>,
+    kin: &Kinematics,
+    target: &Target,
+    control: &RateControl,
+    floor: f64,
+) -> Rates {
+    rates_of(g, q, &kin.foot, &kin.jacobian, kin.det, target, control, floor)
 }
 
 /// The result of a solve called out of line, kept apart from the inlined branches: without
@@ -315,8 +340,9 @@ fn out_of_line((qd, how): (Vector3<f64>, Solve)) -> (Vector3<f64>, Solve) {
     (Vector3::new(black_box(qd.x), black_box(qd.y), black_box(qd.z)), how)
 }
 
-/// The body of the `joint_rates` functions, for J = `j` with determinant `det`.
-#[allow(clippy::too_many_arguments)] // private; inlined into its two callers
+/// The body of the `joint_rates` functions, for J = `j` with determinant `det` on the
+/// leg `g` whose [`pivot_floor`] is `floor`.
+#[allow(clippy::too_many_arguments)] // private; inlined into its callers
 #[inline(always)]
 fn rates_of(
     g: &LegGeometry,
@@ -326,6 +352,7 @@ fn rates_of(
     det: f64,
     target: &Target,
     control: &RateControl,
+    floor: f64,
 ) -> Rates {
     let (gain, base_damping) = match control.controller {
         Controller::OpenLoop => (0.0, 0.0),
@@ -360,7 +387,7 @@ fn rates_of(
         _ if damping > 0.0 => out_of_line(damped_solve(j, damping, &v)),
         // [`solve`], its pivot test first against the leg's bound on ‖J‖_F² (no norm
         // to compute when that is conclusive, the same decision when it is)
-        _ if clearly_regular(det, g.jacobian_norm_squared_bound()) => (cramer(j, det, &v), Solve::Regular),
+        _ if clearly_regular(det, floor) => (cramer(j, det, &v), Solve::Regular),
         _ => out_of_line(solve(j, det, &v)),
     };
     if let (SingularityPolicy::Scale { approach_time }, true) = (control.policy, near) {

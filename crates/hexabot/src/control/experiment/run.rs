@@ -4,7 +4,7 @@
 //! trigonometry, the same bits as [`LegGeometry::kinematics`]), the command's target
 //! ([`Command::target`](crate::control::command::Command::target), four at a time by
 //! [`Command::targets4`](crate::control::command::Command::targets4), the same bits), the
-//! joint rates ([`joint_rates_with`]: controller, J⁻¹v with its singularity handling,
+//! joint rates ([`joint_rates_with`](crate::control::resolved_rate::joint_rates_with): controller, J⁻¹v with its singularity handling,
 //! policy, rate limit); then the sample is recorded and summarised, and q advances by the
 //! scenario's integrator ([`step_from`]: Euler reuses q̇_k, RK4 evaluates the same
 //! composition at its three later stages, their kinematics by
@@ -16,15 +16,18 @@
 //!
 //! The whole loop is one function compiled for the code path in use
 //! ([`dispatch`](crate::kernels::dispatch), chosen once per run), every piece inlined into
-//! it; it does not allocate (samples go to a vector reserved up front, or to a caller's
-//! closure with [`simulate_with`]).
+//! it, one per integrator and per kind of rate control (the seed's plain open loop, whose
+//! choices the compiler then folds, or any other); it does not allocate (samples go to a
+//! vector reserved up front, or to a caller's closure with [`simulate_with`]).
 
 use super::sample::Sample;
 use super::scenario::{Scenario, ScenarioError};
 use super::summary::{Accumulator, Moment, Summary};
 use crate::control::command::{Command, Target};
-use crate::control::resolved_rate::{joint_rates_with, Rates, SingularityPolicy, Solve};
-use crate::integrate::{step_from, Integrator, RK4_NODES};
+use crate::control::resolved_rate::{
+    joint_rates_with_floor, pivot_floor, Controller, RateControl, Rates, SingularityPolicy, Solve, Threshold,
+};
+use crate::integrate::{rk4_stage, rk4_update, step_from, Integrator, RK4_NODES};
 use crate::kernels::dispatch::dispatch;
 use crate::kinematics::conditioning::leg_sigma_min;
 use crate::kinematics::geometry::Kinematics;
@@ -48,11 +51,19 @@ struct Eval {
     rates: Rates,
 }
 
-/// The joint rates at `q` (rad) with kinematics `kin` toward `target` (the command's at
-/// the evaluation's time): the one law of a step, each piece evaluated once.
+/// The joint rates under `control` at `q` (rad) with kinematics `kin` toward `target` (the command's at
+/// the evaluation's time), the leg's pivot floor `floor` worked out once
+/// ([`joint_rates_with`](crate::control::resolved_rate::joint_rates_with)): the one law of a step, each piece evaluated once.
 #[inline(always)]
-fn evaluate(g: &LegGeometry, sc: &Scenario, q: &Vector3<f64>, kin: Kinematics, target: &Target) -> Eval {
-    let rates = joint_rates_with(g, q, &kin, target, &sc.control);
+fn evaluate(
+    g: &LegGeometry,
+    control: &RateControl,
+    q: &Vector3<f64>,
+    kin: Kinematics,
+    target: &Target,
+    floor: f64,
+) -> Eval {
+    let rates = joint_rates_with_floor(g, q, &kin, target, control, floor);
     Eval {
         kin,
         target: *target,
@@ -62,13 +73,12 @@ fn evaluate(g: &LegGeometry, sc: &Scenario, q: &Vector3<f64>, kin: Kinematics, t
 
 /// The command's targets at the times a run asks for, evaluated four at a time
 /// ([`Command::targets4`](crate::control::command::Command::targets4): the same bits as
-/// one [`Command::target`](crate::control::command::Command::target) each): RK4's stage
-/// times of a step together, or Euler's next four steps.
+/// one [`Command::target`](crate::control::command::Command::target) each), held by
+/// index so that no evaluation looks its time up: RK4's stage times of a step together
+/// (slot i at t + c_i·dt, [`RK4_NODES`]), or Euler's next four steps (slot k mod 4).
 struct StageTargets<'a> {
     command: &'a Command,
     start: &'a Vector3<f64>,
-    /// The times of `targets`, s (NaN before the first: equal to nothing).
-    times: [f64; 4],
     targets: [Target; 4],
 }
 
@@ -82,49 +92,27 @@ impl<'a> StageTargets<'a> {
         StageTargets {
             command,
             start,
-            times: [f64::NAN; 4],
             targets: [zero; 4],
         }
     }
 
-    /// Evaluate the targets at `times` (s).
+    /// Before the evaluations of step `k` at t = k·dt (s): RK4's stage times
+    /// t + c_i·dt as [`rk4_stage`]'s caller forms them (c_0 = 0: t itself); for Euler,
+    /// when k is a multiple of four, the times of steps k..k+3.
     #[inline(always)]
-    fn fill(&mut self, times: [f64; 4]) {
-        self.times = times;
+    fn prepare(&mut self, integrator: Integrator, k: u64, t: f64, dt: f64) {
+        let times = match integrator {
+            Integrator::Rk4 => [t, t + RK4_NODES[1] * dt, t + RK4_NODES[2] * dt, t + RK4_NODES[3] * dt],
+            Integrator::Euler if k & 3 == 0 => [t, (k + 1) as f64 * dt, (k + 2) as f64 * dt, (k + 3) as f64 * dt],
+            Integrator::Euler => return,
+        };
         self.targets = self.command.targets4_inline(self.start, times);
     }
 
-    /// The slot holding the target at `t` (s), if any.
+    /// The target of slot `i` (RK4's stage i, or Euler's step k with i = k mod 4).
     #[inline(always)]
-    fn slot(&self, t: f64) -> Option<usize> {
-        self.times.iter().position(|&s| s.to_bits() == t.to_bits())
-    }
-
-    /// The target at `t` (s): from the slots, else evaluated on its own.
-    #[inline(always)]
-    fn at(&self, t: f64) -> Target {
-        match self.slot(t) {
-            Some(i) => self.targets[i],
-            None => self.command.target(self.start, t),
-        }
-    }
-
-    /// Before the evaluations of step `k` at t = k·dt (s): RK4's stage times t, t + dt/2
-    /// and t + dt, as [`step_from`] forms them; for Euler the times of steps k..k+3 when
-    /// t is not among the slots.
-    #[inline(always)]
-    fn prepare(&mut self, integrator: Integrator, k: u64, t: f64, dt: f64) {
-        match integrator {
-            Integrator::Rk4 => {
-                let (half, end) = (t + RK4_NODES[1] * dt, t + RK4_NODES[3] * dt);
-                self.fill([t, half, end, end]);
-            }
-            Integrator::Euler => {
-                if self.slot(t).is_none() {
-                    self.fill([t, (k + 1) as f64 * dt, (k + 2) as f64 * dt, (k + 3) as f64 * dt]);
-                }
-            }
-        }
+    fn at(&self, i: usize) -> &Target {
+        &self.targets[i & 3]
     }
 }
 
@@ -183,22 +171,64 @@ pub fn simulate_with(
     mut progress: impl FnMut(u64, u64),
 ) -> Result<Summary, ScenarioError> {
     sc.validate()?;
-    match sc.integrator {
-        Integrator::Euler => dispatch!(run(g, sc, Integrator::Euler, &mut record, &mut progress)),
-        Integrator::Rk4 => dispatch!(run(g, sc, Integrator::Rk4, &mut record, &mut progress)),
+    let plain = is_plain(&sc.control);
+    match (sc.integrator, plain) {
+        (Integrator::Euler, true) => dispatch!(run(g, sc, Integrator::Euler, true, &mut record, &mut progress)),
+        (Integrator::Euler, false) => dispatch!(run(g, sc, Integrator::Euler, false, &mut record, &mut progress)),
+        (Integrator::Rk4, true) => dispatch!(run(g, sc, Integrator::Rk4, true, &mut record, &mut progress)),
+        (Integrator::Rk4, false) => dispatch!(run(g, sc, Integrator::Rk4, false, &mut record, &mut progress)),
+    }
+}
+
+/// The seed's kind of rate control: open loop, no singularity policy, "near" by |det J|
+/// alone, no joint-rate limit.
+fn is_plain(control: &RateControl) -> bool {
+    matches!(
+        control,
+        RateControl {
+            controller: Controller::OpenLoop,
+            policy: SingularityPolicy::None,
+            threshold: Threshold { sigma_min: None, .. },
+            max_joint_rate: None,
+        }
+    )
+}
+
+/// `control` as the loop uses it: when `plain` ([`is_plain`], a constant at each call)
+/// rebuilt with its choices written out, so that the compiler folds the branches the
+/// joint rates take on them (the same value, so the same rates).
+#[inline(always)]
+fn loop_control(control: &RateControl, plain: bool) -> RateControl {
+    if plain {
+        RateControl {
+            controller: Controller::OpenLoop,
+            policy: SingularityPolicy::None,
+            threshold: Threshold {
+                det: control.threshold.det,
+                sigma_min: None,
+            },
+            max_joint_rate: None,
+        }
+    } else {
+        *control
     }
 }
 
 /// The loop of [`simulate_with`] on a validated scenario whose integrator is `integrator`
-/// (a constant at each call: one loop per integrator).
+/// and whose rate control is [plain](is_plain) if `plain` (constants at each call: one
+/// loop per integrator and kind of control).
 #[inline(always)]
 fn run(
     g: &LegGeometry,
     sc: &Scenario,
     integrator: Integrator,
+    plain: bool,
     record: &mut impl FnMut(&Sample),
     progress: &mut impl FnMut(u64, u64),
 ) -> Result<Summary, ScenarioError> {
+    let control = loop_control(&sc.control, plain);
+    let geometry = *g; // a local copy: its lengths stay put across the loop's stores
+    let g = &geometry;
     let n = sc.steps();
     let start = g.foot_position(&sc.q0);
     let mut acc = Accumulator::new(n, sc, &start);
@@ -207,12 +237,17 @@ fn run(
     let mut until_record = 0usize; // steps until the next recorded sample (no division per step)
     let mut k = 0u64;
     let mut targets = StageTargets::new(&sc.command, &start);
+    let floor = pivot_floor(g); // the leg's, once for the run
     loop {
         let t = k as f64 * sc.dt;
         targets.prepare(integrator, k, t, sc.dt);
         let (kin, anchor) = g.kinematics_anchored_inline(&q);
-        let mut ev = evaluate(g, sc, &q, kin, &targets.at(t));
-        if sc.control.policy == SingularityPolicy::Stop && ev.rates.near && !stopped {
+        let slot = match integrator {
+            Integrator::Euler => k as usize,
+            Integrator::Rk4 => 0,
+        };
+        let mut ev = evaluate(g, &control, &q, kin, targets.at(slot), floor);
+        if control.policy == SingularityPolicy::Stop && ev.rates.near && !stopped {
             stopped = true;
             acc.policy.stopped = Some(moment(t, &q, &ev));
         }
@@ -239,15 +274,15 @@ fn run(
         }
         // RK4's later stages: the same composition, their pseudo-inverse solves counted
         let stage_pinv = &mut acc.stage_pinv;
-        q = step_from(
+        q = advance(
             integrator,
-            t,
             &q,
             sc.dt,
             &ev.rates.qd,
             #[inline(always)]
-            |t_stage, q| {
-                let mut e = evaluate(g, sc, q, g.kinematics_near_inline(q, &anchor), &targets.at(t_stage));
+            |i, q| {
+                let kin = g.kinematics_near_inline(q, &anchor);
+                let mut e = evaluate(g, &control, q, kin, targets.at(i), floor);
                 *stage_pinv += u64::from(e.rates.solve == Solve::PseudoInverse);
                 if stopped {
                     halt(&mut e.rates);
@@ -256,6 +291,30 @@ fn run(
             },
         );
         k += 1;
+    }
+}
+
+/// q(t + dt) from q by `integrator` with step `dt` (s), given k1 = q̇(t, q): Euler's
+/// q + dt·k1 ([`step_from`]), or RK4 from [`rk4_stage`] and [`rk4_update`] (the
+/// arithmetic of [`step_from`]) with its later stages evaluated by `stage(i, q_i)`, i =
+/// 1, 2, 3 the node of [`RK4_NODES`] (time t + c_i·dt), so that the stage knows its
+/// target's slot without comparing times.
+#[inline(always)]
+fn advance(
+    integrator: Integrator,
+    q: &Vector3<f64>,
+    dt: f64,
+    k1: &Vector3<f64>,
+    mut stage: impl FnMut(usize, &Vector3<f64>) -> Vector3<f64>,
+) -> Vector3<f64> {
+    match integrator {
+        Integrator::Euler => step_from(Integrator::Euler, 0.0, q, dt, k1, |_, _| *k1),
+        Integrator::Rk4 => {
+            let k2 = stage(1, &rk4_stage(q, dt, 1, k1));
+            let k3 = stage(2, &rk4_stage(q, dt, 2, &k2));
+            let k4 = stage(3, &rk4_stage(q, dt, 3, &k3));
+            rk4_update(q, dt, k1, &k2, &k3, &k4)
+        }
     }
 }
 
@@ -271,7 +330,7 @@ fn halt(rates: &mut Rates) {
 /// (t, q) and q(t + dt) by the scenario's integrator, with exactly the arithmetic of a
 /// step of [`simulate`] (the same composition of [`LegGeometry::kinematics_anchored`],
 /// [`LegGeometry::kinematics_near`] at RK4's later stages,
-/// [`Command::target`](crate::control::command::Command::target), [`joint_rates_with`]
+/// [`Command::target`](crate::control::command::Command::target), [`joint_rates_with`](crate::control::resolved_rate::joint_rates_with)
 /// and [`step_from`]). The `stop` policy's halting is the simulation's (it holds state);
 /// here `stop` resolves as `none` does. `sc` is not validated here
 /// ([`Scenario::validate`]); finite inputs give finite output.
@@ -339,26 +398,24 @@ fn step_inline(
     if sc.integrator == Integrator::Euler {
         // one evaluation: no stage targets, no anchor
         let kin = g.kinematics_inline(q);
-        let rates = evaluate(g, sc, q, kin, &sc.command.target(start, t)).rates;
-        return (
-            step_from(Integrator::Euler, t, q, sc.dt, &rates.qd, |_, _| rates.qd),
-            rates,
-        );
+        let target = sc.command.target(start, t);
+        let rates = evaluate(g, &sc.control, q, kin, &target, pivot_floor(g)).rates;
+        return (advance(Integrator::Euler, q, sc.dt, &rates.qd, |_, _| rates.qd), rates);
     }
+    let floor = pivot_floor(g);
     let mut targets = StageTargets::new(&sc.command, start);
     targets.prepare(Integrator::Rk4, 0, t, sc.dt);
     let (kin, anchor) = g.kinematics_anchored_inline(q);
-    let rates = evaluate(g, sc, q, kin, &targets.at(t)).rates;
-    let next = step_from(
+    let rates = evaluate(g, &sc.control, q, kin, targets.at(0), floor).rates;
+    let next = advance(
         Integrator::Rk4,
-        t,
         q,
         sc.dt,
         &rates.qd,
         #[inline(always)]
-        |t_stage, q| {
+        |i, q| {
             let kin = g.kinematics_near_inline(q, &anchor);
-            evaluate(g, sc, q, kin, &targets.at(t_stage)).rates.qd
+            evaluate(g, &sc.control, q, kin, targets.at(i), floor).rates.qd
         },
     );
     (next, rates)

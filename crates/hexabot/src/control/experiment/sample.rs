@@ -46,23 +46,14 @@ impl Sample {
     /// checks every step with it and stops with [`ScenarioError::Diverged`](super::ScenarioError::Diverged).
     #[inline(always)]
     pub fn non_finite(&self) -> Option<&'static str> {
-        // the per-step fast test: x·0 is 0 for every finite x and NaN for NaN and ±∞, so
-        // the sum of the products is NaN exactly when some quantity is not finite (no
-        // branch per value; the sum of zeros cannot overflow)
-        let v = [
-            &self.q,
-            &self.qd,
-            &self.foot,
-            &self.foot_velocity,
-            &self.target.position,
-            &self.target.velocity,
-        ];
-        let mut zero = self.det * 0.0 + self.sigma_min * 0.0 + self.manipulability * 0.0;
-        zero += self.scale * 0.0 + self.damping * 0.0;
-        for x in v {
-            zero += x.x * 0.0 + x.y * 0.0 + x.z * 0.0;
-        }
-        if zero == 0.0 {
+        // the per-step fast test: a sum of finite numbers is finite unless it overflows,
+        // and a sum with a NaN or an infinity among its terms is not finite, so a finite
+        // sum clears every quantity at once (no branch per value; the pairs shorten the
+        // chain of additions). When it is not finite — a quantity is, or the finite ones
+        // overflowed together — the slow path looks at each.
+        let v = (self.q + self.qd) + (self.foot + self.foot_velocity) + (self.target.position + self.target.velocity);
+        let scalars = (self.det + self.sigma_min) + (self.manipulability + (self.scale + self.damping));
+        if ((v.x + v.y) + (v.z + scalars)).is_finite() {
             return None;
         }
         self.first_non_finite()
