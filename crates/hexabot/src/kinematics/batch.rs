@@ -5,10 +5,10 @@
 //! same straight-line code over consecutive elements, SIMD across configurations: the
 //! branch-free sines and cosines of `trig.rs`, then the closed forms of [`LegGeometry`]
 //! (`docs/conventions.md`; s23 and c23 by the angle-sum formulas). The loops run in
-//! groups of [`CHUNK`] configurations: their sines and cosines eight at a time
-//! ([`sin_cos_lanes`]), then the closed forms on the group's lanes while they are still in
-//! registers, then one store per result column, for the instruction set chosen once per
-//! process ([`dispatch`](crate::kernels::dispatch)); every path gives the same bits. The results
+//! chunks of [`CHUNK`] configurations: sines and cosines eight at a time
+//! ([`sin_cos_lanes`]) into arrays on the stack, then the closed forms in loops the
+//! compiler vectorizes, for the instruction set chosen once per process
+//! ([`dispatch`](crate::kernels::dispatch)); every path gives the same bits. The results
 //! equal the scalar closed forms of [`LegGeometry`] to rounding (`tests/batch.rs`). A
 //! group of lanes holding an angle beyond the trigonometric fast path
 //! ([`FAST_PATH_BOUND`]) goes to `f64::sin_cos`, lane by lane.
@@ -21,11 +21,12 @@ use crate::kernels::dispatch::dispatch;
 use crate::kernels::trig::sin_cos_lanes;
 use crate::kinematics::geometry::LegGeometry;
 
-/// Configurations evaluated together: one group of trigonometric lanes per joint (one
-/// 512-bit register on the AVX-512 path, two 256-bit ones on the AVX2 path,
-/// [`sin_cos_lanes`]), whose closed forms follow in registers before the group's results
-/// are stored; the last group of a batch may be partial.
-pub const CHUNK: usize = 8;
+/// Configurations per inner chunk (the sines and cosines of a chunk live on the stack).
+pub const CHUNK: usize = 256;
+
+/// Angles per trigonometric group: one 512-bit register on the AVX-512 path, two 256-bit
+/// ones on the AVX2 path ([`sin_cos_lanes`]).
+const LANES: usize = 8;
 
 /// Joint values of many configurations of a three-joint leg, one column per joint (rad).
 ///
@@ -134,50 +135,68 @@ impl FootJacobianBatch {
     }
 }
 
-/// The sines and cosines of `a_j = q_j + offset_j` for the configurations `lo..lo + CHUNK`
-/// (`s[j][l]`, `c[j][l]` for joint j, lane l; lanes past the batch's end evaluate zero
-/// angles and are not written): one [`sin_cos_lanes`] call per joint, which falls back to
-/// `trig::sin_cos` by itself when an angle is beyond the fast path.
-#[inline(always)]
-fn group_trig(g: &LegGeometry, q: [&[f64]; 3], lo: usize) -> ([[f64; CHUNK]; 3], [[f64; CHUNK]; 3]) {
-    let mut s = [[0.0; CHUNK]; 3];
-    let mut c = [[0.0; CHUNK]; 3];
-    for j in 0..3 {
-        let mut x = [0.0; CHUNK];
-        let qj = &q[j][lo..q[j].len().min(lo + CHUNK)];
-        for (x, &v) in x.iter_mut().zip(qj) {
-            *x = v + g.offsets[j];
-        }
-        (s[j], c[j]) = sin_cos_lanes(x);
-    }
-    (s, c)
+/// Sines and cosines of a chunk: `s[j][i]`, `c[j][i]` for joint j, configuration i.
+struct ChunkTrig {
+    s: [[f64; CHUNK]; 3],
+    c: [[f64; CHUNK]; 3],
 }
 
-/// Write the first `n` lanes of each of `values` to `out[k][lo..lo + n]`.
+/// Fill the sines and cosines of `a_j = q_j + offset_j` for configurations `lo..lo+n`.
 #[inline(always)]
-fn store<const K: usize>(out: [&mut [f64]; K], values: &[[f64; CHUNK]; K], lo: usize, n: usize) {
-    for (o, v) in out.into_iter().zip(values) {
-        o[lo..lo + n].copy_from_slice(&v[..n]);
+fn chunk_trig(g: &LegGeometry, q: [&[f64]; 3], lo: usize, n: usize, t: &mut ChunkTrig) {
+    for (j, column) in q.iter().enumerate() {
+        let qj = &column[lo..lo + n];
+        let (s, c) = (&mut t.s[j][..n], &mut t.c[j][..n]);
+        // LANES at a time (one 512-bit or two 256-bit registers); each group falls
+        // back to `trig::sin_cos` by itself when an angle is beyond the fast path
+        let off = g.offsets[j];
+        let mut i = 0;
+        while i + LANES <= n {
+            // a group's angles by one slice of known length: one vector load and add, no
+            // bounds check per lane
+            let mut x = [0.0; LANES];
+            for (x, &v) in x.iter_mut().zip(&qj[i..i + LANES]) {
+                *x = v + off;
+            }
+            let (sl, cl) = sin_cos_lanes(x);
+            s[i..i + LANES].copy_from_slice(&sl);
+            c[i..i + LANES].copy_from_slice(&cl);
+            i += LANES;
+        }
+        if i < n {
+            // the last, partial group, padded with zeros
+            let mut x = [0.0; LANES];
+            for l in 0..n - i {
+                x[l] = qj[i + l] + off;
+            }
+            let (sl, cl) = sin_cos_lanes(x);
+            s[i..n].copy_from_slice(&sl[..n - i]);
+            c[i..n].copy_from_slice(&cl[..n - i]);
+        }
     }
 }
 
 #[inline(always)]
 fn foot_positions_kernel(g: &LegGeometry, q: [&[f64]; 3], out: &mut FootBatch) {
     let n_all = q[0].len();
+    let mut t = ChunkTrig {
+        s: [[0.0; CHUNK]; 3],
+        c: [[0.0; CHUNK]; 3],
+    };
     let mut lo = 0;
     while lo < n_all {
         let n = CHUNK.min(n_all - lo);
-        let ([s1, s2, s3], [c1, c2, c3]) = group_trig(g, q, lo);
-        let mut v = [[0.0; CHUNK]; 3];
-        for i in 0..CHUNK {
+        chunk_trig(g, q, lo, n, &mut t);
+        let (x, y, z) = (&mut out.x[lo..lo + n], &mut out.y[lo..lo + n], &mut out.z[lo..lo + n]);
+        let ([s1, s2, s3], [c1, c2, c3]) = (&t.s, &t.c);
+        for i in 0..n {
             let s23 = s2[i] * c3[i] + c2[i] * s3[i];
             let c23 = c2[i] * c3[i] - s2[i] * s3[i];
             let rho = g.l1 + g.l2 * c2[i] + g.l3 * c23; // foot's distance from the coxa axis
-            v[0][i] = c1[i] * rho;
-            v[1][i] = s1[i] * rho;
-            v[2][i] = g.r0 + g.l2 * s2[i] + g.l3 * s23;
+            x[i] = c1[i] * rho;
+            y[i] = s1[i] * rho;
+            z[i] = g.r0 + g.l2 * s2[i] + g.l3 * s23;
         }
-        store([&mut out.x, &mut out.y, &mut out.z], &v, lo, n);
         lo += n;
     }
 }
@@ -185,44 +204,46 @@ fn foot_positions_kernel(g: &LegGeometry, q: [&[f64]; 3], out: &mut FootBatch) {
 #[inline(always)]
 fn foot_and_jacobians_kernel(g: &LegGeometry, q: [&[f64]; 3], out: &mut FootJacobianBatch) {
     let n_all = q[0].len();
+    let mut t = ChunkTrig {
+        s: [[0.0; CHUNK]; 3],
+        c: [[0.0; CHUNK]; 3],
+    };
     let mut lo = 0;
     while lo < n_all {
         let n = CHUNK.min(n_all - lo);
-        let ([s1, s2, s3], [c1, c2, c3]) = group_trig(g, q, lo);
-        // foot x, y, z, then J row-major, then det J
-        let mut v = [[0.0; CHUNK]; 13];
-        for i in 0..CHUNK {
+        chunk_trig(g, q, lo, n, &mut t);
+        let ([s1, s2, s3], [c1, c2, c3]) = (&t.s, &t.c);
+        let (x, y, z) = (
+            &mut out.foot.x[lo..lo + n],
+            &mut out.foot.y[lo..lo + n],
+            &mut out.foot.z[lo..lo + n],
+        );
+        let [j11, j12, j13, j21, j22, j23, j31, j32, j33] = &mut out.jacobian;
+        let (j11, j12, j13) = (&mut j11[lo..lo + n], &mut j12[lo..lo + n], &mut j13[lo..lo + n]);
+        let (j21, j22, j23) = (&mut j21[lo..lo + n], &mut j22[lo..lo + n], &mut j23[lo..lo + n]);
+        let (j31, j32, j33) = (&mut j31[lo..lo + n], &mut j32[lo..lo + n], &mut j33[lo..lo + n]);
+        let det = &mut out.det[lo..lo + n];
+        for i in 0..n {
             let s23 = s2[i] * c3[i] + c2[i] * s3[i];
             let c23 = c2[i] * c3[i] - s2[i] * s3[i];
             let rho = g.l1 + g.l2 * c2[i] + g.l3 * c23; // foot's distance from the coxa axis
             let h = g.l2 * s2[i] + g.l3 * s23; // foot height above the femur joint
             let l3s23 = g.l3 * s23;
             let l3c23 = g.l3 * c23;
-            v[0][i] = c1[i] * rho;
-            v[1][i] = s1[i] * rho;
-            v[2][i] = g.r0 + g.l2 * s2[i] + g.l3 * s23; // as LegGeometry::foot_position
-            v[3][i] = -s1[i] * rho;
-            v[4][i] = -c1[i] * h;
-            v[5][i] = -c1[i] * l3s23;
-            v[6][i] = c1[i] * rho;
-            v[7][i] = -s1[i] * h;
-            v[8][i] = -s1[i] * l3s23;
-            v[9][i] = 0.0;
-            v[10][i] = g.l2 * c2[i] + l3c23;
-            v[11][i] = l3c23;
-            v[12][i] = -g.l2 * g.l3 * s3[i] * rho; // det J, factorized (conventions.md)
+            x[i] = c1[i] * rho;
+            y[i] = s1[i] * rho;
+            z[i] = g.r0 + g.l2 * s2[i] + g.l3 * s23; // as LegGeometry::foot_position
+            j11[i] = -s1[i] * rho;
+            j12[i] = -c1[i] * h;
+            j13[i] = -c1[i] * l3s23;
+            j21[i] = c1[i] * rho;
+            j22[i] = -s1[i] * h;
+            j23[i] = -s1[i] * l3s23;
+            j31[i] = 0.0;
+            j32[i] = g.l2 * c2[i] + l3c23;
+            j33[i] = l3c23;
+            det[i] = -g.l2 * g.l3 * s3[i] * rho; // det J, factorized (conventions.md)
         }
-        let FootJacobianBatch { foot, jacobian, det } = out;
-        let [j11, j12, j13, j21, j22, j23, j31, j32, j33] = jacobian;
-        #[rustfmt::skip]
-        let columns = [
-            &mut foot.x[..], &mut foot.y[..], &mut foot.z[..],
-            &mut j11[..], &mut j12[..], &mut j13[..],
-            &mut j21[..], &mut j22[..], &mut j23[..],
-            &mut j31[..], &mut j32[..], &mut j33[..],
-            &mut det[..],
-        ];
-        store(columns, &v, lo, n);
         lo += n;
     }
 }

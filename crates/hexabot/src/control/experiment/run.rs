@@ -383,30 +383,37 @@ fn halt(rates: &mut Rates) {
 /// ```
 #[inline]
 pub fn step(g: &LegGeometry, sc: &Scenario, start: &Vector3<f64>, t: f64, q: &Vector3<f64>) -> (Vector3<f64>, Rates) {
-    dispatch!(step_inline(g, sc, start, t, q))
+    if is_plain(&sc.control) {
+        dispatch!(step_inline(g, sc, true, start, t, q))
+    } else {
+        dispatch!(step_inline(g, sc, false, start, t, q))
+    }
 }
 
-/// [`step`] inside the caller's dispatch.
+/// [`step`] inside the caller's dispatch, its rate control [plain](is_plain) if `plain`
+/// (a constant at each call, as in [`simulate_with`]'s loop).
 #[inline(always)]
 fn step_inline(
     g: &LegGeometry,
     sc: &Scenario,
+    plain: bool,
     start: &Vector3<f64>,
     t: f64,
     q: &Vector3<f64>,
 ) -> (Vector3<f64>, Rates) {
+    let control = loop_control(&sc.control, plain);
     if sc.integrator == Integrator::Euler {
         // one evaluation: no stage targets, no anchor
         let kin = g.kinematics_inline(q);
         let target = sc.command.target(start, t);
-        let rates = evaluate(g, &sc.control, q, kin, &target, pivot_floor(g)).rates;
+        let rates = evaluate(g, &control, q, kin, &target, pivot_floor(g)).rates;
         return (advance(Integrator::Euler, q, sc.dt, &rates.qd, |_, _| rates.qd), rates);
     }
     let floor = pivot_floor(g);
     let mut targets = StageTargets::new(&sc.command, start);
     targets.prepare(Integrator::Rk4, 0, t, sc.dt);
     let (kin, anchor) = g.kinematics_anchored_inline(q);
-    let rates = evaluate(g, &sc.control, q, kin, targets.at(0), floor).rates;
+    let rates = evaluate(g, &control, q, kin, targets.at(0), floor).rates;
     let next = advance(
         Integrator::Rk4,
         q,
@@ -415,7 +422,7 @@ fn step_inline(
         #[inline(always)]
         |i, q| {
             let kin = g.kinematics_near_inline(q, &anchor);
-            evaluate(g, &sc.control, q, kin, targets.at(i), floor).rates.qd
+            evaluate(g, &control, q, kin, targets.at(i), floor).rates.qd
         },
     );
     (next, rates)
