@@ -152,9 +152,11 @@ fn chunk_trig(g: &LegGeometry, q: [&[f64]; 3], lo: usize, n: usize, t: &mut Chun
         let off = g.offsets[j];
         let mut i = 0;
         while i + LANES <= n {
+            // a group's angles by one slice of known length: one vector load and add, no
+            // bounds check per lane
             let mut x = [0.0; LANES];
-            for (l, x) in x.iter_mut().enumerate() {
-                *x = qj[i + l] + off;
+            for (x, &v) in x.iter_mut().zip(&qj[i..i + LANES]) {
+                *x = v + off;
             }
             let (sl, cl) = sin_cos_lanes(x);
             s[i..i + LANES].copy_from_slice(&sl);
