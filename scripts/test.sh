@@ -66,8 +66,20 @@ if [ -f "$figures" ]; then echo "hexabot view browser test: $(tr -d ' \n' < "$fi
 figures="$target/tmp/view-browser-robot/result.json"
 if [ -f "$figures" ]; then echo "hexabot view --robot browser test: $(tr -d ' \n' < "$figures")"; fi
 
-# The outside checks, on the binary `cargo test` just built; each must pass.
 export HEXABOT_BIN="$target/debug/hexabot"
+
+# The Python package (crates/hexabot-py), built by pip through its maturin backend into
+# the same virtual environment, then its pytest suite (which also runs the command
+# above for the same-input comparisons). The dev profile: the library's dependencies
+# are already built for it, and the suite runs in seconds on it (docs/guide/python.md).
+echo "== crates/hexabot-py (pip install, pytest)"
+start=$SECONDS
+MATURIN_PEP517_ARGS="--profile dev" "$pyenv/bin/python" -m pip install --quiet --disable-pip-version-check \
+  "./crates/hexabot-py[test]"
+MPLBACKEND=Agg "$pyenv/bin/python" -m pytest -q crates/hexabot-py/tests
+echo "   ($((SECONDS - start)) s)"
+
+# The outside checks, on the binary `cargo test` just built; each must pass.
 passed=0
 failed=()
 for check in check_urdf check_mjcf check_servo_mujoco check_ik_reference check_seed_reference; do

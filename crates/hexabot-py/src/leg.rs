@@ -1,0 +1,926 @@
+//! `hexabot.Leg`: one leg's model and every per-configuration call on it, for one
+//! configuration (shape (n,)) or a batch (shape (N, n)), in SI units.
+
+use crate::array::{array, bool_array, out_shape, rows, Rows};
+use crate::error::{bad_input, ik_error, model_error, raise};
+use hexabot::dynamics::{forward_dynamics, inverse_dynamics, terms};
+use hexabot::export::{leg_mjcf, leg_urdf, ExportError, ServoGains};
+use hexabot::ik::{analytic, Analytic, Branch, GradientDescent, IkError, IkSolver, LevenbergMarquardt, Newton};
+use hexabot::kinematics::batch::{foot_and_jacobians, foot_positions, FootBatch, FootJacobianBatch, JointBatch};
+use hexabot::kinematics::{fk, jacobian, singularity};
+use hexabot::{DhFrame, Inertial, JointFriction, JointKind, JointLimits, LegModel, LegSpec, ModelError};
+use nalgebra::{IsometryMatrix3, Matrix3, Vector3};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+
+/// A validated leg: a modified-DH table with joint kinds, limits and inertias (SI).
+#[pyclass(frozen, module = "hexabot", name = "Leg")]
+pub struct Leg {
+    pub(crate) model: LegModel,
+}
+
+/// Run `f` on every row of `rows` (each `width` values in, `out_width` values out),
+/// the GIL released for a batch; an error names its row.
+fn map_rows<E: Send>(
+    py: Python<'_>,
+    rows: &Rows,
+    width: usize,
+    out_width: usize,
+    f: impl Fn(&[f64], &mut [f64]) -> Result<(), E> + Send + Sync,
+) -> Result<Vec<f64>, (Option<usize>, E)> {
+    let n = rows.len(width);
+    let run = || {
+        let mut out = vec![0.0; n * out_width];
+        for i in 0..n {
+            let o = &mut out[i * out_width..(i + 1) * out_width];
+            f(rows.row(i, width), o).map_err(|e| (Some(i), e))?;
+        }
+        Ok(out)
+    };
+    match rows.batch {
+        None => run().map_err(|(_, e)| (None, e)),
+        Some(_) => py.detach(run),
+    }
+}
+
+/// A 4×4 homogeneous transform, row-major, into `out`.
+fn write_transform(t: &IsometryMatrix3<f64>, out: &mut [f64]) {
+    let h = t.to_homogeneous();
+    for r in 0..4 {
+        for c in 0..4 {
+            out[4 * r + c] = h[(r, c)];
+        }
+    }
+}
+
+fn joint_kind(py: Python<'_>, word: &str) -> PyResult<JointKind> {
+    match word {
+        "revolute" => Ok(JointKind::Revolute),
+        "prismatic" => Ok(JointKind::Prismatic),
+        "fixed" => Ok(JointKind::Fixed),
+        other => Err(raise(
+            py,
+            "BadInput",
+            format!("joint kind '{other}' is not one of revolute, prismatic, fixed"),
+            |d| d.set_item("value", other),
+        )),
+    }
+}
+
+/// One DH row from a dict: name, joint, d, alpha, r, theta (m, rad), optional limits
+/// (lower, upper), mass (kg), com (m), inertia (3×3 about the com, kg·m²), armature,
+/// friction_viscous, friction_coulomb.
+fn frame_from_dict(py: Python<'_>, i: usize, row: &Bound<'_, PyDict>) -> PyResult<DhFrame> {
+    const KEYS: [&str; 13] = [
+        "name",
+        "joint",
+        "d",
+        "alpha",
+        "r",
+        "theta",
+        "limits",
+        "mass",
+        "com",
+        "inertia",
+        "armature",
+        "friction_viscous",
+        "friction_coulomb",
+    ];
+    for key in row.keys() {
+        let key: String = key.extract()?;
+        if !KEYS.contains(&key.as_str()) {
+            return Err(raise(
+                py,
+                "BadInput",
+                format!("row {i}: unknown key '{key}' (expected {})", KEYS.join(", ")),
+                |d| {
+                    d.set_item("row", i)?;
+                    d.set_item("key", &key)
+                },
+            ));
+        }
+    }
+    let number = |key: &str| -> PyResult<f64> {
+        match row.get_item(key)? {
+            Some(v) => v.extract::<f64>().map_err(|_| {
+                raise(py, "BadInput", format!("row {i}: {key} must be a number (SI)"), |d| {
+                    d.set_item("row", i)?;
+                    d.set_item("key", key)
+                })
+            }),
+            None => Ok(0.0),
+        }
+    };
+    let name = match row.get_item("name")? {
+        Some(v) => v.extract::<String>()?,
+        None => format!("frame{}", i + 1),
+    };
+    let joint = match row.get_item("joint")? {
+        Some(v) => joint_kind(py, &v.extract::<String>()?)?,
+        None => JointKind::Revolute,
+    };
+    let limits = match row.get_item("limits")? {
+        Some(v) if !v.is_none() => {
+            let [lower, upper]: [f64; 2] = v
+                .extract()
+                .map_err(|_| bad_input(py, format!("row {i}: limits must be (lower, upper), rad or m")))?;
+            Some(JointLimits { lower, upper })
+        }
+        _ => None,
+    };
+    let inertial = match row.get_item("mass")? {
+        Some(m) => {
+            let mass: f64 = m.extract()?;
+            let com: [f64; 3] = match row.get_item("com")? {
+                Some(c) => c.extract()?,
+                None => [0.0; 3],
+            };
+            let inertia: [[f64; 3]; 3] = match row.get_item("inertia")? {
+                Some(c) => c.extract()?,
+                None => [[0.0; 3]; 3],
+            };
+            let inertia = Matrix3::from_fn(|r, c| inertia[r][c]);
+            let inertial = Inertial::new(mass, Vector3::from(com), inertia).map_err(|e| {
+                raise(py, "BadInput", format!("row {i} ('{name}'): {e}"), |d| {
+                    d.set_item("row", i)
+                })
+            })?;
+            Some(inertial)
+        }
+        None => None,
+    };
+    Ok(DhFrame {
+        name,
+        joint,
+        d: number("d")?,
+        alpha: number("alpha")?,
+        r: number("r")?,
+        theta: number("theta")?,
+        limits,
+        inertial,
+        friction: JointFriction {
+            viscous: number("friction_viscous")?,
+            coulomb: number("friction_coulomb")?,
+        },
+        armature: number("armature")?,
+    })
+}
+
+impl Leg {
+    fn dof(&self) -> usize {
+        self.model.dof()
+    }
+
+    fn q_rows(&self, py: Python<'_>, q: &Bound<'_, PyAny>) -> PyResult<Rows> {
+        rows(py, q, self.dof(), "q")
+    }
+
+    /// Three joint-sized inputs of one shape (q, and qd, qdd or tau).
+    fn three_rows(
+        &self,
+        py: Python<'_>,
+        inputs: [(&Bound<'_, PyAny>, &'static str); 3],
+    ) -> PyResult<(Rows, Rows, Rows)> {
+        let n = self.dof();
+        let [a, b, c] = inputs.map(|(obj, what)| rows(py, obj, n, what));
+        let (a, b, c) = (a?, b?, c?);
+        if a.batch != b.batch || a.batch != c.batch {
+            let count = |r: &Rows| r.batch.map_or(-1, |n| n as i64);
+            return Err(raise(
+                py,
+                "BadInput",
+                format!(
+                    "{}, {} and {} must have the same shape: (n,) each, or (N, n) with the same N",
+                    inputs[0].1, inputs[1].1, inputs[2].1
+                ),
+                |d| d.set_item("rows", (count(&a), count(&b), count(&c))),
+            ));
+        }
+        Ok((a, b, c))
+    }
+
+    fn joint_batch(rows: &Rows) -> JointBatch {
+        let mut batch = JointBatch::with_capacity(rows.len(3));
+        for r in rows.data.chunks_exact(3) {
+            batch.push([r[0], r[1], r[2]]);
+        }
+        batch
+    }
+
+    /// Check every row's joint values (count, finite, domain) before a batch kernel.
+    fn check_rows(&self, py: Python<'_>, rows: &Rows) -> PyResult<()> {
+        let n = self.dof();
+        map_rows(py, rows, n, 0, |q, _| self.model.check_joints(q, false))
+            .map(|_| ())
+            .map_err(|(row, e)| model_error(py, &e, row))
+    }
+}
+
+/// The singularity classification of one configuration as the `singularity` object of
+/// `--json` (SI: the coxa-axis distance in m).
+fn singularity_dict<'py>(py: Python<'py>, c: &singularity::Classification) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("singular", c.singular)?;
+    d.set_item("rank", c.rank)?;
+    d.set_item("sigma_min", c.sigma_min)?;
+    d.set_item("det", c.det)?;
+    let loci: Vec<&str> = c.approached().map(|l| l.locus.as_str()).collect();
+    d.set_item("loci", loci)?;
+    let distances = PyList::empty(py);
+    for l in &c.loci {
+        let e = PyDict::new(py);
+        e.set_item("locus", l.locus.as_str())?;
+        e.set_item("distance", l.distance)?;
+        e.set_item("distance_unit", l.locus.distance_unit())?;
+        e.set_item("on", l.on)?;
+        e.set_item("near", l.near)?;
+        distances.append(e)?;
+    }
+    d.set_item("distances", distances)?;
+    Ok(d)
+}
+
+fn export_error(py: Python<'_>, e: &ExportError) -> PyErr {
+    match e {
+        ExportError::Dynamics(m) => raise(py, "BadInput", e.to_string(), |d| {
+            if let ModelError::NoInertia { joint, .. } = m {
+                d.set_item("joint", joint)?;
+            }
+            Ok(())
+        }),
+        ExportError::BadGain { name, value, .. } => raise(py, "BadInput", e.to_string(), |d| {
+            d.set_item("gain", name)?;
+            d.set_item("value", value)
+        }),
+    }
+}
+
+#[pymethods]
+impl Leg {
+    /// The report's leg (models/seed-leg.toml): r0 = 20 mm, L1 = 50, L2 = 90, L3 = 140 mm.
+    #[staticmethod]
+    fn default() -> Self {
+        Leg {
+            model: LegModel::seed_default(),
+        }
+    }
+
+    /// A leg from DH rows: a list of dicts, or an (F, 4) array of (d, alpha, r, theta)
+    /// with `kinds` (one word per row).
+    #[staticmethod]
+    #[pyo3(signature = (rows, kinds=None, name="leg", gravity=None))]
+    fn from_dh(
+        py: Python<'_>,
+        rows: &Bound<'_, PyAny>,
+        kinds: Option<Vec<String>>,
+        name: &str,
+        gravity: Option<[f64; 3]>,
+    ) -> PyResult<Self> {
+        let mut frames = Vec::new();
+        if let Ok(list) = rows.cast::<PyList>() {
+            if list.iter().all(|r| r.is_instance_of::<PyDict>()) && kinds.is_none() {
+                for (i, row) in list.iter().enumerate() {
+                    frames.push(frame_from_dict(py, i, row.cast::<PyDict>()?)?);
+                }
+            }
+        }
+        if frames.is_empty() {
+            let table = crate::array::rows(py, rows, 4, "rows")?;
+            let n = table.len(4);
+            let kinds = kinds.unwrap_or_else(|| vec!["revolute".to_string(); n]);
+            if kinds.len() != n {
+                return Err(raise(
+                    py,
+                    "BadInput",
+                    format!("kinds: {} words for {n} DH rows", kinds.len()),
+                    |d| {
+                        d.set_item("expected", n)?;
+                        d.set_item("got", kinds.len())
+                    },
+                ));
+            }
+            for (i, kind) in kinds.iter().enumerate() {
+                let r = table.row(i, 4);
+                frames.push(DhFrame {
+                    name: format!("frame{}", i + 1),
+                    joint: joint_kind(py, kind)?,
+                    d: r[0],
+                    alpha: r[1],
+                    r: r[2],
+                    theta: r[3],
+                    ..Default::default()
+                });
+            }
+        }
+        let mut spec = LegSpec {
+            name: name.to_string(),
+            frames,
+            ..Default::default()
+        };
+        if let Some(g) = gravity {
+            spec.gravity = Vector3::from(g);
+        }
+        LegModel::new(spec)
+            .map(|model| Leg { model })
+            .map_err(|e| model_error(py, &e, None))
+    }
+
+    /// The leg's name.
+    #[getter]
+    fn name(&self) -> &str {
+        self.model.name()
+    }
+
+    /// Number of joints.
+    #[getter]
+    fn n(&self) -> usize {
+        self.dof()
+    }
+
+    /// The joints' frame names, in joint order.
+    #[getter]
+    fn names(&self) -> Vec<String> {
+        (0..self.dof()).map(|j| self.model.joint(j).name.clone()).collect()
+    }
+
+    /// Every DH frame's name (joints and fixed rows), in table order.
+    #[getter]
+    fn frame_names(&self) -> Vec<String> {
+        self.model.frames().iter().map(|f| f.name.clone()).collect()
+    }
+
+    /// Each joint's kind: `revolute` or `prismatic`.
+    #[getter]
+    fn kinds(&self) -> Vec<&'static str> {
+        (0..self.dof()).map(|j| self.model.joint(j).joint.as_str()).collect()
+    }
+
+    /// Each joint's (lower, upper) limits (rad or m), or None.
+    #[getter]
+    fn limits(&self) -> Vec<Option<(f64, f64)>> {
+        (0..self.dof())
+            .map(|j| self.model.joint(j).limits.map(|l| (l.lower, l.upper)))
+            .collect()
+    }
+
+    /// The standing configuration (rad or m): the seed's (30°, 20°, −110°) when inside
+    /// the limits, else the middle of each range.
+    #[getter]
+    fn standing(&self) -> Vec<f64> {
+        self.model.standing_configuration()
+    }
+
+    /// The report's lengths (r0, L1, L2, L3) in m when the leg has its structure, else None.
+    #[getter]
+    fn lengths(&self) -> Option<(f64, f64, f64, f64)> {
+        self.model.geometry().map(|g| (g.r0, g.l1, g.l2, g.l3))
+    }
+
+    fn __repr__(&self) -> String {
+        format!("Leg(name={:?}, n={})", self.model.name(), self.dof())
+    }
+
+    /// The foot's pose in frame 0: (4, 4), or (N, 4, 4).
+    fn fk<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        let rows = self.q_rows(py, q)?;
+        let out = map_rows(py, &rows, self.dof(), 16, |q, o| {
+            write_transform(&fk::foot_transform(&self.model, q)?, o);
+            Ok(())
+        })
+        .map_err(|(row, e)| model_error(py, &e, row))?;
+        array(py, &out_shape(&rows, &[4, 4]), out)
+    }
+
+    /// Every DH frame's pose in frame 0: (F, 4, 4), or (N, F, 4, 4); F = len(frame_names).
+    fn frames<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        let rows = self.q_rows(py, q)?;
+        let f = self.model.frames().len();
+        let out = map_rows(py, &rows, self.dof(), 16 * f, |q, o| {
+            let poses = fk::frame_poses(&self.model, q)?;
+            for (pose, o) in poses.as_slice().iter().zip(o.chunks_exact_mut(16)) {
+                write_transform(pose, o);
+            }
+            Ok(())
+        })
+        .map_err(|(row, e)| model_error(py, &e, row))?;
+        array(py, &out_shape(&rows, &[f, 4, 4]), out)
+    }
+
+    /// The foot's position in frame 0, m: (3,), or (N, 3) (a batch of a leg with the
+    /// report's structure goes through the library's SIMD batch path).
+    fn foot<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        let rows = self.q_rows(py, q)?;
+        if let (Some(g), Some(_)) = (self.model.geometry(), rows.batch) {
+            self.check_rows(py, &rows)?;
+            let out = py.detach(|| {
+                let mut feet = FootBatch::default();
+                foot_positions(g, &Self::joint_batch(&rows), &mut feet);
+                let mut out = Vec::with_capacity(3 * feet.x.len());
+                for i in 0..feet.x.len() {
+                    out.extend([feet.x[i], feet.y[i], feet.z[i]]);
+                }
+                out
+            });
+            return array(py, &out_shape(&rows, &[3]), out);
+        }
+        let out = map_rows(py, &rows, self.dof(), 3, |q, o| {
+            o.copy_from_slice(fk::foot_position(&self.model, q)?.as_slice());
+            Ok(())
+        })
+        .map_err(|(row, e)| model_error(py, &e, row))?;
+        array(py, &out_shape(&rows, &[3]), out)
+    }
+
+    /// The position Jacobian ∂foot/∂q in frame 0 (m/rad; m/m for prismatic joints):
+    /// (3, n), or (N, 3, n).
+    fn jacobian<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        let rows = self.q_rows(py, q)?;
+        let n = self.dof();
+        if let (Some(_), Some(_)) = (self.model.geometry(), rows.batch) {
+            let (_, jac, _) = self.foot_jacobian_batch(py, &rows)?;
+            return array(py, &out_shape(&rows, &[3, 3]), jac);
+        }
+        let out = map_rows(py, &rows, n, 3 * n, |q, o| {
+            let j = jacobian::position_jacobian(&self.model, q)?;
+            let v = j.view();
+            for r in 0..3 {
+                for c in 0..n {
+                    o[n * r + c] = v[(r, c)];
+                }
+            }
+            Ok(())
+        })
+        .map_err(|(row, e)| model_error(py, &e, row))?;
+        array(py, &out_shape(&rows, &[3, n]), out)
+    }
+
+    /// The geometric Jacobian (linear rows over angular rows, frame 0): (6, n), or (N, 6, n).
+    fn geometric_jacobian<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        let rows = self.q_rows(py, q)?;
+        let n = self.dof();
+        let out = map_rows(py, &rows, n, 6 * n, |q, o| {
+            let j = jacobian::geometric_jacobian(&self.model, q)?;
+            let v = j.view();
+            for r in 0..6 {
+                for c in 0..n {
+                    o[n * r + c] = v[(r, c)];
+                }
+            }
+            Ok(())
+        })
+        .map_err(|(row, e)| model_error(py, &e, row))?;
+        array(py, &out_shape(&rows, &[6, n]), out)
+    }
+
+    /// det J of the 3×3 position Jacobian, m³: a float, or (N,). Needs three joints.
+    fn det_j<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        let rows = self.q_rows(py, q)?;
+        if self.dof() != 3 {
+            return Err(raise(
+                py,
+                "BadInput",
+                format!(
+                    "det J needs a square position Jacobian (3 joints); this leg has {}",
+                    self.dof()
+                ),
+                |d| d.set_item("dof", self.dof()),
+            ));
+        }
+        if let (Some(_), Some(_)) = (self.model.geometry(), rows.batch) {
+            let (_, _, det) = self.foot_jacobian_batch(py, &rows)?;
+            return array(py, &out_shape(&rows, &[]), det);
+        }
+        let out = map_rows(py, &rows, 3, 1, |q, o| {
+            o[0] = match self.model.geometry() {
+                Some(g) => {
+                    self.model.check_joints(q, false)?;
+                    g.det_jacobian(&Vector3::new(q[0], q[1], q[2]))
+                }
+                None => jacobian::position_jacobian(&self.model, q)?
+                    .square()
+                    .map_or(0.0, |m| m.determinant()),
+            };
+            Ok(())
+        })
+        .map_err(|(row, e)| model_error(py, &e, row))?;
+        match rows.batch {
+            None => Ok(out[0].into_pyobject(py)?.into_any()),
+            Some(_) => array(py, &out_shape(&rows, &[]), out),
+        }
+    }
+
+    /// Foot (3,), position Jacobian (3, 3) and det J together, through the library's
+    /// batch path: for (N, 3) input, arrays (N, 3), (N, 3, 3), (N,). Needs the report's
+    /// structure.
+    fn foot_jacobian<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        let rows = self.q_rows(py, q)?;
+        let (foot, jac, det) = self.foot_jacobian_batch(py, &rows)?;
+        let foot = array(py, &out_shape(&rows, &[3]), foot)?;
+        let jac = array(py, &out_shape(&rows, &[3, 3]), jac)?;
+        let det = match rows.batch {
+            None => det[0].into_pyobject(py)?.into_any(),
+            Some(_) => array(py, &out_shape(&rows, &[]), det)?,
+        };
+        Ok((foot, jac, det).into_pyobject(py)?.into_any())
+    }
+
+    /// The singularity classification as in `--json` (SI): a dict, or a list of dicts.
+    /// `knee_angle` (rad) and `coxa_distance` (m) say what counts as near a locus.
+    #[pyo3(signature = (q, knee_angle=None, coxa_distance=None))]
+    fn singularity<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        knee_angle: Option<f64>,
+        coxa_distance: Option<f64>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let mut tol = singularity::Tolerance::default();
+        for (value, field, what) in [
+            (knee_angle, &mut tol.knee_angle, "knee_angle"),
+            (coxa_distance, &mut tol.coxa_distance, "coxa_distance"),
+        ] {
+            if let Some(v) = value {
+                if !v.is_finite() || v < 0.0 {
+                    return Err(raise(
+                        py,
+                        "BadInput",
+                        format!("{what} = {v} must be a finite number ≥ 0 (SI)"),
+                        |d| {
+                            d.set_item("option", what)?;
+                            d.set_item("value", v)
+                        },
+                    ));
+                }
+                *field = v;
+            }
+        }
+        let rows = self.q_rows(py, q)?;
+        let n = self.dof();
+        let mut all = Vec::with_capacity(rows.len(n));
+        for i in 0..rows.len(n) {
+            let row = rows.batch.map(|_| i);
+            let c = singularity::classify(&self.model, rows.row(i, n), &tol).map_err(|e| model_error(py, &e, row))?;
+            all.push(singularity_dict(py, &c)?);
+        }
+        match rows.batch {
+            None => Ok(all.remove(0).into_any()),
+            Some(_) => Ok(PyList::new(py, all)?.into_any()),
+        }
+    }
+
+    /// Inverse kinematics of the foot position `target` (m, frame 0): (3,) or (N, 3).
+    #[pyo3(signature = (target, method="analytic", seed=None, q1_if_free=0.0, tolerance=None, max_iterations=None))]
+    #[allow(clippy::too_many_arguments)] // the Python signature: keywords with defaults
+    fn ik<'py>(
+        &self,
+        py: Python<'py>,
+        target: &Bound<'py, PyAny>,
+        method: &str,
+        seed: Option<&Bound<'py, PyAny>>,
+        q1_if_free: f64,
+        tolerance: Option<f64>,
+        max_iterations: Option<usize>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let targets = rows(py, target, 3, "target")?;
+        if method == "analytic" && seed.is_none() {
+            return self.ik_analytic(py, &targets, q1_if_free);
+        }
+        let mut lm = LevenbergMarquardt::default();
+        let mut newton = Newton::default();
+        let mut gradient = GradientDescent::default();
+        if let Some(t) = tolerance {
+            lm.tolerance = t;
+            newton.tolerance = t;
+            gradient.threshold = 0.5 * t * t; // its stop is on the cost ½‖f − X‖², m²
+        }
+        if let Some(m) = max_iterations {
+            lm.max_iterations = m;
+            newton.max_iterations = m;
+            gradient.max_iterations = m;
+        }
+        let solver: &(dyn IkSolver + Sync) = match method {
+            "analytic" => &Analytic,
+            "lm" => &lm,
+            "newton" => &newton,
+            "gradient" => &gradient,
+            other => {
+                return Err(raise(
+                    py,
+                    "BadInput",
+                    format!("method '{other}' is not one of analytic, lm, newton, gradient"),
+                    |d| d.set_item("value", other),
+                ))
+            }
+        };
+        let n = self.dof();
+        let seed = match seed {
+            Some(s) => rows(py, s, n, "seed")?,
+            None => Rows {
+                data: self.model.standing_configuration(),
+                batch: None,
+            },
+        };
+        if seed.batch.is_some() && seed.batch != targets.batch {
+            return Err(bad_input(
+                py,
+                "seed: one seed (n,) for all targets, or (N, n) with one per target",
+            ));
+        }
+        let count = targets.len(3);
+        let solve = || -> Result<Vec<_>, (Option<usize>, IkError)> {
+            (0..count)
+                .map(|i| {
+                    let s = if seed.batch.is_some() {
+                        seed.row(i, n)
+                    } else {
+                        seed.row(0, n)
+                    };
+                    let target = Vector3::from_column_slice(targets.row(i, 3));
+                    solver
+                        .solve(&self.model, &target, s)
+                        .map_err(|e| (targets.batch.map(|_| i), e))
+                })
+                .collect()
+        };
+        let solutions = match targets.batch {
+            None => solve(),
+            Some(_) => py.detach(solve),
+        }
+        .map_err(|(row, e)| ik_error(py, &e, row))?;
+        let d = PyDict::new(py);
+        let q: Vec<f64> = solutions.iter().flat_map(|s| s.q.iter().copied()).collect();
+        d.set_item("q", array(py, &out_shape(&targets, &[n]), q)?)?;
+        let residual: Vec<f64> = solutions.iter().map(|s| s.residual).collect();
+        let iterations: Vec<usize> = solutions.iter().map(|s| s.iterations).collect();
+        let within: Vec<bool> = solutions.iter().map(|s| s.within_limits).collect();
+        let branch: Vec<Option<&str>> = solutions.iter().map(|s| s.branch.map(Branch::as_str)).collect();
+        match targets.batch {
+            None => {
+                d.set_item("residual", residual[0])?;
+                d.set_item("iterations", iterations[0])?;
+                d.set_item("within_limits", within[0])?;
+                d.set_item("branch", branch[0])?;
+            }
+            Some(_) => {
+                d.set_item("residual", array(py, &[count], residual)?)?;
+                d.set_item("iterations", iterations)?;
+                d.set_item("within_limits", bool_array(py, &[count], within)?)?;
+                d.set_item("branch", branch)?;
+            }
+        }
+        d.set_item("method", solver.name())?;
+        Ok(d.into_any())
+    }
+
+    /// Inverse dynamics (RNEA): the joint torques (N·m; N for prismatic joints) that give
+    /// accelerations `qdd` at (q, qd). (n,) or (N, n) each.
+    fn rnea<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+        qdd: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let (q, qd, qdd) = self.three_rows(py, [(q, "q"), (qd, "qd"), (qdd, "qdd")])?;
+        self.dynamics_rows(py, &q, &qd, &qdd, inverse_dynamics)
+    }
+
+    /// Forward dynamics (ABA): the joint accelerations (rad/s²) under torques `tau`
+    /// (N·m) at (q, qd). (n,) or (N, n) each.
+    fn aba<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+        tau: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let (q, qd, tau) = self.three_rows(py, [(q, "q"), (qd, "qd"), (tau, "tau")])?;
+        self.dynamics_rows(py, &q, &qd, &tau, forward_dynamics)
+    }
+
+    /// The joint-space mass matrix M(q) (kg·m²): (n, n), or (N, n, n).
+    fn mass_matrix<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        let rows = self.q_rows(py, q)?;
+        let n = self.dof();
+        let zeros = vec![0.0; n];
+        let out = map_rows(py, &rows, n, n * n, |q, o| {
+            let t = terms(&self.model, q, &zeros)?;
+            for r in 0..n {
+                for c in 0..n {
+                    o[n * r + c] = t.mass_matrix[(r, c)];
+                }
+            }
+            Ok(())
+        })
+        .map_err(|(row, e)| model_error(py, &e, row))?;
+        array(py, &out_shape(&rows, &[n, n]), out)
+    }
+
+    /// The gravity torques g(q) (N·m) in M q̈ + C q̇ + g = τ: (n,), or (N, n).
+    fn gravity<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        let rows = self.q_rows(py, q)?;
+        let n = self.dof();
+        let zeros = vec![0.0; n];
+        let out = map_rows(py, &rows, n, n, |q, o| {
+            o.copy_from_slice(terms(&self.model, q, &zeros)?.gravity.as_slice());
+            Ok(())
+        })
+        .map_err(|(row, e)| model_error(py, &e, row))?;
+        array(py, &out_shape(&rows, &[n]), out)
+    }
+
+    /// The Coriolis and centrifugal torques C(q, q̇) q̇ (N·m): (n,), or (N, n).
+    fn coriolis<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let (q, qd, _) = self.three_rows(py, [(q, "q"), (qd, "qd"), (qd, "qd")])?;
+        let n = self.dof();
+        let both = Rows {
+            data: q
+                .data
+                .chunks_exact(n)
+                .zip(qd.data.chunks_exact(n))
+                .flat_map(|(a, b)| a.iter().chain(b).copied())
+                .collect(),
+            batch: q.batch,
+        };
+        let out = map_rows(py, &both, 2 * n, n, |qq, o| {
+            o.copy_from_slice(terms(&self.model, &qq[..n], &qq[n..])?.coriolis.as_slice());
+            Ok(())
+        })
+        .map_err(|(row, e)| model_error(py, &e, row))?;
+        array(py, &out_shape(&q, &[n]), out)
+    }
+
+    /// Kinetic and potential energy (J; potential zero at frame 0's origin): a tuple of
+    /// floats, or two (N,) arrays.
+    fn energies<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let (q, qd, _) = self.three_rows(py, [(q, "q"), (qd, "qd"), (qd, "qd")])?;
+        let n = self.dof();
+        let both = Rows {
+            data: q
+                .data
+                .chunks_exact(n)
+                .zip(qd.data.chunks_exact(n))
+                .flat_map(|(a, b)| a.iter().chain(b).copied())
+                .collect(),
+            batch: q.batch,
+        };
+        let out = map_rows(py, &both, 2 * n, 2, |qq, o| {
+            let t = terms(&self.model, &qq[..n], &qq[n..])?;
+            o.copy_from_slice(&[t.kinetic_energy, t.potential_energy]);
+            Ok(())
+        })
+        .map_err(|(row, e)| model_error(py, &e, row))?;
+        match q.batch {
+            None => Ok((out[0], out[1]).into_pyobject(py)?.into_any()),
+            Some(count) => {
+                let kinetic = out.iter().step_by(2).copied().collect();
+                let potential = out.iter().skip(1).step_by(2).copied().collect();
+                Ok((array(py, &[count], kinetic)?, array(py, &[count], potential)?)
+                    .into_pyobject(py)?
+                    .into_any())
+            }
+        }
+    }
+
+    /// The leg as URDF text (ROS, Pinocchio), the same as `hexabot export --format urdf`.
+    #[pyo3(signature = (kp=8.0, kv=0.15, torque_limit=1.5))]
+    fn to_urdf(&self, py: Python<'_>, kp: f64, kv: f64, torque_limit: f64) -> PyResult<String> {
+        let gains = ServoGains { kp, kv, torque_limit };
+        leg_urdf(&self.model, &gains).map_err(|e| export_error(py, &e))
+    }
+
+    /// The leg as MuJoCo MJCF text with position servos, as `hexabot export --format mjcf`.
+    #[pyo3(signature = (kp=8.0, kv=0.15, torque_limit=1.5))]
+    fn to_mjcf(&self, py: Python<'_>, kp: f64, kv: f64, torque_limit: f64) -> PyResult<String> {
+        let gains = ServoGains { kp, kv, torque_limit };
+        leg_mjcf(&self.model, &gains).map_err(|e| export_error(py, &e))
+    }
+}
+
+type DynamicsFn = fn(&LegModel, &[f64], &[f64], &[f64]) -> Result<nalgebra::DVector<f64>, ModelError>;
+
+impl Leg {
+    fn dynamics_rows<'py>(
+        &self,
+        py: Python<'py>,
+        a: &Rows,
+        b: &Rows,
+        c: &Rows,
+        f: DynamicsFn,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let n = self.dof();
+        let all = Rows {
+            data: (0..a.len(n))
+                .flat_map(|i| a.row(i, n).iter().chain(b.row(i, n)).chain(c.row(i, n)).copied())
+                .collect(),
+            batch: a.batch,
+        };
+        let out = map_rows(py, &all, 3 * n, n, |v, o| {
+            o.copy_from_slice(f(&self.model, &v[..n], &v[n..2 * n], &v[2 * n..])?.as_slice());
+            Ok(())
+        })
+        .map_err(|(row, e)| model_error(py, &e, row))?;
+        array(py, &out_shape(a, &[n]), out)
+    }
+
+    /// Foot, Jacobian (row-major 3×3) and det J of every row, through the batch path.
+    fn foot_jacobian_batch(&self, py: Python<'_>, rows: &Rows) -> PyResult<(Vec<f64>, Vec<f64>, Vec<f64>)> {
+        let Some(g) = self.model.geometry() else {
+            return Err(raise(
+                py,
+                "NoClosedForm",
+                "foot_jacobian needs the report's structure (docs/conventions.md); use foot and jacobian",
+                |_| Ok(()),
+            ));
+        };
+        self.check_rows(py, rows)?;
+        let run = || {
+            let mut out = FootJacobianBatch::default();
+            foot_and_jacobians(g, &Self::joint_batch(rows), &mut out);
+            let count = out.det.len();
+            let mut foot = Vec::with_capacity(3 * count);
+            let mut jac = Vec::with_capacity(9 * count);
+            for i in 0..count {
+                foot.extend([out.foot.x[i], out.foot.y[i], out.foot.z[i]]);
+                jac.extend(out.jacobian.iter().map(|column| column[i]));
+            }
+            (foot, jac, out.det)
+        };
+        Ok(match rows.batch {
+            None => run(),
+            Some(_) => py.detach(run),
+        })
+    }
+
+    fn ik_analytic<'py>(&self, py: Python<'py>, targets: &Rows, q1_if_free: f64) -> PyResult<Bound<'py, PyAny>> {
+        let d = PyDict::new(py);
+        match targets.batch {
+            None => {
+                let target = Vector3::from_column_slice(targets.row(0, 3));
+                let set =
+                    analytic::solve_all_model(&self.model, &target, q1_if_free).map_err(|e| ik_error(py, &e, None))?;
+                let s = set.as_slice();
+                let q: Vec<f64> = s.iter().flat_map(|b| b.q.iter().copied()).collect();
+                d.set_item("q", array(py, &[s.len(), 3], q)?)?;
+                d.set_item("branches", s.iter().map(|b| b.branch.as_str()).collect::<Vec<_>>())?;
+                d.set_item(
+                    "within_limits",
+                    bool_array(py, &[s.len()], s.iter().map(|b| b.within_limits).collect())?,
+                )?;
+                d.set_item(
+                    "residual",
+                    array(py, &[s.len()], s.iter().map(|b| b.residual).collect())?,
+                )?;
+                d.set_item("q1_free", set.q1_free)?;
+            }
+            Some(count) => {
+                if self.model.geometry().is_none() {
+                    let e = IkError::NoClosedForm {
+                        reason: "the DH table does not have the report's structure (docs/conventions.md, the seed leg)",
+                    };
+                    return Err(ik_error(py, &e, None));
+                }
+                let solved = py.detach(|| -> Result<_, (usize, IkError)> {
+                    let mut q = vec![0.0; count * 12];
+                    let mut valid = vec![false; count * 4];
+                    let mut within = vec![false; count * 4];
+                    let mut residual = vec![0.0; count * 4];
+                    for i in 0..count {
+                        let target = Vector3::from_column_slice(targets.row(i, 3));
+                        let set = match analytic::solve_all_model(&self.model, &target, q1_if_free) {
+                            Ok(set) => set,
+                            Err(IkError::Unreachable { .. }) => continue,
+                            Err(e) => return Err((i, e)),
+                        };
+                        for s in set.as_slice() {
+                            let k = Branch::ALL.iter().position(|b| *b == s.branch).unwrap_or(0);
+                            let at = 4 * i + k;
+                            q[3 * at..3 * at + 3].copy_from_slice(s.q.as_slice());
+                            valid[at] = true;
+                            within[at] = s.within_limits;
+                            residual[at] = s.residual;
+                        }
+                    }
+                    Ok((q, valid, within, residual))
+                });
+                let (q, valid, within, residual) = solved.map_err(|(i, e)| ik_error(py, &e, Some(i)))?;
+                d.set_item("q", array(py, &[count, 4, 3], q)?)?;
+                d.set_item("branches", Branch::ALL.iter().map(|b| b.as_str()).collect::<Vec<_>>())?;
+                d.set_item("valid", bool_array(py, &[count, 4], valid)?)?;
+                d.set_item("within_limits", bool_array(py, &[count, 4], within)?)?;
+                d.set_item("residual", array(py, &[count, 4], residual)?)?;
+            }
+        }
+        Ok(d.into_any())
+    }
+}

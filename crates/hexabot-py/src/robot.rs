@@ -1,0 +1,249 @@
+//! `hexabot.Robot`: the six-legged robot, its body poses and its walk (SI units).
+
+use crate::array::{array, bool_array};
+use crate::error::{bad_input, ik_error, raise};
+use hexabot::hexapod::body_pose::{solve_body_pose, BodyPose, LegPoseError};
+use hexabot::hexapod::body_trajectory::{BodyCommand, Scenario};
+use hexabot::hexapod::gait::{Gait, GaitKind};
+use hexabot::hexapod::swing::SwingPath;
+use hexabot::hexapod::walk::{run, WalkParams};
+use hexabot::{HexapodModel, LegId};
+use nalgebra::Vector3;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+/// A validated robot: six legs mounted on a body.
+#[pyclass(frozen, module = "hexabot", name = "Robot")]
+pub struct Robot {
+    model: HexapodModel,
+}
+
+fn gait_kind(py: Python<'_>, word: &str) -> PyResult<GaitKind> {
+    GaitKind::ALL.into_iter().find(|k| k.as_str() == word).ok_or_else(|| {
+        let names: Vec<&str> = GaitKind::ALL.iter().map(|k| k.as_str()).collect();
+        raise(
+            py,
+            "BadInput",
+            format!("gait '{word}' is not one of {}", names.join(", ")),
+            |d| d.set_item("value", word),
+        )
+    })
+}
+
+fn swing_path(py: Python<'_>, word: &str) -> PyResult<SwingPath> {
+    match word {
+        "ellipse" => Ok(SwingPath::Ellipse),
+        "bezier" => Ok(SwingPath::Bezier),
+        "cycloid" => Ok(SwingPath::Cycloid),
+        other => Err(raise(
+            py,
+            "BadInput",
+            format!("swing '{other}' is not one of ellipse, bezier, cycloid"),
+            |d| d.set_item("value", other),
+        )),
+    }
+}
+
+#[pymethods]
+impl Robot {
+    /// The embedded default robot (models/hexabot.toml): six seed legs.
+    #[staticmethod]
+    fn default() -> Self {
+        Robot {
+            model: HexapodModel::default_robot(),
+        }
+    }
+
+    /// The robot's name.
+    #[getter]
+    fn name(&self) -> &str {
+        self.model.name()
+    }
+
+    /// The legs' short names in the library's order (the rows of every (6, …) result).
+    #[getter]
+    fn legs(&self) -> Vec<&'static str> {
+        LegId::ALL.iter().map(|id| id.short()).collect()
+    }
+
+    fn __repr__(&self) -> String {
+        format!("Robot(name={:?})", self.model.name())
+    }
+
+    /// The 18 joint angles (rad), shape (6, 3), that hold the feet where they stand while
+    /// the body moves by `translate` (m) and turns by `rpy` (roll, pitch, yaw; rad).
+    /// Raises `Unreachable` listing each failing leg's reason in `legs`.
+    #[pyo3(signature = (translate=[0.0, 0.0, 0.0], rpy=[0.0, 0.0, 0.0]))]
+    fn pose<'py>(&self, py: Python<'py>, translate: [f64; 3], rpy: [f64; 3]) -> PyResult<Bound<'py, PyAny>> {
+        if let Some(v) = translate.iter().chain(&rpy).find(|v| !v.is_finite()) {
+            return Err(bad_input(py, format!("body pose: {v} is not a finite number")));
+        }
+        let pose = BodyPose {
+            translation: Vector3::from(translate),
+            roll: rpy[0],
+            pitch: rpy[1],
+            yaw: rpy[2],
+        };
+        match solve_body_pose(&self.model, &pose) {
+            Ok(state) => {
+                let q: Vec<f64> = state.q.0.iter().flat_map(|q| q.iter().copied()).collect();
+                array(py, &[6, 3], q)
+            }
+            Err(e) => {
+                if let Some(LegPoseError::Ik(ik)) = e.legs.0.iter().flatten().next() {
+                    if !matches!(
+                        ik,
+                        hexabot::ik::IkError::Unreachable { .. } | hexabot::ik::IkError::OutsideLimits { .. }
+                    ) {
+                        return Err(ik_error(py, ik, None));
+                    }
+                }
+                Err(raise(py, "Unreachable", e.to_string(), |d| {
+                    let legs = PyDict::new(py);
+                    for (id, err) in e.legs.iter() {
+                        if let Some(err) = err {
+                            legs.set_item(id.short(), err.to_string())?;
+                        }
+                    }
+                    d.set_item("legs", legs)
+                }))
+            }
+        }
+    }
+
+    /// Walk at `speed` (m/s) forward, `lateral` (m/s) and `yaw_rate` (rad/s) for
+    /// `duration` s with `gait` and `swing` paths; every `keep`-th tick is sampled.
+    /// Returns a dict: `samples` (numpy arrays keyed by the walk CSV's column names
+    /// without their units), `units`, and `summary`.
+    #[pyo3(signature = (gait="tripod", swing="ellipse", speed=0.05, lateral=0.0, yaw_rate=0.0, duration=4.0, keep=10))]
+    #[allow(clippy::too_many_arguments)] // the Python signature: keywords with defaults
+    fn walk<'py>(
+        &self,
+        py: Python<'py>,
+        gait: &str,
+        swing: &str,
+        speed: f64,
+        lateral: f64,
+        yaw_rate: f64,
+        duration: f64,
+        keep: usize,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let gait = Gait::of(gait_kind(py, gait)?);
+        let swing = swing_path(py, swing)?;
+        let command = BodyCommand {
+            forward: speed,
+            lateral,
+            yaw_rate,
+        };
+        let scenario = Scenario::constant(command, duration).map_err(|e| {
+            raise(py, "BadInput", format!("walk: {e}"), |d| {
+                d.set_item("duration", duration)
+            })
+        })?;
+        let mut params = WalkParams::for_scenario(gait, &scenario);
+        params.swing = swing;
+        let keep = keep.max(1);
+        let model = &self.model;
+        let result = py.detach(|| {
+            let mut ticks = Vec::new();
+            let report = run(model, params, &scenario, 100, |tick| ticks.push(*tick));
+            report.map(|r| (r, ticks))
+        });
+        let (report, ticks) = result.map_err(|e| raise(py, "BadInput", format!("walk parameters: {e}"), |_| Ok(())))?;
+        if report.infeasible_samples > 0 {
+            let first: Vec<String> = report
+                .violations
+                .iter()
+                .take(10)
+                .map(|v| format!("t = {} s, {}: {}", v.t, v.leg.short(), v.kind.as_str()))
+                .collect();
+            return Err(raise(
+                py,
+                "Infeasible",
+                format!(
+                    "infeasible walk: {} of {} samples violate reach, joint limits, joint rates or the singularity margins ({} violations). First: {}",
+                    report.infeasible_samples,
+                    report.ticks,
+                    report.violation_count,
+                    first.join("; ")
+                ),
+                |d| {
+                    d.set_item("infeasible_samples", report.infeasible_samples)?;
+                    d.set_item("violation_count", report.violation_count)
+                },
+            ));
+        }
+        let kept: Vec<_> = ticks.iter().step_by(keep).collect();
+        let n = kept.len();
+        let samples = PyDict::new(py);
+        let units = PyDict::new(py);
+        let column = |name: String, unit: &str, values: Vec<f64>| -> PyResult<()> {
+            units.set_item(&name, unit)?;
+            samples.set_item(name, array(py, &[n], values)?)
+        };
+        column("t".into(), "s", kept.iter().map(|k| k.t).collect())?;
+        column("body_x".into(), "m", kept.iter().map(|k| k.body.x).collect())?;
+        column("body_y".into(), "m", kept.iter().map(|k| k.body.y).collect())?;
+        column("body_z".into(), "m", kept.iter().map(|k| k.body_height).collect())?;
+        column("body_yaw".into(), "rad", kept.iter().map(|k| k.body.yaw).collect())?;
+        for id in LegId::ALL {
+            let i = id.index();
+            for j in 0..3 {
+                column(
+                    format!("{}_q{}", id.short(), j + 1),
+                    "rad",
+                    kept.iter().map(|k| k.q.0[i][j]).collect(),
+                )?;
+            }
+        }
+        for id in LegId::ALL {
+            let i = id.index();
+            for j in 0..3 {
+                column(
+                    format!("{}_qd{}", id.short(), j + 1),
+                    "rad/s",
+                    kept.iter().map(|k| k.qd.0[i][j]).collect(),
+                )?;
+            }
+        }
+        for id in LegId::ALL {
+            let i = id.index();
+            for (j, axis) in ["x", "y", "z"].iter().enumerate() {
+                column(
+                    format!("{}_foot_{axis}", id.short()),
+                    "m",
+                    kept.iter().map(|k| k.feet_in_world.0[i][j]).collect(),
+                )?;
+            }
+        }
+        for id in LegId::ALL {
+            let name = format!("{}_contact", id.short());
+            units.set_item(&name, "1 stance, 0 swing")?;
+            samples.set_item(
+                name,
+                bool_array(py, &[n], kept.iter().map(|k| k.contact.0[id.index()]).collect())?,
+            )?;
+        }
+        column("com_x".into(), "m", kept.iter().map(|k| k.com_xy.x).collect())?;
+        column("com_y".into(), "m", kept.iter().map(|k| k.com_xy.y).collect())?;
+        column("margin".into(), "m", kept.iter().map(|k| k.margin).collect())?;
+        let summary = PyDict::new(py);
+        summary.set_item("ticks", report.ticks)?;
+        summary.set_item("min_margin", report.min_margin.0)?;
+        summary.set_item("min_margin_t", report.min_margin.1)?;
+        summary.set_item("path_length", report.path_length)?;
+        summary.set_item(
+            "final_body",
+            (report.final_body.x, report.final_body.y, report.final_body.yaw),
+        )?;
+        summary.set_item("cycle_time", params.cycle_time)?;
+        summary.set_item("tick", params.tick)?;
+        summary.set_item("step_height", params.step_height)?;
+        summary.set_item("duty_factor", params.gait.duty_factor)?;
+        let out = PyDict::new(py);
+        out.set_item("samples", samples)?;
+        out.set_item("units", units)?;
+        out.set_item("summary", summary)?;
+        Ok(out.into_any())
+    }
+}
