@@ -7,6 +7,7 @@ mod array;
 mod error;
 mod leg;
 mod robot;
+mod simulate;
 
 use pyo3::prelude::*;
 
@@ -15,5 +16,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_class::<leg::Leg>()?;
     m.add_class::<robot::Robot>()?;
+    m.add_function(wrap_pyfunction!(simulate::simulate_seed, m)?)?;
     Ok(())
 }

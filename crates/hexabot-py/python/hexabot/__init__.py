@@ -10,7 +10,7 @@ and returns one result or the results stacked. Errors are ``hexabot.HexabotError
 subclasses carrying the numbers (``hexabot.errors``).
 """
 
-from ._native import Leg, Robot, __version__
+from ._native import Leg, Robot, __version__, simulate_seed
 from .errors import (
     BadInput,
     HexabotError,
@@ -24,6 +24,7 @@ from .errors import (
 __all__ = [
     "Leg",
     "Robot",
+    "simulate_seed",
     "HexabotError",
     "BadInput",
     "OutsideLimits",

@@ -1,4 +1,4 @@
-from ._native import Leg as Leg, Robot as Robot, __version__ as __version__
+from ._native import Leg as Leg, Robot as Robot, __version__ as __version__, simulate_seed as simulate_seed
 from .errors import (
     BadInput as BadInput,
     HexabotError as HexabotError,

@@ -173,3 +173,17 @@ class Robot:
         (ticks, min_margin m and its time s, path_length m, final_body (x m, y m, yaw
         rad), cycle_time s, tick s, step_height m, duty_factor). Raises ``Infeasible``
         when samples violate reach, limits, rates or the singularity margins."""
+
+def simulate_seed(amplitude: float = 0.07, integrator: str = "euler") -> Dict[str, Any]:
+    """The report's leg experiment (the embedded ``seed-a70`` and ``seed-a150`` scenarios
+    with ``amplitude`` 0.07 and 0.15 m/s and Euler): v_x = amplitude·sin(πt/2) m/s,
+    v_y = v_z = 0, 4 s at dt = 1 ms, open-loop resolved rate from (30°, 20°, −110°),
+    ``integrator`` ``euler`` or ``rk4``. Returns ``samples`` (numpy arrays keyed like
+    ``samples.csv``'s columns without their units, in SI: ``t``, ``q1``…, ``qd1``…,
+    ``foot_x``…, ``foot_vx``…, ``cmd_x``…, ``cmd_vx``…, ``det_j`` m³, ``sigma_min``,
+    ``manipulability``, ``det_threshold``, ``near_singular``, ``pseudo_inverse``,
+    ``policy_active``, ``scale``, ``damping``, ``stopped``, ``rate_limited``), ``units``,
+    and ``summary`` (``steps``, ``recorded``, ``episodes``: each singular episode's
+    ``start`` and ``end`` moments, ``open``, ``min_abs_det_j``, ``loci``,
+    ``closest_locus``, ``joint_rate_at_start``, ``max_joint_rate``,
+    ``det_sign_changes``, ``steps``)."""
