@@ -136,7 +136,10 @@ def main() -> None:
     print("| what | hexabot | peer in the same run | peer | ratio |")
     print("|---|---|---|---|---|")
     for what, mine, peer_name, peer in rows:
-        ratio = "–" if peer is None else f"{peer / mine:.3g}× faster"
+        if peer is None:
+            ratio = "–"
+        else:
+            ratio = f"{peer / mine:.3g}× faster" if peer >= mine else f"{mine / peer:.3g}× slower"
         print(f"| {what} | {fmt(mine)} | {peer_name or '–'} | {fmt(peer)} | {ratio} |")
 
 

@@ -3,7 +3,7 @@
 
 use crate::array::{array, bool_array, out_shape, rows, Rows};
 use crate::error::{bad_input, ik_error, model_error, raise};
-use hexabot::dynamics::{forward_dynamics, inverse_dynamics, terms};
+use hexabot::dynamics::{aba, forward_dynamics, inverse_dynamics, rnea, terms, Multibody};
 use hexabot::export::{leg_mjcf, leg_urdf, ExportError, ServoGains};
 use hexabot::ik::{analytic, Analytic, Branch, GradientDescent, IkError, IkSolver, LevenbergMarquardt, Newton};
 use hexabot::kinematics::batch::{foot_and_jacobians, foot_positions, FootBatch, FootJacobianBatch, JointBatch};
@@ -17,6 +17,16 @@ use pyo3::types::{PyDict, PyList};
 #[pyclass(frozen, module = "hexabot", name = "Leg")]
 pub struct Leg {
     pub(crate) model: LegModel,
+    /// The three-joint multibody, built once (its closed form is fitted at construction):
+    /// `None` for other chains or without inertia, which take the library's generic path.
+    multibody: Option<Multibody<3>>,
+}
+
+impl Leg {
+    fn new(model: LegModel) -> Self {
+        let multibody = (model.dof() == 3).then(|| Multibody::<3>::new(&model).ok()).flatten();
+        Leg { model, multibody }
+    }
 }
 
 /// Run `f` on every row of `rows` (each `width` values in, `out_width` values out),
@@ -260,9 +270,7 @@ impl Leg {
     /// The report's leg (models/seed-leg.toml): r0 = 20 mm, L1 = 50, L2 = 90, L3 = 140 mm.
     #[staticmethod]
     fn default() -> Self {
-        Leg {
-            model: LegModel::seed_default(),
-        }
+        Leg::new(LegModel::seed_default())
     }
 
     /// A leg from DH rows: a list of dicts, or an (F, 4) array of (d, alpha, r, theta)
@@ -320,9 +328,7 @@ impl Leg {
         if let Some(g) = gravity {
             spec.gravity = Vector3::from(g);
         }
-        LegModel::new(spec)
-            .map(|model| Leg { model })
-            .map_err(|e| model_error(py, &e, None))
+        LegModel::new(spec).map(Leg::new).map_err(|e| model_error(py, &e, None))
     }
 
     /// The leg's name.
@@ -682,6 +688,9 @@ impl Leg {
         qdd: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let (q, qd, qdd) = self.three_rows(py, [(q, "q"), (qd, "qd"), (qdd, "qdd")])?;
+        if let Some(mb) = &self.multibody {
+            return self.dynamics_rows3(py, &q, &qd, &qdd, ("qdd", "tau"), &|q, qd, qdd| rnea(mb, q, qd, qdd));
+        }
         self.dynamics_rows(py, &q, &qd, &qdd, inverse_dynamics)
     }
 
@@ -695,6 +704,9 @@ impl Leg {
         tau: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let (q, qd, tau) = self.three_rows(py, [(q, "q"), (qd, "qd"), (tau, "tau")])?;
+        if let Some(mb) = &self.multibody {
+            return self.dynamics_rows3(py, &q, &qd, &tau, ("tau", "qdd"), &|q, qd, tau| aba(mb, q, qd, tau));
+        }
         self.dynamics_rows(py, &q, &qd, &tau, forward_dynamics)
     }
 
@@ -807,9 +819,48 @@ impl Leg {
     }
 }
 
+/// RNEA or ABA on the cached three-joint multibody: the library's checks of the inputs
+/// (`check_joints`, `check_joint_inputs`) first, a non-finite result refused as the
+/// library's generic path refuses it (`NonFiniteResult`).
+type Dynamics3Fn<'a> = &'a (dyn Fn(&Vector3<f64>, &Vector3<f64>, &Vector3<f64>) -> Vector3<f64> + Sync);
+
 type DynamicsFn = fn(&LegModel, &[f64], &[f64], &[f64]) -> Result<nalgebra::DVector<f64>, ModelError>;
 
 impl Leg {
+    fn dynamics_rows3<'py>(
+        &self,
+        py: Python<'py>,
+        a: &Rows,
+        b: &Rows,
+        c: &Rows,
+        (input, output): (&'static str, &'static str),
+        f: Dynamics3Fn<'_>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let all = Rows {
+            data: (0..a.len(3))
+                .flat_map(|i| a.row(i, 3).iter().chain(b.row(i, 3)).chain(c.row(i, 3)).copied())
+                .collect(),
+            batch: a.batch,
+        };
+        let out = map_rows(py, &all, 9, 3, |v, o| {
+            self.model.check_joints(&v[..3], false)?;
+            self.model.check_joint_inputs("qd", &v[3..6])?;
+            self.model.check_joint_inputs(input, &v[6..])?;
+            let r = f(
+                &Vector3::from_column_slice(&v[..3]),
+                &Vector3::from_column_slice(&v[3..6]),
+                &Vector3::from_column_slice(&v[6..]),
+            );
+            if !r.iter().all(|x| x.is_finite()) {
+                return Err(ModelError::NonFiniteResult { quantity: output });
+            }
+            o.copy_from_slice(r.as_slice());
+            Ok(())
+        })
+        .map_err(|(row, e)| model_error(py, &e, row))?;
+        array(py, &out_shape(a, &[3]), out)
+    }
+
     fn dynamics_rows<'py>(
         &self,
         py: Python<'py>,
