@@ -76,6 +76,7 @@ export HEXABOT_BIN="$target/debug/hexabot"
 # the same virtual environment, then its pytest suite (which also runs the command
 # above for the same-input comparisons). The dev profile: the library's dependencies
 # are already built for it, and the suite runs in seconds on it (docs/guide/python.md).
+# (tests/test_physics.py among them: the planned walk on MuJoCo's floor.)
 echo "== crates/hexabot-py (pip install, pytest)"
 start=$SECONDS
 MATURIN_PEP517_ARGS="--profile dev" "$pyenv/bin/python" -m pip install --quiet --disable-pip-version-check \
@@ -96,16 +97,6 @@ for check in check_urdf check_mjcf check_robot_export check_servo_mujoco check_i
   fi
   echo "   ($((SECONDS - start)) s)"
 done
-# The planned walk on MuJoCo's floor (crates/hexabot-py/tests/test_physics.py, pytest or
-# plain Python; it imports hexabot.physics by path when the package is not installed).
-echo "== crates/hexabot-py/tests/test_physics.py"
-start=$SECONDS
-if "$pyenv/bin/python" crates/hexabot-py/tests/test_physics.py; then
-  passed=$((passed + 1))
-else
-  failed+=("test_physics")
-fi
-echo "   ($((SECONDS - start)) s)"
 echo "outside: $passed passed, ${#failed[@]} failed"
 if [ ${#failed[@]} -gt 0 ]; then
   echo "scripts/test.sh: failed outside checks: ${failed[*]}" >&2
