@@ -250,7 +250,7 @@ fn singularity_dict<'py>(py: Python<'py>, c: &singularity::Classification) -> Py
     Ok(d)
 }
 
-fn export_error(py: Python<'_>, e: &ExportError) -> PyErr {
+pub(crate) fn export_error(py: Python<'_>, e: &ExportError) -> PyErr {
     match e {
         ExportError::Dynamics(m) => raise(py, "BadInput", e.to_string(), |d| {
             if let ModelError::NoInertia { joint, .. } = m {

@@ -6,7 +6,8 @@ use hexabot::hexapod::body_pose::{solve_body_pose, BodyPose, LegPoseError};
 use hexabot::hexapod::body_trajectory::{BodyCommand, Scenario};
 use hexabot::hexapod::gait::{Gait, GaitKind};
 use hexabot::hexapod::swing::SwingPath;
-use hexabot::hexapod::walk::{run, WalkParams};
+use hexabot::hexapod::walk::{run, TickData, WalkParams};
+use hexabot::export::{robot_mjcf, robot_urdf, RobotExport, ServoGains};
 use hexabot::{HexapodModel, LegId};
 use nalgebra::Vector3;
 use pyo3::prelude::*;
@@ -115,6 +116,47 @@ impl Robot {
     /// `duration` s with `gait` and `swing` paths; every `keep`-th tick is sampled.
     /// Returns a dict: `samples` (numpy arrays keyed by the walk CSV's column names
     /// without their units), `units`, and `summary`.
+    /// The robot as URDF text (body as the root link, six legs at their mounts), the same
+    /// as `hexabot export --robot --format urdf` with the same gains.
+    #[pyo3(signature = (kp=8.0, kv=0.15, torque_limit=1.5, friction=1.0, link_contacts=false))]
+    fn to_urdf(
+        &self,
+        py: Python<'_>,
+        kp: f64,
+        kv: f64,
+        torque_limit: f64,
+        friction: f64,
+        link_contacts: bool,
+    ) -> PyResult<String> {
+        let options = RobotExport {
+            servo: ServoGains { kp, kv, torque_limit },
+            friction,
+            link_contacts,
+        };
+        robot_urdf(&self.model, &options).map_err(|e| crate::leg::export_error(py, &e))
+    }
+
+    /// The robot as MuJoCo MJCF text (floating base, 18 position servos, floor, feet–floor
+    /// contacts, a `standing` keyframe), the same as `hexabot export --robot --format mjcf`
+    /// with the same gains; what `hexabot.physics.walk` runs.
+    #[pyo3(signature = (kp=8.0, kv=0.15, torque_limit=1.5, friction=1.0, link_contacts=false))]
+    fn to_mjcf(
+        &self,
+        py: Python<'_>,
+        kp: f64,
+        kv: f64,
+        torque_limit: f64,
+        friction: f64,
+        link_contacts: bool,
+    ) -> PyResult<String> {
+        let options = RobotExport {
+            servo: ServoGains { kp, kv, torque_limit },
+            friction,
+            link_contacts,
+        };
+        robot_mjcf(&self.model, &options).map_err(|e| crate::leg::export_error(py, &e))
+    }
+
     #[pyo3(signature = (gait="tripod", swing="ellipse", speed=0.05, lateral=0.0, yaw_rate=0.0, duration=4.0, keep=10))]
     #[allow(clippy::too_many_arguments)] // the Python signature: keywords with defaults
     fn walk<'py>(
@@ -182,10 +224,15 @@ impl Robot {
             samples.set_item(name, array(py, &[n], values)?)
         };
         column("t".into(), "s", kept.iter().map(|k| k.t).collect())?;
-        column("body_x".into(), "m", kept.iter().map(|k| k.body.x).collect())?;
-        column("body_y".into(), "m", kept.iter().map(|k| k.body.y).collect())?;
-        column("body_z".into(), "m", kept.iter().map(|k| k.body_height).collect())?;
-        column("body_yaw".into(), "rad", kept.iter().map(|k| k.body.yaw).collect())?;
+        // as the walk's samples.csv: world_from_body's origin, and
+        // R = Rz(heading + offset yaw)·Ry(offset pitch)·Rx(offset roll)
+        let origin = |k: &&TickData, i: usize| k.world_from_body.translation.vector[i];
+        column("body_x".into(), "m", kept.iter().map(|k| origin(k, 0)).collect())?;
+        column("body_y".into(), "m", kept.iter().map(|k| origin(k, 1)).collect())?;
+        column("body_z".into(), "m", kept.iter().map(|k| origin(k, 2)).collect())?;
+        column("body_roll".into(), "rad", kept.iter().map(|k| k.body_offset.roll).collect())?;
+        column("body_pitch".into(), "rad", kept.iter().map(|k| k.body_offset.pitch).collect())?;
+        column("body_yaw".into(), "rad", kept.iter().map(|k| k.body.yaw + k.body_offset.yaw).collect())?;
         for id in LegId::ALL {
             let i = id.index();
             for j in 0..3 {

@@ -104,6 +104,24 @@ def test_wave_at_20_mm_s_walks_as_planned():
     check_walks_as_planned("wave", 20)
 
 
+def test_the_python_package_plan_walks_on_the_python_package_robot():
+    # physics.walk(Robot, Robot.walk(...)): the package's own MJCF and plan (in m), no
+    # command involved; the same bounds as the command's plan at the same speed.
+    try:
+        import hexabot
+        robot = hexabot.Robot.default()
+    except (ImportError, AttributeError):
+        print("   skipped: the hexabot package is not installed")
+        return
+    plan = robot.walk(gait="tripod", speed=0.05, duration=10.0)
+    s = physics.walk(robot, plan).summary
+    report("tripod 0.05 m/s (Python package)", s)
+    assert abs(s["distance"]["ratio"] - 1.0) < DISTANCE_RTOL, s["distance"]
+    assert abs(s["heading"]["error"]) < HEADING_TOL, s["heading"]
+    assert s["roll"]["max"] < ATTITUDE_TOL and s["pitch"]["max"] < ATTITUDE_TOL, (s["roll"], s["pitch"])
+    assert not s["fell"] and not s["tipped"]
+
+
 def test_the_static_margin_and_the_physics_agree_on_which_plan_tips():
     # the centre of mass 110 mm forward: the tripod phases' margin is negative (-36 mm);
     # 40 mm forward it stays positive (+25 mm). Both robots weigh the same; only where.

@@ -154,6 +154,18 @@ class Robot:
         """The joint angles (rad), (6, 3), that keep the feet where they stand while the
         body moves by ``translate`` (m) and turns by roll, pitch, yaw (rad). Raises
         ``Unreachable`` whose ``legs`` maps each failing leg to its reason."""
+    def to_urdf(
+        self, kp: float = 8.0, kv: float = 0.15, torque_limit: float = 1.5, friction: float = 1.0, link_contacts: bool = False
+    ) -> str:
+        """The robot as URDF text (as ``hexabot export --robot --format urdf``); servo
+        ``kp`` N·m/rad, ``kv`` N·m·s/rad, ``torque_limit`` N·m."""
+    def to_mjcf(
+        self, kp: float = 8.0, kv: float = 0.15, torque_limit: float = 1.5, friction: float = 1.0, link_contacts: bool = False
+    ) -> str:
+        """The robot as MuJoCo MJCF text (as ``hexabot export --robot --format mjcf``):
+        floating base, 18 position servos (``kp`` N·m/rad, ``kv`` N·m·s/rad,
+        ``torque_limit`` N·m), a floor with friction μ = ``friction``, feet–floor contacts
+        (every link with ``link_contacts``), a ``standing`` keyframe."""
     def walk(
         self,
         gait: str = "tripod",
@@ -168,7 +180,7 @@ class Robot:
         ``duration`` s (gait ``tripod`` | ``ripple`` | ``wave`` | ``tetrapod``, swing
         ``ellipse`` | ``bezier`` | ``cycloid``), sampling every ``keep``-th tick. Returns
         ``samples`` (arrays keyed by the walk CSV's column names without units: ``t``,
-        ``body_x`` …, ``<leg>_q<j>``, ``<leg>_qd<j>``, ``<leg>_foot_x`` …,
+        ``body_x``, ``body_y``, ``body_z`` (m), ``body_roll``, ``body_pitch``, ``body_yaw`` (rad), ``<leg>_q<j>``, ``<leg>_qd<j>``, ``<leg>_foot_x`` …,
         ``<leg>_contact``, ``com_x``, ``com_y``, ``margin``), ``units`` and ``summary``
         (ticks, min_margin m and its time s, path_length m, final_body (x m, y m, yaw
         rad), cycle_time s, tick s, step_height m, duty_factor). Raises ``Infeasible``

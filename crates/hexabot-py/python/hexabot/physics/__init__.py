@@ -112,13 +112,19 @@ def walk(robot, plan, *, dt=0.001, settle=1.0, torque_limit=None, progress=None)
     """Run ``plan`` on ``robot`` in MuJoCo; returns a :class:`PhysicsRun`.
 
     robot: something with ``to_mjcf()``, MJCF text, or a path to an MJCF file (the
-    export of ``hexabot export --robot --format mjcf``). plan: a :class:`Plan` (or any
-    object with ``samples`` and ``summary``). dt: MuJoCo's time step, s (≤ 1 ms).
+    export of ``hexabot export --robot --format mjcf``; ``hexabot.Robot`` has ``to_mjcf``).
+    plan: a :class:`Plan` (or any object with ``samples`` and ``summary``), or the dict
+    that ``hexabot.Robot.walk`` returns (lengths in m, as its ``units`` say). dt: MuJoCo's time step, s (≤ 1 ms).
     settle: s on the floor before the plan starts. torque_limit: N·m, replaces every
     servo's force range (to test weak servos). progress: called with the fraction done.
     """
     import mujoco
 
+    if isinstance(plan, dict):  # what hexabot.Robot.walk returns: SI, units by column
+        units = plan.get("units", {})
+        summary = dict(plan.get("summary", {}))
+        summary.setdefault("length_unit", units.get("body_x", "m"))
+        plan = Plan(plan["samples"], summary, units)
     if not 0 < dt <= 0.001:
         raise ValueError(f"dt = {dt} s: the physics steps at 1 ms or finer (0 < dt ≤ 0.001 s)")
     model = mujoco.MjModel.from_xml_string(_mjcf_of(robot))
