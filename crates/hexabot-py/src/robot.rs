@@ -2,12 +2,12 @@
 
 use crate::array::{array, bool_array};
 use crate::error::{bad_input, ik_error, raise};
+use hexabot::export::{robot_mjcf, robot_urdf, RobotExport, ServoGains};
 use hexabot::hexapod::body_pose::{solve_body_pose, BodyPose, LegPoseError};
 use hexabot::hexapod::body_trajectory::{BodyCommand, Scenario};
 use hexabot::hexapod::gait::{Gait, GaitKind};
 use hexabot::hexapod::swing::SwingPath;
 use hexabot::hexapod::walk::{run, TickData, WalkParams};
-use hexabot::export::{robot_mjcf, robot_urdf, RobotExport, ServoGains};
 use hexabot::{HexapodModel, LegId};
 use nalgebra::Vector3;
 use pyo3::prelude::*;
@@ -230,9 +230,21 @@ impl Robot {
         column("body_x".into(), "m", kept.iter().map(|k| origin(k, 0)).collect())?;
         column("body_y".into(), "m", kept.iter().map(|k| origin(k, 1)).collect())?;
         column("body_z".into(), "m", kept.iter().map(|k| origin(k, 2)).collect())?;
-        column("body_roll".into(), "rad", kept.iter().map(|k| k.body_offset.roll).collect())?;
-        column("body_pitch".into(), "rad", kept.iter().map(|k| k.body_offset.pitch).collect())?;
-        column("body_yaw".into(), "rad", kept.iter().map(|k| k.body.yaw + k.body_offset.yaw).collect())?;
+        column(
+            "body_roll".into(),
+            "rad",
+            kept.iter().map(|k| k.body_offset.roll).collect(),
+        )?;
+        column(
+            "body_pitch".into(),
+            "rad",
+            kept.iter().map(|k| k.body_offset.pitch).collect(),
+        )?;
+        column(
+            "body_yaw".into(),
+            "rad",
+            kept.iter().map(|k| k.body.yaw + k.body_offset.yaw).collect(),
+        )?;
         for id in LegId::ALL {
             let i = id.index();
             for j in 0..3 {
