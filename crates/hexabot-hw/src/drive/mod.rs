@@ -4,11 +4,13 @@
 //! robot to standing, then releases the servos.
 
 pub mod check;
+pub mod live;
 pub mod ramp;
 pub mod run;
 pub mod source;
 
 pub use check::{check_frame, Fault};
+pub use live::{CommandInput, LiveCounts, LiveSource};
 pub use ramp::{mid_range_pose, Ramp};
 pub use run::{drive, DriveReport, DriveSettings, End, Pacer, RealTime, Unpaced};
 pub use source::{MotionSource, ScenarioSource, SourceFrame};

@@ -5,6 +5,9 @@
 //! 2. **Motion**: the source's frames, at the frame rate.
 //! 3. **End**: after the source's last frame, or on a stop request (Ctrl-C), a ramp from
 //!    the last frame sent to standing; on a stop request the servos are then released.
+//!    A source that walks to standing itself ([`MotionSource::begin_stop`], the live
+//!    source) keeps sending its frames after the request until it stands, then the ramp
+//!    (a short one) follows.
 //!
 //! A frame that fails its check is not sent: the drive ends at once, the servos holding
 //! the last good pose (no release), and [`End::Refused`] says why. A second stop request
@@ -191,7 +194,19 @@ pub fn drive(
     }
     // 2. Motion: the source's frames (its first is standing again: not sent twice).
     let mut first = true;
-    while stops() == 0 {
+    let mut walking_down = false;
+    loop {
+        match stops() {
+            0 => {}
+            1 if walking_down => {}
+            1 => {
+                walking_down = source.begin_stop();
+                if !walking_down {
+                    break;
+                }
+            }
+            _ => break,
+        }
         let Some(frame) = source.next_frame() else { break };
         if std::mem::take(&mut first) && frame.q == standing && frame.violation.is_none() {
             continue;

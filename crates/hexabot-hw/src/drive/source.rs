@@ -1,7 +1,7 @@
 //! Where the drive's frames come from: one trait, [`MotionSource`]. A walk scenario is one
 //! source ([`ScenarioSource`], the library's `Walker` on a planned body motion); a live
 //! command (keyboard, gamepad) driving the live gait engine is another, with the same
-//! trait.
+//! trait ([`super::live::LiveSource`]).
 
 use hexabot::hexapod::body_trajectory::Scenario;
 use hexabot::hexapod::walk::{Violation, WalkParamError, WalkParams, Walker};
@@ -22,6 +22,13 @@ pub struct SourceFrame {
 pub trait MotionSource {
     /// The next frame, or `None` when the motion is over.
     fn next_frame(&mut self) -> Option<SourceFrame>;
+
+    /// A stop request has arrived: `true` if the source walks the robot to standing
+    /// itself (its frames go on until it stands, then `None`), `false` (the default) if
+    /// the drive's joint ramp to standing starts at once.
+    fn begin_stop(&mut self) -> bool {
+        false
+    }
 }
 
 /// The walk of a scenario, sampled at the frame rate: the walker runs `ticks_per_frame`
