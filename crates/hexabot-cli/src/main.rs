@@ -31,6 +31,7 @@ mod fixed_len;
 mod formats;
 mod input;
 mod joints;
+mod keyboard;
 mod leg_file;
 mod multibody_run;
 #[allow(dead_code)] // shared by the commands that write files (simulate, walk, export)

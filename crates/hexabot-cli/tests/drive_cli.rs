@@ -1,8 +1,9 @@
 //! `hexabot servo pulses` and `hexabot drive` without hardware: an SSC-32 emulated on a
 //! pseudo-terminal (every command line parsed, its pulses turned back into angles through
 //! the calibration file and compared with `hexabot walk`'s samples of the same scenario),
-//! Ctrl-C walking to standing then releasing, a refused frame, `--max-speed`, and the bad
-//! inputs (exit 2, naming the file, servo and field).
+//! Ctrl-C walking to standing then releasing, a refused frame, `--max-speed`, `--keyboard`
+//! on a second pseudo-terminal (keys typed, frames read, the key-to-frame latency printed),
+//! and the bad inputs (exit 2, naming the file, servo and field).
 
 #![cfg(unix)]
 
@@ -552,6 +553,29 @@ fn bad_drive_flags_exit_2_and_write_nothing() {
     let o = hexabot(&["drive", "--dry-run", missing.to_str().unwrap(), "--scenario", s]);
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("does not exist"), "{}", stderr(&o));
+    // --keyboard: its flags, and a stdin that is not a terminal
+    let keyboard: [(&[&str], &str); 4] = [
+        (&["--watchdog-ms", "0"], "--watchdog-ms"),
+        (&["--watchdog-ms", "inf"], "--watchdog-ms"),
+        (
+            &["--max-speed", "500"],
+            "--max-speed 500 mm/s is above the live engine's 100 mm/s",
+        ),
+        (&[], "--keyboard needs a terminal on stdin"),
+    ];
+    for (extra, needle) in keyboard {
+        let mut args = vec!["drive", "--dry-run", l, "--keyboard"];
+        args.extend_from_slice(extra);
+        let o = Command::new(BIN).args(&args).stdin(Stdio::null()).output().unwrap();
+        assert_eq!(o.status.code(), Some(2), "{extra:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(needle), "{extra:?}: {}", stderr(&o));
+        assert!(!log.exists(), "{extra:?}: wrote the log");
+    }
+    // a scenario and the keyboard, or neither: clap refuses (exit 2)
+    let o = hexabot(&["drive", "--dry-run", l, "--scenario", s, "--keyboard"]);
+    assert_eq!(o.status.code(), Some(2));
+    let o = hexabot(&["drive", "--dry-run", l]);
+    assert_eq!(o.status.code(), Some(2));
     // no output chosen: clap refuses (exit 2)
     let o = hexabot(&["drive", "--scenario", s]);
     assert_eq!(o.status.code(), Some(2));
@@ -563,4 +587,132 @@ fn bad_drive_flags_exit_2_and_write_nothing() {
     let o = hexabot(&["drive", "--ssc32", "/dev/no-such-tty", "--scenario", s]);
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("--ssc32 /dev/no-such-tty"), "{}", stderr(&o));
+}
+
+/// The pulses of standing differ from a walking frame's by at least this many µs on some
+/// servo: a pulse is rounded to 1 µs, so two poses whose pulses all agree within 1 µs are
+/// the same pose to the calibration's resolution.
+const SAME_POSE_US: u32 = 1;
+
+fn pulses_differ(a: &[(u32, u32)], b: &[(u32, u32)]) -> bool {
+    a.iter()
+        .zip(b)
+        .any(|(&(ca, pa), &(cb, pb))| ca != cb || pa.abs_diff(pb) > SAME_POSE_US)
+}
+
+/// The key side of a terminal: the drive's stdin is the slave, the test types on the master.
+fn key_terminal() -> (std::fs::File, OwnedFd) {
+    let (mut master, mut slave) = (0, 0);
+    // SAFETY: openpty writes two descriptors; no name buffer, default termios and size.
+    let rc = unsafe {
+        libc::openpty(
+            &mut master,
+            &mut slave,
+            std::ptr::null_mut(),
+            std::ptr::null(),
+            std::ptr::null(),
+        )
+    };
+    assert_eq!(rc, 0, "openpty: {}", std::io::Error::last_os_error());
+    // SAFETY: the descriptors were just opened and are owned here.
+    unsafe { (std::fs::File::from_raw_fd(master), OwnedFd::from_raw_fd(slave)) }
+}
+
+/// Is the terminal in its cooked mode (canonical input, echo), as before the drive?
+fn cooked(fd: &OwnedFd) -> bool {
+    use std::os::fd::AsRawFd;
+    // SAFETY: a zeroed termios filled by tcgetattr on an open terminal descriptor.
+    let mut t: libc::termios = unsafe { std::mem::zeroed() };
+    assert_eq!(unsafe { libc::tcgetattr(fd.as_raw_fd(), &mut t) }, 0);
+    t.c_lflag & libc::ICANON != 0 && t.c_lflag & libc::ECHO != 0
+}
+
+/// A key repeat's interval, as a terminal's 30 Hz auto-repeat.
+const REPEAT: Duration = Duration::from_millis(33);
+
+#[test]
+fn keyboard_w_walks_space_stops_and_esc_walks_to_standing_then_releases() {
+    use std::io::Write;
+    let cal = calibration(SERVOS);
+    let pty = Pty::open();
+    let (mut keys, slave) = key_terminal();
+    assert!(cooked(&slave));
+    let child = Command::new(BIN)
+        .args(["drive", "--ssc32", &pty.path, "--keyboard", "--json"])
+        .stdin(Stdio::from(slave.try_clone().unwrap()))
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let lines = |from: usize| -> Vec<String> { pty.lines.lock().unwrap()[from..].to_vec() };
+    // the start ramp (26 frames), then half a second of standing
+    let deadline = Instant::now() + Duration::from_secs(30);
+    while pty.count() < 26 + 25 {
+        assert!(Instant::now() < deadline, "no frames");
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    let standing = parse_line(lines(pty.count() - 1).last().unwrap()).0;
+    let standing_angles = angles(&standing, &cal);
+    let want = standing_q();
+    for k in 0..18 {
+        assert!((standing_angles[k] - want[k]).abs() <= 0.5 / (2000.0 / std::f64::consts::PI) + 1e-9);
+    }
+    // W held: a press, then the repeats; time from the press to the first changed frame
+    let seen = pty.count();
+    let pressed = Instant::now();
+    let mut latency = None;
+    let mut walked = 0.0f64;
+    while pressed.elapsed() < Duration::from_millis(1500) {
+        keys.write_all(b"w").unwrap();
+        let until = Instant::now() + REPEAT;
+        while Instant::now() < until {
+            for l in lines(seen) {
+                let p = parse_line(&l).0;
+                if latency.is_none() && pulses_differ(&p, &standing) {
+                    latency = Some(pressed.elapsed());
+                }
+                let q = angles(&p, &cal);
+                walked = walked.max((0..18).map(|k| (q[k] - want[k]).abs()).fold(0.0, f64::max));
+            }
+            std::thread::sleep(Duration::from_millis(1));
+        }
+    }
+    let latency = latency.expect("a held W changes the frames");
+    eprintln!(
+        "keyboard latency: {:.1} ms from the W key to the first changed SSC-32 frame (50 Hz frames)",
+        latency.as_secs_f64() * 1e3
+    );
+    // walking moves the joints well past a pulse's resolution (a step of tens of mm)
+    assert!(walked > 0.05, "the largest joint change while walking was {walked} rad");
+    // space: the velocity ramps to zero and the feet return to their neutral points: the
+    // frames settle on the standing pose and stay there (two cycles of 4 s at most)
+    keys.write_all(b" ").unwrap();
+    let spaced = pty.count();
+    let deadline = Instant::now() + Duration::from_secs(15);
+    loop {
+        assert!(Instant::now() < deadline, "the robot did not settle after space");
+        let l = lines(spaced);
+        if l.len() > 25
+            && l[l.len() - 25..]
+                .iter()
+                .all(|x| !pulses_differ(&parse_line(x).0, &standing))
+        {
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    // Esc: the stop sequence, ending with the release line
+    keys.write_all(b"\x1b").unwrap();
+    let o = child.wait_with_output().unwrap();
+    let all = pty.finish();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let summary: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(summary["end"], "stopped");
+    let (release, t) = parse_line(all.last().unwrap());
+    assert_eq!(t, None);
+    assert_eq!(release.len(), 18);
+    assert!(release.iter().all(|&(_, p)| p == 0), "{release:?}");
+    assert!(!pulses_differ(&parse_line(&all[all.len() - 2]).0, &standing));
+    // the terminal is back in cooked mode
+    assert!(cooked(&slave));
 }

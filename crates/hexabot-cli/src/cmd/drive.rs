@@ -3,9 +3,12 @@
 //! (`hexabot_hw::drive`): a start ramp to standing at a limited joint speed, every frame
 //! checked before it is sent (a failing frame stops the robot in its last good pose and
 //! says why, exit 2), Ctrl-C walks the robot to standing then releases the servos.
+//! With `--keyboard` the frames come from the live gait engine on the terminal's keys
+//! (`crate::keyboard`), with a watchdog (`--watchdog-ms`).
 
 use crate::failure::Failure;
 use crate::joints;
+use crate::keyboard::{Keyboard, RawMode};
 use crate::output::AtomicFile;
 use crate::robot_file::{self, LoadedRobot};
 use crate::servo_file::{self, LoadedServos};
@@ -14,10 +17,11 @@ use anyhow::Result;
 use clap::Args;
 use hexabot::hexapod::body_trajectory::Scenario;
 use hexabot::hexapod::gait::Gait;
+use hexabot::hexapod::live::{self, LiveLimits};
 use hexabot::hexapod::walk::{WalkParams, MIN_TICK};
 use hexabot::{HexapodState, PerLeg};
 use hexabot_hw::drive::{
-    self, DriveReport, DriveSettings, End, MotionSource, Pacer, RealTime, ScenarioSource, Unpaced,
+    self, DriveReport, DriveSettings, End, LiveSource, MotionSource, Pacer, RealTime, ScenarioSource, Unpaced,
 };
 use hexabot_hw::output::{dry_run::DryRun, ServoOutput};
 use nalgebra::Vector3;
@@ -29,6 +33,7 @@ use std::sync::atomic::{AtomicU32, Ordering};
 /// Options of `hexabot drive`.
 #[derive(Debug, Args)]
 #[command(group(clap::ArgGroup::new("output").required(true).args(["i2c", "ssc32", "dry_run"])))]
+#[command(group(clap::ArgGroup::new("motion").required(true).args(["scenario", "keyboard"])))]
 pub struct DriveArgs {
     /// Robot file (TOML); the embedded default robot when omitted.
     #[arg(long, value_name = "FILE")]
@@ -47,14 +52,23 @@ pub struct DriveArgs {
     pub dry_run: Option<PathBuf>,
     /// Walk scenario file (TOML, as `hexabot walk --scenario`).
     #[arg(long, value_name = "FILE")]
-    pub scenario: PathBuf,
+    pub scenario: Option<PathBuf>,
+    /// Walk on the terminal's keys (the live view's: W/S, A/D, Q/E, R/F, arrows, 1–4,
+    /// space stops, Esc or Ctrl-C walks to standing and releases), always in real time.
+    #[arg(long)]
+    pub keyboard: bool,
+    /// With --keyboard: the velocity goes to zero when no walking key has come for this
+    /// long, ms (longer than the terminal's key-repeat delay).
+    #[arg(long, value_name = "MS", allow_hyphen_values = true, default_value_t = 500.0)]
+    pub watchdog_ms: f64,
     /// Output rate: frames per second, Hz.
     #[arg(long, value_name = "HZ", allow_hyphen_values = true, default_value_t = 50.0)]
     pub rate: f64,
     /// Control rate of the walk, Hz (a multiple of --rate).
     #[arg(long, value_name = "HZ", allow_hyphen_values = true, default_value_t = 1000.0)]
     pub control_rate: f64,
-    /// Cap on the body speed, mm/s: faster segments of the scenario are slowed to it.
+    /// Cap on the body speed, mm/s: faster segments of the scenario are slowed to it
+    /// (with --keyboard: the walking keys' speed, at most the live engine's 100 mm/s).
     #[arg(long, value_name = "MM_PER_S", allow_hyphen_values = true)]
     pub max_speed: Option<f64>,
     /// Largest joint speed of the start and stop ramps, deg/s.
@@ -125,8 +139,6 @@ pub fn run(args: &DriveArgs) -> Result<()> {
     catch_sigint();
     let robot = robot_file::load(args.robot.as_deref())?;
     let servos = servo_file::load(args.servos.as_deref(), &robot)?;
-    let file = walk_scenario_file::read(&args.scenario)?;
-    let source_name = file.source.clone();
     // The frame rate and the walk's control ticks per frame.
     let rate = positive(args.rate, "--rate", "Hz")?;
     let control = positive(args.control_rate, "--control-rate", "Hz")?;
@@ -139,6 +151,12 @@ pub fn run(args: &DriveArgs) -> Result<()> {
         crate::bad_input!("--rate {rate} Hz must divide --control-rate {control} Hz");
     }
     let ticks_per_frame = ratio.round() as u64;
+    let settings = drive_settings(args, &robot, rate)?;
+    let Some(scenario_path) = &args.scenario else {
+        return run_keyboard(args, &robot, &servos, &settings, rate, control, ticks_per_frame);
+    };
+    let file = walk_scenario_file::read(scenario_path)?;
+    let source_name = file.source.clone();
     // --max-speed caps each segment's body speed.
     let mut segments = file.segments.clone();
     let mut capped = 0;
@@ -168,6 +186,24 @@ pub fn run(args: &DriveArgs) -> Result<()> {
     params
         .validate()
         .map_err(|e| Failure::bad_input(format!("walk parameters ({source_name}): {e}")))?;
+    let mut source = ScenarioSource::new(&robot.model, params, &scenario, ticks_per_frame)
+        .map_err(|e| Failure::bad_input(format!("walk parameters ({source_name}): {e}")))?;
+    let (output_name, report) = run_output(args, &robot, &servos, &mut source, &settings, rate, args.real_time)?;
+    finish(
+        args,
+        &robot,
+        &servos,
+        source_name,
+        output_name,
+        rate,
+        control,
+        &report,
+        capped,
+    )
+}
+
+/// The start pose and ramp speed, checked.
+fn drive_settings(args: &DriveArgs, robot: &LoadedRobot, rate: f64) -> Result<DriveSettings> {
     let ramp_limit = robot.model.limits().joint_rate.min();
     let ramp = positive(args.ramp_speed, "--ramp-speed", "deg/s")?;
     if ramp.to_radians() > ramp_limit {
@@ -177,22 +213,96 @@ pub fn run(args: &DriveArgs) -> Result<()> {
             robot.source
         );
     }
-    let start = start_pose(args, &robot)?;
-    let settings = DriveSettings {
+    let start = start_pose(args, robot)?;
+    Ok(DriveSettings {
         frame_period: 1.0 / rate,
         ramp_rate: ramp.to_radians(),
         start,
-    };
-    let mut source = ScenarioSource::new(&robot.model, params, &scenario, ticks_per_frame)
-        .map_err(|e| Failure::bad_input(format!("walk parameters ({source_name}): {e}")))?;
-    let (output_name, report) = if let Some(path) = &args.dry_run {
+    })
+}
+
+/// `--keyboard`: the live engine on the terminal's keys, in real time.
+fn run_keyboard(
+    args: &DriveArgs,
+    robot: &LoadedRobot,
+    servos: &LoadedServos,
+    settings: &DriveSettings,
+    rate: f64,
+    control: f64,
+    ticks_per_frame: u64,
+) -> Result<()> {
+    let watchdog = positive(args.watchdog_ms, "--watchdog-ms", "ms")? * 1e-3; // s
+    let mut limits = LiveLimits::default();
+    if let Some(cap) = args.max_speed {
+        let cap = positive(cap, "--max-speed", "mm/s")? * 1e-3; // m/s
+        if cap > limits.max_speed {
+            crate::bad_input!(
+                "--max-speed {} mm/s is above the live engine's {} mm/s",
+                cap * 1e3,
+                limits.max_speed * 1e3
+            );
+        }
+        limits.max_speed = cap;
+    }
+    let tick = 1.0 / control;
+    if !(live::MIN_STEP..=live::MAX_STEP).contains(&tick) {
+        crate::bad_input!(
+            "--control-rate {control} Hz: with --keyboard the live engine ticks between {} and {} Hz",
+            1.0 / live::MAX_STEP,
+            1.0 / live::MIN_STEP
+        );
+    }
+    if !std::io::IsTerminal::is_terminal(&std::io::stdin()) {
+        crate::bad_input!("--keyboard needs a terminal on stdin (it reads the keys there)");
+    }
+    let keys = Keyboard::new(limits, &STOPS);
+    let mut source = LiveSource::new(&robot.model, limits, tick, ticks_per_frame, watchdog, keys)
+        .map_err(|e| Failure::bad_input(format!("--keyboard: {e}")))?;
+    eprintln!(
+        "drive --keyboard: W/S forward/back, A/D left/right, Q/E turn, R/F body up/down, arrows tilt, 1-4 gait, space stop; Esc or Ctrl-C walks to standing and releases; a walking key is held by its repeats, {} ms watchdog",
+        args.watchdog_ms
+    );
+    let raw = RawMode::enter()
+        .map_err(|e| Failure::bad_input(format!("--keyboard: cannot set the terminal to raw mode: {e}")))?;
+    let ran = run_output(args, robot, servos, &mut source, settings, rate, true);
+    drop(raw);
+    let (output_name, report) = ran?;
+    let c = source.counts();
+    eprintln!(
+        "drive --keyboard: the watchdog stopped the walk {} times; {} engine ticks slowed ({} halted); {} commands refused",
+        c.watchdog_stops, c.slowed_ticks, c.halted_ticks, c.refused_commands
+    );
+    finish(
+        args,
+        robot,
+        servos,
+        "keyboard".into(),
+        output_name,
+        rate,
+        control,
+        &report,
+        0,
+    )
+}
+
+/// Drive the output the flags name, from `source`.
+fn run_output(
+    args: &DriveArgs,
+    robot: &LoadedRobot,
+    servos: &LoadedServos,
+    source: &mut impl MotionSource,
+    settings: &DriveSettings,
+    rate: f64,
+    real_time_dry_run: bool,
+) -> Result<(String, DriveReport)> {
+    Ok(if let Some(path) = &args.dry_run {
         crate::output::check_out_file("--dry-run", path)?;
         let log = AtomicFile::create(path)?;
         let mut out = DryRun::new(AtomicWriter(log));
-        let report = if args.real_time {
-            run_drive(&robot, &servos, &mut out, &mut source, &settings, &mut real_time())?
+        let report = if real_time_dry_run {
+            run_drive(robot, servos, &mut out, source, settings, &mut real_time())?
         } else {
-            run_drive(&robot, &servos, &mut out, &mut source, &settings, &mut Unpaced)?
+            run_drive(robot, servos, &mut out, source, settings, &mut Unpaced)?
         };
         out.into_inner().0.commit()?; // the log of what was sent, also when a frame was refused
         (format!("dry run {}", path.display()), report)
@@ -217,14 +327,29 @@ pub fn run(args: &DriveArgs) -> Result<()> {
         let port = hexabot_hw::output::ssc32::open_serial(&dev.display().to_string(), baud)
             .map_err(|e| Failure::bad_input(format!("--ssc32 {}: cannot open the serial port: {e}", dev.display())))?;
         let mut out = hexabot_hw::output::ssc32::Ssc32::new(port, &servos.calibration, move_ms);
-        let report = run_drive(&robot, &servos, &mut out, &mut source, &settings, &mut real_time())?;
+        let report = run_drive(robot, servos, &mut out, source, settings, &mut real_time())?;
         (format!("SSC-32 on {} at {baud} baud", dev.display()), report)
     } else if let Some(dev) = &args.i2c {
-        let report = drive_i2c(dev, &robot, &servos, &mut source, &settings)?;
+        let report = drive_i2c(dev, robot, servos, source, settings)?;
         (format!("PCA9685 × 2 on {}", dev.display()), report)
     } else {
         unreachable!("clap requires one output");
-    };
+    })
+}
+
+/// The summary, or the refusal's error.
+#[allow(clippy::too_many_arguments)]
+fn finish(
+    args: &DriveArgs,
+    robot: &LoadedRobot,
+    servos: &LoadedServos,
+    source_name: String,
+    output_name: String,
+    rate: f64,
+    control: f64,
+    report: &DriveReport,
+    capped: usize,
+) -> Result<()> {
     let summary = DriveSummary {
         robot_source: robot.source.clone(),
         servos_source: servos.source.clone(),
@@ -270,7 +395,7 @@ pub fn run(args: &DriveArgs) -> Result<()> {
             summary.end_ramp_frames,
             match report.end {
                 End::Finished => "finished standing (servos held)",
-                End::Stopped => "stopped by Ctrl-C: walked to standing, servos released",
+                End::Stopped => "stopped (Ctrl-C or Esc): walked to standing, servos released",
                 _ => "stopped by a second Ctrl-C: servos released at once",
             }
         );

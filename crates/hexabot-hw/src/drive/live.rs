@@ -135,8 +135,11 @@ impl<'a, I: CommandInput> LiveSource<'a, I> {
 impl<I: CommandInput> MotionSource for LiveSource<'_, I> {
     fn next_frame(&mut self) -> Option<SourceFrame> {
         let t = self.frame as f64 * self.frame_period();
+        // polled while stopping too (the input may count a second stop request), but
+        // its commands are not followed then
+        let polled = self.input.poll(t);
         if self.stopping.is_none() {
-            if let Some(command) = self.input.poll(t) {
+            if let Some(command) = polled {
                 self.refreshed = t;
                 if self.engine.set_command(command).is_err() {
                     self.counts.refused_commands += 1;

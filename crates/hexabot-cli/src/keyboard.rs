@@ -1,0 +1,122 @@
+//! `hexabot drive --keyboard`: the terminal's keys as the live command
+//! ([`hexabot_hw::drive::CommandInput`]), with the live view's keys, and the terminal's
+//! raw mode, restored on every way out (a guard's drop, and a panic hook).
+//!
+//! A terminal reports no key releases, only presses and the repeats of the key held (after
+//! the terminal's repeat delay). So a walking key (W/S/A/D/Q/E) sets the velocity, each
+//! repeat refreshes it, and the drive's watchdog sets it to zero once the repeats stop;
+//! any other key sets the velocity to zero (a new key ends the repeats of the old one).
+
+use crossterm::event::{self, Event, KeyCode, KeyEvent, KeyEventKind, KeyModifiers};
+use hexabot::hexapod::body_trajectory::BodyCommand;
+use hexabot::hexapod::gait::GaitKind;
+use hexabot::hexapod::live::{LiveCommand, LiveLimits};
+use hexabot_hw::drive::CommandInput;
+use std::sync::atomic::{AtomicU32, Ordering};
+
+/// Body height step of R/F, m (the live view's 2 mm).
+pub const HEIGHT_STEP: f64 = 0.002;
+/// Tilt step of an arrow key, rad (the live view's 1°).
+pub const TILT_STEP: f64 = std::f64::consts::PI / 180.0;
+
+/// What a key does to the command; `None` for a key that is not one of the drive's.
+/// Walking keys command the full speed or yaw rate of `limits`; Esc and Ctrl-C are
+/// stop requests, handled by the caller.
+pub fn apply_key(key: &KeyEvent, command: &LiveCommand, limits: &LiveLimits) -> Option<LiveCommand> {
+    let mut c = *command;
+    let walk = |forward: f64, lateral: f64, yaw_rate: f64| BodyCommand {
+        forward: forward * limits.max_speed,
+        lateral: lateral * limits.max_speed,
+        yaw_rate: yaw_rate * limits.max_yaw_rate,
+    };
+    c.velocity = BodyCommand::default();
+    match key.code {
+        KeyCode::Char(ch) => match ch.to_ascii_lowercase() {
+            'w' => c.velocity = walk(1.0, 0.0, 0.0),
+            's' => c.velocity = walk(-1.0, 0.0, 0.0),
+            'a' => c.velocity = walk(0.0, 1.0, 0.0),
+            'd' => c.velocity = walk(0.0, -1.0, 0.0),
+            'q' => c.velocity = walk(0.0, 0.0, 1.0),
+            'e' => c.velocity = walk(0.0, 0.0, -1.0),
+            'r' => c.height = (c.height + HEIGHT_STEP).min(limits.max_height),
+            'f' => c.height = (c.height - HEIGHT_STEP).max(-limits.max_height),
+            '1' => c.gait = GaitKind::Tripod,
+            '2' => c.gait = GaitKind::Ripple,
+            '3' => c.gait = GaitKind::Wave,
+            '4' => c.gait = GaitKind::Tetrapod,
+            ' ' => {}
+            _ => return None,
+        },
+        // ↑ pitches the nose down (positive pitch), ← rolls to the left (negative roll)
+        KeyCode::Up => c.pitch = (c.pitch + TILT_STEP).min(limits.max_tilt),
+        KeyCode::Down => c.pitch = (c.pitch - TILT_STEP).max(-limits.max_tilt),
+        KeyCode::Left => c.roll = (c.roll - TILT_STEP).max(-limits.max_tilt),
+        KeyCode::Right => c.roll = (c.roll + TILT_STEP).min(limits.max_tilt),
+        _ => return None,
+    }
+    Some(c)
+}
+
+/// Is the key a stop request (Esc, Ctrl-C: in raw mode Ctrl-C is a key, not a signal)?
+pub fn is_stop(key: &KeyEvent) -> bool {
+    key.code == KeyCode::Esc || (key.code == KeyCode::Char('c') && key.modifiers.contains(KeyModifiers::CONTROL))
+}
+
+/// The terminal in raw mode while it lives.
+pub struct RawMode(());
+
+impl RawMode {
+    /// Enter raw mode; a panic from here on restores the terminal before its message.
+    pub fn enter() -> std::io::Result<RawMode> {
+        crossterm::terminal::enable_raw_mode()?;
+        let previous = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            let _ = crossterm::terminal::disable_raw_mode();
+            previous(info);
+        }));
+        Ok(RawMode(()))
+    }
+}
+
+impl Drop for RawMode {
+    fn drop(&mut self) {
+        let _ = crossterm::terminal::disable_raw_mode();
+    }
+}
+
+/// The terminal's keys as the live command; stop keys add to `stops`.
+pub struct Keyboard {
+    command: LiveCommand,
+    limits: LiveLimits,
+    stops: &'static AtomicU32,
+}
+
+impl Keyboard {
+    /// Standing still, the command within `limits`.
+    pub fn new(limits: LiveLimits, stops: &'static AtomicU32) -> Keyboard {
+        Keyboard {
+            command: LiveCommand::default(),
+            limits,
+            stops,
+        }
+    }
+}
+
+impl CommandInput for Keyboard {
+    fn poll(&mut self, _t: f64) -> Option<LiveCommand> {
+        let mut fresh = None;
+        while event::poll(std::time::Duration::ZERO).unwrap_or(false) {
+            let Ok(Event::Key(key)) = event::read() else { continue };
+            if key.kind == KeyEventKind::Release {
+                continue;
+            }
+            if is_stop(&key) {
+                self.stops.fetch_add(1, Ordering::SeqCst);
+            } else if let Some(c) = apply_key(&key, &self.command, &self.limits) {
+                self.command = c;
+                fresh = Some(c);
+            }
+        }
+        fresh
+    }
+}
