@@ -120,3 +120,53 @@ impl CommandInput for Keyboard {
         fresh
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn key(code: KeyCode) -> KeyEvent {
+        KeyEvent::new(code, KeyModifiers::NONE)
+    }
+
+    /// The expected commands are the key table's (docs/guide/servos.md), written out.
+    #[test]
+    fn keys_set_the_commands_of_the_key_table() {
+        let limits = LiveLimits::default();
+        let stand = LiveCommand::default();
+        let w = apply_key(&key(KeyCode::Char('w')), &stand, &limits).unwrap();
+        assert_eq!(w.velocity.forward, limits.max_speed);
+        assert_eq!((w.velocity.lateral, w.velocity.yaw_rate), (0.0, 0.0));
+        let d = apply_key(&key(KeyCode::Char('D')), &w, &limits).unwrap();
+        assert_eq!((d.velocity.forward, d.velocity.lateral), (0.0, -limits.max_speed));
+        let e = apply_key(&key(KeyCode::Char('e')), &stand, &limits).unwrap();
+        assert_eq!(e.velocity.yaw_rate, -limits.max_yaw_rate);
+        // a pose key ends the walk (its repeats have stopped) and steps the pose
+        let r = apply_key(&key(KeyCode::Char('r')), &w, &limits).unwrap();
+        assert_eq!(r.velocity, BodyCommand::default());
+        assert_eq!(r.height, HEIGHT_STEP);
+        let up = apply_key(&key(KeyCode::Up), &stand, &limits).unwrap();
+        assert_eq!(up.pitch, TILT_STEP);
+        let left = apply_key(&key(KeyCode::Left), &stand, &limits).unwrap();
+        assert_eq!(left.roll, -TILT_STEP);
+        assert_eq!(
+            apply_key(&key(KeyCode::Char('3')), &stand, &limits).unwrap().gait,
+            GaitKind::Wave
+        );
+        assert_eq!(
+            apply_key(&key(KeyCode::Char(' ')), &w, &limits).unwrap().velocity,
+            BodyCommand::default()
+        );
+        assert_eq!(apply_key(&key(KeyCode::Char('x')), &w, &limits), None);
+        // steps stop at the limits
+        let mut c = stand;
+        for _ in 0..100 {
+            c = apply_key(&key(KeyCode::Char('f')), &c, &limits).unwrap();
+            c = apply_key(&key(KeyCode::Right), &c, &limits).unwrap();
+        }
+        assert_eq!((c.height, c.roll), (-limits.max_height, limits.max_tilt));
+        assert!(is_stop(&key(KeyCode::Esc)));
+        assert!(is_stop(&KeyEvent::new(KeyCode::Char('c'), KeyModifiers::CONTROL)));
+        assert!(!is_stop(&key(KeyCode::Char('c'))));
+    }
+}

@@ -446,7 +446,8 @@ fn run_drive(
     settings: &DriveSettings,
     pacer: &mut impl Pacer,
 ) -> Result<DriveReport> {
-    eprintln!("drive: ramp to standing, then the walk; Ctrl-C walks to standing and releases the servos");
+    // \r\n: the terminal may be in raw mode (--keyboard), where \n does not return the carriage
+    eprint!("drive: ramp to standing, then the walk; Ctrl-C walks to standing and releases the servos\r\n");
     let stops = || STOPS.load(Ordering::SeqCst);
     let mut shown = Progress {
         inner: out,
@@ -464,7 +465,7 @@ fn run_drive(
     )
     .map_err(|e| anyhow::anyhow!("the servo output failed: {e}"));
     if shown.tty && shown.next > 0.0 {
-        eprintln!();
+        eprint!("\r\n");
     }
     report
 }
