@@ -589,9 +589,8 @@ fn bad_drive_flags_exit_2_and_write_nothing() {
     assert!(stderr(&o).contains("--ssc32 /dev/no-such-tty"), "{}", stderr(&o));
 }
 
-/// The pulses of standing differ from a walking frame's by at least this many µs on some
-/// servo: a pulse is rounded to 1 µs, so two poses whose pulses all agree within 1 µs are
-/// the same pose to the calibration's resolution.
+/// Two frames are the same pose when every pulse agrees within this many µs: a pulse is
+/// rounded to 1 µs, so the same angles computed on two paths may differ by one step.
 const SAME_POSE_US: u32 = 1;
 
 fn pulses_differ(a: &[(u32, u32)], b: &[(u32, u32)]) -> bool {

@@ -8,7 +8,8 @@
 //! - [`output`]: the [`output::ServoOutput`] trait and its PCA9685 (I2C), SSC-32
 //!   (serial) and dry-run (CSV) implementations;
 //! - [`drive`]: the start ramp, the check of every frame, the stop sequence, and the
-//!   [`drive::MotionSource`] trait the frames come from (a walk scenario now).
+//!   [`drive::MotionSource`] trait the frames come from (a walk scenario, or the live gait
+//!   engine on a command input with its watchdog, [`drive::LiveSource`]).
 //!
 //! ```
 //! use hexabot_hw::calibration::{nominal_servos, Calibration, Joint};
