@@ -262,6 +262,11 @@ pub(crate) fn export_error(py: Python<'_>, e: &ExportError) -> PyErr {
             d.set_item("gain", name)?;
             d.set_item("value", value)
         }),
+        ExportError::GravityDisagrees { leg, gravity, first } => raise(py, "BadInput", e.to_string(), |d| {
+            d.set_item("leg", leg)?;
+            d.set_item("gravity", gravity.to_vec())?;
+            d.set_item("first", first.to_vec())
+        }),
     }
 }
 
