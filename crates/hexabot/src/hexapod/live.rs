@@ -34,7 +34,8 @@
 //! caught mid-swing waiting on the ground for their next stance (the walk's start-up
 //! rule). **Standing:** with zero velocity commanded and reached, a foot that is already
 //! at its neutral point does not lift off, so the robot comes to stand on six feet after
-//! at most one cycle.
+//! at most two cycles (a foot in mid-swing when the velocity reaches zero lands where its
+//! lift-off velocity put its foothold, off its neutral point, and needs one more step).
 
 use crate::hexapod::body_pose::{legs_ik, BodyPose, LegPoseError};
 use crate::hexapod::body_trajectory::{BodyCommand, PlanarPose};
