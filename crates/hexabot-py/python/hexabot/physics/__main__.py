@@ -4,10 +4,11 @@ Plans the walk with hexabot, runs it on MuJoCo's floor, and writes DIR: samples.
 walk's columns, so `hexabot view --robot --replay DIR` replays it, plus the physics
 columns), summary.json and, with matplotlib installed, PNG + SVG plots.
 
-The plan and the robot's MJCF come from the `hexabot` Python package when it is installed
-(`Robot.walk`, `Robot.to_mjcf`), else from the `hexabot` command: $HEXABOT_BIN, else
-`hexabot` on PATH, else target/release or target/debug of this checkout. --plan DIR takes
-an existing `hexabot walk --out DIR` folder instead of planning.
+The plan, the robot's MJCF and the sizing torques come from the `hexabot` command (it
+reads robot files, which the Python package does not yet): $HEXABOT_BIN, else `hexabot`
+on PATH, else target/release or target/debug of this checkout. --plan DIR takes an
+existing `hexabot walk --out DIR` folder instead of planning. From Python,
+`hexabot.physics.walk(robot, robot.walk(...))` needs no command.
 """
 import argparse
 import os
