@@ -27,10 +27,10 @@
 //!    ~0.1 µm in stance, ~1 µm on a touch-down tick at 1 kHz). **A foot stepping to a
 //!    foothold** (a stance foot, or a swing foot landing) is then put on it exactly:
 //!    Newton's iteration at the new joints with the law's own solve,
-//!    `q ← q + J(q)⁻¹·(x − FK(q))`, until every coordinate is within [`FOOTHOLD_TOL`];
-//!    once the miss is below 0.1 µm the last step carries the FK along to first order
-//!    (J·Δq; what is left, ~|Δq|²·L, is below 1e-12 m), so a stance tick costs one more
-//!    solve and a touch-down one more FK: a planted foot does not move in the world
+//!    `q ← q + J(q)⁻¹·(x − FK(q))`, until every coordinate is within [`FOOTHOLD_TOL`],
+//!    the FK evaluated again after every step (a first-order carry, FK + J·Δq, would
+//!    leave ~1e-12 m per tick that adds up over a long stance), so a stance tick costs
+//!    one or two more solves and FKs: a planted foot does not move in the world
 //!    (`tests/walk.rs`, by FK written out,
 //!    to 1e-9 m). The reported q̇ is the rate over the tick, iterations included; the FK
 //!    of the new joints is kept for the next tick's sample. The legs' [`RateControl`] is
@@ -74,12 +74,6 @@ pub const FOOTHOLD_TOL: f64 = 1e-12;
 /// Newton iterations at most per tick onto a foothold: each squares the miss relative to
 /// the leg's length (1 µm → 1e-11 m → rounding), so two suffice at any accepted speed.
 const FOOTHOLD_ITERATIONS: usize = 4;
-/// A foothold miss (each coordinate, m) below which the last Newton step carries the FK
-/// along to first order, FK(q + Δq) ≈ FK(q) + J·Δq, instead of evaluating it again: with
-/// |Δq| ≤ miss/σ_min(J) (σ_min ≳ 0.05 m/rad away from the singular loci) the rest is
-/// ≲ L·|Δq|² ≈ 0.23 m·(2e-6 rad)² ≈ 1e-12 m. A stance tick's miss (~0.1 µm at 1 kHz) is
-/// about this size; a touch-down's (~1 µm) is evaluated again first.
-const FIRST_ORDER_MISS: f64 = 1e-7;
 
 /// The legs' resolved-rate control by default for a control tick `tick` (s): closed loop
 /// with gain K = 1/`tick` (each tick steers onto the next tick's target), policy `stop`
@@ -752,9 +746,9 @@ impl<'a> Walker<'a> {
             };
             // A foothold is held exactly: the step's second-order miss (|Δq|²·L, ~0.1 µm in
             // stance, ~1 µm on touch-down) is removed by Newton's iteration at the new
-            // joints, q ← q + J(q)⁻¹·(x_target − FK(q)), by the law's own solve. A miss
-            // below FIRST_ORDER_MISS takes the FK along to first order (J·Δq, the rest is
-            // ~|Δq|²·L < 1e-12 m); a larger one evaluates the FK again.
+            // joints, q ← q + J(q)⁻¹·(x_target − FK(q)), by the law's own solve, with the
+            // FK evaluated again after each step (the kept foot is FK of the kept joints); a
+            // step that brings the foot no closer (near a singular locus) is not taken.
             if self.exact_footholds && !stopped && phase_next.is_stance() {
                 for _ in 0..FOOTHOLD_ITERATIONS {
                     let miss = target_next_in_base - kin_next.foot;
@@ -763,13 +757,13 @@ impl<'a> Walker<'a> {
                         break;
                     }
                     let (dq, _) = solve(&kin_next.jacobian, kin_next.det, &miss);
+                    let kin_try = g.kinematics(&(q_next + dq));
+                    if (target_next_in_base - kin_try.foot).amax() >= worst {
+                        break; // no closer (near a singular locus): keep the better joints
+                    }
                     q_next += dq;
                     qd += dq / p.tick;
-                    if worst <= FIRST_ORDER_MISS {
-                        kin_next.foot += kin_next.jacobian * dq;
-                        break;
-                    }
-                    kin_next = g.kinematics(&q_next);
+                    kin_next = kin_try;
                 }
             }
             for j in 0..3 {
