@@ -128,11 +128,7 @@ impl Robot {
         friction: f64,
         link_contacts: bool,
     ) -> PyResult<String> {
-        let options = RobotExport {
-            servo: ServoGains { kp, kv, torque_limit },
-            friction,
-            link_contacts,
-        };
+        let options = export_options(kp, kv, torque_limit, friction, link_contacts);
         robot_urdf(&self.model, &options).map_err(|e| crate::leg::export_error(py, &e))
     }
 
@@ -149,11 +145,7 @@ impl Robot {
         friction: f64,
         link_contacts: bool,
     ) -> PyResult<String> {
-        let options = RobotExport {
-            servo: ServoGains { kp, kv, torque_limit },
-            friction,
-            link_contacts,
-        };
+        let options = export_options(kp, kv, torque_limit, friction, link_contacts);
         robot_mjcf(&self.model, &options).map_err(|e| crate::leg::export_error(py, &e))
     }
 
@@ -304,5 +296,14 @@ impl Robot {
         out.set_item("units", units)?;
         out.set_item("summary", summary)?;
         Ok(out.into_any())
+    }
+}
+
+/// The robot exports' options from the Python keywords (checked by the export itself).
+fn export_options(kp: f64, kv: f64, torque_limit: f64, friction: f64, link_contacts: bool) -> RobotExport {
+    RobotExport {
+        servo: ServoGains { kp, kv, torque_limit },
+        friction,
+        link_contacts,
     }
 }

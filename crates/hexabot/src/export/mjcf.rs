@@ -122,19 +122,7 @@ pub(super) fn chain(s: &mut String, model: &LegModel, prefix: &str, depth: usize
             );
         }
         if let Some(inertial) = f.inertial {
-            let t = inertial.inertia_com();
-            let _ = writeln!(
-                s,
-                r#"{pad}  <inertial pos="{}" mass="{}" fullinertia="{} {} {} {} {} {}"/>"#,
-                v3(inertial.com().into()),
-                n(inertial.mass()),
-                n(t[(0, 0)]),
-                n(t[(1, 1)]),
-                n(t[(2, 2)]),
-                n(t[(0, 1)]),
-                n(t[(0, 2)]),
-                n(t[(1, 2)])
-            );
+            inertial_element(s, &format!("{pad}  "), &inertial);
         }
         match link_shape(model, i) {
             Some(LinkShape::Box { extents, centre }) => {
@@ -192,4 +180,23 @@ pub(super) fn servos(s: &mut String, model: &LegModel, prefix: &str, gains: &Ser
             n(gains.torque_limit)
         );
     }
+}
+
+/// One `<inertial>` line at indentation `pad`: the centre of mass (m, body frame), the
+/// mass (kg) and the inertia about the centre of mass (kg·m²) as MJCF's `fullinertia`
+/// (xx yy zz xy xz yz).
+pub(super) fn inertial_element(s: &mut String, pad: &str, inertial: &crate::model::Inertial) {
+    let t = inertial.inertia_com();
+    let _ = writeln!(
+        s,
+        r#"{pad}<inertial pos="{}" mass="{}" fullinertia="{} {} {} {} {} {}"/>"#,
+        v3(inertial.com().into()),
+        n(inertial.mass()),
+        n(t[(0, 0)]),
+        n(t[(1, 1)]),
+        n(t[(2, 2)]),
+        n(t[(0, 1)]),
+        n(t[(0, 2)]),
+        n(t[(1, 2)])
+    );
 }

@@ -68,19 +68,7 @@ pub fn robot_mjcf(model: &HexapodModel, options: &RobotExport) -> Result<String,
     );
     let _ = writeln!(s, r#"    <body name="body" pos="0 0 {}">"#, n(height));
     let _ = writeln!(s, r#"      <freejoint name="root"/>"#);
-    let t = body.inertia_com();
-    let _ = writeln!(
-        s,
-        r#"      <inertial pos="{}" mass="{}" fullinertia="{} {} {} {} {} {}"/>"#,
-        v3(body.com().into()),
-        n(body.mass()),
-        n(t[(0, 0)]),
-        n(t[(1, 1)]),
-        n(t[(2, 2)]),
-        n(t[(0, 1)]),
-        n(t[(0, 2)]),
-        n(t[(1, 2)])
-    );
+    super::mjcf::inertial_element(&mut s, "      ", &body);
     let _ = writeln!(
         s,
         r#"      <geom name="body" type="box" size="{}" pos="{}" material="hexabot_body"/>"#,
