@@ -93,8 +93,12 @@ fn the_live_routes_refuse_what_they_should() {
         .contains("unknown parameter 'speed=1'"));
     let (status, _) = post(&s, "/api/live/command?gait=gallop", true);
     assert_eq!(status, 400);
-    let (status, _, _) = s.request("GET", "/api/live/command?forward_mm_s=1");
+    let (status, head, _) = s.request("GET", "/api/live/command?forward_mm_s=1");
     assert_eq!(status, 405);
+    assert!(head.contains("Allow: POST\r\n"), "{head}");
+    let (status, head, _) = s.request("POST", "/api/live/stream");
+    assert_eq!(status, 405);
+    assert!(head.contains("Allow: GET\r\n"), "{head}");
     let (status, _, body) = s.request("GET", "/api/live");
     assert_eq!(status, 200);
     let info: Value = serde_json::from_slice(&body).unwrap();

@@ -24,6 +24,7 @@
 //! acceleration at both ends), then held to the segment's end.
 
 use crate::hexapod::body_pose::BodyPose;
+use crate::kernels::trig::sin_cos;
 use nalgebra::{IsometryMatrix3, Rotation3, Translation3};
 use thiserror::Error;
 
@@ -69,7 +70,7 @@ impl PlanarPose {
     /// The body pose in the world with the body frame `height` m above the ground, level.
     #[inline]
     pub fn world_from_body(&self, height: f64) -> IsometryMatrix3<f64> {
-        let (s, c) = self.yaw.sin_cos();
+        let (s, c) = sin_cos(self.yaw);
         #[rustfmt::skip]
         let r = nalgebra::Matrix3::new(
             c, -s, 0.0,
@@ -98,12 +99,12 @@ impl PlanarPose {
             let a2 = a * a;
             (tau * (1.0 - a2 / 6.0 + a2 * a2 / 120.0), tau * a * (0.5 - a2 / 24.0))
         } else {
-            let (sn, cs) = a.sin_cos();
+            let (sn, cs) = sin_cos(a);
             (tau * sn / a, tau * (1.0 - cs) / a)
         };
         let dx = c.forward * s - c.lateral * cc;
         let dy = c.forward * cc + c.lateral * s;
-        let (sy, cy) = self.yaw.sin_cos();
+        let (sy, cy) = sin_cos(self.yaw);
         PlanarPose {
             x: self.x + cy * dx - sy * dy,
             y: self.y + sy * dx + cy * dy,

@@ -14,7 +14,7 @@
 //!    [`TURNING_FOOT_RADIUS`]); the cycle phase is integrated, φ += Δt/T, so a change of T
 //!    never makes a leg jump. Each leg's stance or swing is the gait's ([`Gait::leg_phase`]).
 //! 3. **Feet.** A stance foot stays at its foothold in the world, exactly; a foot that
-//!    lifts off plans its landing by the walk's rule (the neutral foot under the body's
+//!    lifts off plans its landing by the walk's rule ([`landing_point`]: the neutral foot under the body's
 //!    pose half a stance after touch-down, the pose predicted by holding the current
 //!    velocity) and follows the swing path ([`SwingPath::point`]); at touch-down the
 //!    foothold is the landing point itself.
@@ -39,13 +39,14 @@
 
 use crate::hexapod::body_pose::{legs_ik, BodyPose, LegPoseError};
 use crate::hexapod::body_trajectory::{BodyCommand, PlanarPose};
+use crate::hexapod::foothold::{landing_point, mid_stance_time};
 use crate::hexapod::gait::{Gait, GaitKind, LegPhase};
 use crate::hexapod::robot::{feet_in_world, HexapodModel, HexapodState, LegId, PerLeg};
 use crate::hexapod::stability::support_margin;
 use crate::hexapod::support_polygon::SupportPolygon;
 use crate::hexapod::swing::SwingPath;
 use crate::hexapod::walk::{WalkParams, DEFAULT_STEP_HEIGHT, TURNING_FOOT_RADIUS};
-use nalgebra::{IsometryMatrix3, Point3, Vector2, Vector3};
+use nalgebra::{Point3, Vector2, Vector3};
 use thiserror::Error;
 
 /// Shortest time step a tick accepts, s (a 10 kHz loop).
@@ -556,7 +557,7 @@ impl<'a> LiveEngine<'a> {
                 }
                 LegPhase::Swing(sw) => {
                     if plan.down && !plan.held {
-                        let neutral = landing(model, leg, &s.planar, &r.velocity, 0.0, 0.0);
+                        let neutral = landing_point(model, leg, &s.planar);
                         let at_neutral = (plan.foothold - neutral).norm() <= STAND_TOL;
                         if (self.pending_gait.is_some() && !switched) || (standing_still && at_neutral) {
                             plan.held = true;
@@ -564,9 +565,9 @@ impl<'a> LiveEngine<'a> {
                             // Lift-off: land half a stance after touch-down under the
                             // predicted pose.
                             let to_touchdown = (1.0 - sw) * gait.swing_fraction() * cycle;
-                            let half_stance = 0.5 * gait.duty_factor * cycle;
+                            let to_mid_stance = mid_stance_time(to_touchdown, gait.duty_factor, cycle);
                             plan.swing_start = plan.foothold;
-                            plan.foothold = landing(model, leg, &s.planar, &r.velocity, to_touchdown, half_stance);
+                            plan.foothold = landing_point(model, leg, &s.planar.advanced(&r.velocity, to_mid_stance));
                             plan.swing_s0 = sw;
                             plan.down = false;
                         }
@@ -644,23 +645,6 @@ fn start_gait(gait: Gait, phase: f64, legs: PerLeg<LegPlan>) -> PerLeg<LegPlan> 
         held: matches!(gait.leg_phase(leg, phase), LegPhase::Swing(s) if s > 1e-6),
         ..*p
     })
-}
-
-/// The neutral foot of `leg` on the ground under the planar pose reached by holding `v`
-/// for `to_touchdown + half_stance` s from `pose`, world, m.
-fn landing(
-    model: &HexapodModel,
-    leg: LegId,
-    pose: &PlanarPose,
-    v: &BodyCommand,
-    to_touchdown: f64,
-    half_stance: f64,
-) -> Vector3<f64> {
-    let mid = pose.advanced(v, to_touchdown + half_stance);
-    let n = model.leg(leg).neutral_foot_in_body;
-    let f: IsometryMatrix3<f64> = mid.world_from_body(0.0);
-    let p = f * Point3::from(n);
-    Vector3::new(p.x, p.y, 0.0)
 }
 
 /// One step of at most the limits from `now` toward `target` (the gait is not ramped).

@@ -4,6 +4,8 @@
 
 pub mod body_pose;
 pub mod body_trajectory;
+pub mod build;
+pub mod foothold;
 pub mod gait;
 pub mod live;
 pub mod mass;

@@ -6,13 +6,13 @@
 //! outwards (`docs/conventions.md`, "The robot"). Legs are named by [`LegId`]
 //! (left/right × front/middle/rear) and stored in a [`PerLeg`] array in `LegId` order.
 //!
-//! A [`HexapodSpec`] is plain data in SI units; [`HexapodModel::new`] checks it once
+//! A [`HexapodSpec`] is plain data in SI units; [`HexapodModel::new`] (`build.rs`) checks it once
 //! (every leg present once, three revolute joints of the report's structure, finite mount
 //! poses, a positive mass, an outline polygon, a standing pose that the legs reach inside
 //! their limits and away from singularities) and is immutable afterwards.
 
 use crate::kinematics::geometry::LegGeometry;
-use crate::kinematics::singularity::{loci_distances, Tolerance};
+use crate::kinematics::singularity::Tolerance;
 use crate::model::LegModel;
 use nalgebra::{IsometryMatrix3, Rotation3, Translation3, Vector2, Vector3};
 use std::ops::{Index, IndexMut};
@@ -257,11 +257,11 @@ impl RobotLeg {
 /// A validated robot. Build with [`HexapodModel::new`] or [`HexapodModel::default_robot`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct HexapodModel {
-    name: String,
-    body: BodySpec,
-    legs: PerLeg<RobotLeg>,
-    body_height: f64,
-    limits: HexapodLimits,
+    pub(super) name: String,
+    pub(super) body: BodySpec,
+    pub(super) legs: PerLeg<RobotLeg>,
+    pub(super) body_height: f64,
+    pub(super) limits: HexapodLimits,
 }
 
 /// What changes while the robot moves: the body's pose in the world and 18 joint angles.
@@ -382,7 +382,7 @@ pub enum RobotError {
 
 /// A number of the robot file: finite and inside the numeric domain (|x| ≤ 1e6 in SI:
 /// [`MAX_LENGTH`](crate::model::domain::MAX_LENGTH), `MAX_MASS`, `MAX_JOINT_INPUT`).
-fn finite(what: impl Fn() -> String, value: f64) -> Result<(), RobotError> {
+pub(super) fn finite(what: impl Fn() -> String, value: f64) -> Result<(), RobotError> {
     if value.is_finite() && value.abs() <= crate::model::domain::MAX_LENGTH {
         Ok(())
     } else {
@@ -448,168 +448,6 @@ pub fn neutral_foot_at_reach(
 }
 
 impl HexapodModel {
-    /// Validate a spec. The standing pose is checked against each leg's reach, joint
-    /// limits and the singularity margins by the leg's closed-form inverse kinematics.
-    pub fn new(spec: HexapodSpec) -> Result<Self, RobotError> {
-        let HexapodSpec {
-            name,
-            body,
-            legs,
-            body_height,
-            limits,
-        } = spec;
-        finite(|| "body mass [kg]".into(), body.mass)?;
-        if body.mass <= 0.0 {
-            return Err(RobotError::NonPositiveMass(body.mass));
-        }
-        for (i, c) in body.com_in_body.iter().enumerate() {
-            finite(|| format!("centre of mass [{}] [m]", ["x", "y", "z"][i]), *c)?;
-        }
-        for (i, p) in body.outline_in_body.iter().enumerate() {
-            finite(|| format!("outline vertex {} x [m]", i + 1), p.x)?;
-            finite(|| format!("outline vertex {} y [m]", i + 1), p.y)?;
-        }
-        finite(|| "body thickness [m]".into(), body.thickness)?;
-        if body.thickness <= 0.0 {
-            return Err(RobotError::NonPositiveThickness(body.thickness));
-        }
-        let area = polygon_area(&body.outline_in_body).abs();
-        if body.outline_in_body.len() < 3 || area <= 1e-12 {
-            return Err(RobotError::DegenerateOutline {
-                vertices: body.outline_in_body.len(),
-                area_m2: area,
-            });
-        }
-        finite(|| "body height [m]".into(), body_height)?;
-        if body_height <= 0.0 {
-            return Err(RobotError::NonPositiveHeight(body_height));
-        }
-        for (j, &r) in limits.joint_rate.iter().enumerate() {
-            finite(|| format!("joint-rate limit {} [rad/s]", j + 1), r)?;
-            if r <= 0.0 {
-                return Err(RobotError::NonPositiveRate { joint: j + 1, value: r });
-            }
-        }
-        finite(
-            || "singularity knee-angle margin [rad]".into(),
-            limits.singularity.knee_angle,
-        )?;
-        finite(
-            || "singularity coxa-distance margin [m]".into(),
-            limits.singularity.coxa_distance,
-        )?;
-        let knee = limits.singularity.knee_angle;
-        if !(0.0..std::f64::consts::FRAC_PI_2).contains(&knee) {
-            return Err(RobotError::SingularityMargin {
-                what: "singularity knee-angle margin",
-                value: knee,
-                min: 0.0,
-                max: std::f64::consts::FRAC_PI_2,
-                unit: "rad",
-            });
-        }
-        let coxa = limits.singularity.coxa_distance;
-        if coxa < 0.0 {
-            return Err(RobotError::SingularityMargin {
-                what: "singularity coxa-distance margin",
-                value: coxa,
-                min: 0.0,
-                max: f64::INFINITY,
-                unit: "m",
-            });
-        }
-        let mut slots: [Option<RobotLeg>; 6] = Default::default();
-        for leg in legs {
-            let id = leg.id;
-            if slots[id.index()].is_some() {
-                return Err(RobotError::DuplicateLeg(id));
-            }
-            let geometry = match (leg.model.dof(), leg.model.geometry()) {
-                (3, Some(g)) => *g,
-                _ => {
-                    return Err(RobotError::NotReportStructure {
-                        leg: id,
-                        model: leg.model.name().to_string(),
-                    })
-                }
-            };
-            let m = leg.body_from_leg_base.to_homogeneous();
-            for v in m.iter() {
-                finite(|| format!("leg {id}: mount pose entry [m or 1]"), *v)?;
-            }
-            finite(
-                || format!("leg {id}: neutral foot x [m]"),
-                leg.neutral_foot_xy_in_body.x,
-            )?;
-            finite(
-                || format!("leg {id}: neutral foot y [m]"),
-                leg.neutral_foot_xy_in_body.y,
-            )?;
-            let neutral_foot_in_body = Vector3::new(
-                leg.neutral_foot_xy_in_body.x,
-                leg.neutral_foot_xy_in_body.y,
-                -body_height,
-            );
-            slots[id.index()] = Some(RobotLeg {
-                id,
-                name: leg.name,
-                model: leg.model,
-                geometry,
-                body_from_leg_base: leg.body_from_leg_base,
-                leg_base_from_body: leg.body_from_leg_base.inverse(),
-                neutral_foot_in_body,
-            });
-        }
-        let mut out = Vec::with_capacity(6);
-        for (i, slot) in slots.into_iter().enumerate() {
-            out.push(slot.ok_or(RobotError::MissingLeg(LegId::ALL[i]))?);
-        }
-        let legs: [RobotLeg; 6] = out.try_into().expect("six legs");
-        let model = HexapodModel {
-            name,
-            body,
-            legs: PerLeg(legs),
-            body_height,
-            limits,
-        };
-        for leg in &model.legs.0 {
-            model.check_standing(leg)?;
-        }
-        crate::hexapod::mass::body_share(&model)?;
-        Ok(model)
-    }
-
-    fn check_standing(&self, leg: &RobotLeg) -> Result<(), RobotError> {
-        let p = leg.neutral_foot_in_body;
-        let bad = |reason: String| RobotError::BadStandingPose {
-            leg: leg.id,
-            x_m: p.x,
-            y_m: p.y,
-            z_m: p.z,
-            reason,
-        };
-        let q = leg
-            .ik(&(leg.leg_base_from_body * nalgebra::Point3::from(p)).coords)
-            .map_err(|e| bad(e.to_string()))?;
-        for l in loci_distances(&leg.geometry, &q, &self.limits.singularity) {
-            if l.near {
-                return Err(bad(format!(
-                    "{} {:.4} {} from the singular locus '{}' (margin {:.4})",
-                    "it is",
-                    l.distance,
-                    l.locus.distance_unit(),
-                    l.locus.as_str(),
-                    match l.locus {
-                        crate::kinematics::singularity::Locus::KneeStraightOrFolded =>
-                            self.limits.singularity.knee_angle,
-                        crate::kinematics::singularity::Locus::FootOnCoxaAxis => self.limits.singularity.coxa_distance,
-                    }
-                )));
-            }
-        }
-        Ok(())
-    }
-
     /// The embedded default robot: six seed legs (r0 20, L1 50, L2 90, L3 140 mm) with
     /// joint limits (coxa ±60°, femur −60°…+90°, tibia −160°…−20°) on a hexagonal body
     /// 200 × 120 mm of 1.5 kg; hips at the six corners, front and rear legs at ±45° from

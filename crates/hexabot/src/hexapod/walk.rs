@@ -50,11 +50,13 @@ use crate::control::command::Target;
 use crate::control::resolved_rate::{joint_rates_with, solve, Controller, RateControl, SingularityPolicy, Threshold};
 use crate::hexapod::body_pose::BodyPose;
 use crate::hexapod::body_trajectory::{PlanarPose, Scenario};
+use crate::hexapod::foothold::{landing_point, mid_stance_time};
 use crate::hexapod::gait::{Gait, LegPhase};
 use crate::hexapod::robot::{HexapodModel, HexapodState, LegId, PerLeg};
 use crate::hexapod::stability::support_margin;
 use crate::hexapod::support_polygon::SupportPolygon;
 use crate::hexapod::swing::SwingPath;
+use crate::kernels::trig::sin_cos;
 use crate::kinematics::geometry::Kinematics;
 use crate::kinematics::singularity::Locus;
 use nalgebra::{IsometryMatrix3, Matrix3, Point3, Rotation3, Vector2, Vector3};
@@ -403,6 +405,8 @@ pub struct Walker<'a> {
     /// The control is [`leg_control`]: a leg whose next target is a foothold is brought onto
     /// it exactly (Newton's iteration of the same law).
     exact_footholds: bool,
+    /// `body` and `body_offset` as a world ↔ body map (the last tick's `next`).
+    level: Level,
 }
 
 /// The body's pose at one tick: the heading frame (planar pose at the standing height) as
@@ -421,7 +425,7 @@ struct Level {
 impl Level {
     #[inline(always)]
     fn new(p: &PlanarPose, height: f64, offset: &BodyPose) -> Self {
-        let (s, c) = p.yaw.sin_cos();
+        let (s, c) = sin_cos(p.yaw);
         let t = offset.translation; // in the heading frame
         let attitude = (offset.roll != 0.0 || offset.pitch != 0.0 || offset.yaw != 0.0)
             .then(|| *Rotation3::from_euler_angles(offset.roll, offset.pitch, offset.yaw).matrix());
@@ -520,6 +524,7 @@ impl<'a> Walker<'a> {
             kin: PerLeg::from_fn(|leg| model.leg(leg).geometry.kinematics(&state.q[leg])),
             leg_control: leg_control(params.tick),
             exact_footholds: true,
+            level: Level::new(&scenario.pose_at(0.0), model.body_height(), &scenario.body_pose_at(0.0)),
         })
     }
 
@@ -565,16 +570,13 @@ impl<'a> Walker<'a> {
         self.k as f64 * self.params.tick
     }
 
-    /// Landing point of a swing that ends at `t_touchdown`: the neutral foot under the
-    /// body's pose half a stance later, on the ground.
+    /// Landing point of a swing that ends at `t_touchdown` ([`landing_point`] under the
+    /// scenario's pose half a stance later).
     #[inline]
     fn landing(&self, leg: LegId, t_touchdown: f64) -> Vector3<f64> {
         let p = &self.params;
-        let t_mid = t_touchdown + 0.5 * p.gait.duty_factor * p.cycle_time;
-        let pose = self.scenario.pose_at(t_mid);
-        let n = self.model.leg(leg).neutral_foot_in_body;
-        let (s, c) = pose.yaw.sin_cos();
-        Vector3::new(pose.x + c * n.x - s * n.y, pose.y + s * n.x + c * n.y, 0.0)
+        let t_mid = mid_stance_time(t_touchdown, p.gait.duty_factor, p.cycle_time);
+        landing_point(self.model, leg, &self.scenario.pose_at(t_mid))
     }
 
     /// Target of `leg` at time `t` for phase `phase` (updates lift-off and touch-down plans).
@@ -622,7 +624,7 @@ impl<'a> Walker<'a> {
         let body_next = self.scenario.pose_at(t_next);
         let offset = self.body_offset;
         let offset_next = self.scenario.body_pose_at(t_next);
-        let now = Level::new(&body, h, &offset);
+        let now = self.level;
         let next = Level::new(&body_next, h, &offset_next);
         let cycle = t / p.cycle_time;
         let cycle_next = t_next / p.cycle_time;
@@ -792,6 +794,7 @@ impl<'a> Walker<'a> {
         self.state.world_from_body = next.isometry();
         self.body = body_next;
         self.body_offset = offset_next;
+        self.level = next;
         self.k += 1;
         data
     }

@@ -43,6 +43,8 @@ pub struct Reply {
     /// written without a length and each frame as an event, until the client closes or
     /// stops reading ([`STREAM_WRITE`]).
     pub stream: Option<super::feed::Subscription>,
+    /// The methods the path serves, sent as `Allow` with a 405 answer.
+    pub allow: Option<&'static str>,
 }
 
 /// What a request asked, as the handler sees it.
@@ -624,6 +626,7 @@ pub fn error_reply(status: u16, kind: &'static str, message: &str) -> Reply {
             .into_bytes()
             .into(),
         stream: None,
+        allow: None,
     }
 }
 
@@ -640,8 +643,8 @@ fn write_reply(stream: &TcpStream, reply: &Reply, keep_alive: bool, deadline: In
         reply.content_type,
         reply.body.len()
     );
-    if reply.status == 405 {
-        head.push_str("Allow: GET\r\n");
+    if let Some(allow) = reply.allow {
+        head.push_str(&format!("Allow: {allow}\r\n"));
     }
     head.push_str(if keep_alive {
         "Connection: keep-alive\r\n\r\n"
@@ -782,6 +785,7 @@ mod tests {
                 content_type: "text/plain",
                 body: b"ok"[..].into(),
                 stream: None,
+                allow: None,
             }
         };
         let limits = Limits {

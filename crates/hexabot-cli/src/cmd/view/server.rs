@@ -42,6 +42,7 @@ impl Reply {
             content_type,
             body: Cow::Borrowed(body),
             stream: None,
+            allow: None,
         }
     }
     fn json(status: u16, body: String) -> Self {
@@ -50,6 +51,7 @@ impl Reply {
             content_type: JSON,
             body: Cow::Owned(body.into_bytes()),
             stream: None,
+            allow: None,
         }
     }
     fn error(status: u16, kind: &'static str, message: impl Into<String>) -> Self {
@@ -143,11 +145,14 @@ impl App {
             _ => return Reply::error(404, "not_found", format!("no route {path}")),
         };
         if method != expect {
-            return Reply::error(
-                405,
-                "method_not_allowed",
-                format!("{method} {path}: only {expect} is served"),
-            );
+            return Reply {
+                allow: Some(expect),
+                ..Reply::error(
+                    405,
+                    "method_not_allowed",
+                    format!("{method} {path}: only {expect} is served"),
+                )
+            };
         }
         if expect == "POST" && request.x_hexabot.as_deref() != Some("live") {
             return Reply::error(
@@ -167,6 +172,7 @@ impl App {
                     content_type: "text/event-stream; charset=utf-8",
                     body: Cow::Borrowed(b""),
                     stream: Some(subscription),
+                    allow: None,
                 },
                 None => Reply::error(
                     503,
@@ -229,11 +235,14 @@ impl App {
             return Reply::error(404, "not_found", format!("no route {path}"));
         }
         if method != "GET" {
-            return Reply::error(
-                405,
-                "method_not_allowed",
-                format!("{method} {path}: only GET is served"),
-            );
+            return Reply {
+                allow: Some("GET"),
+                ..Reply::error(
+                    405,
+                    "method_not_allowed",
+                    format!("{method} {path}: only GET is served"),
+                )
+            };
         }
         let takes_query = matches!(path, "/api/fk" | "/api/robot/fk" | "/api/robot/pose");
         if !takes_query && query.is_some_and(|q| !q.is_empty()) {
@@ -255,6 +264,7 @@ impl App {
                 content_type: "image/x-icon",
                 body: Cow::Borrowed(b""),
                 stream: None,
+                allow: None,
             },
             "/api/model" => Reply::json(200, self.model_json.clone()),
             "/api/replay" => match &self.replay_json {
