@@ -9,11 +9,15 @@
 //! processor lacks are listed on stderr, not compared (they cannot run here).
 
 use hexabot::dynamics::{aba, crba, gravity_torques, rnea, Multibody};
+use hexabot::hexapod::body_pose::BodyPose;
+use hexabot::hexapod::body_trajectory::{BodyCommand, BodyTarget, Scenario};
+use hexabot::hexapod::gait::{Gait, GaitKind};
+use hexabot::hexapod::walk::{WalkParams, Walker};
 use hexabot::ik::{self, IkSolver, LevenbergMarquardt};
 use hexabot::kernels::dispatch::{path, selection, Path, KERNEL_ENV};
 use hexabot::kernels::trig;
 use hexabot::kinematics::batch::{foot_and_jacobians, foot_positions, FootBatch, FootJacobianBatch, JointBatch};
-use hexabot::{LegGeometry, LegModel};
+use hexabot::{HexapodModel, LegGeometry, LegModel};
 use nalgebra::Vector3;
 use std::f64::consts::PI;
 use std::fmt::Write;
@@ -215,6 +219,43 @@ fn digest() -> Vec<String> {
         );
         let (t, v) = cf.energies(&q, &qd);
         line(&mut out, &format!("energies {i}"), [t, v]);
+    }
+
+    // the walk: a turning tripod walk of the default robot with a body offset, every
+    // tick's joints, rates, feet and margin (the tick runs under one dispatch)
+    let robot = HexapodModel::default_robot();
+    let turn = BodyCommand {
+        forward: 0.04,
+        lateral: 0.01,
+        yaw_rate: 0.3,
+    };
+    let scenario = Scenario::constant(turn, 1.5)
+        .and_then(|s| {
+            s.with_body(vec![BodyTarget {
+                pose: BodyPose {
+                    translation: Vector3::new(0.005, -0.004, 0.01),
+                    roll: 0.03,
+                    pitch: -0.02,
+                    yaw: 0.05,
+                },
+                ramp: 0.5,
+            }])
+        })
+        .expect("a valid scenario");
+    let params = WalkParams::for_speed(Gait::of(GaitKind::Tripod), turn.speed());
+    let mut walker = Walker::new(&robot, params, &scenario).expect("valid walk parameters");
+    for k in 0..1500 {
+        let d = walker.tick();
+        line(
+            &mut out,
+            &format!("walk tick {k}"),
+            d.q.0
+                .iter()
+                .chain(&d.qd.0)
+                .chain(&d.feet_in_world.0)
+                .flat_map(|v| v.iter().copied())
+                .chain([d.margin]),
+        );
     }
     out
 }

@@ -93,6 +93,12 @@ impl PlanarPose {
     /// ```
     #[inline]
     pub fn advanced(&self, c: &BodyCommand, tau: f64) -> PlanarPose {
+        self.advanced_from_heading(c, tau, sin_cos(self.yaw))
+    }
+
+    /// [`advanced`](Self::advanced) with `(sin, cos)` of this pose's yaw given.
+    #[inline]
+    fn advanced_from_heading(&self, c: &BodyCommand, tau: f64, (sy, cy): (f64, f64)) -> PlanarPose {
         let a = c.yaw_rate * tau;
         // S = sin(a)/ω and C = (1 − cos a)/ω, as τ·sinc(a) and τ·(1 − cos a)/a.
         let (s, cc) = if a.abs() < 1e-4 {
@@ -104,7 +110,6 @@ impl PlanarPose {
         };
         let dx = c.forward * s - c.lateral * cc;
         let dy = c.forward * cc + c.lateral * s;
-        let (sy, cy) = sin_cos(self.yaw);
         PlanarPose {
             x: self.x + cy * dx - sy * dy,
             y: self.y + sy * dx + cy * dy,
@@ -217,6 +222,8 @@ pub struct Scenario {
     segments: Vec<Segment>,
     /// Start time (s) and pose of every segment.
     starts: Vec<(f64, PlanarPose)>,
+    /// (sin, cos) of every segment's starting yaw.
+    start_headings: Vec<(f64, f64)>,
     duration: f64,
     /// The body target of every segment; empty: the body stays level at standing height.
     body: Vec<BodyTarget>,
@@ -279,9 +286,11 @@ impl Scenario {
         if let Some(e) = out_of(0, "total duration [s]", t, MAX_DURATION) {
             return Err(e);
         }
+        let start_headings = starts.iter().map(|(_, p)| sin_cos(p.yaw)).collect();
         Ok(Scenario {
             segments,
             starts,
+            start_headings,
             duration: t,
             body: Vec::new(),
         })
@@ -403,7 +412,7 @@ impl Scenario {
     pub fn pose_at(&self, t: f64) -> PlanarPose {
         let i = self.segment_index(t);
         let (t0, p0) = self.starts[i];
-        p0.advanced(&self.segments[i].command, t - t0)
+        p0.advanced_from_heading(&self.segments[i].command, t - t0, self.start_headings[i])
     }
 
     /// The largest linear speed over the segments, m/s.

@@ -19,24 +19,28 @@
 //!    into each leg's base frame through `leg_base_from_body · body_from_world`.
 //! 4. **Legs: resolved rate (the seed's section 5).** Every leg is driven by its inverse
 //!    Jacobian, not by inverse kinematics, through the one resolved-rate law
-//!    ([`joint_rates_with`]): q̇ = J(q_k)⁻¹ · K·(x_target(t_{k+1}) − FK(q_k)) with the
-//!    gain K = 1/Δt, in the leg's base frame, and `q_{k+1} = q_k + Δt·q̇`. For a stance
-//!    leg the target moves with the body's motion seen from the leg (`ẋ = −v_body − ω × r`),
-//!    so this is the seed's `q̇ = J⁻¹ ẋ` over one tick, with the tracking error of the
-//!    previous tick fed back. The step leaves an error second order in it (≈ |Δq|²·L:
-//!    ~0.1 µm in stance, ~1 µm on a touch-down tick at 1 kHz). **A foot stepping to a
-//!    foothold** (a stance foot, or a swing foot landing) is then put on it exactly:
-//!    Newton's iteration at the new joints with the law's own solve,
-//!    `q ← q + J(q)⁻¹·(x − FK(q))`, until every coordinate is within [`FOOTHOLD_TOL`],
-//!    the FK evaluated again after every step (a first-order carry, FK + J·Δq, would
-//!    leave ~1e-12 m per tick that adds up over a long stance), so a stance tick costs
-//!    one or two more solves and FKs: a planted foot does not move in the world
-//!    (`tests/walk.rs`, by FK written out,
-//!    to 1e-9 m). The reported q̇ is the rate over the tick, iterations included; the FK
-//!    of the new joints is kept for the next tick's sample. The legs' [`RateControl`] is
-//!    [`leg_control`] unless the walker is given another ([`Walker::with_leg_control`]):
-//!    its policy acts per tick (`stop` holds the leg's joints for the tick), and it is
-//!    applied once per tick, without the foothold iteration.
+//!    ([`joint_rates_with`](crate::control::resolved_rate::joint_rates_with)):
+//!    q̇ = J(q_k)⁻¹ · K·(x_target(t_{k+1}) − FK(q_k)) with the gain K = 1/Δt, in the
+//!    leg's base frame, and `q_{k+1} = q_k + Δt·q̇`. For a stance leg the target moves
+//!    with the body's motion seen from the leg (`ẋ = −v_body − ω × r`), so this is the
+//!    seed's `q̇ = J⁻¹ ẋ` over one tick, with the tracking error of the previous tick fed
+//!    back. The step leaves an error second order in it (≈ |Δq|²·L: ~0.1 µm in stance,
+//!    ~1 µm on a touch-down tick at 1 kHz). **A foot stepping to a foothold** (a stance
+//!    foot, or a swing foot landing) is then put on it exactly: the step is Newton's
+//!    first iteration onto the foothold, and the iteration goes on with the law's own
+//!    solve, `q ← q + J(q)⁻¹·(x − FK(q))`, until every coordinate is within
+//!    [`FOOTHOLD_TOL`]. The FK of the step's joints is taken by angle addition from the
+//!    tick's sines and cosines (within 8 ε of the full evaluation,
+//!    [`NEAR_TRIG_ABS_TOL`](crate::kinematics::geometry::NEAR_TRIG_ABS_TOL)), that of
+//!    every later iterate in full (a first-order carry, FK + J·Δq, would leave ~1e-12 m
+//!    per tick that adds up over a long stance), so a stance tick costs one more solve
+//!    and FK: a planted foot does not move in the world (`tests/walk.rs`, by FK written
+//!    out, to 1e-9 m). The reported q̇ is the rate over the tick, iterations included;
+//!    the FK of the kept joints, evaluated in full, is kept for the next tick's sample.
+//!    The legs' [`RateControl`] is [`leg_control`] unless the walker is given another
+//!    ([`Walker::with_leg_control`]): its policy acts per tick (`stop` holds the leg's
+//!    joints for the tick), and it is applied once per tick, without the foothold
+//!    iteration.
 //! 5. **Stability.** The stance feet (from FK of the joint angles) span the support
 //!    polygon; the centre of mass is projected on the ground; the margin is its signed
 //!    distance to the polygon's boundary ([`SupportPolygon::margin`]).
@@ -44,10 +48,14 @@
 //!    joint rates over the tick against the robot's limits, and the distance to the
 //!    singular loci; each violation is reported with its time and leg.
 //!
-//! The tick allocates nothing; [`Walker::tick`] returns a [`TickData`] by value.
+//! The tick allocates nothing; [`Walker::tick`] returns a [`TickData`] by value. It runs
+//! compiled for the processor's widest path ([`crate::kernels::dispatch`]), with the same
+//! bits on every path.
 
 use crate::control::command::Target;
-use crate::control::resolved_rate::{joint_rates_with, solve, Controller, RateControl, SingularityPolicy, Threshold};
+use crate::control::resolved_rate::{
+    joint_rates_with_floor, pivot_floor, solve, Controller, RateControl, SingularityPolicy, Threshold,
+};
 use crate::hexapod::body_pose::BodyPose;
 use crate::hexapod::body_trajectory::{PlanarPose, Scenario};
 use crate::hexapod::foothold::{landing_point, mid_stance_time};
@@ -56,8 +64,9 @@ use crate::hexapod::robot::{HexapodModel, HexapodState, LegId, PerLeg};
 use crate::hexapod::stability::support_margin;
 use crate::hexapod::support_polygon::SupportPolygon;
 use crate::hexapod::swing::SwingPath;
+use crate::kernels::dispatch::dispatch;
 use crate::kernels::trig::sin_cos;
-use crate::kinematics::geometry::Kinematics;
+use crate::kinematics::geometry::{Kinematics, TrigAnchor};
 use crate::kinematics::singularity::Locus;
 use nalgebra::{IsometryMatrix3, Matrix3, Point3, Rotation3, Vector2, Vector3};
 use std::f64::consts::{FRAC_PI_2, PI};
@@ -345,8 +354,7 @@ pub struct TickData {
     pub q: PerLeg<Vector3<f64>>,
     /// Joint rates over [t, t + Δt], rad/s.
     pub qd: PerLeg<Vector3<f64>>,
-    /// Feet in the world (FK of `q` through the body pose; after a foothold correction
-    /// below 0.1 µm, FK carried along to first order, within 1e-12 m of it), m.
+    /// Feet in the world (FK of `q` through the body pose), m.
     pub feet_in_world: PerLeg<Vector3<f64>>,
     /// Foot targets in the world, m.
     pub targets_in_world: PerLeg<Vector3<f64>>,
@@ -400,6 +408,8 @@ pub struct Walker<'a> {
     /// Foot, J and det J of every leg at the current joint angles (computed by the last
     /// tick, which evaluated them to hold the stance feet).
     kin: PerLeg<Kinematics>,
+    /// The trigonometry of `kin` (evaluated in full), for evaluations near it.
+    anchor: PerLeg<TrigAnchor>,
     /// The legs' resolved-rate control.
     leg_control: RateControl,
     /// The control is [`leg_control`]: a leg whose next target is a foothold is brought onto
@@ -407,6 +417,8 @@ pub struct Walker<'a> {
     exact_footholds: bool,
     /// `body` and `body_offset` as a world ↔ body map (the last tick's `next`).
     level: Level,
+    /// Each leg's pivot floor of the resolved-rate solve ([`pivot_floor`]), worked out once.
+    pivot_floor: PerLeg<f64>,
 }
 
 /// The body's pose at one tick: the heading frame (planar pose at the standing height) as
@@ -505,6 +517,7 @@ impl<'a> Walker<'a> {
             LegPhase::Swing(s) => s > 1e-6,
             LegPhase::Stance(_) => false,
         });
+        let kin_and_anchor = PerLeg::from_fn(|leg| model.leg(leg).geometry.kinematics_anchored(&state.q[leg]));
         Ok(Walker {
             model,
             params,
@@ -521,10 +534,12 @@ impl<'a> Walker<'a> {
             body: scenario.pose_at(0.0),
             body_offset: scenario.body_pose_at(0.0),
             next_target: foothold,
-            kin: PerLeg::from_fn(|leg| model.leg(leg).geometry.kinematics(&state.q[leg])),
+            kin: PerLeg::from_fn(|leg| kin_and_anchor[leg].0),
+            anchor: PerLeg::from_fn(|leg| kin_and_anchor[leg].1),
             leg_control: leg_control(params.tick),
             exact_footholds: true,
             level: Level::new(&scenario.pose_at(0.0), model.body_height(), &scenario.body_pose_at(0.0)),
+            pivot_floor: model.legs().map(|_, leg| pivot_floor(&leg.geometry)),
         })
     }
 
@@ -615,6 +630,13 @@ impl<'a> Walker<'a> {
     /// to the next tick by resolved rate (module documentation).
     #[inline]
     pub fn tick(&mut self) -> TickData {
+        // the whole tick compiled for the processor's path (the same bits on every path),
+        // the legs' kinematics inlined into it
+        dispatch!(self.tick_inline())
+    }
+
+    #[inline(always)]
+    fn tick_inline(&mut self) -> TickData {
         let p = self.params;
         let model = self.model;
         let h = model.body_height();
@@ -738,20 +760,36 @@ impl<'a> Walker<'a> {
                 position: target_next_in_base,
                 velocity: Vector3::zeros(),
             };
-            let rates = joint_rates_with(g, &q, &kin, &target, &self.leg_control);
+            let rates = joint_rates_with_floor(g, &q, &kin, &target, &self.leg_control, self.pivot_floor[leg]);
             let stopped = self.leg_control.policy == SingularityPolicy::Stop && rates.near;
-            let (mut qd, mut q_next, mut kin_next) = if stopped {
-                (Vector3::zeros(), q, kin) // singular: hold (reported above as near-singular)
+            let exact = self.exact_footholds && !stopped && phase_next.is_stance();
+            // `anchor_next`: the trigonometry of `kin_next` when it was evaluated in full
+            let (mut qd, mut q_next, mut kin_next, mut anchor_next) = if stopped {
+                // singular: hold (reported above as near-singular)
+                (Vector3::zeros(), q, kin, Some(self.anchor[leg]))
             } else {
                 let q_next = q + rates.qd * p.tick;
-                (rates.qd, q_next, g.kinematics(&q_next))
+                if exact {
+                    // Newton's first trial point, its sines and cosines by angle addition
+                    // from this tick's (|Δq| ≪ 1/16 rad; within 8 ε of the full evaluation)
+                    (
+                        rates.qd,
+                        q_next,
+                        g.kinematics_near_inline(&q_next, &self.anchor[leg]),
+                        None,
+                    )
+                } else {
+                    let (k, a) = g.kinematics_anchored_inline(&q_next);
+                    (rates.qd, q_next, k, Some(a))
+                }
             };
             // A foothold is held exactly: the step's second-order miss (|Δq|²·L, ~0.1 µm in
             // stance, ~1 µm on touch-down) is removed by Newton's iteration at the new
             // joints, q ← q + J(q)⁻¹·(x_target − FK(q)), by the law's own solve, with the
-            // FK evaluated again after each step (the kept foot is FK of the kept joints); a
-            // step that brings the foot no closer (near a singular locus) is not taken.
-            if self.exact_footholds && !stopped && phase_next.is_stance() {
+            // FK evaluated again, in full, after each step (the kept foot is FK of the kept
+            // joints); a step that brings the foot no closer (near a singular locus) is not
+            // taken.
+            if exact {
                 for _ in 0..FOOTHOLD_ITERATIONS {
                     let miss = target_next_in_base - kin_next.foot;
                     let worst = miss.amax();
@@ -759,15 +797,22 @@ impl<'a> Walker<'a> {
                         break;
                     }
                     let (dq, _) = solve(&kin_next.jacobian, kin_next.det, &miss);
-                    let kin_try = g.kinematics(&(q_next + dq));
+                    let (kin_try, anchor_try) = g.kinematics_anchored_inline(&(q_next + dq));
                     if (target_next_in_base - kin_try.foot).amax() >= worst {
                         break; // no closer (near a singular locus): keep the better joints
                     }
                     q_next += dq;
                     qd += dq / p.tick;
                     kin_next = kin_try;
+                    anchor_next = Some(anchor_try);
                 }
             }
+            // the kept joints' kinematics in full (the trial point was kept as it was)
+            let anchor_next = anchor_next.unwrap_or_else(|| {
+                let (k, a) = g.kinematics_anchored_inline(&q_next);
+                kin_next = k;
+                a
+            });
             for j in 0..3 {
                 if qd[j].abs() > limits.joint_rate[j] {
                     push(
@@ -784,6 +829,7 @@ impl<'a> Walker<'a> {
             data.qd[leg] = qd;
             self.state.q[leg] = q_next;
             self.kin[leg] = kin_next;
+            self.anchor[leg] = anchor_next;
         }
         // 5. Support polygon and margin.
         let com = now.world_point(&model.body().com_in_body);
