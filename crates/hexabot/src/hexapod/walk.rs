@@ -29,14 +29,18 @@
 //!    foot, or a swing foot landing) is then put on it exactly: the step is Newton's
 //!    first iteration onto the foothold, and the iteration goes on with the law's own
 //!    solve, `q ← q + J(q)⁻¹·(x − FK(q))`, until every coordinate is within
-//!    [`FOOTHOLD_TOL`]. The FK of the step's joints is taken by angle addition from the
-//!    tick's sines and cosines (within 8 ε of the full evaluation,
-//!    [`NEAR_TRIG_ABS_TOL`](crate::kinematics::geometry::NEAR_TRIG_ABS_TOL)), that of
-//!    every later iterate in full (a first-order carry, FK + J·Δq, would leave ~1e-12 m
-//!    per tick that adds up over a long stance), so a stance tick costs one more solve
-//!    and FK: a planted foot does not move in the world (`tests/walk.rs`, by FK written
-//!    out, to 1e-9 m). The reported q̇ is the rate over the tick, iterations included;
-//!    the FK of the kept joints, evaluated in full, is kept for the next tick's sample.
+//!    [`FOOTHOLD_TOL`], the FK evaluated again after every step (a first-order carry,
+//!    FK + J·Δq, would leave ~1e-12 m per tick that adds up over a long stance), so a
+//!    stance tick costs one more solve and FK: a planted foot does not move in the world
+//!    (`tests/walk.rs`, by FK written out, to 1e-9 m). The reported q̇ is the rate over
+//!    the tick, iterations included; the FK of the kept joints is kept for the next
+//!    tick's sample. **The legs' FK** (foot, J, det J) is taken by angle addition from
+//!    the sines and cosines of an anchor, joints within 1/16 rad of the current ones
+//!    whose trigonometry was evaluated in full; a leg moves its anchor when it has moved
+//!    farther ([`LegGeometry::kinematics_near`](crate::LegGeometry::kinematics_near)).
+//!    The sines and cosines are within 8 ε of the full evaluation's
+//!    ([`NEAR_TRIG_ABS_TOL`](crate::kinematics::geometry::NEAR_TRIG_ABS_TOL)), the foot
+//!    within ~1e-16 m.
 //!    The legs' [`RateControl`] is [`leg_control`] unless the walker is given another
 //!    ([`Walker::with_leg_control`]): its policy acts per tick (`stop` holds the leg's
 //!    joints for the tick), and it is applied once per tick, without the foothold
@@ -354,7 +358,8 @@ pub struct TickData {
     pub q: PerLeg<Vector3<f64>>,
     /// Joint rates over [t, t + Δt], rad/s.
     pub qd: PerLeg<Vector3<f64>>,
-    /// Feet in the world (FK of `q` through the body pose), m.
+    /// Feet in the world (FK of `q` through the body pose, by angle addition: within
+    /// ~1e-16 m of the full evaluation; module documentation, step 4), m.
     pub feet_in_world: PerLeg<Vector3<f64>>,
     /// Foot targets in the world, m.
     pub targets_in_world: PerLeg<Vector3<f64>>,
@@ -408,7 +413,8 @@ pub struct Walker<'a> {
     /// Foot, J and det J of every leg at the current joint angles (computed by the last
     /// tick, which evaluated them to hold the stance feet).
     kin: PerLeg<Kinematics>,
-    /// The trigonometry of `kin` (evaluated in full), for evaluations near it.
+    /// Each leg's anchor: the full trigonometry of joints within 1/16 rad of its current
+    /// ones, from which its kinematics are evaluated by angle addition.
     anchor: PerLeg<TrigAnchor>,
     /// The legs' resolved-rate control.
     leg_control: RateControl,
@@ -762,34 +768,25 @@ impl<'a> Walker<'a> {
             };
             let rates = joint_rates_with_floor(g, &q, &kin, &target, &self.leg_control, self.pivot_floor[leg]);
             let stopped = self.leg_control.policy == SingularityPolicy::Stop && rates.near;
-            let exact = self.exact_footholds && !stopped && phase_next.is_stance();
-            // `anchor_next`: the trigonometry of `kin_next` when it was evaluated in full
-            let (mut qd, mut q_next, mut kin_next, mut anchor_next) = if stopped {
-                // singular: hold (reported above as near-singular)
-                (Vector3::zeros(), q, kin, Some(self.anchor[leg]))
+            // The legs' kinematics by angle addition from the leg's anchor, evaluated in
+            // full once per 1/16 rad of its motion (within 8 ε of the full evaluation).
+            let mut anchor = self.anchor[leg];
+            let (mut qd, mut q_next, mut kin_next) = if stopped {
+                (Vector3::zeros(), q, kin) // singular: hold (reported above as near-singular)
             } else {
                 let q_next = q + rates.qd * p.tick;
-                if exact {
-                    // Newton's first trial point, its sines and cosines by angle addition
-                    // from this tick's (|Δq| ≪ 1/16 rad; within 8 ε of the full evaluation)
-                    (
-                        rates.qd,
-                        q_next,
-                        g.kinematics_near_inline(&q_next, &self.anchor[leg]),
-                        None,
-                    )
-                } else {
-                    let (k, a) = g.kinematics_anchored_inline(&q_next);
-                    (rates.qd, q_next, k, Some(a))
-                }
+                (
+                    rates.qd,
+                    q_next,
+                    g.kinematics_near_reanchored_inline(&q_next, &mut anchor),
+                )
             };
             // A foothold is held exactly: the step's second-order miss (|Δq|²·L, ~0.1 µm in
             // stance, ~1 µm on touch-down) is removed by Newton's iteration at the new
             // joints, q ← q + J(q)⁻¹·(x_target − FK(q)), by the law's own solve, with the
-            // FK evaluated again, in full, after each step (the kept foot is FK of the kept
-            // joints); a step that brings the foot no closer (near a singular locus) is not
-            // taken.
-            if exact {
+            // FK evaluated again after each step (the kept foot is FK of the kept joints); a
+            // step that brings the foot no closer (near a singular locus) is not taken.
+            if self.exact_footholds && !stopped && phase_next.is_stance() {
                 for _ in 0..FOOTHOLD_ITERATIONS {
                     let miss = target_next_in_base - kin_next.foot;
                     let worst = miss.amax();
@@ -797,22 +794,17 @@ impl<'a> Walker<'a> {
                         break;
                     }
                     let (dq, _) = solve(&kin_next.jacobian, kin_next.det, &miss);
-                    let (kin_try, anchor_try) = g.kinematics_anchored_inline(&(q_next + dq));
+                    let mut anchor_try = anchor;
+                    let kin_try = g.kinematics_near_reanchored_inline(&(q_next + dq), &mut anchor_try);
                     if (target_next_in_base - kin_try.foot).amax() >= worst {
                         break; // no closer (near a singular locus): keep the better joints
                     }
                     q_next += dq;
                     qd += dq / p.tick;
                     kin_next = kin_try;
-                    anchor_next = Some(anchor_try);
+                    anchor = anchor_try;
                 }
             }
-            // the kept joints' kinematics in full (the trial point was kept as it was)
-            let anchor_next = anchor_next.unwrap_or_else(|| {
-                let (k, a) = g.kinematics_anchored_inline(&q_next);
-                kin_next = k;
-                a
-            });
             for j in 0..3 {
                 if qd[j].abs() > limits.joint_rate[j] {
                     push(
@@ -829,7 +821,7 @@ impl<'a> Walker<'a> {
             data.qd[leg] = qd;
             self.state.q[leg] = q_next;
             self.kin[leg] = kin_next;
-            self.anchor[leg] = anchor_next;
+            self.anchor[leg] = anchor;
         }
         // 5. Support polygon and margin.
         let com = now.world_point(&model.body().com_in_body);

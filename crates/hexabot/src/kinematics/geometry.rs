@@ -341,6 +341,31 @@ impl LegGeometry {
         }
     }
 
+    /// [`kinematics_near`](Self::kinematics_near) from `anchor`, inside the caller's
+    /// dispatch; when an angle has moved more than 1/16 rad from the anchor's (or is not
+    /// finite), the full evaluation at `q`, which becomes the anchor. For a loop whose
+    /// joints move a little at a time (the walk's legs): its evaluations stay within
+    /// [`NEAR_TRIG_ABS_TOL`] of the full ones while it evaluates the trigonometry in full
+    /// once per 1/16 rad of motion.
+    #[inline(always)]
+    pub(crate) fn kinematics_near_reanchored_inline(&self, q: &Vector3<f64>, anchor: &mut TrigAnchor) -> Kinematics {
+        let a = self.angles(q);
+        let d = [
+            a[0] - anchor.angles[0],
+            a[1] - anchor.angles[1],
+            a[2] - anchor.angles[2],
+            a[3] - anchor.angles[3],
+        ];
+        match sin_cos4_near(anchor.sin, anchor.cos, d) {
+            Some((s, c)) => self.kinematics_of(&Trig::of(&s, &c)),
+            None => {
+                let (k, fresh) = self.kinematics_anchored_inline(q);
+                *anchor = fresh;
+                k
+            }
+        }
+    }
+
     #[inline(always)]
     fn kinematics_of(&self, t: &Trig) -> Kinematics {
         let jacobian = self.jacobian_of(t);
