@@ -1,15 +1,17 @@
 //! `hexabot.Leg`: one leg's model and every per-configuration call on it, for one
 //! configuration (shape (n,)) or a batch (shape (N, n)), in SI units.
 
-use crate::array::{array, bool_array, out_shape, rows, Rows};
+use crate::array::{array, array_from_slice, bool_array, out_shape, rows, values_mut, zeros, Rows};
 use crate::error::{bad_input, ik_error, model_error, raise};
-use hexabot::dynamics::{aba, forward_dynamics, inverse_dynamics, rnea, terms, Multibody};
+use crate::threads;
+use hexabot::dynamics::{aba, forward_dynamics, inverse_dynamics, rnea, terms, AnyMultibody, Terms};
 use hexabot::export::{leg_mjcf, leg_urdf, ExportError, ServoGains};
 use hexabot::ik::{analytic, Analytic, Branch, GradientDescent, IkError, IkSolver, LevenbergMarquardt, Newton};
-use hexabot::kinematics::batch::{foot_and_jacobians, foot_positions, FootBatch, FootJacobianBatch, JointBatch};
+use hexabot::kinematics::batch::{foot_and_jacobians_rows, FootJacobianRows, RowCountMismatch, CHUNK};
 use hexabot::kinematics::{fk, jacobian, singularity};
-use hexabot::{DhFrame, Inertial, JointFriction, JointKind, JointLimits, LegModel, LegSpec, ModelError};
+use hexabot::{DhFrame, Inertial, JointFriction, JointKind, JointLimits, LegGeometry, LegModel, LegSpec, ModelError};
 use nalgebra::{IsometryMatrix3, Matrix3, Vector3};
+use numpy::PyArrayDyn;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
@@ -17,39 +19,72 @@ use pyo3::types::{PyDict, PyList};
 #[pyclass(frozen, module = "hexabot", name = "Leg")]
 pub struct Leg {
     pub(crate) model: LegModel,
-    /// The three-joint multibody, built once (its closed form is fitted at construction):
+    /// The multibody, built once (its closed form is fitted at construction), for every
     /// `None` for other chains or without inertia, which take the library's generic path.
-    multibody: Option<Multibody<3>>,
+    multibody: Option<AnyMultibody>,
 }
 
 impl Leg {
     fn new(model: LegModel) -> Self {
-        let multibody = (model.dof() == 3).then(|| Multibody::<3>::new(&model).ok()).flatten();
+        let multibody = AnyMultibody::new(&model).ok();
         Leg { model, multibody }
     }
 }
+
+/// Rows of a batch below which a per-row call stays on one thread: starting one costs
+/// tens of µs, the calls a few hundred ns or less each.
+const MIN_ROWS_PER_THREAD: usize = 4096;
+
+/// Rows of a batch below which the kinematics batch path stays on one thread (a row
+/// costs a few ns there).
+const MIN_BATCH_ROWS_PER_THREAD: usize = 32 * 1024;
 
 /// Run `f` on every row of `rows` (each `width` values in, `out_width` values out),
 /// the GIL released for a batch; an error names its row.
 fn map_rows<E: Send>(
     py: Python<'_>,
-    rows: &Rows,
+    rows: &Rows<'_>,
     width: usize,
     out_width: usize,
     f: impl Fn(&[f64], &mut [f64]) -> Result<(), E> + Send + Sync,
 ) -> Result<Vec<f64>, (Option<usize>, E)> {
-    let n = rows.len(width);
+    let view = rows.view();
+    map_index(py, view.len(width), rows.batch, out_width, |i, o| {
+        f(view.row(i, width), o)
+    })
+}
+
+/// Run `f(i, out_i)` for rows `i` in `0..count` (`out_width` values out each), the GIL
+/// released and large batches split over the cores (`threads.rs`: the same bits); the
+/// error of the first failing row, named when `batch` is a batch.
+fn map_index<E: Send>(
+    py: Python<'_>,
+    count: usize,
+    batch: Option<usize>,
+    out_width: usize,
+    f: impl Fn(usize, &mut [f64]) -> Result<(), E> + Send + Sync,
+) -> Result<Vec<f64>, (Option<usize>, E)> {
     let run = || {
-        let mut out = vec![0.0; n * out_width];
-        for i in 0..n {
-            let o = &mut out[i * out_width..(i + 1) * out_width];
-            f(rows.row(i, width), o).map_err(|e| (Some(i), e))?;
-        }
+        let mut out = vec![0.0; count * out_width];
+        let ranges = threads::ranges(count, MIN_ROWS_PER_THREAD, 1);
+        let pieces: Vec<_> = ranges
+            .iter()
+            .cloned()
+            .zip(threads::split_mut(&mut out, &ranges, out_width))
+            .collect();
+        threads::run(pieces, |(range, out)| {
+            let first = range.start;
+            for i in range {
+                let k = i - first;
+                f(i, &mut out[k * out_width..(k + 1) * out_width]).map_err(|e| (i, e))?;
+            }
+            Ok(())
+        })?;
         Ok(out)
     };
-    match rows.batch {
+    match batch {
         None => run().map_err(|(_, e)| (None, e)),
-        Some(_) => py.detach(run),
+        Some(_) => py.detach(run).map_err(|(i, e)| (Some(i), e)),
     }
 }
 
@@ -181,16 +216,25 @@ impl Leg {
         self.model.dof()
     }
 
-    fn q_rows(&self, py: Python<'_>, q: &Bound<'_, PyAny>) -> PyResult<Rows> {
+    /// The dynamic terms at (q, q̇) on the multibody built once (the library's own call
+    /// builds one, or names why it cannot).
+    fn terms(&self, q: &[f64], qd: &[f64]) -> Result<Terms, ModelError> {
+        match &self.multibody {
+            Some(mb) => mb.terms(&self.model, q, qd),
+            None => terms(&self.model, q, qd),
+        }
+    }
+
+    fn q_rows<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Rows<'py>> {
         rows(py, q, self.dof(), "q")
     }
 
     /// Three joint-sized inputs of one shape (q, and qd, qdd or tau).
-    fn three_rows(
+    fn three_rows<'py>(
         &self,
-        py: Python<'_>,
-        inputs: [(&Bound<'_, PyAny>, &'static str); 3],
-    ) -> PyResult<(Rows, Rows, Rows)> {
+        py: Python<'py>,
+        inputs: [(&Bound<'py, PyAny>, &'static str); 3],
+    ) -> PyResult<(Rows<'py>, Rows<'py>, Rows<'py>)> {
         let n = self.dof();
         let [a, b, c] = inputs.map(|(obj, what)| rows(py, obj, n, what));
         let (a, b, c) = (a?, b?, c?);
@@ -209,20 +253,71 @@ impl Leg {
         Ok((a, b, c))
     }
 
-    fn joint_batch(rows: &Rows) -> JointBatch {
-        let mut batch = JointBatch::with_capacity(rows.len(3));
-        for r in rows.data.chunks_exact(3) {
-            batch.push([r[0], r[1], r[2]]);
+    /// Foot (N, 3), J (N, 3, 3) and det J (N,) of the rows of `rows` on a leg with the
+    /// report's structure `g`, through the library's row-wise batch path, written straight
+    /// into the numpy arrays asked for (`want`: foot, J, det J): every row's joints checked
+    /// first (the first failing row named), the GIL released for a batch, a large batch
+    /// split over the cores at chunk boundaries (`threads.rs`: the same bits).
+    fn kinematics_batch<'py>(
+        &self,
+        py: Python<'py>,
+        g: &LegGeometry,
+        rows: &Rows<'_>,
+        want: [bool; 3],
+    ) -> PyResult<[Option<Bound<'py, PyArrayDyn<f64>>>; 3]> {
+        let q: &[[f64; 3]] = rows.data().as_chunks::<3>().0;
+        let count = q.len();
+        let [foot, jacobian, det] = [(want[0], &[3][..]), (want[1], &[3, 3][..]), (want[2], &[][..])]
+            .map(|(on, per_row)| on.then(|| zeros(py, &out_shape(rows, per_row))));
+        let ranges = threads::ranges(count, MIN_BATCH_ROWS_PER_THREAD, CHUNK);
+        // SAFETY (each `values_mut`): arrays made just above, seen by nothing else until
+        // this returns
+        let mut foot_parts = foot
+            .as_ref()
+            .map(|a| threads::split_mut(unsafe { values_mut(a) }.as_chunks_mut::<3>().0, &ranges, 1));
+        let mut jacobian_parts = jacobian.as_ref().map(|a| {
+            let rows = unsafe { values_mut(a) }.as_chunks_mut::<3>().0.as_chunks_mut::<3>().0;
+            threads::split_mut(rows, &ranges, 1)
+        });
+        let mut det_parts = det
+            .as_ref()
+            .map(|a| threads::split_mut(unsafe { values_mut(a) }, &ranges, 1));
+        let pieces: Vec<_> = ranges
+            .iter()
+            .enumerate()
+            .map(|(k, r)| {
+                let out = FootJacobianRows {
+                    foot: foot_parts.as_mut().map(|p| std::mem::take(&mut p[k])),
+                    jacobian: jacobian_parts.as_mut().map(|p| std::mem::take(&mut p[k])),
+                    det: det_parts.as_mut().map(|p| std::mem::take(&mut p[k])),
+                };
+                (r.start, &q[r.clone()], out)
+            })
+            .collect();
+        enum Failure {
+            Joints(usize, ModelError),
+            Outputs(RowCountMismatch),
         }
-        batch
-    }
-
-    /// Check every row's joint values (count, finite, domain) before a batch kernel.
-    fn check_rows(&self, py: Python<'_>, rows: &Rows) -> PyResult<()> {
-        let n = self.dof();
-        map_rows(py, rows, n, 0, |q, _| self.model.check_joints(q, false))
-            .map(|_| ())
-            .map_err(|(row, e)| model_error(py, &e, row))
+        let model = &self.model;
+        let run = || {
+            threads::run(pieces, |(first, q, out)| {
+                for (i, r) in q.iter().enumerate() {
+                    model
+                        .check_joints(r, false)
+                        .map_err(|e| Failure::Joints(first + i, e))?;
+                }
+                foot_and_jacobians_rows(g, q, out).map_err(Failure::Outputs)
+            })
+        };
+        let result = match rows.batch {
+            None => run(),
+            Some(_) => py.detach(run),
+        };
+        match result {
+            Ok(()) => Ok([foot, jacobian, det]),
+            Err(Failure::Joints(i, e)) => Err(model_error(py, &e, rows.batch.map(|_| i))),
+            Err(Failure::Outputs(e)) => Err(pyo3::exceptions::PyRuntimeError::new_err(format!("internal: {e}"))),
+        }
     }
 }
 
@@ -422,17 +517,12 @@ impl Leg {
     fn foot<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
         let rows = self.q_rows(py, q)?;
         if let (Some(g), Some(_)) = (self.model.geometry(), rows.batch) {
-            self.check_rows(py, &rows)?;
-            let out = py.detach(|| {
-                let mut feet = FootBatch::default();
-                foot_positions(g, &Self::joint_batch(&rows), &mut feet);
-                let mut out = Vec::with_capacity(3 * feet.x.len());
-                for i in 0..feet.x.len() {
-                    out.extend([feet.x[i], feet.y[i], feet.z[i]]);
-                }
-                out
-            });
-            return array(py, &out_shape(&rows, &[3]), out);
+            let [foot, _, _] = self.kinematics_batch(py, g, &rows, [true, false, false])?;
+            return Ok(foot.map(Bound::into_any).unwrap_or_else(|| py.None().into_bound(py)));
+        }
+        if rows.batch.is_none() {
+            let p = fk::foot_position(&self.model, rows.data()).map_err(|e| model_error(py, &e, None))?;
+            return array_from_slice(py, &[3], p.as_slice());
         }
         let out = map_rows(py, &rows, self.dof(), 3, |q, o| {
             o.copy_from_slice(fk::foot_position(&self.model, q)?.as_slice());
@@ -447,18 +537,26 @@ impl Leg {
     fn jacobian<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
         let rows = self.q_rows(py, q)?;
         let n = self.dof();
-        if let (Some(_), Some(_)) = (self.model.geometry(), rows.batch) {
-            let (_, jac, _) = self.foot_jacobian_batch(py, &rows)?;
-            return array(py, &out_shape(&rows, &[3, 3]), jac);
+        if let (Some(g), Some(_)) = (self.model.geometry(), rows.batch) {
+            let [_, jac, _] = self.kinematics_batch(py, g, &rows, [false, true, false])?;
+            return Ok(jac.map(Bound::into_any).unwrap_or_else(|| py.None().into_bound(py)));
         }
-        let out = map_rows(py, &rows, n, 3 * n, |q, o| {
-            let j = jacobian::position_jacobian(&self.model, q)?;
+        let write = |j: &jacobian::PositionJacobian, o: &mut [f64]| {
             let v = j.view();
             for r in 0..3 {
                 for c in 0..n {
                     o[n * r + c] = v[(r, c)];
                 }
             }
+        };
+        if rows.batch.is_none() {
+            let j = jacobian::position_jacobian(&self.model, rows.data()).map_err(|e| model_error(py, &e, None))?;
+            let mut o = [0.0; 3 * hexabot::model::domain::MAX_JOINTS];
+            write(&j, &mut o);
+            return array_from_slice(py, &[3, n], &o[..3 * n]);
+        }
+        let out = map_rows(py, &rows, n, 3 * n, |q, o| {
+            write(&jacobian::position_jacobian(&self.model, q)?, o);
             Ok(())
         })
         .map_err(|(row, e)| model_error(py, &e, row))?;
@@ -497,9 +595,9 @@ impl Leg {
                 |d| d.set_item("dof", self.dof()),
             ));
         }
-        if let (Some(_), Some(_)) = (self.model.geometry(), rows.batch) {
-            let (_, _, det) = self.foot_jacobian_batch(py, &rows)?;
-            return array(py, &out_shape(&rows, &[]), det);
+        if let (Some(g), Some(_)) = (self.model.geometry(), rows.batch) {
+            let [_, _, det] = self.kinematics_batch(py, g, &rows, [false, false, true])?;
+            return Ok(det.map(Bound::into_any).unwrap_or_else(|| py.None().into_bound(py)));
         }
         let out = map_rows(py, &rows, 3, 1, |q, o| {
             o[0] = match self.model.geometry() {
@@ -525,12 +623,20 @@ impl Leg {
     /// structure.
     fn foot_jacobian<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
         let rows = self.q_rows(py, q)?;
-        let (foot, jac, det) = self.foot_jacobian_batch(py, &rows)?;
-        let foot = array(py, &out_shape(&rows, &[3]), foot)?;
-        let jac = array(py, &out_shape(&rows, &[3, 3]), jac)?;
+        let Some(g) = self.model.geometry() else {
+            return Err(raise(
+                py,
+                "NoClosedForm",
+                "foot_jacobian needs the report's structure (docs/conventions.md); use foot and jacobian",
+                |_| Ok(()),
+            ));
+        };
+        let [foot, jac, det] = self
+            .kinematics_batch(py, g, &rows, [true, true, true])?
+            .map(|a| a.map(Bound::into_any).unwrap_or_else(|| py.None().into_bound(py)));
         let det = match rows.batch {
-            None => det[0].into_pyobject(py)?.into_any(),
-            Some(_) => array(py, &out_shape(&rows, &[]), det)?,
+            None => det.call_method0("item")?, // a float for one configuration
+            Some(_) => det,
         };
         Ok((foot, jac, det).into_pyobject(py)?.into_any())
     }
@@ -626,10 +732,7 @@ impl Leg {
         let n = self.dof();
         let seed = match seed {
             Some(s) => rows(py, s, n, "seed")?,
-            None => Rows {
-                data: self.model.standing_configuration(),
-                batch: None,
-            },
+            None => Rows::owned(self.model.standing_configuration(), None),
         };
         if seed.batch.is_some() && seed.batch != targets.batch {
             return Err(bad_input(
@@ -638,6 +741,7 @@ impl Leg {
             ));
         }
         let count = targets.len(3);
+        let (targets_view, seed) = (targets.view(), seed.view());
         let solve = || -> Result<Vec<_>, (Option<usize>, IkError)> {
             (0..count)
                 .map(|i| {
@@ -646,7 +750,7 @@ impl Leg {
                     } else {
                         seed.row(0, n)
                     };
-                    let target = Vector3::from_column_slice(targets.row(i, 3));
+                    let target = Vector3::from_column_slice(targets_view.row(i, 3));
                     solver
                         .solve(&self.model, &target, s)
                         .map_err(|e| (targets.batch.map(|_| i), e))
@@ -693,10 +797,17 @@ impl Leg {
         qdd: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let (q, qd, qdd) = self.three_rows(py, [(q, "q"), (qd, "qd"), (qdd, "qdd")])?;
-        if let Some(mb) = &self.multibody {
-            return self.dynamics_rows3(py, &q, &qd, &qdd, ("qdd", "tau"), &|q, qd, qdd| rnea(mb, q, qd, qdd));
+        match &self.multibody {
+            Some(AnyMultibody::Three(mb)) => {
+                self.dynamics_rows3(py, &q, &qd, &qdd, ("qdd", "tau"), &|q, qd, qdd| rnea(mb, q, qd, qdd))
+            }
+            Some(mb) => self.dynamics_rows(py, &q, &qd, &qdd, &|q, qd, qdd| {
+                mb.inverse_dynamics(&self.model, q, qd, qdd)
+            }),
+            None => self.dynamics_rows(py, &q, &qd, &qdd, &|q, qd, qdd| {
+                inverse_dynamics(&self.model, q, qd, qdd)
+            }),
         }
-        self.dynamics_rows(py, &q, &qd, &qdd, inverse_dynamics)
     }
 
     /// Forward dynamics (ABA): the joint accelerations (rad/s²) under torques `tau`
@@ -709,10 +820,17 @@ impl Leg {
         tau: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let (q, qd, tau) = self.three_rows(py, [(q, "q"), (qd, "qd"), (tau, "tau")])?;
-        if let Some(mb) = &self.multibody {
-            return self.dynamics_rows3(py, &q, &qd, &tau, ("tau", "qdd"), &|q, qd, tau| aba(mb, q, qd, tau));
+        match &self.multibody {
+            Some(AnyMultibody::Three(mb)) => {
+                self.dynamics_rows3(py, &q, &qd, &tau, ("tau", "qdd"), &|q, qd, tau| aba(mb, q, qd, tau))
+            }
+            Some(mb) => self.dynamics_rows(py, &q, &qd, &tau, &|q, qd, tau| {
+                mb.forward_dynamics(&self.model, q, qd, tau)
+            }),
+            None => self.dynamics_rows(py, &q, &qd, &tau, &|q, qd, tau| {
+                forward_dynamics(&self.model, q, qd, tau)
+            }),
         }
-        self.dynamics_rows(py, &q, &qd, &tau, forward_dynamics)
     }
 
     /// The joint-space mass matrix M(q) (kg·m²): (n, n), or (N, n, n).
@@ -721,7 +839,7 @@ impl Leg {
         let n = self.dof();
         let zeros = vec![0.0; n];
         let out = map_rows(py, &rows, n, n * n, |q, o| {
-            let t = terms(&self.model, q, &zeros)?;
+            let t = self.terms(q, &zeros)?;
             for r in 0..n {
                 for c in 0..n {
                     o[n * r + c] = t.mass_matrix[(r, c)];
@@ -739,7 +857,7 @@ impl Leg {
         let n = self.dof();
         let zeros = vec![0.0; n];
         let out = map_rows(py, &rows, n, n, |q, o| {
-            o.copy_from_slice(terms(&self.model, q, &zeros)?.gravity.as_slice());
+            o.copy_from_slice(self.terms(q, &zeros)?.gravity.as_slice());
             Ok(())
         })
         .map_err(|(row, e)| model_error(py, &e, row))?;
@@ -755,17 +873,9 @@ impl Leg {
     ) -> PyResult<Bound<'py, PyAny>> {
         let (q, qd, _) = self.three_rows(py, [(q, "q"), (qd, "qd"), (qd, "qd")])?;
         let n = self.dof();
-        let both = Rows {
-            data: q
-                .data
-                .chunks_exact(n)
-                .zip(qd.data.chunks_exact(n))
-                .flat_map(|(a, b)| a.iter().chain(b).copied())
-                .collect(),
-            batch: q.batch,
-        };
-        let out = map_rows(py, &both, 2 * n, n, |qq, o| {
-            o.copy_from_slice(terms(&self.model, &qq[..n], &qq[n..])?.coriolis.as_slice());
+        let (qv, qdv) = (q.view(), qd.view());
+        let out = map_index(py, q.len(n), q.batch, n, |i, o| {
+            o.copy_from_slice(self.terms(qv.row(i, n), qdv.row(i, n))?.coriolis.as_slice());
             Ok(())
         })
         .map_err(|(row, e)| model_error(py, &e, row))?;
@@ -782,17 +892,9 @@ impl Leg {
     ) -> PyResult<Bound<'py, PyAny>> {
         let (q, qd, _) = self.three_rows(py, [(q, "q"), (qd, "qd"), (qd, "qd")])?;
         let n = self.dof();
-        let both = Rows {
-            data: q
-                .data
-                .chunks_exact(n)
-                .zip(qd.data.chunks_exact(n))
-                .flat_map(|(a, b)| a.iter().chain(b).copied())
-                .collect(),
-            batch: q.batch,
-        };
-        let out = map_rows(py, &both, 2 * n, 2, |qq, o| {
-            let t = terms(&self.model, &qq[..n], &qq[n..])?;
+        let (qv, qdv) = (q.view(), qd.view());
+        let out = map_index(py, q.len(n), q.batch, 2, |i, o| {
+            let t = self.terms(qv.row(i, n), qdv.row(i, n))?;
             o.copy_from_slice(&[t.kinetic_energy, t.potential_energy]);
             Ok(())
         })
@@ -829,7 +931,8 @@ impl Leg {
 /// library's generic path refuses it (`NonFiniteResult`).
 type Dynamics3Fn<'a> = &'a (dyn Fn(&Vector3<f64>, &Vector3<f64>, &Vector3<f64>) -> Vector3<f64> + Sync);
 
-type DynamicsFn = fn(&LegModel, &[f64], &[f64], &[f64]) -> Result<nalgebra::DVector<f64>, ModelError>;
+/// Inverse or forward dynamics of any chain, on slices.
+type DynamicsFn<'a> = &'a (dyn Fn(&[f64], &[f64], &[f64]) -> Result<nalgebra::DVector<f64>, ModelError> + Sync);
 
 impl Leg {
     fn dynamics_rows3<'py>(
@@ -841,25 +944,28 @@ impl Leg {
         (input, output): (&'static str, &'static str),
         f: Dynamics3Fn<'_>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let all = Rows {
-            data: (0..a.len(3))
-                .flat_map(|i| a.row(i, 3).iter().chain(b.row(i, 3)).chain(c.row(i, 3)).copied())
-                .collect(),
-            batch: a.batch,
-        };
-        let out = map_rows(py, &all, 9, 3, |v, o| {
-            self.model.check_joints(&v[..3], false)?;
-            self.model.check_joint_inputs("qd", &v[3..6])?;
-            self.model.check_joint_inputs(input, &v[6..])?;
+        let (av, bv, cv) = (a.view(), b.view(), c.view());
+        let one = |i: usize| -> Result<Vector3<f64>, ModelError> {
+            let (q, qd, x) = (av.row(i, 3), bv.row(i, 3), cv.row(i, 3));
+            self.model.check_joints(q, false)?;
+            self.model.check_joint_inputs("qd", qd)?;
+            self.model.check_joint_inputs(input, x)?;
             let r = f(
-                &Vector3::from_column_slice(&v[..3]),
-                &Vector3::from_column_slice(&v[3..6]),
-                &Vector3::from_column_slice(&v[6..]),
+                &Vector3::from_column_slice(q),
+                &Vector3::from_column_slice(qd),
+                &Vector3::from_column_slice(x),
             );
             if !r.iter().all(|x| x.is_finite()) {
                 return Err(ModelError::NonFiniteResult { quantity: output });
             }
-            o.copy_from_slice(r.as_slice());
+            Ok(r)
+        };
+        if a.batch.is_none() {
+            let r = one(0).map_err(|e| model_error(py, &e, None))?;
+            return array_from_slice(py, &[3], r.as_slice());
+        }
+        let out = map_index(py, a.len(3), a.batch, 3, |i, o| {
+            o.copy_from_slice(one(i)?.as_slice());
             Ok(())
         })
         .map_err(|(row, e)| model_error(py, &e, row))?;
@@ -872,50 +978,16 @@ impl Leg {
         a: &Rows,
         b: &Rows,
         c: &Rows,
-        f: DynamicsFn,
+        f: DynamicsFn<'_>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let n = self.dof();
-        let all = Rows {
-            data: (0..a.len(n))
-                .flat_map(|i| a.row(i, n).iter().chain(b.row(i, n)).chain(c.row(i, n)).copied())
-                .collect(),
-            batch: a.batch,
-        };
-        let out = map_rows(py, &all, 3 * n, n, |v, o| {
-            o.copy_from_slice(f(&self.model, &v[..n], &v[n..2 * n], &v[2 * n..])?.as_slice());
+        let (av, bv, cv) = (a.view(), b.view(), c.view());
+        let out = map_index(py, a.len(n), a.batch, n, |i, o| {
+            o.copy_from_slice(f(av.row(i, n), bv.row(i, n), cv.row(i, n))?.as_slice());
             Ok(())
         })
         .map_err(|(row, e)| model_error(py, &e, row))?;
         array(py, &out_shape(a, &[n]), out)
-    }
-
-    /// Foot, Jacobian (row-major 3×3) and det J of every row, through the batch path.
-    fn foot_jacobian_batch(&self, py: Python<'_>, rows: &Rows) -> PyResult<(Vec<f64>, Vec<f64>, Vec<f64>)> {
-        let Some(g) = self.model.geometry() else {
-            return Err(raise(
-                py,
-                "NoClosedForm",
-                "foot_jacobian needs the report's structure (docs/conventions.md); use foot and jacobian",
-                |_| Ok(()),
-            ));
-        };
-        self.check_rows(py, rows)?;
-        let run = || {
-            let mut out = FootJacobianBatch::default();
-            foot_and_jacobians(g, &Self::joint_batch(rows), &mut out);
-            let count = out.det.len();
-            let mut foot = Vec::with_capacity(3 * count);
-            let mut jac = Vec::with_capacity(9 * count);
-            for i in 0..count {
-                foot.extend([out.foot.x[i], out.foot.y[i], out.foot.z[i]]);
-                jac.extend(out.jacobian.iter().map(|column| column[i]));
-            }
-            (foot, jac, out.det)
-        };
-        Ok(match rows.batch {
-            None => run(),
-            Some(_) => py.detach(run),
-        })
     }
 
     fn ik_analytic<'py>(&self, py: Python<'py>, targets: &Rows, q1_if_free: f64) -> PyResult<Bound<'py, PyAny>> {
@@ -946,27 +1018,44 @@ impl Leg {
                     };
                     return Err(ik_error(py, &e, None));
                 }
+                let targets = targets.view();
+                let model = &self.model;
                 let solved = py.detach(|| -> Result<_, (usize, IkError)> {
                     let mut q = vec![0.0; count * 12];
                     let mut valid = vec![false; count * 4];
                     let mut within = vec![false; count * 4];
                     let mut residual = vec![0.0; count * 4];
-                    for i in 0..count {
-                        let target = Vector3::from_column_slice(targets.row(i, 3));
-                        let set = match analytic::solve_all_model(&self.model, &target, q1_if_free) {
-                            Ok(set) => set,
-                            Err(IkError::Unreachable { .. }) => continue,
-                            Err(e) => return Err((i, e)),
-                        };
-                        for s in set.as_slice() {
-                            let k = Branch::ALL.iter().position(|b| *b == s.branch).unwrap_or(0);
-                            let at = 4 * i + k;
-                            q[3 * at..3 * at + 3].copy_from_slice(s.q.as_slice());
-                            valid[at] = true;
-                            within[at] = s.within_limits;
-                            residual[at] = s.residual;
+                    // large batches over the cores (`threads.rs`): each target's solution
+                    // is its own, the same bits
+                    let ranges = threads::ranges(count, MIN_ROWS_PER_THREAD, 1);
+                    let pieces: Vec<_> = ranges
+                        .iter()
+                        .cloned()
+                        .zip(threads::split_mut(&mut q, &ranges, 12))
+                        .zip(threads::split_mut(&mut valid, &ranges, 4))
+                        .zip(threads::split_mut(&mut within, &ranges, 4))
+                        .zip(threads::split_mut(&mut residual, &ranges, 4))
+                        .collect();
+                    threads::run(pieces, |((((range, q), valid), within), residual)| {
+                        let first = range.start;
+                        for i in range {
+                            let target = Vector3::from_column_slice(targets.row(i, 3));
+                            let set = match analytic::solve_all_model(model, &target, q1_if_free) {
+                                Ok(set) => set,
+                                Err(IkError::Unreachable { .. }) => continue,
+                                Err(e) => return Err((i, e)),
+                            };
+                            for s in set.as_slice() {
+                                let k = Branch::ALL.iter().position(|b| *b == s.branch).unwrap_or(0);
+                                let at = 4 * (i - first) + k;
+                                q[3 * at..3 * at + 3].copy_from_slice(s.q.as_slice());
+                                valid[at] = true;
+                                within[at] = s.within_limits;
+                                residual[at] = s.residual;
+                            }
                         }
-                    }
+                        Ok(())
+                    })?;
                     Ok((q, valid, within, residual))
                 });
                 let (q, valid, within, residual) = solved.map_err(|(i, e)| ik_error(py, &e, Some(i)))?;

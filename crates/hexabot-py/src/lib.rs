@@ -8,6 +8,7 @@ mod error;
 mod leg;
 mod robot;
 mod simulate;
+mod threads;
 
 use pyo3::prelude::*;
 

@@ -1,7 +1,10 @@
 //! The structure-of-arrays batch path against the scalar closed forms, row by row, for
 //! random configurations (small and huge angles), legs with offsets, and odd batch sizes.
 
-use hexabot::kinematics::batch::{foot_and_jacobians, foot_positions, FootBatch, FootJacobianBatch, JointBatch, CHUNK};
+use hexabot::kinematics::batch::{
+    foot_and_jacobians, foot_and_jacobians_rows, foot_positions, foot_positions_rows, FootBatch, FootJacobianBatch,
+    FootJacobianRows, JointBatch, CHUNK,
+};
 use hexabot::LegGeometry;
 use nalgebra::Vector3;
 use proptest::prelude::*;
@@ -63,6 +66,50 @@ proptest! {
             prop_assert!((fj.det[i] - g.det_jacobian(&qv)).abs() < tol3, "row {i} det");
         }
     }
+
+    /// The row-wise form runs the same kernel on the same values: the same bits as the
+    /// column form (which the property above ties to the closed forms), whatever is left out.
+    #[test]
+    fn rows_form_gives_the_bits_of_the_column_form(g in leg(), rows in prop::collection::vec([angle(), angle(), angle()], 0..(2 * CHUNK + 7))) {
+        let mut columns = FootJacobianBatch::default();
+        foot_and_jacobians(&g, &JointBatch::from_rows(&rows), &mut columns);
+        let n = rows.len();
+        let (mut foot, mut jacobian, mut det) = (vec![[0.0; 3]; n], vec![[[0.0; 3]; 3]; n], vec![0.0; n]);
+        let out = FootJacobianRows { foot: Some(&mut foot), jacobian: Some(&mut jacobian), det: Some(&mut det) };
+        prop_assert!(foot_and_jacobians_rows(&g, &rows, out).is_ok());
+        let mut det_only = vec![0.0; n];
+        let out = FootJacobianRows { det: Some(&mut det_only), ..Default::default() };
+        prop_assert!(foot_and_jacobians_rows(&g, &rows, out).is_ok());
+        let mut feet = vec![[0.0; 3]; n];
+        prop_assert!(foot_positions_rows(&g, &rows, &mut feet).is_ok());
+        for i in 0..n {
+            let f = [columns.foot.x[i], columns.foot.y[i], columns.foot.z[i]];
+            prop_assert_eq!(foot[i].map(f64::to_bits), f.map(f64::to_bits));
+            prop_assert_eq!(feet[i].map(f64::to_bits), f.map(f64::to_bits));
+            let flat = jacobian[i].as_flattened(); // row-major: entry 3r + c is J_(r+1)(c+1)
+            for (k, column) in columns.jacobian.iter().enumerate() {
+                prop_assert_eq!(flat[k].to_bits(), column[i].to_bits());
+            }
+            prop_assert_eq!(det[i].to_bits(), columns.det[i].to_bits());
+            prop_assert_eq!(det_only[i].to_bits(), columns.det[i].to_bits());
+        }
+    }
+}
+
+#[test]
+fn rows_form_refuses_outputs_of_another_length() {
+    let g = LegGeometry::new(0.02, 0.05, 0.09, 0.14);
+    let q = [[0.1, 0.2, 0.3]; 3];
+    let e = foot_positions_rows(&g, &q, &mut [[0.0; 3]; 2]).unwrap_err();
+    assert_eq!((e.output, e.rows, e.configurations), ("foot", 2, 3));
+    let mut det = [0.0; 4];
+    let out = FootJacobianRows {
+        det: Some(&mut det),
+        ..Default::default()
+    };
+    let e = foot_and_jacobians_rows(&g, &q, out).unwrap_err();
+    assert_eq!((e.output, e.rows, e.configurations), ("det", 4, 3));
+    assert_eq!(det, [0.0; 4]); // nothing written
 }
 
 #[test]

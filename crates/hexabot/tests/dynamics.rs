@@ -141,6 +141,28 @@ fn state(n: usize, seed: &[f64]) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(256))]
 
+    /// A multibody built once and used for many calls is the multibody each slice call
+    /// builds for itself, and on three joints the fixed-size functions': the same bits.
+    #[test]
+    fn a_multibody_built_once_gives_the_bits_of_one_built_per_call(rows in prop::collection::vec(random_row(), 1..7),
+                                                                   s in prop::collection::vec(-PI..PI, 18)) {
+        let model = chain_from(&rows);
+        let n = model.dof();
+        let (q, qd, qdd) = state(n, &s);
+        let mb = dynamics::AnyMultibody::new(&model).unwrap();
+        for _ in 0..2 {
+            let tau = mb.inverse_dynamics(&model, &q, &qd, &qdd).unwrap();
+            prop_assert_eq!(&tau, &dynamics::inverse_dynamics(&model, &q, &qd, &qdd).unwrap());
+            let back = mb.forward_dynamics(&model, &q, &qd, tau.as_slice()).unwrap();
+            prop_assert_eq!(&back, &dynamics::forward_dynamics(&model, &q, &qd, tau.as_slice()).unwrap());
+            prop_assert_eq!(mb.terms(&model, &q, &qd).unwrap(), dynamics::terms(&model, &q, &qd).unwrap());
+            if let dynamics::AnyMultibody::Three(m3) = &mb {
+                let fixed = rnea(m3, &Vector3::from_column_slice(&q), &Vector3::from_column_slice(&qd), &Vector3::from_column_slice(&qdd));
+                prop_assert_eq!(tau.as_slice(), fixed.as_slice());
+            }
+        }
+    }
+
     #[test]
     fn aba_inverts_rnea_on_random_chains(rows in prop::collection::vec(random_row(), 1..7),
                                          s in prop::collection::vec(-PI..PI, 18)) {

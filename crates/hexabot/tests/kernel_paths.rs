@@ -12,7 +12,10 @@ use hexabot::dynamics::{aba, crba, gravity_torques, rnea, Multibody};
 use hexabot::ik::{self, IkSolver, LevenbergMarquardt};
 use hexabot::kernels::dispatch::{path, selection, Path, KERNEL_ENV};
 use hexabot::kernels::trig;
-use hexabot::kinematics::batch::{foot_and_jacobians, foot_positions, FootBatch, FootJacobianBatch, JointBatch};
+use hexabot::kinematics::batch::{
+    foot_and_jacobians, foot_and_jacobians_rows, foot_positions, FootBatch, FootJacobianBatch, FootJacobianRows,
+    JointBatch,
+};
 use hexabot::{LegGeometry, LegModel};
 use nalgebra::Vector3;
 use std::f64::consts::PI;
@@ -130,6 +133,23 @@ fn digest() -> Vec<String> {
             [fj.foot.x[i], fj.foot.y[i], fj.foot.z[i], fj.det[i]]
                 .into_iter()
                 .chain(fj.jacobian.iter().map(|c| c[i])),
+        );
+    }
+    let (mut foot, mut jacobian, mut det) = (vec![[0.0; 3]; BATCH], vec![[[0.0; 3]; 3]; BATCH], vec![0.0; BATCH]);
+    let rows_out = FootJacobianRows {
+        foot: Some(&mut foot),
+        jacobian: Some(&mut jacobian),
+        det: Some(&mut det),
+    };
+    foot_and_jacobians_rows(&offset, &rows, rows_out).expect("outputs of the batch's length");
+    for i in 0..BATCH {
+        line(
+            &mut out,
+            &format!("batch foot_and_jacobians_rows {i}"),
+            foot[i]
+                .into_iter()
+                .chain([det[i]])
+                .chain(jacobian[i].into_iter().flatten()),
         );
     }
 

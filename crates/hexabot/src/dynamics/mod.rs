@@ -5,8 +5,9 @@
 //! Spatial algebra and its notation are in [`spatial`] and `docs/conventions.md`
 //! ("Dynamics"). The algorithms work on a [`Multibody<N>`], built once from a
 //! [`LegModel`]; everything per call is fixed-size and on the stack. For a chain whose
-//! joint count is known only at run time (a leg file), [`terms`], [`inverse_dynamics`]
-//! and [`forward_dynamics`] take slices and dispatch on the count (1..=[`MAX_DOF`]).
+//! joint count is known only at run time (a leg file), [`AnyMultibody`] is built once and
+//! dispatches on the count (1..=[`MAX_DOF`]); [`terms`], [`inverse_dynamics`] and
+//! [`forward_dynamics`] build one for a single call.
 //!
 //! Equation of motion (SI: N·m, kg·m², rad/s²):
 //! `M(q) q̈ + C(q, q̇) q̇ + g(q) = τ + τ_friction(q̇)`.
@@ -55,18 +56,91 @@ pub struct Terms {
     pub potential_energy: f64,
 }
 
-macro_rules! with_dof {
-    ($n:expr, $f:ident ( $($arg:expr),* )) => {
-        match $n {
-            1 => $f::<1>($($arg),*),
-            2 => $f::<2>($($arg),*),
-            3 => $f::<3>($($arg),*),
-            4 => $f::<4>($($arg),*),
-            5 => $f::<5>($($arg),*),
-            6 => $f::<6>($($arg),*),
-            dof => Err(ModelError::TooManyJoints { dof, max: MAX_DOF }),
+/// A [`Multibody`] of a joint count known only at run time (1..=[`MAX_DOF`]): built
+/// once (its closed form, if any, fitted then), then the slice forms of the algorithms,
+/// each checking its inputs as [`LegModel::check_joints`] and
+/// [`LegModel::check_joint_inputs`] do and refusing a result that is not finite.
+///
+/// ```
+/// use hexabot::dynamics::AnyMultibody;
+/// let leg = hexabot::LegModel::seed_default();
+/// let mb = AnyMultibody::new(&leg).unwrap();
+/// let tau = mb.inverse_dynamics(&leg, &[0.0; 3], &[0.0; 3], &[0.0; 3]).unwrap();
+/// let qdd = mb.forward_dynamics(&leg, &[0.0; 3], &[0.0; 3], tau.as_slice()).unwrap();
+/// assert!(qdd.norm() < 1e-9); // holding torques: no acceleration
+/// ```
+#[derive(Debug, Clone)]
+#[allow(clippy::large_enum_variant)] // built once and held (≤ 2 kB): no box, no pointer chase per call
+pub enum AnyMultibody {
+    /// One joint.
+    One(Multibody<1>),
+    /// Two joints.
+    Two(Multibody<2>),
+    /// Three joints (the report's leg).
+    Three(Multibody<3>),
+    /// Four joints.
+    Four(Multibody<4>),
+    /// Five joints.
+    Five(Multibody<5>),
+    /// Six joints.
+    Six(Multibody<6>),
+}
+
+/// `$body` with `$mb` bound to the `Multibody<N>` inside `$any`.
+macro_rules! each_dof {
+    ($any:expr, $mb:ident => $body:expr) => {
+        match $any {
+            AnyMultibody::One($mb) => $body,
+            AnyMultibody::Two($mb) => $body,
+            AnyMultibody::Three($mb) => $body,
+            AnyMultibody::Four($mb) => $body,
+            AnyMultibody::Five($mb) => $body,
+            AnyMultibody::Six($mb) => $body,
         }
     };
+}
+
+impl AnyMultibody {
+    /// The multibody of `model`. Errors: a joint moving no inertia, more than
+    /// [`MAX_DOF`] joints, and the errors of [`Multibody::new`].
+    pub fn new(model: &LegModel) -> Result<Self, ModelError> {
+        Ok(match model.dof() {
+            1 => AnyMultibody::One(Multibody::new(model)?),
+            2 => AnyMultibody::Two(Multibody::new(model)?),
+            3 => AnyMultibody::Three(Multibody::new(model)?),
+            4 => AnyMultibody::Four(Multibody::new(model)?),
+            5 => AnyMultibody::Five(Multibody::new(model)?),
+            6 => AnyMultibody::Six(Multibody::new(model)?),
+            dof => return Err(ModelError::TooManyJoints { dof, max: MAX_DOF }),
+        })
+    }
+
+    /// [`terms`] at (`q`, `qd`) on this multibody, built from `model`.
+    pub fn terms(&self, model: &LegModel, q: &[f64], qd: &[f64]) -> Result<Terms, ModelError> {
+        each_dof!(self, mb => terms_n(mb, model, q, qd))
+    }
+
+    /// [`inverse_dynamics`] on this multibody, built from `model`.
+    pub fn inverse_dynamics(
+        &self,
+        model: &LegModel,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+    ) -> Result<DVector<f64>, ModelError> {
+        each_dof!(self, mb => inverse_n(mb, model, q, qd, qdd))
+    }
+
+    /// [`forward_dynamics`] on this multibody, built from `model`.
+    pub fn forward_dynamics(
+        &self,
+        model: &LegModel,
+        q: &[f64],
+        qd: &[f64],
+        tau: &[f64],
+    ) -> Result<DVector<f64>, ModelError> {
+        each_dof!(self, mb => forward_n(mb, model, q, qd, tau))
+    }
 }
 
 fn finite(quantity: &'static str, values: &[f64]) -> Result<(), ModelError> {
@@ -93,17 +167,16 @@ fn checked_input<const N: usize>(
     Ok(SVector::<f64, N>::from_column_slice(v))
 }
 
-fn terms_n<const N: usize>(model: &LegModel, q: &[f64], qd: &[f64]) -> Result<Terms, ModelError> {
-    let mb = Multibody::<N>::new(model)?;
+fn terms_n<const N: usize>(mb: &Multibody<N>, model: &LegModel, q: &[f64], qd: &[f64]) -> Result<Terms, ModelError> {
     let (q, qd) = (checked::<N>(model, q)?, checked_input::<N>(model, "qd", qd)?);
-    let m = crba(&mb, &q);
+    let m = crba(mb, &q);
     let t = Terms {
         mass_matrix: DMatrix::from_fn(N, N, |i, j| m[(i, j)]),
-        gravity: DVector::from_column_slice(gravity_torques(&mb, &q).as_slice()),
-        coriolis: DVector::from_column_slice(coriolis_torques(&mb, &q, &qd).as_slice()),
+        gravity: DVector::from_column_slice(gravity_torques(mb, &q).as_slice()),
+        coriolis: DVector::from_column_slice(coriolis_torques(mb, &q, &qd).as_slice()),
         friction: DVector::from_column_slice(mb.friction_torques(&qd).as_slice()),
-        kinetic_energy: kinetic_energy(&mb, &q, &qd),
-        potential_energy: potential_energy(&mb, &q),
+        kinetic_energy: kinetic_energy(mb, &q, &qd),
+        potential_energy: potential_energy(mb, &q),
     };
     finite("mass_matrix", t.mass_matrix.as_slice())?;
     finite("gravity", t.gravity.as_slice())?;
@@ -113,10 +186,15 @@ fn terms_n<const N: usize>(model: &LegModel, q: &[f64], qd: &[f64]) -> Result<Te
     Ok(t)
 }
 
-fn inverse_n<const N: usize>(model: &LegModel, q: &[f64], qd: &[f64], qdd: &[f64]) -> Result<DVector<f64>, ModelError> {
-    let mb = Multibody::<N>::new(model)?;
+fn inverse_n<const N: usize>(
+    mb: &Multibody<N>,
+    model: &LegModel,
+    q: &[f64],
+    qd: &[f64],
+    qdd: &[f64],
+) -> Result<DVector<f64>, ModelError> {
     let tau = rnea(
-        &mb,
+        mb,
         &checked::<N>(model, q)?,
         &checked_input::<N>(model, "qd", qd)?,
         &checked_input::<N>(model, "qdd", qdd)?,
@@ -125,10 +203,15 @@ fn inverse_n<const N: usize>(model: &LegModel, q: &[f64], qd: &[f64], qdd: &[f64
     Ok(DVector::from_column_slice(tau.as_slice()))
 }
 
-fn forward_n<const N: usize>(model: &LegModel, q: &[f64], qd: &[f64], tau: &[f64]) -> Result<DVector<f64>, ModelError> {
-    let mb = Multibody::<N>::new(model)?;
+fn forward_n<const N: usize>(
+    mb: &Multibody<N>,
+    model: &LegModel,
+    q: &[f64],
+    qd: &[f64],
+    tau: &[f64],
+) -> Result<DVector<f64>, ModelError> {
     let qdd = aba(
-        &mb,
+        mb,
         &checked::<N>(model, q)?,
         &checked_input::<N>(model, "qd", qd)?,
         &checked_input::<N>(model, "tau", tau)?,
@@ -148,7 +231,7 @@ fn forward_n<const N: usize>(model: &LegModel, q: &[f64], qd: &[f64], tau: &[f64
 /// assert_eq!(t.mass_matrix.shape(), (3, 3));
 /// ```
 pub fn terms(model: &LegModel, q: &[f64], qd: &[f64]) -> Result<Terms, ModelError> {
-    with_dof!(model.dof(), terms_n(model, q, qd))
+    AnyMultibody::new(model)?.terms(model, q, qd)
 }
 
 /// Inverse dynamics ([`rnea()`]) for slices: τ (N·m or N) for `qdd` at `q`, `qd`.
@@ -159,7 +242,7 @@ pub fn terms(model: &LegModel, q: &[f64], qd: &[f64]) -> Result<Terms, ModelErro
 /// assert!(tau[1] > 0.0); // the femur joint (q2) holds the stretched leg up
 /// ```
 pub fn inverse_dynamics(model: &LegModel, q: &[f64], qd: &[f64], qdd: &[f64]) -> Result<DVector<f64>, ModelError> {
-    with_dof!(model.dof(), inverse_n(model, q, qd, qdd))
+    AnyMultibody::new(model)?.inverse_dynamics(model, q, qd, qdd)
 }
 
 /// Forward dynamics ([`aba()`]) for slices: q̈ (rad/s² or m/s²) under `tau` at `q`, `qd`.
@@ -170,5 +253,5 @@ pub fn inverse_dynamics(model: &LegModel, q: &[f64], qd: &[f64], qdd: &[f64]) ->
 /// assert!(qdd[1] < 0.0); // unpowered, the stretched leg falls
 /// ```
 pub fn forward_dynamics(model: &LegModel, q: &[f64], qd: &[f64], tau: &[f64]) -> Result<DVector<f64>, ModelError> {
-    with_dof!(model.dof(), forward_n(model, q, qd, tau))
+    AnyMultibody::new(model)?.forward_dynamics(model, q, qd, tau)
 }

@@ -20,6 +20,7 @@
 use crate::kernels::dispatch::dispatch;
 use crate::kernels::trig::sin_cos_lanes;
 use crate::kinematics::geometry::LegGeometry;
+use thiserror::Error;
 
 /// Configurations per inner chunk (the sines and cosines of a chunk live on the stack).
 pub const CHUNK: usize = 256;
@@ -141,11 +142,13 @@ struct ChunkTrig {
     c: [[f64; CHUNK]; 3],
 }
 
-/// Fill the sines and cosines of `a_j = q_j + offset_j` for configurations `lo..lo+n`.
+/// Fill the sines and cosines of `a_j = q_j + offset_j` for the configurations of one
+/// chunk (`q[j]`: joint j's values, at most [`CHUNK`] of them, the same count for all j).
 #[inline(always)]
-fn chunk_trig(g: &LegGeometry, q: [&[f64]; 3], lo: usize, n: usize, t: &mut ChunkTrig) {
+fn chunk_trig(g: &LegGeometry, q: [&[f64]; 3], t: &mut ChunkTrig) {
+    let n = q[0].len();
     for (j, column) in q.iter().enumerate() {
-        let qj = &column[lo..lo + n];
+        let qj = &column[..n];
         let (s, c) = (&mut t.s[j][..n], &mut t.c[j][..n]);
         // LANES at a time (one 512-bit or two 256-bit registers); each group falls
         // back to `trig::sin_cos` by itself when an angle is beyond the fast path
@@ -176,75 +179,160 @@ fn chunk_trig(g: &LegGeometry, q: [&[f64]; 3], lo: usize, n: usize, t: &mut Chun
     }
 }
 
+/// The foot positions of one chunk from its sines and cosines, into `x`, `y`, `z` (one
+/// entry per configuration of the chunk).
 #[inline(always)]
-fn foot_positions_kernel(g: &LegGeometry, q: [&[f64]; 3], out: &mut FootBatch) {
-    let n_all = q[0].len();
-    let mut t = ChunkTrig {
+fn foot_chunk(g: &LegGeometry, t: &ChunkTrig, [x, y, z]: [&mut [f64]; 3]) {
+    let n = x.len();
+    let (x, y, z) = (&mut x[..n], &mut y[..n], &mut z[..n]);
+    let ([s1, s2, s3], [c1, c2, c3]) = (&t.s, &t.c);
+    for i in 0..n {
+        let s23 = s2[i] * c3[i] + c2[i] * s3[i];
+        let c23 = c2[i] * c3[i] - s2[i] * s3[i];
+        let rho = g.l1 + g.l2 * c2[i] + g.l3 * c23; // foot's distance from the coxa axis
+        x[i] = c1[i] * rho;
+        y[i] = s1[i] * rho;
+        z[i] = g.r0 + g.l2 * s2[i] + g.l3 * s23;
+    }
+}
+
+/// Foot, J (row-major) and det J of one chunk from its sines and cosines: `out` is x, y,
+/// z, J11, J12, ..., J33, det (one entry per configuration of the chunk).
+#[inline(always)]
+fn foot_jacobian_chunk(g: &LegGeometry, t: &ChunkTrig, out: [&mut [f64]; 13]) {
+    let [x, y, z, j11, j12, j13, j21, j22, j23, j31, j32, j33, det] = out;
+    let n = x.len();
+    let (x, y, z) = (&mut x[..n], &mut y[..n], &mut z[..n]);
+    let (j11, j12, j13) = (&mut j11[..n], &mut j12[..n], &mut j13[..n]);
+    let (j21, j22, j23) = (&mut j21[..n], &mut j22[..n], &mut j23[..n]);
+    let (j31, j32, j33) = (&mut j31[..n], &mut j32[..n], &mut j33[..n]);
+    let det = &mut det[..n];
+    let ([s1, s2, s3], [c1, c2, c3]) = (&t.s, &t.c);
+    for i in 0..n {
+        let s23 = s2[i] * c3[i] + c2[i] * s3[i];
+        let c23 = c2[i] * c3[i] - s2[i] * s3[i];
+        let rho = g.l1 + g.l2 * c2[i] + g.l3 * c23; // foot's distance from the coxa axis
+        let h = g.l2 * s2[i] + g.l3 * s23; // foot height above the femur joint
+        let l3s23 = g.l3 * s23;
+        let l3c23 = g.l3 * c23;
+        x[i] = c1[i] * rho;
+        y[i] = s1[i] * rho;
+        z[i] = g.r0 + g.l2 * s2[i] + g.l3 * s23; // as LegGeometry::foot_position
+        j11[i] = -s1[i] * rho;
+        j12[i] = -c1[i] * h;
+        j13[i] = -c1[i] * l3s23;
+        j21[i] = c1[i] * rho;
+        j22[i] = -s1[i] * h;
+        j23[i] = -s1[i] * l3s23;
+        j31[i] = 0.0;
+        j32[i] = g.l2 * c2[i] + l3c23;
+        j33[i] = l3c23;
+        det[i] = -g.l2 * g.l3 * s3[i] * rho; // det J, factorized (conventions.md)
+    }
+}
+
+/// The ranges `lo..lo + n` of the chunks of `n_all` configurations.
+fn chunks(n_all: usize) -> impl Iterator<Item = std::ops::Range<usize>> {
+    (0..n_all).step_by(CHUNK).map(move |lo| lo..(lo + CHUNK).min(n_all))
+}
+
+/// Joint j's values of the configurations `rows` into `columns[j][..rows.len()]`.
+#[inline(always)]
+fn transpose_rows(rows: &[[f64; 3]], columns: &mut [[f64; CHUNK]; 3]) {
+    for (i, r) in rows.iter().enumerate() {
+        for j in 0..3 {
+            columns[j][i] = r[j];
+        }
+    }
+}
+
+fn new_trig() -> ChunkTrig {
+    ChunkTrig {
         s: [[0.0; CHUNK]; 3],
         c: [[0.0; CHUNK]; 3],
-    };
-    let mut lo = 0;
-    while lo < n_all {
-        let n = CHUNK.min(n_all - lo);
-        chunk_trig(g, q, lo, n, &mut t);
-        let (x, y, z) = (&mut out.x[lo..lo + n], &mut out.y[lo..lo + n], &mut out.z[lo..lo + n]);
-        let ([s1, s2, s3], [c1, c2, c3]) = (&t.s, &t.c);
-        for i in 0..n {
-            let s23 = s2[i] * c3[i] + c2[i] * s3[i];
-            let c23 = c2[i] * c3[i] - s2[i] * s3[i];
-            let rho = g.l1 + g.l2 * c2[i] + g.l3 * c23; // foot's distance from the coxa axis
-            x[i] = c1[i] * rho;
-            y[i] = s1[i] * rho;
-            z[i] = g.r0 + g.l2 * s2[i] + g.l3 * s23;
-        }
-        lo += n;
+    }
+}
+
+#[inline(always)]
+fn foot_positions_kernel(g: &LegGeometry, q: [&[f64]; 3], out: &mut FootBatch) {
+    let mut t = new_trig();
+    for r in chunks(q[0].len()) {
+        chunk_trig(g, q.map(|c| &c[r.clone()]), &mut t);
+        let (x, y, z) = (&mut out.x[r.clone()], &mut out.y[r.clone()], &mut out.z[r]);
+        foot_chunk(g, &t, [x, y, z]);
     }
 }
 
 #[inline(always)]
 fn foot_and_jacobians_kernel(g: &LegGeometry, q: [&[f64]; 3], out: &mut FootJacobianBatch) {
-    let n_all = q[0].len();
-    let mut t = ChunkTrig {
-        s: [[0.0; CHUNK]; 3],
-        c: [[0.0; CHUNK]; 3],
-    };
-    let mut lo = 0;
-    while lo < n_all {
-        let n = CHUNK.min(n_all - lo);
-        chunk_trig(g, q, lo, n, &mut t);
-        let ([s1, s2, s3], [c1, c2, c3]) = (&t.s, &t.c);
-        let (x, y, z) = (
-            &mut out.foot.x[lo..lo + n],
-            &mut out.foot.y[lo..lo + n],
-            &mut out.foot.z[lo..lo + n],
-        );
+    let mut t = new_trig();
+    for r in chunks(q[0].len()) {
+        chunk_trig(g, q.map(|c| &c[r.clone()]), &mut t);
         let [j11, j12, j13, j21, j22, j23, j31, j32, j33] = &mut out.jacobian;
-        let (j11, j12, j13) = (&mut j11[lo..lo + n], &mut j12[lo..lo + n], &mut j13[lo..lo + n]);
-        let (j21, j22, j23) = (&mut j21[lo..lo + n], &mut j22[lo..lo + n], &mut j23[lo..lo + n]);
-        let (j31, j32, j33) = (&mut j31[lo..lo + n], &mut j32[lo..lo + n], &mut j33[lo..lo + n]);
-        let det = &mut out.det[lo..lo + n];
-        for i in 0..n {
-            let s23 = s2[i] * c3[i] + c2[i] * s3[i];
-            let c23 = c2[i] * c3[i] - s2[i] * s3[i];
-            let rho = g.l1 + g.l2 * c2[i] + g.l3 * c23; // foot's distance from the coxa axis
-            let h = g.l2 * s2[i] + g.l3 * s23; // foot height above the femur joint
-            let l3s23 = g.l3 * s23;
-            let l3c23 = g.l3 * c23;
-            x[i] = c1[i] * rho;
-            y[i] = s1[i] * rho;
-            z[i] = g.r0 + g.l2 * s2[i] + g.l3 * s23; // as LegGeometry::foot_position
-            j11[i] = -s1[i] * rho;
-            j12[i] = -c1[i] * h;
-            j13[i] = -c1[i] * l3s23;
-            j21[i] = c1[i] * rho;
-            j22[i] = -s1[i] * h;
-            j23[i] = -s1[i] * l3s23;
-            j31[i] = 0.0;
-            j32[i] = g.l2 * c2[i] + l3c23;
-            j33[i] = l3c23;
-            det[i] = -g.l2 * g.l3 * s3[i] * rho; // det J, factorized (conventions.md)
+        let columns = [
+            &mut out.foot.x,
+            &mut out.foot.y,
+            &mut out.foot.z,
+            j11,
+            j12,
+            j13,
+            j21,
+            j22,
+            j23,
+            j31,
+            j32,
+            j33,
+            &mut out.det,
+        ];
+        foot_jacobian_chunk(g, &t, columns.map(|c| &mut c[r.clone()]));
+    }
+}
+
+#[inline(always)]
+fn foot_positions_rows_kernel(g: &LegGeometry, q: &[[f64; 3]], foot: &mut [[f64; 3]]) {
+    let mut t = new_trig();
+    let mut columns = [[0.0; CHUNK]; 3];
+    let mut results = [[0.0; CHUNK]; 3];
+    for r in chunks(q.len()) {
+        let n = r.len();
+        transpose_rows(&q[r.clone()], &mut columns);
+        chunk_trig(g, [&columns[0][..n], &columns[1][..n], &columns[2][..n]], &mut t);
+        let [x, y, z] = &mut results;
+        foot_chunk(g, &t, [&mut x[..n], &mut y[..n], &mut z[..n]]);
+        for (i, f) in foot[r].iter_mut().enumerate() {
+            *f = [x[i], y[i], z[i]];
         }
-        lo += n;
+    }
+}
+
+#[inline(always)]
+fn foot_and_jacobians_rows_kernel(g: &LegGeometry, q: &[[f64; 3]], out: &mut FootJacobianRows<'_>) {
+    let mut t = new_trig();
+    let mut columns = [[0.0; CHUNK]; 3];
+    let mut results = [[0.0; CHUNK]; 13];
+    for r in chunks(q.len()) {
+        let n = r.len();
+        transpose_rows(&q[r.clone()], &mut columns);
+        chunk_trig(g, [&columns[0][..n], &columns[1][..n], &columns[2][..n]], &mut t);
+        foot_jacobian_chunk(g, &t, results.each_mut().map(|c| &mut c[..n]));
+        let [x, y, z, j11, j12, j13, j21, j22, j23, j31, j32, j33, det] = &results;
+        if let Some(foot) = out.foot.as_deref_mut() {
+            for (i, f) in foot[r.clone()].iter_mut().enumerate() {
+                *f = [x[i], y[i], z[i]];
+            }
+        }
+        if let Some(jacobian) = out.jacobian.as_deref_mut() {
+            for (i, j) in jacobian[r.clone()].iter_mut().enumerate() {
+                *j = [
+                    [j11[i], j12[i], j13[i]],
+                    [j21[i], j22[i], j23[i]],
+                    [j31[i], j32[i], j33[i]],
+                ];
+            }
+        }
+        if let Some(d) = out.det.as_deref_mut() {
+            d[r].copy_from_slice(&det[..n]);
+        }
     }
 }
 
@@ -283,4 +371,83 @@ pub fn foot_positions(g: &LegGeometry, q: &JointBatch, out: &mut FootBatch) {
 pub fn foot_and_jacobians(g: &LegGeometry, q: &JointBatch, out: &mut FootJacobianBatch) {
     out.resize(q.len());
     dispatch!(foot_and_jacobians_kernel(g, q.columns(), out))
+}
+
+/// An output slice of a row-wise batch call whose length is not the number of
+/// configurations.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Error)]
+#[error("batch output `{output}` has {rows} rows for {configurations} configurations")]
+pub struct RowCountMismatch {
+    /// The output: `foot`, `jacobian` or `det`.
+    pub output: &'static str,
+    /// Its length, rows.
+    pub rows: usize,
+    /// The number of configurations.
+    pub configurations: usize,
+}
+
+fn check_rows(output: &'static str, rows: Option<usize>, configurations: usize) -> Result<(), RowCountMismatch> {
+    match rows {
+        Some(rows) if rows != configurations => Err(RowCountMismatch {
+            output,
+            rows,
+            configurations,
+        }),
+        _ => Ok(()),
+    }
+}
+
+/// Where [`foot_and_jacobians_rows`] writes, one row per configuration; an output left
+/// `None` is not written.
+#[derive(Debug, Default)]
+pub struct FootJacobianRows<'a> {
+    /// Foot positions `[x, y, z]` in frame 0, m.
+    pub foot: Option<&'a mut [[f64; 3]]>,
+    /// J = ∂foot/∂q in frame 0 by rows: `jacobian[i][r][c]` is J_(r+1)(c+1), m/rad.
+    pub jacobian: Option<&'a mut [[[f64; 3]; 3]]>,
+    /// det J, m³.
+    pub det: Option<&'a mut [f64]>,
+}
+
+/// [`foot_positions`] for configurations given as rows `[q1, q2, q3]` (rad), written
+/// row by row into `foot` (m, one row per configuration): the same kernel, so the same
+/// bits, for callers whose data is row-major (numpy's (N, 3) arrays). The configurations
+/// are read a chunk at a time into columns on the stack; the results leave the same way.
+///
+/// ```
+/// use hexabot::kinematics::batch::foot_positions_rows;
+/// let g = *hexabot::LegModel::seed_default().geometry().unwrap();
+/// let mut foot = [[0.0; 3]; 2];
+/// foot_positions_rows(&g, &[[0.0, 0.0, 0.0], [0.3, -0.2, 1.1]], &mut foot).unwrap();
+/// assert!((foot[0][0] - 0.28).abs() < 1e-15); // L1 + L2 + L3, m
+/// assert!(foot_positions_rows(&g, &[[0.0; 3]], &mut []).is_err()); // one row short
+/// ```
+pub fn foot_positions_rows(g: &LegGeometry, q: &[[f64; 3]], foot: &mut [[f64; 3]]) -> Result<(), RowCountMismatch> {
+    check_rows("foot", Some(foot.len()), q.len())?;
+    dispatch!(foot_positions_rows_kernel(g, q, foot));
+    Ok(())
+}
+
+/// [`foot_and_jacobians`] for configurations given as rows `[q1, q2, q3]` (rad), written
+/// row by row into the outputs of `out` that are given (the same kernel, so the same
+/// bits; see [`foot_positions_rows`]).
+///
+/// ```
+/// use hexabot::kinematics::batch::{foot_and_jacobians_rows, FootJacobianRows};
+/// let g = *hexabot::LegModel::seed_default().geometry().unwrap();
+/// let mut det = [1.0];
+/// let out = FootJacobianRows { det: Some(&mut det), ..Default::default() };
+/// foot_and_jacobians_rows(&g, &[[0.2, 0.4, 0.0]], out).unwrap(); // knee stretched
+/// assert_eq!(det[0], 0.0);
+/// ```
+pub fn foot_and_jacobians_rows(
+    g: &LegGeometry,
+    q: &[[f64; 3]],
+    mut out: FootJacobianRows<'_>,
+) -> Result<(), RowCountMismatch> {
+    check_rows("foot", out.foot.as_ref().map(|f| f.len()), q.len())?;
+    check_rows("jacobian", out.jacobian.as_ref().map(|j| j.len()), q.len())?;
+    check_rows("det", out.det.as_ref().map(|d| d.len()), q.len())?;
+    dispatch!(foot_and_jacobians_rows_kernel(g, q, &mut out));
+    Ok(())
 }
