@@ -10,8 +10,8 @@ use crate::error::raise;
 use numpy::ndarray::{Array, IxDyn};
 use numpy::npyffi::NPY_TYPES;
 use numpy::{
-    IntoPyArray, PyArrayDescrMethods, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArray,
-    PyUntypedArrayMethods,
+    IntoPyArray, PyArray1, PyArray2, PyArrayDescrMethods, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn,
+    PyUntypedArray, PyUntypedArrayMethods,
 };
 use pyo3::prelude::*;
 use pyo3::types::{PyList, PyTuple};
@@ -30,8 +30,8 @@ enum Values<'py> {
     Inline { buf: [f64; INLINE], len: usize },
     /// Copied onto the heap.
     Owned(Vec<f64>),
-    /// A C-contiguous float64 array, borrowed read-only through the numpy crate (which
-    /// refuses while Rust code elsewhere writes it).
+    /// A C-contiguous, aligned float64 array, borrowed read-only through the numpy crate
+    /// (which refuses while Rust code elsewhere writes it).
     Array(PyReadonlyArrayDyn<'py, f64>),
 }
 
@@ -67,7 +67,7 @@ impl Rows<'_> {
         match &self.values {
             Values::Inline { buf, len } => &buf[..*len],
             Values::Owned(v) => v,
-            // a C-contiguous array: `from_array` checked it
+            // C-contiguous and aligned: `from_array` checked both, so this is the slice
             Values::Array(a) => a.as_slice().unwrap_or(&[]),
         }
     }
@@ -173,7 +173,7 @@ fn from_array<'py>(py: Python<'py>, a: &Bound<'py, PyUntypedArray>, width: usize
         _ => return Err(shape_error(py, shape, width, what)),
     };
     let count = batch.unwrap_or(1) * width;
-    if count > INLINE && a.is_c_contiguous() {
+    if count > INLINE && a.is_c_contiguous() && a.is_aligned() {
         let borrowed = a.cast::<PyArrayDyn<f64>>()?.try_readonly()?;
         return Ok(Rows {
             values: Values::Array(borrowed),
@@ -260,11 +260,28 @@ pub fn array_from_slice<'py>(py: Python<'py>, shape: &[usize], data: &[f64]) -> 
         return Err(internal_shape_error(shape, data.len()));
     }
     // SAFETY: a fresh C-contiguous array of `data.len()` float64 elements that nothing
-    // else sees yet; every element is written before it is returned.
+    // else sees yet; every element is written before it is returned. (The fixed
+    // dimensions of the common shapes skip the dynamic one's conversion.)
     unsafe {
-        let a = PyArrayDyn::<f64>::new(py, IxDyn(shape), false);
-        std::ptr::copy_nonoverlapping(data.as_ptr(), a.data(), data.len());
-        Ok(a.into_any())
+        let (a, ptr) = match *shape {
+            [n] => {
+                let a = PyArray1::<f64>::new(py, [n], false);
+                let ptr = a.data();
+                (a.into_any(), ptr)
+            }
+            [r, c] => {
+                let a = PyArray2::<f64>::new(py, [r, c], false);
+                let ptr = a.data();
+                (a.into_any(), ptr)
+            }
+            _ => {
+                let a = PyArrayDyn::<f64>::new(py, IxDyn(shape), false);
+                let ptr = a.data();
+                (a.into_any(), ptr)
+            }
+        };
+        std::ptr::copy_nonoverlapping(data.as_ptr(), ptr, data.len());
+        Ok(a)
     }
 }
 

@@ -6,10 +6,17 @@
 use std::ops::Range;
 use std::sync::OnceLock;
 
-/// The threads a batch may use: the cores this process may run on.
+/// The threads a batch may use: `HEXABOT_THREADS` when it is a positive whole number
+/// (read once per process), else the cores this process may run on.
 fn threads() -> usize {
     static THREADS: OnceLock<usize> = OnceLock::new();
-    *THREADS.get_or_init(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+    *THREADS.get_or_init(|| {
+        std::env::var("HEXABOT_THREADS")
+            .ok()
+            .and_then(|v| v.trim().parse::<usize>().ok())
+            .filter(|&n| n > 0)
+            .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+    })
 }
 
 /// Rows `0..n` in contiguous ranges, one per thread, each at least `min_rows` long (a

@@ -127,6 +127,17 @@ def test_non_finite_values_raise_the_same_error_in_every_form(leg, value):
         assert len(set(errors)) == 1 and errors[0][0] == 2
 
 
+def test_a_misaligned_array_is_read_by_value(leg):
+    q = np.random.default_rng(5).uniform(-3, 3, (20, 3))
+    buffer = bytearray(q.nbytes + 1)
+    misaligned = np.frombuffer(buffer, dtype=np.float64, offset=1, count=q.size).reshape(q.shape)
+    misaligned[:] = q
+    assert not misaligned.flags["ALIGNED"] and misaligned.flags["C_CONTIGUOUS"]
+    same_bits(leg.foot(misaligned), leg.foot(q))
+    same_bits(leg.foot(misaligned[0]), leg.foot(q[0]))
+    same_bits(leg.fk(misaligned), leg.fk(q))
+
+
 def test_a_borrowed_batch_is_not_kept(leg):
     q = np.random.default_rng(3).uniform(-3, 3, (50, 3))
     foot = leg.foot(q)
