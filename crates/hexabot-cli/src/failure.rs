@@ -34,6 +34,33 @@ impl Failure {
         self.details = details;
         self
     }
+    /// The user's failure `err` is (exit 2): a [`Failure`], a file the readers refuse, or
+    /// a scenario that does not run; any other error is given back (exit 1).
+    pub fn of(err: anyhow::Error) -> Result<Failure, anyhow::Error> {
+        use hexabot_formats::experiment::RunError;
+        let err = match err.downcast::<Failure>() {
+            Ok(f) => return Ok(f),
+            Err(e) => e,
+        };
+        let err = match err.downcast::<hexabot_formats::FormatError>() {
+            Ok(f) => return Ok(Failure::bad_input(f.to_string())),
+            Err(e) => e,
+        };
+        match err.downcast::<RunError>() {
+            Ok(RunError::Refused(f)) => Ok(Failure::bad_input(f.to_string())),
+            Ok(RunError::Reference {
+                kind,
+                message,
+                t,
+                target,
+                length_unit,
+                reason,
+            }) => Ok(Failure::new(kind, message)
+                .with_details(json!({"t": t, "target": target, "length_unit": length_unit, "reason": reason}))),
+            Err(e) => Err(e),
+        }
+    }
+
     /// The `{"error": {...}}` object printed with `--json`.
     pub fn to_json(&self) -> Value {
         let mut obj = json!({"kind": self.kind, "message": self.message});

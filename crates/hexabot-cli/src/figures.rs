@@ -278,7 +278,7 @@ pub struct DynTrace {
 
 impl DynTrace {
     /// Every `every`-th sample of a run (plus the last); `k` converts m to `u`.
-    pub fn from_run(r: &crate::multibody_run::DynamicsRun, every: usize, u: &str, k: f64) -> Self {
+    pub fn from_run(r: &hexabot_formats::experiment::DynamicsRun, every: usize, u: &str, k: f64) -> Self {
         let n = r.tracking.samples.len();
         let mut tr = DynTrace {
             length_unit: u.to_string(),

@@ -27,22 +27,16 @@ mod batch_run;
 mod cmd;
 mod failure;
 mod figures;
-mod fixed_len;
 mod formats;
-mod input;
 mod joints;
 mod keyboard;
-mod leg_file;
-mod multibody_run;
 #[allow(dead_code)] // shared by the commands that write files (simulate, walk, export)
 mod output;
 mod plot;
 mod report;
-mod robot_file;
-mod scenario_file;
 mod servo_file;
-mod units;
-mod walk_scenario_file;
+
+use hexabot_formats::{input, leg_file, robot_file, scenario_file, units, walk_scenario_file};
 
 use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 use failure::Failure;
@@ -167,7 +161,7 @@ fn main() -> ExitCode {
     match run(&cli.command) {
         Ok(()) => ExitCode::SUCCESS,
         Err(err) => {
-            let (failure, code) = match err.downcast::<Failure>() {
+            let (failure, code) = match Failure::of(err) {
                 Ok(f) => (f, 2),
                 Err(other) => (Failure::new("error", format!("{other:#}")), 1),
             };

@@ -87,7 +87,7 @@ pub fn parse(text: &str, source: &str, robot: &LoadedRobot) -> Result<LoadedServ
     let file: ServoFile = toml::from_str(text)
         .map_err(|e| Failure::bad_input(format!("{source}: {}", crate::input::quote_message(&e.to_string()))))?;
     if let Some(name) = &file.robot {
-        crate::input::check_name(&format!("{source}: robot"), name)?;
+        crate::input::check_name(source, "robot", &format!("{source}: robot"), name)?;
         if name != robot.model.name() {
             crate::bad_input!(
                 "{source}: robot = \"{name}\", but the robot ({}) is named \"{}\": this calibration was made for another robot",

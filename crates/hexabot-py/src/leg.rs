@@ -278,6 +278,15 @@ impl Leg {
         Leg::new(LegModel::seed_default())
     }
 
+    /// A leg from a leg file (TOML, `docs/formats/leg-file.md`): the command's reader,
+    /// its units converted to SI. Raises `BadInput` (with `file`, `field`, `value`) or
+    /// `FileNotFoundError`/`OSError`.
+    #[staticmethod]
+    fn from_toml(py: Python<'_>, path: std::path::PathBuf) -> PyResult<Self> {
+        let loaded = hexabot_formats::leg_file::load(Some(&path)).map_err(|e| crate::formats::format_error(py, &e))?;
+        Ok(Leg::new(loaded.model))
+    }
+
     /// A leg from DH rows: a list of dicts, or an (F, 4) array of (d, alpha, r, theta)
     /// with `kinds` (one word per row).
     #[staticmethod]

@@ -5,6 +5,7 @@
 
 mod array;
 mod error;
+mod formats;
 mod leg;
 mod robot;
 mod simulate;
@@ -16,6 +17,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_class::<leg::Leg>()?;
     m.add_class::<robot::Robot>()?;
-    m.add_function(wrap_pyfunction!(simulate::simulate_seed, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate::simulate, m)?)?;
     Ok(())
 }

@@ -1,14 +1,17 @@
 //! `hexabot.Robot`: the six-legged robot, its body poses and its walk (SI units).
 
-use crate::array::{array, bool_array};
+use crate::array::array;
 use crate::error::{bad_input, ik_error, raise};
+use crate::formats::columns_to_numpy;
 use hexabot::export::{robot_mjcf, robot_urdf, RobotExport, ServoGains};
 use hexabot::hexapod::body_pose::{solve_body_pose, BodyPose, LegPoseError};
 use hexabot::hexapod::body_trajectory::{BodyCommand, Scenario};
 use hexabot::hexapod::gait::{Gait, GaitKind};
 use hexabot::hexapod::swing::SwingPath;
-use hexabot::hexapod::walk::{run, TickData, WalkParams};
+use hexabot::hexapod::walk::{run, WalkParams};
 use hexabot::{HexapodModel, LegId};
+use hexabot_formats::units::LengthUnit;
+use hexabot_formats::walk_samples;
 use nalgebra::Vector3;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -53,6 +56,16 @@ impl Robot {
         Robot {
             model: HexapodModel::default_robot(),
         }
+    }
+
+    /// A robot from a robot file (TOML, `docs/formats/robot-file.md`; leg files relative
+    /// to it): the command's reader, its units converted to SI. Raises `BadInput` (with
+    /// `file`, `field`, `value`) or `FileNotFoundError`/`OSError`.
+    #[staticmethod]
+    fn from_toml(py: Python<'_>, path: std::path::PathBuf) -> PyResult<Self> {
+        let loaded =
+            hexabot_formats::robot_file::load(Some(&path)).map_err(|e| crate::formats::format_error(py, &e))?;
+        Ok(Robot { model: loaded.model })
     }
 
     /// The robot's name.
@@ -112,10 +125,6 @@ impl Robot {
         }
     }
 
-    /// Walk at `speed` (m/s) forward, `lateral` (m/s) and `yaw_rate` (rad/s) for
-    /// `duration` s with `gait` and `swing` paths; every `keep`-th tick is sampled.
-    /// Returns a dict: `samples` (numpy arrays keyed by the walk CSV's column names
-    /// without their units), `units`, and `summary`.
     /// The robot as URDF text (body as the root link, six legs at their mounts), the same
     /// as `hexabot export --robot --format urdf` with the same gains.
     #[pyo3(signature = (kp=8.0, kv=0.15, torque_limit=1.5, friction=1.0, link_contacts=false))]
@@ -149,6 +158,10 @@ impl Robot {
         robot_mjcf(&self.model, &options).map_err(|e| crate::leg::export_error(py, &e))
     }
 
+    /// Walk at `speed` (m/s) forward, `lateral` (m/s) and `yaw_rate` (rad/s) for
+    /// `duration` s with `gait` and `swing` paths; every `keep`-th tick is sampled.
+    /// Returns a dict: `samples` (numpy arrays keyed by the walk's samples.csv column
+    /// names, lengths in m), `units`, and `summary`.
     #[pyo3(signature = (gait="tripod", swing="ellipse", speed=0.05, lateral=0.0, yaw_rate=0.0, duration=4.0, keep=10))]
     #[allow(clippy::too_many_arguments)] // the Python signature: keywords with defaults
     fn walk<'py>(
@@ -207,77 +220,13 @@ impl Robot {
                 },
             ));
         }
-        let kept: Vec<_> = ticks.iter().step_by(keep).collect();
-        let n = kept.len();
-        let samples = PyDict::new(py);
-        let units = PyDict::new(py);
-        let column = |name: String, unit: &str, values: Vec<f64>| -> PyResult<()> {
-            units.set_item(&name, unit)?;
-            samples.set_item(name, array(py, &[n], values)?)
-        };
-        column("t".into(), "s", kept.iter().map(|k| k.t).collect())?;
-        // as the walk's samples.csv: world_from_body's origin, and
-        // R = Rz(heading + offset yaw)·Ry(offset pitch)·Rx(offset roll)
-        let origin = |k: &&TickData, i: usize| k.world_from_body.translation.vector[i];
-        column("body_x".into(), "m", kept.iter().map(|k| origin(k, 0)).collect())?;
-        column("body_y".into(), "m", kept.iter().map(|k| origin(k, 1)).collect())?;
-        column("body_z".into(), "m", kept.iter().map(|k| origin(k, 2)).collect())?;
-        column(
-            "body_roll".into(),
-            "rad",
-            kept.iter().map(|k| k.body_offset.roll).collect(),
-        )?;
-        column(
-            "body_pitch".into(),
-            "rad",
-            kept.iter().map(|k| k.body_offset.pitch).collect(),
-        )?;
-        column(
-            "body_yaw".into(),
-            "rad",
-            kept.iter().map(|k| k.body.yaw + k.body_offset.yaw).collect(),
-        )?;
-        for id in LegId::ALL {
-            let i = id.index();
-            for j in 0..3 {
-                column(
-                    format!("{}_q{}", id.short(), j + 1),
-                    "rad",
-                    kept.iter().map(|k| k.q.0[i][j]).collect(),
-                )?;
-            }
+        // the walk's samples.csv columns (hexabot_formats::walk_samples), lengths in m
+        let columns = walk_samples::columns(LengthUnit::M);
+        let mut values = Vec::with_capacity(columns.len() * ticks.len().div_ceil(keep));
+        for tick in ticks.iter().step_by(keep) {
+            walk_samples::values(&mut values, tick, LengthUnit::M);
         }
-        for id in LegId::ALL {
-            let i = id.index();
-            for j in 0..3 {
-                column(
-                    format!("{}_qd{}", id.short(), j + 1),
-                    "rad/s",
-                    kept.iter().map(|k| k.qd.0[i][j]).collect(),
-                )?;
-            }
-        }
-        for id in LegId::ALL {
-            let i = id.index();
-            for (j, axis) in ["x", "y", "z"].iter().enumerate() {
-                column(
-                    format!("{}_foot_{axis}", id.short()),
-                    "m",
-                    kept.iter().map(|k| k.feet_in_world.0[i][j]).collect(),
-                )?;
-            }
-        }
-        for id in LegId::ALL {
-            let name = format!("{}_contact", id.short());
-            units.set_item(&name, "1 stance, 0 swing")?;
-            samples.set_item(
-                name,
-                bool_array(py, &[n], kept.iter().map(|k| k.contact.0[id.index()]).collect())?,
-            )?;
-        }
-        column("com_x".into(), "m", kept.iter().map(|k| k.com_xy.x).collect())?;
-        column("com_y".into(), "m", kept.iter().map(|k| k.com_xy.y).collect())?;
-        column("margin".into(), "m", kept.iter().map(|k| k.margin).collect())?;
+        let (samples, units) = columns_to_numpy(py, &columns, &values)?;
         let summary = PyDict::new(py);
         summary.set_item("ticks", report.ticks)?;
         summary.set_item("min_margin", report.min_margin.0)?;

@@ -12,7 +12,7 @@ use crate::keyboard::{Keyboard, RawMode};
 use crate::output::AtomicFile;
 use crate::robot_file::{self, LoadedRobot};
 use crate::servo_file::{self, LoadedServos};
-use crate::walk_scenario_file::{self, positive, GaitArg, SwingArg};
+use crate::walk_scenario_file::{self, positive, GaitWord, SwingWord};
 use anyhow::Result;
 use clap::Args;
 use hexabot::hexapod::body_trajectory::Scenario;
@@ -185,9 +185,9 @@ pub fn run(args: &DriveArgs) -> Result<()> {
             .with_body(file.body.clone())
             .map_err(|e| Failure::bad_input(format!("{source_name}: {e}")))?
     };
-    let gait_arg = file.gait.unwrap_or(GaitArg::Tripod);
+    let gait_arg = file.gait.unwrap_or(GaitWord::Tripod);
     let mut params = WalkParams::for_scenario(Gait::of(gait_arg.kind()), &scenario);
-    params.swing = file.swing.unwrap_or(SwingArg::Ellipse).path();
+    params.swing = file.swing.unwrap_or(SwingWord::Ellipse).path();
     if let Some(h) = file.step_height {
         params.step_height = h;
     }

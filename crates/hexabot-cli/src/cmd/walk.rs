@@ -7,15 +7,16 @@
 //! output directory is staged and moved into place whole: `samples.csv` (at the output
 //! rate), `summary.json`, and the plots (PNG + SVG).
 //!
-//! Scenario files: `walk_scenario_file.rs`.
+//! Scenario files: `hexabot_formats::walk_scenario_file`.
 
+use crate::args::{GaitFlag, SwingFlag};
 use crate::failure::Failure;
 use crate::formats::walk_samples;
 use crate::output::{write_atomic, StagedDir};
 use crate::plot::{LineChart, Panels, Series, Timeline};
 use crate::robot_file::{self, LoadedRobot};
 use crate::units::{AngleUnit, LengthUnit};
-use crate::walk_scenario_file::{self, finite, positive, GaitArg, SwingArg, TypedBody};
+use crate::walk_scenario_file::{self, finite, positive, GaitWord, SwingWord, TypedBody};
 use anyhow::Result;
 use clap::Args;
 use hexabot::hexapod::body_pose::BodyPose;
@@ -35,10 +36,10 @@ pub struct WalkArgs {
     pub robot: Option<PathBuf>,
     /// Gait [default: tripod, or the scenario's].
     #[arg(long, value_enum)]
-    pub gait: Option<GaitArg>,
+    pub gait: Option<GaitFlag>,
     /// Swing path [default: ellipse, or the scenario's].
     #[arg(long, value_enum)]
-    pub swing: Option<SwingArg>,
+    pub swing: Option<SwingFlag>,
     /// Forward speed, mm/s [default: 50].
     #[arg(
         long,
@@ -208,10 +209,15 @@ fn plan(args: &WalkArgs) -> Result<Plan> {
             .with_body(body)
             .map_err(|e| Failure::bad_input(format!("{source}: {e}")))?
     };
-    let gait_arg = args.gait.or(file_gait).unwrap_or(GaitArg::Tripod);
+    let gait_arg = args.gait.map(|g| g.0).or(file_gait).unwrap_or(GaitWord::Tripod);
     let gait = Gait::of(gait_arg.kind());
     let mut params = WalkParams::for_scenario(gait, &scenario);
-    params.swing = args.swing.or(file_swing).unwrap_or(SwingArg::Ellipse).path();
+    params.swing = args
+        .swing
+        .map(|s| s.0)
+        .or(file_swing)
+        .unwrap_or(SwingWord::Ellipse)
+        .path();
     if let Some(h) = args.step_height {
         let max = mm.si_to_unit(hexabot::hexapod::walk::MAX_STEP_HEIGHT);
         if positive(h, "--step-height", "mm")? > max {

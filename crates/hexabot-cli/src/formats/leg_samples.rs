@@ -26,121 +26,42 @@ use crate::leg_file::LoadedLeg;
 use crate::units::{AngleUnit, LengthUnit};
 use anyhow::Result;
 use hexabot::control::experiment::Sample;
-use hexabot::control::resolved_rate::Solve;
 use hexabot::dynamics::SimSample;
 use hexabot::JointKind;
+use hexabot_formats::column::Column;
 use std::fmt::Write as _;
 use std::path::Path;
 
-/// The file's name in an output directory.
-pub const FILE_NAME: &str = "samples.csv";
+pub use hexabot_formats::leg_samples::FILE_NAME;
 
-/// The samples.csv header (docs/conventions.md, "samples.csv").
-pub fn header(u: &str, with_dynamics: bool) -> String {
-    let mut h = String::from("t [s],q1 [rad],q2 [rad],q3 [rad],qd1 [rad/s],qd2 [rad/s],qd3 [rad/s]");
-    for (prefix, unit) in [
-        ("foot_", u.to_string()),
-        ("foot_v", format!("{u}/s")),
-        ("cmd_", u.to_string()),
-        ("cmd_v", format!("{u}/s")),
-    ] {
-        for a in ["x", "y", "z"] {
-            let _ = write!(h, ",{prefix}{a} [{unit}]");
-        }
-    }
-    let _ = write!(
-        h,
-        ",det_j [{u}^3],sigma_min [{u}/rad],manipulability [{u}^3],det_threshold [{u}^3],\
-         near_singular,pseudo_inverse,policy_active,scale,damping [{u}/rad],stopped,rate_limited"
-    );
-    if with_dynamics {
-        for (name, unit) in DYNAMICS_JOINT_COLUMNS {
-            for j in 1..=3 {
-                let _ = write!(h, ",{name}{j} [{unit}]");
-            }
-        }
-        for a in ["x", "y", "z"] {
-            let _ = write!(h, ",foot_dyn_{a} [{u}]");
-        }
-        let _ = write!(
-            h,
-            ",foot_error [{u}],kinetic_energy [J],potential_energy [J],saturated1,saturated2,saturated3"
-        );
-    }
+/// The samples.csv header line (`hexabot_formats::leg_samples`), with its newline.
+pub fn header(columns: &[Column]) -> String {
+    let mut h = hexabot_formats::column::header_line(columns);
     h.push('\n');
     h
 }
 
-/// The multibody run's per-joint columns, in order: name prefix and unit.
-const DYNAMICS_JOINT_COLUMNS: [(&str, &str); 4] =
-    [("q_dyn", "rad"), ("qd_dyn", "rad/s"), ("tau", "N·m"), ("e_q", "rad")];
-
-/// A number in the shortest form that reads back exactly; tiny ones in exponent form.
-struct Num(f64);
-
-impl std::fmt::Display for Num {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        let v = self.0;
-        if v != 0.0 && (v.abs() < 1e-4 || v.abs() >= 1e15) {
-            write!(f, "{v:e}")
-        } else {
-            write!(f, "{v}")
-        }
-    }
-}
-
 /// Append one row: the kinematic sample `s` and, for a multibody run, its simulated sample
-/// `d`; `k` converts m to the length unit, `th` is the det J threshold in unit³.
-pub fn write_row(csv: &mut String, s: &Sample, d: Option<&SimSample<3>>, k: f64, th: f64) {
-    let k3 = k * k * k;
-    let _ = write!(csv, "{}", Num(s.t));
-    for v in s.q.iter().chain(s.qd.iter()) {
-        let _ = write!(csv, ",{}", Num(*v));
-    }
-    for vec in [&s.foot, &s.foot_velocity, &s.target.position, &s.target.velocity] {
-        for v in vec.iter() {
-            let _ = write!(csv, ",{}", Num(v * k));
+/// `d`; `k` converts m to the length unit, `th` is the det J threshold in unit³; `values`
+/// is scratch space.
+pub fn write_row(
+    csv: &mut String,
+    columns: &[Column],
+    values: &mut Vec<f64>,
+    s: &Sample,
+    d: Option<&SimSample<3>>,
+    k: f64,
+    th: f64,
+) {
+    values.clear();
+    hexabot_formats::leg_samples::values(values, s, d, k, th);
+    for (i, (c, v)) in columns.iter().zip(values.iter()).enumerate() {
+        if i > 0 {
+            csv.push(',');
         }
-    }
-    let b = |x: bool| u8::from(x);
-    let _ = write!(
-        csv,
-        ",{},{},{},{},{},{},{},{},{},{},{}",
-        Num(s.det * k3),
-        Num(s.sigma_min * k),
-        Num(s.manipulability * k3),
-        Num(th),
-        b(s.near),
-        b(s.solve == Solve::PseudoInverse),
-        b(s.policy_active),
-        Num(s.scale),
-        Num(s.damping * k),
-        b(s.stopped),
-        b(s.rate_limited)
-    );
-    if let Some(d) = d {
-        write_dynamics(csv, d, k);
+        let _ = write!(csv, "{}", c.format(*v));
     }
     csv.push('\n');
-}
-
-/// Append one sample's extra columns; `k` converts m to the length unit.
-fn write_dynamics(csv: &mut String, s: &SimSample<3>, k: f64) {
-    for v in
-        s.q.iter()
-            .chain(s.qd.iter())
-            .chain(s.torque.iter())
-            .chain(s.joint_error.iter())
-    {
-        let _ = write!(csv, ",{v}");
-    }
-    for v in s.foot.iter() {
-        let _ = write!(csv, ",{}", v * k);
-    }
-    let _ = write!(csv, ",{},{},{}", s.foot_error * k, s.kinetic, s.potential);
-    for sat in s.saturated {
-        let _ = write!(csv, ",{}", u8::from(sat));
-    }
 }
 
 /// What the figures take from `summary.json` beside the CSV, when it is there (a missing
@@ -220,7 +141,7 @@ pub fn read_figures(path: &Path) -> Result<(Trace, Option<DynTrace>)> {
         None => None,
     };
     let near = find("near_singular");
-    // the multibody columns (multibody_run::csv_header): all or none
+    // the multibody columns (hexabot_formats::leg_samples::columns): all or none
     let tau = opt3(["tau1", "tau2", "tau3"], &["N·m"])?;
     let e_q = opt3(["e_q1", "e_q2", "e_q3"], &["rad"])?;
     let foot_error = find("foot_error");

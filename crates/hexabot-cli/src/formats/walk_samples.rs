@@ -24,78 +24,19 @@ use nalgebra::{IsometryMatrix3, Rotation3, Translation3, Vector3};
 use serde_json::Value;
 use std::path::Path;
 
-/// The file's name in an output directory.
-pub const FILE_NAME: &str = "samples.csv";
+pub use hexabot_formats::walk_samples::FILE_NAME;
 
-/// Column headers of samples.csv (`docs/conventions.md`, "Walk output").
-pub fn headers(lu: LengthUnit) -> Vec<String> {
-    let l = lu.as_str();
-    let mut h: Vec<String> = vec![
-        "t [s]".into(),
-        format!("body_x [{l}]"),
-        format!("body_y [{l}]"),
-        format!("body_z [{l}]"),
-        "body_roll [rad]".into(),
-        "body_pitch [rad]".into(),
-        "body_yaw [rad]".into(),
-    ];
-    for id in LegId::ALL {
-        for j in 1..=3 {
-            h.push(format!("{}_q{j} [rad]", id.short()));
-        }
-    }
-    for id in LegId::ALL {
-        for j in 1..=3 {
-            h.push(format!("{}_qd{j} [rad/s]", id.short()));
-        }
-    }
-    for id in LegId::ALL {
-        for axis in ["x", "y", "z"] {
-            h.push(format!("{}_foot_{axis} [{l}]", id.short()));
-        }
-    }
-    for id in LegId::ALL {
-        h.push(format!("{}_contact", id.short()));
-    }
-    h.push(format!("com_x [{l}]"));
-    h.push(format!("com_y [{l}]"));
-    h.push("support_vertices".into());
-    h.push(format!("margin [{l}]"));
-    h
-}
-
-/// Write `samples` (one row per output sample) to `path`, atomically.
+/// Write `samples` (one row per output sample) to `path`, atomically; the columns are
+/// `hexabot_formats::walk_samples`'s.
 pub fn write(path: &Path, samples: &[TickData], lu: LengthUnit) -> Result<()> {
+    let columns = hexabot_formats::walk_samples::columns(lu);
     let mut w = csv::Writer::from_writer(Vec::new());
-    w.write_record(headers(lu))?;
-    let s = |v: f64| lu.si_to_unit(v);
-    let mut row: Vec<String> = Vec::with_capacity(80);
+    w.write_record(columns.iter().map(|c| c.header()))?;
+    let mut values: Vec<f64> = Vec::with_capacity(columns.len());
     for d in samples {
-        row.clear();
-        let f = |v: f64| format!("{v:.9}");
-        row.push(format!("{:.6}", d.t));
-        // world_from_body: its origin, and R = Rz(heading + offset yaw)·Ry(pitch)·Rx(roll).
-        let origin = d.world_from_body.translation.vector;
-        let o = &d.body_offset;
-        row.extend([s(origin.x), s(origin.y), s(origin.z)].map(|v| format!("{v:.6}")));
-        row.extend([o.roll, o.pitch, d.body.yaw + o.yaw].map(f));
-        for id in LegId::ALL {
-            row.extend(d.q[id].iter().map(|v| f(*v)));
-        }
-        for id in LegId::ALL {
-            row.extend(d.qd[id].iter().map(|v| format!("{v:.6}")));
-        }
-        for id in LegId::ALL {
-            row.extend(d.feet_in_world[id].iter().map(|v| format!("{:.6}", s(*v))));
-        }
-        for id in LegId::ALL {
-            row.push(if d.contact[id] { "1".into() } else { "0".into() });
-        }
-        row.push(format!("{:.6}", s(d.com_xy.x)));
-        row.push(format!("{:.6}", s(d.com_xy.y)));
-        row.push(d.support.vertices().len().to_string());
-        row.push(format!("{:.6}", s(d.margin)));
-        w.write_record(&row)?;
+        values.clear();
+        hexabot_formats::walk_samples::values(&mut values, d, lu);
+        w.write_record(columns.iter().zip(&values).map(|(c, v)| c.format(*v)))?;
     }
     let bytes = w.into_inner().map_err(|e| anyhow!("csv: {e}"))?;
     write_atomic(path, &bytes)

@@ -23,6 +23,12 @@ class Leg:
         """The report's leg: r0 = 0.020 m, L1 = 0.050 m, L2 = 0.090 m, L3 = 0.140 m, with
         the seed's link masses (docs/conventions.md)."""
     @staticmethod
+    def from_toml(path: Union[str, Any]) -> "Leg":
+        """A leg from a leg file (TOML, docs/formats/leg-file.md) through the command's
+        reader: lengths in the file's ``length_unit``, angles in its ``angle_unit``,
+        converted to SI. Raises ``BadInput`` with ``file``, ``field`` and ``value``, or
+        ``FileNotFoundError``/``OSError``."""
+    @staticmethod
     def from_dh(
         rows: Union[Sequence[Dict[str, Any]], ArrayLike],
         kinds: Optional[Sequence[str]] = None,
@@ -142,6 +148,12 @@ class Robot:
     @staticmethod
     def default() -> "Robot":
         """The embedded default robot (models/hexabot.toml): six seed legs."""
+    @staticmethod
+    def from_toml(path: Union[str, Any]) -> "Robot":
+        """A robot from a robot file (TOML, docs/formats/robot-file.md; its leg files
+        relative to it) through the command's reader, converted to SI. Raises
+        ``BadInput`` with ``file``, ``field`` and ``value``, or
+        ``FileNotFoundError``/``OSError``."""
     @property
     def name(self) -> str:
         """The robot's name."""
@@ -179,23 +191,16 @@ class Robot:
         """Walk at ``speed`` m/s forward, ``lateral`` m/s, ``yaw_rate`` rad/s for
         ``duration`` s (gait ``tripod`` | ``ripple`` | ``wave`` | ``tetrapod``, swing
         ``ellipse`` | ``bezier`` | ``cycloid``), sampling every ``keep``-th tick. Returns
-        ``samples`` (arrays keyed by the walk CSV's column names without units: ``t``,
-        ``body_x``, ``body_y``, ``body_z`` (m), ``body_roll``, ``body_pitch``, ``body_yaw`` (rad), ``<leg>_q<j>``, ``<leg>_qd<j>``, ``<leg>_foot_x`` …,
-        ``<leg>_contact``, ``com_x``, ``com_y``, ``margin``), ``units`` and ``summary``
+        ``samples`` (arrays keyed by the walk's samples.csv column names without units,
+        the command's columns with lengths in m: ``t`` (s), ``body_x``, ``body_y``,
+        ``body_z`` (m), ``body_roll``, ``body_pitch``, ``body_yaw`` (rad),
+        ``<leg>_q<j>`` (rad), ``<leg>_qd<j>`` (rad/s), ``<leg>_foot_x`` … (m),
+        ``<leg>_contact`` (bool), ``com_x``, ``com_y`` (m), ``support_vertices``,
+        ``margin`` (m)), ``units`` and ``summary``
         (ticks, min_margin m and its time s, path_length m, final_body (x m, y m, yaw
         rad), cycle_time s, tick s, step_height m, duty_factor). Raises ``Infeasible``
         when samples violate reach, limits, rates or the singularity margins."""
 
-def simulate_seed(amplitude: float = 0.07, integrator: str = "euler") -> Dict[str, Any]:
-    """The report's leg experiment (the embedded ``seed-a70`` and ``seed-a150`` scenarios
-    with ``amplitude`` 0.07 and 0.15 m/s and Euler): v_x = amplitude·sin(πt/2) m/s,
-    v_y = v_z = 0, 4 s at dt = 1 ms, open-loop resolved rate from (30°, 20°, −110°),
-    ``integrator`` ``euler`` or ``rk4``. Returns ``samples`` (numpy arrays keyed like
-    ``samples.csv``'s columns without their units, in SI: ``t``, ``q1``…, ``qd1``…,
-    ``foot_x``…, ``foot_vx``…, ``cmd_x``…, ``cmd_vx``…, ``det_j`` m³, ``sigma_min``,
-    ``manipulability``, ``det_threshold``, ``near_singular``, ``pseudo_inverse``,
-    ``policy_active``, ``scale``, ``damping``, ``stopped``, ``rate_limited``), ``units``,
-    and ``summary`` (``steps``, ``recorded``, ``episodes``: each singular episode's
-    ``start`` and ``end`` moments, ``open``, ``min_abs_det_j``, ``loci``,
-    ``closest_locus``, ``joint_rate_at_start``, ``max_joint_rate``,
-    ``det_sign_changes``, ``steps``)."""
+def simulate(scenario: Union[str, Any, Dict[str, Any]], *, base: Optional[Any] = None) -> Dict[str, Any]:
+    """The leg experiment of ``hexabot simulate`` (see ``hexabot.simulate``, which wraps
+    this dict in a ``Simulation``): ``samples``, ``units``, ``summary``, ``name``."""

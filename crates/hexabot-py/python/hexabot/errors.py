@@ -24,7 +24,10 @@ class HexabotError(Exception):
 
 class BadInput(HexabotError, ValueError):
     """An input the library cannot use: a shape, count, non-finite value or a value
-    beyond the numeric domain (also a ``ValueError``)."""
+    beyond the numeric domain (also a ``ValueError``). From a file reader
+    (``Leg.from_toml``, ``Robot.from_toml``, ``simulate``): ``file``, ``field`` (a TOML
+    path such as ``controller.gain``, empty for the file as a whole) and ``value`` (as
+    written)."""
 
     kind = "bad_input"
 
@@ -53,6 +56,13 @@ class NoClosedForm(HexabotError):
     kind = "no_closed_form"
 
 
+class NearSingular(HexabotError):
+    """A foot path whose IK reference comes within the |det J| threshold or crosses a
+    singular locus (``t`` in s, ``target`` in the scenario's length unit, ``reason``)."""
+
+    kind = "near_singular"
+
+
 class Infeasible(HexabotError):
     """A walk whose samples violate reach, joint limits, rates or singularity margins."""
 
@@ -66,5 +76,6 @@ __all__ = [
     "Unreachable",
     "NotConverged",
     "NoClosedForm",
+    "NearSingular",
     "Infeasible",
 ]

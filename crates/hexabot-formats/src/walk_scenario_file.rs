@@ -24,10 +24,9 @@
 //! body_ramp = 1.0           # s, optional
 //! ```
 
-use crate::failure::Failure;
+use crate::error::toml_error;
 use crate::units::{AngleUnit, LengthUnit};
-use anyhow::Result;
-use clap::ValueEnum;
+use crate::Result;
 use hexabot::hexapod::body_pose::BodyPose;
 use hexabot::hexapod::body_trajectory::{BodyCommand, BodyTarget, Segment};
 use hexabot::hexapod::gait::GaitKind;
@@ -35,10 +34,10 @@ use hexabot::hexapod::swing::SwingPath;
 use serde::Deserialize;
 use std::path::Path;
 
-/// Gait names on the command line.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Deserialize)]
+/// Gait words, in files and on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "lowercase")]
-pub enum GaitArg {
+pub enum GaitWord {
     /// Two alternating tripods, duty factor 1/2.
     Tripod,
     /// One leg per side, sides half a cycle apart, duty factor 3/4.
@@ -49,22 +48,35 @@ pub enum GaitArg {
     Tetrapod,
 }
 
-impl GaitArg {
+impl GaitWord {
+    /// Every word, in the order of the documentation.
+    pub const ALL: [GaitWord; 4] = [GaitWord::Tripod, GaitWord::Ripple, GaitWord::Wave, GaitWord::Tetrapod];
+
     /// The library's gait.
     pub fn kind(self) -> GaitKind {
         match self {
-            GaitArg::Tripod => GaitKind::Tripod,
-            GaitArg::Ripple => GaitKind::Ripple,
-            GaitArg::Wave => GaitKind::Wave,
-            GaitArg::Tetrapod => GaitKind::Tetrapod,
+            GaitWord::Tripod => GaitKind::Tripod,
+            GaitWord::Ripple => GaitKind::Ripple,
+            GaitWord::Wave => GaitKind::Wave,
+            GaitWord::Tetrapod => GaitKind::Tetrapod,
+        }
+    }
+
+    /// The word as written.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            GaitWord::Tripod => "tripod",
+            GaitWord::Ripple => "ripple",
+            GaitWord::Wave => "wave",
+            GaitWord::Tetrapod => "tetrapod",
         }
     }
 }
 
-/// Swing paths on the command line.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Deserialize)]
+/// Swing path words, in files and on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "lowercase")]
-pub enum SwingArg {
+pub enum SwingWord {
     /// Half an ellipse (the seed report's elliptic step).
     Ellipse,
     /// Cubic Bézier.
@@ -73,13 +85,25 @@ pub enum SwingArg {
     Cycloid,
 }
 
-impl SwingArg {
+impl SwingWord {
+    /// Every word, in the order of the documentation.
+    pub const ALL: [SwingWord; 3] = [SwingWord::Ellipse, SwingWord::Bezier, SwingWord::Cycloid];
+
     /// The library's swing path.
     pub fn path(self) -> SwingPath {
         match self {
-            SwingArg::Ellipse => SwingPath::Ellipse,
-            SwingArg::Bezier => SwingPath::Bezier,
-            SwingArg::Cycloid => SwingPath::Cycloid,
+            SwingWord::Ellipse => SwingPath::Ellipse,
+            SwingWord::Bezier => SwingPath::Bezier,
+            SwingWord::Cycloid => SwingPath::Cycloid,
+        }
+    }
+
+    /// The word as written.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            SwingWord::Ellipse => "ellipse",
+            SwingWord::Bezier => "bezier",
+            SwingWord::Cycloid => "cycloid",
         }
     }
 }
@@ -89,8 +113,8 @@ impl SwingArg {
 struct ScenarioFile {
     length_unit: LengthUnit,
     angle_unit: AngleUnit,
-    gait: Option<GaitArg>,
-    swing: Option<SwingArg>,
+    gait: Option<GaitWord>,
+    swing: Option<SwingWord>,
     step_height: Option<f64>,
     cycle_time: Option<f64>,
     #[serde(rename = "segment", default)]
@@ -193,9 +217,9 @@ pub struct WalkScenarioFile {
     /// The body's offset and attitude each segment ramps to (one per segment, SI).
     pub body: Vec<BodyTarget>,
     /// The gait, if the file gives one.
-    pub gait: Option<GaitArg>,
+    pub gait: Option<GaitWord>,
     /// The swing path, if given.
-    pub swing: Option<SwingArg>,
+    pub swing: Option<SwingWord>,
     /// The swing height, m, if given.
     pub step_height: Option<f64>,
     /// The gait cycle, s, if given.
@@ -204,30 +228,59 @@ pub struct WalkScenarioFile {
     pub source: String,
 }
 
-/// `value` if positive and finite; else refused, naming `what` and `unit`.
+/// `value` if positive and finite; else refused, naming `what` (where it is: a flag, or
+/// `FILE: segment N: FIELD`) and `unit`.
 pub fn positive(value: f64, what: &str, unit: &str) -> Result<f64> {
     if !(value.is_finite() && value > 0.0) {
-        crate::bad_input!("{what} = {value} {unit} must be a positive finite number");
+        let (file, field) = split_what(what);
+        crate::bad!(
+            file,
+            field,
+            value,
+            "{what} = {value} {unit} must be a positive finite number"
+        );
     }
     Ok(value)
 }
 
-/// `value` if finite; else refused, naming `what` and `unit`.
+/// `value` if finite; else refused, naming `what` and `unit` (as [`positive`]).
 pub fn finite(value: f64, what: &str, unit: &str) -> Result<f64> {
     if !value.is_finite() {
-        crate::bad_input!("{what} = {value} {unit} is not a finite number");
+        let (file, field) = split_what(what);
+        crate::bad!(file, field, value, "{what} = {value} {unit} is not a finite number");
     }
     Ok(value)
+}
+
+/// `FILE: segment N: FIELD` → (`FILE`, `segment[N].FIELD`); `FILE: FIELD` → (`FILE`,
+/// `FIELD`); a flag → (the flag, empty).
+fn split_what(what: &str) -> (String, String) {
+    let parts: Vec<&str> = what.rsplitn(3, ": ").collect();
+    match parts.as_slice() {
+        [field, segment, file] if segment.starts_with("segment ") => (
+            file.to_string(),
+            format!("segment[{}].{field}", segment.trim_start_matches("segment ")),
+        ),
+        [field, rest @ ..] if !rest.is_empty() => (
+            rest.iter().rev().copied().collect::<Vec<_>>().join(": "),
+            field.to_string(),
+        ),
+        _ => (what.to_string(), String::new()),
+    }
 }
 
 /// Read the walk scenario at `path`.
 pub fn read(path: &Path) -> Result<WalkScenarioFile> {
     let at = path.display().to_string();
     let text = crate::input::read_text(path, "scenario file", crate::input::MAX_TOML_BYTES)?;
-    let f: ScenarioFile = toml::from_str(&text)
-        .map_err(|e| Failure::bad_input(format!("{at}: {}", crate::input::quote_message(&e.to_string()))))?;
+    let f: ScenarioFile = toml::from_str(&text).map_err(|e| toml_error(&at, &text, &e))?;
     if f.segments.is_empty() {
-        crate::bad_input!("{at}: no [[segment]]: a scenario needs at least one command segment");
+        crate::bad!(
+            at,
+            "segment",
+            "",
+            "{at}: no [[segment]]: a scenario needs at least one command segment"
+        );
     }
     let (lu, au) = (f.length_unit, f.angle_unit);
     let mut segments = Vec::new();

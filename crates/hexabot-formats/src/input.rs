@@ -5,7 +5,7 @@
 //! path such as `/dev/zero` or a runaway file is refused with the cap in the message
 //! instead of being read until memory runs out.
 
-use crate::failure::Failure;
+use crate::FormatError;
 use std::io::Read;
 use std::path::Path;
 
@@ -22,14 +22,17 @@ pub const MAX_QUOTED_LINE: usize = 160;
 
 /// The text of `path`, a `what` (e.g. "leg file") of at most `cap` bytes, without a
 /// leading UTF-8 byte-order mark. Errors are bad input naming the path and the cap.
-pub fn read_text(path: &Path, what: &str, cap: u64) -> Result<String, Failure> {
+pub fn read_text(path: &Path, what: &str, cap: u64) -> Result<String, FormatError> {
     let bytes = read_bytes(path, what, cap)?;
+    let file = path.display().to_string();
     let text = String::from_utf8(bytes).map_err(|e| {
-        Failure::bad_input(format!(
-            "{}: cannot read {what}: not UTF-8 text (invalid byte at offset {})",
-            path.display(),
-            e.utf8_error().valid_up_to()
-        ))
+        let offset = e.utf8_error().valid_up_to();
+        FormatError::bad(
+            &file,
+            "",
+            format!("byte {offset}"),
+            format!("{file}: cannot read {what}: not UTF-8 text (invalid byte at offset {offset})"),
+        )
     })?;
     Ok(match text.strip_prefix('\u{feff}') {
         Some(rest) => rest.to_string(),
@@ -38,23 +41,35 @@ pub fn read_text(path: &Path, what: &str, cap: u64) -> Result<String, Failure> {
 }
 
 /// The bytes of `path`, a `what` of at most `cap` bytes; see [`read_text`].
-pub fn read_bytes(path: &Path, what: &str, cap: u64) -> Result<Vec<u8>, Failure> {
-    let cannot = |e: std::io::Error| Failure::bad_input(format!("{}: cannot read {what}: {e}", path.display()));
+pub fn read_bytes(path: &Path, what: &str, cap: u64) -> Result<Vec<u8>, FormatError> {
+    let name = path.display().to_string();
+    let cannot = |source: std::io::Error| FormatError::Read {
+        context: String::new(),
+        file: name.clone(),
+        what: what.to_string(),
+        source,
+    };
     let file = std::fs::File::open(path).map_err(cannot)?;
     if file.metadata().map(|m| m.is_dir()).unwrap_or(false) {
-        return Err(Failure::bad_input(format!(
-            "{}: cannot read {what}: it is a directory",
-            path.display()
-        )));
+        return Err(FormatError::bad(
+            &name,
+            "",
+            "",
+            format!("{name}: cannot read {what}: it is a directory"),
+        ));
     }
     let mut bytes = Vec::new();
     file.take(cap + 1).read_to_end(&mut bytes).map_err(cannot)?;
     if bytes.len() as u64 > cap {
-        return Err(Failure::bad_input(format!(
-            "{}: {what} larger than {} (the limit for a {what}); is it the right file?",
-            path.display(),
-            human_bytes(cap)
-        )));
+        return Err(FormatError::bad(
+            &name,
+            "",
+            format!("more than {cap} bytes"),
+            format!(
+                "{name}: {what} larger than {} (the limit for a {what}); is it the right file?",
+                human_bytes(cap)
+            ),
+        ));
     }
     Ok(bytes)
 }
@@ -109,14 +124,19 @@ pub fn is_unsafe_char(c: char) -> bool {
 }
 
 /// Check a name taken from a file (a leg, frame, joint or robot name): no control
-/// characters. `at` names the file and field for the message.
-pub fn check_name(at: &str, name: &str) -> Result<(), Failure> {
+/// characters. `file` and `field` name where it is, `at` says so in the message.
+pub fn check_name(file: &str, field: &str, at: &str, name: &str) -> Result<(), FormatError> {
     if let Some(c) = name.chars().find(|&c| is_unsafe_char(c) || c == '\n' || c == '\t') {
-        return Err(Failure::bad_input(format!(
-            "{at}: the name \"{}\" holds the control character U+{:04X}: names are printed and exported, use printable characters",
-            escape_controls(&name.replace(['\n', '\t'], " ")),
-            c as u32
-        )));
+        let shown = escape_controls(&name.replace(['\n', '\t'], " "));
+        return Err(FormatError::bad(
+            file,
+            field,
+            &shown,
+            format!(
+                "{at}: the name \"{shown}\" holds the control character U+{:04X}: names are printed and exported, use printable characters",
+                c as u32
+            ),
+        ));
     }
     Ok(())
 }
@@ -132,9 +152,8 @@ mod tests {
         let cap = 1 << 16;
         let err = read_text(Path::new("/dev/zero"), "leg file", cap).unwrap_err();
         assert!(
-            err.message.contains("/dev/zero") && err.message.contains("64 KiB"),
-            "{}",
-            err.message
+            err.to_string().contains("/dev/zero") && err.to_string().contains("64 KiB"),
+            "{err}"
         );
     }
 
@@ -147,7 +166,7 @@ mod tests {
         assert_eq!(read_text(&p, "leg file", MAX_TOML_BYTES).unwrap(), "name = 1\n");
         std::fs::write(&p, b"name = \xff\n").unwrap();
         let err = read_text(&p, "leg file", MAX_TOML_BYTES).unwrap_err();
-        assert!(err.message.contains("offset 7"), "{}", err.message);
+        assert!(err.to_string().contains("offset 7"), "{err}");
         std::fs::remove_dir_all(&dir).unwrap();
     }
 
@@ -161,8 +180,10 @@ mod tests {
 
     #[test]
     fn names_with_controls_are_refused() {
-        assert!(check_name("f: name", "coxa <b>&\"").is_ok());
-        let err = check_name("f: name", "a\u{1b}[2Jb").unwrap_err();
-        assert!(err.message.contains("U+001B") && !err.message.contains('\u{1b}'));
+        assert!(check_name("f", "name", "f: name", "coxa <b>&\"").is_ok());
+        let err = check_name("f", "name", "f: name", "a\u{1b}[2Jb")
+            .unwrap_err()
+            .to_string();
+        assert!(err.to_string().contains("U+001B") && !err.to_string().contains('\u{1b}'));
     }
 }

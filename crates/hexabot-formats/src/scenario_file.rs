@@ -27,10 +27,10 @@
 //! naming the file, the field and the value. The embedded scenarios are the files under
 //! `scenarios/`, compiled in.
 
-use crate::failure::Failure;
+use crate::error::toml_error;
 use crate::leg_file::{self, LoadedLeg};
 use crate::units::{AngleUnit, LengthUnit};
-use anyhow::Result;
+use crate::Result;
 use hexabot::control::command::{Command, Plane, TimeScaling, VelocityProfile};
 use hexabot::control::experiment::{Mode, Scenario};
 use hexabot::control::resolved_rate::{Controller, RateControl, SingularityPolicy, Threshold};
@@ -89,8 +89,8 @@ struct ScenarioFile {
     command: CommandEntry,
     controller: ControllerEntry,
     singularity: SingularityEntry,
-    /// Optional multibody run tracking the kinematic reference (`multibody_run.rs`).
-    dynamics: Option<crate::multibody_run::DynamicsEntry>,
+    /// Optional multibody run tracking the kinematic reference (`dynamics_table.rs`).
+    dynamics: Option<crate::dynamics_table::DynamicsEntry>,
 }
 
 fn one() -> i64 {
@@ -105,13 +105,26 @@ enum ModeWord {
 }
 
 /// `euler` or `rk4`, as in files and `--integrator`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum IntegratorWord {
     /// Explicit forward Euler.
     Euler,
     /// Classical fourth-order Runge–Kutta.
     Rk4,
+}
+
+impl IntegratorWord {
+    /// Every word, in the order of the documentation.
+    pub const ALL: [IntegratorWord; 2] = [IntegratorWord::Euler, IntegratorWord::Rk4];
+
+    /// The word as written.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            IntegratorWord::Euler => "euler",
+            IntegratorWord::Rk4 => "rk4",
+        }
+    }
 }
 
 impl From<IntegratorWord> for Integrator {
@@ -198,7 +211,7 @@ struct SingularityEntry {
 }
 
 /// `none`, `stop`, `damp` or `scale`, as in files and `--policy`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum PolicyWord {
     /// Detect and report only (the seed's behaviour).
@@ -209,6 +222,21 @@ pub enum PolicyWord {
     Damp,
     /// Slow the command down while approaching the singularity.
     Scale,
+}
+
+impl PolicyWord {
+    /// Every word, in the order of the documentation.
+    pub const ALL: [PolicyWord; 4] = [PolicyWord::None, PolicyWord::Stop, PolicyWord::Damp, PolicyWord::Scale];
+
+    /// The word as written.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            PolicyWord::None => "none",
+            PolicyWord::Stop => "stop",
+            PolicyWord::Damp => "damp",
+            PolicyWord::Scale => "scale",
+        }
+    }
 }
 
 /// A scenario ready to run, with what the outputs need to state units and sources.
@@ -238,33 +266,42 @@ pub struct LoadedScenario {
     pub dynamics: Option<hexabot::control::servo_tracking::TrackingSettings>,
 }
 
-/// Load a scenario file, or an embedded scenario by name.
+/// Load a scenario file, or an embedded scenario by name (the default one when neither
+/// is given).
 pub fn load(file: Option<&Path>, name: Option<&str>) -> Result<LoadedScenario> {
     match (file, name) {
-        (Some(p), _) => {
-            let text = crate::input::read_text(p, "scenario file", crate::input::MAX_TOML_BYTES)?;
-            let base = p.parent().map(Path::to_path_buf).unwrap_or_default();
-            parse(&text, &p.display().to_string(), Some(&base))
-        }
-        (None, name) => {
-            let name = name.unwrap_or(DEFAULT_SCENARIO);
-            let Some((n, text)) = EMBEDDED.iter().find(|(n, _)| *n == name) else {
-                let names: Vec<&str> = EMBEDDED.iter().map(|(n, _)| *n).collect();
-                crate::bad_input!(
-                    "--scenario {name}: no embedded scenario of that name; the embedded ones are {}",
-                    names.join(", ")
-                );
-            };
-            parse(text, &format!("embedded scenario {n} (scenarios/{n}.toml)"), None)
-        }
+        (Some(p), _) => load_file(p),
+        (None, name) => embedded(name.unwrap_or(DEFAULT_SCENARIO), "--scenario "),
     }
+}
+
+/// Load the scenario file at `path`; its leg path is relative to its directory.
+pub fn load_file(path: &Path) -> Result<LoadedScenario> {
+    let text = crate::input::read_text(path, "scenario file", crate::input::MAX_TOML_BYTES)?;
+    let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
+    parse(&text, &path.display().to_string(), Some(&base))
+}
+
+/// The embedded scenario `name`; `asked` says how it was asked for in the message of
+/// an unknown name (`--scenario `, or empty).
+pub fn embedded(name: &str, asked: &str) -> Result<LoadedScenario> {
+    let Some((n, text)) = EMBEDDED.iter().find(|(n, _)| *n == name) else {
+        let names: Vec<&str> = EMBEDDED.iter().map(|(n, _)| *n).collect();
+        crate::bad!(
+            format!("{asked}{name}"),
+            "",
+            name,
+            "{asked}{name}: no embedded scenario of that name; the embedded ones are {}",
+            names.join(", ")
+        );
+    };
+    parse(text, &format!("embedded scenario {n} (scenarios/{n}.toml)"), None)
 }
 
 /// Parse scenario text; `source` names it in messages; `base` is the directory leg paths
 /// are relative to (`None` for embedded scenarios, which use the embedded default leg).
 pub fn parse(text: &str, source: &str, base: Option<&Path>) -> Result<LoadedScenario> {
-    let f: ScenarioFile = toml::from_str(text)
-        .map_err(|e| Failure::bad_input(format!("{source}: {}", crate::input::quote_message(&e.to_string()))))?;
+    let f: ScenarioFile = toml::from_str(text).map_err(|e| toml_error(source, text, &e))?;
     let lu = f.length_unit;
     let au = f.angle_unit;
     let (l, a) = (lu.as_str(), au.as_str());
@@ -272,7 +309,12 @@ pub fn parse(text: &str, source: &str, base: Option<&Path>) -> Result<LoadedScen
         if v.is_finite() {
             Ok(v)
         } else {
-            crate::bad_input!("{source}: {field} = {v} {unit} is not a finite number")
+            crate::bad!(
+                source,
+                field,
+                v,
+                "{source}: {field} = {v} {unit} is not a finite number"
+            )
         }
     };
     let positive = |field: &str, v: f64, unit: &str| -> Result<f64> {
@@ -280,7 +322,7 @@ pub fn parse(text: &str, source: &str, base: Option<&Path>) -> Result<LoadedScen
         if v > 0.0 {
             Ok(v)
         } else {
-            crate::bad_input!("{source}: {field} = {v} {unit} must be > 0")
+            crate::bad!(source, field, v, "{source}: {field} = {v} {unit} must be > 0")
         }
     };
     let non_negative = |field: &str, v: f64, unit: &str| -> Result<f64> {
@@ -288,7 +330,7 @@ pub fn parse(text: &str, source: &str, base: Option<&Path>) -> Result<LoadedScen
         if v >= 0.0 {
             Ok(v)
         } else {
-            crate::bad_input!("{source}: {field} = {v} {unit} must be >= 0")
+            crate::bad!(source, field, v, "{source}: {field} = {v} {unit} must be >= 0")
         }
     };
     // The leg.
@@ -296,13 +338,15 @@ pub fn parse(text: &str, source: &str, base: Option<&Path>) -> Result<LoadedScen
         None => (leg_file::load(None)?, None),
         Some(p) => {
             let path = base.map(|b| b.join(p)).unwrap_or_else(|| PathBuf::from(p));
-            let leg = leg_file::load(Some(&path))
-                .map_err(|e| Failure::bad_input(format!("{source}: leg = \"{p}\": {e:#}")))?;
+            let leg = leg_file::load(Some(&path)).map_err(|e| e.within(&format!("{source}: leg = \"{p}\": ")))?;
             (leg, Some(path))
         }
     };
     if leg.model.geometry().is_none() {
-        crate::bad_input!(
+        crate::bad!(
+            source,
+            "leg",
+            f.leg.as_deref().unwrap_or(""),
             "{source}: leg '{}' ({}) does not have the report's structure (three revolute joints: hip about z0, \
              femur and tibia in the vertical plane, a fixed foot); simulate needs its closed forms",
             leg.model.name(),
@@ -313,18 +357,30 @@ pub fn parse(text: &str, source: &str, base: Option<&Path>) -> Result<LoadedScen
     let dt = positive("dt", f.dt, "s")?;
     let duration = non_negative("duration", f.duration, "s")?;
     if duration / dt > hexabot::control::experiment::MAX_STEPS as f64 {
-        crate::bad_input!(
+        crate::bad!(
+            source,
+            "duration",
+            duration,
             "{source}: duration / dt = {duration} s / {dt} s = {:.3e} steps is more than {}",
             duration / dt,
             hexabot::control::experiment::MAX_STEPS
         );
     }
     if f.decimation < 1 {
-        crate::bad_input!("{source}: decimation = {} must be an integer >= 1", f.decimation);
+        crate::bad!(
+            source,
+            "decimation",
+            f.decimation,
+            "{source}: decimation = {} must be an integer >= 1",
+            f.decimation
+        );
     }
     // Start.
     if f.start.q.len() != 3 {
-        crate::bad_input!(
+        crate::bad!(
+            source,
+            "start.q",
+            format!("{:?}", f.start.q),
             "{source}: start.q has {} values; the leg has 3 joints (q1, q2, q3 in {a})",
             f.start.q.len()
         );
@@ -334,7 +390,13 @@ pub fn parse(text: &str, source: &str, base: Option<&Path>) -> Result<LoadedScen
         q0[i] = au.unit_to_si(finite(&format!("start.q[{}]", i + 1), v, a)?);
     }
     if let Err(e) = leg.model.check_joints(q0.as_slice(), true) {
-        crate::bad_input!("{source}: start.q = {:?} {a}: {e} (SI units: rad)", f.start.q);
+        let value = format!("{:?}", f.start.q);
+        crate::bad!(
+            source,
+            "start.q",
+            value,
+            "{source}: start.q = {value} {a}: {e} (SI units: rad)"
+        );
     }
     let g = *leg.model.geometry().expect("checked above");
     let start_foot = g.foot_position(&q0);
@@ -400,7 +462,10 @@ pub fn parse(text: &str, source: &str, base: Option<&Path>) -> Result<LoadedScen
     let gain = |c: &ControllerEntry| -> Result<f64> {
         match c.gain {
             Some(g) => non_negative("controller.gain", g, "1/s"),
-            None => crate::bad_input!(
+            None => crate::bad!(
+                source,
+                "controller.gain",
+                "",
                 "{source}: controller.gain (1/s) is required for type = \"{}\"",
                 if c.kind == ControllerWord::ClosedLoop {
                     "closed_loop"
@@ -413,7 +478,16 @@ pub fn parse(text: &str, source: &str, base: Option<&Path>) -> Result<LoadedScen
     let controller = match c.kind {
         ControllerWord::OpenLoop => {
             if c.gain.is_some() || c.damping.is_some() {
-                crate::bad_input!(
+                let field = if c.gain.is_some() {
+                    "controller.gain"
+                } else {
+                    "controller.damping"
+                };
+                let value = c.gain.or(c.damping).unwrap_or_default();
+                crate::bad!(
+                    source,
+                    field,
+                    value,
                     "{source}: controller.gain and controller.damping do not apply to type = \"open_loop\""
                 );
             }
@@ -421,7 +495,10 @@ pub fn parse(text: &str, source: &str, base: Option<&Path>) -> Result<LoadedScen
         }
         ControllerWord::ClosedLoop => {
             if c.damping.is_some() {
-                crate::bad_input!(
+                crate::bad!(
+                    source,
+                    "controller.damping",
+                    c.damping.unwrap_or_default(),
                     "{source}: controller.damping applies to type = \"damped_least_squares\", not \"closed_loop\""
                 );
             }
@@ -430,7 +507,10 @@ pub fn parse(text: &str, source: &str, base: Option<&Path>) -> Result<LoadedScen
         ControllerWord::DampedLeastSquares => Controller::DampedLeastSquares {
             damping: match c.damping {
                 Some(d) => lu.unit_to_si(non_negative("controller.damping", d, &format!("{l}/rad"))?),
-                None => crate::bad_input!(
+                None => crate::bad!(
+                    source,
+                    "controller.damping",
+                    "",
                     "{source}: controller.damping ({l}/rad) is required for type = \"damped_least_squares\""
                 ),
             },
@@ -449,10 +529,20 @@ pub fn parse(text: &str, source: &str, base: Option<&Path>) -> Result<LoadedScen
         None => None,
     };
     if s.max_damping.is_some() && s.policy != PolicyWord::Damp {
-        crate::bad_input!("{source}: singularity.max_damping applies to policy = \"damp\" only");
+        crate::bad!(
+            source,
+            "singularity.max_damping",
+            s.max_damping.unwrap_or_default(),
+            "{source}: singularity.max_damping applies to policy = \"damp\" only"
+        );
     }
     if s.approach_time.is_some() && s.policy != PolicyWord::Scale {
-        crate::bad_input!("{source}: singularity.approach_time applies to policy = \"scale\" only");
+        crate::bad!(
+            source,
+            "singularity.approach_time",
+            s.approach_time.unwrap_or_default(),
+            "{source}: singularity.approach_time applies to policy = \"scale\" only"
+        );
     }
     let max_damping = match s.max_damping {
         Some(v) => lu.unit_to_si(positive("singularity.max_damping", v, &format!("{l}/rad"))?),
@@ -486,7 +576,7 @@ pub fn parse(text: &str, source: &str, base: Option<&Path>) -> Result<LoadedScen
         loci_tolerance: Default::default(),
     };
     if let Err(e) = scenario.validate() {
-        crate::bad_input!("{source}: {e} (SI units)");
+        crate::bad!(source, "", "", "{source}: {e} (SI units)");
     }
     let dynamics = match &f.dynamics {
         Some(d) => Some(d.setup(source, &scenario.command)?),
@@ -514,5 +604,74 @@ pub fn policy_of(word: PolicyWord, max_damping: f64, approach_time: f64) -> Sing
         PolicyWord::Stop => SingularityPolicy::Stop,
         PolicyWord::Damp => SingularityPolicy::Damp { max_damping },
         PolicyWord::Scale => SingularityPolicy::Scale { approach_time },
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn seed_with(from: &str, to: &str) -> Result<LoadedScenario> {
+        let text = EMBEDDED[0].1;
+        assert!(text.contains(from), "{from}");
+        parse(&text.replacen(from, to, 1), "s.toml", None)
+    }
+
+    #[test]
+    fn every_embedded_scenario_loads() {
+        for (name, _) in EMBEDDED {
+            let sc = embedded(name, "").unwrap();
+            assert_eq!(sc.name, *name);
+        }
+    }
+
+    #[test]
+    fn out_of_range_values_name_field_and_value() {
+        let e = seed_with("dt = 0.001", "dt = -0.001").unwrap_err();
+        assert_eq!((e.file(), e.field(), e.value()), ("s.toml", "dt", "-0.001"));
+        assert_eq!(e.to_string(), "s.toml: dt = -0.001 s must be > 0");
+        let e = seed_with("q = [30.0, 20.0, -110.0]", "q = [30.0, 20.0]").unwrap_err();
+        assert_eq!((e.field(), e.value()), ("start.q", "[30.0, 20.0]"));
+        assert_eq!(
+            e.to_string(),
+            "s.toml: start.q has 2 values; the leg has 3 joints (q1, q2, q3 in deg)"
+        );
+        let e = seed_with("type = \"open_loop\"", "type = \"closed_loop\"").unwrap_err();
+        assert_eq!((e.field(), e.value()), ("controller.gain", ""));
+        assert_eq!(
+            e.to_string(),
+            "s.toml: controller.gain (1/s) is required for type = \"closed_loop\""
+        );
+    }
+
+    #[test]
+    fn unknown_keys_and_embedded_names_are_named() {
+        let e = seed_with("[controller]", "[controller]\ngian = 1.0").unwrap_err();
+        assert_eq!(e.field(), "controller.gian");
+        assert!(e.to_string().contains("unknown field `gian`"), "{e}");
+        let e = embedded("seed-a71", "--scenario ").unwrap_err();
+        assert_eq!((e.file(), e.value()), ("--scenario seed-a71", "seed-a71"));
+        assert!(
+            e.to_string().starts_with(
+                "--scenario seed-a71: no embedded scenario of that name; the embedded ones are seed-a70, "
+            ),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn a_dynamics_table_with_a_parameter_its_actuator_does_not_use_is_refused() {
+        let text = EMBEDDED.iter().find(|(n, _)| *n == "seed-a70-servo").unwrap().1;
+        let text = text.replacen(
+            "actuator = \"position_servo\"",
+            "actuator = \"position_servo\"\ngain = 1.0",
+            1,
+        );
+        let e = parse(&text, "s.toml", None).unwrap_err();
+        assert_eq!((e.field(), e.value()), ("dynamics.gain", "1"));
+        assert_eq!(
+            e.to_string(),
+            "s.toml: dynamics.gain does not apply to actuator = \"position_servo\""
+        );
     }
 }

@@ -33,8 +33,9 @@
 //! armature = 0.0               # rotor inertia at the joint, kg·m² (kg), SI
 //! ```
 
+use crate::error::{toml_error, FormatError};
 use crate::units::{inertia_to_si, AngleUnit, LengthUnit, MassUnit};
-use anyhow::Result;
+use crate::Result;
 use hexabot::{DhFrame, Inertial, JointFriction, JointKind, JointLimits, LegModel, LegSpec};
 use nalgebra::{Matrix3, Vector3};
 use serde::Deserialize;
@@ -95,10 +96,13 @@ pub struct LoadedLeg {
     pub source: String,
 }
 
-/// Load `--leg FILE`, or the embedded default leg when `path` is `None`.
+/// How the embedded default leg is named in messages and outputs.
+pub const SEED_LEG_SOURCE: &str = "embedded default (models/seed-leg.toml)";
+
+/// Load the leg file at `path`, or the embedded default leg when `path` is `None`.
 pub fn load(path: Option<&Path>) -> Result<LoadedLeg> {
     match path {
-        None => parse(SEED_LEG_TOML, "embedded default (models/seed-leg.toml)"),
+        None => parse(SEED_LEG_TOML, SEED_LEG_SOURCE),
         Some(p) => {
             let text = crate::input::read_text(p, "leg file", crate::input::MAX_TOML_BYTES)?;
             parse(&text, &p.display().to_string())
@@ -108,23 +112,26 @@ pub fn load(path: Option<&Path>) -> Result<LoadedLeg> {
 
 /// Parse leg-file text; `source` names it in messages.
 pub fn parse(text: &str, source: &str) -> Result<LoadedLeg> {
-    let file: LegFile = toml::from_str(text).map_err(|e| {
-        crate::failure::Failure::bad_input(format!("{source}: {}", crate::input::quote_message(&e.to_string())))
-    })?;
+    let file: LegFile = toml::from_str(text).map_err(|e| toml_error(source, text, &e))?;
     if file.frames.is_empty() {
-        crate::bad_input!(
+        crate::bad!(
+            source,
+            "frame",
+            "",
             "{source}: the DH table is empty: add at least one [[frame]] (the last, joint = \"fixed\", is the foot)"
         );
     }
-    crate::input::check_name(&format!("{source}: name"), &file.name)?;
+    crate::input::check_name(source, "name", &format!("{source}: name"), &file.name)?;
     for (i, f) in file.frames.iter().enumerate() {
-        crate::input::check_name(&format!("{source}: frame {}: name", i + 1), &f.name)?;
+        let field = format!("frame[{}].name", i + 1);
+        crate::input::check_name(source, &field, &format!("{source}: frame {}: name", i + 1), &f.name)?;
     }
     let lu = file.length_unit;
     let au = file.angle_unit;
     let mut frames = Vec::with_capacity(file.frames.len());
     for (i, f) in file.frames.iter().enumerate() {
         let at = format!("{source}: frame {} ('{}')", i + 1, f.name);
+        let key = |field: &str| format!("frame[{}].{field}", i + 1);
         for (field, v, unit) in [
             ("d", f.d, lu.as_str()),
             ("alpha", f.alpha, au.as_str()),
@@ -132,7 +139,12 @@ pub fn parse(text: &str, source: &str) -> Result<LoadedLeg> {
             ("theta", f.theta, au.as_str()),
         ] {
             if !v.is_finite() {
-                crate::bad_input!("{at}: {field} = {v} {unit} is not a finite number");
+                crate::bad!(
+                    source,
+                    key(field),
+                    v,
+                    "{at}: {field} = {v} {unit} is not a finite number"
+                );
             }
         }
         let joint = f.joint;
@@ -144,14 +156,30 @@ pub fn parse(text: &str, source: &str) -> Result<LoadedLeg> {
                 } else {
                     au.as_str()
                 };
+                let value = format!("[{lo}, {hi}]");
                 if !lo.is_finite() || !hi.is_finite() {
-                    crate::bad_input!("{at}: limits = [{lo}, {hi}] {unit} are not finite numbers");
+                    crate::bad!(
+                        source,
+                        key("limits"),
+                        value,
+                        "{at}: limits = [{lo}, {hi}] {unit} are not finite numbers"
+                    );
                 }
                 if joint == JointKind::Fixed {
-                    crate::bad_input!("{at}: limits = [{lo}, {hi}] on a fixed frame, which has no joint");
+                    crate::bad!(
+                        source,
+                        key("limits"),
+                        value,
+                        "{at}: limits = [{lo}, {hi}] on a fixed frame, which has no joint"
+                    );
                 }
                 if lo > hi {
-                    crate::bad_input!("{at}: limits = [{lo}, {hi}] {unit}: lower > upper");
+                    crate::bad!(
+                        source,
+                        key("limits"),
+                        value,
+                        "{at}: limits = [{lo}, {hi}] {unit}: lower > upper"
+                    );
                 }
                 let to_si = |v| {
                     if joint == JointKind::Prismatic {
@@ -166,14 +194,24 @@ pub fn parse(text: &str, source: &str) -> Result<LoadedLeg> {
                 })
             }
         };
-        let inertial = inertial_of(f, &at, lu, file.mass_unit)?;
+        let inertial = inertial_of(f, source, i + 1, &at, lu, file.mass_unit)?;
         let joint_param = |field: &str, v: Option<f64>, unit: &str| -> Result<f64> {
             let Some(v) = v else { return Ok(0.0) };
             if !v.is_finite() || v < 0.0 {
-                crate::bad_input!("{at}: {field} = {v} {unit} must be a finite number ≥ 0");
+                crate::bad!(
+                    source,
+                    key(field),
+                    v,
+                    "{at}: {field} = {v} {unit} must be a finite number ≥ 0"
+                );
             }
             if joint == JointKind::Fixed && v != 0.0 {
-                crate::bad_input!("{at}: {field} = {v} {unit} on a fixed frame, which has no joint");
+                crate::bad!(
+                    source,
+                    key(field),
+                    v,
+                    "{at}: {field} = {v} {unit} on a fixed frame, which has no joint"
+                );
             }
             Ok(v)
         };
@@ -208,7 +246,13 @@ pub fn parse(text: &str, source: &str) -> Result<LoadedLeg> {
         None => hexabot::STANDARD_GRAVITY,
         Some(g) => {
             if g.iter().any(|v| !v.is_finite()) {
-                crate::bad_input!("{source}: gravity = [{}, {}, {}] m/s² is not finite", g[0], g[1], g[2]);
+                let value = format!("[{}, {}, {}]", g[0], g[1], g[2]);
+                crate::bad!(
+                    source,
+                    "gravity",
+                    value,
+                    "{source}: gravity = {value} m/s² is not finite"
+                );
             }
             Vector3::from(g)
         }
@@ -218,7 +262,7 @@ pub fn parse(text: &str, source: &str) -> Result<LoadedLeg> {
         frames,
         gravity,
     })
-    .map_err(|e| crate::failure::Failure::bad_input(format!("{source}: {e} (SI units: m, rad)")))?;
+    .map_err(|e| FormatError::bad(source, "frame", "", format!("{source}: {e} (SI units: m, rad)")))?;
     Ok(LoadedLeg {
         model,
         length_unit: lu,
@@ -229,39 +273,66 @@ pub fn parse(text: &str, source: &str) -> Result<LoadedLeg> {
 }
 
 /// The frame's `mass`, `com`, `inertia` / `box` → an SI inertial, or `None` when absent.
-fn inertial_of(f: &FrameEntry, at: &str, lu: LengthUnit, mu: MassUnit) -> Result<Option<Inertial>> {
+fn inertial_of(
+    f: &FrameEntry,
+    source: &str,
+    frame: usize,
+    at: &str,
+    lu: LengthUnit,
+    mu: MassUnit,
+) -> Result<Option<Inertial>> {
     let (l, m) = (lu.as_str(), mu.as_str());
+    let key = |field: &str| format!("frame[{frame}].{field}");
     let Some(mass) = f.mass else {
-        for (key, given) in [
+        for (field, given) in [
             ("com", f.com.is_some()),
             ("inertia", f.inertia.is_some()),
             ("box", f.box_extents.is_some()),
         ] {
             if given {
-                crate::bad_input!("{at}: {key} is given without mass: add mass = … ({m})");
+                crate::bad!(
+                    source,
+                    key("mass"),
+                    "",
+                    "{at}: {field} is given without mass: add mass = … ({m})"
+                );
             }
         }
         return Ok(None);
     };
     if !mass.is_finite() || mass < 0.0 {
-        crate::bad_input!("{at}: mass = {mass} {m} must be a finite number ≥ 0");
+        crate::bad!(
+            source,
+            key("mass"),
+            mass,
+            "{at}: mass = {mass} {m} must be a finite number ≥ 0"
+        );
     }
     let Some(com) = f.com else {
-        crate::bad_input!("{at}: mass = {mass} {m} needs com = [x, y, z] ({l}, in this frame)");
+        crate::bad!(
+            source,
+            key("com"),
+            "",
+            "{at}: mass = {mass} {m} needs com = [x, y, z] ({l}, in this frame)"
+        );
     };
     if com.iter().any(|v| !v.is_finite()) {
-        crate::bad_input!("{at}: com = [{}, {}, {}] {l} is not finite", com[0], com[1], com[2]);
+        let value = format!("[{}, {}, {}]", com[0], com[1], com[2]);
+        crate::bad!(source, key("com"), value, "{at}: com = {value} {l} is not finite");
     }
     let com_si = Vector3::from(com.map(|v| lu.unit_to_si(v)));
     let mass_si = mu.unit_to_si(mass);
     let result = match (f.inertia, f.box_extents) {
-        (Some(_), Some(_)) => crate::bad_input!("{at}: give either inertia or box, not both"),
-        (None, None) => crate::bad_input!(
+        (Some(_), Some(_)) => crate::bad!(source, key("box"), "", "{at}: give either inertia or box, not both"),
+        (None, None) => crate::bad!(
+            source,
+            key("inertia"),
+            "",
             "{at}: mass = {mass} {m} needs inertia = [ixx, iyy, izz, ixy, ixz, iyz] ({m}·{l}², about the com) or box = [lx, ly, lz] ({l})"
         ),
         (Some(i), None) => {
             if i.iter().any(|v| !v.is_finite()) {
-                crate::bad_input!("{at}: inertia = {i:?} {m}·{l}² has a non-finite entry");
+                crate::bad!(source, key("inertia"), format!("{i:?}"), "{at}: inertia = {i:?} {m}·{l}² has a non-finite entry");
             }
             let s = i.map(|v| inertia_to_si(v, mu, lu));
             #[rustfmt::skip]
@@ -271,15 +342,21 @@ fn inertial_of(f: &FrameEntry, at: &str, lu: LengthUnit, mu: MassUnit) -> Result
                 s[4], s[5], s[2],
             );
             Inertial::new(mass_si, com_si, tensor)
-                .map_err(|e| crate::failure::Failure::bad_input(format!("{at}: inertia = {i:?} {m}·{l}²: {e} (SI)")))?
+                .map_err(|e| {
+                    FormatError::bad(source, &key("inertia"), format!("{i:?}"), format!("{at}: inertia = {i:?} {m}·{l}²: {e} (SI)"))
+                })?
         }
         (None, Some(b)) => {
             if b.iter().any(|v| !v.is_finite() || *v < 0.0) {
-                crate::bad_input!("{at}: box = [{}, {}, {}] {l} must be finite numbers ≥ 0", b[0], b[1], b[2]);
+                let value = format!("[{}, {}, {}]", b[0], b[1], b[2]);
+                crate::bad!(source, key("box"), value, "{at}: box = {value} {l} must be finite numbers ≥ 0");
             }
             let ext = Vector3::from(b.map(|v| lu.unit_to_si(v)));
             Inertial::solid_box(mass_si, ext, com_si)
-                .map_err(|e| crate::failure::Failure::bad_input(format!("{at}: box: {e} (SI)")))?
+                .map_err(|e| {
+                    let value = format!("[{}, {}, {}]", b[0], b[1], b[2]);
+                    FormatError::bad(source, &key("box"), value, format!("{at}: box: {e} (SI)"))
+                })?
         }
     };
     Ok(Some(result))
@@ -300,5 +377,57 @@ impl LoadedLeg {
             JointKind::Prismatic => self.length_unit.si_to_unit(v),
             _ => v,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The seed leg's text with `from` replaced by `to`.
+    fn seed_with(from: &str, to: &str) -> String {
+        assert!(SEED_LEG_TOML.contains(from), "{from}");
+        SEED_LEG_TOML.replacen(from, to, 1)
+    }
+
+    #[test]
+    fn the_embedded_leg_is_the_librarys_seed_leg() {
+        let leg = load(None).unwrap();
+        assert_eq!(leg.model, LegModel::seed_default());
+        assert_eq!(leg.source, SEED_LEG_SOURCE);
+        assert_eq!((leg.length_unit, leg.angle_unit), (LengthUnit::Mm, AngleUnit::Deg));
+    }
+
+    #[test]
+    fn a_bad_value_names_the_file_frame_field_and_value() {
+        let text = seed_with("r = 20.0", "r = nan");
+        let e = parse(&text, "leg.toml").unwrap_err();
+        assert_eq!((e.file(), e.field(), e.value()), ("leg.toml", "frame[1].r", "NaN"));
+        assert_eq!(
+            e.to_string(),
+            "leg.toml: frame 1 ('coxa'): r = NaN mm is not a finite number"
+        );
+    }
+
+    #[test]
+    fn a_bad_unit_word_is_the_parsers_message_with_the_field() {
+        let e = parse(&seed_with("length_unit = \"mm\"", "length_unit = \"inch\""), "leg.toml").unwrap_err();
+        assert_eq!((e.field(), e.value()), ("length_unit", "\"inch\""));
+        assert!(e.to_string().starts_with("leg.toml: TOML parse error"), "{e}");
+        assert!(e.to_string().contains("unknown variant `inch`"), "{e}");
+    }
+
+    #[test]
+    fn a_missing_file_keeps_the_operating_systems_error() {
+        let e = load(Some(Path::new("/nonexistent/leg.toml"))).unwrap_err();
+        match &e {
+            FormatError::Read { source, .. } => assert_eq!(source.kind(), std::io::ErrorKind::NotFound),
+            other => panic!("{other:?}"),
+        }
+        assert!(
+            e.to_string()
+                .starts_with("/nonexistent/leg.toml: cannot read leg file: "),
+            "{e}"
+        );
     }
 }

@@ -13,10 +13,10 @@
 //! Values become SI here (through `units.rs` and `leg_file`); messages name the file,
 //! the leg and the field.
 
-use crate::failure::Failure;
+use crate::error::{toml_error, FormatError};
 use crate::leg_file;
 use crate::units::{AngleUnit, LengthUnit};
-use anyhow::Result;
+use crate::Result;
 use hexabot::export::{ExportError, ServoGains};
 use hexabot::hexapod::robot::{mount_pose, neutral_foot_at_reach, BodySpec, HexapodLimits, MountedLegSpec};
 use hexabot::kinematics::singularity::Tolerance;
@@ -126,7 +126,9 @@ pub fn load(path: Option<&Path>) -> Result<LoadedRobot> {
     }
 }
 
-fn check_finite(source: &str, field: &str, values: &[f64], unit: &str) -> Result<()> {
+/// Every value finite; `file` is the file, `source` where the field is (the file, or a
+/// leg of it), `prefix` the field's table in the file (`leg[2].`, or empty).
+fn check_finite(file: &str, source: &str, prefix: &str, field: &str, values: &[f64], unit: &str) -> Result<()> {
     for (i, v) in values.iter().enumerate() {
         if !v.is_finite() {
             let at = if values.len() > 1 {
@@ -134,7 +136,12 @@ fn check_finite(source: &str, field: &str, values: &[f64], unit: &str) -> Result
             } else {
                 field.to_string()
             };
-            crate::bad_input!("{source}: {at} = {v} {unit} is not a finite number");
+            crate::bad!(
+                file,
+                format!("{prefix}{at}"),
+                v,
+                "{source}: {at} = {v} {unit} is not a finite number"
+            );
         }
     }
     Ok(())
@@ -143,9 +150,9 @@ fn check_finite(source: &str, field: &str, values: &[f64], unit: &str) -> Result
 /// Parse robot-file text; `source` names it in messages; leg files are found relative
 /// to `dir` (the robot file's directory; the current directory when `None`).
 pub fn parse(text: &str, source: &str, dir: Option<&Path>) -> Result<LoadedRobot> {
-    let file: RobotFile = toml::from_str(text)
-        .map_err(|e| Failure::bad_input(format!("{source}: {}", crate::input::quote_message(&e.to_string()))))?;
-    crate::input::check_name(&format!("{source}: name"), &file.name)?;
+    let file: RobotFile = toml::from_str(text).map_err(|e| toml_error(source, text, &e))?;
+    crate::input::check_name(source, "name", &format!("{source}: name"), &file.name)?;
+    let check_top = |field: &str, values: &[f64], unit: &str| check_finite(source, source, "", field, values, unit);
     let (lu, au) = (file.length_unit, file.angle_unit);
     let (l, a) = (lu.as_str(), au.as_str());
     // The margins' ranges, in the file's units, named by their field (the library checks
@@ -153,23 +160,36 @@ pub fn parse(text: &str, source: &str, dir: Option<&Path>) -> Result<LoadedRobot
     let knee_max = au.si_to_unit(std::f64::consts::FRAC_PI_2);
     let knee = file.limits.singularity_knee_angle;
     if knee.is_finite() && !(0.0..knee_max).contains(&knee) {
-        crate::bad_input!(
+        crate::bad!(
+            source,
+            "limits.singularity_knee_angle",
+            knee,
             "{source}: limits.singularity_knee_angle = {knee} {a} is outside [0, {knee_max}) {a}: it is the smallest angle the knee keeps from straight or folded"
         );
     }
     let coxa = file.limits.singularity_coxa_distance;
     if coxa < 0.0 {
-        crate::bad_input!("{source}: limits.singularity_coxa_distance = {coxa} {l} must be ≥ 0 {l}");
+        crate::bad!(
+            source,
+            "limits.singularity_coxa_distance",
+            coxa,
+            "{source}: limits.singularity_coxa_distance = {coxa} {l} must be ≥ 0 {l}"
+        );
     }
-    check_finite(source, "body.mass_kg", &[file.body.mass_kg], "kg")?;
-    check_finite(source, "body.com", &file.body.com, l)?;
+    check_top("body.mass_kg", &[file.body.mass_kg], "kg")?;
+    check_top("body.com", &file.body.com, l)?;
     for (i, p) in file.body.outline.iter().enumerate() {
-        check_finite(source, &format!("body.outline[{i}]"), p, l)?;
+        check_top(&format!("body.outline[{i}]"), p, l)?;
     }
     if let Some(t) = file.body.thickness {
-        check_finite(source, "body.thickness", &[t], l)?;
+        check_top("body.thickness", &[t], l)?;
         if t <= 0.0 {
-            crate::bad_input!("{source}: body.thickness = {t} {l} must be positive");
+            crate::bad!(
+                source,
+                "body.thickness",
+                t,
+                "{source}: body.thickness = {t} {l} must be positive"
+            );
         }
     }
     let servo = match &file.servo {
@@ -186,27 +206,33 @@ pub fn parse(text: &str, source: &str, dir: Option<&Path>) -> Result<LoadedRobot
                     "kv" => ("kv_nm_s_per_rad", "N·m·s/rad"),
                     _ => ("torque_limit_nm", "N·m"),
                 };
-                crate::bad_input!("{source}: servo.{key} = {value} {unit} must be a finite number {bound}");
+                crate::bad!(
+                    source,
+                    format!("servo.{key}"),
+                    value,
+                    "{source}: servo.{key} = {value} {unit} must be a finite number {bound}"
+                );
             }
             Some(gains)
         }
     };
-    check_finite(source, "standing.body_height", &[file.standing.body_height], l)?;
-    check_finite(source, "limits.joint_rate", &file.limits.joint_rate, &format!("{a}/s"))?;
-    check_finite(
-        source,
+    check_top("standing.body_height", &[file.standing.body_height], l)?;
+    check_top("limits.joint_rate", &file.limits.joint_rate, &format!("{a}/s"))?;
+    check_top(
         "limits.singularity_knee_angle",
         &[file.limits.singularity_knee_angle],
         a,
     )?;
-    check_finite(
-        source,
+    check_top(
         "limits.singularity_coxa_distance",
         &[file.limits.singularity_coxa_distance],
         l,
     )?;
     if file.legs.len() != 6 {
-        crate::bad_input!(
+        crate::bad!(
+            source,
+            "leg",
+            file.legs.len(),
             "{source}: expected 6 [[leg]] tables (lf lm lr rf rm rr), got {}",
             file.legs.len()
         );
@@ -215,31 +241,43 @@ pub fn parse(text: &str, source: &str, dir: Option<&Path>) -> Result<LoadedRobot
     let mut leg_sources: [String; 6] = Default::default();
     for (i, entry) in file.legs.iter().enumerate() {
         let at = format!("{source}: leg {} (id = '{}')", i + 1, entry.id);
+        let table = format!("leg[{}].", i + 1);
+        let key = |field: &str| format!("{table}{field}");
         let Some(id) = LegId::from_short(&entry.id) else {
-            crate::bad_input!("{at}: id must be one of lf lm lr rf rm rr");
+            crate::bad!(source, key("id"), entry.id, "{at}: id must be one of lf lm lr rf rm rr");
         };
-        check_finite(&at, "mount", &entry.mount, l)?;
-        check_finite(&at, "mount_rpy", &entry.mount_rpy, a)?;
-        check_finite(&at, "neutral_reach", &[entry.neutral_reach], l)?;
+        check_finite(source, &at, &table, "mount", &entry.mount, l)?;
+        check_finite(source, &at, &table, "mount_rpy", &entry.mount_rpy, a)?;
+        check_finite(source, &at, &table, "neutral_reach", &[entry.neutral_reach], l)?;
         let loaded = match (&entry.model, &entry.file) {
             (Some(_), Some(_)) | (None, None) => {
-                crate::bad_input!("{at}: give exactly one of model = \"NAME\" (a [leg_model.NAME] table or \"default\") and file = \"PATH\"")
+                crate::bad!(source, key("model"), "", "{at}: give exactly one of model = \"NAME\" (a [leg_model.NAME] table or \"default\") and file = \"PATH\"")
             }
             (Some(name), None) if name == "default" => leg_file::load(None)?,
             (Some(name), None) => {
                 let Some(table) = file.leg_model.get(name) else {
                     let known: Vec<_> = file.leg_model.keys().map(String::as_str).collect();
-                    crate::bad_input!(
+                    crate::bad!(
+                        source,
+                        key("model"),
+                        name,
                         "{at}: model = \"{name}\" is neither \"default\" nor a [leg_model.{name}] table of this file (defined: {})",
                         if known.is_empty() { "none".to_string() } else { known.join(", ") }
                     );
                 };
-                let text = toml::to_string(table)?;
+                let text = toml::to_string(table).map_err(|e| {
+                    FormatError::bad(
+                        source,
+                        &format!("leg_model.{name}"),
+                        "",
+                        format!("{source}: [leg_model.{name}]: {e}"),
+                    )
+                })?;
                 leg_file::parse(&text, &format!("{source}: [leg_model.{name}]"))?
             }
             (None, Some(path)) => {
                 let full = dir.map(|d| d.join(path)).unwrap_or_else(|| path.clone());
-                leg_file::load(Some(&full)).map_err(|e| Failure::bad_input(format!("{at}: file: {e:#}")))?
+                leg_file::load(Some(&full)).map_err(|e| e.within(&format!("{at}: file: ")))?
             }
         };
         leg_sources[id.index()] = loaded.source.clone();
@@ -251,7 +289,8 @@ pub fn parse(text: &str, source: &str, dir: Option<&Path>) -> Result<LoadedRobot
         let reach = lu.unit_to_si(entry.neutral_reach);
         let body_height = lu.unit_to_si(file.standing.body_height);
         let Some(neutral) = neutral_foot_at_reach(&body_from_leg_base, reach, body_height) else {
-            crate::bad_input!("{at}: mount_rpy turns the leg's hip axis (z0) horizontal; the neutral foot at neutral_reach from it along x0 cannot be put on the ground");
+            let value = format!("{:?}", entry.mount_rpy);
+            crate::bad!(source, key("mount_rpy"), value, "{at}: mount_rpy turns the leg's hip axis (z0) horizontal; the neutral foot at neutral_reach from it along x0 cannot be put on the ground");
         };
         legs.push(MountedLegSpec {
             id,
@@ -284,8 +323,8 @@ pub fn parse(text: &str, source: &str, dir: Option<&Path>) -> Result<LoadedRobot
             },
         },
     };
-    let model =
-        HexapodModel::new(spec).map_err(|e| Failure::bad_input(format!("{source}: {e} (SI units: m, rad, kg, s)")))?;
+    let model = HexapodModel::new(spec)
+        .map_err(|e| FormatError::bad(source, "", "", format!("{source}: {e} (SI units: m, rad, kg, s)")))?;
     Ok(LoadedRobot {
         model,
         length_unit: lu,
