@@ -31,7 +31,7 @@ def main(out: pathlib.Path) -> None:
     ax.plot(s["t"], s["margin"] * 1000.0)
     ax.axhline(0.0, color="grey", lw=0.8)
     ax.set(xlabel="t [s]", ylabel="static stability margin [mm]",
-           title=f"Tripod walk at 50 mm/s: margin (min {summary['min_margin'] * 1000:.1f} mm)")
+           title=f"Tripod walk at 50 mm/s: margin (min {summary['min_margin']['value'] * 1000:.1f} mm)")
     for ext in ("png", "svg"):
         fig.savefig(out / f"walk_margin.{ext}", dpi=120)
     plt.close(fig)
@@ -49,7 +49,7 @@ def main(out: pathlib.Path) -> None:
     for ext in ("png", "svg"):
         fig.savefig(out / f"walk_feet.{ext}", dpi=120)
     plt.close(fig)
-    print(f"walk_margin and walk_feet in {out}; the body went {summary['final_body'][0] * 1000:.1f} mm")
+    print(f"walk_margin and walk_feet in {out}; the body went {summary['displacement'][0] * 1000:.1f} mm")
 
 
 if __name__ == "__main__":

@@ -19,7 +19,8 @@
 //!   walk's `samples.csv` (names, units, values per sample);
 //! - [`experiment`]: a loaded scenario run as `hexabot simulate` runs it (the kinematic
 //!   run, then the multibody run of `[dynamics]`), row by row;
-//! - [`leg_summary`]: the leg experiment's `summary.json` (`#[derive(Serialize)]`).
+//! - [`leg_summary`], [`walk_summary`]: the leg experiment's and the walk's `summary.json`
+//!   (`#[derive(Serialize)]`).
 //!
 //! ```
 //! let leg = hexabot_formats::leg_file::parse(hexabot_formats::leg_file::SEED_LEG_TOML, "seed")?;
@@ -44,6 +45,7 @@ pub mod scenario_file;
 pub mod units;
 pub mod walk_samples;
 pub mod walk_scenario_file;
+pub mod walk_summary;
 
 pub use error::FormatError;
 

@@ -12,6 +12,7 @@ use hexabot::hexapod::walk::{run, WalkParams};
 use hexabot::{HexapodModel, LegId};
 use hexabot_formats::units::LengthUnit;
 use hexabot_formats::walk_samples;
+use hexabot_formats::walk_summary::{WalkRun, WalkSummary};
 use nalgebra::Vector3;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -20,6 +21,8 @@ use pyo3::types::PyDict;
 #[pyclass(frozen, module = "hexabot", name = "Robot")]
 pub struct Robot {
     model: HexapodModel,
+    /// Where it came from (a path, or the embedded default's name), for summaries.
+    source: String,
 }
 
 fn gait_kind(py: Python<'_>, word: &str) -> PyResult<GaitKind> {
@@ -55,6 +58,7 @@ impl Robot {
     fn default() -> Self {
         Robot {
             model: HexapodModel::default_robot(),
+            source: hexabot_formats::robot_file::DEFAULT_ROBOT_SOURCE.to_string(),
         }
     }
 
@@ -65,7 +69,10 @@ impl Robot {
     fn from_toml(py: Python<'_>, path: std::path::PathBuf) -> PyResult<Self> {
         let loaded =
             hexabot_formats::robot_file::load(Some(&path)).map_err(|e| crate::formats::format_error(py, &e))?;
-        Ok(Robot { model: loaded.model })
+        Ok(Robot {
+            model: loaded.model,
+            source: loaded.source,
+        })
     }
 
     /// The robot's name.
@@ -175,7 +182,8 @@ impl Robot {
         duration: f64,
         keep: usize,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let gait = Gait::of(gait_kind(py, gait)?);
+        let kind = gait_kind(py, gait)?;
+        let gait = Gait::of(kind);
         let swing = swing_path(py, swing)?;
         let command = BodyCommand {
             forward: speed,
@@ -227,19 +235,25 @@ impl Robot {
             walk_samples::values(&mut values, tick, LengthUnit::M);
         }
         let (samples, units) = columns_to_numpy(py, &columns, &values)?;
-        let summary = PyDict::new(py);
-        summary.set_item("ticks", report.ticks)?;
-        summary.set_item("min_margin", report.min_margin.0)?;
-        summary.set_item("min_margin_t", report.min_margin.1)?;
-        summary.set_item("path_length", report.path_length)?;
-        summary.set_item(
-            "final_body",
-            (report.final_body.x, report.final_body.y, report.final_body.yaw),
-        )?;
-        summary.set_item("cycle_time", params.cycle_time)?;
-        summary.set_item("tick", params.tick)?;
-        summary.set_item("step_height", params.step_height)?;
-        summary.set_item("duty_factor", params.gait.duty_factor)?;
+        // the walk's summary.json (hexabot_formats::walk_summary), lengths in m
+        let control_rate_hz = 1.0 / params.tick;
+        let summary = WalkSummary::new(&WalkRun {
+            robot_name: self.model.name(),
+            robot_source: &self.source,
+            length_unit: LengthUnit::M,
+            scenario: &scenario,
+            params: &params,
+            gait_name: kind.as_str(),
+            scenario_source: "Robot.walk",
+            report: &report,
+            samples: values.len() / columns.len(),
+            control_rate_hz,
+            output_rate_hz: control_rate_hz / keep as f64,
+            files: &[],
+        });
+        let summary = serde_json::to_value(&summary)
+            .map_err(|e| raise(py, "HexabotError", format!("summary: {e}"), |_| Ok(())))?;
+        let summary = crate::formats::to_python(py, &summary)?;
         let out = PyDict::new(py);
         out.set_item("samples", samples)?;
         out.set_item("units", units)?;

@@ -32,6 +32,9 @@ LIMIT_RTOL = 4e-16
 # rounding (1e-18 m); the body-pose IK amplifies that by at most 1/σ_min of the leg
 # Jacobian (≈ 0.1 m/rad away from the loci), far below this.
 POSE_TOL = 1e-12  # rad
+# The walk's summary.json prints lengths in mm with the shortest round-trip digits, and
+# the same walk's numbers are computed here in m: one division by 1000 apart.
+WALK_RTOL = 1e-15
 
 LEG_FILES = sorted(
     p for p in (ROOT / "models").glob("*.toml") if "[[frame]]" in p.read_text() and "[[leg]]" not in p.read_text()
@@ -228,3 +231,21 @@ def test_simulate_seed_is_the_seed_scenario_in_metres():
     assert si.units["foot_x"] == "m" and mm.units["foot_x"] == "mm"
     np.testing.assert_array_equal(si.samples["q1"], mm.samples["q1"])
     np.testing.assert_allclose(si.samples["foot_x"], mm.samples["foot_x"] / 1000.0, rtol=0, atol=FK_TOL)
+
+
+def test_robot_walk_has_the_commands_columns_and_summary(tmp_path):
+    out = tmp_path / "walk"
+    run_cli("walk", "--gait", "tripod", "--speed", "50", "--duration", "2", "--out", str(out))
+    theirs, units = read_csv(out / "samples.csv")
+    summary = json.loads((out / "summary.json").read_text())
+    mine = hexabot.Robot.default().walk(gait="tripod", speed=0.05, duration=2.0)
+    assert list(mine["samples"]) == list(theirs)
+    lengths = {name for name, unit in units.items() if unit == "mm"}
+    assert all(mine["units"][n] == "m" for n in lengths)
+    assert all(mine["units"][n] == u for n, u in units.items() if n not in lengths and u)
+    assert set(mine["summary"]) == set(summary)
+    assert mine["summary"]["gait"]["phase_offsets"] == summary["gait"]["phase_offsets"]
+    assert mine["summary"]["gait"]["cycle_time"] == summary["gait"]["cycle_time"]
+    assert mine["summary"]["robot_source"] == summary["robot_source"]
+    # the same walk: the body travels the same distance, here in m, there in mm
+    assert mine["summary"]["distance_travelled"] == pytest.approx(summary["distance_travelled"] / 1000.0, rel=WALK_RTOL)

@@ -45,8 +45,10 @@ def test_tripod_walk_moves_the_body_by_v_t(robot):
     assert units["t"] == "s" and units["margin"] == "m"
     n = s["t"].size
     assert all(v.shape == (n,) for v in s.values())
-    assert summary["final_body"][0] == pytest.approx(speed * duration, abs=PATH_TOL)
-    assert summary["min_margin"] > 0.0 and (s["margin"] >= summary["min_margin"]).all()
+    assert summary["length_unit"] == "m"
+    assert summary["displacement"][0] == pytest.approx(speed * duration, abs=PATH_TOL)
+    margin = summary["min_margin"]["value"]
+    assert margin > 0.0 and (s["margin"] >= margin).all()
     # a tripod: three legs in stance at every sample, at least
     contact = np.stack([s[f"{leg}_contact"] for leg in robot.legs])
     assert (contact.sum(axis=0) >= 3).all()

@@ -22,12 +22,25 @@ use clap::Args;
 use hexabot::hexapod::body_pose::BodyPose;
 use hexabot::hexapod::body_trajectory::{self as walk_domain, BodyCommand, Scenario, Segment};
 use hexabot::hexapod::gait::Gait;
-use hexabot::hexapod::walk::{self, TickData, Violation, ViolationKind, WalkParamError, WalkParams};
+use hexabot::hexapod::walk::{self, TickData, WalkParamError, WalkParams};
 use hexabot::LegId;
-use serde::Serialize;
+use hexabot_formats::walk_summary::{self, ViolationOut, WalkRun, WalkSummary};
 use serde_json::json;
-use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+
+/// The files a walk's output directory holds (named in its summary.json).
+const FILES: [&str; 10] = [
+    "samples.csv",
+    "summary.json",
+    "gait_diagram.png",
+    "gait_diagram.svg",
+    "margin.png",
+    "margin.svg",
+    "top_view.png",
+    "top_view.svg",
+    "joint_angles.png",
+    "joint_angles.svg",
+];
 
 /// Options of `hexabot walk`.
 #[derive(Debug, Args)]
@@ -258,139 +271,6 @@ fn plan(args: &WalkArgs) -> Result<Plan> {
     })
 }
 
-fn describe(v: &Violation, lu: LengthUnit) -> String {
-    let l = lu.as_str();
-    let what = match v.kind {
-        ViolationKind::OutOfReach { error } => {
-            format!("foot {:.3} {l} from its target (out of reach)", lu.si_to_unit(error))
-        }
-        ViolationKind::JointLimit {
-            joint,
-            value,
-            lower,
-            upper,
-        } => format!(
-            "q{} = {:.2} deg outside its limits [{:.1}, {:.1}] deg",
-            joint + 1,
-            value.to_degrees(),
-            lower.to_degrees(),
-            upper.to_degrees()
-        ),
-        ViolationKind::JointRate { joint, rate, limit } => {
-            format!(
-                "q{} moves at {rate:.2} rad/s, above its limit {limit:.2} rad/s",
-                joint + 1
-            )
-        }
-        ViolationKind::NearSingular {
-            locus,
-            distance,
-            margin,
-        } => match locus {
-            hexabot::kinematics::singularity::Locus::KneeStraightOrFolded => format!(
-                "knee {:.2} deg from straight/folded (margin {:.1} deg)",
-                distance.to_degrees(),
-                margin.to_degrees()
-            ),
-            hexabot::kinematics::singularity::Locus::FootOnCoxaAxis => format!(
-                "foot {:.2} {l} from the hip axis (margin {:.1} {l})",
-                lu.si_to_unit(distance),
-                lu.si_to_unit(margin)
-            ),
-        },
-    };
-    format!("t = {:.3} s, leg {} ({}): {what}", v.t, v.leg, v.leg.describe())
-}
-
-/// A violation in the summary and in the `infeasible` error's details: lengths in the
-/// length unit, angles in rad, the kind's own numbers beside the common ones.
-#[derive(Debug, Serialize)]
-struct ViolationOut {
-    t: f64,
-    leg: &'static str,
-    kind: &'static str,
-    message: String,
-    #[serde(flatten)]
-    numbers: ViolationNumbers,
-}
-
-/// The numbers of one kind of violation.
-#[derive(Debug, Serialize)]
-#[serde(untagged)]
-enum ViolationNumbers {
-    OutOfReach {
-        error: f64,
-    },
-    JointLimit {
-        joint: usize,
-        value: f64,
-        lower: f64,
-        upper: f64,
-    },
-    JointRate {
-        joint: usize,
-        rate: f64,
-        limit: f64,
-    },
-    NearSingular {
-        locus: &'static str,
-        distance: f64,
-        margin: f64,
-        distance_unit: &'static str,
-    },
-}
-
-impl ViolationOut {
-    fn new(v: &Violation, lu: LengthUnit) -> Self {
-        let numbers = match v.kind {
-            ViolationKind::OutOfReach { error } => ViolationNumbers::OutOfReach {
-                error: lu.si_to_unit(error),
-            },
-            ViolationKind::JointLimit {
-                joint,
-                value,
-                lower,
-                upper,
-            } => ViolationNumbers::JointLimit {
-                joint: joint + 1,
-                value,
-                lower,
-                upper,
-            },
-            ViolationKind::JointRate { joint, rate, limit } => ViolationNumbers::JointRate {
-                joint: joint + 1,
-                rate,
-                limit,
-            },
-            ViolationKind::NearSingular {
-                locus,
-                distance,
-                margin,
-            } => {
-                let on_axis = matches!(locus, hexabot::kinematics::singularity::Locus::FootOnCoxaAxis);
-                let (distance, margin, distance_unit) = if on_axis {
-                    (lu.si_to_unit(distance), lu.si_to_unit(margin), lu.as_str())
-                } else {
-                    (distance, margin, "rad")
-                };
-                ViolationNumbers::NearSingular {
-                    locus: locus.as_str(),
-                    distance,
-                    margin,
-                    distance_unit,
-                }
-            }
-        };
-        ViolationOut {
-            t: v.t,
-            leg: v.leg.short(),
-            kind: v.kind.as_str(),
-            message: describe(v, lu),
-            numbers,
-        }
-    }
-}
-
 /// Run `hexabot walk`.
 pub fn run(args: &WalkArgs) -> Result<()> {
     let inputs: Vec<&Path> = [args.robot.as_deref(), args.scenario.as_deref()]
@@ -432,7 +312,12 @@ pub fn run(args: &WalkArgs) -> Result<()> {
     })
     .map_err(|e| Failure::bad_input(format!("walk parameters: {e}")))?;
     if report.violation_count > 0 && !args.allow_infeasible {
-        let shown: Vec<String> = report.violations.iter().take(10).map(|v| describe(v, lu)).collect();
+        let shown: Vec<String> = report
+            .violations
+            .iter()
+            .take(10)
+            .map(|v| walk_summary::describe(v, lu))
+            .collect();
         let message = format!(
             "infeasible walk ({}): {} of {} samples violate reach, joint limits, joint rates or the singularity margins ({} violations); nothing written. First: {}{}",
             plan.source,
@@ -449,7 +334,20 @@ pub fn run(args: &WalkArgs) -> Result<()> {
         });
         return Err(Failure::new("infeasible", message).with_details(details).into());
     }
-    let summary = WalkSummary::new(&robot, &plan, &report, &samples, args);
+    let summary = WalkSummary::new(&WalkRun {
+        robot_name: robot.model.name(),
+        robot_source: &robot.source,
+        length_unit: lu,
+        scenario: &plan.scenario,
+        params: &plan.params,
+        gait_name: plan.gait_name,
+        scenario_source: &plan.source,
+        report: &report,
+        samples: samples.len(),
+        control_rate_hz: args.rate,
+        output_rate_hz: args.output_rate,
+        files: &FILES,
+    });
     // through a JSON value: every object's keys sorted, as the contract has them
     let summary_text = serde_json::to_string_pretty(&serde_json::to_value(&summary)?)?;
     let staged = StagedDir::new(&args.out)?;
@@ -460,177 +358,9 @@ pub fn run(args: &WalkArgs) -> Result<()> {
     if args.json {
         outln!("{summary_text}");
     } else {
-        out!("{}", summary.text(&out));
+        out!("{}", summary.text(&out.display().to_string()));
     }
     Ok(())
-}
-
-/// The gait of the summary: lengths in the length unit.
-#[derive(Debug, Serialize)]
-struct GaitOut {
-    name: &'static str,
-    duty_factor: f64,
-    /// Each leg's phase offset, by its short name.
-    phase_offsets: BTreeMap<String, f64>,
-    cycle_time: f64,
-    swing: &'static str,
-    step_height: f64,
-    step_length_at_max_speed: f64,
-}
-
-/// One segment of the scenario: speeds in the length unit per second.
-#[derive(Debug, Serialize)]
-struct SegmentOut {
-    duration: f64,
-    forward: f64,
-    lateral: f64,
-    yaw_rate: f64,
-}
-
-/// The worst stability margin and when it occurs.
-#[derive(Debug, Serialize)]
-struct MinMargin {
-    value: f64,
-    t: f64,
-}
-
-/// The infeasible samples and the first violations.
-#[derive(Debug, Serialize)]
-struct Infeasible {
-    samples: u64,
-    violations: u64,
-    first: Vec<ViolationOut>,
-}
-
-/// The walk's summary: `summary.json`, the `--json` output, and the text lines.
-#[derive(Debug, Serialize)]
-struct WalkSummary {
-    robot: String,
-    robot_source: String,
-    scenario_source: String,
-    length_unit: &'static str,
-    angle_unit: &'static str,
-    time_unit: &'static str,
-    speed_unit: String,
-    yaw_rate_unit: &'static str,
-    gait: GaitOut,
-    control_rate_hz: f64,
-    output_rate_hz: f64,
-    duration: f64,
-    ticks: u64,
-    samples: usize,
-    segments: Vec<SegmentOut>,
-    distance_travelled: f64,
-    /// Final body position (x, y), length unit.
-    displacement: [f64; 2],
-    /// Final heading, rad.
-    final_heading: f64,
-    min_margin: MinMargin,
-    infeasible: Infeasible,
-    files: [&'static str; 10],
-}
-
-impl WalkSummary {
-    fn new(robot: &LoadedRobot, plan: &Plan, report: &walk::WalkReport, samples: &[TickData], args: &WalkArgs) -> Self {
-        let lu = robot.length_unit;
-        let s = |v: f64| lu.si_to_unit(v);
-        let p = &plan.params;
-        let segments = plan
-            .scenario
-            .segments()
-            .iter()
-            .map(|g| SegmentOut {
-                duration: g.duration,
-                forward: s(g.command.forward),
-                lateral: s(g.command.lateral),
-                yaw_rate: g.command.yaw_rate,
-            })
-            .collect();
-        let phase_offsets = LegId::ALL
-            .iter()
-            .map(|&id| (id.short().to_string(), p.gait.phase_offsets[id]))
-            .collect();
-        WalkSummary {
-            robot: robot.model.name().to_string(),
-            robot_source: robot.source.to_string(),
-            scenario_source: plan.source.to_string(),
-            length_unit: lu.as_str(),
-            angle_unit: "rad",
-            time_unit: "s",
-            speed_unit: format!("{}/s", lu.as_str()),
-            yaw_rate_unit: "rad/s",
-            gait: GaitOut {
-                name: plan.gait_name,
-                duty_factor: p.gait.duty_factor,
-                phase_offsets,
-                cycle_time: p.cycle_time,
-                swing: p.swing.as_str(),
-                step_height: s(p.step_height),
-                step_length_at_max_speed: s(p.step_length(plan.scenario.max_speed())),
-            },
-            control_rate_hz: args.rate,
-            output_rate_hz: args.output_rate,
-            duration: plan.scenario.duration(),
-            ticks: report.ticks,
-            samples: samples.len(),
-            segments,
-            distance_travelled: s(report.path_length),
-            displacement: [s(report.final_body.x), s(report.final_body.y)],
-            final_heading: report.final_body.yaw,
-            min_margin: MinMargin {
-                value: s(report.min_margin.0),
-                t: report.min_margin.1,
-            },
-            infeasible: Infeasible {
-                samples: report.infeasible_samples,
-                violations: report.violation_count,
-                first: report
-                    .violations
-                    .iter()
-                    .take(100)
-                    .map(|v| ViolationOut::new(v, lu))
-                    .collect(),
-            },
-            files: [
-                "samples.csv",
-                "summary.json",
-                "gait_diagram.png",
-                "gait_diagram.svg",
-                "margin.png",
-                "margin.svg",
-                "top_view.png",
-                "top_view.svg",
-                "joint_angles.png",
-                "joint_angles.svg",
-            ],
-        }
-    }
-
-    /// The summary for people, naming the directory written.
-    fn text(&self, out: &Path) -> String {
-        let l = self.length_unit;
-        format!(
-            "walk: {} gait, {} swing, cycle {:.3} s, {:.1} s at {} Hz ({} samples written at {} Hz)\n\
-             body travelled {:.1} {l}, ended at ({:.1}, {:.1}) {l} heading {:.2} deg\n\
-             minimum stability margin {:.1} {l} at t = {:.3} s; infeasible samples: {}\n\
-             wrote {}\n",
-            self.gait.name,
-            self.gait.swing,
-            self.gait.cycle_time,
-            self.duration,
-            self.control_rate_hz,
-            self.samples,
-            self.output_rate_hz,
-            self.distance_travelled,
-            self.displacement[0],
-            self.displacement[1],
-            self.final_heading.to_degrees(),
-            self.min_margin.value,
-            self.min_margin.t,
-            self.infeasible.samples,
-            out.display()
-        )
-    }
 }
 
 fn draw_plots(dir: &Path, robot: &LoadedRobot, plan: &Plan, samples: &[TickData]) -> Result<()> {

@@ -196,9 +196,10 @@ class Robot:
         ``body_z`` (m), ``body_roll``, ``body_pitch``, ``body_yaw`` (rad),
         ``<leg>_q<j>`` (rad), ``<leg>_qd<j>`` (rad/s), ``<leg>_foot_x`` … (m),
         ``<leg>_contact`` (bool), ``com_x``, ``com_y`` (m), ``support_vertices``,
-        ``margin`` (m)), ``units`` and ``summary``
-        (ticks, min_margin m and its time s, path_length m, final_body (x m, y m, yaw
-        rad), cycle_time s, tick s, step_height m, duty_factor). Raises ``Infeasible``
+        ``margin`` (m)), ``units`` and ``summary`` (the walk's summary.json structure,
+        lengths in m: ``gait``, ``ticks``, ``distance_travelled``, ``displacement``,
+        ``final_heading`` rad, ``min_margin`` {``value`` m, ``t`` s}, ``infeasible``, …).
+        Raises ``Infeasible``
         when samples violate reach, limits, rates or the singularity margins."""
 
 def simulate(scenario: Union[str, Any, Dict[str, Any]], *, base: Optional[Any] = None) -> Dict[str, Any]:
