@@ -121,7 +121,7 @@ def main() -> None:
         )
     )
     rows.append((f"analytic IK, all branches, {n_batch:,} targets", best_once(lambda: leg.ik(targets)), "", None))
-    rows.append(('`simulate_seed(0.07)` (seed-a70) into numpy', best_once(lambda: hexabot.simulate_seed(0.07)), "", None))
+    rows.append(('`simulate("seed-a70")` into numpy and dicts', best_once(lambda: hexabot.simulate("seed-a70")), "", None))
 
     cpu = platform.processor() or platform.machine()
     try:

@@ -2,7 +2,7 @@
 //!
 //! serde's own `[f64; N]` takes the first N elements of a longer TOML array and drops
 //! the rest without a word, so `gravity = [0, 0, -9.81, 5]` would load. Every fixed-length
-//! field of the leg, robot and scenario files goes through [`array`] (or [`option`], or
+//! field of the leg, robot and scenario files goes through [`array()`] (or [`option`], or
 //! [`list`] for a list of points) instead, which refuses any other count with the count
 //! in the message; the TOML parser adds the file, line and key.
 

@@ -13,7 +13,7 @@
 //! - [`fixed_len`]: fixed-length arrays in files refuse any other count;
 //! - [`leg_file`], [`robot_file`], [`scenario_file`] (with its [`dynamics_table`]),
 //!   [`walk_scenario_file`]: the TOML readers;
-//! - [`header`]: the `NAME [UNIT]` grammar of every CSV header cell; [`column`]: a
+//! - [`header`]: the `NAME [UNIT]` grammar of every CSV header cell; [`mod@column`]: a
 //!   column's name, unit and printing;
 //! - [`leg_samples`], [`walk_samples`]: the columns of the leg experiment's and the
 //!   walk's `samples.csv` (names, units, values per sample);
