@@ -343,6 +343,17 @@ mod tests {
     const FILE_ROUNDING: f64 = 1e-5;
 
     #[test]
+    fn a_bad_leg_entry_names_the_leg_field_and_value() {
+        let text = DEFAULT_ROBOT_TOML.replacen("id = \"lf\"", "id = \"xx\"", 1);
+        let e = parse(&text, "r.toml", None).unwrap_err();
+        assert_eq!((e.file(), e.field(), e.value()), ("r.toml", "leg[1].id", "xx"));
+        assert_eq!(
+            e.to_string(),
+            "r.toml: leg 1 (id = 'xx'): id must be one of lf lm lr rf rm rr"
+        );
+    }
+
+    #[test]
     fn embedded_robot_file_is_the_librarys_default_robot() {
         let file = load(None).unwrap().model;
         let lib = HexapodModel::default_robot();

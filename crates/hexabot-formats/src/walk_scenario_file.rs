@@ -327,3 +327,34 @@ pub fn read(path: &Path) -> Result<WalkScenarioFile> {
         source: at,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn where_a_value_is_becomes_file_and_field() {
+        assert_eq!(
+            split_what("walks/a.toml: segment 2: body_pitch"),
+            ("walks/a.toml".to_string(), "segment[2].body_pitch".to_string())
+        );
+        assert_eq!(
+            split_what("walks/a.toml: step_height"),
+            ("walks/a.toml".to_string(), "step_height".to_string())
+        );
+        assert_eq!(split_what("--speed"), ("--speed".to_string(), String::new()));
+    }
+
+    #[test]
+    fn a_non_positive_duration_names_its_segment() {
+        let e = positive(-1.0, "w.toml: segment 3: duration", "s").unwrap_err();
+        assert_eq!(
+            (e.file(), e.field(), e.value()),
+            ("w.toml", "segment[3].duration", "-1")
+        );
+        assert_eq!(
+            e.to_string(),
+            "w.toml: segment 3: duration = -1 s must be a positive finite number"
+        );
+    }
+}
