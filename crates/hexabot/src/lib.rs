@@ -125,6 +125,7 @@ pub mod ik;
 pub mod integrate;
 pub mod kernels;
 pub mod kinematics;
+pub mod math;
 pub mod model;
 
 pub use hexapod::{HexapodModel, HexapodSpec, HexapodState, LegId, PerLeg};

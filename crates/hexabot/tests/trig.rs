@@ -59,9 +59,9 @@ proptest! {
     }
 
     #[test]
-    fn angles_beyond_the_fast_path_use_std(x in FAST_PATH_BOUND..1e300) {
-        prop_assert_eq!(sin_cos(x), x.sin_cos());
-        prop_assert_eq!(sin_cos(-x), (-x).sin_cos());
+    fn angles_beyond_the_fast_path_use_libm(x in FAST_PATH_BOUND..1e300) {
+        prop_assert_eq!(sin_cos(x), hexabot::math::sin_cos(x));
+        prop_assert_eq!(sin_cos(-x), hexabot::math::sin_cos(-x));
     }
 
     #[test]

@@ -12,6 +12,7 @@
 //!   along the plane's axes (e1, e2), period T:
 //!   x_d = c + a cos(2πt/T) e1 + b sin(2πt/T) e2, counter-clockwise from +e1 toward +e2.
 
+use crate::math;
 use nalgebra::Vector3;
 use std::f64::consts::TAU;
 
@@ -47,7 +48,7 @@ impl VelocityProfile {
                 amplitude,
                 omega,
                 phase,
-            } => amplitude * (omega * t + phase).sin(),
+            } => amplitude * math::sin(omega * t + phase),
         }
     }
 
@@ -61,7 +62,7 @@ impl VelocityProfile {
                 phase,
             } if omega != 0.0 => {
                 let (s, c) = crate::kernels::trig::sin_cos(omega * t + phase);
-                let c0 = if phase == 0.0 { 1.0 } else { phase.cos() };
+                let c0 = if phase == 0.0 { 1.0 } else { math::cos(phase) };
                 (amplitude / omega * (c0 - c), amplitude * s)
             }
             // the closed forms of `displacement` and `velocity`, written out
@@ -88,7 +89,7 @@ impl VelocityProfile {
                     omega * t[3] + phase,
                 ];
                 let (s, c) = crate::kernels::trig::sin_cos_lanes(x);
-                let c0 = if phase == 0.0 { 1.0 } else { phase.cos() };
+                let c0 = if phase == 0.0 { 1.0 } else { math::cos(phase) };
                 let a_over_w = amplitude / omega; // `amplitude / omega * x` is (amplitude / omega) · x
                 let mut out = [(0.0, 0.0); 4];
                 for i in 0..4 {
@@ -128,9 +129,9 @@ impl VelocityProfile {
                 phase,
             } => {
                 if omega == 0.0 {
-                    amplitude * phase.sin() * t
+                    amplitude * math::sin(phase) * t
                 } else {
-                    amplitude / omega * (phase.cos() - (omega * t + phase).cos())
+                    amplitude / omega * (math::cos(phase) - math::cos(omega * t + phase))
                 }
             }
         }
@@ -244,7 +245,7 @@ impl OffAxis {
                 sum
             }
             OffAxis::Perpendicular(u) => (error - u * u.dot(error)).norm_squared(),
-            OffAxis::Along(n) => n.dot(error).powi(2),
+            OffAxis::Along(n) => math::powi(n.dot(error), 2),
             OffAxis::All => error.norm_squared(),
         }
     }
@@ -396,7 +397,7 @@ impl Command {
     /// [`VelocityProfile::Zero`]; for a line, the error perpendicular to it; for an
     /// ellipse, the error normal to its plane.
     pub fn off_axis(&self, start: &Vector3<f64>, error: &Vector3<f64>) -> f64 {
-        self.off_axis_squared(start, error).sqrt()
+        math::sqrt(self.off_axis_squared(start, error))
     }
 
     /// The square of [`off_axis`](Self::off_axis), m² (no square root, for hot loops).
@@ -511,7 +512,7 @@ impl VelocityProfile {
                 amplitude,
                 omega,
                 phase,
-            } => amplitude * omega * (omega * t + phase).cos(),
+            } => amplitude * omega * math::cos(omega * t + phase),
         }
     }
 }

@@ -32,6 +32,7 @@
 //! Finally an optional joint-rate limit scales q̇ uniformly (keeping its direction) so
 //! that max |q̇_i| ≤ limit.
 
+use crate::math;
 use crate::control::command::Target;
 use crate::kinematics::conditioning::{det_gradient, leg_sigma_min};
 use crate::kinematics::geometry::Kinematics;
@@ -381,7 +382,7 @@ fn rates_of(
     let mut damping = base_damping;
     let (mut qd, solve_used) = match control.policy {
         SingularityPolicy::Damp { max_damping } if near => {
-            damping = (base_damping * base_damping + max_damping * max_damping * (1.0 - r * r)).sqrt();
+            damping = math::sqrt(base_damping * base_damping + max_damping * max_damping * (1.0 - r * r));
             out_of_line(damped_solve(j, damping, &v))
         }
         _ if damping > 0.0 => out_of_line(damped_solve(j, damping, &v)),

@@ -44,6 +44,7 @@
 //! Tests check every term against the recursive algorithms on a twin model without the
 //! closed forms (`tests/dynamics.rs`, and this file's unit tests).
 
+use crate::math;
 use crate::kernels::trig::{madd, sin_cos_lanes};
 use nalgebra::{DMatrix, Matrix3, Vector3};
 
@@ -284,7 +285,7 @@ impl ClosedForm {
         // deterministic, well spread configurations (golden-ratio sequence)
         let qs: Vec<Vector3<f64>> = (0..FIT_SAMPLES)
             .map(|k| {
-                let f = |m: f64| ((k as f64 + 0.5) * m).fract() * std::f64::consts::TAU - std::f64::consts::PI;
+                let f = |m: f64| math::fract((k as f64 + 0.5) * m) * std::f64::consts::TAU - std::f64::consts::PI;
                 Vector3::new(
                     f(0.618_033_988_749_895),
                     f(0.754_877_666_246_693),

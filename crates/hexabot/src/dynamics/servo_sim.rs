@@ -17,6 +17,7 @@
 //! energies; the summary gives peak and RMS torque per joint, the largest and RMS foot
 //! error and the time spent saturated.
 
+use crate::math;
 use super::aba::aba_kernel;
 use super::actuator::{Actuator, ActuatorError, JointTarget};
 use super::energy::energies;
@@ -356,8 +357,8 @@ pub fn simulate<const N: usize>(
     }
     let n = samples.len() as f64;
     for (rms, sum) in summary.rms_torque.iter_mut().zip(sum_tau2) {
-        *rms = (sum / n).sqrt();
+        *rms = math::sqrt(sum / n);
     }
-    summary.rms_foot_error = (sum_foot2 / n).sqrt();
+    summary.rms_foot_error = math::sqrt(sum_foot2 / n);
     Ok((samples, summary))
 }

@@ -1,5 +1,6 @@
 //! The XML text both exports share: escaping, comments, numbers, the DH row's origin.
 
+use crate::math;
 use crate::model::{dh_transform, DhFrame};
 use nalgebra::Matrix3;
 
@@ -14,12 +15,12 @@ use nalgebra::Matrix3;
 /// assert!((roll - 0.1).abs() < 1e-12 && (pitch + 0.2).abs() < 1e-12 && (yaw - 0.3).abs() < 1e-12);
 /// ```
 pub fn rpy_from_rotation(r: &Matrix3<f64>) -> [f64; 3] {
-    let pitch = (-r[(2, 0)]).atan2((r[(0, 0)].powi(2) + r[(1, 0)].powi(2)).sqrt());
-    if pitch.cos().abs() < 1e-9 {
-        let yaw = (-r[(0, 1)]).atan2(r[(1, 1)]);
+    let pitch = math::atan2(-r[(2, 0)], math::sqrt(math::powi(r[(0, 0)], 2) + math::powi(r[(1, 0)], 2)));
+    if math::cos(pitch).abs() < 1e-9 {
+        let yaw = math::atan2(-r[(0, 1)], r[(1, 1)]);
         return [0.0, pitch, yaw];
     }
-    [r[(2, 1)].atan2(r[(2, 2)]), pitch, r[(1, 0)].atan2(r[(0, 0)])]
+    [math::atan2(r[(2, 1)], r[(2, 2)]), pitch, math::atan2(r[(1, 0)], r[(0, 0)])]
 }
 
 /// `T_i^{i-1}` at q = 0 of a row: its (translation m, rotation).

@@ -11,6 +11,7 @@
 //! axis is near-singular before anything else), or with a link below the ground (with
 //! the depth). A body whose outline would be below the ground is refused with its depth.
 
+use crate::math;
 use crate::hexapod::robot::{HexapodModel, HexapodState, LegId, PerLeg};
 use crate::ik::IkError;
 use crate::kinematics::singularity::{loci_distances, Locus};
@@ -144,7 +145,7 @@ pub fn legs_ik(
         let tol = &model.limits().singularity;
         // On (or within the margin of) the hip axis q1 is free: near-singular, whatever
         // the IK would make of it.
-        let rho = target.x.hypot(target.y);
+        let rho = math::hypot(target.x, target.y);
         if rho <= tol.coxa_distance {
             return Err(LegPoseError::NearSingular {
                 locus: Locus::FootOnCoxaAxis,

@@ -23,6 +23,7 @@
 //! along the quintic smoothstep σ(u) = 10u³ − 15u⁴ + 6u⁵, u = τ/ramp (zero velocity and
 //! acceleration at both ends), then held to the segment's end.
 
+use crate::math;
 use crate::hexapod::body_pose::BodyPose;
 use nalgebra::{IsometryMatrix3, Rotation3, Translation3};
 use thiserror::Error;
@@ -41,7 +42,7 @@ pub struct BodyCommand {
 impl BodyCommand {
     /// Linear speed √(forward² + lateral²), m/s.
     pub fn speed(&self) -> f64 {
-        self.forward.hypot(self.lateral)
+        math::hypot(self.forward, self.lateral)
     }
 }
 
@@ -69,7 +70,7 @@ impl PlanarPose {
     /// The body pose in the world with the body frame `height` m above the ground, level.
     #[inline]
     pub fn world_from_body(&self, height: f64) -> IsometryMatrix3<f64> {
-        let (s, c) = self.yaw.sin_cos();
+        let (s, c) = math::sin_cos(self.yaw);
         #[rustfmt::skip]
         let r = nalgebra::Matrix3::new(
             c, -s, 0.0,
@@ -98,12 +99,12 @@ impl PlanarPose {
             let a2 = a * a;
             (tau * (1.0 - a2 / 6.0 + a2 * a2 / 120.0), tau * a * (0.5 - a2 / 24.0))
         } else {
-            let (sn, cs) = a.sin_cos();
+            let (sn, cs) = math::sin_cos(a);
             (tau * sn / a, tau * (1.0 - cs) / a)
         };
         let dx = c.forward * s - c.lateral * cc;
         let dy = c.forward * cc + c.lateral * s;
-        let (sy, cy) = self.yaw.sin_cos();
+        let (sy, cy) = math::sin_cos(self.yaw);
         PlanarPose {
             x: self.x + cy * dx - sy * dy,
             y: self.y + sy * dx + cy * dy,
@@ -264,7 +265,7 @@ impl Scenario {
                     return Err(ScenarioError::NonFinite { segment, field, value });
                 }
             }
-            let speed = c.forward.hypot(c.lateral);
+            let speed = math::hypot(c.forward, c.lateral);
             if let Some(e) = out_of(segment, "speed [m/s]", speed, MAX_BODY_SPEED)
                 .or_else(|| out_of(segment, "yaw_rate [rad/s]", c.yaw_rate, MAX_YAW_RATE))
                 .or_else(|| out_of(segment, "duration [s]", seg.duration, MAX_DURATION))

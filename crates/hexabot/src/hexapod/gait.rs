@@ -16,6 +16,7 @@
 //! | ripple | 2/3 | one leg per side, rear to front; the right side half a cycle after the left, each right swing starting half-way through a left one (Ferrell 1995) |
 //! | wave | 5/6 | one leg at a time: LR, LM, LF, RR, RM, RF |
 
+use crate::math;
 use crate::hexapod::robot::{LegId, PerLeg};
 use thiserror::Error;
 
@@ -131,7 +132,7 @@ impl Gait {
             // Wave: swings start at LR 0, LM 1/6, LF 2/6, RR 3/6, RM 4/6, RF 5/6.
             GaitKind::Wave => {
                 let start = [2.0, 1.0, 0.0, 5.0, 4.0, 3.0];
-                (5.0 / 6.0, start.map(|s: f64| (5.0 / 6.0 - s / 6.0).rem_euclid(1.0)))
+                (5.0 / 6.0, start.map(|s: f64| math::rem_euclid(5.0 / 6.0 - s / 6.0, 1.0)))
             }
             // Ripple (Ferrell 1995; mithi/hexapod): each side a rear-to-front wave of
             // swings a third of a cycle long, back to back; the right side half a cycle
@@ -139,12 +140,12 @@ impl Gait {
             // Swing starts: LR 0, LM 1/3, LF 2/3; RR 1/2, RM 5/6, RF 1/6.
             GaitKind::Ripple => {
                 let start = [2.0 / 3.0, 1.0 / 3.0, 0.0, 1.0 / 6.0, 5.0 / 6.0, 0.5];
-                (2.0 / 3.0, start.map(|s: f64| (2.0 / 3.0 - s).rem_euclid(1.0)))
+                (2.0 / 3.0, start.map(|s: f64| math::rem_euclid(2.0 / 3.0 - s, 1.0)))
             }
             // Tetrapod: pairs {LR, RM}, {LM, RF}, {LF, RR} swing at 0, 1/3, 2/3.
             GaitKind::Tetrapod => {
                 let start = [2.0 / 3.0, 1.0 / 3.0, 0.0, 1.0 / 3.0, 0.0, 2.0 / 3.0];
-                (2.0 / 3.0, start.map(|s: f64| (2.0 / 3.0 - s).rem_euclid(1.0)))
+                (2.0 / 3.0, start.map(|s: f64| math::rem_euclid(2.0 / 3.0 - s, 1.0)))
             }
         };
         Gait {
@@ -165,7 +166,7 @@ impl Gait {
     #[inline]
     pub fn leg_phase(&self, leg: LegId, cycle_phase: f64) -> LegPhase {
         // frac(cycle_phase + offset) with one floor (offsets lie in [0, 1)).
-        let mut p = cycle_phase - cycle_phase.floor() + self.phase_offsets[leg];
+        let mut p = cycle_phase - math::floor(cycle_phase) + self.phase_offsets[leg];
         if p >= 1.0 {
             p -= 1.0;
         }

@@ -11,6 +11,7 @@
 //! poses, a positive mass, an outline polygon, a standing pose that the legs reach inside
 //! their limits and away from singularities) and is immutable afterwards.
 
+use crate::math;
 use crate::kinematics::geometry::LegGeometry;
 use crate::kinematics::singularity::{loci_distances, Tolerance};
 use crate::model::LegModel;
@@ -245,7 +246,7 @@ impl RobotLeg {
     /// The standing configuration's seed: the hip pointing at the target, femur a little up,
     /// the knee bent down (front coxa branch, knee above the femur–foot line).
     pub fn standing_seed(target_in_base: &Vector3<f64>) -> Vector3<f64> {
-        Vector3::new(target_in_base.y.atan2(target_in_base.x), 0.3, -1.7)
+        Vector3::new(math::atan2(target_in_base.y, target_in_base.x), 0.3, -1.7)
     }
 
     /// [`RobotLeg::ik_seeded`] with the standing seed.
@@ -782,7 +783,7 @@ pub fn default_spec() -> HexapodSpec {
                 name: "hexabot-leg".into(),
                 model: leg_model.clone(),
                 body_from_leg_base: mount_pose([x, y, 0.0], [0.0, 0.0, yaw]),
-                neutral_foot_xy_in_body: Vector2::new(x + REACH * yaw.cos(), y + REACH * yaw.sin()),
+                neutral_foot_xy_in_body: Vector2::new(x + REACH * math::cos(yaw), y + REACH * math::sin(yaw)),
             }
         })
         .collect();

@@ -21,6 +21,7 @@
 //! level plane's support polygon that the centre of mass falls beyond, towards the side
 //! named in the body frame.
 
+use crate::math;
 use crate::hexapod::body_trajectory::PlanarPose;
 use crate::hexapod::robot::{HexapodModel, LegId, PerLeg};
 use crate::hexapod::support_polygon::SupportPolygon;
@@ -87,7 +88,7 @@ fn side_of(direction: f64) -> &'static str {
         "right",
         "front right",
     ];
-    let eighth = (direction / std::f64::consts::FRAC_PI_4).round().rem_euclid(8.0) as usize;
+    let eighth = math::rem_euclid(math::round(direction / std::f64::consts::FRAC_PI_4), 8.0) as usize;
     SIDES[eighth.min(7)]
 }
 
@@ -140,7 +141,7 @@ pub fn settle(model: &HexapodModel, q: &PerLeg<Vector3<f64>>, place: &PlanarPose
     }
     let Some(rest) = best_stable else {
         let plane = best_any.ok_or(SettleError::NoSupport)?;
-        let direction = plane.outward.y.atan2(plane.outward.x);
+        let direction = math::atan2(plane.outward.y, plane.outward.x);
         return Err(SettleError::Tips {
             side: side_of(direction),
             direction,
@@ -149,8 +150,8 @@ pub fn settle(model: &HexapodModel, q: &PerLeg<Vector3<f64>>, place: &PlanarPose
         });
     };
     let n = rest.normal;
-    let roll = n.y.atan2(n.z);
-    let pitch = (-n.x).atan2(n.y.hypot(n.z));
+    let roll = math::atan2(n.y, n.z);
+    let pitch = math::atan2(-n.x, math::hypot(n.y, n.z));
     let rotation = Rotation3::from_euler_angles(roll, pitch, place.yaw);
     let height = -(rotation * rest.point).z;
     Ok(Settled {

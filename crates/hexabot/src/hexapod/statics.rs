@@ -16,6 +16,7 @@
 //! leg's base frame: the body is taken as level (the walk's body is), the legs' own
 //! weights are in W and in RNEA both, as they are on a real robot.
 
+use crate::math;
 use crate::dynamics::inverse_dynamics;
 use crate::hexapod::mass::centre_of_mass;
 use crate::hexapod::robot::{feet_in_world, HexapodModel, HexapodState, LegId, PerLeg};
@@ -77,7 +78,7 @@ pub fn stance_loads(
     // relative to its scale, a singular A A^T has feet on a line
     let scale = aat.abs().max();
     let lambda = match aat.try_inverse() {
-        Some(inv) if down.len() >= 3 && aat.determinant().abs() > 1e-12 * scale.powi(3) => {
+        Some(inv) if down.len() >= 3 && aat.determinant().abs() > 1e-12 * math::powi(scale, 3) => {
             inv * Vector3::new(weight, 0.0, 0.0)
         }
         _ => return Err(StanceError::NoSupport { feet: down.len() }),

@@ -16,6 +16,7 @@
 //! vertically. The Bézier and the cycloid leave and land with zero horizontal velocity;
 //! the cycloid also with zero vertical velocity (a soft touch-down).
 
+use crate::math;
 use nalgebra::Vector3;
 use std::f64::consts::PI;
 
@@ -62,7 +63,7 @@ impl SwingPath {
         let s = s.clamp(0.0, 1.0);
         match self {
             SwingPath::Ellipse => {
-                let (sn, cs) = (PI * s).sin_cos();
+                let (sn, cs) = math::sin_cos(PI * s);
                 (((1.0 - cs) / 2.0, sn), (PI * sn / 2.0, PI * cs))
             }
             SwingPath::Bezier => (
@@ -70,7 +71,7 @@ impl SwingPath {
                 (6.0 * s * (1.0 - s), 4.0 - 8.0 * s),
             ),
             SwingPath::Cycloid => {
-                let (sn, cs) = (2.0 * PI * s).sin_cos();
+                let (sn, cs) = math::sin_cos(2.0 * PI * s);
                 ((s - sn / (2.0 * PI), (1.0 - cs) / 2.0), (1.0 - cs, PI * sn))
             }
         }

@@ -46,6 +46,7 @@
 //!
 //! The tick allocates nothing; [`Walker::tick`] returns a [`TickData`] by value.
 
+use crate::math;
 use crate::control::command::Target;
 use crate::control::resolved_rate::{joint_rates_with, solve, Controller, RateControl, SingularityPolicy, Threshold};
 use crate::hexapod::body_pose::BodyPose;
@@ -421,7 +422,7 @@ struct Level {
 impl Level {
     #[inline(always)]
     fn new(p: &PlanarPose, height: f64, offset: &BodyPose) -> Self {
-        let (s, c) = p.yaw.sin_cos();
+        let (s, c) = math::sin_cos(p.yaw);
         let t = offset.translation; // in the heading frame
         let attitude = (offset.roll != 0.0 || offset.pitch != 0.0 || offset.yaw != 0.0)
             .then(|| *Rotation3::from_euler_angles(offset.roll, offset.pitch, offset.yaw).matrix());
@@ -473,7 +474,7 @@ impl Level {
 
 #[inline(always)]
 fn angle_from_zero_or_pi(a: f64) -> f64 {
-    let m = a.rem_euclid(PI);
+    let m = math::rem_euclid(a, PI);
     m.min(PI - m)
 }
 
@@ -513,7 +514,7 @@ impl<'a> Walker<'a> {
             swing_end: foothold,
             held,
             limits,
-            sin_knee_margin: model.limits().singularity.knee_angle.min(FRAC_PI_2).sin(),
+            sin_knee_margin: math::sin(model.limits().singularity.knee_angle.min(FRAC_PI_2)),
             body: scenario.pose_at(0.0),
             body_offset: scenario.body_pose_at(0.0),
             next_target: foothold,
@@ -573,7 +574,7 @@ impl<'a> Walker<'a> {
         let t_mid = t_touchdown + 0.5 * p.gait.duty_factor * p.cycle_time;
         let pose = self.scenario.pose_at(t_mid);
         let n = self.model.leg(leg).neutral_foot_in_body;
-        let (s, c) = pose.yaw.sin_cos();
+        let (s, c) = math::sin_cos(pose.yaw);
         Vector3::new(pose.x + c * n.x - s * n.y, pose.y + s * n.x + c * n.y, 0.0)
     }
 
@@ -701,7 +702,7 @@ impl<'a> Walker<'a> {
             }
             // det J = −L2·L3·sin a3·rho, and |rho| = hypot(foot x, foot y) since the foot is
             // (c1 rho, s1 rho, ·): |sin a3| without more trigonometry.
-            let rho = (foot_in_base.x * foot_in_base.x + foot_in_base.y * foot_in_base.y).sqrt();
+            let rho = math::sqrt(foot_in_base.x * foot_in_base.x + foot_in_base.y * foot_in_base.y);
             let det = kin.det;
             let sin_knee = if rho > 0.0 {
                 det.abs() / (g.l2 * g.l3 * rho)
@@ -865,7 +866,7 @@ pub fn run(
     mut sink: impl FnMut(&TickData),
 ) -> Result<WalkReport, WalkParamError> {
     let mut walker = Walker::new(model, params, scenario)?;
-    let n = (scenario.duration() / params.tick).round() as u64 + 1;
+    let n = math::round(scenario.duration() / params.tick) as u64 + 1;
     let mut report = WalkReport {
         ticks: n,
         min_margin: (f64::INFINITY, 0.0),
@@ -891,7 +892,7 @@ pub fn run(
             }
         }
         if let Some(l) = last {
-            report.path_length += (d.body.x - l.x).hypot(d.body.y - l.y);
+            report.path_length += math::hypot(d.body.x - l.x, d.body.y - l.y);
         }
         last = Some(d.body);
         report.final_body = d.body;

@@ -18,6 +18,7 @@
 //! branches coincide and are listed once. A target exactly on the coxa axis (x = y = 0)
 //! leaves q1 free: the caller's q1 is used and [`SolutionSet::q1_free`] is set.
 
+use crate::math;
 use super::{
     check_target_finite, fit_revolute, limits3, wrap_angle, Branch, Coxa, IkError, IkSolution, IkSolver, Knee,
 };
@@ -91,7 +92,7 @@ impl SolutionSet {
     /// assert!((set.nearest(&q).q - q).norm() < 1e-9);
     /// ```
     pub fn nearest(&self, q: &Vector3<f64>) -> &BranchSolution {
-        let dist = |s: &BranchSolution| -> f64 { (0..3).map(|i| wrap_angle(s.q[i] - q[i]).powi(2)).sum() };
+        let dist = |s: &BranchSolution| -> f64 { (0..3).map(|i| math::powi(wrap_angle(s.q[i] - q[i]), 2)).sum() };
         let mut best = &self.solutions[0];
         for s in &self.solutions[1..self.len] {
             let better_limits = s.within_limits && !best.within_limits;
@@ -157,7 +158,7 @@ fn solve_all_body(
     let (x, y, z) = (target_in_base.x, target_in_base.y, target_in_base.z);
     let [t1, t2, t3] = g.offsets;
     let h = z - g.r0; // target height above the femur joint's plane
-    let rxy = (x * x + y * y).sqrt(); // distance from the coxa axis
+    let rxy = math::sqrt(x * x + y * y); // distance from the coxa axis
     let q1_free = rxy == 0.0;
     let (a_abs, b_abs) = (g.l2.abs(), g.l3.abs());
     let (min_reach, max_reach) = ((a_abs - b_abs).abs(), a_abs + b_abs);
@@ -188,10 +189,10 @@ fn solve_all_body(
             // beyond sqrt(f64::MAX) the squares overflow: hypot-style, from x and y
             // again (rxy is inf then); beyond f64 itself, the largest double
             let d = if d2.is_finite() {
-                d2.sqrt()
+                math::sqrt(d2)
             } else {
-                let rho = if c == 0 { x.hypot(y) } else { -x.hypot(y) };
-                (rho - g.l1).hypot(h).min(f64::MAX)
+                let rho = if c == 0 { math::hypot(x, y) } else { -math::hypot(x, y) };
+                math::hypot(rho - g.l1, h).min(f64::MAX)
             };
             let gap = (min_reach - d).max(d - max_reach);
             if gap > slack {
@@ -202,12 +203,12 @@ fn solve_all_body(
             }
             c3 = c3.clamp(-1.0, 1.0); // on the shell to within REACH_RTOL (or unused)
         }
-        let s3 = ((1.0 - c3) * (1.0 + c3)).sqrt();
+        let s3 = math::sqrt((1.0 - c3) * (1.0 + c3));
         let k1 = g.l2 + g.l3 * c3;
         // FK residual in closed form: the foot lands at distance sqrt(k1² + k2²) from the
         // femur joint, in the target's direction
-        let reach = (k1 * k1 + g.l3 * g.l3 * (s3 * s3)).sqrt();
-        residual[c] = (d2.sqrt() - reach).abs();
+        let reach = math::sqrt(k1 * k1 + g.l3 * g.l3 * (s3 * s3));
+        residual[c] = (math::sqrt(d2) - reach).abs();
         let side = if u >= 0.0 { 1.0 } else { -1.0 };
         up_sign[c] = -l2l3_sign * side; // s3 = up_sign·|s3| on the knee-up branch
         s3_abs[c] = s3;

@@ -15,6 +15,7 @@
 //! iterations where Newton and Levenberg–Marquardt need a handful: the baseline the other
 //! solvers are measured against (README, "Inverse kinematics").
 
+use crate::math;
 use super::numeric::{dispatch, finish, positive, project, Chain, Dispatch, Outcome};
 use super::{check_target, IkError, IkSolution, IkSolver, DEFAULT_TOLERANCE_M};
 use crate::model::LegModel;
@@ -86,7 +87,7 @@ where
         }
         if iterations == opts.max_iterations || !cost.is_finite() {
             return Outcome {
-                residual: (2.0 * best_cost).sqrt(),
+                residual: math::sqrt(2.0 * best_cost),
                 converged: false,
                 iterations,
                 q: best_theta,
@@ -109,7 +110,7 @@ impl IkSolver for GradientDescent {
         self.validate()?;
         check_target(target_in_base)?;
         model.check_joints(seed, false)?;
-        let tolerance = (2.0 * self.threshold).sqrt();
+        let tolerance = math::sqrt(2.0 * self.threshold);
         match dispatch(model) {
             Dispatch::Closed(c) => {
                 let out = core(&c, target_in_base, Vector3::from_column_slice(seed), self);

@@ -16,6 +16,7 @@
 //! 1e10·‖J‖²_F, or when 8 iterations cut ‖e‖² by less than 10 %. Every step is
 //! projected into the joint limits.
 
+use crate::math;
 use super::numeric::{
     self, dispatch, finish, j_jt, positive, project, Chain, ClosedForm, ClosedFormInline, Dispatch, Outcome,
 };
@@ -189,7 +190,7 @@ where
         }
         if cost < tol2 {
             return Outcome {
-                residual: cost.sqrt(),
+                residual: math::sqrt(cost),
                 converged: true,
                 iterations,
                 q,
@@ -205,7 +206,7 @@ where
     }
     let (cost, q) = best.expect("at least one start ran");
     Outcome {
-        residual: cost.sqrt(),
+        residual: math::sqrt(cost),
         converged: false,
         iterations,
         q,

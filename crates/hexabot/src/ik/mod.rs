@@ -32,6 +32,7 @@ pub use gradient::GradientDescent;
 pub use lm::LevenbergMarquardt;
 pub use newton::Newton;
 
+use crate::math;
 use crate::model::domain::MAX_LENGTH;
 use crate::model::error::ModelError;
 use crate::model::{JointLimits, LegModel};
@@ -113,7 +114,7 @@ impl Branch {
         let a3 = q.z + g.offsets[2];
         let u = rho - g.l1; // foot's coordinate along the leg plane's x from the femur joint
         let side = if u >= 0.0 { 1.0 } else { -1.0 };
-        let up = -(g.l2 * g.l3) * a3.sin() * side >= 0.0;
+        let up = -(g.l2 * g.l3) * math::sin(a3) * side >= 0.0;
         Branch {
             coxa: if rho >= 0.0 { Coxa::Front } else { Coxa::Back },
             knee: if up { Knee::Up } else { Knee::Down },
@@ -343,7 +344,7 @@ pub(crate) fn wrap_angle(a: f64) -> f64 {
     if a > -3.0 * PI && a <= -PI {
         return a + TAU;
     }
-    let w = a - TAU * (a / TAU).round();
+    let w = a - TAU * math::round(a / TAU);
     if w <= -PI {
         w + TAU
     } else {
@@ -360,14 +361,14 @@ pub(crate) fn fit_revolute(value: f64, lim: &JointLimits) -> Result<f64, (LimitS
         return Ok(value);
     }
     // the smallest representative ≥ lower
-    let k = ((lim.lower - value) / TAU).ceil();
+    let k = math::ceil((lim.lower - value) / TAU);
     let v = value + k * TAU;
     if lim.contains(v) {
         return Ok(v);
     }
     // circular distances to the two bounds
-    let below = (lim.lower - value).rem_euclid(TAU); // turning up to reach lower
-    let above = (value - lim.upper).rem_euclid(TAU); // turning down to reach upper
+    let below = math::rem_euclid(lim.lower - value, TAU); // turning up to reach lower
+    let above = math::rem_euclid(value - lim.upper, TAU); // turning down to reach upper
     if below <= above {
         Err((LimitSide::Lower, lim.lower))
     } else {

@@ -8,6 +8,7 @@
 //! [`LevenbergMarquardt`](super::LevenbergMarquardt) fixes. Each step is projected into
 //! the joint limits.
 
+use crate::math;
 use super::numeric::{dispatch, finish, positive, project, Chain, Dispatch, Outcome};
 use super::{check_target, IkError, IkSolution, IkSolver, DEFAULT_TOLERANCE_M};
 use crate::kinematics::jacobian::RANK_RTOL;
@@ -65,7 +66,7 @@ where
         }
         if cost < tol2 {
             return Outcome {
-                residual: cost.sqrt(),
+                residual: math::sqrt(cost),
                 converged: true,
                 iterations,
                 q,
@@ -75,7 +76,7 @@ where
         // without limits) ends the run at the best iterate
         if iterations == opts.max_iterations || !cost.is_finite() {
             return Outcome {
-                residual: best_cost.sqrt(),
+                residual: math::sqrt(best_cost),
                 converged: false,
                 iterations,
                 q: best_q,
@@ -85,7 +86,7 @@ where
         let n = jac.ncols();
         let scale = jac.norm();
         let square = (n == 3).then(|| Matrix3::from_fn(|r, c| jac[(r, c)]));
-        let regular = square.filter(|m| m.determinant().abs() > SINGULAR_DET_RTOL * (scale / 3f64.sqrt()).powi(3));
+        let regular = square.filter(|m| m.determinant().abs() > SINGULAR_DET_RTOL * math::powi(scale / math::sqrt(3.0), 3));
         let step: Vec<f64> = match regular.and_then(|m| m.try_inverse()) {
             Some(inv) => (inv * e).iter().copied().collect(),
             None => {

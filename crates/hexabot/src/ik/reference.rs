@@ -35,6 +35,7 @@
 //! J̇q̇ = (−c1 ρ w1² − 2 s1 ρ̇ w1 + c1 ρ̈₀,  −s1 ρ w1² + 2 c1 ρ̇ w1 + s1 ρ̈₀,  z̈₀)
 //! ```
 
+use crate::math;
 use crate::control::command::Command;
 use crate::dynamics::JointTarget;
 use crate::ik::{limits3, solve_all, wrap_angle, Branch, IkError};
@@ -223,7 +224,7 @@ pub fn reference_at(
     // the closed-form solution nearest the previous sample in joint distance on the
     // circle, whatever its limits (a far in-limits branch would be a jump, not a path)
     let set = solve_all(g, limits, position, q_prev.x).map_err(PathProblem::Ik)?;
-    let dist = |q: &Vector3<f64>| (0..3).map(|j| wrap_angle(q[j] - q_prev[j]).powi(2)).sum::<f64>();
+    let dist = |q: &Vector3<f64>| (0..3).map(|j| math::powi(wrap_angle(q[j] - q_prev[j]), 2)).sum::<f64>();
     let mut best = &set.as_slice()[0];
     for s in &set.as_slice()[1..] {
         if dist(&s.q) < dist(&best.q) {
@@ -232,7 +233,7 @@ pub fn reference_at(
     }
     if seed == Seed::PreviousSample {
         // the four solution families are separated by the loci sin a3 = 0 and ρ = 0
-        let s3 = |q: &Vector3<f64>| (q.z + g.offsets[2]).sin();
+        let s3 = |q: &Vector3<f64>| math::sin(q.z + g.offsets[2]);
         if s3(&best.q) * s3(q_prev) < 0.0 {
             return Err(PathProblem::CrossedLocus {
                 locus: Locus::KneeStraightOrFolded,
@@ -381,10 +382,11 @@ pub fn ik_reference(
         q_prev = target.q;
         targets.push(target);
     }
-    let start_offset = (0..3)
-        .map(|j| wrap_angle(targets[0].q[j] - q0[j]).powi(2))
-        .sum::<f64>()
-        .sqrt();
+    let start_offset = math::sqrt(
+        (0..3)
+            .map(|j| math::powi(wrap_angle(targets[0].q[j] - q0[j]), 2))
+            .sum::<f64>(),
+    );
     Ok(IkReference {
         branch: first_branch.unwrap_or(Branch::ALL[0]),
         branch_changes,

@@ -16,8 +16,8 @@
 //! 3. **Quadrant** k mod 4 swaps sine and cosine and flips signs by bit masks, no branches.
 //!
 //! The fast path holds for |x| ≤ [`FAST_PATH_BOUND`] (10⁶ rad, so |k| < 2²⁰); beyond it, or
-//! for a non-finite x, the lane falls back to `f64::sin_cos` (one well-predicted branch
-//! per call, never taken for joint angles). Accuracy, tested against `f64::sin_cos` over
+//! for a non-finite x, the lane falls back to [`math::sin_cos`] (libm; one well-predicted
+//! branch per call, never taken for joint angles). Accuracy, tested against `f64::sin_cos` over
 //! random angles in `tests/trig.rs`: at most [`MAX_ULP_ERROR`] ulp from std, provided the angle is not
 //! within 1e-14 rad of a multiple of π/2 at |k| ≈ 2²⁰ (the reduction's absolute error is
 //! below 1e-30 rad·|k|/10⁶, so near a zero of sin or cos the error is absolute, not
@@ -32,10 +32,11 @@
 // the constants keep the digits as published by fdlibm and cephes; rustc rounds them
 #![allow(clippy::excessive_precision)]
 
+use crate::math;
 use super::dispatch::{dispatch, path, Path};
 use std::f64::consts::FRAC_2_PI;
 
-/// Largest |x| (rad) served by the polynomial path; larger angles use `f64::sin_cos`.
+/// Largest |x| (rad) served by the polynomial path; larger angles use [`math::sin_cos`].
 pub const FAST_PATH_BOUND: f64 = 1.0e6;
 
 /// Accuracy bound of the fast path: the largest distance from `f64::sin_cos`, in units in
@@ -114,19 +115,19 @@ pub fn sin_cos_lane(x: f64) -> (f64, f64) {
     (f64::from_bits(s ^ sin_sign), f64::from_bits(c ^ cos_sign))
 }
 
-/// `(sin x, cos x)` for one angle in rad: the fast path, or `f64::sin_cos` beyond
-/// [`FAST_PATH_BOUND`] and for non-finite x.
+/// `(sin x, cos x)` for one angle in rad: the fast path, or [`math::sin_cos`] (libm)
+/// beyond [`FAST_PATH_BOUND`] and for non-finite x.
 ///
 /// ```
-/// let (s, c) = hexabot::kernels::trig::sin_cos(1.0e7); // beyond the fast path: std
-/// assert_eq!((s, c), 1.0e7f64.sin_cos());
+/// let (s, c) = hexabot::kernels::trig::sin_cos(1.0e7); // beyond the fast path: libm
+/// assert_eq!((s, c), hexabot::math::sin_cos(1.0e7));
 /// ```
 #[inline]
 pub fn sin_cos(x: f64) -> (f64, f64) {
     if x.abs() <= FAST_PATH_BOUND {
         sin_cos_lane(x)
     } else {
-        x.sin_cos()
+        math::sin_cos(x)
     }
 }
 
@@ -172,7 +173,7 @@ pub fn sin_cos_lanes<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
     for i in 0..N {
         (s[i], c[i]) = sin_cos_lane(x[i]);
     }
-    // NaN fails the comparison too, so non-finite angles also take std's path; `&`, not
+    // NaN fails the comparison too, so non-finite angles also take libm's path; `&`, not
     // `&&`: no branch per lane
     if !x.iter().fold(true, |ok, v| ok & (v.abs() <= FAST_PATH_BOUND)) {
         for i in 0..N {
@@ -295,7 +296,7 @@ unsafe fn sin_cos4_avx2(x: [f64; 4]) -> ([f64; 4], [f64; 4]) {
     }
     let v = _mm256_loadu_pd(x.as_ptr());
     let abs = _mm256_andnot_pd(_mm256_set1_pd(-0.0), v);
-    // any lane beyond the fast path, or NaN (unordered compares true): std for all four
+    // any lane beyond the fast path, or NaN (unordered compares true): libm for all four
     if _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_NLE_UQ>(abs, _mm256_set1_pd(FAST_PATH_BOUND))) != 0 {
         let mut s = [0.0; 4];
         let mut c = [0.0; 4];

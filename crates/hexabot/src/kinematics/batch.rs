@@ -11,7 +11,7 @@
 //! ([`dispatch`](crate::kernels::dispatch)); every path gives the same bits. The results
 //! equal the scalar closed forms of [`LegGeometry`] to rounding (`tests/batch.rs`). A
 //! group of lanes holding an angle beyond the trigonometric fast path
-//! ([`FAST_PATH_BOUND`]) goes to `f64::sin_cos`, lane by lane.
+//! ([`FAST_PATH_BOUND`]) goes to [`math::sin_cos`](crate::math::sin_cos), lane by lane.
 //!
 //! [`FAST_PATH_BOUND`]: crate::kernels::trig::FAST_PATH_BOUND
 //!

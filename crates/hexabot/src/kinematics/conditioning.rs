@@ -12,6 +12,7 @@
 //! ∂det/∂q1 = 0, ∂det/∂q2 = −L2 L3 s3 ∂rho/∂q2 = L2 L3 s3 (L2 s2 + L3 s23),
 //! ∂det/∂q3 = −L2 L3 (c3 rho − s3 L3 s23).
 
+use crate::math;
 use crate::kernels::trig::sin_cos3;
 use crate::LegGeometry;
 use nalgebra::{Matrix3, Vector3};
@@ -35,9 +36,9 @@ pub fn leg_singular_values(j: &Matrix3<f64>) -> [f64; 3] {
     let (g11, g12, g22) = (a.dot(&a), a.dot(&b), b.dot(&b));
     let half_tr = 0.5 * (g11 + g22);
     let det = (g11 * g22 - g12 * g12).max(0.0);
-    let lmax = half_tr + (half_tr * half_tr - det).max(0.0).sqrt();
+    let lmax = half_tr + math::sqrt((half_tr * half_tr - det).max(0.0));
     let lmin = if lmax > 0.0 { det / lmax } else { 0.0 };
-    let (p, q) = (lmax.sqrt(), lmin.sqrt());
+    let (p, q) = (math::sqrt(lmax), math::sqrt(lmin));
     // Sort the three: p ≥ q, hip anywhere.
     if hip >= p {
         [hip, p, q]
@@ -66,9 +67,9 @@ pub fn leg_sigma_min(j: &Matrix3<f64>) -> f64 {
     let (g11, g12, g22) = (a.dot(&a), a.dot(&b), b.dot(&b));
     let half_tr = 0.5 * (g11 + g22);
     let det = (g11 * g22 - g12 * g12).max(0.0);
-    let lmax = half_tr + (half_tr * half_tr - det).max(0.0).sqrt();
+    let lmax = half_tr + math::sqrt((half_tr * half_tr - det).max(0.0));
     let lmin = if lmax > 0.0 { det / lmax } else { 0.0 };
-    hip2.min(lmin).sqrt()
+    math::sqrt(hip2.min(lmin))
 }
 
 /// Gradient of det J with respect to q, m³/rad (closed form of the module docs).

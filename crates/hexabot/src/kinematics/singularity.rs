@@ -13,6 +13,7 @@
 //! (`docs/conventions.md`, errata). For other chains only the numeric rank and the
 //! smallest singular value are reported.
 
+use crate::math;
 use crate::kinematics::jacobian::{numeric_rank, position_jacobian, position_singular_values};
 use crate::model::error::ModelError;
 use crate::model::LegModel;
@@ -144,7 +145,7 @@ impl Classification {
 
 /// Angle of `a` from the nearest multiple of π, rad, in [0, π/2].
 fn angle_from_zero_or_pi(a: f64) -> f64 {
-    let m = a.rem_euclid(PI); // [0, π)
+    let m = math::rem_euclid(a, PI); // [0, π)
     m.min(PI - m)
 }
 

@@ -5,6 +5,7 @@
 //! (the report's eq. in section 3; `docs/conventions.md`, "DH convention").
 //! A revolute joint adds its variable to `theta`, a prismatic joint to `r`.
 
+use crate::math;
 use nalgebra::{IsometryMatrix3, Matrix3, Rotation3, Translation3};
 
 /// What a DH row's joint does.
@@ -47,8 +48,8 @@ impl JointKind {
 /// assert!((t[(1, 2)] + 1.0).abs() < 1e-15);
 /// ```
 pub fn dh_transform(d: f64, alpha: f64, r: f64, theta: f64) -> IsometryMatrix3<f64> {
-    let (sa, ca) = alpha.sin_cos();
-    let (st, ct) = theta.sin_cos();
+    let (sa, ca) = math::sin_cos(alpha);
+    let (st, ct) = math::sin_cos(theta);
     // RotX(alpha)·TransX(d)·RotZ(theta)·TransZ(r), multiplied out (report, section 3)
     #[rustfmt::skip]
     let rot = Matrix3::new(

@@ -7,6 +7,7 @@
 //! and its principal moments obeying the triangle inequalities (I_a + I_b ≥ I_c for every
 //! pair), the conditions for the tensor to belong to some real body.
 
+use crate::math;
 use crate::model::error::InertialProblem;
 use nalgebra::{Matrix3, Vector3};
 
@@ -146,7 +147,7 @@ impl Inertial {
                 unit: "kg",
             });
         }
-        let [x2, y2, z2] = [extents.x.powi(2), extents.y.powi(2), extents.z.powi(2)];
+        let [x2, y2, z2] = [math::powi(extents.x, 2), math::powi(extents.y, 2), math::powi(extents.z, 2)];
         let k = mass / 12.0;
         let inertial = Self::new(
             mass,
@@ -216,7 +217,7 @@ impl JointFriction {
         let coulomb = if self.coulomb == 0.0 {
             0.0
         } else {
-            self.coulomb * (qd / COULOMB_SMOOTHING).tanh()
+            self.coulomb * math::tanh(qd / COULOMB_SMOOTHING)
         };
         -self.viscous * qd - coulomb
     }

@@ -2,6 +2,7 @@
 //! controller and policy, what is recorded) and its validation, once, with the field and
 //! the value of anything wrong ([`ScenarioError`]).
 
+use crate::math;
 use crate::control::command::{Command, VelocityProfile};
 use crate::control::resolved_rate::{Controller, RateControl, SingularityPolicy, Threshold};
 use crate::integrate::Integrator;
@@ -146,7 +147,7 @@ impl Scenario {
 
     /// Number of steps N = round(duration / dt).
     pub fn steps(&self) -> u64 {
-        (self.duration / self.dt).round() as u64
+        math::round(self.duration / self.dt) as u64
     }
 
     /// Check every number once; [`simulate`](super::simulate) calls it.

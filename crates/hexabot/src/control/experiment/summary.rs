@@ -6,6 +6,7 @@
 //! command, the final position error, and what the policy did ([`PolicyReport`]).
 //! Nothing in the [`Summary`] is NaN.
 
+use crate::math;
 use super::sample::Sample;
 use super::scenario::Scenario;
 use crate::control::command::OffAxis;
@@ -328,11 +329,11 @@ impl Accumulator {
             max_joint_rate: self.max_rate,
             max_joint_rate_joint: self.max_rate_joint,
             max_path_deviation: AtTime {
-                value: self.max_dev.value.sqrt(),
+                value: math::sqrt(self.max_dev.value),
                 t: self.max_dev.t,
             },
             max_off_axis: AtTime {
-                value: self.max_off.value.sqrt(),
+                value: math::sqrt(self.max_off.value),
                 t: self.max_off.t,
             },
             departed: self.departed,
