@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # The project's test command (README, .ci/run): installs what the tests need on a fresh
-# machine, runs every test of the workspace, then the outside checks (scripts/check_*.py:
-# MuJoCo, Pinocchio and check_urdf on the exported MJCF/URDF, the servo runs in MuJoCo, the seed's
-# run in plain Python).
+# machine, runs every test of the workspace, the library's again without std, then the
+# outside checks (scripts/check_*.py: MuJoCo, Pinocchio and check_urdf on the exported
+# MJCF/URDF, the servo runs in MuJoCo, the seed's run in plain Python).
 #
 # Needs: Rust (cargo); chromium at /usr/bin/chromium (or $CHROMIUM), node and npm for the
 # browser test of `hexabot view`; python3 with its venv module for the outside checks.
@@ -61,6 +61,22 @@ fi
 
 export HEXABOT_BROWSER_TEST=required
 cargo test --workspace --locked
+
+# The library without the standard library (no_std + alloc, for a microcontroller;
+# docs/guide/microcontroller.md): its lints, with and without serde, then its tests with
+# that feature set. tests/no_std_bits.rs compares the no_std build's results bit for bit
+# with those the std build's run just above wrote.
+echo "== crates/hexabot without std (clippy, cargo test --no-default-features)"
+cargo clippy -p hexabot --no-default-features --locked -- -D warnings
+cargo clippy -p hexabot --no-default-features --features serde --locked -- -D warnings
+HEXABOT_NO_STD_BITS=required cargo test -p hexabot --no-default-features --locked --lib --tests
+# The same library for a microcontroller (Cortex-M4F / M7), when rustup can install
+# the target; without it the embedded build is skipped and says so.
+if command -v rustup >/dev/null 2>&1 && rustup target add thumbv7em-none-eabihf >/dev/null 2>&1; then
+  cargo build -p hexabot --no-default-features --features serde --locked --target thumbv7em-none-eabihf
+else
+  echo "scripts/test.sh: no thumbv7em-none-eabihf target (rustup target add thumbv7em-none-eabihf): embedded build skipped" >&2
+fi
 
 # The browser test's figures (frames per second, load time), also in the README.
 figures="$target/tmp/view-browser/result.json"

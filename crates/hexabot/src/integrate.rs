@@ -16,8 +16,8 @@
 //! They work on any [`State`] (a fixed-size vector `SVector<f64, N>`, a [`Phase`]) and
 //! never allocate.
 
+use core::ops::{Add, Mul};
 use nalgebra::SVector;
-use std::ops::{Add, Mul};
 
 /// What a fixed-step method can advance: a value that adds and scales by a step (s).
 pub trait State: Copy + Add<Output = Self> + Mul<f64, Output = Self> {}

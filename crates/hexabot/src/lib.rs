@@ -113,9 +113,30 @@
 //! the choice of instruction set at run time, the one home of speed code; the rest of
 //! the crate calls plain functions.
 //!
+//! **[`math`]**: the float functions (sin, cos, atan2, sqrt, exp, rounding …) the
+//! library calls, from the `libm` crate in every build, never the C library's, so that
+//! the same input gives the same bits on every machine.
+//!
+//! ## Without the standard library
+//!
+//! With `default-features = false` the crate is `no_std` and needs only `alloc` (a global
+//! allocator), so the same engine runs on a microcontroller: every module is there, and
+//! gives the bits of the standard build (`tests/no_std_bits.rs`). Only the run-time
+//! choice of instruction set needs `std` (the feature `std`, on by default): without it
+//! [`kernels::dispatch`] reads no environment and detects no CPU, and uses the fastest
+//! path the build enables (the baseline on a microcontroller), which gives the same bits
+//! as every other path. `docs/guide/microcontroller.md` has the details.
+//!
 //! Longer tasks to copy are in `examples/` (the seed's experiment, a tripod walk, IK
 //! branches, a servo run); the command `hexabot` (crate `hexabot-cli`) is built on this
 //! library alone.
+
+#![cfg_attr(not(feature = "std"), no_std)]
+
+extern crate alloc;
+// the unit tests run on the host, with std, in both builds
+#[cfg(all(test, not(feature = "std")))]
+extern crate std;
 
 pub mod control;
 pub mod dynamics;

@@ -7,6 +7,11 @@
 //! bits of every result to a file) and compares the files line by line. The independent
 //! source is the baseline path itself: the wide paths must reproduce it exactly. Paths the
 //! processor lacks are listed on stderr, not compared (they cannot run here).
+//!
+//! The standard build only: without std the path is not read from the environment (the
+//! no_std build runs the paths its build enables; `no_std_bits.rs` compares it with this
+//! build).
+#![cfg(feature = "std")]
 
 use hexabot::dynamics::{aba, crba, gravity_torques, rnea, Multibody};
 use hexabot::ik::{self, IkSolver, LevenbergMarquardt};

@@ -13,8 +13,8 @@
 //!   x_d = c + a cos(2πt/T) e1 + b sin(2πt/T) e2, counter-clockwise from +e1 toward +e2.
 
 use crate::math;
+use core::f64::consts::TAU;
 use nalgebra::Vector3;
-use std::f64::consts::TAU;
 
 /// Velocity along one axis as a function of time (m/s).
 #[derive(Debug, Clone, Copy, PartialEq)]

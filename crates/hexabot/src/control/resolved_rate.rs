@@ -32,10 +32,10 @@
 //! Finally an optional joint-rate limit scales q̇ uniformly (keeping its direction) so
 //! that max |q̇_i| ≤ limit.
 
-use crate::math;
 use crate::control::command::Target;
 use crate::kinematics::conditioning::{det_gradient, leg_sigma_min};
 use crate::kinematics::geometry::Kinematics;
+use crate::math;
 use crate::LegGeometry;
 use nalgebra::{Matrix3, Vector3};
 
@@ -337,7 +337,7 @@ pub(crate) fn joint_rates_with_floor(
 /// on the out-of-line branches only.
 #[inline(always)]
 fn out_of_line((qd, how): (Vector3<f64>, Solve)) -> (Vector3<f64>, Solve) {
-    use std::hint::black_box;
+    use core::hint::black_box;
     (Vector3::new(black_box(qd.x), black_box(qd.y), black_box(qd.z)), how)
 }
 

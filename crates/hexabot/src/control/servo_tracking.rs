@@ -22,6 +22,7 @@ use crate::dynamics::{simulate, Actuator, Integrator, JointTarget, Multibody, Si
 use crate::ik::reference::{ik_reference, IkReferenceError, IkReferenceSettings};
 use crate::ik::Branch;
 use crate::model::{LegModel, ModelError};
+use alloc::vec::Vec;
 use nalgebra::Vector3;
 use thiserror::Error;
 

@@ -44,8 +44,9 @@
 //! Tests check every term against the recursive algorithms on a twin model without the
 //! closed forms (`tests/dynamics.rs`, and this file's unit tests).
 
-use crate::math;
 use crate::kernels::trig::{madd, sin_cos_lanes};
+use crate::math;
+use alloc::vec::Vec;
 use nalgebra::{DMatrix, Matrix3, Vector3};
 
 const NM: usize = 13;
@@ -140,7 +141,7 @@ impl Trig {
     #[inline(always)]
     fn psi(&self) -> [f64; NV] {
         let (u, w) = (self.u(), [1.0, self.c1, self.s1]);
-        std::array::from_fn(|k| w[k / 5] * u[k % 5])
+        core::array::from_fn(|k| w[k / 5] * u[k % 5])
     }
 }
 
@@ -285,7 +286,7 @@ impl ClosedForm {
         // deterministic, well spread configurations (golden-ratio sequence)
         let qs: Vec<Vector3<f64>> = (0..FIT_SAMPLES)
             .map(|k| {
-                let f = |m: f64| math::fract((k as f64 + 0.5) * m) * std::f64::consts::TAU - std::f64::consts::PI;
+                let f = |m: f64| math::fract((k as f64 + 0.5) * m) * core::f64::consts::TAU - core::f64::consts::PI;
                 Vector3::new(
                     f(0.618_033_988_749_895),
                     f(0.754_877_666_246_693),
@@ -334,18 +335,18 @@ impl ClosedForm {
         // gravity along the hip axis: V on u alone reproduces the recursive V to rounding
         let level = fit_columns(&a_v.columns(0, 5).into_owned(), &b_v, v_scale);
         let v: [f64; NV] = match &level {
-            Some(xu) => std::array::from_fn(|k| if k < 5 { xu[(k, 0)] } else { 0.0 }),
-            None => std::array::from_fn(|k| xv[(k, 0)]),
+            Some(xu) => core::array::from_fn(|k| if k < 5 { xu[(k, 0)] } else { 0.0 }),
+            None => core::array::from_fn(|k| xv[(k, 0)]),
         };
-        let m00: [f64; NM] = std::array::from_fn(|k| x00[(k, 0)]);
+        let m00: [f64; NM] = core::array::from_fn(|k| x00[(k, 0)]);
         Some(ClosedForm {
             hh: [m00, phi_d2(&m00)],
             hh_a3: phi_d3(&m00),
-            hk: std::array::from_fn(|k| x0k[(k, 0)]),
-            ha: std::array::from_fn(|k| x0k[(k, 1)]),
-            kk: std::array::from_fn(|k| xkl[(k, 0)]),
-            ka: std::array::from_fn(|k| xkl[(k, 1)]),
-            aa: std::array::from_fn(|k| xkl[(k, 2)]),
+            hk: core::array::from_fn(|k| x0k[(k, 0)]),
+            ha: core::array::from_fn(|k| x0k[(k, 1)]),
+            kk: core::array::from_fn(|k| xkl[(k, 0)]),
+            ka: core::array::from_fn(|k| xkl[(k, 1)]),
+            aa: core::array::from_fn(|k| xkl[(k, 2)]),
             v,
             level: level.is_some(),
             offsets,
@@ -667,9 +668,9 @@ mod tests {
     use crate::dynamics::{aba, crba, energies, gravity_torques, rnea, Multibody};
     use crate::model::inertia::Inertial;
     use crate::model::{seed_lengths, seed_spec, LegModel};
+    use core::f64::consts::PI;
     use nalgebra::Rotation3;
     use proptest::prelude::*;
-    use std::f64::consts::PI;
 
     /// Closed form against the recursive algorithms: rounding of sums of ~50 products of
     /// values ≤ 1 (N·m, kg·m²), relative to 1 + |value| (measured ≲ 1e-15).
@@ -791,7 +792,7 @@ mod tests {
             let m_at = |dq: Vector3<f64>| cf.mass_of(&cf.trig(&(q + dq)));
             let diff = |axis: Vector3<f64>| {
                 let (p, m) = (m_at(axis * H), m_at(-axis * H));
-                std::array::from_fn::<f64, 6, _>(|i| (p[i] - m[i]) / (2.0 * H))
+                core::array::from_fn::<f64, 6, _>(|i| (p[i] - m[i]) / (2.0 * H))
             };
             let (n2, n3) = (diff(Vector3::y()), diff(Vector3::z()));
             for (i, (a, n)) in d.d2.iter().zip(&n2).enumerate() {

@@ -17,14 +17,15 @@
 //! energies; the summary gives peak and RMS torque per joint, the largest and RMS foot
 //! error and the time spent saturated.
 
-use crate::math;
 use super::aba::aba_kernel;
 use super::actuator::{Actuator, ActuatorError, JointTarget};
 use super::energy::energies;
 use super::multibody::{first3, JointVector, Multibody};
 use crate::integrate::{rk4_stage, rk4_update, semi_implicit_euler, Phase};
 use crate::kinematics::fk;
+use crate::math;
 use crate::model::LegModel;
+use alloc::vec::Vec;
 use nalgebra::Vector3;
 use thiserror::Error;
 

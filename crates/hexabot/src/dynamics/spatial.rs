@@ -69,7 +69,7 @@ impl Motion {
     }
 }
 
-impl std::ops::Add for Motion {
+impl core::ops::Add for Motion {
     type Output = Motion;
     #[inline(always)]
     fn add(self, o: Motion) -> Motion {
@@ -80,7 +80,7 @@ impl std::ops::Add for Motion {
     }
 }
 
-impl std::ops::Add for Force {
+impl core::ops::Add for Force {
     type Output = Force;
     #[inline(always)]
     fn add(self, o: Force) -> Force {
@@ -91,7 +91,7 @@ impl std::ops::Add for Force {
     }
 }
 
-impl std::ops::Sub for Force {
+impl core::ops::Sub for Force {
     type Output = Force;
     #[inline(always)]
     fn sub(self, o: Force) -> Force {
@@ -102,7 +102,7 @@ impl std::ops::Sub for Force {
     }
 }
 
-impl std::ops::Mul<f64> for Force {
+impl core::ops::Mul<f64> for Force {
     type Output = Force;
     #[inline(always)]
     fn mul(self, k: f64) -> Force {
@@ -304,7 +304,7 @@ impl RigidInertia {
     }
 }
 
-impl std::ops::Add for RigidInertia {
+impl core::ops::Add for RigidInertia {
     type Output = RigidInertia;
     #[inline(always)]
     fn add(self, o: RigidInertia) -> RigidInertia {
@@ -367,7 +367,7 @@ impl ArticulatedInertia {
     }
 }
 
-impl std::ops::AddAssign for ArticulatedInertia {
+impl core::ops::AddAssign for ArticulatedInertia {
     #[inline(always)]
     fn add_assign(&mut self, o: ArticulatedInertia) {
         self.a += o.a;

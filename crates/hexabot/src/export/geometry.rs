@@ -51,7 +51,7 @@ impl LinkShape {
             LinkShape::Segment { from, to, .. } => {
                 let d = to - from;
                 let rot = Rotation3::rotation_between(&Vector3::z(), &d)
-                    .unwrap_or_else(|| Rotation3::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI));
+                    .unwrap_or_else(|| Rotation3::from_axis_angle(&Vector3::x_axis(), core::f64::consts::PI));
                 ((from + to) / 2.0, *rot.matrix())
             }
         }

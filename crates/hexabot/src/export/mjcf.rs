@@ -5,8 +5,9 @@ use super::geometry::{foot_radius, link_material, link_shape, LinkShape, MATERIA
 use super::xml::{n, origin, v3, xml_attr, xml_comment};
 use super::{ExportError, ServoGains};
 use crate::model::{JointKind, LegModel};
+use alloc::{format, string::String, vec};
+use core::fmt::Write as _;
 use nalgebra::{Matrix3, UnitQuaternion};
-use std::fmt::Write as _;
 
 /// The MJCF text of the leg: nested bodies (body i is DH frame i) with their joints,
 /// inertials, geometry (each link's box, a sphere at the foot; visual only: the leg has

@@ -6,8 +6,9 @@ use super::xml::{n, v3, xml_attr, xml_comment};
 use super::{ExportError, RobotExport, TORSIONAL_ROLLING_FRICTION};
 use crate::hexapod::mass::{body_box, body_inertial};
 use crate::hexapod::HexapodModel;
+use alloc::{format, string::String, vec, vec::Vec};
+use core::fmt::Write as _;
 use nalgebra::Vector3;
-use std::fmt::Write as _;
 
 /// The MJCF text of the robot.
 ///

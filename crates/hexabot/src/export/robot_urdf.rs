@@ -7,7 +7,8 @@ use super::xml::{n, rpy_from_rotation, v3, xml_attr, xml_comment};
 use super::{ExportError, RobotExport};
 use crate::hexapod::mass::{body_box, body_inertial};
 use crate::hexapod::HexapodModel;
-use std::fmt::Write as _;
+use alloc::{format, string::String};
+use core::fmt::Write as _;
 
 /// The URDF text of the robot: the root link `body` with the body's own inertial
 /// ([`body_inertial`]) and its box; for each leg a fixed joint `<id>_mount` to the link

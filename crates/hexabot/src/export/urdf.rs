@@ -5,7 +5,8 @@ use super::geometry::{foot_radius, link_material, link_shape, LinkShape, MATERIA
 use super::xml::{n, origin, rpy_from_rotation, v3, xml_attr, xml_comment};
 use super::{ExportError, ServoGains};
 use crate::model::{JointKind, LegModel};
-use std::fmt::Write as _;
+use alloc::{format, string::String, string::ToString};
+use core::fmt::Write as _;
 
 /// The URDF text of the leg: a `base` link, one link per DH row with its inertial and its
 /// geometry (visual and collision: each link's box, a sphere at the foot), one joint per

@@ -2,6 +2,7 @@
 
 use crate::math;
 use crate::model::{dh_transform, DhFrame};
+use alloc::{format, string::String};
 use nalgebra::Matrix3;
 
 /// Roll, pitch, yaw (rad) of a rotation, with R = Rz(yaw)·Ry(pitch)·Rx(roll) (the URDF
@@ -15,12 +16,19 @@ use nalgebra::Matrix3;
 /// assert!((roll - 0.1).abs() < 1e-12 && (pitch + 0.2).abs() < 1e-12 && (yaw - 0.3).abs() < 1e-12);
 /// ```
 pub fn rpy_from_rotation(r: &Matrix3<f64>) -> [f64; 3] {
-    let pitch = math::atan2(-r[(2, 0)], math::sqrt(math::powi(r[(0, 0)], 2) + math::powi(r[(1, 0)], 2)));
+    let pitch = math::atan2(
+        -r[(2, 0)],
+        math::sqrt(math::powi(r[(0, 0)], 2) + math::powi(r[(1, 0)], 2)),
+    );
     if math::cos(pitch).abs() < 1e-9 {
         let yaw = math::atan2(-r[(0, 1)], r[(1, 1)]);
         return [0.0, pitch, yaw];
     }
-    [math::atan2(r[(2, 1)], r[(2, 2)]), pitch, math::atan2(r[(1, 0)], r[(0, 0)])]
+    [
+        math::atan2(r[(2, 1)], r[(2, 2)]),
+        pitch,
+        math::atan2(r[(1, 0)], r[(0, 0)]),
+    ]
 }
 
 /// `T_i^{i-1}` at q = 0 of a row: its (translation m, rotation).

@@ -11,10 +11,11 @@
 //! axis is near-singular before anything else), or with a link below the ground (with
 //! the depth). A body whose outline would be below the ground is refused with its depth.
 
-use crate::math;
 use crate::hexapod::robot::{HexapodModel, HexapodState, LegId, PerLeg};
 use crate::ik::IkError;
 use crate::kinematics::singularity::{loci_distances, Locus};
+use crate::math;
+use alloc::{boxed::Box, format, string::String, vec::Vec};
 use nalgebra::{IsometryMatrix3, Point3, Rotation3, Translation3, Vector3};
 use thiserror::Error;
 
@@ -170,7 +171,7 @@ pub fn legs_ik(
         // Every link above the ground: the frame origins in the world (the foot's is on it).
         let world_from_base = world_from_body * leg.body_from_leg_base;
         let frames = crate::kinematics::fk::frame_poses_unchecked(&leg.model, q.as_slice());
-        let deepest = std::iter::once(world_from_base.translation.vector.z)
+        let deepest = core::iter::once(world_from_base.translation.vector.z)
             .chain(
                 frames
                     .as_slice()

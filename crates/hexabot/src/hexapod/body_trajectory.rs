@@ -23,8 +23,9 @@
 //! along the quintic smoothstep σ(u) = 10u³ − 15u⁴ + 6u⁵, u = τ/ramp (zero velocity and
 //! acceleration at both ends), then held to the segment's end.
 
-use crate::math;
 use crate::hexapod::body_pose::BodyPose;
+use crate::math;
+use alloc::{format, string::String, vec, vec::Vec};
 use nalgebra::{IsometryMatrix3, Rotation3, Translation3};
 use thiserror::Error;
 
@@ -128,9 +129,9 @@ pub struct BodyTarget {
 /// half a metre over its feet).
 pub const MAX_BODY_OFFSET: f64 = 0.5;
 /// Largest body roll or pitch, rad (60°).
-pub const MAX_BODY_TILT: f64 = std::f64::consts::FRAC_PI_3;
+pub const MAX_BODY_TILT: f64 = core::f64::consts::FRAC_PI_3;
 /// Largest body yaw relative to the heading, rad (90°).
-pub const MAX_BODY_YAW: f64 = std::f64::consts::FRAC_PI_2;
+pub const MAX_BODY_YAW: f64 = core::f64::consts::FRAC_PI_2;
 
 /// The quintic smoothstep σ(u) = 10u³ − 15u⁴ + 6u⁵ on [0, 1] (clamped outside):
 /// σ(0) = 0, σ(1) = 1, σ' and σ'' zero at both ends.
@@ -144,7 +145,7 @@ fn smoothstep5(u: f64) -> f64 {
 /// hexapods built).
 pub const MAX_BODY_SPEED: f64 = 10.0;
 /// Largest yaw rate a scenario may command, rad/s (two turns a second).
-pub const MAX_YAW_RATE: f64 = 4.0 * std::f64::consts::PI;
+pub const MAX_YAW_RATE: f64 = 4.0 * core::f64::consts::PI;
 /// Longest scenario (one segment or all of them), s: a day.
 pub const MAX_DURATION: f64 = 86_400.0;
 

@@ -16,8 +16,8 @@
 //! | ripple | 2/3 | one leg per side, rear to front; the right side half a cycle after the left, each right swing starting half-way through a left one (Ferrell 1995) |
 //! | wave | 5/6 | one leg at a time: LR, LM, LF, RR, RM, RF |
 
-use crate::math;
 use crate::hexapod::robot::{LegId, PerLeg};
+use crate::math;
 use thiserror::Error;
 
 /// Width of the phase boundaries, fraction of a cycle (1e-9: far above the rounding of
@@ -132,7 +132,10 @@ impl Gait {
             // Wave: swings start at LR 0, LM 1/6, LF 2/6, RR 3/6, RM 4/6, RF 5/6.
             GaitKind::Wave => {
                 let start = [2.0, 1.0, 0.0, 5.0, 4.0, 3.0];
-                (5.0 / 6.0, start.map(|s: f64| math::rem_euclid(5.0 / 6.0 - s / 6.0, 1.0)))
+                (
+                    5.0 / 6.0,
+                    start.map(|s: f64| math::rem_euclid(5.0 / 6.0 - s / 6.0, 1.0)),
+                )
             }
             // Ripple (Ferrell 1995; mithi/hexapod): each side a rear-to-front wave of
             // swings a third of a cycle long, back to back; the right side half a cycle

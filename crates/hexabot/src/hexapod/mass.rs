@@ -14,6 +14,7 @@
 
 use crate::hexapod::robot::{leg_frames_in_world, BodySpec, HexapodModel, HexapodState, RobotError};
 use crate::model::Inertial;
+use alloc::format;
 use nalgebra::{IsometryMatrix3, Point3, Vector2, Vector3};
 
 /// Mass of every link of the six legs together, kg.

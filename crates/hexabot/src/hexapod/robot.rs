@@ -11,12 +11,13 @@
 //! poses, a positive mass, an outline polygon, a standing pose that the legs reach inside
 //! their limits and away from singularities) and is immutable afterwards.
 
-use crate::math;
 use crate::kinematics::geometry::LegGeometry;
 use crate::kinematics::singularity::{loci_distances, Tolerance};
+use crate::math;
 use crate::model::LegModel;
+use alloc::{format, string::String, string::ToString, vec::Vec};
+use core::ops::{Index, IndexMut};
 use nalgebra::{IsometryMatrix3, Rotation3, Translation3, Vector2, Vector3};
-use std::ops::{Index, IndexMut};
 use thiserror::Error;
 
 /// One of the six legs. Order (and index in [`PerLeg`]): LF, LM, LR, RF, RM, RR.
@@ -84,8 +85,8 @@ impl LegId {
     }
 }
 
-impl std::fmt::Display for LegId {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+impl core::fmt::Display for LegId {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         f.write_str(self.short())
     }
 }
@@ -103,11 +104,11 @@ pub struct PerLeg<T>(pub [T; 6]);
 impl<T> PerLeg<T> {
     /// Build from a function of the leg.
     pub fn from_fn(mut f: impl FnMut(LegId) -> T) -> Self {
-        PerLeg(std::array::from_fn(|i| f(LegId::ALL[i])))
+        PerLeg(core::array::from_fn(|i| f(LegId::ALL[i])))
     }
     /// Apply `f` to every value.
     pub fn map<U>(&self, mut f: impl FnMut(LegId, &T) -> U) -> PerLeg<U> {
-        PerLeg(std::array::from_fn(|i| f(LegId::ALL[i], &self.0[i])))
+        PerLeg(core::array::from_fn(|i| f(LegId::ALL[i], &self.0[i])))
     }
     /// `(leg, value)` pairs in leg order.
     pub fn iter(&self) -> impl Iterator<Item = (LegId, &T)> {
@@ -500,12 +501,12 @@ impl HexapodModel {
             limits.singularity.coxa_distance,
         )?;
         let knee = limits.singularity.knee_angle;
-        if !(0.0..std::f64::consts::FRAC_PI_2).contains(&knee) {
+        if !(0.0..core::f64::consts::FRAC_PI_2).contains(&knee) {
             return Err(RobotError::SingularityMargin {
                 what: "singularity knee-angle margin",
                 value: knee,
                 min: 0.0,
-                max: std::f64::consts::FRAC_PI_2,
+                max: core::f64::consts::FRAC_PI_2,
                 unit: "rad",
             });
         }
@@ -726,7 +727,7 @@ pub fn leg_frames_in_world(
     for (id, leg) in model.legs.iter() {
         let world_from_base = state.world_from_body * leg.body_from_leg_base;
         let frames = crate::kinematics::fk::frame_poses(&leg.model, state.q[id].as_slice())?;
-        out[id] = std::iter::once(world_from_base)
+        out[id] = core::iter::once(world_from_base)
             .chain(frames.iter().map(|base_from_frame| world_from_base * base_from_frame))
             .collect();
     }

@@ -21,10 +21,11 @@
 //! level plane's support polygon that the centre of mass falls beyond, towards the side
 //! named in the body frame.
 
-use crate::math;
 use crate::hexapod::body_trajectory::PlanarPose;
 use crate::hexapod::robot::{HexapodModel, LegId, PerLeg};
 use crate::hexapod::support_polygon::SupportPolygon;
+use crate::math;
+use alloc::{string::String, vec::Vec};
 use nalgebra::{IsometryMatrix3, Point3, Rotation3, Translation3, Vector2, Vector3};
 use thiserror::Error;
 
@@ -88,7 +89,7 @@ fn side_of(direction: f64) -> &'static str {
         "right",
         "front right",
     ];
-    let eighth = math::rem_euclid(math::round(direction / std::f64::consts::FRAC_PI_4), 8.0) as usize;
+    let eighth = math::rem_euclid(math::round(direction / core::f64::consts::FRAC_PI_4), 8.0) as usize;
     SIDES[eighth.min(7)]
 }
 

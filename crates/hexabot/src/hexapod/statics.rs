@@ -16,11 +16,12 @@
 //! leg's base frame: the body is taken as level (the walk's body is), the legs' own
 //! weights are in W and in RNEA both, as they are on a real robot.
 
-use crate::math;
 use crate::dynamics::inverse_dynamics;
 use crate::hexapod::mass::centre_of_mass;
 use crate::hexapod::robot::{feet_in_world, HexapodModel, HexapodState, LegId, PerLeg};
+use crate::math;
 use crate::model::ModelError;
+use alloc::vec::Vec;
 use nalgebra::{Matrix3, Vector3};
 use thiserror::Error;
 

@@ -17,8 +17,8 @@
 //! the cycloid also with zero vertical velocity (a soft touch-down).
 
 use crate::math;
+use core::f64::consts::PI;
 use nalgebra::Vector3;
-use std::f64::consts::PI;
 
 /// The shape of a swing.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]

@@ -46,7 +46,6 @@
 //!
 //! The tick allocates nothing; [`Walker::tick`] returns a [`TickData`] by value.
 
-use crate::math;
 use crate::control::command::Target;
 use crate::control::resolved_rate::{joint_rates_with, solve, Controller, RateControl, SingularityPolicy, Threshold};
 use crate::hexapod::body_pose::BodyPose;
@@ -58,8 +57,10 @@ use crate::hexapod::support_polygon::SupportPolygon;
 use crate::hexapod::swing::SwingPath;
 use crate::kinematics::geometry::Kinematics;
 use crate::kinematics::singularity::Locus;
+use crate::math;
+use alloc::vec::Vec;
+use core::f64::consts::{FRAC_PI_2, PI};
 use nalgebra::{IsometryMatrix3, Matrix3, Point3, Rotation3, Vector2, Vector3};
-use std::f64::consts::{FRAC_PI_2, PI};
 use thiserror::Error;
 
 /// Tracking error above which a foot is reported out of reach, m (0.5 mm: far above the
@@ -487,7 +488,7 @@ impl<'a> Walker<'a> {
         let feet = crate::hexapod::robot::feet_in_world(model, &state);
         let foothold = feet.map(|_, f| Vector3::new(f.x, f.y, 0.0));
         let limits = model.legs().map(|_, leg| {
-            std::array::from_fn(|j| {
+            core::array::from_fn(|j| {
                 leg.model
                     .joint(j)
                     .limits

@@ -18,15 +18,15 @@
 //! branches coincide and are listed once. A target exactly on the coxa axis (x = y = 0)
 //! leaves q1 free: the caller's q1 is used and [`SolutionSet::q1_free`] is set.
 
-use crate::math;
 use super::{
     check_target_finite, fit_revolute, limits3, wrap_angle, Branch, Coxa, IkError, IkSolution, IkSolver, Knee,
 };
 use super::{LimitSide, LimitViolation};
 use crate::kinematics::geometry::LegGeometry;
+use crate::math;
 use crate::model::{JointLimits, LegModel};
+use core::f64::consts::PI;
 use nalgebra::Vector3;
-use std::f64::consts::PI;
 
 /// Relative tolerance of the reach test: a target within `REACH_RTOL · (|L2| + |L3|)` of
 /// the shell is put on it (the rounding of D² is ~1e-16 relative; 1e-12 leaves margin

@@ -15,9 +15,9 @@
 //! iterations where Newton and Levenberg–Marquardt need a handful: the baseline the other
 //! solvers are measured against (README, "Inverse kinematics").
 
-use crate::math;
 use super::numeric::{dispatch, finish, positive, project, Chain, Dispatch, Outcome};
 use super::{check_target, IkError, IkSolution, IkSolver, DEFAULT_TOLERANCE_M};
+use crate::math;
 use crate::model::LegModel;
 use nalgebra::allocator::Allocator;
 use nalgebra::{DVector, DefaultAllocator, Dim, OVector, Vector3, U3};

@@ -16,16 +16,16 @@
 //! 1e10·‖J‖²_F, or when 8 iterations cut ‖e‖² by less than 10 %. Every step is
 //! projected into the joint limits.
 
-use crate::math;
 use super::numeric::{
     self, dispatch, finish, j_jt, positive, project, Chain, ClosedForm, ClosedFormInline, Dispatch, Outcome,
 };
 use super::{check_target, IkError, IkSolution, IkSolver, DEFAULT_TOLERANCE_M};
+use crate::math;
 use crate::model::dh::JointKind;
 use crate::model::LegModel;
+use core::f64::consts::PI;
 use nalgebra::allocator::Allocator;
 use nalgebra::{DVector, DefaultAllocator, Dim, Matrix3, OVector, Vector3, U3};
-use std::f64::consts::PI;
 
 /// Options of the Levenberg–Marquardt solver.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -36,8 +36,9 @@ use crate::math;
 use crate::model::domain::MAX_LENGTH;
 use crate::model::error::ModelError;
 use crate::model::{JointLimits, LegModel};
+use alloc::vec::Vec;
+use core::f64::consts::PI;
 use nalgebra::Vector3;
-use std::f64::consts::PI;
 use thiserror::Error;
 
 /// Default position tolerance of the numeric solvers: 1e-9 m (1e-6 mm).
@@ -122,8 +123,8 @@ impl Branch {
     }
 }
 
-impl std::fmt::Display for Branch {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+impl core::fmt::Display for Branch {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         f.write_str(self.as_str())
     }
 }

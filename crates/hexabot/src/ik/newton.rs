@@ -8,11 +8,12 @@
 //! [`LevenbergMarquardt`](super::LevenbergMarquardt) fixes. Each step is projected into
 //! the joint limits.
 
-use crate::math;
 use super::numeric::{dispatch, finish, positive, project, Chain, Dispatch, Outcome};
 use super::{check_target, IkError, IkSolution, IkSolver, DEFAULT_TOLERANCE_M};
 use crate::kinematics::jacobian::RANK_RTOL;
+use crate::math;
 use crate::model::LegModel;
+use alloc::{vec, vec::Vec};
 use nalgebra::allocator::Allocator;
 use nalgebra::{DMatrix, DVector, DefaultAllocator, Dim, Matrix3, OVector, Vector3, U1, U3};
 
@@ -86,7 +87,8 @@ where
         let n = jac.ncols();
         let scale = jac.norm();
         let square = (n == 3).then(|| Matrix3::from_fn(|r, c| jac[(r, c)]));
-        let regular = square.filter(|m| m.determinant().abs() > SINGULAR_DET_RTOL * math::powi(scale / math::sqrt(3.0), 3));
+        let regular =
+            square.filter(|m| m.determinant().abs() > SINGULAR_DET_RTOL * math::powi(scale / math::sqrt(3.0), 3));
         let step: Vec<f64> = match regular.and_then(|m| m.try_inverse()) {
             Some(inv) => (inv * e).iter().copied().collect(),
             None => {

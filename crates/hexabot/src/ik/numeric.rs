@@ -9,6 +9,7 @@ use super::{fit_revolute, wrap_angle, Branch, IkError, IkSolution, LimitSide, Li
 use crate::kinematics::geometry::LegGeometry;
 use crate::model::dh::JointKind;
 use crate::model::{JointLimits, LegModel};
+use alloc::vec::Vec;
 use nalgebra::allocator::Allocator;
 use nalgebra::{DVector, DefaultAllocator, Dim, Dyn, Matrix3, OMatrix, OVector, Vector3, U3};
 

@@ -35,13 +35,14 @@
 //! J̇q̇ = (−c1 ρ w1² − 2 s1 ρ̇ w1 + c1 ρ̈₀,  −s1 ρ w1² + 2 c1 ρ̇ w1 + s1 ρ̈₀,  z̈₀)
 //! ```
 
-use crate::math;
 use crate::control::command::Command;
 use crate::dynamics::JointTarget;
 use crate::ik::{limits3, solve_all, wrap_angle, Branch, IkError};
 use crate::kinematics::geometry::LegGeometry;
 use crate::kinematics::singularity::{loci_distances, Locus, Tolerance};
+use crate::math;
 use crate::model::{JointLimits, LegModel};
+use alloc::vec::Vec;
 use nalgebra::{Matrix3, Vector3};
 use thiserror::Error;
 

@@ -24,6 +24,12 @@
 //! obeyed: the process runs on the baseline path (always available, the same bits) and
 //! [`selection`] returns the error, for the command to report.
 //!
+//! **Without the standard library** (`default-features = false`) there is no run-time
+//! detection and no environment: a path is supported when the build enables its
+//! instructions (`-C target-feature=+avx2`, …), and the path in use is the fastest of
+//! those (the baseline on a microcontroller, or on x86-64 built for its baseline). It
+//! gives the same bits as every other path, by the rule above.
+//!
 //! ```
 //! use hexabot::kernels::dispatch::{path, selection, Path};
 //! // whatever the processor and the environment, the path in use is one it can run
@@ -34,10 +40,12 @@
 //! assert_eq!("baseline".parse::<Path>(), Ok(Path::Baseline));
 //! ```
 
-use std::sync::atomic::{AtomicU8, Ordering};
-use std::sync::OnceLock;
+use alloc::string::{String, ToString};
+use alloc::vec::Vec;
+use core::sync::atomic::{AtomicU8, Ordering};
 
-/// The environment variable that forces a [`Path`]: `baseline`, `avx2` or `avx512`.
+/// The environment variable that forces a [`Path`]: `baseline`, `avx2` or `avx512` (read
+/// by the standard build only).
 pub const KERNEL_ENV: &str = "HEXABOT_KERNEL";
 
 /// A code path: the instruction set the lane code is compiled for.
@@ -64,16 +72,21 @@ impl Path {
         }
     }
 
-    /// Can this processor run the path?
+    /// Can this processor run the path? (Without the standard library: does the build
+    /// enable its instructions?)
     pub fn is_supported(self) -> bool {
         match self {
             Path::Baseline => true,
-            #[cfg(target_arch = "x86_64")]
+            #[cfg(all(target_arch = "x86_64", feature = "std"))]
             Path::Avx2 => std::arch::is_x86_feature_detected!("avx2"),
-            #[cfg(target_arch = "x86_64")]
+            #[cfg(all(target_arch = "x86_64", feature = "std"))]
             Path::Avx512 => {
                 std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("avx512f")
             }
+            #[cfg(all(target_arch = "x86_64", not(feature = "std")))]
+            Path::Avx2 => cfg!(target_feature = "avx2"),
+            #[cfg(all(target_arch = "x86_64", not(feature = "std")))]
+            Path::Avx512 => cfg!(all(target_feature = "avx2", target_feature = "avx512f")),
             #[cfg(not(target_arch = "x86_64"))]
             _ => false,
         }
@@ -102,13 +115,13 @@ impl Path {
     }
 }
 
-impl std::fmt::Display for Path {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+impl core::fmt::Display for Path {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         f.write_str(self.name())
     }
 }
 
-impl std::str::FromStr for Path {
+impl core::str::FromStr for Path {
     type Err = PathError;
     fn from_str(s: &str) -> Result<Self, PathError> {
         Path::ALL
@@ -140,27 +153,40 @@ pub enum PathError {
 
 /// The path named by [`KERNEL_ENV`], or the fastest when it is unset or empty; the error
 /// when the name is unknown or this processor cannot run it (read once per process).
+/// Without the standard library: the fastest path the build enables, never an error.
+#[cfg(feature = "std")]
 pub fn selection() -> Result<Path, PathError> {
-    static SELECTION: OnceLock<Result<Path, PathError>> = OnceLock::new();
+    static SELECTION: std::sync::OnceLock<Result<Path, PathError>> = std::sync::OnceLock::new();
     SELECTION
-        .get_or_init(|| {
-            let name = std::env::var(KERNEL_ENV).unwrap_or_default();
-            if name.is_empty() {
-                return Ok(Path::fastest());
-            }
-            let path: Path = name.parse()?;
-            if path.is_supported() {
-                Ok(path)
-            } else {
-                let supported = Path::supported()
-                    .iter()
-                    .map(|p| p.name())
-                    .collect::<Vec<_>>()
-                    .join(", ");
-                Err(PathError::Unsupported { path, supported })
-            }
-        })
+        .get_or_init(|| select(&std::env::var(KERNEL_ENV).unwrap_or_default()))
         .clone()
+}
+
+/// The path named by [`KERNEL_ENV`], or the fastest when it is unset or empty; the error
+/// when the name is unknown or this processor cannot run it (read once per process).
+/// Without the standard library: the fastest path the build enables, never an error.
+#[cfg(not(feature = "std"))]
+pub fn selection() -> Result<Path, PathError> {
+    Ok(Path::fastest())
+}
+
+/// The path a value of [`KERNEL_ENV`] asks for (empty: the fastest).
+#[cfg(feature = "std")]
+fn select(name: &str) -> Result<Path, PathError> {
+    if name.is_empty() {
+        return Ok(Path::fastest());
+    }
+    let path: Path = name.parse()?;
+    if path.is_supported() {
+        Ok(path)
+    } else {
+        let supported = Path::supported()
+            .iter()
+            .map(|p| p.name())
+            .collect::<Vec<_>>()
+            .join(", ");
+        Err(PathError::Unsupported { path, supported })
+    }
 }
 
 /// The path in use: [`selection`], or [`Path::Baseline`] when it is an error.

@@ -32,9 +32,11 @@
 // the constants keep the digits as published by fdlibm and cephes; rustc rounds them
 #![allow(clippy::excessive_precision)]
 
+use super::dispatch::dispatch;
+#[cfg(target_arch = "x86_64")]
+use super::dispatch::{path, Path};
 use crate::math;
-use super::dispatch::{dispatch, path, Path};
-use std::f64::consts::FRAC_2_PI;
+use core::f64::consts::FRAC_2_PI;
 
 /// Largest |x| (rad) served by the polynomial path; larger angles use [`math::sin_cos`].
 pub const FAST_PATH_BOUND: f64 = 1.0e6;
@@ -280,7 +282,7 @@ pub(crate) fn sin_cos4_near(s: [f64; 4], c: [f64; 4], d: [f64; 4]) -> Option<([f
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
 unsafe fn sin_cos4_avx2(x: [f64; 4]) -> ([f64; 4], [f64; 4]) {
-    use std::arch::x86_64::*;
+    use core::arch::x86_64::*;
     // a·b + c and c − a·b, each product and sum rounded ((−a)·b + c = c − a·b exactly:
     // negation is exact); macros, not closures: a closure would be a function without the
     // target features
@@ -357,7 +359,7 @@ unsafe fn sin_cos4_avx2(x: [f64; 4]) -> ([f64; 4], [f64; 4]) {
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
 unsafe fn sin_cos8_avx512(x: [f64; 8]) -> ([f64; 8], [f64; 8]) {
-    use std::arch::x86_64::*;
+    use core::arch::x86_64::*;
     // as in `sin_cos4_avx2`: a·b + c and c − a·b, each product and sum rounded
     macro_rules! madd {
         ($a:expr, $b:expr, $c:expr) => {
@@ -429,7 +431,7 @@ unsafe fn sin_cos8_avx512(x: [f64; 8]) -> ([f64; 8], [f64; 8]) {
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
 unsafe fn sin_cos4_near_avx2(s: [f64; 4], c: [f64; 4], d: [f64; 4]) -> Option<([f64; 4], [f64; 4])> {
-    use std::arch::x86_64::*;
+    use core::arch::x86_64::*;
     macro_rules! madd {
         ($a:expr, $b:expr, $c:expr) => {
             _mm256_add_pd(_mm256_mul_pd($a, $b), $c)
@@ -493,11 +495,11 @@ const AT: [f64; 11] = [
 /// tan(π/8): above it the argument is reduced about 1, so |t| ≤ tan(π/8) < 7/16.
 const TAN_PI_8: f64 = 0.414_213_562_373_095_03;
 /// π/4, π/2 and π split into a double and its rounding remainder.
-const PI_4_HI: f64 = std::f64::consts::FRAC_PI_4;
+const PI_4_HI: f64 = core::f64::consts::FRAC_PI_4;
 const PI_4_LO: f64 = 3.061_616_997_868_383e-17;
-const PI_2_HI: f64 = std::f64::consts::FRAC_PI_2;
+const PI_2_HI: f64 = core::f64::consts::FRAC_PI_2;
 const PI_2_LO: f64 = 6.123_233_995_736_766e-17;
-const PI_HI: f64 = std::f64::consts::PI;
+const PI_HI: f64 = core::f64::consts::PI;
 const PI_LO: f64 = 1.224_646_799_147_353_2e-16;
 
 /// Four-quadrant arctangent of `y / x` in rad, in `[−π, π]`, for finite inputs: a
@@ -600,6 +602,7 @@ mod tests {
 #[cfg(test)]
 mod near_tests {
     use super::*;
+    use alloc::{vec, vec::Vec};
     use proptest::prelude::*;
 
     /// Largest absolute distance of the angle-addition path from the reference sine and
@@ -671,8 +674,8 @@ mod near_tests {
     fn near_at_the_bound_edges() {
         let b = NEAR_BOUND;
         let below = f64::from_bits(b.to_bits() - 1);
-        let pi = std::f64::consts::PI;
-        for a in [0.0, 1.0, -2.5, pi, std::f64::consts::FRAC_PI_2, -pi, 7.0] {
+        let pi = core::f64::consts::PI;
+        for a in [0.0, 1.0, -2.5, pi, core::f64::consts::FRAC_PI_2, -pi, 7.0] {
             for d in [b, -b, below, -below, 0.0, -0.0, 1e-300, -3e-9, b / 2.0] {
                 check([a, -a, a + 0.5, 2.0 * a], [d, -d, d, d / 3.0]);
             }

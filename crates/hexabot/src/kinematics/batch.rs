@@ -20,6 +20,7 @@
 use crate::kernels::dispatch::dispatch;
 use crate::kernels::trig::sin_cos_lanes;
 use crate::kinematics::geometry::LegGeometry;
+use alloc::vec::Vec;
 
 /// Configurations per inner chunk (the sines and cosines of a chunk live on the stack).
 pub const CHUNK: usize = 256;

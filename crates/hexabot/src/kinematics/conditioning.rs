@@ -12,8 +12,8 @@
 //! ∂det/∂q1 = 0, ∂det/∂q2 = −L2 L3 s3 ∂rho/∂q2 = L2 L3 s3 (L2 s2 + L3 s23),
 //! ∂det/∂q3 = −L2 L3 (c3 rho − s3 L3 s23).
 
-use crate::math;
 use crate::kernels::trig::sin_cos3;
+use crate::math;
 use crate::LegGeometry;
 use nalgebra::{Matrix3, Vector3};
 

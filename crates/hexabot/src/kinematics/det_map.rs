@@ -12,6 +12,7 @@
 
 use crate::kinematics::jacobian::{manipulability, position_jacobian};
 use crate::model::{JointKind, JointLimits, LegModel, ModelError};
+use alloc::{string::String, vec, vec::Vec};
 use nalgebra::{DMatrix, Vector3};
 use thiserror::Error;
 

@@ -12,8 +12,8 @@ use crate::model::dh::{dh_transform, JointKind};
 use crate::model::domain::MAX_FRAMES;
 use crate::model::error::ModelError;
 use crate::model::LegModel;
+use core::ops::Deref;
 use nalgebra::{IsometryMatrix3, Vector3};
-use std::ops::Deref;
 
 /// The DH parameters of row `i` with the joint variable applied: (d, alpha, r, theta).
 fn row_params(model: &LegModel, i: usize, q_i: f64) -> (f64, f64, f64, f64) {
@@ -59,7 +59,7 @@ impl Deref for FramePoses {
 
 impl<'a> IntoIterator for &'a FramePoses {
     type Item = &'a IsometryMatrix3<f64>;
-    type IntoIter = std::slice::Iter<'a, IsometryMatrix3<f64>>;
+    type IntoIter = core::slice::Iter<'a, IsometryMatrix3<f64>>;
     fn into_iter(self) -> Self::IntoIter {
         self.as_slice().iter()
     }

@@ -15,8 +15,9 @@ use crate::kinematics::fk::{first_three, frame_poses_unchecked};
 use crate::model::domain::MAX_JOINTS;
 use crate::model::error::ModelError;
 use crate::model::LegModel;
+use alloc::{vec, vec::Vec};
+use core::ops::Index;
 use nalgebra::{Const, DMatrix, Dyn, Matrix3, MatrixView, SMatrix, SVector, Vector3, U1};
-use std::ops::Index;
 
 /// An R×n Jacobian of a model with n ≤ [`MAX_JOINTS`] joints, stored inline (no
 /// allocation): column j is the derivative with respect to joint j.

@@ -13,13 +13,13 @@
 //! (`docs/conventions.md`, errata). For other chains only the numeric rank and the
 //! smallest singular value are reported.
 
-use crate::math;
 use crate::kinematics::jacobian::{numeric_rank, position_jacobian, position_singular_values};
+use crate::math;
 use crate::model::error::ModelError;
 use crate::model::LegModel;
+use core::f64::consts::PI;
+use core::ops::Deref;
 use nalgebra::Vector3;
-use std::f64::consts::PI;
-use std::ops::Deref;
 
 /// A named singular locus of the report's leg.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -115,7 +115,7 @@ impl Deref for Loci {
 
 impl<'a> IntoIterator for &'a Loci {
     type Item = &'a LocusDistance;
-    type IntoIter = std::slice::Iter<'a, LocusDistance>;
+    type IntoIter = core::slice::Iter<'a, LocusDistance>;
     fn into_iter(self) -> Self::IntoIter {
         self.deref().iter()
     }

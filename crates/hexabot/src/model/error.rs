@@ -4,6 +4,7 @@
 //! frame or the index of the joint, so that a caller can print a message that says what
 //! was wrong without guessing.
 
+use alloc::string::String;
 use thiserror::Error;
 
 /// Why a leg model could not be built, or why a joint vector does not fit it.

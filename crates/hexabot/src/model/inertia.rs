@@ -147,7 +147,11 @@ impl Inertial {
                 unit: "kg",
             });
         }
-        let [x2, y2, z2] = [math::powi(extents.x, 2), math::powi(extents.y, 2), math::powi(extents.z, 2)];
+        let [x2, y2, z2] = [
+            math::powi(extents.x, 2),
+            math::powi(extents.y, 2),
+            math::powi(extents.z, 2),
+        ];
         let k = mass / 12.0;
         let inertial = Self::new(
             mass,

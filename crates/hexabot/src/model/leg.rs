@@ -12,8 +12,9 @@ use crate::model::dh::JointKind;
 use crate::model::domain;
 use crate::model::error::ModelError;
 use crate::model::inertia::{Inertial, JointFriction};
+use alloc::{string::String, string::ToString, vec, vec::Vec};
+use core::f64::consts::FRAC_PI_2;
 use nalgebra::Vector3;
-use std::f64::consts::FRAC_PI_2;
 
 /// Inclusive range of a joint variable: rad for revolute joints, m for prismatic ones.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -447,8 +448,8 @@ impl LegModel {
 
 /// The range of a revolute joint without limits: one full turn, (−π, π) rad.
 pub const FULL_TURN: JointLimits = JointLimits {
-    lower: -std::f64::consts::PI,
-    upper: std::f64::consts::PI,
+    lower: -core::f64::consts::PI,
+    upper: core::f64::consts::PI,
 };
 
 /// The seed's standing configuration of a three-revolute leg, degrees (q1, q2, q3).

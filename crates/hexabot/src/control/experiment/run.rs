@@ -32,6 +32,7 @@ use crate::kernels::dispatch::dispatch;
 use crate::kinematics::conditioning::leg_sigma_min;
 use crate::kinematics::geometry::Kinematics;
 use crate::LegGeometry;
+use alloc::vec::Vec;
 use nalgebra::Vector3;
 
 /// Samples and summary of a run.

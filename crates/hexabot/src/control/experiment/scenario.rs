@@ -2,11 +2,11 @@
 //! controller and policy, what is recorded) and its validation, once, with the field and
 //! the value of anything wrong ([`ScenarioError`]).
 
-use crate::math;
 use crate::control::command::{Command, VelocityProfile};
 use crate::control::resolved_rate::{Controller, RateControl, SingularityPolicy, Threshold};
 use crate::integrate::Integrator;
 use crate::kinematics::singularity::Tolerance;
+use crate::math;
 use crate::model::domain::{MAX_ANGLE, MAX_JOINT_INPUT, MAX_LENGTH};
 use nalgebra::Vector3;
 use thiserror::Error;
@@ -120,7 +120,7 @@ impl Scenario {
     pub fn seed(amplitude: f64, integrator: Integrator) -> Scenario {
         let sine = VelocityProfile::Sine {
             amplitude,
-            omega: std::f64::consts::FRAC_PI_2,
+            omega: core::f64::consts::FRAC_PI_2,
             phase: 0.0,
         };
         Scenario {

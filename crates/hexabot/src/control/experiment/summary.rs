@@ -6,15 +6,16 @@
 //! command, the final position error, and what the policy did ([`PolicyReport`]).
 //! Nothing in the [`Summary`] is NaN.
 
-use crate::math;
 use super::sample::Sample;
 use super::scenario::Scenario;
 use crate::control::command::OffAxis;
 use crate::control::resolved_rate::Solve;
 use crate::kinematics::singularity::{loci_distances, Locus, Tolerance};
+use crate::math;
 use crate::LegGeometry;
+use alloc::vec::Vec;
+use core::f64::consts::FRAC_PI_2;
 use nalgebra::Vector3;
-use std::f64::consts::FRAC_PI_2;
 
 /// A value and when it happened.
 #[derive(Debug, Clone, Copy, PartialEq)]
