@@ -98,10 +98,20 @@ pub fn powi(x: f64, n: i32) -> f64 {
     }
 }
 
-/// The largest integer ≤ x.
+/// The largest integer ≤ x (exact; −0 stays −0, NaN and ±∞ pass through).
+///
+/// Not `libm::floor`, whose bit manipulation costs six times the instructions of the
+/// processor's rounding (the gait's phase calls it every tick): below 2⁵², truncation
+/// through an integer conversion is exact, and every f64 from 2⁵² up is an integer.
 #[inline]
 pub fn floor(x: f64) -> f64 {
-    libm::floor(x)
+    const INTEGERS_FROM: f64 = 4_503_599_627_370_496.0; // 2⁵²
+    if x.is_nan() || x.abs() >= INTEGERS_FROM {
+        return x; // NaN, ±∞ or an integer already
+    }
+    let t = x as i64 as f64; // toward zero, exact: |x| < 2⁵² < 2⁶³
+    let f = if t > x { t - 1.0 } else { t };
+    f.copysign(x) // −0.0 → −0.0 (and a zero result of a positive x is +0.0)
 }
 
 /// The smallest integer ≥ x.

@@ -86,3 +86,38 @@ fn rounding_and_remainders_by_hand() {
     assert_eq!(math::powi(2.0, -2), 0.25);
     assert_eq!(math::sqrt(-1.0).is_nan(), (-1.0f64).sqrt().is_nan());
 }
+
+/// floor at the edges of its integer-conversion path, bit for bit against std: signed
+/// zeros, just below and above integers, around 2⁵² (beyond which every f64 is an
+/// integer), the largest finite values, infinities and NaN.
+#[test]
+fn floor_at_the_edges_matches_std() {
+    let two52 = 4_503_599_627_370_496.0f64;
+    let cases = [
+        0.0,
+        -0.0,
+        0.5,
+        -0.5,
+        1.0,
+        -1.0,
+        f64::MIN_POSITIVE,
+        -f64::MIN_POSITIVE,
+        1.0 - f64::EPSILON / 2.0,
+        -(1.0 - f64::EPSILON / 2.0),
+        two52 - 0.5,
+        -(two52 - 0.5),
+        two52,
+        -two52,
+        two52 + 1.0,
+        9.3e18,
+        -9.3e18,
+        f64::MAX,
+        f64::MIN,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    ];
+    for x in cases {
+        assert_eq!(math::floor(x).to_bits(), x.floor().to_bits(), "floor({x:e})");
+    }
+    assert!(math::floor(f64::NAN).is_nan());
+}
