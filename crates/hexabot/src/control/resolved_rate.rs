@@ -35,6 +35,7 @@
 use crate::control::command::Target;
 use crate::kinematics::conditioning::{det_gradient, leg_sigma_min};
 use crate::kinematics::geometry::Kinematics;
+use crate::math;
 use crate::LegGeometry;
 use nalgebra::{Matrix3, Vector3};
 
@@ -336,7 +337,7 @@ pub(crate) fn joint_rates_with_floor(
 /// on the out-of-line branches only.
 #[inline(always)]
 fn out_of_line((qd, how): (Vector3<f64>, Solve)) -> (Vector3<f64>, Solve) {
-    use std::hint::black_box;
+    use core::hint::black_box;
     (Vector3::new(black_box(qd.x), black_box(qd.y), black_box(qd.z)), how)
 }
 
@@ -381,7 +382,7 @@ fn rates_of(
     let mut damping = base_damping;
     let (mut qd, solve_used) = match control.policy {
         SingularityPolicy::Damp { max_damping } if near => {
-            damping = (base_damping * base_damping + max_damping * max_damping * (1.0 - r * r)).sqrt();
+            damping = math::sqrt(base_damping * base_damping + max_damping * max_damping * (1.0 - r * r));
             out_of_line(damped_solve(j, damping, &v))
         }
         _ if damping > 0.0 => out_of_line(damped_solve(j, damping, &v)),

@@ -23,7 +23,9 @@ use super::energy::energies;
 use super::multibody::{first3, JointVector, Multibody};
 use crate::integrate::{rk4_stage, rk4_update, semi_implicit_euler, Phase};
 use crate::kinematics::fk;
+use crate::math;
 use crate::model::LegModel;
+use alloc::vec::Vec;
 use nalgebra::Vector3;
 use thiserror::Error;
 
@@ -356,8 +358,8 @@ pub fn simulate<const N: usize>(
     }
     let n = samples.len() as f64;
     for (rms, sum) in summary.rms_torque.iter_mut().zip(sum_tau2) {
-        *rms = (sum / n).sqrt();
+        *rms = math::sqrt(sum / n);
     }
-    summary.rms_foot_error = (sum_foot2 / n).sqrt();
+    summary.rms_foot_error = math::sqrt(sum_foot2 / n);
     Ok((samples, summary))
 }

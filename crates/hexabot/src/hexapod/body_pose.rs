@@ -14,6 +14,8 @@
 use crate::hexapod::robot::{HexapodModel, HexapodState, LegId, PerLeg};
 use crate::ik::IkError;
 use crate::kinematics::singularity::{loci_distances, Locus};
+use crate::math;
+use alloc::{boxed::Box, format, string::String, vec::Vec};
 use nalgebra::{IsometryMatrix3, Point3, Rotation3, Translation3, Vector3};
 use thiserror::Error;
 
@@ -144,7 +146,7 @@ pub fn legs_ik(
         let tol = &model.limits().singularity;
         // On (or within the margin of) the hip axis q1 is free: near-singular, whatever
         // the IK would make of it.
-        let rho = target.x.hypot(target.y);
+        let rho = math::hypot(target.x, target.y);
         if rho <= tol.coxa_distance {
             return Err(LegPoseError::NearSingular {
                 locus: Locus::FootOnCoxaAxis,
@@ -169,7 +171,7 @@ pub fn legs_ik(
         // Every link above the ground: the frame origins in the world (the foot's is on it).
         let world_from_base = world_from_body * leg.body_from_leg_base;
         let frames = crate::kinematics::fk::frame_poses_unchecked(&leg.model, q.as_slice());
-        let deepest = std::iter::once(world_from_base.translation.vector.z)
+        let deepest = core::iter::once(world_from_base.translation.vector.z)
             .chain(
                 frames
                     .as_slice()

@@ -25,6 +25,8 @@
 
 use crate::hexapod::body_pose::BodyPose;
 use crate::kernels::trig::sin_cos;
+use crate::math;
+use alloc::{format, string::String, vec, vec::Vec};
 use nalgebra::{IsometryMatrix3, Rotation3, Translation3};
 use thiserror::Error;
 
@@ -42,7 +44,7 @@ pub struct BodyCommand {
 impl BodyCommand {
     /// Linear speed √(forward² + lateral²), m/s.
     pub fn speed(&self) -> f64 {
-        self.forward.hypot(self.lateral)
+        math::hypot(self.forward, self.lateral)
     }
 }
 
@@ -133,9 +135,9 @@ pub struct BodyTarget {
 /// half a metre over its feet).
 pub const MAX_BODY_OFFSET: f64 = 0.5;
 /// Largest body roll or pitch, rad (60°).
-pub const MAX_BODY_TILT: f64 = std::f64::consts::FRAC_PI_3;
+pub const MAX_BODY_TILT: f64 = core::f64::consts::FRAC_PI_3;
 /// Largest body yaw relative to the heading, rad (90°).
-pub const MAX_BODY_YAW: f64 = std::f64::consts::FRAC_PI_2;
+pub const MAX_BODY_YAW: f64 = core::f64::consts::FRAC_PI_2;
 
 /// The quintic smoothstep σ(u) = 10u³ − 15u⁴ + 6u⁵ on [0, 1] (clamped outside):
 /// σ(0) = 0, σ(1) = 1, σ' and σ'' zero at both ends.
@@ -149,7 +151,7 @@ fn smoothstep5(u: f64) -> f64 {
 /// hexapods built).
 pub const MAX_BODY_SPEED: f64 = 10.0;
 /// Largest yaw rate a scenario may command, rad/s (two turns a second).
-pub const MAX_YAW_RATE: f64 = 4.0 * std::f64::consts::PI;
+pub const MAX_YAW_RATE: f64 = 4.0 * core::f64::consts::PI;
 /// Longest scenario (one segment or all of them), s: a day.
 pub const MAX_DURATION: f64 = 86_400.0;
 
@@ -272,7 +274,7 @@ impl Scenario {
                     return Err(ScenarioError::NonFinite { segment, field, value });
                 }
             }
-            let speed = c.forward.hypot(c.lateral);
+            let speed = math::hypot(c.forward, c.lateral);
             if let Some(e) = out_of(segment, "speed [m/s]", speed, MAX_BODY_SPEED)
                 .or_else(|| out_of(segment, "yaw_rate [rad/s]", c.yaw_rate, MAX_YAW_RATE))
                 .or_else(|| out_of(segment, "duration [s]", seg.duration, MAX_DURATION))

@@ -10,6 +10,7 @@
 use crate::hexapod::mass;
 use crate::hexapod::robot::{finite, polygon_area, HexapodModel, HexapodSpec, LegId, PerLeg, RobotError, RobotLeg};
 use crate::kinematics::singularity::loci_distances;
+use alloc::{format, string::String, string::ToString, vec::Vec};
 use nalgebra::Vector3;
 
 impl HexapodModel {
@@ -64,12 +65,12 @@ impl HexapodModel {
             limits.singularity.coxa_distance,
         )?;
         let knee = limits.singularity.knee_angle;
-        if !(0.0..std::f64::consts::FRAC_PI_2).contains(&knee) {
+        if !(0.0..core::f64::consts::FRAC_PI_2).contains(&knee) {
             return Err(RobotError::SingularityMargin {
                 what: "singularity knee-angle margin",
                 value: knee,
                 min: 0.0,
-                max: std::f64::consts::FRAC_PI_2,
+                max: core::f64::consts::FRAC_PI_2,
                 unit: "rad",
             });
         }

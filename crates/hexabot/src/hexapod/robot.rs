@@ -13,9 +13,11 @@
 
 use crate::kinematics::geometry::LegGeometry;
 use crate::kinematics::singularity::Tolerance;
+use crate::math;
 use crate::model::LegModel;
+use alloc::{format, string::String, vec::Vec};
+use core::ops::{Index, IndexMut};
 use nalgebra::{IsometryMatrix3, Rotation3, Translation3, Vector2, Vector3};
-use std::ops::{Index, IndexMut};
 use thiserror::Error;
 
 /// One of the six legs. Order (and index in [`PerLeg`]): LF, LM, LR, RF, RM, RR.
@@ -83,8 +85,8 @@ impl LegId {
     }
 }
 
-impl std::fmt::Display for LegId {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+impl core::fmt::Display for LegId {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         f.write_str(self.short())
     }
 }
@@ -102,11 +104,11 @@ pub struct PerLeg<T>(pub [T; 6]);
 impl<T> PerLeg<T> {
     /// Build from a function of the leg.
     pub fn from_fn(mut f: impl FnMut(LegId) -> T) -> Self {
-        PerLeg(std::array::from_fn(|i| f(LegId::ALL[i])))
+        PerLeg(core::array::from_fn(|i| f(LegId::ALL[i])))
     }
     /// Apply `f` to every value.
     pub fn map<U>(&self, mut f: impl FnMut(LegId, &T) -> U) -> PerLeg<U> {
-        PerLeg(std::array::from_fn(|i| f(LegId::ALL[i], &self.0[i])))
+        PerLeg(core::array::from_fn(|i| f(LegId::ALL[i], &self.0[i])))
     }
     /// `(leg, value)` pairs in leg order.
     pub fn iter(&self) -> impl Iterator<Item = (LegId, &T)> {
@@ -245,7 +247,7 @@ impl RobotLeg {
     /// The standing configuration's seed: the hip pointing at the target, femur a little up,
     /// the knee bent down (front coxa branch, knee above the femur–foot line).
     pub fn standing_seed(target_in_base: &Vector3<f64>) -> Vector3<f64> {
-        Vector3::new(target_in_base.y.atan2(target_in_base.x), 0.3, -1.7)
+        Vector3::new(math::atan2(target_in_base.y, target_in_base.x), 0.3, -1.7)
     }
 
     /// [`RobotLeg::ik_seeded`] with the standing seed.
@@ -563,7 +565,7 @@ pub fn leg_frames_in_world(
     for (id, leg) in model.legs.iter() {
         let world_from_base = state.world_from_body * leg.body_from_leg_base;
         let frames = crate::kinematics::fk::frame_poses(&leg.model, state.q[id].as_slice())?;
-        out[id] = std::iter::once(world_from_base)
+        out[id] = core::iter::once(world_from_base)
             .chain(frames.iter().map(|base_from_frame| world_from_base * base_from_frame))
             .collect();
     }
@@ -620,7 +622,7 @@ pub fn default_spec() -> HexapodSpec {
                 name: "hexabot-leg".into(),
                 model: leg_model.clone(),
                 body_from_leg_base: mount_pose([x, y, 0.0], [0.0, 0.0, yaw]),
-                neutral_foot_xy_in_body: Vector2::new(x + REACH * yaw.cos(), y + REACH * yaw.sin()),
+                neutral_foot_xy_in_body: Vector2::new(x + REACH * math::cos(yaw), y + REACH * math::sin(yaw)),
             }
         })
         .collect();

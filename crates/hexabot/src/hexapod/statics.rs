@@ -19,7 +19,9 @@
 use crate::dynamics::inverse_dynamics;
 use crate::hexapod::mass::centre_of_mass;
 use crate::hexapod::robot::{feet_in_world, HexapodModel, HexapodState, LegId, PerLeg};
+use crate::math;
 use crate::model::ModelError;
+use alloc::vec::Vec;
 use nalgebra::{Matrix3, Vector3};
 use thiserror::Error;
 
@@ -77,7 +79,7 @@ pub fn stance_loads(
     // relative to its scale, a singular A A^T has feet on a line
     let scale = aat.abs().max();
     let lambda = match aat.try_inverse() {
-        Some(inv) if down.len() >= 3 && aat.determinant().abs() > 1e-12 * scale.powi(3) => {
+        Some(inv) if down.len() >= 3 && aat.determinant().abs() > 1e-12 * math::powi(scale, 3) => {
             inv * Vector3::new(weight, 0.0, 0.0)
         }
         _ => return Err(StanceError::NoSupport { feet: down.len() }),

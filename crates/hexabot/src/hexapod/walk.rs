@@ -72,8 +72,10 @@ use crate::kernels::dispatch::dispatch;
 use crate::kernels::trig::sin_cos;
 use crate::kinematics::geometry::{Kinematics, TrigAnchor};
 use crate::kinematics::singularity::Locus;
+use crate::math;
+use alloc::vec::Vec;
+use core::f64::consts::{FRAC_PI_2, PI};
 use nalgebra::{IsometryMatrix3, Matrix3, Point3, Rotation3, Vector2, Vector3};
-use std::f64::consts::{FRAC_PI_2, PI};
 use thiserror::Error;
 
 /// Tracking error above which a foot is reported out of reach, m (0.5 mm: far above the
@@ -495,7 +497,7 @@ impl Level {
 
 #[inline(always)]
 fn angle_from_zero_or_pi(a: f64) -> f64 {
-    let m = a.rem_euclid(PI);
+    let m = math::rem_euclid(a, PI);
     m.min(PI - m)
 }
 
@@ -508,7 +510,7 @@ impl<'a> Walker<'a> {
         let feet = crate::hexapod::robot::feet_in_world(model, &state);
         let foothold = feet.map(|_, f| Vector3::new(f.x, f.y, 0.0));
         let limits = model.legs().map(|_, leg| {
-            std::array::from_fn(|j| {
+            core::array::from_fn(|j| {
                 leg.model
                     .joint(j)
                     .limits
@@ -536,7 +538,7 @@ impl<'a> Walker<'a> {
             swing_end: foothold,
             held,
             limits,
-            sin_knee_margin: model.limits().singularity.knee_angle.min(FRAC_PI_2).sin(),
+            sin_knee_margin: math::sin(model.limits().singularity.knee_angle.min(FRAC_PI_2)),
             body: scenario.pose_at(0.0),
             body_offset: scenario.body_pose_at(0.0),
             next_target: foothold,
@@ -731,7 +733,7 @@ impl<'a> Walker<'a> {
             }
             // det J = −L2·L3·sin a3·rho, and |rho| = hypot(foot x, foot y) since the foot is
             // (c1 rho, s1 rho, ·): |sin a3| without more trigonometry.
-            let rho = (foot_in_base.x * foot_in_base.x + foot_in_base.y * foot_in_base.y).sqrt();
+            let rho = math::sqrt(foot_in_base.x * foot_in_base.x + foot_in_base.y * foot_in_base.y);
             let det = kin.det;
             let sin_knee = if rho > 0.0 {
                 det.abs() / (g.l2 * g.l3 * rho)
@@ -906,7 +908,7 @@ pub fn run(
     mut sink: impl FnMut(&TickData),
 ) -> Result<WalkReport, WalkParamError> {
     let mut walker = Walker::new(model, params, scenario)?;
-    let n = (scenario.duration() / params.tick).round() as u64 + 1;
+    let n = math::round(scenario.duration() / params.tick) as u64 + 1;
     let mut report = WalkReport {
         ticks: n,
         min_margin: (f64::INFINITY, 0.0),
@@ -932,7 +934,7 @@ pub fn run(
             }
         }
         if let Some(l) = last {
-            report.path_length += (d.body.x - l.x).hypot(d.body.y - l.y);
+            report.path_length += math::hypot(d.body.x - l.x, d.body.y - l.y);
         }
         last = Some(d.body);
         report.final_body = d.body;

@@ -17,6 +17,7 @@
 
 use super::numeric::{dispatch, finish, positive, project, Chain, Dispatch, Outcome};
 use super::{check_target, IkError, IkSolution, IkSolver, DEFAULT_TOLERANCE_M};
+use crate::math;
 use crate::model::LegModel;
 use nalgebra::allocator::Allocator;
 use nalgebra::{DVector, DefaultAllocator, Dim, OVector, Vector3, U3};
@@ -86,7 +87,7 @@ where
         }
         if iterations == opts.max_iterations || !cost.is_finite() {
             return Outcome {
-                residual: (2.0 * best_cost).sqrt(),
+                residual: math::sqrt(2.0 * best_cost),
                 converged: false,
                 iterations,
                 q: best_theta,
@@ -109,7 +110,7 @@ impl IkSolver for GradientDescent {
         self.validate()?;
         check_target(target_in_base)?;
         model.check_joints(seed, false)?;
-        let tolerance = (2.0 * self.threshold).sqrt();
+        let tolerance = math::sqrt(2.0 * self.threshold);
         match dispatch(model) {
             Dispatch::Closed(c) => {
                 let out = core(&c, target_in_base, Vector3::from_column_slice(seed), self);

@@ -20,11 +20,12 @@ use super::numeric::{
     self, dispatch, finish, j_jt, positive, project, Chain, ClosedForm, ClosedFormInline, Dispatch, Outcome,
 };
 use super::{check_target, IkError, IkSolution, IkSolver, DEFAULT_TOLERANCE_M};
+use crate::math;
 use crate::model::dh::JointKind;
 use crate::model::LegModel;
+use core::f64::consts::PI;
 use nalgebra::allocator::Allocator;
 use nalgebra::{DVector, DefaultAllocator, Dim, Matrix3, OVector, Vector3, U3};
-use std::f64::consts::PI;
 
 /// Options of the Levenberg–Marquardt solver.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -189,7 +190,7 @@ where
         }
         if cost < tol2 {
             return Outcome {
-                residual: cost.sqrt(),
+                residual: math::sqrt(cost),
                 converged: true,
                 iterations,
                 q,
@@ -205,7 +206,7 @@ where
     }
     let (cost, q) = best.expect("at least one start ran");
     Outcome {
-        residual: cost.sqrt(),
+        residual: math::sqrt(cost),
         converged: false,
         iterations,
         q,

@@ -40,7 +40,9 @@ use crate::dynamics::JointTarget;
 use crate::ik::{limits3, solve_all, wrap_angle, Branch, IkError};
 use crate::kinematics::geometry::LegGeometry;
 use crate::kinematics::singularity::{loci_distances, Locus, Tolerance};
+use crate::math;
 use crate::model::{JointLimits, LegModel};
+use alloc::vec::Vec;
 use nalgebra::{Matrix3, Vector3};
 use thiserror::Error;
 
@@ -223,7 +225,7 @@ pub fn reference_at(
     // the closed-form solution nearest the previous sample in joint distance on the
     // circle, whatever its limits (a far in-limits branch would be a jump, not a path)
     let set = solve_all(g, limits, position, q_prev.x).map_err(PathProblem::Ik)?;
-    let dist = |q: &Vector3<f64>| (0..3).map(|j| wrap_angle(q[j] - q_prev[j]).powi(2)).sum::<f64>();
+    let dist = |q: &Vector3<f64>| (0..3).map(|j| math::powi(wrap_angle(q[j] - q_prev[j]), 2)).sum::<f64>();
     let mut best = &set.as_slice()[0];
     for s in &set.as_slice()[1..] {
         if dist(&s.q) < dist(&best.q) {
@@ -232,7 +234,7 @@ pub fn reference_at(
     }
     if seed == Seed::PreviousSample {
         // the four solution families are separated by the loci sin a3 = 0 and ρ = 0
-        let s3 = |q: &Vector3<f64>| (q.z + g.offsets[2]).sin();
+        let s3 = |q: &Vector3<f64>| math::sin(q.z + g.offsets[2]);
         if s3(&best.q) * s3(q_prev) < 0.0 {
             return Err(PathProblem::CrossedLocus {
                 locus: Locus::KneeStraightOrFolded,
@@ -381,10 +383,11 @@ pub fn ik_reference(
         q_prev = target.q;
         targets.push(target);
     }
-    let start_offset = (0..3)
-        .map(|j| wrap_angle(targets[0].q[j] - q0[j]).powi(2))
-        .sum::<f64>()
-        .sqrt();
+    let start_offset = math::sqrt(
+        (0..3)
+            .map(|j| math::powi(wrap_angle(targets[0].q[j] - q0[j]), 2))
+            .sum::<f64>(),
+    );
     Ok(IkReference {
         branch: first_branch.unwrap_or(Branch::ALL[0]),
         branch_changes,

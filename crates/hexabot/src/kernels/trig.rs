@@ -16,8 +16,8 @@
 //! 3. **Quadrant** k mod 4 swaps sine and cosine and flips signs by bit masks, no branches.
 //!
 //! The fast path holds for |x| ≤ [`FAST_PATH_BOUND`] (10⁶ rad, so |k| < 2²⁰); beyond it, or
-//! for a non-finite x, the lane falls back to `f64::sin_cos` (one well-predicted branch
-//! per call, never taken for joint angles). Accuracy, tested against `f64::sin_cos` over
+//! for a non-finite x, the lane falls back to [`math::sin_cos`] (libm; one well-predicted
+//! branch per call, never taken for joint angles). Accuracy, tested against `f64::sin_cos` over
 //! random angles in `tests/trig.rs`: at most [`MAX_ULP_ERROR`] ulp from std, provided the angle is not
 //! within 1e-14 rad of a multiple of π/2 at |k| ≈ 2²⁰ (the reduction's absolute error is
 //! below 1e-30 rad·|k|/10⁶, so near a zero of sin or cos the error is absolute, not
@@ -32,10 +32,13 @@
 // the constants keep the digits as published by fdlibm and cephes; rustc rounds them
 #![allow(clippy::excessive_precision)]
 
-use super::dispatch::{dispatch, path, Path};
-use std::f64::consts::FRAC_2_PI;
+use super::dispatch::dispatch;
+#[cfg(target_arch = "x86_64")]
+use super::dispatch::{path, Path};
+use crate::math;
+use core::f64::consts::FRAC_2_PI;
 
-/// Largest |x| (rad) served by the polynomial path; larger angles use `f64::sin_cos`.
+/// Largest |x| (rad) served by the polynomial path; larger angles use [`math::sin_cos`].
 pub const FAST_PATH_BOUND: f64 = 1.0e6;
 
 /// Accuracy bound of the fast path: the largest distance from `f64::sin_cos`, in units in
@@ -114,19 +117,19 @@ pub fn sin_cos_lane(x: f64) -> (f64, f64) {
     (f64::from_bits(s ^ sin_sign), f64::from_bits(c ^ cos_sign))
 }
 
-/// `(sin x, cos x)` for one angle in rad: the fast path, or `f64::sin_cos` beyond
-/// [`FAST_PATH_BOUND`] and for non-finite x.
+/// `(sin x, cos x)` for one angle in rad: the fast path, or [`math::sin_cos`] (libm)
+/// beyond [`FAST_PATH_BOUND`] and for non-finite x.
 ///
 /// ```
-/// let (s, c) = hexabot::kernels::trig::sin_cos(1.0e7); // beyond the fast path: std
-/// assert_eq!((s, c), 1.0e7f64.sin_cos());
+/// let (s, c) = hexabot::kernels::trig::sin_cos(1.0e7); // beyond the fast path: libm
+/// assert_eq!((s, c), hexabot::math::sin_cos(1.0e7));
 /// ```
 #[inline]
 pub fn sin_cos(x: f64) -> (f64, f64) {
     if x.abs() <= FAST_PATH_BOUND {
         sin_cos_lane(x)
     } else {
-        x.sin_cos()
+        math::sin_cos(x)
     }
 }
 
@@ -172,7 +175,7 @@ pub fn sin_cos_lanes<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
     for i in 0..N {
         (s[i], c[i]) = sin_cos_lane(x[i]);
     }
-    // NaN fails the comparison too, so non-finite angles also take std's path; `&`, not
+    // NaN fails the comparison too, so non-finite angles also take libm's path; `&`, not
     // `&&`: no branch per lane
     if !x.iter().fold(true, |ok, v| ok & (v.abs() <= FAST_PATH_BOUND)) {
         for i in 0..N {
@@ -279,7 +282,7 @@ pub(crate) fn sin_cos4_near(s: [f64; 4], c: [f64; 4], d: [f64; 4]) -> Option<([f
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
 unsafe fn sin_cos4_avx2(x: [f64; 4]) -> ([f64; 4], [f64; 4]) {
-    use std::arch::x86_64::*;
+    use core::arch::x86_64::*;
     // a·b + c and c − a·b, each product and sum rounded ((−a)·b + c = c − a·b exactly:
     // negation is exact); macros, not closures: a closure would be a function without the
     // target features
@@ -295,7 +298,7 @@ unsafe fn sin_cos4_avx2(x: [f64; 4]) -> ([f64; 4], [f64; 4]) {
     }
     let v = _mm256_loadu_pd(x.as_ptr());
     let abs = _mm256_andnot_pd(_mm256_set1_pd(-0.0), v);
-    // any lane beyond the fast path, or NaN (unordered compares true): std for all four
+    // any lane beyond the fast path, or NaN (unordered compares true): libm for all four
     if _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_NLE_UQ>(abs, _mm256_set1_pd(FAST_PATH_BOUND))) != 0 {
         let mut s = [0.0; 4];
         let mut c = [0.0; 4];
@@ -356,7 +359,7 @@ unsafe fn sin_cos4_avx2(x: [f64; 4]) -> ([f64; 4], [f64; 4]) {
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
 unsafe fn sin_cos8_avx512(x: [f64; 8]) -> ([f64; 8], [f64; 8]) {
-    use std::arch::x86_64::*;
+    use core::arch::x86_64::*;
     // as in `sin_cos4_avx2`: a·b + c and c − a·b, each product and sum rounded
     macro_rules! madd {
         ($a:expr, $b:expr, $c:expr) => {
@@ -428,7 +431,7 @@ unsafe fn sin_cos8_avx512(x: [f64; 8]) -> ([f64; 8], [f64; 8]) {
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
 unsafe fn sin_cos4_near_avx2(s: [f64; 4], c: [f64; 4], d: [f64; 4]) -> Option<([f64; 4], [f64; 4])> {
-    use std::arch::x86_64::*;
+    use core::arch::x86_64::*;
     macro_rules! madd {
         ($a:expr, $b:expr, $c:expr) => {
             _mm256_add_pd(_mm256_mul_pd($a, $b), $c)
@@ -492,11 +495,11 @@ const AT: [f64; 11] = [
 /// tan(π/8): above it the argument is reduced about 1, so |t| ≤ tan(π/8) < 7/16.
 const TAN_PI_8: f64 = 0.414_213_562_373_095_03;
 /// π/4, π/2 and π split into a double and its rounding remainder.
-const PI_4_HI: f64 = std::f64::consts::FRAC_PI_4;
+const PI_4_HI: f64 = core::f64::consts::FRAC_PI_4;
 const PI_4_LO: f64 = 3.061_616_997_868_383e-17;
-const PI_2_HI: f64 = std::f64::consts::FRAC_PI_2;
+const PI_2_HI: f64 = core::f64::consts::FRAC_PI_2;
 const PI_2_LO: f64 = 6.123_233_995_736_766e-17;
-const PI_HI: f64 = std::f64::consts::PI;
+const PI_HI: f64 = core::f64::consts::PI;
 const PI_LO: f64 = 1.224_646_799_147_353_2e-16;
 
 /// Four-quadrant arctangent of `y / x` in rad, in `[−π, π]`, for finite inputs: a
@@ -599,6 +602,7 @@ mod tests {
 #[cfg(test)]
 mod near_tests {
     use super::*;
+    use alloc::{vec, vec::Vec};
     use proptest::prelude::*;
 
     /// Largest absolute distance of the angle-addition path from the reference sine and
@@ -670,8 +674,8 @@ mod near_tests {
     fn near_at_the_bound_edges() {
         let b = NEAR_BOUND;
         let below = f64::from_bits(b.to_bits() - 1);
-        let pi = std::f64::consts::PI;
-        for a in [0.0, 1.0, -2.5, pi, std::f64::consts::FRAC_PI_2, -pi, 7.0] {
+        let pi = core::f64::consts::PI;
+        for a in [0.0, 1.0, -2.5, pi, core::f64::consts::FRAC_PI_2, -pi, 7.0] {
             for d in [b, -b, below, -below, 0.0, -0.0, 1e-300, -3e-9, b / 2.0] {
                 check([a, -a, a + 0.5, 2.0 * a], [d, -d, d, d / 3.0]);
             }

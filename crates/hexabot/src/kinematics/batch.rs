@@ -11,7 +11,7 @@
 //! ([`dispatch`](crate::kernels::dispatch)); every path gives the same bits. The results
 //! equal the scalar closed forms of [`LegGeometry`] to rounding (`tests/batch.rs`). A
 //! group of lanes holding an angle beyond the trigonometric fast path
-//! ([`FAST_PATH_BOUND`]) goes to `f64::sin_cos`, lane by lane.
+//! ([`FAST_PATH_BOUND`]) goes to [`math::sin_cos`](crate::math::sin_cos), lane by lane.
 //!
 //! [`FAST_PATH_BOUND`]: crate::kernels::trig::FAST_PATH_BOUND
 //!
@@ -20,6 +20,7 @@
 use crate::kernels::dispatch::dispatch;
 use crate::kernels::trig::sin_cos_lanes;
 use crate::kinematics::geometry::LegGeometry;
+use alloc::vec::Vec;
 use thiserror::Error;
 
 /// Configurations per inner chunk (the sines and cosines of a chunk live on the stack).
@@ -232,7 +233,7 @@ fn foot_jacobian_chunk(g: &LegGeometry, t: &ChunkTrig, out: [&mut [f64]; 13]) {
 }
 
 /// The ranges `lo..lo + n` of the chunks of `n_all` configurations.
-fn chunks(n_all: usize) -> impl Iterator<Item = std::ops::Range<usize>> {
+fn chunks(n_all: usize) -> impl Iterator<Item = core::ops::Range<usize>> {
     (0..n_all).step_by(CHUNK).map(move |lo| lo..(lo + CHUNK).min(n_all))
 }
 

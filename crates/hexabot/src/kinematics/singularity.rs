@@ -14,11 +14,12 @@
 //! smallest singular value are reported.
 
 use crate::kinematics::jacobian::{numeric_rank, position_jacobian, position_singular_values};
+use crate::math;
 use crate::model::error::ModelError;
 use crate::model::LegModel;
+use core::f64::consts::PI;
+use core::ops::Deref;
 use nalgebra::Vector3;
-use std::f64::consts::PI;
-use std::ops::Deref;
 
 /// A named singular locus of the report's leg.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -114,7 +115,7 @@ impl Deref for Loci {
 
 impl<'a> IntoIterator for &'a Loci {
     type Item = &'a LocusDistance;
-    type IntoIter = std::slice::Iter<'a, LocusDistance>;
+    type IntoIter = core::slice::Iter<'a, LocusDistance>;
     fn into_iter(self) -> Self::IntoIter {
         self.deref().iter()
     }
@@ -144,7 +145,7 @@ impl Classification {
 
 /// Angle of `a` from the nearest multiple of π, rad, in [0, π/2].
 fn angle_from_zero_or_pi(a: f64) -> f64 {
-    let m = a.rem_euclid(PI); // [0, π)
+    let m = math::rem_euclid(a, PI); // [0, π)
     m.min(PI - m)
 }
 

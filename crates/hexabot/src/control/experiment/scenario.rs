@@ -6,6 +6,7 @@ use crate::control::command::{Command, VelocityProfile};
 use crate::control::resolved_rate::{Controller, RateControl, SingularityPolicy, Threshold};
 use crate::integrate::Integrator;
 use crate::kinematics::singularity::Tolerance;
+use crate::math;
 use crate::model::domain::{MAX_ANGLE, MAX_JOINT_INPUT, MAX_LENGTH};
 use nalgebra::Vector3;
 use thiserror::Error;
@@ -119,7 +120,7 @@ impl Scenario {
     pub fn seed(amplitude: f64, integrator: Integrator) -> Scenario {
         let sine = VelocityProfile::Sine {
             amplitude,
-            omega: std::f64::consts::FRAC_PI_2,
+            omega: core::f64::consts::FRAC_PI_2,
             phase: 0.0,
         };
         Scenario {
@@ -146,7 +147,7 @@ impl Scenario {
 
     /// Number of steps N = round(duration / dt).
     pub fn steps(&self) -> u64 {
-        (self.duration / self.dt).round() as u64
+        math::round(self.duration / self.dt) as u64
     }
 
     /// Check every number once; [`simulate`](super::simulate) calls it.

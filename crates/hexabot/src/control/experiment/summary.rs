@@ -11,9 +11,11 @@ use super::scenario::Scenario;
 use crate::control::command::OffAxis;
 use crate::control::resolved_rate::Solve;
 use crate::kinematics::singularity::{loci_distances, Locus, Tolerance};
+use crate::math;
 use crate::LegGeometry;
+use alloc::vec::Vec;
+use core::f64::consts::FRAC_PI_2;
 use nalgebra::Vector3;
-use std::f64::consts::FRAC_PI_2;
 
 /// A value and when it happened.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -328,11 +330,11 @@ impl Accumulator {
             max_joint_rate: self.max_rate,
             max_joint_rate_joint: self.max_rate_joint,
             max_path_deviation: AtTime {
-                value: self.max_dev.value.sqrt(),
+                value: math::sqrt(self.max_dev.value),
                 t: self.max_dev.t,
             },
             max_off_axis: AtTime {
-                value: self.max_off.value.sqrt(),
+                value: math::sqrt(self.max_off.value),
                 t: self.max_off.t,
             },
             departed: self.departed,
