@@ -6,13 +6,16 @@
 //! the terminal's repeat delay). So a walking key (W/S/A/D/Q/E) sets the velocity, each
 //! repeat refreshes it, and the drive's watchdog sets it to zero once the repeats stop;
 //! any other key sets the velocity to zero (a new key ends the repeats of the old one).
+//!
+//! A terminal that closes (its reads fail) is a hang-up: one stop request, the same one
+//! a SIGHUP for it makes.
 
 use crossterm::event::{self, Event, KeyCode, KeyEvent, KeyEventKind, KeyModifiers};
 use hexabot::hexapod::body_trajectory::BodyCommand;
 use hexabot::hexapod::gait::GaitKind;
 use hexabot::hexapod::live::{LiveCommand, LiveLimits};
 use hexabot_hw::drive::CommandInput;
-use std::sync::atomic::{AtomicU32, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
 
 /// Body height step of R/F, m (the live view's 2 mm).
 pub const HEIGHT_STEP: f64 = 0.002;
@@ -84,20 +87,23 @@ impl Drop for RawMode {
     }
 }
 
-/// The terminal's keys as the live command; stop keys add to `stops`.
+/// The terminal's keys as the live command; stop keys add to `stops`, a closed terminal
+/// sets `hangup`.
 pub struct Keyboard {
     command: LiveCommand,
     limits: LiveLimits,
     stops: &'static AtomicU32,
+    hangup: &'static AtomicBool,
 }
 
 impl Keyboard {
     /// Standing still, the command within `limits`.
-    pub fn new(limits: LiveLimits, stops: &'static AtomicU32) -> Keyboard {
+    pub fn new(limits: LiveLimits, stops: &'static AtomicU32, hangup: &'static AtomicBool) -> Keyboard {
         Keyboard {
             command: LiveCommand::default(),
             limits,
             stops,
+            hangup,
         }
     }
 }
@@ -105,8 +111,27 @@ impl Keyboard {
 impl CommandInput for Keyboard {
     fn poll(&mut self, _t: f64) -> Option<LiveCommand> {
         let mut fresh = None;
-        while event::poll(std::time::Duration::ZERO).unwrap_or(false) {
-            let Ok(Event::Key(key)) = event::read() else { continue };
+        if hung_up() {
+            self.hangup.store(true, Ordering::SeqCst);
+            return None;
+        }
+        loop {
+            match event::poll(std::time::Duration::ZERO) {
+                Ok(true) => {}
+                Ok(false) => break,
+                Err(_) => {
+                    self.hangup.store(true, Ordering::SeqCst); // the terminal is gone
+                    break;
+                }
+            }
+            let key = match event::read() {
+                Ok(Event::Key(key)) => key,
+                Ok(_) => continue,
+                Err(_) => {
+                    self.hangup.store(true, Ordering::SeqCst);
+                    break;
+                }
+            };
             if key.kind == KeyEventKind::Release {
                 continue;
             }
@@ -119,6 +144,25 @@ impl CommandInput for Keyboard {
         }
         fresh
     }
+}
+
+/// Has the terminal on stdin hung up (its other end closed)? A read then gives end of
+/// file, which the key reader does not report, so the terminal is asked directly.
+#[cfg(unix)]
+fn hung_up() -> bool {
+    let mut fd = libc::pollfd {
+        fd: libc::STDIN_FILENO,
+        events: 0,
+        revents: 0,
+    };
+    // SAFETY: one valid pollfd, no wait.
+    let n = unsafe { libc::poll(&mut fd, 1, 0) };
+    n > 0 && fd.revents & (libc::POLLHUP | libc::POLLERR | libc::POLLNVAL) != 0
+}
+
+#[cfg(not(unix))]
+fn hung_up() -> bool {
+    false
 }
 
 #[cfg(test)]

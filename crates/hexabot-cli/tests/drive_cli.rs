@@ -613,6 +613,12 @@ fn key_terminal() -> (std::fs::File, OwnedFd) {
         )
     };
     assert_eq!(rc, 0, "openpty: {}", std::io::Error::last_os_error());
+    // openpty's descriptors are inherited by every child: close them on exec, so that the
+    // drive (and any other child) does not hold the master open after the test closes it.
+    for fd in [master, slave] {
+        // SAFETY: fcntl on a descriptor just opened.
+        assert_eq!(unsafe { libc::fcntl(fd, libc::F_SETFD, libc::FD_CLOEXEC) }, 0);
+    }
     // SAFETY: the descriptors were just opened and are owned here.
     unsafe { (std::fs::File::from_raw_fd(master), OwnedFd::from_raw_fd(slave)) }
 }
@@ -629,9 +635,18 @@ fn cooked(fd: &OwnedFd) -> bool {
 /// A key repeat's interval, as a terminal's 30 Hz auto-repeat.
 const REPEAT: Duration = Duration::from_millis(33);
 
+/// Held by each test that types keys to a drive in real time: one at a time, so that
+/// their frames keep their times on two shared cores.
+static KEYBOARD_DRIVE: Mutex<()> = Mutex::new(());
+
+fn one_keyboard_drive() -> std::sync::MutexGuard<'static, ()> {
+    KEYBOARD_DRIVE.lock().unwrap_or_else(|e| e.into_inner())
+}
+
 #[test]
 fn keyboard_w_walks_space_stops_and_esc_walks_to_standing_then_releases() {
     use std::io::Write;
+    let _one = one_keyboard_drive();
     let cal = calibration(SERVOS);
     let pty = Pty::open();
     let (mut keys, slave) = key_terminal();
@@ -714,4 +729,234 @@ fn keyboard_w_walks_space_stops_and_esc_walks_to_standing_then_releases() {
     assert!(!pulses_differ(&parse_line(&all[all.len() - 2]).0, &standing));
     // the terminal is back in cooked mode
     assert!(cooked(&slave));
+}
+
+/// A drive started with its stderr read on a thread: `started` turns true at the drive's
+/// first note (the files are read and checked, the start ramp begins).
+struct Running {
+    child: std::process::Child,
+    started: Arc<AtomicBool>,
+    stderr: Arc<Mutex<String>>,
+    reader: std::thread::JoinHandle<()>,
+}
+
+impl Running {
+    fn spawn(args: &[&str], stdin: Stdio) -> Running {
+        let mut child = Command::new(BIN)
+            .args(args)
+            .stdin(stdin)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let mut err = child.stderr.take().unwrap();
+        let started = Arc::new(AtomicBool::new(false));
+        let stderr = Arc::new(Mutex::new(String::new()));
+        let (s, e) = (started.clone(), stderr.clone());
+        let reader = std::thread::spawn(move || {
+            let mut buf = [0u8; 1024];
+            while let Ok(n @ 1..) = err.read(&mut buf) {
+                let mut text = e.lock().unwrap();
+                text.push_str(&String::from_utf8_lossy(&buf[..n]));
+                if text.contains("drive: ramp to standing") {
+                    s.store(true, Ordering::SeqCst);
+                }
+            }
+        });
+        Running {
+            child,
+            started,
+            stderr,
+            reader,
+        }
+    }
+
+    /// Wait for the start ramp to begin, then `then` more.
+    fn wait_started(&self, then: Duration) {
+        let deadline = Instant::now() + Duration::from_secs(60);
+        while !self.started.load(Ordering::SeqCst) {
+            assert!(Instant::now() < deadline, "the drive did not start");
+            std::thread::sleep(Duration::from_millis(10));
+        }
+        std::thread::sleep(then);
+    }
+
+    fn signal(&self, signal: libc::c_int) {
+        // SAFETY: the child's pid (not yet reaped: `self.child` is not waited on).
+        assert_eq!(unsafe { libc::kill(self.child.id() as i32, signal) }, 0);
+    }
+
+    /// Wait for the exit: its JSON summary, after checking it succeeded.
+    fn summary(mut self) -> Value {
+        let deadline = Instant::now() + Duration::from_secs(60);
+        let status = loop {
+            if let Some(s) = self.child.try_wait().unwrap() {
+                break s;
+            }
+            if Instant::now() > deadline {
+                let _ = self.child.kill();
+                panic!("the drive did not end: {}", self.stderr.lock().unwrap());
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        };
+        let mut out = Vec::new();
+        self.child.stdout.take().unwrap().read_to_end(&mut out).unwrap();
+        self.reader.join().unwrap();
+        let err = self.stderr.lock().unwrap().clone();
+        assert!(status.success(), "{status}: {err}");
+        serde_json::from_slice(&out).unwrap_or_else(|e| panic!("{e}: {}", String::from_utf8_lossy(&out)))
+    }
+}
+
+/// The ramp's joint speed (30 deg/s by default) over a frame, with the rounding of
+/// q₀ + s·Δq (a few ulps of 3 rad): the dry run's angles are exact, not pulses.
+const EXACT_RAMP_STEP_RAD: f64 = 30.0 * std::f64::consts::PI / 180.0 * DT + 1e-12;
+/// Standing read back from the dry run's shortest round-trip decimals and from `robot show
+/// --json`'s: both exact, so equal up to the last bit of the arithmetic that made them.
+const SAME_ANGLE_RAD: f64 = 1e-12;
+
+/// The dry run's rows after a stop: the end ramp (`end` rows, steps within the ramp speed)
+/// ending standing, then the release row (the last frame's time and angles, pulses 0).
+fn assert_ends_standing_then_released(log: &Path, end: usize) {
+    let (h, rows) = read_log(log);
+    assert_eq!(h.len(), 37);
+    let release = rows.last().unwrap();
+    let last = &rows[rows.len() - 2];
+    assert!(release[19..].iter().all(|&p| p == 0.0), "the release row: {release:?}");
+    assert_eq!(release[..19], last[..19], "released in the last pose sent");
+    let standing = standing_q();
+    for k in 0..18 {
+        assert!(
+            (last[1 + k] - standing[k]).abs() <= SAME_ANGLE_RAD,
+            "joint {k} not standing"
+        );
+    }
+    let ramp = &rows[rows.len() - 2 - end..rows.len() - 1];
+    for w in ramp.windows(2) {
+        let step = (1..19).map(|k| (w[1][k] - w[0][k]).abs()).fold(0.0, f64::max);
+        assert!(step <= EXACT_RAMP_STEP_RAD, "a stop-ramp step of {step} rad");
+        assert!((w[1][0] - w[0][0] - DT).abs() < 1e-9, "frames {DT} s apart");
+    }
+}
+
+#[test]
+fn sigterm_and_sighup_stop_a_scenario_drive_as_ctrl_c_does() {
+    let dir = tmp("sigterm-scenario");
+    let scenario = write_scenario(&dir, "[[segment]]\nduration = 20.0\nforward = 50.0\n");
+    for (signal, name) in [(libc::SIGTERM, "term"), (libc::SIGHUP, "hup")] {
+        let log = dir.join(format!("{name}.csv"));
+        let drive = Running::spawn(
+            &[
+                "drive",
+                "--dry-run",
+                log.to_str().unwrap(),
+                "--real-time",
+                "--scenario",
+                scenario.to_str().unwrap(),
+                "--json",
+            ],
+            Stdio::null(),
+        );
+        // the start ramp (0.52 s), then about a second of walking
+        drive.wait_started(Duration::from_millis(1500));
+        drive.signal(signal);
+        let summary = drive.summary();
+        assert_eq!(summary["end"], "stopped", "{name}");
+        let motion = summary["motion_frames"].as_u64().unwrap();
+        assert!(motion > 0 && motion < 20 * 50, "{name}: {motion} walk frames");
+        let end = summary["end_ramp_frames"].as_u64().unwrap() as usize;
+        assert!(end > 0, "{name}: a ramp from the walk back to standing");
+        assert_ends_standing_then_released(&log, end);
+    }
+}
+
+/// `w` typed on the drive's terminal for `for_how_long`, at a key repeat's interval.
+fn hold_w(keys: &mut std::fs::File, for_how_long: Duration) {
+    use std::io::Write;
+    let until = Instant::now() + for_how_long;
+    while Instant::now() < until {
+        keys.write_all(b"w").unwrap();
+        std::thread::sleep(REPEAT);
+    }
+}
+
+fn keyboard_dry_run(log: &Path, slave: &OwnedFd) -> Running {
+    Running::spawn(
+        &["drive", "--dry-run", log.to_str().unwrap(), "--keyboard", "--json"],
+        Stdio::from(slave.try_clone().unwrap()),
+    )
+}
+
+#[test]
+fn sigterm_on_a_keyboard_drive_walks_to_standing_releases_and_restores_the_terminal() {
+    let _one = one_keyboard_drive();
+    let dir = tmp("sigterm-keyboard");
+    let log = dir.join("log.csv");
+    let (mut keys, slave) = key_terminal();
+    assert!(cooked(&slave));
+    let drive = keyboard_dry_run(&log, &slave);
+    // the start ramp (0.52 s), then W held for 1.5 s (full speed after 0.5 s)
+    drive.wait_started(Duration::from_millis(800));
+    hold_w(&mut keys, Duration::from_millis(1500));
+    drive.signal(libc::SIGTERM);
+    let summary = drive.summary();
+    assert_eq!(summary["end"], "stopped");
+    assert!(cooked(&slave), "the terminal is back in cooked mode");
+    let end = summary["end_ramp_frames"].as_u64().unwrap() as usize;
+    assert_ends_standing_then_released(&log, end);
+    // the walk to standing came before the end ramp: the robot had walked
+    let (_, rows) = read_log(&log);
+    let standing = standing_q();
+    let start = summary["start_ramp_frames"].as_u64().unwrap() as usize;
+    let walked = rows[start..rows.len() - 1]
+        .iter()
+        .map(|r| (0..18).map(|k| (r[1 + k] - standing[k]).abs()).fold(0.0, f64::max))
+        .fold(0.0, f64::max);
+    assert!(walked > 0.05, "the largest joint change while walking was {walked} rad");
+}
+
+#[test]
+fn a_second_sigterm_during_the_walk_to_standing_releases_at_once() {
+    let _one = one_keyboard_drive();
+    let dir = tmp("sigterm-twice");
+    let log = dir.join("log.csv");
+    let (mut keys, slave) = key_terminal();
+    let drive = keyboard_dry_run(&log, &slave);
+    // the start ramp (0.52 s), then W held for 1.5 s (full speed after 0.5 s)
+    drive.wait_started(Duration::from_millis(800));
+    hold_w(&mut keys, Duration::from_millis(1500));
+    // at full speed the walk to standing takes v/a = 0.5 s and up to two cycles more
+    drive.signal(libc::SIGTERM);
+    std::thread::sleep(Duration::from_millis(100));
+    drive.signal(libc::SIGTERM);
+    let summary = drive.summary();
+    assert_eq!(summary["end"], "stopped_at_once");
+    assert_eq!(summary["end_ramp_frames"], 0);
+    assert!(cooked(&slave));
+    let (_, rows) = read_log(&log);
+    let release = rows.last().unwrap();
+    assert!(release[19..].iter().all(|&p| p == 0.0), "the release row: {release:?}");
+    let standing = standing_q();
+    let off = (0..18)
+        .map(|k| (release[1 + k] - standing[k]).abs())
+        .fold(0.0, f64::max);
+    assert!(off > SAME_ANGLE_RAD, "released on the way, not standing yet");
+}
+
+#[test]
+fn a_closed_keyboard_terminal_walks_to_standing_and_releases() {
+    let _one = one_keyboard_drive();
+    let dir = tmp("hangup");
+    let log = dir.join("log.csv");
+    let (mut keys, slave) = key_terminal();
+    let drive = keyboard_dry_run(&log, &slave);
+    // the start ramp (0.52 s), then W held for 1.5 s (full speed after 0.5 s)
+    drive.wait_started(Duration::from_millis(800));
+    hold_w(&mut keys, Duration::from_millis(1500));
+    drop(keys); // the terminal's other end closes: its reads fail
+    drop(slave);
+    let summary = drive.summary();
+    assert_eq!(summary["end"], "stopped");
+    let end = summary["end_ramp_frames"].as_u64().unwrap() as usize;
+    assert_ends_standing_then_released(&log, end);
 }

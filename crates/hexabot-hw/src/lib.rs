@@ -9,7 +9,8 @@
 //!   (serial) and dry-run (CSV) implementations;
 //! - [`drive`]: the start ramp, the check of every frame, the stop sequence, and the
 //!   [`drive::MotionSource`] trait the frames come from (a walk scenario, or the live gait
-//!   engine on a command input with its watchdog, [`drive::LiveSource`]).
+//!   engine on a command input with its watchdog, [`drive::LiveSource`]; a gamepad's
+//!   events mapped to that command, [`drive::gamepad`]).
 //!
 //! ```
 //! use hexabot_hw::calibration::{nominal_servos, Calibration, Joint};

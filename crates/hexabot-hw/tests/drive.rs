@@ -463,3 +463,91 @@ fn a_command_change_reaches_the_frames_within_one_frame() {
         "first changed frame at {first} s"
     );
 }
+
+#[test]
+fn a_second_stop_request_during_the_start_ramp_releases_at_once() {
+    let (robot, cal) = setup();
+    let standing = robot.standing_state().q;
+    let mut start = standing;
+    for l in LegId::ALL {
+        start[l].x = 50f64.to_radians(); // a start ramp of many frames
+    }
+    let settings = DriveSettings {
+        frame_period: DT,
+        ramp_rate: RAMP_RATE,
+        start,
+    };
+    let sent = Cell::new(0usize);
+    struct Counting<'a>(Recorder, &'a Cell<usize>);
+    impl ServoOutput for Counting<'_> {
+        fn write_frame(&mut self, f: &Frame) -> std::io::Result<()> {
+            self.1.set(self.1.get() + 1);
+            self.0.write_frame(f)
+        }
+        fn release(&mut self) -> std::io::Result<()> {
+            self.0.release()
+        }
+    }
+    let mut out = Counting(Recorder::default(), &sent);
+    // one stop after 3 frames (the ramp goes on), a second after 6
+    let stops = || match sent.get() {
+        n if n < 3 => 0,
+        n if n < 6 => 1,
+        _ => 2,
+    };
+    let report = drive(
+        &robot,
+        &cal,
+        &mut out,
+        &mut listed(vec![standing]),
+        &settings,
+        &mut Unpaced,
+        &stops,
+    )
+    .unwrap();
+    assert_eq!(report.end, End::StoppedAtOnce);
+    assert_eq!(out.0.frames.len(), 6, "the ramp went on after the first stop only");
+    assert_eq!(out.0.released_after, vec![6]);
+}
+
+#[test]
+fn the_dry_run_log_ends_with_a_release_row_of_zero_pulses() {
+    use hexabot_hw::output::dry_run::DryRun;
+    let (robot, cal) = setup();
+    let standing = robot.standing_state().q;
+    let settings = DriveSettings {
+        frame_period: DT,
+        ramp_rate: RAMP_RATE,
+        start: mid_range_pose(&robot),
+    };
+    let mut log = DryRun::new(Vec::new());
+    let report = drive(
+        &robot,
+        &cal,
+        &mut log,
+        &mut listed(vec![standing; 10]),
+        &settings,
+        &mut Unpaced,
+        &|| 1,
+    )
+    .unwrap();
+    assert_eq!(report.end, End::Stopped);
+    let text = String::from_utf8(log.into_inner()).unwrap();
+    let rows: Vec<Vec<f64>> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|c| c.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len() as u64, report.frames + 1, "every frame, then the release");
+    let (release, last) = (&rows[rows.len() - 1], &rows[rows.len() - 2]);
+    // the release row: the last frame's time and angles, every pulse 0
+    assert_eq!(release[..19], last[..19]);
+    assert!(release[19..].iter().all(|&p| p == 0.0), "{release:?}");
+    assert!(last[19..].iter().all(|&p| p > 0.0));
+    // the last frame sent is standing, bit for bit (shortest round-trip decimals)
+    for (i, l) in LegId::ALL.iter().enumerate() {
+        for j in 0..3 {
+            assert_eq!(last[1 + 3 * i + j], standing[*l][j]);
+        }
+    }
+}

@@ -28,7 +28,7 @@ use nalgebra::Vector3;
 use serde::Serialize;
 use serde_json::json;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU32, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
 
 /// Options of `hexabot drive`.
 #[derive(Debug, Args)]
@@ -92,23 +92,50 @@ pub struct DriveArgs {
     pub json: bool,
 }
 
-/// Stop requests so far (Ctrl-C), counted by the signal handler.
+/// Stop requests so far: Ctrl-C (SIGINT), SIGTERM, a stop key or button; counted by the
+/// signal handler and the inputs. The first walks to standing, the second releases at once.
 static STOPS: AtomicU32 = AtomicU32::new(0);
+/// The terminal hung up: SIGHUP, or the keyboard's terminal closed (read fails). Both may
+/// come for one hang-up, so together they are one stop request.
+static HANGUP: AtomicBool = AtomicBool::new(false);
 
-#[cfg(unix)]
-extern "C" fn on_sigint(_: libc::c_int) {
-    STOPS.fetch_add(1, Ordering::SeqCst); // async-signal-safe: one atomic add
+/// The stop requests so far (a hang-up counts once).
+fn stops() -> u32 {
+    STOPS.load(Ordering::SeqCst) + u32::from(HANGUP.load(Ordering::SeqCst))
 }
 
-fn catch_sigint() {
-    #[cfg(unix)]
-    // SAFETY: the handler only adds to an atomic counter, which is async-signal-safe.
-    unsafe {
-        libc::signal(
-            libc::SIGINT,
-            on_sigint as extern "C" fn(libc::c_int) as libc::sighandler_t,
-        );
+#[cfg(unix)]
+extern "C" fn on_stop_signal(signal: libc::c_int) {
+    // async-signal-safe: one atomic operation
+    if signal == libc::SIGHUP {
+        HANGUP.store(true, Ordering::SeqCst);
+    } else {
+        STOPS.fetch_add(1, Ordering::SeqCst);
     }
+}
+
+/// SIGINT, SIGTERM and SIGHUP become stop requests (a kill or a closed terminal stops
+/// the robot as Ctrl-C does, and the terminal leaves raw mode as the drive returns).
+fn catch_stop_signals() {
+    #[cfg(unix)]
+    for signal in [libc::SIGINT, libc::SIGTERM, libc::SIGHUP] {
+        // SAFETY: the handler only does one atomic operation, which is async-signal-safe.
+        unsafe {
+            libc::signal(
+                signal,
+                on_stop_signal as extern "C" fn(libc::c_int) as libc::sighandler_t,
+            );
+        }
+    }
+}
+
+/// `eprint!` that never panics: the drive's notes go to a terminal that may have closed
+/// (a panic there would leave the servos in mid-walk); a failed note is dropped.
+macro_rules! note {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = write!(std::io::stderr(), $($arg)*);
+    }};
 }
 
 /// The drive's summary: `--json`, and the text line.
@@ -134,9 +161,10 @@ struct DriveSummary {
 
 /// Run `hexabot drive`.
 pub fn run(args: &DriveArgs) -> Result<()> {
-    // From here on Ctrl-C is a stop request: no temporary log is left behind by a kill,
-    // and a request that comes before the first frame still ends standing, released.
-    catch_sigint();
+    // From here on Ctrl-C, SIGTERM and SIGHUP are stop requests: no temporary log is left
+    // behind by a kill, and a request that comes before the first frame still ends
+    // standing, released.
+    catch_stop_signals();
     let robot = robot_file::load(args.robot.as_deref())?;
     let servos = servo_file::load(args.servos.as_deref(), &robot)?;
     // The frame rate and the walk's control ticks per frame.
@@ -267,11 +295,11 @@ fn run_keyboard(
     if !std::io::IsTerminal::is_terminal(&std::io::stdin()) {
         crate::bad_input!("--keyboard needs a terminal on stdin (it reads the keys there)");
     }
-    let keys = Keyboard::new(limits, &STOPS);
+    let keys = Keyboard::new(limits, &STOPS, &HANGUP);
     let mut source = LiveSource::new(&robot.model, limits, tick, ticks_per_frame, watchdog, keys)
         .map_err(|e| Failure::bad_input(format!("--keyboard: {e}")))?;
-    eprintln!(
-        "drive --keyboard: W/S forward/back, A/D left/right, Q/E turn, R/F body up/down, arrows tilt, 1-4 gait, space stop; Esc or Ctrl-C walks to standing and releases; a walking key is held by its repeats, {} ms watchdog",
+    note!(
+        "drive --keyboard: W/S forward/back, A/D left/right, Q/E turn, R/F body up/down, arrows tilt, 1-4 gait, space stop; Esc or Ctrl-C walks to standing and releases; a walking key is held by its repeats, {} ms watchdog\n",
         args.watchdog_ms
     );
     let raw = RawMode::enter()
@@ -280,8 +308,8 @@ fn run_keyboard(
     drop(raw);
     let (output_name, report) = ran?;
     let c = source.counts();
-    eprintln!(
-        "drive --keyboard: the watchdog stopped the walk {} times; {} engine ticks slowed ({} halted); {} commands refused",
+    note!(
+        "drive --keyboard: the watchdog stopped the walk {} times; {} engine ticks slowed ({} halted); {} commands refused\n",
         c.watchdog_stops, c.slowed_ticks, c.halted_ticks, c.refused_commands
     );
     finish(
@@ -459,8 +487,7 @@ fn run_drive(
     pacer: &mut impl Pacer,
 ) -> Result<DriveReport> {
     // \r\n: the terminal may be in raw mode (--keyboard), where \n does not return the carriage
-    eprint!("drive: ramp to standing, then the walk; Ctrl-C walks to standing and releases the servos\r\n");
-    let stops = || STOPS.load(Ordering::SeqCst);
+    note!("drive: ramp to standing, then the walk; Ctrl-C (or SIGTERM, SIGHUP) walks to standing and releases the servos; a second one releases at once\r\n");
     let mut shown = Progress {
         inner: out,
         next: 0.0,
@@ -477,7 +504,7 @@ fn run_drive(
     )
     .map_err(|e| anyhow::anyhow!("the servo output failed: {e}"));
     if shown.tty && shown.next > 0.0 {
-        eprint!("\r\n");
+        note!("\r\n");
     }
     report
 }
@@ -494,7 +521,7 @@ impl<O: ServoOutput> ServoOutput for Progress<'_, O> {
     fn write_frame(&mut self, frame: &hexabot_hw::output::Frame) -> std::io::Result<()> {
         self.inner.write_frame(frame)?;
         if self.tty && frame.t >= self.next {
-            eprint!("\rdrive: t = {:.0} s", frame.t);
+            note!("\rdrive: t = {:.0} s", frame.t);
             self.next = frame.t.floor() + 1.0;
         }
         Ok(())

@@ -11,7 +11,8 @@
 //!
 //! A frame that fails its check is not sent: the drive ends at once, the servos holding
 //! the last good pose (no release), and [`End::Refused`] says why. A second stop request
-//! during the stop ramp releases the servos at once.
+//! releases the servos at once, in any phase: during the start ramp, the source's walk to
+//! standing, or the stop ramp.
 
 use super::check::{check_frame, Fault};
 use super::ramp::Ramp;
@@ -66,7 +67,8 @@ pub enum End {
     Finished,
     /// A stop request: the robot walked to standing, then the servos were released.
     Stopped,
-    /// A second stop request during the stop ramp: released at once.
+    /// A second stop request (during the start ramp, the walk to standing or the stop
+    /// ramp): released at once.
     StoppedAtOnce,
     /// A frame failed its check at time `t` (s) in `phase`; the servos hold the last good pose.
     Refused {
@@ -174,10 +176,15 @@ pub fn drive(
         t_last: s.t_last,
         end,
     };
-    // 1. Start: the ramp to standing, to its end even if a stop arrives (it goes there).
+    // 1. Start: the ramp to standing, to its end even if a stop arrives (it goes there);
+    // a second stop request releases at once.
     let start = Ramp::new(&settings.start, &standing, settings.ramp_rate);
     let n = (start.duration() / s.dt).ceil() as u64;
     for i in 0..=n {
+        if stops() > 1 {
+            s.output.release()?;
+            return Ok(report(&s, phase_frames, start.duration(), End::StoppedAtOnce));
+        }
         if let Err((t, fault)) = s.send(&start.at(i as f64 * s.dt))? {
             return Ok(report(
                 &s,

@@ -2,7 +2,8 @@
 //! `t [s]`, the 18 joint angles `<leg>_q<j> [rad]` and the 18 pulses `<leg>_q<j>_pulse [us]`,
 //! legs in `LegId` order (`lf lm lr rf rm rr`), joints q1 q2 q3 (coxa, femur, tibia).
 //! Numbers are Rust's shortest round-trip decimal, so the angles read back bit for bit.
-//! Release writes nothing (the log ends).
+//! A release is one last row: the time and angles of the last frame sent (the pose the
+//! servos were let go in) and every pulse 0 (no pulse, as the SSC-32's `P0`).
 
 use super::{Frame, ServoOutput};
 use crate::calibration::Joint;
@@ -35,6 +36,8 @@ pub struct DryRun<W: Write> {
     out: W,
     header_written: bool,
     row: String,
+    /// The last frame written (a release row repeats its time and angles).
+    last: Option<Frame>,
 }
 
 impl<W: Write> DryRun<W> {
@@ -44,6 +47,7 @@ impl<W: Write> DryRun<W> {
             out,
             header_written: false,
             row: String::with_capacity(1024),
+            last: None,
         }
     }
 
@@ -55,6 +59,23 @@ impl<W: Write> DryRun<W> {
 
 impl<W: Write> ServoOutput for DryRun<W> {
     fn write_frame(&mut self, frame: &Frame) -> std::io::Result<()> {
+        self.write_row(frame, false)?;
+        self.last = Some(*frame);
+        Ok(())
+    }
+
+    /// The release row (module documentation); nothing if no frame was sent.
+    fn release(&mut self) -> std::io::Result<()> {
+        if let Some(last) = self.last {
+            self.write_row(&last, true)?;
+        }
+        self.out.flush()
+    }
+}
+
+impl<W: Write> DryRun<W> {
+    /// One row: the frame's time and angles, and its pulses (every one 0 if `released`).
+    fn write_row(&mut self, frame: &Frame, released: bool) -> std::io::Result<()> {
         if !self.header_written {
             writeln!(self.out, "{}", header().join(","))?;
             self.header_written = true;
@@ -69,14 +90,11 @@ impl<W: Write> ServoOutput for DryRun<W> {
         }
         for leg in LegId::ALL {
             for j in Joint::ALL {
-                let _ = write!(row, ",{}", frame.pulses.get(leg, j));
+                let pulse = if released { 0 } else { frame.pulses.get(leg, j) };
+                let _ = write!(row, ",{pulse}");
             }
         }
         row.push('\n');
         self.out.write_all(row.as_bytes())
-    }
-
-    fn release(&mut self) -> std::io::Result<()> {
-        self.out.flush()
     }
 }
