@@ -24,11 +24,14 @@ command -v npm >/dev/null 2>&1 || need_apt+=(npm)
 command -v python3 >/dev/null 2>&1 || need_apt+=(python3)
 python3 -c 'import ensurepip, venv' >/dev/null 2>&1 || need_apt+=(python3-venv)
 command -v check_urdf >/dev/null 2>&1 || need_apt+=(liburdfdom-tools)
+# `hexabot drive --gamepad` (the hexabot-cli feature `gamepad`, gilrs) links libudev.
+command -v pkg-config >/dev/null 2>&1 || need_apt+=(pkg-config)
+pkg-config --exists libudev 2>/dev/null || need_apt+=(libudev-dev)
 if [ ${#need_apt[@]} -gt 0 ]; then
   if ! command -v apt-get >/dev/null 2>&1; then
     echo "scripts/test.sh: missing ${need_apt[*]} (Debian package names) and no apt-get here." >&2
     echo "Install them with this system's package manager: chromium (at /usr/bin/chromium, or set CHROMIUM=/path/to/chromium)," >&2
-    echo "Node.js with npm, and Python 3 (3.9 or later) with its venv module; then run scripts/test.sh again." >&2
+    echo "Node.js with npm, Python 3 (3.9 or later) with its venv module, pkg-config and libudev's headers; then run scripts/test.sh again." >&2
     exit 1
   fi
   if [ "$(id -u)" -eq 0 ]; then
@@ -61,6 +64,12 @@ fi
 
 export HEXABOT_BROWSER_TEST=required
 cargo test --workspace --locked
+
+# The gamepad build (off by default: it needs libudev, installed above): its lints, the
+# command's own tests (the gilrs adapter) and the drive's, with the feature on.
+echo "== hexabot-cli --features gamepad (clippy, tests)"
+cargo clippy -p hexabot-cli --all-targets --locked --features gamepad -- -D warnings
+cargo test -p hexabot-cli --locked --features gamepad --bin hexabot --test drive_cli
 
 # The browser test's figures (frames per second, load time), also in the README.
 figures="$target/tmp/view-browser/result.json"

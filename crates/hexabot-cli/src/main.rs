@@ -29,6 +29,8 @@ mod failure;
 mod figures;
 mod fixed_len;
 mod formats;
+#[cfg(feature = "gamepad")]
+mod gamepad;
 mod input;
 mod joints;
 mod keyboard;
@@ -84,7 +86,7 @@ enum Command {
     Robot(cmd::robot::RobotCmd),
     /// Walk: gait, swing paths, stability margin; checked, then written to a directory.
     Walk(cmd::walk::WalkArgs),
-    /// Drive the servos (PCA9685 over I2C, SSC-32, or a CSV dry run) through a walk scenario, safely.
+    /// Drive the servos (PCA9685 over I2C, SSC-32, or a CSV dry run) from a walk scenario, the keyboard or a gamepad, safely.
     Drive(cmd::drive::DriveArgs),
     /// Servos: the 18 pulses of a pose through a calibration file (check it before driving).
     #[command(subcommand)]

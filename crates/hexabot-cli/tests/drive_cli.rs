@@ -960,3 +960,50 @@ fn a_closed_keyboard_terminal_walks_to_standing_and_releases() {
     let end = summary["end_ramp_frames"].as_u64().unwrap() as usize;
     assert_ends_standing_then_released(&log, end);
 }
+
+#[test]
+fn gamepad_refusals_exit_2_and_write_nothing() {
+    let dir = tmp("gamepad");
+    let log = dir.join("log.csv");
+    let l = log.to_str().unwrap();
+    let run = |extra: &[&str]| {
+        let mut args = vec!["drive", "--dry-run", l, "--gamepad"];
+        args.extend_from_slice(extra);
+        Command::new(BIN).args(&args).stdin(Stdio::null()).output().unwrap()
+    };
+    if cfg!(feature = "gamepad") {
+        for (extra, needle) in [
+            (
+                &["--dead-zone", "1.5"][..],
+                "--dead-zone: gamepad dead zone 1.5 is outside [0, 1)",
+            ),
+            (&["--dead-zone", "nan"][..], "--dead-zone"),
+            (&["--max-speed", "500"][..], "--max-speed 500 mm/s is above"),
+        ] {
+            let o = run(extra);
+            assert_eq!(o.status.code(), Some(2), "{extra:?}: {}", stderr(&o));
+            assert!(stderr(&o).contains(needle), "{extra:?}: {}", stderr(&o));
+        }
+        // no pad on this machine (a container has no /dev/input): refused, naming what
+        // gilrs found; with a pad attached the drive would start, so that case is skipped
+        if !Path::new("/dev/input").exists() {
+            let o = run(&["7"]);
+            assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+            assert!(
+                stderr(&o).contains("--gamepad: no gamepad 7 connected"),
+                "{}",
+                stderr(&o)
+            );
+        } else {
+            eprintln!("gamepad_refusals: /dev/input exists, the no-pad case is not run");
+        }
+    } else {
+        let o = run(&[]);
+        assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+        assert!(stderr(&o).contains("--features gamepad"), "{}", stderr(&o));
+    }
+    assert!(!log.exists(), "wrote the log");
+    // --gamepad with --keyboard or a scenario: clap refuses (exit 2)
+    let o = run(&["--keyboard"]);
+    assert_eq!(o.status.code(), Some(2));
+}

@@ -2,9 +2,11 @@
 //! an SSC-32 over a serial port, or a dry run to a CSV file — at the output rate, safely
 //! (`hexabot_hw::drive`): a start ramp to standing at a limited joint speed, every frame
 //! checked before it is sent (a failing frame stops the robot in its last good pose and
-//! says why, exit 2), Ctrl-C walks the robot to standing then releases the servos.
-//! With `--keyboard` the frames come from the live gait engine on the terminal's keys
-//! (`crate::keyboard`), with a watchdog (`--watchdog-ms`).
+//! says why, exit 2), Ctrl-C, SIGTERM or SIGHUP walks the robot to standing then releases
+//! the servos. With `--keyboard` the frames come from the live gait engine on the
+//! terminal's keys (`crate::keyboard`), with `--gamepad` on a gamepad's sticks and buttons
+//! (`crate::gamepad`, the `gamepad` feature; the mapping is `hexabot_hw::drive::gamepad`),
+//! both with a watchdog (`--watchdog-ms`).
 
 use crate::failure::Failure;
 use crate::joints;
@@ -21,7 +23,8 @@ use hexabot::hexapod::live::{self, LiveLimits};
 use hexabot::hexapod::walk::{WalkParams, MIN_TICK};
 use hexabot::{HexapodState, PerLeg};
 use hexabot_hw::drive::{
-    self, DriveReport, DriveSettings, End, LiveSource, MotionSource, Pacer, RealTime, ScenarioSource, Unpaced,
+    self, CommandInput, DriveReport, DriveSettings, End, LiveSource, MotionSource, Pacer, RealTime, ScenarioSource,
+    Unpaced,
 };
 use hexabot_hw::output::{dry_run::DryRun, ServoOutput};
 use nalgebra::Vector3;
@@ -33,7 +36,7 @@ use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
 /// Options of `hexabot drive`.
 #[derive(Debug, Args)]
 #[command(group(clap::ArgGroup::new("output").required(true).args(["i2c", "ssc32", "dry_run"])))]
-#[command(group(clap::ArgGroup::new("motion").required(true).args(["scenario", "keyboard"])))]
+#[command(group(clap::ArgGroup::new("motion").required(true).args(["scenario", "keyboard", "gamepad"])))]
 pub struct DriveArgs {
     /// Robot file (TOML); the embedded default robot when omitted.
     #[arg(long, value_name = "FILE")]
@@ -57,8 +60,22 @@ pub struct DriveArgs {
     /// space stops, Esc or Ctrl-C walks to standing and releases), always in real time.
     #[arg(long)]
     pub keyboard: bool,
-    /// With --keyboard: the velocity goes to zero when no walking key has come for this
-    /// long, ms (longer than the terminal's key-repeat delay).
+    /// Walk on a gamepad (the first connected, or gilrs's pad ID), always in real time:
+    /// left stick walks (up forward, left to the left), right stick x turns; A/B/X/Y
+    /// (South/East/West/North) tripod/ripple/wave/tetrapod; D-pad up/down body up/down
+    /// 2 mm, left/right roll 1 deg; LB/RB pitch nose up/down 1 deg; Start stops (the
+    /// sticks then count once centred again); Select walks to standing and releases
+    /// (a second press releases at once). A disconnect stops and holds. Needs a build with
+    /// `--features gamepad`.
+    #[arg(long, value_name = "ID", num_args = 0..=1)]
+    pub gamepad: Option<Option<usize>>,
+    /// With --gamepad: each stick axis reads 0 within this fraction of its travel from
+    /// centre, then rises linearly to 1 at its end.
+    #[arg(long, value_name = "FRACTION", allow_hyphen_values = true, default_value_t = hexabot_hw::drive::gamepad::DEAD_ZONE)]
+    pub dead_zone: f64,
+    /// With --keyboard or --gamepad: the velocity goes to zero when the command has not
+    /// been refreshed for this long, ms (with --keyboard: no walking key; longer than the
+    /// terminal's key-repeat delay; a connected gamepad refreshes it every frame).
     #[arg(long, value_name = "MS", allow_hyphen_values = true, default_value_t = 500.0)]
     pub watchdog_ms: f64,
     /// Output rate: frames per second, Hz.
@@ -68,7 +85,8 @@ pub struct DriveArgs {
     #[arg(long, value_name = "HZ", allow_hyphen_values = true, default_value_t = 1000.0)]
     pub control_rate: f64,
     /// Cap on the body speed, mm/s: faster segments of the scenario are slowed to it
-    /// (with --keyboard: the walking keys' speed, at most the live engine's 100 mm/s).
+    /// (with --keyboard: the walking keys' speed, with --gamepad a full stick's, at most
+    /// the live engine's 100 mm/s).
     #[arg(long, value_name = "MM_PER_S", allow_hyphen_values = true)]
     pub max_speed: Option<f64>,
     /// Largest joint speed of the start and stop ramps, deg/s.
@@ -181,7 +199,20 @@ pub fn run(args: &DriveArgs) -> Result<()> {
     let ticks_per_frame = ratio.round() as u64;
     let settings = drive_settings(args, &robot, rate)?;
     let Some(scenario_path) = &args.scenario else {
-        return run_keyboard(args, &robot, &servos, &settings, rate, control, ticks_per_frame);
+        let live = LiveRun {
+            args,
+            robot: &robot,
+            servos: &servos,
+            settings: &settings,
+            rate,
+            control,
+            ticks_per_frame,
+        };
+        return if args.keyboard {
+            run_keyboard(&live)
+        } else {
+            run_gamepad(&live)
+        };
     };
     let file = walk_scenario_file::read(scenario_path)?;
     let source_name = file.source.clone();
@@ -261,67 +292,141 @@ fn drive_settings(args: &DriveArgs, robot: &LoadedRobot, rate: f64) -> Result<Dr
     })
 }
 
-/// `--keyboard`: the live engine on the terminal's keys, in real time.
-fn run_keyboard(
-    args: &DriveArgs,
-    robot: &LoadedRobot,
-    servos: &LoadedServos,
-    settings: &DriveSettings,
+/// A drive of the live engine (`--keyboard`, `--gamepad`): what both share.
+struct LiveRun<'a> {
+    args: &'a DriveArgs,
+    robot: &'a LoadedRobot,
+    servos: &'a LoadedServos,
+    settings: &'a DriveSettings,
     rate: f64,
     control: f64,
     ticks_per_frame: u64,
-) -> Result<()> {
-    let watchdog = positive(args.watchdog_ms, "--watchdog-ms", "ms")? * 1e-3; // s
-    let mut limits = LiveLimits::default();
-    if let Some(cap) = args.max_speed {
-        let cap = positive(cap, "--max-speed", "mm/s")? * 1e-3; // m/s
-        if cap > limits.max_speed {
+}
+
+impl LiveRun<'_> {
+    /// The live engine's limits (--max-speed), its tick and the watchdog, checked; `flag`
+    /// names the input in messages.
+    fn limits(&self, flag: &str) -> Result<(LiveLimits, f64, f64)> {
+        let args = self.args;
+        let watchdog = positive(args.watchdog_ms, "--watchdog-ms", "ms")? * 1e-3; // s
+        let mut limits = LiveLimits::default();
+        if let Some(cap) = args.max_speed {
+            let cap = positive(cap, "--max-speed", "mm/s")? * 1e-3; // m/s
+            if cap > limits.max_speed {
+                crate::bad_input!(
+                    "--max-speed {} mm/s is above the live engine's {} mm/s",
+                    cap * 1e3,
+                    limits.max_speed * 1e3
+                );
+            }
+            limits.max_speed = cap;
+        }
+        let tick = 1.0 / self.control;
+        if !(live::MIN_STEP..=live::MAX_STEP).contains(&tick) {
             crate::bad_input!(
-                "--max-speed {} mm/s is above the live engine's {} mm/s",
-                cap * 1e3,
-                limits.max_speed * 1e3
+                "--control-rate {} Hz: with {flag} the live engine ticks between {} and {} Hz",
+                self.control,
+                1.0 / live::MAX_STEP,
+                1.0 / live::MIN_STEP
             );
         }
-        limits.max_speed = cap;
+        Ok((limits, tick, watchdog))
     }
-    let tick = 1.0 / control;
-    if !(live::MIN_STEP..=live::MAX_STEP).contains(&tick) {
-        crate::bad_input!(
-            "--control-rate {control} Hz: with --keyboard the live engine ticks between {} and {} Hz",
-            1.0 / live::MAX_STEP,
-            1.0 / live::MIN_STEP
+
+    /// The live source on `input`.
+    fn source<I: CommandInput>(
+        &self,
+        flag: &str,
+        limits: LiveLimits,
+        tick: f64,
+        watchdog: f64,
+        input: I,
+    ) -> Result<LiveSource<'_, I>> {
+        LiveSource::new(&self.robot.model, limits, tick, self.ticks_per_frame, watchdog, input)
+            .map_err(|e| Failure::bad_input(format!("{flag}: {e}")).into())
+    }
+
+    /// Drive from `source` in real time (`around` wraps the drive: raw mode), then the
+    /// counts and the summary.
+    fn run<I: CommandInput>(
+        &self,
+        flag: &str,
+        name: String,
+        source: &mut LiveSource<'_, I>,
+        around: impl FnOnce(&mut dyn FnMut() -> Result<(String, DriveReport)>) -> Result<(String, DriveReport)>,
+    ) -> Result<()> {
+        let (output_name, report) = around(&mut || {
+            run_output(
+                self.args,
+                self.robot,
+                self.servos,
+                source,
+                self.settings,
+                self.rate,
+                true,
+            )
+        })?;
+        let c = source.counts();
+        note!(
+            "drive {flag}: the watchdog stopped the walk {} times; {} engine ticks slowed ({} halted); {} commands refused\n",
+            c.watchdog_stops, c.slowed_ticks, c.halted_ticks, c.refused_commands
         );
+        finish(
+            self.args,
+            self.robot,
+            self.servos,
+            name,
+            output_name,
+            self.rate,
+            self.control,
+            &report,
+            0,
+        )
     }
+}
+
+/// `--keyboard`: the live engine on the terminal's keys, in real time.
+fn run_keyboard(live: &LiveRun<'_>) -> Result<()> {
+    let (limits, tick, watchdog) = live.limits("--keyboard")?;
     if !std::io::IsTerminal::is_terminal(&std::io::stdin()) {
         crate::bad_input!("--keyboard needs a terminal on stdin (it reads the keys there)");
     }
     let keys = Keyboard::new(limits, &STOPS, &HANGUP);
-    let mut source = LiveSource::new(&robot.model, limits, tick, ticks_per_frame, watchdog, keys)
-        .map_err(|e| Failure::bad_input(format!("--keyboard: {e}")))?;
+    let mut source = live.source("--keyboard", limits, tick, watchdog, keys)?;
     note!(
         "drive --keyboard: W/S forward/back, A/D left/right, Q/E turn, R/F body up/down, arrows tilt, 1-4 gait, space stop; Esc or Ctrl-C walks to standing and releases; a walking key is held by its repeats, {} ms watchdog\n",
-        args.watchdog_ms
+        live.args.watchdog_ms
     );
-    let raw = RawMode::enter()
-        .map_err(|e| Failure::bad_input(format!("--keyboard: cannot set the terminal to raw mode: {e}")))?;
-    let ran = run_output(args, robot, servos, &mut source, settings, rate, true);
-    drop(raw);
-    let (output_name, report) = ran?;
-    let c = source.counts();
+    live.run("--keyboard", "keyboard".into(), &mut source, |drive| {
+        let raw = RawMode::enter()
+            .map_err(|e| Failure::bad_input(format!("--keyboard: cannot set the terminal to raw mode: {e}")))?;
+        let ran = drive();
+        drop(raw);
+        ran
+    })
+}
+
+/// `--gamepad`: the live engine on a gamepad, in real time.
+#[cfg(feature = "gamepad")]
+fn run_gamepad(live: &LiveRun<'_>) -> Result<()> {
+    use hexabot_hw::drive::{PadInput, PadMapping};
+    let (limits, tick, watchdog) = live.limits("--gamepad")?;
+    let mapping =
+        PadMapping::new(limits, live.args.dead_zone).map_err(|e| Failure::bad_input(format!("--dead-zone: {e}")))?;
+    let wanted = live.args.gamepad.flatten();
+    let (pad, name) = crate::gamepad::open(wanted).map_err(|e| Failure::bad_input(format!("--gamepad: {e}")))?;
+    let mut source = live.source("--gamepad", limits, tick, watchdog, PadInput::new(pad, mapping, &STOPS))?;
     note!(
-        "drive --keyboard: the watchdog stopped the walk {} times; {} engine ticks slowed ({} halted); {} commands refused\n",
-        c.watchdog_stops, c.slowed_ticks, c.halted_ticks, c.refused_commands
+        "drive --gamepad: pad {name}: left stick walks, right stick turns, A/B/X/Y gait, D-pad height and roll, LB/RB pitch, Start stops; Select or Ctrl-C walks to standing and releases; a disconnect stops and holds\n"
     );
-    finish(
-        args,
-        robot,
-        servos,
-        "keyboard".into(),
-        output_name,
-        rate,
-        control,
-        &report,
-        0,
+    live.run("--gamepad", format!("gamepad {name}"), &mut source, |drive| drive())
+}
+
+/// `--gamepad` in a build without the `gamepad` feature: how to get one.
+#[cfg(not(feature = "gamepad"))]
+fn run_gamepad(_live: &LiveRun<'_>) -> Result<()> {
+    crate::bad_input!(
+        "--gamepad: this hexabot was built without gamepad support; build it with `cargo build --release -p hexabot-cli --features gamepad` (on Linux it needs libudev: Debian's libudev-dev and pkg-config)"
     )
 }
 

@@ -345,12 +345,8 @@ impl<E: PadEvents> CommandInput for PadInput<'_, E> {
                 PadRequest::Hold => hold = true,
             }
         }
-        if self.mapping.connected() {
-            Some(self.mapping.command())
-        } else if hold {
-            Some(self.mapping.command()) // zero velocity, pose kept: stop and hold now
-        } else {
-            None // silent: the watchdog holds
-        }
+        // connected: the pad's state refreshes the command; just disconnected: zero
+        // velocity, pose kept (stop and hold now); then silent (the watchdog holds)
+        (self.mapping.connected() || hold).then(|| self.mapping.command())
     }
 }
