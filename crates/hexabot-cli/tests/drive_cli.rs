@@ -3,7 +3,10 @@
 //! the calibration file and compared with `hexabot walk`'s samples of the same scenario),
 //! Ctrl-C walking to standing then releasing, a refused frame, `--max-speed`, `--keyboard`
 //! on a second pseudo-terminal (keys typed, frames read, the key-to-frame latency printed),
-//! and the bad inputs (exit 2, naming the file, servo and field).
+//! SIGTERM and SIGHUP doing what Ctrl-C does (the dry run's log ending with the ramp to
+//! standing then the release row, the pseudo-terminal's modes read back restored), a
+//! second SIGTERM releasing at once, a closed keyboard terminal as a stop, `--gamepad`'s
+//! refusals, and the bad inputs (exit 2, naming the file, servo and field).
 
 #![cfg(unix)]
 
@@ -699,13 +702,33 @@ fn keyboard_w_walks_space_stops_and_esc_walks_to_standing_then_releases() {
     // walking moves the joints well past a pulse's resolution (a step of tens of mm)
     assert!(walked > 0.05, "the largest joint change while walking was {walked} rad");
     // space: the velocity ramps to zero and the feet return to their neutral points: the
-    // frames settle on the standing pose and stay there (two cycles of 4 s at most)
+    // frames settle on the standing pose and stay there (v/a = 0.5 s, then two cycles of
+    // 4 s at most: 425 frames, counted in frames, not wall time: a debug build on a loaded
+    // machine sends fewer than 50 a second)
+    const SETTLE_FRAMES: usize = 425 + 25;
     keys.write_all(b" ").unwrap();
     let spaced = pty.count();
-    let deadline = Instant::now() + Duration::from_secs(15);
+    let deadline = Instant::now() + Duration::from_secs(120);
     loop {
-        assert!(Instant::now() < deadline, "the robot did not settle after space");
         let l = lines(spaced);
+        if l.len() > SETTLE_FRAMES || Instant::now() >= deadline {
+            let worst: Vec<u32> = l[l.len().saturating_sub(5)..]
+                .iter()
+                .map(|x| {
+                    parse_line(x)
+                        .0
+                        .iter()
+                        .zip(&standing)
+                        .map(|(a, b)| a.1.abs_diff(b.1))
+                        .max()
+                        .unwrap_or(0)
+                })
+                .collect();
+            panic!(
+                "the robot did not settle after space: {} lines since, the last ones off standing by {worst:?} µs",
+                l.len()
+            );
+        }
         if l.len() > 25
             && l[l.len() - 25..]
                 .iter()
