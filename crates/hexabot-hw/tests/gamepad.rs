@@ -145,6 +145,11 @@ fn start_stops_and_the_sticks_walk_again_only_after_centring() {
     // both sticks back in their dead zones, then out again: walking
     stick(&mut m, 0.0, 0.05);
     assert!(stick(&mut m, 0.0, 1.0).forward > 0.0);
+    // Start with the sticks already centred: the next push walks
+    stick(&mut m, 0.0, 0.0);
+    m.apply(PadEvent::Released(PadButton::Start));
+    m.apply(PadEvent::Pressed(PadButton::Start));
+    assert!(stick(&mut m, 0.0, 1.0).forward > 0.0);
 }
 
 #[test]

@@ -284,7 +284,8 @@ impl PadMapping {
             // positive pitch lowers the nose
             PadButton::LeftBumper => p.pitch = (p.pitch - TILT_STEP).max(-l.max_tilt),
             PadButton::RightBumper => p.pitch = (p.pitch + TILT_STEP).min(l.max_tilt),
-            PadButton::Start => self.latched = true,
+            // a stick off centre is ignored until centred; centred ones walk at once
+            PadButton::Start => self.latched = !self.sticks_centred(),
             PadButton::Select => return PadRequest::StopSequence,
         }
         PadRequest::None
