@@ -540,8 +540,8 @@ fn finish(
             summary.end_ramp_frames,
             match report.end {
                 End::Finished => "finished standing (servos held)",
-                End::Stopped => "stopped (Ctrl-C or Esc): walked to standing, servos released",
-                _ => "stopped by a second Ctrl-C: servos released at once",
+                End::Stopped => "stopped (Ctrl-C, SIGTERM, SIGHUP, Esc or Select): walked to standing, servos released",
+                _ => "stopped by a second stop request: servos released at once",
             }
         );
         if capped > 0 {
