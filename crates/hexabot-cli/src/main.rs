@@ -28,6 +28,8 @@ mod cmd;
 mod failure;
 mod figures;
 mod formats;
+#[cfg(feature = "gamepad")]
+mod gamepad;
 mod joints;
 mod keyboard;
 #[allow(dead_code)] // shared by the commands that write files (simulate, walk, export)
@@ -78,7 +80,7 @@ enum Command {
     Robot(cmd::robot::RobotCmd),
     /// Walk: gait, swing paths, stability margin; checked, then written to a directory.
     Walk(cmd::walk::WalkArgs),
-    /// Drive the servos (PCA9685 over I2C, SSC-32, or a CSV dry run) through a walk scenario, safely.
+    /// Drive the servos (PCA9685 over I2C, SSC-32, or a CSV dry run) from a walk scenario, the keyboard or a gamepad, safely.
     Drive(cmd::drive::DriveArgs),
     /// Servos: the 18 pulses of a pose through a calibration file (check it before driving).
     #[command(subcommand)]
