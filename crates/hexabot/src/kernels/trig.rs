@@ -129,8 +129,17 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     if x.abs() <= FAST_PATH_BOUND {
         sin_cos_lane(x)
     } else {
-        math::sin_cos(x)
+        sin_cos_beyond(x)
     }
+}
+
+/// [`math::sin_cos`] out of line and cold: the fallback beyond the fast path, which joint
+/// angles never take. Inlined, libm's reduction crowds the hot callers' registers (the
+/// closed forms' single calls ran 1.5× as long).
+#[cold]
+#[inline(never)]
+fn sin_cos_beyond(x: f64) -> (f64, f64) {
+    math::sin_cos(x)
 }
 
 /// `(sin x_i, cos x_i)` for `N` angles in rad side by side, with exactly the bits of `N`
@@ -296,7 +305,10 @@ unsafe fn sin_cos4_avx2(x: [f64; 4]) -> ([f64; 4], [f64; 4]) {
             _mm256_sub_pd($c, _mm256_mul_pd($a, $b))
         };
     }
-    let v = _mm256_loadu_pd(x.as_ptr());
+    // built from registers: the angles usually arrive as four scalar stores, which one
+    // vector load cannot forward (a stall that cost the closed forms' single calls half
+    // their time)
+    let v = _mm256_set_pd(x[3], x[2], x[1], x[0]);
     let abs = _mm256_andnot_pd(_mm256_set1_pd(-0.0), v);
     // any lane beyond the fast path, or NaN (unordered compares true): libm for all four
     if _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_NLE_UQ>(abs, _mm256_set1_pd(FAST_PATH_BOUND))) != 0 {
