@@ -18,6 +18,7 @@
 
 use super::multibody::{first3, from3, JointAxis, JointVector, Multibody};
 use super::spatial::{ArticulatedInertia, Force, Motion, Transform};
+use crate::kernels::dispatch::dispatch;
 use nalgebra::Vector3;
 
 /// Joint accelerations (rad/s² or m/s²) under applied torques `tau` (N·m or N) at `q`,
@@ -38,14 +39,15 @@ pub fn aba<const N: usize>(
     qd: &JointVector<N>,
     tau: &JointVector<N>,
 ) -> JointVector<N> {
-    let tau = tau + mb.friction_torques(qd);
     if let Some(cf) = mb.closed_form() {
-        // the report's leg: M q̈ = τ − C q̇ − g (M is positive definite)
-        if let Some(qdd) = cf.forward_dynamics(&first3(q), &first3(qd), &first3(&tau)) {
+        // the report's leg: M q̈ = τ − C q̇ − g (M is positive definite), the whole
+        // evaluation in one dispatch (see `crba`)
+        let qdd = dispatch!(cf.forward_kernel(&first3(q), &first3(qd), &first3(&(tau + mb.friction_torques(qd)))));
+        if let Some(qdd) = qdd {
             return from3::<N>(&qdd);
         }
     }
-    aba_recursive(mb, q, qd, &tau)
+    aba_recursive(mb, q, qd, &(tau + mb.friction_torques(qd)))
 }
 
 /// [`aba()`] without a dispatch of its own, for callers already inside one (the multibody

@@ -460,7 +460,7 @@ impl ClosedForm {
     }
 
     #[inline(always)]
-    fn mass_matrix_kernel(&self, q: &Vector3<f64>) -> Matrix3<f64> {
+    pub(crate) fn mass_matrix_kernel(&self, q: &Vector3<f64>) -> Matrix3<f64> {
         sym_matrix(&self.mass_of(&self.trig(q)))
     }
 
@@ -470,7 +470,7 @@ impl ClosedForm {
     }
 
     #[inline(always)]
-    fn coriolis_kernel(&self, q: &Vector3<f64>, qd: &Vector3<f64>) -> Vector3<f64> {
+    pub(crate) fn coriolis_kernel(&self, q: &Vector3<f64>, qd: &Vector3<f64>) -> Vector3<f64> {
         Self::coriolis_of(&self.mass_derivs_of(&self.trig(q)), qd)
     }
 
@@ -529,7 +529,7 @@ impl ClosedForm {
 
     // the kernels: the branch on `level` outside each body
     #[inline(always)]
-    fn gravity_kernel(&self, q: &Vector3<f64>) -> Vector3<f64> {
+    pub(crate) fn gravity_kernel(&self, q: &Vector3<f64>) -> Vector3<f64> {
         if self.level {
             self.gravity_body::<true>(q)
         } else {
@@ -538,7 +538,11 @@ impl ClosedForm {
     }
 
     #[inline(always)]
-    fn terms_kernel(&self, q: &Vector3<f64>, qd: &Vector3<f64>) -> (Matrix3<f64>, Vector3<f64>, Vector3<f64>) {
+    pub(crate) fn terms_kernel(
+        &self,
+        q: &Vector3<f64>,
+        qd: &Vector3<f64>,
+    ) -> (Matrix3<f64>, Vector3<f64>, Vector3<f64>) {
         if self.level {
             self.terms_body::<true>(q, qd)
         } else {
@@ -547,7 +551,7 @@ impl ClosedForm {
     }
 
     #[inline(always)]
-    fn inverse_kernel(&self, q: &Vector3<f64>, qd: &Vector3<f64>, qdd: &Vector3<f64>) -> Vector3<f64> {
+    pub(crate) fn inverse_kernel(&self, q: &Vector3<f64>, qd: &Vector3<f64>, qdd: &Vector3<f64>) -> Vector3<f64> {
         if self.level {
             self.inverse_body::<true>(q, qd, qdd)
         } else {
@@ -572,7 +576,7 @@ impl ClosedForm {
     }
 
     #[inline(always)]
-    fn energies_kernel(&self, q: &Vector3<f64>, qd: &Vector3<f64>) -> (f64, f64) {
+    pub(crate) fn energies_kernel(&self, q: &Vector3<f64>, qd: &Vector3<f64>) -> (f64, f64) {
         if self.level {
             self.energies_body::<true>(q, qd)
         } else {

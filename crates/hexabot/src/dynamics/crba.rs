@@ -8,6 +8,7 @@
 
 use super::multibody::{first3, Dynamics, JointVector, Multibody};
 use super::spatial::Transform;
+use crate::kernels::dispatch::dispatch;
 use nalgebra::SMatrix;
 
 /// The mass matrix M(q) (kg·m² for revolute pairs, kg·m or kg with prismatic joints),
@@ -24,8 +25,12 @@ use nalgebra::SMatrix;
 #[inline]
 pub fn crba<const N: usize>(mb: &Multibody<N>, q: &JointVector<N>) -> SMatrix<f64, N, N> {
     if let Dynamics::ClosedForm(cf) = mb.dynamics() {
-        let m = cf.mass_matrix(&first3(q));
-        return SMatrix::<f64, N, N>::from_fn(|i, j| m[(i, j)]);
+        // the whole evaluation in one dispatch: a copy of q handed across it would be
+        // stored and loaded in different widths, which the processor cannot forward
+        return dispatch!({
+            let m = cf.mass_matrix_kernel(&first3(q));
+            SMatrix::<f64, N, N>::from_fn(|i, j| m[(i, j)])
+        });
     }
     crba_recursive(mb, q)
 }

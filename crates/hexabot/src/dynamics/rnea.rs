@@ -13,6 +13,7 @@
 
 use super::multibody::{first3, from3, Dynamics, JointVector, Multibody};
 use super::spatial::{Force, Motion, Transform};
+use crate::kernels::dispatch::dispatch;
 use nalgebra::Vector3;
 
 /// Joint torques (N·m, or N for prismatic joints) that produce accelerations `qdd`
@@ -36,8 +37,10 @@ pub fn rnea<const N: usize>(
     qdd: &JointVector<N>,
 ) -> JointVector<N> {
     if let Dynamics::ClosedForm(cf) = mb.dynamics() {
-        let tau = cf.inverse_dynamics(&first3(q), &first3(qd), &first3(qdd));
-        return from3::<N>(&tau) - mb.friction_torques(qd);
+        // the whole evaluation in one dispatch (see `crba`)
+        return dispatch!(
+            from3::<N>(&cf.inverse_kernel(&first3(q), &first3(qd), &first3(qdd))) - mb.friction_torques(qd)
+        );
     }
     rnea_recursive(mb, q, qd, qdd) - mb.friction_torques(qd)
 }
