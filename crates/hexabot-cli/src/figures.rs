@@ -395,7 +395,7 @@ pub fn det_j_map(
     let x_range = (q2s[0], q2s[q2s.len() - 1]);
     let y_range = (q3s[0], q3s[q3s.len() - 1]);
     let in_deg = |pts: Vec<(f64, f64)>| pts.into_iter().map(|(a, b)| (a.to_degrees(), b.to_degrees())).collect();
-    let knee = zero_set(x_range, y_range, |_, q3| (q3 + g.offsets[2]).sin());
+    let knee = zero_set(x_range, y_range, |_, q3| hexabot::math::sin(q3 + g.offsets[2]));
     let coxa = zero_set(x_range, y_range, |q2, q3| g.rho(&nalgebra::Vector3::new(q1, q2, q3)));
     let map = crate::plot::HeatMap {
         title: format!("|det J| over q2 × q3: leg '{}' (any q1)", leg.model.name()),

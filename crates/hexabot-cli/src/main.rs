@@ -37,6 +37,7 @@ mod output;
 mod plot;
 mod report;
 mod servo_file;
+mod stderr;
 
 use hexabot_formats::{input, leg_file, robot_file, scenario_file, units, walk_scenario_file};
 
@@ -171,7 +172,7 @@ fn main() -> ExitCode {
                 // the error itself cannot be reported if stdout is what failed
                 let _ = writeln!(std::io::stdout(), "{}", failure.to_json());
             }
-            eprintln!("error: {}", input::escape_controls(&failure.message));
+            crate::stderr::noteln!("error: {}", input::escape_controls(&failure.message));
             ExitCode::from(code)
         }
     }

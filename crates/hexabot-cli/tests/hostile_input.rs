@@ -489,3 +489,35 @@ fn iteration_caps_beyond_the_commands_limits_are_refused_before_any_work() {
     assert!(!out_csv.exists(), "a refused run wrote its output");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Standard error closed by its reader (a pipe into a program that exited): the command
+/// never panics over the message it cannot write (exit code 101). It ends as Unix tools
+/// do with a closed pipe (SIGPIPE, the default action it restores), or with its own code.
+#[test]
+fn a_closed_standard_error_never_turns_an_exit_into_a_panic() {
+    use std::os::unix::process::ExitStatusExt;
+    use std::process::Stdio;
+    let run = |args: &[&str]| {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_hexabot"))
+            .args(args)
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        drop(child.stderr.take()); // the reader goes away before the command writes
+        child.wait().unwrap()
+    };
+    for args in [
+        &["fk", "--q", "1e308,0,0"][..],     // refused: an error message
+        &["ik", "--target", "5000,0,0"][..], // out of reach: an error message
+    ] {
+        let status = run(args);
+        let ok = status.code() == Some(2) || status.signal() == Some(libc_sigpipe());
+        assert!(ok, "{args:?} ended with {status:?}");
+    }
+}
+
+/// SIGPIPE's number on Linux and the BSDs.
+fn libc_sigpipe() -> i32 {
+    13
+}

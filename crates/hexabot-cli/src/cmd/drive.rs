@@ -14,6 +14,7 @@ use crate::keyboard::{Keyboard, RawMode};
 use crate::output::AtomicFile;
 use crate::robot_file::{self, LoadedRobot};
 use crate::servo_file::{self, LoadedServos};
+use crate::stderr::note;
 use crate::walk_scenario_file::{self, positive, GaitWord, SwingWord};
 use anyhow::Result;
 use clap::Args;
@@ -145,15 +146,6 @@ fn catch_stop_signals() {
             );
         }
     }
-}
-
-/// `eprint!` that never panics: the drive's notes go to a terminal that may have closed
-/// (a panic there would leave the servos in mid-walk); a failed note is dropped.
-macro_rules! note {
-    ($($arg:tt)*) => {{
-        use std::io::Write as _;
-        let _ = write!(std::io::stderr(), $($arg)*);
-    }};
 }
 
 /// The drive's summary: `--json`, and the text line.

@@ -110,7 +110,7 @@ pub fn run(args: &ExportArgs) -> Result<()> {
         None => out!("{text}"),
         Some(path) => {
             output::write_atomic(path, text.as_bytes())?;
-            eprintln!("wrote {} ({:?} of {what})", path.display(), args.format);
+            crate::stderr::noteln!("wrote {} ({:?} of {what})", path.display(), args.format);
         }
     }
     Ok(())

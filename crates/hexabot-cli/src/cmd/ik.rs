@@ -141,7 +141,7 @@ pub fn run(args: &IkArgs) -> Result<()> {
     }
     out!("{}", report.text(&leg, args));
     if report.solutions.iter().all(|s| !s.within_limits) {
-        eprintln!("warning: no solution lies within the joint limits");
+        crate::stderr::noteln!("warning: no solution lies within the joint limits");
     }
     Ok(())
 }
@@ -687,7 +687,7 @@ fn run_batch(
     if args.json {
         outln!("{}", serde_json::to_string_pretty(&summary)?);
     } else {
-        eprintln!("{}", summary.text());
+        crate::stderr::noteln!("{}", summary.text());
     }
     Ok(())
 }

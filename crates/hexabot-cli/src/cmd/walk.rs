@@ -170,7 +170,7 @@ fn plan(args: &WalkArgs) -> Result<Plan> {
             let yaw = finite(args.yaw_rate.unwrap_or(0.0), "--yaw-rate", "deg/s")?;
             let duration = positive(args.duration.unwrap_or(10.0), "--duration", "s")?;
             let max_speed = mm.si_to_unit(walk_domain::MAX_BODY_SPEED);
-            if speed.hypot(lateral) > max_speed {
+            if hexabot::math::hypot(speed, lateral) > max_speed {
                 crate::bad_input!(
                     "--speed {speed:e} and --lateral {lateral:e} mm/s make a body speed above the walk's limit of {max_speed} mm/s"
                 );

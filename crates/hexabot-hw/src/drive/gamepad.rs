@@ -228,7 +228,7 @@ impl PadMapping {
     fn velocity(&self) -> BodyCommand {
         let forward = self.shaped(self.left[1]);
         let left = -self.shaped(self.left[0]);
-        let n = forward.hypot(left);
+        let n = hexabot::math::hypot(forward, left);
         let (forward, left) = if n > 1.0 {
             (forward / n, left / n)
         } else {
@@ -297,10 +297,10 @@ impl PadMapping {
 fn within_speed(forward: f64, lateral: f64, max: f64) -> (f64, f64) {
     let (mut f, mut l) = (forward, lateral);
     for _ in 0..4 {
-        if f.hypot(l) <= max {
+        if hexabot::math::hypot(f, l) <= max {
             return (f, l);
         }
-        let k = max / f.hypot(l) * (1.0 - f64::EPSILON);
+        let k = max / hexabot::math::hypot(f, l) * (1.0 - f64::EPSILON);
         f *= k;
         l *= k;
     }

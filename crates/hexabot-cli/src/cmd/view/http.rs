@@ -277,7 +277,7 @@ impl AcceptFailures {
             0 => String::new(),
             n => format!(" ({n} more since the last message)"),
         };
-        eprintln!("hexabot view: cannot take a connection: {e}{hint}{more}; still serving");
+        crate::stderr::noteln!("hexabot view: cannot take a connection: {e}{hint}{more}; still serving");
         self.last = Some(now);
         self.unlogged = 0;
     }
