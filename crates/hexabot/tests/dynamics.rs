@@ -144,7 +144,7 @@ proptest! {
     /// A multibody built once and used for many calls is the multibody each slice call
     /// builds for itself, and on three joints the fixed-size functions': the same bits.
     #[test]
-    fn a_multibody_built_once_gives_the_bits_of_one_built_per_call(rows in prop::collection::vec(random_row(), 1..7),
+    fn a_multibody_built_once_gives_the_bits_of_one_built_per_call(rows in prop::collection::vec(random_row(), 1..=dynamics::MAX_DOF),
                                                                    s in prop::collection::vec(-PI..PI, 18)) {
         let model = chain_from(&rows);
         let n = model.dof();
@@ -164,7 +164,7 @@ proptest! {
     }
 
     #[test]
-    fn aba_inverts_rnea_on_random_chains(rows in prop::collection::vec(random_row(), 1..7),
+    fn aba_inverts_rnea_on_random_chains(rows in prop::collection::vec(random_row(), 1..=dynamics::MAX_DOF),
                                          s in prop::collection::vec(-PI..PI, 18)) {
         let model = chain_from(&rows);
         let n = model.dof();
@@ -176,7 +176,7 @@ proptest! {
     }
 
     #[test]
-    fn mass_matrix_is_spd_and_rnea_of_unit_accelerations(rows in prop::collection::vec(random_row(), 1..7),
+    fn mass_matrix_is_spd_and_rnea_of_unit_accelerations(rows in prop::collection::vec(random_row(), 1..=dynamics::MAX_DOF),
                                                         s in prop::collection::vec(-PI..PI, 18)) {
         let model = chain_from(&rows);
         let n = model.dof();
@@ -199,7 +199,7 @@ proptest! {
     }
 
     #[test]
-    fn kinetic_energy_is_half_qd_m_qd(rows in prop::collection::vec(random_row(), 1..7),
+    fn kinetic_energy_is_half_qd_m_qd(rows in prop::collection::vec(random_row(), 1..=dynamics::MAX_DOF),
                                       s in prop::collection::vec(-PI..PI, 18)) {
         let model = chain_from(&rows);
         let (q, qd, _) = state(model.dof(), &s);

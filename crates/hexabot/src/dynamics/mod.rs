@@ -84,6 +84,8 @@ pub enum AnyMultibody {
     Five(Multibody<5>),
     /// Six joints.
     Six(Multibody<6>),
+    /// Seven joints (as many as a [`LegModel`] may have).
+    Seven(Multibody<7>),
 }
 
 /// `$body` with `$mb` bound to the `Multibody<N>` inside `$any`.
@@ -96,6 +98,7 @@ macro_rules! each_dof {
             AnyMultibody::Four($mb) => $body,
             AnyMultibody::Five($mb) => $body,
             AnyMultibody::Six($mb) => $body,
+            AnyMultibody::Seven($mb) => $body,
         }
     };
 }
@@ -111,6 +114,7 @@ impl AnyMultibody {
             4 => AnyMultibody::Four(Multibody::new(model)?),
             5 => AnyMultibody::Five(Multibody::new(model)?),
             6 => AnyMultibody::Six(Multibody::new(model)?),
+            7 => AnyMultibody::Seven(Multibody::new(model)?),
             dof => return Err(ModelError::TooManyJoints { dof, max: MAX_DOF }),
         })
     }

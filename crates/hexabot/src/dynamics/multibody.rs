@@ -25,8 +25,9 @@ use nalgebra::{SVector, Vector3};
 
 pub use super::spatial::JointAxis;
 
-/// Largest number of joints the dynamics entry points taking slices dispatch to.
-pub const MAX_DOF: usize = 6;
+/// Largest number of joints the dynamics entry points taking slices dispatch to: as
+/// many as a leg model may have ([`crate::model::domain::MAX_JOINTS`]).
+pub const MAX_DOF: usize = crate::model::domain::MAX_JOINTS;
 
 /// Smallest inertia (kg·m², or kg for a prismatic joint) a joint must move about its
 /// axis, its own link's plus armature: below it the mass matrix is numerically singular.
