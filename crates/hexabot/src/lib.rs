@@ -123,8 +123,8 @@
 //! allocator), so the same engine runs on a microcontroller: every module is there, and
 //! gives the bits of the standard build (`tests/no_std_bits.rs`). Only the run-time
 //! choice of instruction set needs `std` (the feature `std`, on by default): without it
-//! [`kernels::dispatch`] reads no environment and detects no CPU, and uses the preferred
-//! path of those the build enables (the baseline on a microcontroller), which gives the same bits
+//! [`kernels::dispatch`] reads no environment and detects no CPU, and uses the fastest
+//! path the build enables (the baseline on a microcontroller), which gives the same bits
 //! as every other path. `docs/guide/microcontroller.md` has the details.
 //!
 //! Longer tasks to copy are in `examples/` (the seed's experiment, a tripod walk, IK

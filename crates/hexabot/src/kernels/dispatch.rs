@@ -19,15 +19,14 @@
 //! of `hexabot-cli`, and on the property inputs, `tests/kernel_paths.rs` here).
 //!
 //! **Forcing a path.** The environment variable [`KERNEL_ENV`] (`HEXABOT_KERNEL`), read
-//! once on first use, names the path: `baseline`, `avx2` or `avx512`; unset or empty,
-//! [`Path::preferred`]: AVX2 when the processor has it (AVX-512 only when named: it measured
-//! slower), else the baseline. A name this processor cannot run, or an unknown one, is not
+//! once on first use, names the path: `baseline`, `avx2` or `avx512`; unset or empty, the
+//! fastest the processor has. A name this processor cannot run, or an unknown one, is not
 //! obeyed: the process runs on the baseline path (always available, the same bits) and
 //! [`selection`] returns the error, for the command to report.
 //!
 //! **Without the standard library** (`default-features = false`) there is no run-time
 //! detection and no environment: a path is supported when the build enables its
-//! instructions (`-C target-feature=+avx2`, …), and the path in use is the preferred of
+//! instructions (`-C target-feature=+avx2`, …), and the path in use is the fastest of
 //! those (the baseline on a microcontroller, or on x86-64 built for its baseline). It
 //! gives the same bits as every other path, by the rule above.
 //!
@@ -98,17 +97,13 @@ impl Path {
         Path::ALL.into_iter().filter(|p| p.is_supported()).collect()
     }
 
-    /// The path taken when none is named: AVX2 when this processor has it, else the
-    /// baseline. AVX-512 is taken only when named: on the Xeon with AVX-512F the
-    /// benchmarks run on, its 512-bit code was slower than the AVX2 code in every
-    /// benchmark (the robot tick 2.2×, the batch 1.2×, the closed-form dynamics 1.2×;
-    /// `crates/hexabot/benches/README.md`), and it gives the same bits.
-    pub fn preferred() -> Path {
-        if Path::Avx2.is_supported() {
-            Path::Avx2
-        } else {
-            Path::Baseline
-        }
+    /// The fastest path this processor can run.
+    pub fn fastest() -> Path {
+        Path::ALL
+            .into_iter()
+            .rev()
+            .find(|p| p.is_supported())
+            .unwrap_or(Path::Baseline)
     }
 
     fn code(self) -> u8 {
@@ -156,9 +151,9 @@ pub enum PathError {
     },
 }
 
-/// The path named by [`KERNEL_ENV`], or [`Path::preferred`] when it is unset or empty; the error
+/// The path named by [`KERNEL_ENV`], or the fastest when it is unset or empty; the error
 /// when the name is unknown or this processor cannot run it (read once per process).
-/// Without the standard library: the preferred path of those the build enables, never an error.
+/// Without the standard library: the fastest path the build enables, never an error.
 #[cfg(feature = "std")]
 pub fn selection() -> Result<Path, PathError> {
     static SELECTION: std::sync::OnceLock<Result<Path, PathError>> = std::sync::OnceLock::new();
@@ -167,19 +162,19 @@ pub fn selection() -> Result<Path, PathError> {
         .clone()
 }
 
-/// The path named by [`KERNEL_ENV`], or [`Path::preferred`] when it is unset or empty; the error
+/// The path named by [`KERNEL_ENV`], or the fastest when it is unset or empty; the error
 /// when the name is unknown or this processor cannot run it (read once per process).
-/// Without the standard library: the preferred path of those the build enables, never an error.
+/// Without the standard library: the fastest path the build enables, never an error.
 #[cfg(not(feature = "std"))]
 pub fn selection() -> Result<Path, PathError> {
-    Ok(Path::preferred())
+    Ok(Path::fastest())
 }
 
-/// The path a value of [`KERNEL_ENV`] asks for (empty: [`Path::preferred`]).
+/// The path a value of [`KERNEL_ENV`] asks for (empty: the fastest).
 #[cfg(feature = "std")]
 fn select(name: &str) -> Result<Path, PathError> {
     if name.is_empty() {
-        return Ok(Path::preferred());
+        return Ok(Path::fastest());
     }
     let path: Path = name.parse()?;
     if path.is_supported() {
