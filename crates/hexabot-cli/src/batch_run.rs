@@ -6,6 +6,7 @@
 //! (`hexabot::kinematics::batch`) in chunks; other chains through the generic product of DH matrices,
 //! one configuration at a time.
 
+use crate::args::{JointsOrBatch, LegArg};
 use crate::formats::batch::{self, BatchKind, JointTable, RowWriter, Sink};
 use crate::leg_file::LoadedLeg;
 use anyhow::Result;
@@ -15,6 +16,33 @@ use std::path::{Path, PathBuf};
 
 /// Configurations per chunk of the structure-of-arrays path.
 const CHUNK_ROWS: usize = 1 << 16;
+
+/// The frame of `fk` and `jacobian`: one configuration from `--q` (in the flag's units,
+/// `--deg` for degrees), reported by `report` on the SI values and printed as pretty JSON
+/// (`json`) or as `text`; or a batch from `--input`, written as the CSV of `kind`.
+pub fn one_or_batch<R: serde::Serialize>(
+    leg_arg: &LegArg,
+    joints: &JointsOrBatch,
+    json: bool,
+    kind: BatchKind,
+    report: impl FnOnce(&LoadedLeg, &[f64]) -> Result<R>,
+    text: impl FnOnce(&R, &LoadedLeg) -> String,
+) -> Result<()> {
+    let leg = crate::leg_file::load(leg_arg.leg.as_deref())?;
+    if let Some(input) = &joints.input {
+        return run(&leg, input, joints.out.as_ref(), kind);
+    }
+    let q_text = joints.q.as_deref().unwrap_or_default(); // clap requires --q without --input
+    let typed = crate::joints::parse_list(q_text, "--q")?;
+    let q = crate::joints::typed_to_si(&leg, &typed, joints.deg, "--q")?;
+    let report = report(&leg, &q)?;
+    if json {
+        outln!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        out!("{}", text(&report, &leg));
+    }
+    Ok(())
+}
 
 /// Read `input`, compute, write the CSV to `out` (stdout when `None`).
 pub fn run(leg: &LoadedLeg, input: &Path, out: Option<&PathBuf>, kind: BatchKind) -> Result<()> {

@@ -3,7 +3,6 @@
 use crate::args::{JointsOrBatch, LegArg};
 use crate::leg_file::LoadedLeg;
 use crate::report::matrix_rows;
-use crate::{joints, leg_file};
 use anyhow::Result;
 use clap::Args;
 use serde::Serialize;
@@ -23,25 +22,14 @@ pub struct FkArgs {
 
 /// Run `hexabot fk`.
 pub fn run(args: &FkArgs) -> Result<()> {
-    let leg = leg_file::load(args.leg.leg.as_deref())?;
-    if let Some(input) = &args.joints.input {
-        return crate::batch_run::run(
-            &leg,
-            input,
-            args.joints.out.as_ref(),
-            crate::formats::batch::BatchKind::Foot,
-        );
-    }
-    let q_text = args.joints.q.as_deref().unwrap_or_default(); // clap requires --q without --input
-    let typed = joints::parse_list(q_text, "--q")?;
-    let q = joints::typed_to_si(&leg, &typed, args.joints.deg, "--q")?;
-    let report = FkReport::new(&leg, &q)?;
-    if args.json {
-        outln!("{}", serde_json::to_string_pretty(&report)?);
-    } else {
-        out!("{}", report.text(&leg));
-    }
-    Ok(())
+    crate::batch_run::one_or_batch(
+        &args.leg,
+        &args.joints,
+        args.json,
+        crate::formats::batch::BatchKind::Foot,
+        FkReport::new,
+        FkReport::text,
+    )
 }
 
 /// One frame of the report: its name, origin and pose in frame 0.

@@ -3,7 +3,6 @@
 use crate::args::{JointsOrBatch, LegArg};
 use crate::leg_file::LoadedLeg;
 use crate::report::singularity::{position_jacobian_out, Singularity};
-use crate::{joints, leg_file};
 use anyhow::Result;
 use clap::Args;
 use hexabot::kinematics::jacobian::{geometric_jacobian, manipulability};
@@ -28,25 +27,14 @@ pub struct JacobianArgs {
 
 /// Run `hexabot jacobian`.
 pub fn run(args: &JacobianArgs) -> Result<()> {
-    let leg = leg_file::load(args.leg.leg.as_deref())?;
-    if let Some(input) = &args.joints.input {
-        return crate::batch_run::run(
-            &leg,
-            input,
-            args.joints.out.as_ref(),
-            crate::formats::batch::BatchKind::Jacobian,
-        );
-    }
-    let q_text = args.joints.q.as_deref().unwrap_or_default(); // clap requires --q without --input
-    let typed = joints::parse_list(q_text, "--q")?;
-    let q = joints::typed_to_si(&leg, &typed, args.joints.deg, "--q")?;
-    let report = JacobianReport::new(&leg, &q)?;
-    if args.json {
-        outln!("{}", serde_json::to_string_pretty(&report)?);
-    } else {
-        out!("{}", report.text(&leg));
-    }
-    Ok(())
+    crate::batch_run::one_or_batch(
+        &args.leg,
+        &args.joints,
+        args.json,
+        crate::formats::batch::BatchKind::Jacobian,
+        JacobianReport::new,
+        JacobianReport::text,
+    )
 }
 
 /// The report of `hexabot jacobian`: printed as JSON (`--json`) or as text.
