@@ -25,12 +25,14 @@
 //! ```
 
 use crate::error::toml_error;
+use crate::error::FormatError;
 use crate::units::{AngleUnit, LengthUnit};
 use crate::Result;
 use hexabot::hexapod::body_pose::BodyPose;
-use hexabot::hexapod::body_trajectory::{BodyCommand, BodyTarget, Segment};
-use hexabot::hexapod::gait::GaitKind;
+use hexabot::hexapod::body_trajectory::{BodyCommand, BodyTarget, Scenario, Segment};
+use hexabot::hexapod::gait::{Gait, GaitKind};
 use hexabot::hexapod::swing::SwingPath;
+use hexabot::hexapod::walk::WalkParams;
 use serde::Deserialize;
 use std::path::Path;
 
@@ -271,9 +273,15 @@ fn split_what(what: &str) -> (String, String) {
 
 /// Read the walk scenario at `path`.
 pub fn read(path: &Path) -> Result<WalkScenarioFile> {
-    let at = path.display().to_string();
     let text = crate::input::read_text(path, "scenario file", crate::input::MAX_TOML_BYTES)?;
-    let f: ScenarioFile = toml::from_str(&text).map_err(|e| toml_error(&at, &text, &e))?;
+    parse(&text, &path.display().to_string())
+}
+
+/// A walk scenario from its TOML `text`; `at` names it in messages (a path, or where the
+/// text came from).
+pub fn parse(text: &str, at: &str) -> Result<WalkScenarioFile> {
+    let at = at.to_string();
+    let f: ScenarioFile = toml::from_str(text).map_err(|e| toml_error(&at, text, &e))?;
     if f.segments.is_empty() {
         crate::bad!(
             at,
@@ -326,6 +334,61 @@ pub fn read(path: &Path) -> Result<WalkScenarioFile> {
         cycle_time: cycle,
         source: at,
     })
+}
+
+/// The library's scenario of the command `segments` and the `body` targets (one per
+/// segment), as `hexabot walk` plans it: without body targets when every one is level at
+/// standing height. `source` names the input in messages.
+pub fn body_scenario(segments: Vec<Segment>, body: Vec<BodyTarget>, source: &str) -> Result<Scenario> {
+    let scenario =
+        Scenario::new(segments).map_err(|e| FormatError::bad(source, "segment", "", format!("{source}: {e}")))?;
+    if body.iter().all(|b| b.pose == BodyPose::default()) {
+        return Ok(scenario); // level at standing height: no body targets
+    }
+    scenario
+        .with_body(body)
+        .map_err(|e| FormatError::bad(source, "segment", "", format!("{source}: {e}")))
+}
+
+/// The walker's parameters for `scenario` with `gait` and `swing`, the swing height (m)
+/// and the cycle time (s) when given (else the library's choice for the scenario), at the
+/// control tick `tick` (s), as `hexabot walk` sets them; not yet validated
+/// ([`WalkParams::validate`]).
+pub fn walk_params(
+    scenario: &Scenario,
+    gait: GaitWord,
+    swing: SwingWord,
+    step_height: Option<f64>,
+    cycle_time: Option<f64>,
+    tick: f64,
+) -> WalkParams {
+    let mut params = WalkParams::for_scenario(Gait::of(gait.kind()), scenario);
+    params.swing = swing.path();
+    if let Some(h) = step_height {
+        params.step_height = h;
+    }
+    if let Some(c) = cycle_time {
+        params.cycle_time = c;
+    }
+    params.tick = tick;
+    params
+}
+
+impl WalkScenarioFile {
+    /// The walk this file describes, as `hexabot walk --scenario FILE` plans it without
+    /// flags: its [`body_scenario`], and its [`walk_params`] with its gait (tripod when
+    /// not given) and swing path (ellipse) at the control tick `tick` (s), validated.
+    pub fn plan(&self, tick: f64) -> Result<(Scenario, WalkParams, GaitWord)> {
+        let scenario = body_scenario(self.segments.clone(), self.body.clone(), &self.source)?;
+        let gait = self.gait.unwrap_or(GaitWord::Tripod);
+        let swing = self.swing.unwrap_or(SwingWord::Ellipse);
+        let params = walk_params(&scenario, gait, swing, self.step_height, self.cycle_time, tick);
+        params.validate().map_err(|e| {
+            let source = &self.source;
+            FormatError::bad(source, "", "", format!("walk parameters ({source}): {e}"))
+        })?;
+        Ok((scenario, params, gait))
+    }
 }
 
 #[cfg(test)]

@@ -8,12 +8,13 @@
 
 use crate::error::raise;
 use numpy::ndarray::{Array, IxDyn};
-use numpy::npyffi::NPY_TYPES;
+use numpy::npyffi::{self, NPY_TYPES};
 use numpy::{
-    IntoPyArray, PyArray1, PyArray2, PyArrayDescrMethods, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn,
+    Element, IntoPyArray, PyArrayDescr, PyArrayDescrMethods, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn,
     PyUntypedArray, PyUntypedArrayMethods,
 };
 use pyo3::prelude::*;
+use pyo3::sync::PyOnceLock;
 use pyo3::types::{PyList, PyTuple};
 
 /// Values an input holds without a heap allocation: a joint vector (at most 7 joints,
@@ -108,7 +109,15 @@ impl<'a> RowsView<'a> {
 /// Wrong shapes, non-real dtypes and ragged lists raise `BadInput`; finiteness is the
 /// library's check, which names the joint.
 pub fn rows<'py>(py: Python<'py>, obj: &Bound<'py, PyAny>, width: usize, what: &str) -> PyResult<Rows<'py>> {
-    // the common cases first: a float64 array, a flat list or tuple of numbers
+    // the common cases first: one configuration as a float64 array, any float64 array, a
+    // flat list or tuple of numbers
+    let mut buf = [0.0; INLINE];
+    if width <= INLINE && read_one(py, obj, &mut buf[..width]) {
+        return Ok(Rows {
+            values: Values::Inline { buf, len: width },
+            batch: None,
+        });
+    }
     if let Ok(a) = obj.cast::<PyUntypedArray>() {
         if is_native_f64(a) {
             return from_array(py, a, width, what);
@@ -141,6 +150,45 @@ pub fn rows<'py>(py: Python<'py>, obj: &Bound<'py, PyAny>, width: usize, what: &
     let arr = arr.call_method1("astype", ("float64",))?;
     from_array(py, arr.cast::<PyUntypedArray>()?, width, what)
 }
+
+/// One configuration's `W` values when `obj` is a float64 ndarray (exactly that type, this
+/// machine's byte order, any stride) of shape (W,), the common input of a one-configuration
+/// call: read straight from the array's fields and buffer, nothing allocated, no reference
+/// taken. `None` for every other input, which [`rows`] reads or refuses with its message.
+pub fn one_row<const W: usize>(py: Python<'_>, obj: &Bound<'_, PyAny>) -> Option<[f64; W]> {
+    let mut out = [0.0; W];
+    read_one(py, obj, &mut out).then_some(out)
+}
+
+/// [`one_row`] into `out` (its length is the width): true when `obj` was read.
+fn read_one(py: Python<'_>, obj: &Bound<'_, PyAny>, out: &mut [f64]) -> bool {
+    let p = obj.as_ptr();
+    // SAFETY: `p` is alive while the GIL is held (`py`); its fields are read as numpy's
+    // `PyArrayObject` only once its type is exactly numpy's ndarray, its descriptor's
+    // only through its pointer, and its data only at the offsets `i * stride` of the
+    // elements of its one axis, with `read_unaligned` (numpy allows unaligned arrays)
+    unsafe {
+        if npyffi::PyArray_CheckExact(py, p) == 0 {
+            return false;
+        }
+        let a = &(*p.cast::<npyffi::PyArrayObject>()).fields;
+        if a.nd != 1 || *a.dimensions != out.len() as npyffi::npy_intp {
+            return false;
+        }
+        let d = &(*a.descr).fields;
+        if d.type_num != NPY_TYPES::NPY_DOUBLE as std::ffi::c_int || !matches!(d.byteorder as u8, b'=' | NATIVE) {
+            return false;
+        }
+        let (base, stride) = (a.data as *const u8, *a.strides);
+        for (i, slot) in out.iter_mut().enumerate() {
+            *slot = base.offset(i as isize * stride).cast::<f64>().read_unaligned();
+        }
+    }
+    true
+}
+
+/// This machine's byte-order character in a numpy descriptor.
+const NATIVE: u8 = npyffi::NPY_BYTEORDER_CHAR::NPY_NATBYTE as u8;
 
 /// Is `a` a float64 array in this machine's byte order?
 fn is_native_f64(a: &Bound<'_, PyUntypedArray>) -> bool {
@@ -256,34 +304,43 @@ fn shape_text(shape: &[usize]) -> String {
 /// A float64 array of `shape` holding a copy of `data` (row-major; `data.len()` is the
 /// product of `shape`): one array allocation, nothing else.
 pub fn array_from_slice<'py>(py: Python<'py>, shape: &[usize], data: &[f64]) -> PyResult<Bound<'py, PyAny>> {
-    if shape.iter().product::<usize>() != data.len() {
+    if shape.iter().product::<usize>() != data.len() || shape.len() > MAX_AXES {
         return Err(internal_shape_error(shape, data.len()));
     }
-    // SAFETY: a fresh C-contiguous array of `data.len()` float64 elements that nothing
-    // else sees yet; every element is written before it is returned. (The fixed
-    // dimensions of the common shapes skip the dynamic one's conversion.)
+    let mut dims = [0 as npyffi::npy_intp; MAX_AXES];
+    for (d, &n) in dims.iter_mut().zip(shape) {
+        *d = n as npyffi::npy_intp;
+    }
+    // the float64 descriptor, looked up once (numpy's built-in descriptors live as long
+    // as numpy)
+    static FLOAT64: PyOnceLock<Py<PyArrayDescr>> = PyOnceLock::new();
+    let descr = FLOAT64.get_or_init(py, || f64::get_dtype(py).unbind());
+    // SAFETY: the numpy C API as `PyArray::new` calls it, with a descriptor reference of
+    // our own for it to take (it steals one); a fresh C-contiguous array of `data.len()`
+    // float64 elements (or a MemoryError) that nothing else sees yet, every element
+    // written through its data pointer before it is returned.
     unsafe {
-        let (a, ptr) = match *shape {
-            [n] => {
-                let a = PyArray1::<f64>::new(py, [n], false);
-                let ptr = a.data();
-                (a.into_any(), ptr)
-            }
-            [r, c] => {
-                let a = PyArray2::<f64>::new(py, [r, c], false);
-                let ptr = a.data();
-                (a.into_any(), ptr)
-            }
-            _ => {
-                let a = PyArrayDyn::<f64>::new(py, IxDyn(shape), false);
-                let ptr = a.data();
-                (a.into_any(), ptr)
-            }
-        };
-        std::ptr::copy_nonoverlapping(data.as_ptr(), ptr, data.len());
+        pyo3::ffi::Py_INCREF(descr.as_ptr());
+        let ptr = npyffi::PY_ARRAY_API.PyArray_NewFromDescr(
+            py,
+            npyffi::get_type_object(py, npyffi::NpyTypes::PyArray_Type),
+            descr.as_ptr().cast(),
+            shape.len() as std::ffi::c_int,
+            dims.as_mut_ptr(),
+            std::ptr::null_mut(), // C-contiguous strides
+            std::ptr::null_mut(), // numpy allocates the data
+            0,
+            std::ptr::null_mut(),
+        );
+        let a = Bound::from_owned_ptr_or_err(py, ptr)?;
+        let values = (*ptr.cast::<npyffi::PyArrayObject>()).fields.data.cast::<f64>();
+        std::ptr::copy_nonoverlapping(data.as_ptr(), values, data.len());
         Ok(a)
     }
 }
+
+/// Axes of the largest result ((N, F, 4, 4) frames).
+const MAX_AXES: usize = 4;
 
 /// A float64 array of `shape` holding `data` (row-major; `data.len()` is the product).
 pub fn array<'py>(py: Python<'py>, shape: &[usize], data: Vec<f64>) -> PyResult<Bound<'py, PyAny>> {

@@ -1,7 +1,7 @@
 //! `hexabot.Leg`: one leg's model and every per-configuration call on it, for one
 //! configuration (shape (n,)) or a batch (shape (N, n)), in SI units.
 
-use crate::array::{array, array_from_slice, bool_array, out_shape, rows, values_mut, zeros, Rows};
+use crate::array::{array, array_from_slice, bool_array, one_row, out_shape, rows, values_mut, zeros, Rows};
 use crate::error::{bad_input, ik_error, model_error, raise};
 use crate::threads;
 use hexabot::dynamics::{aba, forward_dynamics, inverse_dynamics, rnea, terms, AnyMultibody, Terms};
@@ -805,6 +805,13 @@ impl Leg {
         qd: &Bound<'py, PyAny>,
         qdd: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyAny>> {
+        if let Some(AnyMultibody::Three(mb)) = &self.multibody {
+            // the common call: one configuration of float64 arrays, read in place
+            if let (Some(q), Some(qd), Some(qdd)) = (one_row::<3>(py, q), one_row::<3>(py, qd), one_row::<3>(py, qdd)) {
+                let r = self.dynamics3(&q, &qd, &qdd, ("qdd", "tau"), &|q, qd, qdd| rnea(mb, q, qd, qdd));
+                return array_from_slice(py, &[3], r.map_err(|e| model_error(py, &e, None))?.as_slice());
+            }
+        }
         let (q, qd, qdd) = self.three_rows(py, [(q, "q"), (qd, "qd"), (qdd, "qdd")])?;
         match &self.multibody {
             Some(AnyMultibody::Three(mb)) => {
@@ -828,6 +835,13 @@ impl Leg {
         qd: &Bound<'py, PyAny>,
         tau: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyAny>> {
+        if let Some(AnyMultibody::Three(mb)) = &self.multibody {
+            // the common call: one configuration of float64 arrays, read in place
+            if let (Some(q), Some(qd), Some(tau)) = (one_row::<3>(py, q), one_row::<3>(py, qd), one_row::<3>(py, tau)) {
+                let r = self.dynamics3(&q, &qd, &tau, ("tau", "qdd"), &|q, qd, tau| aba(mb, q, qd, tau));
+                return array_from_slice(py, &[3], r.map_err(|e| model_error(py, &e, None))?.as_slice());
+            }
+        }
         let (q, qd, tau) = self.three_rows(py, [(q, "q"), (qd, "qd"), (tau, "tau")])?;
         match &self.multibody {
             Some(AnyMultibody::Three(mb)) => {
@@ -944,6 +958,30 @@ type Dynamics3Fn<'a> = &'a (dyn Fn(&Vector3<f64>, &Vector3<f64>, &Vector3<f64>) 
 type DynamicsFn<'a> = &'a (dyn Fn(&[f64], &[f64], &[f64]) -> Result<nalgebra::DVector<f64>, ModelError> + Sync);
 
 impl Leg {
+    /// `f` at one configuration (q, qd and the third input `x`, named `input`), the
+    /// library's checks of the inputs first, a non-finite result (named `output`) refused.
+    fn dynamics3(
+        &self,
+        q: &[f64],
+        qd: &[f64],
+        x: &[f64],
+        (input, output): (&'static str, &'static str),
+        f: Dynamics3Fn<'_>,
+    ) -> Result<Vector3<f64>, ModelError> {
+        self.model.check_joints(q, false)?;
+        self.model.check_joint_inputs("qd", qd)?;
+        self.model.check_joint_inputs(input, x)?;
+        let r = f(
+            &Vector3::from_column_slice(q),
+            &Vector3::from_column_slice(qd),
+            &Vector3::from_column_slice(x),
+        );
+        if !r.iter().all(|x| x.is_finite()) {
+            return Err(ModelError::NonFiniteResult { quantity: output });
+        }
+        Ok(r)
+    }
+
     fn dynamics_rows3<'py>(
         &self,
         py: Python<'py>,
@@ -954,21 +992,7 @@ impl Leg {
         f: Dynamics3Fn<'_>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let (av, bv, cv) = (a.view(), b.view(), c.view());
-        let one = |i: usize| -> Result<Vector3<f64>, ModelError> {
-            let (q, qd, x) = (av.row(i, 3), bv.row(i, 3), cv.row(i, 3));
-            self.model.check_joints(q, false)?;
-            self.model.check_joint_inputs("qd", qd)?;
-            self.model.check_joint_inputs(input, x)?;
-            let r = f(
-                &Vector3::from_column_slice(q),
-                &Vector3::from_column_slice(qd),
-                &Vector3::from_column_slice(x),
-            );
-            if !r.iter().all(|x| x.is_finite()) {
-                return Err(ModelError::NonFiniteResult { quantity: output });
-            }
-            Ok(r)
-        };
+        let one = |i: usize| self.dynamics3(av.row(i, 3), bv.row(i, 3), cv.row(i, 3), (input, output), f);
         if a.batch.is_none() {
             let r = one(0).map_err(|e| model_error(py, &e, None))?;
             return array_from_slice(py, &[3], r.as_slice());

@@ -2,20 +2,48 @@
 
 use crate::array::array;
 use crate::error::{bad_input, ik_error, raise};
-use crate::formats::columns_to_numpy;
+use crate::formats::{columns_to_numpy, format_error};
 use hexabot::export::{robot_mjcf, robot_urdf, RobotExport, ServoGains};
 use hexabot::hexapod::body_pose::{solve_body_pose, BodyPose, LegPoseError};
 use hexabot::hexapod::body_trajectory::{BodyCommand, Scenario};
-use hexabot::hexapod::gait::{Gait, GaitKind};
-use hexabot::hexapod::swing::SwingPath;
-use hexabot::hexapod::walk::{run, WalkParams};
+use hexabot::hexapod::walk::run;
 use hexabot::{HexapodModel, LegId};
 use hexabot_formats::units::LengthUnit;
 use hexabot_formats::walk_samples;
+use hexabot_formats::walk_scenario_file::{self, GaitWord, SwingWord, WalkScenarioFile};
 use hexabot_formats::walk_summary::{WalkRun, WalkSummary};
 use nalgebra::Vector3;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+
+/// The walk's control tick, s (1 kHz: the command's default `--rate`).
+const TICK: f64 = 1e-3;
+
+/// How a dict walk scenario is named in messages.
+const DICT_SOURCE: &str = "walk scenario dict";
+
+/// The walk scenario `scenario` names: a path (str or os.PathLike) or a dict of the
+/// file's keys, read by the command's reader.
+fn walk_scenario(py: Python<'_>, scenario: &Bound<'_, PyAny>) -> PyResult<WalkScenarioFile> {
+    if let Ok(dict) = scenario.cast::<PyDict>() {
+        let table = crate::formats::toml_table(py, dict, "")?;
+        let text = toml::to_string(&table).map_err(|e| {
+            raise(py, "BadInput", format!("{DICT_SOURCE}: {e}"), |d| {
+                d.set_item("file", DICT_SOURCE)
+            })
+        })?;
+        return walk_scenario_file::parse(&text, DICT_SOURCE).map_err(|e| format_error(py, &e));
+    }
+    let path: std::path::PathBuf = scenario.extract().map_err(|_| {
+        raise(
+            py,
+            "BadInput",
+            format!("walk scenario {scenario}: expected a path or a dict"),
+            |d| d.set_item("value", scenario.to_string()),
+        )
+    })?;
+    walk_scenario_file::read(&path).map_err(|e| format_error(py, &e))
+}
 
 /// A validated robot: six legs mounted on a body.
 #[pyclass(frozen, module = "hexabot", name = "Robot")]
@@ -25,9 +53,9 @@ pub struct Robot {
     source: String,
 }
 
-fn gait_kind(py: Python<'_>, word: &str) -> PyResult<GaitKind> {
-    GaitKind::ALL.into_iter().find(|k| k.as_str() == word).ok_or_else(|| {
-        let names: Vec<&str> = GaitKind::ALL.iter().map(|k| k.as_str()).collect();
+fn gait_word(py: Python<'_>, word: &str) -> PyResult<GaitWord> {
+    GaitWord::ALL.into_iter().find(|w| w.as_str() == word).ok_or_else(|| {
+        let names: Vec<&str> = GaitWord::ALL.iter().map(|w| w.as_str()).collect();
         raise(
             py,
             "BadInput",
@@ -37,18 +65,16 @@ fn gait_kind(py: Python<'_>, word: &str) -> PyResult<GaitKind> {
     })
 }
 
-fn swing_path(py: Python<'_>, word: &str) -> PyResult<SwingPath> {
-    match word {
-        "ellipse" => Ok(SwingPath::Ellipse),
-        "bezier" => Ok(SwingPath::Bezier),
-        "cycloid" => Ok(SwingPath::Cycloid),
-        other => Err(raise(
+fn swing_word(py: Python<'_>, word: &str) -> PyResult<SwingWord> {
+    SwingWord::ALL.into_iter().find(|w| w.as_str() == word).ok_or_else(|| {
+        let names: Vec<&str> = SwingWord::ALL.iter().map(|w| w.as_str()).collect();
+        raise(
             py,
             "BadInput",
-            format!("swing '{other}' is not one of ellipse, bezier, cycloid"),
-            |d| d.set_item("value", other),
-        )),
-    }
+            format!("swing '{word}' is not one of {}", names.join(", ")),
+            |d| d.set_item("value", word),
+        )
+    })
 }
 
 #[pymethods]
@@ -166,37 +192,69 @@ impl Robot {
     }
 
     /// Walk at `speed` (m/s) forward, `lateral` (m/s) and `yaw_rate` (rad/s) for
-    /// `duration` s with `gait` and `swing` paths; every `keep`-th tick is sampled.
-    /// Returns a dict: `samples` (numpy arrays keyed by the walk's samples.csv column
-    /// names, lengths in m), `units`, and `summary`.
-    #[pyo3(signature = (gait="tripod", swing="ellipse", speed=0.05, lateral=0.0, yaw_rate=0.0, duration=4.0, keep=10))]
+    /// `duration` s with `gait` and `swing` paths (default tripod, ellipse), or as a walk
+    /// scenario file says (`scenario`: a path, or a dict of the file's keys; `gait` and
+    /// `swing` override the file's, as the command's flags do), at 1 kHz; every `keep`-th
+    /// tick is sampled. Returns a dict: `samples` (numpy arrays keyed by the walk's
+    /// samples.csv column names, lengths in m), `units`, and `summary`.
+    #[pyo3(signature = (gait=None, swing=None, speed=None, lateral=None, yaw_rate=None, duration=None, keep=10, *, scenario=None))]
     #[allow(clippy::too_many_arguments)] // the Python signature: keywords with defaults
     fn walk<'py>(
         &self,
         py: Python<'py>,
-        gait: &str,
-        swing: &str,
-        speed: f64,
-        lateral: f64,
-        yaw_rate: f64,
-        duration: f64,
+        gait: Option<&str>,
+        swing: Option<&str>,
+        speed: Option<f64>,
+        lateral: Option<f64>,
+        yaw_rate: Option<f64>,
+        duration: Option<f64>,
         keep: usize,
+        scenario: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let kind = gait_kind(py, gait)?;
-        let gait = Gait::of(kind);
-        let swing = swing_path(py, swing)?;
-        let command = BodyCommand {
-            forward: speed,
-            lateral,
-            yaw_rate,
+        let gait = gait.map(|g| gait_word(py, g)).transpose()?;
+        let swing = swing.map(|s| swing_word(py, s)).transpose()?;
+        let (scenario, params, word, source) = match scenario {
+            Some(file) => {
+                let given = [
+                    ("speed", speed),
+                    ("lateral", lateral),
+                    ("yaw_rate", yaw_rate),
+                    ("duration", duration),
+                ];
+                if let Some((name, _)) = given.into_iter().find(|(_, v)| v.is_some()) {
+                    return Err(raise(
+                        py,
+                        "BadInput",
+                        format!("walk: {name} is the scenario's (its segments), not an argument beside it"),
+                        |d| d.set_item("input", name),
+                    ));
+                }
+                let mut f = walk_scenario(py, file)?;
+                // `gait` and `swing` over the file's, as the command's --gait and --swing
+                f.gait = gait.or(f.gait);
+                f.swing = swing.or(f.swing);
+                let (scenario, params, word) = f.plan(TICK).map_err(|e| format_error(py, &e))?;
+                (scenario, params, word, f.source)
+            }
+            None => {
+                let command = BodyCommand {
+                    forward: speed.unwrap_or(0.05),
+                    lateral: lateral.unwrap_or(0.0),
+                    yaw_rate: yaw_rate.unwrap_or(0.0),
+                };
+                let duration = duration.unwrap_or(4.0);
+                let scenario = Scenario::constant(command, duration).map_err(|e| {
+                    raise(py, "BadInput", format!("walk: {e}"), |d| {
+                        d.set_item("duration", duration)
+                    })
+                })?;
+                let word = gait.unwrap_or(GaitWord::Tripod);
+                let swing = swing.unwrap_or(SwingWord::Ellipse);
+                let params = walk_scenario_file::walk_params(&scenario, word, swing, None, None, TICK);
+                (scenario, params, word, "Robot.walk".to_string())
+            }
         };
-        let scenario = Scenario::constant(command, duration).map_err(|e| {
-            raise(py, "BadInput", format!("walk: {e}"), |d| {
-                d.set_item("duration", duration)
-            })
-        })?;
-        let mut params = WalkParams::for_scenario(gait, &scenario);
-        params.swing = swing;
+        let kind = word.kind();
         let keep = keep.max(1);
         let model = &self.model;
         let result = py.detach(|| {
@@ -244,7 +302,7 @@ impl Robot {
             scenario: &scenario,
             params: &params,
             gait_name: kind.as_str(),
-            scenario_source: "Robot.walk",
+            scenario_source: &source,
             report: &report,
             samples: values.len() / columns.len(),
             control_rate_hz,

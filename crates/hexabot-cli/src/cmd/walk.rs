@@ -19,9 +19,7 @@ use crate::units::{AngleUnit, LengthUnit};
 use crate::walk_scenario_file::{self, finite, positive, GaitWord, SwingWord, TypedBody};
 use anyhow::Result;
 use clap::Args;
-use hexabot::hexapod::body_pose::BodyPose;
 use hexabot::hexapod::body_trajectory::{self as walk_domain, BodyCommand, Scenario, Segment};
-use hexabot::hexapod::gait::Gait;
 use hexabot::hexapod::walk::{self, TickData, WalkParamError, WalkParams};
 use hexabot::LegId;
 use hexabot_formats::walk_summary::{self, ViolationOut, WalkRun, WalkSummary};
@@ -214,46 +212,34 @@ fn plan(args: &WalkArgs) -> Result<Plan> {
             )
         }
     };
-    let scenario = Scenario::new(segments).map_err(|e| Failure::bad_input(format!("{source}: {e}")))?;
-    let scenario = if body.iter().all(|b| b.pose == BodyPose::default()) {
-        scenario // level at standing height: no body targets
-    } else {
-        scenario
-            .with_body(body)
-            .map_err(|e| Failure::bad_input(format!("{source}: {e}")))?
-    };
+    let scenario = walk_scenario_file::body_scenario(segments, body, &source)?;
     let gait_arg = args.gait.map(|g| g.0).or(file_gait).unwrap_or(GaitWord::Tripod);
-    let gait = Gait::of(gait_arg.kind());
-    let mut params = WalkParams::for_scenario(gait, &scenario);
-    params.swing = args
-        .swing
-        .map(|s| s.0)
-        .or(file_swing)
-        .unwrap_or(SwingWord::Ellipse)
-        .path();
-    if let Some(h) = args.step_height {
-        let max = mm.si_to_unit(hexabot::hexapod::walk::MAX_STEP_HEIGHT);
-        if positive(h, "--step-height", "mm")? > max {
-            crate::bad_input!("--step-height {h:e} mm is above the walk's limit of {max} mm");
+    let swing = args.swing.map(|s| s.0).or(file_swing).unwrap_or(SwingWord::Ellipse);
+    let step_height = match args.step_height {
+        Some(h) => {
+            let max = mm.si_to_unit(hexabot::hexapod::walk::MAX_STEP_HEIGHT);
+            if positive(h, "--step-height", "mm")? > max {
+                crate::bad_input!("--step-height {h:e} mm is above the walk's limit of {max} mm");
+            }
+            Some(mm.unit_to_si(h))
         }
-        params.step_height = mm.unit_to_si(h);
-    } else if let Some(h) = file_height {
-        params.step_height = h;
-    }
-    if let Some(c) = args.cycle_time {
-        let max = hexabot::hexapod::walk::MAX_CYCLE_TIME;
-        if positive(c, "--cycle-time", "s")? > max {
-            crate::bad_input!("--cycle-time {c:e} s is above the walk's limit of {max} s");
+        None => file_height,
+    };
+    let cycle_time = match args.cycle_time {
+        Some(c) => {
+            let max = hexabot::hexapod::walk::MAX_CYCLE_TIME;
+            if positive(c, "--cycle-time", "s")? > max {
+                crate::bad_input!("--cycle-time {c:e} s is above the walk's limit of {max} s");
+            }
+            Some(c)
         }
-        params.cycle_time = c;
-    } else if let Some(c) = file_cycle {
-        params.cycle_time = c;
-    }
+        None => file_cycle,
+    };
     let max_rate = 1.0 / hexabot::hexapod::walk::MIN_TICK;
     if positive(args.rate, "--rate", "Hz")? > max_rate {
         crate::bad_input!("--rate {:e} Hz is above the walk's limit of {max_rate:e} Hz", args.rate);
     }
-    params.tick = 1.0 / args.rate;
+    let params = walk_scenario_file::walk_params(&scenario, gait_arg, swing, step_height, cycle_time, 1.0 / args.rate);
     params.validate().map_err(|e| match e {
         WalkParamError::TickTooCoarse { tick, swing } => Failure::bad_input(format!(
             "the swing lasts {swing:e} s (--cycle-time {} s, {} gait), shorter than 10 control ticks of {tick:e} s (--rate {} Hz): lengthen --cycle-time or raise --rate",

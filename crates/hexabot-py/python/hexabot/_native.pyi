@@ -180,17 +180,25 @@ class Robot:
         (every link with ``link_contacts``), a ``standing`` keyframe."""
     def walk(
         self,
-        gait: str = "tripod",
-        swing: str = "ellipse",
-        speed: float = 0.05,
-        lateral: float = 0.0,
-        yaw_rate: float = 0.0,
-        duration: float = 4.0,
+        gait: Optional[str] = None,
+        swing: Optional[str] = None,
+        speed: Optional[float] = None,
+        lateral: Optional[float] = None,
+        yaw_rate: Optional[float] = None,
+        duration: Optional[float] = None,
         keep: int = 10,
+        *,
+        scenario: Union[str, Any, Dict[str, Any], None] = None,
     ) -> Dict[str, Any]:
-        """Walk at ``speed`` m/s forward, ``lateral`` m/s, ``yaw_rate`` rad/s for
-        ``duration`` s (gait ``tripod`` | ``ripple`` | ``wave`` | ``tetrapod``, swing
-        ``ellipse`` | ``bezier`` | ``cycloid``), sampling every ``keep``-th tick. Returns
+        """Walk at ``speed`` m/s forward (default 0.05), ``lateral`` m/s, ``yaw_rate``
+        rad/s for ``duration`` s (default 4.0), or as the walk scenario ``scenario``
+        says (a walk scenario file's path, ``walks/*.toml``, or a dict of its keys, read
+        by the command's reader: its segments, units, gait, swing, step height and cycle
+        time, as ``hexabot walk --scenario FILE``; ``speed``, ``lateral``, ``yaw_rate``
+        and ``duration`` are then refused, ``gait`` and ``swing`` override the file's).
+        Gait ``tripod`` (default) | ``ripple`` | ``wave`` | ``tetrapod``, swing
+        ``ellipse`` (default) | ``bezier`` | ``cycloid``; at 1 kHz, sampling every
+        ``keep``-th tick. Returns
         ``samples`` (arrays keyed by the walk's samples.csv column names without units,
         the command's columns with lengths in m: ``t`` (s), ``body_x``, ``body_y``,
         ``body_z`` (m), ``body_roll``, ``body_pitch``, ``body_yaw`` (rad),
@@ -199,7 +207,8 @@ class Robot:
         ``margin`` (m)), ``units`` and ``summary`` (the walk's summary.json structure,
         lengths in m: ``gait``, ``ticks``, ``distance_travelled``, ``displacement``,
         ``final_heading`` rad, ``min_margin`` {``value`` m, ``t`` s}, ``infeasible``, …).
-        Raises ``Infeasible``
+        Raises ``BadInput`` (a file's with ``file``, ``field``, ``value``),
+        ``FileNotFoundError``, or ``Infeasible``
         when samples violate reach, limits, rates or the singularity margins."""
 
 def simulate(scenario: Union[str, Any, Dict[str, Any]], *, base: Optional[Any] = None) -> Dict[str, Any]:
