@@ -225,6 +225,16 @@ impl Leg {
         }
     }
 
+    /// The joint values of a three-joint leg's one configuration given as a float64 array,
+    /// read in place ([`one_row`]); `None` for other legs and every other input.
+    fn one_configuration(&self, py: Python<'_>, q: &Bound<'_, PyAny>) -> Option<[f64; 3]> {
+        if self.dof() == 3 {
+            one_row::<3>(py, q)
+        } else {
+            None
+        }
+    }
+
     fn q_rows<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Rows<'py>> {
         rows(py, q, self.dof(), "q")
     }
@@ -524,6 +534,10 @@ impl Leg {
     /// The foot's position in frame 0, m: (3,), or (N, 3) (a batch of a leg with the
     /// report's structure goes through the library's SIMD batch path).
     fn foot<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        if let Some(q) = self.one_configuration(py, q) {
+            let p = fk::foot_position(&self.model, &q).map_err(|e| model_error(py, &e, None))?;
+            return array_from_slice(py, &[3], p.as_slice());
+        }
         let rows = self.q_rows(py, q)?;
         if let (Some(g), Some(_)) = (self.model.geometry(), rows.batch) {
             let [foot, _, _] = self.kinematics_batch(py, g, &rows, [true, false, false])?;
@@ -544,8 +558,14 @@ impl Leg {
     /// The position Jacobian ∂foot/∂q in frame 0 (m/rad; m/m for prismatic joints):
     /// (3, n), or (N, 3, n).
     fn jacobian<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
-        let rows = self.q_rows(py, q)?;
         let n = self.dof();
+        if let Some(q) = self.one_configuration(py, q) {
+            let j = jacobian::position_jacobian(&self.model, &q).map_err(|e| model_error(py, &e, None))?;
+            let v = j.view();
+            let rows = [0, 1, 2].map(|r| [v[(r, 0)], v[(r, 1)], v[(r, 2)]]);
+            return array_from_slice(py, &[3, 3], rows.as_flattened());
+        }
+        let rows = self.q_rows(py, q)?;
         if let (Some(g), Some(_)) = (self.model.geometry(), rows.batch) {
             let [_, jac, _] = self.kinematics_batch(py, g, &rows, [false, true, false])?;
             return Ok(jac.map(Bound::into_any).unwrap_or_else(|| py.None().into_bound(py)));
