@@ -3,8 +3,8 @@
     python crates/hexabot-py/bench.py [--quick]
 
 Each figure is the best of several repeats of many calls, timed with
-``time.perf_counter``; Pinocchio (``pin``) loads the leg's URDF from ``leg.to_urdf()``;
-Robotics Toolbox (``roboticstoolbox-python``) gets the same modified-DH table. A peer that
+``time.perf_counter``; a one-call figure and its peer's alternate repeat by repeat.
+Pinocchio (``pin``) loads the leg's URDF from ``leg.to_urdf()``; Robotics Toolbox (``roboticstoolbox-python``) gets the same modified-DH table. A peer that
 is not installed is skipped. Build the package in release for meaningful numbers
 (``pip install ./crates/hexabot-py``).
 """
@@ -24,25 +24,38 @@ QUICK = "--quick" in sys.argv
 REPEATS = 3 if QUICK else 7
 
 
-def best_per_call(fn, calls: int) -> float:
-    """The best, over REPEATS, of the mean time of one call in a loop of `calls`, s."""
-    best = float("inf")
+def best_per_call_pair(mine, peer, calls: int) -> tuple[float, float | None]:
+    """The best, over REPEATS, of the mean time of one call of `mine` in a loop of
+    `calls`, and the same of `peer` (None: no peer), s; their repeats alternate so that
+    both see the same load on a shared machine."""
+    best = [float("inf"), float("inf")]
     for _ in range(REPEATS):
-        start = time.perf_counter()
-        for _ in range(calls):
-            fn()
-        best = min(best, (time.perf_counter() - start) / calls)
-    return best
+        for k, fn in enumerate((mine, peer)):
+            if fn is None:
+                continue
+            start = time.perf_counter()
+            for _ in range(calls):
+                fn()
+            best[k] = min(best[k], (time.perf_counter() - start) / calls)
+    return best[0], (None if peer is None else best[1])
 
 
 def best_once(fn) -> float:
     """The best of REPEATS single runs of `fn`, s."""
-    best = float("inf")
+    return best_once_pair(fn, None)[0]
+
+
+def best_once_pair(mine, peer) -> tuple[float, float | None]:
+    """`best_once` of `mine` and of `peer` (None: no peer), their runs alternating."""
+    best = [float("inf"), float("inf")]
     for _ in range(REPEATS):
-        start = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - start)
-    return best
+        for k, fn in enumerate((mine, peer)):
+            if fn is None:
+                continue
+            start = time.perf_counter()
+            fn()
+            best[k] = min(best[k], time.perf_counter() - start)
+    return best[0], (None if peer is None else best[1])
 
 
 def fmt(seconds: float | None) -> str:
@@ -67,7 +80,7 @@ def main() -> None:
 
     rows = []  # (what, hexabot, peer name, peer time)
 
-    pin_model = pin_data = None
+    peer_fk = peer_jac = peer_rnea = None  # Pinocchio's calls, when it is installed
     try:
         import pinocchio as pin
 
@@ -75,13 +88,18 @@ def main() -> None:
         pin_data = pin_model.createData()
         foot_id = pin_model.getFrameId("foot")
         q_pin = np.concatenate([[np.cos(a), np.sin(a)] for a in q])  # continuous joints
-        pin_fk = best_per_call(lambda: pin.forwardKinematics(pin_model, pin_data, q_pin), calls)
-        pin_jac = best_per_call(
-            lambda: pin.computeFrameJacobian(pin_model, pin_data, q_pin, foot_id, pin.LOCAL_WORLD_ALIGNED), calls
-        )
-        pin_rnea = best_per_call(lambda: pin.rnea(pin_model, pin_data, q_pin, qd, qdd), calls)
+
+        def peer_fk() -> None:
+            pin.forwardKinematics(pin_model, pin_data, q_pin)
+
+        def peer_jac() -> None:
+            pin.computeFrameJacobian(pin_model, pin_data, q_pin, foot_id, pin.LOCAL_WORLD_ALIGNED)
+
+        def peer_rnea() -> None:
+            pin.rnea(pin_model, pin_data, q_pin, qd, qdd)
+
     except ImportError:
-        pin_fk = pin_jac = pin_rnea = None
+        pass
 
     rtb_loop = None
     try:
@@ -108,10 +126,20 @@ def main() -> None:
     except ImportError:
         pass
 
-    rows.append(("`leg.foot(q)`, one call", best_per_call(lambda: leg.foot(q), calls), "Pinocchio `forwardKinematics`", pin_fk))
-    rows.append(("`leg.jacobian(q)`, one call", best_per_call(lambda: leg.jacobian(q), calls), "Pinocchio `computeFrameJacobian`", pin_jac))
-    rows.append(("`leg.rnea(q, qd, qdd)`, one call", best_per_call(lambda: leg.rnea(q, qd, qdd), calls), "Pinocchio `rnea`", pin_rnea))
-    fk_j = best_once(lambda: leg.foot_jacobian(batch))
+    for what, mine, peer_name, peer in [
+        ("`leg.foot(q)`, one call", lambda: leg.foot(q), "Pinocchio `forwardKinematics`", peer_fk),
+        ("`leg.jacobian(q)`, one call", lambda: leg.jacobian(q), "Pinocchio `computeFrameJacobian`", peer_jac),
+        ("`leg.rnea(q, qd, qdd)`, one call", lambda: leg.rnea(q, qd, qdd), "Pinocchio `rnea`", peer_rnea),
+    ]:
+        mine_time, peer_time = best_per_call_pair(mine, peer, calls)
+        rows.append((what, mine_time, peer_name, peer_time))
+    def fill_fresh_results() -> None:
+        """numpy's own allocation and one write of the batch's results: the floor."""
+        foot, jac, det = np.empty((n_batch, 3)), np.empty((n_batch, 3, 3)), np.empty(n_batch)
+        for a in (foot, jac, det):
+            a.fill(1.0)
+
+    fk_j, floor = best_once_pair(lambda: leg.foot_jacobian(batch), fill_fresh_results)
     rows.append(
         (
             f"batch FK + J + det J, {n_batch:,} configurations",
@@ -119,6 +147,10 @@ def main() -> None:
             "RTB `fkine` + `jacob0` Python loop, same count",
             None if rtb_loop is None else rtb_loop * n_batch,
         )
+    )
+    result_mb = n_batch * 13 * 8 / 1e6
+    rows.append(
+        ("the same batch", fk_j, f"numpy `empty` + `fill` of its {result_mb:.0f} MB of results (the floor)", floor)
     )
     rows.append((f"analytic IK, all branches, {n_batch:,} targets", best_once(lambda: leg.ik(targets)), "", None))
     rows.append(('`simulate("seed-a70")` into numpy and dicts', best_once(lambda: hexabot.simulate("seed-a70")), "", None))
