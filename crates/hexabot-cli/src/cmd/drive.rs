@@ -17,10 +17,8 @@ use crate::servo_file::{self, LoadedServos};
 use crate::walk_scenario_file::{self, positive, GaitWord, SwingWord};
 use anyhow::Result;
 use clap::Args;
-use hexabot::hexapod::body_trajectory::Scenario;
-use hexabot::hexapod::gait::Gait;
 use hexabot::hexapod::live::{self, LiveLimits};
-use hexabot::hexapod::walk::{WalkParams, MIN_TICK};
+use hexabot::hexapod::walk::MIN_TICK;
 use hexabot::{HexapodState, PerLeg};
 use hexabot_hw::drive::{
     self, CommandInput, DriveReport, DriveSettings, End, LiveSource, MotionSource, Pacer, RealTime, ScenarioSource,
@@ -231,29 +229,17 @@ pub fn run(args: &DriveArgs) -> Result<()> {
             }
         }
     }
-    let scenario = Scenario::new(segments.clone()).map_err(|e| Failure::bad_input(format!("{source_name}: {e}")))?;
-    // the body's offset and attitude per segment, as `hexabot walk` applies them
-    let scenario = if file
-        .body
-        .iter()
-        .all(|b| b.pose == hexabot::hexapod::body_pose::BodyPose::default())
-    {
-        scenario
-    } else {
-        scenario
-            .with_body(file.body.clone())
-            .map_err(|e| Failure::bad_input(format!("{source_name}: {e}")))?
-    };
-    let gait_arg = file.gait.unwrap_or(GaitWord::Tripod);
-    let mut params = WalkParams::for_scenario(Gait::of(gait_arg.kind()), &scenario);
-    params.swing = file.swing.unwrap_or(SwingWord::Ellipse).path();
-    if let Some(h) = file.step_height {
-        params.step_height = h;
-    }
-    if let Some(c) = file.cycle_time {
-        params.cycle_time = c;
-    }
-    params.tick = 1.0 / control;
+    // the body's offset and attitude per segment and the walker's parameters, as `hexabot
+    // walk` plans them
+    let scenario = walk_scenario_file::body_scenario(segments.clone(), file.body.clone(), &source_name)?;
+    let params = walk_scenario_file::walk_params(
+        &scenario,
+        file.gait.unwrap_or(GaitWord::Tripod),
+        file.swing.unwrap_or(SwingWord::Ellipse),
+        file.step_height,
+        file.cycle_time,
+        1.0 / control,
+    );
     params
         .validate()
         .map_err(|e| Failure::bad_input(format!("walk parameters ({source_name}): {e}")))?;
