@@ -3,32 +3,32 @@
 //! Configurations are stored as **structure of arrays** ([`JointBatch`]: one `Vec` per
 //! joint), results likewise ([`FootBatch`], [`FootJacobianBatch`]), so the loops run the
 //! same straight-line code over consecutive elements, SIMD across configurations: the
-//! branch-free sines and cosines of `trig.rs`, then the closed forms of [`LegGeometry`]
-//! (`docs/conventions.md`; s23 and c23 by the angle-sum formulas). The loops run in
-//! chunks of [`CHUNK`] configurations: sines and cosines eight at a time
-//! ([`sin_cos_lanes`]) into arrays on the stack, then the closed forms in loops the
-//! compiler vectorizes, for the instruction set chosen once per process
-//! ([`dispatch`](crate::kernels::dispatch)); every path gives the same bits. The results
+//! branch-free sines and cosines of `trig.rs` ([`sin_cos_lane`]), then the closed forms of
+//! [`LegGeometry`] (`docs/conventions.md`; s23 and c23 by the angle-sum formulas), in one
+//! loop per chunk of [`CHUNK`] configurations that the compiler vectorizes for the
+//! instruction set chosen once per process ([`dispatch`](crate::kernels::dispatch)), every
+//! intermediate in registers (a loop that stored the chunk's sines and cosines first and
+//! read them back ran at half the speed). Every path gives the same bits. The results
 //! equal the scalar closed forms of [`LegGeometry`] to rounding (`tests/batch.rs`). A
-//! group of lanes holding an angle beyond the trigonometric fast path
-//! ([`FAST_PATH_BOUND`]) goes to [`math::sin_cos`](crate::math::sin_cos), lane by lane.
+//! chunk holding an angle beyond the trigonometric fast path ([`FAST_PATH_BOUND`]) is
+//! evaluated again through [`sin_cos`] (libm for that angle), so every angle gets the bits
+//! of [`sin_cos`].
 //!
+//! [`sin_cos_lane`]: crate::kernels::trig::sin_cos_lane
+//! [`sin_cos`]: crate::kernels::trig::sin_cos
 //! [`FAST_PATH_BOUND`]: crate::kernels::trig::FAST_PATH_BOUND
 //!
 //! Units: q in rad; positions in m; Jacobian entries in m/rad; det J in m³.
 
 use crate::kernels::dispatch::dispatch;
-use crate::kernels::trig::sin_cos_lanes;
+use crate::kernels::trig::{sin_cos, sin_cos_lane, FAST_PATH_BOUND};
 use crate::kinematics::geometry::LegGeometry;
 use alloc::vec::Vec;
 use thiserror::Error;
 
-/// Configurations per inner chunk (the sines and cosines of a chunk live on the stack).
+/// Configurations per inner chunk: a chunk with an angle beyond the trigonometric fast
+/// path is evaluated twice; the row-wise forms hold a chunk's columns on the stack.
 pub const CHUNK: usize = 256;
-
-/// Angles per trigonometric group: one 512-bit register on the AVX-512 path, two 256-bit
-/// ones on the AVX2 path ([`sin_cos_lanes`]).
-const LANES: usize = 8;
 
 /// Joint values of many configurations of a three-joint leg, one column per joint (rad).
 ///
@@ -137,70 +137,67 @@ impl FootJacobianBatch {
     }
 }
 
-/// Sines and cosines of a chunk: `s[j][i]`, `c[j][i]` for joint j, configuration i.
-struct ChunkTrig {
-    s: [[f64; CHUNK]; 3],
-    c: [[f64; CHUNK]; 3],
+/// Is the angle (rad) on the trigonometric fast path ([`FAST_PATH_BOUND`])? A NaN is not.
+#[inline(always)]
+fn on_fast_path(a: f64) -> bool {
+    a.abs() <= FAST_PATH_BOUND
 }
 
-/// Fill the sines and cosines of `a_j = q_j + offset_j` for the configurations of one
-/// chunk (`q[j]`: joint j's values, at most [`CHUNK`] of them, the same count for all j).
+/// The foot positions of one chunk (`q[j]`: joint j's values) into `x`, `y`, `z` (one
+/// entry per configuration): [`foot_lanes`] with the branch-free [`sin_cos_lane`], and
+/// again with [`sin_cos`] (the fast path or libm, angle by angle) when an angle of the
+/// chunk was beyond the fast path. Either way, the bits of [`sin_cos`] of every angle.
 #[inline(always)]
-fn chunk_trig(g: &LegGeometry, q: [&[f64]; 3], t: &mut ChunkTrig) {
-    let n = q[0].len();
-    for (j, column) in q.iter().enumerate() {
-        let qj = &column[..n];
-        let (s, c) = (&mut t.s[j][..n], &mut t.c[j][..n]);
-        // LANES at a time (one 512-bit or two 256-bit registers); each group falls
-        // back to `trig::sin_cos` by itself when an angle is beyond the fast path
-        let off = g.offsets[j];
-        let mut i = 0;
-        while i + LANES <= n {
-            // a group's angles by one slice of known length: one vector load and add, no
-            // bounds check per lane
-            let mut x = [0.0; LANES];
-            for (x, &v) in x.iter_mut().zip(&qj[i..i + LANES]) {
-                *x = v + off;
-            }
-            let (sl, cl) = sin_cos_lanes(x);
-            s[i..i + LANES].copy_from_slice(&sl);
-            c[i..i + LANES].copy_from_slice(&cl);
-            i += LANES;
-        }
-        if i < n {
-            // the last, partial group, padded with zeros
-            let mut x = [0.0; LANES];
-            for l in 0..n - i {
-                x[l] = qj[i + l] + off;
-            }
-            let (sl, cl) = sin_cos_lanes(x);
-            s[i..n].copy_from_slice(&sl[..n - i]);
-            c[i..n].copy_from_slice(&cl[..n - i]);
-        }
+fn foot_chunk(g: &LegGeometry, q: [&[f64]; 3], mut out: [&mut [f64]; 3]) {
+    if !foot_lanes(g, q, &mut out, sin_cos_lane) {
+        foot_lanes(g, q, &mut out, sin_cos);
     }
 }
 
-/// The foot positions of one chunk from its sines and cosines, into `x`, `y`, `z` (one
-/// entry per configuration of the chunk).
+/// The foot positions of one chunk, sines and cosines and closed form in one loop (the
+/// compiler runs it across configurations, every intermediate in registers); whether
+/// every angle was on the fast path.
 #[inline(always)]
-fn foot_chunk(g: &LegGeometry, t: &ChunkTrig, [x, y, z]: [&mut [f64]; 3]) {
+fn foot_lanes(g: &LegGeometry, q: [&[f64]; 3], out: &mut [&mut [f64]; 3], sin_cos: impl Fn(f64) -> (f64, f64)) -> bool {
+    let [x, y, z] = out;
     let n = x.len();
     let (x, y, z) = (&mut x[..n], &mut y[..n], &mut z[..n]);
-    let ([s1, s2, s3], [c1, c2, c3]) = (&t.s, &t.c);
+    let (q1, q2, q3) = (&q[0][..n], &q[1][..n], &q[2][..n]);
+    let [o1, o2, o3] = g.offsets;
+    let mut fast = true;
     for i in 0..n {
-        let s23 = s2[i] * c3[i] + c2[i] * s3[i];
-        let c23 = c2[i] * c3[i] - s2[i] * s3[i];
-        let rho = g.l1 + g.l2 * c2[i] + g.l3 * c23; // foot's distance from the coxa axis
-        x[i] = c1[i] * rho;
-        y[i] = s1[i] * rho;
-        z[i] = g.r0 + g.l2 * s2[i] + g.l3 * s23;
+        let (a1, a2, a3) = (q1[i] + o1, q2[i] + o2, q3[i] + o3);
+        // `&`, not `&&`: no branch per configuration
+        fast = fast & on_fast_path(a1) & on_fast_path(a2) & on_fast_path(a3);
+        let ((s1, c1), (s2, c2), (s3, c3)) = (sin_cos(a1), sin_cos(a2), sin_cos(a3));
+        let s23 = s2 * c3 + c2 * s3;
+        let c23 = c2 * c3 - s2 * s3;
+        let rho = g.l1 + g.l2 * c2 + g.l3 * c23; // foot's distance from the coxa axis
+        x[i] = c1 * rho;
+        y[i] = s1 * rho;
+        z[i] = g.r0 + g.l2 * s2 + g.l3 * s23;
+    }
+    fast
+}
+
+/// Foot, J (row-major) and det J of one chunk (`q[j]`: joint j's values): `out` is x, y,
+/// z, J11, J12, ..., J33, det (one entry per configuration); the fast path or not as in
+/// [`foot_chunk`].
+#[inline(always)]
+fn foot_jacobian_chunk(g: &LegGeometry, q: [&[f64]; 3], mut out: [&mut [f64]; 13]) {
+    if !foot_jacobian_lanes(g, q, &mut out, sin_cos_lane) {
+        foot_jacobian_lanes(g, q, &mut out, sin_cos);
     }
 }
 
-/// Foot, J (row-major) and det J of one chunk from its sines and cosines: `out` is x, y,
-/// z, J11, J12, ..., J33, det (one entry per configuration of the chunk).
+/// [`foot_jacobian_chunk`]'s one loop, as [`foot_lanes`].
 #[inline(always)]
-fn foot_jacobian_chunk(g: &LegGeometry, t: &ChunkTrig, out: [&mut [f64]; 13]) {
+fn foot_jacobian_lanes(
+    g: &LegGeometry,
+    q: [&[f64]; 3],
+    out: &mut [&mut [f64]; 13],
+    sin_cos: impl Fn(f64) -> (f64, f64),
+) -> bool {
     let [x, y, z, j11, j12, j13, j21, j22, j23, j31, j32, j33, det] = out;
     let n = x.len();
     let (x, y, z) = (&mut x[..n], &mut y[..n], &mut z[..n]);
@@ -208,28 +205,35 @@ fn foot_jacobian_chunk(g: &LegGeometry, t: &ChunkTrig, out: [&mut [f64]; 13]) {
     let (j21, j22, j23) = (&mut j21[..n], &mut j22[..n], &mut j23[..n]);
     let (j31, j32, j33) = (&mut j31[..n], &mut j32[..n], &mut j33[..n]);
     let det = &mut det[..n];
-    let ([s1, s2, s3], [c1, c2, c3]) = (&t.s, &t.c);
+    let (q1, q2, q3) = (&q[0][..n], &q[1][..n], &q[2][..n]);
+    let [o1, o2, o3] = g.offsets;
+    let mut fast = true;
     for i in 0..n {
-        let s23 = s2[i] * c3[i] + c2[i] * s3[i];
-        let c23 = c2[i] * c3[i] - s2[i] * s3[i];
-        let rho = g.l1 + g.l2 * c2[i] + g.l3 * c23; // foot's distance from the coxa axis
-        let h = g.l2 * s2[i] + g.l3 * s23; // foot height above the femur joint
+        let (a1, a2, a3) = (q1[i] + o1, q2[i] + o2, q3[i] + o3);
+        // `&`, not `&&`: no branch per configuration
+        fast = fast & on_fast_path(a1) & on_fast_path(a2) & on_fast_path(a3);
+        let ((s1, c1), (s2, c2), (s3, c3)) = (sin_cos(a1), sin_cos(a2), sin_cos(a3));
+        let s23 = s2 * c3 + c2 * s3;
+        let c23 = c2 * c3 - s2 * s3;
+        let rho = g.l1 + g.l2 * c2 + g.l3 * c23; // foot's distance from the coxa axis
+        let h = g.l2 * s2 + g.l3 * s23; // foot height above the femur joint
         let l3s23 = g.l3 * s23;
         let l3c23 = g.l3 * c23;
-        x[i] = c1[i] * rho;
-        y[i] = s1[i] * rho;
-        z[i] = g.r0 + g.l2 * s2[i] + g.l3 * s23; // as LegGeometry::foot_position
-        j11[i] = -s1[i] * rho;
-        j12[i] = -c1[i] * h;
-        j13[i] = -c1[i] * l3s23;
-        j21[i] = c1[i] * rho;
-        j22[i] = -s1[i] * h;
-        j23[i] = -s1[i] * l3s23;
+        x[i] = c1 * rho;
+        y[i] = s1 * rho;
+        z[i] = g.r0 + g.l2 * s2 + g.l3 * s23; // as LegGeometry::foot_position
+        j11[i] = -s1 * rho;
+        j12[i] = -c1 * h;
+        j13[i] = -c1 * l3s23;
+        j21[i] = c1 * rho;
+        j22[i] = -s1 * h;
+        j23[i] = -s1 * l3s23;
         j31[i] = 0.0;
-        j32[i] = g.l2 * c2[i] + l3c23;
+        j32[i] = g.l2 * c2 + l3c23;
         j33[i] = l3c23;
-        det[i] = -g.l2 * g.l3 * s3[i] * rho; // det J, factorized (conventions.md)
+        det[i] = -g.l2 * g.l3 * s3 * rho; // det J, factorized (conventions.md)
     }
+    fast
 }
 
 /// The ranges `lo..lo + n` of the chunks of `n_all` configurations.
@@ -247,28 +251,17 @@ fn transpose_rows(rows: &[[f64; 3]], columns: &mut [[f64; CHUNK]; 3]) {
     }
 }
 
-fn new_trig() -> ChunkTrig {
-    ChunkTrig {
-        s: [[0.0; CHUNK]; 3],
-        c: [[0.0; CHUNK]; 3],
-    }
-}
-
 #[inline(always)]
 fn foot_positions_kernel(g: &LegGeometry, q: [&[f64]; 3], out: &mut FootBatch) {
-    let mut t = new_trig();
     for r in chunks(q[0].len()) {
-        chunk_trig(g, q.map(|c| &c[r.clone()]), &mut t);
-        let (x, y, z) = (&mut out.x[r.clone()], &mut out.y[r.clone()], &mut out.z[r]);
-        foot_chunk(g, &t, [x, y, z]);
+        let (x, y, z) = (&mut out.x[r.clone()], &mut out.y[r.clone()], &mut out.z[r.clone()]);
+        foot_chunk(g, q.map(|c| &c[r.clone()]), [x, y, z]);
     }
 }
 
 #[inline(always)]
 fn foot_and_jacobians_kernel(g: &LegGeometry, q: [&[f64]; 3], out: &mut FootJacobianBatch) {
-    let mut t = new_trig();
     for r in chunks(q[0].len()) {
-        chunk_trig(g, q.map(|c| &c[r.clone()]), &mut t);
         let [j11, j12, j13, j21, j22, j23, j31, j32, j33] = &mut out.jacobian;
         let columns = [
             &mut out.foot.x,
@@ -285,21 +278,19 @@ fn foot_and_jacobians_kernel(g: &LegGeometry, q: [&[f64]; 3], out: &mut FootJaco
             j33,
             &mut out.det,
         ];
-        foot_jacobian_chunk(g, &t, columns.map(|c| &mut c[r.clone()]));
+        foot_jacobian_chunk(g, q.map(|c| &c[r.clone()]), columns.map(|c| &mut c[r.clone()]));
     }
 }
 
 #[inline(always)]
 fn foot_positions_rows_kernel(g: &LegGeometry, q: &[[f64; 3]], foot: &mut [[f64; 3]]) {
-    let mut t = new_trig();
     let mut columns = [[0.0; CHUNK]; 3];
     let mut results = [[0.0; CHUNK]; 3];
     for r in chunks(q.len()) {
         let n = r.len();
         transpose_rows(&q[r.clone()], &mut columns);
-        chunk_trig(g, [&columns[0][..n], &columns[1][..n], &columns[2][..n]], &mut t);
         let [x, y, z] = &mut results;
-        foot_chunk(g, &t, [&mut x[..n], &mut y[..n], &mut z[..n]]);
+        foot_chunk(g, columns.each_ref().map(|c| &c[..n]), [&mut x[..n], &mut y[..n], &mut z[..n]]);
         for (i, f) in foot[r].iter_mut().enumerate() {
             *f = [x[i], y[i], z[i]];
         }
@@ -308,14 +299,12 @@ fn foot_positions_rows_kernel(g: &LegGeometry, q: &[[f64; 3]], foot: &mut [[f64;
 
 #[inline(always)]
 fn foot_and_jacobians_rows_kernel(g: &LegGeometry, q: &[[f64; 3]], out: &mut FootJacobianRows<'_>) {
-    let mut t = new_trig();
     let mut columns = [[0.0; CHUNK]; 3];
     let mut results = [[0.0; CHUNK]; 13];
     for r in chunks(q.len()) {
         let n = r.len();
         transpose_rows(&q[r.clone()], &mut columns);
-        chunk_trig(g, [&columns[0][..n], &columns[1][..n], &columns[2][..n]], &mut t);
-        foot_jacobian_chunk(g, &t, results.each_mut().map(|c| &mut c[..n]));
+        foot_jacobian_chunk(g, columns.each_ref().map(|c| &c[..n]), results.each_mut().map(|c| &mut c[..n]));
         let [x, y, z, j11, j12, j13, j21, j22, j23, j31, j32, j33, det] = &results;
         if let Some(foot) = out.foot.as_deref_mut() {
             for (i, f) in foot[r.clone()].iter_mut().enumerate() {
