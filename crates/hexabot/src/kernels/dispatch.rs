@@ -8,6 +8,8 @@
 //! the baseline path, it is the plain function. The one exception to plain Rust is the
 //! four-lane sine and cosine of `trig.rs`, written with 256-bit intrinsics on the wide
 //! paths (the compiler splits those lanes unevenly), in the scalar lane's order.
+//! `dispatch_serial!` does the same for serial, latency-bound loops, but stops at AVX2,
+//! which ran them faster than AVX-512 (`SERIAL_WIDEST`).
 //!
 //! **The same bits on every path.** Rust never contracts `a * b + c` into a fused
 //! multiply-add and never uses approximate instructions (reciprocal square roots) unless
@@ -111,6 +113,16 @@ impl Path {
             Path::Baseline => 1,
             Path::Avx2 => 2,
             Path::Avx512 => 3,
+        }
+    }
+
+    /// The narrower of two paths (the one whose instructions the other has too).
+    #[inline(always)]
+    fn min(self, other: Path) -> Path {
+        if other.code() < self.code() {
+            other
+        } else {
+            self
         }
     }
 }
@@ -225,12 +237,40 @@ macro_rules! dispatch {
 }
 pub(crate) use dispatch;
 
+/// [`dispatch!`] for serial, latency-bound code: one configuration at a time, each step
+/// waiting on the last, lanes the compiler cannot fill eight at a time (the leg
+/// experiment's loop). It runs on the [`path`] in use or on [`SERIAL_WIDEST`], whichever
+/// is narrower. The same bits either way: every path gives them.
+macro_rules! dispatch_serial {
+    ($body:expr) => {
+        $crate::kernels::dispatch::run_up_to(
+            $crate::kernels::dispatch::SERIAL_WIDEST,
+            #[inline(always)]
+            || $body,
+        )
+    };
+}
+pub(crate) use dispatch_serial;
+
+/// The widest path [`dispatch_serial!`] takes: AVX2. Built for AVX-512, the leg
+/// experiment's loop ran 5–12 % slower than built for AVX2 on an Ice Lake Xeon (its
+/// compares through mask registers, spilled and reloaded; longer encodings; no lanes to
+/// fill beyond four), so its dispatch stops at AVX2.
+pub(crate) const SERIAL_WIDEST: Path = Path::Avx2;
+
 /// Run `body` compiled for the [`path`] in use (through [`dispatch!`], which makes the
 /// closure `#[inline(always)]`).
 #[inline(always)]
 pub(crate) fn run<R>(body: impl FnOnce() -> R) -> R {
+    run_up_to(Path::Avx512, body)
+}
+
+/// Run `body` compiled for the [`path`] in use or `widest`, whichever is narrower
+/// (`widest` a constant, so the wider arms fold away).
+#[inline(always)]
+pub(crate) fn run_up_to<R>(widest: Path, body: impl FnOnce() -> R) -> R {
     #[cfg(target_arch = "x86_64")]
-    match path() {
+    match path().min(widest) {
         // SAFETY: `path()` returns a wide path only when `Path::is_supported` found its
         // instructions on this processor.
         Path::Avx512 => return unsafe { on_avx512(body) },

@@ -15,7 +15,8 @@
 //! sample on.
 //!
 //! The whole loop is one function compiled for the code path in use
-//! ([`dispatch`](crate::kernels::dispatch), chosen once per run), every piece inlined into
+//! ([`dispatch`](crate::kernels::dispatch), chosen once per run; a serial loop, so at most
+//! the 256-bit path, which ran it faster than the 512-bit one), every piece inlined into
 //! it, one per integrator and per kind of rate control (the seed's plain open loop, whose
 //! choices the compiler then folds, or any other); it does not allocate (samples go to a
 //! vector reserved up front, or to a caller's closure with [`simulate_with`]).
@@ -28,7 +29,7 @@ use crate::control::resolved_rate::{
     joint_rates_with_floor, pivot_floor, Controller, RateControl, Rates, SingularityPolicy, Solve, Threshold,
 };
 use crate::integrate::{rk4_stage, rk4_update, step_from, Integrator, RK4_NODES};
-use crate::kernels::dispatch::dispatch;
+use crate::kernels::dispatch::dispatch_serial;
 use crate::kinematics::conditioning::leg_sigma_min;
 use crate::kinematics::geometry::Kinematics;
 use crate::LegGeometry;
@@ -174,10 +175,10 @@ pub fn simulate_with(
     sc.validate()?;
     let plain = is_plain(&sc.control);
     match (sc.integrator, plain) {
-        (Integrator::Euler, true) => dispatch!(run(g, sc, Integrator::Euler, true, &mut record, &mut progress)),
-        (Integrator::Euler, false) => dispatch!(run(g, sc, Integrator::Euler, false, &mut record, &mut progress)),
-        (Integrator::Rk4, true) => dispatch!(run(g, sc, Integrator::Rk4, true, &mut record, &mut progress)),
-        (Integrator::Rk4, false) => dispatch!(run(g, sc, Integrator::Rk4, false, &mut record, &mut progress)),
+        (Integrator::Euler, true) => dispatch_serial!(run(g, sc, Integrator::Euler, true, &mut record, &mut progress)),
+        (Integrator::Euler, false) => dispatch_serial!(run(g, sc, Integrator::Euler, false, &mut record, &mut progress)),
+        (Integrator::Rk4, true) => dispatch_serial!(run(g, sc, Integrator::Rk4, true, &mut record, &mut progress)),
+        (Integrator::Rk4, false) => dispatch_serial!(run(g, sc, Integrator::Rk4, false, &mut record, &mut progress)),
     }
 }
 
@@ -385,9 +386,9 @@ fn halt(rates: &mut Rates) {
 #[inline]
 pub fn step(g: &LegGeometry, sc: &Scenario, start: &Vector3<f64>, t: f64, q: &Vector3<f64>) -> (Vector3<f64>, Rates) {
     if is_plain(&sc.control) {
-        dispatch!(step_inline(g, sc, true, start, t, q))
+        dispatch_serial!(step_inline(g, sc, true, start, t, q))
     } else {
-        dispatch!(step_inline(g, sc, false, start, t, q))
+        dispatch_serial!(step_inline(g, sc, false, start, t, q))
     }
 }
 
