@@ -290,7 +290,11 @@ fn foot_positions_rows_kernel(g: &LegGeometry, q: &[[f64; 3]], foot: &mut [[f64;
         let n = r.len();
         transpose_rows(&q[r.clone()], &mut columns);
         let [x, y, z] = &mut results;
-        foot_chunk(g, columns.each_ref().map(|c| &c[..n]), [&mut x[..n], &mut y[..n], &mut z[..n]]);
+        foot_chunk(
+            g,
+            columns.each_ref().map(|c| &c[..n]),
+            [&mut x[..n], &mut y[..n], &mut z[..n]],
+        );
         for (i, f) in foot[r].iter_mut().enumerate() {
             *f = [x[i], y[i], z[i]];
         }
@@ -304,7 +308,11 @@ fn foot_and_jacobians_rows_kernel(g: &LegGeometry, q: &[[f64; 3]], out: &mut Foo
     for r in chunks(q.len()) {
         let n = r.len();
         transpose_rows(&q[r.clone()], &mut columns);
-        foot_jacobian_chunk(g, columns.each_ref().map(|c| &c[..n]), results.each_mut().map(|c| &mut c[..n]));
+        foot_jacobian_chunk(
+            g,
+            columns.each_ref().map(|c| &c[..n]),
+            results.each_mut().map(|c| &mut c[..n]),
+        );
         let [x, y, z, j11, j12, j13, j21, j22, j23, j31, j32, j33, det] = &results;
         if let Some(foot) = out.foot.as_deref_mut() {
             for (i, f) in foot[r.clone()].iter_mut().enumerate() {

@@ -176,7 +176,9 @@ pub fn simulate_with(
     let plain = is_plain(&sc.control);
     match (sc.integrator, plain) {
         (Integrator::Euler, true) => dispatch_serial!(run(g, sc, Integrator::Euler, true, &mut record, &mut progress)),
-        (Integrator::Euler, false) => dispatch_serial!(run(g, sc, Integrator::Euler, false, &mut record, &mut progress)),
+        (Integrator::Euler, false) => {
+            dispatch_serial!(run(g, sc, Integrator::Euler, false, &mut record, &mut progress))
+        }
         (Integrator::Rk4, true) => dispatch_serial!(run(g, sc, Integrator::Rk4, true, &mut record, &mut progress)),
         (Integrator::Rk4, false) => dispatch_serial!(run(g, sc, Integrator::Rk4, false, &mut record, &mut progress)),
     }
