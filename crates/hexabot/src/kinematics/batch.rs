@@ -8,11 +8,11 @@
 //! loop per chunk of [`CHUNK`] configurations that the compiler vectorizes for the
 //! instruction set chosen once per process ([`dispatch`](crate::kernels::dispatch)), every
 //! intermediate in registers (a loop that stored the chunk's sines and cosines first and
-//! read them back ran at half the speed). Every path gives the same bits. The results
-//! equal the scalar closed forms of [`LegGeometry`] to rounding (`tests/batch.rs`). A
-//! chunk holding an angle beyond the trigonometric fast path ([`FAST_PATH_BOUND`]) is
-//! evaluated again through [`sin_cos`] (libm for that angle), so every angle gets the bits
-//! of [`sin_cos`].
+//! read them back, after a pre-pass over the angles, took 2.5 times as long on the AVX-512
+//! path). Every path gives the same bits. The results equal the scalar closed forms of
+//! [`LegGeometry`] to rounding (`tests/batch.rs`). A chunk holding an angle beyond the
+//! trigonometric fast path ([`FAST_PATH_BOUND`]) is evaluated again through [`sin_cos`]
+//! (libm for that angle), so every angle gets the bits of [`sin_cos`].
 //!
 //! [`sin_cos_lane`]: crate::kernels::trig::sin_cos_lane
 //! [`sin_cos`]: crate::kernels::trig::sin_cos
