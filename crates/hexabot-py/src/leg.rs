@@ -11,7 +11,7 @@ use hexabot::kinematics::batch::{foot_and_jacobians_rows, FootJacobianRows, RowC
 use hexabot::kinematics::{fk, jacobian, singularity};
 use hexabot::{DhFrame, Inertial, JointFriction, JointKind, JointLimits, LegGeometry, LegModel, LegSpec, ModelError};
 use nalgebra::{IsometryMatrix3, Matrix3, Vector3};
-use numpy::PyArrayDyn;
+use numpy::{PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
@@ -275,23 +275,31 @@ impl Leg {
         rows: &Rows<'_>,
         want: [bool; 3],
     ) -> PyResult<[Option<Bound<'py, PyArrayDyn<f64>>>; 3]> {
-        let q: &[[f64; 3]] = rows.data().as_chunks::<3>().0;
-        let count = q.len();
         let [foot, jacobian, det] = [(want[0], &[3][..]), (want[1], &[3, 3][..]), (want[2], &[][..])]
             .map(|(on, per_row)| on.then(|| zeros(py, &out_shape(rows, per_row))));
-        let ranges = threads::ranges(count, MIN_BATCH_ROWS_PER_THREAD, CHUNK);
         // SAFETY (each `values_mut`): arrays made just above, seen by nothing else until
         // this returns
-        let mut foot_parts = foot
-            .as_ref()
-            .map(|a| threads::split_mut(unsafe { values_mut(a) }.as_chunks_mut::<3>().0, &ranges, 1));
-        let mut jacobian_parts = jacobian.as_ref().map(|a| {
-            let rows = unsafe { values_mut(a) }.as_chunks_mut::<3>().0.as_chunks_mut::<3>().0;
-            threads::split_mut(rows, &ranges, 1)
-        });
-        let mut det_parts = det
-            .as_ref()
-            .map(|a| threads::split_mut(unsafe { values_mut(a) }, &ranges, 1));
+        let slices = [&foot, &jacobian, &det].map(|a| a.as_ref().map(|a| unsafe { values_mut(a) }));
+        self.kinematics_batch_into(py, g, rows, slices)?;
+        Ok([foot, jacobian, det])
+    }
+
+    /// [`Self::kinematics_batch`] into the caller's slices (row-major: 3, 9 and 1 values a
+    /// row), each `None` or as long as that.
+    fn kinematics_batch_into(
+        &self,
+        py: Python<'_>,
+        g: &LegGeometry,
+        rows: &Rows<'_>,
+        [foot, jacobian, det]: [Option<&mut [f64]>; 3],
+    ) -> PyResult<()> {
+        let q: &[[f64; 3]] = rows.data().as_chunks::<3>().0;
+        let count = q.len();
+        let ranges = threads::ranges(count, MIN_BATCH_ROWS_PER_THREAD, CHUNK);
+        let mut foot_parts = foot.map(|s| threads::split_mut(s.as_chunks_mut::<3>().0, &ranges, 1));
+        let mut jacobian_parts =
+            jacobian.map(|s| threads::split_mut(s.as_chunks_mut::<3>().0.as_chunks_mut::<3>().0, &ranges, 1));
+        let mut det_parts = det.map(|s| threads::split_mut(s, &ranges, 1));
         let pieces: Vec<_> = ranges
             .iter()
             .enumerate()
@@ -324,10 +332,73 @@ impl Leg {
             Some(_) => py.detach(run),
         };
         match result {
-            Ok(()) => Ok([foot, jacobian, det]),
+            Ok(()) => Ok(()),
             Err(Failure::Joints(i, e)) => Err(model_error(py, &e, rows.batch.map(|_| i))),
             Err(Failure::Outputs(e)) => Err(pyo3::exceptions::PyRuntimeError::new_err(format!("internal: {e}"))),
         }
+    }
+
+    /// `foot_jacobian(q, out=(foot, jacobian, det))`: the batch written into the caller's
+    /// arrays and returned as that tuple. Each is checked first: a float64 array of its
+    /// shape, writeable and C-contiguous, sharing memory neither with `q` nor with another
+    /// (the numpy crate's borrow check refuses an overlap).
+    fn foot_jacobian_into<'py>(
+        &self,
+        py: Python<'py>,
+        g: &LegGeometry,
+        rows: &Rows<'py>,
+        out: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let Some(n) = rows.batch else {
+            return Err(bad_input(py, "out= needs a batch: q of shape (N, 3)"));
+        };
+        let Ok((foot, jacobian, det)) = out.extract::<(Bound<'py, PyAny>, Bound<'py, PyAny>, Bound<'py, PyAny>)>()
+        else {
+            return Err(bad_input(
+                py,
+                "out must be a tuple of three arrays (foot, jacobian, det)",
+            ));
+        };
+        let wanted: [(&str, Vec<usize>); 3] = [("foot", vec![n, 3]), ("jacobian", vec![n, 3, 3]), ("det", vec![n])];
+        let mut arrays = Vec::with_capacity(3);
+        for (obj, (name, shape)) in [&foot, &jacobian, &det].into_iter().zip(&wanted) {
+            let refuse = |what: String| {
+                bad_input(
+                    py,
+                    format!(
+                        "out {name}: {what}; it must be a float64 array of shape {shape:?}, writeable and C-contiguous"
+                    ),
+                )
+            };
+            let a = obj.cast::<PyArrayDyn<f64>>().map_err(|_| {
+                refuse(format!(
+                    "a {} is not a float64 array",
+                    obj.get_type().name().map_or_else(|_| "value".into(), |n| n.to_string())
+                ))
+            })?;
+            if a.shape() != shape.as_slice() {
+                return Err(refuse(format!("its shape is {:?}", a.shape())));
+            }
+            arrays.push(a.clone());
+        }
+        let mut borrows = Vec::with_capacity(3);
+        for (a, (name, _)) in arrays.iter().zip(&wanted) {
+            let w = a.try_readwrite().map_err(|e| {
+                bad_input(py, format!("out {name} cannot be written ({e}): it must be writeable and share no memory with q or the other outputs"))
+            })?;
+            borrows.push(w);
+        }
+        let mut slices = Vec::with_capacity(3);
+        for (w, (name, _)) in borrows.iter_mut().zip(&wanted) {
+            let s = w
+                .as_slice_mut()
+                .map_err(|_| bad_input(py, format!("out {name} is not C-contiguous")))?;
+            slices.push(Some(s));
+        }
+        let [f, j, d]: [Option<&mut [f64]>; 3] = slices.try_into().map_err(|_| bad_input(py, "out: three arrays"))?;
+        self.kinematics_batch_into(py, g, rows, [f, j, d])?;
+        drop(borrows);
+        Ok((foot, jacobian, det).into_pyobject(py)?.into_any())
     }
 }
 
@@ -649,8 +720,15 @@ impl Leg {
 
     /// Foot (3,), position Jacobian (3, 3) and det J together, through the library's
     /// batch path: for (N, 3) input, arrays (N, 3), (N, 3, 3), (N,). Needs the report's
-    /// structure.
-    fn foot_jacobian<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+    /// structure. `out`: three float64 arrays of those shapes (C-contiguous, writeable,
+    /// sharing no memory with `q` or each other) to write the batch into, returned.
+    #[pyo3(signature = (q, out=None))]
+    fn foot_jacobian<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        out: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
         let rows = self.q_rows(py, q)?;
         let Some(g) = self.model.geometry() else {
             return Err(raise(
@@ -660,6 +738,9 @@ impl Leg {
                 |_| Ok(()),
             ));
         };
+        if let Some(out) = out {
+            return self.foot_jacobian_into(py, g, &rows, out);
+        }
         let [foot, jac, det] = self
             .kinematics_batch(py, g, &rows, [true, true, true])?
             .map(|a| a.map(Bound::into_any).unwrap_or_else(|| py.None().into_bound(py)));
