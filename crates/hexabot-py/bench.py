@@ -152,6 +152,17 @@ def main() -> None:
     rows.append(
         ("the same batch", fk_j, f"numpy `empty` + `fill` of its {result_mb:.0f} MB of results (the floor)", floor)
     )
+    # into arrays the caller keeps (a loop over batches): no fresh pages to zero
+    out = (np.empty((n_batch, 3)), np.empty((n_batch, 3, 3)), np.empty(n_batch))
+
+    def fill_kept_results() -> None:
+        """numpy's write of the same results into arrays already touched: that floor."""
+        for a in out:
+            a.fill(1.0)
+
+    fill_kept_results()
+    fk_j_out, floor_out = best_once_pair(lambda: leg.foot_jacobian(batch, out=out), fill_kept_results)
+    rows.append(("the same batch into arrays kept (`out=`)", fk_j_out, "numpy `fill` of the same arrays", floor_out))
     rows.append((f"analytic IK, all branches, {n_batch:,} targets", best_once(lambda: leg.ik(targets)), "", None))
     rows.append(('`simulate("seed-a70")` into numpy and dicts', best_once(lambda: hexabot.simulate("seed-a70")), "", None))
 

@@ -179,3 +179,44 @@ def test_the_first_bad_row_of_a_split_batch_is_named(leg, rows):
         with pytest.raises(BadInput) as e:
             getattr(leg, method)(q)
         assert e.value.row == rows[0] and e.value.joint == 3
+
+
+def test_foot_jacobian_into_the_callers_arrays_gives_the_bits_of_fresh_ones(leg):
+    rng = np.random.default_rng(11)
+    q = rng.uniform(-np.pi, np.pi, (SPLIT_KINEMATICS, 3))  # split over threads too
+    fresh = leg.foot_jacobian(q)
+    out = (np.full((len(q), 3), np.nan), np.full((len(q), 3, 3), np.nan), np.full(len(q), np.nan))
+    back = leg.foot_jacobian(q, out=out)
+    assert all(b is o for b, o in zip(back, out))  # the caller's arrays, returned
+    same_bits(back, fresh)
+    # reused: every value written again, none left from the last call
+    leg.foot_jacobian(q[::-1].copy(), out=out)
+    same_bits(out, tuple(a[::-1] for a in fresh))
+
+
+def test_foot_jacobian_out_arrays_that_cannot_take_the_batch_are_refused(leg):
+    q = np.zeros((10, 3))
+    good = lambda: [np.empty((10, 3)), np.empty((10, 3, 3)), np.empty(10)]  # noqa: E731
+    readonly = good()
+    readonly[2].flags.writeable = False
+    shared = np.empty((10, 13))
+    cases = {
+        "two arrays": (good()[0], good()[1]),
+        "not a tuple of arrays": (1.0, 2.0, 3.0),
+        "float32": (np.empty((10, 3), np.float32), *good()[1:]),
+        "wrong shape": (np.empty((10, 4)), *good()[1:]),
+        "wrong row count": (np.empty((9, 3)), *good()[1:]),
+        "not C-contiguous": (np.empty((3, 10)).T, *good()[1:]),
+        "read-only": tuple(readonly),
+        "the input itself": (q, *good()[1:]),
+        "one buffer twice": (shared[:, :3], shared[:, 3:12].reshape(10, 3, 3), shared[:, 0]),
+    }
+    for what, out in cases.items():
+        before = [a.copy() for a in out if isinstance(a, np.ndarray)]
+        with pytest.raises(BadInput):
+            leg.foot_jacobian(q, out=out)
+        after = [a for a in out if isinstance(a, np.ndarray)]
+        for b, a in zip(before, after):
+            assert np.array_equal(b, a, equal_nan=True) or what == "one buffer twice", f"{what}: written"
+    with pytest.raises(BadInput):
+        leg.foot_jacobian(q[0], out=good())  # one configuration: no out=

@@ -85,11 +85,17 @@ class Leg:
         """det J of the 3×3 position Jacobian, m³ (−L2·L3·sin q3·ρ on the report's leg):
         a float, or (N,). Raises ``BadInput`` unless the leg has three joints."""
     def foot_jacobian(
-        self, q: ArrayLike
+        self,
+        q: ArrayLike,
+        out: Optional[Tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]] = None,
     ) -> Tuple[NDArray[np.float64], NDArray[np.float64], Union[float, NDArray[np.float64]]]:
         """Foot (m), position Jacobian (m/rad) and det J (m³) together through the
         library's batch path: (3,), (3, 3), float, or (N, 3), (N, 3, 3), (N,). Needs the
-        report's structure (``NoClosedForm`` otherwise)."""
+        report's structure (``NoClosedForm`` otherwise). ``out``: for a batch, three
+        float64 arrays of shapes (N, 3), (N, 3, 3), (N,), writeable, C-contiguous and
+        sharing no memory with ``q`` or each other, written in place and returned (no
+        allocation: a loop over batches reuses them); ``BadInput`` before anything is
+        written otherwise."""
     def singularity(
         self, q: ArrayLike, knee_angle: Optional[float] = None, coxa_distance: Optional[float] = None
     ) -> Union[Dict[str, Any], List[Dict[str, Any]]]:

@@ -349,7 +349,7 @@ impl Command {
     /// ```
     #[inline]
     pub fn targets4(&self, start: &Vector3<f64>, t: [f64; 4]) -> [Target; 4] {
-        crate::kernels::dispatch::dispatch!(self.targets4_inline(start, t))
+        crate::kernels::dispatch::dispatch_serial!(self.targets4_inline(start, t))
     }
 
     /// [`targets4`](Self::targets4) without a dispatch of its own, for callers already

@@ -18,7 +18,7 @@
 
 use super::multibody::{first3, from3, JointAxis, JointVector, Multibody};
 use super::spatial::{ArticulatedInertia, Force, Motion, Transform};
-use crate::kernels::dispatch::dispatch;
+use crate::kernels::dispatch::dispatch_serial;
 use nalgebra::Vector3;
 
 /// Joint accelerations (rad/s² or m/s²) under applied torques `tau` (N·m or N) at `q`,
@@ -42,7 +42,8 @@ pub fn aba<const N: usize>(
     if let Some(cf) = mb.closed_form() {
         // the report's leg: M q̈ = τ − C q̇ − g (M is positive definite), the whole
         // evaluation in one dispatch (see `crba`)
-        let qdd = dispatch!(cf.forward_kernel(&first3(q), &first3(qd), &first3(&(tau + mb.friction_torques(qd)))));
+        let qdd =
+            dispatch_serial!(cf.forward_kernel(&first3(q), &first3(qd), &first3(&(tau + mb.friction_torques(qd)))));
         if let Some(qdd) = qdd {
             return from3::<N>(&qdd);
         }

@@ -272,7 +272,7 @@ macro_rules! dispatch {
         $(#[$doc])*
         #[inline]
         pub fn $name(&self $(, $arg: $ty)*) -> $ret {
-            crate::kernels::dispatch::dispatch!(self.$kernel($($arg),*))
+            crate::kernels::dispatch::dispatch_serial!(self.$kernel($($arg),*))
         }
     };
 }

@@ -2,7 +2,7 @@
 
 use super::multibody::{first3, from3, Dynamics, JointVector, Multibody};
 use super::rnea::rnea_with;
-use crate::kernels::dispatch::dispatch;
+use crate::kernels::dispatch::dispatch_serial;
 use nalgebra::Vector3;
 
 /// The velocity-product torques C(q, q̇) q̇ (N·m or N) at `q`, `qd`, without friction.
@@ -17,7 +17,7 @@ use nalgebra::Vector3;
 #[inline]
 pub fn coriolis_torques<const N: usize>(mb: &Multibody<N>, q: &JointVector<N>, qd: &JointVector<N>) -> JointVector<N> {
     if let Dynamics::ClosedForm(cf) = mb.dynamics() {
-        return dispatch!(from3::<N>(&cf.coriolis_kernel(&first3(q), &first3(qd))));
+        return dispatch_serial!(from3::<N>(&cf.coriolis_kernel(&first3(q), &first3(qd))));
         // one dispatch (see `crba`)
     }
     let x = mb.joint_transforms(q);

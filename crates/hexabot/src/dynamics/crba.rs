@@ -8,7 +8,7 @@
 
 use super::multibody::{first3, Dynamics, JointVector, Multibody};
 use super::spatial::Transform;
-use crate::kernels::dispatch::dispatch;
+use crate::kernels::dispatch::dispatch_serial;
 use nalgebra::SMatrix;
 
 /// The mass matrix M(q) (kg·m² for revolute pairs, kg·m or kg with prismatic joints),
@@ -27,7 +27,7 @@ pub fn crba<const N: usize>(mb: &Multibody<N>, q: &JointVector<N>) -> SMatrix<f6
     if let Dynamics::ClosedForm(cf) = mb.dynamics() {
         // the whole evaluation in one dispatch: a copy of q handed across it would be
         // stored and loaded in different widths, which the processor cannot forward
-        return dispatch!({
+        return dispatch_serial!({
             let m = cf.mass_matrix_kernel(&first3(q));
             SMatrix::<f64, N, N>::from_fn(|i, j| m[(i, j)])
         });

@@ -8,7 +8,7 @@
 
 use super::multibody::{first3, Dynamics, JointVector, Multibody};
 use super::spatial::Motion;
-use crate::kernels::dispatch::dispatch;
+use crate::kernels::dispatch::dispatch_serial;
 
 /// Kinetic energy, J, of the bodies and the rotors (armature).
 ///
@@ -20,7 +20,7 @@ use crate::kernels::dispatch::dispatch;
 /// ```
 pub fn kinetic_energy<const N: usize>(mb: &Multibody<N>, q: &JointVector<N>, qd: &JointVector<N>) -> f64 {
     if let Dynamics::ClosedForm(cf) = mb.dynamics() {
-        return dispatch!(cf.energies_kernel(&first3(q), &first3(qd)).0); // one dispatch (see `crba`)
+        return dispatch_serial!(cf.energies_kernel(&first3(q), &first3(qd)).0); // one dispatch (see `crba`)
     }
     let x = mb.joint_transforms(q);
     let mut v = Motion::zero();
@@ -43,7 +43,7 @@ pub fn kinetic_energy<const N: usize>(mb: &Multibody<N>, q: &JointVector<N>, qd:
 /// ```
 pub fn potential_energy<const N: usize>(mb: &Multibody<N>, q: &JointVector<N>) -> f64 {
     if let Dynamics::ClosedForm(cf) = mb.dynamics() {
-        return dispatch!(cf.energies_kernel(&first3(q), &JointVector::<3>::zeros()).1);
+        return dispatch_serial!(cf.energies_kernel(&first3(q), &JointVector::<3>::zeros()).1);
     }
     let poses = mb.body_poses(q);
     let g = mb.gravity();
@@ -71,7 +71,7 @@ pub fn potential_energy<const N: usize>(mb: &Multibody<N>, q: &JointVector<N>) -
 /// ```
 pub fn energies<const N: usize>(mb: &Multibody<N>, q: &JointVector<N>, qd: &JointVector<N>) -> (f64, f64) {
     if let Dynamics::ClosedForm(cf) = mb.dynamics() {
-        return dispatch!(cf.energies_kernel(&first3(q), &first3(qd)));
+        return dispatch_serial!(cf.energies_kernel(&first3(q), &first3(qd)));
     }
     (kinetic_energy(mb, q, qd), potential_energy(mb, q))
 }

@@ -2,7 +2,7 @@
 
 use super::multibody::{first3, from3, Dynamics, JointVector, Multibody};
 use super::rnea::rnea_with;
-use crate::kernels::dispatch::dispatch;
+use crate::kernels::dispatch::dispatch_serial;
 
 /// Joint torques (N·m or N) that hold the chain still at `q` against the model's gravity.
 ///
@@ -17,7 +17,7 @@ use crate::kernels::dispatch::dispatch;
 #[inline]
 pub fn gravity_torques<const N: usize>(mb: &Multibody<N>, q: &JointVector<N>) -> JointVector<N> {
     if let Dynamics::ClosedForm(cf) = mb.dynamics() {
-        return dispatch!(from3::<N>(&cf.gravity_kernel(&first3(q)))); // one dispatch (see `crba`)
+        return dispatch_serial!(from3::<N>(&cf.gravity_kernel(&first3(q)))); // one dispatch (see `crba`)
     }
     gravity_recursive(mb, q)
 }

@@ -13,7 +13,7 @@
 
 use super::multibody::{first3, from3, Dynamics, JointVector, Multibody};
 use super::spatial::{Force, Motion, Transform};
-use crate::kernels::dispatch::dispatch;
+use crate::kernels::dispatch::dispatch_serial;
 use nalgebra::Vector3;
 
 /// Joint torques (N·m, or N for prismatic joints) that produce accelerations `qdd`
@@ -38,7 +38,7 @@ pub fn rnea<const N: usize>(
 ) -> JointVector<N> {
     if let Dynamics::ClosedForm(cf) = mb.dynamics() {
         // the whole evaluation in one dispatch (see `crba`)
-        return dispatch!(
+        return dispatch_serial!(
             from3::<N>(&cf.inverse_kernel(&first3(q), &first3(qd), &first3(qdd))) - mb.friction_torques(qd)
         );
     }

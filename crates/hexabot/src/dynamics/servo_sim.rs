@@ -183,7 +183,9 @@ fn step_from<const N: usize>(
     r1: &JointTarget<N>,
 ) -> (JointVector<N>, JointVector<N>) {
     if mb.closed_form().is_some() {
-        return crate::kernels::dispatch::dispatch!(step_with(mb, integrator, actuator, dt, q, qd, tau0, r0, r1));
+        return crate::kernels::dispatch::dispatch_serial!(step_with(
+            mb, integrator, actuator, dt, q, qd, tau0, r0, r1
+        ));
     }
     step_with(mb, integrator, actuator, dt, q, qd, tau0, r0, r1)
 }

@@ -68,7 +68,7 @@ use crate::hexapod::robot::{HexapodModel, HexapodState, LegId, PerLeg};
 use crate::hexapod::stability::support_margin;
 use crate::hexapod::support_polygon::SupportPolygon;
 use crate::hexapod::swing::SwingPath;
-use crate::kernels::dispatch::dispatch;
+use crate::kernels::dispatch::dispatch_serial;
 use crate::kernels::trig::sin_cos;
 use crate::kinematics::geometry::{Kinematics, TrigAnchor};
 use crate::kinematics::singularity::Locus;
@@ -640,7 +640,7 @@ impl<'a> Walker<'a> {
     pub fn tick(&mut self) -> TickData {
         // the whole tick compiled for the processor's path (the same bits on every path),
         // the legs' kinematics inlined into it
-        dispatch!(self.tick_inline())
+        dispatch_serial!(self.tick_inline())
     }
 
     #[inline(always)]

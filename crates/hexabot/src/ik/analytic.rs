@@ -138,7 +138,7 @@ pub fn solve_all(
     q1_if_free: f64,
 ) -> Result<SolutionSet, IkError> {
     // one dispatch per call, so the eight arctangent lanes run side by side in wide registers
-    crate::kernels::dispatch::dispatch!(solve_all_body(geometry, limits, target_in_base, q1_if_free))
+    crate::kernels::dispatch::dispatch_serial!(solve_all_body(geometry, limits, target_in_base, q1_if_free))
 }
 
 #[inline(always)]

@@ -222,7 +222,7 @@ fn closed_core(c: &ClosedForm, target: &Vector3<f64>, seed: Vector3<f64>, opts: 
         g: c.g,
         limits: c.limits,
     };
-    crate::kernels::dispatch::dispatch!(core(&chain, target, seed, opts))
+    crate::kernels::dispatch::dispatch_serial!(core(&chain, target, seed, opts))
 }
 
 impl IkSolver for LevenbergMarquardt {

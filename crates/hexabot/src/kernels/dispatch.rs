@@ -8,8 +8,9 @@
 //! the baseline path, it is the plain function. The one exception to plain Rust is the
 //! four-lane sine and cosine of `trig.rs`, written with 256-bit intrinsics on the wide
 //! paths (the compiler splits those lanes unevenly), in the scalar lane's order.
-//! `dispatch_serial!` does the same for serial, latency-bound loops, but stops at AVX2,
-//! which ran them faster than AVX-512 (`SERIAL_WIDEST`).
+//! `dispatch_serial!` does the same for serial, latency-bound bodies (every hot path but
+//! the batch: the closed forms, IK, dynamics, the leg experiment's loop, the walk tick),
+//! but stops at AVX2, which ran them faster than AVX-512 (`SERIAL_WIDEST`).
 //!
 //! **The same bits on every path.** Rust never contracts `a * b + c` into a fused
 //! multiply-add and never uses approximate instructions (reciprocal square roots) unless
@@ -238,8 +239,8 @@ macro_rules! dispatch {
 pub(crate) use dispatch;
 
 /// [`dispatch!`] for serial, latency-bound code: one configuration at a time, each step
-/// waiting on the last, lanes the compiler cannot fill eight at a time (the leg
-/// experiment's loop). It runs on the [`path`] in use or on [`SERIAL_WIDEST`], whichever
+/// waiting on the last, lanes the compiler cannot fill eight at a time (every hot path
+/// but the batch). It runs on the [`path`] in use or on [`SERIAL_WIDEST`], whichever
 /// is narrower. The same bits either way: every path gives them.
 macro_rules! dispatch_serial {
     ($body:expr) => {
@@ -253,9 +254,9 @@ macro_rules! dispatch_serial {
 pub(crate) use dispatch_serial;
 
 /// The widest path [`dispatch_serial!`] takes: AVX2. Built for AVX-512, the leg
-/// experiment's loop ran 5–12 % slower than built for AVX2 on an Ice Lake Xeon (its
-/// compares through mask registers, spilled and reloaded; longer encodings; no lanes to
-/// fill beyond four), so its dispatch stops at AVX2.
+/// experiment's loop ran 5–12 % slower than built for AVX2 on an Ice Lake Xeon, the walk
+/// tick about 2× (compares through mask registers, spilled and reloaded; longer
+/// encodings; no lanes to fill beyond four), so serial dispatch stops at AVX2.
 pub(crate) const SERIAL_WIDEST: Path = Path::Avx2;
 
 /// Run `body` compiled for the [`path`] in use (through [`dispatch!`], which makes the

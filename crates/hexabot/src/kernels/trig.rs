@@ -24,15 +24,18 @@
 //! relative; at the knee's own singular values 0 and π it is exact to the ulp).
 //!
 //! The lanes are plain Rust over arrays ([`sin_cos_lanes`]) on the baseline path; on the
-//! wide paths (`dispatch.rs`) groups of four run in one 256-bit register (AVX2) and
-//! groups of eight in one 512-bit register (AVX-512), written with intrinsics in the
-//! scalar lane's order (the compiler's own vectorization splits them unevenly). Every multiply and add is rounded on its own (no fused multiply-add), so
-//! every lane of every width, on every path, gives the bits of [`sin_cos`] of that angle.
+//! wide paths (`dispatch.rs`) groups of four run in one 256-bit register, written with
+//! AVX2 intrinsics in the scalar lane's order (the compiler's own vectorization splits
+//! them unevenly), the same code on the AVX-512 path: the bodies that take four lanes at
+//! a time are serial, and run at most AVX2 (`dispatch_serial!`); the batch, which fills
+//! eight lanes, vectorizes [`sin_cos_lane`] itself. Every multiply and add is rounded on
+//! its own (no fused multiply-add), so every lane of every width, on every path, gives the
+//! bits of [`sin_cos`] of that angle.
 
 // the constants keep the digits as published by fdlibm and cephes; rustc rounds them
 #![allow(clippy::excessive_precision)]
 
-use super::dispatch::dispatch;
+use super::dispatch::dispatch_serial;
 #[cfg(target_arch = "x86_64")]
 use super::dispatch::{path, Path};
 use crate::math;
@@ -160,18 +163,6 @@ pub fn sin_cos_lanes<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
     let mut s = [0.0; N];
     let mut c = [0.0; N];
     #[cfg(target_arch = "x86_64")]
-    if N.is_multiple_of(8) && path() == Path::Avx512 {
-        for k in (0..N).step_by(8) {
-            let mut x8 = [0.0; 8];
-            x8.copy_from_slice(&x[k..k + 8]);
-            // SAFETY: the AVX-512 path is in use only on a processor with AVX-512F (`dispatch.rs`).
-            let (s8, c8) = unsafe { sin_cos8_avx512(x8) };
-            s[k..k + 8].copy_from_slice(&s8);
-            c[k..k + 8].copy_from_slice(&c8);
-        }
-        return (s, c);
-    }
-    #[cfg(target_arch = "x86_64")]
     if N.is_multiple_of(4) && path() != Path::Baseline {
         for k in (0..N).step_by(4) {
             // SAFETY: a wide path is in use only on a processor with AVX2 (`dispatch.rs`).
@@ -207,7 +198,7 @@ pub fn sin_cos_lanes<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
 /// ```
 #[inline]
 pub fn sin_cos3(a: [f64; 3]) -> ([f64; 3], [f64; 3]) {
-    let (s, c) = dispatch!(sin_cos_lanes([a[0], a[1], a[2], 0.0]));
+    let (s, c) = dispatch_serial!(sin_cos_lanes([a[0], a[1], a[2], 0.0]));
     ([s[0], s[1], s[2]], [c[0], c[1], c[2]])
 }
 
@@ -223,7 +214,7 @@ pub fn sin_cos3(a: [f64; 3]) -> ([f64; 3], [f64; 3]) {
 /// ```
 #[inline]
 pub fn sin_cos4(x: [f64; 4]) -> ([f64; 4], [f64; 4]) {
-    dispatch!(sin_cos_lanes(x))
+    dispatch_serial!(sin_cos_lanes(x))
 }
 
 /// Largest |δ| (rad) served by [`sin_cos4_near`]: 1/16. On |δ| ≤ 1/16 (δ² ≤ 2⁻⁸)
@@ -358,80 +349,6 @@ unsafe fn sin_cos4_avx2(x: [f64; 4]) -> ([f64; 4], [f64; 4]) {
     let mut c = [0.0; 4];
     _mm256_storeu_pd(s.as_mut_ptr(), sv);
     _mm256_storeu_pd(c.as_mut_ptr(), cv);
-    (s, c)
-}
-
-/// [`sin_cos4_avx2`] on eight lanes in one 512-bit register (AVX-512F): the same
-/// operations in the same order as the scalar lane (a multiply then an add, each rounded),
-/// so its bits; any lane beyond [`FAST_PATH_BOUND`] or NaN: [`sin_cos`] for all eight.
-///
-/// # Safety
-/// The processor must support AVX-512F. Inlined into code compiled with it (the AVX-512
-/// [`dispatch!`] body) the intrinsics are inlined too; elsewhere each is a call.
-#[cfg(target_arch = "x86_64")]
-#[inline(always)]
-unsafe fn sin_cos8_avx512(x: [f64; 8]) -> ([f64; 8], [f64; 8]) {
-    use core::arch::x86_64::*;
-    // as in `sin_cos4_avx2`: a·b + c and c − a·b, each product and sum rounded
-    macro_rules! madd {
-        ($a:expr, $b:expr, $c:expr) => {
-            _mm512_add_pd(_mm512_mul_pd($a, $b), $c)
-        };
-    }
-    macro_rules! nmadd {
-        ($a:expr, $b:expr, $c:expr) => {
-            _mm512_sub_pd($c, _mm512_mul_pd($a, $b))
-        };
-    }
-    let v = _mm512_loadu_pd(x.as_ptr());
-    // any lane beyond the fast path, or NaN (unordered compares true): std for all eight
-    if _mm512_cmp_pd_mask::<_CMP_NLE_UQ>(_mm512_abs_pd(v), _mm512_set1_pd(FAST_PATH_BOUND)) != 0 {
-        let mut s = [0.0; 8];
-        let mut c = [0.0; 8];
-        for i in 0..8 {
-            (s[i], c[i]) = sin_cos(x[i]);
-        }
-        return (s, c);
-    }
-    // 1. k = round(x·2/π), quadrant in the low bits; Cody–Waite r = x − k·(P1 + P2 + P3)
-    let t = madd!(v, _mm512_set1_pd(FRAC_2_PI), _mm512_set1_pd(ROUND_MAGIC));
-    let quadrant = _mm512_castpd_si512(t);
-    let k = _mm512_sub_pd(t, _mm512_set1_pd(ROUND_MAGIC));
-    let r = nmadd!(k, _mm512_set1_pd(PIO2_1), v);
-    let r = nmadd!(k, _mm512_set1_pd(PIO2_2), r);
-    let r = nmadd!(k, _mm512_set1_pd(PIO2_3), r);
-    // 2. Estrin
-    let z = _mm512_mul_pd(r, r);
-    let z2 = _mm512_mul_pd(z, z);
-    let z4 = _mm512_mul_pd(z2, z2);
-    let ps = {
-        let hi = madd!(_mm512_set1_pd(S[0]), z, _mm512_set1_pd(S[1]));
-        let mid = madd!(_mm512_set1_pd(S[2]), z, _mm512_set1_pd(S[3]));
-        let lo = madd!(_mm512_set1_pd(S[4]), z, _mm512_set1_pd(S[5]));
-        madd!(hi, z4, madd!(mid, z2, lo))
-    };
-    let pc = {
-        let hi = madd!(_mm512_set1_pd(C[0]), z, _mm512_set1_pd(C[1]));
-        let mid = madd!(_mm512_set1_pd(C[2]), z, _mm512_set1_pd(C[3]));
-        let lo = madd!(_mm512_set1_pd(C[4]), z, _mm512_set1_pd(C[5]));
-        madd!(hi, z4, madd!(mid, z2, lo))
-    };
-    let sin_r = madd!(_mm512_mul_pd(r, z), ps, r);
-    let cos_r = madd!(z2, pc, nmadd!(_mm512_set1_pd(0.5), z, _mm512_set1_pd(1.0)));
-    // 3. quadrant: swap for odd k, then the signs
-    let one = _mm512_set1_epi64(1);
-    let two = _mm512_set1_epi64(2);
-    let odd = _mm512_cmpeq_epi64_mask(_mm512_and_si512(quadrant, one), one);
-    let sv = _mm512_mask_blend_pd(odd, sin_r, cos_r);
-    let cv = _mm512_mask_blend_pd(odd, cos_r, sin_r);
-    let sin_sign = _mm512_slli_epi64::<62>(_mm512_and_si512(quadrant, two));
-    let cos_sign = _mm512_slli_epi64::<62>(_mm512_and_si512(_mm512_add_epi64(quadrant, one), two));
-    let sv = _mm512_castsi512_pd(_mm512_xor_si512(_mm512_castpd_si512(sv), sin_sign));
-    let cv = _mm512_castsi512_pd(_mm512_xor_si512(_mm512_castpd_si512(cv), cos_sign));
-    let mut s = [0.0; 8];
-    let mut c = [0.0; 8];
-    _mm512_storeu_pd(s.as_mut_ptr(), sv);
-    _mm512_storeu_pd(c.as_mut_ptr(), cv);
     (s, c)
 }
 

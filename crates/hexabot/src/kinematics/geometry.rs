@@ -14,7 +14,7 @@
 //!
 //! `docs/conventions.md` derives these and lists the report's errata.
 
-use crate::kernels::dispatch::dispatch;
+use crate::kernels::dispatch::dispatch_serial;
 use crate::kernels::trig::{sin_cos4_near, sin_cos_lanes};
 use nalgebra::{IsometryMatrix3, Matrix3, Rotation3, Translation3, Vector3};
 
@@ -106,7 +106,7 @@ macro_rules! closed_form {
                 let $t = $g.trig(q);
                 $body
             }
-            dispatch!(eval(self, q))
+            dispatch_serial!(eval(self, q))
         }
     };
 }
@@ -284,7 +284,7 @@ impl LegGeometry {
     /// evaluations near `q` by [`kinematics_near`](Self::kinematics_near).
     #[inline]
     pub fn kinematics_anchored(&self, q: &Vector3<f64>) -> (Kinematics, TrigAnchor) {
-        dispatch!(self.kinematics_anchored_inline(q))
+        dispatch_serial!(self.kinematics_anchored_inline(q))
     }
 
     /// [`kinematics_anchored`](Self::kinematics_anchored) inside the caller's dispatch.
@@ -322,7 +322,7 @@ impl LegGeometry {
     /// ```
     #[inline]
     pub fn kinematics_near(&self, q: &Vector3<f64>, anchor: &TrigAnchor) -> Kinematics {
-        dispatch!(self.kinematics_near_inline(q, anchor))
+        dispatch_serial!(self.kinematics_near_inline(q, anchor))
     }
 
     /// [`kinematics_near`](Self::kinematics_near) inside the caller's dispatch.
