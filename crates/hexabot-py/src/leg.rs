@@ -379,6 +379,10 @@ impl Leg {
             if a.shape() != shape.as_slice() {
                 return Err(refuse(format!("its shape is {:?}", a.shape())));
             }
+            if !a.is_c_contiguous() {
+                // (a Fortran-ordered array is contiguous too, but not row-major)
+                return Err(refuse("it is not C-contiguous".into()));
+            }
             arrays.push(a.clone());
         }
         let mut borrows = Vec::with_capacity(3);

@@ -191,7 +191,7 @@ def test_foot_jacobian_into_the_callers_arrays_gives_the_bits_of_fresh_ones(leg)
     same_bits(back, fresh)
     # reused: every value written again, none left from the last call
     leg.foot_jacobian(q[::-1].copy(), out=out)
-    same_bits(out, tuple(a[::-1] for a in fresh))
+    same_bits(out, tuple(np.ascontiguousarray(a[::-1]) for a in fresh))
 
 
 def test_foot_jacobian_out_arrays_that_cannot_take_the_batch_are_refused(leg):
