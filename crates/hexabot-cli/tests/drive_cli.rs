@@ -1030,3 +1030,40 @@ fn gamepad_refusals_exit_2_and_write_nothing() {
     let o = run(&["--keyboard"]);
     assert_eq!(o.status.code(), Some(2));
 }
+
+/// Standard error closed by its reader (the drive piped into a program that exited): the
+/// notes cannot be written, and the drive still runs to its end as it would otherwise,
+/// the same frames sent (here: until the frame it refuses, exit code 2). Every other
+/// command ends at such a write by SIGPIPE; a drive must not stop with the servos in
+/// mid-walk.
+#[test]
+fn a_closed_standard_error_does_not_end_the_drive() {
+    use std::process::{Command, Stdio};
+    let dir = tmp("closed-stderr");
+    let scenario = write_scenario(&dir, "[[segment]]\nduration = 3.0\nforward = 400.0\n");
+    let (open_log, closed_log) = (dir.join("open.csv"), dir.join("closed.csv"));
+    let open = hexabot(&[
+        "drive",
+        "--dry-run",
+        open_log.to_str().unwrap(),
+        "--scenario",
+        scenario.to_str().unwrap(),
+    ]);
+    assert_eq!(open.status.code(), Some(2), "{}", stderr(&open));
+    let mut child = Command::new(env!("CARGO_BIN_EXE_hexabot"))
+        .args([
+            "drive",
+            "--dry-run",
+            closed_log.to_str().unwrap(),
+            "--scenario",
+            scenario.to_str().unwrap(),
+        ])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stderr.take()); // the reader goes away before the drive writes a note
+    let status = child.wait().unwrap();
+    assert_eq!(status.code(), Some(2), "ended with {status:?}");
+    assert_eq!(read_log(&closed_log), read_log(&open_log));
+}

@@ -132,7 +132,10 @@ extern "C" fn on_stop_signal(signal: libc::c_int) {
 }
 
 /// SIGINT, SIGTERM and SIGHUP become stop requests (a kill or a closed terminal stops
-/// the robot as Ctrl-C does, and the terminal leaves raw mode as the drive returns).
+/// the robot as Ctrl-C does, and the terminal leaves raw mode as the drive returns); and
+/// SIGPIPE is ignored, which the other commands leave at its default: a note written to a
+/// pipe whose reader went away must not end the process with the servos in mid-walk (the
+/// write fails instead, and the note is dropped).
 fn catch_stop_signals() {
     #[cfg(unix)]
     for signal in [libc::SIGINT, libc::SIGTERM, libc::SIGHUP] {
@@ -143,6 +146,11 @@ fn catch_stop_signals() {
                 on_stop_signal as extern "C" fn(libc::c_int) as libc::sighandler_t,
             );
         }
+    }
+    // SAFETY: SIG_IGN is a valid disposition for SIGPIPE; set before the drive's threads start.
+    #[cfg(unix)]
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_IGN);
     }
 }
 
