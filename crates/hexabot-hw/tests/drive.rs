@@ -16,23 +16,8 @@ use hexabot_hw::output::{Frame, ServoOutput};
 use nalgebra::Vector3;
 use std::cell::Cell;
 
-/// Every frame sent, and the releases.
-#[derive(Default)]
-struct Recorder {
-    frames: Vec<Frame>,
-    released_after: Vec<usize>,
-}
-
-impl ServoOutput for Recorder {
-    fn write_frame(&mut self, frame: &Frame) -> std::io::Result<()> {
-        self.frames.push(*frame);
-        Ok(())
-    }
-    fn release(&mut self) -> std::io::Result<()> {
-        self.released_after.push(self.frames.len());
-        Ok(())
-    }
-}
+mod common;
+use common::Recorder;
 
 /// Frames given in a list.
 struct Listed(std::vec::IntoIter<SourceFrame>);

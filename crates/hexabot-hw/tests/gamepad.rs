@@ -15,10 +15,12 @@ use hexabot_hw::drive::{
     drive, CommandInput, DriveSettings, End, LiveSource, MotionSource, PadAxis, PadButton, PadEvent, PadEvents,
     PadInput, PadMapping, Unpaced,
 };
-use hexabot_hw::output::{Frame, ServoOutput};
 use proptest::prelude::*;
 use std::collections::VecDeque;
 use std::sync::atomic::{AtomicU32, Ordering};
+
+mod common;
+use common::Recorder;
 
 /// The dead zone's law (v − d)/(1 − d) and the scaling by the top speed are a few
 /// roundings each: a few ulps of 0.1 m/s.
@@ -298,24 +300,6 @@ fn a_disconnect_stops_the_walk_at_once_and_the_robot_holds() {
         0,
         "a disconnect holds; it does not release"
     );
-}
-
-/// Every frame sent, and the releases.
-#[derive(Default)]
-struct Recorder {
-    frames: Vec<Frame>,
-    released_after: Vec<usize>,
-}
-
-impl ServoOutput for Recorder {
-    fn write_frame(&mut self, frame: &Frame) -> std::io::Result<()> {
-        self.frames.push(*frame);
-        Ok(())
-    }
-    fn release(&mut self) -> std::io::Result<()> {
-        self.released_after.push(self.frames.len());
-        Ok(())
-    }
 }
 
 #[test]

@@ -11,10 +11,12 @@ use hexabot::hexapod::walk::WalkParams;
 use hexabot::HexapodModel;
 use hexabot_hw::calibration::{nominal_servos, Calibration};
 use hexabot_hw::drive::{drive, CommandInput, DriveSettings, End, LiveSource, MotionSource, Unpaced};
-use hexabot_hw::output::{Frame, ServoOutput};
 use proptest::prelude::*;
 use std::cell::Cell;
 use std::rc::Rc;
+
+mod common;
+use common::Recorder;
 
 /// Engine tick, s (100 Hz, as the live view), two a frame: 50 Hz frames.
 const TICK: f64 = 0.01;
@@ -97,24 +99,6 @@ proptest! {
         }
         prop_assert_eq!(source.counts().watchdog_stops, 1);
         prop_assert!(source.engine().state().planar.x > 0.0);
-    }
-}
-
-/// Every frame sent, and the releases.
-#[derive(Default)]
-struct Recorder {
-    frames: Vec<Frame>,
-    released_after: Vec<usize>,
-}
-
-impl ServoOutput for Recorder {
-    fn write_frame(&mut self, frame: &Frame) -> std::io::Result<()> {
-        self.frames.push(*frame);
-        Ok(())
-    }
-    fn release(&mut self) -> std::io::Result<()> {
-        self.released_after.push(self.frames.len());
-        Ok(())
     }
 }
 
