@@ -328,17 +328,19 @@ impl LegGeometry {
     /// [`kinematics_near`](Self::kinematics_near) inside the caller's dispatch.
     #[inline(always)]
     pub(crate) fn kinematics_near_inline(&self, q: &Vector3<f64>, anchor: &TrigAnchor) -> Kinematics {
-        let a = self.angles(q);
-        let d = [
-            a[0] - anchor.angles[0],
-            a[1] - anchor.angles[1],
-            a[2] - anchor.angles[2],
-            a[3] - anchor.angles[3],
-        ];
-        match sin_cos4_near(anchor.sin, anchor.cos, d) {
-            Some((s, c)) => self.kinematics_of(&Trig::of(&s, &c)),
+        match self.trig_near(q, anchor) {
+            Some(t) => self.kinematics_of(&t),
             None => self.kinematics_inline(q),
         }
+    }
+
+    /// The sines and cosines at `q` by angle addition from `anchor`; `None` when an angle
+    /// has moved more than 1/16 rad from the anchor's, or is not finite.
+    #[inline(always)]
+    fn trig_near(&self, q: &Vector3<f64>, anchor: &TrigAnchor) -> Option<Trig> {
+        let a = self.angles(q);
+        let d = core::array::from_fn(|k| a[k] - anchor.angles[k]);
+        sin_cos4_near(anchor.sin, anchor.cos, d).map(|(s, c)| Trig::of(&s, &c))
     }
 
     /// [`kinematics_near`](Self::kinematics_near) from `anchor`, inside the caller's
@@ -349,15 +351,8 @@ impl LegGeometry {
     /// once per 1/16 rad of motion.
     #[inline(always)]
     pub(crate) fn kinematics_near_reanchored_inline(&self, q: &Vector3<f64>, anchor: &mut TrigAnchor) -> Kinematics {
-        let a = self.angles(q);
-        let d = [
-            a[0] - anchor.angles[0],
-            a[1] - anchor.angles[1],
-            a[2] - anchor.angles[2],
-            a[3] - anchor.angles[3],
-        ];
-        match sin_cos4_near(anchor.sin, anchor.cos, d) {
-            Some((s, c)) => self.kinematics_of(&Trig::of(&s, &c)),
+        match self.trig_near(q, anchor) {
+            Some(t) => self.kinematics_of(&t),
             None => {
                 let (k, fresh) = self.kinematics_anchored_inline(q);
                 *anchor = fresh;
