@@ -6,19 +6,8 @@
 use hexabot::math;
 use proptest::prelude::*;
 
-/// Distance in ulps between two finite doubles (0 for +0 vs −0).
-fn ulps(a: f64, b: f64) -> u64 {
-    // map the sign-magnitude bit pattern to a monotonic integer line
-    let key = |x: f64| {
-        let bits = x.to_bits() as i64;
-        if bits < 0 {
-            i64::MIN - bits
-        } else {
-            bits
-        }
-    };
-    key(a).abs_diff(key(b))
-}
+mod common;
+use common::ulps;
 
 /// Each of libm (musl's, after fdlibm) and glibc is within 1 ulp of the true value
 /// (their documented bounds for sin, cos, atan2, hypot, exp, tanh), so the two are

@@ -6,19 +6,8 @@ use hexabot::kernels::trig::{sin_cos, sin_cos3, sin_cos_lane, FAST_PATH_BOUND, M
 use proptest::prelude::*;
 use std::f64::consts::FRAC_PI_2;
 
-/// Distance in ulps between two finite doubles (0 for +0 vs −0).
-fn ulps(a: f64, b: f64) -> u64 {
-    // map the sign-magnitude bit pattern to a monotonic integer line
-    let key = |x: f64| {
-        let bits = x.to_bits() as i64;
-        if bits < 0 {
-            i64::MIN - bits
-        } else {
-            bits
-        }
-    };
-    key(a).abs_diff(key(b))
-}
+mod common;
+use common::ulps;
 
 /// The documented bound is the distance from std itself (std is within 1 ulp of the truth).
 const ULP_TOL: u64 = MAX_ULP_ERROR;
