@@ -385,23 +385,21 @@ impl Leg {
             }
             arrays.push(a.clone());
         }
-        let mut borrows = Vec::with_capacity(3);
-        for (a, (name, _)) in arrays.iter().zip(&wanted) {
-            let w = a.try_readwrite().map_err(|e| {
+        let borrow = |k: usize| {
+            arrays[k].try_readwrite().map_err(|e| {
+                let name = wanted[k].0;
                 bad_input(py, format!("out {name} cannot be written ({e}): it must be writeable and share no memory with q or the other outputs"))
-            })?;
-            borrows.push(w);
+            })
+        };
+        let (mut f, mut j, mut d) = (borrow(0)?, borrow(1)?, borrow(2)?);
+        // each C-contiguous (checked above), so each is its slice
+        let slices = [&mut f, &mut j, &mut d].map(|w| w.as_slice_mut().ok());
+        if slices.iter().any(Option::is_none) {
+            return Err(pyo3::exceptions::PyRuntimeError::new_err(
+                "internal: a checked out array has no slice",
+            ));
         }
-        let mut slices = Vec::with_capacity(3);
-        for (w, (name, _)) in borrows.iter_mut().zip(&wanted) {
-            let s = w
-                .as_slice_mut()
-                .map_err(|_| bad_input(py, format!("out {name} is not C-contiguous")))?;
-            slices.push(Some(s));
-        }
-        let [f, j, d]: [Option<&mut [f64]>; 3] = slices.try_into().map_err(|_| bad_input(py, "out: three arrays"))?;
-        self.kinematics_batch_into(py, g, rows, [f, j, d])?;
-        drop(borrows);
+        self.kinematics_batch_into(py, g, rows, slices)?;
         Ok((foot, jacobian, det).into_pyobject(py)?.into_any())
     }
 }
