@@ -8,7 +8,8 @@
 //! `_composed` variants build a step from the same public pieces here, each target
 //! evaluated on its own (`Command::target` per stage, where the loop takes RK4's from one
 //! `Command::targets4`). The whole-scenario benches run the 4 s, 1 ms seed scenario:
-//! `compute` hands samples to a no-op closure, `collect` stores all 4001 of them.
+//! `compute` hands samples to a no-op closure, `collect` stores all 4001 of them;
+//! `peer_naive_seed_a70_4s_euler` is the same 4 s Euler loop written the obvious way.
 
 use divan::black_box;
 use hexabot::control::experiment::{simulate, simulate_with, step, Scenario};
@@ -102,6 +103,25 @@ fn seed_a70_4s_compute(b: divan::Bencher, integrator: &str) {
     };
     let sc = seed(0.07, integ);
     b.bench(|| simulate_with(&g, black_box(&sc), |s| _ = black_box(s), |_, _| {}).unwrap());
+}
+
+/// The peer of the whole-scenario benches: the seed's 4 s Euler loop written the obvious
+/// way (FK + J, `try_inverse`, the command's target; no samples, summary or fallback).
+#[divan::bench]
+fn peer_naive_seed_a70_4s_euler(b: divan::Bencher) {
+    let g = *LegModel::seed_default().geometry().unwrap();
+    let sc = seed(0.07, Integrator::Euler);
+    let start = g.foot_position(&sc.q0);
+    b.bench(|| {
+        let mut q = black_box(sc.q0);
+        for k in 0..sc.steps() {
+            let (_foot, j) = g.foot_and_jacobian(&q);
+            let target = sc.command.target(&start, k as f64 * sc.dt);
+            let qd = j.try_inverse().map(|ji| ji * target.velocity).unwrap_or_default();
+            q += qd * sc.dt;
+        }
+        q
+    });
 }
 
 #[divan::bench(args = ["euler", "rk4"])]

@@ -150,7 +150,14 @@ pub const RK4_NODES: [f64; 4] = [0.0, 0.5, 0.5, 1.0];
 /// ```
 #[inline(always)]
 pub fn rk4_stage<Y: State>(y: &Y, dt: f64, stage: usize, k_prev: &Y) -> Y {
-    *y + *k_prev * (RK4_NODES[stage] * dt)
+    *y + rk4_increment(dt, stage, k_prev)
+}
+
+/// The increment c_i·dt·k_{i−1} of RK4's stage `stage` over the step's start
+/// ([`rk4_stage`] is y plus it), for a caller whose evaluation uses it directly.
+#[inline(always)]
+pub fn rk4_increment<Y: State>(dt: f64, stage: usize, k_prev: &Y) -> Y {
+    *k_prev * (RK4_NODES[stage] * dt)
 }
 
 /// The classical Runge–Kutta combination y + dt/6·(k1 + 2k2 + 2k3 + k4) of the four stage

@@ -3,7 +3,7 @@
 //!
 //! * every step of `simulate`, and `experiment::step`, equals bit for bit the step
 //!   composed in this file from the public pieces (`LegGeometry::kinematics_anchored`
-//!   at the step's start, `LegGeometry::kinematics_near` at RK4's later stages,
+//!   at the step's start, `LegGeometry::kinematics_near_by` at RK4's later stages,
 //!   `Command::target`, `joint_rates_with`) with Euler and the classical RK4 written out
 //!   by hand (the law: the same arithmetic in the same order);
 //! * `LegGeometry::kinematics_near` against `LegGeometry::kinematics` at random
@@ -48,7 +48,8 @@ fn rates(g: &LegGeometry, sc: &Scenario, start: &Vector3<f64>, t: f64, q: &Vecto
 /// How RK4's later stages evaluate the kinematics.
 #[derive(Clone, Copy, PartialEq)]
 enum Stages {
-    /// By angle addition from the step's start (`kinematics_near`): the simulation's law.
+    /// By angle addition from the step's start with the stage's increment
+    /// (`kinematics_near_by`): the simulation's law.
     Near,
     /// The full trigonometry (`kinematics`): the independent reference.
     Full,
@@ -56,7 +57,8 @@ enum Stages {
 
 /// One step by hand: explicit Euler q + dt·k1, or the classical RK4
 /// k1 = f(t, q), k2 = f(t + dt/2, q + dt/2·k1), k3 = f(t + dt/2, q + dt/2·k2),
-/// k4 = f(t + dt, q + dt·k3), q + dt/6·(k1 + 2k2 + 2k3 + k4).
+/// k4 = f(t + dt, q + dt·k3), q + dt/6·(k1 + 2k2 + 2k3 + k4): the next q, k1 and the
+/// increment added to q.
 fn step_by_hand(
     g: &LegGeometry,
     sc: &Scenario,
@@ -64,32 +66,34 @@ fn step_by_hand(
     t: f64,
     q: &Vector3<f64>,
     stages: Stages,
-) -> (Vector3<f64>, Vector3<f64>) {
+) -> (Vector3<f64>, Vector3<f64>, Vector3<f64>) {
     let (kin, anchor) = g.kinematics_anchored(q);
-    let f = |t: f64, q: &Vector3<f64>| {
+    // the stage at q + δ, δ = a slope times a time
+    let f = |t: f64, delta: Vector3<f64>| {
+        let q = q + delta;
         let kin = match stages {
-            Stages::Near => g.kinematics_near(q, &anchor),
-            Stages::Full => g.kinematics(q),
+            Stages::Near => g.kinematics_near_by(&q, &delta, &anchor),
+            Stages::Full => g.kinematics(&q),
         };
-        rates(g, sc, start, t, q, &kin).qd
+        rates(g, sc, start, t, &q, &kin).qd
     };
     let (dt, h) = (sc.dt, 0.5 * sc.dt);
     let k1 = rates(g, sc, start, t, q, &kin).qd;
-    let next = match sc.integrator {
-        Integrator::Euler => q + k1 * dt,
+    let increment = match sc.integrator {
+        Integrator::Euler => k1 * dt,
         Integrator::Rk4 => {
-            let k2 = f(t + h, &(q + k1 * h));
-            let k3 = f(t + h, &(q + k2 * h));
-            let k4 = f(t + dt, &(q + k3 * dt));
-            q + (k1 + (k2 + k3) * 2.0 + k4) * (dt / 6.0)
+            let k2 = f(t + h, k1 * h);
+            let k3 = f(t + h, k2 * h);
+            let k4 = f(t + dt, k3 * dt);
+            (k1 + (k2 + k3) * 2.0 + k4) * (dt / 6.0)
         }
     };
-    (next, k1)
+    (q + increment, k1, increment)
 }
 
 /// The open-loop rates against Cramer's rule by determinants, x_i = det(J with column i
-/// replaced by v)/det J, while the library forms the same ratio with cross and dot
-/// products: two exact formulas of a few dozen roundings each, so their forward errors
+/// replaced by v)/det J, while the library solves by J's block form (the coxa rate, then
+/// the femur–tibia 2×2 system): two exact formulas of a few dozen roundings each, so their forward errors
 /// are ≲ c·κ·ε with c of order 10, κ = ‖J‖_F/σ_min; 1e-14 ≈ 45 ε per unit of κ.
 const QD_RTOL: f64 = 1e-14;
 
@@ -126,7 +130,7 @@ fn every_simulated_step_equals_the_step_composed_by_hand() {
             let run = simulate(&g, &sc).unwrap();
             for w in run.samples.windows(2) {
                 let (now, next) = (&w[0], &w[1]);
-                let (q_next, qd) = step_by_hand(&g, &sc, &start, now.t, &now.q, Stages::Near);
+                let (q_next, qd, _) = step_by_hand(&g, &sc, &start, now.t, &now.q, Stages::Near);
                 assert_eq!(qd, now.qd, "{integrator:?} {policy:?} q̇ at t = {}", now.t);
                 assert_eq!(q_next, next.q, "{integrator:?} {policy:?} q at t = {}", next.t);
                 let (q_step, r) = step(&g, &sc, &start, now.t, &now.q);
@@ -143,7 +147,10 @@ fn every_simulated_step_equals_the_step_composed_by_hand() {
 /// most 2·reach·tol each, so ‖δJ‖_F ≤ 6·reach·tol; a stage's q̇ = J⁻¹v then moves by at
 /// most κ·‖δJ‖_F/‖J‖_F·|q̇| to first order, the update by dt times that (the stages'
 /// weights sum to one). On top, the two compositions round on their own: QD_RTOL·κ·|q̇|·dt
-/// in the increments, and the sums q + Δ may round to neighbouring doubles: one ulp of q.
+/// in the increments, and a stage's q = q₀ + δ, rounded, differs from the angles the
+/// angle addition evaluates (q₀'s + δ exactly) by one ulp of q, which J⁻¹v carries as the
+/// trigonometric error: ε·|q| joins NEAR_TRIG_ABS_TOL. The increments are compared, before
+/// they are added to q (where differences below an ulp of q would round away).
 const NEAR_J_FACTOR: f64 = 6.0;
 
 #[test]
@@ -154,12 +161,15 @@ fn near_stages_are_the_full_trigonometry_to_the_angle_addition_bound() {
     let run = simulate(&g, &sc).unwrap();
     let mut largest = 0.0f64; // the largest difference, rad
     for s in &run.samples {
-        let (near, qd) = step_by_hand(&g, &sc, &start, s.t, &s.q, Stages::Near);
-        let (full, _) = step_by_hand(&g, &sc, &start, s.t, &s.q, Stages::Full);
+        let (_, qd, near) = step_by_hand(&g, &sc, &start, s.t, &s.q, Stages::Near);
+        let (_, _, full) = step_by_hand(&g, &sc, &start, s.t, &s.q, Stages::Full);
         let kappa = condition(&g, &s.q);
-        let j_rel = NEAR_J_FACTOR * g.max_reach() * NEAR_TRIG_ABS_TOL / g.position_jacobian(&s.q).norm();
-        let ulp_q = f64::EPSILON * near.amax().max(full.amax());
-        let tol = (kappa * j_rel + QD_RTOL * kappa) * qd.amax().max(f64::MIN_POSITIVE) * sc.dt + ulp_q;
+        let trig = NEAR_TRIG_ABS_TOL + f64::EPSILON * (s.q.amax() + 1.0);
+        let j_rel = NEAR_J_FACTOR * g.max_reach() * trig / g.position_jacobian(&s.q).norm();
+        let ulp_increment = f64::EPSILON * near.amax().max(full.amax());
+        // the slopes' size: k1's, or the stages' mean (k1 is ~0 where the command's sine is)
+        let slope = qd.amax().max(full.amax() / sc.dt).max(f64::MIN_POSITIVE);
+        let tol = (kappa * j_rel + QD_RTOL * kappa) * slope * sc.dt + ulp_increment;
         let err = (near - full).amax();
         assert!(err <= tol, "t = {}: {err:e} > {tol:e}", s.t);
         largest = largest.max(err);

@@ -68,20 +68,26 @@ pub struct PlanarPose {
     pub yaw: f64,
 }
 
+/// The rotation about world z by the heading whose sine and cosine are `s`, `c`.
+#[inline(always)]
+pub(crate) fn heading_rotation(s: f64, c: f64) -> nalgebra::Matrix3<f64> {
+    #[rustfmt::skip]
+    let r = nalgebra::Matrix3::new(
+        c, -s, 0.0,
+        s, c, 0.0,
+        0.0, 0.0, 1.0,
+    );
+    r
+}
+
 impl PlanarPose {
     /// The body pose in the world with the body frame `height` m above the ground, level.
     #[inline]
     pub fn world_from_body(&self, height: f64) -> IsometryMatrix3<f64> {
         let (s, c) = sin_cos(self.yaw);
-        #[rustfmt::skip]
-        let r = nalgebra::Matrix3::new(
-            c, -s, 0.0,
-            s, c, 0.0,
-            0.0, 0.0, 1.0,
-        );
         IsometryMatrix3::from_parts(
             Translation3::new(self.x, self.y, height),
-            Rotation3::from_matrix_unchecked(r),
+            Rotation3::from_matrix_unchecked(heading_rotation(s, c)),
         )
     }
 

@@ -58,10 +58,10 @@
 
 use crate::control::command::Target;
 use crate::control::resolved_rate::{
-    joint_rates_with_floor, pivot_floor, solve, Controller, RateControl, SingularityPolicy, Threshold,
+    joint_rates_with_floor, pivot_floor, solve_leg, Controller, RateControl, SingularityPolicy, Threshold,
 };
 use crate::hexapod::body_pose::BodyPose;
-use crate::hexapod::body_trajectory::{PlanarPose, Scenario};
+use crate::hexapod::body_trajectory::{heading_rotation, PlanarPose, Scenario};
 use crate::hexapod::foothold::{landing_point, mid_stance_time};
 use crate::hexapod::gait::{Gait, LegPhase};
 use crate::hexapod::robot::{HexapodModel, HexapodState, LegId, PerLeg};
@@ -459,12 +459,7 @@ impl Level {
     /// `world_from_body`.
     #[inline(always)]
     fn isometry(&self) -> IsometryMatrix3<f64> {
-        #[rustfmt::skip]
-        let heading = Matrix3::new(
-            self.c, -self.s, 0.0,
-            self.s, self.c, 0.0,
-            0.0, 0.0, 1.0,
-        );
+        let heading = heading_rotation(self.s, self.c);
         let r = match self.attitude {
             Some(a) => heading * a,
             None => heading,
@@ -795,7 +790,7 @@ impl<'a> Walker<'a> {
                     if worst <= FOOTHOLD_TOL {
                         break;
                     }
-                    let (dq, _) = solve(&kin_next.jacobian, kin_next.det, &miss);
+                    let (dq, _) = solve_leg(&kin_next, &miss, self.pivot_floor[leg]);
                     let mut anchor_try = anchor;
                     let kin_try = g.kinematics_near_reanchored_inline(&(q_next + dq), &mut anchor_try);
                     if (target_next_in_base - kin_try.foot).amax() >= worst {

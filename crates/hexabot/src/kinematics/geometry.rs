@@ -43,6 +43,30 @@ pub struct Kinematics {
     pub jacobian: Matrix3<f64>,
     /// det J, m³: `jacobian.determinant()` (the same bits as calling it on the matrix).
     pub det: f64,
+    /// J's block form, for the resolved-rate solve.
+    pub(crate) block: BlockForm,
+}
+
+/// The report's Jacobian in block form: J = R_z(a1)·B with B's first column (0, rho, 0)
+/// apart from the femur–tibia block, so J q̇ = v splits into the coxa rate
+/// q̇1 = (c1 vy − s1 vx)/rho and the 2×2 system [h m; z2 z3]·(q̇2, q̇3) = (−(c1 vx + s1 vy), vz),
+/// whose determinant is −L2·L3·sin a3 (`docs/theory/`): det J = rho·det2. The values
+/// of one evaluation of the trigonometry, J's entries being products of them.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct BlockForm {
+    /// sin a1, cos a1.
+    pub(crate) s1: f64,
+    pub(crate) c1: f64,
+    /// The foot's signed distance from the coxa axis, m.
+    pub(crate) rho: f64,
+    /// The foot's height above the femur joint L2 s2 + L3 s23, and L3 s23, m.
+    pub(crate) h: f64,
+    pub(crate) m: f64,
+    /// ∂z/∂q2 = L2 c2 + L3 c23 and ∂z/∂q3 = L3 c23, m/rad (J's bottom row).
+    pub(crate) z2: f64,
+    pub(crate) z3: f64,
+    /// The femur–tibia block's determinant h·z3 − m·z2 = −L2·L3·sin a3, m², factored.
+    pub(crate) det2: f64,
 }
 
 /// The trigonometry of one configuration, kept so that configurations near it can take
@@ -334,6 +358,49 @@ impl LegGeometry {
         }
     }
 
+    /// [`kinematics_near`](Self::kinematics_near) at `q` = the anchor's joints + `delta`
+    /// (rad), the angle-addition increments taken as `delta` itself instead of as
+    /// differences of angles: for RK4's stages, whose joints are the step's plus a slope
+    /// times a time (`q` is that sum rounded, so the two differ by its rounding, ≤ ε·|q|
+    /// per angle). Within [`NEAR_TRIG_ABS_TOL`] of the full evaluation's sines and cosines
+    /// of the anchor's angles plus `delta`; when an increment exceeds 1/16 rad (or is not
+    /// finite) it is [`kinematics`](Self::kinematics) at `q`, the same bits.
+    ///
+    /// ```
+    /// use nalgebra::Vector3;
+    /// let g = hexabot::LegGeometry::new(0.02, 0.05, 0.09, 0.14);
+    /// let q0 = Vector3::new(0.5, 0.35, -1.9);
+    /// let (_, anchor) = g.kinematics_anchored(&q0);
+    /// let delta = Vector3::new(1e-3, -2e-3, 5e-4);
+    /// let q = q0 + delta;
+    /// let (by, full) = (g.kinematics_near_by(&q, &delta, &anchor), g.kinematics(&q));
+    /// // a few lengths times the trigonometric tolerance, plus q's rounding
+    /// let tol = 4.0 * g.max_reach() * (hexabot::kinematics::geometry::NEAR_TRIG_ABS_TOL + f64::EPSILON * 2.0);
+    /// assert!((by.foot - full.foot).amax() <= tol);
+    /// assert!((by.jacobian - full.jacobian).amax() <= tol);
+    /// let far = Vector3::new(0.1, 0.0, 0.0); // beyond 1/16 rad: the full evaluation
+    /// assert_eq!(g.kinematics_near_by(&(q0 + far), &far, &anchor), g.kinematics(&(q0 + far)));
+    /// ```
+    #[inline]
+    pub fn kinematics_near_by(&self, q: &Vector3<f64>, delta: &Vector3<f64>, anchor: &TrigAnchor) -> Kinematics {
+        dispatch_serial!(self.kinematics_near_by_inline(q, delta, anchor))
+    }
+
+    /// [`kinematics_near_by`](Self::kinematics_near_by) inside the caller's dispatch.
+    #[inline(always)]
+    pub(crate) fn kinematics_near_by_inline(
+        &self,
+        q: &Vector3<f64>,
+        delta: &Vector3<f64>,
+        anchor: &TrigAnchor,
+    ) -> Kinematics {
+        let d = [delta.x, delta.y, delta.z, delta.y + delta.z];
+        match sin_cos4_near(anchor.sin, anchor.cos, d) {
+            Some((s, c)) => self.kinematics_of(&Trig::of(&s, &c)),
+            None => self.kinematics_inline(q),
+        }
+    }
+
     /// The sines and cosines at `q` by angle addition from `anchor`; `None` when an angle
     /// has moved more than 1/16 rad from the anchor's, or is not finite.
     #[inline(always)]
@@ -364,10 +431,22 @@ impl LegGeometry {
     #[inline(always)]
     fn kinematics_of(&self, t: &Trig) -> Kinematics {
         let jacobian = self.jacobian_of(t);
+        let rho = self.rho_of(t);
+        let m = self.l3 * t.s23;
         Kinematics {
             foot: self.foot_of(t),
             jacobian,
             det: jacobian.determinant(),
+            block: BlockForm {
+                s1: t.s1,
+                c1: t.c1,
+                rho,
+                h: self.l2 * t.s2 + m,
+                m,
+                z2: jacobian[(2, 1)],
+                z3: jacobian[(2, 2)],
+                det2: -self.l2 * self.l3 * t.s3,
+            },
         }
     }
 

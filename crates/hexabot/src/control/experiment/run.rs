@@ -8,8 +8,8 @@
 //! policy, rate limit); then the sample is recorded and summarised, and q advances by the
 //! scenario's integrator ([`step_from`]: Euler reuses q̇_k, RK4 evaluates the same
 //! composition at its three later stages, their kinematics by
-//! [`LegGeometry::kinematics_near`]: the sines and cosines by angle addition from the
-//! step's first evaluation, within
+//! [`LegGeometry::kinematics_near_by`]: the sines and cosines by angle addition from the
+//! step's first evaluation with the stage's increment c_i·dt·k_{i−1}, within
 //! [`NEAR_TRIG_ABS_TOL`](crate::kinematics::geometry::NEAR_TRIG_ABS_TOL) of the full
 //! trigonometry). The `stop` policy halts the leg (q̇ = 0) from the first near-singular
 //! sample on.
@@ -28,7 +28,7 @@ use crate::control::command::{Command, Target};
 use crate::control::resolved_rate::{
     joint_rates_with_floor, pivot_floor, Controller, RateControl, Rates, SingularityPolicy, Solve, Threshold,
 };
-use crate::integrate::{rk4_stage, rk4_update, step_from, Integrator, RK4_NODES};
+use crate::integrate::{rk4_increment, rk4_update, step_from, Integrator, RK4_NODES};
 use crate::kernels::dispatch::dispatch_serial;
 use crate::kinematics::conditioning::leg_sigma_min;
 use crate::kinematics::geometry::Kinematics;
@@ -99,7 +99,7 @@ impl<'a> StageTargets<'a> {
     }
 
     /// Before the evaluations of step `k` at t = k·dt (s): RK4's stage times
-    /// t + c_i·dt as [`rk4_stage`]'s caller forms them (c_0 = 0: t itself); for Euler,
+    /// t + c_i·dt as [`step_from`] forms them (c_0 = 0: t itself); for Euler,
     /// when k is a multiple of four, the times of steps k..k+3.
     #[inline(always)]
     fn prepare(&mut self, integrator: Integrator, k: u64, t: f64, dt: f64) {
@@ -284,8 +284,8 @@ fn run(
             sc.dt,
             &ev.rates.qd,
             #[inline(always)]
-            |i, q| {
-                let kin = g.kinematics_near_inline(q, &anchor);
+            |i, q, delta| {
+                let kin = g.kinematics_near_by_inline(q, delta, &anchor);
                 let mut e = evaluate(g, &control, q, kin, targets.at(i), floor);
                 *stage_pinv += u64::from(e.rates.solve == Solve::PseudoInverse);
                 if stopped {
@@ -299,24 +299,28 @@ fn run(
 }
 
 /// q(t + dt) from q by `integrator` with step `dt` (s), given k1 = q̇(t, q): Euler's
-/// q + dt·k1 ([`step_from`]), or RK4 from [`rk4_stage`] and [`rk4_update`] (the
-/// arithmetic of [`step_from`]) with its later stages evaluated by `stage(i, q_i)`, i =
-/// 1, 2, 3 the node of [`RK4_NODES`] (time t + c_i·dt), so that the stage knows its
-/// target's slot without comparing times.
+/// q + dt·k1 ([`step_from`]), or RK4 from [`rk4_increment`] and [`rk4_update`] (the
+/// arithmetic of [`step_from`]: q_i = q + δ_i, δ_i = c_i·dt·k_{i−1}) with its later stages
+/// evaluated by `stage(i, q_i, δ_i)`, i = 1, 2, 3 the node of [`RK4_NODES`] (time
+/// t + c_i·dt), so that the stage knows its target's slot without comparing times and
+/// takes its trigonometry by angle addition with δ_i.
 #[inline(always)]
 fn advance(
     integrator: Integrator,
     q: &Vector3<f64>,
     dt: f64,
     k1: &Vector3<f64>,
-    mut stage: impl FnMut(usize, &Vector3<f64>) -> Vector3<f64>,
+    mut stage: impl FnMut(usize, &Vector3<f64>, &Vector3<f64>) -> Vector3<f64>,
 ) -> Vector3<f64> {
     match integrator {
         Integrator::Euler => step_from(Integrator::Euler, 0.0, q, dt, k1, |_, _| *k1),
         Integrator::Rk4 => {
-            let k2 = stage(1, &rk4_stage(q, dt, 1, k1));
-            let k3 = stage(2, &rk4_stage(q, dt, 2, &k2));
-            let k4 = stage(3, &rk4_stage(q, dt, 3, &k3));
+            let d2 = rk4_increment(dt, 1, k1);
+            let k2 = stage(1, &(q + d2), &d2);
+            let d3 = rk4_increment(dt, 2, &k2);
+            let k3 = stage(2, &(q + d3), &d3);
+            let d4 = rk4_increment(dt, 3, &k3);
+            let k4 = stage(3, &(q + d4), &d4);
             rk4_update(q, dt, k1, &k2, &k3, &k4)
         }
     }
@@ -333,7 +337,7 @@ fn halt(rates: &mut Rates) {
 /// started at `start` (m, frame 0; the command is relative to it): the joint rates at
 /// (t, q) and q(t + dt) by the scenario's integrator, with exactly the arithmetic of a
 /// step of [`simulate`] (the same composition of [`LegGeometry::kinematics_anchored`],
-/// [`LegGeometry::kinematics_near`] at RK4's later stages,
+/// [`LegGeometry::kinematics_near_by`] at RK4's later stages,
 /// [`Command::target`](crate::control::command::Command::target), [`joint_rates_with`](crate::control::resolved_rate::joint_rates_with)
 /// and [`step_from`]). The `stop` policy's halting is the simulation's (it holds state);
 /// here `stop` resolves as `none` does. `sc` is not validated here
@@ -411,7 +415,10 @@ fn step_inline(
         let kin = g.kinematics_inline(q);
         let target = sc.command.target(start, t);
         let rates = evaluate(g, &control, q, kin, &target, pivot_floor(g)).rates;
-        return (advance(Integrator::Euler, q, sc.dt, &rates.qd, |_, _| rates.qd), rates);
+        return (
+            advance(Integrator::Euler, q, sc.dt, &rates.qd, |_, _, _| rates.qd),
+            rates,
+        );
     }
     let floor = pivot_floor(g);
     let mut targets = StageTargets::new(&sc.command, start);
@@ -424,8 +431,8 @@ fn step_inline(
         sc.dt,
         &rates.qd,
         #[inline(always)]
-        |i, q| {
-            let kin = g.kinematics_near_inline(q, &anchor);
+        |i, q, delta| {
+            let kin = g.kinematics_near_by_inline(q, delta, &anchor);
             evaluate(g, &control, q, kin, targets.at(i), floor).rates.qd
         },
     );
