@@ -3,6 +3,8 @@
 //! * `control_tick`: one whole control tick (gait phase, swing and stance targets, the
 //!   resolved-rate step of 18 joints, support polygon and margin, feasibility checks);
 //! * `walk_60s_tripod_1khz`: a whole 60 s tripod walk at 1 kHz (60 001 ticks);
+//!   `walk_60s_bare_ticks` its ticks alone, `walk_60s_rate_only_ticks` the same with the
+//!   legs on resolved rate alone (no Newton steps onto the footholds);
 //! * peers in the same run: the tick's leg step through the closed forms against the
 //!   generic DH product (`legs_step_*`), the 18-joint closed-form IK (the alternative way
 //!   to drive the stance legs), and the monotone-chain hull against a naive O(n³) hull.
@@ -10,10 +12,11 @@
 //! The allocation profiler shows that a tick allocates nothing.
 
 use divan::black_box;
+use hexabot::control::resolved_rate::RateControl;
 use hexabot::hexapod::body_trajectory::{BodyCommand, Scenario};
 use hexabot::hexapod::gait::{Gait, GaitKind};
 use hexabot::hexapod::support_polygon::SupportPolygon;
-use hexabot::hexapod::walk::{run, WalkParams, Walker};
+use hexabot::hexapod::walk::{leg_control, run, WalkParams, Walker};
 use hexabot::{kinematics::fk, kinematics::jacobian, HexapodModel, LegId};
 use nalgebra::{Matrix3, Vector2, Vector3};
 
@@ -54,6 +57,32 @@ fn walk_60s_tripod_1khz(b: divan::Bencher) {
         let mut worst = f64::INFINITY;
         let r = run(&robot, params, black_box(&scenario), 0, |d| worst = worst.min(d.margin)).unwrap();
         (r.ticks, worst)
+    });
+}
+
+/// `walk_60s_bare_ticks` with the legs on resolved rate alone, as the walk before exact
+/// footholds ran them: a leg control equal to the default but for a joint-rate limit no
+/// leg reaches, which turns the Newton steps onto the footholds off
+/// (`Walker::with_leg_control`). The like-with-like peer of the old code's walk.
+#[divan::bench(sample_count = 10, sample_size = 1)]
+fn walk_60s_rate_only_ticks(b: divan::Bencher) {
+    let robot = HexapodModel::default_robot();
+    let scenario = forward(60.0);
+    let params = WalkParams::for_speed(Gait::of(GaitKind::Tripod), 0.05);
+    const NEVER_REACHED: f64 = 1e6; // rad/s
+    let control = RateControl {
+        max_joint_rate: Some(NEVER_REACHED),
+        ..leg_control(params.tick)
+    };
+    b.bench(|| {
+        let mut walker = Walker::new(&robot, params, black_box(&scenario))
+            .unwrap()
+            .with_leg_control(control);
+        let mut worst = f64::INFINITY;
+        for _ in 0..60_001 {
+            worst = worst.min(walker.tick().margin);
+        }
+        worst
     });
 }
 

@@ -92,8 +92,8 @@ fn step_by_hand(
 }
 
 /// The open-loop rates against Cramer's rule by determinants, x_i = det(J with column i
-/// replaced by v)/det J, while the library solves by J's block form (the coxa rate, then
-/// the femur–tibia 2×2 system): two exact formulas of a few dozen roundings each, so their forward errors
+/// replaced by v)/det J, while the library forms the same ratio with cross and dot
+/// products: two exact formulas of a few dozen roundings each, so their forward errors
 /// are ≲ c·κ·ε with c of order 10, κ = ‖J‖_F/σ_min; 1e-14 ≈ 45 ε per unit of κ.
 const QD_RTOL: f64 = 1e-14;
 

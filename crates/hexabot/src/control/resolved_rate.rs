@@ -7,13 +7,11 @@
 //! * closed loop: v = ẋ_d + K (x_d − x), q̇ = J⁻¹ v, so the foot does not drift;
 //! * damped least squares: q̇ = Jᵀ (J Jᵀ + λ² I)⁻¹ v with v as in closed loop.
 //!
-//! J⁻¹v is solved robustly: for the leg's J by its block form (J = R_z(a1)·B, the coxa
-//! rate from the tangential component, then the femur–tibia 2×2 system by Cramer's rule
-//! with its factored determinant −L2·L3·sin a3; `docs/theory/resolved-rate.md`), for any
-//! other 3×3 ([`solve`]) by Cramer's rule with the determinant already at hand, unless
-//! |det J| ≤ [`PIVOT_RTOL`]·‖J‖_F³, where J counts as numerically singular and the
-//! minimum-norm least-squares solution J⁺v (SVD, singular values below `PIVOT_RTOL·σ_max`
-//! dropped) is used instead, and reported. So q̇ is always finite.
+//! J⁻¹v is solved robustly ([`solve`]): Cramer's rule with the determinant already at
+//! hand (the 3×3 adjugate), unless |det J| ≤ [`PIVOT_RTOL`]·‖J‖_F³, where J counts as
+//! numerically singular and the minimum-norm least-squares solution J⁺v (SVD, singular
+//! values below `PIVOT_RTOL·σ_max` dropped) is used instead, and reported. So q̇ is
+//! always finite.
 //!
 //! Near a singularity — |det J| below the threshold, or σ_min below its optional
 //! threshold — the [`SingularityPolicy`] acts. With r ∈ [0, 1) the closeness ratio
@@ -36,7 +34,7 @@
 
 use crate::control::command::Target;
 use crate::kinematics::conditioning::{det_gradient, leg_sigma_min};
-use crate::kinematics::geometry::{BlockForm, Kinematics};
+use crate::kinematics::geometry::Kinematics;
 use crate::math;
 use crate::LegGeometry;
 use nalgebra::{Matrix3, Vector3};
@@ -134,7 +132,7 @@ pub struct RateControl {
 /// How J⁻¹v was solved.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Solve {
-    /// Regular: the leg's block form (or, for [`solve`], Cramer's rule over det J).
+    /// Regular: Cramer's rule (3×3 adjugate over det J).
     Regular,
     /// Damped least squares (Cholesky of J Jᵀ + λ² I).
     Damped,
@@ -177,7 +175,9 @@ pub struct Rates {
 /// ```
 #[inline(always)]
 pub fn solve(j: &Matrix3<f64>, det: f64, v: &Vector3<f64>) -> (Vector3<f64>, Solve) {
-    if regular(j, det) {
+    // |det| > PIVOT_RTOL·‖J‖_F³, squared to save the square root.
+    let norm2 = j.norm_squared();
+    if det * det > PIVOT_RTOL * PIVOT_RTOL * norm2 * norm2 * norm2 && det.is_finite() {
         (cramer(j, det, v), Solve::Regular)
     } else {
         (pseudo_inverse_solve(j, v), Solve::PseudoInverse)
@@ -215,41 +215,6 @@ fn clearly_regular(det: f64, floor: f64) -> bool {
     det * det > floor && det.is_finite()
 }
 
-/// x = J⁻¹ v for the leg's kinematics `kin` (its [`pivot_floor`] `floor`): [`solve`]'s
-/// decision, the pivot test first against the leg's bound on ‖J‖_F² (no norm to compute
-/// when that is conclusive, the same decision when it is), and for a regular J the
-/// solve by J's block form ([`block_solve`]).
-#[inline(always)]
-pub(crate) fn solve_leg(kin: &Kinematics, v: &Vector3<f64>, floor: f64) -> (Vector3<f64>, Solve) {
-    if clearly_regular(kin.det, floor) || regular(&kin.jacobian, kin.det) {
-        (block_solve(&kin.block, v), Solve::Regular)
-    } else {
-        out_of_line((pseudo_inverse_solve(&kin.jacobian, v), Solve::PseudoInverse))
-    }
-}
-
-/// [`solve`]'s pivot test: |det| > PIVOT_RTOL·‖J‖_F³, squared to save the square root.
-#[inline(always)]
-fn regular(j: &Matrix3<f64>, det: f64) -> bool {
-    let norm2 = j.norm_squared();
-    det * det > PIVOT_RTOL * PIVOT_RTOL * norm2 * norm2 * norm2 && det.is_finite()
-}
-
-/// J⁻¹ v by the leg's block form ([`BlockForm`]): the coxa rate from the tangential
-/// component, then the femur–tibia 2×2 system by Cramer's rule with its factored
-/// determinant. For a J that passed the pivot test, both divisors are nonzero: |det J|
-/// = |rho·det2| up to rounding, and |sin a3| ≤ 1 bounds each factor from below.
-#[inline(always)]
-fn block_solve(b: &BlockForm, v: &Vector3<f64>) -> Vector3<f64> {
-    let tangential = b.c1 * v.y - b.s1 * v.x;
-    let radial = b.c1 * v.x + b.s1 * v.y;
-    Vector3::new(
-        tangential / b.rho,
-        -(radial * b.z3 + b.m * v.z) / b.det2,
-        (b.h * v.z + radial * b.z2) / b.det2,
-    )
-}
-
 /// Minimum-norm least-squares solution J⁺v (SVD; singular values ≤ PIVOT_RTOL·σ_max dropped).
 #[cold]
 #[inline(never)]
@@ -285,10 +250,10 @@ pub fn damped_solve(j: &Matrix3<f64>, damping: f64, v: &Vector3<f64>) -> (Vector
     }
 }
 
-/// Joint rates for the leg at `q` (rad) toward `target`, its kinematics evaluated here
-/// ([`LegGeometry::kinematics`]; [`joint_rates_with`] takes them from the caller). The
-/// `stop` policy's halting is the simulation's job (it holds state); here `stop`
-/// resolves as `none` does.
+/// Joint rates for the leg at `q` (rad) with its foot at `foot` (m) and Jacobian `j`
+/// (m/rad, from [`LegGeometry::foot_and_jacobian`]), toward `target`. The `stop`
+/// policy's halting is the simulation's job (it holds state); here `stop` resolves as
+/// `none` does.
 ///
 /// ```
 /// use hexabot::control::command::Target;
@@ -304,18 +269,24 @@ pub fn damped_solve(j: &Matrix3<f64>, damping: f64, v: &Vector3<f64>) -> (Vector
 ///     max_joint_rate: None,
 /// };
 /// let target = Target { position: foot, velocity: Vector3::new(0.07, 0.0, 0.0) };
-/// let r = joint_rates(&g, &q, &target, &control);
-/// const RESIDUAL: f64 = 1e-12; // m/s: κ(J) ≈ 10, |v| = 0.07, a few roundings
-/// assert!((j * r.qd - target.velocity).norm() < RESIDUAL); // J q̇ = ẋ_d
+/// let r = joint_rates(&g, &q, &foot, &j, &target, &control);
+/// assert!((j * r.qd - target.velocity).norm() < 1e-12); // J q̇ = ẋ_d
 /// ```
 #[inline]
-pub fn joint_rates(g: &LegGeometry, q: &Vector3<f64>, target: &Target, control: &RateControl) -> Rates {
-    rates_of(g, q, &g.kinematics(q), target, control, pivot_floor(g))
+pub fn joint_rates(
+    g: &LegGeometry,
+    q: &Vector3<f64>,
+    foot: &Vector3<f64>,
+    j: &Matrix3<f64>,
+    target: &Target,
+    control: &RateControl,
+) -> Rates {
+    rates_of(g, q, foot, j, j.determinant(), target, control, pivot_floor(g))
 }
 
 /// [`joint_rates`] from a [`Kinematics`] evaluated at `q` (rad) by
-/// [`LegGeometry::kinematics`] (or its angle-addition forms), instead of evaluating them
-/// again.
+/// [`LegGeometry::kinematics`]: det J comes from it instead of being recomputed (the
+/// same value, so the same rates bit for bit).
 ///
 /// ```
 /// use hexabot::control::command::Target;
@@ -332,7 +303,7 @@ pub fn joint_rates(g: &LegGeometry, q: &Vector3<f64>, target: &Target, control: 
 /// };
 /// let target = Target { position: k.foot, velocity: Vector3::new(0.07, 0.0, 0.0) };
 /// let r = joint_rates_with(&g, &q, &k, &target, &control);
-/// assert_eq!(r, joint_rates(&g, &q, &target, &control));
+/// assert_eq!(r, joint_rates(&g, &q, &k.foot, &k.jacobian, &target, &control));
 /// ```
 #[inline(always)]
 pub fn joint_rates_with(
@@ -356,7 +327,7 @@ pub(crate) fn joint_rates_with_floor(
     control: &RateControl,
     floor: f64,
 ) -> Rates {
-    rates_of(g, q, kin, target, control, floor)
+    rates_of(g, q, &kin.foot, &kin.jacobian, kin.det, target, control, floor)
 }
 
 /// The result of a solve called out of line, kept apart from the inlined branches: without
@@ -370,18 +341,20 @@ fn out_of_line((qd, how): (Vector3<f64>, Solve)) -> (Vector3<f64>, Solve) {
     (Vector3::new(black_box(qd.x), black_box(qd.y), black_box(qd.z)), how)
 }
 
-/// The body of the `joint_rates` functions, for the kinematics `kin` at `q` on the leg
-/// `g` whose [`pivot_floor`] is `floor`.
+/// The body of the `joint_rates` functions, for J = `j` with determinant `det` on the
+/// leg `g` whose [`pivot_floor`] is `floor`.
+#[allow(clippy::too_many_arguments)] // private; inlined into its callers
 #[inline(always)]
 fn rates_of(
     g: &LegGeometry,
     q: &Vector3<f64>,
-    kin: &Kinematics,
+    foot: &Vector3<f64>,
+    j: &Matrix3<f64>,
+    det: f64,
     target: &Target,
     control: &RateControl,
     floor: f64,
 ) -> Rates {
-    let (foot, j, det) = (&kin.foot, &kin.jacobian, kin.det);
     let (gain, base_damping) = match control.controller {
         Controller::OpenLoop => (0.0, 0.0),
         Controller::ClosedLoop { gain } => (gain, 0.0),
@@ -413,7 +386,10 @@ fn rates_of(
             out_of_line(damped_solve(j, damping, &v))
         }
         _ if damping > 0.0 => out_of_line(damped_solve(j, damping, &v)),
-        _ => solve_leg(kin, &v, floor),
+        // [`solve`], its pivot test first against the leg's bound on ‖J‖_F² (no norm
+        // to compute when that is conclusive, the same decision when it is)
+        _ if clearly_regular(det, floor) => (cramer(j, det, &v), Solve::Regular),
+        _ => out_of_line(solve(j, det, &v)),
     };
     if let (SingularityPolicy::Scale { approach_time }, true) = (control.policy, near) {
         // ḋ = d|det|/dt along the resolved motion; slow down only when it approaches.

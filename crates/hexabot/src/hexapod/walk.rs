@@ -58,7 +58,7 @@
 
 use crate::control::command::Target;
 use crate::control::resolved_rate::{
-    joint_rates_with_floor, pivot_floor, solve_leg, Controller, RateControl, SingularityPolicy, Threshold,
+    joint_rates_with_floor, pivot_floor, solve, Controller, RateControl, SingularityPolicy, Threshold,
 };
 use crate::hexapod::body_pose::BodyPose;
 use crate::hexapod::body_trajectory::{heading_rotation, PlanarPose, Scenario};
@@ -790,7 +790,7 @@ impl<'a> Walker<'a> {
                     if worst <= FOOTHOLD_TOL {
                         break;
                     }
-                    let (dq, _) = solve_leg(&kin_next, &miss, self.pivot_floor[leg]);
+                    let (dq, _) = solve(&kin_next.jacobian, kin_next.det, &miss);
                     let mut anchor_try = anchor;
                     let kin_try = g.kinematics_near_reanchored_inline(&(q_next + dq), &mut anchor_try);
                     if (target_next_in_base - kin_try.foot).amax() >= worst {

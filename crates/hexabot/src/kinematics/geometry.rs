@@ -43,30 +43,6 @@ pub struct Kinematics {
     pub jacobian: Matrix3<f64>,
     /// det J, m³: `jacobian.determinant()` (the same bits as calling it on the matrix).
     pub det: f64,
-    /// J's block form, for the resolved-rate solve.
-    pub(crate) block: BlockForm,
-}
-
-/// The report's Jacobian in block form: J = R_z(a1)·B with B's first column (0, rho, 0)
-/// apart from the femur–tibia block, so J q̇ = v splits into the coxa rate
-/// q̇1 = (c1 vy − s1 vx)/rho and the 2×2 system [h m; z2 z3]·(q̇2, q̇3) = (−(c1 vx + s1 vy), vz),
-/// whose determinant is −L2·L3·sin a3 (`docs/theory/`): det J = rho·det2. The values
-/// of one evaluation of the trigonometry, J's entries being products of them.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct BlockForm {
-    /// sin a1, cos a1.
-    pub(crate) s1: f64,
-    pub(crate) c1: f64,
-    /// The foot's signed distance from the coxa axis, m.
-    pub(crate) rho: f64,
-    /// The foot's height above the femur joint L2 s2 + L3 s23, and L3 s23, m.
-    pub(crate) h: f64,
-    pub(crate) m: f64,
-    /// ∂z/∂q2 = L2 c2 + L3 c23 and ∂z/∂q3 = L3 c23, m/rad (J's bottom row).
-    pub(crate) z2: f64,
-    pub(crate) z3: f64,
-    /// The femur–tibia block's determinant h·z3 − m·z2 = −L2·L3·sin a3, m², factored.
-    pub(crate) det2: f64,
 }
 
 /// The trigonometry of one configuration, kept so that configurations near it can take
@@ -431,22 +407,10 @@ impl LegGeometry {
     #[inline(always)]
     fn kinematics_of(&self, t: &Trig) -> Kinematics {
         let jacobian = self.jacobian_of(t);
-        let rho = self.rho_of(t);
-        let m = self.l3 * t.s23;
         Kinematics {
             foot: self.foot_of(t),
             jacobian,
             det: jacobian.determinant(),
-            block: BlockForm {
-                s1: t.s1,
-                c1: t.c1,
-                rho,
-                h: self.l2 * t.s2 + m,
-                m,
-                z2: jacobian[(2, 1)],
-                z3: jacobian[(2, 2)],
-                det2: -self.l2 * self.l3 * t.s3,
-            },
         }
     }
 
