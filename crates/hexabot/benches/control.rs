@@ -15,7 +15,7 @@ use divan::black_box;
 use hexabot::control::experiment::{simulate, simulate_with, step, Scenario};
 use hexabot::control::resolved_rate::*;
 use hexabot::integrate::{step_from, Integrator};
-use hexabot::LegModel;
+use hexabot::{LegGeometry, LegModel};
 use nalgebra::Vector3;
 
 fn main() {
@@ -34,14 +34,17 @@ fn naive_try_inverse_step(b: divan::Bencher) {
     let g = *LegModel::seed_default().geometry().unwrap();
     let sc = seed(0.07, Integrator::Euler);
     let start = g.foot_position(&sc.q0);
-    b.bench(|| {
-        let q = black_box(sc.q0);
-        let t = black_box(T);
-        let (_foot, j) = g.foot_and_jacobian(&q);
-        let target = sc.command.target(&start, t);
-        let qd = j.try_inverse().map(|ji| ji * target.velocity).unwrap_or_default();
-        q + qd * DT
-    });
+    b.bench(|| naive_euler_step(&g, &sc, &start, &black_box(sc.q0), black_box(T)));
+}
+
+/// One Euler step written the obvious way: FK + J, `try_inverse` of J (no fallback), the
+/// command's target velocity.
+#[inline(always)]
+fn naive_euler_step(g: &LegGeometry, sc: &Scenario, start: &Vector3<f64>, q: &Vector3<f64>, t: f64) -> Vector3<f64> {
+    let (_foot, j) = g.foot_and_jacobian(q);
+    let target = sc.command.target(start, t);
+    let qd = j.try_inverse().map(|ji| ji * target.velocity).unwrap_or_default();
+    q + qd * sc.dt
 }
 
 #[divan::bench(sample_size = 2000)]
@@ -115,10 +118,7 @@ fn peer_naive_seed_a70_4s_euler(b: divan::Bencher) {
     b.bench(|| {
         let mut q = black_box(sc.q0);
         for k in 0..sc.steps() {
-            let (_foot, j) = g.foot_and_jacobian(&q);
-            let target = sc.command.target(&start, k as f64 * sc.dt);
-            let qd = j.try_inverse().map(|ji| ji * target.velocity).unwrap_or_default();
-            q += qd * sc.dt;
+            q = naive_euler_step(&g, &sc, &start, &q, k as f64 * sc.dt);
         }
         q
     });

@@ -66,6 +66,13 @@ pub struct TrigAnchor {
 /// times this (`tests/fast_path.rs`, `near_kinematics_are_the_full_ones_to_the_bound`).
 pub const NEAR_TRIG_ABS_TOL: f64 = 8.0 * f64::EPSILON;
 
+/// The sines and cosines of the anchor's four angles plus the increments `d` (rad), by
+/// angle addition; `None` when an increment exceeds 1/16 rad or is not finite.
+#[inline(always)]
+fn trig_by(anchor: &TrigAnchor, d: [f64; 4]) -> Option<Trig> {
+    sin_cos4_near(anchor.sin, anchor.cos, d).map(|(s, c)| Trig::of(&s, &c))
+}
+
 /// Sines and cosines a closed form needs, computed once per configuration.
 #[derive(Debug, Clone, Copy)]
 struct Trig {
@@ -371,8 +378,8 @@ impl LegGeometry {
         anchor: &TrigAnchor,
     ) -> Kinematics {
         let d = [delta.x, delta.y, delta.z, delta.y + delta.z];
-        match sin_cos4_near(anchor.sin, anchor.cos, d) {
-            Some((s, c)) => self.kinematics_of(&Trig::of(&s, &c)),
+        match trig_by(anchor, d) {
+            Some(t) => self.kinematics_of(&t),
             None => self.kinematics_inline(q),
         }
     }
@@ -382,8 +389,7 @@ impl LegGeometry {
     #[inline(always)]
     fn trig_near(&self, q: &Vector3<f64>, anchor: &TrigAnchor) -> Option<Trig> {
         let a = self.angles(q);
-        let d = core::array::from_fn(|k| a[k] - anchor.angles[k]);
-        sin_cos4_near(anchor.sin, anchor.cos, d).map(|(s, c)| Trig::of(&s, &c))
+        trig_by(anchor, core::array::from_fn(|k| a[k] - anchor.angles[k]))
     }
 
     /// [`kinematics_near`](Self::kinematics_near) from `anchor`, inside the caller's
